@@ -1,0 +1,55 @@
+"""offshore-crane: simulator and controllers for container cranes on ships.
+
+A 5-DOF crane model on a moving deck (gantry, trolley, rope length, two sway angles; ship
+heave, roll and pitch as prescribed inputs), derived from Li, Li, Pham and Hong, "Robust
+Control of Offshore Container Cranes", with its physics in a Rust core.
+
+Start with :class:`CraneParams`, :func:`accelerations` and :func:`integrate_forces`; see
+``docs/model.md`` for the equations and conventions.
+"""
+
+from ._core import (
+    CraneParams,
+    InvalidInputError,
+    SimulationDivergedError,
+    SingularStateError,
+    __version__,
+)
+from .integrate import (
+    Trajectory,
+    half_step_times,
+    integrate_forces,
+    integrate_prescribed_motion,
+)
+from .model import (
+    SHIP_FIELDS,
+    accelerations,
+    actuated_dynamics,
+    bias_forces,
+    energy,
+    generalized_force,
+    mass_matrix,
+    payload_position,
+    payload_velocity,
+)
+
+__all__ = [
+    "__version__",
+    "CraneParams",
+    "InvalidInputError",
+    "SingularStateError",
+    "SimulationDivergedError",
+    "SHIP_FIELDS",
+    "accelerations",
+    "mass_matrix",
+    "bias_forces",
+    "actuated_dynamics",
+    "energy",
+    "payload_position",
+    "payload_velocity",
+    "generalized_force",
+    "Trajectory",
+    "half_step_times",
+    "integrate_forces",
+    "integrate_prescribed_motion",
+]

@@ -1,0 +1,184 @@
+"""The 5-DOF offshore container crane model, evaluated by the Rust core.
+
+The generalized coordinates are ``q = [x, y, l, delta, theta]``: gantry position ``x`` (m,
+along the ship's x_s), trolley position ``y`` (m, along y_s), rope length ``l`` (m), lateral
+sway ``delta`` and longitudinal sway ``theta`` (rad, in the inertial frame). The equations of
+motion, derived by Lagrange's method from eqs. (1), (2), (4), (5) of the paper (see
+``docs/model.md``), are
+
+    M(q, t) qdd + h(q, qd, t) = [fx, fy, fl, 0, 0] + J(q, t)^T F,
+
+with the actuator forces ``u = [fx, fy, fl]`` (N; ``fl`` acts along the rope and is about
+``-m_p g`` when it holds the load), the ship's motion as a prescribed input, and ``F`` a force
+on the payload in the inertial frame (N).
+
+Ship motion is passed as ``ship``, shape (9,) or (N, 9), ordered
+``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]``: heave (m, up), roll about x_s and pitch
+about y_s (rad), with first and second time derivatives. ``None`` means still water.
+
+Every function takes one state (``q`` of shape (5,)) or N states (``q`` of shape (N, 5));
+the other arguments are then one row (used for every state) or N rows. The loop over states
+runs in Rust without the GIL.
+"""
+
+from __future__ import annotations
+
+from typing import Optional, Union
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import _core
+from ._core import CraneParams
+
+__all__ = [
+    "CraneParams",
+    "SHIP_FIELDS",
+    "accelerations",
+    "mass_matrix",
+    "bias_forces",
+    "actuated_dynamics",
+    "energy",
+    "payload_position",
+    "payload_velocity",
+    "generalized_force",
+]
+
+SHIP_FIELDS = ("z", "dz", "ddz", "phi", "dphi", "ddphi", "psi", "dpsi", "ddpsi")
+"""Column order of ship-motion arrays: heave, roll, pitch, each with two time derivatives."""
+
+
+def accelerations(
+    params: CraneParams,
+    q: ArrayLike,
+    qd: ArrayLike,
+    u: ArrayLike,
+    ship: Optional[ArrayLike] = None,
+    payload_force: Optional[ArrayLike] = None,
+) -> np.ndarray:
+    """Generalized accelerations ``qdd`` of the crane.
+
+    Solves ``M qdd = [u, 0, 0] + J^T F - h`` using the structure of M: the sway block
+    M22 = diag(m_p l^2 cos^2 theta, m_p l^2) is eliminated with the Schur complement
+    ``Mbar = M11 - M12 M22^-1 M21`` (eq. 10) and a 3x3 Cholesky factorization.
+
+    Parameters
+    ----------
+    params : CraneParams
+        Masses, height and gravity.
+    q : array_like, shape (5,) or (N, 5)
+        ``[x, y, l, delta, theta]`` in m and rad.
+    qd : array_like, same shape as q
+        Time derivatives of q, m/s and rad/s.
+    u : array_like, shape (3,) or (N, 3)
+        Actuator forces ``[fx, fy, fl]``, N.
+    ship : array_like, shape (9,) or (N, 9), optional
+        Ship motion ``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]``; None is still water.
+    payload_force : array_like, shape (3,) or (N, 3), optional
+        Force on the payload in the inertial frame, N.
+
+    Returns
+    -------
+    numpy.ndarray, shape of q
+        ``qdd`` in m/s^2 and rad/s^2.
+
+    Raises
+    ------
+    InvalidInputError
+        Wrong shapes, or a non-finite input (the message names it).
+    SingularStateError
+        ``l <= 0`` or ``|theta|`` at pi/2, where the model is singular.
+    """
+    return _core.accelerations(params, q, qd, u, ship, payload_force)
+
+
+def mass_matrix(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None) -> np.ndarray:
+    """The mass matrix ``M(q, t)``, symmetric positive definite.
+
+    It depends on time through the roll and pitch angles only (``ship[3]`` and ``ship[6]``).
+
+    Returns
+    -------
+    numpy.ndarray, shape (5, 5) or (N, 5, 5)
+        kg, kg m and kg m^2 entries in the order of q.
+    """
+    return _core.mass_matrix(params, q, ship)
+
+
+def bias_forces(
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+) -> np.ndarray:
+    """The vector ``h(q, qd, t) = C(q, qd, t) qd + G(q, t)`` of the equations of motion.
+
+    It collects the Coriolis and centrifugal terms of the crane, those of the ship's rotation
+    and heave, and gravity (``docs/model.md`` lists them and the paper's misprints).
+
+    Returns
+    -------
+    numpy.ndarray, shape of q
+        N (rows x, y, l) and N m (rows delta, theta).
+    """
+    return _core.bias_forces(params, q, qd, ship)
+
+
+def actuated_dynamics(
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """``Mbar`` and ``hbar`` of eq. (10): ``Mbar qdd_a + hbar = u`` for ``q_a = [x, y, l]``.
+
+    Obtained by eliminating the sway accelerations with eq. (9):
+    ``Mbar = M11 - M12 M22^-1 M21`` and ``hbar = h_a - M12 M22^-1 h_u``, which equals the
+    paper's ``Cbar_1 qd_a + Cbar_2 qd_u + Gbar``. External payload forces are not included:
+    a controller does not know them.
+
+    Returns
+    -------
+    mbar : numpy.ndarray, shape (3, 3) or (N, 3, 3)
+    hbar : numpy.ndarray, shape (3,) or (N, 3)
+    """
+    return _core.actuated_dynamics(params, q, qd, ship)
+
+
+def energy(
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+) -> Union[float, np.ndarray]:
+    """Mechanical energy ``T + V`` in the inertial frame, J (eqs. 4 and 5).
+
+    ``V = g (m_t z_t + m_p z_l)`` with the heights of trolley and payload above the inertial
+    origin. Without ship motion and actuator work the energy is conserved.
+
+    Returns
+    -------
+    float, or numpy.ndarray of shape (N,)
+    """
+    return _core.energy(params, q, qd, ship)
+
+
+def payload_position(
+    params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None
+) -> np.ndarray:
+    """Payload position ``p_l`` (eq. 2) in the inertial frame, m; shape (3,) or (N, 3)."""
+    return _core.payload_position(params, q, ship)
+
+
+def payload_velocity(
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+) -> np.ndarray:
+    """Payload velocity ``dp_l/dt`` in the inertial frame, m/s; shape (3,) or (N, 3)."""
+    return _core.payload_velocity(params, q, qd, ship)
+
+
+def generalized_force(
+    params: CraneParams, q: ArrayLike, force: ArrayLike, ship: Optional[ArrayLike] = None
+) -> np.ndarray:
+    """Generalized force ``J(q, t)^T F`` of a force ``F`` on the payload (inertial frame, N).
+
+    ``J = d p_l / d q`` is the payload's Jacobian; the result has the virtual work of F:
+    ``F . dp_l = (J^T F) . dq``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (5,) or (N, 5)
+        N (rows x, y, l) and N m (rows delta, theta).
+    """
+    return _core.generalized_force(params, q, force, ship)

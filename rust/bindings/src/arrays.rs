@@ -1,0 +1,116 @@
+//! numpy <-> fixed-width rows, with shape errors that name the argument.
+
+use crate::errors::invalid;
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
+use pyo3::prelude::*;
+
+/// An array-like argument of floats, any dtype numpy can cast.
+pub(crate) type FloatArray<'py> = PyArrayLikeDyn<'py, f64, AllowTypeChange>;
+
+/// A `(K,)` array (one row, `batched = false`) or an `(N, K)` array (N rows).
+pub(crate) struct Rows<const K: usize> {
+    pub(crate) rows: Vec<[f64; K]>,
+    pub(crate) batched: bool,
+}
+
+impl<const K: usize> Rows<K> {
+    /// Row `i`, or the single row of an unbatched argument (broadcast).
+    pub(crate) fn get(&self, i: usize) -> [f64; K] {
+        let index = if self.batched { i } else { 0 };
+        self.rows.get(index).copied().unwrap_or([0.0; K])
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.rows.len()
+    }
+}
+
+/// Reads `(K,)` or `(N, K)`.
+pub(crate) fn rows<const K: usize>(name: &str, array: &FloatArray<'_>) -> PyResult<Rows<K>> {
+    let view = array.as_array();
+    let batched = match view.shape() {
+        [k] if *k == K => false,
+        [_, k] if *k == K => true,
+        shape => {
+            return Err(invalid(format!(
+                "{name} must have shape ({K},) or (N, {K}); got {shape:?}"
+            )))
+        }
+    };
+    let flat: Vec<f64> = view.iter().copied().collect();
+    let rows = flat
+        .chunks_exact(K)
+        .map(|c| {
+            let mut row = [0.0; K];
+            row.copy_from_slice(c);
+            row
+        })
+        .collect();
+    Ok(Rows { rows, batched })
+}
+
+/// Reads exactly `(N, K)` with N = `expected` (if given).
+pub(crate) fn table<const K: usize>(
+    name: &str,
+    array: &FloatArray<'_>,
+    expected: Option<usize>,
+) -> PyResult<Vec<[f64; K]>> {
+    let r = rows::<K>(name, array)?;
+    if !r.batched {
+        return Err(invalid(format!(
+            "{name} must have shape (N, {K}); got ({K},)"
+        )));
+    }
+    match expected {
+        Some(n) if n != r.len() => Err(invalid(format!(
+            "{name} has {} rows but {n} are required",
+            r.len()
+        ))),
+        _ => Ok(r.rows),
+    }
+}
+
+/// Reads `(K,)` exactly.
+pub(crate) fn vector<const K: usize>(name: &str, array: &FloatArray<'_>) -> PyResult<[f64; K]> {
+    let r = rows::<K>(name, array)?;
+    match (r.batched, r.rows.first()) {
+        (false, Some(row)) => Ok(*row),
+        _ => Err(invalid(format!(
+            "{name} must have shape ({K},); got {:?}",
+            array.as_array().shape()
+        ))),
+    }
+}
+
+/// The batch size of the leading argument and a check that a companion argument matches it
+/// (or is a single row, broadcast).
+pub(crate) fn check_broadcast<const K: usize>(
+    name: &str,
+    r: &Rows<K>,
+    lead: &str,
+    n: usize,
+    lead_batched: bool,
+) -> PyResult<()> {
+    if r.batched && (!lead_batched || r.len() != n) {
+        let lead_shape = if lead_batched {
+            format!("{n} rows")
+        } else {
+            "one row".to_string()
+        };
+        return Err(invalid(format!(
+            "{name} has {} rows but {lead} has {lead_shape}; pass one row to broadcast",
+            r.len()
+        )));
+    }
+    Ok(())
+}
+
+/// A float array of shape `shape` from row-major values.
+pub(crate) fn array<'py>(
+    py: Python<'py>,
+    values: Vec<f64>,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
+    let flat = PyArray1::from_vec(py, values);
+    Ok(flat.reshape(shape)?.into_any())
+}

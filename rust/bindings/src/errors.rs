@@ -1,0 +1,49 @@
+//! Python exceptions, declared once, and the mapping from the core's [`Error`].
+
+use offshore_crane_core::Error;
+use pyo3::create_exception;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::PyErr;
+
+create_exception!(
+    offshore_crane,
+    InvalidInputError,
+    PyValueError,
+    "An argument is outside what the model allows; the message names it, its value and the allowed range."
+);
+create_exception!(
+    offshore_crane,
+    SingularStateError,
+    InvalidInputError,
+    "A state where the model is singular: rope length <= 0, or |theta| at pi/2."
+);
+create_exception!(
+    offshore_crane,
+    SimulationDivergedError,
+    PyRuntimeError,
+    "An integration stopped early; `time`, `state` and `partial` hold the last good state and the result up to it."
+);
+
+/// The Python exception for a core error, its message prefixed with `context` if not empty
+/// (the row of a batched call, say).
+pub(crate) fn to_py(error: Error, context: &str) -> PyErr {
+    let message = if context.is_empty() {
+        error.to_string()
+    } else {
+        format!("{context}: {error}")
+    };
+    match error {
+        Error::SingularState { .. }
+        | Error::NotPositiveDefinite { .. }
+        | Error::NonFiniteResult { .. } => SingularStateError::new_err(message),
+        Error::Diverged { .. } => SimulationDivergedError::new_err(message),
+        Error::InvalidParameter { .. }
+        | Error::NonFiniteInput { .. }
+        | Error::LengthMismatch { .. } => InvalidInputError::new_err(message),
+    }
+}
+
+/// An [`InvalidInputError`] with a message of the bindings' own (shapes, lengths).
+pub(crate) fn invalid(message: String) -> PyErr {
+    InvalidInputError::new_err(message)
+}

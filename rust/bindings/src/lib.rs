@@ -1,0 +1,44 @@
+//! `offshore_crane._core`: the pyo3 face of offshore-crane-core.
+//!
+//! This crate converts numpy arrays to the core's types and back, checks shapes, maps the
+//! core's errors to Python exceptions and releases the GIL while Rust runs. It holds no
+//! physics: every equation lives in `offshore-crane-core`.
+
+mod arrays;
+mod errors;
+mod model;
+mod open_loop;
+mod params;
+
+use pyo3::prelude::*;
+
+/// The compiled core of offshore-crane. Import from ``offshore_crane`` instead.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<params::PyCraneParams>()?;
+    m.add(
+        "InvalidInputError",
+        py.get_type::<errors::InvalidInputError>(),
+    )?;
+    m.add(
+        "SingularStateError",
+        py.get_type::<errors::SingularStateError>(),
+    )?;
+    m.add(
+        "SimulationDivergedError",
+        py.get_type::<errors::SimulationDivergedError>(),
+    )?;
+    m.add_function(wrap_pyfunction!(model::accelerations, m)?)?;
+    m.add_function(wrap_pyfunction!(model::mass_matrix, m)?)?;
+    m.add_function(wrap_pyfunction!(model::bias_forces, m)?)?;
+    m.add_function(wrap_pyfunction!(model::actuated_dynamics, m)?)?;
+    m.add_function(wrap_pyfunction!(model::energy, m)?)?;
+    m.add_function(wrap_pyfunction!(model::payload_position, m)?)?;
+    m.add_function(wrap_pyfunction!(model::payload_velocity, m)?)?;
+    m.add_function(wrap_pyfunction!(model::generalized_force, m)?)?;
+    m.add_function(wrap_pyfunction!(open_loop::integrate_forces, m)?)?;
+    m.add_function(wrap_pyfunction!(open_loop::integrate_prescribed_motion, m)?)?;
+    Ok(())
+}

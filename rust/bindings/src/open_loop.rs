@@ -1,0 +1,255 @@
+//! The two open-loop integrations: arrays in, arrays out, the GIL released while they run.
+//!
+//! Both return `(t, q, qd, u, divergence)`: `divergence` is `None` for a complete run, or a
+//! dict with the core's message, the step, time and state where the run stopped; the arrays
+//! then hold every state up to that one (nothing computed is dropped). The Python layer
+//! turns a divergence into `SimulationDivergedError` with the partial result attached.
+
+use crate::arrays::{array, rows, table, vector, FloatArray, Rows};
+use crate::errors::{invalid, to_py};
+use crate::params::PyCraneParams;
+use nalgebra::Vector3;
+use offshore_crane_core::open_loop::{self, Disturbances};
+use offshore_crane_core::signal::half_step_samples;
+use offshore_crane_core::{ActuatedReference, Error, ShipMotion, Signal, State};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// What a run returns to Python.
+type RunOutput<'py> = (
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Option<Bound<'py, PyDict>>,
+);
+
+/// A disturbance argument: None (absent), one row (constant) or 2N + 1 half-step rows.
+enum Sampled<const K: usize> {
+    Absent,
+    Constant([f64; K]),
+    HalfSteps(Vec<[f64; K]>),
+}
+
+fn sampled<const K: usize>(
+    name: &str,
+    a: Option<&FloatArray<'_>>,
+    steps: usize,
+) -> PyResult<Sampled<K>> {
+    let Some(a) = a else {
+        return Ok(Sampled::Absent);
+    };
+    let r: Rows<K> = rows(name, a)?;
+    if !r.batched {
+        return Ok(Sampled::Constant(r.get(0)));
+    }
+    let expected = half_step_samples(steps);
+    if r.len() != expected {
+        return Err(invalid(format!(
+            "{name} has {} rows but {steps} steps need {expected}: one sample at every half step t0 + i dt/2, i = 0..2N",
+            r.len()
+        )));
+    }
+    Ok(Sampled::HalfSteps(r.rows))
+}
+
+/// Owned disturbance samples converted to the core's types.
+struct OwnedDisturbances {
+    ship: Vec<ShipMotion>,
+    force: Vec<Vector3<f64>>,
+}
+
+impl OwnedDisturbances {
+    fn new(ship: Sampled<9>, force: Sampled<3>) -> Self {
+        let ship = match ship {
+            Sampled::Absent => vec![ShipMotion::STILL],
+            Sampled::Constant(s) => vec![ShipMotion::from_array(s)],
+            Sampled::HalfSteps(v) => v.into_iter().map(ShipMotion::from_array).collect(),
+        };
+        let force = match force {
+            Sampled::Absent => vec![Vector3::zeros()],
+            Sampled::Constant(f) => vec![Vector3::from(f)],
+            Sampled::HalfSteps(v) => v.into_iter().map(Vector3::from).collect(),
+        };
+        OwnedDisturbances { ship, force }
+    }
+
+    fn view(&self) -> Disturbances<'_> {
+        fn signal<T: Copy + Default>(v: &[T]) -> Signal<'_, T> {
+            match v {
+                [single] => Signal::Constant(*single),
+                many => Signal::HalfSteps(many),
+            }
+        }
+        Disturbances {
+            ship: signal(&self.ship),
+            payload_force: signal(&self.force),
+        }
+    }
+}
+
+fn time_grid(t0: f64, dt: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|k| t0 + k as f64 * dt).collect()
+}
+
+fn flatten<const K: usize>(rows: impl Iterator<Item = [f64; K]>) -> Vec<f64> {
+    rows.flat_map(|r| r.into_iter()).collect()
+}
+
+/// The result arrays, cut after `kept` states, and the divergence record.
+fn finish<'py>(
+    py: Python<'py>,
+    t0: f64,
+    dt: f64,
+    states: &[State],
+    forces: Vec<[f64; 3]>,
+    result: Result<(), Error>,
+) -> PyResult<RunOutput<'py>> {
+    let (kept, divergence) = match result {
+        Ok(()) => (states.len(), None),
+        Err(
+            e @ Error::Diverged {
+                step, time, q, qd, ..
+            },
+        ) => {
+            let d = PyDict::new(py);
+            d.set_item("message", e.to_string())?;
+            d.set_item("step", step)?;
+            d.set_item("time", time)?;
+            d.set_item("q", q.to_vec())?;
+            d.set_item("qd", qd.to_vec())?;
+            (step + 1, Some(d))
+        }
+        Err(e) => return Err(to_py(e, "")),
+    };
+    let states = states.get(..kept).unwrap_or(states);
+    let forces_kept = forces.len().min(kept);
+    let forces = forces.get(..forces_kept).unwrap_or(&forces).to_vec();
+    Ok((
+        array(py, time_grid(t0, dt, kept), &[kept])?,
+        array(py, flatten(states.iter().map(State::q_array)), &[kept, 5])?,
+        array(py, flatten(states.iter().map(State::qd_array)), &[kept, 5])?,
+        array(py, flatten(forces.iter().copied()), &[forces_kept, 3])?,
+        divergence,
+    ))
+}
+
+/// Integrates the crane under given actuator forces with RK4 (see
+/// ``offshore_crane.integrate.integrate_forces``).
+#[pyfunction]
+#[pyo3(signature = (params, q0, qd0, u, dt, ship=None, payload_force=None, t0=0.0))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_forces<'py>(
+    py: Python<'py>,
+    params: &PyCraneParams,
+    q0: FloatArray<'py>,
+    qd0: FloatArray<'py>,
+    u: FloatArray<'py>,
+    dt: f64,
+    ship: Option<FloatArray<'py>>,
+    payload_force: Option<FloatArray<'py>>,
+    t0: f64,
+) -> PyResult<RunOutput<'py>> {
+    let initial = State::new(vector::<5>("q0", &q0)?, vector::<5>("qd0", &qd0)?);
+    let u: Vec<[f64; 3]> = table("u", &u, None)?;
+    let steps = u.len();
+    let disturbances = OwnedDisturbances::new(
+        sampled("ship", ship.as_ref(), steps)?,
+        sampled("payload_force", payload_force.as_ref(), steps)?,
+    );
+    if !t0.is_finite() {
+        return Err(invalid(format!("t0 = {t0} is not allowed: must be finite")));
+    }
+    let p = params.inner;
+    let forces: Vec<Vector3<f64>> = u.iter().copied().map(Vector3::from).collect();
+    let (states, result) = py.detach(|| {
+        let mut states = vec![initial; steps + 1];
+        let r = open_loop::integrate_forces(
+            &p,
+            dt,
+            t0,
+            &initial,
+            &forces,
+            &disturbances.view(),
+            &mut states,
+        );
+        (states, r)
+    });
+    finish(py, t0, dt, &states, u, result)
+}
+
+/// Integrates the sway while x, y, l follow a reference exactly (see
+/// ``offshore_crane.integrate.integrate_prescribed_motion``).
+#[pyfunction]
+#[pyo3(signature = (params, position, velocity, acceleration, dt, sway0=None, sway_rate0=None, ship=None, payload_force=None, t0=0.0))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_prescribed_motion<'py>(
+    py: Python<'py>,
+    params: &PyCraneParams,
+    position: FloatArray<'py>,
+    velocity: FloatArray<'py>,
+    acceleration: FloatArray<'py>,
+    dt: f64,
+    sway0: Option<FloatArray<'py>>,
+    sway_rate0: Option<FloatArray<'py>>,
+    ship: Option<FloatArray<'py>>,
+    payload_force: Option<FloatArray<'py>>,
+    t0: f64,
+) -> PyResult<RunOutput<'py>> {
+    let position: Vec<[f64; 3]> = table("position", &position, None)?;
+    let samples = position.len();
+    if samples < 3 || samples % 2 == 0 {
+        return Err(invalid(format!(
+            "position has {samples} rows: the reference must be sampled at every half step, 2N + 1 rows for N >= 1 steps"
+        )));
+    }
+    let steps = (samples - 1) / 2;
+    let velocity: Vec<[f64; 3]> = table("velocity", &velocity, Some(samples))?;
+    let acceleration: Vec<[f64; 3]> = table("acceleration", &acceleration, Some(samples))?;
+    let sway0 = sway0
+        .as_ref()
+        .map(|a| vector::<2>("sway0", a))
+        .transpose()?
+        .unwrap_or([0.0; 2]);
+    let sway_rate0 = sway_rate0
+        .as_ref()
+        .map(|a| vector::<2>("sway_rate0", a))
+        .transpose()?
+        .unwrap_or([0.0; 2]);
+    let disturbances = OwnedDisturbances::new(
+        sampled("ship", ship.as_ref(), steps)?,
+        sampled("payload_force", payload_force.as_ref(), steps)?,
+    );
+    if !t0.is_finite() {
+        return Err(invalid(format!("t0 = {t0} is not allowed: must be finite")));
+    }
+    let reference: Vec<ActuatedReference> = position
+        .iter()
+        .zip(&velocity)
+        .zip(&acceleration)
+        .map(|((p, v), a)| ActuatedReference {
+            position: Vector3::from(*p),
+            velocity: Vector3::from(*v),
+            acceleration: Vector3::from(*a),
+        })
+        .collect();
+    let p = params.inner;
+    let (states, forces, result) = py.detach(|| {
+        let mut states = vec![State::at_rest([0.0; 5]); steps + 1];
+        let mut forces = vec![Vector3::zeros(); steps + 1];
+        let r = open_loop::integrate_prescribed_motion(
+            &p,
+            dt,
+            t0,
+            sway0,
+            sway_rate0,
+            &Signal::HalfSteps(&reference),
+            &disturbances.view(),
+            &mut states,
+            &mut forces,
+        );
+        (states, forces, r)
+    });
+    let forces = forces.into_iter().map(Into::into).collect();
+    finish(py, t0, dt, &states, forces, result)
+}

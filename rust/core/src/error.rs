@@ -1,0 +1,200 @@
+//! The one error type of the core. Every variant names the quantity, the value and what
+//! is allowed, so that a message is useful without the source at hand.
+
+use core::fmt;
+
+/// Why an integration stopped early. Carried by [`Error::Diverged`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DivergenceCause {
+    /// The state reached a configuration where the model is singular.
+    Singular {
+        /// The quantity, e.g. `"rope length l"`.
+        name: &'static str,
+        /// Its value there, SI units.
+        value: f64,
+        /// The allowed range, in words.
+        allowed: &'static str,
+    },
+    /// A computed quantity became NaN or infinite.
+    NonFinite {
+        /// Which quantity.
+        name: &'static str,
+    },
+    /// A matrix that must be positive definite was not (numerically).
+    NotPositiveDefinite {
+        /// Which matrix.
+        name: &'static str,
+    },
+}
+
+/// Everything that can go wrong in the core.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Error {
+    /// A parameter is outside its allowed range (non-finite, non-positive, ...).
+    InvalidParameter {
+        /// The parameter, e.g. `"payload_mass"`.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// The allowed range, in words with units.
+        allowed: &'static str,
+    },
+    /// An input vector has a component that is NaN or infinite.
+    NonFiniteInput {
+        /// The input, e.g. `"q"` or `"ship motion"`.
+        name: &'static str,
+        /// The offending component (0-based).
+        component: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// The state is one where the model is singular (rope length <= 0, |theta| at pi/2).
+    SingularState {
+        /// The quantity, e.g. `"rope length l"`.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// A matrix that must be positive definite is not (numerically).
+    NotPositiveDefinite {
+        /// Which matrix.
+        name: &'static str,
+    },
+    /// A result came out NaN or infinite although the inputs were finite.
+    NonFiniteResult {
+        /// Which result.
+        name: &'static str,
+    },
+    /// A sampled signal or buffer does not have the length the step count requires.
+    LengthMismatch {
+        /// The signal or buffer.
+        name: &'static str,
+        /// The length required.
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+    /// An integration stopped: the last good state, its time, and why.
+    Diverged {
+        /// Index of the last good step in the output (0 = the initial state).
+        step: usize,
+        /// Time of the last good state, s.
+        time: f64,
+        /// Generalized coordinates there, `[x, y, l, delta, theta]`.
+        q: [f64; 5],
+        /// Generalized velocities there.
+        qd: [f64; 5],
+        /// What went wrong in the step that followed.
+        cause: DivergenceCause,
+    },
+}
+
+impl Error {
+    /// Whether the error is about the caller's input (maps to `ValueError` in Python) rather
+    /// than something that happened during an integration (`RuntimeError`).
+    pub fn is_input_error(&self) -> bool {
+        !matches!(self, Error::Diverged { .. })
+    }
+
+    /// Turns an error met while stepping into [`Error::Diverged`] at the last good state.
+    /// Input errors that cannot be caused by the state (bad parameters, lengths) pass through.
+    pub(crate) fn diverged_at(self, step: usize, time: f64, q: [f64; 5], qd: [f64; 5]) -> Error {
+        let cause = match self {
+            Error::SingularState {
+                name,
+                value,
+                allowed,
+            } => DivergenceCause::Singular {
+                name,
+                value,
+                allowed,
+            },
+            Error::NonFiniteInput { name, .. } | Error::NonFiniteResult { name } => {
+                DivergenceCause::NonFinite { name }
+            }
+            Error::NotPositiveDefinite { name } => DivergenceCause::NotPositiveDefinite { name },
+            other => return other,
+        };
+        Error::Diverged {
+            step,
+            time,
+            q,
+            qd,
+            cause,
+        }
+    }
+}
+
+impl fmt::Display for DivergenceCause {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DivergenceCause::Singular {
+                name,
+                value,
+                allowed,
+            } => write!(f, "{name} reached {value:?} ({allowed})"),
+            DivergenceCause::NonFinite { name } => write!(f, "{name} became NaN or infinite"),
+            DivergenceCause::NotPositiveDefinite { name } => {
+                write!(f, "{name} lost positive definiteness")
+            }
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::InvalidParameter {
+                name,
+                value,
+                allowed,
+            } => write!(f, "{name} = {value:?} is not allowed: {allowed}"),
+            Error::NonFiniteInput {
+                name,
+                component,
+                value,
+            } => write!(
+                f,
+                "{name}[{component}] = {value:?} is not allowed: every component must be finite"
+            ),
+            Error::SingularState {
+                name,
+                value,
+                allowed,
+            } => write!(
+                f,
+                "{name} = {value:?} is a singular state of the model: {allowed}"
+            ),
+            Error::NotPositiveDefinite { name } => write!(
+                f,
+                "{name} is not positive definite (the model is singular at this state)"
+            ),
+            Error::NonFiniteResult { name } => write!(
+                f,
+                "{name} came out NaN or infinite from finite inputs (the state is too close to a singularity)"
+            ),
+            Error::LengthMismatch {
+                name,
+                expected,
+                found,
+            } => write!(f, "{name} has {found} samples but {expected} are required"),
+            Error::Diverged {
+                step,
+                time,
+                q,
+                qd,
+                cause,
+            } => write!(
+                f,
+                "simulation diverged after t = {time:?} s (step {step}): {cause}; last good state \
+                 q = [x {:?}, y {:?}, l {:?}, delta {:?}, theta {:?}], qd = [{:?}, {:?}, {:?}, {:?}, {:?}]",
+                q[0], q[1], q[2], q[3], q[4], qd[0], qd[1], qd[2], qd[3], qd[4]
+            ),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for Error {}

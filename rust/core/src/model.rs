@@ -1,0 +1,495 @@
+//! The equations of motion `M(q, t) qdd + h(q, qd, t) = [fx, fy, fl, 0, 0] + J_l^T F`.
+//!
+//! With the Jacobians and bias accelerations of [`crate::kinematics`]:
+//!
+//! ```text
+//! M = m_t J_t^T J_t + m_p J_l^T J_l
+//! h = m_t J_t^T (b_t + g e_z) + m_p J_l^T (b_l + g e_z)
+//! J_t = [c1, c2, 0, 0, 0],   J_l = [c1, c2, n, l n_delta, l n_theta]
+//! ```
+//!
+//! c1, c2 (the drive axes) are orthonormal, so the trolley contributes m_t to M11 and M22
+//! only; n, n_delta, n_theta are mutually orthogonal, which gives the paper's sparsity:
+//! M12 = M34 = M35 = M45 = 0 and the diagonal sway block M22 = diag(m_p l^2 cos^2 theta,
+//! m_p l^2). `tools/derive_model.py` derives the same M and h from the Lagrangian of eqs.
+//! (4)-(5) symbolically, and `tests/test_derivation.py` checks the two agree.
+//!
+//! Partition q = [q_a; q_u] with q_a = [x, y, l] and q_u = [delta, theta]:
+//!
+//! ```text
+//! [A   B] [qdd_a]   [h_a]   [u + Q_a]
+//! [B^T D] [qdd_u] + [h_u] = [    Q_u]
+//! ```
+//!
+//! D is diagonal, so the solve eliminates qdd_u with the Schur complement
+//! `Mbar = A - B D^-1 B^T` (eq. 10 of the paper) and a 3x3 `L D L^T` factorization; no
+//! general inverse is formed.
+
+use crate::error::Error;
+use crate::kinematics::{Kinematics, RailFrame, RopeGeometry};
+use crate::params::CraneParams;
+use crate::ship::{ShipKinematics, ShipMotion};
+use crate::state::{check_finite, State, Vector5};
+use nalgebra::{Matrix3, Matrix3x5, SMatrix, Vector2, Vector3};
+
+/// A 5x5 matrix over the generalized coordinates.
+pub type Matrix5 = SMatrix<f64, 5, 5>;
+
+/// |cos(theta)| below this is treated as theta = +-pi/2, where M22 loses rank.
+pub const MIN_COS_THETA: f64 = 1e-6;
+
+/// The quantities of eq. (10): `Mbar(q) qdd_a + hbar(q, qd, t) = u` once the sway
+/// accelerations are eliminated with eq. (9) (external payload forces excluded: a controller
+/// does not know them).
+///
+/// `hbar = h_a - B D^-1 h_u` is the paper's `Cbar_1 qd_a + Cbar_2 qd_u + Gbar` in one vector
+/// (the split into C and G is not unique; their sum is).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatedDynamics {
+    /// Mbar = M11 - M12 M22^-1 M21, kg (symmetric positive definite).
+    pub mbar: Matrix3<f64>,
+    /// hbar = Cbar_1 qd_a + Cbar_2 qd_u + Gbar, N.
+    pub hbar: Vector3<f64>,
+}
+
+/// M, h and the payload Jacobian at one state, ready to be solved.
+///
+/// M is kept as its independent non-zero entries (the sparsity of the derivation, see the
+/// module docs); [`EquationsOfMotion::mass`] assembles the full matrix.
+#[derive(Clone, Copy, Debug)]
+pub struct EquationsOfMotion {
+    /// m11 = m22 = m_t + m_p.
+    m11: f64,
+    m13: f64,
+    m23: f64,
+    /// m33 = m_p.
+    m33: f64,
+    m14: f64,
+    m15: f64,
+    m24: f64,
+    m25: f64,
+    /// m44 = m_p l^2 cos^2 theta.
+    m44: f64,
+    /// m55 = m_p l^2.
+    m55: f64,
+    /// h(q, qd, t) = C qd + G.
+    bias: Vector5,
+    /// J_l = d p_l / d q = [c1, c2, n, l n_delta, l n_theta].
+    payload_jacobian: Matrix3x5<f64>,
+}
+
+/// Solves `m x = b` for a symmetric positive definite 3x3 `m` (here Mbar) by `L D L^T`.
+///
+/// `m = L D L^T` with unit lower-triangular L and D = diag(d1, d2, d3): no square roots, and
+/// the only divisions are the three pivot reciprocals (they sit on the critical path of a
+/// step, which is why this is written out rather than taken from a general Cholesky). A
+/// pivot that is not positive means `m` is not positive definite.
+#[inline]
+fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
+    let not_pd = Error::NotPositiveDefinite { name: "Mbar" };
+    let [[m11, m21, m31], [_, m22, m32], [_, _, m33]] = m.data.0;
+    // Pivots must be > 0 (a NaN pivot fails the comparison too).
+    let positive = |d: f64| if d > 0.0 { Ok(1.0 / d) } else { Err(not_pd) };
+    let inv1 = positive(m11)?;
+    let (l21, l31) = (m21 * inv1, m31 * inv1);
+    let d2 = m22 - l21 * m21;
+    let inv2 = positive(d2)?;
+    let l32 = (m32 - l31 * m21) * inv2;
+    let inv3 = positive(m33 - l31 * m31 - l32 * l32 * d2)?;
+    // L y = b, D z = y, L^T x = z.
+    let y2 = b.y - l21 * b.x;
+    let y3 = b.z - l31 * b.x - l32 * y2;
+    let x3 = y3 * inv3;
+    let x2 = y2 * inv2 - l32 * x3;
+    let x1 = b.x * inv1 - l21 * x2 - l31 * x3;
+    Ok(Vector3::new(x1, x2, x3))
+}
+
+/// Rejects the configurations where the model is singular: l <= 0 (or NaN), and |theta|
+/// at pi/2, where `cos_theta` vanishes.
+#[inline]
+fn check_configuration(l: f64, theta: f64, cos_theta: f64) -> Result<(), Error> {
+    if l.is_nan() || l <= 0.0 {
+        return Err(Error::SingularState {
+            name: "rope length l",
+            value: l,
+            allowed: "must be > 0 m",
+        });
+    }
+    if cos_theta.is_nan() || cos_theta.abs() < MIN_COS_THETA {
+        return Err(Error::SingularState {
+            name: "longitudinal sway theta",
+            value: theta,
+            allowed: "|theta| must stay below pi/2 rad, where M22 = diag(m_p l^2 cos^2 theta, m_p l^2) loses rank",
+        });
+    }
+    Ok(())
+}
+
+/// Positions and velocities at a validated, non-singular state.
+fn checked_kinematics(
+    params: &CraneParams,
+    state: &State,
+    ship: &ShipMotion,
+) -> Result<Kinematics, Error> {
+    state.validate()?;
+    ship.validate()?;
+    let kin = Kinematics::new(params, state, &ShipKinematics::new(ship));
+    let [_, _, l, _, theta] = state.q_array();
+    check_configuration(l, theta, kin.cos_theta)?;
+    Ok(kin)
+}
+
+impl EquationsOfMotion {
+    /// Assembles M and h at `state` on a ship moving as `ship`, after checking that both are
+    /// finite and the state is not singular.
+    pub fn new(params: &CraneParams, state: &State, ship: &ShipMotion) -> Result<Self, Error> {
+        state.validate()?;
+        ship.validate()?;
+        Self::on_rail(
+            params,
+            state,
+            &RailFrame::new(params, &ShipKinematics::new(ship)),
+        )
+    }
+
+    /// As [`EquationsOfMotion::new`] for a ship-motion sample already turned into a
+    /// [`RailFrame`] (the integrators do this once per sample, not once per RK4 stage).
+    ///
+    /// Only the singular configurations are checked here, not finiteness: a NaN in the
+    /// state propagates into qdd, which [`EquationsOfMotion::solve`] rejects.
+    #[inline]
+    pub fn on_rail(params: &CraneParams, state: &State, rail: &RailFrame) -> Result<Self, Error> {
+        let [x, y, l, delta, theta] = state.q_array();
+        let [dx, dy, dl, ddelta, dtheta] = state.qd_array();
+        let rope = RopeGeometry::new(delta, theta);
+        check_configuration(l, theta, rope.cos_theta)?;
+        let (m_t, m_p) = (params.trolley_mass(), params.payload_mass());
+        let (c1, c2, n) = (rail.gantry_axis, rail.trolley_axis, rope.direction);
+        let lnd = rope.d_delta * l;
+        let lnt = rope.d_theta * l;
+
+        // M: m_t J_t^T J_t + m_p J_l^T J_l (|c1| = |c2| = |n| = |n_theta| = 1,
+        // |n_delta| = cos theta, c1.c2 = 0, n.n_delta = n.n_theta = n_delta.n_theta = 0).
+        let m55 = m_p * l * l;
+        // h: the masses' accelerations at qdd = 0 plus gravity, through the Jacobians.
+        let a_t = rail.trolley_acceleration(x, y, dx, dy);
+        let a_l = a_t
+            + rope.rate(ddelta, dtheta) * (2.0 * dl)
+            + rope.bias_acceleration(ddelta, dtheta) * l;
+        let f_l = a_l * m_p;
+        let f_both = a_t * m_t + f_l;
+        let bias = Vector5::new(
+            c1.dot(&f_both),
+            c2.dot(&f_both),
+            n.dot(&f_l),
+            lnd.dot(&f_l),
+            lnt.dot(&f_l),
+        );
+        Ok(EquationsOfMotion {
+            m11: m_t + m_p,
+            m13: m_p * c1.dot(&n),
+            m23: m_p * c2.dot(&n),
+            m33: m_p,
+            m14: m_p * c1.dot(&lnd),
+            m15: m_p * c1.dot(&lnt),
+            m24: m_p * c2.dot(&lnd),
+            m25: m_p * c2.dot(&lnt),
+            m44: m55 * rope.cos_theta * rope.cos_theta,
+            m55,
+            bias,
+            payload_jacobian: Matrix3x5::from_columns(&[c1, c2, n, lnd, lnt]),
+        })
+    }
+
+    /// The full mass matrix M(q, t).
+    pub fn mass(&self) -> Matrix5 {
+        let e = self;
+        #[rustfmt::skip]
+        let m = Matrix5::new(
+            e.m11, 0.0,   e.m13, e.m14, e.m15,
+            0.0,   e.m11, e.m23, e.m24, e.m25,
+            e.m13, e.m23, e.m33, 0.0,   0.0,
+            e.m14, e.m24, 0.0,   e.m44, 0.0,
+            e.m15, e.m25, 0.0,   0.0,   e.m55,
+        );
+        m
+    }
+
+    /// h(q, qd, t) = C qd + G.
+    pub fn bias(&self) -> Vector5 {
+        self.bias
+    }
+
+    /// The generalized force J_l^T F of a force F (N, inertial frame) on the payload.
+    #[inline]
+    pub fn generalized_force(&self, force: &Vector3<f64>) -> Vector5 {
+        self.payload_jacobian.tr_mul(force)
+    }
+
+    /// B D^-1 as its four non-zero entries, and D^-1: the factors that eliminate the sway.
+    #[inline]
+    fn coupling_over_sway(&self) -> ([f64; 4], [f64; 2]) {
+        let (inv4, inv5) = (1.0 / self.m44, 1.0 / self.m55);
+        (
+            [
+                self.m14 * inv4,
+                self.m15 * inv5,
+                self.m24 * inv4,
+                self.m25 * inv5,
+            ],
+            [inv4, inv5],
+        )
+    }
+
+    /// Mbar = A - B D^-1 B^T, written out: B's l row is zero, so only the x-y block changes.
+    #[inline]
+    fn schur_complement(&self, b_dinv: &[f64; 4]) -> Matrix3<f64> {
+        let [k14, k15, k24, k25] = *b_dinv;
+        let m11 = self.m11 - (k14 * self.m14 + k15 * self.m15);
+        let m12 = -(k14 * self.m24 + k15 * self.m25);
+        let m22 = self.m11 - (k24 * self.m24 + k25 * self.m25);
+        #[rustfmt::skip]
+        let mbar = Matrix3::new(
+            m11,      m12,      self.m13,
+            m12,      m22,      self.m23,
+            self.m13, self.m23, self.m33,
+        );
+        mbar
+    }
+
+    /// qdd from `M qdd = rhs` through the Schur complement of the diagonal sway block:
+    /// `Mbar qdd_a = r_a - B D^-1 r_u`, then `qdd_u = D^-1 (r_u - B^T qdd_a)`.
+    #[inline]
+    pub fn solve(&self, rhs: &Vector5) -> Result<Vector5, Error> {
+        let (b_dinv, [inv4, inv5]) = self.coupling_over_sway();
+        let [k14, k15, k24, k25] = b_dinv;
+        let [r1, r2, r3, r4, r5]: [f64; 5] = (*rhs).into();
+        let reduced = Vector3::new(r1 - k14 * r4 - k15 * r5, r2 - k24 * r4 - k25 * r5, r3);
+        let qdd_a = solve_spd3(&self.schur_complement(&b_dinv), &reduced)?;
+        let qdd4 = (r4 - self.m14 * qdd_a.x - self.m24 * qdd_a.y) * inv4;
+        let qdd5 = (r5 - self.m15 * qdd_a.x - self.m25 * qdd_a.y) * inv5;
+        let qdd = Vector5::new(qdd_a.x, qdd_a.y, qdd_a.z, qdd4, qdd5);
+        check_finite("qdd", qdd.as_slice()).map_err(|_| Error::NonFiniteResult { name: "qdd" })?;
+        Ok(qdd)
+    }
+
+    /// qdd for actuator forces `u = [fx, fy, fl]` and a force `payload_force` (N, inertial
+    /// frame) on the payload.
+    #[inline]
+    pub fn accelerations(
+        &self,
+        u: &Vector3<f64>,
+        payload_force: &Vector3<f64>,
+    ) -> Result<Vector5, Error> {
+        let q_ext = self.generalized_force(payload_force);
+        let rhs = Vector5::new(u.x, u.y, u.z, 0.0, 0.0) + q_ext - self.bias;
+        self.solve(&rhs)
+    }
+
+    /// Sway accelerations (eq. 9) when the actuated axes move with `qdd_a`:
+    /// `qdd_u = D^-1 (Q_u - h_u - B^T qdd_a)`, and the actuator forces that motion takes,
+    /// `u = A qdd_a + B qdd_u + h_a - Q_a`.
+    pub fn sway_response(
+        &self,
+        qdd_a: &Vector3<f64>,
+        payload_force: &Vector3<f64>,
+    ) -> Result<(Vector2<f64>, Vector3<f64>), Error> {
+        let [f1, f2, f3, f4, f5]: [f64; 5] =
+            (self.generalized_force(payload_force) - self.bias).into();
+        let (ax, ay, al) = (qdd_a.x, qdd_a.y, qdd_a.z);
+        let qdd4 = (f4 - self.m14 * ax - self.m24 * ay) / self.m44;
+        let qdd5 = (f5 - self.m15 * ax - self.m25 * ay) / self.m55;
+        let u = Vector3::new(
+            self.m11 * ax + self.m13 * al + self.m14 * qdd4 + self.m15 * qdd5 - f1,
+            self.m11 * ay + self.m23 * al + self.m24 * qdd4 + self.m25 * qdd5 - f2,
+            self.m13 * ax + self.m23 * ay + self.m33 * al - f3,
+        );
+        let qdd_u = Vector2::new(qdd4, qdd5);
+        check_finite("sway accelerations", qdd_u.as_slice())
+            .and_then(|()| check_finite("actuator forces", u.as_slice()))
+            .map_err(|_| Error::NonFiniteResult {
+                name: "sway accelerations",
+            })?;
+        Ok((qdd_u, u))
+    }
+
+    /// Mbar and hbar of eq. (10).
+    pub fn actuated(&self) -> ActuatedDynamics {
+        let (b_dinv, _) = self.coupling_over_sway();
+        let [k14, k15, k24, k25] = b_dinv;
+        let h = &self.bias;
+        ActuatedDynamics {
+            mbar: self.schur_complement(&b_dinv),
+            hbar: Vector3::new(
+                h[0] - k14 * h[3] - k15 * h[4],
+                h[1] - k24 * h[3] - k25 * h[4],
+                h[2],
+            ),
+        }
+    }
+}
+
+/// qdd for forces `u`, ship motion and a payload force: the whole model in one call.
+pub fn accelerations(
+    params: &CraneParams,
+    state: &State,
+    u: &Vector3<f64>,
+    ship: &ShipMotion,
+    payload_force: &Vector3<f64>,
+) -> Result<Vector5, Error> {
+    check_finite("u", u.as_slice())?;
+    check_finite("payload force", payload_force.as_slice())?;
+    EquationsOfMotion::new(params, state, ship)?.accelerations(u, payload_force)
+}
+
+/// Mechanical energy T + V in the inertial frame, J (eqs. 4 and 5; V = 0 at the inertial
+/// origin, i.e. V = g (m_t p_tz + m_p p_lz)).
+pub fn energy(params: &CraneParams, state: &State, ship: &ShipMotion) -> Result<f64, Error> {
+    let kin = checked_kinematics(params, state, ship)?;
+    let (m_t, m_p, g) = (
+        params.trolley_mass(),
+        params.payload_mass(),
+        params.gravity(),
+    );
+    let kinetic = 0.5 * m_t * kin.trolley_velocity.norm_squared()
+        + 0.5 * m_p * kin.payload_velocity.norm_squared();
+    let potential = g * (m_t * kin.trolley_position.z + m_p * kin.payload_position.z);
+    Ok(kinetic + potential)
+}
+
+/// The payload's position and velocity in the inertial frame, m and m/s.
+pub fn payload_motion(
+    params: &CraneParams,
+    state: &State,
+    ship: &ShipMotion,
+) -> Result<(Vector3<f64>, Vector3<f64>), Error> {
+    state.validate()?;
+    ship.validate()?;
+    let kin = Kinematics::new(params, state, &ShipKinematics::new(ship));
+    Ok((kin.payload_position, kin.payload_velocity))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample_state() -> State {
+        State::new([1.2, -0.7, 8.5, 0.13, -0.21], [0.3, -0.4, 0.2, 0.05, -0.08])
+    }
+
+    fn sample_ship() -> ShipMotion {
+        ShipMotion::from_array([0.4, -0.2, 0.3, 0.05, -0.03, 0.02, -0.04, 0.025, -0.015])
+    }
+
+    #[test]
+    fn mass_matrix_is_symmetric_positive_definite() {
+        let eom =
+            EquationsOfMotion::new(&CraneParams::PAPER, &sample_state(), &sample_ship()).unwrap();
+        assert_eq!(eom.mass(), eom.mass().transpose());
+        assert!(eom.mass().cholesky().is_some());
+    }
+
+    #[test]
+    fn solve_matches_a_dense_lu_solve() {
+        let eom =
+            EquationsOfMotion::new(&CraneParams::PAPER, &sample_state(), &sample_ship()).unwrap();
+        let rhs = Vector5::new(1e4, -2e4, -1.9e5, 3e3, -1e3);
+        let qdd = eom.solve(&rhs).unwrap();
+        let dense = eom.mass().lu().solve(&rhs).unwrap();
+        assert!((qdd - dense).norm() < 1e-12 * dense.norm());
+    }
+
+    #[test]
+    fn actuated_dynamics_reproduce_the_full_solve() {
+        // Mbar qdd_a + hbar = u must give the same qdd_a as the full model without F.
+        let eom =
+            EquationsOfMotion::new(&CraneParams::PAPER, &sample_state(), &sample_ship()).unwrap();
+        let u = Vector3::new(5e3, -8e3, -2.1e5);
+        let qdd = eom.accelerations(&u, &Vector3::zeros()).unwrap();
+        let act = eom.actuated();
+        let residual = act.mbar * Vector3::new(qdd[0], qdd[1], qdd[2]) + act.hbar - u;
+        assert!(residual.norm() < 1e-9 * u.norm(), "{residual}");
+    }
+
+    #[test]
+    fn hanging_load_is_held_by_minus_mp_g() {
+        // Still water, at rest: l'' = 0 needs fl = -m_p g (the rope pulls up).
+        let p = CraneParams::PAPER;
+        let s = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
+        let u = Vector3::new(0.0, 0.0, -p.payload_mass() * p.gravity());
+        let qdd = accelerations(&p, &s, &u, &ShipMotion::STILL, &Vector3::zeros()).unwrap();
+        assert!(qdd.norm() < 1e-12, "{qdd}");
+    }
+
+    #[test]
+    fn positive_sway_angles_move_the_load_as_documented() {
+        let p = CraneParams::PAPER;
+        let (hang, _) = payload_motion(
+            &p,
+            &State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]),
+            &ShipMotion::STILL,
+        )
+        .unwrap();
+        let (d, _) = payload_motion(
+            &p,
+            &State::at_rest([0.0, 0.0, 10.0, 0.1, 0.0]),
+            &ShipMotion::STILL,
+        )
+        .unwrap();
+        let (t, _) = payload_motion(
+            &p,
+            &State::at_rest([0.0, 0.0, 10.0, 0.0, 0.1]),
+            &ShipMotion::STILL,
+        )
+        .unwrap();
+        assert!(d.x < hang.x && (d.y - hang.y).abs() < 1e-15);
+        assert!(t.y > hang.y && (t.x - hang.x).abs() < 1e-15);
+    }
+
+    #[test]
+    fn singular_states_are_named() {
+        let p = CraneParams::PAPER;
+        let s = State::at_rest([0.0, 0.0, 0.0, 0.0, 0.0]);
+        match EquationsOfMotion::new(&p, &s, &ShipMotion::STILL) {
+            Err(Error::SingularState { name, .. }) => assert_eq!(name, "rope length l"),
+            other => panic!("{other:?}"),
+        }
+        let s = State::at_rest([0.0, 0.0, 5.0, 0.0, core::f64::consts::FRAC_PI_2]);
+        match EquationsOfMotion::new(&p, &s, &ShipMotion::STILL) {
+            Err(Error::SingularState { name, .. }) => assert_eq!(name, "longitudinal sway theta"),
+            other => panic!("{other:?}"),
+        }
+        let s = State::new([0.0, 0.0, 5.0, f64::NAN, 0.0], [0.0; 5]);
+        assert!(matches!(
+            EquationsOfMotion::new(&p, &s, &ShipMotion::STILL),
+            Err(Error::NonFiniteInput {
+                name: "q",
+                component: 3,
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn generalized_force_is_virtual_work() {
+        // F . (p_l(q + eps dq) - p_l(q - eps dq)) / 2 eps = (J^T F) . dq.
+        let p = CraneParams::PAPER;
+        let s = sample_state();
+        let ship = sample_ship();
+        let f = Vector3::new(300.0, -1200.0, 450.0);
+        let eom = EquationsOfMotion::new(&p, &s, &ship).unwrap();
+        let q_gen = eom.generalized_force(&f);
+        let dq = Vector5::new(0.3, -0.2, 0.5, 0.7, -0.4);
+        let eps = 1e-6;
+        let at = |sign: f64| {
+            let shifted = State {
+                q: s.q + dq * (sign * eps),
+                qd: s.qd,
+            };
+            payload_motion(&p, &shifted, &ship).unwrap().0
+        };
+        let work = f.dot(&((at(1.0) - at(-1.0)) / (2.0 * eps)));
+        assert!((work - q_gen.dot(&dq)).abs() < 1e-6 * work.abs().max(1.0));
+    }
+}

@@ -1,0 +1,16 @@
+"""The type stubs of the extension agree with what it exports (mypy.stubtest)."""
+
+import subprocess
+import sys
+
+import pytest
+
+
+def test_core_stub_matches_the_extension():
+    pytest.importorskip("mypy")
+    result = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "offshore_crane._core", "--ignore-missing-stub"],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
