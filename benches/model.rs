@@ -9,7 +9,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
-use offshore_crane_core::integrate::{rk4_step, to_state, to_vector};
+use offshore_crane_core::integrate::rk4_step;
 use offshore_crane_core::kinematics::RailFrame;
 use offshore_crane_core::model::EquationsOfMotion;
 use offshore_crane_core::open_loop::{integrate_forces, Disturbances};
@@ -42,8 +42,7 @@ fn benches(c: &mut Criterion) {
     c.bench_function("model evaluation (M, h, solve)", |b| {
         b.iter(|| {
             let eom =
-                EquationsOfMotion::new(black_box(&params), black_box(&state), black_box(&ship))
-                    .unwrap();
+                EquationsOfMotion::new(black_box(&params), black_box(&state), black_box(&ship)).unwrap();
             black_box(eom.accelerations(black_box(&u), black_box(&force)).unwrap())
         })
     });
@@ -53,23 +52,18 @@ fn benches(c: &mut Criterion) {
     // per step), then four stage evaluations.
     let samples = [ship_at(1.3), ship_at(1.3005), ship_at(1.301)];
     c.bench_function("rk4 step", |b| {
-        let y = to_vector(&state);
         let start = RailFrame::new(&params, &ShipKinematics::new(&samples[0]));
         b.iter(|| {
-            let rails = [
-                start,
-                RailFrame::new(&params, &ShipKinematics::new(black_box(&samples[1]))),
-                RailFrame::new(&params, &ShipKinematics::new(black_box(&samples[2]))),
-            ];
-            let next = rk4_step(1e-3, black_box(&y), |stage, v| {
-                let s = to_state(v);
-                let rail = rails.get(stage).copied().unwrap_or(start);
-                let qdd =
-                    EquationsOfMotion::on_rail(&params, &s, &rail)?.accelerations(&u, &force)?;
-                let mut dy = *v;
-                dy.fixed_rows_mut::<5>(0).copy_from(&s.qd);
-                dy.fixed_rows_mut::<5>(5).copy_from(&qdd);
-                Ok(dy)
+            let mid = RailFrame::new(&params, &ShipKinematics::new(black_box(&samples[1])));
+            let end = RailFrame::new(&params, &ShipKinematics::new(black_box(&samples[2])));
+            let next = rk4_step(1e-3, black_box(&state), |stage, v| {
+                let rail = match stage {
+                    0 => &start,
+                    1 => &mid,
+                    _ => &end,
+                };
+                let qdd = EquationsOfMotion::on_rail(&params, v, rail)?.accelerations(&u, &force)?;
+                Ok(State { q: v.qd, qd: qdd })
             });
             black_box(next.unwrap())
         })
@@ -77,9 +71,7 @@ fn benches(c: &mut Criterion) {
 
     let steps = 60_000;
     let dt = 1e-3;
-    let ship_samples: Vec<ShipMotion> = (0..=2 * steps)
-        .map(|i| ship_at(i as f64 * dt / 2.0))
-        .collect();
+    let ship_samples: Vec<ShipMotion> = (0..=2 * steps).map(|i| ship_at(i as f64 * dt / 2.0)).collect();
     let forces = vec![u; steps];
     let mut out = vec![state; steps + 1];
     let disturbances = Disturbances {

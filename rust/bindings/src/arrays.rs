@@ -57,9 +57,7 @@ pub(crate) fn table<const K: usize>(
 ) -> PyResult<Vec<[f64; K]>> {
     let r = rows::<K>(name, array)?;
     if !r.batched {
-        return Err(invalid(format!(
-            "{name} must have shape (N, {K}); got ({K},)"
-        )));
+        return Err(invalid(format!("{name} must have shape (N, {K}); got ({K},)")));
     }
     match expected {
         Some(n) if n != r.len() => Err(invalid(format!(
@@ -106,11 +104,7 @@ pub(crate) fn check_broadcast<const K: usize>(
 }
 
 /// A float array of shape `shape` from row-major values.
-pub(crate) fn array<'py>(
-    py: Python<'py>,
-    values: Vec<f64>,
-    shape: &[usize],
-) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn array<'py>(py: Python<'py>, values: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
     let flat = PyArray1::from_vec(py, values);
     Ok(flat.reshape(shape)?.into_any())
 }

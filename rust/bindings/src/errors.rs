@@ -33,13 +33,13 @@ pub(crate) fn to_py(error: Error, context: &str) -> PyErr {
         format!("{context}: {error}")
     };
     match error {
-        Error::SingularState { .. }
-        | Error::NotPositiveDefinite { .. }
-        | Error::NonFiniteResult { .. } => SingularStateError::new_err(message),
+        Error::SingularState { .. } | Error::NotPositiveDefinite { .. } | Error::NonFiniteResult { .. } => {
+            SingularStateError::new_err(message)
+        }
         Error::Diverged { .. } => SimulationDivergedError::new_err(message),
-        Error::InvalidParameter { .. }
-        | Error::NonFiniteInput { .. }
-        | Error::LengthMismatch { .. } => InvalidInputError::new_err(message),
+        Error::InvalidParameter { .. } | Error::NonFiniteInput { .. } | Error::LengthMismatch { .. } => {
+            InvalidInputError::new_err(message)
+        }
     }
 }
 

@@ -18,14 +18,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<params::PyCraneParams>()?;
-    m.add(
-        "InvalidInputError",
-        py.get_type::<errors::InvalidInputError>(),
-    )?;
-    m.add(
-        "SingularStateError",
-        py.get_type::<errors::SingularStateError>(),
-    )?;
+    m.add("InvalidInputError", py.get_type::<errors::InvalidInputError>())?;
+    m.add("SingularStateError", py.get_type::<errors::SingularStateError>())?;
     m.add(
         "SimulationDivergedError",
         py.get_type::<errors::SimulationDivergedError>(),

@@ -53,12 +53,7 @@ impl Batch {
             }
             None => None,
         };
-        Ok(Batch {
-            q,
-            qd,
-            ship,
-            vector,
-        })
+        Ok(Batch { q, qd, ship, vector })
     }
 
     fn len(&self) -> usize {

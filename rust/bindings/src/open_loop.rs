@@ -31,11 +31,7 @@ enum Sampled<const K: usize> {
     HalfSteps(Vec<[f64; K]>),
 }
 
-fn sampled<const K: usize>(
-    name: &str,
-    a: Option<&FloatArray<'_>>,
-    steps: usize,
-) -> PyResult<Sampled<K>> {
+fn sampled<const K: usize>(name: &str, a: Option<&FloatArray<'_>>, steps: usize) -> PyResult<Sampled<K>> {
     let Some(a) = a else {
         return Ok(Sampled::Absent);
     };
@@ -164,15 +160,7 @@ pub(crate) fn integrate_forces<'py>(
     let forces: Vec<Vector3<f64>> = u.iter().copied().map(Vector3::from).collect();
     let (states, result) = py.detach(|| {
         let mut states = vec![initial; steps + 1];
-        let r = open_loop::integrate_forces(
-            &p,
-            dt,
-            t0,
-            &initial,
-            &forces,
-            &disturbances.view(),
-            &mut states,
-        );
+        let r = open_loop::integrate_forces(&p, dt, t0, &initial, &forces, &disturbances.view(), &mut states);
         (states, r)
     });
     finish(py, t0, dt, &states, u, result)

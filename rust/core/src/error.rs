@@ -102,15 +102,9 @@ impl Error {
     /// Input errors that cannot be caused by the state (bad parameters, lengths) pass through.
     pub(crate) fn diverged_at(self, step: usize, time: f64, q: [f64; 5], qd: [f64; 5]) -> Error {
         let cause = match self {
-            Error::SingularState {
-                name,
-                value,
-                allowed,
-            } => DivergenceCause::Singular {
-                name,
-                value,
-                allowed,
-            },
+            Error::SingularState { name, value, allowed } => {
+                DivergenceCause::Singular { name, value, allowed }
+            }
             Error::NonFiniteInput { name, .. } | Error::NonFiniteResult { name } => {
                 DivergenceCause::NonFinite { name }
             }
@@ -130,11 +124,9 @@ impl Error {
 impl fmt::Display for DivergenceCause {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            DivergenceCause::Singular {
-                name,
-                value,
-                allowed,
-            } => write!(f, "{name} reached {value:?} ({allowed})"),
+            DivergenceCause::Singular { name, value, allowed } => {
+                write!(f, "{name} reached {value:?} ({allowed})")
+            }
             DivergenceCause::NonFinite { name } => write!(f, "{name} became NaN or infinite"),
             DivergenceCause::NotPositiveDefinite { name } => {
                 write!(f, "{name} lost positive definiteness")
@@ -146,11 +138,9 @@ impl fmt::Display for DivergenceCause {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::InvalidParameter {
-                name,
-                value,
-                allowed,
-            } => write!(f, "{name} = {value:?} is not allowed: {allowed}"),
+            Error::InvalidParameter { name, value, allowed } => {
+                write!(f, "{name} = {value:?} is not allowed: {allowed}")
+            }
             Error::NonFiniteInput {
                 name,
                 component,
@@ -159,11 +149,7 @@ impl fmt::Display for Error {
                 f,
                 "{name}[{component}] = {value:?} is not allowed: every component must be finite"
             ),
-            Error::SingularState {
-                name,
-                value,
-                allowed,
-            } => write!(
+            Error::SingularState { name, value, allowed } => write!(
                 f,
                 "{name} = {value:?} is a singular state of the model: {allowed}"
             ),

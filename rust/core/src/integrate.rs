@@ -13,25 +13,30 @@
 //! half-step offset (0 = t, 1 = t + dt/2, 2 = t + dt) rather than a time.
 
 use crate::error::Error;
-use crate::state::{State, Vector5};
+use crate::state::State;
 use nalgebra::SVector;
 
-/// The plant state as one vector `[q; qd]`.
-pub type PlantVector = SVector<f64, 10>;
-
-/// `[q; qd]` from a [`State`].
-pub fn to_vector(state: &State) -> PlantVector {
-    let mut y = PlantVector::zeros();
-    y.fixed_rows_mut::<5>(0).copy_from(&state.q);
-    y.fixed_rows_mut::<5>(5).copy_from(&state.qd);
-    y
+/// A state RK4 can integrate: it can be advanced along a derivative of the same shape.
+pub trait OdeState: Copy {
+    /// `self + h k`.
+    fn add_scaled(&self, k: &Self, h: f64) -> Self;
 }
 
-/// A [`State`] from `[q; qd]`.
-pub fn to_state(y: &PlantVector) -> State {
-    State {
-        q: Vector5::from(y.fixed_rows::<5>(0)),
-        qd: Vector5::from(y.fixed_rows::<5>(5)),
+impl<const N: usize> OdeState for SVector<f64, N> {
+    #[inline]
+    fn add_scaled(&self, k: &Self, h: f64) -> Self {
+        self + k * h
+    }
+}
+
+/// The plant state; its derivative is `State { q: qd, qd: qdd }`.
+impl OdeState for State {
+    #[inline]
+    fn add_scaled(&self, k: &Self, h: f64) -> Self {
+        State {
+            q: self.q + k.q * h,
+            qd: self.qd + k.qd * h,
+        }
     }
 }
 
@@ -40,22 +45,24 @@ pub fn check_step(dt: f64) -> Result<f64, Error> {
     crate::params::positive("dt", dt, "the time step must be finite and > 0 s")
 }
 
-/// One RK4 step of `dy/dt = f(stage, y)`, `stage` the half-step offset of the evaluation.
+/// One RK4 step of `dy/dt = f(stage, y)`; `stage` is the half-step offset of the evaluation
+/// (0, 1, 1, 2 for the four stages), so that sampled inputs can be read at the right time.
 #[inline]
-pub fn rk4_step<const N: usize, F>(
-    dt: f64,
-    y: &SVector<f64, N>,
-    mut f: F,
-) -> Result<SVector<f64, N>, Error>
+pub fn rk4_step<S, F>(dt: f64, y: &S, mut f: F) -> Result<S, Error>
 where
-    F: FnMut(usize, &SVector<f64, N>) -> Result<SVector<f64, N>, Error>,
+    S: OdeState,
+    F: FnMut(usize, &S) -> Result<S, Error>,
 {
     let half = 0.5 * dt;
     let k1 = f(0, y)?;
-    let k2 = f(1, &(y + k1 * half))?;
-    let k3 = f(1, &(y + k2 * half))?;
-    let k4 = f(2, &(y + k3 * dt))?;
-    Ok(y + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0))
+    let k2 = f(1, &y.add_scaled(&k1, half))?;
+    let k3 = f(1, &y.add_scaled(&k2, half))?;
+    let k4 = f(2, &y.add_scaled(&k3, dt))?;
+    let sixth = dt / 6.0;
+    Ok(y.add_scaled(&k1, sixth)
+        .add_scaled(&k2, 2.0 * sixth)
+        .add_scaled(&k3, 2.0 * sixth)
+        .add_scaled(&k4, sixth))
 }
 
 #[cfg(test)]
@@ -92,8 +99,20 @@ mod tests {
     }
 
     #[test]
-    fn state_vector_round_trip() {
-        let s = State::new([1.0, 2.0, 3.0, 4.0, 5.0], [6.0, 7.0, 8.0, 9.0, 10.0]);
-        assert_eq!(to_state(&to_vector(&s)), s);
+    fn plant_state_steps_like_a_vector() {
+        // The same linear system integrated as a State and as a 10-vector agrees.
+        let s = State::new([1.0, 2.0, 3.0, 4.0, 5.0], [0.5, -0.5, 0.1, 0.0, 0.2]);
+        let a = rk4_step(0.1, &s, |_, v| Ok(State { q: v.qd, qd: -v.q })).unwrap();
+        let y = nalgebra::SVector::<f64, 10>::from_iterator(s.q.iter().chain(s.qd.iter()).copied());
+        let b = rk4_step(0.1, &y, |_, v| {
+            Ok(nalgebra::SVector::<f64, 10>::from_iterator(
+                v.rows(5, 5)
+                    .iter()
+                    .copied()
+                    .chain(v.rows(0, 5).iter().map(|x| -x)),
+            ))
+        })
+        .unwrap();
+        assert!((a.q - b.rows(0, 5)).norm() < 1e-15 && (a.qd - b.rows(5, 5)).norm() < 1e-15);
     }
 }

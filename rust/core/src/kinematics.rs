@@ -36,51 +36,102 @@ use crate::ship::ShipKinematics;
 use crate::state::State;
 use nalgebra::Vector3;
 
-/// The rope direction n(delta, theta) and its derivatives (`n_tt = -n` is not stored).
+/// The rope direction n(delta, theta) and its derivatives, from the sines and cosines of
+/// the sway angles:
+///
+/// ```text
+/// n       = [-cos t sin d,  sin t, -cos t cos d]    (unit)
+/// n_d     = [-cos t cos d,  0,      cos t sin d]    (|n_d| = cos t)
+/// n_t     = [ sin t sin d,  cos t,  sin t cos d]    (unit)
+/// n_dd    = [ cos t sin d,  0,      cos t cos d],  n_dt = [sin t cos d, 0, -sin t sin d],
+/// n_tt    = -n
+/// ```
+///
+/// n, n_d and n_t are mutually orthogonal. The products with them are written out so that
+/// the zero components cost nothing (`x * 0.0` cannot be folded away in IEEE arithmetic).
 #[derive(Clone, Copy, Debug)]
 pub struct RopeGeometry {
-    /// n: unit vector from trolley to payload.
-    pub direction: Vector3<f64>,
-    /// dn / d delta, of length cos(theta).
-    pub d_delta: Vector3<f64>,
-    /// dn / d theta, a unit vector.
-    pub d_theta: Vector3<f64>,
-    /// d2n / d delta2.
-    pub d_delta_delta: Vector3<f64>,
-    /// d2n / d delta d theta.
-    pub d_delta_theta: Vector3<f64>,
+    sin_delta: f64,
+    cos_delta: f64,
+    sin_theta: f64,
     /// cos(theta); M22 = diag(m_p l^2 cos^2 theta, m_p l^2).
     pub cos_theta: f64,
 }
 
 impl RopeGeometry {
-    /// n and its derivatives at the sway angles `delta`, `theta`.
+    /// The geometry at the sway angles `delta`, `theta`.
     #[inline]
     pub fn new(delta: f64, theta: f64) -> Self {
-        let (sd, cd) = sin_cos(delta);
-        let (st, ct) = sin_cos(theta);
+        let (sin_delta, cos_delta) = sin_cos(delta);
+        let (sin_theta, cos_theta) = sin_cos(theta);
         RopeGeometry {
-            direction: Vector3::new(-ct * sd, st, -ct * cd),
-            d_delta: Vector3::new(-ct * cd, 0.0, ct * sd),
-            d_theta: Vector3::new(st * sd, ct, st * cd),
-            d_delta_delta: Vector3::new(ct * sd, 0.0, ct * cd),
-            d_delta_theta: Vector3::new(st * cd, 0.0, -st * sd),
-            cos_theta: ct,
+            sin_delta,
+            cos_delta,
+            sin_theta,
+            cos_theta,
         }
+    }
+
+    /// n: the unit vector from trolley to payload.
+    #[inline]
+    pub fn direction(&self) -> Vector3<f64> {
+        let (sd, cd, st, ct) = (self.sin_delta, self.cos_delta, self.sin_theta, self.cos_theta);
+        Vector3::new(-ct * sd, st, -ct * cd)
+    }
+
+    /// dn / d delta.
+    #[inline]
+    pub fn d_delta(&self) -> Vector3<f64> {
+        let (sd, cd, ct) = (self.sin_delta, self.cos_delta, self.cos_theta);
+        Vector3::new(-ct * cd, 0.0, ct * sd)
+    }
+
+    /// dn / d theta.
+    #[inline]
+    pub fn d_theta(&self) -> Vector3<f64> {
+        let (sd, cd, st, ct) = (self.sin_delta, self.cos_delta, self.sin_theta, self.cos_theta);
+        Vector3::new(st * sd, ct, st * cd)
+    }
+
+    /// `(n . v, n_d . v, n_t . v)`: v's components along the rope and its two sway directions.
+    #[inline]
+    pub fn project(&self, v: &Vector3<f64>) -> (f64, f64, f64) {
+        let (sd, cd, st, ct) = (self.sin_delta, self.cos_delta, self.sin_theta, self.cos_theta);
+        // n = -cos t (sin d, 0, cos d) + sin t e_y and n_t = sin t (sin d, 0, cos d) + cos t e_y
+        // share the horizontal-plane product.
+        let radial = sd * v.x + cd * v.z;
+        (
+            -ct * radial + st * v.y,
+            ct * (sd * v.z - cd * v.x),
+            st * radial + ct * v.y,
+        )
+    }
+
+    /// The payload's acceleration relative to the trolley with qdd = 0:
+    /// `2 l' dn/dt + l d2n/dt2|qdd=0`, where `dn/dt = n_d delta' + n_t theta'` and
+    /// `d2n/dt2|qdd=0 = n_dd delta'^2 + 2 n_dt delta' theta' - n theta'^2`.
+    #[inline]
+    pub fn relative_acceleration(&self, l: f64, dl: f64, ddelta: f64, dtheta: f64) -> Vector3<f64> {
+        let (sd, cd, st, ct) = (self.sin_delta, self.cos_delta, self.sin_theta, self.cos_theta);
+        let rate = Vector3::new(
+            -ct * cd * ddelta + st * sd * dtheta,
+            ct * dtheta,
+            ct * sd * ddelta + st * cd * dtheta,
+        );
+        let speed2 = ddelta * ddelta + dtheta * dtheta;
+        let cross = 2.0 * ddelta * dtheta;
+        let curvature = Vector3::new(
+            ct * sd * speed2 + st * cd * cross,
+            -st * dtheta * dtheta,
+            ct * cd * speed2 - st * sd * cross,
+        );
+        rate * (2.0 * dl) + curvature * l
     }
 
     /// dn/dt = n_d delta' + n_t theta'.
     #[inline]
     pub fn rate(&self, ddelta: f64, dtheta: f64) -> Vector3<f64> {
-        self.d_delta * ddelta + self.d_theta * dtheta
-    }
-
-    /// d2n/dt2 with the angular accelerations set to zero:
-    /// `n_dd delta'^2 + 2 n_dt delta' theta' - n theta'^2`.
-    #[inline]
-    pub fn bias_acceleration(&self, ddelta: f64, dtheta: f64) -> Vector3<f64> {
-        self.d_delta_delta * (ddelta * ddelta) + self.d_delta_theta * (2.0 * ddelta * dtheta)
-            - self.direction * (dtheta * dtheta)
+        self.d_delta() * ddelta + self.d_theta() * dtheta
     }
 }
 
@@ -169,10 +220,9 @@ impl Kinematics {
         let rho = rot * Vector3::new(x, y, params.height());
         let r_dot = rot * Vector3::new(dx, dy, 0.0);
         let rope = RopeGeometry::new(delta, theta);
-        let n = rope.direction;
+        let n = rope.direction();
         let trolley_position = Vector3::z() * ship.heave + rho;
-        let trolley_velocity =
-            Vector3::z() * ship.heave_rate + ship.angular_velocity.cross(&rho) + r_dot;
+        let trolley_velocity = Vector3::z() * ship.heave_rate + ship.angular_velocity.cross(&rho) + r_dot;
         Kinematics {
             trolley_position,
             trolley_velocity,
@@ -192,14 +242,28 @@ mod tests {
     fn rope_derivatives_match_finite_differences() {
         let (d, t, e) = (0.3, -0.2, 1e-6);
         let g = RopeGeometry::new(d, t);
-        let dn = |dd: f64, dt: f64| RopeGeometry::new(d + dd, t + dt).direction;
-        assert!(((dn(e, 0.0) - dn(-e, 0.0)) / (2.0 * e) - g.d_delta).norm() < 1e-9);
-        assert!(((dn(0.0, e) - dn(0.0, -e)) / (2.0 * e) - g.d_theta).norm() < 1e-9);
-        let nd = |dd: f64, dt: f64| RopeGeometry::new(d + dd, t + dt).d_delta;
-        assert!(((nd(e, 0.0) - nd(-e, 0.0)) / (2.0 * e) - g.d_delta_delta).norm() < 1e-9);
-        assert!(((nd(0.0, e) - nd(0.0, -e)) / (2.0 * e) - g.d_delta_theta).norm() < 1e-9);
-        let nt = |dt: f64| RopeGeometry::new(d, t + dt).d_theta;
-        assert!(((nt(e) - nt(-e)) / (2.0 * e) + g.direction).norm() < 1e-9);
+        let at = |dd: f64, dt: f64| RopeGeometry::new(d + dd, t + dt);
+        let fd_delta = (at(e, 0.0).direction() - at(-e, 0.0).direction()) / (2.0 * e);
+        let fd_theta = (at(0.0, e).direction() - at(0.0, -e).direction()) / (2.0 * e);
+        assert!((fd_delta - g.d_delta()).norm() < 1e-9);
+        assert!((fd_theta - g.d_theta()).norm() < 1e-9);
+        let v = Vector3::new(0.3, -1.2, 0.7);
+        let (a, b, c) = g.project(&v);
+        assert!((a - g.direction().dot(&v)).abs() < 1e-15);
+        assert!((b - g.d_delta().dot(&v)).abs() < 1e-15);
+        assert!((c - g.d_theta().dot(&v)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn relative_acceleration_is_the_second_derivative_of_l_n() {
+        // Along delta(t) = d0 + d1 t, theta(t) = t0 + t1 t, l(t) = l0 + l1 t (no second
+        // derivatives), d2/dt2 (l n) must equal relative_acceleration.
+        let (d0, d1, t0, t1, l0, l1) = (0.2, 0.3, -0.1, 0.25, 8.0, -0.4);
+        let p = |t: f64| RopeGeometry::new(d0 + d1 * t, t0 + t1 * t).direction() * (l0 + l1 * t);
+        let e = 1e-4;
+        let fd = (p(e) - p(0.0) * 2.0 + p(-e)) / (e * e);
+        let exact = RopeGeometry::new(d0, t0).relative_acceleration(l0, l1, d1, t1);
+        assert!((fd - exact).norm() < 1e-6, "{fd} vs {exact}");
     }
 
     #[test]

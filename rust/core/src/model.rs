@@ -30,7 +30,7 @@ use crate::kinematics::{Kinematics, RailFrame, RopeGeometry};
 use crate::params::CraneParams;
 use crate::ship::{ShipKinematics, ShipMotion};
 use crate::state::{check_finite, State, Vector5};
-use nalgebra::{Matrix3, Matrix3x5, SMatrix, Vector2, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector2, Vector3};
 
 /// A 5x5 matrix over the generalized coordinates.
 pub type Matrix5 = SMatrix<f64, 5, 5>;
@@ -74,35 +74,39 @@ pub struct EquationsOfMotion {
     m55: f64,
     /// h(q, qd, t) = C qd + G.
     bias: Vector5,
-    /// J_l = d p_l / d q = [c1, c2, n, l n_delta, l n_theta].
-    payload_jacobian: Matrix3x5<f64>,
+    /// What the payload Jacobian J_l = [c1, c2, n, l n_d, l n_t] is made of.
+    gantry_axis: Vector3<f64>,
+    trolley_axis: Vector3<f64>,
+    rope: RopeGeometry,
+    rope_length: f64,
 }
 
-/// Solves `m x = b` for a symmetric positive definite 3x3 `m` (here Mbar) by `L D L^T`.
+/// Solves `m x = b` for a symmetric positive definite 3x3 `m` (here Mbar).
 ///
-/// `m = L D L^T` with unit lower-triangular L and D = diag(d1, d2, d3): no square roots, and
-/// the only divisions are the three pivot reciprocals (they sit on the critical path of a
-/// step, which is why this is written out rather than taken from a general Cholesky). A
-/// pivot that is not positive means `m` is not positive definite.
+/// With `m = [[a, b, c], [b, d, e], [c, e, f]]`, `x = adj(m) b / det(m)`: the six distinct
+/// cofactors, one determinant and a single division. A factorization (Cholesky, `L D L^T`)
+/// chains three divisions, and at this size their latency, not the arithmetic, sets the cost
+/// of a step. Mbar is well conditioned (at rest it is diag(m_t, m_t, m_p) up to the
+/// l-coupling), so the adjugate loses nothing measurable (the tests compare with an LU
+/// solve). Positive definiteness is checked by Sylvester's criterion: `a > 0`,
+/// `a d - b^2 > 0`, `det > 0`.
 #[inline]
-fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
-    let not_pd = Error::NotPositiveDefinite { name: "Mbar" };
-    let [[m11, m21, m31], [_, m22, m32], [_, _, m33]] = m.data.0;
-    // Pivots must be > 0 (a NaN pivot fails the comparison too).
-    let positive = |d: f64| if d > 0.0 { Ok(1.0 / d) } else { Err(not_pd) };
-    let inv1 = positive(m11)?;
-    let (l21, l31) = (m21 * inv1, m31 * inv1);
-    let d2 = m22 - l21 * m21;
-    let inv2 = positive(d2)?;
-    let l32 = (m32 - l31 * m21) * inv2;
-    let inv3 = positive(m33 - l31 * m31 - l32 * l32 * d2)?;
-    // L y = b, D z = y, L^T x = z.
-    let y2 = b.y - l21 * b.x;
-    let y3 = b.z - l31 * b.x - l32 * y2;
-    let x3 = y3 * inv3;
-    let x2 = y2 * inv2 - l32 * x3;
-    let x1 = b.x * inv1 - l21 * x2 - l31 * x3;
-    Ok(Vector3::new(x1, x2, x3))
+fn solve_spd3(m: &Matrix3<f64>, rhs: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
+    let [[a, b, c], [_, d, e], [_, _, f]] = m.data.0;
+    let (c11, c12, c13) = (d * f - e * e, c * e - b * f, b * e - c * d);
+    let (c22, c23, c33) = (a * f - c * c, b * c - a * e, a * d - b * b);
+    let det = a * c11 + b * c12 + c * c13;
+    // The comparisons are false for NaN too.
+    if !(a > 0.0 && c33 > 0.0 && det > 0.0) {
+        return Err(Error::NotPositiveDefinite { name: "Mbar" });
+    }
+    let inv_det = 1.0 / det;
+    let (r1, r2, r3) = (rhs.x, rhs.y, rhs.z);
+    Ok(Vector3::new(
+        (c11 * r1 + c12 * r2 + c13 * r3) * inv_det,
+        (c12 * r1 + c22 * r2 + c23 * r3) * inv_det,
+        (c13 * r1 + c23 * r2 + c33 * r3) * inv_det,
+    ))
 }
 
 /// Rejects the configurations where the model is singular: l <= 0 (or NaN), and |theta|
@@ -120,18 +124,15 @@ fn check_configuration(l: f64, theta: f64, cos_theta: f64) -> Result<(), Error> 
         return Err(Error::SingularState {
             name: "longitudinal sway theta",
             value: theta,
-            allowed: "|theta| must stay below pi/2 rad, where M22 = diag(m_p l^2 cos^2 theta, m_p l^2) loses rank",
+            allowed:
+                "|theta| must stay below pi/2 rad, where M22 = diag(m_p l^2 cos^2 theta, m_p l^2) loses rank",
         });
     }
     Ok(())
 }
 
 /// Positions and velocities at a validated, non-singular state.
-fn checked_kinematics(
-    params: &CraneParams,
-    state: &State,
-    ship: &ShipMotion,
-) -> Result<Kinematics, Error> {
+fn checked_kinematics(params: &CraneParams, state: &State, ship: &ShipMotion) -> Result<Kinematics, Error> {
     state.validate()?;
     ship.validate()?;
     let kin = Kinematics::new(params, state, &ShipKinematics::new(ship));
@@ -146,11 +147,7 @@ impl EquationsOfMotion {
     pub fn new(params: &CraneParams, state: &State, ship: &ShipMotion) -> Result<Self, Error> {
         state.validate()?;
         ship.validate()?;
-        Self::on_rail(
-            params,
-            state,
-            &RailFrame::new(params, &ShipKinematics::new(ship)),
-        )
+        Self::on_rail(params, state, &RailFrame::new(params, &ShipKinematics::new(ship)))
     }
 
     /// As [`EquationsOfMotion::new`] for a ship-motion sample already turned into a
@@ -165,40 +162,36 @@ impl EquationsOfMotion {
         let rope = RopeGeometry::new(delta, theta);
         check_configuration(l, theta, rope.cos_theta)?;
         let (m_t, m_p) = (params.trolley_mass(), params.payload_mass());
-        let (c1, c2, n) = (rail.gantry_axis, rail.trolley_axis, rope.direction);
-        let lnd = rope.d_delta * l;
-        let lnt = rope.d_theta * l;
+        let (c1, c2) = (rail.gantry_axis, rail.trolley_axis);
 
         // M: m_t J_t^T J_t + m_p J_l^T J_l (|c1| = |c2| = |n| = |n_theta| = 1,
         // |n_delta| = cos theta, c1.c2 = 0, n.n_delta = n.n_theta = n_delta.n_theta = 0).
+        let (c1_n, c1_nd, c1_nt) = rope.project(&c1);
+        let (c2_n, c2_nd, c2_nt) = rope.project(&c2);
         let m55 = m_p * l * l;
+        let mpl = m_p * l;
+
         // h: the masses' accelerations at qdd = 0 plus gravity, through the Jacobians.
         let a_t = rail.trolley_acceleration(x, y, dx, dy);
-        let a_l = a_t
-            + rope.rate(ddelta, dtheta) * (2.0 * dl)
-            + rope.bias_acceleration(ddelta, dtheta) * l;
-        let f_l = a_l * m_p;
+        let f_l = (a_t + rope.relative_acceleration(l, dl, ddelta, dtheta)) * m_p;
         let f_both = a_t * m_t + f_l;
-        let bias = Vector5::new(
-            c1.dot(&f_both),
-            c2.dot(&f_both),
-            n.dot(&f_l),
-            lnd.dot(&f_l),
-            lnt.dot(&f_l),
-        );
+        let (fl_n, fl_nd, fl_nt) = rope.project(&f_l);
         Ok(EquationsOfMotion {
             m11: m_t + m_p,
-            m13: m_p * c1.dot(&n),
-            m23: m_p * c2.dot(&n),
+            m13: m_p * c1_n,
+            m23: m_p * c2_n,
             m33: m_p,
-            m14: m_p * c1.dot(&lnd),
-            m15: m_p * c1.dot(&lnt),
-            m24: m_p * c2.dot(&lnd),
-            m25: m_p * c2.dot(&lnt),
+            m14: mpl * c1_nd,
+            m15: mpl * c1_nt,
+            m24: mpl * c2_nd,
+            m25: mpl * c2_nt,
             m44: m55 * rope.cos_theta * rope.cos_theta,
             m55,
-            bias,
-            payload_jacobian: Matrix3x5::from_columns(&[c1, c2, n, lnd, lnt]),
+            bias: Vector5::new(c1.dot(&f_both), c2.dot(&f_both), fl_n, l * fl_nd, l * fl_nt),
+            gantry_axis: c1,
+            trolley_axis: c2,
+            rope,
+            rope_length: l,
         })
     }
 
@@ -224,7 +217,15 @@ impl EquationsOfMotion {
     /// The generalized force J_l^T F of a force F (N, inertial frame) on the payload.
     #[inline]
     pub fn generalized_force(&self, force: &Vector3<f64>) -> Vector5 {
-        self.payload_jacobian.tr_mul(force)
+        let (f_n, f_nd, f_nt) = self.rope.project(force);
+        let l = self.rope_length;
+        Vector5::new(
+            self.gantry_axis.dot(force),
+            self.trolley_axis.dot(force),
+            f_n,
+            l * f_nd,
+            l * f_nt,
+        )
     }
 
     /// B D^-1 as its four non-zero entries, and D^-1: the factors that eliminate the sway.
@@ -232,12 +233,7 @@ impl EquationsOfMotion {
     fn coupling_over_sway(&self) -> ([f64; 4], [f64; 2]) {
         let (inv4, inv5) = (1.0 / self.m44, 1.0 / self.m55);
         (
-            [
-                self.m14 * inv4,
-                self.m15 * inv5,
-                self.m24 * inv4,
-                self.m25 * inv5,
-            ],
+            [self.m14 * inv4, self.m15 * inv5, self.m24 * inv4, self.m25 * inv5],
             [inv4, inv5],
         )
     }
@@ -277,11 +273,7 @@ impl EquationsOfMotion {
     /// qdd for actuator forces `u = [fx, fy, fl]` and a force `payload_force` (N, inertial
     /// frame) on the payload.
     #[inline]
-    pub fn accelerations(
-        &self,
-        u: &Vector3<f64>,
-        payload_force: &Vector3<f64>,
-    ) -> Result<Vector5, Error> {
+    pub fn accelerations(&self, u: &Vector3<f64>, payload_force: &Vector3<f64>) -> Result<Vector5, Error> {
         let q_ext = self.generalized_force(payload_force);
         let rhs = Vector5::new(u.x, u.y, u.z, 0.0, 0.0) + q_ext - self.bias;
         self.solve(&rhs)
@@ -295,8 +287,7 @@ impl EquationsOfMotion {
         qdd_a: &Vector3<f64>,
         payload_force: &Vector3<f64>,
     ) -> Result<(Vector2<f64>, Vector3<f64>), Error> {
-        let [f1, f2, f3, f4, f5]: [f64; 5] =
-            (self.generalized_force(payload_force) - self.bias).into();
+        let [f1, f2, f3, f4, f5]: [f64; 5] = (self.generalized_force(payload_force) - self.bias).into();
         let (ax, ay, al) = (qdd_a.x, qdd_a.y, qdd_a.z);
         let qdd4 = (f4 - self.m14 * ax - self.m24 * ay) / self.m44;
         let qdd5 = (f5 - self.m15 * ax - self.m25 * ay) / self.m55;
@@ -347,13 +338,9 @@ pub fn accelerations(
 /// origin, i.e. V = g (m_t p_tz + m_p p_lz)).
 pub fn energy(params: &CraneParams, state: &State, ship: &ShipMotion) -> Result<f64, Error> {
     let kin = checked_kinematics(params, state, ship)?;
-    let (m_t, m_p, g) = (
-        params.trolley_mass(),
-        params.payload_mass(),
-        params.gravity(),
-    );
-    let kinetic = 0.5 * m_t * kin.trolley_velocity.norm_squared()
-        + 0.5 * m_p * kin.payload_velocity.norm_squared();
+    let (m_t, m_p, g) = (params.trolley_mass(), params.payload_mass(), params.gravity());
+    let kinetic =
+        0.5 * m_t * kin.trolley_velocity.norm_squared() + 0.5 * m_p * kin.payload_velocity.norm_squared();
     let potential = g * (m_t * kin.trolley_position.z + m_p * kin.payload_position.z);
     Ok(kinetic + potential)
 }
@@ -384,16 +371,14 @@ mod tests {
 
     #[test]
     fn mass_matrix_is_symmetric_positive_definite() {
-        let eom =
-            EquationsOfMotion::new(&CraneParams::PAPER, &sample_state(), &sample_ship()).unwrap();
+        let eom = EquationsOfMotion::new(&CraneParams::PAPER, &sample_state(), &sample_ship()).unwrap();
         assert_eq!(eom.mass(), eom.mass().transpose());
         assert!(eom.mass().cholesky().is_some());
     }
 
     #[test]
     fn solve_matches_a_dense_lu_solve() {
-        let eom =
-            EquationsOfMotion::new(&CraneParams::PAPER, &sample_state(), &sample_ship()).unwrap();
+        let eom = EquationsOfMotion::new(&CraneParams::PAPER, &sample_state(), &sample_ship()).unwrap();
         let rhs = Vector5::new(1e4, -2e4, -1.9e5, 3e3, -1e3);
         let qdd = eom.solve(&rhs).unwrap();
         let dense = eom.mass().lu().solve(&rhs).unwrap();
@@ -403,8 +388,7 @@ mod tests {
     #[test]
     fn actuated_dynamics_reproduce_the_full_solve() {
         // Mbar qdd_a + hbar = u must give the same qdd_a as the full model without F.
-        let eom =
-            EquationsOfMotion::new(&CraneParams::PAPER, &sample_state(), &sample_ship()).unwrap();
+        let eom = EquationsOfMotion::new(&CraneParams::PAPER, &sample_state(), &sample_ship()).unwrap();
         let u = Vector3::new(5e3, -8e3, -2.1e5);
         let qdd = eom.accelerations(&u, &Vector3::zeros()).unwrap();
         let act = eom.actuated();

@@ -12,7 +12,7 @@
 //! [`Error::Diverged`] with the last good step; the buffers hold every state up to it.
 
 use crate::error::Error;
-use crate::integrate::{check_step, rk4_step, to_state, to_vector};
+use crate::integrate::{check_step, rk4_step};
 use crate::kinematics::RailFrame;
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
@@ -49,28 +49,15 @@ impl Disturbances<'_> {
     /// The rail frame and payload force at half-step index `i`.
     pub fn at(&self, params: &CraneParams, i: usize) -> Result<StageInputs, Error> {
         Ok(StageInputs {
-            rail: RailFrame::new(
-                params,
-                &ShipKinematics::new(&self.ship.at("ship motion", i)?),
-            ),
+            rail: RailFrame::new(params, &ShipKinematics::new(&self.ship.at("ship motion", i)?)),
             payload_force: self.payload_force.at("payload force", i)?,
         })
     }
 
-    /// The inputs at the three sample points of step k (start, midpoint, end), reusing the
-    /// end of step k - 1 as the start: the ship's motion is evaluated twice per step, not
-    /// four times.
-    pub fn step(
-        &self,
-        params: &CraneParams,
-        k: usize,
-        start: StageInputs,
-    ) -> Result<[StageInputs; 3], Error> {
-        Ok([
-            start,
-            self.at(params, 2 * k + 1)?,
-            self.at(params, 2 * k + 2)?,
-        ])
+    /// The inputs at the midpoint and the end of step k. The start is the end of step k - 1:
+    /// the ship's motion is evaluated twice per step, not four times.
+    pub fn step(&self, params: &CraneParams, k: usize) -> Result<(StageInputs, StageInputs), Error> {
+        Ok((self.at(params, 2 * k + 1)?, self.at(params, 2 * k + 2)?))
     }
 }
 
@@ -83,13 +70,14 @@ pub struct StageInputs {
     pub payload_force: Vector3<f64>,
 }
 
-/// The inputs of `stage` (0, 1, 2) among a step's three samples.
-pub(crate) fn stage(inputs: &[StageInputs; 3], stage: usize) -> Result<&StageInputs, Error> {
-    inputs.get(stage).ok_or(Error::LengthMismatch {
-        name: "RK4 stage",
-        expected: 3,
-        found: stage + 1,
-    })
+/// The inputs of an RK4 stage from its half-step offset (0, 1 or 2, see [`rk4_step`]).
+#[inline]
+pub(crate) fn stage<'a, T>(offset: usize, start: &'a T, mid: &'a T, end: &'a T) -> &'a T {
+    match offset {
+        0 => start,
+        1 => mid,
+        _ => end,
+    }
 }
 
 fn expect_len(name: &'static str, found: usize, expected: usize) -> Result<(), Error> {
@@ -119,37 +107,31 @@ pub fn integrate_forces(
     let steps = forces.len();
     expect_len("output buffer", out.len(), steps + 1)?;
     disturbances.check(steps)?;
-    forces
-        .iter()
-        .try_for_each(|u| check_finite("u", u.as_slice()))?;
-    let mut start = disturbances.at(params, 0)?;
+    forces.iter().try_for_each(|u| check_finite("u", u.as_slice()))?;
     // Check the initial state once so that a bad one is reported as bad input, not as a
     // divergence.
     initial.validate()?;
+    let mut start = disturbances.at(params, 0)?;
     EquationsOfMotion::on_rail(params, initial, &start.rail)?;
 
-    let mut y = to_vector(initial);
+    let mut y = *initial;
     for (k, (u, slot)) in forces.iter().zip(out.iter_mut()).enumerate() {
-        *slot = to_state(&y);
-        let inputs = disturbances.step(params, k, start)?;
-        start = inputs[2];
-        let stepped = rk4_step(dt, &y, |s, v| {
-            let here = stage(&inputs, s)?;
-            let state = to_state(v);
-            let qdd = EquationsOfMotion::on_rail(params, &state, &here.rail)?
-                .accelerations(u, &here.payload_force)?;
-            let mut dy = *v;
-            dy.fixed_rows_mut::<5>(0).copy_from(&state.qd);
-            dy.fixed_rows_mut::<5>(5).copy_from(&qdd);
-            Ok(dy)
-        });
+        *slot = y;
         let time = t0 + k as f64 * dt;
-        y = stepped
-            .and_then(|next| check_finite("state", next.as_slice()).map(|_| next))
-            .map_err(|e| e.diverged_at(k, time, slot.q_array(), slot.qd_array()))?;
+        let diverged = |e: Error| e.diverged_at(k, time, y.q_array(), y.qd_array());
+        let (mid, end) = disturbances.step(params, k).map_err(diverged)?;
+        y = rk4_step(dt, &y, |s, v| {
+            let here = stage(s, &start, &mid, &end);
+            let qdd =
+                EquationsOfMotion::on_rail(params, v, &here.rail)?.accelerations(u, &here.payload_force)?;
+            Ok(State { q: v.qd, qd: qdd })
+        })
+        .and_then(|next| next.validate().map(|()| next))
+        .map_err(diverged)?;
+        start = end;
     }
     if let Some(last) = out.last_mut() {
-        *last = to_state(&y);
+        *last = y;
     }
     Ok(())
 }
@@ -211,13 +193,13 @@ pub fn integrate_prescribed_motion(
         let last_good = state;
         let time = t0 + k as f64 * dt;
         let diverged = |e: Error| e.diverged_at(k, time, last_good.q_array(), last_good.qd_array());
-        let inputs = disturbances.step(params, k, start).map_err(diverged)?;
-        start = inputs[2];
+        let (mid, end) = disturbances.step(params, k).map_err(diverged)?;
         y = rk4_step(dt, &y, |s, v| {
-            Ok(evaluate(2 * k + s, stage(&inputs, s)?, v)?.1)
+            Ok(evaluate(2 * k + s, stage(s, &start, &mid, &end), v)?.1)
         })
         .and_then(|next| check_finite("sway state", next.as_slice()).map(|_| next))
         .map_err(diverged)?;
+        start = end;
         (state, _, u) = evaluate(2 * k + 2, &start, &y).map_err(diverged)?;
     }
     Ok(())
@@ -271,11 +253,7 @@ mod tests {
         let mut out = [s; 201];
         match integrate_forces(&p, 0.01, 0.0, &s, &forces, &Disturbances::NONE, &mut out) {
             Err(Error::Diverged {
-                step,
-                time,
-                q,
-                cause,
-                ..
+                step, time, q, cause, ..
             }) => {
                 assert!(step > 0 && step < 200);
                 assert!((time - step as f64 * 0.01).abs() < 1e-12);

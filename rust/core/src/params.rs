@@ -13,19 +13,11 @@ pub struct CraneParams {
 }
 
 /// Rejects values that are NaN, infinite or not strictly positive.
-pub(crate) fn positive(
-    name: &'static str,
-    value: f64,
-    allowed: &'static str,
-) -> Result<f64, Error> {
+pub(crate) fn positive(name: &'static str, value: f64, allowed: &'static str) -> Result<f64, Error> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(Error::InvalidParameter {
-            name,
-            value,
-            allowed,
-        })
+        Err(Error::InvalidParameter { name, value, allowed })
     }
 }
 
@@ -47,12 +39,7 @@ impl CraneParams {
     /// * `gravity` g, m/s^2.
     ///
     /// Each must be finite and strictly positive.
-    pub fn new(
-        trolley_mass: f64,
-        payload_mass: f64,
-        height: f64,
-        gravity: f64,
-    ) -> Result<Self, Error> {
+    pub fn new(trolley_mass: f64, payload_mass: f64, height: f64, gravity: f64) -> Result<Self, Error> {
         Ok(CraneParams {
             trolley_mass: positive("trolley_mass", trolley_mass, "must be finite and > 0 kg")?,
             payload_mass: positive("payload_mass", payload_mass, "must be finite and > 0 kg")?,

@@ -45,13 +45,11 @@ impl<T: Copy> Signal<'_, T> {
     pub fn at(&self, name: &'static str, index: usize) -> Result<T, Error> {
         match self {
             Signal::Constant(value) => Ok(*value),
-            Signal::HalfSteps(samples) => {
-                samples.get(index).copied().ok_or(Error::LengthMismatch {
-                    name,
-                    expected: index + 1,
-                    found: samples.len(),
-                })
-            }
+            Signal::HalfSteps(samples) => samples.get(index).copied().ok_or(Error::LengthMismatch {
+                name,
+                expected: index + 1,
+                found: samples.len(),
+            }),
         }
     }
 

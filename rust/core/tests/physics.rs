@@ -14,13 +14,7 @@ use offshore_crane_core::{ActuatedReference, CraneParams, ShipMotion, Signal, St
 
 const PAPER: CraneParams = CraneParams::PAPER;
 
-fn run(
-    start: State,
-    u: Vector3<f64>,
-    dt: f64,
-    steps: usize,
-    disturbances: &Disturbances<'_>,
-) -> Vec<State> {
+fn run(start: State, u: Vector3<f64>, dt: f64, steps: usize, disturbances: &Disturbances<'_>) -> Vec<State> {
     let forces = vec![u; steps];
     let mut out = vec![start; steps + 1];
     integrate_forces(&PAPER, dt, 0.0, &start, &forces, disturbances, &mut out).unwrap();
@@ -50,10 +44,7 @@ fn energy_is_conserved_in_free_motion() {
     // u = 0: nothing holds the rope, the load falls while it swings and drags the crane.
     let start = State::new([0.5, -0.3, 10.0, 0.3, -0.2], [0.1, 0.0, 0.0, 0.05, 0.1]);
     let states = run(start, Vector3::zeros(), 1e-3, 2000, &Disturbances::NONE);
-    assert!(
-        states.last().unwrap().q[2] > 20.0,
-        "the load should have fallen"
-    );
+    assert!(states.last().unwrap().q[2] > 20.0, "the load should have fallen");
     let e0 = energy(&PAPER, &start, &ShipMotion::STILL).unwrap();
     let drift = relative_drift(
         states
@@ -183,13 +174,7 @@ fn pendulum_frequency_with_the_trolley_free_includes_the_trolley_mass() {
     // (l'' ~ g delta^2 / 2) would otherwise shift the period.
     for (sway, axis) in [([1e-4, 0.0], 3), ([0.0, 1e-4], 4)] {
         let start = State::new([0.0, 0.0, l, sway[0], sway[1]], [0.0; 5]);
-        let states = run(
-            start,
-            Vector3::new(0.0, 0.0, fl),
-            dt,
-            steps,
-            &Disturbances::NONE,
-        );
+        let states = run(start, Vector3::new(0.0, 0.0, fl), dt, steps, &Disturbances::NONE);
         let t: Vec<f64> = (0..=steps).map(|k| k as f64 * dt).collect();
         let angle: Vec<f64> = states.iter().map(|s| s.q[axis]).collect();
         let omega2 = PAPER.gravity() * PAPER.total_mass() / (PAPER.trolley_mass() * l);
@@ -292,10 +277,7 @@ fn mass_matrix_is_symmetric_positive_definite_on_random_states() {
             .mass();
         assert_eq!(m, m.transpose());
         let eigen = m.symmetric_eigenvalues();
-        assert!(
-            eigen.iter().all(|&e| e > 0.0),
-            "eigenvalues {eigen} at q = {q:?}"
-        );
+        assert!(eigen.iter().all(|&e| e > 0.0), "eigenvalues {eigen} at q = {q:?}");
     }
 }
 
