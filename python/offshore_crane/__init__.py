@@ -15,12 +15,17 @@ from ._core import (
     SingularStateError,
     __version__,
 )
+from . import control, trajectory
+from ._core import Simulator
+from .control import ASMC, TPPD, TPSMC
 from .integrate import (
     Trajectory,
     half_step_times,
     integrate_forces,
     integrate_prescribed_motion,
 )
+from .simulate import Metrics, Scenario, SimulationResult, simulate, simulate_batch
+from .trajectory import Move
 from .model import (
     SHIP_FIELDS,
     accelerations,
@@ -52,4 +57,16 @@ __all__ = [
     "half_step_times",
     "integrate_forces",
     "integrate_prescribed_motion",
+    "control",
+    "trajectory",
+    "TPSMC",
+    "ASMC",
+    "TPPD",
+    "Move",
+    "Scenario",
+    "SimulationResult",
+    "Metrics",
+    "simulate",
+    "simulate_batch",
+    "Simulator",
 ]

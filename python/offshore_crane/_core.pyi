@@ -88,3 +88,39 @@ def integrate_prescribed_motion(
     payload_force: Optional[ArrayLike] = None,
     t0: float = 0.0,
 ) -> _RunOutput: ...
+
+def run_closed_loop_job(job: dict[str, Any]) -> tuple[Any, ...]: ...
+def run_closed_loop_batch(jobs: list[dict[str, Any]], threads: Optional[int] = None) -> list[tuple[Any, ...]]: ...
+def evaluate_controller(
+    controller: dict[str, Any],
+    model: CraneParams,
+    t: float,
+    q: ArrayLike,
+    qd: ArrayLike,
+    reference: ArrayLike,
+    ship: Optional[ArrayLike] = None,
+    internal: Optional[ArrayLike] = None,
+) -> dict[str, np.ndarray]: ...
+def controller_presets() -> dict[str, dict[str, Any]]: ...
+
+@final
+class Simulator:
+    def __new__(
+        cls,
+        params: CraneParams,
+        dt: float,
+        steps: int,
+        ship: Optional[ArrayLike] = None,
+        payload_force: Optional[ArrayLike] = None,
+        t0: float = 0.0,
+    ) -> Simulator: ...
+    def reset(self, q0: ArrayLike, qd0: ArrayLike) -> None: ...
+    def step(self, u: ArrayLike) -> tuple[float, np.ndarray, np.ndarray]: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def steps_taken(self) -> int: ...
+    @property
+    def q(self) -> np.ndarray: ...
+    @property
+    def qd(self) -> np.ndarray: ...

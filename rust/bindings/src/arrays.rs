@@ -37,15 +37,31 @@ pub(crate) fn rows<const K: usize>(name: &str, array: &FloatArray<'_>) -> PyResu
             )))
         }
     };
-    let flat: Vec<f64> = view.iter().copied().collect();
-    let rows = flat
-        .chunks_exact(K)
-        .map(|c| {
-            let mut row = [0.0; K];
-            row.copy_from_slice(c);
-            row
-        })
-        .collect();
+    let to_row = |values: &mut dyn Iterator<Item = f64>| {
+        let mut row = [0.0; K];
+        for (slot, v) in row.iter_mut().zip(values) {
+            *slot = v;
+        }
+        row
+    };
+    let rows = match view.as_slice() {
+        // C-contiguous: one pass over memory.
+        Some(flat) => flat
+            .chunks_exact(K)
+            .map(|c| to_row(&mut c.iter().copied()))
+            .collect(),
+        // Any other layout: through a 2-D view (iterating an IxDyn view element by element
+        // is an order of magnitude slower).
+        None => {
+            let two = view
+                .to_shape((if batched { view.len() / K } else { 1 }, K))
+                .map_err(|e| invalid(format!("{name}: cannot read the array ({e})")))?;
+            two.rows()
+                .into_iter()
+                .map(|r| to_row(&mut r.iter().copied()))
+                .collect()
+        }
+    };
     Ok(Rows { rows, batched })
 }
 

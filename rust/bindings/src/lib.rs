@@ -5,10 +5,13 @@
 //! physics: every equation lives in `offshore-crane-core`.
 
 mod arrays;
+mod closed_loop;
 mod errors;
 mod model;
 mod open_loop;
 mod params;
+mod presets;
+mod simulator;
 
 use pyo3::prelude::*;
 
@@ -18,6 +21,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<params::PyCraneParams>()?;
+    m.add_class::<simulator::PySimulator>()?;
     m.add("InvalidInputError", py.get_type::<errors::InvalidInputError>())?;
     m.add("SingularStateError", py.get_type::<errors::SingularStateError>())?;
     m.add(
@@ -34,5 +38,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::generalized_force, m)?)?;
     m.add_function(wrap_pyfunction!(open_loop::integrate_forces, m)?)?;
     m.add_function(wrap_pyfunction!(open_loop::integrate_prescribed_motion, m)?)?;
+    m.add_function(wrap_pyfunction!(closed_loop::run_closed_loop_job, m)?)?;
+    m.add_function(wrap_pyfunction!(closed_loop::run_closed_loop_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(closed_loop::evaluate_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(presets::controller_presets, m)?)?;
     Ok(())
 }

@@ -25,13 +25,17 @@ type RunOutput<'py> = (
 );
 
 /// A disturbance argument: None (absent), one row (constant) or 2N + 1 half-step rows.
-enum Sampled<const K: usize> {
+pub(crate) enum Sampled<const K: usize> {
     Absent,
     Constant([f64; K]),
     HalfSteps(Vec<[f64; K]>),
 }
 
-fn sampled<const K: usize>(name: &str, a: Option<&FloatArray<'_>>, steps: usize) -> PyResult<Sampled<K>> {
+pub(crate) fn sampled<const K: usize>(
+    name: &str,
+    a: Option<&FloatArray<'_>>,
+    steps: usize,
+) -> PyResult<Sampled<K>> {
     let Some(a) = a else {
         return Ok(Sampled::Absent);
     };
@@ -50,13 +54,13 @@ fn sampled<const K: usize>(name: &str, a: Option<&FloatArray<'_>>, steps: usize)
 }
 
 /// Owned disturbance samples converted to the core's types.
-struct OwnedDisturbances {
+pub(crate) struct OwnedDisturbances {
     ship: Vec<ShipMotion>,
     force: Vec<Vector3<f64>>,
 }
 
 impl OwnedDisturbances {
-    fn new(ship: Sampled<9>, force: Sampled<3>) -> Self {
+    pub(crate) fn new(ship: Sampled<9>, force: Sampled<3>) -> Self {
         let ship = match ship {
             Sampled::Absent => vec![ShipMotion::STILL],
             Sampled::Constant(s) => vec![ShipMotion::from_array(s)],
@@ -70,7 +74,7 @@ impl OwnedDisturbances {
         OwnedDisturbances { ship, force }
     }
 
-    fn view(&self) -> Disturbances<'_> {
+    pub(crate) fn view(&self) -> Disturbances<'_> {
         fn signal<T: Copy + Default>(v: &[T]) -> Signal<'_, T> {
             match v {
                 [single] => Signal::Constant(*single),
@@ -84,25 +88,23 @@ impl OwnedDisturbances {
     }
 }
 
-fn time_grid(t0: f64, dt: f64, n: usize) -> Vec<f64> {
+pub(crate) fn time_grid(t0: f64, dt: f64, n: usize) -> Vec<f64> {
     (0..n).map(|k| t0 + k as f64 * dt).collect()
 }
 
-fn flatten<const K: usize>(rows: impl Iterator<Item = [f64; K]>) -> Vec<f64> {
+pub(crate) fn flatten<const K: usize>(rows: impl Iterator<Item = [f64; K]>) -> Vec<f64> {
     rows.flat_map(|r| r.into_iter()).collect()
 }
 
-/// The result arrays, cut after `kept` states, and the divergence record.
-fn finish<'py>(
+/// How many of `len` recorded states a run kept, and the divergence record if it stopped
+/// early; input errors become exceptions.
+pub(crate) fn outcome<'py>(
     py: Python<'py>,
-    t0: f64,
-    dt: f64,
-    states: &[State],
-    forces: Vec<[f64; 3]>,
+    len: usize,
     result: Result<(), Error>,
-) -> PyResult<RunOutput<'py>> {
-    let (kept, divergence) = match result {
-        Ok(()) => (states.len(), None),
+) -> PyResult<(usize, Option<Bound<'py, PyDict>>)> {
+    match result {
+        Ok(()) => Ok((len, None)),
         Err(
             e @ Error::Diverged {
                 step, time, q, qd, ..
@@ -114,10 +116,22 @@ fn finish<'py>(
             d.set_item("time", time)?;
             d.set_item("q", q.to_vec())?;
             d.set_item("qd", qd.to_vec())?;
-            (step + 1, Some(d))
+            Ok(((step + 1).min(len), Some(d)))
         }
-        Err(e) => return Err(to_py(e, "")),
-    };
+        Err(e) => Err(to_py(e, "")),
+    }
+}
+
+/// The result arrays, cut after the kept states, and the divergence record.
+fn finish<'py>(
+    py: Python<'py>,
+    t0: f64,
+    dt: f64,
+    states: &[State],
+    forces: Vec<[f64; 3]>,
+    result: Result<(), Error>,
+) -> PyResult<RunOutput<'py>> {
+    let (kept, divergence) = outcome(py, states.len(), result)?;
     let states = states.get(..kept).unwrap_or(states);
     let forces_kept = forces.len().min(kept);
     let forces = forces.get(..forces_kept).unwrap_or(&forces).to_vec();

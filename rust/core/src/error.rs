@@ -100,7 +100,7 @@ impl Error {
 
     /// Turns an error met while stepping into [`Error::Diverged`] at the last good state.
     /// Input errors that cannot be caused by the state (bad parameters, lengths) pass through.
-    pub(crate) fn diverged_at(self, step: usize, time: f64, q: [f64; 5], qd: [f64; 5]) -> Error {
+    pub fn diverged_at(self, step: usize, time: f64, q: [f64; 5], qd: [f64; 5]) -> Error {
         let cause = match self {
             Error::SingularState { name, value, allowed } => {
                 DivergenceCause::Singular { name, value, allowed }

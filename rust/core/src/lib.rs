@@ -22,6 +22,8 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod closed_loop;
+pub mod control;
 pub mod error;
 pub mod integrate;
 pub mod kinematics;

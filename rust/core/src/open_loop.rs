@@ -48,8 +48,10 @@ impl Disturbances<'_> {
 
     /// The rail frame and payload force at half-step index `i`.
     pub fn at(&self, params: &CraneParams, i: usize) -> Result<StageInputs, Error> {
+        let ship = self.ship.at("ship motion", i)?;
         Ok(StageInputs {
-            rail: RailFrame::new(params, &ShipKinematics::new(&self.ship.at("ship motion", i)?)),
+            ship,
+            rail: RailFrame::new(params, &ShipKinematics::new(&ship)),
             payload_force: self.payload_force.at("payload force", i)?,
         })
     }
@@ -64,6 +66,8 @@ impl Disturbances<'_> {
 /// What the dynamics need from the disturbances at one RK4 stage.
 #[derive(Clone, Copy, Debug)]
 pub struct StageInputs {
+    /// The ship's motion (what a motion reference unit would measure).
+    pub ship: ShipMotion,
     /// The ship frame as the crane's rail sees it.
     pub rail: RailFrame,
     /// Force on the payload, N, inertial frame.
@@ -120,20 +124,31 @@ pub fn integrate_forces(
         let time = t0 + k as f64 * dt;
         let diverged = |e: Error| e.diverged_at(k, time, y.q_array(), y.qd_array());
         let (mid, end) = disturbances.step(params, k).map_err(diverged)?;
-        y = rk4_step(dt, &y, |s, v| {
-            let here = stage(s, &start, &mid, &end);
-            let qdd =
-                EquationsOfMotion::on_rail(params, v, &here.rail)?.accelerations(u, &here.payload_force)?;
-            Ok(State { q: v.qd, qd: qdd })
-        })
-        .and_then(|next| next.validate().map(|()| next))
-        .map_err(diverged)?;
+        y = advance(params, dt, &y, u, [&start, &mid, &end]).map_err(diverged)?;
         start = end;
     }
     if let Some(last) = out.last_mut() {
         *last = y;
     }
     Ok(())
+}
+
+/// One RK4 step of the plant under held forces `u`, given the inputs at the step's start,
+/// midpoint and end; the new state is checked to be finite.
+#[inline]
+pub fn advance(
+    params: &CraneParams,
+    dt: f64,
+    state: &State,
+    u: &Vector3<f64>,
+    [start, mid, end]: [&StageInputs; 3],
+) -> Result<State, Error> {
+    rk4_step(dt, state, |s, v| {
+        let here = stage(s, start, mid, end);
+        let qdd = EquationsOfMotion::on_rail(params, v, &here.rail)?.accelerations(u, &here.payload_force)?;
+        Ok(State { q: v.qd, qd: qdd })
+    })
+    .and_then(|next| next.validate().map(|()| next))
 }
 
 /// Integrates the sway angles while `q_a = [x, y, l]` follows `reference` exactly.

@@ -11,7 +11,7 @@ pub type Vector5 = SVector<f64, 5>;
 /// `q = [x, y, l, delta, theta]`: gantry position x (m, along the ship's x_s), trolley
 /// position y (m, along y_s), rope length l (m), lateral sway delta and longitudinal sway
 /// theta (rad, measured in the inertial frame; see `docs/model.md` for their signs).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct State {
     /// q.
     pub q: Vector5,

@@ -9,20 +9,27 @@
 )]
 
 use nalgebra::Vector3;
+use offshore_crane_core::closed_loop::{run_closed_loop, ClosedLoopConfig, ControlTiming, Sample};
+use offshore_crane_core::control::{
+    AdaptiveGainLaw, AdaptiveSlidingMode, SlidingModeGains, TrajectorySlidingMode,
+};
 use offshore_crane_core::open_loop::{integrate_forces, integrate_prescribed_motion, Disturbances};
 use offshore_crane_core::{model, ActuatedReference, CraneParams, ShipMotion, Signal, State};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread, so that tests running in parallel do not count each other's allocations.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
 
 // SAFETY: forwards to the system allocator unchanged; only counts calls.
 #[allow(unsafe_code)]
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -36,9 +43,9 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn allocations_during(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = ALLOCATIONS.with(Cell::get);
     f();
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(Cell::get) - before
 }
 
 fn ship_samples(n: usize, dt: f64) -> Vec<ShipMotion> {
@@ -56,6 +63,14 @@ fn ship_samples(n: usize, dt: f64) -> Vec<ShipMotion> {
             }
         })
         .collect()
+}
+
+#[test]
+fn the_counter_counts() {
+    let n = allocations_during(|| {
+        std::hint::black_box(vec![1u8; 16]);
+    });
+    assert!(n >= 1, "a Vec allocation was not counted");
 }
 
 #[test]
@@ -100,6 +115,48 @@ fn stepping_allocates_nothing() {
         .unwrap();
     });
     assert_eq!(n, 0, "integrate_prescribed_motion allocated {n} times");
+
+    let mut samples = vec![Sample::default(); steps + 1];
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, params).unwrap();
+    let asmc = AdaptiveSlidingMode::new(
+        SlidingModeGains::PAPER.surface,
+        AdaptiveGainLaw::PAPER,
+        0.01,
+        params,
+    )
+    .unwrap();
+    for timing in [ControlTiming::Sampled { every: 2 }, ControlTiming::Continuous] {
+        let config = ClosedLoopConfig {
+            dt,
+            t0: 0.0,
+            timing,
+            motion_reference_unit: true,
+        };
+        let reference = Signal::HalfSteps(&reference);
+        let n = allocations_during(|| {
+            run_closed_loop(
+                &params,
+                &smc,
+                &config,
+                &start,
+                &reference,
+                &disturbances,
+                &mut samples,
+            )
+            .unwrap();
+            run_closed_loop(
+                &params,
+                &asmc,
+                &config,
+                &start,
+                &reference,
+                &disturbances,
+                &mut samples,
+            )
+            .unwrap();
+        });
+        assert_eq!(n, 0, "the closed loop ({timing:?}) allocated {n} times");
+    }
 
     let n = allocations_during(|| {
         let eom = model::EquationsOfMotion::new(&params, &start, &ship[3]).unwrap();

@@ -1,0 +1,106 @@
+//! Criterion benchmarks of the closed loop: TP-SMC and ASMC with the plant's RK4, per step,
+//! and the batch speed-up is measured from Python (`benches/compare.py`).
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use nalgebra::Vector3;
+use offshore_crane_core::closed_loop::{run_closed_loop, ClosedLoopConfig, ControlTiming, Sample};
+use offshore_crane_core::control::{
+    AdaptiveGainLaw, AdaptiveSlidingMode, Controller, ProportionalDerivative, ProportionalDerivativeGains,
+    SlidingModeGains, TrajectorySlidingMode,
+};
+use offshore_crane_core::open_loop::Disturbances;
+use offshore_crane_core::{ActuatedReference, CraneParams, ShipMotion, Signal, State};
+use std::hint::black_box;
+
+const STEPS: usize = 10_000;
+const DT: f64 = 1e-3;
+
+fn reference() -> Vec<ActuatedReference> {
+    (0..=2 * STEPS)
+        .map(|i| {
+            let s = (i as f64 * DT / 2.0 / 15.0).min(1.0);
+            let p = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+            ActuatedReference {
+                position: Vector3::new(5.0 * p, 10.0 * p, 10.0 - 2.0 * p),
+                ..Default::default()
+            }
+        })
+        .collect()
+}
+
+fn ship() -> Vec<ShipMotion> {
+    (0..=2 * STEPS)
+        .map(|i| {
+            let t = i as f64 * DT / 2.0;
+            ShipMotion {
+                heave: 0.4 * (0.8 * t).sin(),
+                heave_rate: 0.32 * (0.8 * t).cos(),
+                heave_acceleration: -0.256 * (0.8 * t).sin(),
+                roll: 0.04 * (0.6 * t).sin(),
+                roll_rate: 0.024 * (0.6 * t).cos(),
+                roll_acceleration: -0.0144 * (0.6 * t).sin(),
+                pitch: 0.02 * (0.7 * t).cos(),
+                pitch_rate: -0.014 * (0.7 * t).sin(),
+                pitch_acceleration: -0.0098 * (0.7 * t).cos(),
+            }
+        })
+        .collect()
+}
+
+fn bench_law<C: Controller>(c: &mut Criterion, name: &str, law: &C, timing: ControlTiming) {
+    let reference = reference();
+    let ship = ship();
+    let disturbances = Disturbances {
+        ship: Signal::HalfSteps(&ship),
+        payload_force: Signal::Constant(Vector3::zeros()),
+    };
+    let config = ClosedLoopConfig {
+        dt: DT,
+        t0: 0.0,
+        timing,
+        motion_reference_unit: true,
+    };
+    let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
+    let mut out = vec![Sample::default(); STEPS + 1];
+    let mut group = c.benchmark_group("closed loop step");
+    group.throughput(Throughput::Elements(STEPS as u64));
+    group.sample_size(30);
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            run_closed_loop(
+                &CraneParams::PAPER,
+                law,
+                &config,
+                black_box(&start),
+                &Signal::HalfSteps(&reference),
+                &disturbances,
+                &mut out,
+            )
+            .unwrap();
+            black_box(out.last().copied())
+        })
+    });
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let p = CraneParams::PAPER;
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap();
+    let asmc =
+        AdaptiveSlidingMode::new(SlidingModeGains::PAPER.surface, AdaptiveGainLaw::PAPER, 0.01, p).unwrap();
+    let pd = ProportionalDerivative::new(ProportionalDerivativeGains::STABLE).unwrap();
+    let sampled = ControlTiming::Sampled { every: 1 };
+    bench_law(c, "TP-SMC + RK4, sampled every step", &smc, sampled);
+    bench_law(c, "TP-SMC + RK4, continuous", &smc, ControlTiming::Continuous);
+    bench_law(c, "ASMC + RK4, sampled every step", &asmc, sampled);
+    bench_law(c, "TP-PD + RK4, sampled every step", &pd, sampled);
+}
+
+criterion_group!(closed_loop, benches);
+criterion_main!(closed_loop);

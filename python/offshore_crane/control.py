@@ -1,0 +1,212 @@
+"""The paper's controllers as configuration: TP-SMC, ASMC and TP-PD.
+
+The control laws themselves run in the Rust core (``rust/core/src/control``); these classes
+hold their gains, validate nothing themselves (the core does, and names the gain), and say
+whether the controller tracks the planned trajectory (TP-SMC, TP-PD) or regulates straight
+to the target (ASMC, "without trajectory planning").
+
+The defaults are the presets compiled into the core: Table 2 of the paper, with the
+corrections and choices of ``docs/control.md``:
+
+* TP-SMC: ``lambda = (1.8, 1.8, 0.8)``, ``k1 = 24``, ``k2 = -24``, ``K = (5000, 9000, 3000)``,
+  ``mu = 0.01`` (Table 2, unchanged).
+* TP-PD: Table 2 with ``k_u1 = -5e5`` instead of ``+5e5``: the printed sign makes the
+  gantry-sway loop unstable on the derived model (:meth:`TPPD.paper` keeps it for the record).
+* ASMC: Table 2's ``gamma``, ``eps`` and the surface, with eq. (35) read as an adaptation rate
+  and the unstated constants (``alpha`` in newtons, sigma, the relaxation time, K(0)) chosen.
+
+Any controller may carry its own ``model`` (the :class:`CraneParams` it believes in); by
+default it uses the plant's.
+
+A controller written in Python is any callable ``f(t, q, qd, reference, ship) -> u`` (see
+:class:`ControllerCallable`); :func:`offshore_crane.simulate` steps the Rust plant for it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any, Optional, Protocol, Union
+
+import numpy as np
+
+from . import _core
+from ._core import CraneParams
+
+__all__ = ["TPSMC", "ASMC", "TPPD", "ControllerCallable", "Controller", "PRESETS"]
+
+PRESETS: dict[str, dict[str, Any]] = _core.controller_presets()
+"""The core's presets by name: ``tp-smc``, ``asmc``, ``tp-pd-paper``, ``tp-pd-stable``."""
+
+
+def _triple(values: Any) -> tuple[float, float, float]:
+    return tuple(float(v) for v in values)  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class TPSMC:
+    """Sliding mode control with trajectory planning, eqs. (20)-(26).
+
+    ``s = e' + lambda e + k e_u``, ``u = Mbar (q_ref'' - lambda e' - k q_u') + hbar - K sat(s, mu)``.
+
+    Parameters
+    ----------
+    lambda_gains : 3 floats, 1/s
+        lambda1, lambda2, lambda3 of the sliding surface (> 0).
+    k1, k2 : float, m/(s rad)
+        Sway coupling of the surface. Stable only for k1 > 0 and k2 < 0 (docs/control.md).
+    switching_gain : 3 floats, N
+        K1, K2, K3 (> 0).
+    boundary_layer : float, m/s
+        mu of sat(s, mu) (> 0).
+    model : CraneParams, optional
+        The model in Mbar and hbar; None uses the plant's parameters.
+    """
+
+    lambda_gains: tuple[float, float, float] = _triple(PRESETS["tp-smc"]["lambda"])
+    k1: float = PRESETS["tp-smc"]["k1"]
+    k2: float = PRESETS["tp-smc"]["k2"]
+    switching_gain: tuple[float, float, float] = _triple(PRESETS["tp-smc"]["switching_gain"])
+    boundary_layer: float = PRESETS["tp-smc"]["boundary_layer"]
+    model: Optional[CraneParams] = None
+    name: str = field(default="TP-SMC", compare=False)
+
+    uses_reference = True
+
+    @classmethod
+    def paper(cls) -> "TPSMC":
+        """Table 2's gains."""
+        return cls()
+
+    def spec(self) -> dict[str, Any]:
+        """The dict the core's closed loop reads."""
+        return {
+            "kind": "tp-smc",
+            "lambda": list(self.lambda_gains),
+            "k1": self.k1,
+            "k2": self.k2,
+            "switching_gain": list(self.switching_gain),
+            "boundary_layer": self.boundary_layer,
+        }
+
+
+@dataclass(frozen=True)
+class ASMC:
+    """Adaptive sliding mode control without trajectory planning, eqs. (33)-(37).
+
+    Regulates to the target: ``s = q_a' + lambda (q_a - q_d) + k q_u``,
+    ``u = Mbar (-lambda q_a' - k q_u') + hbar - K(t) sat(s, mu)``, with the adaptive gain
+
+    * ``dK/dt = gamma |s|`` while ``|s| > eps`` (eq. 35 read as a rate);
+    * ``dK/dt = (alpha |eta| - K) / relaxation_time`` inside the band (eq. 36);
+    * ``filter_time_constant * d(eta)/dt + eta = sgn(s)`` (eq. 37).
+
+    Parameters
+    ----------
+    lambda_gains, k1, k2, boundary_layer, model
+        As for :class:`TPSMC`.
+    gamma : 3 floats, N/m
+        Growth of K, in N/s per m/s of |s| (> 0).
+    band : float, m/s
+        eps (> 0).
+    alpha : 3 floats, N
+        The in-band gain at |eta| = 1 (>= 0).
+    filter_time_constant : float, s
+        sigma of eq. (37) (> 0).
+    relaxation_time : float, s
+        How fast K approaches alpha |eta| inside the band (> 0).
+    initial_gain : 3 floats, N
+        K(0) (> 0).
+    """
+
+    lambda_gains: tuple[float, float, float] = _triple(PRESETS["asmc"]["lambda"])
+    k1: float = PRESETS["asmc"]["k1"]
+    k2: float = PRESETS["asmc"]["k2"]
+    boundary_layer: float = PRESETS["asmc"]["boundary_layer"]
+    gamma: tuple[float, float, float] = _triple(PRESETS["asmc"]["gamma"])
+    band: float = PRESETS["asmc"]["band"]
+    alpha: tuple[float, float, float] = _triple(PRESETS["asmc"]["alpha"])
+    filter_time_constant: float = PRESETS["asmc"]["filter_time_constant"]
+    relaxation_time: float = PRESETS["asmc"]["relaxation_time"]
+    initial_gain: tuple[float, float, float] = _triple(PRESETS["asmc"]["initial_gain"])
+    model: Optional[CraneParams] = None
+    name: str = field(default="ASMC", compare=False)
+
+    uses_reference = False
+
+    @classmethod
+    def paper(cls) -> "ASMC":
+        """Table 2's gamma and eps, with the documented choices for the rest."""
+        return cls()
+
+    def spec(self) -> dict[str, Any]:
+        """The dict the core's closed loop reads."""
+        return {
+            "kind": "asmc",
+            "lambda": list(self.lambda_gains),
+            "k1": self.k1,
+            "k2": self.k2,
+            "boundary_layer": self.boundary_layer,
+            "gamma": list(self.gamma),
+            "band": self.band,
+            "alpha": list(self.alpha),
+            "filter_time_constant": self.filter_time_constant,
+            "relaxation_time": self.relaxation_time,
+            "initial_gain": list(self.initial_gain),
+        }
+
+
+@dataclass(frozen=True)
+class TPPD:
+    """PD control with trajectory planning, eq. (32): ``u = -k_p e - k_d e' + k_u e_u``.
+
+    No gravity compensation, as printed: the hoist holds the load through its position
+    error (about 1 cm for 20 t with k_p3 = 2e7 N/m).
+
+    Parameters
+    ----------
+    kp : 3 floats, N/m
+    kd : 3 floats, N s/m
+    ku1, ku2 : float, N/rad
+        Sway feedback into fx and fy. The default ku1 = -5e5 is Table 2's with its sign
+        flipped (:meth:`paper` has the printed +5e5, unstable on the derived model).
+    """
+
+    kp: tuple[float, float, float] = _triple(PRESETS["tp-pd-stable"]["kp"])
+    kd: tuple[float, float, float] = _triple(PRESETS["tp-pd-stable"]["kd"])
+    ku1: float = PRESETS["tp-pd-stable"]["ku1"]
+    ku2: float = PRESETS["tp-pd-stable"]["ku2"]
+    name: str = field(default="TP-PD", compare=False)
+
+    uses_reference = True
+    model = None
+
+    @classmethod
+    def paper(cls) -> "TPPD":
+        """Table 2 exactly as printed (ku1 = +5e5): unstable, see docs/control.md."""
+        p = PRESETS["tp-pd-paper"]
+        return cls(kp=_triple(p["kp"]), kd=_triple(p["kd"]), ku1=p["ku1"], ku2=p["ku2"], name="TP-PD (printed gains)")
+
+    @classmethod
+    def stable(cls) -> "TPPD":
+        """Table 2 with ku1 = -5e5 (the default)."""
+        return cls()
+
+    def spec(self) -> dict[str, Any]:
+        """The dict the core's closed loop reads."""
+        return {"kind": "tp-pd", "kp": list(self.kp), "kd": list(self.kd), "ku1": self.ku1, "ku2": self.ku2}
+
+
+class ControllerCallable(Protocol):
+    """A controller written in Python.
+
+    Called once per control sample with the time (s), the measured ``q`` and ``qd`` (5,),
+    the reference sample of ``[x, y, l]`` as a (3, 3) array of rows position, velocity,
+    acceleration, and the measured ship motion (9,) or None; returns ``[fx, fy, fl]`` (N).
+    """
+
+    def __call__(
+        self, t: float, q: np.ndarray, qd: np.ndarray, reference: np.ndarray, ship: Optional[np.ndarray]
+    ) -> Any: ...
+
+
+Controller = Union[TPSMC, ASMC, TPPD, ControllerCallable]

@@ -1,0 +1,144 @@
+//! Control laws and the interface firmware implements to be simulated.
+//!
+//! A controller is a continuous-time dynamic system
+//!
+//! ```text
+//! d(internal)/dt = internal_rate(measurement, internal)
+//! u              = output(measurement, internal)
+//! ```
+//!
+//! with `Internal = ()` for static laws (TP-SMC, TP-PD) and the adaptive gain and filtered
+//! sign for ASMC. The closed loop ([`crate::closed_loop`]) either samples it like a digital
+//! controller (zero-order hold, internal states advanced by forward Euler over the sample
+//! period, see [`DigitalController`]) or evaluates it at every RK4 stage and integrates its
+//! internal states with the plant (the continuous-time model Simulink and `solve_ivp` use).
+//!
+//! Each controller carries its own [`CraneParams`] (the model it believes in): the plant's
+//! may differ, which is what parametric uncertainty means. It sees the ship's motion only if
+//! the measurement carries it (a motion reference unit on the ship); otherwise it uses a
+//! still-water model.
+
+mod asmc;
+mod pd;
+mod smc;
+
+pub use asmc::{AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal};
+pub use pd::{ProportionalDerivative, ProportionalDerivativeGains};
+pub use smc::{SlidingModeGains, SlidingSurface, TrajectorySlidingMode};
+
+use crate::error::Error;
+use crate::integrate::OdeState;
+use crate::ship::ShipMotion;
+use crate::state::{ActuatedReference, State};
+use nalgebra::Vector3;
+
+/// What a controller sees at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement {
+    /// Time, s.
+    pub time: f64,
+    /// Measured q and qd.
+    pub state: State,
+    /// Reference of the actuated axes [x, y, l] (position, velocity, acceleration).
+    pub reference: ActuatedReference,
+    /// The ship's motion if a motion reference unit measures it; `None` otherwise.
+    pub ship: Option<ShipMotion>,
+}
+
+/// What a controller returns: the actuator forces and, for logging, its sliding variable and
+/// the switching gain in use (zero for laws that have none).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControlOutput {
+    /// u = [fx, fy, fl], N.
+    pub force: Vector3<f64>,
+    /// The sliding variable s (eq. 21 or 33), m/s.
+    pub sliding: Vector3<f64>,
+    /// The switching gain (K of eq. 24, or ASMC's adaptive K(t)), N.
+    pub gain: Vector3<f64>,
+}
+
+/// A control law, as the closed loop and firmware call it.
+pub trait Controller {
+    /// Internal states integrated alongside the plant (`()` for static laws).
+    type Internal: OdeState + core::fmt::Debug;
+
+    /// The internal states at the start of a run.
+    fn initial_internal(&self) -> Self::Internal;
+
+    /// The control at one measurement.
+    fn output(&self, measurement: &Measurement, internal: &Self::Internal) -> Result<ControlOutput, Error>;
+
+    /// The time derivative of the internal states.
+    fn internal_rate(
+        &self,
+        measurement: &Measurement,
+        internal: &Self::Internal,
+    ) -> Result<Self::Internal, Error>;
+}
+
+/// The empty internal state of static control laws.
+impl OdeState for () {
+    #[inline]
+    fn add_scaled(&self, _k: &Self, _h: f64) -> Self {}
+}
+
+/// A controller run as a digital controller: `update` computes the output for a measurement
+/// and advances the internal states by forward Euler over the sample period, as a control
+/// computer executing the law every `period` seconds does. This is what firmware calls.
+#[derive(Clone, Copy, Debug)]
+pub struct DigitalController<C: Controller> {
+    law: C,
+    internal: C::Internal,
+}
+
+impl<C: Controller> DigitalController<C> {
+    /// The law with its initial internal states.
+    pub fn new(law: C) -> Self {
+        let internal = law.initial_internal();
+        DigitalController { law, internal }
+    }
+
+    /// One control period: the output now, then the internal states advanced by `period` s.
+    pub fn update(&mut self, measurement: &Measurement, period: f64) -> Result<ControlOutput, Error> {
+        let out = self.law.output(measurement, &self.internal)?;
+        let rate = self.law.internal_rate(measurement, &self.internal)?;
+        self.internal = self.internal.add_scaled(&rate, period);
+        Ok(out)
+    }
+
+    /// The law.
+    pub fn law(&self) -> &C {
+        &self.law
+    }
+
+    /// The current internal states.
+    pub fn internal(&self) -> &C::Internal {
+        &self.internal
+    }
+}
+
+/// The boundary-layer saturation of eq. (25), componentwise: `s / mu` inside |s| <= mu,
+/// `sgn(s)` outside.
+#[inline]
+pub fn saturate(s: &Vector3<f64>, mu: f64) -> Vector3<f64> {
+    s.map(|v| {
+        let r = v / mu;
+        r.clamp(-1.0, 1.0)
+    })
+}
+
+/// Checks a vector of gains: each finite and, if `positive`, > 0.
+pub(crate) fn check_gains(
+    name: &'static str,
+    values: &[f64],
+    allowed: &'static str,
+    positive: bool,
+) -> Result<(), Error> {
+    for &value in values {
+        let ok = value.is_finite() && (!positive || value > 0.0);
+        if !ok {
+            return Err(Error::InvalidParameter { name, value, allowed });
+        }
+    }
+    Ok(())
+}

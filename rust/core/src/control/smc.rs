@@ -1,0 +1,170 @@
+//! Sliding mode control with trajectory planning (TP-SMC), eqs. (20)-(26).
+//!
+//! ```text
+//! e_a = q_a - q_ref                                     (20)
+//! s   = e_a' + lambda e_a + k e_u,   k = [[k1, 0], [0, k2], [0, 0]],  e_u = [delta, theta]   (21)
+//! u   = Mbar (q_ref'' - lambda e_a' - k q_u') + hbar - K sat(s, mu)                  (26)
+//! ```
+//!
+//! `Mbar` and `hbar = Cbar_1 qd_a + Cbar_2 qd_u + Gbar` are eq. (10) evaluated with the
+//! controller's own model. With `Mbar qdd_a + hbar = u` the law gives `s' = -Mbar^-1 K sat(s)`,
+//! so s reaches the boundary layer |s| <= mu; on the surface the sway is coupled to the
+//! tracking error through k. With eq. (2)'s angles (a positive delta swings the load towards
+//! -x, a positive theta towards +y) the zero dynamics are damped only for k1 > 0 and k2 < 0:
+//! linearized about the hanging load, `delta'' = (x'' - g delta) / l` and
+//! `theta'' = -(y'' + g theta) / l`, and on the surface `x'' = ... - k1 delta'`,
+//! `y'' = ... - k2 theta'`, which damps delta with `k1 / l` and theta with `-k2 / l`.
+
+use super::{check_gains, saturate, ControlOutput, Controller, Measurement};
+use crate::error::Error;
+use crate::model::EquationsOfMotion;
+use crate::params::CraneParams;
+use crate::ship::ShipMotion;
+use nalgebra::Vector3;
+
+/// The sliding surface of eq. (21): `s = e_a' + lambda e_a + k e_u`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlidingSurface {
+    /// lambda = diag(lambda1, lambda2, lambda3), 1/s (each > 0).
+    pub lambda: [f64; 3],
+    /// k1: couples the lateral sway delta into the gantry's surface, m/(s rad).
+    pub k1: f64,
+    /// k2: couples the longitudinal sway theta into the trolley's surface, m/(s rad).
+    pub k2: f64,
+}
+
+impl SlidingSurface {
+    /// Checks lambda > 0 and finite k1, k2.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_gains(
+            "lambda",
+            &self.lambda,
+            "each lambda must be finite and > 0 1/s",
+            true,
+        )?;
+        check_gains("k1", &[self.k1], "must be finite", false)?;
+        check_gains("k2", &[self.k2], "must be finite", false)
+    }
+
+    /// s at a measurement.
+    #[inline]
+    pub fn sliding(&self, m: &Measurement) -> Vector3<f64> {
+        let [_, _, _, delta, theta] = m.state.q_array();
+        let q_a = m.state.q.fixed_rows::<3>(0);
+        let qd_a = m.state.qd.fixed_rows::<3>(0);
+        let e = q_a - m.reference.position;
+        let e_dot = qd_a - m.reference.velocity;
+        e_dot
+            + e.component_mul(&Vector3::from(self.lambda))
+            + Vector3::new(self.k1 * delta, self.k2 * theta, 0.0)
+    }
+
+    /// The actuated acceleration that keeps s constant: `q_ref'' - lambda e_a' - k q_u'`.
+    #[inline]
+    pub fn equivalent_acceleration(&self, m: &Measurement) -> Vector3<f64> {
+        let [_, _, _, ddelta, dtheta] = m.state.qd_array();
+        let e_dot = m.state.qd.fixed_rows::<3>(0) - m.reference.velocity;
+        m.reference.acceleration
+            - e_dot.component_mul(&Vector3::from(self.lambda))
+            - Vector3::new(self.k1 * ddelta, self.k2 * dtheta, 0.0)
+    }
+}
+
+/// Mbar v + hbar with the controller's model, at the measured state and, if measured, the
+/// ship's motion (still water otherwise).
+#[inline]
+pub(crate) fn model_based_force(
+    model: &CraneParams,
+    m: &Measurement,
+    v: &Vector3<f64>,
+) -> Result<Vector3<f64>, Error> {
+    let ship = m.ship.unwrap_or(ShipMotion::STILL);
+    let act = EquationsOfMotion::new(model, &m.state, &ship)?.actuated();
+    Ok(act.mbar * v + act.hbar)
+}
+
+/// The gains of TP-SMC.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlidingModeGains {
+    /// The sliding surface.
+    pub surface: SlidingSurface,
+    /// K = diag(K1, K2, K3), N (each > 0).
+    pub switching: [f64; 3],
+    /// The boundary layer mu of sat(s, mu), m/s (> 0).
+    pub boundary_layer: f64,
+}
+
+impl SlidingModeGains {
+    /// Table 2: lambda1 = lambda2 = 1.8, lambda3 = 0.8, k1 = 24, k2 = -24,
+    /// K = (5000, 9000, 3000), mu = 0.01.
+    pub const PAPER: SlidingModeGains = SlidingModeGains {
+        surface: SlidingSurface {
+            lambda: [1.8, 1.8, 0.8],
+            k1: 24.0,
+            k2: -24.0,
+        },
+        switching: [5000.0, 9000.0, 3000.0],
+        boundary_layer: 0.01,
+    };
+
+    /// Checks every gain.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.surface.validate()?;
+        check_gains(
+            "switching gain K",
+            &self.switching,
+            "each K must be finite and > 0 N",
+            true,
+        )?;
+        check_gains(
+            "boundary layer mu",
+            &[self.boundary_layer],
+            "must be finite and > 0 m/s",
+            true,
+        )
+    }
+}
+
+/// TP-SMC: the sliding mode controller tracking a planned reference (eq. 26).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrajectorySlidingMode {
+    gains: SlidingModeGains,
+    model: CraneParams,
+}
+
+impl TrajectorySlidingMode {
+    /// A TP-SMC with validated gains and the model the controller uses.
+    pub fn new(gains: SlidingModeGains, model: CraneParams) -> Result<Self, Error> {
+        gains.validate()?;
+        Ok(TrajectorySlidingMode { gains, model })
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &SlidingModeGains {
+        &self.gains
+    }
+}
+
+impl Controller for TrajectorySlidingMode {
+    type Internal = ();
+
+    fn initial_internal(&self) {}
+
+    #[inline]
+    fn output(&self, m: &Measurement, _: &()) -> Result<ControlOutput, Error> {
+        let s = self.gains.surface.sliding(m);
+        let v = self.gains.surface.equivalent_acceleration(m);
+        let gain = Vector3::from(self.gains.switching);
+        let u = model_based_force(&self.model, m, &v)?
+            - gain.component_mul(&saturate(&s, self.gains.boundary_layer));
+        Ok(ControlOutput {
+            force: u,
+            sliding: s,
+            gain,
+        })
+    }
+
+    fn internal_rate(&self, _: &Measurement, _: &()) -> Result<(), Error> {
+        Ok(())
+    }
+}

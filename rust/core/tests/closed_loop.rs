@@ -1,0 +1,262 @@
+//! Closed-loop behaviour of the paper's controllers on the derived model, in still water.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+
+use nalgebra::Vector3;
+use offshore_crane_core::closed_loop::{run_closed_loop, ClosedLoopConfig, ControlTiming, Sample};
+use offshore_crane_core::control::{
+    AdaptiveGainLaw, AdaptiveSlidingMode, Controller, ProportionalDerivative, ProportionalDerivativeGains,
+    SlidingModeGains, TrajectorySlidingMode,
+};
+use offshore_crane_core::open_loop::Disturbances;
+use offshore_crane_core::{ActuatedReference, CraneParams, Error, Signal, State};
+
+const PAPER: CraneParams = CraneParams::PAPER;
+const START: [f64; 3] = [0.0, 0.0, 10.0];
+const TARGET: [f64; 3] = [5.0, 10.0, 8.0];
+
+/// The quintic of eqs. (11)-(15) from START to TARGET in `duration`, at half steps.
+fn quintic(duration: f64, steps: usize, dt: f64) -> Vec<ActuatedReference> {
+    (0..=2 * steps)
+        .map(|i| {
+            let s = (i as f64 * dt / 2.0 / duration).min(1.0);
+            let (p, v, a) = (
+                10.0 * s.powi(3) - 15.0 * s.powi(4) + 6.0 * s.powi(5),
+                (30.0 * s.powi(2) - 60.0 * s.powi(3) + 30.0 * s.powi(4)) / duration,
+                (60.0 * s - 180.0 * s.powi(2) + 120.0 * s.powi(3)) / duration.powi(2),
+            );
+            let d = Vector3::from(TARGET) - Vector3::from(START);
+            ActuatedReference {
+                position: Vector3::from(START) + d * p,
+                velocity: d * v,
+                acceleration: d * a,
+            }
+        })
+        .collect()
+}
+
+fn run<C: Controller>(
+    controller: &C,
+    timing: ControlTiming,
+    dt: f64,
+    duration: f64,
+    reference: &Signal<'_, ActuatedReference>,
+) -> Result<Vec<Sample>, Error> {
+    let steps = (duration / dt).round() as usize;
+    let mut out = vec![Sample::default(); steps + 1];
+    let config = ClosedLoopConfig {
+        dt,
+        t0: 0.0,
+        timing,
+        motion_reference_unit: true,
+    };
+    let start = State::at_rest([START[0], START[1], START[2], 0.0, 0.0]);
+    run_closed_loop(
+        &PAPER,
+        controller,
+        &config,
+        &start,
+        reference,
+        &Disturbances::NONE,
+        &mut out,
+    )?;
+    Ok(out)
+}
+
+fn final_error(out: &[Sample]) -> f64 {
+    let last = out.last().unwrap().state;
+    (last.q.fixed_rows::<3>(0) - Vector3::from(TARGET)).norm()
+}
+
+#[test]
+fn tp_smc_reaches_the_target_and_stays_in_the_boundary_layer() {
+    // On the surface the gantry-sway zero dynamics are lightly damped with Table 2's gains
+    // (linearized: s^3 + 4.8 s^2 + 1.23 s + 2.21 at l = 8 m, a pair at -0.1 +- 0.69i), so the
+    // load settles over tens of seconds after the 15 s move.
+    let (dt, duration) = (1e-3, 60.0);
+    let reference = quintic(15.0, 60_000, dt);
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, PAPER).unwrap();
+    let out = run(
+        &smc,
+        ControlTiming::Sampled { every: 1 },
+        dt,
+        duration,
+        &Signal::HalfSteps(&reference),
+    )
+    .unwrap();
+    assert!(final_error(&out) < 1e-2, "final error {}", final_error(&out));
+    // After the first second s stays inside the boundary layer |s| <= mu on every axis.
+    let mu = SlidingModeGains::PAPER.boundary_layer;
+    let worst = out[1000..]
+        .iter()
+        .map(|s| s.control.sliding.amax())
+        .fold(0.0, f64::max);
+    assert!(worst <= mu, "max |s| after 1 s = {worst}");
+    let sway = out
+        .iter()
+        .map(|s| s.state.q[3].abs().max(s.state.q[4].abs()))
+        .fold(0.0, f64::max);
+    assert!(sway < 0.05, "max sway {sway}");
+}
+
+#[test]
+fn continuous_and_sampled_timing_agree_at_small_steps() {
+    let (dt, duration) = (5e-4, 20.0);
+    let reference = quintic(15.0, 40_000, dt);
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, PAPER).unwrap();
+    let a = run(
+        &smc,
+        ControlTiming::Sampled { every: 1 },
+        dt,
+        duration,
+        &Signal::HalfSteps(&reference),
+    )
+    .unwrap();
+    let b = run(
+        &smc,
+        ControlTiming::Continuous,
+        dt,
+        duration,
+        &Signal::HalfSteps(&reference),
+    )
+    .unwrap();
+    let gap = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x.state.q - y.state.q).amax())
+        .fold(0.0, f64::max);
+    assert!(gap < 1e-3, "max |q_sampled - q_continuous| = {gap}");
+}
+
+#[test]
+fn paper_pd_gains_are_unstable_and_the_flipped_sign_is_stable() {
+    let (dt, duration) = (1e-3, 40.0);
+    let reference = quintic(15.0, 40_000, dt);
+    let stable = ProportionalDerivative::new(ProportionalDerivativeGains::STABLE).unwrap();
+    let out = run(
+        &stable,
+        ControlTiming::Sampled { every: 1 },
+        dt,
+        duration,
+        &Signal::HalfSteps(&reference),
+    )
+    .unwrap();
+    let late_sway = out[35_000..]
+        .iter()
+        .map(|s| s.state.q[3].abs())
+        .fold(0.0, f64::max);
+    assert!(late_sway < 1e-3, "stable preset: late sway {late_sway}");
+    let paper = ProportionalDerivative::new(ProportionalDerivativeGains::PAPER).unwrap();
+    match run(
+        &paper,
+        ControlTiming::Sampled { every: 1 },
+        dt,
+        duration,
+        &Signal::HalfSteps(&reference),
+    ) {
+        Err(Error::Diverged { .. }) => {}
+        Ok(out) => {
+            let late = out[35_000..]
+                .iter()
+                .map(|s| s.state.q[3].abs())
+                .fold(0.0, f64::max);
+            let early = out[..15_000]
+                .iter()
+                .map(|s| s.state.q[3].abs())
+                .fold(0.0, f64::max);
+            assert!(
+                late > 10.0 * early,
+                "paper preset should grow: early {early}, late {late}"
+            );
+        }
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn asmc_regulates_to_the_target_and_its_gain_follows_its_law() {
+    let (dt, duration) = (1e-3, 60.0);
+    let target = ActuatedReference {
+        position: Vector3::from(TARGET),
+        ..Default::default()
+    };
+    let law = AdaptiveGainLaw::PAPER;
+    let asmc = AdaptiveSlidingMode::new(SlidingModeGains::PAPER.surface, law, 0.01, PAPER).unwrap();
+    let out = run(
+        &asmc,
+        ControlTiming::Sampled { every: 1 },
+        dt,
+        duration,
+        &Signal::Constant(target),
+    )
+    .unwrap();
+    // Regulation on the same lightly damped surface as TP-SMC: the error decays over the run.
+    let error = |range: core::ops::Range<usize>| {
+        out[range]
+            .iter()
+            .map(|s| (s.state.q.fixed_rows::<3>(0) - Vector3::from(TARGET)).norm())
+            .fold(0.0, f64::max)
+    };
+    let (middle, late) = (error(20_000..30_000), error(50_000..60_001));
+    assert!(late < 0.2 * middle, "error 20-30 s {middle}, 50-60 s {late}");
+    // While |s| > eps the gain grows at gamma |s|: check the first steps by finite differences.
+    for k in 0..50 {
+        let (a, b) = (&out[k].control, &out[k + 1].control);
+        for i in 0..3 {
+            if a.sliding[i].abs() > law.band {
+                let rate = (b.gain[i] - a.gain[i]) / dt;
+                let expected = law.gamma[i] * a.sliding[i].abs();
+                assert!(
+                    (rate - expected).abs() < 1e-6 * expected.max(1.0),
+                    "axis {i} step {k}: {rate} vs {expected}"
+                );
+            }
+        }
+    }
+    assert!(out.iter().all(|s| s.control.gain.iter().all(|&g| g >= 0.0)));
+}
+
+#[test]
+fn bad_configuration_is_named() {
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, PAPER).unwrap();
+    let reference = quintic(15.0, 10, 1e-3);
+    match run(
+        &smc,
+        ControlTiming::Sampled { every: 0 },
+        1e-3,
+        0.01,
+        &Signal::HalfSteps(&reference),
+    ) {
+        Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "control period / dt"),
+        other => panic!("{other:?}"),
+    }
+    match run(
+        &smc,
+        ControlTiming::Sampled { every: 1 },
+        1e-3,
+        0.02,
+        &Signal::HalfSteps(&reference),
+    ) {
+        Err(Error::LengthMismatch {
+            name: "reference",
+            expected: 41,
+            found: 21,
+        }) => {}
+        other => panic!("{other:?}"),
+    }
+    let bad = SlidingModeGains {
+        boundary_layer: 0.0,
+        ..SlidingModeGains::PAPER
+    };
+    assert!(matches!(
+        TrajectorySlidingMode::new(bad, PAPER),
+        Err(Error::InvalidParameter {
+            name: "boundary layer mu",
+            ..
+        })
+    ));
+}

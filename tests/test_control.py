@@ -1,0 +1,224 @@
+"""The control laws against independent numpy evaluations of the paper's formulas, their
+linearized stability, and the closed loop from Python."""
+
+import numpy as np
+import pytest
+
+import offshore_crane as oc
+from offshore_crane import _core
+from conftest import random_states
+
+
+def sat(s, mu):
+    return np.clip(s / mu, -1.0, 1.0)
+
+
+def _reference(rng):
+    return rng.uniform([-2, -2, 5], [2, 2, 12], size=(3, 3)) * np.array([[1], [0.3], [0.1]])
+
+
+def test_tp_smc_is_eq_26(params, rng):
+    c = oc.TPSMC()
+    q, qd, ship = random_states(rng, 20)
+    for i in range(20):
+        ref = _reference(rng)
+        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref, ship[i])
+        lam = np.array(c.lambda_gains)
+        k = np.array([[c.k1, 0], [0, c.k2], [0, 0]])
+        e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
+        s = de + lam * e + k @ q[i, 3:]
+        mbar, hbar = oc.actuated_dynamics(params, q[i], qd[i], ship[i])
+        u = mbar @ (ref[2] - lam * de - k @ qd[i, 3:]) + hbar - np.array(c.switching_gain) * sat(s, c.boundary_layer)
+        np.testing.assert_allclose(got["sliding"], s, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(got["force"], u, rtol=1e-10, atol=1e-6)
+
+
+def test_without_a_motion_reference_unit_the_model_is_still_water(params, rng):
+    c = oc.TPSMC()
+    q, qd, ship = random_states(rng, 1)
+    ref = _reference(rng)
+    blind = _core.evaluate_controller(c.spec(), params, 0.0, q[0], qd[0], ref, None)
+    still = _core.evaluate_controller(c.spec(), params, 0.0, q[0], qd[0], ref, np.zeros(9))
+    np.testing.assert_array_equal(blind["force"], still["force"])
+
+
+def test_tp_pd_is_eq_32(params, rng):
+    for c in (oc.TPPD(), oc.TPPD.paper()):
+        q, qd, _ = random_states(rng, 10)
+        for i in range(10):
+            ref = _reference(rng)
+            got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref)
+            ku = np.array([[c.ku1, 0], [0, c.ku2], [0, 0]])
+            u = -np.array(c.kp) * (q[i, :3] - ref[0]) - np.array(c.kd) * (qd[i, :3] - ref[1]) + ku @ q[i, 3:]
+            np.testing.assert_allclose(got["force"], u, rtol=1e-12)
+
+
+def test_asmc_is_eq_34_with_the_documented_adaptive_law(params, rng):
+    c = oc.ASMC()
+    q, qd, ship = random_states(rng, 20)
+    for i in range(20):
+        target = np.vstack([rng.uniform([-2, -2, 5], [2, 2, 12]), np.zeros(3), np.zeros(3)])
+        internal = np.concatenate([rng.uniform(100, 8000, 3), rng.uniform(-1, 1, 3)])
+        # Put some axes inside the band.
+        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], target, ship[i], internal)
+        lam = np.array(c.lambda_gains)
+        k = np.array([[c.k1, 0], [0, c.k2], [0, 0]])
+        s = qd[i, :3] + lam * (q[i, :3] - target[0]) + k @ q[i, 3:]
+        mbar, hbar = oc.actuated_dynamics(params, q[i], qd[i], ship[i])
+        gain, eta = internal[:3], internal[3:]
+        u = mbar @ (-lam * qd[i, :3] - k @ qd[i, 3:]) + hbar - gain * sat(s, c.boundary_layer)
+        np.testing.assert_allclose(got["force"], u, rtol=1e-10, atol=1e-6)
+        outside = np.abs(s) > c.band
+        dk = np.where(outside, np.array(c.gamma) * np.abs(s), (np.array(c.alpha) * np.abs(eta) - gain) / c.relaxation_time)
+        deta = (np.sign(s) - eta) / c.filter_time_constant
+        np.testing.assert_allclose(got["internal_rate"], np.concatenate([dk, deta]), rtol=1e-12)
+    # And inside the band explicitly.
+    q0 = np.array([5.0, 10.0, 8.0, 0.0, 0.0])
+    got = _core.evaluate_controller(c.spec(), params, 0.0, q0, np.zeros(5), np.vstack([q0[:3], np.zeros((2, 3))]),
+                                    None, [3000, 3000, 3000, 0.5, -0.5, 0.0])
+    np.testing.assert_allclose(got["internal_rate"][:3], (np.array(c.alpha) * [0.5, 0.5, 0.0] - 3000) / c.relaxation_time)
+
+
+def closed_loop_jacobian(params, controller, q_eq, h=1e-6):
+    """Jacobian of x' = f(x) with x = [q, qd], u from the controller tracking a constant
+    reference at q_eq, by central differences (in the boundary layer, so the law is smooth)."""
+    ref = np.vstack([q_eq[:3], np.zeros((2, 3))])
+
+    def f(x):
+        q, qd = x[:5], x[5:]
+        u = _core.evaluate_controller(controller.spec(), params, 0.0, q, qd, ref)["force"]
+        return np.concatenate([qd, oc.accelerations(params, q, qd, u)])
+
+    x0 = np.concatenate([q_eq, np.zeros(5)])
+    if isinstance(controller, oc.TPPD):
+        # TP-PD has no gravity compensation: its equilibrium hangs the load lower by
+        # m_p g / k_p3. Find it with one Newton step on the hoist.
+        x0[2] += params.payload_mass * params.gravity / controller.kp[2]
+    assert np.abs(f(x0)).max() < 1e-6
+    return np.column_stack([(f(x0 + h * e) - f(x0 - h * e)) / (2 * h) for e in np.eye(10)])
+
+
+def test_printed_tp_pd_gains_are_unstable_and_the_flipped_sign_is_stable(params):
+    q_eq = np.array([5.0, 10.0, 8.0, 0.0, 0.0])
+    printed = np.linalg.eigvals(closed_loop_jacobian(params, oc.TPPD.paper(), q_eq))
+    stable = np.linalg.eigvals(closed_loop_jacobian(params, oc.TPPD(), q_eq))
+    assert printed.real.max() > 1e-3, printed
+    assert stable.real.max() < -1e-3, stable
+
+
+def test_the_sliding_surface_needs_k1_positive_and_k2_negative(params):
+    q_eq = np.array([5.0, 10.0, 8.0, 0.0, 0.0])
+    for k1, k2, stable in [(24, -24, True), (-24, -24, False), (24, 24, False)]:
+        eig = np.linalg.eigvals(closed_loop_jacobian(params, oc.TPSMC(k1=k1, k2=k2), q_eq))
+        assert (eig.real.max() < 0) == stable, (k1, k2, eig)
+
+
+def test_zvd_shaping_leaves_far_less_residual_sway_open_loop(params):
+    # Fig. 3: no disturbance, no feedback, the drives follow the reference exactly.
+    dt, duration = 1e-3, 40.0
+    steps = int(duration / dt)
+    t = oc.half_step_times(steps, dt)
+    residual = {}
+    for name in ("none", "zvd"):
+        plan = oc.Move(shaper=name).plan(params.gravity)
+        r = plan.sample(t)
+        run = oc.integrate_prescribed_motion(params, r.position, r.velocity, r.acceleration, dt)
+        after = run.t > plan.end_time
+        residual[name] = np.abs(run.q[after, 3:]).max()
+    assert residual["none"] / residual["zvd"] > 10, residual
+
+
+def test_tp_smc_in_still_water_reaches_the_target(params):
+    result = oc.simulate(oc.Scenario(duration=60.0))
+    assert result.complete
+    assert np.abs(result.q[-1, :3] - np.array(result.scenario.move.target)).max() < 1e-2
+    assert np.abs(result.sliding[1000:]).max() <= result.scenario.controller.boundary_layer
+    m = result.metrics()
+    assert m.rmse_x < 0.2 and m.max_fl < 2.1e5
+
+
+def test_a_python_controller_runs_the_same_law_as_the_core():
+    # TP-PD written in Python, stepped through Simulator, against the core's TP-PD.
+    pd = oc.TPPD()
+    kp, kd = np.array(pd.kp), np.array(pd.kd)
+
+    def law(t, q, qd, reference, ship):
+        return -kp * (q[:3] - reference[0]) - kd * (qd[:3] - reference[1]) + np.array([pd.ku1 * q[3], pd.ku2 * q[4], 0.0])
+
+    scenario = oc.Scenario(controller=pd, duration=5.0)
+    core = oc.simulate(scenario)
+    python = oc.simulate(scenario.replace(controller=law))
+    np.testing.assert_allclose(python.q, core.q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(python.u, core.u, rtol=1e-9, atol=1e-6)
+
+
+def test_batch_returns_the_sequential_results_in_order():
+    scenarios = [oc.Scenario(controller=c, duration=5.0) for c in (oc.TPSMC(), oc.ASMC(), oc.TPPD())]
+    batch = oc.simulate_batch(scenarios, threads=2)
+    for s, b in zip(scenarios, batch):
+        one = oc.simulate(s)
+        np.testing.assert_array_equal(one.q, b.q)
+        assert b.scenario is s
+
+
+def test_sampled_controller_holds_its_output_between_samples():
+    r = oc.simulate(oc.Scenario(duration=5.0, control_period=0.01))
+    assert r.complete
+    np.testing.assert_array_equal(r.u[1:10], np.repeat(r.u[:1], 9, axis=0))
+    assert not np.array_equal(r.u[10], r.u[9])
+
+
+def test_a_controller_that_believes_in_20_t_reels_in_a_5_t_load():
+    # Parametric uncertainty: the plant carries 5 t, the controller's model 20 t. Its hoist
+    # gravity compensation pulls 4 times too hard: the rope is reeled in until l reaches 0,
+    # and the run stops with the reason and everything before it.
+    plant = oc.CraneParams(payload_mass=5000.0)
+    r = oc.simulate(oc.Scenario(plant=plant, controller=oc.TPSMC(model=oc.CraneParams()), duration=20.0))
+    assert not r.complete
+    assert "rope length l reached" in r.stop_reason
+    assert r.t[-1] < 20.0 and r.rope_length[-1] < r.rope_length[0]
+    # The same controller knowing the real mass carries the load.
+    ok = oc.simulate(oc.Scenario(plant=plant, controller=oc.TPSMC(model=plant), duration=20.0))
+    assert ok.complete
+
+
+@pytest.mark.parametrize(
+    "changes, pattern",
+    [
+        (dict(duration=-1.0), r"duration = -1.0 is not allowed"),
+        (dict(dt=0.0), r"dt = 0.0 is not allowed"),
+        (dict(control_period=0.0015), r"control_period = 0.0015 s is not allowed: must be a whole multiple of dt"),
+        (dict(control_mode="discrete"), r"control_mode = 'discrete'"),
+        (dict(ship=np.zeros((7, 9))), r"ship must give shape \(9,\) or \(2001, 9\)"),
+        (dict(payload_force=np.zeros(2)), r"payload_force must give shape"),
+        (dict(initial_sway=(0.1,)), r"initial_sway"),
+        (dict(controller=oc.TPSMC(boundary_layer=-1.0)), r"boundary layer mu = -1.0 is not allowed"),
+        (dict(controller=oc.ASMC(initial_gain=(0, 1, 1))), r"initial gain K\(0\) = 0.0"),
+    ],
+)
+def test_bad_scenarios_are_named(changes, pattern):
+    with pytest.raises(oc.InvalidInputError, match=pattern):
+        oc.simulate(oc.Scenario(duration=1.0).replace(**changes))
+
+
+def test_continuous_mode_matches_sampled_at_small_steps():
+    base = oc.Scenario(controller=oc.ASMC(), duration=10.0, dt=5e-4)
+    a = oc.simulate(base)
+    b = oc.simulate(base.replace(control_mode="continuous"))
+    assert np.abs(a.q - b.q).max() < 2e-3
+
+
+def test_metrics_are_what_their_docstring_says():
+    r = oc.simulate(oc.Scenario(duration=40.0))
+    m = r.metrics(position_tolerance=0.05, sway_tolerance=0.01)
+    e = r.q[:, :3] - r.reference.position
+    assert m.rmse_x == pytest.approx(np.sqrt(np.mean(e[:, 0] ** 2)))
+    assert m.max_fl == pytest.approx(np.abs(r.u[:, 2]).max())
+    after = r.t >= r.arrival_time
+    assert m.residual_longitudinal_sway == pytest.approx(np.abs(r.q[after, 4]).max())
+    # After the settling time everything stays inside the tolerances; just before, not.
+    k = np.searchsorted(r.t, m.settling_time)
+    target = np.array(r.scenario.move.target)
+    assert (np.abs(r.q[k:, :3] - target) <= 0.05).all() and (np.abs(r.q[k:, 3:]) <= 0.01).all()
+    prev = r.q[k - 1]
+    assert (np.abs(prev[:3] - target) > 0.05).any() or (np.abs(prev[3:]) > 0.01).any()
