@@ -15,7 +15,7 @@ from ._core import (
     SingularStateError,
     __version__,
 )
-from . import control, trajectory
+from . import control, forces, sea, trajectory
 from ._core import Simulator
 from .control import ASMC, TPPD, TPSMC
 from .integrate import (
@@ -58,6 +58,8 @@ __all__ = [
     "integrate_forces",
     "integrate_prescribed_motion",
     "control",
+    "forces",
+    "sea",
     "trajectory",
     "TPSMC",
     "ASMC",

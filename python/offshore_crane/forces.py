@@ -1,0 +1,233 @@
+"""Forces on the payload in the inertial frame: impacts, steps, time series and wind.
+
+Each force has ``sample(t) -> (len(t), 3)`` in newtons, which ``Scenario(payload_force=...)``
+takes; forces add with ``+``. The core turns a payload force F into generalized forces
+``J(q)^T F`` (``docs/model.md``).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Optional, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._core import InvalidInputError
+
+__all__ = [
+    "PayloadForce",
+    "ImpactForce",
+    "StepForce",
+    "ForceSeries",
+    "ForceSum",
+    "WindForce",
+    "kaimal_spectrum",
+    "CONTAINER_20FT_SIDE_AREA",
+]
+
+CONTAINER_20FT_SIDE_AREA = 6.058 * 2.591
+"""Side area of a 20 ft ISO container (6.058 m x 2.591 m), m^2."""
+
+
+def _vector(name: str, value: Sequence[float]) -> np.ndarray:
+    v = np.asarray(value, dtype=float)
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be 3 finite components [Fx, Fy, Fz] in N")
+    return v
+
+
+def _finite(name: str, value: float, positive: bool = False) -> float:
+    v = float(value)
+    if not np.isfinite(v) or (positive and v <= 0):
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be finite{' and > 0' if positive else ''}")
+    return v
+
+
+class PayloadForce(ABC):
+    """Base of payload forces: ``sample(t)`` and addition."""
+
+    @abstractmethod
+    def sample(self, t: ArrayLike) -> np.ndarray:
+        """The force at times t, shape (len(t), 3), N."""
+
+    def __add__(self, other: "PayloadForce") -> "ForceSum":
+        return ForceSum((self, other))
+
+
+@dataclass(frozen=True)
+class ImpactForce(PayloadForce):
+    """A pulse of force on the payload (a collision, a gust) from ``time`` lasting
+    ``duration`` s, with peak ``force`` (N, inertial frame).
+
+    ``shape="half-sine"`` (default): ``F sin(pi (t - t0) / d)`` during the pulse, impulse
+    ``2 F d / pi``; ``"rectangular"``: constant F, impulse ``F d``.
+    """
+
+    time: float
+    duration: float
+    force: Sequence[float]
+    shape: str = "half-sine"
+
+    def __post_init__(self) -> None:
+        _finite("time", self.time)
+        _finite("duration", self.duration, positive=True)
+        object.__setattr__(self, "force", tuple(_vector("force", self.force)))
+        if self.shape not in ("half-sine", "rectangular"):
+            raise InvalidInputError(f"shape = {self.shape!r} is not allowed: must be half-sine or rectangular")
+
+    @property
+    def impulse(self) -> np.ndarray:
+        """The pulse's impulse, N s."""
+        factor = 2 / np.pi if self.shape == "half-sine" else 1.0
+        return factor * self.duration * np.asarray(self.force)
+
+    def sample(self, t: ArrayLike) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        s = (t - self.time) / self.duration
+        inside = (s >= 0) & (s <= 1)
+        profile = np.where(inside, np.sin(np.pi * s) if self.shape == "half-sine" else 1.0, 0.0)
+        return np.outer(profile, self.force)
+
+
+@dataclass(frozen=True)
+class StepForce(PayloadForce):
+    """A force switched on at ``time`` and held (N)."""
+
+    time: float
+    force: Sequence[float]
+
+    def __post_init__(self) -> None:
+        _finite("time", self.time)
+        object.__setattr__(self, "force", tuple(_vector("force", self.force)))
+
+    def sample(self, t: ArrayLike) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        return np.outer((t >= self.time).astype(float), self.force)
+
+
+@dataclass(frozen=True)
+class ForceSeries(PayloadForce):
+    """A force given as samples (times in s, forces (n, 3) in N), linearly interpolated.
+    Sampling outside the series raises (nothing is extrapolated)."""
+
+    times: np.ndarray
+    forces: np.ndarray
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.times, dtype=float)
+        f = np.asarray(self.forces, dtype=float)
+        if t.ndim != 1 or len(t) < 2 or np.any(np.diff(t) <= 0) or not np.all(np.isfinite(t)):
+            raise InvalidInputError("times must be finite, strictly increasing, at least two")
+        if f.shape != (len(t), 3) or not np.all(np.isfinite(f)):
+            raise InvalidInputError(f"forces must be finite with shape ({len(t)}, 3); got {f.shape}")
+        object.__setattr__(self, "times", t)
+        object.__setattr__(self, "forces", f)
+
+    def sample(self, t: ArrayLike) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if t.size and (t.min() < self.times[0] - 1e-12 or t.max() > self.times[-1] + 1e-12):
+            raise InvalidInputError(
+                f"the force series covers {self.times[0]:g} to {self.times[-1]:g} s; asked for {t.min():g} to {t.max():g} s"
+            )
+        return np.column_stack([np.interp(t, self.times, self.forces[:, j]) for j in range(3)])
+
+
+@dataclass(frozen=True)
+class ForceSum(PayloadForce):
+    """The sum of several payload forces."""
+
+    parts: tuple
+
+    def sample(self, t: ArrayLike) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        return sum((p.sample(t) for p in self.parts), np.zeros((len(t), 3)))
+
+
+def kaimal_spectrum(frequency: ArrayLike, mean_speed: float, sigma: float, length_scale: float) -> np.ndarray:
+    """Kaimal spectrum of the longitudinal turbulence (IEC 61400-1 ed. 3, annex B), one-sided
+    in Hz: ``S(f) = 4 sigma^2 (L / U) / (1 + 6 f L / U)^(5/3)``, m^2/s^2 per Hz."""
+    f = np.asarray(frequency, dtype=float)
+    ratio = length_scale / mean_speed
+    return 4 * sigma**2 * ratio / (1 + 6 * f * ratio) ** (5 / 3)
+
+
+@dataclass(frozen=True)
+class WindForce(PayloadForce):
+    """Wind drag on the container: mean wind plus turbulent gusts along it.
+
+    The wind speed along the mean direction is ``U + u(t)``, with u a sum of sinusoids drawn
+    from the Kaimal spectrum (:func:`kaimal_spectrum`; sigma = I U, length scale
+    L = 8.1 Lambda with Lambda = 0.7 z below 60 m, IEC 61400-1) by the same random-bin method
+    as the waves, seeded. The drag is quasi-steady on the wind alone,
+    ``F = 1/2 rho C_d A |U + u| (U + u)`` along the wind, horizontal; the payload's own velocity
+    (a few tenths of a m/s against a wind of metres per second) is neglected, which keeps the
+    force a prescribed signal.
+
+    Parameters
+    ----------
+    mean_speed : float
+        U, m/s (> 0).
+    direction_deg : float
+        Direction the wind blows towards, degrees from the inertial x0 axis towards y0.
+    turbulence_intensity : float
+        I = sigma / U (default 0.12; 0 gives a steady wind).
+    height : float
+        Height of the payload above the sea, m, for the length scale.
+    drag_coefficient, area : float
+        C_d (default 1.2, a sharp-edged box) and the exposed area (default a 20 ft container's
+        side), m^2.
+    air_density : float
+        rho, kg/m^3.
+    seed : int
+        Seed of the gusts.
+    n_components : int
+        Sinusoids between 0.002 and 2 Hz.
+    """
+
+    mean_speed: float
+    direction_deg: float = 0.0
+    turbulence_intensity: float = 0.12
+    height: float = 20.0
+    drag_coefficient: float = 1.2
+    area: float = CONTAINER_20FT_SIDE_AREA
+    air_density: float = 1.225
+    seed: int = 0
+    n_components: int = 300
+    _gust: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for name in ("mean_speed", "height", "drag_coefficient", "area", "air_density"):
+            _finite(name, getattr(self, name), positive=True)
+        _finite("direction_deg", self.direction_deg)
+        if not (np.isfinite(self.turbulence_intensity) and self.turbulence_intensity >= 0):
+            raise InvalidInputError(f"turbulence_intensity = {self.turbulence_intensity!r} is not allowed: must be >= 0")
+        if int(self.n_components) < 1:
+            raise InvalidInputError(f"n_components = {self.n_components!r} is not allowed: must be >= 1")
+        rng = np.random.default_rng(self.seed)
+        n = int(self.n_components)
+        lo, hi = 0.002, 2.0
+        width = (hi - lo) / n
+        f = lo + width * (np.arange(n) + rng.uniform(size=n))
+        phase = rng.uniform(0, 2 * np.pi, size=n)
+        scale = 8.1 * (0.7 * min(self.height, 60.0))
+        sigma = self.turbulence_intensity * self.mean_speed
+        amp = np.sqrt(2 * kaimal_spectrum(f, self.mean_speed, sigma, scale) * width)
+        object.__setattr__(self, "_gust", (2 * np.pi * f, amp, phase))
+
+    def speed(self, t: ArrayLike) -> np.ndarray:
+        """Wind speed along the mean direction, U + u(t), m/s."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        omega, amp, phase = self._gust
+        out = np.full(len(t), float(self.mean_speed))
+        for start in range(0, len(t), 4096):
+            chunk = t[start : start + 4096]
+            out[start : start + 4096] += np.cos(np.outer(chunk, omega) + phase) @ amp
+        return out
+
+    def sample(self, t: ArrayLike) -> np.ndarray:
+        v = self.speed(t)
+        drag = 0.5 * self.air_density * self.drag_coefficient * self.area * np.abs(v) * v
+        d = np.deg2rad(self.direction_deg)
+        return np.column_stack([drag * np.cos(d), drag * np.sin(d), np.zeros_like(drag)])

@@ -1,0 +1,102 @@
+"""Figures: wave spectra, ship motion (the paper's Fig. 4) and run comparisons (Figs. 3, 5-8).
+
+matplotlib is imported when a function is called, so that importing offshore_crane does not
+need a display; the CLI selects the Agg backend.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+__all__ = ["plot_spectrum", "plot_ship_motion", "plot_comparison", "PANEL_TITLES"]
+
+PANEL_TITLES = (
+    "(a) Gantry movement",
+    "(b) Trolley movement",
+    "(c) Rope length",
+    "(d) Lateral sway angle",
+    "(e) Longitudinal sway angle",
+)
+"""The panels of the paper's Figs. 3 and 5-8."""
+
+
+def _pyplot():
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_spectrum(omega: ArrayLike, density: ArrayLike, label: str = "", ax: Any = None) -> Any:
+    """Draws a one-sided wave spectrum S(omega); returns the axes."""
+    plt = _pyplot()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(omega, density, label=label or None)
+    ax.set_xlabel("omega (rad/s)")
+    ax.set_ylabel("S(omega) (m$^2$ s/rad)")
+    ax.grid(True, alpha=0.3)
+    if label:
+        ax.legend()
+    return ax
+
+
+def plot_ship_motion(t: ArrayLike, motion: ArrayLike, title: str = "", fig: Any = None) -> Any:
+    """The paper's Fig. 4: (a) roll and (b) pitch in degrees, (c) heave in metres, against
+    time. ``motion`` has the nine columns of ship motion. Returns the figure."""
+    plt = _pyplot()
+    m = np.asarray(motion)
+    if fig is None:
+        fig = plt.figure(figsize=(7, 6.5))
+    axes = fig.subplots(3, 1, sharex=True)
+    for ax, column, name, scale, unit in (
+        (axes[0], 3, "(a) Roll angle", 180 / np.pi, "deg"),
+        (axes[1], 6, "(b) Pitch angle", 180 / np.pi, "deg"),
+        (axes[2], 0, "(c) Heave displacement", 1.0, "m"),
+    ):
+        ax.plot(t, m[:, column] * scale, lw=0.9)
+        ax.set_title(name, loc="left", fontsize=10)
+        ax.set_ylabel(unit)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_comparison(
+    runs: Sequence[Any],
+    labels: Sequence[str],
+    title: str = "",
+    reference: Optional[Any] = None,
+    fig: Any = None,
+) -> Any:
+    """The paper's five panels, (a) gantry, (b) trolley, (c) rope length, (d) lateral and
+    (e) longitudinal sway, with the runs overlaid. Each run has ``t`` and ``q`` (and
+    optionally the planned ``reference``, drawn dashed once). Returns the figure."""
+    plt = _pyplot()
+    if fig is None:
+        fig = plt.figure(figsize=(11, 8))
+    grid = fig.add_gridspec(3, 2)
+    axes = [fig.add_subplot(grid[i // 2, i % 2]) for i in range(5)]
+    units = ("m", "m", "m", "rad", "rad")
+    for run, label in zip(runs, labels):
+        for i, ax in enumerate(axes):
+            ax.plot(run.t, run.q[:, i], lw=1.0, label=label)
+    if reference is not None:
+        for i in range(3):
+            axes[i].plot(reference.t, reference.position[:, i], "k--", lw=0.8, label="reference")
+    for ax, name, unit in zip(axes, PANEL_TITLES, units):
+        ax.set_title(name, loc="left", fontsize=10)
+        ax.set_ylabel(unit)
+        ax.set_xlabel("time (s)")
+        ax.grid(True, alpha=0.3)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="lower right", bbox_to_anchor=(0.95, 0.08), fontsize=9)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
