@@ -17,7 +17,7 @@ from ._core import (
 )
 from . import control, forces, sea, trajectory
 from ._core import Simulator
-from .control import ASMC, TPPD, TPSMC
+from .control import ASMC, TPPD, TPSMC, OpenLoop
 from .integrate import (
     Trajectory,
     half_step_times,
@@ -64,6 +64,7 @@ __all__ = [
     "TPSMC",
     "ASMC",
     "TPPD",
+    "OpenLoop",
     "Move",
     "Scenario",
     "SimulationResult",

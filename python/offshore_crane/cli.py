@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 from typing import Optional, Sequence
 
 import numpy as np
@@ -73,6 +74,36 @@ def swing(args: argparse.Namespace) -> int:
     return 0
 
 
+def reproduce(args: argparse.Namespace) -> int:
+    """Runs every experiment of the paper's section 4 and writes tables, figures and data."""
+    from .config import shipped_scenarios
+    from .reproduce import format_table, run_experiments, write_outputs
+
+    started = time.perf_counter()
+    overrides = {"duration": 12.0, "dt": 0.002} if args.quick else None
+    results = run_experiments(shipped_scenarios(), overrides, threads=args.threads)
+    for er in results:
+        print()
+        print(format_table(er))
+    written = write_outputs(results, Path(args.out), plot=not args.no_plots, rate=args.rate)
+    print(f"\nwrote {len(written)} files to {args.out}/ (CSV per run in runs/, reproduction.mat, metrics.json"
+          f"{', PNG figures' if not args.no_plots else ''}) in {time.perf_counter() - started:.1f} s")
+    print("the differences from the paper and their reasons: docs/reproduction.md")
+    return 0
+
+
+def simulate_file(args: argparse.Namespace) -> int:
+    """Runs a scenario file and writes its metrics, CSV, MATLAB file and optionally a figure."""
+    from .reproduce import format_table, run_experiments, write_outputs
+
+    results = run_experiments([Path(args.scenario)], threads=args.threads)
+    for er in results:
+        print(format_table(er))
+    written = write_outputs(results, Path(args.out), plot=args.plot, rate=args.rate)
+    print(f"\nwrote {len(written)} files to {args.out}/")
+    return 0 if all(r.complete for er in results for r in er.results) else 2
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="offshore-crane",
@@ -89,12 +120,58 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--sway-deg", type=float, default=5.0, help="initial lateral sway, degrees (default 5)")
     p.add_argument("--duration", type=float, default=30.0, help="simulated time, s (default 30)")
     p.set_defaults(run=swing)
+
+    p = commands.add_parser(
+        "reproduce",
+        help="regenerate the paper's experiments: tables, figures and data",
+        description=(
+            "Runs the paper's section 4 from the scenario files shipped in the package: Fig. 3 "
+            "(open loop), Figs. 4-5 and Table 3 (Sea State III), Figs. 6-8 (impact, parameter "
+            "change, Sea State IV) and two extra experiments. Prints each table beside the "
+            "paper's published numbers and writes PNG figures, a CSV per run, one MATLAB .mat "
+            "file with every run and the metrics as JSON.\n\n"
+            "example:\n  offshore-crane reproduce --out reproduction"
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
+    p.add_argument("--quick", action="store_true", help="12 s runs at dt = 2 ms (for tests; the tables then differ)")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--threads", type=int, default=None, help="threads for the runs (default: all cores)")
+    p.add_argument("--rate", type=float, default=100.0, help="sample rate of the CSV and .mat data, Hz (0: every step; default 100)")
+    p.set_defaults(run=reproduce)
+
+    p = commands.add_parser(
+        "simulate",
+        help="run a scenario file",
+        description=(
+            "Runs the runs of a TOML scenario file (see docs/scenarios.md; the shipped ones are "
+            "in offshore_crane/scenarios/ and make good starting points), prints their metrics "
+            "and writes a CSV per run, a .mat file and metrics.json (and a figure with --plot). "
+            "Exits with 2 if a run stopped early.\n\n"
+            "example:\n  offshore-crane simulate my_scenario.toml --out results --plot"
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("scenario", help="the scenario file (TOML)")
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument("--plot", action="store_true", help="also draw the five-panel figure")
+    p.add_argument("--threads", type=int, default=None, help="threads for the runs (default: all cores)")
+    p.add_argument("--rate", type=float, default=100.0, help="sample rate of the CSV and .mat data, Hz (0: every step; default 100)")
+    p.set_defaults(run=simulate_file)
     return parser
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    """The ``offshore-crane`` command. Scenario problems are reported, not raised."""
+    from ._core import InvalidInputError
+
     args = _parser().parse_args(argv)
-    return int(args.run(args))
+    try:
+        return int(args.run(args))
+    except InvalidInputError as e:
+        print(f"offshore-crane: {e}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ import numpy as np
 from . import _core
 from ._core import CraneParams
 
-__all__ = ["TPSMC", "ASMC", "TPPD", "ControllerCallable", "Controller", "PRESETS"]
+__all__ = ["TPSMC", "ASMC", "TPPD", "OpenLoop", "ControllerCallable", "Controller", "PRESETS"]
 
 PRESETS: dict[str, dict[str, Any]] = _core.controller_presets()
 """The core's presets by name: ``tp-smc``, ``asmc``, ``tp-pd-paper``, ``tp-pd-stable``."""
@@ -196,6 +196,18 @@ class TPPD:
         return {"kind": "tp-pd", "kp": list(self.kp), "kd": list(self.kd), "ku1": self.ku1, "ku2": self.ku2}
 
 
+@dataclass(frozen=True)
+class OpenLoop:
+    """No feedback: ideal drives move x, y and l exactly along the planned reference, and
+    only the sway is free (eq. 9). The paper's open-loop experiment of Fig. 3; ``u`` is then
+    the force the drives need."""
+
+    name: str = field(default="open loop", compare=False)
+
+    uses_reference = True
+    model = None
+
+
 class ControllerCallable(Protocol):
     """A controller written in Python.
 
@@ -209,4 +221,4 @@ class ControllerCallable(Protocol):
     ) -> Any: ...
 
 
-Controller = Union[TPSMC, ASMC, TPPD, ControllerCallable]
+Controller = Union[TPSMC, ASMC, TPPD, OpenLoop, ControllerCallable]

@@ -29,6 +29,12 @@ def _pyplot():
     return plt
 
 
+def _thin(n: int, limit: int = 6000) -> slice:
+    """Every k-th sample so that a line has at most ``limit`` points: a 40 s run at 1 kHz is
+    drawn from 4000 points, which no screen or PNG can tell from 40 000."""
+    return slice(None, None, max(1, -(-n // limit)))
+
+
 def plot_spectrum(omega: ArrayLike, density: ArrayLike, label: str = "", ax: Any = None) -> Any:
     """Draws a one-sided wave spectrum S(omega); returns the axes."""
     plt = _pyplot()
@@ -48,6 +54,8 @@ def plot_ship_motion(t: ArrayLike, motion: ArrayLike, title: str = "", fig: Any 
     time. ``motion`` has the nine columns of ship motion. Returns the figure."""
     plt = _pyplot()
     m = np.asarray(motion)
+    k = _thin(len(m))
+    t, m = np.asarray(t)[k], m[k]
     if fig is None:
         fig = plt.figure(figsize=(7, 6.5))
     axes = fig.subplots(3, 1, sharex=True)
@@ -62,8 +70,9 @@ def plot_ship_motion(t: ArrayLike, motion: ArrayLike, title: str = "", fig: Any 
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time (s)")
     if title:
-        fig.suptitle(title)
-    fig.tight_layout()
+        fig.suptitle(title, fontsize=11)
+    # Fixed margins: tight_layout measures every text and costs more than drawing.
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.9, bottom=0.08, hspace=0.35)
     return fig
 
 
@@ -84,11 +93,13 @@ def plot_comparison(
     axes = [fig.add_subplot(grid[i // 2, i % 2]) for i in range(5)]
     units = ("m", "m", "m", "rad", "rad")
     for run, label in zip(runs, labels):
+        k = _thin(len(run.t))
         for i, ax in enumerate(axes):
-            ax.plot(run.t, run.q[:, i], lw=1.0, label=label)
+            ax.plot(run.t[k], run.q[k, i], lw=1.0, label=label)
     if reference is not None:
+        k = _thin(len(reference.t))
         for i in range(3):
-            axes[i].plot(reference.t, reference.position[:, i], "k--", lw=0.8, label="reference")
+            axes[i].plot(reference.t[k], reference.position[k, i], "k--", lw=0.8, label="reference")
     for ax, name, unit in zip(axes, PANEL_TITLES, units):
         ax.set_title(name, loc="left", fontsize=10)
         ax.set_ylabel(unit)
@@ -97,6 +108,6 @@ def plot_comparison(
     handles, names = axes[0].get_legend_handles_labels()
     fig.legend(handles, names, loc="lower right", bbox_to_anchor=(0.95, 0.08), fontsize=9)
     if title:
-        fig.suptitle(title)
-    fig.tight_layout()
+        fig.suptitle(title, fontsize=11)
+    fig.subplots_adjust(left=0.07, right=0.98, top=0.91, bottom=0.07, hspace=0.55, wspace=0.22)
     return fig

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import _core
 from ._core import CraneParams, InvalidInputError, Simulator
-from .control import ASMC, TPPD, TPSMC, Controller
+from .control import ASMC, TPPD, TPSMC, Controller, OpenLoop
 from .trajectory import Move, Reference
 
 __all__ = ["Scenario", "SimulationResult", "Metrics", "simulate", "simulate_batch", "Simulator", "SignalSource"]
@@ -153,6 +153,16 @@ class SimulationResult:
     arrival_time: float
     complete: bool
     stop_reason: str
+
+    @property
+    def stop_summary(self) -> str:
+        """"completed", or when and why the run stopped, in one short line."""
+        if self.complete:
+            return "completed"
+        reason = self.stop_reason
+        if "): " in reason:
+            reason = reason.split("): ", 1)[1]
+        return f"stopped at {self.t[-1]:.3f} s: {reason.split(';')[0]}"
 
     @property
     def x(self) -> np.ndarray:
@@ -366,7 +376,8 @@ def _is_core_controller(c: Any) -> bool:
 def simulate(scenario: Scenario) -> SimulationResult:
     """Runs one closed-loop scenario.
 
-    With one of the core's controllers the whole loop runs in Rust. With a Python callable
+    With one of the core's controllers the whole loop runs in Rust; :class:`OpenLoop` moves
+    the drives exactly along the reference (``integrate_prescribed_motion``). With a Python callable
     the plant is stepped from Python (:class:`Simulator`); the callable is sampled every
     ``control_period`` and its output held (``control_mode = "continuous"`` is not available
     for Python controllers).
@@ -379,10 +390,12 @@ def simulate(scenario: Scenario) -> SimulationResult:
     InvalidInputError
         For a scenario that cannot run (the message names the field, the value and the range).
     """
+    if isinstance(scenario.controller, OpenLoop):
+        return _simulate_open_loop(scenario)
     if not _is_core_controller(scenario.controller):
         if not callable(scenario.controller):
             raise InvalidInputError(
-                f"controller = {scenario.controller!r} is not allowed: must be TPSMC, ASMC, TPPD or a callable"
+                f"controller = {scenario.controller!r} is not allowed: must be TPSMC, ASMC, TPPD, OpenLoop or a callable"
             )
         return _simulate_python(scenario)
     g = _signals(scenario)
@@ -392,15 +405,22 @@ def simulate(scenario: Scenario) -> SimulationResult:
 def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None) -> list[SimulationResult]:
     """Runs scenarios in parallel threads in Rust; results come back in order.
 
-    ``threads`` = None uses every core. Python controllers cannot run in a batch.
+    ``threads`` = None uses every core. Open-loop runs are computed alongside (they are
+    integrations without a controller); Python controllers cannot run in a batch.
     """
-    prepared = []
+    results: list[Optional[SimulationResult]] = [None] * len(scenarios)
+    batch = []
     for i, s in enumerate(scenarios):
-        if not _is_core_controller(s.controller):
+        if isinstance(s.controller, OpenLoop):
+            results[i] = _simulate_open_loop(s)
+        elif _is_core_controller(s.controller):
+            batch.append((i, s, _signals(s)))
+        else:
             raise InvalidInputError(f"scenarios[{i}]: a Python controller cannot run in a batch; use simulate()")
-        prepared.append(_signals(s))
-    raws = _core.run_closed_loop_batch([_job(s, g) for s, g in zip(scenarios, prepared)], threads)
-    return [_result(s, raw, g.at_steps(), g.arrival) for s, raw, g in zip(scenarios, raws, prepared)]
+    raws = _core.run_closed_loop_batch([_job(s, g) for _, s, g in batch], threads)
+    for (i, s, g), raw in zip(batch, raws):
+        results[i] = _result(s, raw, g.at_steps(), g.arrival)
+    return [r for r in results if r is not None]
 
 
 def _simulate_python(s: Scenario) -> SimulationResult:
@@ -441,3 +461,15 @@ def _simulate_python(s: Scenario) -> SimulationResult:
     zeros = np.zeros((kept, 3))
     raw = (reference.t[:kept], q[:kept], qd[:kept], u[:kept], zeros, zeros, None if stop is None else {"message": stop})
     return _result(s, raw, reference, g.arrival)
+
+
+def _simulate_open_loop(s: Scenario) -> SimulationResult:
+    if s.control_mode != "sampled" or s.control_period not in (None, s.dt):
+        raise InvalidInputError("an open-loop run has no controller: leave control_mode and control_period unset")
+    g = _signals(s)
+    r = g.reference
+    t, q, qd, u, divergence = _core.integrate_prescribed_motion(
+        s.plant, r.position, r.velocity, r.acceleration, s.dt, g.q0[3:], np.zeros(2), g.ship, g.payload_force, s.t0
+    )
+    zeros = np.zeros((len(t), 3))
+    return _result(s, (t, q, qd, u, zeros, zeros, divergence), g.at_steps(), g.arrival)

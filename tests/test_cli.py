@@ -1,0 +1,147 @@
+"""The command line and the scenario files: reproduce end to end, simulate, validation."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.io import loadmat
+
+import offshore_crane as oc
+from offshore_crane import cli
+from offshore_crane.config import ScenarioError, load_scenario, shipped_scenarios
+
+MINIMAL = """
+title = "test"
+duration = 2.0
+dt = 0.002
+
+[[run]]
+label = "TP-SMC"
+controller = { kind = "tp-smc" }
+"""
+
+
+def test_reproduce_quick_writes_everything(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert cli.main(["reproduce", "--quick", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    # Table 3 beside the paper's numbers, and every experiment's table.
+    assert "Fig. 5 and Table 3: Sea State III" in printed and "TP-SMC (paper)" in printed
+    assert "0.1004" in printed and "2.0514e+05" in printed
+    experiments = [load_scenario(p) for p in shipped_scenarios()]
+    for e in experiments:
+        assert e.title in printed
+        assert (out / f"{e.figure}.png").stat().st_size > 10_000
+        for label, _ in e.runs:
+            assert any(p.name.startswith(e.name + "__") for p in (out / "runs").iterdir())
+    assert (out / "fig4_ship_motion_sea_state_3.png").exists()
+    mat = loadmat(out / "reproduction.mat", simplify_cells=True)
+    run = mat["fig5_sea_state_3"]["TP_SMC"]
+    assert run["label"] == "TP-SMC" and run["t"][-1] == pytest.approx(12.0)
+    assert run["x"].shape == run["t"].shape and np.all(np.isfinite(run["theta"]))
+    assert mat["fig7b_condition_2_model_mismatch"]["TP_SMC"]["complete"] in (0, False)
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(metrics) == {e.name for e in experiments}
+    assert metrics["fig5_sea_state_3"]["paper"]["TP-SMC"]["rmse_x"] == 0.1004
+    assert metrics["fig5_sea_state_3"]["runs"]["ASMC"]["complete"] is True
+
+
+def test_every_shipped_scenario_loads_and_runs():
+    for path in shipped_scenarios():
+        e = load_scenario(path, {"duration": 1.0, "dt": 0.002})
+        assert e.runs
+        for r in oc.simulate_batch([s for _, s in e.runs]):
+            assert r.t[-1] == pytest.approx(1.0)
+
+
+def test_simulate_runs_a_user_file_and_plots(tmp_path, capsys):
+    path = tmp_path / "mine.toml"
+    path.write_text(MINIMAL)
+    assert cli.main(["simulate", str(path), "--out", str(tmp_path / "res"), "--plot"]) == 0
+    assert "RMSE (x)" in capsys.readouterr().out
+    assert (tmp_path / "res" / "mine.png").exists() and (tmp_path / "res" / "runs" / "mine__TP_SMC.csv").exists()
+    csv = np.loadtxt(tmp_path / "res" / "runs" / "mine__TP_SMC.csv", delimiter=",", skiprows=1)
+    assert csv.shape[1] == 23 and csv[-1, 0] == pytest.approx(2.0)
+
+
+def test_simulate_exits_2_when_a_run_stops_early(tmp_path):
+    # A controller believing 20 t reels in a 5 t load until the rope length reaches zero.
+    path = tmp_path / "mismatch.toml"
+    text = MINIMAL.replace("duration = 2.0", "duration = 4.0")
+    text = text.replace('{ kind = "tp-smc" }', '{ kind = "tp-smc", model = { payload_mass = 20000.0 } }')
+    path.write_text(text + "\n[plant]\npayload_mass = 5000.0\n")
+    assert cli.main(["simulate", str(path), "--out", str(tmp_path / "res")]) == 2
+
+
+@pytest.mark.parametrize(
+    "content, pattern",
+    [
+        ("speed = 3\n" + MINIMAL, r"unknown key 'speed'; allowed here: control_mode, control_period"),
+        (MINIMAL.replace("duration = 2.0", 'duration = "long"'), r"duration = 'long': must be a finite number in s"),
+        (MINIMAL.replace("dt = 0.002", "dt = -0.002"), r"dt = -0.002: must be > 0 s"),
+        ("control_period = 0.003\n" + MINIMAL, r"control_period = 0.003 s is not allowed: must be a whole multiple of dt = 0.002 s"),
+        (MINIMAL + '\n[ship]\nkind = "measured"\nfile = "nowhere.csv"\n', r"ship.file = '.*nowhere.csv': the file does not exist"),
+        (MINIMAL + "\n[plant]\npayload_mass = -1.0\n", r"plant.payload_mass = -1.0: must be > 0 kg"),
+        (MINIMAL + "\n[move]\nstart = [0, 0]\n", r"move.start = \[0, 0\]: must be a list of 3 finite numbers in m"),
+        (MINIMAL + '\n[move]\nshaper = "zvx"\n', r"move.shaper = 'zvx': must be one of 'none', 'zv'"),
+        (MINIMAL.replace('kind = "tp-smc"', 'kind = "lqr"'), r"run\[0\].controller.kind = 'lqr': must be one of"),
+        (MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", k3 = 1.0 }'), r"unknown key 'run\[0\].controller.k3'"),
+        (MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", boundary_layer = 0.0 }'), r"run\[0\].controller.boundary_layer = 0.0: must be > 0 m/s"),
+        ('title = "no runs"\n', r"at least one \[\[run\]\] is required"),
+        ("title = = 3", r"not valid TOML"),
+        (MINIMAL + '\n[ship]\nkind = "sea-state"\ncode = 9\n', r"ship.code = 9: must be an integer from 1 to 6"),
+        (MINIMAL + '\n[[payload_force]]\nkind = "impact"\ntime = 1.0\nduration = 0.0\nforce = [1, 0, 0]\n', r"payload_force\[0\].duration = 0.0: must be > 0 s"),
+        (MINIMAL + MINIMAL[MINIMAL.index("[[run]]"):], r"run\[1\].label = 'TP-SMC': labels must be unique"),
+    ],
+)
+def test_each_kind_of_bad_file_gives_its_message(tmp_path, content, pattern):
+    path = tmp_path / "bad.toml"
+    path.write_text(content)
+    with pytest.raises(ScenarioError, match=pattern) as info:
+        load_scenario(path)
+    assert str(path) in str(info.value)
+
+
+def test_all_problems_are_reported_at_once(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("speed = 1\n" + MINIMAL.replace("dt = 0.002", "dt = 0") + "\n[plant]\nheight = -3.0\n")
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert len(info.value.problems) == 3
+
+
+def test_missing_scenario_file_is_reported_by_the_cli(tmp_path, capsys):
+    assert cli.main(["simulate", str(tmp_path / "nothing.toml")]) == 1
+    assert "the scenario file does not exist" in capsys.readouterr().err
+
+
+def test_a_measured_ship_motion_file_in_a_scenario(tmp_path):
+    from offshore_crane import sea
+
+    target = tmp_path / "motion.csv"
+    target.write_text(sea.EXAMPLE_FILE.read_text())
+    path = tmp_path / "measured.toml"
+    path.write_text(MINIMAL + f"""
+[ship]
+kind = "measured"
+file = "motion.csv"
+heave = "heave_cm"
+roll = "roll_deg"
+pitch = "pitch_deg"
+length_unit = "cm"
+roll_positive = "port-down"
+start_time = 5.0
+""")
+    e = load_scenario(path)
+    r = oc.simulate(e.runs[0][1])
+    assert r.complete
+
+
+@pytest.mark.parametrize("command", ["swing", "reproduce", "simulate"])
+def test_help_says_what_each_command_does_with_an_example(command):
+    result = subprocess.run([sys.executable, "-m", "offshore_crane.cli", command, "--help"], capture_output=True, text=True)
+    assert result.returncode == 0
+    assert "example:" in result.stdout and "offshore-crane " + command in result.stdout
