@@ -307,19 +307,33 @@ class _Signals:
         return Reference(r.t[::2], r.position[::2], r.velocity[::2], r.acceleration[::2])
 
 
-def _signals(s: Scenario) -> _Signals:
+def _signals(s: Scenario, cache: Optional[dict] = None) -> _Signals:
+    """The scenario's sampled inputs. ``cache`` (a dict kept for one batch) reuses the samples
+    of a ship, force or move that several scenarios share on the same time grid: sampling a
+    sea state is the dearest part of preparing a run."""
     _check(s)
     every = _control_every(s)
     steps = s.steps
+    grid = (steps, float(s.dt), float(s.t0))
     half = s.t0 + 0.5 * s.dt * np.arange(2 * steps + 1)
+
+    def once(kind: str, source: Any, make: Callable[[], Any], extra: tuple = ()) -> Any:
+        if cache is None or source is None:
+            return make()
+        key = (kind, id(source), grid, extra)
+        if key not in cache:
+            # The source is kept with its samples so that its id cannot be reused meanwhile.
+            cache[key] = (source, make())
+        return cache[key][1]
+
     planned = s.move.plan(s.plant.gravity)
     return _Signals(
         steps=steps,
         every=every,
-        reference=planned.sample(half),
+        reference=once("move", s.move, lambda: planned.sample(half), (s.plant.gravity,)),
         arrival=float(planned.end_time),
-        ship=_sample(s.ship, half, 9, "ship"),
-        payload_force=_sample(s.payload_force, half, 3, "payload_force"),
+        ship=once("ship", s.ship, lambda: _sample(s.ship, half, 9, "ship")),
+        payload_force=once("force", s.payload_force, lambda: _sample(s.payload_force, half, 3, "payload_force")),
         q0=np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)]),
     )
 
@@ -410,11 +424,12 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None)
     """
     results: list[Optional[SimulationResult]] = [None] * len(scenarios)
     batch = []
+    cache: dict = {}
     for i, s in enumerate(scenarios):
         if isinstance(s.controller, OpenLoop):
             results[i] = _simulate_open_loop(s)
         elif _is_core_controller(s.controller):
-            batch.append((i, s, _signals(s)))
+            batch.append((i, s, _signals(s, cache)))
         else:
             raise InvalidInputError(f"scenarios[{i}]: a Python controller cannot run in a batch; use simulate()")
     raws = _core.run_closed_loop_batch([_job(s, g) for _, s, g in batch], threads)
