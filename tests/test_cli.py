@@ -145,3 +145,12 @@ def test_help_says_what_each_command_does_with_an_example(command):
     result = subprocess.run([sys.executable, "-m", "offshore_crane.cli", command, "--help"], capture_output=True, text=True)
     assert result.returncode == 0
     assert "example:" in result.stdout and "offshore-crane " + command in result.stdout
+
+
+def test_swing_compares_the_periods_with_theory(capsys):
+    assert cli.main(["swing", "--duration", "20", "--sway-deg", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "small-angle theory 6.3437 s" in out and "theory 2 pi sqrt(m_t l / (g (m_t + m_p))) = 3.0474 s" in out
+    periods = [float(line.split("period ")[1].split(" s")[0]) for line in out.splitlines() if "period " in line]
+    assert abs(periods[0] - 6.3437 * (1 + (2 * np.pi / 180) ** 2 / 16)) < 1e-3
+    assert abs(periods[1] - 3.0474) < 2e-3

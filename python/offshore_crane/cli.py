@@ -59,7 +59,7 @@ def swing(args: argparse.Namespace) -> int:
     print(f"gantry and trolley free, hoist force -m_p g, {args.sway_deg / 10:g} deg:")
     print(f"  period {_zero_crossing_period(free.t, free.lateral_sway):.4f} s; theory "
           f"2 pi sqrt(m_t l / (g (m_t + m_p))) = {coupled:.4f} s")
-    print(f"  the gantry swings {np.ptp(free.gantry) * 1e3:.1f} mm peak to peak against the load; "
+    print(f"  the gantry swings {np.ptp(free.x) * 1e3:.1f} mm peak to peak against the load; "
           f"the rope creeps out by {(free.rope_length[-1] - l0) * 1e3:.2f} mm")
     print(f"  energy minus the hoist's work drifts by {np.abs(e / e[0] - 1).max():.1e} (relative)")
 
@@ -104,6 +104,14 @@ def simulate_file(args: argparse.Namespace) -> int:
     return 0 if all(r.complete for er in results for r in er.results) else 2
 
 
+def _run_options(p: argparse.ArgumentParser) -> None:
+    """The options reproduce and simulate share."""
+    p.add_argument("--threads", type=int, default=None, help="threads for the runs (default: all cores)")
+    p.add_argument(
+        "--rate", type=float, default=100.0, help="sample rate of the CSV and .mat data, Hz (0: every step; default 100)"
+    )
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="offshore-crane",
@@ -137,8 +145,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     p.add_argument("--quick", action="store_true", help="12 s runs at dt = 2 ms (for tests; the tables then differ)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
-    p.add_argument("--threads", type=int, default=None, help="threads for the runs (default: all cores)")
-    p.add_argument("--rate", type=float, default=100.0, help="sample rate of the CSV and .mat data, Hz (0: every step; default 100)")
+    _run_options(p)
     p.set_defaults(run=reproduce)
 
     p = commands.add_parser(
@@ -156,8 +163,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="the scenario file (TOML)")
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--plot", action="store_true", help="also draw the five-panel figure")
-    p.add_argument("--threads", type=int, default=None, help="threads for the runs (default: all cores)")
-    p.add_argument("--rate", type=float, default=100.0, help="sample rate of the CSV and .mat data, Hz (0: every step; default 100)")
+    _run_options(p)
     p.set_defaults(run=simulate_file)
     return parser
 

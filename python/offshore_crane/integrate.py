@@ -26,6 +26,7 @@ from . import _core
 from ._core import CraneParams, SimulationDivergedError
 
 __all__ = [
+    "CoordinateViews",
     "Trajectory",
     "half_step_times",
     "integrate_forces",
@@ -33,8 +34,39 @@ __all__ = [
 ]
 
 
+class CoordinateViews:
+    """Named views of the columns of ``self.q`` (shape (K, 5))."""
+
+    q: np.ndarray
+
+    @property
+    def x(self) -> np.ndarray:
+        """Gantry position x, m."""
+        return self.q[:, 0]
+
+    @property
+    def y(self) -> np.ndarray:
+        """Trolley position y, m."""
+        return self.q[:, 1]
+
+    @property
+    def rope_length(self) -> np.ndarray:
+        """l, m."""
+        return self.q[:, 2]
+
+    @property
+    def lateral_sway(self) -> np.ndarray:
+        """delta, rad."""
+        return self.q[:, 3]
+
+    @property
+    def longitudinal_sway(self) -> np.ndarray:
+        """theta, rad."""
+        return self.q[:, 4]
+
+
 @dataclass(frozen=True)
-class Trajectory:
+class Trajectory(CoordinateViews):
     """The result of an open-loop integration.
 
     Attributes
@@ -56,31 +88,6 @@ class Trajectory:
     qd: np.ndarray
     u: np.ndarray
     complete: bool = field(default=True)
-
-    @property
-    def gantry(self) -> np.ndarray:
-        """x, m."""
-        return self.q[:, 0]
-
-    @property
-    def trolley(self) -> np.ndarray:
-        """y, m."""
-        return self.q[:, 1]
-
-    @property
-    def rope_length(self) -> np.ndarray:
-        """l, m."""
-        return self.q[:, 2]
-
-    @property
-    def lateral_sway(self) -> np.ndarray:
-        """delta, rad."""
-        return self.q[:, 3]
-
-    @property
-    def longitudinal_sway(self) -> np.ndarray:
-        """theta, rad."""
-        return self.q[:, 4]
 
 
 def half_step_times(steps: int, dt: float, t0: float = 0.0) -> np.ndarray:

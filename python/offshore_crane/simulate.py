@@ -22,6 +22,7 @@ import numpy as np
 from . import _core
 from ._core import CraneParams, InvalidInputError, Simulator
 from .control import ASMC, TPPD, TPSMC, Controller, OpenLoop
+from .integrate import CoordinateViews
 from .trajectory import Move, Reference
 
 __all__ = ["Scenario", "SimulationResult", "Metrics", "simulate", "simulate_batch", "Simulator", "SignalSource"]
@@ -118,7 +119,7 @@ class Metrics:
 
 
 @dataclass(frozen=True)
-class SimulationResult:
+class SimulationResult(CoordinateViews):
     """The arrays of a closed-loop run, sampled at the integrator's steps.
 
     Attributes
@@ -163,31 +164,6 @@ class SimulationResult:
         if "): " in reason:
             reason = reason.split("): ", 1)[1]
         return f"stopped at {self.t[-1]:.3f} s: {reason.split(';')[0]}"
-
-    @property
-    def x(self) -> np.ndarray:
-        """Gantry position, m."""
-        return self.q[:, 0]
-
-    @property
-    def y(self) -> np.ndarray:
-        """Trolley position, m."""
-        return self.q[:, 1]
-
-    @property
-    def rope_length(self) -> np.ndarray:
-        """l, m."""
-        return self.q[:, 2]
-
-    @property
-    def lateral_sway(self) -> np.ndarray:
-        """delta, rad."""
-        return self.q[:, 3]
-
-    @property
-    def longitudinal_sway(self) -> np.ndarray:
-        """theta, rad."""
-        return self.q[:, 4]
 
     def metrics(self, position_tolerance: float = 0.05, sway_tolerance: float = 0.01) -> Metrics:
         """Performance measures, computed over the samples of the run:

@@ -248,6 +248,24 @@ pub(crate) fn energy<'py>(
     }
 }
 
+/// The payload's position (`velocity = false`) or velocity at every row.
+fn payload_rows<'py>(
+    py: Python<'py>,
+    params: &PyCraneParams,
+    q: &FloatArray<'py>,
+    qd: Option<&FloatArray<'py>>,
+    ship: Option<&FloatArray<'py>>,
+    velocity: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let b = Batch::new(q, qd, ship, None)?;
+    let p = params.inner;
+    let out = b.map::<3, _>(py, |b, i| {
+        let (position, rate) = model::payload_motion(&p, &b.state(i), &b.ship(i))?;
+        Ok(if velocity { rate } else { position }.into())
+    })?;
+    array(py, out, &shape(&b.lead(), &[3]))
+}
+
 /// Payload position p_l (eq. 2) in the inertial frame, m: (3,) or (N, 3).
 #[pyfunction]
 #[pyo3(signature = (params, q, ship=None))]
@@ -257,12 +275,7 @@ pub(crate) fn payload_position<'py>(
     q: FloatArray<'py>,
     ship: Option<FloatArray<'py>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let b = Batch::new(&q, None, ship.as_ref(), None)?;
-    let p = params.inner;
-    let out = b.map::<3, _>(py, |b, i| {
-        Ok(model::payload_motion(&p, &b.state(i), &b.ship(i))?.0.into())
-    })?;
-    array(py, out, &shape(&b.lead(), &[3]))
+    payload_rows(py, params, &q, None, ship.as_ref(), false)
 }
 
 /// Payload velocity in the inertial frame, m/s: (3,) or (N, 3).
@@ -275,12 +288,7 @@ pub(crate) fn payload_velocity<'py>(
     qd: FloatArray<'py>,
     ship: Option<FloatArray<'py>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let b = Batch::new(&q, Some(&qd), ship.as_ref(), None)?;
-    let p = params.inner;
-    let out = b.map::<3, _>(py, |b, i| {
-        Ok(model::payload_motion(&p, &b.state(i), &b.ship(i))?.1.into())
-    })?;
-    array(py, out, &shape(&b.lead(), &[3]))
+    payload_rows(py, params, &q, Some(&qd), ship.as_ref(), true)
 }
 
 /// Generalized force J(q)^T F of a force F (N, inertial frame) on the payload: (5,) or (N, 5).
