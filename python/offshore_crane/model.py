@@ -60,7 +60,8 @@ def accelerations(
 
     Solves ``M qdd = [u, 0, 0] + J^T F - h`` using the structure of M: the sway block
     M22 = diag(m_p l^2 cos^2 theta, m_p l^2) is eliminated with the Schur complement
-    ``Mbar = M11 - M12 M22^-1 M21`` (eq. 10) and a 3x3 Cholesky factorization.
+    ``Mbar = M11 - M12 M22^-1 M21`` (eq. 10), solved by its adjugate (Mbar is 3x3 and well
+    conditioned; positive definiteness is checked by Sylvester's criterion).
 
     Parameters
     ----------
