@@ -256,37 +256,29 @@ fn run_continuous<C: Controller>(
         plant: *initial,
         internal: run.controller.initial_internal(),
     };
-    let (mut recorded, _) = initial_control(run, initial, &y.internal, &start)?;
+    initial_control(run, initial, &y.internal, &start)?;
     for (k, slot) in out.iter_mut().enumerate() {
         let time = t0 + k as f64 * dt;
+        let last = y.plant;
         if k == steps {
             // The last instant has no step after it: the law is evaluated once for the record.
-            let m = run.measurement(time, &y.plant, &start);
-            recorded = run.controller.output(&m, &y.internal).map_err(|e| {
-                let last = y.plant;
+            let m = run.measurement(time, &last, &start);
+            let control = run.controller.output(&m, &y.internal).map_err(|e| {
                 e.diverged_at(k.saturating_sub(1), time - dt, last.q_array(), last.qd_array())
             })?;
-            *slot = Sample {
-                state: y.plant,
-                control: recorded,
-            };
+            *slot = Sample { state: last, control };
             break;
         }
-        let last = y.plant;
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         let mid = run.inputs(2 * k + 1).map_err(diverged)?;
         let end = run.inputs(2 * k + 2).map_err(diverged)?;
-        // The first stage (offset 0, only k1) is the law at this step's own state: record it.
-        *slot = Sample {
-            state: y.plant,
-            control: recorded,
-        };
+        // The first stage (offset 0, only k1) is the law at this step's own state: the record.
+        slot.state = last;
         y = rk4_step(dt, &y, |s, v| {
             let inputs = stage(s, &start, &mid, &end);
             let m = run.measurement(time + 0.5 * dt * s as f64, &v.plant, inputs);
             let output = run.controller.output(&m, &v.internal)?;
             if s == 0 {
-                recorded = output;
                 slot.control = output;
             }
             Ok(Augmented {
