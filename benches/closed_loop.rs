@@ -15,7 +15,11 @@ use offshore_crane_core::control::{
     SlidingModeGains, TrajectorySlidingMode,
 };
 use offshore_crane_core::open_loop::Disturbances;
+use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
+use offshore_crane_core::signal::reference::ShapedQuintic;
+use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{ActuatedReference, CraneParams, ShipMotion, Signal, State};
+use offshore_crane_core::{ReferenceSource, ShipSource};
 use std::hint::black_box;
 
 const STEPS: usize = 10_000;
@@ -56,9 +60,9 @@ fn ship() -> Vec<ShipMotion> {
 fn bench_law<C: Controller>(c: &mut Criterion, name: &str, law: &C, timing: ControlTiming) {
     let reference = reference();
     let ship = ship();
-    let disturbances = Disturbances {
-        ship: Signal::HalfSteps(&ship),
-        payload_force: Signal::Constant(Vector3::zeros()),
+    let mut disturbances = Disturbances {
+        ship: ShipSource::Sampled(Signal::HalfSteps(&ship)),
+        payload_force: PayloadForce::none(),
     };
     let config = ClosedLoopConfig {
         dt: DT,
@@ -78,8 +82,8 @@ fn bench_law<C: Controller>(c: &mut Criterion, name: &str, law: &C, timing: Cont
                 law,
                 &config,
                 black_box(&start),
-                &Signal::HalfSteps(&reference),
-                &disturbances,
+                &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
+                &mut disturbances,
                 &mut out,
             )
             .unwrap();
@@ -89,7 +93,79 @@ fn bench_law<C: Controller>(c: &mut Criterion, name: &str, law: &C, timing: Cont
     group.finish();
 }
 
+/// 200 wave components between 0.42 and 4.2 rad/s (Sea State III's JONSWAP range, 0.5 to 5
+/// times the peak frequency), with amplitudes falling off like a spectrum's tail.
+fn sea_components() -> Vec<Harmonic<3>> {
+    (0..200)
+        .map(|j| {
+            let x = j as f64;
+            let omega = 0.42 + (4.2 - 0.42) * (x + 0.5) / 200.0;
+            let a = 0.05 / (1.0 + (omega - 0.84).powi(2) * 4.0);
+            let (s, c) = (2.3 * x).sin_cos();
+            Harmonic {
+                omega,
+                weight: [
+                    [a * c, a * s],
+                    [0.01 * a * s, -0.01 * a * c],
+                    [0.005 * a * c, 0.005 * a * s],
+                ],
+            }
+        })
+        .collect()
+}
+
+/// The run a Python user makes of Fig. 5: the shaped quintic and the sea generated in the loop,
+/// against the same run in still water; the ratio is the cost of the generated sea.
+fn bench_generated(c: &mut Criterion) {
+    let p = CraneParams::PAPER;
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap();
+    let shaped = ShapedQuintic::new(
+        [0.0, 0.0, 10.0],
+        [5.0, 10.0, 8.0],
+        15.0,
+        0.0,
+        &[0.25, 0.5, 0.25],
+        &[0.0, 3.0, 6.0],
+        [true; 3],
+    )
+    .unwrap();
+    let reference = ReferenceSource::Shaped(shaped);
+    let config = ClosedLoopConfig {
+        dt: DT,
+        t0: 0.0,
+        timing: ControlTiming::Sampled { every: 1 },
+        motion_reference_unit: true,
+    };
+    let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
+    let mut out = vec![Sample::default(); STEPS + 1];
+    let components = sea_components();
+    let mut store = vec![[0.0; 4]; components.len()];
+    let mut group = c.benchmark_group("generated signals");
+    group.throughput(Throughput::Elements(STEPS as u64));
+    group.sample_size(30);
+    group.bench_function("TP-SMC + RK4, shaped reference, still water", |b| {
+        b.iter(|| {
+            let mut d = Disturbances::none();
+            run_closed_loop(&p, &smc, &config, black_box(&start), &reference, &mut d, &mut out).unwrap();
+            black_box(out.last().copied())
+        })
+    });
+    group.bench_function("TP-SMC + RK4, shaped reference, 200-component sea", |b| {
+        b.iter(|| {
+            let sum = HarmonicSum::new(&components).unwrap();
+            let mut d = Disturbances {
+                ship: ShipSource::Waves(HarmonicCursor::new(sum, &mut store).unwrap()),
+                payload_force: PayloadForce::none(),
+            };
+            run_closed_loop(&p, &smc, &config, black_box(&start), &reference, &mut d, &mut out).unwrap();
+            black_box(out.last().copied())
+        })
+    });
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
+    bench_generated(c);
     let p = CraneParams::PAPER;
     let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap();
     let asmc =

@@ -14,7 +14,8 @@ use offshore_crane_core::kinematics::RailFrame;
 use offshore_crane_core::model::EquationsOfMotion;
 use offshore_crane_core::open_loop::{integrate_forces, Disturbances};
 use offshore_crane_core::ship::ShipKinematics;
-use offshore_crane_core::{CraneParams, ShipMotion, Signal, State};
+use offshore_crane_core::signal::PayloadForce;
+use offshore_crane_core::{CraneParams, ShipMotion, ShipSource, Signal, State};
 use std::hint::black_box;
 
 fn ship_at(t: f64) -> ShipMotion {
@@ -74,9 +75,12 @@ fn benches(c: &mut Criterion) {
     let ship_samples: Vec<ShipMotion> = (0..=2 * steps).map(|i| ship_at(i as f64 * dt / 2.0)).collect();
     let forces = vec![u; steps];
     let mut out = vec![state; steps + 1];
-    let disturbances = Disturbances {
-        ship: Signal::HalfSteps(&ship_samples),
-        payload_force: Signal::Constant(force),
+    let mut disturbances = Disturbances {
+        ship: ShipSource::Sampled(Signal::HalfSteps(&ship_samples)),
+        payload_force: PayloadForce {
+            sampled: Signal::Constant(force),
+            parts: &mut [],
+        },
     };
     let mut group = c.benchmark_group("integration");
     group.sample_size(20);
@@ -88,7 +92,7 @@ fn benches(c: &mut Criterion) {
                 0.0,
                 black_box(&state),
                 &forces,
-                &disturbances,
+                &mut disturbances,
                 &mut out,
             )
             .unwrap();

@@ -19,12 +19,15 @@ from . import control, forces, sea, trajectory
 from ._core import Simulator
 from .control import ASMC, TPPD, TPSMC, OpenLoop
 from .integrate import (
+    OpenLoopResult,
     Trajectory,
     half_step_times,
     integrate_forces,
     integrate_prescribed_motion,
 )
-from .simulate import Metrics, Scenario, SimulationResult, simulate, simulate_batch
+from .results import Metrics, SimulationResult
+from .runs import simulate, simulate_batch
+from .scenario import Scenario
 from .trajectory import Move
 from .model import (
     SHIP_FIELDS,
@@ -53,6 +56,7 @@ __all__ = [
     "payload_position",
     "payload_velocity",
     "generalized_force",
+    "OpenLoopResult",
     "Trajectory",
     "half_step_times",
     "integrate_forces",

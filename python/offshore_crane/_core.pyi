@@ -89,8 +89,119 @@ def integrate_prescribed_motion(
     t0: float = 0.0,
 ) -> _RunOutput: ...
 
-def run_closed_loop_job(job: dict[str, Any]) -> tuple[Any, ...]: ...
-def run_closed_loop_batch(jobs: list[dict[str, Any]], threads: Optional[int] = None) -> list[tuple[Any, ...]]: ...
+MAX_STEPS: int
+
+@final
+class WaveMotion:
+    def __new__(cls, frequency: ArrayLike, real: ArrayLike, imag: ArrayLike) -> WaveMotion: ...
+    @property
+    def components(self) -> int: ...
+    @property
+    def node_spacing(self) -> float: ...
+    def sample(self, t: ArrayLike) -> np.ndarray: ...
+
+@final
+class ShapedQuintic:
+    def __new__(
+        cls,
+        start: ArrayLike,
+        target: ArrayLike,
+        duration: float,
+        start_time: float,
+        amplitudes: ArrayLike,
+        times: ArrayLike,
+        shaped_axes: tuple[bool, bool, bool],
+    ) -> ShapedQuintic: ...
+    @property
+    def end_time(self) -> float: ...
+    def sample(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+@final
+class ForcePart:
+    @staticmethod
+    def pulse(time: float, duration: float, force: ArrayLike, shape: str) -> ForcePart: ...
+    @staticmethod
+    def step(time: float, force: ArrayLike) -> ForcePart: ...
+    @staticmethod
+    def series(times: ArrayLike, forces: ArrayLike) -> ForcePart: ...
+    @staticmethod
+    def wind(
+        frequency: ArrayLike, real: ArrayLike, imag: ArrayLike, mean_speed: float, drag_factor: float, direction_deg: float
+    ) -> ForcePart: ...
+    def sample(self, t: ArrayLike) -> np.ndarray: ...
+
+_Reference = Union[ShapedQuintic, tuple[ArrayLike, ArrayLike, ArrayLike]]
+
+@final
+class RunDescription:
+    def __new__(
+        cls,
+        *,
+        label: str,
+        plant: CraneParams,
+        model: CraneParams,
+        controller: Optional[dict[str, Any]],
+        q0: ArrayLike,
+        qd0: ArrayLike,
+        dt: float,
+        steps: int,
+        t0: float,
+        control_every: int,
+        motion_reference_unit: bool,
+        reference: _Reference,
+        planned: _Reference,
+        ship: Union[None, WaveMotion, ArrayLike] = None,
+        payload_force: Optional[ArrayLike] = None,
+        force_parts: list[ForcePart] = ...,
+        record_every: int = 1,
+        target: ArrayLike,
+        arrival_time: float,
+        move_start_time: float,
+        position_tolerance: float = 0.05,
+        sway_tolerance: float = 0.01,
+    ) -> RunDescription: ...
+    @property
+    def label(self) -> str: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def recorded_rows(self) -> int: ...
+
+@final
+class RunOutput:
+    @property
+    def label(self) -> str: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def reason(self) -> Optional[str]: ...
+    @property
+    def last_step(self) -> int: ...
+    @property
+    def last_time(self) -> float: ...
+    @property
+    def last_q(self) -> np.ndarray: ...
+    @property
+    def last_qd(self) -> np.ndarray: ...
+    @property
+    def metrics(self) -> dict[str, float]: ...
+    @property
+    def t(self) -> np.ndarray: ...
+    @property
+    def q(self) -> np.ndarray: ...
+    @property
+    def qd(self) -> np.ndarray: ...
+    @property
+    def u(self) -> np.ndarray: ...
+    @property
+    def sliding(self) -> np.ndarray: ...
+    @property
+    def gain(self) -> np.ndarray: ...
+
+def run(description: RunDescription) -> RunOutput: ...
+def run_batch(descriptions: list[RunDescription], threads: Optional[int] = None) -> list[RunOutput]: ...
 def evaluate_controller(
     controller: dict[str, Any],
     model: CraneParams,

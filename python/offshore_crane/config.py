@@ -32,7 +32,7 @@ from typing import Any, Callable, Optional, Union
 from . import forces, sea
 from ._core import CraneParams, InvalidInputError
 from .control import ASMC, TPPD, TPSMC, OpenLoop
-from .simulate import CONTROL_MODES, Scenario
+from .scenario import CONTROL_MODES, Scenario
 from .trajectory import FREQUENCY_CHOICES, SHAPERS, Move
 
 if sys.version_info >= (3, 11):

@@ -3,6 +3,10 @@
 Each force has ``sample(t) -> (len(t), 3)`` in newtons, which ``Scenario(payload_force=...)``
 takes; forces add with ``+``. The core turns a payload force F into generalized forces
 ``J(q)^T F`` (``docs/model.md``).
+
+The forces defined here also describe themselves to the Rust core (:meth:`PayloadForce.parts`),
+which then generates them at every RK4 stage of a run; a force of your own that only has
+``sample`` is sampled on the run's half-step grid in Python instead.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from typing import Optional, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._core import InvalidInputError
+from ._core import ForcePart, InvalidInputError
 
 __all__ = [
     "PayloadForce",
@@ -52,7 +56,13 @@ class PayloadForce(ABC):
     def sample(self, t: ArrayLike) -> np.ndarray:
         """The force at times t, shape (len(t), 3), N."""
 
+    def parts(self) -> Optional[list[ForcePart]]:
+        """The force as parts the Rust core generates, or None if it can only be sampled."""
+        return None
+
     def __add__(self, other: "PayloadForce") -> "ForceSum":
+        if not isinstance(other, PayloadForce):
+            return NotImplemented
         return ForceSum((self, other))
 
 
@@ -76,6 +86,9 @@ class ImpactForce(PayloadForce):
         object.__setattr__(self, "force", tuple(_vector("force", self.force)))
         if self.shape not in ("half-sine", "rectangular"):
             raise InvalidInputError(f"shape = {self.shape!r} is not allowed: must be half-sine or rectangular")
+
+    def parts(self) -> list[ForcePart]:
+        return [ForcePart.pulse(self.time, self.duration, self.force, self.shape)]
 
     @property
     def impulse(self) -> np.ndarray:
@@ -102,6 +115,9 @@ class StepForce(PayloadForce):
         _finite("time", self.time)
         object.__setattr__(self, "force", tuple(_vector("force", self.force)))
 
+    def parts(self) -> list[ForcePart]:
+        return [ForcePart.step(self.time, self.force)]
+
     def sample(self, t: ArrayLike) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         return np.outer((t >= self.time).astype(float), self.force)
@@ -125,6 +141,9 @@ class ForceSeries(PayloadForce):
         object.__setattr__(self, "times", t)
         object.__setattr__(self, "forces", f)
 
+    def parts(self) -> list[ForcePart]:
+        return [ForcePart.series(self.times, self.forces)]
+
     def sample(self, t: ArrayLike) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         if t.size and (t.min() < self.times[0] - 1e-12 or t.max() > self.times[-1] + 1e-12):
@@ -138,11 +157,22 @@ class ForceSeries(PayloadForce):
 class ForceSum(PayloadForce):
     """The sum of several payload forces."""
 
-    parts: tuple
+    terms: tuple
 
     def sample(self, t: ArrayLike) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        return sum((p.sample(t) for p in self.parts), np.zeros((len(t), 3)))
+        return sum((p.sample(t) for p in self.terms), np.zeros((len(t), 3)))
+
+    def parts(self) -> Optional[list[ForcePart]]:
+        """The parts of every term, or None if any term can only be sampled (then the whole
+        sum is sampled)."""
+        out: list[ForcePart] = []
+        for term in self.terms:
+            p = term.parts()
+            if p is None:
+                return None
+            out.extend(p)
+        return out
 
 
 def kaimal_spectrum(frequency: ArrayLike, mean_speed: float, sigma: float, length_scale: float) -> np.ndarray:
@@ -215,6 +245,13 @@ class WindForce(PayloadForce):
         sigma = self.turbulence_intensity * self.mean_speed
         amp = np.sqrt(2 * kaimal_spectrum(f, self.mean_speed, sigma, scale) * width)
         object.__setattr__(self, "_gust", (2 * np.pi * f, amp, phase))
+
+    def parts(self) -> list[ForcePart]:
+        # a cos(w t + phi) = Re(a e^{i phi} e^{i w t}).
+        omega, amp, phase = self._gust
+        c = amp * np.exp(1j * phase)
+        drag = 0.5 * self.air_density * self.drag_coefficient * self.area
+        return [ForcePart.wind(omega, c.real[None, :], c.imag[None, :], self.mean_speed, drag, self.direction_deg)]
 
     def speed(self, t: ArrayLike) -> np.ndarray:
         """Wind speed along the mean direction, U + u(t), m/s."""

@@ -27,6 +27,7 @@ from ._core import CraneParams, SimulationDivergedError
 
 __all__ = [
     "CoordinateViews",
+    "OpenLoopResult",
     "Trajectory",
     "half_step_times",
     "integrate_forces",
@@ -66,7 +67,7 @@ class CoordinateViews:
 
 
 @dataclass(frozen=True)
-class Trajectory(CoordinateViews):
+class OpenLoopResult(CoordinateViews):
     """The result of an open-loop integration.
 
     Attributes
@@ -90,6 +91,10 @@ class Trajectory(CoordinateViews):
     complete: bool = field(default=True)
 
 
+Trajectory = OpenLoopResult
+"""The former name of :class:`OpenLoopResult`, kept so that existing code runs."""
+
+
 def half_step_times(steps: int, dt: float, t0: float = 0.0) -> np.ndarray:
     """The 2N + 1 times ``t0 + i dt/2`` at which prescribed signals are sampled for N steps."""
     if steps < 1:
@@ -97,11 +102,11 @@ def half_step_times(steps: int, dt: float, t0: float = 0.0) -> np.ndarray:
     return t0 + 0.5 * dt * np.arange(2 * steps + 1)
 
 
-def _result(raw: tuple) -> Trajectory:
+def _result(raw: tuple) -> OpenLoopResult:
     t, q, qd, u, divergence = raw
     if divergence is None:
-        return Trajectory(t, q, qd, u)
-    partial = Trajectory(t, q, qd, u, complete=False)
+        return OpenLoopResult(t, q, qd, u)
+    partial = OpenLoopResult(t, q, qd, u, complete=False)
     error = SimulationDivergedError(divergence["message"])
     error.time = divergence["time"]
     error.state = np.concatenate([divergence["q"], divergence["qd"]])
@@ -118,7 +123,7 @@ def integrate_forces(
     ship: Optional[ArrayLike] = None,
     payload_force: Optional[ArrayLike] = None,
     t0: float = 0.0,
-) -> Trajectory:
+) -> OpenLoopResult:
     """Integrates ``M qdd + h = [u, 0, 0] + J^T F`` with RK4 under given actuator forces.
 
     Parameters
@@ -164,7 +169,7 @@ def integrate_prescribed_motion(
     ship: Optional[ArrayLike] = None,
     payload_force: Optional[ArrayLike] = None,
     t0: float = 0.0,
-) -> Trajectory:
+) -> OpenLoopResult:
     """Integrates the sway while ``[x, y, l]`` follows a reference exactly (eq. 9).
 
     ``qdd_u = M22^-1 (Q_u - h_u - M21 qdd_a)``: the actuated axes take the reference's

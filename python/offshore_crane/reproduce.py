@@ -18,7 +18,8 @@ from typing import IO, Any, Optional, Sequence
 import numpy as np
 
 from .config import Experiment, load_scenario
-from .simulate import SimulationResult, simulate_batch
+from .results import SimulationResult
+from .runs import simulate_batch
 
 __all__ = ["ExperimentResult", "run_experiments", "format_table", "write_outputs", "TABLE_ROWS"]
 

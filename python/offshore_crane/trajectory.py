@@ -38,7 +38,7 @@ from typing import Optional, Sequence, Union
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._core import InvalidInputError
+from ._core import InvalidInputError, ShapedQuintic
 
 __all__ = [
     "Quintic",
@@ -301,6 +301,15 @@ class ShapedReference:
     quintic: Quintic
     shaper: Shaper
     shape_axes: tuple[bool, bool, bool] = (True, True, True)
+
+    @property
+    def generator(self) -> ShapedQuintic:
+        """The reference as the Rust core generates it at every RK4 stage of a run (the same
+        arithmetic as :meth:`sample`, so the two agree to the last bit or two)."""
+        q = self.quintic
+        return ShapedQuintic(
+            q.start, q.target, q.duration, q.start_time, self.shaper.amplitudes, self.shaper.times, self.shape_axes
+        )
 
     def sample(self, t: ArrayLike) -> Reference:
         """Position, velocity and acceleration at times t (analytic, no differencing)."""

@@ -19,13 +19,14 @@ from __future__ import annotations
 
 import csv
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Optional, Protocol, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._core import InvalidInputError
+from .._core import InvalidInputError, WaveMotion
 from .spectra import _positive
 from .waves import WaveComponents
 
@@ -283,6 +284,15 @@ class ShipMotionRecord:
     encounter_frequency: np.ndarray
     coefficients: np.ndarray
     waves: Optional[WaveComponents] = None
+
+    @cached_property
+    def generator(self) -> WaveMotion:
+        """The record as the Rust core generates it inside a run: the same sums, evaluated at
+        nodes a few ms apart and interpolated (quintic Hermite) between them, equal to
+        :meth:`sample` to about 1e-12 of the amplitude (``docs/sea.md``). Built once per
+        record and shared by every run that uses it."""
+        c = np.asarray(self.coefficients, dtype=complex)
+        return WaveMotion(np.asarray(self.encounter_frequency, dtype=float), c.real, c.imag)
 
     def sample(self, t: ArrayLike) -> np.ndarray:
         """``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` at times t, shape (len(t), 9)."""

@@ -5,13 +5,16 @@
 //! physics: every equation lives in `offshore-crane-core`.
 
 mod arrays;
-mod closed_loop;
+mod controllers;
 mod errors;
+mod interrupt;
 mod model;
 mod open_loop;
 mod params;
 mod presets;
+mod run;
 mod simulator;
+mod sources;
 
 use pyo3::prelude::*;
 
@@ -38,9 +41,15 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::generalized_force, m)?)?;
     m.add_function(wrap_pyfunction!(open_loop::integrate_forces, m)?)?;
     m.add_function(wrap_pyfunction!(open_loop::integrate_prescribed_motion, m)?)?;
-    m.add_function(wrap_pyfunction!(closed_loop::run_closed_loop_job, m)?)?;
-    m.add_function(wrap_pyfunction!(closed_loop::run_closed_loop_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(closed_loop::evaluate_controller, m)?)?;
+    m.add_class::<sources::PyWaveMotion>()?;
+    m.add_class::<sources::PyShapedQuintic>()?;
+    m.add_class::<sources::PyForcePart>()?;
+    m.add_class::<run::PyRunDescription>()?;
+    m.add_class::<run::PyRunOutput>()?;
+    m.add("MAX_STEPS", run::MAX_STEPS)?;
+    m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(run::run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(controllers::evaluate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(presets::controller_presets, m)?)?;
     Ok(())
 }

@@ -7,13 +7,17 @@
 
 use crate::arrays::{array, rows, table, vector, FloatArray, Rows};
 use crate::errors::{invalid, to_py};
+use crate::interrupt::{run_interruptibly, should_stop};
 use crate::params::PyCraneParams;
 use nalgebra::Vector3;
 use offshore_crane_core::open_loop::{self, Disturbances};
-use offshore_crane_core::signal::half_step_samples;
-use offshore_crane_core::{ActuatedReference, Error, ShipMotion, Signal, State};
+use offshore_crane_core::record::{Recorder, RunStatus, Sample};
+use offshore_crane_core::signal::{half_step_samples, PayloadForce};
+use offshore_crane_core::{ActuatedReference, Error, ReferenceSource, ShipMotion, ShipSource, Signal, State};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::atomic::AtomicBool;
 
 /// What a run returns to Python.
 type RunOutput<'py> = (
@@ -82,8 +86,11 @@ impl OwnedDisturbances {
             }
         }
         Disturbances {
-            ship: signal(&self.ship),
-            payload_force: signal(&self.force),
+            ship: ShipSource::Sampled(signal(&self.ship)),
+            payload_force: PayloadForce {
+                sampled: signal(&self.force),
+                parts: &mut [],
+            },
         }
     }
 }
@@ -119,6 +126,94 @@ pub(crate) fn outcome<'py>(
             Ok(((step + 1).min(len), Some(d)))
         }
         Err(e) => Err(to_py(e, "")),
+    }
+}
+
+/// States and drive forces as an open-loop run makes them; stops on Ctrl-C.
+struct Collect<'a> {
+    states: Vec<State>,
+    forces: Vec<[f64; 3]>,
+    cancel: &'a AtomicBool,
+}
+
+impl<'a> Collect<'a> {
+    fn new(rows: usize, cancel: &'a AtomicBool) -> Result<Self, String> {
+        let mut c = Collect {
+            states: Vec::new(),
+            forces: Vec::new(),
+            cancel,
+        };
+        c.states
+            .try_reserve_exact(rows)
+            .and_then(|()| c.forces.try_reserve_exact(rows))
+            .map_err(|_| {
+                format!(
+                    "recording {rows} states needs {:.3} GB, which could not be allocated",
+                    (rows * 104) as f64 / 1e9
+                )
+            })?;
+        Ok(c)
+    }
+}
+
+impl Recorder for Collect<'_> {
+    fn record(&mut self, step: usize, _time: f64, sample: &Sample) -> bool {
+        self.states.push(sample.state);
+        self.forces.push(sample.control.force.into());
+        !should_stop(self.cancel, step)
+    }
+}
+
+/// What an open-loop run's worker returns: states, drive forces and status, or a message
+/// for `MemoryError`.
+type Collected = Result<(Vec<State>, Vec<[f64; 3]>, Result<RunStatus, Error>), String>;
+
+/// A status as the `Result` that `outcome` reads.
+fn as_result(status: RunStatus) -> Result<(), Error> {
+    match status {
+        RunStatus::Diverged {
+            step,
+            time,
+            q,
+            qd,
+            cause,
+        } => Err(Error::Diverged {
+            step,
+            time,
+            q,
+            qd,
+            cause,
+        }),
+        RunStatus::Completed | RunStatus::Stopped { .. } => Ok(()),
+    }
+}
+
+/// The arrays of a collected run, or the exception: an input error, MemoryError, or the
+/// KeyboardInterrupt of Ctrl-C with the partial result as ``.results[0]``.
+fn collected<'py>(
+    py: Python<'py>,
+    t0: f64,
+    dt: f64,
+    executed: (Collected, Option<PyErr>),
+    forces_per_step: bool,
+) -> PyResult<RunOutput<'py>> {
+    let (run, interrupt) = executed;
+    let (states, mut forces, status) = run.map_err(PyMemoryError::new_err)?;
+    let status = status.map_err(|e| to_py(e, ""))?;
+    if forces_per_step {
+        // One held force per step: the last sample has none after it.
+        forces.truncate(states.len().saturating_sub(1));
+    }
+    let out = finish(py, t0, dt, &states, forces, as_result(status))?;
+    match interrupt {
+        None => Ok(out),
+        Some(e) => {
+            if e.is_instance_of::<PyKeyboardInterrupt>(py) {
+                let results = pyo3::types::PyList::new(py, [out.into_pyobject(py)?])?;
+                let _ = e.value(py).setattr("results", results);
+            }
+            Err(e)
+        }
     }
 }
 
@@ -172,12 +267,13 @@ pub(crate) fn integrate_forces<'py>(
     }
     let p = params.inner;
     let forces: Vec<Vector3<f64>> = u.iter().copied().map(Vector3::from).collect();
-    let (states, result) = py.detach(|| {
-        let mut states = vec![initial; steps + 1];
-        let r = open_loop::integrate_forces(&p, dt, t0, &initial, &forces, &disturbances.view(), &mut states);
-        (states, r)
-    });
-    finish(py, t0, dt, &states, u, result)
+    let executed = run_interruptibly(py, |cancel| {
+        let mut c = Collect::new(steps + 1, cancel)?;
+        let status =
+            open_loop::integrate_forces_into(&p, dt, t0, &initial, &forces, &mut disturbances.view(), &mut c);
+        Ok((c.states, c.forces, status))
+    })?;
+    collected(py, t0, dt, executed, true)
 }
 
 /// Integrates the sway while x, y, l follow a reference exactly (see
@@ -236,22 +332,20 @@ pub(crate) fn integrate_prescribed_motion<'py>(
         })
         .collect();
     let p = params.inner;
-    let (states, forces, result) = py.detach(|| {
-        let mut states = vec![State::at_rest([0.0; 5]); steps + 1];
-        let mut forces = vec![Vector3::zeros(); steps + 1];
-        let r = open_loop::integrate_prescribed_motion(
+    let executed = run_interruptibly(py, |cancel| {
+        let mut c = Collect::new(steps + 1, cancel)?;
+        let status = open_loop::integrate_prescribed_motion_into(
             &p,
             dt,
             t0,
+            steps,
             sway0,
             sway_rate0,
-            &Signal::HalfSteps(&reference),
-            &disturbances.view(),
-            &mut states,
-            &mut forces,
+            &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
+            &mut disturbances.view(),
+            &mut c,
         );
-        (states, forces, r)
-    });
-    let forces = forces.into_iter().map(Into::into).collect();
-    finish(py, t0, dt, &states, forces, result)
+        Ok((c.states, c.forces, status))
+    })?;
+    collected(py, t0, dt, executed, false)
 }

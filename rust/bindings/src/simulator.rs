@@ -57,7 +57,10 @@ impl PySimulator {
             sampled("ship", ship.as_ref(), steps)?,
             sampled("payload_force", payload_force.as_ref(), steps)?,
         );
-        disturbances.view().check(steps).map_err(|e| to_py(e, ""))?;
+        disturbances
+            .view()
+            .check(steps, t0, dt)
+            .map_err(|e| to_py(e, ""))?;
         Ok(PySimulator {
             params: params.inner,
             dt,
@@ -76,7 +79,7 @@ impl PySimulator {
         let start = self
             .disturbances
             .view()
-            .at(&self.params, 0)
+            .at(&self.params, 0, self.t0)
             .map_err(|e| to_py(e, ""))?;
         offshore_crane_core::model::EquationsOfMotion::on_rail(&self.params, &state, &start.rail)
             .map_err(|e| to_py(e, ""))?;
@@ -101,12 +104,20 @@ impl PySimulator {
         }
         let k = self.step;
         let time = self.time();
-        let view = self.disturbances.view();
+        let mut view = self.disturbances.view();
         let state = self.state;
         let diverged = |e: offshore_crane_core::Error| {
             to_py(e.diverged_at(k, time, state.q_array(), state.qd_array()), "")
         };
-        let at = |i: usize| view.at(&self.params, i).map_err(diverged);
+        let (t0, dt) = (self.t0, self.dt);
+        let mut at = |i: usize| {
+            view.at(
+                &self.params,
+                i,
+                offshore_crane_core::disturbance::half_step_time(t0, dt, i),
+            )
+            .map_err(diverged)
+        };
         let (start, mid, end) = (at(2 * k)?, at(2 * k + 1)?, at(2 * k + 2)?);
         self.state = advance(&self.params, self.dt, &state, &u, [&start, &mid, &end]).map_err(diverged)?;
         self.step += 1;

@@ -14,13 +14,15 @@
 //! it). With `motion_reference_unit` the controller sees the ship's motion; without, it works
 //! from a still-water model while the plant moves with the ship.
 
+pub use crate::record::{Recorder, RunStatus, Sample};
+
 use crate::control::{ControlOutput, Controller, Measurement};
+use crate::disturbance::{advance, half_step_time, stage, Disturbances, StageInputs};
 use crate::error::Error;
 use crate::integrate::{check_step, rk4_step, OdeState};
 use crate::model::EquationsOfMotion;
-use crate::open_loop::{advance, stage, Disturbances, StageInputs};
 use crate::params::CraneParams;
-use crate::signal::Signal;
+use crate::signal::ReferenceSource;
 use crate::state::{ActuatedReference, State};
 
 /// When the control law is evaluated.
@@ -48,15 +50,6 @@ pub struct ClosedLoopConfig {
     pub motion_reference_unit: bool,
 }
 
-/// One recorded instant: the plant's state and the controller's output in force then.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Sample {
-    /// q and qd.
-    pub state: State,
-    /// u, s and the switching gain.
-    pub control: ControlOutput,
-}
-
 /// The plant state together with the controller's internal states.
 #[derive(Clone, Copy, Debug)]
 struct Augmented<I> {
@@ -81,19 +74,23 @@ struct Inputs {
     reference: ActuatedReference,
 }
 
-struct Loop<'a, C: Controller> {
+struct Loop<'a, 'd, C: Controller> {
     plant: &'a CraneParams,
     controller: &'a C,
     config: &'a ClosedLoopConfig,
-    reference: &'a Signal<'a, ActuatedReference>,
-    disturbances: &'a Disturbances<'a>,
+    reference: &'a ReferenceSource<'a>,
+    disturbances: &'a mut Disturbances<'d>,
 }
 
-impl<C: Controller> Loop<'_, C> {
-    fn inputs(&self, i: usize) -> Result<Inputs, Error> {
+impl<C: Controller> Loop<'_, '_, C> {
+    #[inline]
+    fn inputs(&mut self, i: usize) -> Result<Inputs, Error> {
+        let time = half_step_time(self.config.t0, self.config.dt, i);
+        let reference = self.reference.at(i, time)?;
+        reference.validate()?;
         Ok(Inputs {
-            disturbances: self.disturbances.at(self.plant, i)?,
-            reference: self.reference.at("reference", i)?,
+            disturbances: self.disturbances.at(self.plant, i, time)?,
+            reference,
         })
     }
 
@@ -125,20 +122,71 @@ impl<C: Controller> Loop<'_, C> {
 }
 
 /// Runs the closed loop from `initial` for N = `out.len() - 1` steps; `out[k]` receives the
-/// state at `t0 + k dt` and the controller output in force then.
-///
-/// `reference` (what the controller tracks) and the disturbances are sampled at every half
-/// step, 2N + 1 samples (or constant). On divergence, [`Error::Diverged`] names the last good
-/// step and `out` holds everything up to it.
+/// state at `t0 + k dt` and the controller output in force then. On divergence,
+/// [`Error::Diverged`] names the last good step and `out` holds everything up to it. See
+/// [`run_closed_loop_into`] for the inputs.
 pub fn run_closed_loop<C: Controller>(
     plant: &CraneParams,
     controller: &C,
     config: &ClosedLoopConfig,
     initial: &State,
-    reference: &Signal<'_, ActuatedReference>,
-    disturbances: &Disturbances<'_>,
+    reference: &ReferenceSource<'_>,
+    disturbances: &mut Disturbances<'_>,
     out: &mut [Sample],
 ) -> Result<(), Error> {
+    if out.is_empty() {
+        return Err(Error::LengthMismatch {
+            name: "output buffer",
+            expected: 1,
+            found: 0,
+        });
+    }
+    let steps = out.len() - 1;
+    match run_closed_loop_into(
+        plant,
+        controller,
+        config,
+        initial,
+        steps,
+        reference,
+        disturbances,
+        out,
+    )? {
+        RunStatus::Diverged {
+            step,
+            time,
+            q,
+            qd,
+            cause,
+        } => Err(Error::Diverged {
+            step,
+            time,
+            q,
+            qd,
+            cause,
+        }),
+        RunStatus::Completed | RunStatus::Stopped { .. } => Ok(()),
+    }
+}
+
+/// Runs the closed loop from `initial` for `steps` steps, handing every step's sample to
+/// `recorder` as it is made.
+///
+/// `reference` (what the controller tracks) and the disturbances are read at every half step
+/// `t0 + i dt/2`, i = 0..=2N (sampled signals need 2N + 1 samples, or are constant). Bad input
+/// is an `Err`; a run that diverges or is stopped returns its [`RunStatus`], the recorder
+/// holding everything up to it.
+#[allow(clippy::too_many_arguments)]
+pub fn run_closed_loop_into<C: Controller, R: Recorder + ?Sized>(
+    plant: &CraneParams,
+    controller: &C,
+    config: &ClosedLoopConfig,
+    initial: &State,
+    steps: usize,
+    reference: &ReferenceSource<'_>,
+    disturbances: &mut Disturbances<'_>,
+    recorder: &mut R,
+) -> Result<RunStatus, Error> {
     check_step(config.dt)?;
     if !config.t0.is_finite() {
         return Err(Error::InvalidParameter {
@@ -147,19 +195,21 @@ pub fn run_closed_loop<C: Controller>(
             allowed: "must be finite",
         });
     }
-    let steps = out.len().saturating_sub(1);
-    if out.is_empty() {
-        return Err(Error::LengthMismatch {
-            name: "output buffer",
-            expected: 1,
-            found: 0,
-        });
-    }
-    reference.check("reference", steps)?;
-    reference.validate_each(ActuatedReference::validate)?;
-    disturbances.check(steps)?;
+    reference.check(steps)?;
+    disturbances.check(steps, config.t0, config.dt)?;
     initial.validate()?;
-    let run = Loop {
+    let every = match config.timing {
+        ControlTiming::Sampled { every: 0 } => {
+            return Err(Error::InvalidParameter {
+                name: "control period / dt",
+                value: 0.0,
+                allowed: "the controller must run every >= 1 integrator steps",
+            })
+        }
+        ControlTiming::Sampled { every } => Some(every),
+        ControlTiming::Continuous => None,
+    };
+    let mut run = Loop {
         plant,
         controller,
         config,
@@ -168,25 +218,16 @@ pub fn run_closed_loop<C: Controller>(
     };
     let start = run.inputs(0)?;
     EquationsOfMotion::on_rail(plant, initial, &start.disturbances.rail)?;
-    match config.timing {
-        ControlTiming::Sampled { every } => {
-            if every == 0 {
-                return Err(Error::InvalidParameter {
-                    name: "control period / dt",
-                    value: 0.0,
-                    allowed: "the controller must run every >= 1 integrator steps",
-                });
-            }
-            run_sampled(&run, every, initial, start, out)
-        }
-        ControlTiming::Continuous => run_continuous(&run, initial, start, out),
-    }
+    RunStatus::from_result(match every {
+        Some(every) => run_sampled(&mut run, every, initial, start, steps, recorder),
+        None => run_continuous(&mut run, initial, start, steps, recorder),
+    })
 }
 
 /// The law's output and internal rate at the start, so that a law that cannot run on the
 /// initial state is reported as bad input rather than as a divergence.
 fn initial_control<C: Controller>(
-    run: &Loop<'_, C>,
+    run: &Loop<'_, '_, C>,
     initial: &State,
     internal: &C::Internal,
     start: &Inputs,
@@ -198,29 +239,32 @@ fn initial_control<C: Controller>(
     ))
 }
 
-fn run_sampled<C: Controller>(
-    run: &Loop<'_, C>,
+fn run_sampled<C: Controller, R: Recorder + ?Sized>(
+    run: &mut Loop<'_, '_, C>,
     every: usize,
     initial: &State,
     mut start: Inputs,
-    out: &mut [Sample],
-) -> Result<(), Error> {
+    steps: usize,
+    recorder: &mut R,
+) -> Result<RunStatus, Error> {
     let (dt, t0) = (run.config.dt, run.config.t0);
     let period = every as f64 * dt;
-    let steps = out.len() - 1;
     let mut internal = run.controller.initial_internal();
     let (mut held, rate) = initial_control(run, initial, &internal, &start)?;
     internal = internal.add_scaled(&rate, period);
     let mut y = *initial;
-    for (k, slot) in out.iter_mut().enumerate() {
-        *slot = Sample {
+    for k in 0..=steps {
+        let time = t0 + k as f64 * dt;
+        let sample = Sample {
             state: y,
             control: held,
         };
+        if !recorder.record(k, time, &sample) {
+            return Ok(RunStatus::Stopped { step: k, time });
+        }
         if k == steps {
             break;
         }
-        let time = t0 + k as f64 * dt;
         let last = y;
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         let mid = run.inputs(2 * k + 1).map_err(diverged)?;
@@ -241,23 +285,23 @@ fn run_sampled<C: Controller>(
             internal = internal.add_scaled(&rate, period);
         }
     }
-    Ok(())
+    Ok(RunStatus::Completed)
 }
 
-fn run_continuous<C: Controller>(
-    run: &Loop<'_, C>,
+fn run_continuous<C: Controller, R: Recorder + ?Sized>(
+    run: &mut Loop<'_, '_, C>,
     initial: &State,
     mut start: Inputs,
-    out: &mut [Sample],
-) -> Result<(), Error> {
+    steps: usize,
+    recorder: &mut R,
+) -> Result<RunStatus, Error> {
     let (dt, t0) = (run.config.dt, run.config.t0);
-    let steps = out.len() - 1;
     let mut y = Augmented {
         plant: *initial,
         internal: run.controller.initial_internal(),
     };
     initial_control(run, initial, &y.internal, &start)?;
-    for (k, slot) in out.iter_mut().enumerate() {
+    for k in 0..=steps {
         let time = t0 + k as f64 * dt;
         let last = y.plant;
         if k == steps {
@@ -266,29 +310,38 @@ fn run_continuous<C: Controller>(
             let control = run.controller.output(&m, &y.internal).map_err(|e| {
                 e.diverged_at(k.saturating_sub(1), time - dt, last.q_array(), last.qd_array())
             })?;
-            *slot = Sample { state: last, control };
+            if !recorder.record(k, time, &Sample { state: last, control }) {
+                return Ok(RunStatus::Stopped { step: k, time });
+            }
             break;
         }
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         let mid = run.inputs(2 * k + 1).map_err(diverged)?;
         let end = run.inputs(2 * k + 2).map_err(diverged)?;
         // The first stage (offset 0, only k1) is the law at this step's own state: the record.
-        slot.state = last;
-        y = rk4_step(dt, &y, |s, v| {
-            let inputs = stage(s, &start, &mid, &end);
-            let m = run.measurement(time + 0.5 * dt * s as f64, &v.plant, inputs);
-            let output = run.controller.output(&m, &v.internal)?;
-            if s == 0 {
-                slot.control = output;
-            }
-            Ok(Augmented {
-                plant: run.plant_rate(&v.plant, inputs, &output.force)?,
-                internal: run.controller.internal_rate(&m, &v.internal)?,
+        let mut control = ControlOutput::default();
+        let stepped = {
+            let run = &*run;
+            rk4_step(dt, &y, |s, v| {
+                let inputs = stage(s, &start, &mid, &end);
+                let m = run.measurement(time + 0.5 * dt * s as f64, &v.plant, inputs);
+                let output = run.controller.output(&m, &v.internal)?;
+                if s == 0 {
+                    control = output;
+                }
+                Ok(Augmented {
+                    plant: run.plant_rate(&v.plant, inputs, &output.force)?,
+                    internal: run.controller.internal_rate(&m, &v.internal)?,
+                })
             })
-        })
-        .and_then(|n| n.plant.validate().map(|()| n))
-        .map_err(diverged)?;
+            .and_then(|n| n.plant.validate().map(|()| n))
+        };
+        // Sample k is good whatever the step does; record it before reporting a divergence.
+        if !recorder.record(k, time, &Sample { state: last, control }) {
+            return Ok(RunStatus::Stopped { step: k, time });
+        }
+        y = stepped.map_err(diverged)?;
         start = end;
     }
-    Ok(())
+    Ok(RunStatus::Completed)
 }

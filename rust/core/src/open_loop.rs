@@ -1,4 +1,4 @@
-//! The two open-loop integrations over sampled inputs.
+//! The two open-loop integrations.
 //!
 //! * [`integrate_forces`]: the actuator forces `u = [fx, fy, fl]` are given, one per step,
 //!   held over the step; all five coordinates are integrated.
@@ -11,78 +11,18 @@
 //! Both write into caller-provided buffers and allocate nothing. On divergence they return
 //! [`Error::Diverged`] with the last good step; the buffers hold every state up to it.
 
+pub use crate::disturbance::{advance, Disturbances, StageInputs};
+
+use crate::control::ControlOutput;
+use crate::disturbance::{half_step_time, stage};
 use crate::error::Error;
 use crate::integrate::{check_step, rk4_step};
-use crate::kinematics::RailFrame;
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
-use crate::ship::{ShipKinematics, ShipMotion};
-use crate::signal::Signal;
-use crate::state::{check_finite, ActuatedReference, State, Vector5};
+use crate::record::{Recorder, RunStatus, Sample};
+use crate::signal::ReferenceSource;
+use crate::state::{check_finite, State, Vector5};
 use nalgebra::{Vector3, Vector4};
-
-/// Sampled disturbances: ship motion and a force on the payload (inertial frame, N).
-#[derive(Clone, Copy, Debug)]
-pub struct Disturbances<'a> {
-    /// Heave, roll, pitch with derivatives at every half step.
-    pub ship: Signal<'a, ShipMotion>,
-    /// Force on the payload at every half step.
-    pub payload_force: Signal<'a, Vector3<f64>>,
-}
-
-impl Disturbances<'_> {
-    /// Still water, no force on the payload.
-    pub const NONE: Disturbances<'static> = Disturbances {
-        ship: Signal::Constant(ShipMotion::STILL),
-        payload_force: Signal::Constant(Vector3::new(0.0, 0.0, 0.0)),
-    };
-
-    /// Checks lengths for `steps` steps and that every sample is finite.
-    pub fn check(&self, steps: usize) -> Result<(), Error> {
-        self.ship.check("ship motion", steps)?;
-        self.payload_force.check("payload force", steps)?;
-        self.ship.validate_each(ShipMotion::validate)?;
-        self.payload_force
-            .validate_each(|f| check_finite("payload force", f.as_slice()))
-    }
-
-    /// The rail frame and payload force at half-step index `i`.
-    pub fn at(&self, params: &CraneParams, i: usize) -> Result<StageInputs, Error> {
-        let ship = self.ship.at("ship motion", i)?;
-        Ok(StageInputs {
-            ship,
-            rail: RailFrame::new(params, &ShipKinematics::new(&ship)),
-            payload_force: self.payload_force.at("payload force", i)?,
-        })
-    }
-
-    /// The inputs at the midpoint and the end of step k. The start is the end of step k - 1:
-    /// the ship's motion is evaluated twice per step, not four times.
-    pub fn step(&self, params: &CraneParams, k: usize) -> Result<(StageInputs, StageInputs), Error> {
-        Ok((self.at(params, 2 * k + 1)?, self.at(params, 2 * k + 2)?))
-    }
-}
-
-/// What the dynamics need from the disturbances at one RK4 stage.
-#[derive(Clone, Copy, Debug)]
-pub struct StageInputs {
-    /// The ship's motion (what a motion reference unit would measure).
-    pub ship: ShipMotion,
-    /// The ship frame as the crane's rail sees it.
-    pub rail: RailFrame,
-    /// Force on the payload, N, inertial frame.
-    pub payload_force: Vector3<f64>,
-}
-
-/// The inputs of an RK4 stage from its half-step offset (0, 1 or 2, see [`rk4_step`]).
-#[inline]
-pub(crate) fn stage<'a, T>(offset: usize, start: &'a T, mid: &'a T, end: &'a T) -> &'a T {
-    match offset {
-        0 => start,
-        1 => mid,
-        _ => end,
-    }
-}
 
 fn expect_len(name: &'static str, found: usize, expected: usize) -> Result<(), Error> {
     if found == expected {
@@ -104,56 +44,113 @@ pub fn integrate_forces(
     t0: f64,
     initial: &State,
     forces: &[Vector3<f64>],
-    disturbances: &Disturbances<'_>,
+    disturbances: &mut Disturbances<'_>,
     out: &mut [State],
 ) -> Result<(), Error> {
+    expect_len("output buffer", out.len(), forces.len() + 1)?;
+    let mut states = States(out);
+    into_error(integrate_forces_into(
+        params,
+        dt,
+        t0,
+        initial,
+        forces,
+        disturbances,
+        &mut states,
+    )?)
+}
+
+/// A divergence as [`Error::Diverged`], for the slice-filling functions.
+fn into_error(status: RunStatus) -> Result<(), Error> {
+    match status {
+        RunStatus::Diverged {
+            step,
+            time,
+            q,
+            qd,
+            cause,
+        } => Err(Error::Diverged {
+            step,
+            time,
+            q,
+            qd,
+            cause,
+        }),
+        RunStatus::Completed | RunStatus::Stopped { .. } => Ok(()),
+    }
+}
+
+/// Records states only.
+struct States<'a>(&'a mut [State]);
+
+impl Recorder for States<'_> {
+    fn record(&mut self, step: usize, _time: f64, sample: &Sample) -> bool {
+        match self.0.get_mut(step) {
+            Some(s) => {
+                *s = sample.state;
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+/// [`integrate_forces`] handing every step's state (and the force held over the step that
+/// follows it, as `control.force`; the last sample repeats the last force) to `recorder`.
+pub fn integrate_forces_into<R: Recorder + ?Sized>(
+    params: &CraneParams,
+    dt: f64,
+    t0: f64,
+    initial: &State,
+    forces: &[Vector3<f64>],
+    disturbances: &mut Disturbances<'_>,
+    recorder: &mut R,
+) -> Result<RunStatus, Error> {
     let dt = check_step(dt)?;
+    check_finite("t0", &[t0])?;
     let steps = forces.len();
-    expect_len("output buffer", out.len(), steps + 1)?;
-    disturbances.check(steps)?;
+    disturbances.check(steps, t0, dt)?;
     forces.iter().try_for_each(|u| check_finite("u", u.as_slice()))?;
     // Check the initial state once so that a bad one is reported as bad input, not as a
     // divergence.
     initial.validate()?;
-    let mut start = disturbances.at(params, 0)?;
+    let mut start = disturbances.at(params, 0, t0)?;
     EquationsOfMotion::on_rail(params, initial, &start.rail)?;
 
     let mut y = *initial;
-    for (k, (u, slot)) in forces.iter().zip(out.iter_mut()).enumerate() {
-        *slot = y;
-        let time = t0 + k as f64 * dt;
-        let diverged = |e: Error| e.diverged_at(k, time, y.q_array(), y.qd_array());
-        let (mid, end) = disturbances.step(params, k).map_err(diverged)?;
-        y = advance(params, dt, &y, u, [&start, &mid, &end]).map_err(diverged)?;
-        start = end;
-    }
-    if let Some(last) = out.last_mut() {
-        *last = y;
-    }
-    Ok(())
-}
-
-/// One RK4 step of the plant under held forces `u`, given the inputs at the step's start,
-/// midpoint and end; the new state is checked to be finite.
-#[inline]
-pub fn advance(
-    params: &CraneParams,
-    dt: f64,
-    state: &State,
-    u: &Vector3<f64>,
-    [start, mid, end]: [&StageInputs; 3],
-) -> Result<State, Error> {
-    rk4_step(dt, state, |s, v| {
-        let here = stage(s, start, mid, end);
-        let qdd = EquationsOfMotion::on_rail(params, v, &here.rail)?.accelerations(u, &here.payload_force)?;
-        Ok(State { q: v.qd, qd: qdd })
-    })
-    .and_then(|next| next.validate().map(|()| next))
+    let result = (|| {
+        for k in 0..=steps {
+            let time = t0 + k as f64 * dt;
+            let held = forces
+                .get(k)
+                .or(forces.last())
+                .copied()
+                .unwrap_or_else(Vector3::zeros);
+            let sample = Sample {
+                state: y,
+                control: ControlOutput {
+                    force: held,
+                    ..ControlOutput::default()
+                },
+            };
+            if !recorder.record(k, time, &sample) {
+                return Ok(RunStatus::Stopped { step: k, time });
+            }
+            let Some(u) = forces.get(k) else { break };
+            let last = y;
+            let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
+            let (mid, end) = disturbances.step(params, t0, dt, k).map_err(diverged)?;
+            y = advance(params, dt, &y, u, [&start, &mid, &end]).map_err(diverged)?;
+            start = end;
+        }
+        Ok(RunStatus::Completed)
+    })();
+    RunStatus::from_result(result)
 }
 
 /// Integrates the sway angles while `q_a = [x, y, l]` follows `reference` exactly.
 ///
-/// `reference` and the disturbances are sampled at every half step of N steps, N =
+/// `reference` and the disturbances are read at every half step of N steps, N =
 /// `out.len() - 1`. `out[k]` receives the full state at t0 + k dt (q_a and qd_a from the
 /// reference), `forces[k]` the actuator forces `u = [fx, fy, fl]` that the motion takes there.
 #[allow(clippy::too_many_arguments)]
@@ -163,18 +160,71 @@ pub fn integrate_prescribed_motion(
     t0: f64,
     initial_sway: [f64; 2],
     initial_sway_rate: [f64; 2],
-    reference: &Signal<'_, ActuatedReference>,
-    disturbances: &Disturbances<'_>,
+    reference: &ReferenceSource<'_>,
+    disturbances: &mut Disturbances<'_>,
     out: &mut [State],
     forces: &mut [Vector3<f64>],
 ) -> Result<(), Error> {
-    let dt = check_step(dt)?;
-    let steps = out.len().saturating_sub(1);
-    expect_len("output buffer", out.len(), steps + 1)?;
+    if out.is_empty() {
+        return Err(Error::LengthMismatch {
+            name: "output buffer",
+            expected: 1,
+            found: 0,
+        });
+    }
+    let steps = out.len() - 1;
     expect_len("force buffer", forces.len(), out.len())?;
-    reference.check("reference", steps)?;
-    reference.validate_each(ActuatedReference::validate)?;
-    disturbances.check(steps)?;
+    let mut both = StatesAndForces { out, forces };
+    into_error(integrate_prescribed_motion_into(
+        params,
+        dt,
+        t0,
+        steps,
+        initial_sway,
+        initial_sway_rate,
+        reference,
+        disturbances,
+        &mut both,
+    )?)
+}
+
+/// The two output slices of [`integrate_prescribed_motion`] as one recorder.
+struct StatesAndForces<'a> {
+    out: &'a mut [State],
+    forces: &'a mut [Vector3<f64>],
+}
+
+impl Recorder for StatesAndForces<'_> {
+    fn record(&mut self, step: usize, _time: f64, sample: &Sample) -> bool {
+        match (self.out.get_mut(step), self.forces.get_mut(step)) {
+            (Some(s), Some(f)) => {
+                *s = sample.state;
+                *f = sample.control.force;
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// [`integrate_prescribed_motion`] for `steps` steps, handing every step's full state and the
+/// drive forces it takes (as `control.force`; sliding variable and gain zero) to `recorder`.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_prescribed_motion_into<R: Recorder + ?Sized>(
+    params: &CraneParams,
+    dt: f64,
+    t0: f64,
+    steps: usize,
+    initial_sway: [f64; 2],
+    initial_sway_rate: [f64; 2],
+    reference: &ReferenceSource<'_>,
+    disturbances: &mut Disturbances<'_>,
+    recorder: &mut R,
+) -> Result<RunStatus, Error> {
+    let dt = check_step(dt)?;
+    check_finite("t0", &[t0])?;
+    reference.check(steps)?;
+    disturbances.check(steps, t0, dt)?;
     check_finite("initial sway", &initial_sway)?;
     check_finite("initial sway rate", &initial_sway_rate)?;
 
@@ -183,7 +233,8 @@ pub fn integrate_prescribed_motion(
                     inputs: &StageInputs,
                     v: &Vector4<f64>|
      -> Result<(State, Vector4<f64>, Vector3<f64>), Error> {
-        let r = reference.at("reference", i)?;
+        let r = reference.at(i, half_step_time(t0, dt, i))?;
+        r.validate()?;
         let state = State {
             q: Vector5::new(r.position.x, r.position.y, r.position.z, v.x, v.y),
             qd: Vector5::new(r.velocity.x, r.velocity.y, r.velocity.z, v.z, v.w),
@@ -196,34 +247,48 @@ pub fn integrate_prescribed_motion(
     let [d0, t0_sway] = initial_sway;
     let [dd0, td0] = initial_sway_rate;
     let mut y = Vector4::new(d0, t0_sway, dd0, td0);
-    let mut start = disturbances.at(params, 0)?;
+    let mut start = disturbances.at(params, 0, t0)?;
     // A bad initial state is bad input, not a divergence.
     let (mut state, _, mut u) = evaluate(0, &start, &y)?;
-    for (k, (slot, f)) in out.iter_mut().zip(forces.iter_mut()).enumerate() {
-        *slot = state;
-        *f = u;
-        if k == steps {
-            break;
+    let result = (|| {
+        for k in 0..=steps {
+            let time = t0 + k as f64 * dt;
+            let sample = Sample {
+                state,
+                control: ControlOutput {
+                    force: u,
+                    ..ControlOutput::default()
+                },
+            };
+            if !recorder.record(k, time, &sample) {
+                return Ok(RunStatus::Stopped { step: k, time });
+            }
+            if k == steps {
+                break;
+            }
+            let last_good = state;
+            let diverged = |e: Error| e.diverged_at(k, time, last_good.q_array(), last_good.qd_array());
+            let (mid, end) = disturbances.step(params, t0, dt, k).map_err(diverged)?;
+            y = rk4_step(dt, &y, |s, v| {
+                Ok(evaluate(2 * k + s, stage(s, &start, &mid, &end), v)?.1)
+            })
+            .and_then(|next| check_finite("sway state", next.as_slice()).map(|_| next))
+            .map_err(diverged)?;
+            start = end;
+            (state, _, u) = evaluate(2 * k + 2, &start, &y).map_err(diverged)?;
         }
-        let last_good = state;
-        let time = t0 + k as f64 * dt;
-        let diverged = |e: Error| e.diverged_at(k, time, last_good.q_array(), last_good.qd_array());
-        let (mid, end) = disturbances.step(params, k).map_err(diverged)?;
-        y = rk4_step(dt, &y, |s, v| {
-            Ok(evaluate(2 * k + s, stage(s, &start, &mid, &end), v)?.1)
-        })
-        .and_then(|next| check_finite("sway state", next.as_slice()).map(|_| next))
-        .map_err(diverged)?;
-        start = end;
-        (state, _, u) = evaluate(2 * k + 2, &start, &y).map_err(diverged)?;
-    }
-    Ok(())
+        Ok(RunStatus::Completed)
+    })();
+    RunStatus::from_result(result)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::model::energy;
+    use crate::ship::ShipMotion;
+    use crate::signal::{ShipSource, Signal};
+    use crate::state::ActuatedReference;
 
     #[test]
     fn rejects_mismatched_lengths_and_bad_steps() {
@@ -232,7 +297,7 @@ mod tests {
         let forces = [Vector3::zeros(); 4];
         let mut out = [s; 4];
         assert!(matches!(
-            integrate_forces(&p, 0.01, 0.0, &s, &forces, &Disturbances::NONE, &mut out),
+            integrate_forces(&p, 0.01, 0.0, &s, &forces, &mut Disturbances::none(), &mut out),
             Err(Error::LengthMismatch {
                 name: "output buffer",
                 expected: 5,
@@ -241,16 +306,16 @@ mod tests {
         ));
         let mut out = [s; 5];
         assert!(matches!(
-            integrate_forces(&p, -0.01, 0.0, &s, &forces, &Disturbances::NONE, &mut out),
+            integrate_forces(&p, -0.01, 0.0, &s, &forces, &mut Disturbances::none(), &mut out),
             Err(Error::InvalidParameter { name: "dt", .. })
         ));
         let ship = [ShipMotion::STILL; 8];
-        let d = Disturbances {
-            ship: Signal::HalfSteps(&ship),
-            ..Disturbances::NONE
+        let mut d = Disturbances {
+            ship: ShipSource::Sampled(Signal::HalfSteps(&ship)),
+            payload_force: crate::signal::PayloadForce::none(),
         };
         assert!(matches!(
-            integrate_forces(&p, 0.01, 0.0, &s, &forces, &d, &mut out),
+            integrate_forces(&p, 0.01, 0.0, &s, &forces, &mut d, &mut out),
             Err(Error::LengthMismatch {
                 name: "ship motion",
                 expected: 9,
@@ -266,7 +331,7 @@ mod tests {
         let s = State::at_rest([0.0, 0.0, 1.0, 0.0, 0.0]);
         let forces = [Vector3::new(0.0, 0.0, -10.0 * p.payload_mass() * p.gravity()); 200];
         let mut out = [s; 201];
-        match integrate_forces(&p, 0.01, 0.0, &s, &forces, &Disturbances::NONE, &mut out) {
+        match integrate_forces(&p, 0.01, 0.0, &s, &forces, &mut Disturbances::none(), &mut out) {
             Err(Error::Diverged {
                 step, time, q, cause, ..
             }) => {
@@ -293,7 +358,7 @@ mod tests {
         let hold = Vector3::new(0.0, 0.0, -p.payload_mass() * p.gravity());
         let forces = [hold; 2000];
         let mut out = [s; 2001];
-        integrate_forces(&p, 1e-3, 0.0, &s, &forces, &Disturbances::NONE, &mut out).unwrap();
+        integrate_forces(&p, 1e-3, 0.0, &s, &forces, &mut Disturbances::none(), &mut out).unwrap();
         // Work of the constant hoist force: fl (l - l0).
         let e0 = energy(&p, &out[0], &ShipMotion::STILL).unwrap();
         let last = out[2000];
@@ -316,8 +381,8 @@ mod tests {
             0.0,
             [0.0, 0.0],
             [0.0, 0.0],
-            &Signal::Constant(r),
-            &Disturbances::NONE,
+            &ReferenceSource::Sampled(Signal::Constant(r)),
+            &mut Disturbances::none(),
             &mut out,
             &mut forces,
         )

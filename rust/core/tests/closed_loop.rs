@@ -13,7 +13,7 @@ use offshore_crane_core::control::{
     SlidingModeGains, TrajectorySlidingMode,
 };
 use offshore_crane_core::open_loop::Disturbances;
-use offshore_crane_core::{ActuatedReference, CraneParams, Error, Signal, State};
+use offshore_crane_core::{ActuatedReference, CraneParams, Error, ReferenceSource, Signal, State};
 
 const PAPER: CraneParams = CraneParams::PAPER;
 const START: [f64; 3] = [0.0, 0.0, 10.0];
@@ -44,7 +44,7 @@ fn run<C: Controller>(
     timing: ControlTiming,
     dt: f64,
     duration: f64,
-    reference: &Signal<'_, ActuatedReference>,
+    reference: &ReferenceSource<'_>,
 ) -> Result<Vec<Sample>, Error> {
     let steps = (duration / dt).round() as usize;
     let mut out = vec![Sample::default(); steps + 1];
@@ -61,7 +61,7 @@ fn run<C: Controller>(
         &config,
         &start,
         reference,
-        &Disturbances::NONE,
+        &mut Disturbances::none(),
         &mut out,
     )?;
     Ok(out)
@@ -85,7 +85,7 @@ fn tp_smc_reaches_the_target_and_stays_in_the_boundary_layer() {
         ControlTiming::Sampled { every: 1 },
         dt,
         duration,
-        &Signal::HalfSteps(&reference),
+        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
     )
     .unwrap();
     assert!(final_error(&out) < 1e-2, "final error {}", final_error(&out));
@@ -113,7 +113,7 @@ fn continuous_and_sampled_timing_agree_at_small_steps() {
         ControlTiming::Sampled { every: 1 },
         dt,
         duration,
-        &Signal::HalfSteps(&reference),
+        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
     )
     .unwrap();
     let b = run(
@@ -121,7 +121,7 @@ fn continuous_and_sampled_timing_agree_at_small_steps() {
         ControlTiming::Continuous,
         dt,
         duration,
-        &Signal::HalfSteps(&reference),
+        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
     )
     .unwrap();
     let gap = a
@@ -142,7 +142,7 @@ fn paper_pd_gains_are_unstable_and_the_flipped_sign_is_stable() {
         ControlTiming::Sampled { every: 1 },
         dt,
         duration,
-        &Signal::HalfSteps(&reference),
+        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
     )
     .unwrap();
     let late_sway = out[35_000..]
@@ -156,7 +156,7 @@ fn paper_pd_gains_are_unstable_and_the_flipped_sign_is_stable() {
         ControlTiming::Sampled { every: 1 },
         dt,
         duration,
-        &Signal::HalfSteps(&reference),
+        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
     ) {
         Err(Error::Diverged { .. }) => {}
         Ok(out) => {
@@ -191,7 +191,7 @@ fn asmc_regulates_to_the_target_and_its_gain_follows_its_law() {
         ControlTiming::Sampled { every: 1 },
         dt,
         duration,
-        &Signal::Constant(target),
+        &ReferenceSource::Sampled(Signal::Constant(target)),
     )
     .unwrap();
     // Regulation on the same lightly damped surface as TP-SMC: the error decays over the run.
@@ -229,7 +229,7 @@ fn bad_configuration_is_named() {
         ControlTiming::Sampled { every: 0 },
         1e-3,
         0.01,
-        &Signal::HalfSteps(&reference),
+        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
     ) {
         Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "control period / dt"),
         other => panic!("{other:?}"),
@@ -239,7 +239,7 @@ fn bad_configuration_is_named() {
         ControlTiming::Sampled { every: 1 },
         1e-3,
         0.02,
-        &Signal::HalfSteps(&reference),
+        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
     ) {
         Err(Error::LengthMismatch {
             name: "reference",

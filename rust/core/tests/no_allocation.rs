@@ -9,12 +9,21 @@
 )]
 
 use nalgebra::Vector3;
-use offshore_crane_core::closed_loop::{run_closed_loop, ClosedLoopConfig, ControlTiming, Sample};
+use offshore_crane_core::closed_loop::{
+    run_closed_loop, run_closed_loop_into, ClosedLoopConfig, ControlTiming, Recorder, Sample,
+};
 use offshore_crane_core::control::{
     AdaptiveGainLaw, AdaptiveSlidingMode, SlidingModeGains, TrajectorySlidingMode,
 };
+use offshore_crane_core::metrics::{MetricsAccumulator, MetricsSpec};
 use offshore_crane_core::open_loop::{integrate_forces, integrate_prescribed_motion, Disturbances};
-use offshore_crane_core::{model, ActuatedReference, CraneParams, ShipMotion, Signal, State};
+use offshore_crane_core::signal::force::{ForcePart, PulseShape, WindGust};
+use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
+use offshore_crane_core::signal::reference::ShapedQuintic;
+use offshore_crane_core::signal::PayloadForce;
+use offshore_crane_core::{
+    model, ActuatedReference, CraneParams, ReferenceSource, ShipMotion, ShipSource, Signal, State,
+};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -82,9 +91,12 @@ fn stepping_allocates_nothing() {
     let ship = ship_samples(steps, dt);
     let forces = vec![Vector3::new(100.0, -50.0, -params.payload_mass() * params.gravity()); steps];
     let mut out = vec![start; steps + 1];
-    let disturbances = Disturbances {
-        ship: Signal::HalfSteps(&ship),
-        payload_force: Signal::Constant(Vector3::new(10.0, 0.0, 0.0)),
+    let mut disturbances = Disturbances {
+        ship: ShipSource::Sampled(Signal::HalfSteps(&ship)),
+        payload_force: PayloadForce {
+            sampled: Signal::Constant(Vector3::new(10.0, 0.0, 0.0)),
+            parts: &mut [],
+        },
     };
     let reference = vec![
         ActuatedReference {
@@ -96,7 +108,7 @@ fn stepping_allocates_nothing() {
     let mut required = vec![Vector3::zeros(); steps + 1];
 
     let n = allocations_during(|| {
-        integrate_forces(&params, dt, 0.0, &start, &forces, &disturbances, &mut out).unwrap();
+        integrate_forces(&params, dt, 0.0, &start, &forces, &mut disturbances, &mut out).unwrap();
     });
     assert_eq!(n, 0, "integrate_forces allocated {n} times");
 
@@ -107,8 +119,8 @@ fn stepping_allocates_nothing() {
             0.0,
             [0.05, -0.03],
             [0.0, 0.0],
-            &Signal::HalfSteps(&reference),
-            &disturbances,
+            &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
+            &mut disturbances,
             &mut out,
             &mut required,
         )
@@ -132,7 +144,7 @@ fn stepping_allocates_nothing() {
             timing,
             motion_reference_unit: true,
         };
-        let reference = Signal::HalfSteps(&reference);
+        let reference = ReferenceSource::Sampled(Signal::HalfSteps(&reference));
         let n = allocations_during(|| {
             run_closed_loop(
                 &params,
@@ -140,7 +152,7 @@ fn stepping_allocates_nothing() {
                 &config,
                 &start,
                 &reference,
-                &disturbances,
+                &mut disturbances,
                 &mut samples,
             )
             .unwrap();
@@ -150,7 +162,7 @@ fn stepping_allocates_nothing() {
                 &config,
                 &start,
                 &reference,
-                &disturbances,
+                &mut disturbances,
                 &mut samples,
             )
             .unwrap();
@@ -165,4 +177,108 @@ fn stepping_allocates_nothing() {
         let _ = model::energy(&params, &start, &ship[3]).unwrap();
     });
     assert_eq!(n, 0, "a model evaluation allocated {n} times");
+}
+
+/// Records nothing but the metrics, as a metrics-only run from Python does.
+struct MetricsOnly<'a>(MetricsAccumulator<'a>);
+
+impl Recorder for MetricsOnly<'_> {
+    fn record(&mut self, step: usize, time: f64, sample: &Sample) -> bool {
+        self.0.add(step, time, sample).is_ok()
+    }
+}
+
+#[test]
+fn generated_signals_and_streamed_metrics_allocate_nothing() {
+    let params = CraneParams::PAPER;
+    let (dt, steps) = (1e-3, 2000);
+    let sea: Vec<Harmonic<3>> = (0..50)
+        .map(|j| Harmonic {
+            omega: 0.4 + 0.05 * j as f64,
+            weight: [[0.01, 0.002], [0.001, -0.0005], [0.0002, 0.0004]],
+        })
+        .collect();
+    let gust: Vec<Harmonic<1>> = (0..30)
+        .map(|j| Harmonic {
+            omega: 0.1 + 0.3 * j as f64,
+            weight: [[0.05, 0.01]],
+        })
+        .collect();
+    let (mut sea_store, mut gust_store) = (vec![[0.0; 4]; sea.len()], vec![[0.0; 4]; gust.len()]);
+    let series_times = [0.0, 1.0, 5.0];
+    let series_forces = [Vector3::zeros(), Vector3::new(0.0, 100.0, 0.0), Vector3::zeros()];
+    let shaped = ShapedQuintic::new(
+        [0.0, 0.0, 10.0],
+        [5.0, 10.0, 8.0],
+        1.5,
+        0.0,
+        &[0.25, 0.5, 0.25],
+        &[0.0, 0.3, 0.6],
+        [true; 3],
+    )
+    .unwrap();
+    let reference = ReferenceSource::Shaped(shaped);
+    let spec = MetricsSpec {
+        target: [5.0, 10.0, 8.0],
+        arrival_time: shaped.end_time(),
+        move_start_time: 0.0,
+        position_tolerance: 0.05,
+        sway_tolerance: 0.01,
+    };
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, params).unwrap();
+    let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
+    let config = ClosedLoopConfig {
+        dt,
+        t0: 0.0,
+        timing: ControlTiming::Sampled { every: 1 },
+        motion_reference_unit: true,
+    };
+    let sea_sum = HarmonicSum::new(&sea).unwrap();
+    let gust_sum = HarmonicSum::new(&gust).unwrap();
+    let mut parts = [
+        ForcePart::Pulse {
+            time: 0.5,
+            duration: 0.2,
+            force: Vector3::new(1000.0, 0.0, 0.0),
+            shape: PulseShape::HalfSine,
+        },
+        ForcePart::Step {
+            time: 1.0,
+            force: Vector3::new(0.0, 50.0, 0.0),
+        },
+        ForcePart::Series {
+            times: &series_times,
+            forces: &series_forces,
+        },
+        ForcePart::Wind(WindGust {
+            gust: HarmonicCursor::new(gust_sum, &mut gust_store).unwrap(),
+            mean_speed: 8.0,
+            drag_factor: 11.0,
+            direction: [0.6, 0.8],
+        }),
+    ];
+    let mut disturbances = Disturbances {
+        ship: ShipSource::Waves(HarmonicCursor::new(sea_sum, &mut sea_store).unwrap()),
+        payload_force: PayloadForce {
+            sampled: Signal::Constant(Vector3::zeros()),
+            parts: &mut parts,
+        },
+    };
+    let mut recorder = MetricsOnly(MetricsAccumulator::new(spec, reference, 0.0, dt).unwrap());
+    let n = allocations_during(|| {
+        run_closed_loop_into(
+            &params,
+            &smc,
+            &config,
+            &start,
+            steps,
+            &reference,
+            &mut disturbances,
+            &mut recorder,
+        )
+        .unwrap();
+    });
+    assert_eq!(n, 0, "a generated, metrics-only run allocated {n} times");
+    assert_eq!(recorder.0.samples(), steps + 1);
+    assert!(recorder.0.finish(true).max_fx > 0.0);
 }

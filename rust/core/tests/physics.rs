@@ -10,11 +10,20 @@
 use nalgebra::Vector3;
 use offshore_crane_core::model::{accelerations, energy, EquationsOfMotion};
 use offshore_crane_core::open_loop::{integrate_forces, integrate_prescribed_motion, Disturbances};
-use offshore_crane_core::{ActuatedReference, CraneParams, ShipMotion, Signal, State, Vector5};
+use offshore_crane_core::signal::PayloadForce;
+use offshore_crane_core::{
+    ActuatedReference, CraneParams, ReferenceSource, ShipMotion, ShipSource, Signal, State, Vector5,
+};
 
 const PAPER: CraneParams = CraneParams::PAPER;
 
-fn run(start: State, u: Vector3<f64>, dt: f64, steps: usize, disturbances: &Disturbances<'_>) -> Vec<State> {
+fn run(
+    start: State,
+    u: Vector3<f64>,
+    dt: f64,
+    steps: usize,
+    disturbances: &mut Disturbances<'_>,
+) -> Vec<State> {
     let forces = vec![u; steps];
     let mut out = vec![start; steps + 1];
     integrate_forces(&PAPER, dt, 0.0, &start, &forces, disturbances, &mut out).unwrap();
@@ -43,7 +52,7 @@ impl Rng {
 fn energy_is_conserved_in_free_motion() {
     // u = 0: nothing holds the rope, the load falls while it swings and drags the crane.
     let start = State::new([0.5, -0.3, 10.0, 0.3, -0.2], [0.1, 0.0, 0.0, 0.05, 0.1]);
-    let states = run(start, Vector3::zeros(), 1e-3, 2000, &Disturbances::NONE);
+    let states = run(start, Vector3::zeros(), 1e-3, 2000, &mut Disturbances::none());
     assert!(states.last().unwrap().q[2] > 20.0, "the load should have fallen");
     let e0 = energy(&PAPER, &start, &ShipMotion::STILL).unwrap();
     let drift = relative_drift(
@@ -65,7 +74,7 @@ fn energy_balances_the_work_of_a_constant_hoist_force() {
         Vector3::new(0.0, 0.0, fl),
         1e-3,
         20_000,
-        &Disturbances::NONE,
+        &mut Disturbances::none(),
     );
     let e0 = energy(&PAPER, &start, &ShipMotion::STILL).unwrap();
     let balance = states
@@ -104,11 +113,11 @@ fn rk4_converges_with_order_four_on_a_moving_ship() {
     let final_state = |steps: usize| {
         let dt = duration / steps as f64;
         let ship = ship_signal(steps, dt);
-        let d = Disturbances {
-            ship: Signal::HalfSteps(&ship),
-            ..Disturbances::NONE
+        let mut d = Disturbances {
+            ship: ShipSource::Sampled(Signal::HalfSteps(&ship)),
+            payload_force: PayloadForce::none(),
         };
-        *run(start, u, dt, steps, &d).last().unwrap()
+        *run(start, u, dt, steps, &mut d).last().unwrap()
     };
     let reference = final_state(6400);
     let error = |steps: usize| {
@@ -149,8 +158,8 @@ fn pendulum_frequency_with_the_crane_held_is_sqrt_g_over_l() {
         0.0,
         [1e-3, 0.0],
         [0.0, 0.0],
-        &Signal::Constant(hold),
-        &Disturbances::NONE,
+        &ReferenceSource::Sampled(Signal::Constant(hold)),
+        &mut Disturbances::none(),
         &mut out,
         &mut forces,
     )
@@ -174,7 +183,13 @@ fn pendulum_frequency_with_the_trolley_free_includes_the_trolley_mass() {
     // (l'' ~ g delta^2 / 2) would otherwise shift the period.
     for (sway, axis) in [([1e-4, 0.0], 3), ([0.0, 1e-4], 4)] {
         let start = State::new([0.0, 0.0, l, sway[0], sway[1]], [0.0; 5]);
-        let states = run(start, Vector3::new(0.0, 0.0, fl), dt, steps, &Disturbances::NONE);
+        let states = run(
+            start,
+            Vector3::new(0.0, 0.0, fl),
+            dt,
+            steps,
+            &mut Disturbances::none(),
+        );
         let t: Vec<f64> = (0..=steps).map(|k| k as f64 * dt).collect();
         let angle: Vec<f64> = states.iter().map(|s| s.q[axis]).collect();
         let omega2 = PAPER.gravity() * PAPER.total_mass() / (PAPER.trolley_mass() * l);

@@ -20,7 +20,7 @@ pub extern "C" fn offshore_crane_swing(initial_sway: f64) -> f64 {
     let hold = Vector3::new(0.0, 0.0, -params.payload_mass() * params.gravity());
     let forces = [hold; 10];
     let mut out = [start; 11];
-    match integrate_forces(&params, 1e-3, 0.0, &start, &forces, &Disturbances::NONE, &mut out) {
+    match integrate_forces(&params, 1e-3, 0.0, &start, &forces, &mut Disturbances::none(), &mut out) {
         Ok(()) => out.last().map_or(f64::NAN, |s| s.q[3]),
         Err(_) => f64::NAN,
     }

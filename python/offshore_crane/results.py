@@ -1,0 +1,180 @@
+"""What a closed-loop run returns: :class:`SimulationResult` and its :class:`Metrics`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Optional
+
+import numpy as np
+
+from ._core import InvalidInputError
+from .integrate import CoordinateViews
+from .scenario import Scenario
+from .trajectory import Reference
+
+__all__ = ["SimulationResult", "Metrics", "STATUSES"]
+
+STATUSES = ("completed", "diverged", "stopped")
+"""How a run can end: every step taken; a step failed (the model became singular or the
+state non-finite); stopped by Ctrl-C."""
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """The quantities of the paper's Table 3 and more; see :meth:`SimulationResult.metrics`."""
+
+    rmse_x: float
+    rmse_y: float
+    max_lateral_sway: float
+    max_longitudinal_sway: float
+    max_fx: float
+    max_fy: float
+    max_fl: float
+    residual_lateral_sway: float
+    residual_longitudinal_sway: float
+    settling_time: float
+    rmse_after_arrival_x: float
+    rmse_after_arrival_y: float
+    rmse_after_arrival_l: float
+
+    def as_dict(self) -> dict[str, float]:
+        """The metrics by name."""
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class SimulationResult(CoordinateViews):
+    """A closed-loop run's outcome: its status, its metrics, and the arrays it recorded.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    status : str
+        "completed", "diverged" or "stopped" (:data:`STATUSES`).
+    t : (K,) s
+        The recorded times: every ``scenario.record_every``-th step and the last one (none
+        for a metrics-only run).
+    q, qd : (K, 5)
+        ``[x, y, l, delta, theta]`` and rates.
+    u : (K, 3) N
+        The control in force at each time (held between samples of a digital controller).
+    sliding : (K, 3) m/s
+        The sliding variable s (zeros for TP-PD and Python controllers).
+    gain : (K, 3) N
+        The switching gain (K of TP-SMC, ASMC's adaptive K(t)).
+    arrival_time : float
+        When the planned reference reaches the target, s.
+    stop_reason : str
+        "completed", or what stopped the run, when and in which state.
+    final_time : float
+        Time of the last state reached, s; ``final_q`` and ``final_qd`` are that state
+        (kept even when nothing else is recorded).
+    """
+
+    scenario: Scenario
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    u: np.ndarray
+    sliding: np.ndarray
+    gain: np.ndarray
+    arrival_time: float
+    status: str
+    stop_reason: str
+    final_time: float
+    final_q: np.ndarray
+    final_qd: np.ndarray
+    streamed_metrics: Optional[dict[str, float]] = field(default=None, repr=False)
+
+    @property
+    def complete(self) -> bool:
+        """Whether every step was taken."""
+        return self.status == "completed"
+
+    @cached_property
+    def reference(self) -> Reference:
+        """The planned (shaped) reference at ``t``, evaluated when first asked for."""
+        plan = self.scenario.move.plan(self.scenario.plant.gravity)
+        return plan.sample(self.t) if len(self.t) else Reference(self.t, *(np.zeros((0, 3)),) * 3)
+
+    @property
+    def stop_summary(self) -> str:
+        """"completed", or when and why the run stopped, in one short line."""
+        if self.complete:
+            return "completed"
+        reason = self.stop_reason
+        if "): " in reason:
+            reason = reason.split("): ", 1)[1]
+        return f"stopped at {self.final_time:.3f} s: {reason.split(';')[0]}"
+
+    def metrics(self, position_tolerance: Optional[float] = None, sway_tolerance: Optional[float] = None) -> Metrics:
+        """Performance measures over every step of the run (accumulated in Rust as it ran):
+
+        * ``rmse_x``, ``rmse_y``: ``sqrt(mean((x - x_ref)^2))`` over the whole run against the
+          planned shaped reference (the paper's Table 3 RMSE), m;
+        * ``max_lateral_sway``, ``max_longitudinal_sway``: ``max |delta|``, ``max |theta|``, rad;
+        * ``max_fx``, ``max_fy``, ``max_fl``: ``max |u_i|``, N;
+        * ``residual_lateral_sway``, ``residual_longitudinal_sway``: ``max |delta|``,
+          ``max |theta|`` over ``t >= arrival_time`` (NaN if the run ends before), rad;
+        * ``settling_time``: time from the move's start to the first instant after which, to the
+          end of the run, every actuated axis stays within ``position_tolerance`` (m) of the
+          target and both sway angles within ``sway_tolerance`` (rad); NaN if that never holds
+          or the run did not complete;
+        * ``rmse_after_arrival_x/_y/_l``: ``sqrt(mean((q_i - target_i)^2))`` over
+          ``t >= arrival_time``, m (NaN if the run ends before).
+
+        The tolerances default to the scenario's. Other tolerances are computed from the
+        recorded arrays, which needs a run that recorded every step (``record_every = 1``).
+        """
+        s = self.scenario
+        ptol = s.position_tolerance if position_tolerance is None else float(position_tolerance)
+        stol = s.sway_tolerance if sway_tolerance is None else float(sway_tolerance)
+        if self.streamed_metrics is not None and (ptol, stol) == (s.position_tolerance, s.sway_tolerance):
+            return Metrics(**self.streamed_metrics)
+        if s.record_every != 1 and self.streamed_metrics is not None:
+            raise InvalidInputError(
+                f"metrics with position_tolerance = {ptol!r}, sway_tolerance = {stol!r} need every step, but the run "
+                f"recorded every {s.record_every} (0: none): set them in the Scenario, or record every step"
+            )
+        return metrics_from_arrays(self, ptol, stol)
+
+
+def metrics_from_arrays(r: SimulationResult, position_tolerance: float, sway_tolerance: float) -> Metrics:
+    """:meth:`SimulationResult.metrics` computed from a run's full arrays with numpy (the
+    streamed metrics are tested against this)."""
+    target = np.asarray(r.scenario.move.target, dtype=float)
+    after = r.t >= r.arrival_time - 1e-12
+
+    def rms(v: np.ndarray) -> float:
+        return float(np.sqrt(np.mean(v**2))) if v.size else math.nan
+
+    def peak(v: np.ndarray) -> float:
+        return float(np.max(np.abs(v))) if v.size else math.nan
+
+    inside = (np.abs(r.q[:, :3] - target) <= position_tolerance).all(axis=1) & (
+        np.abs(r.q[:, 3:]) <= sway_tolerance
+    ).all(axis=1)
+    outside = np.nonzero(~inside)[0]
+    if not r.complete or not inside.size or not inside[-1]:
+        settling = math.nan
+    else:
+        first = 0 if outside.size == 0 else outside[-1] + 1
+        settling = float(r.t[first] - r.scenario.move.start_time)
+    e = r.q[:, :3] - r.reference.position
+    return Metrics(
+        rmse_x=rms(e[:, 0]),
+        rmse_y=rms(e[:, 1]),
+        max_lateral_sway=peak(r.q[:, 3]),
+        max_longitudinal_sway=peak(r.q[:, 4]),
+        max_fx=peak(r.u[:, 0]),
+        max_fy=peak(r.u[:, 1]),
+        max_fl=peak(r.u[:, 2]),
+        residual_lateral_sway=peak(r.q[after, 3]),
+        residual_longitudinal_sway=peak(r.q[after, 4]),
+        settling_time=settling,
+        rmse_after_arrival_x=rms(r.q[after, 0] - target[0]),
+        rmse_after_arrival_y=rms(r.q[after, 1] - target[1]),
+        rmse_after_arrival_l=rms(r.q[after, 2] - target[2]),
+    )

@@ -1,0 +1,290 @@
+"""Running scenarios: :func:`simulate` one, :func:`simulate_batch` many in parallel.
+
+A scenario is turned into a :class:`~offshore_crane._core.RunDescription`: the planned
+reference as the shaped quintic's polynomials and impulses, the sea as its wave components,
+the payload force as its parts. Rust expands them at every RK4 stage in the worker thread
+(nothing is sampled in Python), runs the loop with the GIL released, accumulates the metrics
+as it goes and returns only what the scenario asked for (``record_every``). Signals that only
+Python can compute (a callable, a measured record, a rope-scheduled shaper) are sampled on the
+half-step grid ``t0 + i dt/2`` and passed as arrays.
+
+A controller written in Python (a callable, see :class:`~offshore_crane.control.ControllerCallable`)
+is stepped through :class:`~offshore_crane.Simulator` one RK4 step at a time instead: every step
+crosses into Python, so it is much slower (``benches/README.md`` gives the cost per step).
+
+Ctrl-C stops a run (or a whole batch) within a few milliseconds and raises
+``KeyboardInterrupt``; its ``results`` attribute holds the results, complete for the runs
+that had finished and ``status = "stopped"`` for the others.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Optional, Sequence
+
+import numpy as np
+
+from . import _core
+from ._core import InvalidInputError, RunDescription, Simulator
+from .control import OpenLoop
+from .forces import PayloadForce
+from .results import Metrics, SimulationResult, metrics_from_arrays
+from .scenario import Scenario, _is_core_controller
+from .sea.vessel import ShipMotionRecord
+from .trajectory import ShapedReference
+
+__all__ = ["simulate", "simulate_batch", "describe", "Simulator", "Metrics", "SimulationResult"]
+
+
+def _sample(source: Any, t: np.ndarray, width: int, name: str) -> Optional[np.ndarray]:
+    """A signal source as None, one row, or an array of len(t) rows."""
+    if source is None:
+        return None
+    if hasattr(source, "sample"):
+        values = source.sample(t)
+    elif callable(source):
+        values = source(t)
+    else:
+        values = source
+    values = np.asarray(values, dtype=float)
+    if values.shape == (width,) or values.shape == (len(t), width):
+        return values
+    raise InvalidInputError(
+        f"{name} must give shape ({width},) or ({len(t)}, {width}) at the {len(t)} half-step times; got {values.shape}"
+    )
+
+
+def _half_steps(s: Scenario) -> np.ndarray:
+    return s.t0 + 0.5 * s.dt * np.arange(2 * s.steps + 1)
+
+
+class _Cache:
+    """Half-step samples shared by the scenarios of one batch that use the same source on the
+    same grid (sampling a measured record or a callable is the dear part of preparing a run)."""
+
+    def __init__(self) -> None:
+        self._store: dict = {}
+
+    def get(self, kind: str, source: Any, s: Scenario, make: Callable[[], Any]) -> Any:
+        key = (kind, id(source), s.steps, s.dt, s.t0, s.plant.gravity)
+        if key not in self._store:
+            # The source is kept with its samples so that its id cannot be reused meanwhile.
+            self._store[key] = (source, make())
+        return self._store[key][1]
+
+
+def describe(s: Scenario, cache: Optional[_Cache] = None) -> RunDescription:
+    """The :class:`~offshore_crane._core.RunDescription` of a scenario with one of the core's
+    controllers (or :class:`OpenLoop`); checked completely, so it can run.
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the run, the field, the value and what is allowed.
+    """
+    if not (_is_core_controller(s.controller) or isinstance(s.controller, OpenLoop)):
+        raise InvalidInputError(f"run {s.name!r}: a Python controller is stepped from Python; use simulate()")
+    cache = cache or _Cache()
+    plan = s.move.plan(s.plant.gravity)
+    if isinstance(plan, ShapedReference):
+        planned: Any = plan.generator
+    else:
+        r = cache.get("move", s.move, s, lambda: plan.sample(_half_steps(s)))
+        planned = (r.position, r.velocity, r.acceleration)
+    if s.controller.uses_reference:
+        reference = planned
+    else:
+        reference = (np.asarray(s.move.target, dtype=float), np.zeros(3), np.zeros(3))
+    ship: Any = s.ship
+    if isinstance(ship, ShipMotionRecord):
+        ship = ship.generator
+    elif ship is not None:
+        ship = cache.get("ship", s.ship, s, lambda: _sample(s.ship, _half_steps(s), 9, "ship"))
+    parts = s.payload_force.parts() if isinstance(s.payload_force, PayloadForce) else None
+    force = None
+    if s.payload_force is not None and parts is None:
+        force = cache.get(
+            "force", s.payload_force, s, lambda: _sample(s.payload_force, _half_steps(s), 3, "payload_force")
+        )
+    controller = None if isinstance(s.controller, OpenLoop) else s.controller
+    q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
+    return RunDescription(
+        label=s.name,
+        plant=s.plant,
+        model=(controller.model if controller is not None else None) or s.plant,
+        controller=controller.spec() if controller is not None else None,
+        q0=q0,
+        qd0=np.zeros(5),
+        dt=s.dt,
+        steps=s.steps,
+        t0=s.t0,
+        control_every=s.control_every,
+        motion_reference_unit=bool(s.motion_reference_unit),
+        reference=reference,
+        planned=planned,
+        ship=ship,
+        payload_force=force,
+        force_parts=parts or [],
+        record_every=s.record_every,
+        target=np.asarray(s.move.target, dtype=float),
+        arrival_time=float(plan.end_time),
+        move_start_time=float(s.move.start_time),
+        position_tolerance=s.position_tolerance,
+        sway_tolerance=s.sway_tolerance,
+    )
+
+
+def _result(s: Scenario, out: _core.RunOutput, arrival: float) -> SimulationResult:
+    return SimulationResult(
+        scenario=s,
+        t=out.t,
+        q=out.q,
+        qd=out.qd,
+        u=out.u,
+        sliding=out.sliding,
+        gain=out.gain,
+        arrival_time=arrival,
+        status=out.status,
+        stop_reason="completed" if out.status == "completed" else out.message,
+        final_time=out.last_time,
+        final_q=out.last_q,
+        final_qd=out.last_qd,
+        streamed_metrics=dict(out.metrics),
+    )
+
+
+def _arrival(s: Scenario) -> float:
+    return float(s.move.plan(s.plant.gravity).end_time)
+
+
+def _interrupted(e: KeyboardInterrupt, scenarios: Sequence[Scenario]) -> KeyboardInterrupt:
+    outputs = getattr(e, "results", None)
+    if outputs is not None:
+        e.results = [_result(s, o, _arrival(s)) for s, o in zip(scenarios, outputs)]  # type: ignore[attr-defined]
+    return e
+
+
+def simulate(scenario: Scenario) -> SimulationResult:
+    """Runs one closed-loop scenario.
+
+    With one of the core's controllers (or :class:`OpenLoop`, where ideal drives follow the
+    reference exactly) the whole run is expanded and executed in Rust. With a Python callable
+    the plant is stepped from Python (:class:`Simulator`); the callable is sampled every
+    ``control_period`` and its output held.
+
+    A run that diverges is returned with ``status = "diverged"`` and the reason in
+    ``stop_reason``, holding everything up to the last good state.
+
+    Raises
+    ------
+    InvalidInputError
+        For a scenario that cannot run (the message names the run, the field, the value and
+        the range).
+    MemoryError
+        If the record asked for does not fit in memory (record fewer steps: ``record_every``).
+    KeyboardInterrupt
+        On Ctrl-C, with the stopped run as ``results[0]``.
+    """
+    if not (_is_core_controller(scenario.controller) or isinstance(scenario.controller, OpenLoop)):
+        return _simulate_python(scenario)
+    d = describe(scenario)
+    try:
+        out = _core.run(d)
+    except KeyboardInterrupt as e:
+        raise _interrupted(e, [scenario]) from None
+    return _result(scenario, out, _arrival(scenario))
+
+
+def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None) -> list[SimulationResult]:
+    """Runs scenarios in parallel threads in Rust; results come back in order.
+
+    Every scenario is described and checked before any runs: an error names
+    ``scenarios[i]`` and its label. ``threads`` = None uses every core (more threads than
+    cores or runs cannot help and are not started). A run that diverges is a result with its
+    status; the others are unaffected. Python controllers cannot run in a batch.
+    """
+    scenarios = list(scenarios)
+    cache = _Cache()
+    descriptions = []
+    for i, s in enumerate(scenarios):
+        if not isinstance(s, Scenario):
+            raise InvalidInputError(f"scenarios[{i}] = {s!r} is not allowed: must be a Scenario")
+        try:
+            if not (_is_core_controller(s.controller) or isinstance(s.controller, OpenLoop)):
+                raise InvalidInputError("a Python controller cannot run in a batch; use simulate()")
+            descriptions.append(describe(s, cache))
+        except InvalidInputError as e:
+            raise type(e)(f"scenarios[{i}] ({s.name or 'unnamed'}): {e}") from None
+    try:
+        outputs = _core.run_batch(descriptions, threads)
+    except KeyboardInterrupt as e:
+        raise _interrupted(e, scenarios) from None
+    return [_result(s, o, _arrival(s)) for s, o in zip(scenarios, outputs)]
+
+
+def _simulate_python(s: Scenario) -> SimulationResult:
+    half = _half_steps(s)
+    ship = _sample(s.ship, half, 9, "ship")
+    force = _sample(s.payload_force, half, 3, "payload_force")
+    steps, every = s.steps, s.control_every
+    sim = Simulator(s.plant, s.dt, steps, ship, force, s.t0)
+    q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
+    sim.reset(q0, np.zeros(5))
+    plan = s.move.plan(s.plant.gravity)
+    reference = plan.sample(half[::2])
+    rows = np.stack([reference.position, reference.velocity, reference.acceleration], axis=1)
+    n = steps + 1
+    q, qd, u = np.empty((n, 5)), np.empty((n, 5)), np.empty((n, 3))
+    q[0], qd[0] = q0, 0.0
+    held = np.zeros(3)
+    stop = None
+    k = 0
+    for k in range(n):
+        if k % every == 0:
+            measured = None
+            if s.motion_reference_unit and ship is not None:
+                measured = (ship if ship.ndim == 1 else ship[2 * k]).copy()
+            # Copies: the controller may change its arguments without touching the record.
+            raw = s.controller(float(reference.t[k]), q[k].copy(), qd[k].copy(), rows[k].copy(), measured)
+            try:
+                held = np.asarray(raw, dtype=float)
+            except (TypeError, ValueError):
+                held = np.full(1, np.nan)
+            if held.shape != (3,) or not np.all(np.isfinite(held)):
+                raise InvalidInputError(
+                    f"the Python controller returned {raw!r} at t = {reference.t[k]}: "
+                    "it must return 3 finite forces [fx, fy, fl]"
+                )
+        u[k] = held
+        if k == steps:
+            break
+        try:
+            _, q[k + 1], qd[k + 1] = sim.step(held)
+        except _core.SimulationDivergedError as e:
+            stop = str(e)
+            break
+    kept = k + 1
+    arrays = {
+        "t": reference.t[:kept],
+        "q": q[:kept],
+        "qd": qd[:kept],
+        "u": u[:kept],
+        "sliding": np.zeros((kept, 3)),
+        "gain": np.zeros((kept, 3)),
+    }
+    base = {
+        "scenario": s,
+        "arrival_time": float(plan.end_time),
+        "status": "completed" if stop is None else "diverged",
+        "stop_reason": "completed" if stop is None else stop,
+        "final_time": float(reference.t[kept - 1]),
+        "final_q": q[kept - 1].copy(),
+        "final_qd": qd[kept - 1].copy(),
+    }
+    m = metrics_from_arrays(SimulationResult(**base, **arrays), s.position_tolerance, s.sway_tolerance)
+    if s.record_every != 1:
+        keep = np.zeros(kept, dtype=bool)
+        if s.record_every:
+            keep[:: s.record_every] = True
+            keep[-1] = True
+        arrays = {name: a[keep] for name, a in arrays.items()}
+    return SimulationResult(**base, **arrays, streamed_metrics=m.as_dict())

@@ -1,0 +1,207 @@
+"""A closed-loop run's description: :class:`Scenario`, checked completely when it is made.
+
+A scenario says what to simulate (plant, controller, planned move, ship motion, payload
+force, duration and step) and what to return (every step, every k-th step, or the metrics
+only). :func:`offshore_crane.simulate` runs it.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Optional, Sequence, Union
+
+import numpy as np
+
+from ._core import MAX_STEPS, CraneParams, InvalidInputError
+from .control import ASMC, TPPD, TPSMC, Controller, OpenLoop
+from .trajectory import Move
+
+__all__ = ["Scenario", "SignalSource", "CONTROL_MODES", "MAX_STEPS"]
+
+SignalSource = Union[None, np.ndarray, Sequence[float], Callable[[np.ndarray], np.ndarray], Any]
+"""A prescribed signal: None, a constant row, an array sampled at the half-step times, an
+object with ``.sample(t) -> (len(t), width)``, or a callable ``f(t) -> (len(t), width)``.
+The sea's :class:`~offshore_crane.sea.ShipMotionRecord` and the forces of
+:mod:`offshore_crane.forces` are generated in Rust instead (no sampling in Python)."""
+
+CONTROL_MODES = ("sampled", "continuous")
+
+
+def _real(name: str, value: Any, unit: str, *, positive: bool = False) -> float:
+    """A finite real number (Python or numpy scalar, not bool), > 0 if ``positive``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a real number in {unit}")
+    v = float(value)
+    if not math.isfinite(v) or (positive and v <= 0):
+        raise InvalidInputError(
+            f"{name} = {value!r} is not allowed: must be finite{' and > 0' if positive else ''} ({unit})"
+        )
+    return v
+
+
+def _is_core_controller(c: Any) -> bool:
+    return isinstance(c, (TPSMC, ASMC, TPPD))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything a closed-loop run needs; every field is checked when it is made.
+
+    Parameters
+    ----------
+    plant : CraneParams
+        The crane being simulated.
+    controller : TPSMC, ASMC, TPPD, OpenLoop or a callable
+        The controller; its ``model`` (default: the plant's parameters) is what it believes.
+    move : Move
+        The planned transport (quintic and shaper). Tracked by TP-SMC and TP-PD; ASMC
+        regulates to ``move.target``. Metrics are measured against it for all.
+    duration : float
+        Simulated time, s (> 0): a whole number of steps dt (to 1e-9 relative).
+    dt : float
+        RK4 step, s (> 0).
+    control_period : float, optional
+        The digital controller's sample time, a whole multiple of dt (default dt).
+    control_mode : str
+        "sampled" (zero-order hold at control_period) or "continuous" (the law evaluated at
+        every RK4 stage, as a continuous-time simulation does).
+    motion_reference_unit : bool
+        Whether the controller measures the ship's motion (default True). Without, it uses a
+        still-water model while the plant moves with the ship.
+    initial_sway : 2 floats
+        ``[delta, theta]`` at the start, rad.
+    ship : SignalSource
+        Ship motion, columns ``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]``.
+    payload_force : SignalSource
+        Force on the payload in the inertial frame, N, 3 columns.
+    t0 : float
+        Start time, s.
+    name : str
+        A label for tables, plots and error messages.
+    record_every : int
+        Which steps the result's arrays hold: every step (1, the default), every k-th step and
+        the last (k), or none (0: metrics only, memory independent of the duration). The
+        metrics always use every step.
+    position_tolerance, sway_tolerance : float
+        The settling band of the streamed metrics (m, rad); see
+        :meth:`~offshore_crane.SimulationResult.metrics`.
+    """
+
+    plant: CraneParams = field(default_factory=CraneParams)
+    controller: Controller = field(default_factory=TPSMC)
+    move: Move = field(default_factory=Move)
+    duration: float = 30.0
+    dt: float = 1e-3
+    control_period: Optional[float] = None
+    control_mode: str = "sampled"
+    motion_reference_unit: bool = True
+    initial_sway: tuple[float, float] = (0.0, 0.0)
+    ship: SignalSource = None
+    payload_force: SignalSource = None
+    t0: float = 0.0
+    name: str = ""
+    record_every: int = 1
+    position_tolerance: float = 0.05
+    sway_tolerance: float = 0.01
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.plant, CraneParams):
+            raise InvalidInputError(f"plant = {self.plant!r} is not allowed: must be a CraneParams")
+        if not isinstance(self.move, Move):
+            raise InvalidInputError(f"move = {self.move!r} is not allowed: must be a Move")
+        c = self.controller
+        if not (_is_core_controller(c) or isinstance(c, OpenLoop) or callable(c)):
+            raise InvalidInputError(
+                f"controller = {c!r} is not allowed: must be TPSMC, ASMC, TPPD, OpenLoop or a callable"
+            )
+        duration = _real("duration", self.duration, "s", positive=True)
+        dt = _real("dt", self.dt, "s", positive=True)
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "dt", dt)
+        object.__setattr__(self, "t0", _real("t0", self.t0, "s"))
+        ratio = duration / dt
+        if not ratio < 2.0 * MAX_STEPS:
+            raise InvalidInputError(
+                f"duration = {duration!r} s at dt = {dt!r} s is {ratio:.4g} steps: a run has at most "
+                f"2^36 = {MAX_STEPS} steps (about 19 hours of computing at 1 us a step)"
+            )
+        steps = round(ratio)
+        if steps < 1:
+            raise InvalidInputError(f"duration = {duration!r} s is shorter than one step dt = {dt!r} s")
+        if steps > MAX_STEPS:
+            raise InvalidInputError(
+                f"duration = {duration!r} s at dt = {dt!r} s is {steps} steps: a run has at most 2^36 = {MAX_STEPS}"
+            )
+        if abs(ratio - steps) > 1e-9 * ratio:
+            raise InvalidInputError(
+                f"duration = {duration!r} s is not a whole number of steps dt = {dt!r} s "
+                f"({ratio:.6g} steps): choose a duration that is a multiple of dt"
+            )
+        if self.control_mode not in CONTROL_MODES:
+            raise InvalidInputError(
+                f"control_mode = {self.control_mode!r} is not allowed: must be one of {', '.join(CONTROL_MODES)}"
+            )
+        if self.control_mode == "continuous":
+            if self.control_period is not None:
+                raise InvalidInputError("control_period only applies to control_mode = 'sampled'")
+            if not _is_core_controller(c):
+                raise InvalidInputError(
+                    "control_mode = 'continuous' needs one of the core's controllers (TPSMC, ASMC, TPPD)"
+                )
+        elif self.control_period is not None:
+            if isinstance(c, OpenLoop) and self.control_period != dt:
+                raise InvalidInputError("an open-loop run has no controller: leave control_period unset")
+            self._every(_real("control_period", self.control_period, "s", positive=True))
+        sway = np.asarray(self.initial_sway, dtype=float) if _all_real(self.initial_sway) else None
+        if sway is None or sway.shape != (2,) or not np.all(np.isfinite(sway)):
+            raise InvalidInputError(
+                f"initial_sway = {self.initial_sway!r} is not allowed: must be 2 finite angles [delta, theta] in rad"
+            )
+        object.__setattr__(self, "initial_sway", (float(sway[0]), float(sway[1])))
+        every = self.record_every
+        if isinstance(every, (bool, np.bool_)) or not isinstance(every, numbers.Integral) or every < 0:
+            raise InvalidInputError(
+                f"record_every = {every!r} is not allowed: must be an integer >= 0 (0 records the metrics only)"
+            )
+        object.__setattr__(self, "record_every", int(every))
+        for name in ("position_tolerance", "sway_tolerance"):
+            v = _real(name, getattr(self, name), "m or rad")
+            if v < 0:
+                raise InvalidInputError(f"{name} = {v!r} is not allowed: must be >= 0")
+            object.__setattr__(self, name, v)
+        if not isinstance(self.name, str):
+            raise InvalidInputError(f"name = {self.name!r} is not allowed: must be a string")
+
+    def _every(self, period: float) -> int:
+        ratio = period / self.dt
+        every = int(round(ratio))
+        if every < 1 or abs(ratio - every) > 1e-9 * ratio:
+            raise InvalidInputError(
+                f"control_period = {period!r} s is not allowed: must be a whole multiple of dt = {self.dt!r} s"
+            )
+        return every
+
+    @property
+    def steps(self) -> int:
+        """Number of RK4 steps, duration / dt."""
+        return int(round(self.duration / self.dt))
+
+    @property
+    def control_every(self) -> int:
+        """Integrator steps per control period (0 for continuous control)."""
+        if self.control_mode == "continuous":
+            return 0
+        return 1 if self.control_period is None else self._every(float(self.control_period))
+
+    def replace(self, **changes: Any) -> "Scenario":
+        """A copy with some fields changed (checked again)."""
+        return replace(self, **changes)
+
+
+def _all_real(values: Any) -> bool:
+    try:
+        return all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) for v in values)
+    except TypeError:
+        return False

@@ -1,0 +1,728 @@
+//! A run as Python describes it and Rust expands it: `RunDescription` in, `RunOutput` out.
+//!
+//! A description names its plant and controller, its grid, and its signals: the reference and
+//! the ship's motion either generated in Rust (`ShapedQuintic`, `WaveMotion`) or sampled at the
+//! half steps by Python, the payload force as generated parts plus optional samples. It is
+//! checked completely when it is built, so a batch refuses a bad run before it runs any. Runs
+//! execute with the GIL released, in parallel for a batch, and stop within a millisecond of
+//! Ctrl-C. A run records its metrics always, and its trajectory every `record_every` steps (0:
+//! metrics only, memory independent of the duration).
+
+use crate::arrays::{array, rows, vector, FloatArray, Rows};
+use crate::controllers::{parse_controller, AnyController};
+use crate::errors::{invalid, to_py};
+use crate::interrupt::{run_interruptibly, should_stop};
+use crate::params::PyCraneParams;
+use crate::sources::{OwnedForcePart, PyForcePart, PyShapedQuintic, PyWaveMotion};
+use nalgebra::Vector3;
+use offshore_crane_core::closed_loop::{run_closed_loop_into, ClosedLoopConfig, ControlTiming};
+use offshore_crane_core::control::Controller;
+use offshore_crane_core::disturbance::Disturbances;
+use offshore_crane_core::metrics::{Metrics, MetricsAccumulator, MetricsSpec};
+use offshore_crane_core::open_loop::integrate_prescribed_motion_into;
+use offshore_crane_core::record::{Recorder, RunStatus, Sample};
+use offshore_crane_core::signal::force::ForcePart;
+use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::reference::ShapedQuintic;
+use offshore_crane_core::signal::{half_step_samples, PayloadForce};
+use offshore_crane_core::{
+    ActuatedReference, CraneParams, Error, ReferenceSource, ShipMotion, ShipSource, Signal, State,
+};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
+
+/// The longest run accepted: 2^36 steps (about 19 hours of computing at 1 us a step).
+pub(crate) const MAX_STEPS: u64 = 1 << 36;
+
+/// Floats recorded per trajectory row: t, q (5), qd (5), u (3), sliding (3), gain (3).
+const ROW_FLOATS: usize = 20;
+
+/// A reference as a run keeps it.
+#[derive(Clone, Debug)]
+enum OwnedReference {
+    Shaped(Box<ShapedQuintic>),
+    Sampled(Arc<Vec<ActuatedReference>>),
+}
+
+impl OwnedReference {
+    fn view(&self) -> ReferenceSource<'_> {
+        match self {
+            OwnedReference::Shaped(q) => ReferenceSource::Shaped(**q),
+            OwnedReference::Sampled(v) => ReferenceSource::Sampled(signal(v)),
+        }
+    }
+}
+
+/// The ship's motion as a run keeps it.
+#[derive(Clone, Debug)]
+enum OwnedShip {
+    Waves(Arc<Vec<Harmonic<3>>>),
+    Sampled(Arc<Vec<ShipMotion>>),
+}
+
+/// One value for a constant signal, 2N + 1 for a sampled one.
+fn signal<T: Copy>(v: &[T]) -> Signal<'_, T> {
+    match v {
+        [single] => Signal::Constant(*single),
+        many => Signal::HalfSteps(many),
+    }
+}
+
+/// A `(K,)` (constant) or `(2N + 1, K)` (half-step samples) array.
+fn half_steps<const K: usize>(name: &str, a: &FloatArray<'_>, steps: usize) -> PyResult<Vec<[f64; K]>> {
+    let r: Rows<K> = rows(name, a)?;
+    if r.batched && r.len() != half_step_samples(steps) {
+        return Err(invalid(format!(
+            "{name} has {} rows but {steps} steps need {}: one sample at every half step t0 + i dt/2, i = 0..2N (or one row for a constant)",
+            r.len(),
+            half_step_samples(steps)
+        )));
+    }
+    Ok(r.rows)
+}
+
+fn reference_arg(name: &str, value: &Bound<'_, PyAny>, steps: usize) -> PyResult<OwnedReference> {
+    if let Ok(q) = value.cast::<PyShapedQuintic>() {
+        return Ok(OwnedReference::Shaped(Box::new(q.get().inner)));
+    }
+    let (p, v, a): (FloatArray<'_>, FloatArray<'_>, FloatArray<'_>) = value.extract().map_err(|_| {
+        invalid(format!(
+            "{name} must be a ShapedQuintic or a tuple (position, velocity, acceleration) of (3,) or (2N + 1, 3) arrays"
+        ))
+    })?;
+    let (p, v, a) = (
+        half_steps::<3>(&format!("{name} position"), &p, steps)?,
+        half_steps::<3>(&format!("{name} velocity"), &v, steps)?,
+        half_steps::<3>(&format!("{name} acceleration"), &a, steps)?,
+    );
+    if p.len() != v.len() || p.len() != a.len() {
+        return Err(invalid(format!(
+            "{name}: position, velocity and acceleration must all be sampled or all constant"
+        )));
+    }
+    let rows = p
+        .iter()
+        .zip(&v)
+        .zip(&a)
+        .map(|((p, v), a)| ActuatedReference {
+            position: Vector3::from(*p),
+            velocity: Vector3::from(*v),
+            acceleration: Vector3::from(*a),
+        })
+        .collect();
+    Ok(OwnedReference::Sampled(Arc::new(rows)))
+}
+
+/// Everything a run needs, owned, so that it can run on any thread.
+pub(crate) struct RunData {
+    label: String,
+    plant: CraneParams,
+    /// None: the drives follow the reference exactly (the open-loop experiment).
+    controller: Option<AnyController>,
+    config: ClosedLoopConfig,
+    initial: State,
+    steps: usize,
+    reference: OwnedReference,
+    planned: OwnedReference,
+    ship: OwnedShip,
+    force_samples: Arc<Vec<Vector3<f64>>>,
+    force_parts: Vec<OwnedForcePart>,
+    record_every: usize,
+    metrics: MetricsSpec,
+}
+
+/// What a finished (or stopped, or diverged) run produced.
+struct Outcome {
+    status: RunStatus,
+    metrics: Metrics,
+    trajectory: Trajectory,
+    last: Option<(usize, f64, Sample)>,
+}
+
+/// Recorded rows, flat and row-major, handed to numpy without copying.
+#[derive(Default)]
+struct Trajectory {
+    t: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    u: Vec<f64>,
+    sliding: Vec<f64>,
+    gain: Vec<f64>,
+}
+
+impl Trajectory {
+    fn with_capacity(rows: usize) -> Result<Self, std::collections::TryReserveError> {
+        let mut t = Trajectory::default();
+        t.t.try_reserve_exact(rows)?;
+        for (v, width) in [
+            (&mut t.q, 5),
+            (&mut t.qd, 5),
+            (&mut t.u, 3),
+            (&mut t.sliding, 3),
+            (&mut t.gain, 3),
+        ] {
+            v.try_reserve_exact(rows * width)?;
+        }
+        Ok(t)
+    }
+
+    fn push(&mut self, time: f64, s: &Sample) {
+        self.t.push(time);
+        self.q.extend(s.state.q.iter());
+        self.qd.extend(s.state.qd.iter());
+        self.u.extend(s.control.force.iter());
+        self.sliding.extend(s.control.sliding.iter());
+        self.gain.extend(s.control.gain.iter());
+    }
+}
+
+/// Metrics always; every `every`-th sample (and the last) if `every > 0`; stops on request.
+struct RunRecorder<'a> {
+    metrics: MetricsAccumulator<'a>,
+    every: usize,
+    trajectory: Trajectory,
+    last: Option<(usize, f64, Sample)>,
+    last_pushed: Option<usize>,
+    cancel: &'a AtomicBool,
+    failure: Option<Error>,
+}
+
+impl Recorder for RunRecorder<'_> {
+    fn record(&mut self, step: usize, time: f64, sample: &Sample) -> bool {
+        if let Err(e) = self.metrics.add(step, time, sample) {
+            self.failure = Some(e);
+            return false;
+        }
+        if self.every > 0 && step % self.every == 0 {
+            self.trajectory.push(time, sample);
+            self.last_pushed = Some(step);
+        }
+        self.last = Some((step, time, *sample));
+        !should_stop(self.cancel, step)
+    }
+}
+
+impl RunData {
+    /// Rows a full record of this run holds.
+    fn recorded_rows(&self) -> usize {
+        match self.record_every {
+            0 => 0,
+            every => self.steps / every + 1 + usize::from(self.steps % every != 0),
+        }
+    }
+
+    /// Builds the core's views of the signals (with phasor storage for the generators) and
+    /// hands them to `f`.
+    fn with_sources<R>(
+        &self,
+        f: impl FnOnce(&ReferenceSource<'_>, &ReferenceSource<'_>, &mut Disturbances<'_>) -> Result<R, Error>,
+    ) -> Result<R, Error> {
+        let mut sea_store: Vec<PhasorSlot> = match &self.ship {
+            OwnedShip::Waves(c) => vec![[0.0; 4]; c.len()],
+            OwnedShip::Sampled(_) => Vec::new(),
+        };
+        let ship = match &self.ship {
+            OwnedShip::Waves(c) => {
+                ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(c)?, &mut sea_store)?)
+            }
+            OwnedShip::Sampled(v) => ShipSource::Sampled(signal(v)),
+        };
+        let mut stores: Vec<Vec<PhasorSlot>> = self.force_parts.iter().map(OwnedForcePart::storage).collect();
+        let mut parts: Vec<ForcePart<'_>> = self
+            .force_parts
+            .iter()
+            .zip(stores.iter_mut())
+            .map(|(p, s)| p.view(s))
+            .collect::<Result<_, _>>()?;
+        let mut disturbances = Disturbances {
+            ship,
+            payload_force: PayloadForce {
+                sampled: signal(&self.force_samples),
+                parts: &mut parts,
+            },
+        };
+        f(&self.reference.view(), &self.planned.view(), &mut disturbances)
+    }
+
+    /// Everything that can be checked without running.
+    fn check(&self) -> Result<(), Error> {
+        self.metrics.validate()?;
+        self.initial.validate()?;
+        self.with_sources(|reference, planned, disturbances| {
+            reference.check(self.steps)?;
+            planned.check(self.steps)?;
+            disturbances.check(self.steps, self.config.t0, self.config.dt)
+        })
+    }
+
+    /// Runs it; `Err` is a message for `MemoryError` (the record does not fit) or an input
+    /// error met at the start.
+    fn execute(&self, cancel: &AtomicBool) -> Result<Result<Outcome, Error>, String> {
+        let rows = self.recorded_rows();
+        let trajectory = Trajectory::with_capacity(rows).map_err(|_| {
+            format!(
+                "recording {rows} rows of {} steps needs {:.3} GB, which could not be allocated: record fewer (record_every) or metrics only",
+                self.steps,
+                (rows * ROW_FLOATS * 8) as f64 / 1e9
+            )
+        })?;
+        Ok(self.with_sources(|reference, planned, disturbances| {
+            let (t0, dt) = (self.config.t0, self.config.dt);
+            let mut recorder = RunRecorder {
+                metrics: MetricsAccumulator::new(self.metrics, *planned, t0, dt)?,
+                every: self.record_every,
+                trajectory,
+                last: None,
+                last_pushed: None,
+                cancel,
+                failure: None,
+            };
+            let status = self.dispatch(reference, disturbances, &mut recorder)?;
+            if let Some(e) = recorder.failure {
+                return Err(e);
+            }
+            if let (Some((step, time, sample)), true) = (recorder.last, self.record_every > 0) {
+                if recorder.last_pushed != Some(step) {
+                    recorder.trajectory.push(time, &sample);
+                }
+            }
+            Ok(Outcome {
+                metrics: recorder.metrics.finish(status == RunStatus::Completed),
+                status,
+                trajectory: recorder.trajectory,
+                last: recorder.last,
+            })
+        }))
+    }
+
+    fn dispatch(
+        &self,
+        reference: &ReferenceSource<'_>,
+        disturbances: &mut Disturbances<'_>,
+        recorder: &mut RunRecorder<'_>,
+    ) -> Result<RunStatus, Error> {
+        fn closed<C: Controller>(
+            run: &RunData,
+            c: &C,
+            reference: &ReferenceSource<'_>,
+            disturbances: &mut Disturbances<'_>,
+            recorder: &mut RunRecorder<'_>,
+        ) -> Result<RunStatus, Error> {
+            run_closed_loop_into(
+                &run.plant,
+                c,
+                &run.config,
+                &run.initial,
+                run.steps,
+                reference,
+                disturbances,
+                recorder,
+            )
+        }
+        match &self.controller {
+            Some(AnyController::Smc(c)) => closed(self, c, reference, disturbances, recorder),
+            Some(AnyController::Asmc(c)) => closed(self, c, reference, disturbances, recorder),
+            Some(AnyController::Pd(c)) => closed(self, c, reference, disturbances, recorder),
+            None => {
+                let [_, _, _, d, t] = self.initial.q_array();
+                let [_, _, _, dd, dt] = self.initial.qd_array();
+                integrate_prescribed_motion_into(
+                    &self.plant,
+                    self.config.dt,
+                    self.config.t0,
+                    self.steps,
+                    [d, t],
+                    [dd, dt],
+                    reference,
+                    disturbances,
+                    recorder,
+                )
+            }
+        }
+    }
+}
+
+/// Bytes of memory available now (Linux's MemAvailable), if the system says.
+fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// One closed-loop (or open-loop) run, described for Rust to expand and execute.
+///
+/// Built by ``offshore_crane.runs`` from a ``Scenario``; everything is checked here, so a
+/// description that exists can run. All arguments are keywords.
+#[pyclass(frozen, module = "offshore_crane._core", name = "RunDescription")]
+pub(crate) struct PyRunDescription {
+    pub(crate) data: Arc<RunData>,
+}
+
+#[pymethods]
+impl PyRunDescription {
+    #[new]
+    #[pyo3(signature = (
+        *, label, plant, model, controller, q0, qd0, dt, steps, t0, control_every,
+        motion_reference_unit, reference, planned, ship=None, payload_force=None,
+        force_parts=Vec::new(), record_every=1, target, arrival_time, move_start_time,
+        position_tolerance=0.05, sway_tolerance=0.01
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        label: String,
+        plant: PyRef<'_, PyCraneParams>,
+        model: PyRef<'_, PyCraneParams>,
+        controller: Option<Bound<'_, PyDict>>,
+        q0: FloatArray<'_>,
+        qd0: FloatArray<'_>,
+        dt: f64,
+        steps: u64,
+        t0: f64,
+        control_every: usize,
+        motion_reference_unit: bool,
+        reference: Bound<'_, PyAny>,
+        planned: Bound<'_, PyAny>,
+        ship: Option<Bound<'_, PyAny>>,
+        payload_force: Option<FloatArray<'_>>,
+        force_parts: Vec<PyRef<'_, PyForcePart>>,
+        record_every: usize,
+        target: FloatArray<'_>,
+        arrival_time: f64,
+        move_start_time: f64,
+        position_tolerance: f64,
+        sway_tolerance: f64,
+    ) -> PyResult<Self> {
+        let named = |e: PyErr| -> PyErr {
+            Python::attach(|py| {
+                let msg = e.value(py).to_string();
+                PyErr::from_type(e.get_type(py), format!("run {label:?}: {msg}"))
+            })
+        };
+        let build = || -> PyResult<RunData> {
+            if steps == 0 || steps > MAX_STEPS {
+                return Err(invalid(format!(
+                    "steps = {steps} is not allowed: a run has 1 to 2^36 = {MAX_STEPS} steps (about 19 hours of computing at 1 us a step)"
+                )));
+            }
+            let steps = usize::try_from(steps)
+                .map_err(|_| invalid(format!("steps = {steps} does not fit this machine")))?;
+            let controller = controller
+                .map(|spec| parse_controller(&spec, model.inner))
+                .transpose()?;
+            let timing = match (control_every, &controller) {
+                (0, Some(_)) => ControlTiming::Continuous,
+                (every, _) => ControlTiming::Sampled { every: every.max(1) },
+            };
+            if control_every == 0 && controller.is_none() {
+                return Err(invalid(
+                    "control_every = 0 (continuous) needs a controller".to_string(),
+                ));
+            }
+            let ship = match ship {
+                None => OwnedShip::Sampled(Arc::new(vec![ShipMotion::STILL])),
+                Some(s) => match s.cast::<PyWaveMotion>() {
+                    Ok(w) => OwnedShip::Waves(Arc::clone(&w.get().components)),
+                    Err(_) => {
+                        let a: FloatArray<'_> = s.extract().map_err(|_| {
+                            invalid(
+                                "ship must be None, a WaveMotion or a (9,) or (2N + 1, 9) array".to_string(),
+                            )
+                        })?;
+                        let v = half_steps::<9>("ship", &a, steps)?;
+                        OwnedShip::Sampled(Arc::new(v.into_iter().map(ShipMotion::from_array).collect()))
+                    }
+                },
+            };
+            let force_samples = match payload_force {
+                None => vec![Vector3::zeros()],
+                Some(a) => half_steps::<3>("payload_force", &a, steps)?
+                    .into_iter()
+                    .map(Vector3::from)
+                    .collect(),
+            };
+            Ok(RunData {
+                label: label.clone(),
+                plant: plant.inner,
+                controller,
+                config: ClosedLoopConfig {
+                    dt,
+                    t0,
+                    timing,
+                    motion_reference_unit,
+                },
+                initial: State::new(vector::<5>("q0", &q0)?, vector::<5>("qd0", &qd0)?),
+                steps,
+                reference: reference_arg("reference", &reference, steps)?,
+                planned: reference_arg("planned", &planned, steps)?,
+                ship,
+                force_samples: Arc::new(force_samples),
+                force_parts: force_parts.iter().map(|p| p.inner.clone()).collect(),
+                record_every,
+                metrics: MetricsSpec {
+                    target: vector::<3>("target", &target)?,
+                    arrival_time,
+                    move_start_time,
+                    position_tolerance,
+                    sway_tolerance,
+                },
+            })
+        };
+        let data = build().map_err(named)?;
+        offshore_crane_core::integrate::check_step(dt)
+            .and_then(|_| data.check())
+            .map_err(|e| named(to_py(e, "")))?;
+        if let Some(available) = available_memory() {
+            let bytes = (data.recorded_rows() as u64).saturating_mul((ROW_FLOATS * 8) as u64);
+            if bytes > available {
+                return Err(named(PyMemoryError::new_err(format!(
+                    "recording {} rows ({} steps, every {}) needs {:.3} GB but {:.3} GB of memory are available: record fewer rows (record_every) or metrics only (record_every = 0)",
+                    data.recorded_rows(),
+                    data.steps,
+                    data.record_every,
+                    bytes as f64 / 1e9,
+                    available as f64 / 1e9
+                ))));
+            }
+        }
+        Ok(PyRunDescription { data: Arc::new(data) })
+    }
+
+    /// The run's label (used in messages).
+    #[getter]
+    fn label(&self) -> &str {
+        &self.data.label
+    }
+
+    /// Number of integrator steps.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.data.steps
+    }
+
+    /// Rows the recorded trajectory will hold (0 for metrics only).
+    #[getter]
+    fn recorded_rows(&self) -> usize {
+        self.data.recorded_rows()
+    }
+}
+
+/// What a run returned: its status, metrics, and the recorded trajectory (if asked for).
+#[pyclass(frozen, module = "offshore_crane._core", name = "RunOutput")]
+pub(crate) struct PyRunOutput {
+    #[pyo3(get)]
+    label: String,
+    /// "completed", "diverged" or "stopped".
+    #[pyo3(get)]
+    status: &'static str,
+    /// Empty for a completed run; what happened otherwise.
+    #[pyo3(get)]
+    message: String,
+    /// For a diverged run, the cause ("rope length l reached ..."); else None.
+    #[pyo3(get)]
+    reason: Option<String>,
+    /// The last recorded step and its time (the last good state for a diverged run).
+    #[pyo3(get)]
+    last_step: usize,
+    #[pyo3(get)]
+    last_time: f64,
+    last_q: [f64; 5],
+    last_qd: [f64; 5],
+    #[pyo3(get)]
+    metrics: Py<PyDict>,
+    #[pyo3(get)]
+    t: Py<PyAny>,
+    #[pyo3(get)]
+    q: Py<PyAny>,
+    #[pyo3(get)]
+    qd: Py<PyAny>,
+    #[pyo3(get)]
+    u: Py<PyAny>,
+    #[pyo3(get)]
+    sliding: Py<PyAny>,
+    #[pyo3(get)]
+    gain: Py<PyAny>,
+}
+
+#[pymethods]
+impl PyRunOutput {
+    /// q at the last recorded step.
+    #[getter]
+    fn last_q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.last_q.to_vec(), &[5])
+    }
+
+    /// qd at the last recorded step.
+    #[getter]
+    fn last_qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.last_qd.to_vec(), &[5])
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "RunOutput(label={:?}, status={:?}, last_time={:?})",
+            self.label, self.status, self.last_time
+        )
+    }
+}
+
+fn to_python(py: Python<'_>, data: &RunData, outcome: Outcome) -> PyResult<PyRunOutput> {
+    let Outcome {
+        status,
+        metrics,
+        trajectory: tr,
+        last,
+    } = outcome;
+    let (last_step, last_time, last_sample) = last.unwrap_or((0, data.config.t0, Sample::default()));
+    let (name, message, reason) = match status {
+        RunStatus::Completed => ("completed", String::new(), None),
+        RunStatus::Stopped { step, time } => (
+            "stopped",
+            format!("stopped after t = {time:?} s (step {step}): interrupted"),
+            None,
+        ),
+        RunStatus::Diverged {
+            step,
+            time,
+            q,
+            qd,
+            cause,
+        } => (
+            "diverged",
+            Error::Diverged {
+                step,
+                time,
+                q,
+                qd,
+                cause,
+            }
+            .to_string(),
+            Some(cause.to_string()),
+        ),
+    };
+    let d = PyDict::new(py);
+    for (k, v) in Metrics::NAMES.iter().zip(metrics.values()) {
+        d.set_item(*k, v)?;
+    }
+    let n = tr.t.len();
+    Ok(PyRunOutput {
+        label: data.label.clone(),
+        status: name,
+        message,
+        reason,
+        last_step,
+        last_time,
+        last_q: last_sample.state.q_array(),
+        last_qd: last_sample.state.qd_array(),
+        metrics: d.unbind(),
+        t: array(py, tr.t, &[n])?.unbind(),
+        q: array(py, tr.q, &[n, 5])?.unbind(),
+        qd: array(py, tr.qd, &[n, 5])?.unbind(),
+        u: array(py, tr.u, &[n, 3])?.unbind(),
+        sliding: array(py, tr.sliding, &[n, 3])?.unbind(),
+        gain: array(py, tr.gain, &[n, 3])?.unbind(),
+    })
+}
+
+type Executed = Result<Result<Outcome, Error>, String>;
+
+fn finish(py: Python<'_>, data: &RunData, executed: Executed) -> PyResult<PyRunOutput> {
+    match executed {
+        Ok(Ok(outcome)) => to_python(py, data, outcome),
+        Ok(Err(e)) => Err(to_py(e, &format!("run {:?}", data.label))),
+        Err(message) => Err(PyMemoryError::new_err(format!("run {:?}: {message}", data.label))),
+    }
+}
+
+/// A KeyboardInterrupt that carries what was computed (`results`).
+fn interrupted(py: Python<'_>, e: PyErr, results: Bound<'_, PyAny>) -> PyErr {
+    if e.is_instance_of::<PyKeyboardInterrupt>(py) {
+        let _ = e.value(py).setattr("results", results);
+    }
+    e
+}
+
+/// Runs one description; Ctrl-C stops it and raises KeyboardInterrupt (with the stopped run
+/// as ``.results[0]``).
+#[pyfunction]
+pub(crate) fn run(py: Python<'_>, description: PyRef<'_, PyRunDescription>) -> PyResult<PyRunOutput> {
+    let data = Arc::clone(&description.data);
+    let (executed, interrupt) = run_interruptibly(py, |cancel| data.execute(cancel))?;
+    let out = finish(py, &data, executed)?;
+    match interrupt {
+        None => Ok(out),
+        Some(e) => {
+            let list = PyList::new(py, [Py::new(py, out)?])?;
+            Err(interrupted(py, e, list.into_any()))
+        }
+    }
+}
+
+/// The thread pool of the last batch, reused while the same size is asked for.
+static POOL: Mutex<Option<(usize, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
+
+fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    let mut cached = POOL.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((n, p)) = cached.as_ref() {
+        if *n == threads {
+            return Ok(Arc::clone(p));
+        }
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| invalid(format!("could not start {threads} threads: {e}")))?,
+    );
+    *cached = Some((threads, Arc::clone(&p)));
+    Ok(p)
+}
+
+/// The threads a batch of `jobs` runs on: `requested` (None: every core), capped at the cores
+/// and at the number of runs, which is all that can help.
+pub(crate) fn batch_threads(requested: Option<usize>, jobs: usize) -> PyResult<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    match requested {
+        Some(0) => Err(invalid(
+            "threads = 0 is not allowed: must be >= 1 (or None for every core)".to_string(),
+        )),
+        Some(n) => Ok(n.min(cores).min(jobs.max(1))),
+        None => Ok(cores.min(jobs.max(1))),
+    }
+}
+
+/// Runs descriptions in parallel threads; results in order. A run that diverges is a result
+/// with its status. Ctrl-C stops every run and raises KeyboardInterrupt with ``.results``:
+/// the finished runs complete, the others stopped where they were.
+#[pyfunction]
+#[pyo3(signature = (descriptions, threads=None))]
+pub(crate) fn run_batch(
+    py: Python<'_>,
+    descriptions: Vec<PyRef<'_, PyRunDescription>>,
+    threads: Option<usize>,
+) -> PyResult<Vec<PyRunOutput>> {
+    let data: Vec<Arc<RunData>> = descriptions.iter().map(|d| Arc::clone(&d.data)).collect();
+    let pool = pool(batch_threads(threads, data.len())?)?;
+    let (executed, interrupt) = run_interruptibly(py, |cancel| {
+        pool.install(|| data.par_iter().map(|d| d.execute(cancel)).collect::<Vec<_>>())
+    })?;
+    let mut outputs = Vec::with_capacity(data.len());
+    for (d, e) in data.iter().zip(executed) {
+        outputs.push(finish(py, d, e)?);
+    }
+    match interrupt {
+        None => Ok(outputs),
+        Some(e) => {
+            let items = outputs
+                .into_iter()
+                .map(|o| Py::new(py, o))
+                .collect::<PyResult<Vec<_>>>()?;
+            let list = PyList::new(py, items)?;
+            Err(interrupted(py, e, list.into_any()))
+        }
+    }
+}

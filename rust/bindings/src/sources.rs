@@ -1,0 +1,396 @@
+//! Descriptions of the signals a run generates for itself in Rust: the sea's motion as wave
+//! components, the shaped quintic reference, and payload forces. Python builds them
+//! (`offshore_crane.sea`, `.trajectory`, `.forces` call these constructors); they are checked
+//! when built, shared between runs without copying, and expanded in the worker thread.
+
+use crate::arrays::{array, rows, vector, FloatArray};
+use crate::errors::{invalid, to_py};
+use nalgebra::Vector3;
+use offshore_crane_core::signal::force::{ForcePart, PulseShape, WindGust};
+use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::reference::ShapedQuintic;
+use offshore_crane_core::Error;
+use pyo3::prelude::*;
+use std::sync::Arc;
+
+/// `(N,)` frequencies and `(C, N)` real and imaginary parts as harmonic components.
+fn harmonics<const C: usize>(
+    what: &str,
+    frequency: &FloatArray<'_>,
+    real: &FloatArray<'_>,
+    imag: &FloatArray<'_>,
+) -> PyResult<Vec<Harmonic<C>>> {
+    let w = frequency.as_array();
+    let (re, im) = (real.as_array(), imag.as_array());
+    let n = match w.shape() {
+        [n] => *n,
+        s => {
+            return Err(invalid(format!(
+                "{what}: frequency must have shape (N,); got {s:?}"
+            )))
+        }
+    };
+    for (name, a) in [("real", &re), ("imag", &im)] {
+        if a.shape() != [C, n] {
+            return Err(invalid(format!(
+                "{what}: {name} must have shape ({C}, {n}) (one row per channel, one column per frequency); got {:?}",
+                a.shape()
+            )));
+        }
+    }
+    let mut out = Vec::with_capacity(n);
+    for (j, omega) in w.iter().enumerate() {
+        let mut weight = [[0.0; 2]; C];
+        for (c, slot) in weight.iter_mut().enumerate() {
+            let at = [c, j];
+            let get =
+                |a: &numpy::ndarray::ArrayViewD<'_, f64>| a.get(at.as_slice()).copied().unwrap_or(f64::NAN);
+            *slot = [get(&re), get(&im)];
+        }
+        out.push(Harmonic {
+            omega: *omega,
+            weight,
+        });
+    }
+    HarmonicSum::new(&out).map_err(|e| to_py(e, what))?;
+    Ok(out)
+}
+
+/// Times as a 1-D float array.
+fn times(name: &str, t: &FloatArray<'_>) -> PyResult<Vec<f64>> {
+    let view = t.as_array();
+    if view.ndim() > 1 {
+        return Err(invalid(format!(
+            "{name} must be a 1-D array of times; got shape {:?}",
+            view.shape()
+        )));
+    }
+    let out: Vec<f64> = view.iter().copied().collect();
+    if let Some(bad) = out.iter().find(|v| !v.is_finite()) {
+        return Err(invalid(format!(
+            "{name} = {bad:?} is not allowed: times must be finite"
+        )));
+    }
+    Ok(out)
+}
+
+/// The ship's heave, roll and pitch in an irregular sea, generated in Rust.
+///
+/// ``z(t) = Re sum_j c_zj e^{i w_j t}`` (and roll, pitch), with analytic first and second
+/// derivatives, interpolated between nodes a few ms apart (``docs/sea.md``).
+///
+/// Parameters
+/// ----------
+/// frequency : (N,) array, rad/s
+///     Encounter frequencies (may be negative).
+/// real, imag : (3, N) arrays
+///     Real and imaginary parts of the complex weights of heave (m), roll and pitch (rad).
+#[pyclass(frozen, module = "offshore_crane._core", name = "WaveMotion")]
+pub(crate) struct PyWaveMotion {
+    pub(crate) components: Arc<Vec<Harmonic<3>>>,
+}
+
+#[pymethods]
+impl PyWaveMotion {
+    #[new]
+    fn new(frequency: FloatArray<'_>, real: FloatArray<'_>, imag: FloatArray<'_>) -> PyResult<Self> {
+        Ok(PyWaveMotion {
+            components: Arc::new(harmonics::<3>("WaveMotion", &frequency, &real, &imag)?),
+        })
+    }
+
+    /// Number of wave components.
+    #[getter]
+    fn components(&self) -> usize {
+        self.components.len()
+    }
+
+    /// The spacing of the interpolation nodes, s.
+    #[getter]
+    fn node_spacing(&self) -> PyResult<f64> {
+        Ok(HarmonicSum::new(&self.components)
+            .map_err(|e| to_py(e, "WaveMotion"))?
+            .spacing())
+    }
+
+    /// ``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` at times t, shape (len(t), 9), as
+    /// a run evaluates them.
+    fn sample<'py>(&self, py: Python<'py>, t: FloatArray<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let t = times("t", &t)?;
+        let sum = HarmonicSum::new(&self.components).map_err(|e| to_py(e, "WaveMotion"))?;
+        let mut store = vec![[0.0; 4]; self.components.len()];
+        let mut cursor = HarmonicCursor::new(sum, &mut store).map_err(|e| to_py(e, "WaveMotion"))?;
+        let mut out = Vec::with_capacity(9 * t.len());
+        for &ti in &t {
+            let [z, phi, psi] = cursor.at(ti).map_err(|e| to_py(e, "WaveMotion"))?;
+            out.extend(z.into_iter().chain(phi).chain(psi));
+        }
+        array(py, out, &[t.len(), 9])
+    }
+}
+
+/// The quintic move of eqs. (11)-(15) shaped by impulses, eq. (19), generated in Rust.
+///
+/// Parameters
+/// ----------
+/// start, target : 3 floats, m
+/// duration, start_time : float, s
+/// amplitudes, times : 1-D arrays
+///     The shaper's impulses (amplitudes summing to 1, times >= 0 and non-decreasing).
+/// shaped_axes : 3 bools
+///     Which of x, y, l are shaped (the others follow the plain quintic).
+#[pyclass(frozen, module = "offshore_crane._core", name = "ShapedQuintic")]
+#[derive(Clone)]
+pub(crate) struct PyShapedQuintic {
+    pub(crate) inner: ShapedQuintic,
+}
+
+#[pymethods]
+impl PyShapedQuintic {
+    #[new]
+    fn new(
+        start: FloatArray<'_>,
+        target: FloatArray<'_>,
+        duration: f64,
+        start_time: f64,
+        amplitudes: FloatArray<'_>,
+        times: FloatArray<'_>,
+        shaped_axes: [bool; 3],
+    ) -> PyResult<Self> {
+        let a: Vec<f64> = amplitudes.as_array().iter().copied().collect();
+        let t: Vec<f64> = times.as_array().iter().copied().collect();
+        ShapedQuintic::new(
+            vector::<3>("start", &start)?,
+            vector::<3>("target", &target)?,
+            duration,
+            start_time,
+            &a,
+            &t,
+            shaped_axes,
+        )
+        .map(|inner| PyShapedQuintic { inner })
+        .map_err(|e| to_py(e, "ShapedQuintic"))
+    }
+
+    /// When the shaped reference arrives at the target, s.
+    #[getter]
+    fn end_time(&self) -> f64 {
+        self.inner.end_time()
+    }
+
+    /// Position, velocity and acceleration at times t, each (len(t), 3).
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        t: FloatArray<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let t = times("t", &t)?;
+        let (mut p, mut v, mut a) = (Vec::new(), Vec::new(), Vec::new());
+        for &ti in &t {
+            let r = self.inner.at(ti);
+            p.extend(r.position.iter());
+            v.extend(r.velocity.iter());
+            a.extend(r.acceleration.iter());
+        }
+        let n = t.len();
+        Ok((
+            array(py, p, &[n, 3])?,
+            array(py, v, &[n, 3])?,
+            array(py, a, &[n, 3])?,
+        ))
+    }
+}
+
+/// A force part as a run keeps it (owning its data).
+#[derive(Clone, Debug)]
+pub(crate) enum OwnedForcePart {
+    Pulse {
+        time: f64,
+        duration: f64,
+        force: Vector3<f64>,
+        shape: PulseShape,
+    },
+    Step {
+        time: f64,
+        force: Vector3<f64>,
+    },
+    Series {
+        times: Arc<Vec<f64>>,
+        forces: Arc<Vec<Vector3<f64>>>,
+    },
+    Wind {
+        gust: Arc<Vec<Harmonic<1>>>,
+        mean_speed: f64,
+        drag_factor: f64,
+        direction: [f64; 2],
+    },
+}
+
+impl OwnedForcePart {
+    /// Phasor storage the part needs while it runs (none but for wind).
+    pub(crate) fn storage(&self) -> Vec<PhasorSlot> {
+        match self {
+            OwnedForcePart::Wind { gust, .. } => vec![[0.0; 4]; gust.len()],
+            _ => Vec::new(),
+        }
+    }
+
+    /// The core's view of the part, with its phasors in `store`.
+    pub(crate) fn view<'a>(&'a self, store: &'a mut [PhasorSlot]) -> Result<ForcePart<'a>, Error> {
+        Ok(match self {
+            OwnedForcePart::Pulse {
+                time,
+                duration,
+                force,
+                shape,
+            } => ForcePart::Pulse {
+                time: *time,
+                duration: *duration,
+                force: *force,
+                shape: *shape,
+            },
+            OwnedForcePart::Step { time, force } => ForcePart::Step {
+                time: *time,
+                force: *force,
+            },
+            OwnedForcePart::Series { times, forces } => ForcePart::Series { times, forces },
+            OwnedForcePart::Wind {
+                gust,
+                mean_speed,
+                drag_factor,
+                direction,
+            } => ForcePart::Wind(WindGust {
+                gust: HarmonicCursor::new(HarmonicSum::new(gust)?, store)?,
+                mean_speed: *mean_speed,
+                drag_factor: *drag_factor,
+                direction: *direction,
+            }),
+        })
+    }
+}
+
+/// One part of a force on the payload, generated in Rust; build with the static methods.
+#[pyclass(frozen, module = "offshore_crane._core", name = "ForcePart")]
+pub(crate) struct PyForcePart {
+    pub(crate) inner: OwnedForcePart,
+}
+
+fn force3(name: &str, f: &FloatArray<'_>) -> PyResult<Vector3<f64>> {
+    let v = vector::<3>(name, f)?;
+    if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+        return Err(invalid(format!(
+            "{name} = {bad:?} is not allowed: forces must be finite (N)"
+        )));
+    }
+    Ok(Vector3::from(v))
+}
+
+fn checked(part: OwnedForcePart) -> PyResult<PyForcePart> {
+    let mut store = part.storage();
+    part.view(&mut store)
+        .and_then(|p| match &p {
+            // A series is checked for coverage when a run uses it; here only its data.
+            ForcePart::Series { times, .. } => {
+                let (a, b) = (
+                    times.first().copied().unwrap_or(0.0),
+                    times.last().copied().unwrap_or(0.0),
+                );
+                p.check(a, b)
+            }
+            _ => p.check(0.0, 0.0),
+        })
+        .map_err(|e| to_py(e, "ForcePart"))?;
+    Ok(PyForcePart { inner: part })
+}
+
+#[pymethods]
+impl PyForcePart {
+    /// A pulse from ``time`` lasting ``duration`` s with peak ``force`` (N);
+    /// ``shape`` is "half-sine" or "rectangular".
+    #[staticmethod]
+    fn pulse(time: f64, duration: f64, force: FloatArray<'_>, shape: &str) -> PyResult<Self> {
+        let shape = match shape {
+            "half-sine" => PulseShape::HalfSine,
+            "rectangular" => PulseShape::Rectangular,
+            other => {
+                return Err(invalid(format!(
+                    "shape = {other:?} is not allowed: must be half-sine or rectangular"
+                )))
+            }
+        };
+        checked(OwnedForcePart::Pulse {
+            time,
+            duration,
+            force: force3("force", &force)?,
+            shape,
+        })
+    }
+
+    /// ``force`` (N) from ``time`` on.
+    #[staticmethod]
+    fn step(time: f64, force: FloatArray<'_>) -> PyResult<Self> {
+        checked(OwnedForcePart::Step {
+            time,
+            force: force3("force", &force)?,
+        })
+    }
+
+    /// Samples ``(times[i], forces[i])``, linearly interpolated (times strictly increasing).
+    #[staticmethod]
+    fn series(times: FloatArray<'_>, forces: FloatArray<'_>) -> PyResult<Self> {
+        let t = self::times("times", &times)?;
+        let f = rows::<3>("forces", &forces)?;
+        if !f.batched || f.len() != t.len() {
+            return Err(invalid(format!(
+                "forces must have shape ({}, 3), one row per time; got {:?}",
+                t.len(),
+                forces.as_array().shape()
+            )));
+        }
+        checked(OwnedForcePart::Series {
+            times: Arc::new(t),
+            forces: Arc::new(f.rows.into_iter().map(Vector3::from).collect()),
+        })
+    }
+
+    /// Wind drag ``D |U + u(t)| (U + u(t))`` towards ``direction_deg`` (from x0 towards y0),
+    /// with the gust ``u(t) = Re sum_j (real_j + i imag_j) e^{i w_j t}`` (m/s) and
+    /// ``D = rho C_d A / 2`` (``drag_factor``, N s^2/m^2).
+    #[staticmethod]
+    fn wind(
+        frequency: FloatArray<'_>,
+        real: FloatArray<'_>,
+        imag: FloatArray<'_>,
+        mean_speed: f64,
+        drag_factor: f64,
+        direction_deg: f64,
+    ) -> PyResult<Self> {
+        let gust = harmonics::<1>("wind gust", &frequency, &real, &imag)?;
+        let d = direction_deg.to_radians();
+        checked(OwnedForcePart::Wind {
+            gust: Arc::new(gust),
+            mean_speed,
+            drag_factor,
+            direction: [d.cos(), d.sin()],
+        })
+    }
+
+    /// The force at times t, shape (len(t), 3), N, as a run evaluates it.
+    fn sample<'py>(&self, py: Python<'py>, t: FloatArray<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let t = times("t", &t)?;
+        let mut store = self.inner.storage();
+        let mut part = self.inner.view(&mut store).map_err(|e| to_py(e, "ForcePart"))?;
+        if let (ForcePart::Series { .. }, Some(a), Some(b)) = (
+            &part,
+            t.iter().copied().reduce(f64::min),
+            t.iter().copied().reduce(f64::max),
+        ) {
+            part.check(a, b).map_err(|e| to_py(e, "ForcePart"))?;
+        }
+        let mut out = Vec::with_capacity(3 * t.len());
+        for &ti in &t {
+            out.extend(part.at(ti).map_err(|e| to_py(e, "ForcePart"))?.iter());
+        }
+        array(py, out, &[t.len(), 3])
+    }
+}

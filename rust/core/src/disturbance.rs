@@ -1,0 +1,114 @@
+//! What moves the crane besides its drives: the ship's motion and a force on the payload,
+//! read at every RK4 stage, and the one plant step that every loop (open loop, closed loop,
+//! the step-wise simulator) takes with them.
+
+use crate::error::Error;
+use crate::integrate::rk4_step;
+use crate::kinematics::RailFrame;
+use crate::model::EquationsOfMotion;
+use crate::params::CraneParams;
+use crate::ship::{ShipKinematics, ShipMotion};
+use crate::signal::{PayloadForce, ShipSource};
+use crate::state::State;
+use nalgebra::Vector3;
+
+/// The time of half-step index `i` from `t0` with step `dt`: `t0 + (dt/2) i`, computed in
+/// this order everywhere (Python's planner samples `t0 + 0.5 dt arange(2N + 1)` the same way).
+#[inline]
+pub fn half_step_time(t0: f64, dt: f64, i: usize) -> f64 {
+    t0 + (0.5 * dt) * i as f64
+}
+
+/// The ship's motion and the force on the payload (inertial frame, N).
+#[derive(Debug)]
+pub struct Disturbances<'a> {
+    /// Heave, roll, pitch with derivatives.
+    pub ship: ShipSource<'a>,
+    /// Force on the payload.
+    pub payload_force: PayloadForce<'a>,
+}
+
+impl<'a> Disturbances<'a> {
+    /// Still water, no force on the payload.
+    pub fn none() -> Disturbances<'a> {
+        Disturbances {
+            ship: ShipSource::STILL,
+            payload_force: PayloadForce::none(),
+        }
+    }
+
+    /// Checks sampled signals for `steps` steps of `dt` from `t0` (lengths, finite samples)
+    /// and that generated parts cover the run.
+    pub fn check(&self, steps: usize, t0: f64, dt: f64) -> Result<(), Error> {
+        self.ship.check(steps)?;
+        self.payload_force
+            .check(steps, t0, half_step_time(t0, dt, 2 * steps))
+    }
+
+    /// The rail frame, ship motion and payload force at half-step index `i`, time `time`.
+    #[inline]
+    pub fn at(&mut self, params: &CraneParams, i: usize, time: f64) -> Result<StageInputs, Error> {
+        let ship = self.ship.at(i, time)?;
+        Ok(StageInputs {
+            ship,
+            rail: RailFrame::new(params, &ShipKinematics::new(&ship)),
+            payload_force: self.payload_force.at(i, time)?,
+        })
+    }
+
+    /// The inputs at the midpoint and the end of step k (of `dt` from `t0`). The start is the
+    /// end of step k - 1: the disturbances are evaluated twice per step, not four times.
+    #[inline]
+    pub fn step(
+        &mut self,
+        params: &CraneParams,
+        t0: f64,
+        dt: f64,
+        k: usize,
+    ) -> Result<(StageInputs, StageInputs), Error> {
+        let (i, j) = (2 * k + 1, 2 * k + 2);
+        Ok((
+            self.at(params, i, half_step_time(t0, dt, i))?,
+            self.at(params, j, half_step_time(t0, dt, j))?,
+        ))
+    }
+}
+
+/// What the dynamics need from the disturbances at one RK4 stage.
+#[derive(Clone, Copy, Debug)]
+pub struct StageInputs {
+    /// The ship's motion (what a motion reference unit would measure).
+    pub ship: ShipMotion,
+    /// The ship frame as the crane's rail sees it.
+    pub rail: RailFrame,
+    /// Force on the payload, N, inertial frame.
+    pub payload_force: Vector3<f64>,
+}
+
+/// The inputs of an RK4 stage from its half-step offset (0, 1 or 2, see [`rk4_step`]).
+#[inline]
+pub(crate) fn stage<'a, T>(offset: usize, start: &'a T, mid: &'a T, end: &'a T) -> &'a T {
+    match offset {
+        0 => start,
+        1 => mid,
+        _ => end,
+    }
+}
+
+/// One RK4 step of the plant under held forces `u`, given the inputs at the step's start,
+/// midpoint and end; the new state is checked to be finite.
+#[inline]
+pub fn advance(
+    params: &CraneParams,
+    dt: f64,
+    state: &State,
+    u: &Vector3<f64>,
+    [start, mid, end]: [&StageInputs; 3],
+) -> Result<State, Error> {
+    rk4_step(dt, state, |s, v| {
+        let here = stage(s, start, mid, end);
+        let qdd = EquationsOfMotion::on_rail(params, v, &here.rail)?.accelerations(u, &here.payload_force)?;
+        Ok(State { q: v.qd, qd: qdd })
+    })
+    .and_then(|next| next.validate().map(|()| next))
+}

@@ -1,0 +1,87 @@
+//! What a run hands out as it goes: one [`Sample`] per step to a [`Recorder`], and how it
+//! ended, a [`RunStatus`]. The closed loop and the open loop share both.
+
+use crate::control::ControlOutput;
+use crate::error::{DivergenceCause, Error};
+use crate::state::State;
+
+/// One recorded instant: the plant's state and the controller's output in force then.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// q and qd.
+    pub state: State,
+    /// u, s and the switching gain.
+    pub control: ControlOutput,
+}
+
+/// Receives a run's samples as they are made: the state at `t0 + k dt` and the control in
+/// force then, for k = 0, 1, ..., N in order. Returning `false` stops the run there (a user
+/// pressed Ctrl-C, a buffer is full).
+pub trait Recorder {
+    /// One sample.
+    fn record(&mut self, step: usize, time: f64, sample: &Sample) -> bool;
+}
+
+/// Records into a slice, one sample per step; stops when it is full.
+impl Recorder for [Sample] {
+    #[inline]
+    fn record(&mut self, step: usize, _time: f64, sample: &Sample) -> bool {
+        match self.get_mut(step) {
+            Some(slot) => {
+                *slot = *sample;
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RunStatus {
+    /// Every step was taken.
+    Completed,
+    /// The recorder asked to stop after recording `step` (at `time`).
+    Stopped {
+        /// The last recorded step.
+        step: usize,
+        /// Its time, s.
+        time: f64,
+    },
+    /// The step after `step` failed; `q`, `qd` are the last good state (the one recorded at
+    /// `step`, `time`), `cause` what went wrong.
+    Diverged {
+        /// The last good step.
+        step: usize,
+        /// Its time, s.
+        time: f64,
+        /// q there.
+        q: [f64; 5],
+        /// qd there.
+        qd: [f64; 5],
+        /// Why the next step failed.
+        cause: DivergenceCause,
+    },
+}
+
+impl RunStatus {
+    /// Splits a loop's result: a divergence is a status, other errors stay errors.
+    pub fn from_result(result: Result<RunStatus, Error>) -> Result<RunStatus, Error> {
+        match result {
+            Err(Error::Diverged {
+                step,
+                time,
+                q,
+                qd,
+                cause,
+            }) => Ok(RunStatus::Diverged {
+                step,
+                time,
+                q,
+                qd,
+                cause,
+            }),
+            other => other,
+        }
+    }
+}
