@@ -1,0 +1,201 @@
+"""Runs as descriptions: streamed metrics, what a run returns, determinism, batches, faults."""
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import offshore_crane as oc
+from offshore_crane import forces, sea
+from offshore_crane.results import metrics_from_arrays
+
+SEA3 = sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=1, heading_deg=135))
+
+
+def same_metrics(a: oc.Metrics, b: oc.Metrics) -> bool:
+    """Equal value for value, NaN equal to NaN (a run that never settles)."""
+    x, y = a.as_dict(), b.as_dict()
+    return x.keys() == y.keys() and np.array_equal(list(x.values()), list(y.values()), equal_nan=True)
+
+
+def sea_scenario(**changes) -> oc.Scenario:
+    base = oc.Scenario(duration=25.0, ship=SEA3, name="sea")
+    return base.replace(**changes)
+
+
+CASES = {
+    "TP-SMC sampled": dict(),
+    "TP-SMC continuous": dict(control_mode="continuous"),
+    "ASMC": dict(controller=oc.ASMC()),
+    "TP-PD every 5 ms": dict(controller=oc.TPPD(), control_period=5e-3),
+    "open loop with an impact": dict(
+        controller=oc.OpenLoop(), payload_force=forces.ImpactForce(time=5.0, duration=0.5, force=(0.0, 2e4, 0.0))
+    ),
+    "rope-scheduled shaper": dict(move=oc.Move(shaper="scheduled-zvd")),
+}
+
+
+@pytest.mark.parametrize("changes", CASES.values(), ids=CASES.keys())
+def test_streamed_metrics_equal_the_full_array_computation(changes):
+    r = oc.simulate(sea_scenario(**changes))
+    assert r.complete
+    streamed = r.metrics().as_dict()
+    full = metrics_from_arrays(r, 0.05, 0.01).as_dict()
+    assert streamed.keys() == full.keys()
+    for name in streamed:
+        a, b = streamed[name], full[name]
+        if np.isnan(b):
+            assert np.isnan(a), name
+        else:
+            # Sequential against numpy's pairwise sums over 25 001 samples; measured <= 3e-15.
+            assert a == pytest.approx(b, rel=3e-14, abs=1e-300), name
+
+
+def test_settling_time_is_streamed_for_a_run_that_settles():
+    r = oc.simulate(oc.Scenario(duration=40.0))
+    m = r.metrics()
+    assert np.isfinite(m.settling_time)
+    assert m.settling_time == pytest.approx(metrics_from_arrays(r, 0.05, 0.01).settling_time, abs=1e-12)
+    looser = r.metrics(position_tolerance=0.2, sway_tolerance=0.05)
+    assert looser.settling_time < m.settling_time
+
+
+def test_the_generated_sea_run_equals_the_run_on_python_samples():
+    generated = oc.simulate(sea_scenario())
+    sampled = oc.simulate(sea_scenario(ship=SEA3.sample))  # a callable: sampled in Python
+    gap = np.abs(generated.q - sampled.q).max()
+    # The generator differs from numpy's block sum by ~1e-13 of the motion: measured 4e-13 m.
+    assert gap < 5e-12, gap
+
+
+def test_reruns_are_bit_identical_and_batches_equal_serial_runs():
+    scenarios = [
+        sea_scenario(
+            ship=sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_IV, seed=seed, heading_deg=90)),
+            name=f"seed {seed}",
+            record_every=7,
+        )
+        for seed in range(6)
+    ]
+    serial = [oc.simulate(s) for s in scenarios]
+    again = [oc.simulate(s) for s in scenarios]
+    batch = oc.simulate_batch(scenarios, threads=2)
+    for a, b, c in zip(serial, again, batch):
+        assert np.array_equal(a.q, b.q) and np.array_equal(a.q, c.q)
+        assert same_metrics(a.metrics(), c.metrics())
+    assert not np.array_equal(serial[0].q, serial[1].q)
+
+
+def test_record_every_decimates_and_metrics_only_keeps_the_metrics():
+    full = oc.simulate(sea_scenario())
+    every = oc.simulate(sea_scenario(record_every=40))
+    none = oc.simulate(sea_scenario(record_every=0))
+    keep = np.arange(0, len(full.t), 40)
+    assert np.array_equal(every.q, full.q[keep]) and np.array_equal(every.t, full.t[keep])
+    assert none.q.shape == (0, 5) and none.t.shape == (0,)
+    assert same_metrics(none.metrics(), full.metrics()) and same_metrics(every.metrics(), full.metrics())
+    assert np.array_equal(none.final_q, full.q[-1]) and none.final_time == full.t[-1]
+    # The last state is always recorded, even off the stride.
+    odd = oc.simulate(sea_scenario(record_every=333))
+    assert odd.t[-1] == full.t[-1] and np.array_equal(odd.q[-1], full.q[-1])
+    with pytest.raises(oc.InvalidInputError, match="record every step"):
+        every.metrics(position_tolerance=0.2)
+
+
+def test_a_diverging_run_in_a_batch_is_a_result_and_the_others_are_kept():
+    # A controller that believes in 20 t reels in a 5 t load until l reaches 0.
+    plant = oc.CraneParams(payload_mass=5000.0)
+    bad = oc.Scenario(plant=plant, controller=oc.TPSMC(model=oc.CraneParams()), duration=20.0, name="wrong mass")
+    good = oc.Scenario(duration=20.0, name="TP-SMC")
+    a, b, c = oc.simulate_batch([good, bad, good])
+    assert a.complete and c.complete and np.array_equal(a.q, c.q)
+    assert b.status == "diverged" and not b.complete
+    assert "rope length l reached" in b.stop_reason
+    assert b.final_time < 20.0 and len(b.t) == round(b.final_time / 1e-3) + 1
+    assert np.isnan(b.metrics().settling_time) and np.isfinite(b.metrics().rmse_x)
+
+
+def test_a_batch_checks_every_scenario_before_it_runs_any():
+    scenarios = [oc.Scenario(duration=1.0, name=f"run {i}") for i in range(3)]
+    scenarios.append(oc.Scenario(duration=1.0, name="my bad run", ship=np.zeros((5, 9))))
+    with pytest.raises(oc.InvalidInputError, match=r"scenarios\[3\] \(my bad run\): ship must give shape .* got \(5, 9\)"):
+        oc.simulate_batch(scenarios)
+    with pytest.raises(oc.InvalidInputError, match=r"scenarios\[1\] \(unnamed\): a Python controller"):
+        oc.simulate_batch([scenarios[0], oc.Scenario(controller=lambda *a: np.zeros(3))])
+    with pytest.raises(oc.InvalidInputError, match="threads = 0"):
+        oc.simulate_batch(scenarios[:1], threads=0)
+    # More threads than cores are capped, not started (the call returns promptly).
+    assert len(oc.simulate_batch(scenarios[:2], threads=100_000)) == 2
+
+
+def test_scenarios_are_checked_when_made():
+    with pytest.raises(oc.InvalidInputError, match="not a whole number of steps"):
+        oc.Scenario(duration=2.5, dt=1.0)
+    with pytest.raises(oc.InvalidInputError, match=r"at most 2\^36"):
+        oc.Scenario(duration=1e12, dt=1e-3)
+    with pytest.raises(oc.InvalidInputError, match="shorter than one step"):
+        oc.Scenario(duration=1e-300, dt=1e-3)
+    with pytest.raises(oc.InvalidInputError, match="control_period"):
+        oc.Scenario(control_mode="continuous", control_period=0.01)
+    with pytest.raises(oc.InvalidInputError, match="record_every"):
+        oc.Scenario(record_every=-1)
+    s = oc.Scenario(duration=np.int64(3), dt=np.float32(0.5), initial_sway=np.array([0.01, 0.0]))
+    assert s.steps == 6 and type(s.duration) is float
+
+
+def test_a_python_controller_receives_copies():
+    def careless(t, q, qd, reference, ship):
+        e = q[:3]
+        e -= reference[0]  # in place, on what it was given
+        qd[:] = 0.0
+        return -2e4 * e - 2e4 * np.zeros(3) + np.array([0.0, 0.0, -20000 * 9.81])
+
+    r = oc.simulate(oc.Scenario(duration=0.05, controller=careless))
+    assert r.q[0, 2] == 10.0 and np.all(np.abs(r.q[:, 0]) < 1e-3)
+
+
+RUN_UNTIL_INTERRUPTED = textwrap.dedent(
+    """
+    import signal, sys, threading, time, os
+    import offshore_crane as oc
+    from offshore_crane import sea
+    ship = sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=1))
+    runs = [oc.Scenario(duration=5.0, name="short", record_every=0)] + [
+        oc.Scenario(duration=3000.0, ship=ship, name=f"long {i}", record_every=0) for i in range(4)
+    ]
+    threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    t = time.perf_counter()
+    try:
+        oc.simulate_batch(runs, threads=2)
+    except KeyboardInterrupt as e:
+        late = time.perf_counter() - t - 1.5
+        print("interrupted", f"{late:.3f}", [r.status for r in e.results])
+        raise
+    """
+)
+
+
+def test_ctrl_c_stops_a_batch_promptly_and_keeps_finished_runs():
+    p = subprocess.run([sys.executable, "-c", RUN_UNTIL_INTERRUPTED], capture_output=True, text=True, timeout=60)
+    assert p.returncode != 0 and "KeyboardInterrupt" in p.stderr, p.stderr
+    words = p.stdout.split()
+    assert words[0] == "interrupted", p.stdout
+    assert float(words[1]) < 1.0, p.stdout  # the issue allows 1 s; measured about 0.03 s
+    assert "'completed'" in p.stdout and "'stopped'" in p.stdout
+
+
+def test_an_oversized_record_raises_memory_error_instead_of_aborting():
+    code = textwrap.dedent(
+        """
+        import offshore_crane as oc
+        try:
+            oc.simulate(oc.Scenario(duration=1e7, dt=1e-3))   # 1e10 steps recorded: 1.6 TB
+        except MemoryError as e:
+            print("MemoryError:", e)
+        """
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert "MemoryError:" in p.stdout and "1600.000 GB" in p.stdout and "record_every" in p.stdout
