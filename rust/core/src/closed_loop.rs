@@ -17,7 +17,7 @@
 pub use crate::record::{Recorder, RunStatus, Sample};
 
 use crate::control::{ControlOutput, Controller, Measurement};
-use crate::disturbance::{advance, half_step_time, stage, Disturbances, StageInputs};
+use crate::disturbance::{advance_from, half_step_time, stage, Disturbances, StageInputs};
 use crate::error::Error;
 use crate::integrate::{check_step, rk4_step, OdeState};
 use crate::model::EquationsOfMotion;
@@ -80,6 +80,9 @@ struct Loop<'a, 'd, C: Controller> {
     config: &'a ClosedLoopConfig,
     reference: &'a ReferenceSource<'a>,
     disturbances: &'a mut Disturbances<'d>,
+    /// The controller's model is the plant's and it measures the ship: M and h at a state
+    /// are the same for both and are built once.
+    shared: bool,
 }
 
 impl<C: Controller> Loop<'_, '_, C> {
@@ -215,6 +218,7 @@ pub fn run_closed_loop_into<C: Controller, R: Recorder + ?Sized>(
         config,
         reference,
         disturbances,
+        shared: config.motion_reference_unit && controller.model() == Some(plant),
     };
     let start = run.inputs(0)?;
     EquationsOfMotion::on_rail(plant, initial, &start.disturbances.rail)?;
@@ -253,6 +257,8 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized>(
     let (mut held, rate) = initial_control(run, initial, &internal, &start)?;
     internal = internal.add_scaled(&rate, period);
     let mut y = *initial;
+    // M and h at y on the step's first ship sample, when they were built for the controller.
+    let mut first: Option<EquationsOfMotion> = None;
     for k in 0..=steps {
         let time = t0 + k as f64 * dt;
         let sample = Sample {
@@ -269,18 +275,28 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized>(
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         let mid = run.inputs(2 * k + 1).map_err(diverged)?;
         let end = run.inputs(2 * k + 2).map_err(diverged)?;
-        y = advance(
+        y = advance_from(
             run.plant,
             dt,
             &y,
             &held.force,
+            first.take().as_ref(),
             [&start.disturbances, &mid.disturbances, &end.disturbances],
         )
         .map_err(diverged)?;
         start = end;
         if (k + 1) % every == 0 {
             let m = run.measurement(time + dt, &y, &start);
-            held = run.controller.output(&m, &internal).map_err(diverged)?;
+            held = if run.shared {
+                let eom =
+                    EquationsOfMotion::on_rail(run.plant, &y, &start.disturbances.rail).map_err(diverged)?;
+                let out = run.controller.output_with_model(&m, &internal, &eom);
+                first = Some(eom);
+                out
+            } else {
+                run.controller.output(&m, &internal)
+            }
+            .map_err(diverged)?;
             let rate = run.controller.internal_rate(&m, &internal).map_err(diverged)?;
             internal = internal.add_scaled(&rate, period);
         }
@@ -325,12 +341,27 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
             rk4_step(dt, &y, |s, v| {
                 let inputs = stage(s, &start, &mid, &end);
                 let m = run.measurement(time + 0.5 * dt * s as f64, &v.plant, inputs);
-                let output = run.controller.output(&m, &v.internal)?;
+                let (output, plant) = if run.shared {
+                    let d = &inputs.disturbances;
+                    let eom = EquationsOfMotion::on_rail(run.plant, &v.plant, &d.rail)?;
+                    let output = run.controller.output_with_model(&m, &v.internal, &eom)?;
+                    let qdd = eom.accelerations(&output.force, &d.payload_force)?;
+                    (
+                        output,
+                        State {
+                            q: v.plant.qd,
+                            qd: qdd,
+                        },
+                    )
+                } else {
+                    let output = run.controller.output(&m, &v.internal)?;
+                    (output, run.plant_rate(&v.plant, inputs, &output.force)?)
+                };
                 if s == 0 {
                     control = output;
                 }
                 Ok(Augmented {
-                    plant: run.plant_rate(&v.plant, inputs, &output.force)?,
+                    plant,
                     internal: run.controller.internal_rate(&m, &v.internal)?,
                 })
             })

@@ -103,11 +103,29 @@ pub fn advance(
     dt: f64,
     state: &State,
     u: &Vector3<f64>,
+    stages: [&StageInputs; 3],
+) -> Result<State, Error> {
+    advance_from(params, dt, state, u, None, stages)
+}
+
+/// [`advance`] with, optionally, M and h at the step's start already assembled (by the
+/// closed loop, which built them for the controller): RK4's first stage is evaluated at
+/// exactly that state and ship sample, so it reuses them.
+#[inline]
+pub fn advance_from(
+    params: &CraneParams,
+    dt: f64,
+    state: &State,
+    u: &Vector3<f64>,
+    first: Option<&EquationsOfMotion>,
     [start, mid, end]: [&StageInputs; 3],
 ) -> Result<State, Error> {
     rk4_step(dt, state, |s, v| {
         let here = stage(s, start, mid, end);
-        let qdd = EquationsOfMotion::on_rail(params, v, &here.rail)?.accelerations(u, &here.payload_force)?;
+        let qdd = match (s, first) {
+            (0, Some(eom)) => eom.accelerations(u, &here.payload_force)?,
+            _ => EquationsOfMotion::on_rail(params, v, &here.rail)?.accelerations(u, &here.payload_force)?,
+        };
         Ok(State { q: v.qd, qd: qdd })
     })
     .and_then(|next| next.validate().map(|()| next))

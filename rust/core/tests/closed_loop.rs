@@ -260,3 +260,65 @@ fn bad_configuration_is_named() {
         })
     ));
 }
+
+#[test]
+fn a_model_built_once_for_plant_and_controller_gives_the_same_output_to_the_bit() {
+    use offshore_crane_core::kinematics::RailFrame;
+    use offshore_crane_core::model::EquationsOfMotion;
+    use offshore_crane_core::ship::ShipKinematics;
+    use offshore_crane_core::ShipMotion;
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, PAPER).unwrap();
+    let asmc = AdaptiveSlidingMode::new(
+        SlidingModeGains::PAPER.surface,
+        AdaptiveGainLaw::PAPER,
+        0.01,
+        PAPER,
+    )
+    .unwrap();
+    for i in 0..50 {
+        let x = i as f64;
+        let state = State::new(
+            [
+                0.1 * x,
+                -0.05 * x,
+                6.0 + 0.1 * x,
+                0.01 * (x - 25.0),
+                0.008 * (20.0 - x),
+            ],
+            [0.2, -0.1, 0.05 * (x - 25.0) / 25.0, 0.01, -0.02],
+        );
+        let ship = ShipMotion::from_array([
+            0.3,
+            0.1,
+            -0.2,
+            0.02 * (x - 25.0) / 25.0,
+            0.01,
+            0.0,
+            -0.01,
+            0.004,
+            0.02,
+        ]);
+        let m = offshore_crane_core::control::Measurement {
+            time: x,
+            state,
+            reference: quintic(15.0, 50, 0.2)[i],
+            ship: Some(ship),
+        };
+        let eom = EquationsOfMotion::on_rail(
+            &PAPER,
+            &state,
+            &RailFrame::new(&PAPER, &ShipKinematics::new(&ship)),
+        )
+        .unwrap();
+        assert_eq!(
+            smc.output(&m, &()).unwrap(),
+            smc.output_with_model(&m, &(), &eom).unwrap()
+        );
+        let internal = asmc.initial_internal();
+        assert_eq!(
+            asmc.output(&m, &internal).unwrap(),
+            asmc.output_with_model(&m, &internal, &eom).unwrap()
+        );
+    }
+    assert_eq!(smc.model(), Some(&PAPER));
+}

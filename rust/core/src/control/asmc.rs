@@ -26,10 +26,11 @@
 //! the TP-SMC switching gains, and make the jump to alpha |eta| a first-order relaxation with
 //! time constant tau so that K stays continuous.
 
-use super::smc::model_based_force;
+use super::smc::{model_at, model_based_force};
 use super::{check_gains, saturate, ControlOutput, Controller, Measurement, SlidingSurface};
 use crate::error::Error;
 use crate::integrate::OdeState;
+use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
 use nalgebra::Vector3;
 
@@ -172,10 +173,23 @@ impl Controller for AdaptiveSlidingMode {
 
     #[inline]
     fn output(&self, m: &Measurement, internal: &AsmcInternal) -> Result<ControlOutput, Error> {
+        self.output_with_model(m, internal, &model_at(&self.model, m)?)
+    }
+
+    fn model(&self) -> Option<&CraneParams> {
+        Some(&self.model)
+    }
+
+    #[inline]
+    fn output_with_model(
+        &self,
+        m: &Measurement,
+        internal: &AsmcInternal,
+        eom: &EquationsOfMotion,
+    ) -> Result<ControlOutput, Error> {
         let s = self.surface.sliding(m);
         let v = self.surface.equivalent_acceleration(m);
-        let u = model_based_force(&self.model, m, &v)?
-            - internal.gain.component_mul(&saturate(&s, self.boundary_layer));
+        let u = model_based_force(eom, &v) - internal.gain.component_mul(&saturate(&s, self.boundary_layer));
         Ok(ControlOutput {
             force: u,
             sliding: s,

@@ -28,6 +28,8 @@ pub use smc::{SlidingModeGains, SlidingSurface, TrajectorySlidingMode};
 
 use crate::error::Error;
 use crate::integrate::OdeState;
+use crate::model::EquationsOfMotion;
+use crate::params::CraneParams;
 use crate::ship::ShipMotion;
 use crate::state::{ActuatedReference, State};
 use nalgebra::Vector3;
@@ -74,6 +76,25 @@ pub trait Controller {
         measurement: &Measurement,
         internal: &Self::Internal,
     ) -> Result<Self::Internal, Error>;
+
+    /// The crane model the law builds M and h of, if it uses one (TP-SMC and ASMC do).
+    fn model(&self) -> Option<&CraneParams> {
+        None
+    }
+
+    /// [`Controller::output`] with M and h of the law's own model already assembled at the
+    /// measured state and ship motion (`model` equal to [`Controller::model`]). The closed
+    /// loop calls this when the controller's model is the plant's and it measures the ship,
+    /// so that M and h are built once for both; the result is the same to the last bit.
+    fn output_with_model(
+        &self,
+        measurement: &Measurement,
+        internal: &Self::Internal,
+        model: &EquationsOfMotion,
+    ) -> Result<ControlOutput, Error> {
+        let _ = model;
+        self.output(measurement, internal)
+    }
 }
 
 /// The empty internal state of static control laws.

@@ -73,14 +73,15 @@ impl SlidingSurface {
 /// Mbar v + hbar with the controller's model, at the measured state and, if measured, the
 /// ship's motion (still water otherwise).
 #[inline]
-pub(crate) fn model_based_force(
-    model: &CraneParams,
-    m: &Measurement,
-    v: &Vector3<f64>,
-) -> Result<Vector3<f64>, Error> {
-    let ship = m.ship.unwrap_or(ShipMotion::STILL);
-    let act = EquationsOfMotion::new(model, &m.state, &ship)?.actuated();
-    Ok(act.mbar * v + act.hbar)
+pub(crate) fn model_at(model: &CraneParams, m: &Measurement) -> Result<EquationsOfMotion, Error> {
+    EquationsOfMotion::new(model, &m.state, &m.ship.unwrap_or(ShipMotion::STILL))
+}
+
+/// `Mbar v + hbar` from M and h assembled at the measurement.
+#[inline]
+pub(crate) fn model_based_force(eom: &EquationsOfMotion, v: &Vector3<f64>) -> Vector3<f64> {
+    let act = eom.actuated();
+    act.mbar * v + act.hbar
 }
 
 /// The gains of TP-SMC.
@@ -151,20 +152,33 @@ impl Controller for TrajectorySlidingMode {
     fn initial_internal(&self) {}
 
     #[inline]
-    fn output(&self, m: &Measurement, _: &()) -> Result<ControlOutput, Error> {
+    fn output(&self, m: &Measurement, internal: &()) -> Result<ControlOutput, Error> {
+        self.output_with_model(m, internal, &model_at(&self.model, m)?)
+    }
+
+    fn internal_rate(&self, _: &Measurement, _: &()) -> Result<(), Error> {
+        Ok(())
+    }
+
+    fn model(&self) -> Option<&CraneParams> {
+        Some(&self.model)
+    }
+
+    #[inline]
+    fn output_with_model(
+        &self,
+        m: &Measurement,
+        _: &(),
+        eom: &EquationsOfMotion,
+    ) -> Result<ControlOutput, Error> {
         let s = self.gains.surface.sliding(m);
         let v = self.gains.surface.equivalent_acceleration(m);
         let gain = Vector3::from(self.gains.switching);
-        let u = model_based_force(&self.model, m, &v)?
-            - gain.component_mul(&saturate(&s, self.gains.boundary_layer));
+        let u = model_based_force(eom, &v) - gain.component_mul(&saturate(&s, self.gains.boundary_layer));
         Ok(ControlOutput {
             force: u,
             sliding: s,
             gain,
         })
-    }
-
-    fn internal_rate(&self, _: &Measurement, _: &()) -> Result<(), Error> {
-        Ok(())
     }
 }

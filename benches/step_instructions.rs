@@ -1,0 +1,112 @@
+//! Instructions per closed-loop step, for callgrind (repeatable where times are not):
+//!
+//! ```text
+//! cargo build --release --example step_instructions
+//! valgrind --tool=callgrind --callgrind-out-file=/dev/null target/release/examples/step_instructions smc sampled 20000
+//! ```
+//!
+//! Run it at two step counts and divide the difference of the totals by the difference of
+//! the counts: setup and process start cancel out. `benches/README.md` has the numbers.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::indexing_slicing
+)]
+
+use offshore_crane_core::closed_loop::{run_closed_loop, ClosedLoopConfig, ControlTiming, Sample};
+use offshore_crane_core::control::{
+    AdaptiveGainLaw, AdaptiveSlidingMode, Controller, ProportionalDerivative, ProportionalDerivativeGains,
+    SlidingModeGains, TrajectorySlidingMode,
+};
+use offshore_crane_core::open_loop::Disturbances;
+use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
+use offshore_crane_core::signal::reference::ShapedQuintic;
+use offshore_crane_core::signal::PayloadForce;
+use offshore_crane_core::{CraneParams, ReferenceSource, ShipSource, State};
+
+fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool) {
+    let reference = ReferenceSource::Shaped(
+        ShapedQuintic::new(
+            [0.0, 0.0, 10.0],
+            [5.0, 10.0, 8.0],
+            15.0,
+            0.0,
+            &[0.25, 0.5, 0.25],
+            &[0.0, 3.0, 6.0],
+            [true; 3],
+        )
+        .unwrap(),
+    );
+    let components: Vec<Harmonic<3>> = (0..200)
+        .map(|j| {
+            let omega = 0.42 + 3.78 * (j as f64 + 0.5) / 200.0;
+            Harmonic {
+                omega,
+                weight: [[0.01, 0.003], [0.0005, 0.0001], [0.0002, -0.0003]],
+            }
+        })
+        .collect();
+    let mut store = vec![[0.0; 4]; components.len()];
+    let ship = if sea {
+        ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(&components).unwrap(), &mut store).unwrap())
+    } else {
+        ShipSource::STILL
+    };
+    let mut d = Disturbances {
+        ship,
+        payload_force: PayloadForce::none(),
+    };
+    let config = ClosedLoopConfig {
+        dt: 1e-3,
+        t0: 0.0,
+        timing,
+        motion_reference_unit: true,
+    };
+    let mut out = vec![Sample::default(); steps + 1];
+    let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
+    run_closed_loop(
+        &CraneParams::PAPER,
+        law,
+        &config,
+        &start,
+        &reference,
+        &mut d,
+        &mut out,
+    )
+    .unwrap();
+    std::hint::black_box(out.last().copied());
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let law = args.get(1).map_or("smc", String::as_str);
+    let timing = match args.get(2).map_or("sampled", String::as_str) {
+        "continuous" => ControlTiming::Continuous,
+        _ => ControlTiming::Sampled { every: 1 },
+    };
+    let steps: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(10_000);
+    let sea = args.get(4).is_some_and(|s| s == "sea");
+    let p = CraneParams::PAPER;
+    match law {
+        "asmc" => run(
+            &AdaptiveSlidingMode::new(SlidingModeGains::PAPER.surface, AdaptiveGainLaw::PAPER, 0.01, p)
+                .unwrap(),
+            timing,
+            steps,
+            sea,
+        ),
+        "pd" => run(
+            &ProportionalDerivative::new(ProportionalDerivativeGains::STABLE).unwrap(),
+            timing,
+            steps,
+            sea,
+        ),
+        _ => run(
+            &TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap(),
+            timing,
+            steps,
+            sea,
+        ),
+    }
+}
