@@ -381,20 +381,18 @@ def main() -> None:
     t_still, _ = best(lambda: oc.simulate(still), repeat=5)
     t_wavy, _ = best(lambda: oc.simulate(wavy), repeat=3)
     print(f"   still water:     {t_still * 1e3:6.1f} ms ({60 / t_still:,.0f}x real time)")
-    print(f"   Sea State III:   {t_wavy * 1e3:6.1f} ms (ship motion sampled at 120 001 half steps)")
+    print(f"   Sea State III:   {t_wavy * 1e3:6.1f} ms (the sea generated in the loop, ratio {t_wavy / t_still:.2f})")
 
-    print("\n3. Batch of 8 scenarios (40 s, Sea State III, the same sea: sampled once)")
+    print("\n3. Batch of 8 scenarios (40 s, Sea State III, the same sea)")
     batch = [wavy.replace(duration=40.0, controller=c) for c in (oc.TPSMC(), oc.ASMC(), oc.TPPD(), oc.TPSMC(k1=20))] * 2
     t1, _ = best(lambda: oc.simulate_batch(batch, threads=1), repeat=2)
     tn, _ = best(lambda: oc.simulate_batch(batch, threads=None), repeat=2)
     print(f"   simulate_batch, everything:  1 thread {t1:.3f} s, all cores {tn:.3f} s: speed-up {t1 / tn:.2f}x")
-    import importlib
+    from offshore_crane.runs import describe
 
-    sim_module = importlib.import_module("offshore_crane.simulate")
-
-    jobs = [sim_module._job(s, sim_module._signals(s)) for s in batch]
-    c1, _ = best(lambda: _core.run_closed_loop_batch(jobs, 1), repeat=2)
-    cn, _ = best(lambda: _core.run_closed_loop_batch(jobs, None), repeat=2)
+    descriptions = [describe(s) for s in batch]
+    c1, _ = best(lambda: _core.run_batch(descriptions, 1), repeat=2)
+    cn, _ = best(lambda: _core.run_batch(descriptions, None), repeat=2)
     print(f"   the Rust runs alone:         1 thread {c1:.3f} s, all cores {cn:.3f} s: speed-up {c1 / cn:.2f}x")
 
     print("\n4. A controller written in Python (Simulator, one RK4 step per call), 5 s at 1 kHz")

@@ -189,13 +189,21 @@ def test_ctrl_c_stops_a_batch_promptly_and_keeps_finished_runs():
 def test_an_oversized_record_raises_memory_error_instead_of_aborting():
     code = textwrap.dedent(
         """
+        import numpy as np
         import offshore_crane as oc
         try:
             oc.simulate(oc.Scenario(duration=1e7, dt=1e-3))   # 1e10 steps recorded: 1.6 TB
+        except MemoryError as e:
+            print("MemoryError:", e)
+        try:  # a broadcast view of 1e10 states: 400 GB once copied
+            oc.mass_matrix(oc.CraneParams(), np.broadcast_to([0, 0, 10.0, 0, 0], (10**10, 5)))
         except MemoryError as e:
             print("MemoryError:", e)
         """
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stderr
-    assert "MemoryError:" in p.stdout and "1600.000 GB" in p.stdout and "record_every" in p.stdout
+    lines = p.stdout.splitlines()
+    assert len(lines) == 2 and all(line.startswith("MemoryError:") for line in lines), p.stdout
+    assert "1600.000 GB" in lines[0] and "record_every" in lines[0]
+    assert "reading 10000000000 rows of q needs 400.000 GB" in lines[1]

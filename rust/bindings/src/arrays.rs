@@ -37,31 +37,36 @@ pub(crate) fn rows<const K: usize>(name: &str, array: &FloatArray<'_>) -> PyResu
             )))
         }
     };
-    let to_row = |values: &mut dyn Iterator<Item = f64>| {
-        let mut row = [0.0; K];
-        for (slot, v) in row.iter_mut().zip(values) {
-            *slot = v;
-        }
-        row
-    };
-    let rows = match view.as_slice() {
+    let n = if batched { view.len() / K } else { 1 };
+    let mut rows: Vec<[f64; K]> =
+        crate::memory::py_vec_with_capacity(&format!("reading {n} rows of {name}"), n)?;
+    match view.as_slice() {
         // C-contiguous: one pass over memory.
-        Some(flat) => flat
-            .chunks_exact(K)
-            .map(|c| to_row(&mut c.iter().copied()))
-            .collect(),
-        // Any other layout: through a 2-D view (iterating an IxDyn view element by element
-        // is an order of magnitude slower).
+        Some(flat) => rows.extend(flat.chunks_exact(K).map(|c| {
+            let mut row = [0.0; K];
+            row.copy_from_slice(c);
+            row
+        })),
+        // Any other layout (a transpose, a broadcast): through a 2-D view, without copying
+        // (iterating an IxDyn view element by element is an order of magnitude slower).
         None => {
-            let two = view
-                .to_shape((if batched { view.len() / K } else { 1 }, K))
-                .map_err(|e| invalid(format!("{name}: cannot read the array ({e})")))?;
-            two.rows()
-                .into_iter()
-                .map(|r| to_row(&mut r.iter().copied()))
-                .collect()
+            let fill = |values: &mut dyn Iterator<Item = f64>| {
+                let mut row = [0.0; K];
+                for (slot, v) in row.iter_mut().zip(values) {
+                    *slot = v;
+                }
+                row
+            };
+            if batched {
+                let two = view
+                    .into_dimensionality::<numpy::ndarray::Ix2>()
+                    .map_err(|e| invalid(format!("{name}: cannot read the array ({e})")))?;
+                rows.extend(two.rows().into_iter().map(|r| fill(&mut r.iter().copied())));
+            } else {
+                rows.push(fill(&mut view.iter().copied()));
+            }
         }
-    };
+    }
     Ok(Rows { rows, batched })
 }
 

@@ -8,6 +8,7 @@ mod arrays;
 mod controllers;
 mod errors;
 mod interrupt;
+mod memory;
 mod model;
 mod open_loop;
 mod params;

@@ -91,8 +91,11 @@ impl Batch {
     where
         F: Fn(&Batch, usize) -> Result<[f64; K], Error> + Send + Sync,
     {
-        let result = py.detach(|| {
-            let mut out = Vec::with_capacity(self.len() * K);
+        let mut out: Vec<f64> = crate::memory::py_vec_with_capacity(
+            &format!("the result for {} rows", self.len()),
+            self.len() * K,
+        )?;
+        let result = py.detach(move || {
             for i in 0..self.len() {
                 out.extend_from_slice(&f(self, i).map_err(|e| (i, e))?);
             }

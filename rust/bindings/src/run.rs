@@ -346,14 +346,6 @@ impl RunData {
     }
 }
 
-/// Bytes of memory available now (Linux's MemAvailable), if the system says.
-fn available_memory() -> Option<u64> {
-    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
-}
-
 /// One closed-loop (or open-loop) run, described for Rust to expand and execute.
 ///
 /// Built by ``offshore_crane.runs`` from a ``Scenario``; everything is checked here, so a
@@ -476,19 +468,21 @@ impl PyRunDescription {
         offshore_crane_core::integrate::check_step(dt)
             .and_then(|_| data.check())
             .map_err(|e| named(to_py(e, "")))?;
-        if let Some(available) = available_memory() {
-            let bytes = (data.recorded_rows() as u64).saturating_mul((ROW_FLOATS * 8) as u64);
-            if bytes > available {
-                return Err(named(PyMemoryError::new_err(format!(
-                    "recording {} rows ({} steps, every {}) needs {:.3} GB but {:.3} GB of memory are available: record fewer rows (record_every) or metrics only (record_every = 0)",
-                    data.recorded_rows(),
-                    data.steps,
-                    data.record_every,
-                    bytes as f64 / 1e9,
-                    available as f64 / 1e9
-                ))));
-            }
-        }
+        let bytes = (data.recorded_rows() as u64).saturating_mul((ROW_FLOATS * 8) as u64);
+        crate::memory::check(
+            &format!(
+                "recording {} rows ({} steps, every {})",
+                data.recorded_rows(),
+                data.steps,
+                data.record_every
+            ),
+            bytes,
+        )
+        .map_err(|m| {
+            named(PyMemoryError::new_err(format!(
+                "{m}: record fewer rows (record_every) or metrics only (record_every = 0)"
+            )))
+        })?;
         Ok(PyRunDescription { data: Arc::new(data) })
     }
 
