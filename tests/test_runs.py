@@ -207,3 +207,59 @@ def test_an_oversized_record_raises_memory_error_instead_of_aborting():
     assert len(lines) == 2 and all(line.startswith("MemoryError:") for line in lines), p.stdout
     assert "1600.000 GB" in lines[0] and "record_every" in lines[0]
     assert "reading 10000000000 rows of q needs 400.000 GB" in lines[1]
+
+
+def test_a_python_controller_that_raises_keeps_the_partial_run():
+    def failing(t, q, qd, reference, ship):
+        if t > 0.02:
+            raise ZeroDivisionError("my bug")
+        return np.array([0.0, 0.0, -20000 * 9.81])
+
+    with pytest.raises(ZeroDivisionError) as info:
+        oc.simulate(oc.Scenario(duration=0.05, controller=failing))
+    partial = info.value.partial
+    assert partial.status == "stopped" and "ZeroDivisionError" in partial.stop_reason
+    assert len(partial.t) == 21 and partial.t[-1] == pytest.approx(0.02)
+
+
+def test_simulator_divergence_carries_time_and_state_and_simulators_pickle():
+    import pickle
+
+    sim = oc.Simulator(oc.CraneParams(), 0.01, 200)
+    sim.reset([0, 0, 1.0, 0, 0], np.zeros(5))
+    for _ in range(3):
+        sim.step([0.0, 0.0, -20000 * 9.81])
+    copy = pickle.loads(pickle.dumps(sim))
+    assert copy.steps_taken == 3 and np.array_equal(copy.q, sim.q) and copy.time == sim.time
+    assert np.array_equal(copy.step([1.0, 0, -20000 * 9.81])[1], sim.step([1.0, 0, -20000 * 9.81])[1])
+    with pytest.raises(oc.SimulationDivergedError) as info:
+        for _ in range(190):
+            sim.step([0.0, 0.0, -10 * 20000 * 9.81])  # reels the rope in through l = 0
+    e = info.value
+    assert e.state.shape == (10,) and 0 < e.state[2] < 1.0 and e.time > 0.03 and e.partial is None
+    with pytest.raises(oc.InvalidInputError, match="steps = -1"):
+        oc.Simulator(oc.CraneParams(), 0.01, -1)
+
+
+def test_crane_params_hash_like_they_compare():
+    a, b = oc.CraneParams(), oc.CraneParams(payload_mass=20000.0)
+    assert a == b and hash(a) == hash(b) and len({a, b, oc.CraneParams(payload_mass=5000.0)}) == 2
+
+
+def test_model_results_are_finite_or_named_errors():
+    p = oc.CraneParams()
+    huge = np.array([1e300, 1e300, 10.0, 0.1, 0.1])
+    for f, args in [
+        (oc.bias_forces, (huge, np.full(5, 1e300))),
+        (oc.energy, (huge, np.full(5, 1e300))),
+        (oc.payload_velocity, (huge, np.full(5, 1e308))),
+        (oc.generalized_force, (huge, [1e308, 1e308, 1e308])),
+    ]:
+        with pytest.raises(oc.SingularStateError, match="came out NaN or infinite"):
+            f(p, *args)
+    with pytest.raises(oc.SingularStateError, match="rope length l = 1e-300"):
+        oc.mass_matrix(p, [0, 0, 1e-300, 0, 0])
+    with pytest.raises(oc.SingularStateError, match="longitudinal sway theta = 2.0"):
+        oc.mass_matrix(p, [0, 0, 10.0, 0, 2.0])
+    with pytest.raises(oc.InvalidInputError, match="dt = nan"):
+        oc.half_step_times(10, float("nan"))

@@ -97,9 +97,13 @@ Trajectory = OpenLoopResult
 
 def half_step_times(steps: int, dt: float, t0: float = 0.0) -> np.ndarray:
     """The 2N + 1 times ``t0 + i dt/2`` at which prescribed signals are sampled for N steps."""
-    if steps < 1:
-        raise _core.InvalidInputError(f"steps = {steps} is not allowed: must be >= 1")
-    return t0 + 0.5 * dt * np.arange(2 * steps + 1)
+    if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, (int, np.integer)) or not 1 <= steps <= _core.MAX_STEPS:
+        raise _core.InvalidInputError(f"steps = {steps!r} is not allowed: must be an integer from 1 to 2^36")
+    if not isinstance(dt, (int, float, np.number)) or not np.isfinite(dt) or dt <= 0:
+        raise _core.InvalidInputError(f"dt = {dt!r} is not allowed: must be finite and > 0 s")
+    if not isinstance(t0, (int, float, np.number)) or not np.isfinite(t0):
+        raise _core.InvalidInputError(f"t0 = {t0!r} is not allowed: must be finite (s)")
+    return float(t0) + 0.5 * float(dt) * np.arange(2 * int(steps) + 1)
 
 
 def _result(raw: tuple) -> OpenLoopResult:

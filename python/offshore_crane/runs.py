@@ -244,7 +244,13 @@ def _simulate_python(s: Scenario) -> SimulationResult:
             if s.motion_reference_unit and ship is not None:
                 measured = (ship if ship.ndim == 1 else ship[2 * k]).copy()
             # Copies: the controller may change its arguments without touching the record.
-            raw = s.controller(float(reference.t[k]), q[k].copy(), qd[k].copy(), rows[k].copy(), measured)
+            try:
+                raw = s.controller(float(reference.t[k]), q[k].copy(), qd[k].copy(), rows[k].copy(), measured)
+            except Exception as e:
+                # Keep what was computed: every sample before the one the controller failed on.
+                why = f"the Python controller raised {type(e).__name__} at t = {reference.t[k]}"
+                e.partial = _python_result(s, plan, reference, q, qd, u, k, "stopped", why) if k else None  # type: ignore[attr-defined]
+                raise
             try:
                 held = np.asarray(raw, dtype=float)
             except (TypeError, ValueError):
@@ -262,7 +268,13 @@ def _simulate_python(s: Scenario) -> SimulationResult:
         except _core.SimulationDivergedError as e:
             stop = str(e)
             break
-    kept = k + 1
+    return _python_result(s, plan, reference, q, qd, u, k + 1, "completed" if stop is None else "diverged", stop)
+
+
+def _python_result(s: Scenario, plan: Any, reference: Any, q: np.ndarray, qd: np.ndarray, u: np.ndarray,
+                   kept: int, status: str, stop: Optional[str]) -> SimulationResult:
+    """The result of a Python-controlled run from its first ``kept`` samples (with its metrics
+    computed from the arrays)."""
     arrays = {
         "t": reference.t[:kept],
         "q": q[:kept],
@@ -274,7 +286,7 @@ def _simulate_python(s: Scenario) -> SimulationResult:
     base = {
         "scenario": s,
         "arrival_time": float(plan.end_time),
-        "status": "completed" if stop is None else "diverged",
+        "status": status,
         "stop_reason": "completed" if stop is None else stop,
         "final_time": float(reference.t[kept - 1]),
         "final_q": q[kept - 1].copy(),

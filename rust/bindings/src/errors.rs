@@ -43,6 +43,27 @@ pub(crate) fn to_py(error: Error, context: &str) -> PyErr {
     }
 }
 
+/// The Python exception for a core error, with `time` and `state` (q and qd, shape (10,)) of
+/// the last good state attached to a `SimulationDivergedError`, and `partial` (what was
+/// computed up to it; None where the caller keeps it, as the step-wise Simulator does).
+pub(crate) fn to_py_with_state(py: pyo3::Python<'_>, error: Error, context: &str) -> PyErr {
+    let e = to_py(error, context);
+    if let Error::Diverged { time, q, qd, .. } = error {
+        let value = e.value(py);
+        let state: Vec<f64> = q.iter().chain(qd.iter()).copied().collect();
+        let attach = || -> pyo3::PyResult<()> {
+            use pyo3::types::PyAnyMethods;
+            value.setattr("time", time)?;
+            value.setattr("state", numpy::PyArray1::from_vec(py, state))?;
+            value.setattr("partial", py.None())
+        };
+        if let Err(failed) = attach() {
+            return failed;
+        }
+    }
+    e
+}
+
 /// An [`InvalidInputError`] with a message of the bindings' own (shapes, lengths).
 pub(crate) fn invalid(message: String) -> PyErr {
     InvalidInputError::new_err(message)

@@ -13,7 +13,7 @@ mod model;
 mod open_loop;
 mod params;
 mod presets;
-mod run;
+pub(crate) mod run;
 mod simulator;
 mod sources;
 

@@ -86,8 +86,10 @@ impl Batch {
             .map_or(Vector3::zeros(), |r| Vector3::from(r.get(i)))
     }
 
-    /// Evaluates `f` on every row with the GIL released; errors name the row of a batch.
-    fn map<const K: usize, F>(&self, py: Python<'_>, f: F) -> PyResult<Vec<f64>>
+    /// Evaluates `f` on every row with the GIL released; errors name the row of a batch. A
+    /// result that is not finite (inputs too large for double precision) is an error naming
+    /// `what`, never a silent NaN or infinity.
+    fn map<const K: usize, F>(&self, py: Python<'_>, what: &'static str, f: F) -> PyResult<Vec<f64>>
     where
         F: Fn(&Batch, usize) -> Result<[f64; K], Error> + Send + Sync,
     {
@@ -97,7 +99,11 @@ impl Batch {
         )?;
         let result = py.detach(move || {
             for i in 0..self.len() {
-                out.extend_from_slice(&f(self, i).map_err(|e| (i, e))?);
+                let row = f(self, i).map_err(|e| (i, e))?;
+                if row.iter().any(|v| !v.is_finite()) {
+                    return Err((i, Error::NonFiniteResult { name: what }));
+                }
+                out.extend_from_slice(&row);
             }
             Ok(out)
         });
@@ -143,7 +149,7 @@ pub(crate) fn accelerations<'py>(
     let u = rows::<3>("u", &u)?;
     check_broadcast("u", &u, "q", b.len(), b.q.batched)?;
     let p = params.inner;
-    let out = b.map::<5, _>(py, |b, i| {
+    let out = b.map::<5, _>(py, "accelerations", |b, i| {
         let qdd = model::accelerations(
             &p,
             &b.state(i),
@@ -167,7 +173,7 @@ pub(crate) fn mass_matrix<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let b = Batch::new(&q, None, ship.as_ref(), None)?;
     let p = params.inner;
-    let out = b.map::<25, _>(py, |b, i| {
+    let out = b.map::<25, _>(py, "mass_matrix", |b, i| {
         // nalgebra is column-major; M is symmetric, but transpose to be explicit.
         let m = eom(&p, b, i)?.mass().transpose();
         let mut row = [0.0; 25];
@@ -189,7 +195,7 @@ pub(crate) fn bias_forces<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let b = Batch::new(&q, Some(&qd), ship.as_ref(), None)?;
     let p = params.inner;
-    let out = b.map::<5, _>(py, |b, i| Ok(eom(&p, b, i)?.bias().into()))?;
+    let out = b.map::<5, _>(py, "bias_forces", |b, i| Ok(eom(&p, b, i)?.bias().into()))?;
     array(py, out, &shape(&b.lead(), &[5]))
 }
 
@@ -205,7 +211,7 @@ pub(crate) fn actuated_dynamics<'py>(
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let b = Batch::new(&q, Some(&qd), ship.as_ref(), None)?;
     let p = params.inner;
-    let out = b.map::<12, _>(py, |b, i| {
+    let out = b.map::<12, _>(py, "actuated_dynamics", |b, i| {
         let a = eom(&p, b, i)?.actuated();
         let mut row = [0.0; 12];
         let (m, h) = row.split_at_mut(9);
@@ -238,7 +244,9 @@ pub(crate) fn energy<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let b = Batch::new(&q, Some(&qd), ship.as_ref(), None)?;
     let p = params.inner;
-    let out = b.map::<1, _>(py, |b, i| Ok([model::energy(&p, &b.state(i), &b.ship(i))?]))?;
+    let out = b.map::<1, _>(py, "energy", |b, i| {
+        Ok([model::energy(&p, &b.state(i), &b.ship(i))?])
+    })?;
     if b.q.batched {
         array(py, out, &[b.len()])
     } else {
@@ -262,7 +270,12 @@ fn payload_rows<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let b = Batch::new(q, qd, ship, None)?;
     let p = params.inner;
-    let out = b.map::<3, _>(py, |b, i| {
+    let what = if velocity {
+        "payload_velocity"
+    } else {
+        "payload_position"
+    };
+    let out = b.map::<3, _>(py, what, |b, i| {
         let (position, rate) = model::payload_motion(&p, &b.state(i), &b.ship(i))?;
         Ok(if velocity { rate } else { position }.into())
     })?;
@@ -306,7 +319,7 @@ pub(crate) fn generalized_force<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let b = Batch::new(&q, None, ship.as_ref(), Some(("force", &force)))?;
     let p = params.inner;
-    let out = b.map::<5, _>(py, |b, i| {
+    let out = b.map::<5, _>(py, "generalized_force", |b, i| {
         let f = b.vector(i);
         offshore_crane_core::state::check_finite("force", f.as_slice())?;
         Ok(eom(&p, b, i)?.generalized_force(&f).into())

@@ -78,6 +78,17 @@ impl OwnedDisturbances {
         OwnedDisturbances { ship, force }
     }
 
+    /// The samples as arrays `(ship (n, 9), force (m, 3))`, one row for a constant.
+    pub(crate) fn arrays<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let ship = flatten(self.ship.iter().map(ShipMotion::to_array));
+        let force = flatten(self.force.iter().map(|f| [f.x, f.y, f.z]));
+        let shape = |n: usize, k: usize| if n == 1 { vec![k] } else { vec![n, k] };
+        Ok((
+            array(py, ship, &shape(self.ship.len(), 9))?,
+            array(py, force, &shape(self.force.len(), 3))?,
+        ))
+    }
+
     pub(crate) fn view(&self) -> Disturbances<'_> {
         fn signal<T: Copy + Default>(v: &[T]) -> Signal<'_, T> {
             match v {

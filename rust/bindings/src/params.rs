@@ -90,6 +90,17 @@ impl PyCraneParams {
         Ok(d)
     }
 
+    /// Equal parameters hash equally (the values' bits; -0.0 cannot occur, all are > 0).
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let p = &self.inner;
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for v in [p.trolley_mass(), p.payload_mass(), p.height(), p.gravity()] {
+            v.to_bits().hash(&mut h);
+        }
+        h.finish()
+    }
+
     fn __getnewargs__(&self) -> (f64, f64, f64, f64) {
         let p = &self.inner;
         (p.trolley_mass(), p.payload_mass(), p.height(), p.gravity())

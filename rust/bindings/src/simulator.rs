@@ -44,11 +44,20 @@ impl PySimulator {
     fn new(
         params: &PyCraneParams,
         dt: f64,
-        steps: usize,
+        steps: i64,
         ship: Option<FloatArray<'_>>,
         payload_force: Option<FloatArray<'_>>,
         t0: f64,
     ) -> PyResult<Self> {
+        let steps = match usize::try_from(steps) {
+            Ok(n) if n >= 1 && n as u64 <= crate::run::MAX_STEPS => n,
+            _ => {
+                return Err(invalid(format!(
+                    "steps = {steps} is not allowed: must be an integer from 1 to 2^36 = {}",
+                    crate::run::MAX_STEPS
+                )))
+            }
+        };
         check_step(dt).map_err(|e| to_py(e, ""))?;
         if !t0.is_finite() {
             return Err(invalid(format!("t0 = {t0:?} is not allowed: must be finite")));
@@ -70,6 +79,44 @@ impl PySimulator {
             state: State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]),
             disturbances,
         })
+    }
+
+    /// Pickling: the constructor's arguments, then the step and state reached.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let me = slf.borrow();
+        let (ship, force) = me.disturbances.arrays(py)?;
+        let args = (
+            Py::new(py, PyCraneParams { inner: me.params })?,
+            me.dt,
+            me.steps,
+            ship,
+            force,
+            me.t0,
+        )
+            .into_pyobject(py)?
+            .into_any();
+        let state = (me.step, me.state.q_array().to_vec(), me.state.qd_array().to_vec())
+            .into_pyobject(py)?
+            .into_any();
+        Ok((slf.get_type().into_any(), args, state))
+    }
+
+    /// Restores the step and state of a pickled simulator.
+    fn __setstate__(&mut self, state: (usize, [f64; 5], [f64; 5])) -> PyResult<()> {
+        let (step, q, qd) = state;
+        if step > self.steps {
+            return Err(invalid(format!(
+                "step = {step} is beyond the simulator's {} steps",
+                self.steps
+            )));
+        }
+        self.step = step;
+        self.state = State::new(q, qd);
+        Ok(())
     }
 
     /// Puts the crane at q0, qd0 at the start time.
@@ -107,7 +154,7 @@ impl PySimulator {
         let mut view = self.disturbances.view();
         let state = self.state;
         let diverged = |e: offshore_crane_core::Error| {
-            to_py(e.diverged_at(k, time, state.q_array(), state.qd_array()), "")
+            crate::errors::to_py_with_state(py, e.diverged_at(k, time, state.q_array(), state.qd_array()), "")
         };
         let (t0, dt) = (self.t0, self.dt);
         let mut at = |i: usize| {

@@ -159,7 +159,7 @@ impl fmt::Display for Error {
             ),
             Error::NonFiniteResult { name } => write!(
                 f,
-                "{name} came out NaN or infinite from finite inputs (the state is too close to a singularity)"
+                "{name} came out NaN or infinite from finite inputs (inputs too large for double precision, or a state too close to a singularity)"
             ),
             Error::LengthMismatch {
                 name,

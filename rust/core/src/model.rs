@@ -35,8 +35,14 @@ use nalgebra::{Matrix3, SMatrix, Vector2, Vector3};
 /// A 5x5 matrix over the generalized coordinates.
 pub type Matrix5 = SMatrix<f64, 5, 5>;
 
-/// |cos(theta)| below this is treated as theta = +-pi/2, where M22 loses rank.
+/// cos(theta) below this is treated as |theta| at pi/2 or beyond, where M22 loses rank.
 pub const MIN_COS_THETA: f64 = 1e-6;
+
+/// The shortest rope the model accepts, m. At l = 0 it is singular (M44 = m_p l^2 cos^2
+/// theta and M55 = m_p l^2 vanish); well before, l^2 underflows (at l = 1e-300, M55 is 0 in
+/// double precision): a micrometre keeps M positive definite with 60 orders of magnitude to
+/// spare and is no limit for a crane.
+pub const MIN_ROPE_LENGTH: f64 = 1e-6;
 
 /// The quantities of eq. (10): `Mbar(q) qdd_a + hbar(q, qd, t) = u` once the sway
 /// accelerations are eliminated with eq. (9) (external payload forces excluded: a controller
@@ -113,14 +119,15 @@ fn solve_spd3(m: &Matrix3<f64>, rhs: &Vector3<f64>) -> Result<Vector3<f64>, Erro
 /// at pi/2, where `cos_theta` vanishes.
 #[inline]
 fn check_configuration(l: f64, theta: f64, cos_theta: f64) -> Result<(), Error> {
-    if l.is_nan() || l <= 0.0 {
+    if l.is_nan() || l < MIN_ROPE_LENGTH {
         return Err(Error::SingularState {
             name: "rope length l",
             value: l,
-            allowed: "must be > 0 m",
+            allowed: "must be > 0 m (at least 1e-6 m: the model is singular at l = 0)",
         });
     }
-    if cos_theta.is_nan() || cos_theta.abs() < MIN_COS_THETA {
+    // cos(theta) > 0 is |theta| < pi/2 (modulo 2 pi, which sin and cos cannot tell apart).
+    if cos_theta.is_nan() || cos_theta < MIN_COS_THETA {
         return Err(Error::SingularState {
             name: "longitudinal sway theta",
             value: theta,
