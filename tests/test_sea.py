@@ -250,12 +250,12 @@ def _rows(n, start=0.0, step=0.1):
         ("", "the file is empty"),
         ("time,heave\n" + "0,1\n" * 20, "no column 'roll'"),
         (HEADER + _rows(3), "3 samples; at least 10 are needed"),
-        (HEADER + _rows(8) + "0.8,0.1,0.2\n" + _rows(5, 0.9), r"row 10: 3 fields but the header has 4"),
-        (HEADER + _rows(8) + "0.8,nan,0.2,0.3\n" + _rows(5, 0.9), r"row 10, column 'heave': 'nan' is not finite"),
-        (HEADER + _rows(8) + "0.8,0.1,-9999,0.3\n" + _rows(5, 0.9), r"row 10, column 'roll': -9999 is a missing-data sentinel"),
-        (HEADER + _rows(8) + "0.7,0.1,0.2,0.3\n" + _rows(5, 0.9), r"row 10, column 'time': time 0.7 s does not come after 0.7 s"),
-        (HEADER + _rows(8) + _rows(5, 5.0), r"rows 9-10, column 'time': a gap of 4.3 s"),
-        (HEADER + _rows(8) + "0.8,0.1,abc,0.3\n" + _rows(5, 0.9), r"row 10, column 'roll': 'abc' is not a number"),
+        (HEADER + _rows(8) + "0.8,0.1,0.2\n" + _rows(5, 0.9), r"line 10: 3 fields but the header has 4"),
+        (HEADER + _rows(8) + "0.8,nan,0.2,0.3\n" + _rows(5, 0.9), r"line 10, column 'heave': 'nan' is not finite"),
+        (HEADER + _rows(8) + "0.8,0.1,-9999,0.3\n" + _rows(5, 0.9), r"line 10, column 'roll': -9999 is a missing-data sentinel"),
+        (HEADER + _rows(8) + "0.7,0.1,0.2,0.3\n" + _rows(5, 0.9), r"line 10, column 'time': time 0.7 s does not come after 0.7 s"),
+        (HEADER + _rows(8) + _rows(5, 5.0), r"lines 9-10, column 'time': a gap of 4.3 s"),
+        (HEADER + _rows(8) + "0.8,0.1,abc,0.3\n" + _rows(5, 0.9), r"line 10, column 'roll': 'abc' is not a number"),
     ],
 )
 def test_each_kind_of_bad_file_gives_its_named_error(tmp_path, content, pattern):
@@ -263,6 +263,109 @@ def test_each_kind_of_bad_file_gives_its_named_error(tmp_path, content, pattern)
     path.write_text(content)
     with pytest.raises(sea.MotionFileError, match=pattern):
         sea.read_ship_motion_csv(path)
+
+
+def test_times_that_equal_a_sentinel_are_times(tmp_path):
+    # 9999 s, -999 s and -9999 s are times like any other: the sentinels mark missing motion.
+    for start in (9990.0, -1004.0, -10004.0):
+        path = tmp_path / "long.csv"
+        path.write_text(HEADER + _rows(200, start, 0.1))
+        rec = sea.read_ship_motion_csv(path)
+        assert rec.start_time == pytest.approx(start)
+
+
+def test_sentinels_can_be_set_or_switched_off(tmp_path):
+    path = tmp_path / "motion.csv"
+    path.write_text(HEADER + _rows(8) + "0.8,-9999,0.2,0.3\n" + _rows(5, 0.9))
+    with pytest.raises(sea.MotionFileError, match=r"line 10, column 'heave': -9999 is a missing-data sentinel"):
+        sea.read_ship_motion_csv(path)
+    assert sea.read_ship_motion_csv(path, sentinels=()).duration == pytest.approx(1.3)
+    with pytest.raises(sea.MotionFileError, match=r"line 2, column 'roll': 0.2 is a missing-data sentinel \(sentinels: 0.2\)"):
+        sea.read_ship_motion_csv(path, sentinels=[0.2])
+    for bad in ("-9999", [float("nan")], ["x"], 5):
+        with pytest.raises(oc.InvalidInputError, match="sentinels = .* must be a list of finite numbers"):
+            sea.read_ship_motion_csv(path, sentinels=bad)
+
+
+def test_errors_give_the_file_line_after_blank_lines(tmp_path):
+    # Blank lines (and lines of empty fields) are skipped but still counted: the NaN is on
+    # line 35 of the file.
+    rows = _rows(30).splitlines(keepends=True)
+    content = ("\n" + HEADER + "\n\n" + "".join(rows[:10]) + ",,,\n" + "".join(rows[10:20]) + "\n" + "".join(rows[20:28])
+               + "2.75,nan,0.2,0.3\n" + "".join(rows[28:]))
+    assert content.splitlines()[34] == "2.75,nan,0.2,0.3"
+    path = tmp_path / "blank.csv"
+    path.write_text(content)
+    with pytest.raises(sea.MotionFileError, match=r"line 35, column 'heave': 'nan' is not finite"):
+        sea.read_ship_motion_csv(path)
+    path.write_text(content.replace("2.75,nan", "2.65,0.1"))
+    with pytest.raises(sea.MotionFileError, match=r"line 35, column 'time': time 2.65 s does not come after 2.7 s \(line 34\)"):
+        sea.read_ship_motion_csv(path)
+    with pytest.raises(sea.MotionFileError, match=r"line 2: no column 'roll'"):
+        path.write_text("\ntime,heave\n" + "0,1\n" * 20)
+        sea.read_ship_motion_csv(path)
+
+
+def test_a_file_that_is_not_utf8_is_named(tmp_path):
+    path = tmp_path / "latin1.csv"
+    path.write_bytes((HEADER + _rows(12)).encode() + "13.0,0.1,0.2,0.3 \u00b0\n".encode("latin-1"))
+    with pytest.raises(sea.MotionFileError, match=r"latin1.csv, line 14: not UTF-8 text \(byte 0xb0 at byte offset \d+\)"):
+        sea.read_ship_motion_csv(path)
+
+
+def test_a_column_read_twice_is_refused(tmp_path):
+    path = tmp_path / "dup.csv"
+    path.write_text("time,heave,roll,pitch,roll\n" + "".join(f"{i / 10},0.1,0.2,0.3,0.4\n" for i in range(20)))
+    with pytest.raises(sea.MotionFileError, match=r"line 1: the column 'roll' \(for roll\) appears 2 times \(fields 3, 5\)"):
+        sea.read_ship_motion_csv(path)
+    # A repeated column that is not read is no ambiguity.
+    path.write_text("time,heave,roll,pitch,note,note\n" + "".join(f"{i / 10},0.1,0.2,0.3,a,b\n" for i in range(20)))
+    assert sea.read_ship_motion_csv(path).duration == pytest.approx(1.9)
+    with pytest.raises(oc.InvalidInputError, match="heave and roll both name the column 'heave'"):
+        sea.read_ship_motion_csv(path, roll="heave")
+
+
+@pytest.mark.parametrize(
+    "unit, value, ok",
+    [("deg", "90", True), ("deg", "-90", True), ("deg", "105", False), ("deg", "-90.5", False), ("rad", "1.57", True), ("rad", "1.6", False)],
+)
+def test_roll_and_pitch_beyond_90_degrees_are_refused(tmp_path, unit, value, ok):
+    for column in ("roll", "pitch"):
+        path = tmp_path / "angles.csv"
+        cells = {"roll": "0.01", "pitch": "0.01"}
+        cells[column] = value
+        path.write_text(HEADER + _rows(8) + f"0.8,0.1,{cells['roll']},{cells['pitch']}\n" + _rows(5, 0.9))
+        if ok:
+            sea.read_ship_motion_csv(path, angle_unit=unit)
+        else:
+            with pytest.raises(sea.MotionFileError, match=rf"line 10, column '{column}': {value} {unit} is beyond \+-90 degrees: "
+                               rf"{column} must lie within \+-{'90' if unit == 'deg' else '1.570796327'} {unit}"):
+                sea.read_ship_motion_csv(path, angle_unit=unit)
+
+
+@pytest.mark.parametrize("lam", [1e-3, 6.4e-3, 10.0])
+def test_the_linear_time_smoothing_spline_is_scipys(lam):
+    # Reinsch's algorithm against scipy's make_smoothing_spline on irregular samples. The
+    # largest relative difference measured over these cases is 5e-12 (at lam = 10): rounding
+    # in two different solves. The bound is 20 times that.
+    from scipy.interpolate import make_smoothing_spline
+
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.05, 0.15, 400))
+    y = np.sin(t) + 0.3 * np.sin(7 * t) + rng.normal(0, 0.05, t.size)
+    ours, theirs = sea.measured.smoothing_spline(t, y, lam), make_smoothing_spline(t, y, lam=lam)
+    x = np.linspace(t[0], t[-1], 3001)
+    for nu in range(3):
+        expected = theirs.derivative(nu)(x) if nu else theirs(x)
+        assert np.abs(ours(x, nu) - expected).max() < 1e-10 * np.abs(expected).max(), nu
+
+
+def test_sampling_a_record_at_times_that_are_not_finite_is_refused():
+    rec = sea.read_ship_motion_csv(sea.EXAMPLE_FILE, heave="heave_cm", roll="roll_deg", pitch="pitch_deg")
+    with pytest.raises(oc.InvalidInputError, match="not finite: times must be finite"):
+        rec.sample([1.0, float("nan")])
+    with pytest.raises(oc.InvalidInputError, match="must be numbers"):
+        rec.sample(["a"])
 
 
 def test_missing_file_and_bad_options():
