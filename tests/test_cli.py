@@ -81,11 +81,11 @@ def test_simulate_exits_2_when_a_run_stops_early(tmp_path):
     [
         ("speed = 3\n" + MINIMAL, r"unknown key 'speed'; allowed here: control_mode, control_period"),
         (MINIMAL.replace("duration = 2.0", 'duration = "long"'), r"duration = 'long': must be a finite number in s"),
-        (MINIMAL.replace("dt = 0.002", "dt = -0.002"), r"dt = -0.002: must be > 0 s"),
+        (MINIMAL.replace("dt = 0.002", "dt = -0.002"), r"dt = -0.002: must be >= 1e-06 and <= 1 s"),
         ("control_period = 0.003\n" + MINIMAL, r"control_period = 0.003 s is not allowed: must be a whole multiple of dt = 0.002 s"),
         (MINIMAL + '\n[ship]\nkind = "measured"\nfile = "nowhere.csv"\n', r"ship.file = '.*nowhere.csv': the file does not exist"),
         (MINIMAL + "\n[plant]\npayload_mass = -1.0\n", r"plant.payload_mass = -1.0: must be > 0 kg"),
-        (MINIMAL + "\n[move]\nstart = [0, 0]\n", r"move.start = \[0, 0\]: must be a list of 3 finite numbers in m"),
+        (MINIMAL + "\n[move]\nstart = [0, 0]\n", r"move.start = \[0, 0\]: must be a list of 3 finite numbers \[x, y, l\] in m with the rope length l > 0"),
         (MINIMAL + '\n[move]\nshaper = "zvx"\n', r"move.shaper = 'zvx': must be one of 'none', 'zv'"),
         (MINIMAL.replace('kind = "tp-smc"', 'kind = "lqr"'), r"run\[0\].controller.kind = 'lqr': must be one of"),
         (MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", k3 = 1.0 }'), r"unknown key 'run\[0\].controller.k3'"),
@@ -95,6 +95,28 @@ def test_simulate_exits_2_when_a_run_stops_early(tmp_path):
         (MINIMAL + '\n[ship]\nkind = "sea-state"\ncode = 9\n', r"ship.code = 9: must be an integer from 1 to 6"),
         (MINIMAL + '\n[[payload_force]]\nkind = "impact"\ntime = 1.0\nduration = 0.0\nforce = [1, 0, 0]\n', r"payload_force\[0\].duration = 0.0: must be > 0 s"),
         (MINIMAL + MINIMAL[MINIMAL.index("[[run]]"):], r"run\[1\].label = 'TP-SMC': labels must be unique"),
+        # Values that used to fail only when run, or with a traceback (issue 13, item 7).
+        (MINIMAL + "\n[move]\nduration = 1e-300\n",
+         r"run\[0\]: move.duration = 1e-300 s is not allowed: must be at least one step dt = 0.002 s .*\(run 'TP-SMC'\)"),
+        (MINIMAL.replace("dt = 0.002", "dt = 1e-300"), r"dt = 1e-300: must be >= 1e-06 and <= 1 s"),
+        (MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", lambda = [-1.8, 1.8, 0.8] }'),
+         r"run\[0\].controller.lambda = \[-1.8, 1.8, 0.8\]: must be a list of 3 finite numbers in 1/s, each > 0 \(run 'TP-SMC'\)"),
+        (MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-pd", kp = [-1e5, 1e5, 2e7] }'),
+         r"run\[0\].controller.kp = \[-100000.0, 100000.0, 20000000.0\]: must be a list of 3 finite numbers in N/m, each >= 0"),
+        (MINIMAL + "\n[move]\nstart = [0, 0, 0]\n", r"move.start = \[0, 0, 0\]: .* with the rope length l > 0"),
+        ('control_mode = "continuous"\ncontrol_period = 0.004\n' + MINIMAL,
+         r"run\[0\]: control_period = 0.004 s is not allowed with control_mode = 'continuous' .*: remove one of them \(run 'TP-SMC'\)"),
+        ("control_period = 0.004\n" + MINIMAL.replace('kind = "tp-smc"', 'kind = "open-loop"'),
+         r"run\[0\]: control_period = 0.004 is not allowed for an open-loop run"),
+        (MINIMAL.replace('label = "TP-SMC"', 'label = "TP-SMC"\ninitial_sway = [2.0, 0.0]'),
+         r"run\[0\].initial_sway = \[2.0, 0.0\]: must be a list of 2 finite angles \[delta, theta\] in rad, each strictly between"),
+        ('figure = "../escaped_fig"\n' + MINIMAL, r"figure = '../escaped_fig': must be a plain file name"),
+        ('ship_figure = "/tmp/x"\n' + MINIMAL, r"ship_figure = '/tmp/x': must be a plain file name"),
+        (MINIMAL + "\n[ship]\nkind = [1]\n", r"ship.kind = \[1\]: must be one of 'none'"),
+        (MINIMAL.replace('kind = "tp-smc"', "kind = [1]"), r"run\[0\].controller.kind = \[1\]: must be one of"),
+        (MINIMAL + "\n[[payload_force]]\nkind = {a = 1}\n", r"payload_force\[0\].kind = \{'a': 1\}: must be one of"),
+        (MINIMAL.replace('label = "TP-SMC"', 'label = ""'), r"run\[0\].label = '': must be a non-empty string"),
+        (MINIMAL.replace("dt = 0.002", "dt = 0.75"), r"run\[0\]: duration = 2.0 s is not a whole number of steps dt = 0.75 s"),
     ],
 )
 def test_each_kind_of_bad_file_gives_its_message(tmp_path, content, pattern):
@@ -111,6 +133,86 @@ def test_all_problems_are_reported_at_once(tmp_path):
     with pytest.raises(ScenarioError) as info:
         load_scenario(path)
     assert len(info.value.problems) == 3
+
+
+def test_every_problem_names_the_file_key_value_and_run_at_once(tmp_path):
+    # Item 7 of issue 13: four problems that used to pass loading, each on its own line.
+    path = tmp_path / "bad.toml"
+    path.write_text(
+        'control_mode = "continuous"\ncontrol_period = 0.004\n'
+        + MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", lambda = [1.8, -1.8, 0.8] }')
+        + '\n[[run]]\nlabel = "PD"\ncontroller = { kind = "tp-pd", kp = [1e5, -1e5, 2e7] }\n'
+        + "\n[move]\nstart = [0, 0, 0]\n"
+    )
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    problems = info.value.problems
+    expected = [
+        "run[0].controller.lambda = [1.8, -1.8, 0.8]",
+        "run[1].controller.kp = [100000.0, -100000.0, 20000000.0]",
+        "move.start = [0, 0, 0]",
+        "run[0]: control_period = 0.004 s is not allowed with control_mode = 'continuous'",
+    ]
+    for text in expected:
+        assert sum(text in p for p in problems) == 1, (text, problems)
+    assert any("(run 'PD')" in p for p in problems) and any("(run 'TP-SMC')" in p for p in problems)
+    assert all(line.startswith(f"  {path}: ") for line in str(info.value).splitlines()[1:])
+
+
+def test_the_loader_reports_what_the_scenario_refuses_with_the_file_and_the_run(tmp_path, monkeypatch):
+    # Scenario validates its own settings (duration, dt, steps, control) when built and raises
+    # InvalidInputError: the loader must turn that into a problem naming the file and the run.
+    import dataclasses
+
+    from offshore_crane import config
+
+    @dataclasses.dataclass(frozen=True)
+    class Refusing(config.Scenario):
+        def __post_init__(self):
+            if self.duration > 100:
+                raise oc.InvalidInputError(f"duration = {self.duration!r} s is too long (test)")
+
+    monkeypatch.setattr(config, "Scenario", Refusing)
+    path = tmp_path / "long.toml"
+    path.write_text(MINIMAL.replace("duration = 2.0", "duration = 1e12").replace("dt = 0.002", "dt = 0.001"))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert info.value.problems == ["run[0]: duration = 1000000000000.0 s is too long (test) (run 'TP-SMC')"]
+    assert f"{path}: run[0]: duration = 1000000000000.0 s is too long" in str(info.value)
+
+
+def test_a_measured_record_too_short_for_the_run_is_found_while_loading(tmp_path):
+    from offshore_crane import sea
+
+    (tmp_path / "motion.csv").write_text(sea.EXAMPLE_FILE.read_text())
+    path = tmp_path / "measured.toml"
+    path.write_text(MINIMAL.replace("duration = 2.0", "duration = 118.0") + """
+[ship]
+kind = "measured"
+file = "motion.csv"
+heave = "heave_cm"
+roll = "roll_deg"
+pitch = "pitch_deg"
+start_time = 5.0
+""")
+    with pytest.raises(ScenarioError, match=r"run\[0\]: the measured record .* covers 0 to 120 s; asked for 5 to 123 s \(run 'TP-SMC'\)"):
+        load_scenario(path)
+
+
+def test_sentinels_and_smoothing_of_a_measured_record_are_set_in_the_file(tmp_path):
+    rows = "".join(f"{9990 + 0.1 * i:.1f},{-999.0 if i == 50 else 0.1},0.2,0.3\n" for i in range(200))
+    (tmp_path / "motion.csv").write_text("time,heave,roll,pitch\n" + rows)
+    path = tmp_path / "measured.toml"
+    base = MINIMAL + '\n[ship]\nkind = "measured"\nfile = "motion.csv"\n'
+    path.write_text(base)
+    with pytest.raises(ScenarioError, match=r"line 52, column 'heave': -999.0 is a missing-data sentinel"):
+        load_scenario(path)
+    path.write_text(base + "sentinels = [-9999.0]\nsmoothing = 0.01\nmin_samples = 100\n")
+    assert load_scenario(path).runs
+    path.write_text(base + 'sentinels = "none"\nsmoothing = -1\nmin_samples = 2\n')
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert [p.split(":")[0] for p in info.value.problems] == ["ship.sentinels = 'none'", "ship.smoothing = -1", "ship.min_samples = 2"]
 
 
 def test_missing_scenario_file_is_reported_by_the_cli(tmp_path, capsys):

@@ -24,12 +24,15 @@ experiments; ``docs/scenarios.md`` describes every key. A short one::
 from __future__ import annotations
 
 import math
+import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Optional, Union
 
-from . import forces, sea
+import numpy as np
+
+from . import _core, forces, sea
 from ._core import CraneParams, InvalidInputError
 from .control import ASMC, TPPD, TPSMC, OpenLoop
 from .simulate import CONTROL_MODES, Scenario
@@ -82,10 +85,9 @@ def _number(lo: Optional[float] = None, hi: Optional[float] = None, *, strict_lo
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise _Bad(f"must be a finite number{(' in ' + unit) if unit else ''}")
         v = float(v)
-        if lo is not None and (v < lo or (strict_lo and v == lo)):
-            raise _Bad(f"must be {'>' if strict_lo else '>='} {lo:g}{(' ' + unit) if unit else ''}")
-        if hi is not None and v > hi:
-            raise _Bad(f"must be <= {hi:g}{(' ' + unit) if unit else ''}")
+        if (lo is not None and (v < lo or (strict_lo and v == lo))) or (hi is not None and v > hi):
+            parts = ([f"{'>' if strict_lo else '>='} {lo:g}"] if lo is not None else []) + ([f"<= {hi:g}"] if hi is not None else [])
+            raise _Bad(f"must be {' and '.join(parts)}{(' ' + unit) if unit else ''}")
         return v
 
     return check
@@ -119,13 +121,77 @@ def _boolean(v: Any) -> bool:
     return v
 
 
-def _numbers(n: int, unit: str = "") -> Callable:
+def _numbers(n: int, unit: str = "", lo: Optional[float] = None, strict_lo: bool = False, what: str = "") -> Callable:
+    """A list of n finite numbers, each >= lo (> lo if strict_lo)."""
+    bound = "" if lo is None else f", each {'>' if strict_lo else '>='} {lo:g}"
+    text = f"must be a list of {n} finite numbers{(' ' + what) if what else ''}{(' in ' + unit) if unit else ''}{bound}"
+
     def check(v: Any) -> tuple[float, ...]:
         if not isinstance(v, list) or len(v) != n or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v):
-            raise _Bad(f"must be a list of {n} finite numbers{(' in ' + unit) if unit else ''}")
+            raise _Bad(text)
+        if lo is not None and any(x < lo or (strict_lo and x == lo) for x in v):
+            raise _Bad(text)
         return tuple(float(x) for x in v)
 
     return check
+
+
+def _position(v: Any) -> tuple[float, ...]:
+    """``[x, y, l]`` in m with a rope length l > 0."""
+    text = "must be a list of 3 finite numbers [x, y, l] in m with the rope length l > 0"
+    values = _numbers(3, "m")
+    try:
+        out = values(v)
+    except _Bad:
+        raise _Bad(text) from None
+    if not out[2] > 0:
+        raise _Bad(text)
+    return out
+
+
+def _sway(v: Any) -> tuple[float, ...]:
+    """``[delta, theta]`` in rad, each inside (-pi/2, pi/2), where the model is defined."""
+    text = "must be a list of 2 finite angles [delta, theta] in rad, each strictly between -pi/2 and pi/2"
+    try:
+        out = _numbers(2, "rad")(v)
+    except _Bad:
+        raise _Bad(text) from None
+    if any(abs(a) >= math.pi / 2 for a in out):
+        raise _Bad(text)
+    return out
+
+
+_FILE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
+
+
+def _file_name(v: Any) -> str:
+    """A plain file name (no folder), so that an output stays inside the output folder."""
+    if not isinstance(v, str) or not _FILE_NAME.fullmatch(v) or ".." in v:
+        raise _Bad(
+            "must be a plain file name: 1 to 100 letters, digits, '_', '-' or '.', not starting with '.' or '-', "
+            "without '..' or a folder ('/', '\\')"
+        )
+    return v
+
+
+def _label(v: Any) -> str:
+    if not isinstance(v, str) or not v.strip():
+        raise _Bad("must be a non-empty string")
+    return v
+
+
+def _smoothing(v: Any) -> Union[float, str]:
+    if v == "gcv" and isinstance(v, str):
+        return v
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        raise _Bad("must be a finite number > 0 (lam, s^3) or \"gcv\"")
+    return float(v)
+
+
+def _sentinels(v: Any) -> tuple[float, ...]:
+    if not isinstance(v, list) or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v):
+        raise _Bad("must be a list of finite numbers ([] for none)")
+    return tuple(float(x) for x in v)
 
 
 def _booleans(n: int) -> Callable:
@@ -143,11 +209,17 @@ PLANT_KEYS = {
     "height": _number(0, strict_lo=True, unit="m"),
     "gravity": _number(0, strict_lo=True, unit="m/s^2"),
 }
+MIN_DT = 1e-6
+"""The smallest RK4 step a scenario file may ask for, s (a microsecond: a million steps per
+simulated second)."""
+MAX_MOVE_DURATION = 86400.0
+"""The longest transport time (and the largest move start time) a file may give, s: a day."""
+
 MOVE_KEYS = {
-    "start": _numbers(3, "m"),
-    "target": _numbers(3, "m"),
-    "duration": _number(0, strict_lo=True, unit="s"),
-    "start_time": _number(unit="s"),
+    "start": _position,
+    "target": _position,
+    "duration": _number(0, MAX_MOVE_DURATION, strict_lo=True, unit="s"),
+    "start_time": _number(-MAX_MOVE_DURATION, MAX_MOVE_DURATION, unit="s"),
     "shaper": _text(SHAPERS + ("scheduled-zv", "scheduled-zvd", "scheduled-zvdd")),
     "frequency_from": _text(FREQUENCY_CHOICES),
     "damping_ratio": _number(0, 0.99),
@@ -156,39 +228,39 @@ MOVE_KEYS = {
 }
 COMMON_KEYS = {
     "duration": _number(0, strict_lo=True, unit="s"),
-    "dt": _number(0, 1.0, strict_lo=True, unit="s"),
+    "dt": _number(MIN_DT, 1.0, unit="s"),
     "control_period": _number(0, strict_lo=True, unit="s"),
     "control_mode": _text(CONTROL_MODES),
     "motion_reference_unit": _boolean,
-    "initial_sway": _numbers(2, "rad"),
+    "initial_sway": _sway,
 }
 TOP_KEYS = {
     "title": _text(),
     "description": _text(),
-    "figure": _text(),
-    "ship_figure": _text(),
+    "figure": _file_name,
+    "ship_figure": _file_name,
     "ship_title": _text(),
     **COMMON_KEYS,
 }
 TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper")
 SMC_GAINS = {
-    "lambda": _numbers(3, "1/s"),
+    "lambda": _numbers(3, "1/s", 0, strict_lo=True),
     "k1": _number(),
     "k2": _number(),
     "boundary_layer": _number(0, strict_lo=True, unit="m/s"),
 }
 CONTROLLER_KEYS = {
-    "tp-smc": {**SMC_GAINS, "switching_gain": _numbers(3, "N")},
+    "tp-smc": {**SMC_GAINS, "switching_gain": _numbers(3, "N", 0, strict_lo=True)},
     "asmc": {
         **SMC_GAINS,
-        "gamma": _numbers(3),
+        "gamma": _numbers(3, "N/m", 0, strict_lo=True),
         "band": _number(0, strict_lo=True, unit="m/s"),
-        "alpha": _numbers(3, "N"),
+        "alpha": _numbers(3, "N", 0),
         "filter_time_constant": _number(0, strict_lo=True, unit="s"),
         "relaxation_time": _number(0, strict_lo=True, unit="s"),
-        "initial_gain": _numbers(3, "N"),
+        "initial_gain": _numbers(3, "N", 0, strict_lo=True),
     },
-    "tp-pd": {"kp": _numbers(3, "N/m"), "kd": _numbers(3, "N s/m"), "ku1": _number(unit="N/rad"), "ku2": _number(unit="N/rad")},
+    "tp-pd": {"kp": _numbers(3, "N/m", 0), "kd": _numbers(3, "N s/m", 0), "ku1": _number(unit="N/rad"), "ku2": _number(unit="N/rad")},
     "tp-pd-paper": {},
     "open-loop": {},
 }
@@ -227,6 +299,9 @@ SHIP_KEYS = {
         "max_gap": _number(0, strict_lo=True, unit="s"),
         "cutoff_frequency": _number(0, strict_lo=True, unit="Hz"),
         "start_time": _number(0, unit="s"),
+        "sentinels": _sentinels,
+        "min_samples": _integer(5),
+        "smoothing": _smoothing,
     },
 }
 VESSEL_KEYS = {
@@ -246,7 +321,7 @@ FORCE_KEYS = {
         "seed": _integer(0),
     },
 }
-RUN_KEYS = {"label": _text(), "controller": None, "plant": None, "move": None, **COMMON_KEYS}
+RUN_KEYS = {"label": _label, "controller": None, "plant": None, "move": None, **COMMON_KEYS}
 PAPER_METRICS = ("rmse_x", "rmse_y", "max_lateral_sway", "max_longitudinal_sway", "max_fx", "max_fy", "max_fl")
 
 
@@ -282,12 +357,15 @@ class _Reader:
         return out
 
     def build(self, where: str, make: Callable[[], Any]) -> Any:
-        """Calls a constructor and turns its InvalidInputError into a problem at ``where``."""
+        """Calls a constructor (or a check) and turns its InvalidInputError into a problem at
+        ``where``; an arithmetic failure or a lack of memory is one too, named by its kind."""
         try:
             return make()
         except InvalidInputError as e:
             self.problems.append(f"{where}: {e}")
-            return None
+        except (ArithmeticError, MemoryError) as e:
+            self.problems.append(f"{where}: the values cannot be used ({type(e).__name__}: {e})")
+        return None
 
 
 def _plant(r: _Reader, where: str, table: Any, base: CraneParams) -> CraneParams:
@@ -302,12 +380,13 @@ def _ship(r: _Reader, table: Any, folder: Path, gravity: float) -> Any:
         r.problems.append("[ship] must be a table")
         return None
     kind = table.get("kind", "none")
-    if kind not in SHIP_KEYS:
+    if not isinstance(kind, str) or kind not in SHIP_KEYS:
         r.problems.append(f"ship.kind = {kind!r}: must be one of {', '.join(repr(k) for k in SHIP_KEYS)}")
         return None
+    before = len(r.problems)
     values = r.fields("ship", {k: v for k, v in table.items() if k != "kind"}, SHIP_KEYS[kind])
-    if kind == "none":
-        return None
+    if kind == "none" or len(r.problems) > before:
+        return None  # a ship built from the rest of its keys would only add problems that follow from these
     if kind == "measured":
         if "file" not in values:
             r.problems.append("ship.file is required for kind = 'measured'")
@@ -380,7 +459,7 @@ def _forces(r: _Reader, tables: Any) -> Any:
     for i, table in enumerate(tables):
         where = f"payload_force[{i}]"
         kind = table.get("kind") if isinstance(table, dict) else None
-        if kind not in FORCE_KEYS:
+        if not isinstance(kind, str) or kind not in FORCE_KEYS:
             r.problems.append(f"{where}.kind = {kind!r}: must be one of {', '.join(repr(k) for k in FORCE_KEYS)}")
             continue
         before = len(r.problems)
@@ -402,7 +481,7 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
         r.problems.append(f"{where} must be a table with a kind ({', '.join(CONTROLLER_KEYS)})")
         return None
     kind = table["kind"]
-    if kind not in CONTROLLER_KEYS:
+    if not isinstance(kind, str) or kind not in CONTROLLER_KEYS:
         r.problems.append(f"{where}.kind = {kind!r}: must be one of {', '.join(repr(k) for k in CONTROLLER_KEYS)}")
         return None
     schema = {**CONTROLLER_KEYS[kind], **({"model": None} if kind not in ("open-loop", "tp-pd", "tp-pd-paper") else {})}
@@ -430,6 +509,47 @@ def _paper_table(r: _Reader, table: Any) -> Optional[dict[str, dict[str, float]]
     for label, metrics in table.items():
         out[label] = r.fields(f"paper.{label}", metrics, {m: _number() for m in PAPER_METRICS})
     return out
+
+
+@dataclass(frozen=True)
+class _Shared:
+    """What the runs of a file share: top-level settings, plant, move, disturbances."""
+
+    top: dict[str, Any]
+    plant: CraneParams
+    move: dict[str, Any]
+    ship: Any
+    payload_force: Any
+
+
+def _run(r: _Reader, i: int, run: Any, shared: _Shared, labels: set[str]) -> tuple[Optional[str], Optional[Scenario]]:
+    """One [[run]]: its label (None if it has none) and its Scenario (None if it has problems)."""
+    where = f"run[{i}]"
+    values = r.fields(where, run, RUN_KEYS, required=("label", "controller"))
+    label = values.get("label")
+    if label in labels:
+        r.problems.append(f"{where}.label = {label!r}: labels must be unique")
+    if label is not None:
+        labels.add(label)
+    plant = _plant(r, f"{where}.plant", values["plant"], shared.plant) if "plant" in values else shared.plant
+    move_values = {**shared.move, **r.fields(f"{where}.move", values.get("move", {}), MOVE_KEYS)}
+    controller = _controller(r, f"{where}.controller", values.get("controller"), plant) if "controller" in values else None
+    settings = {k: v for k, v in {**shared.top, **values}.items() if k in COMMON_KEYS}
+    before = len(r.problems)
+    _check_settings(r, where, settings, move_values, controller)
+    move = r.build(f"{where}.move", lambda: Move(**move_values))
+    if controller is None or move is None or len(r.problems) > before:
+        return label, None
+    scenario = r.build(
+        where,
+        lambda: Scenario(
+            plant=plant, controller=controller, move=move, ship=shared.ship, payload_force=shared.payload_force,
+            name=label or "", **settings,
+        ),
+    )
+    if scenario is None or not r.build(where, lambda: _probe(scenario)):
+        return label, None
+    return label, scenario
 
 
 def load_scenario(path: Union[str, Path], overrides: Optional[dict[str, Any]] = None) -> Experiment:
@@ -462,29 +582,16 @@ def load_scenario(path: Union[str, Path], overrides: Optional[dict[str, Any]] = 
     if not isinstance(runs_raw, list) or not runs_raw:
         r.problems.append("at least one [[run]] is required")
         runs_raw = []
-    labels = set()
+    labels: set[str] = set()
+    shared = _Shared(top, plant, move_values, ship, payload_force)
     for i, run in enumerate(runs_raw):
-        where = f"run[{i}]"
-        values = r.fields(where, run, RUN_KEYS, required=("label", "controller"))
-        label = values.get("label", f"run {i}")
-        if label in labels:
-            r.problems.append(f"{where}.label = {label!r}: labels must be unique")
-        labels.add(label)
-        run_plant = _plant(r, f"{where}.plant", values["plant"], plant) if "plant" in values else plant
-        run_move = {**move_values, **r.fields(f"{where}.move", values.get("move", {}), MOVE_KEYS)}
-        controller = _controller(r, f"{where}.controller", values.get("controller"), run_plant) if "controller" in values else None
-        settings = {**top, **{k: v for k, v in values.items() if k in COMMON_KEYS}}
-        settings = {k: v for k, v in settings.items() if k in COMMON_KEYS}
-        move = r.build(f"{where}.move", lambda: Move(**run_move))
-        if controller is None or move is None:
-            continue
-        scenario = r.build(
-            where,
-            lambda: Scenario(plant=run_plant, controller=controller, move=move, ship=ship, payload_force=payload_force, name=label, **settings),
-        )
+        first_problem = len(r.problems)
+        label, scenario = _run(r, i, run, shared, labels)
         if scenario is not None:
-            _check_timing(r, where, scenario)
             runs.append((label, scenario))
+        if label is not None:
+            # Name the run in each of its problems by its label as well as its place.
+            r.problems[first_problem:] = [f"{p} (run {label!r})" for p in r.problems[first_problem:]]
     if r.problems:
         raise ScenarioError(source, r.problems)
     return Experiment(
@@ -500,18 +607,65 @@ def load_scenario(path: Union[str, Path], overrides: Optional[dict[str, Any]] = 
     )
 
 
-def _check_timing(r: _Reader, where: str, s: Scenario) -> None:
-    """The step and controller period must fit: checked here so that a bad file is rejected
-    before anything runs."""
-    steps = s.duration / s.dt
-    if abs(steps - round(steps)) > 1e-6 * steps:
-        r.problems.append(f"{where}: duration = {s.duration!r} s is not a whole number of steps dt = {s.dt!r} s")
-    if s.control_period is not None:
-        ratio = s.control_period / s.dt
-        if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-            r.problems.append(
-                f"{where}: control_period = {s.control_period!r} s is not allowed: must be a whole multiple of dt = {s.dt!r} s"
-            )
+def _check_settings(r: _Reader, where: str, settings: dict[str, Any], move: dict[str, Any], controller: Any) -> None:
+    """The run's settings that only make sense together, checked before anything is built:
+    a whole number of steps, a controller period that is a whole multiple of the step and
+    only with sampled control, no controller settings for an open-loop run, a transport no
+    shorter than one step."""
+    duration = settings.get("duration", Scenario.duration)
+    dt = settings.get("dt", Scenario.dt)
+    period = settings.get("control_period")
+    mode = settings.get("control_mode", Scenario.control_mode)
+    steps = duration / dt
+    if not math.isfinite(steps):
+        r.problems.append(f"{where}: duration = {duration!r} s is too many steps of dt = {dt!r} s to count")
+    elif abs(steps - round(steps)) > 1e-6 * steps:
+        r.problems.append(f"{where}: duration = {duration!r} s is not a whole number of steps dt = {dt!r} s")
+    elif round(steps) < 1:
+        r.problems.append(f"{where}: duration = {duration!r} s is shorter than one step dt = {dt!r} s")
+    if isinstance(controller, OpenLoop):
+        for key in ("control_period", "control_mode"):
+            if key in settings:
+                r.problems.append(
+                    f"{where}: {key} = {settings[key]!r} is not allowed for an open-loop run (it has no controller): remove it"
+                )
+    elif mode == "continuous" and period is not None:
+        r.problems.append(
+            f"{where}: control_period = {period!r} s is not allowed with control_mode = 'continuous' (the law then runs "
+            "at every RK4 stage): remove one of them"
+        )
+    elif period is not None:
+        ratio = period / dt
+        if not math.isfinite(ratio) or round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            r.problems.append(f"{where}: control_period = {period!r} s is not allowed: must be a whole multiple of dt = {dt!r} s")
+    transport = move.get("duration", Move.duration)
+    if transport < dt:
+        r.problems.append(
+            f"{where}: move.duration = {transport!r} s is not allowed: must be at least one step dt = {dt!r} s "
+            "(a shorter transport is a jump the integrator does not resolve)"
+        )
+
+
+def _probe(s: Scenario) -> bool:
+    """Plans the move, samples it and the disturbances at the run's first, middle and last
+    times, and evaluates the controller once at the start: a value that cannot run is then
+    found while loading. Raises InvalidInputError; True if all is well."""
+    times = s.t0 + np.array([0.0, 0.5, 1.0]) * s.duration
+    reference = s.move.plan(s.plant.gravity).sample(times)
+    for name, v in (("position", reference.position), ("velocity", reference.velocity), ("acceleration", reference.acceleration)):
+        if not np.all(np.isfinite(v)):
+            raise InvalidInputError(f"the planned reference's {name} is not finite: the move's values are too extreme")
+    for name, source, width in (("ship", s.ship, 9), ("payload_force", s.payload_force, 3)):
+        if source is not None:
+            sampled = np.asarray(source.sample(times), dtype=float)
+            if sampled.shape != (3, width) or not np.all(np.isfinite(sampled)):
+                raise InvalidInputError(f"the {name} is not finite at the run's times: its values are too extreme")
+    c = s.controller
+    if hasattr(c, "spec"):
+        q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
+        rows = np.stack([reference.position[0], reference.velocity[0], reference.acceleration[0]])
+        _core.evaluate_controller(c.spec(), c.model or s.plant, float(s.t0), q0, np.zeros(5), rows, None)
+    return True
 
 
 def shipped_scenarios() -> list[Path]:
