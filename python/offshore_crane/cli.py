@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 import time
 from pathlib import Path
 from typing import Optional, Sequence
@@ -74,41 +75,94 @@ def swing(args: argparse.Namespace) -> int:
     return 0
 
 
-def reproduce(args: argparse.Namespace) -> int:
-    """Runs every experiment of the paper's section 4 and writes tables, figures and data."""
-    from .config import shipped_scenarios
-    from .reproduce import format_table, run_experiments, write_outputs
+def _run_and_write(paths: list[Path], overrides: Optional[dict], args: argparse.Namespace, plot: bool) -> list:
+    """Loads, checks the output folder, runs, prints the tables, writes; in that order, so that
+    a bad file or folder stops everything before anything runs."""
+    from .reproduce import MANIFEST, OutputFolder, format_table, load_experiments, output_names, run_loaded, write_outputs
 
-    started = time.perf_counter()
-    overrides = {"duration": 12.0, "dt": 0.002} if args.quick else None
-    results = run_experiments(shipped_scenarios(), overrides, threads=args.threads)
+    experiments = load_experiments(paths, overrides)
+    folder = OutputFolder(Path(args.out), output_names(experiments, plot), overwrite=args.overwrite)
+    results = run_loaded(experiments, threads=args.threads)
     for er in results:
         print()
         print(format_table(er))
-    written = write_outputs(results, Path(args.out), plot=not args.no_plots, rate=args.rate)
+    written = write_outputs(results, folder, plot=plot, rate=args.rate)
+    if folder.replaced:
+        print(f"\nreplaced {len(folder.replaced)} file(s) in {args.out}/: {_listing(folder.replaced)}")
+    if folder.removed:
+        print(f"removed {len(folder.removed)} file(s) of the earlier run that this run does not write: {_listing(folder.removed)}")
     print(f"\nwrote {len(written)} files to {args.out}/ (CSV per run in runs/, reproduction.mat, metrics.json"
-          f"{', PNG figures' if not args.no_plots else ''}) in {time.perf_counter() - started:.1f} s")
+          f"{', PNG figures' if plot else ''}; listed in {MANIFEST})")
+    return results
+
+
+def _listing(names: list, limit: int = 8) -> str:
+    return ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")
+
+
+def reproduce(args: argparse.Namespace) -> int:
+    """Runs every experiment of the paper's section 4 and writes tables, figures and data."""
+    from .config import shipped_scenarios
+    from .reproduce import QUICK
+
+    started = time.perf_counter()
+    _run_and_write(shipped_scenarios(), dict(QUICK) if args.quick else None, args, plot=not args.no_plots)
+    print(f"done in {time.perf_counter() - started:.1f} s")
     print("the differences from the paper and their reasons: docs/reproduction.md")
     return 0
 
 
 def simulate_file(args: argparse.Namespace) -> int:
     """Runs a scenario file and writes its metrics, CSV, MATLAB file and optionally a figure."""
-    from .reproduce import format_table, run_experiments, write_outputs
-
-    results = run_experiments([Path(args.scenario)], threads=args.threads)
-    for er in results:
-        print(format_table(er))
-    written = write_outputs(results, Path(args.out), plot=args.plot, rate=args.rate)
-    print(f"\nwrote {len(written)} files to {args.out}/")
+    results = _run_and_write([Path(args.scenario)], None, args, plot=args.plot)
     return 0 if all(r.complete for er in results for r in er.results) else 2
+
+
+def _threads(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be an integer >= 1 (default: all cores)")
+    return n
+
+
+def _rate(text: str) -> float:
+    from ._core import InvalidInputError
+    from .reproduce import MIN_RATE, check_rate
+
+    try:
+        return check_rate(float(text))
+    except (ValueError, InvalidInputError):
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not allowed: must be 0 (every step) or a finite number >= {MIN_RATE:g} Hz"
+        ) from None
+
+
+OUTPUT_HELP = textwrap.fill(
+    "Each file is written under a temporary name and renamed into place, so an interrupted or "
+    "failed write leaves the old file or the new one, never half a file; nothing is written "
+    "outside the output folder. The folder keeps offshore-crane-outputs.json, the list of the "
+    "files the last run wrote: running again into the same folder replaces them, removes those "
+    "this run does not write (so no stale run stays mixed in) and says which. A folder holding "
+    "other files is refused unless --overwrite (which replaces the files of this run's names "
+    "and leaves everything else alone). The folder is checked before anything runs.",
+    width=79,
+    break_on_hyphens=False,
+)
 
 
 def _run_options(p: argparse.ArgumentParser) -> None:
     """The options reproduce and simulate share."""
-    p.add_argument("--threads", type=int, default=None, help="threads for the runs (default: all cores)")
+    p.add_argument("--threads", type=_threads, default=None, help="threads for the runs, >= 1 (default: all cores)")
     p.add_argument(
-        "--rate", type=float, default=100.0, help="sample rate of the CSV and .mat data, Hz (0: every step; default 100)"
+        "--rate", type=_rate, default=100.0,
+        help="sample rate of the CSV and .mat data, Hz: 0 for every step, else >= 0.001 (default 100)",
+    )
+    p.add_argument(
+        "--overwrite", action="store_true",
+        help="write into a folder that holds files no earlier offshore-crane run listed (replacing those of the same names)",
     )
 
 
@@ -137,7 +191,7 @@ def _parser() -> argparse.ArgumentParser:
             "(open loop), Figs. 4-5 and Table 3 (Sea State III), Figs. 6-8 (impact, parameter "
             "change, Sea State IV) and two extra experiments. Prints each table beside the "
             "paper's published numbers and writes PNG figures, a CSV per run, one MATLAB .mat "
-            "file with every run and the metrics as JSON.\n\n"
+            "file with every run and the metrics as JSON.\n\n" + OUTPUT_HELP + "\n\n"
             "example:\n  offshore-crane reproduce --out reproduction"
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -155,7 +209,7 @@ def _parser() -> argparse.ArgumentParser:
             "Runs the runs of a TOML scenario file (see docs/scenarios.md; the shipped ones are "
             "in offshore_crane/scenarios/ and make good starting points), prints their metrics "
             "and writes a CSV per run, a .mat file and metrics.json (and a figure with --plot). "
-            "Exits with 2 if a run stopped early.\n\n"
+            "Exits with 2 if a run stopped early.\n\n" + OUTPUT_HELP + "\n\n"
             "example:\n  offshore-crane simulate my_scenario.toml --out results --plot"
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,

@@ -1,26 +1,75 @@
 """Runs scenario files and writes what they produce: tables, figures, CSV, MATLAB and JSON.
 
 ``offshore-crane reproduce`` runs every shipped scenario (the paper's section 4);
-``offshore-crane simulate FILE`` runs one. Both go through :func:`run_experiments`.
+``offshore-crane simulate FILE`` runs one. Both load every file first
+(:func:`load_experiments`), work out every file they will write (:func:`output_names`, which
+refuses two runs or figures that would share a file), check the output folder
+(:class:`OutputFolder`) and only then run (:func:`run_loaded`) and write
+(:func:`write_outputs`).
+
+The output folder. Each file is written under a temporary name in its folder and then renamed
+over the old one (``os.replace``), so that a full disk or an interruption leaves either the old
+file or the new one, never a file cut short. Nothing is written outside the folder. The folder
+keeps a manifest, ``offshore-crane-outputs.json``, of the files the last run wrote: a later run
+into the same folder replaces them, removes those it does not write itself (a run or figure
+that no longer exists would otherwise stay mixed in with the new ones) and says which. A
+folder that holds other files (no manifest, or files of ours that the manifest does not list)
+is refused unless ``overwrite`` (``--overwrite``): then the files of the names this run writes
+are replaced and every other file is left alone.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import numbers
+import os
 import re
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import IO, Any, Optional, Sequence
+from pathlib import Path, PurePosixPath
+from typing import IO, Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 
+from ._core import InvalidInputError
 from .config import Experiment, load_scenario
 from .simulate import SimulationResult, simulate_batch
 
-__all__ = ["ExperimentResult", "run_experiments", "format_table", "write_outputs", "TABLE_ROWS"]
+__all__ = [
+    "ExperimentResult",
+    "OutputError",
+    "OutputFolder",
+    "load_experiments",
+    "run_loaded",
+    "run_experiments",
+    "format_table",
+    "output_names",
+    "write_outputs",
+    "check_rate",
+    "TABLE_ROWS",
+    "QUICK",
+    "MANIFEST",
+    "MIN_RATE",
+]
+
+QUICK = {"duration": 12.0, "dt": 0.002}
+"""The settings of ``reproduce --quick``: 12 s runs at dt = 2 ms (for tests)."""
+
+MANIFEST = "offshore-crane-outputs.json"
+"""The file in an output folder that lists what the last run wrote there."""
+
+MIN_RATE = 1e-3
+"""The lowest sample rate of the data files, Hz (one sample per 1000 s); 0 means every step."""
+
+_TMP_SUFFIX = ".offshore-crane-tmp"
+_OURS = re.compile(r"(runs/[^/]+\.csv|[^/]+\.png|reproduction\.mat|metrics\.json)")
+
+
+class OutputError(InvalidInputError):
+    """An output folder or file that cannot be used or written; the message names it and why."""
 
 TABLE_ROWS = (
     ("RMSE (x)", "rmse_x", "m"),
@@ -72,15 +121,15 @@ class _Progress:
         self.stream.flush()
 
 
-def run_experiments(
-    paths: Sequence[Path],
-    overrides: Optional[dict[str, Any]] = None,
-    threads: Optional[int] = None,
-    progress: Optional[IO[str]] = None,
+def load_experiments(paths: Sequence[Path], overrides: Optional[dict[str, Any]] = None) -> list[Experiment]:
+    """Loads every file (raising for the first bad one, with all its problems)."""
+    return [load_scenario(p, overrides) for p in paths]
+
+
+def run_loaded(
+    experiments: Sequence[Experiment], threads: Optional[int] = None, progress: Optional[IO[str]] = None
 ) -> list[ExperimentResult]:
-    """Loads every file first (so that a bad one stops everything before anything runs), then
-    runs each experiment's runs as one parallel batch in Rust."""
-    experiments = [load_scenario(p, overrides) for p in paths]
+    """Runs each experiment's runs as one parallel batch in Rust."""
     bar = _Progress(sum(len(e.runs) for e in experiments), progress or sys.stderr)
     out = []
     for e in experiments:
@@ -90,6 +139,17 @@ def run_experiments(
         bar.step(len(results), e.name)
         out.append(ExperimentResult(e, results, seconds, [r.metrics().as_dict() for r in results]))
     return out
+
+
+def run_experiments(
+    paths: Sequence[Path],
+    overrides: Optional[dict[str, Any]] = None,
+    threads: Optional[int] = None,
+    progress: Optional[IO[str]] = None,
+) -> list[ExperimentResult]:
+    """Loads every file first (so that a bad one stops everything before anything runs), then
+    runs each experiment's runs as one parallel batch in Rust."""
+    return run_loaded(load_experiments(paths, overrides), threads, progress)
 
 
 def _fmt(v: Optional[float]) -> str:
@@ -155,20 +215,266 @@ def _json_safe(v: Any) -> Any:
     return v
 
 
-def write_outputs(results: list[ExperimentResult], out: Path, plot: bool = True, rate: float = 100.0) -> list[Path]:
+def check_rate(rate: Any) -> float:
+    """The data files' sample rate: 0 (every step) or a finite number >= MIN_RATE Hz."""
+    if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not (rate == 0 or (math.isfinite(rate) and rate >= MIN_RATE)):
+        raise InvalidInputError(
+            f"rate = {rate!r} is not allowed: must be 0 (every step) or a finite number >= {MIN_RATE:g} Hz"
+        )
+    return float(rate)
+
+
+def _csv_name(e: Experiment, label: str) -> str:
+    return f"runs/{e.name}__{_safe(label)}.csv"
+
+
+def _ship_figure(e: Experiment) -> str:
+    """The name of the experiment's ship-motion figure, or "" if it draws none."""
+    return e.ship_figure if e.ship_figure and e.runs and e.runs[0][1].ship is not None else ""
+
+
+def output_names(experiments: Sequence[Experiment], plot: bool = True) -> list[str]:
+    """Every file :func:`write_outputs` will write, as paths relative to the output folder.
+
+    Raises
+    ------
+    OutputError
+        If two runs, experiments or figures would share a file (or a MATLAB field): labels
+        are cleaned to letters, digits and '_' for the file names, and letter case does not
+        tell files apart on every file system, so "TP-SMC", "TP_SMC" and "tp smc" collide.
+    """
+    taken: dict[str, str] = {}
+    names: list[str] = []
+
+    def claim(name: str, what: str) -> None:
+        key = name.casefold()
+        if key in taken:
+            raise OutputError(
+                f"{taken[key]} and {what} would both be written to {name} (labels and names are cleaned to "
+                "letters, digits and '_' for file names, and letter case does not tell files apart on every "
+                "file system): rename one of them"
+            )
+        taken[key] = what
+        names.append(name)
+
+    claim("reproduction.mat", "the MATLAB file")
+    claim("metrics.json", "the metrics")
+    experiment_fields: dict[str, str] = {}
+    for e in experiments:
+        where = e.source or e.name
+        field_name = _safe(e.name)
+        if field_name in experiment_fields:
+            raise OutputError(
+                f"the experiments {experiment_fields[field_name]} and {where} would share the MATLAB field "
+                f"{field_name!r} of reproduction.mat: rename one of the files"
+            )
+        experiment_fields[field_name] = where
+        for label, _ in e.runs:
+            claim(_csv_name(e, label), f"the run {label!r} of {where}")
+        if plot:
+            claim(f"{e.figure}.png", f"the figure of {where}")
+            if _ship_figure(e):
+                claim(f"{_ship_figure(e)}.png", f"the ship figure of {where}")
+    return names
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _inside(root: Path, name: str) -> bool:
+    """Whether root/name stays inside root, also through symbolic links."""
+    parts = PurePosixPath(name).parts
+    if not parts or PurePosixPath(name).is_absolute() or ".." in parts or "\\" in name:
+        return False
+    real = root.resolve()
+    target = (root / name).resolve()
+    return target == real or real in target.parents
+
+
+def _listing(names: Sequence[str], limit: int = 6) -> str:
+    shown = ", ".join(names[:limit])
+    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
+
+
+class OutputFolder:
+    """An output folder checked before anything runs, and the writer of its files.
+
+    ``OutputFolder(root, names, overwrite)`` creates the folder and its subfolders, checks
+    that every file of ``names`` (relative paths, from :func:`output_names`) can be written
+    there and stays inside it, and applies the manifest rule of the module docs. Afterwards
+    ``replaced`` lists the existing files that will be replaced and ``stale`` the files of the
+    earlier run that this one does not write (removed by :meth:`finish`).
+
+    Raises
+    ------
+    OutputError
+        A folder that is a file, cannot be created or written, or holds files of other
+        origin (without ``overwrite``); a name that would leave the folder.
+    """
+
+    def __init__(self, root: Union[str, Path], names: Sequence[str], overwrite: bool = False):
+        self.root = Path(root)
+        self.names = list(names)
+        self.written: list[Path] = []
+        self.removed: list[str] = []
+        root = self.root
+        if root.exists() and not root.is_dir():
+            raise OutputError(f"{root}: the output folder is a file; give a folder (new, empty, or one written before)")
+        try:
+            root.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise OutputError(f"{root}: the output folder cannot be created: {e.strerror or e}") from None
+        for name in self.names:
+            if not _inside(root, name):
+                raise OutputError(f"{name}: would be written outside the output folder {root}; refused")
+            target = root / name
+            if target.exists() and not target.is_file():
+                raise OutputError(f"{target}: exists and is not a file, so it cannot be replaced")
+        previous, problem = self._read_manifest()
+        planned = set(self.names)
+        existing = [n for n in self.names if (root / n).exists()]
+        ours = set(previous or ())
+        foreign = [n for n in existing if n not in ours]
+        if not overwrite:
+            if problem:
+                raise OutputError(f"{root / MANIFEST}: {problem}; pass --overwrite (overwrite=True) to write into {root} anyway")
+            if previous is None and self._has_entries():
+                raise OutputError(
+                    f"{root}: the folder is not empty and holds no {MANIFEST} of an earlier offshore-crane run; choose a "
+                    "new or empty folder, or pass --overwrite (overwrite=True) to write into it (files of the names this "
+                    "run writes are then replaced, nothing else is touched)"
+                )
+            if foreign:
+                raise OutputError(
+                    f"{root}: {_listing(foreign)} exist(s) but {MANIFEST} does not list them as written by an earlier run; "
+                    "move them away or pass --overwrite (overwrite=True) to replace them"
+                )
+        self.previous = sorted(ours)
+        self.replaced = existing
+        self.stale = sorted(n for n in ours - planned if (root / n).is_file())
+        for folder in sorted({(root / n).parent for n in self.names} | {root}):
+            try:
+                folder.mkdir(parents=True, exist_ok=True)
+                with tempfile.TemporaryFile(dir=folder):
+                    pass
+            except OSError as e:
+                raise OutputError(f"{folder}: cannot write there: {e.strerror or e}") from None
+        self._manifest(sorted(ours | planned), complete=False)
+
+    def _read_manifest(self) -> tuple[Optional[list[str]], str]:
+        """The files the manifest lists (only names of ours inside the folder), or None if there
+        is none; and a problem with it ("" if none)."""
+        path = self.root / MANIFEST
+        if not path.exists():
+            return None, ""
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            files = data["files"]
+            if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
+                raise ValueError("'files' is not a list of names")
+        except (OSError, ValueError, KeyError, TypeError) as e:
+            return None, f"cannot be read as a manifest ({e})"
+        return [f for f in files if _OURS.fullmatch(f) and _inside(self.root, f)], ""
+
+    def _has_entries(self) -> bool:
+        for entry in self.root.iterdir():
+            if entry.name == MANIFEST:
+                continue
+            if entry.name == "runs" and entry.is_dir() and not entry.is_symlink() and not any(entry.iterdir()):
+                continue
+            return True
+        return False
+
+    def _manifest(self, files: Sequence[str], complete: bool) -> None:
+        from . import __version__
+
+        text = json.dumps({"written_by": f"offshore-crane {__version__}", "complete": complete, "files": list(files)}, indent=1)
+        self._atomic(MANIFEST, lambda f: f.write(text.encode("utf-8")))
+
+    def _atomic(self, name: str, write: Callable[[IO[bytes]], Any]) -> Path:
+        path = self.root / name
+        try:
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=_TMP_SUFFIX)
+        except OSError as e:
+            raise OutputError(f"{path}: cannot be written: {e.strerror or e}") from None
+        try:
+            with os.fdopen(fd, "wb") as f:
+                write(f)
+                f.flush()
+                os.fsync(f.fileno())
+            os.chmod(tmp, 0o666 & ~_umask())
+            os.replace(tmp, path)
+        except BaseException as e:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+            if isinstance(e, OSError):
+                done = len(self.written)
+                raise OutputError(
+                    f"{path}: cannot be written: {e.strerror or e}; {done} of {len(self.names)} files were written "
+                    "(an earlier version of this file, if any, is unchanged)"
+                ) from None
+            raise
+        return path
+
+    def write(self, name: str, write: Callable[[IO[bytes]], Any]) -> Path:
+        """Writes one planned file atomically: ``write`` gets a binary file to fill."""
+        if name not in self.names:
+            raise OutputError(f"{name}: not among the planned outputs of this run")  # a bug, not an input
+        path = self._atomic(name, write)
+        self.written.append(path)
+        return path
+
+    def finish(self) -> list[str]:
+        """Removes the stale files of the earlier run and our leftover temporary files, and
+        writes the manifest of this run. Returns the names removed."""
+        removed = []
+        for name in self.stale:
+            try:
+                (self.root / name).unlink()
+                removed.append(name)
+            except FileNotFoundError:
+                pass
+            except OSError as e:
+                raise OutputError(f"{self.root / name}: a stale file of the earlier run cannot be removed: {e.strerror or e}") from None
+        for folder in {(self.root / n).parent for n in self.names} | {self.root}:
+            for leftover in folder.glob(f".*{_TMP_SUFFIX}"):
+                try:
+                    leftover.unlink()
+                except OSError:
+                    pass
+        self._manifest(self.names, complete=True)
+        self.removed = removed
+        return removed
+
+
+def write_outputs(
+    results: list[ExperimentResult],
+    out: Union[Path, OutputFolder],
+    plot: bool = True,
+    rate: float = 100.0,
+    overwrite: bool = False,
+) -> list[Path]:
     """Writes a CSV per run, one MATLAB file with every run, the metrics as JSON and (with
     ``plot``) a PNG per experiment (and its ship motion where asked). Returns the paths.
 
+    ``out`` is an :class:`OutputFolder` prepared before the runs (what the command line does),
+    or a folder, checked now by the same rules (``overwrite`` as there).
+
     The data files hold the runs at ``rate`` Hz (every integrator step if 0 or if the run's
-    own rate is lower). At the default 100 Hz, which resolves the sway (periods of seconds)
-    and the controllers' transients, the paper's 18 runs take 15 MB; at every step of 1 kHz
-    they would take 150 MB and ten times as long to write. The metrics are always computed
-    from every step."""
+    own rate is lower; see :func:`check_rate`). At the default 100 Hz, which resolves the sway
+    (periods of seconds) and the controllers' transients, the paper's 18 runs take 15 MB; at
+    every step of 1 kHz they would take 150 MB and ten times as long to write. The metrics are
+    always computed from every step."""
     from scipy.io import savemat
 
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "runs").mkdir(exist_ok=True)
-    written: list[Path] = []
+    rate = check_rate(rate)
+    experiments = [er.experiment for er in results]
+    folder = out if isinstance(out, OutputFolder) else OutputFolder(out, output_names(experiments, plot), overwrite)
     mat: dict[str, Any] = {}
     summary: dict[str, Any] = {}
     for er in results:
@@ -177,11 +483,14 @@ def write_outputs(results: list[ExperimentResult], out: Path, plot: bool = True,
         runs_json: dict[str, Any] = {}
         for (label, _), r, m in zip(e.runs, er.results, er.metrics):
             names, data = _columns(r)
-            path = out / "runs" / f"{e.name}__{_safe(label)}.csv"
-            every = max(1, int(round(1.0 / (rate * r.scenario.dt)))) if rate > 0 else 1
+            stride = 1.0 / (rate * r.scenario.dt) if rate > 0 else 1.0
+            every = int(min(max(1.0, round(stride)), max(len(data), 1)))
             data = data[::every]
-            np.savetxt(path, data, delimiter=",", header=",".join(names), comments="", fmt="%.9g")
-            written.append(path)
+            header = ",".join(names)
+            folder.write(
+                _csv_name(e, label),
+                lambda f, data=data, header=header: np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.9g"),
+            )
             mat_runs[_safe(label)] = {
                 "label": label,
                 **{n: data[:, i] for i, n in enumerate(names)},
@@ -193,17 +502,16 @@ def write_outputs(results: list[ExperimentResult], out: Path, plot: bool = True,
         mat[_safe(e.name)] = {"title": e.title, **mat_runs}
         summary[e.name] = {"title": e.title, "source": e.source, "seconds": er.seconds, "runs": runs_json,
                            "paper": e.paper_table}
-    mat_path = out / "reproduction.mat"
-    savemat(mat_path, mat, long_field_names=True)
-    json_path = out / "metrics.json"
-    json_path.write_text(json.dumps(_json_safe(summary), indent=2), encoding="utf-8")
-    written += [mat_path, json_path]
+    folder.write("reproduction.mat", lambda f: savemat(f, mat, long_field_names=True))
+    text = json.dumps(_json_safe(summary), indent=2)
+    folder.write("metrics.json", lambda f: f.write(text.encode("utf-8")))
     if plot:
-        written += _figures(results, out)
-    return written
+        _figures(results, folder)
+    folder.finish()
+    return list(folder.written)
 
 
-def _figures(results: list[ExperimentResult], out: Path) -> list[Path]:
+def _figures(results: list[ExperimentResult], folder: OutputFolder) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -211,20 +519,18 @@ def _figures(results: list[ExperimentResult], out: Path) -> list[Path]:
 
     from .plotting import plot_comparison, plot_ship_motion
 
-    paths = []
     for er in results:
         e = er.experiment
         fig = plot_comparison(er.results, [label for label, _ in e.runs], title=e.title, reference=er.results[0].reference)
-        path = out / f"{e.figure}.png"
-        fig.savefig(path, dpi=90)
-        plt.close(fig)
-        paths.append(path)
-        ship = e.runs[0][1].ship
-        if e.ship_figure and ship is not None:
+        try:
+            folder.write(f"{e.figure}.png", lambda f: fig.savefig(f, format="png", dpi=90))
+        finally:
+            plt.close(fig)
+        if _ship_figure(e):
+            ship = e.runs[0][1].ship
             t = er.results[0].t
             fig = plot_ship_motion(t, ship.sample(t), title=e.ship_title or f"Ship motion: {e.title}")
-            path = out / f"{e.ship_figure}.png"
-            fig.savefig(path, dpi=90)
-            plt.close(fig)
-            paths.append(path)
-    return paths
+            try:
+                folder.write(f"{_ship_figure(e)}.png", lambda f: fig.savefig(f, format="png", dpi=90))
+            finally:
+                plt.close(fig)

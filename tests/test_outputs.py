@@ -1,0 +1,187 @@
+"""What the command line writes: the folder checked first, atomic files, no collisions, nothing
+outside the folder, stale files of an earlier run removed and reported (issue 13, item 6)."""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+from offshore_crane import cli, reproduce
+from offshore_crane.reproduce import MANIFEST
+
+RUN = """
+[[run]]
+label = "{label}"
+controller = {{ kind = "tp-smc" }}
+"""
+
+
+def scenario(tmp_path, *labels, extra=""):
+    path = tmp_path / "mine.toml"
+    path.write_text('title = "test"\nduration = 0.5\ndt = 0.005\n' + extra + "".join(RUN.format(label=l) for l in labels))
+    return path
+
+
+def simulate(path, out, *options):
+    return cli.main(["simulate", str(path), "--out", str(out), *options])
+
+
+@pytest.fixture
+def no_runs(monkeypatch):
+    """Fails the test if any simulation starts: the checks must come first."""
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a simulation ran before the output folder was checked")
+
+    monkeypatch.setattr(reproduce, "run_loaded", refuse)
+
+
+def test_an_output_folder_that_is_a_file_is_refused_before_anything_runs(tmp_path, capsys, no_runs):
+    out = tmp_path / "taken"
+    out.write_text("mine")
+    assert simulate(scenario(tmp_path, "A"), out) == 1
+    assert f"{out}: the output folder is a file" in capsys.readouterr().err
+    assert out.read_text() == "mine"
+
+
+def test_an_output_folder_that_cannot_be_created_is_refused_before_anything_runs(tmp_path, capsys, no_runs):
+    (tmp_path / "file").write_text("")
+    assert simulate(scenario(tmp_path, "A"), tmp_path / "file" / "sub") == 1
+    assert "the output folder cannot be created: Not a directory" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("labels", [("TP-SMC", "TP_SMC"), ("TP-SMC", "tp smc")])
+def test_labels_that_clean_to_one_file_name_are_refused(tmp_path, capsys, no_runs, labels):
+    assert simulate(scenario(tmp_path, *labels), tmp_path / "out") == 1
+    err = capsys.readouterr().err
+    assert f"the run {labels[0]!r} of {tmp_path / 'mine.toml'} and the run {labels[1]!r}" in err
+    assert "would both be written to runs/mine__tp_smc.csv" in err.lower()
+    assert not (tmp_path / "out").exists()
+
+
+def test_figures_that_share_a_name_are_refused(tmp_path, capsys, no_runs):
+    path = scenario(tmp_path, "A", extra='figure = "ship"\nship_figure = "SHIP"\n[ship]\nkind = "sea-state"\ncode = 3\n')
+    assert simulate(path, tmp_path / "out", "--plot") == 1
+    assert "the figure of" in capsys.readouterr().err
+
+
+def test_a_figure_outside_the_folder_is_refused(tmp_path, capsys, no_runs):
+    assert simulate(scenario(tmp_path, "A", extra='figure = "../escaped_fig"\n'), tmp_path / "out", "--plot") == 1
+    assert "figure = '../escaped_fig': must be a plain file name" in capsys.readouterr().err
+    assert not list(tmp_path.glob("escaped_fig*"))
+
+
+def test_a_runs_folder_that_links_outside_is_refused(tmp_path, capsys, no_runs):
+    out, elsewhere = tmp_path / "out", tmp_path / "elsewhere"
+    out.mkdir()
+    elsewhere.mkdir()
+    (out / "runs").symlink_to(elsewhere)
+    assert simulate(scenario(tmp_path, "A"), out, "--overwrite") == 1
+    assert "runs/mine__A.csv: would be written outside the output folder" in capsys.readouterr().err
+    assert not list(elsewhere.iterdir())
+
+
+def test_a_second_run_replaces_its_files_removes_its_stale_ones_and_says_so(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert simulate(scenario(tmp_path, "A", "B"), out) == 0
+    manifest = json.loads((out / MANIFEST).read_text())
+    assert manifest["complete"] is True
+    assert sorted(manifest["files"]) == ["metrics.json", "reproduction.mat", "runs/mine__A.csv", "runs/mine__B.csv"]
+    capsys.readouterr()
+    assert simulate(scenario(tmp_path, "A"), out) == 0
+    printed = capsys.readouterr().out
+    assert "replaced 3 file(s) in" in printed and "runs/mine__A.csv" in printed
+    assert "removed 1 file(s) of the earlier run that this run does not write: runs/mine__B.csv" in printed
+    assert sorted(p.name for p in (out / "runs").iterdir()) == ["mine__A.csv"]
+    assert set(json.loads((out / "metrics.json").read_text())["mine"]["runs"]) == {"A"}
+    # No temporary file is left behind, and the files have the usual permissions.
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+    mask = os.umask(0)
+    os.umask(mask)
+    assert (out / "metrics.json").stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_a_folder_of_other_files_is_refused_unless_overwrite(tmp_path, capsys):
+    out = tmp_path / "out"
+    (out / "runs").mkdir(parents=True)
+    (out / "notes.txt").write_text("keep")
+    (out / "runs" / "old__X.csv").write_text("an earlier version's output")
+    assert simulate(scenario(tmp_path, "A"), out) == 1
+    assert f"{out}: the folder is not empty and holds no {MANIFEST}" in capsys.readouterr().err
+    assert simulate(scenario(tmp_path, "A"), out, "--overwrite") == 0
+    assert (out / "notes.txt").read_text() == "keep" and (out / "runs" / "old__X.csv").exists()
+    assert (out / "runs" / "mine__A.csv").exists()
+
+
+def test_a_file_of_ours_that_the_manifest_does_not_list_is_refused(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert simulate(scenario(tmp_path, "A"), out) == 0
+    (out / "runs" / "mine__B.csv").write_text("someone else's")
+    assert simulate(scenario(tmp_path, "A", "B"), out) == 1
+    assert "runs/mine__B.csv exist(s) but" in capsys.readouterr().err
+    assert (out / "runs" / "mine__B.csv").read_text() == "someone else's"
+
+
+def test_a_hostile_manifest_removes_nothing_but_our_own_files(tmp_path):
+    out = tmp_path / "out"
+    assert simulate(scenario(tmp_path, "A"), out) == 0
+    outside = tmp_path / "outside.csv"
+    outside.write_text("keep")
+    (out / "notes.txt").write_text("keep")
+    (out / MANIFEST).write_text(json.dumps({"files": ["../outside.csv", str(outside), "notes.txt", "runs/../../outside.csv",
+                                                      "runs/mine__A.csv", "metrics.json", "reproduction.mat"]}))
+    assert simulate(scenario(tmp_path, "A"), out) == 0
+    assert outside.read_text() == "keep" and (out / "notes.txt").read_text() == "keep"
+
+
+def test_a_failed_write_leaves_the_earlier_file_whole(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "out"
+    assert simulate(scenario(tmp_path, "A"), out) == 0
+    before = (out / "runs" / "mine__A.csv").read_bytes()
+    real = np.savetxt
+
+    def disk_full(f, data, **kwargs):
+        real(f, data[: len(data) // 2], **kwargs)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savetxt", disk_full)
+    capsys.readouterr()
+    assert simulate(scenario(tmp_path, "A"), out) == 1
+    err = capsys.readouterr().err
+    assert f"{out / 'runs' / 'mine__A.csv'}: cannot be written: No space left on device; 0 of 3 files were written" in err
+    assert (out / "runs" / "mine__A.csv").read_bytes() == before
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+    # The manifest still lists everything the interrupted run may have written.
+    assert "runs/mine__A.csv" in json.loads((out / MANIFEST).read_text())["files"]
+
+
+@pytest.mark.parametrize(
+    "option, value, message",
+    [
+        ("--threads", "-1", "argument --threads: '-1' is not allowed: must be an integer >= 1"),
+        ("--threads", "two", "argument --threads: 'two' is not allowed"),
+        ("--rate", "1e-320", "argument --rate: '1e-320' is not allowed: must be 0 (every step) or a finite number >= 0.001 Hz"),
+        ("--rate", "nan", "argument --rate: 'nan' is not allowed"),
+        ("--rate", "-5", "argument --rate: '-5' is not allowed"),
+    ],
+)
+def test_bad_run_options_are_named(tmp_path, capsys, no_runs, option, value, message):
+    with pytest.raises(SystemExit) as info:
+        simulate(scenario(tmp_path, "A"), tmp_path / "out", option, value)
+    assert info.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_the_python_api_checks_the_rate_and_the_folder_too(tmp_path):
+    results = reproduce.run_experiments([scenario(tmp_path, "A")])
+    with pytest.raises(reproduce.OutputError, match="the folder is not empty"):
+        (tmp_path / "busy").mkdir()
+        (tmp_path / "busy" / "x").write_text("")
+        reproduce.write_outputs(results, tmp_path / "busy", plot=False)
+    with pytest.raises(reproduce.InvalidInputError, match=r"rate = 1e-320 is not allowed"):
+        reproduce.write_outputs(results, tmp_path / "new", plot=False, rate=1e-320)
+    written = reproduce.write_outputs(results, tmp_path / "new", plot=False, rate=0)
+    assert [p.name for p in written] == ["mine__A.csv", "reproduction.mat", "metrics.json"]
+    rows = np.loadtxt(tmp_path / "new" / "runs" / "mine__A.csv", delimiter=",", skiprows=1)
+    assert rows.shape == (101, 23)
