@@ -131,10 +131,15 @@ def test_zvd_shaping_leaves_far_less_residual_sway_open_loop(params):
 def test_tp_smc_in_still_water_reaches_the_target(params):
     result = oc.simulate(oc.Scenario(duration=60.0))
     assert result.complete
-    assert np.abs(result.q[-1, :3] - np.array(result.scenario.move.target)).max() < 1e-2
+    # Measured: 6.5e-4 m from the target after 60 s; the bound is ten times that.
+    assert np.abs(result.q[-1, :3] - np.array(result.scenario.move.target)).max() < 6.5e-3
     assert np.abs(result.sliding[1000:]).max() <= result.scenario.controller.boundary_layer
     m = result.metrics()
-    assert m.rmse_x < 0.2 and m.max_fl < 2.1e5
+    # Measured at dt = 1 ms: RMSE x = 0.0646102 m, y = 0.1291840 m. Halving the step changes
+    # them by 2.2e-7 and 4.9e-7 m (RK4's error); the bounds are ten times that.
+    assert m.rmse_x == pytest.approx(0.0646102, abs=2.2e-6)
+    assert m.rmse_y == pytest.approx(0.1291840, abs=4.9e-6)
+    assert m.max_fl < 2.1e5
 
 
 def test_a_python_controller_runs_the_same_law_as_the_core():
@@ -201,11 +206,16 @@ def test_bad_scenarios_are_named(changes, pattern):
         oc.simulate(oc.Scenario(duration=1.0).replace(**changes))
 
 
-def test_continuous_mode_matches_sampled_at_small_steps():
-    base = oc.Scenario(controller=oc.ASMC(), duration=10.0, dt=5e-4)
+# Measured max |q_sampled - q_continuous| over 10 s at dt = 0.5 ms on the paper's move:
+# TP-SMC 2.5e-7, ASMC 1.70e-4 (its adaptive gain is advanced by forward Euler when sampled,
+# by RK4 when continuous), TP-PD 3.5e-5. docs/control.md quotes them; each bound is ten times
+# the measured gap.
+@pytest.mark.parametrize("controller, bound", [(oc.TPSMC(), 2.5e-6), (oc.ASMC(), 1.7e-3), (oc.TPPD(), 3.5e-4)])
+def test_continuous_mode_matches_sampled_at_small_steps(controller, bound):
+    base = oc.Scenario(controller=controller, duration=10.0, dt=5e-4)
     a = oc.simulate(base)
     b = oc.simulate(base.replace(control_mode="continuous"))
-    assert np.abs(a.q - b.q).max() < 2e-3
+    assert np.abs(a.q - b.q).max() < bound
 
 
 def test_metrics_are_what_their_docstring_says():

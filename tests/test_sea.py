@@ -83,10 +83,20 @@ def test_spreading_spreads_around_the_mean_heading():
     assert np.mean(np.cos(w.direction - np.deg2rad(135))) == pytest.approx(2 / 3, abs=0.02)
 
 
+def _direct_sum(rec, t):
+    """The nine columns as the plain sum Re(sum c (i w)^n e^{i w t}), one time at a time."""
+    we = rec.encounter_frequency
+    phase = np.exp(1j * np.outer(t, we))
+    return np.column_stack([(phase @ (rec.coefficients[d] * (1j * we) ** n)).real for d in range(3) for n in range(3)])
+
+
 def test_ship_motion_derivatives_are_analytic():
     waves = sea.sea_state_waves(sea.PAPER_SEA_STATE_IV, seed=8, heading_deg=120)
     rec = sea.ship_motion(waves, forward_speed=2.0)
-    t = np.linspace(10, 50, 401)
+    # A uniform grid of 5000 samples: three blocks of 2048 (the last one partial), so the
+    # fast path of ShipMotionRecord.sample (one rotation per block) is what is sampled.
+    t = 10.0 + 0.01 * np.arange(5000)
+    assert len(t) > 2 * 2048
     h = 1e-4
     m, plus, minus = rec.sample(t), rec.sample(t + h), rec.sample(t - h)
     for dof in range(3):
@@ -94,23 +104,38 @@ def test_ship_motion_derivatives_are_analytic():
         scale = np.abs(m[:, v + 1]).max()
         np.testing.assert_allclose((plus[:, v] - minus[:, v]) / (2 * h), m[:, v + 1], atol=1e-6 * scale)
         np.testing.assert_allclose((plus[:, v + 1] - minus[:, v + 1]) / (2 * h), m[:, v + 2], atol=1e-6 * np.abs(m[:, v + 2]).max())
-    # The fast block evaluation on a uniform grid equals the direct one at scattered times.
-    scattered = np.sort(np.random.default_rng(0).uniform(10, 50, 37))
-    direct = sea.ShipMotionRecord(rec.encounter_frequency, rec.coefficients).sample(scattered)
-    np.testing.assert_allclose(direct, np.vstack([rec.sample([s])[0] for s in scattered]), atol=1e-12)
+    # The block path against the direct sum: the largest difference measured is 4.4e-13 of
+    # each column's peak (rounding in phases up to omega t ~ 200 rad); the bound is ten times
+    # that.
+    direct = _direct_sum(rec, t)
+    for column in range(9):
+        peak = np.abs(direct[:, column]).max()
+        assert np.abs(m[:, column] - direct[:, column]).max() < 5e-12 * peak, column
+    # Scattered (non-uniform) times take the other path: measured 2.5e-15, bound 1e-13.
+    scattered = np.sort(np.random.default_rng(0).uniform(10, 50, 3000))
+    got, direct = rec.sample(scattered), _direct_sum(rec, scattered)
+    for column in range(9):
+        assert np.abs(got[:, column] - direct[:, column]).max() < 1e-13 * np.abs(direct[:, column]).max(), column
 
 
-def test_default_vessel_follows_long_waves_and_rolls_a_few_degrees():
+def test_default_vessel_follows_long_waves_and_moves_as_documented():
     long = np.array([0.01])
     rao = sea.DEFAULT_VESSEL(long, np.array([np.pi / 2]))
     k = 0.01**2 / 9.81
     assert abs(rao[0, 0] - 1.0) < 1e-2
     assert abs(rao[1, 0] - (-1j * k)) < 2e-2 * k
-    for state, limits in ((sea.PAPER_SEA_STATE_III, (0.2, 3.0)), (sea.PAPER_SEA_STATE_IV, (0.5, 6.0))):
+    # docs/sea.md: significant amplitudes (2 sigma) of roll and pitch and the rms heave over
+    # 1200 s at 2 Hz, heading 135 degrees, seed 1. Measured: Sea State III 0.4671 deg, 1.4160 deg,
+    # 0.1940 m; Sea State IV 1.5803 deg, 2.7505 deg, 0.5232 m. The docs quote three digits; the
+    # bound (0.5 %) is a few times their rounding, and the record is deterministic, so any change
+    # of the waves, the vessel or the sampling shows.
+    documented = {3: (0.467, 1.42, 0.194), 4: (1.58, 2.75, 0.523)}
+    for state in (sea.PAPER_SEA_STATE_III, sea.PAPER_SEA_STATE_IV):
         m = sea.ship_motion(sea.sea_state_waves(state, seed=1, heading_deg=135)).sample(np.arange(0, 1200, 0.5))
-        for column in (3, 6):
-            significant = np.rad2deg(2 * m[:, column].std())
-            assert limits[0] < significant < limits[1], (state.code, column, significant)
+        roll, pitch = (np.rad2deg(2 * m[:, c].std()) for c in (3, 6))
+        heave = m[:, 0].std()
+        for got, want in zip((roll, pitch, heave), documented[state.code]):
+            assert got == pytest.approx(want, rel=5e-3), (state.code, got, want)
 
 
 def test_forward_speed_shifts_the_encounter_frequency():

@@ -18,11 +18,13 @@ def test_quintic_matches_its_coefficients_and_boundary_conditions():
     np.testing.assert_allclose(pos, powers @ a, atol=1e-12)
     d_powers = np.vstack([i * t ** max(i - 1, 0) for i in range(6)]).T
     np.testing.assert_allclose(vel, d_powers @ a, atol=1e-12)
-    np.testing.assert_allclose(pos[0], (0, 0, 10)) and np.testing.assert_allclose(pos[-1], (5, 10, 8))
+    np.testing.assert_allclose(pos[0], (0, 0, 10), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(pos[-1], (5, 10, 8), rtol=0, atol=1e-12)
     np.testing.assert_allclose([vel[0], vel[-1], acc[0], acc[-1]], 0, atol=1e-12)
     # Held before and after.
     p, v, c = q.evaluate([-1.0, 20.0])
-    np.testing.assert_allclose(p, [[0, 0, 10], [5, 10, 8]]) and np.testing.assert_allclose([v, c], 0)
+    np.testing.assert_allclose(p, [[0, 0, 10], [5, 10, 8]], rtol=0, atol=1e-12)
+    np.testing.assert_allclose([v, c], 0, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", ["zv", "zvd", "zvdd", "ei"])
