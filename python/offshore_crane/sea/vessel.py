@@ -73,8 +73,9 @@ class SecondOrderVessel:
     over the hull.
 
     The defaults are a small crane ship (a "mobile harbor"), 60 m x 20 m, with natural periods
-    of 7 s in heave, 12 s in roll (bilge keels: 15 % damping) and 6.5 s in pitch, which roll
-    and pitch it by a few degrees in Sea States III and IV.
+    of 7 s in heave, 12 s in roll (bilge keels: 15 % damping) and 6.5 s in pitch. In the paper's
+    Sea States III and IV at heading 135 degrees their significant amplitudes are 0.47 and 1.6
+    degrees of roll, 1.4 and 2.8 degrees of pitch (``docs/sea.md``).
     """
 
     length: float = 60.0
