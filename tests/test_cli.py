@@ -24,10 +24,25 @@ controller = { kind = "tp-smc" }
 """
 
 
-def test_reproduce_quick_writes_everything(tmp_path, capsys):
-    out = tmp_path / "out"
-    assert cli.main(["reproduce", "--quick", "--out", str(out)]) == 0
-    printed = capsys.readouterr().out
+PIN = Path(__file__).resolve().parent / "data" / "reproduce_quick_metrics.json"
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    """One ``offshore-crane reproduce --quick`` for the tests of this module: its folder and
+    what it printed."""
+    import contextlib
+    import io
+
+    out = tmp_path_factory.mktemp("reproduce") / "out"
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert cli.main(["reproduce", "--quick", "--out", str(out)]) == 0
+    return out, printed.getvalue()
+
+
+def test_reproduce_quick_writes_everything(quick):
+    out, printed = quick
     # Table 3 beside the paper's numbers, and every experiment's table.
     assert "Fig. 5 and Table 3: Sea State III" in printed and "TP-SMC (paper)" in printed
     assert "0.1004" in printed and "2.0514e+05" in printed
@@ -47,6 +62,36 @@ def test_reproduce_quick_writes_everything(tmp_path, capsys):
     assert set(metrics) == {e.name for e in experiments}
     assert metrics["fig5_sea_state_3"]["paper"]["TP-SMC"]["rmse_x"] == 0.1004
     assert metrics["fig5_sea_state_3"]["runs"]["ASMC"]["complete"] is True
+
+
+def test_reproduce_quick_metrics_are_pinned(quick):
+    """Every metric of every run of ``offshore-crane reproduce --quick`` equals the stored one to
+    1e-9 relative; completion and stop reason exactly. A change of these numbers must be
+    intended: then regenerate the pin with ``python tools/pin_reproduce_quick.py`` (from the
+    repository root) and commit it with the change, saying why the numbers moved."""
+    import math
+
+    out, _ = quick
+    pinned = json.loads(PIN.read_text())
+    assert pinned["overrides"] == {"duration": 12.0, "dt": 0.002}
+    written = json.loads((out / "metrics.json").read_text())
+    assert set(written) == set(pinned["experiments"])
+    checked = 0
+    for name, runs in pinned["experiments"].items():
+        got_runs = written[name]["runs"]
+        assert set(got_runs) == set(runs), name
+        for label, want in runs.items():
+            got = got_runs[label]
+            assert (got["complete"], got["stop_reason"]) == (want["complete"], want["stop_reason"]), (name, label)
+            assert set(got["metrics"]) == set(want["metrics"]), (name, label)
+            for key, value in want["metrics"].items():
+                other = got["metrics"][key]
+                if value is None:
+                    assert other is None, (name, label, key, other)
+                else:
+                    assert other is not None and math.isclose(other, value, rel_tol=1e-9, abs_tol=0.0), (name, label, key, other, value)
+                    checked += 1
+    assert checked > 100  # 133 finite metrics in the pin today: the comparison is not empty
 
 
 def test_every_shipped_scenario_loads_and_runs():

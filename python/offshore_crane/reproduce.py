@@ -49,6 +49,7 @@ __all__ = [
     "output_names",
     "write_outputs",
     "check_rate",
+    "pinned_metrics",
     "TABLE_ROWS",
     "QUICK",
     "MANIFEST",
@@ -450,6 +451,19 @@ class OutputFolder:
         self._manifest(self.names, complete=True)
         self.removed = removed
         return removed
+
+
+def pinned_metrics(results: Sequence[ExperimentResult]) -> dict[str, Any]:
+    """Per experiment and run label: the metrics (NaN as None), whether the run completed and
+    why it stopped; what metrics.json holds of each run, and what the regression pin of
+    ``reproduce --quick`` (tests/data/reproduce_quick_metrics.json) stores."""
+    return {
+        er.experiment.name: {
+            label: _json_safe({"metrics": m, "complete": r.complete, "stop_reason": r.stop_reason})
+            for (label, _), r, m in zip(er.experiment.runs, er.results, er.metrics)
+        }
+        for er in results
+    }
 
 
 def write_outputs(
