@@ -280,7 +280,8 @@ WAVE_KEYS = {
 SHIP_KEYS = {
     "none": {},
     "sea-state": {"code": _integer(1, 6), **WAVE_KEYS},
-    "jonswap": {"hs": _number(0, strict_lo=True, unit="m"), "tp": _number(0, strict_lo=True, unit="s"), **WAVE_KEYS},
+    # hs up to 30 m (about the highest waves measured at sea), tp from 1 to 40 s (wind sea and swell).
+    "jonswap": {"hs": _number(0, 30, strict_lo=True, unit="m"), "tp": _number(1, 40, unit="s"), **WAVE_KEYS},
     "measured": {
         "file": _text(),
         "time": _text(),
@@ -651,15 +652,20 @@ def _probe(s: Scenario) -> bool:
     times, and evaluates the controller once at the start: a value that cannot run is then
     found while loading. Raises InvalidInputError; True if all is well."""
     times = s.t0 + np.array([0.0, 0.5, 1.0]) * s.duration
-    reference = s.move.plan(s.plant.gravity).sample(times)
-    for name, v in (("position", reference.position), ("velocity", reference.velocity), ("acceleration", reference.acceleration)):
-        if not np.all(np.isfinite(v)):
-            raise InvalidInputError(f"the planned reference's {name} is not finite: the move's values are too extreme")
-    for name, source, width in (("ship", s.ship, 9), ("payload_force", s.payload_force, 3)):
-        if source is not None:
-            sampled = np.asarray(source.sample(times), dtype=float)
-            if sampled.shape != (3, width) or not np.all(np.isfinite(sampled)):
-                raise InvalidInputError(f"the {name} is not finite at the run's times: its values are too extreme")
+    with np.errstate(all="ignore"):
+        reference = s.move.plan(s.plant.gravity).sample(times)
+        planned = (("position", reference.position), ("velocity", reference.velocity), ("acceleration", reference.acceleration))
+        for name, v in planned:
+            if not np.all(np.isfinite(v)):
+                raise InvalidInputError(
+                    f"the planned reference's {name} is not finite: move.start, move.target, move.duration or "
+                    "move.start_time are too extreme for floating point"
+                )
+        for name, source, width in (("ship", s.ship, 9), ("payload_force", s.payload_force, 3)):
+            if source is not None:
+                sampled = np.asarray(source.sample(times), dtype=float)
+                if sampled.shape != (3, width) or not np.all(np.isfinite(sampled)):
+                    raise InvalidInputError(f"the [{name}] is not finite at the run's times: its values are too extreme for floating point")
     c = s.controller
     if hasattr(c, "spec"):
         q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])

@@ -96,7 +96,15 @@ class MeasuredShipMotion:
                 f"asked for {t.min():g} to {t.max():g} s"
             )
         t = np.clip(t, 0.0, self.duration)
-        return np.column_stack([f(t) for channel in self.splines for f in channel])
+        with np.errstate(all="ignore"):
+            out = np.column_stack([f(t) for channel in self.splines for f in channel]) if t.size else np.empty((0, 9))
+        if not np.all(np.isfinite(out)):
+            i, j = np.argwhere(~np.isfinite(out))[0]
+            raise InvalidInputError(
+                f"the measured record {self.source!r} gives a value that is not finite at t = {t[i]:g} s "
+                f"(column {j} of [z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]): its values are too large for floating point"
+            )
+        return out
 
 
 @dataclass(frozen=True)
@@ -311,7 +319,14 @@ def read_ship_motion_csv(
         "pitch": factors["angle_unit"] * factors["pitch_positive"],
     }
     if smoothing is None:
-        lam: Optional[float] = 1.0 / (float(np.median(np.diff(t))) * (2 * np.pi * cutoff_frequency) ** 4)
+        spacing = float(np.median(np.diff(t)))
+        with np.errstate(all="ignore"):
+            lam: Optional[float] = float(1.0 / (np.float64(spacing) * (2 * np.pi * cutoff_frequency) ** 4))
+        if not (math.isfinite(lam) and lam > 0):
+            raise InvalidInputError(
+                f"cutoff_frequency = {cutoff_frequency!r} Hz is not allowed for samples {spacing:g} s apart: the smoothing's "
+                f"lam = 1 / (dt (2 pi f_c)^4) = {lam!r} must be a finite number > 0 (a cutoff of seconds to minutes, 1 Hz by default)"
+            )
     elif smoothing == "gcv":
         lam = None
     else:
@@ -319,10 +334,19 @@ def read_ship_motion_csv(
 
     def fit(key: str, y: np.ndarray) -> SplineDerivative:
         with np.errstate(all="ignore"):
-            if lam is None:
-                f = PPoly.from_spline(make_smoothing_spline(t, y))
-            else:
-                f = smoothing_spline(t, y, lam)
+            try:
+                if lam is None:
+                    f = PPoly.from_spline(make_smoothing_spline(t, y))
+                else:
+                    f = smoothing_spline(t, y, lam)
+            except (np.linalg.LinAlgError, ValueError) as e:
+                gaps = np.diff(t)
+                raise _fail(
+                    source,
+                    f"column {wanted[key]!r}",
+                    f"its smoothing spline cannot be computed ({e}): the samples are {gaps.min():g} to {gaps.max():g} s "
+                    "apart, too uneven (or lam too large) for floating point",
+                ) from None
         if not np.all(np.isfinite(f.c)):
             raise _fail(source, f"column {wanted[key]!r}", "its smoothing spline is not finite (values or lam too large for floating point)")
         return SplineDerivative(f)
