@@ -393,6 +393,28 @@ def test_sampling_a_record_at_times_that_are_not_finite_is_refused():
         rec.sample(["a"])
 
 
+def test_what_floating_point_cannot_smooth_is_named(tmp_path):
+    # Found by tests/test_fuzz.py: each used to raise LinAlgError, ZeroDivisionError or sample inf.
+    path = tmp_path / "uneven.csv"
+    path.write_text(HEADER + "".join(f"{t!r},0.1,0.2,0.3\n" for t in [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.5 + 1e-12, 0.6, 0.7, 0.8]))
+    with pytest.raises(sea.MotionFileError, match=r"column 'heave': its smoothing spline cannot be computed .* too uneven"):
+        sea.read_ship_motion_csv(path)
+    path.write_text(HEADER + _rows(20))
+    with pytest.raises(oc.InvalidInputError, match=r"cutoff_frequency = 1e-300 Hz is not allowed for samples 0.1 s apart"):
+        sea.read_ship_motion_csv(path, cutoff_frequency=1e-300)
+    path.write_text(HEADER + "".join(f"{i / 10},{(-1) ** i * 1e307},0.2,0.3\n" for i in range(20)))
+    with pytest.raises(sea.MotionFileError, match=r"column 'heave': its smoothing spline is not finite"):
+        sea.read_ship_motion_csv(path)
+    # Finite pieces whose sum overflows where sampled.
+    from scipy.interpolate import PPoly
+
+    f = sea.measured.SplineDerivative(PPoly(np.array([[1e308], [1e308], [0.0], [0.0]]), np.array([0.0, 1.0])))
+    rec = sea.MeasuredShipMotion(((f, f, f),) * 3, 1.0, 0.0, "huge.csv")
+    assert np.all(np.isfinite(rec.sample([0.5])))
+    with pytest.raises(oc.InvalidInputError, match=r"'huge.csv' gives a value that is not finite at t = 1 s \(column 0"):
+        rec.sample([0.5, 1.0])
+
+
 def test_missing_file_and_bad_options():
     with pytest.raises(sea.MotionFileError, match="does not exist"):
         sea.read_ship_motion_csv("/nonexistent/motion.csv")
