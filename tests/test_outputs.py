@@ -185,3 +185,20 @@ def test_the_python_api_checks_the_rate_and_the_folder_too(tmp_path):
     assert [p.name for p in written] == ["mine__A.csv", "reproduction.mat", "metrics.json"]
     rows = np.loadtxt(tmp_path / "new" / "runs" / "mine__A.csv", delimiter=",", skiprows=1)
     assert rows.shape == (101, 23)
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        (["--duration", "-1"], "argument --duration: '-1' is not allowed: must be a number from 15 to 600 s"),
+        (["--duration", "1e9"], "argument --duration: '1e9' is not allowed"),
+        (["--sway-deg", "0"], "argument --sway-deg: '0' is not allowed: must be a number from -60 to -0.1 or from 0.1 to 60 degrees"),
+        (["--sway-deg", "nan"], "argument --sway-deg: 'nan' is not allowed"),
+    ],
+)
+def test_bad_swing_options_are_named(capsys, options, message):
+    # They used to end in ValueError, IndexError (no zero crossing to time) or a 44 TiB allocation.
+    with pytest.raises(SystemExit) as info:
+        cli.main(["swing", *options])
+    assert info.value.code == 2
+    assert message in capsys.readouterr().err

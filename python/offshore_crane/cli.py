@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import textwrap
 import time
@@ -118,6 +119,22 @@ def simulate_file(args: argparse.Namespace) -> int:
     return 0 if all(r.complete for er in results for r in er.results) else 2
 
 
+def _bounded(lo: float, hi: float, unit: str, magnitude: bool = False):
+    """An argparse type: a finite number from lo to hi (in magnitude if asked)."""
+
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            v = float("nan")
+        if not (math.isfinite(v) and lo <= (abs(v) if magnitude else v) <= hi):
+            allowed = f"from -{hi:g} to -{lo:g} or from {lo:g} to {hi:g}" if magnitude else f"from {lo:g} to {hi:g}"
+            raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be a number {allowed} {unit}")
+        return v
+
+    return parse
+
+
 def _threads(text: str) -> int:
     try:
         n = int(text)
@@ -179,8 +196,10 @@ def _parser() -> argparse.ArgumentParser:
         description=swing.__doc__ + "\n\nexample:\n  offshore-crane swing --sway-deg 5 --duration 30",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--sway-deg", type=float, default=5.0, help="initial lateral sway, degrees (default 5)")
-    p.add_argument("--duration", type=float, default=30.0, help="simulated time, s (default 30)")
+    p.add_argument("--sway-deg", type=_bounded(0.1, 60.0, "degrees", magnitude=True), default=5.0,
+                   help="initial lateral sway, degrees: 0.1 to 60 in magnitude (default 5)")
+    p.add_argument("--duration", type=_bounded(15.0, 600.0, "s"), default=30.0,
+                   help="simulated time, s: 15 (two periods, to measure one) to 600 (default 30)")
     p.set_defaults(run=swing)
 
     p = commands.add_parser(
