@@ -280,7 +280,10 @@ def read_ship_motion_csv(
             raise InvalidInputError(f"{roles[col.strip()]} and {key} both name the column {col!r}: each must read its own column")
         roles[col.strip()] = key
 
-    path = Path(path)
+    try:
+        path = Path(path)
+    except TypeError:
+        raise InvalidInputError(f"path = {path!r} is not allowed: must be a file name (str or Path)") from None
     source = str(path)
     if not path.exists():
         raise _fail(source, "", "the file does not exist")
