@@ -40,7 +40,7 @@ def test_replace_validates_too():
 
 
 def test_non_positive_rope_length_is_singular(params):
-    with pytest.raises(oc.SingularStateError, match=r"rope length l = -0\.5.*> 0 m"):
+    with pytest.raises(oc.SingularStateError, match=r"rope length l = -0\.5.*>= 1e-6 m"):
         oc.accelerations(params, [0, 0, -0.5, 0, 0], QD, [0, 0, 0])
 
 

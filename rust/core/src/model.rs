@@ -123,7 +123,7 @@ fn check_configuration(l: f64, theta: f64, cos_theta: f64) -> Result<(), Error> 
         return Err(Error::SingularState {
             name: "rope length l",
             value: l,
-            allowed: "must be > 0 m (at least 1e-6 m: the model is singular at l = 0)",
+            allowed: "must be >= 1e-6 m (the model is singular at l = 0)",
         });
     }
     // cos(theta) > 0 is |theta| < pi/2 (modulo 2 pi, which sin and cos cannot tell apart).
