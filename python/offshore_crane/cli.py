@@ -251,6 +251,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except InvalidInputError as e:
         print(f"offshore-crane: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt as e:
+        # Ctrl-C: the runs stop within milliseconds; say what had finished, no traceback.
+        results = getattr(e, "results", None) or []
+        done = sum(1 for r in results if getattr(r, "status", "") == "completed")
+        finished = f" ({done} of {len(results)} runs had finished; nothing was written)" if results else ""
+        print(f"offshore-crane: interrupted{finished}", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -31,12 +31,13 @@ import math
 import numbers
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import PPoly, make_smoothing_spline
-from scipy.linalg import solveh_banded
+
+if TYPE_CHECKING:  # scipy is imported where a record is read: it doubles the import's memory
+    from scipy.interpolate import PPoly
 
 from .._core import InvalidInputError
 
@@ -145,6 +146,9 @@ def smoothing_spline(t: np.ndarray, y: np.ndarray, lam: float) -> PPoly:
     ``int f''^2 = gamma^T R gamma``, the second derivatives at the inner samples solve
     ``(R + lam Q^T Q) gamma = Q^T y`` (symmetric positive definite, five bands) and the values
     are ``g = y - lam Q gamma``. O(n) time and memory."""
+    from scipy.interpolate import PPoly
+    from scipy.linalg import solveh_banded
+
     n = len(t)
     h = np.diff(t)
     inv = 1.0 / h
@@ -339,6 +343,8 @@ def read_ship_motion_csv(
         with np.errstate(all="ignore"):
             try:
                 if lam is None:
+                    from scipy.interpolate import PPoly, make_smoothing_spline
+
                     f = PPoly.from_spline(make_smoothing_spline(t, y))
                 else:
                     f = smoothing_spline(t, y, lam)

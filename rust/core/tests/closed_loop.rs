@@ -129,7 +129,8 @@ fn continuous_and_sampled_timing_agree_at_small_steps() {
         .zip(&b)
         .map(|(x, y)| (x.state.q - y.state.q).amax())
         .fold(0.0, f64::max);
-    assert!(gap < 1e-3, "max |q_sampled - q_continuous| = {gap}");
+    // Measured 6.3e-7 m over these 20 s: ten times that.
+    assert!(gap < 6e-6, "max |q_sampled - q_continuous| = {gap}");
 }
 
 #[test]
