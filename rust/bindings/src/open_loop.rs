@@ -179,26 +179,6 @@ impl Recorder for Collect<'_> {
 /// for `MemoryError`.
 type Collected = Result<(Vec<State>, Vec<[f64; 3]>, Result<RunStatus, Error>), String>;
 
-/// A status as the `Result` that `outcome` reads.
-fn as_result(status: RunStatus) -> Result<(), Error> {
-    match status {
-        RunStatus::Diverged {
-            step,
-            time,
-            q,
-            qd,
-            cause,
-        } => Err(Error::Diverged {
-            step,
-            time,
-            q,
-            qd,
-            cause,
-        }),
-        RunStatus::Completed | RunStatus::Stopped { .. } => Ok(()),
-    }
-}
-
 /// The arrays of a collected run, or the exception: an input error, MemoryError, or the
 /// KeyboardInterrupt of Ctrl-C with the partial result as ``.results[0]``.
 fn collected<'py>(
@@ -215,7 +195,7 @@ fn collected<'py>(
         // One held force per step: the last sample has none after it.
         forces.truncate(states.len().saturating_sub(1));
     }
-    let out = finish(py, t0, dt, &states, forces, as_result(status))?;
+    let out = finish(py, t0, dt, &states, forces, status.into_result())?;
     match interrupt {
         None => Ok(out),
         Some(e) => {

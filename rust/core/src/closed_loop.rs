@@ -145,7 +145,7 @@ pub fn run_closed_loop<C: Controller>(
         });
     }
     let steps = out.len() - 1;
-    match run_closed_loop_into(
+    run_closed_loop_into(
         plant,
         controller,
         config,
@@ -154,22 +154,8 @@ pub fn run_closed_loop<C: Controller>(
         reference,
         disturbances,
         out,
-    )? {
-        RunStatus::Diverged {
-            step,
-            time,
-            q,
-            qd,
-            cause,
-        } => Err(Error::Diverged {
-            step,
-            time,
-            q,
-            qd,
-            cause,
-        }),
-        RunStatus::Completed | RunStatus::Stopped { .. } => Ok(()),
-    }
+    )?
+    .into_result()
 }
 
 /// Runs the closed loop from `initial` for `steps` steps, handing every step's sample to

@@ -49,35 +49,7 @@ pub fn integrate_forces(
 ) -> Result<(), Error> {
     expect_len("output buffer", out.len(), forces.len() + 1)?;
     let mut states = States(out);
-    into_error(integrate_forces_into(
-        params,
-        dt,
-        t0,
-        initial,
-        forces,
-        disturbances,
-        &mut states,
-    )?)
-}
-
-/// A divergence as [`Error::Diverged`], for the slice-filling functions.
-fn into_error(status: RunStatus) -> Result<(), Error> {
-    match status {
-        RunStatus::Diverged {
-            step,
-            time,
-            q,
-            qd,
-            cause,
-        } => Err(Error::Diverged {
-            step,
-            time,
-            q,
-            qd,
-            cause,
-        }),
-        RunStatus::Completed | RunStatus::Stopped { .. } => Ok(()),
-    }
+    integrate_forces_into(params, dt, t0, initial, forces, disturbances, &mut states)?.into_result()
 }
 
 /// Records states only.
@@ -175,7 +147,7 @@ pub fn integrate_prescribed_motion(
     let steps = out.len() - 1;
     expect_len("force buffer", forces.len(), out.len())?;
     let mut both = StatesAndForces { out, forces };
-    into_error(integrate_prescribed_motion_into(
+    integrate_prescribed_motion_into(
         params,
         dt,
         t0,
@@ -185,7 +157,8 @@ pub fn integrate_prescribed_motion(
         reference,
         disturbances,
         &mut both,
-    )?)
+    )?
+    .into_result()
 }
 
 /// The two output slices of [`integrate_prescribed_motion`] as one recorder.

@@ -65,6 +65,27 @@ pub enum RunStatus {
 }
 
 impl RunStatus {
+    /// The status as the `Result` of a function that fills a slice: a divergence is
+    /// [`Error::Diverged`], completed and stopped runs are `Ok`.
+    pub fn into_result(self) -> Result<(), Error> {
+        match self {
+            RunStatus::Diverged {
+                step,
+                time,
+                q,
+                qd,
+                cause,
+            } => Err(Error::Diverged {
+                step,
+                time,
+                q,
+                qd,
+                cause,
+            }),
+            RunStatus::Completed | RunStatus::Stopped { .. } => Ok(()),
+        }
+    }
+
     /// Splits a loop's result: a divergence is a status, other errors stay errors.
     pub fn from_result(result: Result<RunStatus, Error>) -> Result<RunStatus, Error> {
         match result {

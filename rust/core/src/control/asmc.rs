@@ -26,8 +26,8 @@
 //! the TP-SMC switching gains, and make the jump to alpha |eta| a first-order relaxation with
 //! time constant tau so that K stays continuous.
 
-use super::smc::{model_at, model_based_force};
-use super::{check_gains, saturate, ControlOutput, Controller, Measurement, SlidingSurface};
+use super::smc::{model_at, sliding_mode_output};
+use super::{check_gains, ControlOutput, Controller, Measurement, SlidingSurface};
 use crate::error::Error;
 use crate::integrate::OdeState;
 use crate::model::EquationsOfMotion;
@@ -187,14 +187,13 @@ impl Controller for AdaptiveSlidingMode {
         internal: &AsmcInternal,
         eom: &EquationsOfMotion,
     ) -> Result<ControlOutput, Error> {
-        let s = self.surface.sliding(m);
-        let v = self.surface.equivalent_acceleration(m);
-        let u = model_based_force(eom, &v) - internal.gain.component_mul(&saturate(&s, self.boundary_layer));
-        Ok(ControlOutput {
-            force: u,
-            sliding: s,
-            gain: internal.gain,
-        })
+        Ok(sliding_mode_output(
+            &self.surface,
+            internal.gain,
+            self.boundary_layer,
+            m,
+            eom,
+        ))
     }
 
     fn internal_rate(&self, m: &Measurement, internal: &AsmcInternal) -> Result<AsmcInternal, Error> {

@@ -77,11 +77,25 @@ pub(crate) fn model_at(model: &CraneParams, m: &Measurement) -> Result<Equations
     EquationsOfMotion::new(model, &m.state, &m.ship.unwrap_or(ShipMotion::STILL))
 }
 
-/// `Mbar v + hbar` from M and h assembled at the measurement.
+/// The sliding mode law of eqs. (26) and (34) with switching gain `gain`:
+/// `u = Mbar (q_ref'' - lambda e' - k q_u') + hbar - K sat(s, mu)`, from M and h assembled at
+/// the measurement.
 #[inline]
-pub(crate) fn model_based_force(eom: &EquationsOfMotion, v: &Vector3<f64>) -> Vector3<f64> {
+pub(crate) fn sliding_mode_output(
+    surface: &SlidingSurface,
+    gain: Vector3<f64>,
+    boundary_layer: f64,
+    m: &Measurement,
+    eom: &EquationsOfMotion,
+) -> ControlOutput {
+    let s = surface.sliding(m);
+    let v = surface.equivalent_acceleration(m);
     let act = eom.actuated();
-    act.mbar * v + act.hbar
+    ControlOutput {
+        force: act.mbar * v + act.hbar - gain.component_mul(&saturate(&s, boundary_layer)),
+        sliding: s,
+        gain,
+    }
 }
 
 /// The gains of TP-SMC.
@@ -171,14 +185,13 @@ impl Controller for TrajectorySlidingMode {
         _: &(),
         eom: &EquationsOfMotion,
     ) -> Result<ControlOutput, Error> {
-        let s = self.gains.surface.sliding(m);
-        let v = self.gains.surface.equivalent_acceleration(m);
-        let gain = Vector3::from(self.gains.switching);
-        let u = model_based_force(eom, &v) - gain.component_mul(&saturate(&s, self.gains.boundary_layer));
-        Ok(ControlOutput {
-            force: u,
-            sliding: s,
-            gain,
-        })
+        let g = &self.gains;
+        Ok(sliding_mode_output(
+            &g.surface,
+            Vector3::from(g.switching),
+            g.boundary_layer,
+            m,
+            eom,
+        ))
     }
 }
