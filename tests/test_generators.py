@@ -102,3 +102,21 @@ def test_generator_inputs_are_checked_and_named():
         _core.ForcePart.pulse(1.0, 0.5, [1.0, 0, 0], "square")
     with pytest.raises(oc.InvalidInputError, match="pulse duration"):
         _core.ForcePart.pulse(1.0, -0.5, [1.0, 0, 0], "half-sine")
+
+
+@pytest.mark.parametrize("smoothing", [None, "gcv"])
+def test_a_measured_record_is_read_in_rust_exactly_as_its_splines(smoothing):
+    kwargs = {} if smoothing is None else {"smoothing": smoothing}
+    rec = sea.read_ship_motion_csv(
+        sea.EXAMPLE_FILE, heave="heave_cm", roll="roll_deg", pitch="pitch_deg", length_unit="cm", **kwargs
+    )
+    t = np.sort(np.random.default_rng(5).uniform(0.0, rec.duration, 20_000))
+    want = rec.sample(t)
+    relative = np.abs(rec.generator.sample(t) - want).max(axis=0) / np.abs(want).max(axis=0)
+    # The cubic-Hermite reading reproduces the cubic splines: measured at most 6e-15.
+    assert relative.max() < 6e-14, relative
+    run = oc.simulate(oc.Scenario(duration=20.0, ship=rec))
+    sampled = oc.simulate(oc.Scenario(duration=20.0, ship=rec.sample))
+    assert run.complete and np.abs(run.q - sampled.q).max() < 3e-13  # measured 3.4e-14 m
+    with pytest.raises(oc.InvalidInputError, match="ship record end"):
+        oc.simulate(oc.Scenario(duration=130.0, ship=rec))

@@ -101,6 +101,13 @@ class WaveMotion:
     def sample(self, t: ArrayLike) -> np.ndarray: ...
 
 @final
+class ShipRecord:
+    def __new__(cls, times: ArrayLike, samples: ArrayLike) -> ShipRecord: ...
+    @property
+    def span(self) -> tuple[float, float]: ...
+    def sample(self, t: ArrayLike) -> np.ndarray: ...
+
+@final
 class ShapedQuintic:
     def __new__(
         cls,
@@ -150,7 +157,7 @@ class RunDescription:
         motion_reference_unit: bool,
         reference: _Reference,
         planned: _Reference,
-        ship: Union[None, WaveMotion, ArrayLike] = None,
+        ship: Union[None, WaveMotion, ShipRecord, ArrayLike] = None,
         payload_force: Optional[ArrayLike] = None,
         force_parts: list[ForcePart] = ...,
         record_every: int = 1,

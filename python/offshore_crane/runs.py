@@ -29,6 +29,7 @@ from .control import OpenLoop
 from .forces import PayloadForce
 from .results import Metrics, SimulationResult, metrics_from_arrays
 from .scenario import Scenario, _is_core_controller
+from .sea.measured import MeasuredShipMotion
 from .sea.vessel import ShipMotionRecord
 from .trajectory import ShapedReference
 
@@ -95,7 +96,7 @@ def describe(s: Scenario, cache: Optional[_Cache] = None) -> RunDescription:
     else:
         reference = (np.asarray(s.move.target, dtype=float), np.zeros(3), np.zeros(3))
     ship: Any = s.ship
-    if isinstance(ship, ShipMotionRecord):
+    if isinstance(ship, (ShipMotionRecord, MeasuredShipMotion)):
         ship = ship.generator
     elif ship is not None:
         ship = cache.get("ship", s.ship, s, lambda: _sample(s.ship, _half_steps(s), 9, "ship"))

@@ -30,6 +30,7 @@ import csv
 import math
 import numbers
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
 
@@ -39,7 +40,7 @@ from numpy.typing import ArrayLike
 if TYPE_CHECKING:  # scipy is imported where a record is read: it doubles the import's memory
     from scipy.interpolate import PPoly
 
-from .._core import InvalidInputError
+from .._core import InvalidInputError, ShipRecord
 
 __all__ = ["MotionFileError", "MeasuredShipMotion", "read_ship_motion_csv", "EXAMPLE_FILE", "DEFAULT_SENTINELS"]
 
@@ -79,6 +80,16 @@ class MeasuredShipMotion:
     duration: float
     start_time: float
     source: str
+
+    @cached_property
+    def generator(self) -> ShipRecord:
+        """The record as the Rust core reads it inside a run: the splines' values and
+        derivatives at their knots, interpolated between them (cubic Hermite on value and
+        rate, on rate and acceleration, linear in acceleration), which reproduces a cubic
+        spline exactly (``docs/runs.md``). Built once and shared by every run that uses it."""
+        knots = np.unique(np.concatenate([np.asarray(channel[0].spline.x, dtype=float) for channel in self.splines]))
+        knots = knots[(knots >= 0.0) & (knots <= self.duration)]
+        return ShipRecord(knots, self.sample(knots))
 
     def sample(self, t: ArrayLike) -> np.ndarray:
         """``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` at times t, shape (len(t), 9)."""

@@ -13,7 +13,7 @@ use crate::controllers::{parse_controller, AnyController};
 use crate::errors::{invalid, to_py};
 use crate::interrupt::{run_interruptibly, should_stop};
 use crate::params::PyCraneParams;
-use crate::sources::{OwnedForcePart, PyForcePart, PyShapedQuintic, PyWaveMotion};
+use crate::sources::{OwnedForcePart, PyForcePart, PyShapedQuintic, PyShipRecord, PyWaveMotion};
 use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::{run_closed_loop_into, ClosedLoopConfig, ControlTiming};
 use offshore_crane_core::control::Controller;
@@ -23,6 +23,7 @@ use offshore_crane_core::open_loop::integrate_prescribed_motion_into;
 use offshore_crane_core::record::{Recorder, RunStatus, Sample};
 use offshore_crane_core::signal::force::ForcePart;
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::record::ShipRecord;
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::{half_step_samples, PayloadForce};
 use offshore_crane_core::{
@@ -61,6 +62,7 @@ impl OwnedReference {
 #[derive(Clone, Debug)]
 enum OwnedShip {
     Waves(Arc<Vec<Harmonic<3>>>),
+    Record(Arc<Vec<f64>>, Arc<Vec<ShipMotion>>),
     Sampled(Arc<Vec<ShipMotion>>),
 }
 
@@ -223,12 +225,13 @@ impl RunData {
     ) -> Result<R, Error> {
         let mut sea_store: Vec<PhasorSlot> = match &self.ship {
             OwnedShip::Waves(c) => vec![[0.0; 4]; c.len()],
-            OwnedShip::Sampled(_) => Vec::new(),
+            OwnedShip::Sampled(_) | OwnedShip::Record(..) => Vec::new(),
         };
         let ship = match &self.ship {
             OwnedShip::Waves(c) => {
                 ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(c)?, &mut sea_store)?)
             }
+            OwnedShip::Record(t, r) => ShipSource::Record(ShipRecord::new(t, r)?),
             OwnedShip::Sampled(v) => ShipSource::Sampled(signal(v)),
         };
         let mut stores: Vec<Vec<PhasorSlot>> = self.force_parts.iter().map(OwnedForcePart::storage).collect();
@@ -417,12 +420,13 @@ impl PyRunDescription {
             }
             let ship = match ship {
                 None => OwnedShip::Sampled(Arc::new(vec![ShipMotion::STILL])),
-                Some(s) => match s.cast::<PyWaveMotion>() {
-                    Ok(w) => OwnedShip::Waves(Arc::clone(&w.get().components)),
-                    Err(_) => {
+                Some(s) => match (s.cast::<PyWaveMotion>(), s.cast::<PyShipRecord>()) {
+                    (Ok(w), _) => OwnedShip::Waves(Arc::clone(&w.get().components)),
+                    (_, Ok(r)) => OwnedShip::Record(Arc::clone(&r.get().times), Arc::clone(&r.get().rows)),
+                    _ => {
                         let a: FloatArray<'_> = s.extract().map_err(|_| {
                             invalid(
-                                "ship must be None, a WaveMotion or a (9,) or (2N + 1, 9) array".to_string(),
+                                "ship must be None, a WaveMotion, a ShipRecord or a (9,) or (2N + 1, 9) array".to_string(),
                             )
                         })?;
                         let v = half_steps::<9>("ship", &a, steps)?;

@@ -8,8 +8,9 @@ use crate::errors::{invalid, to_py};
 use nalgebra::Vector3;
 use offshore_crane_core::signal::force::{ForcePart, PulseShape, WindGust};
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::record::ShipRecord;
 use offshore_crane_core::signal::reference::ShapedQuintic;
-use offshore_crane_core::Error;
+use offshore_crane_core::{Error, ShipMotion};
 use pyo3::prelude::*;
 use std::sync::Arc;
 
@@ -124,6 +125,70 @@ impl PyWaveMotion {
         for &ti in &t {
             let [z, phi, psi] = cursor.at(ti).map_err(|e| to_py(e, "WaveMotion"))?;
             out.extend(z.into_iter().chain(phi).chain(psi));
+        }
+        array(py, out, &[t.len(), 9])
+    }
+}
+
+/// A measured ship-motion record with its derivatives, interpolated in Rust at the loop's
+/// stage times (``docs/runs.md``: exact for a cubic spline with knots at ``times``).
+///
+/// Parameters
+/// ----------
+/// times : (n,) array, s
+///     Strictly increasing sample times (n >= 2).
+/// samples : (n, 9) array
+///     ``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` at each time.
+#[pyclass(frozen, module = "offshore_crane._core", name = "ShipRecord")]
+pub(crate) struct PyShipRecord {
+    pub(crate) times: Arc<Vec<f64>>,
+    pub(crate) rows: Arc<Vec<ShipMotion>>,
+}
+
+#[pymethods]
+impl PyShipRecord {
+    #[new]
+    fn new(times: FloatArray<'_>, samples: FloatArray<'_>) -> PyResult<Self> {
+        let t = self::times("times", &times)?;
+        let r = rows::<9>("samples", &samples)?;
+        if !r.batched || r.len() != t.len() {
+            return Err(invalid(format!(
+                "samples must have shape ({}, 9), one row per time; got {:?}",
+                t.len(),
+                samples.as_array().shape()
+            )));
+        }
+        let rows: Vec<ShipMotion> = r.rows.into_iter().map(ShipMotion::from_array).collect();
+        ShipRecord::new(&t, &rows).map_err(|e| to_py(e, "ShipRecord"))?;
+        Ok(PyShipRecord {
+            times: Arc::new(t),
+            rows: Arc::new(rows),
+        })
+    }
+
+    /// The record's first and last time, s.
+    #[getter]
+    fn span(&self) -> (f64, f64) {
+        (
+            self.times.first().copied().unwrap_or(f64::NAN),
+            self.times.last().copied().unwrap_or(f64::NAN),
+        )
+    }
+
+    /// ``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` at times t inside the record, shape
+    /// (len(t), 9), as a run evaluates them.
+    fn sample<'py>(&self, py: Python<'py>, t: FloatArray<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let t = times("t", &t)?;
+        let mut r = ShipRecord::new(&self.times, &self.rows).map_err(|e| to_py(e, "ShipRecord"))?;
+        if let (Some(a), Some(b)) = (
+            t.iter().copied().reduce(f64::min),
+            t.iter().copied().reduce(f64::max),
+        ) {
+            r.check(a, b).map_err(|e| to_py(e, "ShipRecord"))?;
+        }
+        let mut out = Vec::with_capacity(9 * t.len());
+        for &ti in &t {
+            out.extend(r.at(ti).to_array());
         }
         array(py, out, &[t.len(), 9])
     }

@@ -40,9 +40,9 @@ impl<'a> Disturbances<'a> {
     /// Checks sampled signals for `steps` steps of `dt` from `t0` (lengths, finite samples)
     /// and that generated parts cover the run.
     pub fn check(&self, steps: usize, t0: f64, dt: f64) -> Result<(), Error> {
-        self.ship.check(steps)?;
-        self.payload_force
-            .check(steps, t0, half_step_time(t0, dt, 2 * steps))
+        let end = half_step_time(t0, dt, 2 * steps);
+        self.ship.check(steps, t0, end)?;
+        self.payload_force.check(steps, t0, end)
     }
 
     /// The rail frame, ship motion and payload force at half-step index `i`, time `time`.

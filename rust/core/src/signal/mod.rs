@@ -15,6 +15,7 @@
 
 pub mod force;
 pub mod harmonic;
+pub mod record;
 pub mod reference;
 
 use crate::error::Error;
@@ -23,6 +24,7 @@ use crate::state::{check_finite, ActuatedReference};
 use force::ForcePart;
 use harmonic::HarmonicCursor;
 use nalgebra::Vector3;
+use record::ShipRecord;
 use reference::ShapedQuintic;
 
 /// A signal held constant or sampled at every half step.
@@ -91,20 +93,24 @@ pub enum ShipSource<'a> {
     Sampled(Signal<'a, ShipMotion>),
     /// Heave, roll and pitch as harmonic sums (channels 0, 1, 2), with analytic derivatives.
     Waves(HarmonicCursor<'a, 3>),
+    /// A measured record with its derivatives, interpolated at the stage times.
+    Record(ShipRecord<'a>),
 }
 
 impl ShipSource<'_> {
     /// A ship at rest.
     pub const STILL: ShipSource<'static> = ShipSource::Sampled(Signal::Constant(ShipMotion::STILL));
 
-    /// Checks lengths for `steps` steps and that every given sample is finite.
-    pub fn check(&self, steps: usize) -> Result<(), Error> {
+    /// Checks lengths for `steps` steps, that every given sample is finite and that a record
+    /// covers `[start, end]`.
+    pub fn check(&self, steps: usize, start: f64, end: f64) -> Result<(), Error> {
         match self {
             ShipSource::Sampled(s) => {
                 s.check("ship motion", steps)?;
                 s.validate_each(ShipMotion::validate)
             }
             ShipSource::Waves(_) => Ok(()),
+            ShipSource::Record(r) => r.check(start, end),
         }
     }
 
@@ -118,6 +124,11 @@ impl ShipSource<'_> {
                 let m = ShipMotion::from_array([
                     z[0], z[1], z[2], phi[0], phi[1], phi[2], psi[0], psi[1], psi[2],
                 ]);
+                m.validate()?;
+                Ok(m)
+            }
+            ShipSource::Record(r) => {
+                let m = r.at(time);
                 m.validate()?;
                 Ok(m)
             }
