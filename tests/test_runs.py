@@ -159,6 +159,9 @@ def test_a_python_controller_receives_copies():
 RUN_UNTIL_INTERRUPTED = textwrap.dedent(
     """
     import signal, sys, threading, time, os
+    # Python leaves SIGINT ignored if it started ignored (a background job of a script, as CI
+    # may be): install the handler a terminal session has.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     import offshore_crane as oc
     from offshore_crane import sea
     ship = sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=1))
