@@ -22,8 +22,8 @@
 //! ```
 //!
 //! D is diagonal, so the solve eliminates qdd_u with the Schur complement
-//! `Mbar = A - B D^-1 B^T` (eq. 10 of the paper) and a 3x3 `L D L^T` factorization; no
-//! general inverse is formed.
+//! `Mbar = A - B D^-1 B^T` (eq. 10 of the paper) and solves the 3x3 system by its adjugate
+//! (Cramer's rule, one division: see `solve_spd3`); no general inverse is formed.
 
 use crate::error::Error;
 use crate::kinematics::{Kinematics, RailFrame, RopeGeometry};
