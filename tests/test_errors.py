@@ -114,3 +114,19 @@ def test_divergence_raises_with_time_state_and_partial_result(params):
     assert err.time == pytest.approx(partial.t[-1])
     np.testing.assert_array_equal(err.state[:5], partial.q[-1])
     assert partial.rope_length[-1] > 0
+
+
+@pytest.mark.parametrize(
+    "q, match",
+    [
+        ("abc", "q0? = 'abc' is not allowed: must be real numbers"),
+        ({"x": 1}, "q0? = {'x': 1} is not allowed: must be real numbers"),
+        ([[0, 0, 10, 0, 0], [0, 0]], r"q0? = .* is not allowed: must be an array of real numbers"),
+        (np.array([0, 0, 10, 0, 0], dtype=complex), "must be real numbers, got complex numbers"),
+    ],
+)
+def test_strings_dicts_ragged_and_complex_arrays_are_named_errors(params, q, match):
+    with pytest.raises(oc.InvalidInputError, match=match):
+        oc.mass_matrix(params, q)
+    with pytest.raises(oc.InvalidInputError, match=match):
+        oc.integrate_forces(params, q, np.zeros(5), np.zeros((3, 3)), 0.01)

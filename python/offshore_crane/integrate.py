@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike
 
 from . import _core
 from ._core import CraneParams, SimulationDivergedError
+from .model import floats
 
 __all__ = [
     "CoordinateViews",
@@ -148,7 +149,7 @@ def integrate_forces(
 
     Returns
     -------
-    Trajectory
+    OpenLoopResult
         N + 1 states from t0 to t0 + N dt.
 
     Raises
@@ -159,7 +160,10 @@ def integrate_forces(
         The state became singular or non-finite; ``error.time`` and ``error.state`` give the
         last good state and ``error.partial`` the trajectory up to it.
     """
-    return _result(_core.integrate_forces(params, q0, qd0, u, dt, ship, payload_force, t0))
+    f = floats
+    return _result(
+        _core.integrate_forces(params, f("q0", q0), f("qd0", qd0), f("u", u), dt, f("ship", ship), f("payload_force", payload_force), t0)
+    )
 
 
 def integrate_prescribed_motion(
@@ -195,11 +199,20 @@ def integrate_prescribed_motion(
 
     Returns
     -------
-    Trajectory
+    OpenLoopResult
         N + 1 states; ``u`` has N + 1 rows, the required forces at each time.
     """
     return _result(
         _core.integrate_prescribed_motion(
-            params, position, velocity, acceleration, dt, sway0, sway_rate0, ship, payload_force, t0
+            params,
+            floats("position", position),
+            floats("velocity", velocity),
+            floats("acceleration", acceleration),
+            dt,
+            floats("sway0", sway0),
+            floats("sway_rate0", sway_rate0),
+            floats("ship", ship),
+            floats("payload_force", payload_force),
+            t0,
         )
     )

@@ -23,13 +23,30 @@ runs in Rust without the GIL.
 
 from __future__ import annotations
 
-from typing import Optional, Union
+from typing import Any, Optional, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._core import CraneParams
+from ._core import CraneParams, InvalidInputError
+
+
+def floats(name: str, value: Any) -> Any:
+    """``value`` as a float array for the core, or an :class:`InvalidInputError` that names the
+    argument: strings, dicts, ragged nests and complex numbers are refused (numpy would raise a
+    bare error or drop the imaginary part with only a warning). None passes through."""
+    if value is None:
+        return None
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError) as e:
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be an array of real numbers ({e})") from None
+    if a.dtype.kind not in "biuf" or a.dtype.kind == "b" and a.ndim == 0:
+        what = "complex numbers" if a.dtype.kind == "c" else f"a {a.dtype} array"
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be real numbers, got {what}")
+    return a
+
 
 __all__ = [
     "CraneParams",
@@ -90,7 +107,7 @@ def accelerations(
     SingularStateError
         ``l <= 0`` or ``|theta|`` at pi/2, where the model is singular.
     """
-    return _core.accelerations(params, q, qd, u, ship, payload_force)
+    return _core.accelerations(params, floats("q", q), floats("qd", qd), floats("u", u), floats("ship", ship), floats("payload_force", payload_force))
 
 
 def mass_matrix(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None) -> np.ndarray:
@@ -103,7 +120,7 @@ def mass_matrix(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = N
     numpy.ndarray, shape (5, 5) or (N, 5, 5)
         kg, kg m and kg m^2 entries in the order of q.
     """
-    return _core.mass_matrix(params, q, ship)
+    return _core.mass_matrix(params, floats("q", q), floats("ship", ship))
 
 
 def bias_forces(
@@ -119,7 +136,7 @@ def bias_forces(
     numpy.ndarray, shape of q
         N (rows x, y, l) and N m (rows delta, theta).
     """
-    return _core.bias_forces(params, q, qd, ship)
+    return _core.bias_forces(params, floats("q", q), floats("qd", qd), floats("ship", ship))
 
 
 def actuated_dynamics(
@@ -137,7 +154,7 @@ def actuated_dynamics(
     mbar : numpy.ndarray, shape (3, 3) or (N, 3, 3)
     hbar : numpy.ndarray, shape (3,) or (N, 3)
     """
-    return _core.actuated_dynamics(params, q, qd, ship)
+    return _core.actuated_dynamics(params, floats("q", q), floats("qd", qd), floats("ship", ship))
 
 
 def energy(
@@ -152,21 +169,21 @@ def energy(
     -------
     float, or numpy.ndarray of shape (N,)
     """
-    return _core.energy(params, q, qd, ship)
+    return _core.energy(params, floats("q", q), floats("qd", qd), floats("ship", ship))
 
 
 def payload_position(
     params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None
 ) -> np.ndarray:
     """Payload position ``p_l`` (eq. 2) in the inertial frame, m; shape (3,) or (N, 3)."""
-    return _core.payload_position(params, q, ship)
+    return _core.payload_position(params, floats("q", q), floats("ship", ship))
 
 
 def payload_velocity(
     params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
 ) -> np.ndarray:
     """Payload velocity ``dp_l/dt`` in the inertial frame, m/s; shape (3,) or (N, 3)."""
-    return _core.payload_velocity(params, q, qd, ship)
+    return _core.payload_velocity(params, floats("q", q), floats("qd", qd), floats("ship", ship))
 
 
 def generalized_force(
@@ -182,4 +199,4 @@ def generalized_force(
     numpy.ndarray, shape (5,) or (N, 5)
         N (rows x, y, l) and N m (rows delta, theta).
     """
-    return _core.generalized_force(params, q, force, ship)
+    return _core.generalized_force(params, floats("q", q), floats("force", force), floats("ship", ship))
