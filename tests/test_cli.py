@@ -301,3 +301,26 @@ def test_swing_compares_the_periods_with_theory(capsys):
     periods = [float(line.split("period ")[1].split(" s")[0]) for line in out.splitlines() if "period " in line]
     assert abs(periods[0] - 6.3437 * (1 + (2 * np.pi / 180) ** 2 / 16)) < 1e-3
     assert abs(periods[1] - 3.0474) < 2e-3
+
+
+def test_ctrl_c_during_a_run_shows_what_was_computed_and_exits_130(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    toml = tmp_path / "long.toml"
+    toml.write_text('title = "long"\nduration = 30000.0\ndt = 0.001\n[[run]]\nlabel = "A"\ncontroller = { kind = "tp-smc" }\n')
+    code = (
+        "import signal; signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "from offshore_crane.cli import main\n"
+        f"raise SystemExit(main(['simulate', {str(toml)!r}, '--out', {str(tmp_path / 'out')!r}]))"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(2.0)  # the run takes about 15 s
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and "interrupted: 0 of the 1 runs shown had finished; no output was written" in err
+    assert "stopped at" in out and "RMSE (x), m" in out
+    assert not list((tmp_path / "out").rglob("*.csv")) and not list((tmp_path / "out").rglob("*.mat"))

@@ -244,6 +244,7 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """The ``offshore-crane`` command. Scenario problems are reported, not raised."""
     from ._core import InvalidInputError
+    from .reproduce import format_table
 
     args = _parser().parse_args(argv)
     try:
@@ -252,11 +253,18 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"offshore-crane: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as e:
-        # Ctrl-C: the runs stop within milliseconds; say what had finished, no traceback.
-        results = getattr(e, "results", None) or []
-        done = sum(1 for r in results if getattr(r, "status", "") == "completed")
-        finished = f" ({done} of {len(results)} runs had finished; nothing was written)" if results else ""
-        print(f"offshore-crane: interrupted{finished}", file=sys.stderr)
+        # Ctrl-C: the runs stop within milliseconds. Show what was computed (the metrics of
+        # stopped runs cover the steps they took), write nothing, no traceback.
+        experiments = getattr(e, "experiments", None) or []
+        runs = [r for er in experiments for r in er.results]
+        if hasattr(e, "results") and not experiments:
+            runs = list(e.results)
+        for er in experiments:
+            print()
+            print(format_table(er))
+        done = sum(1 for r in runs if r.status == "completed")
+        finished = f": {done} of the {len(runs)} runs shown had finished; no output was written" if runs else ""
+        print(f"\noffshore-crane: interrupted{finished}", file=sys.stderr)
         return 130
 
 

@@ -131,12 +131,22 @@ def load_experiments(paths: Sequence[Path], overrides: Optional[dict[str, Any]] 
 def run_loaded(
     experiments: Sequence[Experiment], threads: Optional[int] = None, progress: Optional[IO[str]] = None
 ) -> list[ExperimentResult]:
-    """Runs each experiment's runs as one parallel batch in Rust."""
+    """Runs each experiment's runs as one parallel batch in Rust.
+
+    On Ctrl-C the ``KeyboardInterrupt`` carries ``experiments``: the results so far, the
+    interrupted experiment's runs included (finished ones complete, the others stopped)."""
     bar = _Progress(sum(len(e.runs) for e in experiments), progress or sys.stderr)
     out = []
     for e in experiments:
         started = time.perf_counter()
-        results = simulate_batch([s for _, s in e.runs], threads)
+        try:
+            results = simulate_batch([s for _, s in e.runs], threads)
+        except KeyboardInterrupt as stop:
+            partial = getattr(stop, "results", None) or []
+            if partial:
+                out.append(ExperimentResult(e, partial, time.perf_counter() - started, [r.metrics().as_dict() for r in partial]))
+            stop.experiments = out  # type: ignore[attr-defined]
+            raise
         seconds = time.perf_counter() - started
         bar.step(len(results), e.name)
         out.append(ExperimentResult(e, results, seconds, [r.metrics().as_dict() for r in results]))
