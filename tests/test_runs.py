@@ -266,3 +266,62 @@ def test_model_results_are_finite_or_named_errors():
         oc.mass_matrix(p, [0, 0, 10.0, 0, 2.0])
     with pytest.raises(oc.InvalidInputError, match="dt = nan"):
         oc.half_step_times(10, float("nan"))
+
+
+def test_what_a_review_found_is_refused_by_name():
+    """Regression tests for a hostile review of the run pipeline."""
+    s = oc.Scenario(duration=2.0)
+    # Python-sampled signals of a huge metrics-only run: refused before numpy allocates them.
+    with pytest.raises(MemoryError, match="sampling a signal at the 20000000001 half steps"):
+        oc.simulate(oc.Scenario(duration=1e7, record_every=0, payload_force=lambda t: np.zeros((len(t), 3))))
+    # Times too coarse to tell stage times apart.
+    with pytest.raises(oc.InvalidInputError, match="t0 = 1e\\+17 s is too far from 0"):
+        oc.Scenario(t0=1e17, duration=5.0)
+    # A pulse shorter than the step would fall between the stage times.
+    with pytest.raises(oc.InvalidInputError, match="ImpactForce of duration 0.0002 s is too short"):
+        s.replace(payload_force=forces.ImpactForce(time=1.0, duration=2e-4, force=(0, 5e6, 0)))
+    # Moves, models and sources are checked when the scenario is made.
+    for bad, field in [
+        (dict(move=oc.Move(shaper="zvx")), "shaper"),
+        (dict(move=oc.Move(duration=1e-300)), "move.duration"),
+        (dict(controller=oc.TPSMC(model="x")), "controller.model"),
+        (dict(payload_force="abc"), "payload_force"),
+        (dict(motion_reference_unit="no"), "motion_reference_unit"),
+        (dict(record_every=2**64), "record_every"),
+    ]:
+        with pytest.raises(oc.InvalidInputError, match=field):
+            s.replace(**bad)
+    with pytest.raises(oc.InvalidInputError, match="threads = -1"):
+        oc.simulate_batch([s], threads=-1)
+    # A start the model refuses is found when the batch is described, before any run.
+    with pytest.raises(oc.SingularStateError, match=r"scenarios\[1\] \(upright\): .*theta"):
+        oc.simulate_batch([s, s.replace(initial_sway=(0.0, np.pi / 2), name="upright")])
+    # A record far from t = 0 is not stretched by a relative tolerance.
+    rows = np.zeros((2, 9))
+    with pytest.raises(oc.InvalidInputError, match="ship record start"):
+        oc._core.ShipRecord([1e9, 1e9 + 100.0], rows).sample([1e9 - 0.5])
+    # Settled from before the move starts: 0, not negative.
+    still = oc.Scenario(move=oc.Move(start=(1, 1, 10), target=(1, 1, 10), start_time=5.0), duration=20.0)
+    assert oc.simulate(still).metrics().settling_time == 0.0
+    with pytest.raises(oc.InvalidInputError, match="position_tolerance = -1"):
+        oc.simulate(s).metrics(-1, 0.01)
+
+
+def test_results_with_a_generated_sea_pickle():
+    import pickle
+
+    r = oc.simulate(sea_scenario(duration=2.0))
+    again = pickle.loads(pickle.dumps(r))
+    assert np.array_equal(again.q, r.q) and again.scenario.ship.generator.components == 200
+
+
+def test_ctrl_c_in_a_python_controller_keeps_the_partial_run():
+    def interrupted(t, q, qd, reference, ship):
+        if t > 0.01:
+            raise KeyboardInterrupt
+        return np.array([0.0, 0.0, -20000 * 9.81])
+
+    with pytest.raises(KeyboardInterrupt) as info:
+        oc.simulate(oc.Scenario(duration=0.05, controller=interrupted))
+    (partial,) = info.value.results
+    assert partial.status == "stopped" and len(partial.t) == 11

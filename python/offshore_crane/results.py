@@ -120,8 +120,8 @@ class SimulationResult(CoordinateViews):
           ``max |theta|`` over ``t >= arrival_time`` (NaN if the run ends before), rad;
         * ``settling_time``: time from the move's start to the first instant after which, to the
           end of the run, every actuated axis stays within ``position_tolerance`` (m) of the
-          target and both sway angles within ``sway_tolerance`` (rad); NaN if that never holds
-          or the run did not complete;
+          target and both sway angles within ``sway_tolerance`` (rad); 0 if that holds from
+          before the move starts; NaN if that never holds or the run did not complete;
         * ``rmse_after_arrival_x/_y/_l``: ``sqrt(mean((q_i - target_i)^2))`` over
           ``t >= arrival_time``, m (NaN if the run ends before).
 
@@ -129,8 +129,8 @@ class SimulationResult(CoordinateViews):
         recorded arrays, which needs a run that recorded every step (``record_every = 1``).
         """
         s = self.scenario
-        ptol = s.position_tolerance if position_tolerance is None else float(position_tolerance)
-        stol = s.sway_tolerance if sway_tolerance is None else float(sway_tolerance)
+        ptol = s.position_tolerance if position_tolerance is None else _tolerance("position_tolerance", position_tolerance)
+        stol = s.sway_tolerance if sway_tolerance is None else _tolerance("sway_tolerance", sway_tolerance)
         if self.streamed_metrics is not None and (ptol, stol) == (s.position_tolerance, s.sway_tolerance):
             return Metrics(**self.streamed_metrics)
         if s.record_every != 1 and self.streamed_metrics is not None:
@@ -139,6 +139,14 @@ class SimulationResult(CoordinateViews):
                 f"recorded every {s.record_every} (0: none): set them in the Scenario, or record every step"
             )
         return metrics_from_arrays(self, ptol, stol)
+
+
+def _tolerance(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
+        math.isfinite(float(value)) and float(value) >= 0
+    ):
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a finite number >= 0")
+    return float(value)
 
 
 def metrics_from_arrays(r: SimulationResult, position_tolerance: float, sway_tolerance: float) -> Metrics:
@@ -161,7 +169,7 @@ def metrics_from_arrays(r: SimulationResult, position_tolerance: float, sway_tol
         settling = math.nan
     else:
         first = 0 if outside.size == 0 else outside[-1] + 1
-        settling = float(r.t[first] - r.scenario.move.start_time)
+        settling = max(0.0, float(r.t[first] - r.scenario.move.start_time))
     e = r.q[:, :3] - r.reference.position
     return Metrics(
         rmse_x=rms(e[:, 0]),

@@ -12,7 +12,7 @@ A controller written in Python (a callable, see :class:`~offshore_crane.control.
 is stepped through :class:`~offshore_crane.Simulator` one RK4 step at a time instead: every step
 crosses into Python, so it is much slower (``benches/README.md`` gives the cost per step).
 
-Ctrl-C stops a run (or a whole batch) within a few milliseconds and raises
+Ctrl-C stops a run (or a whole batch) within about 20 ms (docs/runs.md) and raises
 ``KeyboardInterrupt``; its ``results`` attribute holds the results, complete for the runs
 that had finished and ``status = "stopped"`` for the others.
 """
@@ -54,7 +54,20 @@ def _sample(source: Any, t: np.ndarray, width: int, name: str) -> Optional[np.nd
     )
 
 
-def _half_steps(s: Scenario) -> np.ndarray:
+def _check_memory(what: str, nbytes: int) -> None:
+    """MemoryError before a large array is made, if it exceeds the memory available."""
+    free = _core.available_memory()
+    if free is not None and nbytes > free:
+        raise MemoryError(
+            f"{what} needs {nbytes / 1e9:.3f} GB but {free / 1e9:.3f} GB of memory are available: a signal only "
+            "Python can compute is sampled at every half step; generate it in Rust (a sea state, the forces of "
+            "offshore_crane.forces, a measured record) or shorten the run"
+        )
+
+
+def _half_steps(s: Scenario, width: int = 9) -> np.ndarray:
+    # The times and the samples of one source (at most 9 columns) at every half step.
+    _check_memory(f"sampling a signal at the {2 * s.steps + 1} half steps of run {s.name!r}", 8 * (1 + width) * (2 * s.steps + 1))
     return s.t0 + 0.5 * s.dt * np.arange(2 * s.steps + 1)
 
 
@@ -187,6 +200,10 @@ def simulate(scenario: Scenario) -> SimulationResult:
     """
     if not (_is_core_controller(scenario.controller) or isinstance(scenario.controller, OpenLoop)):
         return _simulate_python(scenario)
+    return _simulate_core(scenario)
+
+
+def _simulate_core(scenario: Scenario) -> SimulationResult:
     d = describe(scenario)
     try:
         out = _core.run(d)
@@ -204,6 +221,8 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None)
     status; the others are unaffected. Python controllers cannot run in a batch.
     """
     scenarios = list(scenarios)
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1):
+        raise InvalidInputError(f"threads = {threads!r} is not allowed: must be an integer >= 1, or None for every core")
     cache = _Cache()
     descriptions = []
     for i, s in enumerate(scenarios):
@@ -227,6 +246,7 @@ def _simulate_python(s: Scenario) -> SimulationResult:
     ship = _sample(s.ship, half, 9, "ship")
     force = _sample(s.payload_force, half, 3, "payload_force")
     steps, every = s.steps, s.control_every
+    _check_memory(f"recording the {steps + 1} steps of the Python-controlled run {s.name!r}", 8 * 16 * (steps + 1))
     sim = Simulator(s.plant, s.dt, steps, ship, force, s.t0)
     q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
     sim.reset(q0, np.zeros(5))
@@ -239,36 +259,42 @@ def _simulate_python(s: Scenario) -> SimulationResult:
     held = np.zeros(3)
     stop = None
     k = 0
-    for k in range(n):
-        if k % every == 0:
-            measured = None
-            if s.motion_reference_unit and ship is not None:
-                measured = (ship if ship.ndim == 1 else ship[2 * k]).copy()
-            # Copies: the controller may change its arguments without touching the record.
+    try:
+        for k in range(n):
+            if k % every == 0:
+                measured = None
+                if s.motion_reference_unit and ship is not None:
+                    measured = (ship if ship.ndim == 1 else ship[2 * k]).copy()
+                # Copies: the controller may change its arguments without touching the record.
+                try:
+                    raw = s.controller(float(reference.t[k]), q[k].copy(), qd[k].copy(), rows[k].copy(), measured)
+                except Exception as e:
+                    # Keep what was computed: every sample before the one the controller failed on.
+                    why = f"the Python controller raised {type(e).__name__} at t = {reference.t[k]}"
+                    e.partial = _python_result(s, plan, reference, q, qd, u, k, "stopped", why) if k else None  # type: ignore[attr-defined]
+                    raise
+                try:
+                    held = np.asarray(raw, dtype=float)
+                except (TypeError, ValueError):
+                    held = np.full(1, np.nan)
+                if held.shape != (3,) or not np.all(np.isfinite(held)):
+                    raise InvalidInputError(
+                        f"the Python controller returned {raw!r} at t = {reference.t[k]}: "
+                        "it must return 3 finite forces [fx, fy, fl]"
+                    )
+            u[k] = held
+            if k == steps:
+                break
             try:
-                raw = s.controller(float(reference.t[k]), q[k].copy(), qd[k].copy(), rows[k].copy(), measured)
-            except Exception as e:
-                # Keep what was computed: every sample before the one the controller failed on.
-                why = f"the Python controller raised {type(e).__name__} at t = {reference.t[k]}"
-                e.partial = _python_result(s, plan, reference, q, qd, u, k, "stopped", why) if k else None  # type: ignore[attr-defined]
-                raise
-            try:
-                held = np.asarray(raw, dtype=float)
-            except (TypeError, ValueError):
-                held = np.full(1, np.nan)
-            if held.shape != (3,) or not np.all(np.isfinite(held)):
-                raise InvalidInputError(
-                    f"the Python controller returned {raw!r} at t = {reference.t[k]}: "
-                    "it must return 3 finite forces [fx, fy, fl]"
-                )
-        u[k] = held
-        if k == steps:
-            break
-        try:
-            _, q[k + 1], qd[k + 1] = sim.step(held)
-        except _core.SimulationDivergedError as e:
-            stop = str(e)
-            break
+                _, q[k + 1], qd[k + 1] = sim.step(held)
+            except _core.SimulationDivergedError as e:
+                stop = str(e)
+                break
+    except KeyboardInterrupt as e:
+        # Ctrl-C: keep the samples before the one being computed.
+        why = f"stopped after t = {reference.t[max(k - 1, 0)]} s: interrupted"
+        e.results = [_python_result(s, plan, reference, q, qd, u, k, "stopped", why)] if k else []  # type: ignore[attr-defined]
+        raise
     return _python_result(s, plan, reference, q, qd, u, k + 1, "completed" if stop is None else "diverged", stop)
 
 

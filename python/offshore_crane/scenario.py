@@ -16,6 +16,7 @@ import numpy as np
 
 from ._core import MAX_STEPS, CraneParams, InvalidInputError
 from .control import ASMC, TPPD, TPSMC, Controller, OpenLoop
+from .forces import ForceSum, ImpactForce
 from .trajectory import Move
 
 __all__ = ["Scenario", "SignalSource", "CONTROL_MODES", "MAX_STEPS"]
@@ -116,6 +117,17 @@ class Scenario:
             raise InvalidInputError(
                 f"controller = {c!r} is not allowed: must be TPSMC, ASMC, TPPD, OpenLoop or a callable"
             )
+        model = getattr(c, "model", None)
+        if _is_core_controller(c) and model is not None and not isinstance(model, CraneParams):
+            raise InvalidInputError(f"controller.model = {model!r} is not allowed: must be a CraneParams or None")
+        if not isinstance(self.motion_reference_unit, (bool, np.bool_)):
+            raise InvalidInputError(f"motion_reference_unit = {self.motion_reference_unit!r} is not allowed: must be True or False")
+        for name in ("ship", "payload_force"):
+            source = getattr(self, name)
+            if isinstance(source, (str, bytes, dict)):
+                raise InvalidInputError(
+                    f"{name} = {source!r} is not allowed: must be None, a signal object, a callable f(t) or an array"
+                )
         duration = _real("duration", self.duration, "s", positive=True)
         dt = _real("dt", self.dt, "s", positive=True)
         object.__setattr__(self, "duration", duration)
@@ -137,8 +149,27 @@ class Scenario:
         if abs(ratio - steps) > 1e-9 * ratio:
             raise InvalidInputError(
                 f"duration = {duration!r} s is not a whole number of steps dt = {dt!r} s "
-                f"({ratio:.6g} steps): choose a duration that is a multiple of dt"
+                f"({ratio!r} steps): choose a duration that is a multiple of dt"
             )
+        # Far from t = 0 the doubles are too coarse to tell the RK4 stage times apart.
+        spacing = float(np.spacing(abs(self.t0) + duration))
+        if spacing > 1e-4 * dt:
+            raise InvalidInputError(
+                f"t0 = {self.t0!r} s is too far from 0 for steps of dt = {dt!r} s: times there are {spacing:.3g} s "
+                "apart in double precision, more than 1e-4 of a step; count time from near 0"
+            )
+        plan = self.move.plan(self.plant.gravity)  # checks every field of the move
+        if self.move.duration < dt:
+            raise InvalidInputError(
+                f"move.duration = {self.move.duration!r} s is shorter than one step dt = {dt!r} s"
+            )
+        del plan
+        for pulse in _pulses(self.payload_force):
+            if pulse.duration < 4 * dt:
+                raise InvalidInputError(
+                    f"an ImpactForce of duration {pulse.duration!r} s is too short for dt = {dt!r} s: RK4 reads "
+                    f"forces every dt/2, so a pulse needs at least 4 dt = {4 * dt!r} s to be integrated (or a smaller dt)"
+                )
         if self.control_mode not in CONTROL_MODES:
             raise InvalidInputError(
                 f"control_mode = {self.control_mode!r} is not allowed: must be one of {', '.join(CONTROL_MODES)}"
@@ -161,9 +192,9 @@ class Scenario:
             )
         object.__setattr__(self, "initial_sway", (float(sway[0]), float(sway[1])))
         every = self.record_every
-        if isinstance(every, (bool, np.bool_)) or not isinstance(every, numbers.Integral) or every < 0:
+        if isinstance(every, (bool, np.bool_)) or not isinstance(every, numbers.Integral) or not 0 <= every <= MAX_STEPS:
             raise InvalidInputError(
-                f"record_every = {every!r} is not allowed: must be an integer >= 0 (0 records the metrics only)"
+                f"record_every = {every!r} is not allowed: must be an integer from 0 (the metrics only) to 2^36"
             )
         object.__setattr__(self, "record_every", int(every))
         for name in ("position_tolerance", "sway_tolerance"):
@@ -176,6 +207,10 @@ class Scenario:
 
     def _every(self, period: float) -> int:
         ratio = period / self.dt
+        if not ratio <= MAX_STEPS:
+            raise InvalidInputError(
+                f"control_period = {period!r} s is not allowed: at most 2^36 steps dt = {self.dt!r} s"
+            )
         every = int(round(ratio))
         if every < 1 or abs(ratio - every) > 1e-9 * ratio:
             raise InvalidInputError(
@@ -198,6 +233,15 @@ class Scenario:
     def replace(self, **changes: Any) -> "Scenario":
         """A copy with some fields changed (checked again)."""
         return replace(self, **changes)
+
+
+def _pulses(force: Any) -> list:
+    """The ImpactForce terms of a payload force (through sums)."""
+    if isinstance(force, ImpactForce):
+        return [force]
+    if isinstance(force, ForceSum):
+        return [p for term in force.terms for p in _pulses(term)]
+    return []
 
 
 def _all_real(values: Any) -> bool:

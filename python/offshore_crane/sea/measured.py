@@ -81,6 +81,12 @@ class MeasuredShipMotion:
     start_time: float
     source: str
 
+    def __getstate__(self) -> dict:
+        # The generator is a cache of the Rust core's view (not picklable): rebuilt on demand.
+        state = dict(self.__dict__)
+        state.pop("generator", None)
+        return state
+
     @cached_property
     def generator(self) -> ShipRecord:
         """The record as the Rust core reads it inside a run: the splines' values and

@@ -286,6 +286,12 @@ class ShipMotionRecord:
     coefficients: np.ndarray
     waves: Optional[WaveComponents] = None
 
+    def __getstate__(self) -> dict:
+        # The generator is a cache of the Rust core's view (not picklable): rebuilt on demand.
+        state = dict(self.__dict__)
+        state.pop("generator", None)
+        return state
+
     @cached_property
     def generator(self) -> WaveMotion:
         """The record as the Rust core generates it inside a run: the same sums, evaluated at

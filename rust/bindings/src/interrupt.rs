@@ -3,7 +3,7 @@
 //! The work runs on a worker thread while the calling thread, with the GIL released, wakes
 //! every 20 ms to let Python run its signal handlers (`check_signals`). When one raises (a
 //! `KeyboardInterrupt` from Ctrl-C), the worker is told through a flag that recorders poll
-//! every [`POLL_STEPS`] steps; it stops within about a millisecond, its results are kept, and
+//! every [`POLL_STEPS`] steps (about a millisecond at 1 us a step); its results are kept, and
 //! the exception is handed back to the caller with them.
 
 use pyo3::exceptions::PyRuntimeError;

@@ -50,6 +50,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<run::PyRunOutput>()?;
     m.add("MAX_STEPS", run::MAX_STEPS)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(memory::available_memory, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::evaluate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(presets::controller_presets, m)?)?;

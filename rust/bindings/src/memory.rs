@@ -7,6 +7,13 @@
 use pyo3::exceptions::PyMemoryError;
 use pyo3::PyErr;
 
+/// Bytes of memory available now (Linux's `MemAvailable`), or None where the system does not
+/// say. For the Python layer, which checks its own large arrays the same way.
+#[pyo3::pyfunction]
+pub(crate) fn available_memory() -> Option<u64> {
+    available()
+}
+
 /// Bytes of memory available now, if the system says.
 pub(crate) fn available() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;

@@ -4,8 +4,8 @@
 //! the ship's motion either generated in Rust (`ShapedQuintic`, `WaveMotion`) or sampled at the
 //! half steps by Python, the payload force as generated parts plus optional samples. It is
 //! checked completely when it is built, so a batch refuses a bad run before it runs any. Runs
-//! execute with the GIL released, in parallel for a batch, and stop within a millisecond of
-//! Ctrl-C. A run records its metrics always, and its trajectory every `record_every` steps (0:
+//! execute with the GIL released, in parallel for a batch, and stop within about 20 ms of
+//! Ctrl-C (`interrupt.rs`). A run records its metrics always, and its trajectory every `record_every` steps (0:
 //! metrics only, memory independent of the duration).
 
 use crate::arrays::{array, rows, vector, FloatArray, Rows};
@@ -16,9 +16,10 @@ use crate::params::PyCraneParams;
 use crate::sources::{OwnedForcePart, PyForcePart, PyShapedQuintic, PyShipRecord, PyWaveMotion};
 use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::{run_closed_loop_into, ClosedLoopConfig, ControlTiming};
-use offshore_crane_core::control::Controller;
+use offshore_crane_core::control::{ControlOutput, Controller, Measurement};
 use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::metrics::{Metrics, MetricsAccumulator, MetricsSpec};
+use offshore_crane_core::model::EquationsOfMotion;
 use offshore_crane_core::open_loop::integrate_prescribed_motion_into;
 use offshore_crane_core::record::{Recorder, RunStatus, Sample};
 use offshore_crane_core::signal::force::ForcePart;
@@ -251,15 +252,57 @@ impl RunData {
         f(&self.reference.view(), &self.planned.view(), &mut disturbances)
     }
 
-    /// Everything that can be checked without running.
+    /// Everything that can be checked without running: the signals cover the run, and the
+    /// start is a state the model, the law and the metrics accept (a run of no steps).
     fn check(&self) -> Result<(), Error> {
         self.metrics.validate()?;
         self.initial.validate()?;
         self.with_sources(|reference, planned, disturbances| {
             reference.check(self.steps)?;
             planned.check(self.steps)?;
-            disturbances.check(self.steps, self.config.t0, self.config.dt)
+            disturbances.check(self.steps, self.config.t0, self.config.dt)?;
+            self.check_start(reference, planned, disturbances)
         })
+    }
+
+    /// The start: the signals' first samples, the model at the initial state (or, for the
+    /// open loop, at the reference's), the law's first output, the metrics' first sample.
+    fn check_start(
+        &self,
+        reference: &ReferenceSource<'_>,
+        planned: &ReferenceSource<'_>,
+        disturbances: &mut Disturbances<'_>,
+    ) -> Result<(), Error> {
+        let t0 = self.config.t0;
+        let inputs = disturbances.at(&self.plant, 0, t0)?;
+        let r = reference.at(0, t0)?;
+        r.validate()?;
+        let mut metrics = MetricsAccumulator::new(self.metrics, *planned, t0, self.config.dt)?;
+        let mut state = self.initial;
+        if self.controller.is_none() {
+            state.q =
+                nalgebra::Vector5::new(r.position.x, r.position.y, r.position.z, state.q[3], state.q[4]);
+            state.qd =
+                nalgebra::Vector5::new(r.velocity.x, r.velocity.y, r.velocity.z, state.qd[3], state.qd[4]);
+        }
+        let eom = EquationsOfMotion::on_rail(&self.plant, &state, &inputs.rail)?;
+        let m = Measurement {
+            time: t0,
+            state,
+            reference: r,
+            ship: self.config.motion_reference_unit.then_some(inputs.ship),
+        };
+        let control = match &self.controller {
+            Some(AnyController::Smc(c)) => c.output(&m, &c.initial_internal())?,
+            Some(AnyController::Asmc(c)) => c.output(&m, &c.initial_internal())?,
+            Some(AnyController::Pd(c)) => c.output(&m, &c.initial_internal())?,
+            None => ControlOutput {
+                force: eom.sway_response(&r.acceleration, &inputs.payload_force)?.1,
+                ..ControlOutput::default()
+            },
+        };
+        eom.accelerations(&control.force, &inputs.payload_force)?;
+        metrics.add(0, t0, &Sample { state, control })
     }
 
     /// Runs it; `Err` is a message for `MemoryError` (the record does not fit) or an input
@@ -284,7 +327,7 @@ impl RunData {
                 cancel,
                 failure: None,
             };
-            let status = self.dispatch(reference, disturbances, &mut recorder)?;
+            let status = self.dispatch(self.steps, reference, disturbances, &mut recorder)?;
             if let Some(e) = recorder.failure {
                 return Err(e);
             }
@@ -302,14 +345,17 @@ impl RunData {
         }))
     }
 
+    /// Runs `steps` steps (0: only the start, as [`RunData::check`] does).
     fn dispatch(
         &self,
+        steps: usize,
         reference: &ReferenceSource<'_>,
         disturbances: &mut Disturbances<'_>,
         recorder: &mut RunRecorder<'_>,
     ) -> Result<RunStatus, Error> {
         fn closed<C: Controller>(
             run: &RunData,
+            steps: usize,
             c: &C,
             reference: &ReferenceSource<'_>,
             disturbances: &mut Disturbances<'_>,
@@ -320,16 +366,16 @@ impl RunData {
                 c,
                 &run.config,
                 &run.initial,
-                run.steps,
+                steps,
                 reference,
                 disturbances,
                 recorder,
             )
         }
         match &self.controller {
-            Some(AnyController::Smc(c)) => closed(self, c, reference, disturbances, recorder),
-            Some(AnyController::Asmc(c)) => closed(self, c, reference, disturbances, recorder),
-            Some(AnyController::Pd(c)) => closed(self, c, reference, disturbances, recorder),
+            Some(AnyController::Smc(c)) => closed(self, steps, c, reference, disturbances, recorder),
+            Some(AnyController::Asmc(c)) => closed(self, steps, c, reference, disturbances, recorder),
+            Some(AnyController::Pd(c)) => closed(self, steps, c, reference, disturbances, recorder),
             None => {
                 let [_, _, _, d, t] = self.initial.q_array();
                 let [_, _, _, dd, dt] = self.initial.qd_array();
@@ -337,7 +383,7 @@ impl RunData {
                     &self.plant,
                     self.config.dt,
                     self.config.t0,
-                    self.steps,
+                    steps,
                     [d, t],
                     [dd, dt],
                     reference,
@@ -704,6 +750,16 @@ pub(crate) fn run_batch(
     threads: Option<usize>,
 ) -> PyResult<Vec<PyRunOutput>> {
     let data: Vec<Arc<RunData>> = descriptions.iter().map(|d| Arc::clone(&d.data)).collect();
+    let rows: u64 = data.iter().map(|d| d.recorded_rows() as u64).sum();
+    crate::memory::check(
+        &format!("recording the batch's {rows} rows"),
+        rows.saturating_mul((ROW_FLOATS * 8) as u64),
+    )
+    .map_err(|m| {
+        PyMemoryError::new_err(format!(
+            "{m}: record fewer rows (record_every) or run fewer at once"
+        ))
+    })?;
     let pool = pool(batch_threads(threads, data.len())?)?;
     let (executed, interrupt) = run_interruptibly(py, |cancel| {
         pool.install(|| data.par_iter().map(|d| d.execute(cancel)).collect::<Vec<_>>())

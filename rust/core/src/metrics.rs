@@ -11,8 +11,8 @@
 //!   the samples with `t_k >= arrival_time - 1e-12` (NaN if there are none), rad;
 //! * `settling_time`: from the move's start to the first sample after which, to the end of a
 //!   completed run, every actuated axis is within `position_tolerance` of the target and both
-//!   sway angles within `sway_tolerance`; NaN if the last sample is outside or the run did
-//!   not complete, s;
+//!   sway angles within `sway_tolerance` (0 if that holds from before the move starts); NaN if
+//!   the last sample is outside or the run did not complete, s;
 //! * `rmse_after_arrival_x/_y/_l`: `sqrt(mean (q_i - target_i)^2)` over the samples after
 //!   arrival (NaN if none), m.
 //!
@@ -241,8 +241,10 @@ impl<'a> MetricsAccumulator<'a> {
             max_fl: nan_if_empty(self.count, self.peak_force[2]),
             residual_lateral_sway: nan_if_empty(self.after_count, self.after_peak_sway[0]),
             residual_longitudinal_sway: nan_if_empty(self.after_count, self.after_peak_sway[1]),
+            // A crane already settled before its move starts has settled at once: 0, not a
+            // negative time.
             settling_time: match (completed, self.settled_since) {
-                (true, Some(since)) => since - self.spec.move_start_time,
+                (true, Some(since)) => (since - self.spec.move_start_time).max(0.0),
                 _ => f64::NAN,
             },
             rmse_after_arrival_x: rms(ax, self.after_count),

@@ -65,13 +65,15 @@ impl<'a> ShipRecord<'a> {
     /// Checks that the record covers `[start, end]` (nothing is extrapolated).
     pub fn check(&self, start: f64, end: f64) -> Result<(), Error> {
         let (first, last) = (self.times.first().copied(), self.times.last().copied());
+        // A nanosecond, or a few units in the last place where times are large.
+        let slack = |t: f64| 1e-9_f64.max(4.0 * f64::EPSILON * t.abs());
         match (first, last) {
-            (Some(a), _) if a > start + 1e-9 * start.abs().max(1.0) => Err(Error::InvalidParameter {
+            (Some(a), _) if a > start + slack(start) => Err(Error::InvalidParameter {
                 name: "ship record start",
                 value: a,
                 allowed: "the record must cover the run (it starts after the run does)",
             }),
-            (_, Some(b)) if b < end - 1e-9 * end.abs().max(1.0) => Err(Error::InvalidParameter {
+            (_, Some(b)) if b < end - slack(end) => Err(Error::InvalidParameter {
                 name: "ship record end",
                 value: b,
                 allowed: "the record must cover the run (it ends before the run does)",
