@@ -280,10 +280,10 @@ impl RunData {
         let mut metrics = MetricsAccumulator::new(self.metrics, *planned, t0, self.config.dt)?;
         let mut state = self.initial;
         if self.controller.is_none() {
-            state.q =
-                nalgebra::Vector5::new(r.position.x, r.position.y, r.position.z, state.q[3], state.q[4]);
-            state.qd =
-                nalgebra::Vector5::new(r.velocity.x, r.velocity.y, r.velocity.z, state.qd[3], state.qd[4]);
+            // The open loop's drives are on the reference; only the sway is the initial state's.
+            let ([_, _, _, d, t], [_, _, _, dd, dt]) = (state.q_array(), state.qd_array());
+            let (p, v) = (r.position, r.velocity);
+            state = State::new([p.x, p.y, p.z, d, t], [v.x, v.y, v.z, dd, dt]);
         }
         let eom = EquationsOfMotion::on_rail(&self.plant, &state, &inputs.rail)?;
         let m = Measurement {
