@@ -305,6 +305,14 @@ def test_what_a_review_found_is_refused_by_name():
     assert oc.simulate(still).metrics().settling_time == 0.0
     with pytest.raises(oc.InvalidInputError, match="position_tolerance = -1"):
         oc.simulate(s).metrics(-1, 0.01)
+    # Seeds determine a sea or a gust: None (a fresh draw) and negative seeds are refused.
+    for make in (lambda: sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=None), lambda: forces.WindForce(12.0, seed=-1)):
+        with pytest.raises(oc.InvalidInputError, match="seed = "):
+            make()
+    with pytest.raises(oc.InvalidInputError, match="n_components = 2.5"):
+        forces.WindForce(12.0, n_components=2.5)
+    with pytest.raises(oc.InvalidInputError, match="time = '0.5' is not allowed: must be a real number"):
+        forces.ImpactForce(time="0.5", duration=1.0, force=(0, 1, 0))
 
 
 def test_results_with_a_generated_sea_pickle():

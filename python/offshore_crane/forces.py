@@ -20,6 +20,14 @@ from numpy.typing import ArrayLike
 
 from ._core import ForcePart, InvalidInputError
 
+
+def check_seed(seed: object) -> int:
+    """A seed is an integer >= 0: a run must be fully determined by its description, so None
+    (a fresh random draw each time) is refused."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidInputError(f"seed = {seed!r} is not allowed: must be an integer >= 0 (the same seed gives the same draw)")
+    return int(seed)
+
 __all__ = [
     "PayloadForce",
     "ImpactForce",
@@ -43,6 +51,8 @@ def _vector(name: str, value: Sequence[float]) -> np.ndarray:
 
 
 def _finite(name: str, value: float, positive: bool = False) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a real number")
     v = float(value)
     if not np.isfinite(v) or (positive and v <= 0):
         raise InvalidInputError(f"{name} = {value!r} is not allowed: must be finite{' and > 0' if positive else ''}")
@@ -233,8 +243,11 @@ class WindForce(PayloadForce):
         _finite("direction_deg", self.direction_deg)
         if not (np.isfinite(self.turbulence_intensity) and self.turbulence_intensity >= 0):
             raise InvalidInputError(f"turbulence_intensity = {self.turbulence_intensity!r} is not allowed: must be >= 0")
-        if int(self.n_components) < 1:
-            raise InvalidInputError(f"n_components = {self.n_components!r} is not allowed: must be >= 1")
+        if isinstance(self.n_components, bool) or not isinstance(self.n_components, (int, np.integer)) or self.n_components < 1:
+            raise InvalidInputError(f"n_components = {self.n_components!r} is not allowed: must be an integer >= 1")
+        check_seed(self.seed)
+        if self.mean_speed > 100.0:
+            raise InvalidInputError(f"mean_speed = {self.mean_speed!r} m/s is not allowed: at most 100 m/s (a crane stops working at 20)")
         rng = np.random.default_rng(self.seed)
         n = int(self.n_components)
         lo, hi = 0.002, 2.0

@@ -114,7 +114,9 @@ def irregular_waves(
         raise InvalidInputError(f"heading_deg = {heading_deg!r} is not allowed: must be finite")
     if spreading is not None and (not np.isfinite(spreading) or spreading < 1):
         raise InvalidInputError(f"spreading = {spreading!r} is not allowed: must be >= 1 (or None)")
-    rng = np.random.default_rng(seed)
+    from ..forces import check_seed
+
+    rng = np.random.default_rng(check_seed(seed))
     width = (hi - lo) / n
     omega = lo + width * (np.arange(n) + rng.uniform(size=n))
     phase = rng.uniform(0.0, 2 * np.pi, size=n)
