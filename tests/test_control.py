@@ -232,3 +232,16 @@ def test_metrics_are_what_their_docstring_says():
     assert (np.abs(r.q[k:, :3] - target) <= 0.05).all() and (np.abs(r.q[k:, 3:]) <= 0.01).all()
     prev = r.q[k - 1]
     assert (np.abs(prev[:3] - target) > 0.05).any() or (np.abs(prev[3:]) > 0.01).any()
+
+
+@pytest.mark.parametrize(
+    "controller, preset",
+    [(oc.TPSMC(), "tp-smc"), (oc.ASMC(), "asmc"), (oc.TPPD(), "tp-pd-stable"), (oc.TPPD.paper(), "tp-pd-paper")],
+)
+def test_python_specs_carry_exactly_the_cores_keys(params, controller, preset):
+    # The keys are the core's (its presets and its parser); Python's spec() must match them.
+    spec = controller.spec()
+    assert set(spec) - {"kind"} == set(oc.control.PRESETS[preset])
+    _core.evaluate_controller(spec, params, 0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3)))
+    with pytest.raises(oc.InvalidInputError, match="unknown key 'typo'"):
+        _core.evaluate_controller({**spec, "typo": 1.0}, params, 0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3)))
