@@ -653,7 +653,7 @@ def _probe(s: Scenario) -> bool:
     found while loading. Raises InvalidInputError; True if all is well."""
     times = s.t0 + np.array([0.0, 0.5, 1.0]) * s.duration
     with np.errstate(all="ignore"):
-        reference = s.move.plan(s.plant.gravity).sample(times)
+        reference = s.planned.sample(times)
         planned = (("position", reference.position), ("velocity", reference.velocity), ("acceleration", reference.acceleration))
         for name, v in planned:
             if not np.all(np.isfinite(v)):

@@ -96,7 +96,7 @@ class SimulationResult(CoordinateViews):
     @cached_property
     def reference(self) -> Reference:
         """The planned (shaped) reference at ``t``, evaluated when first asked for."""
-        plan = self.scenario.move.plan(self.scenario.plant.gravity)
+        plan = self.scenario.planned
         return plan.sample(self.t) if len(self.t) else Reference(self.t, *(np.zeros((0, 3)),) * 3)
 
     @property

@@ -98,7 +98,7 @@ def describe(s: Scenario, cache: Optional[_Cache] = None) -> RunDescription:
     if not (_is_core_controller(s.controller) or isinstance(s.controller, OpenLoop)):
         raise InvalidInputError(f"run {s.name!r}: a Python controller is stepped from Python; use simulate()")
     cache = cache or _Cache()
-    plan = s.move.plan(s.plant.gravity)
+    plan = s.planned
     if isinstance(plan, ShapedReference):
         planned: Any = plan.generator
     else:
@@ -167,7 +167,7 @@ def _result(s: Scenario, out: _core.RunOutput, arrival: float) -> SimulationResu
 
 
 def _arrival(s: Scenario) -> float:
-    return float(s.move.plan(s.plant.gravity).end_time)
+    return float(s.planned.end_time)
 
 
 def _interrupted(e: KeyboardInterrupt, scenarios: Sequence[Scenario]) -> KeyboardInterrupt:
@@ -250,7 +250,7 @@ def _simulate_python(s: Scenario) -> SimulationResult:
     sim = Simulator(s.plant, s.dt, steps, ship, force, s.t0)
     q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
     sim.reset(q0, np.zeros(5))
-    plan = s.move.plan(s.plant.gravity)
+    plan = s.planned
     reference = plan.sample(half[::2])
     rows = np.stack([reference.position, reference.velocity, reference.acceleration], axis=1)
     n = steps + 1

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
@@ -17,7 +18,7 @@ import numpy as np
 from ._core import MAX_STEPS, CraneParams, InvalidInputError
 from .control import ASMC, TPPD, TPSMC, Controller, OpenLoop
 from .forces import ForceSum, ImpactForce
-from .trajectory import Move
+from .trajectory import Move, RopeScheduledShaper, ShapedReference
 
 __all__ = ["Scenario", "SignalSource", "CONTROL_MODES", "MAX_STEPS"]
 
@@ -158,12 +159,11 @@ class Scenario:
                 f"t0 = {self.t0!r} s is too far from 0 for steps of dt = {dt!r} s: times there are {spacing:.3g} s "
                 "apart in double precision, more than 1e-4 of a step; count time from near 0"
             )
-        plan = self.move.plan(self.plant.gravity)  # checks every field of the move
+        self.planned  # planning the move checks every field of it
         if self.move.duration < dt:
             raise InvalidInputError(
                 f"move.duration = {self.move.duration!r} s is shorter than one step dt = {dt!r} s"
             )
-        del plan
         for pulse in _pulses(self.payload_force):
             if pulse.duration < 4 * dt:
                 raise InvalidInputError(
@@ -217,6 +217,12 @@ class Scenario:
                 f"control_period = {period!r} s is not allowed: must be a whole multiple of dt = {self.dt!r} s"
             )
         return every
+
+    @cached_property
+    def planned(self) -> Union[ShapedReference, RopeScheduledShaper]:
+        """The move's reference generator for this plant's gravity, planned once (the run, its
+        result and its metrics all use it)."""
+        return self.move.plan(self.plant.gravity)
 
     @property
     def steps(self) -> int:
