@@ -137,14 +137,7 @@ pub fn run_closed_loop<C: Controller>(
     disturbances: &mut Disturbances<'_>,
     out: &mut [Sample],
 ) -> Result<(), Error> {
-    if out.is_empty() {
-        return Err(Error::LengthMismatch {
-            name: "output buffer",
-            expected: 1,
-            found: 0,
-        });
-    }
-    let steps = out.len() - 1;
+    let steps = crate::record::steps_for(out.len())?;
     run_closed_loop_into(
         plant,
         controller,

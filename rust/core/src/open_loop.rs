@@ -137,14 +137,7 @@ pub fn integrate_prescribed_motion(
     out: &mut [State],
     forces: &mut [Vector3<f64>],
 ) -> Result<(), Error> {
-    if out.is_empty() {
-        return Err(Error::LengthMismatch {
-            name: "output buffer",
-            expected: 1,
-            found: 0,
-        });
-    }
-    let steps = out.len() - 1;
+    let steps = crate::record::steps_for(out.len())?;
     expect_len("force buffer", forces.len(), out.len())?;
     let mut both = StatesAndForces { out, forces };
     integrate_prescribed_motion_into(

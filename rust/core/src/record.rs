@@ -22,6 +22,16 @@ pub trait Recorder {
     fn record(&mut self, step: usize, time: f64, sample: &Sample) -> bool;
 }
 
+/// The steps a buffer of `len` samples holds (N + 1 samples for N steps), for the functions
+/// that fill a caller's slice.
+pub fn steps_for(len: usize) -> Result<usize, Error> {
+    len.checked_sub(1).ok_or(Error::LengthMismatch {
+        name: "output buffer",
+        expected: 1,
+        found: 0,
+    })
+}
+
 /// Records into a slice, one sample per step; stops when it is full.
 impl Recorder for [Sample] {
     #[inline]
