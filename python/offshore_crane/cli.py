@@ -14,6 +14,7 @@ import numpy as np
 
 from . import __version__
 from .integrate import integrate_forces, integrate_prescribed_motion
+from ._core import InvalidInputError
 from .model import CraneParams, energy
 
 __all__ = ["main"]
@@ -117,6 +118,79 @@ def simulate_file(args: argparse.Namespace) -> int:
     """Runs a scenario file and writes its metrics, CSV, MATLAB file and optionally a figure."""
     results = _run_and_write([Path(args.scenario)], None, args, plot=args.plot)
     return 0 if all(r.complete for er in results for r in er.results) else 2
+
+
+def campaign_file(args: argparse.Namespace) -> int:
+    """Runs a campaign file into its output folder, or reruns one of its runs (--run)."""
+    from .campaign import load_campaign, read_results, run_campaign
+    from .campaign.report import write_report
+    from .campaign.store import MANIFEST
+
+    c = load_campaign(args.campaign)
+    out = Path(args.out)
+    if args.run_id is not None:
+        return _rerun(c, args.run_id, out, args.plot)
+    print(f"{c.title}: {c.runs} runs ({c.cells} cells x {c.repetitions} repetitions x {len(c.labels)} controllers) into {out}/")
+    client = None
+    if args.scheduler:
+        from distributed import Client
+
+        client = Client(args.scheduler)
+    started = time.perf_counter()
+    try:
+        done = run_campaign(c, out, workers=args.workers, client=client, resume=args.resume)
+    except KeyboardInterrupt:
+        stored = len(read_results(out)) if (out / MANIFEST).is_file() and any((out / "chunks").glob("chunk-*")) else 0
+        print(f"\noffshore-crane: interrupted: {stored} of {c.runs} runs are stored in {out}/; "
+              f"add --resume to run the rest", file=sys.stderr)
+        return 130
+    finally:
+        if client is not None:
+            client.close()
+    elapsed = time.perf_counter() - started
+    rate = f", {done.computed / elapsed:.1f} runs/s" if done.computed else ""
+    print(f"computed {done.computed} runs in {elapsed:.1f} s{rate}" + (f"; {done.resumed} were already stored" if done.resumed else ""))
+    if done.statuses:
+        print("not completed: " + ", ".join(f"{n} {status}" for status, n in done.statuses.items()))
+    print("\n".join(write_report(c, done.results(), out, plot=not args.no_plots)))
+    print(f"\nwrote the runs (chunks/*.parquet), the tables (CSV) and the figures (PNG) to {out}/")
+    return 0
+
+
+def _rerun(c, run_id: int, out: Path, plot: bool) -> int:
+    """One run of a campaign again, alone, with its whole trajectory."""
+    import math
+
+    from .campaign import read_results
+    from .campaign.store import MANIFEST
+    from .runs import simulate
+
+    row = c.row(run_id)
+    print(f"run {run_id} of {c.source}: " + ", ".join(f"{k} = {v}" for k, v in row.items() if k != "run_id"))
+    result = simulate(c.scenario(run_id))
+    metrics = result.metrics().as_dict()
+    print(f"status: {result.stop_summary}")
+    for name, value in metrics.items():
+        print(f"  {name:<28} {value:.6g}")
+    if (out / MANIFEST).is_file():
+        try:
+            table = read_results(out)
+        except InvalidInputError:
+            table = None
+        if table is not None and run_id in set(table["run_id"]):
+            stored = table[table["run_id"] == run_id].iloc[0]
+            same = all((math.isnan(v) and math.isnan(stored[k])) or v == stored[k] for k, v in metrics.items())
+            print(f"the campaign stored in {out}/ has {'the same' if same else 'DIFFERENT'} metrics for this run")
+    if plot:
+        from .plotting import _pyplot, plot_comparison
+
+        out.mkdir(parents=True, exist_ok=True)
+        fig = plot_comparison([result], [row["label"]], title=f"{c.title}: run {run_id}", reference=result.reference)
+        path = out / f"run_{run_id}.png"
+        fig.savefig(path, dpi=110)
+        _pyplot().close(fig)
+        print(f"wrote {path}")
+    return 0 if result.complete else 2
 
 
 def _bounded(lo: float, hi: float, unit: str, magnitude: bool = False):
@@ -238,7 +312,48 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", action="store_true", help="also draw the five-panel figure")
     _run_options(p)
     p.set_defaults(run=simulate_file)
+
+    p = commands.add_parser(
+        "campaign",
+        help="run a campaign: many runs over seas, headings, masses, controllers and gains",
+        description=(
+            "Runs a campaign file (docs/campaigns.md; a scenario file with a [campaign] table of axes "
+            "and repetitions) in chunks, locally on every core or on a Dask cluster, storing each "
+            "finished chunk as a Parquet file in the output folder; then prints and writes the "
+            "statistics, the paired comparisons of the controllers and, with Hs and Tp axes, the "
+            "operational limit diagrams. A campaign killed at any moment is finished by the same "
+            "command with --resume, which runs only what is missing.\n\n"
+            "examples:\n"
+            "  offshore-crane campaign my_campaign.toml --out campaign_out\n"
+            "  offshore-crane campaign my_campaign.toml --out campaign_out --resume\n"
+            "  offshore-crane campaign my_campaign.toml --scheduler tcp://host:8786\n"
+            "  offshore-crane campaign my_campaign.toml --out campaign_out --run 17 --plot"
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("campaign", help="the campaign file (TOML)")
+    p.add_argument("--out", default="campaign", help="output folder (default: campaign)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_threads, default=None, help="local threads, >= 1 (default: all cores)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="a Dask scheduler, e.g. tcp://host:8786, whose workers have offshore-crane installed")
+    p.add_argument("--resume", action="store_true", help="finish the campaign stored in --out (only what is missing runs)")
+    p.add_argument("--run", dest="run_id", type=_run_id, default=None, metavar="ID",
+                   help="rerun one run alone with its full trajectory and print its metrics (nothing else runs)")
+    p.add_argument("--plot", action="store_true", help="with --run: draw the run's five panels to OUT/run_ID.png")
+    p.add_argument("--no-plots", action="store_true", help="skip the campaign's figures")
+    p.set_defaults(run=campaign_file)
     return parser
+
+
+def _run_id(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be a run id, an integer >= 0")
+    return n
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

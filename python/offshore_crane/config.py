@@ -563,19 +563,37 @@ def load_scenario(path: Union[str, Path], overrides: Optional[dict[str, Any]] = 
         With every problem of the file, one per line.
     """
     path = Path(path)
+    data = read_toml(path, "scenario")
+    data.update(overrides or {})
+    return load_document(data, str(path), path.parent, path.stem)
+
+
+def read_toml(path: Path, what: str) -> dict[str, Any]:
+    """A TOML file's contents; ScenarioError if it is missing or not TOML."""
     source = str(path)
     if not path.is_file():
-        raise ScenarioError(source, ["the scenario file does not exist"])
+        raise ScenarioError(source, [f"the {what} file does not exist"])
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        return tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise ScenarioError(source, [f"not valid TOML: {e}"]) from None
-    data.update(overrides or {})
+
+
+def load_document(data: dict[str, Any], source: str, folder: Path, name: str) -> Experiment:
+    """:func:`load_scenario` of a document already read: ``source`` names it in messages,
+    ``folder`` is where its relative file names point. A campaign loads each of its runs'
+    documents this way.
+
+    Raises
+    ------
+    ScenarioError
+        With every problem of the document, one per line.
+    """
     r = _Reader(source)
     top = r.fields("", {k: v for k, v in data.items() if k not in TOP_TABLES}, TOP_KEYS)
     plant = _plant(r, "plant", data.get("plant", {}), CraneParams())
     move_values = r.fields("move", data.get("move", {}), MOVE_KEYS)
-    ship = _ship(r, data.get("ship"), path.parent, plant.gravity)
+    ship = _ship(r, data.get("ship"), folder, plant.gravity)
     payload_force = _forces(r, data.get("payload_force"))
     paper = _paper_table(r, data.get("paper"))
     runs_raw = data.get("run")
@@ -596,11 +614,11 @@ def load_scenario(path: Union[str, Path], overrides: Optional[dict[str, Any]] = 
     if r.problems:
         raise ScenarioError(source, r.problems)
     return Experiment(
-        name=path.stem,
-        title=top.get("title", path.stem),
+        name=name,
+        title=top.get("title", name),
         description=top.get("description", ""),
         runs=tuple(runs),
-        figure=top.get("figure", path.stem),
+        figure=top.get("figure", name),
         ship_figure=top.get("ship_figure", ""),
         ship_title=top.get("ship_title", ""),
         paper_table=paper,

@@ -1,0 +1,17 @@
+"""Campaigns: many runs of one scenario over sea states, headings, masses, controllers and
+gains (grids, random designs, repetitions over seas), stored so that they survive faults,
+run locally or on Dask, and summarized as statistics, paired comparisons and operational
+limit diagrams. ``docs/campaigns.md`` is the guide.
+
+>>> from offshore_crane import campaign
+>>> c = campaign.load_campaign("my_campaign.toml")          # doctest: +SKIP
+>>> done = campaign.run_campaign(c, "out")                  # doctest: +SKIP
+>>> table = done.results()                                  # one row per run  # doctest: +SKIP
+"""
+
+from .design import METRICS, Axis, Campaign, CampaignError, load_campaign
+from .execute import CampaignRun, run_campaign, run_chunk
+from .store import read_results
+
+__all__ = ["Campaign", "CampaignError", "CampaignRun", "Axis", "METRICS", "load_campaign", "run_campaign",
+           "run_chunk", "read_results"]

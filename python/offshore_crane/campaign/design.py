@@ -1,0 +1,495 @@
+"""A campaign file and the runs it stands for: :class:`Campaign`, :func:`load_campaign`.
+
+A campaign file is a scenario file (``docs/scenarios.md``: the plant, the move, the ship, the
+forces and the ``[[run]]`` controllers) with a ``[campaign]`` table that says what to vary::
+
+    [campaign]
+    seed = 7              # the campaign seed: every sea seed and random design is drawn from it
+    repetitions = 20      # sea realizations per cell
+    limits = { residual_longitudinal_sway = 0.02, rmse_after_arrival_x = 0.1 }
+
+    [campaign.grid]       # a full factorial design, in the order given
+    "ship.hs" = [0.5, 1.0, 1.5, 2.0]
+    "ship.tp" = [6.0, 8.0, 10.0]
+
+    [campaign.random]     # and/or a space-filling design over ranges (scipy.stats.qmc)
+    method = "sobol"      # or "lhs"
+    samples = 16
+    axes = { "plant.payload_mass" = { low = 10000.0, high = 30000.0 } }
+
+An axis is a path into the scenario document: ``table.key`` (``ship.hs``, ``plant.payload_mass``,
+``move.duration``), ``table.key[i]`` for one element of a list (``move.target[2]``, the rope
+length at the target), or ``controller.key`` / ``controller.model.key``, which set the key of every
+``[[run]]``'s controller (its gains; its belief of the plant, the mismatch). The ``[[run]]``
+entries are the controller axis.
+
+The runs: every cell (a point of the grid, times a point of the random design) is run
+``repetitions`` times with each ``[[run]]``. Run ``id`` = ``(cell * repetitions + repetition) *
+len(runs) + run index``. Sea seeds (``ship.seed``, and each wind force's ``seed``) come from
+``numpy.random.SeedSequence(campaign seed, spawn_key=(sea, repetition))`` where ``sea`` numbers
+the cells by everything but the controller (``[[run]]`` and ``controller.*`` axes): every
+controller meets the same seas (``paired = true``, the default). With ``paired = false`` every
+run draws its own sea (``spawn_key = (id,)``). Any run can therefore be rebuilt alone from the
+file and its id (:meth:`Campaign.scenario`).
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import math
+import re
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+
+from ..config import ScenarioError, load_document, read_toml
+from ..results import Metrics
+from ..scenario import Scenario
+
+__all__ = ["Campaign", "CampaignError", "load_campaign", "METRICS", "RANDOM_METHODS", "Axis"]
+
+CampaignError = ScenarioError
+"""A campaign file with problems (one per line, each naming the file, the key and the value)."""
+
+METRICS = tuple(Metrics.__dataclass_fields__)
+"""The metrics every run's row holds (:meth:`~offshore_crane.SimulationResult.metrics`)."""
+RANDOM_METHODS = ("sobol", "lhs")
+DISTRIBUTIONS = ("uniform", "log-uniform")
+MAX_RUNS = 10_000_000
+"""The most runs a campaign may have (at 40 ms a run, five days of one core)."""
+CAMPAIGN_KEYS = ("seed", "repetitions", "paired", "chunk_size", "grid", "random", "limits",
+                 "acceptable_probability", "scatter")
+# Axes a campaign may not vary: it draws the seeds itself, and a kind changes which keys exist.
+FORBIDDEN_AXES = {"ship.seed": "the campaign draws sea seeds from campaign.seed (use repetitions)",
+                  "ship.kind": "the ship's kind decides which keys exist: make one campaign per kind"}
+_SEGMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_-]*)(?:\[(\d+)\])?")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One varied key: its path, its values (a grid axis) or its range (a random axis), and
+    whether it belongs to the controller (``controller.*``) rather than to the situation."""
+
+    key: str
+    values: tuple = ()
+    low: float = math.nan
+    high: float = math.nan
+    distribution: str = "uniform"
+
+    @property
+    def controller(self) -> bool:
+        return self.key.startswith("controller.")
+
+    @property
+    def random(self) -> bool:
+        return not self.values
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A loaded, validated campaign: the base scenario document, its axes, and the runs."""
+
+    source: str
+    folder: Path
+    document: dict
+    text_hash: str
+    seed: int
+    repetitions: int
+    paired: bool
+    grid: tuple[Axis, ...]
+    random_axes: tuple[Axis, ...]
+    method: str
+    samples: int
+    labels: tuple[str, ...]
+    limits: dict
+    acceptable_probability: float
+    scatter: Optional[Path]
+    chunk_size: int
+    title: str
+
+    @property
+    def axes(self) -> tuple[Axis, ...]:
+        return self.grid + self.random_axes
+
+    @property
+    def cells(self) -> int:
+        """Grid points times random points."""
+        return int(np.prod([len(a.values) for a in self.grid], dtype=np.int64)) * max(self.samples, 1)
+
+    @property
+    def runs(self) -> int:
+        return self.cells * self.repetitions * len(self.labels)
+
+    @cached_property
+    def random_points(self) -> np.ndarray:
+        """The random design, (samples, len(random_axes)), in the axes' units."""
+        if not self.random_axes:
+            return np.zeros((0, 0))
+        from scipy.stats import qmc
+
+        d = len(self.random_axes)
+        rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(2**31,)))
+        engine = qmc.Sobol(d, rng=rng) if self.method == "sobol" else qmc.LatinHypercube(d, rng=rng)
+        unit = engine.random(self.samples)
+        out = np.empty_like(unit)
+        for j, a in enumerate(self.random_axes):
+            if a.distribution == "log-uniform":
+                out[:, j] = np.exp(np.log(a.low) + unit[:, j] * (np.log(a.high) - np.log(a.low)))
+            else:
+                out[:, j] = a.low + unit[:, j] * (a.high - a.low)
+        return out
+
+    def _split(self, run_id: int) -> tuple[int, int, int]:
+        cell, label = divmod(run_id, len(self.labels))
+        cell, repetition = divmod(cell, self.repetitions)
+        return cell, repetition, label
+
+    def _cell(self, cell: int) -> tuple[tuple[int, ...], int]:
+        """The grid indices and the random point of a cell."""
+        samples = max(self.samples, 1)
+        grid_index, point = divmod(cell, samples)
+        shape = tuple(len(a.values) for a in self.grid)
+        return (tuple(int(i) for i in np.unravel_index(grid_index, shape)) if shape else ()), point
+
+    def sea_index(self, cell: int) -> int:
+        """The cell's number counted over the situation's axes only (not the controller's)."""
+        index, point = self._cell(cell)
+        n = 0
+        for a, i in zip(self.grid, index):
+            if not a.controller:
+                n = n * len(a.values) + i
+        if any(not a.controller for a in self.random_axes):
+            n = n * self.samples + point
+        return n
+
+    def seeds(self, run_id: int) -> tuple[int, int]:
+        """The run's sea seed and force seed."""
+        cell, repetition, _ = self._split(run_id)
+        key = (self.sea_index(cell), repetition) if self.paired else (run_id,)
+        ship, force = np.random.SeedSequence(self.seed, spawn_key=key).generate_state(2)
+        return int(ship), int(force)
+
+    def assignments(self, run_id: int) -> dict[str, Any]:
+        """The axis values of a run, by key."""
+        cell, _, _ = self._split(run_id)
+        index, point = self._cell(cell)
+        out: dict[str, Any] = {a.key: a.values[i] for a, i in zip(self.grid, index)}
+        for j, a in enumerate(self.random_axes):
+            out[a.key] = float(self.random_points[point, j])
+        return out
+
+    def row(self, run_id: int) -> dict[str, Any]:
+        """What identifies a run in the results: its id, cell, repetition, label, seed and axes."""
+        self._check_id(run_id)
+        cell, repetition, label = self._split(run_id)
+        return {"run_id": run_id, "cell": cell, "sea": self.sea_index(cell), "repetition": repetition,
+                "label": self.labels[label], "seed": self.seeds(run_id)[0], **self.assignments(run_id)}
+
+    def _check_id(self, run_id: Any) -> None:
+        if isinstance(run_id, bool) or not isinstance(run_id, (int, np.integer)) or not 0 <= run_id < self.runs:
+            raise CampaignError(self.source, [f"run id {run_id!r} is not allowed: the campaign has runs 0 to {self.runs - 1}"])
+
+    def document_for(self, run_id: int) -> dict:
+        """The scenario document of a run's cell and repetition (with every [[run]])."""
+        doc = copy.deepcopy(self.document)
+        for key, value in self.assignments(run_id).items():
+            _assign(doc, key, value)
+        ship_seed, force_seed = self.seeds(run_id)
+        if _has_waves(doc):
+            doc["ship"]["seed"] = ship_seed
+        for i, force in enumerate(doc.get("payload_force", []) or []):
+            if isinstance(force, dict) and force.get("kind") == "wind":
+                force["seed"] = (force_seed + i) % 2**32
+        return doc
+
+    def scenarios(self, run_ids: Sequence[int], record_every: int = 0) -> list[Scenario]:
+        """The runs' scenarios, built from the file: those of one cell and repetition share one
+        load (and so one sea)."""
+        out: list[Scenario] = []
+        loaded: dict[int, Any] = {}
+        for run_id in run_ids:
+            self._check_id(run_id)
+            first = run_id - run_id % len(self.labels)
+            if first not in loaded:
+                loaded.clear()
+                where = f"{self.source} (run {run_id}: {_describe(self.assignments(run_id))})"
+                loaded[first] = load_document(self.document_for(run_id), where, self.folder, Path(self.source).stem)
+            scenario = loaded[first].runs[run_id % len(self.labels)][1]
+            out.append(scenario.replace(record_every=record_every, name=f"{self.labels[run_id % len(self.labels)]} #{run_id}"))
+        return out
+
+    def scenario(self, run_id: int, record_every: int = 1) -> Scenario:
+        """One run's scenario, alone (``--run ID``): the same numbers as inside the campaign."""
+        return self.scenarios([run_id], record_every)[0]
+
+
+def _describe(values: dict[str, Any]) -> str:
+    return ", ".join(f"{k} = {v!r}" for k, v in values.items()) or "the base scenario"
+
+
+def _has_waves(doc: dict) -> bool:
+    ship = doc.get("ship")
+    return isinstance(ship, dict) and ship.get("kind") in ("sea-state", "jonswap")
+
+
+def _has_wind(doc: dict) -> bool:
+    forces = doc.get("payload_force")
+    return isinstance(forces, list) and any(isinstance(f, dict) and f.get("kind") == "wind" for f in forces)
+
+
+def _parse_path(key: str) -> Optional[list[tuple[str, Optional[int]]]]:
+    parts = []
+    for segment in key.split("."):
+        m = _SEGMENT.fullmatch(segment)
+        if not m:
+            return None
+        parts.append((m.group(1), None if m.group(2) is None else int(m.group(2))))
+    return parts
+
+
+def _assign(doc: dict, key: str, value: Any) -> None:
+    """Sets one axis's value in a scenario document; ``controller.*`` in every [[run]]."""
+    path = _parse_path(key)
+    assert path is not None  # checked when the campaign was loaded
+    if path[0][0] == "controller":
+        for run in doc.get("run", []):
+            _set(run, path, value)
+    else:
+        _set(doc, path, value)
+
+
+def _set(table: dict, path: list[tuple[str, Optional[int]]], value: Any) -> None:
+    for name, index in path[:-1]:
+        table = table.setdefault(name, {})
+        if index is not None:
+            table = table[index]
+    name, index = path[-1]
+    if index is None:
+        table[name] = value
+    else:
+        table[name][index] = value
+
+
+class _Problems:
+    def __init__(self, source: str):
+        self.source = source
+        self.items: list[str] = []
+
+    def add(self, text: str) -> None:
+        self.items.append(text)
+
+
+def _int(p: _Problems, table: dict, key: str, default: int, lo: int, hi: int) -> int:
+    v = table.get(key, default)
+    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+        p.add(f"campaign.{key} = {v!r}: must be an integer from {lo} to {hi}")
+        return default
+    return v
+
+
+def _axis_values(p: _Problems, key: str, values: Any) -> tuple:
+    where = f"campaign.grid.{key!r}"
+    if not isinstance(values, list) or not values:
+        p.add(f"{where} = {values!r}: must be a non-empty list of values")
+        return ()
+    if not all(isinstance(v, (bool, int, float, str)) for v in values):
+        p.add(f"{where} = {values!r}: each value must be a number, a string or a boolean (use key[i] for one element of a list)")
+        return ()
+    if len(set(map(repr, values))) != len(values):
+        p.add(f"{where} = {values!r}: the values must differ")
+        return ()
+    if len({"text" if isinstance(v, str) else "bool" if isinstance(v, bool) else "number" for v in values}) > 1:
+        p.add(f"{where} = {values!r}: the values must all be numbers, all strings or all booleans")
+        return ()
+    if any(isinstance(v, float) and not math.isfinite(v) for v in values):
+        p.add(f"{where} = {values!r}: the values must be finite")
+        return ()
+    return tuple(values)
+
+
+def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
+    if not isinstance(key, str) or _parse_path(key) is None:
+        p.add(f"{where} key {key!r}: must be a path such as 'ship.hs', 'move.target[2]' or 'controller.k1'")
+        return False
+    if key in FORBIDDEN_AXES:
+        p.add(f"{where} key {key!r} cannot be varied: {FORBIDDEN_AXES[key]}")
+        return False
+    path = _parse_path(key)
+    assert path is not None
+    if path[0][0] == "controller" and not isinstance(document.get("run"), list):
+        p.add(f"{where} key {key!r}: a controller axis needs [[run]] entries")
+        return False
+    tables = [document] if path[0][0] != "controller" else [r for r in document.get("run", []) if isinstance(r, dict)]
+    for table in tables:
+        for name, index in path:
+            if not isinstance(table, dict):
+                break
+            item = table.get(name)
+            if index is not None:
+                if not isinstance(item, list) or index >= len(item):
+                    p.add(f"{where} key {key!r}: {name}[{index}] does not exist in the base scenario")
+                    return False
+                item = item[index]
+            table = item if isinstance(item, dict) else {}
+    return True
+
+
+def _random_axes(p: _Problems, table: Any, document: dict) -> tuple[tuple[Axis, ...], str, int]:
+    if table is None:
+        return (), "sobol", 0
+    if not isinstance(table, dict):
+        p.add("[campaign.random] must be a table")
+        return (), "sobol", 0
+    for key in table:
+        if key not in ("method", "samples", "axes"):
+            p.add(f"unknown key 'campaign.random.{key}'; allowed here: axes, method, samples")
+    method = table.get("method", "sobol")
+    if method not in RANDOM_METHODS:
+        p.add(f"campaign.random.method = {method!r}: must be one of {', '.join(map(repr, RANDOM_METHODS))}")
+        method = "sobol"
+    samples = table.get("samples")
+    if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= MAX_RUNS:
+        p.add(f"campaign.random.samples = {samples!r}: must be an integer from 1 to {MAX_RUNS}")
+        samples = 1
+    axes_table = table.get("axes")
+    if not isinstance(axes_table, dict) or not axes_table:
+        p.add(f"campaign.random.axes = {axes_table!r}: must be a table of ranges, e.g. axes = {{ \"ship.hs\" = {{ low = 1.0, high = 3.0 }} }}")
+        return (), method, samples
+    axes = []
+    for key, spec in axes_table.items():
+        where = f"campaign.random.axes.{key!r}"
+        if not _check_key(p, "campaign.random.axes", key, document):
+            continue
+        if not isinstance(spec, dict) or set(spec) - {"low", "high", "distribution"} or not {"low", "high"} <= set(spec):
+            p.add(f"{where} = {spec!r}: must be a table {{ low = ..., high = ... }} with an optional distribution")
+            continue
+        low, high, dist = spec["low"], spec["high"], spec.get("distribution", "uniform")
+        if any(isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) for v in (low, high)) or not low < high:
+            p.add(f"{where}: low = {low!r}, high = {high!r}: must be finite numbers with low < high")
+            continue
+        if dist not in DISTRIBUTIONS:
+            p.add(f"{where}.distribution = {dist!r}: must be one of {', '.join(map(repr, DISTRIBUTIONS))}")
+            continue
+        if dist == "log-uniform" and low <= 0:
+            p.add(f"{where}: low = {low!r}: a log-uniform range needs low > 0")
+            continue
+        axes.append(Axis(key, low=float(low), high=float(high), distribution=dist))
+    return tuple(axes), method, samples
+
+
+def _try(p: _Problems, where: str, doc: dict, folder: Path, name: str) -> None:
+    """Loads a document and adds its problems, prefixed by what was being tried."""
+    try:
+        load_document(doc, where, folder, name)
+    except ScenarioError as e:
+        p.items.extend(f"{where}: {problem}" for problem in e.problems)
+
+
+def load_campaign(path: Union[str, Path]) -> Campaign:
+    """Reads and validates a campaign file: the base scenario, every grid value and both ends of
+    every random range are loaded as scenarios, so that a value that cannot run is reported
+    before anything runs.
+
+    Raises
+    ------
+    CampaignError
+        With every problem, one per line, each naming the file, the key and the value.
+    """
+    path = Path(path)
+    source = str(path)
+    data = read_toml(path, "campaign")
+    text_hash = hashlib.sha256(path.read_bytes()).hexdigest()
+    p = _Problems(source)
+    table = data.pop("campaign", None)
+    if not isinstance(table, dict):
+        raise CampaignError(source, ["a campaign file needs a [campaign] table (seed, repetitions, grid, random)"])
+    for key in table:
+        if key not in CAMPAIGN_KEYS:
+            p.add(f"unknown key 'campaign.{key}'; allowed here: {', '.join(sorted(CAMPAIGN_KEYS))}")
+    seed = _int(p, table, "seed", 0, 0, 2**63 - 1)
+    repetitions = _int(p, table, "repetitions", 1, 1, MAX_RUNS)
+    chunk_size = _int(p, table, "chunk_size", 0, 0, 100_000)
+    paired = table.get("paired", True)
+    if not isinstance(paired, bool):
+        p.add(f"campaign.paired = {paired!r}: must be true or false")
+        paired = True
+    grid_table = table.get("grid", {})
+    grid: list[Axis] = []
+    if not isinstance(grid_table, dict):
+        p.add("[campaign.grid] must be a table of lists")
+        grid_table = {}
+    for key, values in grid_table.items():
+        if _check_key(p, "campaign.grid", key, data):
+            vals = _axis_values(p, key, values)
+            if vals:
+                grid.append(Axis(key, values=vals))
+    random_axes, method, samples = _random_axes(p, table.get("random"), data)
+    keys = [a.key for a in grid + list(random_axes)]
+    for key in {k for k in keys if keys.count(k) > 1}:
+        p.add(f"axis {key!r} is both in campaign.grid and campaign.random.axes: vary it in one")
+    limits = _limits(p, table.get("limits", {}))
+    acceptable = table.get("acceptable_probability", 0.1)
+    if isinstance(acceptable, bool) or not isinstance(acceptable, (int, float)) or not 0 <= acceptable < 1:
+        p.add(f"campaign.acceptable_probability = {acceptable!r}: must be a number from 0 to below 1")
+        acceptable = 0.1
+    scatter = None
+    if "scatter" in table:
+        name = table["scatter"]
+        if not isinstance(name, str):
+            p.add(f"campaign.scatter = {name!r}: must be the name of a wave scatter CSV (docs/campaigns.md)")
+        else:
+            scatter = (path.parent / name).resolve()
+            if not scatter.is_file():
+                p.add(f"campaign.scatter = {name!r}: the file {str(scatter)!r} does not exist")
+    if repetitions > 1 and not (_has_waves(data) or _has_wind(data)):
+        p.add(f"campaign.repetitions = {repetitions}: nothing in the scenario is random (no sea state and no wind), "
+              "so every repetition would be the same run; use repetitions = 1")
+    runs = data.get("run")
+    labels = tuple(r.get("label", f"run {i}") for i, r in enumerate(runs)) if isinstance(runs, list) and all(isinstance(r, dict) for r in runs) else ()
+    if p.items:
+        raise CampaignError(source, p.items)
+    # The base scenario, then each grid value and each end of each range, alone.
+    _try(p, f"the base scenario of {source}", data, path.parent, path.stem)
+    if p.items:
+        raise CampaignError(source, p.items)
+    for a in grid:
+        for i, v in enumerate(a.values):
+            doc = copy.deepcopy(data)
+            _assign(doc, a.key, v)
+            _try(p, f"campaign.grid.{a.key!r}[{i}] = {v!r}", doc, path.parent, path.stem)
+    for a in random_axes:
+        for end, v in (("low", a.low), ("high", a.high)):
+            doc = copy.deepcopy(data)
+            _assign(doc, a.key, v)
+            _try(p, f"campaign.random.axes.{a.key!r}.{end} = {v!r}", doc, path.parent, path.stem)
+    campaign = Campaign(
+        source=source, folder=path.parent, document=data, text_hash=text_hash, seed=seed,
+        repetitions=repetitions, paired=paired, grid=tuple(grid), random_axes=random_axes, method=method,
+        samples=samples if random_axes else 0, labels=labels, limits=limits,
+        acceptable_probability=float(acceptable), scatter=scatter, chunk_size=chunk_size,
+        title=data.get("title", path.stem) if isinstance(data.get("title"), str) else path.stem,
+    )
+    if campaign.runs > MAX_RUNS:
+        p.add(f"the campaign has {campaign.runs} runs (cells x repetitions x [[run]]s): at most {MAX_RUNS}")
+    if p.items:
+        raise CampaignError(source, p.items)
+    return campaign
+
+
+def _limits(p: _Problems, table: Any) -> dict[str, float]:
+    if not isinstance(table, dict):
+        p.add(f"campaign.limits = {table!r}: must be a table of metric = limit")
+        return {}
+    out = {}
+    for key, value in table.items():
+        if key not in METRICS:
+            p.add(f"campaign.limits.{key}: unknown metric; allowed: {', '.join(METRICS)}")
+        elif isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            p.add(f"campaign.limits.{key} = {value!r}: must be a finite number >= 0")
+        else:
+            out[key] = float(value)
+    return out

@@ -1,0 +1,181 @@
+"""Running a campaign: chunks of runs on the local Rust batch or as Dask tasks.
+
+A chunk is a range of consecutive run ids. :func:`run_chunk` builds the chunk's scenarios from
+the campaign file (metrics only, ``record_every = 0``), runs them with
+:func:`~offshore_crane.simulate_batch` and returns their rows: the metrics, never a
+trajectory. Locally the chunks run one after the other, each on every core; on Dask each chunk
+is a task, and the client writes the rows of each as it arrives. Both call the same
+:func:`run_chunk`, so both give the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Optional, Union
+
+import numpy as np
+
+from ..config import ScenarioError
+from ..runs import simulate_batch
+from .design import METRICS, Campaign, load_campaign
+from .store import Store, chunk_size_for, read_results
+
+__all__ = ["run_campaign", "run_chunk", "CampaignRun"]
+
+
+@dataclass(frozen=True)
+class CampaignRun:
+    """What :func:`run_campaign` did: the folder, how many runs it computed now and how many
+    were already stored, and by status the runs that did not complete."""
+
+    folder: Path
+    campaign: Campaign = field(repr=False)
+    computed: int
+    resumed: int
+    statuses: dict
+
+    def results(self) -> Any:
+        """Every run's row (a pandas DataFrame sorted by run id)."""
+        return read_results(self.folder)
+
+
+def run_chunk(campaign: Campaign, run_ids: range, threads: Optional[int] = None) -> dict[str, Any]:
+    """The rows of a chunk of runs, as columns. A run whose scenario cannot be built (a
+    combination of axis values the single values did not reveal) is a row with status
+    ``invalid`` and the reason; a run that diverges is a row with its status, time and reason."""
+    rows = [campaign.row(i) for i in run_ids]
+    invalid: dict[int, str] = {}
+    # Build the runs of one cell and repetition together (one load, one sea).
+    scenarios = _build(campaign, list(run_ids), invalid)
+    ok = [k for k in range(len(rows)) if k not in invalid]
+    results = simulate_batch([scenarios[k] for k in ok], threads=threads) if ok else []
+    for k, r in zip(ok, results):
+        m = r.metrics().as_dict()
+        rows[k].update(status=r.status, stop_reason=r.stop_reason, final_time=r.final_time, **m)
+    for k, why in invalid.items():
+        rows[k].update(status="invalid", stop_reason=why, final_time=math.nan, **{m: math.nan for m in METRICS})
+    return {name: [row[name] for row in rows] for name in rows[0]}
+
+
+def _build(campaign: Campaign, run_ids: list[int], invalid: dict[int, str]) -> list[Any]:
+    out: list[Any] = [None] * len(run_ids)
+    k = 0
+    group = len(campaign.labels)
+    while k < len(run_ids):
+        first = run_ids[k]
+        same = [j for j in range(k, len(run_ids)) if run_ids[j] // group == first // group]
+        try:
+            for j, s in zip(same, campaign.scenarios([run_ids[j] for j in same])):
+                out[j] = s
+        except ScenarioError as e:
+            for j in same:
+                invalid[j] = str(e).replace("\n", " ")
+        k = same[-1] + 1
+    return out
+
+
+def run_campaign(
+    campaign: Union[Campaign, str, Path],
+    out: Union[str, Path],
+    *,
+    workers: Optional[int] = None,
+    client: Any = None,
+    resume: bool = False,
+    chunk_size: Optional[int] = None,
+    progress: Optional[bool] = None,
+    on_chunk: Optional[Callable[[int], None]] = None,
+) -> CampaignRun:
+    """Runs a campaign (a :class:`Campaign` or the path of its file) into the folder ``out``.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Local threads (default: every core). Ignored with a ``client``.
+    client : dask.distributed.Client, optional
+        Run the chunks as tasks on this Dask cluster; its workers need the package installed
+        (and any file the campaign names, at the same path). A worker lost mid-chunk costs
+        only its chunk, which Dask runs again.
+    resume : bool
+        Continue a campaign in ``out``: runs only the chunks not yet stored. Refused if ``out``
+        holds another campaign, a changed campaign file or another package version's results.
+    chunk_size : int, optional
+        Runs per chunk (default: the file's ``campaign.chunk_size``, else automatic).
+    progress : bool, optional
+        A progress bar (runs done, runs per second, ETA); default: only on a terminal.
+    on_chunk : callable, optional
+        Called with each chunk's index after it is stored.
+
+    Raises
+    ------
+    CampaignError
+        A bad campaign file or output folder (nothing has run).
+    KeyboardInterrupt
+        On Ctrl-C: the chunks stored so far stay, and ``resume=True`` runs the rest.
+    """
+    from tqdm.auto import tqdm
+
+    if not isinstance(campaign, Campaign):
+        campaign = load_campaign(campaign)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1):
+        raise ScenarioError(campaign.source, [f"workers = {workers!r} is not allowed: must be an integer >= 1"])
+    n_workers = _cluster_size(client) if client is not None else (workers or os.cpu_count() or 1)
+    store = Store.open(Path(out), campaign, chunk_size_for(campaign, n_workers, chunk_size), resume)
+    done = store.done()
+    todo = [k for k in range(store.n_chunks) if k not in done]
+    already = sum(len(store.chunk_ids(k)) for k in done)
+    bar = tqdm(total=campaign.runs, initial=already, unit="run", disable=(None if progress is None else not progress),
+               desc=Path(campaign.source).stem, dynamic_ncols=True)
+    computed = 0
+    try:
+        if client is None:
+            for k in todo:
+                columns = run_chunk(campaign, store.chunk_ids(k), threads=workers)
+                store.write(k, columns)
+                computed += len(store.chunk_ids(k))
+                bar.update(len(store.chunk_ids(k)))
+                if on_chunk:
+                    on_chunk(k)
+        else:
+            computed = _run_dask(client, campaign, store, todo, bar, on_chunk)
+    finally:
+        bar.close()
+    statuses: dict[str, int] = {}
+    for status in read_results(store.folder)["status"]:
+        if status != "completed":
+            statuses[status] = statuses.get(status, 0) + 1
+    return CampaignRun(store.folder, campaign, computed, already, statuses)
+
+
+def _cluster_size(client: Any) -> int:
+    try:
+        return max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()))
+    except Exception:
+        return 1
+
+
+def _run_dask(client: Any, campaign: Campaign, store: Store, todo: list[int], bar: Any,
+              on_chunk: Optional[Callable[[int], None]]) -> int:
+    from distributed import as_completed
+
+    shared = client.scatter(campaign, broadcast=True)
+    # One thread per task: a Dask worker runs as many tasks as it has threads.
+    futures = {
+        client.submit(run_chunk, shared, store.chunk_ids(k), 1, key=f"offshore-crane-{campaign.text_hash[:16]}-{k}",
+                      pure=False): k
+        for k in todo
+    }
+    computed = 0
+    try:
+        for future in as_completed(futures):
+            k = futures[future]
+            store.write(k, future.result())
+            computed += len(store.chunk_ids(k))
+            bar.update(len(store.chunk_ids(k)))
+            if on_chunk:
+                on_chunk(k)
+    finally:
+        client.cancel(list(futures))
+    return computed

@@ -1,0 +1,160 @@
+"""A finished campaign's tables (printed and CSV) and figures (PNG), in its output folder.
+
+* ``summary.csv``: per controller and grid cell, each metric's n, mean, std, 5/50/95 % quantiles;
+* ``exceedance.csv``: per controller and grid cell, the probability of exceeding each limit
+  and any, with 95 % Wilson intervals (when the campaign has ``limits``);
+* ``comparison.csv``: the first ``[[run]]`` against each other on the same seas;
+* ``limits.csv`` and ``limit_diagram_*.png``: with ``ship.hs`` and ``ship.tp`` grid axes and
+  limits, the probability of exceedance per (Hs, Tp) and the limiting Hs per Tp, per
+  controller and heading; ``workability.csv`` with the campaign's ``scatter``;
+* ``paired_*.png``: the distributions of the paired differences.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .design import Campaign
+from .limits import HS_AXIS, TP_AXIS, limit_diagram, read_scatter, workability
+from .statistics import compare, exceedance, group_columns, summary
+
+__all__ = ["write_report", "SHOWN_METRICS"]
+
+SHOWN_METRICS = ("rmse_x", "rmse_y", "max_lateral_sway", "max_longitudinal_sway", "residual_lateral_sway",
+                 "residual_longitudinal_sway", "rmse_after_arrival_x", "rmse_after_arrival_y", "settling_time")
+"""The metrics the printed tables show (the CSV files have all)."""
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).strip("_") or "run"
+
+
+def _g(v: float) -> str:
+    return "nan" if not math.isfinite(v) else f"{v:.4g}"
+
+
+def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True) -> list[str]:
+    """Writes the tables and figures; returns the lines to print."""
+    folder = Path(folder)
+    lines = [f"{campaign.title}: {len(table)} runs, {int((table['status'] == 'completed').sum())} completed"]
+    axes = [a.key for a in campaign.axes]
+    by = group_columns(table, axes)
+    summary(table, by).to_csv(folder / "summary.csv", index=False)
+    overall = summary(table, ["label"], SHOWN_METRICS)
+    lines.append("\nmedian [5 %, 95 %] over all runs of each controller")
+    width = max(len(m) for m in SHOWN_METRICS)
+    labels = list(dict.fromkeys(table["label"]))
+    lines.append(" " * width + "".join(f"  {label:>30}" for label in labels))
+    for m in SHOWN_METRICS:
+        cells = []
+        for label in labels:
+            r = overall[(overall["label"] == label) & (overall["metric"] == m)].iloc[0]
+            cells.append(f"{_g(r['median'])} [{_g(r['q05'])}, {_g(r['q95'])}]")
+        lines.append(f"{m:<{width}}" + "".join(f"  {c:>30}" for c in cells))
+    if campaign.limits:
+        exceedance(table, campaign.limits, by).to_csv(folder / "exceedance.csv", index=False)
+        e = exceedance(table, campaign.limits, ["label"])
+        limits = ", ".join(f"{m} > {v:g}" for m, v in campaign.limits.items())
+        lines.append(f"\nprobability of exceeding a limit ({limits}; or not completing), 95 % Wilson interval")
+        for _, r in e.iterrows():
+            lines.append(f"  {r['label']:>20}: {r['p_any']:.3f} [{r['p_any_low']:.3f}, {r['p_any_high']:.3f}] of {r['n']} runs")
+    comparisons = [compare(table, labels[0], other) for other in labels[1:]]
+    if comparisons:
+        import pandas as pd
+
+        both = pd.concat(comparisons, ignore_index=True)
+        both.to_csv(folder / "comparison.csv", index=False)
+        for c in comparisons:
+            first, second = c["first"].iloc[0], c["second"].iloc[0]
+            lines.append(f"\n{first} against {second} on the same seas (d = {second} - {first}; > 0: {first} lower)")
+            for _, r in c[c["metric"].isin(SHOWN_METRICS)].iterrows():
+                lines.append(
+                    f"  {r['metric']:<{width}} median d {_g(r['difference_median'])} [{_g(r['difference_low'])}, "
+                    f"{_g(r['difference_high'])}], {_g(100 * r['improvement_median'])} %; {first} lower in "
+                    f"{100 * r['first_wins']:.0f} % of {r['pairs']} seas; Wilcoxon p = {_g(r['wilcoxon_p'])}"
+                )
+            if plot:
+                _plot_pairs(table, first, second, folder / f"paired_{_slug(first)}_vs_{_slug(second)}.png")
+    if campaign.limits and HS_AXIS in axes and TP_AXIS in axes:
+        lines += _limits(campaign, table, folder, plot)
+    return lines
+
+
+def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[str]:
+    import pandas as pd
+
+    diagrams = limit_diagram(table, campaign.limits, campaign.acceptable_probability)
+    scatter = read_scatter(campaign.scatter) if campaign.scatter else None
+    lines = [f"\nlimiting Hs (m) per Tp (s): the largest Hs up to which P(exceed) <= {campaign.acceptable_probability:g}"]
+    rows, work = [], []
+    for d in diagrams:
+        where = d.label + ("" if math.isnan(d.heading) else f", heading {d.heading:g} deg")
+        lines.append(f"  {where}: " + ", ".join(f"Tp {t:g}: {_g(h)}" for t, h in zip(d.tp, d.limit)))
+        for i, h in enumerate(d.hs):
+            for j, t in enumerate(d.tp):
+                rows.append({"label": d.label, "heading_deg": d.heading, "hs": h, "tp": t, "runs": int(d.runs[i, j]),
+                             "p_exceed": d.probability[i, j], "limiting_hs": d.limit[j]})
+        if scatter is not None:
+            share = workability(d, scatter)
+            work.append({"label": d.label, "heading_deg": d.heading, "workability": share, "scatter": scatter.source})
+            lines.append(f"  {where}: workable {100 * share:.1f} % of the time at the site of {Path(scatter.source).name}")
+        if plot:
+            name = f"limit_diagram_{_slug(d.label)}" + ("" if math.isnan(d.heading) else f"_{d.heading:g}deg")
+            _plot_diagram(d, folder / f"{name}.png")
+    pd.DataFrame(rows).to_csv(folder / "limits.csv", index=False)
+    if work:
+        pd.DataFrame(work).to_csv(folder / "workability.csv", index=False)
+    return lines
+
+
+def _plot_diagram(d: Any, path: Path) -> None:
+    from ..plotting import _pyplot
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    mesh = ax.pcolormesh(_edges(d.tp), _edges(d.hs), d.probability, vmin=0, vmax=1, cmap="RdYlGn_r", shading="flat")
+    fig.colorbar(mesh, ax=ax, label="P(limits exceeded)")
+    ax.step(d.tp, d.limit, where="mid", color="k", lw=2, label=f"limiting Hs (P <= {d.acceptable:g})")
+    ax.set_xlabel("Tp (s)")
+    ax.set_ylabel("Hs (m)")
+    heading = "" if math.isnan(d.heading) else f", heading {d.heading:g} deg"
+    ax.set_title(f"operational limits: {d.label}{heading}", fontsize=10)
+    ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _edges(centres: np.ndarray) -> np.ndarray:
+    c = np.asarray(centres, dtype=float)
+    if c.size == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5])
+    mid = (c[:-1] + c[1:]) / 2
+    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+
+
+def _plot_pairs(table: Any, first: str, second: str, path: Path) -> None:
+    from ..plotting import _pyplot
+
+    plt = _pyplot()
+    shown = ("rmse_x", "rmse_y", "max_longitudinal_sway", "residual_longitudinal_sway")
+    a = table[(table["label"] == first) & (table["status"] == "completed")].set_index(["cell", "repetition"])
+    b = table[(table["label"] == second) & (table["status"] == "completed")].set_index(["cell", "repetition"])
+    pairs = a.index.intersection(b.index)
+    fig, axes = plt.subplots(1, len(shown), figsize=(12, 3.2))
+    for ax, m in zip(axes, shown):
+        d = (b.loc[pairs, m] - a.loc[pairs, m]).to_numpy(dtype=float)
+        d = d[np.isfinite(d)]
+        ax.hist(d, bins=min(30, max(5, d.size // 5)), color="C0")
+        ax.axvline(0, color="k", lw=0.8)
+        ax.set_title(m, fontsize=9)
+        ax.set_xlabel(f"{second} - {first}")
+    fig.suptitle(f"{first} against {second} on {len(pairs)} shared seas (> 0: {first} lower)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

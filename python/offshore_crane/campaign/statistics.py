@@ -1,0 +1,164 @@
+"""What a campaign's runs say: distributions per group, probabilities of exceeding limits with
+confidence intervals, and paired comparisons of controllers on the same seas.
+
+Every function takes the runs' table (:func:`~offshore_crane.campaign.read_results`, one row per
+run) and returns a pandas DataFrame.
+
+* Distributions (:func:`summary`) are over the runs that completed; ``n`` counts them.
+* Probabilities of exceedance (:func:`exceedance`) are over every run: a run that did not
+  complete, or whose metric is NaN (residual sway of a run that ended before arrival, say),
+  counts as exceeding, since the operation did not demonstrably stay within its limits.
+  The interval is Wilson's score interval, which keeps its coverage near p = 0 and 1 where
+  the normal approximation fails (and is what an analyst would compute with statsmodels'
+  ``proportion_confint(method="wilson")``).
+* Paired comparisons (:func:`compare`) pair the runs of two controllers that met the same sea
+  (same cell and repetition). The median difference has the distribution-free interval of
+  the binomial order statistics; the test is scipy's Wilcoxon signed-rank test.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Optional, Sequence
+
+import numpy as np
+
+from .design import METRICS
+
+__all__ = ["summary", "exceedance", "compare", "wilson_interval", "median_interval", "group_columns", "QUANTILES"]
+
+QUANTILES = (0.05, 0.5, 0.95)
+
+
+def group_columns(table: Any, axes: Sequence[str]) -> list[str]:
+    """The default grouping: the controller (``label``) and each axis that is a grid (an axis of
+    a random design takes a new value in every cell, so it groups nothing)."""
+    return ["label"] + [a for a in axes if a in table.columns and table[a].nunique() < len(table)]
+
+
+def wilson_interval(k: Any, n: Any, confidence: float = 0.95) -> tuple[Any, Any]:
+    """Wilson's score interval for k successes in n trials (arrays broadcast)."""
+    from scipy.stats import norm
+
+    k, n = np.asarray(k, dtype=float), np.asarray(n, dtype=float)
+    z = norm.ppf(0.5 + confidence / 2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        p = k / n
+        denominator = 1 + z**2 / n
+        centre = (p + z**2 / (2 * n)) / denominator
+        half = z / denominator * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2))
+    return np.clip(centre - half, 0.0, 1.0), np.clip(centre + half, 0.0, 1.0)
+
+
+def median_interval(values: Any, confidence: float = 0.95) -> tuple[float, float]:
+    """A distribution-free interval for the median: ``[x_(j), x_(n+1-j)]`` of the sorted values,
+    with the largest j for which ``P(Binomial(n, 1/2) < j) <= (1 - confidence) / 2``; its
+    coverage is at least ``confidence``. NaN for fewer than 6 values (no such j at 95 %)."""
+    from scipy.stats import binom
+
+    x = np.sort(np.asarray(values, dtype=float))
+    n = len(x)
+    alpha = 1 - confidence
+    j = 0
+    while j + 1 <= n // 2 and binom.cdf(j, n, 0.5) <= alpha / 2:
+        j += 1
+    if j == 0:
+        return math.nan, math.nan
+    return float(x[j - 1]), float(x[n - j])
+
+
+def summary(table: Any, by: Optional[Sequence[str]] = None, metrics: Sequence[str] = METRICS) -> Any:
+    """Per group and metric, over the completed runs: n, mean, std (n - 1), and the 5, 50 and
+    95 % quantiles (numpy's default, linear interpolation)."""
+    import pandas as pd
+
+    by = list(by) if by is not None else ["label"]
+    done = table[table["status"] == "completed"]
+    rows = []
+    for key, group in table.groupby(by, sort=False, dropna=False):
+        key = key if isinstance(key, tuple) else (key,)
+        ok = done.loc[done.index.intersection(group.index)]
+        for m in metrics:
+            v = ok[m].to_numpy(dtype=float)
+            v = v[np.isfinite(v)]
+            q = np.quantile(v, QUANTILES) if v.size else [math.nan] * 3
+            rows.append({
+                **dict(zip(by, key)), "metric": m, "runs": len(group), "n": int(v.size),
+                "mean": float(v.mean()) if v.size else math.nan,
+                "std": float(v.std(ddof=1)) if v.size > 1 else math.nan,
+                "q05": float(q[0]), "median": float(q[1]), "q95": float(q[2]),
+            })
+    return pd.DataFrame(rows)
+
+
+def exceeded(table: Any, limits: dict[str, float]) -> Any:
+    """Per run, whether it exceeded any limit (or did not complete, or has a NaN metric)."""
+    bad = table["status"] != "completed"
+    for m, limit in limits.items():
+        v = table[m].to_numpy(dtype=float)
+        bad = bad | ~(v <= limit)
+    return bad
+
+
+def exceedance(table: Any, limits: dict[str, float], by: Optional[Sequence[str]] = None, confidence: float = 0.95) -> Any:
+    """Per group: the probability that a run exceeds each limit and any of them, with Wilson
+    intervals (``p_any``, ``p_any_low``, ``p_any_high``; ``p_<metric>`` and its interval)."""
+    import pandas as pd
+
+    by = list(by) if by is not None else ["label"]
+    work = table.copy()
+    work["_any"] = exceeded(table, limits)
+    for m, limit in limits.items():
+        work[f"_{m}"] = exceeded(table, {m: limit})
+    rows = []
+    for key, group in work.groupby(by, sort=False, dropna=False):
+        key = key if isinstance(key, tuple) else (key,)
+        n = len(group)
+        row: dict[str, Any] = {**dict(zip(by, key)), "n": n}
+        for name, column in [("any", "_any")] + [(m, f"_{m}") for m in limits]:
+            k = int(group[column].sum())
+            lo, hi = wilson_interval(k, n, confidence)
+            row.update({f"p_{name}": k / n, f"p_{name}_low": float(lo), f"p_{name}_high": float(hi)})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def compare(table: Any, first: str, second: str, metrics: Sequence[str] = METRICS, confidence: float = 0.95) -> Any:
+    """Controller ``first`` against ``second`` on the seas both met (pairs with the same cell
+    and repetition, both completed, both metrics finite). Per metric (all are smaller-is-better):
+
+    * ``difference_median`` and its interval (``_low``, ``_high``) of ``d = second - first``:
+      positive when ``first`` does better;
+    * ``improvement_median``: the median of ``d / second`` (the share by which ``first`` lowers it);
+    * ``first_wins``, ``second_wins``: the share of seas where each is strictly lower;
+    * ``wilcoxon_p``: the two-sided p-value of scipy's Wilcoxon signed-rank test of d (NaN for
+      fewer than 2 pairs or all differences zero).
+    """
+    import pandas as pd
+    from scipy.stats import wilcoxon
+
+    a = table[(table["label"] == first) & (table["status"] == "completed")].set_index(["cell", "repetition"])
+    b = table[(table["label"] == second) & (table["status"] == "completed")].set_index(["cell", "repetition"])
+    pairs = a.index.intersection(b.index)
+    rows = []
+    for m in metrics:
+        x, y = a.loc[pairs, m].to_numpy(dtype=float), b.loc[pairs, m].to_numpy(dtype=float)
+        keep = np.isfinite(x) & np.isfinite(y)
+        d = y[keep] - x[keep]
+        n = int(d.size)
+        lo, hi = median_interval(d, confidence)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            relative = d / y[keep]
+        p = math.nan
+        if n >= 2 and np.any(d != 0):
+            p = float(wilcoxon(d).pvalue)
+        rows.append({
+            "metric": m, "first": first, "second": second, "pairs": n,
+            "difference_median": float(np.median(d)) if n else math.nan,
+            "difference_low": lo, "difference_high": hi,
+            "improvement_median": float(np.median(relative[np.isfinite(relative)])) if np.isfinite(relative).any() else math.nan,
+            "first_wins": float(np.mean(d > 0)) if n else math.nan,
+            "second_wins": float(np.mean(d < 0)) if n else math.nan,
+            "wilcoxon_p": p,
+        })
+    return pd.DataFrame(rows)
