@@ -20,8 +20,9 @@ forces and the ``[[run]]`` controllers) with a ``[campaign]`` table that says wh
 An axis is a path into the scenario document: ``table.key`` (``ship.hs``, ``plant.payload_mass``,
 ``move.duration``), ``table.key[i]`` for one element of a list (``move.target[2]``, the rope
 length at the target), or ``controller.key`` / ``controller.model.key``, which set the key of every
-``[[run]]``'s controller (its gains; its belief of the plant, the mismatch). The ``[[run]]``
-entries are the controller axis.
+``[[run]]`` whose controller has it (a gain; ``model``, the plant TP-SMC and ASMC believe in: the
+mismatch); the others keep theirs (TP-PD has no model). The ``[[run]]`` entries are the
+controller axis.
 
 The runs: every cell (a point of the grid, times a point of the random design) is run
 ``repetitions`` times with each ``[[run]]``. Run ``id`` = ``(cell * repetitions + repetition) *
@@ -46,7 +47,7 @@ from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 
-from ..config import ScenarioError, load_document, read_toml
+from ..config import CONTROLLER_KEYS, ScenarioError, load_document, read_toml
 from ..results import Metrics
 from ..scenario import Scenario
 
@@ -257,9 +258,17 @@ def _assign(doc: dict, key: str, value: Any) -> None:
     assert path is not None  # checked when the campaign was loaded
     if path[0][0] == "controller":
         for run in doc.get("run", []):
-            _set(run, path, value)
+            if _accepts(run, path[1][0]):
+                _set(run, path, value)
     else:
         _set(doc, path, value)
+
+
+def _accepts(run: Any, key: str) -> bool:
+    """Whether a [[run]]'s controller has a key (a gain, or ``model`` for TP-SMC and ASMC)."""
+    controller = run.get("controller") if isinstance(run, dict) else None
+    kind = controller.get("kind") if isinstance(controller, dict) else None
+    return key in CONTROLLER_KEYS.get(kind, {}) or (key == "model" and kind in ("tp-smc", "asmc"))
 
 
 def _set(table: dict, path: list[tuple[str, Optional[int]]], value: Any) -> None:
@@ -320,10 +329,16 @@ def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
         return False
     path = _parse_path(key)
     assert path is not None
-    if path[0][0] == "controller" and not isinstance(document.get("run"), list):
-        p.add(f"{where} key {key!r}: a controller axis needs [[run]] entries")
-        return False
-    tables = [document] if path[0][0] != "controller" else [r for r in document.get("run", []) if isinstance(r, dict)]
+    runs = [r for r in document.get("run", []) if isinstance(r, dict)] if isinstance(document.get("run"), list) else []
+    if path[0][0] == "controller":
+        if len(path) < 2:
+            p.add(f"{where} key {key!r}: name the controller's key, e.g. 'controller.k1' or 'controller.model.payload_mass'")
+            return False
+        runs = [r for r in runs if _accepts(r, path[1][0])]
+        if not runs:
+            p.add(f"{where} key {key!r}: no [[run]]'s controller has the key {path[1][0]!r} (docs/scenarios.md lists each kind's)")
+            return False
+    tables = [document] if path[0][0] != "controller" else runs
     for table in tables:
         for name, index in path:
             if not isinstance(table, dict):
@@ -442,7 +457,9 @@ def load_campaign(path: Union[str, Path]) -> Campaign:
         if not isinstance(name, str):
             p.add(f"campaign.scatter = {name!r}: must be the name of a wave scatter CSV (docs/campaigns.md)")
         else:
-            scatter = (path.parent / name).resolve()
+            from .limits import EXAMPLE_SCATTER
+
+            scatter = EXAMPLE_SCATTER if name == "example" else (path.parent / name).resolve()
             if not scatter.is_file():
                 p.add(f"campaign.scatter = {name!r}: the file {str(scatter)!r} does not exist")
     if repetitions > 1 and not (_has_waves(data) or _has_wind(data)):

@@ -28,9 +28,12 @@ from ..config import ScenarioError
 from .statistics import exceeded
 
 __all__ = ["LimitDiagram", "limit_diagram", "limiting_hs", "read_scatter", "Scatter", "workability",
-           "HS_AXIS", "TP_AXIS", "HEADING_AXIS"]
+           "HS_AXIS", "TP_AXIS", "HEADING_AXIS", "EXAMPLE_SCATTER"]
 
 HS_AXIS, TP_AXIS, HEADING_AXIS = "ship.hs", "ship.tp", "ship.heading_deg"
+EXAMPLE_SCATTER = Path(__file__).resolve().parent.parent / "data" / "example_wave_scatter.csv"
+"""An illustrative scatter diagram made by the project (``examples/make_wave_scatter.py``), not a
+measured site; a campaign names it with ``scatter = "example"``."""
 
 
 @dataclass(frozen=True)

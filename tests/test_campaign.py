@@ -1,0 +1,433 @@
+"""Campaigns: the design, the store that survives kills, local and Dask execution, the
+statistics against scipy and numpy, limit diagrams and workability on constructed cases."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+import offshore_crane as oc
+from offshore_crane import campaign
+from offshore_crane.campaign import limits as lim
+from offshore_crane.campaign import statistics as st
+from offshore_crane.cli import main
+
+# A short move in a JONSWAP sea (arriving at about 9.3 s: 3 s and the ZVD shaper's period of
+# the 10 m pendulum), two controllers: 24 runs of 12 s at dt = 5 ms take about 0.2 s.
+BASE = """
+title = "test campaign"
+duration = 12.0
+dt = 0.005
+
+[move]
+start = [0.0, 0.0, 10.0]
+target = [2.0, 3.0, 9.0]
+duration = 3.0
+
+[ship]
+kind = "jonswap"
+hs = 1.0
+tp = 8.0
+heading_deg = 135.0
+n_components = 50
+
+[[run]]
+label = "TP-SMC"
+controller = { kind = "tp-smc" }
+
+[[run]]
+label = "TP-PD"
+controller = { kind = "tp-pd" }
+"""
+
+CAMPAIGN = BASE + """
+[campaign]
+seed = 11
+repetitions = 3
+chunk_size = 4
+limits = { residual_longitudinal_sway = 0.02, rmse_after_arrival_x = 0.1 }
+
+[campaign.grid]
+"ship.hs" = [0.5, 2.0]
+"ship.tp" = [6.0, 9.0]
+"""
+
+
+def write(tmp_path, text, name="c.toml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+@pytest.fixture
+def small(tmp_path):
+    return write(tmp_path, CAMPAIGN)
+
+
+# --- the design ------------------------------------------------------------------------------
+
+
+def test_run_ids_cells_and_paired_seeds(small):
+    c = campaign.load_campaign(small)
+    assert (c.cells, c.runs, c.labels) == (4, 24, ("TP-SMC", "TP-PD"))
+    rows = [c.row(i) for i in range(c.runs)]
+    # id = (cell * repetitions + repetition) * controllers + controller
+    assert [(r["cell"], r["repetition"], r["label"]) for r in rows[:4]] == [
+        (0, 0, "TP-SMC"), (0, 0, "TP-PD"), (0, 1, "TP-SMC"), (0, 1, "TP-PD")]
+    assert rows[6]["ship.hs"] == 0.5 and rows[6]["ship.tp"] == 9.0 and rows[6]["cell"] == 1
+    # Every controller meets the same sea; every repetition and cell is another sea.
+    seeds = {(r["cell"], r["repetition"]): set() for r in rows}
+    for r in rows:
+        seeds[(r["cell"], r["repetition"])].add(r["seed"])
+    assert all(len(s) == 1 for s in seeds.values())
+    assert len({next(iter(s)) for s in seeds.values()}) == 12
+    # ... drawn from the campaign seed with SeedSequence(seed, spawn_key=(sea, repetition)).
+    expected = int(np.random.SeedSequence(11, spawn_key=(rows[13]["sea"], rows[13]["repetition"])).generate_state(2)[0])
+    assert rows[13]["seed"] == expected
+
+
+def test_unpaired_campaigns_give_each_run_its_own_sea(tmp_path):
+    c = campaign.load_campaign(write(tmp_path, CAMPAIGN.replace("seed = 11", "seed = 11\npaired = false")))
+    assert len({c.row(i)["seed"] for i in range(c.runs)}) == c.runs
+
+
+def test_controller_axes_keep_the_same_seas(tmp_path):
+    text = BASE.replace('label = "TP-PD"\ncontroller = { kind = "tp-pd" }', 'label = "ASMC"\ncontroller = { kind = "asmc" }')
+    c = campaign.load_campaign(write(tmp_path, text + """
+[campaign]
+seed = 2
+repetitions = 2
+[campaign.grid]
+"controller.k1" = [0.5, 1.0]
+"ship.hs" = [1.0, 2.0]
+"""))
+    rows = pd.DataFrame([c.row(i) for i in range(c.runs)])
+    # The gain is a controller axis: its two values meet the same seas.
+    for _, group in rows.groupby(["ship.hs", "repetition"]):
+        assert group["seed"].nunique() == 1 and group["controller.k1"].nunique() == 2
+    s = c.scenarios([0, 8])  # k1 = 0.5 and 1.0 (the outer axis: 8 runs apart) of the first sea
+    assert (s[0].controller.k1, s[1].controller.k1) == (0.5, 1.0)
+    assert np.array_equal(s[0].ship.coefficients, s[1].ship.coefficients)
+    assert not np.array_equal(s[0].ship.coefficients, c.scenario(2, record_every=0).ship.coefficients)  # repetition 1
+
+
+def test_axes_reach_lists_and_the_controllers_belief(tmp_path):
+    c = campaign.load_campaign(write(tmp_path, BASE + """
+[campaign]
+[campaign.grid]
+"move.target[2]" = [8.0, 9.5]
+"controller.model.payload_mass" = [15000.0]
+"""))
+    s = c.scenario(2, record_every=0)  # the second rope length, first controller
+    assert s.move.target == (2.0, 3.0, 9.5)
+    assert s.controller.model.payload_mass == 15000.0 and s.plant.payload_mass == 20000.0
+    assert c.scenario(3, record_every=0).controller.kp == oc.TPPD().kp  # TP-PD has no model: unchanged
+
+
+@pytest.mark.parametrize("method", ["sobol", "lhs"])
+def test_random_designs_fill_their_ranges_reproducibly(tmp_path, method):
+    text = BASE + f"""
+[campaign]
+seed = 5
+[campaign.random]
+method = "{method}"
+samples = 16
+axes = {{ "plant.payload_mass" = {{ low = 10000.0, high = 30000.0 }}, "ship.tp" = {{ low = 5.0, high = 12.0, distribution = "log-uniform" }} }}
+"""
+    a = campaign.load_campaign(write(tmp_path, text))
+    b = campaign.load_campaign(write(tmp_path, text, "again.toml"))
+    p = a.random_points
+    assert p.shape == (16, 2) and np.array_equal(p, b.random_points)
+    assert p[:, 0].min() >= 10000 and p[:, 0].max() <= 30000 and p[:, 1].min() >= 5 and p[:, 1].max() <= 12
+    # Stratified: each of 16 equal bins of the unit interval holds exactly one point.
+    unit = (p[:, 0] - 10000) / 20000
+    assert sorted(np.floor(unit * 16).astype(int)) == list(range(16))
+    assert a.scenario(2 * 5, record_every=0).plant.payload_mass == p[5, 0]
+
+
+# --- bad campaign files ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "campaign_table, pattern",
+    [
+        ("", "needs a \\[campaign\\] table"),
+        ("[campaign]\nrepetitions = 0", "campaign.repetitions = 0: must be an integer from 1"),
+        ("[campaign]\nsed = 1", "unknown key 'campaign.sed'"),
+        ("[campaign]\n[campaign.grid]\n'ship.hs' = []", "campaign.grid.'ship.hs' = \\[\\]: must be a non-empty list"),
+        ("[campaign]\n[campaign.grid]\n'ship.hs' = [1.0, 1.0]", "the values must differ"),
+        ("[campaign]\n[campaign.grid]\n'ship.hs' = [1.0, 'big']", "must all be numbers, all strings"),
+        ("[campaign]\n[campaign.grid]\n'ship.hs' = [1.0, 45.0]", "campaign.grid.'ship.hs'\\[1\\] = 45.0: .*ship.hs = 45.0: must be"),
+        ("[campaign]\n[campaign.grid]\n'ship.seed' = [1, 2]", "'ship.seed' cannot be varied"),
+        ("[campaign]\n[campaign.grid]\n'ship..hs' = [1]", "must be a path such as"),
+        ("[campaign]\n[campaign.grid]\n'move.target[5]' = [1.0]", "target\\[5\\] does not exist"),
+        ("[campaign]\n[campaign.grid]\n'ship.wave_height' = [1.0]", "unknown key 'ship.wave_height'"),
+        ("[campaign]\n[campaign.grid]\n'controller.band' = [1.0]", "no \\[\\[run\\]\\]'s controller has the key 'band'"),
+        ("[campaign]\n[campaign.grid]\n'controller.boundary_layer' = [-1.0]", "'controller.boundary_layer'\\[0\\] = -1.0: .*boundary_layer = -1.0: must be > 0"),
+        ("[campaign]\n[campaign.random]\nsamples = 4\naxes = { 'ship.hs' = { low = 2.0, high = 1.0 } }", "low < high"),
+        ("[campaign]\n[campaign.random]\nmethod = 'grid'\nsamples = 4\naxes = { 'ship.hs' = { low = 1.0, high = 2.0 } }", "method = 'grid'"),
+        ("[campaign]\n[campaign.random]\nsamples = 4\naxes = { 'ship.tp' = { low = 0.0, high = 9.0, distribution = 'log-uniform' } }", "log-uniform range needs low > 0"),
+        ("[campaign]\nlimits = { rmse = 0.1 }", "campaign.limits.rmse: unknown metric"),
+        ("[campaign]\nlimits = { rmse_x = -1 }", "campaign.limits.rmse_x = -1: must be a finite number >= 0"),
+        ("[campaign]\nscatter = 'nowhere.csv'", "campaign.scatter = 'nowhere.csv': the file .* does not exist"),
+        ("[campaign]\nacceptable_probability = 1.5", "acceptable_probability = 1.5"),
+    ],
+)
+def test_each_kind_of_bad_campaign_gives_its_message(tmp_path, campaign_table, pattern):
+    path = write(tmp_path, BASE + campaign_table)
+    with pytest.raises(campaign.CampaignError, match=pattern) as e:
+        campaign.load_campaign(path)
+    assert str(path) in str(e.value)
+
+
+def test_repetitions_of_a_sea_without_randomness_are_refused(tmp_path):
+    text = BASE.replace('kind = "jonswap"', 'kind = "none"').replace("hs = 1.0\ntp = 8.0\nheading_deg = 135.0\nn_components = 50\n", "")
+    with pytest.raises(campaign.CampaignError, match="nothing in the scenario is random"):
+        campaign.load_campaign(write(tmp_path, text + "[campaign]\nrepetitions = 4\n"))
+
+
+def test_every_problem_is_reported_at_once(tmp_path):
+    with pytest.raises(campaign.CampaignError) as e:
+        campaign.load_campaign(write(tmp_path, BASE + "[campaign]\nrepetitions = -1\nsed = 2\nlimits = { rmse = 1 }\n"))
+    assert len(e.value.problems) == 3
+
+
+# --- running, storing, resuming ----------------------------------------------------------------
+
+
+def test_a_campaign_end_to_end_matches_single_runs(small, tmp_path):
+    done = campaign.run_campaign(small, tmp_path / "out", progress=False)
+    table = done.results()
+    assert list(table["run_id"]) == list(range(24)) and (table["status"] == "completed").all()
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert manifest["runs"] == 24 and manifest["package_version"] == oc.__version__
+    assert len(list((tmp_path / "out" / "chunks").glob("chunk-*.parquet"))) == 6
+    # Any run rebuilt alone from the file and its id gives the stored numbers, bit for bit.
+    c = campaign.load_campaign(small)
+    for run_id in (0, 7, 23):
+        alone = oc.simulate(c.scenario(run_id)).metrics().as_dict()
+        assert np.isfinite(list(alone.values())).sum() >= 12  # all but perhaps the settling time
+        np.testing.assert_array_equal(list(alone.values()), table.loc[run_id, list(alone)].to_numpy(dtype=float))
+
+
+def test_refuses_to_mix_campaigns_in_one_folder(small, tmp_path):
+    out = tmp_path / "out"
+    campaign.run_campaign(small, out, progress=False)
+    with pytest.raises(campaign.CampaignError, match="already holds a campaign.*--resume"):
+        campaign.run_campaign(small, out, progress=False)
+    changed = write(tmp_path, CAMPAIGN.replace("repetitions = 3", "repetitions = 2"), "changed.toml")
+    with pytest.raises(campaign.CampaignError, match="the campaign file changed"):
+        campaign.run_campaign(changed, out, resume=True, progress=False)
+    with pytest.raises(campaign.CampaignError, match="nothing to resume"):
+        campaign.run_campaign(small, tmp_path / "empty", resume=True, progress=False)
+    (tmp_path / "busy").mkdir()
+    (tmp_path / "busy" / "notes.txt").write_text("mine")
+    with pytest.raises(campaign.CampaignError, match="not an empty folder"):
+        campaign.run_campaign(small, tmp_path / "busy", progress=False)
+
+
+def test_a_campaign_killed_with_sigkill_resumes_to_the_same_numbers(tmp_path):
+    # Long enough that the kill lands mid-way: 8 chunks of 4 runs of 20 s at 2 ms.
+    text = CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.002").replace("repetitions = 3", "repetitions = 4")
+    path = write(tmp_path, text)
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "offshore_crane.cli", "campaign", str(path), "--out", str(out), "--workers", "1", "--no-plots"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((out / "chunks").glob("chunk-*.parquet"))) < 2:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    stored = len(list((out / "chunks").glob("chunk-*.parquet")))
+    assert 2 <= stored < 8, f"the kill should land mid-way; {stored} of 8 chunks were stored"
+    resumed = campaign.run_campaign(path, out, resume=True, progress=False)
+    assert resumed.resumed == 4 * stored and resumed.computed == 32 - 4 * stored
+    whole = campaign.run_campaign(path, tmp_path / "whole", progress=False).results()
+    table = resumed.results()
+    assert list(table["run_id"]) == list(range(32))  # every run once
+    pd.testing.assert_frame_equal(table, whole)
+    assert not list((out / "chunks").glob(".*"))  # no temporary file left
+
+
+def test_a_diverging_run_is_a_row_with_its_status(tmp_path):
+    # kp = 1e9 N/m at dt = 10 ms: RK4 is unstable (kp dt^2 / m >> 1) and the state blows up.
+    text = BASE.replace("dt = 0.005", "dt = 0.01").replace('controller = { kind = "tp-pd" }', 'controller = { kind = "tp-pd", kp = [1e9, 1e9, 1e9] }')
+    done = campaign.run_campaign(write(tmp_path, text + "[campaign]\nrepetitions = 2\n"), tmp_path / "out", progress=False)
+    table = done.results()
+    pd_runs = table[table["label"] == "TP-PD"]
+    assert (pd_runs["status"] == "diverged").all() and done.statuses == {"diverged": 2}
+    assert (pd_runs["final_time"] < 12.0).all() and pd_runs["stop_reason"].str.len().min() > 10
+    assert (table[table["label"] == "TP-SMC"]["status"] == "completed").all()
+
+
+def test_dask_gives_the_local_numbers_and_survives_a_lost_worker(small, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    local = campaign.run_campaign(small, tmp_path / "local", progress=False).results()
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        on_dask = campaign.run_campaign(small, tmp_path / "dask", client=client, progress=False).results()
+        pd.testing.assert_frame_equal(on_dask, local)
+        # Kill a worker's process once the first chunk is stored: its chunks run again elsewhere.
+        pids = list(client.run(os.getpid).values())
+        killed = []
+
+        def kill_one(k):
+            if not killed:
+                os.kill(pids[0], signal.SIGKILL)
+                killed.append(k)
+
+        slow = write(tmp_path, CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.002"), "slow.toml")
+        lost = campaign.run_campaign(slow, tmp_path / "lost", client=client, progress=False, on_chunk=kill_one).results()
+    assert killed
+    assert list(lost["run_id"]) == list(range(24))
+    pd.testing.assert_frame_equal(lost, campaign.run_campaign(slow, tmp_path / "lost-local", progress=False).results())
+
+
+def test_the_cli_runs_reports_and_reruns_one_run(small, tmp_path, capsys):
+    out = tmp_path / "cli"
+    assert main(["campaign", str(small), "--out", str(out), "--workers", "2"]) == 0
+    text = capsys.readouterr().out
+    assert "median [5 %, 95 %]" in text and "TP-SMC against TP-PD on the same seas" in text and "limiting Hs" in text
+    for name in ("summary.csv", "exceedance.csv", "comparison.csv", "limits.csv", "limit_diagram_TP-SMC.png",
+                 "paired_TP-SMC_vs_TP-PD.png"):
+        assert (out / name).is_file(), name
+    assert main(["campaign", str(small), "--out", str(out), "--run", "5", "--plot"]) == 0
+    text = capsys.readouterr().out
+    assert "has the same metrics for this run" in text and (out / "run_5.png").is_file()
+    assert main(["campaign", str(small), "--out", str(out), "--run", "24"]) == 1
+    assert "run id 24 is not allowed: the campaign has runs 0 to 23" in capsys.readouterr().err
+
+
+# --- statistics on known data ------------------------------------------------------------------
+
+
+def test_wilson_interval_matches_the_closed_form_and_known_values():
+    # Wilson (1927) at 95 %: 0 of 10 gives [0, 0.2775]; 5 of 10 gives [0.2366, 0.7634].
+    lo, hi = st.wilson_interval([0, 5], [10, 10])
+    assert np.allclose(lo, [0.0, 0.2366], atol=1e-4) and np.allclose(hi, [0.2775, 0.7634], atol=1e-4)
+    # Coverage near the nominal 95 % (Brown, Cai and DasGupta 2001: Wilson's dips to about 0.92
+    # near p = 0 at n = 50, where the normal-approximation interval falls far lower).
+    rng = np.random.default_rng(1)
+    for p, least in ((0.02, 0.9), (0.2, 0.93), (0.5, 0.93)):
+        k = rng.binomial(50, p, size=4000)
+        lo, hi = st.wilson_interval(k, 50)
+        assert np.mean((lo <= p) & (p <= hi)) > least
+
+
+def test_median_interval_is_the_binomial_order_statistic_interval():
+    x = np.arange(10.0)[::-1]
+    assert st.median_interval(x) == (1.0, 8.0)  # n = 10: [x_(2), x_(9)], coverage 97.9 %
+    assert all(math.isnan(v) for v in st.median_interval(np.arange(5.0)))
+    rng = np.random.default_rng(3)
+    hits = [lo <= 0 <= hi for lo, hi in (st.median_interval(rng.standard_normal(25)) for _ in range(3000))]
+    assert np.mean(hits) >= 0.94  # nominal >= 95 %; 3000 draws give +-0.8 %
+
+
+def known_table(rng, n=40):
+    # Two controllers on n seas: B's metric is A's plus 1 plus noise, so A wins nearly always.
+    a = rng.normal(2.0, 0.5, n)
+    b = a + 1.0 + rng.normal(0, 0.3, n)
+    rows = []
+    for label, values in (("A", a), ("B", b)):
+        for i, v in enumerate(values):
+            rows.append({"label": label, "cell": i // 4, "repetition": i % 4, "status": "completed",
+                         **{m: v for m in campaign.METRICS}})
+    return pd.DataFrame(rows), a, b
+
+
+def test_summary_agrees_with_numpy():
+    table, a, b = known_table(np.random.default_rng(4))
+    s = st.summary(table, ["label"], ["rmse_x"])
+    ra = s[s["label"] == "A"].iloc[0]
+    assert ra["n"] == 40 and ra["mean"] == pytest.approx(a.mean(), rel=1e-14)
+    assert ra["std"] == pytest.approx(a.std(ddof=1), rel=1e-14)
+    assert (ra["q05"], ra["median"], ra["q95"]) == tuple(np.quantile(a, [0.05, 0.5, 0.95]))
+
+
+def test_exceedance_counts_failures_and_not_completed_runs():
+    table, a, _ = known_table(np.random.default_rng(5))
+    table.loc[0, "status"] = "diverged"
+    e = st.exceedance(table, {"rmse_x": 2.0}, ["label"])
+    ra = e[e["label"] == "A"].iloc[0]
+    k = int(np.sum(a > 2.0)) + (0 if a[0] > 2.0 else 1)
+    assert ra["p_any"] == k / 40 and ra["p_rmse_x"] == k / 40
+    lo, hi = st.wilson_interval(k, 40)
+    assert (ra["p_any_low"], ra["p_any_high"]) == (lo, hi)
+
+
+def test_paired_comparison_finds_the_known_winner():
+    table, a, b = known_table(np.random.default_rng(6))
+    c = st.compare(table, "A", "B", ["rmse_x"]).iloc[0]
+    d = b - a
+    assert c["pairs"] == 40 and c["first_wins"] == np.mean(d > 0) >= 0.95 and c["second_wins"] == np.mean(d < 0)
+    assert c["difference_median"] == np.median(d)
+    assert c["difference_low"] < 1.0 < c["difference_high"]  # the true median difference is 1
+    assert c["wilcoxon_p"] == stats.wilcoxon(d).pvalue < 1e-6
+    assert c["improvement_median"] == pytest.approx(np.median(d / b), rel=1e-14)
+
+
+# --- limit diagrams and workability on constructed cases ---------------------------------------
+
+
+def diagram_table():
+    # P(exceed) = 0 below Hs 2 for Tp 6, below Hs 3 for Tp 8; 10 runs per cell.
+    rows = []
+    for hs in (1.0, 2.0, 3.0, 4.0):
+        for tp in (6.0, 8.0):
+            limit = 2.0 if tp == 6.0 else 3.0
+            for r in range(10):
+                bad = hs > limit and r < 5  # half the runs exceed above the limit
+                rows.append({"label": "A", "ship.hs": hs, "ship.tp": tp, "status": "completed",
+                             "residual_longitudinal_sway": 0.05 if bad else 0.01})
+    return pd.DataFrame(rows)
+
+
+def test_limit_diagram_of_a_constructed_case():
+    (d,) = lim.limit_diagram(diagram_table(), {"residual_longitudinal_sway": 0.02}, acceptable=0.1)
+    assert list(d.hs) == [1, 2, 3, 4] and list(d.tp) == [6, 8]
+    assert np.array_equal(d.probability, [[0, 0], [0, 0], [0.5, 0], [0.5, 0.5]]) and (d.runs == 10).all()
+    assert list(d.limit) == [2.0, 3.0]
+    # A limit is the largest Hs up to which *every* cell is acceptable, not the largest acceptable.
+    assert list(lim.limiting_hs([1, 2, 3], [[0.0], [0.5], [0.0]], 0.1)) == [1.0]
+    assert math.isnan(lim.limiting_hs([1, 2], [[0.5], [0.0]], 0.1)[0])
+
+
+def test_workability_of_a_constructed_scatter(tmp_path):
+    (d,) = lim.limit_diagram(diagram_table(), {"residual_longitudinal_sway": 0.02}, acceptable=0.1)
+    path = tmp_path / "scatter.csv"
+    path.write_text("# hours\nhs/tp, 6, 7, 8, 10\n1.0, 10, 10, 10, 5\n2.5, 20, 20, 20, 5\n3.5, 10, 10, 10, 0\n")
+    s = lim.read_scatter(path)
+    # At Tp 6 the limit is 2 (Hs 1 allowed), at 8 it is 3 (Hs 1, 2.5), at 7 it is 2.5 by linear
+    # interpolation (Hs 1, 2.5); Tp 10 lies outside the diagram and is not workable.
+    assert lim.workability(d, s) == pytest.approx((10 + 30 + 30) / 130, rel=1e-14)
+
+
+@pytest.mark.parametrize(
+    "content, pattern",
+    [
+        ("hs/tp, 6, 8\n1.0, 1\n", "row 2 has 2 values"),
+        ("hs/tp, 6, x\n1.0, 1, 2\n", "column 3 \\(Tp\\) = ' x'"),
+        ("hs/tp, 8, 6\n1.0, 1, 2\n", "increasing"),
+        ("hs/tp, 6, 8\n1.0, -1, 2\n", "occurrences must be >= 0"),
+        ("hs/tp\n", "a scatter needs"),
+    ],
+)
+def test_bad_scatter_files_are_named(tmp_path, content, pattern):
+    path = tmp_path / "bad.csv"
+    path.write_text(content)
+    with pytest.raises(campaign.CampaignError, match=pattern):
+        lim.read_scatter(path)
+
+
+def test_the_shipped_example_scatter_reads():
+    s = lim.read_scatter(lim.EXAMPLE_SCATTER)
+    assert s.occurrence.sum() > 0 and s.hs.size >= 5 and s.tp.size >= 5
