@@ -109,9 +109,31 @@ def reproduce(args: argparse.Namespace) -> int:
 
     started = time.perf_counter()
     _run_and_write(shipped_scenarios(), dict(QUICK) if args.quick else None, args, plot=not args.no_plots)
+    if args.seeds:
+        _table3_distribution(args.seeds, Path(args.out), args.threads)
     print(f"done in {time.perf_counter() - started:.1f} s")
     print("the differences from the paper and their reasons: docs/reproduction.md")
     return 0
+
+
+def _table3_distribution(seeds: int, out: Path, threads: Optional[int]) -> None:
+    """Table 3 over ``seeds`` seas per heading (the shipped campaign), stored in
+    ``out/table3_<seeds>_seeds`` (resumed if it is there), printed beside the paper's values."""
+    from .campaign import run_campaign
+    from .campaign.design import SHIPPED_DIR, load_campaign
+    from .campaign.report import format_paper_percentiles, paper_percentiles
+    from .campaign.store import MANIFEST
+    from .config import load_document
+
+    c = load_campaign(SHIPPED_DIR / "table3_sea_state_3.toml", repetitions=seeds)
+    folder = out / f"table3_{seeds}_seeds"
+    print(f"\nTable 3 over {seeds} sea realizations at each of {len(c.grid[0].values)} headings ({c.runs} runs) into {folder}/")
+    done = run_campaign(c, folder, workers=threads, resume=(folder / MANIFEST).is_file())
+    paper = load_document(c.document, c.source, c.folder, "table3").paper_table or {}
+    by = ["ship.heading_deg", "label"]
+    frame = paper_percentiles(done.results(), paper, by)
+    frame.to_csv(folder / "paper_percentiles.csv", index=False)
+    print("\n".join(format_paper_percentiles(frame, by)))
 
 
 def simulate_file(args: argparse.Namespace) -> int:
@@ -292,6 +314,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     p.add_argument("--quick", action="store_true", help="12 s runs at dt = 2 ms (for tests; the tables then differ)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--seeds", type=_threads, default=None, metavar="N",
+                   help="also run Table 3 over N sea realizations at each of three headings (a campaign, "
+                        "stored in OUT/table3_N_seeds) and print where the paper's values fall")
     _run_options(p)
     p.set_defaults(run=reproduce)
 

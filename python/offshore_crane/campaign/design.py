@@ -63,7 +63,7 @@ DISTRIBUTIONS = ("uniform", "log-uniform")
 MAX_RUNS = 10_000_000
 """The most runs a campaign may have (at 40 ms a run, five days of one core)."""
 CAMPAIGN_KEYS = ("seed", "repetitions", "paired", "chunk_size", "grid", "random", "limits",
-                 "acceptable_probability", "scatter")
+                 "acceptable_probability", "scatter", "scenario")
 # Axes a campaign may not vary: it draws the seeds itself, and a kind changes which keys exist.
 FORBIDDEN_AXES = {"ship.seed": "the campaign draws sea seeds from campaign.seed (use repetitions)",
                   "ship.kind": "the ship's kind decides which keys exist: make one campaign per kind"}
@@ -404,10 +404,17 @@ def _try(p: _Problems, where: str, doc: dict, folder: Path, name: str) -> None:
         p.items.extend(f"{where}: {problem}" for problem in e.problems)
 
 
-def load_campaign(path: Union[str, Path]) -> Campaign:
+SHIPPED_DIR = Path(__file__).resolve().parent.parent / "campaigns"
+"""Where the shipped campaign files live (``table3_sea_state_3.toml``: Table 3 over many seas)."""
+
+
+def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> Campaign:
     """Reads and validates a campaign file: the base scenario, every grid value and both ends of
     every random range are loaded as scenarios, so that a value that cannot run is reported
     before anything runs.
+
+    ``repetitions`` replaces the file's (``reproduce --seeds N``); it is part of the campaign's
+    identity, so a store made with one number is not resumed with another.
 
     Raises
     ------
@@ -425,6 +432,28 @@ def load_campaign(path: Union[str, Path]) -> Campaign:
     for key in table:
         if key not in CAMPAIGN_KEYS:
             p.add(f"unknown key 'campaign.{key}'; allowed here: {', '.join(sorted(CAMPAIGN_KEYS))}")
+    folder = path.parent
+    if "scenario" in table:
+        # The base scenario in a file of its own (relative to the campaign file); its bytes are
+        # part of the campaign's hash, so that changing it refuses a resume too.
+        name = table["scenario"]
+        if data:
+            p.add(f"campaign.scenario = {name!r}: the file also has scenario keys ({', '.join(sorted(data))}); "
+                  "give the base scenario in one place")
+        elif not isinstance(name, str):
+            p.add(f"campaign.scenario = {name!r}: must be the name of a scenario file")
+        else:
+            base = (path.parent / name).resolve()
+            try:
+                data = read_toml(base, "scenario")
+            except ScenarioError as e:
+                p.items.extend(f"campaign.scenario = {name!r}: {problem}" for problem in e.problems)
+            else:
+                text_hash = hashlib.sha256(path.read_bytes() + b"\0" + base.read_bytes()).hexdigest()
+                folder = base.parent
+    if repetitions is not None:
+        table["repetitions"] = repetitions
+        text_hash = hashlib.sha256(f"{text_hash} repetitions={repetitions!r}".encode()).hexdigest()
     seed = _int(p, table, "seed", 0, 0, 2**63 - 1)
     repetitions = _int(p, table, "repetitions", 1, 1, MAX_RUNS)
     chunk_size = _int(p, table, "chunk_size", 0, 0, 100_000)
@@ -470,21 +499,21 @@ def load_campaign(path: Union[str, Path]) -> Campaign:
     if p.items:
         raise CampaignError(source, p.items)
     # The base scenario, then each grid value and each end of each range, alone.
-    _try(p, f"the base scenario of {source}", data, path.parent, path.stem)
+    _try(p, f"the base scenario of {source}", data, folder, path.stem)
     if p.items:
         raise CampaignError(source, p.items)
     for a in grid:
         for i, v in enumerate(a.values):
             doc = copy.deepcopy(data)
             _assign(doc, a.key, v)
-            _try(p, f"campaign.grid.{a.key!r}[{i}] = {v!r}", doc, path.parent, path.stem)
+            _try(p, f"campaign.grid.{a.key!r}[{i}] = {v!r}", doc, folder, path.stem)
     for a in random_axes:
         for end, v in (("low", a.low), ("high", a.high)):
             doc = copy.deepcopy(data)
             _assign(doc, a.key, v)
-            _try(p, f"campaign.random.axes.{a.key!r}.{end} = {v!r}", doc, path.parent, path.stem)
+            _try(p, f"campaign.random.axes.{a.key!r}.{end} = {v!r}", doc, folder, path.stem)
     campaign = Campaign(
-        source=source, folder=path.parent, document=data, text_hash=text_hash, seed=seed,
+        source=source, folder=folder, document=data, text_hash=text_hash, seed=seed,
         repetitions=repetitions, paired=paired, grid=tuple(grid), random_axes=random_axes, method=method,
         samples=samples if random_axes else 0, labels=labels, limits=limits,
         acceptable_probability=float(acceptable), scatter=scatter, chunk_size=chunk_size,

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -23,7 +23,7 @@ from .design import Campaign
 from .limits import HS_AXIS, TP_AXIS, limit_diagram, read_scatter, workability
 from .statistics import compare, exceedance, group_columns, summary
 
-__all__ = ["write_report", "SHOWN_METRICS"]
+__all__ = ["write_report", "paper_percentiles", "format_paper_percentiles", "SHOWN_METRICS"]
 
 SHOWN_METRICS = ("rmse_x", "rmse_y", "max_lateral_sway", "max_longitudinal_sway", "residual_lateral_sway",
                  "residual_longitudinal_sway", "rmse_after_arrival_x", "rmse_after_arrival_y", "settling_time")
@@ -158,3 +158,37 @@ def _plot_pairs(table: Any, first: str, second: str, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def paper_percentiles(table: Any, paper: dict, by: Sequence[str] = ("label",)) -> Any:
+    """Per group (controller, and e.g. heading) and metric of the paper's table: median, 5 and
+    95 % quantiles over the completed runs, the paper's value, and the percentile at which it
+    falls (the share of runs at or below it, in %)."""
+    import pandas as pd
+
+    rows = []
+    done = table[table["status"] == "completed"]
+    for key, group in done.groupby(list(by), sort=False):
+        key = key if isinstance(key, tuple) else (key,)
+        label = dict(zip(by, key))["label"]
+        for metric, value in (paper.get(label) or {}).items():
+            v = group[metric].to_numpy(dtype=float)
+            v = v[np.isfinite(v)]
+            q = np.quantile(v, (0.05, 0.5, 0.95)) if v.size else [math.nan] * 3
+            rows.append({**dict(zip(by, key)), "metric": metric, "n": int(v.size), "q05": q[0], "median": q[1],
+                         "q95": q[2], "paper": value, "paper_percentile": 100 * float(np.mean(v <= value)) if v.size else math.nan})
+    return pd.DataFrame(rows)
+
+
+def format_paper_percentiles(frame: Any, by: Sequence[str]) -> list[str]:
+    """The table :func:`paper_percentiles` returns, one block per group."""
+    lines = []
+    for key, group in frame.groupby(list(by), sort=False):
+        key = key if isinstance(key, tuple) else (key,)
+        lines.append("\n" + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{v}" for k, v in zip(by, key))
+                     + f" ({group['n'].iloc[0]} seas)")
+        lines.append(f"  {'metric':<22} {'median [5 %, 95 %]':>32} {'paper':>10} {'percentile':>10}")
+        for _, r in group.iterrows():
+            lines.append(f"  {r['metric']:<22} {_g(r['median']) + ' [' + _g(r['q05']) + ', ' + _g(r['q95']) + ']':>32} "
+                         f"{_g(r['paper']):>10} {r['paper_percentile']:>9.0f}%")
+    return lines
