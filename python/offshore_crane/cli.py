@@ -315,7 +315,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="12 s runs at dt = 2 ms (for tests; the tables then differ)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--seeds", type=_threads, default=None, metavar="N",
-                   help="also run Table 3 over N sea realizations at each of three headings (a campaign, "
+                   help="also run Table 3 over N sea realizations at each of four headings (a campaign, "
                         "stored in OUT/table3_N_seeds) and print where the paper's values fall")
     _run_options(p)
     p.set_defaults(run=reproduce)
