@@ -431,3 +431,78 @@ def test_bad_scatter_files_are_named(tmp_path, content, pattern):
 def test_the_shipped_example_scatter_reads():
     s = lim.read_scatter(lim.EXAMPLE_SCATTER)
     assert s.occurrence.sum() > 0 and s.hs.size >= 5 and s.tp.size >= 5
+
+
+# --- the command line and the shipped campaigns -------------------------------------------------
+
+
+def test_ctrl_c_keeps_the_stored_chunks_and_says_how_to_resume(tmp_path):
+    text = CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.001").replace("repetitions = 3", "repetitions = 6")
+    path = write(tmp_path, text)
+    out = tmp_path / "out"
+    code = (
+        "import signal; signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "from offshore_crane.cli import main\n"
+        f"raise SystemExit(main(['campaign', {str(path)!r}, '--out', {str(out)!r}, '--workers', '1']))"
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not list((out / "chunks").glob("chunk-*.parquet")):
+        time.sleep(0.01)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    stored = len(campaign.read_results(out))
+    assert 0 < stored < 48 and "Traceback" not in err
+    assert f"interrupted: {stored} of 48 runs are stored in {out}/; add --resume to run the rest" in err
+    done = campaign.run_campaign(path, out, resume=True, progress=False)
+    assert done.resumed == stored and len(done.results()) == 48
+
+
+def test_the_cli_sends_chunks_to_a_dask_scheduler(small, tmp_path, capsys):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster:
+        assert main(["campaign", str(small), "--out", str(tmp_path / "d"), "--scheduler", cluster.scheduler_address, "--no-plots"]) == 0
+    assert "computed 24 runs" in capsys.readouterr().out
+    local = campaign.run_campaign(small, tmp_path / "l", progress=False).results()
+    pd.testing.assert_frame_equal(campaign.read_results(tmp_path / "d"), local)
+
+
+def test_the_progress_bar_is_quiet_off_a_terminal(small, tmp_path, capfd):
+    campaign.run_campaign(small, tmp_path / "out")  # progress=None: a bar only on a terminal
+    captured = capfd.readouterr()
+    assert captured.err == "" and captured.out == ""
+
+
+def test_a_base_scenario_in_its_own_file_is_part_of_the_campaign(tmp_path):
+    base = write(tmp_path, BASE, "base.toml")
+    path = write(tmp_path, '[campaign]\nscenario = "base.toml"\nrepetitions = 2\n')
+    out = tmp_path / "out"
+    done = campaign.run_campaign(path, out, progress=False)
+    assert len(done.results()) == 4
+    base.write_text(BASE.replace("hs = 1.0", "hs = 1.5"))
+    with pytest.raises(campaign.CampaignError, match="the campaign file changed"):
+        campaign.run_campaign(path, out, resume=True, progress=False)
+    with pytest.raises(campaign.CampaignError, match="give the base scenario in one place"):
+        campaign.load_campaign(write(tmp_path, BASE + '[campaign]\nscenario = "base.toml"\n', "both.toml"))
+    with pytest.raises(campaign.CampaignError, match="campaign.scenario = 'nothing.toml': the scenario file does not exist"):
+        campaign.load_campaign(write(tmp_path, '[campaign]\nscenario = "nothing.toml"\n', "missing.toml"))
+
+
+@pytest.mark.parametrize("name", ["table3_sea_state_3.toml", "lift_limits.toml"])
+def test_the_shipped_campaigns_load_and_a_run_of_each_reruns(name):
+    from offshore_crane.campaign.design import SHIPPED_DIR
+
+    c = campaign.load_campaign(SHIPPED_DIR / name)
+    assert c.runs >= 180
+    s = c.scenario(c.runs - 1, record_every=0).replace(duration=1.0)
+    assert oc.simulate(s).complete
+
+
+def test_reproduce_seeds_prints_where_the_papers_values_fall(tmp_path, capsys):
+    from offshore_crane.campaign.report import paper_percentiles
+
+    table = pd.DataFrame({"label": ["A"] * 4, "status": ["completed"] * 4, "rmse_x": [1.0, 2.0, 3.0, 4.0]})
+    frame = paper_percentiles(table, {"A": {"rmse_x": 2.5}}, ["label"])
+    r = frame.iloc[0]
+    assert (r["paper_percentile"], r["median"], r["q05"]) == (50.0, 2.5, np.quantile([1, 2, 3, 4], 0.05))

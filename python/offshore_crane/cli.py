@@ -148,7 +148,7 @@ def campaign_file(args: argparse.Namespace) -> int:
     from .campaign.report import write_report
     from .campaign.store import MANIFEST
 
-    c = load_campaign(args.campaign)
+    c = load_campaign(_campaign_path(args.campaign))
     out = Path(args.out)
     if args.run_id is not None:
         return _rerun(c, args.run_id, out, args.plot)
@@ -177,6 +177,17 @@ def campaign_file(args: argparse.Namespace) -> int:
     print("\n".join(write_report(c, done.results(), out, plot=not args.no_plots)))
     print(f"\nwrote the runs (chunks/*.parquet), the tables (CSV) and the figures (PNG) to {out}/")
     return 0
+
+
+def _campaign_path(name: str) -> Path:
+    """A campaign file, or a shipped campaign named without its folder and suffix."""
+    from .campaign.design import SHIPPED_DIR
+
+    path = Path(name)
+    shipped = SHIPPED_DIR / f"{name}.toml"
+    if not path.exists() and path.name == name and shipped.is_file():
+        return shipped
+    return path
 
 
 def _rerun(c, run_id: int, out: Path, plot: bool) -> int:
@@ -347,8 +358,12 @@ def _parser() -> argparse.ArgumentParser:
             "finished chunk as a Parquet file in the output folder; then prints and writes the "
             "statistics, the paired comparisons of the controllers and, with Hs and Tp axes, the "
             "operational limit diagrams. A campaign killed at any moment is finished by the same "
-            "command with --resume, which runs only what is missing.\n\n"
-            "examples:\n"
+            "command with --resume, which runs only what is missing. The shipped campaigns can be named "
+            "without a path: lift_limits (an operational limit diagram), table3_sea_state_3 (Table 3 over "
+            "many seas).\n\n"
+            "example:\n"
+            "  offshore-crane campaign lift_limits --out lift_limits\n"
+            "more:\n"
             "  offshore-crane campaign my_campaign.toml --out campaign_out\n"
             "  offshore-crane campaign my_campaign.toml --out campaign_out --resume\n"
             "  offshore-crane campaign my_campaign.toml --scheduler tcp://host:8786\n"
@@ -356,7 +371,7 @@ def _parser() -> argparse.ArgumentParser:
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("campaign", help="the campaign file (TOML)")
+    p.add_argument("campaign", help="the campaign file (TOML), or the name of a shipped campaign")
     p.add_argument("--out", default="campaign", help="output folder (default: campaign)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=_threads, default=None, help="local threads, >= 1 (default: all cores)")

@@ -117,9 +117,13 @@ def _plot_diagram(d: Any, path: Path) -> None:
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    mesh = ax.pcolormesh(_edges(d.tp), _edges(d.hs), d.probability, vmin=0, vmax=1, cmap="RdYlGn_r", shading="flat")
+    hs_edges = _edges(d.hs)
+    mesh = ax.pcolormesh(_edges(d.tp), hs_edges, d.probability, vmin=0, vmax=1, cmap="RdYlGn_r", shading="flat")
     fig.colorbar(mesh, ax=ax, label="P(limits exceeded)")
-    ax.step(d.tp, d.limit, where="mid", color="k", lw=2, label=f"limiting Hs (P <= {d.acceptable:g})")
+    # The boundary of the workable cells: the upper edge of the limiting Hs's cell per Tp column
+    # (the lower edge of the grid where no Hs is workable).
+    top = np.array([hs_edges[0] if math.isnan(h) else hs_edges[int(np.searchsorted(d.hs, h)) + 1] for h in d.limit])
+    ax.stairs(top, _edges(d.tp), baseline=None, color="k", lw=2, label=f"workable below (P <= {d.acceptable:g})")
     ax.set_xlabel("Tp (s)")
     ax.set_ylabel("Hs (m)")
     heading = "" if math.isnan(d.heading) else f", heading {d.heading:g} deg"
