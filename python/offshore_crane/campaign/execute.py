@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Optional, Union
@@ -161,9 +162,11 @@ def _run_dask(client: Any, campaign: Campaign, store: Store, todo: list[int], ba
     from distributed import as_completed
 
     shared = client.scatter(campaign, broadcast=True)
-    # One thread per task: a Dask worker runs as many tasks as it has threads.
+    # One thread per task: a Dask worker runs as many tasks as it has threads. The keys name the
+    # campaign and the chunk (readable in the dashboard) and this call (two calls never share).
+    token = uuid.uuid4().hex[:8]
     futures = {
-        client.submit(run_chunk, shared, store.chunk_ids(k), 1, key=f"offshore-crane-{campaign.text_hash[:16]}-{k}",
+        client.submit(run_chunk, shared, store.chunk_ids(k), 1, key=f"offshore-crane-{campaign.text_hash[:12]}-{token}-{k}",
                       pure=False): k
         for k in todo
     }

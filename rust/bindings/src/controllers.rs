@@ -14,13 +14,8 @@ use offshore_crane_core::{ActuatedReference, CraneParams, Error, State};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// One of the core's controllers.
-#[derive(Clone, Copy, Debug)]
-pub(crate) enum AnyController {
-    Smc(TrajectorySlidingMode),
-    Asmc(AdaptiveSlidingMode),
-    Pd(ProportionalDerivative),
-}
+/// One of the core's controllers (the firmware API's law enum).
+pub(crate) use offshore_crane_core::firmware::Law as AnyController;
 
 /// A dict's required entry, with an error that names it.
 fn required<'py>(d: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<Bound<'py, PyAny>> {

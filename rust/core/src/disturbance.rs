@@ -49,11 +49,7 @@ impl<'a> Disturbances<'a> {
     #[inline]
     pub fn at(&mut self, params: &CraneParams, i: usize, time: f64) -> Result<StageInputs, Error> {
         let ship = self.ship.at(i, time)?;
-        Ok(StageInputs {
-            ship,
-            rail: RailFrame::new(params, &ShipKinematics::new(&ship)),
-            payload_force: self.payload_force.at(i, time)?,
-        })
+        Ok(StageInputs::new(params, ship, self.payload_force.at(i, time)?))
     }
 
     /// The inputs at the midpoint and the end of step k (of `dt` from `t0`). The start is the
@@ -83,6 +79,24 @@ pub struct StageInputs {
     pub rail: RailFrame,
     /// Force on the payload, N, inertial frame.
     pub payload_force: Vector3<f64>,
+}
+
+impl StageInputs {
+    /// The inputs of one stage from the ship's motion there and the force on the payload
+    /// (N, inertial frame); the rail frame is computed from the ship's motion.
+    #[inline]
+    pub fn new(params: &CraneParams, ship: ShipMotion, payload_force: Vector3<f64>) -> StageInputs {
+        StageInputs {
+            ship,
+            rail: RailFrame::new(params, &ShipKinematics::new(&ship)),
+            payload_force,
+        }
+    }
+
+    /// Still water and no force on the payload.
+    pub fn still(params: &CraneParams) -> StageInputs {
+        StageInputs::new(params, ShipMotion::default(), Vector3::zeros())
+    }
 }
 
 /// The inputs of an RK4 stage from its half-step offset (0, 1 or 2, see [`rk4_step`]).

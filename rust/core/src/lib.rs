@@ -26,6 +26,7 @@ pub mod closed_loop;
 pub mod control;
 pub mod disturbance;
 pub mod error;
+pub mod firmware;
 pub mod integrate;
 pub mod kinematics;
 mod math;

@@ -9,7 +9,7 @@
 //!
 //! which is exactly eq. (1) of the paper with p_ship = [x, y, h] for the trolley.
 //! The angular velocity and acceleration of the ship in the inertial frame follow from
-//! R' R^T = [omega]x:
+//! R' R^T = \[omega\]x:
 //!
 //! ```text
 //! omega = psi' e_y + phi' R_y(psi) e_x = [phi' cos psi, psi', -phi' sin psi]

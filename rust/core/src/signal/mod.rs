@@ -8,7 +8,7 @@
 //! * a [`Signal`]: a constant, or samples given at every half step (a record prepared
 //!   elsewhere, e.g. measured ship motion smoothed in Python);
 //! * a generator evaluated at the stage time itself: the irregular sea ([`harmonic`]), the
-//!   shaped quintic reference ([`reference`]) and payload forces ([`force`]).
+//!   shaped quintic reference ([`reference`](mod@reference)) and payload forces ([`force`]).
 //!
 //! Generators allocate nothing: their data is borrowed, and the little state they keep (the
 //! sea's phasors) lives in storage the caller provides.

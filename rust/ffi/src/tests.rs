@@ -1,0 +1,313 @@
+//! The C interface's contract, from Rust: no crash on NULL, NaN or an uninitialized
+//! controller; the same numbers as the core; the checked-in header is the generated one.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    clippy::panic
+)]
+
+use super::*;
+use core::ptr::{null, null_mut};
+
+fn params() -> OcCraneParams {
+    let mut p = OcCraneParams {
+        trolley_mass: 0.0,
+        payload_mass: 0.0,
+        height: 0.0,
+        gravity: 0.0,
+    };
+    assert_eq!(oc_crane_params_default(&mut p), OcStatus::Ok);
+    p
+}
+
+fn fig5_move() -> OcMove {
+    let mut m = OcMove {
+        start: [0.0, 0.0, 10.0],
+        target: [5.0, 10.0, 8.0],
+        duration: 15.0,
+        start_time: 0.0,
+        impulses: 3,
+        amplitudes: [0.0; 16],
+        times: [0.0; 16],
+        shaped: [1; 3],
+    };
+    m.amplitudes[..3].copy_from_slice(&[0.25, 0.5, 0.25]);
+    m.times[..3].copy_from_slice(&[0.0, 3.0, 6.0]);
+    m
+}
+
+fn smc() -> OcController {
+    let mut g = OcSmcGains {
+        lambda: [0.0; 3],
+        k1: 0.0,
+        k2: 0.0,
+        switching_gain: [0.0; 3],
+        boundary_layer: 0.0,
+    };
+    assert_eq!(oc_smc_gains_paper(&mut g), OcStatus::Ok);
+    let mut c = OcController {
+        words: [0; OC_CONTROLLER_WORDS],
+    };
+    assert_eq!(
+        oc_controller_init_smc(&mut c, &g, &params(), &fig5_move(), 1e-3),
+        OcStatus::Ok
+    );
+    c
+}
+
+fn at_rest(time: f64) -> OcSensors {
+    OcSensors {
+        time,
+        position: [0.0, 0.0, 10.0],
+        velocity: [0.0; 3],
+        sway: [0.0; 2],
+        sway_rate: [0.0; 2],
+        has_ship: 0,
+        ship: OcShipMotion::default(),
+    }
+}
+
+#[test]
+fn null_pointers_are_refused_everywhere() {
+    let mut c = smc();
+    let mut out = OcCommand::default();
+    let s = at_rest(0.0);
+    assert_eq!(oc_crane_params_default(null_mut()), OcStatus::NullPointer);
+    assert_eq!(oc_smc_gains_paper(null_mut()), OcStatus::NullPointer);
+    assert_eq!(oc_asmc_gains_paper(null_mut()), OcStatus::NullPointer);
+    assert_eq!(oc_pd_gains_stable(null_mut()), OcStatus::NullPointer);
+    assert_eq!(
+        oc_controller_update(null_mut(), &s, &mut out),
+        OcStatus::NullPointer
+    );
+    assert_eq!(
+        oc_controller_update(&mut c, null(), &mut out),
+        OcStatus::NullPointer
+    );
+    assert_eq!(
+        oc_controller_update(&mut c, &s, null_mut()),
+        OcStatus::NullPointer
+    );
+    assert_eq!(oc_controller_reset(null_mut()), OcStatus::NullPointer);
+    assert_eq!(oc_controller_set_move(&mut c, null()), OcStatus::NullPointer);
+    assert_eq!(
+        oc_controller_last_error(&mut c, null_mut(), 10),
+        OcStatus::NullPointer
+    );
+    let g = OcPdGains {
+        kp: [1.0; 3],
+        kd: [1.0; 3],
+        ku1: 0.0,
+        ku2: 0.0,
+    };
+    assert_eq!(
+        oc_controller_init_pd(null_mut(), &g, &fig5_move(), 1e-3),
+        OcStatus::NullPointer
+    );
+    assert_eq!(
+        oc_controller_init_pd(&mut c, null(), &fig5_move(), 1e-3),
+        OcStatus::NullPointer
+    );
+    let mut state = OcState {
+        q: [0.0, 0.0, 10.0, 0.0, 0.0],
+        qd: [0.0; 5],
+    };
+    let u = [0.0, 0.0, -196200.0];
+    assert_eq!(
+        oc_plant_step(null(), &mut state, &u, null(), null(), 1e-3),
+        OcStatus::NullPointer
+    );
+    assert_eq!(
+        oc_plant_step(&params(), null_mut(), &u, null(), null(), 1e-3),
+        OcStatus::NullPointer
+    );
+    assert_eq!(
+        oc_plant_step(&params(), &mut state, null(), null(), null(), 1e-3),
+        OcStatus::NullPointer
+    );
+}
+
+#[test]
+fn an_uninitialized_controller_is_refused() {
+    let mut zeroed = OcController {
+        words: [0; OC_CONTROLLER_WORDS],
+    };
+    let mut out = OcCommand::default();
+    assert_eq!(
+        oc_controller_update(&mut zeroed, &at_rest(0.0), &mut out),
+        OcStatus::NotInitialized
+    );
+    assert_eq!(oc_controller_reset(&mut zeroed), OcStatus::NotInitialized);
+    // A failed init leaves it uninitialized.
+    let mut g = OcSmcGains {
+        lambda: [0.0; 3],
+        k1: 0.0,
+        k2: 0.0,
+        switching_gain: [0.0; 3],
+        boundary_layer: 0.0,
+    };
+    oc_smc_gains_paper(&mut g);
+    g.boundary_layer = f64::NAN;
+    assert_eq!(
+        oc_controller_init_smc(&mut zeroed, &g, &params(), &fig5_move(), 1e-3),
+        OcStatus::InvalidParameter
+    );
+    assert_eq!(
+        oc_controller_update(&mut zeroed, &at_rest(0.0), &mut out),
+        OcStatus::NotInitialized
+    );
+}
+
+#[test]
+fn bad_values_give_their_status_and_a_message_and_change_nothing() {
+    let mut c = smc();
+    let mut out = OcCommand {
+        force: [7.0; 3],
+        ..OcCommand::default()
+    };
+    let mut s = at_rest(0.0);
+    s.sway[1] = f64::NAN;
+    assert_eq!(
+        oc_controller_update(&mut c, &s, &mut out),
+        OcStatus::NonFiniteInput
+    );
+    assert_eq!(out.force, [7.0; 3]); // not written
+    let mut text = [0u8; 200];
+    assert_eq!(
+        oc_controller_last_error(&mut c, text.as_mut_ptr(), text.len()),
+        OcStatus::Ok
+    );
+    let end = text.iter().position(|&b| b == 0).unwrap();
+    let message = core::str::from_utf8(&text[..end]).unwrap();
+    assert!(
+        message.contains("sensors.sway") && message.contains("NaN"),
+        "{message}"
+    );
+    // A short buffer gets a cut, terminated message.
+    let mut short = [0xffu8; 8];
+    assert_eq!(
+        oc_controller_last_error(&mut c, short.as_mut_ptr(), short.len()),
+        OcStatus::Ok
+    );
+    assert_eq!(short[7], 0);
+    s = at_rest(0.0);
+    s.position[2] = -1.0; // rope length below zero: singular
+    assert_eq!(
+        oc_controller_update(&mut c, &s, &mut out),
+        OcStatus::SingularState
+    );
+    let mut bad = fig5_move();
+    bad.impulses = 17;
+    assert_eq!(oc_controller_set_move(&mut c, &bad), OcStatus::InvalidParameter);
+    bad.impulses = 3;
+    bad.amplitudes[0] = 0.5; // no longer summing to 1
+    assert_eq!(oc_controller_set_move(&mut c, &bad), OcStatus::InvalidParameter);
+    assert_eq!(
+        oc_controller_update(&mut c, &at_rest(0.0), &mut out),
+        OcStatus::Ok
+    );
+    let mut state = OcState {
+        q: [0.0, 0.0, 10.0, 0.0, 0.0],
+        qd: [0.0; 5],
+    };
+    let u = [f64::INFINITY, 0.0, 0.0];
+    assert_eq!(
+        oc_plant_step(&params(), &mut state, &u, null(), null(), 1e-3),
+        OcStatus::NonFiniteInput
+    );
+    assert_eq!(
+        oc_plant_step(&params(), &mut state, &[0.0; 3], null(), null(), -1.0),
+        OcStatus::InvalidParameter
+    );
+    assert_eq!(state.q, [0.0, 0.0, 10.0, 0.0, 0.0]);
+}
+
+#[test]
+fn names_and_version_are_static_strings() {
+    // SAFETY: both return pointers to static NUL-terminated strings.
+    let text = |p: *const u8| {
+        unsafe { core::ffi::CStr::from_ptr(p.cast()) }
+            .to_str()
+            .unwrap()
+            .to_owned()
+    };
+    assert_eq!(text(oc_status_name(1)), "OC_STATUS_NULL_POINTER");
+    assert_eq!(text(oc_status_name(-7)), "unknown status");
+    assert_eq!(text(oc_version()), env!("CARGO_PKG_VERSION"));
+}
+
+#[test]
+fn the_ffi_loop_gives_the_cores_numbers_bit_for_bit() {
+    // 25 s of TP-SMC (the move arrives at 21 s) through the C interface against the core.
+    let mut c = smc();
+    let plant = CraneParams::default();
+    let law = Law::Smc(TrajectorySlidingMode::new(SlidingModeGains::PAPER, plant).unwrap());
+    let mut core = CraneController::new(law, fig5_move().core().unwrap(), 1e-3).unwrap();
+    let mut state = OcState {
+        q: [0.0, 0.0, 10.0, 0.0, 0.0],
+        qd: [0.0; 5],
+    };
+    let mut reference = State::new(state.q, state.qd);
+    let still = StageInputs::still(&plant);
+    for k in 0..25_000 {
+        let mut s = at_rest(k as f64 * 1e-3);
+        s.position = [state.q[0], state.q[1], state.q[2]];
+        s.velocity = [state.qd[0], state.qd[1], state.qd[2]];
+        s.sway = [state.q[3], state.q[4]];
+        s.sway_rate = [state.qd[3], state.qd[4]];
+        let mut out = OcCommand::default();
+        assert_eq!(oc_controller_update(&mut c, &s, &mut out), OcStatus::Ok);
+        let sensors = Sensors {
+            time: s.time,
+            position: s.position,
+            velocity: s.velocity,
+            sway: s.sway,
+            sway_rate: s.sway_rate,
+            ship: None,
+        };
+        assert_eq!(core.update(&sensors).unwrap().force, out.force);
+        assert_eq!(
+            oc_plant_step(&params(), &mut state, &out.force, null(), null(), 1e-3),
+            OcStatus::Ok
+        );
+        reference = advance(
+            &plant,
+            1e-3,
+            &reference,
+            &Vector3::from(out.force),
+            [&still, &still, &still],
+        )
+        .unwrap();
+        assert_eq!((reference.q_array(), reference.qd_array()), (state.q, state.qd));
+    }
+    // 4 s after arrival the load is within 2 and 4 cm of the target (the 0.05 m settling band).
+    assert!(
+        (state.q[0] - 5.0).abs() < 0.05 && (state.q[1] - 10.0).abs() < 0.05,
+        "{:?}",
+        state.q
+    );
+}
+
+#[test]
+fn the_checked_in_header_is_the_generated_one() {
+    let dir = env!("CARGO_MANIFEST_DIR");
+    let path = std::path::Path::new(dir).join("include/offshore_crane.h");
+    let config = cbindgen::Config::from_file(std::path::Path::new(dir).join("cbindgen.toml")).unwrap();
+    let mut generated = Vec::new();
+    cbindgen::Builder::new()
+        .with_crate(dir)
+        .with_config(config)
+        .generate()
+        .expect("cbindgen generates the header")
+        .write(&mut generated);
+    if std::env::var_os("UPDATE_HEADER").is_some() {
+        std::fs::write(&path, &generated).unwrap();
+    }
+    let checked_in = std::fs::read(&path).unwrap_or_default();
+    assert!(
+        checked_in == generated,
+        "rust/ffi/include/offshore_crane.h is stale: regenerate it with `UPDATE_HEADER=1 cargo test` in rust/ffi"
+    );
+}
