@@ -12,7 +12,8 @@
 //! ```
 //!
 //! With `count` as the first argument it runs the same loop without printing, for instruction
-//! counts (`docs/firmware.md`):
+//! counts (`docs/firmware.md`); `count plant N` takes only the N plant steps, so that the
+//! difference is the controller's share:
 //!
 //! ```text
 //! valgrind --tool=callgrind --callgrind-out-file=/dev/null \
@@ -152,6 +153,14 @@ fn main() -> Result<(), Error> {
         force: [0.0; 3],
         faults: 0,
     };
+    if quiet && name == "plant" {
+        // The stand-in crane alone, held by its hoist.
+        crane.force = [0.0, 0.0, -plant.payload_mass() * plant.gravity()];
+        for _ in 0..ticks {
+            crane.wait_for_tick();
+        }
+        return Ok(());
+    }
     let last = run(&mut crane, &mut controller, ticks);
     if quiet {
         return Ok(());
