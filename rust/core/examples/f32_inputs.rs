@@ -41,8 +41,10 @@ fn round(v: f64, single: bool) -> f64 {
     }
 }
 
-/// The run's states and forces at every step.
-fn run(single: bool) -> Result<(Vec<[f64; 5]>, Vec<[f64; 3]>), Error> {
+/// A run's q and forces at every step.
+type Run = (Vec<[f64; 5]>, Vec<[f64; 3]>);
+
+fn run(single: bool) -> Result<Run, Error> {
     let plant = CraneParams::default();
     let plan = ShapedQuintic::new(
         [0.0, 0.0, 10.0],
