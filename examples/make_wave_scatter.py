@@ -35,7 +35,7 @@ def main() -> None:
     lines = [
         "# An illustrative wave scatter diagram made by offshore-crane (examples/make_wave_scatter.py):",
         "# not a measured site. Rows: Hs bin centre (m); columns: Tp bin centre (s); values: parts per",
-        "# million of the time.",
+        "# million of the time (the bins cover 99.2 % of it; workability divides by the file's total).",
         "hs/tp," + ",".join(f"{t:g}" for t in TP),
     ]
     for h, row in zip(HS, scatter()):

@@ -9,6 +9,7 @@ import subprocess
 import sys
 import textwrap
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -178,7 +179,13 @@ axes = {{ "plant.payload_mass" = {{ low = 10000.0, high = 30000.0 }}, "ship.tp" 
         ("[campaign]\n[campaign.random]\nsamples = 4\naxes = { 'ship.tp' = { low = 0.0, high = 9.0, distribution = 'log-uniform' } }", "log-uniform range needs low > 0"),
         ("[campaign]\nlimits = { rmse = 0.1 }", "campaign.limits.rmse: unknown metric"),
         ("[campaign]\nlimits = { rmse_x = -1 }", "campaign.limits.rmse_x = -1: must be a finite number >= 0"),
-        ("[campaign]\nscatter = 'nowhere.csv'", "campaign.scatter = 'nowhere.csv': the file .* does not exist"),
+        ("[campaign]\nscatter = 'nowhere.csv'", "campaign.scatter = 'nowhere.csv': '.*nowhere.csv' does not exist"),
+        ("[campaign]\nscatter = 'example'", "workability needs limits and campaign.grid axes 'ship.hs' and 'ship.tp'"),
+        ("[campaign]\n[campaign.grid]\n'run[0].controller.kind' = ['asmc']", "an axis starts with one of plant, move"),
+        ("[campaign]\n[campaign.grid]\n'ship.hs' = [1, 1.0]", "the values must differ"),
+        ("[campaign]\n[campaign.grid]\n'ship.hs[0]' = [1.0]", "hs is not a list in the base scenario"),
+        ("[campaign]\n[campaign.grid]\nship.hs = [1.0]", "write a dotted path in quotes"),
+        ("[campaign]\n[campaign.random]\nsamples = 6\naxes = { 'ship.hs' = { low = 1.0, high = 2.0 } }", "a Sobol design needs a power of 2"),
         ("[campaign]\nacceptable_probability = 1.5", "acceptable_probability = 1.5"),
     ],
 )
@@ -187,6 +194,26 @@ def test_each_kind_of_bad_campaign_gives_its_message(tmp_path, campaign_table, p
     with pytest.raises(campaign.CampaignError, match=pattern) as e:
         campaign.load_campaign(path)
     assert str(path) in str(e.value)
+
+
+def test_an_axis_a_run_overrides_is_refused(tmp_path):
+    text = BASE.replace('label = "TP-PD"\ncontroller = { kind = "tp-pd" }', 'label = "TP-PD"\ncontroller = { kind = "tp-pd" }\nplant = { payload_mass = 20000.0 }')
+    with pytest.raises(campaign.CampaignError, match="run\\[1\\] \\('TP-PD'\\) sets plant.payload_mass itself"):
+        campaign.load_campaign(write(tmp_path, text + "[campaign]\n[campaign.grid]\n'plant.payload_mass' = [5000.0, 40000.0]\n"))
+
+
+def test_labels_that_name_the_same_files_are_refused(tmp_path):
+    text = BASE.replace('label = "TP-PD"', 'label = "tp smc"')
+    with pytest.raises(campaign.CampaignError, match="run labels 'TP_SMC' and 'tp smc' name the same output files"):
+        campaign.load_campaign(write(tmp_path, text.replace('label = "TP-SMC"', 'label = "TP_SMC"') + "[campaign]\n"))
+
+
+def test_a_campaign_too_large_to_count_is_refused(tmp_path):
+    grid = f"'ship.hs' = [{', '.join(str(0.1 + 0.01 * i) for i in range(40))}]"
+    many = "\n".join(f"'move.target[{i % 3}]' = [{', '.join(str(6.0 + 0.01 * j) for j in range(200))}]" for i in range(3))
+    text = BASE + "[campaign]\nrepetitions = 10000000\n[campaign.grid]\n" + grid + "\n" + many + "\n"
+    with pytest.raises(campaign.CampaignError, match="runs \\(cells x repetitions x \\[\\[run\\]\\]s\\): at most 10000000"):
+        campaign.load_campaign(write(tmp_path, text))
 
 
 def test_repetitions_of_a_sea_without_randomness_are_refused(tmp_path):
@@ -258,6 +285,42 @@ def test_a_campaign_killed_with_sigkill_resumes_to_the_same_numbers(tmp_path):
     assert not list((out / "chunks").glob(".*"))  # no temporary file left
 
 
+def test_limits_and_the_scatter_change_the_report_not_the_runs(small, tmp_path):
+    out = tmp_path / "out"
+    campaign.run_campaign(small, out, progress=False)
+    looser = write(tmp_path, CAMPAIGN.replace("rmse_after_arrival_x = 0.1", "rmse_after_arrival_x = 0.5"), "looser.toml")
+    again = campaign.run_campaign(looser, out, resume=True, progress=False)
+    assert again.computed == 0 and again.resumed == 24
+
+
+def test_a_damaged_chunk_and_a_busy_folder_are_named(small, tmp_path):
+    out = tmp_path / "out"
+    campaign.run_campaign(small, out, progress=False)
+    c = campaign.load_campaign(small)
+    from offshore_crane.campaign.store import Store
+
+    first = Store.open(out, c, 4, resume=True)
+    first.lock()
+    with pytest.raises(campaign.CampaignError, match="is in use by another campaign process"):
+        campaign.run_campaign(small, out, resume=True, progress=False)
+    first._lock.close()
+    chunk = out / "chunks" / "chunk-000003.parquet"
+    chunk.write_bytes(chunk.read_bytes()[:100])
+    with pytest.raises(campaign.CampaignError, match="chunk-000003.parquet: is damaged .*delete the file and --resume"):
+        campaign.run_campaign(small, out, resume=True, progress=False)
+    chunk.unlink()
+    assert campaign.run_campaign(small, out, resume=True, progress=False).computed == 4
+
+
+def test_an_unpaired_campaign_is_not_compared_as_paired(tmp_path):
+    path = write(tmp_path, CAMPAIGN.replace("seed = 11", "seed = 11\npaired = false"))
+    table = campaign.run_campaign(path, tmp_path / "out", progress=False).results()
+    with pytest.raises(campaign.CampaignError, match="did not meet the same seas"):
+        st.compare(table, "TP-SMC", "TP-PD")
+    with pytest.raises(campaign.CampaignError, match="label 'TPPD' is not in the table"):
+        st.compare(table, "TP-SMC", "TPPD")
+
+
 def test_a_diverging_run_is_a_row_with_its_status(tmp_path):
     # kp = 1e9 N/m at dt = 10 ms: RK4 is unstable (kp dt^2 / m >> 1) and the state blows up.
     text = BASE.replace("dt = 0.005", "dt = 0.01").replace('controller = { kind = "tp-pd" }', 'controller = { kind = "tp-pd", kp = [1e9, 1e9, 1e9] }')
@@ -290,6 +353,25 @@ def test_dask_gives_the_local_numbers_and_survives_a_lost_worker(small, tmp_path
     assert killed
     assert list(lost["run_id"]) == list(range(24))
     pd.testing.assert_frame_equal(lost, campaign.run_campaign(slow, tmp_path / "lost-local", progress=False).results())
+
+
+def test_cli_options_that_do_not_go_together_are_named(small, tmp_path, capsys):
+    assert main(["campaign", str(small), "--out", str(tmp_path / "o"), "--plot"]) == 1
+    assert "--plot draws one run: it needs --run ID" in capsys.readouterr().err
+    assert main(["campaign", str(small), "--out", str(tmp_path / "o"), "--run", "1", "--resume"]) == 1
+    assert "does not take --resume or --scheduler" in capsys.readouterr().err
+    assert main(["campaign", str(small), "--scheduler", "bogus"]) == 1
+    assert "cannot connect to a Dask scheduler there" in capsys.readouterr().err
+    (tmp_path / "afile").write_text("x")
+    assert main(["campaign", str(small), "--out", str(tmp_path / "afile" / "sub")]) == 1
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_a_shipped_campaign_name_is_not_shadowed_by_its_output_folder(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "lift_limits").mkdir()
+    assert main(["campaign", "lift_limits", "--out", "lift_limits", "--run", "0"]) == 0
+    assert "lift_limits.toml" in capsys.readouterr().out
 
 
 def test_the_cli_runs_reports_and_reruns_one_run(small, tmp_path, capsys):
@@ -506,3 +588,13 @@ def test_reproduce_seeds_prints_where_the_papers_values_fall(tmp_path, capsys):
     frame = paper_percentiles(table, {"A": {"rmse_x": 2.5}}, ["label"])
     r = frame.iloc[0]
     assert (r["paper_percentile"], r["median"], r["q05"]) == (50.0, 2.5, np.quantile([1, 2, 3, 4], 0.05))
+
+
+def test_the_campaign_table_in_the_docs_loads(tmp_path):
+    import re
+
+    docs = (Path(__file__).resolve().parents[1] / "docs" / "campaigns.md").read_text()
+    block = re.findall(r"```toml\n(.*?)```", docs, re.S)[0]
+    c = campaign.load_campaign(write(tmp_path, BASE + block))
+    assert [a.key for a in c.grid] == ["ship.hs", "ship.tp", "ship.heading_deg"] and c.samples == 16
+    assert c.runs == 4 * 3 * 3 * 16 * 20 * 2

@@ -148,6 +148,10 @@ def campaign_file(args: argparse.Namespace) -> int:
     from .campaign.report import write_report
     from .campaign.store import MANIFEST
 
+    if args.run_id is None and args.plot:
+        raise InvalidInputError("--plot draws one run: it needs --run ID (the campaign's own figures are drawn unless --no-plots)")
+    if args.run_id is not None and (args.resume or args.scheduler):
+        raise InvalidInputError("--run ID reruns one run here, alone: it does not take --resume or --scheduler")
     c = load_campaign(_campaign_path(args.campaign))
     out = Path(args.out)
     if args.run_id is not None:
@@ -155,9 +159,14 @@ def campaign_file(args: argparse.Namespace) -> int:
     print(f"{c.title}: {c.runs} runs ({c.cells} cells x {c.repetitions} repetitions x {len(c.labels)} controllers) into {out}/")
     client = None
     if args.scheduler:
-        from distributed import Client
-
-        client = Client(args.scheduler)
+        try:
+            from distributed import Client
+        except ImportError:
+            raise InvalidInputError("--scheduler needs Dask: pip install 'offshore-crane[dask]'") from None
+        try:
+            client = Client(args.scheduler, timeout=30)
+        except (OSError, ValueError, TypeError) as e:
+            raise InvalidInputError(f"--scheduler {args.scheduler!r}: cannot connect to a Dask scheduler there ({e})") from None
     started = time.perf_counter()
     try:
         done = run_campaign(c, out, workers=args.workers, client=client, resume=args.resume)
@@ -185,7 +194,7 @@ def _campaign_path(name: str) -> Path:
 
     path = Path(name)
     shipped = SHIPPED_DIR / f"{name}.toml"
-    if not path.exists() and path.name == name and shipped.is_file():
+    if not path.is_file() and path.name == name and shipped.is_file():
         return shipped
     return path
 
@@ -206,17 +215,25 @@ def _rerun(c, run_id: int, out: Path, plot: bool) -> int:
     for name, value in metrics.items():
         print(f"  {name:<28} {value:.6g}")
     if (out / MANIFEST).is_file():
+        import json
+
         try:
-            table = read_results(out)
-        except InvalidInputError:
-            table = None
-        if table is not None and run_id in set(table["run_id"]):
+            manifest = json.loads((out / MANIFEST).read_text(encoding="utf-8"))
+            same_campaign = isinstance(manifest, dict) and manifest.get("identity_sha256") == c.identity
+            table = read_results(out) if same_campaign else None
+        except (InvalidInputError, OSError, ValueError):
+            same_campaign, table = False, None
+        if not same_campaign:
+            print(f"({out}/ holds another campaign's runs: nothing to compare with)")
+        elif table is not None and run_id in set(table["run_id"]):
             stored = table[table["run_id"] == run_id].iloc[0]
             same = all((math.isnan(v) and math.isnan(stored[k])) or v == stored[k] for k, v in metrics.items())
             print(f"the campaign stored in {out}/ has {'the same' if same else 'DIFFERENT'} metrics for this run")
     if plot:
         from .plotting import _pyplot, plot_comparison
 
+        if out.exists() and not out.is_dir():
+            raise InvalidInputError(f"--out {str(out)!r} is a file: the figure goes into a folder")
         out.mkdir(parents=True, exist_ok=True)
         fig = plot_comparison([result], [row["label"]], title=f"{c.title}: run {run_id}", reference=result.reference)
         path = out / f"run_{run_id}.png"
@@ -406,6 +423,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return int(args.run(args))
     except InvalidInputError as e:
         print(f"offshore-crane: {e}", file=sys.stderr)
+        return 1
+    except BrokenPipeError:
+        # The reader of our output went away (a pipe into head): stop quietly.
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    except OSError as e:
+        # A folder or file the command cannot use (a path through a file, no permission, a full disk).
+        print(f"offshore-crane: {e.filename or ''}: {e.strerror or e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as e:
         # Ctrl-C: the runs stop within milliseconds. Show what was computed (the metrics of

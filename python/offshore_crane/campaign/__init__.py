@@ -9,9 +9,10 @@ limit diagrams. ``docs/campaigns.md`` is the guide.
 >>> table = done.results()                                  # one row per run  # doctest: +SKIP
 """
 
+from . import limits, report, statistics
 from .design import METRICS, Axis, Campaign, CampaignError, load_campaign
 from .execute import CampaignRun, run_campaign, run_chunk
 from .store import read_results
 
-__all__ = ["Campaign", "CampaignError", "CampaignRun", "Axis", "METRICS", "load_campaign", "run_campaign",
+__all__ = ["statistics", "limits", "report", "Campaign", "CampaignError", "CampaignRun", "Axis", "METRICS", "load_campaign", "run_campaign",
            "run_chunk", "read_results"]

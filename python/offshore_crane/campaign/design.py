@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import json
 import math
 import re
 from dataclasses import dataclass
@@ -67,6 +68,9 @@ CAMPAIGN_KEYS = ("seed", "repetitions", "paired", "chunk_size", "grid", "random"
 # Axes a campaign may not vary: it draws the seeds itself, and a kind changes which keys exist.
 FORBIDDEN_AXES = {"ship.seed": "the campaign draws sea seeds from campaign.seed (use repetitions)",
                   "ship.kind": "the ship's kind decides which keys exist: make one campaign per kind"}
+AXIS_ROOTS = ("plant", "move", "ship", "payload_force", "controller", "duration", "dt", "control_period",
+              "control_mode", "motion_reference_unit", "initial_sway")
+"""Where an axis may point: a scenario table, a controller key, or a run setting."""
 _SEGMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_-]*)(?:\[(\d+)\])?")
 
 
@@ -97,7 +101,7 @@ class Campaign:
     source: str
     folder: Path
     document: dict
-    text_hash: str
+    identity: str
     seed: int
     repetitions: int
     paired: bool
@@ -119,7 +123,7 @@ class Campaign:
     @property
     def cells(self) -> int:
         """Grid points times random points."""
-        return int(np.prod([len(a.values) for a in self.grid], dtype=np.int64)) * max(self.samples, 1)
+        return math.prod(len(a.values) for a in self.grid) * max(self.samples, 1)
 
     @property
     def runs(self) -> int:
@@ -218,8 +222,14 @@ class Campaign:
             if first not in loaded:
                 loaded.clear()
                 where = f"{self.source} (run {run_id}: {_describe(self.assignments(run_id))})"
-                loaded[first] = load_document(self.document_for(run_id), where, self.folder, Path(self.source).stem)
-            scenario = loaded[first].runs[run_id % len(self.labels)][1]
+                doc = self.document_for(run_id)
+                if len(run_ids) == 1:
+                    # One run alone: load only its [[run]], so that a problem is its own.
+                    doc["run"] = [doc["run"][run_id % len(self.labels)]]
+                    first = -1 - run_id
+                loaded[first] = load_document(doc, where, self.folder, Path(self.source).stem)
+            index = 0 if first < 0 else run_id % len(self.labels)
+            scenario = loaded[first].runs[index][1]
             out.append(scenario.replace(record_every=record_every, name=f"{self.labels[run_id % len(self.labels)]} #{run_id}"))
         return out
 
@@ -302,13 +312,16 @@ def _int(p: _Problems, table: dict, key: str, default: int, lo: int, hi: int) ->
 
 def _axis_values(p: _Problems, key: str, values: Any) -> tuple:
     where = f"campaign.grid.{key!r}"
+    if isinstance(values, dict):
+        p.add(f"{where} = {values!r}: must be a list; write a dotted path in quotes, e.g. \"{key}.{next(iter(values), 'key')}\" = [...]")
+        return ()
     if not isinstance(values, list) or not values:
         p.add(f"{where} = {values!r}: must be a non-empty list of values")
         return ()
     if not all(isinstance(v, (bool, int, float, str)) for v in values):
         p.add(f"{where} = {values!r}: each value must be a number, a string or a boolean (use key[i] for one element of a list)")
         return ()
-    if len(set(map(repr, values))) != len(values):
+    if len({float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else repr(v) for v in values}) != len(values):
         p.add(f"{where} = {values!r}: the values must differ")
         return ()
     if len({"text" if isinstance(v, str) else "bool" if isinstance(v, bool) else "number" for v in values}) > 1:
@@ -329,7 +342,18 @@ def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
         return False
     path = _parse_path(key)
     assert path is not None
+    if path[0][0] not in AXIS_ROOTS:
+        p.add(f"{where} key {key!r}: an axis starts with one of {', '.join(AXIS_ROOTS)} (the controllers are the "
+              "[[run]] entries; their gains are controller.* axes)")
+        return False
     runs = [r for r in document.get("run", []) if isinstance(r, dict)] if isinstance(document.get("run"), list) else []
+    if path[0][0] != "controller":
+        # A [[run]] that sets the key itself would silently keep its own value.
+        for i, run in enumerate(runs):
+            if _lookup(run, path) is not _MISSING:
+                p.add(f"{where} key {key!r}: run[{i}] ({run.get('label', '?')!r}) sets {key} itself, so the axis would "
+                      "not reach it; remove it from the [[run]] or make the run a campaign of its own")
+                return False
     if path[0][0] == "controller":
         if len(path) < 2:
             p.add(f"{where} key {key!r}: name the controller's key, e.g. 'controller.k1' or 'controller.model.payload_mass'")
@@ -345,12 +369,31 @@ def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
                 break
             item = table.get(name)
             if index is not None:
-                if not isinstance(item, list) or index >= len(item):
-                    p.add(f"{where} key {key!r}: {name}[{index}] does not exist in the base scenario")
+                if not isinstance(item, list):
+                    p.add(f"{where} key {key!r}: {name} is not a list in the base scenario, so {name}[{index}] cannot be set")
+                    return False
+                if index >= len(item):
+                    p.add(f"{where} key {key!r}: {name} has {len(item)} elements in the base scenario, so {name}[{index}] does not exist")
                     return False
                 item = item[index]
             table = item if isinstance(item, dict) else {}
     return True
+
+
+_MISSING = object()
+
+
+def _lookup(table: Any, path: list[tuple[str, Optional[int]]]) -> Any:
+    """The value at a path in a document (or _MISSING)."""
+    for name, index in path:
+        if not isinstance(table, dict) or name not in table:
+            return _MISSING
+        table = table[name]
+        if index is not None:
+            if not isinstance(table, list) or index >= len(table):
+                return _MISSING
+            table = table[index]
+    return table
 
 
 def _random_axes(p: _Problems, table: Any, document: dict) -> tuple[tuple[Axis, ...], str, int]:
@@ -370,6 +413,9 @@ def _random_axes(p: _Problems, table: Any, document: dict) -> tuple[tuple[Axis, 
     if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= MAX_RUNS:
         p.add(f"campaign.random.samples = {samples!r}: must be an integer from 1 to {MAX_RUNS}")
         samples = 1
+    if method == "sobol" and samples & (samples - 1):
+        p.add(f"campaign.random.samples = {samples}: a Sobol design needs a power of 2 (its balance holds only then: "
+              "e.g. 16, 32, 64); use method = \"lhs\" for other counts")
     axes_table = table.get("axes")
     if not isinstance(axes_table, dict) or not axes_table:
         p.add(f"campaign.random.axes = {axes_table!r}: must be a table of ranges, e.g. axes = {{ \"ship.hs\" = {{ low = 1.0, high = 3.0 }} }}")
@@ -424,7 +470,6 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
     path = Path(path)
     source = str(path)
     data = read_toml(path, "campaign")
-    text_hash = hashlib.sha256(path.read_bytes()).hexdigest()
     p = _Problems(source)
     table = data.pop("campaign", None)
     if not isinstance(table, dict):
@@ -434,8 +479,7 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
             p.add(f"unknown key 'campaign.{key}'; allowed here: {', '.join(sorted(CAMPAIGN_KEYS))}")
     folder = path.parent
     if "scenario" in table:
-        # The base scenario in a file of its own (relative to the campaign file); its bytes are
-        # part of the campaign's hash, so that changing it refuses a resume too.
+        # The base scenario in a file of its own (relative to the campaign file).
         name = table["scenario"]
         if data:
             p.add(f"campaign.scenario = {name!r}: the file also has scenario keys ({', '.join(sorted(data))}); "
@@ -449,11 +493,9 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
             except ScenarioError as e:
                 p.items.extend(f"campaign.scenario = {name!r}: {problem}" for problem in e.problems)
             else:
-                text_hash = hashlib.sha256(path.read_bytes() + b"\0" + base.read_bytes()).hexdigest()
                 folder = base.parent
     if repetitions is not None:
         table["repetitions"] = repetitions
-        text_hash = hashlib.sha256(f"{text_hash} repetitions={repetitions!r}".encode()).hexdigest()
     seed = _int(p, table, "seed", 0, 0, 2**63 - 1)
     repetitions = _int(p, table, "repetitions", 1, 1, MAX_RUNS)
     chunk_size = _int(p, table, "chunk_size", 0, 0, 100_000)
@@ -490,12 +532,31 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
 
             scatter = EXAMPLE_SCATTER if name == "example" else (path.parent / name).resolve()
             if not scatter.is_file():
-                p.add(f"campaign.scatter = {name!r}: the file {str(scatter)!r} does not exist")
+                what = "is not a file" if scatter.exists() else "does not exist"
+                p.add(f"campaign.scatter = {name!r}: {str(scatter)!r} {what}")
+            else:
+                from .limits import read_scatter
+
+                try:
+                    read_scatter(scatter)
+                except ScenarioError as e:
+                    p.items.extend(f"campaign.scatter = {name!r}: {problem}" for problem in e.problems)
+            grid_keys = [k for k in grid_table] if isinstance(grid_table, dict) else []
+            if not limits or "ship.hs" not in grid_keys or "ship.tp" not in grid_keys:
+                p.add(f"campaign.scatter = {name!r}: workability needs limits and campaign.grid axes 'ship.hs' and "
+                      "'ship.tp' (the limit diagram it is read against)")
     if repetitions > 1 and not (_has_waves(data) or _has_wind(data)):
         p.add(f"campaign.repetitions = {repetitions}: nothing in the scenario is random (no sea state and no wind), "
               "so every repetition would be the same run; use repetitions = 1")
     runs = data.get("run")
     labels = tuple(r.get("label", f"run {i}") for i, r in enumerate(runs)) if isinstance(runs, list) and all(isinstance(r, dict) for r in runs) else ()
+    slugs: dict[str, str] = {}
+    for label in labels:
+        slug = re.sub(r"[^A-Za-z0-9_.-]+", "_", str(label)).strip("_").lower()
+        if slug in slugs:
+            p.add(f"run labels {slugs[slug]!r} and {label!r} name the same output files (letters, digits, '.', '-' "
+                  "and '_' count, case does not): make them differ")
+        slugs.setdefault(slug, str(label))
     if p.items:
         raise CampaignError(source, p.items)
     # The base scenario, then each grid value and each end of each range, alone.
@@ -512,8 +573,11 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
             doc = copy.deepcopy(data)
             _assign(doc, a.key, v)
             _try(p, f"campaign.random.axes.{a.key!r}.{end} = {v!r}", doc, folder, path.stem)
+    identity = _identity(data, folder, seed=seed, repetitions=repetitions, paired=paired,
+                         grid=[(a.key, a.values) for a in grid], method=method, samples=samples,
+                         random=[(a.key, a.low, a.high, a.distribution) for a in random_axes])
     campaign = Campaign(
-        source=source, folder=folder, document=data, text_hash=text_hash, seed=seed,
+        source=source, folder=folder, document=data, identity=identity, seed=seed,
         repetitions=repetitions, paired=paired, grid=tuple(grid), random_axes=random_axes, method=method,
         samples=samples if random_axes else 0, labels=labels, limits=limits,
         acceptable_probability=float(acceptable), scatter=scatter, chunk_size=chunk_size,
@@ -524,6 +588,21 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
     if p.items:
         raise CampaignError(source, p.items)
     return campaign
+
+
+def _identity(document: dict, folder: Path, **design: Any) -> str:
+    """The SHA-256 of what decides a campaign's runs: the base scenario, the seed, the
+    repetitions, the pairing, the axes, and the bytes of the files the scenario reads (a
+    measured record, an RAO table). What only decides the analysis (limits, the acceptable
+    probability, the scatter diagram) and the chunk size (the store keeps its own) are not in
+    it: changing them and resuming redoes the report without rerunning anything."""
+    h = hashlib.sha256(json.dumps({"scenario": document, **design}, sort_keys=True, default=repr).encode())
+    ship = document.get("ship")
+    for key in ("file", "rao_file"):
+        name = ship.get(key) if isinstance(ship, dict) else None
+        if isinstance(name, str) and (folder / name).is_file():
+            h.update(b"\0" + (folder / name).read_bytes())
+    return h.hexdigest()
 
 
 def _limits(p: _Problems, table: Any) -> dict[str, float]:

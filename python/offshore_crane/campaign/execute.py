@@ -71,9 +71,13 @@ def _build(campaign: Campaign, run_ids: list[int], invalid: dict[int, str]) -> l
         try:
             for j, s in zip(same, campaign.scenarios([run_ids[j] for j in same])):
                 out[j] = s
-        except ScenarioError as e:
+        except ScenarioError:
+            # Find which runs of the group cannot be built, each with its own reason.
             for j in same:
-                invalid[j] = str(e).replace("\n", " ")
+                try:
+                    out[j] = campaign.scenario(run_ids[j], record_every=0)
+                except ScenarioError as e:
+                    invalid[j] = str(e).replace("\n", " ")
         k = same[-1] + 1
     return out
 
@@ -124,6 +128,7 @@ def run_campaign(
         raise ScenarioError(campaign.source, [f"workers = {workers!r} is not allowed: must be an integer >= 1"])
     n_workers = _cluster_size(client) if client is not None else (workers or os.cpu_count() or 1)
     store = Store.open(Path(out), campaign, chunk_size_for(campaign, n_workers, chunk_size), resume)
+    store.lock()
     done = store.done()
     todo = [k for k in range(store.n_chunks) if k not in done]
     already = sum(len(store.chunk_ids(k)) for k in done)
@@ -166,7 +171,7 @@ def _run_dask(client: Any, campaign: Campaign, store: Store, todo: list[int], ba
     # campaign and the chunk (readable in the dashboard) and this call (two calls never share).
     token = uuid.uuid4().hex[:8]
     futures = {
-        client.submit(run_chunk, shared, store.chunk_ids(k), 1, key=f"offshore-crane-{campaign.text_hash[:12]}-{token}-{k}",
+        client.submit(run_chunk, shared, store.chunk_ids(k), 1, key=f"offshore-crane-{campaign.identity[:12]}-{token}-{k}",
                       pure=False): k
         for k in todo
     }

@@ -20,7 +20,7 @@ import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Sequence, Union
 
 import numpy as np
 
@@ -38,17 +38,23 @@ measured site; a campaign names it with ``scatter = "example"``."""
 
 @dataclass(frozen=True)
 class LimitDiagram:
-    """One controller's (and heading's) diagram: ``probability[i, j]`` of exceeding the limits at
-    ``hs[i]``, ``tp[j]`` over ``runs[i, j]`` runs, and ``limit[j]``, the limiting Hs at ``tp[j]``."""
+    """One controller's diagram at one value of each other grid axis (``where``: (axis, value)
+    pairs, e.g. the heading): ``probability[i, j]`` of exceeding the limits at ``hs[i]``,
+    ``tp[j]`` over ``runs[i, j]`` runs, and ``limit[j]``, the limiting Hs at ``tp[j]``."""
 
     label: str
-    heading: float
+    where: tuple
     hs: np.ndarray
     tp: np.ndarray
     probability: np.ndarray
     runs: np.ndarray
     limit: np.ndarray
     acceptable: float
+
+    @property
+    def heading(self) -> float:
+        """The ``ship.heading_deg`` of the diagram (NaN if that is not a grid axis)."""
+        return float(dict(self.where).get(HEADING_AXIS, math.nan))
 
 
 def limiting_hs(hs: Sequence[float], probability: Any, acceptable: float) -> np.ndarray:
@@ -61,29 +67,28 @@ def limiting_hs(hs: Sequence[float], probability: Any, acceptable: float) -> np.
     return np.where(count > 0, hs[np.maximum(count - 1, 0)], math.nan)
 
 
-def limit_diagram(table: Any, limits: dict[str, float], acceptable: float) -> list[LimitDiagram]:
-    """The diagrams of a campaign with ``ship.hs`` and ``ship.tp`` grid axes, one per label and
-    heading (the ``ship.heading_deg`` axis if there is one, else NaN)."""
+def limit_diagram(table: Any, limits: dict[str, float], acceptable: float, by: Sequence[str] = ()) -> list[LimitDiagram]:
+    """The diagrams of a campaign with ``ship.hs`` and ``ship.tp`` grid axes: one per label and
+    per value of each other grid axis in ``by`` (the heading, a gain, a mass: a diagram pools
+    only the repetitions, and any random axes)."""
     for axis in (HS_AXIS, TP_AXIS):
         if axis not in table.columns:
             raise ScenarioError("limit diagram", [f"needs a campaign.grid axis {axis!r} (the campaign has none)"])
     work = table.assign(_bad=exceeded(table, limits))
-    headings = sorted(work[HEADING_AXIS].unique()) if HEADING_AXIS in work.columns else [math.nan]
     hs = np.sort(work[HS_AXIS].unique())
     tp = np.sort(work[TP_AXIS].unique())
+    others = [a for a in by if a not in (HS_AXIS, TP_AXIS)]
     out = []
-    for label in work["label"].unique():
-        for heading in headings:
-            part = work[work["label"] == label]
-            if not math.isnan(heading):
-                part = part[part[HEADING_AXIS] == heading]
-            grouped = part.groupby([HS_AXIS, TP_AXIS])["_bad"].agg(["sum", "count"])
-            p = np.full((hs.size, tp.size), math.nan)
-            n = np.zeros((hs.size, tp.size), dtype=int)
-            for (h, t), row in grouped.iterrows():
-                i, j = np.searchsorted(hs, h), np.searchsorted(tp, t)
-                p[i, j], n[i, j] = row["sum"] / row["count"], row["count"]
-            out.append(LimitDiagram(str(label), float(heading), hs, tp, p, n, limiting_hs(hs, p, acceptable), acceptable))
+    for key, part in work.groupby(["label"] + others, sort=False):
+        key = key if isinstance(key, tuple) else (key,)
+        label, where = key[0], tuple(zip(others, key[1:]))
+        grouped = part.groupby([HS_AXIS, TP_AXIS])["_bad"].agg(["sum", "count"])
+        p = np.full((hs.size, tp.size), math.nan)
+        n = np.zeros((hs.size, tp.size), dtype=int)
+        for (h, t), row in grouped.iterrows():
+            i, j = np.searchsorted(hs, h), np.searchsorted(tp, t)
+            p[i, j], n[i, j] = row["sum"] / row["count"], row["count"]
+        out.append(LimitDiagram(str(label), where, hs, tp, p, n, limiting_hs(hs, p, acceptable), acceptable))
     return out
 
 

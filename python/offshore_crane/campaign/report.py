@@ -21,7 +21,7 @@ import numpy as np
 
 from .design import Campaign
 from .limits import HS_AXIS, TP_AXIS, limit_diagram, read_scatter, workability
-from .statistics import compare, exceedance, group_columns, summary
+from .statistics import compare, exceedance, group_columns, paired_runs, summary
 
 __all__ = ["write_report", "paper_percentiles", "format_paper_percentiles", "SHOWN_METRICS"]
 
@@ -42,8 +42,8 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
     """Writes the tables and figures; returns the lines to print."""
     folder = Path(folder)
     lines = [f"{campaign.title}: {len(table)} runs, {int((table['status'] == 'completed').sum())} completed"]
-    axes = [a.key for a in campaign.axes]
-    by = group_columns(table, axes)
+    grid = [a.key for a in campaign.grid]
+    by = group_columns(table, grid)
     summary(table, by).to_csv(folder / "summary.csv", index=False)
     overall = summary(table, ["label"], SHOWN_METRICS)
     lines.append("\nmedian [5 %, 95 %] over all runs of each controller")
@@ -63,7 +63,9 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
         lines.append(f"\nprobability of exceeding a limit ({limits}; or not completing), 95 % Wilson interval")
         for _, r in e.iterrows():
             lines.append(f"  {r['label']:>20}: {r['p_any']:.3f} [{r['p_any_low']:.3f}, {r['p_any_high']:.3f}] of {r['n']} runs")
-    comparisons = [compare(table, labels[0], other) for other in labels[1:]]
+    comparisons = [compare(table, labels[0], other) for other in labels[1:]] if campaign.paired else []
+    if not campaign.paired and len(labels) > 1:
+        lines.append("\nno paired comparison: the campaign has paired = false, so the controllers met different seas")
     if comparisons:
         import pandas as pd
 
@@ -80,7 +82,7 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
                 )
             if plot:
                 _plot_pairs(table, first, second, folder / f"paired_{_slug(first)}_vs_{_slug(second)}.png")
-    if campaign.limits and HS_AXIS in axes and TP_AXIS in axes:
+    if campaign.limits and HS_AXIS in grid and TP_AXIS in grid:
         lines += _limits(campaign, table, folder, plot)
     return lines
 
@@ -88,23 +90,26 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
 def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[str]:
     import pandas as pd
 
-    diagrams = limit_diagram(table, campaign.limits, campaign.acceptable_probability)
+    others = [a.key for a in campaign.grid if a.key not in (HS_AXIS, TP_AXIS)]
+    diagrams = limit_diagram(table, campaign.limits, campaign.acceptable_probability, others)
     scatter = read_scatter(campaign.scatter) if campaign.scatter else None
     lines = [f"\nlimiting Hs (m) per Tp (s): the largest Hs up to which P(exceed) <= {campaign.acceptable_probability:g}"]
     rows, work = [], []
+    if campaign.random_axes:
+        lines.append("  (each cell pools the random design's axes: " + ", ".join(a.key for a in campaign.random_axes) + ")")
     for d in diagrams:
-        where = d.label + ("" if math.isnan(d.heading) else f", heading {d.heading:g} deg")
+        where = ", ".join([d.label] + [f"{k} = {v}" for k, v in d.where])
         lines.append(f"  {where}: " + ", ".join(f"Tp {t:g}: {_g(h)}" for t, h in zip(d.tp, d.limit)))
         for i, h in enumerate(d.hs):
             for j, t in enumerate(d.tp):
-                rows.append({"label": d.label, "heading_deg": d.heading, "hs": h, "tp": t, "runs": int(d.runs[i, j]),
+                rows.append({"label": d.label, **dict(d.where), "hs": h, "tp": t, "runs": int(d.runs[i, j]),
                              "p_exceed": d.probability[i, j], "limiting_hs": d.limit[j]})
         if scatter is not None:
             share = workability(d, scatter)
-            work.append({"label": d.label, "heading_deg": d.heading, "workability": share, "scatter": scatter.source})
+            work.append({"label": d.label, **dict(d.where), "workability": share, "scatter": scatter.source})
             lines.append(f"  {where}: workable {100 * share:.1f} % of the time at the site of {Path(scatter.source).name}")
         if plot:
-            name = f"limit_diagram_{_slug(d.label)}" + ("" if math.isnan(d.heading) else f"_{d.heading:g}deg")
+            name = "_".join(["limit_diagram", _slug(d.label)] + [_slug(f"{k.split('.')[-1]}_{v}") for k, v in d.where])
             _plot_diagram(d, folder / f"{name}.png")
     pd.DataFrame(rows).to_csv(folder / "limits.csv", index=False)
     if work:
@@ -126,8 +131,8 @@ def _plot_diagram(d: Any, path: Path) -> None:
     ax.stairs(top, _edges(d.tp), baseline=None, color="k", lw=2, label=f"workable below (P <= {d.acceptable:g})")
     ax.set_xlabel("Tp (s)")
     ax.set_ylabel("Hs (m)")
-    heading = "" if math.isnan(d.heading) else f", heading {d.heading:g} deg"
-    ax.set_title(f"operational limits: {d.label}{heading}", fontsize=10)
+    where = "".join(f", {k} = {v}" for k, v in d.where)
+    ax.set_title(f"operational limits: {d.label}{where}", fontsize=10)
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -147,9 +152,7 @@ def _plot_pairs(table: Any, first: str, second: str, path: Path) -> None:
 
     plt = _pyplot()
     shown = ("rmse_x", "rmse_y", "max_longitudinal_sway", "residual_longitudinal_sway")
-    a = table[(table["label"] == first) & (table["status"] == "completed")].set_index(["cell", "repetition"])
-    b = table[(table["label"] == second) & (table["status"] == "completed")].set_index(["cell", "repetition"])
-    pairs = a.index.intersection(b.index)
+    a, b, pairs = paired_runs(table, first, second)
     fig, axes = plt.subplots(1, len(shown), figsize=(12, 3.2))
     for ax, m in zip(axes, shown):
         d = (b.loc[pairs, m] - a.loc[pairs, m]).to_numpy(dtype=float)

@@ -30,10 +30,10 @@ __all__ = ["summary", "exceedance", "compare", "wilson_interval", "median_interv
 QUANTILES = (0.05, 0.5, 0.95)
 
 
-def group_columns(table: Any, axes: Sequence[str]) -> list[str]:
-    """The default grouping: the controller (``label``) and each axis that is a grid (an axis of
-    a random design takes a new value in every cell, so it groups nothing)."""
-    return ["label"] + [a for a in axes if a in table.columns and table[a].nunique() < len(table)]
+def group_columns(table: Any, grid_axes: Sequence[str]) -> list[str]:
+    """The default grouping: the controller (``label``) and each grid axis. Random axes are
+    pooled (each of their values is a cell of its own)."""
+    return ["label"] + [a for a in grid_axes if a in table.columns]
 
 
 def wilson_interval(k: Any, n: Any, confidence: float = 0.95) -> tuple[Any, Any]:
@@ -123,6 +123,27 @@ def exceedance(table: Any, limits: dict[str, float], by: Optional[Sequence[str]]
     return pd.DataFrame(rows)
 
 
+def paired_runs(table: Any, first: str, second: str) -> tuple[Any, Any, Any]:
+    """The completed runs of two controllers indexed by (cell, repetition), and the pairs both
+    have. Raises if a label is unknown or the pairs did not meet the same sea (``paired =
+    false``: a paired test would then be wrong)."""
+    from ..config import ScenarioError
+
+    labels = list(dict.fromkeys(table["label"]))
+    for label in (first, second):
+        if label not in labels:
+            raise ScenarioError("compare", [f"label {label!r} is not in the table; its labels: {', '.join(map(repr, labels))}"])
+    a = table[(table["label"] == first) & (table["status"] == "completed")].set_index(["cell", "repetition"])
+    b = table[(table["label"] == second) & (table["status"] == "completed")].set_index(["cell", "repetition"])
+    pairs = a.index.intersection(b.index)
+    if "seed" in table.columns and not (a.loc[pairs, "seed"].to_numpy() == b.loc[pairs, "seed"].to_numpy()).all():
+        raise ScenarioError("compare", [
+            f"{first!r} and {second!r} did not meet the same seas (the campaign has paired = false): a paired "
+            "comparison needs paired = true"
+        ])
+    return a, b, pairs
+
+
 def compare(table: Any, first: str, second: str, metrics: Sequence[str] = METRICS, confidence: float = 0.95) -> Any:
     """Controller ``first`` against ``second`` on the seas both met (pairs with the same cell
     and repetition, both completed, both metrics finite). Per metric (all are smaller-is-better):
@@ -137,9 +158,7 @@ def compare(table: Any, first: str, second: str, metrics: Sequence[str] = METRIC
     import pandas as pd
     from scipy.stats import wilcoxon
 
-    a = table[(table["label"] == first) & (table["status"] == "completed")].set_index(["cell", "repetition"])
-    b = table[(table["label"] == second) & (table["status"] == "completed")].set_index(["cell", "repetition"])
-    pairs = a.index.intersection(b.index)
+    a, b, pairs = paired_runs(table, first, second)
     rows = []
     for m in metrics:
         x, y = a.loc[pairs, m].to_numpy(dtype=float), b.loc[pairs, m].to_numpy(dtype=float)

@@ -1,7 +1,7 @@
 """A campaign's results on disk: one Parquet file per finished chunk, and a manifest.
 
-The output folder holds ``manifest.json`` (the campaign file's SHA-256, the package version,
-the number of runs, the chunk size, the axes) and ``chunks/chunk-NNNNNN.parquet``, one file
+The output folder holds ``manifest.json`` (the SHA-256 of what decides the runs: the scenario,
+the seed, the repetitions, the axes; the package version, the number of runs, the chunk size) and ``chunks/chunk-NNNNNN.parquet``, one file
 per chunk of consecutive run ids. A chunk is written to a temporary name in the same folder,
 flushed to disk and renamed: a file with a chunk's name is always complete, so a campaign
 killed at any moment (SIGKILL included) has lost only the chunks it was computing, and
@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from pathlib import Path
 from typing import Any, Optional
 
@@ -23,6 +24,8 @@ from .design import METRICS, Campaign, CampaignError
 __all__ = ["Store", "MANIFEST", "FORMAT", "columns_schema"]
 
 MANIFEST = "manifest.json"
+LOCK = ".lock"
+RERUN_FIGURE = re.compile(r"run_\d+\.png")
 FORMAT = 1
 """The store's layout version (in the manifest)."""
 
@@ -72,7 +75,7 @@ class Store:
         return {
             "format": FORMAT,
             "campaign": c.source,
-            "campaign_sha256": c.text_hash,
+            "identity_sha256": c.identity,
             "package_version": core_version,
             "runs": c.runs,
             "chunk_size": self.chunk_size,
@@ -91,16 +94,22 @@ class Store:
                 old = json.loads(path.read_text(encoding="utf-8"))
             except (OSError, ValueError) as e:
                 raise CampaignError(str(path), [f"the manifest cannot be read ({e}): this folder is not a campaign's output"]) from None
+            size = old.get("chunk_size") if isinstance(old, dict) else None
+            if isinstance(size, bool) or not isinstance(size, int) or size < 1:
+                raise CampaignError(str(path), ["the manifest is damaged (no whole chunk_size): this folder's runs cannot be resumed"])
             if not resume:
                 raise CampaignError(str(folder), [
                     f"already holds a campaign ({old.get('campaign')!r}, {MANIFEST}): add --resume to finish it, or choose another --out"
                 ])
-            store = cls(folder, campaign, int(old.get("chunk_size", 0)) or chunk_size)
+            store = cls(folder, campaign, size)
             store._check_same(old)
             return store
         if resume:
             raise CampaignError(str(folder), [f"there is nothing to resume: no {MANIFEST} in this folder (run without --resume to start)"])
-        if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+        if folder.exists() and not folder.is_dir():
+            raise CampaignError(str(folder), ["is a file: --out must be a folder for the campaign's store"])
+        # A folder with only the figures of single reruns (--run ID --plot) may receive the campaign.
+        if folder.exists() and any(not RERUN_FIGURE.fullmatch(f.name) for f in folder.iterdir()):
             raise CampaignError(str(folder), ["exists and is not an empty folder: choose a new --out for a campaign"])
         store = cls(folder, campaign, chunk_size)
         store.chunks.mkdir(parents=True, exist_ok=True)
@@ -110,11 +119,12 @@ class Store:
     def _check_same(self, old: dict[str, Any]) -> None:
         new = self.manifest()
         problems = []
-        if old.get("campaign_sha256") != new["campaign_sha256"]:
+        if old.get("identity_sha256") != new["identity_sha256"]:
             problems.append(
-                f"was made by {old.get('campaign')!r} with SHA-256 {str(old.get('campaign_sha256'))[:12]}..., and "
-                f"{new['campaign']!r} has {new['campaign_sha256'][:12]}...: the campaign file changed (or is another "
-                "campaign's), so the stored runs would not match; start it in a new --out"
+                f"was made by {old.get('campaign')!r} (identity {str(old.get('identity_sha256'))[:12]}...), and "
+                f"{new['campaign']!r} is {new['identity_sha256'][:12]}...: the campaign file changed what it runs (its "
+                "scenario, seed, repetitions, pairing or axes), or it is another campaign's folder, so the stored runs "
+                "would not match; start it in a new --out (limits and the scatter may change: they only decide the report)"
             )
         elif old.get("package_version") != new["package_version"]:
             problems.append(
@@ -129,14 +139,40 @@ class Store:
     def _path(self, k: int) -> Path:
         return self.chunks / f"chunk-{k:06d}.parquet"
 
+    def lock(self) -> None:
+        """Holds the folder for this process (an advisory lock, released when the process
+        ends, killed or not): a second campaign process on the same folder is refused."""
+        import fcntl
+
+        self._lock = open(self.folder / LOCK, "a+")
+        try:
+            fcntl.flock(self._lock.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lock.close()
+            raise CampaignError(str(self.folder), ["is in use by another campaign process: wait for it to finish, or stop it"]) from None
+
     def done(self) -> set[int]:
-        """The chunks already stored; leftovers of a killed write are removed."""
+        """The chunks already stored, each checked readable with the expected runs; leftovers
+        of a killed write are removed (the lock makes them this campaign's own)."""
+        import pyarrow.parquet as pq
+
         for tmp in self.chunks.glob(".*.tmp*"):
             tmp.unlink(missing_ok=True)
         done = set()
         for k in range(self.n_chunks):
-            if self._path(k).is_file():
-                done.add(k)
+            path = self._path(k)
+            if not path.is_file():
+                continue
+            try:
+                rows = pq.read_metadata(path).num_rows
+            except Exception as e:  # pyarrow raises several kinds for a damaged file
+                raise CampaignError(str(path), [
+                    f"is damaged ({type(e).__name__}: {e}); chunks are written whole, so something else changed it: "
+                    "delete the file and --resume runs its chunk again"
+                ]) from None
+            if rows != len(self.chunk_ids(k)):
+                raise CampaignError(str(path), [f"holds {rows} runs, not the chunk's {len(self.chunk_ids(k))}: delete it and --resume"])
+            done.add(k)
         return done
 
     def write(self, k: int, columns: dict[str, Any]) -> None:
