@@ -302,7 +302,7 @@ impl RunData {
             },
         };
         eom.accelerations(&control.force, &inputs.payload_force)?;
-        metrics.add(0, t0, &Sample { state, control })
+        metrics.add(0, t0, &Sample::ideal(state, control))
     }
 
     /// Runs it; `Err` is a message for `MemoryError` (the record does not fit) or an input

@@ -17,13 +17,19 @@
 pub use crate::record::{Recorder, RunStatus, Sample};
 
 use crate::control::{ControlOutput, Controller, Measurement};
-use crate::disturbance::{advance_from, half_step_time, stage, Disturbances, StageInputs};
+use crate::delay::{Delay, MAX_DELAY};
+use crate::disturbance::{advance_with, half_step_time, stage, Disturbances, StageInputs};
 use crate::error::Error;
+use crate::friction::Friction;
+use crate::hardware::Hardware;
 use crate::integrate::{check_step, rk4_step, OdeState};
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
+use crate::sensor::SensorReadout;
+use crate::ship::ShipMotion;
 use crate::signal::ReferenceSource;
 use crate::state::{ActuatedReference, State};
+use nalgebra::Vector3;
 
 /// When the control law is evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -98,14 +104,17 @@ impl<C: Controller> Loop<'_, '_, C> {
     }
 
     fn measurement(&self, time: f64, state: &State, inputs: &Inputs) -> Measurement {
+        self.measured(time, state, &inputs.disturbances.ship, inputs)
+    }
+
+    /// The measurement of a state and ship motion as the sensors read them.
+    #[inline]
+    fn measured(&self, time: f64, state: &State, ship: &ShipMotion, inputs: &Inputs) -> Measurement {
         Measurement {
             time,
             state: *state,
             reference: inputs.reference,
-            ship: self
-                .config
-                .motion_reference_unit
-                .then_some(inputs.disturbances.ship),
+            ship: self.config.motion_reference_unit.then_some(*ship),
         }
     }
 
@@ -169,7 +178,45 @@ pub fn run_closed_loop_into<C: Controller, R: Recorder + ?Sized>(
     disturbances: &mut Disturbances<'_>,
     recorder: &mut R,
 ) -> Result<RunStatus, Error> {
+    run_closed_loop_with(
+        plant,
+        controller,
+        config,
+        &Hardware::IDEAL,
+        initial,
+        steps,
+        reference,
+        disturbances,
+        recorder,
+    )
+}
+
+/// [`run_closed_loop_into`] on a crane with sensors, delays, drives and friction
+/// ([`Hardware`]; sampled control only). With [`Hardware::IDEAL`] it is the ideal loop.
+#[allow(clippy::too_many_arguments)]
+pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
+    plant: &CraneParams,
+    controller: &C,
+    config: &ClosedLoopConfig,
+    hardware: &Hardware,
+    initial: &State,
+    steps: usize,
+    reference: &ReferenceSource<'_>,
+    disturbances: &mut Disturbances<'_>,
+    recorder: &mut R,
+) -> Result<RunStatus, Error> {
     check_step(config.dt)?;
+    let ideal = hardware.is_ideal();
+    if !ideal {
+        hardware.validate(plant, config.dt)?;
+        if config.timing == ControlTiming::Continuous {
+            return Err(Error::InvalidParameter {
+                name: "control timing",
+                value: 0.0,
+                allowed: "sensors, delays, drives and friction need a sampled controller (control_mode = 'sampled')",
+            });
+        }
+    }
     if !config.t0.is_finite() {
         return Err(Error::InvalidParameter {
             name: "t0",
@@ -202,7 +249,16 @@ pub fn run_closed_loop_into<C: Controller, R: Recorder + ?Sized>(
     let start = run.inputs(0)?;
     EquationsOfMotion::on_rail(plant, initial, &start.disturbances.rail)?;
     RunStatus::from_result(match every {
-        Some(every) => run_sampled(&mut run, every, initial, start, steps, recorder),
+        Some(every) if ideal => run_sampled(&mut run, &mut Ideal, every, initial, start, steps, recorder),
+        Some(every) => run_sampled(
+            &mut run,
+            &mut Real::new(hardware)?,
+            every,
+            initial,
+            start,
+            steps,
+            recorder,
+        ),
         None => run_continuous(&mut run, initial, start, steps, recorder),
     })
 }
@@ -222,8 +278,97 @@ fn initial_control<C: Controller>(
     ))
 }
 
-fn run_sampled<C: Controller, R: Recorder + ?Sized>(
+/// What the sampled loop puts between the controller and the plant: the ideal crane, or
+/// [`Hardware`] (sensors, delays, drives). Monomorphized, so the ideal loop is today's loop.
+trait Interface {
+    /// Whether the controller measures the plant's exact state (M and h can then be shared).
+    const EXACT: bool;
+    /// What the controller sees of the plant's state and the ship at a sample.
+    fn sense(&mut self, state: &State, ship: &ShipMotion) -> (State, ShipMotion);
+    /// The command the drives receive now, given the controller's command now.
+    fn transmit(&mut self, command: Vector3<f64>) -> Vector3<f64>;
+    /// The force applied over the first step.
+    fn start(&mut self, command: &Vector3<f64>) -> Vector3<f64>;
+    /// The force applied over the next step, from the last one and the drives' command.
+    fn drive(&mut self, applied: &Vector3<f64>, command: &Vector3<f64>, dt: f64) -> Vector3<f64>;
+    /// Friction on the axes, if any.
+    fn friction(&self) -> Option<&Friction>;
+}
+
+struct Ideal;
+
+impl Interface for Ideal {
+    const EXACT: bool = true;
+    #[inline(always)]
+    fn sense(&mut self, state: &State, ship: &ShipMotion) -> (State, ShipMotion) {
+        (*state, *ship)
+    }
+    #[inline(always)]
+    fn transmit(&mut self, command: Vector3<f64>) -> Vector3<f64> {
+        command
+    }
+    #[inline(always)]
+    fn start(&mut self, command: &Vector3<f64>) -> Vector3<f64> {
+        *command
+    }
+    #[inline(always)]
+    fn drive(&mut self, _: &Vector3<f64>, command: &Vector3<f64>, _: f64) -> Vector3<f64> {
+        *command
+    }
+    #[inline(always)]
+    fn friction(&self) -> Option<&Friction> {
+        None
+    }
+}
+
+/// The capacity of the delay lines (one more than the longest delay).
+const DELAY_SLOTS: usize = MAX_DELAY + 1;
+
+struct Real {
+    hardware: Hardware,
+    sensors: SensorReadout,
+    measured: Delay<(State, ShipMotion), DELAY_SLOTS>,
+    commanded: Delay<Vector3<f64>, DELAY_SLOTS>,
+}
+
+impl Real {
+    fn new(hardware: &Hardware) -> Result<Real, Error> {
+        Ok(Real {
+            hardware: *hardware,
+            sensors: SensorReadout::new(hardware.sensors)?,
+            measured: Delay::new(
+                hardware.measurement_delay,
+                (State::default(), ShipMotion::STILL),
+                "measurement delay",
+            )?,
+            commanded: Delay::new(hardware.actuation_delay, Vector3::zeros(), "actuation delay")?,
+        })
+    }
+}
+
+impl Interface for Real {
+    const EXACT: bool = false;
+    fn sense(&mut self, state: &State, ship: &ShipMotion) -> (State, ShipMotion) {
+        let reading = self.sensors.read(state, ship);
+        self.measured.push(reading)
+    }
+    fn transmit(&mut self, command: Vector3<f64>) -> Vector3<f64> {
+        self.commanded.push(command)
+    }
+    fn start(&mut self, command: &Vector3<f64>) -> Vector3<f64> {
+        self.hardware.actuators.initial(command)
+    }
+    fn drive(&mut self, applied: &Vector3<f64>, command: &Vector3<f64>, dt: f64) -> Vector3<f64> {
+        self.hardware.actuators.step(applied, command, dt)
+    }
+    fn friction(&self) -> Option<&Friction> {
+        (!self.hardware.friction.is_none()).then_some(&self.hardware.friction)
+    }
+}
+
+fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
     run: &mut Loop<'_, '_, C>,
+    io: &mut I,
     every: usize,
     initial: &State,
     mut start: Inputs,
@@ -233,8 +378,12 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized>(
     let (dt, t0) = (run.config.dt, run.config.t0);
     let period = every as f64 * dt;
     let mut internal = run.controller.initial_internal();
-    let (mut held, rate) = initial_control(run, initial, &internal, &start)?;
-    internal = internal.add_scaled(&rate, period);
+    let (sensed, ship) = io.sense(initial, &start.disturbances.ship);
+    let m = run.measured(t0, &sensed, &ship, &start);
+    let mut held = run.controller.output(&m, &internal)?;
+    internal = internal.add_scaled(&run.controller.internal_rate(&m, &internal)?, period);
+    let mut command = io.transmit(held.force);
+    let mut applied = io.start(&command);
     let mut y = *initial;
     // M and h at y on the step's first ship sample, when they were built for the controller.
     let mut first: Option<EquationsOfMotion> = None;
@@ -243,6 +392,7 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized>(
         let sample = Sample {
             state: y,
             control: held,
+            applied,
         };
         if !recorder.record(k, time, &sample) {
             return Ok(RunStatus::Stopped { step: k, time });
@@ -254,19 +404,21 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized>(
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         let mid = run.inputs(2 * k + 1).map_err(diverged)?;
         let end = run.inputs(2 * k + 2).map_err(diverged)?;
-        y = advance_from(
+        y = advance_with(
             run.plant,
             dt,
             &y,
-            &held.force,
+            &applied,
             first.take().as_ref(),
+            io.friction(),
             [&start.disturbances, &mid.disturbances, &end.disturbances],
         )
         .map_err(diverged)?;
         start = end;
         if (k + 1) % every == 0 {
-            let m = run.measurement(time + dt, &y, &start);
-            held = if run.shared {
+            let (sensed, ship) = io.sense(&y, &start.disturbances.ship);
+            let m = run.measured(time + dt, &sensed, &ship, &start);
+            held = if I::EXACT && run.shared {
                 let eom =
                     EquationsOfMotion::on_rail(run.plant, &y, &start.disturbances.rail).map_err(diverged)?;
                 let out = run.controller.output_with_model(&m, &internal, &eom);
@@ -278,7 +430,9 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized>(
             .map_err(diverged)?;
             let rate = run.controller.internal_rate(&m, &internal).map_err(diverged)?;
             internal = internal.add_scaled(&rate, period);
+            command = io.transmit(held.force);
         }
+        applied = io.drive(&applied, &command, dt);
     }
     Ok(RunStatus::Completed)
 }
@@ -305,7 +459,7 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
             let control = run.controller.output(&m, &y.internal).map_err(|e| {
                 e.diverged_at(k.saturating_sub(1), time - dt, last.q_array(), last.qd_array())
             })?;
-            if !recorder.record(k, time, &Sample { state: last, control }) {
+            if !recorder.record(k, time, &Sample::ideal(last, control)) {
                 return Ok(RunStatus::Stopped { step: k, time });
             }
             break;
@@ -347,7 +501,7 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
             .and_then(|n| n.plant.validate().map(|()| n))
         };
         // Sample k is good whatever the step does; record it before reporting a divergence.
-        if !recorder.record(k, time, &Sample { state: last, control }) {
+        if !recorder.record(k, time, &Sample::ideal(last, control)) {
             return Ok(RunStatus::Stopped { step: k, time });
         }
         y = stepped.map_err(diverged)?;

@@ -3,6 +3,7 @@
 //! the step-wise simulator) takes with them.
 
 use crate::error::Error;
+use crate::friction::Friction;
 use crate::integrate::rk4_step;
 use crate::kinematics::RailFrame;
 use crate::model::EquationsOfMotion;
@@ -132,13 +133,33 @@ pub fn advance_from(
     state: &State,
     u: &Vector3<f64>,
     first: Option<&EquationsOfMotion>,
+    stages: [&StageInputs; 3],
+) -> Result<State, Error> {
+    advance_with(params, dt, state, u, first, None, stages)
+}
+
+/// [`advance_from`] with friction on the actuated axes, evaluated at every stage's velocity
+/// and added to the held drive forces (`None`: none, and exactly [`advance_from`]'s arithmetic).
+#[inline]
+pub fn advance_with(
+    params: &CraneParams,
+    dt: f64,
+    state: &State,
+    u: &Vector3<f64>,
+    first: Option<&EquationsOfMotion>,
+    friction: Option<&Friction>,
     [start, mid, end]: [&StageInputs; 3],
 ) -> Result<State, Error> {
     rk4_step(dt, state, |s, v| {
         let here = stage(s, start, mid, end);
+        let force = match friction {
+            None => *u,
+            Some(f) => u + f.force(&v.qd.fixed_rows::<3>(0).into_owned()),
+        };
         let qdd = match (s, first) {
-            (0, Some(eom)) => eom.accelerations(u, &here.payload_force)?,
-            _ => EquationsOfMotion::on_rail(params, v, &here.rail)?.accelerations(u, &here.payload_force)?,
+            (0, Some(eom)) => eom.accelerations(&force, &here.payload_force)?,
+            _ => EquationsOfMotion::on_rail(params, v, &here.rail)?
+                .accelerations(&force, &here.payload_force)?,
         };
         Ok(State { q: v.qd, qd: qdd })
     })

@@ -22,11 +22,15 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod actuator;
 pub mod closed_loop;
 pub mod control;
+pub mod delay;
 pub mod disturbance;
 pub mod error;
 pub mod firmware;
+pub mod friction;
+pub mod hardware;
 pub mod integrate;
 pub mod kinematics;
 mod math;
@@ -35,6 +39,7 @@ pub mod model;
 pub mod open_loop;
 pub mod params;
 pub mod record;
+pub mod sensor;
 pub mod ship;
 pub mod signal;
 pub mod state;

@@ -100,6 +100,7 @@ pub fn integrate_forces_into<R: Recorder + ?Sized>(
                 .unwrap_or_else(Vector3::zeros);
             let sample = Sample {
                 state: y,
+                applied: held,
                 control: ControlOutput {
                     force: held,
                     ..ControlOutput::default()
@@ -221,6 +222,7 @@ pub fn integrate_prescribed_motion_into<R: Recorder + ?Sized>(
             let time = t0 + k as f64 * dt;
             let sample = Sample {
                 state,
+                applied: u,
                 control: ControlOutput {
                     force: u,
                     ..ControlOutput::default()

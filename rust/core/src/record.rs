@@ -4,14 +4,30 @@
 use crate::control::ControlOutput;
 use crate::error::{DivergenceCause, Error};
 use crate::state::State;
+use nalgebra::Vector3;
 
-/// One recorded instant: the plant's state and the controller's output in force then.
+/// One recorded instant: the plant's state, the controller's output in force then, and the
+/// force the drives apply over the step that follows.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Sample {
     /// q and qd.
     pub state: State,
-    /// u, s and the switching gain.
+    /// The commanded u, s and the switching gain.
     pub control: ControlOutput,
+    /// The applied force [fx, fy, fl], N: the command itself with ideal drives and no delay.
+    pub applied: Vector3<f64>,
+}
+
+impl Sample {
+    /// A sample of a loop with ideal drives: the applied force is the command.
+    #[inline]
+    pub fn ideal(state: State, control: ControlOutput) -> Sample {
+        Sample {
+            state,
+            control,
+            applied: control.force,
+        }
+    }
 }
 
 /// Receives a run's samples as they are made: the state at `t0 + k dt` and the control in
