@@ -195,7 +195,7 @@ def test_an_oversized_record_raises_memory_error_instead_of_aborting():
         import numpy as np
         import offshore_crane as oc
         try:
-            oc.simulate(oc.Scenario(duration=1e7, dt=1e-3))   # 1e10 steps recorded: 1.6 TB
+            oc.simulate(oc.Scenario(duration=1e7, dt=1e-3))   # 1e10 rows of 23 floats (t, q, qd, u, applied, s, K): 1.84 TB
         except MemoryError as e:
             print("MemoryError:", e)
         try:  # a broadcast view of 1e10 states: 400 GB once copied
@@ -208,7 +208,7 @@ def test_an_oversized_record_raises_memory_error_instead_of_aborting():
     assert p.returncode == 0, p.stderr
     lines = p.stdout.splitlines()
     assert len(lines) == 2 and all(line.startswith("MemoryError:") for line in lines), p.stdout
-    assert "1600.000 GB" in lines[0] and "record_every" in lines[0]
+    assert "1840.000 GB" in lines[0] and "record_every" in lines[0]
     assert "reading 10000000000 rows of q needs 400.000 GB" in lines[1]
 
 

@@ -35,6 +35,7 @@ import numpy as np
 from . import _core, forces, sea
 from ._core import CraneParams, InvalidInputError
 from .control import ASMC, TPPD, TPSMC, OpenLoop
+from .hardware import Drive, Friction, Hardware, SensorChannel, Sensors
 from .scenario import CONTROL_MODES, Scenario
 from .trajectory import FREQUENCY_CHOICES, SHAPERS, Move
 
@@ -242,7 +243,7 @@ TOP_KEYS = {
     "ship_title": _text(),
     **COMMON_KEYS,
 }
-TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper")
+TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper", "hardware")
 SMC_GAINS = {
     "lambda": _numbers(3, "1/s", 0, strict_lo=True),
     "k1": _number(),
@@ -322,6 +323,34 @@ FORCE_KEYS = {
         "seed": _integer(0),
     },
 }
+def _limits(n: int, unit: str) -> Callable:
+    """n numbers > 0 in unit, inf allowed (no limit)."""
+
+    def check(v: Any) -> tuple[float, ...]:
+        if not isinstance(v, list) or len(v) != n or any(
+            isinstance(x, bool) or not isinstance(x, (int, float)) or math.isnan(x) or x <= 0 or x == -math.inf for x in v
+        ):
+            raise _Bad(f"must be a list of {n} numbers > 0 in {unit} (inf: no limit)")
+        return tuple(float(x) for x in v)
+
+    return check
+
+
+HARDWARE_KEYS = {
+    "measurement_delay": _number(0, unit="s"),
+    "actuation_delay": _number(0, unit="s"),
+    "force_limit": _limits(3, "N"),
+    "rate_limit": _limits(3, "N/s"),
+    "time_constant": _numbers(3, "s", 0),
+    "viscous": _numbers(3, "N s/m", 0),
+    "coulomb": _numbers(3, "N", 0),
+    "smoothing_speed": _number(0, strict_lo=True, unit="m/s"),
+    "seed": _integer(0, 2**64 - 1),
+    **{f"{group}_{kind}": _numbers(n, "the quantity's unit", 0 if kind != "bias" else None)
+       for group, n in (("position", 5), ("rate", 5), ("ship", 9)) for kind in ("noise_std", "bias", "resolution")},
+}
+"""The keys of [hardware] (``offshore_crane.hardware``; docs/scenarios.md)."""
+
 RUN_KEYS = {"label": _label, "controller": None, "plant": None, "move": None, **COMMON_KEYS}
 PAPER_METRICS = ("rmse_x", "rmse_y", "max_lateral_sway", "max_longitudinal_sway", "max_fx", "max_fy", "max_fl")
 
@@ -512,15 +541,43 @@ def _paper_table(r: _Reader, table: Any) -> Optional[dict[str, dict[str, float]]
     return out
 
 
+def _hardware(r: _Reader, table: Any) -> Hardware:
+    if table is None:
+        return Hardware()
+    v = r.fields("hardware", table, HARDWARE_KEYS)
+    drives = tuple(
+        Drive(
+            force_limit=v.get("force_limit", (math.inf,) * 3)[i],
+            rate_limit=v.get("rate_limit", (math.inf,) * 3)[i],
+            time_constant=v.get("time_constant", (0.0,) * 3)[i],
+        )
+        for i in range(3)
+    )
+
+    def channels(group: str, n: int) -> tuple[SensorChannel, ...]:
+        cols = [v.get(f"{group}_{kind}", (0.0,) * n) for kind in ("noise_std", "bias", "resolution")]
+        return tuple(SensorChannel(*(c[i] for c in cols)) for i in range(n))
+
+    made = r.build("hardware", lambda: Hardware(
+        drives=drives,  # type: ignore[arg-type]
+        friction=Friction(v.get("viscous", (0.0,) * 3), v.get("coulomb", (0.0,) * 3), v.get("smoothing_speed", 1e-3)),  # type: ignore[arg-type]
+        measurement_delay=v.get("measurement_delay", 0.0),
+        actuation_delay=v.get("actuation_delay", 0.0),
+        sensors=Sensors(channels("position", 5), channels("rate", 5), channels("ship", 9), v.get("seed", 0)),
+    ))
+    return made or Hardware()
+
+
 @dataclass(frozen=True)
 class _Shared:
-    """What the runs of a file share: top-level settings, plant, move, disturbances."""
+    """What the runs of a file share: top-level settings, plant, move, disturbances, hardware."""
 
     top: dict[str, Any]
     plant: CraneParams
     move: dict[str, Any]
     ship: Any
     payload_force: Any
+    hardware: Hardware = Hardware()
 
 
 def _run(r: _Reader, i: int, run: Any, shared: _Shared, labels: set[str]) -> tuple[Optional[str], Optional[Scenario]]:
@@ -545,7 +602,7 @@ def _run(r: _Reader, i: int, run: Any, shared: _Shared, labels: set[str]) -> tup
         where,
         lambda: Scenario(
             plant=plant, controller=controller, move=move, ship=shared.ship, payload_force=shared.payload_force,
-            name=label or "", **settings,
+            name=label or "", hardware=shared.hardware, **settings,
         ),
     )
     if scenario is None or not r.build(where, lambda: _probe(scenario)):
@@ -602,7 +659,7 @@ def load_document(data: dict[str, Any], source: str, folder: Path, name: str) ->
         r.problems.append("at least one [[run]] is required")
         runs_raw = []
     labels: set[str] = set()
-    shared = _Shared(top, plant, move_values, ship, payload_force)
+    shared = _Shared(top, plant, move_values, ship, payload_force, _hardware(r, data.get("hardware")))
     for i, run in enumerate(runs_raw):
         first_problem = len(r.problems)
         label, scenario = _run(r, i, run, shared, labels)

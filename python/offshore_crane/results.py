@@ -59,7 +59,8 @@ class SimulationResult(CoordinateViews):
     q, qd : (K, 5)
         ``[x, y, l, delta, theta]`` and rates.
     u : (K, 3) N
-        The control in force at each time (held between samples of a digital controller).
+        The commanded control in force at each time (held between samples of a digital
+        controller).
     sliding : (K, 3) m/s
         The sliding variable s (zeros for TP-PD and Python controllers).
     gain : (K, 3) N
@@ -71,6 +72,10 @@ class SimulationResult(CoordinateViews):
     final_time : float
         Time of the last state reached, s; ``final_q`` and ``final_qd`` are that state
         (kept even when nothing else is recorded).
+    applied : (K, 3) N or None
+        The force the drives applied over the step from each time: the command ``u`` itself on
+        the ideal crane, what the scenario's drives and actuation delay made of it otherwise
+        (None for a Python-controlled run, whose drives are ideal).
     """
 
     scenario: Scenario
@@ -87,6 +92,7 @@ class SimulationResult(CoordinateViews):
     final_q: np.ndarray
     final_qd: np.ndarray
     streamed_metrics: Optional[dict[str, float]] = field(default=None, repr=False)
+    applied: Optional[np.ndarray] = field(default=None, repr=False)
 
     @property
     def complete(self) -> bool:

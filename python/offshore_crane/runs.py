@@ -144,6 +144,7 @@ def describe(s: Scenario, cache: Optional[_Cache] = None) -> RunDescription:
         move_start_time=float(s.move.start_time),
         position_tolerance=s.position_tolerance,
         sway_tolerance=s.sway_tolerance,
+        hardware=None if s.hardware.ideal else s.hardware.spec(s.control_every * s.dt),
     )
 
 
@@ -154,6 +155,7 @@ def _result(s: Scenario, out: _core.RunOutput, arrival: float) -> SimulationResu
         q=out.q,
         qd=out.qd,
         u=out.u,
+        applied=out.applied,
         sliding=out.sliding,
         gain=out.gain,
         arrival_time=arrival,

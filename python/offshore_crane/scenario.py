@@ -18,6 +18,7 @@ import numpy as np
 from ._core import MAX_STEPS, CraneParams, InvalidInputError
 from .control import ASMC, TPPD, TPSMC, Controller, OpenLoop
 from .forces import ForceSum, ImpactForce
+from .hardware import Hardware
 from .trajectory import Move, RopeScheduledShaper, ShapedReference
 
 __all__ = ["Scenario", "SignalSource", "CONTROL_MODES", "MAX_STEPS"]
@@ -89,6 +90,10 @@ class Scenario:
     position_tolerance, sway_tolerance : float
         The settling band of the streamed metrics (m, rad); see
         :meth:`~offshore_crane.SimulationResult.metrics`.
+    hardware : Hardware
+        Drives, friction, delays and sensors between the controller and the plant
+        (:mod:`offshore_crane.hardware`); the default is the ideal crane. Needs one of the
+        core's controllers, sampled.
     """
 
     plant: CraneParams = field(default_factory=CraneParams)
@@ -107,6 +112,7 @@ class Scenario:
     record_every: int = 1
     position_tolerance: float = 0.05
     sway_tolerance: float = 0.01
+    hardware: Hardware = field(default_factory=Hardware)
 
     def __post_init__(self) -> None:
         if not isinstance(self.plant, CraneParams):
@@ -204,6 +210,16 @@ class Scenario:
             object.__setattr__(self, name, v)
         if not isinstance(self.name, str):
             raise InvalidInputError(f"name = {self.name!r} is not allowed: must be a string")
+        if not isinstance(self.hardware, Hardware):
+            raise InvalidInputError(f"hardware = {self.hardware!r} is not allowed: must be an offshore_crane.hardware.Hardware")
+        if not self.hardware.ideal:
+            if not _is_core_controller(c):
+                raise InvalidInputError(
+                    "hardware (drives, friction, delays, sensors) needs one of the core's controllers (TPSMC, ASMC, TPPD)"
+                )
+            if self.control_mode != "sampled":
+                raise InvalidInputError("hardware (drives, friction, delays, sensors) needs control_mode = 'sampled'")
+            self.hardware.spec(self.control_every * dt)  # the delays in whole controller samples
 
     def _every(self, period: float) -> int:
         ratio = period / self.dt

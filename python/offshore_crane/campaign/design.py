@@ -68,8 +68,8 @@ CAMPAIGN_KEYS = ("seed", "repetitions", "paired", "chunk_size", "grid", "random"
 # Axes a campaign may not vary: it draws the seeds itself, and a kind changes which keys exist.
 FORBIDDEN_AXES = {"ship.seed": "the campaign draws sea seeds from campaign.seed (use repetitions)",
                   "ship.kind": "the ship's kind decides which keys exist: make one campaign per kind"}
-AXIS_ROOTS = ("plant", "move", "ship", "payload_force", "controller", "duration", "dt", "control_period",
-              "control_mode", "motion_reference_unit", "initial_sway")
+AXIS_ROOTS = ("plant", "move", "ship", "payload_force", "controller", "hardware", "duration", "dt",
+              "control_period", "control_mode", "motion_reference_unit", "initial_sway")
 """Where an axis may point: a scenario table, a controller key, or a run setting."""
 _SEGMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_-]*)(?:\[(\d+)\])?")
 

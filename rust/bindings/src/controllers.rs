@@ -18,25 +18,25 @@ use pyo3::types::PyDict;
 pub(crate) use offshore_crane_core::firmware::Law as AnyController;
 
 /// A dict's required entry, with an error that names it.
-fn required<'py>(d: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn required<'py>(d: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<Bound<'py, PyAny>> {
     d.get_item(key)?
         .ok_or_else(|| invalid(format!("{what} is missing '{key}'")))
 }
 
-fn float(d: &Bound<'_, PyDict>, key: &str, what: &str) -> PyResult<f64> {
+pub(crate) fn float(d: &Bound<'_, PyDict>, key: &str, what: &str) -> PyResult<f64> {
     required(d, key, what)?
         .extract::<f64>()
         .map_err(|_| invalid(format!("{what}: '{key}' must be a number")))
 }
 
-fn triple(d: &Bound<'_, PyDict>, key: &str, what: &str) -> PyResult<[f64; 3]> {
+pub(crate) fn triple(d: &Bound<'_, PyDict>, key: &str, what: &str) -> PyResult<[f64; 3]> {
     required(d, key, what)?
         .extract::<[f64; 3]>()
         .map_err(|_| invalid(format!("{what}: '{key}' must be 3 numbers")))
 }
 
 /// Rejects keys a spec does not know, so that a misspelt gain is not silently ignored.
-fn only_keys(d: &Bound<'_, PyDict>, allowed: &[&str], what: &str) -> PyResult<()> {
+pub(crate) fn only_keys(d: &Bound<'_, PyDict>, allowed: &[&str], what: &str) -> PyResult<()> {
     for key in d.keys() {
         let key: String = key.extract()?;
         if !allowed.contains(&key.as_str()) {

@@ -7,6 +7,7 @@
 mod arrays;
 mod controllers;
 mod errors;
+mod hardware;
 mod interrupt;
 mod memory;
 mod model;

@@ -15,7 +15,8 @@ use crate::interrupt::{run_interruptibly, should_stop};
 use crate::params::PyCraneParams;
 use crate::sources::{OwnedForcePart, PyForcePart, PyShapedQuintic, PyShipRecord, PyWaveMotion};
 use nalgebra::Vector3;
-use offshore_crane_core::closed_loop::{run_closed_loop_into, ClosedLoopConfig, ControlTiming};
+use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming};
+use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::control::{ControlOutput, Controller, Measurement};
 use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::metrics::{Metrics, MetricsAccumulator, MetricsSpec};
@@ -41,7 +42,7 @@ use std::sync::{Arc, Mutex};
 pub(crate) const MAX_STEPS: u64 = 1 << 36;
 
 /// Floats recorded per trajectory row: t, q (5), qd (5), u (3), sliding (3), gain (3).
-const ROW_FLOATS: usize = 20;
+const ROW_FLOATS: usize = 23;
 
 /// A reference as a run keeps it.
 #[derive(Clone, Debug)]
@@ -136,6 +137,8 @@ pub(crate) struct RunData {
     force_parts: Vec<OwnedForcePart>,
     record_every: usize,
     metrics: MetricsSpec,
+    /// Sensors, delays, drives and friction (ideal unless the scenario says otherwise).
+    hardware: Hardware,
 }
 
 /// What a finished (or stopped, or diverged) run produced.
@@ -153,6 +156,7 @@ struct Trajectory {
     q: Vec<f64>,
     qd: Vec<f64>,
     u: Vec<f64>,
+    applied: Vec<f64>,
     sliding: Vec<f64>,
     gain: Vec<f64>,
 }
@@ -165,6 +169,7 @@ impl Trajectory {
             (&mut t.q, 5),
             (&mut t.qd, 5),
             (&mut t.u, 3),
+            (&mut t.applied, 3),
             (&mut t.sliding, 3),
             (&mut t.gain, 3),
         ] {
@@ -178,6 +183,7 @@ impl Trajectory {
         self.q.extend(s.state.q.iter());
         self.qd.extend(s.state.qd.iter());
         self.u.extend(s.control.force.iter());
+        self.applied.extend(s.applied.iter());
         self.sliding.extend(s.control.sliding.iter());
         self.gain.extend(s.control.gain.iter());
     }
@@ -361,10 +367,11 @@ impl RunData {
             disturbances: &mut Disturbances<'_>,
             recorder: &mut RunRecorder<'_>,
         ) -> Result<RunStatus, Error> {
-            run_closed_loop_into(
+            run_closed_loop_with(
                 &run.plant,
                 c,
                 &run.config,
+                &run.hardware,
                 &run.initial,
                 steps,
                 reference,
@@ -411,7 +418,7 @@ impl PyRunDescription {
         *, label, plant, model, controller, q0, qd0, dt, steps, t0, control_every,
         motion_reference_unit, reference, planned, ship=None, payload_force=None,
         force_parts=Vec::new(), record_every=1, target, arrival_time, move_start_time,
-        position_tolerance=0.05, sway_tolerance=0.01
+        position_tolerance=0.05, sway_tolerance=0.01, hardware=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -437,6 +444,7 @@ impl PyRunDescription {
         move_start_time: f64,
         position_tolerance: f64,
         sway_tolerance: f64,
+        hardware: Option<Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let named = |e: PyErr| -> PyErr {
             Python::attach(|py| {
@@ -455,6 +463,24 @@ impl PyRunDescription {
             let controller = controller
                 .map(|spec| parse_controller(&spec, model.inner))
                 .transpose()?;
+            let hardware = hardware
+                .map(|spec| crate::hardware::parse_hardware(&spec))
+                .transpose()?
+                .unwrap_or(Hardware::IDEAL);
+            if !hardware.is_ideal() {
+                hardware.validate(&plant.inner, dt).map_err(|e| to_py(e, "hardware: "))?;
+                if controller.is_none() {
+                    return Err(invalid(
+                        "hardware (sensors, delays, drives, friction) needs a controller: an open-loop run has none"
+                            .to_string(),
+                    ));
+                }
+                if control_every == 0 {
+                    return Err(invalid(
+                        "hardware (sensors, delays, drives, friction) needs control_mode = 'sampled'".to_string(),
+                    ));
+                }
+            }
             let timing = match (control_every, &controller) {
                 (0, Some(_)) => ControlTiming::Continuous,
                 (every, _) => ControlTiming::Sampled { every: every.max(1) },
@@ -512,6 +538,7 @@ impl PyRunDescription {
                     position_tolerance,
                     sway_tolerance,
                 },
+                hardware,
             })
         };
         let data = build().map_err(named)?;
@@ -586,6 +613,10 @@ pub(crate) struct PyRunOutput {
     qd: Py<PyAny>,
     #[pyo3(get)]
     u: Py<PyAny>,
+    /// The force the drives applied over the step from each recorded time, N (the command
+    /// itself with ideal hardware).
+    #[pyo3(get)]
+    applied: Py<PyAny>,
     #[pyo3(get)]
     sliding: Py<PyAny>,
     #[pyo3(get)]
@@ -667,6 +698,7 @@ fn to_python(py: Python<'_>, data: &RunData, outcome: Outcome) -> PyResult<PyRun
         q: array(py, tr.q, &[n, 5])?.unbind(),
         qd: array(py, tr.qd, &[n, 5])?.unbind(),
         u: array(py, tr.u, &[n, 3])?.unbind(),
+        applied: array(py, tr.applied, &[n, 3])?.unbind(),
         sliding: array(py, tr.sliding, &[n, 3])?.unbind(),
         gain: array(py, tr.gain, &[n, 3])?.unbind(),
     })
