@@ -15,7 +15,7 @@ from ._core import (
     SingularStateError,
     __version__,
 )
-from . import control, forces, sea, trajectory
+from . import control, forces, hardware, sea, trajectory
 from ._core import Simulator
 from .control import ASMC, TPPD, TPSMC, OpenLoop
 from .integrate import (
@@ -63,6 +63,7 @@ __all__ = [
     "integrate_prescribed_motion",
     "control",
     "forces",
+    "hardware",
     "sea",
     "trajectory",
     "TPSMC",
