@@ -342,6 +342,7 @@ HARDWARE_KEYS = {
     "force_limit": _limits(3, "N"),
     "rate_limit": _limits(3, "N/s"),
     "time_constant": _numbers(3, "s", 0),
+    "inertia": _numbers(3, "kg", 0),
     "viscous": _numbers(3, "N s/m", 0),
     "coulomb": _numbers(3, "N", 0),
     "smoothing_speed": _number(0, strict_lo=True, unit="m/s"),
@@ -550,6 +551,7 @@ def _hardware(r: _Reader, table: Any) -> Hardware:
             force_limit=v.get("force_limit", (math.inf,) * 3)[i],
             rate_limit=v.get("rate_limit", (math.inf,) * 3)[i],
             time_constant=v.get("time_constant", (0.0,) * 3)[i],
+            inertia=v.get("inertia", (0.0,) * 3)[i],
         )
         for i in range(3)
     )

@@ -3,8 +3,9 @@ future work). A :class:`Hardware` on a :class:`~offshore_crane.Scenario` puts th
 controller and the plant, in the Rust core's sampled loop; the default is the ideal crane, and
 every result is then what it was without.
 
-* :class:`Drive` per axis (gantry, trolley, hoist): a force limit, a rate limit and a first-order
-  lag, discrete at the integrator step (the applied force is held over each RK4 step), so the
+* :class:`Drive` per axis (gantry, trolley, hoist): a force limit, a rate limit, a first-order
+  lag and the drive's reflected inertia (a mass the axis must also accelerate); the first three
+  discrete at the integrator step (the applied force is held over each RK4 step), so the
   limits hold exactly in the applied force. At the start the drives apply the first command
   (limited): a crane at rest already holds its load.
 * :class:`Friction` on x, y, l: viscous ``c v`` and Coulomb ``F_c tanh(v / v_s)`` (a regularized
@@ -57,16 +58,19 @@ def _tuple(name: str, values: Any, n: int, **kw: Any) -> tuple[float, ...]:
 @dataclass(frozen=True)
 class Drive:
     """One axis's drive: ``force_limit`` (N, > 0, inf: none), ``rate_limit`` (N/s, > 0, inf:
-    none), ``time_constant`` of the first-order lag (s, >= 0, 0: none)."""
+    none), ``time_constant`` of the first-order lag (s, >= 0, 0: none), and ``inertia``, the
+    motor and gearbox reflected to the axis (kg, >= 0, added to the axis's mass)."""
 
     force_limit: float = math.inf
     rate_limit: float = math.inf
     time_constant: float = 0.0
+    inertia: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "force_limit", _number("force_limit", self.force_limit, lo=0.0, strict=True, infinite=True))
         object.__setattr__(self, "rate_limit", _number("rate_limit", self.rate_limit, lo=0.0, strict=True, infinite=True))
         object.__setattr__(self, "time_constant", _number("time_constant", self.time_constant, lo=0.0))
+        object.__setattr__(self, "inertia", _number("inertia", self.inertia, lo=0.0))
 
 
 @dataclass(frozen=True)
@@ -199,6 +203,7 @@ class Hardware:
             "force_limit": [d.force_limit for d in self.drives],
             "rate_limit": [d.rate_limit for d in self.drives],
             "time_constant": [d.time_constant for d in self.drives],
+            "inertia": [d.inertia for d in self.drives],
             "viscous": list(self.friction.viscous),
             "coulomb": list(self.friction.coulomb),
             "smoothing_speed": self.friction.smoothing_speed,

@@ -16,6 +16,7 @@ const KEYS: &[&str] = &[
     "force_limit",
     "rate_limit",
     "time_constant",
+    "inertia",
     "viscous",
     "coulomb",
     "smoothing_speed",
@@ -40,38 +41,53 @@ fn values<const N: usize>(d: &Bound<'_, PyDict>, key: &str) -> PyResult<[f64; N]
 }
 
 fn whole(d: &Bound<'_, PyDict>, key: &str) -> PyResult<usize> {
-    required(d, key, WHAT)?
-        .extract::<usize>()
-        .map_err(|_| invalid(format!("{WHAT}: '{key}' must be a whole number of controller samples >= 0")))
+    required(d, key, WHAT)?.extract::<usize>().map_err(|_| {
+        invalid(format!(
+            "{WHAT}: '{key}' must be a whole number of controller samples >= 0"
+        ))
+    })
 }
 
 fn channels<const N: usize>(d: &Bound<'_, PyDict>, prefix: &str) -> PyResult<[Channel; N]> {
     let noise = values::<N>(d, &format!("{prefix}_noise_std"))?;
     let bias = values::<N>(d, &format!("{prefix}_bias"))?;
     let resolution = values::<N>(d, &format!("{prefix}_resolution"))?;
-    Ok(core::array::from_fn(|i| Channel {
-        noise_std: noise[i],
-        bias: bias[i],
-        resolution: resolution[i],
-    }))
+    let mut out = [Channel::EXACT; N];
+    for (c, ((&noise_std, &bias), &resolution)) in
+        out.iter_mut().zip(noise.iter().zip(&bias).zip(&resolution))
+    {
+        *c = Channel {
+            noise_std,
+            bias,
+            resolution,
+        };
+    }
+    Ok(out)
 }
 
 /// The core's hardware from its spec dict.
 pub(crate) fn parse_hardware(d: &Bound<'_, PyDict>) -> PyResult<Hardware> {
     only_keys(d, KEYS, WHAT)?;
-    let (limit, rate, tau) = (
+    let (limit, rate, tau, inertia) = (
         values::<3>(d, "force_limit")?,
         values::<3>(d, "rate_limit")?,
         values::<3>(d, "time_constant")?,
+        values::<3>(d, "inertia")?,
     );
+    let mut axes = [Drive::IDEAL; 3];
+    for (d, (((&force_limit, &rate_limit), &time_constant), &inertia)) in axes
+        .iter_mut()
+        .zip(limit.iter().zip(&rate).zip(&tau).zip(&inertia))
+    {
+        *d = Drive {
+            force_limit,
+            rate_limit,
+            time_constant,
+            inertia,
+        };
+    }
     Ok(Hardware {
-        actuators: Actuators {
-            axes: core::array::from_fn(|i| Drive {
-                force_limit: limit[i],
-                rate_limit: rate[i],
-                time_constant: tau[i],
-            }),
-        },
+        actuators: Actuators { axes },
         friction: Friction {
             viscous: values::<3>(d, "viscous")?,
             coulomb: values::<3>(d, "coulomb")?,

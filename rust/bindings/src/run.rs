@@ -16,9 +16,9 @@ use crate::params::PyCraneParams;
 use crate::sources::{OwnedForcePart, PyForcePart, PyShapedQuintic, PyShipRecord, PyWaveMotion};
 use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming};
-use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::control::{ControlOutput, Controller, Measurement};
 use offshore_crane_core::disturbance::Disturbances;
+use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::metrics::{Metrics, MetricsAccumulator, MetricsSpec};
 use offshore_crane_core::model::EquationsOfMotion;
 use offshore_crane_core::open_loop::integrate_prescribed_motion_into;
@@ -468,7 +468,9 @@ impl PyRunDescription {
                 .transpose()?
                 .unwrap_or(Hardware::IDEAL);
             if !hardware.is_ideal() {
-                hardware.validate(&plant.inner, dt).map_err(|e| to_py(e, "hardware: "))?;
+                hardware
+                    .validate(&plant.inner, dt)
+                    .map_err(|e| to_py(e, "hardware: "))?;
                 if controller.is_none() {
                     return Err(invalid(
                         "hardware (sensors, delays, drives, friction) needs a controller: an open-loop run has none"
@@ -477,7 +479,8 @@ impl PyRunDescription {
                 }
                 if control_every == 0 {
                     return Err(invalid(
-                        "hardware (sensors, delays, drives, friction) needs control_mode = 'sampled'".to_string(),
+                        "hardware (sensors, delays, drives, friction) needs control_mode = 'sampled'"
+                            .to_string(),
                     ));
                 }
             }

@@ -1,5 +1,7 @@
 //! The drives between the controller's command and the force on the plant, per actuated axis
-//! (gantry, trolley, hoist): a force limit, a rate limit and a first-order lag.
+//! (gantry, trolley, hoist): a force limit, a rate limit, a first-order lag, and the inertia of
+//! the motor and gearbox reflected to the axis (a mass added to the axis's diagonal of M:
+//! `J = J_motor (n / r)^2` for a gear ratio n and a drum or pinion of radius r).
 //!
 //! The drives are discrete at the integrator step dt: the applied force is constant over each
 //! RK4 step (the plant sees a zero-order hold at dt, as it sees the controller's command), and
@@ -30,6 +32,8 @@ pub struct Drive {
     pub rate_limit: f64,
     /// The first-order lag's time constant tau, s (>= 0; 0: none).
     pub time_constant: f64,
+    /// The drive's inertia reflected to the axis, kg (>= 0; 0: none).
+    pub inertia: f64,
 }
 
 impl Drive {
@@ -38,6 +42,7 @@ impl Drive {
         force_limit: f64::INFINITY,
         rate_limit: f64::INFINITY,
         time_constant: 0.0,
+        inertia: 0.0,
     };
 
     fn validate(&self) -> Result<(), Error> {
@@ -54,6 +59,13 @@ impl Drive {
         };
         positive("drive force limit", self.force_limit)?;
         positive("drive rate limit", self.rate_limit)?;
+        if !(self.inertia.is_finite() && self.inertia >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "drive inertia",
+                value: self.inertia,
+                allowed: "must be finite and >= 0 kg (reflected to the axis; 0: none)",
+            });
+        }
         if !(self.time_constant.is_finite() && self.time_constant >= 0.0) {
             return Err(Error::InvalidParameter {
                 name: "drive time constant",
@@ -86,6 +98,12 @@ impl Actuators {
     /// Whether every drive is ideal.
     pub fn is_ideal(&self) -> bool {
         self.axes == [Drive::IDEAL; 3]
+    }
+
+    /// The drives' reflected inertia on x, y, l, kg, if any is not zero.
+    pub fn inertia(&self) -> Option<[f64; 3]> {
+        let j = self.axes.map(|d| d.inertia);
+        (j != [0.0; 3]).then_some(j)
     }
 
     /// The force applied at the start, for the first command: the command, limited.

@@ -293,6 +293,8 @@ trait Interface {
     fn drive(&mut self, applied: &Vector3<f64>, command: &Vector3<f64>, dt: f64) -> Vector3<f64>;
     /// Friction on the axes, if any.
     fn friction(&self) -> Option<&Friction>;
+    /// The drives' reflected inertia, if any.
+    fn inertia(&self) -> Option<&[f64; 3]>;
 }
 
 struct Ideal;
@@ -319,6 +321,10 @@ impl Interface for Ideal {
     fn friction(&self) -> Option<&Friction> {
         None
     }
+    #[inline(always)]
+    fn inertia(&self) -> Option<&[f64; 3]> {
+        None
+    }
 }
 
 /// The capacity of the delay lines (one more than the longest delay).
@@ -326,6 +332,7 @@ const DELAY_SLOTS: usize = MAX_DELAY + 1;
 
 struct Real {
     hardware: Hardware,
+    inertia: Option<[f64; 3]>,
     sensors: SensorReadout,
     measured: Delay<(State, ShipMotion), DELAY_SLOTS>,
     commanded: Delay<Vector3<f64>, DELAY_SLOTS>,
@@ -335,6 +342,7 @@ impl Real {
     fn new(hardware: &Hardware) -> Result<Real, Error> {
         Ok(Real {
             hardware: *hardware,
+            inertia: hardware.actuators.inertia(),
             sensors: SensorReadout::new(hardware.sensors)?,
             measured: Delay::new(
                 hardware.measurement_delay,
@@ -363,6 +371,9 @@ impl Interface for Real {
     }
     fn friction(&self) -> Option<&Friction> {
         (!self.hardware.friction.is_none()).then_some(&self.hardware.friction)
+    }
+    fn inertia(&self) -> Option<&[f64; 3]> {
+        self.inertia.as_ref()
     }
 }
 
@@ -411,6 +422,7 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
             &applied,
             first.take().as_ref(),
             io.friction(),
+            io.inertia(),
             [&start.disturbances, &mid.disturbances, &end.disturbances],
         )
         .map_err(diverged)?;

@@ -135,12 +135,14 @@ pub fn advance_from(
     first: Option<&EquationsOfMotion>,
     stages: [&StageInputs; 3],
 ) -> Result<State, Error> {
-    advance_with(params, dt, state, u, first, None, stages)
+    advance_with(params, dt, state, u, first, None, None, stages)
 }
 
 /// [`advance_from`] with friction on the actuated axes, evaluated at every stage's velocity
-/// and added to the held drive forces (`None`: none, and exactly [`advance_from`]'s arithmetic).
+/// and added to the held drive forces, and the drives' reflected inertia added to M (`None`:
+/// none, and exactly [`advance_from`]'s arithmetic). `first` must not be given with inertia.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn advance_with(
     params: &CraneParams,
     dt: f64,
@@ -148,6 +150,7 @@ pub fn advance_with(
     u: &Vector3<f64>,
     first: Option<&EquationsOfMotion>,
     friction: Option<&Friction>,
+    inertia: Option<&[f64; 3]>,
     [start, mid, end]: [&StageInputs; 3],
 ) -> Result<State, Error> {
     rk4_step(dt, state, |s, v| {
@@ -156,9 +159,12 @@ pub fn advance_with(
             None => *u,
             Some(f) => u + f.force(&v.qd.fixed_rows::<3>(0).into_owned()),
         };
-        let qdd = match (s, first) {
-            (0, Some(eom)) => eom.accelerations(&force, &here.payload_force)?,
-            _ => EquationsOfMotion::on_rail(params, v, &here.rail)?
+        let qdd = match (s, first, inertia) {
+            (0, Some(eom), _) => eom.accelerations(&force, &here.payload_force)?,
+            (_, _, None) => EquationsOfMotion::on_rail(params, v, &here.rail)?
+                .accelerations(&force, &here.payload_force)?,
+            (_, _, Some(j)) => EquationsOfMotion::on_rail(params, v, &here.rail)?
+                .with_drive_inertia(j)
                 .accelerations(&force, &here.payload_force)?,
         };
         Ok(State { q: v.qd, qd: qdd })

@@ -64,8 +64,10 @@ pub struct ActuatedDynamics {
 /// module docs); [`EquationsOfMotion::mass`] assembles the full matrix.
 #[derive(Clone, Copy, Debug)]
 pub struct EquationsOfMotion {
-    /// m11 = m22 = m_t + m_p.
+    /// m11 = m22 = m_t + m_p (plus a drive's reflected inertia, see
+    /// [`EquationsOfMotion::with_drive_inertia`]).
     m11: f64,
+    m22: f64,
     m13: f64,
     m23: f64,
     /// m33 = m_p.
@@ -185,6 +187,7 @@ impl EquationsOfMotion {
         let (fl_n, fl_nd, fl_nt) = rope.project(&f_l);
         Ok(EquationsOfMotion {
             m11: m_t + m_p,
+            m22: m_t + m_p,
             m13: m_p * c1_n,
             m23: m_p * c2_n,
             m33: m_p,
@@ -202,13 +205,24 @@ impl EquationsOfMotion {
         })
     }
 
+    /// The equations with the drives' reflected inertia (motor and gearbox as a mass on each
+    /// actuated axis, kg) added to the diagonal of M: `J_i qdd_i` more force on axis i to
+    /// accelerate it, and `J_i v_i^2 / 2` more kinetic energy.
+    #[inline]
+    pub fn with_drive_inertia(mut self, inertia: &[f64; 3]) -> Self {
+        self.m11 += inertia[0];
+        self.m22 += inertia[1];
+        self.m33 += inertia[2];
+        self
+    }
+
     /// The full mass matrix M(q, t).
     pub fn mass(&self) -> Matrix5 {
         let e = self;
         #[rustfmt::skip]
         let m = Matrix5::new(
             e.m11, 0.0,   e.m13, e.m14, e.m15,
-            0.0,   e.m11, e.m23, e.m24, e.m25,
+            0.0,   e.m22, e.m23, e.m24, e.m25,
             e.m13, e.m23, e.m33, 0.0,   0.0,
             e.m14, e.m24, 0.0,   e.m44, 0.0,
             e.m15, e.m25, 0.0,   0.0,   e.m55,
@@ -251,7 +265,7 @@ impl EquationsOfMotion {
         let [k14, k15, k24, k25] = *b_dinv;
         let m11 = self.m11 - (k14 * self.m14 + k15 * self.m15);
         let m12 = -(k14 * self.m24 + k15 * self.m25);
-        let m22 = self.m11 - (k24 * self.m24 + k25 * self.m25);
+        let m22 = self.m22 - (k24 * self.m24 + k25 * self.m25);
         #[rustfmt::skip]
         let mbar = Matrix3::new(
             m11,      m12,      self.m13,
@@ -300,7 +314,7 @@ impl EquationsOfMotion {
         let qdd5 = (f5 - self.m15 * ax - self.m25 * ay) / self.m55;
         let u = Vector3::new(
             self.m11 * ax + self.m13 * al + self.m14 * qdd4 + self.m15 * qdd5 - f1,
-            self.m11 * ay + self.m23 * al + self.m24 * qdd4 + self.m25 * qdd5 - f2,
+            self.m22 * ay + self.m23 * al + self.m24 * qdd4 + self.m25 * qdd5 - f2,
             self.m13 * ax + self.m23 * ay + self.m33 * al - f3,
         );
         let qdd_u = Vector2::new(qdd4, qdd5);

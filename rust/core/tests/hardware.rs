@@ -99,6 +99,7 @@ fn neutral_hardware_takes_the_other_path_and_gives_the_ideal_bits() {
         force_limit: 1e300,
         rate_limit: 1e300,
         time_constant: 0.0,
+        inertia: 0.0,
     };
     let hw = Hardware {
         actuators: Actuators { axes: [drive; 3] },
@@ -129,6 +130,7 @@ fn force_and_rate_limits_hold_exactly_in_the_applied_force() {
         force_limit: limit,
         rate_limit: rate,
         time_constant: tau,
+        inertia: 0.0,
     };
     let hw = Hardware {
         actuators: Actuators {
@@ -285,6 +287,55 @@ fn viscous_friction_decays_a_sliding_gantry_at_c_over_m() {
             "step {k}: {} against {expected}",
             s.state.qd[0]
         );
+    }
+}
+
+/// Pushes the trolley with a constant force and holds the load.
+#[derive(Clone, Copy, Debug)]
+struct Push(f64, f64);
+
+impl Controller for Push {
+    type Internal = ();
+    fn initial_internal(&self) {}
+    fn output(&self, _: &Measurement, _: &()) -> Result<ControlOutput, Error> {
+        Ok(ControlOutput {
+            force: Vector3::new(0.0, self.0, self.1),
+            ..ControlOutput::default()
+        })
+    }
+    fn internal_rate(&self, _: &Measurement, _: &()) -> Result<(), Error> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_drives_reflected_inertia_is_mass_the_axis_must_accelerate() {
+    // F = 1000 N on a 6 t trolley with a 1 mg load and a 2 t reflected drive inertia:
+    // a = F / (m_t + m_p + J) = 0.125 m/s^2.
+    let plant = CraneParams::new(6000.0, 1e-6, 10.0, 9.81).unwrap();
+    let j = 2000.0;
+    let drive = Drive {
+        inertia: j,
+        ..Drive::IDEAL
+    };
+    let hw = Hardware {
+        actuators: Actuators {
+            axes: [Drive::IDEAL, drive, Drive::IDEAL],
+        },
+        ..Hardware::IDEAL
+    };
+    let out = run(
+        &plant,
+        &Push(1000.0, -plant.payload_mass() * 9.81),
+        &hw,
+        1,
+        rest(),
+        1000,
+    );
+    let a = 1000.0 / (plant.trolley_mass() + plant.payload_mass() + j);
+    for (k, s) in out.iter().enumerate() {
+        // The load couples m_p / m_t = 1.7e-10 (as above); RK4 is exact for a constant acceleration.
+        assert!((s.state.qd[1] - a * k as f64 * DT).abs() < 1e-10, "step {k}");
     }
 }
 
