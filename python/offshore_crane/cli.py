@@ -116,6 +116,17 @@ def reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def robustness(args: argparse.Namespace) -> int:
+    """Delay, sway-sensor noise and drive saturation against each controller (docs/robustness.md)."""
+    from .robustness import run
+
+    started = time.perf_counter()
+    print(f"the Fig. 5 experiment in {args.seeds} seas with delays, sway noise and force limits into {args.out}/")
+    print("\n".join(run(Path(args.out), args.seeds, args.threads, figures=not args.no_plots)))
+    print(f"\ndone in {time.perf_counter() - started:.1f} s; robustness.csv, robustness_summary.csv and the figures are in {args.out}/")
+    return 0
+
+
 def _table3_distribution(seeds: int, out: Path, threads: Optional[int]) -> None:
     """Table 3 over ``seeds`` seas per heading (the shipped campaign), stored in
     ``out/table3_<seeds>_seeds`` (resumed if it is there), printed beside the paper's values."""
@@ -400,6 +411,24 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", action="store_true", help="with --run: draw the run's five panels to OUT/run_ID.png")
     p.add_argument("--no-plots", action="store_true", help="skip the campaign's figures")
     p.set_defaults(run=campaign_file)
+
+    p = commands.add_parser(
+        "robustness",
+        help="what delays, sensor noise and drive limits do to each controller",
+        description=(
+            "Runs the Fig. 5 experiment (TP-SMC, ASMC, TP-PD in Sea State III) in several seas with a "
+            "measurement delay of 0 to 300 ms, sway-sensor noise of 0 to 0.01 rad, and gantry and trolley "
+            "force limits from 100 % down to 30 % of each run's ideal peak; prints each controller's margins "
+            "and writes every run (robustness.csv), the summary and the figures (docs/robustness.md).\n\n"
+            "example:\n  offshore-crane robustness --out robustness --seeds 8"
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--out", default="robustness", help="output folder (default: robustness)")
+    p.add_argument("--seeds", type=_threads, default=8, help="sea realizations per point, >= 1 (default 8)")
+    p.add_argument("--threads", type=_threads, default=None, help="threads, >= 1 (default: all cores)")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.set_defaults(run=robustness)
     return parser
 
 
