@@ -9,12 +9,18 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::Vector3;
-use offshore_crane_core::closed_loop::{run_closed_loop, ClosedLoopConfig, ControlTiming, Sample};
+use offshore_crane_core::actuator::{Actuators, Drive};
+use offshore_crane_core::closed_loop::{
+    run_closed_loop, run_closed_loop_with, ClosedLoopConfig, ControlTiming, Recorder, Sample,
+};
 use offshore_crane_core::control::{
     AdaptiveGainLaw, AdaptiveSlidingMode, Controller, ProportionalDerivative, ProportionalDerivativeGains,
     SlidingModeGains, TrajectorySlidingMode,
 };
+use offshore_crane_core::friction::Friction;
+use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::open_loop::Disturbances;
+use offshore_crane_core::sensor::{Channel, Sensors};
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::PayloadForce;
@@ -164,7 +170,162 @@ fn bench_generated(c: &mut Criterion) {
     group.finish();
 }
 
+/// The cost of each hardware addition against the ideal loop (TP-SMC, the shaped reference,
+/// still water), one addition at a time, and all of them; with none the loop is the ideal one.
+fn bench_hardware(c: &mut Criterion) {
+    let p = CraneParams::PAPER;
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap();
+    let shaped = ShapedQuintic::new(
+        [0.0, 0.0, 10.0],
+        [5.0, 10.0, 8.0],
+        15.0,
+        0.0,
+        &[0.25, 0.5, 0.25],
+        &[0.0, 3.0, 6.0],
+        [true; 3],
+    )
+    .unwrap();
+    let reference = ReferenceSource::Shaped(shaped);
+    let config = ClosedLoopConfig {
+        dt: DT,
+        t0: 0.0,
+        timing: ControlTiming::Sampled { every: 1 },
+        motion_reference_unit: true,
+    };
+    let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
+    let drive = Drive {
+        force_limit: 2e4,
+        rate_limit: 1e5,
+        time_constant: 0.05,
+        inertia: 0.0,
+    };
+    let noisy = Channel {
+        noise_std: 1e-3,
+        bias: 0.0,
+        resolution: 1e-4,
+    };
+    let cases = [
+        ("ideal", Hardware::IDEAL),
+        (
+            "sensors (noise, quantization on q and qd)",
+            Hardware {
+                sensors: Sensors {
+                    position: [noisy; 5],
+                    rate: [noisy; 5],
+                    seed: 1,
+                    ..Sensors::EXACT
+                },
+                ..Hardware::IDEAL
+            },
+        ),
+        (
+            "delays (10 + 10 samples)",
+            Hardware {
+                measurement_delay: 10,
+                actuation_delay: 10,
+                ..Hardware::IDEAL
+            },
+        ),
+        (
+            "drives (limits, lag)",
+            Hardware {
+                actuators: Actuators {
+                    axes: [drive, drive, Drive::IDEAL],
+                },
+                ..Hardware::IDEAL
+            },
+        ),
+        (
+            "drive inertia",
+            Hardware {
+                actuators: Actuators {
+                    axes: [Drive {
+                        inertia: 500.0,
+                        ..Drive::IDEAL
+                    }; 3],
+                },
+                ..Hardware::IDEAL
+            },
+        ),
+        (
+            "friction",
+            Hardware {
+                friction: Friction {
+                    viscous: [100.0; 3],
+                    coulomb: [500.0; 3],
+                    smoothing_speed: 1e-3,
+                },
+                ..Hardware::IDEAL
+            },
+        ),
+    ];
+    let all = Hardware {
+        actuators: Actuators {
+            axes: [
+                Drive {
+                    inertia: 500.0,
+                    ..drive
+                },
+                Drive {
+                    inertia: 500.0,
+                    ..drive
+                },
+                Drive::IDEAL,
+            ],
+        },
+        friction: Friction {
+            viscous: [100.0; 3],
+            coulomb: [500.0; 3],
+            smoothing_speed: 1e-3,
+        },
+        measurement_delay: 10,
+        actuation_delay: 10,
+        sensors: Sensors {
+            position: [noisy; 5],
+            rate: [noisy; 5],
+            seed: 1,
+            ..Sensors::EXACT
+        },
+    };
+    let mut group = c.benchmark_group("hardware");
+    group.throughput(Throughput::Elements(STEPS as u64));
+    group.sample_size(30);
+    for (name, hw) in cases.into_iter().chain([("all of them", all)]) {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut out = Keep(None);
+                let mut d = Disturbances::none();
+                run_closed_loop_with(
+                    &p,
+                    &smc,
+                    &config,
+                    &hw,
+                    black_box(&start),
+                    STEPS,
+                    &reference,
+                    &mut d,
+                    &mut out,
+                )
+                .unwrap();
+                black_box(out.0)
+            })
+        });
+    }
+    group.finish();
+}
+
+/// Keeps the last sample (the runs above are timed, not recorded).
+struct Keep(Option<Sample>);
+
+impl Recorder for Keep {
+    fn record(&mut self, _: usize, _: f64, s: &Sample) -> bool {
+        self.0 = Some(*s);
+        true
+    }
+}
+
 fn benches(c: &mut Criterion) {
+    bench_hardware(c);
     bench_generated(c);
     let p = CraneParams::PAPER;
     let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap();

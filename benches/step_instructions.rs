@@ -6,7 +6,9 @@
 //! ```
 //!
 //! Run it at two step counts and divide the difference of the totals by the difference of
-//! the counts: setup and process start cancel out. `benches/README.md` has the numbers.
+//! the counts: setup and process start cancel out. A fifth argument picks hardware (`sensors`,
+//! `delays`, `drives`, `inertia`, `friction`, `all`; the fourth is `sea` or `still`).
+//! `benches/README.md` has the numbers.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -14,18 +16,24 @@
     clippy::indexing_slicing
 )]
 
-use offshore_crane_core::closed_loop::{run_closed_loop, ClosedLoopConfig, ControlTiming, Sample};
+use offshore_crane_core::actuator::{Actuators, Drive};
+use offshore_crane_core::closed_loop::{
+    run_closed_loop_with, ClosedLoopConfig, ControlTiming, Recorder, Sample,
+};
 use offshore_crane_core::control::{
     AdaptiveGainLaw, AdaptiveSlidingMode, Controller, ProportionalDerivative, ProportionalDerivativeGains,
     SlidingModeGains, TrajectorySlidingMode,
 };
+use offshore_crane_core::friction::Friction;
+use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::open_loop::Disturbances;
+use offshore_crane_core::sensor::{Channel, Sensors};
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{CraneParams, ReferenceSource, ShipSource, State};
 
-fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool) {
+fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, hw: &str) {
     let reference = ReferenceSource::Shaped(
         ShapedQuintic::new(
             [0.0, 0.0, 10.0],
@@ -63,19 +71,105 @@ fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool) {
         timing,
         motion_reference_unit: true,
     };
-    let mut out = vec![Sample::default(); steps + 1];
     let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
-    run_closed_loop(
+    let mut last = Last(None);
+    run_closed_loop_with(
         &CraneParams::PAPER,
         law,
         &config,
+        &hardware(hw),
         &start,
+        steps,
         &reference,
         &mut d,
-        &mut out,
+        &mut last,
     )
     .unwrap();
-    std::hint::black_box(out.last().copied());
+    std::hint::black_box(last.0);
+}
+
+struct Last(Option<Sample>);
+
+impl Recorder for Last {
+    fn record(&mut self, _: usize, _: f64, s: &Sample) -> bool {
+        self.0 = Some(*s);
+        true
+    }
+}
+
+/// The hardware of the benchmark cases (benches/closed_loop.rs's "hardware" group).
+fn hardware(name: &str) -> Hardware {
+    let drive = Drive {
+        force_limit: 2e4,
+        rate_limit: 1e5,
+        time_constant: 0.05,
+        inertia: 0.0,
+    };
+    let noisy = Channel {
+        noise_std: 1e-3,
+        bias: 0.0,
+        resolution: 1e-4,
+    };
+    let sensors = Sensors {
+        position: [noisy; 5],
+        rate: [noisy; 5],
+        seed: 1,
+        ..Sensors::EXACT
+    };
+    let friction = Friction {
+        viscous: [100.0; 3],
+        coulomb: [500.0; 3],
+        smoothing_speed: 1e-3,
+    };
+    let heavy = Drive {
+        inertia: 500.0,
+        ..Drive::IDEAL
+    };
+    match name {
+        "sensors" => Hardware {
+            sensors,
+            ..Hardware::IDEAL
+        },
+        "delays" => Hardware {
+            measurement_delay: 10,
+            actuation_delay: 10,
+            ..Hardware::IDEAL
+        },
+        "drives" => Hardware {
+            actuators: Actuators {
+                axes: [drive, drive, Drive::IDEAL],
+            },
+            ..Hardware::IDEAL
+        },
+        "inertia" => Hardware {
+            actuators: Actuators { axes: [heavy; 3] },
+            ..Hardware::IDEAL
+        },
+        "friction" => Hardware {
+            friction,
+            ..Hardware::IDEAL
+        },
+        "all" => Hardware {
+            actuators: Actuators {
+                axes: [
+                    Drive {
+                        inertia: 500.0,
+                        ..drive
+                    },
+                    Drive {
+                        inertia: 500.0,
+                        ..drive
+                    },
+                    Drive::IDEAL,
+                ],
+            },
+            friction,
+            measurement_delay: 10,
+            actuation_delay: 10,
+            sensors,
+        },
+        _ => Hardware::IDEAL,
+    }
 }
 
 fn main() {
@@ -87,6 +181,7 @@ fn main() {
     };
     let steps: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(10_000);
     let sea = args.get(4).is_some_and(|s| s == "sea");
+    let hw = args.get(5).map_or("ideal", String::as_str);
     let p = CraneParams::PAPER;
     match law {
         "asmc" => run(
@@ -95,18 +190,21 @@ fn main() {
             timing,
             steps,
             sea,
+            hw,
         ),
         "pd" => run(
             &ProportionalDerivative::new(ProportionalDerivativeGains::STABLE).unwrap(),
             timing,
             steps,
             sea,
+            hw,
         ),
         _ => run(
             &TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap(),
             timing,
             steps,
             sea,
+            hw,
         ),
     }
 }

@@ -18,7 +18,7 @@ pub use crate::record::{Recorder, RunStatus, Sample};
 
 use crate::control::{ControlOutput, Controller, Measurement};
 use crate::delay::{Delay, MAX_DELAY};
-use crate::disturbance::{advance_with, half_step_time, stage, Disturbances, StageInputs};
+use crate::disturbance::{advance_from, advance_with, half_step_time, stage, Disturbances, StageInputs};
 use crate::error::Error;
 use crate::friction::Friction;
 use crate::hardware::Hardware;
@@ -281,8 +281,9 @@ fn initial_control<C: Controller>(
 /// What the sampled loop puts between the controller and the plant: the ideal crane, or
 /// [`Hardware`] (sensors, delays, drives). Monomorphized, so the ideal loop is today's loop.
 trait Interface {
-    /// Whether the controller measures the plant's exact state (M and h can then be shared).
-    const EXACT: bool;
+    /// Whether the controller measures the plant's exact state now and the plant's M is the
+    /// model's (M and h can then be shared between them).
+    fn exact(&self) -> bool;
     /// What the controller sees of the plant's state and the ship at a sample.
     fn sense(&mut self, state: &State, ship: &ShipMotion) -> (State, ShipMotion);
     /// The command the drives receive now, given the controller's command now.
@@ -300,7 +301,10 @@ trait Interface {
 struct Ideal;
 
 impl Interface for Ideal {
-    const EXACT: bool = true;
+    #[inline(always)]
+    fn exact(&self) -> bool {
+        true
+    }
     #[inline(always)]
     fn sense(&mut self, state: &State, ship: &ShipMotion) -> (State, ShipMotion) {
         (*state, *ship)
@@ -333,6 +337,8 @@ const DELAY_SLOTS: usize = MAX_DELAY + 1;
 struct Real {
     hardware: Hardware,
     inertia: Option<[f64; 3]>,
+    /// Exact sensors draw no noise.
+    exact_sensors: bool,
     sensors: SensorReadout,
     measured: Delay<(State, ShipMotion), DELAY_SLOTS>,
     commanded: Delay<Vector3<f64>, DELAY_SLOTS>,
@@ -343,6 +349,7 @@ impl Real {
         Ok(Real {
             hardware: *hardware,
             inertia: hardware.actuators.inertia(),
+            exact_sensors: hardware.sensors.is_exact(),
             sensors: SensorReadout::new(hardware.sensors)?,
             measured: Delay::new(
                 hardware.measurement_delay,
@@ -355,9 +362,15 @@ impl Real {
 }
 
 impl Interface for Real {
-    const EXACT: bool = false;
+    fn exact(&self) -> bool {
+        self.exact_sensors && self.hardware.measurement_delay == 0 && self.inertia.is_none()
+    }
     fn sense(&mut self, state: &State, ship: &ShipMotion) -> (State, ShipMotion) {
-        let reading = self.sensors.read(state, ship);
+        let reading = if self.exact_sensors {
+            (*state, *ship)
+        } else {
+            self.sensors.read(state, ship)
+        };
         self.measured.push(reading)
     }
     fn transmit(&mut self, command: Vector3<f64>) -> Vector3<f64> {
@@ -415,22 +428,27 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         let mid = run.inputs(2 * k + 1).map_err(diverged)?;
         let end = run.inputs(2 * k + 2).map_err(diverged)?;
-        y = advance_with(
-            run.plant,
-            dt,
-            &y,
-            &applied,
-            first.take().as_ref(),
-            io.friction(),
-            io.inertia(),
-            [&start.disturbances, &mid.disturbances, &end.disturbances],
-        )
+        let stages = [&start.disturbances, &mid.disturbances, &end.disturbances];
+        y = match (io.friction(), io.inertia()) {
+            // The ideal loop's path (known at compile time for the ideal crane).
+            (None, None) => advance_from(run.plant, dt, &y, &applied, first.take().as_ref(), stages),
+            (friction, inertia) => advance_with(
+                run.plant,
+                dt,
+                &y,
+                &applied,
+                first.take().as_ref(),
+                friction,
+                inertia,
+                stages,
+            ),
+        }
         .map_err(diverged)?;
         start = end;
         if (k + 1) % every == 0 {
             let (sensed, ship) = io.sense(&y, &start.disturbances.ship);
             let m = run.measured(time + dt, &sensed, &ship, &start);
-            held = if I::EXACT && run.shared {
+            held = if run.shared && io.exact() {
                 let eom =
                     EquationsOfMotion::on_rail(run.plant, &y, &start.disturbances.rail).map_err(diverged)?;
                 let out = run.controller.output_with_model(&m, &internal, &eom);

@@ -133,14 +133,24 @@ pub fn advance_from(
     state: &State,
     u: &Vector3<f64>,
     first: Option<&EquationsOfMotion>,
-    stages: [&StageInputs; 3],
+    [start, mid, end]: [&StageInputs; 3],
 ) -> Result<State, Error> {
-    advance_with(params, dt, state, u, first, None, None, stages)
+    // Written out rather than through advance_with: this is the ideal loop's hot path, and its
+    // closure inlines only here.
+    rk4_step(dt, state, |s, v| {
+        let here = stage(s, start, mid, end);
+        let qdd = match (s, first) {
+            (0, Some(eom)) => eom.accelerations(u, &here.payload_force)?,
+            _ => EquationsOfMotion::on_rail(params, v, &here.rail)?.accelerations(u, &here.payload_force)?,
+        };
+        Ok(State { q: v.qd, qd: qdd })
+    })
+    .and_then(|next| next.validate().map(|()| next))
 }
 
 /// [`advance_from`] with friction on the actuated axes, evaluated at every stage's velocity
 /// and added to the held drive forces, and the drives' reflected inertia added to M (`None`:
-/// none, and exactly [`advance_from`]'s arithmetic). `first` must not be given with inertia.
+/// none, and then [`advance_from`]'s arithmetic). `first` must not be given with inertia.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn advance_with(

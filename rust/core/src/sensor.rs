@@ -8,9 +8,9 @@
 //! for the encoders (x, y, l and their rates), the sway sensor (delta, theta and their rates)
 //! and the motion reference unit (heave, roll, pitch and their two derivatives each). The
 //! controller sees only these outputs, at its own samples. The noise is drawn from a seeded
-//! generator (xoshiro256++, seeded by SplitMix64; normals by the Box-Muller transform), every
-//! channel at every sample in a fixed order (q, then qd, then the ship's nine), so a run is
-//! determined by its seed on any machine and thread.
+//! generator (xoshiro256++, seeded by SplitMix64; normals by the Box-Muller transform), for
+//! every channel with noise at every sample in a fixed order (q, then qd, then the ship's nine),
+//! so a run is determined by its sensors and seed on any machine and thread.
 
 use crate::error::Error;
 use crate::ship::ShipMotion;
@@ -61,8 +61,13 @@ impl Channel {
     }
 
     #[inline]
-    fn read(&self, value: f64, normal: f64) -> f64 {
-        let v = value + self.bias + self.noise_std * normal;
+    fn read(&self, value: f64, rng: &mut Xoshiro) -> f64 {
+        let noise = if self.noise_std > 0.0 {
+            self.noise_std * rng.normal()
+        } else {
+            0.0
+        };
+        let v = value + self.bias + noise;
         if self.resolution > 0.0 {
             self.resolution * libm::round(v / self.resolution)
         } else {
@@ -135,13 +140,13 @@ impl SensorReadout {
         let mut out_qd = [0.0; 5];
         let mut out_s = [0.0; 9];
         for ((o, v), c) in out_q.iter_mut().zip(q).zip(&s_.position) {
-            *o = c.read(v, self.rng.normal());
+            *o = c.read(v, &mut self.rng);
         }
         for ((o, v), c) in out_qd.iter_mut().zip(qd).zip(&s_.rate) {
-            *o = c.read(v, self.rng.normal());
+            *o = c.read(v, &mut self.rng);
         }
         for ((o, v), c) in out_s.iter_mut().zip(s).zip(&s_.ship) {
-            *o = c.read(v, self.rng.normal());
+            *o = c.read(v, &mut self.rng);
         }
         (State::new(out_q, out_qd), ShipMotion::from_array(out_s))
     }
