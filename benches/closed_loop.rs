@@ -7,6 +7,9 @@
     clippy::panic
 )]
 
+#[path = "../rust/core/tests/common/mod.rs"]
+mod common;
+use common::fig5_plan;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::Vector3;
 use offshore_crane_core::actuator::{Actuators, Drive};
@@ -22,7 +25,6 @@ use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::open_loop::Disturbances;
 use offshore_crane_core::sensor::{Channel, Sensors};
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
-use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{ActuatedReference, CraneParams, ShipMotion, Signal, State};
 use offshore_crane_core::{ReferenceSource, ShipSource};
@@ -125,16 +127,7 @@ fn sea_components() -> Vec<Harmonic<3>> {
 fn bench_generated(c: &mut Criterion) {
     let p = CraneParams::PAPER;
     let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap();
-    let shaped = ShapedQuintic::new(
-        [0.0, 0.0, 10.0],
-        [5.0, 10.0, 8.0],
-        15.0,
-        0.0,
-        &[0.25, 0.5, 0.25],
-        &[0.0, 3.0, 6.0],
-        [true; 3],
-    )
-    .unwrap();
+    let shaped = fig5_plan();
     let reference = ReferenceSource::Shaped(shaped);
     let config = ClosedLoopConfig {
         dt: DT,
@@ -175,16 +168,7 @@ fn bench_generated(c: &mut Criterion) {
 fn bench_hardware(c: &mut Criterion) {
     let p = CraneParams::PAPER;
     let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap();
-    let shaped = ShapedQuintic::new(
-        [0.0, 0.0, 10.0],
-        [5.0, 10.0, 8.0],
-        15.0,
-        0.0,
-        &[0.25, 0.5, 0.25],
-        &[0.0, 3.0, 6.0],
-        [true; 3],
-    )
-    .unwrap();
+    let shaped = fig5_plan();
     let reference = ReferenceSource::Shaped(shaped);
     let config = ClosedLoopConfig {
         dt: DT,

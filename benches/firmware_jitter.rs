@@ -23,28 +23,16 @@ use offshore_crane_core::control::{
 };
 use offshore_crane_core::disturbance::{advance, StageInputs};
 use offshore_crane_core::firmware::{CraneController, Law, Sensors};
-use offshore_crane_core::signal::reference::ShapedQuintic;
-use offshore_crane_core::{CraneParams, ShipMotion, State};
+use offshore_crane_core::{CraneParams, State};
 use std::hint::black_box;
 use std::time::Instant;
 
 const SAMPLES: usize = 1_000_000;
 const DT: f64 = 1e-3;
 
-fn ship(t: f64) -> ShipMotion {
-    let (w1, w2, w3) = (0.84, 0.52, 1.05);
-    ShipMotion::from_array([
-        0.2 * (w1 * t).sin(),
-        0.2 * w1 * (w1 * t).cos(),
-        -0.2 * w1 * w1 * (w1 * t).sin(),
-        0.008 * (w2 * t).sin(),
-        0.008 * w2 * (w2 * t).cos(),
-        -0.008 * w2 * w2 * (w2 * t).sin(),
-        0.012 * (w3 * t).cos(),
-        -0.012 * w3 * (w3 * t).sin(),
-        -0.012 * w3 * w3 * (w3 * t).cos(),
-    ])
-}
+#[path = "../rust/core/tests/common/mod.rs"]
+mod common;
+use common::{fig5_plan, rolling_ship as ship};
 
 struct Timings {
     controller: Vec<u32>,
@@ -53,16 +41,7 @@ struct Timings {
 
 fn run(law: Law) -> Timings {
     let plant = CraneParams::default();
-    let plan = ShapedQuintic::new(
-        [0.0, 0.0, 10.0],
-        [5.0, 10.0, 8.0],
-        15.0,
-        0.0,
-        &[0.25, 0.5, 0.25],
-        &[0.0, 3.0, 6.0],
-        [true; 3],
-    )
-    .unwrap();
+    let plan = fig5_plan();
     let mut c = CraneController::new(law, plan, DT).unwrap();
     let mut y = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
     let mut t = Timings {

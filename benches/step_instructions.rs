@@ -16,6 +16,9 @@
     clippy::indexing_slicing
 )]
 
+#[path = "../rust/core/tests/common/mod.rs"]
+mod common;
+use common::fig5_plan;
 use offshore_crane_core::actuator::{Actuators, Drive};
 use offshore_crane_core::closed_loop::{
     run_closed_loop_with, ClosedLoopConfig, ControlTiming, Recorder, Sample,
@@ -29,23 +32,11 @@ use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::open_loop::Disturbances;
 use offshore_crane_core::sensor::{Channel, Sensors};
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
-use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{CraneParams, ReferenceSource, ShipSource, State};
 
 fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, hw: &str) {
-    let reference = ReferenceSource::Shaped(
-        ShapedQuintic::new(
-            [0.0, 0.0, 10.0],
-            [5.0, 10.0, 8.0],
-            15.0,
-            0.0,
-            &[0.25, 0.5, 0.25],
-            &[0.0, 3.0, 6.0],
-            [true; 3],
-        )
-        .unwrap(),
-    );
+    let reference = ReferenceSource::Shaped(fig5_plan());
     let components: Vec<Harmonic<3>> = (0..200)
         .map(|j| {
             let omega = 0.42 + 3.78 * (j as f64 + 0.5) / 200.0;

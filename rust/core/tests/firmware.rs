@@ -12,7 +12,6 @@ use offshore_crane_core::control::{
 use offshore_crane_core::disturbance::{advance, half_step_time, StageInputs};
 use offshore_crane_core::firmware::{CraneController, Law, Sensors};
 use offshore_crane_core::open_loop::Disturbances;
-use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipMotion, ShipSource, Signal, State};
 
@@ -20,37 +19,13 @@ const DT: f64 = 1e-3;
 const EVERY: usize = 5; // a 5 ms controller over 1 ms RK4 steps
 const STEPS: usize = 25_000;
 
-fn plan() -> ShapedQuintic {
-    ShapedQuintic::new(
-        [0.0, 0.0, 10.0],
-        [5.0, 10.0, 8.0],
-        15.0,
-        0.0,
-        &[0.25, 0.5, 0.25],
-        &[0.0, 3.0, 6.0],
-        [true; 3],
-    )
-    .unwrap()
-}
+mod common;
+use common::{fig5_plan as plan, rolling_ship};
 
-/// A rolling, pitching, heaving ship sampled at every half step.
+/// The moving ship sampled at every half step.
 fn ship(samples: usize) -> Vec<ShipMotion> {
     (0..samples)
-        .map(|i| {
-            let t = half_step_time(0.0, DT, i);
-            let (w1, w2, w3) = (0.8, 0.55, 1.1);
-            ShipMotion::from_array([
-                0.2 * (w1 * t).sin(),
-                0.2 * w1 * (w1 * t).cos(),
-                -0.2 * w1 * w1 * (w1 * t).sin(),
-                0.02 * (w2 * t).sin(),
-                0.02 * w2 * (w2 * t).cos(),
-                -0.02 * w2 * w2 * (w2 * t).sin(),
-                0.03 * (w3 * t).cos(),
-                -0.03 * w3 * (w3 * t).sin(),
-                -0.03 * w3 * w3 * (w3 * t).cos(),
-            ])
-        })
+        .map(|i| rolling_ship(half_step_time(0.0, DT, i)))
         .collect()
 }
 

@@ -19,24 +19,14 @@ use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::model::energy;
 use offshore_crane_core::open_loop::Disturbances;
 use offshore_crane_core::sensor::{Channel, SensorReadout, Sensors};
-use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipMotion, State};
 
 const DT: f64 = 1e-3;
 
+mod common;
+
 fn plan() -> ReferenceSource<'static> {
-    ReferenceSource::Shaped(
-        ShapedQuintic::new(
-            [0.0, 0.0, 10.0],
-            [5.0, 10.0, 8.0],
-            15.0,
-            0.0,
-            &[0.25, 0.5, 0.25],
-            &[0.0, 3.0, 6.0],
-            [true; 3],
-        )
-        .unwrap(),
-    )
+    ReferenceSource::Shaped(common::fig5_plan())
 }
 
 fn config(every: usize) -> ClosedLoopConfig {
