@@ -16,6 +16,10 @@ def scenario(**kw):
     return oc.Scenario(duration=25.0, dt=1e-3, control_period=2e-3, **kw)
 
 
+def test_exact_sensors_with_a_seed_are_still_the_ideal_crane():
+    assert Hardware(sensors=Sensors(seed=3)).ideal and Hardware(friction=Friction(smoothing_speed=0.5)).ideal
+
+
 def test_the_ideal_crane_applies_the_command_and_is_unchanged():
     a = oc.simulate(scenario())
     assert np.array_equal(a.applied, a.u)
@@ -64,10 +68,17 @@ def test_sway_noise_changes_the_run_and_its_seed_repeats_it():
         (lambda: Hardware(drives=(Drive(),)), "hardware.drives"),
         (lambda: scenario(hardware=Hardware(measurement_delay=0.003)), "whole multiple of the control period 0.002"),
         (lambda: scenario(hardware=Hardware(actuation_delay=1.1)), "at most 511 of them"),
+        (lambda: oc.simulate(scenario(hardware=Hardware(friction=Friction(viscous=(1e8, 0, 0))))), "viscous friction c = 100000000.0"),
+        (lambda: Sensors(position=5), "sensors.position = 5 is not allowed"),
+        (lambda: Hardware(drives=None), "hardware.drives = None is not allowed"),
+        (lambda: SensorChannel(resolution=1e-300), "at least 1e-12"),
+        (lambda: oc.Scenario(motion_reference_unit=False, hardware=Hardware(sensors=Sensors(ship=(SensorChannel(noise_std=0.1),) * 9))),
+         "motion_reference_unit = False"),
+        (lambda: oc.simulate(oc.Scenario(controller=oc.ASMC(), duration=1.0, control_period=0.12)), "ASMC control period = 0.12"),
         (lambda: oc.Scenario(control_mode="continuous", hardware=Hardware(actuation_delay=0.001)), "needs control_mode = 'sampled'"),
         (lambda: oc.Scenario(controller=lambda *a: [0, 0, 0], hardware=Hardware(actuation_delay=0.001)), "needs one of the core's controllers"),
         (lambda: oc.simulate(scenario(hardware=Hardware(friction=Friction(coulomb=(0, 5e4, 0), smoothing_speed=1e-6)))),
-         "friction smoothing speed.*needs v_s >= F_c dt / m"),
+         "friction smoothing speed.*needs \\(c \\+ F_c / v_s\\) dt / m <= 1"),
     ],
 )
 def test_bad_hardware_is_named(make, pattern):
@@ -120,6 +131,8 @@ def test_the_hardware_table_of_a_scenario_file(tmp_path):
         ("delay = 0.01", "unknown key 'hardware.delay'"),
         ("position_noise_std = [0.1, 0.1]", "hardware.position_noise_std"),
         ("measurement_delay = 0.003", "whole multiple of the control period"),
+        # Found while loading, with the file's name: too steep a friction for dt = 1 ms.
+        ("coulomb = [0.0, 1e6, 0.0]", "friction smoothing speed = 0.001 is not allowed: too small for the step"),
     ],
 )
 def test_bad_hardware_keys_are_named_with_the_file(tmp_path, line, pattern):

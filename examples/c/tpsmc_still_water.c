@@ -15,9 +15,9 @@
 
 #include "offshore_crane.h"
 
-static int check(enum OcStatus status, const char *what) {
+static int check(OcStatus status, const char *what) {
     if (status != OC_STATUS_OK) {
-        fprintf(stderr, "%s: %s\n", what, (const char *)oc_status_name((int)status));
+        fprintf(stderr, "%s: %s\n", what, oc_status_name(status));
         return 1;
     }
     return 0;
@@ -47,7 +47,7 @@ int main(void) {
     const long steps = 60000;
     struct OcCraneParams crane;
     struct OcSmcGains gains;
-    struct OcController controller; /* caller-owned: nothing is allocated */
+    struct OcController controller = {0}; /* caller-owned, zeroed: nothing is allocated */
     struct OcMove move = {
         .start = {0.0, 0.0, 10.0}, .target = {5.0, 10.0, 8.0}, .duration = 15.0, .start_time = 0.0,
         .shaped = {1, 1, 1},
@@ -56,7 +56,7 @@ int main(void) {
     struct OcSensors sensors = {0};
     struct OcCommand command;
 
-    printf("offshore-crane C interface %s\n", (const char *)oc_version());
+    printf("offshore-crane C interface %s\n", oc_version());
     if (check(oc_crane_params_default(&crane), "crane") || check(oc_smc_gains_paper(&gains), "gains")) return 1;
     zvd(&move, crane.gravity, 0.02);
     if (check(oc_controller_init_smc(&controller, &gains, &crane, &move, dt), "init")) return 1;
@@ -79,6 +79,7 @@ int main(void) {
         /* The crane: one RK4 step under the held forces, still water, no payload force. */
         if (check(oc_plant_step(&crane, &state, &command.force, NULL, NULL, dt), "plant")) return 1;
     }
+    oc_controller_deinit(&controller);
     printf("arrived %d\n", command.arrived);
     printf("final q  %.17g %.17g %.17g %.17g %.17g\n", state.q[0], state.q[1], state.q[2], state.q[3], state.q[4]);
     printf("final qd %.17g %.17g %.17g %.17g %.17g\n", state.qd[0], state.qd[1], state.qd[2], state.qd[3], state.qd[4]);

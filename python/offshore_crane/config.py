@@ -743,6 +743,10 @@ def _probe(s: Scenario) -> bool:
                 sampled = np.asarray(source.sample(times), dtype=float)
                 if sampled.shape != (3, width) or not np.all(np.isfinite(sampled)):
                     raise InvalidInputError(f"the [{name}] is not finite at the run's times: its values are too extreme for floating point")
+    if hasattr(s.controller, "spec"):
+        from .runs import describe
+
+        describe(s)  # the core's checks of the whole run (the control period, the hardware against the plant)
     c = s.controller
     if hasattr(c, "spec"):
         q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])

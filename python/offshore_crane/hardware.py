@@ -6,8 +6,9 @@ every result is then what it was without.
 * :class:`Drive` per axis (gantry, trolley, hoist): a force limit, a rate limit, a first-order
   lag and the drive's reflected inertia (a mass the axis must also accelerate); the first three
   discrete at the integrator step (the applied force is held over each RK4 step), so the
-  limits hold exactly in the applied force. At the start the drives apply the first command
-  (limited): a crane at rest already holds its load.
+  limits hold exactly in the applied force. At the start a drive without lag and rate limit
+  applies the first command (limited); one with either starts at 0 N on the gantry and trolley
+  and at the first command on the hoist (a crane at rest already holds its load).
 * :class:`Friction` on x, y, l: viscous ``c v`` and Coulomb ``F_c tanh(v / v_s)`` (a regularized
   sign that RK4 integrates without chattering; ``v_s`` must be at least ``F_c dt / m``).
 * Delays of whole controller samples: the controller at sample k sees the sensors' reading of
@@ -101,13 +102,20 @@ class SensorChannel:
         object.__setattr__(self, "noise_std", _number("noise_std", self.noise_std, lo=0.0))
         object.__setattr__(self, "bias", _number("bias", self.bias))
         object.__setattr__(self, "resolution", _number("resolution", self.resolution, lo=0.0))
+        if 0 < self.resolution < 1e-12:
+            raise InvalidInputError(
+                f"resolution = {self.resolution!r} is not allowed: must be 0 (none) or at least 1e-12 (finer steps overflow)"
+            )
 
 
 EXACT = SensorChannel()
 
 
 def _channels(name: str, values: Any, n: int) -> tuple[SensorChannel, ...]:
-    items = tuple(values)
+    try:
+        items = tuple(values)
+    except TypeError:
+        items = ()
     if len(items) != n or not all(isinstance(c, SensorChannel) for c in items):
         raise InvalidInputError(f"{name} = {values!r} is not allowed: must be {n} SensorChannel")
     return items
@@ -160,7 +168,10 @@ class Hardware:
     sensors: Sensors = field(default_factory=Sensors)
 
     def __post_init__(self) -> None:
-        drives = tuple(self.drives)
+        try:
+            drives = tuple(self.drives)
+        except TypeError:
+            drives = ()
         if len(drives) != 3 or not all(isinstance(d, Drive) for d in drives):
             raise InvalidInputError(f"hardware.drives = {self.drives!r} is not allowed: must be 3 Drive (x, y, l)")
         object.__setattr__(self, "drives", drives)
@@ -173,8 +184,15 @@ class Hardware:
 
     @property
     def ideal(self) -> bool:
-        """Whether nothing departs from the ideal crane."""
-        return self == Hardware()
+        """Whether nothing departs from the ideal crane (the noise seed of exact sensors and the
+        smoothing speed of zero friction do not count, as in the core)."""
+        f = self.friction
+        return (
+            self.drives == (Drive(),) * 3
+            and f.viscous == (0.0,) * 3 and f.coulomb == (0.0,) * 3
+            and self.measurement_delay == 0 and self.actuation_delay == 0
+            and all(c == EXACT for c in self.sensors.position + self.sensors.rate + self.sensors.ship)
+        )
 
     def samples(self, name: str, period: float) -> int:
         """A delay in whole controller samples of ``period`` s."""

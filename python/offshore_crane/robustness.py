@@ -9,11 +9,12 @@ The Fig. 5 experiment (TP-SMC, ASMC and TP-PD in Sea State III, the shipped
   ideal run of the same controller and sea used (the hoist keeps its full force: below the
   load's weight it cannot hold it, which says nothing about control).
 
-A run *completes the move* if it runs to the end without diverging and places the load within
-0.25 m RMS of the target in x and y after the shaped reference arrives
-(``rmse_after_arrival_x``, ``_y``). For each controller and level: the share of seas in which it
-completes, and the median and 5-95 % of RMSE x, y and the residual sway. The largest delay,
-noise or the smallest force limit at which every sea completes is each controller's margin.
+A run *completes* if it runs to the end without diverging, and *places* the load if, after the
+shaped reference arrives, the load is within 0.25 m RMS of the target in x and y
+(``rmse_after_arrival_x``, ``_y``). For each controller and level: the shares of seas that
+complete and that place, and the median and 5-95 % of RMSE x, y, the residual sway and the peak
+commanded forces. The largest delay or noise, and the smallest force limit, at which every sea
+completes (or places) is each controller's margin.
 
     offshore-crane robustness --out robustness --seeds 8
 

@@ -219,6 +219,13 @@ class Scenario:
                 )
             if self.control_mode != "sampled":
                 raise InvalidInputError("hardware (drives, friction, delays, sensors) needs control_mode = 'sampled'")
+            from .hardware import EXACT
+
+            if not self.motion_reference_unit and any(ch != EXACT for ch in self.hardware.sensors.ship):
+                raise InvalidInputError(
+                    "hardware.sensors.ship sets the motion reference unit's sensors, but motion_reference_unit = False: "
+                    "the controller does not measure the ship"
+                )
             self.hardware.spec(self.control_every * dt)  # the delays in whole controller samples
 
     def _every(self, period: float) -> int:

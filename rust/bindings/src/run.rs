@@ -470,7 +470,7 @@ impl PyRunDescription {
             if !hardware.is_ideal() {
                 hardware
                     .validate(&plant.inner, dt)
-                    .map_err(|e| to_py(e, "hardware: "))?;
+                    .map_err(|e| to_py(e, "hardware"))?;
                 if controller.is_none() {
                     return Err(invalid(
                         "hardware (sensors, delays, drives, friction) needs a controller: an open-loop run has none"
@@ -488,6 +488,9 @@ impl PyRunDescription {
                 (0, Some(_)) => ControlTiming::Continuous,
                 (every, _) => ControlTiming::Sampled { every: every.max(1) },
             };
+            if let (Some(law), ControlTiming::Sampled { every }) = (&controller, timing) {
+                law.check_period(every as f64 * dt).map_err(|e| to_py(e, ""))?;
+            }
             if control_every == 0 && controller.is_none() {
                 return Err(invalid(
                     "control_every = 0 (continuous) needs a controller".to_string(),

@@ -17,8 +17,10 @@
 //! inside the limit and the lag's output between `F_k` and the target keep it there). RK4
 //! integrates the plant under a force that does not change within a step: nothing chatters,
 //! and nothing costs more than a few flops a step. `tau = 0` is no lag, an infinite limit no
-//! limit. At the start the drives apply the first command (limited): a crane at rest holds its
-//! load, so the hoist's force is already there.
+//! limit. At the start, a drive without lag and rate limit applies the first command (limited);
+//! one with either starts from rest on the gantry and trolley (0 N, so the lag and the rate
+//! limit shape the first command too) and from the first command on the hoist (a crane at rest
+//! already holds its load).
 
 use crate::error::Error;
 use nalgebra::Vector3;
@@ -106,11 +108,14 @@ impl Actuators {
         (j != [0.0; 3]).then_some(j)
     }
 
-    /// The force applied at the start, for the first command: the command, limited.
+    /// The force applied at the start, for the first command (see the module docs): the
+    /// command, limited, where the drive follows at once or on the hoist; 0 N on a gantry or
+    /// trolley drive with a lag or a rate limit.
     pub fn initial(&self, command: &Vector3<f64>) -> Vector3<f64> {
         Vector3::from(core::array::from_fn::<f64, 3, _>(|i| {
             let (d, u) = (self.axes.get(i), command.get(i));
             match (d, u) {
+                (Some(d), _) if i < 2 && (d.time_constant > 0.0 || d.rate_limit.is_finite()) => 0.0,
                 (Some(d), Some(&u)) => u.clamp(-d.force_limit, d.force_limit),
                 _ => 0.0,
             }

@@ -238,6 +238,9 @@ pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
         ControlTiming::Sampled { every } => Some(every),
         ControlTiming::Continuous => None,
     };
+    if let Some(every) = every {
+        controller.check_period(every as f64 * config.dt)?;
+    }
     let mut run = Loop {
         plant,
         controller,

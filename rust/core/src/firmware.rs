@@ -49,7 +49,7 @@
 //! ```
 
 use crate::control::{
-    AdaptiveSlidingMode, ControlOutput, DigitalController, Measurement, ProportionalDerivative,
+    AdaptiveSlidingMode, ControlOutput, Controller, DigitalController, Measurement, ProportionalDerivative,
     TrajectorySlidingMode,
 };
 use crate::error::Error;
@@ -77,6 +77,15 @@ impl Law {
     pub fn tracks_reference(&self) -> bool {
         !matches!(self, Law::Asmc(_))
     }
+
+    /// Checks that the law can be sampled every `period` s ([`Controller::check_period`]).
+    pub fn check_period(&self, period: f64) -> Result<(), Error> {
+        match self {
+            Law::Smc(c) => c.check_period(period),
+            Law::Asmc(c) => c.check_period(period),
+            Law::Pd(c) => c.check_period(period),
+        }
+    }
 }
 
 /// A law running as a digital controller (its internal states with it).
@@ -101,14 +110,6 @@ impl Running {
             Running::Smc(c) => c.update(m, period),
             Running::Asmc(c) => c.update(m, period),
             Running::Pd(c) => c.update(m, period),
-        }
-    }
-
-    /// ASMC's adaptive switching gain K(t), N (zero for laws without one).
-    fn adaptive_gain(&self) -> [f64; 3] {
-        match self {
-            Running::Asmc(c) => c.internal().gain.into(),
-            Running::Smc(_) | Running::Pd(_) => [0.0; 3],
         }
     }
 }
@@ -161,7 +162,8 @@ pub struct Command {
     pub force: [f64; 3],
     /// The sliding variable s of eq. (21) or (33), m/s (zero for TP-PD), for logging.
     pub sliding: [f64; 3],
-    /// The switching gain in use, N: K of eq. (24), or ASMC's adaptive K(t) after this sample.
+    /// The switching gain in this sample's force, N: K of eq. (24), or ASMC's adaptive K(t)
+    /// (the value before this sample's update, as the simulator records it).
     pub gain: [f64; 3],
     /// Whether the planned move has arrived (`time >= ` the shaped reference's end).
     pub arrived: bool,
@@ -182,9 +184,11 @@ impl CraneController {
     /// A controller running `law` along `plan`, sampled every `period` s (> 0, finite).
     pub fn new(law: Law, plan: ShapedQuintic, period: f64) -> Result<CraneController, Error> {
         positive("control period", period, "must be finite and > 0 s")?;
+        law.check_period(period)?;
+        let running = Running::start(&law);
         Ok(CraneController {
             law,
-            running: Running::start(&law),
+            running,
             plan,
             period,
             samples: 0,
@@ -208,14 +212,10 @@ impl CraneController {
         check_finite("commanded force", out.force.as_slice())?;
         self.running = next;
         self.samples = self.samples.saturating_add(1);
-        let gain = match self.law {
-            Law::Asmc(_) => self.running.adaptive_gain(),
-            _ => out.gain.into(),
-        };
         Ok(Command {
             force: out.force.into(),
             sliding: out.sliding.into(),
-            gain,
+            gain: out.gain.into(),
             arrived: sensors.time >= self.plan.end_time(),
         })
     }
@@ -247,14 +247,20 @@ impl CraneController {
     }
 
     /// New gains or a new law (between moves); resets as [`CraneController::reset`] does.
-    pub fn set_law(&mut self, law: Law) {
+    /// Refused (and nothing changed) if the law cannot run at the controller's period.
+    pub fn set_law(&mut self, law: Law) -> Result<(), Error> {
+        law.check_period(self.period)?;
         self.law = law;
         self.reset();
+        Ok(())
     }
 
-    /// A new sample period, s (> 0, finite); the internal states are kept.
+    /// A new sample period, s (> 0, finite, and one the law can run at); the internal states
+    /// are kept.
     pub fn set_period(&mut self, period: f64) -> Result<(), Error> {
-        self.period = positive("control period", period, "must be finite and > 0 s")?;
+        positive("control period", period, "must be finite and > 0 s")?;
+        self.law.check_period(period)?;
+        self.period = period;
         Ok(())
     }
 

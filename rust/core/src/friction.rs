@@ -11,9 +11,9 @@
 //! on a still axis slides at about v_s F / F_c instead of sticking). Above a few v_s it is
 //! Coulomb's law to rounding (tanh(20) = 1 - 8e-18). Every term opposes the velocity, so
 //! friction only removes energy. The tanh makes the axis's dynamics near rest stiff, with a
-//! rate F_c / (m v_s) for an axis of effective mass m: [`Friction::validate`] refuses a v_s
-//! for which one step dt would exceed a rate of one (F_c dt / (m v_s) > 1; RK4 is stable to
-//! about 2.8), with m the trolley's mass for the gantry and trolley (the load swings free)
+//! rate (c + F_c / v_s) / m for an axis of effective mass m: [`Friction::validate`] refuses a
+//! c or v_s for which one step dt would exceed a rate of one ((c + F_c / v_s) dt / m > 1; RK4
+//! is stable to about 2.8), with m the trolley's mass for the gantry and trolley (the load swings free)
 //! and the payload's for the hoist. It costs three tanh a stage.
 
 use crate::error::Error;
@@ -71,12 +71,21 @@ impl Friction {
             params.trolley_mass(),
             params.payload_mass(),
         ];
-        for (&f, m) in self.coulomb.iter().zip(masses) {
-            if f * dt / (m * v_s) > 1.0 {
-                return Err(Error::InvalidParameter {
-                    name: "friction smoothing speed",
-                    value: v_s,
-                    allowed: "too small for the step: needs v_s >= F_c dt / m (m: the trolley's mass for x and y, the payload's for l)",
+        for ((&f, &c), m) in self.coulomb.iter().zip(&self.viscous).zip(masses) {
+            // The friction's rate at rest, (c + F_c / v_s) / m, times dt: RK4 needs it below ~2.8.
+            if (c + f / v_s) * dt / m > 1.0 {
+                return Err(if c * dt / m > 1.0 {
+                    Error::InvalidParameter {
+                        name: "viscous friction c",
+                        value: c,
+                        allowed: "too large for the step: needs c <= m / dt (m: the trolley's mass for x and y, the payload's for l)",
+                    }
+                } else {
+                    Error::InvalidParameter {
+                        name: "friction smoothing speed",
+                        value: v_s,
+                        allowed: "too small for the step: needs (c + F_c / v_s) dt / m <= 1 (m: the trolley's mass for x and y, the payload's for l)",
+                    }
                 });
             }
         }

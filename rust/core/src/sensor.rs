@@ -16,6 +16,9 @@ use crate::error::Error;
 use crate::ship::ShipMotion;
 use crate::state::State;
 
+/// The finest quantization step a sensor may have (v / r stays finite for any reading).
+pub const MIN_RESOLUTION: f64 = 1e-12;
+
 /// One measured quantity's sensor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Channel {
@@ -57,7 +60,15 @@ impl Channel {
             "sensor resolution",
             self.resolution,
             self.resolution.is_finite() && self.resolution >= 0.0,
-        )
+        )?;
+        if self.resolution > 0.0 && self.resolution < MIN_RESOLUTION {
+            return Err(Error::InvalidParameter {
+                name: "sensor resolution",
+                value: self.resolution,
+                allowed: "must be 0 (none) or at least 1e-12 (finer steps overflow v / r)",
+            });
+        }
+        Ok(())
     }
 
     #[inline]

@@ -78,7 +78,14 @@ fn check_law<C: Controller>(controller: &C, law: Law) -> Result<(), Error> {
                 sway_rate: [vd, vt],
                 ship: Some(motion[2 * k]),
             };
-            force = Vector3::from(firmware.update(&sensors)?.force);
+            let command = firmware.update(&sensors)?;
+            force = Vector3::from(command.force);
+            // The gain reported is the one in this sample's force, as the simulator records it.
+            assert_eq!(
+                Vector3::from(command.gain),
+                out[k].control.gain,
+                "gain at step {k}"
+            );
         }
         assert_eq!(out[k].state, y, "state at step {k}");
         assert_eq!(out[k].control.force, force, "force at step {k}");
@@ -162,4 +169,20 @@ fn a_refused_sample_changes_nothing_and_reset_restarts_the_law() {
         })
     ));
     assert!(c.set_period(f64::INFINITY).is_err());
+    // Forward Euler of ASMC's filter (sigma = 0.05 s) is unstable from 0.1 s.
+    assert!(matches!(
+        c.set_period(0.1),
+        Err(Error::InvalidParameter {
+            name: "ASMC control period",
+            ..
+        })
+    ));
+    assert!(matches!(
+        CraneController::new(Law::Asmc(law), plan(), 0.12),
+        Err(Error::InvalidParameter {
+            name: "ASMC control period",
+            ..
+        })
+    ));
+    assert_eq!(c.period(), 0.01);
 }

@@ -152,6 +152,31 @@ fn force_and_rate_limits_hold_exactly_in_the_applied_force() {
 }
 
 #[test]
+fn a_rate_limited_drive_starts_from_rest_and_the_hoist_from_its_command() {
+    let rate = 5e4;
+    let drive = Drive {
+        rate_limit: rate,
+        ..Drive::IDEAL
+    };
+    let hw = Hardware {
+        actuators: Actuators {
+            axes: [drive, drive, drive],
+        },
+        ..Hardware::IDEAL
+    };
+    let out = run(&CraneParams::default(), &Push(3000.0, -2e5), &hw, 1, rest(), 200);
+    // The trolley's 3 kN arrive at r dt = 50 N a step; the hoist holds the load from the start.
+    assert_eq!(out[0].applied[1], 0.0);
+    assert_eq!(out[0].applied[2], -2e5);
+    for (k, sample) in out.iter().enumerate().take(61) {
+        assert!(
+            (sample.applied[1] - (rate * DT * k as f64).min(3000.0)).abs() < 1e-9,
+            "step {k}"
+        );
+    }
+}
+
+#[test]
 fn an_actuation_delay_of_d_samples_shifts_the_applied_force_by_exactly_d_samples() {
     let (every, d) = (4, 7);
     let hw = Hardware {

@@ -158,6 +158,40 @@ fn an_uninitialized_controller_is_refused() {
         oc_controller_update(&mut zeroed, &at_rest(0.0), &mut out),
         OcStatus::NotInitialized
     );
+    let mut working = smc();
+    let mut bad = OcSmcGains {
+        lambda: [0.0; 3],
+        k1: 0.0,
+        k2: 0.0,
+        switching_gain: [0.0; 3],
+        boundary_layer: 0.0,
+    };
+    oc_smc_gains_paper(&mut bad);
+    bad.k1 = f64::NAN;
+    // A failed init leaves the storage uninitialized, not the old controller running.
+    assert_eq!(
+        oc_controller_init_smc(&mut working, &bad, &params(), &fig5_move(), 1e-3),
+        OcStatus::InvalidParameter
+    );
+    assert_eq!(
+        oc_controller_update(&mut working, &at_rest(0.0), &mut out),
+        OcStatus::NotInitialized
+    );
+    let mut done = smc();
+    assert_eq!(oc_controller_deinit(&mut done), OcStatus::Ok);
+    assert_eq!(
+        oc_controller_update(&mut done, &at_rest(0.0), &mut out),
+        OcStatus::NotInitialized
+    );
+    assert_eq!(oc_controller_deinit(core::ptr::null_mut()), OcStatus::NullPointer);
+    // Storage that is not 8-byte aligned is refused before it is read.
+    let mut words = [0u64; OC_CONTROLLER_WORDS + 1];
+    // SAFETY: 4 bytes into an array of more than OC_CONTROLLER_WORDS words.
+    let misaligned = unsafe { words.as_mut_ptr().cast::<u8>().add(4) }.cast::<OcController>();
+    assert_eq!(
+        oc_controller_update(misaligned, &at_rest(0.0), &mut out),
+        OcStatus::Misaligned
+    );
 }
 
 #[test]
@@ -176,7 +210,7 @@ fn bad_values_give_their_status_and_a_message_and_change_nothing() {
     assert_eq!(out.force, [7.0; 3]); // not written
     let mut text = [0u8; 200];
     assert_eq!(
-        oc_controller_last_error(&mut c, text.as_mut_ptr(), text.len()),
+        oc_controller_last_error(&mut c, text.as_mut_ptr().cast(), text.len()),
         OcStatus::Ok
     );
     let end = text.iter().position(|&b| b == 0).unwrap();
@@ -188,7 +222,7 @@ fn bad_values_give_their_status_and_a_message_and_change_nothing() {
     // A short buffer gets a cut, terminated message.
     let mut short = [0xffu8; 8];
     assert_eq!(
-        oc_controller_last_error(&mut c, short.as_mut_ptr(), short.len()),
+        oc_controller_last_error(&mut c, short.as_mut_ptr().cast(), short.len()),
         OcStatus::Ok
     );
     assert_eq!(short[7], 0);
@@ -227,8 +261,8 @@ fn bad_values_give_their_status_and_a_message_and_change_nothing() {
 #[test]
 fn names_and_version_are_static_strings() {
     // SAFETY: both return pointers to static NUL-terminated strings.
-    let text = |p: *const u8| {
-        unsafe { core::ffi::CStr::from_ptr(p.cast()) }
+    let text = |p: *const core::ffi::c_char| {
+        unsafe { core::ffi::CStr::from_ptr(p) }
             .to_str()
             .unwrap()
             .to_owned()
@@ -308,6 +342,6 @@ fn the_checked_in_header_is_the_generated_one() {
     let checked_in = std::fs::read(&path).unwrap_or_default();
     assert!(
         checked_in == generated,
-        "rust/ffi/include/offshore_crane.h is stale: regenerate it with `UPDATE_HEADER=1 cargo test` in rust/ffi"
+        "rust/ffi/include/offshore_crane.h is stale: regenerate it with `UPDATE_HEADER=1 cargo test --features std` in rust/ffi"
     );
 }

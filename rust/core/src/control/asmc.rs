@@ -196,6 +196,21 @@ impl Controller for AdaptiveSlidingMode {
         ))
     }
 
+    fn check_period(&self, period: f64) -> Result<(), Error> {
+        // Forward Euler of x' = (target - x) / tau is stable for period < 2 tau (and does not
+        // overshoot for period < tau); the filter sigma and the relaxation tau both qualify.
+        let fastest = self.law.filter_time_constant.min(self.law.relaxation_time);
+        if period < 2.0 * fastest {
+            Ok(())
+        } else {
+            Err(Error::InvalidParameter {
+                name: "ASMC control period",
+                value: period,
+                allowed: "must be below twice ASMC's shortest time constant (filter sigma, relaxation tau): forward Euler of its internal states is unstable beyond",
+            })
+        }
+    }
+
     fn internal_rate(&self, m: &Measurement, internal: &AsmcInternal) -> Result<AsmcInternal, Error> {
         let law = &self.law;
         // Per axis: (dK/dt, d eta/dt).

@@ -82,6 +82,14 @@ pub trait Controller {
         None
     }
 
+    /// Checks that the law can be sampled every `period` s: forward Euler of its internal
+    /// states must be stable (ASMC's filter and relaxation need a period below twice their
+    /// time constants). Static laws accept any period.
+    fn check_period(&self, period: f64) -> Result<(), Error> {
+        let _ = period;
+        Ok(())
+    }
+
     /// [`Controller::output`] with M and h of the law's own model already assembled at the
     /// measured state and ship motion (`model` equal to [`Controller::model`]). The closed
     /// loop calls this when the controller's model is the plant's and it measures the ship,
