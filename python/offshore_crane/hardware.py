@@ -16,7 +16,9 @@ every result is then what it was without.
   one). Given in seconds here, whole multiples of the control period; at most 511 samples.
 * :class:`SensorChannel` per measured quantity: ``Q(true + bias + noise_std n)`` with n a seeded
   standard normal and Q the quantization to ``resolution``; the positions q, the rates qd and the
-  motion reference unit's nine ship signals each have one. The controller sees only these.
+  motion reference unit's nine ship signals each have one. The controller sees only these. A
+  reading outside the model's range (a rope length <= 0, |theta| >= pi/2 after noise or bias)
+  stops the run there, as a divergence whose reason names the quantity as read.
 
 ``docs/robustness.md`` measures what each does to TP-SMC, ASMC and TP-PD.
 """
