@@ -27,6 +27,7 @@ from .integrate import (
 )
 from .results import Metrics, SimulationResult
 from .runs import simulate, simulate_batch
+from .tuning import tune
 from .scenario import Scenario
 from .trajectory import Move
 from .model import (
@@ -76,5 +77,6 @@ __all__ = [
     "Metrics",
     "simulate",
     "simulate_batch",
+    "tune",
     "Simulator",
 ]

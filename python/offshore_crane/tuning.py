@@ -1,0 +1,323 @@
+"""Tuning a controller's gains over many seas: :func:`tune`.
+
+The gains of TP-SMC, ASMC or TP-PD are searched by scipy's differential evolution within
+bounds (by default the ranges the stability conditions of ``docs/control.md`` leave, e.g.
+k1 > 0 and k2 < 0 for TP-SMC's surface). Each generation's whole population meets every
+training scenario in one parallel batch in Rust (``vectorized``), and the controller's own
+gains are put in the first population, so the result is never worse on the training set than
+where it started. The tuned and the initial controller are then evaluated on held-out
+scenarios (other seas), reported separately: a gain set that only fits its training seas
+shows there.
+
+The objective is a weighted sum of mean metrics over the scenarios (``weights``; by default the
+placement after arrival, ``rmse_after_arrival_x + rmse_after_arrival_y``, plus 10 m/rad times
+the residual sway, a sway's displacement at a 10 m rope), with a penalty of 1000 for a run
+that diverges or has a NaN metric, and of 1000 times the excess for a peak force beyond
+``force_limits``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, replace
+from typing import Any, Callable, Optional, Sequence, Union
+
+import numpy as np
+
+from ._core import InvalidInputError
+from .control import ASMC, TPPD, TPSMC
+from .runs import simulate_batch
+from .scenario import Scenario
+
+__all__ = ["tune", "minimize", "TuningResult", "DEFAULT_BOUNDS", "DEFAULT_WEIGHTS", "PENALTY"]
+
+Controller = Union[TPSMC, ASMC, TPPD]
+
+DEFAULT_WEIGHTS = {"rmse_after_arrival_x": 1.0, "rmse_after_arrival_y": 1.0,
+                   "residual_lateral_sway": 10.0, "residual_longitudinal_sway": 10.0}
+"""The default objective's weights (m, and m/rad for the sway)."""
+PENALTY = 1000.0
+"""Added for a run that diverges or whose weighted metric is NaN."""
+
+_SMC = {"lambda_gains[0]": (0.2, 5.0), "lambda_gains[1]": (0.2, 5.0), "lambda_gains[2]": (0.2, 5.0),
+        "k1": (0.5, 60.0), "k2": (-60.0, -0.5), "boundary_layer": (0.002, 0.2)}
+DEFAULT_BOUNDS: dict[type, dict[str, tuple[float, float]]] = {
+    TPSMC: {**_SMC, "switching_gain[0]": (500.0, 20000.0), "switching_gain[1]": (500.0, 20000.0),
+            "switching_gain[2]": (500.0, 20000.0)},
+    ASMC: {**_SMC, "gamma[0]": (10.0, 1000.0), "gamma[1]": (10.0, 1000.0), "gamma[2]": (10.0, 2000.0)},
+    TPPD: {"kp[0]": (1e3, 3e5), "kp[1]": (1e3, 3e5), "kd[0]": (1e3, 3e5), "kd[1]": (1e3, 3e5),
+           "ku1": (-2e6, 0.0), "ku2": (-2e6, 2e6)},
+}
+"""The search ranges by controller: inside the stability conditions (TP-SMC and ASMC need
+lambda > 0, k1 > 0, k2 < 0, K > 0, mu > 0; TP-PD's k_u1 < 0 on the derived model)."""
+
+_GAIN = re.compile(r"([a-z_0-9]+)(?:\[(\d)\])?")
+
+
+def _get(controller: Controller, key: str) -> float:
+    m = _GAIN.fullmatch(key)
+    if not m or not hasattr(controller, m.group(1)) or m.group(1) in ("model", "name"):
+        raise InvalidInputError(f"gain {key!r} is not allowed: {type(controller).__name__} has no such gain")
+    value = getattr(controller, m.group(1))
+    if m.group(2) is not None:
+        if not isinstance(value, tuple) or int(m.group(2)) >= len(value):
+            raise InvalidInputError(f"gain {key!r} is not allowed: {m.group(1)} is not a list of that length")
+        value = value[int(m.group(2))]
+    elif isinstance(value, tuple):
+        raise InvalidInputError(f"gain {key!r} is not allowed: {m.group(1)} has {len(value)} values; name one, e.g. {key}[0]")
+    return float(value)
+
+
+def with_gains(controller: Controller, gains: dict[str, float]) -> Controller:
+    """The controller with some gains changed (``"k1"``, ``"switching_gain[1]"``)."""
+    changes: dict[str, Any] = {}
+    for key, value in gains.items():
+        _get(controller, key)
+        m = _GAIN.fullmatch(key)
+        assert m is not None
+        name, index = m.group(1), m.group(2)
+        if index is None:
+            changes[name] = float(value)
+        else:
+            current = list(changes.get(name, getattr(controller, name)))
+            current[int(index)] = float(value)
+            changes[name] = tuple(current)
+    return replace(controller, **changes)
+
+
+def objective_of(results: Sequence[Any], weights: dict[str, float],
+                 force_limits: Optional[Sequence[float]] = None) -> float:
+    """The objective of one controller's runs (see the module docs)."""
+    total = 0.0
+    for r in results:
+        if not r.complete:
+            total += PENALTY
+            continue
+        m = r.metrics()
+        value = sum(w * getattr(m, k) for k, w in weights.items())
+        total += PENALTY if not math.isfinite(value) else value
+        if force_limits is not None:
+            peaks = (m.max_fx, m.max_fy, m.max_fl)
+            total += sum(PENALTY * max(0.0, p / lim - 1.0) for p, lim in zip(peaks, force_limits))
+    return total / max(len(results), 1)
+
+
+@dataclass(frozen=True)
+class TuningResult:
+    """What :func:`tune` found: the tuned controller, and the objective of the initial and of
+    the tuned controller on the training and on the held-out scenarios (NaN without any), the
+    best objective after each generation, and the number of runs."""
+
+    controller: Controller
+    initial: Controller
+    gains: dict[str, float]
+    train_initial: float
+    train_tuned: float
+    held_out_initial: float
+    held_out_tuned: float
+    history: tuple[float, ...]
+    runs: int
+
+
+def minimize(func: Callable[[np.ndarray], np.ndarray], bounds: Sequence[tuple[float, float]], *,
+             x0: Optional[Sequence[float]] = None, maxiter: int = 20, popsize: int = 8, seed: int = 0,
+             progress: Optional[bool] = None) -> tuple[np.ndarray, float, list[float]]:
+    """Differential evolution of a vectorized ``func`` (columns of x are candidates, returns one
+    value per column) within ``bounds``; ``x0`` joins the first population. Returns the best
+    point, its value and the best value after each generation."""
+    from scipy.optimize import differential_evolution
+    from tqdm.auto import tqdm
+
+    history: list[float] = []
+    bar = tqdm(total=maxiter, unit="generation", disable=(None if progress is None else not progress), desc="tuning")
+
+    def callback(intermediate_result: Any) -> None:
+        history.append(float(intermediate_result.fun))
+        bar.update(1)
+        bar.set_postfix(best=f"{intermediate_result.fun:.4g}")
+
+    try:
+        r = differential_evolution(func, bounds, x0=x0, maxiter=maxiter, popsize=popsize, rng=np.random.default_rng(seed),
+                                   polish=False, vectorized=True, updating="deferred", tol=0.0, callback=callback)
+    finally:
+        bar.close()
+    return np.asarray(r.x), float(r.fun), history
+
+
+def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Optional[dict[str, tuple[float, float]]] = None,
+         held_out: Sequence[Scenario] = (), weights: Optional[dict[str, float]] = None,
+         force_limits: Optional[Sequence[float]] = None, maxiter: int = 20, popsize: int = 8, seed: int = 0,
+         threads: Optional[int] = None, progress: Optional[bool] = None) -> TuningResult:
+    """Tunes ``controller``'s gains (``gains``: key to (low, high); default
+    :data:`DEFAULT_BOUNDS` for its kind) to minimize the objective over ``scenarios`` (each run
+    with the controller replaced; metrics only), and evaluates it on ``held_out``.
+
+    Raises
+    ------
+    InvalidInputError
+        For an unknown gain, bounds that are not low < high, initial gains outside them, or no
+        scenarios.
+    """
+    if not isinstance(controller, (TPSMC, ASMC, TPPD)):
+        raise InvalidInputError(f"controller = {controller!r} is not allowed: must be TPSMC, ASMC or TPPD")
+    scenarios = [s.replace(record_every=0) for s in scenarios]
+    held = [s.replace(record_every=0) for s in held_out]
+    if not scenarios:
+        raise InvalidInputError("tune needs at least one training scenario")
+    bounds = dict(gains if gains is not None else DEFAULT_BOUNDS[type(controller)])
+    weights = dict(DEFAULT_WEIGHTS if weights is None else weights)
+    keys = list(bounds)
+    x0 = []
+    for key in keys:
+        lo, hi = bounds[key]
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise InvalidInputError(f"gains[{key!r}] = {bounds[key]!r} is not allowed: must be finite (low, high) with low < high")
+        v = _get(controller, key)
+        if not lo <= v <= hi:
+            raise InvalidInputError(f"the controller's {key} = {v!r} lies outside its bounds {bounds[key]!r}: widen them")
+        x0.append(v)
+    runs = [0]
+
+    def evaluate(candidates: list[Controller], cases: list[Scenario]) -> list[float]:
+        batch = [s.replace(controller=c) for c in candidates for s in cases]
+        results = simulate_batch(batch, threads=threads)
+        runs[0] += len(batch)
+        n = len(cases)
+        return [objective_of(results[i * n:(i + 1) * n], weights, force_limits) for i in range(len(candidates))]
+
+    def func(x: np.ndarray) -> np.ndarray:
+        x = np.atleast_2d(x.T).T if x.ndim == 1 else x
+        candidates = [with_gains(controller, dict(zip(keys, column))) for column in x.T]
+        return np.asarray(evaluate(candidates, scenarios))
+
+    best, value, history = minimize(func, [bounds[k] for k in keys], x0=x0, maxiter=maxiter, popsize=popsize,
+                                    seed=seed, progress=progress)
+    tuned = with_gains(controller, dict(zip(keys, best)))
+    train_initial, train_tuned = evaluate([controller, tuned], scenarios)
+    held_initial, held_tuned = evaluate([controller, tuned], held) if held else (math.nan, math.nan)
+    return TuningResult(tuned, controller, dict(zip(keys, map(float, best))), train_initial, train_tuned,
+                        held_initial, held_tuned, tuple(history), runs[0])
+
+
+TUNE_KEYS = ("seed", "train_seeds", "held_out_seeds", "maxiter", "popsize", "gains", "weights", "force_limits")
+
+
+@dataclass(frozen=True)
+class TuningFile:
+    """A loaded tuning file: the controller to tune, the training and held-out scenarios (one
+    sea each), and the options of :func:`tune`."""
+
+    source: str
+    label: str
+    controller: Controller
+    train: tuple[Scenario, ...]
+    held_out: tuple[Scenario, ...]
+    options: dict[str, Any]
+
+
+def load_tuning(path: Any) -> TuningFile:
+    """Reads a tuning file: a scenario file with one ``[[run]]`` (the controller to tune) in a
+    random sea, and a ``[tune]`` table (``docs/control.md``, "Tuning"). Training seas draw their
+    seeds from ``SeedSequence(seed, spawn_key=(0, i))``, held-out ones from ``(1, i)``.
+
+    Raises
+    ------
+    ScenarioError
+        With every problem, naming the file, the key and the value.
+    """
+    import copy
+    from pathlib import Path
+
+    from .config import ScenarioError, load_document, read_toml
+
+    path = Path(path)
+    source = str(path)
+    data = read_toml(path, "tuning")
+    table = data.pop("tune", None)
+    problems: list[str] = []
+    if not isinstance(table, dict):
+        raise ScenarioError(source, ["a tuning file needs a [tune] table (seeds, gains, ...)"])
+    for key in table:
+        if key not in TUNE_KEYS:
+            problems.append(f"unknown key 'tune.{key}'; allowed here: {', '.join(TUNE_KEYS)}")
+
+    def integer(key: str, default: int, lo: int, hi: int) -> int:
+        v = table.get(key, default)
+        if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
+            problems.append(f"tune.{key} = {v!r}: must be an integer from {lo} to {hi}")
+            return default
+        return v
+
+    seed = integer("seed", 0, 0, 2**63 - 1)
+    n_train = integer("train_seeds", 8, 1, 10_000)
+    n_held = integer("held_out_seeds", 8, 0, 10_000)
+    maxiter = integer("maxiter", 20, 1, 10_000)
+    popsize = integer("popsize", 8, 2, 1000)
+    gains = None
+    if "gains" in table:
+        g = table["gains"]
+        if not isinstance(g, dict) or not g:
+            problems.append(f"tune.gains = {g!r}: must be a table of gain = [low, high]")
+        else:
+            gains = {}
+            for k, v in g.items():
+                if not (isinstance(v, list) and len(v) == 2 and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+                    problems.append(f"tune.gains.{k} = {v!r}: must be [low, high]")
+                else:
+                    gains[k] = (float(v[0]), float(v[1]))
+    weights = None
+    if "weights" in table:
+        from .results import Metrics
+
+        w = table["weights"]
+        names = tuple(Metrics.__dataclass_fields__)
+        if not isinstance(w, dict) or not w:
+            problems.append(f"tune.weights = {w!r}: must be a table of metric = weight")
+        else:
+            weights = {}
+            for k, v in w.items():
+                if k not in names:
+                    problems.append(f"tune.weights.{k}: unknown metric; allowed: {', '.join(names)}")
+                elif isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    problems.append(f"tune.weights.{k} = {v!r}: must be a finite number")
+                else:
+                    weights[k] = float(v)
+    limits = table.get("force_limits")
+    if limits is not None and not (isinstance(limits, list) and len(limits) == 3 and all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0 for x in limits)):
+        problems.append(f"tune.force_limits = {limits!r}: must be 3 forces > 0 (N)")
+        limits = None
+    runs = data.get("run")
+    if not isinstance(runs, list) or len(runs) != 1:
+        problems.append("a tuning file needs exactly one [[run]]: the controller to tune")
+    ship = data.get("ship")
+    if not (isinstance(ship, dict) and ship.get("kind") in ("sea-state", "jonswap")):
+        problems.append("a tuning file needs a random sea ([ship] kind = 'sea-state' or 'jonswap'): the seeds draw its seas")
+    if problems:
+        raise ScenarioError(source, problems)
+
+    def scenarios(group: int, n: int) -> tuple[Scenario, ...]:
+        out = []
+        for i in range(n):
+            doc = copy.deepcopy(data)
+            doc["ship"]["seed"] = int(np.random.SeedSequence(seed, spawn_key=(group, i)).generate_state(1)[0])
+            e = load_document(doc, f"{source} ({'training' if group == 0 else 'held-out'} sea {i})", path.parent, path.stem)
+            out.append(e.runs[0][1])
+        return tuple(out)
+
+    train = scenarios(0, n_train)
+    label, first = load_document(copy.deepcopy(data), source, path.parent, path.stem).runs[0]
+    controller = first.controller
+    if not isinstance(controller, (TPSMC, ASMC, TPPD)):
+        raise ScenarioError(source, [f"run {label!r}: its controller cannot be tuned (TP-SMC, ASMC or TP-PD)"])
+    options = {"gains": gains, "weights": weights, "force_limits": limits, "maxiter": maxiter, "popsize": popsize, "seed": seed}
+    if gains is not None:
+        try:
+            for k, (lo, hi) in gains.items():
+                v = _get(controller, k)
+                if not (lo < hi and lo <= v <= hi):
+                    raise InvalidInputError(f"tune.gains.{k} = [{lo:g}, {hi:g}]: must have low < high around the controller's {v!r}")
+        except InvalidInputError as e:
+            raise ScenarioError(source, [str(e)]) from None
+    return TuningFile(source, label, controller, train, scenarios(1, n_held), options)

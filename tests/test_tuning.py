@@ -1,0 +1,110 @@
+"""The gain tuner: a known optimum, an improvement on real seas, held-out seas apart, and named
+errors."""
+
+import math
+
+import numpy as np
+import pytest
+
+import offshore_crane as oc
+from offshore_crane import sea, tuning
+from offshore_crane.cli import main
+from offshore_crane.config import ScenarioError
+
+
+def test_the_optimizer_finds_a_known_optimum():
+    # A shifted quadratic bowl in 3 dimensions: the minimum is at (1.5, -2, 0.25).
+    target = np.array([[1.5], [-2.0], [0.25]])
+    best, value, history = tuning.minimize(lambda x: ((x - target) ** 2).sum(axis=0), [(-5, 5)] * 3,
+                                           maxiter=80, popsize=10, progress=False)
+    np.testing.assert_allclose(best, target[:, 0], atol=1e-6)  # DE gets to ~1e-9 here
+    assert value < 1e-10 and len(history) == 80 and history == sorted(history, reverse=True)
+
+
+def seas(seeds):
+    return [oc.Scenario(duration=20.0, dt=2e-3, move=oc.Move(duration=8.0),
+                        ship=sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=s, heading_deg=100, n_components=40)))
+            for s in seeds]
+
+
+def test_tuning_improves_the_training_objective_and_reports_held_out_seas_apart():
+    bounds = {"k1": (1.0, 60.0), "k2": (-60.0, -1.0), "boundary_layer": (0.002, 0.2)}
+    r = tuning.tune(oc.TPSMC(), seas([1, 2, 3]), held_out=seas([11, 12]), gains=bounds, maxiter=4, popsize=4, progress=False)
+    assert r.train_tuned <= r.train_initial  # the initial gains are in the first population
+    assert r.train_tuned == pytest.approx(r.history[-1], rel=1e-12)
+    assert math.isfinite(r.held_out_initial) and math.isfinite(r.held_out_tuned)
+    assert all(bounds[k][0] <= v <= bounds[k][1] for k, v in r.gains.items())
+    assert r.controller.k1 == r.gains["k1"] and r.controller.switching_gain == oc.TPSMC().switching_gain
+    # The objective is the documented weighted mean: recompute it for the tuned controller.
+    results = oc.simulate_batch([s.replace(controller=r.controller, record_every=0) for s in seas([1, 2, 3])])
+    assert tuning.objective_of(results, tuning.DEFAULT_WEIGHTS) == pytest.approx(r.train_tuned, rel=1e-12)
+
+
+def test_gains_of_lists_are_set_by_index():
+    c = tuning.with_gains(oc.TPSMC(), {"switching_gain[1]": 7000.0, "k1": 10.0})
+    assert c.switching_gain == (5000.0, 7000.0, 3000.0) and c.k1 == 10.0
+
+
+@pytest.mark.parametrize(
+    "kw, pattern",
+    [
+        ({"gains": {"kp[0]": (1.0, 2.0)}}, "TPSMC has no such gain"),
+        ({"gains": {"switching_gain": (1.0, 2.0)}}, "name one, e.g. switching_gain\\[0\\]"),
+        ({"gains": {"k1": (30.0, 10.0)}}, "low < high"),
+        ({"gains": {"k1": (30.0, 40.0)}}, "k1 = 24.0 lies outside its bounds"),
+    ],
+)
+def test_bad_tuning_requests_are_named(kw, pattern):
+    with pytest.raises(oc.InvalidInputError, match=pattern):
+        tuning.tune(oc.TPSMC(), seas([1]), maxiter=1, popsize=2, progress=False, **kw)
+
+
+TUNING = """
+duration = 20.0
+dt = 0.002
+[move]
+duration = 8.0
+[ship]
+kind = "sea-state"
+code = 3
+n_components = 40
+[[run]]
+label = "TP-SMC"
+controller = { kind = "tp-smc" }
+[tune]
+seed = 3
+train_seeds = 2
+held_out_seeds = 1
+maxiter = 2
+popsize = 3
+gains = { k1 = [1.0, 60.0], boundary_layer = [0.002, 0.2] }
+"""
+
+
+def test_the_tune_command(tmp_path, capsys):
+    path = tmp_path / "t.toml"
+    path.write_text(TUNING)
+    t = tuning.load_tuning(path)
+    assert len(t.train) == 2 and len(t.held_out) == 1
+    assert t.train[0].ship.coefficients.tolist() != t.held_out[0].ship.coefficients.tolist()  # other seas
+    assert main(["tune", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "objective on the training seas" in out and "held-out seas" in out and "k1 = " in out
+
+
+@pytest.mark.parametrize(
+    "change, pattern",
+    [
+        (("maxiter = 2", "maxiter = 0"), "tune.maxiter = 0: must be an integer from 1"),
+        (("seed = 3", "sed = 3"), "unknown key 'tune.sed'"),
+        (('kind = "sea-state"', 'kind = "none"'), "needs a random sea"),
+        (("gains = { k1 = [1.0, 60.0], boundary_layer = [0.002, 0.2] }", "gains = { k1 = [30.0, 60.0] }"), "must have low < high around"),
+        (("[tune]", "[tune]\nweights = { rmse = 1.0 }"), "tune.weights.rmse: unknown metric"),
+    ],
+)
+def test_bad_tuning_files_are_named(tmp_path, change, pattern):
+    path = tmp_path / "t.toml"
+    path.write_text(TUNING.replace(*change))
+    with pytest.raises(ScenarioError, match=pattern) as e:
+        tuning.load_tuning(path)
+    assert str(path) in str(e.value)
