@@ -299,6 +299,11 @@ trait Interface {
     fn friction(&self) -> Option<&Friction>;
     /// The drives' reflected inertia, if any.
     fn inertia(&self) -> Option<&[f64; 3]>;
+    /// An error of the law at a measured state, named as what the sensors read when they are
+    /// not exact (a noisy sway reading past pi/2 is not the plant's sway).
+    fn reading(&self, e: Error) -> Error {
+        e
+    }
 }
 
 struct Ideal;
@@ -391,6 +396,23 @@ impl Interface for Real {
     fn inertia(&self) -> Option<&[f64; 3]> {
         self.inertia.as_ref()
     }
+    fn reading(&self, e: Error) -> Error {
+        if self.exact_sensors {
+            return e;
+        }
+        match e {
+            Error::SingularState { name, value, allowed } => Error::SingularState {
+                name: match name {
+                    "rope length l" => "the sensors' reading of the rope length l",
+                    "longitudinal sway theta" => "the sensors' reading of the longitudinal sway theta",
+                    other => other,
+                },
+                value,
+                allowed,
+            },
+            other => other,
+        }
+    }
 }
 
 fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
@@ -407,8 +429,12 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
     let mut internal = run.controller.initial_internal();
     let (sensed, ship) = io.sense(initial, &start.disturbances.ship);
     let m = run.measured(t0, &sensed, &ship, &start);
-    let mut held = run.controller.output(&m, &internal)?;
-    internal = internal.add_scaled(&run.controller.internal_rate(&m, &internal)?, period);
+    let mut held = run.controller.output(&m, &internal).map_err(|e| io.reading(e))?;
+    let rate = run
+        .controller
+        .internal_rate(&m, &internal)
+        .map_err(|e| io.reading(e))?;
+    internal = internal.add_scaled(&rate, period);
     let mut command = io.transmit(held.force);
     let mut applied = io.start(&command);
     let mut y = *initial;
@@ -460,8 +486,11 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
             } else {
                 run.controller.output(&m, &internal)
             }
-            .map_err(diverged)?;
-            let rate = run.controller.internal_rate(&m, &internal).map_err(diverged)?;
+            .map_err(|e| diverged(io.reading(e)))?;
+            let rate = run
+                .controller
+                .internal_rate(&m, &internal)
+                .map_err(|e| diverged(io.reading(e)))?;
             internal = internal.add_scaled(&rate, period);
             command = io.transmit(held.force);
         }

@@ -547,3 +547,51 @@ fn bad_hardware_is_named() {
         })
     ));
 }
+
+#[test]
+fn a_reading_outside_the_model_is_named_as_a_reading() {
+    // Sway noise of 0.5 rad: a reading soon passes pi/2 while the plant's sway stays small.
+    let wild = Channel {
+        noise_std: 0.5,
+        ..Channel::EXACT
+    };
+    let sensors = Sensors {
+        position: [
+            Channel::EXACT,
+            Channel::EXACT,
+            Channel::EXACT,
+            Channel::EXACT,
+            wild,
+        ],
+        seed: 1,
+        ..Sensors::EXACT
+    };
+    let hw = Hardware {
+        sensors,
+        ..Hardware::IDEAL
+    };
+    let mut keep = Keep(Vec::new());
+    let status = run_closed_loop_with(
+        &CraneParams::default(),
+        &tp_smc(),
+        &config(1),
+        &hw,
+        &rest(),
+        5000,
+        &plan(),
+        &mut Disturbances::none(),
+        &mut keep,
+    );
+    let message = match status {
+        Ok(s) => s.into_result().unwrap_err().to_string(),
+        Err(e) => e.to_string(),
+    };
+    assert!(
+        message.contains("the sensors' reading of the longitudinal sway theta"),
+        "{message}"
+    );
+    assert!(
+        keep.0.iter().all(|s| s.state.q[4].abs() < 0.5),
+        "the plant's own sway stays small"
+    );
+}
