@@ -9,10 +9,9 @@
 
 #[path = "../rust/core/tests/common/mod.rs"]
 mod common;
-use common::fig5_plan;
+use common::{bench_hardware as hardware_case, fig5_plan, BENCH_CASES};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use nalgebra::Vector3;
-use offshore_crane_core::actuator::{Actuators, Drive};
 use offshore_crane_core::closed_loop::{
     run_closed_loop, run_closed_loop_with, ClosedLoopConfig, ControlTiming, Recorder, Sample,
 };
@@ -20,10 +19,7 @@ use offshore_crane_core::control::{
     AdaptiveGainLaw, AdaptiveSlidingMode, Controller, ProportionalDerivative, ProportionalDerivativeGains,
     SlidingModeGains, TrajectorySlidingMode,
 };
-use offshore_crane_core::friction::Friction;
-use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::open_loop::Disturbances;
-use offshore_crane_core::sensor::{Channel, Sensors};
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{ActuatedReference, CraneParams, ShipMotion, Signal, State};
@@ -177,104 +173,11 @@ fn bench_hardware(c: &mut Criterion) {
         motion_reference_unit: true,
     };
     let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
-    let drive = Drive {
-        force_limit: 2e4,
-        rate_limit: 1e5,
-        time_constant: 0.05,
-        inertia: 0.0,
-    };
-    let noisy = Channel {
-        noise_std: 1e-3,
-        bias: 0.0,
-        resolution: 1e-4,
-    };
-    let cases = [
-        ("ideal", Hardware::IDEAL),
-        (
-            "sensors (noise, quantization on q and qd)",
-            Hardware {
-                sensors: Sensors {
-                    position: [noisy; 5],
-                    rate: [noisy; 5],
-                    seed: 1,
-                    ..Sensors::EXACT
-                },
-                ..Hardware::IDEAL
-            },
-        ),
-        (
-            "delays (10 + 10 samples)",
-            Hardware {
-                measurement_delay: 10,
-                actuation_delay: 10,
-                ..Hardware::IDEAL
-            },
-        ),
-        (
-            "drives (limits, lag)",
-            Hardware {
-                actuators: Actuators {
-                    axes: [drive, drive, Drive::IDEAL],
-                },
-                ..Hardware::IDEAL
-            },
-        ),
-        (
-            "drive inertia",
-            Hardware {
-                actuators: Actuators {
-                    axes: [Drive {
-                        inertia: 500.0,
-                        ..Drive::IDEAL
-                    }; 3],
-                },
-                ..Hardware::IDEAL
-            },
-        ),
-        (
-            "friction",
-            Hardware {
-                friction: Friction {
-                    viscous: [100.0; 3],
-                    coulomb: [500.0; 3],
-                    smoothing_speed: 1e-3,
-                },
-                ..Hardware::IDEAL
-            },
-        ),
-    ];
-    let all = Hardware {
-        actuators: Actuators {
-            axes: [
-                Drive {
-                    inertia: 500.0,
-                    ..drive
-                },
-                Drive {
-                    inertia: 500.0,
-                    ..drive
-                },
-                Drive::IDEAL,
-            ],
-        },
-        friction: Friction {
-            viscous: [100.0; 3],
-            coulomb: [500.0; 3],
-            smoothing_speed: 1e-3,
-        },
-        measurement_delay: 10,
-        actuation_delay: 10,
-        sensors: Sensors {
-            position: [noisy; 5],
-            rate: [noisy; 5],
-            seed: 1,
-            ..Sensors::EXACT
-        },
-    };
     let mut group = c.benchmark_group("hardware");
     group.throughput(Throughput::Elements(STEPS as u64));
     group.sample_size(30);
-    for (name, hw) in cases.into_iter().chain([("all of them", all)]) {
+    for (key, name) in BENCH_CASES {
+        let hw = hardware_case(key);
         group.bench_function(name, |b| {
             b.iter(|| {
                 let mut out = Keep(None);

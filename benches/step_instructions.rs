@@ -18,8 +18,7 @@
 
 #[path = "../rust/core/tests/common/mod.rs"]
 mod common;
-use common::fig5_plan;
-use offshore_crane_core::actuator::{Actuators, Drive};
+use common::{bench_hardware as hardware, fig5_plan};
 use offshore_crane_core::closed_loop::{
     run_closed_loop_with, ClosedLoopConfig, ControlTiming, Recorder, Sample,
 };
@@ -27,10 +26,7 @@ use offshore_crane_core::control::{
     AdaptiveGainLaw, AdaptiveSlidingMode, Controller, ProportionalDerivative, ProportionalDerivativeGains,
     SlidingModeGains, TrajectorySlidingMode,
 };
-use offshore_crane_core::friction::Friction;
-use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::open_loop::Disturbances;
-use offshore_crane_core::sensor::{Channel, Sensors};
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{CraneParams, ReferenceSource, ShipSource, State};
@@ -85,81 +81,6 @@ impl Recorder for Last {
     fn record(&mut self, _: usize, _: f64, s: &Sample) -> bool {
         self.0 = Some(*s);
         true
-    }
-}
-
-/// The hardware of the benchmark cases (benches/closed_loop.rs's "hardware" group).
-fn hardware(name: &str) -> Hardware {
-    let drive = Drive {
-        force_limit: 2e4,
-        rate_limit: 1e5,
-        time_constant: 0.05,
-        inertia: 0.0,
-    };
-    let noisy = Channel {
-        noise_std: 1e-3,
-        bias: 0.0,
-        resolution: 1e-4,
-    };
-    let sensors = Sensors {
-        position: [noisy; 5],
-        rate: [noisy; 5],
-        seed: 1,
-        ..Sensors::EXACT
-    };
-    let friction = Friction {
-        viscous: [100.0; 3],
-        coulomb: [500.0; 3],
-        smoothing_speed: 1e-3,
-    };
-    let heavy = Drive {
-        inertia: 500.0,
-        ..Drive::IDEAL
-    };
-    match name {
-        "sensors" => Hardware {
-            sensors,
-            ..Hardware::IDEAL
-        },
-        "delays" => Hardware {
-            measurement_delay: 10,
-            actuation_delay: 10,
-            ..Hardware::IDEAL
-        },
-        "drives" => Hardware {
-            actuators: Actuators {
-                axes: [drive, drive, Drive::IDEAL],
-            },
-            ..Hardware::IDEAL
-        },
-        "inertia" => Hardware {
-            actuators: Actuators { axes: [heavy; 3] },
-            ..Hardware::IDEAL
-        },
-        "friction" => Hardware {
-            friction,
-            ..Hardware::IDEAL
-        },
-        "all" => Hardware {
-            actuators: Actuators {
-                axes: [
-                    Drive {
-                        inertia: 500.0,
-                        ..drive
-                    },
-                    Drive {
-                        inertia: 500.0,
-                        ..drive
-                    },
-                    Drive::IDEAL,
-                ],
-            },
-            friction,
-            measurement_delay: 10,
-            actuation_delay: 10,
-            sensors,
-        },
-        _ => Hardware::IDEAL,
     }
 }
 

@@ -2,8 +2,23 @@
 //! `#[path]` (benches/firmware_jitter.rs) or `mod common;` (the tests).
 #![allow(dead_code, clippy::unwrap_used)]
 
+use offshore_crane_core::actuator::{Actuators, Drive};
+use offshore_crane_core::friction::Friction;
+use offshore_crane_core::hardware::Hardware;
+use offshore_crane_core::sensor::{Channel, Sensors};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::ShipMotion;
+
+/// The names of [`bench_hardware`]'s cases, with what each adds.
+pub const BENCH_CASES: [(&str, &str); 7] = [
+    ("ideal", "ideal"),
+    ("sensors", "sensors (noise, quantization on q and qd)"),
+    ("delays", "delays (10 + 10 samples)"),
+    ("drives", "drives (limits, lag)"),
+    ("inertia", "drive inertia"),
+    ("friction", "friction"),
+    ("all", "all of them"),
+];
 
 /// The Fig. 5 move, (0, 0, 10) to (5, 10, 8) in 15 s, shaped by a ZVD-like 1/4, 1/2, 1/4 at
 /// 0, 3 and 6 s.
@@ -36,4 +51,81 @@ pub fn rolling_ship(t: f64) -> ShipMotion {
         -psi * w3 * (w3 * t).sin(),
         -psi * w3 * w3 * (w3 * t).cos(),
     ])
+}
+
+/// The hardware of the benchmark cases, by name: `sensors`, `delays`, `drives`, `inertia`,
+/// `friction`, `all`; anything else is the ideal crane (benches/closed_loop.rs and
+/// benches/step_instructions.rs measure the same cases).
+pub fn bench_hardware(name: &str) -> Hardware {
+    let drive = Drive {
+        force_limit: 2e4,
+        rate_limit: 1e5,
+        time_constant: 0.05,
+        inertia: 0.0,
+    };
+    let noisy = Channel {
+        noise_std: 1e-3,
+        bias: 0.0,
+        resolution: 1e-4,
+    };
+    let sensors = Sensors {
+        position: [noisy; 5],
+        rate: [noisy; 5],
+        seed: 1,
+        ..Sensors::EXACT
+    };
+    let friction = Friction {
+        viscous: [100.0; 3],
+        coulomb: [500.0; 3],
+        smoothing_speed: 1e-3,
+    };
+    let heavy = Drive {
+        inertia: 500.0,
+        ..Drive::IDEAL
+    };
+    match name {
+        "sensors" => Hardware {
+            sensors,
+            ..Hardware::IDEAL
+        },
+        "delays" => Hardware {
+            measurement_delay: 10,
+            actuation_delay: 10,
+            ..Hardware::IDEAL
+        },
+        "drives" => Hardware {
+            actuators: Actuators {
+                axes: [drive, drive, Drive::IDEAL],
+            },
+            ..Hardware::IDEAL
+        },
+        "inertia" => Hardware {
+            actuators: Actuators { axes: [heavy; 3] },
+            ..Hardware::IDEAL
+        },
+        "friction" => Hardware {
+            friction,
+            ..Hardware::IDEAL
+        },
+        "all" => Hardware {
+            actuators: Actuators {
+                axes: [
+                    Drive {
+                        inertia: 500.0,
+                        ..drive
+                    },
+                    Drive {
+                        inertia: 500.0,
+                        ..drive
+                    },
+                    Drive::IDEAL,
+                ],
+            },
+            friction,
+            measurement_delay: 10,
+            actuation_delay: 10,
+            sensors,
+        },
+        _ => Hardware::IDEAL,
+    }
 }
