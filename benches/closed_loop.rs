@@ -120,18 +120,41 @@ fn sea_components() -> Vec<Harmonic<3>> {
 
 /// The run a Python user makes of Fig. 5: the shaped quintic and the sea generated in the loop,
 /// against the same run in still water; the ratio is the cost of the generated sea.
+/// The Fig. 5 run both groups below time: TP-SMC along the shaped move, sampled every step.
+struct Fig5 {
+    p: CraneParams,
+    smc: TrajectorySlidingMode,
+    reference: ReferenceSource<'static>,
+    config: ClosedLoopConfig,
+    start: State,
+}
+
+impl Fig5 {
+    fn new() -> Fig5 {
+        let p = CraneParams::PAPER;
+        Fig5 {
+            p,
+            smc: TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap(),
+            reference: ReferenceSource::Shaped(fig5_plan()),
+            config: ClosedLoopConfig {
+                dt: DT,
+                t0: 0.0,
+                timing: ControlTiming::Sampled { every: 1 },
+                motion_reference_unit: true,
+            },
+            start: State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]),
+        }
+    }
+}
+
 fn bench_generated(c: &mut Criterion) {
-    let p = CraneParams::PAPER;
-    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap();
-    let shaped = fig5_plan();
-    let reference = ReferenceSource::Shaped(shaped);
-    let config = ClosedLoopConfig {
-        dt: DT,
-        t0: 0.0,
-        timing: ControlTiming::Sampled { every: 1 },
-        motion_reference_unit: true,
-    };
-    let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
+    let Fig5 {
+        p,
+        smc,
+        reference,
+        config,
+        start,
+    } = Fig5::new();
     let mut out = vec![Sample::default(); STEPS + 1];
     let components = sea_components();
     let mut store = vec![[0.0; 4]; components.len()];
@@ -162,17 +185,13 @@ fn bench_generated(c: &mut Criterion) {
 /// The cost of each hardware addition against the ideal loop (TP-SMC, the shaped reference,
 /// still water), one addition at a time, and all of them; with none the loop is the ideal one.
 fn bench_hardware(c: &mut Criterion) {
-    let p = CraneParams::PAPER;
-    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap();
-    let shaped = fig5_plan();
-    let reference = ReferenceSource::Shaped(shaped);
-    let config = ClosedLoopConfig {
-        dt: DT,
-        t0: 0.0,
-        timing: ControlTiming::Sampled { every: 1 },
-        motion_reference_unit: true,
-    };
-    let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
+    let Fig5 {
+        p,
+        smc,
+        reference,
+        config,
+        start,
+    } = Fig5::new();
     let mut group = c.benchmark_group("hardware");
     group.throughput(Throughput::Elements(STEPS as u64));
     group.sample_size(30);

@@ -212,6 +212,15 @@ class RunOutput:
 
 def run(description: RunDescription) -> RunOutput: ...
 def available_memory() -> Optional[int]: ...
+def check_run(
+    *,
+    controller: Optional[dict[str, Any]],
+    model: CraneParams,
+    plant: CraneParams,
+    dt: float,
+    control_every: int,
+    hardware: Optional[dict[str, Any]] = None,
+) -> None: ...
 def run_batch(descriptions: list[RunDescription], threads: Optional[int] = None) -> list[RunOutput]: ...
 def evaluate_controller(
     controller: dict[str, Any],

@@ -743,11 +743,12 @@ def _probe(s: Scenario) -> bool:
                 sampled = np.asarray(source.sample(times), dtype=float)
                 if sampled.shape != (3, width) or not np.all(np.isfinite(sampled)):
                     raise InvalidInputError(f"the [{name}] is not finite at the run's times: its values are too extreme for floating point")
-    if hasattr(s.controller, "spec"):
-        from .runs import describe
-
-        describe(s)  # the core's checks of the whole run (the control period, the hardware against the plant)
     c = s.controller
+    if hasattr(c, "spec"):
+        # The core's checks of the run's setup (the control period, the hardware against the plant).
+        _core.check_run(controller=c.spec(), model=c.model or s.plant, plant=s.plant, dt=s.dt,
+                        control_every=s.control_every,
+                        hardware=None if s.hardware.ideal else s.hardware.spec(s.control_every * s.dt))
     if hasattr(c, "spec"):
         q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
         rows = np.stack([reference.position[0], reference.velocity[0], reference.acceleration[0]])

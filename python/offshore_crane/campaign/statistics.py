@@ -73,11 +73,10 @@ def summary(table: Any, by: Optional[Sequence[str]] = None, metrics: Sequence[st
     import pandas as pd
 
     by = list(by) if by is not None else ["label"]
-    done = table[table["status"] == "completed"]
     rows = []
     for key, group in table.groupby(by, sort=False, dropna=False):
         key = key if isinstance(key, tuple) else (key,)
-        ok = done.loc[done.index.intersection(group.index)]
+        ok = group[group["status"] == "completed"]
         for m in metrics:
             v = ok[m].to_numpy(dtype=float)
             v = v[np.isfinite(v)]

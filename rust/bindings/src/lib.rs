@@ -53,6 +53,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(memory::available_memory, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(run::check_run, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::evaluate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(presets::controller_presets, m)?)?;
     Ok(())

@@ -98,14 +98,13 @@ pub fn integrate_forces_into<R: Recorder + ?Sized>(
                 .or(forces.last())
                 .copied()
                 .unwrap_or_else(Vector3::zeros);
-            let sample = Sample {
-                state: y,
-                applied: held,
-                control: ControlOutput {
+            let sample = Sample::ideal(
+                y,
+                ControlOutput {
                     force: held,
                     ..ControlOutput::default()
                 },
-            };
+            );
             if !recorder.record(k, time, &sample) {
                 return Ok(RunStatus::Stopped { step: k, time });
             }
@@ -220,14 +219,13 @@ pub fn integrate_prescribed_motion_into<R: Recorder + ?Sized>(
     let result = (|| {
         for k in 0..=steps {
             let time = t0 + k as f64 * dt;
-            let sample = Sample {
+            let sample = Sample::ideal(
                 state,
-                applied: u,
-                control: ControlOutput {
+                ControlOutput {
                     force: u,
                     ..ControlOutput::default()
                 },
-            };
+            );
             if !recorder.record(k, time, &sample) {
                 return Ok(RunStatus::Stopped { step: k, time });
             }
