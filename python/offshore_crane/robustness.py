@@ -77,14 +77,18 @@ def study(seeds: int = 8, threads: Optional[int] = None) -> Any:
     import pandas as pd
 
     seas = _seas(seeds)
+    # The ideal crane once per controller and sea: the zero delay and zero noise of those
+    # studies, and the peak forces the saturation study's limits are shares of.
+    ideal = simulate_batch([s for runs in seas for _, s in runs], threads=threads)
     points: list[Point] = []
     for seed, runs in enumerate(seas, start=1):
         for label, s in runs:
             for d in DELAYS:
-                points.append(Point("delay", d, label, seed, s.replace(hardware=Hardware(measurement_delay=d))))
+                if d:
+                    points.append(Point("delay", d, label, seed, s.replace(hardware=Hardware(measurement_delay=d))))
             for sigma in NOISE:
-                points.append(Point("noise", sigma, label, seed, s.replace(hardware=Hardware(sensors=Sensors.sway_noise(sigma, seed)))))
-    ideal = simulate_batch([s for runs in seas for _, s in runs], threads=threads)
+                if sigma:
+                    points.append(Point("noise", sigma, label, seed, s.replace(hardware=Hardware(sensors=Sensors.sway_noise(sigma, seed)))))
     peaks = iter(ideal)
     for seed, runs in enumerate(seas, start=1):
         for label, s in runs:
@@ -93,12 +97,24 @@ def study(seeds: int = 8, threads: Optional[int] = None) -> Any:
                 drives = (Drive(force_limit=share * m.max_fx), Drive(force_limit=share * m.max_fy), Drive())
                 points.append(Point("saturation", share, label, seed, s.replace(hardware=Hardware(drives=drives))))
     results = simulate_batch([p.scenario for p in points], threads=threads)
+    unperturbed = iter(ideal)
+    for seed, runs in enumerate(seas, start=1):
+        for label, s in runs:
+            r = next(unperturbed)
+            for study_, zero in (("delay", 0.0), ("noise", 0.0)):
+                points.append(Point(study_, zero, label, seed, s))
+                results.append(r)
     rows = []
     for p, r in zip(points, results):
         m = r.metrics().as_dict()
         placed = r.complete and m["rmse_after_arrival_x"] <= PLACED and m["rmse_after_arrival_y"] <= PLACED
         rows.append({"study": p.study, "level": p.level, "label": p.label, "seed": p.seed, "status": r.status,
                      "placed": bool(placed), **m})
+    # In the order of the studies, their levels, the scenario's runs and the seas.
+    levels = {"delay": DELAYS, "noise": NOISE, "saturation": SATURATION}
+    labels = [label for label, _ in seas[0]]
+    rows.sort(key=lambda r: (list(levels).index(r["study"]), levels[r["study"]].index(r["level"]),
+                             labels.index(r["label"]), r["seed"]))
     return pd.DataFrame(rows)
 
 
