@@ -171,8 +171,27 @@ def _table3_distribution(seeds: int, out: Path, threads: Optional[int]) -> None:
 
 def simulate_file(args: argparse.Namespace) -> int:
     """Runs a scenario file and writes its metrics, CSV, MATLAB file and optionally a figure."""
+    if args.animate is not None and Path(args.animate).suffix.lower() not in (".gif", ".mp4"):
+        raise InvalidInputError(f"--animate {args.animate}: the animation is written as .gif or .mp4")
     results = _run_and_write([Path(args.scenario)], None, args, plot=args.plot)
+    if args.animate is not None:
+        _animate([r for er in results for r in er.results], Path(args.animate))
     return 0 if all(r.complete for er in results for r in er.results) else 2
+
+
+def _animate(results: list, path: Path) -> None:
+    """One animation per run: ``path`` itself for one run, ``path``'s stem and the run's label
+    for several."""
+    import re
+
+    from .animation import animate
+
+    for r in results:
+        name = path
+        if len(results) > 1:
+            slug = re.sub(r"[^A-Za-z0-9_.-]+", "-", r.scenario.name).strip("-") or "run"
+            name = path.with_name(f"{path.stem}-{slug}{path.suffix}")
+        print(f"animating {r.scenario.name!r} into {animate(r, name)}")
 
 
 def campaign_file(args: argparse.Namespace) -> int:
@@ -396,6 +415,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="the scenario file (TOML)")
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--plot", action="store_true", help="also draw the five-panel figure")
+    p.add_argument("--animate", metavar="FILE", default=None,
+                   help="also animate the run (side and top view) into FILE.gif, or FILE.mp4 where ffmpeg is "
+                        "installed; with several runs, one file per run named after its label")
     _run_options(p)
     p.set_defaults(run=simulate_file)
 

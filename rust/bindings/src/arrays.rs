@@ -38,8 +38,11 @@ pub(crate) fn rows<const K: usize>(name: &str, array: &FloatArray<'_>) -> PyResu
         }
     };
     let n = if batched { view.len() / K } else { 1 };
-    let mut rows: Vec<[f64; K]> =
-        crate::memory::py_vec_with_capacity(&format!("reading {n} rows of {name}"), n)?;
+    let mut rows: Vec<[f64; K]> = if (n * K * 8) as u64 >= crate::memory::UNCHECKED_BYTES {
+        crate::memory::py_vec_with_capacity(&format!("reading {n} rows of {name}"), n)?
+    } else {
+        Vec::with_capacity(n)
+    };
     match view.as_slice() {
         // C-contiguous: one pass over memory.
         Some(flat) => rows.extend(flat.chunks_exact(K).map(|c| {

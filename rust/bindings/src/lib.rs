@@ -6,6 +6,7 @@
 
 mod arrays;
 mod controllers;
+mod env;
 mod errors;
 mod hardware;
 mod interrupt;
@@ -49,6 +50,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sources::PyForcePart>()?;
     m.add_class::<run::PyRunDescription>()?;
     m.add_class::<run::PyRunOutput>()?;
+    m.add_class::<env::PyEpisode>()?;
+    m.add_class::<env::PyEpisodeBatch>()?;
     m.add("MAX_STEPS", run::MAX_STEPS)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(memory::available_memory, m)?)?;

@@ -22,8 +22,16 @@ pub(crate) fn available() -> Option<u64> {
     Some(kb.saturating_mul(1024))
 }
 
+/// Requests below this are not checked against `MemAvailable` (reading /proc/meminfo costs
+/// microseconds, more than a small array's whole conversion); `try_reserve` still reports a
+/// failed allocation.
+pub(crate) const UNCHECKED_BYTES: u64 = 64 << 20;
+
 /// A message if `bytes` cannot be had, naming `what` and the size.
 pub(crate) fn check(what: &str, bytes: u64) -> Result<(), String> {
+    if bytes < UNCHECKED_BYTES {
+        return Ok(());
+    }
     match available() {
         Some(free) if bytes > free => Err(format!(
             "{what} needs {:.3} GB but {:.3} GB of memory are available",

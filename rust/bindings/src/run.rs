@@ -46,30 +46,50 @@ const ROW_FLOATS: usize = 23;
 
 /// A reference as a run keeps it.
 #[derive(Clone, Debug)]
-enum OwnedReference {
+pub(crate) enum OwnedReference {
     Shaped(Box<ShapedQuintic>),
     Sampled(Arc<Vec<ActuatedReference>>),
 }
 
 impl OwnedReference {
-    fn view(&self) -> ReferenceSource<'_> {
+    pub(crate) fn view(&self) -> ReferenceSource<'_> {
         match self {
             OwnedReference::Shaped(q) => ReferenceSource::Shaped(**q),
             OwnedReference::Sampled(v) => ReferenceSource::Sampled(signal(v)),
+        }
+    }
+
+    /// Whether both give the same reference at every time (the same shaped quintic, or the
+    /// same samples).
+    pub(crate) fn same_as(&self, other: &OwnedReference) -> bool {
+        match (self, other) {
+            (OwnedReference::Shaped(a), OwnedReference::Shaped(b)) => a == b,
+            (OwnedReference::Sampled(a), OwnedReference::Sampled(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
+
+    /// The reference at half-step index `i`, time `time` (as the view gives it, without
+    /// copying the shaper).
+    #[inline]
+    pub(crate) fn at(&self, i: usize, time: f64) -> Result<ActuatedReference, Error> {
+        match self {
+            OwnedReference::Shaped(q) => Ok(q.at(time)),
+            OwnedReference::Sampled(v) => signal(v).at("reference", i),
         }
     }
 }
 
 /// The ship's motion as a run keeps it.
 #[derive(Clone, Debug)]
-enum OwnedShip {
+pub(crate) enum OwnedShip {
     Waves(Arc<Vec<Harmonic<3>>>),
     Record(Arc<Vec<f64>>, Arc<Vec<ShipMotion>>),
     Sampled(Arc<Vec<ShipMotion>>),
 }
 
 /// One value for a constant signal, 2N + 1 for a sampled one.
-fn signal<T: Copy>(v: &[T]) -> Signal<'_, T> {
+pub(crate) fn signal<T: Copy>(v: &[T]) -> Signal<'_, T> {
     match v {
         [single] => Signal::Constant(*single),
         many => Signal::HalfSteps(many),
@@ -195,22 +215,22 @@ pub(crate) fn check_run(
 
 /// Everything a run needs, owned, so that it can run on any thread.
 pub(crate) struct RunData {
-    label: String,
-    plant: CraneParams,
+    pub(crate) label: String,
+    pub(crate) plant: CraneParams,
     /// None: the drives follow the reference exactly (the open-loop experiment).
-    controller: Option<AnyController>,
-    config: ClosedLoopConfig,
-    initial: State,
-    steps: usize,
-    reference: OwnedReference,
-    planned: OwnedReference,
-    ship: OwnedShip,
-    force_samples: Arc<Vec<Vector3<f64>>>,
-    force_parts: Vec<OwnedForcePart>,
-    record_every: usize,
-    metrics: MetricsSpec,
+    pub(crate) controller: Option<AnyController>,
+    pub(crate) config: ClosedLoopConfig,
+    pub(crate) initial: State,
+    pub(crate) steps: usize,
+    pub(crate) reference: OwnedReference,
+    pub(crate) planned: OwnedReference,
+    pub(crate) ship: OwnedShip,
+    pub(crate) force_samples: Arc<Vec<Vector3<f64>>>,
+    pub(crate) force_parts: Vec<OwnedForcePart>,
+    pub(crate) record_every: usize,
+    pub(crate) metrics: MetricsSpec,
     /// Sensors, delays, drives and friction (ideal unless the scenario says otherwise).
-    hardware: Hardware,
+    pub(crate) hardware: Hardware,
 }
 
 /// What a finished (or stopped, or diverged) run produced.
@@ -318,7 +338,7 @@ impl RunData {
             .force_parts
             .iter()
             .zip(stores.iter_mut())
-            .map(|(p, s)| p.view(s))
+            .map(|(p, s)| p.view(s, None))
             .collect::<Result<_, _>>()?;
         let mut disturbances = Disturbances {
             ship,
@@ -791,7 +811,7 @@ pub(crate) fn run(py: Python<'_>, description: PyRef<'_, PyRunDescription>) -> P
 /// The thread pool of the last batch, reused while the same size is asked for.
 static POOL: Mutex<Option<(usize, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
 
-fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+pub(crate) fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
     let mut cached = POOL.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
     if let Some((n, p)) = cached.as_ref() {
         if *n == threads {

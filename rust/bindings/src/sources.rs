@@ -7,7 +7,7 @@ use crate::arrays::{array, rows, vector, FloatArray};
 use crate::errors::{invalid, to_py};
 use nalgebra::Vector3;
 use offshore_crane_core::signal::force::{ForcePart, PulseShape, WindGust};
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::harmonic::{CursorState, Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::record::ShipRecord;
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::{Error, ShipMotion};
@@ -300,8 +300,13 @@ impl OwnedForcePart {
         }
     }
 
-    /// The core's view of the part, with its phasors in `store`.
-    pub(crate) fn view<'a>(&'a self, store: &'a mut [PhasorSlot]) -> Result<ForcePart<'a>, Error> {
+    /// The core's view of the part, with its phasors in `store`; a wind gust's cursor is new,
+    /// or resumed from `gust_state` (taken from the view over the same store).
+    pub(crate) fn view<'a>(
+        &'a self,
+        store: &'a mut [PhasorSlot],
+        gust_state: Option<CursorState<1>>,
+    ) -> Result<ForcePart<'a>, Error> {
         Ok(match self {
             OwnedForcePart::Pulse {
                 time,
@@ -325,7 +330,10 @@ impl OwnedForcePart {
                 drag_factor,
                 direction,
             } => ForcePart::Wind(WindGust {
-                gust: HarmonicCursor::new(HarmonicSum::new(gust)?, store)?,
+                gust: match gust_state {
+                    None => HarmonicCursor::new(HarmonicSum::new(gust)?, store)?,
+                    Some(state) => HarmonicCursor::resume(gust, store, state)?,
+                },
                 mean_speed: *mean_speed,
                 drag_factor: *drag_factor,
                 direction: *direction,
@@ -352,7 +360,7 @@ fn force3(name: &str, f: &FloatArray<'_>) -> PyResult<Vector3<f64>> {
 
 fn checked(part: OwnedForcePart) -> PyResult<PyForcePart> {
     let mut store = part.storage();
-    part.view(&mut store)
+    part.view(&mut store, None)
         .and_then(|p| match &p {
             // A series is checked for coverage when a run uses it; here only its data.
             ForcePart::Series { times, .. } => {
@@ -444,7 +452,10 @@ impl PyForcePart {
     fn sample<'py>(&self, py: Python<'py>, t: FloatArray<'py>) -> PyResult<Bound<'py, PyAny>> {
         let t = times("t", &t)?;
         let mut store = self.inner.storage();
-        let mut part = self.inner.view(&mut store).map_err(|e| to_py(e, "ForcePart"))?;
+        let mut part = self
+            .inner
+            .view(&mut store, None)
+            .map_err(|e| to_py(e, "ForcePart"))?;
         if let (ForcePart::Series { .. }, Some(a), Some(b)) = (
             &part,
             t.iter().copied().reduce(f64::min),

@@ -159,6 +159,17 @@ fn horner(c: &[f64; 6], s: f64) -> f64 {
 /// node and the rotation `e^{i w h}` to the next, as `[re, im, re, im]`.
 pub type PhasorSlot = [f64; 4];
 
+/// A [`HarmonicCursor`] put away: its node spacing, the node its phasors are at and the
+/// polynomials of its current interval (the phasors stay in their storage).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CursorState<const C: usize> {
+    spacing: f64,
+    phasor_node: Option<i64>,
+    interval: Option<i64>,
+    right: [[f64; 5]; C],
+    polynomials: [[[f64; 6]; 3]; C],
+}
+
 /// Evaluates a [`HarmonicSum`] at a sequence of times, interpolating between nodes.
 ///
 /// It keeps the phasors of the last node it computed in caller-provided storage (one
@@ -206,6 +217,48 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
     /// The sum being evaluated.
     pub fn sum(&self) -> &HarmonicSum<'a, C> {
         &self.sum
+    }
+
+    /// What the cursor holds besides its storage, to [`resume`](HarmonicCursor::resume) it
+    /// later (an environment stepped one control period per call keeps this between calls
+    /// instead of a borrow of its own storage).
+    pub fn state(&self) -> CursorState<C> {
+        CursorState {
+            spacing: self.sum.spacing,
+            phasor_node: self.phasor_node,
+            interval: self.interval,
+            right: self.right,
+            polynomials: self.polynomials,
+        }
+    }
+
+    /// The cursor again, from the components and phasor storage it had when `state` was
+    /// taken (the components were validated then; the storage must be the one it used,
+    /// untouched meanwhile). It then gives, bit for bit, what the cursor would have given had
+    /// it never been put away.
+    pub fn resume(
+        components: &'a [Harmonic<C>],
+        phasors: &'a mut [PhasorSlot],
+        state: CursorState<C>,
+    ) -> Result<Self, Error> {
+        if phasors.len() != components.len() {
+            return Err(Error::LengthMismatch {
+                name: "harmonic phasor storage",
+                expected: components.len(),
+                found: phasors.len(),
+            });
+        }
+        Ok(HarmonicCursor {
+            sum: HarmonicSum {
+                components,
+                spacing: state.spacing,
+            },
+            phasors,
+            phasor_node: state.phasor_node,
+            interval: state.interval,
+            right: state.right,
+            polynomials: state.polynomials,
+        })
     }
 
     /// Moves the phasors to node m: directly at the last multiple of RESYNC at or before m,
@@ -365,6 +418,22 @@ mod tests {
         for i in [5usize, 0, 3, 1, 4, 2] {
             assert_eq!(jumping.at(times[i]).unwrap(), ahead[i]);
         }
+    }
+
+    #[test]
+    fn a_resumed_cursor_continues_bit_for_bit() {
+        let comps = sea();
+        let sum = HarmonicSum::new(&comps).unwrap();
+        let (mut a, mut b) = ([[0.0; 4]; 40], [[0.0; 4]; 40]);
+        let mut straight = HarmonicCursor::new(sum, &mut a).unwrap();
+        let mut state = HarmonicCursor::new(sum, &mut b).unwrap().state();
+        for k in 0..3000 {
+            let t = k as f64 * 0.0005;
+            let mut resumed = HarmonicCursor::resume(&comps, &mut b, state).unwrap();
+            assert_eq!(resumed.at(t).unwrap(), straight.at(t).unwrap(), "t = {t}");
+            state = resumed.state();
+        }
+        assert!(HarmonicCursor::resume(&comps, &mut [[0.0; 4]; 3], state).is_err());
     }
 
     #[test]

@@ -1,0 +1,85 @@
+"""The Gymnasium environments' speed, measured from Python in one process.
+
+    python benches/envs.py
+
+1. One step of a single environment (the default episode: TP-SMC residual, a 200-component
+   sea generated in the loop, 1 ms control period = one RK4 step): through ``ShipCraneEnv.step``
+   (what a learning library calls, info dict included), through ``gymnasium.make``'s wrappers,
+   and the core's ``Episode.step`` alone.
+2. The vector environment, N = 256, 1 ms period: environment steps per second on 1 and 2
+   threads (autoreset included; actions all zero).
+3. ``Simulator.step`` (one RK4 step of the plant under a held force, a Python controller's path).
+4. The baseline in the same process: the same episode's scenario run whole in Rust
+   (``simulate``, metrics only), per step.
+
+Times are the best of a few repetitions.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+import offshore_crane as oc
+from offshore_crane.envs import ENV_ID, ShipCraneEnv, ShipCraneVectorEnv
+
+
+def best(f, repeat=5):
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def per_step(step, n=20000, reset=None):
+    def run():
+        for _ in range(n):
+            step()
+
+    if reset is not None:
+        reset()
+    return best(run) / n
+
+
+def main() -> None:
+    import gymnasium as gym
+
+    a = np.zeros(3)
+    env = ShipCraneEnv()
+    env.reset(seed=0)
+    # 20 000 steps per repetition, within one 30 s episode: reset before each measurement.
+    single = per_step(lambda: env.step(a), reset=lambda: env.reset(seed=0), n=5000)
+    core = per_step(lambda: env.episode.step(a), reset=lambda: env.reset(seed=0), n=5000)
+    wrapped_env = gym.make(ENV_ID)
+    wrapped_env.reset(seed=0)
+    wrapped = per_step(lambda: wrapped_env.step(a), reset=lambda: wrapped_env.reset(seed=0), n=5000)
+
+    loop = best(lambda: oc.simulate(env.scenario), repeat=3) / env.scenario.steps
+    print("1. one environment step (Sea State drawn by the default ranges, TP-SMC residual, 1 ms):")
+    print(f"   ShipCraneEnv.step            {single * 1e6:6.2f} us  ({single / loop:.1f}x the Rust loop's step)")
+    print(f"   through gymnasium.make       {wrapped * 1e6:6.2f} us")
+    print(f"   Episode.step (the core)      {core * 1e6:6.2f} us")
+    print(f"   baseline: simulate(), a step {loop * 1e6:6.2f} us")
+
+    print("2. the vector environment, N = 256, 1 ms control period:")
+    for threads in (1, 2):
+        venv = ShipCraneVectorEnv(256, threads=threads)
+        venv.reset(seed=0)
+        actions = np.zeros((256, 3))
+        calls = 400
+        t = best(lambda: [venv.step(actions) for _ in range(calls)], repeat=3)
+        print(f"   {threads} thread(s): {256 * calls / t / 1e6:5.2f} million steps/s ({t / calls * 1e6:.0f} us a call)")
+
+    params = oc.CraneParams()
+    sim = oc.Simulator(params, 1e-3, 200_000)
+    sim.reset(np.array([0.0, 0.0, 10.0, 0.0, 0.0]), np.zeros(5))
+    u = np.array([0.0, 0.0, -params.payload_mass * params.gravity])
+    t = best(lambda: [sim.step(u) for _ in range(20000)], repeat=3) / 20000
+    print(f"3. Simulator.step: {t * 1e6:.2f} us")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,169 @@
+"""Drawings of the crane on its ship: a side view (across the ship, where roll tilts the deck)
+and a top view, with the rail, trolley, rope and container. One drawing serves the
+environment's ``render()`` (an RGB array) and the animation of any recorded run
+(:func:`animate`, ``offshore-crane simulate FILE --animate run.gif``).
+
+Geometry (``docs/model.md``): a point ``r`` of the ship frame is at ``z e_z + R r`` with
+``R = R_y(psi) R_x(phi)``; the rail is at height ``h`` above the deck, the trolley at
+``r = [x, y, h]`` and the payload ``l n(delta, theta)`` below it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Optional, Union
+
+import numpy as np
+
+from ._core import InvalidInputError
+from .model import payload_position
+
+__all__ = ["CraneDrawing", "animate", "ship_rotation"]
+
+# The container's drawn size (a 20 ft box: 6.1 m long, 2.44 m wide, 2.59 m high).
+_BOX = (6.1, 2.44, 2.59)
+
+
+def ship_rotation(roll: float, pitch: float) -> np.ndarray:
+    """R = R_y(pitch) R_x(roll): the ship's axes in the inertial frame (columns)."""
+    sr, cr, sp, cp = np.sin(roll), np.cos(roll), np.sin(pitch), np.cos(pitch)
+    return np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
+
+
+class CraneDrawing:
+    """A figure of the crane for one scenario; :meth:`rgb` draws a state into an RGB array.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Sets the crane's height and the extent of the views (the move's start and target).
+    size : (float, float)
+        Figure size, inches (at 80 dpi).
+    """
+
+    def __init__(self, scenario: Any, size: tuple[float, float] = (9.0, 4.0)) -> None:
+        from matplotlib.figure import Figure
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        self.scenario = scenario
+        self.figure = Figure(figsize=size, dpi=80)
+        self._canvas = FigureCanvasAgg(self.figure)
+        self.side, self.top = self.figure.subplots(1, 2)
+
+    def _extent(self) -> tuple[np.ndarray, np.ndarray]:
+        m = self.scenario.move
+        lo = np.minimum(m.start, m.target)[:2] - 4.0
+        hi = np.maximum(m.start, m.target)[:2] + 4.0
+        return lo, hi
+
+    def draw(self, time: float, q: Any, ship: Any) -> None:
+        """Draws the crane at state ``q`` on a ship in motion ``ship`` (9 values) at ``time``."""
+        q = np.asarray(q, dtype=float)
+        ship = np.zeros(9) if ship is None else np.asarray(ship, dtype=float)
+        if q.shape != (5,) or ship.shape != (9,) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(ship))):
+            raise InvalidInputError(f"a drawing needs q of 5 and ship of 9 finite values; got {q.shape} and {ship.shape}")
+        params = self.scenario.plant
+        h = params.height
+        z, roll, pitch = ship[0], ship[3], ship[6]
+        rot = ship_rotation(roll, pitch)
+
+        def world(p: np.ndarray) -> np.ndarray:
+            return z * np.array([0.0, 0.0, 1.0]) + rot @ p
+
+        x, y = q[0], q[1]
+        trolley = world(np.array([x, y, h]))
+        load = payload_position(params, q, ship)
+        lo, hi = self._extent()
+        target = np.asarray(self.scenario.move.target, dtype=float)
+        for ax in (self.side, self.top):
+            ax.clear()
+        # Side view: across the ship (y horizontal, z up), through the gantry at x.
+        deck = np.array([world(np.array([x, yy, 0.0])) for yy in (lo[1], hi[1])])
+        rail = np.array([world(np.array([x, yy, h])) for yy in (lo[1], hi[1])])
+        legs = [np.array([world(np.array([x, yy, 0.0])), world(np.array([x, yy, h]))]) for yy in (lo[1], hi[1])]
+        ax = self.side
+        ax.plot(deck[:, 1], deck[:, 2], color="0.3", lw=4, label="deck")
+        ax.plot(rail[:, 1], rail[:, 2], color="tab:blue", lw=3, label="bridge")
+        for leg in legs:
+            ax.plot(leg[:, 1], leg[:, 2], color="tab:blue", lw=3)
+        ax.plot([trolley[1], load[1]], [trolley[2], load[2]], color="k", lw=1)
+        ax.plot(trolley[1], trolley[2], "s", color="tab:orange", ms=9)
+        w, tall = _BOX[1], _BOX[2]
+        ax.add_patch(_box(load[1] - w / 2, load[2] - tall / 2, w, tall))
+        ax.set_xlim(lo[1], hi[1])
+        ax.set_ylim(-3.0, h + 2.0)
+        ax.set_aspect("equal")
+        ax.set_xlabel("y (m)")
+        ax.set_ylabel("z (m)")
+        ax.set_title(f"side, t = {time:.2f} s, roll {np.degrees(roll):+.1f} deg")
+        # Top view: x and y, the gantry's rail as a line across the ship at x.
+        ax = self.top
+        ax.plot([trolley[0], trolley[0]], [lo[1], hi[1]], color="tab:blue", lw=3)
+        ax.plot([trolley[0], load[0]], [trolley[1], load[1]], color="k", lw=1)
+        ax.plot(trolley[0], trolley[1], "s", color="tab:orange", ms=9)
+        length, w = _BOX[0], _BOX[1]
+        ax.add_patch(_box(load[0] - length / 2, load[1] - w / 2, length, w))
+        ax.plot(target[0], target[1], "x", color="tab:red", ms=10, label="target")
+        ax.set_xlim(lo[0] - 2.0, hi[0] + 2.0)
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_title(f"top, pitch {np.degrees(pitch):+.1f} deg, heave {z:+.2f} m")
+        self.figure.tight_layout()
+
+    def rgb(self, time: float, q: Any, ship: Any) -> np.ndarray:
+        """The drawing as an (H, W, 3) uint8 array."""
+        self.draw(time, q, ship)
+        self._canvas.draw()
+        return np.asarray(self._canvas.buffer_rgba())[..., :3].copy()
+
+    def close(self) -> None:
+        self.figure.clear()
+
+
+def _box(x: float, y: float, w: float, h: float) -> Any:
+    from matplotlib.patches import Rectangle
+
+    return Rectangle((x, y), w, h, facecolor="tab:green", edgecolor="k", alpha=0.8)
+
+
+def animate(result: Any, path: Union[str, Path], fps: float = 25.0, speed: float = 1.0, drawing: Optional[CraneDrawing] = None) -> Path:
+    """Animates a recorded run (a :class:`~offshore_crane.SimulationResult`) into ``path``:
+    GIF through Pillow, MP4 through ffmpeg (where it is installed).
+
+    ``speed`` is simulated seconds per second of animation; frames are the recorded samples
+    nearest to ``fps`` frames a second. The ship's motion is the scenario's, sampled at the
+    frame times.
+    """
+    from matplotlib import animation
+
+    path = Path(path)
+    if not (np.isfinite(fps) and fps > 0 and np.isfinite(speed) and speed > 0):
+        raise InvalidInputError(f"fps = {fps!r} and speed = {speed!r}: both must be finite and > 0")
+    suffix = path.suffix.lower()
+    if suffix == ".gif":
+        writer: Any = animation.PillowWriter(fps=fps)
+    elif suffix == ".mp4":
+        if not animation.FFMpegWriter.isAvailable():
+            raise InvalidInputError(f"{path}: writing MP4 needs ffmpeg on the PATH; write a .gif instead")
+        writer = animation.FFMpegWriter(fps=fps)
+    else:
+        raise InvalidInputError(f"{path}: the animation is written as .gif or .mp4, not {suffix or 'no suffix'!r}")
+    t = np.asarray(result.t, dtype=float)
+    if len(t) < 2:
+        raise InvalidInputError("the run recorded fewer than 2 samples: record its trajectory (record_every >= 1)")
+    frames = np.arange(t[0], t[-1], speed / fps)
+    index = np.clip(np.searchsorted(t, frames), 0, len(t) - 1)
+    s = result.scenario
+    ship = np.zeros((len(index), 9))
+    if s.ship is not None:
+        source = s.ship
+        ship = np.asarray(source.sample(t[index]) if hasattr(source, "sample") else source(t[index]), dtype=float)
+        ship = np.broadcast_to(ship, (len(index), 9))
+    d = drawing or CraneDrawing(s)
+    with writer.saving(d.figure, str(path), dpi=80):
+        for k, i in enumerate(index):
+            d.draw(float(t[i]), result.q[i], ship[k])
+            writer.grab_frame()
+    return path

@@ -1,0 +1,25 @@
+"""Gymnasium environments on the Rust core (``pip install offshore-crane[gym]``).
+
+``gymnasium.make("offshore_crane/ShipCrane-v0")`` makes :class:`ShipCraneEnv` and
+``gymnasium.make_vec("offshore_crane/ShipCrane-v0", num_envs=N, vectorization_mode="vector_entry_point")``
+makes :class:`ShipCraneVectorEnv`. Gymnasium (>= 1.0) has no plugin entry points, so the
+environment is registered when ``offshore_crane`` is imported (if gymnasium is installed).
+See ``docs/learning.md``.
+"""
+
+from .episodes import ActionSettings, EpisodeRanges, RewardWeights, default_scenario, draw_scenario
+from .ship_crane import ShipCraneEnv
+from .vector import ShipCraneVectorEnv
+
+__all__ = [
+    "ShipCraneEnv",
+    "ShipCraneVectorEnv",
+    "EpisodeRanges",
+    "RewardWeights",
+    "ActionSettings",
+    "default_scenario",
+    "draw_scenario",
+    "ENV_ID",
+]
+
+ENV_ID = "offshore_crane/ShipCrane-v0"

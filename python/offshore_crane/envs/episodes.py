@@ -1,0 +1,189 @@
+"""What an episode of the crane environment is: a scenario drawn from ranges, and the
+settings that turn actions into forces and score them. Nothing here needs Gymnasium.
+
+An episode is one transport of the planned move on a ship in an irregular sea. At each reset
+the environment draws from :class:`EpisodeRanges`, with the environment's random generator:
+
+* the sea: significant height Hs, peak period Tp, the mean wave heading (JONSWAP spectrum,
+  ``gamma``, long-crested, through the vessel's RAOs) and the seed of its components;
+* the payload mass (the plant's, and the base controller's model unless it has its own);
+* the rope length at the start and at the target of the move.
+
+Each range is a pair ``(low, high)`` drawn uniformly; ``low == high`` fixes the value. The rest
+of the episode (crane, move in x and y, controller, control period, time limit) is the
+``base`` scenario's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as np
+
+from .._core import InvalidInputError
+from ..control import TPSMC
+from ..trajectory import Move
+from ..runs import describe
+from ..scenario import Scenario
+from ..sea import DEFAULT_VESSEL, SeaState, sea_state_waves, ship_motion
+
+__all__ = ["EpisodeRanges", "RewardWeights", "ActionSettings", "default_scenario", "draw_scenario", "episode"]
+
+
+def _pair(name: str, value: Any, lo: float, strict: bool, unit: str) -> tuple[float, float]:
+    try:
+        a, b = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a pair (low, high) in {unit}") from None
+    ok = np.isfinite(a) and np.isfinite(b) and a <= b and (a > lo if strict else a >= lo)
+    if not ok:
+        bound = f"> {lo}" if strict else f">= {lo}"
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be finite, low <= high, low {bound} {unit}")
+    return (a, b)
+
+
+@dataclass(frozen=True)
+class EpisodeRanges:
+    """The ranges an episode is drawn from (uniformly; ``(v, v)`` fixes a value).
+
+    Parameters
+    ----------
+    hs : (float, float)
+        Significant wave height, m (> 0). Default: Sea States III and IV (0.5 to 2.5 m).
+    tp : (float, float)
+        Peak period, s (> 0).
+    heading_deg : (float, float)
+        Mean wave heading from the bow, degrees.
+    payload_mass : (float, float)
+        kg (> 0).
+    start_rope : (float, float)
+        Rope length at the start of the move, m (> 0).
+    target_rope : (float, float)
+        Rope length at its target, m (> 0).
+    gamma : float
+        JONSWAP peak enhancement.
+    n_components : int
+        Wave components of the sea (>= 1).
+    """
+
+    hs: tuple[float, float] = (0.5, 2.5)
+    tp: tuple[float, float] = (6.0, 10.0)
+    heading_deg: tuple[float, float] = (60.0, 120.0)
+    payload_mass: tuple[float, float] = (15000.0, 25000.0)
+    start_rope: tuple[float, float] = (9.0, 11.0)
+    target_rope: tuple[float, float] = (7.0, 9.0)
+    gamma: float = 3.3
+    n_components: int = 200
+
+    def __post_init__(self) -> None:
+        units = {"hs": "m", "tp": "s", "heading_deg": "degrees", "payload_mass": "kg", "start_rope": "m", "target_rope": "m"}
+        for name, unit in units.items():
+            lo = -np.inf if name == "heading_deg" else 0.0
+            object.__setattr__(self, name, _pair(f"ranges.{name}", getattr(self, name), lo, name != "heading_deg", unit))
+        if not (np.isfinite(self.gamma) and self.gamma >= 1):
+            raise InvalidInputError(f"ranges.gamma = {self.gamma!r} is not allowed: must be >= 1")
+        n = self.n_components
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise InvalidInputError(f"ranges.n_components = {n!r} is not allowed: must be an integer >= 1")
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """The reward of one control period of length T (a time integral, so the return does not
+    depend on the period)::
+
+        r = -T (tracking |p - p_ref|^2 + sway (delta^2 + theta^2) + effort |a|^2)
+            + arrival      (once, when the crane has arrived and settled: the episode ends)
+            - divergence   (once, when the plant diverges: the episode ends)
+
+    ``p = [x, y, l]`` and ``p_ref`` the planned reference at the period's end, ``a`` the
+    action in [-1, 1]^3. All weights >= 0.
+    """
+
+    tracking: float = 1.0
+    sway: float = 100.0
+    effort: float = 0.01
+    arrival: float = 10.0
+    divergence: float = 100.0
+
+    def vector(self) -> np.ndarray:
+        return np.array([self.tracking, self.sway, self.effort, self.arrival, self.divergence], dtype=float)
+
+
+@dataclass(frozen=True)
+class ActionSettings:
+    """How an action in [-1, 1]^3 becomes the drive forces [fx, fy, fl].
+
+    Parameters
+    ----------
+    mode : str
+        "residual": added to the base controller's force (the ``base`` scenario's TP-SMC,
+        ASMC or TP-PD); "force": the whole force, no base controller.
+    scale : 3 floats
+        N per unit action. Defaults: 5 kN on x and y, 20 kN on the hoist as a residual; 50 kN on
+        x and y and 400 kN on the hoist (which must carry m g, about 196 kN for 20 t) as forces.
+    """
+
+    mode: str = "residual"
+    scale: Optional[tuple[float, float, float]] = None
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("residual", "force"):
+            raise InvalidInputError(f"action mode = {self.mode!r} is not allowed: must be 'residual' or 'force'")
+        scale = self.scale
+        if scale is None:
+            scale = (5e3, 5e3, 2e4) if self.mode == "residual" else (5e4, 5e4, 4e5)
+        s = np.asarray(scale, dtype=float)
+        if s.shape != (3,) or not np.all(np.isfinite(s) & (s > 0)):
+            raise InvalidInputError(f"action scale = {self.scale!r} is not allowed: must be 3 finite numbers > 0 (N)")
+        object.__setattr__(self, "scale", tuple(float(v) for v in s))
+
+
+def default_scenario() -> Scenario:
+    """The base of an episode: the paper's crane and move (Table 1, ZVD) under TP-SMC with a
+    motion reference unit, controlled every 1 ms, for at most 30 s."""
+    return Scenario(controller=TPSMC(), move=Move(), duration=30.0, dt=1e-3, motion_reference_unit=True)
+
+
+def draw_scenario(base: Scenario, ranges: EpisodeRanges, rng: np.random.Generator) -> Scenario:
+    """The episode's scenario: the base with a sea, a payload mass and rope lengths drawn from
+    ``ranges`` with ``rng`` (in this order: Hs, Tp, heading, sea seed, mass, start and target
+    rope), metrics only."""
+
+    def uniform(pair: tuple[float, float]) -> float:
+        return float(rng.uniform(pair[0], pair[1])) if pair[0] < pair[1] else pair[0]
+
+    hs, tp, heading = uniform(ranges.hs), uniform(ranges.tp), uniform(ranges.heading_deg)
+    seed = int(rng.integers(0, 2**63 - 1))
+    mass = uniform(ranges.payload_mass)
+    start_rope, target_rope = uniform(ranges.start_rope), uniform(ranges.target_rope)
+    plant = base.plant.replace(payload_mass=mass)
+    sea = SeaState(-1, "JONSWAP", (hs, hs), hs, tp)
+    waves = sea_state_waves(sea, seed, ranges.gamma, ranges.n_components, heading, gravity=plant.gravity)
+    move = base.move
+    start = (move.start[0], move.start[1], start_rope)
+    target = (move.target[0], move.target[1], target_rope)
+    # A controller with a model of its own keeps believing in it; one without uses the plant's.
+    return base.replace(
+        plant=plant,
+        move=dataclasses.replace(move, start=start, target=target),
+        ship=ship_motion(waves, DEFAULT_VESSEL),
+        record_every=0,
+        name=f"episode Hs={hs:.3g} m Tp={tp:.3g} s heading={heading:.4g} deg seed={seed}",
+    )
+
+
+def episode(scenario: Scenario, action: ActionSettings, reward: RewardWeights, settle_time: float) -> Any:
+    """The core's :class:`~offshore_crane._core.Episode` of a scenario (checked completely)."""
+    from .._core import Episode
+
+    return Episode(
+        describe(scenario),
+        residual=action.mode == "residual",
+        action_scale=np.asarray(action.scale, dtype=float),
+        reward=reward.vector(),
+        settle_time=float(settle_time),
+    )
+

@@ -1,0 +1,137 @@
+"""``offshore_crane/ShipCrane-v0``: one crane on a ship in an irregular sea, as a Gymnasium
+environment. The physics runs in Rust (:class:`~offshore_crane._core.Episode`): one
+``step`` is one control period of the base scenario (RK4 steps of ``dt`` under the held force,
+the sea generated at every stage). See ``docs/learning.md``.
+
+Observation (float64): ``q`` (5), ``qd`` (5), the planned reference's position, velocity and
+acceleration of ``[x, y, l]`` (9) and, when the base scenario has a motion reference unit, the
+ship's ``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` (9): 19 or 28 values.
+
+Action (float64, in [-1, 1]^3): scaled by :class:`ActionSettings` to newtons, added to the base
+controller's force (``mode="residual"``) or the whole force (``mode="force"``). An action
+outside the box is refused, not clipped.
+
+Reward: :class:`RewardWeights`. Termination: arrived and settled (the crane within the
+scenario's position and sway tolerances of the target, after the planned arrival, for
+``settle_time`` s), or diverged (the plant reached a singular state or a non-finite value: the
+episode ends with ``info["status"] == "diverged"`` and ``info["message"]``; it never raises).
+Truncation: the base scenario's duration.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import gymnasium as gym
+import numpy as np
+
+from .._core import InvalidInputError
+from ..scenario import Scenario
+from .episodes import ActionSettings, EpisodeRanges, RewardWeights, default_scenario, draw_scenario, episode
+
+__all__ = ["ShipCraneEnv"]
+
+
+def _settings(
+    base: Optional[Scenario],
+    ranges: Optional[EpisodeRanges],
+    action: Optional[ActionSettings],
+    reward: Optional[RewardWeights],
+    settle_time: float,
+) -> tuple[Scenario, EpisodeRanges, ActionSettings, RewardWeights, float]:
+    base = default_scenario() if base is None else base
+    if not isinstance(base, Scenario):
+        raise InvalidInputError(f"base = {base!r} is not allowed: must be a Scenario")
+    ranges = EpisodeRanges() if ranges is None else ranges
+    action = ActionSettings() if action is None else action
+    reward = RewardWeights() if reward is None else reward
+    for name, value, kind in (("ranges", ranges, EpisodeRanges), ("action", action, ActionSettings), ("reward", reward, RewardWeights)):
+        if not isinstance(value, kind):
+            raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a {kind.__name__}")
+    if not (np.isfinite(settle_time) and settle_time >= 0):
+        raise InvalidInputError(f"settle_time = {settle_time!r} is not allowed: must be finite and >= 0 s")
+    return base, ranges, action, reward, float(settle_time)
+
+
+def spaces(base: Scenario) -> tuple[gym.spaces.Box, gym.spaces.Box]:
+    """The action and observation spaces of one environment on ``base``."""
+    size = 28 if base.motion_reference_unit else 19
+    action = gym.spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float64)
+    observation = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
+    return action, observation
+
+
+def ending_info(status: str, message: str) -> dict[str, Any]:
+    return {"status": status, "message": message}
+
+
+class ShipCraneEnv(gym.Env):
+    """The crane environment (see the module documentation).
+
+    Parameters
+    ----------
+    base : Scenario, optional
+        Crane, move, controller, control period, motion reference unit and time limit
+        (``duration``); default :func:`~offshore_crane.envs.default_scenario` (TP-SMC, 30 s).
+    ranges : EpisodeRanges, optional
+        What each reset draws (sea, payload mass, rope lengths).
+    action : ActionSettings, optional
+        Residual on the base controller (default) or whole forces, and their scale.
+    reward : RewardWeights, optional
+    settle_time : float
+        Seconds in the settling band after arrival that end the episode.
+    render_mode : "rgb_array" or None
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+
+    def __init__(
+        self,
+        base: Optional[Scenario] = None,
+        ranges: Optional[EpisodeRanges] = None,
+        action: Optional[ActionSettings] = None,
+        reward: Optional[RewardWeights] = None,
+        settle_time: float = 1.0,
+        render_mode: Optional[str] = None,
+    ) -> None:
+        self.base, self.ranges, self.action, self.reward, self.settle_time = _settings(base, ranges, action, reward, settle_time)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InvalidInputError(f"render_mode = {render_mode!r} is not allowed: must be 'rgb_array' or None")
+        self.render_mode = render_mode
+        self.action_space, self.observation_space = spaces(self.base)
+        self.scenario: Optional[Scenario] = None
+        self._episode: Any = None
+        self._drawing: Any = None
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        self.scenario = draw_scenario(self.base, self.ranges, self.np_random)
+        self._episode = episode(self.scenario, self.action, self.reward, self.settle_time)
+        return self._episode.observation(), {"scenario": self.scenario.name}
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        if self._episode is None:
+            raise InvalidInputError("step() before reset(): reset the environment first")
+        obs, reward, terminated, truncated = self._episode.step(action)
+        info = ending_info(self._episode.status, self._episode.message) if terminated or truncated else {}
+        return obs, reward, terminated, truncated, info
+
+    @property
+    def episode(self) -> Any:
+        """The core's episode (time, q, qd, ship, force, status), None before reset."""
+        return self._episode
+
+    def render(self) -> Optional[np.ndarray]:
+        if self.render_mode is None or self._episode is None or self.scenario is None:
+            return None
+        from ..animation import CraneDrawing
+
+        if self._drawing is None:
+            self._drawing = CraneDrawing(self.scenario)
+        self._drawing.scenario = self.scenario
+        return self._drawing.rgb(self._episode.time, self._episode.q, self._episode.ship)
+
+    def close(self) -> None:
+        if self._drawing is not None:
+            self._drawing.close()
+            self._drawing = None

@@ -1,0 +1,116 @@
+"""N crane environments stepped in one call into Rust: a Gymnasium ``VectorEnv``.
+
+Every episode is drawn exactly as :class:`~offshore_crane.envs.ShipCraneEnv` draws it, each
+environment ``i`` with its own random generator seeded ``seed + i`` (Gymnasium's convention for
+vector environments), and stepped by the same Rust code in parallel threads with the GIL
+released (:class:`~offshore_crane._core.EpisodeBatch`). So environment ``i`` gives, bit for bit,
+the trajectory a single ``ShipCraneEnv`` reset with ``seed + i`` gives.
+
+Autoreset is Gymnasium's ``NEXT_STEP`` mode: after an episode terminates or is truncated, the
+next ``step`` resets that environment (a new episode drawn with its generator), ignores its
+action and returns the new episode's first observation with reward 0 and both flags False.
+When an episode ends, ``infos["status"]`` (and the mask ``infos["_status"]``) say how:
+"arrived", "time_limit" or "diverged" (``infos["message"]`` says why).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .._core import EpisodeBatch, InvalidInputError
+from ..scenario import Scenario
+from .episodes import ActionSettings, EpisodeRanges, RewardWeights, draw_scenario, episode
+from .ship_crane import _settings, spaces
+
+__all__ = ["ShipCraneVectorEnv"]
+
+
+class ShipCraneVectorEnv(VectorEnv):
+    """``num_envs`` crane environments stepped together (see the module documentation).
+
+    Parameters
+    ----------
+    num_envs : int
+        Number of environments (>= 1).
+    base, ranges, action, reward, settle_time
+        As for :class:`~offshore_crane.envs.ShipCraneEnv`; the same for every environment.
+    threads : int, optional
+        Threads to step on (default: every core).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int,
+        base: Optional[Scenario] = None,
+        ranges: Optional[EpisodeRanges] = None,
+        action: Optional[ActionSettings] = None,
+        reward: Optional[RewardWeights] = None,
+        settle_time: float = 1.0,
+        threads: Optional[int] = None,
+        render_mode: Optional[str] = None,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise InvalidInputError(f"num_envs = {num_envs!r} is not allowed: must be an integer >= 1")
+        if render_mode is not None:
+            raise InvalidInputError(f"render_mode = {render_mode!r} is not allowed: the vector environment does not render")
+        self.base, self.ranges, self.action, self.reward, self.settle_time = _settings(base, ranges, action, reward, settle_time)
+        self.num_envs = int(num_envs)
+        self.single_action_space, self.single_observation_space = spaces(self.base)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.threads = threads
+        self._rngs: list[np.random.Generator] = []
+        self._batch: Any = None
+        self._needs_reset = np.zeros(self.num_envs, dtype=bool)
+        self.scenarios: list[Scenario] = []
+
+    def _draw(self, i: int) -> Any:
+        s = draw_scenario(self.base, self.ranges, self._rngs[i])
+        self.scenarios[i] = s
+        return episode(s, self.action, self.reward, self.settle_time)
+
+    def reset(
+        self, *, seed: Union[int, Sequence[Optional[int]], None] = None, options: Optional[dict] = None
+    ) -> tuple[np.ndarray, dict]:
+        if seed is None:
+            seeds: list[Optional[int]] = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise InvalidInputError(f"seed has {len(seeds)} entries for {self.num_envs} environments")
+        self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        self.scenarios = [None] * self.num_envs  # type: ignore[list-item]
+        episodes = [self._draw(i) for i in range(self.num_envs)]
+        self._batch = EpisodeBatch(episodes, self.threads)
+        self._needs_reset[:] = False
+        return self._batch.observations(), {}
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        if self._batch is None:
+            raise InvalidInputError("step() before reset(): reset the environment first")
+        skip = self._needs_reset
+        if skip.any():
+            for i in np.flatnonzero(skip):
+                self._batch.set(int(i), self._draw(int(i)))
+            obs, rewards, terminated, truncated = self._batch.step(actions, skip)
+        else:
+            obs, rewards, terminated, truncated = self._batch.step(actions)
+        ended = terminated | truncated
+        self._needs_reset = ended
+        infos: dict = {}
+        if ended.any():
+            status = np.full(self.num_envs, "", dtype=object)
+            message = np.full(self.num_envs, "", dtype=object)
+            for i in np.flatnonzero(ended):
+                status[i], message[i] = self._batch.status(int(i))
+            infos = {"status": status, "_status": ended.copy(), "message": message, "_message": ended.copy()}
+        return obs, rewards, terminated, truncated, infos

@@ -1,0 +1,760 @@
+//! Episodes stepped one control period per call: the fast path of the Gymnasium environments
+//! (`offshore_crane.envs`).
+//!
+//! An [`Episode`](PyEpisode) is a run description (a `RunDescription`: plant, sea, planned
+//! move, base controller) expanded step by step instead of all at once. Each `step(action)`
+//! evaluates the base controller at the sample (the digital controller of the simulator's
+//! sampled loop, bit for bit), adds the action (a residual scaled by `action_scale`, or the
+//! whole force), holds the force for one control period of `control_every` RK4 steps through
+//! the plant with the sea generated at every stage, and returns the observation, the reward
+//! and whether the episode ended. An `EpisodeBatch` steps many in parallel threads with the GIL
+//! released; each episode runs the same code as alone, so the trajectories are identical.
+//!
+//! The sea's phasor cursor is put away between calls ([`CursorState`]) and resumed, so that an
+//! episode stepped period by period reads the very numbers a whole run reads.
+
+use crate::arrays::{array, table, vector, FloatArray};
+use crate::controllers::AnyController;
+use crate::errors::invalid;
+use crate::run::{batch_threads, pool, signal, OwnedShip, PyRunDescription, RunData};
+use nalgebra::Vector3;
+use numpy::{PyArray1, PyReadonlyArray1};
+use offshore_crane_core::closed_loop::ControlTiming;
+use offshore_crane_core::control::{AsmcInternal, ControlOutput, Controller, Measurement};
+use offshore_crane_core::disturbance::{advance_from, Disturbances, StageInputs};
+use offshore_crane_core::integrate::OdeState;
+use offshore_crane_core::model::EquationsOfMotion;
+use offshore_crane_core::signal::force::ForcePart;
+use offshore_crane_core::signal::harmonic::{CursorState, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::record::ShipRecord;
+use offshore_crane_core::signal::PayloadForce;
+use offshore_crane_core::{ActuatedReference, Error, ShipSource, State};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// Observation length without and with a motion reference unit: q (5), qd (5), the planned
+/// reference's position, velocity and acceleration (3 each), then the ship's motion (9).
+const OBSERVATION: usize = 19;
+const OBSERVATION_WITH_SHIP: usize = OBSERVATION + 9;
+
+/// The weights of the reward (see `docs/learning.md`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Reward {
+    /// Per m^2 s of tracking error |p - p_ref|^2 of the actuated axes [x, y, l].
+    tracking: f64,
+    /// Per rad^2 s of sway delta^2 + theta^2.
+    sway: f64,
+    /// Per s of |action|^2 (the action is dimensionless, in [-1, 1]^3).
+    effort: f64,
+    /// Once, when the crane has arrived and settled.
+    arrival: f64,
+    /// Once, subtracted when the plant diverges.
+    divergence: f64,
+}
+
+/// How an episode turns actions into forces and scores them; the same for every episode of an
+/// environment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Setup {
+    /// The action is added to the base controller's force (true) or is the force (false).
+    residual: bool,
+    /// Force per unit action, N, per axis.
+    scale: [f64; 3],
+    reward: Reward,
+    /// How long the crane must stay in the settling band after arrival to end the episode, s.
+    settle_time: f64,
+}
+
+/// The base controller's law with its internal states.
+#[derive(Clone, Copy, Debug)]
+enum Base {
+    None,
+    Smc(offshore_crane_core::control::TrajectorySlidingMode),
+    Asmc(offshore_crane_core::control::AdaptiveSlidingMode, AsmcInternal),
+    Pd(offshore_crane_core::control::ProportionalDerivative),
+}
+
+/// One sample of a digital controller as the sampled loop takes it: the output (from the
+/// plant's M and h when they are shared), then the internal states advanced over the period.
+fn sample<C: Controller>(
+    law: &C,
+    internal: &mut C::Internal,
+    m: &Measurement,
+    period: f64,
+    shared: Option<&EquationsOfMotion>,
+) -> Result<ControlOutput, Error> {
+    let out = match shared {
+        Some(eom) => law.output_with_model(m, internal, eom)?,
+        None => law.output(m, internal)?,
+    };
+    let rate = law.internal_rate(m, internal)?;
+    *internal = internal.add_scaled(&rate, period);
+    Ok(out)
+}
+
+/// How an episode ended.
+#[derive(Clone, Debug, PartialEq)]
+enum Ending {
+    Running,
+    Arrived,
+    TimeLimit,
+    Diverged(String),
+}
+
+impl Ending {
+    fn name(&self) -> &'static str {
+        match self {
+            Ending::Running => "running",
+            Ending::Arrived => "arrived",
+            Ending::TimeLimit => "time_limit",
+            Ending::Diverged(_) => "diverged",
+        }
+    }
+}
+
+/// What one step returned.
+#[derive(Clone, Copy, Debug, Default)]
+struct Step {
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+}
+
+/// An episode's whole state: the description, the plant, the controller, the signals' cursors.
+#[derive(Clone)]
+struct EpisodeCore {
+    data: Arc<RunData>,
+    setup: Setup,
+    every: usize,
+    /// The controller's model is the plant's and it measures the ship: M and h are built once.
+    shared: bool,
+    /// The controller tracks the planned reference itself (TP-SMC, TP-PD): it is evaluated once.
+    same_references: bool,
+    base: Base,
+    /// Integrator steps taken.
+    k: usize,
+    y: State,
+    /// The disturbances, the controller's reference and the planned reference at step k.
+    start: StageInputs,
+    reference: ActuatedReference,
+    planned: ActuatedReference,
+    /// The force held over the last period, N.
+    force: Vector3<f64>,
+    sea: Vec<PhasorSlot>,
+    sea_cursor: Option<CursorState<3>>,
+    gusts: Vec<Vec<PhasorSlot>>,
+    gust_cursors: Vec<Option<CursorState<1>>>,
+    /// Time spent in the settling band since arrival, s.
+    settled: f64,
+    ending: Ending,
+}
+
+impl EpisodeCore {
+    fn new(data: Arc<RunData>, setup: Setup) -> Result<EpisodeCore, String> {
+        let every = match data.config.timing {
+            ControlTiming::Sampled { every } => every,
+            ControlTiming::Continuous => {
+                return Err(
+                    "an environment steps a sampled controller: control_mode must be 'sampled'".into(),
+                )
+            }
+        };
+        if !data.hardware.is_ideal() {
+            return Err(
+                "an environment runs the ideal crane: hardware (sensors, delays, drives, friction) is not supported"
+                    .into(),
+            );
+        }
+        let base = match (&data.controller, setup.residual) {
+            (_, false) | (None, true) => Base::None,
+            (Some(AnyController::Smc(c)), true) => Base::Smc(*c),
+            (Some(AnyController::Asmc(c)), true) => Base::Asmc(*c, c.initial_internal()),
+            (Some(AnyController::Pd(c)), true) => Base::Pd(*c),
+        };
+        let model = match &base {
+            Base::Smc(c) => c.model(),
+            Base::Asmc(c, _) => c.model(),
+            Base::Pd(_) | Base::None => None,
+        };
+        let shared = data.config.motion_reference_unit && model == Some(&data.plant);
+        let sea = match &data.ship {
+            OwnedShip::Waves(c) => vec![[0.0; 4]; c.len()],
+            OwnedShip::Record(..) | OwnedShip::Sampled(_) => Vec::new(),
+        };
+        let gusts = data.force_parts.iter().map(|p| p.storage()).collect::<Vec<_>>();
+        let mut episode = EpisodeCore {
+            gust_cursors: vec![None; gusts.len()],
+            gusts,
+            sea,
+            sea_cursor: None,
+            every,
+            shared,
+            same_references: data.reference.same_as(&data.planned),
+            base,
+            k: 0,
+            y: data.initial,
+            start: StageInputs::still(&data.plant),
+            reference: ActuatedReference::default(),
+            planned: ActuatedReference::default(),
+            force: Vector3::zeros(),
+            settled: 0.0,
+            ending: Ending::Running,
+            setup,
+            data,
+        };
+        episode.read_inputs().map_err(|e| e.to_string())?;
+        EquationsOfMotion::on_rail(&episode.data.plant, &episode.y, &episode.start.rail)
+            .map_err(|e| e.to_string())?;
+        Ok(episode)
+    }
+
+    /// Runs `f` on the disturbances with the generators' cursors where they were left, and
+    /// puts the cursors away again.
+    fn with_disturbances<R>(
+        &mut self,
+        f: impl FnOnce(&mut Disturbances<'_>) -> Result<R, Error>,
+    ) -> Result<R, Error> {
+        let data = &*self.data;
+        let ship = match &data.ship {
+            OwnedShip::Waves(c) => ShipSource::Waves(match self.sea_cursor {
+                None => HarmonicCursor::new(HarmonicSum::new(c)?, &mut self.sea)?,
+                Some(state) => HarmonicCursor::resume(c, &mut self.sea, state)?,
+            }),
+            OwnedShip::Record(t, r) => ShipSource::Record(ShipRecord::new(t, r)?),
+            OwnedShip::Sampled(v) => ShipSource::Sampled(signal(v)),
+        };
+        let mut parts = data
+            .force_parts
+            .iter()
+            .zip(self.gusts.iter_mut())
+            .zip(self.gust_cursors.iter())
+            .map(|((p, s), state)| p.view(s, *state))
+            .collect::<Result<Vec<ForcePart<'_>>, Error>>()?;
+        let mut d = Disturbances {
+            ship,
+            payload_force: PayloadForce {
+                sampled: signal(&data.force_samples),
+                parts: &mut parts,
+            },
+        };
+        let out = f(&mut d);
+        if let ShipSource::Waves(c) = &d.ship {
+            self.sea_cursor = Some(c.state());
+        }
+        for (part, state) in d.payload_force.parts.iter().zip(self.gust_cursors.iter_mut()) {
+            if let ForcePart::Wind(w) = part {
+                *state = Some(w.gust.state());
+            }
+        }
+        out
+    }
+
+    fn time(&self) -> f64 {
+        self.data.config.t0 + self.k as f64 * self.data.config.dt
+    }
+
+    /// The disturbances and both references at step k.
+    fn read_inputs(&mut self) -> Result<(), Error> {
+        let (i, time) = (2 * self.k, self.time());
+        let plant = self.data.plant;
+        self.start = self.with_disturbances(|d| d.at(&plant, i, time))?;
+        self.read_references()
+    }
+
+    /// Both references at step k.
+    fn read_references(&mut self) -> Result<(), Error> {
+        let (i, time) = (2 * self.k, self.time());
+        self.reference = self.data.reference.at(i, time)?;
+        self.reference.validate()?;
+        self.planned = if self.same_references {
+            self.reference
+        } else {
+            self.data.planned.at(i, time)?
+        };
+        Ok(())
+    }
+
+    /// The observation: its first `observation_len()` values.
+    fn observation(&self) -> [f64; OBSERVATION_WITH_SHIP] {
+        let ([x, y, l, d, t], [vx, vy, vl, vd, vt]) = (self.y.q_array(), self.y.qd_array());
+        let r = &self.planned;
+        let (p, v, a) = (r.position, r.velocity, r.acceleration);
+        let [z, dz, ddz, f, df, ddf, g, dg, ddg] = self.start.ship.to_array();
+        [
+            x, y, l, d, t, vx, vy, vl, vd, vt, p.x, p.y, p.z, v.x, v.y, v.z, a.x, a.y, a.z, z, dz, ddz, f,
+            df, ddf, g, dg, ddg,
+        ]
+    }
+
+    /// Writes the observation into `out` (of `observation_len()` values).
+    fn observe_into(&self, out: &mut [f64]) {
+        for (o, v) in out.iter_mut().zip(self.observation()) {
+            *o = v;
+        }
+    }
+
+    fn observation_len(&self) -> usize {
+        if self.data.config.motion_reference_unit {
+            OBSERVATION_WITH_SHIP
+        } else {
+            OBSERVATION
+        }
+    }
+
+    /// The base controller's force at the current sample (zero without one) and, when they are
+    /// shared, the plant's M and h there.
+    fn base_force(&mut self) -> Result<(Vector3<f64>, Option<EquationsOfMotion>), Error> {
+        let period = self.every as f64 * self.data.config.dt;
+        let m = Measurement {
+            time: self.time(),
+            state: self.y,
+            reference: self.reference,
+            ship: self.data.config.motion_reference_unit.then_some(self.start.ship),
+        };
+        let eom = match (self.shared, &self.base) {
+            (true, Base::Smc(_) | Base::Asmc(..)) => Some(EquationsOfMotion::on_rail(
+                &self.data.plant,
+                &self.y,
+                &self.start.rail,
+            )?),
+            _ => None,
+        };
+        let out = match &mut self.base {
+            Base::None => ControlOutput::default(),
+            Base::Smc(c) => sample(c, &mut (), &m, period, eom.as_ref())?,
+            Base::Asmc(c, internal) => sample(c, internal, &m, period, eom.as_ref())?,
+            Base::Pd(c) => sample(c, &mut (), &m, period, eom.as_ref())?,
+        };
+        Ok((out.force, eom))
+    }
+
+    /// One control period under `action`; an error is a divergence (the state stays the last
+    /// good one).
+    fn advance(&mut self, action: &[f64; 3]) -> Result<(), Error> {
+        let (base, mut first) = self.base_force()?;
+        let a = Vector3::from(*action);
+        let scaled = a.component_mul(&Vector3::from(self.setup.scale));
+        self.force = if self.setup.residual {
+            base + scaled
+        } else {
+            scaled
+        };
+        let (plant, dt, t0) = (self.data.plant, self.data.config.dt, self.data.config.t0);
+        let steps = self.every.min(self.data.steps - self.k);
+        let (force, mut start, mut y, k0) = (self.force, self.start, self.y, self.k);
+        self.with_disturbances(|d| {
+            for j in 0..steps {
+                let (mid, end) = d.step(&plant, t0, dt, k0 + j)?;
+                y = advance_from(
+                    &plant,
+                    dt,
+                    &y,
+                    &force,
+                    first.take().as_ref(),
+                    [&start, &mid, &end],
+                )?;
+                start = end;
+            }
+            Ok(())
+        })?;
+        self.y = y;
+        self.start = start;
+        self.k += steps;
+        self.read_references()
+    }
+
+    fn step(&mut self, action: &[f64; 3]) -> Step {
+        let period = self.every as f64 * self.data.config.dt;
+        let r = self.setup.reward;
+        if let Err(e) = self.advance(action) {
+            self.ending = Ending::Diverged(
+                e.diverged_at(self.k, self.time(), self.y.q_array(), self.y.qd_array())
+                    .to_string(),
+            );
+            return Step {
+                reward: -r.divergence,
+                terminated: true,
+                truncated: false,
+            };
+        }
+        let q = self.y.q_array();
+        let p = Vector3::new(q[0], q[1], q[2]);
+        let tracking = (p - self.planned.position).norm_squared();
+        let sway = q[3] * q[3] + q[4] * q[4];
+        let effort: f64 = action.iter().map(|v| v * v).sum();
+        let mut reward = -period * (r.tracking * tracking + r.sway * sway + r.effort * effort);
+        let spec = &self.data.metrics;
+        let target = Vector3::from(spec.target);
+        let in_band = self.time() >= spec.arrival_time
+            && (p - target).amax() <= spec.position_tolerance
+            && q[3].abs().max(q[4].abs()) <= spec.sway_tolerance;
+        self.settled = if in_band { self.settled + period } else { 0.0 };
+        // The settling time is counted in whole periods (within rounding of the sum).
+        let terminated = in_band && self.settled >= self.setup.settle_time - 1e-9 * period;
+        let truncated = !terminated && self.k >= self.data.steps;
+        if terminated {
+            reward += r.arrival;
+            self.ending = Ending::Arrived;
+        } else if truncated {
+            self.ending = Ending::TimeLimit;
+        }
+        Step {
+            reward,
+            terminated,
+            truncated,
+        }
+    }
+}
+
+fn positive_or_zero(name: &str, v: f64) -> PyResult<f64> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(format!(
+            "{name} = {v:?} is not allowed: must be finite and >= 0"
+        )))
+    }
+}
+
+/// One episode of the crane environment, stepped one control period per call.
+///
+/// Parameters
+/// ----------
+/// description : RunDescription
+///     The episode's plant, sea, planned move and base controller; its steps are the time limit.
+///     The controller must be sampled, the hardware ideal.
+/// residual : bool
+///     True: the action is added to the base controller's force; False: it is the force.
+/// action_scale : (3,) array
+///     N per unit action for fx, fy, fl (> 0).
+/// reward : (5,) array
+///     Weights [tracking, sway, effort, arrival, divergence] (>= 0), see ``docs/learning.md``.
+/// settle_time : float
+///     Time in the settling band after arrival that ends the episode, s (>= 0).
+#[pyclass(module = "offshore_crane._core", name = "Episode")]
+pub(crate) struct PyEpisode {
+    core: EpisodeCore,
+}
+
+#[pymethods]
+impl PyEpisode {
+    #[new]
+    #[pyo3(signature = (description, *, residual, action_scale, reward, settle_time))]
+    fn new(
+        description: PyRef<'_, PyRunDescription>,
+        residual: bool,
+        action_scale: FloatArray<'_>,
+        reward: FloatArray<'_>,
+        settle_time: f64,
+    ) -> PyResult<Self> {
+        let scale = vector::<3>("action_scale", &action_scale)?;
+        if let Some(s) = scale.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+            return Err(invalid(format!(
+                "action_scale has {s:?}: every scale must be finite and > 0 N per unit action"
+            )));
+        }
+        let [tracking, sway, effort, arrival, divergence] = vector::<5>("reward", &reward)?;
+        let reward = Reward {
+            tracking: positive_or_zero("reward tracking weight", tracking)?,
+            sway: positive_or_zero("reward sway weight", sway)?,
+            effort: positive_or_zero("reward effort weight", effort)?,
+            arrival: positive_or_zero("reward arrival bonus", arrival)?,
+            divergence: positive_or_zero("reward divergence penalty", divergence)?,
+        };
+        let setup = Setup {
+            residual,
+            scale,
+            reward,
+            settle_time: positive_or_zero("settle_time", settle_time)?,
+        };
+        let data = Arc::clone(&description.data);
+        let label = data.label.clone();
+        let core = EpisodeCore::new(data, setup).map_err(|m| invalid(format!("run {label:?}: {m}")))?;
+        Ok(PyEpisode { core })
+    }
+
+    /// The observation now: q, qd, the planned reference (position, velocity, acceleration)
+    /// and, with a motion reference unit, the ship's motion.
+    fn observation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.core.observation_len();
+        array(
+            py,
+            self.core.observation().iter().take(n).copied().collect(),
+            &[n],
+        )
+    }
+
+    /// One control period: (observation, reward, terminated, truncated). A diverged plant
+    /// terminates the episode (``status == "diverged"``, ``message`` says why); stepping an
+    /// episode that has ended is refused.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: FloatArray<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, f64, bool, bool)> {
+        let a = checked_action(&vector::<3>("action", &action)?, "action")?;
+        self.core_ready()?;
+        let s = self.core.step(&a);
+        Ok((self.observation(py)?, s.reward, s.terminated, s.truncated))
+    }
+
+    /// "running", "arrived", "time_limit" or "diverged".
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.core.ending.name()
+    }
+
+    /// Why it diverged (empty otherwise).
+    #[getter]
+    fn message(&self) -> String {
+        match &self.core.ending {
+            Ending::Diverged(m) => m.clone(),
+            _ => String::new(),
+        }
+    }
+
+    /// Time now, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.core.time()
+    }
+
+    /// q now.
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.core.y.q_array().to_vec(), &[5])
+    }
+
+    /// qd now.
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.core.y.qd_array().to_vec(), &[5])
+    }
+
+    /// The ship's motion now [z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi].
+    #[getter]
+    fn ship<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.core.start.ship.to_array().to_vec(), &[9])
+    }
+
+    /// The force held over the last period [fx, fy, fl], N.
+    #[getter]
+    fn force<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.core.force.as_slice().to_vec(), &[3])
+    }
+
+    /// Integrator steps per control period.
+    #[getter]
+    fn control_every(&self) -> usize {
+        self.core.every
+    }
+
+    /// Length of the observation.
+    #[getter]
+    fn observation_size(&self) -> usize {
+        self.core.observation_len()
+    }
+}
+
+impl PyEpisode {
+    fn core_ready(&self) -> PyResult<()> {
+        match &self.core.ending {
+            Ending::Running => Ok(()),
+            e => Err(invalid(format!(
+                "the episode has ended ({}); reset the environment",
+                e.name()
+            ))),
+        }
+    }
+}
+
+/// An action: three finite numbers in [-1, 1] (not clipped: a value outside is refused).
+fn checked_action(a: &[f64; 3], name: &str) -> PyResult<[f64; 3]> {
+    for (i, v) in a.iter().enumerate() {
+        if !(v.is_finite() && v.abs() <= 1.0) {
+            return Err(invalid(format!(
+                "{name}[{i}] = {v:?} is not allowed: actions are in [-1, 1] (scaled by action_scale); clip them in the policy if it can leave the box"
+            )));
+        }
+    }
+    Ok(*a)
+}
+
+/// Many episodes stepped together in parallel threads (the GIL released); see ``Episode``.
+///
+/// Parameters
+/// ----------
+/// episodes : list of Episode
+///     Copied: the batch steps its own. All must have the same observation size.
+/// threads : int, optional
+///     Threads to step them on (default: every core).
+#[pyclass(module = "offshore_crane._core", name = "EpisodeBatch")]
+pub(crate) struct PyEpisodeBatch {
+    cores: Vec<EpisodeCore>,
+    threads: usize,
+    /// Every episode's observation length.
+    size: usize,
+}
+
+#[pymethods]
+impl PyEpisodeBatch {
+    #[new]
+    #[pyo3(signature = (episodes, threads=None))]
+    fn new(episodes: Vec<PyRef<'_, PyEpisode>>, threads: Option<usize>) -> PyResult<Self> {
+        if episodes.is_empty() {
+            return Err(invalid(
+                "episodes is empty: a batch needs at least one".to_string(),
+            ));
+        }
+        let cores: Vec<EpisodeCore> = episodes.iter().map(|e| e.core.clone()).collect();
+        let size = cores.first().map_or(0, EpisodeCore::observation_len);
+        if let Some((i, c)) = cores
+            .iter()
+            .enumerate()
+            .find(|(_, c)| c.observation_len() != size)
+        {
+            return Err(invalid(format!(
+                "episodes[{i}] observes {} values but episodes[0] {size}: every episode needs the same motion_reference_unit",
+                c.observation_len()
+            )));
+        }
+        Ok(PyEpisodeBatch {
+            threads: batch_threads(threads, cores.len())?,
+            cores,
+            size,
+        })
+    }
+
+    fn __len__(&self) -> usize {
+        self.cores.len()
+    }
+
+    /// Replaces episode i (a reset) with a copy of `episode`.
+    fn set(&mut self, i: usize, episode: PyRef<'_, PyEpisode>) -> PyResult<()> {
+        let (n, size) = (self.cores.len(), self.size);
+        let slot = self
+            .cores
+            .get_mut(i)
+            .ok_or_else(|| invalid(format!("episode index {i} is out of range for a batch of {n}")))?;
+        if episode.core.observation_len() != size {
+            return Err(invalid(format!(
+                "the episode observes {} values but the batch {size}: every episode needs the same motion_reference_unit",
+                episode.core.observation_len()
+            )));
+        }
+        *slot = episode.core.clone();
+        Ok(())
+    }
+
+    /// Every episode's observation, shape (N, size).
+    fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let size = self.size;
+        let mut out = vec![0.0; self.cores.len() * size];
+        for (c, o) in self.cores.iter().zip(out.chunks_mut(size)) {
+            c.observe_into(o);
+        }
+        array(py, out, &[self.cores.len(), size])
+    }
+
+    /// Steps every episode not in `skip` by one control period under its row of `actions`
+    /// (N, 3); skipped episodes (just reset) stay where they are, with reward 0. Returns
+    /// (observations (N, size), rewards, terminated, truncated).
+    #[pyo3(signature = (actions, skip=None))]
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: FloatArray<'py>,
+        skip: Option<PyReadonlyArray1<'py, bool>>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+    )> {
+        let n = self.cores.len();
+        let a = table::<3>("actions", &actions, Some(n))?;
+        let skip = match skip {
+            None => vec![false; n],
+            Some(s) => s
+                .as_slice()
+                .map(<[bool]>::to_vec)
+                .unwrap_or_else(|_| s.as_array().to_vec()),
+        };
+        if skip.len() != n {
+            return Err(invalid(format!(
+                "skip has {} entries for a batch of {n}",
+                skip.len()
+            )));
+        }
+        for (i, ((row, skipped), core)) in a.iter().zip(&skip).zip(&self.cores).enumerate() {
+            if !skipped {
+                if !row.iter().all(|v| v.is_finite() && v.abs() <= 1.0) {
+                    checked_action(row, &format!("actions[{i}]"))?;
+                }
+                if core.ending != Ending::Running {
+                    return Err(invalid(format!(
+                        "episode {i} has ended ({}); reset it before stepping",
+                        core.ending.name()
+                    )));
+                }
+            }
+        }
+        let size = self.size;
+        let mut observations = vec![0.0; n * size];
+        let cores = &mut self.cores;
+        // Each episode steps and writes its observation in the worker thread.
+        let work = |((c, out), (a, skip)): ((&mut EpisodeCore, &mut [f64]), (&[f64; 3], &bool))| {
+            let step = if *skip { Step::default() } else { c.step(a) };
+            c.observe_into(out);
+            step
+        };
+        let steps: Vec<Step> = if self.threads == 1 {
+            py.detach(|| {
+                cores
+                    .iter_mut()
+                    .zip(observations.chunks_mut(size))
+                    .zip(a.iter().zip(&skip))
+                    .map(work)
+                    .collect()
+            })
+        } else {
+            let pool = pool(self.threads)?;
+            py.detach(|| {
+                pool.install(|| {
+                    cores
+                        .par_iter_mut()
+                        .zip(observations.par_chunks_mut(size))
+                        .zip(a.par_iter().zip(skip.par_iter()))
+                        .map(work)
+                        .collect()
+                })
+            })
+        };
+        let rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
+        Ok((
+            array(py, observations, &[n, size])?,
+            array(py, rewards, &[n])?,
+            PyArray1::from_vec(py, steps.iter().map(|s| s.terminated).collect()),
+            PyArray1::from_vec(py, steps.iter().map(|s| s.truncated).collect()),
+        ))
+    }
+
+    /// Episode i's status ("running", "arrived", "time_limit", "diverged") and message.
+    fn status(&self, i: usize) -> PyResult<(&'static str, String)> {
+        let c = self.cores.get(i).ok_or_else(|| {
+            invalid(format!(
+                "episode index {i} is out of range for a batch of {}",
+                self.cores.len()
+            ))
+        })?;
+        Ok((
+            c.ending.name(),
+            match &c.ending {
+                Ending::Diverged(m) => m.clone(),
+                _ => String::new(),
+            },
+        ))
+    }
+}

@@ -1,0 +1,221 @@
+"""The Gymnasium environments: the checker, determinism, the vector environment against single
+ones, termination, and a learner that improves the return."""
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+
+import offshore_crane as oc  # noqa: E402
+from offshore_crane.envs import (  # noqa: E402
+    ENV_ID,
+    ActionSettings,
+    EpisodeRanges,
+    RewardWeights,
+    ShipCraneEnv,
+    ShipCraneVectorEnv,
+    default_scenario,
+)
+
+
+def short_base(duration=3.0, **changes):
+    """The default episode, short (a 2 s move) so that tests run in milliseconds."""
+    s = default_scenario()
+    return s.replace(duration=duration, move=oc.Move(duration=2.0), **changes)
+
+
+def rollout(env, actions, seed):
+    """Observations and rewards of one episode under a fixed action sequence."""
+    obs, _ = env.reset(seed=seed)
+    observations, rewards = [obs], []
+    for a in actions:
+        obs, r, terminated, truncated, _ = env.step(a)
+        observations.append(obs)
+        rewards.append(r)
+        if terminated or truncated:
+            break
+    return np.array(observations), np.array(rewards)
+
+
+def test_registered_and_passes_the_checker():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make(ENV_ID, base=short_base(), render_mode="rgb_array")
+    assert env.spec.id == ENV_ID
+    check_env(env.unwrapped, skip_render_check=False)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    # The drawing is not blank: the crane, rope and container are on it.
+    assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 10
+
+
+def test_zero_residual_is_the_simulators_tp_smc_run_bit_for_bit():
+    env = ShipCraneEnv(base=short_base())
+    observations, _ = rollout(env, [np.zeros(3)] * 5000, seed=7)
+    result = oc.simulate(env.scenario.replace(record_every=1))
+    n = len(observations)
+    assert n == len(result.t)  # ran to the time limit
+    assert np.array_equal(observations[:, :5], result.q)
+    assert np.array_equal(observations[:, 5:10], result.qd)
+    # The ship in the observation is the scenario's sea at the sample times.
+    ship = env.scenario.ship.sample(result.t)
+    np.testing.assert_allclose(observations[:, 19:], ship, rtol=0, atol=1e-9)
+
+
+def test_the_same_seed_gives_the_same_episode_and_another_seed_another():
+    env = ShipCraneEnv(base=short_base())
+    actions = np.random.default_rng(0).uniform(-1, 1, size=(400, 3))
+    a1, r1 = rollout(env, actions, seed=11)
+    name = env.scenario.name
+    a2, r2 = rollout(env, actions, seed=11)
+    assert env.scenario.name == name
+    assert np.array_equal(a1, a2) and np.array_equal(r1, r2)
+    b, _ = rollout(env, actions, seed=12)
+    assert env.scenario.name != name
+    assert not np.array_equal(a1[1:], b[1:])
+
+
+def test_reset_draws_within_the_ranges():
+    ranges = EpisodeRanges(hs=(1.0, 1.0), tp=(7.0, 8.0), payload_mass=(18000.0, 19000.0), start_rope=(9.5, 9.5))
+    env = ShipCraneEnv(base=short_base(), ranges=ranges)
+    for seed in range(5):
+        env.reset(seed=seed)
+        s = env.scenario
+        assert 18000.0 <= s.plant.payload_mass <= 19000.0
+        assert s.move.start[2] == 9.5
+        assert 7.0 <= float(s.name.split("Tp=")[1].split()[0]) <= 8.0
+        assert abs(s.ship.waves.significant_height - 1.0) < 0.15  # 200 components of a 1 m sea
+
+
+def test_vector_env_equals_single_envs_with_autoreset():
+    # 0.3 s episodes (300 periods), stepped 700 times: every environment resets twice.
+    base = short_base(duration=0.3)
+    n, seed, steps = 4, 40, 700
+    actions = np.random.default_rng(1).uniform(-1, 1, size=(steps, n, 3))
+    venv = ShipCraneVectorEnv(n, base=base, threads=2)
+    obs, _ = venv.reset(seed=seed)
+    vector = [obs]
+    vector_rewards, vector_done = [], []
+    for k in range(steps):
+        obs, r, term, trunc, info = venv.step(actions[k])
+        vector.append(obs)
+        vector_rewards.append(r)
+        vector_done.append(term | trunc)
+    vector = np.array(vector)
+    for i in range(n):
+        env = ShipCraneEnv(base=base)
+        obs, _ = env.reset(seed=seed + i)
+        single, rewards, done = [obs], [], False
+        for k in range(steps):
+            if done:  # NEXT_STEP autoreset: the action is ignored, the reset observation returned
+                obs, _ = env.reset()
+                r, done = 0.0, False
+            else:
+                obs, r, term, trunc, _ = env.step(actions[k, i])
+                done = term or trunc
+            single.append(obs)
+            rewards.append(r)
+        assert np.array_equal(np.array(single), vector[:, i]), f"environment {i}"
+        assert np.array_equal(np.array(rewards), np.array(vector_rewards)[:, i])
+    assert np.array(vector_done).sum() >= 2 * n
+
+
+def test_a_diverged_plant_terminates_the_episode_without_raising():
+    # Whole forces of 1e200 N on the trolley: its speed overflows within a few steps (the model
+    # itself has no singularity a bounded force reaches quickly: the sway only tends to pi/2).
+    env = ShipCraneEnv(base=short_base(), action=ActionSettings(mode="force", scale=(1e3, 1e200, 4e5)))
+    env.reset(seed=0)
+    for k in range(100):
+        obs, r, terminated, truncated, info = env.step(np.array([0.0, 1.0, -0.5]))
+        if terminated or truncated:
+            break
+    assert terminated and not truncated and k < 100
+    assert info["status"] == "diverged"
+    assert "diverged" in info["message"]
+    assert r == -RewardWeights().divergence
+    assert np.all(np.isfinite(obs))  # the last good state
+    assert env.episode.status == "diverged"
+    with pytest.raises(oc.InvalidInputError, match="has ended"):
+        env.step(np.zeros(3))
+
+
+def test_arrival_and_settling_terminate_with_the_bonus():
+    # A 1 cm sea and the paper's 15 s move under TP-SMC alone: it arrives and settles (at
+    # 23.0 s for this seed, when measured).
+    ranges = EpisodeRanges(hs=(0.01, 0.01))
+    env = ShipCraneEnv(base=default_scenario().replace(duration=25.0), ranges=ranges, settle_time=0.5)
+    _, rewards = rollout(env, [np.zeros(3)] * 25000, seed=0)
+    assert env.episode.status == "arrived"
+    assert rewards[-1] > RewardWeights().arrival - 0.01
+    # Not before the planned arrival (15 s) plus the settling time, and not at the time limit.
+    assert 15.5 <= env.episode.time < 25.0
+
+
+def test_bad_actions_and_settings_are_refused_with_their_names():
+    env = ShipCraneEnv(base=short_base())
+    with pytest.raises(oc.InvalidInputError, match="before reset"):
+        env.step(np.zeros(3))
+    env.reset(seed=0)
+    with pytest.raises(oc.InvalidInputError, match=r"action\[1\] = 1.5 is not allowed"):
+        env.step(np.array([0.0, 1.5, 0.0]))
+    with pytest.raises(oc.InvalidInputError, match=r"action\[0\] = NaN"):
+        env.step(np.array([np.nan, 0.0, 0.0]))
+    with pytest.raises(oc.InvalidInputError, match="ranges.hs"):
+        EpisodeRanges(hs=(2.0, 1.0))
+    with pytest.raises(oc.InvalidInputError, match="action mode"):
+        ActionSettings(mode="torque")
+    with pytest.raises(oc.InvalidInputError, match="control_mode must be 'sampled'"):
+        ShipCraneEnv(base=short_base(control_mode="continuous")).reset(seed=0)
+    venv = ShipCraneVectorEnv(2, base=short_base())
+    venv.reset(seed=0)
+    with pytest.raises(oc.InvalidInputError, match=r"actions\[1\]\[2\] = -2.0"):
+        venv.step(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -2.0]]))
+    with pytest.raises(oc.InvalidInputError, match="num_envs"):
+        ShipCraneVectorEnv(0)
+
+
+def test_make_vec_uses_the_rust_vector_env():
+    venv = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", base=short_base())
+    assert isinstance(venv.unwrapped, ShipCraneVectorEnv)
+    obs, _ = venv.reset(seed=0)
+    assert obs.shape == (3, 28)
+
+
+def linear_policy_returns(weights, seeds, base, action):
+    """Returns of the residual policy a = clip(W f) on each seed, f the sway angles and rates
+    (one vector environment: every candidate meets the same seas)."""
+    n = len(weights)
+    venv = ShipCraneVectorEnv(n * len(seeds), base=base, action=action)
+    obs, _ = venv.reset(seed=[s for _ in range(n) for s in seeds])
+    w = np.repeat(np.asarray(weights), len(seeds), axis=0)
+    total = np.zeros(len(w))
+    alive = np.ones(len(w), dtype=bool)
+    for _ in range(int(round(base.duration / base.dt))):
+        features = obs[:, [3, 4, 8, 9]]
+        actions = np.clip(np.einsum("nij,nj->ni", w, features), -1, 1)
+        obs, r, term, trunc, _ = venv.step(actions)
+        total += np.where(alive, r, 0.0)
+        alive &= ~(term | trunc)
+        if not alive.any():
+            break
+    return total.reshape(n, len(seeds)).mean(axis=1)
+
+
+def test_a_cross_entropy_search_improves_the_return():
+    # TP-PD with a linear residual on the sway (TP-SMC would reject a residual as the matched
+    # disturbance it is built to reject). The search starts at W = 0 (TP-PD itself); on the
+    # same seas it finds a residual that scores 4 % better (measured: -4.152 to -3.988).
+    base = short_base(duration=4.0, controller=oc.TPPD())
+    action = ActionSettings(scale=(2e4, 2e4, 2e4))
+    seeds = [0, 1]
+    rng = np.random.default_rng(0)
+    mean, std = np.zeros((3, 4)), np.full((3, 4), 5.0)
+    start = linear_policy_returns([mean], seeds, base, action)[0]
+    for _ in range(4):
+        candidates = mean + std * rng.standard_normal((12, 3, 4))
+        returns = linear_policy_returns(candidates, seeds, base, action)
+        elite = candidates[np.argsort(returns)[-3:]]
+        mean, std = elite.mean(axis=0), elite.std(axis=0) + 0.05
+    final = linear_policy_returns([mean], seeds, base, action)[0]
+    assert final > start + 0.02 * abs(start), (start, final)
