@@ -571,12 +571,12 @@ def test_a_base_scenario_in_its_own_file_is_part_of_the_campaign(tmp_path):
         campaign.load_campaign(write(tmp_path, '[campaign]\nscenario = "nothing.toml"\n', "missing.toml"))
 
 
-@pytest.mark.parametrize("name", ["table3_sea_state_3.toml", "lift_limits.toml"])
+@pytest.mark.parametrize("name", ["table3_sea_state_3.toml", "lift_limits.toml", "tuned_tp_smc_sea_state_4.toml"])
 def test_the_shipped_campaigns_load_and_a_run_of_each_reruns(name):
     from offshore_crane.campaign.design import SHIPPED_DIR
 
     c = campaign.load_campaign(SHIPPED_DIR / name)
-    assert c.runs >= 180
+    assert c.runs >= 100
     s = c.scenario(c.runs - 1, record_every=0).replace(duration=1.0)
     assert oc.simulate(s).complete
 

@@ -17,8 +17,8 @@ def _reference(rng):
     return rng.uniform([-2, -2, 5], [2, 2, 12], size=(3, 3)) * np.array([[1], [0.3], [0.1]])
 
 
-def test_tp_smc_is_eq_26(params, rng):
-    c = oc.TPSMC()
+@pytest.mark.parametrize("c", [oc.TPSMC(), oc.TPSMC.sea_state_4()], ids=["paper", "sea-state-4"])
+def test_tp_smc_is_eq_26(params, rng, c):
     q, qd, ship = random_states(rng, 20)
     for i in range(20):
         ref = _reference(rng)
@@ -245,3 +245,34 @@ def test_python_specs_carry_exactly_the_cores_keys(params, controller, preset):
     _core.evaluate_controller(spec, params, 0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3)))
     with pytest.raises(oc.InvalidInputError, match="unknown key 'typo'"):
         _core.evaluate_controller({**spec, "typo": 1.0}, params, 0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3)))
+
+
+def damping_of_slowest_oscillation(eigenvalues):
+    """zeta = -Re / |lambda| of the oscillatory pair with the largest real part."""
+    pairs = eigenvalues[np.abs(eigenvalues.imag) > 1e-6]
+    slowest = pairs[np.argmax(pairs.real)]
+    return -slowest.real / abs(slowest)
+
+
+def test_the_sea_state_4_gains_are_stable_and_damp_the_sway_twice_as_well(params):
+    # Linearized at the target (l = 8 m, inside the boundary layer). Measured: Table 2's slowest
+    # pair -0.081 +- 0.685i (zeta 0.118, both sway modes), the tuned gains' -0.161 +- 0.551i
+    # (zeta 0.281, y-theta) and -0.405 +- 0.913i (x-delta), every eigenvalue in the left half.
+    q_eq = np.array([5.0, 10.0, 8.0, 0.0, 0.0])
+    paper = np.linalg.eigvals(closed_loop_jacobian(params, oc.TPSMC(), q_eq))
+    tuned = np.linalg.eigvals(closed_loop_jacobian(params, oc.TPSMC.sea_state_4(), q_eq))
+    assert tuned.real.max() < -0.1, tuned
+    assert damping_of_slowest_oscillation(tuned) > 2 * damping_of_slowest_oscillation(paper)
+
+
+def test_the_sea_state_4_preset_is_the_cores_and_reads_from_a_scenario_file(tmp_path):
+    from offshore_crane.config import load_scenario
+
+    p = oc.control.PRESETS["tp-smc-sea-state-4"]
+    c = oc.TPSMC.sea_state_4()
+    assert (c.lambda_gains, c.k1, c.k2, c.boundary_layer) == (tuple(p["lambda"]), p["k1"], p["k2"], p["boundary_layer"])
+    assert c.switching_gain == oc.TPSMC().switching_gain
+    f = tmp_path / "s.toml"
+    f.write_text('duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "tp-smc-sea-state-4", k1 = 20.0 }\n')
+    loaded = load_scenario(f).runs[0][1].controller
+    assert loaded == oc.TPSMC.sea_state_4().__class__(**{**c.__dict__, "k1": 20.0})

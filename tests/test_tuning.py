@@ -40,6 +40,23 @@ def test_tuning_improves_the_training_objective_and_reports_held_out_seas_apart(
     assert tuning.objective_of(results, tuning.DEFAULT_WEIGHTS) == pytest.approx(r.train_tuned, rel=1e-12)
 
 
+def test_initial_force_limits_hold_the_tuned_peaks_to_the_initial_ones_sea_by_sea():
+    bounds = {"k1": (1.0, 60.0), "k2": (-60.0, -1.0), "boundary_layer": (0.002, 0.2)}
+    train = seas([1, 2, 3])
+    r = tuning.tune(oc.TPSMC(), train, gains=bounds, force_limits="initial", force_tolerance=0.01,
+                    maxiter=3, popsize=4, progress=False)
+    initial = [x.metrics() for x in oc.simulate_batch([s.replace(record_every=0) for s in train])]
+    limits = [(m.max_fx * 1.01, m.max_fy * 1.01, m.max_fl * 1.01) for m in initial]
+    tuned = oc.simulate_batch([s.replace(controller=r.controller, record_every=0) for s in train])
+    # The reported objective is the one with these per-sea limits (so a violation would show).
+    assert tuning.objective_of(tuned, tuning.DEFAULT_WEIGHTS, limits) == pytest.approx(r.train_tuned, rel=1e-12)
+    assert r.train_tuned <= r.train_initial
+    with pytest.raises(oc.InvalidInputError, match="force_limits = 'peak'"):
+        tuning.tune(oc.TPSMC(), train, force_limits="peak", maxiter=1, popsize=2, progress=False)
+    with pytest.raises(oc.InvalidInputError, match="force_tolerance = -1"):
+        tuning.tune(oc.TPSMC(), train, force_limits="initial", force_tolerance=-1, maxiter=1, popsize=2, progress=False)
+
+
 def test_gains_of_lists_are_set_by_index():
     c = tuning.with_gains(oc.TPSMC(), {"switching_gain[1]": 7000.0, "k1": 10.0})
     assert c.switching_gain == (5000.0, 7000.0, 3000.0) and c.k1 == 10.0
@@ -108,3 +125,16 @@ def test_bad_tuning_files_are_named(tmp_path, change, pattern):
     with pytest.raises(ScenarioError, match=pattern) as e:
         tuning.load_tuning(path)
     assert str(path) in str(e.value)
+
+
+def test_the_shipped_sea_state_4_tuning_file_reads_and_contains_the_preset():
+    from pathlib import Path
+
+    t = tuning.load_tuning(Path(__file__).parent.parent / "examples" / "tune_sea_state_4.toml")
+    assert (len(t.train), len(t.held_out)) == (12, 16)
+    preset = oc.TPSMC.sea_state_4()
+    for key, (lo, hi) in t.options["gains"].items():
+        assert lo <= tuning._get(preset, key) <= hi, key
+    # Training and held-out seas are 28 different seas.
+    seeds = [s.ship.waves.phase[0] for s in t.train + t.held_out]
+    assert len(set(seeds)) == 28

@@ -137,7 +137,8 @@ def tune_file(args: argparse.Namespace) -> int:
           f"{o['maxiter']} generations of {o['popsize']} per gain")
     started = time.perf_counter()
     r = tune(t.controller, t.train, held_out=t.held_out, gains=o["gains"], weights=o["weights"],
-             force_limits=o["force_limits"], maxiter=o["maxiter"], popsize=o["popsize"], seed=o["seed"],
+             force_limits=o["force_limits"], force_tolerance=o["force_tolerance"], maxiter=o["maxiter"],
+             popsize=o["popsize"], seed=o["seed"],
              threads=args.threads)
     print(f"{r.runs} runs in {time.perf_counter() - started:.1f} s")
     print(f"objective on the training seas: {r.train_initial:.5g} -> {r.train_tuned:.5g}")

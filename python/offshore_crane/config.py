@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import re
 import sys
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Optional, Union
@@ -252,6 +253,7 @@ SMC_GAINS = {
 }
 CONTROLLER_KEYS = {
     "tp-smc": {**SMC_GAINS, "switching_gain": _numbers(3, "N", 0, strict_lo=True)},
+    "tp-smc-sea-state-4": {**SMC_GAINS, "switching_gain": _numbers(3, "N", 0, strict_lo=True)},
     "asmc": {
         **SMC_GAINS,
         "gamma": _numbers(3, "N/m", 0, strict_lo=True),
@@ -522,6 +524,7 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
         values["lambda_gains"] = values.pop("lambda")
     make = {
         "tp-smc": lambda: TPSMC(**values, model=model),
+        "tp-smc-sea-state-4": lambda: dataclasses.replace(TPSMC.sea_state_4(model), **values),
         "asmc": lambda: ASMC(**values, model=model),
         "tp-pd": lambda: TPPD(**values),
         "tp-pd-paper": TPPD.paper,

@@ -35,7 +35,7 @@ from ._core import CraneParams
 __all__ = ["TPSMC", "ASMC", "TPPD", "OpenLoop", "ControllerCallable", "Controller", "PRESETS"]
 
 PRESETS: dict[str, dict[str, Any]] = _core.controller_presets()
-"""The core's presets by name: ``tp-smc``, ``asmc``, ``tp-pd-paper``, ``tp-pd-stable``."""
+"""The core's presets by name: ``tp-smc``, ``tp-smc-sea-state-4``, ``asmc``, ``tp-pd-paper``, ``tp-pd-stable``."""
 
 
 def _triple(values: Any) -> tuple[float, float, float]:
@@ -76,6 +76,16 @@ class TPSMC:
     def paper(cls) -> "TPSMC":
         """Table 2's gains."""
         return cls()
+
+    @classmethod
+    def sea_state_4(cls, model: Optional[CraneParams] = None) -> "TPSMC":
+        """Table 2's law with the surface and boundary layer tuned for Sea State IV with a motion
+        reference unit (the core's ``SlidingModeGains::SEA_STATE_4``): lower RMSE after arrival
+        and residual sway than the paper's gains on held-out seas, with no larger peak forces
+        (docs/control.md, "A controller that beats the paper's")."""
+        p = PRESETS["tp-smc-sea-state-4"]
+        return cls(lambda_gains=_triple(p["lambda"]), k1=p["k1"], k2=p["k2"], switching_gain=_triple(p["switching_gain"]),
+                   boundary_layer=p["boundary_layer"], model=model, name="TP-SMC (Sea State IV)")
 
     def spec(self) -> dict[str, Any]:
         """The dict the core's closed loop reads."""

@@ -87,19 +87,23 @@ def with_gains(controller: Controller, gains: dict[str, float]) -> Controller:
 
 
 def objective_of(results: Sequence[Any], weights: dict[str, float],
-                 force_limits: Optional[Sequence[float]] = None) -> float:
-    """The objective of one controller's runs (see the module docs)."""
+                 force_limits: Optional[Sequence[Any]] = None) -> float:
+    """The objective of one controller's runs (see the module docs). ``force_limits`` is one
+    triple [fx, fy, fl] for every run, or one triple per run."""
     total = 0.0
-    for r in results:
+    per_run = force_limits is not None and len(force_limits) == len(results) and all(
+        isinstance(lim, (tuple, list, np.ndarray)) for lim in force_limits)
+    for i, r in enumerate(results):
+        limits = force_limits[i] if per_run else force_limits  # type: ignore[index]
         if not r.complete:
             total += PENALTY
             continue
         m = r.metrics()
         value = sum(w * getattr(m, k) for k, w in weights.items())
         total += PENALTY if not math.isfinite(value) else value
-        if force_limits is not None:
+        if limits is not None:
             peaks = (m.max_fx, m.max_fy, m.max_fl)
-            total += sum(PENALTY * max(0.0, p / lim - 1.0) for p, lim in zip(peaks, force_limits))
+            total += sum(PENALTY * max(0.0, p / lim - 1.0) for p, lim in zip(peaks, limits))
     return total / max(len(results), 1)
 
 
@@ -147,11 +151,15 @@ def minimize(func: Callable[[np.ndarray], np.ndarray], bounds: Sequence[tuple[fl
 
 def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Optional[dict[str, tuple[float, float]]] = None,
          held_out: Sequence[Scenario] = (), weights: Optional[dict[str, float]] = None,
-         force_limits: Optional[Sequence[float]] = None, maxiter: int = 20, popsize: int = 8, seed: int = 0,
-         threads: Optional[int] = None, progress: Optional[bool] = None) -> TuningResult:
+         force_limits: Union[None, str, Sequence[float]] = None, maxiter: int = 20, popsize: int = 8, seed: int = 0,
+         threads: Optional[int] = None, progress: Optional[bool] = None, force_tolerance: float = 0.0) -> TuningResult:
     """Tunes ``controller``'s gains (``gains``: key to (low, high); default
     :data:`DEFAULT_BOUNDS` for its kind) to minimize the objective over ``scenarios`` (each run
     with the controller replaced; metrics only), and evaluates it on ``held_out``.
+
+    ``force_limits`` penalizes peak forces above [fx, fy, fl] (N), or, with ``"initial"``, above
+    the initial controller's own peaks in the same scenario (no more force than it, sea by sea),
+    each limit raised by the relative ``force_tolerance`` (>= 0).
 
     Raises
     ------
@@ -178,13 +186,36 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
             raise InvalidInputError(f"the controller's {key} = {v!r} lies outside its bounds {bounds[key]!r}: widen them")
         x0.append(v)
     runs = [0]
+    if isinstance(force_limits, str) and force_limits != "initial":
+        raise InvalidInputError(f"force_limits = {force_limits!r} is not allowed: must be 3 forces (N) or 'initial'")
+    if force_limits is not None and not isinstance(force_limits, str):
+        lim = np.asarray(force_limits, dtype=float)
+        if lim.shape != (3,) or not np.all(np.isfinite(lim) & (lim > 0)):
+            raise InvalidInputError(f"force_limits = {force_limits!r} is not allowed: must be 3 forces > 0 (N) or 'initial'")
+
+    if not (math.isfinite(force_tolerance) and force_tolerance >= 0):
+        raise InvalidInputError(f"force_tolerance = {force_tolerance!r} is not allowed: must be finite and >= 0")
+    if force_limits is not None and not isinstance(force_limits, str):
+        force_limits = [v * (1.0 + force_tolerance) for v in force_limits]
+
+    def peaks(cases: list[Scenario]) -> list[tuple[float, ...]]:
+        # The initial controller's peak forces in each scenario (for force_limits = "initial").
+        results = simulate_batch([s.replace(controller=controller) for s in cases], threads=threads)
+        runs[0] += len(cases)
+        scale = 1.0 + force_tolerance
+        return [(m.max_fx * scale, m.max_fy * scale, m.max_fl * scale) for m in (r.metrics() for r in results)]
+
+    limits_of: dict[int, Any] = {}
 
     def evaluate(candidates: list[Controller], cases: list[Scenario]) -> list[float]:
+        if force_limits == "initial" and id(cases) not in limits_of:
+            limits_of[id(cases)] = peaks(cases)
+        limits = limits_of.get(id(cases), force_limits)
         batch = [s.replace(controller=c) for c in candidates for s in cases]
         results = simulate_batch(batch, threads=threads)
         runs[0] += len(batch)
         n = len(cases)
-        return [objective_of(results[i * n:(i + 1) * n], weights, force_limits) for i in range(len(candidates))]
+        return [objective_of(results[i * n:(i + 1) * n], weights, limits) for i in range(len(candidates))]
 
     def func(x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(x.T).T if x.ndim == 1 else x
@@ -200,7 +231,8 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
                         held_initial, held_tuned, tuple(history), runs[0])
 
 
-TUNE_KEYS = ("seed", "train_seeds", "held_out_seeds", "maxiter", "popsize", "gains", "weights", "force_limits")
+TUNE_KEYS = ("seed", "train_seeds", "held_out_seeds", "maxiter", "popsize", "gains", "weights", "force_limits",
+             "force_tolerance")
 
 
 @dataclass(frozen=True)
@@ -284,10 +316,14 @@ def load_tuning(path: Any) -> TuningFile:
                 else:
                     weights[k] = float(v)
     limits = table.get("force_limits")
-    if limits is not None and not (isinstance(limits, list) and len(limits) == 3 and all(
+    if limits is not None and limits != "initial" and not (isinstance(limits, list) and len(limits) == 3 and all(
             isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0 for x in limits)):
-        problems.append(f"tune.force_limits = {limits!r}: must be 3 forces > 0 (N)")
+        problems.append(f"tune.force_limits = {limits!r}: must be 3 forces > 0 (N), or 'initial' (the initial controller's peaks, sea by sea)")
         limits = None
+    tolerance = table.get("force_tolerance", 0.0)
+    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not (math.isfinite(tolerance) and tolerance >= 0):
+        problems.append(f"tune.force_tolerance = {tolerance!r}: must be a number >= 0 (relative)")
+        tolerance = 0.0
     runs = data.get("run")
     if not isinstance(runs, list) or len(runs) != 1:
         problems.append("a tuning file needs exactly one [[run]]: the controller to tune")
@@ -311,7 +347,8 @@ def load_tuning(path: Any) -> TuningFile:
     controller = first.controller
     if not isinstance(controller, (TPSMC, ASMC, TPPD)):
         raise ScenarioError(source, [f"run {label!r}: its controller cannot be tuned (TP-SMC, ASMC or TP-PD)"])
-    options = {"gains": gains, "weights": weights, "force_limits": limits, "maxiter": maxiter, "popsize": popsize, "seed": seed}
+    options = {"gains": gains, "weights": weights, "force_limits": limits, "force_tolerance": float(tolerance),
+               "maxiter": maxiter, "popsize": popsize, "seed": seed}
     if gains is not None:
         try:
             for k, (lo, hi) in gains.items():

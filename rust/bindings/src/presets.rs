@@ -24,11 +24,13 @@ fn pd<'py>(py: Python<'py>, g: &ProportionalDerivativeGains) -> PyResult<Bound<'
     Ok(d)
 }
 
-/// The presets: ``{"tp-smc": {...}, "asmc": {...}, "tp-pd-paper": {...}, "tp-pd-stable": {...}}``.
+/// The presets: ``{"tp-smc": {...}, "tp-smc-sea-state-4": {...}, "asmc": {...}, "tp-pd-paper": {...},
+/// "tp-pd-stable": {...}}``.
 #[pyfunction]
 pub(crate) fn controller_presets(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("tp-smc", sliding(py, &SlidingModeGains::PAPER)?)?;
+    out.set_item("tp-smc-sea-state-4", sliding(py, &SlidingModeGains::SEA_STATE_4)?)?;
     let asmc = sliding(py, &SlidingModeGains::PAPER)?;
     asmc.del_item("switching_gain")?;
     let law = AdaptiveGainLaw::PAPER;

@@ -207,6 +207,10 @@ OcStatus oc_crane_params_default(struct OcCraneParams *out);
 // Table 2's TP-SMC gains.
 OcStatus oc_smc_gains_paper(struct OcSmcGains *out);
 
+// TP-SMC gains tuned for Sea State IV with a motion reference unit (the core's
+// `SlidingModeGains::SEA_STATE_4`, see docs/control.md).
+OcStatus oc_smc_gains_sea_state_4(struct OcSmcGains *out);
+
 // ASMC's parameters: Table 2's and the project's choices for what the paper leaves open.
 OcStatus oc_asmc_gains_paper(struct OcAsmcGains *out);
 

@@ -406,20 +406,27 @@ pub extern "C" fn oc_crane_params_default(out: *mut OcCraneParams) -> OcStatus {
     )
 }
 
+fn smc_gains(g: SlidingModeGains) -> OcSmcGains {
+    OcSmcGains {
+        lambda: g.surface.lambda,
+        k1: g.surface.k1,
+        k2: g.surface.k2,
+        switching_gain: g.switching,
+        boundary_layer: g.boundary_layer,
+    }
+}
+
 /// Table 2's TP-SMC gains.
 #[no_mangle]
 pub extern "C" fn oc_smc_gains_paper(out: *mut OcSmcGains) -> OcStatus {
-    let g = SlidingModeGains::PAPER;
-    put(
-        out,
-        OcSmcGains {
-            lambda: g.surface.lambda,
-            k1: g.surface.k1,
-            k2: g.surface.k2,
-            switching_gain: g.switching,
-            boundary_layer: g.boundary_layer,
-        },
-    )
+    put(out, smc_gains(SlidingModeGains::PAPER))
+}
+
+/// TP-SMC gains tuned for Sea State IV with a motion reference unit (the core's
+/// `SlidingModeGains::SEA_STATE_4`, see docs/control.md).
+#[no_mangle]
+pub extern "C" fn oc_smc_gains_sea_state_4(out: *mut OcSmcGains) -> OcStatus {
+    put(out, smc_gains(SlidingModeGains::SEA_STATE_4))
 }
 
 /// ASMC's parameters: Table 2's and the project's choices for what the paper leaves open.

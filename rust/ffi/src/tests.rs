@@ -76,6 +76,7 @@ fn null_pointers_are_refused_everywhere() {
     let s = at_rest(0.0);
     assert_eq!(oc_crane_params_default(null_mut()), OcStatus::NullPointer);
     assert_eq!(oc_smc_gains_paper(null_mut()), OcStatus::NullPointer);
+    assert_eq!(oc_smc_gains_sea_state_4(null_mut()), OcStatus::NullPointer);
     assert_eq!(oc_asmc_gains_paper(null_mut()), OcStatus::NullPointer);
     assert_eq!(oc_pd_gains_stable(null_mut()), OcStatus::NullPointer);
     assert_eq!(
@@ -256,6 +257,32 @@ fn bad_values_give_their_status_and_a_message_and_change_nothing() {
         OcStatus::InvalidParameter
     );
     assert_eq!(state.q, [0.0, 0.0, 10.0, 0.0, 0.0]);
+}
+
+#[test]
+fn the_sea_state_4_gains_are_the_cores_and_initialize_a_controller() {
+    let mut g = OcSmcGains {
+        lambda: [0.0; 3],
+        k1: 0.0,
+        k2: 0.0,
+        switching_gain: [0.0; 3],
+        boundary_layer: 0.0,
+    };
+    assert_eq!(oc_smc_gains_sea_state_4(&mut g), OcStatus::Ok);
+    let core = SlidingModeGains::SEA_STATE_4;
+    assert_eq!(g.lambda, core.surface.lambda);
+    assert_eq!(
+        (g.k1, g.k2, g.boundary_layer),
+        (core.surface.k1, core.surface.k2, core.boundary_layer)
+    );
+    assert_eq!(g.switching_gain, core.switching);
+    let mut c = OcController {
+        words: [0; OC_CONTROLLER_WORDS],
+    };
+    assert_eq!(
+        oc_controller_init_smc(&mut c, &g, &params(), &fig5_move(), 1e-3),
+        OcStatus::Ok
+    );
 }
 
 #[test]

@@ -122,6 +122,27 @@ impl SlidingModeGains {
         boundary_layer: 0.01,
     };
 
+    /// Table 2's law with the surface and boundary layer tuned for Sea State IV with a motion
+    /// reference unit: lambda1 = 0.75, lambda2 = 0.23, lambda3 = 0.8, k1 = 18.9, k2 = -6.9,
+    /// K = (5000, 9000, 3000), mu = 0.2.
+    ///
+    /// Found by `offshore_crane.tune` (differential evolution over 12 Sea State IV seas of the
+    /// Fig. 8 experiment, peak forces held within the paper's; `examples/tune_sea_state_4.toml`)
+    /// and checked on 50 held-out seas, where it lowers the RMSE after arrival and both residual
+    /// sways in 90 to 100 % of the seas with no larger peak forces (`docs/control.md`, "A
+    /// controller that beats the paper's"). The surface bandwidths below the pendulum's frequency
+    /// (about 1.1 rad/s) let the trolley follow the load instead of holding it on the rolling
+    /// deck, and the wide boundary layer keeps the law linear where the sea keeps s.
+    pub const SEA_STATE_4: SlidingModeGains = SlidingModeGains {
+        surface: SlidingSurface {
+            lambda: [0.75, 0.23, 0.8],
+            k1: 18.9,
+            k2: -6.9,
+        },
+        switching: [5000.0, 9000.0, 3000.0],
+        boundary_layer: 0.2,
+    };
+
     /// Checks every gain.
     pub fn validate(&self) -> Result<(), Error> {
         self.surface.validate()?;

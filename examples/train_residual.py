@@ -1,0 +1,50 @@
+"""Training a residual policy on top of TP-SMC with a Gymnasium-compatible library.
+
+    pip install 'offshore-crane[gym]' stable-baselines3
+    python examples/train_residual.py
+
+Stable-Baselines3's SAC learns a residual force on the Rust vector environment (16 cranes,
+each in its own sea drawn from the default ranges). Any library that takes a Gymnasium
+environment (or a ``gymnasium.vector.VectorEnv`` through its wrapper) works the same way.
+Not run in CI: it downloads torch and trains for minutes; ``tests/test_envs.py`` holds a
+dependency-free learner instead.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+import offshore_crane  # noqa: F401  (registers offshore_crane/ShipCrane-v0)
+from offshore_crane.envs import ENV_ID
+
+
+def evaluate(policy, episodes: int = 5, seed: int = 1000) -> float:
+    """The mean return of ``policy(obs) -> action`` on fresh seas."""
+    env = gym.make(ENV_ID)
+    returns = []
+    for i in range(episodes):
+        obs, _ = env.reset(seed=seed + i)
+        total, done = 0.0, False
+        while not done:
+            obs, r, terminated, truncated, _ = env.step(policy(obs))
+            total += r
+            done = terminated or truncated
+        returns.append(total)
+    return float(np.mean(returns))
+
+
+def main() -> None:
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.env_util import make_vec_env
+
+    # SB3 steps a list of environments; each is our single environment (one Rust episode).
+    venv = make_vec_env(ENV_ID, n_envs=16, seed=0)
+    model = SAC("MlpPolicy", venv, verbose=1, learning_starts=10_000)
+    print("TP-SMC alone:", evaluate(lambda obs: np.zeros(3)))
+    model.learn(total_timesteps=500_000)
+    print("TP-SMC + learned residual:", evaluate(lambda obs: model.predict(obs, deterministic=True)[0]))
+
+
+if __name__ == "__main__":
+    main()
