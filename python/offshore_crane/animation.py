@@ -49,6 +49,7 @@ class CraneDrawing:
         self.figure = Figure(figsize=size, dpi=80)
         self._canvas = FigureCanvasAgg(self.figure)
         self.side, self.top = self.figure.subplots(1, 2)
+        self._artists: Optional[dict] = None
 
     def _extent(self) -> tuple[np.ndarray, np.ndarray]:
         m = self.scenario.move
@@ -56,12 +57,49 @@ class CraneDrawing:
         hi = np.maximum(m.start, m.target)[:2] + 4.0
         return lo, hi
 
+    def _make_artists(self) -> dict:
+        """The lines and boxes, made once; each frame moves them (re-plotting is slow)."""
+        lo, hi = self._extent()
+        h = self.scenario.plant.height
+        target = np.asarray(self.scenario.move.target, dtype=float)
+        side, top = self.side, self.top
+        a = {
+            "deck": side.plot([], [], color="0.3", lw=4)[0],
+            "bridge": side.plot([], [], color="tab:blue", lw=3)[0],
+            "legs": [side.plot([], [], color="tab:blue", lw=3)[0] for _ in range(2)],
+            "rope": side.plot([], [], color="k", lw=1)[0],
+            "trolley": side.plot([], [], "s", color="tab:orange", ms=9)[0],
+            "box": side.add_patch(_box(0.0, 0.0, _BOX[1], _BOX[2])),
+            "rail": top.plot([], [], color="tab:blue", lw=3)[0],
+            "rope_top": top.plot([], [], color="k", lw=1)[0],
+            "trolley_top": top.plot([], [], "s", color="tab:orange", ms=9)[0],
+            "box_top": top.add_patch(_box(0.0, 0.0, _BOX[0], _BOX[1])),
+        }
+        top.plot(target[0], target[1], "x", color="tab:red", ms=10)
+        side.set_xlim(lo[1], hi[1])
+        side.set_ylim(-3.0, h + 2.0)
+        side.set_aspect("equal")
+        side.set_xlabel("y (m)")
+        side.set_ylabel("z (m)")
+        top.set_xlim(lo[0] - 2.0, hi[0] + 2.0)
+        top.set_ylim(lo[1], hi[1])
+        top.set_aspect("equal")
+        top.set_xlabel("x (m)")
+        top.set_ylabel("y (m)")
+        side.set_title("side, t = 0.00 s, roll +0.0 deg")
+        top.set_title("top, pitch +0.0 deg, heave +0.00 m")
+        self.figure.tight_layout()
+        return a
+
     def draw(self, time: float, q: Any, ship: Any) -> None:
         """Draws the crane at state ``q`` on a ship in motion ``ship`` (9 values) at ``time``."""
         q = np.asarray(q, dtype=float)
         ship = np.zeros(9) if ship is None else np.asarray(ship, dtype=float)
         if q.shape != (5,) or ship.shape != (9,) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(ship))):
             raise InvalidInputError(f"a drawing needs q of 5 and ship of 9 finite values; got {q.shape} and {ship.shape}")
+        if self._artists is None:
+            self._artists = self._make_artists()
+        a = self._artists
         params = self.scenario.plant
         h = params.height
         z, roll, pitch = ship[0], ship[3], ship[6]
@@ -70,47 +108,27 @@ class CraneDrawing:
         def world(p: np.ndarray) -> np.ndarray:
             return z * np.array([0.0, 0.0, 1.0]) + rot @ p
 
-        x, y = q[0], q[1]
-        trolley = world(np.array([x, y, h]))
+        x = q[0]
+        trolley = world(np.array([x, q[1], h]))
         load = payload_position(params, q, ship)
         lo, hi = self._extent()
-        target = np.asarray(self.scenario.move.target, dtype=float)
-        for ax in (self.side, self.top):
-            ax.clear()
         # Side view: across the ship (y horizontal, z up), through the gantry at x.
         deck = np.array([world(np.array([x, yy, 0.0])) for yy in (lo[1], hi[1])])
-        rail = np.array([world(np.array([x, yy, h])) for yy in (lo[1], hi[1])])
-        legs = [np.array([world(np.array([x, yy, 0.0])), world(np.array([x, yy, h]))]) for yy in (lo[1], hi[1])]
-        ax = self.side
-        ax.plot(deck[:, 1], deck[:, 2], color="0.3", lw=4, label="deck")
-        ax.plot(rail[:, 1], rail[:, 2], color="tab:blue", lw=3, label="bridge")
-        for leg in legs:
-            ax.plot(leg[:, 1], leg[:, 2], color="tab:blue", lw=3)
-        ax.plot([trolley[1], load[1]], [trolley[2], load[2]], color="k", lw=1)
-        ax.plot(trolley[1], trolley[2], "s", color="tab:orange", ms=9)
-        w, tall = _BOX[1], _BOX[2]
-        ax.add_patch(_box(load[1] - w / 2, load[2] - tall / 2, w, tall))
-        ax.set_xlim(lo[1], hi[1])
-        ax.set_ylim(-3.0, h + 2.0)
-        ax.set_aspect("equal")
-        ax.set_xlabel("y (m)")
-        ax.set_ylabel("z (m)")
-        ax.set_title(f"side, t = {time:.2f} s, roll {np.degrees(roll):+.1f} deg")
+        bridge = np.array([world(np.array([x, yy, h])) for yy in (lo[1], hi[1])])
+        a["deck"].set_data(deck[:, 1], deck[:, 2])
+        a["bridge"].set_data(bridge[:, 1], bridge[:, 2])
+        for leg, d, b in zip(a["legs"], deck, bridge):
+            leg.set_data([d[1], b[1]], [d[2], b[2]])
+        a["rope"].set_data([trolley[1], load[1]], [trolley[2], load[2]])
+        a["trolley"].set_data([trolley[1]], [trolley[2]])
+        a["box"].set_xy((load[1] - _BOX[1] / 2, load[2] - _BOX[2] / 2))
+        self.side.set_title(f"side, t = {time:.2f} s, roll {np.degrees(roll):+.1f} deg")
         # Top view: x and y, the gantry's rail as a line across the ship at x.
-        ax = self.top
-        ax.plot([trolley[0], trolley[0]], [lo[1], hi[1]], color="tab:blue", lw=3)
-        ax.plot([trolley[0], load[0]], [trolley[1], load[1]], color="k", lw=1)
-        ax.plot(trolley[0], trolley[1], "s", color="tab:orange", ms=9)
-        length, w = _BOX[0], _BOX[1]
-        ax.add_patch(_box(load[0] - length / 2, load[1] - w / 2, length, w))
-        ax.plot(target[0], target[1], "x", color="tab:red", ms=10, label="target")
-        ax.set_xlim(lo[0] - 2.0, hi[0] + 2.0)
-        ax.set_ylim(lo[1], hi[1])
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_title(f"top, pitch {np.degrees(pitch):+.1f} deg, heave {z:+.2f} m")
-        self.figure.tight_layout()
+        a["rail"].set_data([trolley[0], trolley[0]], [lo[1], hi[1]])
+        a["rope_top"].set_data([trolley[0], load[0]], [trolley[1], load[1]])
+        a["trolley_top"].set_data([trolley[0]], [trolley[1]])
+        a["box_top"].set_xy((load[0] - _BOX[0] / 2, load[1] - _BOX[1] / 2))
+        self.top.set_title(f"top, pitch {np.degrees(pitch):+.1f} deg, heave {z:+.2f} m")
 
     def rgb(self, time: float, q: Any, ship: Any) -> np.ndarray:
         """The drawing as an (H, W, 3) uint8 array."""
