@@ -3,9 +3,10 @@
     pip install 'offshore-crane[gym]' stable-baselines3
     python examples/train_residual.py
 
-Stable-Baselines3's SAC learns a residual force on the Rust vector environment (16 cranes,
-each in its own sea drawn from the default ranges). Any library that takes a Gymnasium
-environment (or a ``gymnasium.vector.VectorEnv`` through its wrapper) works the same way.
+Stable-Baselines3's SAC learns a residual force on 16 single environments (SB3 vectorizes
+them itself; each crane in its own sea drawn from the default ranges). Libraries that take a
+``gymnasium.vector.VectorEnv`` can use ``gymnasium.make_vec(ENV_ID, num_envs=N,
+vectorization_mode="vector_entry_point")``, which steps all N in Rust in one call.
 Not run in CI: it downloads torch and trains for minutes; ``tests/test_envs.py`` holds a
 dependency-free learner instead.
 """

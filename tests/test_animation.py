@@ -39,10 +39,10 @@ def test_simulate_animates_each_run_into_a_gif(tmp_path, capsys):
     files = sorted(p.name for p in tmp_path.glob("run-*.gif"))
     assert files == ["run-TP-PD.gif", "run-TP-SMC.gif"]
     with Image.open(tmp_path / "run-TP-SMC.gif") as im:
-        assert im.n_frames == 25  # 1 s at 25 frames a second
+        assert im.n_frames == 26  # 1 s at 25 frames a second, and the final state
     capsys.readouterr()
     assert main(["simulate", str(f), "--out", str(tmp_path / "out2"), "--animate", str(tmp_path / "run.avi")]) != 0
-    assert "the animation is written as .gif or .mp4" in capsys.readouterr().err
+    assert "--animate" in (err := capsys.readouterr().err) and "the animation is written as .gif or .mp4" in err
     assert not (tmp_path / "out2").exists()  # refused before anything ran
 
 

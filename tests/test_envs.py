@@ -165,8 +165,28 @@ def test_bad_actions_and_settings_are_refused_with_their_names():
         EpisodeRanges(hs=(2.0, 1.0))
     with pytest.raises(oc.InvalidInputError, match="action mode"):
         ActionSettings(mode="torque")
-    with pytest.raises(oc.InvalidInputError, match="control_mode must be 'sampled'"):
-        ShipCraneEnv(base=short_base(control_mode="continuous")).reset(seed=0)
+    with pytest.raises(oc.InvalidInputError, match="base.control_mode = 'continuous'"):
+        ShipCraneEnv(base=short_base(control_mode="continuous"))
+    with pytest.raises(oc.InvalidInputError, match="base.controller = OpenLoop.*residual"):
+        ShipCraneEnv(base=short_base(controller=oc.OpenLoop()))
+    with pytest.raises(oc.InvalidInputError, match="Python controller cannot run inside an episode"):
+        ShipCraneEnv(base=short_base(controller=lambda t, q, qd, r, s: np.zeros(3)), action=ActionSettings(mode="force"))
+    with pytest.raises(oc.InvalidInputError, match="base.hardware"):
+        ShipCraneEnv(base=short_base(hardware=oc.hardware.Hardware(measurement_delay=0.002)))
+    with pytest.raises(oc.InvalidInputError, match="base.ship must be None"):
+        ShipCraneEnv(base=short_base(ship=np.zeros(9)))
+    with pytest.raises(oc.InvalidInputError, match="reward.tracking = -1.0"):
+        RewardWeights(tracking=-1)
+    with pytest.raises(oc.InvalidInputError, match="reward.sway = 'x'"):
+        RewardWeights(sway="x")
+    with pytest.raises(oc.InvalidInputError, match="ranges.gamma = 100"):
+        EpisodeRanges(gamma=100)
+    with pytest.raises(oc.InvalidInputError, match="ranges.tp"):
+        EpisodeRanges(tp=(0.1, 5.0))
+    with pytest.raises(oc.InvalidInputError, match="settle_time = '1'"):
+        ShipCraneEnv(settle_time="1")
+    with pytest.raises(oc.InvalidInputError, match="threads = 0"):
+        ShipCraneVectorEnv(2, threads=0)
     venv = ShipCraneVectorEnv(2, base=short_base())
     venv.reset(seed=0)
     with pytest.raises(oc.InvalidInputError, match=r"actions\[1\]\[2\] = -2.0"):
@@ -219,3 +239,76 @@ def test_a_cross_entropy_search_improves_the_return():
         mean, std = elite.mean(axis=0), elite.std(axis=0) + 0.05
     final = linear_policy_returns([mean], seeds, base, action)[0]
     assert final > start + 0.02 * abs(start), (start, final)
+
+
+def test_a_vector_reset_without_a_seed_keeps_each_generator_running():
+    base = short_base(duration=0.3)
+    first, second = ShipCraneVectorEnv(3, base=base), ShipCraneVectorEnv(3, base=base)
+    for v in (first, second):
+        v.reset(seed=3)
+        v.reset()
+    names = [s.name for s in first.scenarios]
+    assert names == [s.name for s in second.scenarios]  # reproducible
+    for i in range(3):  # and what a single environment does: reset(seed=3 + i), then reset()
+        env = ShipCraneEnv(base=base)
+        env.reset(seed=3 + i)
+        env.reset()
+        assert env.scenario.name == names[i]
+    first.reset(seed=[None, 7, None])
+    env = ShipCraneEnv(base=base)
+    env.reset(seed=7)
+    assert first.scenarios[1].name == env.scenario.name
+    with pytest.raises(oc.InvalidInputError, match="seed = True"):
+        first.reset(seed=True)
+
+
+def test_a_refused_vector_step_changes_nothing():
+    # Environment 0 diverges at once (1e200 N on the trolley), environment 1 runs on; then a step
+    # with a bad action for environment 1 is refused, and its retry autoresets environment 0
+    # with the episode it would have had without the refusal.
+    action = ActionSettings(mode="force", scale=(1e3, 1e200, 4e5))
+    a, b = (ShipCraneVectorEnv(2, base=short_base(), action=action) for _ in range(2))
+    push = np.array([[0.0, 1.0, -0.5], [0.0, 0.0, -0.5]])
+    for v in (a, b):
+        v.reset(seed=5)
+        for _ in range(100):
+            terminated = v.step(push)[2]
+            if terminated[0]:
+                break
+        assert terminated[0] and not terminated[1]
+    with pytest.raises(oc.InvalidInputError, match=r"actions\[1\]\[2\] = 7.0"):
+        a.step(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 7.0]]))
+    oa = a.step(np.zeros((2, 3)))[0]
+    ob = b.step(np.zeros((2, 3)))[0]
+    assert np.array_equal(oa, ob)
+    assert [s.name for s in a.scenarios] == [s.name for s in b.scenarios]
+
+
+def test_fixing_one_range_leaves_the_other_draws_of_a_seed():
+    free, fixed = ShipCraneEnv(base=short_base()), ShipCraneEnv(base=short_base(), ranges=EpisodeRanges(hs=(1.0, 1.0)))
+    free.reset(seed=0)
+    fixed.reset(seed=0)
+    assert free.scenario.name.split("Tp=")[1] == fixed.scenario.name.split("Tp=")[1]  # Tp, heading, sea seed
+    assert free.scenario.plant.payload_mass == fixed.scenario.plant.payload_mass
+
+
+def test_a_last_period_cut_short_by_the_time_limit_is_scored_for_its_length():
+    # 3 s at a 7 ms period: 428 whole periods and a last one of 4 ms. Only the effort term:
+    # r = -T |a|^2 with |a|^2 = 0.25.
+    base = short_base(control_period=0.007)
+    env = ShipCraneEnv(base=base, reward=RewardWeights(tracking=0, sway=0, effort=1, arrival=0, divergence=0))
+    _, rewards = rollout(env, [np.array([0.5, 0.0, 0.0])] * 500, seed=0)
+    assert len(rewards) == 429
+    np.testing.assert_allclose(rewards[:-1], -0.007 * 0.25, rtol=1e-12)
+    np.testing.assert_allclose(rewards[-1], -0.004 * 0.25, rtol=1e-9)  # 4 steps of 1 ms summed
+
+
+def test_an_environment_pickles_between_episodes_and_says_why_not_during_one():
+    import pickle
+
+    env = ShipCraneEnv(base=short_base())
+    copy = pickle.loads(pickle.dumps(env))
+    assert copy.observation_space == env.observation_space
+    env.reset(seed=0)
+    with pytest.raises(TypeError, match="in the middle of an episode cannot be pickled"):
+        pickle.dumps(env)

@@ -18,7 +18,7 @@ import numpy as np
 from ._core import InvalidInputError
 from .model import payload_position
 
-__all__ = ["CraneDrawing", "animate", "ship_rotation"]
+__all__ = ["CraneDrawing", "animate", "check_animation_path", "frame_indices", "ship_rotation"]
 
 # The container's drawn size (a 20 ft box: 6.1 m long, 2.44 m wide, 2.59 m high).
 _BOX = (6.1, 2.44, 2.59)
@@ -146,42 +146,65 @@ def _box(x: float, y: float, w: float, h: float) -> Any:
     return Rectangle((x, y), w, h, facecolor="tab:green", edgecolor="k", alpha=0.8)
 
 
-def animate(result: Any, path: Union[str, Path], fps: float = 25.0, speed: float = 1.0, drawing: Optional[CraneDrawing] = None) -> Path:
-    """Animates a recorded run (a :class:`~offshore_crane.SimulationResult`) into ``path``:
-    GIF through Pillow, MP4 through ffmpeg (where it is installed).
-
-    ``speed`` is simulated seconds per second of animation; frames are the recorded samples
-    nearest to ``fps`` frames a second. The ship's motion is the scenario's, sampled at the
-    frame times.
-    """
+def check_animation_path(path: Union[str, Path]) -> Path:
+    """The animation's file, checked before anything runs: a .gif, or an .mp4 where ffmpeg is
+    installed, in a folder that exists."""
     from matplotlib import animation
 
     path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise InvalidInputError(f"{path}: the animation is written as .gif or .mp4, not {suffix or 'no suffix'!r}")
+    if suffix == ".mp4" and not animation.FFMpegWriter.isAvailable():
+        raise InvalidInputError(f"{path}: writing MP4 needs ffmpeg on the PATH; write a .gif instead")
+    if not path.parent.is_dir():
+        raise InvalidInputError(f"{path}: the folder {str(path.parent)!r} does not exist")
+    return path
+
+
+def frame_indices(t: np.ndarray, fps: float, speed: float) -> np.ndarray:
+    """The recorded samples drawn: for each frame time ``t0 + k speed / fps`` the first sample
+    at or after it, and the last sample (the final state) as the last frame."""
+    frames = np.arange(t[0], t[-1], speed / fps)
+    index = np.minimum(np.searchsorted(t, frames), len(t) - 1)
+    return np.append(index, len(t) - 1) if index[-1] != len(t) - 1 else index
+
+
+def animate(result: Any, path: Union[str, Path], fps: float = 25.0, speed: float = 1.0, drawing: Optional[CraneDrawing] = None) -> Path:
+    """Animates a recorded run (a :class:`~offshore_crane.SimulationResult`) into ``path``:
+    GIF through Pillow, MP4 through ffmpeg (where it is installed). Written under a temporary
+    name and renamed, so a failed write leaves no half file.
+
+    ``speed`` is simulated seconds per second of animation; frames are drawn at
+    :func:`frame_indices`. The ship's motion is the scenario's, sampled at the frame times.
+    """
+    import os
+
+    from matplotlib import animation
+
+    path = check_animation_path(path)
     if not (np.isfinite(fps) and fps > 0 and np.isfinite(speed) and speed > 0):
         raise InvalidInputError(f"fps = {fps!r} and speed = {speed!r}: both must be finite and > 0")
-    suffix = path.suffix.lower()
-    if suffix == ".gif":
-        writer: Any = animation.PillowWriter(fps=fps)
-    elif suffix == ".mp4":
-        if not animation.FFMpegWriter.isAvailable():
-            raise InvalidInputError(f"{path}: writing MP4 needs ffmpeg on the PATH; write a .gif instead")
-        writer = animation.FFMpegWriter(fps=fps)
-    else:
-        raise InvalidInputError(f"{path}: the animation is written as .gif or .mp4, not {suffix or 'no suffix'!r}")
     t = np.asarray(result.t, dtype=float)
     if len(t) < 2:
         raise InvalidInputError("the run recorded fewer than 2 samples: record its trajectory (record_every >= 1)")
-    frames = np.arange(t[0], t[-1], speed / fps)
-    index = np.clip(np.searchsorted(t, frames), 0, len(t) - 1)
+    index = frame_indices(t, fps, speed)
     s = result.scenario
     ship = np.zeros((len(index), 9))
     if s.ship is not None:
         source = s.ship
         ship = np.asarray(source.sample(t[index]) if hasattr(source, "sample") else source(t[index]), dtype=float)
         ship = np.broadcast_to(ship, (len(index), 9))
+    writer: Any = animation.PillowWriter(fps=fps) if path.suffix.lower() == ".gif" else animation.FFMpegWriter(fps=fps)
     d = drawing or CraneDrawing(s)
-    with writer.saving(d.figure, str(path), dpi=80):
-        for k, i in enumerate(index):
-            d.draw(float(t[i]), result.q[i], ship[k])
-            writer.grab_frame()
+    partial = path.with_name(f".{path.name}.partial{path.suffix}")
+    try:
+        with writer.saving(d.figure, str(partial), dpi=80):
+            for k, i in enumerate(index):
+                d.draw(float(t[i]), result.q[i], ship[k])
+                writer.grab_frame()
+        os.replace(partial, path)
+    finally:
+        if partial.exists():
+            partial.unlink()
     return path

@@ -172,8 +172,13 @@ def _table3_distribution(seeds: int, out: Path, threads: Optional[int]) -> None:
 
 def simulate_file(args: argparse.Namespace) -> int:
     """Runs a scenario file and writes its metrics, CSV, MATLAB file and optionally a figure."""
-    if args.animate is not None and Path(args.animate).suffix.lower() not in (".gif", ".mp4"):
-        raise InvalidInputError(f"--animate {args.animate}: the animation is written as .gif or .mp4")
+    if args.animate is not None:
+        from .animation import check_animation_path
+
+        try:
+            check_animation_path(args.animate)
+        except InvalidInputError as e:
+            raise InvalidInputError(f"--animate {e}") from None
     results = _run_and_write([Path(args.scenario)], None, args, plot=args.plot)
     if args.animate is not None:
         _animate([r for er in results for r in er.results], Path(args.animate))
@@ -418,7 +423,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", action="store_true", help="also draw the five-panel figure")
     p.add_argument("--animate", metavar="FILE", default=None,
                    help="also animate the run (side and top view) into FILE.gif, or FILE.mp4 where ffmpeg is "
-                        "installed; with several runs, one file per run named after its label")
+                        "installed (FILE may be outside the output folder; about 0.1 s a frame at 25 frames a "
+                        "simulated second); with several runs, one file per run named after its label")
     _run_options(p)
     p.set_defaults(run=simulate_file)
 

@@ -524,7 +524,8 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
         values["lambda_gains"] = values.pop("lambda")
     make = {
         "tp-smc": lambda: TPSMC(**values, model=model),
-        "tp-smc-sea-state-4": lambda: dataclasses.replace(TPSMC.sea_state_4(model), **values),
+        "tp-smc-sea-state-4": lambda: dataclasses.replace(
+            TPSMC.sea_state_4(model), **values, **({"name": "TP-SMC (Sea State IV, changed gains)"} if values else {})),
         "asmc": lambda: ASMC(**values, model=model),
         "tp-pd": lambda: TPPD(**values),
         "tp-pd-paper": TPPD.paper,

@@ -81,8 +81,9 @@ class TPSMC:
     def sea_state_4(cls, model: Optional[CraneParams] = None) -> "TPSMC":
         """Table 2's law with the surface and boundary layer tuned for Sea State IV with a motion
         reference unit (the core's ``SlidingModeGains::SEA_STATE_4``): lower RMSE after arrival
-        and residual sway than the paper's gains on held-out seas, with no larger peak forces
-        (docs/control.md, "A controller that beats the paper's")."""
+        and residual sway than the paper's gains on held-out seas, lower peak forces on x and y
+        and the same hoist peak (docs/control.md, "A controller that beats the paper's"). Without
+        a motion reference unit most of the advantage is lost (and the tracking in x is worse)."""
         p = PRESETS["tp-smc-sea-state-4"]
         return cls(lambda_gains=_triple(p["lambda"]), k1=p["k1"], k2=p["k2"], switching_gain=_triple(p["switching_gain"]),
                    boundary_layer=p["boundary_layer"], model=model, name="TP-SMC (Sea State IV)")

@@ -2,7 +2,7 @@
 
 ``gymnasium.make("offshore_crane/ShipCrane-v0")`` makes :class:`ShipCraneEnv` and
 ``gymnasium.make_vec("offshore_crane/ShipCrane-v0", num_envs=N, vectorization_mode="vector_entry_point")``
-makes :class:`ShipCraneVectorEnv`. Gymnasium (>= 1.0) has no plugin entry points, so the
+makes :class:`ShipCraneVectorEnv`. Gymnasium (>= 1.1) has no plugin entry points, so the
 environment is registered when ``offshore_crane`` is imported (if gymnasium is installed).
 See ``docs/learning.md``.
 """

@@ -32,15 +32,24 @@ from ..sea import DEFAULT_VESSEL, SeaState, sea_state_waves, ship_motion
 __all__ = ["EpisodeRanges", "RewardWeights", "ActionSettings", "default_scenario", "draw_scenario", "episode"]
 
 
-def _pair(name: str, value: Any, lo: float, strict: bool, unit: str) -> tuple[float, float]:
+def _real(name: str, value: Any, what: str) -> float:
+    """A real number (not a bool, a string or None), or a named error."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be {what}")
+    return float(value)
+
+
+def _pair(name: str, value: Any, lo: float, hi: float, strict: bool, unit: str) -> tuple[float, float]:
     try:
-        a, b = (float(v) for v in value)
+        a, b = value
     except (TypeError, ValueError):
         raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a pair (low, high) in {unit}") from None
-    ok = np.isfinite(a) and np.isfinite(b) and a <= b and (a > lo if strict else a >= lo)
+    a, b = (_real(name, v, f"a pair (low, high) of numbers in {unit}") for v in (a, b))
+    ok = np.isfinite(a) and np.isfinite(b) and a <= b and (a > lo if strict else a >= lo) and b <= hi
     if not ok:
-        bound = f"> {lo}" if strict else f">= {lo}"
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be finite, low <= high, low {bound} {unit}")
+        bound = f"> {lo:g}" if strict else f">= {lo:g}"
+        upper = f", high <= {hi:g}" if np.isfinite(hi) else ""
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be finite, low <= high, low {bound}{upper} ({unit})")
     return (a, b)
 
 
@@ -78,15 +87,18 @@ class EpisodeRanges:
     n_components: int = 200
 
     def __post_init__(self) -> None:
-        units = {"hs": "m", "tp": "s", "heading_deg": "degrees", "payload_mass": "kg", "start_rope": "m", "target_rope": "m"}
-        for name, unit in units.items():
-            lo = -np.inf if name == "heading_deg" else 0.0
-            object.__setattr__(self, name, _pair(f"ranges.{name}", getattr(self, name), lo, name != "heading_deg", unit))
-        if not (np.isfinite(self.gamma) and self.gamma >= 1):
-            raise InvalidInputError(f"ranges.gamma = {self.gamma!r} is not allowed: must be >= 1")
+        # The same bounds as a scenario file's [ship] and [plant] (docs/scenarios.md).
+        bounds = {"hs": (0.0, 30.0, True, "m"), "tp": (1.0, 40.0, False, "s"), "heading_deg": (-np.inf, np.inf, False, "degrees"),
+                  "payload_mass": (0.0, np.inf, True, "kg"), "start_rope": (0.0, np.inf, True, "m"),
+                  "target_rope": (0.0, np.inf, True, "m")}
+        for name, (lo, hi, strict, unit) in bounds.items():
+            object.__setattr__(self, name, _pair(f"ranges.{name}", getattr(self, name), lo, hi, strict, unit))
+        gamma = _real("ranges.gamma", self.gamma, "a number from 1 to 7")
+        if not 1 <= gamma <= 7:
+            raise InvalidInputError(f"ranges.gamma = {self.gamma!r} is not allowed: must be from 1 to 7 (JONSWAP)")
         n = self.n_components
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise InvalidInputError(f"ranges.n_components = {n!r} is not allowed: must be an integer >= 1")
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 100_000:
+            raise InvalidInputError(f"ranges.n_components = {n!r} is not allowed: must be an integer from 1 to 100000")
 
 
 @dataclass(frozen=True)
@@ -107,6 +119,12 @@ class RewardWeights:
     effort: float = 0.01
     arrival: float = 10.0
     divergence: float = 100.0
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            v = _real(f"reward.{f.name}", getattr(self, f.name), "a finite number >= 0")
+            if not (np.isfinite(v) and v >= 0):
+                raise InvalidInputError(f"reward.{f.name} = {v!r} is not allowed: must be finite and >= 0")
 
     def vector(self) -> np.ndarray:
         return np.array([self.tracking, self.sway, self.effort, self.arrival, self.divergence], dtype=float)
@@ -135,7 +153,10 @@ class ActionSettings:
         scale = self.scale
         if scale is None:
             scale = (5e3, 5e3, 2e4) if self.mode == "residual" else (5e4, 5e4, 4e5)
-        s = np.asarray(scale, dtype=float)
+        try:
+            s = np.asarray(scale, dtype=float)
+        except (TypeError, ValueError):
+            s = np.full(1, np.nan)
         if s.shape != (3,) or not np.all(np.isfinite(s) & (s > 0)):
             raise InvalidInputError(f"action scale = {self.scale!r} is not allowed: must be 3 finite numbers > 0 (N)")
         object.__setattr__(self, "scale", tuple(float(v) for v in s))
@@ -153,7 +174,9 @@ def draw_scenario(base: Scenario, ranges: EpisodeRanges, rng: np.random.Generato
     rope), metrics only."""
 
     def uniform(pair: tuple[float, float]) -> float:
-        return float(rng.uniform(pair[0], pair[1])) if pair[0] < pair[1] else pair[0]
+        # Drawn even when low == high (it then returns low), so that fixing one range leaves
+        # every other draw of a seed as it was: ablations stay paired.
+        return float(rng.uniform(pair[0], pair[1]))
 
     hs, tp, heading = uniform(ranges.hs), uniform(ranges.tp), uniform(ranges.heading_deg)
     seed = int(rng.integers(0, 2**63 - 1))

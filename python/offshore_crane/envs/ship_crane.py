@@ -26,6 +26,7 @@ import gymnasium as gym
 import numpy as np
 
 from .._core import InvalidInputError
+from ..control import ASMC, TPPD, TPSMC, OpenLoop
 from ..scenario import Scenario
 from .episodes import ActionSettings, EpisodeRanges, RewardWeights, default_scenario, draw_scenario, episode
 
@@ -48,9 +49,39 @@ def _settings(
     for name, value, kind in (("ranges", ranges, EpisodeRanges), ("action", action, ActionSettings), ("reward", reward, RewardWeights)):
         if not isinstance(value, kind):
             raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a {kind.__name__}")
-    if not (np.isfinite(settle_time) and settle_time >= 0):
-        raise InvalidInputError(f"settle_time = {settle_time!r} is not allowed: must be finite and >= 0 s")
+    _check_base(base, action)
+    if isinstance(settle_time, (bool, np.bool_)) or not isinstance(settle_time, (int, float, np.integer, np.floating)) \
+            or not (np.isfinite(settle_time) and settle_time >= 0):
+        raise InvalidInputError(f"settle_time = {settle_time!r} is not allowed: must be a finite number >= 0 (s)")
     return base, ranges, action, reward, float(settle_time)
+
+
+def _check_base(base: Scenario, action: ActionSettings) -> None:
+    """What an episode cannot take from its base scenario, refused when the environment is made."""
+    c = base.controller
+    if action.mode == "residual" and not isinstance(c, (TPSMC, ASMC, TPPD)):
+        raise InvalidInputError(
+            f"base.controller = {c!r} is not allowed with a residual action: the residual is added to one of the "
+            "core's controllers (TPSMC, ASMC, TPPD); use ActionSettings(mode='force') for whole forces"
+        )
+    if action.mode == "force" and not isinstance(c, (TPSMC, ASMC, TPPD, OpenLoop)):
+        raise InvalidInputError(
+            f"base.controller = {c!r} is not allowed: with whole forces the base controller is not used; leave it a "
+            "core controller (a Python controller cannot run inside an episode)"
+        )
+    if base.control_mode != "sampled":
+        raise InvalidInputError(
+            f"base.control_mode = {base.control_mode!r} is not allowed: an environment steps a sampled controller ('sampled')"
+        )
+    if not base.hardware.ideal:
+        raise InvalidInputError(
+            "base.hardware is not allowed: an environment runs the ideal crane (sensors, delays, drives and friction "
+            "are not supported in episodes)"
+        )
+    if base.ship is not None:
+        raise InvalidInputError(
+            "base.ship must be None: every episode draws its own sea from ranges (EpisodeRanges: hs, tp, heading_deg)"
+        )
 
 
 def spaces(base: Scenario) -> tuple[gym.spaces.Box, gym.spaces.Box]:
@@ -115,6 +146,16 @@ class ShipCraneEnv(gym.Env):
         obs, reward, terminated, truncated = self._episode.step(action)
         info = ending_info(self._episode.status, self._episode.message) if terminated or truncated else {}
         return obs, reward, terminated, truncated, info
+
+    def __getstate__(self) -> dict:
+        if self._episode is not None and self._episode.status == "running":
+            raise TypeError(
+                "a ShipCraneEnv in the middle of an episode cannot be pickled or copied (its state lives in Rust); "
+                "pickle it before reset() or after the episode ends, or rebuild it from its arguments"
+            )
+        state = dict(self.__dict__)
+        state["_episode"], state["_drawing"] = None, None
+        return state
 
     @property
     def episode(self) -> Any:

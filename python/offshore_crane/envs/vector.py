@@ -65,11 +65,23 @@ class ShipCraneVectorEnv(VectorEnv):
         self.single_action_space, self.single_observation_space = spaces(self.base)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        if threads is not None and (isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)) or threads < 1):
+            raise InvalidInputError(f"threads = {threads!r} is not allowed: must be an integer >= 1 (or None for every core)")
         self.threads = threads
-        self._rngs: list[np.random.Generator] = []
+        self._rngs: list[Optional[np.random.Generator]] = [None] * self.num_envs
+        # Episodes drawn for an autoreset but not yet stepped (a refused step keeps them).
+        self._pending: dict[int, Any] = {}
         self._batch: Any = None
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
         self.scenarios: list[Scenario] = []
+
+    def __getstate__(self) -> dict:
+        if self._batch is not None:
+            raise TypeError(
+                "a ShipCraneVectorEnv after reset() cannot be pickled or copied (its episodes live in Rust); "
+                "pickle it before reset(), or rebuild it from its arguments"
+            )
+        return dict(self.__dict__)
 
     def _draw(self, i: int) -> Any:
         s = draw_scenario(self.base, self.ranges, self._rngs[i])
@@ -79,20 +91,31 @@ class ShipCraneVectorEnv(VectorEnv):
     def reset(
         self, *, seed: Union[int, Sequence[Optional[int]], None] = None, options: Optional[dict] = None
     ) -> tuple[np.ndarray, dict]:
+        def integer(v: Any) -> bool:
+            return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+
         if seed is None:
             seeds: list[Optional[int]] = [None] * self.num_envs
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        elif integer(seed):
             seeds = [int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = list(seed)
+        elif isinstance(seed, (list, tuple, np.ndarray)) and all(s is None or integer(s) for s in seed):
+            seeds = [None if s is None else int(s) for s in seed]
             if len(seeds) != self.num_envs:
                 raise InvalidInputError(f"seed has {len(seeds)} entries for {self.num_envs} environments")
-        self._rngs = [seeding.np_random(s)[0] for s in seeds]
+        else:
+            raise InvalidInputError(f"seed = {seed!r} is not allowed: must be an integer, a list of {self.num_envs} integers or Nones, or None")
+        # A seed starts environment i's generator afresh; None keeps the one it has (a new one,
+        # from the system's entropy, only if it has none yet), as Gymnasium's environments do.
+        for i, s in enumerate(seeds):
+            if s is not None or self._rngs[i] is None:
+                self._rngs[i] = seeding.np_random(s)[0]
         self.scenarios = [None] * self.num_envs  # type: ignore[list-item]
         episodes = [self._draw(i) for i in range(self.num_envs)]
         self._batch = EpisodeBatch(episodes, self.threads)
         self._needs_reset[:] = False
-        return self._batch.observations(), {}
+        self._pending.clear()
+        return self._batch.observations(), {"scenario": np.array([s.name for s in self.scenarios], dtype=object),
+                                             "_scenario": np.ones(self.num_envs, dtype=bool)}
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         if self._batch is None:
@@ -100,8 +123,12 @@ class ShipCraneVectorEnv(VectorEnv):
         skip = self._needs_reset
         if skip.any():
             for i in np.flatnonzero(skip):
-                self._batch.set(int(i), self._draw(int(i)))
+                i = int(i)
+                if i not in self._pending:
+                    self._pending[i] = self._draw(i)
+                self._batch.set(i, self._pending[i])
             obs, rewards, terminated, truncated = self._batch.step(actions, skip)
+            self._pending.clear()  # stepped: the autoreset is done (a refused step draws nothing new)
         else:
             obs, rewards, terminated, truncated = self._batch.step(actions)
         ended = terminated | truncated

@@ -167,7 +167,13 @@ impl EpisodeCore {
             );
         }
         let base = match (&data.controller, setup.residual) {
-            (_, false) | (None, true) => Base::None,
+            (_, false) => Base::None,
+            (None, true) => {
+                return Err(
+                    "a residual action is added to the base controller's force, and the description has none (an open-loop run): use residual = False for whole forces"
+                        .into(),
+                )
+            }
             (Some(AnyController::Smc(c)), true) => Base::Smc(*c),
             (Some(AnyController::Asmc(c)), true) => Base::Asmc(*c, c.initial_internal()),
             (Some(AnyController::Pd(c)), true) => Base::Pd(*c),
@@ -329,6 +335,12 @@ impl EpisodeCore {
         Ok((out.force, eom))
     }
 
+    /// Integrator steps the next control period takes: a whole period, or what is left of the
+    /// time limit.
+    fn period_steps(&self) -> usize {
+        self.every.min(self.data.steps.saturating_sub(self.k))
+    }
+
     /// One control period under `action`; an error is a divergence (the state stays the last
     /// good one).
     fn advance(&mut self, action: &[f64; 3]) -> Result<(), Error> {
@@ -341,7 +353,7 @@ impl EpisodeCore {
             scaled
         };
         let (plant, dt, t0) = (self.data.plant, self.data.config.dt, self.data.config.t0);
-        let steps = self.every.min(self.data.steps - self.k);
+        let steps = self.period_steps();
         let (force, mut start, mut y, k0) = (self.force, self.start, self.y, self.k);
         self.with_disturbances(|d| {
             for j in 0..steps {
@@ -365,7 +377,8 @@ impl EpisodeCore {
     }
 
     fn step(&mut self, action: &[f64; 3]) -> Step {
-        let period = self.every as f64 * self.data.config.dt;
+        // The reward integrates over the time this period lasts (the last may be shorter).
+        let period = self.period_steps() as f64 * self.data.config.dt;
         let r = self.setup.reward;
         if let Err(e) = self.advance(action) {
             self.ending = Ending::Diverged(

@@ -129,8 +129,8 @@ impl SlidingModeGains {
     /// Found by `offshore_crane.tune` (differential evolution over 12 Sea State IV seas of the
     /// Fig. 8 experiment, peak forces held within the paper's; `examples/tune_sea_state_4.toml`)
     /// and checked on 50 held-out seas, where it lowers the RMSE after arrival and both residual
-    /// sways in 90 to 100 % of the seas with no larger peak forces (`docs/control.md`, "A
-    /// controller that beats the paper's"). The surface bandwidths below the pendulum's frequency
+    /// sways in 90 to 98 % of the seas, with lower peak forces on x and y and the same hoist peak
+    /// to 0.004 % (`docs/control.md`, "A controller that beats the paper's"). The surface bandwidths below the pendulum's frequency
     /// (about 1.1 rad/s) let the trolley follow the load instead of holding it on the rolling
     /// deck, and the wide boundary layer keeps the law linear where the sea keeps s.
     pub const SEA_STATE_4: SlidingModeGains = SlidingModeGains {
