@@ -23,15 +23,7 @@ import numpy as np
 
 import offshore_crane as oc
 from offshore_crane.envs import ENV_ID, ShipCraneEnv, ShipCraneVectorEnv
-
-
-def best(f, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return min(times)
+from runs import best  # benches/runs.py: the best of a few repetitions
 
 
 def per_step(step, n=20000, reset=None):

@@ -38,14 +38,19 @@ fn fig5_move() -> OcMove {
     m
 }
 
-fn smc() -> OcController {
-    let mut g = OcSmcGains {
+/// Gains to be filled in by one of the `oc_smc_gains_*` functions.
+fn unset_gains() -> OcSmcGains {
+    OcSmcGains {
         lambda: [0.0; 3],
         k1: 0.0,
         k2: 0.0,
         switching_gain: [0.0; 3],
         boundary_layer: 0.0,
-    };
+    }
+}
+
+fn smc() -> OcController {
+    let mut g = unset_gains();
     assert_eq!(oc_smc_gains_paper(&mut g), OcStatus::Ok);
     let mut c = OcController {
         words: [0; OC_CONTROLLER_WORDS],
@@ -142,13 +147,7 @@ fn an_uninitialized_controller_is_refused() {
     );
     assert_eq!(oc_controller_reset(&mut zeroed), OcStatus::NotInitialized);
     // A failed init leaves it uninitialized.
-    let mut g = OcSmcGains {
-        lambda: [0.0; 3],
-        k1: 0.0,
-        k2: 0.0,
-        switching_gain: [0.0; 3],
-        boundary_layer: 0.0,
-    };
+    let mut g = unset_gains();
     oc_smc_gains_paper(&mut g);
     g.boundary_layer = f64::NAN;
     assert_eq!(
@@ -261,13 +260,7 @@ fn bad_values_give_their_status_and_a_message_and_change_nothing() {
 
 #[test]
 fn the_sea_state_4_gains_are_the_cores_and_initialize_a_controller() {
-    let mut g = OcSmcGains {
-        lambda: [0.0; 3],
-        k1: 0.0,
-        k2: 0.0,
-        switching_gain: [0.0; 3],
-        boundary_layer: 0.0,
-    };
+    let mut g = unset_gains();
     assert_eq!(oc_smc_gains_sea_state_4(&mut g), OcStatus::Ok);
     let core = SlidingModeGains::SEA_STATE_4;
     assert_eq!(g.lambda, core.surface.lambda);
