@@ -5,6 +5,7 @@ import pytest
 
 import offshore_crane as oc
 from offshore_crane import _core, forces, sea
+from offshore_crane.trajectory import Quintic, RopeScheduledShaper
 
 
 def direct_ship_motion(record: sea.ShipMotionRecord, t: np.ndarray) -> np.ndarray:
@@ -51,6 +52,37 @@ def test_the_shaped_reference_generator_equals_the_planner():
         np.testing.assert_allclose(v, r.velocity, rtol=0, atol=1e-15)
         np.testing.assert_allclose(a, r.acceleration, rtol=0, atol=1e-15)
         assert plan.generator.end_time == plan.end_time
+
+
+@pytest.mark.parametrize("l0, l1, duration, zeta, kind", [
+    (10.0, 6.0, 15.0, 0.02, "zvd"), (8.0, 12.0, 10.0, 0.0, "zv"), (10.0, 8.0, 300.0, 0.05, "zvdd"), (10.0, 10.0, 5.0, 0.0, "zvd"),
+])
+def test_the_rope_scheduled_generator_equals_the_planner(l0, l1, duration, zeta, kind):
+    plan = RopeScheduledShaper(Quintic((0, 0, l0), (5, 10, l1), duration, 0.5), kind=kind, damping_ratio=zeta)
+    t = np.linspace(-1.0, duration + 15.0, 20001)
+    p, v, a = plan.generator.sample(t)
+    r = plan.sample(t)
+    # The same table, quadrature and Newton steps: measured 1.4e-14 m, 1.3e-15 m/s, 1.1e-15 m/s^2.
+    np.testing.assert_allclose(p, r.position, rtol=0, atol=1.5e-13)
+    np.testing.assert_allclose(v, r.velocity, rtol=0, atol=1.5e-14)
+    np.testing.assert_allclose(a, r.acceleration, rtol=0, atol=1.5e-14)
+    assert plan.generator.end_time == pytest.approx(plan.end_time, abs=1e-12)
+
+
+def test_a_rope_scheduled_run_equals_the_run_on_python_samples(monkeypatch):
+    s = oc.Scenario(duration=25.0, move=oc.Move(shaper="scheduled-zvd"), ship=sea.ship_motion(
+        sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=3, heading_deg=100)))
+    generated = oc.simulate(s)
+
+    def samples(plan):
+        r = plan.sample(s.t0 + 0.5 * s.dt * np.arange(2 * s.steps + 1))
+        return (r.position, r.velocity, r.acceleration)
+
+    monkeypatch.setattr(RopeScheduledShaper, "generator", property(samples))
+    sampled = oc.simulate(s)
+    gap = np.abs(generated.q - sampled.q).max()
+    # The references agree to ~1e-14 m; the closed loop carries that over: measured 3.6e-15 m.
+    assert gap < 4e-14, gap
 
 
 def test_generated_forces_equal_their_python_samples():

@@ -124,6 +124,23 @@ class ShapedQuintic:
     def sample(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 
 @final
+class RopeScheduledQuintic:
+    def __new__(
+        cls,
+        start: ArrayLike,
+        target: ArrayLike,
+        duration: float,
+        start_time: float,
+        gravity: float,
+        amplitudes: ArrayLike,
+        damping_ratio: float,
+        shaped_xy: tuple[bool, bool],
+    ) -> RopeScheduledQuintic: ...
+    @property
+    def end_time(self) -> float: ...
+    def sample(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+@final
 class ForcePart:
     @staticmethod
     def pulse(time: float, duration: float, force: ArrayLike, shape: str) -> ForcePart: ...
@@ -137,7 +154,7 @@ class ForcePart:
     ) -> ForcePart: ...
     def sample(self, t: ArrayLike) -> np.ndarray: ...
 
-_Reference = Union[ShapedQuintic, tuple[ArrayLike, ArrayLike, ArrayLike]]
+_Reference = Union[ShapedQuintic, RopeScheduledQuintic, tuple[ArrayLike, ArrayLike, ArrayLike]]
 
 @final
 class RunDescription:

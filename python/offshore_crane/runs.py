@@ -5,8 +5,8 @@ reference as the shaped quintic's polynomials and impulses, the sea as its wave 
 the payload force as its parts. Rust expands them at every RK4 stage in the worker thread
 (nothing is sampled in Python), runs the loop with the GIL released, accumulates the metrics
 as it goes and returns only what the scenario asked for (``record_every``). Signals that only
-Python can compute (a callable, a measured record, a rope-scheduled shaper) are sampled on the
-half-step grid ``t0 + i dt/2`` and passed as arrays.
+Python can compute (a callable ship motion or payload force) are sampled on the half-step grid
+``t0 + i dt/2`` and passed as arrays.
 
 A controller written in Python (a callable, see :class:`~offshore_crane.control.ControllerCallable`)
 is stepped through :class:`~offshore_crane.Simulator` one RK4 step at a time instead: every step
@@ -31,7 +31,6 @@ from .results import Metrics, SimulationResult, metrics_from_arrays
 from .scenario import Scenario, _is_core_controller
 from .sea.measured import MeasuredShipMotion
 from .sea.vessel import ShipMotionRecord
-from .trajectory import ShapedReference
 
 __all__ = ["simulate", "simulate_batch", "describe", "Simulator", "Metrics", "SimulationResult"]
 
@@ -98,12 +97,8 @@ def describe(s: Scenario, cache: Optional[_Cache] = None) -> RunDescription:
     if not (_is_core_controller(s.controller) or isinstance(s.controller, OpenLoop)):
         raise InvalidInputError(f"run {s.name!r}: a Python controller is stepped from Python; use simulate()")
     cache = cache or _Cache()
-    plan = s.planned
-    if isinstance(plan, ShapedReference):
-        planned: Any = plan.generator
-    else:
-        r = cache.get("move", s.move, s, lambda: plan.sample(_half_steps(s)))
-        planned = (r.position, r.velocity, r.acceleration)
+    plan = s.planned  # a ShapedReference or a RopeScheduledShaper: both are generated in Rust
+    planned: Any = plan.generator
     if s.controller.uses_reference:
         reference = planned
     else:

@@ -38,7 +38,7 @@ from typing import Optional, Sequence, Union
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._core import InvalidInputError, ShapedQuintic
+from ._core import InvalidInputError, RopeScheduledQuintic, ShapedQuintic
 
 __all__ = [
     "Quintic",
@@ -375,7 +375,8 @@ class RopeScheduledShaper:
         # (exact to rounding for this smooth omega); between nodes it is integrated the same
         # way, and inverted by Newton's method, so that s_i(t) is exact and its derivative is
         # the analytic omega(t) / omega(s_i).
-        n = max(201, int(q.duration / 0.05) + 1)
+        # At most 4097 nodes, as the core's table (signal::scheduled::MAX_PHASE_NODES).
+        n = min(max(201, int(q.duration / 0.05) + 1), 4097)
         grid = np.linspace(q.start_time, q.end_time, n)
         cells = self._integral(grid[:-1], grid[1:])
         object.__setattr__(self, "_grid", grid)
@@ -391,6 +392,14 @@ class RopeScheduledShaper:
         for x, w in zip(self._GAUSS_NODES, self._GAUSS_WEIGHTS):
             total += w * self._omega(mid + half * x)[0]
         return half * total
+
+    @property
+    def generator(self) -> RopeScheduledQuintic:
+        """The reference as the Rust core generates it at every RK4 stage of a run (the same
+        phase table and arithmetic as :meth:`sample`; the two agree to rounding)."""
+        q = self.quintic
+        return RopeScheduledQuintic(q.start, q.target, q.duration, q.start_time, self.gravity,
+                                    self.shaper.amplitudes, self.damping_ratio, tuple(self.shape_axes[:2]))
 
     @property
     def shaper(self) -> Shaper:

@@ -46,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(open_loop::integrate_prescribed_motion, m)?)?;
     m.add_class::<sources::PyWaveMotion>()?;
     m.add_class::<sources::PyShapedQuintic>()?;
+    m.add_class::<sources::PyRopeScheduledQuintic>()?;
     m.add_class::<sources::PyShipRecord>()?;
     m.add_class::<sources::PyForcePart>()?;
     m.add_class::<run::PyRunDescription>()?;

@@ -13,7 +13,9 @@ use crate::controllers::{parse_controller, AnyController};
 use crate::errors::{invalid, to_py};
 use crate::interrupt::{run_interruptibly, should_stop};
 use crate::params::PyCraneParams;
-use crate::sources::{OwnedForcePart, PyForcePart, PyShapedQuintic, PyShipRecord, PyWaveMotion};
+use crate::sources::{
+    OwnedForcePart, PyForcePart, PyRopeScheduledQuintic, PyShapedQuintic, PyShipRecord, PyWaveMotion,
+};
 use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming};
 use offshore_crane_core::control::{ControlOutput, Controller, Measurement};
@@ -27,6 +29,7 @@ use offshore_crane_core::signal::force::ForcePart;
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::record::ShipRecord;
 use offshore_crane_core::signal::reference::ShapedQuintic;
+use offshore_crane_core::signal::scheduled::RopeScheduledQuintic;
 use offshore_crane_core::signal::{half_step_samples, PayloadForce};
 use offshore_crane_core::{
     ActuatedReference, CraneParams, Error, ReferenceSource, ShipMotion, ShipSource, Signal, State,
@@ -48,6 +51,7 @@ const ROW_FLOATS: usize = 23;
 #[derive(Clone, Debug)]
 pub(crate) enum OwnedReference {
     Shaped(Box<ShapedQuintic>),
+    Scheduled(Arc<RopeScheduledQuintic>),
     Sampled(Arc<Vec<ActuatedReference>>),
 }
 
@@ -55,6 +59,7 @@ impl OwnedReference {
     pub(crate) fn view(&self) -> ReferenceSource<'_> {
         match self {
             OwnedReference::Shaped(q) => ReferenceSource::Shaped(**q),
+            OwnedReference::Scheduled(q) => ReferenceSource::Scheduled(q),
             OwnedReference::Sampled(v) => ReferenceSource::Sampled(signal(v)),
         }
     }
@@ -64,6 +69,7 @@ impl OwnedReference {
     pub(crate) fn same_as(&self, other: &OwnedReference) -> bool {
         match (self, other) {
             (OwnedReference::Shaped(a), OwnedReference::Shaped(b)) => a == b,
+            (OwnedReference::Scheduled(a), OwnedReference::Scheduled(b)) => Arc::ptr_eq(a, b),
             (OwnedReference::Sampled(a), OwnedReference::Sampled(b)) => Arc::ptr_eq(a, b),
             _ => false,
         }
@@ -75,6 +81,7 @@ impl OwnedReference {
     pub(crate) fn at(&self, i: usize, time: f64) -> Result<ActuatedReference, Error> {
         match self {
             OwnedReference::Shaped(q) => Ok(q.at(time)),
+            OwnedReference::Scheduled(q) => Ok(q.at(time)),
             OwnedReference::Sampled(v) => signal(v).at("reference", i),
         }
     }
@@ -113,9 +120,12 @@ fn reference_arg(name: &str, value: &Bound<'_, PyAny>, steps: usize) -> PyResult
     if let Ok(q) = value.cast::<PyShapedQuintic>() {
         return Ok(OwnedReference::Shaped(Box::new(q.get().inner)));
     }
+    if let Ok(q) = value.cast::<PyRopeScheduledQuintic>() {
+        return Ok(OwnedReference::Scheduled(Arc::clone(&q.get().inner)));
+    }
     let (p, v, a): (FloatArray<'_>, FloatArray<'_>, FloatArray<'_>) = value.extract().map_err(|_| {
         invalid(format!(
-            "{name} must be a ShapedQuintic or a tuple (position, velocity, acceleration) of (3,) or (2N + 1, 3) arrays"
+            "{name} must be a ShapedQuintic, a RopeScheduledQuintic or a tuple (position, velocity, acceleration) of (3,) or (2N + 1, 3) arrays"
         ))
     })?;
     let (p, v, a) = (

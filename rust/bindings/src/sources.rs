@@ -10,7 +10,8 @@ use offshore_crane_core::signal::force::{ForcePart, PulseShape, WindGust};
 use offshore_crane_core::signal::harmonic::{CursorState, Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::record::ShipRecord;
 use offshore_crane_core::signal::reference::ShapedQuintic;
-use offshore_crane_core::{Error, ShipMotion};
+use offshore_crane_core::signal::scheduled::RopeScheduledQuintic;
+use offshore_crane_core::{ActuatedReference, Error, ShipMotion};
 use pyo3::prelude::*;
 use std::sync::Arc;
 
@@ -249,20 +250,96 @@ impl PyShapedQuintic {
         py: Python<'py>,
         t: FloatArray<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let t = times("t", &t)?;
-        let (mut p, mut v, mut a) = (Vec::new(), Vec::new(), Vec::new());
-        for &ti in &t {
-            let r = self.inner.at(ti);
-            p.extend(r.position.iter());
-            v.extend(r.velocity.iter());
-            a.extend(r.acceleration.iter());
-        }
-        let n = t.len();
-        Ok((
-            array(py, p, &[n, 3])?,
-            array(py, v, &[n, 3])?,
-            array(py, a, &[n, 3])?,
-        ))
+        sampled_reference(py, &t, |ti| self.inner.at(ti))
+    }
+}
+
+/// A generated reference at times t as three (len(t), 3) arrays.
+#[allow(clippy::type_complexity)]
+fn sampled_reference<'py>(
+    py: Python<'py>,
+    t: &FloatArray<'py>,
+    at: impl Fn(f64) -> ActuatedReference,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let t = times("t", t)?;
+    let (mut p, mut v, mut a) = (Vec::new(), Vec::new(), Vec::new());
+    for &ti in &t {
+        let r = at(ti);
+        p.extend(r.position.iter());
+        v.extend(r.velocity.iter());
+        a.extend(r.acceleration.iter());
+    }
+    let n = t.len();
+    Ok((
+        array(py, p, &[n, 3])?,
+        array(py, v, &[n, 3])?,
+        array(py, a, &[n, 3])?,
+    ))
+}
+
+/// The rope-length scheduled shaper's reference as Rust generates it at every RK4 stage
+/// (``RopeScheduledShaper.generator``; the planner's arithmetic, docs/trajectory.md).
+///
+/// Parameters
+/// ----------
+/// start, target : 3 floats, m (rope lengths > 0)
+/// duration, start_time : float, s
+/// gravity : float, m/s^2
+/// amplitudes : 1-D array
+///     The ZV-family shaper's amplitudes (1 to 4, summing to 1).
+/// damping_ratio : float
+///     In [0, 1): the copies lie pi / sqrt(1 - zeta^2) of pendulum phase apart.
+/// shaped_xy : 2 bools
+///     Whether x and y are shaped (the hoist never is).
+#[pyclass(frozen, module = "offshore_crane._core", name = "RopeScheduledQuintic")]
+pub(crate) struct PyRopeScheduledQuintic {
+    pub(crate) inner: Arc<RopeScheduledQuintic>,
+}
+
+#[pymethods]
+impl PyRopeScheduledQuintic {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        start: FloatArray<'_>,
+        target: FloatArray<'_>,
+        duration: f64,
+        start_time: f64,
+        gravity: f64,
+        amplitudes: FloatArray<'_>,
+        damping_ratio: f64,
+        shaped_xy: [bool; 2],
+    ) -> PyResult<Self> {
+        let a: Vec<f64> = amplitudes.as_array().iter().copied().collect();
+        RopeScheduledQuintic::new(
+            vector::<3>("start", &start)?,
+            vector::<3>("target", &target)?,
+            duration,
+            start_time,
+            gravity,
+            &a,
+            damping_ratio,
+            shaped_xy,
+        )
+        .map(|inner| PyRopeScheduledQuintic {
+            inner: Arc::new(inner),
+        })
+        .map_err(|e| to_py(e, "RopeScheduledQuintic"))
+    }
+
+    /// When the last copy of the command arrives, s.
+    #[getter]
+    fn end_time(&self) -> f64 {
+        self.inner.end_time()
+    }
+
+    /// Position, velocity and acceleration at times t, each (len(t), 3).
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        t: FloatArray<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        sampled_reference(py, &t, |ti| self.inner.at(ti))
     }
 }
 

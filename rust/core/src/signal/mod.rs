@@ -8,7 +8,8 @@
 //! * a [`Signal`]: a constant, or samples given at every half step (a record prepared
 //!   elsewhere, e.g. measured ship motion smoothed in Python);
 //! * a generator evaluated at the stage time itself: the irregular sea ([`harmonic`]), the
-//!   shaped quintic reference ([`reference`](mod@reference)) and payload forces ([`force`]).
+//!   shaped quintic reference ([`reference`](mod@reference)), the rope-length scheduled
+//!   shaper's reference ([`scheduled`]) and payload forces ([`force`]).
 //!
 //! Generators allocate nothing: their data is borrowed, and the little state they keep (the
 //! sea's phasors) lives in storage the caller provides.
@@ -17,6 +18,7 @@ pub mod force;
 pub mod harmonic;
 pub mod record;
 pub mod reference;
+pub mod scheduled;
 
 use crate::error::Error;
 use crate::ship::ShipMotion;
@@ -26,6 +28,7 @@ use harmonic::HarmonicCursor;
 use nalgebra::Vector3;
 use record::ShipRecord;
 use reference::ShapedQuintic;
+use scheduled::RopeScheduledQuintic;
 
 /// A signal held constant or sampled at every half step.
 #[derive(Clone, Copy, Debug)]
@@ -145,6 +148,9 @@ pub enum ReferenceSource<'a> {
     Sampled(Signal<'a, ActuatedReference>),
     /// Generated at the stage time.
     Shaped(ShapedQuintic),
+    /// The rope-length scheduled shaper's reference, generated at the stage time (borrowed: its
+    /// phase table is some 32 KB).
+    Scheduled(&'a RopeScheduledQuintic),
 }
 
 impl ReferenceSource<'_> {
@@ -155,7 +161,7 @@ impl ReferenceSource<'_> {
                 s.check("reference", steps)?;
                 s.validate_each(ActuatedReference::validate)
             }
-            ReferenceSource::Shaped(_) => Ok(()),
+            ReferenceSource::Shaped(_) | ReferenceSource::Scheduled(_) => Ok(()),
         }
     }
 
@@ -165,6 +171,7 @@ impl ReferenceSource<'_> {
         match self {
             ReferenceSource::Sampled(s) => s.at("reference", index),
             ReferenceSource::Shaped(q) => Ok(q.at(time)),
+            ReferenceSource::Scheduled(q) => Ok(q.at(time)),
         }
     }
 }

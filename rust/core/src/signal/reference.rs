@@ -16,6 +16,21 @@ use crate::error::Error;
 use crate::state::{check_finite, ActuatedReference};
 use nalgebra::Vector3;
 
+/// The normalized rest-to-rest profile (p, p', p'') at time t of a move over `duration` s from
+/// `start_time` (0 before, 1 after).
+#[inline]
+pub(crate) fn quintic_profile(t: f64, start_time: f64, duration: f64) -> [f64; 3] {
+    let big_t = duration;
+    let s = ((t - start_time) / big_t).clamp(0.0, 1.0);
+    let s2 = s * s;
+    let r = 1.0 - s;
+    [
+        s2 * s * (10.0 - 15.0 * s + 6.0 * s2),
+        (30.0 / big_t) * s2 * r * r,
+        (60.0 / (big_t * big_t)) * s * r * (1.0 - 2.0 * s),
+    ]
+}
+
 /// The most impulses a shaper may have (ZVDD has four; a convolution of two shapers nine).
 pub const MAX_IMPULSES: usize = 16;
 
@@ -112,15 +127,7 @@ impl ShapedQuintic {
     /// The normalized profile (p, p', p'') at time t.
     #[inline]
     fn profile(&self, t: f64) -> [f64; 3] {
-        let big_t = self.duration;
-        let s = ((t - self.start_time) / big_t).clamp(0.0, 1.0);
-        let s2 = s * s;
-        let r = 1.0 - s;
-        [
-            s2 * s * (10.0 - 15.0 * s + 6.0 * s2),
-            (30.0 / big_t) * s2 * r * r,
-            (60.0 / (big_t * big_t)) * s * r * (1.0 - 2.0 * s),
-        ]
+        quintic_profile(t, self.start_time, self.duration)
     }
 
     /// Position, velocity and acceleration of [x, y, l] at time t.
