@@ -276,3 +276,36 @@ def test_the_sea_state_4_preset_is_the_cores_and_reads_from_a_scenario_file(tmp_
     f.write_text('duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "tp-smc-sea-state-4", k1 = 20.0 }\n')
     loaded = load_scenario(f).runs[0][1].controller
     assert loaded == oc.TPSMC.sea_state_4().__class__(**{**c.__dict__, "k1": 20.0})
+
+
+def test_the_core_schema_is_the_one_list_of_every_controllers_keys(params, tmp_path):
+    from offshore_crane.config import CONTROLLER_KEYS, load_scenario
+    from offshore_crane.control import PRESETS, SCHEMA
+
+    for controller, kind in [(oc.TPSMC(), "tp-smc"), (oc.ASMC(), "asmc"), (oc.TPPD(), "tp-pd"), (oc.TPSMC.sea_state_4(), "tp-smc")]:
+        keys = [g["key"] for g in SCHEMA[kind]["gains"]]
+        assert list(controller.spec()) == ["kind", *keys]
+        assert set(CONTROLLER_KEYS[kind]) == set(keys)
+    for preset, kind in [("tp-smc", "tp-smc"), ("tp-smc-sea-state-4", "tp-smc"), ("asmc", "asmc"),
+                         ("tp-pd-paper", "tp-pd"), ("tp-pd-stable", "tp-pd")]:
+        keys = {g["key"] for g in SCHEMA[kind]["gains"]}
+        # ASMC's switching gain is adaptive: its preset has K(0) (initial_gain) instead.
+        assert set(PRESETS[preset]) == keys, preset
+    # The core refuses what the schema does not list, and a value below its bound.
+    ref = np.vstack([[5.0, 10.0, 8.0], np.zeros((2, 3))])
+    q, qd = np.array([5.0, 10.0, 8.0, 0.0, 0.0]), np.zeros(5)
+    with pytest.raises(oc.InvalidInputError, match="unknown key 'k3'; allowed: kind, lambda, k1, k2, switching_gain, boundary_layer"):
+        _core.evaluate_controller({**oc.TPSMC().spec(), "k3": 1.0}, params, 0.0, q, qd, ref)
+    for kind, c in [("tp-smc", oc.TPSMC()), ("asmc", oc.ASMC()), ("tp-pd", oc.TPPD())]:
+        for g in SCHEMA[kind]["gains"]:
+            if g["lower"] is None:
+                continue
+            bad = c.spec()
+            bad[g["key"]] = [g["lower"] - 1.0] * g["count"] if g["count"] > 1 else g["lower"] - 1.0
+            with pytest.raises(oc.InvalidInputError):
+                _core.evaluate_controller(bad, params, 0.0, q, qd, ref)
+            f = tmp_path / f"{kind}_{g['key']}.toml"
+            value = bad[g["key"]]
+            f.write_text(f'duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = {{ kind = "{kind}", {g["key"]} = {value} }}\n')
+            with pytest.raises(oc.InvalidInputError, match=f"controller.{g['key']}"):
+                load_scenario(f)

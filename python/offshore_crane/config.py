@@ -35,7 +35,7 @@ import numpy as np
 
 from . import _core, forces, sea
 from ._core import CraneParams, InvalidInputError
-from .control import ASMC, TPPD, TPSMC, OpenLoop
+from .control import ASMC, SCHEMA, TPPD, TPSMC, OpenLoop
 from .hardware import Drive, Friction, Hardware, SensorChannel, Sensors
 from .scenario import CONTROL_MODES, Scenario
 from .trajectory import FREQUENCY_CHOICES, SHAPERS, Move
@@ -245,28 +245,20 @@ TOP_KEYS = {
     **COMMON_KEYS,
 }
 TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper", "hardware")
-SMC_GAINS = {
-    "lambda": _numbers(3, "1/s", 0, strict_lo=True),
-    "k1": _number(),
-    "k2": _number(),
-    "boundary_layer": _number(0, strict_lo=True, unit="m/s"),
-}
-CONTROLLER_KEYS = {
-    "tp-smc": {**SMC_GAINS, "switching_gain": _numbers(3, "N", 0, strict_lo=True)},
-    "tp-smc-sea-state-4": {**SMC_GAINS, "switching_gain": _numbers(3, "N", 0, strict_lo=True)},
-    "asmc": {
-        **SMC_GAINS,
-        "gamma": _numbers(3, "N/m", 0, strict_lo=True),
-        "band": _number(0, strict_lo=True, unit="m/s"),
-        "alpha": _numbers(3, "N", 0),
-        "filter_time_constant": _number(0, strict_lo=True, unit="s"),
-        "relaxation_time": _number(0, strict_lo=True, unit="s"),
-        "initial_gain": _numbers(3, "N", 0, strict_lo=True),
-    },
-    "tp-pd": {"kp": _numbers(3, "N/m", 0), "kd": _numbers(3, "N s/m", 0), "ku1": _number(unit="N/rad"), "ku2": _number(unit="N/rad")},
-    "tp-pd-paper": {},
-    "open-loop": {},
-}
+def _gain_check(g: dict[str, Any]) -> Callable:
+    """A scenario file's check of one gain of the core's schema (control.SCHEMA)."""
+    if g["count"] == 1:
+        return _number(g["lower"], strict_lo=g["strict"], unit=g["unit"])
+    return _numbers(g["count"], g["unit"], g["lower"], strict_lo=g["strict"])
+
+
+# The controller tables' keys: the core's schema, and the presets that take its kind's gains.
+CONTROLLER_KEYS = {kind: {g["key"]: _gain_check(g) for g in spec["gains"]} for kind, spec in SCHEMA.items()}
+CONTROLLER_KEYS["tp-smc-sea-state-4"] = CONTROLLER_KEYS["tp-smc"]
+CONTROLLER_KEYS["tp-pd-paper"] = {}
+CONTROLLER_KEYS["open-loop"] = {}
+TAKES_MODEL = frozenset([k for k, spec in SCHEMA.items() if spec["model"]] + ["tp-smc-sea-state-4"])
+"""The controller kinds that take a ``model`` table (the parameters they believe in)."""
 WAVE_KEYS = {
     "gamma": _number(1, 7),
     "heading_deg": _number(unit="deg"),
@@ -517,7 +509,7 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
     if not isinstance(kind, str) or kind not in CONTROLLER_KEYS:
         r.problems.append(f"{where}.kind = {kind!r}: must be one of {', '.join(repr(k) for k in CONTROLLER_KEYS)}")
         return None
-    schema = {**CONTROLLER_KEYS[kind], **({"model": None} if kind not in ("open-loop", "tp-pd", "tp-pd-paper") else {})}
+    schema = {**CONTROLLER_KEYS[kind], **({"model": None} if kind in TAKES_MODEL else {})}
     values = r.fields(where, {k: v for k, v in table.items() if k != "kind"}, schema)
     model = _plant(r, f"{where}.model", values.pop("model"), plant) if "model" in values else None
     if "lambda" in values:

@@ -32,9 +32,25 @@ import numpy as np
 from . import _core
 from ._core import CraneParams
 
-__all__ = ["TPSMC", "ASMC", "TPPD", "OpenLoop", "ControllerCallable", "Controller", "PRESETS"]
+__all__ = ["TPSMC", "ASMC", "TPPD", "OpenLoop", "ControllerCallable", "Controller", "PRESETS", "SCHEMA"]
 
 PRESETS: dict[str, dict[str, Any]] = _core.controller_presets()
+SCHEMA: dict[str, dict[str, Any]] = _core.controller_schema()
+"""The core's controller specs by kind: ``{"model": bool, "gains": [{"key", "count", "unit",
+"lower", "strict"}, ...]}``. The one list of the gains' keys: the specs below, the scenario
+files' controller tables and the core's parser all follow it."""
+
+# The spec's keys are the dataclasses' field names, but for lambda (a Python keyword).
+_FIELD = {"lambda": "lambda_gains"}
+
+
+def _spec(kind: str, controller: Any) -> dict[str, Any]:
+    """The dict the core's closed loop reads: the kind and every gain of its schema."""
+    out: dict[str, Any] = {"kind": kind}
+    for g in SCHEMA[kind]["gains"]:
+        value = getattr(controller, _FIELD.get(g["key"], g["key"]))
+        out[g["key"]] = list(value) if isinstance(value, tuple) else value
+    return out
 """The core's presets by name: ``tp-smc``, ``tp-smc-sea-state-4``, ``asmc``, ``tp-pd-paper``, ``tp-pd-stable``."""
 
 
@@ -90,14 +106,7 @@ class TPSMC:
 
     def spec(self) -> dict[str, Any]:
         """The dict the core's closed loop reads."""
-        return {
-            "kind": "tp-smc",
-            "lambda": list(self.lambda_gains),
-            "k1": self.k1,
-            "k2": self.k2,
-            "switching_gain": list(self.switching_gain),
-            "boundary_layer": self.boundary_layer,
-        }
+        return _spec("tp-smc", self)
 
 
 @dataclass(frozen=True)
@@ -151,19 +160,7 @@ class ASMC:
 
     def spec(self) -> dict[str, Any]:
         """The dict the core's closed loop reads."""
-        return {
-            "kind": "asmc",
-            "lambda": list(self.lambda_gains),
-            "k1": self.k1,
-            "k2": self.k2,
-            "boundary_layer": self.boundary_layer,
-            "gamma": list(self.gamma),
-            "band": self.band,
-            "alpha": list(self.alpha),
-            "filter_time_constant": self.filter_time_constant,
-            "relaxation_time": self.relaxation_time,
-            "initial_gain": list(self.initial_gain),
-        }
+        return _spec("asmc", self)
 
 
 @dataclass(frozen=True)
@@ -204,7 +201,7 @@ class TPPD:
 
     def spec(self) -> dict[str, Any]:
         """The dict the core's closed loop reads."""
-        return {"kind": "tp-pd", "kp": list(self.kp), "kd": list(self.kd), "ku1": self.ku1, "ku2": self.ku2}
+        return _spec("tp-pd", self)
 
 
 @dataclass(frozen=True)

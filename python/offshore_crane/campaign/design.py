@@ -48,7 +48,7 @@ from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 
-from ..config import CONTROLLER_KEYS, ScenarioError, load_document, read_toml
+from ..config import CONTROLLER_KEYS, TAKES_MODEL, ScenarioError, load_document, read_toml
 from ..results import Metrics
 from ..scenario import Scenario
 
@@ -278,7 +278,7 @@ def _accepts(run: Any, key: str) -> bool:
     """Whether a [[run]]'s controller has a key (a gain, or ``model`` for TP-SMC and ASMC)."""
     controller = run.get("controller") if isinstance(run, dict) else None
     kind = controller.get("kind") if isinstance(controller, dict) else None
-    return key in CONTROLLER_KEYS.get(kind, {}) or (key == "model" and kind in ("tp-smc", "asmc"))
+    return key in CONTROLLER_KEYS.get(kind, {}) or (key == "model" and kind in TAKES_MODEL)
 
 
 def _set(table: dict, path: list[tuple[str, Optional[int]]], value: Any) -> None:

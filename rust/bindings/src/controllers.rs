@@ -17,6 +17,103 @@ use pyo3::types::PyDict;
 /// One of the core's controllers (the firmware API's law enum).
 pub(crate) use offshore_crane_core::firmware::Law as AnyController;
 
+/// One gain of a controller's spec: its key, how many numbers it is, its unit and the bound
+/// the core's validation puts on each number (`lower`, exclusive if `strict`; None: any finite
+/// number).
+pub(crate) struct GainKey {
+    key: &'static str,
+    count: usize,
+    unit: &'static str,
+    lower: Option<f64>,
+    strict: bool,
+}
+
+const fn gain(
+    key: &'static str,
+    count: usize,
+    unit: &'static str,
+    lower: Option<f64>,
+    strict: bool,
+) -> GainKey {
+    GainKey {
+        key,
+        count,
+        unit,
+        lower,
+        strict,
+    }
+}
+
+const TP_SMC_KEYS: [GainKey; 5] = [
+    gain("lambda", 3, "1/s", Some(0.0), true),
+    gain("k1", 1, "m/(s rad)", None, false),
+    gain("k2", 1, "m/(s rad)", None, false),
+    gain("switching_gain", 3, "N", Some(0.0), true),
+    gain("boundary_layer", 1, "m/s", Some(0.0), true),
+];
+const ASMC_KEYS: [GainKey; 10] = [
+    gain("lambda", 3, "1/s", Some(0.0), true),
+    gain("k1", 1, "m/(s rad)", None, false),
+    gain("k2", 1, "m/(s rad)", None, false),
+    gain("boundary_layer", 1, "m/s", Some(0.0), true),
+    gain("gamma", 3, "N/m", Some(0.0), true),
+    gain("band", 1, "m/s", Some(0.0), true),
+    gain("alpha", 3, "N", Some(0.0), false),
+    gain("filter_time_constant", 1, "s", Some(0.0), true),
+    gain("relaxation_time", 1, "s", Some(0.0), true),
+    gain("initial_gain", 3, "N", Some(0.0), true),
+];
+const TP_PD_KEYS: [GainKey; 4] = [
+    gain("kp", 3, "N/m", Some(0.0), false),
+    gain("kd", 3, "N s/m", Some(0.0), false),
+    gain("ku1", 1, "N/rad", None, false),
+    gain("ku2", 1, "N/rad", None, false),
+];
+
+/// Every controller's spec: its kind, whether it carries a model of its own, and its gains. The
+/// one list of the keys: `parse_controller` accepts exactly these, and Python builds its specs,
+/// its presets' dataclass fields and the scenario files' schema from it
+/// (``_core.controller_schema()``).
+pub(crate) const SCHEMA: [(&str, bool, &[GainKey]); 3] = [
+    ("tp-smc", true, &TP_SMC_KEYS),
+    ("asmc", true, &ASMC_KEYS),
+    ("tp-pd", false, &TP_PD_KEYS),
+];
+
+fn keys_of(kind: &str) -> Vec<&'static str> {
+    let gains = SCHEMA
+        .iter()
+        .find(|(k, ..)| *k == kind)
+        .map_or(&[][..], |(_, _, g)| g);
+    core::iter::once("kind")
+        .chain(gains.iter().map(|g| g.key))
+        .collect()
+}
+
+/// The controllers' spec schema: ``{kind: {"model": bool, "gains": [{"key", "count", "unit",
+/// "lower", "strict"}, ...]}}`` (see ``SCHEMA`` in the bindings' ``controllers.rs``).
+#[pyfunction]
+pub(crate) fn controller_schema(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    for (kind, model, gains) in SCHEMA {
+        let list = pyo3::types::PyList::empty(py);
+        for g in gains {
+            let d = PyDict::new(py);
+            d.set_item("key", g.key)?;
+            d.set_item("count", g.count)?;
+            d.set_item("unit", g.unit)?;
+            d.set_item("lower", g.lower)?;
+            d.set_item("strict", g.strict)?;
+            list.append(d)?;
+        }
+        let entry = PyDict::new(py);
+        entry.set_item("model", model)?;
+        entry.set_item("gains", list)?;
+        out.set_item(kind, entry)?;
+    }
+    Ok(out)
+}
+
 /// A dict's required entry, with an error that names it.
 pub(crate) fn required<'py>(d: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<Bound<'py, PyAny>> {
     d.get_item(key)?
@@ -63,11 +160,7 @@ pub(crate) fn parse_controller(spec: &Bound<'_, PyDict>, model: CraneParams) -> 
     let core = |r: Result<AnyController, Error>| r.map_err(|e| to_py(e, &what));
     match kind.as_str() {
         "tp-smc" => {
-            only_keys(
-                spec,
-                &["kind", "lambda", "k1", "k2", "switching_gain", "boundary_layer"],
-                &what,
-            )?;
+            only_keys(spec, &keys_of("tp-smc"), &what)?;
             let gains = SlidingModeGains {
                 surface: surface(spec, &what)?,
                 switching: triple(spec, "switching_gain", &what)?,
@@ -76,23 +169,7 @@ pub(crate) fn parse_controller(spec: &Bound<'_, PyDict>, model: CraneParams) -> 
             core(TrajectorySlidingMode::new(gains, model).map(AnyController::Smc))
         }
         "asmc" => {
-            only_keys(
-                spec,
-                &[
-                    "kind",
-                    "lambda",
-                    "k1",
-                    "k2",
-                    "boundary_layer",
-                    "gamma",
-                    "band",
-                    "alpha",
-                    "filter_time_constant",
-                    "relaxation_time",
-                    "initial_gain",
-                ],
-                &what,
-            )?;
+            only_keys(spec, &keys_of("asmc"), &what)?;
             let law = AdaptiveGainLaw {
                 gamma: triple(spec, "gamma", &what)?,
                 band: float(spec, "band", &what)?,
@@ -105,7 +182,7 @@ pub(crate) fn parse_controller(spec: &Bound<'_, PyDict>, model: CraneParams) -> 
             core(AdaptiveSlidingMode::new(surface(spec, &what)?, law, mu, model).map(AnyController::Asmc))
         }
         "tp-pd" => {
-            only_keys(spec, &["kind", "kp", "kd", "ku1", "ku2"], &what)?;
+            only_keys(spec, &keys_of("tp-pd"), &what)?;
             let gains = ProportionalDerivativeGains {
                 proportional: triple(spec, "kp", &what)?,
                 derivative: triple(spec, "kd", &what)?,

@@ -60,5 +60,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::check_run, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::evaluate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(presets::controller_presets, m)?)?;
+    m.add_function(wrap_pyfunction!(controllers::controller_schema, m)?)?;
     Ok(())
 }
