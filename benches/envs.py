@@ -7,7 +7,7 @@
    (what a learning library calls, info dict included), through ``gymnasium.make``'s wrappers,
    and the core's ``Episode.step`` alone.
 2. The vector environment, N = 256, 1 ms period: environment steps per second on 1 and 2
-   threads (autoreset included; actions all zero).
+   threads (actions all zero; 400 calls stay within the 30 s episodes, so no autoreset is timed).
 3. ``Simulator.step`` (one RK4 step of the plant under a held force, a Python controller's path).
 4. The baseline in the same process: the same episode's scenario run whole in Rust
    (``simulate``, metrics only), per step.
@@ -42,7 +42,7 @@ def main() -> None:
     a = np.zeros(3)
     env = ShipCraneEnv()
     env.reset(seed=0)
-    # 20 000 steps per repetition, within one 30 s episode: reset before each measurement.
+    # 5000 steps per repetition (5 repetitions stay within one 30 s episode): reset before each.
     single = per_step(lambda: env.step(a), reset=lambda: env.reset(seed=0), n=5000)
     core = per_step(lambda: env.episode.step(a), reset=lambda: env.reset(seed=0), n=5000)
     wrapped_env = gym.make(ENV_ID)

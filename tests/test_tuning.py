@@ -51,6 +51,13 @@ def test_initial_force_limits_hold_the_tuned_peaks_to_the_initial_ones_sea_by_se
     # The reported objective is the one with these per-sea limits (so a violation would show).
     assert tuning.objective_of(tuned, tuning.DEFAULT_WEIGHTS, limits) == pytest.approx(r.train_tuned, rel=1e-12)
     assert r.train_tuned <= r.train_initial
+    # A move without x travel in still water: the initial controller's peak fx is 0 N, a limit
+    # any force exceeds (and not a division by zero).
+    still = [oc.Scenario(duration=4.0, dt=2e-3, move=oc.Move(target=(0.0, 3.0, 9.0), duration=3.0))]
+    r0 = tuning.tune(oc.TPSMC(), still, gains=bounds, force_limits="initial", maxiter=1, popsize=2, progress=False)
+    assert math.isfinite(r0.train_tuned)
+    with pytest.raises(oc.InvalidInputError, match="force_tolerance is given without force_limits"):
+        tuning.tune(oc.TPSMC(), train, force_tolerance=0.1, maxiter=1, popsize=2, progress=False)
     with pytest.raises(oc.InvalidInputError, match="force_limits = 'peak'"):
         tuning.tune(oc.TPSMC(), train, force_limits="peak", maxiter=1, popsize=2, progress=False)
     with pytest.raises(oc.InvalidInputError, match="force_tolerance = -1"):

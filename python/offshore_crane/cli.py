@@ -439,7 +439,7 @@ def _parser() -> argparse.ArgumentParser:
             "operational limit diagrams. A campaign killed at any moment is finished by the same "
             "command with --resume, which runs only what is missing. The shipped campaigns can be named "
             "without a path: lift_limits (an operational limit diagram), table3_sea_state_3 (Table 3 over "
-            "many seas).\n\n"
+            "many seas), tuned_tp_smc_sea_state_4 (the Sea State IV tuned TP-SMC against the paper's).\n\n"
             "example:\n"
             "  offshore-crane campaign lift_limits --out lift_limits\n"
             "more:\n"

@@ -34,7 +34,6 @@ from ._core import CraneParams
 
 __all__ = ["TPSMC", "ASMC", "TPPD", "OpenLoop", "ControllerCallable", "Controller", "PRESETS", "SCHEMA"]
 
-PRESETS: dict[str, dict[str, Any]] = _core.controller_presets()
 SCHEMA: dict[str, dict[str, Any]] = _core.controller_schema()
 """The core's controller specs by kind: ``{"model": bool, "gains": [{"key", "count", "unit",
 "lower", "strict"}, ...]}``. The one list of the gains' keys: the specs below, the scenario
@@ -51,6 +50,9 @@ def _spec(kind: str, controller: Any) -> dict[str, Any]:
         value = getattr(controller, _FIELD.get(g["key"], g["key"]))
         out[g["key"]] = list(value) if isinstance(value, tuple) else value
     return out
+
+
+PRESETS: dict[str, dict[str, Any]] = _core.controller_presets()
 """The core's presets by name: ``tp-smc``, ``tp-smc-sea-state-4``, ``asmc``, ``tp-pd-paper``, ``tp-pd-stable``."""
 
 

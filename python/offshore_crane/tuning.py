@@ -92,9 +92,10 @@ def objective_of(results: Sequence[Any], weights: dict[str, float],
     triple [fx, fy, fl] for every run, or one triple per run."""
     total = 0.0
     per_run = force_limits is not None and len(force_limits) == len(results) and all(
-        isinstance(lim, (tuple, list, np.ndarray)) for lim in force_limits)
+        lim is None or isinstance(lim, (tuple, list, np.ndarray)) for lim in force_limits)
     for i, r in enumerate(results):
         limits = force_limits[i] if per_run else force_limits  # type: ignore[index]
+        # A run's limits may be None (no limit: the initial controller's own run did not finish).
         if not r.complete:
             total += PENALTY
             continue
@@ -103,7 +104,11 @@ def objective_of(results: Sequence[Any], weights: dict[str, float],
         total += PENALTY if not math.isfinite(value) else value
         if limits is not None:
             peaks = (m.max_fx, m.max_fy, m.max_fl)
-            total += sum(PENALTY * max(0.0, p / lim - 1.0) for p, lim in zip(peaks, limits))
+            for p, lim in zip(peaks, limits):
+                if lim > 0:
+                    total += PENALTY * max(0.0, p / lim - 1.0)
+                elif p > 0:
+                    total += PENALTY  # a limit of 0 N (the initial run used no force there): any force exceeds it
     return total / max(len(results), 1)
 
 
@@ -193,24 +198,34 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
         if lim.shape != (3,) or not np.all(np.isfinite(lim) & (lim > 0)):
             raise InvalidInputError(f"force_limits = {force_limits!r} is not allowed: must be 3 forces > 0 (N) or 'initial'")
 
-    if not (math.isfinite(force_tolerance) and force_tolerance >= 0):
-        raise InvalidInputError(f"force_tolerance = {force_tolerance!r} is not allowed: must be finite and >= 0")
+    if isinstance(force_tolerance, bool) or not isinstance(force_tolerance, (int, float)) or not (
+            math.isfinite(force_tolerance) and force_tolerance >= 0):
+        raise InvalidInputError(f"force_tolerance = {force_tolerance!r} is not allowed: must be a finite number >= 0")
+    if force_tolerance and force_limits is None:
+        raise InvalidInputError("force_tolerance is given without force_limits: it raises the limits, so give them too")
     if force_limits is not None and not isinstance(force_limits, str):
         force_limits = [v * (1.0 + force_tolerance) for v in force_limits]
 
-    def peaks(cases: list[Scenario]) -> list[tuple[float, ...]]:
-        # The initial controller's peak forces in each scenario (for force_limits = "initial").
+    def peaks(cases: list[Scenario]) -> list[Optional[tuple[float, ...]]]:
+        # The initial controller's peak forces in each scenario (for force_limits = "initial");
+        # None where its own run did not finish (nothing to hold the candidates to there).
         results = simulate_batch([s.replace(controller=controller) for s in cases], threads=threads)
         runs[0] += len(cases)
         scale = 1.0 + force_tolerance
-        return [(m.max_fx * scale, m.max_fy * scale, m.max_fl * scale) for m in (r.metrics() for r in results)]
+        out: list[Optional[tuple[float, ...]]] = []
+        for r in results:
+            m = r.metrics()
+            peaks = (m.max_fx, m.max_fy, m.max_fl)
+            ok = r.complete and all(math.isfinite(p) for p in peaks)
+            out.append(tuple(p * scale for p in peaks) if ok else None)
+        return out
 
-    limits_of: dict[int, Any] = {}
+    limits_of: dict[str, Any] = {}
 
-    def evaluate(candidates: list[Controller], cases: list[Scenario]) -> list[float]:
-        if force_limits == "initial" and id(cases) not in limits_of:
-            limits_of[id(cases)] = peaks(cases)
-        limits = limits_of.get(id(cases), force_limits)
+    def evaluate(candidates: list[Controller], cases: list[Scenario], which: str) -> list[float]:
+        if force_limits == "initial" and which not in limits_of:
+            limits_of[which] = peaks(cases)
+        limits = limits_of.get(which, force_limits)
         batch = [s.replace(controller=c) for c in candidates for s in cases]
         results = simulate_batch(batch, threads=threads)
         runs[0] += len(batch)
@@ -220,13 +235,13 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
     def func(x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(x.T).T if x.ndim == 1 else x
         candidates = [with_gains(controller, dict(zip(keys, column))) for column in x.T]
-        return np.asarray(evaluate(candidates, scenarios))
+        return np.asarray(evaluate(candidates, scenarios, "train"))
 
     best, value, history = minimize(func, [bounds[k] for k in keys], x0=x0, maxiter=maxiter, popsize=popsize,
                                     seed=seed, progress=progress)
     tuned = with_gains(controller, dict(zip(keys, best)))
-    train_initial, train_tuned = evaluate([controller, tuned], scenarios)
-    held_initial, held_tuned = evaluate([controller, tuned], held) if held else (math.nan, math.nan)
+    train_initial, train_tuned = evaluate([controller, tuned], scenarios, "train")
+    held_initial, held_tuned = evaluate([controller, tuned], held, "held") if held else (math.nan, math.nan)
     return TuningResult(tuned, controller, dict(zip(keys, map(float, best))), train_initial, train_tuned,
                         held_initial, held_tuned, tuple(history), runs[0])
 

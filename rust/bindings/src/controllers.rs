@@ -71,9 +71,9 @@ const TP_PD_KEYS: [GainKey; 4] = [
 ];
 
 /// Every controller's spec: its kind, whether it carries a model of its own, and its gains. The
-/// one list of the keys: `parse_controller` accepts exactly these, and Python builds its specs,
-/// its presets' dataclass fields and the scenario files' schema from it
-/// (``_core.controller_schema()``).
+/// one list of the keys: `parse_controller` accepts exactly these, and Python builds its specs
+/// and the scenario files' controller tables from it (``_core.controller_schema()``); its
+/// dataclasses' fields are checked against it by the tests.
 pub(crate) const SCHEMA: [(&str, bool, &[GainKey]); 3] = [
     ("tp-smc", true, &TP_SMC_KEYS),
     ("asmc", true, &ASMC_KEYS),

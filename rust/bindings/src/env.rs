@@ -145,8 +145,8 @@ struct EpisodeCore {
     sea_cursor: Option<CursorState<3>>,
     gusts: Vec<Vec<PhasorSlot>>,
     gust_cursors: Vec<Option<CursorState<1>>>,
-    /// Time spent in the settling band since arrival, s.
-    settled: f64,
+    /// Integrator steps spent in the settling band since arrival.
+    settled: usize,
     ending: Ending,
 }
 
@@ -204,7 +204,7 @@ impl EpisodeCore {
             reference: ActuatedReference::default(),
             planned: ActuatedReference::default(),
             force: Vector3::zeros(),
-            settled: 0.0,
+            settled: 0,
             ending: Ending::Running,
             setup,
             data,
@@ -256,6 +256,9 @@ impl EpisodeCore {
         out
     }
 
+    /// The time of step k, `t0 + k dt` (the sampled loop forms a sample's time as
+    /// `(t0 + (k - 1) dt) + dt`, which can differ in the last bit; no law reads the time, so the
+    /// trajectories stay identical, but a law that did would see the difference).
     fn time(&self) -> f64 {
         self.data.config.t0 + self.k as f64 * self.data.config.dt
     }
@@ -378,7 +381,8 @@ impl EpisodeCore {
 
     fn step(&mut self, action: &[f64; 3]) -> Step {
         // The reward integrates over the time this period lasts (the last may be shorter).
-        let period = self.period_steps() as f64 * self.data.config.dt;
+        let steps = self.period_steps();
+        let period = steps as f64 * self.data.config.dt;
         let r = self.setup.reward;
         if let Err(e) = self.advance(action) {
             self.ending = Ending::Diverged(
@@ -402,9 +406,11 @@ impl EpisodeCore {
         let in_band = self.time() >= spec.arrival_time
             && (p - target).amax() <= spec.position_tolerance
             && q[3].abs().max(q[4].abs()) <= spec.sway_tolerance;
-        self.settled = if in_band { self.settled + period } else { 0.0 };
-        // The settling time is counted in whole periods (within rounding of the sum).
-        let terminated = in_band && self.settled >= self.setup.settle_time - 1e-9 * period;
+        // Counted in integrator steps (a float sum of periods could end one period late): the
+        // band must hold for the first whole number of steps that covers settle_time.
+        self.settled = if in_band { self.settled + steps } else { 0 };
+        let needed = (self.setup.settle_time / self.data.config.dt - 1e-9).ceil();
+        let terminated = in_band && self.settled as f64 >= needed;
         let truncated = !terminated && self.k >= self.data.steps;
         if terminated {
             reward += r.arrival;

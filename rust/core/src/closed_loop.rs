@@ -103,6 +103,18 @@ impl<C: Controller> Loop<'_, '_, C> {
         })
     }
 
+    /// The disturbances of half step i alone, for a sample the controller does not read (the
+    /// sampled loop's midpoints and the ends of steps between samples): the reference, which
+    /// only the controller reads, is not evaluated there.
+    #[inline]
+    fn disturbance_inputs(&mut self, i: usize) -> Result<Inputs, Error> {
+        let time = half_step_time(self.config.t0, self.config.dt, i);
+        Ok(Inputs {
+            disturbances: self.disturbances.at(self.plant, i, time)?,
+            reference: ActuatedReference::default(),
+        })
+    }
+
     fn measurement(&self, time: f64, state: &State, inputs: &Inputs) -> Measurement {
         self.measured(time, state, &inputs.disturbances.ship, inputs)
     }
@@ -455,8 +467,14 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
         }
         let last = y;
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
-        let mid = run.inputs(2 * k + 1).map_err(diverged)?;
-        let end = run.inputs(2 * k + 2).map_err(diverged)?;
+        let sample_at_end = (k + 1) % every == 0;
+        let mid = run.disturbance_inputs(2 * k + 1).map_err(diverged)?;
+        let end = if sample_at_end {
+            run.inputs(2 * k + 2)
+        } else {
+            run.disturbance_inputs(2 * k + 2)
+        }
+        .map_err(diverged)?;
         let stages = [&start.disturbances, &mid.disturbances, &end.disturbances];
         y = match (io.friction(), io.inertia()) {
             // The ideal loop's path (known at compile time for the ideal crane).
@@ -474,7 +492,7 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
         }
         .map_err(diverged)?;
         start = end;
-        if (k + 1) % every == 0 {
+        if sample_at_end {
             let (sensed, ship) = io.sense(&y, &start.disturbances.ship);
             let m = run.measured(time + dt, &sensed, &ship, &start);
             held = if run.shared && io.exact() {

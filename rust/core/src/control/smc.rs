@@ -127,7 +127,8 @@ impl SlidingModeGains {
     /// K = (5000, 9000, 3000), mu = 0.2.
     ///
     /// Found by `offshore_crane.tune` (differential evolution over 12 Sea State IV seas of the
-    /// Fig. 8 experiment, peak forces held within the paper's; `examples/tune_sea_state_4.toml`)
+    /// Fig. 8 experiment, peak forces held within the paper's largest peaks over 8 of them;
+    /// `examples/tune_sea_state_4.toml`)
     /// and checked on 50 held-out seas, where it lowers the RMSE after arrival and both residual
     /// sways in 90 to 98 % of the seas, with lower peak forces on x and y and the same hoist peak
     /// to 0.004 % (`docs/control.md`, "A controller that beats the paper's"). The surface bandwidths below the pendulum's frequency

@@ -32,18 +32,19 @@ pub const MAX_PHASE_NODES: usize = 4097;
 /// The most impulses (ZVDD has four).
 pub const MAX_SCHEDULED_IMPULSES: usize = 4;
 
-/// numpy's `leggauss(4)`: nodes in ascending order and their weights.
+/// numpy's `leggauss(4)` to the bit (its values, which differ from the exactly rounded ones by
+/// a few units in the last place): nodes in ascending order and their weights.
 const GAUSS_NODES: [f64; 4] = [
     -0.861_136_311_594_052_6,
-    -0.339_981_043_584_856_3,
-    0.339_981_043_584_856_3,
+    -0.339_981_043_584_856_26,
+    0.339_981_043_584_856_26,
     0.861_136_311_594_052_6,
 ];
 const GAUSS_WEIGHTS: [f64; 4] = [
-    0.347_854_845_137_453_9,
-    0.652_145_154_862_546_1,
-    0.652_145_154_862_546_1,
-    0.347_854_845_137_453_9,
+    0.347_854_845_137_453_57,
+    0.652_145_154_862_546_4,
+    0.652_145_154_862_546_4,
+    0.347_854_845_137_453_57,
 ];
 
 /// The phase table's node count for a move of `duration` s: `max(201, floor(duration / 0.05) + 1)`,
@@ -74,6 +75,8 @@ pub struct RopeScheduledQuintic {
     nodes: usize,
     /// The grid step, s.
     step: f64,
+    /// omega at the start and at the end of the move (the phase's slope outside it), 1/s.
+    omega_ends: [f64; 2],
     /// Phi at the grid's nodes (Phi = 0 at the start of the move).
     phase: [f64; MAX_PHASE_NODES],
 }
@@ -142,8 +145,10 @@ impl RopeScheduledQuintic {
             shaped,
             nodes,
             step: duration / (nodes - 1) as f64,
+            omega_ends: [0.0; 2],
             phase: [0.0; MAX_PHASE_NODES],
         };
+        q.omega_ends = [q.omega(start_time).0, q.omega(start_time + duration).0];
         let mut phase = 0.0;
         for k in 1..nodes {
             phase += q.integral(q.node(k - 1), q.node(k));
@@ -219,18 +224,20 @@ impl RopeScheduledQuintic {
         let inside = t.clamp(t0, t1);
         let k = self.cell(inside);
         let phase = self.phase_node(k) + self.integral(self.node(k), inside);
-        phase + (t - t0).min(0.0) * self.omega(t0).0 + (t - t1).max(0.0) * self.omega(t1).0
+        let [w0, w1] = self.omega_ends;
+        phase + (t - t0).min(0.0) * w0 + (t - t1).max(0.0) * w1
     }
 
     /// Phi^-1: linear interpolation of the table as the first guess, then three Newton steps.
     fn time_at_phase(&self, phase: f64) -> f64 {
         let (t0, t1) = (self.start_time, self.end_time_of_move());
         let total = self.phase_node(self.nodes - 1);
+        let [w0, w1] = self.omega_ends;
         if phase < 0.0 {
-            return t0 + phase / self.omega(t0).0;
+            return t0 + phase / w0;
         }
         if phase > total {
-            return t1 + (phase - total) / self.omega(t1).0;
+            return t1 + (phase - total) / w1;
         }
         // The last node with phase <= the given one (the table increases strictly: omega > 0).
         let (mut lo, mut hi) = (0, self.nodes - 1);
@@ -261,7 +268,12 @@ impl RopeScheduledQuintic {
         let phase = self.phase_at(t);
         let mut shaped = [0.0; 3];
         for (i, a) in self.amplitudes.iter().take(self.impulses).enumerate() {
-            let s = self.time_at_phase(phase - i as f64 * self.half_period);
+            // The first copy is the command itself (s_0 = t): no inversion needed.
+            let s = if i == 0 {
+                t
+            } else {
+                self.time_at_phase(phase - i as f64 * self.half_period)
+            };
             let (w_s, dw_s) = self.omega(s);
             let ds = w_t / w_s;
             let dds = (dw_t - dw_s * ds * ds) / w_s;
