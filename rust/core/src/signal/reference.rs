@@ -60,10 +60,7 @@ impl ShapedQuintic {
         times: &[f64],
         shaped: [bool; 3],
     ) -> Result<Self, Error> {
-        check_finite("move start", &start)?;
-        check_finite("move target", &target)?;
-        crate::params::positive("move duration", duration, "must be finite and > 0 s")?;
-        check_finite("move start time", &[start_time])?;
+        check_move(&start, &target, duration, start_time)?;
         let n = amplitudes.len();
         if n == 0 || n > MAX_IMPULSES {
             return Err(Error::InvalidParameter {
@@ -79,16 +76,8 @@ impl ShapedQuintic {
                 found: times.len(),
             });
         }
-        check_finite("shaper amplitudes", amplitudes)?;
+        check_amplitudes(amplitudes)?;
         check_finite("shaper impulse times", times)?;
-        let total: f64 = amplitudes.iter().sum();
-        if (total - 1.0).abs() > 1e-12 {
-            return Err(Error::InvalidParameter {
-                name: "sum of shaper amplitudes",
-                value: total,
-                allowed: "the amplitudes must sum to 1",
-            });
-        }
         let mut previous = 0.0;
         for &t in times {
             if t < previous {
@@ -176,12 +165,40 @@ impl ShapedQuintic {
 
     /// The move's target, [x, y, l].
     pub fn target(&self) -> [f64; 3] {
-        [
-            self.start[0] + self.span[0],
-            self.start[1] + self.span[1],
-            self.start[2] + self.span[2],
-        ]
+        end_point(&self.start, &self.span)
     }
+}
+
+/// Checks a move's end points (finite), duration (> 0) and start time (finite).
+pub(crate) fn check_move(
+    start: &[f64; 3],
+    target: &[f64; 3],
+    duration: f64,
+    start_time: f64,
+) -> Result<(), Error> {
+    check_finite("move start", start)?;
+    check_finite("move target", target)?;
+    crate::params::positive("move duration", duration, "must be finite and > 0 s")?;
+    check_finite("move start time", &[start_time])
+}
+
+/// Checks a shaper's amplitudes: finite, summing to 1 within 1e-12.
+pub(crate) fn check_amplitudes(amplitudes: &[f64]) -> Result<(), Error> {
+    check_finite("shaper amplitudes", amplitudes)?;
+    let total: f64 = amplitudes.iter().sum();
+    if (total - 1.0).abs() > 1e-12 {
+        return Err(Error::InvalidParameter {
+            name: "sum of shaper amplitudes",
+            value: total,
+            allowed: "the amplitudes must sum to 1",
+        });
+    }
+    Ok(())
+}
+
+/// `start + span`, the move's target.
+pub(crate) fn end_point(start: &[f64; 3], span: &[f64; 3]) -> [f64; 3] {
+    [start[0] + span[0], start[1] + span[1], start[2] + span[2]]
 }
 
 #[cfg(test)]

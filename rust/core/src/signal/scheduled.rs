@@ -20,10 +20,10 @@
 //! Gauss-Legendre, exact to rounding for this smooth omega; between nodes it is integrated the
 //! same way, and it is inverted by interpolation and three Newton steps (Phi' = omega).
 
-use super::reference::quintic_profile;
+use super::reference::{check_amplitudes, check_move, end_point, quintic_profile};
 use crate::error::Error;
 use crate::params::positive;
-use crate::state::{check_finite, ActuatedReference};
+use crate::state::ActuatedReference;
 use nalgebra::Vector3;
 
 /// The most nodes of the phase table (a move of up to 204.8 s gets one every 50 ms).
@@ -97,10 +97,7 @@ impl RopeScheduledQuintic {
         damping_ratio: f64,
         shaped: [bool; 2],
     ) -> Result<Self, Error> {
-        check_finite("move start", &start)?;
-        check_finite("move target", &target)?;
-        positive("move duration", duration, "must be finite and > 0 s")?;
-        check_finite("move start time", &[start_time])?;
+        check_move(&start, &target, duration, start_time)?;
         positive("gravity", gravity, "must be finite and > 0 m/s^2")?;
         positive("rope length at the move's start", start[2], "must be > 0 m")?;
         positive("rope length at the move's target", target[2], "must be > 0 m")?;
@@ -119,15 +116,7 @@ impl RopeScheduledQuintic {
                 allowed: "a ZV-family shaper has 1 to 4 impulses",
             });
         }
-        check_finite("shaper amplitudes", amplitudes)?;
-        let total: f64 = amplitudes.iter().sum();
-        if (total - 1.0).abs() > 1e-12 {
-            return Err(Error::InvalidParameter {
-                name: "sum of shaper amplitudes",
-                value: total,
-                allowed: "the amplitudes must sum to 1",
-            });
-        }
+        check_amplitudes(amplitudes)?;
         let mut a = [0.0; MAX_SCHEDULED_IMPULSES];
         for (slot, v) in a.iter_mut().zip(amplitudes) {
             *slot = *v;
@@ -311,11 +300,7 @@ impl RopeScheduledQuintic {
 
     /// The move's target, [x, y, l].
     pub fn target(&self) -> [f64; 3] {
-        [
-            self.start[0] + self.span[0],
-            self.start[1] + self.span[1],
-            self.start[2] + self.span[2],
-        ]
+        end_point(&self.start, &self.span)
     }
 }
 
