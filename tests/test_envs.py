@@ -161,6 +161,14 @@ def test_bad_actions_and_settings_are_refused_with_their_names():
         env.step(np.array([0.0, 1.5, 0.0]))
     with pytest.raises(oc.InvalidInputError, match=r"action\[0\] = NaN"):
         env.step(np.array([np.nan, 0.0, 0.0]))
+    with pytest.raises(oc.InvalidInputError, match="must hold real numbers"):
+        env.step(np.array([0.1j, 0.0, 0.0]))
+    with pytest.raises(oc.InvalidInputError, match="must hold real numbers"):
+        env.step(["a", "b", "c"])
+    with pytest.raises(oc.InvalidInputError, match=r"action must have shape \(3,\); got \[3, 1\]"):
+        env.step(np.zeros((3, 1)))
+    env.step([0, 0, 0])  # integers are real numbers
+    env.step(np.zeros(3, dtype=np.float32))
     with pytest.raises(oc.InvalidInputError, match="ranges.hs"):
         EpisodeRanges(hs=(2.0, 1.0))
     with pytest.raises(oc.InvalidInputError, match="action mode"):

@@ -29,7 +29,7 @@ from ..runs import describe
 from ..scenario import Scenario
 from ..sea import DEFAULT_VESSEL, SeaState, sea_state_waves, ship_motion
 
-__all__ = ["EpisodeRanges", "RewardWeights", "ActionSettings", "default_scenario", "draw_scenario", "episode"]
+__all__ = ["EpisodeRanges", "RewardWeights", "ActionSettings", "default_scenario", "draw_scenario", "episode", "real_array"]
 
 
 def _real(name: str, value: Any, what: str) -> float:
@@ -160,6 +160,24 @@ class ActionSettings:
         if s.shape != (3,) or not np.all(np.isfinite(s) & (s > 0)):
             raise InvalidInputError(f"action scale = {self.scale!r} is not allowed: must be 3 finite numbers > 0 (N)")
         object.__setattr__(self, "scale", tuple(float(v) for v in s))
+
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def real_array(name: str, value: Any) -> np.ndarray:
+    """``value`` as a float64 array if it holds real numbers (bools and integers included);
+    complex numbers, strings and objects are refused rather than cast (numpy would drop an
+    imaginary part with only a warning)."""
+    if type(value) is np.ndarray and value.dtype is _FLOAT64:  # the fast path of every step
+        return value
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):
+        a = np.asarray(None)
+    if a.dtype.kind not in "biuf":
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must hold real numbers")
+    return a.astype(np.float64)
 
 
 def default_scenario() -> Scenario:

@@ -28,7 +28,16 @@ import numpy as np
 from .._core import InvalidInputError
 from ..control import ASMC, TPPD, TPSMC, OpenLoop
 from ..scenario import Scenario
-from .episodes import ActionSettings, EpisodeRanges, RewardWeights, default_scenario, draw_scenario, episode
+from .episodes import (
+    _FLOAT64,
+    ActionSettings,
+    EpisodeRanges,
+    RewardWeights,
+    default_scenario,
+    draw_scenario,
+    episode,
+    real_array,
+)
 
 __all__ = ["ShipCraneEnv"]
 
@@ -143,6 +152,8 @@ class ShipCraneEnv(gym.Env):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         if self._episode is None:
             raise InvalidInputError("step() before reset(): reset the environment first")
+        if type(action) is not np.ndarray or action.dtype is not _FLOAT64:  # else the fast path
+            action = real_array("action", action)
         obs, reward, terminated, truncated = self._episode.step(action)
         info = ending_info(self._episode.status, self._episode.message) if terminated or truncated else {}
         return obs, reward, terminated, truncated, info

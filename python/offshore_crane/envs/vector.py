@@ -24,7 +24,7 @@ from gymnasium.vector.utils import batch_space
 
 from .._core import EpisodeBatch, InvalidInputError
 from ..scenario import Scenario
-from .episodes import ActionSettings, EpisodeRanges, RewardWeights, draw_scenario, episode
+from .episodes import ActionSettings, EpisodeRanges, RewardWeights, draw_scenario, episode, real_array
 from .ship_crane import _settings, spaces
 
 __all__ = ["ShipCraneVectorEnv"]
@@ -120,6 +120,7 @@ class ShipCraneVectorEnv(VectorEnv):
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         if self._batch is None:
             raise InvalidInputError("step() before reset(): reset the environment first")
+        actions = real_array("actions", actions)
         skip = self._needs_reset
         if skip.any():
             for i in np.flatnonzero(skip):

@@ -1,7 +1,7 @@
 //! numpy <-> fixed-width rows, with shape errors that name the argument.
 
 use crate::errors::invalid;
-use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
+use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 /// An array-like argument of floats, any dtype numpy can cast.
@@ -94,6 +94,12 @@ pub(crate) fn table<const K: usize>(
 
 /// Reads `(K,)` exactly.
 pub(crate) fn vector<const K: usize>(name: &str, array: &FloatArray<'_>) -> PyResult<[f64; K]> {
+    if array.shape() != [K] {
+        return Err(invalid(format!(
+            "{name} must have shape ({K},); got {:?}",
+            array.shape()
+        )));
+    }
     let r = rows::<K>(name, array)?;
     match (r.batched, r.rows.first()) {
         (false, Some(row)) => Ok(*row),
