@@ -4,10 +4,10 @@ ones, termination, and a learner that improves the return."""
 import numpy as np
 import pytest
 
-gym = pytest.importorskip("gymnasium")
+import gymnasium as gym  # a test dependency: a missing install fails here, it is not skipped
 
-import offshore_crane as oc  # noqa: E402
-from offshore_crane.envs import (  # noqa: E402
+import offshore_crane as oc
+from offshore_crane.envs import (
     ENV_ID,
     ActionSettings,
     EpisodeRanges,
@@ -320,3 +320,20 @@ def test_an_environment_pickles_between_episodes_and_says_why_not_during_one():
     env.reset(seed=0)
     with pytest.raises(TypeError, match="in the middle of an episode cannot be pickled"):
         pickle.dumps(env)
+
+
+def test_an_episode_on_a_measured_record_is_the_simulators_run():
+    # The core's Episode directly (the environment draws its own sea): a measured record is
+    # resumed between periods at its last interval, and gives the whole run's numbers.
+    from offshore_crane import _core, sea
+    from offshore_crane.runs import describe
+
+    rec = sea.read_ship_motion_csv(sea.EXAMPLE_FILE, heave="heave_cm", roll="roll_deg", pitch="pitch_deg", length_unit="cm")
+    s = short_base(duration=5.0).replace(ship=rec, record_every=0)
+    ep = _core.Episode(describe(s), residual=True, action_scale=np.ones(3), reward=RewardWeights().vector(), settle_time=1.0)
+    q = [ep.q]
+    while ep.status == "running":
+        ep.step(np.zeros(3))
+        q.append(ep.q)
+    assert ep.status == "time_limit"
+    assert np.array_equal(np.array(q), oc.simulate(s.replace(record_every=1)).q)

@@ -26,17 +26,10 @@ from .._core import InvalidInputError
 from ..control import TPSMC
 from ..trajectory import Move
 from ..runs import describe
-from ..scenario import Scenario
+from ..scenario import Scenario, _real
 from ..sea import DEFAULT_VESSEL, SeaState, sea_state_waves, ship_motion
 
 __all__ = ["EpisodeRanges", "RewardWeights", "ActionSettings", "default_scenario", "draw_scenario", "episode", "real_array"]
-
-
-def _real(name: str, value: Any, what: str) -> float:
-    """A real number (not a bool, a string or None), or a named error."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be {what}")
-    return float(value)
 
 
 def _pair(name: str, value: Any, lo: float, hi: float, strict: bool, unit: str) -> tuple[float, float]:
@@ -44,8 +37,8 @@ def _pair(name: str, value: Any, lo: float, hi: float, strict: bool, unit: str) 
         a, b = value
     except (TypeError, ValueError):
         raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a pair (low, high) in {unit}") from None
-    a, b = (_real(name, v, f"a pair (low, high) of numbers in {unit}") for v in (a, b))
-    ok = np.isfinite(a) and np.isfinite(b) and a <= b and (a > lo if strict else a >= lo) and b <= hi
+    a, b = (_real(name, v, unit) for v in (a, b))
+    ok = a <= b and (a > lo if strict else a >= lo) and b <= hi
     if not ok:
         bound = f"> {lo:g}" if strict else f">= {lo:g}"
         upper = f", high <= {hi:g}" if np.isfinite(hi) else ""
@@ -93,8 +86,7 @@ class EpisodeRanges:
                   "target_rope": (0.0, np.inf, True, "m")}
         for name, (lo, hi, strict, unit) in bounds.items():
             object.__setattr__(self, name, _pair(f"ranges.{name}", getattr(self, name), lo, hi, strict, unit))
-        gamma = _real("ranges.gamma", self.gamma, "a number from 1 to 7")
-        if not 1 <= gamma <= 7:
+        if not 1 <= _real("ranges.gamma", self.gamma, "1 to 7") <= 7:
             raise InvalidInputError(f"ranges.gamma = {self.gamma!r} is not allowed: must be from 1 to 7 (JONSWAP)")
         n = self.n_components
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 100_000:
@@ -122,9 +114,9 @@ class RewardWeights:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            v = _real(f"reward.{f.name}", getattr(self, f.name), "a finite number >= 0")
-            if not (np.isfinite(v) and v >= 0):
-                raise InvalidInputError(f"reward.{f.name} = {v!r} is not allowed: must be finite and >= 0")
+            v = _real(f"reward.{f.name}", getattr(self, f.name), "reward units")
+            if v < 0:
+                raise InvalidInputError(f"reward.{f.name} = {v!r} is not allowed: must be >= 0")
 
     def vector(self) -> np.ndarray:
         return np.array([self.tracking, self.sway, self.effort, self.arrival, self.divergence], dtype=float)

@@ -27,7 +27,7 @@ import numpy as np
 
 from .._core import InvalidInputError
 from ..control import ASMC, TPPD, TPSMC, OpenLoop
-from ..scenario import Scenario
+from ..scenario import Scenario, _real
 from .episodes import (
     _FLOAT64,
     ActionSettings,
@@ -59,9 +59,8 @@ def _settings(
         if not isinstance(value, kind):
             raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a {kind.__name__}")
     _check_base(base, action)
-    if isinstance(settle_time, (bool, np.bool_)) or not isinstance(settle_time, (int, float, np.integer, np.floating)) \
-            or not (np.isfinite(settle_time) and settle_time >= 0):
-        raise InvalidInputError(f"settle_time = {settle_time!r} is not allowed: must be a finite number >= 0 (s)")
+    if _real("settle_time", settle_time, "s") < 0:
+        raise InvalidInputError(f"settle_time = {settle_time!r} is not allowed: must be >= 0 s")
     return base, ranges, action, reward, float(settle_time)
 
 

@@ -103,6 +103,14 @@ enum Ending {
 }
 
 impl Ending {
+    /// Why the episode diverged (empty otherwise).
+    fn message(&self) -> String {
+        match self {
+            Ending::Diverged(m) => m.clone(),
+            _ => String::new(),
+        }
+    }
+
     fn name(&self) -> &'static str {
         match self {
             Ending::Running => "running",
@@ -143,6 +151,8 @@ struct EpisodeCore {
     force: Vector3<f64>,
     sea: Vec<PhasorSlot>,
     sea_cursor: Option<CursorState<3>>,
+    /// A measured record's last interval (its search hint).
+    record_interval: usize,
     gusts: Vec<Vec<PhasorSlot>>,
     gust_cursors: Vec<Option<CursorState<1>>>,
     /// Integrator steps spent in the settling band since arrival.
@@ -194,6 +204,7 @@ impl EpisodeCore {
             gusts,
             sea,
             sea_cursor: None,
+            record_interval: 0,
             every,
             shared,
             same_references: data.reference.same_as(&data.planned),
@@ -227,7 +238,8 @@ impl EpisodeCore {
                 None => HarmonicCursor::new(HarmonicSum::new(c)?, &mut self.sea)?,
                 Some(state) => HarmonicCursor::resume(c, &mut self.sea, state)?,
             }),
-            OwnedShip::Record(t, r) => ShipSource::Record(ShipRecord::new(t, r)?),
+            // Checked whole when the description was built; resumed where it was left.
+            OwnedShip::Record(t, r) => ShipSource::Record(ShipRecord::resume(t, r, self.record_interval)),
             OwnedShip::Sampled(v) => ShipSource::Sampled(signal(v)),
         };
         let mut parts = data
@@ -245,8 +257,10 @@ impl EpisodeCore {
             },
         };
         let out = f(&mut d);
-        if let ShipSource::Waves(c) = &d.ship {
-            self.sea_cursor = Some(c.state());
+        match &d.ship {
+            ShipSource::Waves(c) => self.sea_cursor = Some(c.state()),
+            ShipSource::Record(r) => self.record_interval = r.state(),
+            ShipSource::Sampled(_) => {}
         }
         for (part, state) in d.payload_force.parts.iter().zip(self.gust_cursors.iter_mut()) {
             if let ForcePart::Wind(w) = part {
@@ -527,10 +541,7 @@ impl PyEpisode {
     /// Why it diverged (empty otherwise).
     #[getter]
     fn message(&self) -> String {
-        match &self.core.ending {
-            Ending::Diverged(m) => m.clone(),
-            _ => String::new(),
-        }
+        self.core.ending.message()
     }
 
     /// Time now, s.
@@ -768,12 +779,6 @@ impl PyEpisodeBatch {
                 self.cores.len()
             ))
         })?;
-        Ok((
-            c.ending.name(),
-            match &c.ending {
-                Ending::Diverged(m) => m.clone(),
-                _ => String::new(),
-            },
-        ))
+        Ok((c.ending.name(), c.ending.message()))
     }
 }

@@ -97,6 +97,8 @@ impl<C: Controller> Loop<'_, '_, C> {
         let time = half_step_time(self.config.t0, self.config.dt, i);
         let reference = self.reference.at(i, time)?;
         reference.validate()?;
+        // Written out rather than through disturbance_inputs: the struct update costs some 24
+        // instructions a step here (callgrind), on the loop's hot path.
         Ok(Inputs {
             disturbances: self.disturbances.at(self.plant, i, time)?,
             reference,

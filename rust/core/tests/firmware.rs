@@ -106,16 +106,21 @@ fn tp_smc_in_firmware_is_the_simulated_controller_to_the_bit() {
     check_law(&law, Law::Smc(law)).unwrap();
 }
 
-#[test]
-fn asmc_in_firmware_is_the_simulated_controller_to_the_bit() {
+/// ASMC with Table 2's surface and the documented adaptive law, on Table 1's crane.
+fn paper_asmc() -> AdaptiveSlidingMode {
     let g = SlidingModeGains::PAPER;
-    let law = AdaptiveSlidingMode::new(
+    AdaptiveSlidingMode::new(
         g.surface,
         AdaptiveGainLaw::PAPER,
         g.boundary_layer,
         CraneParams::default(),
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn asmc_in_firmware_is_the_simulated_controller_to_the_bit() {
+    let law = paper_asmc();
     check_law(&law, Law::Asmc(law)).unwrap();
 }
 
@@ -127,14 +132,7 @@ fn tp_pd_in_firmware_is_the_simulated_controller_to_the_bit() {
 
 #[test]
 fn a_refused_sample_changes_nothing_and_reset_restarts_the_law() {
-    let g = SlidingModeGains::PAPER;
-    let law = AdaptiveSlidingMode::new(
-        g.surface,
-        AdaptiveGainLaw::PAPER,
-        g.boundary_layer,
-        CraneParams::default(),
-    )
-    .unwrap();
+    let law = paper_asmc();
     let mut c = CraneController::new(Law::Asmc(law), plan(), 0.01).unwrap();
     let good = Sensors {
         time: 1.0,

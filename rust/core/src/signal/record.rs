@@ -62,6 +62,23 @@ impl<'a> ShipRecord<'a> {
         })
     }
 
+    /// The interval the record last read: a hint for the next time, to [`resume`](ShipRecord::resume)
+    /// it by (as a harmonic cursor is put away between calls of a stepped episode).
+    pub fn state(&self) -> usize {
+        self.interval
+    }
+
+    /// A record that [`ShipRecord::new`] accepted before (the same times and rows), resumed
+    /// at the interval [`state`](ShipRecord::state) gave, without checking every sample again.
+    /// The interval is only a starting guess: [`ShipRecord::at`] searches again if it is wrong.
+    pub fn resume(times: &'a [f64], rows: &'a [ShipMotion], interval: usize) -> Self {
+        ShipRecord {
+            times,
+            rows,
+            interval,
+        }
+    }
+
     /// Checks that the record covers `[start, end]` (nothing is extrapolated).
     pub fn check(&self, start: f64, end: f64) -> Result<(), Error> {
         let (first, last) = (self.times.first().copied(), self.times.last().copied());
