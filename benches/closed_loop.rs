@@ -20,7 +20,7 @@ use offshore_crane_core::control::{
     SlidingModeGains, TrajectorySlidingMode,
 };
 use offshore_crane_core::open_loop::Disturbances;
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
+use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{ActuatedReference, CraneParams, ShipMotion, Signal, State};
 use offshore_crane_core::{ReferenceSource, ShipSource};
@@ -157,7 +157,7 @@ fn bench_generated(c: &mut Criterion) {
     } = Fig5::new();
     let mut out = vec![Sample::default(); STEPS + 1];
     let components = sea_components();
-    let mut store = vec![[0.0; 4]; components.len()];
+    let mut store = vec![PhasorSlot::EMPTY; components.len()];
     let mut group = c.benchmark_group("generated signals");
     group.throughput(Throughput::Elements(STEPS as u64));
     group.sample_size(30);

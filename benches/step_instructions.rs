@@ -7,7 +7,8 @@
 //!
 //! Run it at two step counts and divide the difference of the totals by the difference of
 //! the counts: setup and process start cancel out. A fifth argument picks hardware (`sensors`,
-//! `delays`, `drives`, `inertia`, `friction`, `all`; the fourth is `sea` or `still`).
+//! `delays`, `drives`, `inertia`, `friction`, `all`; the fourth is `sea` or `still`), a sixth
+//! the step in ms (1 by default; `benches/compare.py`'s coarse steps are 16.67 and 12.5).
 //! `benches/README.md` has the numbers.
 #![allow(
     clippy::unwrap_used,
@@ -27,11 +28,11 @@ use offshore_crane_core::control::{
     SlidingModeGains, TrajectorySlidingMode,
 };
 use offshore_crane_core::open_loop::Disturbances;
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
+use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{CraneParams, ReferenceSource, ShipSource, State};
 
-fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, hw: &str) {
+fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, hw: &str, dt: f64) {
     let reference = ReferenceSource::Shaped(fig5_plan());
     let components: Vec<Harmonic<3>> = (0..200)
         .map(|j| {
@@ -42,7 +43,7 @@ fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, h
             }
         })
         .collect();
-    let mut store = vec![[0.0; 4]; components.len()];
+    let mut store = vec![PhasorSlot::EMPTY; components.len()];
     let ship = if sea {
         ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(&components).unwrap(), &mut store).unwrap())
     } else {
@@ -53,7 +54,7 @@ fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, h
         payload_force: PayloadForce::none(),
     };
     let config = ClosedLoopConfig {
-        dt: 1e-3,
+        dt,
         t0: 0.0,
         timing,
         motion_reference_unit: true,
@@ -94,6 +95,7 @@ fn main() {
     let steps: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(10_000);
     let sea = args.get(4).is_some_and(|s| s == "sea");
     let hw = args.get(5).map_or("ideal", String::as_str);
+    let dt = args.get(6).and_then(|s| s.parse::<f64>().ok()).unwrap_or(1.0) * 1e-3;
     let p = CraneParams::PAPER;
     match law {
         "asmc" => run(
@@ -103,6 +105,7 @@ fn main() {
             steps,
             sea,
             hw,
+            dt,
         ),
         "pd" => run(
             &ProportionalDerivative::new(ProportionalDerivativeGains::STABLE).unwrap(),
@@ -110,6 +113,7 @@ fn main() {
             steps,
             sea,
             hw,
+            dt,
         ),
         _ => run(
             &TrajectorySlidingMode::new(SlidingModeGains::PAPER, p).unwrap(),
@@ -117,6 +121,7 @@ fn main() {
             steps,
             sea,
             hw,
+            dt,
         ),
     }
 }

@@ -195,7 +195,7 @@ impl EpisodeCore {
         };
         let shared = data.config.motion_reference_unit && model == Some(&data.plant);
         let sea = match &data.ship {
-            OwnedShip::Waves(c) => vec![[0.0; 4]; c.len()],
+            OwnedShip::Waves(c) => vec![PhasorSlot::EMPTY; c.len()],
             OwnedShip::Record(..) | OwnedShip::Sampled(_) => Vec::new(),
         };
         let gusts = data.force_parts.iter().map(|p| p.storage()).collect::<Vec<_>>();

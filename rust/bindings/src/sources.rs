@@ -120,7 +120,7 @@ impl PyWaveMotion {
     fn sample<'py>(&self, py: Python<'py>, t: FloatArray<'py>) -> PyResult<Bound<'py, PyAny>> {
         let t = times("t", &t)?;
         let sum = HarmonicSum::new(&self.components).map_err(|e| to_py(e, "WaveMotion"))?;
-        let mut store = vec![[0.0; 4]; self.components.len()];
+        let mut store = vec![PhasorSlot::EMPTY; self.components.len()];
         let mut cursor = HarmonicCursor::new(sum, &mut store).map_err(|e| to_py(e, "WaveMotion"))?;
         let mut out = Vec::with_capacity(9 * t.len());
         for &ti in &t {
@@ -372,7 +372,7 @@ impl OwnedForcePart {
     /// Phasor storage the part needs while it runs (none but for wind).
     pub(crate) fn storage(&self) -> Vec<PhasorSlot> {
         match self {
-            OwnedForcePart::Wind { gust, .. } => vec![[0.0; 4]; gust.len()],
+            OwnedForcePart::Wind { gust, .. } => vec![PhasorSlot::EMPTY; gust.len()],
             _ => Vec::new(),
         }
     }

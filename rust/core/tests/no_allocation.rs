@@ -18,7 +18,7 @@ use offshore_crane_core::control::{
 use offshore_crane_core::metrics::{MetricsAccumulator, MetricsSpec};
 use offshore_crane_core::open_loop::{integrate_forces, integrate_prescribed_motion, Disturbances};
 use offshore_crane_core::signal::force::{ForcePart, PulseShape, WindGust};
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
+use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{
@@ -204,7 +204,10 @@ fn generated_signals_and_streamed_metrics_allocate_nothing() {
             weight: [[0.05, 0.01]],
         })
         .collect();
-    let (mut sea_store, mut gust_store) = (vec![[0.0; 4]; sea.len()], vec![[0.0; 4]; gust.len()]);
+    let (mut sea_store, mut gust_store) = (
+        vec![PhasorSlot::EMPTY; sea.len()],
+        vec![PhasorSlot::EMPTY; gust.len()],
+    );
     let series_times = [0.0, 1.0, 5.0];
     let series_forces = [Vector3::zeros(), Vector3::new(0.0, 100.0, 0.0), Vector3::zeros()];
     let shaped = ShapedQuintic::new(

@@ -19,7 +19,7 @@ use offshore_crane_core::metrics::{MetricsAccumulator, MetricsSpec};
 use offshore_crane_core::model::{self, EquationsOfMotion};
 use offshore_crane_core::open_loop::Disturbances;
 use offshore_crane_core::signal::force::{ForcePart, PulseShape};
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum};
+use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipMotion, ShipSource, Signal, State};
@@ -126,7 +126,7 @@ proptest! {
         let comps: Vec<Harmonic<3>> = omegas.iter().map(|&omega| Harmonic { omega, weight: [[weight, 0.0]; 3] }).collect();
         match HarmonicSum::new(&comps) {
             Ok(sum) => {
-                let mut store = vec![[0.0; 4]; comps.len()];
+                let mut store = vec![PhasorSlot::EMPTY; comps.len()];
                 let mut cursor = HarmonicCursor::new(sum, &mut store).unwrap();
                 for &t in &times {
                     if let Err(e) = cursor.at(t) {

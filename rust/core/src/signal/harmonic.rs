@@ -13,17 +13,26 @@
 //!
 //! Summing every component at every RK4 stage costs some 7000 flops a sample for 200
 //! components and three channels. The motion is smooth on the scale of the step (periods of
-//! seconds), so the sum is evaluated only at nodes `t_m = m h` a few ms apart, with its first
-//! four derivatives, and each of `f`, `f'` and `f''` is interpolated between two nodes by the
-//! quintic Hermite polynomial on its own value and first two derivatives (so `f` uses `f, f',
-//! f''`, `f'` uses `f', f'', f'''` and `f''` uses `f'', f''', f''''` at both ends).
+//! seconds), so the sum is evaluated only at nodes `t_m = m h`, with its first ORDER + 2 = 7
+//! derivatives, and each of `f`, `f'` and `f''` is interpolated between two nodes by the
+//! Hermite polynomial of degree 2 ORDER + 1 = 11 on its own value and first ORDER = 5
+//! derivatives at both ends (`f` uses `f .. f^(5)`, `f'` uses `f' .. f^(6)`, `f''` uses
+//! `f'' .. f^(7)`).
 //!
-//! Error bound: the quintic Hermite interpolant on [t_m, t_m + h] of a smooth g has
-//! `|g - p| <= max|g^(6)| (h/2)^6 / 6!`. For `g = f^(n)`, `max|g^(6)| <= W^6 sum_j |a_j| |w_j|^n`
-//! with `W = max |w_j|`, so the error relative to the channel's scale `sum_j |a_j| |w_j|^n` is at
-//! most `(W h / 2)^6 / 720`. The spacing is `h = min(20 ms, KAPPA / W)` with KAPPA = 0.08, which
-//! bounds it by 5.3e-12 (`docs/sea.md` gives the measured error: about 1e-12 of the amplitude
-//! over a 3 h record).
+//! Error bound: the Hermite interpolant of degree 2K + 1 on [t_m, t_m + h] of a smooth g has
+//! `|g - p| <= max|g^(2K+2)| (h/2)^(2K+2) / (2K+2)!`. For `g = f^(n)`,
+//! `max|g^(12)| <= W^12 sum_j |a_j| |w_j|^n` with `W = max |w_j|`, so the error relative to the
+//! channel's scale `sum_j |a_j| |w_j|^n` is at most `(W h / 2)^12 / 12!`. The spacing is
+//! `h = min(1 s, KAPPA / W)` with KAPPA = 1.1, which bounds it by 1.6e-12 (`docs/runs.md` gives
+//! the measured error).
+//!
+//! Why this order: a node costs about 90 instructions a component whatever the order, as long
+//! as its derivatives fill whole pairs of vector lanes (ORDER + 3 = 8 here), and the spacing
+//! that keeps the bound grows with the order. The quintic on three derivatives that this
+//! replaced needed nodes 14 times closer (KAPPA = 0.08 for a bound of 5.7e-12), and its node
+//! was 64 % of a closed-loop step at the 16.7 ms steps of `benches/compare.py`. A higher
+//! order costs more at every evaluation (12 coefficients per polynomial here) for a node that
+//! is already rare at 1 kHz.
 //!
 //! The phasors `e^{i w_j t_m}` are advanced from node to node by one complex multiplication
 //! with `e^{i w_j h}`, and recomputed directly (libm's sine and cosine, the same on every
@@ -34,11 +43,20 @@
 
 use crate::error::Error;
 
-/// The node spacing's constant: h = KAPPA / max |w| (see the module docs).
-pub const KAPPA: f64 = 0.08;
+/// Derivatives matched at each end of a node interval by each interpolating polynomial.
+pub const ORDER: usize = 5;
 
-/// The largest node spacing, s.
-pub const MAX_SPACING: f64 = 0.02;
+/// Derivatives 0..DERIVATIVES of each channel computed at a node: those of f'' up to ORDER.
+pub const DERIVATIVES: usize = ORDER + 3;
+
+/// Coefficients of an interpolating polynomial (degree 2 ORDER + 1).
+const COEFFICIENTS: usize = 2 * ORDER + 2;
+
+/// The node spacing's constant: h = KAPPA / max |w| (see the module docs).
+pub const KAPPA: f64 = 1.1;
+
+/// The largest node spacing, s (a sum of slow components still gets a node every second).
+pub const MAX_SPACING: f64 = 1.0;
 
 /// Nodes between direct evaluations of the phasors.
 pub const RESYNC: i64 = 64;
@@ -102,62 +120,142 @@ impl<'a, const C: usize> HarmonicSum<'a, C> {
         self.spacing
     }
 
-    /// `f_c^(n)(t)` for n = 0..=4 summed directly (no interpolation), with the phasor from
-    /// libm's sine and cosine of `w t`. The reference the interpolation is tested against.
-    pub fn direct(&self, t: f64) -> [[f64; 5]; C] {
-        let mut out = [[0.0; 5]; C];
-        for h in self.components {
-            let (s, c) = libm::sincos(h.omega * t);
-            accumulate(&mut out, h, [c, s]);
-        }
-        out
+    /// `f_c^(n)(t)` for n = 0..DERIVATIVES summed directly (no interpolation), with the
+    /// phasor from libm's sine and cosine of `w t`. The reference the interpolation is tested
+    /// against.
+    pub fn direct(&self, t: f64) -> [[f64; DERIVATIVES]; C] {
+        core::array::from_fn(|channel| {
+            channel_sum(
+                channel,
+                self.components.iter().map(|h| {
+                    let (s, c) = libm::sincos(h.omega * t);
+                    (h, [c, s], derivative_scales(h.omega))
+                }),
+            )
+        })
     }
 }
 
-/// Adds one component's contribution to the derivatives 0..=4 of every channel:
-/// `Re((i w)^n a z)` with `a z = u + i v` is `u, -w v, -w^2 u, w^3 v, w^4 u`.
-#[inline]
-fn accumulate<const C: usize>(out: &mut [[f64; 5]; C], h: &Harmonic<C>, [zr, zi]: [f64; 2]) {
-    let w = h.omega;
+/// Derivatives 0..8 of one channel in pairs `(2p, 2p + 1)`: the layout a node's sum is
+/// accumulated in, so that the even (from u) and odd (from v) derivatives of a pair are two
+/// lanes of one vector operation.
+type Pairs = [[f64; 2]; DERIVATIVES.div_ceil(2)];
+
+/// The factors that take `a z = u + i v` to the derivatives of `Re(a e^{i w t})`, in
+/// [`Pairs`]: `Re((i w)^n a z)` is `u, -w v, -w^2 u, w^3 v, w^4 u, -w^5 v, -w^6 u, w^7 v`.
+fn derivative_scales(w: f64) -> Pairs {
     let w2 = w * w;
-    for (channel, [ar, ai]) in out.iter_mut().zip(h.weight) {
-        let u = ar * zr - ai * zi;
-        let v = ar * zi + ai * zr;
-        channel[0] += u;
-        channel[1] -= w * v;
-        channel[2] -= w2 * u;
-        channel[3] += w2 * w * v;
-        channel[4] += w2 * w2 * u;
+    let w3 = w2 * w;
+    let w4 = w2 * w2;
+    [[1.0, -w], [-w2, w3], [w4, -(w4 * w)], [-(w3 * w3), w4 * w3]]
+}
+
+/// The derivatives 0..DERIVATIVES of `channel` summed over components at their phasors `z_j`
+/// (with each component's [`derivative_scales`]). One channel at a time: with all three at
+/// once the 21 sums do not fit in the registers, and the spills cost more than reading the
+/// phasors three times.
+#[inline]
+fn channel_sum<'a, const C: usize>(
+    channel: usize,
+    components: impl Iterator<Item = (&'a Harmonic<C>, [f64; 2], Pairs)>,
+) -> [f64; DERIVATIVES] {
+    let mut out: Pairs = [[0.0; 2]; DERIVATIVES.div_ceil(2)];
+    for (h, [zr, zi], scales) in components {
+        let Some(&[ar, ai]) = h.weight.get(channel) else {
+            continue;
+        };
+        let uv = [ar * zr - ai * zi, ar * zi + ai * zr];
+        for (pair, scale) in out.iter_mut().zip(scales) {
+            pair[0] += scale[0] * uv[0];
+            pair[1] += scale[1] * uv[1];
+        }
     }
+    core::array::from_fn(|n| out.as_flattened().get(n).copied().unwrap_or(0.0))
 }
 
-/// The quintic `p(s) = sum_k c_k s^k`, s in [0, 1], that matches value, first and second
-/// derivative (with respect to t = t_m + s h) at both ends of a node interval.
+/// `1 / n!` for n = 0..=ORDER: derivatives to Taylor coefficients.
+const INVERSE_FACTORIALS: [f64; ORDER + 1] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0];
+
+/// `binom(n, r)` for r, n = 0..=ORDER: the r-th Taylor coefficient at s = 1 of `s^n`.
+const LOW_BINOMIALS: [[f64; ORDER + 1]; ORDER + 1] = [
+    [1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+    [0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+    [0.0, 0.0, 1.0, 3.0, 6.0, 10.0],
+    [0.0, 0.0, 0.0, 1.0, 4.0, 10.0],
+    [0.0, 0.0, 0.0, 0.0, 1.0, 5.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+];
+
+/// The inverse of `B[r][i] = binom(ORDER + 1 + i, r)` (r, i = 0..=ORDER), exact in integers
+/// (computed in rational arithmetic; the test multiplies it back): it maps what the terms
+/// `s^6 .. s^11` must supply to the r-th Taylor coefficient at s = 1 onto their coefficients.
+const HIGH_INVERSE: [[f64; ORDER + 1]; ORDER + 1] = [
+    [462.0, -210.0, 84.0, -28.0, 7.0, -1.0],
+    [-1980.0, 930.0, -384.0, 132.0, -34.0, 5.0],
+    [3465.0, -1665.0, 705.0, -249.0, 66.0, -10.0],
+    [-3080.0, 1505.0, -650.0, 235.0, -64.0, 10.0],
+    [1386.0, -686.0, 301.0, -111.0, 31.0, -5.0],
+    [-252.0, 126.0, -56.0, 21.0, -6.0, 1.0],
+];
+
+/// The polynomial `p(s) = sum_k c_k s^k`, s in [0, 1], of degree 2 ORDER + 1 that matches
+/// `g = f^(n)` and its first ORDER derivatives (with respect to t = t_m + s h) at both ends of
+/// a node interval, from the nodes' derivatives of f: `y[n..=n + ORDER]` are g's.
 #[inline]
-fn hermite(y0: [f64; 3], y1: [f64; 3], h: f64) -> [f64; 6] {
-    let (a0, a1, a2) = (y0[0], h * y0[1], 0.5 * h * h * y0[2]);
-    // The remainders the cubic, quartic and quintic terms must supply at s = 1.
-    let d0 = y1[0] - a0 - a1 - a2;
-    let d1 = h * y1[1] - a1 - 2.0 * a2;
-    let d2 = h * h * y1[2] - 2.0 * a2;
-    [
-        a0,
-        a1,
-        a2,
-        10.0 * d0 - 4.0 * d1 + 0.5 * d2,
-        -15.0 * d0 + 7.0 * d1 - d2,
-        6.0 * d0 - 3.0 * d1 + 0.5 * d2,
-    ]
+fn hermite(y0: &[f64; DERIVATIVES], y1: &[f64; DERIVATIVES], n: usize, h: f64) -> [f64; COEFFICIENTS] {
+    // Taylor coefficients h^r g^(r) / r! at both ends; those at s = 0 are p's first ones.
+    let mut low = [0.0; ORDER + 1];
+    let mut remainder = [0.0; ORDER + 1];
+    let mut scale = 1.0;
+    let ends = y0.iter().skip(n).zip(y1.iter().skip(n));
+    for (((lo, rem), (a, b)), f) in low
+        .iter_mut()
+        .zip(&mut remainder)
+        .zip(ends)
+        .zip(INVERSE_FACTORIALS)
+    {
+        *lo = scale * f * a;
+        *rem = scale * f * b;
+        scale *= h;
+    }
+    // What s^6 .. s^11 must supply to each Taylor coefficient at s = 1 once s^0 .. s^5 have
+    // given theirs, and the coefficients that supply it.
+    for (rem, binomials) in remainder.iter_mut().zip(&LOW_BINOMIALS) {
+        *rem -= binomials.iter().zip(&low).map(|(b, c)| b * c).sum::<f64>();
+    }
+    let high = HIGH_INVERSE.map(|row| row.iter().zip(&remainder).map(|(a, d)| a * d).sum::<f64>());
+    let mut c = [0.0; COEFFICIENTS];
+    for (ck, v) in c.iter_mut().zip(low.iter().chain(&high)) {
+        *ck = *v;
+    }
+    c
 }
 
-#[inline]
-fn horner(c: &[f64; 6], s: f64) -> f64 {
-    ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0]
+/// The interpolating polynomials of `f, f', f''` of every channel, coefficient by coefficient:
+/// `[k][c][n]` is the coefficient of `s^k` in channel c's n-th derivative. This order lets the
+/// nine Horner recurrences of an evaluation run side by side in vector lanes.
+type Coefficients<const C: usize> = [[[f64; 3]; C]; COEFFICIENTS];
+
+/// Storage for one component in a [`HarmonicCursor`]: its phasor at the current node, the
+/// rotation to the next and the factors of its derivatives (computed once, not at every node).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhasorSlot {
+    /// `e^{i w t_m}` at the current node, `[re, im]`.
+    phasor: [f64; 2],
+    /// `e^{i w h}`, `[re, im]`.
+    rotation: [f64; 2],
+    /// [`derivative_scales`] of w.
+    scales: Pairs,
 }
 
-/// Storage for one component's phasor in a [`HarmonicCursor`]: `e^{i w t_m}` at the current
-/// node and the rotation `e^{i w h}` to the next, as `[re, im, re, im]`.
-pub type PhasorSlot = [f64; 4];
+impl PhasorSlot {
+    /// A slot before its cursor fills it.
+    pub const EMPTY: PhasorSlot = PhasorSlot {
+        phasor: [0.0; 2],
+        rotation: [0.0; 2],
+        scales: [[0.0; 2]; DERIVATIVES.div_ceil(2)],
+    };
+}
 
 /// A [`HarmonicCursor`] put away: its node spacing, the node its phasors are at and the
 /// polynomials of its current interval (the phasors stay in their storage).
@@ -166,8 +264,8 @@ pub struct CursorState<const C: usize> {
     spacing: f64,
     phasor_node: Option<i64>,
     interval: Option<i64>,
-    right: [[f64; 5]; C],
-    polynomials: [[[f64; 6]; 3]; C],
+    right: [[f64; DERIVATIVES]; C],
+    polynomials: Coefficients<C>,
 }
 
 /// Evaluates a [`HarmonicSum`] at a sequence of times, interpolating between nodes.
@@ -183,10 +281,10 @@ pub struct HarmonicCursor<'a, const C: usize> {
     phasor_node: Option<i64>,
     /// The left node of the interval whose polynomials are held.
     interval: Option<i64>,
-    /// Derivatives 0..=4 at the interval's right node, kept for the next interval.
-    right: [[f64; 5]; C],
-    /// Per channel, the quintics of f, f' and f'' over the interval.
-    polynomials: [[[f64; 6]; 3]; C],
+    /// Derivatives 0..DERIVATIVES at the interval's right node, kept for the next interval.
+    right: [[f64; DERIVATIVES]; C],
+    /// The polynomials of f, f' and f'' of every channel over the interval.
+    polynomials: Coefficients<C>,
 }
 
 impl<'a, const C: usize> HarmonicCursor<'a, C> {
@@ -202,15 +300,19 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
         }
         for (slot, c) in phasors.iter_mut().zip(sum.components) {
             let (s, co) = libm::sincos(c.omega * sum.spacing);
-            *slot = [1.0, 0.0, co, s];
+            *slot = PhasorSlot {
+                phasor: [1.0, 0.0],
+                rotation: [co, s],
+                scales: derivative_scales(c.omega),
+            };
         }
         Ok(HarmonicCursor {
             sum,
             phasors,
             phasor_node: None,
             interval: None,
-            right: [[0.0; 5]; C],
-            polynomials: [[[0.0; 6]; 3]; C],
+            right: [[0.0; DERIVATIVES]; C],
+            polynomials: [[[0.0; 3]; C]; COEFFICIENTS],
         })
     }
 
@@ -272,29 +374,32 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
                 let t = base as f64 * h;
                 for (z, c) in self.phasors.iter_mut().zip(self.sum.components) {
                     let (s, co) = libm::sincos(c.omega * t);
-                    z[0] = co;
-                    z[1] = s;
+                    z.phasor = [co, s];
                 }
                 base
             }
         };
         for _ in from..m {
             for z in self.phasors.iter_mut() {
-                let [zr, zi, rr, ri] = *z;
-                z[0] = zr * rr - zi * ri;
-                z[1] = zr * ri + zi * rr;
+                let ([zr, zi], [rr, ri]) = (z.phasor, z.rotation);
+                z.phasor = [zr * rr - zi * ri, zr * ri + zi * rr];
             }
         }
         self.phasor_node = Some(m);
     }
 
-    fn node(&mut self, m: i64) -> [[f64; 5]; C] {
+    fn node(&mut self, m: i64) -> [[f64; DERIVATIVES]; C] {
         self.phasors_at(m);
-        let mut out = [[0.0; 5]; C];
-        for (z, c) in self.phasors.iter().zip(self.sum.components) {
-            accumulate(&mut out, c, [z[0], z[1]]);
-        }
-        out
+        let (components, phasors) = (self.sum.components, &*self.phasors);
+        core::array::from_fn(|channel| {
+            channel_sum(
+                channel,
+                components
+                    .iter()
+                    .zip(phasors)
+                    .map(|(c, z)| (c, z.phasor, z.scales)),
+            )
+        })
     }
 
     fn enter(&mut self, m: i64) {
@@ -304,14 +409,16 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
         };
         let right = self.node(m + 1);
         let h = self.sum.spacing;
-        for ((poly, l), r) in self.polynomials.iter_mut().zip(&left).zip(&right) {
-            let [l0, l1, l2, l3, l4] = *l;
-            let [r0, r1, r2, r3, r4] = *r;
-            *poly = [
-                hermite([l0, l1, l2], [r0, r1, r2], h),
-                hermite([l1, l2, l3], [r1, r2, r3], h),
-                hermite([l2, l3, l4], [r2, r3, r4], h),
-            ];
+        for (c, (l, r)) in left.iter().zip(&right).enumerate() {
+            // f^(n) is interpolated on its derivatives 0..=ORDER, the node's n..=n + ORDER.
+            for n in 0..3 {
+                let p = hermite(l, r, n, h);
+                for (k, ck) in self.polynomials.iter_mut().zip(p) {
+                    if let Some(slot) = k.get_mut(c).and_then(|channel| channel.get_mut(n)) {
+                        *slot = ck;
+                    }
+                }
+            }
         }
         self.right = right;
         self.interval = Some(m);
@@ -344,10 +451,12 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
             self.enter(m);
         }
         let s = position - m as f64;
+        // p is in s = (t - t_m) / h: d/dt = (1/h) d/ds is already folded into the data.
         let mut out = [[0.0; 3]; C];
-        for (o, poly) in out.iter_mut().zip(&self.polynomials) {
-            // p is in s = (t - t_m) / h: d/dt = (1/h) d/ds is already folded into the data.
-            *o = [horner(&poly[0], s), horner(&poly[1], s), horner(&poly[2], s)];
+        for k in self.polynomials.iter().rev() {
+            for (o, ck) in out.as_flattened_mut().iter_mut().zip(k.as_flattened()) {
+                *o = *o * s + ck;
+            }
         }
         Ok(out)
     }
@@ -388,7 +497,7 @@ mod tests {
         let comps = sea();
         let sum = HarmonicSum::new(&comps).unwrap();
         assert!((sum.spacing() - KAPPA / 4.2).abs() < 1e-12);
-        let mut store = [[0.0; 4]; 40];
+        let mut store = [PhasorSlot::EMPTY; 40];
         let mut cursor = HarmonicCursor::new(sum, &mut store).unwrap();
         let mut worst: f64 = 0.0;
         for k in 0..20_000 {
@@ -402,15 +511,75 @@ mod tests {
                 }
             }
         }
-        // The bound of the module docs is (0.08 / 2)^6 / 720 = 5.7e-12; this set reaches ~3e-13.
-        assert!(worst < 5.7e-12, "worst relative error {worst:e}");
+        // The bound of the module docs is (1.1 / 2)^12 / 12! = 1.6e-12; this set reaches 3.3e-13.
+        assert!(worst < 1.6e-12, "worst relative error {worst:e}");
+    }
+
+    #[test]
+    #[allow(clippy::needless_range_loop)] // the indices are the matrices' own
+    fn the_high_inverse_inverts_the_binomials() {
+        let binom = |n: usize, r: usize| -> f64 {
+            if r > n {
+                return 0.0;
+            }
+            (0..r).fold(1.0, |acc, k| acc * (n - k) as f64 / (k + 1) as f64)
+        };
+        for a in 0..=ORDER {
+            for c in 0..=ORDER {
+                // (H B)[a][c] with B[r][c] = binom(ORDER + 1 + c, r): integers, so exact.
+                let entry: f64 = (0..=ORDER)
+                    .map(|r| HIGH_INVERSE[a][r] * binom(ORDER + 1 + c, r))
+                    .sum();
+                assert_eq!(entry, if a == c { 1.0 } else { 0.0 }, "(H B)[{a}][{c}]");
+                assert_eq!(LOW_BINOMIALS[a][c], binom(c, a));
+            }
+        }
+        for (n, f) in INVERSE_FACTORIALS.iter().enumerate() {
+            assert_eq!(*f, 1.0 / (1..=n).product::<usize>() as f64);
+        }
+    }
+
+    #[test]
+    fn hermite_reproduces_a_polynomial_of_its_degree() {
+        // g(t0 + s h) = sum_k b_k s^k of degree 11: the interpolant on [t0, t0 + h] is g
+        // itself, so p(s) = g at any s, to rounding.
+        let b: [f64; 12] = [
+            0.3, -1.1, 0.7, 0.25, -0.4, 0.9, -0.35, 0.6, -0.2, 0.45, -0.15, 0.05,
+        ];
+        let h = 0.7;
+        // The n-th derivative of g with respect to t at s: h^-n sum_k b_k k!/(k-n)! s^(k-n).
+        let derivative = |n: usize, s: f64| -> f64 {
+            let falling = |k: usize| (k - n + 1..=k).map(|j| j as f64).product::<f64>();
+            (n..12)
+                .map(|k| b[k] * falling(k) * libm::pow(s, (k - n) as f64))
+                .sum::<f64>()
+                / libm::pow(h, n as f64)
+        };
+        let y0: [f64; DERIVATIVES] = core::array::from_fn(|n| derivative(n, 0.0));
+        let y1: [f64; DERIVATIVES] = core::array::from_fn(|n| derivative(n, 1.0));
+        let mut worst: f64 = 0.0;
+        for n in 0..3 {
+            // f^(n) is of degree 11 - n, interpolated exactly by the degree-11 Hermite
+            // polynomial. The error is measured against the scale of its data, h^-n.
+            let p = hermite(&y0, &y1, n, h);
+            for k in 0..=10 {
+                let s = k as f64 / 10.0;
+                let got = p.iter().rev().fold(0.0, |acc, &ck| acc * s + ck);
+                worst = worst.max((got - derivative(n, s)).abs() * libm::pow(h, n as f64));
+            }
+        }
+        // Measured 1.4e-11: the monomial form amplifies the rounding of what s^6 .. s^11 must
+        // supply by HIGH_INVERSE's entries (up to 3465), and here that is O(1). A smooth
+        // signal's remainders are (W h)^6 / 6! of its size, and the sea's error is the next
+        // test's. A wrong table or formula errs by O(1).
+        assert!(worst < 1.5e-10, "worst error {worst:e}");
     }
 
     #[test]
     fn values_do_not_depend_on_the_order_of_the_times() {
         let comps = sea();
         let sum = HarmonicSum::new(&comps).unwrap();
-        let (mut a, mut b) = ([[0.0; 4]; 40], [[0.0; 4]; 40]);
+        let (mut a, mut b) = ([PhasorSlot::EMPTY; 40], [PhasorSlot::EMPTY; 40]);
         let mut forward = HarmonicCursor::new(sum, &mut a).unwrap();
         let times: [f64; 6] = [0.5, 1.7, 2.31, 2.32, 9.9, 10.0];
         let ahead: [[[f64; 3]; 3]; 6] = core::array::from_fn(|i| forward.at(times[i]).unwrap());
@@ -424,7 +593,7 @@ mod tests {
     fn a_resumed_cursor_continues_bit_for_bit() {
         let comps = sea();
         let sum = HarmonicSum::new(&comps).unwrap();
-        let (mut a, mut b) = ([[0.0; 4]; 40], [[0.0; 4]; 40]);
+        let (mut a, mut b) = ([PhasorSlot::EMPTY; 40], [PhasorSlot::EMPTY; 40]);
         let mut straight = HarmonicCursor::new(sum, &mut a).unwrap();
         let mut state = HarmonicCursor::new(sum, &mut b).unwrap().state();
         for k in 0..3000 {
@@ -433,7 +602,7 @@ mod tests {
             assert_eq!(resumed.at(t).unwrap(), straight.at(t).unwrap(), "t = {t}");
             state = resumed.state();
         }
-        assert!(HarmonicCursor::resume(&comps, &mut [[0.0; 4]; 3], state).is_err());
+        assert!(HarmonicCursor::resume(&comps, &mut [PhasorSlot::EMPTY; 3], state).is_err());
     }
 
     #[test]
@@ -449,9 +618,9 @@ mod tests {
         ));
         let comps = sea();
         let sum = HarmonicSum::new(&comps).unwrap();
-        let mut store = [[0.0; 4]; 39];
+        let mut store = [PhasorSlot::EMPTY; 39];
         assert!(HarmonicCursor::new(sum, &mut store).is_err());
-        let mut store = [[0.0; 4]; 40];
+        let mut store = [PhasorSlot::EMPTY; 40];
         let mut cursor = HarmonicCursor::new(sum, &mut store).unwrap();
         assert!(cursor.at(f64::INFINITY).is_err());
     }
