@@ -27,7 +27,7 @@ def test_generated_sea_equals_the_direct_sum_over_three_hours(code, heading, spe
     got = record.generator.sample(t)
     want = direct_ship_motion(record, t)
     relative = np.abs(got - want).max(axis=0) / np.abs(want).max(axis=0)
-    # Measured 0.9e-12 to 1.7e-12 for each of the nine columns, dominated by the rounding of
+    # Measured 0.4e-12 to 1.8e-12 for each of the nine columns, dominated by the rounding of
     # w t near t = 3 h (w t ~ 4.5e4 rad), not by the interpolation: ten times that.
     assert relative.max() < 1.5e-11, relative
 

@@ -2,8 +2,8 @@
 
 A scenario is turned into a :class:`~offshore_crane._core.RunDescription`: the planned
 reference as the shaped quintic's polynomials and impulses, the sea as its wave components,
-the payload force as its parts. Rust expands them at every RK4 stage in the worker thread
-(nothing is sampled in Python), runs the loop with the GIL released, accumulates the metrics
+the payload force as its parts. Rust expands them at every RK4 stage (nothing is sampled in
+Python), runs the loop with the GIL released, accumulates the metrics
 as it goes and returns only what the scenario asked for (``record_every``). Signals that only
 Python can compute (a callable ship motion or payload force) are sampled on the half-step grid
 ``t0 + i dt/2`` and passed as arrays.

@@ -295,8 +295,8 @@ class ShipMotionRecord:
     @cached_property
     def generator(self) -> WaveMotion:
         """The record as the Rust core generates it inside a run: the same sums, evaluated at
-        nodes a few ms apart and interpolated (quintic Hermite) between them, equal to
-        :meth:`sample` to about 1e-12 of the amplitude (``docs/sea.md``). Built once per
+        nodes a few tenths of a second apart and interpolated (Hermite, degree 11) between
+        them, equal to :meth:`sample` to about 1e-12 of the amplitude (``docs/runs.md``). Built once per
         record and shared by every run that uses it."""
         c = np.asarray(self.coefficients, dtype=complex)
         return WaveMotion(np.asarray(self.encounter_frequency, dtype=float), c.real, c.imag)
