@@ -171,7 +171,10 @@ RUN_UNTIL_INTERRUPTED = textwrap.dedent(
     threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     t = time.perf_counter()
     try:
-        oc.simulate_batch(runs, threads=2)
+        if sys.argv[1] == "single":
+            oc.simulate(runs[1])
+        else:
+            oc.simulate_batch(runs, threads=int(sys.argv[1]))
     except KeyboardInterrupt as e:
         late = time.perf_counter() - t - 1.5
         print("interrupted", f"{late:.3f}", [r.status for r in e.results])
@@ -180,13 +183,25 @@ RUN_UNTIL_INTERRUPTED = textwrap.dedent(
 )
 
 
-def test_ctrl_c_stops_a_batch_promptly_and_keeps_finished_runs():
-    p = subprocess.run([sys.executable, "-c", RUN_UNTIL_INTERRUPTED], capture_output=True, text=True, timeout=60)
+@pytest.mark.parametrize("threads", ["2", "1"])
+def test_ctrl_c_stops_a_batch_promptly_and_keeps_finished_runs(threads):
+    # Two threads: the runs on a pool, the caller checking for signals; one thread: the runs
+    # on the calling thread, which checks between steps.
+    p = subprocess.run([sys.executable, "-c", RUN_UNTIL_INTERRUPTED, threads], capture_output=True, text=True, timeout=60)
     assert p.returncode != 0 and "KeyboardInterrupt" in p.stderr, p.stderr
     words = p.stdout.split()
     assert words[0] == "interrupted", p.stdout
     assert float(words[1]) < 1.0, p.stdout  # the issue allows 1 s; measured about 0.03 s
     assert "'completed'" in p.stdout and "'stopped'" in p.stdout
+
+
+def test_ctrl_c_stops_a_single_run_on_the_calling_thread():
+    p = subprocess.run([sys.executable, "-c", RUN_UNTIL_INTERRUPTED, "single"], capture_output=True, text=True, timeout=60)
+    assert p.returncode != 0 and "KeyboardInterrupt" in p.stderr, p.stderr
+    words = p.stdout.split()
+    assert words[0] == "interrupted", p.stdout
+    assert float(words[1]) < 1.0, p.stdout  # the issue allows 1 s
+    assert words[2:] == ["['stopped']"], p.stdout
 
 
 def test_an_oversized_record_raises_memory_error_instead_of_aborting():

@@ -7,7 +7,7 @@
 
 use crate::arrays::{array, rows, table, vector, FloatArray, Rows};
 use crate::errors::{invalid, to_py};
-use crate::interrupt::{run_interruptibly, should_stop};
+use crate::interrupt::{run_on_caller, StopFlag};
 use crate::params::PyCraneParams;
 use nalgebra::Vector3;
 use offshore_crane_core::open_loop::{self, Disturbances};
@@ -17,7 +17,6 @@ use offshore_crane_core::{ActuatedReference, Error, ReferenceSource, ShipMotion,
 use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::atomic::AtomicBool;
 
 /// What a run returns to Python.
 type RunOutput<'py> = (
@@ -144,11 +143,11 @@ pub(crate) fn outcome<'py>(
 struct Collect<'a> {
     states: Vec<State>,
     forces: Vec<[f64; 3]>,
-    cancel: &'a AtomicBool,
+    cancel: &'a StopFlag,
 }
 
 impl<'a> Collect<'a> {
-    fn new(rows: usize, cancel: &'a AtomicBool) -> Result<Self, String> {
+    fn new(rows: usize, cancel: &'a StopFlag) -> Result<Self, String> {
         let mut c = Collect {
             states: Vec::new(),
             forces: Vec::new(),
@@ -171,7 +170,7 @@ impl Recorder for Collect<'_> {
     fn record(&mut self, step: usize, _time: f64, sample: &Sample) -> bool {
         self.states.push(sample.state);
         self.forces.push(sample.control.force.into());
-        !should_stop(self.cancel, step)
+        !self.cancel.should_stop(step)
     }
 }
 
@@ -258,7 +257,7 @@ pub(crate) fn integrate_forces<'py>(
     }
     let p = params.inner;
     let forces: Vec<Vector3<f64>> = u.iter().copied().map(Vector3::from).collect();
-    let executed = run_interruptibly(py, |cancel| {
+    let executed = run_on_caller(py, |cancel| {
         let mut c = Collect::new(steps + 1, cancel)?;
         let status =
             open_loop::integrate_forces_into(&p, dt, t0, &initial, &forces, &mut disturbances.view(), &mut c);
@@ -323,7 +322,7 @@ pub(crate) fn integrate_prescribed_motion<'py>(
         })
         .collect();
     let p = params.inner;
-    let executed = run_interruptibly(py, |cancel| {
+    let executed = run_on_caller(py, |cancel| {
         let mut c = Collect::new(steps + 1, cancel)?;
         let status = open_loop::integrate_prescribed_motion_into(
             &p,

@@ -11,7 +11,7 @@
 use crate::arrays::{array, rows, vector, FloatArray, Rows};
 use crate::controllers::{parse_controller, AnyController};
 use crate::errors::{invalid, to_py};
-use crate::interrupt::{run_interruptibly, should_stop};
+use crate::interrupt::{run_interruptibly, run_on_caller, StopFlag};
 use crate::params::PyCraneParams;
 use crate::sources::{
     OwnedForcePart, PyForcePart, PyRopeScheduledQuintic, PyShapedQuintic, PyShipRecord, PyWaveMotion,
@@ -38,7 +38,6 @@ use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
-use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 
 /// The longest run accepted: 2^36 steps (about 19 hours of computing at 1 us a step).
@@ -298,7 +297,7 @@ struct RunRecorder<'a> {
     trajectory: Trajectory,
     last: Option<(usize, f64, Sample)>,
     last_pushed: Option<usize>,
-    cancel: &'a AtomicBool,
+    cancel: &'a StopFlag,
     failure: Option<Error>,
 }
 
@@ -313,7 +312,7 @@ impl Recorder for RunRecorder<'_> {
             self.last_pushed = Some(step);
         }
         self.last = Some((step, time, *sample));
-        !should_stop(self.cancel, step)
+        !self.cancel.should_stop(step)
     }
 }
 
@@ -333,7 +332,7 @@ impl RunData {
         f: impl FnOnce(&ReferenceSource<'_>, &ReferenceSource<'_>, &mut Disturbances<'_>) -> Result<R, Error>,
     ) -> Result<R, Error> {
         let mut sea_store: Vec<PhasorSlot> = match &self.ship {
-            OwnedShip::Waves(c) => vec![[0.0; 4]; c.len()],
+            OwnedShip::Waves(c) => vec![PhasorSlot::EMPTY; c.len()],
             OwnedShip::Sampled(_) | OwnedShip::Record(..) => Vec::new(),
         };
         let ship = match &self.ship {
@@ -415,7 +414,7 @@ impl RunData {
 
     /// Runs it; `Err` is a message for `MemoryError` (the record does not fit) or an input
     /// error met at the start.
-    fn execute(&self, cancel: &AtomicBool) -> Result<Result<Outcome, Error>, String> {
+    fn execute(&self, cancel: &StopFlag) -> Result<Result<Outcome, Error>, String> {
         let rows = self.recorded_rows();
         let trajectory = Trajectory::with_capacity(rows).map_err(|_| {
             format!(
@@ -807,7 +806,7 @@ fn interrupted(py: Python<'_>, e: PyErr, results: Bound<'_, PyAny>) -> PyErr {
 #[pyfunction]
 pub(crate) fn run(py: Python<'_>, description: PyRef<'_, PyRunDescription>) -> PyResult<PyRunOutput> {
     let data = Arc::clone(&description.data);
-    let (executed, interrupt) = run_interruptibly(py, |cancel| data.execute(cancel))?;
+    let (executed, interrupt) = run_on_caller(py, |cancel| data.execute(cancel))?;
     let out = finish(py, &data, executed)?;
     match interrupt {
         None => Ok(out),
@@ -872,10 +871,17 @@ pub(crate) fn run_batch(
             "{m}: record fewer rows (record_every) or run fewer at once"
         ))
     })?;
-    let pool = pool(batch_threads(threads, data.len())?)?;
-    let (executed, interrupt) = run_interruptibly(py, |cancel| {
-        pool.install(|| data.par_iter().map(|d| d.execute(cancel)).collect::<Vec<_>>())
-    })?;
+    let threads = batch_threads(threads, data.len())?;
+    let (executed, interrupt) = if threads == 1 {
+        run_on_caller(py, |cancel| {
+            data.iter().map(|d| d.execute(cancel)).collect::<Vec<_>>()
+        })?
+    } else {
+        let pool = pool(threads)?;
+        run_interruptibly(py, |cancel| {
+            pool.install(|| data.par_iter().map(|d| d.execute(cancel)).collect::<Vec<_>>())
+        })?
+    };
     let mut outputs = Vec::with_capacity(data.len());
     for (d, e) in data.iter().zip(executed) {
         outputs.push(finish(py, d, e)?);
