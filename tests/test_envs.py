@@ -1,6 +1,9 @@
 """The Gymnasium environments: the checker, determinism, the vector environment against single
 ones, termination, and a learner that improves the return."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -35,6 +38,25 @@ def rollout(env, actions, seed):
         if terminated or truncated:
             break
     return np.array(observations), np.array(rewards)
+
+
+REGISTRATION_ORDERS = {
+    # import offshore_crane does not import Gymnasium, and registers when Gymnasium is imported.
+    "package first": "import sys, offshore_crane\nassert 'gymnasium' not in sys.modules\nimport gymnasium.spaces, gymnasium",
+    "gymnasium first": "import gymnasium, offshore_crane",
+    "module:id form": "import gymnasium\nenv_id = 'offshore_crane:' + env_id",
+}
+
+
+@pytest.mark.parametrize("order", sorted(REGISTRATION_ORDERS))
+def test_registered_whatever_the_import_order(order):
+    code = f"env_id = {ENV_ID!r}\n" + REGISTRATION_ORDERS[order] + (
+        "\nenv = gymnasium.make(env_id)\nprint(type(env.unwrapped).__name__)"
+        "\nprint(type(gymnasium.make_vec(env_id, num_envs=2, vectorization_mode='vector_entry_point')).__name__)"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == ["ShipCraneEnv", "ShipCraneVectorEnv"], p.stdout
 
 
 def test_registered_and_passes_the_checker():

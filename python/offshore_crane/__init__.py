@@ -30,6 +30,7 @@ from .runs import simulate, simulate_batch
 from .tuning import tune
 from .scenario import Scenario
 from .trajectory import Move
+from . import _gym_registration
 from .model import (
     SHIP_FIELDS,
     accelerations,
@@ -42,26 +43,8 @@ from .model import (
     payload_velocity,
 )
 
-
-
-def _register_environments() -> None:
-    """Registers ``offshore_crane/ShipCrane-v0`` with Gymnasium, if it is installed (it has
-    no plugin entry points; importing it costs about 40 ms)."""
-    import importlib.util
-
-    if importlib.util.find_spec("gymnasium") is None:
-        return
-    import gymnasium
-
-    if "offshore_crane/ShipCrane-v0" not in gymnasium.registry:
-        gymnasium.register(
-            id="offshore_crane/ShipCrane-v0",
-            entry_point="offshore_crane.envs.ship_crane:ShipCraneEnv",
-            vector_entry_point="offshore_crane.envs.vector:ShipCraneVectorEnv",
-        )
-
-
-_register_environments()
+# offshore_crane/ShipCrane-v0 for gymnasium.make, registered when Gymnasium is imported.
+_gym_registration.install()
 
 __all__ = [
     "__version__",

@@ -2,8 +2,9 @@
 
 ``gymnasium.make("offshore_crane/ShipCrane-v0")`` makes :class:`ShipCraneEnv` and
 ``gymnasium.make_vec("offshore_crane/ShipCrane-v0", num_envs=N, vectorization_mode="vector_entry_point")``
-makes :class:`ShipCraneVectorEnv`. Gymnasium (>= 1.1) has no plugin entry points, so the
-environment is registered when ``offshore_crane`` is imported (if gymnasium is installed).
+makes :class:`ShipCraneVectorEnv`. Gymnasium (>= 1.1) has no plugin entry points, so
+``import offshore_crane`` registers the environment when Gymnasium is imported, before or
+after it, without importing Gymnasium itself (``offshore_crane/_gym_registration.py``).
 See ``docs/learning.md``.
 """
 
