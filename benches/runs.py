@@ -7,7 +7,8 @@
 2. ``simulate_batch`` of 64 runs of 40 s, each with its own sea seed, metrics only: 2 threads
    against 1.
 3. Peak memory of a metrics-only run of 3 h simulated at 1 kHz (in a fresh subprocess, whose
-   peak RSS is read from the kernel), against an interpreter that only imports the package.
+   peak RSS is read from the kernel: VmHWM of /proc/self/status), against an interpreter that
+   only imports the package.
 
 Times are the best of a few repetitions; ratios are taken in the same process.
 """
@@ -59,7 +60,10 @@ def batch_speedup() -> None:
           f"speed-up {one / two:.2f}x")
 
 
-PEAK = "import resource, sys; print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+# VmHWM, the peak RSS of this process's own memory. Not getrusage's ru_maxrss: Linux keeps
+# that across exec, so a child forked from this (by then 50 MB) process reported the parent's
+# size (49 MB for a bare import that peaks at 31 MB).
+PEAK = "print(next(line.split()[1] for line in open('/proc/self/status') if line.startswith('VmHWM:')))"
 LONG_RUN = (
     "import offshore_crane as oc; from offshore_crane import sea\n"
     "ship = sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=1))\n"
@@ -71,7 +75,7 @@ LONG_RUN = (
 def peak_memory() -> None:
     def rss(code: str) -> float:
         out = subprocess.run([sys.executable, "-c", code + "\n" + PEAK], capture_output=True, text=True, check=True)
-        return int(out.stdout.split()[-1]) / 1024  # ru_maxrss is in KiB on Linux
+        return int(out.stdout.split()[-1]) / 1024  # VmHWM is in KiB
 
     base = rss("import offshore_crane")
     t = time.perf_counter()
