@@ -15,7 +15,8 @@
    * the same right-hand side as a NonlinearIOSystem through python-control's
      ``input_output_response`` (RK45, its default);
    * offshore-crane in its continuous mode (the law at every RK4 stage, as a continuous-time
-     model is integrated).
+     model is integrated), its Scenario built once as the right-hand side is, recording the
+     0.1 s grid the errors are taken on as t_eval asks the integrators for it.
    Each Python integrator runs at its loosest tolerance (rtol from a quarter-decade sweep,
    atol = rtol / 100) whose error reaches the level, offshore-crane at its largest step
    (0.1 s / k) that reaches it. The error is the largest deviation of q from offshore-crane at
@@ -244,9 +245,14 @@ def check_against_the_package(reference, rng):
     return worst
 
 
-def ours(dt, mode="continuous"):
-    s = oc.Scenario(controller=SMC, move=MOVE, ship=SHIP, duration=DURATION, dt=dt, control_mode=mode)
-    return oc.simulate(s)
+def scenario(dt, record_every=1):
+    """The run of section 1 at step dt, recording every record_every-th step."""
+    return oc.Scenario(controller=SMC, move=MOVE, ship=SHIP, duration=DURATION, dt=dt, control_mode="continuous",
+                       record_every=record_every)
+
+
+def ours(dt):
+    return oc.simulate(scenario(dt))
 
 
 def main() -> None:
@@ -299,8 +305,16 @@ def main() -> None:
 
         return run
 
+    # The Scenario is built once per step, as the right-hand side and its constants are built
+    # once for the integrators above (its planning is still timed: simulate describes the run);
+    # it records the trajectory on the 0.1 s grid the errors are taken on, as t_eval asks the
+    # integrators for exactly those points.
+    scenarios = {}
+
     def ours_run(dt):
-        r = ours(dt)
+        if dt not in scenarios:
+            scenarios[dt] = scenario(dt, record_every=round(0.1 / dt))
+        r = oc.simulate(scenarios[dt])
         return (r.t, r.q.T, 4 * r.scenario.steps) if r.complete else None
 
     def tol_label(tol):
