@@ -129,8 +129,10 @@ proptest! {
                 let mut store = vec![PhasorSlot::EMPTY; comps.len()];
                 let mut cursor = HarmonicCursor::new(sum, &mut store).unwrap();
                 for &t in &times {
-                    if let Err(e) = cursor.at(t) {
-                        prop_assert!(named(&e), "{e}");
+                    match cursor.at(t) {
+                        // An accepted sum's values are finite (its scale is bounded).
+                        Ok(v) => prop_assert!(v.iter().flatten().all(|x| x.is_finite()), "{v:?}"),
+                        Err(e) => prop_assert!(named(&e), "{e}"),
                     }
                 }
             }

@@ -58,6 +58,12 @@ pub const KAPPA: f64 = 1.1;
 /// The largest node spacing, s (a sum of slow components still gets a node every second).
 pub const MAX_SPACING: f64 = 1.0;
 
+/// The largest `sum_j |a_cj| max(1, |w_j|)^7` of a channel: every derivative a node computes is
+/// below it, and the interpolation's own arithmetic (factors up to a few thousand) stays far
+/// from overflow. Finite frequencies and weights beyond it (1e45 rad/s, or 1e295 at 100 rad/s)
+/// would overflow to an infinite or NaN seventh derivative.
+pub const LARGEST_SCALE: f64 = 1e300;
+
 /// Nodes between direct evaluations of the phasors.
 pub const RESYNC: i64 = 64;
 
@@ -80,9 +86,11 @@ pub struct HarmonicSum<'a, const C: usize> {
 }
 
 impl<'a, const C: usize> HarmonicSum<'a, C> {
-    /// Checks that every frequency and weight is finite.
+    /// Checks that every frequency and weight is finite, and that no channel's scale
+    /// `sum_j |a_cj| max(1, |w_j|)^7` exceeds [`LARGEST_SCALE`].
     pub fn new(components: &'a [Harmonic<C>]) -> Result<Self, Error> {
         let mut highest: f64 = 0.0;
+        let mut scales = [0.0; C];
         for h in components {
             if !h.omega.is_finite() {
                 return Err(Error::InvalidParameter {
@@ -101,6 +109,20 @@ impl<'a, const C: usize> HarmonicSum<'a, C> {
                 }
             }
             highest = highest.max(h.omega.abs());
+            let w7 = libm::pow(h.omega.abs().max(1.0), 7.0);
+            for (scale, [ar, ai]) in scales.iter_mut().zip(h.weight) {
+                *scale += libm::hypot(ar, ai) * w7;
+            }
+        }
+        for scale in scales {
+            // NaN: a zero weight at a frequency whose 7th power overflowed.
+            if scale.is_nan() || scale > LARGEST_SCALE {
+                return Err(Error::InvalidParameter {
+                    name: "harmonic sum",
+                    value: scale,
+                    allowed: "sum of |weight| max(1, |frequency|)^7 over the components must be at most 1e300 for each channel (derivatives up to the 7th are computed)",
+                });
+            }
         }
         let spacing = if highest > 0.0 {
             (KAPPA / highest).min(MAX_SPACING)
@@ -152,7 +174,7 @@ fn derivative_scales(w: f64) -> Pairs {
 
 /// The derivatives 0..DERIVATIVES of `channel` summed over components at their phasors `z_j`
 /// (with each component's [`derivative_scales`]). One channel at a time: with all three at
-/// once the 21 sums do not fit in the registers, and the spills cost more than reading the
+/// once the 24 sums do not fit in the registers, and the spills cost more than reading the
 /// phasors three times.
 #[inline]
 fn channel_sum<'a, const C: usize>(
@@ -581,11 +603,13 @@ mod tests {
         let sum = HarmonicSum::new(&comps).unwrap();
         let (mut a, mut b) = ([PhasorSlot::EMPTY; 40], [PhasorSlot::EMPTY; 40]);
         let mut forward = HarmonicCursor::new(sum, &mut a).unwrap();
-        let times: [f64; 6] = [0.5, 1.7, 2.31, 2.32, 9.9, 10.0];
-        let ahead: [[[f64; 3]; 3]; 6] = core::array::from_fn(|i| forward.at(times[i]).unwrap());
+        // Nodes are 0.26 s apart and the phasors resynchronised every 64 (16.8 s): the times
+        // cross several resynchronisation blocks, on both sides of 0.
+        let times: [f64; 10] = [-40.0, -17.0, 0.5, 1.7, 2.31, 2.32, 9.9, 10.0, 17.3, 55.0];
+        let ahead: [[[f64; 3]; 3]; 10] = core::array::from_fn(|i| forward.at(times[i]).unwrap());
         let mut jumping = HarmonicCursor::new(sum, &mut b).unwrap();
-        for i in [5usize, 0, 3, 1, 4, 2] {
-            assert_eq!(jumping.at(times[i]).unwrap(), ahead[i]);
+        for i in [9usize, 0, 5, 3, 8, 1, 6, 4, 7, 2] {
+            assert_eq!(jumping.at(times[i]).unwrap(), ahead[i], "t = {}", times[i]);
         }
     }
 
@@ -596,13 +620,47 @@ mod tests {
         let (mut a, mut b) = ([PhasorSlot::EMPTY; 40], [PhasorSlot::EMPTY; 40]);
         let mut straight = HarmonicCursor::new(sum, &mut a).unwrap();
         let mut state = HarmonicCursor::new(sum, &mut b).unwrap().state();
+        // 3000 times over 45 s: past two resynchronisations (every 64 nodes, 16.8 s).
         for k in 0..3000 {
-            let t = k as f64 * 0.0005;
+            let t = k as f64 * 0.015;
             let mut resumed = HarmonicCursor::resume(&comps, &mut b, state).unwrap();
             assert_eq!(resumed.at(t).unwrap(), straight.at(t).unwrap(), "t = {t}");
             state = resumed.state();
         }
         assert!(HarmonicCursor::resume(&comps, &mut [PhasorSlot::EMPTY; 3], state).is_err());
+    }
+
+    #[test]
+    fn rejects_sums_whose_seventh_derivative_would_overflow() {
+        // Finite, but w^7 overflows (1e45 rad/s), or |a| w^7 does (1e295 at 100 rad/s); a
+        // zero weight does not save a frequency whose power overflows (0 * inf).
+        for (omega, weight) in [(1e45, 1.0), (100.0, 1e295), (1e45, 0.0)] {
+            let comps = [Harmonic {
+                omega,
+                weight: [[weight, 0.0], [0.0, 0.0], [0.0, 0.0]],
+            }];
+            assert!(
+                matches!(
+                    HarmonicSum::new(&comps),
+                    Err(Error::InvalidParameter {
+                        name: "harmonic sum",
+                        ..
+                    })
+                ),
+                "w = {omega}, a = {weight}"
+            );
+        }
+        // At the limit's scale the values stay finite: 1e286 at 100 rad/s is 1e300.
+        let comps = [Harmonic {
+            omega: 100.0,
+            weight: [[0.99e286, 0.0], [0.0, 0.0], [0.0, 0.0]],
+        }];
+        let mut store = [PhasorSlot::EMPTY; 1];
+        let mut cursor = HarmonicCursor::new(HarmonicSum::new(&comps).unwrap(), &mut store).unwrap();
+        for k in 0..200 {
+            let v = cursor.at(k as f64 * 0.0137).unwrap();
+            assert!(v.iter().flatten().all(|x| x.is_finite()), "{v:?}");
+        }
     }
 
     #[test]
