@@ -204,6 +204,27 @@ def test_ctrl_c_stops_a_single_run_on_the_calling_thread():
     assert words[2:] == ["['stopped']"], p.stdout
 
 
+def test_a_run_on_a_thread_with_a_small_stack_gets_a_thread_of_its_own():
+    # A run needs about 220 KiB of stack; on the calling thread it would overflow this one's
+    # 192 KiB (a segfault, exit code -11, before the fallback existed).
+    code = textwrap.dedent(
+        """
+        import threading
+        import offshore_crane as oc
+        out = []
+        threading.stack_size(192 * 1024)
+        for f in (lambda: oc.simulate(oc.Scenario(duration=2.0, controller=oc.TPPD())),
+                  lambda: oc.simulate_batch([oc.Scenario(duration=2.0)], threads=1)[0]):
+            t = threading.Thread(target=lambda: out.append(f().status))
+            t.start(); t.join()
+        print(out)
+        """
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, (p.returncode, p.stderr)
+    assert p.stdout.split() == ["['completed',", "'completed']"], p.stdout
+
+
 def test_an_oversized_record_raises_memory_error_instead_of_aborting():
     code = textwrap.dedent(
         """

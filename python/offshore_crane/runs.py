@@ -12,7 +12,7 @@ A controller written in Python (a callable, see :class:`~offshore_crane.control.
 is stepped through :class:`~offshore_crane.Simulator` one RK4 step at a time instead: every step
 crosses into Python, so it is much slower (``benches/README.md`` gives the cost per step).
 
-Ctrl-C stops a run (or a whole batch) within about 20 ms (docs/runs.md) and raises
+Ctrl-C stops a run (or a whole batch) within about 0.1 s (docs/runs.md) and raises
 ``KeyboardInterrupt``; its ``results`` attribute holds the results, complete for the runs
 that had finished and ``status = "stopped"`` for the others.
 """

@@ -1,20 +1,25 @@
 //! Long calls into Rust that Ctrl-C can stop.
 //!
-//! Python runs its signal handlers (`check_signals`) only when asked, with the GIL. Work that
-//! runs on the calling thread ([`run_on_caller`]: one run, one open-loop integration, a batch
-//! on one thread) releases the GIL and, every [`POLL_STEPS`] steps, looks at the clock; every
-//! [`CHECK_INTERVAL`] it takes the GIL back for a moment to check for signals. Work spread
-//! over a pool ([`run_interruptibly`]) runs on worker threads while the calling thread, the
-//! GIL released, wakes every [`CHECK_INTERVAL`] to check. Either way, when a handler raises
-//! (a `KeyboardInterrupt` from Ctrl-C) the work is told through a flag that recorders poll
-//! every [`POLL_STEPS`] steps (about a millisecond at 1 us a step); its results are kept, and
-//! the exception is handed back to the caller with them.
+//! Python runs its signal handlers (`check_signals`) only on its main thread and only when
+//! asked, with the GIL. Work that runs on the calling thread ([`run_on_caller`]: one run, one
+//! open-loop integration, a batch on one thread) releases the GIL and, on the main thread,
+//! every [`POLL_STEPS`] steps looks at the clock: every [`CALLER_CHECK_INTERVAL`] it takes the
+//! GIL back for a moment to check for signals (off the main thread it never does: the check
+//! would do nothing, and waiting for the GIL while another Python thread holds it would slow
+//! the run). Work spread over a pool ([`run_interruptibly`]) runs on worker threads while the
+//! calling thread, the GIL released, wakes every [`POOL_CHECK_INTERVAL`] to check. Either way,
+//! when a handler raises (a `KeyboardInterrupt` from Ctrl-C) the work is told through a flag
+//! that recorders poll every [`POLL_STEPS`] steps (about a millisecond at 1 us a step); its
+//! results are kept, and the exception is handed back to the caller with them.
 //!
 //! A run on the calling thread costs no thread: spawning one for every call cost about 80 us
-//! (its stack mapped and unmapped), more than a short run itself.
+//! (its stack mapped and unmapped), more than a short run itself. A run needs some 220 KiB of
+//! stack, so a caller with less than [`STACK_NEEDED`] left (a thread made with a small
+//! `threading.stack_size`, musl's 128 KiB default) gets a thread of its own, as before.
 
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
+use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -22,17 +27,30 @@ use std::time::{Duration, Instant};
 /// How often (in integrator steps) a run looks at the stop flag.
 pub(crate) const POLL_STEPS: usize = 1024;
 
-/// How often signals are checked while work runs.
-pub(crate) const CHECK_INTERVAL: Duration = Duration::from_millis(20);
+/// How often a run on the main thread checks for signals. Each check waits for the GIL, up to
+/// Python's switch interval (5 ms) while another thread runs Python: at this interval that
+/// costs at most a few per cent, and Ctrl-C still stops a run within about 0.1 s.
+pub(crate) const CALLER_CHECK_INTERVAL: Duration = Duration::from_millis(100);
+
+/// How often the caller checks for signals while a pool runs the work.
+pub(crate) const POOL_CHECK_INTERVAL: Duration = Duration::from_millis(20);
+
+/// The stack a caller must have left for a run on its own thread (a run needs about 220 KiB).
+pub(crate) const STACK_NEEDED: usize = 1 << 20;
+
+/// The stack of a thread made for a run whose caller has too little (as the main thread's).
+const WORKER_STACK: usize = 8 << 20;
+
+const BUG: &str = "a simulation thread failed unexpectedly; please report this as a bug";
 
 /// What a run polls to know whether to stop.
 pub(crate) struct StopFlag {
     cancel: AtomicBool,
-    /// Set when the work runs on the calling thread, which then checks for signals itself.
+    /// Set when the work runs on Python's main thread, which then checks for signals itself.
     caller: Option<CallerSignals>,
 }
 
-/// The signal checks of work on the calling thread.
+/// The signal checks of work on the main thread.
 struct CallerSignals {
     started: Instant,
     /// When signals were last checked, ns after `started`.
@@ -41,10 +59,10 @@ struct CallerSignals {
 }
 
 impl StopFlag {
-    fn new(caller: bool) -> StopFlag {
+    fn new(checks_signals: bool) -> StopFlag {
         StopFlag {
             cancel: AtomicBool::new(false),
-            caller: caller.then(|| CallerSignals {
+            caller: checks_signals.then(|| CallerSignals {
                 started: Instant::now(),
                 checked: AtomicU64::new(0),
                 raised: Mutex::new(None),
@@ -52,8 +70,8 @@ impl StopFlag {
         }
     }
 
-    /// Whether to stop, looked at every [`POLL_STEPS`] steps (and, on the calling thread, a
-    /// check for signals when [`CHECK_INTERVAL`] has passed since the last).
+    /// Whether to stop, looked at every [`POLL_STEPS`] steps (and, on the main thread, a check
+    /// for signals when [`CALLER_CHECK_INTERVAL`] has passed since the last).
     #[inline]
     pub(crate) fn should_stop(&self, step: usize) -> bool {
         if step % POLL_STEPS != 0 {
@@ -69,11 +87,12 @@ impl StopFlag {
     fn check_signals(&self, caller: &CallerSignals) {
         let now = u64::try_from(caller.started.elapsed().as_nanos()).unwrap_or(u64::MAX);
         let last = caller.checked.load(Ordering::Relaxed);
-        if now.saturating_sub(last) < CHECK_INTERVAL.as_nanos() as u64 {
+        if now.saturating_sub(last) < CALLER_CHECK_INTERVAL.as_nanos() as u64 {
             return;
         }
         caller.checked.store(now, Ordering::Relaxed);
-        if let Err(e) = Python::attach(|py| py.check_signals()) {
+        // None: the interpreter is finalizing, and no handler can run.
+        if let Some(Err(e)) = Python::try_attach(|py| py.check_signals()) {
             self.cancel.store(true, Ordering::Relaxed);
             let mut raised = caller
                 .raised
@@ -84,21 +103,35 @@ impl StopFlag {
     }
 }
 
-/// Runs `work` on the calling thread with the GIL released, checking for signals while it
-/// runs. Returns its result and the exception a signal handler raised, if any (the work was
-/// then asked to stop and returned what it had).
+/// Whether this is Python's main thread, the only one on which signal handlers run.
+fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
+    let threading = py.import("threading")?;
+    let main = threading.call_method0("main_thread")?.getattr("ident")?;
+    threading.call_method0("get_ident")?.eq(main)
+}
+
+/// Runs `work` on the calling thread with the GIL released (on a thread of its own if the
+/// caller has too little stack left), checking for signals while it runs. Returns its result
+/// and the exception a signal handler raised, if any (the work was then asked to stop and
+/// returned what it had).
 pub(crate) fn run_on_caller<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&StopFlag) -> T + Send,
 ) -> PyResult<(T, Option<PyErr>)> {
-    let flag = StopFlag::new(true);
-    let out = py.detach(|| work(&flag));
+    if stacker::remaining_stack().is_some_and(|left| left < STACK_NEEDED) {
+        return run_interruptibly(py, work);
+    }
+    let flag = StopFlag::new(on_main_thread(py)?);
+    let out = py
+        .detach(|| catch_unwind(AssertUnwindSafe(|| work(&flag))))
+        .map_err(|_| PyRuntimeError::new_err(BUG))?;
     let raised = flag.caller.and_then(|c| {
         c.raised
             .into_inner()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
     });
-    // A signal that arrived after the last poll is handled now, as Python would on return.
+    // A signal that arrived after the last check is handled now, as Python would on return,
+    // and the results go with its exception.
     let raised = match raised {
         Some(e) => Some(e),
         None => py.check_signals().err(),
@@ -106,9 +139,9 @@ pub(crate) fn run_on_caller<T: Send>(
     Ok((out, raised))
 }
 
-/// Runs `work` on a worker thread (which spreads it over a pool), the GIL released, checking
-/// for signals while it runs. Returns its result and the exception a signal handler raised,
-/// if any (the work was then asked to stop and returned what it had).
+/// Runs `work` on a worker thread (which may spread it over a pool), the GIL released,
+/// checking for signals while it runs. Returns its result and the exception a signal handler
+/// raised, if any (the work was then asked to stop and returned what it had).
 pub(crate) fn run_interruptibly<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&StopFlag) -> T + Send,
@@ -118,15 +151,18 @@ pub(crate) fn run_interruptibly<T: Send>(
     let done = AtomicBool::new(false);
     let caller = std::thread::current();
     std::thread::scope(|scope| {
-        let worker = scope.spawn(|| {
-            let out = work(&flag);
-            done.store(true, Ordering::Release);
-            caller.unpark();
-            out
-        });
+        let worker = std::thread::Builder::new()
+            .stack_size(WORKER_STACK)
+            .spawn_scoped(scope, || {
+                let out = work(&flag);
+                done.store(true, Ordering::Release);
+                caller.unpark();
+                out
+            })
+            .map_err(|e| PyRuntimeError::new_err(format!("could not start a simulation thread: {e}")))?;
         let mut interrupt = None;
         while !done.load(Ordering::Acquire) {
-            py.detach(|| std::thread::park_timeout(CHECK_INTERVAL));
+            py.detach(|| std::thread::park_timeout(POOL_CHECK_INTERVAL));
             if interrupt.is_none() {
                 if let Err(e) = py.check_signals() {
                     cancel.store(true, Ordering::Relaxed);
@@ -134,9 +170,14 @@ pub(crate) fn run_interruptibly<T: Send>(
                 }
             }
         }
-        let out = py.detach(|| worker.join()).map_err(|_| {
-            PyRuntimeError::new_err("a simulation thread failed unexpectedly; please report this as a bug")
-        })?;
+        let out = py
+            .detach(|| worker.join())
+            .map_err(|_| PyRuntimeError::new_err(BUG))?;
+        // As on the calling thread: a signal since the last check goes with the results.
+        let interrupt = match interrupt {
+            Some(e) => Some(e),
+            None => py.check_signals().err(),
+        };
         Ok((out, interrupt))
     })
 }
