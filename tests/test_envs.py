@@ -45,6 +45,8 @@ REGISTRATION_ORDERS = {
     "package first": "import sys, offshore_crane\nassert 'gymnasium' not in sys.modules\nimport gymnasium.spaces, gymnasium",
     "gymnasium first": "import gymnasium, offshore_crane",
     "module:id form": "import gymnasium\nenv_id = 'offshore_crane:' + env_id",
+    # The usual probe for an optional dependency looks for Gymnasium without importing it.
+    "probed first": "import importlib.util, offshore_crane\nassert importlib.util.find_spec('gymnasium')\nimport gymnasium",
 }
 
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib.abc
 import importlib.machinery
 import sys
+import warnings
 from types import ModuleType
 from typing import Optional, Sequence
 
@@ -41,27 +42,42 @@ class _RegisteringLoader(importlib.abc.Loader):
 
     def exec_module(self, module: ModuleType) -> None:
         self._loader.exec_module(module)
-        register(module)
+        sys.meta_path[:] = [f for f in sys.meta_path if not isinstance(f, _GymnasiumFinder)]
+        try:
+            register(module)
+        except Exception as e:  # a Gymnasium this package does not support must still import
+            warnings.warn(f"offshore_crane could not register {ENV_ID} with this Gymnasium: {e!r}", stacklevel=2)
 
     def __getattr__(self, name: str):  # resources, source and the rest: the real loader's
-        return getattr(self._loader, name)
+        loader = self.__dict__.get("_loader")
+        if loader is None:  # during copy or unpickling, before __init__
+            raise AttributeError(name)
+        return getattr(loader, name)
 
 
 class _GymnasiumFinder(importlib.abc.MetaPathFinder):
-    """Finds ``gymnasium`` as the rest of ``sys.meta_path`` would, once, and wraps its loader."""
+    """Finds ``gymnasium`` as the rest of ``sys.meta_path`` would and wraps its loader. It stays
+    until Gymnasium is imported: ``importlib.util.find_spec("gymnasium")``, the usual probe for
+    an optional dependency, asks it too, and that spec is thrown away."""
+
+    def __init__(self) -> None:
+        self._finding = False
 
     def find_spec(self, name: str, path: Optional[Sequence[str]], target: Optional[ModuleType] = None):
-        if name != "gymnasium":
+        if name != "gymnasium" or self._finding:
             return None
-        sys.meta_path[:] = [f for f in sys.meta_path if f is not self]
-        for finder in sys.meta_path:
-            find = getattr(finder, "find_spec", None)
-            spec = find(name, path, target) if find is not None else None
-            if spec is not None:
-                if spec.loader is not None:
-                    spec.loader = _RegisteringLoader(spec.loader)
-                return spec
-        return None
+        self._finding = True
+        try:
+            for finder in list(sys.meta_path):
+                find = getattr(finder, "find_spec", None)
+                spec = find(name, path, target) if finder is not self and find is not None else None
+                if spec is not None:
+                    if spec.loader is not None:
+                        spec.loader = _RegisteringLoader(spec.loader)
+                    return spec
+            return None
+        finally:
+            self._finding = False
 
 
 def install() -> None:
