@@ -306,9 +306,10 @@ def main() -> None:
         return run
 
     # The Scenario is built once per step, as the right-hand side and its constants are built
-    # once for the integrators above (its planning is still timed: simulate describes the run);
-    # it records the trajectory on the 0.1 s grid the errors are taken on, as t_eval asks the
-    # integrators for exactly those points.
+    # once for the integrators above (the Scenario plans the move when it is made, as PLAN is
+    # planned once above; simulate still describes the run every time); it records the
+    # trajectory on the 0.1 s grid the errors are taken on, as t_eval asks the integrators for
+    # exactly those points.
     scenarios = {}
 
     def ours_run(dt):
