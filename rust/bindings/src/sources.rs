@@ -80,8 +80,8 @@ fn times(name: &str, t: &FloatArray<'_>) -> PyResult<Vec<f64>> {
 ///
 /// ``z(t) = Re sum_j c_zj e^{i w_j t}`` (and roll, pitch), with analytic first and second
 /// derivatives, interpolated between nodes 0.26 s apart in Sea State III (at most 1 s; Hermite
-/// polynomials of degree 11, ``docs/runs.md``). A channel's ``sum |c_j| max(1, |w_j|)^7`` must
-/// be at most 1e300.
+/// polynomials of degree 11, ``docs/runs.md``). A channel's ``sum (|Re c_j| + |Im c_j|) max(1, |w_j|)^7``
+/// must be at most 1e300.
 ///
 /// Parameters
 /// ----------

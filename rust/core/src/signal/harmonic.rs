@@ -58,8 +58,8 @@ pub const KAPPA: f64 = 1.1;
 /// The largest node spacing, s (a sum of slow components still gets a node every second).
 pub const MAX_SPACING: f64 = 1.0;
 
-/// The largest `sum_j |a_cj| max(1, |w_j|)^7` of a channel: every derivative a node computes is
-/// below it, and the interpolation's own arithmetic (factors up to a few thousand) stays far
+/// The largest `sum_j (|Re a_cj| + |Im a_cj|) max(1, |w_j|)^7` of a channel: every derivative a
+/// node computes is below it, and the interpolation's own arithmetic (factors up to a few thousand) stays far
 /// from overflow. Finite frequencies and weights beyond it (1e45 rad/s, or 1e295 at 100 rad/s)
 /// would overflow to an infinite or NaN seventh derivative.
 pub const LARGEST_SCALE: f64 = 1e300;
@@ -87,7 +87,7 @@ pub struct HarmonicSum<'a, const C: usize> {
 
 impl<'a, const C: usize> HarmonicSum<'a, C> {
     /// Checks that every frequency and weight is finite, and that no channel's scale
-    /// `sum_j |a_cj| max(1, |w_j|)^7` exceeds [`LARGEST_SCALE`].
+    /// `sum_j (|Re a_cj| + |Im a_cj|) max(1, |w_j|)^7` exceeds [`LARGEST_SCALE`].
     pub fn new(components: &'a [Harmonic<C>]) -> Result<Self, Error> {
         let mut highest: f64 = 0.0;
         let mut scales = [0.0; C];
@@ -109,9 +109,12 @@ impl<'a, const C: usize> HarmonicSum<'a, C> {
                 }
             }
             highest = highest.max(h.omega.abs());
-            let w7 = libm::pow(h.omega.abs().max(1.0), 7.0);
+            // |a| <= |re| + |im|: a bound within sqrt 2, without a square root per weight.
+            let w = h.omega.abs().max(1.0);
+            let w3 = w * w * w;
+            let w7 = w3 * w3 * w;
             for (scale, [ar, ai]) in scales.iter_mut().zip(h.weight) {
-                *scale += libm::hypot(ar, ai) * w7;
+                *scale += (ar.abs() + ai.abs()) * w7;
             }
         }
         for scale in scales {
@@ -120,7 +123,7 @@ impl<'a, const C: usize> HarmonicSum<'a, C> {
                 return Err(Error::InvalidParameter {
                     name: "harmonic sum",
                     value: scale,
-                    allowed: "sum of |weight| max(1, |frequency|)^7 over the components must be at most 1e300 for each channel (derivatives up to the 7th are computed)",
+                    allowed: "sum of (|Re weight| + |Im weight|) max(1, |frequency|)^7 over the components must be at most 1e300 for each channel (derivatives up to the 7th are computed)",
                 });
             }
         }
