@@ -164,7 +164,7 @@ impl EquationsOfMotion {
     ///
     /// Only the singular configurations are checked here, not finiteness: a NaN in the
     /// state propagates into qdd, which [`EquationsOfMotion::solve`] rejects.
-    #[inline]
+    #[inline(always)]
     pub fn on_rail(params: &CraneParams, state: &State, rail: &RailFrame) -> Result<Self, Error> {
         let [x, y, l, delta, theta] = state.q_array();
         let [dx, dy, dl, ddelta, dtheta] = state.qd_array();
@@ -293,7 +293,7 @@ impl EquationsOfMotion {
 
     /// qdd for actuator forces `u = [fx, fy, fl]` and a force `payload_force` (N, inertial
     /// frame) on the payload.
-    #[inline]
+    #[inline(always)]
     pub fn accelerations(&self, u: &Vector3<f64>, payload_force: &Vector3<f64>) -> Result<Vector5, Error> {
         let q_ext = self.generalized_force(payload_force);
         let rhs = Vector5::new(u.x, u.y, u.z, 0.0, 0.0) + q_ext - self.bias;
