@@ -103,6 +103,12 @@ impl StopFlag {
     }
 }
 
+/// A signal that arrived after the work's last check, handled now (as Python would on return)
+/// so that the results go with its exception.
+fn after_the_work(py: Python<'_>) -> Option<PyErr> {
+    py.check_signals().err()
+}
+
 /// Whether this is Python's main thread, the only one on which signal handlers run.
 fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
     let threading = py.import("threading")?;
@@ -130,13 +136,7 @@ pub(crate) fn run_on_caller<T: Send>(
             .into_inner()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
     });
-    // A signal that arrived after the last check is handled now, as Python would on return,
-    // and the results go with its exception.
-    let raised = match raised {
-        Some(e) => Some(e),
-        None => py.check_signals().err(),
-    };
-    Ok((out, raised))
+    Ok((out, raised.or_else(|| after_the_work(py))))
 }
 
 /// Runs `work` on a worker thread (which may spread it over a pool), the GIL released,
@@ -173,11 +173,6 @@ pub(crate) fn run_interruptibly<T: Send>(
         let out = py
             .detach(|| worker.join())
             .map_err(|_| PyRuntimeError::new_err(BUG))?;
-        // As on the calling thread: a signal since the last check goes with the results.
-        let interrupt = match interrupt {
-            Some(e) => Some(e),
-            None => py.check_signals().err(),
-        };
-        Ok((out, interrupt))
+        Ok((out, interrupt.or_else(|| after_the_work(py))))
     })
 }
