@@ -14,6 +14,7 @@ mod memory;
 mod model;
 mod open_loop;
 mod params;
+mod portable;
 mod presets;
 pub(crate) mod run;
 mod simulator;
@@ -61,5 +62,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(controllers::evaluate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(presets::controller_presets, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::controller_schema, m)?)?;
+    m.add_function(wrap_pyfunction!(portable::portable_exp, m)?)?;
+    m.add_function(wrap_pyfunction!(portable::portable_log, m)?)?;
+    m.add_function(wrap_pyfunction!(portable::portable_sin, m)?)?;
+    m.add_function(wrap_pyfunction!(portable::portable_cos, m)?)?;
+    m.add_function(wrap_pyfunction!(portable::portable_tanh, m)?)?;
+    m.add_function(wrap_pyfunction!(portable::portable_pow, m)?)?;
+    m.add_function(wrap_pyfunction!(portable::solve_symmetric_five_band, m)?)?;
     Ok(())
 }

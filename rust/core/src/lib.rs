@@ -23,6 +23,7 @@
 extern crate std;
 
 pub mod actuator;
+pub mod banded;
 pub mod closed_loop;
 pub mod control;
 pub mod delay;
@@ -33,7 +34,7 @@ pub mod friction;
 pub mod hardware;
 pub mod integrate;
 pub mod kinematics;
-mod math;
+pub mod math;
 pub mod metrics;
 pub mod model;
 pub mod open_loop;
