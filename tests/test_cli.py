@@ -64,10 +64,29 @@ def test_reproduce_quick_writes_everything(quick):
     assert metrics["fig5_sea_state_3"]["runs"]["ASMC"]["complete"] is True
 
 
+# The pin's tolerance: a run is the same bits on every x86-64 CPU (tests/test_portable.py runs
+# the pin under three of numpy's CPU dispatch levels and requires identical bits), so here any
+# difference is a change of the code. Before the numbers that feed a run were computed with the
+# core's libm, CPUs moved the metrics by up to 1.1e-13 relative (AVX-512 against AVX2 numpy
+# kernels); 1e-12 is ten times that, room for another platform's or compiler's last bits, and a
+# thousand times below what any change of the model, a gain or the sea moves.
+PIN_RELATIVE_TOLERANCE = 1e-12
+
+
+def _pinned_numbers(run: dict) -> dict:
+    """A run's numbers as the pin holds them: the metrics, the final time and state."""
+    out = {f"metrics.{k}": v for k, v in run["metrics"].items()}
+    out["final_time"] = run["final_time"]
+    out.update({f"final_q[{i}]": v for i, v in enumerate(run["final_q"])})
+    out.update({f"final_qd[{i}]": v for i, v in enumerate(run["final_qd"])})
+    return out
+
+
 def test_reproduce_quick_metrics_are_pinned(quick):
-    """Every metric of every run of ``offshore-crane reproduce --quick`` equals the stored one to
-    1e-9 relative; completion and stop reason exactly. A change of these numbers must be
-    intended: then regenerate the pin with ``python tools/pin_reproduce_quick.py`` (from the
+    """Every metric, the final time and the final state of every run of ``offshore-crane
+    reproduce --quick`` equal the stored ones to PIN_RELATIVE_TOLERANCE; the status exactly
+    (the stop reason's words are for a reader and not compared). A change of these numbers must
+    be intended: then regenerate the pin with ``python tools/pin_reproduce_quick.py`` (from the
     repository root) and commit it with the change, saying why the numbers moved."""
     import math
 
@@ -82,16 +101,19 @@ def test_reproduce_quick_metrics_are_pinned(quick):
         assert set(got_runs) == set(runs), name
         for label, want in runs.items():
             got = got_runs[label]
-            assert (got["complete"], got["stop_reason"]) == (want["complete"], want["stop_reason"]), (name, label)
-            assert set(got["metrics"]) == set(want["metrics"]), (name, label)
-            for key, value in want["metrics"].items():
-                other = got["metrics"][key]
+            assert (got["complete"], got["status"]) == (want["complete"], want["status"]), (name, label)
+            got_numbers, want_numbers = _pinned_numbers(got), _pinned_numbers(want)
+            assert set(got_numbers) == set(want_numbers), (name, label)
+            for key, value in want_numbers.items():
+                other = got_numbers[key]
                 if value is None:
                     assert other is None, (name, label, key, other)
                 else:
-                    assert other is not None and math.isclose(other, value, rel_tol=1e-9, abs_tol=0.0), (name, label, key, other, value)
+                    assert other is not None and math.isclose(other, value, rel_tol=PIN_RELATIVE_TOLERANCE, abs_tol=0.0), (
+                        name, label, key, other, value)
                     checked += 1
-    assert checked > 100  # 133 finite metrics in the pin today: the comparison is not empty
+    # 133 finite metrics and 19 x 11 final times and states in the pin today: not empty.
+    assert checked > 300
 
 
 def test_every_shipped_scenario_loads_and_runs():

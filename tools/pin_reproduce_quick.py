@@ -1,9 +1,9 @@
 """Regenerates tests/data/reproduce_quick_metrics.json, the regression pin of
 ``offshore-crane reproduce --quick``.
 
-tests/test_cli.py::test_reproduce_quick_metrics_are_pinned checks every metric of every run
-of the quick reproduction against this file to 1e-9 relative, and the completion and stop
-reason of each run exactly. When a change of the numbers is intended (a model, controller,
+tests/test_cli.py::test_reproduce_quick_metrics_are_pinned checks every metric, the final
+time and the final state of every run of the quick reproduction against this file to 1e-12
+relative, and the status of each run exactly. When a change of the numbers is intended (a model, controller,
 planner or sea-state change), regenerate the file and commit it with that change, saying why
 the numbers moved:
 

@@ -18,6 +18,7 @@ from typing import Optional, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from . import portable
 from ._core import ForcePart, InvalidInputError
 
 
@@ -190,7 +191,8 @@ def kaimal_spectrum(frequency: ArrayLike, mean_speed: float, sigma: float, lengt
     in Hz: ``S(f) = 4 sigma^2 (L / U) / (1 + 6 f L / U)^(5/3)``, m^2/s^2 per Hz."""
     f = np.asarray(frequency, dtype=float)
     ratio = length_scale / mean_speed
-    return 4 * sigma**2 * ratio / (1 + 6 * f * ratio) ** (5 / 3)
+    # offshore_crane.portable's power: the gusts decide a run and numpy's power is CPU-dispatched.
+    return 4 * (sigma * sigma) * ratio / portable.power(1 + 6 * f * ratio, 5 / 3)
 
 
 @dataclass(frozen=True)
@@ -262,9 +264,10 @@ class WindForce(PayloadForce):
     def parts(self) -> list[ForcePart]:
         # a cos(w t + phi) = Re(a e^{i phi} e^{i w t}).
         omega, amp, phase = self._gust
-        c = amp * np.exp(1j * phase)
+        # offshore_crane.portable's sine and cosine: the gusts decide a run.
+        real, imag = amp * portable.cos(phase), amp * portable.sin(phase)
         drag = 0.5 * self.air_density * self.drag_coefficient * self.area
-        return [ForcePart.wind(omega, c.real[None, :], c.imag[None, :], self.mean_speed, drag, self.direction_deg)]
+        return [ForcePart.wind(omega, real[None, :], imag[None, :], self.mean_speed, drag, self.direction_deg)]
 
     def speed(self, t: ArrayLike) -> np.ndarray:
         """Wind speed along the mean direction, U + u(t), m/s."""

@@ -224,7 +224,24 @@ def _json_safe(v: Any) -> Any:
         return None
     if isinstance(v, dict):
         return {k: _json_safe(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_json_safe(x) for x in v]
     return v
+
+
+def _run_record(r: SimulationResult, metrics: dict[str, Any]) -> dict[str, Any]:
+    """What metrics.json holds of a run: its metrics (NaN as None), its status, the time and
+    state it reached as numbers, and why it stopped in words (for a reader: the numbers are
+    what a comparison reads, the words carry them only as text)."""
+    return _json_safe({
+        "metrics": metrics,
+        "complete": r.complete,
+        "status": r.status,
+        "final_time": float(r.final_time),
+        "final_q": [float(v) for v in r.final_q],
+        "final_qd": [float(v) for v in r.final_qd],
+        "stop_reason": r.stop_reason,
+    })
 
 
 def check_rate(rate: Any) -> float:
@@ -465,12 +482,12 @@ class OutputFolder:
 
 
 def pinned_metrics(results: Sequence[ExperimentResult]) -> dict[str, Any]:
-    """Per experiment and run label: the metrics (NaN as None), whether the run completed and
-    why it stopped; what metrics.json holds of each run, and what the regression pin of
-    ``reproduce --quick`` (tests/data/reproduce_quick_metrics.json) stores."""
+    """Per experiment and run label: the metrics (NaN as None), the status, the final time and
+    state and the stop reason; what metrics.json holds of each run, and what the regression
+    pin of ``reproduce --quick`` (tests/data/reproduce_quick_metrics.json) stores."""
     return {
         er.experiment.name: {
-            label: _json_safe({"metrics": m, "complete": r.complete, "stop_reason": r.stop_reason})
+            label: _run_record(r, m)
             for (label, _), r, m in zip(er.experiment.runs, er.results, er.metrics)
         }
         for er in results
@@ -523,7 +540,7 @@ def write_outputs(
                 "stop_reason": r.stop_reason,
                 "metrics": {k: (np.nan if v is None else v) for k, v in m.items()},
             }
-            runs_json[label] = {"metrics": m, "complete": r.complete, "stop_reason": r.stop_reason}
+            runs_json[label] = _run_record(r, m)
         mat[_safe(e.name)] = {"title": e.title, **mat_runs}
         summary[e.name] = {"title": e.title, "source": e.source, "seconds": er.seconds, "runs": runs_json,
                            "paper": e.paper_table}

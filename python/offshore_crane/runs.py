@@ -39,7 +39,11 @@ def _sample(source: Any, t: np.ndarray, width: int, name: str) -> Optional[np.nd
     """A signal source as None, one row, or an array of len(t) rows."""
     if source is None:
         return None
-    if hasattr(source, "sample"):
+    if isinstance(source, (ShipMotionRecord, MeasuredShipMotion)):
+        # The core's own view of the record, as a core-controlled run reads it: the same bits
+        # on every CPU (numpy's complex exponentials and matrix products are not).
+        values = source.generator.sample(t)
+    elif hasattr(source, "sample"):
         values = source.sample(t)
     elif callable(source):
         values = source(t)

@@ -32,12 +32,14 @@ of the reference as it is hoisted (see ``docs/trajectory.md`` for the comparison
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Optional, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from . import portable
 from ._core import InvalidInputError, RopeScheduledQuintic, ShapedQuintic
 
 __all__ = [
@@ -192,8 +194,9 @@ class Shaper:
 def _damped(omega: float, zeta: float) -> tuple[float, float]:
     omega = _positive("natural frequency omega", omega, "rad/s")
     zeta = _damping(zeta)
-    root = np.sqrt(1 - zeta**2)
-    return 2 * np.pi / (omega * root), float(np.exp(-zeta * np.pi / root))
+    root = math.sqrt(1 - zeta * zeta)
+    # offshore_crane.portable's exponential: the shaper's amplitudes decide a run.
+    return 2 * np.pi / (omega * root), portable.exp(-zeta * np.pi / root)
 
 
 def zv(omega: float, zeta: float = 0.0) -> Shaper:
@@ -444,7 +447,7 @@ class RopeScheduledShaper:
         omega_t, domega_t = self._omega(t)
         phase = self._phase_at(t)
         total = [np.zeros(len(t)) for _ in range(3)]
-        half_period = np.pi / np.sqrt(1.0 - self.damping_ratio**2)
+        half_period = np.pi / math.sqrt(1.0 - self.damping_ratio * self.damping_ratio)
         for i, a in enumerate(self.shaper.amplitudes):
             s = self._time_at_phase(phase - i * half_period)
             omega_s, domega_s = self._omega(s)
@@ -460,7 +463,7 @@ class RopeScheduledShaper:
     def end_time(self) -> float:
         """When the last copy of the command arrives, s."""
         n = len(self.shaper.amplitudes) - 1
-        half_period = np.pi / np.sqrt(1.0 - self.damping_ratio**2)
+        half_period = np.pi / math.sqrt(1.0 - self.damping_ratio * self.damping_ratio)
         return float(self._time_at_phase(np.array([self._phase[-1] + n * half_period]))[0])
 
 

@@ -48,6 +48,7 @@ from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 
+from .. import portable
 from ..config import CONTROLLER_KEYS, TAKES_MODEL, ScenarioError, load_document, read_toml
 from ..results import Metrics
 from ..scenario import Scenario
@@ -143,7 +144,9 @@ class Campaign:
         out = np.empty_like(unit)
         for j, a in enumerate(self.random_axes):
             if a.distribution == "log-uniform":
-                out[:, j] = np.exp(np.log(a.low) + unit[:, j] * (np.log(a.high) - np.log(a.low)))
+                # offshore_crane.portable: a design's values decide its runs, on any CPU.
+                low, high = portable.log(a.low), portable.log(a.high)
+                out[:, j] = portable.exp(low + unit[:, j] * (high - low))
             else:
                 out[:, j] = a.low + unit[:, j] * (a.high - a.low)
         return out

@@ -13,8 +13,10 @@ frequency, ``lam = 1 / (dt (2 pi f_c)^4)`` with ``cutoff_frequency`` f_c = 1 Hz:
 (periods of seconds) passes, sensor noise above it does not. ``smoothing`` overrides it: a
 number is lam itself (s^3), ``"gcv"`` chooses lam by generalised cross-validation
 (``scipy.interpolate.make_smoothing_spline``; adapts to the noise, but is slow: about a second
-per thousand samples). With a given lam the spline is computed here by Reinsch's algorithm,
-one banded (pentadiagonal) solve per channel, so time and memory grow linearly with the
+per thousand samples, and, as it runs on LAPACK, its record may differ in the last bits from
+one CPU to another). With a given lam the spline is computed here by Reinsch's algorithm,
+one banded (pentadiagonal) solve per channel in the Rust core (the same bits on every CPU),
+so time and memory grow linearly with the
 number of samples (``docs/sea.md`` gives the measured cost; it equals scipy's spline for the
 same lam to rounding, ``tests/test_sea.py``). If rate columns are given, the rate is the
 spline of the measured rate and the acceleration its derivative; otherwise both come from the
@@ -40,7 +42,8 @@ from numpy.typing import ArrayLike
 if TYPE_CHECKING:  # scipy is imported where a record is read: it doubles the import's memory
     from scipy.interpolate import PPoly
 
-from .._core import InvalidInputError, ShipRecord
+from .. import portable
+from .._core import InvalidInputError, ShipRecord, solve_symmetric_five_band
 
 __all__ = ["MotionFileError", "MeasuredShipMotion", "read_ship_motion_csv", "EXAMPLE_FILE", "DEFAULT_SENTINELS"]
 
@@ -164,7 +167,6 @@ def smoothing_spline(t: np.ndarray, y: np.ndarray, lam: float) -> PPoly:
     ``(R + lam Q^T Q) gamma = Q^T y`` (symmetric positive definite, five bands) and the values
     are ``g = y - lam Q gamma``. O(n) time and memory."""
     from scipy.interpolate import PPoly
-    from scipy.linalg import solveh_banded
 
     n = len(t)
     h = np.diff(t)
@@ -177,7 +179,9 @@ def smoothing_spline(t: np.ndarray, y: np.ndarray, lam: float) -> PPoly:
     bands[0, 2:] = lam * c[:-2] * a[2:]
     slope = np.diff(y) * inv
     gamma = np.zeros(n)
-    gamma[1:-1] = solveh_banded(bands, slope[1:] - slope[:-1], overwrite_ab=True, check_finite=False)
+    # The core's banded Cholesky, not LAPACK's: LAPACK runs on BLAS kernels chosen for the CPU,
+    # whose results differ in the last bits, and a record decides every run that replays it.
+    gamma[1:-1] = solve_symmetric_five_band(bands, slope[1:] - slope[:-1])
     del bands, slope
     inner = gamma[1:-1]
     g = y.copy()
@@ -345,7 +349,7 @@ def read_ship_motion_csv(
     if smoothing is None:
         spacing = float(np.median(np.diff(t)))
         with np.errstate(all="ignore"):
-            lam: Optional[float] = float(1.0 / (np.float64(spacing) * (2 * np.pi * cutoff_frequency) ** 4))
+            lam: Optional[float] = float(1.0 / (np.float64(spacing) * portable.power(2 * np.pi * cutoff_frequency, 4.0)))
         if not (math.isfinite(lam) and lam > 0):
             raise InvalidInputError(
                 f"cutoff_frequency = {cutoff_frequency!r} Hz is not allowed for samples {spacing:g} s apart: the smoothing's "

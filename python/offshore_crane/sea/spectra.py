@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import portable
 from .._core import InvalidInputError
 
 __all__ = [
@@ -55,7 +56,9 @@ def pierson_moskowitz_spectrum(omega: ArrayLike, hs: float, tp: float) -> np.nda
     out = np.zeros_like(w)
     pos = w > 0
     r = w[pos] / wp
-    out[pos] = 5.0 / 16.0 * hs**2 * wp**4 * w[pos] ** -5.0 * np.exp(-1.25 * r**-4.0)
+    # Powers and exponentials from offshore_crane.portable: a spectrum decides a run's sea,
+    # and numpy's kernels for them differ in the last bits from one CPU to the next.
+    out[pos] = 5.0 / 16.0 * (hs * hs) * portable.power(wp, 4.0) * portable.power(w[pos], -5.0) * portable.exp(-1.25 * portable.power(r, -4.0))
     return out
 
 
@@ -68,8 +71,8 @@ def jonswap_spectrum(omega: ArrayLike, hs: float, tp: float, gamma: float = 3.3)
     w = _omega(omega)
     wp = 2 * np.pi / _positive("tp", tp, "s")
     sigma = np.where(w <= wp, 0.07, 0.09)
-    peak = gamma ** np.exp(-((w - wp) ** 2) / (2 * sigma**2 * wp**2))
-    return (1 - 0.287 * np.log(gamma)) * pierson_moskowitz_spectrum(w, hs, tp) * peak
+    peak = portable.power(gamma, portable.exp(-((w - wp) ** 2) / (2 * sigma * sigma * (wp * wp))))
+    return (1 - 0.287 * portable.log(gamma)) * pierson_moskowitz_spectrum(w, hs, tp) * peak
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,7 @@ from typing import Optional, Protocol, Union
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import portable
 from .._core import InvalidInputError, WaveMotion
 from .spectra import _positive
 from .waves import WaveComponents
@@ -43,7 +44,11 @@ class RAO(Protocol):
 
 
 def _sinc(x: np.ndarray) -> np.ndarray:
-    return np.sinc(x / np.pi)
+    """sin(x) / x (1 at 0)."""
+    out = np.ones_like(x)
+    nonzero = x != 0
+    out[nonzero] = portable.sin(x[nonzero]) / x[nonzero]
+    return out
 
 
 def _slope_average(x: np.ndarray) -> np.ndarray:
@@ -52,9 +57,15 @@ def _slope_average(x: np.ndarray) -> np.ndarray:
     out = np.ones_like(x)
     big = np.abs(x) > 1e-3
     xb = x[big]
-    out[big] = 3 * (np.sin(xb) - xb * np.cos(xb)) / xb**3
+    out[big] = 3 * (portable.sin(xb) - xb * portable.cos(xb)) / (xb * xb * xb)
     small = ~big
-    out[small] = 1 - x[small] ** 2 / 10
+    out[small] = 1 - x[small] * x[small] / 10
+    return out
+
+
+def _complex(real: np.ndarray, imag: np.ndarray) -> np.ndarray:
+    out = np.empty(np.shape(real), dtype=complex)
+    out.real, out.imag = real, imag
     return out
 
 
@@ -98,19 +109,32 @@ class SecondOrderVessel:
                 raise InvalidInputError(f"{name} = {v!r} is not allowed: must be finite and >= 0")
 
     @staticmethod
-    def _oscillator(omega: np.ndarray, period: float, zeta: float) -> np.ndarray:
+    def _oscillator(omega: np.ndarray, period: float, zeta: float) -> tuple[np.ndarray, np.ndarray]:
+        """The real and imaginary parts of H = 1 / (1 - r^2 + 2 i zeta r), r = omega / omega_n."""
         r = omega * period / (2 * np.pi)
-        return 1.0 / (1.0 - r**2 + 2j * zeta * r)
+        h = portable.complex_reciprocal(_complex(1.0 - r * r, 2 * zeta * r))
+        return h.real, h.imag
 
     def __call__(self, omega: np.ndarray, heading: np.ndarray) -> np.ndarray:
+        # In real arithmetic with offshore_crane.portable's sine and cosine: the RAOs decide a
+        # run's ship motion, and numpy's complex products and trigonometry differ in the last
+        # bits from one CPU to the next.
         omega = np.asarray(omega, dtype=float)
         heading = np.broadcast_to(np.asarray(heading, dtype=float), omega.shape)
-        k = omega**2 / self.gravity
-        kx, ky = k * np.cos(heading), k * np.sin(heading)
+        k = omega * omega / self.gravity
+        kx, ky = k * portable.cos(heading), k * portable.sin(heading)
         ax, ay = kx * self.length / 2, ky * self.beam / 2
-        heave = _sinc(ax) * _sinc(ay) * self._oscillator(omega, self.heave_period, self.heave_damping)
-        roll = -1j * ky * _slope_average(ay) * _sinc(ax) * self._oscillator(omega, self.roll_period, self.roll_damping)
-        pitch = 1j * kx * _slope_average(ax) * _sinc(ay) * self._oscillator(omega, self.pitch_period, self.pitch_damping)
+        hr, hi = self._oscillator(omega, self.heave_period, self.heave_damping)
+        g = _sinc(ax) * _sinc(ay)
+        heave = _complex(g * hr, g * hi)
+        # -i g H = g Im H - i g Re H
+        hr, hi = self._oscillator(omega, self.roll_period, self.roll_damping)
+        g = ky * _slope_average(ay) * _sinc(ax)
+        roll = _complex(g * hi, -(g * hr))
+        # i g H = -g Im H + i g Re H
+        hr, hi = self._oscillator(omega, self.pitch_period, self.pitch_damping)
+        g = kx * _slope_average(ax) * _sinc(ay)
+        pitch = _complex(-(g * hi), g * hr)
         return np.vstack([heave, roll, pitch])
 
 
@@ -269,7 +293,7 @@ class RAOTable:
             for d, name in enumerate(DOFS):
                 col = 2 + 2 * d
                 scale = 1.0 if name == "heave" else rot
-                values[d, i, j] = scale * row[col] * np.exp(1j * ph * row[col + 1])
+                values[d, i, j] = scale * row[col] * complex(portable.cis(ph * row[col + 1]))
         return cls(ws, hs, values)
 
 
@@ -347,6 +371,8 @@ def ship_motion(
     u = float(forward_speed)
     if not np.isfinite(u):
         raise InvalidInputError(f"forward_speed = {forward_speed!r} is not allowed: must be finite")
-    rao = vessel(waves.omega, waves.direction)
-    we = waves.omega - waves.wavenumber * u * np.cos(waves.direction)
-    return ShipMotionRecord(we, rao * waves.amplitude * np.exp(1j * waves.phase), waves)
+    # offshore_crane.portable's cosine and complex product: these numbers decide a run.
+    rao = np.asarray(vessel(waves.omega, waves.direction), dtype=complex)
+    we = waves.omega - waves.wavenumber * u * portable.cos(waves.direction)
+    weights = _complex(waves.amplitude * portable.cos(waves.phase), waves.amplitude * portable.sin(waves.phase))
+    return ShipMotionRecord(we, portable.complex_multiply(rao, weights), waves)

@@ -26,6 +26,7 @@ from typing import Callable, Optional
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import portable
 from .._core import InvalidInputError
 from .spectra import SeaState, _positive, jonswap_spectrum
 
@@ -68,7 +69,7 @@ class WaveComponents:
 def _spreading_directions(rng: np.random.Generator, n: int, mean: float, s: float) -> np.ndarray:
     """Directions drawn from D(beta) ~ cos^(2s)((beta - mean) / 2) by inverting its CDF."""
     grid = np.linspace(-np.pi, np.pi, 4001)
-    density = np.cos(grid / 2) ** (2 * s)
+    density = portable.power(portable.cos(grid / 2), 2 * s)
     cdf = np.concatenate([[0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(grid))])
     cdf /= cdf[-1]
     return mean + np.interp(rng.uniform(size=n), cdf, grid)
