@@ -216,3 +216,62 @@ def test_five_band_solver_agrees_with_lapack():
         _core.solve_symmetric_five_band(bands[:2], b)
     with pytest.raises(ValueError, match=r"b must have shape \(500,\)"):
         _core.solve_symmetric_five_band(bands, b[:-1])
+
+
+MIXED_CAMPAIGN = """
+title = "mixed CPUs"
+duration = 6.0
+dt = 0.005
+
+[move]
+start = [0.0, 0.0, 10.0]
+target = [2.0, 3.0, 9.0]
+duration = 3.0
+
+[ship]
+kind = "jonswap"
+hs = 1.0
+tp = 8.0
+heading_deg = 135.0
+spreading = 3.0
+n_components = 60
+
+[[run]]
+label = "TP-SMC"
+controller = { kind = "tp-smc" }
+
+[[run]]
+label = "ASMC"
+controller = { kind = "asmc" }
+
+[campaign]
+seed = 21
+chunk_size = 2
+
+[campaign.random]
+samples = 4
+axes = { "ship.hs" = { low = 0.5, high = 2.5, distribution = "log-uniform" }, "ship.tp" = { low = 5.0, high = 11.0 } }
+"""
+
+
+def test_a_campaign_resumed_under_another_dispatch_stores_the_rows_of_an_uninterrupted_run(tmp_path):
+    # Half the chunks computed by a process whose numpy runs on the SSE baseline, the rest by
+    # this one (everything the CPU has): the rows equal an uninterrupted run's, bit for bit.
+    import pandas as pd
+
+    from offshore_crane import campaign
+
+    path = tmp_path / "mixed.toml"
+    path.write_text(MIXED_CAMPAIGN)
+    mixed = tmp_path / "mixed"
+    cmd = [sys.executable, "-m", "offshore_crane.cli", "campaign", str(path), "--out", str(mixed), "--workers", "1", "--no-plots"]
+    done = subprocess.run(cmd, env=_environment(DISPATCH_LEVELS["no AVX2, no AVX-512"]), capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    chunks = sorted((mixed / "chunks").glob("chunk-*.parquet"))
+    assert len(chunks) == 4
+    for chunk in chunks[::2]:
+        chunk.unlink()
+    resumed = campaign.run_campaign(path, mixed, resume=True, progress=False)
+    assert (resumed.resumed, resumed.computed) == (4, 4)
+    whole = campaign.run_campaign(path, tmp_path / "whole", progress=False).results()
+    pd.testing.assert_frame_equal(resumed.results(), whole, check_exact=True)
