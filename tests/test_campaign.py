@@ -315,10 +315,11 @@ def test_a_damaged_chunk_and_a_busy_folder_are_named(small, tmp_path):
     first._lock.close()
     chunk = out / "chunks" / "chunk-000003.parquet"
     chunk.write_bytes(chunk.read_bytes()[:100])
-    with pytest.raises(campaign.CampaignError, match="chunk-000003.parquet: is damaged .*delete the file and --resume"):
-        campaign.run_campaign(small, out, resume=True, progress=False)
-    chunk.unlink()
-    assert campaign.run_campaign(small, out, resume=True, progress=False).computed == 4
+    with pytest.raises(campaign.CampaignError, match="(?s)chunk-000003.parquet: is damaged .*--resume moves these to set-aside/"):
+        campaign.read_results(out)
+    again = campaign.run_campaign(small, out, resume=True, progress=False)
+    assert again.computed == 4 and len(again.set_aside) == 1 and again.set_aside[0].startswith("chunk-000003.parquet: is damaged")
+    assert [p.name.split(".parquet")[0] for p in (out / "set-aside").iterdir()] == ["chunk-000003"]
 
 
 def test_an_unpaired_campaign_is_not_compared_as_paired(tmp_path):

@@ -237,6 +237,8 @@ def campaign_file(args: argparse.Namespace) -> int:
         if client is not None:
             client.close()
     elapsed = time.perf_counter() - started
+    for why in done.set_aside:
+        print(f"set aside to {out / 'set-aside'}/ and ran again: {why}", file=sys.stderr)
     rate = f", {done.computed / elapsed:.1f} runs/s" if done.computed else ""
     print(f"computed {done.computed} runs in {elapsed:.1f} s{rate}" + (f"; {done.resumed} were already stored" if done.resumed else ""))
     if done.statuses:

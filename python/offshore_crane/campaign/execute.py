@@ -30,13 +30,15 @@ __all__ = ["run_campaign", "run_chunk", "CampaignRun"]
 @dataclass(frozen=True)
 class CampaignRun:
     """What :func:`run_campaign` did: the folder, how many runs it computed now and how many
-    were already stored, and by status the runs that did not complete."""
+    were already stored, by status the runs that did not complete, and the files of
+    ``chunks/`` it set aside (each with why) before running their chunks again."""
 
     folder: Path
     campaign: Campaign = field(repr=False)
     computed: int
     resumed: int
     statuses: dict
+    set_aside: tuple[str, ...] = ()
 
     def results(self) -> Any:
         """Every run's row (a pandas DataFrame sorted by run id)."""
@@ -119,6 +121,10 @@ def run_campaign(
         A bad campaign file or output folder (nothing has run).
     KeyboardInterrupt
         On Ctrl-C: the chunks stored so far stay, and ``resume=True`` runs the rest.
+
+    With ``resume``, a chunk file that does not verify (damaged, changed, another campaign's,
+    or at another chunk's place) and any other file in ``chunks/`` is moved to ``out/set-aside/``
+    and its chunk runs again (``CampaignRun.set_aside`` lists them).
     """
     from tqdm.auto import tqdm
 
@@ -152,7 +158,7 @@ def run_campaign(
     for status in read_results(store.folder)["status"]:
         if status != "completed":
             statuses[status] = statuses.get(status, 0) + 1
-    return CampaignRun(store.folder, campaign, computed, already, statuses)
+    return CampaignRun(store.folder, campaign, computed, already, statuses, tuple(store.set_aside))
 
 
 def _cluster_size(client: Any) -> int:

@@ -1,18 +1,29 @@
 """A campaign's results on disk: one Parquet file per finished chunk, and a manifest.
 
 The output folder holds ``manifest.json`` (the SHA-256 of what decides the runs: the scenario,
-the seed, the repetitions, the axes; the package version, the number of runs, the chunk size) and ``chunks/chunk-NNNNNN.parquet``, one file
-per chunk of consecutive run ids. A chunk is written to a temporary name in the same folder,
-flushed to disk and renamed: a file with a chunk's name is always complete, so a campaign
-killed at any moment (SIGKILL included) has lost only the chunks it was computing, and
-``--resume`` runs exactly those. Every run therefore ends up in the store exactly once.
+the seed, the repetitions, the axes; the package version, the number of runs, the chunk size)
+and ``chunks/chunk-NNNNNN.parquet``, one file per chunk of consecutive run ids. A chunk is
+written to a temporary name in the same folder, flushed to disk and renamed: a file with a
+chunk's name is always complete, so a campaign killed at any moment (SIGKILL included) has lost
+only the chunks it was computing, and ``--resume`` runs exactly those. Every run therefore ends
+up in the store exactly once.
+
+The store trusts nothing it did not write. Each chunk carries in its own Parquet metadata the
+campaign's identity, its index, its run range and a SHA-256 of its contents (every column's
+name, type and values); a chunk is used only if all of them match where it lies and its schema
+is the campaign's. Only the names ``chunk-NNNNNN.parquet`` of the manifest's chunks are read.
+Anything else in ``chunks/`` (a copy, a chunk of another campaign or another seed, a file moved
+over another, a rewritten or bit-flipped one) is named and refused; ``--resume`` moves it to
+``set-aside/`` and runs its chunk again.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import re
+import time
 from pathlib import Path
 from typing import Any, Optional
 
@@ -25,9 +36,14 @@ __all__ = ["Store", "MANIFEST", "FORMAT", "columns_schema"]
 
 MANIFEST = "manifest.json"
 LOCK = ".lock"
+SET_ASIDE = "set-aside"
 RERUN_FIGURE = re.compile(r"run_\d+\.png")
-FORMAT = 1
-"""The store's layout version (in the manifest)."""
+CHUNK_NAME = re.compile(r"chunk-(\d{6})\.parquet")
+TEMPORARY = re.compile(r"\..+\.tmp\d+")
+FORMAT = 2
+"""The store's layout version (in the manifest): 2 since chunks carry their identity and checksum."""
+# The keys of a chunk's own Parquet metadata.
+_KEY = "offshore_crane."
 
 
 def _column_type(values: tuple) -> str:
@@ -104,6 +120,15 @@ class Store:
             store = cls(folder, campaign, size)
             store._check_same(old)
             return store
+        if _unfinished_start(folder):
+            # A start killed before its manifest was renamed into place stored nothing: the
+            # folder is as good as empty, for a start and for --resume alike.
+            for leftover in folder.iterdir():
+                if leftover.is_dir():
+                    leftover.rmdir()
+                else:
+                    leftover.unlink()
+            resume = False
         if resume:
             raise CampaignError(str(folder), [f"there is nothing to resume: no {MANIFEST} in this folder (run without --resume to start)"])
         if folder.exists() and not folder.is_dir():
@@ -144,7 +169,12 @@ class Store:
         ends, killed or not): a second campaign process on the same folder is refused."""
         import fcntl
 
-        self._lock = open(self.folder / LOCK, "a+")
+        try:
+            # O_NOFOLLOW: a symbolic link planted as the lock is refused, not followed out.
+            fd = os.open(self.folder / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+        except OSError as e:
+            raise CampaignError(str(self.folder / LOCK), [f"cannot be opened as the store's lock ({e.strerror or e}): move it away"]) from None
+        self._lock = os.fdopen(fd, "a+")
         try:
             fcntl.flock(self._lock.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -152,39 +182,64 @@ class Store:
             raise CampaignError(str(self.folder), ["is in use by another campaign process: wait for it to finish, or stop it"]) from None
 
     def done(self) -> set[int]:
-        """The chunks already stored, each checked readable with the expected runs; leftovers
-        of a killed write are removed (the lock makes them this campaign's own)."""
-        import pyarrow.parquet as pq
-
+        """The chunks already stored, each verified (:func:`verify_chunk`). Leftovers of a
+        killed write are removed (the lock makes them this campaign's own); a chunk that does
+        not verify and any file that is no chunk of this campaign are moved to ``set-aside/``
+        (listed in :attr:`set_aside`) and their chunks run again."""
+        self.set_aside: list[str] = []
+        if self.chunks.is_symlink() or not self.chunks.is_dir():
+            raise CampaignError(str(self.chunks), ["is not the store's own folder (a symbolic link, a file or missing): move it away"])
         for tmp in self.chunks.glob(".*.tmp*"):
-            tmp.unlink(missing_ok=True)
+            if TEMPORARY.fullmatch(tmp.name) and tmp.is_file() and not tmp.is_symlink():
+                tmp.unlink(missing_ok=True)
         done = set()
-        for k in range(self.n_chunks):
-            path = self._path(k)
-            if not path.is_file():
-                continue
-            try:
-                rows = pq.read_metadata(path).num_rows
-            except Exception as e:  # pyarrow raises several kinds for a damaged file
-                raise CampaignError(str(path), [
-                    f"is damaged ({type(e).__name__}: {e}); chunks are written whole, so something else changed it: "
-                    "delete the file and --resume runs its chunk again"
-                ]) from None
-            if rows != len(self.chunk_ids(k)):
-                raise CampaignError(str(path), [f"holds {rows} runs, not the chunk's {len(self.chunk_ids(k))}: delete it and --resume"])
-            done.add(k)
+        schema = self.schema
+        for entry in sorted(self.chunks.iterdir()):
+            k = _chunk_index(entry.name, self.n_chunks)
+            if k is None:
+                problem: Optional[str] = "is not a chunk of this campaign"
+            else:
+                problem = verify_chunk(entry, self.campaign.identity, k, self.chunk_ids(k), schema)[1]
+            if problem is None and k is not None:
+                done.add(k)
+            else:
+                self.set_aside.append(f"{entry.name}: {problem}")
+                self._set_aside(entry)
         return done
 
+    def _set_aside(self, entry: Path) -> None:
+        folder = self.folder / SET_ASIDE
+        if folder.is_symlink() or (folder.exists() and not folder.is_dir()):
+            raise CampaignError(str(folder), ["is not a folder of the store's own (a symbolic link or a file): move it away"])
+        folder.mkdir(exist_ok=True)
+        target = folder / f"{entry.name}.{time.strftime('%Y%m%dT%H%M%S')}"
+        n = 0
+        while target.exists() or target.is_symlink():
+            n += 1
+            target = folder / f"{entry.name}.{time.strftime('%Y%m%dT%H%M%S')}.{n}"
+        os.replace(entry, target)
+
+    @property
+    def schema(self) -> Any:
+        return columns_schema(self.campaign)
+
     def write(self, k: int, columns: dict[str, Any]) -> None:
-        """Stores one finished chunk (all or nothing)."""
+        """Stores one finished chunk (all or nothing), with its identity and checksum."""
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.table(columns, schema=columns_schema(self.campaign))
+        table = pa.table(columns, schema=self.schema)
         expected = np.asarray(self.chunk_ids(k), dtype=np.int64)
         got = table.column("run_id").to_numpy()
         if not np.array_equal(got, expected):
             raise RuntimeError(f"chunk {k} came back with runs {got[:3]}..., expected {expected[:3]}...")
+        ids = self.chunk_ids(k)
+        table = table.replace_schema_metadata({
+            _KEY + "campaign_sha256": self.campaign.identity,
+            _KEY + "chunk": str(k),
+            _KEY + "runs": f"{ids.start}-{ids.stop - 1}",
+            _KEY + "content_sha256": content_digest(table),
+        })
         path = self._path(k)
         tmp = path.parent / f".{path.name}.tmp{os.getpid()}"
         pq.write_table(table, tmp)
@@ -198,19 +253,129 @@ class Store:
         return read_results(self.folder)
 
 
-def read_results(folder: Any) -> Any:
-    """The runs stored in a campaign's output folder, sorted by run id (a pandas DataFrame)."""
+def _unfinished_start(folder: Path) -> bool:
+    """Whether ``folder`` holds only what a start leaves before its manifest is in place: an
+    empty ``chunks/``, the lock, temporary manifests."""
+    if folder.is_symlink() or not folder.is_dir():
+        return False
+    entries = list(folder.iterdir())
+    for entry in entries:
+        if entry.name == "chunks" and entry.is_dir() and not entry.is_symlink() and not any(entry.iterdir()):
+            continue
+        if entry.name == LOCK and entry.is_file() and not entry.is_symlink():
+            continue
+        if entry.name.startswith(f".{MANIFEST}.tmp") and entry.is_file() and not entry.is_symlink():
+            continue
+        return False
+    return bool(entries)
+
+
+def _chunk_index(name: str, n_chunks: int) -> Optional[int]:
+    """The chunk index of a file name of the store, or None if it names no chunk 0..n-1."""
+    match = CHUNK_NAME.fullmatch(name)
+    if match is None or int(match.group(1)) >= n_chunks:
+        return None
+    return int(match.group(1))
+
+
+def content_digest(table: Any) -> str:
+    """SHA-256 of a table's contents: each column's name, type and values (floats by their
+    bits, NaN and infinities included; strings as UTF-8 with their lengths), without metadata."""
     import pyarrow as pa
+
+    h = hashlib.sha256()
+    for field, column in zip(table.schema, table.columns):
+        h.update(f"{len(field.name)}:{field.name}:{field.type}:{len(column)}:{column.null_count}\n".encode())
+        if pa.types.is_string(field.type):
+            for v in column.to_pylist():
+                data = b"\xff" if v is None else v.encode("utf-8")
+                h.update(len(data).to_bytes(8, "little") + data)
+        else:
+            h.update(np.ascontiguousarray(column.to_numpy()).tobytes())
+    return h.hexdigest()
+
+
+def verify_chunk(path: Path, identity: str, k: int, ids: range, schema: Any = None) -> tuple[Any, Optional[str]]:
+    """Reads the chunk file ``path`` expected to be chunk ``k`` (runs ``ids``) of the campaign
+    of ``identity``, with ``schema`` if given (the checksum covers the columns' names and types
+    in any case): the table and None, or None and what is wrong with it."""
     import pyarrow.parquet as pq
 
+    if path.is_symlink() or not path.is_file():
+        return None, "is not a regular file"
+    try:
+        table = pq.read_table(path)
+    except Exception as e:  # pyarrow raises several kinds for a damaged file
+        return None, f"is damaged ({type(e).__name__}: {e})"
+    meta = {key.decode("utf-8", "replace"): value.decode("utf-8", "replace") for key, value in (table.schema.metadata or {}).items()}
+    if meta.get(_KEY + "campaign_sha256") != identity:
+        return None, "belongs to another campaign (or another seed, axes or scenario): its identity differs"
+    if meta.get(_KEY + "chunk") != str(k) or meta.get(_KEY + "runs") != f"{ids.start}-{ids.stop - 1}":
+        return None, f"is chunk {meta.get(_KEY + 'chunk')} (runs {meta.get(_KEY + 'runs')}), not chunk {k} (runs {ids.start}-{ids.stop - 1})"
+    table = table.replace_schema_metadata(None)
+    if schema is not None and not table.schema.equals(schema):
+        return None, "has other columns or types than this campaign's rows"
+    if meta.get(_KEY + "content_sha256") != content_digest(table):
+        return None, "was changed after it was written: its contents do not match its checksum"
+    if table.num_rows != len(ids) or table.column("run_id").to_pylist() != list(ids):
+        return None, f"does not hold runs {ids.start} to {ids.stop - 1} in order"
+    return table, None
+
+
+def read_results(folder: Any) -> Any:
+    """The runs stored in a campaign's output folder, sorted by run id (a pandas DataFrame).
+
+    Every chunk is verified (:func:`verify_chunk`) against the folder's manifest; a chunk that
+    does not verify, and any other file in ``chunks/``, is named and refused (``--resume`` sets
+    them aside and runs their chunks again)."""
+    import pyarrow as pa
+
     folder = Path(folder)
-    if not (folder / MANIFEST).is_file():
-        raise CampaignError(str(folder), [f"is not a campaign's output folder (no {MANIFEST})"])
-    files = sorted((folder / "chunks").glob("chunk-*.parquet"))
-    if not files:
+    manifest = _read_manifest(folder)
+    runs, size, identity = manifest["runs"], manifest["chunk_size"], manifest["identity_sha256"]
+    n_chunks = -(-runs // size)
+    problems = []
+    tables = []
+    chunks = folder / "chunks"
+    entries = sorted(chunks.iterdir()) if chunks.is_dir() and not chunks.is_symlink() else []
+    if chunks.is_symlink():
+        problems.append(f"{chunks}: is a symbolic link; the store reads only its own folder")
+    for entry in entries:
+        if TEMPORARY.fullmatch(entry.name):
+            continue  # a chunk being written, or left by a killed write
+        k = _chunk_index(entry.name, n_chunks)
+        if k is None:
+            problems.append(f"{entry}: is not a chunk of this campaign")
+            continue
+        table, problem = verify_chunk(entry, identity, k, range(k * size, min((k + 1) * size, runs)))
+        if problem:
+            problems.append(f"{entry}: {problem}")
+        else:
+            tables.append(table)
+    if problems:
+        raise CampaignError(str(folder), problems + ["--resume moves these to set-aside/ and runs their chunks again"])
+    if not tables:
         raise CampaignError(str(folder), ["holds no finished runs yet"])
-    table = pa.concat_tables([pq.read_table(f) for f in files])
+    try:
+        table = pa.concat_tables(tables)
+    except pa.ArrowInvalid as e:
+        raise CampaignError(str(folder), [f"its chunks have different columns ({e}): they were not all written by one campaign"]) from None
     return table.to_pandas().sort_values("run_id", kind="stable").reset_index(drop=True)
+
+
+def _read_manifest(folder: Path) -> dict[str, Any]:
+    path = folder / MANIFEST
+    if not path.is_file():
+        raise CampaignError(str(folder), [f"is not a campaign's output folder (no {MANIFEST})"])
+    try:
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError) as e:
+        raise CampaignError(str(path), [f"cannot be read ({type(e).__name__}): this folder is not a campaign's output"]) from None
+    whole = all(isinstance(manifest, dict) and isinstance(manifest.get(k), int) and not isinstance(manifest.get(k), bool)
+                and manifest[k] >= 1 for k in ("runs", "chunk_size"))
+    if not whole or not isinstance(manifest.get("identity_sha256"), str) or manifest.get("format") != FORMAT:
+        raise CampaignError(str(path), [f"is damaged or of another store format (format {FORMAT} expected)"])
+    return manifest
 
 
 def _write_atomic(path: Path, data: bytes) -> None:

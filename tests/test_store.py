@@ -1,0 +1,207 @@
+"""The campaign store trusts nothing it did not write: copies, strays, chunks of another campaign
+or at another chunk's place, rewritten or bit-flipped chunks are named and refused, and
+``--resume`` sets them aside and runs their chunks again; a start killed before its manifest was
+renamed is recovered; nothing the store writes follows a symbolic link out of its folder."""
+
+import shutil
+import textwrap
+
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from offshore_crane import campaign
+
+# 24 runs of 8 s at dt = 10 ms in a 30-component sea, 6 chunks of 4: about 0.2 s to run.
+CAMPAIGN = """
+title = "store"
+duration = 8.0
+dt = 0.01
+
+[move]
+start = [0.0, 0.0, 10.0]
+target = [2.0, 3.0, 9.0]
+duration = 3.0
+
+[ship]
+kind = "jonswap"
+hs = 1.0
+tp = 8.0
+n_components = 30
+
+[[run]]
+label = "TP-SMC"
+controller = { kind = "tp-smc" }
+
+[[run]]
+label = "TP-PD"
+controller = { kind = "tp-pd" }
+
+[campaign]
+seed = 11
+repetitions = 3
+chunk_size = 4
+
+[campaign.grid]
+"ship.hs" = [0.5, 2.0]
+"ship.tp" = [6.0, 9.0]
+"""
+
+
+@pytest.fixture(scope="module")
+def stored(tmp_path_factory):
+    """The campaign file and a folder holding its whole, untouched store, with its rows."""
+    root = tmp_path_factory.mktemp("store")
+    path = root / "c.toml"
+    path.write_text(textwrap.dedent(CAMPAIGN))
+    out = root / "pristine"
+    campaign.run_campaign(path, out, progress=False)
+    return path, out, campaign.read_results(out)
+
+
+@pytest.fixture
+def copy(stored, tmp_path):
+    """A copy of the pristine store to damage."""
+    path, out, rows = stored
+    target = tmp_path / "out"
+    shutil.copytree(out, target)
+    return path, target, rows
+
+
+def chunk(folder, k):
+    return folder / "chunks" / f"chunk-{k:06d}.parquet"
+
+
+def refused_then_resumed(path, out, rows, pattern, set_aside):
+    """The damage is named by read_results; --resume sets ``set_aside`` files aside, runs their
+    chunks again and ends with the rows of an untouched campaign."""
+    with pytest.raises(campaign.CampaignError, match=pattern):
+        campaign.read_results(out)
+    again = campaign.run_campaign(path, out, resume=True, progress=False)
+    assert len(again.set_aside) == set_aside, again.set_aside
+    assert len(list((out / "set-aside").iterdir())) == set_aside
+    pd.testing.assert_frame_equal(again.results(), rows, check_exact=True)
+    return again
+
+
+def test_an_untouched_store_verifies_and_resumes_to_nothing(copy):
+    path, out, rows = copy
+    pd.testing.assert_frame_equal(campaign.read_results(out), rows, check_exact=True)
+    again = campaign.run_campaign(path, out, resume=True, progress=False)
+    assert (again.computed, again.resumed, again.set_aside) == (0, 24, ())
+
+
+def test_copies_and_strays_are_refused_not_counted(copy):
+    path, out, rows = copy
+    shutil.copy(chunk(out, 5), out / "chunks" / "chunk-000005 (copy).parquet")
+    shutil.copy(chunk(out, 2), out / "chunks" / "chunk-000099.parquet")
+    (out / "chunks" / "notes.txt").write_text("mine")
+    again = refused_then_resumed(path, out, rows, r"chunk-000005 \(copy\).parquet: is not a chunk of this campaign", 3)
+    assert again.computed == 0  # the real chunks verified: nothing ran again
+    assert len(again.results()) == 24
+
+
+def test_a_chunk_copied_over_another_is_named(copy):
+    path, out, rows = copy
+    shutil.copy(chunk(out, 1), chunk(out, 4))
+    again = refused_then_resumed(path, out, rows, r"chunk-000004.parquet: is chunk 1 \(runs 4-7\), not chunk 4 \(runs 16-19\)", 1)
+    assert again.computed == 4
+
+
+def test_a_chunk_of_the_same_campaign_with_another_seed_is_named(copy, tmp_path):
+    path, out, rows = copy
+    other = tmp_path / "other.toml"
+    other.write_text(path.read_text().replace("seed = 11", "seed = 12"))
+    campaign.run_campaign(other, tmp_path / "other", progress=False)
+    shutil.copy(chunk(tmp_path / "other", 3), chunk(out, 3))
+    refused_then_resumed(path, out, rows, "chunk-000003.parquet: belongs to another campaign", 1)
+
+
+@pytest.mark.parametrize("change", ["run ids", "a NaN metric", "an infinite metric", "a status"])
+def test_a_rewritten_chunk_is_named_even_with_its_metadata_kept(copy, change):
+    path, out, rows = copy
+    table = pq.read_table(chunk(out, 2))
+    column, value = {
+        "run ids": ("run_id", lambda c: pa.array([v + 100 for v in c.to_pylist()], pa.int64())),
+        "a NaN metric": ("rmse_x", lambda c: pa.array([float("nan")] + c.to_pylist()[1:], pa.float64())),
+        "an infinite metric": ("max_fx", lambda c: pa.array(c.to_pylist()[:-1] + [float("inf")], pa.float64())),
+        "a status": ("status", lambda c: pa.array(["diverged"] + c.to_pylist()[1:], pa.string())),
+    }[change]
+    i = table.schema.get_field_index(column)
+    changed = table.set_column(i, table.schema.field(i), value(table.column(column)))
+    assert changed.column(column).to_pylist() != table.column(column).to_pylist()
+    pq.write_table(changed.replace_schema_metadata(table.schema.metadata), chunk(out, 2))
+    refused_then_resumed(path, out, rows, "chunk-000002.parquet: was changed after it was written", 1)
+
+
+def test_a_chunk_with_another_schema_is_named(copy):
+    path, out, rows = copy
+    table = pq.read_table(chunk(out, 0))
+    pq.write_table(table.drop_columns(["max_fl"]).replace_schema_metadata(table.schema.metadata), chunk(out, 0))
+    refused_then_resumed(path, out, rows, "chunk-000000.parquet: (has other columns|was changed)", 1)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(position=st.floats(0.0, 1.0, exclude_max=True), bit=st.integers(0, 7))
+def test_a_single_bit_flip_is_refused_or_harmless(stored, tmp_path_factory, position, bit):
+    # Wherever a bit flips, the store either names the chunk or reads exactly the rows written
+    # (a flip in the footer's statistics, say, changes nothing that is read).
+    _, out, rows = stored
+    target = tmp_path_factory.mktemp("flip") / "out"
+    shutil.copytree(out, target)
+    data = bytearray(chunk(target, 3).read_bytes())
+    i = int(position * len(data))
+    data[i] ^= 1 << bit
+    chunk(target, 3).write_bytes(bytes(data))
+    try:
+        got = campaign.read_results(target)
+    except campaign.CampaignError as e:
+        assert "chunk-000003.parquet" in str(e)
+    else:
+        pd.testing.assert_frame_equal(got, rows, check_exact=True)
+
+
+@pytest.mark.parametrize("leftovers", [["chunks/"], ["chunks/", ".manifest.json.tmp4242"], ["chunks/", ".lock", ".manifest.json.tmp7"]])
+@pytest.mark.parametrize("resume", [False, True])
+def test_a_start_killed_before_its_manifest_was_renamed_is_recovered(stored, tmp_path, leftovers, resume):
+    path, _, rows = stored
+    out = tmp_path / "out"
+    out.mkdir()
+    for name in leftovers:
+        if name.endswith("/"):
+            (out / name).mkdir()
+        else:
+            (out / name).write_text('{"format": 2, "runs"')  # a manifest cut short
+    done = campaign.run_campaign(path, out, resume=resume, progress=False)
+    assert done.computed == 24
+    pd.testing.assert_frame_equal(done.results(), rows, check_exact=True)
+
+
+def test_symbolic_links_in_the_store_are_not_followed(copy, tmp_path):
+    path, out, _ = copy
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    # A dangling lock link: opening it would create a file outside.
+    (out / ".lock").unlink(missing_ok=True)
+    (out / ".lock").symlink_to(outside / "created-by-the-lock")
+    with pytest.raises(campaign.CampaignError, match=r"\.lock: cannot be opened as the store's lock"):
+        campaign.run_campaign(path, out, resume=True, progress=False)
+    (out / ".lock").unlink()
+    # chunks/ replaced by a link to a folder outside.
+    shutil.move(out / "chunks", outside / "chunks")
+    (out / "chunks").symlink_to(outside / "chunks")
+    with pytest.raises(campaign.CampaignError, match="chunks: is not the store's own folder"):
+        campaign.run_campaign(path, out, resume=True, progress=False)
+    with pytest.raises(campaign.CampaignError, match="chunks: is a symbolic link"):
+        campaign.read_results(out)
+    # A chunk that is a link to a file outside: set aside (the link itself), never read.
+    (out / "chunks").unlink()
+    shutil.move(outside / "chunks", out / "chunks")
+    shutil.move(chunk(out, 1), outside / "one.parquet")
+    chunk(out, 1).symlink_to(outside / "one.parquet")
+    again = campaign.run_campaign(path, out, resume=True, progress=False)
+    assert again.computed == 4 and again.set_aside[0].startswith("chunk-000001.parquet: is not a regular file")
+    assert sorted(p.name for p in outside.iterdir()) == ["one.parquet"]
