@@ -202,3 +202,88 @@ def test_bad_swing_options_are_named(capsys, options, message):
         cli.main(["swing", *options])
     assert info.value.code == 2
     assert message in capsys.readouterr().err
+
+
+# --- every writer goes through the same guard (issue 21) -------------------------------------
+
+CAMPAIGN = """
+title = "guarded"
+duration = 12.0
+dt = 0.01
+[move]
+start = [0.0, 0.0, 10.0]
+target = [2.0, 3.0, 9.0]
+duration = 3.0
+[ship]
+kind = "jonswap"
+hs = 1.0
+tp = 8.0
+n_components = 20
+[[run]]
+label = "TP-SMC"
+controller = { kind = "tp-smc" }
+[[run]]
+label = "TP-PD"
+controller = { kind = "tp-pd" }
+[campaign]
+seed = 3
+limits = { rmse_after_arrival_x = 0.1 }
+[campaign.grid]
+"ship.hs" = [0.5, 2.0]
+"ship.tp" = [6.0, 9.0]
+"""
+
+
+@pytest.fixture
+def finished_campaign(tmp_path):
+    path = tmp_path / "guarded.toml"
+    path.write_text(CAMPAIGN)
+    out = tmp_path / "out"
+    assert cli.main(["campaign", str(path), "--out", str(out), "--no-plots"]) == 0
+    return path, out
+
+
+@pytest.mark.parametrize("name", ["summary.csv", "exceedance.csv", "comparison.csv", "limits.csv", "paired_TP-SMC_vs_TP-PD.png",
+                                  "limit_diagram_TP-SMC.png"])
+@pytest.mark.parametrize("dangling", [False, True])
+def test_a_campaign_report_never_follows_a_link_out_of_its_folder(finished_campaign, tmp_path, capsys, name, dangling):
+    path, out = finished_campaign
+    outside = tmp_path / "outside" / "target"
+    outside.parent.mkdir()
+    if not dangling:
+        outside.write_text("keep")
+    (out / name).unlink(missing_ok=True)
+    (out / name).symlink_to(outside)
+    capsys.readouterr()
+    assert cli.main(["campaign", str(path), "--out", str(out), "--resume"]) == 1
+    assert f"{out / name}: would be written outside the output folder" in capsys.readouterr().err
+    assert (outside.read_text() == "keep") if not dangling else not outside.exists()
+
+
+def test_a_rerun_figure_never_follows_a_link_out_of_its_folder(finished_campaign, tmp_path, capsys):
+    path, out = finished_campaign
+    outside = tmp_path / "elsewhere.png"
+    (out / "run_3.png").symlink_to(outside)
+    capsys.readouterr()
+    assert cli.main(["campaign", str(path), "--out", str(out), "--run", "3", "--plot"]) == 1
+    assert "run_3.png: would be written outside the output folder" in capsys.readouterr().err
+    assert not outside.exists()
+
+
+def test_a_full_disk_during_the_report_leaves_the_earlier_tables_whole(finished_campaign, capsys, monkeypatch):
+    import pandas as pd
+
+    path, out = finished_campaign
+    before = (out / "summary.csv").read_bytes()
+    real = pd.DataFrame.to_csv
+
+    def disk_full(self, target, **kwargs):
+        real(self.head(1), target, **kwargs)
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(pd.DataFrame, "to_csv", disk_full)
+    capsys.readouterr()
+    assert cli.main(["campaign", str(path), "--out", str(out), "--resume", "--no-plots"]) == 1
+    assert f"{out / 'summary.csv'}: cannot be written: No space left on device" in capsys.readouterr().err
+    assert (out / "summary.csv").read_bytes() == before
+    assert not [p for p in out.iterdir() if p.name.startswith(".summary")]

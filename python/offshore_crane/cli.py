@@ -13,6 +13,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from . import __version__
+from .files import save_figure, write_csv
 from .integrate import integrate_forces, integrate_prescribed_motion
 from ._core import InvalidInputError
 from .model import CraneParams, energy
@@ -166,7 +167,7 @@ def _table3_distribution(seeds: int, out: Path, threads: Optional[int]) -> None:
     paper = load_document(c.document, c.source, c.folder, "table3").paper_table or {}
     by = ["ship.heading_deg", "label"]
     frame = paper_percentiles(done.results(), paper, by)
-    frame.to_csv(folder / "paper_percentiles.csv", index=False)
+    write_csv(folder, "paper_percentiles.csv", frame)
     print("\n".join(format_paper_percentiles(frame, by)))
 
 
@@ -294,10 +295,8 @@ def _rerun(c, run_id: int, out: Path, plot: bool) -> int:
 
         if out.exists() and not out.is_dir():
             raise InvalidInputError(f"--out {str(out)!r} is a file: the figure goes into a folder")
-        out.mkdir(parents=True, exist_ok=True)
         fig = plot_comparison([result], [row["label"]], title=f"{c.title}: run {run_id}", reference=result.reference)
-        path = out / f"run_{run_id}.png"
-        fig.savefig(path, dpi=110)
+        path = save_figure(out, f"run_{run_id}.png", fig)
         _pyplot().close(fig)
         print(f"wrote {path}")
     return 0 if result.complete else 2

@@ -23,19 +23,19 @@ from __future__ import annotations
 import json
 import math
 import numbers
-import os
 import re
 import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from typing import IO, Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 
 from ._core import InvalidInputError
 from .config import Experiment, load_scenario
+from .files import TEMPORARY_SUFFIX, OutputError, inside, write_atomic
 from .results import SimulationResult
 from .runs import simulate_batch
 
@@ -66,12 +66,9 @@ MANIFEST = "offshore-crane-outputs.json"
 MIN_RATE = 1e-3
 """The lowest sample rate of the data files, Hz (one sample per 1000 s); 0 means every step."""
 
-_TMP_SUFFIX = ".offshore-crane-tmp"
 _OURS = re.compile(r"(runs/[^/]+\.csv|[^/]+\.png|reproduction\.mat|metrics\.json)")
 
 
-class OutputError(InvalidInputError):
-    """An output folder or file that cannot be used or written; the message names it and why."""
 
 TABLE_ROWS = (
     ("RMSE (x)", "rmse_x", "m"),
@@ -307,22 +304,6 @@ def output_names(experiments: Sequence[Experiment], plot: bool = True) -> list[s
     return names
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _inside(root: Path, name: str) -> bool:
-    """Whether root/name stays inside root, also through symbolic links."""
-    parts = PurePosixPath(name).parts
-    if not parts or PurePosixPath(name).is_absolute() or ".." in parts or "\\" in name:
-        return False
-    real = root.resolve()
-    target = (root / name).resolve()
-    return target == real or real in target.parents
-
-
 def _listing(names: Sequence[str], limit: int = 6) -> str:
     shown = ", ".join(names[:limit])
     return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
@@ -357,7 +338,7 @@ class OutputFolder:
         except OSError as e:
             raise OutputError(f"{root}: the output folder cannot be created: {e.strerror or e}") from None
         for name in self.names:
-            if not _inside(root, name):
+            if not inside(root, name):
                 raise OutputError(f"{name}: would be written outside the output folder {root}; refused")
             target = root / name
             if target.exists() and not target.is_file():
@@ -406,7 +387,7 @@ class OutputFolder:
                 raise ValueError("'files' is not a list of names")
         except (OSError, ValueError, KeyError, TypeError) as e:
             return None, f"cannot be read as a manifest ({e})"
-        return [f for f in files if _OURS.fullmatch(f) and _inside(self.root, f)], ""
+        return [f for f in files if _OURS.fullmatch(f) and inside(self.root, f)], ""
 
     def _has_entries(self) -> bool:
         for entry in self.root.iterdir():
@@ -424,31 +405,7 @@ class OutputFolder:
         self._atomic(MANIFEST, lambda f: f.write(text.encode("utf-8")))
 
     def _atomic(self, name: str, write: Callable[[IO[bytes]], Any]) -> Path:
-        path = self.root / name
-        try:
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=_TMP_SUFFIX)
-        except OSError as e:
-            raise OutputError(f"{path}: cannot be written: {e.strerror or e}") from None
-        try:
-            with os.fdopen(fd, "wb") as f:
-                write(f)
-                f.flush()
-                os.fsync(f.fileno())
-            os.chmod(tmp, 0o666 & ~_umask())
-            os.replace(tmp, path)
-        except BaseException as e:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-            if isinstance(e, OSError):
-                done = len(self.written)
-                raise OutputError(
-                    f"{path}: cannot be written: {e.strerror or e}; {done} of {len(self.names)} files were written "
-                    "(an earlier version of this file, if any, is unchanged)"
-                ) from None
-            raise
-        return path
+        return write_atomic(self.root, name, write, f"{len(self.written)} of {len(self.names)} files were written")
 
     def write(self, name: str, write: Callable[[IO[bytes]], Any]) -> Path:
         """Writes one planned file atomically: ``write`` gets a binary file to fill."""
@@ -471,7 +428,7 @@ class OutputFolder:
             except OSError as e:
                 raise OutputError(f"{self.root / name}: a stale file of the earlier run cannot be removed: {e.strerror or e}") from None
         for folder in {(self.root / n).parent for n in self.names} | {self.root}:
-            for leftover in folder.glob(f".*{_TMP_SUFFIX}"):
+            for leftover in folder.glob(f".*{TEMPORARY_SUFFIX}"):
                 try:
                     leftover.unlink()
                 except OSError:

@@ -32,6 +32,7 @@ from typing import Any, Optional
 import numpy as np
 
 from .config import SCENARIO_DIR, load_scenario
+from .files import save_figure, write_csv
 from .hardware import Drive, Hardware, Sensors
 from .runs import simulate_batch
 from .scenario import Scenario
@@ -190,8 +191,7 @@ def plot(summary: Any, folder: Path) -> list[Path]:
         axes[0].legend(fontsize=8)
         fig.suptitle(f"Sea State III, {int(part['runs'].iloc[0])} seas per point: {study_}", fontsize=10)
         fig.tight_layout()
-        path = folder / f"robustness_{study_}.png"
-        fig.savefig(path, dpi=110)
+        path = save_figure(folder, f"robustness_{study_}.png", fig)
         plt.close(fig)
         written.append(path)
     return written
@@ -211,11 +211,10 @@ def format_margins(m: dict[str, dict[str, float]], what: str) -> list[str]:
 
 def run(out: Path, seeds: int, threads: Optional[int], figures: bool = True) -> list[str]:
     """The command: every study, the tables and figures in ``out``; returns the printed lines."""
-    out.mkdir(parents=True, exist_ok=True)
     table = study(seeds, threads)
-    table.to_csv(out / "robustness.csv", index=False)
+    write_csv(out, "robustness.csv", table)
     s = summarize(table)
-    s.to_csv(out / "robustness_summary.csv", index=False)
+    write_csv(out, "robustness_summary.csv", s)
     lines = format_margins(margins(s, "completed"), "completed (no divergence)")
     lines += format_margins(margins(s, "placed"), f"placed (the load within {PLACED} m RMS of the target after arrival)")
     for study_ in ("delay", "noise", "saturation"):

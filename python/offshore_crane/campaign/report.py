@@ -19,6 +19,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ..files import save_figure, write_csv
 from .design import Campaign
 from .limits import HS_AXIS, TP_AXIS, limit_diagram, read_scatter, workability
 from .statistics import compare, exceedance, group_columns, paired_runs, summary
@@ -44,7 +45,7 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
     lines = [f"{campaign.title}: {len(table)} runs, {int((table['status'] == 'completed').sum())} completed"]
     grid = [a.key for a in campaign.grid]
     by = group_columns(table, grid)
-    summary(table, by).to_csv(folder / "summary.csv", index=False)
+    write_csv(folder, "summary.csv", summary(table, by))
     overall = summary(table, ["label"], SHOWN_METRICS)
     lines.append("\nmedian [5 %, 95 %] over all runs of each controller")
     width = max(len(m) for m in SHOWN_METRICS)
@@ -57,7 +58,7 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
             cells.append(f"{_g(r['median'])} [{_g(r['q05'])}, {_g(r['q95'])}]")
         lines.append(f"{m:<{width}}" + "".join(f"  {c:>30}" for c in cells))
     if campaign.limits:
-        exceedance(table, campaign.limits, by).to_csv(folder / "exceedance.csv", index=False)
+        write_csv(folder, "exceedance.csv", exceedance(table, campaign.limits, by))
         e = exceedance(table, campaign.limits, ["label"])
         limits = ", ".join(f"{m} > {v:g}" for m, v in campaign.limits.items())
         lines.append(f"\nprobability of exceeding a limit ({limits}; or not completing), 95 % Wilson interval")
@@ -70,7 +71,7 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
         import pandas as pd
 
         both = pd.concat(comparisons, ignore_index=True)
-        both.to_csv(folder / "comparison.csv", index=False)
+        write_csv(folder, "comparison.csv", both)
         for c in comparisons:
             first, second = c["first"].iloc[0], c["second"].iloc[0]
             lines.append(f"\n{first} against {second} on the same seas (d = {second} - {first}; > 0: {first} lower)")
@@ -81,7 +82,7 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
                     f"{100 * r['first_wins']:.0f} % of {r['pairs']} seas; Wilcoxon p = {_g(r['wilcoxon_p'])}"
                 )
             if plot:
-                _plot_pairs(table, first, second, folder / f"paired_{_slug(first)}_vs_{_slug(second)}.png")
+                _plot_pairs(table, first, second, folder, f"paired_{_slug(first)}_vs_{_slug(second)}.png")
     if campaign.limits and HS_AXIS in grid and TP_AXIS in grid:
         lines += _limits(campaign, table, folder, plot)
     return lines
@@ -110,14 +111,14 @@ def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[st
             lines.append(f"  {where}: workable {100 * share:.1f} % of the time at the site of {Path(scatter.source).name}")
         if plot:
             name = "_".join(["limit_diagram", _slug(d.label)] + [_slug(f"{k.split('.')[-1]}_{v}") for k, v in d.where])
-            _plot_diagram(d, folder / f"{name}.png")
-    pd.DataFrame(rows).to_csv(folder / "limits.csv", index=False)
+            _plot_diagram(d, folder, f"{name}.png")
+    write_csv(folder, "limits.csv", pd.DataFrame(rows))
     if work:
-        pd.DataFrame(work).to_csv(folder / "workability.csv", index=False)
+        write_csv(folder, "workability.csv", pd.DataFrame(work))
     return lines
 
 
-def _plot_diagram(d: Any, path: Path) -> None:
+def _plot_diagram(d: Any, folder: Path, name: str) -> None:
     from ..plotting import _pyplot
 
     plt = _pyplot()
@@ -135,7 +136,7 @@ def _plot_diagram(d: Any, path: Path) -> None:
     ax.set_title(f"operational limits: {d.label}{where}", fontsize=10)
     ax.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(folder, name, fig)
     plt.close(fig)
 
 
@@ -147,7 +148,7 @@ def _edges(centres: np.ndarray) -> np.ndarray:
     return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
 
 
-def _plot_pairs(table: Any, first: str, second: str, path: Path) -> None:
+def _plot_pairs(table: Any, first: str, second: str, folder: Path, name: str) -> None:
     from ..plotting import _pyplot
 
     plt = _pyplot()
@@ -163,7 +164,7 @@ def _plot_pairs(table: Any, first: str, second: str, path: Path) -> None:
         ax.set_xlabel(f"{second} - {first}")
     fig.suptitle(f"{first} against {second} on {len(pairs)} shared seas (> 0: {first} lower)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(folder, name, fig)
     plt.close(fig)
 
 
