@@ -159,7 +159,7 @@ def test_a_failed_write_leaves_the_earlier_file_whole(tmp_path, capsys, monkeypa
 @pytest.mark.parametrize(
     "option, value, message",
     [
-        ("--threads", "-1", "argument --threads: '-1' is not allowed: must be an integer >= 1"),
+        ("--threads", "-1", "argument --threads: '-1' is not allowed: must be an integer from 1 to 4096"),
         ("--threads", "two", "argument --threads: 'two' is not allowed"),
         ("--rate", "1e-320", "argument --rate: '1e-320' is not allowed: must be 0 (every step) or a finite number >= 0.001 Hz"),
         ("--rate", "nan", "argument --rate: 'nan' is not allowed"),

@@ -222,18 +222,26 @@ def campaign_file(args: argparse.Namespace) -> int:
             from distributed import Client
         except ImportError:
             raise InvalidInputError("--scheduler needs Dask: pip install 'offshore-crane[dask]'") from None
-        try:
-            client = Client(args.scheduler, timeout=30)
-        except (OSError, ValueError, TypeError) as e:
-            raise InvalidInputError(f"--scheduler {args.scheduler!r}: cannot connect to a Dask scheduler there ({e})") from None
+        client = _connect(Client, args.scheduler, SCHEDULER_TIMEOUT)
     started = time.perf_counter()
+
+    def stored() -> int:
+        return len(read_results(out)) if (out / MANIFEST).is_file() and any((out / "chunks").glob("chunk-*")) else 0
+
     try:
         done = run_campaign(c, out, workers=args.workers, client=client, resume=args.resume)
     except KeyboardInterrupt:
-        stored = len(read_results(out)) if (out / MANIFEST).is_file() and any((out / "chunks").glob("chunk-*")) else 0
-        print(f"\noffshore-crane: interrupted: {stored} of {c.runs} runs are stored in {out}/; "
+        print(f"\noffshore-crane: interrupted: {stored()} of {c.runs} runs are stored in {out}/; "
               f"add --resume to run the rest", file=sys.stderr)
         return 130
+    except _cluster_lost() as e:
+        if client is None:
+            raise
+        # The scheduler or every worker was lost (a cancelled future, a closed connection, a
+        # timeout): what is stored stays, as after Ctrl-C.
+        print(f"\noffshore-crane: the Dask cluster at {args.scheduler} was lost ({type(e).__name__}: {e}): {stored()} of "
+              f"{c.runs} runs are stored in {out}/; add --resume to run the rest", file=sys.stderr)
+        return 1
     finally:
         if client is not None:
             client.close()
@@ -247,6 +255,46 @@ def campaign_file(args: argparse.Namespace) -> int:
     print("\n".join(write_report(c, done.results(), out, plot=not args.no_plots)))
     print(f"\nwrote the runs (chunks/*.parquet), the tables (CSV) and the figures (PNG) to {out}/")
     return 0
+
+
+def _cluster_lost() -> tuple[type[BaseException], ...]:
+    """What Dask raises when the scheduler or every worker goes away mid-campaign."""
+    import asyncio
+
+    lost: list[type[BaseException]] = [asyncio.CancelledError, TimeoutError, OSError]
+    try:
+        from distributed.client import CancelledError, ClosedClientError, FutureCancelledError
+    except ImportError:
+        return tuple(lost)
+    return (*lost, CancelledError, ClosedClientError, FutureCancelledError)
+
+
+SCHEDULER_TIMEOUT = 30.0
+"""Seconds to wait for a Dask scheduler to answer before --scheduler fails."""
+
+
+def _connect(client_type, address: str, timeout: float):  # type: ignore[no-untyped-def]
+    """A Dask client of the scheduler at ``address``, or an InvalidInputError within
+    ``timeout`` s. Dask's own timeout covers opening the connection, not a service there that
+    accepts it and never answers (it waited for ever): the client is made on a thread of its own
+    and given up on after the timeout."""
+    import threading
+
+    made: dict = {}
+
+    def connect() -> None:
+        try:
+            made["client"] = client_type(address, timeout=timeout)
+        except BaseException as e:  # handed to the caller below
+            made["error"] = e
+
+    thread = threading.Thread(target=connect, name="offshore-crane-dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + 5.0)
+    if "client" in made:
+        return made["client"]
+    why = f"{type(made['error']).__name__}: {made['error']}" if "error" in made else f"no answer within {timeout:g} s"
+    raise InvalidInputError(f"--scheduler {address!r}: cannot connect to a Dask scheduler there ({why})")
 
 
 def _campaign_path(name: str) -> Path:
@@ -318,13 +366,31 @@ def _bounded(lo: float, hi: float, unit: str, magnitude: bool = False):
     return parse
 
 
+MAX_THREADS = 4096
+"""The most threads or workers a command takes (more than any machine's cores)."""
+
+MAX_SEEDS = 100_000
+"""The most sea realizations a command takes (reproduce --seeds N runs 12 N runs, robustness
+--seeds N some 57 N: a million runs, hours on a workstation)."""
+
+
 def _threads(text: str) -> int:
     try:
         n = int(text)
     except ValueError:
         n = 0
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be an integer >= 1 (default: all cores)")
+    if not 1 <= n <= MAX_THREADS:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be an integer from 1 to {MAX_THREADS} (default: all cores)")
+    return n
+
+
+def _seeds(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if not 1 <= n <= MAX_SEEDS:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be an integer from 1 to {MAX_SEEDS}")
     return n
 
 
@@ -401,7 +467,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     p.add_argument("--quick", action="store_true", help="12 s runs at dt = 2 ms (for tests; the tables then differ)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
-    p.add_argument("--seeds", type=_threads, default=None, metavar="N",
+    p.add_argument("--seeds", type=_seeds, default=None, metavar="N",
                    help="also run Table 3 over N sea realizations at each of four headings (a campaign, "
                         "stored in OUT/table3_N_seeds) and print where the paper's values fall")
     _run_options(p)
@@ -477,7 +543,7 @@ def _parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="robustness", help="output folder (default: robustness)")
-    p.add_argument("--seeds", type=_threads, default=8, help="sea realizations per point, >= 1 (default 8)")
+    p.add_argument("--seeds", type=_seeds, default=8, help="sea realizations per point, 1 to 100000 (default 8)")
     p.add_argument("--threads", type=_threads, default=None, help="threads, >= 1 (default: all cores)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.set_defaults(run=robustness)

@@ -24,6 +24,7 @@ experiments; ``docs/scenarios.md`` describes every key. A short one::
 from __future__ import annotations
 
 import math
+import os
 import re
 import sys
 import dataclasses
@@ -416,7 +417,7 @@ def _ship(r: _Reader, table: Any, folder: Path, gravity: float) -> Any:
         if "file" not in values:
             r.problems.append("ship.file is required for kind = 'measured'")
             return None
-        path = (folder / values.pop("file")).resolve()
+        path = file_path(folder, values.pop("file"))
         start = values.pop("start_time", 0.0)
         if not path.is_file():
             r.problems.append(f"ship.file = {str(path)!r}: the file does not exist")
@@ -430,7 +431,7 @@ def _ship(r: _Reader, table: Any, folder: Path, gravity: float) -> Any:
         v = r.fields("ship.vessel", values.pop("vessel"), VESSEL_KEYS)
         vessel = r.build("ship.vessel", lambda: sea.SecondOrderVessel(**v, gravity=gravity)) or sea.DEFAULT_VESSEL
     if "rao_file" in values:
-        path = (folder / values.pop("rao_file")).resolve()
+        path = file_path(folder, values.pop("rao_file"))
         units = {k[4:]: values.pop(k) for k in list(values) if k.startswith("rao_")}
         if not path.is_file():
             r.problems.append(f"ship.rao_file = {str(path)!r}: the file does not exist")
@@ -627,11 +628,22 @@ def read_toml(path: Path, what: str) -> dict[str, Any]:
     """A TOML file's contents; ScenarioError if it is missing or not TOML."""
     source = str(path)
     if not path.is_file():
-        raise ScenarioError(source, [f"the {what} file does not exist"])
+        loop = path.is_symlink() and not path.exists()
+        raise ScenarioError(source, [f"the {what} file {'is a symbolic link that leads nowhere (or in a loop)' if loop else 'does not exist'}"])
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise ScenarioError(source, [f"not valid TOML: {e}"]) from None
+    except RecursionError:
+        raise ScenarioError(source, ["its tables or arrays are nested too deeply to read (a scenario needs a few levels)"]) from None
+    except OSError as e:
+        raise ScenarioError(source, [f"cannot be read: {e.strerror or e}"]) from None
+
+
+def file_path(folder: Path, name: str) -> Path:
+    """``folder / name`` with its symbolic links resolved where they lead (a link loop is left
+    as it is, and then is not a file)."""
+    return Path(os.path.realpath(folder / name))
 
 
 def load_document(data: dict[str, Any], source: str, folder: Path, name: str) -> Experiment:

@@ -200,7 +200,7 @@ class Hardware:
         """A delay in whole controller samples of ``period`` s."""
         delay = getattr(self, name)
         ratio = delay / period
-        n = round(ratio)
+        n = round(ratio) if math.isfinite(ratio) and ratio <= MAX_DELAY_SAMPLES + 1 else MAX_DELAY_SAMPLES + 1
         if abs(ratio - n) > 1e-9 * max(ratio, 1.0) or n > MAX_DELAY_SAMPLES:
             raise InvalidInputError(
                 f"hardware.{name} = {delay!r} s is not allowed: must be a whole multiple of the control period "

@@ -13,7 +13,11 @@ The objective is a weighted sum of mean metrics over the scenarios (``weights``;
 placement after arrival, ``rmse_after_arrival_x + rmse_after_arrival_y``, plus 10 m/rad times
 the residual sway, a sway's displacement at a 10 m rope), with a penalty of 1000 for a run
 that diverges or has a NaN metric, and of 1000 times the excess for a peak force beyond
-``force_limits``.
+``force_limits``. A run whose weighted sum is not finite or reaches the penalty counts as a
+run that failed (1000), so that no finite outcome is preferred to a better one by overflowing.
+If the search ends worse on the training set than where it started (it cannot with the start in
+the first population, but bounds as wide as 1e-300 to 1e300 lose the start's last digits in
+differential evolution's scaling), the initial gains are returned.
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ import numpy as np
 
 from ._core import InvalidInputError
 from .control import ASMC, TPPD, TPSMC
-from .runs import simulate_batch
+from .runs import describe, simulate_batch
 from .scenario import Scenario
 
 __all__ = ["tune", "minimize", "TuningResult", "DEFAULT_BOUNDS", "DEFAULT_WEIGHTS", "PENALTY"]
@@ -38,6 +42,10 @@ DEFAULT_WEIGHTS = {"rmse_after_arrival_x": 1.0, "rmse_after_arrival_y": 1.0,
                    "residual_lateral_sway": 10.0, "residual_longitudinal_sway": 10.0}
 """The default objective's weights (m, and m/rad for the sway)."""
 PENALTY = 1000.0
+
+MIN_FORCE_LIMIT = 1.0
+"""The smallest force limit, N: below it (an initial run that used almost no force on an
+axis) a limit counts as 0 N, which any force exceeds; p / limit would overflow."""
 """Added for a run that diverges or whose weighted metric is NaN."""
 
 _SMC = {"lambda_gains[0]": (0.2, 5.0), "lambda_gains[1]": (0.2, 5.0), "lambda_gains[2]": (0.2, 5.0),
@@ -100,12 +108,14 @@ def objective_of(results: Sequence[Any], weights: dict[str, float],
             total += PENALTY
             continue
         m = r.metrics()
-        value = sum(w * getattr(m, k) for k, w in weights.items())
-        total += PENALTY if not math.isfinite(value) else value
+        with np.errstate(over="ignore"):
+            value = sum(w * getattr(m, k) for k, w in weights.items())
+        # Not finite, or as bad as failing: a failed run (an overflow must not look better).
+        total += value if math.isfinite(value) and value < PENALTY else PENALTY
         if limits is not None:
             peaks = (m.max_fx, m.max_fy, m.max_fl)
             for p, lim in zip(peaks, limits):
-                if lim > 0:
+                if lim >= MIN_FORCE_LIMIT:
                     total += PENALTY * max(0.0, p / lim - 1.0)
                 elif p > 0:
                     total += PENALTY  # a limit of 0 N (the initial run used no force there): any force exceeds it
@@ -189,14 +199,22 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
         v = _get(controller, key)
         if not lo <= v <= hi:
             raise InvalidInputError(f"the controller's {key} = {v!r} lies outside its bounds {bounds[key]!r}: widen them")
+        # Each gain's allowed values are an interval: both ends of the bounds must be allowed,
+        # else a candidate inside fails where scipy hides the reason ("map-like callable").
+        for end in (lo, hi):
+            try:
+                describe(scenarios[0].replace(controller=with_gains(controller, {key: end})))
+            except InvalidInputError as e:
+                raise InvalidInputError(f"gains[{key!r}] = {bounds[key]!r} is not allowed: {key} = {end!r} is not a valid gain ({e})") from None
         x0.append(v)
     runs = [0]
     if isinstance(force_limits, str) and force_limits != "initial":
         raise InvalidInputError(f"force_limits = {force_limits!r} is not allowed: must be 3 forces (N) or 'initial'")
     if force_limits is not None and not isinstance(force_limits, str):
         lim = np.asarray(force_limits, dtype=float)
-        if lim.shape != (3,) or not np.all(np.isfinite(lim) & (lim > 0)):
-            raise InvalidInputError(f"force_limits = {force_limits!r} is not allowed: must be 3 forces > 0 (N) or 'initial'")
+        if lim.shape != (3,) or not np.all(np.isfinite(lim) & (lim >= MIN_FORCE_LIMIT)):
+            raise InvalidInputError(
+                f"force_limits = {force_limits!r} is not allowed: must be 3 finite forces >= {MIN_FORCE_LIMIT:g} N, or 'initial'")
 
     if isinstance(force_tolerance, bool) or not isinstance(force_tolerance, (int, float)) or not (
             math.isfinite(force_tolerance) and force_tolerance >= 0):
@@ -239,8 +257,13 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
 
     best, value, history = minimize(func, [bounds[k] for k in keys], x0=x0, maxiter=maxiter, popsize=popsize,
                                     seed=seed, progress=progress)
+    # Differential evolution's scaling of very wide bounds can put the best a rounding error
+    # outside them.
+    best = np.clip(best, [bounds[k][0] for k in keys], [bounds[k][1] for k in keys])
     tuned = with_gains(controller, dict(zip(keys, best)))
     train_initial, train_tuned = evaluate([controller, tuned], scenarios, "train")
+    if not train_tuned <= train_initial:
+        best, tuned, train_tuned = np.asarray(x0, dtype=float), controller, train_initial
     held_initial, held_tuned = evaluate([controller, tuned], held, "held") if held else (math.nan, math.nan)
     return TuningResult(tuned, controller, dict(zip(keys, map(float, best))), train_initial, train_tuned,
                         held_initial, held_tuned, tuple(history), runs[0])
@@ -332,8 +355,9 @@ def load_tuning(path: Any) -> TuningFile:
                     weights[k] = float(v)
     limits = table.get("force_limits")
     if limits is not None and limits != "initial" and not (isinstance(limits, list) and len(limits) == 3 and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0 for x in limits)):
-        problems.append(f"tune.force_limits = {limits!r}: must be 3 forces > 0 (N), or 'initial' (the initial controller's peaks, sea by sea)")
+            isinstance(x, (int, float)) and not isinstance(x, bool) and MIN_FORCE_LIMIT <= x < math.inf for x in limits)):
+        problems.append(f"tune.force_limits = {limits!r}: must be 3 finite forces >= {MIN_FORCE_LIMIT:g} N, or 'initial' (the "
+                        "initial controller's peaks, sea by sea)")
         limits = None
     tolerance = table.get("force_tolerance", 0.0)
     if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not (math.isfinite(tolerance) and tolerance >= 0):

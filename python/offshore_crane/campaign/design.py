@@ -49,7 +49,7 @@ from typing import Any, Optional, Sequence, Union
 import numpy as np
 
 from .. import portable
-from ..config import CONTROLLER_KEYS, TAKES_MODEL, ScenarioError, load_document, read_toml
+from ..config import CONTROLLER_KEYS, TAKES_MODEL, ScenarioError, file_path, load_document, read_toml
 from ..results import Metrics
 from ..scenario import Scenario
 
@@ -367,10 +367,15 @@ def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
             return False
     tables = [document] if path[0][0] != "controller" else runs
     for table in tables:
-        for name, index in path:
+        for depth, (name, index) in enumerate(path):
             if not isinstance(table, dict):
                 break
             item = table.get(name)
+            inner = depth < len(path) - 1
+            if inner and index is None and item is not None and not isinstance(item, dict):
+                p.add(f"{where} key {key!r}: {name} is a value ({item!r}), not a table, in the base scenario, so nothing "
+                      "inside it can be set")
+                return False
             if index is not None:
                 if not isinstance(item, list):
                     p.add(f"{where} key {key!r}: {name} is not a list in the base scenario, so {name}[{index}] cannot be set")
@@ -379,6 +384,9 @@ def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
                     p.add(f"{where} key {key!r}: {name} has {len(item)} elements in the base scenario, so {name}[{index}] does not exist")
                     return False
                 item = item[index]
+                if inner and not isinstance(item, dict):
+                    p.add(f"{where} key {key!r}: {name}[{index}] is a value ({item!r}), not a table, so nothing inside it can be set")
+                    return False
             table = item if isinstance(item, dict) else {}
     return True
 
@@ -490,7 +498,7 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
         elif not isinstance(name, str):
             p.add(f"campaign.scenario = {name!r}: must be the name of a scenario file")
         else:
-            base = (path.parent / name).resolve()
+            base = file_path(path.parent, name)
             try:
                 data = read_toml(base, "scenario")
             except ScenarioError as e:
@@ -533,7 +541,7 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
         else:
             from .limits import EXAMPLE_SCATTER
 
-            scatter = EXAMPLE_SCATTER if name == "example" else (path.parent / name).resolve()
+            scatter = EXAMPLE_SCATTER if name == "example" else file_path(path.parent, name)
             if not scatter.is_file():
                 what = "is not a file" if scatter.exists() else "does not exist"
                 p.add(f"campaign.scatter = {name!r}: {str(scatter)!r} {what}")

@@ -20,7 +20,8 @@ from typing import Any, Callable, Optional, Union
 import numpy as np
 
 from ..config import ScenarioError
-from ..runs import simulate_batch
+from .._core import InvalidInputError
+from ..runs import describe, simulate_batch
 from .design import METRICS, Campaign, load_campaign
 from .store import Store, chunk_size_for, read_results
 
@@ -54,7 +55,19 @@ def run_chunk(campaign: Campaign, run_ids: range, threads: Optional[int] = None)
     # Build the runs of one cell and repetition together (one load, one sea).
     scenarios = _build(campaign, list(run_ids), invalid)
     ok = [k for k in range(len(rows)) if k not in invalid]
-    results = simulate_batch([scenarios[k] for k in ok], threads=threads) if ok else []
+    try:
+        results = simulate_batch([scenarios[k] for k in ok], threads=threads) if ok else []
+    except InvalidInputError:
+        # A run that cannot start although its values passed the file's checks (a payload of
+        # 1e300 kg makes the first mass matrix singular, a sensor bias puts theta past pi/2):
+        # each such run is a row with its reason, and the others run.
+        for k in ok:
+            try:
+                describe(scenarios[k])
+            except InvalidInputError as e:
+                invalid[k] = "cannot start: " + str(e).replace("\n", " ")
+        ok = [k for k in ok if k not in invalid]
+        results = simulate_batch([scenarios[k] for k in ok], threads=threads) if ok else []
     for k, r in zip(ok, results):
         m = r.metrics().as_dict()
         rows[k].update(status=r.status, stop_reason=r.stop_reason, final_time=r.final_time, **m)

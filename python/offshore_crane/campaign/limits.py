@@ -144,8 +144,12 @@ def read_scatter(path: Union[str, Path]) -> Scatter:
         raise ScenarioError(source, problems)
     o = np.array(occ, dtype=float)
     h = np.array(hs)
-    if np.any(o < 0) or not o.sum() > 0:
+    with np.errstate(over="ignore"):
+        total = float(o.sum())
+    if np.any(o < 0) or not total > 0:
         problems.append("occurrences must be >= 0 and not all zero")
+    elif not math.isfinite(total):
+        problems.append(f"the occurrences add up to {total!r}: their total must be finite (give counts, shares or hours)")
     if np.any(np.diff(tp) <= 0) or np.any(np.diff(h) <= 0) or np.any(tp <= 0) or np.any(h <= 0):
         problems.append("Tp (header) and Hs (first column) must be > 0 and increasing")
     if problems:

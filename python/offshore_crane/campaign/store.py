@@ -108,8 +108,8 @@ class Store:
         if path.is_file():
             try:
                 old = json.loads(path.read_text(encoding="utf-8"))
-            except (OSError, ValueError) as e:
-                raise CampaignError(str(path), [f"the manifest cannot be read ({e}): this folder is not a campaign's output"]) from None
+            except (OSError, ValueError, RecursionError) as e:
+                raise CampaignError(str(path), [f"the manifest cannot be read ({type(e).__name__}: {e}): this folder is not a campaign's output"]) from None
             size = old.get("chunk_size") if isinstance(old, dict) else None
             if isinstance(size, bool) or not isinstance(size, int) or size < 1:
                 raise CampaignError(str(path), ["the manifest is damaged (no whole chunk_size): this folder's runs cannot be resumed"])
@@ -242,11 +242,18 @@ class Store:
         })
         path = self._path(k)
         tmp = path.parent / f".{path.name}.tmp{os.getpid()}"
-        pq.write_table(table, tmp)
-        with open(tmp, "rb+") as f:
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-        _fsync_dir(path.parent)
+        try:
+            pq.write_table(table, tmp)
+            with open(tmp, "rb+") as f:
+                os.fsync(f.fileno())
+            os.replace(tmp, path)
+            _fsync_dir(path.parent)
+        except OSError as e:
+            tmp.unlink(missing_ok=True)
+            stored = len([p for p in self.chunks.iterdir() if CHUNK_NAME.fullmatch(p.name)])
+            raise CampaignError(str(path), [
+                f"cannot be written ({e.strerror or e}); {stored} of {self.n_chunks} chunks are stored: free space and --resume"
+            ]) from None
 
     def read(self) -> Any:
         """Every stored run, by run id, as a pandas DataFrame."""

@@ -208,6 +208,31 @@ def draw_scenario(base: Scenario, ranges: EpisodeRanges, rng: np.random.Generato
     )
 
 
+def check_ranges(base: Scenario, ranges: EpisodeRanges, action: ActionSettings, reward: RewardWeights, settle_time: float) -> None:
+    """Refuses, when the environment is made, ranges whose episodes cannot run: the episodes
+    at the ranges' lows and at their highs are made and stepped once with a zero action, and
+    must give a finite observation and reward (a payload of 1e300 kg or a rope of 1e200 m passes
+    the ranges' own bounds and gave a reward of -inf at every step)."""
+    rng = np.random.default_rng(0)
+    for corner, pick in (("lows", 0), ("highs", 1)):
+        fixed = dataclasses.replace(ranges, **{name: (getattr(ranges, name)[pick],) * 2 for name in RANGE_NAMES})
+        values = ", ".join(f"{name} = {getattr(fixed, name)[0]!r}" for name in RANGE_NAMES)
+        try:
+            e = episode(draw_scenario(base, fixed, rng), action, reward, settle_time)
+            first = e.observation()
+            obs, r, terminated, _ = e.step(np.zeros(3))
+        except InvalidInputError as err:
+            raise InvalidInputError(f"ranges: the episode at the ranges' {corner} ({values}) cannot start: {err}") from None
+        if not (np.all(np.isfinite(first)) and np.all(np.isfinite(obs)) and np.isfinite(r)) or (terminated and e.status == "diverged"):
+            raise InvalidInputError(
+                f"ranges: the episode at the ranges' {corner} ({values}) does not run: its first step gave reward {r!r}"
+                f"{' and diverged: ' + e.message if e.status == 'diverged' else ''}; narrow the ranges"
+            )
+
+
+RANGE_NAMES = ("hs", "tp", "heading_deg", "payload_mass", "start_rope", "target_rope")
+
+
 def episode(scenario: Scenario, action: ActionSettings, reward: RewardWeights, settle_time: float) -> Any:
     """The core's :class:`~offshore_crane._core.Episode` of a scenario (checked completely)."""
     from .._core import Episode

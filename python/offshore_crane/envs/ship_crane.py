@@ -33,6 +33,7 @@ from .episodes import (
     ActionSettings,
     EpisodeRanges,
     RewardWeights,
+    check_ranges,
     default_scenario,
     draw_scenario,
     episode,
@@ -61,6 +62,7 @@ def _settings(
     _check_base(base, action)
     if _real("settle_time", settle_time, "s") < 0:
         raise InvalidInputError(f"settle_time = {settle_time!r} is not allowed: must be >= 0 s")
+    check_ranges(base, ranges, action, reward, float(settle_time))
     return base, ranges, action, reward, float(settle_time)
 
 

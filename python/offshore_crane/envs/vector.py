@@ -30,6 +30,11 @@ from .ship_crane import _settings, spaces
 __all__ = ["ShipCraneVectorEnv"]
 
 
+MAX_ENVS = 1 << 20
+"""The most environments one vector environment steps (each keeps a scenario and an episode of
+some kilobytes: a million is gigabytes)."""
+
+
 class ShipCraneVectorEnv(VectorEnv):
     """``num_envs`` crane environments stepped together (see the module documentation).
 
@@ -56,8 +61,8 @@ class ShipCraneVectorEnv(VectorEnv):
         threads: Optional[int] = None,
         render_mode: Optional[str] = None,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise InvalidInputError(f"num_envs = {num_envs!r} is not allowed: must be an integer >= 1")
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= MAX_ENVS:
+            raise InvalidInputError(f"num_envs = {num_envs!r} is not allowed: must be an integer from 1 to {MAX_ENVS}")
         if render_mode is not None:
             raise InvalidInputError(f"render_mode = {render_mode!r} is not allowed: the vector environment does not render")
         self.base, self.ranges, self.action, self.reward, self.settle_time = _settings(base, ranges, action, reward, settle_time)

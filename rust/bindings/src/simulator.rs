@@ -44,13 +44,15 @@ impl PySimulator {
     fn new(
         params: &PyCraneParams,
         dt: f64,
-        steps: i64,
+        steps: &Bound<'_, PyAny>,
         ship: Option<FloatArray<'_>>,
         payload_force: Option<FloatArray<'_>>,
         t0: f64,
     ) -> PyResult<Self> {
-        let steps = match usize::try_from(steps) {
-            Ok(n) if n >= 1 && n as u64 <= crate::run::MAX_STEPS => n,
+        // Any Python integer: one too large for 64 bits gets the same named error.
+        let count = steps.extract::<u64>().ok().and_then(|n| usize::try_from(n).ok());
+        let steps = match count {
+            Some(n) if n >= 1 && n as u64 <= crate::run::MAX_STEPS => n,
             _ => {
                 return Err(invalid(format!(
                     "steps = {steps} is not allowed: must be an integer from 1 to 2^36 = {}",
