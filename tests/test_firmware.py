@@ -41,3 +41,15 @@ def test_the_c_program_ends_where_the_python_api_does(c_program):
     # the two agree to about 2e-15 m after 60 000 steps; 1e-12 is the bar the issue sets.
     np.testing.assert_allclose(q, r.final_q, rtol=0, atol=1e-12)
     np.testing.assert_allclose(qd, r.final_qd, rtol=0, atol=1e-12)
+
+
+def test_the_shared_library_exports_the_headers_functions_and_nothing_else(c_program):
+    # c_program built the release libraries. rust_eh_personality, which only satisfies the
+    # precompiled core's reference, is defined hidden: it links but is not exported.
+    assert shutil.which("nm"), "nm is needed (binutils, which gcc's linker comes with)"
+    out = subprocess.run(["nm", "-D", "--defined-only", str(FFI / "target" / "release" / "liboffshore_crane_ffi.so")],
+                         capture_output=True, text=True, check=True).stdout
+    exported = {line.split()[-1] for line in out.splitlines() if line.split()[1:2] == ["T"]}
+    header = (FFI / "include" / "offshore_crane.h").read_text()
+    declared = set(re.findall(r"\b(oc_[a-z0-9_]+)\(", header))
+    assert exported == declared and len(declared) >= 14

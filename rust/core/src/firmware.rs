@@ -112,6 +112,26 @@ impl Running {
             Running::Pd(c) => c.update(m, period),
         }
     }
+
+    /// Whether the internal states are finite (ASMC's gain and filter; the others have none).
+    fn internal_is_finite(&self) -> bool {
+        match self {
+            Running::Asmc(c) => {
+                let i = c.internal();
+                i.gain.iter().chain(i.eta.iter()).all(|v| v.is_finite())
+            }
+            Running::Smc(_) | Running::Pd(_) => true,
+        }
+    }
+}
+
+/// [`Error::NonFiniteResult`] unless every value is finite.
+fn finite_result(name: &'static str, values: &[f64]) -> Result<(), Error> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NonFiniteResult { name })
+    }
 }
 
 /// What the sensors measured at one sample.
@@ -198,7 +218,10 @@ impl CraneController {
     /// One sample: the forces to hold for the next `period` (see [`Command`]). The law's
     /// internal states advance by one period. An error (a sensor value that is not finite, or
     /// a measured state where the model is singular: l <= 0, |theta| >= pi/2) leaves the
-    /// internal states as they were, so the caller can fall back and try the next sample.
+    /// internal states as they were, so the caller can fall back and try the next sample. So
+    /// does a result that is not finite although the inputs were (a finite but absurd sample,
+    /// sway 3e307 rad, overflows the law): [`Error::NonFiniteResult`] naming it, rather than an
+    /// infinite sliding variable returned as a success or an adaptive gain left at infinity.
     pub fn update(&mut self, sensors: &Sensors) -> Result<Command, Error> {
         sensors.validate()?;
         let measurement = Measurement {
@@ -209,7 +232,12 @@ impl CraneController {
         };
         let mut next = self.running;
         let out = next.update(&measurement, self.period)?;
-        check_finite("commanded force", out.force.as_slice())?;
+        finite_result("commanded force", out.force.as_slice())?;
+        finite_result("sliding variable", out.sliding.as_slice())?;
+        finite_result("switching gain", out.gain.as_slice())?;
+        if !next.internal_is_finite() {
+            return Err(Error::NonFiniteResult { name: "adaptive gain" });
+        }
         self.running = next;
         self.samples = self.samples.saturating_add(1);
         Ok(Command {

@@ -56,9 +56,10 @@ typedef int32_t OcStatus;
 
 // A controller's storage, owned by the caller (1 KiB, 8-byte aligned). Initialize it with
 // an `oc_controller_init_*` call before any other use, and `oc_controller_deinit` it when done.
-// A magic word marks initialized storage: zeroed or random memory is refused, but memory that
-// held a controller before (a reused stack slot) and was not deinitialized is not told apart,
-// so zero-initialize a new `OcController` (`= {0}`) or deinitialize the old one.
+// Two guard words, one at each end of what an init writes, mark initialized storage: zeroed or
+// random memory is refused (memory whose first word happens to be the magic, too), but memory
+// that held a controller before (a reused stack slot) and was not deinitialized is not told
+// apart, so zero-initialize a new `OcController` (`= {0}`) or deinitialize the old one.
 struct OcController {
   // Opaque.
   uint64_t words[OC_CONTROLLER_WORDS];

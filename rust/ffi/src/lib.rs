@@ -35,10 +35,37 @@ fn panic(_info: &core::panic::PanicInfo) -> ! {
     loop {}
 }
 
-/// The unwinding personality that the precompiled `core` library refers to. This library
-/// aborts on panic and never unwinds, so it is never called; it only satisfies the linker of
-/// a C program (stable Rust cannot rebuild `core` with panic = "abort").
-#[cfg(not(feature = "std"))]
+// The unwinding personality that the precompiled `core` library refers to. This library
+// aborts on panic and never unwinds, so it is never called; it only satisfies the linker of a
+// C program against the static library (stable Rust cannot rebuild `core` with panic =
+// "abort"). On ELF targets it is defined in assembly with hidden visibility: it links inside
+// a program or shared library but is not exported, so the shared library's symbols are the
+// header's `oc_*` functions and nothing else (tests/test_firmware.py checks). Elsewhere it is
+// an ordinary exported function.
+#[cfg(all(
+    not(feature = "std"),
+    any(target_arch = "x86_64", target_arch = "aarch64"),
+    any(target_os = "linux", target_os = "none")
+))]
+core::arch::global_asm!(
+    ".pushsection .text.rust_eh_personality,\"ax\",%progbits",
+    ".globl rust_eh_personality",
+    ".hidden rust_eh_personality",
+    ".type rust_eh_personality,%function",
+    "rust_eh_personality:",
+    "ret",
+    ".size rust_eh_personality,.-rust_eh_personality",
+    ".popsection",
+);
+
+/// The unwinding personality the precompiled `core` refers to (never called: see above).
+#[cfg(all(
+    not(feature = "std"),
+    not(all(
+        any(target_arch = "x86_64", target_arch = "aarch64"),
+        any(target_os = "linux", target_os = "none")
+    ))
+))]
 #[no_mangle]
 pub extern "C" fn rust_eh_personality() {}
 
@@ -275,9 +302,10 @@ pub const OC_CONTROLLER_WORDS: usize = 128;
 
 /// A controller's storage, owned by the caller (1 KiB, 8-byte aligned). Initialize it with
 /// an `oc_controller_init_*` call before any other use, and `oc_controller_deinit` it when done.
-/// A magic word marks initialized storage: zeroed or random memory is refused, but memory that
-/// held a controller before (a reused stack slot) and was not deinitialized is not told apart,
-/// so zero-initialize a new `OcController` (`= {0}`) or deinitialize the old one.
+/// Two guard words, one at each end of what an init writes, mark initialized storage: zeroed or
+/// random memory is refused (memory whose first word happens to be the magic, too), but memory
+/// that held a controller before (a reused stack slot) and was not deinitialized is not told
+/// apart, so zero-initialize a new `OcController` (`= {0}`) or deinitialize the old one.
 #[repr(C)]
 pub struct OcController {
     /// Opaque.
@@ -290,9 +318,12 @@ struct Slot {
     magic: u64,
     controller: CraneController,
     last_error: Option<Error>,
+    /// The second guard word, after everything else an init writes.
+    guard: u64,
 }
 
 const MAGIC: u64 = 0x6f63_5f63_7261_6e65; // "oc_crane"
+const GUARD: u64 = 0x656e_6172_635f_636f; // "oc_crane" backwards
 const _: () = assert!(
     size_of::<Slot>() <= 8 * OC_CONTROLLER_WORDS,
     "OcController is too small"
@@ -314,10 +345,12 @@ fn slot<'a>(c: *mut OcController) -> Result<&'a mut Slot, OcStatus> {
     // SAFETY: c is non-null and points to an OcController (size and alignment checked above
     // at compile time); its first word is read as a u64 whatever the caller stored there.
     let magic = unsafe { core::ptr::addr_of!((*s).magic).read() };
-    if magic != MAGIC {
+    // SAFETY: as above: the guard is a u64 inside the OcController, read whatever it holds.
+    let guard = unsafe { core::ptr::addr_of!((*s).guard).read() };
+    if magic != MAGIC || guard != GUARD {
         return Err(OcStatus::NotInitialized);
     }
-    // SAFETY: the magic word is written only by `init`, together with a valid Slot.
+    // SAFETY: both guard words are written only by `init`, together with a valid Slot.
     Ok(unsafe { &mut *s })
 }
 
@@ -334,6 +367,7 @@ fn init(c: *mut OcController, made: Result<CraneController, Error>) -> OcStatus 
                 magic: MAGIC,
                 controller,
                 last_error: None,
+                guard: GUARD,
             };
             // SAFETY: c is non-null, large and aligned enough for a Slot (checked at compile
             // time); the write does not read the old contents.

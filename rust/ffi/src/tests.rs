@@ -365,3 +365,78 @@ fn the_checked_in_header_is_the_generated_one() {
         "rust/ffi/include/offshore_crane.h is stale: regenerate it with `UPDATE_HEADER=1 cargo test --features std` in rust/ffi"
     );
 }
+
+#[test]
+fn storage_that_forges_the_first_guard_word_is_refused() {
+    // Random storage whose first word happens to be the magic: before the second guard word,
+    // its garbage was read as a controller and last_error crashed.
+    let mut forged = OcController {
+        words: [0xffff_ffff_ffff_ffff; OC_CONTROLLER_WORDS],
+    };
+    forged.words[0] = MAGIC;
+    let mut out = OcCommand::default();
+    let mut text = [0u8; 64];
+    assert_eq!(
+        oc_controller_last_error(&mut forged, text.as_mut_ptr().cast(), text.len()),
+        OcStatus::NotInitialized
+    );
+    assert_eq!(
+        oc_controller_update(&mut forged, &at_rest(0.0), &mut out),
+        OcStatus::NotInitialized
+    );
+    assert_eq!(oc_controller_reset(&mut forged), OcStatus::NotInitialized);
+}
+
+fn asmc() -> OcController {
+    let mut g = OcAsmcGains {
+        lambda: [0.0; 3],
+        k1: 0.0,
+        k2: 0.0,
+        gamma: [0.0; 3],
+        band: 0.0,
+        alpha: [0.0; 3],
+        filter_time_constant: 0.0,
+        relaxation_time: 0.0,
+        initial_gain: [0.0; 3],
+        boundary_layer: 0.0,
+    };
+    assert_eq!(oc_asmc_gains_paper(&mut g), OcStatus::Ok);
+    let mut c = OcController {
+        words: [0; OC_CONTROLLER_WORDS],
+    };
+    assert_eq!(
+        oc_controller_init_asmc(&mut c, &g, &params(), &fig5_move(), 1e-3),
+        OcStatus::Ok
+    );
+    c
+}
+
+#[test]
+fn a_finite_but_absurd_sample_is_a_status_and_changes_nothing() {
+    for make in [smc as fn() -> OcController, asmc] {
+        let mut c = make();
+        let mut fresh = make();
+        let mut absurd = at_rest(0.0);
+        absurd.position[0] = 1e308;
+        absurd.sway_rate = [3e307, -3e307];
+        let mut out = OcCommand {
+            force: [7.0; 3],
+            ..OcCommand::default()
+        };
+        let status = oc_controller_update(&mut c, &absurd, &mut out);
+        assert!(
+            matches!(status, OcStatus::NonFiniteResult | OcStatus::SingularState),
+            "{status:?}"
+        );
+        assert_eq!(out.force, [7.0; 3]); // not written
+                                         // The controller goes on as if the sample had never come: the same numbers as a fresh one.
+        let (mut a, mut b) = (OcCommand::default(), OcCommand::default());
+        assert_eq!(oc_controller_update(&mut c, &at_rest(1e-3), &mut a), OcStatus::Ok);
+        assert_eq!(
+            oc_controller_update(&mut fresh, &at_rest(1e-3), &mut b),
+            OcStatus::Ok
+        );
+        assert_eq!((a.force, a.sliding, a.gain), (b.force, b.sliding, b.gain));
+        assert!(a.sliding.iter().chain(a.gain.iter()).all(|v| v.is_finite()));
+    }
+}
