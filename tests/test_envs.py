@@ -3,6 +3,7 @@ ones, termination, and a learner that improves the return."""
 
 import subprocess
 import sys
+import textwrap
 
 import numpy as np
 import pytest
@@ -361,3 +362,48 @@ def test_an_episode_on_a_measured_record_is_the_simulators_run():
         q.append(ep.q)
     assert ep.status == "time_limit"
     assert np.array_equal(np.array(q), oc.simulate(s.replace(record_every=1)).q)
+
+
+STEP_UNTIL_INTERRUPTED = textwrap.dedent(
+    """
+    import os, signal, sys, threading, time
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # as a terminal session has it
+    import numpy as np
+    import offshore_crane as oc
+    from offshore_crane.envs import ShipCraneEnv
+    from offshore_crane.envs.vector import ShipCraneVectorEnv
+    # One control period of 40 s at dt = 0.1 ms: 400 000 integrator steps a call.
+    base = oc.Scenario(controller=oc.TPSMC(), move=oc.Move(), duration=80.0, dt=1e-4, control_period=40.0,
+                       motion_reference_unit=True)
+    kind = sys.argv[1]
+    env = ShipCraneEnv(base=base) if kind == "single" else ShipCraneVectorEnv(num_envs=4, base=base, threads=int(kind))
+    env.reset(seed=3)
+    action = np.zeros(3) if kind == "single" else np.zeros((4, 3))
+    threading.Timer(0.1, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    t = time.perf_counter()
+    try:
+        env.step(action)
+        print("not interrupted")
+    except KeyboardInterrupt:
+        late = time.perf_counter() - t - 0.1
+        try:
+            env.step(action)
+            again = "stepped"
+        except oc.InvalidInputError as e:
+            again = "refused:" + str(e).replace(" ", "_")
+        env.reset(seed=4)
+        obs = env.step(action)[0]
+        print("interrupted", f"{late:.3f}", bool(np.all(np.isfinite(obs))), again)
+    """
+)
+
+
+@pytest.mark.parametrize("kind", ["single", "1", "2"])
+def test_ctrl_c_stops_an_environment_step_promptly_and_leaves_it_resettable(kind):
+    # A step of 400 000 integrator steps (0.5 to 2 s here) polls for Ctrl-C as a run does.
+    p = subprocess.run([sys.executable, "-c", STEP_UNTIL_INTERRUPTED, kind], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    words = p.stdout.split()
+    assert words[0] == "interrupted", p.stdout
+    assert float(words[1]) < 0.2, p.stdout  # the issue's bound; measured 1 to 6 ms
+    assert words[2] == "True" and words[3].startswith("refused:") and "(stopped)" in words[3], p.stdout

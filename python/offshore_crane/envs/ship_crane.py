@@ -15,7 +15,9 @@ Reward: :class:`RewardWeights`. Termination: arrived and settled (the crane with
 scenario's position and sway tolerances of the target, after the planned arrival, for
 ``settle_time`` s), or diverged (the plant reached a singular state or a non-finite value: the
 episode ends with ``info["status"] == "diverged"`` and ``info["message"]``; it never raises).
-Truncation: the base scenario's duration.
+Truncation: the base scenario's duration. Ctrl-C during a step stops it part-way through the
+period (within a few milliseconds) and raises ``KeyboardInterrupt``; ``reset()`` then starts a
+new episode (the stopped one refuses another step).
 """
 
 from __future__ import annotations

@@ -11,6 +11,10 @@ next ``step`` resets that environment (a new episode drawn with its generator), 
 action and returns the new episode's first observation with reward 0 and both flags False.
 When an episode ends, ``infos["status"]`` (and the mask ``infos["_status"]``) say how:
 "arrived", "time_limit" or "diverged" (``infos["message"]`` says why).
+
+Ctrl-C during a step stops the episodes part-way through their period (within a few
+milliseconds, as a run stops) and raises ``KeyboardInterrupt``; the environments are then reset
+with ``reset()`` (a stopped episode refuses another step).
 """
 
 from __future__ import annotations

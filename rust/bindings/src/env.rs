@@ -16,6 +16,7 @@
 use crate::arrays::{array, table, vector, FloatArray};
 use crate::controllers::AnyController;
 use crate::errors::invalid;
+use crate::interrupt::{run_interruptibly, run_on_caller, StopFlag};
 use crate::run::{batch_threads, pool, signal, OwnedShip, PyRunDescription, RunData};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -100,6 +101,8 @@ enum Ending {
     Arrived,
     TimeLimit,
     Diverged(String),
+    /// Ctrl-C stopped a step part-way through its period: the episode must be reset.
+    Stopped,
 }
 
 impl Ending {
@@ -107,6 +110,9 @@ impl Ending {
     fn message(&self) -> String {
         match self {
             Ending::Diverged(m) => m.clone(),
+            Ending::Stopped => {
+                "Ctrl-C stopped a step part-way through its control period; reset the episode".into()
+            }
             _ => String::new(),
         }
     }
@@ -117,6 +123,7 @@ impl Ending {
             Ending::Arrived => "arrived",
             Ending::TimeLimit => "time_limit",
             Ending::Diverged(_) => "diverged",
+            Ending::Stopped => "stopped",
         }
     }
 }
@@ -359,8 +366,8 @@ impl EpisodeCore {
     }
 
     /// One control period under `action`; an error is a divergence (the state stays the last
-    /// good one).
-    fn advance(&mut self, action: &[f64; 3]) -> Result<(), Error> {
+    /// good one). `Ok(false)`: `stop` asked to stop part-way (nothing of the period is kept).
+    fn advance(&mut self, action: &[f64; 3], stop: &StopFlag) -> Result<bool, Error> {
         let (base, mut first) = self.base_force()?;
         let a = Vector3::from(*action);
         let scaled = a.component_mul(&Vector3::from(self.setup.scale));
@@ -372,8 +379,11 @@ impl EpisodeCore {
         let (plant, dt, t0) = (self.data.plant, self.data.config.dt, self.data.config.t0);
         let steps = self.period_steps();
         let (force, mut start, mut y, k0) = (self.force, self.start, self.y, self.k);
-        self.with_disturbances(|d| {
+        let completed = self.with_disturbances(|d| {
             for j in 0..steps {
+                if stop.should_stop(k0 + j) {
+                    return Ok(false);
+                }
                 let (mid, end) = d.step(&plant, t0, dt, k0 + j)?;
                 y = advance_from(
                     &plant,
@@ -385,29 +395,46 @@ impl EpisodeCore {
                 )?;
                 start = end;
             }
-            Ok(())
+            Ok(true)
         })?;
+        if !completed {
+            return Ok(false);
+        }
         self.y = y;
         self.start = start;
         self.k += steps;
-        self.read_references()
+        self.read_references()?;
+        Ok(true)
     }
 
-    fn step(&mut self, action: &[f64; 3]) -> Step {
+    /// One control period; polls `stop` as a run does, and a stop part-way ends the episode
+    /// ([`Ending::Stopped`]: the caller raises the KeyboardInterrupt).
+    fn step(&mut self, action: &[f64; 3], stop: &StopFlag) -> Step {
         // The reward integrates over the time this period lasts (the last may be shorter).
         let steps = self.period_steps();
         let period = steps as f64 * self.data.config.dt;
         let r = self.setup.reward;
-        if let Err(e) = self.advance(action) {
-            self.ending = Ending::Diverged(
-                e.diverged_at(self.k, self.time(), self.y.q_array(), self.y.qd_array())
-                    .to_string(),
-            );
-            return Step {
-                reward: -r.divergence,
-                terminated: true,
-                truncated: false,
-            };
+        match self.advance(action, stop) {
+            Ok(true) => {}
+            Ok(false) => {
+                self.ending = Ending::Stopped;
+                return Step {
+                    reward: 0.0,
+                    terminated: false,
+                    truncated: true,
+                };
+            }
+            Err(e) => {
+                self.ending = Ending::Diverged(
+                    e.diverged_at(self.k, self.time(), self.y.q_array(), self.y.qd_array())
+                        .to_string(),
+                );
+                return Step {
+                    reward: -r.divergence,
+                    terminated: true,
+                    truncated: false,
+                };
+            }
         }
         let q = self.y.q_array();
         let p = Vector3::new(q[0], q[1], q[2]);
@@ -528,7 +555,11 @@ impl PyEpisode {
     ) -> PyResult<(Bound<'py, PyAny>, f64, bool, bool)> {
         let a = checked_action(&vector::<3>("action", &action)?, "action")?;
         self.core_ready()?;
-        let s = self.core.step(&a);
+        let core = &mut self.core;
+        let (s, interrupt) = run_on_caller(py, |stop| core.step(&a, stop))?;
+        if let Some(e) = interrupt {
+            return Err(e);
+        }
         Ok((self.observation(py)?, s.reward, s.terminated, s.truncated))
     }
 
@@ -734,34 +765,39 @@ impl PyEpisodeBatch {
         let size = self.size;
         let mut observations = vec![0.0; n * size];
         let cores = &mut self.cores;
-        // Each episode steps and writes its observation in the worker thread.
-        let work = |((c, out), (a, skip)): ((&mut EpisodeCore, &mut [f64]), (&[f64; 3], &bool))| {
-            let step = if *skip { Step::default() } else { c.step(a) };
-            c.observe_into(out);
-            step
-        };
-        let steps: Vec<Step> = if self.threads == 1 {
-            py.detach(|| {
+        // Each episode steps and writes its observation in the worker thread; Ctrl-C stops the
+        // episodes part-way (each then must be reset) and raises KeyboardInterrupt.
+        let work =
+            |stop: &StopFlag, ((c, out), (a, skip)): ((&mut EpisodeCore, &mut [f64]), (&[f64; 3], &bool))| {
+                let step = if *skip { Step::default() } else { c.step(a, stop) };
+                c.observe_into(out);
+                step
+            };
+        let (steps, interrupt): (Vec<Step>, _) = if self.threads == 1 {
+            run_on_caller(py, |stop| {
                 cores
                     .iter_mut()
                     .zip(observations.chunks_mut(size))
                     .zip(a.iter().zip(&skip))
-                    .map(work)
+                    .map(|item| work(stop, item))
                     .collect()
-            })
+            })?
         } else {
             let pool = pool(self.threads)?;
-            py.detach(|| {
+            run_interruptibly(py, |stop| {
                 pool.install(|| {
                     cores
                         .par_iter_mut()
                         .zip(observations.par_chunks_mut(size))
                         .zip(a.par_iter().zip(skip.par_iter()))
-                        .map(work)
+                        .map(|item| work(stop, item))
                         .collect()
                 })
-            })
+            })?
         };
+        if let Some(e) = interrupt {
+            return Err(e);
+        }
         let rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
         Ok((
             array(py, observations, &[n, size])?,

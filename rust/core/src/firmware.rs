@@ -236,7 +236,9 @@ impl CraneController {
         finite_result("sliding variable", out.sliding.as_slice())?;
         finite_result("switching gain", out.gain.as_slice())?;
         if !next.internal_is_finite() {
-            return Err(Error::NonFiniteResult { name: "adaptive gain" });
+            return Err(Error::NonFiniteResult {
+                name: "adaptive gain",
+            });
         }
         self.running = next;
         self.samples = self.samples.saturating_add(1);
