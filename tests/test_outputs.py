@@ -10,6 +10,8 @@ import pytest
 from offshore_crane import cli, reproduce
 from offshore_crane.reproduce import MANIFEST
 
+from campaign_files import campaign_text
+
 RUN = """
 [[run]]
 label = "{label}"
@@ -206,32 +208,14 @@ def test_bad_swing_options_are_named(capsys, options, message):
 
 # --- every writer goes through the same guard (issue 21) -------------------------------------
 
-CAMPAIGN = """
-title = "guarded"
-duration = 12.0
-dt = 0.01
-[move]
-start = [0.0, 0.0, 10.0]
-target = [2.0, 3.0, 9.0]
-duration = 3.0
-[ship]
-kind = "jonswap"
-hs = 1.0
-tp = 8.0
-n_components = 20
-[[run]]
-label = "TP-SMC"
-controller = { kind = "tp-smc" }
-[[run]]
-label = "TP-PD"
-controller = { kind = "tp-pd" }
+CAMPAIGN = campaign_text("""
 [campaign]
 seed = 3
 limits = { rmse_after_arrival_x = 0.1 }
 [campaign.grid]
 "ship.hs" = [0.5, 2.0]
 "ship.tp" = [6.0, 9.0]
-"""
+""", title="guarded", duration=12.0, n_components=20)
 
 
 @pytest.fixture

@@ -21,6 +21,8 @@ from scipy.linalg import solveh_banded
 
 from offshore_crane import _core, portable
 
+from campaign_files import campaign_text
+
 # numpy's names for its dispatch groups (numpy >= 2.4): X86_V4 is AVX-512 (F, CD, VL, BW, DQ),
 # X86_V3 AVX2 with FMA3; the baseline X86_V2 cannot be disabled.
 DISPATCH_LEVELS = {"all": None, "no AVX-512": "X86_V4", "no AVX2, no AVX-512": "X86_V3 X86_V4"}
@@ -218,32 +220,7 @@ def test_five_band_solver_agrees_with_lapack():
         _core.solve_symmetric_five_band(bands, b[:-1])
 
 
-MIXED_CAMPAIGN = """
-title = "mixed CPUs"
-duration = 6.0
-dt = 0.005
-
-[move]
-start = [0.0, 0.0, 10.0]
-target = [2.0, 3.0, 9.0]
-duration = 3.0
-
-[ship]
-kind = "jonswap"
-hs = 1.0
-tp = 8.0
-heading_deg = 135.0
-spreading = 3.0
-n_components = 60
-
-[[run]]
-label = "TP-SMC"
-controller = { kind = "tp-smc" }
-
-[[run]]
-label = "ASMC"
-controller = { kind = "asmc" }
-
+MIXED_CAMPAIGN = campaign_text("""
 [campaign]
 seed = 21
 chunk_size = 2
@@ -251,7 +228,7 @@ chunk_size = 2
 [campaign.random]
 samples = 4
 axes = { "ship.hs" = { low = 0.5, high = 2.5, distribution = "log-uniform" }, "ship.tp" = { low = 5.0, high = 11.0 } }
-"""
+""", title="mixed CPUs", duration=6.0, dt=0.005, n_components=60, second="asmc", ship="heading_deg = 135.0\nspreading = 3.0")
 
 
 def test_a_campaign_resumed_under_another_dispatch_stores_the_rows_of_an_uninterrupted_run(tmp_path):

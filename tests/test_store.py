@@ -15,31 +15,10 @@ from hypothesis import strategies as st
 
 from offshore_crane import campaign
 
+from campaign_files import campaign_text
+
 # 24 runs of 8 s at dt = 10 ms in a 30-component sea, 6 chunks of 4: about 0.2 s to run.
-CAMPAIGN = """
-title = "store"
-duration = 8.0
-dt = 0.01
-
-[move]
-start = [0.0, 0.0, 10.0]
-target = [2.0, 3.0, 9.0]
-duration = 3.0
-
-[ship]
-kind = "jonswap"
-hs = 1.0
-tp = 8.0
-n_components = 30
-
-[[run]]
-label = "TP-SMC"
-controller = { kind = "tp-smc" }
-
-[[run]]
-label = "TP-PD"
-controller = { kind = "tp-pd" }
-
+CAMPAIGN = campaign_text("""
 [campaign]
 seed = 11
 repetitions = 3
@@ -48,7 +27,7 @@ chunk_size = 4
 [campaign.grid]
 "ship.hs" = [0.5, 2.0]
 "ship.tp" = [6.0, 9.0]
-"""
+""", title="store")
 
 
 @pytest.fixture(scope="module")

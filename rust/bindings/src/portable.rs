@@ -21,35 +21,42 @@ fn map<'py>(py: Python<'py>, x: &FloatArray<'py>, f: fn(f64) -> f64) -> Bound<'p
     out.into_pyarray(py)
 }
 
-/// e^x, element by element.
-#[pyfunction]
-pub(crate) fn portable_exp<'py>(py: Python<'py>, x: FloatArray<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-    map(py, &x, math::exp)
+/// A `#[pyfunction]` applying one of the core's functions to every element.
+macro_rules! elementwise {
+    ($(#[$doc:meta])* $name:ident, $f:path) => {
+        $(#[$doc])*
+        #[pyfunction]
+        pub(crate) fn $name<'py>(py: Python<'py>, x: FloatArray<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+            map(py, &x, $f)
+        }
+    };
 }
 
-/// The natural logarithm, element by element (NaN below 0, -inf at 0).
-#[pyfunction]
-pub(crate) fn portable_log<'py>(py: Python<'py>, x: FloatArray<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-    map(py, &x, math::log)
-}
-
-/// sin x, element by element.
-#[pyfunction]
-pub(crate) fn portable_sin<'py>(py: Python<'py>, x: FloatArray<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-    map(py, &x, math::sin)
-}
-
-/// cos x, element by element.
-#[pyfunction]
-pub(crate) fn portable_cos<'py>(py: Python<'py>, x: FloatArray<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-    map(py, &x, math::cos)
-}
-
-/// tanh x, element by element.
-#[pyfunction]
-pub(crate) fn portable_tanh<'py>(py: Python<'py>, x: FloatArray<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-    map(py, &x, math::tanh)
-}
+elementwise!(
+    /// e^x, element by element.
+    portable_exp,
+    math::exp
+);
+elementwise!(
+    /// The natural logarithm, element by element (NaN below 0, -inf at 0).
+    portable_log,
+    math::log
+);
+elementwise!(
+    /// sin x, element by element.
+    portable_sin,
+    math::sin
+);
+elementwise!(
+    /// cos x, element by element.
+    portable_cos,
+    math::cos
+);
+elementwise!(
+    /// tanh x, element by element.
+    portable_tanh,
+    math::tanh
+);
 
 /// x^y, element by element, for arrays of one shape (the caller broadcasts).
 #[pyfunction]

@@ -18,6 +18,7 @@
 //! allocated.
 
 use crate::error::Error;
+use crate::state::expect_len;
 
 /// Solves `A x = b` in place for a symmetric positive definite `A` of size `m` given by its
 /// `diagonal` (`A[j, j]`, length `m`), its `first` band (`A[j, j + 1]`, length `m - 1`) and its
@@ -34,23 +35,12 @@ pub fn solve_symmetric_five_band(
     rhs: &mut [f64],
 ) -> Result<(), Error> {
     let m = diagonal.len();
-    let check = |name: &'static str, expected: usize, found: usize| {
-        if found == expected {
-            Ok(())
-        } else {
-            Err(Error::LengthMismatch {
-                name,
-                expected,
-                found,
-            })
-        }
-    };
-    check("first band", m.saturating_sub(1), first.len())?;
-    check("second band", m.saturating_sub(2), second.len())?;
-    check("right-hand side", m, rhs.len())?;
+    expect_len("first band", first.len(), m.saturating_sub(1))?;
+    expect_len("second band", second.len(), m.saturating_sub(2))?;
+    expect_len("right-hand side", rhs.len(), m)?;
     const MATRIX: &str = "five-band system";
-    // Factor: row j of L from rows j-1 and j-2. `prev` and `prev2` are L's diagonal there,
-    // `coupling` is L[j-1, j-2] (the first band's entry of the row before).
+    // Factor: row j of L from rows j-1 and j-2; `coupling` is L[j-1, j-2] (the first band's
+    // entry of the row before, already factored).
     for j in 0..m {
         let (mut l2, mut l1) = (0.0, 0.0);
         let mut pivot = diagonal.get(j).copied().unwrap_or(f64::NAN);

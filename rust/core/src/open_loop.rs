@@ -21,20 +21,8 @@ use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
 use crate::record::{Recorder, RunStatus, Sample};
 use crate::signal::ReferenceSource;
-use crate::state::{check_finite, State, Vector5};
+use crate::state::{check_finite, expect_len, State, Vector5};
 use nalgebra::{Vector3, Vector4};
-
-fn expect_len(name: &'static str, found: usize, expected: usize) -> Result<(), Error> {
-    if found == expected {
-        Ok(())
-    } else {
-        Err(Error::LengthMismatch {
-            name,
-            expected,
-            found,
-        })
-    }
-}
 
 /// Integrates `M qdd + h = [u, 0, 0] + J^T F` with RK4 from `initial` at `t0`, one held force
 /// sample per step: N = `forces.len()` steps into `out` (N + 1 states, `out[0] = initial`).

@@ -50,6 +50,19 @@ impl State {
     }
 }
 
+/// [`Error::LengthMismatch`] unless a buffer or signal `name` has the `expected` length.
+pub(crate) fn expect_len(name: &'static str, found: usize, expected: usize) -> Result<(), Error> {
+    if found == expected {
+        Ok(())
+    } else {
+        Err(Error::LengthMismatch {
+            name,
+            expected,
+            found,
+        })
+    }
+}
+
 /// Rejects the first NaN or infinite component, naming the input and the component.
 pub fn check_finite(name: &'static str, values: &[f64]) -> Result<(), Error> {
     match values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
