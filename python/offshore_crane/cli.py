@@ -374,24 +374,23 @@ MAX_SEEDS = 100_000
 --seeds N some 57 N: a million runs, hours on a workstation)."""
 
 
-def _threads(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        n = 0
-    if not 1 <= n <= MAX_THREADS:
-        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be an integer from 1 to {MAX_THREADS} (default: all cores)")
-    return n
+def _count(upper: int, default: str = ""):  # type: ignore[no-untyped-def]
+    """An argparse type: a whole number from 1 to ``upper``."""
+
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            n = 0
+        if not 1 <= n <= upper:
+            raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be an integer from 1 to {upper}{default}")
+        return n
+
+    return parse
 
 
-def _seeds(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        n = 0
-    if not 1 <= n <= MAX_SEEDS:
-        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be an integer from 1 to {MAX_SEEDS}")
-    return n
+_threads = _count(MAX_THREADS, " (default: all cores)")
+_seeds = _count(MAX_SEEDS)
 
 
 def _rate(text: str) -> float:
