@@ -18,7 +18,9 @@ every result is then what it was without.
   standard normal and Q the quantization to ``resolution``; the positions q, the rates qd and the
   motion reference unit's nine ship signals each have one. The controller sees only these. A
   reading outside the model's range (a rope length <= 0, |theta| >= pi/2 after noise or bias)
-  stops the run there, as a divergence whose reason names the quantity as read.
+  stops the run there, as a divergence whose reason names the quantity as read; one at the
+  first sample, before anything has run, is refused up front with the same words
+  (``SingularStateError`` from ``simulate``; a row with status ``invalid`` in a campaign).
 
 ``docs/robustness.md`` measures what each does to TP-SMC, ASMC and TP-PD.
 """
