@@ -3,6 +3,8 @@
 import re
 import shutil
 import subprocess
+import sys
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -53,3 +55,105 @@ def test_the_shared_library_exports_the_headers_functions_and_nothing_else(c_pro
     header = (FFI / "include" / "offshore_crane.h").read_text()
     declared = set(re.findall(r"\b(oc_[a-z0-9_]+)\(", header))
     assert exported == declared and len(declared) >= 14
+
+
+CTYPES_FUZZ = textwrap.dedent(
+    """
+    import ctypes, sys
+    import numpy as np
+    lib = ctypes.CDLL(sys.argv[1])
+    D3, D2 = ctypes.c_double * 3, ctypes.c_double * 2
+
+    class Params(ctypes.Structure):
+        _fields_ = [(n, ctypes.c_double) for n in ("trolley_mass", "payload_mass", "height", "gravity")]
+
+    class Smc(ctypes.Structure):
+        _fields_ = [("lam", D3), ("k1", ctypes.c_double), ("k2", ctypes.c_double), ("switching", D3), ("mu", ctypes.c_double)]
+
+    class Asmc(ctypes.Structure):
+        _fields_ = [("lam", D3), ("k1", ctypes.c_double), ("k2", ctypes.c_double), ("mu", ctypes.c_double), ("gamma", D3),
+                    ("band", ctypes.c_double), ("alpha", D3), ("tf", ctypes.c_double), ("tr", ctypes.c_double), ("k0", D3)]
+
+    class Move(ctypes.Structure):
+        _fields_ = [("start", D3), ("target", D3), ("duration", ctypes.c_double), ("start_time", ctypes.c_double),
+                    ("impulses", ctypes.c_uint32), ("amplitudes", ctypes.c_double * 16), ("times", ctypes.c_double * 16),
+                    ("shaped", ctypes.c_uint8 * 3)]
+
+    class Sensors(ctypes.Structure):
+        _fields_ = [("time", ctypes.c_double), ("position", D3), ("velocity", D3), ("sway", D2), ("sway_rate", D2),
+                    ("has_ship", ctypes.c_uint8), ("ship", ctypes.c_double * 9)]
+
+    class Command(ctypes.Structure):
+        _fields_ = [("force", D3), ("sliding", D3), ("gain", D3), ("arrived", ctypes.c_uint8)]
+
+    Controller = ctypes.c_uint64 * 128
+    params = Params(); assert lib.oc_crane_params_default(ctypes.byref(params)) == 0
+    move = Move(start=D3(0, 0, 10), target=D3(5, 10, 8), duration=15.0, impulses=1)
+    move.amplitudes[0] = 1.0
+    move.shaped[:] = [1, 1, 1]
+
+    def made(kind):
+        c = Controller()
+        if kind == "smc":
+            g = Smc(); assert lib.oc_smc_gains_paper(ctypes.byref(g)) == 0
+            assert lib.oc_controller_init_smc(c, ctypes.byref(g), ctypes.byref(params), ctypes.byref(move), ctypes.c_double(1e-3)) == 0
+        else:
+            g = Asmc(); assert lib.oc_asmc_gains_paper(ctypes.byref(g)) == 0
+            assert lib.oc_controller_init_asmc(c, ctypes.byref(g), ctypes.byref(params), ctypes.byref(move), ctypes.c_double(1e-3)) == 0
+        return c
+
+    def at_rest(t):
+        return Sensors(time=t, position=D3(0, 0, 10))
+
+    rng = np.random.default_rng(int(sys.argv[2]))
+    magnitudes = np.array([0.0, 1e-300, 1.0, 1e3, 1e154, 1e300, 3e307, 1.7e308, np.inf, np.nan])
+    tried = 0
+    statuses = set()
+    for kind in ("smc", "asmc"):
+        for _ in range(int(sys.argv[3])):
+            c, fresh = made(kind), made(kind)
+            # A sample at rest with 0 to 3 of its 11 values replaced by hostile ones.
+            values = np.array([0.0, 0, 0, 10, 0, 0, 0, 0, 0, 0, 0])
+            where = rng.choice(11, rng.integers(0, 4), replace=False)
+            values[where] = rng.choice(magnitudes, len(where)) * rng.choice([-1.0, 1.0], len(where))
+            s = Sensors(time=values[0], position=D3(*values[1:4]), velocity=D3(*values[4:7]), sway=D2(*values[7:9]),
+                        sway_rate=D2(*values[9:11]))
+            out = Command()
+            status = lib.oc_controller_update(c, ctypes.byref(s), ctypes.byref(out))
+            statuses.add(status)
+            assert 0 <= status <= 16, status
+            if status == 0:
+                assert all(np.isfinite(list(out.force) + list(out.sliding) + list(out.gain))), (kind, values)
+            else:
+                # Refused: the controller is as it was: the next good sample as a fresh one's.
+                a, b = Command(), Command()
+                assert lib.oc_controller_update(c, ctypes.byref(at_rest(1e-3)), ctypes.byref(a)) == 0
+                assert lib.oc_controller_update(fresh, ctypes.byref(at_rest(1e-3)), ctypes.byref(b)) == 0
+                assert list(a.force) == list(b.force) and list(a.gain) == list(b.gain), (kind, values)
+            text = ctypes.create_string_buffer(256)
+            assert lib.oc_controller_last_error(c, text, 256) == 0
+            tried += 1
+    # Storage of random words, some with the first guard word forged: always refused.
+    for i in range(200):
+        c = Controller(*rng.integers(0, 2**63, 128, dtype=np.uint64))
+        if i % 2:
+            c[0] = 0x6F635F637261_6E65
+        assert lib.oc_controller_update(c, ctypes.byref(at_rest(0.0)), ctypes.byref(Command())) == 2
+        assert lib.oc_controller_last_error(c, ctypes.create_string_buffer(64), 64) == 2
+        tried += 1
+    print(tried, sorted(statuses))
+    """
+)
+
+
+def test_the_c_interface_survives_hostile_samples_and_storage(c_program):
+    # In a subprocess, so that a crash is a failed test rather than a dead test run. 2 x 300
+    # samples at rest with up to 3 values from magnitudes 0 to 1.7e308, infinities and NaN, and
+    # 200 random storages: a status every time, the controller unchanged by a refused sample.
+    so = FFI / "target" / "release" / "liboffshore_crane_ffi.so"
+    p = subprocess.run([sys.executable, "-c", CTYPES_FUZZ, str(so), "7", "300"], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-3000:]
+    tried, statuses = p.stdout.split(" ", 1)
+    assert int(tried) == 800
+    # Accepted samples, non-finite inputs and results that overflow (status 7) were all drawn.
+    assert set(statuses.strip("[]\n").split(", ")) >= {"0", "4", "7"}, statuses
