@@ -69,8 +69,11 @@ def test_reproduce_quick_writes_everything(quick):
 # difference is a change of the code. Before the numbers that feed a run were computed with the
 # core's libm, CPUs moved the metrics by up to 1.1e-13 relative (AVX-512 against AVX2 numpy
 # kernels); 1e-12 is ten times that, room for another platform's or compiler's last bits, and a
-# thousand times below what any change of the model, a gain or the sea moves.
+# thousand times below what any change of the model, a gain or the sea moves. The final state
+# also gets an absolute 1e-12 (m, rad and per second): some of its rates end near zero, where a
+# relative tolerance alone would ask for the same bits.
 PIN_RELATIVE_TOLERANCE = 1e-12
+PIN_STATE_ABSOLUTE_TOLERANCE = 1e-12
 
 
 def _pinned_numbers(run: dict) -> dict:
@@ -109,7 +112,8 @@ def test_reproduce_quick_metrics_are_pinned(quick):
                 if value is None:
                     assert other is None, (name, label, key, other)
                 else:
-                    assert other is not None and math.isclose(other, value, rel_tol=PIN_RELATIVE_TOLERANCE, abs_tol=0.0), (
+                    absolute = PIN_STATE_ABSOLUTE_TOLERANCE if key.startswith("final_") else 0.0
+                    assert other is not None and math.isclose(other, value, rel_tol=PIN_RELATIVE_TOLERANCE, abs_tol=absolute), (
                         name, label, key, other, value)
                     checked += 1
     # 133 finite metrics and 19 x 11 final times and states in the pin today: not empty.

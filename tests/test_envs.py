@@ -379,13 +379,14 @@ STEP_UNTIL_INTERRUPTED = textwrap.dedent(
     env = ShipCraneEnv(base=base) if kind == "single" else ShipCraneVectorEnv(num_envs=4, base=base, threads=int(kind))
     env.reset(seed=3)
     action = np.zeros(3) if kind == "single" else np.zeros((4, 3))
-    threading.Timer(0.1, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    # Not a multiple of the main thread's 100 ms signal checks, so that the wait is a real one.
+    threading.Timer(0.137, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     t = time.perf_counter()
     try:
         env.step(action)
         print("not interrupted")
     except KeyboardInterrupt:
-        late = time.perf_counter() - t - 0.1
+        late = time.perf_counter() - t - 0.137
         try:
             env.step(action)
             again = "stepped"
@@ -405,5 +406,7 @@ def test_ctrl_c_stops_an_environment_step_promptly_and_leaves_it_resettable(kind
     assert p.returncode == 0, p.stderr
     words = p.stdout.split()
     assert words[0] == "interrupted", p.stdout
-    assert float(words[1]) < 0.2, p.stdout  # the bound; measured 1 to 6 ms
+    # The bound. Measured 30 to 86 ms on the calling thread (Python's main thread, which
+    # checks for signals every 100 ms) and 7 to 30 ms with a pool (the caller checks every 20 ms).
+    assert float(words[1]) < 0.2, p.stdout
     assert words[2] == "True" and words[3].startswith("refused:") and "(stopped)" in words[3], p.stdout

@@ -137,16 +137,26 @@ def test_a_campaign_value_that_cannot_start_is_a_row_not_an_abort(tmp_path):
     assert (again.computed, again.resumed) == (0, 2)
 
 
+def test_ranges_whose_first_step_is_not_finite_are_refused():
+    # Ranges that slipped past their bounds (set after validation here) are caught again when
+    # the environment checks its lowest and highest episodes.
+    from offshore_crane.envs.episodes import ActionSettings, RewardWeights, check_ranges, default_scenario
+
+    ranges = EpisodeRanges()
+    object.__setattr__(ranges, "start_rope", (1e200, 1e200))
+    with pytest.raises(oc.InvalidInputError, match=r"ranges.start_rope = \(1e\+200, 1e\+200\) is not allowed"):
+        check_ranges(default_scenario(), ranges, ActionSettings(), RewardWeights(), 1.0)
+
+
 @pytest.mark.parametrize("ranges, corner", [
-    (dict(start_rope=(1e200, 1e200)), "start_rope = 1e+200"),
-    (dict(target_rope=(1e200, 1e200)), "target_rope = 1e+200"),
-    (dict(payload_mass=(1e300, 1e300)), "payload_mass = 1e+300"),
-    (dict(payload_mass=(1000.0, 1e300)), "payload_mass = 1e+300"),
+    (dict(start_rope=(1e200, 1e200)), r"ranges.start_rope = \(1e\+200, 1e\+200\) is not allowed"),
+    (dict(target_rope=(1e200, 1e200)), r"ranges.target_rope = \(1e\+200, 1e\+200\) is not allowed"),
+    (dict(payload_mass=(1e300, 1e300)), r"ranges.payload_mass = \(1e\+300, 1e\+300\) is not allowed: .*high <= 1e\+06"),
 ])
 def test_an_environment_with_absurd_ranges_is_refused_when_made(ranges, corner):
-    with pytest.raises(oc.InvalidInputError, match=f"ranges: the episode at the ranges. (lows|highs) \\(.*{re.escape(corner)}"):
+    with pytest.raises(oc.InvalidInputError, match=corner):
         ShipCraneEnv(ranges=EpisodeRanges(**ranges))
-    with pytest.raises(oc.InvalidInputError, match="ranges: the episode"):
+    with pytest.raises(oc.InvalidInputError, match=corner):
         ShipCraneVectorEnv(num_envs=2, ranges=EpisodeRanges(**ranges))
 
 
@@ -177,10 +187,15 @@ def test_enormous_bounds_give_a_gain_inside_them_and_never_worse(still_water):
 def test_an_overflowing_objective_is_never_preferred(still_water):
     done = oc.simulate(still_water.replace(record_every=0))
     finite = tuning.objective_of([done], {"rmse_x": 1.0})
-    overflowing = tuning.objective_of([done], {"rmse_x": 1e308, "rmse_y": 1e308})
+    overflowing = tuning.objective_of([done], {"max_fl": 1e308})  # 2e5 N times 1e308: inf
     assert finite < tuning.PENALTY and overflowing == tuning.PENALTY
-    huge = tuning.objective_of([done], {"max_fl": 1.0})  # a finite sum past the penalty counts as failing
-    assert huge == tuning.PENALTY
+    # Weights on forces (N) give sums far past 1000: the penalty grows with them, so that a
+    # failed or overflowing run still ranks below the runs that work.
+    forces = {"max_fl": 1.0}
+    penalty = tuning.failure_penalty([done], forces)
+    assert penalty == tuning.PENALTY * done.metrics().max_fl
+    works = tuning.objective_of([done], forces, penalty=penalty)
+    assert works == done.metrics().max_fl < tuning.objective_of([done], {"max_fl": 1e308}, penalty=penalty)
 
 
 # --- a scheduler that never answers ----------------------------------------------------------
@@ -249,13 +264,42 @@ def test_any_payload_mass_a_campaign_accepts_is_a_row(tmp_path_factory, mass):
 @settings(max_examples=25, deadline=None)
 @given(mass=extreme, rope=extreme)
 def test_any_range_an_environment_accepts_steps_finitely(mass, rope):
-    ranges = EpisodeRanges(payload_mass=(mass, mass), start_rope=(rope, rope), target_rope=(rope, rope))
     try:
-        env = ShipCraneEnv(ranges=ranges)
+        env = ShipCraneEnv(ranges=EpisodeRanges(payload_mass=(mass, mass), start_rope=(rope, rope), target_rope=(rope, rope)))
     except oc.InvalidInputError as e:
         assert str(e).startswith("ranges")
         return
-    obs, _ = env.reset(seed=1)
+    try:
+        obs, _ = env.reset(seed=1)
+    except oc.InvalidInputError as e:  # another sea than the corners' makes it singular: named
+        assert str(e).startswith("ranges: the episode drawn")
+        return
     obs, reward, terminated, truncated, _ = env.step(np.zeros(3))
     assert np.all(np.isfinite(obs)) and math.isfinite(reward)
 
+
+
+def test_losing_the_dask_cluster_mid_campaign_ends_as_ctrl_c_does(tmp_path, capsys):
+    distributed = pytest.importorskip("distributed")
+    text = BASE.replace("duration = 4.0", "duration = 20.0").replace("dt = 0.01", "dt = 0.002")
+    path = write(tmp_path, text + '[campaign]\nchunk_size = 1\n[campaign.grid]\n"plant.payload_mass" = '
+                 + str([15000.0 + 100.0 * i for i in range(40)]) + "\n")
+    out = tmp_path / "out"
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+
+    def close_after_a_chunk():
+        deadline = time.time() + 60
+        while time.time() < deadline and not list((out / "chunks").glob("chunk-*.parquet")):
+            time.sleep(0.01)
+        cluster.close()
+
+    closer = threading.Thread(target=close_after_a_chunk, daemon=True)
+    closer.start()
+    code = cli.main(["campaign", str(path), "--out", str(out), "--scheduler", cluster.scheduler_address, "--no-plots"])
+    closer.join(60)
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert "the Dask cluster at " in err and "of 40 runs are stored" in err and "add --resume" in err, err
+    assert "Traceback" not in err
+    done = campaign.run_campaign(path, out, resume=True, progress=False)
+    assert done.resumed >= 1 and done.resumed + done.computed == 40

@@ -63,6 +63,7 @@ def test_numpy_dispatch_is_really_changed_by_the_environment():
     probe = "from numpy._core._multiarray_umath import __cpu_features__ as f; print(f['X86_V3'], f['X86_V4'])"
     got = {level: subprocess.run([sys.executable, "-c", probe], env=_environment(d), capture_output=True, text=True, check=True).stdout.split()
            for level, d in DISPATCH_LEVELS.items()}
+    assert got["all"][0] == "True", "this CPU has no AVX2: the comparison below would compare the baseline with itself"
     assert got["no AVX2, no AVX-512"] == ["False", "False"]
     assert got["no AVX-512"][1] == "False"
 

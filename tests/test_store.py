@@ -3,6 +3,7 @@ or at another chunk's place, rewritten or bit-flipped chunks are named and refus
 ``--resume`` sets them aside and runs their chunks again; a start killed before its manifest was
 renamed is recovered; nothing the store writes follows a symbolic link out of its folder."""
 
+import json
 import shutil
 import textwrap
 
@@ -120,7 +121,21 @@ def test_a_chunk_with_another_schema_is_named(copy):
     path, out, rows = copy
     table = pq.read_table(chunk(out, 0))
     pq.write_table(table.drop_columns(["max_fl"]).replace_schema_metadata(table.schema.metadata), chunk(out, 0))
-    refused_then_resumed(path, out, rows, "chunk-000000.parquet: (has other columns|was changed)", 1)
+    # A reader without the campaign file knows the columns through the checksum, which covers
+    # their names and types; --resume compares them with the campaign's and names the column.
+    with pytest.raises(campaign.CampaignError, match="chunk-000000.parquet: was changed after it was written"):
+        campaign.read_results(out)
+    again = campaign.run_campaign(path, out, resume=True, progress=False)
+    assert again.set_aside == ("chunk-000000.parquet: has other columns or types than this campaign's rows (max_fl)",)
+    pd.testing.assert_frame_equal(again.results(), rows, check_exact=True)
+
+
+def test_a_store_of_an_earlier_format_says_so(copy):
+    _, out, _ = copy
+    manifest = json.loads((out / "manifest.json").read_text())
+    (out / "manifest.json").write_text(json.dumps({**manifest, "format": 1}))
+    with pytest.raises(campaign.CampaignError, match="format = 1: this version reads store format 2"):
+        campaign.read_results(out)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -225,8 +225,13 @@ def campaign_file(args: argparse.Namespace) -> int:
         client = _connect(Client, args.scheduler, SCHEDULER_TIMEOUT)
     started = time.perf_counter()
 
-    def stored() -> int:
-        return len(read_results(out)) if (out / MANIFEST).is_file() and any((out / "chunks").glob("chunk-*")) else 0
+    def stored() -> str:
+        # How many runs are stored, for the message of an interrupted campaign (never an error
+        # of its own: a stray file in chunks/ is named by the next --resume).
+        try:
+            return str(len(read_results(out))) if (out / MANIFEST).is_file() and any((out / "chunks").glob("chunk-*")) else "0"
+        except InvalidInputError:
+            return "some"
 
     try:
         done = run_campaign(c, out, workers=args.workers, client=client, resume=args.resume)
@@ -261,12 +266,13 @@ def _cluster_lost() -> tuple[type[BaseException], ...]:
     """What Dask raises when the scheduler or every worker goes away mid-campaign."""
     import asyncio
 
-    lost: list[type[BaseException]] = [asyncio.CancelledError, TimeoutError, OSError]
+    lost: list[type[BaseException]] = [asyncio.CancelledError]
     try:
         from distributed.client import CancelledError, ClosedClientError, FutureCancelledError
+        from distributed.comm.core import CommClosedError
     except ImportError:
         return tuple(lost)
-    return (*lost, CancelledError, ClosedClientError, FutureCancelledError)
+    return (*lost, CancelledError, ClosedClientError, FutureCancelledError, CommClosedError)
 
 
 SCHEDULER_TIMEOUT = 30.0
@@ -420,7 +426,7 @@ OUTPUT_HELP = textwrap.fill(
 
 def _run_options(p: argparse.ArgumentParser) -> None:
     """The options reproduce and simulate share."""
-    p.add_argument("--threads", type=_threads, default=None, help="threads for the runs, >= 1 (default: all cores)")
+    p.add_argument("--threads", type=_threads, default=None, help="threads for the runs, 1 to 4096 (default: all cores)")
     p.add_argument(
         "--rate", type=_rate, default=100.0,
         help="sample rate of the CSV and .mat data, Hz: 0 for every step, else >= 0.001 (default 100)",
@@ -519,7 +525,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("campaign", help="the campaign file (TOML), or the name of a shipped campaign")
     p.add_argument("--out", default="campaign", help="output folder (default: campaign)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_threads, default=None, help="local threads, >= 1 (default: all cores)")
+    where.add_argument("--workers", type=_threads, default=None, help="local threads, 1 to 4096 (default: all cores)")
     where.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="a Dask scheduler, e.g. tcp://host:8786, whose workers have offshore-crane installed")
     p.add_argument("--resume", action="store_true", help="finish the campaign stored in --out (only what is missing runs)")
@@ -543,7 +549,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", default="robustness", help="output folder (default: robustness)")
     p.add_argument("--seeds", type=_seeds, default=8, help="sea realizations per point, 1 to 100000 (default 8)")
-    p.add_argument("--threads", type=_threads, default=None, help="threads, >= 1 (default: all cores)")
+    p.add_argument("--threads", type=_threads, default=None, help="threads, 1 to 4096 (default: all cores)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.set_defaults(run=robustness)
 
@@ -560,7 +566,7 @@ def _parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("tuning", help="the tuning file (TOML)")
-    p.add_argument("--threads", type=_threads, default=None, help="threads, >= 1 (default: all cores)")
+    p.add_argument("--threads", type=_threads, default=None, help="threads, 1 to 4096 (default: all cores)")
     p.set_defaults(run=tune_file)
     return parser
 

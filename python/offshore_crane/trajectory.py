@@ -127,7 +127,7 @@ class Quintic:
         ``a3 = 10 d / T^3``, ``a4 = -15 d / T^4``, ``a5 = 6 d / T^5`` with d = target - start."""
         d = np.subtract(self.target, self.start)
         T = self.duration
-        return np.array([self.start, np.zeros(3), np.zeros(3), 10 * d / T**3, -15 * d / T**4, 6 * d / T**5])
+        return np.array([self.start, np.zeros(3), np.zeros(3), 10 * d / (T * T * T), -15 * d / (T * T * T * T), 6 * d / (T * T * T * T * T)])
 
     def profile(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The normalized profile shared by all axes and its derivatives at times t:
@@ -140,7 +140,7 @@ class Quintic:
         # Products, not powers: ** on arrays calls pow() per element.
         s2 = s * s
         r = 1.0 - s
-        return s2 * s * (10.0 - 15.0 * s + 6.0 * s2), (30.0 / T) * s2 * r * r, (60.0 / T**2) * s * r * (1.0 - 2.0 * s)
+        return s2 * s * (10.0 - 15.0 * s + 6.0 * s2), (30.0 / T) * s2 * r * r, (60.0 / (T * T)) * s * r * (1.0 - 2.0 * s)
 
     def axes(self, profile: tuple[np.ndarray, np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity and acceleration (len(t), 3) from a profile (p, p', p'')."""
@@ -208,13 +208,15 @@ def zv(omega: float, zeta: float = 0.0) -> Shaper:
 def zvd(omega: float, zeta: float = 0.0) -> Shaper:
     """Zero-vibration-derivative shaper (eqs. 17-18): zero residual and zero slope at omega."""
     period, k = _damped(omega, zeta)
-    return Shaper("zvd", np.array([1, 2 * k, k**2]) / (1 + k) ** 2, np.array([0, period / 2, period]))
+    # Powers as products here and below: a Python float's ** is the C library's pow, which
+    # picks a fused multiply-add variant on some CPUs, and the amplitudes decide a run.
+    return Shaper("zvd", np.array([1, 2 * k, k * k]) / ((1 + k) * (1 + k)), np.array([0, period / 2, period]))
 
 
 def zvdd(omega: float, zeta: float = 0.0) -> Shaper:
     """ZVDD: zero residual, slope and curvature at omega (four impulses)."""
     period, k = _damped(omega, zeta)
-    a = np.array([1, 3 * k, 3 * k**2, k**3]) / (1 + k) ** 3
+    a = np.array([1, 3 * k, 3 * (k * k), k * k * k]) / ((1 + k) * (1 + k) * (1 + k))
     return Shaper("zvdd", a, np.array([0, period / 2, period, 1.5 * period]))
 
 
@@ -231,7 +233,7 @@ def ei(omega: float, zeta: float = 0.0, tolerance: float = 0.05) -> Shaper:
     if not 0 < tolerance < 1:
         raise InvalidInputError(f"tolerance = {tolerance!r} is not allowed: must be in (0, 1)")
     period, k = _damped(omega, zeta)
-    a = np.array([(1 + tolerance) / 4, k * (1 - tolerance) / 2, k**2 * (1 + tolerance) / 4])
+    a = np.array([(1 + tolerance) / 4, k * (1 - tolerance) / 2, (k * k) * (1 + tolerance) / 4])
     return Shaper("ei", a / a.sum(), np.array([0.0, period / 2, period]))
 
 

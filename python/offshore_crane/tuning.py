@@ -13,8 +13,10 @@ The objective is a weighted sum of mean metrics over the scenarios (``weights``;
 placement after arrival, ``rmse_after_arrival_x + rmse_after_arrival_y``, plus 10 m/rad times
 the residual sway, a sway's displacement at a 10 m rope), with a penalty of 1000 for a run
 that diverges or has a NaN metric, and of 1000 times the excess for a peak force beyond
-``force_limits``. A run whose weighted sum is not finite or reaches the penalty counts as a
-run that failed (1000), so that no finite outcome is preferred to a better one by overflowing.
+``force_limits``. A run whose weighted sum is not finite counts as a run that failed. The
+penalty is 1000, or 1000 times the initial controller's worst finite run where that is larger
+(weights on forces in N give sums of 1e5): a failed or overflowing run then ranks below every
+run that works, whatever the weights' scale.
 If the search ends worse on the training set than where it started (it cannot with the start in
 the first population, but bounds as wide as 1e-300 to 1e300 lose the start's last digits in
 differential evolution's scaling), the initial gains are returned.
@@ -34,7 +36,7 @@ from .control import ASMC, TPPD, TPSMC
 from .runs import describe, simulate_batch
 from .scenario import Scenario
 
-__all__ = ["tune", "minimize", "TuningResult", "DEFAULT_BOUNDS", "DEFAULT_WEIGHTS", "PENALTY"]
+__all__ = ["tune", "minimize", "objective_of", "failure_penalty", "TuningResult", "DEFAULT_BOUNDS", "DEFAULT_WEIGHTS", "PENALTY"]
 
 Controller = Union[TPSMC, ASMC, TPPD]
 
@@ -42,11 +44,12 @@ DEFAULT_WEIGHTS = {"rmse_after_arrival_x": 1.0, "rmse_after_arrival_y": 1.0,
                    "residual_lateral_sway": 10.0, "residual_longitudinal_sway": 10.0}
 """The default objective's weights (m, and m/rad for the sway)."""
 PENALTY = 1000.0
+"""Added for a run that diverges or whose weighted metric is NaN or infinite (at least; see
+:func:`failure_penalty`)."""
 
 MIN_FORCE_LIMIT = 1.0
-"""The smallest force limit, N: below it (an initial run that used almost no force on an
-axis) a limit counts as 0 N, which any force exceeds; p / limit would overflow."""
-"""Added for a run that diverges or whose weighted metric is NaN."""
+"""The smallest force a limit is divided by, N: an initial run that used almost no force on an
+axis (1e-300 N) would make p / limit overflow."""
 
 _SMC = {"lambda_gains[0]": (0.2, 5.0), "lambda_gains[1]": (0.2, 5.0), "lambda_gains[2]": (0.2, 5.0),
         "k1": (0.5, 60.0), "k2": (-60.0, -0.5), "boundary_layer": (0.002, 0.2)}
@@ -94,10 +97,25 @@ def with_gains(controller: Controller, gains: dict[str, float]) -> Controller:
     return replace(controller, **changes)
 
 
+def failure_penalty(results: Sequence[Any], weights: dict[str, float]) -> float:
+    """What a failed run costs: :data:`PENALTY`, or PENALTY times the largest finite weighted
+    sum of ``results`` (the initial controller's runs) where that is larger."""
+    worst = 1.0
+    for r in results:
+        if r.complete:
+            m = r.metrics()
+            with np.errstate(over="ignore"):
+                value = sum(w * getattr(m, k) for k, w in weights.items())
+            if math.isfinite(value):
+                worst = max(worst, abs(value))
+    return PENALTY * worst
+
+
 def objective_of(results: Sequence[Any], weights: dict[str, float],
-                 force_limits: Optional[Sequence[Any]] = None) -> float:
+                 force_limits: Optional[Sequence[Any]] = None, penalty: float = PENALTY) -> float:
     """The objective of one controller's runs (see the module docs). ``force_limits`` is one
-    triple [fx, fy, fl] for every run, or one triple per run."""
+    triple [fx, fy, fl] for every run, or one triple per run; ``penalty`` what a failed run
+    costs (:func:`failure_penalty`)."""
     total = 0.0
     per_run = force_limits is not None and len(force_limits) == len(results) and all(
         lim is None or isinstance(lim, (tuple, list, np.ndarray)) for lim in force_limits)
@@ -105,20 +123,19 @@ def objective_of(results: Sequence[Any], weights: dict[str, float],
         limits = force_limits[i] if per_run else force_limits  # type: ignore[index]
         # A run's limits may be None (no limit: the initial controller's own run did not finish).
         if not r.complete:
-            total += PENALTY
+            total += penalty
             continue
         m = r.metrics()
         with np.errstate(over="ignore"):
             value = sum(w * getattr(m, k) for k, w in weights.items())
-        # Not finite, or as bad as failing: a failed run (an overflow must not look better).
-        total += value if math.isfinite(value) and value < PENALTY else PENALTY
+        total += value if math.isfinite(value) else penalty  # an overflow is a failure, not a number
         if limits is not None:
             peaks = (m.max_fx, m.max_fy, m.max_fl)
             for p, lim in zip(peaks, limits):
-                if lim >= MIN_FORCE_LIMIT:
-                    total += PENALTY * max(0.0, p / lim - 1.0)
+                if lim > 0:
+                    total += penalty * max(0.0, p / max(lim, MIN_FORCE_LIMIT) - 1.0)
                 elif p > 0:
-                    total += PENALTY  # a limit of 0 N (the initial run used no force there): any force exceeds it
+                    total += penalty  # a limit of 0 N (the initial run used no force there): any force exceeds it
     return total / max(len(results), 1)
 
 
@@ -239,6 +256,8 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
         return out
 
     limits_of: dict[str, Any] = {}
+    penalty = failure_penalty(simulate_batch([s.replace(controller=controller) for s in scenarios], threads=threads), weights)
+    runs[0] += len(scenarios)
 
     def evaluate(candidates: list[Controller], cases: list[Scenario], which: str) -> list[float]:
         if force_limits == "initial" and which not in limits_of:
@@ -248,7 +267,7 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
         results = simulate_batch(batch, threads=threads)
         runs[0] += len(batch)
         n = len(cases)
-        return [objective_of(results[i * n:(i + 1) * n], weights, limits) for i in range(len(candidates))]
+        return [objective_of(results[i * n:(i + 1) * n], weights, limits, penalty) for i in range(len(candidates))]
 
     def func(x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(x.T).T if x.ndim == 1 else x

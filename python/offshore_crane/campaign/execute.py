@@ -139,15 +139,22 @@ def run_campaign(
     or at another chunk's place) and any other file in ``chunks/`` is moved to ``out/set-aside/``
     and its chunk runs again (``CampaignRun.set_aside`` lists them).
     """
-    from tqdm.auto import tqdm
-
     if not isinstance(campaign, Campaign):
         campaign = load_campaign(campaign)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1):
         raise ScenarioError(campaign.source, [f"workers = {workers!r} is not allowed: must be an integer >= 1"])
     n_workers = _cluster_size(client) if client is not None else (workers or os.cpu_count() or 1)
     store = Store.open(Path(out), campaign, chunk_size_for(campaign, n_workers, chunk_size), resume)
-    store.lock()
+    try:
+        return _run_stored(campaign, store, workers, client, progress, on_chunk)
+    finally:
+        store.unlock()  # the folder is free again when this returns or raises, not at exit
+
+
+def _run_stored(campaign: Campaign, store: Store, workers: Optional[int], client: Any, progress: Optional[bool],
+                on_chunk: Optional[Callable[[int], None]]) -> CampaignRun:
+    from tqdm.auto import tqdm
+
     done = store.done()
     todo = [k for k in range(store.n_chunks) if k not in done]
     already = sum(len(store.chunk_ids(k)) for k in done)

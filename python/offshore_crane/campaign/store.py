@@ -118,26 +118,34 @@ class Store:
                     f"already holds a campaign ({old.get('campaign')!r}, {MANIFEST}): add --resume to finish it, or choose another --out"
                 ])
             store = cls(folder, campaign, size)
+            store.lock()
             store._check_same(old)
             return store
+        # A start killed before its manifest was renamed into place stored nothing: its folder
+        # is as good as empty, for a start and for --resume alike.
+        unfinished = _unfinished_start(folder)
+        if resume and not unfinished:
+            raise CampaignError(str(folder), [f"there is nothing to resume: no {MANIFEST} in this folder (run without --resume to start)"])
+        if folder.exists() and not folder.is_dir():
+            raise CampaignError(str(folder), ["is a file: --out must be a folder for the campaign's store"])
+        if not unfinished and not _empty(folder):
+            raise CampaignError(str(folder), ["exists and is not an empty folder: choose a new --out for a campaign"])
+        folder.mkdir(parents=True, exist_ok=True)
+        store = cls(folder, campaign, chunk_size)
+        # Locked before anything is cleared or created: a second start meanwhile is refused
+        # ("in use"), and what it saw is looked at again under the lock.
+        store.lock()
         if _unfinished_start(folder):
-            # A start killed before its manifest was renamed into place stored nothing: the
-            # folder is as good as empty, for a start and for --resume alike.
             for leftover in folder.iterdir():
+                if leftover.name == LOCK:
+                    continue
                 if leftover.is_dir():
                     leftover.rmdir()
                 else:
                     leftover.unlink()
-            resume = False
-        if resume:
-            raise CampaignError(str(folder), [f"there is nothing to resume: no {MANIFEST} in this folder (run without --resume to start)"])
-        if folder.exists() and not folder.is_dir():
-            raise CampaignError(str(folder), ["is a file: --out must be a folder for the campaign's store"])
-        # A folder with only the figures of single reruns (--run ID --plot) may receive the campaign.
-        if folder.exists() and any(not RERUN_FIGURE.fullmatch(f.name) for f in folder.iterdir()):
+        elif not _empty(folder):
             raise CampaignError(str(folder), ["exists and is not an empty folder: choose a new --out for a campaign"])
-        store = cls(folder, campaign, chunk_size)
-        store.chunks.mkdir(parents=True, exist_ok=True)
+        store.chunks.mkdir(exist_ok=True)
         _write_atomic(path, (json.dumps(store.manifest(), indent=2) + "\n").encode())
         return store
 
@@ -156,8 +164,12 @@ class Store:
                 f"was made by offshore-crane {old.get('package_version')} and this is {new['package_version']}: results "
                 "could differ; finish it with that version, or start again in a new --out"
             )
-        elif old.get("format") != FORMAT or old.get("runs") != new["runs"]:
-            problems.append(f"its manifest (format {old.get('format')}, {old.get('runs')} runs) does not match this campaign")
+        elif old.get("format") != FORMAT:
+            problems.append(f"its manifest has format = {old.get('format')!r}: this version stores format {FORMAT} (chunks that "
+                            "carry their identity and checksum); finish it with the version that started it, or start again "
+                            "in a new --out")
+        elif old.get("runs") != new["runs"]:
+            problems.append(f"its manifest has runs = {old.get('runs')!r}, this campaign {new['runs']}: it does not match")
         if problems:
             raise CampaignError(str(self.folder), problems)
 
@@ -169,6 +181,8 @@ class Store:
         ends, killed or not): a second campaign process on the same folder is refused."""
         import fcntl
 
+        if getattr(self, "_lock", None) is not None and not self._lock.closed:
+            return  # this process holds it already
         try:
             # O_NOFOLLOW: a symbolic link planted as the lock is refused, not followed out.
             fd = os.open(self.folder / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
@@ -180,6 +194,12 @@ class Store:
         except OSError:
             self._lock.close()
             raise CampaignError(str(self.folder), ["is in use by another campaign process: wait for it to finish, or stop it"]) from None
+
+    def unlock(self) -> None:
+        """Releases the folder (run_campaign does when it returns or raises)."""
+        lock = getattr(self, "_lock", None)
+        if lock is not None:
+            lock.close()
 
     def done(self) -> set[int]:
         """The chunks already stored, each verified (:func:`verify_chunk`). Leftovers of a
@@ -238,6 +258,7 @@ class Store:
             _KEY + "campaign_sha256": self.campaign.identity,
             _KEY + "chunk": str(k),
             _KEY + "runs": f"{ids.start}-{ids.stop - 1}",
+            _KEY + "package_version": core_version,
             _KEY + "content_sha256": content_digest(table),
         })
         path = self._path(k)
@@ -258,6 +279,14 @@ class Store:
     def read(self) -> Any:
         """Every stored run, by run id, as a pandas DataFrame."""
         return read_results(self.folder)
+
+
+def _empty(folder: Path) -> bool:
+    """Whether ``folder`` is missing or holds nothing but the lock and figures of single reruns
+    (``--run ID --plot``), which may receive the campaign."""
+    if not folder.exists():
+        return True
+    return all(entry.name == LOCK or RERUN_FIGURE.fullmatch(entry.name) for entry in folder.iterdir())
 
 
 def _unfinished_start(folder: Path) -> bool:
@@ -290,6 +319,8 @@ def content_digest(table: Any) -> str:
     bits, NaN and infinities included; strings as UTF-8 with their lengths), without metadata."""
     import pyarrow as pa
 
+    import pyarrow.compute as pc
+
     h = hashlib.sha256()
     for field, column in zip(table.schema, table.columns):
         h.update(f"{len(field.name)}:{field.name}:{field.type}:{len(column)}:{column.null_count}\n".encode())
@@ -298,7 +329,10 @@ def content_digest(table: Any) -> str:
                 data = b"\xff" if v is None else v.encode("utf-8")
                 h.update(len(data).to_bytes(8, "little") + data)
         else:
-            h.update(np.ascontiguousarray(column.to_numpy()).tobytes())
+            if column.null_count:  # which are null, then the values with nulls as zero
+                h.update(np.asarray(pc.is_null(column).to_numpy(zero_copy_only=False), dtype=bool).tobytes())
+                column = pc.fill_null(column, pa.scalar(0, type=field.type) if not pa.types.is_boolean(field.type) else False)
+            h.update(np.ascontiguousarray(column.to_numpy(zero_copy_only=False)).tobytes())
     return h.hexdigest()
 
 
@@ -319,9 +353,14 @@ def verify_chunk(path: Path, identity: str, k: int, ids: range, schema: Any = No
         return None, "belongs to another campaign (or another seed, axes or scenario): its identity differs"
     if meta.get(_KEY + "chunk") != str(k) or meta.get(_KEY + "runs") != f"{ids.start}-{ids.stop - 1}":
         return None, f"is chunk {meta.get(_KEY + 'chunk')} (runs {meta.get(_KEY + 'runs')}), not chunk {k} (runs {ids.start}-{ids.stop - 1})"
+    if meta.get(_KEY + "package_version") != core_version:
+        return None, f"was written by offshore-crane {meta.get(_KEY + 'package_version')}, not {core_version}"
     table = table.replace_schema_metadata(None)
     if schema is not None and not table.schema.equals(schema):
-        return None, "has other columns or types than this campaign's rows"
+        ours = {f.name: str(f.type) for f in schema}
+        theirs = {f.name: str(f.type) for f in table.schema}
+        differ = sorted((set(ours) ^ set(theirs)) | {n for n in set(ours) & set(theirs) if ours[n] != theirs[n]})
+        return None, f"has other columns or types than this campaign's rows ({', '.join(differ) or 'their order'})"
     if meta.get(_KEY + "content_sha256") != content_digest(table):
         return None, "was changed after it was written: its contents do not match its checksum"
     if table.num_rows != len(ids) or table.column("run_id").to_pylist() != list(ids):
@@ -377,11 +416,20 @@ def _read_manifest(folder: Path) -> dict[str, Any]:
     try:
         manifest = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError, RecursionError) as e:
-        raise CampaignError(str(path), [f"cannot be read ({type(e).__name__}): this folder is not a campaign's output"]) from None
-    whole = all(isinstance(manifest, dict) and isinstance(manifest.get(k), int) and not isinstance(manifest.get(k), bool)
-                and manifest[k] >= 1 for k in ("runs", "chunk_size"))
-    if not whole or not isinstance(manifest.get("identity_sha256"), str) or manifest.get("format") != FORMAT:
-        raise CampaignError(str(path), [f"is damaged or of another store format (format {FORMAT} expected)"])
+        raise CampaignError(str(path), [f"cannot be read ({type(e).__name__}: {e}): this folder is not a campaign's output"]) from None
+    if not isinstance(manifest, dict):
+        raise CampaignError(str(path), [f"holds a {type(manifest).__name__}, not a manifest (a JSON object)"])
+    if manifest.get("format") != FORMAT:
+        raise CampaignError(str(path), [
+            f"format = {manifest.get('format')!r}: this version reads store format {FORMAT} (chunks that carry their "
+            "identity and checksum); read it with the version that wrote it, or run the campaign again in a new --out"
+        ])
+    problems = [f"{k} = {manifest.get(k)!r}: must be a whole number >= 1" for k in ("runs", "chunk_size")
+                if isinstance(manifest.get(k), bool) or not isinstance(manifest.get(k), int) or manifest[k] < 1]
+    if not isinstance(manifest.get("identity_sha256"), str):
+        problems.append(f"identity_sha256 = {manifest.get('identity_sha256')!r}: must be the campaign's SHA-256")
+    if problems:
+        raise CampaignError(str(path), problems)
     return manifest
 
 

@@ -59,11 +59,11 @@ class EpisodeRanges:
     heading_deg : (float, float)
         Mean wave heading from the bow, degrees.
     payload_mass : (float, float)
-        kg (> 0).
+        kg (> 0, at most 1e6: a 1000 t load; the heaviest containers are 36 t).
     start_rope : (float, float)
-        Rope length at the start of the move, m (> 0).
+        Rope length at the start of the move, m (1e-6, where the model is singular, to 1000).
     target_rope : (float, float)
-        Rope length at its target, m (> 0).
+        Rope length at its target, m (1e-6 to 1000).
     gamma : float
         JONSWAP peak enhancement.
     n_components : int
@@ -82,8 +82,8 @@ class EpisodeRanges:
     def __post_init__(self) -> None:
         # The same bounds as a scenario file's [ship] and [plant] (docs/scenarios.md).
         bounds = {"hs": (0.0, 30.0, True, "m"), "tp": (1.0, 40.0, False, "s"), "heading_deg": (-np.inf, np.inf, False, "degrees"),
-                  "payload_mass": (0.0, np.inf, True, "kg"), "start_rope": (0.0, np.inf, True, "m"),
-                  "target_rope": (0.0, np.inf, True, "m")}
+                  "payload_mass": (0.0, 1e6, True, "kg"), "start_rope": (1e-6, 1000.0, False, "m"),
+                  "target_rope": (1e-6, 1000.0, False, "m")}
         for name, (lo, hi, strict, unit) in bounds.items():
             object.__setattr__(self, name, _pair(f"ranges.{name}", getattr(self, name), lo, hi, strict, unit))
         if not 1 <= _real("ranges.gamma", self.gamma, "1 to 7") <= 7:
@@ -217,12 +217,9 @@ def check_ranges(base: Scenario, ranges: EpisodeRanges, action: ActionSettings, 
     for corner, pick in (("lows", 0), ("highs", 1)):
         fixed = dataclasses.replace(ranges, **{name: (getattr(ranges, name)[pick],) * 2 for name in RANGE_NAMES})
         values = ", ".join(f"{name} = {getattr(fixed, name)[0]!r}" for name in RANGE_NAMES)
-        try:
-            e = episode(draw_scenario(base, fixed, rng), action, reward, settle_time)
-            first = e.observation()
-            obs, r, terminated, _ = e.step(np.zeros(3))
-        except InvalidInputError as err:
-            raise InvalidInputError(f"ranges: the episode at the ranges' {corner} ({values}) cannot start: {err}") from None
+        e = episode(draw_scenario(base, fixed, rng), action, reward, settle_time)  # names what cannot start
+        first = e.observation()
+        obs, r, terminated, _ = e.step(np.zeros(3))
         if not (np.all(np.isfinite(first)) and np.all(np.isfinite(obs)) and np.isfinite(r)) or (terminated and e.status == "diverged"):
             raise InvalidInputError(
                 f"ranges: the episode at the ranges' {corner} ({values}) does not run: its first step gave reward {r!r}"
@@ -234,11 +231,20 @@ RANGE_NAMES = ("hs", "tp", "heading_deg", "payload_mass", "start_rope", "target_
 
 
 def episode(scenario: Scenario, action: ActionSettings, reward: RewardWeights, settle_time: float) -> Any:
-    """The core's :class:`~offshore_crane._core.Episode` of a scenario (checked completely)."""
+    """The core's :class:`~offshore_crane._core.Episode` of a scenario (checked completely); an
+    episode that cannot start names the values it was drawn with."""
     from .._core import Episode
 
+    try:
+        description = describe(scenario)
+    except InvalidInputError as e:
+        s = scenario
+        raise type(e)(
+            f"ranges: the episode drawn ({s.name}, payload_mass = {s.plant.payload_mass!r}, start_rope = "
+            f"{s.move.start[2]!r}, target_rope = {s.move.target[2]!r}) cannot start: {e}; narrow the ranges"
+        ) from None
     return Episode(
-        describe(scenario),
+        description,
         residual=action.mode == "residual",
         action_scale=np.asarray(action.scale, dtype=float),
         reward=reward.vector(),

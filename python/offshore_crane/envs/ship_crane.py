@@ -16,8 +16,8 @@ scenario's position and sway tolerances of the target, after the planned arrival
 ``settle_time`` s), or diverged (the plant reached a singular state or a non-finite value: the
 episode ends with ``info["status"] == "diverged"`` and ``info["message"]``; it never raises).
 Truncation: the base scenario's duration. Ctrl-C during a step stops it part-way through the
-period (within a few milliseconds) and raises ``KeyboardInterrupt``; ``reset()`` then starts a
-new episode (the stopped one refuses another step).
+period (within about 0.1 s) and raises ``KeyboardInterrupt``; ``reset()`` then starts a new
+episode (the stopped one refuses another step).
 """
 
 from __future__ import annotations

@@ -12,9 +12,9 @@ action and returns the new episode's first observation with reward 0 and both fl
 When an episode ends, ``infos["status"]`` (and the mask ``infos["_status"]``) say how:
 "arrived", "time_limit" or "diverged" (``infos["message"]`` says why).
 
-Ctrl-C during a step stops the episodes part-way through their period (within a few
-milliseconds, as a run stops) and raises ``KeyboardInterrupt``; the environments are then reset
-with ``reset()`` (a stopped episode refuses another step).
+Ctrl-C during a step stops the episodes part-way through their period (within about 0.1 s, as
+a run stops) and raises ``KeyboardInterrupt``; the environments are then reset with ``reset()``
+(every episode of that step is "stopped" and refuses another step).
 """
 
 from __future__ import annotations

@@ -558,12 +558,15 @@ impl PyEpisode {
         let core = &mut self.core;
         let (s, interrupt) = run_on_caller(py, |stop| core.step(&a, stop))?;
         if let Some(e) = interrupt {
+            // Stopped part-way, or finished just before the signal was seen: either way the
+            // caller never gets this step's result, so the episode ends and must be reset.
+            self.core.ending = Ending::Stopped;
             return Err(e);
         }
         Ok((self.observation(py)?, s.reward, s.terminated, s.truncated))
     }
 
-    /// "running", "arrived", "time_limit" or "diverged".
+    /// "running", "arrived", "time_limit", "diverged" or "stopped" (Ctrl-C during a step).
     #[getter]
     fn status(&self) -> &'static str {
         self.core.ending.name()
@@ -796,6 +799,13 @@ impl PyEpisodeBatch {
             })?
         };
         if let Some(e) = interrupt {
+            // Every episode stepped ends, those that finished their period too: the caller
+            // never gets their results, so none may go on out of step with it.
+            for (core, skipped) in self.cores.iter_mut().zip(&skip) {
+                if !skipped {
+                    core.ending = Ending::Stopped;
+                }
+            }
             return Err(e);
         }
         let rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
@@ -807,7 +817,7 @@ impl PyEpisodeBatch {
         ))
     }
 
-    /// Episode i's status ("running", "arrived", "time_limit", "diverged") and message.
+    /// Episode i's status ("running", "arrived", "time_limit", "diverged", "stopped") and message.
     fn status(&self, i: usize) -> PyResult<(&'static str, String)> {
         let c = self.cores.get(i).ok_or_else(|| {
             invalid(format!(

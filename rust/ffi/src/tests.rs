@@ -424,10 +424,7 @@ fn a_finite_but_absurd_sample_is_a_status_and_changes_nothing() {
             ..OcCommand::default()
         };
         let status = oc_controller_update(&mut c, &absurd, &mut out);
-        assert!(
-            matches!(status, OcStatus::NonFiniteResult | OcStatus::SingularState),
-            "{status:?}"
-        );
+        assert_eq!(status, OcStatus::NonFiniteResult);
         assert_eq!(out.force, [7.0; 3]); // not written
                                          // The controller goes on as if the sample had never come: the same numbers as a fresh one.
         let (mut a, mut b) = (OcCommand::default(), OcCommand::default());
