@@ -25,7 +25,7 @@ import os
 import re
 import time
 from pathlib import Path
-from typing import Any, Optional
+from typing import IO, Any, Optional
 
 import numpy as np
 
@@ -78,6 +78,8 @@ class Store:
         self.campaign = campaign
         self.chunk_size = chunk_size
         self.chunks = folder / "chunks"
+        self._lock: Optional[IO[str]] = None
+        self.set_aside: list[str] = []
 
     @property
     def n_chunks(self) -> int:
@@ -181,7 +183,7 @@ class Store:
         ends, killed or not): a second campaign process on the same folder is refused."""
         import fcntl
 
-        if getattr(self, "_lock", None) is not None and not self._lock.closed:
+        if self._lock is not None and not self._lock.closed:
             return  # this process holds it already
         try:
             # O_NOFOLLOW: a symbolic link planted as the lock is refused, not followed out.
@@ -197,16 +199,15 @@ class Store:
 
     def unlock(self) -> None:
         """Releases the folder (run_campaign does when it returns or raises)."""
-        lock = getattr(self, "_lock", None)
-        if lock is not None:
-            lock.close()
+        if self._lock is not None:
+            self._lock.close()
 
     def done(self) -> set[int]:
         """The chunks already stored, each verified (:func:`verify_chunk`). Leftovers of a
         killed write are removed (the lock makes them this campaign's own); a chunk that does
         not verify and any file that is no chunk of this campaign are moved to ``set-aside/``
         (listed in :attr:`set_aside`) and their chunks run again."""
-        self.set_aside: list[str] = []
+        self.set_aside = []
         if self.chunks.is_symlink() or not self.chunks.is_dir():
             raise CampaignError(str(self.chunks), ["is not the store's own folder (a symbolic link, a file or missing): move it away"])
         for tmp in self.chunks.glob(".*.tmp*"):

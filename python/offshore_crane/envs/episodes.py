@@ -211,11 +211,12 @@ def draw_scenario(base: Scenario, ranges: EpisodeRanges, rng: np.random.Generato
 def check_ranges(base: Scenario, ranges: EpisodeRanges, action: ActionSettings, reward: RewardWeights, settle_time: float) -> None:
     """Refuses, when the environment is made, ranges whose episodes cannot run: the episodes
     at the ranges' lows and at their highs are made and stepped once with a zero action, and
-    must give a finite observation and reward (a payload of 1e300 kg or a rope of 1e200 m passes
-    the ranges' own bounds and gave a reward of -inf at every step)."""
+    must give a finite observation and reward (a safety net behind the ranges' own bounds: a rope
+    of 1e200 m, before they had an upper bound, gave a reward of -inf at every step)."""
     rng = np.random.default_rng(0)
     for corner, pick in (("lows", 0), ("highs", 1)):
-        fixed = dataclasses.replace(ranges, **{name: (getattr(ranges, name)[pick],) * 2 for name in RANGE_NAMES})
+        corners: dict[str, Any] = {name: (getattr(ranges, name)[pick],) * 2 for name in RANGE_NAMES}
+        fixed = dataclasses.replace(ranges, **corners)
         values = ", ".join(f"{name} = {getattr(fixed, name)[0]!r}" for name in RANGE_NAMES)
         e = episode(draw_scenario(base, fixed, rng), action, reward, settle_time)  # names what cannot start
         first = e.observation()
