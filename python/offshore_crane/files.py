@@ -19,7 +19,7 @@ from ._core import InvalidInputError
 __all__ = ["OutputError", "TEMPORARY_SUFFIX", "inside", "write_atomic", "write_csv", "save_figure"]
 
 TEMPORARY_SUFFIX = ".offshore-crane-tmp"
-"""The suffix of a file being written (``.NAME.XXXX.offshore-crane-tmp`` beside it)."""
+"""The suffix of a file being written (``.NAME.<random letters>.offshore-crane-tmp`` beside it)."""
 
 
 class OutputError(InvalidInputError):
