@@ -345,13 +345,13 @@ def _rerun(c, run_id: int, out: Path, plot: bool) -> int:
             same = all((math.isnan(v) and math.isnan(stored[k])) or v == stored[k] for k, v in metrics.items())
             print(f"the campaign stored in {out}/ has {'the same' if same else 'DIFFERENT'} metrics for this run")
     if plot:
-        from .plotting import _pyplot, plot_comparison
+        from .plotting import pyplot, plot_comparison
 
         if out.exists() and not out.is_dir():
             raise InvalidInputError(f"--out {str(out)!r} is a file: the figure goes into a folder")
         fig = plot_comparison([result], [row["label"]], title=f"{c.title}: run {run_id}", reference=result.reference)
         path = save_figure(out, f"run_{run_id}.png", fig)
-        _pyplot().close(fig)
+        pyplot().close(fig)
         print(f"wrote {path}")
     return 0 if result.complete else 2
 

@@ -32,7 +32,7 @@ import numpy as np
 from . import _core
 from ._core import CraneParams
 
-__all__ = ["TPSMC", "ASMC", "TPPD", "OpenLoop", "ControllerCallable", "Controller", "PRESETS", "SCHEMA"]
+__all__ = ["TPSMC", "ASMC", "TPPD", "OpenLoop", "ControllerCallable", "Controller", "PRESETS", "SCHEMA", "is_core_controller"]
 
 SCHEMA: dict[str, dict[str, Any]] = _core.controller_schema()
 """The core's controller specs by kind: ``{"model": bool, "gains": [{"key", "count", "unit",
@@ -232,3 +232,8 @@ class ControllerCallable(Protocol):
 
 
 Controller = Union[TPSMC, ASMC, TPPD, OpenLoop, ControllerCallable]
+
+
+def is_core_controller(c: Any) -> bool:
+    """Whether ``c`` is one of the core's laws (run in Rust), not a Python callable."""
+    return isinstance(c, (TPSMC, ASMC, TPPD))

@@ -23,7 +23,9 @@ PANEL_TITLES = (
 """The panels of the paper's Figs. 3 and 5-8."""
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot, imported when something is first drawn (it doubles the import's
+    memory and time)."""
     import matplotlib.pyplot as plt
 
     return plt
@@ -37,7 +39,7 @@ def _thin(n: int, limit: int = 6000) -> slice:
 
 def plot_spectrum(omega: ArrayLike, density: ArrayLike, label: str = "", ax: Any = None) -> Any:
     """Draws a one-sided wave spectrum S(omega); returns the axes."""
-    plt = _pyplot()
+    plt = pyplot()
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 3.5))
     ax.plot(omega, density, label=label or None)
@@ -52,7 +54,7 @@ def plot_spectrum(omega: ArrayLike, density: ArrayLike, label: str = "", ax: Any
 def plot_ship_motion(t: ArrayLike, motion: ArrayLike, title: str = "", fig: Any = None) -> Any:
     """The paper's Fig. 4: (a) roll and (b) pitch in degrees, (c) heave in metres, against
     time. ``motion`` has the nine columns of ship motion. Returns the figure."""
-    plt = _pyplot()
+    plt = pyplot()
     m = np.asarray(motion)
     k = _thin(len(m))
     t, m = np.asarray(t)[k], m[k]
@@ -86,7 +88,7 @@ def plot_comparison(
     """The paper's five panels, (a) gantry, (b) trolley, (c) rope length, (d) lateral and
     (e) longitudinal sway, with the runs overlaid. Each run has ``t`` and ``q`` (and
     optionally the planned ``reference``, drawn dashed once). Returns the figure."""
-    plt = _pyplot()
+    plt = pyplot()
     if fig is None:
         fig = plt.figure(figsize=(11, 8))
     grid = fig.add_gridspec(3, 2)

@@ -14,7 +14,7 @@ from .integrate import CoordinateViews
 from .scenario import Scenario
 from .trajectory import Reference
 
-__all__ = ["SimulationResult", "Metrics", "STATUSES"]
+__all__ = ["SimulationResult", "Metrics", "METRICS", "STATUSES"]
 
 STATUSES = ("completed", "diverged", "stopped")
 """How a run can end: every step taken; a step failed (the model became singular or the
@@ -42,6 +42,10 @@ class Metrics:
     def as_dict(self) -> dict[str, float]:
         """The metrics by name."""
         return dict(self.__dict__)
+
+
+METRICS = tuple(Metrics.__dataclass_fields__)
+"""The names of the metrics, in order (a campaign's row holds each as a column)."""
 
 
 @dataclass(frozen=True)

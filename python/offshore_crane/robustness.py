@@ -162,9 +162,9 @@ def margins(summary: Any, criterion: str = "placed") -> dict[str, dict[str, floa
 def plot(summary: Any, folder: Path) -> list[Path]:
     """One figure per study: the share placed, and the median RMSE y, residual longitudinal
     sway and peak commanded trolley force against the level, per controller (shaded: 5-95 %)."""
-    from .plotting import _pyplot
+    from .plotting import pyplot
 
-    plt = _pyplot()
+    plt = pyplot()
     written = []
     titles = {"delay": ("measurement delay (ms)", 1e3), "noise": ("sway-sensor noise std (mrad)", 1e3),
               "saturation": ("gantry and trolley force limit (% of the ideal peak)", 100)}

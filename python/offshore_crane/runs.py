@@ -25,10 +25,10 @@ import numpy as np
 
 from . import _core
 from ._core import InvalidInputError, RunDescription, Simulator
-from .control import OpenLoop
+from .control import OpenLoop, is_core_controller
 from .forces import PayloadForce
 from .results import Metrics, SimulationResult, metrics_from_arrays
-from .scenario import Scenario, _is_core_controller
+from .scenario import Scenario
 from .sea.measured import MeasuredShipMotion
 from .sea.vessel import ShipMotionRecord
 
@@ -98,7 +98,7 @@ def describe(s: Scenario, cache: Optional[_Cache] = None) -> RunDescription:
     InvalidInputError
         Naming the run, the field, the value and what is allowed.
     """
-    if not (_is_core_controller(s.controller) or isinstance(s.controller, OpenLoop)):
+    if not (is_core_controller(s.controller) or isinstance(s.controller, OpenLoop)):
         raise InvalidInputError(f"run {s.name!r}: a Python controller is stepped from Python; use simulate()")
     cache = cache or _Cache()
     plan = s.planned  # a ShapedReference or a RopeScheduledShaper: both are generated in Rust
@@ -199,7 +199,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
     KeyboardInterrupt
         On Ctrl-C, with the stopped run as ``results[0]``.
     """
-    if not (_is_core_controller(scenario.controller) or isinstance(scenario.controller, OpenLoop)):
+    if not (is_core_controller(scenario.controller) or isinstance(scenario.controller, OpenLoop)):
         return _simulate_python(scenario)
     return _simulate_core(scenario)
 
@@ -230,7 +230,7 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None)
         if not isinstance(s, Scenario):
             raise InvalidInputError(f"scenarios[{i}] = {s!r} is not allowed: must be a Scenario")
         try:
-            if not (_is_core_controller(s.controller) or isinstance(s.controller, OpenLoop)):
+            if not (is_core_controller(s.controller) or isinstance(s.controller, OpenLoop)):
                 raise InvalidInputError("a Python controller cannot run in a batch; use simulate()")
             descriptions.append(describe(s, cache))
         except InvalidInputError as e:

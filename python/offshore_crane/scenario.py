@@ -15,8 +15,9 @@ from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 
+from ._checks import real
 from ._core import MAX_STEPS, CraneParams, InvalidInputError
-from .control import ASMC, TPPD, TPSMC, Controller, OpenLoop
+from .control import ASMC, TPPD, TPSMC, Controller, OpenLoop, is_core_controller
 from .forces import ForceSum, ImpactForce
 from .hardware import Hardware
 from .trajectory import Move, RopeScheduledShaper, ShapedReference
@@ -30,22 +31,6 @@ The sea's :class:`~offshore_crane.sea.ShipMotionRecord` and the forces of
 :mod:`offshore_crane.forces` are generated in Rust instead (no sampling in Python)."""
 
 CONTROL_MODES = ("sampled", "continuous")
-
-
-def _real(name: str, value: Any, unit: str, *, positive: bool = False) -> float:
-    """A finite real number (Python or numpy scalar, not bool), > 0 if ``positive``."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a real number in {unit}")
-    v = float(value)
-    if not math.isfinite(v) or (positive and v <= 0):
-        raise InvalidInputError(
-            f"{name} = {value!r} is not allowed: must be finite{' and > 0' if positive else ''} ({unit})"
-        )
-    return v
-
-
-def _is_core_controller(c: Any) -> bool:
-    return isinstance(c, (TPSMC, ASMC, TPPD))
 
 
 @dataclass(frozen=True)
@@ -120,12 +105,12 @@ class Scenario:
         if not isinstance(self.move, Move):
             raise InvalidInputError(f"move = {self.move!r} is not allowed: must be a Move")
         c = self.controller
-        if not (_is_core_controller(c) or isinstance(c, OpenLoop) or callable(c)):
+        if not (is_core_controller(c) or isinstance(c, OpenLoop) or callable(c)):
             raise InvalidInputError(
                 f"controller = {c!r} is not allowed: must be TPSMC, ASMC, TPPD, OpenLoop or a callable"
             )
         model = getattr(c, "model", None)
-        if _is_core_controller(c) and model is not None and not isinstance(model, CraneParams):
+        if is_core_controller(c) and model is not None and not isinstance(model, CraneParams):
             raise InvalidInputError(f"controller.model = {model!r} is not allowed: must be a CraneParams or None")
         if not isinstance(self.motion_reference_unit, (bool, np.bool_)):
             raise InvalidInputError(f"motion_reference_unit = {self.motion_reference_unit!r} is not allowed: must be True or False")
@@ -135,11 +120,11 @@ class Scenario:
                 raise InvalidInputError(
                     f"{name} = {source!r} is not allowed: must be None, a signal object, a callable f(t) or an array"
                 )
-        duration = _real("duration", self.duration, "s", positive=True)
-        dt = _real("dt", self.dt, "s", positive=True)
+        duration = real("duration", self.duration, "s", positive=True)
+        dt = real("dt", self.dt, "s", positive=True)
         object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "dt", dt)
-        object.__setattr__(self, "t0", _real("t0", self.t0, "s"))
+        object.__setattr__(self, "t0", real("t0", self.t0, "s"))
         ratio = duration / dt
         if not ratio < 2.0 * MAX_STEPS:
             raise InvalidInputError(
@@ -183,14 +168,14 @@ class Scenario:
         if self.control_mode == "continuous":
             if self.control_period is not None:
                 raise InvalidInputError("control_period only applies to control_mode = 'sampled'")
-            if not _is_core_controller(c):
+            if not is_core_controller(c):
                 raise InvalidInputError(
                     "control_mode = 'continuous' needs one of the core's controllers (TPSMC, ASMC, TPPD)"
                 )
         elif self.control_period is not None:
             if isinstance(c, OpenLoop) and self.control_period != dt:
                 raise InvalidInputError("an open-loop run has no controller: leave control_period unset")
-            self._every(_real("control_period", self.control_period, "s", positive=True))
+            self._every(real("control_period", self.control_period, "s", positive=True))
         sway = np.asarray(self.initial_sway, dtype=float) if _all_real(self.initial_sway) else None
         if sway is None or sway.shape != (2,) or not np.all(np.isfinite(sway)):
             raise InvalidInputError(
@@ -204,7 +189,7 @@ class Scenario:
             )
         object.__setattr__(self, "record_every", int(every))
         for name in ("position_tolerance", "sway_tolerance"):
-            v = _real(name, getattr(self, name), "m or rad")
+            v = real(name, getattr(self, name), "m or rad")
             if v < 0:
                 raise InvalidInputError(f"{name} = {v!r} is not allowed: must be >= 0")
             object.__setattr__(self, name, v)
@@ -213,7 +198,7 @@ class Scenario:
         if not isinstance(self.hardware, Hardware):
             raise InvalidInputError(f"hardware = {self.hardware!r} is not allowed: must be an offshore_crane.hardware.Hardware")
         if not self.hardware.ideal:
-            if not _is_core_controller(c):
+            if not is_core_controller(c):
                 raise InvalidInputError(
                     "hardware (drives, friction, delays, sensors) needs one of the core's controllers (TPSMC, ASMC, TPPD)"
                 )

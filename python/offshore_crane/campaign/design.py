@@ -50,7 +50,7 @@ import numpy as np
 
 from .. import portable
 from ..config import CONTROLLER_KEYS, TAKES_MODEL, ScenarioError, file_path, load_document, read_toml
-from ..results import Metrics
+from ..results import METRICS
 from ..scenario import Scenario
 
 __all__ = ["Campaign", "CampaignError", "load_campaign", "METRICS", "RANDOM_METHODS", "Axis"]
@@ -58,8 +58,6 @@ __all__ = ["Campaign", "CampaignError", "load_campaign", "METRICS", "RANDOM_METH
 CampaignError = ScenarioError
 """A campaign file with problems (one per line, each naming the file, the key and the value)."""
 
-METRICS = tuple(Metrics.__dataclass_fields__)
-"""The metrics every run's row holds (:meth:`~offshore_crane.SimulationResult.metrics`)."""
 RANDOM_METHODS = ("sobol", "lhs")
 DISTRIBUTIONS = ("uniform", "log-uniform")
 MAX_RUNS = 10_000_000

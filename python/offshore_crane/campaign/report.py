@@ -119,9 +119,9 @@ def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[st
 
 
 def _plot_diagram(d: Any, folder: Path, name: str) -> None:
-    from ..plotting import _pyplot
+    from ..plotting import pyplot
 
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     hs_edges = _edges(d.hs)
     mesh = ax.pcolormesh(_edges(d.tp), hs_edges, d.probability, vmin=0, vmax=1, cmap="RdYlGn_r", shading="flat")
@@ -149,9 +149,9 @@ def _edges(centres: np.ndarray) -> np.ndarray:
 
 
 def _plot_pairs(table: Any, first: str, second: str, folder: Path, name: str) -> None:
-    from ..plotting import _pyplot
+    from ..plotting import pyplot
 
-    plt = _pyplot()
+    plt = pyplot()
     shown = ("rmse_x", "rmse_y", "max_longitudinal_sway", "residual_longitudinal_sway")
     a, b, pairs = paired_runs(table, first, second)
     fig, axes = plt.subplots(1, len(shown), figsize=(12, 3.2))

@@ -23,7 +23,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from .design import METRICS
+from ..results import METRICS
 
 __all__ = ["summary", "exceedance", "compare", "wilson_interval", "median_interval", "group_columns", "QUANTILES"]
 

@@ -26,7 +26,8 @@ from .._core import InvalidInputError
 from ..control import TPSMC
 from ..trajectory import Move
 from ..runs import describe
-from ..scenario import Scenario, _real
+from .._checks import real
+from ..scenario import Scenario
 from ..sea import DEFAULT_VESSEL, SeaState, sea_state_waves, ship_motion
 
 __all__ = ["EpisodeRanges", "RewardWeights", "ActionSettings", "default_scenario", "draw_scenario", "episode", "real_array"]
@@ -37,7 +38,7 @@ def _pair(name: str, value: Any, lo: float, hi: float, strict: bool, unit: str) 
         a, b = value
     except (TypeError, ValueError):
         raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a pair (low, high) in {unit}") from None
-    a, b = (_real(name, v, unit) for v in (a, b))
+    a, b = (real(name, v, unit) for v in (a, b))
     ok = a <= b and (a > lo if strict else a >= lo) and b <= hi
     if not ok:
         bound = f"> {lo:g}" if strict else f">= {lo:g}"
@@ -86,7 +87,7 @@ class EpisodeRanges:
                   "target_rope": (1e-6, 1000.0, False, "m")}
         for name, (lo, hi, strict, unit) in bounds.items():
             object.__setattr__(self, name, _pair(f"ranges.{name}", getattr(self, name), lo, hi, strict, unit))
-        if not 1 <= _real("ranges.gamma", self.gamma, "1 to 7") <= 7:
+        if not 1 <= real("ranges.gamma", self.gamma, "1 to 7") <= 7:
             raise InvalidInputError(f"ranges.gamma = {self.gamma!r} is not allowed: must be from 1 to 7 (JONSWAP)")
         n = self.n_components
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 100_000:
@@ -114,7 +115,7 @@ class RewardWeights:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            v = _real(f"reward.{f.name}", getattr(self, f.name), "reward units")
+            v = real(f"reward.{f.name}", getattr(self, f.name), "reward units")
             if v < 0:
                 raise InvalidInputError(f"reward.{f.name} = {v!r} is not allowed: must be >= 0")
 
@@ -154,14 +155,14 @@ class ActionSettings:
         object.__setattr__(self, "scale", tuple(float(v) for v in s))
 
 
-_FLOAT64 = np.dtype(np.float64)
+FLOAT64 = np.dtype(np.float64)
 
 
 def real_array(name: str, value: Any) -> np.ndarray:
     """``value`` as a float64 array if it holds real numbers (bools and integers included);
     complex numbers, strings and objects are refused rather than cast (numpy would drop an
     imaginary part with only a warning)."""
-    if type(value) is np.ndarray and value.dtype is _FLOAT64:  # the fast path of every step
+    if type(value) is np.ndarray and value.dtype is FLOAT64:  # the fast path of every step
         return value
     try:
         a = np.asarray(value)

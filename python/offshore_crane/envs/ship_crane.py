@@ -29,9 +29,10 @@ import numpy as np
 
 from .._core import InvalidInputError
 from ..control import ASMC, TPPD, TPSMC, OpenLoop
-from ..scenario import Scenario, _real
+from .._checks import real
+from ..scenario import Scenario
 from .episodes import (
-    _FLOAT64,
+    FLOAT64,
     ActionSettings,
     EpisodeRanges,
     RewardWeights,
@@ -45,7 +46,7 @@ from .episodes import (
 __all__ = ["ShipCraneEnv"]
 
 
-def _settings(
+def checked_settings(
     base: Optional[Scenario],
     ranges: Optional[EpisodeRanges],
     action: Optional[ActionSettings],
@@ -62,7 +63,7 @@ def _settings(
         if not isinstance(value, kind):
             raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a {kind.__name__}")
     _check_base(base, action)
-    if _real("settle_time", settle_time, "s") < 0:
+    if real("settle_time", settle_time, "s") < 0:
         raise InvalidInputError(f"settle_time = {settle_time!r} is not allowed: must be >= 0 s")
     check_ranges(base, ranges, action, reward, float(settle_time))
     return base, ranges, action, reward, float(settle_time)
@@ -137,7 +138,7 @@ class ShipCraneEnv(gym.Env):
         settle_time: float = 1.0,
         render_mode: Optional[str] = None,
     ) -> None:
-        self.base, self.ranges, self.action, self.reward, self.settle_time = _settings(base, ranges, action, reward, settle_time)
+        self.base, self.ranges, self.action, self.reward, self.settle_time = checked_settings(base, ranges, action, reward, settle_time)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InvalidInputError(f"render_mode = {render_mode!r} is not allowed: must be 'rgb_array' or None")
         self.render_mode = render_mode
@@ -155,7 +156,7 @@ class ShipCraneEnv(gym.Env):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         if self._episode is None:
             raise InvalidInputError("step() before reset(): reset the environment first")
-        if type(action) is not np.ndarray or action.dtype is not _FLOAT64:  # else the fast path
+        if type(action) is not np.ndarray or action.dtype is not FLOAT64:  # else the fast path
             action = real_array("action", action)
         obs, reward, terminated, truncated = self._episode.step(action)
         info = ending_info(self._episode.status, self._episode.message) if terminated or truncated else {}

@@ -29,7 +29,7 @@ from gymnasium.vector.utils import batch_space
 from .._core import EpisodeBatch, InvalidInputError
 from ..scenario import Scenario
 from .episodes import ActionSettings, EpisodeRanges, RewardWeights, draw_scenario, episode, real_array
-from .ship_crane import _settings, spaces
+from .ship_crane import checked_settings, spaces
 
 __all__ = ["ShipCraneVectorEnv"]
 
@@ -69,7 +69,7 @@ class ShipCraneVectorEnv(VectorEnv):
             raise InvalidInputError(f"num_envs = {num_envs!r} is not allowed: must be an integer from 1 to {MAX_ENVS}")
         if render_mode is not None:
             raise InvalidInputError(f"render_mode = {render_mode!r} is not allowed: the vector environment does not render")
-        self.base, self.ranges, self.action, self.reward, self.settle_time = _settings(base, ranges, action, reward, settle_time)
+        self.base, self.ranges, self.action, self.reward, self.settle_time = checked_settings(base, ranges, action, reward, settle_time)
         self.num_envs = int(num_envs)
         self.single_action_space, self.single_observation_space = spaces(self.base)
         self.action_space = batch_space(self.single_action_space, self.num_envs)

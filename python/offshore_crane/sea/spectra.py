@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import portable
+from .._checks import positive
 from .._core import InvalidInputError
 
 __all__ = [
@@ -33,13 +34,6 @@ __all__ = [
 ]
 
 
-def _positive(name: str, value: float, unit: str) -> float:
-    value = float(value)
-    if not np.isfinite(value) or value <= 0:
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be finite and > 0 {unit}")
-    return value
-
-
 def _omega(omega: ArrayLike) -> np.ndarray:
     w = np.asarray(omega, dtype=float)
     if not np.all(np.isfinite(w)) or np.any(w < 0):
@@ -51,8 +45,8 @@ def pierson_moskowitz_spectrum(omega: ArrayLike, hs: float, tp: float) -> np.nda
     """Pierson-Moskowitz spectrum S(omega), m^2 s/rad, for significant wave height ``hs`` (m)
     and peak period ``tp`` (s). Zero at omega = 0."""
     w = _omega(omega)
-    hs = _positive("hs", hs, "m")
-    wp = 2 * np.pi / _positive("tp", tp, "s")
+    hs = positive("hs", hs, "m")
+    wp = 2 * np.pi / positive("tp", tp, "s")
     out = np.zeros_like(w)
     pos = w > 0
     r = w[pos] / wp
@@ -69,7 +63,7 @@ def jonswap_spectrum(omega: ArrayLike, hs: float, tp: float, gamma: float = 3.3)
     if not np.isfinite(gamma) or not 1.0 <= gamma <= 7.0:
         raise InvalidInputError(f"gamma = {gamma!r} is not allowed: must be in [1, 7]")
     w = _omega(omega)
-    wp = 2 * np.pi / _positive("tp", tp, "s")
+    wp = 2 * np.pi / positive("tp", tp, "s")
     sigma = np.where(w <= wp, 0.07, 0.09)
     peak = portable.power(gamma, portable.exp(-((w - wp) ** 2) / (2 * sigma * sigma * (wp * wp))))
     return (1 - 0.287 * portable.log(gamma)) * pierson_moskowitz_spectrum(w, hs, tp) * peak

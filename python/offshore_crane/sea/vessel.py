@@ -27,8 +27,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import portable
+from .._checks import positive
 from .._core import InvalidInputError, WaveMotion
-from .spectra import _positive
 from .waves import WaveComponents
 
 __all__ = ["RAO", "RAOTable", "SecondOrderVessel", "DEFAULT_VESSEL", "ShipMotionRecord", "ship_motion"]
@@ -102,7 +102,7 @@ class SecondOrderVessel:
 
     def __post_init__(self) -> None:
         for name in ("length", "beam", "heave_period", "roll_period", "pitch_period", "gravity"):
-            _positive(name, getattr(self, name), "")
+            positive(name, getattr(self, name), "")
         for name in ("heave_damping", "roll_damping", "pitch_damping"):
             v = getattr(self, name)
             if not np.isfinite(v) or v < 0:

@@ -28,7 +28,8 @@ from numpy.typing import ArrayLike
 
 from .. import portable
 from .._core import InvalidInputError
-from .spectra import SeaState, _positive, jonswap_spectrum
+from .._checks import positive
+from .spectra import SeaState, jonswap_spectrum
 
 __all__ = ["WaveComponents", "irregular_waves", "sea_state_waves"]
 
@@ -104,8 +105,8 @@ def irregular_waves(
         The exponent s of cos^2s directional spreading (s >= 1; typical wind seas 2 to 15).
         None gives long-crested waves.
     """
-    lo = _positive("omega_min", omega_min, "rad/s")
-    hi = _positive("omega_max", omega_max, "rad/s")
+    lo = positive("omega_min", omega_min, "rad/s")
+    hi = positive("omega_max", omega_max, "rad/s")
     if hi <= lo:
         raise InvalidInputError(f"omega_max = {hi!r} is not allowed: must be > omega_min = {lo!r} rad/s")
     n = int(n_components)
@@ -126,7 +127,7 @@ def irregular_waves(
     density = np.asarray(spectrum(omega), dtype=float)
     if density.shape != omega.shape or not np.all(np.isfinite(density)) or np.any(density < 0):
         raise InvalidInputError("spectrum(omega) must return finite, non-negative densities, one per frequency")
-    return WaveComponents(omega, np.sqrt(2 * density * width), phase, direction, _positive("gravity", gravity, "m/s^2"))
+    return WaveComponents(omega, np.sqrt(2 * density * width), phase, direction, positive("gravity", gravity, "m/s^2"))
 
 
 def sea_state_waves(
