@@ -15,7 +15,7 @@ Each function takes a float or an array-like and returns a float or an array of 
 
 from __future__ import annotations
 
-from typing import Union, overload
+from typing import Callable, Union, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -27,7 +27,7 @@ __all__ = ["exp", "log", "sin", "cos", "tanh", "power", "cis", "complex_multiply
 Real = Union[float, int]
 
 
-def _unary(f, x):  # type: ignore[no-untyped-def]
+def _unary(f: Callable[[np.ndarray], np.ndarray], x: ArrayLike) -> Union[float, np.ndarray]:
     a = np.asarray(x, dtype=float)
     out = f(a)
     return float(out) if a.ndim == 0 else out
@@ -37,7 +37,7 @@ def _unary(f, x):  # type: ignore[no-untyped-def]
 def exp(x: Real) -> float: ...
 @overload
 def exp(x: ArrayLike) -> np.ndarray: ...
-def exp(x):  # type: ignore[no-untyped-def]
+def exp(x):
     """e^x."""
     return _unary(_core.portable_exp, x)
 
@@ -46,7 +46,7 @@ def exp(x):  # type: ignore[no-untyped-def]
 def log(x: Real) -> float: ...
 @overload
 def log(x: ArrayLike) -> np.ndarray: ...
-def log(x):  # type: ignore[no-untyped-def]
+def log(x):
     """The natural logarithm (NaN below 0, -inf at 0)."""
     return _unary(_core.portable_log, x)
 
@@ -55,7 +55,7 @@ def log(x):  # type: ignore[no-untyped-def]
 def sin(x: Real) -> float: ...
 @overload
 def sin(x: ArrayLike) -> np.ndarray: ...
-def sin(x):  # type: ignore[no-untyped-def]
+def sin(x):
     """sin x, x in rad."""
     return _unary(_core.portable_sin, x)
 
@@ -64,7 +64,7 @@ def sin(x):  # type: ignore[no-untyped-def]
 def cos(x: Real) -> float: ...
 @overload
 def cos(x: ArrayLike) -> np.ndarray: ...
-def cos(x):  # type: ignore[no-untyped-def]
+def cos(x):
     """cos x, x in rad."""
     return _unary(_core.portable_cos, x)
 
@@ -73,7 +73,7 @@ def cos(x):  # type: ignore[no-untyped-def]
 def tanh(x: Real) -> float: ...
 @overload
 def tanh(x: ArrayLike) -> np.ndarray: ...
-def tanh(x):  # type: ignore[no-untyped-def]
+def tanh(x):
     """tanh x."""
     return _unary(_core.portable_tanh, x)
 
@@ -82,7 +82,7 @@ def tanh(x):  # type: ignore[no-untyped-def]
 def power(x: Real, y: Real) -> float: ...
 @overload
 def power(x: ArrayLike, y: ArrayLike) -> np.ndarray: ...
-def power(x, y):  # type: ignore[no-untyped-def]
+def power(x, y):
     """x^y, broadcast as numpy broadcasts."""
     a, b = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
     out = _core.portable_pow(np.asarray(a, order="C"), np.asarray(b, order="C"))

@@ -241,11 +241,19 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
     if force_limits is not None and not isinstance(force_limits, str):
         force_limits = [v * (1.0 + force_tolerance) for v in force_limits]
 
-    def peaks(cases: list[Scenario]) -> list[Optional[tuple[float, ...]]]:
+    # The initial controller's runs of each set, once: they give the penalty's scale, the peaks
+    # of force_limits = "initial" and the initial objective.
+    initial_of: dict[str, list[Any]] = {}
+
+    def initial(cases: list[Scenario], which: str) -> list[Any]:
+        if which not in initial_of:
+            initial_of[which] = simulate_batch([s.replace(controller=controller) for s in cases], threads=threads)
+            runs[0] += len(cases)
+        return initial_of[which]
+
+    def peaks(results: list[Any]) -> list[Optional[tuple[float, ...]]]:
         # The initial controller's peak forces in each scenario (for force_limits = "initial");
         # None where its own run did not finish (nothing to hold the candidates to there).
-        results = simulate_batch([s.replace(controller=controller) for s in cases], threads=threads)
-        runs[0] += len(cases)
         scale = 1.0 + force_tolerance
         out: list[Optional[tuple[float, ...]]] = []
         for r in results:
@@ -255,19 +263,20 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
             out.append(tuple(p * scale for p in peaks) if ok else None)
         return out
 
-    limits_of: dict[str, Any] = {}
-    penalty = failure_penalty(simulate_batch([s.replace(controller=controller) for s in scenarios], threads=threads), weights)
-    runs[0] += len(scenarios)
+    penalty = failure_penalty(initial(scenarios, "train"), weights)
+
+    def limits(cases: list[Scenario], which: str) -> Any:
+        return peaks(initial(cases, which)) if force_limits == "initial" else force_limits
 
     def evaluate(candidates: list[Controller], cases: list[Scenario], which: str) -> list[float]:
-        if force_limits == "initial" and which not in limits_of:
-            limits_of[which] = peaks(cases)
-        limits = limits_of.get(which, force_limits)
         batch = [s.replace(controller=c) for c in candidates for s in cases]
         results = simulate_batch(batch, threads=threads)
         runs[0] += len(batch)
         n = len(cases)
-        return [objective_of(results[i * n:(i + 1) * n], weights, limits, penalty) for i in range(len(candidates))]
+        return [objective_of(results[i * n:(i + 1) * n], weights, limits(cases, which), penalty) for i in range(len(candidates))]
+
+    def initial_objective(cases: list[Scenario], which: str) -> float:
+        return objective_of(initial(cases, which), weights, limits(cases, which), penalty)
 
     def func(x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(x.T).T if x.ndim == 1 else x
@@ -280,10 +289,10 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
     # outside them.
     best = np.clip(best, [bounds[k][0] for k in keys], [bounds[k][1] for k in keys])
     tuned = with_gains(controller, dict(zip(keys, best)))
-    train_initial, train_tuned = evaluate([controller, tuned], scenarios, "train")
+    train_initial, (train_tuned,) = initial_objective(scenarios, "train"), evaluate([tuned], scenarios, "train")
     if not train_tuned <= train_initial:
         best, tuned, train_tuned = np.asarray(x0, dtype=float), controller, train_initial
-    held_initial, held_tuned = evaluate([controller, tuned], held, "held") if held else (math.nan, math.nan)
+    held_initial, held_tuned = (initial_objective(held, "held"), evaluate([tuned], held, "held")[0]) if held else (math.nan, math.nan)
     return TuningResult(tuned, controller, dict(zip(keys, map(float, best))), train_initial, train_tuned,
                         held_initial, held_tuned, tuple(history), runs[0])
 
