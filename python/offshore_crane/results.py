@@ -111,7 +111,7 @@ class SimulationResult(CoordinateViews):
 
     @property
     def stop_summary(self) -> str:
-        """"completed", or when and why the run stopped, in one short line."""
+        """Either "completed" or when and why the run stopped, in one short line."""
         if self.complete:
             return "completed"
         reason = self.stop_reason
