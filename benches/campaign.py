@@ -71,17 +71,27 @@ def speed(runs: int) -> None:
         t = time.perf_counter()
         campaign.run_campaign(c, folder / "local", progress=False)
         local = time.perf_counter() - t
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-                Client(cluster) as client:
-            client.run(lambda: __import__("offshore_crane.campaign"))  # workers import the package before the clock starts
+        with (
+            LocalCluster(
+                n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            client.run(
+                lambda: __import__("offshore_crane.campaign")
+            )  # workers import the package before the clock starts
             t = time.perf_counter()
             campaign.run_campaign(c, folder / "dask", client=client, progress=False)
             dask = time.perf_counter() - t
         same = campaign.read_results(folder / "local").equals(campaign.read_results(folder / "dask"))
     print(f"{runs} runs of 40 s Sea State III TP-SMC at 1 kHz, a sea each, metrics only:")
     print(f"  one simulate_batch call (building the scenarios included): {batch:.2f} s")
-    print(f"  campaign, local threads:  {local:.2f} s ({runs / local:.1f} runs/s; {local / batch:.3f}x the batch)")
-    print(f"  campaign, 2-worker Dask LocalCluster: {dask:.2f} s ({dask / local:.3f}x local); same rows: {same}")
+    print(
+        f"  campaign, local threads:  {local:.2f} s ({runs / local:.1f} runs/s; {local / batch:.3f}x the batch)"
+    )
+    print(
+        f"  campaign, 2-worker Dask LocalCluster: {dask:.2f} s ({dask / local:.3f}x local); same rows: {same}"
+    )
 
 
 MEASURE = """
@@ -98,16 +108,24 @@ def memory(runs: int) -> None:
         peaks = {}
         for n in (runs // 10, runs):
             path = write(folder, n, duration=2.0, dt=0.01)
-            out = subprocess.run([sys.executable, "-c", MEASURE, str(path), str(folder / f"out{n}")],
-                                 capture_output=True, text=True, check=True)
+            out = subprocess.run(
+                [sys.executable, "-c", MEASURE, str(path), str(folder / f"out{n}")],
+                capture_output=True,
+                text=True,
+                check=True,
+            )
             peaks[n] = int(out.stdout.split()[-1]) / 1024
     small, large = peaks[runs // 10], peaks[runs]
-    print(f"peak RSS of a campaign of 2 s runs: {runs // 10} runs {small:.1f} MB, {runs} runs {large:.1f} MB "
-          f"({large / small:.3f}x for 10x the runs)")
+    print(
+        f"peak RSS of a campaign of 2 s runs: {runs // 10} runs {small:.1f} MB, {runs} runs {large:.1f} MB "
+        f"({large / small:.3f}x for 10x the runs)"
+    )
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--runs", type=int, default=1000)
     parser.add_argument("--memory-runs", type=int, default=10000)
     args = parser.parse_args()

@@ -201,8 +201,11 @@ def law_and_plant(t, q, qd, ship):
     w1 = KS1 * sat(de1 + LAM1 * e1 + K1 * d)
     w2 = KS2 * sat(de2 + LAM2 * e2 + K2 * th)
     w3 = KS3 * sat(de3 + LAM3 * e3)
-    u = (a11 * v1 + a12 * v2 + a13 * v3 + hb1 - w1, a12 * v1 + a22 * v2 + a23 * v3 + hb2 - w2,
-         a13 * v1 + a23 * v2 + a33 * v3 + h3 - w3)
+    u = (
+        a11 * v1 + a12 * v2 + a13 * v3 + hb1 - w1,
+        a12 * v1 + a22 * v2 + a23 * v3 + hb2 - w2,
+        a13 * v1 + a23 * v2 + a33 * v3 + h3 - w3,
+    )
     # The plant: Mbar qdd_a = u - hbar by Cramer's rule, qdd_u = D^-1 (-h_u - B^T qdd_a).
     r1, r2, r3 = u[0] - hb1, u[1] - hb2, u[2] - h3
     c11, c12, c13 = a22 * a33 - a23 * a23, a13 * a23 - a12 * a33, a12 * a23 - a13 * a22
@@ -228,27 +231,47 @@ def check_against_the_package(reference, rng):
     accelerations) at random states and at states of the reference run."""
     worst = dict.fromkeys(("ship", "reference", "u", "qdd"), 0.0)
     # Random states lie far outside the boundary layer (sat at +-1), the reference run's inside it.
-    picks = [(rng.uniform(0, DURATION), rng.uniform([-2, -2, 6, -0.3, -0.3], [7, 12, 12, 0.3, 0.3]),
-              rng.uniform(-1, 1, 5)) for _ in range(3)]
+    picks = [
+        (
+            rng.uniform(0, DURATION),
+            rng.uniform([-2, -2, 6, -0.3, -0.3], [7, 12, 12, 0.3, 0.3]),
+            rng.uniform(-1, 1, 5),
+        )
+        for _ in range(3)
+    ]
     picks += [(reference.t[k], reference.q[k], reference.qd[k]) for k in rng.integers(1, len(reference.t), 3)]
     for t, q, qd in picks:
         ship = SHIP.sample([t])[0]
         r = PLAN.sample([t])
         ref = np.array([r.position[0], r.velocity[0], r.acceleration[0]])
         p, dp, ddp = profile_at(t)
-        mine = np.array([[a + s * p for a, s in zip(START, SPAN)], [s * dp for s in SPAN], [s * ddp for s in SPAN]])
+        mine = np.array(
+            [[a + s * p for a, s in zip(START, SPAN)], [s * dp for s in SPAN], [s * ddp for s in SPAN]]
+        )
         u_core = _core.evaluate_controller(SMC.spec(), P, float(t), q, qd, ref, ship)["force"]
         qdd_core = oc.accelerations(P, q, qd, u_core, ship)
         u, qdd = law_and_plant(float(t), q.tolist(), qd.tolist(), ship.tolist())
-        for key, a, b in (("ship", ship_at(float(t)), ship), ("reference", mine, ref), ("u", u, u_core), ("qdd", qdd, qdd_core)):
+        for key, a, b in (
+            ("ship", ship_at(float(t)), ship),
+            ("reference", mine, ref),
+            ("u", u, u_core),
+            ("qdd", qdd, qdd_core),
+        ):
             worst[key] = max(worst[key], float(np.abs(np.subtract(a, b)).max() / np.abs(b).max()))
     return worst
 
 
 def scenario(dt, record_every=1):
     """The run of section 1 at step dt, recording every record_every-th step."""
-    return oc.Scenario(controller=SMC, move=MOVE, ship=SHIP, duration=DURATION, dt=dt, control_mode="continuous",
-                       record_every=record_every)
+    return oc.Scenario(
+        controller=SMC,
+        move=MOVE,
+        ship=SHIP,
+        duration=DURATION,
+        dt=dt,
+        control_mode="continuous",
+        record_every=record_every,
+    )
 
 
 def ours(dt):
@@ -256,8 +279,10 @@ def ours(dt):
 
 
 def main() -> None:
-    print(f"machine: {os.cpu_count()} cores, {platform.machine()}, Python {platform.python_version()}, "
-          f"numpy {np.__version__}, scipy {__import__('scipy').__version__}\n")
+    print(
+        f"machine: {os.cpu_count()} cores, {platform.machine()}, Python {platform.python_version()}, "
+        f"numpy {np.__version__}, scipy {__import__('scipy').__version__}\n"
+    )
     print(f"1. TP-SMC in Sea State III, {DURATION:g} s, accuracy against ours at dt = 0.1 ms")
     load = os.getloadavg()
     reference = ours(1e-4)
@@ -271,10 +296,16 @@ def main() -> None:
         return float(np.abs(q[:, -1] - truth[:, -1]).max()), float(np.abs(path - truth).max())
 
     half = ours(2e-4)
-    print(f"   the reference's own error, estimated by dt = 0.2 ms against it: trajectory {errors(half.t, half.q.T)[1]:.1e}")
+    print(
+        f"   the reference's own error, estimated by dt = 0.2 ms against it: trajectory {errors(half.t, half.q.T)[1]:.1e}"
+    )
     worst = check_against_the_package(reference, np.random.default_rng(1))
-    print("   the numpy right-hand side against the package (offshore_crane.accelerations, the core's TP-SMC,")
-    print("   ShipMotionRecord.sample, ShapedReference.sample) at 3 random states and 3 of the reference run,")
+    print(
+        "   the numpy right-hand side against the package (offshore_crane.accelerations, the core's TP-SMC,"
+    )
+    print(
+        "   ShipMotionRecord.sample, ShapedReference.sample) at 3 random states and 3 of the reference run,"
+    )
     print("   largest relative deviation: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     assert max(worst.values()) < 1e-12, worst
     y = Y0 + 0.01
@@ -349,8 +380,14 @@ def main() -> None:
             first = tol not in evaluations
             calls[0] = 0
             try:
-                resp = ct.input_output_response(counting if first else system, grid, 0, Y0, solve_ivp_method="RK45",
-                                                solve_ivp_kwargs={"rtol": tol, "atol": tol / 100})
+                resp = ct.input_output_response(
+                    counting if first else system,
+                    grid,
+                    0,
+                    Y0,
+                    solve_ivp_method="RK45",
+                    solve_ivp_kwargs={"rtol": tol, "atol": tol / 100},
+                )
             except RuntimeError:
                 return None
             if first:
@@ -375,11 +412,15 @@ def main() -> None:
     for (name, level), (setting, label, _) in chosen.items():
         _, elapsed, out = timed[name, setting]
         runs[name, level] = (label(setting), elapsed, out[2], errors(out[0], out[1]))
-    print(f"\n   times: best of {ROUNDS} interleaved rounds; load average before and after: "
-          f"{load[0]:.2f}, {os.getloadavg()[0]:.2f}")
+    print(
+        f"\n   times: best of {ROUNDS} interleaved rounds; load average before and after: "
+        f"{load[0]:.2f}, {os.getloadavg()[0]:.2f}"
+    )
 
     for level in LEVELS:
-        print(f"\n   at trajectory error <= {level:.0e} (evaluations: of the right-hand side; offshore-crane's: 4 per RK4 step):")
+        print(
+            f"\n   at trajectory error <= {level:.0e} (evaluations: of the right-hand side; offshore-crane's: 4 per RK4 step):"
+        )
         mine = runs.get(("offshore-crane continuous", level))
         for name in names + ["offshore-crane continuous"]:
             if (name, level) not in runs:
@@ -387,8 +428,10 @@ def main() -> None:
                 continue
             setting, elapsed, n, (e_final, e_path) = runs[name, level]
             ratio = f"{elapsed / mine[1]:7.1f}x offshore-crane's time" if mine else ""
-            print(f"      {name:45s} {setting:15s} {elapsed:8.4f} s, {n:7d} evaluations ({elapsed / n * 1e6:5.1f} us each), "
-                  f"error final {e_final:.1e}, trajectory {e_path:.1e}  {ratio}")
+            print(
+                f"      {name:45s} {setting:15s} {elapsed:8.4f} s, {n:7d} evaluations ({elapsed / n * 1e6:5.1f} us each), "
+                f"error final {e_final:.1e}, trajectory {e_path:.1e}  {ratio}"
+            )
 
     print("\n2. A 60 s scenario at 1 kHz from Python, all Python work included")
     still = oc.Scenario(duration=60.0)
@@ -396,26 +439,38 @@ def main() -> None:
     t_still, _ = best(lambda: oc.simulate(still), repeat=5)
     t_wavy, _ = best(lambda: oc.simulate(wavy), repeat=3)
     print(f"   still water:     {t_still * 1e3:6.1f} ms ({60 / t_still:,.0f}x real time)")
-    print(f"   Sea State III:   {t_wavy * 1e3:6.1f} ms (the sea generated in the loop, ratio {t_wavy / t_still:.2f})")
+    print(
+        f"   Sea State III:   {t_wavy * 1e3:6.1f} ms (the sea generated in the loop, ratio {t_wavy / t_still:.2f})"
+    )
 
     print("\n3. Batch of 8 scenarios (40 s, Sea State III, the same sea)")
-    batch = [wavy.replace(duration=40.0, controller=c) for c in (oc.TPSMC(), oc.ASMC(), oc.TPPD(), oc.TPSMC(k1=20))] * 2
+    batch = [
+        wavy.replace(duration=40.0, controller=c) for c in (oc.TPSMC(), oc.ASMC(), oc.TPPD(), oc.TPSMC(k1=20))
+    ] * 2
     t1, _ = best(lambda: oc.simulate_batch(batch, threads=1), repeat=2)
     tn, _ = best(lambda: oc.simulate_batch(batch, threads=None), repeat=2)
-    print(f"   simulate_batch, everything:  1 thread {t1:.3f} s, all cores {tn:.3f} s: speed-up {t1 / tn:.2f}x")
+    print(
+        f"   simulate_batch, everything:  1 thread {t1:.3f} s, all cores {tn:.3f} s: speed-up {t1 / tn:.2f}x"
+    )
     from offshore_crane.runs import describe
 
     descriptions = [describe(s) for s in batch]
     c1, _ = best(lambda: _core.run_batch(descriptions, 1), repeat=2)
     cn, _ = best(lambda: _core.run_batch(descriptions, None), repeat=2)
-    print(f"   the Rust runs alone:         1 thread {c1:.3f} s, all cores {cn:.3f} s: speed-up {c1 / cn:.2f}x")
+    print(
+        f"   the Rust runs alone:         1 thread {c1:.3f} s, all cores {cn:.3f} s: speed-up {c1 / cn:.2f}x"
+    )
 
     print("\n4. A controller written in Python (Simulator, one RK4 step per call), 5 s at 1 kHz")
     pd = oc.TPPD()
     kp, kd = np.array(pd.kp), np.array(pd.kd)
 
     def law(t, q, qd, reference, ship):
-        return -kp * (q[:3] - reference[0]) - kd * (qd[:3] - reference[1]) + np.array([pd.ku1 * q[3], pd.ku2 * q[4], 0.0])
+        return (
+            -kp * (q[:3] - reference[0])
+            - kd * (qd[:3] - reference[1])
+            + np.array([pd.ku1 * q[3], pd.ku2 * q[4], 0.0])
+        )
 
     short = oc.Scenario(controller=pd, duration=5.0)
     t_rust, _ = best(lambda: oc.simulate(short))

@@ -51,7 +51,9 @@ def main() -> None:
 
     loop = best(lambda: oc.simulate(env.scenario), repeat=3) / env.scenario.steps
     print("1. one environment step (Sea State drawn by the default ranges, TP-SMC residual, 1 ms):")
-    print(f"   ShipCraneEnv.step            {single * 1e6:6.2f} us  ({single / loop:.1f}x the Rust loop's step)")
+    print(
+        f"   ShipCraneEnv.step            {single * 1e6:6.2f} us  ({single / loop:.1f}x the Rust loop's step)"
+    )
     print(f"   through gymnasium.make       {wrapped * 1e6:6.2f} us")
     print(f"   Episode.step (the core)      {core * 1e6:6.2f} us")
     print(f"   baseline: simulate(), a step {loop * 1e6:6.2f} us")
@@ -63,7 +65,9 @@ def main() -> None:
         actions = np.zeros((256, 3))
         calls = 400
         t = best(lambda: [venv.step(actions) for _ in range(calls)], repeat=3)
-        print(f"   {threads} thread(s): {256 * calls / t / 1e6:5.2f} million steps/s ({t / calls * 1e6:.0f} us a call)")
+        print(
+            f"   {threads} thread(s): {256 * calls / t / 1e6:5.2f} million steps/s ({t / calls * 1e6:.0f} us a call)"
+        )
 
     params = oc.CraneParams()
     sim = oc.Simulator(params, 1e-3, 200_000)

@@ -40,8 +40,10 @@ def sea_in_the_loop() -> None:
     oc.simulate(moving)  # the generator of the record is built once and cached
     a = best(lambda: oc.simulate(still))
     b = best(lambda: oc.simulate(moving))
-    print(f"1. 60 s at 1 kHz from Python: still water {a * 1e3:.1f} ms, Sea State III generated {b * 1e3:.1f} ms, "
-          f"ratio {b / a:.2f}")
+    print(
+        f"1. 60 s at 1 kHz from Python: still water {a * 1e3:.1f} ms, Sea State III generated {b * 1e3:.1f} ms, "
+        f"ratio {b / a:.2f}"
+    )
 
 
 def batch_speedup() -> None:
@@ -56,8 +58,10 @@ def batch_speedup() -> None:
     ]
     one = best(lambda: oc.simulate_batch(scenarios, threads=1), repeat=3)
     two = best(lambda: oc.simulate_batch(scenarios, threads=2), repeat=3)
-    print(f"2. 64 runs of 40 s, own seas, metrics only: 1 thread {one:.2f} s, 2 threads {two:.2f} s, "
-          f"speed-up {one / two:.2f}x")
+    print(
+        f"2. 64 runs of 40 s, own seas, metrics only: 1 thread {one:.2f} s, 2 threads {two:.2f} s, "
+        f"speed-up {one / two:.2f}x"
+    )
 
 
 # VmHWM, the peak RSS of this process's own memory. Not getrusage's ru_maxrss: Linux keeps
@@ -74,14 +78,18 @@ LONG_RUN = (
 
 def peak_memory() -> None:
     def rss(code: str) -> float:
-        out = subprocess.run([sys.executable, "-c", code + "\n" + PEAK], capture_output=True, text=True, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", code + "\n" + PEAK], capture_output=True, text=True, check=True
+        )
         return int(out.stdout.split()[-1]) / 1024  # VmHWM is in KiB
 
     base = rss("import offshore_crane")
     t = time.perf_counter()
     run = rss(LONG_RUN)
-    print(f"3. metrics-only run of 3 h at 1 kHz ({time.perf_counter() - t:.1f} s): peak RSS {run:.1f} MB "
-          f"(the import alone: {base:.1f} MB)")
+    print(
+        f"3. metrics-only run of 3 h at 1 kHz ({time.perf_counter() - t:.1f} s): peak RSS {run:.1f} MB "
+        f"(the import alone: {base:.1f} MB)"
+    )
 
 
 if __name__ == "__main__":

@@ -31,7 +31,13 @@ def scatter() -> np.ndarray:
 
 
 def main() -> None:
-    path = Path(__file__).resolve().parent.parent / "python" / "offshore_crane" / "data" / "example_wave_scatter.csv"
+    path = (
+        Path(__file__).resolve().parent.parent
+        / "python"
+        / "offshore_crane"
+        / "data"
+        / "example_wave_scatter.csv"
+    )
     lines = [
         "# An illustrative wave scatter diagram made by offshore-crane (examples/make_wave_scatter.py):",
         "# not a measured site. Rows: Hs bin centre (m); columns: Tp bin centre (s); values: parts per",

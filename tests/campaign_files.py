@@ -9,8 +9,16 @@ duration = 3.0
 """
 
 
-def campaign_text(campaign: str, *, title: str = "test", duration: float = 8.0, dt: float = 0.01,
-                  n_components: int = 30, second: str = "tp-pd", ship: str = "") -> str:
+def campaign_text(
+    campaign: str,
+    *,
+    title: str = "test",
+    duration: float = 8.0,
+    dt: float = 0.01,
+    n_components: int = 30,
+    second: str = "tp-pd",
+    ship: str = "",
+) -> str:
     """A campaign file: the move above in a JONSWAP sea of ``n_components`` (Hs 1 m, Tp 8 s and
     any further ``ship`` keys), TP-SMC and the ``second`` controller kind, then ``campaign``
     (its [campaign] tables, verbatim)."""

@@ -31,9 +31,11 @@ def test_simulate_animates_each_run_into_a_gif(tmp_path, capsys):
     from PIL import Image
 
     f = tmp_path / "short.toml"
-    f.write_text('duration = 1.0\ndt = 0.01\n[move]\nduration = 0.8\n'
-                 '[[run]]\nlabel = "TP-SMC"\ncontroller = { kind = "tp-smc" }\n'
-                 '[[run]]\nlabel = "TP-PD"\ncontroller = { kind = "tp-pd" }\n')
+    f.write_text(
+        "duration = 1.0\ndt = 0.01\n[move]\nduration = 0.8\n"
+        '[[run]]\nlabel = "TP-SMC"\ncontroller = { kind = "tp-smc" }\n'
+        '[[run]]\nlabel = "TP-PD"\ncontroller = { kind = "tp-pd" }\n'
+    )
     gif = tmp_path / "run.gif"
     assert main(["simulate", str(f), "--out", str(tmp_path / "out"), "--animate", str(gif)]) == 0
     files = sorted(p.name for p in tmp_path.glob("run-*.gif"))
@@ -41,8 +43,13 @@ def test_simulate_animates_each_run_into_a_gif(tmp_path, capsys):
     with Image.open(tmp_path / "run-TP-SMC.gif") as im:
         assert im.n_frames == 26  # 1 s at 25 frames a second, and the final state
     capsys.readouterr()
-    assert main(["simulate", str(f), "--out", str(tmp_path / "out2"), "--animate", str(tmp_path / "run.avi")]) != 0
-    assert "--animate" in (err := capsys.readouterr().err) and "the animation is written as .gif or .mp4" in err
+    assert (
+        main(["simulate", str(f), "--out", str(tmp_path / "out2"), "--animate", str(tmp_path / "run.avi")])
+        != 0
+    )
+    assert (
+        "--animate" in (err := capsys.readouterr().err) and "the animation is written as .gif or .mp4" in err
+    )
     assert not (tmp_path / "out2").exists()  # refused before anything ran
 
 

@@ -73,7 +73,9 @@ def test_actuated_dynamics_is_the_schur_complement(params, rng):
     for i in range(10):
         a, b, d = m[i, :3, :3], m[i, :3, 3:], m[i, 3:, 3:]
         np.testing.assert_allclose(mbar[i], a - b @ np.linalg.solve(d, b.T), rtol=1e-12)
-        np.testing.assert_allclose(hbar[i], h[i, :3] - b @ np.linalg.solve(d, h[i, 3:]), rtol=1e-10, atol=1e-6)
+        np.testing.assert_allclose(
+            hbar[i], h[i, :3] - b @ np.linalg.solve(d, h[i, 3:]), rtol=1e-10, atol=1e-6
+        )
 
 
 def test_payload_velocity_is_the_time_derivative_of_its_position(params):

@@ -50,7 +50,9 @@ label = "TP-PD"
 controller = { kind = "tp-pd" }
 """
 
-CAMPAIGN = BASE + """
+CAMPAIGN = (
+    BASE
+    + """
 [campaign]
 seed = 11
 repetitions = 3
@@ -61,6 +63,7 @@ limits = { residual_longitudinal_sway = 0.02, rmse_after_arrival_x = 0.1 }
 "ship.hs" = [0.5, 2.0]
 "ship.tp" = [6.0, 9.0]
 """
+)
 
 
 def write(tmp_path, text, name="c.toml"):
@@ -83,7 +86,11 @@ def test_run_ids_cells_and_paired_seeds(small):
     rows = [c.row(i) for i in range(c.runs)]
     # id = (cell * repetitions + repetition) * controllers + controller
     assert [(r["cell"], r["repetition"], r["label"]) for r in rows[:4]] == [
-        (0, 0, "TP-SMC"), (0, 0, "TP-PD"), (0, 1, "TP-SMC"), (0, 1, "TP-PD")]
+        (0, 0, "TP-SMC"),
+        (0, 0, "TP-PD"),
+        (0, 1, "TP-SMC"),
+        (0, 1, "TP-PD"),
+    ]
     assert rows[6]["ship.hs"] == 0.5 and rows[6]["ship.tp"] == 9.0 and rows[6]["cell"] == 1
     # Every controller meets the same sea; every repetition and cell is another sea.
     seeds = {(r["cell"], r["repetition"]): set() for r in rows}
@@ -92,7 +99,9 @@ def test_run_ids_cells_and_paired_seeds(small):
     assert all(len(s) == 1 for s in seeds.values())
     assert len({next(iter(s)) for s in seeds.values()}) == 12
     # ... drawn from the campaign seed with SeedSequence(seed, spawn_key=(sea, repetition)).
-    expected = int(np.random.SeedSequence(11, spawn_key=(rows[13]["sea"], rows[13]["repetition"])).generate_state(2)[0])
+    expected = int(
+        np.random.SeedSequence(11, spawn_key=(rows[13]["sea"], rows[13]["repetition"])).generate_state(2)[0]
+    )
     assert rows[13]["seed"] == expected
 
 
@@ -102,15 +111,23 @@ def test_unpaired_campaigns_give_each_run_its_own_sea(tmp_path):
 
 
 def test_controller_axes_keep_the_same_seas(tmp_path):
-    text = BASE.replace('label = "TP-PD"\ncontroller = { kind = "tp-pd" }', 'label = "ASMC"\ncontroller = { kind = "asmc" }')
-    c = campaign.load_campaign(write(tmp_path, text + """
+    text = BASE.replace(
+        'label = "TP-PD"\ncontroller = { kind = "tp-pd" }', 'label = "ASMC"\ncontroller = { kind = "asmc" }'
+    )
+    c = campaign.load_campaign(
+        write(
+            tmp_path,
+            text
+            + """
 [campaign]
 seed = 2
 repetitions = 2
 [campaign.grid]
 "controller.k1" = [0.5, 1.0]
 "ship.hs" = [1.0, 2.0]
-"""))
+""",
+        )
+    )
     rows = pd.DataFrame([c.row(i) for i in range(c.runs)])
     # The gain is a controller axis: its two values meet the same seas.
     for _, group in rows.groupby(["ship.hs", "repetition"]):
@@ -118,34 +135,51 @@ repetitions = 2
     s = c.scenarios([0, 8])  # k1 = 0.5 and 1.0 (the outer axis: 8 runs apart) of the first sea
     assert (s[0].controller.k1, s[1].controller.k1) == (0.5, 1.0)
     assert np.array_equal(s[0].ship.coefficients, s[1].ship.coefficients)
-    assert not np.array_equal(s[0].ship.coefficients, c.scenario(2, record_every=0).ship.coefficients)  # repetition 1
+    assert not np.array_equal(
+        s[0].ship.coefficients, c.scenario(2, record_every=0).ship.coefficients
+    )  # repetition 1
 
 
 def test_axes_reach_lists_and_the_controllers_belief(tmp_path):
-    c = campaign.load_campaign(write(tmp_path, BASE + """
+    c = campaign.load_campaign(
+        write(
+            tmp_path,
+            BASE
+            + """
 [campaign]
 [campaign.grid]
 "move.target[2]" = [8.0, 9.5]
 "controller.model.payload_mass" = [15000.0]
-"""))
+""",
+        )
+    )
     s = c.scenario(2, record_every=0)  # the second rope length, first controller
     assert s.move.target == (2.0, 3.0, 9.5)
     assert s.controller.model.payload_mass == 15000.0 and s.plant.payload_mass == 20000.0
     assert c.scenario(3, record_every=0).controller.kp == oc.TPPD().kp  # TP-PD has no model: unchanged
     # The Sea State IV preset takes a model like TP-SMC (the kinds that do come from the core's schema).
     tuned = BASE.replace('controller = { kind = "tp-smc" }', 'controller = { kind = "tp-smc-sea-state-4" }')
-    c = campaign.load_campaign(write(tmp_path, tuned + """
+    c = campaign.load_campaign(
+        write(
+            tmp_path,
+            tuned
+            + """
 [campaign]
 [campaign.grid]
 "controller.model.payload_mass" = [15000.0]
-""", "tuned.toml"))
+""",
+            "tuned.toml",
+        )
+    )
     s = c.scenario(0, record_every=0)
     assert s.controller.model.payload_mass == 15000.0 and s.controller.k1 == oc.TPSMC.sea_state_4().k1
 
 
 @pytest.mark.parametrize("method", ["sobol", "lhs"])
 def test_random_designs_fill_their_ranges_reproducibly(tmp_path, method):
-    text = BASE + f"""
+    text = (
+        BASE
+        + f"""
 [campaign]
 seed = 5
 [campaign.random]
@@ -153,6 +187,7 @@ method = "{method}"
 samples = 16
 axes = {{ "plant.payload_mass" = {{ low = 10000.0, high = 30000.0 }}, "ship.tp" = {{ low = 5.0, high = 12.0, distribution = "log-uniform" }} }}
 """
+    )
     a = campaign.load_campaign(write(tmp_path, text))
     b = campaign.load_campaign(write(tmp_path, text, "again.toml"))
     p = a.random_points
@@ -173,28 +208,61 @@ axes = {{ "plant.payload_mass" = {{ low = 10000.0, high = 30000.0 }}, "ship.tp" 
         ("", "needs a \\[campaign\\] table"),
         ("[campaign]\nrepetitions = 0", "campaign.repetitions = 0: must be an integer from 1"),
         ("[campaign]\nsed = 1", "unknown key 'campaign.sed'"),
-        ("[campaign]\n[campaign.grid]\n'ship.hs' = []", "campaign.grid.'ship.hs' = \\[\\]: must be a non-empty list"),
+        (
+            "[campaign]\n[campaign.grid]\n'ship.hs' = []",
+            "campaign.grid.'ship.hs' = \\[\\]: must be a non-empty list",
+        ),
         ("[campaign]\n[campaign.grid]\n'ship.hs' = [1.0, 1.0]", "the values must differ"),
         ("[campaign]\n[campaign.grid]\n'ship.hs' = [1.0, 'big']", "must all be numbers, all strings"),
-        ("[campaign]\n[campaign.grid]\n'ship.hs' = [1.0, 45.0]", "campaign.grid.'ship.hs'\\[1\\] = 45.0: .*ship.hs = 45.0: must be"),
+        (
+            "[campaign]\n[campaign.grid]\n'ship.hs' = [1.0, 45.0]",
+            "campaign.grid.'ship.hs'\\[1\\] = 45.0: .*ship.hs = 45.0: must be",
+        ),
         ("[campaign]\n[campaign.grid]\n'ship.seed' = [1, 2]", "'ship.seed' cannot be varied"),
         ("[campaign]\n[campaign.grid]\n'ship..hs' = [1]", "must be a path such as"),
         ("[campaign]\n[campaign.grid]\n'move.target[5]' = [1.0]", "target\\[5\\] does not exist"),
         ("[campaign]\n[campaign.grid]\n'ship.wave_height' = [1.0]", "unknown key 'ship.wave_height'"),
-        ("[campaign]\n[campaign.grid]\n'controller.band' = [1.0]", "no \\[\\[run\\]\\]'s controller has the key 'band'"),
-        ("[campaign]\n[campaign.grid]\n'controller.boundary_layer' = [-1.0]", "'controller.boundary_layer'\\[0\\] = -1.0: .*boundary_layer = -1.0: must be > 0"),
-        ("[campaign]\n[campaign.random]\nsamples = 4\naxes = { 'ship.hs' = { low = 2.0, high = 1.0 } }", "low < high"),
-        ("[campaign]\n[campaign.random]\nmethod = 'grid'\nsamples = 4\naxes = { 'ship.hs' = { low = 1.0, high = 2.0 } }", "method = 'grid'"),
-        ("[campaign]\n[campaign.random]\nsamples = 4\naxes = { 'ship.tp' = { low = 0.0, high = 9.0, distribution = 'log-uniform' } }", "log-uniform range needs low > 0"),
+        (
+            "[campaign]\n[campaign.grid]\n'controller.band' = [1.0]",
+            "no \\[\\[run\\]\\]'s controller has the key 'band'",
+        ),
+        (
+            "[campaign]\n[campaign.grid]\n'controller.boundary_layer' = [-1.0]",
+            "'controller.boundary_layer'\\[0\\] = -1.0: .*boundary_layer = -1.0: must be > 0",
+        ),
+        (
+            "[campaign]\n[campaign.random]\nsamples = 4\naxes = { 'ship.hs' = { low = 2.0, high = 1.0 } }",
+            "low < high",
+        ),
+        (
+            "[campaign]\n[campaign.random]\nmethod = 'grid'\nsamples = 4\naxes = { 'ship.hs' = { low = 1.0, high = 2.0 } }",
+            "method = 'grid'",
+        ),
+        (
+            "[campaign]\n[campaign.random]\nsamples = 4\naxes = { 'ship.tp' = { low = 0.0, high = 9.0, distribution = 'log-uniform' } }",
+            "log-uniform range needs low > 0",
+        ),
         ("[campaign]\nlimits = { rmse = 0.1 }", "campaign.limits.rmse: unknown metric"),
         ("[campaign]\nlimits = { rmse_x = -1 }", "campaign.limits.rmse_x = -1: must be a finite number >= 0"),
-        ("[campaign]\nscatter = 'nowhere.csv'", "campaign.scatter = 'nowhere.csv': '.*nowhere.csv' does not exist"),
-        ("[campaign]\nscatter = 'example'", "workability needs limits and campaign.grid axes 'ship.hs' and 'ship.tp'"),
-        ("[campaign]\n[campaign.grid]\n'run[0].controller.kind' = ['asmc']", "an axis starts with one of plant, move"),
+        (
+            "[campaign]\nscatter = 'nowhere.csv'",
+            "campaign.scatter = 'nowhere.csv': '.*nowhere.csv' does not exist",
+        ),
+        (
+            "[campaign]\nscatter = 'example'",
+            "workability needs limits and campaign.grid axes 'ship.hs' and 'ship.tp'",
+        ),
+        (
+            "[campaign]\n[campaign.grid]\n'run[0].controller.kind' = ['asmc']",
+            "an axis starts with one of plant, move",
+        ),
         ("[campaign]\n[campaign.grid]\n'ship.hs' = [1, 1.0]", "the values must differ"),
         ("[campaign]\n[campaign.grid]\n'ship.hs[0]' = [1.0]", "hs is not a list in the base scenario"),
         ("[campaign]\n[campaign.grid]\nship.hs = [1.0]", "write a dotted path in quotes"),
-        ("[campaign]\n[campaign.random]\nsamples = 6\naxes = { 'ship.hs' = { low = 1.0, high = 2.0 } }", "a Sobol design needs a power of 2"),
+        (
+            "[campaign]\n[campaign.random]\nsamples = 6\naxes = { 'ship.hs' = { low = 1.0, high = 2.0 } }",
+            "a Sobol design needs a power of 2",
+        ),
         ("[campaign]\nacceptable_probability = 1.5", "acceptable_probability = 1.5"),
     ],
 )
@@ -206,34 +274,53 @@ def test_each_kind_of_bad_campaign_gives_its_message(tmp_path, campaign_table, p
 
 
 def test_an_axis_a_run_overrides_is_refused(tmp_path):
-    text = BASE.replace('label = "TP-PD"\ncontroller = { kind = "tp-pd" }', 'label = "TP-PD"\ncontroller = { kind = "tp-pd" }\nplant = { payload_mass = 20000.0 }')
-    with pytest.raises(campaign.CampaignError, match="run\\[1\\] \\('TP-PD'\\) sets plant.payload_mass itself"):
-        campaign.load_campaign(write(tmp_path, text + "[campaign]\n[campaign.grid]\n'plant.payload_mass' = [5000.0, 40000.0]\n"))
+    text = BASE.replace(
+        'label = "TP-PD"\ncontroller = { kind = "tp-pd" }',
+        'label = "TP-PD"\ncontroller = { kind = "tp-pd" }\nplant = { payload_mass = 20000.0 }',
+    )
+    with pytest.raises(
+        campaign.CampaignError, match="run\\[1\\] \\('TP-PD'\\) sets plant.payload_mass itself"
+    ):
+        campaign.load_campaign(
+            write(tmp_path, text + "[campaign]\n[campaign.grid]\n'plant.payload_mass' = [5000.0, 40000.0]\n")
+        )
 
 
 def test_labels_that_name_the_same_files_are_refused(tmp_path):
     text = BASE.replace('label = "TP-PD"', 'label = "tp smc"')
-    with pytest.raises(campaign.CampaignError, match="run labels 'TP_SMC' and 'tp smc' name the same output files"):
-        campaign.load_campaign(write(tmp_path, text.replace('label = "TP-SMC"', 'label = "TP_SMC"') + "[campaign]\n"))
+    with pytest.raises(
+        campaign.CampaignError, match="run labels 'TP_SMC' and 'tp smc' name the same output files"
+    ):
+        campaign.load_campaign(
+            write(tmp_path, text.replace('label = "TP-SMC"', 'label = "TP_SMC"') + "[campaign]\n")
+        )
 
 
 def test_a_campaign_too_large_to_count_is_refused(tmp_path):
     grid = f"'ship.hs' = [{', '.join(str(0.1 + 0.01 * i) for i in range(40))}]"
-    many = "\n".join(f"'move.target[{i % 3}]' = [{', '.join(str(6.0 + 0.01 * j) for j in range(200))}]" for i in range(3))
+    many = "\n".join(
+        f"'move.target[{i % 3}]' = [{', '.join(str(6.0 + 0.01 * j) for j in range(200))}]" for i in range(3)
+    )
     text = BASE + "[campaign]\nrepetitions = 10000000\n[campaign.grid]\n" + grid + "\n" + many + "\n"
-    with pytest.raises(campaign.CampaignError, match="runs \\(cells x repetitions x \\[\\[run\\]\\]s\\): at most 10000000"):
+    with pytest.raises(
+        campaign.CampaignError, match="runs \\(cells x repetitions x \\[\\[run\\]\\]s\\): at most 10000000"
+    ):
         campaign.load_campaign(write(tmp_path, text))
 
 
 def test_repetitions_of_a_sea_without_randomness_are_refused(tmp_path):
-    text = BASE.replace('kind = "jonswap"', 'kind = "none"').replace("hs = 1.0\ntp = 8.0\nheading_deg = 135.0\nn_components = 50\n", "")
+    text = BASE.replace('kind = "jonswap"', 'kind = "none"').replace(
+        "hs = 1.0\ntp = 8.0\nheading_deg = 135.0\nn_components = 50\n", ""
+    )
     with pytest.raises(campaign.CampaignError, match="nothing in the scenario is random"):
         campaign.load_campaign(write(tmp_path, text + "[campaign]\nrepetitions = 4\n"))
 
 
 def test_every_problem_is_reported_at_once(tmp_path):
     with pytest.raises(campaign.CampaignError) as e:
-        campaign.load_campaign(write(tmp_path, BASE + "[campaign]\nrepetitions = -1\nsed = 2\nlimits = { rmse = 1 }\n"))
+        campaign.load_campaign(
+            write(tmp_path, BASE + "[campaign]\nrepetitions = -1\nsed = 2\nlimits = { rmse = 1 }\n")
+        )
     assert len(e.value.problems) == 3
 
 
@@ -252,7 +339,9 @@ def test_a_campaign_end_to_end_matches_single_runs(small, tmp_path):
     for run_id in (0, 7, 23):
         alone = oc.simulate(c.scenario(run_id)).metrics().as_dict()
         assert np.isfinite(list(alone.values())).sum() >= 12  # all but perhaps the settling time
-        np.testing.assert_array_equal(list(alone.values()), table.loc[run_id, list(alone)].to_numpy(dtype=float))
+        np.testing.assert_array_equal(
+            list(alone.values()), table.loc[run_id, list(alone)].to_numpy(dtype=float)
+        )
 
 
 def test_refuses_to_mix_campaigns_in_one_folder(small, tmp_path):
@@ -273,10 +362,23 @@ def test_refuses_to_mix_campaigns_in_one_folder(small, tmp_path):
 
 def test_a_campaign_killed_with_sigkill_resumes_to_the_same_numbers(tmp_path):
     # Long enough that the kill lands mid-way: 8 chunks of 4 runs of 20 s at 2 ms.
-    text = CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.002").replace("repetitions = 3", "repetitions = 4")
+    text = CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.002").replace(
+        "repetitions = 3", "repetitions = 4"
+    )
     path = write(tmp_path, text)
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "offshore_crane.cli", "campaign", str(path), "--out", str(out), "--workers", "1", "--no-plots"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "offshore_crane.cli",
+        "campaign",
+        str(path),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--no-plots",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
     while time.time() < deadline and len(list((out / "chunks").glob("chunk-*.parquet"))) < 2:
@@ -297,7 +399,9 @@ def test_a_campaign_killed_with_sigkill_resumes_to_the_same_numbers(tmp_path):
 def test_limits_and_the_scatter_change_the_report_not_the_runs(small, tmp_path):
     out = tmp_path / "out"
     campaign.run_campaign(small, out, progress=False)
-    looser = write(tmp_path, CAMPAIGN.replace("rmse_after_arrival_x = 0.1", "rmse_after_arrival_x = 0.5"), "looser.toml")
+    looser = write(
+        tmp_path, CAMPAIGN.replace("rmse_after_arrival_x = 0.1", "rmse_after_arrival_x = 0.5"), "looser.toml"
+    )
     again = campaign.run_campaign(looser, out, resume=True, progress=False)
     assert again.computed == 0 and again.resumed == 24
 
@@ -315,10 +419,17 @@ def test_a_damaged_chunk_and_a_busy_folder_are_named(small, tmp_path):
     first._lock.close()
     chunk = out / "chunks" / "chunk-000003.parquet"
     chunk.write_bytes(chunk.read_bytes()[:100])
-    with pytest.raises(campaign.CampaignError, match="(?s)chunk-000003.parquet: is damaged .*--resume moves these to set-aside/"):
+    with pytest.raises(
+        campaign.CampaignError,
+        match="(?s)chunk-000003.parquet: is damaged .*--resume moves these to set-aside/",
+    ):
         campaign.read_results(out)
     again = campaign.run_campaign(small, out, resume=True, progress=False)
-    assert again.computed == 4 and len(again.set_aside) == 1 and again.set_aside[0].startswith("chunk-000003.parquet: is damaged")
+    assert (
+        again.computed == 4
+        and len(again.set_aside) == 1
+        and again.set_aside[0].startswith("chunk-000003.parquet: is damaged")
+    )
     assert [p.name.split(".parquet")[0] for p in (out / "set-aside").iterdir()] == ["chunk-000003"]
 
 
@@ -333,8 +444,12 @@ def test_an_unpaired_campaign_is_not_compared_as_paired(tmp_path):
 
 def test_a_diverging_run_is_a_row_with_its_status(tmp_path):
     # kp = 1e9 N/m at dt = 10 ms: RK4 is unstable (kp dt^2 / m >> 1) and the state blows up.
-    text = BASE.replace("dt = 0.005", "dt = 0.01").replace('controller = { kind = "tp-pd" }', 'controller = { kind = "tp-pd", kp = [1e9, 1e9, 1e9] }')
-    done = campaign.run_campaign(write(tmp_path, text + "[campaign]\nrepetitions = 2\n"), tmp_path / "out", progress=False)
+    text = BASE.replace("dt = 0.005", "dt = 0.01").replace(
+        'controller = { kind = "tp-pd" }', 'controller = { kind = "tp-pd", kp = [1e9, 1e9, 1e9] }'
+    )
+    done = campaign.run_campaign(
+        write(tmp_path, text + "[campaign]\nrepetitions = 2\n"), tmp_path / "out", progress=False
+    )
     table = done.results()
     pd_runs = table[table["label"] == "TP-PD"]
     assert (pd_runs["status"] == "diverged").all() and done.statuses == {"diverged": 2}
@@ -345,8 +460,12 @@ def test_a_diverging_run_is_a_row_with_its_status(tmp_path):
 def test_dask_gives_the_local_numbers_and_survives_a_lost_worker(small, tmp_path):
     distributed = pytest.importorskip("distributed")
     local = campaign.run_campaign(small, tmp_path / "local", progress=False).results()
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         on_dask = campaign.run_campaign(small, tmp_path / "dask", client=client, progress=False).results()
         pd.testing.assert_frame_equal(on_dask, local)
         # Kill a worker's process once the first chunk is stored: its chunks run again elsewhere.
@@ -358,11 +477,19 @@ def test_dask_gives_the_local_numbers_and_survives_a_lost_worker(small, tmp_path
                 os.kill(pids[0], signal.SIGKILL)
                 killed.append(k)
 
-        slow = write(tmp_path, CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.002"), "slow.toml")
-        lost = campaign.run_campaign(slow, tmp_path / "lost", client=client, progress=False, on_chunk=kill_one).results()
+        slow = write(
+            tmp_path,
+            CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.002"),
+            "slow.toml",
+        )
+        lost = campaign.run_campaign(
+            slow, tmp_path / "lost", client=client, progress=False, on_chunk=kill_one
+        ).results()
     assert killed
     assert list(lost["run_id"]) == list(range(24))
-    pd.testing.assert_frame_equal(lost, campaign.run_campaign(slow, tmp_path / "lost-local", progress=False).results())
+    pd.testing.assert_frame_equal(
+        lost, campaign.run_campaign(slow, tmp_path / "lost-local", progress=False).results()
+    )
 
 
 def test_cli_options_that_do_not_go_together_are_named(small, tmp_path, capsys):
@@ -388,9 +515,19 @@ def test_the_cli_runs_reports_and_reruns_one_run(small, tmp_path, capsys):
     out = tmp_path / "cli"
     assert main(["campaign", str(small), "--out", str(out), "--workers", "2"]) == 0
     text = capsys.readouterr().out
-    assert "median [5 %, 95 %]" in text and "TP-SMC against TP-PD on the same seas" in text and "limiting Hs" in text
-    for name in ("summary.csv", "exceedance.csv", "comparison.csv", "limits.csv", "limit_diagram_TP-SMC.png",
-                 "paired_TP-SMC_vs_TP-PD.png"):
+    assert (
+        "median [5 %, 95 %]" in text
+        and "TP-SMC against TP-PD on the same seas" in text
+        and "limiting Hs" in text
+    )
+    for name in (
+        "summary.csv",
+        "exceedance.csv",
+        "comparison.csv",
+        "limits.csv",
+        "limit_diagram_TP-SMC.png",
+        "paired_TP-SMC_vs_TP-PD.png",
+    ):
         assert (out / name).is_file(), name
     assert main(["campaign", str(small), "--out", str(out), "--run", "5", "--plot"]) == 0
     text = capsys.readouterr().out
@@ -431,8 +568,15 @@ def known_table(rng, n=40):
     rows = []
     for label, values in (("A", a), ("B", b)):
         for i, v in enumerate(values):
-            rows.append({"label": label, "cell": i // 4, "repetition": i % 4, "status": "completed",
-                         **{m: v for m in campaign.METRICS}})
+            rows.append(
+                {
+                    "label": label,
+                    "cell": i // 4,
+                    "repetition": i % 4,
+                    "status": "completed",
+                    **{m: v for m in campaign.METRICS},
+                }
+            )
     return pd.DataFrame(rows), a, b
 
 
@@ -460,7 +604,9 @@ def test_paired_comparison_finds_the_known_winner():
     table, a, b = known_table(np.random.default_rng(6))
     c = st.compare(table, "A", "B", ["rmse_x"]).iloc[0]
     d = b - a
-    assert c["pairs"] == 40 and c["first_wins"] == np.mean(d > 0) >= 0.95 and c["second_wins"] == np.mean(d < 0)
+    assert (
+        c["pairs"] == 40 and c["first_wins"] == np.mean(d > 0) >= 0.95 and c["second_wins"] == np.mean(d < 0)
+    )
     assert c["difference_median"] == np.median(d)
     assert c["difference_low"] < 1.0 < c["difference_high"]  # the true median difference is 1
     assert c["wilcoxon_p"] == stats.wilcoxon(d).pvalue < 1e-6
@@ -478,8 +624,15 @@ def diagram_table():
             limit = 2.0 if tp == 6.0 else 3.0
             for r in range(10):
                 bad = hs > limit and r < 5  # half the runs exceed above the limit
-                rows.append({"label": "A", "ship.hs": hs, "ship.tp": tp, "status": "completed",
-                             "residual_longitudinal_sway": 0.05 if bad else 0.01})
+                rows.append(
+                    {
+                        "label": "A",
+                        "ship.hs": hs,
+                        "ship.tp": tp,
+                        "status": "completed",
+                        "residual_longitudinal_sway": 0.05 if bad else 0.01,
+                    }
+                )
     return pd.DataFrame(rows)
 
 
@@ -496,7 +649,9 @@ def test_limit_diagram_of_a_constructed_case():
 def test_workability_of_a_constructed_scatter(tmp_path):
     (d,) = lim.limit_diagram(diagram_table(), {"residual_longitudinal_sway": 0.02}, acceptable=0.1)
     path = tmp_path / "scatter.csv"
-    path.write_text("# hours\nhs/tp, 6, 7, 8, 10\n1.0, 10, 10, 10, 5\n2.5, 20, 20, 20, 5\n3.5, 10, 10, 10, 0\n")
+    path.write_text(
+        "# hours\nhs/tp, 6, 7, 8, 10\n1.0, 10, 10, 10, 5\n2.5, 20, 20, 20, 5\n3.5, 10, 10, 10, 0\n"
+    )
     s = lim.read_scatter(path)
     # At Tp 6 the limit is 2 (Hs 1 allowed), at 8 it is 3 (Hs 1, 2.5), at 7 it is 2.5 by linear
     # interpolation (Hs 1, 2.5); Tp 10 lies outside the diagram and is not workable.
@@ -529,7 +684,9 @@ def test_the_shipped_example_scatter_reads():
 
 
 def test_ctrl_c_keeps_the_stored_chunks_and_says_how_to_resume(tmp_path):
-    text = CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.001").replace("repetitions = 3", "repetitions = 6")
+    text = CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.001").replace(
+        "repetitions = 3", "repetitions = 6"
+    )
     path = write(tmp_path, text)
     out = tmp_path / "out"
     code = (
@@ -537,7 +694,9 @@ def test_ctrl_c_keeps_the_stored_chunks_and_says_how_to_resume(tmp_path):
         "from offshore_crane.cli import main\n"
         f"raise SystemExit(main(['campaign', {str(path)!r}, '--out', {str(out)!r}, '--workers', '1']))"
     )
-    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     deadline = time.time() + 120
     while time.time() < deadline and not list((out / "chunks").glob("chunk-*.parquet")):
         time.sleep(0.01)
@@ -553,8 +712,23 @@ def test_ctrl_c_keeps_the_stored_chunks_and_says_how_to_resume(tmp_path):
 
 def test_the_cli_sends_chunks_to_a_dask_scheduler(small, tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster:
-        assert main(["campaign", str(small), "--out", str(tmp_path / "d"), "--scheduler", cluster.scheduler_address, "--no-plots"]) == 0
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
+    ) as cluster:
+        assert (
+            main(
+                [
+                    "campaign",
+                    str(small),
+                    "--out",
+                    str(tmp_path / "d"),
+                    "--scheduler",
+                    cluster.scheduler_address,
+                    "--no-plots",
+                ]
+            )
+            == 0
+        )
     assert "computed 24 runs" in capsys.readouterr().out
     local = campaign.run_campaign(small, tmp_path / "l", progress=False).results()
     pd.testing.assert_frame_equal(campaign.read_results(tmp_path / "d"), local)
@@ -577,11 +751,15 @@ def test_a_base_scenario_in_its_own_file_is_part_of_the_campaign(tmp_path):
         campaign.run_campaign(path, out, resume=True, progress=False)
     with pytest.raises(campaign.CampaignError, match="give the base scenario in one place"):
         campaign.load_campaign(write(tmp_path, BASE + '[campaign]\nscenario = "base.toml"\n', "both.toml"))
-    with pytest.raises(campaign.CampaignError, match="campaign.scenario = 'nothing.toml': the scenario file does not exist"):
+    with pytest.raises(
+        campaign.CampaignError, match="campaign.scenario = 'nothing.toml': the scenario file does not exist"
+    ):
         campaign.load_campaign(write(tmp_path, '[campaign]\nscenario = "nothing.toml"\n', "missing.toml"))
 
 
-@pytest.mark.parametrize("name", ["table3_sea_state_3.toml", "lift_limits.toml", "tuned_tp_smc_sea_state_4.toml"])
+@pytest.mark.parametrize(
+    "name", ["table3_sea_state_3.toml", "lift_limits.toml", "tuned_tp_smc_sea_state_4.toml"]
+)
 def test_the_shipped_campaigns_load_and_a_run_of_each_reruns(name):
     from offshore_crane.campaign.design import SHIPPED_DIR
 

@@ -113,8 +113,9 @@ def test_reproduce_quick_metrics_are_pinned(quick):
                     assert other is None, (name, label, key, other)
                 else:
                     absolute = PIN_STATE_ABSOLUTE_TOLERANCE if key.startswith("final_") else 0.0
-                    assert other is not None and math.isclose(other, value, rel_tol=PIN_RELATIVE_TOLERANCE, abs_tol=absolute), (
-                        name, label, key, other, value)
+                    assert other is not None and math.isclose(
+                        other, value, rel_tol=PIN_RELATIVE_TOLERANCE, abs_tol=absolute
+                    ), (name, label, key, other, value)
                     checked += 1
     # 133 finite metrics and 19 x 11 final times and states in the pin today: not empty.
     assert checked > 300
@@ -133,7 +134,9 @@ def test_simulate_runs_a_user_file_and_plots(tmp_path, capsys):
     path.write_text(MINIMAL)
     assert cli.main(["simulate", str(path), "--out", str(tmp_path / "res"), "--plot"]) == 0
     assert "RMSE (x)" in capsys.readouterr().out
-    assert (tmp_path / "res" / "mine.png").exists() and (tmp_path / "res" / "runs" / "mine__TP_SMC.csv").exists()
+    assert (tmp_path / "res" / "mine.png").exists() and (
+        tmp_path / "res" / "runs" / "mine__TP_SMC.csv"
+    ).exists()
     csv = np.loadtxt(tmp_path / "res" / "runs" / "mine__TP_SMC.csv", delimiter=",", skiprows=1)
     assert csv.shape[1] == 23 and csv[-1, 0] == pytest.approx(2.0)
 
@@ -151,43 +154,97 @@ def test_simulate_exits_2_when_a_run_stops_early(tmp_path):
     "content, pattern",
     [
         ("speed = 3\n" + MINIMAL, r"unknown key 'speed'; allowed here: control_mode, control_period"),
-        (MINIMAL.replace("duration = 2.0", 'duration = "long"'), r"duration = 'long': must be a finite number in s"),
+        (
+            MINIMAL.replace("duration = 2.0", 'duration = "long"'),
+            r"duration = 'long': must be a finite number in s",
+        ),
         (MINIMAL.replace("dt = 0.002", "dt = -0.002"), r"dt = -0.002: must be >= 1e-06 and <= 1 s"),
-        ("control_period = 0.003\n" + MINIMAL, r"control_period = 0.003 s is not allowed: must be a whole multiple of dt = 0.002 s"),
-        (MINIMAL + '\n[ship]\nkind = "measured"\nfile = "nowhere.csv"\n', r"ship.file = '.*nowhere.csv': the file does not exist"),
+        (
+            "control_period = 0.003\n" + MINIMAL,
+            r"control_period = 0.003 s is not allowed: must be a whole multiple of dt = 0.002 s",
+        ),
+        (
+            MINIMAL + '\n[ship]\nkind = "measured"\nfile = "nowhere.csv"\n',
+            r"ship.file = '.*nowhere.csv': the file does not exist",
+        ),
         (MINIMAL + "\n[plant]\npayload_mass = -1.0\n", r"plant.payload_mass = -1.0: must be > 0 kg"),
-        (MINIMAL + "\n[move]\nstart = [0, 0]\n", r"move.start = \[0, 0\]: must be a list of 3 finite numbers \[x, y, l\] in m with the rope length l > 0"),
+        (
+            MINIMAL + "\n[move]\nstart = [0, 0]\n",
+            r"move.start = \[0, 0\]: must be a list of 3 finite numbers \[x, y, l\] in m with the rope length l > 0",
+        ),
         (MINIMAL + '\n[move]\nshaper = "zvx"\n', r"move.shaper = 'zvx': must be one of 'none', 'zv'"),
-        (MINIMAL.replace('kind = "tp-smc"', 'kind = "lqr"'), r"run\[0\].controller.kind = 'lqr': must be one of"),
-        (MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", k3 = 1.0 }'), r"unknown key 'run\[0\].controller.k3'"),
-        (MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", boundary_layer = 0.0 }'), r"run\[0\].controller.boundary_layer = 0.0: must be > 0 m/s"),
+        (
+            MINIMAL.replace('kind = "tp-smc"', 'kind = "lqr"'),
+            r"run\[0\].controller.kind = 'lqr': must be one of",
+        ),
+        (
+            MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", k3 = 1.0 }'),
+            r"unknown key 'run\[0\].controller.k3'",
+        ),
+        (
+            MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", boundary_layer = 0.0 }'),
+            r"run\[0\].controller.boundary_layer = 0.0: must be > 0 m/s",
+        ),
         ('title = "no runs"\n', r"at least one \[\[run\]\] is required"),
         ("title = = 3", r"not valid TOML"),
-        (MINIMAL + '\n[ship]\nkind = "sea-state"\ncode = 9\n', r"ship.code = 9: must be an integer from 1 to 6"),
-        (MINIMAL + '\n[[payload_force]]\nkind = "impact"\ntime = 1.0\nduration = 0.0\nforce = [1, 0, 0]\n', r"payload_force\[0\].duration = 0.0: must be > 0 s"),
-        (MINIMAL + MINIMAL[MINIMAL.index("[[run]]"):], r"run\[1\].label = 'TP-SMC': labels must be unique"),
+        (
+            MINIMAL + '\n[ship]\nkind = "sea-state"\ncode = 9\n',
+            r"ship.code = 9: must be an integer from 1 to 6",
+        ),
+        (
+            MINIMAL + '\n[[payload_force]]\nkind = "impact"\ntime = 1.0\nduration = 0.0\nforce = [1, 0, 0]\n',
+            r"payload_force\[0\].duration = 0.0: must be > 0 s",
+        ),
+        (MINIMAL + MINIMAL[MINIMAL.index("[[run]]") :], r"run\[1\].label = 'TP-SMC': labels must be unique"),
         # Values that used to fail only when run, or with a traceback (issue 13, item 7).
-        (MINIMAL + "\n[move]\nduration = 1e-300\n",
-         r"run\[0\]: move.duration = 1e-300 s is not allowed: must be at least one step dt = 0.002 s .*\(run 'TP-SMC'\)"),
+        (
+            MINIMAL + "\n[move]\nduration = 1e-300\n",
+            r"run\[0\]: move.duration = 1e-300 s is not allowed: must be at least one step dt = 0.002 s .*\(run 'TP-SMC'\)",
+        ),
         (MINIMAL.replace("dt = 0.002", "dt = 1e-300"), r"dt = 1e-300: must be >= 1e-06 and <= 1 s"),
-        (MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", lambda = [-1.8, 1.8, 0.8] }'),
-         r"run\[0\].controller.lambda = \[-1.8, 1.8, 0.8\]: must be a list of 3 finite numbers in 1/s, each > 0 \(run 'TP-SMC'\)"),
-        (MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-pd", kp = [-1e5, 1e5, 2e7] }'),
-         r"run\[0\].controller.kp = \[-100000.0, 100000.0, 20000000.0\]: must be a list of 3 finite numbers in N/m, each >= 0"),
-        (MINIMAL + "\n[move]\nstart = [0, 0, 0]\n", r"move.start = \[0, 0, 0\]: .* with the rope length l > 0"),
-        ('control_mode = "continuous"\ncontrol_period = 0.004\n' + MINIMAL,
-         r"run\[0\]: control_period = 0.004 s is not allowed with control_mode = 'continuous' .*: remove one of them \(run 'TP-SMC'\)"),
-        ("control_period = 0.004\n" + MINIMAL.replace('kind = "tp-smc"', 'kind = "open-loop"'),
-         r"run\[0\]: control_period = 0.004 is not allowed for an open-loop run"),
-        (MINIMAL.replace('label = "TP-SMC"', 'label = "TP-SMC"\ninitial_sway = [2.0, 0.0]'),
-         r"run\[0\].initial_sway = \[2.0, 0.0\]: must be a list of 2 finite angles \[delta, theta\] in rad, each strictly between"),
+        (
+            MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-smc", lambda = [-1.8, 1.8, 0.8] }'),
+            r"run\[0\].controller.lambda = \[-1.8, 1.8, 0.8\]: must be a list of 3 finite numbers in 1/s, each > 0 \(run 'TP-SMC'\)",
+        ),
+        (
+            MINIMAL.replace('kind = "tp-smc" }', 'kind = "tp-pd", kp = [-1e5, 1e5, 2e7] }'),
+            r"run\[0\].controller.kp = \[-100000.0, 100000.0, 20000000.0\]: must be a list of 3 finite numbers in N/m, each >= 0",
+        ),
+        (
+            MINIMAL + "\n[move]\nstart = [0, 0, 0]\n",
+            r"move.start = \[0, 0, 0\]: .* with the rope length l > 0",
+        ),
+        (
+            'control_mode = "continuous"\ncontrol_period = 0.004\n' + MINIMAL,
+            r"run\[0\]: control_period = 0.004 s is not allowed with control_mode = 'continuous' .*: remove one of them \(run 'TP-SMC'\)",
+        ),
+        (
+            "control_period = 0.004\n" + MINIMAL.replace('kind = "tp-smc"', 'kind = "open-loop"'),
+            r"run\[0\]: control_period = 0.004 is not allowed for an open-loop run",
+        ),
+        (
+            MINIMAL.replace('label = "TP-SMC"', 'label = "TP-SMC"\ninitial_sway = [2.0, 0.0]'),
+            r"run\[0\].initial_sway = \[2.0, 0.0\]: must be a list of 2 finite angles \[delta, theta\] in rad, each strictly between",
+        ),
         ('figure = "../escaped_fig"\n' + MINIMAL, r"figure = '../escaped_fig': must be a plain file name"),
         ('ship_figure = "/tmp/x"\n' + MINIMAL, r"ship_figure = '/tmp/x': must be a plain file name"),
         (MINIMAL + "\n[ship]\nkind = [1]\n", r"ship.kind = \[1\]: must be one of 'none'"),
-        (MINIMAL.replace('kind = "tp-smc"', "kind = [1]"), r"run\[0\].controller.kind = \[1\]: must be one of"),
-        (MINIMAL + "\n[[payload_force]]\nkind = {a = 1}\n", r"payload_force\[0\].kind = \{'a': 1\}: must be one of"),
-        (MINIMAL.replace('label = "TP-SMC"', 'label = ""'), r"run\[0\].label = '': must be a non-empty string"),
-        (MINIMAL.replace("dt = 0.002", "dt = 0.75"), r"run\[0\]: duration = 2.0 s is not a whole number of steps dt = 0.75 s"),
+        (
+            MINIMAL.replace('kind = "tp-smc"', "kind = [1]"),
+            r"run\[0\].controller.kind = \[1\]: must be one of",
+        ),
+        (
+            MINIMAL + "\n[[payload_force]]\nkind = {a = 1}\n",
+            r"payload_force\[0\].kind = \{'a': 1\}: must be one of",
+        ),
+        (
+            MINIMAL.replace('label = "TP-SMC"', 'label = ""'),
+            r"run\[0\].label = '': must be a non-empty string",
+        ),
+        (
+            MINIMAL.replace("dt = 0.002", "dt = 0.75"),
+            r"run\[0\]: duration = 2.0 s is not a whole number of steps dt = 0.75 s",
+        ),
     ],
 )
 def test_each_kind_of_bad_file_gives_its_message(tmp_path, content, pattern):
@@ -257,7 +314,9 @@ def test_a_measured_record_too_short_for_the_run_is_found_while_loading(tmp_path
 
     (tmp_path / "motion.csv").write_text(sea.EXAMPLE_FILE.read_text())
     path = tmp_path / "measured.toml"
-    path.write_text(MINIMAL.replace("duration = 2.0", "duration = 118.0") + """
+    path.write_text(
+        MINIMAL.replace("duration = 2.0", "duration = 118.0")
+        + """
 [ship]
 kind = "measured"
 file = "motion.csv"
@@ -265,8 +324,12 @@ heave = "heave_cm"
 roll = "roll_deg"
 pitch = "pitch_deg"
 start_time = 5.0
-""")
-    with pytest.raises(ScenarioError, match=r"run\[0\]: the measured record .* covers 0 to 120 s; asked for 5 to 123 s \(run 'TP-SMC'\)"):
+"""
+    )
+    with pytest.raises(
+        ScenarioError,
+        match=r"run\[0\]: the measured record .* covers 0 to 120 s; asked for 5 to 123 s \(run 'TP-SMC'\)",
+    ):
         load_scenario(path)
 
 
@@ -283,7 +346,11 @@ def test_sentinels_and_smoothing_of_a_measured_record_are_set_in_the_file(tmp_pa
     path.write_text(base + 'sentinels = "none"\nsmoothing = -1\nmin_samples = 2\n')
     with pytest.raises(ScenarioError) as info:
         load_scenario(path)
-    assert [p.split(":")[0] for p in info.value.problems] == ["ship.sentinels = 'none'", "ship.smoothing = -1", "ship.min_samples = 2"]
+    assert [p.split(":")[0] for p in info.value.problems] == [
+        "ship.sentinels = 'none'",
+        "ship.smoothing = -1",
+        "ship.min_samples = 2",
+    ]
 
 
 def test_missing_scenario_file_is_reported_by_the_cli(tmp_path, capsys):
@@ -297,7 +364,9 @@ def test_a_measured_ship_motion_file_in_a_scenario(tmp_path):
     target = tmp_path / "motion.csv"
     target.write_text(sea.EXAMPLE_FILE.read_text())
     path = tmp_path / "measured.toml"
-    path.write_text(MINIMAL + f"""
+    path.write_text(
+        MINIMAL
+        + f"""
 [ship]
 kind = "measured"
 file = "motion.csv"
@@ -307,7 +376,8 @@ pitch = "pitch_deg"
 length_unit = "cm"
 roll_positive = "port-down"
 start_time = 5.0
-""")
+"""
+    )
     e = load_scenario(path)
     r = oc.simulate(e.runs[0][1])
     assert r.complete
@@ -315,7 +385,9 @@ start_time = 5.0
 
 @pytest.mark.parametrize("command", ["swing", "reproduce", "simulate", "campaign", "robustness", "tune"])
 def test_help_says_what_each_command_does_with_an_example(command):
-    result = subprocess.run([sys.executable, "-m", "offshore_crane.cli", command, "--help"], capture_output=True, text=True)
+    result = subprocess.run(
+        [sys.executable, "-m", "offshore_crane.cli", command, "--help"], capture_output=True, text=True
+    )
     assert result.returncode == 0
     assert "example:" in result.stdout and "offshore-crane " + command in result.stdout
 
@@ -323,8 +395,12 @@ def test_help_says_what_each_command_does_with_an_example(command):
 def test_swing_compares_the_periods_with_theory(capsys):
     assert cli.main(["swing", "--duration", "20", "--sway-deg", "2"]) == 0
     out = capsys.readouterr().out
-    assert "small-angle theory 6.3437 s" in out and "theory 2 pi sqrt(m_t l / (g (m_t + m_p))) = 3.0474 s" in out
-    periods = [float(line.split("period ")[1].split(" s")[0]) for line in out.splitlines() if "period " in line]
+    assert (
+        "small-angle theory 6.3437 s" in out and "theory 2 pi sqrt(m_t l / (g (m_t + m_p))) = 3.0474 s" in out
+    )
+    periods = [
+        float(line.split("period ")[1].split(" s")[0]) for line in out.splitlines() if "period " in line
+    ]
     assert abs(periods[0] - 6.3437 * (1 + (2 * np.pi / 180) ** 2 / 16)) < 1e-3
     assert abs(periods[1] - 3.0474) < 2e-3
 
@@ -336,17 +412,24 @@ def test_ctrl_c_during_a_run_shows_what_was_computed_and_exits_130(tmp_path):
     import time
 
     toml = tmp_path / "long.toml"
-    toml.write_text('title = "long"\nduration = 30000.0\ndt = 0.001\n[[run]]\nlabel = "A"\ncontroller = { kind = "tp-smc" }\n')
+    toml.write_text(
+        'title = "long"\nduration = 30000.0\ndt = 0.001\n[[run]]\nlabel = "A"\ncontroller = { kind = "tp-smc" }\n'
+    )
     code = (
         "import signal; signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "from offshore_crane.cli import main\n"
         f"raise SystemExit(main(['simulate', {str(toml)!r}, '--out', {str(tmp_path / 'out')!r}]))"
     )
-    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     time.sleep(2.0)  # the run takes about 15 s
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=30)
     assert p.returncode == 130, err
-    assert "Traceback" not in err and "interrupted: 0 of the 1 runs shown had finished; no output was written" in err
+    assert (
+        "Traceback" not in err
+        and "interrupted: 0 of the 1 runs shown had finished; no output was written" in err
+    )
     assert "stopped at" in out and "RMSE (x), m" in out
     assert not list((tmp_path / "out").rglob("*.csv")) and not list((tmp_path / "out").rglob("*.mat"))

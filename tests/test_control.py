@@ -28,7 +28,11 @@ def test_tp_smc_is_eq_26(params, rng, c):
         e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
         s = de + lam * e + k @ q[i, 3:]
         mbar, hbar = oc.actuated_dynamics(params, q[i], qd[i], ship[i])
-        u = mbar @ (ref[2] - lam * de - k @ qd[i, 3:]) + hbar - np.array(c.switching_gain) * sat(s, c.boundary_layer)
+        u = (
+            mbar @ (ref[2] - lam * de - k @ qd[i, 3:])
+            + hbar
+            - np.array(c.switching_gain) * sat(s, c.boundary_layer)
+        )
         np.testing.assert_allclose(got["sliding"], s, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(got["force"], u, rtol=1e-10, atol=1e-6)
 
@@ -69,14 +73,28 @@ def test_asmc_is_eq_34_with_the_documented_adaptive_law(params, rng):
         u = mbar @ (-lam * qd[i, :3] - k @ qd[i, 3:]) + hbar - gain * sat(s, c.boundary_layer)
         np.testing.assert_allclose(got["force"], u, rtol=1e-10, atol=1e-6)
         outside = np.abs(s) > c.band
-        dk = np.where(outside, np.array(c.gamma) * np.abs(s), (np.array(c.alpha) * np.abs(eta) - gain) / c.relaxation_time)
+        dk = np.where(
+            outside,
+            np.array(c.gamma) * np.abs(s),
+            (np.array(c.alpha) * np.abs(eta) - gain) / c.relaxation_time,
+        )
         deta = (np.sign(s) - eta) / c.filter_time_constant
         np.testing.assert_allclose(got["internal_rate"], np.concatenate([dk, deta]), rtol=1e-12)
     # And inside the band explicitly.
     q0 = np.array([5.0, 10.0, 8.0, 0.0, 0.0])
-    got = _core.evaluate_controller(c.spec(), params, 0.0, q0, np.zeros(5), np.vstack([q0[:3], np.zeros((2, 3))]),
-                                    None, [3000, 3000, 3000, 0.5, -0.5, 0.0])
-    np.testing.assert_allclose(got["internal_rate"][:3], (np.array(c.alpha) * [0.5, 0.5, 0.0] - 3000) / c.relaxation_time)
+    got = _core.evaluate_controller(
+        c.spec(),
+        params,
+        0.0,
+        q0,
+        np.zeros(5),
+        np.vstack([q0[:3], np.zeros((2, 3))]),
+        None,
+        [3000, 3000, 3000, 0.5, -0.5, 0.0],
+    )
+    np.testing.assert_allclose(
+        got["internal_rate"][:3], (np.array(c.alpha) * [0.5, 0.5, 0.0] - 3000) / c.relaxation_time
+    )
 
 
 def closed_loop_jacobian(params, controller, q_eq, h=1e-6):
@@ -148,7 +166,11 @@ def test_a_python_controller_runs_the_same_law_as_the_core():
     kp, kd = np.array(pd.kp), np.array(pd.kd)
 
     def law(t, q, qd, reference, ship):
-        return -kp * (q[:3] - reference[0]) - kd * (qd[:3] - reference[1]) + np.array([pd.ku1 * q[3], pd.ku2 * q[4], 0.0])
+        return (
+            -kp * (q[:3] - reference[0])
+            - kd * (qd[:3] - reference[1])
+            + np.array([pd.ku1 * q[3], pd.ku2 * q[4], 0.0])
+        )
 
     scenario = oc.Scenario(controller=pd, duration=5.0)
     core = oc.simulate(scenario)
@@ -192,7 +214,10 @@ def test_a_controller_that_believes_in_20_t_reels_in_a_5_t_load():
     [
         (dict(duration=-1.0), r"duration = -1.0 is not allowed"),
         (dict(dt=0.0), r"dt = 0.0 is not allowed"),
-        (dict(control_period=0.0015), r"control_period = 0.0015 s is not allowed: must be a whole multiple of dt"),
+        (
+            dict(control_period=0.0015),
+            r"control_period = 0.0015 s is not allowed: must be a whole multiple of dt",
+        ),
         (dict(control_mode="discrete"), r"control_mode = 'discrete'"),
         (dict(ship=np.zeros((7, 9))), r"ship must give shape \(9,\) or \(2001, 9\)"),
         (dict(payload_force=np.zeros(2)), r"payload_force must give shape"),
@@ -210,7 +235,9 @@ def test_bad_scenarios_are_named(changes, pattern):
 # TP-SMC 2.5e-7, ASMC 1.70e-4 (its adaptive gain is advanced by forward Euler when sampled,
 # by RK4 when continuous), TP-PD 3.5e-5. docs/control.md quotes them; each bound is ten times
 # the measured gap.
-@pytest.mark.parametrize("controller, bound", [(oc.TPSMC(), 2.5e-6), (oc.ASMC(), 1.7e-3), (oc.TPPD(), 3.5e-4)])
+@pytest.mark.parametrize(
+    "controller, bound", [(oc.TPSMC(), 2.5e-6), (oc.ASMC(), 1.7e-3), (oc.TPPD(), 3.5e-4)]
+)
 def test_continuous_mode_matches_sampled_at_small_steps(controller, bound):
     base = oc.Scenario(controller=controller, duration=10.0, dt=5e-4)
     a = oc.simulate(base)
@@ -236,7 +263,12 @@ def test_metrics_are_what_their_docstring_says():
 
 @pytest.mark.parametrize(
     "controller, preset",
-    [(oc.TPSMC(), "tp-smc"), (oc.ASMC(), "asmc"), (oc.TPPD(), "tp-pd-stable"), (oc.TPPD.paper(), "tp-pd-paper")],
+    [
+        (oc.TPSMC(), "tp-smc"),
+        (oc.ASMC(), "asmc"),
+        (oc.TPPD(), "tp-pd-stable"),
+        (oc.TPPD.paper(), "tp-pd-paper"),
+    ],
 )
 def test_python_specs_carry_exactly_the_cores_keys(params, controller, preset):
     # The keys are the core's (its presets and its parser); Python's spec() must match them.
@@ -244,7 +276,9 @@ def test_python_specs_carry_exactly_the_cores_keys(params, controller, preset):
     assert set(spec) - {"kind"} == set(oc.control.PRESETS[preset])
     _core.evaluate_controller(spec, params, 0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3)))
     with pytest.raises(oc.InvalidInputError, match="unknown key 'typo'"):
-        _core.evaluate_controller({**spec, "typo": 1.0}, params, 0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3)))
+        _core.evaluate_controller(
+            {**spec, "typo": 1.0}, params, 0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3))
+        )
 
 
 def damping_of_slowest_oscillation(eigenvalues):
@@ -270,10 +304,17 @@ def test_the_sea_state_4_preset_is_the_cores_and_reads_from_a_scenario_file(tmp_
 
     p = oc.control.PRESETS["tp-smc-sea-state-4"]
     c = oc.TPSMC.sea_state_4()
-    assert (c.lambda_gains, c.k1, c.k2, c.boundary_layer) == (tuple(p["lambda"]), p["k1"], p["k2"], p["boundary_layer"])
+    assert (c.lambda_gains, c.k1, c.k2, c.boundary_layer) == (
+        tuple(p["lambda"]),
+        p["k1"],
+        p["k2"],
+        p["boundary_layer"],
+    )
     assert c.switching_gain == oc.TPSMC().switching_gain
     f = tmp_path / "s.toml"
-    f.write_text('duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "tp-smc-sea-state-4", k1 = 20.0 }\n')
+    f.write_text(
+        'duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "tp-smc-sea-state-4", k1 = 20.0 }\n'
+    )
     loaded = load_scenario(f).runs[0][1].controller
     assert loaded == oc.TPSMC.sea_state_4().__class__(**{**c.__dict__, "k1": 20.0})
 
@@ -282,19 +323,32 @@ def test_the_core_schema_is_the_one_list_of_every_controllers_keys(params, tmp_p
     from offshore_crane.config import CONTROLLER_KEYS, load_scenario
     from offshore_crane.control import PRESETS, SCHEMA
 
-    for controller, kind in [(oc.TPSMC(), "tp-smc"), (oc.ASMC(), "asmc"), (oc.TPPD(), "tp-pd"), (oc.TPSMC.sea_state_4(), "tp-smc")]:
+    for controller, kind in [
+        (oc.TPSMC(), "tp-smc"),
+        (oc.ASMC(), "asmc"),
+        (oc.TPPD(), "tp-pd"),
+        (oc.TPSMC.sea_state_4(), "tp-smc"),
+    ]:
         keys = [g["key"] for g in SCHEMA[kind]["gains"]]
         assert list(controller.spec()) == ["kind", *keys]
         assert set(CONTROLLER_KEYS[kind]) == set(keys)
-    for preset, kind in [("tp-smc", "tp-smc"), ("tp-smc-sea-state-4", "tp-smc"), ("asmc", "asmc"),
-                         ("tp-pd-paper", "tp-pd"), ("tp-pd-stable", "tp-pd")]:
+    for preset, kind in [
+        ("tp-smc", "tp-smc"),
+        ("tp-smc-sea-state-4", "tp-smc"),
+        ("asmc", "asmc"),
+        ("tp-pd-paper", "tp-pd"),
+        ("tp-pd-stable", "tp-pd"),
+    ]:
         keys = {g["key"] for g in SCHEMA[kind]["gains"]}
         # ASMC's switching gain is adaptive: its preset has K(0) (initial_gain) instead.
         assert set(PRESETS[preset]) == keys, preset
     # The core refuses what the schema does not list, and a value below its bound.
     ref = np.vstack([[5.0, 10.0, 8.0], np.zeros((2, 3))])
     q, qd = np.array([5.0, 10.0, 8.0, 0.0, 0.0]), np.zeros(5)
-    with pytest.raises(oc.InvalidInputError, match="unknown key 'k3'; allowed: kind, lambda, k1, k2, switching_gain, boundary_layer"):
+    with pytest.raises(
+        oc.InvalidInputError,
+        match="unknown key 'k3'; allowed: kind, lambda, k1, k2, switching_gain, boundary_layer",
+    ):
         _core.evaluate_controller({**oc.TPSMC().spec(), "k3": 1.0}, params, 0.0, q, qd, ref)
     for kind, c in [("tp-smc", oc.TPSMC()), ("asmc", oc.ASMC()), ("tp-pd", oc.TPPD())]:
         for g in SCHEMA[kind]["gains"]:
@@ -306,6 +360,8 @@ def test_the_core_schema_is_the_one_list_of_every_controllers_keys(params, tmp_p
                 _core.evaluate_controller(bad, params, 0.0, q, qd, ref)
             f = tmp_path / f"{kind}_{g['key']}.toml"
             value = bad[g["key"]]
-            f.write_text(f'duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = {{ kind = "{kind}", {g["key"]} = {value} }}\n')
+            f.write_text(
+                f'duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = {{ kind = "{kind}", {g["key"]} = {value} }}\n'
+            )
             with pytest.raises(oc.InvalidInputError, match=f"controller.{g['key']}"):
                 load_scenario(f)

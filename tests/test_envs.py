@@ -53,9 +53,13 @@ REGISTRATION_ORDERS = {
 
 @pytest.mark.parametrize("order", sorted(REGISTRATION_ORDERS))
 def test_registered_whatever_the_import_order(order):
-    code = f"env_id = {ENV_ID!r}\n" + REGISTRATION_ORDERS[order] + (
-        "\nenv = gymnasium.make(env_id)\nprint(type(env.unwrapped).__name__)"
-        "\nprint(type(gymnasium.make_vec(env_id, num_envs=2, vectorization_mode='vector_entry_point')).__name__)"
+    code = (
+        f"env_id = {ENV_ID!r}\n"
+        + REGISTRATION_ORDERS[order]
+        + (
+            "\nenv = gymnasium.make(env_id)\nprint(type(env.unwrapped).__name__)"
+            "\nprint(type(gymnasium.make_vec(env_id, num_envs=2, vectorization_mode='vector_entry_point')).__name__)"
+        )
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
@@ -102,7 +106,9 @@ def test_the_same_seed_gives_the_same_episode_and_another_seed_another():
 
 
 def test_reset_draws_within_the_ranges():
-    ranges = EpisodeRanges(hs=(1.0, 1.0), tp=(7.0, 8.0), payload_mass=(18000.0, 19000.0), start_rope=(9.5, 9.5))
+    ranges = EpisodeRanges(
+        hs=(1.0, 1.0), tp=(7.0, 8.0), payload_mass=(18000.0, 19000.0), start_rope=(9.5, 9.5)
+    )
     env = ShipCraneEnv(base=short_base(), ranges=ranges)
     for seed in range(5):
         env.reset(seed=seed)
@@ -203,7 +209,10 @@ def test_bad_actions_and_settings_are_refused_with_their_names():
     with pytest.raises(oc.InvalidInputError, match="base.controller = OpenLoop.*residual"):
         ShipCraneEnv(base=short_base(controller=oc.OpenLoop()))
     with pytest.raises(oc.InvalidInputError, match="Python controller cannot run inside an episode"):
-        ShipCraneEnv(base=short_base(controller=lambda t, q, qd, r, s: np.zeros(3)), action=ActionSettings(mode="force"))
+        ShipCraneEnv(
+            base=short_base(controller=lambda t, q, qd, r, s: np.zeros(3)),
+            action=ActionSettings(mode="force"),
+        )
     with pytest.raises(oc.InvalidInputError, match="base.hardware"):
         ShipCraneEnv(base=short_base(hardware=oc.hardware.Hardware(measurement_delay=0.002)))
     with pytest.raises(oc.InvalidInputError, match="base.ship must be None"):
@@ -318,7 +327,10 @@ def test_a_refused_vector_step_changes_nothing():
 
 
 def test_fixing_one_range_leaves_the_other_draws_of_a_seed():
-    free, fixed = ShipCraneEnv(base=short_base()), ShipCraneEnv(base=short_base(), ranges=EpisodeRanges(hs=(1.0, 1.0)))
+    free, fixed = (
+        ShipCraneEnv(base=short_base()),
+        ShipCraneEnv(base=short_base(), ranges=EpisodeRanges(hs=(1.0, 1.0))),
+    )
     free.reset(seed=0)
     fixed.reset(seed=0)
     assert free.scenario.name.split("Tp=")[1] == fixed.scenario.name.split("Tp=")[1]  # Tp, heading, sea seed
@@ -353,9 +365,13 @@ def test_an_episode_on_a_measured_record_is_the_simulators_run():
     from offshore_crane import _core, sea
     from offshore_crane.runs import describe
 
-    rec = sea.read_ship_motion_csv(sea.EXAMPLE_FILE, heave="heave_cm", roll="roll_deg", pitch="pitch_deg", length_unit="cm")
+    rec = sea.read_ship_motion_csv(
+        sea.EXAMPLE_FILE, heave="heave_cm", roll="roll_deg", pitch="pitch_deg", length_unit="cm"
+    )
     s = short_base(duration=5.0).replace(ship=rec, record_every=0)
-    ep = _core.Episode(describe(s), residual=True, action_scale=np.ones(3), reward=RewardWeights().vector(), settle_time=1.0)
+    ep = _core.Episode(
+        describe(s), residual=True, action_scale=np.ones(3), reward=RewardWeights().vector(), settle_time=1.0
+    )
     q = [ep.q]
     while ep.status == "running":
         ep.step(np.zeros(3))
@@ -402,7 +418,9 @@ STEP_UNTIL_INTERRUPTED = textwrap.dedent(
 @pytest.mark.parametrize("kind", ["single", "1", "2"])
 def test_ctrl_c_stops_an_environment_step_promptly_and_leaves_it_resettable(kind):
     # A step of 400 000 integrator steps (0.5 to 2 s here) polls for Ctrl-C as a run does.
-    p = subprocess.run([sys.executable, "-c", STEP_UNTIL_INTERRUPTED, kind], capture_output=True, text=True, timeout=120)
+    p = subprocess.run(
+        [sys.executable, "-c", STEP_UNTIL_INTERRUPTED, kind], capture_output=True, text=True, timeout=120
+    )
     assert p.returncode == 0, p.stderr
     words = p.stdout.split()
     assert words[0] == "interrupted", p.stdout

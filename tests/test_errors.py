@@ -72,7 +72,10 @@ def test_batched_errors_name_the_row(params):
     [
         (dict(q=[0, 0, 10], qd=QD, u=[0, 0, 0]), r"q must have shape \(5,\) or \(N, 5\); got \[3\]"),
         (dict(q=Q, qd=np.zeros((2, 5)), u=[0, 0, 0]), "qd must have the shape of q"),
-        (dict(q=np.tile(Q, (3, 1)), qd=np.zeros((3, 5)), u=np.zeros((2, 3))), "u has 2 rows but q has 3 rows"),
+        (
+            dict(q=np.tile(Q, (3, 1)), qd=np.zeros((3, 5)), u=np.zeros((2, 3))),
+            "u has 2 rows but q has 3 rows",
+        ),
         (dict(q=Q, qd=QD, u=[0, 0, 0], ship=np.zeros(8)), r"ship must have shape \(9,\)"),
         (dict(q=Q, qd=QD, u=np.zeros((1, 1, 3))), r"u must have shape \(3,\) or \(N, 3\)"),
     ],
@@ -105,7 +108,9 @@ def test_integration_argument_errors(params):
 def test_divergence_raises_with_time_state_and_partial_result(params):
     # Reel the rope in far harder than gravity: l reaches zero within a second.
     u = np.tile([0.0, 0.0, -10 * params.payload_mass * params.gravity], (300, 1))
-    with pytest.raises(oc.SimulationDivergedError, match=r"diverged after t = .* rope length l reached") as info:
+    with pytest.raises(
+        oc.SimulationDivergedError, match=r"diverged after t = .* rope length l reached"
+    ) as info:
         oc.integrate_forces(params, [0, 0, 2.0, 0, 0], QD, u, 0.01)
     err = info.value
     partial = err.partial

@@ -20,13 +20,26 @@ FFI = ROOT / "rust" / "ffi"
 def c_program(tmp_path_factory):
     """examples/c/tpsmc_still_water.c compiled with gcc against the release static library."""
     for tool in ("cargo", "gcc"):
-        assert shutil.which(tool), f"{tool} is needed to build the C interface (README: a Rust toolchain and gcc)"
+        assert shutil.which(tool), (
+            f"{tool} is needed to build the C interface (README: a Rust toolchain and gcc)"
+        )
     subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=FFI, check=True)
     exe = tmp_path_factory.mktemp("c") / "tpsmc_still_water"
     subprocess.run(
-        ["gcc", "-std=c11", "-O2", "-Wall", "-Wextra", "-Werror", f"-I{FFI / 'include'}",
-         str(ROOT / "examples" / "c" / "tpsmc_still_water.c"), str(FFI / "target" / "release" / "liboffshore_crane_ffi.a"),
-         "-lm", "-o", str(exe)],
+        [
+            "gcc",
+            "-std=c11",
+            "-O2",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            f"-I{FFI / 'include'}",
+            str(ROOT / "examples" / "c" / "tpsmc_still_water.c"),
+            str(FFI / "target" / "release" / "liboffshore_crane_ffi.a"),
+            "-lm",
+            "-o",
+            str(exe),
+        ],
         check=True,
     )
     return exe
@@ -49,8 +62,12 @@ def test_the_shared_library_exports_the_headers_functions_and_nothing_else(c_pro
     # c_program built the release libraries. rust_eh_personality, which only satisfies the
     # precompiled core's reference, is defined hidden: it links but is not exported.
     assert shutil.which("nm"), "nm is needed (binutils, which gcc's linker comes with)"
-    out = subprocess.run(["nm", "-D", "--defined-only", str(FFI / "target" / "release" / "liboffshore_crane_ffi.so")],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        ["nm", "-D", "--defined-only", str(FFI / "target" / "release" / "liboffshore_crane_ffi.so")],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     exported = {line.split()[-1] for line in out.splitlines() if line.split()[1:2] == ["T"]}
     header = (FFI / "include" / "offshore_crane.h").read_text()
     declared = set(re.findall(r"\b(oc_[a-z0-9_]+)\(", header))
@@ -151,7 +168,9 @@ def test_the_c_interface_survives_hostile_samples_and_storage(c_program):
     # samples at rest with up to 3 values from magnitudes 0 to 1.7e308, infinities and NaN, and
     # 200 random storages: a status every time, the controller unchanged by a refused sample.
     so = FFI / "target" / "release" / "liboffshore_crane_ffi.so"
-    p = subprocess.run([sys.executable, "-c", CTYPES_FUZZ, str(so), "7", "300"], capture_output=True, text=True, timeout=300)
+    p = subprocess.run(
+        [sys.executable, "-c", CTYPES_FUZZ, str(so), "7", "300"], capture_output=True, text=True, timeout=300
+    )
     assert p.returncode == 0, p.stderr[-3000:]
     tried, statuses = p.stdout.split(" ", 1)
     assert int(tried) == 800

@@ -22,7 +22,9 @@ def direct_ship_motion(record: sea.ShipMotionRecord, t: np.ndarray) -> np.ndarra
 
 @pytest.mark.parametrize("code, heading, speed", [(3, 135.0, 0.0), (4, 30.0, 3.0), (4, 200.0, -2.0)])
 def test_generated_sea_equals_the_direct_sum_over_three_hours(code, heading, speed):
-    record = sea.ship_motion(sea.sea_state_waves(sea.sea_state(code), seed=7, heading_deg=heading), forward_speed=speed)
+    record = sea.ship_motion(
+        sea.sea_state_waves(sea.sea_state(code), seed=7, heading_deg=heading), forward_speed=speed
+    )
     t = np.sort(np.random.default_rng(1).uniform(0.0, 3 * 3600.0, 60_000))
     got = record.generator.sample(t)
     want = direct_ship_motion(record, t)
@@ -42,7 +44,11 @@ def test_generated_sea_does_not_depend_on_the_order_of_the_times():
 
 
 def test_the_shaped_reference_generator_equals_the_planner():
-    for move in [oc.Move(), oc.Move(shaper="zvdd", start_time=2.0), oc.Move(shaper="ei", shape_axes=(True, False, True))]:
+    for move in [
+        oc.Move(),
+        oc.Move(shaper="zvdd", start_time=2.0),
+        oc.Move(shaper="ei", shape_axes=(True, False, True)),
+    ]:
         plan = move.plan(9.81)
         t = np.linspace(-1.0, 40.0, 4001)
         p, v, a = plan.generator.sample(t)
@@ -54,9 +60,15 @@ def test_the_shaped_reference_generator_equals_the_planner():
         assert plan.generator.end_time == plan.end_time
 
 
-@pytest.mark.parametrize("l0, l1, duration, zeta, kind", [
-    (10.0, 6.0, 15.0, 0.02, "zvd"), (8.0, 12.0, 10.0, 0.0, "zv"), (10.0, 8.0, 300.0, 0.05, "zvdd"), (10.0, 10.0, 5.0, 0.0, "zvd"),
-])
+@pytest.mark.parametrize(
+    "l0, l1, duration, zeta, kind",
+    [
+        (10.0, 6.0, 15.0, 0.02, "zvd"),
+        (8.0, 12.0, 10.0, 0.0, "zv"),
+        (10.0, 8.0, 300.0, 0.05, "zvdd"),
+        (10.0, 10.0, 5.0, 0.0, "zvd"),
+    ],
+)
 def test_the_rope_scheduled_generator_equals_the_planner(l0, l1, duration, zeta, kind):
     plan = RopeScheduledShaper(Quintic((0, 0, l0), (5, 10, l1), duration, 0.5), kind=kind, damping_ratio=zeta)
     t = np.linspace(-1.0, duration + 15.0, 20001)
@@ -70,8 +82,11 @@ def test_the_rope_scheduled_generator_equals_the_planner(l0, l1, duration, zeta,
 
 
 def test_a_rope_scheduled_run_equals_the_run_on_python_samples(monkeypatch):
-    s = oc.Scenario(duration=25.0, move=oc.Move(shaper="scheduled-zvd"), ship=sea.ship_motion(
-        sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=3, heading_deg=100)))
+    s = oc.Scenario(
+        duration=25.0,
+        move=oc.Move(shaper="scheduled-zvd"),
+        ship=sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=3, heading_deg=100)),
+    )
     generated = oc.simulate(s)
 
     def samples(plan):

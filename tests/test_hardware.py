@@ -66,19 +66,43 @@ def test_sway_noise_changes_the_run_and_its_seed_repeats_it():
         (lambda: Sensors(seed=-1), "sensors.seed = -1"),
         (lambda: Hardware(measurement_delay=-0.01), "hardware.measurement_delay = -0.01"),
         (lambda: Hardware(drives=(Drive(),)), "hardware.drives"),
-        (lambda: scenario(hardware=Hardware(measurement_delay=0.003)), "whole multiple of the control period 0.002"),
+        (
+            lambda: scenario(hardware=Hardware(measurement_delay=0.003)),
+            "whole multiple of the control period 0.002",
+        ),
         (lambda: scenario(hardware=Hardware(actuation_delay=1.1)), "at most 511 of them"),
-        (lambda: oc.simulate(scenario(hardware=Hardware(friction=Friction(viscous=(1e8, 0, 0))))), "viscous friction c = 100000000.0"),
+        (
+            lambda: oc.simulate(scenario(hardware=Hardware(friction=Friction(viscous=(1e8, 0, 0))))),
+            "viscous friction c = 100000000.0",
+        ),
         (lambda: Sensors(position=5), "sensors.position = 5 is not allowed"),
         (lambda: Hardware(drives=None), "hardware.drives = None is not allowed"),
         (lambda: SensorChannel(resolution=1e-300), "at least 1e-12"),
-        (lambda: oc.Scenario(motion_reference_unit=False, hardware=Hardware(sensors=Sensors(ship=(SensorChannel(noise_std=0.1),) * 9))),
-         "motion_reference_unit = False"),
-        (lambda: oc.simulate(oc.Scenario(controller=oc.ASMC(), duration=1.0, control_period=0.12)), "ASMC control period = 0.12"),
-        (lambda: oc.Scenario(control_mode="continuous", hardware=Hardware(actuation_delay=0.001)), "needs control_mode = 'sampled'"),
-        (lambda: oc.Scenario(controller=lambda *a: [0, 0, 0], hardware=Hardware(actuation_delay=0.001)), "needs one of the core's controllers"),
-        (lambda: oc.simulate(scenario(hardware=Hardware(friction=Friction(coulomb=(0, 5e4, 0), smoothing_speed=1e-6)))),
-         "friction smoothing speed.*needs \\(c \\+ F_c / v_s\\) dt / m <= 1"),
+        (
+            lambda: oc.Scenario(
+                motion_reference_unit=False,
+                hardware=Hardware(sensors=Sensors(ship=(SensorChannel(noise_std=0.1),) * 9)),
+            ),
+            "motion_reference_unit = False",
+        ),
+        (
+            lambda: oc.simulate(oc.Scenario(controller=oc.ASMC(), duration=1.0, control_period=0.12)),
+            "ASMC control period = 0.12",
+        ),
+        (
+            lambda: oc.Scenario(control_mode="continuous", hardware=Hardware(actuation_delay=0.001)),
+            "needs control_mode = 'sampled'",
+        ),
+        (
+            lambda: oc.Scenario(controller=lambda *a: [0, 0, 0], hardware=Hardware(actuation_delay=0.001)),
+            "needs one of the core's controllers",
+        ),
+        (
+            lambda: oc.simulate(
+                scenario(hardware=Hardware(friction=Friction(coulomb=(0, 5e4, 0), smoothing_speed=1e-6)))
+            ),
+            "friction smoothing speed.*needs \\(c \\+ F_c / v_s\\) dt / m <= 1",
+        ),
     ],
 )
 def test_bad_hardware_is_named(make, pattern):
@@ -113,11 +137,14 @@ controller = { kind = "tp-smc" }
 def test_the_hardware_table_of_a_scenario_file(tmp_path):
     path = tmp_path / "hw.toml"
     path.write_text(HARDWARE_FILE)
-    (label, s), = load_scenario(path).runs
+    ((label, s),) = load_scenario(path).runs
     hw = s.hardware
     assert hw.measurement_delay == 0.01 and hw.drives[0] == Drive(2e4, 1e5, 0.05) and hw.drives[2] == Drive()
     assert hw.friction == Friction((100.0, 100.0, 0.0), (500.0, 500.0, 0.0))
-    assert hw.sensors.position[3] == SensorChannel(noise_std=0.002) and hw.sensors.position[0].resolution == 0.001
+    assert (
+        hw.sensors.position[3] == SensorChannel(noise_std=0.002)
+        and hw.sensors.position[0].resolution == 0.001
+    )
     assert hw.sensors.seed == 7 and hw.spec(0.002)["measurement_delay"] == 5
     assert oc.simulate(s).complete
 
@@ -125,14 +152,20 @@ def test_the_hardware_table_of_a_scenario_file(tmp_path):
 @pytest.mark.parametrize(
     "line, pattern",
     [
-        ("force_limit = [0.0, 1.0, 1.0]", r"hardware.force_limit = \[0.0, 1.0, 1.0\]: must be a list of 3 numbers > 0 in N \(inf: no limit\)"),
+        (
+            "force_limit = [0.0, 1.0, 1.0]",
+            r"hardware.force_limit = \[0.0, 1.0, 1.0\]: must be a list of 3 numbers > 0 in N \(inf: no limit\)",
+        ),
         ("time_constant = [0.1, -0.1, 0.0]", "hardware.time_constant"),
         ("seed = -3", "hardware.seed = -3"),
         ("delay = 0.01", "unknown key 'hardware.delay'"),
         ("position_noise_std = [0.1, 0.1]", "hardware.position_noise_std"),
         ("measurement_delay = 0.003", "whole multiple of the control period"),
         # Found while loading, with the file's name: too steep a friction for dt = 1 ms.
-        ("coulomb = [0.0, 1e6, 0.0]", "friction smoothing speed = 0.001 is not allowed: too small for the step"),
+        (
+            "coulomb = [0.0, 1e6, 0.0]",
+            "friction smoothing speed = 0.001 is not allowed: too small for the step",
+        ),
     ],
 )
 def test_bad_hardware_keys_are_named_with_the_file(tmp_path, line, pattern):
@@ -154,9 +187,13 @@ def test_a_campaign_varies_the_hardware(tmp_path):
     from offshore_crane import campaign
 
     path = tmp_path / "c.toml"
-    path.write_text(HARDWARE_FILE + '\n[campaign]\n[campaign.grid]\n"hardware.actuation_delay" = [0.0, 0.02]\n'
-                    '"hardware.position_noise_std[3]" = [0.0, 0.004]\n')
+    path.write_text(
+        HARDWARE_FILE + '\n[campaign]\n[campaign.grid]\n"hardware.actuation_delay" = [0.0, 0.02]\n'
+        '"hardware.position_noise_std[3]" = [0.0, 0.004]\n'
+    )
     c = campaign.load_campaign(path)
     s = c.scenario(3, record_every=0)
     assert s.hardware.actuation_delay == 0.02 and s.hardware.sensors.position[3].noise_std == 0.004
-    assert c.scenario(0, record_every=0).hardware.sensors.position[4].noise_std == 0.002  # the other angle's stays
+    assert (
+        c.scenario(0, record_every=0).hardware.sensors.position[4].noise_std == 0.002
+    )  # the other angle's stays

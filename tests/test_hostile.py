@@ -46,7 +46,9 @@ def write(tmp_path, text, name="c.toml"):
 
 @pytest.mark.parametrize("steps", [2**63, 2**70, -1, 0])
 def test_a_simulator_of_absurd_length_is_named(steps):
-    with pytest.raises(oc.InvalidInputError, match=f"steps = {steps} is not allowed: must be an integer from 1 to 2"):
+    with pytest.raises(
+        oc.InvalidInputError, match=f"steps = {steps} is not allowed: must be an integer from 1 to 2"
+    ):
         oc.Simulator(oc.CraneParams(), 0.01, steps)
 
 
@@ -56,15 +58,27 @@ def test_a_delay_that_overflows_the_samples_is_named():
 
 
 def test_a_vector_environment_too_large_is_named():
-    with pytest.raises(oc.InvalidInputError, match=r"num_envs = 4611686018427387904 is not allowed: must be an integer from 1 to 1048576"):
+    with pytest.raises(
+        oc.InvalidInputError,
+        match=r"num_envs = 4611686018427387904 is not allowed: must be an integer from 1 to 1048576",
+    ):
         ShipCraneVectorEnv(num_envs=2**62)
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["robustness", "--seeds", "1000000000"], "argument --seeds: '1000000000' is not allowed: must be an integer from 1 to 100000"),
-    (["reproduce", "--seeds", "0"], "argument --seeds: '0' is not allowed"),
-    (["campaign", "lift_limits", "--workers", "100000"], "argument --workers: '100000' is not allowed: must be an integer from 1 to 4096"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (
+            ["robustness", "--seeds", "1000000000"],
+            "argument --seeds: '1000000000' is not allowed: must be an integer from 1 to 100000",
+        ),
+        (["reproduce", "--seeds", "0"], "argument --seeds: '0' is not allowed"),
+        (
+            ["campaign", "lift_limits", "--workers", "100000"],
+            "argument --workers: '100000' is not allowed: must be an integer from 1 to 4096",
+        ),
+    ],
+)
 def test_every_count_a_command_takes_is_bounded(capsys, argv, message):
     with pytest.raises(SystemExit):
         cli.main(argv)
@@ -103,14 +117,25 @@ def test_symbolic_link_loops_are_named(tmp_path):
         campaign.load_campaign(write(tmp_path, text))
     scatter = tmp_path / "scatter.csv"
     scatter.symlink_to(scatter)
-    text = BASE + '[campaign]\nscatter = "scatter.csv"\nlimits = { rmse_x = 1.0 }\n[campaign.grid]\n"ship.hs" = [1.0]\n"ship.tp" = [8.0]\n'
+    text = (
+        BASE
+        + '[campaign]\nscatter = "scatter.csv"\nlimits = { rmse_x = 1.0 }\n[campaign.grid]\n"ship.hs" = [1.0]\n"ship.tp" = [8.0]\n'
+    )
     with pytest.raises(oc.InvalidInputError, match="scatter.csv"):
-        campaign.load_campaign(write(tmp_path, text.replace("[[run]]", '[ship]\nkind = "jonswap"\nhs = 1.0\ntp = 8.0\n\n[[run]]'), "s.toml"))
+        campaign.load_campaign(
+            write(
+                tmp_path,
+                text.replace("[[run]]", '[ship]\nkind = "jonswap"\nhs = 1.0\ntp = 8.0\n\n[[run]]'),
+                "s.toml",
+            )
+        )
 
 
 def test_an_axis_through_a_value_is_named(tmp_path):
     text = BASE + '[campaign]\n[campaign.grid]\n"move.duration.x" = [1.0, 2.0]\n'
-    with pytest.raises(oc.InvalidInputError, match=r"'move.duration.x': duration is a value \(3.0\), not a table"):
+    with pytest.raises(
+        oc.InvalidInputError, match=r"'move.duration.x': duration is a value \(3.0\), not a table"
+    ):
         campaign.load_campaign(write(tmp_path, text))
 
 
@@ -119,7 +144,9 @@ def test_a_scatter_whose_occurrences_overflow_is_named(tmp_path):
 
     path = tmp_path / "scatter.csv"
     path.write_text("hs,6.0,9.0\n1.0,1e308,1e308\n2.0,1e308,1e308\n")
-    with pytest.raises(oc.InvalidInputError, match="the occurrences add up to inf: their total must be finite"):
+    with pytest.raises(
+        oc.InvalidInputError, match="the occurrences add up to inf: their total must be finite"
+    ):
         read_scatter(path)
 
 
@@ -132,7 +159,10 @@ def test_a_campaign_value_that_cannot_start_is_a_row_not_an_abort(tmp_path):
     done = campaign.run_campaign(path, tmp_path / "out", progress=False)
     rows = done.results()
     assert list(rows["status"]) == ["completed", "invalid"]
-    assert rows["stop_reason"][1].startswith("cannot start: ") and "not positive definite" in rows["stop_reason"][1]
+    assert (
+        rows["stop_reason"][1].startswith("cannot start: ")
+        and "not positive definite" in rows["stop_reason"][1]
+    )
     again = campaign.run_campaign(path, tmp_path / "out", resume=True, progress=False)
     assert (again.computed, again.resumed) == (0, 2)
 
@@ -144,15 +174,23 @@ def test_ranges_whose_first_step_is_not_finite_are_refused():
 
     ranges = EpisodeRanges()
     object.__setattr__(ranges, "start_rope", (1e200, 1e200))
-    with pytest.raises(oc.InvalidInputError, match=r"ranges.start_rope = \(1e\+200, 1e\+200\) is not allowed"):
+    with pytest.raises(
+        oc.InvalidInputError, match=r"ranges.start_rope = \(1e\+200, 1e\+200\) is not allowed"
+    ):
         check_ranges(default_scenario(), ranges, ActionSettings(), RewardWeights(), 1.0)
 
 
-@pytest.mark.parametrize("ranges, corner", [
-    (dict(start_rope=(1e200, 1e200)), r"ranges.start_rope = \(1e\+200, 1e\+200\) is not allowed"),
-    (dict(target_rope=(1e200, 1e200)), r"ranges.target_rope = \(1e\+200, 1e\+200\) is not allowed"),
-    (dict(payload_mass=(1e300, 1e300)), r"ranges.payload_mass = \(1e\+300, 1e\+300\) is not allowed: .*high <= 1e\+06"),
-])
+@pytest.mark.parametrize(
+    "ranges, corner",
+    [
+        (dict(start_rope=(1e200, 1e200)), r"ranges.start_rope = \(1e\+200, 1e\+200\) is not allowed"),
+        (dict(target_rope=(1e200, 1e200)), r"ranges.target_rope = \(1e\+200, 1e\+200\) is not allowed"),
+        (
+            dict(payload_mass=(1e300, 1e300)),
+            r"ranges.payload_mass = \(1e\+300, 1e\+300\) is not allowed: .*high <= 1e\+06",
+        ),
+    ],
+)
 def test_an_environment_with_absurd_ranges_is_refused_when_made(ranges, corner):
     with pytest.raises(oc.InvalidInputError, match=corner):
         ShipCraneEnv(ranges=EpisodeRanges(**ranges))
@@ -165,21 +203,40 @@ def test_an_environment_with_absurd_ranges_is_refused_when_made(ranges, corner):
 
 @pytest.fixture(scope="module")
 def still_water():
-    return oc.Scenario(controller=oc.TPSMC(), move=oc.Move(start=(0, 0, 10), target=(2, 3, 9), duration=3), duration=2, dt=0.01)
+    return oc.Scenario(
+        controller=oc.TPSMC(),
+        move=oc.Move(start=(0, 0, 10), target=(2, 3, 9), duration=3),
+        duration=2,
+        dt=0.01,
+    )
 
 
 def test_tune_bounds_with_invalid_gains_name_the_gain(still_water):
-    with pytest.raises(oc.InvalidInputError, match=r"gains\['boundary_layer'\] = \(-1.0, 1.0\) is not allowed: boundary_layer = -1.0"):
-        tuning.tune(oc.TPSMC(), [still_water], gains={"boundary_layer": (-1.0, 1.0)}, maxiter=1, popsize=2, progress=False)
+    with pytest.raises(
+        oc.InvalidInputError,
+        match=r"gains\['boundary_layer'\] = \(-1.0, 1.0\) is not allowed: boundary_layer = -1.0",
+    ):
+        tuning.tune(
+            oc.TPSMC(),
+            [still_water],
+            gains={"boundary_layer": (-1.0, 1.0)},
+            maxiter=1,
+            popsize=2,
+            progress=False,
+        )
 
 
 def test_tiny_force_limits_are_named(still_water):
     with pytest.raises(oc.InvalidInputError, match="must be 3 finite forces >= 1 N"):
-        tuning.tune(oc.TPSMC(), [still_water], force_limits=[1e-300, 1e4, 1e5], maxiter=1, popsize=2, progress=False)
+        tuning.tune(
+            oc.TPSMC(), [still_water], force_limits=[1e-300, 1e4, 1e5], maxiter=1, popsize=2, progress=False
+        )
 
 
 def test_enormous_bounds_give_a_gain_inside_them_and_never_worse(still_water):
-    r = tuning.tune(oc.TPSMC(), [still_water], gains={"k1": (1e-300, 1e300)}, maxiter=2, popsize=3, progress=False)
+    r = tuning.tune(
+        oc.TPSMC(), [still_water], gains={"k1": (1e-300, 1e300)}, maxiter=2, popsize=3, progress=False
+    )
     assert 1e-300 <= r.gains["k1"] <= 1e300
     assert r.train_tuned <= r.train_initial
 
@@ -218,8 +275,16 @@ def test_a_scheduler_address_that_never_answers_fails_in_time(tmp_path, capsys, 
     monkeypatch.setattr(cli, "SCHEDULER_TIMEOUT", 1.0)
     started = time.perf_counter()
     try:
-        code = cli.main(["campaign", str(write(tmp_path, BASE + "[campaign]\n")), "--out", str(tmp_path / "out"),
-                         "--scheduler", f"tcp://127.0.0.1:{server.getsockname()[1]}"])
+        code = cli.main(
+            [
+                "campaign",
+                str(write(tmp_path, BASE + "[campaign]\n")),
+                "--out",
+                str(tmp_path / "out"),
+                "--scheduler",
+                f"tcp://127.0.0.1:{server.getsockname()[1]}",
+            ]
+        )
     finally:
         server.close()
         for c in accepted:
@@ -234,21 +299,29 @@ def test_a_scheduler_address_that_never_answers_fails_in_time(tmp_path, capsys, 
 def test_a_full_disk_while_storing_a_chunk_names_the_file(tmp_path, monkeypatch):
     import pyarrow.parquet as pq
 
-    path = write(tmp_path, BASE + "[campaign]\nchunk_size = 1\n[campaign.grid]\n\"plant.payload_mass\" = [15000.0, 20000.0]\n")
+    path = write(
+        tmp_path,
+        BASE + '[campaign]\nchunk_size = 1\n[campaign.grid]\n"plant.payload_mass" = [15000.0, 20000.0]\n',
+    )
 
     def full(table, where, **kwargs):
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(pq, "write_table", full)
-    with pytest.raises(campaign.CampaignError, match=r"chunk-000000.parquet: cannot be written \(No space left on device\); 0 of 2"):
+    with pytest.raises(
+        campaign.CampaignError,
+        match=r"chunk-000000.parquet: cannot be written \(No space left on device\); 0 of 2",
+    ):
         campaign.run_campaign(path, tmp_path / "out", progress=False)
     assert not [p for p in (tmp_path / "out" / "chunks").iterdir()]
 
 
 # --- the generators, kept as bounded property tests ------------------------------------------
 
-extreme = st.one_of(st.floats(min_value=5e-324, max_value=1e308, allow_nan=False, allow_infinity=False),
-                    st.sampled_from([5e-324, 1e-300, 1e-12, 1.0, 2e4, 1e12, 1e300, 1e308]))
+extreme = st.one_of(
+    st.floats(min_value=5e-324, max_value=1e308, allow_nan=False, allow_infinity=False),
+    st.sampled_from([5e-324, 1e-300, 1e-12, 1.0, 2e4, 1e12, 1e300, 1e308]),
+)
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -265,7 +338,9 @@ def test_any_payload_mass_a_campaign_accepts_is_a_row(tmp_path_factory, mass):
 @given(mass=extreme, rope=extreme)
 def test_any_range_an_environment_accepts_steps_finitely(mass, rope):
     try:
-        env = ShipCraneEnv(ranges=EpisodeRanges(payload_mass=(mass, mass), start_rope=(rope, rope), target_rope=(rope, rope)))
+        env = ShipCraneEnv(
+            ranges=EpisodeRanges(payload_mass=(mass, mass), start_rope=(rope, rope), target_rope=(rope, rope))
+        )
     except oc.InvalidInputError as e:
         assert str(e).startswith("ranges")
         return
@@ -278,14 +353,20 @@ def test_any_range_an_environment_accepts_steps_finitely(mass, rope):
     assert np.all(np.isfinite(obs)) and math.isfinite(reward)
 
 
-
 def test_losing_the_dask_cluster_mid_campaign_ends_as_ctrl_c_does(tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
     text = BASE.replace("duration = 4.0", "duration = 20.0").replace("dt = 0.01", "dt = 0.002")
-    path = write(tmp_path, text + '[campaign]\nchunk_size = 1\n[campaign.grid]\n"plant.payload_mass" = '
-                 + str([15000.0 + 100.0 * i for i in range(40)]) + "\n")
+    path = write(
+        tmp_path,
+        text
+        + '[campaign]\nchunk_size = 1\n[campaign.grid]\n"plant.payload_mass" = '
+        + str([15000.0 + 100.0 * i for i in range(40)])
+        + "\n",
+    )
     out = tmp_path / "out"
-    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+    cluster = distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    )
 
     def close_after_a_chunk():
         deadline = time.time() + 60
@@ -295,7 +376,9 @@ def test_losing_the_dask_cluster_mid_campaign_ends_as_ctrl_c_does(tmp_path, caps
 
     closer = threading.Thread(target=close_after_a_chunk, daemon=True)
     closer.start()
-    code = cli.main(["campaign", str(path), "--out", str(out), "--scheduler", cluster.scheduler_address, "--no-plots"])
+    code = cli.main(
+        ["campaign", str(path), "--out", str(out), "--scheduler", cluster.scheduler_address, "--no-plots"]
+    )
     closer.join(60)
     err = capsys.readouterr().err
     assert code == 1, err

@@ -98,4 +98,6 @@ def test_equations_of_motion_match_finite_differences_of_the_lagrangian(params, 
         mass_fd, h_fd = equations_by_finite_differences(params, q, qd, t)
         ship = ship_motion(t)
         np.testing.assert_allclose(oc.mass_matrix(params, q, ship), mass_fd, rtol=1e-6, atol=1e-3)
-        np.testing.assert_allclose(oc.bias_forces(params, q, qd, ship), h_fd, rtol=1e-5, atol=1e-2 * np.abs(h_fd).max() * 1e-3)
+        np.testing.assert_allclose(
+            oc.bias_forces(params, q, qd, ship), h_fd, rtol=1e-5, atol=1e-2 * np.abs(h_fd).max() * 1e-3
+        )

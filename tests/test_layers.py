@@ -57,14 +57,19 @@ def test_no_module_imports_a_private_name_of_another():
                 continue
             private = [n for n in names if n.startswith("_") and not n.startswith("__")]
             if private or target.rpartition(".")[2].startswith("_"):
-                wrong.append(f"{path.relative_to(PACKAGE.parent)}:{line} imports {private or target} from {target}")
+                wrong.append(
+                    f"{path.relative_to(PACKAGE.parent)}:{line} imports {private or target} from {target}"
+                )
     assert not wrong, "\n".join(wrong)
 
 
 def test_there_is_no_import_cycle():
     found = modules()
     known = set(found) | SHARED_PRIVATE
-    graph = {name: {t for t, _, _ in imports(name, path, known) if t in found and t != name} for name, path in found.items()}
+    graph = {
+        name: {t for t, _, _ in imports(name, path, known) if t in found and t != name}
+        for name, path in found.items()
+    }
     cycles = []
     state: dict[str, int] = {}
 
@@ -72,7 +77,7 @@ def test_there_is_no_import_cycle():
         state[node] = 1
         for nxt in sorted(graph[node]):
             if state.get(nxt) == 1:
-                cycles.append(" -> ".join(trail[trail.index(nxt):] + [nxt]))
+                cycles.append(" -> ".join(trail[trail.index(nxt) :] + [nxt]))
             elif nxt not in state:
                 visit(nxt, trail + [nxt])
         state[node] = 2

@@ -21,7 +21,9 @@ controller = {{ kind = "tp-smc" }}
 
 def scenario(tmp_path, *labels, extra=""):
     path = tmp_path / "mine.toml"
-    path.write_text('title = "test"\nduration = 0.5\ndt = 0.005\n' + extra + "".join(RUN.format(label=l) for l in labels))
+    path.write_text(
+        'title = "test"\nduration = 0.5\ndt = 0.005\n' + extra + "".join(RUN.format(label=l) for l in labels)
+    )
     return path
 
 
@@ -63,13 +65,18 @@ def test_labels_that_clean_to_one_file_name_are_refused(tmp_path, capsys, no_run
 
 
 def test_figures_that_share_a_name_are_refused(tmp_path, capsys, no_runs):
-    path = scenario(tmp_path, "A", extra='figure = "ship"\nship_figure = "SHIP"\n[ship]\nkind = "sea-state"\ncode = 3\n')
+    path = scenario(
+        tmp_path, "A", extra='figure = "ship"\nship_figure = "SHIP"\n[ship]\nkind = "sea-state"\ncode = 3\n'
+    )
     assert simulate(path, tmp_path / "out", "--plot") == 1
     assert "the figure of" in capsys.readouterr().err
 
 
 def test_a_figure_outside_the_folder_is_refused(tmp_path, capsys, no_runs):
-    assert simulate(scenario(tmp_path, "A", extra='figure = "../escaped_fig"\n'), tmp_path / "out", "--plot") == 1
+    assert (
+        simulate(scenario(tmp_path, "A", extra='figure = "../escaped_fig"\n'), tmp_path / "out", "--plot")
+        == 1
+    )
     assert "figure = '../escaped_fig': must be a plain file name" in capsys.readouterr().err
     assert not list(tmp_path.glob("escaped_fig*"))
 
@@ -89,7 +96,12 @@ def test_a_second_run_replaces_its_files_removes_its_stale_ones_and_says_so(tmp_
     assert simulate(scenario(tmp_path, "A", "B"), out) == 0
     manifest = json.loads((out / MANIFEST).read_text())
     assert manifest["complete"] is True
-    assert sorted(manifest["files"]) == ["metrics.json", "reproduction.mat", "runs/mine__A.csv", "runs/mine__B.csv"]
+    assert sorted(manifest["files"]) == [
+        "metrics.json",
+        "reproduction.mat",
+        "runs/mine__A.csv",
+        "runs/mine__B.csv",
+    ]
     capsys.readouterr()
     assert simulate(scenario(tmp_path, "A"), out) == 0
     printed = capsys.readouterr().out
@@ -131,8 +143,21 @@ def test_a_hostile_manifest_removes_nothing_but_our_own_files(tmp_path):
     outside = tmp_path / "outside.csv"
     outside.write_text("keep")
     (out / "notes.txt").write_text("keep")
-    (out / MANIFEST).write_text(json.dumps({"files": ["../outside.csv", str(outside), "notes.txt", "runs/../../outside.csv",
-                                                      "runs/mine__A.csv", "metrics.json", "reproduction.mat"]}))
+    (out / MANIFEST).write_text(
+        json.dumps(
+            {
+                "files": [
+                    "../outside.csv",
+                    str(outside),
+                    "notes.txt",
+                    "runs/../../outside.csv",
+                    "runs/mine__A.csv",
+                    "metrics.json",
+                    "reproduction.mat",
+                ]
+            }
+        )
+    )
     assert simulate(scenario(tmp_path, "A"), out) == 0
     assert outside.read_text() == "keep" and (out / "notes.txt").read_text() == "keep"
 
@@ -151,7 +176,10 @@ def test_a_failed_write_leaves_the_earlier_file_whole(tmp_path, capsys, monkeypa
     capsys.readouterr()
     assert simulate(scenario(tmp_path, "A"), out) == 1
     err = capsys.readouterr().err
-    assert f"{out / 'runs' / 'mine__A.csv'}: cannot be written: No space left on device; 0 of 3 files were written" in err
+    assert (
+        f"{out / 'runs' / 'mine__A.csv'}: cannot be written: No space left on device; 0 of 3 files were written"
+        in err
+    )
     assert (out / "runs" / "mine__A.csv").read_bytes() == before
     assert not [p for p in out.rglob("*") if p.name.startswith(".")]
     # The manifest still lists everything the interrupted run may have written.
@@ -163,7 +191,11 @@ def test_a_failed_write_leaves_the_earlier_file_whole(tmp_path, capsys, monkeypa
     [
         ("--threads", "-1", "argument --threads: '-1' is not allowed: must be an integer from 1 to 4096"),
         ("--threads", "two", "argument --threads: 'two' is not allowed"),
-        ("--rate", "1e-320", "argument --rate: '1e-320' is not allowed: must be 0 (every step) or a finite number >= 0.001 Hz"),
+        (
+            "--rate",
+            "1e-320",
+            "argument --rate: '1e-320' is not allowed: must be 0 (every step) or a finite number >= 0.001 Hz",
+        ),
         ("--rate", "nan", "argument --rate: 'nan' is not allowed"),
         ("--rate", "-5", "argument --rate: '-5' is not allowed"),
     ],
@@ -194,7 +226,10 @@ def test_the_python_api_checks_the_rate_and_the_folder_too(tmp_path):
     [
         (["--duration", "-1"], "argument --duration: '-1' is not allowed: must be a number from 15 to 600 s"),
         (["--duration", "1e9"], "argument --duration: '1e9' is not allowed"),
-        (["--sway-deg", "0"], "argument --sway-deg: '0' is not allowed: must be a number from -60 to -0.1 or from 0.1 to 60 degrees"),
+        (
+            ["--sway-deg", "0"],
+            "argument --sway-deg: '0' is not allowed: must be a number from -60 to -0.1 or from 0.1 to 60 degrees",
+        ),
         (["--sway-deg", "nan"], "argument --sway-deg: 'nan' is not allowed"),
     ],
 )
@@ -208,14 +243,19 @@ def test_bad_swing_options_are_named(capsys, options, message):
 
 # --- every writer goes through the same guard (issue 21) -------------------------------------
 
-CAMPAIGN = campaign_text("""
+CAMPAIGN = campaign_text(
+    """
 [campaign]
 seed = 3
 limits = { rmse_after_arrival_x = 0.1 }
 [campaign.grid]
 "ship.hs" = [0.5, 2.0]
 "ship.tp" = [6.0, 9.0]
-""", title="guarded", duration=12.0, n_components=20)
+""",
+    title="guarded",
+    duration=12.0,
+    n_components=20,
+)
 
 
 @pytest.fixture
@@ -227,10 +267,21 @@ def finished_campaign(tmp_path):
     return path, out
 
 
-@pytest.mark.parametrize("name", ["summary.csv", "exceedance.csv", "comparison.csv", "limits.csv", "paired_TP-SMC_vs_TP-PD.png",
-                                  "limit_diagram_TP-SMC.png"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "summary.csv",
+        "exceedance.csv",
+        "comparison.csv",
+        "limits.csv",
+        "paired_TP-SMC_vs_TP-PD.png",
+        "limit_diagram_TP-SMC.png",
+    ],
+)
 @pytest.mark.parametrize("dangling", [False, True])
-def test_a_campaign_report_never_follows_a_link_out_of_its_folder(finished_campaign, tmp_path, capsys, name, dangling):
+def test_a_campaign_report_never_follows_a_link_out_of_its_folder(
+    finished_campaign, tmp_path, capsys, name, dangling
+):
     path, out = finished_campaign
     outside = tmp_path / "outside" / "target"
     outside.parent.mkdir()
@@ -254,7 +305,9 @@ def test_a_rerun_figure_never_follows_a_link_out_of_its_folder(finished_campaign
     assert not outside.exists()
 
 
-def test_a_full_disk_during_the_report_leaves_the_earlier_tables_whole(finished_campaign, capsys, monkeypatch):
+def test_a_full_disk_during_the_report_leaves_the_earlier_tables_whole(
+    finished_campaign, capsys, monkeypatch
+):
     import pandas as pd
 
     path, out = finished_campaign

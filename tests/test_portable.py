@@ -46,8 +46,14 @@ def _run_everywhere(argv, cwd):
     for level in DISPATCH_LEVELS:
         (cwd / _folder(level)).mkdir(exist_ok=True)
     processes = {
-        level: subprocess.Popen(argv(level), cwd=cwd, env=_environment(disabled), stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True)
+        level: subprocess.Popen(
+            argv(level),
+            cwd=cwd,
+            env=_environment(disabled),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         for level, disabled in DISPATCH_LEVELS.items()
     }
     out = {}
@@ -61,15 +67,32 @@ def _run_everywhere(argv, cwd):
 def test_numpy_dispatch_is_really_changed_by_the_environment():
     # Without this the comparisons below could pass by comparing one configuration with itself.
     probe = "from numpy._core._multiarray_umath import __cpu_features__ as f; print(f['X86_V3'], f['X86_V4'])"
-    got = {level: subprocess.run([sys.executable, "-c", probe], env=_environment(d), capture_output=True, text=True, check=True).stdout.split()
-           for level, d in DISPATCH_LEVELS.items()}
-    assert got["all"][0] == "True", "this CPU has no AVX2: the comparison below would compare the baseline with itself"
+    got = {
+        level: subprocess.run(
+            [sys.executable, "-c", probe], env=_environment(d), capture_output=True, text=True, check=True
+        ).stdout.split()
+        for level, d in DISPATCH_LEVELS.items()
+    }
+    assert got["all"][0] == "True", (
+        "this CPU has no AVX2: the comparison below would compare the baseline with itself"
+    )
     assert got["no AVX2, no AVX-512"] == ["False", "False"]
     assert got["no AVX-512"][1] == "False"
 
 
 def test_the_pin_is_the_same_bits_under_every_numpy_dispatch(tmp_path):
-    _run_everywhere(lambda level: [sys.executable, "-m", "offshore_crane.cli", "reproduce", "--quick", "--out", str(tmp_path / _folder(level))], tmp_path)
+    _run_everywhere(
+        lambda level: [
+            sys.executable,
+            "-m",
+            "offshore_crane.cli",
+            "reproduce",
+            "--quick",
+            "--out",
+            str(tmp_path / _folder(level)),
+        ],
+        tmp_path,
+    )
 
     def runs(level):
         # Every experiment's runs (metrics, status, final time and state), without the seconds.
@@ -159,7 +182,9 @@ def test_every_input_of_a_run_is_the_same_bits_under_every_numpy_dispatch(tmp_pa
     script = tmp_path / "inputs.py"
     script.write_text(INPUTS_SCRIPT)
     hashes = {}
-    for level, stdout in _run_everywhere(lambda level: [sys.executable, str(script), str(tmp_path / _folder(level))], tmp_path).items():
+    for level, stdout in _run_everywhere(
+        lambda level: [sys.executable, str(script), str(tmp_path / _folder(level))], tmp_path
+    ).items():
         hashes[level] = json.loads(stdout)
     assert len(hashes["all"]) == 10
     for level in DISPATCH_LEVELS:
@@ -175,7 +200,11 @@ def test_portable_functions_agree_with_numpy_to_rounding():
     # libm and numpy are both within an ulp or two of the exact value: 4 ulp apart at most
     # (the worst seen is 1), relative to the larger of the value and 1 for the bounded ones.
     ulp = np.finfo(float).eps
-    for ours, theirs, arg in [(portable.sin, np.sin, x), (portable.cos, np.cos, x), (portable.tanh, np.tanh, x)]:
+    for ours, theirs, arg in [
+        (portable.sin, np.sin, x),
+        (portable.cos, np.cos, x),
+        (portable.tanh, np.tanh, x),
+    ]:
         assert np.max(np.abs(ours(arg) - theirs(arg))) <= 4 * ulp
     for ours, theirs, arg in [(portable.exp, np.exp, x), (portable.log, np.log, pos)]:
         got, want = ours(arg), theirs(arg)
@@ -221,7 +250,8 @@ def test_five_band_solver_agrees_with_lapack():
         _core.solve_symmetric_five_band(bands, b[:-1])
 
 
-MIXED_CAMPAIGN = campaign_text("""
+MIXED_CAMPAIGN = campaign_text(
+    """
 [campaign]
 seed = 21
 chunk_size = 2
@@ -229,7 +259,14 @@ chunk_size = 2
 [campaign.random]
 samples = 4
 axes = { "ship.hs" = { low = 0.5, high = 2.5, distribution = "log-uniform" }, "ship.tp" = { low = 5.0, high = 11.0 } }
-""", title="mixed CPUs", duration=6.0, dt=0.005, n_components=60, second="asmc", ship="heading_deg = 135.0\nspreading = 3.0")
+""",
+    title="mixed CPUs",
+    duration=6.0,
+    dt=0.005,
+    n_components=60,
+    second="asmc",
+    ship="heading_deg = 135.0\nspreading = 3.0",
+)
 
 
 def test_a_campaign_resumed_under_another_dispatch_stores_the_rows_of_an_uninterrupted_run(tmp_path):
@@ -242,8 +279,25 @@ def test_a_campaign_resumed_under_another_dispatch_stores_the_rows_of_an_uninter
     path = tmp_path / "mixed.toml"
     path.write_text(MIXED_CAMPAIGN)
     mixed = tmp_path / "mixed"
-    cmd = [sys.executable, "-m", "offshore_crane.cli", "campaign", str(path), "--out", str(mixed), "--workers", "1", "--no-plots"]
-    done = subprocess.run(cmd, env=_environment(DISPATCH_LEVELS["no AVX2, no AVX-512"]), capture_output=True, text=True, timeout=600)
+    cmd = [
+        sys.executable,
+        "-m",
+        "offshore_crane.cli",
+        "campaign",
+        str(path),
+        "--out",
+        str(mixed),
+        "--workers",
+        "1",
+        "--no-plots",
+    ]
+    done = subprocess.run(
+        cmd,
+        env=_environment(DISPATCH_LEVELS["no AVX2, no AVX-512"]),
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     chunks = sorted((mixed / "chunks").glob("chunk-*.parquet"))
     assert len(chunks) == 4

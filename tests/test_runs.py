@@ -31,7 +31,8 @@ CASES = {
     "ASMC": dict(controller=oc.ASMC()),
     "TP-PD every 5 ms": dict(controller=oc.TPPD(), control_period=5e-3),
     "open loop with an impact": dict(
-        controller=oc.OpenLoop(), payload_force=forces.ImpactForce(time=5.0, duration=0.5, force=(0.0, 2e4, 0.0))
+        controller=oc.OpenLoop(),
+        payload_force=forces.ImpactForce(time=5.0, duration=0.5, force=(0.0, 2e4, 0.0)),
     ),
     "rope-scheduled shaper": dict(move=oc.Move(shaper="scheduled-zvd")),
 }
@@ -107,7 +108,9 @@ def test_record_every_decimates_and_metrics_only_keeps_the_metrics():
 def test_a_diverging_run_in_a_batch_is_a_result_and_the_others_are_kept():
     # A controller that believes in 20 t reels in a 5 t load until l reaches 0.
     plant = oc.CraneParams(payload_mass=5000.0)
-    bad = oc.Scenario(plant=plant, controller=oc.TPSMC(model=oc.CraneParams()), duration=20.0, name="wrong mass")
+    bad = oc.Scenario(
+        plant=plant, controller=oc.TPSMC(model=oc.CraneParams()), duration=20.0, name="wrong mass"
+    )
     good = oc.Scenario(duration=20.0, name="TP-SMC")
     a, b, c = oc.simulate_batch([good, bad, good])
     assert a.complete and c.complete and np.array_equal(a.q, c.q)
@@ -120,7 +123,9 @@ def test_a_diverging_run_in_a_batch_is_a_result_and_the_others_are_kept():
 def test_a_batch_checks_every_scenario_before_it_runs_any():
     scenarios = [oc.Scenario(duration=1.0, name=f"run {i}") for i in range(3)]
     scenarios.append(oc.Scenario(duration=1.0, name="my bad run", ship=np.zeros((5, 9))))
-    with pytest.raises(oc.InvalidInputError, match=r"scenarios\[3\] \(my bad run\): ship must give shape .* got \(5, 9\)"):
+    with pytest.raises(
+        oc.InvalidInputError, match=r"scenarios\[3\] \(my bad run\): ship must give shape .* got \(5, 9\)"
+    ):
         oc.simulate_batch(scenarios)
     with pytest.raises(oc.InvalidInputError, match=r"scenarios\[1\] \(unnamed\): a Python controller"):
         oc.simulate_batch([scenarios[0], oc.Scenario(controller=lambda *a: np.zeros(3))])
@@ -187,7 +192,9 @@ RUN_UNTIL_INTERRUPTED = textwrap.dedent(
 def test_ctrl_c_stops_a_batch_promptly_and_keeps_finished_runs(threads):
     # Two threads: the runs on a pool, the caller checking for signals; one thread: the runs
     # on the calling thread, which checks between steps.
-    p = subprocess.run([sys.executable, "-c", RUN_UNTIL_INTERRUPTED, threads], capture_output=True, text=True, timeout=60)
+    p = subprocess.run(
+        [sys.executable, "-c", RUN_UNTIL_INTERRUPTED, threads], capture_output=True, text=True, timeout=60
+    )
     assert p.returncode != 0 and "KeyboardInterrupt" in p.stderr, p.stderr
     words = p.stdout.split()
     assert words[0] == "interrupted", p.stdout
@@ -196,7 +203,9 @@ def test_ctrl_c_stops_a_batch_promptly_and_keeps_finished_runs(threads):
 
 
 def test_ctrl_c_stops_a_single_run_on_the_calling_thread():
-    p = subprocess.run([sys.executable, "-c", RUN_UNTIL_INTERRUPTED, "single"], capture_output=True, text=True, timeout=60)
+    p = subprocess.run(
+        [sys.executable, "-c", RUN_UNTIL_INTERRUPTED, "single"], capture_output=True, text=True, timeout=60
+    )
     assert p.returncode != 0 and "KeyboardInterrupt" in p.stderr, p.stderr
     words = p.stdout.split()
     assert words[0] == "interrupted", p.stdout
@@ -342,7 +351,10 @@ def test_what_a_review_found_is_refused_by_name():
     with pytest.raises(oc.InvalidInputError, match="position_tolerance = -1"):
         oc.simulate(s).metrics(-1, 0.01)
     # Seeds determine a sea or a gust: None (a fresh draw) and negative seeds are refused.
-    for make in (lambda: sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=None), lambda: forces.WindForce(12.0, seed=-1)):
+    for make in (
+        lambda: sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=None),
+        lambda: forces.WindForce(12.0, seed=-1),
+    ):
         with pytest.raises(oc.InvalidInputError, match="seed = "):
             make()
     with pytest.raises(oc.InvalidInputError, match="n_components = 2.5"):

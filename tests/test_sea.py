@@ -14,7 +14,11 @@ from offshore_crane import forces, sea
 @pytest.mark.parametrize("hs, tp", [(0.88, 7.5), (1.88, 8.8), (5.0, 12.4)])
 @pytest.mark.parametrize("gamma", [1.0, 2.0, 3.3, 5.0])
 def test_spectra_integrate_to_hs_squared_over_16_and_peak_at_2pi_over_tp(hs, tp, gamma):
-    f = (lambda w: sea.jonswap_spectrum(w, hs, tp, gamma)) if gamma != 1.0 else (lambda w: sea.pierson_moskowitz_spectrum(w, hs, tp))
+    f = (
+        (lambda w: sea.jonswap_spectrum(w, hs, tp, gamma))
+        if gamma != 1.0
+        else (lambda w: sea.pierson_moskowitz_spectrum(w, hs, tp))
+    )
     m0 = quad(lambda w: float(f(np.array([w]))[0]), 0, np.inf, limit=400)[0]
     assert m0 == pytest.approx(hs**2 / 16, rel=5e-3)
     wp = 2 * np.pi / tp
@@ -24,7 +28,9 @@ def test_spectra_integrate_to_hs_squared_over_16_and_peak_at_2pi_over_tp(hs, tp,
 
 def test_jonswap_with_gamma_one_is_pierson_moskowitz():
     w = np.linspace(0.1, 3, 50)
-    np.testing.assert_allclose(sea.jonswap_spectrum(w, 2.0, 9.0, 1.0), sea.pierson_moskowitz_spectrum(w, 2.0, 9.0))
+    np.testing.assert_allclose(
+        sea.jonswap_spectrum(w, 2.0, 9.0, 1.0), sea.pierson_moskowitz_spectrum(w, 2.0, 9.0)
+    )
 
 
 def test_sea_state_presets():
@@ -87,7 +93,9 @@ def _direct_sum(rec, t):
     """The nine columns as the plain sum Re(sum c (i w)^n e^{i w t}), one time at a time."""
     we = rec.encounter_frequency
     phase = np.exp(1j * np.outer(t, we))
-    return np.column_stack([(phase @ (rec.coefficients[d] * (1j * we) ** n)).real for d in range(3) for n in range(3)])
+    return np.column_stack(
+        [(phase @ (rec.coefficients[d] * (1j * we) ** n)).real for d in range(3) for n in range(3)]
+    )
 
 
 def test_ship_motion_derivatives_are_analytic():
@@ -103,7 +111,9 @@ def test_ship_motion_derivatives_are_analytic():
         v = 3 * dof
         scale = np.abs(m[:, v + 1]).max()
         np.testing.assert_allclose((plus[:, v] - minus[:, v]) / (2 * h), m[:, v + 1], atol=1e-6 * scale)
-        np.testing.assert_allclose((plus[:, v + 1] - minus[:, v + 1]) / (2 * h), m[:, v + 2], atol=1e-6 * np.abs(m[:, v + 2]).max())
+        np.testing.assert_allclose(
+            (plus[:, v + 1] - minus[:, v + 1]) / (2 * h), m[:, v + 2], atol=1e-6 * np.abs(m[:, v + 2]).max()
+        )
     # The block path against the direct sum: the largest difference measured is 4.4e-13 of
     # each column's peak (rounding in phases up to omega t ~ 200 rad); the bound is ten times
     # that.
@@ -115,7 +125,9 @@ def test_ship_motion_derivatives_are_analytic():
     scattered = np.sort(np.random.default_rng(0).uniform(10, 50, 3000))
     got, direct = rec.sample(scattered), _direct_sum(rec, scattered)
     for column in range(9):
-        assert np.abs(got[:, column] - direct[:, column]).max() < 1e-13 * np.abs(direct[:, column]).max(), column
+        assert np.abs(got[:, column] - direct[:, column]).max() < 1e-13 * np.abs(direct[:, column]).max(), (
+            column
+        )
 
 
 def test_default_vessel_follows_long_waves_and_moves_as_documented():
@@ -131,7 +143,9 @@ def test_default_vessel_follows_long_waves_and_moves_as_documented():
     # of the waves, the vessel or the sampling shows.
     documented = {3: (0.467, 1.42, 0.194), 4: (1.58, 2.75, 0.523)}
     for state in (sea.PAPER_SEA_STATE_III, sea.PAPER_SEA_STATE_IV):
-        m = sea.ship_motion(sea.sea_state_waves(state, seed=1, heading_deg=135)).sample(np.arange(0, 1200, 0.5))
+        m = sea.ship_motion(sea.sea_state_waves(state, seed=1, heading_deg=135)).sample(
+            np.arange(0, 1200, 0.5)
+        )
         roll, pitch = (np.rad2deg(2 * m[:, c].std()) for c in (3, 6))
         heave = m[:, 0].std()
         for got, want in zip((roll, pitch, heave), documented[state.code]):
@@ -146,12 +160,20 @@ def test_forward_speed_shifts_the_encounter_frequency():
 
 def _write_rao_csv(path, table, headings, omegas):
     with open(path, "w") as f:
-        f.write("frequency,heading,heave_amplitude,heave_phase,roll_amplitude,roll_phase,pitch_amplitude,pitch_phase\n")
+        f.write(
+            "frequency,heading,heave_amplitude,heave_phase,roll_amplitude,roll_phase,pitch_amplitude,pitch_phase\n"
+        )
         for i, w in enumerate(omegas):
             for j, h in enumerate(headings):
                 v = table[:, i, j]
-                f.write(f"{w},{h}," + ",".join(
-                    f"{abs(c) * (1 if d == 0 else 180 / np.pi)},{np.rad2deg(np.angle(c))}" for d, c in enumerate(v)) + "\n")
+                f.write(
+                    f"{w},{h},"
+                    + ",".join(
+                        f"{abs(c) * (1 if d == 0 else 180 / np.pi)},{np.rad2deg(np.angle(c))}"
+                        for d, c in enumerate(v)
+                    )
+                    + "\n"
+                )
 
 
 def test_rao_tables_round_trip_and_interpolate_real_and_imaginary_parts(tmp_path):
@@ -180,7 +202,9 @@ def test_rao_tables_round_trip_and_interpolate_real_and_imaginary_parts(tmp_path
 def test_a_fine_rao_table_of_the_default_vessel_gives_its_motion(tmp_path):
     omegas = np.linspace(0.2, 4.5, 430)
     headings = np.arange(0.0, 360.0, 5.0)
-    exact = np.stack([sea.DEFAULT_VESSEL(omegas, np.full_like(omegas, np.deg2rad(h))) for h in headings], axis=2)
+    exact = np.stack(
+        [sea.DEFAULT_VESSEL(omegas, np.full_like(omegas, np.deg2rad(h))) for h in headings], axis=2
+    )
     path = tmp_path / "raos.csv"
     _write_rao_csv(path, exact, headings, omegas)
     table = sea.RAOTable.from_csv(path)
@@ -195,13 +219,16 @@ def test_bad_rao_files_are_named(tmp_path):
     with pytest.raises(oc.InvalidInputError, match="does not exist"):
         sea.RAOTable.from_csv(tmp_path / "missing.csv")
     p = tmp_path / "partial.csv"
-    p.write_text("frequency,heading,heave_amplitude,heave_phase,roll_amplitude,roll_phase,pitch_amplitude,pitch_phase\n"
-                 "0.5,0,1,0,0,0,0,0\n0.6,0,1,0,0,0,0,0\n0.6,90,1,0,x,0,0,0\n")
+    p.write_text(
+        "frequency,heading,heave_amplitude,heave_phase,roll_amplitude,roll_phase,pitch_amplitude,pitch_phase\n"
+        "0.5,0,1,0,0,0,0,0\n0.6,0,1,0,0,0,0,0\n0.6,90,1,0,x,0,0,0\n"
+    )
     with pytest.raises(oc.InvalidInputError, match="row 4, column 'roll_amplitude': 'x' is not a number"):
         sea.RAOTable.from_csv(p)
 
 
 # Measured motion.
+
 
 def _synthetic_record():
     waves = sea.sea_state_waves(sea.PAPER_SEA_STATE_IV, seed=21, heading_deg=110)
@@ -222,8 +249,14 @@ def _write(path, t, columns, header):
     [
         (dict(), lambda m: (m[:, 0], np.rad2deg(m[:, 3]), np.rad2deg(m[:, 6]))),
         (dict(angle_unit="rad"), lambda m: (m[:, 0], m[:, 3], m[:, 6])),
-        (dict(roll_positive="port-down", length_unit="cm"), lambda m: (100 * m[:, 0], -np.rad2deg(m[:, 3]), np.rad2deg(m[:, 6]))),
-        (dict(pitch_positive="bow-up", heave_positive="down"), lambda m: (-m[:, 0], np.rad2deg(m[:, 3]), -np.rad2deg(m[:, 6]))),
+        (
+            dict(roll_positive="port-down", length_unit="cm"),
+            lambda m: (100 * m[:, 0], -np.rad2deg(m[:, 3]), np.rad2deg(m[:, 6])),
+        ),
+        (
+            dict(pitch_positive="bow-up", heave_positive="down"),
+            lambda m: (-m[:, 0], np.rad2deg(m[:, 3]), -np.rad2deg(m[:, 6])),
+        ),
     ],
 )
 def test_import_round_trips_units_and_conventions(tmp_path, options, transform):
@@ -239,14 +272,25 @@ def test_import_round_trips_units_and_conventions(tmp_path, options, transform):
         v = 3 * dof
         scale = np.abs(truth[:, v]).max()
         np.testing.assert_allclose(sampled[:, v], truth[:, v], atol=2e-3 * scale)
-        np.testing.assert_allclose(sampled[:, v + 1], truth[:, v + 1], atol=2e-2 * np.abs(truth[:, v + 1]).max())
-        np.testing.assert_allclose(sampled[:, v + 2], truth[:, v + 2], atol=0.1 * np.abs(truth[:, v + 2]).max())
+        np.testing.assert_allclose(
+            sampled[:, v + 1], truth[:, v + 1], atol=2e-2 * np.abs(truth[:, v + 1]).max()
+        )
+        np.testing.assert_allclose(
+            sampled[:, v + 2], truth[:, v + 2], atol=0.1 * np.abs(truth[:, v + 2]).max()
+        )
 
 
 def test_measured_rates_are_used_when_given(tmp_path):
     t, m, rec = _synthetic_record()
     path = tmp_path / "rates.csv"
-    cols = (m[:, 0], np.rad2deg(m[:, 3]), np.rad2deg(m[:, 6]), m[:, 1], np.rad2deg(m[:, 4]), np.rad2deg(m[:, 7]))
+    cols = (
+        m[:, 0],
+        np.rad2deg(m[:, 3]),
+        np.rad2deg(m[:, 6]),
+        m[:, 1],
+        np.rad2deg(m[:, 4]),
+        np.rad2deg(m[:, 7]),
+    )
     _write(path, t, cols, ["time", "heave", "roll", "pitch", "dz", "dphi", "dpsi"])
     got = sea.read_ship_motion_csv(path, heave_rate="dz", roll_rate="dphi", pitch_rate="dpsi")
     inner = np.linspace(5, 55, 101)
@@ -255,8 +299,14 @@ def test_measured_rates_are_used_when_given(tmp_path):
 
 
 def test_the_example_file_loads():
-    rec = sea.read_ship_motion_csv(sea.EXAMPLE_FILE, heave="heave_cm", roll="roll_deg", pitch="pitch_deg",
-                                   length_unit="cm", roll_positive="port-down")
+    rec = sea.read_ship_motion_csv(
+        sea.EXAMPLE_FILE,
+        heave="heave_cm",
+        roll="roll_deg",
+        pitch="pitch_deg",
+        length_unit="cm",
+        roll_positive="port-down",
+    )
     assert rec.duration == pytest.approx(120.0)
     m = rec.sample(np.linspace(0, 120, 50))
     assert 0.05 < np.abs(m[:, 0]).max() < 2.0 and np.rad2deg(np.abs(m[:, 6]).max()) < 10
@@ -276,11 +326,23 @@ def _rows(n, start=0.0, step=0.1):
         ("time,heave\n" + "0,1\n" * 20, "no column 'roll'"),
         (HEADER + _rows(3), "3 samples; at least 10 are needed"),
         (HEADER + _rows(8) + "0.8,0.1,0.2\n" + _rows(5, 0.9), r"line 10: 3 fields but the header has 4"),
-        (HEADER + _rows(8) + "0.8,nan,0.2,0.3\n" + _rows(5, 0.9), r"line 10, column 'heave': 'nan' is not finite"),
-        (HEADER + _rows(8) + "0.8,0.1,-9999,0.3\n" + _rows(5, 0.9), r"line 10, column 'roll': -9999 is a missing-data sentinel"),
-        (HEADER + _rows(8) + "0.7,0.1,0.2,0.3\n" + _rows(5, 0.9), r"line 10, column 'time': time 0.7 s does not come after 0.7 s"),
+        (
+            HEADER + _rows(8) + "0.8,nan,0.2,0.3\n" + _rows(5, 0.9),
+            r"line 10, column 'heave': 'nan' is not finite",
+        ),
+        (
+            HEADER + _rows(8) + "0.8,0.1,-9999,0.3\n" + _rows(5, 0.9),
+            r"line 10, column 'roll': -9999 is a missing-data sentinel",
+        ),
+        (
+            HEADER + _rows(8) + "0.7,0.1,0.2,0.3\n" + _rows(5, 0.9),
+            r"line 10, column 'time': time 0.7 s does not come after 0.7 s",
+        ),
         (HEADER + _rows(8) + _rows(5, 5.0), r"lines 9-10, column 'time': a gap of 4.3 s"),
-        (HEADER + _rows(8) + "0.8,0.1,abc,0.3\n" + _rows(5, 0.9), r"line 10, column 'roll': 'abc' is not a number"),
+        (
+            HEADER + _rows(8) + "0.8,0.1,abc,0.3\n" + _rows(5, 0.9),
+            r"line 10, column 'roll': 'abc' is not a number",
+        ),
     ],
 )
 def test_each_kind_of_bad_file_gives_its_named_error(tmp_path, content, pattern):
@@ -302,10 +364,14 @@ def test_times_that_equal_a_sentinel_are_times(tmp_path):
 def test_sentinels_can_be_set_or_switched_off(tmp_path):
     path = tmp_path / "motion.csv"
     path.write_text(HEADER + _rows(8) + "0.8,-9999,0.2,0.3\n" + _rows(5, 0.9))
-    with pytest.raises(sea.MotionFileError, match=r"line 10, column 'heave': -9999 is a missing-data sentinel"):
+    with pytest.raises(
+        sea.MotionFileError, match=r"line 10, column 'heave': -9999 is a missing-data sentinel"
+    ):
         sea.read_ship_motion_csv(path)
     assert sea.read_ship_motion_csv(path, sentinels=()).duration == pytest.approx(1.3)
-    with pytest.raises(sea.MotionFileError, match=r"line 2, column 'roll': 0.2 is a missing-data sentinel \(sentinels: 0.2\)"):
+    with pytest.raises(
+        sea.MotionFileError, match=r"line 2, column 'roll': 0.2 is a missing-data sentinel \(sentinels: 0.2\)"
+    ):
         sea.read_ship_motion_csv(path, sentinels=[0.2])
     for bad in ("-9999", [float("nan")], ["x"], 5):
         with pytest.raises(oc.InvalidInputError, match="sentinels = .* must be a list of finite numbers"):
@@ -316,15 +382,28 @@ def test_errors_give_the_file_line_after_blank_lines(tmp_path):
     # Blank lines (and lines of empty fields) are skipped but still counted: the NaN is on
     # line 35 of the file.
     rows = _rows(30).splitlines(keepends=True)
-    content = ("\n" + HEADER + "\n\n" + "".join(rows[:10]) + ",,,\n" + "".join(rows[10:20]) + "\n" + "".join(rows[20:28])
-               + "2.75,nan,0.2,0.3\n" + "".join(rows[28:]))
+    content = (
+        "\n"
+        + HEADER
+        + "\n\n"
+        + "".join(rows[:10])
+        + ",,,\n"
+        + "".join(rows[10:20])
+        + "\n"
+        + "".join(rows[20:28])
+        + "2.75,nan,0.2,0.3\n"
+        + "".join(rows[28:])
+    )
     assert content.splitlines()[34] == "2.75,nan,0.2,0.3"
     path = tmp_path / "blank.csv"
     path.write_text(content)
     with pytest.raises(sea.MotionFileError, match=r"line 35, column 'heave': 'nan' is not finite"):
         sea.read_ship_motion_csv(path)
     path.write_text(content.replace("2.75,nan", "2.65,0.1"))
-    with pytest.raises(sea.MotionFileError, match=r"line 35, column 'time': time 2.65 s does not come after 2.7 s \(line 34\)"):
+    with pytest.raises(
+        sea.MotionFileError,
+        match=r"line 35, column 'time': time 2.65 s does not come after 2.7 s \(line 34\)",
+    ):
         sea.read_ship_motion_csv(path)
     with pytest.raises(sea.MotionFileError, match=r"line 2: no column 'roll'"):
         path.write_text("\ntime,heave\n" + "0,1\n" * 20)
@@ -334,17 +413,25 @@ def test_errors_give_the_file_line_after_blank_lines(tmp_path):
 def test_a_file_that_is_not_utf8_is_named(tmp_path):
     path = tmp_path / "latin1.csv"
     path.write_bytes((HEADER + _rows(12)).encode() + "13.0,0.1,0.2,0.3 \u00b0\n".encode("latin-1"))
-    with pytest.raises(sea.MotionFileError, match=r"latin1.csv, line 14: not UTF-8 text \(byte 0xb0 at byte offset \d+\)"):
+    with pytest.raises(
+        sea.MotionFileError, match=r"latin1.csv, line 14: not UTF-8 text \(byte 0xb0 at byte offset \d+\)"
+    ):
         sea.read_ship_motion_csv(path)
 
 
 def test_a_column_read_twice_is_refused(tmp_path):
     path = tmp_path / "dup.csv"
-    path.write_text("time,heave,roll,pitch,roll\n" + "".join(f"{i / 10},0.1,0.2,0.3,0.4\n" for i in range(20)))
-    with pytest.raises(sea.MotionFileError, match=r"line 1: the column 'roll' \(for roll\) appears 2 times \(fields 3, 5\)"):
+    path.write_text(
+        "time,heave,roll,pitch,roll\n" + "".join(f"{i / 10},0.1,0.2,0.3,0.4\n" for i in range(20))
+    )
+    with pytest.raises(
+        sea.MotionFileError, match=r"line 1: the column 'roll' \(for roll\) appears 2 times \(fields 3, 5\)"
+    ):
         sea.read_ship_motion_csv(path)
     # A repeated column that is not read is no ambiguity.
-    path.write_text("time,heave,roll,pitch,note,note\n" + "".join(f"{i / 10},0.1,0.2,0.3,a,b\n" for i in range(20)))
+    path.write_text(
+        "time,heave,roll,pitch,note,note\n" + "".join(f"{i / 10},0.1,0.2,0.3,a,b\n" for i in range(20))
+    )
     assert sea.read_ship_motion_csv(path).duration == pytest.approx(1.9)
     with pytest.raises(oc.InvalidInputError, match="heave and roll both name the column 'heave'"):
         sea.read_ship_motion_csv(path, roll="heave")
@@ -352,7 +439,14 @@ def test_a_column_read_twice_is_refused(tmp_path):
 
 @pytest.mark.parametrize(
     "unit, value, ok",
-    [("deg", "90", True), ("deg", "-90", True), ("deg", "105", False), ("deg", "-90.5", False), ("rad", "1.57", True), ("rad", "1.6", False)],
+    [
+        ("deg", "90", True),
+        ("deg", "-90", True),
+        ("deg", "105", False),
+        ("deg", "-90.5", False),
+        ("rad", "1.57", True),
+        ("rad", "1.6", False),
+    ],
 )
 def test_roll_and_pitch_beyond_90_degrees_are_refused(tmp_path, unit, value, ok):
     for column in ("roll", "pitch"):
@@ -363,8 +457,11 @@ def test_roll_and_pitch_beyond_90_degrees_are_refused(tmp_path, unit, value, ok)
         if ok:
             sea.read_ship_motion_csv(path, angle_unit=unit)
         else:
-            with pytest.raises(sea.MotionFileError, match=rf"line 10, column '{column}': {value} {unit} is beyond \+-90 degrees: "
-                               rf"{column} must lie within \+-{'90' if unit == 'deg' else '1.570796327'} {unit}"):
+            with pytest.raises(
+                sea.MotionFileError,
+                match=rf"line 10, column '{column}': {value} {unit} is beyond \+-90 degrees: "
+                rf"{column} must lie within \+-{'90' if unit == 'deg' else '1.570796327'} {unit}",
+            ):
                 sea.read_ship_motion_csv(path, angle_unit=unit)
 
 
@@ -396,11 +493,18 @@ def test_sampling_a_record_at_times_that_are_not_finite_is_refused():
 def test_what_floating_point_cannot_smooth_is_named(tmp_path):
     # Found by tests/test_fuzz.py: each used to raise LinAlgError, ZeroDivisionError or sample inf.
     path = tmp_path / "uneven.csv"
-    path.write_text(HEADER + "".join(f"{t!r},0.1,0.2,0.3\n" for t in [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.5 + 1e-12, 0.6, 0.7, 0.8]))
-    with pytest.raises(sea.MotionFileError, match=r"column 'heave': its smoothing spline cannot be computed .* too uneven"):
+    path.write_text(
+        HEADER
+        + "".join(f"{t!r},0.1,0.2,0.3\n" for t in [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.5 + 1e-12, 0.6, 0.7, 0.8])
+    )
+    with pytest.raises(
+        sea.MotionFileError, match=r"column 'heave': its smoothing spline cannot be computed .* too uneven"
+    ):
         sea.read_ship_motion_csv(path)
     path.write_text(HEADER + _rows(20))
-    with pytest.raises(oc.InvalidInputError, match=r"cutoff_frequency = 1e-300 Hz is not allowed for samples 0.1 s apart"):
+    with pytest.raises(
+        oc.InvalidInputError, match=r"cutoff_frequency = 1e-300 Hz is not allowed for samples 0.1 s apart"
+    ):
         sea.read_ship_motion_csv(path, cutoff_frequency=1e-300)
     path.write_text(HEADER + "".join(f"{i / 10},{(-1) ** i * 1e307},0.2,0.3\n" for i in range(20)))
     with pytest.raises(sea.MotionFileError, match=r"column 'heave': its smoothing spline is not finite"):
@@ -411,7 +515,9 @@ def test_what_floating_point_cannot_smooth_is_named(tmp_path):
     f = sea.measured.SplineDerivative(PPoly(np.array([[1e308], [1e308], [0.0], [0.0]]), np.array([0.0, 1.0])))
     rec = sea.MeasuredShipMotion(((f, f, f),) * 3, 1.0, 0.0, "huge.csv")
     assert np.all(np.isfinite(rec.sample([0.5])))
-    with pytest.raises(oc.InvalidInputError, match=r"'huge.csv' gives a value that is not finite at t = 1 s \(column 0"):
+    with pytest.raises(
+        oc.InvalidInputError, match=r"'huge.csv' gives a value that is not finite at t = 1 s \(column 0"
+    ):
         rec.sample([0.5, 1.0])
 
 
@@ -429,6 +535,7 @@ def test_sampling_outside_a_measured_record_is_refused():
 
 
 # Payload forces.
+
 
 def test_impact_pulse_has_its_impulse():
     f = forces.ImpactForce(time=20.0, duration=0.5, force=(4000.0, -2000.0, 0.0))
@@ -488,7 +595,9 @@ def test_cross_validated_smoothing_is_available(tmp_path):
     t, m, rec = _synthetic_record()
     path = tmp_path / "short.csv"
     k = slice(0, 300)
-    _write(path, t[k], (m[k, 0], np.rad2deg(m[k, 3]), np.rad2deg(m[k, 6])), ["time", "heave", "roll", "pitch"])
+    _write(
+        path, t[k], (m[k, 0], np.rad2deg(m[k, 3]), np.rad2deg(m[k, 6])), ["time", "heave", "roll", "pitch"]
+    )
     got = sea.read_ship_motion_csv(path, smoothing="gcv")
     inner = np.linspace(2, 12, 50)
     np.testing.assert_allclose(got.sample(inner)[:, 0], rec.sample(inner)[:, 0], atol=1e-3)
@@ -509,5 +618,11 @@ def test_plots_draw(tmp_path):
     rec = sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=1))
     fig = plotting.plot_ship_motion(t, rec.sample(t), title="Sea State III")
     fig.savefig(tmp_path / "motion.png")
-    assert (tmp_path / "spectrum.png").stat().st_size > 1000 and (tmp_path / "motion.png").stat().st_size > 1000
-    assert [a.get_title(loc="left") for a in fig.axes] == ["(a) Roll angle", "(b) Pitch angle", "(c) Heave displacement"]
+    assert (tmp_path / "spectrum.png").stat().st_size > 1000 and (
+        tmp_path / "motion.png"
+    ).stat().st_size > 1000
+    assert [a.get_title(loc="left") for a in fig.axes] == [
+        "(a) Roll angle",
+        "(b) Pitch angle",
+        "(c) Heave displacement",
+    ]

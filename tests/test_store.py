@@ -19,7 +19,8 @@ from offshore_crane import campaign
 from campaign_files import campaign_text
 
 # 24 runs of 8 s at dt = 10 ms in a 30-component sea, 6 chunks of 4: about 0.2 s to run.
-CAMPAIGN = campaign_text("""
+CAMPAIGN = campaign_text(
+    """
 [campaign]
 seed = 11
 repetitions = 3
@@ -28,7 +29,9 @@ chunk_size = 4
 [campaign.grid]
 "ship.hs" = [0.5, 2.0]
 "ship.tp" = [6.0, 9.0]
-""", title="store")
+""",
+    title="store",
+)
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +82,9 @@ def test_copies_and_strays_are_refused_not_counted(copy):
     shutil.copy(chunk(out, 5), out / "chunks" / "chunk-000005 (copy).parquet")
     shutil.copy(chunk(out, 2), out / "chunks" / "chunk-000099.parquet")
     (out / "chunks" / "notes.txt").write_text("mine")
-    again = refused_then_resumed(path, out, rows, r"chunk-000005 \(copy\).parquet: is not a chunk of this campaign", 3)
+    again = refused_then_resumed(
+        path, out, rows, r"chunk-000005 \(copy\).parquet: is not a chunk of this campaign", 3
+    )
     assert again.computed == 0  # the real chunks verified: nothing ran again
     assert len(again.results()) == 24
 
@@ -87,7 +92,9 @@ def test_copies_and_strays_are_refused_not_counted(copy):
 def test_a_chunk_copied_over_another_is_named(copy):
     path, out, rows = copy
     shutil.copy(chunk(out, 1), chunk(out, 4))
-    again = refused_then_resumed(path, out, rows, r"chunk-000004.parquet: is chunk 1 \(runs 4-7\), not chunk 4 \(runs 16-19\)", 1)
+    again = refused_then_resumed(
+        path, out, rows, r"chunk-000004.parquet: is chunk 1 \(runs 4-7\), not chunk 4 \(runs 16-19\)", 1
+    )
     assert again.computed == 4
 
 
@@ -107,7 +114,10 @@ def test_a_rewritten_chunk_is_named_even_with_its_metadata_kept(copy, change):
     column, value = {
         "run ids": ("run_id", lambda c: pa.array([v + 100 for v in c.to_pylist()], pa.int64())),
         "a NaN metric": ("rmse_x", lambda c: pa.array([float("nan")] + c.to_pylist()[1:], pa.float64())),
-        "an infinite metric": ("max_fx", lambda c: pa.array(c.to_pylist()[:-1] + [float("inf")], pa.float64())),
+        "an infinite metric": (
+            "max_fx",
+            lambda c: pa.array(c.to_pylist()[:-1] + [float("inf")], pa.float64()),
+        ),
         "a status": ("status", lambda c: pa.array(["diverged"] + c.to_pylist()[1:], pa.string())),
     }[change]
     i = table.schema.get_field_index(column)
@@ -120,13 +130,19 @@ def test_a_rewritten_chunk_is_named_even_with_its_metadata_kept(copy, change):
 def test_a_chunk_with_another_schema_is_named(copy):
     path, out, rows = copy
     table = pq.read_table(chunk(out, 0))
-    pq.write_table(table.drop_columns(["max_fl"]).replace_schema_metadata(table.schema.metadata), chunk(out, 0))
+    pq.write_table(
+        table.drop_columns(["max_fl"]).replace_schema_metadata(table.schema.metadata), chunk(out, 0)
+    )
     # A reader without the campaign file knows the columns through the checksum, which covers
     # their names and types; --resume compares them with the campaign's and names the column.
-    with pytest.raises(campaign.CampaignError, match="chunk-000000.parquet: was changed after it was written"):
+    with pytest.raises(
+        campaign.CampaignError, match="chunk-000000.parquet: was changed after it was written"
+    ):
         campaign.read_results(out)
     again = campaign.run_campaign(path, out, resume=True, progress=False)
-    assert again.set_aside == ("chunk-000000.parquet: has other columns or types than this campaign's rows (max_fl)",)
+    assert again.set_aside == (
+        "chunk-000000.parquet: has other columns or types than this campaign's rows (max_fl)",
+    )
     pd.testing.assert_frame_equal(again.results(), rows, check_exact=True)
 
 
@@ -158,7 +174,10 @@ def test_a_single_bit_flip_is_refused_or_harmless(stored, tmp_path_factory, posi
         pd.testing.assert_frame_equal(got, rows, check_exact=True)
 
 
-@pytest.mark.parametrize("leftovers", [["chunks/"], ["chunks/", ".manifest.json.tmp4242"], ["chunks/", ".lock", ".manifest.json.tmp7"]])
+@pytest.mark.parametrize(
+    "leftovers",
+    [["chunks/"], ["chunks/", ".manifest.json.tmp4242"], ["chunks/", ".lock", ".manifest.json.tmp7"]],
+)
 @pytest.mark.parametrize("resume", [False, True])
 def test_a_start_killed_before_its_manifest_was_renamed_is_recovered(stored, tmp_path, leftovers, resume):
     path, _, rows = stored
@@ -197,5 +216,7 @@ def test_symbolic_links_in_the_store_are_not_followed(copy, tmp_path):
     shutil.move(chunk(out, 1), outside / "one.parquet")
     chunk(out, 1).symlink_to(outside / "one.parquet")
     again = campaign.run_campaign(path, out, resume=True, progress=False)
-    assert again.computed == 4 and again.set_aside[0].startswith("chunk-000001.parquet: is not a regular file")
+    assert again.computed == 4 and again.set_aside[0].startswith(
+        "chunk-000001.parquet: is not a regular file"
+    )
     assert sorted(p.name for p in outside.iterdir()) == ["one.parquet"]

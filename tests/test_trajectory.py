@@ -41,7 +41,9 @@ def test_zv_and_zvd_cancel_the_design_mode_and_zvd_is_flat_there(zeta):
     zvd = tr.zvd(OMEGA, zeta)
     assert tr.residual_vibration(zvd, OMEGA, zeta)[0] < 1e-14
     h = 1e-5 * OMEGA
-    slope = (tr.residual_vibration(zvd, OMEGA + h, zeta) - tr.residual_vibration(zvd, OMEGA - h, zeta)) / (2 * h)
+    slope = (tr.residual_vibration(zvd, OMEGA + h, zeta) - tr.residual_vibration(zvd, OMEGA - h, zeta)) / (
+        2 * h
+    )
     assert abs(slope[0]) < 1e-8
     # ZV alone is not flat: its slope at the design frequency is finite.
     zv = tr.zv(OMEGA, zeta)

@@ -20,7 +20,12 @@ def test_the_tuned_gains_beat_the_papers_on_held_out_seas():
 
     # Measured on these 6 seas: the tuned gains win every sea on both residual sways and on
     # the RMSE after arrival in x and y (the full campaign: 90 to 98 % of 50 seas).
-    for name in ("residual_lateral_sway", "residual_longitudinal_sway", "rmse_after_arrival_x", "rmse_after_arrival_y"):
+    for name in (
+        "residual_lateral_sway",
+        "residual_longitudinal_sway",
+        "rmse_after_arrival_x",
+        "rmse_after_arrival_y",
+    ):
         assert np.all(diff(name) < 0), (name, diff(name))
     # Peak forces are extremes of the sea: the median peak is lower on every axis (measured on
     # these seas: fx 4954 against 5522 N, fy 19385 against 23401 N, fl 208085 against 208179 N).

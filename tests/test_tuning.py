@@ -15,21 +15,38 @@ from offshore_crane.config import ScenarioError
 def test_the_optimizer_finds_a_known_optimum():
     # A shifted quadratic bowl in 3 dimensions: the minimum is at (1.5, -2, 0.25).
     target = np.array([[1.5], [-2.0], [0.25]])
-    best, value, history = tuning.minimize(lambda x: ((x - target) ** 2).sum(axis=0), [(-5, 5)] * 3,
-                                           maxiter=80, popsize=10, progress=False)
+    best, value, history = tuning.minimize(
+        lambda x: ((x - target) ** 2).sum(axis=0), [(-5, 5)] * 3, maxiter=80, popsize=10, progress=False
+    )
     np.testing.assert_allclose(best, target[:, 0], atol=1e-6)  # DE gets to ~1e-9 here
     assert value < 1e-10 and len(history) == 80 and history == sorted(history, reverse=True)
 
 
 def seas(seeds):
-    return [oc.Scenario(duration=20.0, dt=2e-3, move=oc.Move(duration=8.0),
-                        ship=sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=s, heading_deg=100, n_components=40)))
-            for s in seeds]
+    return [
+        oc.Scenario(
+            duration=20.0,
+            dt=2e-3,
+            move=oc.Move(duration=8.0),
+            ship=sea.ship_motion(
+                sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=s, heading_deg=100, n_components=40)
+            ),
+        )
+        for s in seeds
+    ]
 
 
 def test_tuning_improves_the_training_objective_and_reports_held_out_seas_apart():
     bounds = {"k1": (1.0, 60.0), "k2": (-60.0, -1.0), "boundary_layer": (0.002, 0.2)}
-    r = tuning.tune(oc.TPSMC(), seas([1, 2, 3]), held_out=seas([11, 12]), gains=bounds, maxiter=4, popsize=4, progress=False)
+    r = tuning.tune(
+        oc.TPSMC(),
+        seas([1, 2, 3]),
+        held_out=seas([11, 12]),
+        gains=bounds,
+        maxiter=4,
+        popsize=4,
+        progress=False,
+    )
     assert r.train_tuned <= r.train_initial  # the initial gains are in the first population
     assert r.train_tuned == pytest.approx(r.history[-1], rel=1e-12)
     assert math.isfinite(r.held_out_initial) and math.isfinite(r.held_out_tuned)
@@ -43,25 +60,45 @@ def test_tuning_improves_the_training_objective_and_reports_held_out_seas_apart(
 def test_initial_force_limits_hold_the_tuned_peaks_to_the_initial_ones_sea_by_sea():
     bounds = {"k1": (1.0, 60.0), "k2": (-60.0, -1.0), "boundary_layer": (0.002, 0.2)}
     train = seas([1, 2, 3])
-    r = tuning.tune(oc.TPSMC(), train, gains=bounds, force_limits="initial", force_tolerance=0.01,
-                    maxiter=3, popsize=4, progress=False)
+    r = tuning.tune(
+        oc.TPSMC(),
+        train,
+        gains=bounds,
+        force_limits="initial",
+        force_tolerance=0.01,
+        maxiter=3,
+        popsize=4,
+        progress=False,
+    )
     initial = [x.metrics() for x in oc.simulate_batch([s.replace(record_every=0) for s in train])]
     limits = [(m.max_fx * 1.01, m.max_fy * 1.01, m.max_fl * 1.01) for m in initial]
     tuned = oc.simulate_batch([s.replace(controller=r.controller, record_every=0) for s in train])
     # The reported objective is the one with these per-sea limits (so a violation would show).
-    assert tuning.objective_of(tuned, tuning.DEFAULT_WEIGHTS, limits) == pytest.approx(r.train_tuned, rel=1e-12)
+    assert tuning.objective_of(tuned, tuning.DEFAULT_WEIGHTS, limits) == pytest.approx(
+        r.train_tuned, rel=1e-12
+    )
     assert r.train_tuned <= r.train_initial
     # A move without x travel in still water: the initial controller's peak fx is 0 N, a limit
     # any force exceeds (and not a division by zero).
     still = [oc.Scenario(duration=4.0, dt=2e-3, move=oc.Move(target=(0.0, 3.0, 9.0), duration=3.0))]
-    r0 = tuning.tune(oc.TPSMC(), still, gains=bounds, force_limits="initial", maxiter=1, popsize=2, progress=False)
+    r0 = tuning.tune(
+        oc.TPSMC(), still, gains=bounds, force_limits="initial", maxiter=1, popsize=2, progress=False
+    )
     assert math.isfinite(r0.train_tuned)
     with pytest.raises(oc.InvalidInputError, match="force_tolerance is given without force_limits"):
         tuning.tune(oc.TPSMC(), train, force_tolerance=0.1, maxiter=1, popsize=2, progress=False)
     with pytest.raises(oc.InvalidInputError, match="force_limits = 'peak'"):
         tuning.tune(oc.TPSMC(), train, force_limits="peak", maxiter=1, popsize=2, progress=False)
     with pytest.raises(oc.InvalidInputError, match="force_tolerance = -1"):
-        tuning.tune(oc.TPSMC(), train, force_limits="initial", force_tolerance=-1, maxiter=1, popsize=2, progress=False)
+        tuning.tune(
+            oc.TPSMC(),
+            train,
+            force_limits="initial",
+            force_tolerance=-1,
+            maxiter=1,
+            popsize=2,
+            progress=False,
+        )
 
 
 def test_gains_of_lists_are_set_by_index():
@@ -122,7 +159,10 @@ def test_the_tune_command(tmp_path, capsys):
         (("maxiter = 2", "maxiter = 0"), "tune.maxiter = 0: must be an integer from 1"),
         (("seed = 3", "sed = 3"), "unknown key 'tune.sed'"),
         (('kind = "sea-state"', 'kind = "none"'), "needs a random sea"),
-        (("gains = { k1 = [1.0, 60.0], boundary_layer = [0.002, 0.2] }", "gains = { k1 = [30.0, 60.0] }"), "must have low < high around"),
+        (
+            ("gains = { k1 = [1.0, 60.0], boundary_layer = [0.002, 0.2] }", "gains = { k1 = [30.0, 60.0] }"),
+            "must have low < high around",
+        ),
         (("[tune]", "[tune]\nweights = { rmse = 1.0 }"), "tune.weights.rmse: unknown metric"),
     ],
 )

@@ -86,9 +86,7 @@ def positions() -> tuple[sp.Matrix, sp.Matrix]:
             zz - x * sin(ps) + y * sin(ph) * cos(ps) + h_c * cos(ph) * cos(ps),
         ]
     )
-    p_l = p_t + sp.Matrix(
-        [-l * cos(th) * sin(de), l * sin(th), -l * cos(th) * cos(de)]
-    )
+    p_l = p_t + sp.Matrix([-l * cos(th) * sin(de), l * sin(th), -l * cos(th) * cos(de)])
     return p_t, p_l
 
 
@@ -117,9 +115,7 @@ def derive() -> tuple[sp.Matrix, sp.Matrix]:
         eom = lagrangian.diff(fd).diff(t) - lagrangian.diff(f)
         eoms.append(sp.expand(_to_symbols(eom)))
     mass = sp.Matrix(5, 5, lambda i, j: sp.expand(eoms[i].diff(qdd[j])))
-    rest = sp.Matrix(
-        [sp.expand(eoms[i] - sum(mass[i, j] * qdd[j] for j in range(5))) for i in range(5)]
-    )
+    rest = sp.Matrix([sp.expand(eoms[i] - sum(mass[i, j] * qdd[j] for j in range(5))) for i in range(5)])
     return mass, rest
 
 
@@ -132,10 +128,13 @@ def split_c_g() -> tuple[sp.Matrix, sp.Matrix]:
     coriolis = sp.zeros(5, 5)
     for i in range(5):
         for j in range(5):
-            christoffel = sum(
-                (mass[i, j].diff(q[k]) + mass[i, k].diff(q[j]) - mass[j, k].diff(q[i])) * qd[k]
-                for k in range(5)
-            ) / 2
+            christoffel = (
+                sum(
+                    (mass[i, j].diff(q[k]) + mass[i, k].diff(q[j]) - mass[j, k].diff(q[i])) * qd[k]
+                    for k in range(5)
+                )
+                / 2
+            )
             linear = rest[i].diff(qd[j]).subs(zero)
             coriolis[i, j] = sp.expand(christoffel + linear)
     return coriolis, gravity
@@ -257,8 +256,7 @@ ALL_SYMBOLS = (m_t, m_p, h_c, g, *q, *qd, *SHIP)
 
 def random_point(rng: random.Random) -> dict[sp.Symbol, float]:
     """A random physical state with ship motion, for numerical comparison of expressions."""
-    vals = {m_t: rng.uniform(1e3, 1e4), m_p: rng.uniform(1e3, 3e4), h_c: rng.uniform(5, 20),
-            g: 9.81}
+    vals = {m_t: rng.uniform(1e3, 1e4), m_p: rng.uniform(1e3, 3e4), h_c: rng.uniform(5, 20), g: 9.81}
     ranges = [(-5, 5), (-5, 5), (2, 15), (-0.6, 0.6), (-0.6, 0.6)]
     for s, (lo, hi) in zip(q, ranges):
         vals[s] = rng.uniform(lo, hi)
@@ -282,9 +280,22 @@ def _differs(a: sp.Expr, b: sp.Expr, points: list[dict]) -> bool:
 
 
 _PRETTY = {
-    "deltad": "δ̇", "thetad": "θ̇", "xd": "ẋ", "yd": "ẏ", "ld": "l̇", "psid": "ψ̇", "phid": "φ̇",
-    "zdd": "z̈", "psidd": "ψ̈", "phidd": "φ̈", "delta": "δ", "theta": "θ", "psi": "ψ",
-    "phi": "φ", "m_p": "m_p", "m_t": "m_t",
+    "deltad": "δ̇",
+    "thetad": "θ̇",
+    "xd": "ẋ",
+    "yd": "ẏ",
+    "ld": "l̇",
+    "psid": "ψ̇",
+    "phid": "φ̇",
+    "zdd": "z̈",
+    "psidd": "ψ̈",
+    "phidd": "φ̈",
+    "delta": "δ",
+    "theta": "θ",
+    "psi": "ψ",
+    "phi": "φ",
+    "m_p": "m_p",
+    "m_t": "m_t",
 }
 
 

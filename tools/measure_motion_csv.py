@@ -26,12 +26,14 @@ def write_record(path: Path, n: int) -> None:
     t = 0.05 + 0.1 * np.arange(n)
     m = sea.ship_motion(waves).sample(t)
     rng = np.random.default_rng(7)
-    data = np.column_stack([
-        t,
-        100 * m[:, 0] + rng.normal(0, 0.2, n),
-        -np.rad2deg(m[:, 3]) + rng.normal(0, 0.01, n),
-        np.rad2deg(m[:, 6]) + rng.normal(0, 0.01, n),
-    ])
+    data = np.column_stack(
+        [
+            t,
+            100 * m[:, 0] + rng.normal(0, 0.2, n),
+            -np.rad2deg(m[:, 3]) + rng.normal(0, 0.01, n),
+            np.rad2deg(m[:, 6]) + rng.normal(0, 0.01, n),
+        ]
+    )
     with path.open("w", encoding="utf-8") as f:
         f.write("time,heave_cm,roll_deg,pitch_deg\n")
         np.savetxt(f, data, fmt=["%.2f", "%.3f", "%.4f", "%.4f"], delimiter=",")
@@ -51,12 +53,20 @@ def peak_mb() -> float:
 def read(path: str) -> None:
     base = peak_mb()
     started = time.perf_counter()
-    record = sea.read_ship_motion_csv(path, heave="heave_cm", roll="roll_deg", pitch="pitch_deg",
-                                      length_unit="cm", roll_positive="port-down")
+    record = sea.read_ship_motion_csv(
+        path,
+        heave="heave_cm",
+        roll="roll_deg",
+        pitch="pitch_deg",
+        length_unit="cm",
+        roll_positive="port-down",
+    )
     seconds = time.perf_counter() - started
     peak = peak_mb()
-    print(f"read and smoothed {record.duration:g} s of record in {seconds:.2f} s; peak memory "
-          f"{peak - base:.0f} MB above the {base:.0f} MB of the imports")
+    print(
+        f"read and smoothed {record.duration:g} s of record in {seconds:.2f} s; peak memory "
+        f"{peak - base:.0f} MB above the {base:.0f} MB of the imports"
+    )
 
 
 def main() -> None:

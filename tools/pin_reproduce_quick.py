@@ -23,7 +23,11 @@ PIN = Path(__file__).resolve().parents[1] / "tests" / "data" / "reproduce_quick_
 
 def main() -> None:
     results = run_experiments(shipped_scenarios(), dict(QUICK))
-    pin = {"command": "offshore-crane reproduce --quick", "overrides": QUICK, "experiments": pinned_metrics(results)}
+    pin = {
+        "command": "offshore-crane reproduce --quick",
+        "overrides": QUICK,
+        "experiments": pinned_metrics(results),
+    }
     PIN.parent.mkdir(parents=True, exist_ok=True)
     PIN.write_text(json.dumps(pin, indent=1, sort_keys=True) + "\n", encoding="utf-8")
     runs = sum(len(v) for v in pin["experiments"].values())

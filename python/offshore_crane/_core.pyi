@@ -150,7 +150,12 @@ class ForcePart:
     def series(times: ArrayLike, forces: ArrayLike) -> ForcePart: ...
     @staticmethod
     def wind(
-        frequency: ArrayLike, real: ArrayLike, imag: ArrayLike, mean_speed: float, drag_factor: float, direction_deg: float
+        frequency: ArrayLike,
+        real: ArrayLike,
+        imag: ArrayLike,
+        mean_speed: float,
+        drag_factor: float,
+        direction_deg: float,
     ) -> ForcePart: ...
     def sample(self, t: ArrayLike) -> np.ndarray: ...
 

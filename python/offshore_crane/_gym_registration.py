@@ -46,7 +46,9 @@ class _RegisteringLoader(importlib.abc.Loader):
         try:
             register(module)
         except Exception as e:  # a Gymnasium this package does not support must still import
-            warnings.warn(f"offshore_crane could not register {ENV_ID} with this Gymnasium: {e!r}", stacklevel=2)
+            warnings.warn(
+                f"offshore_crane could not register {ENV_ID} with this Gymnasium: {e!r}", stacklevel=2
+            )
 
     def __getattr__(self, name: str):  # resources, source and the rest: the real loader's
         loader = self.__dict__.get("_loader")

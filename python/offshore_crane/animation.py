@@ -95,8 +95,14 @@ class CraneDrawing:
         """Draws the crane at state ``q`` on a ship in motion ``ship`` (9 values) at ``time``."""
         q = np.asarray(q, dtype=float)
         ship = np.zeros(9) if ship is None else np.asarray(ship, dtype=float)
-        if q.shape != (5,) or ship.shape != (9,) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(ship))):
-            raise InvalidInputError(f"a drawing needs q of 5 and ship of 9 finite values; got {q.shape} and {ship.shape}")
+        if (
+            q.shape != (5,)
+            or ship.shape != (9,)
+            or not (np.all(np.isfinite(q)) and np.all(np.isfinite(ship)))
+        ):
+            raise InvalidInputError(
+                f"a drawing needs q of 5 and ship of 9 finite values; got {q.shape} and {ship.shape}"
+            )
         if self._artists is None:
             self._artists = self._make_artists()
         a = self._artists
@@ -154,7 +160,9 @@ def check_animation_path(path: Union[str, Path]) -> Path:
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".gif", ".mp4"):
-        raise InvalidInputError(f"{path}: the animation is written as .gif or .mp4, not {suffix or 'no suffix'!r}")
+        raise InvalidInputError(
+            f"{path}: the animation is written as .gif or .mp4, not {suffix or 'no suffix'!r}"
+        )
     if suffix == ".mp4" and not animation.FFMpegWriter.isAvailable():
         raise InvalidInputError(f"{path}: writing MP4 needs ffmpeg on the PATH; write a .gif instead")
     if not path.parent.is_dir():
@@ -170,7 +178,13 @@ def frame_indices(t: np.ndarray, fps: float, speed: float) -> np.ndarray:
     return np.append(index, len(t) - 1) if index[-1] != len(t) - 1 else index
 
 
-def animate(result: Any, path: Union[str, Path], fps: float = 25.0, speed: float = 1.0, drawing: Optional[CraneDrawing] = None) -> Path:
+def animate(
+    result: Any,
+    path: Union[str, Path],
+    fps: float = 25.0,
+    speed: float = 1.0,
+    drawing: Optional[CraneDrawing] = None,
+) -> Path:
     """Animates a recorded run (a :class:`~offshore_crane.SimulationResult`) into ``path``:
     GIF through Pillow, MP4 through ffmpeg (where it is installed). Written under a temporary
     name and renamed, so a failed write leaves no half file.
@@ -187,15 +201,21 @@ def animate(result: Any, path: Union[str, Path], fps: float = 25.0, speed: float
         raise InvalidInputError(f"fps = {fps!r} and speed = {speed!r}: both must be finite and > 0")
     t = np.asarray(result.t, dtype=float)
     if len(t) < 2:
-        raise InvalidInputError("the run recorded fewer than 2 samples: record its trajectory (record_every >= 1)")
+        raise InvalidInputError(
+            "the run recorded fewer than 2 samples: record its trajectory (record_every >= 1)"
+        )
     index = frame_indices(t, fps, speed)
     s = result.scenario
     ship = np.zeros((len(index), 9))
     if s.ship is not None:
         source = s.ship
-        ship = np.asarray(source.sample(t[index]) if hasattr(source, "sample") else source(t[index]), dtype=float)
+        ship = np.asarray(
+            source.sample(t[index]) if hasattr(source, "sample") else source(t[index]), dtype=float
+        )
         ship = np.broadcast_to(ship, (len(index), 9))
-    writer: Any = animation.PillowWriter(fps=fps) if path.suffix.lower() == ".gif" else animation.FFMpegWriter(fps=fps)
+    writer: Any = (
+        animation.PillowWriter(fps=fps) if path.suffix.lower() == ".gif" else animation.FFMpegWriter(fps=fps)
+    )
     d = drawing or CraneDrawing(s)
     partial = path.with_name(f".{path.name}.partial{path.suffix}")
     try:

@@ -33,8 +33,10 @@ def swing(args: argparse.Namespace) -> int:
     l0, sway0, dt, duration = 10.0, args.sway_deg * np.pi / 180.0, 1e-3, args.duration
     steps = int(round(duration / dt))
     g = p.gravity
-    print(f"offshore-crane {__version__}: a {p.payload_mass / 1000:.0f} t load on a {l0:.0f} m rope, "
-          f"released at {args.sway_deg:g} deg of lateral sway, still water, RK4 at dt = {dt * 1e3:g} ms\n")
+    print(
+        f"offshore-crane {__version__}: a {p.payload_mass / 1000:.0f} t load on a {l0:.0f} m rope, "
+        f"released at {args.sway_deg:g} deg of lateral sway, still water, RK4 at dt = {dt * 1e3:g} ms\n"
+    )
 
     # 1. Crane held still: a spherical pendulum, period 2 pi sqrt(l/g) (plus an amplitude term).
     hold = np.tile([0.0, 0.0, l0], (2 * steps + 1, 1))
@@ -45,10 +47,14 @@ def swing(args: argparse.Namespace) -> int:
     small = 2 * np.pi * np.sqrt(l0 / g)
     large = small * (1 + sway0**2 / 16)
     print("gantry, trolley and hoist held:")
-    print(f"  period {_zero_crossing_period(held.t, held.lateral_sway):.4f} s; small-angle theory "
-          f"{small:.4f} s, with the amplitude correction (1 + a^2/16) {large:.4f} s")
-    print(f"  hoist force {held.u[:, 2].min() / 1e3:.1f} to {held.u[:, 2].max() / 1e3:.1f} kN "
-          f"(m_p g = {p.payload_mass * g / 1e3:.1f} kN)")
+    print(
+        f"  period {_zero_crossing_period(held.t, held.lateral_sway):.4f} s; small-angle theory "
+        f"{small:.4f} s, with the amplitude correction (1 + a^2/16) {large:.4f} s"
+    )
+    print(
+        f"  hoist force {held.u[:, 2].min() / 1e3:.1f} to {held.u[:, 2].max() / 1e3:.1f} kN "
+        f"(m_p g = {p.payload_mass * g / 1e3:.1f} kN)"
+    )
 
     # 2. Gantry and trolley free, the hoist pulling with the load's weight. A constant force
     #    is no brake: the sway's centripetal pull makes the rope creep out (second order in
@@ -61,27 +67,45 @@ def swing(args: argparse.Namespace) -> int:
     free = integrate_forces(p, q0, np.zeros(5), u, dt)
     e = energy(p, free.q, free.qd) - fl * (free.rope_length - l0)
     print(f"gantry and trolley free, hoist force -m_p g, {args.sway_deg / 10:g} deg:")
-    print(f"  period {_zero_crossing_period(free.t, free.lateral_sway):.4f} s; theory "
-          f"2 pi sqrt(m_t l / (g (m_t + m_p))) = {coupled:.4f} s")
-    print(f"  the gantry swings {np.ptp(free.x) * 1e3:.1f} mm peak to peak against the load; "
-          f"the rope creeps out by {(free.rope_length[-1] - l0) * 1e3:.2f} mm")
+    print(
+        f"  period {_zero_crossing_period(free.t, free.lateral_sway):.4f} s; theory "
+        f"2 pi sqrt(m_t l / (g (m_t + m_p))) = {coupled:.4f} s"
+    )
+    print(
+        f"  the gantry swings {np.ptp(free.x) * 1e3:.1f} mm peak to peak against the load; "
+        f"the rope creeps out by {(free.rope_length[-1] - l0) * 1e3:.2f} mm"
+    )
     print(f"  energy minus the hoist's work drifts by {np.abs(e / e[0] - 1).max():.1e} (relative)")
 
     # 3. Nothing holds the rope: the load falls while it swings.
     fall = integrate_forces(p, [0.0, 0.0, l0, sway0, 0.0], np.zeros(5), np.zeros((2000, 3)), dt)
     e = energy(p, fall.q, fall.qd)
     print("nothing holds the rope (u = 0), 2 s:")
-    print(f"  rope pays out to {fall.rope_length[-1]:.2f} m (free fall: {l0 + 0.5 * g * 4:.2f} m); "
-          f"energy drift {np.abs(e / e[0] - 1).max():.1e}")
-    print(f"\n{duration:g} s of simulated time with the crane held took {elapsed * 1e3:.1f} ms "
-          f"({duration / elapsed:,.0f}x real time)")
+    print(
+        f"  rope pays out to {fall.rope_length[-1]:.2f} m (free fall: {l0 + 0.5 * g * 4:.2f} m); "
+        f"energy drift {np.abs(e / e[0] - 1).max():.1e}"
+    )
+    print(
+        f"\n{duration:g} s of simulated time with the crane held took {elapsed * 1e3:.1f} ms "
+        f"({duration / elapsed:,.0f}x real time)"
+    )
     return 0
 
 
-def _run_and_write(paths: list[Path], overrides: Optional[dict], args: argparse.Namespace, plot: bool) -> list:
+def _run_and_write(
+    paths: list[Path], overrides: Optional[dict], args: argparse.Namespace, plot: bool
+) -> list:
     """Loads, checks the output folder, runs, prints the tables, writes; in that order, so that
     a bad file or folder stops everything before anything runs."""
-    from .reproduce import MANIFEST, OutputFolder, format_table, load_experiments, output_names, run_loaded, write_outputs
+    from .reproduce import (
+        MANIFEST,
+        OutputFolder,
+        format_table,
+        load_experiments,
+        output_names,
+        run_loaded,
+        write_outputs,
+    )
 
     experiments = load_experiments(paths, overrides)
     folder = OutputFolder(Path(args.out), output_names(experiments, plot), overwrite=args.overwrite)
@@ -93,9 +117,13 @@ def _run_and_write(paths: list[Path], overrides: Optional[dict], args: argparse.
     if folder.replaced:
         print(f"\nreplaced {len(folder.replaced)} file(s) in {args.out}/: {_listing(folder.replaced)}")
     if folder.removed:
-        print(f"removed {len(folder.removed)} file(s) of the earlier run that this run does not write: {_listing(folder.removed)}")
-    print(f"\nwrote {len(written)} files to {args.out}/ (CSV per run in runs/, reproduction.mat, metrics.json"
-          f"{', PNG figures' if plot else ''}; listed in {MANIFEST})")
+        print(
+            f"removed {len(folder.removed)} file(s) of the earlier run that this run does not write: {_listing(folder.removed)}"
+        )
+    print(
+        f"\nwrote {len(written)} files to {args.out}/ (CSV per run in runs/, reproduction.mat, metrics.json"
+        f"{', PNG figures' if plot else ''}; listed in {MANIFEST})"
+    )
     return results
 
 
@@ -122,9 +150,13 @@ def robustness(args: argparse.Namespace) -> int:
     from .robustness import run
 
     started = time.perf_counter()
-    print(f"the Fig. 5 experiment in {args.seeds} seas with delays, sway noise and force limits into {args.out}/")
+    print(
+        f"the Fig. 5 experiment in {args.seeds} seas with delays, sway noise and force limits into {args.out}/"
+    )
     print("\n".join(run(Path(args.out), args.seeds, args.threads, figures=not args.no_plots)))
-    print(f"\ndone in {time.perf_counter() - started:.1f} s; robustness.csv, robustness_summary.csv and the figures are in {args.out}/")
+    print(
+        f"\ndone in {time.perf_counter() - started:.1f} s; robustness.csv, robustness_summary.csv and the figures are in {args.out}/"
+    )
     return 0
 
 
@@ -134,13 +166,24 @@ def tune_file(args: argparse.Namespace) -> int:
 
     t = load_tuning(args.tuning)
     o = t.options
-    print(f"tuning {t.label} over {len(t.train)} training seas ({len(t.held_out)} held out), "
-          f"{o['maxiter']} generations of {o['popsize']} per gain")
+    print(
+        f"tuning {t.label} over {len(t.train)} training seas ({len(t.held_out)} held out), "
+        f"{o['maxiter']} generations of {o['popsize']} per gain"
+    )
     started = time.perf_counter()
-    r = tune(t.controller, t.train, held_out=t.held_out, gains=o["gains"], weights=o["weights"],
-             force_limits=o["force_limits"], force_tolerance=o["force_tolerance"], maxiter=o["maxiter"],
-             popsize=o["popsize"], seed=o["seed"],
-             threads=args.threads)
+    r = tune(
+        t.controller,
+        t.train,
+        held_out=t.held_out,
+        gains=o["gains"],
+        weights=o["weights"],
+        force_limits=o["force_limits"],
+        force_tolerance=o["force_tolerance"],
+        maxiter=o["maxiter"],
+        popsize=o["popsize"],
+        seed=o["seed"],
+        threads=args.threads,
+    )
     print(f"{r.runs} runs in {time.perf_counter() - started:.1f} s")
     print(f"objective on the training seas: {r.train_initial:.5g} -> {r.train_tuned:.5g}")
     if t.held_out:
@@ -162,7 +205,9 @@ def _table3_distribution(seeds: int, out: Path, threads: Optional[int]) -> None:
 
     c = load_campaign(SHIPPED_DIR / "table3_sea_state_3.toml", repetitions=seeds)
     folder = out / f"table3_{seeds}_seeds"
-    print(f"\nTable 3 over {seeds} sea realizations at each of {len(c.grid[0].values)} headings ({c.runs} runs) into {folder}/")
+    print(
+        f"\nTable 3 over {seeds} sea realizations at each of {len(c.grid[0].values)} headings ({c.runs} runs) into {folder}/"
+    )
     done = run_campaign(c, folder, workers=threads, resume=(folder / MANIFEST).is_file())
     paper = load_document(c.document, c.source, c.folder, "table3").paper_table or {}
     by = ["ship.heading_deg", "label"]
@@ -208,14 +253,20 @@ def campaign_file(args: argparse.Namespace) -> int:
     from .campaign.store import MANIFEST
 
     if args.run_id is None and args.plot:
-        raise InvalidInputError("--plot draws one run: it needs --run ID (the campaign's own figures are drawn unless --no-plots)")
+        raise InvalidInputError(
+            "--plot draws one run: it needs --run ID (the campaign's own figures are drawn unless --no-plots)"
+        )
     if args.run_id is not None and (args.resume or args.scheduler):
-        raise InvalidInputError("--run ID reruns one run here, alone: it does not take --resume or --scheduler")
+        raise InvalidInputError(
+            "--run ID reruns one run here, alone: it does not take --resume or --scheduler"
+        )
     c = load_campaign(_campaign_path(args.campaign))
     out = Path(args.out)
     if args.run_id is not None:
         return _rerun(c, args.run_id, out, args.plot)
-    print(f"{c.title}: {c.runs} runs ({c.cells} cells x {c.repetitions} repetitions x {len(c.labels)} controllers) into {out}/")
+    print(
+        f"{c.title}: {c.runs} runs ({c.cells} cells x {c.repetitions} repetitions x {len(c.labels)} controllers) into {out}/"
+    )
     client = None
     if args.scheduler:
         try:
@@ -229,23 +280,33 @@ def campaign_file(args: argparse.Namespace) -> int:
         # How many runs are stored, for the message of an interrupted campaign (never an error
         # of its own: a stray file in chunks/ is named by the next --resume).
         try:
-            return str(len(read_results(out))) if (out / MANIFEST).is_file() and any((out / "chunks").glob("chunk-*")) else "0"
+            return (
+                str(len(read_results(out)))
+                if (out / MANIFEST).is_file() and any((out / "chunks").glob("chunk-*"))
+                else "0"
+            )
         except InvalidInputError:
             return "some"
 
     try:
         done = run_campaign(c, out, workers=args.workers, client=client, resume=args.resume)
     except KeyboardInterrupt:
-        print(f"\noffshore-crane: interrupted: {stored()} of {c.runs} runs are stored in {out}/; "
-              f"add --resume to run the rest", file=sys.stderr)
+        print(
+            f"\noffshore-crane: interrupted: {stored()} of {c.runs} runs are stored in {out}/; "
+            f"add --resume to run the rest",
+            file=sys.stderr,
+        )
         return 130
     except _cluster_lost() as e:
         if client is None:
             raise
         # The scheduler or every worker was lost (a cancelled future, a closed connection, a
         # timeout): what is stored stays, as after Ctrl-C.
-        print(f"\noffshore-crane: the Dask cluster at {args.scheduler} was lost ({type(e).__name__}: {e}): {stored()} of "
-              f"{c.runs} runs are stored in {out}/; add --resume to run the rest", file=sys.stderr)
+        print(
+            f"\noffshore-crane: the Dask cluster at {args.scheduler} was lost ({type(e).__name__}: {e}): {stored()} of "
+            f"{c.runs} runs are stored in {out}/; add --resume to run the rest",
+            file=sys.stderr,
+        )
         return 1
     finally:
         if client is not None:
@@ -254,7 +315,10 @@ def campaign_file(args: argparse.Namespace) -> int:
     for why in done.set_aside:
         print(f"set aside to {out / 'set-aside'}/ and ran again: {why}", file=sys.stderr)
     rate = f", {done.computed / elapsed:.1f} runs/s" if done.computed else ""
-    print(f"computed {done.computed} runs in {elapsed:.1f} s{rate}" + (f"; {done.resumed} were already stored" if done.resumed else ""))
+    print(
+        f"computed {done.computed} runs in {elapsed:.1f} s{rate}"
+        + (f"; {done.resumed} were already stored" if done.resumed else "")
+    )
     if done.statuses:
         print("not completed: " + ", ".join(f"{n} {status}" for status, n in done.statuses.items()))
     print("\n".join(write_report(c, done.results(), out, plot=not args.no_plots)))
@@ -299,7 +363,11 @@ def _connect(client_type, address: str, timeout: float):  # type: ignore[no-unty
     thread.join(timeout + 5.0)
     if "client" in made:
         return made["client"]
-    why = f"{type(made['error']).__name__}: {made['error']}" if "error" in made else f"no answer within {timeout:g} s"
+    why = (
+        f"{type(made['error']).__name__}: {made['error']}"
+        if "error" in made
+        else f"no answer within {timeout:g} s"
+    )
     raise InvalidInputError(f"--scheduler {address!r}: cannot connect to a Dask scheduler there ({why})")
 
 
@@ -342,14 +410,20 @@ def _rerun(c, run_id: int, out: Path, plot: bool) -> int:
             print(f"({out}/ holds another campaign's runs: nothing to compare with)")
         elif table is not None and run_id in set(table["run_id"]):
             stored = table[table["run_id"] == run_id].iloc[0]
-            same = all((math.isnan(v) and math.isnan(stored[k])) or v == stored[k] for k, v in metrics.items())
-            print(f"the campaign stored in {out}/ has {'the same' if same else 'DIFFERENT'} metrics for this run")
+            same = all(
+                (math.isnan(v) and math.isnan(stored[k])) or v == stored[k] for k, v in metrics.items()
+            )
+            print(
+                f"the campaign stored in {out}/ has {'the same' if same else 'DIFFERENT'} metrics for this run"
+            )
     if plot:
         from .plotting import pyplot, plot_comparison
 
         if out.exists() and not out.is_dir():
             raise InvalidInputError(f"--out {str(out)!r} is a file: the figure goes into a folder")
-        fig = plot_comparison([result], [row["label"]], title=f"{c.title}: run {run_id}", reference=result.reference)
+        fig = plot_comparison(
+            [result], [row["label"]], title=f"{c.title}: run {run_id}", reference=result.reference
+        )
         path = save_figure(out, f"run_{run_id}.png", fig)
         pyplot().close(fig)
         print(f"wrote {path}")
@@ -365,7 +439,9 @@ def _bounded(lo: float, hi: float, unit: str, magnitude: bool = False):
         except ValueError:
             v = float("nan")
         if not (math.isfinite(v) and lo <= (abs(v) if magnitude else v) <= hi):
-            allowed = f"from -{hi:g} to -{lo:g} or from {lo:g} to {hi:g}" if magnitude else f"from {lo:g} to {hi:g}"
+            allowed = (
+                f"from -{hi:g} to -{lo:g} or from {lo:g} to {hi:g}" if magnitude else f"from {lo:g} to {hi:g}"
+            )
             raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be a number {allowed} {unit}")
         return v
 
@@ -389,7 +465,9 @@ def _count(upper: int, default: str = ""):  # type: ignore[no-untyped-def]
         except ValueError:
             n = 0
         if not 1 <= n <= upper:
-            raise argparse.ArgumentTypeError(f"{text!r} is not allowed: must be an integer from 1 to {upper}{default}")
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is not allowed: must be an integer from 1 to {upper}{default}"
+            )
         return n
 
     return parse
@@ -426,13 +504,18 @@ OUTPUT_HELP = textwrap.fill(
 
 def _run_options(p: argparse.ArgumentParser) -> None:
     """The options reproduce and simulate share."""
-    p.add_argument("--threads", type=_threads, default=None, help="threads for the runs, 1 to 4096 (default: all cores)")
     p.add_argument(
-        "--rate", type=_rate, default=100.0,
+        "--threads", type=_threads, default=None, help="threads for the runs, 1 to 4096 (default: all cores)"
+    )
+    p.add_argument(
+        "--rate",
+        type=_rate,
+        default=100.0,
         help="sample rate of the CSV and .mat data, Hz: 0 for every step, else >= 0.001 (default 100)",
     )
     p.add_argument(
-        "--overwrite", action="store_true",
+        "--overwrite",
+        action="store_true",
         help="write into a folder that holds files no earlier offshore-crane run listed (replacing those of the same names)",
     )
 
@@ -450,10 +533,18 @@ def _parser() -> argparse.ArgumentParser:
         description=swing.__doc__ + "\n\nexample:\n  offshore-crane swing --sway-deg 5 --duration 30",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--sway-deg", type=_bounded(0.1, 60.0, "degrees", magnitude=True), default=5.0,
-                   help="initial lateral sway, degrees: 0.1 to 60 in magnitude (default 5)")
-    p.add_argument("--duration", type=_bounded(15.0, 600.0, "s"), default=30.0,
-                   help="simulated time, s: 15 (two periods, to measure one) to 600 (default 30)")
+    p.add_argument(
+        "--sway-deg",
+        type=_bounded(0.1, 60.0, "degrees", magnitude=True),
+        default=5.0,
+        help="initial lateral sway, degrees: 0.1 to 60 in magnitude (default 5)",
+    )
+    p.add_argument(
+        "--duration",
+        type=_bounded(15.0, 600.0, "s"),
+        default=30.0,
+        help="simulated time, s: 15 (two periods, to measure one) to 600 (default 30)",
+    )
     p.set_defaults(run=swing)
 
     p = commands.add_parser(
@@ -470,11 +561,18 @@ def _parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
-    p.add_argument("--quick", action="store_true", help="12 s runs at dt = 2 ms (for tests; the tables then differ)")
+    p.add_argument(
+        "--quick", action="store_true", help="12 s runs at dt = 2 ms (for tests; the tables then differ)"
+    )
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
-    p.add_argument("--seeds", type=_seeds, default=None, metavar="N",
-                   help="also run Table 3 over N sea realizations at each of four headings (a campaign, "
-                        "stored in OUT/table3_N_seeds) and print where the paper's values fall")
+    p.add_argument(
+        "--seeds",
+        type=_seeds,
+        default=None,
+        metavar="N",
+        help="also run Table 3 over N sea realizations at each of four headings (a campaign, "
+        "stored in OUT/table3_N_seeds) and print where the paper's values fall",
+    )
     _run_options(p)
     p.set_defaults(run=reproduce)
 
@@ -493,10 +591,14 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="the scenario file (TOML)")
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--plot", action="store_true", help="also draw the five-panel figure")
-    p.add_argument("--animate", metavar="FILE", default=None,
-                   help="also animate the run (side and top view) into FILE.gif, or FILE.mp4 where ffmpeg is "
-                        "installed (FILE may be outside the output folder; about 0.1 s a frame at 25 frames a "
-                        "simulated second); with several runs, one file per run named after its label")
+    p.add_argument(
+        "--animate",
+        metavar="FILE",
+        default=None,
+        help="also animate the run (side and top view) into FILE.gif, or FILE.mp4 where ffmpeg is "
+        "installed (FILE may be outside the output folder; about 0.1 s a frame at 25 frames a "
+        "simulated second); with several runs, one file per run named after its label",
+    )
     _run_options(p)
     p.set_defaults(run=simulate_file)
 
@@ -525,13 +627,31 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("campaign", help="the campaign file (TOML), or the name of a shipped campaign")
     p.add_argument("--out", default="campaign", help="output folder (default: campaign)")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_threads, default=None, help="local threads, 1 to 4096 (default: all cores)")
-    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                       help="a Dask scheduler, e.g. tcp://host:8786, whose workers have offshore-crane installed")
-    p.add_argument("--resume", action="store_true", help="finish the campaign stored in --out (only what is missing runs)")
-    p.add_argument("--run", dest="run_id", type=_run_id, default=None, metavar="ID",
-                   help="rerun one run alone with its full trajectory and print its metrics (nothing else runs)")
-    p.add_argument("--plot", action="store_true", help="with --run: draw the run's five panels to OUT/run_ID.png")
+    where.add_argument(
+        "--workers", type=_threads, default=None, help="local threads, 1 to 4096 (default: all cores)"
+    )
+    where.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="a Dask scheduler, e.g. tcp://host:8786, whose workers have offshore-crane installed",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="finish the campaign stored in --out (only what is missing runs)",
+    )
+    p.add_argument(
+        "--run",
+        dest="run_id",
+        type=_run_id,
+        default=None,
+        metavar="ID",
+        help="rerun one run alone with its full trajectory and print its metrics (nothing else runs)",
+    )
+    p.add_argument(
+        "--plot", action="store_true", help="with --run: draw the run's five panels to OUT/run_ID.png"
+    )
     p.add_argument("--no-plots", action="store_true", help="skip the campaign's figures")
     p.set_defaults(run=campaign_file)
 
@@ -548,7 +668,9 @@ def _parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="robustness", help="output folder (default: robustness)")
-    p.add_argument("--seeds", type=_seeds, default=8, help="sea realizations per point, 1 to 100000 (default 8)")
+    p.add_argument(
+        "--seeds", type=_seeds, default=8, help="sea realizations per point, 1 to 100000 (default 8)"
+    )
     p.add_argument("--threads", type=_threads, default=None, help="threads, 1 to 4096 (default: all cores)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.set_defaults(run=robustness)
@@ -613,7 +735,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print()
             print(format_table(er))
         done = sum(1 for r in runs if r.status == "completed")
-        finished = f": {done} of the {len(runs)} runs shown had finished; no output was written" if runs else ""
+        finished = (
+            f": {done} of the {len(runs)} runs shown had finished; no output was written" if runs else ""
+        )
         print(f"\noffshore-crane: interrupted{finished}", file=sys.stderr)
         return 130
 

@@ -58,7 +58,9 @@ class ScenarioError(InvalidInputError):
     def __init__(self, source: str, problems: list[str]):
         self.source = source
         self.problems = problems
-        super().__init__(f"{source}: {len(problems)} problem(s)\n" + "\n".join(f"  {source}: {p}" for p in problems))
+        super().__init__(
+            f"{source}: {len(problems)} problem(s)\n" + "\n".join(f"  {source}: {p}" for p in problems)
+        )
 
 
 @dataclass(frozen=True)
@@ -83,13 +85,17 @@ class _Bad(Exception):
     pass
 
 
-def _number(lo: Optional[float] = None, hi: Optional[float] = None, *, strict_lo: bool = False, unit: str = "") -> Callable:
+def _number(
+    lo: Optional[float] = None, hi: Optional[float] = None, *, strict_lo: bool = False, unit: str = ""
+) -> Callable:
     def check(v: Any) -> float:
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise _Bad(f"must be a finite number{(' in ' + unit) if unit else ''}")
         v = float(v)
         if (lo is not None and (v < lo or (strict_lo and v == lo))) or (hi is not None and v > hi):
-            parts = ([f"{'>' if strict_lo else '>='} {lo:g}"] if lo is not None else []) + ([f"<= {hi:g}"] if hi is not None else [])
+            parts = ([f"{'>' if strict_lo else '>='} {lo:g}"] if lo is not None else []) + (
+                [f"<= {hi:g}"] if hi is not None else []
+            )
             raise _Bad(f"must be {' and '.join(parts)}{(' ' + unit) if unit else ''}")
         return v
 
@@ -124,13 +130,19 @@ def _boolean(v: Any) -> bool:
     return v
 
 
-def _numbers(n: int, unit: str = "", lo: Optional[float] = None, strict_lo: bool = False, what: str = "") -> Callable:
+def _numbers(
+    n: int, unit: str = "", lo: Optional[float] = None, strict_lo: bool = False, what: str = ""
+) -> Callable:
     """A list of n finite numbers, each >= lo (> lo if strict_lo)."""
     bound = "" if lo is None else f", each {'>' if strict_lo else '>='} {lo:g}"
     text = f"must be a list of {n} finite numbers{(' ' + what) if what else ''}{(' in ' + unit) if unit else ''}{bound}"
 
     def check(v: Any) -> tuple[float, ...]:
-        if not isinstance(v, list) or len(v) != n or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v):
+        if (
+            not isinstance(v, list)
+            or len(v) != n
+            or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v)
+        ):
             raise _Bad(text)
         if lo is not None and any(x < lo or (strict_lo and x == lo) for x in v):
             raise _Bad(text)
@@ -187,12 +199,14 @@ def _smoothing(v: Any) -> Union[float, str]:
     if v == "gcv" and isinstance(v, str):
         return v
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-        raise _Bad("must be a finite number > 0 (lam, s^3) or \"gcv\"")
+        raise _Bad('must be a finite number > 0 (lam, s^3) or "gcv"')
     return float(v)
 
 
 def _sentinels(v: Any) -> tuple[float, ...]:
-    if not isinstance(v, list) or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v):
+    if not isinstance(v, list) or any(
+        isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v
+    ):
         raise _Bad("must be a list of finite numbers ([] for none)")
     return tuple(float(x) for x in v)
 
@@ -246,6 +260,8 @@ TOP_KEYS = {
     **COMMON_KEYS,
 }
 TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper", "hardware")
+
+
 def _gain_check(g: dict[str, Any]) -> Callable:
     """A scenario file's check of one gain of the core's schema (control.SCHEMA)."""
     if g["count"] == 1:
@@ -303,10 +319,24 @@ SHIP_KEYS = {
 }
 VESSEL_KEYS = {
     name: _number(0, strict_lo=not name.endswith("damping"))
-    for name in ("length", "beam", "heave_period", "heave_damping", "roll_period", "roll_damping", "pitch_period", "pitch_damping")
+    for name in (
+        "length",
+        "beam",
+        "heave_period",
+        "heave_damping",
+        "roll_period",
+        "roll_damping",
+        "pitch_period",
+        "pitch_damping",
+    )
 }
 FORCE_KEYS = {
-    "impact": {"time": _number(unit="s"), "duration": _number(0, strict_lo=True, unit="s"), "force": _numbers(3, "N"), "shape": _text(("half-sine", "rectangular"))},
+    "impact": {
+        "time": _number(unit="s"),
+        "duration": _number(0, strict_lo=True, unit="s"),
+        "force": _numbers(3, "N"),
+        "shape": _text(("half-sine", "rectangular")),
+    },
     "step": {"time": _number(unit="s"), "force": _numbers(3, "N")},
     "wind": {
         "mean_speed": _number(0, strict_lo=True, unit="m/s"),
@@ -318,12 +348,23 @@ FORCE_KEYS = {
         "seed": _integer(0),
     },
 }
+
+
 def _limits(n: int, unit: str) -> Callable:
     """n numbers > 0 in unit, inf allowed (no limit)."""
 
     def check(v: Any) -> tuple[float, ...]:
-        if not isinstance(v, list) or len(v) != n or any(
-            isinstance(x, bool) or not isinstance(x, (int, float)) or math.isnan(x) or x <= 0 or x == -math.inf for x in v
+        if (
+            not isinstance(v, list)
+            or len(v) != n
+            or any(
+                isinstance(x, bool)
+                or not isinstance(x, (int, float))
+                or math.isnan(x)
+                or x <= 0
+                or x == -math.inf
+                for x in v
+            )
         ):
             raise _Bad(f"must be a list of {n} numbers > 0 in {unit} (inf: no limit)")
         return tuple(float(x) for x in v)
@@ -342,13 +383,24 @@ HARDWARE_KEYS = {
     "coulomb": _numbers(3, "N", 0),
     "smoothing_speed": _number(0, strict_lo=True, unit="m/s"),
     "seed": _integer(0, 2**64 - 1),
-    **{f"{group}_{kind}": _numbers(n, "the quantity's unit", 0 if kind != "bias" else None)
-       for group, n in (("position", 5), ("rate", 5), ("ship", 9)) for kind in ("noise_std", "bias", "resolution")},
+    **{
+        f"{group}_{kind}": _numbers(n, "the quantity's unit", 0 if kind != "bias" else None)
+        for group, n in (("position", 5), ("rate", 5), ("ship", 9))
+        for kind in ("noise_std", "bias", "resolution")
+    },
 }
 """The keys of [hardware] (``offshore_crane.hardware``; docs/scenarios.md)."""
 
 RUN_KEYS = {"label": _label, "controller": None, "plant": None, "move": None, **COMMON_KEYS}
-PAPER_METRICS = ("rmse_x", "rmse_y", "max_lateral_sway", "max_longitudinal_sway", "max_fx", "max_fy", "max_fl")
+PAPER_METRICS = (
+    "rmse_x",
+    "rmse_y",
+    "max_lateral_sway",
+    "max_longitudinal_sway",
+    "max_fx",
+    "max_fy",
+    "max_fl",
+)
 
 
 class _Reader:
@@ -358,7 +410,9 @@ class _Reader:
         self.source = source
         self.problems: list[str] = []
 
-    def fields(self, where: str, table: Any, schema: dict[str, Optional[Callable]], required: tuple[str, ...] = ()) -> dict[str, Any]:
+    def fields(
+        self, where: str, table: Any, schema: dict[str, Optional[Callable]], required: tuple[str, ...] = ()
+    ) -> dict[str, Any]:
         out: dict[str, Any] = {}
         if not isinstance(table, dict):
             self.problems.append(f"[{where}] must be a table")
@@ -429,7 +483,9 @@ def _ship(r: _Reader, table: Any, folder: Path, gravity: float) -> Any:
         r.problems.append("ship: give either a vessel table or an rao_file, not both")
     if "vessel" in values:
         v = r.fields("ship.vessel", values.pop("vessel"), VESSEL_KEYS)
-        vessel = r.build("ship.vessel", lambda: sea.SecondOrderVessel(**v, gravity=gravity)) or sea.DEFAULT_VESSEL
+        vessel = (
+            r.build("ship.vessel", lambda: sea.SecondOrderVessel(**v, gravity=gravity)) or sea.DEFAULT_VESSEL
+        )
     if "rao_file" in values:
         path = file_path(folder, values.pop("rao_file"))
         units = {k[4:]: values.pop(k) for k in list(values) if k.startswith("rao_")}
@@ -486,10 +542,16 @@ def _forces(r: _Reader, tables: Any) -> Any:
         where = f"payload_force[{i}]"
         kind = table.get("kind") if isinstance(table, dict) else None
         if not isinstance(kind, str) or kind not in FORCE_KEYS:
-            r.problems.append(f"{where}.kind = {kind!r}: must be one of {', '.join(repr(k) for k in FORCE_KEYS)}")
+            r.problems.append(
+                f"{where}.kind = {kind!r}: must be one of {', '.join(repr(k) for k in FORCE_KEYS)}"
+            )
             continue
         before = len(r.problems)
-        required = {"impact": ("time", "duration", "force"), "step": ("time", "force"), "wind": ("mean_speed",)}[kind]
+        required = {
+            "impact": ("time", "duration", "force"),
+            "step": ("time", "force"),
+            "wind": ("mean_speed",),
+        }[kind]
         values = r.fields(where, {k: v for k, v in table.items() if k != "kind"}, FORCE_KEYS[kind], required)
         if len(r.problems) > before:
             continue
@@ -508,7 +570,9 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
         return None
     kind = table["kind"]
     if not isinstance(kind, str) or kind not in CONTROLLER_KEYS:
-        r.problems.append(f"{where}.kind = {kind!r}: must be one of {', '.join(repr(k) for k in CONTROLLER_KEYS)}")
+        r.problems.append(
+            f"{where}.kind = {kind!r}: must be one of {', '.join(repr(k) for k in CONTROLLER_KEYS)}"
+        )
         return None
     schema = {**CONTROLLER_KEYS[kind], **({"model": None} if kind in TAKES_MODEL else {})}
     values = r.fields(where, {k: v for k, v in table.items() if k != "kind"}, schema)
@@ -518,7 +582,10 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
     make = {
         "tp-smc": lambda: TPSMC(**values, model=model),
         "tp-smc-sea-state-4": lambda: dataclasses.replace(
-            TPSMC.sea_state_4(model), **values, **({"name": "TP-SMC (Sea State IV, changed gains)"} if values else {})),
+            TPSMC.sea_state_4(model),
+            **values,
+            **({"name": "TP-SMC (Sea State IV, changed gains)"} if values else {}),
+        ),
         "asmc": lambda: ASMC(**values, model=model),
         "tp-pd": lambda: TPPD(**values),
         "tp-pd-paper": TPPD.paper,
@@ -557,13 +624,20 @@ def _hardware(r: _Reader, table: Any) -> Hardware:
         cols = [v.get(f"{group}_{kind}", (0.0,) * n) for kind in ("noise_std", "bias", "resolution")]
         return tuple(SensorChannel(*(c[i] for c in cols)) for i in range(n))
 
-    made = r.build("hardware", lambda: Hardware(
-        drives=drives,  # type: ignore[arg-type]
-        friction=Friction(v.get("viscous", (0.0,) * 3), v.get("coulomb", (0.0,) * 3), v.get("smoothing_speed", 1e-3)),  # type: ignore[arg-type]
-        measurement_delay=v.get("measurement_delay", 0.0),
-        actuation_delay=v.get("actuation_delay", 0.0),
-        sensors=Sensors(channels("position", 5), channels("rate", 5), channels("ship", 9), v.get("seed", 0)),
-    ))
+    made = r.build(
+        "hardware",
+        lambda: Hardware(
+            drives=drives,  # type: ignore[arg-type]
+            friction=Friction(
+                v.get("viscous", (0.0,) * 3), v.get("coulomb", (0.0,) * 3), v.get("smoothing_speed", 1e-3)
+            ),  # type: ignore[arg-type]
+            measurement_delay=v.get("measurement_delay", 0.0),
+            actuation_delay=v.get("actuation_delay", 0.0),
+            sensors=Sensors(
+                channels("position", 5), channels("rate", 5), channels("ship", 9), v.get("seed", 0)
+            ),
+        ),
+    )
     return made or Hardware()
 
 
@@ -579,7 +653,9 @@ class _Shared:
     hardware: Hardware = Hardware()
 
 
-def _run(r: _Reader, i: int, run: Any, shared: _Shared, labels: set[str]) -> tuple[Optional[str], Optional[Scenario]]:
+def _run(
+    r: _Reader, i: int, run: Any, shared: _Shared, labels: set[str]
+) -> tuple[Optional[str], Optional[Scenario]]:
     """One [[run]]: its label (None if it has none) and its Scenario (None if it has problems)."""
     where = f"run[{i}]"
     values = r.fields(where, run, RUN_KEYS, required=("label", "controller"))
@@ -590,7 +666,11 @@ def _run(r: _Reader, i: int, run: Any, shared: _Shared, labels: set[str]) -> tup
         labels.add(label)
     plant = _plant(r, f"{where}.plant", values["plant"], shared.plant) if "plant" in values else shared.plant
     move_values = {**shared.move, **r.fields(f"{where}.move", values.get("move", {}), MOVE_KEYS)}
-    controller = _controller(r, f"{where}.controller", values.get("controller"), plant) if "controller" in values else None
+    controller = (
+        _controller(r, f"{where}.controller", values.get("controller"), plant)
+        if "controller" in values
+        else None
+    )
     settings = {k: v for k, v in {**shared.top, **values}.items() if k in COMMON_KEYS}
     before = len(r.problems)
     _check_settings(r, where, settings, move_values, controller)
@@ -600,8 +680,14 @@ def _run(r: _Reader, i: int, run: Any, shared: _Shared, labels: set[str]) -> tup
     scenario = r.build(
         where,
         lambda: Scenario(
-            plant=plant, controller=controller, move=move, ship=shared.ship, payload_force=shared.payload_force,
-            name=label or "", hardware=shared.hardware, **settings,
+            plant=plant,
+            controller=controller,
+            move=move,
+            ship=shared.ship,
+            payload_force=shared.payload_force,
+            name=label or "",
+            hardware=shared.hardware,
+            **settings,
         ),
     )
     if scenario is None or not r.build(where, lambda: _probe(scenario)):
@@ -629,13 +715,20 @@ def read_toml(path: Path, what: str) -> dict[str, Any]:
     source = str(path)
     if not path.is_file():
         loop = path.is_symlink() and not path.exists()
-        raise ScenarioError(source, [f"the {what} file {'is a symbolic link that leads nowhere (or in a loop)' if loop else 'does not exist'}"])
+        raise ScenarioError(
+            source,
+            [
+                f"the {what} file {'is a symbolic link that leads nowhere (or in a loop)' if loop else 'does not exist'}"
+            ],
+        )
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise ScenarioError(source, [f"not valid TOML: {e}"]) from None
     except RecursionError:
-        raise ScenarioError(source, ["its tables or arrays are nested too deeply to read (a scenario needs a few levels)"]) from None
+        raise ScenarioError(
+            source, ["its tables or arrays are nested too deeply to read (a scenario needs a few levels)"]
+        ) from None
     except OSError as e:
         raise ScenarioError(source, [f"cannot be read: {e.strerror or e}"]) from None
 
@@ -693,7 +786,9 @@ def load_document(data: dict[str, Any], source: str, folder: Path, name: str) ->
     )
 
 
-def _check_settings(r: _Reader, where: str, settings: dict[str, Any], move: dict[str, Any], controller: Any) -> None:
+def _check_settings(
+    r: _Reader, where: str, settings: dict[str, Any], move: dict[str, Any], controller: Any
+) -> None:
     """The run's settings that only make sense together, checked before anything is built:
     a whole number of steps, a controller period that is a whole multiple of the step and
     only with sampled control, no controller settings for an open-loop run, a transport no
@@ -723,7 +818,9 @@ def _check_settings(r: _Reader, where: str, settings: dict[str, Any], move: dict
     elif period is not None:
         ratio = period / dt
         if not math.isfinite(ratio) or round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-            r.problems.append(f"{where}: control_period = {period!r} s is not allowed: must be a whole multiple of dt = {dt!r} s")
+            r.problems.append(
+                f"{where}: control_period = {period!r} s is not allowed: must be a whole multiple of dt = {dt!r} s"
+            )
     transport = move.get("duration", Move.duration)
     if transport < dt:
         r.problems.append(
@@ -739,7 +836,11 @@ def _probe(s: Scenario) -> bool:
     times = s.t0 + np.array([0.0, 0.5, 1.0]) * s.duration
     with np.errstate(all="ignore"):
         reference = s.planned.sample(times)
-        planned = (("position", reference.position), ("velocity", reference.velocity), ("acceleration", reference.acceleration))
+        planned = (
+            ("position", reference.position),
+            ("velocity", reference.velocity),
+            ("acceleration", reference.acceleration),
+        )
         for name, v in planned:
             if not np.all(np.isfinite(v)):
                 raise InvalidInputError(
@@ -750,13 +851,20 @@ def _probe(s: Scenario) -> bool:
             if source is not None:
                 sampled = np.asarray(source.sample(times), dtype=float)
                 if sampled.shape != (3, width) or not np.all(np.isfinite(sampled)):
-                    raise InvalidInputError(f"the [{name}] is not finite at the run's times: its values are too extreme for floating point")
+                    raise InvalidInputError(
+                        f"the [{name}] is not finite at the run's times: its values are too extreme for floating point"
+                    )
     c = s.controller
     if hasattr(c, "spec"):
         # The core's checks of the run's setup (the control period, the hardware against the plant).
-        _core.check_run(controller=c.spec(), model=c.model or s.plant, plant=s.plant, dt=s.dt,
-                        control_every=s.control_every,
-                        hardware=None if s.hardware.ideal else s.hardware.spec(s.control_every * s.dt))
+        _core.check_run(
+            controller=c.spec(),
+            model=c.model or s.plant,
+            plant=s.plant,
+            dt=s.dt,
+            control_every=s.control_every,
+            hardware=None if s.hardware.ideal else s.hardware.spec(s.control_every * s.dt),
+        )
     if hasattr(c, "spec"):
         q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
         rows = np.stack([reference.position[0], reference.velocity[0], reference.acceleration[0]])

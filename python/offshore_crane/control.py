@@ -32,7 +32,17 @@ import numpy as np
 from . import _core
 from ._core import CraneParams
 
-__all__ = ["TPSMC", "ASMC", "TPPD", "OpenLoop", "ControllerCallable", "Controller", "PRESETS", "SCHEMA", "is_core_controller"]
+__all__ = [
+    "TPSMC",
+    "ASMC",
+    "TPPD",
+    "OpenLoop",
+    "ControllerCallable",
+    "Controller",
+    "PRESETS",
+    "SCHEMA",
+    "is_core_controller",
+]
 
 SCHEMA: dict[str, dict[str, Any]] = _core.controller_schema()
 """The core's controller specs by kind: ``{"model": bool, "gains": [{"key", "count", "unit",
@@ -103,8 +113,15 @@ class TPSMC:
         and the same hoist peak (docs/control.md, "A controller that beats the paper's"). Without
         a motion reference unit most of the advantage is lost (and the tracking in x is worse)."""
         p = PRESETS["tp-smc-sea-state-4"]
-        return cls(lambda_gains=_triple(p["lambda"]), k1=p["k1"], k2=p["k2"], switching_gain=_triple(p["switching_gain"]),
-                   boundary_layer=p["boundary_layer"], model=model, name="TP-SMC (Sea State IV)")
+        return cls(
+            lambda_gains=_triple(p["lambda"]),
+            k1=p["k1"],
+            k2=p["k2"],
+            switching_gain=_triple(p["switching_gain"]),
+            boundary_layer=p["boundary_layer"],
+            model=model,
+            name="TP-SMC (Sea State IV)",
+        )
 
     def spec(self) -> dict[str, Any]:
         """The dict the core's closed loop reads."""
@@ -194,7 +211,9 @@ class TPPD:
     def paper(cls) -> "TPPD":
         """Table 2 exactly as printed (ku1 = +5e5): unstable, see docs/control.md."""
         p = PRESETS["tp-pd-paper"]
-        return cls(kp=_triple(p["kp"]), kd=_triple(p["kd"]), ku1=p["ku1"], ku2=p["ku2"], name="TP-PD (printed gains)")
+        return cls(
+            kp=_triple(p["kp"]), kd=_triple(p["kd"]), ku1=p["ku1"], ku2=p["ku2"], name="TP-PD (printed gains)"
+        )
 
     @classmethod
     def stable(cls) -> "TPPD":

@@ -43,7 +43,9 @@ def _umask() -> int:
     return mask
 
 
-def write_atomic(root: Union[str, Path], name: str, write: Callable[[IO[bytes]], Any], context: str = "") -> Path:
+def write_atomic(
+    root: Union[str, Path], name: str, write: Callable[[IO[bytes]], Any], context: str = ""
+) -> Path:
     """Writes ``root/name`` atomically: ``write`` fills a binary file, which then replaces the
     old one in one rename. Its folder is created if missing.
 
@@ -79,7 +81,9 @@ def write_atomic(root: Union[str, Path], name: str, write: Callable[[IO[bytes]],
         except OSError:
             pass
         if isinstance(e, OSError):
-            raise OutputError(f"{path}: cannot be written: {e.strerror or e}{tail} (an earlier version of it, if any, is unchanged)") from None
+            raise OutputError(
+                f"{path}: cannot be written: {e.strerror or e}{tail} (an earlier version of it, if any, is unchanged)"
+            ) from None
         raise
     return path
 

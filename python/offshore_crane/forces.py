@@ -26,8 +26,11 @@ def check_seed(seed: object) -> int:
     """A seed is an integer >= 0: a run must be fully determined by its description, so None
     (a fresh random draw each time) is refused."""
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InvalidInputError(f"seed = {seed!r} is not allowed: must be an integer >= 0 (the same seed gives the same draw)")
+        raise InvalidInputError(
+            f"seed = {seed!r} is not allowed: must be an integer >= 0 (the same seed gives the same draw)"
+        )
     return int(seed)
+
 
 __all__ = [
     "PayloadForce",
@@ -47,7 +50,9 @@ CONTAINER_20FT_SIDE_AREA = 6.058 * 2.591
 def _vector(name: str, value: Sequence[float]) -> np.ndarray:
     v = np.asarray(value, dtype=float)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be 3 finite components [Fx, Fy, Fz] in N")
+        raise InvalidInputError(
+            f"{name} = {value!r} is not allowed: must be 3 finite components [Fx, Fy, Fz] in N"
+        )
     return v
 
 
@@ -56,7 +61,9 @@ def _finite(name: str, value: float, positive: bool = False) -> float:
         raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a real number")
     v = float(value)
     if not np.isfinite(v) or (positive and v <= 0):
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be finite{' and > 0' if positive else ''}")
+        raise InvalidInputError(
+            f"{name} = {value!r} is not allowed: must be finite{' and > 0' if positive else ''}"
+        )
     return v
 
 
@@ -96,7 +103,9 @@ class ImpactForce(PayloadForce):
         _finite("duration", self.duration, positive=True)
         object.__setattr__(self, "force", tuple(_vector("force", self.force)))
         if self.shape not in ("half-sine", "rectangular"):
-            raise InvalidInputError(f"shape = {self.shape!r} is not allowed: must be half-sine or rectangular")
+            raise InvalidInputError(
+                f"shape = {self.shape!r} is not allowed: must be half-sine or rectangular"
+            )
 
     def parts(self) -> list[ForcePart]:
         return [ForcePart.pulse(self.time, self.duration, self.force, self.shape)]
@@ -244,12 +253,22 @@ class WindForce(PayloadForce):
             _finite(name, getattr(self, name), positive=True)
         _finite("direction_deg", self.direction_deg)
         if not (np.isfinite(self.turbulence_intensity) and self.turbulence_intensity >= 0):
-            raise InvalidInputError(f"turbulence_intensity = {self.turbulence_intensity!r} is not allowed: must be >= 0")
-        if isinstance(self.n_components, bool) or not isinstance(self.n_components, (int, np.integer)) or self.n_components < 1:
-            raise InvalidInputError(f"n_components = {self.n_components!r} is not allowed: must be an integer >= 1")
+            raise InvalidInputError(
+                f"turbulence_intensity = {self.turbulence_intensity!r} is not allowed: must be >= 0"
+            )
+        if (
+            isinstance(self.n_components, bool)
+            or not isinstance(self.n_components, (int, np.integer))
+            or self.n_components < 1
+        ):
+            raise InvalidInputError(
+                f"n_components = {self.n_components!r} is not allowed: must be an integer >= 1"
+            )
         check_seed(self.seed)
         if self.mean_speed > 100.0:
-            raise InvalidInputError(f"mean_speed = {self.mean_speed!r} m/s is not allowed: at most 100 m/s (a crane stops working at 20)")
+            raise InvalidInputError(
+                f"mean_speed = {self.mean_speed!r} m/s is not allowed: at most 100 m/s (a crane stops working at 20)"
+            )
         rng = np.random.default_rng(self.seed)
         n = int(self.n_components)
         lo, hi = 0.002, 2.0
@@ -267,7 +286,9 @@ class WindForce(PayloadForce):
         # offshore_crane.portable's sine and cosine: the gusts decide a run.
         real, imag = amp * portable.cos(phase), amp * portable.sin(phase)
         drag = 0.5 * self.air_density * self.drag_coefficient * self.area
-        return [ForcePart.wind(omega, real[None, :], imag[None, :], self.mean_speed, drag, self.direction_deg)]
+        return [
+            ForcePart.wind(omega, real[None, :], imag[None, :], self.mean_speed, drag, self.direction_deg)
+        ]
 
     def speed(self, t: ArrayLike) -> np.ndarray:
         """Wind speed along the mean direction, U + u(t), m/s."""

@@ -40,13 +40,17 @@ MAX_DELAY_SAMPLES = 511
 """The longest delay, in controller samples (the core's ring buffers hold 512)."""
 
 
-def _number(name: str, value: Any, *, lo: float = -math.inf, strict: bool = False, infinite: bool = False) -> float:
+def _number(
+    name: str, value: Any, *, lo: float = -math.inf, strict: bool = False, infinite: bool = False
+) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a number")
     v = float(value)
     if math.isnan(v) or (math.isinf(v) and not (infinite and v > 0)) or v < lo or (strict and v == lo):
         what = f"{'>' if strict else '>='} {lo:g}" if lo > -math.inf else "finite"
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be {what}{' (inf: no limit)' if infinite else ''}")
+        raise InvalidInputError(
+            f"{name} = {value!r} is not allowed: must be {what}{' (inf: no limit)' if infinite else ''}"
+        )
     return v
 
 
@@ -72,8 +76,12 @@ class Drive:
     inertia: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "force_limit", _number("force_limit", self.force_limit, lo=0.0, strict=True, infinite=True))
-        object.__setattr__(self, "rate_limit", _number("rate_limit", self.rate_limit, lo=0.0, strict=True, infinite=True))
+        object.__setattr__(
+            self, "force_limit", _number("force_limit", self.force_limit, lo=0.0, strict=True, infinite=True)
+        )
+        object.__setattr__(
+            self, "rate_limit", _number("rate_limit", self.rate_limit, lo=0.0, strict=True, infinite=True)
+        )
         object.__setattr__(self, "time_constant", _number("time_constant", self.time_constant, lo=0.0))
         object.__setattr__(self, "inertia", _number("inertia", self.inertia, lo=0.0))
 
@@ -90,7 +98,11 @@ class Friction:
     def __post_init__(self) -> None:
         object.__setattr__(self, "viscous", _tuple("friction.viscous", self.viscous, 3, lo=0.0))
         object.__setattr__(self, "coulomb", _tuple("friction.coulomb", self.coulomb, 3, lo=0.0))
-        object.__setattr__(self, "smoothing_speed", _number("friction.smoothing_speed", self.smoothing_speed, lo=0.0, strict=True))
+        object.__setattr__(
+            self,
+            "smoothing_speed",
+            _number("friction.smoothing_speed", self.smoothing_speed, lo=0.0, strict=True),
+        )
 
 
 @dataclass(frozen=True)
@@ -140,8 +152,14 @@ class Sensors:
         object.__setattr__(self, "position", _channels("sensors.position", self.position, 5))
         object.__setattr__(self, "rate", _channels("sensors.rate", self.rate, 5))
         object.__setattr__(self, "ship", _channels("sensors.ship", self.ship, 9))
-        if isinstance(self.seed, bool) or not isinstance(self.seed, numbers.Integral) or not 0 <= self.seed < 2**64:
-            raise InvalidInputError(f"sensors.seed = {self.seed!r} is not allowed: must be an integer from 0 to 2^64 - 1")
+        if (
+            isinstance(self.seed, bool)
+            or not isinstance(self.seed, numbers.Integral)
+            or not 0 <= self.seed < 2**64
+        ):
+            raise InvalidInputError(
+                f"sensors.seed = {self.seed!r} is not allowed: must be an integer from 0 to 2^64 - 1"
+            )
         object.__setattr__(self, "seed", int(self.seed))
 
     @classmethod
@@ -177,10 +195,14 @@ class Hardware:
         except TypeError:
             drives = ()
         if len(drives) != 3 or not all(isinstance(d, Drive) for d in drives):
-            raise InvalidInputError(f"hardware.drives = {self.drives!r} is not allowed: must be 3 Drive (x, y, l)")
+            raise InvalidInputError(
+                f"hardware.drives = {self.drives!r} is not allowed: must be 3 Drive (x, y, l)"
+            )
         object.__setattr__(self, "drives", drives)
         if not isinstance(self.friction, Friction):
-            raise InvalidInputError(f"hardware.friction = {self.friction!r} is not allowed: must be a Friction")
+            raise InvalidInputError(
+                f"hardware.friction = {self.friction!r} is not allowed: must be a Friction"
+            )
         if not isinstance(self.sensors, Sensors):
             raise InvalidInputError(f"hardware.sensors = {self.sensors!r} is not allowed: must be a Sensors")
         for name in ("measurement_delay", "actuation_delay"):
@@ -193,8 +215,10 @@ class Hardware:
         f = self.friction
         return (
             self.drives == (Drive(),) * 3
-            and f.viscous == (0.0,) * 3 and f.coulomb == (0.0,) * 3
-            and self.measurement_delay == 0 and self.actuation_delay == 0
+            and f.viscous == (0.0,) * 3
+            and f.coulomb == (0.0,) * 3
+            and self.measurement_delay == 0
+            and self.actuation_delay == 0
             and all(c == EXACT for c in self.sensors.position + self.sensors.rate + self.sensors.ship)
         )
 

@@ -98,7 +98,11 @@ Trajectory = OpenLoopResult
 
 def half_step_times(steps: int, dt: float, t0: float = 0.0) -> np.ndarray:
     """The 2N + 1 times ``t0 + i dt/2`` at which prescribed signals are sampled for N steps."""
-    if isinstance(steps, (bool, np.bool_)) or not isinstance(steps, (int, np.integer)) or not 1 <= steps <= _core.MAX_STEPS:
+    if (
+        isinstance(steps, (bool, np.bool_))
+        or not isinstance(steps, (int, np.integer))
+        or not 1 <= steps <= _core.MAX_STEPS
+    ):
         raise _core.InvalidInputError(f"steps = {steps!r} is not allowed: must be an integer from 1 to 2^36")
     if not isinstance(dt, (int, float, np.number)) or not np.isfinite(dt) or dt <= 0:
         raise _core.InvalidInputError(f"dt = {dt!r} is not allowed: must be finite and > 0 s")
@@ -162,7 +166,16 @@ def integrate_forces(
     """
     f = floats
     return _result(
-        _core.integrate_forces(params, f("q0", q0), f("qd0", qd0), f("u", u), dt, f("ship", ship), f("payload_force", payload_force), t0)
+        _core.integrate_forces(
+            params,
+            f("q0", q0),
+            f("qd0", qd0),
+            f("u", u),
+            dt,
+            f("ship", ship),
+            f("payload_force", payload_force),
+            t0,
+        )
     )
 
 

@@ -41,7 +41,9 @@ def floats(name: str, value: Any) -> Any:
     try:
         a = np.asarray(value)
     except (TypeError, ValueError) as e:
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be an array of real numbers ({e})") from None
+        raise InvalidInputError(
+            f"{name} = {value!r} is not allowed: must be an array of real numbers ({e})"
+        ) from None
     if a.dtype.kind not in "biuf" or a.dtype.kind == "b" and a.ndim == 0:
         what = "complex numbers" if a.dtype.kind == "c" else f"a {a.dtype} array"
         raise InvalidInputError(f"{name} = {value!r} is not allowed: must be real numbers, got {what}")
@@ -107,7 +109,14 @@ def accelerations(
     SingularStateError
         ``l <= 0`` or ``|theta|`` at pi/2, where the model is singular.
     """
-    return _core.accelerations(params, floats("q", q), floats("qd", qd), floats("u", u), floats("ship", ship), floats("payload_force", payload_force))
+    return _core.accelerations(
+        params,
+        floats("q", q),
+        floats("qd", qd),
+        floats("u", u),
+        floats("ship", ship),
+        floats("payload_force", payload_force),
+    )
 
 
 def mass_matrix(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None) -> np.ndarray:
@@ -172,9 +181,7 @@ def energy(
     return _core.energy(params, floats("q", q), floats("qd", qd), floats("ship", ship))
 
 
-def payload_position(
-    params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None
-) -> np.ndarray:
+def payload_position(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None) -> np.ndarray:
     """Payload position ``p_l`` (eq. 2) in the inertial frame, m; shape (3,) or (N, 3)."""
     return _core.payload_position(params, floats("q", q), floats("ship", ship))
 

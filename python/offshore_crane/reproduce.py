@@ -69,7 +69,6 @@ MIN_RATE = 1e-3
 _OURS = re.compile(r"(runs/[^/]+\.csv|[^/]+\.png|reproduction\.mat|metrics\.json)")
 
 
-
 TABLE_ROWS = (
     ("RMSE (x)", "rmse_x", "m"),
     ("RMSE (y)", "rmse_y", "m"),
@@ -141,7 +140,11 @@ def run_loaded(
         except KeyboardInterrupt as stop:
             partial = getattr(stop, "results", None) or []
             if partial:
-                out.append(ExperimentResult(e, partial, time.perf_counter() - started, [r.metrics().as_dict() for r in partial]))
+                out.append(
+                    ExperimentResult(
+                        e, partial, time.perf_counter() - started, [r.metrics().as_dict() for r in partial]
+                    )
+                )
             stop.experiments = out  # type: ignore[attr-defined]
             raise
         seconds = time.perf_counter() - started
@@ -210,8 +213,31 @@ def _safe(name: str) -> str:
 
 
 def _columns(r: SimulationResult) -> tuple[list[str], np.ndarray]:
-    names = ["t", "x", "y", "l", "delta", "theta", "dx", "dy", "dl", "ddelta", "dtheta", "fx", "fy", "fl",
-             "x_ref", "y_ref", "l_ref", "s_x", "s_y", "s_l", "gain_x", "gain_y", "gain_l"]
+    names = [
+        "t",
+        "x",
+        "y",
+        "l",
+        "delta",
+        "theta",
+        "dx",
+        "dy",
+        "dl",
+        "ddelta",
+        "dtheta",
+        "fx",
+        "fy",
+        "fl",
+        "x_ref",
+        "y_ref",
+        "l_ref",
+        "s_x",
+        "s_y",
+        "s_l",
+        "gain_x",
+        "gain_y",
+        "gain_l",
+    ]
     data = np.column_stack([r.t, r.q, r.qd, r.u, r.reference.position, r.sliding, r.gain])
     return names, data
 
@@ -230,20 +256,26 @@ def _run_record(r: SimulationResult, metrics: dict[str, Any]) -> dict[str, Any]:
     """What metrics.json holds of a run: its metrics (NaN as None), its status, the time and
     state it reached as numbers, and why it stopped in words (for a reader: the numbers are
     what a comparison reads, the words carry them only as text)."""
-    return _json_safe({
-        "metrics": metrics,
-        "complete": r.complete,
-        "status": r.status,
-        "final_time": float(r.final_time),
-        "final_q": [float(v) for v in r.final_q],
-        "final_qd": [float(v) for v in r.final_qd],
-        "stop_reason": r.stop_reason,
-    })
+    return _json_safe(
+        {
+            "metrics": metrics,
+            "complete": r.complete,
+            "status": r.status,
+            "final_time": float(r.final_time),
+            "final_q": [float(v) for v in r.final_q],
+            "final_qd": [float(v) for v in r.final_qd],
+            "stop_reason": r.stop_reason,
+        }
+    )
 
 
 def check_rate(rate: Any) -> float:
     """The data files' sample rate: 0 (every step) or a finite number >= MIN_RATE Hz."""
-    if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not (rate == 0 or (math.isfinite(rate) and rate >= MIN_RATE)):
+    if (
+        isinstance(rate, bool)
+        or not isinstance(rate, numbers.Real)
+        or not (rate == 0 or (math.isfinite(rate) and rate >= MIN_RATE))
+    ):
         raise InvalidInputError(
             f"rate = {rate!r} is not allowed: must be 0 (every step) or a finite number >= {MIN_RATE:g} Hz"
         )
@@ -332,7 +364,9 @@ class OutputFolder:
         self.removed: list[str] = []
         root = self.root
         if root.exists() and not root.is_dir():
-            raise OutputError(f"{root}: the output folder is a file; give a folder (new, empty, or one written before)")
+            raise OutputError(
+                f"{root}: the output folder is a file; give a folder (new, empty, or one written before)"
+            )
         try:
             root.mkdir(parents=True, exist_ok=True)
         except OSError as e:
@@ -350,7 +384,9 @@ class OutputFolder:
         foreign = [n for n in existing if n not in ours]
         if not overwrite:
             if problem:
-                raise OutputError(f"{root / MANIFEST}: {problem}; pass --overwrite (overwrite=True) to write into {root} anyway")
+                raise OutputError(
+                    f"{root / MANIFEST}: {problem}; pass --overwrite (overwrite=True) to write into {root} anyway"
+                )
             if previous is None and self._has_entries():
                 raise OutputError(
                     f"{root}: the folder is not empty and holds no {MANIFEST} of an earlier offshore-crane run; choose a "
@@ -393,7 +429,12 @@ class OutputFolder:
         for entry in self.root.iterdir():
             if entry.name == MANIFEST:
                 continue
-            if entry.name == "runs" and entry.is_dir() and not entry.is_symlink() and not any(entry.iterdir()):
+            if (
+                entry.name == "runs"
+                and entry.is_dir()
+                and not entry.is_symlink()
+                and not any(entry.iterdir())
+            ):
                 continue
             return True
         return False
@@ -401,11 +442,16 @@ class OutputFolder:
     def _manifest(self, files: Sequence[str], complete: bool) -> None:
         from . import __version__
 
-        text = json.dumps({"written_by": f"offshore-crane {__version__}", "complete": complete, "files": list(files)}, indent=1)
+        text = json.dumps(
+            {"written_by": f"offshore-crane {__version__}", "complete": complete, "files": list(files)},
+            indent=1,
+        )
         self._atomic(MANIFEST, lambda f: f.write(text.encode("utf-8")))
 
     def _atomic(self, name: str, write: Callable[[IO[bytes]], Any]) -> Path:
-        return write_atomic(self.root, name, write, f"{len(self.written)} of {len(self.names)} files were written")
+        return write_atomic(
+            self.root, name, write, f"{len(self.written)} of {len(self.names)} files were written"
+        )
 
     def write(self, name: str, write: Callable[[IO[bytes]], Any]) -> Path:
         """Writes one planned file atomically: ``write`` gets a binary file to fill."""
@@ -426,7 +472,9 @@ class OutputFolder:
             except FileNotFoundError:
                 pass
             except OSError as e:
-                raise OutputError(f"{self.root / name}: a stale file of the earlier run cannot be removed: {e.strerror or e}") from None
+                raise OutputError(
+                    f"{self.root / name}: a stale file of the earlier run cannot be removed: {e.strerror or e}"
+                ) from None
         for folder in {(self.root / n).parent for n in self.names} | {self.root}:
             for leftover in folder.glob(f".*{TEMPORARY_SUFFIX}"):
                 try:
@@ -444,8 +492,7 @@ def pinned_metrics(results: Sequence[ExperimentResult]) -> dict[str, Any]:
     pin of ``reproduce --quick`` (tests/data/reproduce_quick_metrics.json) stores."""
     return {
         er.experiment.name: {
-            label: _run_record(r, m)
-            for (label, _), r, m in zip(er.experiment.runs, er.results, er.metrics)
+            label: _run_record(r, m) for (label, _), r, m in zip(er.experiment.runs, er.results, er.metrics)
         }
         for er in results
     }
@@ -473,7 +520,11 @@ def write_outputs(
 
     rate = check_rate(rate)
     experiments = [er.experiment for er in results]
-    folder = out if isinstance(out, OutputFolder) else OutputFolder(out, output_names(experiments, plot), overwrite)
+    folder = (
+        out
+        if isinstance(out, OutputFolder)
+        else OutputFolder(out, output_names(experiments, plot), overwrite)
+    )
     mat: dict[str, Any] = {}
     summary: dict[str, Any] = {}
     for er in results:
@@ -488,7 +539,9 @@ def write_outputs(
             header = ",".join(names)
             folder.write(
                 _csv_name(e, label),
-                lambda f, data=data, header=header: np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.9g"),
+                lambda f, data=data, header=header: np.savetxt(
+                    f, data, delimiter=",", header=header, comments="", fmt="%.9g"
+                ),
             )
             mat_runs[_safe(label)] = {
                 "label": label,
@@ -499,8 +552,13 @@ def write_outputs(
             }
             runs_json[label] = _run_record(r, m)
         mat[_safe(e.name)] = {"title": e.title, **mat_runs}
-        summary[e.name] = {"title": e.title, "source": e.source, "seconds": er.seconds, "runs": runs_json,
-                           "paper": e.paper_table}
+        summary[e.name] = {
+            "title": e.title,
+            "source": e.source,
+            "seconds": er.seconds,
+            "runs": runs_json,
+            "paper": e.paper_table,
+        }
     folder.write("reproduction.mat", lambda f: savemat(f, mat, long_field_names=True))
     text = json.dumps(_json_safe(summary), indent=2)
     folder.write("metrics.json", lambda f: f.write(text.encode("utf-8")))
@@ -520,7 +578,9 @@ def _figures(results: list[ExperimentResult], folder: OutputFolder) -> None:
 
     for er in results:
         e = er.experiment
-        fig = plot_comparison(er.results, [label for label, _ in e.runs], title=e.title, reference=er.results[0].reference)
+        fig = plot_comparison(
+            er.results, [label for label, _ in e.runs], title=e.title, reference=er.results[0].reference
+        )
         try:
             folder.write(f"{e.figure}.png", lambda f: fig.savefig(f, format="png", dpi=90))
         finally:

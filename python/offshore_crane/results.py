@@ -119,7 +119,9 @@ class SimulationResult(CoordinateViews):
             reason = reason.split("): ", 1)[1]
         return f"stopped at {self.final_time:.3f} s: {reason.split(';')[0]}"
 
-    def metrics(self, position_tolerance: Optional[float] = None, sway_tolerance: Optional[float] = None) -> Metrics:
+    def metrics(
+        self, position_tolerance: Optional[float] = None, sway_tolerance: Optional[float] = None
+    ) -> Metrics:
         """Performance measures over every step of the run (accumulated in Rust as it ran):
 
         * ``rmse_x``, ``rmse_y``: ``sqrt(mean((x - x_ref)^2))`` over the whole run against the
@@ -139,7 +141,11 @@ class SimulationResult(CoordinateViews):
         recorded arrays, which needs a run that recorded every step (``record_every = 1``).
         """
         s = self.scenario
-        ptol = s.position_tolerance if position_tolerance is None else _tolerance("position_tolerance", position_tolerance)
+        ptol = (
+            s.position_tolerance
+            if position_tolerance is None
+            else _tolerance("position_tolerance", position_tolerance)
+        )
         stol = s.sway_tolerance if sway_tolerance is None else _tolerance("sway_tolerance", sway_tolerance)
         if self.streamed_metrics is not None and (ptol, stol) == (s.position_tolerance, s.sway_tolerance):
             return Metrics(**self.streamed_metrics)
@@ -152,8 +158,10 @@ class SimulationResult(CoordinateViews):
 
 
 def _tolerance(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not (
-        math.isfinite(float(value)) and float(value) >= 0
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float, np.integer, np.floating))
+        or not (math.isfinite(float(value)) and float(value) >= 0)
     ):
         raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a finite number >= 0")
     return float(value)

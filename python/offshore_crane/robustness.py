@@ -86,17 +86,29 @@ def study(seeds: int = 8, threads: Optional[int] = None) -> Any:
         for label, s in runs:
             for d in DELAYS:
                 if d:
-                    points.append(Point("delay", d, label, seed, s.replace(hardware=Hardware(measurement_delay=d))))
+                    points.append(
+                        Point("delay", d, label, seed, s.replace(hardware=Hardware(measurement_delay=d)))
+                    )
             for sigma in NOISE:
                 if sigma:
-                    points.append(Point("noise", sigma, label, seed, s.replace(hardware=Hardware(sensors=Sensors.sway_noise(sigma, seed)))))
+                    points.append(
+                        Point(
+                            "noise",
+                            sigma,
+                            label,
+                            seed,
+                            s.replace(hardware=Hardware(sensors=Sensors.sway_noise(sigma, seed))),
+                        )
+                    )
     peaks = iter(ideal)
     for seed, runs in enumerate(seas, start=1):
         for label, s in runs:
             m = next(peaks).metrics()
             for share in SATURATION:
                 drives = (Drive(force_limit=share * m.max_fx), Drive(force_limit=share * m.max_fy), Drive())
-                points.append(Point("saturation", share, label, seed, s.replace(hardware=Hardware(drives=drives))))
+                points.append(
+                    Point("saturation", share, label, seed, s.replace(hardware=Hardware(drives=drives)))
+                )
     results = simulate_batch([p.scenario for p in points], threads=threads)
     unperturbed = iter(ideal)
     for seed, runs in enumerate(seas, start=1):
@@ -109,13 +121,28 @@ def study(seeds: int = 8, threads: Optional[int] = None) -> Any:
     for p, r in zip(points, results):
         m = r.metrics().as_dict()
         placed = r.complete and m["rmse_after_arrival_x"] <= PLACED and m["rmse_after_arrival_y"] <= PLACED
-        rows.append({"study": p.study, "level": p.level, "label": p.label, "seed": p.seed, "status": r.status,
-                     "placed": bool(placed), **m})
+        rows.append(
+            {
+                "study": p.study,
+                "level": p.level,
+                "label": p.label,
+                "seed": p.seed,
+                "status": r.status,
+                "placed": bool(placed),
+                **m,
+            }
+        )
     # In the order of the studies, their levels, the scenario's runs and the seas.
     levels = {"delay": DELAYS, "noise": NOISE, "saturation": SATURATION}
     labels = [label for label, _ in seas[0]]
-    rows.sort(key=lambda r: (list(levels).index(r["study"]), levels[r["study"]].index(r["level"]),
-                             labels.index(r["label"]), r["seed"]))
+    rows.sort(
+        key=lambda r: (
+            list(levels).index(r["study"]),
+            levels[r["study"]].index(r["level"]),
+            labels.index(r["label"]),
+            r["seed"],
+        )
+    )
     return pd.DataFrame(rows)
 
 
@@ -130,8 +157,14 @@ def summarize(table: Any) -> Any:
     rows = []
     for (study_, level, label), g in table.groupby(["study", "level", "label"], sort=False):
         ok = g[g["status"] == "completed"]
-        row: dict[str, Any] = {"study": study_, "level": level, "label": label, "runs": len(g),
-                               "placed": float(g["placed"].mean()), "completed": float((g["status"] == "completed").mean())}
+        row: dict[str, Any] = {
+            "study": study_,
+            "level": level,
+            "label": label,
+            "runs": len(g),
+            "placed": float(g["placed"].mean()),
+            "completed": float((g["status"] == "completed").mean()),
+        }
         for m in SHOWN:
             v = ok[m].to_numpy(dtype=float)
             v = v[np.isfinite(v)]
@@ -151,7 +184,9 @@ def margins(summary: Any, criterion: str = "placed") -> dict[str, dict[str, floa
         for study_, levels in (("delay", DELAYS), ("noise", NOISE), ("saturation", SATURATION)):
             good = math.nan
             for level in levels:
-                row = summary[(summary["study"] == study_) & (summary["label"] == label) & (summary["level"] == level)]
+                row = summary[
+                    (summary["study"] == study_) & (summary["label"] == label) & (summary["level"] == level)
+                ]
                 if row.empty or row[criterion].iloc[0] < 1.0:
                     break
                 good = level
@@ -166,8 +201,11 @@ def plot(summary: Any, folder: Path) -> list[Path]:
 
     plt = pyplot()
     written = []
-    titles = {"delay": ("measurement delay (ms)", 1e3), "noise": ("sway-sensor noise std (mrad)", 1e3),
-              "saturation": ("gantry and trolley force limit (% of the ideal peak)", 100)}
+    titles = {
+        "delay": ("measurement delay (ms)", 1e3),
+        "noise": ("sway-sensor noise std (mrad)", 1e3),
+        "saturation": ("gantry and trolley force limit (% of the ideal peak)", 100),
+    }
     for study_, (xlabel, scale) in titles.items():
         part = summary[summary["study"] == study_]
         fig, axes = plt.subplots(1, 4, figsize=(16, 3.6))
@@ -175,7 +213,7 @@ def plot(summary: Any, folder: Path) -> list[Path]:
             x = g["level"].to_numpy() * scale
             axes[0].plot(x, 100 * g["placed"], "o-", label=label)
             for ax, m in zip(axes[1:], ("rmse_y", "residual_longitudinal_sway", "max_fy")):
-                line, = ax.plot(x, g[f"{m}_median"], "o-", label=label)
+                (line,) = ax.plot(x, g[f"{m}_median"], "o-", label=label)
                 ax.fill_between(x, g[f"{m}_q05"], g[f"{m}_q95"], color=line.get_color(), alpha=0.15)
         axes[0].set_ylabel("seas placed (%)")
         axes[1].set_ylabel("RMSE y (m)")
@@ -199,13 +237,16 @@ def plot(summary: Any, folder: Path) -> list[Path]:
 
 def format_margins(m: dict[str, dict[str, float]], what: str) -> list[str]:
     """The margins as printed lines."""
+
     def show(v: float, scale: float, unit: str) -> str:
         return "not even ideal" if math.isnan(v) else f"{scale * v:g} {unit}"
 
     lines = [f"every sea {what} up to:"]
     for label, v in m.items():
-        lines.append(f"  {label:>7}: delay {show(v['delay'], 1e3, 'ms')}, sway noise {show(v['noise'], 1e3, 'mrad')}, "
-                     f"force limit down to {show(v['saturation'], 100, '%')} of its ideal peak")
+        lines.append(
+            f"  {label:>7}: delay {show(v['delay'], 1e3, 'ms')}, sway noise {show(v['noise'], 1e3, 'mrad')}, "
+            f"force limit down to {show(v['saturation'], 100, '%')} of its ideal peak"
+        )
     return lines
 
 
@@ -216,14 +257,23 @@ def run(out: Path, seeds: int, threads: Optional[int], figures: bool = True) -> 
     s = summarize(table)
     write_csv(out, "robustness_summary.csv", s)
     lines = format_margins(margins(s, "completed"), "completed (no divergence)")
-    lines += format_margins(margins(s, "placed"), f"placed (the load within {PLACED} m RMS of the target after arrival)")
+    lines += format_margins(
+        margins(s, "placed"), f"placed (the load within {PLACED} m RMS of the target after arrival)"
+    )
     for study_ in ("delay", "noise", "saturation"):
         part = s[s["study"] == study_]
         lines.append(f"\n{study_}: level: share placed, median RMSE y (m), residual theta (rad), max fy (kN)")
         for label, g in part.groupby("label", sort=False):
-            cells = ", ".join(f"{lv:g}: {100 * p:.0f} % {ry:.3g} {rt:.3g} {fy / 1e3:.3g}" for lv, p, ry, rt, fy in
-                              zip(g["level"], g["placed"], g["rmse_y_median"], g["residual_longitudinal_sway_median"],
-                                  g["max_fy_median"]))
+            cells = ", ".join(
+                f"{lv:g}: {100 * p:.0f} % {ry:.3g} {rt:.3g} {fy / 1e3:.3g}"
+                for lv, p, ry, rt, fy in zip(
+                    g["level"],
+                    g["placed"],
+                    g["rmse_y_median"],
+                    g["residual_longitudinal_sway_median"],
+                    g["max_fy_median"],
+                )
+            )
             lines.append(f"  {label:>7}  {cells}")
     if figures:
         plot(s, out)

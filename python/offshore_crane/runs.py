@@ -70,7 +70,10 @@ def _check_memory(what: str, nbytes: int) -> None:
 
 def _half_steps(s: Scenario, width: int = 9) -> np.ndarray:
     # The times and the samples of one source (at most 9 columns) at every half step.
-    _check_memory(f"sampling a signal at the {2 * s.steps + 1} half steps of run {s.name!r}", 8 * (1 + width) * (2 * s.steps + 1))
+    _check_memory(
+        f"sampling a signal at the {2 * s.steps + 1} half steps of run {s.name!r}",
+        8 * (1 + width) * (2 * s.steps + 1),
+    )
     return s.t0 + 0.5 * s.dt * np.arange(2 * s.steps + 1)
 
 
@@ -222,8 +225,12 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None)
     status; the others are unaffected. Python controllers cannot run in a batch.
     """
     scenarios = list(scenarios)
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1):
-        raise InvalidInputError(f"threads = {threads!r} is not allowed: must be an integer >= 1, or None for every core")
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1
+    ):
+        raise InvalidInputError(
+            f"threads = {threads!r} is not allowed: must be an integer >= 1, or None for every core"
+        )
     cache = _Cache()
     descriptions = []
     for i, s in enumerate(scenarios):
@@ -247,7 +254,9 @@ def _simulate_python(s: Scenario) -> SimulationResult:
     ship = _sample(s.ship, half, 9, "ship")
     force = _sample(s.payload_force, half, 3, "payload_force")
     steps, every = s.steps, s.control_every
-    _check_memory(f"recording the {steps + 1} steps of the Python-controlled run {s.name!r}", 8 * 16 * (steps + 1))
+    _check_memory(
+        f"recording the {steps + 1} steps of the Python-controlled run {s.name!r}", 8 * 16 * (steps + 1)
+    )
     sim = Simulator(s.plant, s.dt, steps, ship, force, s.t0)
     q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
     sim.reset(q0, np.zeros(5))
@@ -268,7 +277,9 @@ def _simulate_python(s: Scenario) -> SimulationResult:
                     measured = (ship if ship.ndim == 1 else ship[2 * k]).copy()
                 # Copies: the controller may change its arguments without touching the record.
                 try:
-                    raw = s.controller(float(reference.t[k]), q[k].copy(), qd[k].copy(), rows[k].copy(), measured)
+                    raw = s.controller(
+                        float(reference.t[k]), q[k].copy(), qd[k].copy(), rows[k].copy(), measured
+                    )
                 except Exception as e:
                     # Keep what was computed: every sample before the one the controller failed on.
                     why = f"the Python controller raised {type(e).__name__} at t = {reference.t[k]}"
@@ -296,11 +307,22 @@ def _simulate_python(s: Scenario) -> SimulationResult:
         why = f"stopped after t = {reference.t[max(k - 1, 0)]} s: interrupted"
         e.results = [_python_result(s, plan, reference, q, qd, u, k, "stopped", why)] if k else []  # type: ignore[attr-defined]
         raise
-    return _python_result(s, plan, reference, q, qd, u, k + 1, "completed" if stop is None else "diverged", stop)
+    return _python_result(
+        s, plan, reference, q, qd, u, k + 1, "completed" if stop is None else "diverged", stop
+    )
 
 
-def _python_result(s: Scenario, plan: Any, reference: Any, q: np.ndarray, qd: np.ndarray, u: np.ndarray,
-                   kept: int, status: str, stop: Optional[str]) -> SimulationResult:
+def _python_result(
+    s: Scenario,
+    plan: Any,
+    reference: Any,
+    q: np.ndarray,
+    qd: np.ndarray,
+    u: np.ndarray,
+    kept: int,
+    status: str,
+    stop: Optional[str],
+) -> SimulationResult:
     """The result of a Python-controlled run from its first ``kept`` samples (with its metrics
     computed from the arrays)."""
     arrays = {

@@ -111,9 +111,13 @@ class Scenario:
             )
         model = getattr(c, "model", None)
         if is_core_controller(c) and model is not None and not isinstance(model, CraneParams):
-            raise InvalidInputError(f"controller.model = {model!r} is not allowed: must be a CraneParams or None")
+            raise InvalidInputError(
+                f"controller.model = {model!r} is not allowed: must be a CraneParams or None"
+            )
         if not isinstance(self.motion_reference_unit, (bool, np.bool_)):
-            raise InvalidInputError(f"motion_reference_unit = {self.motion_reference_unit!r} is not allowed: must be True or False")
+            raise InvalidInputError(
+                f"motion_reference_unit = {self.motion_reference_unit!r} is not allowed: must be True or False"
+            )
         for name in ("ship", "payload_force"):
             source = getattr(self, name)
             if isinstance(source, (str, bytes, dict)):
@@ -183,7 +187,11 @@ class Scenario:
             )
         object.__setattr__(self, "initial_sway", (float(sway[0]), float(sway[1])))
         every = self.record_every
-        if isinstance(every, (bool, np.bool_)) or not isinstance(every, numbers.Integral) or not 0 <= every <= MAX_STEPS:
+        if (
+            isinstance(every, (bool, np.bool_))
+            or not isinstance(every, numbers.Integral)
+            or not 0 <= every <= MAX_STEPS
+        ):
             raise InvalidInputError(
                 f"record_every = {every!r} is not allowed: must be an integer from 0 (the metrics only) to 2^36"
             )
@@ -196,14 +204,18 @@ class Scenario:
         if not isinstance(self.name, str):
             raise InvalidInputError(f"name = {self.name!r} is not allowed: must be a string")
         if not isinstance(self.hardware, Hardware):
-            raise InvalidInputError(f"hardware = {self.hardware!r} is not allowed: must be an offshore_crane.hardware.Hardware")
+            raise InvalidInputError(
+                f"hardware = {self.hardware!r} is not allowed: must be an offshore_crane.hardware.Hardware"
+            )
         if not self.hardware.ideal:
             if not is_core_controller(c):
                 raise InvalidInputError(
                     "hardware (drives, friction, delays, sensors) needs one of the core's controllers (TPSMC, ASMC, TPPD)"
                 )
             if self.control_mode != "sampled":
-                raise InvalidInputError("hardware (drives, friction, delays, sensors) needs control_mode = 'sampled'")
+                raise InvalidInputError(
+                    "hardware (drives, friction, delays, sensors) needs control_mode = 'sampled'"
+                )
             from .hardware import EXACT
 
             if not self.motion_reference_unit and any(ch != EXACT for ch in self.hardware.sensors.ship):

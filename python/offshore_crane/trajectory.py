@@ -116,7 +116,9 @@ class Quintic:
         for name in ("start", "target"):
             v = np.asarray(getattr(self, name), dtype=float)
             if v.shape != (3,) or not np.all(np.isfinite(v)):
-                raise InvalidInputError(f"{name} = {getattr(self, name)!r} is not allowed: must be 3 finite numbers [x, y, l] in m")
+                raise InvalidInputError(
+                    f"{name} = {getattr(self, name)!r} is not allowed: must be 3 finite numbers [x, y, l] in m"
+                )
             object.__setattr__(self, name, tuple(float(a) for a in v))
         _positive("duration", self.duration, "s")
         if not np.isfinite(self.start_time):
@@ -127,7 +129,16 @@ class Quintic:
         ``a3 = 10 d / T^3``, ``a4 = -15 d / T^4``, ``a5 = 6 d / T^5`` with d = target - start."""
         d = np.subtract(self.target, self.start)
         T = self.duration
-        return np.array([self.start, np.zeros(3), np.zeros(3), 10 * d / (T * T * T), -15 * d / (T * T * T * T), 6 * d / (T * T * T * T * T)])
+        return np.array(
+            [
+                self.start,
+                np.zeros(3),
+                np.zeros(3),
+                10 * d / (T * T * T),
+                -15 * d / (T * T * T * T),
+                6 * d / (T * T * T * T * T),
+            ]
+        )
 
     def profile(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The normalized profile shared by all axes and its derivatives at times t:
@@ -140,9 +151,15 @@ class Quintic:
         # Products, not powers: ** on arrays calls pow() per element.
         s2 = s * s
         r = 1.0 - s
-        return s2 * s * (10.0 - 15.0 * s + 6.0 * s2), (30.0 / T) * s2 * r * r, (60.0 / (T * T)) * s * r * (1.0 - 2.0 * s)
+        return (
+            s2 * s * (10.0 - 15.0 * s + 6.0 * s2),
+            (30.0 / T) * s2 * r * r,
+            (60.0 / (T * T)) * s * r * (1.0 - 2.0 * s),
+        )
 
-    def axes(self, profile: tuple[np.ndarray, np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def axes(
+        self, profile: tuple[np.ndarray, np.ndarray, np.ndarray]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity and acceleration (len(t), 3) from a profile (p, p', p'')."""
         p, dp, ddp = profile
         d = np.subtract(self.target, self.start)
@@ -282,7 +299,11 @@ def shaper_frequency(start_length: float, target_length: float, gravity: float, 
         raise InvalidInputError(
             f"frequency_from = {frequency_from!r} is not allowed: must be one of {', '.join(choices)}"
         )
-    return float(np.sqrt(_positive("gravity", gravity, "m/s^2") / _positive("rope length", choices[frequency_from], "m")))
+    return float(
+        np.sqrt(
+            _positive("gravity", gravity, "m/s^2") / _positive("rope length", choices[frequency_from], "m")
+        )
+    )
 
 
 def _reference(q: Quintic, t: np.ndarray, shaped: tuple, axes: Sequence[bool]) -> Reference:
@@ -313,7 +334,13 @@ class ShapedReference:
         arithmetic as :meth:`sample`, so the two agree to the last bit or two)."""
         q = self.quintic
         return ShapedQuintic(
-            q.start, q.target, q.duration, q.start_time, self.shaper.amplitudes, self.shaper.times, self.shape_axes
+            q.start,
+            q.target,
+            q.duration,
+            q.start_time,
+            self.shaper.amplitudes,
+            self.shaper.times,
+            self.shape_axes,
         )
 
     def sample(self, t: ArrayLike) -> Reference:
@@ -403,8 +430,16 @@ class RopeScheduledShaper:
         """The reference as the Rust core generates it at every RK4 stage of a run (the same
         phase table and arithmetic as :meth:`sample`; the two agree to rounding)."""
         q = self.quintic
-        return RopeScheduledQuintic(q.start, q.target, q.duration, q.start_time, self.gravity,
-                                    self.shaper.amplitudes, self.damping_ratio, tuple(self.shape_axes[:2]))
+        return RopeScheduledQuintic(
+            q.start,
+            q.target,
+            q.duration,
+            q.start_time,
+            self.gravity,
+            self.shaper.amplitudes,
+            self.damping_ratio,
+            tuple(self.shape_axes[:2]),
+        )
 
     @property
     def shaper(self) -> Shaper:
@@ -518,9 +553,11 @@ class Move:
         default = (True, True, not scheduled)
         axes = tuple(bool(a) for a in (default if self.shape_axes is None else self.shape_axes))
         if len(axes) != 3:
-            raise InvalidInputError(f"shape_axes = {self.shape_axes!r} is not allowed: must be 3 booleans for x, y, l")
+            raise InvalidInputError(
+                f"shape_axes = {self.shape_axes!r} is not allowed: must be 3 booleans for x, y, l"
+            )
         if scheduled:
-            kind = str(self.shaper)[len("scheduled-"):]
+            kind = str(self.shaper)[len("scheduled-") :]
             return RopeScheduledShaper(q, gravity, kind, self.damping_ratio, axes)  # type: ignore[arg-type]
         omega = shaper_frequency(q.start[2], q.target[2], gravity, self.frequency_from)
         return ShapedReference(q, shaper(self.shaper, omega, self.damping_ratio, self.ei_tolerance), axes)  # type: ignore[arg-type]

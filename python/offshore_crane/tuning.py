@@ -36,12 +36,25 @@ from .control import ASMC, TPPD, TPSMC
 from .runs import describe, simulate_batch
 from .scenario import Scenario
 
-__all__ = ["tune", "minimize", "objective_of", "failure_penalty", "TuningResult", "DEFAULT_BOUNDS", "DEFAULT_WEIGHTS", "PENALTY"]
+__all__ = [
+    "tune",
+    "minimize",
+    "objective_of",
+    "failure_penalty",
+    "TuningResult",
+    "DEFAULT_BOUNDS",
+    "DEFAULT_WEIGHTS",
+    "PENALTY",
+]
 
 Controller = Union[TPSMC, ASMC, TPPD]
 
-DEFAULT_WEIGHTS = {"rmse_after_arrival_x": 1.0, "rmse_after_arrival_y": 1.0,
-                   "residual_lateral_sway": 10.0, "residual_longitudinal_sway": 10.0}
+DEFAULT_WEIGHTS = {
+    "rmse_after_arrival_x": 1.0,
+    "rmse_after_arrival_y": 1.0,
+    "residual_lateral_sway": 10.0,
+    "residual_longitudinal_sway": 10.0,
+}
 """The default objective's weights (m, and m/rad for the sway)."""
 PENALTY = 1000.0
 """Added for a run that diverges or whose weighted metric is NaN or infinite (at least; see
@@ -51,14 +64,30 @@ MIN_FORCE_LIMIT = 1.0
 """The smallest force a limit is divided by, N: an initial run that used almost no force on an
 axis (1e-300 N) would make p / limit overflow."""
 
-_SMC = {"lambda_gains[0]": (0.2, 5.0), "lambda_gains[1]": (0.2, 5.0), "lambda_gains[2]": (0.2, 5.0),
-        "k1": (0.5, 60.0), "k2": (-60.0, -0.5), "boundary_layer": (0.002, 0.2)}
+_SMC = {
+    "lambda_gains[0]": (0.2, 5.0),
+    "lambda_gains[1]": (0.2, 5.0),
+    "lambda_gains[2]": (0.2, 5.0),
+    "k1": (0.5, 60.0),
+    "k2": (-60.0, -0.5),
+    "boundary_layer": (0.002, 0.2),
+}
 DEFAULT_BOUNDS: dict[type, dict[str, tuple[float, float]]] = {
-    TPSMC: {**_SMC, "switching_gain[0]": (500.0, 20000.0), "switching_gain[1]": (500.0, 20000.0),
-            "switching_gain[2]": (500.0, 20000.0)},
+    TPSMC: {
+        **_SMC,
+        "switching_gain[0]": (500.0, 20000.0),
+        "switching_gain[1]": (500.0, 20000.0),
+        "switching_gain[2]": (500.0, 20000.0),
+    },
     ASMC: {**_SMC, "gamma[0]": (10.0, 1000.0), "gamma[1]": (10.0, 1000.0), "gamma[2]": (10.0, 2000.0)},
-    TPPD: {"kp[0]": (1e3, 3e5), "kp[1]": (1e3, 3e5), "kd[0]": (1e3, 3e5), "kd[1]": (1e3, 3e5),
-           "ku1": (-2e6, 0.0), "ku2": (-2e6, 2e6)},
+    TPPD: {
+        "kp[0]": (1e3, 3e5),
+        "kp[1]": (1e3, 3e5),
+        "kd[0]": (1e3, 3e5),
+        "kd[1]": (1e3, 3e5),
+        "ku1": (-2e6, 0.0),
+        "ku2": (-2e6, 2e6),
+    },
 }
 """The search ranges by controller: inside the stability conditions (TP-SMC and ASMC need
 lambda > 0, k1 > 0, k2 < 0, K > 0, mu > 0; TP-PD's k_u1 < 0 on the derived model)."""
@@ -76,7 +105,9 @@ def _get(controller: Controller, key: str) -> float:
             raise InvalidInputError(f"gain {key!r} is not allowed: {m.group(1)} is not a list of that length")
         value = value[int(m.group(2))]
     elif isinstance(value, tuple):
-        raise InvalidInputError(f"gain {key!r} is not allowed: {m.group(1)} has {len(value)} values; name one, e.g. {key}[0]")
+        raise InvalidInputError(
+            f"gain {key!r} is not allowed: {m.group(1)} has {len(value)} values; name one, e.g. {key}[0]"
+        )
     return float(value)
 
 
@@ -111,14 +142,21 @@ def failure_penalty(results: Sequence[Any], weights: dict[str, float]) -> float:
     return PENALTY * worst
 
 
-def objective_of(results: Sequence[Any], weights: dict[str, float],
-                 force_limits: Optional[Sequence[Any]] = None, penalty: float = PENALTY) -> float:
+def objective_of(
+    results: Sequence[Any],
+    weights: dict[str, float],
+    force_limits: Optional[Sequence[Any]] = None,
+    penalty: float = PENALTY,
+) -> float:
     """The objective of one controller's runs (see the module docs). ``force_limits`` is one
     triple [fx, fy, fl] for every run, or one triple per run; ``penalty`` what a failed run
     costs (:func:`failure_penalty`)."""
     total = 0.0
-    per_run = force_limits is not None and len(force_limits) == len(results) and all(
-        lim is None or isinstance(lim, (tuple, list, np.ndarray)) for lim in force_limits)
+    per_run = (
+        force_limits is not None
+        and len(force_limits) == len(results)
+        and all(lim is None or isinstance(lim, (tuple, list, np.ndarray)) for lim in force_limits)
+    )
     for i, r in enumerate(results):
         limits = force_limits[i] if per_run else force_limits  # type: ignore[index]
         # A run's limits may be None (no limit: the initial controller's own run did not finish).
@@ -135,7 +173,9 @@ def objective_of(results: Sequence[Any], weights: dict[str, float],
                 if lim > 0:
                     total += penalty * max(0.0, p / max(lim, MIN_FORCE_LIMIT) - 1.0)
                 elif p > 0:
-                    total += penalty  # a limit of 0 N (the initial run used no force there): any force exceeds it
+                    total += (
+                        penalty  # a limit of 0 N (the initial run used no force there): any force exceeds it
+                    )
     return total / max(len(results), 1)
 
 
@@ -156,9 +196,16 @@ class TuningResult:
     runs: int
 
 
-def minimize(func: Callable[[np.ndarray], np.ndarray], bounds: Sequence[tuple[float, float]], *,
-             x0: Optional[Sequence[float]] = None, maxiter: int = 20, popsize: int = 8, seed: int = 0,
-             progress: Optional[bool] = None) -> tuple[np.ndarray, float, list[float]]:
+def minimize(
+    func: Callable[[np.ndarray], np.ndarray],
+    bounds: Sequence[tuple[float, float]],
+    *,
+    x0: Optional[Sequence[float]] = None,
+    maxiter: int = 20,
+    popsize: int = 8,
+    seed: int = 0,
+    progress: Optional[bool] = None,
+) -> tuple[np.ndarray, float, list[float]]:
     """Differential evolution of a vectorized ``func`` (columns of x are candidates, returns one
     value per column) within ``bounds``; ``x0`` joins the first population. Returns the best
     point, its value and the best value after each generation."""
@@ -166,7 +213,9 @@ def minimize(func: Callable[[np.ndarray], np.ndarray], bounds: Sequence[tuple[fl
     from tqdm.auto import tqdm
 
     history: list[float] = []
-    bar = tqdm(total=maxiter, unit="generation", disable=(None if progress is None else not progress), desc="tuning")
+    bar = tqdm(
+        total=maxiter, unit="generation", disable=(None if progress is None else not progress), desc="tuning"
+    )
 
     def callback(intermediate_result: Any) -> None:
         history.append(float(intermediate_result.fun))
@@ -174,17 +223,39 @@ def minimize(func: Callable[[np.ndarray], np.ndarray], bounds: Sequence[tuple[fl
         bar.set_postfix(best=f"{intermediate_result.fun:.4g}")
 
     try:
-        r = differential_evolution(func, bounds, x0=x0, maxiter=maxiter, popsize=popsize, rng=np.random.default_rng(seed),
-                                   polish=False, vectorized=True, updating="deferred", tol=0.0, callback=callback)
+        r = differential_evolution(
+            func,
+            bounds,
+            x0=x0,
+            maxiter=maxiter,
+            popsize=popsize,
+            rng=np.random.default_rng(seed),
+            polish=False,
+            vectorized=True,
+            updating="deferred",
+            tol=0.0,
+            callback=callback,
+        )
     finally:
         bar.close()
     return np.asarray(r.x), float(r.fun), history
 
 
-def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Optional[dict[str, tuple[float, float]]] = None,
-         held_out: Sequence[Scenario] = (), weights: Optional[dict[str, float]] = None,
-         force_limits: Union[None, str, Sequence[float]] = None, maxiter: int = 20, popsize: int = 8, seed: int = 0,
-         threads: Optional[int] = None, progress: Optional[bool] = None, force_tolerance: float = 0.0) -> TuningResult:
+def tune(
+    controller: Controller,
+    scenarios: Sequence[Scenario],
+    *,
+    gains: Optional[dict[str, tuple[float, float]]] = None,
+    held_out: Sequence[Scenario] = (),
+    weights: Optional[dict[str, float]] = None,
+    force_limits: Union[None, str, Sequence[float]] = None,
+    maxiter: int = 20,
+    popsize: int = 8,
+    seed: int = 0,
+    threads: Optional[int] = None,
+    progress: Optional[bool] = None,
+    force_tolerance: float = 0.0,
+) -> TuningResult:
     """Tunes ``controller``'s gains (``gains``: key to (low, high); default
     :data:`DEFAULT_BOUNDS` for its kind) to minimize the objective over ``scenarios`` (each run
     with the controller replaced; metrics only), and evaluates it on ``held_out``.
@@ -212,32 +283,48 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
     for key in keys:
         lo, hi = bounds[key]
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise InvalidInputError(f"gains[{key!r}] = {bounds[key]!r} is not allowed: must be finite (low, high) with low < high")
+            raise InvalidInputError(
+                f"gains[{key!r}] = {bounds[key]!r} is not allowed: must be finite (low, high) with low < high"
+            )
         v = _get(controller, key)
         if not lo <= v <= hi:
-            raise InvalidInputError(f"the controller's {key} = {v!r} lies outside its bounds {bounds[key]!r}: widen them")
+            raise InvalidInputError(
+                f"the controller's {key} = {v!r} lies outside its bounds {bounds[key]!r}: widen them"
+            )
         # Each gain's allowed values are an interval: both ends of the bounds must be allowed,
         # else a candidate inside fails where scipy hides the reason ("map-like callable").
         for end in (lo, hi):
             try:
                 describe(scenarios[0].replace(controller=with_gains(controller, {key: end})))
             except InvalidInputError as e:
-                raise InvalidInputError(f"gains[{key!r}] = {bounds[key]!r} is not allowed: {key} = {end!r} is not a valid gain ({e})") from None
+                raise InvalidInputError(
+                    f"gains[{key!r}] = {bounds[key]!r} is not allowed: {key} = {end!r} is not a valid gain ({e})"
+                ) from None
         x0.append(v)
     runs = [0]
     if isinstance(force_limits, str) and force_limits != "initial":
-        raise InvalidInputError(f"force_limits = {force_limits!r} is not allowed: must be 3 forces (N) or 'initial'")
+        raise InvalidInputError(
+            f"force_limits = {force_limits!r} is not allowed: must be 3 forces (N) or 'initial'"
+        )
     if force_limits is not None and not isinstance(force_limits, str):
         lim = np.asarray(force_limits, dtype=float)
         if lim.shape != (3,) or not np.all(np.isfinite(lim) & (lim >= MIN_FORCE_LIMIT)):
             raise InvalidInputError(
-                f"force_limits = {force_limits!r} is not allowed: must be 3 finite forces >= {MIN_FORCE_LIMIT:g} N, or 'initial'")
+                f"force_limits = {force_limits!r} is not allowed: must be 3 finite forces >= {MIN_FORCE_LIMIT:g} N, or 'initial'"
+            )
 
-    if isinstance(force_tolerance, bool) or not isinstance(force_tolerance, (int, float)) or not (
-            math.isfinite(force_tolerance) and force_tolerance >= 0):
-        raise InvalidInputError(f"force_tolerance = {force_tolerance!r} is not allowed: must be a finite number >= 0")
+    if (
+        isinstance(force_tolerance, bool)
+        or not isinstance(force_tolerance, (int, float))
+        or not (math.isfinite(force_tolerance) and force_tolerance >= 0)
+    ):
+        raise InvalidInputError(
+            f"force_tolerance = {force_tolerance!r} is not allowed: must be a finite number >= 0"
+        )
     if force_tolerance and force_limits is None:
-        raise InvalidInputError("force_tolerance is given without force_limits: it raises the limits, so give them too")
+        raise InvalidInputError(
+            "force_tolerance is given without force_limits: it raises the limits, so give them too"
+        )
     if force_limits is not None and not isinstance(force_limits, str):
         force_limits = [v * (1.0 + force_tolerance) for v in force_limits]
 
@@ -247,7 +334,9 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
 
     def initial(cases: list[Scenario], which: str) -> list[Any]:
         if which not in initial_of:
-            initial_of[which] = simulate_batch([s.replace(controller=controller) for s in cases], threads=threads)
+            initial_of[which] = simulate_batch(
+                [s.replace(controller=controller) for s in cases], threads=threads
+            )
             runs[0] += len(cases)
         return initial_of[which]
 
@@ -273,7 +362,10 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
         results = simulate_batch(batch, threads=threads)
         runs[0] += len(batch)
         n = len(cases)
-        return [objective_of(results[i * n:(i + 1) * n], weights, limits(cases, which), penalty) for i in range(len(candidates))]
+        return [
+            objective_of(results[i * n : (i + 1) * n], weights, limits(cases, which), penalty)
+            for i in range(len(candidates))
+        ]
 
     def initial_objective(cases: list[Scenario], which: str) -> float:
         return objective_of(initial(cases, which), weights, limits(cases, which), penalty)
@@ -283,22 +375,48 @@ def tune(controller: Controller, scenarios: Sequence[Scenario], *, gains: Option
         candidates = [with_gains(controller, dict(zip(keys, column))) for column in x.T]
         return np.asarray(evaluate(candidates, scenarios, "train"))
 
-    best, value, history = minimize(func, [bounds[k] for k in keys], x0=x0, maxiter=maxiter, popsize=popsize,
-                                    seed=seed, progress=progress)
+    best, value, history = minimize(
+        func, [bounds[k] for k in keys], x0=x0, maxiter=maxiter, popsize=popsize, seed=seed, progress=progress
+    )
     # Differential evolution's scaling of very wide bounds can put the best a rounding error
     # outside them.
     best = np.clip(best, [bounds[k][0] for k in keys], [bounds[k][1] for k in keys])
     tuned = with_gains(controller, dict(zip(keys, best)))
-    train_initial, (train_tuned,) = initial_objective(scenarios, "train"), evaluate([tuned], scenarios, "train")
+    train_initial, (train_tuned,) = (
+        initial_objective(scenarios, "train"),
+        evaluate([tuned], scenarios, "train"),
+    )
     if not train_tuned <= train_initial:
         best, tuned, train_tuned = np.asarray(x0, dtype=float), controller, train_initial
-    held_initial, held_tuned = (initial_objective(held, "held"), evaluate([tuned], held, "held")[0]) if held else (math.nan, math.nan)
-    return TuningResult(tuned, controller, dict(zip(keys, map(float, best))), train_initial, train_tuned,
-                        held_initial, held_tuned, tuple(history), runs[0])
+    held_initial, held_tuned = (
+        (initial_objective(held, "held"), evaluate([tuned], held, "held")[0])
+        if held
+        else (math.nan, math.nan)
+    )
+    return TuningResult(
+        tuned,
+        controller,
+        dict(zip(keys, map(float, best))),
+        train_initial,
+        train_tuned,
+        held_initial,
+        held_tuned,
+        tuple(history),
+        runs[0],
+    )
 
 
-TUNE_KEYS = ("seed", "train_seeds", "held_out_seeds", "maxiter", "popsize", "gains", "weights", "force_limits",
-             "force_tolerance")
+TUNE_KEYS = (
+    "seed",
+    "train_seeds",
+    "held_out_seeds",
+    "maxiter",
+    "popsize",
+    "gains",
+    "weights",
+    "force_limits",
+    "force_tolerance",
+)
 
 
 @dataclass(frozen=True)
@@ -360,7 +478,11 @@ def load_tuning(path: Any) -> TuningFile:
         else:
             gains = {}
             for k, v in g.items():
-                if not (isinstance(v, list) and len(v) == 2 and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+                if not (
+                    isinstance(v, list)
+                    and len(v) == 2
+                    and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+                ):
                     problems.append(f"tune.gains.{k} = {v!r}: must be [low, high]")
                 else:
                     gains[k] = (float(v[0]), float(v[1]))
@@ -382,13 +504,29 @@ def load_tuning(path: Any) -> TuningFile:
                 else:
                     weights[k] = float(v)
     limits = table.get("force_limits")
-    if limits is not None and limits != "initial" and not (isinstance(limits, list) and len(limits) == 3 and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and MIN_FORCE_LIMIT <= x < math.inf for x in limits)):
-        problems.append(f"tune.force_limits = {limits!r}: must be 3 finite forces >= {MIN_FORCE_LIMIT:g} N, or 'initial' (the "
-                        "initial controller's peaks, sea by sea)")
+    if (
+        limits is not None
+        and limits != "initial"
+        and not (
+            isinstance(limits, list)
+            and len(limits) == 3
+            and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) and MIN_FORCE_LIMIT <= x < math.inf
+                for x in limits
+            )
+        )
+    ):
+        problems.append(
+            f"tune.force_limits = {limits!r}: must be 3 finite forces >= {MIN_FORCE_LIMIT:g} N, or 'initial' (the "
+            "initial controller's peaks, sea by sea)"
+        )
         limits = None
     tolerance = table.get("force_tolerance", 0.0)
-    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not (math.isfinite(tolerance) and tolerance >= 0):
+    if (
+        isinstance(tolerance, bool)
+        or not isinstance(tolerance, (int, float))
+        or not (math.isfinite(tolerance) and tolerance >= 0)
+    ):
         problems.append(f"tune.force_tolerance = {tolerance!r}: must be a number >= 0 (relative)")
         tolerance = 0.0
     runs = data.get("run")
@@ -396,7 +534,9 @@ def load_tuning(path: Any) -> TuningFile:
         problems.append("a tuning file needs exactly one [[run]]: the controller to tune")
     ship = data.get("ship")
     if not (isinstance(ship, dict) and ship.get("kind") in ("sea-state", "jonswap")):
-        problems.append("a tuning file needs a random sea ([ship] kind = 'sea-state' or 'jonswap'): the seeds draw its seas")
+        problems.append(
+            "a tuning file needs a random sea ([ship] kind = 'sea-state' or 'jonswap'): the seeds draw its seas"
+        )
     if problems:
         raise ScenarioError(source, problems)
 
@@ -405,7 +545,9 @@ def load_tuning(path: Any) -> TuningFile:
         for i in range(n):
             doc = copy.deepcopy(data)
             doc["ship"]["seed"] = int(np.random.SeedSequence(seed, spawn_key=(group, i)).generate_state(1)[0])
-            e = load_document(doc, f"{source} ({'training' if group == 0 else 'held-out'} sea {i})", path.parent, path.stem)
+            e = load_document(
+                doc, f"{source} ({'training' if group == 0 else 'held-out'} sea {i})", path.parent, path.stem
+            )
             out.append(e.runs[0][1])
         return tuple(out)
 
@@ -413,15 +555,26 @@ def load_tuning(path: Any) -> TuningFile:
     label, first = load_document(copy.deepcopy(data), source, path.parent, path.stem).runs[0]
     controller = first.controller
     if not isinstance(controller, (TPSMC, ASMC, TPPD)):
-        raise ScenarioError(source, [f"run {label!r}: its controller cannot be tuned (TP-SMC, ASMC or TP-PD)"])
-    options = {"gains": gains, "weights": weights, "force_limits": limits, "force_tolerance": float(tolerance),
-               "maxiter": maxiter, "popsize": popsize, "seed": seed}
+        raise ScenarioError(
+            source, [f"run {label!r}: its controller cannot be tuned (TP-SMC, ASMC or TP-PD)"]
+        )
+    options = {
+        "gains": gains,
+        "weights": weights,
+        "force_limits": limits,
+        "force_tolerance": float(tolerance),
+        "maxiter": maxiter,
+        "popsize": popsize,
+        "seed": seed,
+    }
     if gains is not None:
         try:
             for k, (lo, hi) in gains.items():
                 v = _get(controller, k)
                 if not (lo < hi and lo <= v <= hi):
-                    raise InvalidInputError(f"tune.gains.{k} = [{lo:g}, {hi:g}]: must have low < high around the controller's {v!r}")
+                    raise InvalidInputError(
+                        f"tune.gains.{k} = [{lo:g}, {hi:g}]: must have low < high around the controller's {v!r}"
+                    )
         except InvalidInputError as e:
             raise ScenarioError(source, [str(e)]) from None
     return TuningFile(source, label, controller, train, scenarios(1, n_held), options)

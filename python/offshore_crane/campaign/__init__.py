@@ -14,5 +14,17 @@ from .design import METRICS, Axis, Campaign, CampaignError, load_campaign
 from .execute import CampaignRun, run_campaign, run_chunk
 from .store import read_results
 
-__all__ = ["statistics", "limits", "report", "Campaign", "CampaignError", "CampaignRun", "Axis", "METRICS", "load_campaign", "run_campaign",
-           "run_chunk", "read_results"]
+__all__ = [
+    "statistics",
+    "limits",
+    "report",
+    "Campaign",
+    "CampaignError",
+    "CampaignRun",
+    "Axis",
+    "METRICS",
+    "load_campaign",
+    "run_campaign",
+    "run_chunk",
+    "read_results",
+]

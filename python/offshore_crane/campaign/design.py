@@ -62,13 +62,37 @@ RANDOM_METHODS = ("sobol", "lhs")
 DISTRIBUTIONS = ("uniform", "log-uniform")
 MAX_RUNS = 10_000_000
 """The most runs a campaign may have (at 40 ms a run, five days of one core)."""
-CAMPAIGN_KEYS = ("seed", "repetitions", "paired", "chunk_size", "grid", "random", "limits",
-                 "acceptable_probability", "scatter", "scenario")
+CAMPAIGN_KEYS = (
+    "seed",
+    "repetitions",
+    "paired",
+    "chunk_size",
+    "grid",
+    "random",
+    "limits",
+    "acceptable_probability",
+    "scatter",
+    "scenario",
+)
 # Axes a campaign may not vary: it draws the seeds itself, and a kind changes which keys exist.
-FORBIDDEN_AXES = {"ship.seed": "the campaign draws sea seeds from campaign.seed (use repetitions)",
-                  "ship.kind": "the ship's kind decides which keys exist: make one campaign per kind"}
-AXIS_ROOTS = ("plant", "move", "ship", "payload_force", "controller", "hardware", "duration", "dt",
-              "control_period", "control_mode", "motion_reference_unit", "initial_sway")
+FORBIDDEN_AXES = {
+    "ship.seed": "the campaign draws sea seeds from campaign.seed (use repetitions)",
+    "ship.kind": "the ship's kind decides which keys exist: make one campaign per kind",
+}
+AXIS_ROOTS = (
+    "plant",
+    "move",
+    "ship",
+    "payload_force",
+    "controller",
+    "hardware",
+    "duration",
+    "dt",
+    "control_period",
+    "control_mode",
+    "motion_reference_unit",
+    "initial_sway",
+)
 """Where an axis may point: a scenario table, a controller key, or a run setting."""
 _SEGMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_-]*)(?:\[(\d+)\])?")
 
@@ -192,12 +216,25 @@ class Campaign:
         """What identifies a run in the results: its id, cell, repetition, label, seed and axes."""
         self._check_id(run_id)
         cell, repetition, label = self._split(run_id)
-        return {"run_id": run_id, "cell": cell, "sea": self.sea_index(cell), "repetition": repetition,
-                "label": self.labels[label], "seed": self.seeds(run_id)[0], **self.assignments(run_id)}
+        return {
+            "run_id": run_id,
+            "cell": cell,
+            "sea": self.sea_index(cell),
+            "repetition": repetition,
+            "label": self.labels[label],
+            "seed": self.seeds(run_id)[0],
+            **self.assignments(run_id),
+        }
 
     def _check_id(self, run_id: Any) -> None:
-        if isinstance(run_id, bool) or not isinstance(run_id, (int, np.integer)) or not 0 <= run_id < self.runs:
-            raise CampaignError(self.source, [f"run id {run_id!r} is not allowed: the campaign has runs 0 to {self.runs - 1}"])
+        if (
+            isinstance(run_id, bool)
+            or not isinstance(run_id, (int, np.integer))
+            or not 0 <= run_id < self.runs
+        ):
+            raise CampaignError(
+                self.source, [f"run id {run_id!r} is not allowed: the campaign has runs 0 to {self.runs - 1}"]
+            )
 
     def document_for(self, run_id: int) -> dict:
         """The scenario document of a run's cell and repetition (with every [[run]])."""
@@ -231,7 +268,11 @@ class Campaign:
                 loaded[first] = load_document(doc, where, self.folder, Path(self.source).stem)
             index = 0 if first < 0 else run_id % len(self.labels)
             scenario = loaded[first].runs[index][1]
-            out.append(scenario.replace(record_every=record_every, name=f"{self.labels[run_id % len(self.labels)]} #{run_id}"))
+            out.append(
+                scenario.replace(
+                    record_every=record_every, name=f"{self.labels[run_id % len(self.labels)]} #{run_id}"
+                )
+            )
         return out
 
     def scenario(self, run_id: int, record_every: int = 1) -> Scenario:
@@ -314,18 +355,27 @@ def _int(p: _Problems, table: dict, key: str, default: int, lo: int, hi: int) ->
 def _axis_values(p: _Problems, key: str, values: Any) -> tuple:
     where = f"campaign.grid.{key!r}"
     if isinstance(values, dict):
-        p.add(f"{where} = {values!r}: must be a list; write a dotted path in quotes, e.g. \"{key}.{next(iter(values), 'key')}\" = [...]")
+        p.add(
+            f'{where} = {values!r}: must be a list; write a dotted path in quotes, e.g. "{key}.{next(iter(values), "key")}" = [...]'
+        )
         return ()
     if not isinstance(values, list) or not values:
         p.add(f"{where} = {values!r}: must be a non-empty list of values")
         return ()
     if not all(isinstance(v, (bool, int, float, str)) for v in values):
-        p.add(f"{where} = {values!r}: each value must be a number, a string or a boolean (use key[i] for one element of a list)")
+        p.add(
+            f"{where} = {values!r}: each value must be a number, a string or a boolean (use key[i] for one element of a list)"
+        )
         return ()
-    if len({float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else repr(v) for v in values}) != len(values):
+    if len(
+        {float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else repr(v) for v in values}
+    ) != len(values):
         p.add(f"{where} = {values!r}: the values must differ")
         return ()
-    if len({"text" if isinstance(v, str) else "bool" if isinstance(v, bool) else "number" for v in values}) > 1:
+    if (
+        len({"text" if isinstance(v, str) else "bool" if isinstance(v, bool) else "number" for v in values})
+        > 1
+    ):
         p.add(f"{where} = {values!r}: the values must all be numbers, all strings or all booleans")
         return ()
     if any(isinstance(v, float) and not math.isfinite(v) for v in values):
@@ -344,24 +394,36 @@ def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
     path = _parse_path(key)
     assert path is not None
     if path[0][0] not in AXIS_ROOTS:
-        p.add(f"{where} key {key!r}: an axis starts with one of {', '.join(AXIS_ROOTS)} (the controllers are the "
-              "[[run]] entries; their gains are controller.* axes)")
+        p.add(
+            f"{where} key {key!r}: an axis starts with one of {', '.join(AXIS_ROOTS)} (the controllers are the "
+            "[[run]] entries; their gains are controller.* axes)"
+        )
         return False
-    runs = [r for r in document.get("run", []) if isinstance(r, dict)] if isinstance(document.get("run"), list) else []
+    runs = (
+        [r for r in document.get("run", []) if isinstance(r, dict)]
+        if isinstance(document.get("run"), list)
+        else []
+    )
     if path[0][0] != "controller":
         # A [[run]] that sets the key itself would silently keep its own value.
         for i, run in enumerate(runs):
             if _lookup(run, path) is not _MISSING:
-                p.add(f"{where} key {key!r}: run[{i}] ({run.get('label', '?')!r}) sets {key} itself, so the axis would "
-                      "not reach it; remove it from the [[run]] or make the run a campaign of its own")
+                p.add(
+                    f"{where} key {key!r}: run[{i}] ({run.get('label', '?')!r}) sets {key} itself, so the axis would "
+                    "not reach it; remove it from the [[run]] or make the run a campaign of its own"
+                )
                 return False
     if path[0][0] == "controller":
         if len(path) < 2:
-            p.add(f"{where} key {key!r}: name the controller's key, e.g. 'controller.k1' or 'controller.model.payload_mass'")
+            p.add(
+                f"{where} key {key!r}: name the controller's key, e.g. 'controller.k1' or 'controller.model.payload_mass'"
+            )
             return False
         runs = [r for r in runs if _accepts(r, path[1][0])]
         if not runs:
-            p.add(f"{where} key {key!r}: no [[run]]'s controller has the key {path[1][0]!r} (docs/scenarios.md lists each kind's)")
+            p.add(
+                f"{where} key {key!r}: no [[run]]'s controller has the key {path[1][0]!r} (docs/scenarios.md lists each kind's)"
+            )
             return False
     tables = [document] if path[0][0] != "controller" else runs
     for table in tables:
@@ -371,19 +433,27 @@ def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
             item = table.get(name)
             inner = depth < len(path) - 1
             if inner and index is None and item is not None and not isinstance(item, dict):
-                p.add(f"{where} key {key!r}: {name} is a value ({item!r}), not a table, in the base scenario, so nothing "
-                      "inside it can be set")
+                p.add(
+                    f"{where} key {key!r}: {name} is a value ({item!r}), not a table, in the base scenario, so nothing "
+                    "inside it can be set"
+                )
                 return False
             if index is not None:
                 if not isinstance(item, list):
-                    p.add(f"{where} key {key!r}: {name} is not a list in the base scenario, so {name}[{index}] cannot be set")
+                    p.add(
+                        f"{where} key {key!r}: {name} is not a list in the base scenario, so {name}[{index}] cannot be set"
+                    )
                     return False
                 if index >= len(item):
-                    p.add(f"{where} key {key!r}: {name} has {len(item)} elements in the base scenario, so {name}[{index}] does not exist")
+                    p.add(
+                        f"{where} key {key!r}: {name} has {len(item)} elements in the base scenario, so {name}[{index}] does not exist"
+                    )
                     return False
                 item = item[index]
                 if inner and not isinstance(item, dict):
-                    p.add(f"{where} key {key!r}: {name}[{index}] is a value ({item!r}), not a table, so nothing inside it can be set")
+                    p.add(
+                        f"{where} key {key!r}: {name}[{index}] is a value ({item!r}), not a table, so nothing inside it can be set"
+                    )
                     return False
             table = item if isinstance(item, dict) else {}
     return True
@@ -423,22 +493,38 @@ def _random_axes(p: _Problems, table: Any, document: dict) -> tuple[tuple[Axis, 
         p.add(f"campaign.random.samples = {samples!r}: must be an integer from 1 to {MAX_RUNS}")
         samples = 1
     if method == "sobol" and samples & (samples - 1):
-        p.add(f"campaign.random.samples = {samples}: a Sobol design needs a power of 2 (its balance holds only then: "
-              "e.g. 16, 32, 64); use method = \"lhs\" for other counts")
+        p.add(
+            f"campaign.random.samples = {samples}: a Sobol design needs a power of 2 (its balance holds only then: "
+            'e.g. 16, 32, 64); use method = "lhs" for other counts'
+        )
     axes_table = table.get("axes")
     if not isinstance(axes_table, dict) or not axes_table:
-        p.add(f"campaign.random.axes = {axes_table!r}: must be a table of ranges, e.g. axes = {{ \"ship.hs\" = {{ low = 1.0, high = 3.0 }} }}")
+        p.add(
+            f'campaign.random.axes = {axes_table!r}: must be a table of ranges, e.g. axes = {{ "ship.hs" = {{ low = 1.0, high = 3.0 }} }}'
+        )
         return (), method, samples
     axes = []
     for key, spec in axes_table.items():
         where = f"campaign.random.axes.{key!r}"
         if not _check_key(p, "campaign.random.axes", key, document):
             continue
-        if not isinstance(spec, dict) or set(spec) - {"low", "high", "distribution"} or not {"low", "high"} <= set(spec):
-            p.add(f"{where} = {spec!r}: must be a table {{ low = ..., high = ... }} with an optional distribution")
+        if (
+            not isinstance(spec, dict)
+            or set(spec) - {"low", "high", "distribution"}
+            or not {"low", "high"} <= set(spec)
+        ):
+            p.add(
+                f"{where} = {spec!r}: must be a table {{ low = ..., high = ... }} with an optional distribution"
+            )
             continue
         low, high, dist = spec["low"], spec["high"], spec.get("distribution", "uniform")
-        if any(isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) for v in (low, high)) or not low < high:
+        if (
+            any(
+                isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
+                for v in (low, high)
+            )
+            or not low < high
+        ):
             p.add(f"{where}: low = {low!r}, high = {high!r}: must be finite numbers with low < high")
             continue
         if dist not in DISTRIBUTIONS:
@@ -482,7 +568,9 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
     p = _Problems(source)
     table = data.pop("campaign", None)
     if not isinstance(table, dict):
-        raise CampaignError(source, ["a campaign file needs a [campaign] table (seed, repetitions, grid, random)"])
+        raise CampaignError(
+            source, ["a campaign file needs a [campaign] table (seed, repetitions, grid, random)"]
+        )
     for key in table:
         if key not in CAMPAIGN_KEYS:
             p.add(f"unknown key 'campaign.{key}'; allowed here: {', '.join(sorted(CAMPAIGN_KEYS))}")
@@ -491,8 +579,10 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
         # The base scenario in a file of its own (relative to the campaign file).
         name = table["scenario"]
         if data:
-            p.add(f"campaign.scenario = {name!r}: the file also has scenario keys ({', '.join(sorted(data))}); "
-                  "give the base scenario in one place")
+            p.add(
+                f"campaign.scenario = {name!r}: the file also has scenario keys ({', '.join(sorted(data))}); "
+                "give the base scenario in one place"
+            )
         elif not isinstance(name, str):
             p.add(f"campaign.scenario = {name!r}: must be the name of a scenario file")
         else:
@@ -552,19 +642,29 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
                     p.items.extend(f"campaign.scatter = {name!r}: {problem}" for problem in e.problems)
             grid_keys = [k for k in grid_table] if isinstance(grid_table, dict) else []
             if not limits or "ship.hs" not in grid_keys or "ship.tp" not in grid_keys:
-                p.add(f"campaign.scatter = {name!r}: workability needs limits and campaign.grid axes 'ship.hs' and "
-                      "'ship.tp' (the limit diagram it is read against)")
+                p.add(
+                    f"campaign.scatter = {name!r}: workability needs limits and campaign.grid axes 'ship.hs' and "
+                    "'ship.tp' (the limit diagram it is read against)"
+                )
     if repetitions > 1 and not (_has_waves(data) or _has_wind(data)):
-        p.add(f"campaign.repetitions = {repetitions}: nothing in the scenario is random (no sea state and no wind), "
-              "so every repetition would be the same run; use repetitions = 1")
+        p.add(
+            f"campaign.repetitions = {repetitions}: nothing in the scenario is random (no sea state and no wind), "
+            "so every repetition would be the same run; use repetitions = 1"
+        )
     runs = data.get("run")
-    labels = tuple(r.get("label", f"run {i}") for i, r in enumerate(runs)) if isinstance(runs, list) and all(isinstance(r, dict) for r in runs) else ()
+    labels = (
+        tuple(r.get("label", f"run {i}") for i, r in enumerate(runs))
+        if isinstance(runs, list) and all(isinstance(r, dict) for r in runs)
+        else ()
+    )
     slugs: dict[str, str] = {}
     for label in labels:
         slug = re.sub(r"[^A-Za-z0-9_.-]+", "_", str(label)).strip("_").lower()
         if slug in slugs:
-            p.add(f"run labels {slugs[slug]!r} and {label!r} name the same output files (letters, digits, '.', '-' "
-                  "and '_' count, case does not): make them differ")
+            p.add(
+                f"run labels {slugs[slug]!r} and {label!r} name the same output files (letters, digits, '.', '-' "
+                "and '_' count, case does not): make them differ"
+            )
         slugs.setdefault(slug, str(label))
     if p.items:
         raise CampaignError(source, p.items)
@@ -582,14 +682,34 @@ def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> 
             doc = copy.deepcopy(data)
             _assign(doc, a.key, v)
             _try(p, f"campaign.random.axes.{a.key!r}.{end} = {v!r}", doc, folder, path.stem)
-    identity = _identity(data, folder, seed=seed, repetitions=repetitions, paired=paired,
-                         grid=[(a.key, a.values) for a in grid], method=method, samples=samples,
-                         random=[(a.key, a.low, a.high, a.distribution) for a in random_axes])
+    identity = _identity(
+        data,
+        folder,
+        seed=seed,
+        repetitions=repetitions,
+        paired=paired,
+        grid=[(a.key, a.values) for a in grid],
+        method=method,
+        samples=samples,
+        random=[(a.key, a.low, a.high, a.distribution) for a in random_axes],
+    )
     campaign = Campaign(
-        source=source, folder=folder, document=data, identity=identity, seed=seed,
-        repetitions=repetitions, paired=paired, grid=tuple(grid), random_axes=random_axes, method=method,
-        samples=samples if random_axes else 0, labels=labels, limits=limits,
-        acceptable_probability=float(acceptable), scatter=scatter, chunk_size=chunk_size,
+        source=source,
+        folder=folder,
+        document=data,
+        identity=identity,
+        seed=seed,
+        repetitions=repetitions,
+        paired=paired,
+        grid=tuple(grid),
+        random_axes=random_axes,
+        method=method,
+        samples=samples if random_axes else 0,
+        labels=labels,
+        limits=limits,
+        acceptable_probability=float(acceptable),
+        scatter=scatter,
+        chunk_size=chunk_size,
         title=data.get("title", path.stem) if isinstance(data.get("title"), str) else path.stem,
     )
     if campaign.runs > MAX_RUNS:
@@ -622,7 +742,12 @@ def _limits(p: _Problems, table: Any) -> dict[str, float]:
     for key, value in table.items():
         if key not in METRICS:
             p.add(f"campaign.limits.{key}: unknown metric; allowed: {', '.join(METRICS)}")
-        elif isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+        elif (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+            or value < 0
+        ):
             p.add(f"campaign.limits.{key} = {value!r}: must be a finite number >= 0")
         else:
             out[key] = float(value)

@@ -72,7 +72,9 @@ def run_chunk(campaign: Campaign, run_ids: range, threads: Optional[int] = None)
         m = r.metrics().as_dict()
         rows[k].update(status=r.status, stop_reason=r.stop_reason, final_time=r.final_time, **m)
     for k, why in invalid.items():
-        rows[k].update(status="invalid", stop_reason=why, final_time=math.nan, **{m: math.nan for m in METRICS})
+        rows[k].update(
+            status="invalid", stop_reason=why, final_time=math.nan, **{m: math.nan for m in METRICS}
+        )
     return {name: [row[name] for row in rows] for name in rows[0]}
 
 
@@ -141,8 +143,12 @@ def run_campaign(
     """
     if not isinstance(campaign, Campaign):
         campaign = load_campaign(campaign)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1):
-        raise ScenarioError(campaign.source, [f"workers = {workers!r} is not allowed: must be an integer >= 1"])
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1
+    ):
+        raise ScenarioError(
+            campaign.source, [f"workers = {workers!r} is not allowed: must be an integer >= 1"]
+        )
     n_workers = _cluster_size(client) if client is not None else (workers or os.cpu_count() or 1)
     store = Store.open(Path(out), campaign, chunk_size_for(campaign, n_workers, chunk_size), resume)
     try:
@@ -151,15 +157,27 @@ def run_campaign(
         store.unlock()  # the folder is free again when this returns or raises, not at exit
 
 
-def _run_stored(campaign: Campaign, store: Store, workers: Optional[int], client: Any, progress: Optional[bool],
-                on_chunk: Optional[Callable[[int], None]]) -> CampaignRun:
+def _run_stored(
+    campaign: Campaign,
+    store: Store,
+    workers: Optional[int],
+    client: Any,
+    progress: Optional[bool],
+    on_chunk: Optional[Callable[[int], None]],
+) -> CampaignRun:
     from tqdm.auto import tqdm
 
     done = store.done()
     todo = [k for k in range(store.n_chunks) if k not in done]
     already = sum(len(store.chunk_ids(k)) for k in done)
-    bar = tqdm(total=campaign.runs, initial=already, unit="run", disable=(None if progress is None else not progress),
-               desc=Path(campaign.source).stem, dynamic_ncols=True)
+    bar = tqdm(
+        total=campaign.runs,
+        initial=already,
+        unit="run",
+        disable=(None if progress is None else not progress),
+        desc=Path(campaign.source).stem,
+        dynamic_ncols=True,
+    )
     computed = 0
     try:
         if client is None:
@@ -188,8 +206,14 @@ def _cluster_size(client: Any) -> int:
         return 1
 
 
-def _run_dask(client: Any, campaign: Campaign, store: Store, todo: list[int], bar: Any,
-              on_chunk: Optional[Callable[[int], None]]) -> int:
+def _run_dask(
+    client: Any,
+    campaign: Campaign,
+    store: Store,
+    todo: list[int],
+    bar: Any,
+    on_chunk: Optional[Callable[[int], None]],
+) -> int:
     from distributed import as_completed
 
     shared = client.scatter(campaign, broadcast=True)
@@ -197,8 +221,14 @@ def _run_dask(client: Any, campaign: Campaign, store: Store, todo: list[int], ba
     # campaign and the chunk (readable in the dashboard) and this call (two calls never share).
     token = uuid.uuid4().hex[:8]
     futures = {
-        client.submit(run_chunk, shared, store.chunk_ids(k), 1, key=f"offshore-crane-{campaign.identity[:12]}-{token}-{k}",
-                      pure=False): k
+        client.submit(
+            run_chunk,
+            shared,
+            store.chunk_ids(k),
+            1,
+            key=f"offshore-crane-{campaign.identity[:12]}-{token}-{k}",
+            pure=False,
+        ): k
         for k in todo
     }
     computed = 0

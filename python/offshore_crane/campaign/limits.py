@@ -27,8 +27,18 @@ import numpy as np
 from ..config import ScenarioError
 from .statistics import exceeded
 
-__all__ = ["LimitDiagram", "limit_diagram", "limiting_hs", "read_scatter", "Scatter", "workability",
-           "HS_AXIS", "TP_AXIS", "HEADING_AXIS", "EXAMPLE_SCATTER"]
+__all__ = [
+    "LimitDiagram",
+    "limit_diagram",
+    "limiting_hs",
+    "read_scatter",
+    "Scatter",
+    "workability",
+    "HS_AXIS",
+    "TP_AXIS",
+    "HEADING_AXIS",
+    "EXAMPLE_SCATTER",
+]
 
 HS_AXIS, TP_AXIS, HEADING_AXIS = "ship.hs", "ship.tp", "ship.heading_deg"
 EXAMPLE_SCATTER = Path(__file__).resolve().parent.parent / "data" / "example_wave_scatter.csv"
@@ -67,13 +77,17 @@ def limiting_hs(hs: Sequence[float], probability: Any, acceptable: float) -> np.
     return np.where(count > 0, hs[np.maximum(count - 1, 0)], math.nan)
 
 
-def limit_diagram(table: Any, limits: dict[str, float], acceptable: float, by: Sequence[str] = ()) -> list[LimitDiagram]:
+def limit_diagram(
+    table: Any, limits: dict[str, float], acceptable: float, by: Sequence[str] = ()
+) -> list[LimitDiagram]:
     """The diagrams of a campaign with ``ship.hs`` and ``ship.tp`` grid axes: one per label and
     per value of each other grid axis in ``by`` (the heading, a gain, a mass: a diagram pools
     only the repetitions, and any random axes)."""
     for axis in (HS_AXIS, TP_AXIS):
         if axis not in table.columns:
-            raise ScenarioError("limit diagram", [f"needs a campaign.grid axis {axis!r} (the campaign has none)"])
+            raise ScenarioError(
+                "limit diagram", [f"needs a campaign.grid axis {axis!r} (the campaign has none)"]
+            )
     work = table.assign(_bad=exceeded(table, limits))
     hs = np.sort(work[HS_AXIS].unique())
     tp = np.sort(work[TP_AXIS].unique())
@@ -121,7 +135,10 @@ def read_scatter(path: Union[str, Path]) -> Scatter:
         raise ScenarioError(source, [f"cannot be read: {e}"]) from None
     problems = []
     if len(rows) < 2 or len(rows[0]) < 2:
-        raise ScenarioError(source, ["a scatter needs a header row of Tp values and at least one row of an Hs and occurrences"])
+        raise ScenarioError(
+            source,
+            ["a scatter needs a header row of Tp values and at least one row of an Hs and occurrences"],
+        )
 
     def number(text: str, where: str) -> float:
         try:
@@ -149,7 +166,9 @@ def read_scatter(path: Union[str, Path]) -> Scatter:
     if np.any(o < 0) or not total > 0:
         problems.append("occurrences must be >= 0 and not all zero")
     elif not math.isfinite(total):
-        problems.append(f"the occurrences add up to {total!r}: their total must be finite (give counts, shares or hours)")
+        problems.append(
+            f"the occurrences add up to {total!r}: their total must be finite (give counts, shares or hours)"
+        )
     if np.any(np.diff(tp) <= 0) or np.any(np.diff(h) <= 0) or np.any(tp <= 0) or np.any(h <= 0):
         problems.append("Tp (header) and Hs (first column) must be > 0 and increasing")
     if problems:

@@ -26,8 +26,17 @@ from .statistics import compare, exceedance, group_columns, paired_runs, summary
 
 __all__ = ["write_report", "paper_percentiles", "format_paper_percentiles", "SHOWN_METRICS"]
 
-SHOWN_METRICS = ("rmse_x", "rmse_y", "max_lateral_sway", "max_longitudinal_sway", "residual_lateral_sway",
-                 "residual_longitudinal_sway", "rmse_after_arrival_x", "rmse_after_arrival_y", "settling_time")
+SHOWN_METRICS = (
+    "rmse_x",
+    "rmse_y",
+    "max_lateral_sway",
+    "max_longitudinal_sway",
+    "residual_lateral_sway",
+    "residual_longitudinal_sway",
+    "rmse_after_arrival_x",
+    "rmse_after_arrival_y",
+    "settling_time",
+)
 """The metrics the printed tables show (the CSV files have all)."""
 
 
@@ -61,12 +70,18 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
         write_csv(folder, "exceedance.csv", exceedance(table, campaign.limits, by))
         e = exceedance(table, campaign.limits, ["label"])
         limits = ", ".join(f"{m} > {v:g}" for m, v in campaign.limits.items())
-        lines.append(f"\nprobability of exceeding a limit ({limits}; or not completing), 95 % Wilson interval")
+        lines.append(
+            f"\nprobability of exceeding a limit ({limits}; or not completing), 95 % Wilson interval"
+        )
         for _, r in e.iterrows():
-            lines.append(f"  {r['label']:>20}: {r['p_any']:.3f} [{r['p_any_low']:.3f}, {r['p_any_high']:.3f}] of {r['n']} runs")
+            lines.append(
+                f"  {r['label']:>20}: {r['p_any']:.3f} [{r['p_any_low']:.3f}, {r['p_any_high']:.3f}] of {r['n']} runs"
+            )
     comparisons = [compare(table, labels[0], other) for other in labels[1:]] if campaign.paired else []
     if not campaign.paired and len(labels) > 1:
-        lines.append("\nno paired comparison: the campaign has paired = false, so the controllers met different seas")
+        lines.append(
+            "\nno paired comparison: the campaign has paired = false, so the controllers met different seas"
+        )
     if comparisons:
         import pandas as pd
 
@@ -74,7 +89,9 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
         write_csv(folder, "comparison.csv", both)
         for c in comparisons:
             first, second = c["first"].iloc[0], c["second"].iloc[0]
-            lines.append(f"\n{first} against {second} on the same seas (d = {second} - {first}; > 0: {first} lower)")
+            lines.append(
+                f"\n{first} against {second} on the same seas (d = {second} - {first}; > 0: {first} lower)"
+            )
             for _, r in c[c["metric"].isin(SHOWN_METRICS)].iterrows():
                 lines.append(
                     f"  {r['metric']:<{width}} median d {_g(r['difference_median'])} [{_g(r['difference_low'])}, "
@@ -94,23 +111,42 @@ def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[st
     others = [a.key for a in campaign.grid if a.key not in (HS_AXIS, TP_AXIS)]
     diagrams = limit_diagram(table, campaign.limits, campaign.acceptable_probability, others)
     scatter = read_scatter(campaign.scatter) if campaign.scatter else None
-    lines = [f"\nlimiting Hs (m) per Tp (s): the largest Hs up to which P(exceed) <= {campaign.acceptable_probability:g}"]
+    lines = [
+        f"\nlimiting Hs (m) per Tp (s): the largest Hs up to which P(exceed) <= {campaign.acceptable_probability:g}"
+    ]
     rows, work = [], []
     if campaign.random_axes:
-        lines.append("  (each cell pools the random design's axes: " + ", ".join(a.key for a in campaign.random_axes) + ")")
+        lines.append(
+            "  (each cell pools the random design's axes: "
+            + ", ".join(a.key for a in campaign.random_axes)
+            + ")"
+        )
     for d in diagrams:
         where = ", ".join([d.label] + [f"{k} = {v}" for k, v in d.where])
         lines.append(f"  {where}: " + ", ".join(f"Tp {t:g}: {_g(h)}" for t, h in zip(d.tp, d.limit)))
         for i, h in enumerate(d.hs):
             for j, t in enumerate(d.tp):
-                rows.append({"label": d.label, **dict(d.where), "hs": h, "tp": t, "runs": int(d.runs[i, j]),
-                             "p_exceed": d.probability[i, j], "limiting_hs": d.limit[j]})
+                rows.append(
+                    {
+                        "label": d.label,
+                        **dict(d.where),
+                        "hs": h,
+                        "tp": t,
+                        "runs": int(d.runs[i, j]),
+                        "p_exceed": d.probability[i, j],
+                        "limiting_hs": d.limit[j],
+                    }
+                )
         if scatter is not None:
             share = workability(d, scatter)
             work.append({"label": d.label, **dict(d.where), "workability": share, "scatter": scatter.source})
-            lines.append(f"  {where}: workable {100 * share:.1f} % of the time at the site of {Path(scatter.source).name}")
+            lines.append(
+                f"  {where}: workable {100 * share:.1f} % of the time at the site of {Path(scatter.source).name}"
+            )
         if plot:
-            name = "_".join(["limit_diagram", _slug(d.label)] + [_slug(f"{k.split('.')[-1]}_{v}") for k, v in d.where])
+            name = "_".join(
+                ["limit_diagram", _slug(d.label)] + [_slug(f"{k.split('.')[-1]}_{v}") for k, v in d.where]
+            )
             _plot_diagram(d, folder, f"{name}.png")
     write_csv(folder, "limits.csv", pd.DataFrame(rows))
     if work:
@@ -124,12 +160,18 @@ def _plot_diagram(d: Any, folder: Path, name: str) -> None:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     hs_edges = _edges(d.hs)
-    mesh = ax.pcolormesh(_edges(d.tp), hs_edges, d.probability, vmin=0, vmax=1, cmap="RdYlGn_r", shading="flat")
+    mesh = ax.pcolormesh(
+        _edges(d.tp), hs_edges, d.probability, vmin=0, vmax=1, cmap="RdYlGn_r", shading="flat"
+    )
     fig.colorbar(mesh, ax=ax, label="P(limits exceeded)")
     # The boundary of the workable cells: the upper edge of the limiting Hs's cell per Tp column
     # (the lower edge of the grid where no Hs is workable).
-    top = np.array([hs_edges[0] if math.isnan(h) else hs_edges[int(np.searchsorted(d.hs, h)) + 1] for h in d.limit])
-    ax.stairs(top, _edges(d.tp), baseline=None, color="k", lw=2, label=f"workable below (P <= {d.acceptable:g})")
+    top = np.array(
+        [hs_edges[0] if math.isnan(h) else hs_edges[int(np.searchsorted(d.hs, h)) + 1] for h in d.limit]
+    )
+    ax.stairs(
+        top, _edges(d.tp), baseline=None, color="k", lw=2, label=f"workable below (P <= {d.acceptable:g})"
+    )
     ax.set_xlabel("Tp (s)")
     ax.set_ylabel("Hs (m)")
     where = "".join(f", {k} = {v}" for k, v in d.where)
@@ -183,8 +225,18 @@ def paper_percentiles(table: Any, paper: dict, by: Sequence[str] = ("label",)) -
             v = group[metric].to_numpy(dtype=float)
             v = v[np.isfinite(v)]
             q = np.quantile(v, (0.05, 0.5, 0.95)) if v.size else [math.nan] * 3
-            rows.append({**dict(zip(by, key)), "metric": metric, "n": int(v.size), "q05": q[0], "median": q[1],
-                         "q95": q[2], "paper": value, "paper_percentile": 100 * float(np.mean(v <= value)) if v.size else math.nan})
+            rows.append(
+                {
+                    **dict(zip(by, key)),
+                    "metric": metric,
+                    "n": int(v.size),
+                    "q05": q[0],
+                    "median": q[1],
+                    "q95": q[2],
+                    "paper": value,
+                    "paper_percentile": 100 * float(np.mean(v <= value)) if v.size else math.nan,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -193,10 +245,15 @@ def format_paper_percentiles(frame: Any, by: Sequence[str]) -> list[str]:
     lines = []
     for key, group in frame.groupby(list(by), sort=False):
         key = key if isinstance(key, tuple) else (key,)
-        lines.append("\n" + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{v}" for k, v in zip(by, key))
-                     + f" ({group['n'].iloc[0]} seas)")
+        lines.append(
+            "\n"
+            + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{v}" for k, v in zip(by, key))
+            + f" ({group['n'].iloc[0]} seas)"
+        )
         lines.append(f"  {'metric':<22} {'median [5 %, 95 %]':>32} {'paper':>10} {'percentile':>10}")
         for _, r in group.iterrows():
-            lines.append(f"  {r['metric']:<22} {_g(r['median']) + ' [' + _g(r['q05']) + ', ' + _g(r['q95']) + ']':>32} "
-                         f"{_g(r['paper']):>10} {r['paper_percentile']:>9.0f}%")
+            lines.append(
+                f"  {r['metric']:<22} {_g(r['median']) + ' [' + _g(r['q05']) + ', ' + _g(r['q95']) + ']':>32} "
+                f"{_g(r['paper']):>10} {r['paper_percentile']:>9.0f}%"
+            )
     return lines

@@ -25,7 +25,15 @@ import numpy as np
 
 from ..results import METRICS
 
-__all__ = ["summary", "exceedance", "compare", "wilson_interval", "median_interval", "group_columns", "QUANTILES"]
+__all__ = [
+    "summary",
+    "exceedance",
+    "compare",
+    "wilson_interval",
+    "median_interval",
+    "group_columns",
+    "QUANTILES",
+]
 
 QUANTILES = (0.05, 0.5, 0.95)
 
@@ -81,12 +89,19 @@ def summary(table: Any, by: Optional[Sequence[str]] = None, metrics: Sequence[st
             v = ok[m].to_numpy(dtype=float)
             v = v[np.isfinite(v)]
             q = np.quantile(v, QUANTILES) if v.size else [math.nan] * 3
-            rows.append({
-                **dict(zip(by, key)), "metric": m, "runs": len(group), "n": int(v.size),
-                "mean": float(v.mean()) if v.size else math.nan,
-                "std": float(v.std(ddof=1)) if v.size > 1 else math.nan,
-                "q05": float(q[0]), "median": float(q[1]), "q95": float(q[2]),
-            })
+            rows.append(
+                {
+                    **dict(zip(by, key)),
+                    "metric": m,
+                    "runs": len(group),
+                    "n": int(v.size),
+                    "mean": float(v.mean()) if v.size else math.nan,
+                    "std": float(v.std(ddof=1)) if v.size > 1 else math.nan,
+                    "q05": float(q[0]),
+                    "median": float(q[1]),
+                    "q95": float(q[2]),
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -99,7 +114,9 @@ def exceeded(table: Any, limits: dict[str, float]) -> Any:
     return bad
 
 
-def exceedance(table: Any, limits: dict[str, float], by: Optional[Sequence[str]] = None, confidence: float = 0.95) -> Any:
+def exceedance(
+    table: Any, limits: dict[str, float], by: Optional[Sequence[str]] = None, confidence: float = 0.95
+) -> Any:
     """Per group: the probability that a run exceeds each limit and any of them, with Wilson
     intervals (``p_any``, ``p_any_low``, ``p_any_high``; ``p_<metric>`` and its interval)."""
     import pandas as pd
@@ -131,19 +148,30 @@ def paired_runs(table: Any, first: str, second: str) -> tuple[Any, Any, Any]:
     labels = list(dict.fromkeys(table["label"]))
     for label in (first, second):
         if label not in labels:
-            raise ScenarioError("compare", [f"label {label!r} is not in the table; its labels: {', '.join(map(repr, labels))}"])
+            raise ScenarioError(
+                "compare",
+                [f"label {label!r} is not in the table; its labels: {', '.join(map(repr, labels))}"],
+            )
     a = table[(table["label"] == first) & (table["status"] == "completed")].set_index(["cell", "repetition"])
     b = table[(table["label"] == second) & (table["status"] == "completed")].set_index(["cell", "repetition"])
     pairs = a.index.intersection(b.index)
-    if "seed" in table.columns and not (a.loc[pairs, "seed"].to_numpy() == b.loc[pairs, "seed"].to_numpy()).all():
-        raise ScenarioError("compare", [
-            f"{first!r} and {second!r} did not meet the same seas (the campaign has paired = false): a paired "
-            "comparison needs paired = true"
-        ])
+    if (
+        "seed" in table.columns
+        and not (a.loc[pairs, "seed"].to_numpy() == b.loc[pairs, "seed"].to_numpy()).all()
+    ):
+        raise ScenarioError(
+            "compare",
+            [
+                f"{first!r} and {second!r} did not meet the same seas (the campaign has paired = false): a paired "
+                "comparison needs paired = true"
+            ],
+        )
     return a, b, pairs
 
 
-def compare(table: Any, first: str, second: str, metrics: Sequence[str] = METRICS, confidence: float = 0.95) -> Any:
+def compare(
+    table: Any, first: str, second: str, metrics: Sequence[str] = METRICS, confidence: float = 0.95
+) -> Any:
     """Controller ``first`` against ``second`` on the seas both met (pairs with the same cell
     and repetition, both completed, both metrics finite). Per metric (all are smaller-is-better):
 
@@ -170,13 +198,21 @@ def compare(table: Any, first: str, second: str, metrics: Sequence[str] = METRIC
         p = math.nan
         if n >= 2 and np.any(d != 0):
             p = float(wilcoxon(d).pvalue)
-        rows.append({
-            "metric": m, "first": first, "second": second, "pairs": n,
-            "difference_median": float(np.median(d)) if n else math.nan,
-            "difference_low": lo, "difference_high": hi,
-            "improvement_median": float(np.median(relative[np.isfinite(relative)])) if np.isfinite(relative).any() else math.nan,
-            "first_wins": float(np.mean(d > 0)) if n else math.nan,
-            "second_wins": float(np.mean(d < 0)) if n else math.nan,
-            "wilcoxon_p": p,
-        })
+        rows.append(
+            {
+                "metric": m,
+                "first": first,
+                "second": second,
+                "pairs": n,
+                "difference_median": float(np.median(d)) if n else math.nan,
+                "difference_low": lo,
+                "difference_high": hi,
+                "improvement_median": float(np.median(relative[np.isfinite(relative)]))
+                if np.isfinite(relative).any()
+                else math.nan,
+                "first_wins": float(np.mean(d > 0)) if n else math.nan,
+                "second_wins": float(np.mean(d < 0)) if n else math.nan,
+                "wilcoxon_p": p,
+            }
+        )
     return pd.DataFrame(rows)

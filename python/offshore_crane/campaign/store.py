@@ -63,8 +63,14 @@ def columns_schema(campaign: Campaign) -> Any:
     types = {"bool": pa.bool_(), "string": pa.string(), "int64": pa.int64(), "float64": pa.float64()}
     fields = [pa.field(n, pa.int64()) for n in ("run_id", "cell", "sea", "repetition")]
     fields += [pa.field("label", pa.string()), pa.field("seed", pa.int64())]
-    fields += [pa.field(a.key, types[_column_type(a.values)] if a.values else pa.float64()) for a in campaign.axes]
-    fields += [pa.field("status", pa.string()), pa.field("stop_reason", pa.string()), pa.field("final_time", pa.float64())]
+    fields += [
+        pa.field(a.key, types[_column_type(a.values)] if a.values else pa.float64()) for a in campaign.axes
+    ]
+    fields += [
+        pa.field("status", pa.string()),
+        pa.field("stop_reason", pa.string()),
+        pa.field("final_time", pa.float64()),
+    ]
     fields += [pa.field(m, pa.float64()) for m in METRICS]
     return pa.schema(fields)
 
@@ -98,7 +104,14 @@ class Store:
             "runs": c.runs,
             "chunk_size": self.chunk_size,
             "labels": list(c.labels),
-            "axes": {a.key: (list(a.values) if a.values else {"low": a.low, "high": a.high, "distribution": a.distribution}) for a in c.axes},
+            "axes": {
+                a.key: (
+                    list(a.values)
+                    if a.values
+                    else {"low": a.low, "high": a.high, "distribution": a.distribution}
+                )
+                for a in c.axes
+            },
             "repetitions": c.repetitions,
             "seed": c.seed,
         }
@@ -111,14 +124,25 @@ class Store:
             try:
                 old = json.loads(path.read_text(encoding="utf-8"))
             except (OSError, ValueError, RecursionError) as e:
-                raise CampaignError(str(path), [f"the manifest cannot be read ({type(e).__name__}: {e}): this folder is not a campaign's output"]) from None
+                raise CampaignError(
+                    str(path),
+                    [
+                        f"the manifest cannot be read ({type(e).__name__}: {e}): this folder is not a campaign's output"
+                    ],
+                ) from None
             size = old.get("chunk_size") if isinstance(old, dict) else None
             if isinstance(size, bool) or not isinstance(size, int) or size < 1:
-                raise CampaignError(str(path), ["the manifest is damaged (no whole chunk_size): this folder's runs cannot be resumed"])
+                raise CampaignError(
+                    str(path),
+                    ["the manifest is damaged (no whole chunk_size): this folder's runs cannot be resumed"],
+                )
             if not resume:
-                raise CampaignError(str(folder), [
-                    f"already holds a campaign ({old.get('campaign')!r}, {MANIFEST}): add --resume to finish it, or choose another --out"
-                ])
+                raise CampaignError(
+                    str(folder),
+                    [
+                        f"already holds a campaign ({old.get('campaign')!r}, {MANIFEST}): add --resume to finish it, or choose another --out"
+                    ],
+                )
             store = cls(folder, campaign, size)
             store.lock()
             store._check_same(old)
@@ -127,11 +151,16 @@ class Store:
         # is as good as empty, for a start and for --resume alike.
         unfinished = _unfinished_start(folder)
         if resume and not unfinished:
-            raise CampaignError(str(folder), [f"there is nothing to resume: no {MANIFEST} in this folder (run without --resume to start)"])
+            raise CampaignError(
+                str(folder),
+                [f"there is nothing to resume: no {MANIFEST} in this folder (run without --resume to start)"],
+            )
         if folder.exists() and not folder.is_dir():
             raise CampaignError(str(folder), ["is a file: --out must be a folder for the campaign's store"])
         if not unfinished and not _empty(folder):
-            raise CampaignError(str(folder), ["exists and is not an empty folder: choose a new --out for a campaign"])
+            raise CampaignError(
+                str(folder), ["exists and is not an empty folder: choose a new --out for a campaign"]
+            )
         folder.mkdir(parents=True, exist_ok=True)
         store = cls(folder, campaign, chunk_size)
         # Locked before anything is cleared or created: a second start meanwhile is refused
@@ -146,7 +175,9 @@ class Store:
                 else:
                     leftover.unlink()
         elif not _empty(folder):
-            raise CampaignError(str(folder), ["exists and is not an empty folder: choose a new --out for a campaign"])
+            raise CampaignError(
+                str(folder), ["exists and is not an empty folder: choose a new --out for a campaign"]
+            )
         store.chunks.mkdir(exist_ok=True)
         _write_atomic(path, (json.dumps(store.manifest(), indent=2) + "\n").encode())
         return store
@@ -167,11 +198,15 @@ class Store:
                 "could differ; finish it with that version, or start again in a new --out"
             )
         elif old.get("format") != FORMAT:
-            problems.append(f"its manifest has format = {old.get('format')!r}: this version stores format {FORMAT} (chunks that "
-                            "carry their identity and checksum); finish it with the version that started it, or start again "
-                            "in a new --out")
+            problems.append(
+                f"its manifest has format = {old.get('format')!r}: this version stores format {FORMAT} (chunks that "
+                "carry their identity and checksum); finish it with the version that started it, or start again "
+                "in a new --out"
+            )
         elif old.get("runs") != new["runs"]:
-            problems.append(f"its manifest has runs = {old.get('runs')!r}, this campaign {new['runs']}: it does not match")
+            problems.append(
+                f"its manifest has runs = {old.get('runs')!r}, this campaign {new['runs']}: it does not match"
+            )
         if problems:
             raise CampaignError(str(self.folder), problems)
 
@@ -189,13 +224,18 @@ class Store:
             # O_NOFOLLOW: a symbolic link planted as the lock is refused, not followed out.
             fd = os.open(self.folder / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
         except OSError as e:
-            raise CampaignError(str(self.folder / LOCK), [f"cannot be opened as the store's lock ({e.strerror or e}): move it away"]) from None
+            raise CampaignError(
+                str(self.folder / LOCK),
+                [f"cannot be opened as the store's lock ({e.strerror or e}): move it away"],
+            ) from None
         self._lock = os.fdopen(fd, "a+")
         try:
             fcntl.flock(self._lock.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             self._lock.close()
-            raise CampaignError(str(self.folder), ["is in use by another campaign process: wait for it to finish, or stop it"]) from None
+            raise CampaignError(
+                str(self.folder), ["is in use by another campaign process: wait for it to finish, or stop it"]
+            ) from None
 
     def unlock(self) -> None:
         """Releases the folder (run_campaign does when it returns or raises)."""
@@ -209,7 +249,10 @@ class Store:
         (listed in :attr:`set_aside`) and their chunks run again."""
         self.set_aside = []
         if self.chunks.is_symlink() or not self.chunks.is_dir():
-            raise CampaignError(str(self.chunks), ["is not the store's own folder (a symbolic link, a file or missing): move it away"])
+            raise CampaignError(
+                str(self.chunks),
+                ["is not the store's own folder (a symbolic link, a file or missing): move it away"],
+            )
         for tmp in self.chunks.glob(".*.tmp*"):
             if TEMPORARY.fullmatch(tmp.name) and tmp.is_file() and not tmp.is_symlink():
                 tmp.unlink(missing_ok=True)
@@ -231,7 +274,9 @@ class Store:
     def _set_aside(self, entry: Path) -> None:
         folder = self.folder / SET_ASIDE
         if folder.is_symlink() or (folder.exists() and not folder.is_dir()):
-            raise CampaignError(str(folder), ["is not a folder of the store's own (a symbolic link or a file): move it away"])
+            raise CampaignError(
+                str(folder), ["is not a folder of the store's own (a symbolic link or a file): move it away"]
+            )
         folder.mkdir(exist_ok=True)
         target = folder / f"{entry.name}.{time.strftime('%Y%m%dT%H%M%S')}"
         n = 0
@@ -255,13 +300,15 @@ class Store:
         if not np.array_equal(got, expected):
             raise RuntimeError(f"chunk {k} came back with runs {got[:3]}..., expected {expected[:3]}...")
         ids = self.chunk_ids(k)
-        table = table.replace_schema_metadata({
-            _KEY + "campaign_sha256": self.campaign.identity,
-            _KEY + "chunk": str(k),
-            _KEY + "runs": f"{ids.start}-{ids.stop - 1}",
-            _KEY + "package_version": core_version,
-            _KEY + "content_sha256": content_digest(table),
-        })
+        table = table.replace_schema_metadata(
+            {
+                _KEY + "campaign_sha256": self.campaign.identity,
+                _KEY + "chunk": str(k),
+                _KEY + "runs": f"{ids.start}-{ids.stop - 1}",
+                _KEY + "package_version": core_version,
+                _KEY + "content_sha256": content_digest(table),
+            }
+        )
         path = self._path(k)
         tmp = path.parent / f".{path.name}.tmp{os.getpid()}"
         try:
@@ -273,9 +320,12 @@ class Store:
         except OSError as e:
             tmp.unlink(missing_ok=True)
             stored = len([p for p in self.chunks.iterdir() if CHUNK_NAME.fullmatch(p.name)])
-            raise CampaignError(str(path), [
-                f"cannot be written ({e.strerror or e}); {stored} of {self.n_chunks} chunks are stored: free space and --resume"
-            ]) from None
+            raise CampaignError(
+                str(path),
+                [
+                    f"cannot be written ({e.strerror or e}); {stored} of {self.n_chunks} chunks are stored: free space and --resume"
+                ],
+            ) from None
 
     def read(self) -> Any:
         """Every stored run, by run id, as a pandas DataFrame."""
@@ -332,12 +382,16 @@ def content_digest(table: Any) -> str:
         else:
             if column.null_count:  # which are null, then the values with nulls as zero
                 h.update(np.asarray(pc.is_null(column).to_numpy(zero_copy_only=False), dtype=bool).tobytes())
-                column = pc.fill_null(column, pa.scalar(0, type=field.type) if not pa.types.is_boolean(field.type) else False)
+                column = pc.fill_null(
+                    column, pa.scalar(0, type=field.type) if not pa.types.is_boolean(field.type) else False
+                )
             h.update(np.ascontiguousarray(column.to_numpy(zero_copy_only=False)).tobytes())
     return h.hexdigest()
 
 
-def verify_chunk(path: Path, identity: str, k: int, ids: range, schema: Any = None) -> tuple[Any, Optional[str]]:
+def verify_chunk(
+    path: Path, identity: str, k: int, ids: range, schema: Any = None
+) -> tuple[Any, Optional[str]]:
     """Reads the chunk file ``path`` expected to be chunk ``k`` (runs ``ids``) of the campaign
     of ``identity``, with ``schema`` if given (the checksum covers the columns' names and types
     in any case): the table and None, or None and what is wrong with it."""
@@ -349,19 +403,30 @@ def verify_chunk(path: Path, identity: str, k: int, ids: range, schema: Any = No
         table = pq.read_table(path)
     except Exception as e:  # pyarrow raises several kinds for a damaged file
         return None, f"is damaged ({type(e).__name__}: {e})"
-    meta = {key.decode("utf-8", "replace"): value.decode("utf-8", "replace") for key, value in (table.schema.metadata or {}).items()}
+    meta = {
+        key.decode("utf-8", "replace"): value.decode("utf-8", "replace")
+        for key, value in (table.schema.metadata or {}).items()
+    }
     if meta.get(_KEY + "campaign_sha256") != identity:
         return None, "belongs to another campaign (or another seed, axes or scenario): its identity differs"
     if meta.get(_KEY + "chunk") != str(k) or meta.get(_KEY + "runs") != f"{ids.start}-{ids.stop - 1}":
-        return None, f"is chunk {meta.get(_KEY + 'chunk')} (runs {meta.get(_KEY + 'runs')}), not chunk {k} (runs {ids.start}-{ids.stop - 1})"
+        return (
+            None,
+            f"is chunk {meta.get(_KEY + 'chunk')} (runs {meta.get(_KEY + 'runs')}), not chunk {k} (runs {ids.start}-{ids.stop - 1})",
+        )
     if meta.get(_KEY + "package_version") != core_version:
         return None, f"was written by offshore-crane {meta.get(_KEY + 'package_version')}, not {core_version}"
     table = table.replace_schema_metadata(None)
     if schema is not None and not table.schema.equals(schema):
         ours = {f.name: str(f.type) for f in schema}
         theirs = {f.name: str(f.type) for f in table.schema}
-        differ = sorted((set(ours) ^ set(theirs)) | {n for n in set(ours) & set(theirs) if ours[n] != theirs[n]})
-        return None, f"has other columns or types than this campaign's rows ({', '.join(differ) or 'their order'})"
+        differ = sorted(
+            (set(ours) ^ set(theirs)) | {n for n in set(ours) & set(theirs) if ours[n] != theirs[n]}
+        )
+        return (
+            None,
+            f"has other columns or types than this campaign's rows ({', '.join(differ) or 'their order'})",
+        )
     if meta.get(_KEY + "content_sha256") != content_digest(table):
         return None, "was changed after it was written: its contents do not match its checksum"
     if table.num_rows != len(ids) or table.column("run_id").to_pylist() != list(ids):
@@ -400,13 +465,18 @@ def read_results(folder: Any) -> Any:
         else:
             tables.append(table)
     if problems:
-        raise CampaignError(str(folder), problems + ["--resume moves these to set-aside/ and runs their chunks again"])
+        raise CampaignError(
+            str(folder), problems + ["--resume moves these to set-aside/ and runs their chunks again"]
+        )
     if not tables:
         raise CampaignError(str(folder), ["holds no finished runs yet"])
     try:
         table = pa.concat_tables(tables)
     except pa.ArrowInvalid as e:
-        raise CampaignError(str(folder), [f"its chunks have different columns ({e}): they were not all written by one campaign"]) from None
+        raise CampaignError(
+            str(folder),
+            [f"its chunks have different columns ({e}): they were not all written by one campaign"],
+        ) from None
     return table.to_pandas().sort_values("run_id", kind="stable").reset_index(drop=True)
 
 
@@ -417,18 +487,28 @@ def _read_manifest(folder: Path) -> dict[str, Any]:
     try:
         manifest = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError, RecursionError) as e:
-        raise CampaignError(str(path), [f"cannot be read ({type(e).__name__}: {e}): this folder is not a campaign's output"]) from None
+        raise CampaignError(
+            str(path), [f"cannot be read ({type(e).__name__}: {e}): this folder is not a campaign's output"]
+        ) from None
     if not isinstance(manifest, dict):
         raise CampaignError(str(path), [f"holds a {type(manifest).__name__}, not a manifest (a JSON object)"])
     if manifest.get("format") != FORMAT:
-        raise CampaignError(str(path), [
-            f"format = {manifest.get('format')!r}: this version reads store format {FORMAT} (chunks that carry their "
-            "identity and checksum); read it with the version that wrote it, or run the campaign again in a new --out"
-        ])
-    problems = [f"{k} = {manifest.get(k)!r}: must be a whole number >= 1" for k in ("runs", "chunk_size")
-                if isinstance(manifest.get(k), bool) or not isinstance(manifest.get(k), int) or manifest[k] < 1]
+        raise CampaignError(
+            str(path),
+            [
+                f"format = {manifest.get('format')!r}: this version reads store format {FORMAT} (chunks that carry their "
+                "identity and checksum); read it with the version that wrote it, or run the campaign again in a new --out"
+            ],
+        )
+    problems = [
+        f"{k} = {manifest.get(k)!r}: must be a whole number >= 1"
+        for k in ("runs", "chunk_size")
+        if isinstance(manifest.get(k), bool) or not isinstance(manifest.get(k), int) or manifest[k] < 1
+    ]
     if not isinstance(manifest.get("identity_sha256"), str):
-        problems.append(f"identity_sha256 = {manifest.get('identity_sha256')!r}: must be the campaign's SHA-256")
+        problems.append(
+            f"identity_sha256 = {manifest.get('identity_sha256')!r}: must be the campaign's SHA-256"
+        )
     if problems:
         raise CampaignError(str(path), problems)
     return manifest

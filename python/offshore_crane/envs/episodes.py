@@ -30,20 +30,32 @@ from .._checks import real
 from ..scenario import Scenario
 from ..sea import DEFAULT_VESSEL, SeaState, sea_state_waves, ship_motion
 
-__all__ = ["EpisodeRanges", "RewardWeights", "ActionSettings", "default_scenario", "draw_scenario", "episode", "real_array"]
+__all__ = [
+    "EpisodeRanges",
+    "RewardWeights",
+    "ActionSettings",
+    "default_scenario",
+    "draw_scenario",
+    "episode",
+    "real_array",
+]
 
 
 def _pair(name: str, value: Any, lo: float, hi: float, strict: bool, unit: str) -> tuple[float, float]:
     try:
         a, b = value
     except (TypeError, ValueError):
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a pair (low, high) in {unit}") from None
+        raise InvalidInputError(
+            f"{name} = {value!r} is not allowed: must be a pair (low, high) in {unit}"
+        ) from None
     a, b = (real(name, v, unit) for v in (a, b))
     ok = a <= b and (a > lo if strict else a >= lo) and b <= hi
     if not ok:
         bound = f"> {lo:g}" if strict else f">= {lo:g}"
         upper = f", high <= {hi:g}" if np.isfinite(hi) else ""
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be finite, low <= high, low {bound}{upper} ({unit})")
+        raise InvalidInputError(
+            f"{name} = {value!r} is not allowed: must be finite, low <= high, low {bound}{upper} ({unit})"
+        )
     return (a, b)
 
 
@@ -82,16 +94,25 @@ class EpisodeRanges:
 
     def __post_init__(self) -> None:
         # The same bounds as a scenario file's [ship] and [plant] (docs/scenarios.md).
-        bounds = {"hs": (0.0, 30.0, True, "m"), "tp": (1.0, 40.0, False, "s"), "heading_deg": (-np.inf, np.inf, False, "degrees"),
-                  "payload_mass": (0.0, 1e6, True, "kg"), "start_rope": (1e-6, 1000.0, False, "m"),
-                  "target_rope": (1e-6, 1000.0, False, "m")}
+        bounds = {
+            "hs": (0.0, 30.0, True, "m"),
+            "tp": (1.0, 40.0, False, "s"),
+            "heading_deg": (-np.inf, np.inf, False, "degrees"),
+            "payload_mass": (0.0, 1e6, True, "kg"),
+            "start_rope": (1e-6, 1000.0, False, "m"),
+            "target_rope": (1e-6, 1000.0, False, "m"),
+        }
         for name, (lo, hi, strict, unit) in bounds.items():
             object.__setattr__(self, name, _pair(f"ranges.{name}", getattr(self, name), lo, hi, strict, unit))
         if not 1 <= real("ranges.gamma", self.gamma, "1 to 7") <= 7:
-            raise InvalidInputError(f"ranges.gamma = {self.gamma!r} is not allowed: must be from 1 to 7 (JONSWAP)")
+            raise InvalidInputError(
+                f"ranges.gamma = {self.gamma!r} is not allowed: must be from 1 to 7 (JONSWAP)"
+            )
         n = self.n_components
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= 100_000:
-            raise InvalidInputError(f"ranges.n_components = {n!r} is not allowed: must be an integer from 1 to 100000")
+            raise InvalidInputError(
+                f"ranges.n_components = {n!r} is not allowed: must be an integer from 1 to 100000"
+            )
 
 
 @dataclass(frozen=True)
@@ -142,7 +163,9 @@ class ActionSettings:
 
     def __post_init__(self) -> None:
         if self.mode not in ("residual", "force"):
-            raise InvalidInputError(f"action mode = {self.mode!r} is not allowed: must be 'residual' or 'force'")
+            raise InvalidInputError(
+                f"action mode = {self.mode!r} is not allowed: must be 'residual' or 'force'"
+            )
         scale = self.scale
         if scale is None:
             scale = (5e3, 5e3, 2e4) if self.mode == "residual" else (5e4, 5e4, 4e5)
@@ -151,7 +174,9 @@ class ActionSettings:
         except (TypeError, ValueError):
             s = np.full(1, np.nan)
         if s.shape != (3,) or not np.all(np.isfinite(s) & (s > 0)):
-            raise InvalidInputError(f"action scale = {self.scale!r} is not allowed: must be 3 finite numbers > 0 (N)")
+            raise InvalidInputError(
+                f"action scale = {self.scale!r} is not allowed: must be 3 finite numbers > 0 (N)"
+            )
         object.__setattr__(self, "scale", tuple(float(v) for v in s))
 
 
@@ -209,7 +234,9 @@ def draw_scenario(base: Scenario, ranges: EpisodeRanges, rng: np.random.Generato
     )
 
 
-def check_ranges(base: Scenario, ranges: EpisodeRanges, action: ActionSettings, reward: RewardWeights, settle_time: float) -> None:
+def check_ranges(
+    base: Scenario, ranges: EpisodeRanges, action: ActionSettings, reward: RewardWeights, settle_time: float
+) -> None:
     """Refuses, when the environment is made, ranges whose episodes cannot run: the episodes
     at the ranges' lows and at their highs are made and stepped once with a zero action, and
     must give a finite observation and reward (a safety net behind the ranges' own bounds: a rope
@@ -222,7 +249,9 @@ def check_ranges(base: Scenario, ranges: EpisodeRanges, action: ActionSettings, 
         e = episode(draw_scenario(base, fixed, rng), action, reward, settle_time)  # names what cannot start
         first = e.observation()
         obs, r, terminated, _ = e.step(np.zeros(3))
-        if not (np.all(np.isfinite(first)) and np.all(np.isfinite(obs)) and np.isfinite(r)) or (terminated and e.status == "diverged"):
+        if not (np.all(np.isfinite(first)) and np.all(np.isfinite(obs)) and np.isfinite(r)) or (
+            terminated and e.status == "diverged"
+        ):
             raise InvalidInputError(
                 f"ranges: the episode at the ranges' {corner} ({values}) does not run: its first step gave reward {r!r}"
                 f"{' and diverged: ' + e.message if e.status == 'diverged' else ''}; narrow the ranges"
@@ -252,4 +281,3 @@ def episode(scenario: Scenario, action: ActionSettings, reward: RewardWeights, s
         reward=reward.vector(),
         settle_time=float(settle_time),
     )
-

@@ -59,7 +59,11 @@ def checked_settings(
     ranges = EpisodeRanges() if ranges is None else ranges
     action = ActionSettings() if action is None else action
     reward = RewardWeights() if reward is None else reward
-    for name, value, kind in (("ranges", ranges, EpisodeRanges), ("action", action, ActionSettings), ("reward", reward, RewardWeights)):
+    for name, value, kind in (
+        ("ranges", ranges, EpisodeRanges),
+        ("action", action, ActionSettings),
+        ("reward", reward, RewardWeights),
+    ):
         if not isinstance(value, kind):
             raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a {kind.__name__}")
     _check_base(base, action)
@@ -138,9 +142,13 @@ class ShipCraneEnv(gym.Env):
         settle_time: float = 1.0,
         render_mode: Optional[str] = None,
     ) -> None:
-        self.base, self.ranges, self.action, self.reward, self.settle_time = checked_settings(base, ranges, action, reward, settle_time)
+        self.base, self.ranges, self.action, self.reward, self.settle_time = checked_settings(
+            base, ranges, action, reward, settle_time
+        )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise InvalidInputError(f"render_mode = {render_mode!r} is not allowed: must be 'rgb_array' or None")
+            raise InvalidInputError(
+                f"render_mode = {render_mode!r} is not allowed: must be 'rgb_array' or None"
+            )
         self.render_mode = render_mode
         self.action_space, self.observation_space = spaces(self.base)
         self.scenario: Optional[Scenario] = None

@@ -65,17 +65,31 @@ class ShipCraneVectorEnv(VectorEnv):
         threads: Optional[int] = None,
         render_mode: Optional[str] = None,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= MAX_ENVS:
-            raise InvalidInputError(f"num_envs = {num_envs!r} is not allowed: must be an integer from 1 to {MAX_ENVS}")
+        if (
+            isinstance(num_envs, bool)
+            or not isinstance(num_envs, (int, np.integer))
+            or not 1 <= num_envs <= MAX_ENVS
+        ):
+            raise InvalidInputError(
+                f"num_envs = {num_envs!r} is not allowed: must be an integer from 1 to {MAX_ENVS}"
+            )
         if render_mode is not None:
-            raise InvalidInputError(f"render_mode = {render_mode!r} is not allowed: the vector environment does not render")
-        self.base, self.ranges, self.action, self.reward, self.settle_time = checked_settings(base, ranges, action, reward, settle_time)
+            raise InvalidInputError(
+                f"render_mode = {render_mode!r} is not allowed: the vector environment does not render"
+            )
+        self.base, self.ranges, self.action, self.reward, self.settle_time = checked_settings(
+            base, ranges, action, reward, settle_time
+        )
         self.num_envs = int(num_envs)
         self.single_action_space, self.single_observation_space = spaces(self.base)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        if threads is not None and (isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)) or threads < 1):
-            raise InvalidInputError(f"threads = {threads!r} is not allowed: must be an integer >= 1 (or None for every core)")
+        if threads is not None and (
+            isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)) or threads < 1
+        ):
+            raise InvalidInputError(
+                f"threads = {threads!r} is not allowed: must be an integer >= 1 (or None for every core)"
+            )
         self.threads = threads
         self._rngs: list[Optional[np.random.Generator]] = [None] * self.num_envs
         # Episodes drawn for an autoreset but not yet stepped (a refused step keeps them).
@@ -112,7 +126,9 @@ class ShipCraneVectorEnv(VectorEnv):
             if len(seeds) != self.num_envs:
                 raise InvalidInputError(f"seed has {len(seeds)} entries for {self.num_envs} environments")
         else:
-            raise InvalidInputError(f"seed = {seed!r} is not allowed: must be an integer, a list of {self.num_envs} integers or Nones, or None")
+            raise InvalidInputError(
+                f"seed = {seed!r} is not allowed: must be an integer, a list of {self.num_envs} integers or Nones, or None"
+            )
         # A seed starts environment i's generator afresh; None keeps the one it has (a new one,
         # from the system's entropy, only if it has none yet), as Gymnasium's environments do.
         for i, s in enumerate(seeds):
@@ -123,8 +139,10 @@ class ShipCraneVectorEnv(VectorEnv):
         self._batch = EpisodeBatch(episodes, self.threads)
         self._needs_reset[:] = False
         self._pending.clear()
-        return self._batch.observations(), {"scenario": np.array([s.name for s in self.scenarios], dtype=object),
-                                             "_scenario": np.ones(self.num_envs, dtype=bool)}
+        return self._batch.observations(), {
+            "scenario": np.array([s.name for s in self.scenarios], dtype=object),
+            "_scenario": np.ones(self.num_envs, dtype=bool),
+        }
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         if self._batch is None:

@@ -45,7 +45,13 @@ if TYPE_CHECKING:  # scipy is imported where a record is read: it doubles the im
 from .. import portable
 from .._core import InvalidInputError, ShipRecord, solve_symmetric_five_band
 
-__all__ = ["MotionFileError", "MeasuredShipMotion", "read_ship_motion_csv", "EXAMPLE_FILE", "DEFAULT_SENTINELS"]
+__all__ = [
+    "MotionFileError",
+    "MeasuredShipMotion",
+    "read_ship_motion_csv",
+    "EXAMPLE_FILE",
+    "DEFAULT_SENTINELS",
+]
 
 EXAMPLE_FILE = Path(__file__).resolve().parents[1] / "data" / "example_ship_motion.csv"
 """A small record made by the project (``tools/make_example_motion.py``): 120 s of the
@@ -96,7 +102,9 @@ class MeasuredShipMotion:
         derivatives at their knots, interpolated between them (cubic Hermite on value and
         rate, on rate and acceleration, linear in acceleration), which reproduces a cubic
         spline exactly (``docs/runs.md``). Built once and shared by every run that uses it."""
-        knots = np.unique(np.concatenate([np.asarray(channel[0].spline.x, dtype=float) for channel in self.splines]))
+        knots = np.unique(
+            np.concatenate([np.asarray(channel[0].spline.x, dtype=float) for channel in self.splines])
+        )
         knots = knots[(knots >= 0.0) & (knots <= self.duration)]
         return ShipRecord(knots, self.sample(knots))
 
@@ -109,7 +117,9 @@ class MeasuredShipMotion:
         if t.ndim != 1:
             raise InvalidInputError(f"t must be a number or a 1-D array of times; got shape {t.shape}")
         if not np.all(np.isfinite(t)):
-            raise InvalidInputError(f"t holds {int(np.sum(~np.isfinite(t)))} value(s) that are not finite: times must be finite")
+            raise InvalidInputError(
+                f"t holds {int(np.sum(~np.isfinite(t)))} value(s) that are not finite: times must be finite"
+            )
         tol = 1e-9 * max(1.0, self.duration)
         if t.size and (t.min() < -tol or t.max() > self.duration + tol):
             raise InvalidInputError(
@@ -118,7 +128,11 @@ class MeasuredShipMotion:
             )
         t = np.clip(t, 0.0, self.duration)
         with np.errstate(all="ignore"):
-            out = np.column_stack([f(t) for channel in self.splines for f in channel]) if t.size else np.empty((0, 9))
+            out = (
+                np.column_stack([f(t) for channel in self.splines for f in channel])
+                if t.size
+                else np.empty((0, 9))
+            )
         if not np.all(np.isfinite(out)):
             i, j = np.argwhere(~np.isfinite(out))[0]
             raise InvalidInputError(
@@ -152,7 +166,9 @@ def _real(v: Any) -> bool:
 
 def _positive(name: str, v: Any, unit: str) -> float:
     if not (_real(v) and math.isfinite(v) and v > 0):
-        raise InvalidInputError(f"{name} = {v!r} is not allowed: must be a finite number > 0{' ' + unit if unit else ''}")
+        raise InvalidInputError(
+            f"{name} = {v!r} is not allowed: must be a finite number > 0{' ' + unit if unit else ''}"
+        )
     return float(v)
 
 
@@ -267,7 +283,10 @@ def read_ship_motion_csv(
         "angle_unit": (angle_unit, {"deg": math.pi / 180, "rad": 1.0}),
         "length_unit": (length_unit, {"m": 1.0, "cm": 0.01}),
         "time_unit": (time_unit, {"s": 1.0, "ms": 1e-3}),
-        "roll_positive": (roll_positive, {"starboard-down": 1.0, "port-up": 1.0, "port-down": -1.0, "starboard-up": -1.0}),
+        "roll_positive": (
+            roll_positive,
+            {"starboard-down": 1.0, "port-up": 1.0, "port-down": -1.0, "starboard-up": -1.0},
+        ),
         "pitch_positive": (pitch_positive, {"bow-down": 1.0, "bow-up": -1.0}),
         "heave_positive": (heave_positive, {"up": 1.0, "down": -1.0}),
     }
@@ -276,20 +295,26 @@ def read_ship_motion_csv(
         if not isinstance(value, str) or value not in allowed:
             raise InvalidInputError(f"{name} = {value!r} is not allowed: must be one of {', '.join(allowed)}")
         factors[name] = allowed[value]
-    if not (isinstance(min_samples, numbers.Integral) and not isinstance(min_samples, bool) and min_samples >= 5):
+    if not (
+        isinstance(min_samples, numbers.Integral) and not isinstance(min_samples, bool) and min_samples >= 5
+    ):
         raise InvalidInputError(f"min_samples = {min_samples!r} is not allowed: must be an integer >= 5")
     min_samples = int(min_samples)
     max_gap = _positive("max_gap", max_gap, "s")
     cutoff_frequency = _positive("cutoff_frequency", cutoff_frequency, "Hz")
     if smoothing is not None and not (isinstance(smoothing, str) and smoothing == "gcv"):
         if not (_real(smoothing) and math.isfinite(smoothing) and smoothing > 0):
-            raise InvalidInputError(f"smoothing = {smoothing!r} is not allowed: must be a number > 0 (s^3) or 'gcv'")
+            raise InvalidInputError(
+                f"smoothing = {smoothing!r} is not allowed: must be a number > 0 (s^3) or 'gcv'"
+            )
     if isinstance(sentinels, (str, bytes)) or not hasattr(sentinels, "__iter__"):
         raise InvalidInputError(f"sentinels = {sentinels!r} is not allowed: must be a list of finite numbers")
     bad = []
     for s in sentinels:
         if not (_real(s) and math.isfinite(s)):
-            raise InvalidInputError(f"sentinels = {sentinels!r} is not allowed: must be a list of finite numbers ({s!r} is not)")
+            raise InvalidInputError(
+                f"sentinels = {sentinels!r} is not allowed: must be a list of finite numbers ({s!r} is not)"
+            )
         bad.append(float(s))
 
     wanted = {"time": time, "heave": heave, "roll": roll, "pitch": pitch}
@@ -298,17 +323,23 @@ def read_ship_motion_csv(
             wanted[key] = col
     for key, col in wanted.items():
         if not isinstance(col, str) or not col.strip():
-            raise InvalidInputError(f"{key} = {col!r} is not allowed: must be a column name (a non-empty string)")
+            raise InvalidInputError(
+                f"{key} = {col!r} is not allowed: must be a column name (a non-empty string)"
+            )
     roles: dict[str, str] = {}
     for key, col in wanted.items():
         if col.strip() in roles:
-            raise InvalidInputError(f"{roles[col.strip()]} and {key} both name the column {col!r}: each must read its own column")
+            raise InvalidInputError(
+                f"{roles[col.strip()]} and {key} both name the column {col!r}: each must read its own column"
+            )
         roles[col.strip()] = key
 
     try:
         path = Path(path)
     except TypeError:
-        raise InvalidInputError(f"path = {path!r} is not allowed: must be a file name (str or Path)") from None
+        raise InvalidInputError(
+            f"path = {path!r} is not allowed: must be a file name (str or Path)"
+        ) from None
     source = str(path)
     if not path.exists():
         raise _fail(source, "", "the file does not exist")
@@ -325,7 +356,9 @@ def read_ship_motion_csv(
     if back.size:
         i = back[0]
         raise _fail(
-            source, f"line {lines[i + 1]}, column {time!r}", f"time {t[i + 1]:g} s does not come after {t[i]:g} s (line {lines[i]})"
+            source,
+            f"line {lines[i + 1]}, column {time!r}",
+            f"time {t[i + 1]:g} s does not come after {t[i]:g} s (line {lines[i]})",
         )
     wide = np.nonzero(step > max_gap)[0]
     if wide.size:
@@ -340,7 +373,11 @@ def read_ship_motion_csv(
     t = t - start
     if not np.all(np.diff(t) > 0):
         # Times so large that subtracting the first loses their spacing (e.g. 1e17 s at 0.1 s).
-        raise _fail(source, f"column {time!r}", f"the times from {start:g} s are too large to resolve their spacing of {np.median(step):g} s")
+        raise _fail(
+            source,
+            f"column {time!r}",
+            f"the times from {start:g} s are too large to resolve their spacing of {np.median(step):g} s",
+        )
     scale = {
         "heave": factors["length_unit"] * factors["heave_positive"],
         "roll": factors["angle_unit"] * factors["roll_positive"],
@@ -349,7 +386,9 @@ def read_ship_motion_csv(
     if smoothing is None:
         spacing = float(np.median(np.diff(t)))
         with np.errstate(all="ignore"):
-            lam: Optional[float] = float(1.0 / (np.float64(spacing) * portable.power(2 * np.pi * cutoff_frequency, 4.0)))
+            lam: Optional[float] = float(
+                1.0 / (np.float64(spacing) * portable.power(2 * np.pi * cutoff_frequency, 4.0))
+            )
         if not (math.isfinite(lam) and lam > 0):
             raise InvalidInputError(
                 f"cutoff_frequency = {cutoff_frequency!r} Hz is not allowed for samples {spacing:g} s apart: the smoothing's "
@@ -378,13 +417,21 @@ def read_ship_motion_csv(
                     "apart, too uneven (or lam too large) for floating point",
                 ) from None
         if not np.all(np.isfinite(f.c)):
-            raise _fail(source, f"column {wanted[key]!r}", "its smoothing spline is not finite (values or lam too large for floating point)")
+            raise _fail(
+                source,
+                f"column {wanted[key]!r}",
+                "its smoothing spline is not finite (values or lam too large for floating point)",
+            )
         return SplineDerivative(f)
 
     channels = []
     for dof in ("heave", "roll", "pitch"):
         value = fit(dof, data[dof] * scale[dof])
-        rate = fit(f"{dof}_rate", data[f"{dof}_rate"] * scale[dof]) if f"{dof}_rate" in data else value.derivative()
+        rate = (
+            fit(f"{dof}_rate", data[f"{dof}_rate"] * scale[dof])
+            if f"{dof}_rate" in data
+            else value.derivative()
+        )
         channels.append((value, rate, rate.derivative()))
     return MeasuredShipMotion(tuple(channels), float(t[-1]), start, source)
 
@@ -395,12 +442,23 @@ def _not_utf8(path: Path, source: str) -> MotionFileError:
         raw.decode("utf-8-sig")
     except UnicodeDecodeError as e:
         line = raw.count(b"\n", 0, e.start) + 1
-        return _fail(source, f"line {line}", f"not UTF-8 text (byte 0x{raw[e.start]:02x} at byte offset {e.start}); save the file as UTF-8")
-    return _fail(source, "", "not UTF-8 text; save the file as UTF-8")  # pragma: no cover - decoding failed before
+        return _fail(
+            source,
+            f"line {line}",
+            f"not UTF-8 text (byte 0x{raw[e.start]:02x} at byte offset {e.start}); save the file as UTF-8",
+        )
+    return _fail(
+        source, "", "not UTF-8 text; save the file as UTF-8"
+    )  # pragma: no cover - decoding failed before
 
 
 def _read(
-    path: Path, source: str, wanted: dict[str, str], sentinels: list[float], angle_limit: float, angle_unit: str
+    path: Path,
+    source: str,
+    wanted: dict[str, str],
+    sentinels: list[float],
+    angle_limit: float,
+    angle_unit: str,
 ) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """The wanted columns as float arrays and the file line of each sample, every value checked."""
     try:
@@ -424,7 +482,11 @@ def _read(
             for key, col in wanted.items():
                 found = [j for j, h in enumerate(header) if h == col.strip()]
                 if not found:
-                    raise _fail(source, f"line {header_line}", f"no column {col!r} (for {key}); the header has {', '.join(map(repr, header))}")
+                    raise _fail(
+                        source,
+                        f"line {header_line}",
+                        f"no column {col!r} (for {key}); the header has {', '.join(map(repr, header))}",
+                    )
                 if len(found) > 1:
                     raise _fail(
                         source,
@@ -452,7 +514,9 @@ def _read(
                 if len(row) != width:
                     flush()  # a problem earlier in the file is reported first
                     raise _fail(
-                        source, f"line {reader.line_num}", f"{len(row)} fields but the header has {width} (truncated or malformed)"
+                        source,
+                        f"line {reader.line_num}",
+                        f"{len(row)} fields but the header has {width} (truncated or malformed)",
                     )
                 lines.append(reader.line_num)
                 for key, j in index.items():
@@ -510,16 +574,27 @@ def _convert(
             hit = np.nonzero(np.isin(v, sentinels))[0]
             if hit.size:
                 i = int(hit[0])
-                problems.append((i, order, col, f"{raw[i].strip()} is a missing-data sentinel (sentinels: {', '.join(f'{s:g}' for s in sentinels)})"))
+                problems.append(
+                    (
+                        i,
+                        order,
+                        col,
+                        f"{raw[i].strip()} is a missing-data sentinel (sentinels: {', '.join(f'{s:g}' for s in sentinels)})",
+                    )
+                )
         if key in ("roll", "pitch"):
             beyond = np.nonzero(np.abs(v) > angle_limit)[0]
             if beyond.size:
                 i = int(beyond[0])
-                problems.append((
-                    i, order, col,
-                    f"{raw[i].strip()} {angle_unit} is beyond +-{MAX_ANGLE_DEG:g} degrees: {key} must lie within "
-                    f"+-{angle_limit:.10g} {angle_unit} (is angle_unit = {angle_unit!r} right?)",
-                ))
+                problems.append(
+                    (
+                        i,
+                        order,
+                        col,
+                        f"{raw[i].strip()} {angle_unit} is beyond +-{MAX_ANGLE_DEG:g} degrees: {key} must lie within "
+                        f"+-{angle_limit:.10g} {angle_unit} (is angle_unit = {angle_unit!r} right?)",
+                    )
+                )
     if problems:
         i, _, col, what = min(problems, key=lambda p: (p[0], p[1]))
         raise _fail(source, f"line {lines[i]}, column {col!r}", what)

@@ -52,7 +52,14 @@ def pierson_moskowitz_spectrum(omega: ArrayLike, hs: float, tp: float) -> np.nda
     r = w[pos] / wp
     # Powers and exponentials from offshore_crane.portable: a spectrum decides a run's sea,
     # and numpy's kernels for them differ in the last bits from one CPU to the next.
-    out[pos] = 5.0 / 16.0 * (hs * hs) * portable.power(wp, 4.0) * portable.power(w[pos], -5.0) * portable.exp(-1.25 * portable.power(r, -4.0))
+    out[pos] = (
+        5.0
+        / 16.0
+        * (hs * hs)
+        * portable.power(wp, 4.0)
+        * portable.power(w[pos], -5.0)
+        * portable.exp(-1.25 * portable.power(r, -4.0))
+    )
     return out
 
 

@@ -166,7 +166,9 @@ class RAOTable:
         if h.ndim != 1 or len(h) < 1 or np.any(np.diff(h) <= 0):
             raise InvalidInputError("RAO headings must be strictly increasing")
         if v.shape != (3, len(w), len(h)) or not np.all(np.isfinite(v)):
-            raise InvalidInputError(f"RAO values must be finite with shape (3, {len(w)}, {len(h)}); got {v.shape}")
+            raise InvalidInputError(
+                f"RAO values must be finite with shape (3, {len(w)}, {len(h)}); got {v.shape}"
+            )
         object.__setattr__(self, "frequency", w)
         object.__setattr__(self, "heading_deg", h)
         object.__setattr__(self, "values", v)
@@ -243,9 +245,13 @@ class RAOTable:
         """
         columns = columns or {d: (f"{d}_amplitude", f"{d}_phase") for d in DOFS}
         if frequency_unit not in ("rad/s", "Hz", "s"):
-            raise InvalidInputError(f"frequency_unit = {frequency_unit!r} is not allowed: must be rad/s, Hz or s")
+            raise InvalidInputError(
+                f"frequency_unit = {frequency_unit!r} is not allowed: must be rad/s, Hz or s"
+            )
         if rotation_unit not in ("deg/m", "rad/m"):
-            raise InvalidInputError(f"rotation_unit = {rotation_unit!r} is not allowed: must be deg/m or rad/m")
+            raise InvalidInputError(
+                f"rotation_unit = {rotation_unit!r} is not allowed: must be deg/m or rad/m"
+            )
         if phase_unit not in ("deg", "rad"):
             raise InvalidInputError(f"phase_unit = {phase_unit!r} is not allowed: must be deg or rad")
         path = Path(path)
@@ -264,9 +270,13 @@ class RAOTable:
             try:
                 v = float(raw)
             except ValueError:
-                raise InvalidInputError(f"RAO file {str(path)!r}, row {row_no}, column {key!r}: {raw!r} is not a number") from None
+                raise InvalidInputError(
+                    f"RAO file {str(path)!r}, row {row_no}, column {key!r}: {raw!r} is not a number"
+                ) from None
             if not np.isfinite(v):
-                raise InvalidInputError(f"RAO file {str(path)!r}, row {row_no}, column {key!r}: {raw!r} is not finite")
+                raise InvalidInputError(
+                    f"RAO file {str(path)!r}, row {row_no}, column {key!r}: {raw!r} is not finite"
+                )
             return v
 
         data = np.array([[value(i + 2, r, k) for k in needed] for i, r in enumerate(rows)])
@@ -288,7 +298,9 @@ class RAOTable:
         for row, f, h in zip(data, freq, data[:, 1]):
             i, j = np.searchsorted(ws, f), np.searchsorted(hs, h)
             if seen[i, j]:
-                raise InvalidInputError(f"RAO file {str(path)!r} repeats frequency {f:.6g} rad/s at heading {h:g} deg")
+                raise InvalidInputError(
+                    f"RAO file {str(path)!r} repeats frequency {f:.6g} rad/s at heading {h:g} deg"
+                )
             seen[i, j] = True
             for d, name in enumerate(DOFS):
                 col = 2 + 2 * d
@@ -342,18 +354,24 @@ class ShipMotionRecord:
 
         out = np.empty((len(t), 9))
         block = 2048
-        uniform = len(t) > 1 and np.allclose(np.diff(t), t[1] - t[0], rtol=1e-12, atol=1e-12 * max(1.0, abs(t[-1])))
+        uniform = len(t) > 1 and np.allclose(
+            np.diff(t), t[1] - t[0], rtol=1e-12, atol=1e-12 * max(1.0, abs(t[-1]))
+        )
         if uniform:
             # e^{i w (t_b + tau)} = e^{i w tau} e^{i w t_b}: the first factor is the same for
             # every block, the second is folded into the (N, 9) weights.
-            rotation = np.exp(1j * np.outer(np.arange(min(block, len(t))) * (t[1] - t[0]), we)).view(np.float64)
+            rotation = np.exp(1j * np.outer(np.arange(min(block, len(t))) * (t[1] - t[0]), we)).view(
+                np.float64
+            )
         for start in range(0, len(t), block):
             chunk = t[start : start + block]
             if uniform:
                 shifted = interleave(weights * np.exp(1j * we * chunk[0])[:, None])
                 out[start : start + block] = rotation[: len(chunk)] @ shifted
             else:
-                out[start : start + block] = np.exp(1j * np.outer(chunk, we)).view(np.float64) @ interleave(weights)
+                out[start : start + block] = np.exp(1j * np.outer(chunk, we)).view(np.float64) @ interleave(
+                    weights
+                )
         return out
 
 
@@ -374,5 +392,7 @@ def ship_motion(
     # offshore_crane.portable's cosine and complex product: these numbers decide a run.
     rao = np.asarray(vessel(waves.omega, waves.direction), dtype=complex)
     we = waves.omega - waves.wavenumber * u * portable.cos(waves.direction)
-    weights = _complex(waves.amplitude * portable.cos(waves.phase), waves.amplitude * portable.sin(waves.phase))
+    weights = _complex(
+        waves.amplitude * portable.cos(waves.phase), waves.amplitude * portable.sin(waves.phase)
+    )
     return ShipMotionRecord(we, portable.complex_multiply(rao, weights), waves)

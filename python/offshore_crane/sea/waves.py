@@ -58,7 +58,9 @@ class WaveComponents:
         out = np.empty(len(t))
         for start in range(0, len(t), 4096):
             chunk = t[start : start + 4096]
-            out[start : start + 4096] = np.cos(np.outer(chunk, self.omega) - spatial + self.phase) @ self.amplitude
+            out[start : start + 4096] = (
+                np.cos(np.outer(chunk, self.omega) - spatial + self.phase) @ self.amplitude
+            )
         return out
 
     @property
@@ -126,8 +128,12 @@ def irregular_waves(
     direction = np.full(n, mean) if spreading is None else _spreading_directions(rng, n, mean, spreading)
     density = np.asarray(spectrum(omega), dtype=float)
     if density.shape != omega.shape or not np.all(np.isfinite(density)) or np.any(density < 0):
-        raise InvalidInputError("spectrum(omega) must return finite, non-negative densities, one per frequency")
-    return WaveComponents(omega, np.sqrt(2 * density * width), phase, direction, positive("gravity", gravity, "m/s^2"))
+        raise InvalidInputError(
+            "spectrum(omega) must return finite, non-negative densities, one per frequency"
+        )
+    return WaveComponents(
+        omega, np.sqrt(2 * density * width), phase, direction, positive("gravity", gravity, "m/s^2")
+    )
 
 
 def sea_state_waves(
