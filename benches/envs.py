@@ -17,8 +17,6 @@ Times are the best of a few repetitions.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 import offshore_crane as oc

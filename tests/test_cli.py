@@ -366,7 +366,7 @@ def test_a_measured_ship_motion_file_in_a_scenario(tmp_path):
     path = tmp_path / "measured.toml"
     path.write_text(
         MINIMAL
-        + f"""
+        + """
 [ship]
 kind = "measured"
 file = "motion.csv"

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import offshore_crane as oc
-from offshore_crane import _core
 from conftest import random_states
+from offshore_crane import _core
 
 
 def sat(s, mu):

@@ -5,10 +5,9 @@ import subprocess
 import sys
 import textwrap
 
+import gymnasium as gym  # a test dependency: a missing install fails here, it is not skipped
 import numpy as np
 import pytest
-
-import gymnasium as gym  # a test dependency: a missing install fails here, it is not skipped
 
 import offshore_crane as oc
 from offshore_crane.envs import (

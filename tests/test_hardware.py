@@ -2,7 +2,6 @@
 core returns (the physics is tested in rust/core/tests/hardware.rs)."""
 
 import math
-import textwrap
 
 import numpy as np
 import pytest

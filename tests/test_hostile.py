@@ -3,7 +3,6 @@ hang or a silent infinity (issue 21): one regression test per class that an atta
 the generators that found them kept as bounded property tests."""
 
 import math
-import re
 import socket
 import threading
 import time

@@ -7,10 +7,9 @@ import os
 import numpy as np
 import pytest
 
+from campaign_files import campaign_text
 from offshore_crane import cli, reproduce
 from offshore_crane.reproduce import MANIFEST
-
-from campaign_files import campaign_text
 
 RUN = """
 [[run]]

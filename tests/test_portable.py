@@ -13,15 +13,13 @@ import os
 import subprocess
 import sys
 import textwrap
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.linalg import solveh_banded
 
-from offshore_crane import _core, portable
-
 from campaign_files import campaign_text
+from offshore_crane import _core, portable
 
 # numpy's names for its dispatch groups (numpy >= 2.4): X86_V4 is AVX-512 (F, CD, VL, BW, DQ),
 # X86_V3 AVX2 with FMA3; the baseline X86_V2 cannot be disabled.

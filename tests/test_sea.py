@@ -1,7 +1,5 @@
 """Wave spectra, synthesized seas, the vessel's response, measured motion and payload forces."""
 
-import math
-
 import numpy as np
 import pytest
 from scipy.integrate import quad

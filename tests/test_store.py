@@ -14,9 +14,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from offshore_crane import campaign
-
 from campaign_files import campaign_text
+from offshore_crane import campaign
 
 # 24 runs of 8 s at dt = 10 ms in a 30-component sea, 6 chunks of 4: about 0.2 s to run.
 CAMPAIGN = campaign_text(

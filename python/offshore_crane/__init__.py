@@ -8,15 +8,15 @@ Start with :class:`CraneParams`, :func:`accelerations` and :func:`integrate_forc
 ``docs/model.md`` for the equations and conventions.
 """
 
+from . import _gym_registration, control, forces, hardware, sea, trajectory
 from ._core import (
     CraneParams,
     InvalidInputError,
     SimulationDivergedError,
+    Simulator,
     SingularStateError,
     __version__,
 )
-from . import control, forces, hardware, sea, trajectory
-from ._core import Simulator
 from .control import ASMC, TPPD, TPSMC, OpenLoop
 from .integrate import (
     OpenLoopResult,
@@ -25,12 +25,6 @@ from .integrate import (
     integrate_forces,
     integrate_prescribed_motion,
 )
-from .results import Metrics, SimulationResult
-from .runs import simulate, simulate_batch
-from .tuning import tune
-from .scenario import Scenario
-from .trajectory import Move
-from . import _gym_registration
 from .model import (
     SHIP_FIELDS,
     accelerations,
@@ -42,6 +36,11 @@ from .model import (
     payload_position,
     payload_velocity,
 )
+from .results import Metrics, SimulationResult
+from .runs import simulate, simulate_batch
+from .scenario import Scenario
+from .trajectory import Move
+from .tuning import tune
 
 # offshore_crane/ShipCrane-v0 for gymnasium.make, registered when Gymnasium is imported.
 _gym_registration.install()

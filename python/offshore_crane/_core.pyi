@@ -1,5 +1,5 @@
 # Type stubs of the compiled extension (rust/bindings). Checked by mypy.stubtest in the tests.
-from typing import Any, Optional, Union, final
+from typing import Any, Union, final
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -30,10 +30,10 @@ class CraneParams:
     def replace(
         self,
         *,
-        trolley_mass: Optional[float] = None,
-        payload_mass: Optional[float] = None,
-        height: Optional[float] = None,
-        gravity: Optional[float] = None,
+        trolley_mass: float | None = None,
+        payload_mass: float | None = None,
+        height: float | None = None,
+        gravity: float | None = None,
     ) -> CraneParams: ...
     def to_dict(self) -> dict[str, float]: ...
     def __getnewargs__(self) -> tuple[float, float, float, float]: ...
@@ -43,28 +43,28 @@ def accelerations(
     q: ArrayLike,
     qd: ArrayLike,
     u: ArrayLike,
-    ship: Optional[ArrayLike] = None,
-    payload_force: Optional[ArrayLike] = None,
+    ship: ArrayLike | None = None,
+    payload_force: ArrayLike | None = None,
 ) -> np.ndarray: ...
-def mass_matrix(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None) -> np.ndarray: ...
+def mass_matrix(params: CraneParams, q: ArrayLike, ship: ArrayLike | None = None) -> np.ndarray: ...
 def bias_forces(
-    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: ArrayLike | None = None
 ) -> np.ndarray: ...
 def actuated_dynamics(
-    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: ArrayLike | None = None
 ) -> tuple[np.ndarray, np.ndarray]: ...
 def energy(
-    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
-) -> Union[float, np.ndarray]: ...
-def payload_position(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None) -> np.ndarray: ...
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: ArrayLike | None = None
+) -> float | np.ndarray: ...
+def payload_position(params: CraneParams, q: ArrayLike, ship: ArrayLike | None = None) -> np.ndarray: ...
 def payload_velocity(
-    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: ArrayLike | None = None
 ) -> np.ndarray: ...
 def generalized_force(
-    params: CraneParams, q: ArrayLike, force: ArrayLike, ship: Optional[ArrayLike] = None
+    params: CraneParams, q: ArrayLike, force: ArrayLike, ship: ArrayLike | None = None
 ) -> np.ndarray: ...
 
-_RunOutput = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, Optional[dict[str, Any]]]
+_RunOutput = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any] | None]
 
 def integrate_forces(
     params: CraneParams,
@@ -72,8 +72,8 @@ def integrate_forces(
     qd0: ArrayLike,
     u: ArrayLike,
     dt: float,
-    ship: Optional[ArrayLike] = None,
-    payload_force: Optional[ArrayLike] = None,
+    ship: ArrayLike | None = None,
+    payload_force: ArrayLike | None = None,
     t0: float = 0.0,
 ) -> _RunOutput: ...
 def integrate_prescribed_motion(
@@ -82,10 +82,10 @@ def integrate_prescribed_motion(
     velocity: ArrayLike,
     acceleration: ArrayLike,
     dt: float,
-    sway0: Optional[ArrayLike] = None,
-    sway_rate0: Optional[ArrayLike] = None,
-    ship: Optional[ArrayLike] = None,
-    payload_force: Optional[ArrayLike] = None,
+    sway0: ArrayLike | None = None,
+    sway_rate0: ArrayLike | None = None,
+    ship: ArrayLike | None = None,
+    payload_force: ArrayLike | None = None,
     t0: float = 0.0,
 ) -> _RunOutput: ...
 
@@ -169,7 +169,7 @@ class RunDescription:
         label: str,
         plant: CraneParams,
         model: CraneParams,
-        controller: Optional[dict[str, Any]],
+        controller: dict[str, Any] | None,
         q0: ArrayLike,
         qd0: ArrayLike,
         dt: float,
@@ -179,8 +179,8 @@ class RunDescription:
         motion_reference_unit: bool,
         reference: _Reference,
         planned: _Reference,
-        ship: Union[None, WaveMotion, ShipRecord, ArrayLike] = None,
-        payload_force: Optional[ArrayLike] = None,
+        ship: WaveMotion | ShipRecord | ArrayLike | None = None,
+        payload_force: ArrayLike | None = None,
         force_parts: list[ForcePart] = ...,
         record_every: int = 1,
         target: ArrayLike,
@@ -188,7 +188,7 @@ class RunDescription:
         move_start_time: float,
         position_tolerance: float = 0.05,
         sway_tolerance: float = 0.01,
-        hardware: Optional[dict[str, Any]] = None,
+        hardware: dict[str, Any] | None = None,
     ) -> RunDescription: ...
     @property
     def label(self) -> str: ...
@@ -206,7 +206,7 @@ class RunOutput:
     @property
     def message(self) -> str: ...
     @property
-    def reason(self) -> Optional[str]: ...
+    def reason(self) -> str | None: ...
     @property
     def last_step(self) -> int: ...
     @property
@@ -266,27 +266,27 @@ class Episode:
 
 @final
 class EpisodeBatch:
-    def __new__(cls, episodes: list[Episode], threads: Optional[int] = None) -> EpisodeBatch: ...
+    def __new__(cls, episodes: list[Episode], threads: int | None = None) -> EpisodeBatch: ...
     def __len__(self) -> int: ...
     def set(self, i: int, episode: Episode) -> None: ...
     def observations(self) -> np.ndarray: ...
     def step(
-        self, actions: ArrayLike, skip: Optional[np.ndarray] = None
+        self, actions: ArrayLike, skip: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
     def status(self, i: int) -> tuple[str, str]: ...
 
 def run(description: RunDescription) -> RunOutput: ...
-def available_memory() -> Optional[int]: ...
+def available_memory() -> int | None: ...
 def check_run(
     *,
-    controller: Optional[dict[str, Any]],
+    controller: dict[str, Any] | None,
     model: CraneParams,
     plant: CraneParams,
     dt: float,
     control_every: int,
-    hardware: Optional[dict[str, Any]] = None,
+    hardware: dict[str, Any] | None = None,
 ) -> None: ...
-def run_batch(descriptions: list[RunDescription], threads: Optional[int] = None) -> list[RunOutput]: ...
+def run_batch(descriptions: list[RunDescription], threads: int | None = None) -> list[RunOutput]: ...
 def evaluate_controller(
     controller: dict[str, Any],
     model: CraneParams,
@@ -294,8 +294,8 @@ def evaluate_controller(
     q: ArrayLike,
     qd: ArrayLike,
     reference: ArrayLike,
-    ship: Optional[ArrayLike] = None,
-    internal: Optional[ArrayLike] = None,
+    ship: ArrayLike | None = None,
+    internal: ArrayLike | None = None,
 ) -> dict[str, np.ndarray]: ...
 def controller_presets() -> dict[str, dict[str, Any]]: ...
 def controller_schema() -> dict[str, dict[str, Any]]: ...
@@ -307,8 +307,8 @@ class Simulator:
         params: CraneParams,
         dt: float,
         steps: int,
-        ship: Optional[ArrayLike] = None,
-        payload_force: Optional[ArrayLike] = None,
+        ship: ArrayLike | None = None,
+        payload_force: ArrayLike | None = None,
         t0: float = 0.0,
     ) -> Simulator: ...
     def reset(self, q0: ArrayLike, qd0: ArrayLike) -> None: ...

@@ -15,8 +15,8 @@ import importlib.abc
 import importlib.machinery
 import sys
 import warnings
+from collections.abc import Sequence
 from types import ModuleType
-from typing import Optional, Sequence
 
 ENV_ID = "offshore_crane/ShipCrane-v0"
 
@@ -37,7 +37,7 @@ class _RegisteringLoader(importlib.abc.Loader):
     def __init__(self, loader: importlib.abc.Loader) -> None:
         self._loader = loader
 
-    def create_module(self, spec: importlib.machinery.ModuleSpec) -> Optional[ModuleType]:
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType | None:
         return self._loader.create_module(spec)
 
     def exec_module(self, module: ModuleType) -> None:
@@ -65,7 +65,7 @@ class _GymnasiumFinder(importlib.abc.MetaPathFinder):
     def __init__(self) -> None:
         self._finding = False
 
-    def find_spec(self, name: str, path: Optional[Sequence[str]], target: Optional[ModuleType] = None):
+    def find_spec(self, name: str, path: Sequence[str] | None, target: ModuleType | None = None):
         if name != "gymnasium" or self._finding:
             return None
         self._finding = True

@@ -11,7 +11,7 @@ Geometry (``docs/model.md``): a point ``r`` of the ship frame is at ``z e_z + R 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Any
 
 import numpy as np
 
@@ -42,14 +42,14 @@ class CraneDrawing:
     """
 
     def __init__(self, scenario: Any, size: tuple[float, float] = (9.0, 4.0)) -> None:
-        from matplotlib.figure import Figure
         from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
         self.scenario = scenario
         self.figure = Figure(figsize=size, dpi=80)
         self._canvas = FigureCanvasAgg(self.figure)
         self.side, self.top = self.figure.subplots(1, 2)
-        self._artists: Optional[dict] = None
+        self._artists: dict | None = None
 
     def _extent(self) -> tuple[np.ndarray, np.ndarray]:
         m = self.scenario.move
@@ -152,7 +152,7 @@ def _box(x: float, y: float, w: float, h: float) -> Any:
     return Rectangle((x, y), w, h, facecolor="tab:green", edgecolor="k", alpha=0.8)
 
 
-def check_animation_path(path: Union[str, Path]) -> Path:
+def check_animation_path(path: str | Path) -> Path:
     """The animation's file, checked before anything runs: a .gif, or an .mp4 where ffmpeg is
     installed, in a folder that exists."""
     from matplotlib import animation
@@ -180,10 +180,10 @@ def frame_indices(t: np.ndarray, fps: float, speed: float) -> np.ndarray:
 
 def animate(
     result: Any,
-    path: Union[str, Path],
+    path: str | Path,
     fps: float = 25.0,
     speed: float = 1.0,
-    drawing: Optional[CraneDrawing] = None,
+    drawing: CraneDrawing | None = None,
 ) -> Path:
     """Animates a recorded run (a :class:`~offshore_crane.SimulationResult`) into ``path``:
     GIF through Pillow, MP4 through ffmpeg (where it is installed). Written under a temporary

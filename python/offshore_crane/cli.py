@@ -7,15 +7,15 @@ import math
 import sys
 import textwrap
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Optional, Sequence
 
 import numpy as np
 
 from . import __version__
+from ._core import InvalidInputError
 from .files import save_figure, write_csv
 from .integrate import integrate_forces, integrate_prescribed_motion
-from ._core import InvalidInputError
 from .model import CraneParams, energy
 
 __all__ = ["main"]
@@ -92,9 +92,7 @@ def swing(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_and_write(
-    paths: list[Path], overrides: Optional[dict], args: argparse.Namespace, plot: bool
-) -> list:
+def _run_and_write(paths: list[Path], overrides: dict | None, args: argparse.Namespace, plot: bool) -> list:
     """Loads, checks the output folder, runs, prints the tables, writes; in that order, so that
     a bad file or folder stops everything before anything runs."""
     from .reproduce import (
@@ -194,7 +192,7 @@ def tune_file(args: argparse.Namespace) -> int:
     return 0
 
 
-def _table3_distribution(seeds: int, out: Path, threads: Optional[int]) -> None:
+def _table3_distribution(seeds: int, out: Path, threads: int | None) -> None:
     """Table 3 over ``seeds`` seas per heading (the shipped campaign), stored in
     ``out/table3_<seeds>_seeds`` (resumed if it is there), printed beside the paper's values."""
     from .campaign import run_campaign
@@ -417,7 +415,7 @@ def _rerun(c, run_id: int, out: Path, plot: bool) -> int:
                 f"the campaign stored in {out}/ has {'the same' if same else 'DIFFERENT'} metrics for this run"
             )
     if plot:
-        from .plotting import pyplot, plot_comparison
+        from .plotting import plot_comparison, pyplot
 
         if out.exists() and not out.is_dir():
             raise InvalidInputError(f"--out {str(out)!r} is a file: the figure goes into a folder")
@@ -703,7 +701,7 @@ def _run_id(text: str) -> int:
     return n
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """The ``offshore-crane`` command. Scenario problems are reported, not raised."""
     from ._core import InvalidInputError
     from .reproduce import format_table

@@ -23,14 +23,15 @@ experiments; ``docs/scenarios.md`` describes every key. A short one::
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import re
 import sys
-import dataclasses
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Optional, Union
+from typing import Any
 
 import numpy as np
 
@@ -76,7 +77,7 @@ class Experiment:
     figure: str
     ship_figure: str
     ship_title: str = ""
-    paper_table: Optional[dict[str, dict[str, float]]] = None
+    paper_table: dict[str, dict[str, float]] | None = None
     source: str = ""
 
 
@@ -86,7 +87,7 @@ class _Bad(Exception):
 
 
 def _number(
-    lo: Optional[float] = None, hi: Optional[float] = None, *, strict_lo: bool = False, unit: str = ""
+    lo: float | None = None, hi: float | None = None, *, strict_lo: bool = False, unit: str = ""
 ) -> Callable:
     def check(v: Any) -> float:
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
@@ -102,7 +103,7 @@ def _number(
     return check
 
 
-def _integer(lo: int, hi: Optional[int] = None) -> Callable:
+def _integer(lo: int, hi: int | None = None) -> Callable:
     def check(v: Any) -> int:
         if isinstance(v, bool) or not isinstance(v, int):
             raise _Bad("must be an integer")
@@ -113,7 +114,7 @@ def _integer(lo: int, hi: Optional[int] = None) -> Callable:
     return check
 
 
-def _text(choices: Optional[tuple[str, ...]] = None) -> Callable:
+def _text(choices: tuple[str, ...] | None = None) -> Callable:
     def check(v: Any) -> str:
         if not isinstance(v, str):
             raise _Bad("must be a string")
@@ -131,7 +132,7 @@ def _boolean(v: Any) -> bool:
 
 
 def _numbers(
-    n: int, unit: str = "", lo: Optional[float] = None, strict_lo: bool = False, what: str = ""
+    n: int, unit: str = "", lo: float | None = None, strict_lo: bool = False, what: str = ""
 ) -> Callable:
     """A list of n finite numbers, each >= lo (> lo if strict_lo)."""
     bound = "" if lo is None else f", each {'>' if strict_lo else '>='} {lo:g}"
@@ -195,7 +196,7 @@ def _label(v: Any) -> str:
     return v
 
 
-def _smoothing(v: Any) -> Union[float, str]:
+def _smoothing(v: Any) -> float | str:
     if v == "gcv" and isinstance(v, str):
         return v
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
@@ -411,7 +412,7 @@ class _Reader:
         self.problems: list[str] = []
 
     def fields(
-        self, where: str, table: Any, schema: dict[str, Optional[Callable]], required: tuple[str, ...] = ()
+        self, where: str, table: Any, schema: dict[str, Callable | None], required: tuple[str, ...] = ()
     ) -> dict[str, Any]:
         out: dict[str, Any] = {}
         if not isinstance(table, dict):
@@ -594,7 +595,7 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
     return r.build(where, make)
 
 
-def _paper_table(r: _Reader, table: Any) -> Optional[dict[str, dict[str, float]]]:
+def _paper_table(r: _Reader, table: Any) -> dict[str, dict[str, float]] | None:
     if table is None:
         return None
     out: dict[str, dict[str, float]] = {}
@@ -655,7 +656,7 @@ class _Shared:
 
 def _run(
     r: _Reader, i: int, run: Any, shared: _Shared, labels: set[str]
-) -> tuple[Optional[str], Optional[Scenario]]:
+) -> tuple[str | None, Scenario | None]:
     """One [[run]]: its label (None if it has none) and its Scenario (None if it has problems)."""
     where = f"run[{i}]"
     values = r.fields(where, run, RUN_KEYS, required=("label", "controller"))
@@ -695,7 +696,7 @@ def _run(
     return label, scenario
 
 
-def load_scenario(path: Union[str, Path], overrides: Optional[dict[str, Any]] = None) -> Experiment:
+def load_scenario(path: str | Path, overrides: dict[str, Any] | None = None) -> Experiment:
     """Reads and validates a scenario file. ``overrides`` replaces top-level settings (the CLI's
     ``--quick`` shortens ``duration`` this way).
 

@@ -24,8 +24,8 @@ A controller written in Python is any callable ``f(t, q, qd, reference, ship) ->
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, replace
-from typing import Any, Optional, Protocol, Union
+from dataclasses import dataclass, field
+from typing import Any, Protocol, Union
 
 import numpy as np
 
@@ -95,18 +95,18 @@ class TPSMC:
     k2: float = PRESETS["tp-smc"]["k2"]
     switching_gain: tuple[float, float, float] = _triple(PRESETS["tp-smc"]["switching_gain"])
     boundary_layer: float = PRESETS["tp-smc"]["boundary_layer"]
-    model: Optional[CraneParams] = None
+    model: CraneParams | None = None
     name: str = field(default="TP-SMC", compare=False)
 
     uses_reference = True
 
     @classmethod
-    def paper(cls) -> "TPSMC":
+    def paper(cls) -> TPSMC:
         """Table 2's gains."""
         return cls()
 
     @classmethod
-    def sea_state_4(cls, model: Optional[CraneParams] = None) -> "TPSMC":
+    def sea_state_4(cls, model: CraneParams | None = None) -> TPSMC:
         """Table 2's law with the surface and boundary layer tuned for Sea State IV with a motion
         reference unit (the core's ``SlidingModeGains::SEA_STATE_4``): lower RMSE after arrival
         and residual sway than the paper's gains on held-out seas, lower peak forces on x and y
@@ -167,13 +167,13 @@ class ASMC:
     filter_time_constant: float = PRESETS["asmc"]["filter_time_constant"]
     relaxation_time: float = PRESETS["asmc"]["relaxation_time"]
     initial_gain: tuple[float, float, float] = _triple(PRESETS["asmc"]["initial_gain"])
-    model: Optional[CraneParams] = None
+    model: CraneParams | None = None
     name: str = field(default="ASMC", compare=False)
 
     uses_reference = False
 
     @classmethod
-    def paper(cls) -> "ASMC":
+    def paper(cls) -> ASMC:
         """Table 2's gamma and eps, with the documented choices for the rest."""
         return cls()
 
@@ -208,7 +208,7 @@ class TPPD:
     model = None
 
     @classmethod
-    def paper(cls) -> "TPPD":
+    def paper(cls) -> TPPD:
         """Table 2 exactly as printed (ku1 = +5e5): unstable, see docs/control.md."""
         p = PRESETS["tp-pd-paper"]
         return cls(
@@ -216,7 +216,7 @@ class TPPD:
         )
 
     @classmethod
-    def stable(cls) -> "TPPD":
+    def stable(cls) -> TPPD:
         """Table 2 with ku1 = -5e5 (the default)."""
         return cls()
 
@@ -246,7 +246,7 @@ class ControllerCallable(Protocol):
     """
 
     def __call__(
-        self, t: float, q: np.ndarray, qd: np.ndarray, reference: np.ndarray, ship: Optional[np.ndarray]
+        self, t: float, q: np.ndarray, qd: np.ndarray, reference: np.ndarray, ship: np.ndarray | None
     ) -> Any: ...
 
 

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path, PurePosixPath
-from typing import IO, Any, Callable, Union
+from typing import IO, Any
 
 from ._core import InvalidInputError
 
@@ -26,7 +27,7 @@ class OutputError(InvalidInputError):
     """An output folder or file that cannot be used or written; the message names it and why."""
 
 
-def inside(root: Union[str, Path], name: str) -> bool:
+def inside(root: str | Path, name: str) -> bool:
     """Whether ``root/name`` stays inside ``root``, also through symbolic links (those of the
     name's folders and a link at the name itself are followed to where they lead)."""
     parts = PurePosixPath(name).parts
@@ -43,9 +44,7 @@ def _umask() -> int:
     return mask
 
 
-def write_atomic(
-    root: Union[str, Path], name: str, write: Callable[[IO[bytes]], Any], context: str = ""
-) -> Path:
+def write_atomic(root: str | Path, name: str, write: Callable[[IO[bytes]], Any], context: str = "") -> Path:
     """Writes ``root/name`` atomically: ``write`` fills a binary file, which then replaces the
     old one in one rename. Its folder is created if missing.
 
@@ -88,11 +87,11 @@ def write_atomic(
     return path
 
 
-def write_csv(root: Union[str, Path], name: str, frame: Any) -> Path:
+def write_csv(root: str | Path, name: str, frame: Any) -> Path:
     """A pandas DataFrame as ``root/name`` (CSV without the index), atomically."""
     return write_atomic(root, name, lambda f: frame.to_csv(f, index=False, encoding="utf-8"))
 
 
-def save_figure(root: Union[str, Path], name: str, figure: Any, dpi: int = 110) -> Path:
+def save_figure(root: str | Path, name: str, figure: Any, dpi: int = 110) -> Path:
     """A matplotlib figure as the PNG ``root/name``, atomically."""
     return write_atomic(root, name, lambda f: figure.savefig(f, format="png", dpi=dpi))

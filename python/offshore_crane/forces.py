@@ -12,8 +12,8 @@ which then generates them at every RK4 stage of a run; a force of your own that 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -74,11 +74,11 @@ class PayloadForce(ABC):
     def sample(self, t: ArrayLike) -> np.ndarray:
         """The force at times t, shape (len(t), 3), N."""
 
-    def parts(self) -> Optional[list[ForcePart]]:
+    def parts(self) -> list[ForcePart] | None:
         """The force as parts the Rust core generates, or None if it can only be sampled."""
         return None
 
-    def __add__(self, other: "PayloadForce") -> "ForceSum":
+    def __add__(self, other: PayloadForce) -> ForceSum:
         if not isinstance(other, PayloadForce):
             return NotImplemented
         return ForceSum((self, other))
@@ -183,7 +183,7 @@ class ForceSum(PayloadForce):
         t = np.atleast_1d(np.asarray(t, dtype=float))
         return sum((p.sample(t) for p in self.terms), np.zeros((len(t), 3)))
 
-    def parts(self) -> Optional[list[ForcePart]]:
+    def parts(self) -> list[ForcePart] | None:
         """The parts of every term, or None if any term can only be sampled (then the whole
         sum is sampled)."""
         out: list[ForcePart] = []

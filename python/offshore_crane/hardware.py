@@ -163,7 +163,7 @@ class Sensors:
         object.__setattr__(self, "seed", int(self.seed))
 
     @classmethod
-    def sway_noise(cls, std: float, seed: int = 0) -> "Sensors":
+    def sway_noise(cls, std: float, seed: int = 0) -> Sensors:
         """Exact sensors but for Gaussian noise of ``std`` rad on both sway angles."""
         noisy = SensorChannel(noise_std=std)
         return cls(position=(EXACT, EXACT, EXACT, noisy, noisy), seed=seed)

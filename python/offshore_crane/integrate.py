@@ -17,7 +17,6 @@ stage times t_k, t_k + dt/2 and t_k + dt, so they are sampled on the half-step g
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -129,8 +128,8 @@ def integrate_forces(
     qd0: ArrayLike,
     u: ArrayLike,
     dt: float,
-    ship: Optional[ArrayLike] = None,
-    payload_force: Optional[ArrayLike] = None,
+    ship: ArrayLike | None = None,
+    payload_force: ArrayLike | None = None,
     t0: float = 0.0,
 ) -> OpenLoopResult:
     """Integrates ``M qdd + h = [u, 0, 0] + J^T F`` with RK4 under given actuator forces.
@@ -187,8 +186,8 @@ def integrate_prescribed_motion(
     dt: float,
     sway0: ArrayLike = (0.0, 0.0),
     sway_rate0: ArrayLike = (0.0, 0.0),
-    ship: Optional[ArrayLike] = None,
-    payload_force: Optional[ArrayLike] = None,
+    ship: ArrayLike | None = None,
+    payload_force: ArrayLike | None = None,
     t0: float = 0.0,
 ) -> OpenLoopResult:
     """Integrates the sway while ``[x, y, l]`` follows a reference exactly (eq. 9).

@@ -23,7 +23,7 @@ runs in Rust without the GIL.
 
 from __future__ import annotations
 
-from typing import Any, Optional, Union
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -44,7 +44,7 @@ def floats(name: str, value: Any) -> Any:
         raise InvalidInputError(
             f"{name} = {value!r} is not allowed: must be an array of real numbers ({e})"
         ) from None
-    if a.dtype.kind not in "biuf" or a.dtype.kind == "b" and a.ndim == 0:
+    if a.dtype.kind not in "biuf" or (a.dtype.kind == "b" and a.ndim == 0):
         what = "complex numbers" if a.dtype.kind == "c" else f"a {a.dtype} array"
         raise InvalidInputError(f"{name} = {value!r} is not allowed: must be real numbers, got {what}")
     return a
@@ -72,8 +72,8 @@ def accelerations(
     q: ArrayLike,
     qd: ArrayLike,
     u: ArrayLike,
-    ship: Optional[ArrayLike] = None,
-    payload_force: Optional[ArrayLike] = None,
+    ship: ArrayLike | None = None,
+    payload_force: ArrayLike | None = None,
 ) -> np.ndarray:
     """Generalized accelerations ``qdd`` of the crane.
 
@@ -119,7 +119,7 @@ def accelerations(
     )
 
 
-def mass_matrix(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None) -> np.ndarray:
+def mass_matrix(params: CraneParams, q: ArrayLike, ship: ArrayLike | None = None) -> np.ndarray:
     """The mass matrix ``M(q, t)``, symmetric positive definite.
 
     It depends on time through the roll and pitch angles only (``ship[3]`` and ``ship[6]``).
@@ -133,7 +133,7 @@ def mass_matrix(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = N
 
 
 def bias_forces(
-    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: ArrayLike | None = None
 ) -> np.ndarray:
     """The vector ``h(q, qd, t) = C(q, qd, t) qd + G(q, t)`` of the equations of motion.
 
@@ -149,7 +149,7 @@ def bias_forces(
 
 
 def actuated_dynamics(
-    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: ArrayLike | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """``Mbar`` and ``hbar`` of eq. (10): ``Mbar qdd_a + hbar = u`` for ``q_a = [x, y, l]``.
 
@@ -167,8 +167,8 @@ def actuated_dynamics(
 
 
 def energy(
-    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
-) -> Union[float, np.ndarray]:
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: ArrayLike | None = None
+) -> float | np.ndarray:
     """Mechanical energy ``T + V`` in the inertial frame, J (eqs. 4 and 5).
 
     ``V = g (m_t z_t + m_p z_l)`` with the heights of trolley and payload above the inertial
@@ -181,20 +181,20 @@ def energy(
     return _core.energy(params, floats("q", q), floats("qd", qd), floats("ship", ship))
 
 
-def payload_position(params: CraneParams, q: ArrayLike, ship: Optional[ArrayLike] = None) -> np.ndarray:
+def payload_position(params: CraneParams, q: ArrayLike, ship: ArrayLike | None = None) -> np.ndarray:
     """Payload position ``p_l`` (eq. 2) in the inertial frame, m; shape (3,) or (N, 3)."""
     return _core.payload_position(params, floats("q", q), floats("ship", ship))
 
 
 def payload_velocity(
-    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: Optional[ArrayLike] = None
+    params: CraneParams, q: ArrayLike, qd: ArrayLike, ship: ArrayLike | None = None
 ) -> np.ndarray:
     """Payload velocity ``dp_l/dt`` in the inertial frame, m/s; shape (3,) or (N, 3)."""
     return _core.payload_velocity(params, floats("q", q), floats("qd", qd), floats("ship", ship))
 
 
 def generalized_force(
-    params: CraneParams, q: ArrayLike, force: ArrayLike, ship: Optional[ArrayLike] = None
+    params: CraneParams, q: ArrayLike, force: ArrayLike, ship: ArrayLike | None = None
 ) -> np.ndarray:
     """Generalized force ``J(q, t)^T F`` of a force ``F`` on the payload (inertial frame, N).
 

@@ -6,7 +6,8 @@ need a display; the CLI selects the Agg backend.
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -82,7 +83,7 @@ def plot_comparison(
     runs: Sequence[Any],
     labels: Sequence[str],
     title: str = "",
-    reference: Optional[Any] = None,
+    reference: Any | None = None,
     fig: Any = None,
 ) -> Any:
     """The paper's five panels, (a) gantry, (b) trolley, (c) rope length, (d) lateral and

@@ -15,7 +15,8 @@ Each function takes a float or an array-like and returns a float or an array of 
 
 from __future__ import annotations
 
-from typing import Callable, Union, overload
+from collections.abc import Callable
+from typing import Union, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -27,7 +28,7 @@ __all__ = ["exp", "log", "sin", "cos", "tanh", "power", "cis", "complex_multiply
 Real = Union[float, int]
 
 
-def _unary(f: Callable[[np.ndarray], np.ndarray], x: ArrayLike) -> Union[float, np.ndarray]:
+def _unary(f: Callable[[np.ndarray], np.ndarray], x: ArrayLike) -> float | np.ndarray:
     a = np.asarray(x, dtype=float)
     out = f(a)
     return float(out) if a.ndim == 0 else out

@@ -27,9 +27,10 @@ import re
 import sys
 import tempfile
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any, Callable, Optional, Sequence, Union
+from typing import IO, Any
 
 import numpy as np
 
@@ -119,13 +120,13 @@ class _Progress:
         self.stream.flush()
 
 
-def load_experiments(paths: Sequence[Path], overrides: Optional[dict[str, Any]] = None) -> list[Experiment]:
+def load_experiments(paths: Sequence[Path], overrides: dict[str, Any] | None = None) -> list[Experiment]:
     """Loads every file (raising for the first bad one, with all its problems)."""
     return [load_scenario(p, overrides) for p in paths]
 
 
 def run_loaded(
-    experiments: Sequence[Experiment], threads: Optional[int] = None, progress: Optional[IO[str]] = None
+    experiments: Sequence[Experiment], threads: int | None = None, progress: IO[str] | None = None
 ) -> list[ExperimentResult]:
     """Runs each experiment's runs as one parallel batch in Rust.
 
@@ -155,16 +156,16 @@ def run_loaded(
 
 def run_experiments(
     paths: Sequence[Path],
-    overrides: Optional[dict[str, Any]] = None,
-    threads: Optional[int] = None,
-    progress: Optional[IO[str]] = None,
+    overrides: dict[str, Any] | None = None,
+    threads: int | None = None,
+    progress: IO[str] | None = None,
 ) -> list[ExperimentResult]:
     """Loads every file first (so that a bad one stops everything before anything runs), then
     runs each experiment's runs as one parallel batch in Rust."""
     return run_loaded(load_experiments(paths, overrides), threads, progress)
 
 
-def _fmt(v: Optional[float]) -> str:
+def _fmt(v: float | None) -> str:
     if v is None:
         return "-"
     if isinstance(v, float) and math.isnan(v):
@@ -357,7 +358,7 @@ class OutputFolder:
         origin (without ``overwrite``); a name that would leave the folder.
     """
 
-    def __init__(self, root: Union[str, Path], names: Sequence[str], overwrite: bool = False):
+    def __init__(self, root: str | Path, names: Sequence[str], overwrite: bool = False):
         self.root = Path(root)
         self.names = list(names)
         self.written: list[Path] = []
@@ -410,7 +411,7 @@ class OutputFolder:
                 raise OutputError(f"{folder}: cannot write there: {e.strerror or e}") from None
         self._manifest(sorted(ours | planned), complete=False)
 
-    def _read_manifest(self) -> tuple[Optional[list[str]], str]:
+    def _read_manifest(self) -> tuple[list[str] | None, str]:
         """The files the manifest lists (only names of ours inside the folder), or None if there
         is none; and a problem with it ("" if none)."""
         path = self.root / MANIFEST
@@ -500,7 +501,7 @@ def pinned_metrics(results: Sequence[ExperimentResult]) -> dict[str, Any]:
 
 def write_outputs(
     results: list[ExperimentResult],
-    out: Union[Path, OutputFolder],
+    out: Path | OutputFolder,
     plot: bool = True,
     rate: float = 100.0,
     overwrite: bool = False,

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Optional
 
 import numpy as np
 
@@ -95,8 +94,8 @@ class SimulationResult(CoordinateViews):
     final_time: float
     final_q: np.ndarray
     final_qd: np.ndarray
-    streamed_metrics: Optional[dict[str, float]] = field(default=None, repr=False)
-    applied: Optional[np.ndarray] = field(default=None, repr=False)
+    streamed_metrics: dict[str, float] | None = field(default=None, repr=False)
+    applied: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def complete(self) -> bool:
@@ -120,7 +119,7 @@ class SimulationResult(CoordinateViews):
         return f"stopped at {self.final_time:.3f} s: {reason.split(';')[0]}"
 
     def metrics(
-        self, position_tolerance: Optional[float] = None, sway_tolerance: Optional[float] = None
+        self, position_tolerance: float | None = None, sway_tolerance: float | None = None
     ) -> Metrics:
         """Performance measures over every step of the run (accumulated in Rust as it ran):
 

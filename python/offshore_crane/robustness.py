@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -71,7 +71,7 @@ def _seas(seeds: int) -> list[list[tuple[str, Scenario]]]:
     return out
 
 
-def study(seeds: int = 8, threads: Optional[int] = None) -> Any:
+def study(seeds: int = 8, threads: int | None = None) -> Any:
     """Every run of the three studies (a pandas DataFrame: study, level, label, seed, status
     and the metrics). The saturation study first runs the ideal crane to find each
     controller's peak forces in each sea."""
@@ -250,7 +250,7 @@ def format_margins(m: dict[str, dict[str, float]], what: str) -> list[str]:
     return lines
 
 
-def run(out: Path, seeds: int, threads: Optional[int], figures: bool = True) -> list[str]:
+def run(out: Path, seeds: int, threads: int | None, figures: bool = True) -> list[str]:
     """The command: every study, the tables and figures in ``out``; returns the printed lines."""
     table = study(seeds, threads)
     write_csv(out, "robustness.csv", table)

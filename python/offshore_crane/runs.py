@@ -19,7 +19,8 @@ that had finished and ``status = "stopped"`` for the others.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Optional, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -35,7 +36,7 @@ from .sea.vessel import ShipMotionRecord
 __all__ = ["simulate", "simulate_batch", "describe", "Simulator", "Metrics", "SimulationResult"]
 
 
-def _sample(source: Any, t: np.ndarray, width: int, name: str) -> Optional[np.ndarray]:
+def _sample(source: Any, t: np.ndarray, width: int, name: str) -> np.ndarray | None:
     """A signal source as None, one row, or an array of len(t) rows."""
     if source is None:
         return None
@@ -92,7 +93,7 @@ class _Cache:
         return self._store[key][1]
 
 
-def describe(s: Scenario, cache: Optional[_Cache] = None) -> RunDescription:
+def describe(s: Scenario, cache: _Cache | None = None) -> RunDescription:
     """The :class:`~offshore_crane._core.RunDescription` of a scenario with one of the core's
     controllers (or :class:`OpenLoop`); checked completely, so it can run.
 
@@ -216,7 +217,7 @@ def _simulate_core(scenario: Scenario) -> SimulationResult:
     return _result(scenario, out, _arrival(scenario))
 
 
-def simulate_batch(scenarios: Sequence[Scenario], threads: Optional[int] = None) -> list[SimulationResult]:
+def simulate_batch(scenarios: Sequence[Scenario], threads: int | None = None) -> list[SimulationResult]:
     """Runs scenarios in parallel threads in Rust; results come back in order.
 
     Every scenario is described and checked before any runs: an error names
@@ -321,7 +322,7 @@ def _python_result(
     u: np.ndarray,
     kept: int,
     status: str,
-    stop: Optional[str],
+    stop: str | None,
 ) -> SimulationResult:
     """The result of a Python-controlled run from its first ``kept`` samples (with its metrics
     computed from the arrays)."""

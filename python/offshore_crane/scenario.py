@@ -7,17 +7,17 @@ only). :func:`offshore_crane.simulate` runs it.
 
 from __future__ import annotations
 
-import math
 import numbers
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import Any, Callable, Optional, Sequence, Union
+from typing import Any, Union
 
 import numpy as np
 
 from ._checks import real
 from ._core import MAX_STEPS, CraneParams, InvalidInputError
-from .control import ASMC, TPPD, TPSMC, Controller, OpenLoop, is_core_controller
+from .control import TPSMC, Controller, OpenLoop, is_core_controller
 from .forces import ForceSum, ImpactForce
 from .hardware import Hardware
 from .trajectory import Move, RopeScheduledShaper, ShapedReference
@@ -86,7 +86,7 @@ class Scenario:
     move: Move = field(default_factory=Move)
     duration: float = 30.0
     dt: float = 1e-3
-    control_period: Optional[float] = None
+    control_period: float | None = None
     control_mode: str = "sampled"
     motion_reference_unit: bool = True
     initial_sway: tuple[float, float] = (0.0, 0.0)
@@ -239,7 +239,7 @@ class Scenario:
         return every
 
     @cached_property
-    def planned(self) -> Union[ShapedReference, RopeScheduledShaper]:
+    def planned(self) -> ShapedReference | RopeScheduledShaper:
         """The move's reference generator for this plant's gravity, planned once (the run, its
         result and its metrics all use it)."""
         return self.move.plan(self.plant.gravity)
@@ -256,7 +256,7 @@ class Scenario:
             return 0
         return 1 if self.control_period is None else self._every(float(self.control_period))
 
-    def replace(self, **changes: Any) -> "Scenario":
+    def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (checked again)."""
         return replace(self, **changes)
 

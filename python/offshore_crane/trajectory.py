@@ -33,8 +33,8 @@ of the reference as it is hoisted (see ``docs/trajectory.md`` for the comparison
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Optional, Sequence, Union
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -283,7 +283,7 @@ def residual_vibration(s: Shaper, omega: ArrayLike, zeta: float = 0.0) -> np.nda
 
 
 def sensitivity_curve(
-    s: Shaper, design_omega: float, zeta: float = 0.0, ratios: Optional[ArrayLike] = None
+    s: Shaper, design_omega: float, zeta: float = 0.0, ratios: ArrayLike | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """The shaper's sensitivity curve: residual vibration (relative to unshaped) against the
     ratio of the actual to the design frequency. Returns ``(ratios, residual)``."""
@@ -540,13 +540,13 @@ class Move:
     frequency_from: str = "mean"
     damping_ratio: float = 0.02
     ei_tolerance: float = 0.05
-    shape_axes: Optional[tuple[bool, bool, bool]] = None
+    shape_axes: tuple[bool, bool, bool] | None = None
 
     def quintic(self) -> Quintic:
         """The unshaped quintic of the move."""
         return Quintic(self.start, self.target, self.duration, self.start_time)
 
-    def plan(self, gravity: float = 9.81) -> Union[ShapedReference, RopeScheduledShaper]:
+    def plan(self, gravity: float = 9.81) -> ShapedReference | RopeScheduledShaper:
         """The reference generator: ``.sample(t)`` gives position, velocity, acceleration."""
         q = self.quintic()
         scheduled = str(self.shaper).startswith("scheduled-")

@@ -26,8 +26,9 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Callable, Optional, Sequence, Union
+from typing import Any, Union
 
 import numpy as np
 
@@ -145,7 +146,7 @@ def failure_penalty(results: Sequence[Any], weights: dict[str, float]) -> float:
 def objective_of(
     results: Sequence[Any],
     weights: dict[str, float],
-    force_limits: Optional[Sequence[Any]] = None,
+    force_limits: Sequence[Any] | None = None,
     penalty: float = PENALTY,
 ) -> float:
     """The objective of one controller's runs (see the module docs). ``force_limits`` is one
@@ -200,11 +201,11 @@ def minimize(
     func: Callable[[np.ndarray], np.ndarray],
     bounds: Sequence[tuple[float, float]],
     *,
-    x0: Optional[Sequence[float]] = None,
+    x0: Sequence[float] | None = None,
     maxiter: int = 20,
     popsize: int = 8,
     seed: int = 0,
-    progress: Optional[bool] = None,
+    progress: bool | None = None,
 ) -> tuple[np.ndarray, float, list[float]]:
     """Differential evolution of a vectorized ``func`` (columns of x are candidates, returns one
     value per column) within ``bounds``; ``x0`` joins the first population. Returns the best
@@ -245,15 +246,15 @@ def tune(
     controller: Controller,
     scenarios: Sequence[Scenario],
     *,
-    gains: Optional[dict[str, tuple[float, float]]] = None,
+    gains: dict[str, tuple[float, float]] | None = None,
     held_out: Sequence[Scenario] = (),
-    weights: Optional[dict[str, float]] = None,
-    force_limits: Union[None, str, Sequence[float]] = None,
+    weights: dict[str, float] | None = None,
+    force_limits: str | Sequence[float] | None = None,
     maxiter: int = 20,
     popsize: int = 8,
     seed: int = 0,
-    threads: Optional[int] = None,
-    progress: Optional[bool] = None,
+    threads: int | None = None,
+    progress: bool | None = None,
     force_tolerance: float = 0.0,
 ) -> TuningResult:
     """Tunes ``controller``'s gains (``gains``: key to (low, high); default
@@ -340,11 +341,11 @@ def tune(
             runs[0] += len(cases)
         return initial_of[which]
 
-    def peaks(results: list[Any]) -> list[Optional[tuple[float, ...]]]:
+    def peaks(results: list[Any]) -> list[tuple[float, ...] | None]:
         # The initial controller's peak forces in each scenario (for force_limits = "initial");
         # None where its own run did not finish (nothing to hold the candidates to there).
         scale = 1.0 + force_tolerance
-        out: list[Optional[tuple[float, ...]]] = []
+        out: list[tuple[float, ...] | None] = []
         for r in results:
             m = r.metrics()
             peaks = (m.max_fx, m.max_fy, m.max_fl)

@@ -41,10 +41,11 @@ import hashlib
 import json
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Optional, Sequence, Union
+from typing import Any
 
 import numpy as np
 
@@ -135,7 +136,7 @@ class Campaign:
     labels: tuple[str, ...]
     limits: dict
     acceptable_probability: float
-    scatter: Optional[Path]
+    scatter: Path | None
     chunk_size: int
     title: str
 
@@ -294,7 +295,7 @@ def _has_wind(doc: dict) -> bool:
     return isinstance(forces, list) and any(isinstance(f, dict) and f.get("kind") == "wind" for f in forces)
 
 
-def _parse_path(key: str) -> Optional[list[tuple[str, Optional[int]]]]:
+def _parse_path(key: str) -> list[tuple[str, int | None]] | None:
     parts = []
     for segment in key.split("."):
         m = _SEGMENT.fullmatch(segment)
@@ -323,7 +324,7 @@ def _accepts(run: Any, key: str) -> bool:
     return key in CONTROLLER_KEYS.get(kind, {}) or (key == "model" and kind in TAKES_MODEL)
 
 
-def _set(table: dict, path: list[tuple[str, Optional[int]]], value: Any) -> None:
+def _set(table: dict, path: list[tuple[str, int | None]], value: Any) -> None:
     for name, index in path[:-1]:
         table = table.setdefault(name, {})
         if index is not None:
@@ -462,7 +463,7 @@ def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
 _MISSING = object()
 
 
-def _lookup(table: Any, path: list[tuple[str, Optional[int]]]) -> Any:
+def _lookup(table: Any, path: list[tuple[str, int | None]]) -> Any:
     """The value at a path in a document (or _MISSING)."""
     for name, index in path:
         if not isinstance(table, dict) or name not in table:
@@ -549,7 +550,7 @@ SHIPPED_DIR = Path(__file__).resolve().parent.parent / "campaigns"
 """Where the shipped campaign files live (``table3_sea_state_3.toml``: Table 3 over many seas)."""
 
 
-def load_campaign(path: Union[str, Path], repetitions: Optional[int] = None) -> Campaign:
+def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
     """Reads and validates a campaign file: the base scenario, every grid value and both ends of
     every random range are loaded as scenarios, so that a value that cannot run is reported
     before anything runs.

@@ -13,14 +13,15 @@ from __future__ import annotations
 import math
 import os
 import uuid
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Optional, Union
+from typing import Any
 
 import numpy as np
 
-from ..config import ScenarioError
 from .._core import InvalidInputError
+from ..config import ScenarioError
 from ..runs import describe, simulate_batch
 from .design import METRICS, Campaign, load_campaign
 from .store import Store, chunk_size_for, read_results
@@ -46,7 +47,7 @@ class CampaignRun:
         return read_results(self.folder)
 
 
-def run_chunk(campaign: Campaign, run_ids: range, threads: Optional[int] = None) -> dict[str, Any]:
+def run_chunk(campaign: Campaign, run_ids: range, threads: int | None = None) -> dict[str, Any]:
     """The rows of a chunk of runs, as columns. A run whose scenario cannot be built (a
     combination of axis values the single values did not reveal) is a row with status
     ``invalid`` and the reason; a run that diverges is a row with its status, time and reason."""
@@ -100,15 +101,15 @@ def _build(campaign: Campaign, run_ids: list[int], invalid: dict[int, str]) -> l
 
 
 def run_campaign(
-    campaign: Union[Campaign, str, Path],
-    out: Union[str, Path],
+    campaign: Campaign | str | Path,
+    out: str | Path,
     *,
-    workers: Optional[int] = None,
+    workers: int | None = None,
     client: Any = None,
     resume: bool = False,
-    chunk_size: Optional[int] = None,
-    progress: Optional[bool] = None,
-    on_chunk: Optional[Callable[[int], None]] = None,
+    chunk_size: int | None = None,
+    progress: bool | None = None,
+    on_chunk: Callable[[int], None] | None = None,
 ) -> CampaignRun:
     """Runs a campaign (a :class:`Campaign` or the path of its file) into the folder ``out``.
 
@@ -160,10 +161,10 @@ def run_campaign(
 def _run_stored(
     campaign: Campaign,
     store: Store,
-    workers: Optional[int],
+    workers: int | None,
     client: Any,
-    progress: Optional[bool],
-    on_chunk: Optional[Callable[[int], None]],
+    progress: bool | None,
+    on_chunk: Callable[[int], None] | None,
 ) -> CampaignRun:
     from tqdm.auto import tqdm
 
@@ -212,7 +213,7 @@ def _run_dask(
     store: Store,
     todo: list[int],
     bar: Any,
-    on_chunk: Optional[Callable[[int], None]],
+    on_chunk: Callable[[int], None] | None,
 ) -> int:
     from distributed import as_completed
 

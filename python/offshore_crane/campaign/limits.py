@@ -18,9 +18,10 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence, Union
+from typing import Any
 
 import numpy as np
 
@@ -117,7 +118,7 @@ class Scatter:
     source: str = ""
 
 
-def read_scatter(path: Union[str, Path]) -> Scatter:
+def read_scatter(path: str | Path) -> Scatter:
     """Reads a scatter CSV: ``#`` lines are comments; the first row is any label and then the Tp
     bin centres in s; each further row is an Hs bin centre in m and then the occurrences, >= 0::
 

@@ -19,7 +19,8 @@ run) and returns a pandas DataFrame.
 from __future__ import annotations
 
 import math
-from typing import Any, Optional, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -75,7 +76,7 @@ def median_interval(values: Any, confidence: float = 0.95) -> tuple[float, float
     return float(x[j - 1]), float(x[n - j])
 
 
-def summary(table: Any, by: Optional[Sequence[str]] = None, metrics: Sequence[str] = METRICS) -> Any:
+def summary(table: Any, by: Sequence[str] | None = None, metrics: Sequence[str] = METRICS) -> Any:
     """Per group and metric, over the completed runs: n, mean, std (n - 1), and the 5, 50 and
     95 % quantiles (numpy's default, linear interpolation)."""
     import pandas as pd
@@ -115,7 +116,7 @@ def exceeded(table: Any, limits: dict[str, float]) -> Any:
 
 
 def exceedance(
-    table: Any, limits: dict[str, float], by: Optional[Sequence[str]] = None, confidence: float = 0.95
+    table: Any, limits: dict[str, float], by: Sequence[str] | None = None, confidence: float = 0.95
 ) -> Any:
     """Per group: the probability that a run exceeds each limit and any of them, with Wilson
     intervals (``p_any``, ``p_any_low``, ``p_any_high``; ``p_<metric>`` and its interval)."""

@@ -25,7 +25,7 @@ import os
 import re
 import time
 from pathlib import Path
-from typing import IO, Any, Optional
+from typing import IO, Any
 
 import numpy as np
 
@@ -84,7 +84,7 @@ class Store:
         self.campaign = campaign
         self.chunk_size = chunk_size
         self.chunks = folder / "chunks"
-        self._lock: Optional[IO[str]] = None
+        self._lock: IO[str] | None = None
         self.set_aside: list[str] = []
 
     @property
@@ -117,7 +117,7 @@ class Store:
         }
 
     @classmethod
-    def open(cls, folder: Path, campaign: Campaign, chunk_size: int, resume: bool) -> "Store":
+    def open(cls, folder: Path, campaign: Campaign, chunk_size: int, resume: bool) -> Store:
         folder = Path(folder)
         path = folder / MANIFEST
         if path.is_file():
@@ -261,7 +261,7 @@ class Store:
         for entry in sorted(self.chunks.iterdir()):
             k = _chunk_index(entry.name, self.n_chunks)
             if k is None:
-                problem: Optional[str] = "is not a chunk of this campaign"
+                problem: str | None = "is not a chunk of this campaign"
             else:
                 problem = verify_chunk(entry, self.campaign.identity, k, self.chunk_ids(k), schema)[1]
             if problem is None and k is not None:
@@ -357,7 +357,7 @@ def _unfinished_start(folder: Path) -> bool:
     return bool(entries)
 
 
-def _chunk_index(name: str, n_chunks: int) -> Optional[int]:
+def _chunk_index(name: str, n_chunks: int) -> int | None:
     """The chunk index of a file name of the store, or None if it names no chunk 0..n-1."""
     match = CHUNK_NAME.fullmatch(name)
     if match is None or int(match.group(1)) >= n_chunks:
@@ -369,7 +369,6 @@ def content_digest(table: Any) -> str:
     """SHA-256 of a table's contents: each column's name, type and values (floats by their
     bits, NaN and infinities included; strings as UTF-8 with their lengths), without metadata."""
     import pyarrow as pa
-
     import pyarrow.compute as pc
 
     h = hashlib.sha256()
@@ -389,9 +388,7 @@ def content_digest(table: Any) -> str:
     return h.hexdigest()
 
 
-def verify_chunk(
-    path: Path, identity: str, k: int, ids: range, schema: Any = None
-) -> tuple[Any, Optional[str]]:
+def verify_chunk(path: Path, identity: str, k: int, ids: range, schema: Any = None) -> tuple[Any, str | None]:
     """Reads the chunk file ``path`` expected to be chunk ``k`` (runs ``ids``) of the campaign
     of ``identity``, with ``schema`` if given (the checksum covers the columns' names and types
     in any case): the table and None, or None and what is wrong with it."""
@@ -532,7 +529,7 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
-def chunk_size_for(campaign: Campaign, workers: int, chunk_size: Optional[int] = None) -> int:
+def chunk_size_for(campaign: Campaign, workers: int, chunk_size: int | None = None) -> int:
     """Runs per chunk: the file's ``chunk_size``, or enough chunks for 8 per worker (so a lost
     or slow chunk is a small share of the work), at most 64 runs (a few seconds each, so a
     scheduler's overhead of milliseconds per task stays far below 10 %), rounded up to whole

@@ -18,17 +18,17 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
+from .._checks import real
 from .._core import InvalidInputError
 from ..control import TPSMC
-from ..trajectory import Move
 from ..runs import describe
-from .._checks import real
 from ..scenario import Scenario
 from ..sea import DEFAULT_VESSEL, SeaState, sea_state_waves, ship_motion
+from ..trajectory import Move
 
 __all__ = [
     "EpisodeRanges",
@@ -159,7 +159,7 @@ class ActionSettings:
     """
 
     mode: str = "residual"
-    scale: Optional[tuple[float, float, float]] = None
+    scale: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         if self.mode not in ("residual", "force"):

@@ -22,14 +22,14 @@ episode (the stopped one refuses another step).
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
+from .._checks import real
 from .._core import InvalidInputError
 from ..control import ASMC, TPPD, TPSMC, OpenLoop
-from .._checks import real
 from ..scenario import Scenario
 from .episodes import (
     FLOAT64,
@@ -47,10 +47,10 @@ __all__ = ["ShipCraneEnv"]
 
 
 def checked_settings(
-    base: Optional[Scenario],
-    ranges: Optional[EpisodeRanges],
-    action: Optional[ActionSettings],
-    reward: Optional[RewardWeights],
+    base: Scenario | None,
+    ranges: EpisodeRanges | None,
+    action: ActionSettings | None,
+    reward: RewardWeights | None,
     settle_time: float,
 ) -> tuple[Scenario, EpisodeRanges, ActionSettings, RewardWeights, float]:
     base = default_scenario() if base is None else base
@@ -135,12 +135,12 @@ class ShipCraneEnv(gym.Env):
 
     def __init__(
         self,
-        base: Optional[Scenario] = None,
-        ranges: Optional[EpisodeRanges] = None,
-        action: Optional[ActionSettings] = None,
-        reward: Optional[RewardWeights] = None,
+        base: Scenario | None = None,
+        ranges: EpisodeRanges | None = None,
+        action: ActionSettings | None = None,
+        reward: RewardWeights | None = None,
         settle_time: float = 1.0,
-        render_mode: Optional[str] = None,
+        render_mode: str | None = None,
     ) -> None:
         self.base, self.ranges, self.action, self.reward, self.settle_time = checked_settings(
             base, ranges, action, reward, settle_time
@@ -151,11 +151,11 @@ class ShipCraneEnv(gym.Env):
             )
         self.render_mode = render_mode
         self.action_space, self.observation_space = spaces(self.base)
-        self.scenario: Optional[Scenario] = None
+        self.scenario: Scenario | None = None
         self._episode: Any = None
         self._drawing: Any = None
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None) -> tuple[np.ndarray, dict]:
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
         self.scenario = draw_scenario(self.base, self.ranges, self.np_random)
         self._episode = episode(self.scenario, self.action, self.reward, self.settle_time)
@@ -185,7 +185,7 @@ class ShipCraneEnv(gym.Env):
         """The core's episode (time, q, qd, ship, force, status), None before reset."""
         return self._episode
 
-    def render(self) -> Optional[np.ndarray]:
+    def render(self) -> np.ndarray | None:
         if self.render_mode is None or self._episode is None or self.scenario is None:
             return None
         from ..animation import CraneDrawing

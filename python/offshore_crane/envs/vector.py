@@ -19,7 +19,8 @@ a run stops) and raises ``KeyboardInterrupt``; the environments are then reset w
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence, Union
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from gymnasium.utils import seeding
@@ -57,13 +58,13 @@ class ShipCraneVectorEnv(VectorEnv):
     def __init__(
         self,
         num_envs: int,
-        base: Optional[Scenario] = None,
-        ranges: Optional[EpisodeRanges] = None,
-        action: Optional[ActionSettings] = None,
-        reward: Optional[RewardWeights] = None,
+        base: Scenario | None = None,
+        ranges: EpisodeRanges | None = None,
+        action: ActionSettings | None = None,
+        reward: RewardWeights | None = None,
         settle_time: float = 1.0,
-        threads: Optional[int] = None,
-        render_mode: Optional[str] = None,
+        threads: int | None = None,
+        render_mode: str | None = None,
     ) -> None:
         if (
             isinstance(num_envs, bool)
@@ -91,7 +92,7 @@ class ShipCraneVectorEnv(VectorEnv):
                 f"threads = {threads!r} is not allowed: must be an integer >= 1 (or None for every core)"
             )
         self.threads = threads
-        self._rngs: list[Optional[np.random.Generator]] = [None] * self.num_envs
+        self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         # Episodes drawn for an autoreset but not yet stepped (a refused step keeps them).
         self._pending: dict[int, Any] = {}
         self._batch: Any = None
@@ -112,13 +113,13 @@ class ShipCraneVectorEnv(VectorEnv):
         return episode(s, self.action, self.reward, self.settle_time)
 
     def reset(
-        self, *, seed: Union[int, Sequence[Optional[int]], None] = None, options: Optional[dict] = None
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None
     ) -> tuple[np.ndarray, dict]:
         def integer(v: Any) -> bool:
             return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
 
         if seed is None:
-            seeds: list[Optional[int]] = [None] * self.num_envs
+            seeds: list[int | None] = [None] * self.num_envs
         elif integer(seed):
             seeds = [int(seed) + i for i in range(self.num_envs)]
         elif isinstance(seed, (list, tuple, np.ndarray)) and all(s is None or integer(s) for s in seed):

@@ -31,10 +31,11 @@ from __future__ import annotations
 import csv
 import math
 import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -152,7 +153,7 @@ class SplineDerivative:
     def __call__(self, t: ArrayLike) -> np.ndarray:
         return self.spline(t, self.nu)
 
-    def derivative(self) -> "SplineDerivative":
+    def derivative(self) -> SplineDerivative:
         return SplineDerivative(self.spline, self.nu + 1)
 
 
@@ -216,15 +217,15 @@ def smoothing_spline(t: np.ndarray, y: np.ndarray, lam: float) -> PPoly:
 
 
 def read_ship_motion_csv(
-    path: Union[str, Path],
+    path: str | Path,
     *,
     time: str = "time",
     heave: str = "heave",
     roll: str = "roll",
     pitch: str = "pitch",
-    heave_rate: Optional[str] = None,
-    roll_rate: Optional[str] = None,
-    pitch_rate: Optional[str] = None,
+    heave_rate: str | None = None,
+    roll_rate: str | None = None,
+    pitch_rate: str | None = None,
     angle_unit: str = "deg",
     length_unit: str = "m",
     time_unit: str = "s",
@@ -235,7 +236,7 @@ def read_ship_motion_csv(
     max_gap: float = 1.0,
     min_samples: int = 10,
     cutoff_frequency: float = 1.0,
-    smoothing: Union[float, str, None] = None,
+    smoothing: float | str | None = None,
 ) -> MeasuredShipMotion:
     """Reads a CSV of measured motion (a header line, then one line per sample; blank lines
     are skipped).
@@ -386,7 +387,7 @@ def read_ship_motion_csv(
     if smoothing is None:
         spacing = float(np.median(np.diff(t)))
         with np.errstate(all="ignore"):
-            lam: Optional[float] = float(
+            lam: float | None = float(
                 1.0 / (np.float64(spacing) * portable.power(2 * np.pi * cutoff_frequency, 4.0))
             )
         if not (math.isfinite(lam) and lam > 0):

@@ -21,7 +21,7 @@ import csv
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Optional, Protocol, Union
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -216,15 +216,15 @@ class RAOTable:
     @classmethod
     def from_csv(
         cls,
-        path: Union[str, Path],
+        path: str | Path,
         *,
         frequency: str = "frequency",
         heading: str = "heading",
-        columns: Optional[dict[str, tuple[str, str]]] = None,
+        columns: dict[str, tuple[str, str]] | None = None,
         frequency_unit: str = "rad/s",
         rotation_unit: str = "deg/m",
         phase_unit: str = "deg",
-    ) -> "RAOTable":
+    ) -> RAOTable:
         """Reads a table with one row per (frequency, heading) pair.
 
         Parameters
@@ -320,7 +320,7 @@ class ShipMotionRecord:
 
     encounter_frequency: np.ndarray
     coefficients: np.ndarray
-    waves: Optional[WaveComponents] = None
+    waves: WaveComponents | None = None
 
     def __getstate__(self) -> dict:
         # The generator is a cache of the Rust core's view (not picklable): rebuilt on demand.

@@ -20,15 +20,15 @@ dispersion relation ``k = omega^2 / g``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable, Optional
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import portable
-from .._core import InvalidInputError
 from .._checks import positive
+from .._core import InvalidInputError
 from .spectra import SeaState, jonswap_spectrum
 
 __all__ = ["WaveComponents", "irregular_waves", "sea_state_waves"]
@@ -85,7 +85,7 @@ def irregular_waves(
     seed: int,
     n_components: int = 200,
     heading_deg: float = 180.0,
-    spreading: Optional[float] = None,
+    spreading: float | None = None,
     gravity: float = 9.81,
 ) -> WaveComponents:
     """Waves with the one-sided spectrum ``spectrum(omega)`` (m^2 s/rad) between omega_min
@@ -142,7 +142,7 @@ def sea_state_waves(
     gamma: float = 3.3,
     n_components: int = 200,
     heading_deg: float = 180.0,
-    spreading: Optional[float] = None,
+    spreading: float | None = None,
     gravity: float = 9.81,
 ) -> WaveComponents:
     """JONSWAP waves of a sea state between 0.5 and 5 times the peak frequency (the
