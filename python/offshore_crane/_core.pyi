@@ -1,5 +1,5 @@
 # Type stubs of the compiled extension (rust/bindings). Checked by mypy.stubtest in the tests.
-from typing import Any, Union, final
+from typing import Any, final
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -159,7 +159,7 @@ class ForcePart:
     ) -> ForcePart: ...
     def sample(self, t: ArrayLike) -> np.ndarray: ...
 
-_Reference = Union[ShapedQuintic, RopeScheduledQuintic, tuple[ArrayLike, ArrayLike, ArrayLike]]
+_Reference = ShapedQuintic | RopeScheduledQuintic | tuple[ArrayLike, ArrayLike, ArrayLike]
 
 @final
 class RunDescription:

@@ -123,7 +123,7 @@ class CraneDrawing:
         bridge = np.array([world(np.array([x, yy, h])) for yy in (lo[1], hi[1])])
         a["deck"].set_data(deck[:, 1], deck[:, 2])
         a["bridge"].set_data(bridge[:, 1], bridge[:, 2])
-        for leg, d, b in zip(a["legs"], deck, bridge):
+        for leg, d, b in zip(a["legs"], deck, bridge, strict=True):
             leg.set_data([d[1], b[1]], [d[2], b[2]])
         a["rope"].set_data([trolley[1], load[1]], [trolley[2], load[2]])
         a["trolley"].set_data([trolley[1]], [trolley[2]])

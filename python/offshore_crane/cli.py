@@ -31,7 +31,7 @@ def swing(args: argparse.Namespace) -> int:
     """A 20 t container swinging on a 10 m rope, simulated three ways."""
     p = CraneParams()
     l0, sway0, dt, duration = 10.0, args.sway_deg * np.pi / 180.0, 1e-3, args.duration
-    steps = int(round(duration / dt))
+    steps = round(duration / dt)
     g = p.gravity
     print(
         f"offshore-crane {__version__}: a {p.payload_mass / 1000:.0f} t load on a {l0:.0f} m rope, "
@@ -61,7 +61,7 @@ def swing(args: argparse.Namespace) -> int:
     #    the amplitude), so this runs at a tenth of the amplitude for three periods.
     fl = -p.payload_mass * g
     coupled = 2 * np.pi * np.sqrt(p.trolley_mass * l0 / (g * (p.trolley_mass + p.payload_mass)))
-    n_free = int(round(3 * coupled / dt))
+    n_free = round(3 * coupled / dt)
     u = np.tile([0.0, 0.0, fl], (n_free, 1))
     q0 = [0.0, 0.0, l0, sway0 / 10, 0.0]
     free = integrate_forces(p, q0, np.zeros(5), u, dt)

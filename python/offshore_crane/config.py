@@ -30,6 +30,7 @@ import re
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -238,7 +239,7 @@ MOVE_KEYS = {
     "target": _position,
     "duration": _number(0, MAX_MOVE_DURATION, strict_lo=True, unit="s"),
     "start_time": _number(-MAX_MOVE_DURATION, MAX_MOVE_DURATION, unit="s"),
-    "shaper": _text(SHAPERS + ("scheduled-zv", "scheduled-zvd", "scheduled-zvdd")),
+    "shaper": _text((*SHAPERS, "scheduled-zv", "scheduled-zvd", "scheduled-zvdd")),
     "frequency_from": _text(FREQUENCY_CHOICES),
     "damping_ratio": _number(0, 0.99),
     "ei_tolerance": _number(0, 0.99, strict_lo=True),
@@ -557,7 +558,7 @@ def _forces(r: _Reader, tables: Any) -> Any:
         if len(r.problems) > before:
             continue
         make = {"impact": forces.ImpactForce, "step": forces.StepForce, "wind": forces.WindForce}[kind]
-        part = r.build(where, lambda: make(**values))
+        part = r.build(where, partial(make, **values))
         if part is not None:
             parts.append(part)
     if not parts:

@@ -25,7 +25,7 @@ A controller written in Python is any callable ``f(t, q, qd, reference, ship) ->
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol, Union
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -250,7 +250,7 @@ class ControllerCallable(Protocol):
     ) -> Any: ...
 
 
-Controller = Union[TPSMC, ASMC, TPPD, OpenLoop, ControllerCallable]
+Controller = TPSMC | ASMC | TPPD | OpenLoop | ControllerCallable
 
 
 def is_core_controller(c: Any) -> bool:

@@ -9,6 +9,7 @@ so a full disk or a kill leaves the earlier version (or nothing), never a trunca
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 from collections.abc import Callable
@@ -75,10 +76,8 @@ def write_atomic(root: str | Path, name: str, write: Callable[[IO[bytes]], Any],
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException as e:
-        try:
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
-        except OSError:
-            pass
         if isinstance(e, OSError):
             raise OutputError(
                 f"{path}: cannot be written: {e.strerror or e}{tail} (an earlier version of it, if any, is unchanged)"

@@ -95,7 +95,7 @@ def plot_comparison(
     grid = fig.add_gridspec(3, 2)
     axes = [fig.add_subplot(grid[i // 2, i % 2]) for i in range(5)]
     units = ("m", "m", "m", "rad", "rad")
-    for run, label in zip(runs, labels):
+    for run, label in zip(runs, labels, strict=False):
         k = _thin(len(run.t))
         for i, ax in enumerate(axes):
             ax.plot(run.t[k], run.q[k, i], lw=1.0, label=label)
@@ -103,7 +103,7 @@ def plot_comparison(
         k = _thin(len(reference.t))
         for i in range(3):
             axes[i].plot(reference.t[k], reference.position[k, i], "k--", lw=0.8, label="reference")
-    for ax, name, unit in zip(axes, PANEL_TITLES, units):
+    for ax, name, unit in zip(axes, PANEL_TITLES, units, strict=True):
         ax.set_title(name, loc="left", fontsize=10)
         ax.set_ylabel(unit)
         ax.set_xlabel("time (s)")

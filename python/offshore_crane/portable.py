@@ -16,7 +16,7 @@ Each function takes a float or an array-like and returns a float or an array of 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Union, overload
+from typing import overload
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,7 +25,7 @@ from . import _core
 
 __all__ = ["exp", "log", "sin", "cos", "tanh", "power", "cis", "complex_multiply", "complex_reciprocal"]
 
-Real = Union[float, int]
+Real = float | int
 
 
 def _unary(f: Callable[[np.ndarray], np.ndarray], x: ArrayLike) -> float | np.ndarray:

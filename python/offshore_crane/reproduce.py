@@ -20,6 +20,8 @@ are replaced and every other file is left alone.
 
 from __future__ import annotations
 
+import contextlib
+import functools
 import json
 import math
 import numbers
@@ -190,17 +192,17 @@ def format_table(er: ExperimentResult) -> str:
     rows = []
     for name, key, unit in TABLE_ROWS:
         row = [f"{name}, {unit}"]
-        for label, m in zip(labels, er.metrics):
+        for label, m in zip(labels, er.metrics, strict=False):
             row.append(_fmt(m[key]))
             if label in paper:
                 row.append(_fmt(paper[label].get(key)))
         rows.append(row)
-    status = ["run"] + sum(
-        ([r.stop_summary] + ([""] if label in paper else []) for label, r in zip(labels, er.results)),
-        [],
-    )
-    widths = [max(len(str(c)) for c in col) for col in zip(headers, *rows, status)]
-    line = lambda cells: "  ".join(str(c).ljust(w) for c, w in zip(cells, widths))  # noqa: E731
+    status = ["run"]
+    # An interrupted experiment has the results of its first runs only.
+    for label, r in zip(labels, er.results, strict=False):
+        status += [r.stop_summary, ""] if label in paper else [r.stop_summary]
+    widths = [max(len(str(c)) for c in col) for col in zip(headers, *rows, status, strict=False)]
+    line = lambda cells: "  ".join(str(c).ljust(w) for c, w in zip(cells, widths, strict=False))  # noqa: E731
     text = [e.title, "=" * len(e.title), line(headers), line(["-" * w for w in widths])]
     text += [line(r) for r in rows] + [line(status)]
     return "\n".join(text)
@@ -478,10 +480,8 @@ class OutputFolder:
                 ) from None
         for folder in {(self.root / n).parent for n in self.names} | {self.root}:
             for leftover in folder.glob(f".*{TEMPORARY_SUFFIX}"):
-                try:
+                with contextlib.suppress(OSError):
                     leftover.unlink()
-                except OSError:
-                    pass
         self._manifest(self.names, complete=True)
         self.removed = removed
         return removed
@@ -493,7 +493,8 @@ def pinned_metrics(results: Sequence[ExperimentResult]) -> dict[str, Any]:
     pin of ``reproduce --quick`` (tests/data/reproduce_quick_metrics.json) stores."""
     return {
         er.experiment.name: {
-            label: _run_record(r, m) for (label, _), r, m in zip(er.experiment.runs, er.results, er.metrics)
+            label: _run_record(r, m)
+            for (label, _), r, m in zip(er.experiment.runs, er.results, er.metrics, strict=False)
         }
         for er in results
     }
@@ -532,7 +533,7 @@ def write_outputs(
         e = er.experiment
         mat_runs: dict[str, Any] = {}
         runs_json: dict[str, Any] = {}
-        for (label, _), r, m in zip(e.runs, er.results, er.metrics):
+        for (label, _), r, m in zip(e.runs, er.results, er.metrics, strict=False):
             names, data = _columns(r)
             stride = 1.0 / (rate * r.scenario.dt) if rate > 0 else 1.0
             every = int(min(max(1.0, round(stride)), max(len(data), 1)))
@@ -583,7 +584,7 @@ def _figures(results: list[ExperimentResult], folder: OutputFolder) -> None:
             er.results, [label for label, _ in e.runs], title=e.title, reference=er.results[0].reference
         )
         try:
-            folder.write(f"{e.figure}.png", lambda f: fig.savefig(f, format="png", dpi=90))
+            folder.write(f"{e.figure}.png", functools.partial(fig.savefig, format="png", dpi=90))
         finally:
             plt.close(fig)
         if _ship_figure(e):
@@ -591,6 +592,6 @@ def _figures(results: list[ExperimentResult], folder: OutputFolder) -> None:
             t = er.results[0].t
             fig = plot_ship_motion(t, ship.sample(t), title=e.ship_title or f"Ship motion: {e.title}")
             try:
-                folder.write(f"{_ship_figure(e)}.png", lambda f: fig.savefig(f, format="png", dpi=90))
+                folder.write(f"{_ship_figure(e)}.png", functools.partial(fig.savefig, format="png", dpi=90))
             finally:
                 plt.close(fig)

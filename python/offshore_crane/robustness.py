@@ -118,7 +118,7 @@ def study(seeds: int = 8, threads: int | None = None) -> Any:
                 points.append(Point(study_, zero, label, seed, s))
                 results.append(r)
     rows = []
-    for p, r in zip(points, results):
+    for p, r in zip(points, results, strict=True):
         m = r.metrics().as_dict()
         placed = r.complete and m["rmse_after_arrival_x"] <= PLACED and m["rmse_after_arrival_y"] <= PLACED
         rows.append(
@@ -212,7 +212,7 @@ def plot(summary: Any, folder: Path) -> list[Path]:
         for label, g in part.groupby("label", sort=False):
             x = g["level"].to_numpy() * scale
             axes[0].plot(x, 100 * g["placed"], "o-", label=label)
-            for ax, m in zip(axes[1:], ("rmse_y", "residual_longitudinal_sway", "max_fy")):
+            for ax, m in zip(axes[1:], ("rmse_y", "residual_longitudinal_sway", "max_fy"), strict=True):
                 (line,) = ax.plot(x, g[f"{m}_median"], "o-", label=label)
                 ax.fill_between(x, g[f"{m}_q05"], g[f"{m}_q95"], color=line.get_color(), alpha=0.15)
         axes[0].set_ylabel("seas placed (%)")
@@ -272,6 +272,7 @@ def run(out: Path, seeds: int, threads: int | None, figures: bool = True) -> lis
                     g["rmse_y_median"],
                     g["residual_longitudinal_sway_median"],
                     g["max_fy_median"],
+                    strict=True,
                 )
             )
             lines.append(f"  {label:>7}  {cells}")

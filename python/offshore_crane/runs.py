@@ -178,7 +178,7 @@ def _arrival(s: Scenario) -> float:
 def _interrupted(e: KeyboardInterrupt, scenarios: Sequence[Scenario]) -> KeyboardInterrupt:
     outputs = getattr(e, "results", None)
     if outputs is not None:
-        e.results = [_result(s, o, _arrival(s)) for s, o in zip(scenarios, outputs)]  # type: ignore[attr-defined]
+        e.results = [_result(s, o, _arrival(s)) for s, o in zip(scenarios, outputs, strict=False)]  # type: ignore[attr-defined]
     return e
 
 
@@ -247,7 +247,7 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: int | None = None) ->
         outputs = _core.run_batch(descriptions, threads)
     except KeyboardInterrupt as e:
         raise _interrupted(e, scenarios) from None
-    return [_result(s, o, _arrival(s)) for s, o in zip(scenarios, outputs)]
+    return [_result(s, o, _arrival(s)) for s, o in zip(scenarios, outputs, strict=True)]
 
 
 def _simulate_python(s: Scenario) -> SimulationResult:

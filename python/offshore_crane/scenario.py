@@ -11,7 +11,7 @@ import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from .trajectory import Move, RopeScheduledShaper, ShapedReference
 
 __all__ = ["Scenario", "SignalSource", "CONTROL_MODES", "MAX_STEPS"]
 
-SignalSource = Union[None, np.ndarray, Sequence[float], Callable[[np.ndarray], np.ndarray], Any]
+SignalSource = None | np.ndarray | Sequence[float] | Callable[[np.ndarray], np.ndarray] | Any
 """A prescribed signal: None, a constant row, an array sampled at the half-step times, an
 object with ``.sample(t) -> (len(t), width)``, or a callable ``f(t) -> (len(t), width)``.
 The sea's :class:`~offshore_crane.sea.ShipMotionRecord` and the forces of
@@ -154,7 +154,7 @@ class Scenario:
                 f"t0 = {self.t0!r} s is too far from 0 for steps of dt = {dt!r} s: times there are {spacing:.3g} s "
                 "apart in double precision, more than 1e-4 of a step; count time from near 0"
             )
-        self.planned  # planning the move checks every field of it
+        _ = self.planned  # planning the move checks every field of it
         if self.move.duration < dt:
             raise InvalidInputError(
                 f"move.duration = {self.move.duration!r} s is shorter than one step dt = {dt!r} s"
@@ -231,7 +231,7 @@ class Scenario:
             raise InvalidInputError(
                 f"control_period = {period!r} s is not allowed: at most 2^36 steps dt = {self.dt!r} s"
             )
-        every = int(round(ratio))
+        every = round(ratio)
         if every < 1 or abs(ratio - every) > 1e-9 * ratio:
             raise InvalidInputError(
                 f"control_period = {period!r} s is not allowed: must be a whole multiple of dt = {self.dt!r} s"
@@ -247,7 +247,7 @@ class Scenario:
     @property
     def steps(self) -> int:
         """Number of RK4 steps, duration / dt."""
-        return int(round(self.duration / self.dt))
+        return round(self.duration / self.dt)
 
     @property
     def control_every(self) -> int:

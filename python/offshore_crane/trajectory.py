@@ -312,7 +312,7 @@ def _reference(q: Quintic, t: np.ndarray, shaped: tuple, axes: Sequence[bool]) -
     plain = ~np.asarray(axes, dtype=bool)
     if plain.any():
         raw = q.evaluate(t)
-        for out, r in zip((pos, vel, acc), raw):
+        for out, r in zip((pos, vel, acc), raw, strict=True):
             out[:, plain] = r[:, plain]
     return Reference(t, pos, vel, acc)
 
@@ -347,8 +347,8 @@ class ShapedReference:
         """Position, velocity and acceleration at times t (analytic, no differencing)."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         total = [np.zeros(len(t)) for _ in range(3)]
-        for a, ti in zip(self.shaper.amplitudes, self.shaper.times):
-            for acc, part in zip(total, self.quintic.profile(t - ti)):
+        for a, ti in zip(self.shaper.amplitudes, self.shaper.times, strict=True):
+            for acc, part in zip(total, self.quintic.profile(t - ti), strict=True):
                 acc += a * part
         return _reference(self.quintic, t, tuple(total), self.shape_axes)
 
@@ -421,7 +421,7 @@ class RopeScheduledShaper:
         half = 0.5 * (b - a)
         mid = 0.5 * (b + a)
         total = np.zeros_like(a)
-        for x, w in zip(self._GAUSS_NODES, self._GAUSS_WEIGHTS):
+        for x, w in zip(self._GAUSS_NODES, self._GAUSS_WEIGHTS, strict=True):
             total += w * self._omega(mid + half * x)[0]
         return half * total
 

@@ -28,7 +28,7 @@ import math
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
@@ -48,7 +48,7 @@ __all__ = [
     "PENALTY",
 ]
 
-Controller = Union[TPSMC, ASMC, TPPD]
+Controller = TPSMC | ASMC | TPPD
 
 DEFAULT_WEIGHTS = {
     "rmse_after_arrival_x": 1.0,
@@ -170,7 +170,7 @@ def objective_of(
         total += value if math.isfinite(value) else penalty  # an overflow is a failure, not a number
         if limits is not None:
             peaks = (m.max_fx, m.max_fy, m.max_fl)
-            for p, lim in zip(peaks, limits):
+            for p, lim in zip(peaks, limits, strict=False):
                 if lim > 0:
                     total += penalty * max(0.0, p / max(lim, MIN_FORCE_LIMIT) - 1.0)
                 elif p > 0:
@@ -373,16 +373,16 @@ def tune(
 
     def func(x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(x.T).T if x.ndim == 1 else x
-        candidates = [with_gains(controller, dict(zip(keys, column))) for column in x.T]
+        candidates = [with_gains(controller, dict(zip(keys, column, strict=True))) for column in x.T]
         return np.asarray(evaluate(candidates, scenarios, "train"))
 
-    best, value, history = minimize(
+    best, _, history = minimize(
         func, [bounds[k] for k in keys], x0=x0, maxiter=maxiter, popsize=popsize, seed=seed, progress=progress
     )
     # Differential evolution's scaling of very wide bounds can put the best a rounding error
     # outside them.
     best = np.clip(best, [bounds[k][0] for k in keys], [bounds[k][1] for k in keys])
-    tuned = with_gains(controller, dict(zip(keys, best)))
+    tuned = with_gains(controller, dict(zip(keys, best, strict=True)))
     train_initial, (train_tuned,) = (
         initial_objective(scenarios, "train"),
         evaluate([tuned], scenarios, "train"),
@@ -397,7 +397,7 @@ def tune(
     return TuningResult(
         tuned,
         controller,
-        dict(zip(keys, map(float, best))),
+        dict(zip(keys, map(float, best), strict=True)),
         train_initial,
         train_tuned,
         held_initial,

@@ -190,7 +190,7 @@ class Campaign:
         """The cell's number counted over the situation's axes only (not the controller's)."""
         index, point = self._cell(cell)
         n = 0
-        for a, i in zip(self.grid, index):
+        for a, i in zip(self.grid, index, strict=True):
             if not a.controller:
                 n = n * len(a.values) + i
         if any(not a.controller for a in self.random_axes):
@@ -208,7 +208,7 @@ class Campaign:
         """The axis values of a run, by key."""
         cell, _, _ = self._split(run_id)
         index, point = self._cell(cell)
-        out: dict[str, Any] = {a.key: a.values[i] for a, i in zip(self.grid, index)}
+        out: dict[str, Any] = {a.key: a.values[i] for a, i in zip(self.grid, index, strict=True)}
         for j, a in enumerate(self.random_axes):
             out[a.key] = float(self.random_points[point, j])
         return out

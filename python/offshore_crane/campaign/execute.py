@@ -69,7 +69,7 @@ def run_chunk(campaign: Campaign, run_ids: range, threads: int | None = None) ->
                 invalid[k] = "cannot start: " + str(e).replace("\n", " ")
         ok = [k for k in ok if k not in invalid]
         results = simulate_batch([scenarios[k] for k in ok], threads=threads) if ok else []
-    for k, r in zip(ok, results):
+    for k, r in zip(ok, results, strict=True):
         m = r.metrics().as_dict()
         rows[k].update(status=r.status, stop_reason=r.stop_reason, final_time=r.final_time, **m)
     for k, why in invalid.items():
@@ -87,7 +87,7 @@ def _build(campaign: Campaign, run_ids: list[int], invalid: dict[int, str]) -> l
         first = run_ids[k]
         same = [j for j in range(k, len(run_ids)) if run_ids[j] // group == first // group]
         try:
-            for j, s in zip(same, campaign.scenarios([run_ids[j] for j in same])):
+            for j, s in zip(same, campaign.scenarios([run_ids[j] for j in same]), strict=True):
                 out[j] = s
         except ScenarioError:
             # Find which runs of the group cannot be built, each with its own reason.

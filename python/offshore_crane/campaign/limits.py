@@ -94,9 +94,9 @@ def limit_diagram(
     tp = np.sort(work[TP_AXIS].unique())
     others = [a for a in by if a not in (HS_AXIS, TP_AXIS)]
     out = []
-    for key, part in work.groupby(["label"] + others, sort=False):
+    for key, part in work.groupby(["label", *others], sort=False):
         key = key if isinstance(key, tuple) else (key,)
-        label, where = key[0], tuple(zip(others, key[1:]))
+        label, where = key[0], tuple(zip(others, key[1:], strict=True))
         grouped = part.groupby([HS_AXIS, TP_AXIS])["_bad"].agg(["sum", "count"])
         p = np.full((hs.size, tp.size), math.nan)
         n = np.zeros((hs.size, tp.size), dtype=int)

@@ -124,7 +124,9 @@ def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[st
         )
     for d in diagrams:
         where = ", ".join([d.label] + [f"{k} = {v}" for k, v in d.where])
-        lines.append(f"  {where}: " + ", ".join(f"Tp {t:g}: {_g(h)}" for t, h in zip(d.tp, d.limit)))
+        lines.append(
+            f"  {where}: " + ", ".join(f"Tp {t:g}: {_g(h)}" for t, h in zip(d.tp, d.limit, strict=True))
+        )
         for i, h in enumerate(d.hs):
             for j, t in enumerate(d.tp):
                 rows.append(
@@ -198,7 +200,7 @@ def _plot_pairs(table: Any, first: str, second: str, folder: Path, name: str) ->
     shown = ("rmse_x", "rmse_y", "max_longitudinal_sway", "residual_longitudinal_sway")
     a, b, pairs = paired_runs(table, first, second)
     fig, axes = plt.subplots(1, len(shown), figsize=(12, 3.2))
-    for ax, m in zip(axes, shown):
+    for ax, m in zip(axes, shown, strict=True):
         d = (b.loc[pairs, m] - a.loc[pairs, m]).to_numpy(dtype=float)
         d = d[np.isfinite(d)]
         ax.hist(d, bins=min(30, max(5, d.size // 5)), color="C0")
@@ -221,14 +223,14 @@ def paper_percentiles(table: Any, paper: dict, by: Sequence[str] = ("label",)) -
     done = table[table["status"] == "completed"]
     for key, group in done.groupby(list(by), sort=False):
         key = key if isinstance(key, tuple) else (key,)
-        label = dict(zip(by, key))["label"]
+        label = dict(zip(by, key, strict=True))["label"]
         for metric, value in (paper.get(label) or {}).items():
             v = group[metric].to_numpy(dtype=float)
             v = v[np.isfinite(v)]
             q = np.quantile(v, (0.05, 0.5, 0.95)) if v.size else [math.nan] * 3
             rows.append(
                 {
-                    **dict(zip(by, key)),
+                    **dict(zip(by, key, strict=True)),
                     "metric": metric,
                     "n": int(v.size),
                     "q05": q[0],
@@ -248,7 +250,9 @@ def format_paper_percentiles(frame: Any, by: Sequence[str]) -> list[str]:
         key = key if isinstance(key, tuple) else (key,)
         lines.append(
             "\n"
-            + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{v}" for k, v in zip(by, key))
+            + ", ".join(
+                f"{k} = {v:g}" if isinstance(v, float) else f"{v}" for k, v in zip(by, key, strict=True)
+            )
             + f" ({group['n'].iloc[0]} seas)"
         )
         lines.append(f"  {'metric':<22} {'median [5 %, 95 %]':>32} {'paper':>10} {'percentile':>10}")

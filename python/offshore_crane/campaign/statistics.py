@@ -92,7 +92,7 @@ def summary(table: Any, by: Sequence[str] | None = None, metrics: Sequence[str] 
             q = np.quantile(v, QUANTILES) if v.size else [math.nan] * 3
             rows.append(
                 {
-                    **dict(zip(by, key)),
+                    **dict(zip(by, key, strict=True)),
                     "metric": m,
                     "runs": len(group),
                     "n": int(v.size),
@@ -131,7 +131,7 @@ def exceedance(
     for key, group in work.groupby(by, sort=False, dropna=False):
         key = key if isinstance(key, tuple) else (key,)
         n = len(group)
-        row: dict[str, Any] = {**dict(zip(by, key)), "n": n}
+        row: dict[str, Any] = {**dict(zip(by, key, strict=True)), "n": n}
         for name, column in [("any", "_any")] + [(m, f"_{m}") for m in limits]:
             k = int(group[column].sum())
             lo, hi = wilson_interval(k, n, confidence)
@@ -163,8 +163,10 @@ def paired_runs(table: Any, first: str, second: str) -> tuple[Any, Any, Any]:
         raise ScenarioError(
             "compare",
             [
-                f"{first!r} and {second!r} did not meet the same seas (the campaign has paired = false): a paired "
-                "comparison needs paired = true"
+                (
+                    f"{first!r} and {second!r} did not meet the same seas (the campaign has paired = false): a paired "
+                    "comparison needs paired = true"
+                )
             ],
         )
     return a, b, pairs

@@ -372,7 +372,7 @@ def content_digest(table: Any) -> str:
     import pyarrow.compute as pc
 
     h = hashlib.sha256()
-    for field, column in zip(table.schema, table.columns):
+    for field, column in zip(table.schema, table.columns, strict=True):
         h.update(f"{len(field.name)}:{field.name}:{field.type}:{len(column)}:{column.null_count}\n".encode())
         if pa.types.is_string(field.type):
             for v in column.to_pylist():
@@ -463,7 +463,7 @@ def read_results(folder: Any) -> Any:
             tables.append(table)
     if problems:
         raise CampaignError(
-            str(folder), problems + ["--resume moves these to set-aside/ and runs their chunks again"]
+            str(folder), [*problems, "--resume moves these to set-aside/ and runs their chunks again"]
         )
     if not tables:
         raise CampaignError(str(folder), ["holds no finished runs yet"])
@@ -493,8 +493,10 @@ def _read_manifest(folder: Path) -> dict[str, Any]:
         raise CampaignError(
             str(path),
             [
-                f"format = {manifest.get('format')!r}: this version reads store format {FORMAT} (chunks that carry their "
-                "identity and checksum); read it with the version that wrote it, or run the campaign again in a new --out"
+                (
+                    f"format = {manifest.get('format')!r}: this version reads store format {FORMAT} (chunks that carry their "
+                    "identity and checksum); read it with the version that wrote it, or run the campaign again in a new --out"
+                )
             ],
         )
     problems = [

@@ -131,7 +131,9 @@ class ShipCraneEnv(gym.Env):
     render_mode : "rgb_array" or None
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    # gymnasium declares metadata an instance attribute with a class default: a ClassVar would not
+    # override it (so RUF012 is silenced here, not obeyed).
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 25}  # noqa: RUF012
 
     def __init__(
         self,

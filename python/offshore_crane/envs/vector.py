@@ -53,7 +53,9 @@ class ShipCraneVectorEnv(VectorEnv):
         Threads to step on (default: every core).
     """
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    # gymnasium declares metadata an instance attribute with a class default: a ClassVar would not
+    # override it (so RUF012 is silenced here, not obeyed).
+    metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}  # noqa: RUF012
 
     def __init__(
         self,

@@ -303,11 +303,14 @@ def read_ship_motion_csv(
     min_samples = int(min_samples)
     max_gap = _positive("max_gap", max_gap, "s")
     cutoff_frequency = _positive("cutoff_frequency", cutoff_frequency, "Hz")
-    if smoothing is not None and not (isinstance(smoothing, str) and smoothing == "gcv"):
-        if not (_real(smoothing) and math.isfinite(smoothing) and smoothing > 0):
-            raise InvalidInputError(
-                f"smoothing = {smoothing!r} is not allowed: must be a number > 0 (s^3) or 'gcv'"
-            )
+    if (
+        smoothing is not None
+        and not (isinstance(smoothing, str) and smoothing == "gcv")
+        and not (_real(smoothing) and math.isfinite(smoothing) and smoothing > 0)
+    ):
+        raise InvalidInputError(
+            f"smoothing = {smoothing!r} is not allowed: must be a number > 0 (s^3) or 'gcv'"
+        )
     if isinstance(sentinels, (str, bytes)) or not hasattr(sentinels, "__iter__"):
         raise InvalidInputError(f"sentinels = {sentinels!r} is not allowed: must be a list of finite numbers")
     bad = []
@@ -592,8 +595,10 @@ def _convert(
                         i,
                         order,
                         col,
-                        f"{raw[i].strip()} {angle_unit} is beyond +-{MAX_ANGLE_DEG:g} degrees: {key} must lie within "
-                        f"+-{angle_limit:.10g} {angle_unit} (is angle_unit = {angle_unit!r} right?)",
+                        (
+                            f"{raw[i].strip()} {angle_unit} is beyond +-{MAX_ANGLE_DEG:g} degrees: {key} must lie within "
+                            f"+-{angle_limit:.10g} {angle_unit} (is angle_unit = {angle_unit!r} right?)"
+                        ),
                     )
                 )
     if problems:

@@ -295,7 +295,7 @@ class RAOTable:
         seen = np.zeros((len(ws), len(hs)), dtype=bool)
         rot = np.pi / 180 if rotation_unit == "deg/m" else 1.0
         ph = np.pi / 180 if phase_unit == "deg" else 1.0
-        for row, f, h in zip(data, freq, data[:, 1]):
+        for row, f, h in zip(data, freq, data[:, 1], strict=True):
             i, j = np.searchsorted(ws, f), np.searchsorted(hs, h)
             if seen[i, j]:
                 raise InvalidInputError(
