@@ -95,10 +95,12 @@ def ship_at(t):
 
 assert PLAN.shape_axes == (True, True, True), "the scalar reference below shapes all three axes"
 QUINTIC = PLAN.quintic
-IMPULSES = tuple(zip(PLAN.shaper.amplitudes.tolist(), (PLAN.shaper.times + QUINTIC.start_time).tolist()))
+IMPULSES = tuple(
+    zip(PLAN.shaper.amplitudes.tolist(), (PLAN.shaper.times + QUINTIC.start_time).tolist(), strict=True)
+)
 T_MOVE = float(QUINTIC.duration)
 START = QUINTIC.start
-SPAN = tuple(b - a for a, b in zip(QUINTIC.start, QUINTIC.target))
+SPAN = tuple(b - a for a, b in zip(QUINTIC.start, QUINTIC.target, strict=True))
 
 
 def profile_at(t):
@@ -246,7 +248,11 @@ def check_against_the_package(reference, rng):
         ref = np.array([r.position[0], r.velocity[0], r.acceleration[0]])
         p, dp, ddp = profile_at(t)
         mine = np.array(
-            [[a + s * p for a, s in zip(START, SPAN)], [s * dp for s in SPAN], [s * ddp for s in SPAN]]
+            [
+                [a + s * p for a, s in zip(START, SPAN, strict=True)],
+                [s * dp for s in SPAN],
+                [s * ddp for s in SPAN],
+            ]
         )
         u_core = _core.evaluate_controller(SMC.spec(), P, float(t), q, qd, ref, ship)["force"]
         qdd_core = oc.accelerations(P, q, qd, u_core, ship)
@@ -422,7 +428,7 @@ def main() -> None:
             f"\n   at trajectory error <= {level:.0e} (evaluations: of the right-hand side; offshore-crane's: 4 per RK4 step):"
         )
         mine = runs.get(("offshore-crane continuous", level))
-        for name in names + ["offshore-crane continuous"]:
+        for name in [*names, "offshore-crane continuous"]:
             if (name, level) not in runs:
                 print(f"      {name:45s} did not reach it")
                 continue

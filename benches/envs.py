@@ -62,7 +62,7 @@ def main() -> None:
         venv.reset(seed=0)
         actions = np.zeros((256, 3))
         calls = 400
-        t = best(lambda: [venv.step(actions) for _ in range(calls)], repeat=3)
+        t = best(lambda: [venv.step(actions) for _ in range(calls)], repeat=3)  # noqa: B023 (called at once)
         print(
             f"   {threads} thread(s): {256 * calls / t / 1e6:5.2f} million steps/s ({t / calls * 1e6:.0f} us a call)"
         )

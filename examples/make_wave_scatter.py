@@ -44,7 +44,7 @@ def main() -> None:
         "# million of the time (the bins cover 99.2 % of it; workability divides by the file's total).",
         "hs/tp," + ",".join(f"{t:g}" for t in TP),
     ]
-    for h, row in zip(HS, scatter()):
+    for h, row in zip(HS, scatter(), strict=True):
         lines.append(f"{h:g}," + ",".join(f"{v:.0f}" for v in row))
     path.write_text("\n".join(lines) + "\n")
     print(f"wrote {path}")

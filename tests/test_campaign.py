@@ -4,6 +4,7 @@ statistics against scipy and numpy, limit diagrams and workability on constructe
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -278,9 +279,7 @@ def test_an_axis_a_run_overrides_is_refused(tmp_path):
         'label = "TP-PD"\ncontroller = { kind = "tp-pd" }',
         'label = "TP-PD"\ncontroller = { kind = "tp-pd" }\nplant = { payload_mass = 20000.0 }',
     )
-    with pytest.raises(
-        campaign.CampaignError, match="run\\[1\\] \\('TP-PD'\\) sets plant.payload_mass itself"
-    ):
+    with pytest.raises(campaign.CampaignError, match=r"run\[1\] \('TP-PD'\) sets plant.payload_mass itself"):
         campaign.load_campaign(
             write(tmp_path, text + "[campaign]\n[campaign.grid]\n'plant.payload_mass' = [5000.0, 40000.0]\n")
         )
@@ -347,7 +346,7 @@ def test_a_campaign_end_to_end_matches_single_runs(small, tmp_path):
 def test_refuses_to_mix_campaigns_in_one_folder(small, tmp_path):
     out = tmp_path / "out"
     campaign.run_campaign(small, out, progress=False)
-    with pytest.raises(campaign.CampaignError, match="already holds a campaign.*--resume"):
+    with pytest.raises(campaign.CampaignError, match=r"already holds a campaign.*--resume"):
         campaign.run_campaign(small, out, progress=False)
     changed = write(tmp_path, CAMPAIGN.replace("repetitions = 3", "repetitions = 2"), "changed.toml")
     with pytest.raises(campaign.CampaignError, match="the campaign file changed"):
@@ -421,7 +420,7 @@ def test_a_damaged_chunk_and_a_busy_folder_are_named(small, tmp_path):
     chunk.write_bytes(chunk.read_bytes()[:100])
     with pytest.raises(
         campaign.CampaignError,
-        match="(?s)chunk-000003.parquet: is damaged .*--resume moves these to set-aside/",
+        match=r"(?s)chunk-000003.parquet: is damaged .*--resume moves these to set-aside/",
     ):
         campaign.read_results(out)
     again = campaign.run_campaign(small, out, resume=True, progress=False)
@@ -581,7 +580,7 @@ def known_table(rng, n=40):
 
 
 def test_summary_agrees_with_numpy():
-    table, a, b = known_table(np.random.default_rng(4))
+    table, a, _ = known_table(np.random.default_rng(4))
     s = st.summary(table, ["label"], ["rmse_x"])
     ra = s[s["label"] == "A"].iloc[0]
     assert ra["n"] == 40 and ra["mean"] == pytest.approx(a.mean(), rel=1e-14)
@@ -752,7 +751,8 @@ def test_a_base_scenario_in_its_own_file_is_part_of_the_campaign(tmp_path):
     with pytest.raises(campaign.CampaignError, match="give the base scenario in one place"):
         campaign.load_campaign(write(tmp_path, BASE + '[campaign]\nscenario = "base.toml"\n', "both.toml"))
     with pytest.raises(
-        campaign.CampaignError, match="campaign.scenario = 'nothing.toml': the scenario file does not exist"
+        campaign.CampaignError,
+        match=re.escape("campaign.scenario = 'nothing.toml': the scenario file does not exist"),
     ):
         campaign.load_campaign(write(tmp_path, '[campaign]\nscenario = "nothing.toml"\n', "missing.toml"))
 

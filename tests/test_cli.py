@@ -50,7 +50,7 @@ def test_reproduce_quick_writes_everything(quick):
     for e in experiments:
         assert e.title in printed
         assert (out / f"{e.figure}.png").stat().st_size > 10_000
-        for label, _ in e.runs:
+        for _ in e.runs:
             assert any(p.name.startswith(e.name + "__") for p in (out / "runs").iterdir())
     assert (out / "fig4_ship_motion_sea_state_3.png").exists()
     mat = loadmat(out / "reproduction.mat", simplify_cells=True)

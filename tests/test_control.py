@@ -39,7 +39,7 @@ def test_tp_smc_is_eq_26(params, rng, c):
 
 def test_without_a_motion_reference_unit_the_model_is_still_water(params, rng):
     c = oc.TPSMC()
-    q, qd, ship = random_states(rng, 1)
+    q, qd, _ = random_states(rng, 1)
     ref = _reference(rng)
     blind = _core.evaluate_controller(c.spec(), params, 0.0, q[0], qd[0], ref, None)
     still = _core.evaluate_controller(c.spec(), params, 0.0, q[0], qd[0], ref, np.zeros(9))
@@ -182,7 +182,7 @@ def test_a_python_controller_runs_the_same_law_as_the_core():
 def test_batch_returns_the_sequential_results_in_order():
     scenarios = [oc.Scenario(controller=c, duration=5.0) for c in (oc.TPSMC(), oc.ASMC(), oc.TPPD())]
     batch = oc.simulate_batch(scenarios, threads=2)
-    for s, b in zip(scenarios, batch):
+    for s, b in zip(scenarios, batch, strict=True):
         one = oc.simulate(s)
         np.testing.assert_array_equal(one.q, b.q)
         assert b.scenario is s

@@ -37,7 +37,7 @@ def _args(p, q, qd, ship):
 def test_rust_model_matches_the_lagrangian_derivation(derived, rng):
     mass_fn, rest_fn = derived
     q, qd, ship = random_states(rng, 200)
-    for trial in range(3):
+    for _ in range(3):
         p = oc.CraneParams(
             trolley_mass=rng.uniform(1e3, 1e4),
             payload_mass=rng.uniform(1e3, 3e4),

@@ -1,6 +1,7 @@
 """The Gymnasium environments: the checker, determinism, the vector environment against single
 ones, termination, and a learner that improves the return."""
 
+import re
 import subprocess
 import sys
 import textwrap
@@ -128,7 +129,7 @@ def test_vector_env_equals_single_envs_with_autoreset():
     vector = [obs]
     vector_rewards, vector_done = [], []
     for k in range(steps):
-        obs, r, term, trunc, info = venv.step(actions[k])
+        obs, r, term, trunc, _ = venv.step(actions[k])
         vector.append(obs)
         vector_rewards.append(r)
         vector_done.append(term | trunc)
@@ -156,11 +157,11 @@ def test_a_diverged_plant_terminates_the_episode_without_raising():
     # itself has no singularity a bounded force reaches quickly: the sway only tends to pi/2).
     env = ShipCraneEnv(base=short_base(), action=ActionSettings(mode="force", scale=(1e3, 1e200, 4e5)))
     env.reset(seed=0)
-    for k in range(100):
+    for _ in range(100):
         obs, r, terminated, truncated, info = env.step(np.array([0.0, 1.0, -0.5]))
         if terminated or truncated:
             break
-    assert terminated and not truncated and k < 100
+    assert terminated and not truncated  # within the 100 steps
     assert info["status"] == "diverged"
     assert "diverged" in info["message"]
     assert r == -RewardWeights().divergence
@@ -199,30 +200,30 @@ def test_bad_actions_and_settings_are_refused_with_their_names():
         env.step(np.zeros((3, 1)))
     env.step([0, 0, 0])  # integers are real numbers
     env.step(np.zeros(3, dtype=np.float32))
-    with pytest.raises(oc.InvalidInputError, match="ranges.hs"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("ranges.hs")):
         EpisodeRanges(hs=(2.0, 1.0))
     with pytest.raises(oc.InvalidInputError, match="action mode"):
         ActionSettings(mode="torque")
-    with pytest.raises(oc.InvalidInputError, match="base.control_mode = 'continuous'"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("base.control_mode = 'continuous'")):
         ShipCraneEnv(base=short_base(control_mode="continuous"))
-    with pytest.raises(oc.InvalidInputError, match="base.controller = OpenLoop.*residual"):
+    with pytest.raises(oc.InvalidInputError, match=r"base.controller = OpenLoop.*residual"):
         ShipCraneEnv(base=short_base(controller=oc.OpenLoop()))
     with pytest.raises(oc.InvalidInputError, match="Python controller cannot run inside an episode"):
         ShipCraneEnv(
             base=short_base(controller=lambda t, q, qd, r, s: np.zeros(3)),
             action=ActionSettings(mode="force"),
         )
-    with pytest.raises(oc.InvalidInputError, match="base.hardware"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("base.hardware")):
         ShipCraneEnv(base=short_base(hardware=oc.hardware.Hardware(measurement_delay=0.002)))
-    with pytest.raises(oc.InvalidInputError, match="base.ship must be None"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("base.ship must be None")):
         ShipCraneEnv(base=short_base(ship=np.zeros(9)))
-    with pytest.raises(oc.InvalidInputError, match="reward.tracking = -1.0"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("reward.tracking = -1.0")):
         RewardWeights(tracking=-1)
-    with pytest.raises(oc.InvalidInputError, match="reward.sway = 'x'"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("reward.sway = 'x'")):
         RewardWeights(sway="x")
-    with pytest.raises(oc.InvalidInputError, match="ranges.gamma = 100"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("ranges.gamma = 100")):
         EpisodeRanges(gamma=100)
-    with pytest.raises(oc.InvalidInputError, match="ranges.tp"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("ranges.tp")):
         EpisodeRanges(tp=(0.1, 5.0))
     with pytest.raises(oc.InvalidInputError, match="settle_time = '1'"):
         ShipCraneEnv(settle_time="1")
@@ -252,7 +253,7 @@ def linear_policy_returns(weights, seeds, base, action):
     w = np.repeat(np.asarray(weights), len(seeds), axis=0)
     total = np.zeros(len(w))
     alive = np.ones(len(w), dtype=bool)
-    for _ in range(int(round(base.duration / base.dt))):
+    for _ in range(round(base.duration / base.dt)):
         features = obs[:, [3, 4, 8, 9]]
         actions = np.clip(np.einsum("nij,nj->ni", w, features), -1, 1)
         obs, r, term, trunc, _ = venv.step(actions)

@@ -45,7 +45,7 @@ def test_non_positive_rope_length_is_singular(params):
 
 
 def test_theta_at_pi_over_2_is_singular(params):
-    with pytest.raises(oc.SingularStateError, match="longitudinal sway theta.*pi/2"):
+    with pytest.raises(oc.SingularStateError, match=r"longitudinal sway theta.*pi/2"):
         oc.mass_matrix(params, [0, 0, 5.0, 0, math.pi / 2])
 
 

@@ -6,6 +6,7 @@ The budgets are small (a few seconds each) so that the suite stays fast; for a l
 the number of examples per test in the environment: ``FUZZ_EXAMPLES=2000 pytest tests/test_fuzz.py``.
 """
 
+import contextlib
 import json
 import math
 import os
@@ -290,10 +291,8 @@ def test_the_loader_gives_an_experiment_or_a_scenario_error(folder, doc):
 def test_the_loader_survives_any_bytes(folder, raw):
     path = folder / "bytes.toml"
     path.write_bytes(raw)
-    try:
+    with contextlib.suppress(config.ScenarioError):
         config.load_scenario(path)
-    except config.ScenarioError:
-        pass
 
 
 # --- CSV -----------------------------------------------------------------------------------
@@ -338,7 +337,7 @@ def csv_files(draw):
         names
         if not rarely(draw, 5)
         else draw(
-            st.one_of(st.permutations(names + ["note"]), st.lists(st.sampled_from(names + [""]), max_size=6))
+            st.one_of(st.permutations([*names, "note"]), st.lists(st.sampled_from([*names, ""]), max_size=6))
         )
     )
     n = draw(st.integers(0, 12)) if rarely(draw, 5) else draw(st.integers(10, 60))
@@ -346,7 +345,7 @@ def csv_files(draw):
         draw(st.sampled_from([0.0, -0.1, 2.0, 1e-12, 0.37])) if rarely(draw, 100) else 0.1 for _ in range(n)
     ]
     start = draw(st.sampled_from([0.0, 9990.0, -9999.0, 123.456, 1e17]))
-    t = start + np.cumsum([0.0] + steps[:-1]) if n else np.array([])
+    t = start + np.cumsum([0.0, *steps[:-1]]) if n else np.array([])
     amplitude = draw(st.sampled_from([1.0] * 6 + [30.0, 1e-9, 1e150, 1e300]))
     lines = [",".join(header)]
     for i in range(n):

@@ -136,7 +136,7 @@ controller = { kind = "tp-smc" }
 def test_the_hardware_table_of_a_scenario_file(tmp_path):
     path = tmp_path / "hw.toml"
     path.write_text(HARDWARE_FILE)
-    ((label, s),) = load_scenario(path).runs
+    ((_, s),) = load_scenario(path).runs
     hw = s.hardware
     assert hw.measurement_delay == 0.01 and hw.drives[0] == Drive(2e4, 1e5, 0.05) and hw.drives[2] == Drive()
     assert hw.friction == Friction((100.0, 100.0, 0.0), (500.0, 500.0, 0.0))

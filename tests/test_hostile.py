@@ -3,6 +3,7 @@ hang or a silent infinity (issue 21): one regression test per class that an atta
 the generators that found them kept as bounded property tests."""
 
 import math
+import re
 import socket
 import threading
 import time
@@ -112,7 +113,7 @@ def test_symbolic_link_loops_are_named(tmp_path):
     with pytest.raises(oc.InvalidInputError, match="a symbolic link that leads nowhere"):
         load_scenario(loop)
     text = BASE + '[ship]\nkind = "measured"\nfile = "loop.toml"\n[campaign]\n'
-    with pytest.raises(oc.InvalidInputError, match="ship.file = .*loop.toml'"):
+    with pytest.raises(oc.InvalidInputError, match=r"ship.file = .*loop.toml'"):
         campaign.load_campaign(write(tmp_path, text))
     scatter = tmp_path / "scatter.csv"
     scatter.symlink_to(scatter)
@@ -120,7 +121,7 @@ def test_symbolic_link_loops_are_named(tmp_path):
         BASE
         + '[campaign]\nscatter = "scatter.csv"\nlimits = { rmse_x = 1.0 }\n[campaign.grid]\n"ship.hs" = [1.0]\n"ship.tp" = [8.0]\n'
     )
-    with pytest.raises(oc.InvalidInputError, match="scatter.csv"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("scatter.csv")):
         campaign.load_campaign(
             write(
                 tmp_path,
@@ -348,7 +349,7 @@ def test_any_range_an_environment_accepts_steps_finitely(mass, rope):
     except oc.InvalidInputError as e:  # another sea than the corners' makes it singular: named
         assert str(e).startswith("ranges: the episode drawn")
         return
-    obs, reward, terminated, truncated, _ = env.step(np.zeros(3))
+    obs, reward, _, _, _ = env.step(np.zeros(3))
     assert np.all(np.isfinite(obs)) and math.isfinite(reward)
 
 

@@ -49,7 +49,7 @@ def test_forces_loop_follows_the_prescribed_loop_when_driven_by_its_forces(param
     # Drive integrate_forces with the forces integrate_prescribed_motion needed: the two must
     # agree to the zero-order-hold error, which falls with dt.
     def mismatch(dt):
-        steps = int(round(5.0 / dt))
+        steps = round(5.0 / dt)
         t = oc.half_step_times(steps, dt)
         pos, vel, acc = _quintic(t, [0.0, 0.0, 10.0], [2.0, 3.0, 9.0], 5.0)
         ref = oc.integrate_prescribed_motion(params, pos, vel, acc, dt)

@@ -9,11 +9,11 @@ from offshore_crane import robustness
 
 def test_margins_walk_from_the_ideal_end_and_stop_at_the_first_failure():
     rows = []
-    for level, placed in zip(robustness.DELAYS, (1, 1, 1, 0.5, 1, 0, 0, 0)):
+    for level, placed in zip(robustness.DELAYS, (1, 1, 1, 0.5, 1, 0, 0, 0), strict=True):
         rows.append({"study": "delay", "level": level, "label": "A", "placed": placed, "completed": 1.0})
     for level in robustness.NOISE:
         rows.append({"study": "noise", "level": level, "label": "A", "placed": 1.0, "completed": 1.0})
-    for level, placed in zip(robustness.SATURATION, (0.9, 1, 1, 1, 1, 1)):
+    for level, placed in zip(robustness.SATURATION, (0.9, 1, 1, 1, 1, 1), strict=True):
         rows.append({"study": "saturation", "level": level, "label": "A", "placed": placed, "completed": 1.0})
     m = robustness.margins(pd.DataFrame(rows))["A"]
     # A later success after a failure does not count (0.1 s places every sea, 0.05 s did not).

@@ -1,5 +1,6 @@
 """Runs as descriptions: streamed metrics, what a run returns, determinism, batches, faults."""
 
+import re
 import subprocess
 import sys
 import textwrap
@@ -83,7 +84,7 @@ def test_reruns_are_bit_identical_and_batches_equal_serial_runs():
     serial = [oc.simulate(s) for s in scenarios]
     again = [oc.simulate(s) for s in scenarios]
     batch = oc.simulate_batch(scenarios, threads=2)
-    for a, b, c in zip(serial, again, batch):
+    for a, b, c in zip(serial, again, batch, strict=True):
         assert np.array_equal(a.q, b.q) and np.array_equal(a.q, c.q)
         assert same_metrics(a.metrics(), c.metrics())
     assert not np.array_equal(serial[0].q, serial[1].q)
@@ -307,7 +308,7 @@ def test_model_results_are_finite_or_named_errors():
             f(p, *args)
     with pytest.raises(oc.SingularStateError, match="rope length l = 1e-300"):
         oc.mass_matrix(p, [0, 0, 1e-300, 0, 0])
-    with pytest.raises(oc.SingularStateError, match="longitudinal sway theta = 2.0"):
+    with pytest.raises(oc.SingularStateError, match=re.escape("longitudinal sway theta = 2.0")):
         oc.mass_matrix(p, [0, 0, 10.0, 0, 2.0])
     with pytest.raises(oc.InvalidInputError, match="dt = nan"):
         oc.half_step_times(10, float("nan"))
@@ -323,7 +324,9 @@ def test_what_a_review_found_is_refused_by_name():
     with pytest.raises(oc.InvalidInputError, match="t0 = 1e\\+17 s is too far from 0"):
         oc.Scenario(t0=1e17, duration=5.0)
     # A pulse shorter than the step would fall between the stage times.
-    with pytest.raises(oc.InvalidInputError, match="ImpactForce of duration 0.0002 s is too short"):
+    with pytest.raises(
+        oc.InvalidInputError, match=re.escape("ImpactForce of duration 0.0002 s is too short")
+    ):
         s.replace(payload_force=forces.ImpactForce(time=1.0, duration=2e-4, force=(0, 5e6, 0)))
     # Moves, models and sources are checked when the scenario is made.
     for bad, field in [
@@ -357,9 +360,11 @@ def test_what_a_review_found_is_refused_by_name():
     ):
         with pytest.raises(oc.InvalidInputError, match="seed = "):
             make()
-    with pytest.raises(oc.InvalidInputError, match="n_components = 2.5"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("n_components = 2.5")):
         forces.WindForce(12.0, n_components=2.5)
-    with pytest.raises(oc.InvalidInputError, match="time = '0.5' is not allowed: must be a real number"):
+    with pytest.raises(
+        oc.InvalidInputError, match=re.escape("time = '0.5' is not allowed: must be a real number")
+    ):
         forces.ImpactForce(time="0.5", duration=1.0, force=(0, 1, 0))
 
 

@@ -1,5 +1,7 @@
 """Wave spectra, synthesized seas, the vessel's response, measured motion and payload forces."""
 
+import re
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -146,7 +148,7 @@ def test_default_vessel_follows_long_waves_and_moves_as_documented():
         )
         roll, pitch = (np.rad2deg(2 * m[:, c].std()) for c in (3, 6))
         heave = m[:, 0].std()
-        for got, want in zip((roll, pitch, heave), documented[state.code]):
+        for got, want in zip((roll, pitch, heave), documented[state.code], strict=True):
             assert got == pytest.approx(want, rel=5e-3), (state.code, got, want)
 
 
@@ -238,7 +240,7 @@ def _synthetic_record():
 def _write(path, t, columns, header):
     with open(path, "w") as f:
         f.write(",".join(header) + "\n")
-        for row in zip(t, *columns):
+        for row in zip(t, *columns, strict=True):
             f.write(",".join(repr(float(v)) for v in row) + "\n")
 
 
@@ -372,7 +374,7 @@ def test_sentinels_can_be_set_or_switched_off(tmp_path):
     ):
         sea.read_ship_motion_csv(path, sentinels=[0.2])
     for bad in ("-9999", [float("nan")], ["x"], 5):
-        with pytest.raises(oc.InvalidInputError, match="sentinels = .* must be a list of finite numbers"):
+        with pytest.raises(oc.InvalidInputError, match=r"sentinels = .* must be a list of finite numbers"):
             sea.read_ship_motion_csv(path, sentinels=bad)
 
 
@@ -567,11 +569,11 @@ def test_wind_force_has_the_mean_drag_and_the_turbulence_it_was_given():
 
 
 def test_bad_forces_are_named():
-    with pytest.raises(oc.InvalidInputError, match="duration = 0.0"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("duration = 0.0")):
         forces.ImpactForce(1.0, 0.0, (1, 0, 0))
     with pytest.raises(oc.InvalidInputError, match="force = "):
         forces.StepForce(1.0, (1, 0))
-    with pytest.raises(oc.InvalidInputError, match="mean_speed = -3.0"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("mean_speed = -3.0")):
         forces.WindForce(mean_speed=-3.0)
 
 

@@ -4,6 +4,7 @@ or at another chunk's place, rewritten or bit-flipped chunks are named and refus
 renamed is recovered; nothing the store writes follows a symbolic link out of its folder."""
 
 import json
+import re
 import shutil
 import textwrap
 
@@ -112,12 +113,12 @@ def test_a_rewritten_chunk_is_named_even_with_its_metadata_kept(copy, change):
     table = pq.read_table(chunk(out, 2))
     column, value = {
         "run ids": ("run_id", lambda c: pa.array([v + 100 for v in c.to_pylist()], pa.int64())),
-        "a NaN metric": ("rmse_x", lambda c: pa.array([float("nan")] + c.to_pylist()[1:], pa.float64())),
+        "a NaN metric": ("rmse_x", lambda c: pa.array([float("nan"), *c.to_pylist()[1:]], pa.float64())),
         "an infinite metric": (
             "max_fx",
-            lambda c: pa.array(c.to_pylist()[:-1] + [float("inf")], pa.float64()),
+            lambda c: pa.array([*c.to_pylist()[:-1], float("inf")], pa.float64()),
         ),
-        "a status": ("status", lambda c: pa.array(["diverged"] + c.to_pylist()[1:], pa.string())),
+        "a status": ("status", lambda c: pa.array(["diverged", *c.to_pylist()[1:]], pa.string())),
     }[change]
     i = table.schema.get_field_index(column)
     changed = table.set_column(i, table.schema.field(i), value(table.column(column)))
@@ -135,7 +136,7 @@ def test_a_chunk_with_another_schema_is_named(copy):
     # A reader without the campaign file knows the columns through the checksum, which covers
     # their names and types; --resume compares them with the campaign's and names the column.
     with pytest.raises(
-        campaign.CampaignError, match="chunk-000000.parquet: was changed after it was written"
+        campaign.CampaignError, match=re.escape("chunk-000000.parquet: was changed after it was written")
     ):
         campaign.read_results(out)
     again = campaign.run_campaign(path, out, resume=True, progress=False)

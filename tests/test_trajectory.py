@@ -1,5 +1,7 @@
 """Trajectory planning: the quintic of eqs. (11)-(15), the shapers and shaped references."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -139,9 +141,9 @@ def test_bad_shaper_settings_are_named():
         oc.Move(shaper="zvx").plan()
     with pytest.raises(oc.InvalidInputError, match="frequency_from = 'median'"):
         oc.Move(frequency_from="median").plan()
-    with pytest.raises(oc.InvalidInputError, match="damping_ratio = 1.5"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("damping_ratio = 1.5")):
         tr.zvd(1.0, 1.5)
-    with pytest.raises(oc.InvalidInputError, match="natural frequency omega = -1.0"):
+    with pytest.raises(oc.InvalidInputError, match=re.escape("natural frequency omega = -1.0")):
         tr.zv(-1.0)
 
 
@@ -160,5 +162,5 @@ def test_the_documented_shaper_choices_hold():
     assert paper["mean"] < study.residual_sway(oc.Move(shaper="none")) / 100
     for label in ("lowering: l 5 -> 15 m", "lifting: l 15 -> 5 m"):
         for shape_l in (False, True):
-            row = [r for r in study.scheduled_table(shape_l) if r[0] == label][0]
+            row = next(r for r in study.scheduled_table(shape_l) if r[0] == label)
             assert row[5] < min(row[2:5]), row

@@ -16,7 +16,7 @@ def test_the_tuned_gains_beat_the_papers_on_held_out_seas():
     tuned, paper = metrics[0::2], metrics[1::2]  # runs alternate the two labels, sea by sea
 
     def diff(name):
-        return np.array([getattr(t, name) - getattr(p, name) for p, t in zip(paper, tuned)])
+        return np.array([getattr(t, name) - getattr(p, name) for p, t in zip(paper, tuned, strict=True)])
 
     # Measured on these 6 seas: the tuned gains win every sea on both residual sways and on
     # the RMSE after arrival in x and y (the full campaign: 90 to 98 % of 50 seas).

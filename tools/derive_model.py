@@ -59,11 +59,11 @@ SHIP = (z, zd, zdd, phi, phid, phidd, psi, psid, psidd)
 def _to_symbols(expr: sp.Expr) -> sp.Expr:
     """Replace f(t), f'(t), f''(t) by plain symbols (second derivatives first)."""
     subs = {}
-    for f, s, sd, sdd in zip(_qf, q, qd, qdd):
+    for f, s, sd, sdd in zip(_qf, q, qd, qdd, strict=True):
         subs[f.diff(t, 2)] = sdd
         subs[f.diff(t)] = sd
         subs[f] = s
-    for f, s, sd, sdd in zip(_sf, (z, phi, psi), (zd, phid, psid), (zdd, phidd, psidd)):
+    for f, s, sd, sdd in zip(_sf, (z, phi, psi), (zd, phid, psid), (zdd, phidd, psidd), strict=True):
         subs[f.diff(t, 2)] = sdd
         subs[f.diff(t)] = sd
         subs[f] = s
@@ -143,7 +143,7 @@ def split_c_g() -> tuple[sp.Matrix, sp.Matrix]:
 def paper_printed() -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
     """The entries of M, C and G exactly as printed in section 2.2 of the paper."""
     x, y, l, de, th = q
-    xd, yd, ld, ded, thd = qd
+    _, _, ld, ded, thd = qd  # the gantry's and trolley's rates do not enter M, C or G
     sin, cos = sp.sin, sp.cos
     sdp, cdp = sin(de - psi), cos(de - psi)
     st, ct, sph, cph = sin(th), cos(th), sin(phi), cos(phi)
@@ -258,7 +258,7 @@ def random_point(rng: random.Random) -> dict[sp.Symbol, float]:
     """A random physical state with ship motion, for numerical comparison of expressions."""
     vals = {m_t: rng.uniform(1e3, 1e4), m_p: rng.uniform(1e3, 3e4), h_c: rng.uniform(5, 20), g: 9.81}
     ranges = [(-5, 5), (-5, 5), (2, 15), (-0.6, 0.6), (-0.6, 0.6)]
-    for s, (lo, hi) in zip(q, ranges):
+    for s, (lo, hi) in zip(q, ranges, strict=True):
         vals[s] = rng.uniform(lo, hi)
     for s in qd:
         vals[s] = rng.uniform(-1, 1)
@@ -358,7 +358,7 @@ def row_sums_differ() -> list[int]:
 
 
 def main() -> int:
-    mass, rest = derive()
+    mass, _ = derive()
     coriolis, gravity = split_c_g()
     print("# Derived from eqs. (1), (2), (4), (5) by Lagrange's method\n")
     for i in range(5):

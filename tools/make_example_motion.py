@@ -27,8 +27,8 @@ def main() -> None:
     OUT.parent.mkdir(parents=True, exist_ok=True)
     with OUT.open("w", encoding="utf-8") as f:
         f.write("time,heave_cm,roll_deg,pitch_deg\n")
-        for row in zip(t, heave_cm, roll_deg, pitch_deg):
-            f.write("%.2f,%.3f,%.4f,%.4f\n" % row)
+        for row in zip(t, heave_cm, roll_deg, pitch_deg, strict=True):
+            f.write("{:.2f},{:.3f},{:.4f},{:.4f}\n".format(*row))
     print(f"wrote {OUT} ({len(t)} samples)")
 
 
