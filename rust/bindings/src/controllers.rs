@@ -1,103 +1,53 @@
 //! The core's controllers from Python: a controller's spec (a dict of its gains, built by
-//! `offshore_crane.control`) parsed and validated into one of the core's laws, and a single
-//! evaluation of a law for tests and for users who check it against their own formula.
+//! `offshore_crane.control`) parsed and validated into one of the core's laws through the
+//! core's law table (`offshore_crane_core::control::LawKind`: kinds, keys, units, bounds and
+//! presets spelled once there), and a single evaluation of a law for tests and for users who
+//! check it against their own formula.
 
 use crate::arrays::{array, vector, FloatArray};
 use crate::errors::{invalid, to_py};
 use crate::params::PyCraneParams;
 use nalgebra::Vector3;
-use offshore_crane_core::control::{
-    AdaptiveGainLaw, AdaptiveSlidingMode, Controller, ProportionalDerivative, ProportionalDerivativeGains,
-    SlidingModeGains, SlidingSurface, TrajectorySlidingMode,
-};
+use offshore_crane_core::control::{AsmcInternal, Controller, Law, LawInternal, LawKind, MAX_VALUES};
 use offshore_crane_core::{ActuatedReference, CraneParams, Error, State};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// One of the core's controllers (the firmware API's law enum).
-pub(crate) use offshore_crane_core::firmware::Law as AnyController;
-
-/// One gain of a controller's spec: its key, how many numbers it is, its unit and the bound
-/// the core's validation puts on each number (`lower`, exclusive if `strict`; None: any finite
-/// number).
-pub(crate) struct GainKey {
-    key: &'static str,
-    count: usize,
-    unit: &'static str,
-    lower: Option<f64>,
-    strict: bool,
-}
-
-const fn gain(
-    key: &'static str,
-    count: usize,
-    unit: &'static str,
-    lower: Option<f64>,
-    strict: bool,
-) -> GainKey {
-    GainKey {
-        key,
-        count,
-        unit,
-        lower,
-        strict,
+/// The names of every law, for messages: "tp-smc, asmc or tp-pd".
+fn kinds() -> String {
+    let names: Vec<&str> = LawKind::ALL.iter().map(|k| k.name()).collect();
+    match names.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        _ => names.join(""),
     }
 }
 
-const TP_SMC_KEYS: [GainKey; 5] = [
-    gain("lambda", 3, "1/s", Some(0.0), true),
-    gain("k1", 1, "m/(s rad)", None, false),
-    gain("k2", 1, "m/(s rad)", None, false),
-    gain("switching_gain", 3, "N", Some(0.0), true),
-    gain("boundary_layer", 1, "m/s", Some(0.0), true),
-];
-const ASMC_KEYS: [GainKey; 10] = [
-    gain("lambda", 3, "1/s", Some(0.0), true),
-    gain("k1", 1, "m/(s rad)", None, false),
-    gain("k2", 1, "m/(s rad)", None, false),
-    gain("boundary_layer", 1, "m/s", Some(0.0), true),
-    gain("gamma", 3, "N/m", Some(0.0), true),
-    gain("band", 1, "m/s", Some(0.0), true),
-    gain("alpha", 3, "N", Some(0.0), false),
-    gain("filter_time_constant", 1, "s", Some(0.0), true),
-    gain("relaxation_time", 1, "s", Some(0.0), true),
-    gain("initial_gain", 3, "N", Some(0.0), true),
-];
-const TP_PD_KEYS: [GainKey; 4] = [
-    gain("kp", 3, "N/m", Some(0.0), false),
-    gain("kd", 3, "N s/m", Some(0.0), false),
-    gain("ku1", 1, "N/rad", None, false),
-    gain("ku2", 1, "N/rad", None, false),
-];
+/// A law's kind from its name, or an error listing the kinds.
+pub(crate) fn law_kind(name: &str) -> PyResult<LawKind> {
+    LawKind::from_name(name).ok_or_else(|| {
+        invalid(format!(
+            "controller kind '{name}' is not allowed: must be {}",
+            kinds()
+        ))
+    })
+}
 
-/// Every controller's spec: its kind, whether it carries a model of its own, and its gains. The
-/// one list of the keys: `parse_controller` accepts exactly these, and Python builds its specs
-/// and the scenario files' controller tables from it (``_core.controller_schema()``); its
-/// dataclasses' fields are checked against it by the tests.
-pub(crate) const SCHEMA: [(&str, bool, &[GainKey]); 3] = [
-    ("tp-smc", true, &TP_SMC_KEYS),
-    ("asmc", true, &ASMC_KEYS),
-    ("tp-pd", false, &TP_PD_KEYS),
-];
-
-fn keys_of(kind: &str) -> Vec<&'static str> {
-    let gains = SCHEMA
-        .iter()
-        .find(|(k, ..)| *k == kind)
-        .map_or(&[][..], |(_, _, g)| g);
+fn keys_of(kind: LawKind) -> Vec<&'static str> {
     core::iter::once("kind")
-        .chain(gains.iter().map(|g| g.key))
+        .chain(kind.gains().iter().map(|g| g.key))
         .collect()
 }
 
-/// The controllers' spec schema: ``{kind: {"model": bool, "gains": [{"key", "count", "unit",
-/// "lower", "strict"}, ...]}}`` (see ``SCHEMA`` in the bindings' ``controllers.rs``).
+/// The controllers' spec schema from the core's law table: ``{kind: {"model": bool,
+/// "tracks_reference": bool, "presets": [name, ...], "gains": [{"key", "count", "unit",
+/// "lower", "strict"}, ...]}}``. Python builds its specs and the scenario files' controller
+/// tables from it; its dataclasses' fields are checked against it by the tests.
 #[pyfunction]
 pub(crate) fn controller_schema(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
-    for (kind, model, gains) in SCHEMA {
+    for kind in LawKind::ALL {
         let list = pyo3::types::PyList::empty(py);
-        for g in gains {
+        for g in kind.gains() {
             let d = PyDict::new(py);
             d.set_item("key", g.key)?;
             d.set_item("count", g.count)?;
@@ -107,11 +57,29 @@ pub(crate) fn controller_schema(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
             list.append(d)?;
         }
         let entry = PyDict::new(py);
-        entry.set_item("model", model)?;
+        entry.set_item("model", kind.has_model())?;
+        entry.set_item("tracks_reference", kind.tracks_reference())?;
+        entry.set_item("presets", kind.presets().to_vec())?;
         entry.set_item("gains", list)?;
-        out.set_item(kind, entry)?;
+        out.set_item(kind.name(), entry)?;
     }
     Ok(out)
+}
+
+/// A law's gains as a spec dict ``{key: number or [numbers]}`` (without its kind).
+pub(crate) fn gains_dict<'py>(py: Python<'py>, law: &Law) -> PyResult<Bound<'py, PyDict>> {
+    let values = law.values();
+    let mut rest = &values[..];
+    let d = PyDict::new(py);
+    for g in law.kind().gains() {
+        let (these, tail) = rest.split_at(g.count.min(rest.len()));
+        rest = tail;
+        match these {
+            [one] => d.set_item(g.key, *one)?,
+            many => d.set_item(g.key, many.to_vec())?,
+        }
+    }
+    Ok(d)
 }
 
 /// A dict's required entry, with an error that names it.
@@ -146,55 +114,35 @@ pub(crate) fn only_keys(d: &Bound<'_, PyDict>, allowed: &[&str], what: &str) -> 
     Ok(())
 }
 
-fn surface(d: &Bound<'_, PyDict>, what: &str) -> PyResult<SlidingSurface> {
-    Ok(SlidingSurface {
-        lambda: triple(d, "lambda", what)?,
-        k1: float(d, "k1", what)?,
-        k2: float(d, "k2", what)?,
-    })
-}
-
-pub(crate) fn parse_controller(spec: &Bound<'_, PyDict>, model: CraneParams) -> PyResult<AnyController> {
-    let kind: String = required(spec, "kind", "controller")?.extract()?;
-    let what = format!("controller '{kind}'");
-    let core = |r: Result<AnyController, Error>| r.map_err(|e| to_py(e, &what));
-    match kind.as_str() {
-        "tp-smc" => {
-            only_keys(spec, &keys_of("tp-smc"), &what)?;
-            let gains = SlidingModeGains {
-                surface: surface(spec, &what)?,
-                switching: triple(spec, "switching_gain", &what)?,
-                boundary_layer: float(spec, "boundary_layer", &what)?,
-            };
-            core(TrajectorySlidingMode::new(gains, model).map(AnyController::Smc))
+pub(crate) fn parse_controller(spec: &Bound<'_, PyDict>, model: CraneParams) -> PyResult<Law> {
+    let name: String = required(spec, "kind", "controller")?
+        .extract()
+        .map_err(|_| invalid("controller: 'kind' must be a string".to_string()))?;
+    let kind = law_kind(&name)?;
+    let what = format!("controller '{name}'");
+    only_keys(spec, &keys_of(kind), &what)?;
+    let mut values = [0.0; MAX_VALUES];
+    let mut at = 0;
+    for g in kind.gains() {
+        let slots = values.get_mut(at..at + g.count).unwrap_or_default();
+        match g.count {
+            1 => {
+                let v = float(spec, g.key, &what)?;
+                slots.iter_mut().for_each(|s| *s = v);
+            }
+            3 => slots.copy_from_slice(&triple(spec, g.key, &what)?),
+            n => {
+                let v: Vec<f64> = required(spec, g.key, &what)?
+                    .extract()
+                    .ok()
+                    .filter(|v: &Vec<f64>| v.len() == n)
+                    .ok_or_else(|| invalid(format!("{what}: '{}' must be {n} numbers", g.key)))?;
+                slots.copy_from_slice(&v);
+            }
         }
-        "asmc" => {
-            only_keys(spec, &keys_of("asmc"), &what)?;
-            let law = AdaptiveGainLaw {
-                gamma: triple(spec, "gamma", &what)?,
-                band: float(spec, "band", &what)?,
-                alpha: triple(spec, "alpha", &what)?,
-                filter_time_constant: float(spec, "filter_time_constant", &what)?,
-                relaxation_time: float(spec, "relaxation_time", &what)?,
-                initial_gain: triple(spec, "initial_gain", &what)?,
-            };
-            let mu = float(spec, "boundary_layer", &what)?;
-            core(AdaptiveSlidingMode::new(surface(spec, &what)?, law, mu, model).map(AnyController::Asmc))
-        }
-        "tp-pd" => {
-            only_keys(spec, &keys_of("tp-pd"), &what)?;
-            let gains = ProportionalDerivativeGains {
-                proportional: triple(spec, "kp", &what)?,
-                derivative: triple(spec, "kd", &what)?,
-                ku1: float(spec, "ku1", &what)?,
-                ku2: float(spec, "ku2", &what)?,
-            };
-            core(ProportionalDerivative::new(gains).map(AnyController::Pd))
-        }
-        other => Err(invalid(format!(
-            "controller kind '{other}' is not allowed: must be tp-smc, asmc or tp-pd"
-        ))),
+        at += g.count;
     }
+    Law::from_values(kind, values.get(..at).unwrap_or_default(), model).map_err(|e| to_py(e, &what))
 }
 
 /// Evaluates a controller once: its output and internal rate at one measurement. For tests
@@ -213,7 +161,7 @@ pub(crate) fn evaluate_controller<'py>(
     ship: Option<FloatArray<'py>>,
     internal: Option<FloatArray<'py>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use offshore_crane_core::control::{AsmcInternal, ControlOutput, Measurement};
+    use offshore_crane_core::control::Measurement;
     let law = parse_controller(controller, model.inner)?;
     let r = crate::arrays::table::<3>("reference", &reference, Some(3))?;
     let [pos, vel, acc] =
@@ -237,23 +185,17 @@ pub(crate) fn evaluate_controller<'py>(
         .map(|a| vector::<6>("internal", a))
         .transpose()?;
     let eval = |e: Error| to_py(e, "controller");
-    let (out, rate): (ControlOutput, Vec<f64>) = match &law {
-        AnyController::Smc(c) => (c.output(&m, &()).map_err(eval)?, vec![]),
-        AnyController::Pd(c) => (c.output(&m, &()).map_err(eval)?, vec![]),
-        AnyController::Asmc(c) => {
-            let state = match internal {
-                Some([k1, k2, k3, e1, e2, e3]) => AsmcInternal {
-                    gain: Vector3::new(k1, k2, k3),
-                    eta: Vector3::new(e1, e2, e3),
-                },
-                None => c.initial_internal(),
-            };
-            let r = c.internal_rate(&m, &state).map_err(eval)?;
-            (
-                c.output(&m, &state).map_err(eval)?,
-                r.gain.iter().chain(r.eta.iter()).copied().collect(),
-            )
-        }
+    let state = match (law.initial_internal(), internal) {
+        (LawInternal::Asmc(_), Some([k1, k2, k3, e1, e2, e3])) => LawInternal::Asmc(AsmcInternal {
+            gain: Vector3::new(k1, k2, k3),
+            eta: Vector3::new(e1, e2, e3),
+        }),
+        (initial, _) => initial,
+    };
+    let out = law.output(&m, &state).map_err(eval)?;
+    let rate: Vec<f64> = match law.internal_rate(&m, &state).map_err(eval)? {
+        LawInternal::Static => vec![],
+        LawInternal::Asmc(r) => r.gain.iter().chain(r.eta.iter()).copied().collect(),
     };
     let d = PyDict::new(py);
     d.set_item("force", array(py, out.force.iter().copied().collect(), &[3])?)?;

@@ -14,14 +14,13 @@
 //! episode stepped period by period reads the very numbers a whole run reads.
 
 use crate::arrays::{array, table, vector, FloatArray};
-use crate::controllers::AnyController;
 use crate::errors::invalid;
 use crate::interrupt::{run_interruptibly, run_on_caller, StopFlag};
 use crate::run::{batch_threads, pool, signal, OwnedShip, PyRunDescription, RunData};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyReadonlyArray1};
 use offshore_crane_core::closed_loop::ControlTiming;
-use offshore_crane_core::control::{AsmcInternal, ControlOutput, Controller, Measurement};
+use offshore_crane_core::control::{ControlOutput, Controller, Law, LawInternal, Measurement};
 use offshore_crane_core::disturbance::{advance_from, Disturbances, StageInputs};
 use offshore_crane_core::integrate::OdeState;
 use offshore_crane_core::model::EquationsOfMotion;
@@ -67,20 +66,14 @@ struct Setup {
     settle_time: f64,
 }
 
-/// The base controller's law with its internal states.
-#[derive(Clone, Copy, Debug)]
-enum Base {
-    None,
-    Smc(offshore_crane_core::control::TrajectorySlidingMode),
-    Asmc(offshore_crane_core::control::AdaptiveSlidingMode, AsmcInternal),
-    Pd(offshore_crane_core::control::ProportionalDerivative),
-}
+/// The base controller's law with its internal states (None: the action is the whole force).
+type Base = Option<(Law, LawInternal)>;
 
 /// One sample of a digital controller as the sampled loop takes it: the output (from the
 /// plant's M and h when they are shared), then the internal states advanced over the period.
-fn sample<C: Controller>(
-    law: &C,
-    internal: &mut C::Internal,
+fn sample(
+    law: &Law,
+    internal: &mut LawInternal,
     m: &Measurement,
     period: f64,
     shared: Option<&EquationsOfMotion>,
@@ -183,23 +176,17 @@ impl EpisodeCore {
                     .into(),
             );
         }
-        let base = match (&data.controller, setup.residual) {
-            (_, false) => Base::None,
+        let base: Base = match (&data.controller, setup.residual) {
+            (_, false) => None,
             (None, true) => {
                 return Err(
                     "a residual action is added to the base controller's force, and the description has none (an open-loop run): use residual = False for whole forces"
                         .into(),
                 )
             }
-            (Some(AnyController::Smc(c)), true) => Base::Smc(*c),
-            (Some(AnyController::Asmc(c)), true) => Base::Asmc(*c, c.initial_internal()),
-            (Some(AnyController::Pd(c)), true) => Base::Pd(*c),
+            (Some(law), true) => Some((*law, law.initial_internal())),
         };
-        let model = match &base {
-            Base::Smc(c) => c.model(),
-            Base::Asmc(c, _) => c.model(),
-            Base::Pd(_) | Base::None => None,
-        };
+        let model = base.as_ref().and_then(|(law, _)| law.model());
         let shared = data.config.motion_reference_unit && model == Some(&data.plant);
         let sea = match &data.ship {
             OwnedShip::Waves(c) => vec![PhasorSlot::EMPTY; c.len()],
@@ -342,19 +329,18 @@ impl EpisodeCore {
             reference: self.reference,
             ship: self.data.config.motion_reference_unit.then_some(self.start.ship),
         };
-        let eom = match (self.shared, &self.base) {
-            (true, Base::Smc(_) | Base::Asmc(..)) => Some(EquationsOfMotion::on_rail(
+        // `shared` holds only for a law with a model (the plant's).
+        let eom = match self.shared {
+            true => Some(EquationsOfMotion::on_rail(
                 &self.data.plant,
                 &self.y,
                 &self.start.rail,
             )?),
-            _ => None,
+            false => None,
         };
         let out = match &mut self.base {
-            Base::None => ControlOutput::default(),
-            Base::Smc(c) => sample(c, &mut (), &m, period, eom.as_ref())?,
-            Base::Asmc(c, internal) => sample(c, internal, &m, period, eom.as_ref())?,
-            Base::Pd(c) => sample(c, &mut (), &m, period, eom.as_ref())?,
+            None => ControlOutput::default(),
+            Some((law, internal)) => sample(law, internal, &m, period, eom.as_ref())?,
         };
         Ok((out.force, eom))
     }

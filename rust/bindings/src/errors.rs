@@ -37,9 +37,10 @@ pub(crate) fn to_py(error: Error, context: &str) -> PyErr {
             SingularStateError::new_err(message)
         }
         Error::Diverged { .. } => SimulationDivergedError::new_err(message),
-        Error::InvalidParameter { .. } | Error::NonFiniteInput { .. } | Error::LengthMismatch { .. } => {
-            InvalidInputError::new_err(message)
-        }
+        Error::InvalidParameter { .. }
+        | Error::NonFiniteInput { .. }
+        | Error::LengthMismatch { .. }
+        | Error::WrongInternalState { .. } => InvalidInputError::new_err(message),
     }
 }
 

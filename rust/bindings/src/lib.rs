@@ -61,6 +61,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::check_run, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::evaluate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(presets::controller_presets, m)?)?;
+    m.add_function(wrap_pyfunction!(presets::law_presets, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::controller_schema, m)?)?;
     m.add_function(wrap_pyfunction!(portable::portable_exp, m)?)?;
     m.add_function(wrap_pyfunction!(portable::portable_log, m)?)?;

@@ -1,47 +1,53 @@
-//! The controllers' named presets (Table 2 and our documented choices), read from the core's
-//! constants so that Python's defaults cannot drift from Rust's.
+//! The controllers' named presets, read from the core's law table (`Law::preset`) so that
+//! Python's defaults cannot drift from Rust's.
 
-use offshore_crane_core::control::{AdaptiveGainLaw, ProportionalDerivativeGains, SlidingModeGains};
+use crate::controllers::gains_dict;
+use offshore_crane_core::control::{Law, LawKind};
+use offshore_crane_core::CraneParams;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-fn sliding<'py>(py: Python<'py>, g: &SlidingModeGains) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("lambda", g.surface.lambda.to_vec())?;
-    d.set_item("k1", g.surface.k1)?;
-    d.set_item("k2", g.surface.k2)?;
-    d.set_item("switching_gain", g.switching.to_vec())?;
-    d.set_item("boundary_layer", g.boundary_layer)?;
-    Ok(d)
+/// Every preset of every law: ``{kind: {preset: {key: value}}}``, each kind's first preset its
+/// default (see ``LawKind::presets`` in the core).
+#[pyfunction]
+pub(crate) fn law_presets(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    for kind in LawKind::ALL {
+        let presets = PyDict::new(py);
+        for name in kind.presets() {
+            let law = Law::preset(kind, name, CraneParams::default())
+                .transpose()
+                .map_err(|e| crate::errors::to_py(e, kind.name()))?;
+            if let Some(law) = law {
+                presets.set_item(*name, gains_dict(py, &law)?)?;
+            }
+        }
+        out.set_item(kind.name(), presets)?;
+    }
+    Ok(out)
 }
 
-fn pd<'py>(py: Python<'py>, g: &ProportionalDerivativeGains) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("kp", g.proportional.to_vec())?;
-    d.set_item("kd", g.derivative.to_vec())?;
-    d.set_item("ku1", g.ku1)?;
-    d.set_item("ku2", g.ku2)?;
-    Ok(d)
-}
-
-/// The presets: ``{"tp-smc": {...}, "tp-smc-sea-state-4": {...}, "asmc": {...}, "tp-pd-paper": {...},
-/// "tp-pd-stable": {...}}``.
+/// The presets under their older flat names: ``{"tp-smc": {...}, "tp-smc-sea-state-4": {...},
+/// "asmc": {...}, "tp-pd-paper": {...}, "tp-pd-stable": {...}}`` (``law_presets`` by kind and
+/// preset is the table; these are its entries named as before).
 #[pyfunction]
 pub(crate) fn controller_presets(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let table = law_presets(py)?;
     let out = PyDict::new(py);
-    out.set_item("tp-smc", sliding(py, &SlidingModeGains::PAPER)?)?;
-    out.set_item("tp-smc-sea-state-4", sliding(py, &SlidingModeGains::SEA_STATE_4)?)?;
-    let asmc = sliding(py, &SlidingModeGains::PAPER)?;
-    asmc.del_item("switching_gain")?;
-    let law = AdaptiveGainLaw::PAPER;
-    asmc.set_item("gamma", law.gamma.to_vec())?;
-    asmc.set_item("band", law.band)?;
-    asmc.set_item("alpha", law.alpha.to_vec())?;
-    asmc.set_item("filter_time_constant", law.filter_time_constant)?;
-    asmc.set_item("relaxation_time", law.relaxation_time)?;
-    asmc.set_item("initial_gain", law.initial_gain.to_vec())?;
-    out.set_item("asmc", asmc)?;
-    out.set_item("tp-pd-paper", pd(py, &ProportionalDerivativeGains::PAPER)?)?;
-    out.set_item("tp-pd-stable", pd(py, &ProportionalDerivativeGains::STABLE)?)?;
+    for (flat, kind, preset) in [
+        ("tp-smc", "tp-smc", "paper"),
+        ("tp-smc-sea-state-4", "tp-smc", "sea-state-4"),
+        ("asmc", "asmc", "paper"),
+        ("tp-pd-paper", "tp-pd", "paper"),
+        ("tp-pd-stable", "tp-pd", "stable"),
+    ] {
+        let entry = table
+            .get_item(kind)?
+            .map(|presets| presets.get_item(preset))
+            .transpose()?;
+        if let Some(entry) = entry {
+            out.set_item(flat, entry)?;
+        }
+    }
     Ok(out)
 }

@@ -9,7 +9,7 @@
 //! metrics only, memory independent of the duration).
 
 use crate::arrays::{array, rows, vector, FloatArray, Rows};
-use crate::controllers::{parse_controller, AnyController};
+use crate::controllers::parse_controller;
 use crate::errors::{invalid, to_py};
 use crate::interrupt::{run_interruptibly, run_on_caller, StopFlag};
 use crate::params::PyCraneParams;
@@ -18,7 +18,7 @@ use crate::sources::{
 };
 use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming};
-use offshore_crane_core::control::{ControlOutput, Controller, Measurement};
+use offshore_crane_core::control::{ControlOutput, Controller, Law, LawVisitor, Measurement};
 use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::metrics::{Metrics, MetricsAccumulator, MetricsSpec};
@@ -159,7 +159,7 @@ fn parsed_setup(
     dt: f64,
     control_every: usize,
     hardware: Option<&Bound<'_, PyDict>>,
-) -> PyResult<(Option<AnyController>, Hardware, ControlTiming)> {
+) -> PyResult<(Option<Law>, Hardware, ControlTiming)> {
     let controller = controller
         .map(|spec| parse_controller(spec, model.inner))
         .transpose()?;
@@ -227,7 +227,7 @@ pub(crate) struct RunData {
     pub(crate) label: String,
     pub(crate) plant: CraneParams,
     /// None: the drives follow the reference exactly (the open-loop experiment).
-    pub(crate) controller: Option<AnyController>,
+    pub(crate) controller: Option<Law>,
     pub(crate) config: ClosedLoopConfig,
     pub(crate) initial: State,
     pub(crate) steps: usize,
@@ -400,9 +400,7 @@ impl RunData {
             ship: self.config.motion_reference_unit.then_some(inputs.ship),
         };
         let control = match &self.controller {
-            Some(AnyController::Smc(c)) => c.output(&m, &c.initial_internal())?,
-            Some(AnyController::Asmc(c)) => c.output(&m, &c.initial_internal())?,
-            Some(AnyController::Pd(c)) => c.output(&m, &c.initial_internal())?,
+            Some(law) => law.output(&m, &law.initial_internal())?,
             None => ControlOutput {
                 force: eom.sway_response(&r.acceleration, &inputs.payload_force)?.1,
                 ..ControlOutput::default()
@@ -460,30 +458,39 @@ impl RunData {
         disturbances: &mut Disturbances<'_>,
         recorder: &mut RunRecorder<'_>,
     ) -> Result<RunStatus, Error> {
-        fn closed<C: Controller>(
-            run: &RunData,
+        /// The closed loop monomorphized for the concrete law (`Law::visit`).
+        struct Closed<'a, 'r, 'd, 'c> {
+            run: &'a RunData,
             steps: usize,
-            c: &C,
-            reference: &ReferenceSource<'_>,
-            disturbances: &mut Disturbances<'_>,
-            recorder: &mut RunRecorder<'_>,
-        ) -> Result<RunStatus, Error> {
-            run_closed_loop_with(
-                &run.plant,
-                c,
-                &run.config,
-                &run.hardware,
-                &run.initial,
+            reference: &'a ReferenceSource<'r>,
+            disturbances: &'a mut Disturbances<'d>,
+            recorder: &'a mut RunRecorder<'c>,
+        }
+        impl LawVisitor for Closed<'_, '_, '_, '_> {
+            type Output = Result<RunStatus, Error>;
+            fn visit<C: Controller>(self, c: &C) -> Self::Output {
+                let run = self.run;
+                run_closed_loop_with(
+                    &run.plant,
+                    c,
+                    &run.config,
+                    &run.hardware,
+                    &run.initial,
+                    self.steps,
+                    self.reference,
+                    self.disturbances,
+                    self.recorder,
+                )
+            }
+        }
+        match &self.controller {
+            Some(law) => law.visit(Closed {
+                run: self,
                 steps,
                 reference,
                 disturbances,
                 recorder,
-            )
-        }
-        match &self.controller {
-            Some(AnyController::Smc(c)) => closed(self, steps, c, reference, disturbances, recorder),
-            Some(AnyController::Asmc(c)) => closed(self, steps, c, reference, disturbances, recorder),
-            Some(AnyController::Pd(c)) => closed(self, steps, c, reference, disturbances, recorder),
+            }),
             None => {
                 let [_, _, _, d, t] = self.initial.q_array();
                 let [_, _, _, dd, dt] = self.initial.qd_array();

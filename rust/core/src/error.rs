@@ -76,6 +76,11 @@ pub enum Error {
         /// The length given.
         found: usize,
     },
+    /// A law was given another law's internal states ([`crate::control::Law`]).
+    WrongInternalState {
+        /// The law's kind, e.g. `"asmc"`.
+        law: &'static str,
+    },
     /// An integration stopped: the last good state, its time, and why.
     Diverged {
         /// Index of the last good step in the output (0 = the initial state).
@@ -166,6 +171,10 @@ impl fmt::Display for Error {
                 expected,
                 found,
             } => write!(f, "{name} has {found} samples but {expected} are required"),
+            Error::WrongInternalState { law } => write!(
+                f,
+                "the {law} law was given another law's internal states: start them with its initial_internal()"
+            ),
             Error::Diverged {
                 step,
                 time,

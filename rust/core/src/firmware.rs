@@ -48,82 +48,14 @@
 //! # Ok::<(), offshore_crane_core::Error>(())
 //! ```
 
-use crate::control::{
-    AdaptiveSlidingMode, ControlOutput, Controller, DigitalController, Measurement, ProportionalDerivative,
-    TrajectorySlidingMode,
-};
+pub use crate::control::Law;
+use crate::control::{Controller, DigitalController, Measurement};
 use crate::error::Error;
 use crate::params::positive;
 use crate::ship::ShipMotion;
 use crate::signal::reference::ShapedQuintic;
 use crate::state::{check_finite, ActuatedReference, State};
 use nalgebra::Vector3;
-
-/// One of the core's control laws, with its gains and the model it believes in.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Law {
-    /// TP-SMC, eqs. (20)-(26): tracks the planned reference.
-    Smc(TrajectorySlidingMode),
-    /// ASMC, eqs. (33)-(37) as `docs/control.md` reads them: regulates to the move's target
-    /// with an adaptive switching gain (its internal states).
-    Asmc(AdaptiveSlidingMode),
-    /// TP-PD, eq. (38): tracks the planned reference; no model.
-    Pd(ProportionalDerivative),
-}
-
-impl Law {
-    /// Whether the law follows the planned reference (TP-SMC, TP-PD) or regulates to the
-    /// move's target (ASMC, as in the paper).
-    pub fn tracks_reference(&self) -> bool {
-        !matches!(self, Law::Asmc(_))
-    }
-
-    /// Checks that the law can be sampled every `period` s ([`Controller::check_period`]).
-    pub fn check_period(&self, period: f64) -> Result<(), Error> {
-        match self {
-            Law::Smc(c) => c.check_period(period),
-            Law::Asmc(c) => c.check_period(period),
-            Law::Pd(c) => c.check_period(period),
-        }
-    }
-}
-
-/// A law running as a digital controller (its internal states with it).
-#[derive(Clone, Copy, Debug)]
-enum Running {
-    Smc(DigitalController<TrajectorySlidingMode>),
-    Asmc(DigitalController<AdaptiveSlidingMode>),
-    Pd(DigitalController<ProportionalDerivative>),
-}
-
-impl Running {
-    fn start(law: &Law) -> Running {
-        match *law {
-            Law::Smc(c) => Running::Smc(DigitalController::new(c)),
-            Law::Asmc(c) => Running::Asmc(DigitalController::new(c)),
-            Law::Pd(c) => Running::Pd(DigitalController::new(c)),
-        }
-    }
-
-    fn update(&mut self, m: &Measurement, period: f64) -> Result<ControlOutput, Error> {
-        match self {
-            Running::Smc(c) => c.update(m, period),
-            Running::Asmc(c) => c.update(m, period),
-            Running::Pd(c) => c.update(m, period),
-        }
-    }
-
-    /// Whether the internal states are finite (ASMC's gain and filter; the others have none).
-    fn internal_is_finite(&self) -> bool {
-        match self {
-            Running::Asmc(c) => {
-                let i = c.internal();
-                i.gain.iter().chain(i.eta.iter()).all(|v| v.is_finite())
-            }
-            Running::Smc(_) | Running::Pd(_) => true,
-        }
-    }
-}
 
 /// [`Error::NonFiniteResult`] unless every value is finite.
 fn finite_result(name: &'static str, values: &[f64]) -> Result<(), Error> {
@@ -193,8 +125,8 @@ pub struct Command {
 /// sampled every `period` seconds. See the module documentation for an example.
 #[derive(Clone, Copy, Debug)]
 pub struct CraneController {
-    law: Law,
-    running: Running,
+    /// The law with its internal states.
+    running: DigitalController<Law>,
     plan: ShapedQuintic,
     period: f64,
     samples: u64,
@@ -205,10 +137,8 @@ impl CraneController {
     pub fn new(law: Law, plan: ShapedQuintic, period: f64) -> Result<CraneController, Error> {
         positive("control period", period, "must be finite and > 0 s")?;
         law.check_period(period)?;
-        let running = Running::start(&law);
         Ok(CraneController {
-            law,
-            running,
+            running: DigitalController::new(law),
             plan,
             period,
             samples: 0,
@@ -235,7 +165,7 @@ impl CraneController {
         finite_result("commanded force", out.force.as_slice())?;
         finite_result("sliding variable", out.sliding.as_slice())?;
         finite_result("switching gain", out.gain.as_slice())?;
-        if !next.internal_is_finite() {
+        if !next.internal().is_finite() {
             return Err(Error::NonFiniteResult {
                 name: "adaptive gain",
             });
@@ -252,7 +182,7 @@ impl CraneController {
 
     /// The reference the law is given at time t: the planned move, or its target for ASMC.
     pub fn reference_at(&self, t: f64) -> ActuatedReference {
-        if self.law.tracks_reference() {
+        if self.law().tracks_reference() {
             self.plan.at(t)
         } else {
             ActuatedReference {
@@ -266,7 +196,7 @@ impl CraneController {
     /// Back to the start of the move: the law's internal states to their initial values
     /// (ASMC's gain to K(0)) and the sample count to zero.
     pub fn reset(&mut self) {
-        self.running = Running::start(&self.law);
+        self.running = DigitalController::new(*self.running.law());
         self.samples = 0;
     }
 
@@ -280,8 +210,8 @@ impl CraneController {
     /// Refused (and nothing changed) if the law cannot run at the controller's period.
     pub fn set_law(&mut self, law: Law) -> Result<(), Error> {
         law.check_period(self.period)?;
-        self.law = law;
-        self.reset();
+        self.running = DigitalController::new(law);
+        self.samples = 0;
         Ok(())
     }
 
@@ -289,14 +219,14 @@ impl CraneController {
     /// are kept.
     pub fn set_period(&mut self, period: f64) -> Result<(), Error> {
         positive("control period", period, "must be finite and > 0 s")?;
-        self.law.check_period(period)?;
+        self.law().check_period(period)?;
         self.period = period;
         Ok(())
     }
 
     /// The law.
     pub fn law(&self) -> &Law {
-        &self.law
+        self.running.law()
     }
 
     /// The planned move.

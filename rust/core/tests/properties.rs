@@ -48,6 +48,7 @@ fn named(e: &Error) -> bool {
         | Error::NotPositiveDefinite { name }
         | Error::NonFiniteResult { name }
         | Error::LengthMismatch { name, .. } => *name,
+        Error::WrongInternalState { law } => law,
         Error::Diverged { .. } => "diverged",
     };
     !name.is_empty() && e.to_string().contains(name)

@@ -108,6 +108,7 @@ impl From<Error> for OcStatus {
             Error::NotPositiveDefinite { .. } => OcStatus::NotPositiveDefinite,
             Error::NonFiniteResult { .. } => OcStatus::NonFiniteResult,
             Error::LengthMismatch { .. } => OcStatus::BadLength,
+            Error::WrongInternalState { .. } => OcStatus::InvalidParameter,
             Error::Diverged { .. } => OcStatus::Diverged,
         }
     }

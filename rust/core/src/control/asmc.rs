@@ -149,6 +149,21 @@ impl AdaptiveSlidingMode {
             model,
         })
     }
+
+    /// The sliding surface of eq. (33).
+    pub fn surface(&self) -> &SlidingSurface {
+        &self.surface
+    }
+
+    /// The adaptive gain's parameters.
+    pub fn gain_law(&self) -> &AdaptiveGainLaw {
+        &self.law
+    }
+
+    /// The boundary layer mu, m/s.
+    pub fn boundary_layer(&self) -> f64 {
+        self.boundary_layer
+    }
 }
 
 fn sign(v: f64) -> f64 {

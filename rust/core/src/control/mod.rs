@@ -19,10 +19,12 @@
 //! still-water model.
 
 mod asmc;
+mod law;
 mod pd;
 mod smc;
 
 pub use asmc::{AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal};
+pub use law::{Gain, Law, LawInternal, LawKind, LawVisitor, MAX_VALUES};
 pub use pd::{ProportionalDerivative, ProportionalDerivativeGains};
 pub use smc::{SlidingModeGains, SlidingSurface, TrajectorySlidingMode};
 
@@ -90,6 +92,22 @@ pub trait Controller {
         Ok(())
     }
 
+    /// One sample of the law as a digital controller takes it: the output at `measurement`,
+    /// then `internal` advanced by forward Euler over `period` s. On an error `internal` is
+    /// left as it was.
+    #[inline]
+    fn sample(
+        &self,
+        measurement: &Measurement,
+        internal: &mut Self::Internal,
+        period: f64,
+    ) -> Result<ControlOutput, Error> {
+        let out = self.output(measurement, internal)?;
+        let rate = self.internal_rate(measurement, internal)?;
+        *internal = internal.add_scaled(&rate, period);
+        Ok(out)
+    }
+
     /// [`Controller::output`] with M and h of the law's own model already assembled at the
     /// measured state and ship motion (`model` equal to [`Controller::model`]). The closed
     /// loop calls this when the controller's model is the plant's and it measures the ship,
@@ -129,10 +147,7 @@ impl<C: Controller> DigitalController<C> {
 
     /// One control period: the output now, then the internal states advanced by `period` s.
     pub fn update(&mut self, measurement: &Measurement, period: f64) -> Result<ControlOutput, Error> {
-        let out = self.law.output(measurement, &self.internal)?;
-        let rate = self.law.internal_rate(measurement, &self.internal)?;
-        self.internal = self.internal.add_scaled(&rate, period);
-        Ok(out)
+        self.law.sample(measurement, &mut self.internal, period)
     }
 
     /// The law.

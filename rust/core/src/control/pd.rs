@@ -76,6 +76,11 @@ impl ProportionalDerivative {
         gains.validate()?;
         Ok(ProportionalDerivative { gains })
     }
+
+    /// The gains.
+    pub fn gains(&self) -> &ProportionalDerivativeGains {
+        &self.gains
+    }
 }
 
 impl Controller for ProportionalDerivative {

@@ -1,0 +1,555 @@
+//! The law table: every control law of the core behind one type, [`Law`], with its internal
+//! states in a matching enum, [`LawInternal`], and each law's parameters described once
+//! ([`LawKind::gains`]: key, count, unit, bound) so that the Python layer, the scenario files
+//! and the C interface build their schemas, their parsers and their presets from it.
+//!
+//! [`Law`] implements [`Controller`] itself, so firmware ([`crate::firmware`]) and every
+//! caller that holds "some law" runs it without a `match` of its own. Callers on the hot path
+//! that want the concrete law inlined (the simulator's closed loop) go through
+//! [`Law::visit`], which calls a generic visitor with the concrete law: one monomorphized loop
+//! per law, as if the caller had matched.
+//!
+//! Adding a law: its module next to this one (the law, its `new`, `Controller` impl,
+//! `values`/`from_values` and tests), a variant here in [`LawKind`], [`Law`] and, if it has
+//! internal states, [`LawInternal`], then its Python dataclass and its docs.
+
+use super::{
+    AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal, ControlOutput, Controller, Measurement,
+    ProportionalDerivative, ProportionalDerivativeGains, SlidingModeGains, SlidingSurface,
+    TrajectorySlidingMode,
+};
+use crate::error::Error;
+use crate::integrate::OdeState;
+use crate::model::EquationsOfMotion;
+use crate::params::CraneParams;
+
+/// One parameter of a law, as its flat value vector ([`Law::values`]) lays it out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gain {
+    /// Its key in scenario files and Python specs, e.g. `"switching_gain"`.
+    pub key: &'static str,
+    /// How many numbers it is (1, or 3 for one per actuated axis).
+    pub count: usize,
+    /// Its unit, e.g. `"N"`.
+    pub unit: &'static str,
+    /// The lower bound the law's validation puts on each number (`None`: any finite number).
+    pub lower: Option<f64>,
+    /// Whether the lower bound is exclusive.
+    pub strict: bool,
+}
+
+const fn gain(key: &'static str, count: usize, unit: &'static str, lower: Option<f64>, strict: bool) -> Gain {
+    Gain {
+        key,
+        count,
+        unit,
+        lower,
+        strict,
+    }
+}
+
+/// The surface of eq. (21), shared by TP-SMC and ASMC.
+const LAMBDA: Gain = gain("lambda", 3, "1/s", Some(0.0), true);
+const K1: Gain = gain("k1", 1, "m/(s rad)", None, false);
+const K2: Gain = gain("k2", 1, "m/(s rad)", None, false);
+const BOUNDARY_LAYER: Gain = gain("boundary_layer", 1, "m/s", Some(0.0), true);
+
+const TP_SMC_GAINS: [Gain; 5] = [
+    LAMBDA,
+    K1,
+    K2,
+    gain("switching_gain", 3, "N", Some(0.0), true),
+    BOUNDARY_LAYER,
+];
+const ASMC_GAINS: [Gain; 10] = [
+    LAMBDA,
+    K1,
+    K2,
+    BOUNDARY_LAYER,
+    gain("gamma", 3, "N/m", Some(0.0), true),
+    gain("band", 1, "m/s", Some(0.0), true),
+    gain("alpha", 3, "N", Some(0.0), false),
+    gain("filter_time_constant", 1, "s", Some(0.0), true),
+    gain("relaxation_time", 1, "s", Some(0.0), true),
+    gain("initial_gain", 3, "N", Some(0.0), true),
+];
+const TP_PD_GAINS: [Gain; 4] = [
+    gain("kp", 3, "N/m", Some(0.0), false),
+    gain("kd", 3, "N s/m", Some(0.0), false),
+    gain("ku1", 1, "N/rad", None, false),
+    gain("ku2", 1, "N/rad", None, false),
+];
+
+/// The most numbers any law's parameters take ([`Law::values`]).
+pub const MAX_VALUES: usize = 18;
+
+/// Which law: the key of the law table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LawKind {
+    /// TP-SMC, eqs. (20)-(26).
+    TpSmc,
+    /// ASMC, eqs. (33)-(37).
+    Asmc,
+    /// TP-PD, the paper's comparison law (its eq. 38; `docs/control.md`).
+    TpPd,
+}
+
+impl LawKind {
+    /// Every law, in the table's order.
+    pub const ALL: [LawKind; 3] = [LawKind::TpSmc, LawKind::Asmc, LawKind::TpPd];
+
+    /// Its name in scenario files, Python specs and the C interface: `"tp-smc"`, `"asmc"`,
+    /// `"tp-pd"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            LawKind::TpSmc => "tp-smc",
+            LawKind::Asmc => "asmc",
+            LawKind::TpPd => "tp-pd",
+        }
+    }
+
+    /// The kind of a name ([`LawKind::name`]), if it is one.
+    pub fn from_name(name: &str) -> Option<LawKind> {
+        LawKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// Its parameters, in the order of [`Law::values`].
+    pub const fn gains(self) -> &'static [Gain] {
+        match self {
+            LawKind::TpSmc => &TP_SMC_GAINS,
+            LawKind::Asmc => &ASMC_GAINS,
+            LawKind::TpPd => &TP_PD_GAINS,
+        }
+    }
+
+    /// How many numbers its parameters take.
+    pub fn value_count(self) -> usize {
+        self.gains().iter().map(|g| g.count).sum()
+    }
+
+    /// Whether the law carries a crane model of its own (M and h built from it).
+    pub const fn has_model(self) -> bool {
+        !matches!(self, LawKind::TpPd)
+    }
+
+    /// Whether the law follows the planned reference (TP-SMC, TP-PD) or regulates to the
+    /// move's target (ASMC, as in the paper).
+    pub const fn tracks_reference(self) -> bool {
+        !matches!(self, LawKind::Asmc)
+    }
+
+    /// Its named presets ([`Law::preset`]), the first the default a law of this kind gets
+    /// when no preset is named: `"paper"` is Table 2 (with our documented reading where the
+    /// paper leaves a value open), TP-SMC's `"sea-state-4"` the tuned surface of
+    /// `docs/control.md`, TP-PD's `"stable"` the gains that make its printed law stable (its
+    /// default; `"paper"` is Table 2 as printed).
+    pub const fn presets(self) -> &'static [&'static str] {
+        match self {
+            LawKind::TpSmc => &["paper", "sea-state-4"],
+            LawKind::Asmc => &["paper"],
+            LawKind::TpPd => &["stable", "paper"],
+        }
+    }
+}
+
+/// One of the core's control laws, with its gains and the model it believes in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law {
+    /// TP-SMC, eqs. (20)-(26): tracks the planned reference.
+    Smc(TrajectorySlidingMode),
+    /// ASMC, eqs. (33)-(37) as `docs/control.md` reads them: regulates to the move's target
+    /// with an adaptive switching gain (its internal states).
+    Asmc(AdaptiveSlidingMode),
+    /// TP-PD (`docs/control.md`): tracks the planned reference; no model.
+    Pd(ProportionalDerivative),
+}
+
+/// The internal states of a [`Law`], one variant per law (`Static` for the laws without).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LawInternal {
+    /// TP-SMC and TP-PD have none.
+    Static,
+    /// ASMC's adaptive gain and filtered sign.
+    Asmc(AsmcInternal),
+}
+
+impl LawInternal {
+    /// Whether every internal state is finite.
+    pub fn is_finite(&self) -> bool {
+        match self {
+            LawInternal::Static => true,
+            LawInternal::Asmc(i) => i.gain.iter().chain(i.eta.iter()).all(|v| v.is_finite()),
+        }
+    }
+}
+
+impl OdeState for LawInternal {
+    /// The states of one law advanced by the rates of the same law. States and rates of two
+    /// different laws cannot meet: [`Law`] makes both and refuses another law's
+    /// ([`Error::WrongInternalState`]); the state is then returned as it was.
+    #[inline]
+    fn add_scaled(&self, k: &Self, h: f64) -> Self {
+        match (self, k) {
+            (LawInternal::Asmc(i), LawInternal::Asmc(r)) => LawInternal::Asmc(i.add_scaled(r, h)),
+            _ => *self,
+        }
+    }
+}
+
+/// Reads a law's flat parameter vector in order (its length checked before).
+struct Values<'a> {
+    values: &'a [f64],
+    at: usize,
+}
+
+impl Values<'_> {
+    fn one(&mut self) -> f64 {
+        self.at += 1;
+        self.values.get(self.at - 1).copied().unwrap_or(f64::NAN)
+    }
+
+    fn three(&mut self) -> [f64; 3] {
+        [self.one(), self.one(), self.one()]
+    }
+}
+
+/// A computation generic over the concrete law, run by [`Law::visit`].
+pub trait LawVisitor {
+    /// What it returns.
+    type Output;
+    /// Runs on the concrete law.
+    fn visit<C: Controller>(self, law: &C) -> Self::Output;
+}
+
+/// The law's name for [`Error::WrongInternalState`].
+const fn wrong(kind: LawKind) -> Error {
+    Error::WrongInternalState { law: kind.name() }
+}
+
+impl Law {
+    /// A law from its kind's preset (`LawKind::presets`), with the model it believes in (TP-PD
+    /// has none and ignores it). `None` for a preset the kind does not have.
+    pub fn preset(kind: LawKind, preset: &str, model: CraneParams) -> Option<Result<Law, Error>> {
+        Some(match (kind, preset) {
+            (LawKind::TpSmc, "paper") => {
+                TrajectorySlidingMode::new(SlidingModeGains::PAPER, model).map(Law::Smc)
+            }
+            (LawKind::TpSmc, "sea-state-4") => {
+                TrajectorySlidingMode::new(SlidingModeGains::SEA_STATE_4, model).map(Law::Smc)
+            }
+            (LawKind::Asmc, "paper") => AdaptiveSlidingMode::new(
+                SlidingModeGains::PAPER.surface,
+                AdaptiveGainLaw::PAPER,
+                SlidingModeGains::PAPER.boundary_layer,
+                model,
+            )
+            .map(Law::Asmc),
+            (LawKind::TpPd, "paper") => {
+                ProportionalDerivative::new(ProportionalDerivativeGains::PAPER).map(Law::Pd)
+            }
+            (LawKind::TpPd, "stable") => {
+                ProportionalDerivative::new(ProportionalDerivativeGains::STABLE).map(Law::Pd)
+            }
+            _ => return None,
+        })
+    }
+
+    /// A law from its parameters laid out as [`LawKind::gains`] says (the inverse of
+    /// [`Law::values`]), validated as the law's `new` validates them.
+    pub fn from_values(kind: LawKind, values: &[f64], model: CraneParams) -> Result<Law, Error> {
+        let expected = kind.value_count();
+        if values.len() != expected {
+            return Err(Error::LengthMismatch {
+                name: "the law's parameters",
+                expected,
+                found: values.len(),
+            });
+        }
+        let mut r = Values { values, at: 0 };
+        Ok(match kind {
+            LawKind::TpSmc => {
+                let surface = SlidingSurface {
+                    lambda: r.three(),
+                    k1: r.one(),
+                    k2: r.one(),
+                };
+                let gains = SlidingModeGains {
+                    surface,
+                    switching: r.three(),
+                    boundary_layer: r.one(),
+                };
+                Law::Smc(TrajectorySlidingMode::new(gains, model)?)
+            }
+            LawKind::Asmc => {
+                let surface = SlidingSurface {
+                    lambda: r.three(),
+                    k1: r.one(),
+                    k2: r.one(),
+                };
+                let boundary_layer = r.one();
+                let law = AdaptiveGainLaw {
+                    gamma: r.three(),
+                    band: r.one(),
+                    alpha: r.three(),
+                    filter_time_constant: r.one(),
+                    relaxation_time: r.one(),
+                    initial_gain: r.three(),
+                };
+                Law::Asmc(AdaptiveSlidingMode::new(surface, law, boundary_layer, model)?)
+            }
+            LawKind::TpPd => Law::Pd(ProportionalDerivative::new(ProportionalDerivativeGains {
+                proportional: r.three(),
+                derivative: r.three(),
+                ku1: r.one(),
+                ku2: r.one(),
+            })?),
+        })
+    }
+
+    /// The law's parameters laid out as [`LawKind::gains`] says, in the first
+    /// `kind().value_count()` entries.
+    pub fn values(&self) -> [f64; MAX_VALUES] {
+        let mut out = [0.0; MAX_VALUES];
+        let mut slots = out.iter_mut();
+        let mut put = |values: &[f64]| {
+            // `values` first: zip pulls its first iterator before it knows the second is done.
+            for (v, slot) in values.iter().zip(slots.by_ref()) {
+                *slot = *v;
+            }
+        };
+        match self {
+            Law::Smc(c) => {
+                let g = c.gains();
+                let s = &g.surface;
+                put(&s.lambda);
+                put(&[s.k1, s.k2]);
+                put(&g.switching);
+                put(&[g.boundary_layer]);
+            }
+            Law::Asmc(c) => {
+                let (s, law, mu) = (c.surface(), c.gain_law(), c.boundary_layer());
+                put(&s.lambda);
+                put(&[s.k1, s.k2, mu]);
+                put(&law.gamma);
+                put(&[law.band]);
+                put(&law.alpha);
+                put(&[law.filter_time_constant, law.relaxation_time]);
+                put(&law.initial_gain);
+            }
+            Law::Pd(c) => {
+                let g = c.gains();
+                put(&g.proportional);
+                put(&g.derivative);
+                put(&[g.ku1, g.ku2]);
+            }
+        }
+        out
+    }
+
+    /// Which law it is.
+    pub const fn kind(&self) -> LawKind {
+        match self {
+            Law::Smc(_) => LawKind::TpSmc,
+            Law::Asmc(_) => LawKind::Asmc,
+            Law::Pd(_) => LawKind::TpPd,
+        }
+    }
+
+    /// Whether the law follows the planned reference ([`LawKind::tracks_reference`]).
+    pub const fn tracks_reference(&self) -> bool {
+        self.kind().tracks_reference()
+    }
+
+    /// Runs `visitor` on the concrete law (one monomorphized copy of it per law).
+    #[inline]
+    pub fn visit<V: LawVisitor>(&self, visitor: V) -> V::Output {
+        match self {
+            Law::Smc(c) => visitor.visit(c),
+            Law::Asmc(c) => visitor.visit(c),
+            Law::Pd(c) => visitor.visit(c),
+        }
+    }
+}
+
+impl Controller for Law {
+    type Internal = LawInternal;
+
+    fn initial_internal(&self) -> LawInternal {
+        match self {
+            Law::Asmc(c) => LawInternal::Asmc(c.initial_internal()),
+            Law::Smc(_) | Law::Pd(_) => LawInternal::Static,
+        }
+    }
+
+    #[inline]
+    fn output(&self, m: &Measurement, internal: &LawInternal) -> Result<ControlOutput, Error> {
+        match (self, internal) {
+            (Law::Smc(c), LawInternal::Static) => c.output(m, &()),
+            (Law::Asmc(c), LawInternal::Asmc(i)) => c.output(m, i),
+            (Law::Pd(c), LawInternal::Static) => c.output(m, &()),
+            _ => Err(wrong(self.kind())),
+        }
+    }
+
+    #[inline]
+    fn internal_rate(&self, m: &Measurement, internal: &LawInternal) -> Result<LawInternal, Error> {
+        match (self, internal) {
+            (Law::Smc(_) | Law::Pd(_), LawInternal::Static) => Ok(LawInternal::Static),
+            (Law::Asmc(c), LawInternal::Asmc(i)) => c.internal_rate(m, i).map(LawInternal::Asmc),
+            _ => Err(wrong(self.kind())),
+        }
+    }
+
+    /// One match for the whole sample (the concrete law's output, rate and Euler step inlined
+    /// together), not one per call.
+    #[inline]
+    fn sample(
+        &self,
+        m: &Measurement,
+        internal: &mut LawInternal,
+        period: f64,
+    ) -> Result<ControlOutput, Error> {
+        match (self, internal) {
+            (Law::Smc(c), LawInternal::Static) => c.sample(m, &mut (), period),
+            (Law::Asmc(c), LawInternal::Asmc(i)) => c.sample(m, i, period),
+            (Law::Pd(c), LawInternal::Static) => c.sample(m, &mut (), period),
+            _ => Err(wrong(self.kind())),
+        }
+    }
+
+    fn model(&self) -> Option<&CraneParams> {
+        match self {
+            Law::Smc(c) => c.model(),
+            Law::Asmc(c) => c.model(),
+            Law::Pd(c) => c.model(),
+        }
+    }
+
+    fn check_period(&self, period: f64) -> Result<(), Error> {
+        match self {
+            Law::Smc(c) => c.check_period(period),
+            Law::Asmc(c) => c.check_period(period),
+            Law::Pd(c) => c.check_period(period),
+        }
+    }
+
+    #[inline]
+    fn output_with_model(
+        &self,
+        m: &Measurement,
+        internal: &LawInternal,
+        model: &EquationsOfMotion,
+    ) -> Result<ControlOutput, Error> {
+        match (self, internal) {
+            (Law::Smc(c), LawInternal::Static) => c.output_with_model(m, &(), model),
+            (Law::Asmc(c), LawInternal::Asmc(i)) => c.output_with_model(m, i, model),
+            (Law::Pd(c), LawInternal::Static) => c.output_with_model(m, &(), model),
+            _ => Err(wrong(self.kind())),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )]
+    use super::*;
+    use crate::state::{ActuatedReference, State};
+    use nalgebra::Vector3;
+
+    fn measurement() -> Measurement {
+        Measurement {
+            time: 0.3,
+            state: State::new([0.1, -0.2, 9.5, 0.02, -0.03], [0.3, 0.1, -0.2, 0.05, 0.01]),
+            reference: ActuatedReference {
+                position: Vector3::new(0.5, 0.4, 9.0),
+                velocity: Vector3::new(0.2, 0.1, 0.0),
+                acceleration: Vector3::new(0.01, -0.02, 0.03),
+            },
+            ship: None,
+        }
+    }
+
+    #[test]
+    fn values_round_trip_every_preset_and_count_matches_the_table() {
+        let model = CraneParams::default();
+        for kind in LawKind::ALL {
+            assert!(kind.value_count() <= MAX_VALUES);
+            assert_eq!(LawKind::from_name(kind.name()), Some(kind));
+            for preset in kind.presets() {
+                let law = Law::preset(kind, preset, model).unwrap().unwrap();
+                assert_eq!(law.kind(), kind);
+                let values = law.values();
+                let back = Law::from_values(kind, &values[..kind.value_count()], model).unwrap();
+                assert_eq!(back, law, "{} {preset}", kind.name());
+            }
+        }
+        assert!(Law::preset(LawKind::Asmc, "sea-state-4", model).is_none());
+        assert_eq!(LawKind::from_name("tp-smc-sea-state-4"), None);
+    }
+
+    #[test]
+    fn from_values_refuses_a_wrong_length_and_validates() {
+        let model = CraneParams::default();
+        assert_eq!(
+            Law::from_values(LawKind::TpPd, &[1.0; 7], model),
+            Err(Error::LengthMismatch {
+                name: "the law's parameters",
+                expected: 8,
+                found: 7
+            })
+        );
+        let mut v = Law::preset(LawKind::TpSmc, "paper", model)
+            .unwrap()
+            .unwrap()
+            .values();
+        v[0] = -1.0;
+        assert!(matches!(
+            Law::from_values(LawKind::TpSmc, &v[..9], model),
+            Err(Error::InvalidParameter { name: "lambda", .. })
+        ));
+    }
+
+    /// The enum's output and rate are the concrete law's, to the bit.
+    #[test]
+    fn the_enum_is_the_concrete_law() {
+        let model = CraneParams::default();
+        let m = measurement();
+        for kind in LawKind::ALL {
+            let law = Law::preset(kind, kind.presets()[0], model).unwrap().unwrap();
+            let internal = law.initial_internal();
+            let out = law.output(&m, &internal).unwrap();
+            let rate = law.internal_rate(&m, &internal).unwrap();
+            match (&law, rate) {
+                (Law::Smc(c), LawInternal::Static) => assert_eq!(out, c.output(&m, &()).unwrap()),
+                (Law::Pd(c), LawInternal::Static) => assert_eq!(out, c.output(&m, &()).unwrap()),
+                (Law::Asmc(c), LawInternal::Asmc(r)) => {
+                    let i = c.initial_internal();
+                    assert_eq!(out, c.output(&m, &i).unwrap());
+                    assert_eq!(r, c.internal_rate(&m, &i).unwrap());
+                }
+                other => panic!("{other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn another_laws_internal_state_is_refused() {
+        let model = CraneParams::default();
+        let asmc = Law::preset(LawKind::Asmc, "paper", model).unwrap().unwrap();
+        let smc = Law::preset(LawKind::TpSmc, "paper", model).unwrap().unwrap();
+        let m = measurement();
+        assert_eq!(
+            asmc.output(&m, &LawInternal::Static),
+            Err(Error::WrongInternalState { law: "asmc" })
+        );
+        assert_eq!(
+            smc.internal_rate(&m, &asmc.initial_internal()),
+            Err(Error::WrongInternalState { law: "tp-smc" })
+        );
+    }
+}
