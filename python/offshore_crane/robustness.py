@@ -25,6 +25,7 @@ writes ``robustness.csv`` (one row per run), ``robustness_summary.csv`` and the 
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -61,7 +62,10 @@ class Point:
 
 def _seas(seeds: int) -> list[list[tuple[str, Scenario]]]:
     """The Fig. 5 runs in each sea realization (seeds 1..N), metrics only."""
-    import tomllib
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - Python 3.10 (tomllib is new in 3.11)
+        import tomli as tomllib
 
     ship = tomllib.loads(SCENARIO.read_text())["ship"]
     out = []
