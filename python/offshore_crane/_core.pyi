@@ -8,7 +8,13 @@ __version__: str
 
 class InvalidInputError(ValueError): ...
 class SingularStateError(InvalidInputError): ...
-class SimulationDivergedError(RuntimeError): ...
+
+class SimulationDivergedError(RuntimeError):
+    # Set on each instance the core raises: the last good time and state (q then qd, (10,)),
+    # and what was computed up to it (None where the caller keeps it).
+    time: float
+    state: np.ndarray
+    partial: Any
 
 @final
 class CraneParams:

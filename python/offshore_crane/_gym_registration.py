@@ -17,6 +17,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 from types import ModuleType
+from typing import Any
 
 ENV_ID = "offshore_crane/ShipCrane-v0"
 
@@ -50,7 +51,7 @@ class _RegisteringLoader(importlib.abc.Loader):
                 f"offshore_crane could not register {ENV_ID} with this Gymnasium: {e!r}", stacklevel=2
             )
 
-    def __getattr__(self, name: str):  # resources, source and the rest: the real loader's
+    def __getattr__(self, name: str) -> Any:  # resources, source and the rest: the real loader's
         loader = self.__dict__.get("_loader")
         if loader is None:  # during copy or unpickling, before __init__
             raise AttributeError(name)
@@ -65,14 +66,18 @@ class _GymnasiumFinder(importlib.abc.MetaPathFinder):
     def __init__(self) -> None:
         self._finding = False
 
-    def find_spec(self, name: str, path: Sequence[str] | None, target: ModuleType | None = None):
+    def find_spec(
+        self, name: str, path: Sequence[str] | None, target: ModuleType | None = None
+    ) -> importlib.machinery.ModuleSpec | None:
         if name != "gymnasium" or self._finding:
             return None
         self._finding = True
         try:
             for finder in list(sys.meta_path):
                 find = getattr(finder, "find_spec", None)
-                spec = find(name, path, target) if finder is not self and find is not None else None
+                spec: importlib.machinery.ModuleSpec | None = (
+                    find(name, path, target) if finder is not self and find is not None else None
+                )
                 if spec is not None:
                     if spec.loader is not None:
                         spec.loader = _RegisteringLoader(spec.loader)

@@ -49,7 +49,7 @@ class CraneDrawing:
         self.figure = Figure(figsize=size, dpi=80)
         self._canvas = FigureCanvasAgg(self.figure)
         self.side, self.top = self.figure.subplots(1, 2)
-        self._artists: dict | None = None
+        self._artists: dict[str, Any] | None = None
 
     def _extent(self) -> tuple[np.ndarray, np.ndarray]:
         m = self.scenario.move
@@ -57,7 +57,7 @@ class CraneDrawing:
         hi = np.maximum(m.start, m.target)[:2] + 4.0
         return lo, hi
 
-    def _make_artists(self) -> dict:
+    def _make_artists(self) -> dict[str, Any]:
         """The lines and boxes, made once; each frame moves them (re-plotting is slow)."""
         lo, hi = self._extent()
         h = self.scenario.plant.height
@@ -112,7 +112,8 @@ class CraneDrawing:
         rot = ship_rotation(roll, pitch)
 
         def world(p: np.ndarray) -> np.ndarray:
-            return z * np.array([0.0, 0.0, 1.0]) + rot @ p
+            point: np.ndarray = z * np.array([0.0, 0.0, 1.0]) + rot @ p
+            return point
 
         x = q[0]
         trolley = world(np.array([x, q[1], h]))
@@ -140,7 +141,8 @@ class CraneDrawing:
         """The drawing as an (H, W, 3) uint8 array."""
         self.draw(time, q, ship)
         self._canvas.draw()
-        return np.asarray(self._canvas.buffer_rgba())[..., :3].copy()
+        pixels: np.ndarray = np.asarray(self._canvas.buffer_rgba())[..., :3].copy()
+        return pixels
 
     def close(self) -> None:
         self.figure.clear()
@@ -214,7 +216,10 @@ def animate(
         )
         ship = np.broadcast_to(ship, (len(index), 9))
     writer: Any = (
-        animation.PillowWriter(fps=fps) if path.suffix.lower() == ".gif" else animation.FFMpegWriter(fps=fps)
+        # matplotlib's stubs say fps: int; its writers take any rate (a frame every 1000/fps ms).
+        animation.PillowWriter(fps=fps)  # type: ignore[arg-type]
+        if path.suffix.lower() == ".gif"
+        else animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]
     )
     d = drawing or CraneDrawing(s)
     partial = path.with_name(f".{path.name}.partial{path.suffix}")

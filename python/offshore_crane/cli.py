@@ -7,8 +7,9 @@ import math
 import sys
 import textwrap
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -17,6 +18,11 @@ from ._core import InvalidInputError
 from .files import save_figure, write_csv
 from .integrate import integrate_forces, integrate_prescribed_motion
 from .model import CraneParams, energy
+
+if TYPE_CHECKING:
+    from .campaign import Campaign
+    from .reproduce import ExperimentResult
+    from .results import SimulationResult
 
 __all__ = ["main"]
 
@@ -79,7 +85,7 @@ def swing(args: argparse.Namespace) -> int:
 
     # 3. Nothing holds the rope: the load falls while it swings.
     fall = integrate_forces(p, [0.0, 0.0, l0, sway0, 0.0], np.zeros(5), np.zeros((2000, 3)), dt)
-    e = energy(p, fall.q, fall.qd)
+    e = np.asarray(energy(p, fall.q, fall.qd))  # one energy per sample
     print("nothing holds the rope (u = 0), 2 s:")
     print(
         f"  rope pays out to {fall.rope_length[-1]:.2f} m (free fall: {l0 + 0.5 * g * 4:.2f} m); "
@@ -92,7 +98,9 @@ def swing(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_and_write(paths: list[Path], overrides: dict | None, args: argparse.Namespace, plot: bool) -> list:
+def _run_and_write(
+    paths: list[Path], overrides: dict[str, Any] | None, args: argparse.Namespace, plot: bool
+) -> list[ExperimentResult]:
     """Loads, checks the output folder, runs, prints the tables, writes; in that order, so that
     a bad file or folder stops everything before anything runs."""
     from .reproduce import (
@@ -125,7 +133,7 @@ def _run_and_write(paths: list[Path], overrides: dict | None, args: argparse.Nam
     return results
 
 
-def _listing(names: list, limit: int = 8) -> str:
+def _listing(names: list[str], limit: int = 8) -> str:
     return ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")
 
 
@@ -229,7 +237,7 @@ def simulate_file(args: argparse.Namespace) -> int:
     return 0 if all(r.complete for er in results for r in er.results) else 2
 
 
-def _animate(results: list, path: Path) -> None:
+def _animate(results: list[SimulationResult], path: Path) -> None:
     """One animation per run: ``path`` itself for one run, ``path``'s stem and the run's label
     for several."""
     import re
@@ -341,14 +349,14 @@ SCHEDULER_TIMEOUT = 30.0
 """Seconds to wait for a Dask scheduler to answer before --scheduler fails."""
 
 
-def _connect(client_type, address: str, timeout: float):  # type: ignore[no-untyped-def]
+def _connect(client_type: Callable[..., Any], address: str, timeout: float) -> Any:
     """A Dask client of the scheduler at ``address``, or an InvalidInputError within
     ``timeout`` s. Dask's own timeout covers opening the connection, not a service there that
     accepts it and never answers (it waited for ever): the client is made on a thread of its own
     and given up on after the timeout."""
     import threading
 
-    made: dict = {}
+    made: dict[str, Any] = {}
 
     def connect() -> None:
         try:
@@ -380,7 +388,7 @@ def _campaign_path(name: str) -> Path:
     return path
 
 
-def _rerun(c, run_id: int, out: Path, plot: bool) -> int:
+def _rerun(c: Campaign, run_id: int, out: Path, plot: bool) -> int:
     """One run of a campaign again, alone, with its whole trajectory."""
     import math
 
@@ -428,7 +436,7 @@ def _rerun(c, run_id: int, out: Path, plot: bool) -> int:
     return 0 if result.complete else 2
 
 
-def _bounded(lo: float, hi: float, unit: str, magnitude: bool = False):
+def _bounded(lo: float, hi: float, unit: str, magnitude: bool = False) -> Callable[[str], float]:
     """An argparse type: a finite number from lo to hi (in magnitude if asked)."""
 
     def parse(text: str) -> float:
@@ -454,7 +462,7 @@ MAX_SEEDS = 100_000
 --seeds N some 57 N: a million runs, hours on a workstation)."""
 
 
-def _count(upper: int, default: str = ""):  # type: ignore[no-untyped-def]
+def _count(upper: int, default: str = "") -> Callable[[str], int]:
     """An argparse type: a whole number from 1 to ``upper``."""
 
     def parse(text: str) -> int:
@@ -528,7 +536,7 @@ def _parser() -> argparse.ArgumentParser:
     p = commands.add_parser(
         "swing",
         help="simulate a swinging load three ways and check it against theory",
-        description=swing.__doc__ + "\n\nexample:\n  offshore-crane swing --sway-deg 5 --duration 30",
+        description=(swing.__doc__ or "") + "\n\nexample:\n  offshore-crane swing --sway-deg 5 --duration 30",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument(

@@ -28,7 +28,7 @@ import math
 import os
 import re
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -38,7 +38,7 @@ import numpy as np
 
 from . import _core, forces, sea
 from ._core import CraneParams, InvalidInputError
-from .control import ASMC, SCHEMA, TPPD, TPSMC, OpenLoop
+from .control import ASMC, SCHEMA, TPPD, TPSMC, OpenLoop, is_core_controller
 from .hardware import Drive, Friction, Hardware, SensorChannel, Sensors
 from .scenario import CONTROL_MODES, Scenario
 from .trajectory import FREQUENCY_CHOICES, SHAPERS, Move
@@ -87,24 +87,28 @@ class _Bad(Exception):
     pass
 
 
+_Check = Callable[[Any], Any]
+"""A key's check: its value as read from the file, or _Bad."""
+
+
 def _number(
     lo: float | None = None, hi: float | None = None, *, strict_lo: bool = False, unit: str = ""
-) -> Callable:
+) -> Callable[[Any], float]:
     def check(v: Any) -> float:
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             raise _Bad(f"must be a finite number{(' in ' + unit) if unit else ''}")
-        v = float(v)
-        if (lo is not None and (v < lo or (strict_lo and v == lo))) or (hi is not None and v > hi):
+        x = float(v)
+        if (lo is not None and (x < lo or (strict_lo and x == lo))) or (hi is not None and x > hi):
             parts = ([f"{'>' if strict_lo else '>='} {lo:g}"] if lo is not None else []) + (
                 [f"<= {hi:g}"] if hi is not None else []
             )
             raise _Bad(f"must be {' and '.join(parts)}{(' ' + unit) if unit else ''}")
-        return v
+        return x
 
     return check
 
 
-def _integer(lo: int, hi: int | None = None) -> Callable:
+def _integer(lo: int, hi: int | None = None) -> Callable[[Any], int]:
     def check(v: Any) -> int:
         if isinstance(v, bool) or not isinstance(v, int):
             raise _Bad("must be an integer")
@@ -115,7 +119,7 @@ def _integer(lo: int, hi: int | None = None) -> Callable:
     return check
 
 
-def _text(choices: tuple[str, ...] | None = None) -> Callable:
+def _text(choices: tuple[str, ...] | None = None) -> Callable[[Any], str]:
     def check(v: Any) -> str:
         if not isinstance(v, str):
             raise _Bad("must be a string")
@@ -134,7 +138,7 @@ def _boolean(v: Any) -> bool:
 
 def _numbers(
     n: int, unit: str = "", lo: float | None = None, strict_lo: bool = False, what: str = ""
-) -> Callable:
+) -> Callable[[Any], tuple[float, ...]]:
     """A list of n finite numbers, each >= lo (> lo if strict_lo)."""
     bound = "" if lo is None else f", each {'>' if strict_lo else '>='} {lo:g}"
     text = f"must be a list of {n} finite numbers{(' ' + what) if what else ''}{(' in ' + unit) if unit else ''}{bound}"
@@ -213,7 +217,7 @@ def _sentinels(v: Any) -> tuple[float, ...]:
     return tuple(float(x) for x in v)
 
 
-def _booleans(n: int) -> Callable:
+def _booleans(n: int) -> Callable[[Any], tuple[bool, ...]]:
     def check(v: Any) -> tuple[bool, ...]:
         if not isinstance(v, list) or len(v) != n or not all(isinstance(x, bool) for x in v):
             raise _Bad(f"must be a list of {n} booleans")
@@ -264,7 +268,7 @@ TOP_KEYS = {
 TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper", "hardware")
 
 
-def _gain_check(g: dict[str, Any]) -> Callable:
+def _gain_check(g: dict[str, Any]) -> Callable[[Any], float | tuple[float, ...]]:
     """A scenario file's check of one gain of the core's schema (control.SCHEMA)."""
     if g["count"] == 1:
         return _number(g["lower"], strict_lo=g["strict"], unit=g["unit"])
@@ -291,7 +295,7 @@ WAVE_KEYS = {
     "rao_rotation_unit": _text(("deg/m", "rad/m")),
     "rao_phase_unit": _text(("deg", "rad")),
 }
-SHIP_KEYS = {
+SHIP_KEYS: dict[str, dict[str, _Check | None]] = {
     "none": {},
     "sea-state": {"code": _integer(1, 6), **WAVE_KEYS},
     # hs up to 30 m (about the highest waves measured at sea), tp from 1 to 40 s (wind sea and swell).
@@ -332,7 +336,7 @@ VESSEL_KEYS = {
         "pitch_damping",
     )
 }
-FORCE_KEYS = {
+FORCE_KEYS: dict[str, dict[str, _Check | None]] = {
     "impact": {
         "time": _number(unit="s"),
         "duration": _number(0, strict_lo=True, unit="s"),
@@ -352,7 +356,7 @@ FORCE_KEYS = {
 }
 
 
-def _limits(n: int, unit: str) -> Callable:
+def _limits(n: int, unit: str) -> Callable[[Any], tuple[float, ...]]:
     """n numbers > 0 in unit, inf allowed (no limit)."""
 
     def check(v: Any) -> tuple[float, ...]:
@@ -413,7 +417,11 @@ class _Reader:
         self.problems: list[str] = []
 
     def fields(
-        self, where: str, table: Any, schema: dict[str, Callable | None], required: tuple[str, ...] = ()
+        self,
+        where: str,
+        table: Any,
+        schema: Mapping[str, _Check | None],
+        required: tuple[str, ...] = (),
     ) -> dict[str, Any]:
         out: dict[str, Any] = {}
         if not isinstance(table, dict):
@@ -581,13 +589,10 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
     model = _plant(r, f"{where}.model", values.pop("model"), plant) if "model" in values else None
     if "lambda" in values:
         values["lambda_gains"] = values.pop("lambda")
+    renamed: dict[str, Any] = {"name": "TP-SMC (Sea State IV, changed gains)"} if values else {}
     make = {
         "tp-smc": lambda: TPSMC(**values, model=model),
-        "tp-smc-sea-state-4": lambda: dataclasses.replace(
-            TPSMC.sea_state_4(model),
-            **values,
-            **({"name": "TP-SMC (Sea State IV, changed gains)"} if values else {}),
-        ),
+        "tp-smc-sea-state-4": lambda: dataclasses.replace(TPSMC.sea_state_4(model), **values, **renamed),
         "asmc": lambda: ASMC(**values, model=model),
         "tp-pd": lambda: TPPD(**values),
         "tp-pd-paper": TPPD.paper,
@@ -612,15 +617,16 @@ def _hardware(r: _Reader, table: Any) -> Hardware:
     if table is None:
         return Hardware()
     v = r.fields("hardware", table, HARDWARE_KEYS)
-    drives = tuple(
-        Drive(
+
+    def drive(i: int) -> Drive:
+        return Drive(
             force_limit=v.get("force_limit", (math.inf,) * 3)[i],
             rate_limit=v.get("rate_limit", (math.inf,) * 3)[i],
             time_constant=v.get("time_constant", (0.0,) * 3)[i],
             inertia=v.get("inertia", (0.0,) * 3)[i],
         )
-        for i in range(3)
-    )
+
+    drives = (drive(0), drive(1), drive(2))
 
     def channels(group: str, n: int) -> tuple[SensorChannel, ...]:
         cols = [v.get(f"{group}_{kind}", (0.0,) * n) for kind in ("noise_std", "bias", "resolution")]
@@ -629,10 +635,10 @@ def _hardware(r: _Reader, table: Any) -> Hardware:
     made = r.build(
         "hardware",
         lambda: Hardware(
-            drives=drives,  # type: ignore[arg-type]
+            drives=drives,
             friction=Friction(
                 v.get("viscous", (0.0,) * 3), v.get("coulomb", (0.0,) * 3), v.get("smoothing_speed", 1e-3)
-            ),  # type: ignore[arg-type]
+            ),
             measurement_delay=v.get("measurement_delay", 0.0),
             actuation_delay=v.get("actuation_delay", 0.0),
             sensors=Sensors(
@@ -724,7 +730,8 @@ def read_toml(path: Path, what: str) -> dict[str, Any]:
             ],
         )
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        data: dict[str, Any] = tomllib.loads(path.read_text(encoding="utf-8"))
+        return data
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise ScenarioError(source, [f"not valid TOML: {e}"]) from None
     except RecursionError:
@@ -768,7 +775,7 @@ def load_document(data: dict[str, Any], source: str, folder: Path, name: str) ->
     for i, run in enumerate(runs_raw):
         first_problem = len(r.problems)
         label, scenario = _run(r, i, run, shared, labels)
-        if scenario is not None:
+        if label is not None and scenario is not None:  # a run without a label is a problem
             runs.append((label, scenario))
         if label is not None:
             # Name the run in each of its problems by its label as well as its place.
@@ -849,7 +856,12 @@ def _probe(s: Scenario) -> bool:
                     f"the planned reference's {name} is not finite: move.start, move.target, move.duration or "
                     "move.start_time are too extreme for floating point"
                 )
-        for name, source, width in (("ship", s.ship, 9), ("payload_force", s.payload_force, 3)):
+        # A file's ship and payload force are signal objects (or None), with .sample(t).
+        signals: tuple[tuple[str, Any, int], ...] = (
+            ("ship", s.ship, 9),
+            ("payload_force", s.payload_force, 3),
+        )
+        for name, source, width in signals:
             if source is not None:
                 sampled = np.asarray(source.sample(times), dtype=float)
                 if sampled.shape != (3, width) or not np.all(np.isfinite(sampled)):
@@ -857,7 +869,7 @@ def _probe(s: Scenario) -> bool:
                         f"the [{name}] is not finite at the run's times: its values are too extreme for floating point"
                     )
     c = s.controller
-    if hasattr(c, "spec"):
+    if is_core_controller(c):
         # The core's checks of the run's setup (the control period, the hardware against the plant).
         _core.check_run(
             controller=c.spec(),
@@ -867,7 +879,7 @@ def _probe(s: Scenario) -> bool:
             control_every=s.control_every,
             hardware=None if s.hardware.ideal else s.hardware.spec(s.control_every * s.dt),
         )
-    if hasattr(c, "spec"):
+    if is_core_controller(c):
         q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
         rows = np.stack([reference.position[0], reference.velocity[0], reference.acceleration[0]])
         _core.evaluate_controller(c.spec(), c.model or s.plant, float(s.t0), q0, np.zeros(5), rows, None)

@@ -25,7 +25,7 @@ A controller written in Python is any callable ``f(t, q, qd, reference, ship) ->
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeGuard
 
 import numpy as np
 
@@ -67,7 +67,8 @@ PRESETS: dict[str, dict[str, Any]] = _core.controller_presets()
 
 
 def _triple(values: Any) -> tuple[float, float, float]:
-    return tuple(float(v) for v in values)  # type: ignore[return-value]
+    a, b, c = (float(v) for v in values)  # the core's presets: three numbers each
+    return a, b, c
 
 
 @dataclass(frozen=True)
@@ -253,6 +254,6 @@ class ControllerCallable(Protocol):
 Controller = TPSMC | ASMC | TPPD | OpenLoop | ControllerCallable
 
 
-def is_core_controller(c: Any) -> bool:
+def is_core_controller(c: Any) -> TypeGuard[TPSMC | ASMC | TPPD]:
     """Whether ``c`` is one of the core's laws (run in Rust), not a Python callable."""
     return isinstance(c, (TPSMC, ASMC, TPPD))

@@ -177,7 +177,7 @@ class ForceSeries(PayloadForce):
 class ForceSum(PayloadForce):
     """The sum of several payload forces."""
 
-    terms: tuple
+    terms: tuple[PayloadForce, ...]
 
     def sample(self, t: ArrayLike) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -246,7 +246,7 @@ class WindForce(PayloadForce):
     air_density: float = 1.225
     seed: int = 0
     n_components: int = 300
-    _gust: tuple = field(init=False, repr=False, compare=False)
+    _gust: tuple[np.ndarray, np.ndarray, np.ndarray] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for name in ("mean_speed", "height", "drag_coefficient", "area", "air_density"):

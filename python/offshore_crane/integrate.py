@@ -17,6 +17,7 @@ stage times t_k, t_k + dt/2 and t_k + dt, so they are sampled on the half-step g
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -110,7 +111,9 @@ def half_step_times(steps: int, dt: float, t0: float = 0.0) -> np.ndarray:
     return float(t0) + 0.5 * float(dt) * np.arange(2 * int(steps) + 1)
 
 
-def _result(raw: tuple) -> OpenLoopResult:
+def _result(
+    raw: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any] | None],
+) -> OpenLoopResult:
     t, q, qd, u, divergence = raw
     if divergence is None:
         return OpenLoopResult(t, q, qd, u)

@@ -7,6 +7,7 @@ need a display; the CLI selects the Agg backend.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -24,7 +25,7 @@ PANEL_TITLES = (
 """The panels of the paper's Figs. 3 and 5-8."""
 
 
-def pyplot():
+def pyplot() -> ModuleType:
     """matplotlib.pyplot, imported when something is first drawn (it doubles the import's
     memory and time)."""
     import matplotlib.pyplot as plt

@@ -38,7 +38,7 @@ def _unary(f: Callable[[np.ndarray], np.ndarray], x: ArrayLike) -> float | np.nd
 def exp(x: Real) -> float: ...
 @overload
 def exp(x: ArrayLike) -> np.ndarray: ...
-def exp(x):
+def exp(x: ArrayLike) -> float | np.ndarray:
     """e^x."""
     return _unary(_core.portable_exp, x)
 
@@ -47,7 +47,7 @@ def exp(x):
 def log(x: Real) -> float: ...
 @overload
 def log(x: ArrayLike) -> np.ndarray: ...
-def log(x):
+def log(x: ArrayLike) -> float | np.ndarray:
     """The natural logarithm (NaN below 0, -inf at 0)."""
     return _unary(_core.portable_log, x)
 
@@ -56,7 +56,7 @@ def log(x):
 def sin(x: Real) -> float: ...
 @overload
 def sin(x: ArrayLike) -> np.ndarray: ...
-def sin(x):
+def sin(x: ArrayLike) -> float | np.ndarray:
     """sin x, x in rad."""
     return _unary(_core.portable_sin, x)
 
@@ -65,7 +65,7 @@ def sin(x):
 def cos(x: Real) -> float: ...
 @overload
 def cos(x: ArrayLike) -> np.ndarray: ...
-def cos(x):
+def cos(x: ArrayLike) -> float | np.ndarray:
     """cos x, x in rad."""
     return _unary(_core.portable_cos, x)
 
@@ -74,7 +74,7 @@ def cos(x):
 def tanh(x: Real) -> float: ...
 @overload
 def tanh(x: ArrayLike) -> np.ndarray: ...
-def tanh(x):
+def tanh(x: ArrayLike) -> float | np.ndarray:
     """tanh x."""
     return _unary(_core.portable_tanh, x)
 
@@ -83,7 +83,7 @@ def tanh(x):
 def power(x: Real, y: Real) -> float: ...
 @overload
 def power(x: ArrayLike, y: ArrayLike) -> np.ndarray: ...
-def power(x, y):
+def power(x: ArrayLike, y: ArrayLike) -> float | np.ndarray:
     """x^y, broadcast as numpy broadcasts."""
     a, b = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
     out = _core.portable_pow(np.asarray(a, order="C"), np.asarray(b, order="C"))

@@ -202,7 +202,10 @@ def format_table(er: ExperimentResult) -> str:
     for label, r in zip(labels, er.results, strict=False):
         status += [r.stop_summary, ""] if label in paper else [r.stop_summary]
     widths = [max(len(str(c)) for c in col) for col in zip(headers, *rows, status, strict=False)]
-    line = lambda cells: "  ".join(str(c).ljust(w) for c, w in zip(cells, widths, strict=False))  # noqa: E731
+
+    def line(cells: Sequence[Any]) -> str:
+        return "  ".join(str(c).ljust(w) for c, w in zip(cells, widths, strict=False))
+
     text = [e.title, "=" * len(e.title), line(headers), line(["-" * w for w in widths])]
     text += [line(r) for r in rows] + [line(status)]
     return "\n".join(text)
@@ -259,7 +262,7 @@ def _run_record(r: SimulationResult, metrics: dict[str, Any]) -> dict[str, Any]:
     """What metrics.json holds of a run: its metrics (NaN as None), its status, the time and
     state it reached as numbers, and why it stopped in words (for a reader: the numbers are
     what a comparison reads, the words carry them only as text)."""
-    return _json_safe(
+    record: dict[str, Any] = _json_safe(
         {
             "metrics": metrics,
             "complete": r.complete,
@@ -270,6 +273,7 @@ def _run_record(r: SimulationResult, metrics: dict[str, Any]) -> dict[str, Any]:
             "stop_reason": r.stop_reason,
         }
     )
+    return record
 
 
 def check_rate(rate: Any) -> float:
@@ -277,7 +281,7 @@ def check_rate(rate: Any) -> float:
     if (
         isinstance(rate, bool)
         or not isinstance(rate, numbers.Real)
-        or not (rate == 0 or (math.isfinite(rate) and rate >= MIN_RATE))
+        or not (rate == 0 or (math.isfinite(rate) and float(rate) >= MIN_RATE))
     ):
         raise InvalidInputError(
             f"rate = {rate!r} is not allowed: must be 0 (every step) or a finite number >= {MIN_RATE:g} Hz"
@@ -287,6 +291,13 @@ def check_rate(rate: Any) -> float:
 
 def _csv_name(e: Experiment, label: str) -> str:
     return f"runs/{e.name}__{_safe(label)}.csv"
+
+
+def _csv_writer(data: np.ndarray, header: str) -> Callable[[IO[bytes]], None]:
+    def write(f: IO[bytes]) -> None:
+        np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.9g")
+
+    return write
 
 
 def _ship_figure(e: Experiment) -> str:
@@ -541,9 +552,7 @@ def write_outputs(
             header = ",".join(names)
             folder.write(
                 _csv_name(e, label),
-                lambda f, data=data, header=header: np.savetxt(
-                    f, data, delimiter=",", header=header, comments="", fmt="%.9g"
-                ),
+                _csv_writer(data, header),
             )
             mat_runs[_safe(label)] = {
                 "label": label,
@@ -588,7 +597,7 @@ def _figures(results: list[ExperimentResult], folder: OutputFolder) -> None:
         finally:
             plt.close(fig)
         if _ship_figure(e):
-            ship = e.runs[0][1].ship
+            ship: Any = e.runs[0][1].ship  # a signal object: _ship_figure is "" without one
             t = er.results[0].t
             fig = plot_ship_motion(t, ship.sample(t), title=e.ship_title or f"Ship motion: {e.title}")
             try:

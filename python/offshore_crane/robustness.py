@@ -121,10 +121,14 @@ def study(seeds: int = 8, threads: int | None = None) -> Any:
             for study_, zero in (("delay", 0.0), ("noise", 0.0)):
                 points.append(Point(study_, zero, label, seed, s))
                 results.append(r)
-    rows = []
+    rows: list[dict[str, Any]] = []
     for p, r in zip(points, results, strict=True):
-        m = r.metrics().as_dict()
-        placed = r.complete and m["rmse_after_arrival_x"] <= PLACED and m["rmse_after_arrival_y"] <= PLACED
+        values = r.metrics().as_dict()
+        placed = (
+            r.complete
+            and values["rmse_after_arrival_x"] <= PLACED
+            and values["rmse_after_arrival_y"] <= PLACED
+        )
         rows.append(
             {
                 "study": p.study,
@@ -133,7 +137,7 @@ def study(seeds: int = 8, threads: int | None = None) -> Any:
                 "seed": p.seed,
                 "status": r.status,
                 "placed": bool(placed),
-                **m,
+                **values,
             }
         )
     # In the order of the studies, their levels, the scenario's runs and the seas.

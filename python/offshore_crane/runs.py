@@ -20,13 +20,13 @@ that had finished and ``status = "stopped"`` for the others.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
 from . import _core
 from ._core import InvalidInputError, RunDescription, Simulator
-from .control import OpenLoop, is_core_controller
+from .control import ControllerCallable, OpenLoop, is_core_controller
 from .forces import PayloadForce
 from .results import Metrics, SimulationResult, metrics_from_arrays
 from .scenario import Scenario
@@ -83,7 +83,7 @@ class _Cache:
     same grid (sampling a measured record or a callable is the dear part of preparing a run)."""
 
     def __init__(self) -> None:
-        self._store: dict = {}
+        self._store: dict[tuple[Any, ...], tuple[Any, Any]] = {}
 
     def get(self, kind: str, source: Any, s: Scenario, make: Callable[[], Any]) -> Any:
         key = (kind, id(source), s.steps, s.dt, s.t0, s.plant.gravity)
@@ -251,6 +251,8 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: int | None = None) ->
 
 
 def _simulate_python(s: Scenario) -> SimulationResult:
+    # simulate() sends the core's laws and OpenLoop to the core: what is left is a callable.
+    controller = cast(ControllerCallable, s.controller)
     half = _half_steps(s)
     ship = _sample(s.ship, half, 9, "ship")
     force = _sample(s.payload_force, half, 3, "payload_force")
@@ -278,7 +280,7 @@ def _simulate_python(s: Scenario) -> SimulationResult:
                     measured = (ship if ship.ndim == 1 else ship[2 * k]).copy()
                 # Copies: the controller may change its arguments without touching the record.
                 try:
-                    raw = s.controller(
+                    raw = controller(
                         float(reference.t[k]), q[k].copy(), qd[k].copy(), rows[k].copy(), measured
                     )
                 except Exception as e:

@@ -261,7 +261,7 @@ class Scenario:
         return replace(self, **changes)
 
 
-def _pulses(force: Any) -> list:
+def _pulses(force: Any) -> list[ImpactForce]:
     """The ImpactForce terms of a payload force (through sums)."""
     if isinstance(force, ImpactForce):
         return [force]

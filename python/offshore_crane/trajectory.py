@@ -279,7 +279,8 @@ def residual_vibration(s: Shaper, omega: ArrayLike, zeta: float = 0.0) -> np.nda
     wd = omega[:, None] * np.sqrt(1 - zeta**2)
     t = s.times[None, :]
     terms = s.amplitudes[None, :] * np.exp(zeta * omega[:, None] * (t - s.times[-1])) * np.exp(1j * wd * t)
-    return np.abs(terms.sum(axis=1))
+    vibration: np.ndarray = np.abs(terms.sum(axis=1))
+    return vibration
 
 
 def sensitivity_curve(
@@ -306,7 +307,9 @@ def shaper_frequency(start_length: float, target_length: float, gravity: float, 
     )
 
 
-def _reference(q: Quintic, t: np.ndarray, shaped: tuple, axes: Sequence[bool]) -> Reference:
+def _reference(
+    q: Quintic, t: np.ndarray, shaped: tuple[np.ndarray, np.ndarray, np.ndarray], axes: Sequence[bool]
+) -> Reference:
     """The reference from the shaped profile, with unshaped axes (if any) on the plain one."""
     pos, vel, acc = q.axes(shaped)
     plain = ~np.asarray(axes, dtype=bool)
@@ -350,7 +353,7 @@ class ShapedReference:
         for a, ti in zip(self.shaper.amplitudes, self.shaper.times, strict=True):
             for acc, part in zip(total, self.quintic.profile(t - ti), strict=True):
                 acc += a * part
-        return _reference(self.quintic, t, tuple(total), self.shape_axes)
+        return _reference(self.quintic, t, (total[0], total[1], total[2]), self.shape_axes)
 
     @property
     def end_time(self) -> float:
@@ -423,7 +426,8 @@ class RopeScheduledShaper:
         total = np.zeros_like(a)
         for x, w in zip(self._GAUSS_NODES, self._GAUSS_WEIGHTS, strict=True):
             total += w * self._omega(mid + half * x)[0]
-        return half * total
+        integral: np.ndarray = half * total
+        return integral
 
     @property
     def generator(self) -> RopeScheduledQuintic:
@@ -438,7 +442,7 @@ class RopeScheduledShaper:
             self.gravity,
             self.shaper.amplitudes,
             self.damping_ratio,
-            tuple(self.shape_axes[:2]),
+            (self.shape_axes[0], self.shape_axes[1]),
         )
 
     @property
@@ -463,7 +467,10 @@ class RopeScheduledShaper:
         inside = np.clip(t, q.start_time, q.end_time)
         k = np.clip(np.searchsorted(self._grid, inside, side="right") - 1, 0, len(self._grid) - 2)
         phase = self._phase[k] + self._integral(self._grid[k], inside)
-        return phase + np.minimum(t - q.start_time, 0.0) * w0 + np.maximum(t - q.end_time, 0.0) * w1
+        out: np.ndarray = (
+            phase + np.minimum(t - q.start_time, 0.0) * w0 + np.maximum(t - q.end_time, 0.0) * w1
+        )
+        return out
 
     def _time_at_phase(self, phase: np.ndarray) -> np.ndarray:
         """Phi^-1: linear interpolation as the first guess, then Newton (Phi' = omega)."""
@@ -476,7 +483,8 @@ class RopeScheduledShaper:
             s = np.clip(s - (self._phase_at(s) - phase) / self._omega(s)[0], q.start_time, q.end_time)
         before = q.start_time + phase / w0
         after = q.end_time + (phase - total) / w1
-        return np.where(phase < 0, before, np.where(phase > total, after, s))
+        out: np.ndarray = np.where(phase < 0, before, np.where(phase > total, after, s))
+        return out
 
     def sample(self, t: ArrayLike) -> Reference:
         """Position, velocity and acceleration at times t."""
@@ -494,7 +502,7 @@ class RopeScheduledShaper:
             total[0] += a * p
             total[1] += a * dp * ds
             total[2] += a * (ddp * ds * ds + dp * dds)
-        return _reference(self.quintic, t, tuple(total), self.shape_axes)
+        return _reference(self.quintic, t, (total[0], total[1], total[2]), self.shape_axes)
 
     @property
     def end_time(self) -> float:
@@ -558,6 +566,6 @@ class Move:
             )
         if scheduled:
             kind = str(self.shaper)[len("scheduled-") :]
-            return RopeScheduledShaper(q, gravity, kind, self.damping_ratio, axes)  # type: ignore[arg-type]
+            return RopeScheduledShaper(q, gravity, kind, self.damping_ratio, axes)
         omega = shaper_frequency(q.start[2], q.target[2], gravity, self.frequency_from)
-        return ShapedReference(q, shaper(self.shaper, omega, self.damping_ratio, self.ei_tolerance), axes)  # type: ignore[arg-type]
+        return ShapedReference(q, shaper(self.shaper, omega, self.damping_ratio, self.ei_tolerance), axes)

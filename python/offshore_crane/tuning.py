@@ -159,7 +159,7 @@ def objective_of(
         and all(lim is None or isinstance(lim, (tuple, list, np.ndarray)) for lim in force_limits)
     )
     for i, r in enumerate(results):
-        limits = force_limits[i] if per_run else force_limits  # type: ignore[index]
+        limits = force_limits[i] if per_run and force_limits is not None else force_limits
         # A run's limits may be None (no limit: the initial controller's own run did not finish).
         if not r.complete:
             total += penalty

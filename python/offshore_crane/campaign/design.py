@@ -104,7 +104,7 @@ class Axis:
     whether it belongs to the controller (``controller.*``) rather than to the situation."""
 
     key: str
-    values: tuple = ()
+    values: tuple[Any, ...] = ()
     low: float = math.nan
     high: float = math.nan
     distribution: str = "uniform"
@@ -124,7 +124,7 @@ class Campaign:
 
     source: str
     folder: Path
-    document: dict
+    document: dict[str, Any]
     identity: str
     seed: int
     repetitions: int
@@ -134,7 +134,7 @@ class Campaign:
     method: str
     samples: int
     labels: tuple[str, ...]
-    limits: dict
+    limits: dict[str, float]
     acceptable_probability: float
     scatter: Path | None
     chunk_size: int
@@ -164,7 +164,7 @@ class Campaign:
         rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(2**31,)))
         engine = qmc.Sobol(d, rng=rng) if self.method == "sobol" else qmc.LatinHypercube(d, rng=rng)
         unit = engine.random(self.samples)
-        out = np.empty_like(unit)
+        out: np.ndarray = np.empty_like(unit)
         for j, a in enumerate(self.random_axes):
             if a.distribution == "log-uniform":
                 # offshore_crane.portable: a design's values decide its runs, on any CPU.
@@ -237,7 +237,7 @@ class Campaign:
                 self.source, [f"run id {run_id!r} is not allowed: the campaign has runs 0 to {self.runs - 1}"]
             )
 
-    def document_for(self, run_id: int) -> dict:
+    def document_for(self, run_id: int) -> dict[str, Any]:
         """The scenario document of a run's cell and repetition (with every [[run]])."""
         doc = copy.deepcopy(self.document)
         for key, value in self.assignments(run_id).items():
@@ -285,12 +285,12 @@ def _describe(values: dict[str, Any]) -> str:
     return ", ".join(f"{k} = {v!r}" for k, v in values.items()) or "the base scenario"
 
 
-def _has_waves(doc: dict) -> bool:
+def _has_waves(doc: dict[str, Any]) -> bool:
     ship = doc.get("ship")
     return isinstance(ship, dict) and ship.get("kind") in ("sea-state", "jonswap")
 
 
-def _has_wind(doc: dict) -> bool:
+def _has_wind(doc: dict[str, Any]) -> bool:
     forces = doc.get("payload_force")
     return isinstance(forces, list) and any(isinstance(f, dict) and f.get("kind") == "wind" for f in forces)
 
@@ -305,7 +305,7 @@ def _parse_path(key: str) -> list[tuple[str, int | None]] | None:
     return parts
 
 
-def _assign(doc: dict, key: str, value: Any) -> None:
+def _assign(doc: dict[str, Any], key: str, value: Any) -> None:
     """Sets one axis's value in a scenario document; ``controller.*`` in every [[run]]."""
     path = _parse_path(key)
     assert path is not None  # checked when the campaign was loaded
@@ -320,20 +320,21 @@ def _assign(doc: dict, key: str, value: Any) -> None:
 def _accepts(run: Any, key: str) -> bool:
     """Whether a [[run]]'s controller has a key (a gain, or ``model`` for TP-SMC and ASMC)."""
     controller = run.get("controller") if isinstance(run, dict) else None
-    kind = controller.get("kind") if isinstance(controller, dict) else None
+    kind: Any = controller.get("kind") if isinstance(controller, dict) else None  # a file's value
     return key in CONTROLLER_KEYS.get(kind, {}) or (key == "model" and kind in TAKES_MODEL)
 
 
-def _set(table: dict, path: list[tuple[str, int | None]], value: Any) -> None:
+def _set(table: dict[str, Any], path: list[tuple[str, int | None]], value: Any) -> None:
+    node: Any = table  # a table, or a list of them ([[run]])
     for name, index in path[:-1]:
-        table = table.setdefault(name, {})
+        node = node.setdefault(name, {})
         if index is not None:
-            table = table[index]
+            node = node[index]
     name, index = path[-1]
     if index is None:
-        table[name] = value
+        node[name] = value
     else:
-        table[name][index] = value
+        node[name][index] = value
 
 
 class _Problems:
@@ -345,7 +346,7 @@ class _Problems:
         self.items.append(text)
 
 
-def _int(p: _Problems, table: dict, key: str, default: int, lo: int, hi: int) -> int:
+def _int(p: _Problems, table: dict[str, Any], key: str, default: int, lo: int, hi: int) -> int:
     v = table.get(key, default)
     if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
         p.add(f"campaign.{key} = {v!r}: must be an integer from {lo} to {hi}")
@@ -353,7 +354,7 @@ def _int(p: _Problems, table: dict, key: str, default: int, lo: int, hi: int) ->
     return v
 
 
-def _axis_values(p: _Problems, key: str, values: Any) -> tuple:
+def _axis_values(p: _Problems, key: str, values: Any) -> tuple[Any, ...]:
     where = f"campaign.grid.{key!r}"
     if isinstance(values, dict):
         p.add(
@@ -385,7 +386,7 @@ def _axis_values(p: _Problems, key: str, values: Any) -> tuple:
     return tuple(values)
 
 
-def _check_key(p: _Problems, where: str, key: Any, document: dict) -> bool:
+def _check_key(p: _Problems, where: str, key: Any, document: dict[str, Any]) -> bool:
     if not isinstance(key, str) or _parse_path(key) is None:
         p.add(f"{where} key {key!r}: must be a path such as 'ship.hs', 'move.target[2]' or 'controller.k1'")
         return False
@@ -476,7 +477,7 @@ def _lookup(table: Any, path: list[tuple[str, int | None]]) -> Any:
     return table
 
 
-def _random_axes(p: _Problems, table: Any, document: dict) -> tuple[tuple[Axis, ...], str, int]:
+def _random_axes(p: _Problems, table: Any, document: dict[str, Any]) -> tuple[tuple[Axis, ...], str, int]:
     if table is None:
         return (), "sobol", 0
     if not isinstance(table, dict):
@@ -538,7 +539,7 @@ def _random_axes(p: _Problems, table: Any, document: dict) -> tuple[tuple[Axis, 
     return tuple(axes), method, samples
 
 
-def _try(p: _Problems, where: str, doc: dict, folder: Path, name: str) -> None:
+def _try(p: _Problems, where: str, doc: dict[str, Any], folder: Path, name: str) -> None:
     """Loads a document and adds its problems, prefixed by what was being tried."""
     try:
         load_document(doc, where, folder, name)
@@ -720,7 +721,7 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
     return campaign
 
 
-def _identity(document: dict, folder: Path, **design: Any) -> str:
+def _identity(document: dict[str, Any], folder: Path, **design: Any) -> str:
     """The SHA-256 of what decides a campaign's runs: the base scenario, the seed, the
     repetitions, the pairing, the axes, and the bytes of the files the scenario reads (a
     measured record, an RAO table). What only decides the analysis (limits, the acceptable

@@ -39,7 +39,7 @@ class CampaignRun:
     campaign: Campaign = field(repr=False)
     computed: int
     resumed: int
-    statuses: dict
+    statuses: dict[str, int]
     set_aside: tuple[str, ...] = ()
 
     def results(self) -> Any:
@@ -202,7 +202,8 @@ def _run_stored(
 
 def _cluster_size(client: Any) -> int:
     try:
-        return max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()))
+        threads: int = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()))
+        return threads
     except Exception:
         return 1
 

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..config import ScenarioError
 from .statistics import exceeded
@@ -54,7 +55,7 @@ class LimitDiagram:
     ``tp[j]`` over ``runs[i, j]`` runs, and ``limit[j]``, the limiting Hs at ``tp[j]``."""
 
     label: str
-    where: tuple
+    where: tuple[tuple[str, Any], ...]
     hs: np.ndarray
     tp: np.ndarray
     probability: np.ndarray
@@ -68,14 +69,15 @@ class LimitDiagram:
         return float(dict(self.where).get(HEADING_AXIS, math.nan))
 
 
-def limiting_hs(hs: Sequence[float], probability: Any, acceptable: float) -> np.ndarray:
+def limiting_hs(hs: ArrayLike, probability: Any, acceptable: float) -> np.ndarray:
     """Per column of ``probability`` (rows: ascending ``hs``), the largest hs up to which every
     probability is <= acceptable; NaN where the first row already exceeds it."""
-    hs = np.asarray(hs, dtype=float)
+    levels = np.asarray(hs, dtype=float)
     p = np.asarray(probability, dtype=float)
     ok = np.cumprod(p <= acceptable, axis=0).astype(bool)  # acceptable from the smallest Hs up to this one
     count = ok.sum(axis=0)
-    return np.where(count > 0, hs[np.maximum(count - 1, 0)], math.nan)
+    limit: np.ndarray = np.where(count > 0, levels[np.maximum(count - 1, 0)], math.nan)
+    return limit
 
 
 def limit_diagram(

@@ -213,7 +213,7 @@ def _plot_pairs(table: Any, first: str, second: str, folder: Path, name: str) ->
     plt.close(fig)
 
 
-def paper_percentiles(table: Any, paper: dict, by: Sequence[str] = ("label",)) -> Any:
+def paper_percentiles(table: Any, paper: dict[str, dict[str, float]], by: Sequence[str] = ("label",)) -> Any:
     """Per group (controller, and e.g. heading) and metric of the paper's table: median, 5 and
     95 % quantiles over the completed runs, the paper's value, and the percentile at which it
     falls (the share of runs at or below it, in %)."""

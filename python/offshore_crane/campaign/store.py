@@ -46,7 +46,7 @@ FORMAT = 2
 _KEY = "offshore_crane."
 
 
-def _column_type(values: tuple) -> str:
+def _column_type(values: tuple[Any, ...]) -> str:
     if all(isinstance(v, bool) for v in values):
         return "bool"
     if all(isinstance(v, str) for v in values):

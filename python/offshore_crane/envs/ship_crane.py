@@ -157,13 +157,15 @@ class ShipCraneEnv(gym.Env):
         self._episode: Any = None
         self._drawing: Any = None
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self.scenario = draw_scenario(self.base, self.ranges, self.np_random)
         self._episode = episode(self.scenario, self.action, self.reward, self.settle_time)
         return self._episode.observation(), {"scenario": self.scenario.name}
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._episode is None:
             raise InvalidInputError("step() before reset(): reset the environment first")
         if type(action) is not np.ndarray or action.dtype is not FLOAT64:  # else the fast path
@@ -172,7 +174,7 @@ class ShipCraneEnv(gym.Env):
         info = ending_info(self._episode.status, self._episode.message) if terminated or truncated else {}
         return obs, reward, terminated, truncated, info
 
-    def __getstate__(self) -> dict:
+    def __getstate__(self) -> dict[str, Any]:
         if self._episode is not None and self._episode.status == "running":
             raise TypeError(
                 "a ShipCraneEnv in the middle of an episode cannot be pickled or copied (its state lives in Rust); "
@@ -195,7 +197,8 @@ class ShipCraneEnv(gym.Env):
         if self._drawing is None:
             self._drawing = CraneDrawing(self.scenario)
         self._drawing.scenario = self.scenario
-        return self._drawing.rgb(self._episode.time, self._episode.q, self._episode.ship)
+        frame: np.ndarray = self._drawing.rgb(self._episode.time, self._episode.q, self._episode.ship)
+        return frame
 
     def close(self) -> None:
         if self._drawing is not None:

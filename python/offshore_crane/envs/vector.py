@@ -20,7 +20,7 @@ a run stops) and raises ``KeyboardInterrupt``; the environments are then reset w
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 from gymnasium.utils import seeding
@@ -101,7 +101,7 @@ class ShipCraneVectorEnv(VectorEnv):
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
         self.scenarios: list[Scenario] = []
 
-    def __getstate__(self) -> dict:
+    def __getstate__(self) -> dict[str, Any]:
         if self._batch is not None:
             raise TypeError(
                 "a ShipCraneVectorEnv after reset() cannot be pickled or copied (its episodes live in Rust); "
@@ -110,14 +110,16 @@ class ShipCraneVectorEnv(VectorEnv):
         return dict(self.__dict__)
 
     def _draw(self, i: int) -> Any:
-        s = draw_scenario(self.base, self.ranges, self._rngs[i])
+        rng = self._rngs[i]
+        assert rng is not None, "reset() gives every environment its generator"
+        s = draw_scenario(self.base, self.ranges, rng)
         self.scenarios[i] = s
         return episode(s, self.action, self.reward, self.settle_time)
 
     def reset(
-        self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None
-    ) -> tuple[np.ndarray, dict]:
-        def integer(v: Any) -> bool:
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        def integer(v: Any) -> TypeGuard[int | np.integer[Any]]:
             return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
 
         if seed is None:
@@ -147,14 +149,14 @@ class ShipCraneVectorEnv(VectorEnv):
             "_scenario": np.ones(self.num_envs, dtype=bool),
         }
 
-    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if self._batch is None:
             raise InvalidInputError("step() before reset(): reset the environment first")
         actions = real_array("actions", actions)
         skip = self._needs_reset
         if skip.any():
-            for i in np.flatnonzero(skip):
-                i = int(i)
+            for j in np.flatnonzero(skip):
+                i = int(j)
                 if i not in self._pending:
                     self._pending[i] = self._draw(i)
                 self._batch.set(i, self._pending[i])
@@ -164,11 +166,11 @@ class ShipCraneVectorEnv(VectorEnv):
             obs, rewards, terminated, truncated = self._batch.step(actions)
         ended = terminated | truncated
         self._needs_reset = ended
-        infos: dict = {}
+        infos: dict[str, Any] = {}
         if ended.any():
             status = np.full(self.num_envs, "", dtype=object)
             message = np.full(self.num_envs, "", dtype=object)
-            for i in np.flatnonzero(ended):
-                status[i], message[i] = self._batch.status(int(i))
+            for j in np.flatnonzero(ended):
+                status[j], message[j] = self._batch.status(int(j))
             infos = {"status": status, "_status": ended.copy(), "message": message, "_message": ended.copy()}
         return obs, rewards, terminated, truncated, infos

@@ -91,7 +91,7 @@ class MeasuredShipMotion:
     start_time: float
     source: str
 
-    def __getstate__(self) -> dict:
+    def __getstate__(self) -> dict[str, Any]:
         # The generator is a cache of the Rust core's view (not picklable): rebuilt on demand.
         state = dict(self.__dict__)
         state.pop("generator", None)
@@ -112,32 +112,32 @@ class MeasuredShipMotion:
     def sample(self, t: ArrayLike) -> np.ndarray:
         """``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` at times t, shape (len(t), 9)."""
         try:
-            t = np.atleast_1d(np.asarray(t, dtype=float))
+            times = np.atleast_1d(np.asarray(t, dtype=float))
         except (TypeError, ValueError):
             raise InvalidInputError(f"t = {t!r} is not allowed: must be numbers (s)") from None
-        if t.ndim != 1:
-            raise InvalidInputError(f"t must be a number or a 1-D array of times; got shape {t.shape}")
-        if not np.all(np.isfinite(t)):
+        if times.ndim != 1:
+            raise InvalidInputError(f"t must be a number or a 1-D array of times; got shape {times.shape}")
+        if not np.all(np.isfinite(times)):
             raise InvalidInputError(
-                f"t holds {int(np.sum(~np.isfinite(t)))} value(s) that are not finite: times must be finite"
+                f"t holds {int(np.sum(~np.isfinite(times)))} value(s) that are not finite: times must be finite"
             )
         tol = 1e-9 * max(1.0, self.duration)
-        if t.size and (t.min() < -tol or t.max() > self.duration + tol):
+        if times.size and (times.min() < -tol or times.max() > self.duration + tol):
             raise InvalidInputError(
                 f"the measured record {self.source!r} covers 0 to {self.duration:g} s; "
-                f"asked for {t.min():g} to {t.max():g} s"
+                f"asked for {times.min():g} to {times.max():g} s"
             )
-        t = np.clip(t, 0.0, self.duration)
+        times = np.clip(times, 0.0, self.duration)
         with np.errstate(all="ignore"):
             out = (
-                np.column_stack([f(t) for channel in self.splines for f in channel])
-                if t.size
+                np.column_stack([f(times) for channel in self.splines for f in channel])
+                if times.size
                 else np.empty((0, 9))
             )
         if not np.all(np.isfinite(out)):
             i, j = np.argwhere(~np.isfinite(out))[0]
             raise InvalidInputError(
-                f"the measured record {self.source!r} gives a value that is not finite at t = {t[i]:g} s "
+                f"the measured record {self.source!r} gives a value that is not finite at t = {times[i]:g} s "
                 f"(column {j} of [z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]): its values are too large for floating point"
             )
         return out
@@ -151,7 +151,8 @@ class SplineDerivative:
     nu: int = 0
 
     def __call__(self, t: ArrayLike) -> np.ndarray:
-        return self.spline(t, self.nu)
+        values: np.ndarray = self.spline(t, self.nu)
+        return values
 
     def derivative(self) -> SplineDerivative:
         return SplineDerivative(self.spline, self.nu + 1)

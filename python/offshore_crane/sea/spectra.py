@@ -73,7 +73,8 @@ def jonswap_spectrum(omega: ArrayLike, hs: float, tp: float, gamma: float = 3.3)
     wp = 2 * np.pi / positive("tp", tp, "s")
     sigma = np.where(w <= wp, 0.07, 0.09)
     peak = portable.power(gamma, portable.exp(-((w - wp) ** 2) / (2 * sigma * sigma * (wp * wp))))
-    return (1 - 0.287 * portable.log(gamma)) * pierson_moskowitz_spectrum(w, hs, tp) * peak
+    spectrum: np.ndarray = (1 - 0.287 * portable.log(gamma)) * pierson_moskowitz_spectrum(w, hs, tp) * peak
+    return spectrum
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ import csv
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -206,12 +206,13 @@ class RAOTable:
         j = np.clip(np.searchsorted(h, deg, side="right") - 1, 0, len(h) - 2)
         fw = (omega - w[i]) / (w[i + 1] - w[i])
         fh = (deg - h[j]) / (h[j + 1] - h[j])
-        return (
+        out: np.ndarray = (
             v[:, i, j] * (1 - fw) * (1 - fh)
             + v[:, i + 1, j] * fw * (1 - fh)
             + v[:, i, j + 1] * (1 - fw) * fh
             + v[:, i + 1, j + 1] * fw * fh
         )
+        return out
 
     @classmethod
     def from_csv(
@@ -263,7 +264,7 @@ class RAOTable:
             raise InvalidInputError(f"RAO file {str(path)!r} has no data rows")
         needed = [frequency, heading] + [c for pair in columns.values() for c in pair]
 
-        def value(row_no: int, row: dict, key: str) -> float:
+        def value(row_no: int, row: dict[str, str | None], key: str) -> float:
             raw = row.get(key)
             if raw is None:
                 raise InvalidInputError(f"RAO file {str(path)!r} has no column {key!r}")
@@ -322,7 +323,7 @@ class ShipMotionRecord:
     coefficients: np.ndarray
     waves: WaveComponents | None = None
 
-    def __getstate__(self) -> dict:
+    def __getstate__(self) -> dict[str, Any]:
         # The generator is a cache of the Rust core's view (not picklable): rebuilt on demand.
         state = dict(self.__dict__)
         state.pop("generator", None)
