@@ -38,6 +38,7 @@ import math
 import os
 import platform
 import time
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -408,7 +409,9 @@ def main() -> None:
 
     # The chosen runs are timed in interleaved rounds, so that a burst of load on the machine
     # falls on all of them alike; each keeps its best round.
-    timed = {(name, setting): (run, math.inf, None) for (name, _), (setting, _, run) in chosen.items()}
+    timed: dict[tuple[Any, Any], tuple[Any, float, Any]] = {
+        (name, setting): (run, math.inf, None) for (name, _), (setting, _, run) in chosen.items()
+    }
     for _ in range(ROUNDS):
         for key, (run, fastest, _) in timed.items():
             start = time.perf_counter()

@@ -47,7 +47,9 @@ def main() -> None:
     wrapped_env.reset(seed=0)
     wrapped = per_step(lambda: wrapped_env.step(a), reset=lambda: wrapped_env.reset(seed=0), n=5000)
 
-    loop = best(lambda: oc.simulate(env.scenario), repeat=3) / env.scenario.steps
+    scenario = env.scenario
+    assert scenario is not None  # drawn by the reset above
+    loop = best(lambda: oc.simulate(scenario), repeat=3) / scenario.steps
     print("1. one environment step (Sea State drawn by the default ranges, TP-SMC residual, 1 ms):")
     print(
         f"   ShipCraneEnv.step            {single * 1e6:6.2f} us  ({single / loop:.1f}x the Rust loop's step)"

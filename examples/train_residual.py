@@ -29,7 +29,7 @@ def evaluate(policy, episodes: int = 5, seed: int = 1000) -> float:
         total, done = 0.0, False
         while not done:
             obs, r, terminated, truncated, _ = env.step(policy(obs))
-            total += r
+            total += float(r)
             done = terminated or truncated
         returns.append(total)
     return float(np.mean(returns))

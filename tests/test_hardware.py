@@ -53,6 +53,7 @@ def test_sway_noise_changes_the_run_and_its_seed_repeats_it():
     assert a.metrics().max_fx > oc.simulate(scenario()).metrics().max_fx  # the noise reaches the drives
 
 
+# Some cases give a wrong type on purpose (type: ignore[arg-type]): the checks refuse it.
 @pytest.mark.parametrize(
     "make, pattern",
     [
@@ -64,7 +65,7 @@ def test_sway_noise_changes_the_run_and_its_seed_repeats_it():
         (lambda: SensorChannel(noise_std=-0.1), "noise_std = -0.1"),
         (lambda: Sensors(seed=-1), "sensors.seed = -1"),
         (lambda: Hardware(measurement_delay=-0.01), "hardware.measurement_delay = -0.01"),
-        (lambda: Hardware(drives=(Drive(),)), "hardware.drives"),
+        (lambda: Hardware(drives=(Drive(),)), "hardware.drives"),  # type: ignore[arg-type]
         (
             lambda: scenario(hardware=Hardware(measurement_delay=0.003)),
             "whole multiple of the control period 0.002",
@@ -74,8 +75,8 @@ def test_sway_noise_changes_the_run_and_its_seed_repeats_it():
             lambda: oc.simulate(scenario(hardware=Hardware(friction=Friction(viscous=(1e8, 0, 0))))),
             "viscous friction c = 100000000.0",
         ),
-        (lambda: Sensors(position=5), "sensors.position = 5 is not allowed"),
-        (lambda: Hardware(drives=None), "hardware.drives = None is not allowed"),
+        (lambda: Sensors(position=5), "sensors.position = 5 is not allowed"),  # type: ignore[arg-type]
+        (lambda: Hardware(drives=None), "hardware.drives = None is not allowed"),  # type: ignore[arg-type]
         (lambda: SensorChannel(resolution=1e-300), "at least 1e-12"),
         (
             lambda: oc.Scenario(

@@ -14,6 +14,7 @@ the numbers moved:
 
 import json
 from pathlib import Path
+from typing import Any
 
 from offshore_crane.config import shipped_scenarios
 from offshore_crane.reproduce import QUICK, pinned_metrics, run_experiments
@@ -23,7 +24,7 @@ PIN = Path(__file__).resolve().parents[1] / "tests" / "data" / "reproduce_quick_
 
 def main() -> None:
     results = run_experiments(shipped_scenarios(), dict(QUICK))
-    pin = {
+    pin: dict[str, Any] = {
         "command": "offshore-crane reproduce --quick",
         "overrides": QUICK,
         "experiments": pinned_metrics(results),

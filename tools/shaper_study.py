@@ -51,11 +51,13 @@ def scheduled_table(shape_l: bool) -> list[tuple[str, float, float, float, float
     rows = []
     for label, move in HOISTING_MOVES.items():
         fixed = {**move.__dict__, "shape_axes": (True, True, shape_l)}
-        vals = [residual_sway(oc.Move(**{**fixed, "shaper": "none"}))]
-        for source in oc.trajectory.FREQUENCY_CHOICES:
-            vals.append(residual_sway(oc.Move(**{**fixed, "shaper": "zvd", "frequency_from": source})))
-        vals.append(residual_sway(oc.Move(**{**move.__dict__, "shaper": "scheduled-zvd"})))
-        rows.append((label, *vals))
+        unshaped = residual_sway(oc.Move(**{**fixed, "shaper": "none"}))
+        initial, target, mean = (
+            residual_sway(oc.Move(**{**fixed, "shaper": "zvd", "frequency_from": source}))
+            for source in oc.trajectory.FREQUENCY_CHOICES
+        )
+        scheduled = residual_sway(oc.Move(**{**move.__dict__, "shaper": "scheduled-zvd"}))
+        rows.append((label, unshaped, initial, target, mean, scheduled))
     return rows
 
 
