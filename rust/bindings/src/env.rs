@@ -19,16 +19,14 @@ use crate::interrupt::{run_interruptibly, run_on_caller, StopFlag};
 use crate::run::{batch_threads, pool, signal, OwnedShip, PyRunDescription, RunData};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyReadonlyArray1};
-use offshore_crane_core::closed_loop::ControlTiming;
-use offshore_crane_core::control::{ControlOutput, Controller, Law, LawInternal, Measurement};
-use offshore_crane_core::disturbance::{advance_from, Disturbances, StageInputs};
-use offshore_crane_core::integrate::OdeState;
-use offshore_crane_core::model::EquationsOfMotion;
+use offshore_crane_core::closed_loop::{ControlTiming, SampledStepper};
+use offshore_crane_core::control::Law;
+use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::signal::force::ForcePart;
 use offshore_crane_core::signal::harmonic::{CursorState, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::record::ShipRecord;
 use offshore_crane_core::signal::PayloadForce;
-use offshore_crane_core::{ActuatedReference, Error, ShipSource, State};
+use offshore_crane_core::{ActuatedReference, Error, ShipSource};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -64,27 +62,6 @@ struct Setup {
     reward: Reward,
     /// How long the crane must stay in the settling band after arrival to end the episode, s.
     settle_time: f64,
-}
-
-/// The base controller's law with its internal states (None: the action is the whole force).
-type Base = Option<(Law, LawInternal)>;
-
-/// One sample of a digital controller as the sampled loop takes it: the output (from the
-/// plant's M and h when they are shared), then the internal states advanced over the period.
-fn sample(
-    law: &Law,
-    internal: &mut LawInternal,
-    m: &Measurement,
-    period: f64,
-    shared: Option<&EquationsOfMotion>,
-) -> Result<ControlOutput, Error> {
-    let out = match shared {
-        Some(eom) => law.output_with_model(m, internal, eom)?,
-        None => law.output(m, internal)?,
-    };
-    let rate = law.internal_rate(m, internal)?;
-    *internal = internal.add_scaled(&rate, period);
-    Ok(out)
 }
 
 /// How an episode ended.
@@ -129,104 +106,40 @@ struct Step {
     truncated: bool,
 }
 
-/// An episode's whole state: the description, the plant, the controller, the signals' cursors.
+/// Where the signal generators' cursors were left between calls.
 #[derive(Clone)]
-struct EpisodeCore {
-    data: Arc<RunData>,
-    setup: Setup,
-    every: usize,
-    /// The controller's model is the plant's and it measures the ship: M and h are built once.
-    shared: bool,
-    /// The controller tracks the planned reference itself (TP-SMC, TP-PD): it is evaluated once.
-    same_references: bool,
-    base: Base,
-    /// Integrator steps taken.
-    k: usize,
-    y: State,
-    /// The disturbances, the controller's reference and the planned reference at step k.
-    start: StageInputs,
-    reference: ActuatedReference,
-    planned: ActuatedReference,
-    /// The force held over the last period, N.
-    force: Vector3<f64>,
+struct Cursors {
     sea: Vec<PhasorSlot>,
     sea_cursor: Option<CursorState<3>>,
     /// A measured record's last interval (its search hint).
     record_interval: usize,
     gusts: Vec<Vec<PhasorSlot>>,
     gust_cursors: Vec<Option<CursorState<1>>>,
-    /// Integrator steps spent in the settling band since arrival.
-    settled: usize,
-    ending: Ending,
 }
 
-impl EpisodeCore {
-    fn new(data: Arc<RunData>, setup: Setup) -> Result<EpisodeCore, String> {
-        let every = match data.config.timing {
-            ControlTiming::Sampled { every } => every,
-            ControlTiming::Continuous => {
-                return Err(
-                    "an environment steps a sampled controller: control_mode must be 'sampled'".into(),
-                )
-            }
-        };
-        if !data.hardware.is_ideal() {
-            return Err(
-                "an environment runs the ideal crane: hardware (sensors, delays, drives, friction) is not supported"
-                    .into(),
-            );
-        }
-        let base: Base = match (&data.controller, setup.residual) {
-            (_, false) => None,
-            (None, true) => {
-                return Err(
-                    "a residual action is added to the base controller's force, and the description has none (an open-loop run): use residual = False for whole forces"
-                        .into(),
-                )
-            }
-            (Some(law), true) => Some((*law, law.initial_internal())),
-        };
-        let model = base.as_ref().and_then(|(law, _)| law.model());
-        let shared = data.config.motion_reference_unit && model == Some(&data.plant);
+impl Cursors {
+    fn new(data: &RunData) -> Cursors {
         let sea = match &data.ship {
             OwnedShip::Waves(c) => vec![PhasorSlot::EMPTY; c.len()],
             OwnedShip::Record(..) | OwnedShip::Sampled(_) => Vec::new(),
         };
         let gusts = data.force_parts.iter().map(|p| p.storage()).collect::<Vec<_>>();
-        let mut episode = EpisodeCore {
+        Cursors {
             gust_cursors: vec![None; gusts.len()],
             gusts,
             sea,
             sea_cursor: None,
             record_interval: 0,
-            every,
-            shared,
-            same_references: data.reference.same_as(&data.planned),
-            base,
-            k: 0,
-            y: data.initial,
-            start: StageInputs::still(&data.plant),
-            reference: ActuatedReference::default(),
-            planned: ActuatedReference::default(),
-            force: Vector3::zeros(),
-            settled: 0,
-            ending: Ending::Running,
-            setup,
-            data,
-        };
-        episode.read_inputs().map_err(|e| e.to_string())?;
-        EquationsOfMotion::on_rail(&episode.data.plant, &episode.y, &episode.start.rail)
-            .map_err(|e| e.to_string())?;
-        Ok(episode)
+        }
     }
 
     /// Runs `f` on the disturbances with the generators' cursors where they were left, and
     /// puts the cursors away again.
-    fn with_disturbances<R>(
+    fn with<R>(
         &mut self,
+        data: &RunData,
         f: impl FnOnce(&mut Disturbances<'_>) -> Result<R, Error>,
     ) -> Result<R, Error> {
-        let data = &*self.data;
         let ship = match &data.ship {
             OwnedShip::Waves(c) => ShipSource::Waves(match self.sea_cursor {
                 None => HarmonicCursor::new(HarmonicSum::new(c)?, &mut self.sea)?,
@@ -263,41 +176,99 @@ impl EpisodeCore {
         }
         out
     }
+}
 
-    /// The time of step k, `t0 + k dt` (the sampled loop forms a sample's time as
-    /// `(t0 + (k - 1) dt) + dt`, which can differ in the last bit; no law reads the time, so the
-    /// trajectories stay identical, but a law that did would see the difference).
+/// An episode's whole state: the description, the core's sampled loop (plant, base controller
+/// and its internal states, held force), the signals' cursors and the episode's score.
+#[derive(Clone)]
+struct EpisodeCore {
+    data: Arc<RunData>,
+    setup: Setup,
+    /// The simulator's sampled loop, stepped one control period per call; its law is the base
+    /// controller (None: the action is the whole force).
+    stepper: SampledStepper<Option<Law>>,
+    /// The controller tracks the planned reference itself (TP-SMC, TP-PD): it is evaluated once.
+    same_references: bool,
+    /// The planned reference at the current step (the observation's; ASMC's own is its target).
+    planned: ActuatedReference,
+    cursors: Cursors,
+    /// Integrator steps spent in the settling band since arrival.
+    settled: usize,
+    ending: Ending,
+}
+
+impl EpisodeCore {
+    fn new(data: Arc<RunData>, setup: Setup) -> Result<EpisodeCore, String> {
+        if data.config.timing == ControlTiming::Continuous {
+            return Err("an environment steps a sampled controller: control_mode must be 'sampled'".into());
+        }
+        if !data.hardware.is_ideal() {
+            return Err(
+                "an environment runs the ideal crane: hardware (sensors, delays, drives, friction) is not supported"
+                    .into(),
+            );
+        }
+        let base: Option<Law> = match (&data.controller, setup.residual) {
+            (_, false) => None,
+            (None, true) => {
+                return Err(
+                    "a residual action is added to the base controller's force, and the description has none (an open-loop run): use residual = False for whole forces"
+                        .into(),
+                )
+            }
+            (Some(law), true) => Some(*law),
+        };
+        let mut cursors = Cursors::new(&data);
+        let stepper = cursors
+            .with(&data, |d| {
+                SampledStepper::new(
+                    &data.plant,
+                    base,
+                    &data.config,
+                    &data.initial,
+                    &data.reference.view(),
+                    d,
+                )
+            })
+            .map_err(|e| e.to_string())?;
+        let mut episode = EpisodeCore {
+            same_references: data.reference.same_as(&data.planned),
+            stepper,
+            planned: ActuatedReference::default(),
+            cursors,
+            settled: 0,
+            ending: Ending::Running,
+            setup,
+            data,
+        };
+        episode.read_planned().map_err(|e| e.to_string())?;
+        Ok(episode)
+    }
+
+    /// The time of the current step, `t0 + k dt`.
     fn time(&self) -> f64 {
-        self.data.config.t0 + self.k as f64 * self.data.config.dt
+        self.stepper.time()
     }
 
-    /// The disturbances and both references at step k.
-    fn read_inputs(&mut self) -> Result<(), Error> {
-        let (i, time) = (2 * self.k, self.time());
-        let plant = self.data.plant;
-        self.start = self.with_disturbances(|d| d.at(&plant, i, time))?;
-        self.read_references()
-    }
-
-    /// Both references at step k.
-    fn read_references(&mut self) -> Result<(), Error> {
-        let (i, time) = (2 * self.k, self.time());
-        self.reference = self.data.reference.at(i, time)?;
-        self.reference.validate()?;
-        self.planned = if self.same_references {
-            self.reference
+    /// The planned reference at the current step: the controller's own when it tracks it
+    /// (read at its sample), else read here.
+    fn read_planned(&mut self) -> Result<(), Error> {
+        let k = self.stepper.steps();
+        self.planned = if self.same_references && k % self.stepper.every() == 0 {
+            *self.stepper.reference()
         } else {
-            self.data.planned.at(i, time)?
+            self.data.planned.at(2 * k, self.time())?
         };
         Ok(())
     }
 
     /// The observation: its first `observation_len()` values.
     fn observation(&self) -> [f64; OBSERVATION_WITH_SHIP] {
-        let ([x, y, l, d, t], [vx, vy, vl, vd, vt]) = (self.y.q_array(), self.y.qd_array());
+        let y = self.stepper.state();
+        let ([x, y, l, d, t], [vx, vy, vl, vd, vt]) = (y.q_array(), y.qd_array());
         let r = &self.planned;
         let (p, v, a) = (r.position, r.velocity, r.acceleration);
-        let [z, dz, ddz, f, df, ddf, g, dg, ddg] = self.start.ship.to_array();
+        let [z, dz, ddz, f, df, ddf, g, dg, ddg] = self.stepper.disturbances().ship.to_array();
         [
             x, y, l, d, t, vx, vy, vl, vd, vt, p.x, p.y, p.z, v.x, v.y, v.z, a.x, a.y, a.z, z, dz, ddz, f,
             df, ddf, g, dg, ddg,
@@ -319,77 +290,48 @@ impl EpisodeCore {
         }
     }
 
-    /// The base controller's force at the current sample (zero without one) and, when they are
-    /// shared, the plant's M and h there.
-    fn base_force(&mut self) -> Result<(Vector3<f64>, Option<EquationsOfMotion>), Error> {
-        let period = self.every as f64 * self.data.config.dt;
-        let m = Measurement {
-            time: self.time(),
-            state: self.y,
-            reference: self.reference,
-            ship: self.data.config.motion_reference_unit.then_some(self.start.ship),
-        };
-        // `shared` holds only for a law with a model (the plant's).
-        let eom = match self.shared {
-            true => Some(EquationsOfMotion::on_rail(
-                &self.data.plant,
-                &self.y,
-                &self.start.rail,
-            )?),
-            false => None,
-        };
-        let out = match &mut self.base {
-            None => ControlOutput::default(),
-            Some((law, internal)) => sample(law, internal, &m, period, eom.as_ref())?,
-        };
-        Ok((out.force, eom))
-    }
-
     /// Integrator steps the next control period takes: a whole period, or what is left of the
     /// time limit.
     fn period_steps(&self) -> usize {
-        self.every.min(self.data.steps.saturating_sub(self.k))
+        let k = self.stepper.steps();
+        self.stepper.every().min(self.data.steps.saturating_sub(k))
     }
 
-    /// One control period under `action`; an error is a divergence (the state stays the last
-    /// good one). `Ok(false)`: `stop` asked to stop part-way (nothing of the period is kept).
+    /// One control period under `action`: the base controller's force from its sample at the
+    /// period's start (zero without one) plus, or replaced by, the scaled action, held through
+    /// the period. An error is a divergence (the state stays the last good one). `Ok(false)`:
+    /// `stop` asked to stop part-way (nothing of the period is kept).
     fn advance(&mut self, action: &[f64; 3], stop: &StopFlag) -> Result<bool, Error> {
-        let (base, mut first) = self.base_force()?;
-        let a = Vector3::from(*action);
-        let scaled = a.component_mul(&Vector3::from(self.setup.scale));
-        self.force = if self.setup.residual {
+        let scaled = Vector3::from(*action).component_mul(&Vector3::from(self.setup.scale));
+        let mut stepper = self.stepper;
+        let base = stepper.control().force;
+        stepper.hold(if self.setup.residual {
             base + scaled
         } else {
             scaled
-        };
-        let (plant, dt, t0) = (self.data.plant, self.data.config.dt, self.data.config.t0);
+        });
         let steps = self.period_steps();
-        let (force, mut start, mut y, k0) = (self.force, self.start, self.y, self.k);
-        let completed = self.with_disturbances(|d| {
-            for j in 0..steps {
-                if stop.should_stop(k0 + j) {
+        let data = &*self.data;
+        let reference = data.reference.view();
+        let completed = self.cursors.with(data, |d| {
+            for _ in 0..steps {
+                if stop.should_stop(stepper.steps()) {
                     return Ok(false);
                 }
-                let (mid, end) = d.step(&plant, t0, dt, k0 + j)?;
-                y = advance_from(
-                    &plant,
-                    dt,
-                    &y,
-                    &force,
-                    first.take().as_ref(),
-                    [&start, &mid, &end],
-                )?;
-                start = end;
+                stepper.step(&reference, d)?;
             }
             Ok(true)
-        })?;
-        if !completed {
-            return Ok(false);
+        });
+        match completed {
+            Ok(true) => self.stepper = stepper,
+            Ok(false) => return Ok(false),
+            Err(e) => {
+                // The loop stops at its last good state (the error names it), and that is kept.
+                self.stepper = stepper;
+                return Err(e);
+            }
         }
-        self.y = y;
-        self.start = start;
-        self.k += steps;
-        self.read_references()?;
+        self.read_planned()?;
         Ok(true)
     }
 
@@ -411,8 +353,9 @@ impl EpisodeCore {
                 };
             }
             Err(e) => {
+                let y = self.stepper.state();
                 self.ending = Ending::Diverged(
-                    e.diverged_at(self.k, self.time(), self.y.q_array(), self.y.qd_array())
+                    e.diverged_at(self.stepper.steps(), self.time(), y.q_array(), y.qd_array())
                         .to_string(),
                 );
                 return Step {
@@ -422,7 +365,7 @@ impl EpisodeCore {
                 };
             }
         }
-        let q = self.y.q_array();
+        let q = self.stepper.state().q_array();
         let p = Vector3::new(q[0], q[1], q[2]);
         let tracking = (p - self.planned.position).norm_squared();
         let sway = q[3] * q[3] + q[4] * q[4];
@@ -438,7 +381,7 @@ impl EpisodeCore {
         self.settled = if in_band { self.settled + steps } else { 0 };
         let needed = (self.setup.settle_time / self.data.config.dt - 1e-9).ceil();
         let terminated = in_band && self.settled as f64 >= needed;
-        let truncated = !terminated && self.k >= self.data.steps;
+        let truncated = !terminated && self.stepper.steps() >= self.data.steps;
         if terminated {
             reward += r.arrival;
             self.ending = Ending::Arrived;
@@ -573,31 +516,36 @@ impl PyEpisode {
     /// q now.
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.core.y.q_array().to_vec(), &[5])
+        array(py, self.core.stepper.state().q_array().to_vec(), &[5])
     }
 
     /// qd now.
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.core.y.qd_array().to_vec(), &[5])
+        array(py, self.core.stepper.state().qd_array().to_vec(), &[5])
     }
 
     /// The ship's motion now [z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi].
     #[getter]
     fn ship<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.core.start.ship.to_array().to_vec(), &[9])
+        array(
+            py,
+            self.core.stepper.disturbances().ship.to_array().to_vec(),
+            &[9],
+        )
     }
 
-    /// The force held over the last period [fx, fy, fl], N.
+    /// The force held over the last period [fx, fy, fl], N (before the first step: the base
+    /// controller's first command).
     #[getter]
     fn force<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.core.force.as_slice().to_vec(), &[3])
+        array(py, self.core.stepper.applied().as_slice().to_vec(), &[3])
     }
 
     /// Integrator steps per control period.
     #[getter]
     fn control_every(&self) -> usize {
-        self.core.every
+        self.core.stepper.every()
     }
 
     /// Length of the observation.

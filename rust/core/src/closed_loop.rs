@@ -429,45 +429,123 @@ impl Interface for Real {
     }
 }
 
-fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
-    run: &mut Loop<'_, '_, C>,
-    io: &mut I,
-    every: usize,
-    initial: &State,
-    mut start: Inputs,
-    steps: usize,
-    recorder: &mut R,
-) -> Result<RunStatus, Error> {
-    let (dt, t0) = (run.config.dt, run.config.t0);
-    let period = every as f64 * dt;
-    let mut internal = run.controller.initial_internal();
-    let (sensed, ship) = io.sense(initial, &start.disturbances.ship);
-    let m = run.measured(t0, &sensed, &ship, &start);
-    let mut held = run.controller.output(&m, &internal).map_err(|e| io.reading(e))?;
-    let rate = run
-        .controller
-        .internal_rate(&m, &internal)
-        .map_err(|e| io.reading(e))?;
-    internal = internal.add_scaled(&rate, period);
-    let mut command = io.transmit(held.force);
-    let mut applied = io.start(&command);
-    let mut y = *initial;
-    // M and h at y on the step's first ship sample, when they were built for the controller.
-    let mut first: Option<EquationsOfMotion> = None;
-    for k in 0..=steps {
-        let time = t0 + k as f64 * dt;
-        let sample = Sample {
-            state: y,
-            control: held,
+/// The sampled loop between two integrator steps: everything it carries from one step to the
+/// next, so that it can be stepped as far as a caller likes and resumed ([`SampledStepper`]).
+#[derive(Clone, Copy, Debug)]
+struct Sampled<S> {
+    /// Integrator steps taken.
+    k: usize,
+    /// The plant's state at step k.
+    y: State,
+    /// The disturbances (and, at a sample, the reference) at step k.
+    start: Inputs,
+    /// The controller's output held since its last sample.
+    held: ControlOutput,
+    /// The controller's internal states, advanced to the next sample.
+    internal: S,
+    /// The command the drives received at the last sample.
+    command: Vector3<f64>,
+    /// The force applied over step k.
+    applied: Vector3<f64>,
+    /// M and h at y on step k's first ship sample, when they were built for the controller.
+    first: Option<EquationsOfMotion>,
+}
+
+impl<S: OdeState> Sampled<S> {
+    /// The first sample, at `initial` and `start`: an error of the law there is bad input
+    /// (named as the sensors read it), not a divergence. Always inlined: a state built behind
+    /// a call's return pointer stays in memory, and the loop then loads and stores it every
+    /// step (callgrind: 111 instructions a step more).
+    #[inline(always)]
+    fn start<C: Controller<Internal = S>, I: Interface>(
+        run: &mut Loop<'_, '_, C>,
+        io: &mut I,
+        every: usize,
+        initial: &State,
+        start: Inputs,
+    ) -> Result<Self, Error> {
+        let period = every as f64 * run.config.dt;
+        let mut internal = run.controller.initial_internal();
+        let (sensed, ship) = io.sense(initial, &start.disturbances.ship);
+        let m = run.measured(run.config.t0, &sensed, &ship, &start);
+        let held = run
+            .controller
+            .sample(&m, &mut internal, period)
+            .map_err(|e| io.reading(e))?;
+        let command = io.transmit(held.force);
+        let applied = io.start(&command);
+        Ok(Sampled {
+            k: 0,
+            y: *initial,
+            start,
+            held,
+            internal,
+            command,
             applied,
-        };
-        if !recorder.record(k, time, &sample) {
-            return Ok(RunStatus::Stopped { step: k, time });
+            first: None,
+        })
+    }
+
+    /// The controller's sample at step k (its time `time`), the command it sends and, when
+    /// the plant's M and h were built for it, those for the next step's first stage. Its own
+    /// function, not inlined: the law then inlines into it as it did into the loop before the
+    /// loop was resumable (callgrind, `benches/README.md`).
+    #[inline(never)]
+    fn sample_now<C: Controller<Internal = S>, I: Interface>(
+        &mut self,
+        run: &mut Loop<'_, '_, C>,
+        io: &mut I,
+        every: usize,
+        time: f64,
+    ) -> Result<(), Error> {
+        let period = every as f64 * run.config.dt;
+        let y = self.y;
+        let (sensed, ship) = io.sense(&y, &self.start.disturbances.ship);
+        let m = run.measured(time, &sensed, &ship, &self.start);
+        self.held = if run.shared && io.exact() {
+            // Built in place: the next step's first stage reads it from here.
+            let eom = self.first.insert(EquationsOfMotion::on_rail(
+                run.plant,
+                &y,
+                &self.start.disturbances.rail,
+            )?);
+            run.controller.output_with_model(&m, &self.internal, eom)
+        } else {
+            run.controller.output(&m, &self.internal)
         }
-        if k == steps {
-            break;
+        .map_err(|e| io.reading(e))?;
+        let rate = run
+            .controller
+            .internal_rate(&m, &self.internal)
+            .map_err(|e| io.reading(e))?;
+        self.internal = self.internal.add_scaled(&rate, period);
+        self.command = io.transmit(self.held.force);
+        Ok(())
+    }
+
+    /// What is recorded at step k.
+    #[inline]
+    fn sample(&self) -> Sample {
+        Sample {
+            state: self.y,
+            control: self.held,
+            applied: self.applied,
         }
-        let last = y;
+    }
+
+    /// One integrator step from k, the controller's sample at its end if one is due there
+    /// (every `every` steps), and the force the drives apply over the next step. An error is a
+    /// divergence at step k, whose state stays the last good one.
+    #[inline(always)]
+    fn step<C: Controller<Internal = S>, I: Interface>(
+        &mut self,
+        run: &mut Loop<'_, '_, C>,
+        io: &mut I,
+        every: usize,
+    ) -> Result<(), Error> {
+        let (dt, k) = (run.config.dt, self.k);
+        let time = run.config.t0 + k as f64 * dt;
+        let last = self.y;
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         let sample_at_end = (k + 1) % every == 0;
         let mid = run.disturbance_inputs(2 * k + 1).map_err(diverged)?;
@@ -477,46 +555,200 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
             run.disturbance_inputs(2 * k + 2)
         }
         .map_err(diverged)?;
-        let stages = [&start.disturbances, &mid.disturbances, &end.disturbances];
-        y = match (io.friction(), io.inertia()) {
+        let stages = [&self.start.disturbances, &mid.disturbances, &end.disturbances];
+        // Read where it lies and dropped after (taking it out would copy it: a memcpy a step).
+        let first = self.first.as_ref();
+        let y = match (io.friction(), io.inertia()) {
             // The ideal loop's path (known at compile time for the ideal crane).
-            (None, None) => advance_from(run.plant, dt, &y, &applied, first.take().as_ref(), stages),
+            (None, None) => advance_from(run.plant, dt, &self.y, &self.applied, first, stages),
             (friction, inertia) => advance_with(
                 run.plant,
                 dt,
-                &y,
-                &applied,
-                first.take().as_ref(),
+                &self.y,
+                &self.applied,
+                first,
                 friction,
                 inertia,
                 stages,
             ),
         }
         .map_err(diverged)?;
-        start = end;
+        self.first = None;
+        self.y = y;
+        self.start = end;
+        self.k = k + 1;
         if sample_at_end {
-            let (sensed, ship) = io.sense(&y, &start.disturbances.ship);
-            let m = run.measured(time + dt, &sensed, &ship, &start);
-            held = if run.shared && io.exact() {
-                let eom =
-                    EquationsOfMotion::on_rail(run.plant, &y, &start.disturbances.rail).map_err(diverged)?;
-                let out = run.controller.output_with_model(&m, &internal, &eom);
-                first = Some(eom);
-                out
-            } else {
-                run.controller.output(&m, &internal)
-            }
-            .map_err(|e| diverged(io.reading(e)))?;
-            let rate = run
-                .controller
-                .internal_rate(&m, &internal)
-                .map_err(|e| diverged(io.reading(e)))?;
-            internal = internal.add_scaled(&rate, period);
-            command = io.transmit(held.force);
+            self.sample_now(run, io, every, time + dt).map_err(diverged)?;
         }
-        applied = io.drive(&applied, &command, dt);
+        self.applied = io.drive(&self.applied, &self.command, dt);
+        Ok(())
+    }
+}
+
+fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
+    run: &mut Loop<'_, '_, C>,
+    io: &mut I,
+    every: usize,
+    initial: &State,
+    start: Inputs,
+    steps: usize,
+    recorder: &mut R,
+) -> Result<RunStatus, Error> {
+    let mut state = Sampled::start(run, io, every, initial, start)?;
+    for k in 0..=steps {
+        let time = run.config.t0 + k as f64 * run.config.dt;
+        if !recorder.record(k, time, &state.sample()) {
+            return Ok(RunStatus::Stopped { step: k, time });
+        }
+        if k == steps {
+            break;
+        }
+        state.step(run, io, every)?;
     }
     Ok(RunStatus::Completed)
+}
+
+/// The ideal crane's sampled loop, stepped by its caller one integrator step at a time and
+/// resumed where it was left: the loop [`run_closed_loop_with`] runs (the same code, so a run
+/// stepped here is the same to the bit), for callers that act between steps, as the
+/// reinforcement-learning environments do (`hold` replaces the drives' command until the next
+/// sample, e.g. the controller's force plus an agent's action).
+///
+/// The reference and the disturbances are the caller's, handed in at every call (their cursors
+/// resumed by the caller), and must cover the steps taken: they are checked for that by
+/// [`run_closed_loop_with`], not here.
+#[derive(Clone, Copy, Debug)]
+pub struct SampledStepper<C: Controller> {
+    plant: CraneParams,
+    controller: C,
+    config: ClosedLoopConfig,
+    every: usize,
+    shared: bool,
+    state: Sampled<C::Internal>,
+}
+
+impl<C: Controller + Copy> SampledStepper<C> {
+    /// The loop at `initial`, with the controller's first sample taken (an error there is bad
+    /// input, as a run's). `config.timing` must be sampled.
+    pub fn new(
+        plant: &CraneParams,
+        controller: C,
+        config: &ClosedLoopConfig,
+        initial: &State,
+        reference: &ReferenceSource<'_>,
+        disturbances: &mut Disturbances<'_>,
+    ) -> Result<Self, Error> {
+        check_step(config.dt)?;
+        let every = match config.timing {
+            ControlTiming::Sampled { every } if every >= 1 => every,
+            _ => {
+                return Err(Error::InvalidParameter {
+                    name: "control period / dt",
+                    value: 0.0,
+                    allowed: "a stepped loop needs a sampled controller, every >= 1 integrator steps",
+                })
+            }
+        };
+        if !config.t0.is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "t0",
+                value: config.t0,
+                allowed: "must be finite",
+            });
+        }
+        initial.validate()?;
+        controller.check_period(every as f64 * config.dt)?;
+        let shared = config.motion_reference_unit && controller.model() == Some(plant);
+        let mut run = Loop {
+            plant,
+            controller: &controller,
+            config,
+            reference,
+            disturbances,
+            shared,
+        };
+        let start = run.inputs(0)?;
+        EquationsOfMotion::on_rail(plant, initial, &start.disturbances.rail)?;
+        let state = Sampled::start(&mut run, &mut Ideal, every, initial, start)?;
+        Ok(SampledStepper {
+            plant: *plant,
+            controller,
+            config: *config,
+            every,
+            shared,
+            state,
+        })
+    }
+
+    /// One integrator step, with the controller's sample at its end when one is due. An error
+    /// is [`Error::Diverged`] at the last good step (the loop stays there).
+    pub fn step(
+        &mut self,
+        reference: &ReferenceSource<'_>,
+        disturbances: &mut Disturbances<'_>,
+    ) -> Result<(), Error> {
+        let mut run = Loop {
+            plant: &self.plant,
+            controller: &self.controller,
+            config: &self.config,
+            reference,
+            disturbances,
+            shared: self.shared,
+        };
+        self.state.step(&mut run, &mut Ideal, self.every)
+    }
+
+    /// Replaces the drives' command until the next sample: `force` is applied from the next
+    /// step on (the ideal crane's drives apply their command exactly).
+    pub fn hold(&mut self, force: Vector3<f64>) {
+        self.state.command = force;
+        self.state.applied = force;
+    }
+
+    /// Integrator steps taken.
+    pub fn steps(&self) -> usize {
+        self.state.k
+    }
+
+    /// Integrator steps per control period.
+    pub fn every(&self) -> usize {
+        self.every
+    }
+
+    /// The time now, `t0 + k dt`, s.
+    pub fn time(&self) -> f64 {
+        self.config.t0 + self.state.k as f64 * self.config.dt
+    }
+
+    /// The plant's state now.
+    pub fn state(&self) -> &State {
+        &self.state.y
+    }
+
+    /// The controller's output at its last sample.
+    pub fn control(&self) -> &ControlOutput {
+        &self.state.held
+    }
+
+    /// The force applied over the next step, N.
+    pub fn applied(&self) -> &Vector3<f64> {
+        &self.state.applied
+    }
+
+    /// The disturbances now (the ship's motion a motion reference unit measures).
+    pub fn disturbances(&self) -> &StageInputs {
+        &self.state.start.disturbances
+    }
+
+    /// The controller's reference at its last sample.
+    pub fn reference(&self) -> &ActuatedReference {
+        &self.state.start.reference
+    }
+
+    /// The controller and its internal states at the next sample.
+    pub fn controller(&self) -> (&C, &C::Internal) {
+        (&self.controller, &self.state.internal)
+    }
 }
 
 fn run_continuous<C: Controller, R: Recorder + ?Sized>(

@@ -323,3 +323,56 @@ fn a_model_built_once_for_plant_and_controller_gives_the_same_output_to_the_bit(
     }
     assert_eq!(smc.model(), Some(&PAPER));
 }
+
+/// The stepped loop is the run's loop: stepped one step at a time, with the law as a `Law` and
+/// the ship measured (M and h shared), it gives the run's states and outputs to the bit, for
+/// every law; holding the controller's own force changes nothing, holding another does.
+#[test]
+fn the_stepped_loop_is_the_runs_loop_to_the_bit() {
+    use offshore_crane_core::closed_loop::SampledStepper;
+    use offshore_crane_core::control::{Law, LawKind};
+    let (dt, steps, every) = (0.01, 600, 4);
+    let samples = quintic(6.0, steps, dt);
+    let reference = ReferenceSource::Sampled(Signal::HalfSteps(&samples));
+    let config = ClosedLoopConfig {
+        dt,
+        t0: 0.0,
+        timing: ControlTiming::Sampled { every },
+        motion_reference_unit: true,
+    };
+    let start = State::at_rest([START[0], START[1], START[2], 0.02, -0.01]);
+    for kind in LawKind::ALL {
+        let law = Law::preset(kind, kind.presets()[0], PAPER).unwrap().unwrap();
+        let mut out = vec![Sample::default(); steps + 1];
+        run_closed_loop(
+            &PAPER,
+            &law,
+            &config,
+            &start,
+            &reference,
+            &mut Disturbances::none(),
+            &mut out,
+        )
+        .unwrap();
+        let mut d = Disturbances::none();
+        let mut stepper = SampledStepper::new(&PAPER, law, &config, &start, &reference, &mut d).unwrap();
+        let mut other = stepper;
+        for (k, row) in out.iter().enumerate() {
+            assert_eq!(stepper.steps(), k);
+            assert_eq!(stepper.state(), &row.state, "{} step {k}", kind.name());
+            assert_eq!(stepper.control(), &row.control, "{} step {k}", kind.name());
+            if k == steps {
+                break;
+            }
+            if k % every == 0 {
+                // At a sample: the controller's own command, held again, is no change.
+                let own = stepper.control().force;
+                stepper.hold(own);
+                other.hold(own + Vector3::new(500.0, 0.0, 0.0));
+            }
+            stepper.step(&reference, &mut d).unwrap();
+            other.step(&reference, &mut Disturbances::none()).unwrap();
+        }
+        assert!(other.state().q[0] > stepper.state().q[0] + 1e-3, "{}", kind.name());
+    }
+}

@@ -123,6 +123,67 @@ pub trait Controller {
     }
 }
 
+/// No controller: no force, no internal states (the environments' stepper when the agent's
+/// action is the whole force). `Some(law)` is the law.
+impl<C: Controller> Controller for Option<C> {
+    type Internal = Option<C::Internal>;
+
+    fn initial_internal(&self) -> Self::Internal {
+        self.as_ref().map(Controller::initial_internal)
+    }
+
+    #[inline]
+    fn output(&self, m: &Measurement, internal: &Self::Internal) -> Result<ControlOutput, Error> {
+        match (self, internal) {
+            (Some(c), Some(i)) => c.output(m, i),
+            (None, None) => Ok(ControlOutput::default()),
+            _ => Err(Error::WrongInternalState { law: "optional" }),
+        }
+    }
+
+    #[inline]
+    fn internal_rate(&self, m: &Measurement, internal: &Self::Internal) -> Result<Self::Internal, Error> {
+        match (self, internal) {
+            (Some(c), Some(i)) => c.internal_rate(m, i).map(Some),
+            (None, None) => Ok(None),
+            _ => Err(Error::WrongInternalState { law: "optional" }),
+        }
+    }
+
+    fn model(&self) -> Option<&CraneParams> {
+        self.as_ref().and_then(Controller::model)
+    }
+
+    fn check_period(&self, period: f64) -> Result<(), Error> {
+        self.as_ref().map_or(Ok(()), |c| c.check_period(period))
+    }
+
+    #[inline]
+    fn output_with_model(
+        &self,
+        m: &Measurement,
+        internal: &Self::Internal,
+        model: &EquationsOfMotion,
+    ) -> Result<ControlOutput, Error> {
+        match (self, internal) {
+            (Some(c), Some(i)) => c.output_with_model(m, i, model),
+            (None, None) => Ok(ControlOutput::default()),
+            _ => Err(Error::WrongInternalState { law: "optional" }),
+        }
+    }
+}
+
+/// Internal states that may be absent (no controller): advanced only when both are there.
+impl<S: OdeState> OdeState for Option<S> {
+    #[inline]
+    fn add_scaled(&self, k: &Self, h: f64) -> Self {
+        match (self, k) {
+            (Some(s), Some(r)) => Some(s.add_scaled(r, h)),
+            _ => *self,
+        }
+    }
+}
+
 /// The empty internal state of static control laws.
 impl OdeState for () {
     #[inline]
