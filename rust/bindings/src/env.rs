@@ -322,14 +322,11 @@ impl EpisodeCore {
             }
             Ok(true)
         });
-        match completed {
-            Ok(true) => self.stepper = stepper,
-            Ok(false) => return Ok(false),
-            Err(e) => {
-                // The loop stops at its last good state (the error names it), and that is kept.
-                self.stepper = stepper;
-                return Err(e);
-            }
+        // On a divergence the episode stays at the period's start, the last state it returned
+        // (docs/learning.md); `step` names that state.
+        match completed? {
+            true => self.stepper = stepper,
+            false => return Ok(false),
         }
         self.read_planned()?;
         Ok(true)
@@ -354,10 +351,20 @@ impl EpisodeCore {
             }
             Err(e) => {
                 let y = self.stepper.state();
-                self.ending = Ending::Diverged(
-                    e.diverged_at(self.stepper.steps(), self.time(), y.q_array(), y.qd_array())
-                        .to_string(),
-                );
+                let (step, time, q, qd) = (self.stepper.steps(), self.time(), y.q_array(), y.qd_array());
+                // The loop names the integrator step it diverged after; the episode names the
+                // start of the period, the state it stays at.
+                let e = match e {
+                    Error::Diverged { cause, .. } => Error::Diverged {
+                        step,
+                        time,
+                        q,
+                        qd,
+                        cause,
+                    },
+                    other => other.diverged_at(step, time, q, qd),
+                };
+                self.ending = Ending::Diverged(e.to_string());
                 return Step {
                     reward: -r.divergence,
                     terminated: true,

@@ -373,6 +373,10 @@ fn the_stepped_loop_is_the_runs_loop_to_the_bit() {
             stepper.step(&reference, &mut d).unwrap();
             other.step(&reference, &mut Disturbances::none()).unwrap();
         }
-        assert!(other.state().q[0] > stepper.state().q[0] + 1e-3, "{}", kind.name());
+        assert!(
+            other.state().q[0] > stepper.state().q[0] + 1e-3,
+            "{}",
+            kind.name()
+        );
     }
 }
