@@ -159,7 +159,9 @@ def test_axes_reach_lists_and_the_controllers_belief(tmp_path):
     assert s.controller.model.payload_mass == 15000.0 and s.plant.payload_mass == 20000.0
     assert c.scenario(3, record_every=0).controller.kp == oc.TPPD().kp  # TP-PD has no model: unchanged
     # The Sea State IV preset takes a model like TP-SMC (the kinds that do come from the core's schema).
-    tuned = BASE.replace('controller = { kind = "tp-smc" }', 'controller = { kind = "tp-smc-sea-state-4" }')
+    tuned = BASE.replace(
+        'controller = { kind = "tp-smc" }', 'controller = { kind = "tp-smc", preset = "sea-state-4" }'
+    )
     c = campaign.load_campaign(
         write(
             tmp_path,

@@ -311,12 +311,42 @@ def test_the_sea_state_4_preset_is_the_cores_and_reads_from_a_scenario_file(tmp_
         p["boundary_layer"],
     )
     assert c.switching_gain == oc.TPSMC().switching_gain
+    assert oc.TPSMC.preset("sea-state-4") == c
     f = tmp_path / "s.toml"
     f.write_text(
-        'duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "tp-smc-sea-state-4", k1 = 20.0 }\n'
+        'duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "tp-smc", preset = "sea-state-4", k1 = 20.0 }\n'
     )
     loaded = load_scenario(f).runs[0][1].controller
     assert loaded == oc.TPSMC.sea_state_4().__class__(**{**c.__dict__, "k1": 20.0})
+    assert loaded.name == "TP-SMC (Sea State IV, changed gains)"
+    # The older kind that named the preset still reads, to the same controller, with a warning.
+    f.write_text(
+        'duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "tp-smc-sea-state-4", k1 = 20.0 }\n'
+    )
+    with pytest.warns(DeprecationWarning, match="preset = 'sea-state-4'"):
+        assert load_scenario(f).runs[0][1].controller == loaded
+
+
+def test_presets_are_values_of_a_law(tmp_path):
+    from offshore_crane.config import ScenarioError, load_scenario
+    from offshore_crane.control import LAW_PRESETS, LAWS
+
+    for kind, law in LAWS.items():
+        assert law.presets() == tuple(LAW_PRESETS[kind])
+        # The first preset is the dataclass's default.
+        assert law.preset(law.presets()[0]) == law()
+    assert oc.TPPD.preset("paper") == oc.TPPD.paper()
+    assert oc.TPPD.paper().ku1 == -oc.TPPD().ku1
+    with pytest.raises(oc.InvalidInputError, match="'paper', 'sea-state-4'"):
+        oc.TPSMC.preset("sea-state-5")
+    f = tmp_path / "s.toml"
+    f.write_text('duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "tp-pd", preset = "paper" }\n')
+    assert load_scenario(f).runs[0][1].controller == oc.TPPD.paper()
+    f.write_text(
+        'duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "asmc", preset = "sea-state-4" }\n'
+    )
+    with pytest.raises(ScenarioError, match="preset"):
+        load_scenario(f)
 
 
 def test_the_core_schema_is_the_one_list_of_every_controllers_keys(params, tmp_path):

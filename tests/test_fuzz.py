@@ -271,6 +271,8 @@ def folder(tmp_path_factory):
 
 @FUZZ
 @given(doc=documents)
+# The documents draw the deprecated controller kinds too; their warning is tested in test_control.
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")
 def test_the_loader_gives_an_experiment_or_a_scenario_error(folder, doc):
     path = folder / "fuzz.toml"
     path.write_text(toml_document(doc), encoding="utf-8")

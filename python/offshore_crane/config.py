@@ -28,6 +28,7 @@ import math
 import os
 import re
 import sys
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import partial
@@ -38,7 +39,7 @@ import numpy as np
 
 from . import _core, forces, sea
 from ._core import CraneParams, InvalidInputError
-from .control import ASMC, SCHEMA, TPPD, TPSMC, OpenLoop, is_core_controller
+from .control import LAWS, SCHEMA, OpenLoop, is_core_controller
 from .hardware import Drive, Friction, Hardware, SensorChannel, Sensors
 from .scenario import CONTROL_MODES, Scenario
 from .trajectory import FREQUENCY_CHOICES, SHAPERS, Move
@@ -275,12 +276,17 @@ def _gain_check(g: dict[str, Any]) -> Callable[[Any], float | tuple[float, ...]]
     return _numbers(g["count"], g["unit"], g["lower"], strict_lo=g["strict"])
 
 
-# The controller tables' keys: the core's schema, and the presets that take its kind's gains.
+# Kinds of older files that named a preset as a kind of its own; still read, with a
+# DeprecationWarning, as the law and its preset.
+DEPRECATED_KINDS = {"tp-smc-sea-state-4": ("tp-smc", "sea-state-4"), "tp-pd-paper": ("tp-pd", "paper")}
+# The controller tables' keys: the core's schema (and the deprecated kinds, their law's).
 CONTROLLER_KEYS = {kind: {g["key"]: _gain_check(g) for g in spec["gains"]} for kind, spec in SCHEMA.items()}
-CONTROLLER_KEYS["tp-smc-sea-state-4"] = CONTROLLER_KEYS["tp-smc"]
-CONTROLLER_KEYS["tp-pd-paper"] = {}
+CONTROLLER_KEYS.update({old: CONTROLLER_KEYS[kind] for old, (kind, _) in DEPRECATED_KINDS.items()})
 CONTROLLER_KEYS["open-loop"] = {}
-TAKES_MODEL = frozenset([k for k, spec in SCHEMA.items() if spec["model"]] + ["tp-smc-sea-state-4"])
+TAKES_MODEL = frozenset(
+    [k for k, spec in SCHEMA.items() if spec["model"]]
+    + [old for old, (kind, _) in DEPRECATED_KINDS.items() if SCHEMA[kind]["model"]]
+)
 """The controller kinds that take a ``model`` table (the parameters they believe in)."""
 WAVE_KEYS = {
     "gamma": _number(1, 7),
@@ -575,29 +581,50 @@ def _forces(r: _Reader, tables: Any) -> Any:
 
 
 def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
+    kinds = [*LAWS, "open-loop"]
     if not isinstance(table, dict) or "kind" not in table:
-        r.problems.append(f"{where} must be a table with a kind ({', '.join(CONTROLLER_KEYS)})")
+        r.problems.append(f"{where} must be a table with a kind ({', '.join(kinds)})")
         return None
     kind = table["kind"]
-    if not isinstance(kind, str) or kind not in CONTROLLER_KEYS:
-        r.problems.append(
-            f"{where}.kind = {kind!r}: must be one of {', '.join(repr(k) for k in CONTROLLER_KEYS)}"
+    given = {k: v for k, v in table.items() if k != "kind"}
+    if isinstance(kind, str) and kind in DEPRECATED_KINDS:
+        law_kind, preset = DEPRECATED_KINDS[kind]
+        if "preset" in given:
+            r.problems.append(
+                f"{where}: kind = {kind!r} names its preset; remove preset, or write kind = {law_kind!r}"
+            )
+            return None
+        warnings.warn(
+            f"{r.source}: {where}.kind = {kind!r} is deprecated: write kind = {law_kind!r}, preset = {preset!r}",
+            DeprecationWarning,
+            stacklevel=2,
         )
+        kind, given = law_kind, {**given, "preset": preset}
+    if kind == "open-loop":
+        r.fields(where, given, {})
+        return OpenLoop()
+    if not isinstance(kind, str) or kind not in LAWS:
+        r.problems.append(f"{where}.kind = {kind!r}: must be one of {', '.join(repr(k) for k in kinds)}")
         return None
-    schema = {**CONTROLLER_KEYS[kind], **({"model": None} if kind in TAKES_MODEL else {})}
-    values = r.fields(where, {k: v for k, v in table.items() if k != "kind"}, schema)
+    law = LAWS[kind]
+    schema = {
+        **CONTROLLER_KEYS[kind],
+        "preset": _text(law.presets()),
+        **({"model": None} if law.takes_model else {}),
+    }
+    values = r.fields(where, given, schema)
+    preset = values.pop("preset", law.presets()[0])
     model = _plant(r, f"{where}.model", values.pop("model"), plant) if "model" in values else None
     if "lambda" in values:
         values["lambda_gains"] = values.pop("lambda")
-    renamed: dict[str, Any] = {"name": "TP-SMC (Sea State IV, changed gains)"} if values else {}
-    make = {
-        "tp-smc": lambda: TPSMC(**values, model=model),
-        "tp-smc-sea-state-4": lambda: dataclasses.replace(TPSMC.sea_state_4(model), **values, **renamed),
-        "asmc": lambda: ASMC(**values, model=model),
-        "tp-pd": lambda: TPPD(**values),
-        "tp-pd-paper": TPPD.paper,
-        "open-loop": OpenLoop,
-    }[kind]
+    if values and preset in law.preset_names:
+        # A named preset with gains changed is no longer that preset.
+        values["name"] = law.preset_names[preset].removesuffix(")") + ", changed gains)"
+
+    def make() -> Any:
+        base = law.preset(preset, model) if law.takes_model else law.preset(preset)
+        return dataclasses.replace(base, **values)
+
     return r.build(where, make)
 
 

@@ -25,12 +25,12 @@ A controller written in Python is any callable ``f(t, q, qd, reference, ship) ->
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol, TypeGuard
+from typing import Any, ClassVar, Protocol, TypeGuard, TypeVar
 
 import numpy as np
 
 from . import _core
-from ._core import CraneParams
+from ._core import CraneParams, InvalidInputError
 
 __all__ = [
     "TPSMC",
@@ -39,7 +39,11 @@ __all__ = [
     "OpenLoop",
     "ControllerCallable",
     "Controller",
+    "CoreLaw",
+    "CoreController",
+    "LAWS",
     "PRESETS",
+    "LAW_PRESETS",
     "SCHEMA",
     "is_core_controller",
 ]
@@ -63,7 +67,12 @@ def _spec(kind: str, controller: Any) -> dict[str, Any]:
 
 
 PRESETS: dict[str, dict[str, Any]] = _core.controller_presets()
-"""The core's presets by name: ``tp-smc``, ``tp-smc-sea-state-4``, ``asmc``, ``tp-pd-paper``, ``tp-pd-stable``."""
+"""The core's presets by their flat names: ``tp-smc``, ``tp-smc-sea-state-4``, ``asmc``,
+``tp-pd-paper``, ``tp-pd-stable`` (:data:`LAW_PRESETS` is the table by law and preset)."""
+
+LAW_PRESETS: dict[str, dict[str, dict[str, Any]]] = _core.law_presets()
+"""The core's presets by law and preset name, ``{kind: {preset: {key: value}}}``; each law's
+first preset is its default (the dataclasses' defaults below)."""
 
 
 def _triple(values: Any) -> tuple[float, float, float]:
@@ -71,8 +80,60 @@ def _triple(values: Any) -> tuple[float, float, float]:
     return a, b, c
 
 
+def _default(kind: str, key: str) -> Any:
+    """A gain's default: its value in the law's first (default) preset."""
+    value = next(iter(LAW_PRESETS[kind].values()))[key]
+    return _triple(value) if isinstance(value, list) else value
+
+
+def _fields(kind: str, preset: str) -> dict[str, Any]:
+    """A preset's gains as the dataclass's keyword arguments."""
+    return {
+        _FIELD.get(key, key): _triple(value) if isinstance(value, list) else value
+        for key, value in LAW_PRESETS[kind][preset].items()
+    }
+
+
+_Law = TypeVar("_Law", bound="CoreLaw")
+
+
+class CoreLaw:
+    """What every law of the core's law table shares: its ``kind`` (the core's name for it),
+    its spec for the core, and its presets (:meth:`preset`, from the core's constants).
+
+    A law's dataclass sets ``kind``, its gains as fields named as the schema's keys (``lambda``
+    is ``lambda_gains``), and ``preset_names``, the display names of its presets."""
+
+    kind: ClassVar[str]
+    preset_names: ClassVar[dict[str, str]] = {}
+    takes_model: ClassVar[bool] = True
+
+    @classmethod
+    def presets(cls) -> tuple[str, ...]:
+        """The law's preset names, its default first."""
+        return tuple(LAW_PRESETS[cls.kind])
+
+    @classmethod
+    def preset(cls: type[_Law], preset: str, model: CraneParams | None = None) -> _Law:
+        """The law with one of the core's presets (:meth:`presets`) and, for a law that has
+        one, the model it believes in (None: the plant's)."""
+        if preset not in LAW_PRESETS[cls.kind]:
+            raise InvalidInputError(
+                f"preset = {preset!r} is not allowed for {cls.kind}: must be one of "
+                + ", ".join(repr(p) for p in cls.presets())
+            )
+        extra: dict[str, Any] = {"model": model} if cls.takes_model else {}
+        if preset in cls.preset_names:
+            extra["name"] = cls.preset_names[preset]
+        return cls(**_fields(cls.kind, preset), **extra)
+
+    def spec(self) -> dict[str, Any]:
+        """The dict the core's closed loop reads: the kind and every gain of its schema."""
+        return _spec(self.kind, self)
+
+
 @dataclass(frozen=True)
-class TPSMC:
+class TPSMC(CoreLaw):
     """Sliding mode control with trajectory planning, eqs. (20)-(26).
 
     ``s = e' + lambda e + k e_u``, ``u = Mbar (q_ref'' - lambda e' - k q_u') + hbar - K sat(s, mu)``.
@@ -91,14 +152,16 @@ class TPSMC:
         The model in Mbar and hbar; None uses the plant's parameters.
     """
 
-    lambda_gains: tuple[float, float, float] = _triple(PRESETS["tp-smc"]["lambda"])
-    k1: float = PRESETS["tp-smc"]["k1"]
-    k2: float = PRESETS["tp-smc"]["k2"]
-    switching_gain: tuple[float, float, float] = _triple(PRESETS["tp-smc"]["switching_gain"])
-    boundary_layer: float = PRESETS["tp-smc"]["boundary_layer"]
+    lambda_gains: tuple[float, float, float] = _default("tp-smc", "lambda")
+    k1: float = _default("tp-smc", "k1")
+    k2: float = _default("tp-smc", "k2")
+    switching_gain: tuple[float, float, float] = _default("tp-smc", "switching_gain")
+    boundary_layer: float = _default("tp-smc", "boundary_layer")
     model: CraneParams | None = None
     name: str = field(default="TP-SMC", compare=False)
 
+    kind: ClassVar[str] = "tp-smc"
+    preset_names: ClassVar[dict[str, str]] = {"sea-state-4": "TP-SMC (Sea State IV)"}
     uses_reference = True
 
     @classmethod
@@ -112,25 +175,13 @@ class TPSMC:
         reference unit (the core's ``SlidingModeGains::SEA_STATE_4``): lower RMSE after arrival
         and residual sway than the paper's gains on held-out seas, lower peak forces on x and y
         and the same hoist peak (docs/control.md, "A controller that beats the paper's"). Without
-        a motion reference unit most of the advantage is lost (and the tracking in x is worse)."""
-        p = PRESETS["tp-smc-sea-state-4"]
-        return cls(
-            lambda_gains=_triple(p["lambda"]),
-            k1=p["k1"],
-            k2=p["k2"],
-            switching_gain=_triple(p["switching_gain"]),
-            boundary_layer=p["boundary_layer"],
-            model=model,
-            name="TP-SMC (Sea State IV)",
-        )
-
-    def spec(self) -> dict[str, Any]:
-        """The dict the core's closed loop reads."""
-        return _spec("tp-smc", self)
+        a motion reference unit most of the advantage is lost (and the tracking in x is worse).
+        The same as ``TPSMC.preset("sea-state-4", model)``."""
+        return cls.preset("sea-state-4", model)
 
 
 @dataclass(frozen=True)
-class ASMC:
+class ASMC(CoreLaw):
     """Adaptive sliding mode control without trajectory planning, eqs. (33)-(37).
 
     Regulates to the target: ``s = q_a' + lambda (q_a - q_d) + k q_u``,
@@ -158,19 +209,20 @@ class ASMC:
         K(0) (> 0).
     """
 
-    lambda_gains: tuple[float, float, float] = _triple(PRESETS["asmc"]["lambda"])
-    k1: float = PRESETS["asmc"]["k1"]
-    k2: float = PRESETS["asmc"]["k2"]
-    boundary_layer: float = PRESETS["asmc"]["boundary_layer"]
-    gamma: tuple[float, float, float] = _triple(PRESETS["asmc"]["gamma"])
-    band: float = PRESETS["asmc"]["band"]
-    alpha: tuple[float, float, float] = _triple(PRESETS["asmc"]["alpha"])
-    filter_time_constant: float = PRESETS["asmc"]["filter_time_constant"]
-    relaxation_time: float = PRESETS["asmc"]["relaxation_time"]
-    initial_gain: tuple[float, float, float] = _triple(PRESETS["asmc"]["initial_gain"])
+    lambda_gains: tuple[float, float, float] = _default("asmc", "lambda")
+    k1: float = _default("asmc", "k1")
+    k2: float = _default("asmc", "k2")
+    boundary_layer: float = _default("asmc", "boundary_layer")
+    gamma: tuple[float, float, float] = _default("asmc", "gamma")
+    band: float = _default("asmc", "band")
+    alpha: tuple[float, float, float] = _default("asmc", "alpha")
+    filter_time_constant: float = _default("asmc", "filter_time_constant")
+    relaxation_time: float = _default("asmc", "relaxation_time")
+    initial_gain: tuple[float, float, float] = _default("asmc", "initial_gain")
     model: CraneParams | None = None
     name: str = field(default="ASMC", compare=False)
 
+    kind: ClassVar[str] = "asmc"
     uses_reference = False
 
     @classmethod
@@ -178,13 +230,9 @@ class ASMC:
         """Table 2's gamma and eps, with the documented choices for the rest."""
         return cls()
 
-    def spec(self) -> dict[str, Any]:
-        """The dict the core's closed loop reads."""
-        return _spec("asmc", self)
-
 
 @dataclass(frozen=True)
-class TPPD:
+class TPPD(CoreLaw):
     """PD control with trajectory planning, eq. (32): ``u = -k_p e - k_d e' + k_u e_u``.
 
     No gravity compensation, as printed: the hoist holds the load through its position
@@ -199,31 +247,28 @@ class TPPD:
         flipped (:meth:`paper` has the printed +5e5, unstable on the derived model).
     """
 
-    kp: tuple[float, float, float] = _triple(PRESETS["tp-pd-stable"]["kp"])
-    kd: tuple[float, float, float] = _triple(PRESETS["tp-pd-stable"]["kd"])
-    ku1: float = PRESETS["tp-pd-stable"]["ku1"]
-    ku2: float = PRESETS["tp-pd-stable"]["ku2"]
+    kp: tuple[float, float, float] = _default("tp-pd", "kp")
+    kd: tuple[float, float, float] = _default("tp-pd", "kd")
+    ku1: float = _default("tp-pd", "ku1")
+    ku2: float = _default("tp-pd", "ku2")
     name: str = field(default="TP-PD", compare=False)
 
+    kind: ClassVar[str] = "tp-pd"
+    preset_names: ClassVar[dict[str, str]] = {"paper": "TP-PD (printed gains)"}
+    takes_model: ClassVar[bool] = False
     uses_reference = True
     model = None
 
     @classmethod
     def paper(cls) -> TPPD:
-        """Table 2 exactly as printed (ku1 = +5e5): unstable, see docs/control.md."""
-        p = PRESETS["tp-pd-paper"]
-        return cls(
-            kp=_triple(p["kp"]), kd=_triple(p["kd"]), ku1=p["ku1"], ku2=p["ku2"], name="TP-PD (printed gains)"
-        )
+        """Table 2 exactly as printed (ku1 = +5e5): unstable, see docs/control.md. The same as
+        ``TPPD.preset("paper")``."""
+        return cls.preset("paper")
 
     @classmethod
     def stable(cls) -> TPPD:
         """Table 2 with ku1 = -5e5 (the default)."""
         return cls()
-
-    def spec(self) -> dict[str, Any]:
-        """The dict the core's closed loop reads."""
-        return _spec("tp-pd", self)
 
 
 @dataclass(frozen=True)
@@ -254,6 +299,13 @@ class ControllerCallable(Protocol):
 Controller = TPSMC | ASMC | TPPD | OpenLoop | ControllerCallable
 
 
-def is_core_controller(c: Any) -> TypeGuard[TPSMC | ASMC | TPPD]:
+CoreController = TPSMC | ASMC | TPPD
+"""The core's laws, as their dataclasses."""
+
+LAWS: dict[str, type[CoreController]] = {law.kind: law for law in (TPSMC, ASMC, TPPD)}
+"""The core's laws by kind (the law table's names, ``SCHEMA``'s keys)."""
+
+
+def is_core_controller(c: Any) -> TypeGuard[CoreController]:
     """Whether ``c`` is one of the core's laws (run in Rust), not a Python callable."""
-    return isinstance(c, (TPSMC, ASMC, TPPD))
+    return isinstance(c, CoreLaw)

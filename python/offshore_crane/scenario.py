@@ -17,7 +17,7 @@ import numpy as np
 
 from ._checks import real
 from ._core import MAX_STEPS, CraneParams, InvalidInputError
-from .control import TPSMC, Controller, OpenLoop, is_core_controller
+from .control import LAWS, TPSMC, Controller, OpenLoop, is_core_controller
 from .forces import ForceSum, ImpactForce
 from .hardware import Hardware
 from .trajectory import Move, RopeScheduledShaper, ShapedReference
@@ -31,6 +31,10 @@ The sea's :class:`~offshore_crane.sea.ShipMotionRecord` and the forces of
 :mod:`offshore_crane.forces` are generated in Rust instead (no sampling in Python)."""
 
 CONTROL_MODES = ("sampled", "continuous")
+
+
+_CORE_LAWS = ", ".join(law.__name__ for law in LAWS.values())
+"""The core's laws by their class names, for messages."""
 
 
 @dataclass(frozen=True)
@@ -107,7 +111,7 @@ class Scenario:
         c = self.controller
         if not (is_core_controller(c) or isinstance(c, OpenLoop) or callable(c)):
             raise InvalidInputError(
-                f"controller = {c!r} is not allowed: must be TPSMC, ASMC, TPPD, OpenLoop or a callable"
+                f"controller = {c!r} is not allowed: must be {_CORE_LAWS}, OpenLoop or a callable"
             )
         model = getattr(c, "model", None)
         if is_core_controller(c) and model is not None and not isinstance(model, CraneParams):
@@ -174,7 +178,7 @@ class Scenario:
                 raise InvalidInputError("control_period only applies to control_mode = 'sampled'")
             if not is_core_controller(c):
                 raise InvalidInputError(
-                    "control_mode = 'continuous' needs one of the core's controllers (TPSMC, ASMC, TPPD)"
+                    f"control_mode = 'continuous' needs one of the core's controllers ({_CORE_LAWS})"
                 )
         elif self.control_period is not None:
             if isinstance(c, OpenLoop) and self.control_period != dt:
@@ -210,7 +214,7 @@ class Scenario:
         if not self.hardware.ideal:
             if not is_core_controller(c):
                 raise InvalidInputError(
-                    "hardware (drives, friction, delays, sensors) needs one of the core's controllers (TPSMC, ASMC, TPPD)"
+                    f"hardware (drives, friction, delays, sensors) needs one of the core's controllers ({_CORE_LAWS})"
                 )
             if self.control_mode != "sampled":
                 raise InvalidInputError(

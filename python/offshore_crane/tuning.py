@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ._core import InvalidInputError
-from .control import ASMC, TPPD, TPSMC
+from .control import ASMC, TPPD, TPSMC, CoreController, is_core_controller
 from .runs import describe, simulate_batch
 from .scenario import Scenario
 
@@ -48,7 +48,7 @@ __all__ = [
     "PENALTY",
 ]
 
-Controller = TPSMC | ASMC | TPPD
+Controller = CoreController
 
 DEFAULT_WEIGHTS = {
     "rmse_after_arrival_x": 1.0,
@@ -92,6 +92,8 @@ DEFAULT_BOUNDS: dict[type, dict[str, tuple[float, float]]] = {
 }
 """The search ranges by controller: inside the stability conditions (TP-SMC and ASMC need
 lambda > 0, k1 > 0, k2 < 0, K > 0, mu > 0; TP-PD's k_u1 < 0 on the derived model)."""
+_TUNABLE = ", ".join(law.__name__ for law in DEFAULT_BOUNDS)
+"""The laws that have search ranges, for messages."""
 
 _GAIN = re.compile(r"([a-z_0-9]+)(?:\[(\d)\])?")
 
@@ -271,8 +273,8 @@ def tune(
         For an unknown gain, bounds that are not low < high, initial gains outside them, or no
         scenarios.
     """
-    if not isinstance(controller, (TPSMC, ASMC, TPPD)):
-        raise InvalidInputError(f"controller = {controller!r} is not allowed: must be TPSMC, ASMC or TPPD")
+    if not (is_core_controller(controller) and type(controller) in DEFAULT_BOUNDS):
+        raise InvalidInputError(f"controller = {controller!r} is not allowed: must be one of {_TUNABLE}")
     scenarios = [s.replace(record_every=0) for s in scenarios]
     held = [s.replace(record_every=0) for s in held_out]
     if not scenarios:
@@ -555,10 +557,8 @@ def load_tuning(path: Any) -> TuningFile:
     train = scenarios(0, n_train)
     label, first = load_document(copy.deepcopy(data), source, path.parent, path.stem).runs[0]
     controller = first.controller
-    if not isinstance(controller, (TPSMC, ASMC, TPPD)):
-        raise ScenarioError(
-            source, [f"run {label!r}: its controller cannot be tuned (TP-SMC, ASMC or TP-PD)"]
-        )
+    if not (is_core_controller(controller) and type(controller) in DEFAULT_BOUNDS):
+        raise ScenarioError(source, [f"run {label!r}: its controller cannot be tuned (only {_TUNABLE})"])
     options = {
         "gains": gains,
         "weights": weights,

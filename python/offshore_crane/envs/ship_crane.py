@@ -29,7 +29,7 @@ import numpy as np
 
 from .._checks import real
 from .._core import InvalidInputError
-from ..control import ASMC, TPPD, TPSMC, OpenLoop
+from ..control import LAWS, OpenLoop, is_core_controller
 from ..scenario import Scenario
 from .episodes import (
     FLOAT64,
@@ -76,12 +76,13 @@ def checked_settings(
 def _check_base(base: Scenario, action: ActionSettings) -> None:
     """What an episode cannot take from its base scenario, refused when the environment is made."""
     c = base.controller
-    if action.mode == "residual" and not isinstance(c, (TPSMC, ASMC, TPPD)):
+    if action.mode == "residual" and not is_core_controller(c):
         raise InvalidInputError(
             f"base.controller = {c!r} is not allowed with a residual action: the residual is added to one of the "
-            "core's controllers (TPSMC, ASMC, TPPD); use ActionSettings(mode='force') for whole forces"
+            f"core's controllers ({', '.join(law.__name__ for law in LAWS.values())}); use "
+            "ActionSettings(mode='force') for whole forces"
         )
-    if action.mode == "force" and not isinstance(c, (TPSMC, ASMC, TPPD, OpenLoop)):
+    if action.mode == "force" and not (is_core_controller(c) or isinstance(c, OpenLoop)):
         raise InvalidInputError(
             f"base.controller = {c!r} is not allowed: with whole forces the base controller is not used; leave it a "
             "core controller (a Python controller cannot run inside an episode)"
