@@ -8,7 +8,7 @@ use crate::arrays::{array, vector, FloatArray};
 use crate::errors::{invalid, to_py};
 use crate::params::PyCraneParams;
 use nalgebra::Vector3;
-use offshore_crane_core::control::{AsmcInternal, Controller, Law, LawInternal, LawKind, MAX_VALUES};
+use offshore_crane_core::control::{Controller, Law, LawKind, MAX_VALUES};
 use offshore_crane_core::{ActuatedReference, CraneParams, Error, State};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -180,23 +180,18 @@ pub(crate) fn evaluate_controller<'py>(
             .transpose()?
             .map(offshore_crane_core::ShipMotion::from_array),
     };
-    let internal = internal
-        .as_ref()
-        .map(|a| vector::<6>("internal", a))
-        .transpose()?;
     let eval = |e: Error| to_py(e, "controller");
-    let state = match (law.initial_internal(), internal) {
-        (LawInternal::Asmc(_), Some([k1, k2, k3, e1, e2, e3])) => LawInternal::Asmc(AsmcInternal {
-            gain: Vector3::new(k1, k2, k3),
-            eta: Vector3::new(e1, e2, e3),
-        }),
-        (initial, _) => initial,
+    let initial = law.initial_internal();
+    let state = match internal {
+        Some(a) => {
+            let values = a.as_array().iter().copied().collect::<Vec<f64>>();
+            initial.with_values(&values).map_err(eval)?
+        }
+        None => initial,
     };
     let out = law.output(&m, &state).map_err(eval)?;
-    let rate: Vec<f64> = match law.internal_rate(&m, &state).map_err(eval)? {
-        LawInternal::Static => vec![],
-        LawInternal::Asmc(r) => r.gain.iter().chain(r.eta.iter()).copied().collect(),
-    };
+    let (values, len) = law.internal_rate(&m, &state).map_err(eval)?.values();
+    let rate: Vec<f64> = values.iter().take(len).copied().collect();
     let d = PyDict::new(py);
     d.set_item("force", array(py, out.force.iter().copied().collect(), &[3])?)?;
     d.set_item("sliding", array(py, out.sliding.iter().copied().collect(), &[3])?)?;

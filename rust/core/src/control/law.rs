@@ -22,6 +22,7 @@ use crate::error::Error;
 use crate::integrate::OdeState;
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
+use nalgebra::Vector3;
 
 /// One parameter of a law, as its flat value vector ([`Law::values`]) lays it out.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -181,7 +182,43 @@ impl LawInternal {
             LawInternal::Asmc(i) => i.gain.iter().chain(i.eta.iter()).all(|v| v.is_finite()),
         }
     }
+
+    /// The internal states as numbers (ASMC: the gain K then eta), in the first `len` entries.
+    pub fn values(&self) -> ([f64; MAX_INTERNAL], usize) {
+        let mut out = [0.0; MAX_INTERNAL];
+        let values: &[f64] = match self {
+            LawInternal::Static => &[],
+            LawInternal::Asmc(i) => &[i.gain.x, i.gain.y, i.gain.z, i.eta.x, i.eta.y, i.eta.z],
+        };
+        for (v, slot) in values.iter().zip(out.iter_mut()) {
+            *slot = *v;
+        }
+        (out, values.len())
+    }
+
+    /// States of the same law as `self`, from numbers laid out as [`LawInternal::values`].
+    pub fn with_values(&self, values: &[f64]) -> Result<LawInternal, Error> {
+        let expected = self.values().1;
+        let v = |i: usize| values.get(i).copied().unwrap_or(f64::NAN);
+        if values.len() != expected {
+            return Err(Error::LengthMismatch {
+                name: "the law's internal states",
+                expected,
+                found: values.len(),
+            });
+        }
+        Ok(match self {
+            LawInternal::Static => LawInternal::Static,
+            LawInternal::Asmc(_) => LawInternal::Asmc(AsmcInternal {
+                gain: Vector3::new(v(0), v(1), v(2)),
+                eta: Vector3::new(v(3), v(4), v(5)),
+            }),
+        })
+    }
 }
+
+/// The most numbers any law's internal states take ([`LawInternal::values`]).
+pub const MAX_INTERNAL: usize = 6;
 
 impl OdeState for LawInternal {
     /// The states of one law advanced by the rates of the same law. States and rates of two

@@ -24,7 +24,7 @@ mod pd;
 mod smc;
 
 pub use asmc::{AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal};
-pub use law::{Gain, Law, LawInternal, LawKind, LawVisitor, MAX_VALUES};
+pub use law::{Gain, Law, LawInternal, LawKind, LawVisitor, MAX_INTERNAL, MAX_VALUES};
 pub use pd::{ProportionalDerivative, ProportionalDerivativeGains};
 pub use smc::{SlidingModeGains, SlidingSurface, TrajectorySlidingMode};
 
