@@ -353,10 +353,9 @@ def test_the_core_schema_is_the_one_list_of_every_controllers_keys(params, tmp_p
     from offshore_crane.config import CONTROLLER_KEYS, load_scenario
     from offshore_crane.control import PRESETS, SCHEMA
 
+    assert set(SCHEMA) == set(oc.control.LAWS)
     for controller, kind in [
-        (oc.TPSMC(), "tp-smc"),
-        (oc.ASMC(), "asmc"),
-        (oc.TPPD(), "tp-pd"),
+        *((law(), kind) for kind, law in oc.control.LAWS.items()),
         (oc.TPSMC.sea_state_4(), "tp-smc"),
     ]:
         keys = [g["key"] for g in SCHEMA[kind]["gains"]]
@@ -380,7 +379,8 @@ def test_the_core_schema_is_the_one_list_of_every_controllers_keys(params, tmp_p
         match="unknown key 'k3'; allowed: kind, lambda, k1, k2, switching_gain, boundary_layer",
     ):
         _core.evaluate_controller({**oc.TPSMC().spec(), "k3": 1.0}, params, 0.0, q, qd, ref)
-    for kind, c in [("tp-smc", oc.TPSMC()), ("asmc", oc.ASMC()), ("tp-pd", oc.TPPD())]:
+    for kind, law in oc.control.LAWS.items():
+        c = law()
         for g in SCHEMA[kind]["gains"]:
             if g["lower"] is None:
                 continue
@@ -395,3 +395,82 @@ def test_the_core_schema_is_the_one_list_of_every_controllers_keys(params, tmp_p
             )
             with pytest.raises(oc.InvalidInputError, match=f"controller.{g['key']}"):
                 load_scenario(f)
+
+
+def test_st_smc_is_tp_smcs_equivalent_control_with_the_super_twisting_term(params, rng):
+    c = oc.STSMC()
+    q, qd, ship = random_states(rng, 20)
+    for i in range(20):
+        ref = _reference(rng)
+        w = rng.uniform(-1000.0, 1000.0, 3)
+        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref, ship[i], w)
+        lam = np.array(c.lambda_gains)
+        k = np.array([[c.k1, 0], [0, c.k2], [0, 0]])
+        e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
+        s = de + lam * e + k @ q[i, 3:]
+        mbar, hbar = oc.actuated_dynamics(params, q[i], qd[i], ship[i])
+        twist = np.array(c.alpha) * np.sqrt(np.abs(s)) * np.sign(s)
+        u = mbar @ (ref[2] - lam * de - k @ qd[i, 3:]) + hbar - twist + w
+        np.testing.assert_allclose(got["sliding"], s, rtol=1e-12, atol=1e-12)
+        # The same tolerances as TP-SMC's against eq. (26): forces of 1e5 N to 1e-10 relative.
+        np.testing.assert_allclose(got["force"], u, rtol=1e-10, atol=1e-6)
+        np.testing.assert_array_equal(got["internal_rate"], -np.array(c.beta) * np.sign(s))
+    with pytest.raises(oc.InvalidInputError, match="internal states has 6 samples but 3"):
+        _core.evaluate_controller(c.spec(), params, 0.0, q[0], qd[0], _reference(rng), None, np.zeros(6))
+
+
+def test_st_smc_holds_a_payload_its_model_underestimates():
+    """A 24 t container under a controller that believes in 20 t: TP-SMC's hoist switching gain
+    (3 kN) cannot hold the 39 kN of gravity its model misses and the rope pays out, ST-SMC's
+    integral term learns that force and holds the hoist on its reference (still water, the
+    default move, 40 s)."""
+    plant = oc.CraneParams(payload_mass=24000.0)
+    hoist = {}
+    for c in (oc.TPSMC(model=oc.CraneParams()), oc.STSMC(model=oc.CraneParams())):
+        s = oc.Scenario(controller=c, plant=plant, duration=40.0)
+        r = oc.simulate(s)
+        assert r.status == "completed"
+        hoist[c.name] = (r.metrics().rmse_after_arrival_l, abs(r.final_q[2] - s.move.target[2]))
+    # Measured: TP-SMC 67 m RMSE, 87 m off at the end; ST-SMC 2.2e-7 m and below 1e-6 m.
+    assert hoist["TP-SMC"][1] > 10.0
+    assert hoist["ST-SMC"][0] < 2e-6
+    assert hoist["ST-SMC"][1] < 1e-5
+
+
+def test_st_smc_reads_from_a_scenario_file(tmp_path):
+    from offshore_crane.config import load_scenario
+
+    f = tmp_path / "s.toml"
+    f.write_text(
+        'duration = 1.0\n[[run]]\nlabel = "a"\ncontroller = { kind = "st-smc", beta = [1e4, 1e4, 9e3] }\n'
+    )
+    c = load_scenario(f).runs[0][1].controller
+    assert c == oc.STSMC(beta=(1e4, 1e4, 9e3))
+    assert oc.STSMC.presets() == ("standard",)
+
+
+def test_st_smc_matches_tp_smc_in_the_fig5_sea():
+    """docs/control.md's comparison: the Fig. 5 scenario (Sea State III, motion reference unit)
+    with TP-SMC and with ST-SMC."""
+    from importlib.resources import files
+
+    from offshore_crane.config import load_scenario
+
+    base = load_scenario(files("offshore_crane") / "scenarios" / "fig5_sea_state_3.toml").runs[0][1]
+    out = {}
+    for c in (oc.TPSMC(), oc.STSMC()):
+        r = oc.simulate(base.replace(controller=c))
+        m = r.metrics()
+        step = np.abs(np.diff(r.u[1:], axis=0)).max()
+        out[c.name] = (
+            np.array([m.rmse_after_arrival_x, m.rmse_after_arrival_y]),
+            np.array([m.max_fx, m.max_fy]),
+            step,
+        )
+    smc, st = out["TP-SMC"], out["ST-SMC"]
+    # Measured: the RMSEs agree to 5e-6 relative, ST-SMC's peaks are 1.1 % and 0.6 % higher, its
+    # force moves by 99 N a sample against TP-SMC's 6 N; the bounds are about ten times (the
+    # step: between 5x TP-SMC's and 10x its own).
+    np.testing.assert_allclose(st[0], smc[0], rtol=5e-5)
+    np.testing.assert_allclose(st[1], smc[1], rtol=0.1)
+    assert 5 * smc[2] < st[2] < 1000.0

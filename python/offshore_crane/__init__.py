@@ -17,7 +17,7 @@ from ._core import (
     SingularStateError,
     __version__,
 )
-from .control import ASMC, TPPD, TPSMC, OpenLoop
+from .control import ASMC, STSMC, TPPD, TPSMC, OpenLoop
 from .integrate import (
     OpenLoopResult,
     Trajectory,
@@ -73,6 +73,7 @@ __all__ = [
     "TPSMC",
     "ASMC",
     "TPPD",
+    "STSMC",
     "OpenLoop",
     "Move",
     "Scenario",

@@ -1,4 +1,4 @@
-"""The paper's controllers as configuration: TP-SMC, ASMC and TP-PD.
+"""The core's controllers as configuration: the paper's TP-SMC, ASMC and TP-PD, and ST-SMC.
 
 The control laws themselves run in the Rust core (``rust/core/src/control``); these classes
 hold their gains, validate nothing themselves (the core does, and names the gain), and say
@@ -36,6 +36,7 @@ __all__ = [
     "TPSMC",
     "ASMC",
     "TPPD",
+    "STSMC",
     "OpenLoop",
     "ControllerCallable",
     "Controller",
@@ -272,6 +273,37 @@ class TPPD(CoreLaw):
 
 
 @dataclass(frozen=True)
+class STSMC(CoreLaw):
+    """Super-twisting sliding mode control with trajectory planning (not in the paper).
+
+    TP-SMC's surface and equivalent control with the boundary layer's switching term replaced
+    by Levant's super-twisting algorithm, per actuated axis:
+    ``u = Mbar (q_ref'' - lambda e' - k q_u') + hbar - alpha |s|^(1/2) sgn(s) + w`` with
+    ``dw/dt = -beta sgn(s)``. The force is continuous without a boundary layer (docs/control.md).
+
+    Parameters
+    ----------
+    lambda_gains, k1, k2, model
+        As for :class:`TPSMC`.
+    alpha : 3 floats, N/(m/s)^0.5
+        Gain of the |s|^(1/2) sgn(s) term (> 0).
+    beta : 3 floats, N/s
+        Rate of the integral term w (> 0).
+    """
+
+    lambda_gains: tuple[float, float, float] = _default("st-smc", "lambda")
+    k1: float = _default("st-smc", "k1")
+    k2: float = _default("st-smc", "k2")
+    alpha: tuple[float, float, float] = _default("st-smc", "alpha")
+    beta: tuple[float, float, float] = _default("st-smc", "beta")
+    model: CraneParams | None = None
+    name: str = field(default="ST-SMC", compare=False)
+
+    kind: ClassVar[str] = "st-smc"
+    uses_reference = True
+
+
+@dataclass(frozen=True)
 class OpenLoop:
     """No feedback: ideal drives move x, y and l exactly along the planned reference, and
     only the sway is free (eq. 9). The paper's open-loop experiment of Fig. 3; ``u`` is then
@@ -296,13 +328,13 @@ class ControllerCallable(Protocol):
     ) -> Any: ...
 
 
-Controller = TPSMC | ASMC | TPPD | OpenLoop | ControllerCallable
+Controller = TPSMC | ASMC | TPPD | STSMC | OpenLoop | ControllerCallable
 
 
-CoreController = TPSMC | ASMC | TPPD
+CoreController = TPSMC | ASMC | TPPD | STSMC
 """The core's laws, as their dataclasses."""
 
-LAWS: dict[str, type[CoreController]] = {law.kind: law for law in (TPSMC, ASMC, TPPD)}
+LAWS: dict[str, type[CoreController]] = {law.kind: law for law in (TPSMC, ASMC, TPPD, STSMC)}
 """The core's laws by kind (the law table's names, ``SCHEMA``'s keys)."""
 
 

@@ -16,7 +16,7 @@
 use super::{
     AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal, ControlOutput, Controller, Measurement,
     ProportionalDerivative, ProportionalDerivativeGains, SlidingModeGains, SlidingSurface,
-    TrajectorySlidingMode,
+    SuperTwistingGains, SuperTwistingSlidingMode, TrajectorySlidingMode,
 };
 use crate::error::Error;
 use crate::integrate::OdeState;
@@ -81,6 +81,14 @@ const TP_PD_GAINS: [Gain; 4] = [
     gain("ku2", 1, "N/rad", None, false),
 ];
 
+const ST_SMC_GAINS: [Gain; 5] = [
+    LAMBDA,
+    K1,
+    K2,
+    gain("alpha", 3, "N/(m/s)^0.5", Some(0.0), true),
+    gain("beta", 3, "N/s", Some(0.0), true),
+];
+
 /// The most numbers any law's parameters take ([`Law::values`]).
 pub const MAX_VALUES: usize = 18;
 
@@ -93,11 +101,13 @@ pub enum LawKind {
     Asmc,
     /// TP-PD, the paper's comparison law (its eq. 38; `docs/control.md`).
     TpPd,
+    /// ST-SMC: TP-SMC's surface with the super-twisting algorithm (not in the paper).
+    StSmc,
 }
 
 impl LawKind {
     /// Every law, in the table's order.
-    pub const ALL: [LawKind; 3] = [LawKind::TpSmc, LawKind::Asmc, LawKind::TpPd];
+    pub const ALL: [LawKind; 4] = [LawKind::TpSmc, LawKind::Asmc, LawKind::TpPd, LawKind::StSmc];
 
     /// Its name in scenario files, Python specs and the C interface: `"tp-smc"`, `"asmc"`,
     /// `"tp-pd"`.
@@ -106,6 +116,7 @@ impl LawKind {
             LawKind::TpSmc => "tp-smc",
             LawKind::Asmc => "asmc",
             LawKind::TpPd => "tp-pd",
+            LawKind::StSmc => "st-smc",
         }
     }
 
@@ -120,6 +131,7 @@ impl LawKind {
             LawKind::TpSmc => &TP_SMC_GAINS,
             LawKind::Asmc => &ASMC_GAINS,
             LawKind::TpPd => &TP_PD_GAINS,
+            LawKind::StSmc => &ST_SMC_GAINS,
         }
     }
 
@@ -149,6 +161,7 @@ impl LawKind {
             LawKind::TpSmc => &["paper", "sea-state-4"],
             LawKind::Asmc => &["paper"],
             LawKind::TpPd => &["stable", "paper"],
+            LawKind::StSmc => &["standard"],
         }
     }
 }
@@ -163,6 +176,9 @@ pub enum Law {
     Asmc(AdaptiveSlidingMode),
     /// TP-PD (`docs/control.md`): tracks the planned reference; no model.
     Pd(ProportionalDerivative),
+    /// ST-SMC: tracks the planned reference; the super-twisting integral term is its internal
+    /// state.
+    StSmc(SuperTwistingSlidingMode),
 }
 
 /// The internal states of a [`Law`], one variant per law (`Static` for the laws without).
@@ -172,6 +188,8 @@ pub enum LawInternal {
     Static,
     /// ASMC's adaptive gain and filtered sign.
     Asmc(AsmcInternal),
+    /// ST-SMC's integral term w, N.
+    StSmc(Vector3<f64>),
 }
 
 impl LawInternal {
@@ -180,15 +198,18 @@ impl LawInternal {
         match self {
             LawInternal::Static => true,
             LawInternal::Asmc(i) => i.gain.iter().chain(i.eta.iter()).all(|v| v.is_finite()),
+            LawInternal::StSmc(w) => w.iter().all(|v| v.is_finite()),
         }
     }
 
-    /// The internal states as numbers (ASMC: the gain K then eta), in the first `len` entries.
+    /// The internal states as numbers (ASMC: the gain K then eta; ST-SMC: w), in the first
+    /// `len` entries.
     pub fn values(&self) -> ([f64; MAX_INTERNAL], usize) {
         let mut out = [0.0; MAX_INTERNAL];
         let values: &[f64] = match self {
             LawInternal::Static => &[],
             LawInternal::Asmc(i) => &[i.gain.x, i.gain.y, i.gain.z, i.eta.x, i.eta.y, i.eta.z],
+            LawInternal::StSmc(w) => w.as_slice(),
         };
         for (v, slot) in values.iter().zip(out.iter_mut()) {
             *slot = *v;
@@ -213,6 +234,7 @@ impl LawInternal {
                 gain: Vector3::new(v(0), v(1), v(2)),
                 eta: Vector3::new(v(3), v(4), v(5)),
             }),
+            LawInternal::StSmc(_) => LawInternal::StSmc(Vector3::new(v(0), v(1), v(2))),
         })
     }
 }
@@ -228,6 +250,7 @@ impl OdeState for LawInternal {
     fn add_scaled(&self, k: &Self, h: f64) -> Self {
         match (self, k) {
             (LawInternal::Asmc(i), LawInternal::Asmc(r)) => LawInternal::Asmc(i.add_scaled(r, h)),
+            (LawInternal::StSmc(w), LawInternal::StSmc(r)) => LawInternal::StSmc(w.add_scaled(r, h)),
             _ => *self,
         }
     }
@@ -287,6 +310,9 @@ impl Law {
             (LawKind::TpPd, "stable") => {
                 ProportionalDerivative::new(ProportionalDerivativeGains::STABLE).map(Law::Pd)
             }
+            (LawKind::StSmc, "standard") => {
+                SuperTwistingSlidingMode::new(SuperTwistingGains::STANDARD, model).map(Law::StSmc)
+            }
             _ => return None,
         })
     }
@@ -340,6 +366,19 @@ impl Law {
                 ku1: r.one(),
                 ku2: r.one(),
             })?),
+            LawKind::StSmc => {
+                let surface = SlidingSurface {
+                    lambda: r.three(),
+                    k1: r.one(),
+                    k2: r.one(),
+                };
+                let gains = SuperTwistingGains {
+                    surface,
+                    alpha: r.three(),
+                    beta: r.three(),
+                };
+                Law::StSmc(SuperTwistingSlidingMode::new(gains, model)?)
+            }
         })
     }
 
@@ -379,6 +418,13 @@ impl Law {
                 put(&g.derivative);
                 put(&[g.ku1, g.ku2]);
             }
+            Law::StSmc(c) => {
+                let g = c.gains();
+                put(&g.surface.lambda);
+                put(&[g.surface.k1, g.surface.k2]);
+                put(&g.alpha);
+                put(&g.beta);
+            }
         }
         out
     }
@@ -389,6 +435,7 @@ impl Law {
             Law::Smc(_) => LawKind::TpSmc,
             Law::Asmc(_) => LawKind::Asmc,
             Law::Pd(_) => LawKind::TpPd,
+            Law::StSmc(_) => LawKind::StSmc,
         }
     }
 
@@ -404,6 +451,7 @@ impl Law {
             Law::Smc(c) => visitor.visit(c),
             Law::Asmc(c) => visitor.visit(c),
             Law::Pd(c) => visitor.visit(c),
+            Law::StSmc(c) => visitor.visit(c),
         }
     }
 }
@@ -414,6 +462,7 @@ impl Controller for Law {
     fn initial_internal(&self) -> LawInternal {
         match self {
             Law::Asmc(c) => LawInternal::Asmc(c.initial_internal()),
+            Law::StSmc(c) => LawInternal::StSmc(c.initial_internal()),
             Law::Smc(_) | Law::Pd(_) => LawInternal::Static,
         }
     }
@@ -424,6 +473,7 @@ impl Controller for Law {
             (Law::Smc(c), LawInternal::Static) => c.output(m, &()),
             (Law::Asmc(c), LawInternal::Asmc(i)) => c.output(m, i),
             (Law::Pd(c), LawInternal::Static) => c.output(m, &()),
+            (Law::StSmc(c), LawInternal::StSmc(w)) => c.output(m, w),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -433,6 +483,7 @@ impl Controller for Law {
         match (self, internal) {
             (Law::Smc(_) | Law::Pd(_), LawInternal::Static) => Ok(LawInternal::Static),
             (Law::Asmc(c), LawInternal::Asmc(i)) => c.internal_rate(m, i).map(LawInternal::Asmc),
+            (Law::StSmc(c), LawInternal::StSmc(w)) => c.internal_rate(m, w).map(LawInternal::StSmc),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -450,6 +501,7 @@ impl Controller for Law {
             (Law::Smc(c), LawInternal::Static) => c.sample(m, &mut (), period),
             (Law::Asmc(c), LawInternal::Asmc(i)) => c.sample(m, i, period),
             (Law::Pd(c), LawInternal::Static) => c.sample(m, &mut (), period),
+            (Law::StSmc(c), LawInternal::StSmc(w)) => c.sample(m, w, period),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -459,6 +511,7 @@ impl Controller for Law {
             Law::Smc(c) => c.model(),
             Law::Asmc(c) => c.model(),
             Law::Pd(c) => c.model(),
+            Law::StSmc(c) => c.model(),
         }
     }
 
@@ -467,6 +520,7 @@ impl Controller for Law {
             Law::Smc(c) => c.check_period(period),
             Law::Asmc(c) => c.check_period(period),
             Law::Pd(c) => c.check_period(period),
+            Law::StSmc(c) => c.check_period(period),
         }
     }
 
@@ -481,6 +535,7 @@ impl Controller for Law {
             (Law::Smc(c), LawInternal::Static) => c.output_with_model(m, &(), model),
             (Law::Asmc(c), LawInternal::Asmc(i)) => c.output_with_model(m, i, model),
             (Law::Pd(c), LawInternal::Static) => c.output_with_model(m, &(), model),
+            (Law::StSmc(c), LawInternal::StSmc(w)) => c.output_with_model(m, w, model),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -568,6 +623,11 @@ mod tests {
                     let i = c.initial_internal();
                     assert_eq!(out, c.output(&m, &i).unwrap());
                     assert_eq!(r, c.internal_rate(&m, &i).unwrap());
+                }
+                (Law::StSmc(c), LawInternal::StSmc(r)) => {
+                    let w = c.initial_internal();
+                    assert_eq!(out, c.output(&m, &w).unwrap());
+                    assert_eq!(r, c.internal_rate(&m, &w).unwrap());
                 }
                 other => panic!("{other:?}"),
             }

@@ -22,11 +22,13 @@ mod asmc;
 mod law;
 mod pd;
 mod smc;
+mod stsmc;
 
 pub use asmc::{AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal};
 pub use law::{Gain, Law, LawInternal, LawKind, LawVisitor, MAX_INTERNAL, MAX_VALUES};
 pub use pd::{ProportionalDerivative, ProportionalDerivativeGains};
 pub use smc::{SlidingModeGains, SlidingSurface, TrajectorySlidingMode};
+pub use stsmc::{SuperTwistingGains, SuperTwistingSlidingMode};
 
 use crate::error::Error;
 use crate::integrate::OdeState;
