@@ -9,7 +9,9 @@ import pytest
 def test_core_stub_matches_the_extension():
     pytest.importorskip("mypy")
     result = subprocess.run(
-        [sys.executable, "-m", "mypy.stubtest", "offshore_crane._core", "--ignore-missing-stub"],
+        # Every name the extension exports must be in the stub (no --ignore-missing-stub), and
+        # the stub's __all__ is the extension's.
+        [sys.executable, "-m", "mypy.stubtest", "offshore_crane._core"],
         capture_output=True,
         text=True,
     )

@@ -6,6 +6,50 @@ from numpy.typing import ArrayLike
 
 __version__: str
 
+__all__ = [
+    "__version__",
+    "CraneParams",
+    "Simulator",
+    "InvalidInputError",
+    "SingularStateError",
+    "SimulationDivergedError",
+    "accelerations",
+    "mass_matrix",
+    "bias_forces",
+    "actuated_dynamics",
+    "energy",
+    "payload_position",
+    "payload_velocity",
+    "generalized_force",
+    "integrate_forces",
+    "integrate_prescribed_motion",
+    "WaveMotion",
+    "ShapedQuintic",
+    "RopeScheduledQuintic",
+    "ShipRecord",
+    "ForcePart",
+    "RunDescription",
+    "RunOutput",
+    "Episode",
+    "EpisodeBatch",
+    "MAX_STEPS",
+    "run",
+    "available_memory",
+    "run_batch",
+    "check_run",
+    "evaluate_controller",
+    "controller_presets",
+    "law_presets",
+    "controller_schema",
+    "portable_exp",
+    "portable_log",
+    "portable_sin",
+    "portable_cos",
+    "portable_tanh",
+    "portable_pow",
+    "solve_symmetric_five_band",
+]
+
 class InvalidInputError(ValueError): ...
 class SingularStateError(InvalidInputError): ...
 
