@@ -230,7 +230,7 @@ Y0 = np.array([0, 0, 10.0, 0, 0, 0, 0, 0, 0, 0])
 
 def check_against_the_package(reference, rng):
     """Largest relative deviation of this file's ship, reference, law and model from the
-    package's (ShipMotionRecord.sample, ShapedReference.sample, the core's TP-SMC and
+    package's (WaveShipMotion.sample, ShapedReference.sample, the core's TP-SMC and
     accelerations) at random states and at states of the reference run."""
     worst = dict.fromkeys(("ship", "reference", "u", "qdd"), 0.0)
     # Random states lie far outside the boundary layer (sat at +-1), the reference run's inside it.
@@ -310,9 +310,7 @@ def main() -> None:
     print(
         "   the numpy right-hand side against the package (offshore_crane.accelerations, the core's TP-SMC,"
     )
-    print(
-        "   ShipMotionRecord.sample, ShapedReference.sample) at 3 random states and 3 of the reference run,"
-    )
+    print("   WaveShipMotion.sample, ShapedReference.sample) at 3 random states and 3 of the reference run,")
     print("   largest relative deviation: " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     assert max(worst.values()) < 1e-12, worst
     y = Y0 + 0.01

@@ -8,7 +8,7 @@ from offshore_crane import _core, forces, sea
 from offshore_crane.trajectory import Quintic, RopeScheduledShaper
 
 
-def direct_ship_motion(record: sea.ShipMotionRecord, t: np.ndarray) -> np.ndarray:
+def direct_ship_motion(record: sea.WaveShipMotion, t: np.ndarray) -> np.ndarray:
     """Re sum_j (i w_j)^n c_dj e^{i w_j t}, summed directly (no blocks, no interpolation)."""
     w, c = record.encounter_frequency, record.coefficients
     out = np.empty((len(t), 9))

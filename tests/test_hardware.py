@@ -145,7 +145,7 @@ def test_the_hardware_table_of_a_scenario_file(tmp_path):
         hw.sensors.position[3] == SensorChannel(noise_std=0.002)
         and hw.sensors.position[0].resolution == 0.001
     )
-    assert hw.sensors.seed == 7 and hw.spec(0.002)["measurement_delay"] == 5
+    assert hw.sensors.seed == 7 and hw.spec(0.002)["measurement_delay_samples"] == 5
     assert oc.simulate(s).complete
 
 

@@ -102,7 +102,7 @@ def test_ship_motion_derivatives_are_analytic():
     waves = sea.sea_state_waves(sea.PAPER_SEA_STATE_IV, seed=8, heading_deg=120)
     rec = sea.ship_motion(waves, forward_speed=2.0)
     # A uniform grid of 5000 samples: three blocks of 2048 (the last one partial), so the
-    # fast path of ShipMotionRecord.sample (one rotation per block) is what is sampled.
+    # fast path of WaveShipMotion.sample (one rotation per block) is what is sampled.
     t = 10.0 + 0.01 * np.arange(5000)
     assert len(t) > 2 * 2048
     h = 1e-4

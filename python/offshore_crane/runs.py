@@ -31,7 +31,7 @@ from .forces import PayloadForce
 from .results import Metrics, SimulationResult, metrics_from_arrays
 from .scenario import Scenario
 from .sea.measured import MeasuredShipMotion
-from .sea.vessel import ShipMotionRecord
+from .sea.vessel import WaveShipMotion
 
 __all__ = ["simulate", "simulate_batch", "describe", "Simulator", "Metrics", "SimulationResult"]
 
@@ -40,7 +40,7 @@ def _sample(source: Any, t: np.ndarray, width: int, name: str) -> np.ndarray | N
     """A signal source as None, one row, or an array of len(t) rows."""
     if source is None:
         return None
-    if isinstance(source, (ShipMotionRecord, MeasuredShipMotion)):
+    if isinstance(source, (WaveShipMotion, MeasuredShipMotion)):
         # The core's own view of the record, as a core-controlled run reads it: the same bits
         # on every CPU (numpy's complex exponentials and matrix products are not).
         values = source.generator.sample(t)
@@ -112,7 +112,7 @@ def describe(s: Scenario, cache: _Cache | None = None) -> RunDescription:
     else:
         reference = (np.asarray(s.move.target, dtype=float), np.zeros(3), np.zeros(3))
     ship: Any = s.ship
-    if isinstance(ship, (ShipMotionRecord, MeasuredShipMotion)):
+    if isinstance(ship, (WaveShipMotion, MeasuredShipMotion)):
         ship = ship.generator
     elif ship is not None:
         ship = cache.get("ship", s.ship, s, lambda: _sample(s.ship, _half_steps(s), 9, "ship"))

@@ -27,7 +27,7 @@ __all__ = ["Scenario", "SignalSource", "CONTROL_MODES", "MAX_STEPS"]
 SignalSource = None | np.ndarray | Sequence[float] | Callable[[np.ndarray], np.ndarray] | Any
 """A prescribed signal: None, a constant row, an array sampled at the half-step times, an
 object with ``.sample(t) -> (len(t), width)``, or a callable ``f(t) -> (len(t), width)``.
-The sea's :class:`~offshore_crane.sea.ShipMotionRecord` and the forces of
+The sea's :class:`~offshore_crane.sea.WaveShipMotion` and the forces of
 :mod:`offshore_crane.forces` are generated in Rust instead (no sampling in Python)."""
 
 CONTROL_MODES = ("sampled", "continuous")

@@ -16,7 +16,7 @@ from .spectra import (
     pierson_moskowitz_spectrum,
     sea_state,
 )
-from .vessel import DEFAULT_VESSEL, RAOTable, SecondOrderVessel, ShipMotionRecord, ship_motion
+from .vessel import DEFAULT_VESSEL, RAOTable, SecondOrderVessel, ShipMotionRecord, WaveShipMotion, ship_motion
 from .waves import WaveComponents, irregular_waves, sea_state_waves
 
 __all__ = [
@@ -33,6 +33,7 @@ __all__ = [
     "RAOTable",
     "SecondOrderVessel",
     "DEFAULT_VESSEL",
+    "WaveShipMotion",
     "ShipMotionRecord",
     "ship_motion",
     "MeasuredShipMotion",

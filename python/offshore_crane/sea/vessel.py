@@ -10,7 +10,7 @@ pitch psi about y_s (positive: bow down), heave z up, as in the paper's eq. (1).
   and imaginary parts are interpolated (not amplitude and phase, which wrap).
 * :class:`SecondOrderVessel`: the built-in small crane ship, three second-order responses.
 
-:class:`ShipMotionRecord` adds the RAO-weighted waves into heave, roll and pitch with their
+:class:`WaveShipMotion` adds the RAO-weighted waves into heave, roll and pitch with their
 first and second time derivatives, analytic, at any times; with forward speed U the ship
 meets each component at the encounter frequency ``omega_e = omega - k U cos(beta)``.
 """
@@ -31,7 +31,7 @@ from .._checks import positive
 from .._core import InvalidInputError, WaveMotion
 from .waves import WaveComponents
 
-__all__ = ["RAO", "RAOTable", "SecondOrderVessel", "DEFAULT_VESSEL", "ShipMotionRecord", "ship_motion"]
+__all__ = ["RAO", "RAOTable", "SecondOrderVessel", "DEFAULT_VESSEL", "WaveShipMotion", "ship_motion"]
 
 DOFS = ("heave", "roll", "pitch")
 
@@ -311,7 +311,7 @@ class RAOTable:
 
 
 @dataclass(frozen=True)
-class ShipMotionRecord:
+class WaveShipMotion:
     """Heave, roll and pitch of a ship in waves, with analytic first and second derivatives.
 
     ``coefficients`` (3, N) complex holds ``RAO a e^{i eps}`` per wave component; the motion is
@@ -376,11 +376,16 @@ class ShipMotionRecord:
         return out
 
 
+ShipMotionRecord = WaveShipMotion
+"""The older name of :class:`WaveShipMotion` (kept working; one name per concept: the
+wave-driven motion is ``WaveShipMotion``, the measured one ``MeasuredShipMotion``)."""
+
+
 def ship_motion(
     waves: WaveComponents,
     vessel: RAO = DEFAULT_VESSEL,
     forward_speed: float = 0.0,
-) -> ShipMotionRecord:
+) -> WaveShipMotion:
     """The motion of ``vessel`` in ``waves``, sailing at ``forward_speed`` (m/s) along its bow.
 
     The RAOs are evaluated at the wave frequency and the motion oscillates at the encounter
@@ -396,4 +401,4 @@ def ship_motion(
     weights = _complex(
         waves.amplitude * portable.cos(waves.phase), waves.amplitude * portable.sin(waves.phase)
     )
-    return ShipMotionRecord(we, portable.complex_multiply(rao, weights), waves)
+    return WaveShipMotion(we, portable.complex_multiply(rao, weights), waves)

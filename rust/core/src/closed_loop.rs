@@ -374,18 +374,18 @@ impl Real {
             exact_sensors: hardware.sensors.is_exact(),
             sensors: SensorReadout::new(hardware.sensors)?,
             measured: Delay::new(
-                hardware.measurement_delay,
+                hardware.measurement_delay_samples,
                 (State::default(), ShipMotion::STILL),
                 "measurement delay",
             )?,
-            commanded: Delay::new(hardware.actuation_delay, Vector3::zeros(), "actuation delay")?,
+            commanded: Delay::new(hardware.actuation_delay_samples, Vector3::zeros(), "actuation delay")?,
         })
     }
 }
 
 impl Interface for Real {
     fn exact(&self) -> bool {
-        self.exact_sensors && self.hardware.measurement_delay == 0 && self.inertia.is_none()
+        self.exact_sensors && self.hardware.measurement_delay_samples == 0 && self.inertia.is_none()
     }
     fn sense(&mut self, state: &State, ship: &ShipMotion) -> (State, ShipMotion) {
         let reading = if self.exact_sensors {

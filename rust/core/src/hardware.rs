@@ -24,9 +24,9 @@ pub struct Hardware {
     /// Friction on x, y, l.
     pub friction: Friction,
     /// Measurement delay d_m, controller samples (at most [`crate::delay::MAX_DELAY`]).
-    pub measurement_delay: usize,
+    pub measurement_delay_samples: usize,
     /// Actuation delay d_a, controller samples (at most [`crate::delay::MAX_DELAY`]).
-    pub actuation_delay: usize,
+    pub actuation_delay_samples: usize,
     /// The sensors.
     pub sensors: Sensors,
 }
@@ -36,8 +36,8 @@ impl Hardware {
     pub const IDEAL: Hardware = Hardware {
         actuators: Actuators::IDEAL,
         friction: Friction::NONE,
-        measurement_delay: 0,
-        actuation_delay: 0,
+        measurement_delay_samples: 0,
+        actuation_delay_samples: 0,
         sensors: Sensors::EXACT,
     };
 
@@ -45,8 +45,8 @@ impl Hardware {
     pub fn is_ideal(&self) -> bool {
         self.actuators.is_ideal()
             && self.friction.is_none()
-            && self.measurement_delay == 0
-            && self.actuation_delay == 0
+            && self.measurement_delay_samples == 0
+            && self.actuation_delay_samples == 0
             && self.sensors.is_exact()
     }
 
@@ -56,8 +56,8 @@ impl Hardware {
         self.friction.validate(plant, dt)?;
         self.sensors.validate()?;
         for (name, d) in [
-            ("measurement delay", self.measurement_delay),
-            ("actuation delay", self.actuation_delay),
+            ("measurement delay", self.measurement_delay_samples),
+            ("actuation delay", self.actuation_delay_samples),
         ] {
             if d > crate::delay::MAX_DELAY {
                 return Err(Error::InvalidParameter {

@@ -180,7 +180,7 @@ fn a_rate_limited_drive_starts_from_rest_and_the_hoist_from_its_command() {
 fn an_actuation_delay_of_d_samples_shifts_the_applied_force_by_exactly_d_samples() {
     let (every, d) = (4, 7);
     let hw = Hardware {
-        actuation_delay: d,
+        actuation_delay_samples: d,
         ..Hardware::IDEAL
     };
     let out = run(&CraneParams::default(), &tp_smc(), &hw, every, rest(), 8_000);
@@ -217,7 +217,7 @@ impl Controller for Echo {
 fn a_measurement_delay_of_d_samples_shows_the_controller_the_state_d_samples_old() {
     let (every, d) = (2, 5);
     let hw = Hardware {
-        measurement_delay: d,
+        measurement_delay_samples: d,
         ..Hardware::IDEAL
     };
     let start = State::new([0.0, 0.0, 10.0, 0.0, 0.05], [0.3, 0.0, 0.0, 0.0, 0.0]);
@@ -480,7 +480,7 @@ fn bad_hardware_is_named() {
     ));
     assert!(matches!(
         bad(Hardware {
-            actuation_delay: 512,
+            actuation_delay_samples: 512,
             ..Hardware::IDEAL
         }),
         Error::InvalidParameter {
@@ -526,7 +526,7 @@ fn bad_hardware_is_named() {
         ..config(1)
     };
     let hw = Hardware {
-        measurement_delay: 1,
+        measurement_delay_samples: 1,
         ..Hardware::IDEAL
     };
     assert!(matches!(

@@ -115,7 +115,7 @@ struct OcAsmcGains {
   double initial_gain[3];
 };
 
-// TP-PD's gains, eq. (38) (the stable preset by `oc_pd_gains_stable`).
+// TP-PD's gains, eq. (32) (the stable preset by `oc_pd_gains_stable`).
 struct OcPdGains {
   // k_p1..3, N/m (>= 0).
   double kp[3];

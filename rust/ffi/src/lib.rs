@@ -183,7 +183,7 @@ pub struct OcAsmcGains {
     pub initial_gain: [f64; 3],
 }
 
-/// TP-PD's gains, eq. (38) (the stable preset by `oc_pd_gains_stable`).
+/// TP-PD's gains, eq. (32) (the stable preset by `oc_pd_gains_stable`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OcPdGains {

@@ -99,7 +99,7 @@ pub enum LawKind {
     TpSmc,
     /// ASMC, eqs. (33)-(37).
     Asmc,
-    /// TP-PD, the paper's comparison law (its eq. 38; `docs/control.md`).
+    /// TP-PD, the paper's comparison law, eq. (32).
     TpPd,
     /// ST-SMC: TP-SMC's surface with the super-twisting algorithm (not in the paper).
     StSmc,

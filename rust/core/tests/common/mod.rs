@@ -89,8 +89,8 @@ pub fn bench_hardware(name: &str) -> Hardware {
             ..Hardware::IDEAL
         },
         "delays" => Hardware {
-            measurement_delay: 10,
-            actuation_delay: 10,
+            measurement_delay_samples: 10,
+            actuation_delay_samples: 10,
             ..Hardware::IDEAL
         },
         "drives" => Hardware {
@@ -122,8 +122,8 @@ pub fn bench_hardware(name: &str) -> Hardware {
                 ],
             },
             friction,
-            measurement_delay: 10,
-            actuation_delay: 10,
+            measurement_delay_samples: 10,
+            actuation_delay_samples: 10,
             sensors,
         },
         _ => Hardware::IDEAL,
