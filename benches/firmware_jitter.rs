@@ -22,7 +22,7 @@ use offshore_crane_core::control::{
     SlidingModeGains, TrajectorySlidingMode,
 };
 use offshore_crane_core::disturbance::{advance, StageInputs};
-use offshore_crane_core::firmware::{CraneController, Law, Sensors};
+use offshore_crane_core::firmware::{CraneController, Law, SensorReading};
 use offshore_crane_core::{CraneParams, State};
 use std::hint::black_box;
 use std::time::Instant;
@@ -52,7 +52,7 @@ fn run(law: Law) -> Timings {
         let time = k as f64 * DT;
         let [x, yy, l, d, th] = y.q_array();
         let [vx, vy, vl, vd, vt] = y.qd_array();
-        let sensors = Sensors {
+        let sensors = SensorReading {
             time,
             position: [x, yy, l],
             velocity: [vx, vy, vl],

@@ -11,7 +11,7 @@
 use nalgebra::Vector3;
 use offshore_crane_core::control::{SlidingModeGains, TrajectorySlidingMode};
 use offshore_crane_core::disturbance::{advance, StageInputs};
-use offshore_crane_core::firmware::{CraneController, Law, Sensors};
+use offshore_crane_core::firmware::{CraneController, Law, SensorReading};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::{CraneParams, Error, ShipMotion, State};
 
@@ -64,7 +64,7 @@ fn run(single: bool) -> Result<Run, Error> {
         let q = y.q_array().map(|v| round(v, single));
         let qd = y.qd_array().map(|v| round(v, single));
         let measured = ShipMotion::from_array(ship(time).to_array().map(|v| round(v, single)));
-        let sensors = Sensors {
+        let sensors = SensorReading {
             time: round(time, single),
             position: [q[0], q[1], q[2]],
             velocity: [qd[0], qd[1], qd[2]],

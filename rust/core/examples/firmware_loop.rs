@@ -27,14 +27,14 @@ use offshore_crane_core::control::{
     SlidingModeGains, TrajectorySlidingMode,
 };
 use offshore_crane_core::disturbance::{advance, StageInputs};
-use offshore_crane_core::firmware::{Command, CraneController, Law, Sensors};
+use offshore_crane_core::firmware::{Command, CraneController, Law, SensorReading};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::{CraneParams, Error, State};
 
 /// What the firmware needs from the crane's hardware.
 pub trait Hardware {
     /// The sensors' values at this tick (encoders, sway sensor, motion reference unit).
-    fn read(&mut self) -> Sensors;
+    fn read(&mut self) -> SensorReading;
     /// Commands the drives; they hold the forces until the next call.
     fn drive(&mut self, force: [f64; 3]);
     /// Blocks until the next tick of the fixed-rate timer.
@@ -74,10 +74,10 @@ struct SimulatedCrane {
 }
 
 impl Hardware for SimulatedCrane {
-    fn read(&mut self) -> Sensors {
+    fn read(&mut self) -> SensorReading {
         let q = self.state.q_array();
         let qd = self.state.qd_array();
-        Sensors {
+        SensorReading {
             time: self.time,
             position: [q[0], q[1], q[2]],
             velocity: [qd[0], qd[1], qd[2]],
@@ -177,11 +177,11 @@ fn main() -> Result<(), Error> {
         last.force[0], last.force[1], last.force[2], last.arrived
     );
     println!(
-        "memory: CraneController {} bytes (Law {} bytes, ShapedQuintic {} bytes), Sensors {} bytes, Command {} bytes",
+        "memory: CraneController {} bytes (Law {} bytes, ShapedQuintic {} bytes), SensorReading {} bytes, Command {} bytes",
         size_of::<CraneController>(),
         size_of::<Law>(),
         size_of::<ShapedQuintic>(),
-        size_of::<Sensors>(),
+        size_of::<SensorReading>(),
         size_of::<Command>()
     );
     if crane.faults > 0 || !last.arrived {

@@ -19,7 +19,7 @@
 //! bytes, see `docs/firmware.md`), so it can live in a static or on the stack.
 //!
 //! ```
-//! use offshore_crane_core::firmware::{CraneController, Law, Sensors};
+//! use offshore_crane_core::firmware::{CraneController, Law, SensorReading};
 //! use offshore_crane_core::control::{SlidingModeGains, TrajectorySlidingMode};
 //! use offshore_crane_core::signal::reference::ShapedQuintic;
 //! use offshore_crane_core::CraneParams;
@@ -34,7 +34,7 @@
 //! let mut controller = CraneController::new(law, plan, 0.001)?;
 //!
 //! // One sample: encoders, sway sensor, no motion reference unit.
-//! let sensors = Sensors {
+//! let sensors = SensorReading {
 //!     time: 0.0,
 //!     position: [0.0, 0.0, 10.0],
 //!     velocity: [0.0; 3],
@@ -66,9 +66,13 @@ fn finite_result(name: &'static str, values: &[f64]) -> Result<(), Error> {
     }
 }
 
+/// The older name of [`SensorReading`] (one name per concept: `sensor::Sensors` is the sensors'
+/// model, this what they read).
+pub type Sensors = SensorReading;
+
 /// What the sensors measured at one sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sensors {
+pub struct SensorReading {
     /// The sample's time on the move's clock, s (the planned reference is evaluated at it).
     pub time: f64,
     /// Encoders: gantry x, trolley y and rope length l, m (l > 0).
@@ -84,7 +88,7 @@ pub struct Sensors {
     pub ship: Option<ShipMotion>,
 }
 
-impl Sensors {
+impl SensorReading {
     /// The measured state `q = [x, y, l, delta, theta]` and its rate.
     pub fn state(&self) -> State {
         let [x, y, l] = self.position;
@@ -152,7 +156,7 @@ impl CraneController {
     /// does a result that is not finite although the inputs were (a finite but absurd sample,
     /// sway 3e307 rad, overflows the law): [`Error::NonFiniteResult`] naming it, rather than an
     /// infinite sliding variable returned as a success or an adaptive gain left at infinity.
-    pub fn update(&mut self, sensors: &Sensors) -> Result<Command, Error> {
+    pub fn update(&mut self, sensors: &SensorReading) -> Result<Command, Error> {
         sensors.validate()?;
         let measurement = Measurement {
             time: sensors.time,

@@ -10,7 +10,7 @@ use offshore_crane_core::control::{
     SlidingModeGains, TrajectorySlidingMode,
 };
 use offshore_crane_core::disturbance::{advance, half_step_time, StageInputs};
-use offshore_crane_core::firmware::{CraneController, Law, Sensors};
+use offshore_crane_core::firmware::{CraneController, Law, SensorReading};
 use offshore_crane_core::open_loop::Disturbances;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipMotion, ShipSource, Signal, State};
@@ -69,7 +69,7 @@ fn check_law<C: Controller>(controller: &C, law: Law) -> Result<(), Error> {
         if k % EVERY == 0 {
             let [x, yy, l, delta, theta] = y.q_array();
             let [vx, vy, vl, vd, vt] = y.qd_array();
-            let sensors = Sensors {
+            let sensors = SensorReading {
                 // The closed loop reads the reference at the half-step time 2k.
                 time: half_step_time(0.0, DT, 2 * k),
                 position: [x, yy, l],
@@ -134,7 +134,7 @@ fn tp_pd_in_firmware_is_the_simulated_controller_to_the_bit() {
 fn a_refused_sample_changes_nothing_and_reset_restarts_the_law() {
     let law = paper_asmc();
     let mut c = CraneController::new(Law::Asmc(law), plan(), 0.01).unwrap();
-    let good = Sensors {
+    let good = SensorReading {
         time: 1.0,
         position: [0.5, 0.2, 10.0],
         velocity: [0.1, 0.0, 0.0],

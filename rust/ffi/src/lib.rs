@@ -24,7 +24,7 @@ use offshore_crane_core::control::{
     SlidingModeGains, SlidingSurface, TrajectorySlidingMode,
 };
 use offshore_crane_core::disturbance::{advance, StageInputs};
-use offshore_crane_core::firmware::{CraneController, Law, Sensors};
+use offshore_crane_core::firmware::{CraneController, Law, SensorReading};
 use offshore_crane_core::signal::reference::{ShapedQuintic, MAX_IMPULSES};
 use offshore_crane_core::{CraneParams, Error, ShipMotion, State};
 
@@ -605,7 +605,7 @@ pub extern "C" fn oc_controller_update(
     if command.is_null() {
         return OcStatus::NullPointer;
     }
-    let sensors = Sensors {
+    let sensors = SensorReading {
         time: m.time,
         position: m.position,
         velocity: m.velocity,

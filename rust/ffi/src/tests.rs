@@ -313,7 +313,7 @@ fn the_ffi_loop_gives_the_cores_numbers_bit_for_bit() {
         s.sway_rate = [state.qd[3], state.qd[4]];
         let mut out = OcCommand::default();
         assert_eq!(oc_controller_update(&mut c, &s, &mut out), OcStatus::Ok);
-        let sensors = Sensors {
+        let sensors = SensorReading {
             time: s.time,
             position: s.position,
             velocity: s.velocity,
