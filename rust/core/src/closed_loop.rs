@@ -378,7 +378,11 @@ impl Real {
                 (State::default(), ShipMotion::STILL),
                 "measurement delay",
             )?,
-            commanded: Delay::new(hardware.actuation_delay_samples, Vector3::zeros(), "actuation delay")?,
+            commanded: Delay::new(
+                hardware.actuation_delay_samples,
+                Vector3::zeros(),
+                "actuation delay",
+            )?,
         })
     }
 }
