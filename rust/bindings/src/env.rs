@@ -24,7 +24,7 @@ use offshore_crane_core::control::Law;
 use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::signal::force::ForcePart;
 use offshore_crane_core::signal::harmonic::{CursorState, HarmonicCursor, HarmonicSum, PhasorSlot};
-use offshore_crane_core::signal::record::ShipRecord;
+use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{ActuatedReference, Error, ShipSource};
 use pyo3::prelude::*;

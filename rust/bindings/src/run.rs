@@ -27,7 +27,7 @@ use offshore_crane_core::open_loop::integrate_prescribed_motion_into;
 use offshore_crane_core::record::{Recorder, RunStatus, Sample};
 use offshore_crane_core::signal::force::ForcePart;
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
-use offshore_crane_core::signal::record::ShipRecord;
+use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::scheduled::RopeScheduledQuintic;
 use offshore_crane_core::signal::{half_step_samples, PayloadForce};

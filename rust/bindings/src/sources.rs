@@ -8,7 +8,7 @@ use crate::errors::{invalid, to_py};
 use nalgebra::Vector3;
 use offshore_crane_core::signal::force::{ForcePart, PulseShape, WindGust};
 use offshore_crane_core::signal::harmonic::{CursorState, Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
-use offshore_crane_core::signal::record::ShipRecord;
+use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::scheduled::RopeScheduledQuintic;
 use offshore_crane_core::{ActuatedReference, Error, ShipMotion};

@@ -16,7 +16,9 @@
 
 pub mod force;
 pub mod harmonic;
-pub mod record;
+pub mod measured;
+/// The older name of [`measured`] (the crate's `record` module is the run's recorder).
+pub use measured as record;
 pub mod reference;
 pub mod scheduled;
 
@@ -25,8 +27,8 @@ use crate::ship::ShipMotion;
 use crate::state::{check_finite, ActuatedReference};
 use force::ForcePart;
 use harmonic::HarmonicCursor;
+use measured::ShipRecord;
 use nalgebra::Vector3;
-use record::ShipRecord;
 use reference::ShapedQuintic;
 use scheduled::RopeScheduledQuintic;
 
