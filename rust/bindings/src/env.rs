@@ -26,7 +26,7 @@ use offshore_crane_core::signal::force::ForcePart;
 use offshore_crane_core::signal::harmonic::{CursorState, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::signal::PayloadForce;
-use offshore_crane_core::{ActuatedReference, Error, ShipSource};
+use offshore_crane_core::{ActuatedReference, Divergence, Error, ShipSource};
 use pyo3::prelude::*;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -355,13 +355,13 @@ impl EpisodeCore {
                 // The loop names the integrator step it diverged after; the episode names the
                 // start of the period, the state it stays at.
                 let e = match e {
-                    Error::Diverged { cause, .. } => Error::Diverged {
+                    Error::Diverged(Divergence { cause, .. }) => Error::Diverged(Divergence {
                         step,
                         time,
                         q,
                         qd,
                         cause,
-                    },
+                    }),
                     other => other.diverged_at(step, time, q, qd),
                 };
                 self.ending = Ending::Diverged(e.to_string());

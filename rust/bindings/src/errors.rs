@@ -36,7 +36,7 @@ pub(crate) fn to_py(error: Error, context: &str) -> PyErr {
         Error::SingularState { .. } | Error::NotPositiveDefinite { .. } | Error::NonFiniteResult { .. } => {
             SingularStateError::new_err(message)
         }
-        Error::Diverged { .. } => SimulationDivergedError::new_err(message),
+        Error::Diverged(_) => SimulationDivergedError::new_err(message),
         Error::InvalidParameter { .. }
         | Error::NonFiniteInput { .. }
         | Error::LengthMismatch { .. }
@@ -49,7 +49,7 @@ pub(crate) fn to_py(error: Error, context: &str) -> PyErr {
 /// computed up to it; None where the caller keeps it, as the step-wise Simulator does).
 pub(crate) fn to_py_with_state(py: pyo3::Python<'_>, error: Error, context: &str) -> PyErr {
     let e = to_py(error, context);
-    if let Error::Diverged { time, q, qd, .. } = error {
+    if let Error::Diverged(offshore_crane_core::Divergence { time, q, qd, .. }) = error {
         let value = e.value(py);
         let state: Vec<f64> = q.iter().chain(qd.iter()).copied().collect();
         let attach = || -> pyo3::PyResult<()> {

@@ -123,9 +123,9 @@ pub(crate) fn outcome<'py>(
     match result {
         Ok(()) => Ok((len, None)),
         Err(
-            e @ Error::Diverged {
+            e @ Error::Diverged(offshore_crane_core::Divergence {
                 step, time, q, qd, ..
-            },
+            }),
         ) => {
             let d = PyDict::new(py);
             d.set_item("message", e.to_string())?;

@@ -746,24 +746,7 @@ fn to_python(py: Python<'_>, data: &RunData, outcome: Outcome) -> PyResult<PyRun
             format!("stopped after t = {time:?} s (step {step}): interrupted"),
             None,
         ),
-        RunStatus::Diverged {
-            step,
-            time,
-            q,
-            qd,
-            cause,
-        } => (
-            "diverged",
-            Error::Diverged {
-                step,
-                time,
-                q,
-                qd,
-                cause,
-            }
-            .to_string(),
-            Some(cause.to_string()),
-        ),
+        RunStatus::Diverged(d) => ("diverged", d.to_string(), Some(d.cause.to_string())),
     };
     let d = PyDict::new(py);
     for (k, v) in Metrics::NAMES.iter().zip(metrics.values()) {

@@ -23,7 +23,7 @@ use crate::error::Error;
 use crate::friction::Friction;
 use crate::hardware::Hardware;
 use crate::integrate::{check_step, rk4_step, OdeState};
-use crate::model::EquationsOfMotion;
+use crate::model::{check_reading, EquationsOfMotion};
 use crate::params::CraneParams;
 use crate::sensor::SensorReadout;
 use crate::ship::ShipMotion;
@@ -315,7 +315,8 @@ trait Interface {
     fn inertia(&self) -> Option<&[f64; 3]>;
     /// An error of the law at a measured state, named as what the sensors read when they are
     /// not exact (a noisy sway reading past pi/2 is not the plant's sway).
-    fn reading(&self, e: Error) -> Error {
+    fn reading(&self, e: Error, sensed: &State) -> Error {
+        let _ = sensed;
         e
     }
 }
@@ -414,20 +415,11 @@ impl Interface for Real {
     fn inertia(&self) -> Option<&[f64; 3]> {
         self.inertia.as_ref()
     }
-    fn reading(&self, e: Error) -> Error {
-        if self.exact_sensors {
-            return e;
-        }
+    fn reading(&self, e: Error, sensed: &State) -> Error {
         match e {
-            Error::SingularState { name, value, allowed } => Error::SingularState {
-                name: match name {
-                    "rope length l" => "the sensors' reading of the rope length l",
-                    "longitudinal sway theta" => "the sensors' reading of the longitudinal sway theta",
-                    other => other,
-                },
-                value,
-                allowed,
-            },
+            // The law failed on a reading the model cannot take: named as the sensors' reading
+            // (by the model's own check) when it is the reading that is singular.
+            Error::SingularState { .. } if !self.exact_sensors => check_reading(sensed).err().unwrap_or(e),
             other => other,
         }
     }
@@ -475,7 +467,7 @@ impl<S: OdeState> Sampled<S> {
         let held = run
             .controller
             .sample(&m, &mut internal, period)
-            .map_err(|e| io.reading(e))?;
+            .map_err(|e| io.reading(e, &sensed))?;
         let command = io.transmit(held.force);
         let applied = io.start(&command);
         Ok(Sampled {
@@ -517,11 +509,11 @@ impl<S: OdeState> Sampled<S> {
         } else {
             run.controller.output(&m, &self.internal)
         }
-        .map_err(|e| io.reading(e))?;
+        .map_err(|e| io.reading(e, &sensed))?;
         let rate = run
             .controller
             .internal_rate(&m, &self.internal)
-            .map_err(|e| io.reading(e))?;
+            .map_err(|e| io.reading(e, &sensed))?;
         self.internal = self.internal.add_scaled(&rate, period);
         self.command = io.transmit(self.held.force);
         Ok(())

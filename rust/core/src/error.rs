@@ -27,6 +27,41 @@ pub enum DivergenceCause {
     },
 }
 
+/// A run's divergence: the last good step and state, and why the step after it failed. The one
+/// type of both [`Error::Diverged`] (a function that fills a buffer) and
+/// [`crate::record::RunStatus::Diverged`] (a run that reports its status).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Divergence {
+    /// Index of the last good step (0 = the initial state).
+    pub step: usize,
+    /// Time of the last good state, s.
+    pub time: f64,
+    /// Generalized coordinates there, `[x, y, l, delta, theta]`.
+    pub q: [f64; 5],
+    /// Generalized velocities there.
+    pub qd: [f64; 5],
+    /// What went wrong in the step that followed.
+    pub cause: DivergenceCause,
+}
+
+impl fmt::Display for Divergence {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let Divergence {
+            step,
+            time,
+            q,
+            qd,
+            cause,
+        } = self;
+        write!(
+            f,
+            "simulation diverged after t = {time:?} s (step {step}): {cause}; last good state \
+             q = [x {:?}, y {:?}, l {:?}, delta {:?}, theta {:?}], qd = [{:?}, {:?}, {:?}, {:?}, {:?}]",
+            q[0], q[1], q[2], q[3], q[4], qd[0], qd[1], qd[2], qd[3], qd[4]
+        )
+    }
+}
+
 /// Everything that can go wrong in the core.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Error {
@@ -82,25 +117,14 @@ pub enum Error {
         law: &'static str,
     },
     /// An integration stopped: the last good state, its time, and why.
-    Diverged {
-        /// Index of the last good step in the output (0 = the initial state).
-        step: usize,
-        /// Time of the last good state, s.
-        time: f64,
-        /// Generalized coordinates there, `[x, y, l, delta, theta]`.
-        q: [f64; 5],
-        /// Generalized velocities there.
-        qd: [f64; 5],
-        /// What went wrong in the step that followed.
-        cause: DivergenceCause,
-    },
+    Diverged(Divergence),
 }
 
 impl Error {
     /// Whether the error is about the caller's input (maps to `ValueError` in Python) rather
     /// than something that happened during an integration (`RuntimeError`).
     pub fn is_input_error(&self) -> bool {
-        !matches!(self, Error::Diverged { .. })
+        !matches!(self, Error::Diverged(_))
     }
 
     /// Turns an error met while stepping into [`Error::Diverged`] at the last good state.
@@ -116,13 +140,13 @@ impl Error {
             Error::NotPositiveDefinite { name } => DivergenceCause::NotPositiveDefinite { name },
             other => return other,
         };
-        Error::Diverged {
+        Error::Diverged(Divergence {
             step,
             time,
             q,
             qd,
             cause,
-        }
+        })
     }
 }
 
@@ -175,18 +199,7 @@ impl fmt::Display for Error {
                 f,
                 "the {law} law was given another law's internal states: start them with its initial_internal()"
             ),
-            Error::Diverged {
-                step,
-                time,
-                q,
-                qd,
-                cause,
-            } => write!(
-                f,
-                "simulation diverged after t = {time:?} s (step {step}): {cause}; last good state \
-                 q = [x {:?}, y {:?}, l {:?}, delta {:?}, theta {:?}], qd = [{:?}, {:?}, {:?}, {:?}, {:?}]",
-                q[0], q[1], q[2], q[3], q[4], qd[0], qd[1], qd[2], qd[3], qd[4]
-            ),
+            Error::Diverged(d) => d.fmt(f),
         }
     }
 }

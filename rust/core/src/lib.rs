@@ -45,7 +45,7 @@ pub mod ship;
 pub mod signal;
 pub mod state;
 
-pub use error::{DivergenceCause, Error};
+pub use error::{Divergence, DivergenceCause, Error};
 pub use model::{ActuatedDynamics, EquationsOfMotion};
 pub use params::CraneParams;
 pub use ship::ShipMotion;

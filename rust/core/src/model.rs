@@ -117,13 +117,42 @@ fn solve_spd3(m: &Matrix3<f64>, rhs: &Vector3<f64>) -> Result<Vector3<f64>, Erro
     ))
 }
 
+/// The names a singular configuration is reported under: the plant's state, or the sensors'
+/// reading of it (a noisy reading past pi/2 is not the plant's sway).
+struct ConfigurationNames {
+    rope: &'static str,
+    theta: &'static str,
+}
+
+const PLANT: ConfigurationNames = ConfigurationNames {
+    rope: "rope length l",
+    theta: "longitudinal sway theta",
+};
+
+const READING: ConfigurationNames = ConfigurationNames {
+    rope: "the sensors' reading of the rope length l",
+    theta: "the sensors' reading of the longitudinal sway theta",
+};
+
 /// Rejects the configurations where the model is singular: l <= 0 (or NaN), and |theta|
 /// at pi/2, where `cos_theta` vanishes.
 #[inline]
 fn check_configuration(l: f64, theta: f64, cos_theta: f64) -> Result<(), Error> {
+    check_named(l, theta, cos_theta, &PLANT)
+}
+
+/// Checks what the sensors read as [`EquationsOfMotion::new`] checks a state, and names a
+/// singular reading as the sensors' (a law that fails on a noisy reading reports this).
+pub fn check_reading(reading: &State) -> Result<(), Error> {
+    let [_, _, l, _, theta] = reading.q_array();
+    check_named(l, theta, crate::math::sin_cos(theta).1, &READING)
+}
+
+#[inline]
+fn check_named(l: f64, theta: f64, cos_theta: f64, names: &ConfigurationNames) -> Result<(), Error> {
     if l.is_nan() || l < MIN_ROPE_LENGTH {
         return Err(Error::SingularState {
-            name: "rope length l",
+            name: names.rope,
             value: l,
             allowed: "must be >= 1e-6 m (the model is singular at l = 0)",
         });
@@ -131,7 +160,7 @@ fn check_configuration(l: f64, theta: f64, cos_theta: f64) -> Result<(), Error> 
     // cos(theta) > 0 is |theta| < pi/2 (modulo 2 pi, which sin and cos cannot tell apart).
     if cos_theta.is_nan() || cos_theta < MIN_COS_THETA {
         return Err(Error::SingularState {
-            name: "longitudinal sway theta",
+            name: names.theta,
             value: theta,
             allowed:
                 "|theta| must stay below pi/2 rad, where M22 = diag(m_p l^2 cos^2 theta, m_p l^2) loses rank",

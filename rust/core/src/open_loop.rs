@@ -286,9 +286,9 @@ mod tests {
         let forces = [Vector3::new(0.0, 0.0, -10.0 * p.payload_mass() * p.gravity()); 200];
         let mut out = [s; 201];
         match integrate_forces(&p, 0.01, 0.0, &s, &forces, &mut Disturbances::none(), &mut out) {
-            Err(Error::Diverged {
+            Err(Error::Diverged(crate::error::Divergence {
                 step, time, q, cause, ..
-            }) => {
+            })) => {
                 assert!(step > 0 && step < 200);
                 assert!((time - step as f64 * 0.01).abs() < 1e-12);
                 assert_eq!(q, out[step].q_array());

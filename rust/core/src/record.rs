@@ -2,7 +2,7 @@
 //! ended, a [`RunStatus`]. The closed loop and the open loop share both.
 
 use crate::control::ControlOutput;
-use crate::error::{DivergenceCause, Error};
+use crate::error::{Divergence, Error};
 use crate::state::State;
 use nalgebra::Vector3;
 
@@ -74,20 +74,9 @@ pub enum RunStatus {
         /// Its time, s.
         time: f64,
     },
-    /// The step after `step` failed; `q`, `qd` are the last good state (the one recorded at
-    /// `step`, `time`), `cause` what went wrong.
-    Diverged {
-        /// The last good step.
-        step: usize,
-        /// Its time, s.
-        time: f64,
-        /// q there.
-        q: [f64; 5],
-        /// qd there.
-        qd: [f64; 5],
-        /// Why the next step failed.
-        cause: DivergenceCause,
-    },
+    /// The step after the divergence's `step` failed; its `q`, `qd` are the last good state
+    /// (the one recorded at `step`, `time`), `cause` what went wrong.
+    Diverged(Divergence),
 }
 
 impl RunStatus {
@@ -95,19 +84,7 @@ impl RunStatus {
     /// [`Error::Diverged`], completed and stopped runs are `Ok`.
     pub fn into_result(self) -> Result<(), Error> {
         match self {
-            RunStatus::Diverged {
-                step,
-                time,
-                q,
-                qd,
-                cause,
-            } => Err(Error::Diverged {
-                step,
-                time,
-                q,
-                qd,
-                cause,
-            }),
+            RunStatus::Diverged(d) => Err(Error::Diverged(d)),
             RunStatus::Completed | RunStatus::Stopped { .. } => Ok(()),
         }
     }
@@ -115,19 +92,7 @@ impl RunStatus {
     /// Splits a loop's result: a divergence is a status, other errors stay errors.
     pub fn from_result(result: Result<RunStatus, Error>) -> Result<RunStatus, Error> {
         match result {
-            Err(Error::Diverged {
-                step,
-                time,
-                q,
-                qd,
-                cause,
-            }) => Ok(RunStatus::Diverged {
-                step,
-                time,
-                q,
-                qd,
-                cause,
-            }),
+            Err(Error::Diverged(d)) => Ok(RunStatus::Diverged(d)),
             other => other,
         }
     }

@@ -159,7 +159,7 @@ fn paper_pd_gains_are_unstable_and_the_flipped_sign_is_stable() {
         duration,
         &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
     ) {
-        Err(Error::Diverged { .. }) => {}
+        Err(Error::Diverged(_)) => {}
         Ok(out) => {
             let late = out[35_000..]
                 .iter()

@@ -109,7 +109,7 @@ impl From<Error> for OcStatus {
             Error::NonFiniteResult { .. } => OcStatus::NonFiniteResult,
             Error::LengthMismatch { .. } => OcStatus::BadLength,
             Error::WrongInternalState { .. } => OcStatus::InvalidParameter,
-            Error::Diverged { .. } => OcStatus::Diverged,
+            Error::Diverged(_) => OcStatus::Diverged,
         }
     }
 }
