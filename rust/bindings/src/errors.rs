@@ -40,7 +40,8 @@ pub(crate) fn to_py(error: Error, context: &str) -> PyErr {
         Error::InvalidParameter { .. }
         | Error::NonFiniteInput { .. }
         | Error::LengthMismatch { .. }
-        | Error::WrongInternalState { .. } => InvalidInputError::new_err(message),
+        | Error::WrongInternalState { .. }
+        | Error::Unsupported { .. } => InvalidInputError::new_err(message),
     }
 }
 

@@ -224,9 +224,8 @@ pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
     if !ideal {
         hardware.validate(plant, config.dt)?;
         if config.timing == ControlTiming::Continuous {
-            return Err(Error::InvalidParameter {
-                name: "control timing",
-                value: 0.0,
+            return Err(Error::Unsupported {
+                name: "continuous control timing",
                 allowed: "sensors, delays, drives and friction need a sampled controller (control_mode = 'sampled')",
             });
         }
@@ -636,12 +635,18 @@ impl<C: Controller + Copy> SampledStepper<C> {
     ) -> Result<Self, Error> {
         check_step(config.dt)?;
         let every = match config.timing {
-            ControlTiming::Sampled { every } if every >= 1 => every,
-            _ => {
+            ControlTiming::Sampled { every: 0 } => {
                 return Err(Error::InvalidParameter {
                     name: "control period / dt",
                     value: 0.0,
-                    allowed: "a stepped loop needs a sampled controller, every >= 1 integrator steps",
+                    allowed: "the controller must run every >= 1 integrator steps",
+                })
+            }
+            ControlTiming::Sampled { every } => every,
+            ControlTiming::Continuous => {
+                return Err(Error::Unsupported {
+                    name: "continuous control timing",
+                    allowed: "a stepped loop runs a sampled controller",
                 })
             }
         };

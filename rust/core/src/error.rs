@@ -111,6 +111,13 @@ pub enum Error {
         /// The length given.
         found: usize,
     },
+    /// A setting that is not a number is not allowed with the others (it has no value to name).
+    Unsupported {
+        /// The setting, e.g. `"continuous control timing"`.
+        name: &'static str,
+        /// What is allowed, in words.
+        allowed: &'static str,
+    },
     /// A law was given another law's internal states ([`crate::control::Law`]).
     WrongInternalState {
         /// The law's kind, e.g. `"asmc"`.
@@ -195,6 +202,7 @@ impl fmt::Display for Error {
                 expected,
                 found,
             } => write!(f, "{name} has {found} samples but {expected} are required"),
+            Error::Unsupported { name, allowed } => write!(f, "{name} is not allowed: {allowed}"),
             Error::WrongInternalState { law } => write!(
                 f,
                 "the {law} law was given another law's internal states: start them with its initial_internal()"

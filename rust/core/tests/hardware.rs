@@ -541,8 +541,8 @@ fn bad_hardware_is_named() {
             &mut Disturbances::none(),
             &mut keep
         ),
-        Err(Error::InvalidParameter {
-            name: "control timing",
+        Err(Error::Unsupported {
+            name: "continuous control timing",
             ..
         })
     ));

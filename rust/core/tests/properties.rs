@@ -49,6 +49,7 @@ fn named(e: &Error) -> bool {
         | Error::NonFiniteResult { name }
         | Error::LengthMismatch { name, .. } => *name,
         Error::WrongInternalState { law } => law,
+        Error::Unsupported { name, .. } => name,
         Error::Diverged(_) => "diverged",
     };
     !name.is_empty() && e.to_string().contains(name)

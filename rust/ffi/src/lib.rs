@@ -108,7 +108,7 @@ impl From<Error> for OcStatus {
             Error::NotPositiveDefinite { .. } => OcStatus::NotPositiveDefinite,
             Error::NonFiniteResult { .. } => OcStatus::NonFiniteResult,
             Error::LengthMismatch { .. } => OcStatus::BadLength,
-            Error::WrongInternalState { .. } => OcStatus::InvalidParameter,
+            Error::WrongInternalState { .. } | Error::Unsupported { .. } => OcStatus::InvalidParameter,
             Error::Diverged(_) => OcStatus::Diverged,
         }
     }
