@@ -1,0 +1,310 @@
+//! A run's owned data and its execution: the closed or open loop with its recorder (metrics
+//! always, the trajectory every `record_every` steps).
+
+use super::signals::{signal, OwnedReference, OwnedShip};
+use super::ROW_FLOATS;
+use crate::interrupt::StopFlag;
+use crate::sources::OwnedForcePart;
+use nalgebra::Vector3;
+use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig};
+use offshore_crane_core::control::{ControlOutput, Controller, Law, LawVisitor, Measurement};
+use offshore_crane_core::disturbance::Disturbances;
+use offshore_crane_core::hardware::Hardware;
+use offshore_crane_core::metrics::{Metrics, MetricsAccumulator, MetricsSpec};
+use offshore_crane_core::model::EquationsOfMotion;
+use offshore_crane_core::open_loop::integrate_prescribed_motion_into;
+use offshore_crane_core::record::{Recorder, RunStatus, Sample};
+use offshore_crane_core::signal::force::ForcePart;
+use offshore_crane_core::signal::harmonic::{HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::measured::ShipRecord;
+use offshore_crane_core::signal::PayloadForce;
+use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipSource, State};
+use std::sync::Arc;
+
+/// Everything a run needs, owned, so that it can run on any thread.
+pub(crate) struct RunData {
+    pub(crate) label: String,
+    pub(crate) plant: CraneParams,
+    /// None: the drives follow the reference exactly (the open-loop experiment).
+    pub(crate) controller: Option<Law>,
+    pub(crate) config: ClosedLoopConfig,
+    pub(crate) initial: State,
+    pub(crate) steps: usize,
+    pub(crate) reference: OwnedReference,
+    pub(crate) planned: OwnedReference,
+    pub(crate) ship: OwnedShip,
+    pub(crate) force_samples: Arc<Vec<Vector3<f64>>>,
+    pub(crate) force_parts: Vec<OwnedForcePart>,
+    pub(crate) record_every: usize,
+    pub(crate) metrics: MetricsSpec,
+    /// Sensors, delays, drives and friction (ideal unless the scenario says otherwise).
+    pub(crate) hardware: Hardware,
+}
+
+/// What a finished (or stopped, or diverged) run produced.
+pub(super) struct Outcome {
+    pub(super) status: RunStatus,
+    pub(super) metrics: Metrics,
+    pub(super) trajectory: Trajectory,
+    pub(super) last: Option<(usize, f64, Sample)>,
+}
+
+/// Recorded rows, flat and row-major, handed to numpy without copying.
+#[derive(Default)]
+pub(super) struct Trajectory {
+    pub(super) t: Vec<f64>,
+    pub(super) q: Vec<f64>,
+    pub(super) qd: Vec<f64>,
+    pub(super) u: Vec<f64>,
+    pub(super) applied: Vec<f64>,
+    pub(super) sliding: Vec<f64>,
+    pub(super) gain: Vec<f64>,
+}
+
+impl Trajectory {
+    pub(super) fn with_capacity(rows: usize) -> Result<Self, std::collections::TryReserveError> {
+        let mut t = Trajectory::default();
+        t.t.try_reserve_exact(rows)?;
+        for (v, width) in [
+            (&mut t.q, 5),
+            (&mut t.qd, 5),
+            (&mut t.u, 3),
+            (&mut t.applied, 3),
+            (&mut t.sliding, 3),
+            (&mut t.gain, 3),
+        ] {
+            v.try_reserve_exact(rows * width)?;
+        }
+        Ok(t)
+    }
+
+    pub(super) fn push(&mut self, time: f64, s: &Sample) {
+        self.t.push(time);
+        self.q.extend(s.state.q.iter());
+        self.qd.extend(s.state.qd.iter());
+        self.u.extend(s.control.force.iter());
+        self.applied.extend(s.applied.iter());
+        self.sliding.extend(s.control.sliding.iter());
+        self.gain.extend(s.control.gain.iter());
+    }
+}
+
+/// Metrics always; every `every`-th sample (and the last) if `every > 0`; stops on request.
+pub(super) struct RunRecorder<'a> {
+    metrics: MetricsAccumulator<'a>,
+    every: usize,
+    trajectory: Trajectory,
+    last: Option<(usize, f64, Sample)>,
+    last_pushed: Option<usize>,
+    cancel: &'a StopFlag,
+    failure: Option<Error>,
+}
+
+impl Recorder for RunRecorder<'_> {
+    fn record(&mut self, step: usize, time: f64, sample: &Sample) -> bool {
+        if let Err(e) = self.metrics.add(step, time, sample) {
+            self.failure = Some(e);
+            return false;
+        }
+        if self.every > 0 && step % self.every == 0 {
+            self.trajectory.push(time, sample);
+            self.last_pushed = Some(step);
+        }
+        self.last = Some((step, time, *sample));
+        !self.cancel.should_stop(step)
+    }
+}
+
+impl RunData {
+    /// Rows a full record of this run holds.
+    pub(super) fn recorded_rows(&self) -> usize {
+        match self.record_every {
+            0 => 0,
+            every => self.steps / every + 1 + usize::from(self.steps % every != 0),
+        }
+    }
+
+    /// Builds the core's views of the signals (with phasor storage for the generators) and
+    /// hands them to `f`.
+    pub(super) fn with_sources<R>(
+        &self,
+        f: impl FnOnce(&ReferenceSource<'_>, &ReferenceSource<'_>, &mut Disturbances<'_>) -> Result<R, Error>,
+    ) -> Result<R, Error> {
+        let mut sea_store: Vec<PhasorSlot> = match &self.ship {
+            OwnedShip::Waves(c) => vec![PhasorSlot::EMPTY; c.len()],
+            OwnedShip::Sampled(_) | OwnedShip::Record(..) => Vec::new(),
+        };
+        let ship = match &self.ship {
+            OwnedShip::Waves(c) => {
+                ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(c)?, &mut sea_store)?)
+            }
+            OwnedShip::Record(t, r) => ShipSource::Record(ShipRecord::new(t, r)?),
+            OwnedShip::Sampled(v) => ShipSource::Sampled(signal(v)),
+        };
+        let mut stores: Vec<Vec<PhasorSlot>> = self.force_parts.iter().map(OwnedForcePart::storage).collect();
+        let mut parts: Vec<ForcePart<'_>> = self
+            .force_parts
+            .iter()
+            .zip(stores.iter_mut())
+            .map(|(p, s)| p.view(s, None))
+            .collect::<Result<_, _>>()?;
+        let mut disturbances = Disturbances {
+            ship,
+            payload_force: PayloadForce {
+                sampled: signal(&self.force_samples),
+                parts: &mut parts,
+            },
+        };
+        f(&self.reference.view(), &self.planned.view(), &mut disturbances)
+    }
+
+    /// Everything that can be checked without running: the signals cover the run, and the
+    /// start is a state the model, the law and the metrics accept (a run of no steps).
+    pub(super) fn check(&self) -> Result<(), Error> {
+        self.metrics.validate()?;
+        self.initial.validate()?;
+        self.with_sources(|reference, planned, disturbances| {
+            reference.check(self.steps)?;
+            planned.check(self.steps)?;
+            disturbances.check(self.steps, self.config.t0, self.config.dt)?;
+            self.check_start(reference, planned, disturbances)
+        })
+    }
+
+    /// The start: the signals' first samples, the model at the initial state (or, for the
+    /// open loop, at the reference's), the law's first output, the metrics' first sample.
+    pub(super) fn check_start(
+        &self,
+        reference: &ReferenceSource<'_>,
+        planned: &ReferenceSource<'_>,
+        disturbances: &mut Disturbances<'_>,
+    ) -> Result<(), Error> {
+        let t0 = self.config.t0;
+        let inputs = disturbances.at(&self.plant, 0, t0)?;
+        let r = reference.at(0, t0)?;
+        r.validate()?;
+        let mut metrics = MetricsAccumulator::new(self.metrics, *planned, t0, self.config.dt)?;
+        let mut state = self.initial;
+        if self.controller.is_none() {
+            // The open loop's drives are on the reference; only the sway is the initial state's.
+            let ([_, _, _, d, t], [_, _, _, dd, dt]) = (state.q_array(), state.qd_array());
+            let (p, v) = (r.position, r.velocity);
+            state = State::new([p.x, p.y, p.z, d, t], [v.x, v.y, v.z, dd, dt]);
+        }
+        let eom = EquationsOfMotion::on_rail(&self.plant, &state, &inputs.rail)?;
+        let m = Measurement {
+            time: t0,
+            state,
+            reference: r,
+            ship: self.config.motion_reference_unit.then_some(inputs.ship),
+        };
+        let control = match &self.controller {
+            Some(law) => law.output(&m, &law.initial_internal())?,
+            None => ControlOutput {
+                force: eom.sway_response(&r.acceleration, &inputs.payload_force)?.1,
+                ..ControlOutput::default()
+            },
+        };
+        eom.accelerations(&control.force, &inputs.payload_force)?;
+        metrics.add(0, t0, &Sample::ideal(state, control))
+    }
+
+    /// Runs it; `Err` is a message for `MemoryError` (the record does not fit) or an input
+    /// error met at the start.
+    pub(super) fn execute(&self, cancel: &StopFlag) -> Result<Result<Outcome, Error>, String> {
+        let rows = self.recorded_rows();
+        let trajectory = Trajectory::with_capacity(rows).map_err(|_| {
+            format!(
+                "recording {rows} rows of {} steps needs {:.3} GB, which could not be allocated: record fewer (record_every) or metrics only",
+                self.steps,
+                (rows * ROW_FLOATS * 8) as f64 / 1e9
+            )
+        })?;
+        Ok(self.with_sources(|reference, planned, disturbances| {
+            let (t0, dt) = (self.config.t0, self.config.dt);
+            let mut recorder = RunRecorder {
+                metrics: MetricsAccumulator::new(self.metrics, *planned, t0, dt)?,
+                every: self.record_every,
+                trajectory,
+                last: None,
+                last_pushed: None,
+                cancel,
+                failure: None,
+            };
+            let status = self.dispatch(self.steps, reference, disturbances, &mut recorder)?;
+            if let Some(e) = recorder.failure {
+                return Err(e);
+            }
+            if let (Some((step, time, sample)), true) = (recorder.last, self.record_every > 0) {
+                if recorder.last_pushed != Some(step) {
+                    recorder.trajectory.push(time, &sample);
+                }
+            }
+            Ok(Outcome {
+                metrics: recorder.metrics.finish(status == RunStatus::Completed),
+                status,
+                trajectory: recorder.trajectory,
+                last: recorder.last,
+            })
+        }))
+    }
+
+    /// Runs `steps` steps (0: only the start, as [`RunData::check`] does).
+    pub(super) fn dispatch(
+        &self,
+        steps: usize,
+        reference: &ReferenceSource<'_>,
+        disturbances: &mut Disturbances<'_>,
+        recorder: &mut RunRecorder<'_>,
+    ) -> Result<RunStatus, Error> {
+        /// The closed loop monomorphized for the concrete law (`Law::visit`).
+        struct Closed<'a, 'r, 'd, 'c> {
+            run: &'a RunData,
+            steps: usize,
+            reference: &'a ReferenceSource<'r>,
+            disturbances: &'a mut Disturbances<'d>,
+            recorder: &'a mut RunRecorder<'c>,
+        }
+        impl LawVisitor for Closed<'_, '_, '_, '_> {
+            type Output = Result<RunStatus, Error>;
+            fn visit<C: Controller>(self, c: &C) -> Self::Output {
+                let run = self.run;
+                run_closed_loop_with(
+                    &run.plant,
+                    c,
+                    &run.config,
+                    &run.hardware,
+                    &run.initial,
+                    self.steps,
+                    self.reference,
+                    self.disturbances,
+                    self.recorder,
+                )
+            }
+        }
+        match &self.controller {
+            Some(law) => law.visit(Closed {
+                run: self,
+                steps,
+                reference,
+                disturbances,
+                recorder,
+            }),
+            None => {
+                let [_, _, _, d, t] = self.initial.q_array();
+                let [_, _, _, dd, dt] = self.initial.qd_array();
+                integrate_prescribed_motion_into(
+                    &self.plant,
+                    self.config.dt,
+                    self.config.t0,
+                    steps,
+                    [d, t],
+                    [dd, dt],
+                    reference,
+                    disturbances,
+                    recorder,
+                )
+            }
+        }
+    }
+}

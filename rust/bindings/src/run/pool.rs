@@ -1,0 +1,111 @@
+//! Running descriptions: one on the calling thread, a batch on the shared thread pool.
+
+use super::description::PyRunDescription;
+use super::execute::RunData;
+use super::output::{finish, interrupted, PyRunOutput};
+use super::ROW_FLOATS;
+use crate::errors::invalid;
+use crate::interrupt::{run_interruptibly, run_on_caller};
+use pyo3::exceptions::PyMemoryError;
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+use rayon::prelude::*;
+use std::sync::{Arc, Mutex};
+
+/// Runs one description; Ctrl-C stops it and raises KeyboardInterrupt (with the stopped run
+/// as ``.results[0]``).
+#[pyfunction]
+pub(crate) fn run(py: Python<'_>, description: PyRef<'_, PyRunDescription>) -> PyResult<PyRunOutput> {
+    let data = Arc::clone(&description.data);
+    let (executed, interrupt) = run_on_caller(py, |cancel| data.execute(cancel))?;
+    let out = finish(py, &data, executed)?;
+    match interrupt {
+        None => Ok(out),
+        Some(e) => {
+            let list = PyList::new(py, [Py::new(py, out)?])?;
+            Err(interrupted(py, e, list.into_any()))
+        }
+    }
+}
+
+/// The thread pool of the last batch, reused while the same size is asked for.
+pub(super) static POOL: Mutex<Option<(usize, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
+
+pub(crate) fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    let mut cached = POOL.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some((n, p)) = cached.as_ref() {
+        if *n == threads {
+            return Ok(Arc::clone(p));
+        }
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| invalid(format!("could not start {threads} threads: {e}")))?,
+    );
+    *cached = Some((threads, Arc::clone(&p)));
+    Ok(p)
+}
+
+/// The threads a batch of `jobs` runs on: `requested` (None: every core), capped at the cores
+/// and at the number of runs, which is all that can help.
+pub(crate) fn batch_threads(requested: Option<usize>, jobs: usize) -> PyResult<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    match requested {
+        Some(0) => Err(invalid(
+            "threads = 0 is not allowed: must be >= 1 (or None for every core)".to_string(),
+        )),
+        Some(n) => Ok(n.min(cores).min(jobs.max(1))),
+        None => Ok(cores.min(jobs.max(1))),
+    }
+}
+
+/// Runs descriptions in parallel threads; results in order. A run that diverges is a result
+/// with its status. Ctrl-C stops every run and raises KeyboardInterrupt with ``.results``:
+/// the finished runs complete, the others stopped where they were.
+#[pyfunction]
+#[pyo3(signature = (descriptions, threads=None))]
+pub(crate) fn run_batch(
+    py: Python<'_>,
+    descriptions: Vec<PyRef<'_, PyRunDescription>>,
+    threads: Option<usize>,
+) -> PyResult<Vec<PyRunOutput>> {
+    let data: Vec<Arc<RunData>> = descriptions.iter().map(|d| Arc::clone(&d.data)).collect();
+    let rows: u64 = data.iter().map(|d| d.recorded_rows() as u64).sum();
+    crate::memory::check(
+        &format!("recording the batch's {rows} rows"),
+        rows.saturating_mul((ROW_FLOATS * 8) as u64),
+    )
+    .map_err(|m| {
+        PyMemoryError::new_err(format!(
+            "{m}: record fewer rows (record_every) or run fewer at once"
+        ))
+    })?;
+    let threads = batch_threads(threads, data.len())?;
+    let (executed, interrupt) = if threads == 1 {
+        run_on_caller(py, |cancel| {
+            data.iter().map(|d| d.execute(cancel)).collect::<Vec<_>>()
+        })?
+    } else {
+        let pool = pool(threads)?;
+        run_interruptibly(py, |cancel| {
+            pool.install(|| data.par_iter().map(|d| d.execute(cancel)).collect::<Vec<_>>())
+        })?
+    };
+    let mut outputs = Vec::with_capacity(data.len());
+    for (d, e) in data.iter().zip(executed) {
+        outputs.push(finish(py, d, e)?);
+    }
+    match interrupt {
+        None => Ok(outputs),
+        Some(e) => {
+            let items = outputs
+                .into_iter()
+                .map(|o| Py::new(py, o))
+                .collect::<PyResult<Vec<_>>>()?;
+            let list = PyList::new(py, items)?;
+            Err(interrupted(py, e, list.into_any()))
+        }
+    }
+}
