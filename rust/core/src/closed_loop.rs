@@ -230,27 +230,11 @@ pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
             });
         }
     }
-    if !config.t0.is_finite() {
-        return Err(Error::InvalidParameter {
-            name: "t0",
-            value: config.t0,
-            allowed: "must be finite",
-        });
-    }
+    check_t0(config.t0)?;
     reference.check(steps)?;
     disturbances.check(steps, config.t0, config.dt)?;
     initial.validate()?;
-    let every = match config.timing {
-        ControlTiming::Sampled { every: 0 } => {
-            return Err(Error::InvalidParameter {
-                name: "control period / dt",
-                value: 0.0,
-                allowed: "the controller must run every >= 1 integrator steps",
-            })
-        }
-        ControlTiming::Sampled { every } => Some(every),
-        ControlTiming::Continuous => None,
-    };
+    let every = samples_every(config.timing)?;
     if let Some(every) = every {
         controller.check_period(every as f64 * config.dt)?;
     }
@@ -277,6 +261,33 @@ pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
         ),
         None => run_continuous(&mut run, initial, start, steps, recorder),
     })
+}
+
+/// A run's start time must be finite.
+fn check_t0(t0: f64) -> Result<(), Error> {
+    if t0.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name: "t0",
+            value: t0,
+            allowed: "must be finite",
+        })
+    }
+}
+
+/// The integrator steps per control period of a sampled controller (>= 1), None for a
+/// continuous one.
+fn samples_every(timing: ControlTiming) -> Result<Option<usize>, Error> {
+    match timing {
+        ControlTiming::Sampled { every: 0 } => Err(Error::InvalidParameter {
+            name: "control period / dt",
+            value: 0.0,
+            allowed: "the controller must run every >= 1 integrator steps",
+        }),
+        ControlTiming::Sampled { every } => Ok(Some(every)),
+        ControlTiming::Continuous => Ok(None),
+    }
 }
 
 /// The law's output and internal rate at the start, so that a law that cannot run on the
@@ -634,29 +645,11 @@ impl<C: Controller + Copy> SampledStepper<C> {
         disturbances: &mut Disturbances<'_>,
     ) -> Result<Self, Error> {
         check_step(config.dt)?;
-        let every = match config.timing {
-            ControlTiming::Sampled { every: 0 } => {
-                return Err(Error::InvalidParameter {
-                    name: "control period / dt",
-                    value: 0.0,
-                    allowed: "the controller must run every >= 1 integrator steps",
-                })
-            }
-            ControlTiming::Sampled { every } => every,
-            ControlTiming::Continuous => {
-                return Err(Error::Unsupported {
-                    name: "continuous control timing",
-                    allowed: "a stepped loop runs a sampled controller",
-                })
-            }
-        };
-        if !config.t0.is_finite() {
-            return Err(Error::InvalidParameter {
-                name: "t0",
-                value: config.t0,
-                allowed: "must be finite",
-            });
-        }
+        let every = samples_every(config.timing)?.ok_or(Error::Unsupported {
+            name: "continuous control timing",
+            allowed: "a stepped loop runs a sampled controller",
+        })?;
+        check_t0(config.t0)?;
         initial.validate()?;
         controller.check_period(every as f64 * config.dt)?;
         let shared = config.motion_reference_unit && controller.model() == Some(plant);

@@ -27,7 +27,7 @@
 //! time constant tau so that K stays continuous.
 
 use super::smc::{model_at, sliding_mode_output};
-use super::{check_gains, ControlOutput, Controller, Measurement, SlidingSurface};
+use super::{check_gains, sign, ControlOutput, Controller, Measurement, SlidingSurface};
 use crate::error::Error;
 use crate::integrate::OdeState;
 use crate::model::EquationsOfMotion;
@@ -163,16 +163,6 @@ impl AdaptiveSlidingMode {
     /// The boundary layer mu, m/s.
     pub fn boundary_layer(&self) -> f64 {
         self.boundary_layer
-    }
-}
-
-fn sign(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
-    } else {
-        0.0
     }
 }
 

@@ -542,7 +542,7 @@ impl Controller for Law {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     #![allow(
         clippy::unwrap_used,
         clippy::expect_used,
@@ -553,7 +553,8 @@ mod tests {
     use crate::state::{ActuatedReference, State};
     use nalgebra::Vector3;
 
-    fn measurement() -> Measurement {
+    /// A measurement off the reference on every axis, for the laws' tests.
+    pub(crate) fn measurement() -> Measurement {
         Measurement {
             time: 0.3,
             state: State::new([0.1, -0.2, 9.5, 0.02, -0.03], [0.3, 0.1, -0.2, 0.05, 0.01]),

@@ -234,6 +234,18 @@ pub fn saturate(s: &Vector3<f64>, mu: f64) -> Vector3<f64> {
     })
 }
 
+/// sgn(v): 1, -1, or 0 at 0 (and at NaN, which the callers' finiteness checks catch).
+#[inline]
+pub(crate) fn sign(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
 /// Checks a vector of gains: each finite and, if `positive`, > 0.
 pub(crate) fn check_gains(
     name: &'static str,

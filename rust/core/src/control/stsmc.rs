@@ -22,7 +22,7 @@
 //! International Journal of Control 76(9-10), 924-941.
 
 use super::smc::{model_at, sliding_mode_output};
-use super::{check_gains, ControlOutput, Controller, Measurement, SlidingSurface};
+use super::{check_gains, sign, ControlOutput, Controller, Measurement, SlidingModeGains};
 use crate::error::Error;
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
@@ -32,7 +32,7 @@ use nalgebra::Vector3;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SuperTwistingGains {
     /// The sliding surface (TP-SMC's).
-    pub surface: SlidingSurface,
+    pub surface: super::SlidingSurface,
     /// alpha_i, N/(m/s)^(1/2): the gain of the |s|^(1/2) sgn(s) term (each > 0).
     pub alpha: [f64; 3],
     /// beta_i, N/s: the rate at which the integral term w follows -sgn(s) (each > 0).
@@ -44,11 +44,7 @@ impl SuperTwistingGains {
     /// `alpha = 1.5 sqrt(L) M`, `beta = 1.1 L M` for a disturbance rate `L = 0.5 m/s^3`, with
     /// M = 26 000 kg on x and y (trolley and payload) and 20 000 kg on the hoist.
     pub const STANDARD: SuperTwistingGains = SuperTwistingGains {
-        surface: SlidingSurface {
-            lambda: [1.8, 1.8, 0.8],
-            k1: 24.0,
-            k2: -24.0,
-        },
+        surface: SlidingModeGains::PAPER.surface,
         alpha: [27_577.0, 27_577.0, 21_213.0],
         beta: [14_300.0, 14_300.0, 11_000.0],
     };
@@ -83,17 +79,6 @@ impl SuperTwistingSlidingMode {
     /// The gains.
     pub fn gains(&self) -> &SuperTwistingGains {
         &self.gains
-    }
-}
-
-/// sgn(v), 0 at 0.
-fn sign(v: f64) -> f64 {
-    if v > 0.0 {
-        1.0
-    } else if v < 0.0 {
-        -1.0
-    } else {
-        0.0
     }
 }
 
@@ -155,24 +140,8 @@ impl Controller for SuperTwistingSlidingMode {
 mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
     use super::*;
-    use crate::control::{SlidingModeGains, TrajectorySlidingMode};
+    use crate::control::TrajectorySlidingMode;
     use crate::state::{ActuatedReference, State};
-
-    fn measurement(offset: f64) -> Measurement {
-        Measurement {
-            time: 0.0,
-            state: State::new(
-                [0.1 + offset, -0.2, 9.5, 0.02, -0.03],
-                [0.3, 0.1, -0.2, 0.05, 0.01],
-            ),
-            reference: ActuatedReference {
-                position: Vector3::new(0.5, 0.4, 9.0),
-                velocity: Vector3::new(0.2, 0.1, 0.0),
-                acceleration: Vector3::new(0.01, -0.02, 0.03),
-            },
-            ship: None,
-        }
-    }
 
     /// With w = 0 the force is TP-SMC's equivalent control minus alpha |s|^(1/2) sgn(s): checked
     /// against TP-SMC with a switching gain K = alpha |s|^(1/2) and a boundary layer far below
@@ -181,7 +150,7 @@ mod tests {
     fn the_force_is_the_equivalent_control_minus_the_twisting_term_plus_w() {
         let model = CraneParams::default();
         let st = SuperTwistingSlidingMode::new(SuperTwistingGains::STANDARD, model).unwrap();
-        let m = measurement(0.0);
+        let m = crate::control::law::tests::measurement();
         let out = st.output(&m, &Vector3::zeros()).unwrap();
         let s = out.sliding;
         assert!(s.iter().all(|v| v.abs() > 1e-3), "{s:?}");
@@ -210,7 +179,7 @@ mod tests {
     #[test]
     fn w_follows_minus_beta_sign_s() {
         let st = SuperTwistingSlidingMode::new(SuperTwistingGains::STANDARD, CraneParams::default()).unwrap();
-        let m = measurement(0.0);
+        let m = crate::control::law::tests::measurement();
         let s = st.output(&m, &Vector3::zeros()).unwrap().sliding;
         let rate = st.internal_rate(&m, &Vector3::zeros()).unwrap();
         for i in 0..3 {
