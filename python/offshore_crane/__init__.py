@@ -8,7 +8,7 @@ Start with :class:`CraneParams`, :func:`accelerations` and :func:`integrate_forc
 ``docs/model.md`` for the equations and conventions.
 """
 
-from . import _gym_registration, control, forces, hardware, sea, trajectory
+from . import _gym_registration, control, errors, forces, hardware, sea, trajectory
 from ._core import (
     CraneParams,
     InvalidInputError,
@@ -18,6 +18,7 @@ from ._core import (
     __version__,
 )
 from .control import ASMC, STSMC, TPPD, TPSMC, OpenLoop
+from .errors import MotionFileError, OutputError, ScenarioError
 from .integrate import (
     OpenLoopResult,
     Trajectory,
@@ -51,6 +52,9 @@ __all__ = [
     "InvalidInputError",
     "SingularStateError",
     "SimulationDivergedError",
+    "ScenarioError",
+    "MotionFileError",
+    "OutputError",
     "SHIP_FIELDS",
     "accelerations",
     "mass_matrix",
@@ -66,6 +70,7 @@ __all__ = [
     "integrate_forces",
     "integrate_prescribed_motion",
     "control",
+    "errors",
     "forces",
     "hardware",
     "sea",

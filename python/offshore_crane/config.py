@@ -40,6 +40,7 @@ import numpy as np
 from . import _core, forces, sea
 from ._core import CraneParams, InvalidInputError
 from .control import LAWS, SCHEMA, OpenLoop, is_core_controller
+from .errors import ScenarioError
 from .hardware import Drive, Friction, Hardware, SensorChannel, Sensors
 from .scenario import CONTROL_MODES, Scenario
 from .trajectory import FREQUENCY_CHOICES, SHAPERS, Move
@@ -53,17 +54,6 @@ __all__ = ["ScenarioError", "Experiment", "load_scenario", "shipped_scenarios", 
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 """Where the shipped scenario files live."""
-
-
-class ScenarioError(InvalidInputError):
-    """A scenario file with problems; ``problems`` lists them, one per line of the message."""
-
-    def __init__(self, source: str, problems: list[str]):
-        self.source = source
-        self.problems = problems
-        super().__init__(
-            f"{source}: {len(problems)} problem(s)\n" + "\n".join(f"  {source}: {p}" for p in problems)
-        )
 
 
 @dataclass(frozen=True)

@@ -16,16 +16,12 @@ from collections.abc import Callable
 from pathlib import Path, PurePosixPath
 from typing import IO, Any
 
-from ._core import InvalidInputError
+from .errors import OutputError
 
 __all__ = ["OutputError", "TEMPORARY_SUFFIX", "inside", "write_atomic", "write_csv", "save_figure"]
 
 TEMPORARY_SUFFIX = ".offshore-crane-tmp"
 """The suffix of a file being written (``.NAME.<random letters>.offshore-crane-tmp`` beside it)."""
-
-
-class OutputError(InvalidInputError):
-    """An output folder or file that cannot be used or written; the message names it and why."""
 
 
 def inside(root: str | Path, name: str) -> bool:

@@ -45,6 +45,7 @@ if TYPE_CHECKING:  # scipy is imported where a record is read: it doubles the im
 
 from .. import portable
 from .._core import InvalidInputError, ShipRecord, solve_symmetric_five_band
+from ..errors import MotionFileError
 
 __all__ = [
     "MotionFileError",
@@ -68,11 +69,6 @@ MAX_ANGLE_DEG = 90.0
 a value is a unit or column mix-up, not a ship's motion."""
 
 _CHUNK = 65536  # rows converted to floats at once: bounds the memory of the text cells
-
-
-class MotionFileError(InvalidInputError):
-    """A measured-motion file that cannot be used; the message names the file, the line (as
-    numbered in the file, the first line being 1) and the column."""
 
 
 @dataclass(frozen=True)
