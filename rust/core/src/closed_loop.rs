@@ -675,7 +675,8 @@ impl<C: Controller + Copy> SampledStepper<C> {
     }
 
     /// One integrator step, with the controller's sample at its end when one is due. An error
-    /// is [`Error::Diverged`] at the last good step (the loop stays there).
+    /// is [`Error::Diverged`] naming the last good step and state; the stepper is not to be
+    /// stepped on after it (when the law failed at the step's end, its state is already past).
     pub fn step(
         &mut self,
         reference: &ReferenceSource<'_>,
