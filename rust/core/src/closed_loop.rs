@@ -476,7 +476,7 @@ impl<S: OdeState> Sampled<S> {
         let m = run.measured(run.config.t0, &sensed, &ship, &start);
         let held = run
             .controller
-            .sample(&m, &mut internal, period)
+            .sample(&m, &mut internal, period, None)
             .map_err(|e| io.reading(e, &sensed))?;
         let command = io.transmit(held.force);
         let applied = io.start(&command);
@@ -508,23 +508,20 @@ impl<S: OdeState> Sampled<S> {
         let y = self.y;
         let (sensed, ship) = io.sense(&y, &self.start.disturbances.ship);
         let m = run.measured(time, &sensed, &ship, &self.start);
-        self.held = if run.shared && io.exact() {
+        let model = if run.shared && io.exact() {
             // Built in place: the next step's first stage reads it from here.
-            let eom = self.first.insert(EquationsOfMotion::on_rail(
+            Some(&*self.first.insert(EquationsOfMotion::on_rail(
                 run.plant,
                 &y,
                 &self.start.disturbances.rail,
-            )?);
-            run.controller.output_with_model(&m, &self.internal, eom)
+            )?))
         } else {
-            run.controller.output(&m, &self.internal)
-        }
-        .map_err(|e| io.reading(e, &sensed))?;
-        let rate = run
+            None
+        };
+        self.held = run
             .controller
-            .internal_rate(&m, &self.internal)
+            .sample(&m, &mut self.internal, period, model)
             .map_err(|e| io.reading(e, &sensed))?;
-        self.internal = self.internal.add_scaled(&rate, period);
         self.command = io.transmit(self.held.force);
         Ok(())
     }

@@ -496,12 +496,13 @@ impl Controller for Law {
         m: &Measurement,
         internal: &mut LawInternal,
         period: f64,
+        model: Option<&EquationsOfMotion>,
     ) -> Result<ControlOutput, Error> {
         match (self, internal) {
-            (Law::Smc(c), LawInternal::Static) => c.sample(m, &mut (), period),
-            (Law::Asmc(c), LawInternal::Asmc(i)) => c.sample(m, i, period),
-            (Law::Pd(c), LawInternal::Static) => c.sample(m, &mut (), period),
-            (Law::StSmc(c), LawInternal::StSmc(w)) => c.sample(m, w, period),
+            (Law::Smc(c), LawInternal::Static) => c.sample(m, &mut (), period, model),
+            (Law::Asmc(c), LawInternal::Asmc(i)) => c.sample(m, i, period, model),
+            (Law::Pd(c), LawInternal::Static) => c.sample(m, &mut (), period, model),
+            (Law::StSmc(c), LawInternal::StSmc(w)) => c.sample(m, w, period, model),
             _ => Err(wrong(self.kind())),
         }
     }

@@ -94,17 +94,23 @@ pub trait Controller {
         Ok(())
     }
 
-    /// One sample of the law as a digital controller takes it: the output at `measurement`,
-    /// then `internal` advanced by forward Euler over `period` s. On an error `internal` is
-    /// left as it was.
+    /// One sample of the law as a digital controller takes it: the output at `measurement`
+    /// (from `model`, M and h of the law's own model at the measurement, when the caller built
+    /// them: [`Controller::output_with_model`]), then `internal` advanced by forward Euler over
+    /// `period` s. On an error `internal` is left as it was. Laws held in an enum override it
+    /// to match once for the whole sample.
     #[inline]
     fn sample(
         &self,
         measurement: &Measurement,
         internal: &mut Self::Internal,
         period: f64,
+        model: Option<&EquationsOfMotion>,
     ) -> Result<ControlOutput, Error> {
-        let out = self.output(measurement, internal)?;
+        let out = match model {
+            Some(eom) => self.output_with_model(measurement, internal, eom)?,
+            None => self.output(measurement, internal)?,
+        };
         let rate = self.internal_rate(measurement, internal)?;
         *internal = internal.add_scaled(&rate, period);
         Ok(out)
@@ -154,6 +160,21 @@ impl<C: Controller> Controller for Option<C> {
 
     fn model(&self) -> Option<&CraneParams> {
         self.as_ref().and_then(Controller::model)
+    }
+
+    #[inline]
+    fn sample(
+        &self,
+        m: &Measurement,
+        internal: &mut Self::Internal,
+        period: f64,
+        model: Option<&EquationsOfMotion>,
+    ) -> Result<ControlOutput, Error> {
+        match (self, internal) {
+            (Some(c), Some(i)) => c.sample(m, i, period, model),
+            (None, None) => Ok(ControlOutput::default()),
+            _ => Err(Error::WrongInternalState { law: "optional" }),
+        }
     }
 
     fn check_period(&self, period: f64) -> Result<(), Error> {
@@ -210,7 +231,7 @@ impl<C: Controller> DigitalController<C> {
 
     /// One control period: the output now, then the internal states advanced by `period` s.
     pub fn update(&mut self, measurement: &Measurement, period: f64) -> Result<ControlOutput, Error> {
-        self.law.sample(measurement, &mut self.internal, period)
+        self.law.sample(measurement, &mut self.internal, period, None)
     }
 
     /// The law.
