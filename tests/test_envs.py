@@ -428,3 +428,31 @@ def test_ctrl_c_stops_an_environment_step_promptly_and_leaves_it_resettable(kind
     # checks for signals every 100 ms) and 7 to 30 ms with a pool (the caller checks every 20 ms).
     assert float(words[1]) < 0.2, p.stdout
     assert words[2] == "True" and words[3].startswith("refused:") and "(stopped)" in words[3], p.stdout
+
+
+def test_the_episode_reports_the_force_it_held():
+    """``Episode.force`` is the force held over the last period: zero before the first step, the
+    scaled action with whole forces, the base controller's sample plus the scaled action with a
+    residual (two episodes of one seed share the base's first sample)."""
+    action = np.array([0.5, -0.5, 0.1])
+    env = ShipCraneEnv(base=short_base(), action=ActionSettings(mode="force"))
+    env.reset(seed=1)
+    np.testing.assert_array_equal(env.episode.force, np.zeros(3))
+    env.step(action)
+    np.testing.assert_array_equal(env.episode.force, action * np.array(env.action.scale))
+    env.step(np.zeros(3))
+    np.testing.assert_array_equal(env.episode.force, np.zeros(3))
+    residual = ShipCraneEnv(base=short_base(), action=ActionSettings(mode="residual"))
+    residual.reset(seed=1)
+    free = ShipCraneEnv(base=short_base(), action=ActionSettings(mode="residual"))
+    free.reset(seed=1)
+    residual.step(action)
+    free.step(np.zeros(3))
+    # The same first sample of the base controller, plus the scaled action on one of them.
+    np.testing.assert_allclose(
+        residual.episode.force - free.episode.force,
+        action * np.array(residual.action.scale),
+        rtol=1e-12,
+        atol=1e-9,
+    )
+    assert np.abs(free.episode.force).max() > 1e5  # the base holds the load

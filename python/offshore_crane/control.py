@@ -50,8 +50,8 @@ __all__ = [
 ]
 
 SCHEMA: dict[str, dict[str, Any]] = _core.controller_schema()
-"""The core's controller specs by kind: ``{"model": bool, "gains": [{"key", "count", "unit",
-"lower", "strict"}, ...]}``. The one list of the gains' keys: the specs below, the scenario
+"""The core's controller specs by kind: ``{"model": bool, "tracks_reference": bool, "presets":
+[name, ...], "gains": [{"key", "count", "unit", "lower", "strict"}, ...]}``. The one list of the gains' keys: the specs below, the scenario
 files' controller tables and the core's parser all follow it."""
 
 # The spec's keys are the dataclasses' field names, but for lambda (a Python keyword).

@@ -13,7 +13,7 @@ use offshore_crane_core::{ActuatedReference, CraneParams, Error, State};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// The names of every law, for messages: "tp-smc, asmc or tp-pd".
+/// The names of every law, for messages ("tp-smc, asmc, tp-pd or st-smc").
 fn kinds() -> String {
     let names: Vec<&str> = LawKind::ALL.iter().map(|k| k.name()).collect();
     match names.split_last() {

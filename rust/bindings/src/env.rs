@@ -192,6 +192,9 @@ struct EpisodeCore {
     /// The planned reference at the current step (the observation's; ASMC's own is its target).
     planned: ActuatedReference,
     cursors: Cursors,
+    /// The force held over the last period (the base controller's plus or replaced by the
+    /// action), N; zero before the first step.
+    force: Vector3<f64>,
     /// Integrator steps spent in the settling band since arrival.
     settled: usize,
     ending: Ending,
@@ -236,6 +239,7 @@ impl EpisodeCore {
             stepper,
             planned: ActuatedReference::default(),
             cursors,
+            force: Vector3::zeros(),
             settled: 0,
             ending: Ending::Running,
             setup,
@@ -254,10 +258,9 @@ impl EpisodeCore {
     /// (read at its sample), else read here.
     fn read_planned(&mut self) -> Result<(), Error> {
         let k = self.stepper.steps();
-        self.planned = if self.same_references && k % self.stepper.every() == 0 {
-            *self.stepper.reference()
-        } else {
-            self.data.planned.at(2 * k, self.time())?
+        self.planned = match (self.same_references, self.stepper.reference()) {
+            (true, Some(reference)) => *reference,
+            _ => self.data.planned.at(2 * k, self.time())?,
         };
         Ok(())
     }
@@ -305,11 +308,12 @@ impl EpisodeCore {
         let scaled = Vector3::from(*action).component_mul(&Vector3::from(self.setup.scale));
         let mut stepper = self.stepper;
         let base = stepper.control().force;
-        stepper.hold(if self.setup.residual {
+        self.force = if self.setup.residual {
             base + scaled
         } else {
             scaled
-        });
+        };
+        stepper.hold(self.force);
         let steps = self.period_steps();
         let data = &*self.data;
         let reference = data.reference.view();
@@ -542,11 +546,10 @@ impl PyEpisode {
         )
     }
 
-    /// The force held over the last period [fx, fy, fl], N (before the first step: the base
-    /// controller's first command).
+    /// The force held over the last period [fx, fy, fl], N (zero before the first step).
     #[getter]
     fn force<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.core.stepper.applied().as_slice().to_vec(), &[3])
+        array(py, self.core.force.as_slice().to_vec(), &[3])
     }
 
     /// Integrator steps per control period.

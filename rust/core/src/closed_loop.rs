@@ -538,7 +538,9 @@ impl<S: OdeState> Sampled<S> {
 
     /// One integrator step from k, the controller's sample at its end if one is due there
     /// (every `every` steps), and the force the drives apply over the next step. An error is a
-    /// divergence at step k, whose state stays the last good one.
+    /// divergence naming step k and its state; when it is the sample that failed, the plant's
+    /// state here has already moved to step k + 1 (the controller's internal states have not),
+    /// so the loop must not go on after an error.
     #[inline(always)]
     fn step<C: Controller<Internal = S>, I: Interface>(
         &mut self,
@@ -732,9 +734,10 @@ impl<C: Controller + Copy> SampledStepper<C> {
         &self.state.start.disturbances
     }
 
-    /// The controller's reference at its last sample.
-    pub fn reference(&self) -> &ActuatedReference {
-        &self.state.start.reference
+    /// The controller's reference now, when a sample was taken now (`steps()` a multiple of
+    /// `every()`); between samples the loop does not read it, and this is `None`.
+    pub fn reference(&self) -> Option<&ActuatedReference> {
+        (self.state.k % self.every == 0).then_some(&self.state.start.reference)
     }
 
     /// The controller and its internal states at the next sample.

@@ -171,7 +171,7 @@ impl CraneController {
         finite_result("switching gain", out.gain.as_slice())?;
         if !next.internal().is_finite() {
             return Err(Error::NonFiniteResult {
-                name: "adaptive gain",
+                name: "the law's internal states",
             });
         }
         self.running = next;

@@ -110,7 +110,7 @@ impl LawKind {
     pub const ALL: [LawKind; 4] = [LawKind::TpSmc, LawKind::Asmc, LawKind::TpPd, LawKind::StSmc];
 
     /// Its name in scenario files, Python specs and the C interface: `"tp-smc"`, `"asmc"`,
-    /// `"tp-pd"`.
+    /// `"tp-pd"`, `"st-smc"`.
     pub const fn name(self) -> &'static str {
         match self {
             LawKind::TpSmc => "tp-smc",

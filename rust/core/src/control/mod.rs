@@ -7,8 +7,8 @@
 //! u              = output(measurement, internal)
 //! ```
 //!
-//! with `Internal = ()` for static laws (TP-SMC, TP-PD) and the adaptive gain and filtered
-//! sign for ASMC. The closed loop ([`crate::closed_loop`]) either samples it like a digital
+//! with `Internal = ()` for static laws (TP-SMC, TP-PD), the adaptive gain and filtered sign
+//! for ASMC, and the integral term w for ST-SMC. The closed loop ([`crate::closed_loop`]) either samples it like a digital
 //! controller (zero-order hold, internal states advanced by forward Euler over the sample
 //! period, see [`DigitalController`]) or evaluates it at every RK4 stage and integrates its
 //! internal states with the plant (the continuous-time model Simulink and `solve_ivp` use).
@@ -81,7 +81,7 @@ pub trait Controller {
         internal: &Self::Internal,
     ) -> Result<Self::Internal, Error>;
 
-    /// The crane model the law builds M and h of, if it uses one (TP-SMC and ASMC do).
+    /// The crane model the law builds M and h of, if it uses one (the sliding mode laws do).
     fn model(&self) -> Option<&CraneParams> {
         None
     }
