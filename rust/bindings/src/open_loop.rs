@@ -16,7 +16,7 @@ use offshore_crane_core::signal::{half_step_samples, PayloadForce};
 use offshore_crane_core::{ActuatedReference, Error, ReferenceSource, ShipMotion, ShipSource, Signal, State};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PySlice};
 
 /// What a run returns to Python.
 type RunOutput<'py> = (
@@ -139,27 +139,33 @@ pub(crate) fn outcome<'py>(
     }
 }
 
-/// States and drive forces as an open-loop run makes them; stops on Ctrl-C.
+/// Writes the states and drive forces of an open-loop run as the rows of its output arrays
+/// (reserved up front: pages are only mapped when written); stops on Ctrl-C. The buffers
+/// become the numpy arrays without a copy, so that Ctrl-C's latency and a long run's memory do
+/// not grow by a conversion pass (it was about 0.2 us a state, some 0.2 s for a run interrupted
+/// after 1.5 M steps).
 struct Collect<'a> {
-    states: Vec<State>,
-    forces: Vec<[f64; 3]>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    u: Vec<f64>,
     cancel: &'a StopFlag,
 }
 
 impl<'a> Collect<'a> {
     fn new(rows: usize, cancel: &'a StopFlag) -> Result<Self, String> {
         let mut c = Collect {
-            states: Vec::new(),
-            forces: Vec::new(),
+            q: Vec::new(),
+            qd: Vec::new(),
+            u: Vec::new(),
             cancel,
         };
-        c.states
-            .try_reserve_exact(rows)
-            .and_then(|()| c.forces.try_reserve_exact(rows))
+        c.q.try_reserve_exact(5 * rows)
+            .and_then(|()| c.qd.try_reserve_exact(5 * rows))
+            .and_then(|()| c.u.try_reserve_exact(3 * rows))
             .map_err(|_| {
                 format!(
                     "recording {rows} states needs {:.3} GB, which could not be allocated",
-                    (rows * 104) as f64 / 1e9
+                    (rows * 13 * 8) as f64 / 1e9
                 )
             })?;
         Ok(c)
@@ -168,15 +174,16 @@ impl<'a> Collect<'a> {
 
 impl Recorder for Collect<'_> {
     fn record(&mut self, step: usize, _time: f64, sample: &Sample) -> bool {
-        self.states.push(sample.state);
-        self.forces.push(sample.control.force.into());
+        self.q.extend_from_slice(&sample.state.q_array());
+        self.qd.extend_from_slice(&sample.state.qd_array());
+        self.u.extend_from_slice(sample.control.force.as_slice());
         !self.cancel.should_stop(step)
     }
 }
 
-/// What an open-loop run's worker returns: states, drive forces and status, or a message
-/// for `MemoryError`.
-type Collected = Result<(Vec<State>, Vec<[f64; 3]>, Result<RunStatus, Error>), String>;
+/// What an open-loop run's worker returns: its rows `(q, qd, u)` and status, or a message for
+/// `MemoryError`.
+type Collected = Result<([Vec<f64>; 3], Result<RunStatus, Error>), String>;
 
 /// The arrays of a collected run, or the exception: an input error, MemoryError, or the
 /// KeyboardInterrupt of Ctrl-C with the partial result as ``.results[0]``.
@@ -188,13 +195,33 @@ fn collected<'py>(
     forces_per_step: bool,
 ) -> PyResult<RunOutput<'py>> {
     let (run, interrupt) = executed;
-    let (states, mut forces, status) = run.map_err(PyMemoryError::new_err)?;
+    let ([q, qd, u], status) = run.map_err(PyMemoryError::new_err)?;
     let status = status.map_err(|e| to_py(e, ""))?;
-    if forces_per_step {
-        // One held force per step: the last sample has none after it.
-        forces.truncate(states.len().saturating_sub(1));
-    }
-    let out = finish(py, t0, dt, &states, forces, status.into_result())?;
+    let rows = q.len() / 5;
+    let (kept, divergence) = outcome(py, rows, status.into_result())?;
+    // One held force per step: the last sample has none after it.
+    let forces_kept = if forces_per_step {
+        kept.saturating_sub(1)
+    } else {
+        kept
+    };
+    // The buffers' first rows, as views of arrays that own them.
+    let first = |values: Vec<f64>, width: usize, n: usize| -> PyResult<Bound<'py, PyAny>> {
+        let written = values.len() / width;
+        let all = array(py, values, &[written, width])?;
+        if n == written {
+            Ok(all)
+        } else {
+            all.get_item(PySlice::new(py, 0, n as isize, 1))
+        }
+    };
+    let out = (
+        array(py, time_grid(t0, dt, kept), &[kept])?,
+        first(q, 5, kept)?,
+        first(qd, 5, kept)?,
+        first(u, 3, forces_kept)?,
+        divergence,
+    );
     match interrupt {
         None => Ok(out),
         Some(e) => {
@@ -205,28 +232,6 @@ fn collected<'py>(
             Err(e)
         }
     }
-}
-
-/// The result arrays, cut after the kept states, and the divergence record.
-fn finish<'py>(
-    py: Python<'py>,
-    t0: f64,
-    dt: f64,
-    states: &[State],
-    forces: Vec<[f64; 3]>,
-    result: Result<(), Error>,
-) -> PyResult<RunOutput<'py>> {
-    let (kept, divergence) = outcome(py, states.len(), result)?;
-    let states = states.get(..kept).unwrap_or(states);
-    let forces_kept = forces.len().min(kept);
-    let forces = forces.get(..forces_kept).unwrap_or(&forces).to_vec();
-    Ok((
-        array(py, time_grid(t0, dt, kept), &[kept])?,
-        array(py, flatten(states.iter().map(State::q_array)), &[kept, 5])?,
-        array(py, flatten(states.iter().map(State::qd_array)), &[kept, 5])?,
-        array(py, flatten(forces.iter().copied()), &[forces_kept, 3])?,
-        divergence,
-    ))
 }
 
 /// Integrates the crane under given actuator forces with RK4 (see
@@ -261,7 +266,7 @@ pub(crate) fn integrate_forces<'py>(
         let mut c = Collect::new(steps + 1, cancel)?;
         let status =
             open_loop::integrate_forces_into(&p, dt, t0, &initial, &forces, &mut disturbances.view(), &mut c);
-        Ok((c.states, c.forces, status))
+        Ok(([c.q, c.qd, c.u], status))
     })?;
     collected(py, t0, dt, executed, true)
 }
@@ -335,7 +340,7 @@ pub(crate) fn integrate_prescribed_motion<'py>(
             &mut disturbances.view(),
             &mut c,
         );
-        Ok((c.states, c.forces, status))
+        Ok(([c.q, c.qd, c.u], status))
     })?;
     collected(py, t0, dt, executed, false)
 }
