@@ -474,3 +474,20 @@ def test_st_smc_matches_tp_smc_in_the_fig5_sea():
     np.testing.assert_allclose(st[0], smc[0], rtol=5e-5)
     np.testing.assert_allclose(st[1], smc[1], rtol=0.1)
     assert 5 * smc[2] < st[2] < 1000.0
+
+
+@pytest.mark.parametrize("law", [oc.TPSMC, oc.ASMC, oc.STSMC])
+def test_a_sampled_sliding_law_refuses_a_surface_pole_beyond_its_period(law):
+    # lambda T < 2 (SlidingSurface::check_period); at 1.9 the paper's move still settles.
+    period = 0.01
+    fast = law(lambda_gains=(1.8, 1.9 / period, 0.8))
+    r = oc.simulate(oc.Scenario(duration=2.0, dt=0.001, control_period=period, controller=fast))
+    assert r.status == "completed"
+    with pytest.raises(
+        oc.InvalidInputError, match=r"lambda = 200\.0 is not allowed: each lambda times the control period"
+    ):
+        oc.simulate(
+            oc.Scenario(
+                duration=2.0, dt=0.001, control_period=period, controller=law(lambda_gains=(1.8, 200.0, 0.8))
+            )
+        )

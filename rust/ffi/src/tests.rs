@@ -437,3 +437,53 @@ fn a_finite_but_absurd_sample_is_a_status_and_changes_nothing() {
         assert!(a.sliding.iter().chain(a.gain.iter()).all(|v| v.is_finite()));
     }
 }
+
+#[test]
+fn a_surface_pole_beyond_the_control_period_is_refused_at_init() {
+    // lambda T < 2 is the sampled surface's stability bound (SlidingSurface::check_period);
+    // 1e308 was accepted before, and every update then failed.
+    let period = 1e-3;
+    for lambda in [1e308, 2.0 / period, f64::INFINITY] {
+        let mut g = unset_gains();
+        oc_smc_gains_paper(&mut g);
+        g.lambda[0] = lambda;
+        let mut c = OcController {
+            words: [0; OC_CONTROLLER_WORDS],
+        };
+        assert_eq!(
+            oc_controller_init_smc(&mut c, &g, &params(), &fig5_move(), period),
+            OcStatus::InvalidParameter,
+            "lambda = {lambda}"
+        );
+        let mut a = OcAsmcGains {
+            lambda: [0.0; 3],
+            k1: 0.0,
+            k2: 0.0,
+            gamma: [0.0; 3],
+            band: 0.0,
+            alpha: [0.0; 3],
+            filter_time_constant: 0.0,
+            relaxation_time: 0.0,
+            initial_gain: [0.0; 3],
+            boundary_layer: 0.0,
+        };
+        assert_eq!(oc_asmc_gains_paper(&mut a), OcStatus::Ok);
+        a.lambda[2] = lambda;
+        assert_eq!(
+            oc_controller_init_asmc(&mut c, &a, &params(), &fig5_move(), period),
+            OcStatus::InvalidParameter,
+            "lambda = {lambda}"
+        );
+    }
+    // Just inside the bound initializes.
+    let mut g = unset_gains();
+    oc_smc_gains_paper(&mut g);
+    g.lambda[1] = 1.99 / period;
+    let mut c = OcController {
+        words: [0; OC_CONTROLLER_WORDS],
+    };
+    assert_eq!(
+        oc_controller_init_smc(&mut c, &g, &params(), &fig5_move(), period),
+        OcStatus::Ok
+    );
+}

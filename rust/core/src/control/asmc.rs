@@ -202,6 +202,7 @@ impl Controller for AdaptiveSlidingMode {
     }
 
     fn check_period(&self, period: f64) -> Result<(), Error> {
+        self.surface.check_period(period)?;
         // Forward Euler of x' = (target - x) / tau is stable for period < 2 tau (and does not
         // overshoot for period < tau); the filter sigma and the relaxation tau both qualify.
         let fastest = self.law.filter_time_constant.min(self.law.relaxation_time);

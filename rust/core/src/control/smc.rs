@@ -46,6 +46,22 @@ impl SlidingSurface {
         check_gains("k2", &[self.k2], "must be finite", false)
     }
 
+    /// Checks that a law sampled every `period` s can hold this surface: on it each tracking
+    /// error decays as `e' = -lambda e`, which a digital controller advances one held sample
+    /// at a time, `e_(k+1) = (1 - lambda T) e_k` to first order, stable only for
+    /// `lambda T < 2`. Necessary, not sufficient: TP-SMC at the paper's other gains diverged
+    /// at lambda T = 1.98 in a 30 s run, held at 1.9, and diverged at every lambda T > 2 tried.
+    pub fn check_period(&self, period: f64) -> Result<(), Error> {
+        match self.lambda.iter().find(|&&l| l * period >= 2.0 || (l * period).is_nan()) {
+            None => Ok(()),
+            Some(&value) => Err(Error::InvalidParameter {
+                name: "lambda",
+                value,
+                allowed: "each lambda times the control period must be below 2 (a sampled law cannot hold a surface whose pole is faster than that)",
+            }),
+        }
+    }
+
     /// s at a measurement.
     #[inline]
     pub fn sliding(&self, m: &Measurement) -> Vector3<f64> {
@@ -198,6 +214,10 @@ impl Controller for TrajectorySlidingMode {
 
     fn model(&self) -> Option<&CraneParams> {
         Some(&self.model)
+    }
+
+    fn check_period(&self, period: f64) -> Result<(), Error> {
+        self.gains.surface.check_period(period)
     }
 
     #[inline]

@@ -110,6 +110,10 @@ impl Controller for SuperTwistingSlidingMode {
         Some(&self.model)
     }
 
+    fn check_period(&self, period: f64) -> Result<(), Error> {
+        self.gains.surface.check_period(period)
+    }
+
     /// The equivalent control is TP-SMC's with no switching term; the reported gain is the
     /// super-twisting term's size at this s, `alpha |s|^(1/2)`, N.
     #[inline]
