@@ -9,6 +9,7 @@ import pytest
 
 from campaign_files import campaign_text
 from offshore_crane import cli, reproduce
+from offshore_crane.files import write_atomic
 from offshore_crane.reproduce import MANIFEST
 
 RUN = """
@@ -323,3 +324,20 @@ def test_a_full_disk_during_the_report_leaves_the_earlier_tables_whole(
     assert f"{out / 'summary.csv'}: cannot be written: No space left on device" in capsys.readouterr().err
     assert (out / "summary.csv").read_bytes() == before
     assert not [p for p in out.iterdir() if p.name.startswith(".summary")]
+
+
+def test_an_atomic_write_takes_the_umask_without_setting_it(tmp_path, monkeypatch):
+    # Setting the umask to read it (as the writer once did) changes it for every thread for a
+    # moment; the kernel applies it to the mode the file is opened with instead.
+    def umask_is_not_thread_safe(mask):
+        raise AssertionError("write_atomic set the umask")
+
+    mask = os.umask(0o027)
+    try:
+        monkeypatch.setattr(os, "umask", umask_is_not_thread_safe)
+        path = write_atomic(tmp_path, "a.txt", lambda f: f.write(b"x"))
+    finally:
+        monkeypatch.undo()
+        os.umask(mask)
+    assert path.read_bytes() == b"x" and path.stat().st_mode & 0o777 == 0o640
+    assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]

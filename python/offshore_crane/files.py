@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
+import secrets
 from collections.abc import Callable
 from pathlib import Path, PurePosixPath
 from typing import IO, Any
@@ -35,10 +35,18 @@ def inside(root: str | Path, name: str) -> bool:
     return target == real or real in target.parents
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+def _create_temporary(folder: Path, name: str) -> tuple[int, str]:
+    """A new file ``folder/.NAME.<random>.offshore-crane-tmp``, opened for writing with mode
+    0o666 less the umask, as ``open`` makes one (``tempfile.mkstemp`` makes 0o600, and reading
+    the umask to widen that means setting it, which is not thread-safe)."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_BINARY", 0)
+    for _ in range(100):
+        tmp = folder / f".{name}.{secrets.token_hex(6)}{TEMPORARY_SUFFIX}"
+        try:
+            return os.open(tmp, flags, 0o666), str(tmp)
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no unused temporary name for {name} in {folder}")
 
 
 def write_atomic(root: str | Path, name: str, write: Callable[[IO[bytes]], Any], context: str = "") -> Path:
@@ -61,7 +69,7 @@ def write_atomic(root: str | Path, name: str, write: Callable[[IO[bytes]], Any],
     tail = f"; {context}" if context else ""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=TEMPORARY_SUFFIX)
+        fd, tmp = _create_temporary(path.parent, path.name)
     except OSError as e:
         raise OutputError(f"{path}: cannot be written: {e.strerror or e}{tail}") from None
     try:
@@ -69,7 +77,6 @@ def write_atomic(root: str | Path, name: str, write: Callable[[IO[bytes]], Any],
             write(f)
             f.flush()
             os.fsync(f.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException as e:
         with contextlib.suppress(OSError):
