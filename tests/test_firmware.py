@@ -150,6 +150,33 @@ CTYPES_FUZZ = textwrap.dedent(
             text = ctypes.create_string_buffer(256)
             assert lib.oc_controller_last_error(c, text, 256) == 0
             tried += 1
+    # Gains with up to 2 values replaced by hostile ones: refused at init (3) or, accepted, a
+    # controller whose updates are finite or a status (7), never an inf taken for a force.
+    for kind, Gains, paper, init in (("smc", Smc, lib.oc_smc_gains_paper, lib.oc_controller_init_smc),
+                                     ("asmc", Asmc, lib.oc_asmc_gains_paper, lib.oc_controller_init_asmc)):
+        slots = [(n, i) for n, t in Gains._fields_ for i in range(getattr(t, "_length_", 1))]
+        for _ in range(int(sys.argv[3]) // 3):
+            g = Gains(); assert paper(ctypes.byref(g)) == 0
+            for k in rng.choice(len(slots), rng.integers(1, 3), replace=False):
+                name, i = slots[k]
+                v = float(rng.choice(magnitudes) * rng.choice([-1.0, 1.0]))
+                if hasattr(getattr(g, name), "_length_"):
+                    getattr(g, name)[i] = v
+                else:
+                    setattr(g, name, v)
+            c = Controller()
+            status = init(c, ctypes.byref(g), ctypes.byref(params), ctypes.byref(move), ctypes.c_double(1e-3))
+            assert status in (0, 3), (kind, status)
+            statuses.add(status)
+            if status == 0:
+                moved = Sensors(time=0.0, position=D3(0.5, -0.5, 10), sway=D2(0.01, -0.01))
+                for sample in (at_rest(0.0), moved):
+                    out = Command()
+                    status = lib.oc_controller_update(c, ctypes.byref(sample), ctypes.byref(out))
+                    assert status in (0, 7), (kind, status)
+                    if status == 0:
+                        assert all(np.isfinite(list(out.force) + list(out.sliding) + list(out.gain))), kind
+            tried += 1
     # Storage of random words, some with the first guard word forged: always refused.
     for i in range(200):
         c = Controller(*rng.integers(0, 2**63, 128, dtype=np.uint64))
@@ -165,14 +192,16 @@ CTYPES_FUZZ = textwrap.dedent(
 
 def test_the_c_interface_survives_hostile_samples_and_storage(c_program):
     # In a subprocess, so that a crash is a failed test rather than a dead test run. 2 x 300
-    # samples at rest with up to 3 values from magnitudes 0 to 1.7e308, infinities and NaN, and
-    # 200 random storages: a status every time, the controller unchanged by a refused sample.
+    # samples at rest with up to 3 values from magnitudes 0 to 1.7e308, infinities and NaN,
+    # 2 x 100 gain sets with up to 2 such values, and 200 random storages: a status every time,
+    # the controller unchanged by a refused sample.
     so = FFI / "target" / "release" / "liboffshore_crane_ffi.so"
     p = subprocess.run(
         [sys.executable, "-c", CTYPES_FUZZ, str(so), "7", "300"], capture_output=True, text=True, timeout=300
     )
     assert p.returncode == 0, p.stderr[-3000:]
     tried, statuses = p.stdout.split(" ", 1)
-    assert int(tried) == 800
-    # Accepted samples, non-finite inputs and results that overflow (status 7) were all drawn.
-    assert set(statuses.strip("[]\n").split(", ")) >= {"0", "4", "7"}, statuses
+    assert int(tried) == 1000
+    # Accepted samples, non-finite inputs, refused gains (3) and results that overflow (7) were
+    # all drawn.
+    assert set(statuses.strip("[]\n").split(", ")) >= {"0", "3", "4", "7"}, statuses
