@@ -103,7 +103,7 @@ CTYPES_FUZZ = textwrap.dedent(
     class Command(ctypes.Structure):
         _fields_ = [("force", D3), ("sliding", D3), ("gain", D3), ("arrived", ctypes.c_uint8)]
 
-    Controller = ctypes.c_uint64 * 128
+    Controller = ctypes.c_uint64 * 256
     params = Params(); assert lib.oc_crane_params_default(ctypes.byref(params)) == 0
     move = Move(start=D3(0, 0, 10), target=D3(5, 10, 8), duration=15.0, impulses=1)
     move.amplitudes[0] = 1.0
@@ -179,7 +179,7 @@ CTYPES_FUZZ = textwrap.dedent(
             tried += 1
     # Storage of random words, some with the first guard word forged: always refused.
     for i in range(200):
-        c = Controller(*rng.integers(0, 2**63, 128, dtype=np.uint64))
+        c = Controller(*rng.integers(0, 2**63, 256, dtype=np.uint64))
         if i % 2:
             c[0] = 0x6F635F637261_6E65
         assert lib.oc_controller_update(c, ctypes.byref(at_rest(0.0)), ctypes.byref(Command())) == 2

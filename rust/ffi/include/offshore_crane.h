@@ -13,7 +13,10 @@
 #include <stdlib.h>
 
 // The words of an [`OcController`]'s storage (8 bytes each).
-#define OC_CONTROLLER_WORDS 128
+#define OC_CONTROLLER_WORDS 256
+
+// The most parameter values a law takes (the core's `control::MAX_VALUES`).
+#define OC_LAW_MAX_VALUES 18
 
 // What a call did: `OC_STATUS_OK`, or what was wrong. A 32-bit integer whatever the C
 // compiler's enum size (`-fshort-enums` and the like).
@@ -54,7 +57,7 @@ typedef int32_t OcStatus;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// A controller's storage, owned by the caller (1 KiB, 8-byte aligned). Initialize it with
+// A controller's storage, owned by the caller (2 KiB, 8-byte aligned). Initialize it with
 // an `oc_controller_init_*` call before any other use, and `oc_controller_deinit` it when done.
 // Two guard words, one at each end of what an init writes, mark initialized storage: zeroed or
 // random memory is refused (memory whose first word happens to be the magic, too), but memory
@@ -238,6 +241,34 @@ OcStatus oc_controller_init_pd(struct OcController *controller,
                                const struct OcPdGains *gains,
                                const struct OcMove *plan,
                                double period);
+
+// How many parameter values the law `kind` takes (`"tp-smc"`, `"asmc"`, `"tp-pd"`,
+// `"st-smc"`, `"lqi"` or `"hsmc"`), laid out as `docs/scenarios.md` lists its keys (a key of
+// three numbers takes three values). At most `OC_LAW_MAX_VALUES`.
+OcStatus oc_law_value_count(const char *kind, uint32_t *count);
+
+// Writes the parameter values of the law `kind`'s preset (`"paper"`, `"sea-state-4"`,
+// `"stable"`, `"standard"`, `"bryson"`: `docs/control.md` lists each law's) to `values`, which
+// holds `capacity` doubles, and their number to `count` (also when `capacity` is too small:
+// then `OC_STATUS_BAD_LENGTH` and nothing is written to `values`).
+OcStatus oc_law_preset_values(const char *kind,
+                              const char *preset,
+                              double *values,
+                              uint32_t capacity,
+                              uint32_t *count);
+
+// Initializes `controller` with any law of the core's table: `kind` by name, its `count`
+// parameter values as `oc_law_preset_values` lays them out, the model it believes in (NULL is
+// allowed only for `"tp-pd"`, which has none), the planned move and the sample period (s).
+// ST-SMC, LQI and HSMC are reached only this way; the law-specific inits remain for the
+// paper's three.
+OcStatus oc_controller_init_law(struct OcController *controller,
+                                const char *kind,
+                                const double *values,
+                                uint32_t count,
+                                const struct OcCraneParams *model,
+                                const struct OcMove *plan,
+                                double period);
 
 // One sample: writes the forces to hold for the next period to `command`. On an error
 // (a NaN sensor value, a singular measured state) the controller's internal states are

@@ -17,11 +17,12 @@
 // before use, and the header documents what each must point to.
 #![allow(unsafe_code, clippy::not_unsafe_ptr_arg_deref)]
 
+use core::ffi::c_char;
 use core::mem::{align_of, size_of};
 use nalgebra::Vector3;
 use offshore_crane_core::control::{
-    AdaptiveGainLaw, AdaptiveSlidingMode, ProportionalDerivative, ProportionalDerivativeGains,
-    SlidingModeGains, SlidingSurface, TrajectorySlidingMode,
+    AdaptiveGainLaw, AdaptiveSlidingMode, LawKind, ProportionalDerivative, ProportionalDerivativeGains,
+    SlidingModeGains, SlidingSurface, TrajectorySlidingMode, MAX_VALUES,
 };
 use offshore_crane_core::disturbance::{advance, StageInputs};
 use offshore_crane_core::firmware::{CraneController, Law, SensorReading};
@@ -299,9 +300,9 @@ pub struct OcState {
 }
 
 /// The words of an [`OcController`]'s storage (8 bytes each).
-pub const OC_CONTROLLER_WORDS: usize = 128;
+pub const OC_CONTROLLER_WORDS: usize = 256;
 
-/// A controller's storage, owned by the caller (1 KiB, 8-byte aligned). Initialize it with
+/// A controller's storage, owned by the caller (2 KiB, 8-byte aligned). Initialize it with
 /// an `oc_controller_init_*` call before any other use, and `oc_controller_deinit` it when done.
 /// Two guard words, one at each end of what an init writes, mark initialized storage: zeroed or
 /// random memory is refused (memory whose first word happens to be the magic, too), but memory
@@ -587,6 +588,122 @@ pub extern "C" fn oc_controller_init_pd(
             ku2: g.ku2,
         };
         CraneController::new(Law::Pd(ProportionalDerivative::new(gains)?), p.core()?, period)
+    })();
+    init(controller, made)
+}
+
+/// The longest law or preset name read, in bytes before its NUL.
+const MAX_NAME: usize = 32;
+
+/// A NUL-terminated name of at most [`MAX_NAME`] bytes, or why not.
+fn name<'a>(p: *const c_char) -> Result<&'a str, OcStatus> {
+    if p.is_null() {
+        return Err(OcStatus::NullPointer);
+    }
+    // SAFETY: the caller passes a NUL-terminated string; no byte past its NUL nor past
+    // MAX_NAME is read.
+    let len = (0..=MAX_NAME)
+        .find(|&i| unsafe { p.add(i).read() } == 0)
+        .ok_or(OcStatus::InvalidParameter)?;
+    // SAFETY: the `len` bytes before the NUL were just read.
+    let bytes = unsafe { core::slice::from_raw_parts(p.cast::<u8>(), len) };
+    core::str::from_utf8(bytes).map_err(|_| OcStatus::InvalidParameter)
+}
+
+/// The law of the core's table named `kind`, or InvalidParameter.
+fn law_kind(kind: *const c_char) -> Result<LawKind, OcStatus> {
+    LawKind::from_name(name(kind)?).ok_or(OcStatus::InvalidParameter)
+}
+
+/// How many parameter values the law `kind` takes (`"tp-smc"`, `"asmc"`, `"tp-pd"`,
+/// `"st-smc"`, `"lqi"` or `"hsmc"`), laid out as `docs/scenarios.md` lists its keys (a key of
+/// three numbers takes three values). At most `OC_LAW_MAX_VALUES`.
+#[no_mangle]
+pub extern "C" fn oc_law_value_count(kind: *const c_char, count: *mut u32) -> OcStatus {
+    let kind = try_status!(law_kind(kind));
+    put(count, kind.value_count() as u32)
+}
+
+/// The most parameter values a law takes (the core's `control::MAX_VALUES`).
+pub const OC_LAW_MAX_VALUES: u32 = 18;
+const _: () = assert!(
+    OC_LAW_MAX_VALUES as usize == MAX_VALUES,
+    "OC_LAW_MAX_VALUES is stale"
+);
+
+/// Writes the parameter values of the law `kind`'s preset (`"paper"`, `"sea-state-4"`,
+/// `"stable"`, `"standard"`, `"bryson"`: `docs/control.md` lists each law's) to `values`, which
+/// holds `capacity` doubles, and their number to `count` (also when `capacity` is too small:
+/// then `OC_STATUS_BAD_LENGTH` and nothing is written to `values`).
+#[no_mangle]
+pub extern "C" fn oc_law_preset_values(
+    kind: *const c_char,
+    preset: *const c_char,
+    values: *mut f64,
+    capacity: u32,
+    count: *mut u32,
+) -> OcStatus {
+    let kind = try_status!(law_kind(kind));
+    let preset = try_status!(name(preset));
+    let law = match Law::preset(kind, preset, CraneParams::default()) {
+        Some(Ok(law)) => law,
+        Some(Err(e)) => return e.into(),
+        None => return OcStatus::InvalidParameter,
+    };
+    let n = kind.value_count();
+    if count.is_null() || values.is_null() {
+        return OcStatus::NullPointer;
+    }
+    let written = put(count, n as u32);
+    if written != OcStatus::Ok {
+        return written;
+    }
+    if (capacity as usize) < n {
+        return OcStatus::BadLength;
+    }
+    for (i, v) in law.values().iter().take(n).enumerate() {
+        // SAFETY: values holds capacity >= n doubles (the caller's buffer, checked non-null).
+        unsafe { values.add(i).write(*v) };
+    }
+    OcStatus::Ok
+}
+
+/// Initializes `controller` with any law of the core's table: `kind` by name, its `count`
+/// parameter values as `oc_law_preset_values` lays them out, the model it believes in (NULL is
+/// allowed only for `"tp-pd"`, which has none), the planned move and the sample period (s).
+/// ST-SMC, LQI and HSMC are reached only this way; the law-specific inits remain for the
+/// paper's three.
+#[no_mangle]
+pub extern "C" fn oc_controller_init_law(
+    controller: *mut OcController,
+    kind: *const c_char,
+    values: *const f64,
+    count: u32,
+    model: *const OcCraneParams,
+    plan: *const OcMove,
+    period: f64,
+) -> OcStatus {
+    let kind = try_status!(law_kind(kind));
+    if count as usize != kind.value_count() {
+        return OcStatus::BadLength;
+    }
+    if values.is_null() {
+        return OcStatus::NullPointer;
+    }
+    // SAFETY: values holds `count` doubles (the caller's array), count checked against the law.
+    let values = unsafe { core::slice::from_raw_parts(values, count as usize) };
+    let model = if model.is_null() && !kind.has_model() {
+        None
+    } else {
+        Some(try_status!(get(model)))
+    };
+    let p = try_status!(get(plan));
+    let made = (|| {
+        let believed = match model {
+            Some(m) => m.core()?,
+            None => CraneParams::default(),
+        };
+        CraneController::new(Law::from_values(kind, values, believed)?, p.core()?, period)
     })();
     init(controller, made)
 }

@@ -313,14 +313,7 @@ fn the_ffi_loop_gives_the_cores_numbers_bit_for_bit() {
         s.sway_rate = [state.qd[3], state.qd[4]];
         let mut out = OcCommand::default();
         assert_eq!(oc_controller_update(&mut c, &s, &mut out), OcStatus::Ok);
-        let sensors = SensorReading {
-            time: s.time,
-            position: s.position,
-            velocity: s.velocity,
-            sway: s.sway,
-            sway_rate: s.sway_rate,
-            ship: None,
-        };
+        let sensors = reading(&s);
         assert_eq!(core.update(&sensors).unwrap().force, out.force);
         assert_eq!(
             oc_plant_step(&params(), &mut state, &out.force, null(), null(), 1e-3),
@@ -387,7 +380,20 @@ fn storage_that_forges_the_first_guard_word_is_refused() {
     assert_eq!(oc_controller_reset(&mut forged), OcStatus::NotInitialized);
 }
 
-fn asmc() -> OcController {
+/// The core's reading of a C sample without ship motion.
+fn reading(s: &OcSensors) -> SensorReading {
+    SensorReading {
+        time: s.time,
+        position: s.position,
+        velocity: s.velocity,
+        sway: s.sway,
+        sway_rate: s.sway_rate,
+        ship: None,
+    }
+}
+
+/// ASMC's paper gains, as a C caller gets them.
+fn asmc_gains_paper() -> OcAsmcGains {
     let mut g = OcAsmcGains {
         lambda: [0.0; 3],
         k1: 0.0,
@@ -401,6 +407,11 @@ fn asmc() -> OcController {
         boundary_layer: 0.0,
     };
     assert_eq!(oc_asmc_gains_paper(&mut g), OcStatus::Ok);
+    g
+}
+
+fn asmc() -> OcController {
+    let g = asmc_gains_paper();
     let mut c = OcController {
         words: [0; OC_CONTROLLER_WORDS],
     };
@@ -455,19 +466,7 @@ fn a_surface_pole_beyond_the_control_period_is_refused_at_init() {
             OcStatus::InvalidParameter,
             "lambda = {lambda}"
         );
-        let mut a = OcAsmcGains {
-            lambda: [0.0; 3],
-            k1: 0.0,
-            k2: 0.0,
-            gamma: [0.0; 3],
-            band: 0.0,
-            alpha: [0.0; 3],
-            filter_time_constant: 0.0,
-            relaxation_time: 0.0,
-            initial_gain: [0.0; 3],
-            boundary_layer: 0.0,
-        };
-        assert_eq!(oc_asmc_gains_paper(&mut a), OcStatus::Ok);
+        let mut a = asmc_gains_paper();
         a.lambda[2] = lambda;
         assert_eq!(
             oc_controller_init_asmc(&mut c, &a, &params(), &fig5_move(), period),
@@ -484,6 +483,157 @@ fn a_surface_pole_beyond_the_control_period_is_refused_at_init() {
     };
     assert_eq!(
         oc_controller_init_smc(&mut c, &g, &params(), &fig5_move(), period),
+        OcStatus::Ok
+    );
+}
+
+/// A NUL-terminated name for the generic entry points.
+fn c_name(s: &str) -> Vec<c_char> {
+    s.bytes().map(|b| b as c_char).chain([0]).collect()
+}
+
+#[test]
+fn every_law_of_the_table_initializes_from_its_preset_and_runs_as_the_core() {
+    let model = params();
+    for kind in LawKind::ALL {
+        let k = c_name(kind.name());
+        let mut count = 0u32;
+        assert_eq!(oc_law_value_count(k.as_ptr(), &mut count), OcStatus::Ok);
+        assert_eq!(count as usize, kind.value_count());
+        assert!(count <= OC_LAW_MAX_VALUES);
+        let preset = kind.presets()[0];
+        let mut values = [0.0; MAX_VALUES];
+        let p = c_name(preset);
+        assert_eq!(
+            oc_law_preset_values(
+                k.as_ptr(),
+                p.as_ptr(),
+                values.as_mut_ptr(),
+                MAX_VALUES as u32,
+                &mut count
+            ),
+            OcStatus::Ok
+        );
+        let mut c = OcController {
+            words: [0; OC_CONTROLLER_WORDS],
+        };
+        assert_eq!(
+            oc_controller_init_law(
+                &mut c,
+                k.as_ptr(),
+                values.as_ptr(),
+                count,
+                &model,
+                &fig5_move(),
+                1e-3
+            ),
+            OcStatus::Ok,
+            "{}",
+            kind.name()
+        );
+        let law = Law::preset(kind, preset, CraneParams::default())
+            .unwrap()
+            .unwrap();
+        let mut core = CraneController::new(law, fig5_move().core().unwrap(), 1e-3).unwrap();
+        for step in 0..50 {
+            let mut s = at_rest(step as f64 * 1e-3);
+            s.sway = [0.01, -0.02];
+            let mut out = OcCommand::default();
+            assert_eq!(oc_controller_update(&mut c, &s, &mut out), OcStatus::Ok);
+            let expected = core.update(&reading(&s)).unwrap();
+            assert_eq!(
+                (out.force, out.sliding, out.gain),
+                (expected.force, expected.sliding, expected.gain),
+                "{} at sample {step}",
+                kind.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn the_generic_entry_points_refuse_bad_names_counts_and_pointers() {
+    let (lqi, bryson) = (c_name("lqi"), c_name("bryson"));
+    let mut count = 0u32;
+    let mut values = [0.0; MAX_VALUES];
+    let mut c = OcController {
+        words: [0; OC_CONTROLLER_WORDS],
+    };
+    // Unknown, NULL and unterminated names.
+    assert_eq!(
+        oc_law_value_count(c_name("pid").as_ptr(), &mut count),
+        OcStatus::InvalidParameter
+    );
+    assert_eq!(oc_law_value_count(null(), &mut count), OcStatus::NullPointer);
+    let long = [b'a' as c_char; 64];
+    assert_eq!(
+        oc_law_value_count(long.as_ptr(), &mut count),
+        OcStatus::InvalidParameter
+    );
+    assert_eq!(
+        oc_law_value_count(lqi.as_ptr(), null_mut()),
+        OcStatus::NullPointer
+    );
+    assert_eq!(
+        oc_law_preset_values(
+            lqi.as_ptr(),
+            c_name("paper").as_ptr(),
+            values.as_mut_ptr(),
+            18,
+            &mut count
+        ),
+        OcStatus::InvalidParameter
+    );
+    // Too small a buffer: the count is told, nothing written.
+    assert_eq!(
+        oc_law_preset_values(lqi.as_ptr(), bryson.as_ptr(), values.as_mut_ptr(), 3, &mut count),
+        OcStatus::BadLength
+    );
+    assert_eq!((count, values[0]), (12, 0.0));
+    assert_eq!(
+        oc_law_preset_values(lqi.as_ptr(), bryson.as_ptr(), values.as_mut_ptr(), 18, &mut count),
+        OcStatus::Ok
+    );
+    // A wrong count, NULL values, a NULL model for a law that has one, and a bad weight.
+    let model = params();
+    let init = |c: &mut OcController, values: *const f64, count: u32, model: *const OcCraneParams| {
+        oc_controller_init_law(c, lqi.as_ptr(), values, count, model, &fig5_move(), 1e-3)
+    };
+    assert_eq!(init(&mut c, values.as_ptr(), 11, &model), OcStatus::BadLength);
+    assert_eq!(init(&mut c, null(), 12, &model), OcStatus::NullPointer);
+    assert_eq!(init(&mut c, values.as_ptr(), 12, null()), OcStatus::NullPointer);
+    values[3] = 0.0; // sway_weight must be > 0
+    assert_eq!(
+        init(&mut c, values.as_ptr(), 12, &model),
+        OcStatus::InvalidParameter
+    );
+    let mut text = [0 as c_char; 128];
+    let mut out = OcCommand::default();
+    assert_eq!(
+        oc_controller_update(&mut c, &at_rest(0.0), &mut out),
+        OcStatus::NotInitialized
+    );
+    let _ = &mut text;
+    // TP-PD takes no model, so NULL is allowed there.
+    let (pd, stable) = (c_name("tp-pd"), c_name("stable"));
+    assert_eq!(
+        oc_law_preset_values(pd.as_ptr(), stable.as_ptr(), values.as_mut_ptr(), 18, &mut count),
+        OcStatus::Ok
+    );
+    assert_eq!(
+        oc_controller_init_law(
+            &mut c,
+            pd.as_ptr(),
+            values.as_ptr(),
+            count,
+            null(),
+            &fig5_move(),
+            1e-3
+        ),
+        OcStatus::Ok
+    );
+    assert_eq!(
+        oc_controller_update(&mut c, &at_rest(0.0), &mut out),
         OcStatus::Ok
     );
 }
