@@ -491,3 +491,227 @@ def test_a_sampled_sliding_law_refuses_a_surface_pole_beyond_its_period(law):
                 duration=2.0, dt=0.001, control_period=period, controller=law(lambda_gains=(1.8, 200.0, 0.8))
             )
         )
+
+
+def _lqi_gains(c, params, rope):
+    """LQI's gains from scipy's Riccati solver on the linearization derived independently of the
+    core: the x-delta pendulum on a cart (docs/control.md) and the hoist."""
+    from scipy.linalg import solve_continuous_are
+
+    mt, mp, g = params.trolley_mass, params.payload_mass, params.gravity
+    a = np.zeros((5, 5))
+    a[0, 1] = a[2, 3] = a[4, 0] = 1.0
+    a[1, 2] = -mp * g / mt
+    a[3, 2] = -g * (mt + mp) / (mt * rope)
+    b = np.array([[0.0], [1 / mt], [0.0], [1 / (mt * rope)], [0.0]])
+    q = np.diag(
+        [
+            c.horizontal_position_weight,
+            c.horizontal_velocity_weight,
+            c.sway_weight,
+            c.sway_rate_weight,
+            c.horizontal_integral_weight,
+        ]
+    )
+    p = solve_continuous_are(a, b, q, np.array([[c.horizontal_force_weight]]))
+    ah = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    bh = np.array([[0.0], [1 / mp], [0.0]])
+    qh = np.diag([c.hoist_position_weight, c.hoist_velocity_weight, c.hoist_integral_weight])
+    ph = solve_continuous_are(ah, bh, qh, np.array([[c.hoist_force_weight]]))
+    return (b.T @ p)[0] / c.horizontal_force_weight, (bh.T @ ph)[0] / c.hoist_force_weight
+
+
+@pytest.mark.parametrize(
+    "c",
+    [
+        oc.LQI(),
+        oc.LQI(sway_weight=50.0, horizontal_force_weight=1e-8, hoist_integral_weight=1.0, longest_rope=12.0),
+    ],
+    ids=["bryson", "other"],
+)
+def test_lqi_is_the_riccati_gain_of_the_linearized_crane_interpolated_on_the_rope(params, rng, c):
+    q, qd, ship = random_states(rng, 20)
+    schedule = np.linspace(c.shortest_rope, c.longest_rope, 8)
+    gains = [_lqi_gains(c, params, r)[0] for r in schedule]
+    hoist = _lqi_gains(c, params, 10.0)[1]
+    mass = params.trolley_mass + params.payload_mass
+    for i in range(20):
+        ref = _reference(rng)
+        z = rng.uniform(-1.0, 1.0, 3)
+        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref, ship[i], z)
+        rope = np.clip(q[i, 2], c.shortest_rope, c.longest_rope)
+        k = np.array([np.interp(rope, schedule, [kk[j] for kk in gains]) for j in range(5)])
+        e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
+        delta, theta, ddelta, dtheta = q[i, 3], q[i, 4], qd[i, 3], qd[i, 4]
+        u = np.array(
+            [
+                mass * ref[2, 0] - k @ [e[0], de[0], delta, ddelta, z[0]],
+                mass * ref[2, 1] - k @ [e[1], de[1], -theta, -dtheta, z[1]],
+                params.payload_mass * (ref[2, 2] - params.gravity) - hoist @ [e[2], de[2], z[2]],
+            ]
+        )
+        # The two Riccati solvers (sign function with normal equations; scipy's Schur method)
+        # agree to 1.2e-10 relative in the gains (measured by unit perturbations of the law);
+        # forces of 1e5 N to 1e-8.
+        np.testing.assert_allclose(got["force"], u, rtol=1e-8, atol=1e-4)
+        np.testing.assert_array_equal(got["internal_rate"], e)
+
+
+def test_lqi_settles_the_paper_move_and_refuses_weights_by_name():
+    r = oc.simulate(oc.Scenario(controller=oc.LQI(), duration=30.0))
+    m = r.metrics()
+    assert r.status == "completed"
+    # Measured in still water: RMSE after arrival 1.6 mm and 3.3 mm, residual sways 2.3e-4 and
+    # 4.6e-4 rad, the hoist 1e-6 m; TP-SMC's are 18 mm, 36 mm, 2.6e-3 and 5.2e-3 rad.
+    assert m.rmse_after_arrival_x < 0.016 and m.rmse_after_arrival_y < 0.033
+    assert m.residual_lateral_sway < 2.3e-3 and m.residual_longitudinal_sway < 4.6e-3
+    for bad, match in (
+        ({"sway_weight": 0.0}, "sway_weight = 0.0 is not allowed"),
+        ({"longest_rope": 1.0}, "longest_rope = 1.0 is not allowed: must be finite and >= shortest_rope"),
+        ({"hoist_velocity_weight": -1.0}, "hoist_velocity_weight = -1.0"),
+    ):
+        with pytest.raises(oc.InvalidInputError, match=match):
+            oc.simulate(oc.Scenario(controller=oc.LQI(**bad), duration=1.0))
+
+
+def test_lqi_integral_action_holds_a_payload_its_model_underestimates():
+    """As ST-SMC's: a 24 t container under an LQI designed for 20 t. The integral of the hoist
+    error takes out the 39 kN its feedforward misses."""
+    plant = oc.CraneParams(payload_mass=24000.0)
+    s = oc.Scenario(controller=oc.LQI(model=oc.CraneParams()), plant=plant, duration=40.0)
+    r = oc.simulate(s)
+    assert r.status == "completed"
+    # Measured: the rope 2.0e-11 m from its target at 40 s (RMSE after arrival 4.2e-6 m).
+    assert abs(r.final_q[2] - s.move.target[2]) < 1e-9
+    assert r.metrics().rmse_after_arrival_l < 4.2e-5
+
+
+@pytest.mark.parametrize(
+    "c",
+    [
+        oc.HSMC(),
+        oc.HSMC(alpha=2.0, lambda_gains=(1.0, 0.5, 0.3), sway_gain=3.0, boundary_layer=(0.5, 0.02, 1e-3)),
+    ],
+    ids=["standard", "other"],
+)
+def test_hsmc_gives_its_reaching_law_on_the_full_model(params, rng, c):
+    """The force the core returns, put into the full model (a dense solve of M qdd = [u, 0, 0]
+    - h, not the core's Schur complement), makes the second-layer surfaces obey
+    S' = -k S - eta sat(S, phi)."""
+    q, qd, ship = random_states(rng, 20)
+    for i in range(20):
+        ref = _reference(rng)
+        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref, ship[i])
+        e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
+        (delta, theta), (ddelta, dtheta) = q[i, 3:], qd[i, 3:]
+        lam, a, c2 = np.array(c.lambda_gains), c.alpha, c.sway_gain
+        s = np.array(
+            [
+                a * (de[0] + lam[0] * e[0]) + ddelta + c2 * delta,
+                a * (de[1] + lam[1] * e[1]) - (dtheta + c2 * theta),
+                de[2] + lam[2] * e[2],
+            ]
+        )
+        m = oc.mass_matrix(params, q[i], ship[i])
+        h = oc.bias_forces(params, q[i], qd[i], ship[i])
+        qdd = np.linalg.solve(m, np.concatenate([got["force"], [0.0, 0.0]]) - h)
+        ea = qdd[:3] - ref[2]
+        s_dot = np.array(
+            [
+                a * (ea[0] + lam[0] * de[0]) + qdd[3] + c2 * ddelta,
+                a * (ea[1] + lam[1] * de[1]) - (qdd[4] + c2 * dtheta),
+                ea[2] + lam[2] * de[2],
+            ]
+        )
+        wanted = -np.array(c.reaching_rate) * s - np.array(c.switching_gain) * sat(
+            s, np.array(c.boundary_layer)
+        )
+        np.testing.assert_allclose(got["sliding"], s, rtol=1e-12, atol=1e-12)
+        # Measured within 2.4e-15 of the terms' size over 50 random states (two solvers' rounding).
+        scale = np.abs(a * ea).max() + np.abs(qdd[3:]).max() + 1.0
+        np.testing.assert_allclose(s_dot, wanted, rtol=0, atol=3e-14 * scale)
+
+
+def _hsmc_linear_loop(c, rope, g=9.81):
+    """The gantry axis under HSMC linearized about the hanging load (the reaching law's linear
+    part, k S), on [e, e', delta, delta']: delta'' = (x'' - g delta) / l."""
+    a, c1, c2, k = c.alpha, c.lambda_gains[0], c.sway_gain, c.reaching_rate[0]
+    s_row = np.array([a * c1, a, c2, 1.0])
+    # alpha (v + c1 e') + (v - g delta) / l + c2 delta' = -k S, solved for v = x''.
+    v_row = (-k * s_row - np.array([0.0, a * c1, -g / rope, c2])) / (a + 1.0 / rope)
+    loop = np.zeros((4, 4))
+    loop[0, 1] = loop[2, 3] = 1.0
+    loop[1] = v_row
+    loop[3] = (v_row - np.array([0.0, 0.0, g, 0.0])) / rope
+    return np.linalg.eigvals(loop)
+
+
+def test_hsmc_is_stable_for_positive_alpha_and_unstable_for_negative():
+    for rope in (2.0, 9.0, 30.0):
+        assert _hsmc_linear_loop(oc.HSMC(), rope).real.max() < 0
+        for alpha in (-0.1, -0.3, -1.0, -2.0):  # -1/l itself is singular
+            assert _hsmc_linear_loop(oc.HSMC(alpha=alpha), rope).real.max() > 0, (alpha, rope)
+    # The preset's slowest pole at a 9 m rope: -0.37 +- 0.56i 1/s.
+    slowest = min(_hsmc_linear_loop(oc.HSMC(), 9.0), key=lambda z: -z.real)
+    assert abs(slowest.real + 0.372) < 0.01 and abs(abs(slowest.imag) - 0.559) < 0.01
+    with pytest.raises(
+        oc.InvalidInputError, match=r"alpha = -0\.5 is not allowed: must be finite and > 0 rad/m"
+    ):
+        oc.simulate(oc.Scenario(controller=oc.HSMC(alpha=-0.5), duration=1.0))
+
+
+def test_hsmc_settles_the_paper_move_with_less_residual_sway_in_the_fig5_sea():
+    from importlib.resources import files
+
+    from offshore_crane.config import load_scenario
+
+    base = load_scenario(files("offshore_crane") / "scenarios" / "fig5_sea_state_3.toml").runs[0][1]
+    out = {}
+    for c in (oc.TPSMC(), oc.HSMC()):
+        r = oc.simulate(base.replace(controller=c))
+        assert r.status == "completed"
+        m = r.metrics()
+        out[c.name] = np.array([m.residual_lateral_sway, m.residual_longitudinal_sway])
+    # Measured (one sea): HSMC (0.0051, 0.0072) rad against TP-SMC's (0.0072, 0.0158).
+    assert np.all(out["HSMC"] < 0.8 * out["TP-SMC"]), out
+
+
+def _lqi_core_gains(c, params, rope):
+    """The core's gantry gains at one rope, read from the law by unit perturbations (it is
+    linear in its state, so the differences are exact up to rounding)."""
+    ref = np.array([[0, 0, rope], [0, 0, 0], [0, 0, 0]], float)
+
+    def fx(q=(0, 0, rope, 0, 0), qd=(0, 0, 0, 0, 0), z=(0, 0, 0)):
+        return _core.evaluate_controller(c.spec(), params, 0.0, q, qd, ref, None, np.array(z, float))[
+            "force"
+        ][0]
+
+    base = fx()
+    return -np.array(
+        [
+            fx(q=(1, 0, rope, 0, 0)) - base,
+            fx(qd=(1, 0, 0, 0, 0)) - base,
+            (fx(q=(0, 0, rope, 1e-3, 0)) - base) / 1e-3,
+            (fx(qd=(0, 0, 0, 1e-3, 0)) - base) / 1e-3,
+            fx(z=(1, 0, 0)) - base,
+        ]
+    )
+
+
+def test_lqi_designs_at_the_corners_of_its_tuning_ranges_match_scipy(params):
+    """Every corner of tune's ranges for LQI, at the shortest and longest rope: Hamiltonians
+    with condition numbers up to 1e13, where the sign function alone stalls at its rounding
+    floor and Newton's method on the Riccati equation finishes."""
+    from itertools import product
+
+    from offshore_crane.tuning import DEFAULT_BOUNDS
+
+    bounds = DEFAULT_BOUNDS[oc.LQI]
+    worst = 0.0
+    for corner in product(*bounds.values()):
+        for rope in (2.0, 30.0):
+            c = oc.LQI(shortest_rope=rope, longest_rope=rope, **dict(zip(bounds, corner, strict=True)))
+            k = _lqi_gains(c, params, rope)[0]
+            worst = max(worst, np.abs(_lqi_core_gains(c, params, rope) - k).max() / np.abs(k).max())
+    # Measured 4.2e-10 of the largest gain over the 128 designs (the perturbations' rounding).
+    assert worst < 4e-9

@@ -389,7 +389,8 @@ STEP_UNTIL_INTERRUPTED = textwrap.dedent(
     from offshore_crane.envs import ShipCraneEnv
     from offshore_crane.envs.vector import ShipCraneVectorEnv
     # One control period of 40 s at dt = 0.1 ms: 400 000 integrator steps a call.
-    base = oc.Scenario(controller=oc.TPSMC(), move=oc.Move(), duration=80.0, dt=1e-4, control_period=40.0,
+    # TP-PD: a sliding-mode law refuses a period this long (lambda T must be below 2).
+    base = oc.Scenario(controller=oc.TPPD(), move=oc.Move(), duration=80.0, dt=1e-4, control_period=40.0,
                        motion_reference_unit=True)
     kind = sys.argv[1]
     env = ShipCraneEnv(base=base) if kind == "single" else ShipCraneVectorEnv(num_envs=4, base=base, threads=int(kind))

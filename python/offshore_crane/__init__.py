@@ -17,7 +17,7 @@ from ._core import (
     SingularStateError,
     __version__,
 )
-from .control import ASMC, STSMC, TPPD, TPSMC, OpenLoop
+from .control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, OpenLoop
 from .errors import MotionFileError, OutputError, ScenarioError
 from .integrate import (
     OpenLoopResult,
@@ -79,6 +79,8 @@ __all__ = [
     "ASMC",
     "TPPD",
     "STSMC",
+    "LQI",
+    "HSMC",
     "OpenLoop",
     "Move",
     "Scenario",

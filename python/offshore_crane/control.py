@@ -37,6 +37,8 @@ __all__ = [
     "ASMC",
     "TPPD",
     "STSMC",
+    "LQI",
+    "HSMC",
     "OpenLoop",
     "ControllerCallable",
     "Controller",
@@ -304,6 +306,97 @@ class STSMC(CoreLaw):
 
 
 @dataclass(frozen=True)
+class LQI(CoreLaw):
+    """LQR with integral action, gain-scheduled on the rope length (not in the paper).
+
+    The linear baseline, designed as MATLAB's ``lqi`` designs it, on the crane linearized about
+    the hanging load at rest: per horizontal axis ``u = (m_t + m_p) q_ref'' - K(l) [e, e', sway,
+    sway', z]`` (sway = delta for x, -theta for y), on the hoist
+    ``u = m_p (l_ref'' - g) - K_l [e, e', z]``, with ``z' = e`` the integrated tracking error and
+    K = R^-1 B^T P from the continuous algebraic Riccati equation for diagonal Q and R. K(l) is
+    designed at 8 rope lengths evenly spaced from ``shortest_rope`` to ``longest_rope`` and
+    interpolated linearly; outside that range the nearest end's gains apply. It does not use a
+    measured ship motion (docs/control.md).
+
+    Parameters
+    ----------
+    horizontal_position_weight, horizontal_velocity_weight, horizontal_integral_weight : float
+        Q on the gantry's and trolley's error (1/m^2, > 0), velocity error (s^2/m^2, >= 0) and
+        integrated error (1/(m s)^2, > 0).
+    sway_weight, sway_rate_weight : float
+        Q on each sway angle (1/rad^2, > 0) and rate (s^2/rad^2, >= 0).
+    horizontal_force_weight : float
+        R on fx and fy, 1/N^2 (> 0).
+    hoist_position_weight, hoist_velocity_weight, hoist_integral_weight, hoist_force_weight : float
+        The same for the hoist.
+    shortest_rope, longest_rope : float, m
+        The rope lengths the horizontal gains are designed over (0 < shortest <= longest).
+    model : CraneParams, optional
+        The model the law is designed on; None uses the plant's parameters.
+    """
+
+    horizontal_position_weight: float = _default("lqi", "horizontal_position_weight")
+    horizontal_velocity_weight: float = _default("lqi", "horizontal_velocity_weight")
+    horizontal_integral_weight: float = _default("lqi", "horizontal_integral_weight")
+    sway_weight: float = _default("lqi", "sway_weight")
+    sway_rate_weight: float = _default("lqi", "sway_rate_weight")
+    horizontal_force_weight: float = _default("lqi", "horizontal_force_weight")
+    hoist_position_weight: float = _default("lqi", "hoist_position_weight")
+    hoist_velocity_weight: float = _default("lqi", "hoist_velocity_weight")
+    hoist_integral_weight: float = _default("lqi", "hoist_integral_weight")
+    hoist_force_weight: float = _default("lqi", "hoist_force_weight")
+    shortest_rope: float = _default("lqi", "shortest_rope")
+    longest_rope: float = _default("lqi", "longest_rope")
+    model: CraneParams | None = None
+    name: str = field(default="LQI", compare=False)
+
+    kind: ClassVar[str] = "lqi"
+    uses_reference = True
+
+
+@dataclass(frozen=True)
+class HSMC(CoreLaw):
+    """Hierarchical sliding mode control with trajectory planning (not in the paper).
+
+    Per horizontal axis a first layer of two surfaces, the drive's ``s1 = e' + c1 e`` and the
+    load's ``s2 = delta' + c2 delta`` (``-(theta' + c2 theta)`` on the trolley, whose sway has the
+    opposite sense), and a second layer ``S = alpha s1 + s2``; on the hoist ``S = e' + c1 e``. The
+    law asks for the accelerations that give ``S' = -k S - eta sat(S, phi)``, with the sway's
+    response to them from the model, and applies ``u = Mbar v + hbar`` (docs/control.md).
+
+    Parameters
+    ----------
+    alpha : float, rad/m
+        Weight of the drive's surface in the second layer (> 0; stable for alpha > 0 in this
+        package's sign convention).
+    lambda_gains : 3 floats, 1/s
+        c1 of the drives' surfaces, x, y, l (> 0).
+    sway_gain : float, 1/s
+        c2 of the sway surfaces (> 0).
+    reaching_rate : 3 floats, 1/s
+        k of the reaching law (> 0).
+    switching_gain : 3 floats
+        eta, rad/s^2 on x and y, m/s^2 on the hoist (> 0).
+    boundary_layer : 3 floats
+        phi of sat(S, phi), rad/s on x and y, m/s on the hoist (> 0).
+    model : CraneParams, optional
+        The model in Mbar, hbar and the sway's response; None uses the plant's parameters.
+    """
+
+    alpha: float = _default("hsmc", "alpha")
+    lambda_gains: tuple[float, float, float] = _default("hsmc", "lambda")
+    sway_gain: float = _default("hsmc", "sway_gain")
+    reaching_rate: tuple[float, float, float] = _default("hsmc", "reaching_rate")
+    switching_gain: tuple[float, float, float] = _default("hsmc", "switching_gain")
+    boundary_layer: tuple[float, float, float] = _default("hsmc", "boundary_layer")
+    model: CraneParams | None = None
+    name: str = field(default="HSMC", compare=False)
+
+    kind: ClassVar[str] = "hsmc"
+    uses_reference = True
+
+
+@dataclass(frozen=True)
 class OpenLoop:
     """No feedback: ideal drives move x, y and l exactly along the planned reference, and
     only the sway is free (eq. 9). The paper's open-loop experiment of Fig. 3; ``u`` is then
@@ -328,13 +421,13 @@ class ControllerCallable(Protocol):
     ) -> Any: ...
 
 
-Controller = TPSMC | ASMC | TPPD | STSMC | OpenLoop | ControllerCallable
+Controller = TPSMC | ASMC | TPPD | STSMC | LQI | HSMC | OpenLoop | ControllerCallable
 
 
-CoreController = TPSMC | ASMC | TPPD | STSMC
+CoreController = TPSMC | ASMC | TPPD | STSMC | LQI | HSMC
 """The core's laws, as their dataclasses."""
 
-LAWS: dict[str, type[CoreController]] = {law.kind: law for law in (TPSMC, ASMC, TPPD, STSMC)}
+LAWS: dict[str, type[CoreController]] = {law.kind: law for law in (TPSMC, ASMC, TPPD, STSMC, LQI, HSMC)}
 """The core's laws by kind (the law table's names, ``SCHEMA``'s keys)."""
 
 

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ._core import InvalidInputError
-from .control import ASMC, TPPD, TPSMC, CoreController, is_core_controller
+from .control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, CoreController, is_core_controller
 from .runs import describe, simulate_batch
 from .scenario import Scenario
 
@@ -89,9 +89,35 @@ DEFAULT_BOUNDS: dict[type, dict[str, tuple[float, float]]] = {
         "ku1": (-2e6, 0.0),
         "ku2": (-2e6, 2e6),
     },
+    STSMC: {
+        **{k: v for k, v in _SMC.items() if k != "boundary_layer"},
+        "alpha[0]": (2e3, 2e5),
+        "alpha[1]": (2e3, 2e5),
+        "beta[0]": (1e3, 1e5),
+        "beta[1]": (1e3, 1e5),
+    },
+    LQI: {
+        "horizontal_position_weight": (10.0, 1e4),
+        "horizontal_velocity_weight": (0.0, 1e3),
+        "horizontal_integral_weight": (1.0, 1e4),
+        "sway_weight": (1e2, 1e6),
+        "sway_rate_weight": (0.0, 1e5),
+        "horizontal_force_weight": (1e-10, 1e-8),
+    },
+    HSMC: {
+        "alpha": (0.05, 3.0),
+        "lambda_gains[0]": (0.05, 2.0),
+        "lambda_gains[1]": (0.05, 2.0),
+        "sway_gain": (0.5, 15.0),
+        "reaching_rate[0]": (0.5, 10.0),
+        "reaching_rate[1]": (0.5, 10.0),
+    },
 }
-"""The search ranges by controller: inside the stability conditions (TP-SMC and ASMC need
-lambda > 0, k1 > 0, k2 < 0, K > 0, mu > 0; TP-PD's k_u1 < 0 on the derived model)."""
+"""The search ranges by controller: inside the stability conditions (TP-SMC, ASMC and ST-SMC
+need lambda > 0, k1 > 0, k2 < 0, K > 0, mu > 0; TP-PD's k_u1 < 0 on the derived model; HSMC
+alpha > 0, c1 > 0, c2 > 0; LQI any weights its validation accepts, its Riccati design being
+stable by construction). LQI's and ST-SMC's are searched on the horizontal axes only, as the
+others' mostly are."""
 _TUNABLE = ", ".join(law.__name__ for law in DEFAULT_BOUNDS)
 """The laws that have search ranges, for messages."""
 

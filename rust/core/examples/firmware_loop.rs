@@ -8,7 +8,7 @@
 //!
 //! ```text
 //! cargo run --release -p offshore-crane-core --example firmware_loop            # 60 s, TP-SMC
-//! cargo run --release -p offshore-crane-core --example firmware_loop -- asmc 60000
+//! cargo run --release -p offshore-crane-core --example firmware_loop -- asmc 60000   # or tp-pd, st-smc, lqi
 //! ```
 //!
 //! With `count` as the first argument it runs the same loop without printing, for instruction
@@ -22,10 +22,7 @@
 #![allow(clippy::print_stdout)]
 
 use core::mem::size_of;
-use offshore_crane_core::control::{
-    AdaptiveGainLaw, AdaptiveSlidingMode, ProportionalDerivative, ProportionalDerivativeGains,
-    SlidingModeGains, TrajectorySlidingMode,
-};
+use offshore_crane_core::control::LawKind;
 use offshore_crane_core::disturbance::{advance, StageInputs};
 use offshore_crane_core::firmware::{Command, CraneController, Law, SensorReading};
 use offshore_crane_core::signal::reference::ShapedQuintic;
@@ -111,17 +108,15 @@ impl Hardware for SimulatedCrane {
     }
 }
 
+/// Any law of the core's table by its name, with its default preset (TP-PD's is "stable").
 fn law(name: &str, model: CraneParams) -> Result<Law, Error> {
-    Ok(match name {
-        "asmc" => Law::Asmc(AdaptiveSlidingMode::new(
-            SlidingModeGains::PAPER.surface,
-            AdaptiveGainLaw::PAPER,
-            SlidingModeGains::PAPER.boundary_layer,
-            model,
-        )?),
-        "tp-pd" => Law::Pd(ProportionalDerivative::new(ProportionalDerivativeGains::STABLE)?),
-        _ => Law::Smc(TrajectorySlidingMode::new(SlidingModeGains::PAPER, model)?),
-    })
+    let unknown = Error::Unsupported {
+        name: "the law",
+        allowed: "tp-smc, asmc, tp-pd, st-smc or lqi (or plant, with count)",
+    };
+    let kind = LawKind::from_name(name).ok_or(unknown)?;
+    let default = kind.presets().first().copied().unwrap_or("paper");
+    Law::preset(kind, default, model).ok_or(unknown)?
 }
 
 fn main() -> Result<(), Error> {
@@ -144,7 +139,9 @@ fn main() -> Result<(), Error> {
         [true; 3],
     )?;
     let dt = 1e-3;
-    let mut controller = CraneController::new(law(name, plant)?, plan, dt)?;
+    // `count plant` runs no law; the controller is made (with TP-SMC) but never sampled.
+    let law_name = if quiet && name == "plant" { "tp-smc" } else { name };
+    let mut controller = CraneController::new(law(law_name, plant)?, plan, dt)?;
     let mut crane = SimulatedCrane {
         plant,
         state: State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]),

@@ -164,17 +164,18 @@ impl CraneController {
             reference: self.reference_at(sensors.time),
             ship: sensors.ship,
         };
-        let mut next = self.running;
-        let out = next.update(&measurement, self.period)?;
-        finite_result("commanded force", out.force.as_slice())?;
-        finite_result("sliding variable", out.sliding.as_slice())?;
-        finite_result("switching gain", out.gain.as_slice())?;
-        if !next.internal().is_finite() {
-            return Err(Error::NonFiniteResult {
-                name: "the law's internal states",
-            });
-        }
-        self.running = next;
+        let out = self.running.update_if(&measurement, self.period, |out, next| {
+            finite_result("commanded force", out.force.as_slice())?;
+            finite_result("sliding variable", out.sliding.as_slice())?;
+            finite_result("switching gain", out.gain.as_slice())?;
+            if next.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::NonFiniteResult {
+                    name: "the law's internal states",
+                })
+            }
+        })?;
         self.samples = self.samples.saturating_add(1);
         Ok(Command {
             force: out.force.into(),

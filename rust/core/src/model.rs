@@ -30,7 +30,7 @@ use crate::kinematics::{Kinematics, RailFrame, RopeGeometry};
 use crate::params::CraneParams;
 use crate::ship::{ShipKinematics, ShipMotion};
 use crate::state::{check_finite, State, Vector5};
-use nalgebra::{Matrix3, SMatrix, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, SMatrix, Vector2, Vector3};
 
 /// A 5x5 matrix over the generalized coordinates.
 pub type Matrix5 = SMatrix<f64, 5, 5>;
@@ -353,6 +353,17 @@ impl EquationsOfMotion {
                 name: "sway accelerations",
             })?;
         Ok((qdd_u, u))
+    }
+
+    /// The sway accelerations as an affine function of the gantry's and trolley's (eq. 9
+    /// without a payload force; the hoist does not enter, m34 = m35 = 0):
+    /// `[delta'', theta''] = free - coupling [x'', y'']` with `free = -D^-1 h_u` and
+    /// `coupling = D^-1 B_xy^T`. At the hanging load `coupling = diag(-1/l, 1/l)`.
+    pub fn sway_coupling(&self) -> (Vector2<f64>, Matrix2<f64>) {
+        let ([k14, k15, k24, k25], [inv4, inv5]) = self.coupling_over_sway();
+        let [_, _, _, h4, h5]: [f64; 5] = self.bias.into();
+        let free = Vector2::new(-h4 * inv4, -h5 * inv5);
+        (free, Matrix2::new(k14, k24, k15, k25))
     }
 
     /// Mbar and hbar of eq. (10).

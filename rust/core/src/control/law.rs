@@ -14,9 +14,10 @@
 //! internal states, [`LawInternal`], then its Python dataclass and its docs.
 
 use super::{
-    AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal, ControlOutput, Controller, Measurement,
-    ProportionalDerivative, ProportionalDerivativeGains, SlidingModeGains, SlidingSurface,
-    SuperTwistingGains, SuperTwistingSlidingMode, TrajectorySlidingMode,
+    AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal, ControlOutput, Controller, HierarchicalGains,
+    HierarchicalSlidingMode, LinearQuadraticIntegral, LqiWeights, Measurement, ProportionalDerivative,
+    ProportionalDerivativeGains, SlidingModeGains, SlidingSurface, SuperTwistingGains,
+    SuperTwistingSlidingMode, TrajectorySlidingMode,
 };
 use crate::error::Error;
 use crate::integrate::OdeState;
@@ -89,6 +90,34 @@ const ST_SMC_GAINS: [Gain; 5] = [
     gain("beta", 3, "N/s", Some(0.0), true),
 ];
 
+const HSMC_GAINS: [Gain; 6] = [
+    gain("alpha", 1, "rad/m", Some(0.0), true),
+    LAMBDA,
+    gain("sway_gain", 1, "1/s", Some(0.0), true),
+    gain("reaching_rate", 3, "1/s", Some(0.0), true),
+    gain("switching_gain", 3, "rad/s^2 (x, y), m/s^2 (l)", Some(0.0), true),
+    gain("boundary_layer", 3, "rad/s (x, y), m/s (l)", Some(0.0), true),
+];
+
+const fn weight(key: &'static str, unit: &'static str, strict: bool) -> Gain {
+    gain(key, 1, unit, Some(0.0), strict)
+}
+
+const LQI_GAINS: [Gain; 12] = [
+    weight("horizontal_position_weight", "1/m^2", true),
+    weight("horizontal_velocity_weight", "s^2/m^2", false),
+    weight("horizontal_integral_weight", "1/(m s)^2", true),
+    weight("sway_weight", "1/rad^2", true),
+    weight("sway_rate_weight", "s^2/rad^2", false),
+    weight("horizontal_force_weight", "1/N^2", true),
+    weight("hoist_position_weight", "1/m^2", true),
+    weight("hoist_velocity_weight", "s^2/m^2", false),
+    weight("hoist_integral_weight", "1/(m s)^2", true),
+    weight("hoist_force_weight", "1/N^2", true),
+    weight("shortest_rope", "m", true),
+    weight("longest_rope", "m", true),
+];
+
 /// The most numbers any law's parameters take ([`Law::values`]).
 pub const MAX_VALUES: usize = 18;
 
@@ -103,20 +132,34 @@ pub enum LawKind {
     TpPd,
     /// ST-SMC: TP-SMC's surface with the super-twisting algorithm (not in the paper).
     StSmc,
+    /// LQI: LQR with integral action, gain-scheduled on the rope length (not in the paper).
+    Lqi,
+    /// HSMC: hierarchical sliding mode, the drive's and the sway's surfaces in two layers (not
+    /// in the paper).
+    Hsmc,
 }
 
 impl LawKind {
     /// Every law, in the table's order.
-    pub const ALL: [LawKind; 4] = [LawKind::TpSmc, LawKind::Asmc, LawKind::TpPd, LawKind::StSmc];
+    pub const ALL: [LawKind; 6] = [
+        LawKind::TpSmc,
+        LawKind::Asmc,
+        LawKind::TpPd,
+        LawKind::StSmc,
+        LawKind::Lqi,
+        LawKind::Hsmc,
+    ];
 
     /// Its name in scenario files, Python specs and the C interface: `"tp-smc"`, `"asmc"`,
-    /// `"tp-pd"`, `"st-smc"`.
+    /// `"tp-pd"`, `"st-smc"`, `"lqi"` (MATLAB's name for this design), `"hsmc"`.
     pub const fn name(self) -> &'static str {
         match self {
             LawKind::TpSmc => "tp-smc",
             LawKind::Asmc => "asmc",
             LawKind::TpPd => "tp-pd",
             LawKind::StSmc => "st-smc",
+            LawKind::Lqi => "lqi",
+            LawKind::Hsmc => "hsmc",
         }
     }
 
@@ -132,6 +175,8 @@ impl LawKind {
             LawKind::Asmc => &ASMC_GAINS,
             LawKind::TpPd => &TP_PD_GAINS,
             LawKind::StSmc => &ST_SMC_GAINS,
+            LawKind::Lqi => &LQI_GAINS,
+            LawKind::Hsmc => &HSMC_GAINS,
         }
     }
 
@@ -140,7 +185,8 @@ impl LawKind {
         self.gains().iter().map(|g| g.count).sum()
     }
 
-    /// Whether the law carries a crane model of its own (M and h built from it).
+    /// Whether the law carries a crane model of its own (M and h built from it; LQI's is the
+    /// one it is designed on).
     pub const fn has_model(self) -> bool {
         !matches!(self, LawKind::TpPd)
     }
@@ -162,11 +208,17 @@ impl LawKind {
             LawKind::Asmc => &["paper"],
             LawKind::TpPd => &["stable", "paper"],
             LawKind::StSmc => &["standard"],
+            LawKind::Lqi => &["bryson"],
+            LawKind::Hsmc => &["standard"],
         }
     }
 }
 
 /// One of the core's control laws, with its gains and the model it believes in.
+///
+/// LQI's variant, with its gain schedule, is the largest; the others are not boxed to match
+/// because the core allocates nothing (a firmware keeps one `Law`).
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Law {
     /// TP-SMC, eqs. (20)-(26): tracks the planned reference.
@@ -179,17 +231,23 @@ pub enum Law {
     /// ST-SMC: tracks the planned reference; the super-twisting integral term is its internal
     /// state.
     StSmc(SuperTwistingSlidingMode),
+    /// LQI: tracks the planned reference; the integrated tracking error is its internal state.
+    Lqi(LinearQuadraticIntegral),
+    /// HSMC: tracks the planned reference; no internal states.
+    Hsmc(HierarchicalSlidingMode),
 }
 
 /// The internal states of a [`Law`], one variant per law (`Static` for the laws without).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LawInternal {
-    /// TP-SMC and TP-PD have none.
+    /// TP-SMC, TP-PD and HSMC have none.
     Static,
     /// ASMC's adaptive gain and filtered sign.
     Asmc(AsmcInternal),
     /// ST-SMC's integral term w, N.
     StSmc(Vector3<f64>),
+    /// LQI's integrated tracking error of x, y, l, m s.
+    Lqi(Vector3<f64>),
 }
 
 impl LawInternal {
@@ -198,18 +256,19 @@ impl LawInternal {
         match self {
             LawInternal::Static => true,
             LawInternal::Asmc(i) => i.gain.iter().chain(i.eta.iter()).all(|v| v.is_finite()),
-            LawInternal::StSmc(w) => w.iter().all(|v| v.is_finite()),
+            LawInternal::StSmc(w) | LawInternal::Lqi(w) => w.iter().all(|v| v.is_finite()),
         }
     }
 
-    /// The internal states as numbers (ASMC: the gain K then eta; ST-SMC: w), in the first
+    /// The internal states as numbers (ASMC: the gain K then eta; ST-SMC: w; LQI: the
+    /// integrated errors), in the first
     /// `len` entries.
     pub fn values(&self) -> ([f64; MAX_INTERNAL], usize) {
         let mut out = [0.0; MAX_INTERNAL];
         let values: &[f64] = match self {
             LawInternal::Static => &[],
             LawInternal::Asmc(i) => &[i.gain.x, i.gain.y, i.gain.z, i.eta.x, i.eta.y, i.eta.z],
-            LawInternal::StSmc(w) => w.as_slice(),
+            LawInternal::StSmc(w) | LawInternal::Lqi(w) => w.as_slice(),
         };
         for (v, slot) in values.iter().zip(out.iter_mut()) {
             *slot = *v;
@@ -235,6 +294,7 @@ impl LawInternal {
                 eta: Vector3::new(v(3), v(4), v(5)),
             }),
             LawInternal::StSmc(_) => LawInternal::StSmc(Vector3::new(v(0), v(1), v(2))),
+            LawInternal::Lqi(_) => LawInternal::Lqi(Vector3::new(v(0), v(1), v(2))),
         })
     }
 }
@@ -251,6 +311,7 @@ impl OdeState for LawInternal {
         match (self, k) {
             (LawInternal::Asmc(i), LawInternal::Asmc(r)) => LawInternal::Asmc(i.add_scaled(r, h)),
             (LawInternal::StSmc(w), LawInternal::StSmc(r)) => LawInternal::StSmc(w.add_scaled(r, h)),
+            (LawInternal::Lqi(z), LawInternal::Lqi(r)) => LawInternal::Lqi(z.add_scaled(r, h)),
             _ => *self,
         }
     }
@@ -312,6 +373,10 @@ impl Law {
             }
             (LawKind::StSmc, "standard") => {
                 SuperTwistingSlidingMode::new(SuperTwistingGains::STANDARD, model).map(Law::StSmc)
+            }
+            (LawKind::Lqi, "bryson") => LinearQuadraticIntegral::new(LqiWeights::BRYSON, model).map(Law::Lqi),
+            (LawKind::Hsmc, "standard") => {
+                HierarchicalSlidingMode::new(HierarchicalGains::STANDARD, model).map(Law::Hsmc)
             }
             _ => return None,
         })
@@ -379,6 +444,34 @@ impl Law {
                 };
                 Law::StSmc(SuperTwistingSlidingMode::new(gains, model)?)
             }
+            LawKind::Lqi => Law::Lqi(LinearQuadraticIntegral::new(
+                LqiWeights {
+                    horizontal_position: r.one(),
+                    horizontal_velocity: r.one(),
+                    horizontal_integral: r.one(),
+                    sway: r.one(),
+                    sway_rate: r.one(),
+                    horizontal_force: r.one(),
+                    hoist_position: r.one(),
+                    hoist_velocity: r.one(),
+                    hoist_integral: r.one(),
+                    hoist_force: r.one(),
+                    shortest_rope: r.one(),
+                    longest_rope: r.one(),
+                },
+                model,
+            )?),
+            LawKind::Hsmc => Law::Hsmc(HierarchicalSlidingMode::new(
+                HierarchicalGains {
+                    alpha: r.one(),
+                    lambda: r.three(),
+                    sway_gain: r.one(),
+                    reaching_rate: r.three(),
+                    switching_gain: r.three(),
+                    boundary_layer: r.three(),
+                },
+                model,
+            )?),
         })
     }
 
@@ -425,6 +518,32 @@ impl Law {
                 put(&g.alpha);
                 put(&g.beta);
             }
+            Law::Lqi(c) => {
+                let w = c.weights();
+                put(&[
+                    w.horizontal_position,
+                    w.horizontal_velocity,
+                    w.horizontal_integral,
+                    w.sway,
+                    w.sway_rate,
+                    w.horizontal_force,
+                    w.hoist_position,
+                    w.hoist_velocity,
+                    w.hoist_integral,
+                    w.hoist_force,
+                    w.shortest_rope,
+                    w.longest_rope,
+                ]);
+            }
+            Law::Hsmc(c) => {
+                let g = c.gains();
+                put(&[g.alpha]);
+                put(&g.lambda);
+                put(&[g.sway_gain]);
+                put(&g.reaching_rate);
+                put(&g.switching_gain);
+                put(&g.boundary_layer);
+            }
         }
         out
     }
@@ -436,6 +555,8 @@ impl Law {
             Law::Asmc(_) => LawKind::Asmc,
             Law::Pd(_) => LawKind::TpPd,
             Law::StSmc(_) => LawKind::StSmc,
+            Law::Lqi(_) => LawKind::Lqi,
+            Law::Hsmc(_) => LawKind::Hsmc,
         }
     }
 
@@ -452,6 +573,8 @@ impl Law {
             Law::Asmc(c) => visitor.visit(c),
             Law::Pd(c) => visitor.visit(c),
             Law::StSmc(c) => visitor.visit(c),
+            Law::Lqi(c) => visitor.visit(c),
+            Law::Hsmc(c) => visitor.visit(c),
         }
     }
 }
@@ -463,7 +586,8 @@ impl Controller for Law {
         match self {
             Law::Asmc(c) => LawInternal::Asmc(c.initial_internal()),
             Law::StSmc(c) => LawInternal::StSmc(c.initial_internal()),
-            Law::Smc(_) | Law::Pd(_) => LawInternal::Static,
+            Law::Lqi(c) => LawInternal::Lqi(c.initial_internal()),
+            Law::Smc(_) | Law::Pd(_) | Law::Hsmc(_) => LawInternal::Static,
         }
     }
 
@@ -474,6 +598,8 @@ impl Controller for Law {
             (Law::Asmc(c), LawInternal::Asmc(i)) => c.output(m, i),
             (Law::Pd(c), LawInternal::Static) => c.output(m, &()),
             (Law::StSmc(c), LawInternal::StSmc(w)) => c.output(m, w),
+            (Law::Lqi(c), LawInternal::Lqi(z)) => c.output(m, z),
+            (Law::Hsmc(c), LawInternal::Static) => c.output(m, &()),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -481,9 +607,10 @@ impl Controller for Law {
     #[inline]
     fn internal_rate(&self, m: &Measurement, internal: &LawInternal) -> Result<LawInternal, Error> {
         match (self, internal) {
-            (Law::Smc(_) | Law::Pd(_), LawInternal::Static) => Ok(LawInternal::Static),
+            (Law::Smc(_) | Law::Pd(_) | Law::Hsmc(_), LawInternal::Static) => Ok(LawInternal::Static),
             (Law::Asmc(c), LawInternal::Asmc(i)) => c.internal_rate(m, i).map(LawInternal::Asmc),
             (Law::StSmc(c), LawInternal::StSmc(w)) => c.internal_rate(m, w).map(LawInternal::StSmc),
+            (Law::Lqi(c), LawInternal::Lqi(z)) => c.internal_rate(m, z).map(LawInternal::Lqi),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -503,6 +630,8 @@ impl Controller for Law {
             (Law::Asmc(c), LawInternal::Asmc(i)) => c.sample(m, i, period, model),
             (Law::Pd(c), LawInternal::Static) => c.sample(m, &mut (), period, model),
             (Law::StSmc(c), LawInternal::StSmc(w)) => c.sample(m, w, period, model),
+            (Law::Lqi(c), LawInternal::Lqi(z)) => c.sample(m, z, period, model),
+            (Law::Hsmc(c), LawInternal::Static) => c.sample(m, &mut (), period, model),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -513,6 +642,8 @@ impl Controller for Law {
             Law::Asmc(c) => c.model(),
             Law::Pd(c) => c.model(),
             Law::StSmc(c) => c.model(),
+            Law::Lqi(c) => c.model(),
+            Law::Hsmc(c) => c.model(),
         }
     }
 
@@ -522,6 +653,8 @@ impl Controller for Law {
             Law::Asmc(c) => c.check_period(period),
             Law::Pd(c) => c.check_period(period),
             Law::StSmc(c) => c.check_period(period),
+            Law::Lqi(c) => c.check_period(period),
+            Law::Hsmc(c) => c.check_period(period),
         }
     }
 
@@ -621,6 +754,7 @@ pub(crate) mod tests {
             match (&law, rate) {
                 (Law::Smc(c), LawInternal::Static) => assert_eq!(out, c.output(&m, &()).unwrap()),
                 (Law::Pd(c), LawInternal::Static) => assert_eq!(out, c.output(&m, &()).unwrap()),
+                (Law::Hsmc(c), LawInternal::Static) => assert_eq!(out, c.output(&m, &()).unwrap()),
                 (Law::Asmc(c), LawInternal::Asmc(r)) => {
                     let i = c.initial_internal();
                     assert_eq!(out, c.output(&m, &i).unwrap());
@@ -630,6 +764,11 @@ pub(crate) mod tests {
                     let w = c.initial_internal();
                     assert_eq!(out, c.output(&m, &w).unwrap());
                     assert_eq!(r, c.internal_rate(&m, &w).unwrap());
+                }
+                (Law::Lqi(c), LawInternal::Lqi(r)) => {
+                    let z = c.initial_internal();
+                    assert_eq!(out, c.output(&m, &z).unwrap());
+                    assert_eq!(r, c.internal_rate(&m, &z).unwrap());
                 }
                 other => panic!("{other:?}"),
             }

@@ -8,7 +8,7 @@
 //! ```
 //!
 //! with `Internal = ()` for static laws (TP-SMC, TP-PD), the adaptive gain and filtered sign
-//! for ASMC, and the integral term w for ST-SMC. The closed loop ([`crate::closed_loop`]) either samples it like a digital
+//! for ASMC, the integral term w for ST-SMC and the integrated tracking error for LQI. The closed loop ([`crate::closed_loop`]) either samples it like a digital
 //! controller (zero-order hold, internal states advanced by forward Euler over the sample
 //! period, see [`DigitalController`]) or evaluates it at every RK4 stage and integrates its
 //! internal states with the plant (the continuous-time model Simulink and `solve_ivp` use).
@@ -19,13 +19,17 @@
 //! still-water model.
 
 mod asmc;
+mod hsmc;
 mod law;
+mod lqi;
 mod pd;
 mod smc;
 mod stsmc;
 
 pub use asmc::{AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal};
+pub use hsmc::{HierarchicalGains, HierarchicalSlidingMode};
 pub use law::{Gain, Law, LawInternal, LawKind, LawVisitor, MAX_INTERNAL, MAX_VALUES};
+pub use lqi::{LinearQuadraticIntegral, LqiWeights, SCHEDULE_POINTS};
 pub use pd::{ProportionalDerivative, ProportionalDerivativeGains};
 pub use smc::{SlidingModeGains, SlidingSurface, TrajectorySlidingMode};
 pub use stsmc::{SuperTwistingGains, SuperTwistingSlidingMode};
@@ -232,6 +236,23 @@ impl<C: Controller> DigitalController<C> {
     /// One control period: the output now, then the internal states advanced by `period` s.
     pub fn update(&mut self, measurement: &Measurement, period: f64) -> Result<ControlOutput, Error> {
         self.law.sample(measurement, &mut self.internal, period, None)
+    }
+
+    /// [`DigitalController::update`] whose result `accept` may still refuse: the advanced
+    /// internal states are kept only if it returns Ok, so a refused sample changes nothing.
+    /// Only the internal states are copied aside, not the law (LQI's gain schedule makes a law
+    /// some 480 bytes).
+    pub fn update_if(
+        &mut self,
+        measurement: &Measurement,
+        period: f64,
+        accept: impl FnOnce(&ControlOutput, &C::Internal) -> Result<(), Error>,
+    ) -> Result<ControlOutput, Error> {
+        let mut next = self.internal;
+        let out = self.law.sample(measurement, &mut next, period, None)?;
+        accept(&out, &next)?;
+        self.internal = next;
+        Ok(out)
     }
 
     /// The law.
