@@ -386,3 +386,22 @@ def test_ctrl_c_in_a_python_controller_keeps_the_partial_run():
         oc.simulate(oc.Scenario(duration=0.05, controller=interrupted))
     (partial,) = info.value.results
     assert partial.status == "stopped" and len(partial.t) == 11
+
+
+def test_a_result_prints_in_one_line_and_becomes_a_dataframe():
+    from offshore_crane import sea
+    from offshore_crane.results import COLUMNS
+
+    ship = sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=1))
+    r = oc.simulate(oc.Scenario(duration=2.0, name="demo", ship=ship))
+    text = repr(r)
+    # One line that names the run, not the 200 wave components and 2001 rows it holds.
+    assert "\n" not in text and len(text) < 200, text
+    assert text.startswith("SimulationResult('demo', TP-SMC, completed, t = 0 to 2 s (2001 samples)")
+    assert repr(ship) == "WaveShipMotion(200 components, encounter 0.429 to 4.17 rad/s)"
+    frame = r.to_pandas()
+    assert list(frame.columns) == [name for name, _ in COLUMNS] and len(frame) == len(r.t)
+    np.testing.assert_array_equal(frame["theta"].to_numpy(), r.q[:, 4])
+    np.testing.assert_array_equal(frame["fl"].to_numpy(), r.u[:, 2])
+    np.testing.assert_array_equal(frame["y_ref"].to_numpy(), r.reference.position[:, 1])
+    assert frame.attrs["units"]["ddelta"] == "rad/s" and frame.attrs["units"]["fx"] == "N"

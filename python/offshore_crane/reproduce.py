@@ -218,36 +218,6 @@ def _safe(name: str) -> str:
     return ("r_" + s if not s[0].isalpha() else s)[:63]
 
 
-def _columns(r: SimulationResult) -> tuple[list[str], np.ndarray]:
-    names = [
-        "t",
-        "x",
-        "y",
-        "l",
-        "delta",
-        "theta",
-        "dx",
-        "dy",
-        "dl",
-        "ddelta",
-        "dtheta",
-        "fx",
-        "fy",
-        "fl",
-        "x_ref",
-        "y_ref",
-        "l_ref",
-        "s_x",
-        "s_y",
-        "s_l",
-        "gain_x",
-        "gain_y",
-        "gain_l",
-    ]
-    data = np.column_stack([r.t, r.q, r.qd, r.u, r.reference.position, r.sliding, r.gain])
-    return names, data
-
-
 def _json_safe(v: Any) -> Any:
     if isinstance(v, float) and not math.isfinite(v):
         return None
@@ -545,7 +515,7 @@ def write_outputs(
         mat_runs: dict[str, Any] = {}
         runs_json: dict[str, Any] = {}
         for (label, _), r, m in zip(e.runs, er.results, er.metrics, strict=False):
-            names, data = _columns(r)
+            names, data = r.columns()
             stride = 1.0 / (rate * r.scenario.dt) if rate > 0 else 1.0
             every = int(min(max(1.0, round(stride)), max(len(data), 1)))
             data = data[::every]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 
@@ -13,7 +14,7 @@ from .integrate import CoordinateViews
 from .scenario import Scenario
 from .trajectory import Reference
 
-__all__ = ["SimulationResult", "Metrics", "METRICS", "STATUSES"]
+__all__ = ["SimulationResult", "Metrics", "METRICS", "STATUSES", "COLUMNS"]
 
 STATUSES = ("completed", "diverged", "stopped")
 """How a run can end: every step taken; a step failed (the model became singular or the
@@ -45,6 +46,37 @@ class Metrics:
 
 METRICS = tuple(Metrics.__dataclass_fields__)
 """The names of the metrics, in order (a campaign's row holds each as a column)."""
+
+
+COLUMNS: tuple[tuple[str, str], ...] = (
+    ("t", "s"),
+    ("x", "m"),
+    ("y", "m"),
+    ("l", "m"),
+    ("delta", "rad"),
+    ("theta", "rad"),
+    ("dx", "m/s"),
+    ("dy", "m/s"),
+    ("dl", "m/s"),
+    ("ddelta", "rad/s"),
+    ("dtheta", "rad/s"),
+    ("fx", "N"),
+    ("fy", "N"),
+    ("fl", "N"),
+    ("x_ref", "m"),
+    ("y_ref", "m"),
+    ("l_ref", "m"),
+    ("s_x", "m/s"),
+    ("s_y", "m/s"),
+    ("s_l", "m/s"),
+    ("gain_x", "N"),
+    ("gain_y", "N"),
+    ("gain_l", "N"),
+)
+"""A run's recorded columns and their units, in the order of :meth:`SimulationResult.columns`
+(the data files' columns). ``delta > 0`` swings the load towards -x, ``theta > 0`` towards +y;
+``s`` and ``gain`` are a law's sliding variable and switching gain (HSMC's s is in rad/s on x
+and y)."""
 
 
 @dataclass(frozen=True)
@@ -101,6 +133,32 @@ class SimulationResult(CoordinateViews):
     def complete(self) -> bool:
         """Whether every step was taken."""
         return self.status == "completed"
+
+    def __repr__(self) -> str:
+        name = f"{self.scenario.name!r}, " if self.scenario.name else ""
+        controller = getattr(self.scenario.controller, "name", type(self.scenario.controller).__name__)
+        span = f"t = {self.t[0]:g} to {self.t[-1]:g} s" if len(self.t) else "no samples"
+        return (
+            f"SimulationResult({name}{controller}, {self.status}, {span} ({len(self.t)} samples), "
+            f"final_q = {np.array2string(np.asarray(self.final_q), precision=4)})"
+        )
+
+    def columns(self) -> tuple[list[str], np.ndarray]:
+        """The recorded arrays side by side: the names of :data:`COLUMNS` and a (K, 23) array."""
+        data = np.column_stack(
+            [self.t, self.q, self.qd, self.u, self.reference.position, self.sliding, self.gain]
+        )
+        return [name for name, _ in COLUMNS], data
+
+    def to_pandas(self) -> Any:
+        """The recorded arrays as a pandas DataFrame, one column per :data:`COLUMNS` entry and
+        one row per recorded time; ``frame.attrs["units"]`` maps each column to its unit."""
+        import pandas as pd
+
+        names, data = self.columns()
+        frame = pd.DataFrame(data, columns=names)
+        frame.attrs["units"] = dict(COLUMNS)
+        return frame
 
     @cached_property
     def reference(self) -> Reference:

@@ -323,6 +323,11 @@ class WaveShipMotion:
     coefficients: np.ndarray
     waves: WaveComponents | None = None
 
+    def __repr__(self) -> str:
+        w = np.asarray(self.encounter_frequency)
+        band = f", encounter {w.min():.3g} to {w.max():.3g} rad/s" if w.size else ""
+        return f"WaveShipMotion({w.size} components{band})"
+
     def __getstate__(self) -> dict[str, Any]:
         # The generator is a cache of the Rust core's view (not picklable): rebuilt on demand.
         state = dict(self.__dict__)
