@@ -12,7 +12,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from campaign_files import campaign_text
@@ -156,6 +156,9 @@ def test_a_store_of_an_earlier_format_says_so(copy):
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(position=st.floats(0.0, 1.0, exclude_max=True), bit=st.integers(0, 7))
+# A flip in a column's name that pyarrow reads but cannot decode (a UnicodeDecodeError escaped
+# the store's checks until this example found it).
+@example(position=0.3046875, bit=7)
 def test_a_single_bit_flip_is_refused_or_harmless(stored, tmp_path_factory, position, bit):
     # Wherever a bit flips, the store either names the chunk or reads exactly the rows written
     # (a flip in the footer's statistics, say, changes nothing that is read).

@@ -392,6 +392,7 @@ def verify_chunk(path: Path, identity: str, k: int, ids: range, schema: Any = No
     """Reads the chunk file ``path`` expected to be chunk ``k`` (runs ``ids``) of the campaign
     of ``identity``, with ``schema`` if given (the checksum covers the columns' names and types
     in any case): the table and None, or None and what is wrong with it."""
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
     if path.is_symlink() or not path.is_file():
@@ -400,6 +401,16 @@ def verify_chunk(path: Path, identity: str, k: int, ids: range, schema: Any = No
         table = pq.read_table(path)
     except Exception as e:  # pyarrow raises several kinds for a damaged file
         return None, f"is damaged ({type(e).__name__}: {e})"
+    try:
+        return _verify_table(table, identity, k, ids, schema)
+    except (UnicodeDecodeError, ValueError, KeyError, pa.ArrowException) as e:
+        # A flipped bit in a column's name reads but cannot be decoded (found by the bit-flip
+        # property test: UnicodeDecodeError from the schema's names).
+        return None, f"is damaged ({type(e).__name__}: {e})"
+
+
+def _verify_table(table: Any, identity: str, k: int, ids: range, schema: Any) -> tuple[Any, str | None]:
+    """:func:`verify_chunk`'s checks of a table that was read."""
     meta = {
         key.decode("utf-8", "replace"): value.decode("utf-8", "replace")
         for key, value in (table.schema.metadata or {}).items()
