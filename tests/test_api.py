@@ -97,3 +97,29 @@ def test_generalized_force_of_a_horizontal_push(params):
 def test_accepts_lists_and_integer_arrays(params):
     a = oc.accelerations(params, [0, 0, 10, 0, 0], np.zeros(5, dtype=int), [0, 0, -196200])
     np.testing.assert_allclose(a, 0.0, atol=1e-12)
+
+
+def test_the_linearized_crane_is_the_pendulum_on_a_cart_at_the_hanging_load():
+    """``linearize`` (central differences of the full model) against the linearization derived
+    by hand in docs/control.md (LQI): x'' = (fx - m_p g delta) / m_t,
+    delta'' = fx / (m_t l) - g (m_t + m_p) delta / (m_t l), the trolley's with theta's sense
+    reversed, l'' = (fl + m_p g) / m_p; every other entry zero."""
+    p = oc.CraneParams()
+    mt, mp, g, rope = p.trolley_mass, p.payload_mass, p.gravity, 10.0
+    a, b = oc.linearize(p, [1.0, -2.0, rope, 0.0, 0.0])
+    expected_a = np.zeros((10, 10))
+    expected_a[:5, 5:] = np.eye(5)
+    expected_a[5, 3], expected_a[6, 4] = -mp * g / mt, mp * g / mt
+    expected_a[8, 3] = expected_a[9, 4] = -g * (mt + mp) / (mt * rope)
+    expected_b = np.zeros((10, 3))
+    expected_b[5, 0] = expected_b[6, 1] = 1 / mt
+    expected_b[7, 2] = 1 / mp
+    expected_b[8, 0], expected_b[9, 1] = 1 / (mt * rope), -1 / (mt * rope)
+    # Central differences with steps of 1e-6: measured within 1e-9 of each entry's scale.
+    np.testing.assert_allclose(a, expected_a, rtol=1e-8, atol=1e-8)
+    np.testing.assert_allclose(b, expected_b, rtol=1e-8, atol=1e-12)
+    system = oc.state_space(p, [1.0, -2.0, rope, 0.0, 0.0])
+    assert (system.ninputs, system.noutputs, system.nstates) == (3, 10, 10)
+    # The sway's undamped frequency sqrt(g (m_t + m_p) / (m_t l)), twice (delta and theta).
+    sway = np.sort(np.abs(system.poles().imag))[-4:]
+    np.testing.assert_allclose(sway, np.sqrt(g * (mt + mp) / (mt * rope)), rtol=1e-8)

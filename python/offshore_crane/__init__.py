@@ -33,9 +33,11 @@ from .model import (
     bias_forces,
     energy,
     generalized_force,
+    linearize,
     mass_matrix,
     payload_position,
     payload_velocity,
+    state_space,
 )
 from .results import Metrics, SimulationResult
 from .runs import simulate, simulate_batch
@@ -63,6 +65,8 @@ __all__ = [
     "energy",
     "payload_position",
     "payload_velocity",
+    "linearize",
+    "state_space",
     "generalized_force",
     "OpenLoopResult",
     "Trajectory",

@@ -61,6 +61,8 @@ __all__ = [
     "payload_position",
     "payload_velocity",
     "generalized_force",
+    "linearize",
+    "state_space",
 ]
 
 SHIP_FIELDS = ("z", "dz", "ddz", "phi", "dphi", "ddphi", "psi", "dpsi", "ddpsi")
@@ -207,3 +209,80 @@ def generalized_force(
         N (rows x, y, l) and N m (rows delta, theta).
     """
     return _core.generalized_force(params, floats("q", q), floats("force", force), floats("ship", ship))
+
+
+STATE_NAMES = ("x", "y", "l", "delta", "theta", "dx", "dy", "dl", "ddelta", "dtheta")
+"""The linearized state ``[q, qd]``, in the order of :func:`linearize`."""
+
+
+def linearize(
+    params: CraneParams,
+    q: ArrayLike,
+    qd: ArrayLike | None = None,
+    u: ArrayLike | None = None,
+    ship: ArrayLike | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The crane's state equation ``x' = f(x, u)``, ``x = [q, qd]``, linearized about an
+    operating point: ``A = df/dx`` (10, 10) and ``B = df/du`` (10, 3).
+
+    By central differences of :func:`accelerations` (one batched call), with steps of 1e-6
+    times each value's size (at least 1e-6): accurate to about 1e-9 relative. ``qd`` defaults to
+    rest and ``u`` to the hoist holding the load, ``[0, 0, -m_p g]``; ``ship`` is held at the
+    values given (still water by default). At a point that is not an equilibrium (a sway, a
+    velocity, a force that does not hold the load) ``f(x0, u0)`` is not zero: the linear model
+    then describes deviations about a moving point.
+
+    Raises
+    ------
+    InvalidInputError, SingularStateError
+        As :func:`accelerations` does for the point.
+    """
+    q0 = np.asarray(floats("q", q), dtype=float).reshape(5)
+    qd0 = np.zeros(5) if qd is None else np.asarray(floats("qd", qd), dtype=float).reshape(5)
+    u0 = (
+        np.array([0.0, 0.0, -params.payload_mass * params.gravity])
+        if u is None
+        else np.asarray(floats("u", u), dtype=float).reshape(3)
+    )
+    x0 = np.concatenate([q0, qd0])
+    point = np.concatenate([x0, u0])
+    steps = 1e-6 * np.maximum(1.0, np.abs(point))
+    # Rows: +h and -h for each of the 13 variables.
+    shifted = np.repeat(point[None, :], 26, axis=0)
+    for i, h in enumerate(steps):
+        shifted[2 * i, i] += h
+        shifted[2 * i + 1, i] -= h
+    qdd = accelerations(params, shifted[:, :5], shifted[:, 5:10], shifted[:, 10:], ship)
+    f = np.concatenate([shifted[:, 5:10], qdd], axis=1)
+    # The actual spacing after rounding, for each column.
+    spacing = shifted[0::2, :].diagonal() - shifted[1::2, :].diagonal()
+    jacobian = (f[0::2] - f[1::2]).T / spacing
+    return jacobian[:, :10], jacobian[:, 10:]
+
+
+def state_space(
+    params: CraneParams,
+    q: ArrayLike,
+    qd: ArrayLike | None = None,
+    u: ArrayLike | None = None,
+    ship: ArrayLike | None = None,
+) -> Any:
+    """:func:`linearize` as a python-control ``StateSpace`` (needs the ``control`` extra:
+    ``pip install offshore-crane[control]``): the 10 states of :data:`STATE_NAMES` as outputs,
+    the inputs ``fx``, ``fy``, ``fl``."""
+    try:
+        import control
+    except ImportError:
+        raise ImportError(
+            "state_space needs python-control: pip install 'offshore-crane[control]' (or 'control')"
+        ) from None
+    a, b = linearize(params, q, qd, u, ship)
+    return control.ss(
+        a,
+        b,
+        np.eye(10),
+        np.zeros((10, 3)),
+        states=list(STATE_NAMES),
+        inputs=["fx", "fy", "fl"],
+        outputs=list(STATE_NAMES),
+    )
