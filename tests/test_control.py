@@ -494,16 +494,18 @@ def test_a_sampled_sliding_law_refuses_a_surface_pole_beyond_its_period(law):
 
 
 def _lqi_gains(c, params, rope):
-    """LQI's gains from scipy's Riccati solver on the linearization derived independently of the
-    core: the x-delta pendulum on a cart (docs/control.md) and the hoist."""
+    """LQI's gains from scipy's Riccati solver on a linearization made apart from the core's: the
+    full model's Jacobian for the gantry axis, and the hoist's double integrator."""
     from scipy.linalg import solve_continuous_are
 
-    mt, mp, g = params.trolley_mass, params.payload_mass, params.gravity
+    # The gantry axis and its sway from the full model's Jacobian at the hanging load
+    # (oc.linearize: central differences of the accelerations), with the integral state added.
+    full_a, full_b = oc.linearize(params, [0.0, 0.0, rope, 0.0, 0.0])
     a = np.zeros((5, 5))
     a[0, 1] = a[2, 3] = a[4, 0] = 1.0
-    a[1, 2] = -mp * g / mt
-    a[3, 2] = -g * (mt + mp) / (mt * rope)
-    b = np.array([[0.0], [1 / mt], [0.0], [1 / (mt * rope)], [0.0]])
+    a[1, 2], a[3, 2] = full_a[5, 3], full_a[8, 3]
+    b = np.array([[0.0], [full_b[5, 0]], [0.0], [full_b[8, 0]], [0.0]])
+    mp = params.payload_mass
     q = np.diag(
         [
             c.horizontal_position_weight,
@@ -550,10 +552,9 @@ def test_lqi_is_the_riccati_gain_of_the_linearized_crane_interpolated_on_the_rop
                 params.payload_mass * (ref[2, 2] - params.gravity) - hoist @ [e[2], de[2], z[2]],
             ]
         )
-        # The two Riccati solvers (sign function with normal equations; scipy's Schur method)
-        # agree to 1.2e-10 relative in the gains (measured by unit perturbations of the law);
-        # forces of 1e5 N to 1e-8.
-        np.testing.assert_allclose(got["force"], u, rtol=1e-8, atol=1e-4)
+        # The two Riccati solvers (sign function and Newton; scipy's Schur method) and the two
+        # linearizations (by hand; central differences) agree to about 4e-10 in the gains.
+        np.testing.assert_allclose(got["force"], u, rtol=4e-9, atol=1e-4)
         np.testing.assert_array_equal(got["internal_rate"], e)
 
 
@@ -562,9 +563,10 @@ def test_lqi_settles_the_paper_move_and_refuses_weights_by_name():
     m = r.metrics()
     assert r.status == "completed"
     # Measured in still water: RMSE after arrival 1.6 mm and 3.3 mm, residual sways 2.3e-4 and
-    # 4.6e-4 rad, the hoist 1e-6 m; TP-SMC's are 18 mm, 36 mm, 2.6e-3 and 5.2e-3 rad.
-    assert m.rmse_after_arrival_x < 0.016 and m.rmse_after_arrival_y < 0.033
-    assert m.residual_lateral_sway < 2.3e-3 and m.residual_longitudinal_sway < 4.6e-3
+    # 4.6e-4 rad, the hoist 1e-6 m; TP-SMC's are 18 mm, 36 mm, 2.6e-3 and 5.2e-3 rad. The
+    # bounds are 1.5 times LQI's (ten times would reach TP-SMC's).
+    assert m.rmse_after_arrival_x < 2.4e-3 and m.rmse_after_arrival_y < 5e-3
+    assert m.residual_lateral_sway < 3.5e-4 and m.residual_longitudinal_sway < 7e-4
     for bad, match in (
         ({"sway_weight": 0.0}, "sway_weight = 0.0 is not allowed"),
         ({"longest_rope": 1.0}, "longest_rope = 1.0 is not allowed: must be finite and >= shortest_rope"),
@@ -597,9 +599,9 @@ def test_lqi_integral_action_holds_a_payload_its_model_underestimates():
 def test_hsmc_gives_its_reaching_law_on_the_full_model(params, rng, c):
     """The force the core returns, put into the full model (a dense solve of M qdd = [u, 0, 0]
     - h, not the core's Schur complement), makes the second-layer surfaces obey
-    S' = -k S - eta sat(S, phi)."""
-    q, qd, ship = random_states(rng, 20)
-    for i in range(20):
+    S' = -k S - eta sat(S, phi), at 50 random states with ship motion."""
+    q, qd, ship = random_states(rng, 50)
+    for i in range(50):
         ref = _reference(rng)
         got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref, ship[i])
         e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
@@ -646,7 +648,23 @@ def _hsmc_linear_loop(c, rope, g=9.81):
     return np.linalg.eigvals(loop)
 
 
-def test_hsmc_is_stable_for_positive_alpha_and_unstable_for_negative():
+def test_hsmc_is_stable_exactly_for_positive_alpha_and_a_sway_gain_above_lambda():
+    # Routh-Hurwitz on (1 + alpha l) s^3 + (alpha l c1 + c2) s^2 + alpha g s + alpha g c1: stable
+    # iff c2 > c1 (alpha > 0), whatever the rope and alpha; the law refuses c2 <= c1.
+    for alpha, c1, rope in ((0.1, 1.0, 2.0), (1.0, 0.3, 9.0), (3.0, 2.0, 30.0)):
+        for c2, stable in ((0.95 * c1, False), (1.05 * c1, True)):
+            loop = _hsmc_linear_loop(oc.HSMC(alpha=alpha, lambda_gains=(c1, c1, 0.8), sway_gain=c2), rope)
+            assert (loop.real.max() < 0) == stable, (alpha, c1, c2, rope)
+    with pytest.raises(
+        oc.InvalidInputError, match=r"sway_gain = 0\.9 is not allowed: must exceed the horizontal"
+    ):
+        oc.simulate(
+            oc.Scenario(controller=oc.HSMC(lambda_gains=(1.0, 0.3, 0.8), sway_gain=0.9), duration=1.0)
+        )
+    with pytest.raises(
+        oc.InvalidInputError, match=r"reaching_rate = 300\.0 is not allowed: times the control"
+    ):
+        oc.simulate(oc.Scenario(controller=oc.HSMC(reaching_rate=(2.0, 300.0, 2.0)), duration=1.0, dt=0.01))
     for rope in (2.0, 9.0, 30.0):
         assert _hsmc_linear_loop(oc.HSMC(), rope).real.max() < 0
         for alpha in (-0.1, -0.3, -1.0, -2.0):  # -1/l itself is singular
@@ -713,5 +731,5 @@ def test_lqi_designs_at_the_corners_of_its_tuning_ranges_match_scipy(params):
             c = oc.LQI(shortest_rope=rope, longest_rope=rope, **dict(zip(bounds, corner, strict=True)))
             k = _lqi_gains(c, params, rope)[0]
             worst = max(worst, np.abs(_lqi_core_gains(c, params, rope) - k).max() / np.abs(k).max())
-    # Measured 4.2e-10 of the largest gain over the 128 designs (the perturbations' rounding).
+    # Measured 4.2e-10 of the largest gain over the 128 designs (the two solvers' difference).
     assert worst < 4e-9

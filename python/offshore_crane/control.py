@@ -367,12 +367,12 @@ class HSMC(CoreLaw):
     Parameters
     ----------
     alpha : float, rad/m
-        Weight of the drive's surface in the second layer (> 0; stable for alpha > 0 in this
-        package's sign convention).
+        Weight of the drive's surface in the second layer (> 0: the sliding motion is stable
+        exactly for alpha > 0 and c2 > c1 in this package's sign convention).
     lambda_gains : 3 floats, 1/s
         c1 of the drives' surfaces, x, y, l (> 0).
     sway_gain : float, 1/s
-        c2 of the sway surfaces (> 0).
+        c2 of the sway surfaces (greater than the horizontal c1).
     reaching_rate : 3 floats, 1/s
         k of the reaching law (> 0).
     switching_gain : 3 floats

@@ -108,14 +108,14 @@ DEFAULT_BOUNDS: dict[type, dict[str, tuple[float, float]]] = {
         "alpha": (0.05, 3.0),
         "lambda_gains[0]": (0.05, 2.0),
         "lambda_gains[1]": (0.05, 2.0),
-        "sway_gain": (0.5, 15.0),
+        "sway_gain": (2.5, 15.0),
         "reaching_rate[0]": (0.5, 10.0),
         "reaching_rate[1]": (0.5, 10.0),
     },
 }
 """The search ranges by controller: inside the stability conditions (TP-SMC, ASMC and ST-SMC
 need lambda > 0, k1 > 0, k2 < 0, K > 0, mu > 0; TP-PD's k_u1 < 0 on the derived model; HSMC
-alpha > 0, c1 > 0, c2 > 0; LQI any weights its validation accepts, its Riccati design being
+alpha > 0 and c2 > c1 > 0, which its ranges keep apart (c1 at most 2, c2 at least 2.5); LQI any weights its validation accepts, its Riccati design being
 stable by construction). LQI's and ST-SMC's are searched on the horizontal axes only, as the
 others' mostly are."""
 _TUNABLE = ", ".join(law.__name__ for law in DEFAULT_BOUNDS)

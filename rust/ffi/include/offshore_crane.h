@@ -243,14 +243,16 @@ OcStatus oc_controller_init_pd(struct OcController *controller,
                                double period);
 
 // How many parameter values the law `kind` takes (`"tp-smc"`, `"asmc"`, `"tp-pd"`,
-// `"st-smc"`, `"lqi"` or `"hsmc"`), laid out as `docs/scenarios.md` lists its keys (a key of
+// `"st-smc"`, `"lqi"` or `"hsmc"`, NUL-terminated), laid out as `docs/scenarios.md` lists its keys (a key of
 // three numbers takes three values). At most `OC_LAW_MAX_VALUES`.
-OcStatus oc_law_value_count(const char *kind, uint32_t *count);
+OcStatus oc_law_value_count(const char *kind,
+                            uint32_t *count);
 
 // Writes the parameter values of the law `kind`'s preset (`"paper"`, `"sea-state-4"`,
 // `"stable"`, `"standard"`, `"bryson"`: `docs/control.md` lists each law's) to `values`, which
-// holds `capacity` doubles, and their number to `count` (also when `capacity` is too small:
-// then `OC_STATUS_BAD_LENGTH` and nothing is written to `values`).
+// holds `capacity` doubles, and their number to `count`, also when `capacity` is too small
+// (then `OC_STATUS_BAD_LENGTH` and nothing is written to `values`, which may be NULL for
+// `capacity` 0: a size query). Names are NUL-terminated, at most 31 bytes before the NUL.
 OcStatus oc_law_preset_values(const char *kind,
                               const char *preset,
                               double *values,

@@ -592,17 +592,17 @@ pub extern "C" fn oc_controller_init_pd(
     init(controller, made)
 }
 
-/// The longest law or preset name read, in bytes before its NUL.
+/// The most bytes of a law or preset name read, its NUL included: a name has at most 31.
 const MAX_NAME: usize = 32;
 
-/// A NUL-terminated name of at most [`MAX_NAME`] bytes, or why not.
+/// A NUL-terminated name of at most [`MAX_NAME`] - 1 bytes, or why not.
 fn name<'a>(p: *const c_char) -> Result<&'a str, OcStatus> {
     if p.is_null() {
         return Err(OcStatus::NullPointer);
     }
-    // SAFETY: the caller passes a NUL-terminated string; no byte past its NUL nor past
-    // MAX_NAME is read.
-    let len = (0..=MAX_NAME)
+    // SAFETY: the caller passes a NUL-terminated string; no byte past its NUL nor past the
+    // first MAX_NAME is read.
+    let len = (0..MAX_NAME)
         .find(|&i| unsafe { p.add(i).read() } == 0)
         .ok_or(OcStatus::InvalidParameter)?;
     // SAFETY: the `len` bytes before the NUL were just read.
@@ -616,7 +616,7 @@ fn law_kind(kind: *const c_char) -> Result<LawKind, OcStatus> {
 }
 
 /// How many parameter values the law `kind` takes (`"tp-smc"`, `"asmc"`, `"tp-pd"`,
-/// `"st-smc"`, `"lqi"` or `"hsmc"`), laid out as `docs/scenarios.md` lists its keys (a key of
+/// `"st-smc"`, `"lqi"` or `"hsmc"`, NUL-terminated), laid out as `docs/scenarios.md` lists its keys (a key of
 /// three numbers takes three values). At most `OC_LAW_MAX_VALUES`.
 #[no_mangle]
 pub extern "C" fn oc_law_value_count(kind: *const c_char, count: *mut u32) -> OcStatus {
@@ -633,8 +633,9 @@ const _: () = assert!(
 
 /// Writes the parameter values of the law `kind`'s preset (`"paper"`, `"sea-state-4"`,
 /// `"stable"`, `"standard"`, `"bryson"`: `docs/control.md` lists each law's) to `values`, which
-/// holds `capacity` doubles, and their number to `count` (also when `capacity` is too small:
-/// then `OC_STATUS_BAD_LENGTH` and nothing is written to `values`).
+/// holds `capacity` doubles, and their number to `count`, also when `capacity` is too small
+/// (then `OC_STATUS_BAD_LENGTH` and nothing is written to `values`, which may be NULL for
+/// `capacity` 0: a size query). Names are NUL-terminated, at most 31 bytes before the NUL.
 #[no_mangle]
 pub extern "C" fn oc_law_preset_values(
     kind: *const c_char,
@@ -645,15 +646,13 @@ pub extern "C" fn oc_law_preset_values(
 ) -> OcStatus {
     let kind = try_status!(law_kind(kind));
     let preset = try_status!(name(preset));
-    let law = match Law::preset(kind, preset, CraneParams::default()) {
-        Some(Ok(law)) => law,
-        Some(Err(e)) => return e.into(),
-        None => return OcStatus::InvalidParameter,
-    };
-    let n = kind.value_count();
-    if count.is_null() || values.is_null() {
+    if count.is_null() || (values.is_null() && capacity > 0) {
         return OcStatus::NullPointer;
     }
+    if !kind.presets().contains(&preset) {
+        return OcStatus::InvalidParameter;
+    }
+    let n = kind.value_count();
     let written = put(count, n as u32);
     if written != OcStatus::Ok {
         return written;
@@ -661,6 +660,11 @@ pub extern "C" fn oc_law_preset_values(
     if (capacity as usize) < n {
         return OcStatus::BadLength;
     }
+    let law = match Law::preset(kind, preset, CraneParams::default()) {
+        Some(Ok(law)) => law,
+        Some(Err(e)) => return e.into(),
+        None => return OcStatus::InvalidParameter,
+    };
     for (i, v) in law.values().iter().take(n).enumerate() {
         // SAFETY: values holds capacity >= n doubles (the caller's buffer, checked non-null).
         unsafe { values.add(i).write(*v) };

@@ -570,6 +570,30 @@ fn the_generic_entry_points_refuse_bad_names_counts_and_pointers() {
         oc_law_value_count(long.as_ptr(), &mut count),
         OcStatus::InvalidParameter
     );
+    // 32 bytes and no NUL: refused without reading past them; 31 bytes and a NUL are read as a
+    // name (an unknown one here).
+    let full = [b'a' as c_char; 32];
+    assert_eq!(
+        oc_law_value_count(full.as_ptr(), &mut count),
+        OcStatus::InvalidParameter
+    );
+    let mut longest = [b'a' as c_char; 32];
+    longest[31] = 0;
+    assert_eq!(
+        oc_law_value_count(longest.as_ptr(), &mut count),
+        OcStatus::InvalidParameter
+    );
+    // A size query: no buffer, the count told.
+    count = 0;
+    assert_eq!(
+        oc_law_preset_values(lqi.as_ptr(), bryson.as_ptr(), null_mut(), 0, &mut count),
+        OcStatus::BadLength
+    );
+    assert_eq!(count, 12);
+    assert_eq!(
+        oc_law_preset_values(lqi.as_ptr(), bryson.as_ptr(), null_mut(), 12, &mut count),
+        OcStatus::NullPointer
+    );
     assert_eq!(
         oc_law_value_count(lqi.as_ptr(), null_mut()),
         OcStatus::NullPointer

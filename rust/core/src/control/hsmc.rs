@@ -17,10 +17,13 @@
 //! ([`crate::model::EquationsOfMotion::sway_coupling`]), `S'` is affine in v, a 2x2 system for
 //! x and y (`(alpha - K11) v_x - K12 v_y = ...`, `K21 v_x + (alpha + K22) v_y = ...`, its
 //! determinant `(alpha + 1/l)^2` at the hanging load) and the hoist's `v_l` directly; then
-//! `u = Mbar v + hbar` (eq. 10) as TP-SMC does. Linearized about the hanging load the sliding
-//! dynamics are stable for alpha > 0, c1 > 0 and c2 > 0 in this sign convention (checked in
-//! `tests/test_control.py` by the eigenvalues of the linearized loop); alpha < 0, the sign the
-//! references' convention would suggest, is unstable here. `sliding` reports S (rad/s for x and
+//! `u = Mbar v + hbar` (eq. 10) as TP-SMC does. Linearized about the hanging load
+//! (`delta'' = (x'' - g delta) / l`), the motion on S = 0 has the characteristic polynomial
+//! `(1 + alpha l) s^3 + (alpha l c1 + c2) s^2 + alpha g s + alpha g c1`, stable by
+//! Routh-Hurwitz exactly when alpha > 0, c1 > 0 and c2 > c1 (in this sign convention; alpha <
+//! 0, the sign the references' convention would suggest, is unstable here). Both are checked
+//! when the law is made, and in `tests/test_control.py` by the eigenvalues of the linearized
+//! loop. `sliding` reports S (rad/s for x and
 //! y, m/s for the hoist), `gain` eta.
 //!
 //! Wang, W., Yi, J., Zhao, D., Liu, D. (2004). Design of a stable sliding-mode controller for a
@@ -76,6 +79,14 @@ impl HierarchicalGains {
             true,
         )?;
         check_gains("sway_gain", &[self.sway_gain], "must be finite and > 0 1/s", true)?;
+        let [c1x, c1y, _] = self.lambda;
+        if self.sway_gain <= c1x.max(c1y) {
+            return Err(Error::InvalidParameter {
+                name: "sway_gain",
+                value: self.sway_gain,
+                allowed: "must exceed the horizontal lambdas (c2 > c1): on the surface the loop's (1 + alpha l) s^3 + (alpha l c1 + c2) s^2 + alpha g s + alpha g c1 is stable only then",
+            });
+        }
         check_gains(
             "reaching_rate",
             &self.reaching_rate,
@@ -135,15 +146,33 @@ impl Controller for HierarchicalSlidingMode {
         Some(&self.model)
     }
 
-    /// The drives' surfaces are held at a sampled period T only for `c1 T < 2`, as TP-SMC's
-    /// lambda ([`super::SlidingSurface::check_period`]).
+    /// Every first-order decay the law asks for (the drives' `e' = -c1 e`, the sway's
+    /// `delta' = -c2 delta`, the reaching law's `S' = -k S`) is held by a sampled law only for
+    /// rate times period below 2, as TP-SMC's lambda ([`super::SlidingSurface::check_period`]).
     fn check_period(&self, period: f64) -> Result<(), Error> {
+        let g = &self.gains;
         super::SlidingSurface {
-            lambda: self.gains.lambda,
+            lambda: g.lambda,
             k1: 0.0,
             k2: 0.0,
         }
-        .check_period(period)
+        .check_period(period)?;
+        for (name, rates) in [
+            ("sway_gain", [g.sway_gain; 3]),
+            ("reaching_rate", g.reaching_rate),
+        ] {
+            if let Some(&value) = rates
+                .iter()
+                .find(|&&v| v * period >= 2.0 || (v * period).is_nan())
+            {
+                return Err(Error::InvalidParameter {
+                    name,
+                    value,
+                    allowed: "times the control period must be below 2 (a sampled law cannot hold a decay faster than that)",
+                });
+            }
+        }
+        Ok(())
     }
 
     #[inline]
@@ -184,16 +213,17 @@ impl Controller for HierarchicalSlidingMode {
         let (a11, a12) = (alpha - k.m11, -k.m12);
         let (a21, a22) = (k.m21, alpha + k.m22);
         let det = a11 * a22 - a12 * a21;
+        if !(det.is_finite() && det != 0.0) {
+            return Err(Error::NonFiniteResult {
+                name:
+                    "HSMC's surface coupling (its determinant, (alpha + 1/l)^2 at the hanging load, is zero)",
+            });
+        }
         let v = Vector3::new(
             (rhs_x * a22 - a12 * rhs_y) / det,
             (a11 * rhs_y - a21 * rhs_x) / det,
             reach.z + a_ref.z - c1l * e_dot.z,
         );
-        if !(det.is_finite() && det != 0.0) {
-            return Err(Error::NonFiniteResult {
-                name: "HSMC's surface coupling (alpha + 1/l is zero)",
-            });
-        }
         let act = eom.actuated();
         Ok(ControlOutput {
             force: act.mbar * v + act.hbar,

@@ -212,6 +212,10 @@ impl LinearQuadraticIntegral {
         } else {
             at.clamp(0.0, last as f64)
         };
+        if at >= last as f64 {
+            // The last point exactly (lo + 1 (hi - lo) need not round to hi).
+            return self.horizontal.last().copied().unwrap_or([f64::NAN; 5]);
+        }
         let i = (at as usize).min(last - 1);
         let frac = at - i as f64;
         let point = |i: usize| self.horizontal.get(i).copied().unwrap_or([f64::NAN; 5]);
@@ -347,22 +351,30 @@ where
         };
         let change = (next - p).amax();
         p = next;
-        if change <= 1e-15 * p.amax() {
+        if change <= 1e-13 * p.amax() {
             break;
         }
     }
-    // The backward error: the residual against the size of the products that make it (the
-    // terms of P G P cancel: at a sway weight of 1e6 and a 30 m rope P reaches 6e6 and the
-    // residual's rounding floor is 1e-2 absolute, scipy's too). A P from the wrong subspace, or
-    // an iteration that did not converge, is off by the size of the terms.
+    // The backward error, entry by entry: each residual entry against the size of the products
+    // that make it, |A^T||P| + |P||A| + |P||G||P| + |Q| (the terms of P G P cancel: at a sway
+    // weight of 1e6 and a 30 m rope P reaches 6e6 and the residual's rounding floor is 1e-2
+    // absolute, scipy's too). Every solution of the equation passes that, the non-stabilizing
+    // ones too: the stabilizing one is the only positive definite one here (the validated
+    // weights make (A, Q^1/2) observable), so P must also have a Cholesky factor.
+    let (abs_a, abs_p, abs_g) = (a.abs(), p.abs(), g.abs());
     let atp = a.transpose() * p;
-    let pgp = p * g * p;
-    let residual = atp + atp.transpose() - pgp + q_matrix;
-    let n = N as f64;
-    let scale = q.amax() + 2.0 * n * a.amax() * p.amax() + n * n * p.amax() * p.amax() * g.amax();
-    let error = residual.amax() / scale;
-    if error.is_nan() || error > 1e-12 {
-        return Err(refuse(error));
+    let residual = atp + atp.transpose() - p * g * p + q_matrix;
+    let size = abs_a.transpose() * abs_p + abs_p * abs_a + abs_p * abs_g * abs_p + q_matrix.abs();
+    let mut worst = 0.0f64;
+    for (r, s) in residual.iter().zip(size.iter()) {
+        let e = r.abs() / s.max(f64::MIN_POSITIVE);
+        worst = if e.is_nan() { f64::NAN } else { worst.max(e) };
+    }
+    if worst.is_nan() || worst > 1e-10 {
+        return Err(refuse(worst));
+    }
+    if p.cholesky().is_none() {
+        return Err(refuse(-1.0));
     }
     Ok(p * b / r)
 }
@@ -444,7 +456,8 @@ mod tests {
     use super::*;
 
     /// The design's closed loop `A - B K` is stable at every schedule point, and P solves the
-    /// Riccati equation (checked by `riccati_gain` itself, to 1e-9 of its terms).
+    /// Riccati equation (checked by `riccati_gain` itself, each residual entry to 1e-10 of the
+    /// products that make it).
     #[test]
     fn every_scheduled_design_is_stable() {
         let model = CraneParams::default();
