@@ -57,3 +57,37 @@ def test_animate_refuses_a_run_without_a_trajectory(tmp_path):
     r = oc.simulate(oc.Scenario(duration=0.5, dt=0.01, move=oc.Move(duration=0.4), record_every=0))
     with pytest.raises(oc.InvalidInputError, match="record its trajectory"):
         animate(r, tmp_path / "a.gif")
+
+
+def test_a_long_run_is_capped_streamed_and_starts_on_the_deck(tmp_path):
+    """The frame cap speeds a run up to fit, the GIF is written frame by frame with one palette
+    (each frame a full-size image, the loop set), and at t = 0 the container rests on the deck:
+    the drawing's deck line lies under the box's bottom edge."""
+    from PIL import Image
+
+    from offshore_crane.animation import frame_indices
+
+    r = oc.simulate(oc.Scenario(duration=10.0, dt=0.01))
+    gif = animate(r, tmp_path / "a.gif", fps=25.0, max_frames=51)
+    with Image.open(gif) as im:
+        assert (im.n_frames, im.info["loop"], im.info["duration"]) == (51, 0, 40)
+        im.seek(50)
+        assert im.size == (720, 320)
+    assert len(frame_indices(r.t, 25.0, 10.0 * 25.0 / 50)) == 51
+    d = CraneDrawing(r.scenario)
+    d.rgb(0.0, r.q[0], None)
+    deck = d._artists["deck"].get_ydata()
+    box_bottom = d._artists["box"].get_y()
+    np.testing.assert_allclose(deck, box_bottom, atol=1e-12)
+    with pytest.raises(oc.InvalidInputError, match="max_frames = 1 is not allowed"):
+        animate(r, tmp_path / "b.gif", max_frames=1)
+
+
+def test_a_blitted_frame_is_the_fully_redrawn_one():
+    """Drawing only the moving artists over the saved background gives the pixels of a full
+    redraw (the environment's render() and the GIF use the fast path)."""
+    q, ship = [2.0, 3.0, 9.0, 0.05, -0.04], [0.3, 0, 0, 0.04, 0, 0, -0.02, 0, 0]
+    fast = CraneDrawing(oc.Scenario())
+    fast.rgb(0.0, [0.0, 0.0, 10.0, 0.0, 0.0], None)  # the background is made on the first frame
+    slow = CraneDrawing(oc.Scenario(), blit=False)
+    np.testing.assert_array_equal(fast.rgb(1.5, q, ship), slow.rgb(1.5, q, ship))

@@ -15,6 +15,7 @@ import numpy as np
 
 from . import __version__
 from ._core import InvalidInputError
+from .animation import MAX_FRAMES
 from .files import save_figure, write_csv
 from .integrate import integrate_forces, integrate_prescribed_motion
 from .model import CraneParams, energy
@@ -233,11 +234,11 @@ def simulate_file(args: argparse.Namespace) -> int:
             raise InvalidInputError(f"--animate {e}") from None
     results = _run_and_write([Path(args.scenario)], None, args, plot=args.plot)
     if args.animate is not None:
-        _animate([r for er in results for r in er.results], Path(args.animate))
+        _animate([r for er in results for r in er.results], Path(args.animate), args.fps, args.max_frames)
     return 0 if all(r.complete for er in results for r in er.results) else 2
 
 
-def _animate(results: list[SimulationResult], path: Path) -> None:
+def _animate(results: list[SimulationResult], path: Path, fps: float, max_frames: int) -> None:
     """One animation per run: ``path`` itself for one run, ``path``'s stem and the run's label
     for several."""
     import re
@@ -249,7 +250,8 @@ def _animate(results: list[SimulationResult], path: Path) -> None:
         if len(results) > 1:
             slug = re.sub(r"[^A-Za-z0-9_.-]+", "-", r.scenario.name).strip("-") or "run"
             name = path.with_name(f"{path.stem}-{slug}{path.suffix}")
-        print(f"animating {r.scenario.name!r} into {animate(r, name)}")
+        written = animate(r, name, fps=fps, max_frames=max_frames, progress=sys.stderr.isatty())
+        print(f"animated {r.scenario.name!r} into {written}")
 
 
 def campaign_file(args: argparse.Namespace) -> int:
@@ -602,8 +604,20 @@ def _parser() -> argparse.ArgumentParser:
         metavar="FILE",
         default=None,
         help="also animate the run (side and top view) into FILE.gif, or FILE.mp4 where ffmpeg is "
-        "installed (FILE may be outside the output folder; about 0.1 s a frame at 25 frames a "
-        "simulated second); with several runs, one file per run named after its label",
+        "installed (FILE may be outside the output folder; a GIF takes about 15 ms a frame, with a "
+        "progress bar); with several runs, one file per run named after its label",
+    )
+    p.add_argument(
+        "--fps",
+        type=_bounded(1.0, 100.0, "frames a second"),
+        default=25.0,
+        help="the animation's frames a second, one simulated second a second (default 25)",
+    )
+    p.add_argument(
+        "--max-frames",
+        type=_count(100_000),
+        default=MAX_FRAMES,
+        help=f"the most frames an animation takes: a longer run is sped up to fit (default {MAX_FRAMES})",
     )
     _run_options(p)
     p.set_defaults(run=simulate_file)
