@@ -433,3 +433,14 @@ def test_ctrl_c_during_a_run_shows_what_was_computed_and_exits_130(tmp_path):
     )
     assert "stopped at" in out and "RMSE (x), m" in out
     assert not list((tmp_path / "out").rglob("*.csv")) and not list((tmp_path / "out").rglob("*.mat"))
+
+
+def test_simulate_takes_a_shipped_scenarios_name(tmp_path, capsys, monkeypatch):
+    # As campaign NAME does: a name without a path or suffix is a shipped scenario, unless a
+    # file of that name is in the working folder.
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["simulate", "tp_pd_printed_gains", "--out", str(tmp_path / "out")]) in (0, 2)
+    assert (tmp_path / "out" / "metrics.json").is_file()
+    capsys.readouterr()
+    assert cli.main(["simulate", "no_such_scenario", "--out", str(tmp_path / "out2")]) != 0
+    assert "no_such_scenario" in capsys.readouterr().err

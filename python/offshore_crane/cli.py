@@ -232,7 +232,7 @@ def simulate_file(args: argparse.Namespace) -> int:
             check_animation_path(args.animate)
         except InvalidInputError as e:
             raise InvalidInputError(f"--animate {e}") from None
-    results = _run_and_write([Path(args.scenario)], None, args, plot=args.plot)
+    results = _run_and_write([_scenario_path(args.scenario)], None, args, plot=args.plot)
     if args.animate is not None:
         _animate([r for er in results for r in er.results], Path(args.animate), args.fps, args.max_frames)
     return 0 if all(r.complete for er in results for r in er.results) else 2
@@ -379,15 +379,29 @@ def _connect(client_type: Callable[..., Any], address: str, timeout: float) -> A
     raise InvalidInputError(f"--scheduler {address!r}: cannot connect to a Dask scheduler there ({why})")
 
 
+def _shipped_or_path(name: str, folder: Path) -> Path:
+    """A file, or a shipped one of ``folder`` named without its folder and suffix (a file of
+    that name in the working folder wins)."""
+    path = Path(name)
+    shipped = folder / f"{name}.toml"
+    if not path.is_file() and path.name == name and shipped.is_file():
+        return shipped
+    return path
+
+
 def _campaign_path(name: str) -> Path:
     """A campaign file, or a shipped campaign named without its folder and suffix."""
     from .campaign.design import SHIPPED_DIR
 
-    path = Path(name)
-    shipped = SHIPPED_DIR / f"{name}.toml"
-    if not path.is_file() and path.name == name and shipped.is_file():
-        return shipped
-    return path
+    return _shipped_or_path(name, SHIPPED_DIR)
+
+
+def _scenario_path(name: str) -> Path:
+    """A scenario file, or a shipped scenario named without its folder and suffix
+    (``fig5_sea_state_3``)."""
+    from .config import SCENARIO_DIR
+
+    return _shipped_or_path(name, SCENARIO_DIR)
 
 
 def _rerun(c: Campaign, run_id: int, out: Path, plot: bool) -> int:
@@ -589,14 +603,17 @@ def _parser() -> argparse.ArgumentParser:
         help="run a scenario file",
         description=(
             "Runs the runs of a TOML scenario file (see docs/scenarios.md; the shipped ones are "
-            "in offshore_crane/scenarios/ and make good starting points), prints their metrics "
+            "in offshore_crane/scenarios/, can be named without a path, e.g. fig5_sea_state_3, "
+            "and make good starting points), prints their metrics "
             "and writes a CSV per run, a .mat file and metrics.json (and a figure with --plot). "
             "Exits with 2 if a run stopped early.\n\n" + OUTPUT_HELP + "\n\n"
             "example:\n  offshore-crane simulate my_scenario.toml --out results --plot"
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("scenario", help="the scenario file (TOML)")
+    p.add_argument(
+        "scenario", help="the scenario file (TOML), or the name of a shipped one (e.g. fig5_sea_state_3)"
+    )
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--plot", action="store_true", help="also draw the five-panel figure")
     p.add_argument(

@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, is_dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -127,7 +127,10 @@ _GAIN = re.compile(r"([a-z_0-9]+)(?:\[(\d)\])?")
 def _get(controller: Controller, key: str) -> float:
     m = _GAIN.fullmatch(key)
     if not m or not hasattr(controller, m.group(1)) or m.group(1) in ("model", "name"):
-        raise InvalidInputError(f"gain {key!r} is not allowed: {type(controller).__name__} has no such gain")
+        raise InvalidInputError(
+            f"gain {key!r} is not allowed: {type(controller).__name__} has no such gain; its gains are "
+            + ", ".join(_gain_names(controller))
+        )
     value = getattr(controller, m.group(1))
     if m.group(2) is not None:
         if not isinstance(value, tuple) or int(m.group(2)) >= len(value):
@@ -138,6 +141,19 @@ def _get(controller: Controller, key: str) -> float:
             f"gain {key!r} is not allowed: {m.group(1)} has {len(value)} values; name one, e.g. {key}[0]"
         )
     return float(value)
+
+
+def _gain_names(controller: Controller) -> list[str]:
+    """The keys a gain of ``controller`` is named by (``k1``, ``lambda_gains[0]``, ...)."""
+    names: list[str] = []
+    if not is_dataclass(controller):
+        return names
+    for f in fields(controller):
+        if f.name in ("model", "name"):
+            continue
+        value = getattr(controller, f.name)
+        names += [f"{f.name}[{i}]" for i in range(len(value))] if isinstance(value, tuple) else [f.name]
+    return names
 
 
 def with_gains(controller: Controller, gains: dict[str, float]) -> Controller:
