@@ -28,7 +28,8 @@ def c_program(tmp_path_factory):
     subprocess.run(
         [
             "gcc",
-            "-std=c11",
+            "-std=c99",
+            "-pedantic",
             "-O2",
             "-Wall",
             "-Wextra",

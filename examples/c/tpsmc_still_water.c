@@ -77,7 +77,7 @@ int main(void) {
         if (check(oc_controller_update(&controller, &sensors, &command), "update")) return 1;
         if (k == steps) break;
         /* The crane: one RK4 step under the held forces, still water, no payload force. */
-        if (check(oc_plant_step(&crane, &state, &command.force, NULL, NULL, dt), "plant")) return 1;
+        if (check(oc_plant_step(&crane, &state, command.force, NULL, NULL, dt), "plant")) return 1;
     }
     oc_controller_deinit(&controller);
     printf("arrived %d\n", command.arrived);

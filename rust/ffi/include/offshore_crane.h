@@ -290,16 +290,17 @@ OcStatus oc_controller_set_move(struct OcController *controller, const struct Oc
 // it does not fit); an empty string if the last update succeeded.
 OcStatus oc_controller_last_error(struct OcController *controller, char *buffer, size_t length);
 
-// One RK4 step of the plant over `dt` s under the held forces `force` [fx, fy, fl] (N):
-// `state` is replaced by the state at the step's end. `ship` is NULL (still water) or three
+// One RK4 step of the plant over `dt` s under the held forces `force` (3 doubles: fx, fy, fl,
+// N): `state` is replaced by the state at the step's end. `ship` is NULL (still water) or three
 // samples of the ship's motion, at the step's start, midpoint and end; `payload_force` NULL
-// (none) or three samples of the force on the payload (N, inertial frame), likewise. On an
-// error `state` is unchanged.
+// (none) or 9 doubles, three samples of the force on the payload (N, inertial frame), likewise.
+// On an error `state` is unchanged. (Plain element pointers, so that a caller's `double f[3]`
+// passes as `f` under `-std=c99 -pedantic`, where a pointer to a const array would not.)
 OcStatus oc_plant_step(const struct OcCraneParams *params,
                        struct OcState *state,
-                       const double (*force)[3],
-                       const struct OcShipMotion (*ship)[3],
-                       const double (*payload_force)[3][3],
+                       const double *force,
+                       const struct OcShipMotion *ship,
+                       const double *payload_force,
                        double dt);
 
 // The library's version, e.g. "0.1.0" (a static NUL-terminated string).

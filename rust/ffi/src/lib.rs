@@ -825,20 +825,26 @@ impl core::fmt::Write for Truncating<'_> {
     }
 }
 
-/// One RK4 step of the plant over `dt` s under the held forces `force` [fx, fy, fl] (N):
-/// `state` is replaced by the state at the step's end. `ship` is NULL (still water) or three
+/// One RK4 step of the plant over `dt` s under the held forces `force` (3 doubles: fx, fy, fl,
+/// N): `state` is replaced by the state at the step's end. `ship` is NULL (still water) or three
 /// samples of the ship's motion, at the step's start, midpoint and end; `payload_force` NULL
-/// (none) or three samples of the force on the payload (N, inertial frame), likewise. On an
-/// error `state` is unchanged.
+/// (none) or 9 doubles, three samples of the force on the payload (N, inertial frame), likewise.
+/// On an error `state` is unchanged. (Plain element pointers, so that a caller's `double f[3]`
+/// passes as `f` under `-std=c99 -pedantic`, where a pointer to a const array would not.)
 #[no_mangle]
 pub extern "C" fn oc_plant_step(
     params: *const OcCraneParams,
     state: *mut OcState,
-    force: *const [f64; 3],
-    ship: *const [OcShipMotion; 3],
-    payload_force: *const [[f64; 3]; 3],
+    force: *const f64,
+    ship: *const OcShipMotion,
+    payload_force: *const f64,
     dt: f64,
 ) -> OcStatus {
+    let (force, ship, payload_force) = (
+        force.cast::<[f64; 3]>(),
+        ship.cast::<[OcShipMotion; 3]>(),
+        payload_force.cast::<[[f64; 3]; 3]>(),
+    );
     let p = try_status!(get(params));
     let u = try_status!(get(force));
     let now = try_status!(get(state.cast_const()));

@@ -122,11 +122,11 @@ fn null_pointers_are_refused_everywhere() {
     };
     let u = [0.0, 0.0, -196200.0];
     assert_eq!(
-        oc_plant_step(null(), &mut state, &u, null(), null(), 1e-3),
+        oc_plant_step(null(), &mut state, u.as_ptr(), null(), null(), 1e-3),
         OcStatus::NullPointer
     );
     assert_eq!(
-        oc_plant_step(&params(), null_mut(), &u, null(), null(), 1e-3),
+        oc_plant_step(&params(), null_mut(), u.as_ptr(), null(), null(), 1e-3),
         OcStatus::NullPointer
     );
     assert_eq!(
@@ -248,11 +248,11 @@ fn bad_values_give_their_status_and_a_message_and_change_nothing() {
     };
     let u = [f64::INFINITY, 0.0, 0.0];
     assert_eq!(
-        oc_plant_step(&params(), &mut state, &u, null(), null(), 1e-3),
+        oc_plant_step(&params(), &mut state, u.as_ptr(), null(), null(), 1e-3),
         OcStatus::NonFiniteInput
     );
     assert_eq!(
-        oc_plant_step(&params(), &mut state, &[0.0; 3], null(), null(), -1.0),
+        oc_plant_step(&params(), &mut state, [0.0; 3].as_ptr(), null(), null(), -1.0),
         OcStatus::InvalidParameter
     );
     assert_eq!(state.q, [0.0, 0.0, 10.0, 0.0, 0.0]);
@@ -316,7 +316,7 @@ fn the_ffi_loop_gives_the_cores_numbers_bit_for_bit() {
         let sensors = reading(&s);
         assert_eq!(core.update(&sensors).unwrap().force, out.force);
         assert_eq!(
-            oc_plant_step(&params(), &mut state, &out.force, null(), null(), 1e-3),
+            oc_plant_step(&params(), &mut state, out.force.as_ptr(), null(), null(), 1e-3),
             OcStatus::Ok
         );
         reference = advance(
