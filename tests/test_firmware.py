@@ -1,5 +1,6 @@
 """The C interface (rust/ffi) from a C program, against the Python API."""
 
+import os
 import re
 import shutil
 import subprocess
@@ -206,3 +207,22 @@ def test_the_c_interface_survives_hostile_samples_and_storage(c_program):
     # Accepted samples, non-finite inputs, refused gains (3) and results that overflow (7) were
     # all drawn.
     assert set(statuses.strip("[]\n").split(", ")) >= {"0", "3", "4", "7"}, statuses
+
+
+def test_the_c_example_builds_with_the_pkg_config_file(c_program, tmp_path):
+    # c_program built the release library; pkg-config gives the flags that link it.
+    if shutil.which("pkg-config") is None:
+        pytest.skip("pkg-config is not installed")
+    flags = subprocess.run(
+        ["pkg-config", "--cflags", "--libs", "offshore-crane"],
+        env={**os.environ, "PKG_CONFIG_PATH": str(FFI)},
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    exe = tmp_path / "example"
+    source = ROOT / "examples" / "c" / "tpsmc_still_water.c"
+    subprocess.run(
+        ["gcc", "-std=c99", "-pedantic", "-Werror", str(source), *flags, "-o", str(exe)], check=True
+    )
+    assert "arrived 1" in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout

@@ -41,3 +41,8 @@ def test_the_changelog_has_an_entry_for_it():
     changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
     assert re.search(rf"^## \[{re.escape(workspace_version())}\]", changelog, re.MULTILINE)
     assert re.search(r"^## \[Unreleased\]", changelog, re.MULTILINE)
+
+
+def test_the_pkg_config_file_states_it():
+    pc = (ROOT / "rust" / "ffi" / "offshore-crane.pc").read_text(encoding="utf-8")
+    assert re.search(rf"^Version: {re.escape(workspace_version())}$", pc, re.MULTILINE)
