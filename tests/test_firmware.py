@@ -226,3 +226,55 @@ def test_the_c_example_builds_with_the_pkg_config_file(c_program, tmp_path):
         ["gcc", "-std=c99", "-pedantic", "-Werror", str(source), *flags, "-o", str(exe)], check=True
     )
     assert "arrived 1" in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout
+
+
+C_PLANNER = textwrap.dedent(
+    """
+    import ctypes, json, sys
+    lib = ctypes.CDLL(sys.argv[1])
+    D3 = ctypes.c_double * 3
+
+    class Move(ctypes.Structure):
+        _fields_ = [("start", D3), ("target", D3), ("duration", ctypes.c_double), ("start_time", ctypes.c_double),
+                    ("impulses", ctypes.c_uint32), ("amplitudes", ctypes.c_double * 16), ("times", ctypes.c_double * 16),
+                    ("shaped", ctypes.c_uint8 * 3)]
+
+    lib.oc_move_set_shaper.argtypes = [ctypes.POINTER(Move), ctypes.c_char_p] + [ctypes.c_double] * 3
+    out = {}
+    for name, omega, zeta in json.loads(sys.argv[2]):
+        m = Move()
+        status = lib.oc_move_set_shaper(ctypes.byref(m), name.encode(), omega, zeta, 0.05)
+        out[f"{name} {omega} {zeta}"] = [status, list(m.amplitudes[: m.impulses]), list(m.times[: m.impulses])]
+    print(json.dumps(out))
+    """
+)
+
+
+def test_the_c_planner_gives_the_python_planners_impulses_to_the_bit(c_program):
+    import json
+
+    from offshore_crane.trajectory import shaper
+
+    cases = [
+        (name, w, z) for name in ("none", "zv", "zvd", "zvdd", "ei") for w, z in ((1.044, 0.0), (0.7, 0.02))
+    ]
+    so = FFI / "target" / "release" / "liboffshore_crane_ffi.so"
+    p = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            C_PLANNER,
+            str(so),
+            json.dumps([*cases, ("zvd", -1.0, 0.0), ("pid", 1.0, 0.0)]),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert p.returncode == 0, p.stderr
+    got = json.loads(p.stdout)
+    for name, w, z in cases:
+        status, amplitudes, times = got[f"{name} {w} {z}"]
+        s = shaper(name, w, z, 0.05)
+        assert status == 0 and amplitudes == s.amplitudes.tolist() and times == s.times.tolist(), (name, w, z)
+    assert got["zvd -1.0 0.0"][0] == 3 and got["pid 1.0 0.0"][0] == 3  # OC_STATUS_INVALID_PARAMETER

@@ -242,6 +242,18 @@ OcStatus oc_controller_init_pd(struct OcController *controller,
                                const struct OcMove *plan,
                                double period);
 
+// Sets `plan`'s impulses to the input shaper `shaper` (`"none"`, `"zv"`, `"zvd"`, `"zvdd"` or
+// `"ei"`, NUL-terminated) for a mode of natural frequency `omega` (rad/s, > 0; a pendulum's is
+// `sqrt(g / l)`) and damping ratio `zeta` (in [0, 1)); `tolerance` is EI's V (in (0, 1)),
+// ignored by the others. The amplitudes and times are the Python planner's
+// (`offshore_crane.trajectory.shaper`) to the bit. The rest of `plan` is left as it was; on
+// an error nothing is written.
+OcStatus oc_move_set_shaper(struct OcMove *plan,
+                            const char *shaper,
+                            double omega,
+                            double zeta,
+                            double tolerance);
+
 // How many parameter values the law `kind` takes (`"tp-smc"`, `"asmc"`, `"tp-pd"`,
 // `"st-smc"`, `"lqi"` or `"hsmc"`, NUL-terminated), laid out as `docs/scenarios.md` lists its keys (a key of
 // three numbers takes three values). At most `OC_LAW_MAX_VALUES`.

@@ -27,6 +27,7 @@ use offshore_crane_core::control::{
 use offshore_crane_core::disturbance::{advance, StageInputs};
 use offshore_crane_core::firmware::{CraneController, Law, SensorReading};
 use offshore_crane_core::signal::reference::{ShapedQuintic, MAX_IMPULSES};
+use offshore_crane_core::signal::shaper::ShaperKind;
 use offshore_crane_core::{CraneParams, Error, ShipMotion, State};
 
 #[cfg(not(feature = "std"))]
@@ -590,6 +591,49 @@ pub extern "C" fn oc_controller_init_pd(
         CraneController::new(Law::Pd(ProportionalDerivative::new(gains)?), p.core()?, period)
     })();
     init(controller, made)
+}
+
+/// Sets `plan`'s impulses to the input shaper `shaper` (`"none"`, `"zv"`, `"zvd"`, `"zvdd"` or
+/// `"ei"`, NUL-terminated) for a mode of natural frequency `omega` (rad/s, > 0; a pendulum's is
+/// `sqrt(g / l)`) and damping ratio `zeta` (in [0, 1)); `tolerance` is EI's V (in (0, 1)),
+/// ignored by the others. The amplitudes and times are the Python planner's
+/// (`offshore_crane.trajectory.shaper`) to the bit. The rest of `plan` is left as it was; on
+/// an error nothing is written.
+#[no_mangle]
+pub extern "C" fn oc_move_set_shaper(
+    plan: *mut OcMove,
+    shaper: *const c_char,
+    omega: f64,
+    zeta: f64,
+    tolerance: f64,
+) -> OcStatus {
+    if plan.is_null() {
+        return OcStatus::NullPointer;
+    }
+    let kind =
+        try_status!(name(shaper).and_then(|n| ShaperKind::from_name(n).ok_or(OcStatus::InvalidParameter)));
+    let impulses = match offshore_crane_core::signal::shaper::shaper(kind, omega, zeta, tolerance) {
+        Ok(i) => i,
+        Err(e) => return e.into(),
+    };
+    // SAFETY: plan is non-null and points to the caller's OcMove.
+    let m = unsafe { &mut *plan };
+    m.impulses = impulses.count as u32;
+    m.amplitudes = [0.0; 16];
+    m.times = [0.0; 16];
+    for (i, (a, t)) in impulses
+        .amplitudes
+        .iter()
+        .zip(&impulses.times)
+        .take(impulses.count)
+        .enumerate()
+    {
+        if let (Some(sa), Some(st)) = (m.amplitudes.get_mut(i), m.times.get_mut(i)) {
+            *sa = *a;
+            *st = *t;
+        }
+    }
+    OcStatus::Ok
 }
 
 /// The most bytes of a law or preset name read, its NUL included: a name has at most 31.

@@ -21,6 +21,7 @@ pub mod measured;
 pub use measured as record;
 pub mod reference;
 pub mod scheduled;
+pub mod shaper;
 
 use crate::error::Error;
 use crate::ship::ShipMotion;
