@@ -405,3 +405,14 @@ def test_a_result_prints_in_one_line_and_becomes_a_dataframe():
     np.testing.assert_array_equal(frame["fl"].to_numpy(), r.u[:, 2])
     np.testing.assert_array_equal(frame["y_ref"].to_numpy(), r.reference.position[:, 1])
     assert frame.attrs["units"]["ddelta"] == "rad/s" and frame.attrs["units"]["fx"] == "N"
+
+
+def test_a_result_plots_its_five_panels_with_its_reference():
+    r = oc.simulate(oc.Scenario(duration=2.0, name="demo"))
+    fig = r.plot()
+    axes = fig.get_axes()
+    assert len(axes) == 5
+    # The gantry's panel holds the run and the dashed reference, the run's line being x(t).
+    lines = axes[0].get_lines()
+    np.testing.assert_array_equal(lines[0].get_ydata(), r.q[:, 0])
+    assert any(line.get_linestyle() == "--" for line in lines)

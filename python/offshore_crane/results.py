@@ -150,6 +150,15 @@ class SimulationResult(CoordinateViews):
         )
         return [name for name, _ in COLUMNS], data
 
+    def plot(self, fig: Any = None) -> Any:
+        """The paper's five panels (gantry, trolley, rope, both sways) of this run with its planned
+        reference dashed, as ``offshore-crane simulate --plot`` draws them; returns the figure
+        (matplotlib, imported when called)."""
+        from .plotting import plot_comparison
+
+        label = self.scenario.name or getattr(self.scenario.controller, "name", "run")
+        return plot_comparison([self], [label], title=label, reference=self.reference, fig=fig)
+
     def to_pandas(self) -> Any:
         """The recorded arrays as a pandas DataFrame, one column per :data:`COLUMNS` entry and
         one row per recorded time; ``frame.attrs["units"]`` maps each column to its unit."""
