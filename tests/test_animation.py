@@ -91,3 +91,20 @@ def test_a_blitted_frame_is_the_fully_redrawn_one():
     fast.rgb(0.0, [0.0, 0.0, 10.0, 0.0, 0.0], None)  # the background is made on the first frame
     slow = CraneDrawing(oc.Scenario(), blit=False)
     np.testing.assert_array_equal(fast.rgb(1.5, q, ship), slow.rgb(1.5, q, ship))
+
+
+def test_an_animation_is_not_written_through_a_link_out_of_its_folder(tmp_path):
+    # The guard every writer shares (offshore_crane.files): a link planted as the GIF's name
+    # that leads out of its folder is refused, and what it points to is left alone.
+    outside = tmp_path / "outside.txt"
+    outside.write_text("keep")
+    folder = tmp_path / "out"
+    folder.mkdir()
+    (folder / "run.gif").symlink_to(outside)
+    r = oc.simulate(oc.Scenario(duration=0.2, dt=0.01))
+    with pytest.raises(oc.OutputError, match="outside the output folder"):
+        animate(r, folder / "run.gif")
+    assert outside.read_text() == "keep"
+    assert sorted(p.name for p in folder.iterdir()) == ["run.gif"]  # no temporary file left
+    animate(r, folder / "fresh.gif")
+    assert (folder / "fresh.gif").stat().st_size > 0

@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 
 from ._core import InvalidInputError
+from .errors import OutputError
+from .files import inside, write_atomic
 from .model import payload_position
 
 __all__ = ["CraneDrawing", "MAX_FRAMES", "animate", "check_animation_path", "frame_indices", "ship_rotation"]
@@ -257,8 +259,6 @@ def animate(
     length, about 15 ms a frame); an MP4 is rendered by matplotlib's ffmpeg writer, a full
     redraw a frame. ``progress`` shows a progress bar (tqdm) on stderr.
     """
-    import os
-
     from tqdm import tqdm
 
     path = check_animation_path(path)
@@ -289,7 +289,6 @@ def animate(
         ship = np.broadcast_to(ship, (len(index), 9))
     gif = path.suffix.lower() == ".gif"
     d = drawing or CraneDrawing(s, blit=gif)
-    partial = path.with_name(f".{path.name}.partial{path.suffix}")
     frames = tqdm(
         enumerate(index),
         total=len(index),
@@ -299,27 +298,42 @@ def animate(
     )
     try:
         if gif:
-            with open(partial, "wb") as f:
-                _write_gif(f, (d.rgb(float(t[i]), result.q[i], ship[k]) for k, i in frames), fps)
+            # The package's one writer: atomic, and never through a link out of the folder.
+            write_atomic(
+                path.parent,
+                path.name,
+                lambda f: _write_gif(f, (d.rgb(float(t[i]), result.q[i], ship[k]) for k, i in frames), fps),
+            )
         else:
-            from matplotlib import animation
-
-            # matplotlib's stubs say fps: int; its writers take any rate (a frame every 1000/fps ms).
-            writer = animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]
-            d.blit = False
-            with writer.saving(d.figure, str(partial), dpi=80):
-                for k, i in frames:
-                    d.draw(float(t[i]), result.q[i], ship[k])
-                    # matplotlib renders these frames itself: the labels go in the titles.
-                    for ax, label in zip((d.side, d.top), d.labels, strict=True):
-                        ax.set_title(label, fontsize=9)
-                    writer.grab_frame()
-        os.replace(partial, path)
+            _write_mp4(path, d, frames, t, result.q, ship, fps)
     finally:
         frames.close()
-        if partial.exists():
-            partial.unlink()
     return path
+
+
+def _write_mp4(path: Path, d: CraneDrawing, frames: Any, t: Any, q: Any, ship: Any, fps: float) -> None:
+    """matplotlib's ffmpeg writer, which writes to a file name: into a private folder beside
+    ``path`` (made by tempfile, so no planted link is followed), renamed into place."""
+    import os
+    import tempfile
+
+    from matplotlib import animation
+
+    if not inside(path.parent, path.name):
+        raise OutputError(f"{path}: would be written outside the folder {path.parent}; refused")
+    # matplotlib's stubs say fps: int; its writers take any rate (a frame every 1000/fps ms).
+    writer = animation.FFMpegWriter(fps=fps)  # type: ignore[arg-type]
+    d.blit = False
+    with tempfile.TemporaryDirectory(dir=path.parent, prefix=f".{path.name}.") as folder:
+        partial = Path(folder) / path.name
+        with writer.saving(d.figure, str(partial), dpi=80):
+            for k, i in frames:
+                d.draw(float(t[i]), q[i], ship[k])
+                # matplotlib renders these frames itself: the labels go in the titles.
+                for ax, label in zip((d.side, d.top), d.labels, strict=True):
+                    ax.set_title(label, fontsize=9)
+                writer.grab_frame()
+        os.replace(partial, path)
 
 
 def _write_gif(f: Any, frames: Any, fps: float) -> None:
