@@ -155,6 +155,11 @@ class CraneDrawing:
 
     def rgb(self, time: float, q: Any, ship: Any) -> np.ndarray:
         """The drawing as an (H, W, 3) uint8 array."""
+        pixels: np.ndarray = np.asarray(self.image(time, q, ship))
+        return pixels
+
+    def image(self, time: float, q: Any, ship: Any) -> Any:
+        """The drawing as an RGB Pillow image (what a GIF frame is made of)."""
         self.draw(time, q, ship)
         if not self.blit:
             self._canvas.draw()
@@ -168,28 +173,27 @@ class CraneDrawing:
             # axes' frames over the lines that reach them.
             for artist in sorted(_moving(self._artists), key=lambda a: a.get_zorder()):
                 artist.axes.draw_artist(artist)
-        pixels: np.ndarray = np.asarray(self._canvas.buffer_rgba())[..., :3].copy()
-        return self._write_labels(pixels)
+        return self._write_labels(np.asarray(self._canvas.buffer_rgba())[..., :3])
 
     @property
     def labels(self) -> tuple[str, str]:
         """The two views' status lines of the last state drawn (time and roll; pitch and heave)."""
         return self._labels
 
-    def _write_labels(self, pixels: np.ndarray) -> np.ndarray:
+    def _write_labels(self, pixels: np.ndarray) -> Any:
         """The time and the ship's motion written into each view's top left corner, by Pillow:
         matplotlib lays a changing text out anew every frame (15 ms of a 27 ms frame)."""
         from PIL import Image, ImageDraw, ImageFont
 
         if self._font is None:
             self._font = ImageFont.load_default(size=11)
-        image = Image.fromarray(pixels)
+        image = Image.fromarray(pixels)  # a copy: the canvas's buffer is drawn over next frame
         pen = ImageDraw.Draw(image)
         height = pixels.shape[0]
         for ax, text in zip((self.side, self.top), self._labels, strict=True):
             x0, _, _, y1 = ax.bbox.extents  # display pixels, y upwards
             pen.text((x0 + 5, height - y1 + 4), text, fill=(0, 0, 0), font=self._font)
-        return np.asarray(image)
+        return image
 
     def close(self) -> None:
         self.figure.clear()
@@ -302,7 +306,7 @@ def animate(
             write_atomic(
                 path.parent,
                 path.name,
-                lambda f: _write_gif(f, (d.rgb(float(t[i]), result.q[i], ship[k]) for k, i in frames), fps),
+                lambda f: _write_gif(f, (d.image(float(t[i]), result.q[i], ship[k]) for k, i in frames), fps),
             )
         else:
             _write_mp4(path, d, frames, t, result.q, ship, fps)
@@ -337,15 +341,14 @@ def _write_mp4(path: Path, d: CraneDrawing, frames: Any, t: Any, q: Any, ship: A
 
 
 def _write_gif(f: Any, frames: Any, fps: float) -> None:
-    """Writes RGB frames as a looping GIF as they come: one palette, made from the first frame
+    """Writes RGB images as a looping GIF as they come: one palette, made from the first frame
     (the drawing's colours do not change), and each frame encoded and written before the next
     is drawn, so that nothing grows with the number of frames."""
     from PIL import GifImagePlugin, Image
 
     duration = max(20, round(1000.0 / fps / 10) * 10)  # GIF delays are in 1/100 s, 2 at least
     palette = None
-    for rgb in frames:
-        image = Image.fromarray(rgb)
+    for image in frames:
         if palette is None:
             palette = image.quantize(colors=64, method=Image.Quantize.MEDIANCUT)
             first = image.quantize(palette=palette, dither=Image.Dither.NONE)

@@ -31,7 +31,7 @@
 //! Qian, D., Yi, J., Zhao, D. (2008). Hierarchical sliding mode control for a class of SIMO
 //! under-actuated systems. Control and Cybernetics 37(1), 159-175.
 
-use super::smc::model_at;
+use super::smc::{check_sampled_rates, model_at};
 use super::{check_gains, ControlOutput, Controller, Measurement};
 use crate::error::Error;
 use crate::model::EquationsOfMotion;
@@ -151,28 +151,11 @@ impl Controller for HierarchicalSlidingMode {
     /// rate times period below 2, as TP-SMC's lambda ([`super::SlidingSurface::check_period`]).
     fn check_period(&self, period: f64) -> Result<(), Error> {
         let g = &self.gains;
-        super::SlidingSurface {
-            lambda: g.lambda,
-            k1: 0.0,
-            k2: 0.0,
-        }
-        .check_period(period)?;
-        for (name, rates) in [
-            ("sway_gain", [g.sway_gain; 3]),
-            ("reaching_rate", g.reaching_rate),
-        ] {
-            if let Some(&value) = rates
-                .iter()
-                .find(|&&v| v * period >= 2.0 || (v * period).is_nan())
-            {
-                return Err(Error::InvalidParameter {
-                    name,
-                    value,
-                    allowed: "times the control period must be below 2 (a sampled law cannot hold a decay faster than that)",
-                });
-            }
-        }
-        Ok(())
+        let allowed =
+            "times the control period must be below 2 (a sampled law cannot hold a decay faster than that)";
+        check_sampled_rates("lambda", &g.lambda, period, allowed)?;
+        check_sampled_rates("sway_gain", &[g.sway_gain], period, allowed)?;
+        check_sampled_rates("reaching_rate", &g.reaching_rate, period, allowed)
     }
 
     #[inline]

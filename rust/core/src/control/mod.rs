@@ -235,7 +235,7 @@ impl<C: Controller> DigitalController<C> {
 
     /// One control period: the output now, then the internal states advanced by `period` s.
     pub fn update(&mut self, measurement: &Measurement, period: f64) -> Result<ControlOutput, Error> {
-        self.law.sample(measurement, &mut self.internal, period, None)
+        self.update_if(measurement, period, |_, _| Ok(()))
     }
 
     /// [`DigitalController::update`] whose result `accept` may still refuse: the advanced

@@ -52,14 +52,12 @@ impl SlidingSurface {
     /// `lambda T < 2`. Necessary, not sufficient: TP-SMC at the paper's other gains diverged
     /// at lambda T = 1.98 in a 30 s run, held at 1.9, and diverged at every lambda T > 2 tried.
     pub fn check_period(&self, period: f64) -> Result<(), Error> {
-        match self.lambda.iter().find(|&&l| l * period >= 2.0 || (l * period).is_nan()) {
-            None => Ok(()),
-            Some(&value) => Err(Error::InvalidParameter {
-                name: "lambda",
-                value,
-                allowed: "each lambda times the control period must be below 2 (a sampled law cannot hold a surface whose pole is faster than that)",
-            }),
-        }
+        check_sampled_rates(
+            "lambda",
+            &self.lambda,
+            period,
+            "each lambda times the control period must be below 2 (a sampled law cannot hold a surface whose pole is faster than that)",
+        )
     }
 
     /// s at a measurement.
@@ -83,6 +81,23 @@ impl SlidingSurface {
         m.reference.acceleration
             - e_dot.component_mul(&Vector3::from(self.lambda))
             - Vector3::new(self.k1 * ddelta, self.k2 * dtheta, 0.0)
+    }
+}
+
+/// Checks that every decay rate a sampled law asks for (`x' = -rate x`, advanced one held
+/// sample at a time as `(1 - rate T) x`) is below 2 over the period T: the error names `name`.
+pub(crate) fn check_sampled_rates(
+    name: &'static str,
+    rates: &[f64],
+    period: f64,
+    allowed: &'static str,
+) -> Result<(), Error> {
+    match rates
+        .iter()
+        .find(|&&r| r * period >= 2.0 || (r * period).is_nan())
+    {
+        None => Ok(()),
+        Some(&value) => Err(Error::InvalidParameter { name, value, allowed }),
     }
 }
 
