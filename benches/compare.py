@@ -52,6 +52,7 @@ MOVE = oc.Move()
 PLAN = MOVE.plan(P.gravity)
 DURATION = 40.0
 SMC = oc.TPSMC()
+SMC_CORE = SMC.core(P)
 
 LEVELS = (2e-5, 4e-8)
 """The two accuracy levels of section 1: largest deviation of q over the trajectory."""
@@ -255,7 +256,7 @@ def check_against_the_package(reference, rng):
                 [s * ddp for s in SPAN],
             ]
         )
-        u_core = _core.evaluate_controller(SMC.spec(), P, float(t), q, qd, ref, ship)["force"]
+        u_core = SMC_CORE.evaluate(float(t), q, qd, ref, ship)["force"]
         qdd_core = oc.accelerations(P, q, qd, u_core, ship)
         u, qdd = law_and_plant(float(t), q.tolist(), qd.tolist(), ship.tolist())
         for key, a, b in (

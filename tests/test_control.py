@@ -22,7 +22,7 @@ def test_tp_smc_is_eq_26(params, rng, c):
     q, qd, ship = random_states(rng, 20)
     for i in range(20):
         ref = _reference(rng)
-        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref, ship[i])
+        got = c.core(params).evaluate(0.0, q[i], qd[i], ref, ship[i])
         lam = np.array(c.lambda_gains)
         k = np.array([[c.k1, 0], [0, c.k2], [0, 0]])
         e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
@@ -41,8 +41,8 @@ def test_without_a_motion_reference_unit_the_model_is_still_water(params, rng):
     c = oc.TPSMC()
     q, qd, _ = random_states(rng, 1)
     ref = _reference(rng)
-    blind = _core.evaluate_controller(c.spec(), params, 0.0, q[0], qd[0], ref, None)
-    still = _core.evaluate_controller(c.spec(), params, 0.0, q[0], qd[0], ref, np.zeros(9))
+    blind = c.core(params).evaluate(0.0, q[0], qd[0], ref, None)
+    still = c.core(params).evaluate(0.0, q[0], qd[0], ref, np.zeros(9))
     np.testing.assert_array_equal(blind["force"], still["force"])
 
 
@@ -51,7 +51,7 @@ def test_tp_pd_is_eq_32(params, rng):
         q, qd, _ = random_states(rng, 10)
         for i in range(10):
             ref = _reference(rng)
-            got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref)
+            got = c.core(params).evaluate(0.0, q[i], qd[i], ref)
             ku = np.array([[c.ku1, 0], [0, c.ku2], [0, 0]])
             u = -np.array(c.kp) * (q[i, :3] - ref[0]) - np.array(c.kd) * (qd[i, :3] - ref[1]) + ku @ q[i, 3:]
             np.testing.assert_allclose(got["force"], u, rtol=1e-12)
@@ -64,7 +64,7 @@ def test_asmc_is_eq_34_with_the_documented_adaptive_law(params, rng):
         target = np.vstack([rng.uniform([-2, -2, 5], [2, 2, 12]), np.zeros(3), np.zeros(3)])
         internal = np.concatenate([rng.uniform(100, 8000, 3), rng.uniform(-1, 1, 3)])
         # Put some axes inside the band.
-        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], target, ship[i], internal)
+        got = c.core(params).evaluate(0.0, q[i], qd[i], target, ship[i], internal)
         lam = np.array(c.lambda_gains)
         k = np.array([[c.k1, 0], [0, c.k2], [0, 0]])
         s = qd[i, :3] + lam * (q[i, :3] - target[0]) + k @ q[i, 3:]
@@ -82,9 +82,7 @@ def test_asmc_is_eq_34_with_the_documented_adaptive_law(params, rng):
         np.testing.assert_allclose(got["internal_rate"], np.concatenate([dk, deta]), rtol=1e-12)
     # And inside the band explicitly.
     q0 = np.array([5.0, 10.0, 8.0, 0.0, 0.0])
-    got = _core.evaluate_controller(
-        c.spec(),
-        params,
+    got = c.core(params).evaluate(
         0.0,
         q0,
         np.zeros(5),
@@ -104,7 +102,7 @@ def closed_loop_jacobian(params, controller, q_eq, h=1e-6):
 
     def f(x):
         q, qd = x[:5], x[5:]
-        u = _core.evaluate_controller(controller.spec(), params, 0.0, q, qd, ref)["force"]
+        u = controller.core(params).evaluate(0.0, q, qd, ref)["force"]
         return np.concatenate([qd, oc.accelerations(params, q, qd, u)])
 
     x0 = np.concatenate([q_eq, np.zeros(5)])
@@ -274,11 +272,10 @@ def test_python_specs_carry_exactly_the_cores_keys(params, controller, preset):
     # The keys are the core's (its presets and its parser); Python's spec() must match them.
     spec = controller.spec()
     assert set(spec) - {"kind"} == set(oc.control.PRESETS[preset])
-    _core.evaluate_controller(spec, params, 0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3)))
+    gains = {k: v for k, v in spec.items() if k != "kind"}
+    _core.Law(spec["kind"], params, **gains).evaluate(0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3)))
     with pytest.raises(oc.InvalidInputError, match="unknown key 'typo'"):
-        _core.evaluate_controller(
-            {**spec, "typo": 1.0}, params, 0.0, [0, 0, 10, 0, 0], np.zeros(5), np.zeros((3, 3))
-        )
+        _core.Law(spec["kind"], params, **gains, typo=1.0)
 
 
 def damping_of_slowest_oscillation(eigenvalues):
@@ -372,13 +369,11 @@ def test_the_core_schema_is_the_one_list_of_every_controllers_keys(params, tmp_p
         # ASMC's switching gain is adaptive: its preset has K(0) (initial_gain) instead.
         assert set(PRESETS[preset]) == keys, preset
     # The core refuses what the schema does not list, and a value below its bound.
-    ref = np.vstack([[5.0, 10.0, 8.0], np.zeros((2, 3))])
-    q, qd = np.array([5.0, 10.0, 8.0, 0.0, 0.0]), np.zeros(5)
     with pytest.raises(
         oc.InvalidInputError,
-        match="unknown key 'k3'; allowed: kind, lambda, k1, k2, switching_gain, boundary_layer",
+        match="unknown key 'k3'; allowed: lambda, k1, k2, switching_gain, boundary_layer",
     ):
-        _core.evaluate_controller({**oc.TPSMC().spec(), "k3": 1.0}, params, 0.0, q, qd, ref)
+        _core.Law("tp-smc", params, **oc.TPSMC().core(params).gains, k3=1.0)
     for kind, law in oc.control.LAWS.items():
         c = law()
         for g in SCHEMA[kind]["gains"]:
@@ -387,7 +382,7 @@ def test_the_core_schema_is_the_one_list_of_every_controllers_keys(params, tmp_p
             bad = c.spec()
             bad[g["key"]] = [g["lower"] - 1.0] * g["count"] if g["count"] > 1 else g["lower"] - 1.0
             with pytest.raises(oc.InvalidInputError):
-                _core.evaluate_controller(bad, params, 0.0, q, qd, ref)
+                _core.Law(bad.pop("kind"), params, **bad)
             f = tmp_path / f"{kind}_{g['key']}.toml"
             value = bad[g["key"]]
             f.write_text(
@@ -403,7 +398,7 @@ def test_st_smc_is_tp_smcs_equivalent_control_with_the_super_twisting_term(param
     for i in range(20):
         ref = _reference(rng)
         w = rng.uniform(-1000.0, 1000.0, 3)
-        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref, ship[i], w)
+        got = c.core(params).evaluate(0.0, q[i], qd[i], ref, ship[i], w)
         lam = np.array(c.lambda_gains)
         k = np.array([[c.k1, 0], [0, c.k2], [0, 0]])
         e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
@@ -416,7 +411,7 @@ def test_st_smc_is_tp_smcs_equivalent_control_with_the_super_twisting_term(param
         np.testing.assert_allclose(got["force"], u, rtol=1e-10, atol=1e-6)
         np.testing.assert_array_equal(got["internal_rate"], -np.array(c.beta) * np.sign(s))
     with pytest.raises(oc.InvalidInputError, match="internal states has 6 samples but 3"):
-        _core.evaluate_controller(c.spec(), params, 0.0, q[0], qd[0], _reference(rng), None, np.zeros(6))
+        c.core(params).evaluate(0.0, q[0], qd[0], _reference(rng), None, np.zeros(6))
 
 
 def test_st_smc_holds_a_payload_its_model_underestimates():
@@ -540,7 +535,7 @@ def test_lqi_is_the_riccati_gain_of_the_linearized_crane_interpolated_on_the_rop
     for i in range(20):
         ref = _reference(rng)
         z = rng.uniform(-1.0, 1.0, 3)
-        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref, ship[i], z)
+        got = c.core(params).evaluate(0.0, q[i], qd[i], ref, ship[i], z)
         rope = np.clip(q[i, 2], c.shortest_rope, c.longest_rope)
         k = np.array([np.interp(rope, schedule, [kk[j] for kk in gains]) for j in range(5)])
         e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
@@ -603,7 +598,7 @@ def test_hsmc_gives_its_reaching_law_on_the_full_model(params, rng, c):
     q, qd, ship = random_states(rng, 50)
     for i in range(50):
         ref = _reference(rng)
-        got = _core.evaluate_controller(c.spec(), params, 0.0, q[i], qd[i], ref, ship[i])
+        got = c.core(params).evaluate(0.0, q[i], qd[i], ref, ship[i])
         e, de = q[i, :3] - ref[0], qd[i, :3] - ref[1]
         (delta, theta), (ddelta, dtheta) = q[i, 3:], qd[i, 3:]
         lam, a, c2 = np.array(c.lambda_gains), c.alpha, c.sway_gain
@@ -700,9 +695,7 @@ def _lqi_core_gains(c, params, rope):
     ref = np.array([[0, 0, rope], [0, 0, 0], [0, 0, 0]], float)
 
     def fx(q=(0, 0, rope, 0, 0), qd=(0, 0, 0, 0, 0), z=(0, 0, 0)):
-        return _core.evaluate_controller(c.spec(), params, 0.0, q, qd, ref, None, np.array(z, float))[
-            "force"
-        ][0]
+        return c.core(params).evaluate(0.0, q, qd, ref, None, np.array(z, float))["force"][0]
 
     base = fx()
     return -np.array(

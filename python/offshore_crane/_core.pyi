@@ -28,6 +28,10 @@ __all__ = [
     "RopeScheduledQuintic",
     "ShipRecord",
     "ForcePart",
+    "Law",
+    "Hardware",
+    "Control",
+    "Scoring",
     "RunDescription",
     "RunOutput",
     "Episode",
@@ -37,7 +41,6 @@ __all__ = [
     "available_memory",
     "run_batch",
     "check_run",
-    "evaluate_controller",
     "controller_presets",
     "law_presets",
     "controller_schema",
@@ -212,33 +215,91 @@ class ForcePart:
 _Reference = ShapedQuintic | RopeScheduledQuintic | tuple[ArrayLike, ArrayLike, ArrayLike]
 
 @final
+class Law:
+    def __new__(cls, kind: str, model: CraneParams, **gains: float | list[float]) -> Law: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def gains(self) -> dict[str, float | list[float]]: ...
+    def evaluate(
+        self,
+        t: float,
+        q: ArrayLike,
+        qd: ArrayLike,
+        reference: ArrayLike,
+        ship: ArrayLike | None = None,
+        internal: ArrayLike | None = None,
+    ) -> dict[str, np.ndarray]: ...
+
+@final
+class Hardware:
+    def __new__(
+        cls,
+        *,
+        force_limit: ArrayLike,
+        rate_limit: ArrayLike,
+        time_constant: ArrayLike,
+        inertia: ArrayLike,
+        viscous: ArrayLike,
+        coulomb: ArrayLike,
+        smoothing_speed: float,
+        measurement_delay_samples: int,
+        actuation_delay_samples: int,
+        position_noise_std: ArrayLike,
+        position_bias: ArrayLike,
+        position_resolution: ArrayLike,
+        rate_noise_std: ArrayLike,
+        rate_bias: ArrayLike,
+        rate_resolution: ArrayLike,
+        ship_noise_std: ArrayLike,
+        ship_bias: ArrayLike,
+        ship_resolution: ArrayLike,
+        seed: int,
+    ) -> Hardware: ...
+
+@final
+class Control:
+    def __new__(
+        cls,
+        law: Law | None,
+        *,
+        every: int,
+        motion_reference_unit: bool = False,
+        hardware: Hardware | None = None,
+    ) -> Control: ...
+
+@final
+class Scoring:
+    def __new__(
+        cls,
+        *,
+        target: ArrayLike,
+        arrival_time: float,
+        move_start_time: float,
+        position_tolerance: float = 0.05,
+        sway_tolerance: float = 0.01,
+    ) -> Scoring: ...
+
+@final
 class RunDescription:
     def __new__(
         cls,
         *,
         label: str,
         plant: CraneParams,
-        model: CraneParams,
-        controller: dict[str, Any] | None,
+        control: Control,
         q0: ArrayLike,
         qd0: ArrayLike,
         dt: float,
         steps: int,
         t0: float,
-        control_every: int,
-        motion_reference_unit: bool,
         reference: _Reference,
         planned: _Reference,
         ship: WaveMotion | ShipRecord | ArrayLike | None = None,
         payload_force: ArrayLike | None = None,
         force_parts: list[ForcePart] = ...,
         record_every: int = 1,
-        target: ArrayLike,
-        arrival_time: float,
-        move_start_time: float,
-        position_tolerance: float = 0.05,
-        sway_tolerance: float = 0.01,
-        hardware: dict[str, Any] | None = None,
+        scoring: Scoring,
     ) -> RunDescription: ...
     @property
     def label(self) -> str: ...
@@ -327,26 +388,8 @@ class EpisodeBatch:
 
 def run(description: RunDescription) -> RunOutput: ...
 def available_memory() -> int | None: ...
-def check_run(
-    *,
-    controller: dict[str, Any] | None,
-    model: CraneParams,
-    plant: CraneParams,
-    dt: float,
-    control_every: int,
-    hardware: dict[str, Any] | None = None,
-) -> None: ...
+def check_run(*, control: Control, plant: CraneParams, dt: float) -> None: ...
 def run_batch(descriptions: list[RunDescription], threads: int | None = None) -> list[RunOutput]: ...
-def evaluate_controller(
-    controller: dict[str, Any],
-    model: CraneParams,
-    t: float,
-    q: ArrayLike,
-    qd: ArrayLike,
-    reference: ArrayLike,
-    ship: ArrayLike | None = None,
-    internal: ArrayLike | None = None,
-) -> dict[str, np.ndarray]: ...
 def controller_presets() -> dict[str, dict[str, Any]]: ...
 def law_presets() -> dict[str, dict[str, dict[str, Any]]]: ...
 def controller_schema() -> dict[str, dict[str, Any]]: ...

@@ -887,19 +887,13 @@ def _probe(s: Scenario) -> bool:
                     )
     c = s.controller
     if is_core_controller(c):
-        # The core's checks of the run's setup (the control period, the hardware against the plant).
-        _core.check_run(
-            controller=c.spec(),
-            model=c.model or s.plant,
-            plant=s.plant,
-            dt=s.dt,
-            control_every=s.control_every,
-            hardware=None if s.hardware.ideal else s.hardware.spec(s.control_every * s.dt),
-        )
-    if is_core_controller(c):
+        # The core's checks of the run's setup (the control period, the hardware against the
+        # plant), then one evaluation of the law at the start.
+        law = c.core(s.plant)
+        _core.check_run(control=s.core_control(), plant=s.plant, dt=s.dt)
         q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
         rows = np.stack([reference.position[0], reference.velocity[0], reference.acceleration[0]])
-        _core.evaluate_controller(c.spec(), c.model or s.plant, float(s.t0), q0, np.zeros(5), rows, None)
+        law.evaluate(float(s.t0), q0, np.zeros(5), rows, None)
     return True
 
 

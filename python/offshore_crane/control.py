@@ -131,8 +131,17 @@ class CoreLaw:
         return cls(**_fields(cls.kind, preset), **extra)
 
     def spec(self) -> dict[str, Any]:
-        """The dict the core's closed loop reads: the kind and every gain of its schema."""
+        """The law as data: its kind and every gain of its schema (what a scenario file's
+        controller table holds)."""
         return _spec(self.kind, self)
+
+    def core(self, plant: CraneParams) -> _core.Law:
+        """The core's :class:`~offshore_crane._core.Law` of this law, believing in its own
+        ``model`` if it has one, else in ``plant`` (validated by the core)."""
+        gains = self.spec()
+        kind = gains.pop("kind")
+        model = getattr(self, "model", None) or plant
+        return _core.Law(kind, model, **gains)
 
 
 @dataclass(frozen=True)

@@ -32,6 +32,7 @@ import numbers
 from dataclasses import dataclass, field
 from typing import Any
 
+from . import _core
 from ._core import InvalidInputError
 
 __all__ = ["Drive", "Friction", "SensorChannel", "Sensors", "Hardware", "MAX_DELAY_SAMPLES"]
@@ -234,8 +235,13 @@ class Hardware:
             )
         return int(n)
 
+    def core(self, period: float) -> _core.Hardware:
+        """The core's :class:`~offshore_crane._core.Hardware`, for a controller sampled every
+        ``period`` s (the delays in whole samples)."""
+        return _core.Hardware(**self.spec(period))
+
     def spec(self, period: float) -> dict[str, Any]:
-        """The dict the core reads, for a controller sampled every ``period`` s."""
+        """The hardware as the core's keywords, for a controller sampled every ``period`` s."""
         s = self.sensors
 
         def columns(channels: tuple[SensorChannel, ...], prefix: str) -> dict[str, list[float]]:

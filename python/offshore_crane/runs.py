@@ -122,32 +122,29 @@ def describe(s: Scenario, cache: _Cache | None = None) -> RunDescription:
         force = cache.get(
             "force", s.payload_force, s, lambda: _sample(s.payload_force, _half_steps(s), 3, "payload_force")
         )
-    controller = None if isinstance(s.controller, OpenLoop) else s.controller
     q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
     return RunDescription(
         label=s.name,
         plant=s.plant,
-        model=(controller.model if controller is not None else None) or s.plant,
-        controller=controller.spec() if controller is not None else None,
+        control=s.core_control(),
         q0=q0,
         qd0=np.zeros(5),
         dt=s.dt,
         steps=s.steps,
         t0=s.t0,
-        control_every=s.control_every,
-        motion_reference_unit=bool(s.motion_reference_unit),
         reference=reference,
         planned=planned,
         ship=ship,
         payload_force=force,
         force_parts=parts or [],
         record_every=s.record_every,
-        target=np.asarray(s.move.target, dtype=float),
-        arrival_time=float(plan.end_time),
-        move_start_time=float(s.move.start_time),
-        position_tolerance=s.position_tolerance,
-        sway_tolerance=s.sway_tolerance,
-        hardware=None if s.hardware.ideal else s.hardware.spec(s.control_every * s.dt),
+        scoring=_core.Scoring(
+            target=np.asarray(s.move.target, dtype=float),
+            arrival_time=float(plan.end_time),
+            move_start_time=float(s.move.start_time),
+            position_tolerance=s.position_tolerance,
+            sway_tolerance=s.sway_tolerance,
+        ),
     )
 
 

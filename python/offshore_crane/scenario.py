@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _core
 from ._checks import real
 from ._core import MAX_STEPS, CraneParams, InvalidInputError
 from .control import LAWS, TPSMC, Controller, OpenLoop, is_core_controller
@@ -259,6 +260,20 @@ class Scenario:
         if self.control_mode == "continuous":
             return 0
         return 1 if self.control_period is None else self._every(float(self.control_period))
+
+    def core_control(self) -> _core.Control:
+        """The run's control side as the core takes it: the controller's law (None for
+        :class:`OpenLoop`), its sample period in steps, whether it measures the ship, and the
+        hardware. Only for the core's controllers; a Python callable is stepped from Python."""
+        c = self.controller
+        if not (is_core_controller(c) or isinstance(c, OpenLoop)):
+            raise InvalidInputError("a Python controller is stepped from Python; it has no core control side")
+        return _core.Control(
+            c.core(self.plant) if is_core_controller(c) else None,
+            every=self.control_every,
+            motion_reference_unit=bool(self.motion_reference_unit),
+            hardware=None if self.hardware.ideal else self.hardware.core(self.control_every * self.dt),
+        )
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (checked again)."""

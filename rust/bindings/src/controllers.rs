@@ -1,8 +1,8 @@
-//! The core's controllers from Python: a controller's spec (a dict of its gains, built by
-//! `offshore_crane.control`) parsed and validated into one of the core's laws through the
-//! core's law table (`offshore_crane_core::control::LawKind`: kinds, keys, units, bounds and
-//! presets spelled once there), and a single evaluation of a law for tests and for users who
-//! check it against their own formula.
+//! The core's controllers from Python: `Law`, one law of the core's law table with its gains
+//! and model, validated when it is built (through `offshore_crane_core::control::LawKind`:
+//! kinds, keys, units, bounds and presets spelled once there), the schema Python builds its
+//! dataclasses and scenario tables from, and a single evaluation of a law for tests and for
+//! users who check it against their own formula.
 
 use crate::arrays::{array, vector, FloatArray};
 use crate::errors::{invalid, to_py};
@@ -30,12 +30,6 @@ pub(crate) fn law_kind(name: &str) -> PyResult<LawKind> {
             kinds()
         ))
     })
-}
-
-fn keys_of(kind: LawKind) -> Vec<&'static str> {
-    core::iter::once("kind")
-        .chain(kind.gains().iter().map(|g| g.key))
-        .collect()
 }
 
 /// The controllers' spec schema from the core's law table: ``{kind: {"model": bool,
@@ -114,13 +108,13 @@ pub(crate) fn only_keys(d: &Bound<'_, PyDict>, allowed: &[&str], what: &str) -> 
     Ok(())
 }
 
-pub(crate) fn parse_controller(spec: &Bound<'_, PyDict>, model: CraneParams) -> PyResult<Law> {
-    let name: String = required(spec, "kind", "controller")?
-        .extract()
-        .map_err(|_| invalid("controller: 'kind' must be a string".to_string()))?;
-    let kind = law_kind(&name)?;
+/// A law of the core's law table from its kind and its gains ``{key: number or [numbers]}``,
+/// keyed as the table spells them; unknown keys are refused so a misspelt gain is not ignored.
+fn parse_law(name: &str, spec: &Bound<'_, PyDict>, model: CraneParams) -> PyResult<Law> {
+    let kind = law_kind(name)?;
     let what = format!("controller '{name}'");
-    only_keys(spec, &keys_of(kind), &what)?;
+    let keys: Vec<&str> = kind.gains().iter().map(|g| g.key).collect();
+    only_keys(spec, &keys, &what)?;
     let mut values = [0.0; MAX_VALUES];
     let mut at = 0;
     for g in kind.gains() {
@@ -145,57 +139,116 @@ pub(crate) fn parse_controller(spec: &Bound<'_, PyDict>, model: CraneParams) -> 
     Law::from_values(kind, values.get(..at).unwrap_or_default(), model).map_err(|e| to_py(e, &what))
 }
 
-/// Evaluates a controller once: its output and internal rate at one measurement. For tests
-/// and for users who check a law against their own formula.
-#[pyfunction]
-#[pyo3(signature = (controller, model, t, q, qd, reference, ship=None, internal=None))]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn evaluate_controller<'py>(
-    py: Python<'py>,
-    controller: &Bound<'py, PyDict>,
-    model: &PyCraneParams,
-    t: f64,
-    q: FloatArray<'py>,
-    qd: FloatArray<'py>,
-    reference: FloatArray<'py>,
-    ship: Option<FloatArray<'py>>,
-    internal: Option<FloatArray<'py>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    use offshore_crane_core::control::Measurement;
-    let law = parse_controller(controller, model.inner)?;
-    let r = crate::arrays::table::<3>("reference", &reference, Some(3))?;
-    let [pos, vel, acc] =
-        [r.first(), r.get(1), r.get(2)].map(|row| Vector3::from(row.copied().unwrap_or([0.0; 3])));
-    let m = Measurement {
-        time: t,
-        state: State::new(vector::<5>("q", &q)?, vector::<5>("qd", &qd)?),
-        reference: ActuatedReference {
-            position: pos,
-            velocity: vel,
-            acceleration: acc,
-        },
-        ship: ship
-            .as_ref()
-            .map(|s| vector::<9>("ship", s))
-            .transpose()?
-            .map(offshore_crane_core::ShipMotion::from_array),
-    };
-    let eval = |e: Error| to_py(e, "controller");
-    let initial = law.initial_internal();
-    let state = match internal {
-        Some(a) => {
-            let values = a.as_array().iter().copied().collect::<Vec<f64>>();
-            initial.with_values(&values).map_err(eval)?
-        }
-        None => initial,
-    };
-    let out = law.output(&m, &state).map_err(eval)?;
-    let (values, len) = law.internal_rate(&m, &state).map_err(eval)?.values();
-    let rate: Vec<f64> = values.iter().take(len).copied().collect();
-    let d = PyDict::new(py);
-    d.set_item("force", array(py, out.force.iter().copied().collect(), &[3])?)?;
-    d.set_item("sliding", array(py, out.sliding.iter().copied().collect(), &[3])?)?;
-    d.set_item("gain", array(py, out.gain.iter().copied().collect(), &[3])?)?;
-    d.set_item("internal_rate", array(py, rate.clone(), &[rate.len()])?)?;
-    Ok(d)
+/// One law of the core's law table with its gains and the model it believes in, validated when
+/// it is built: what a run, an environment or a single evaluation takes as its controller.
+///
+/// Parameters
+/// ----------
+/// kind : str
+///     The law's name in the table (``controller_schema()``'s keys).
+/// model : CraneParams
+///     The crane the law believes in (its equivalent control and scheduling use it).
+/// **gains
+///     Every gain the schema lists for the kind, keyed as it spells them (``lambda``, ``k1``,
+///     ...): a number, or a list of ``count`` numbers.
+///
+/// Raises
+/// ------
+/// InvalidInputError
+///     For an unknown kind or key, a missing gain, or a value outside its bounds (named).
+#[pyclass(frozen, module = "offshore_crane._core", name = "Law")]
+pub(crate) struct PyLaw {
+    pub(crate) inner: Law,
+}
+
+#[pymethods]
+impl PyLaw {
+    #[new]
+    #[pyo3(signature = (kind, model, **gains))]
+    fn new(
+        py: Python<'_>,
+        kind: &str,
+        model: PyRef<'_, PyCraneParams>,
+        gains: Option<Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let gains = gains.unwrap_or_else(|| PyDict::new(py));
+        parse_law(kind, &gains, model.inner).map(|inner| PyLaw { inner })
+    }
+
+    /// The law's name in the table.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.inner.kind().name()
+    }
+
+    /// The law's gains ``{key: number or [numbers]}``, as the constructor takes them.
+    #[getter]
+    fn gains<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        gains_dict(py, &self.inner)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Law({:?}, {} values)",
+            self.kind(),
+            self.inner.kind().value_count()
+        )
+    }
+
+    /// Evaluates the law once: its output and internal rate at one measurement. For tests and
+    /// for users who check a law against their own formula.
+    ///
+    /// ``reference`` is (3, 3): the actuated position, velocity and acceleration; ``ship`` the
+    /// (9,) motion the law measures (None: it measures none); ``internal`` the law's internal
+    /// state (None: its initial one). Returns ``{"force", "sliding", "gain", "internal_rate"}``.
+    #[pyo3(signature = (t, q, qd, reference, ship=None, internal=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: FloatArray<'py>,
+        qd: FloatArray<'py>,
+        reference: FloatArray<'py>,
+        ship: Option<FloatArray<'py>>,
+        internal: Option<FloatArray<'py>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        use offshore_crane_core::control::Measurement;
+        let law = &self.inner;
+        let r = crate::arrays::table::<3>("reference", &reference, Some(3))?;
+        let [pos, vel, acc] =
+            [r.first(), r.get(1), r.get(2)].map(|row| Vector3::from(row.copied().unwrap_or([0.0; 3])));
+        let m = Measurement {
+            time: t,
+            state: State::new(vector::<5>("q", &q)?, vector::<5>("qd", &qd)?),
+            reference: ActuatedReference {
+                position: pos,
+                velocity: vel,
+                acceleration: acc,
+            },
+            ship: ship
+                .as_ref()
+                .map(|s| vector::<9>("ship", s))
+                .transpose()?
+                .map(offshore_crane_core::ShipMotion::from_array),
+        };
+        let eval = |e: Error| to_py(e, "controller");
+        let initial = law.initial_internal();
+        let state = match internal {
+            Some(a) => {
+                let values = a.as_array().iter().copied().collect::<Vec<f64>>();
+                initial.with_values(&values).map_err(eval)?
+            }
+            None => initial,
+        };
+        let out = law.output(&m, &state).map_err(eval)?;
+        let (values, len) = law.internal_rate(&m, &state).map_err(eval)?.values();
+        let rate: Vec<f64> = values.iter().take(len).copied().collect();
+        let d = PyDict::new(py);
+        d.set_item("force", array(py, out.force.iter().copied().collect(), &[3])?)?;
+        d.set_item("sliding", array(py, out.sliding.iter().copied().collect(), &[3])?)?;
+        d.set_item("gain", array(py, out.gain.iter().copied().collect(), &[3])?)?;
+        d.set_item("internal_rate", array(py, rate.clone(), &[rate.len()])?)?;
+        Ok(d)
+    }
 }

@@ -1,57 +1,14 @@
-//! A run's hardware from Python: the dict `offshore_crane.hardware.Hardware.spec()` builds,
-//! parsed into the core's [`Hardware`] (sensors, delays, drives, friction). The core checks the
-//! values; this checks the shape.
+//! A run's hardware from Python: `offshore_crane.hardware.Hardware.core(period)` builds the
+//! core's [`Hardware`] (sensors, delays, drives, friction) through this typed class. The core
+//! checks the values against the plant and the step when a run is described.
 
-use crate::controllers::{float, only_keys, required};
-use crate::errors::invalid;
 use offshore_crane_core::actuator::{Actuators, Drive};
 use offshore_crane_core::friction::Friction;
 use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::sensor::{Channel, Sensors};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
-const WHAT: &str = "hardware";
-const KEYS: &[&str] = &[
-    "force_limit",
-    "rate_limit",
-    "time_constant",
-    "inertia",
-    "viscous",
-    "coulomb",
-    "smoothing_speed",
-    "measurement_delay_samples",
-    "actuation_delay_samples",
-    "position_noise_std",
-    "position_bias",
-    "position_resolution",
-    "rate_noise_std",
-    "rate_bias",
-    "rate_resolution",
-    "ship_noise_std",
-    "ship_bias",
-    "ship_resolution",
-    "seed",
-];
-
-fn values<const N: usize>(d: &Bound<'_, PyDict>, key: &str) -> PyResult<[f64; N]> {
-    required(d, key, WHAT)?
-        .extract::<[f64; N]>()
-        .map_err(|_| invalid(format!("{WHAT}: '{key}' must be {N} numbers")))
-}
-
-fn whole(d: &Bound<'_, PyDict>, key: &str) -> PyResult<usize> {
-    required(d, key, WHAT)?.extract::<usize>().map_err(|_| {
-        invalid(format!(
-            "{WHAT}: '{key}' must be a whole number of controller samples >= 0"
-        ))
-    })
-}
-
-fn channels<const N: usize>(d: &Bound<'_, PyDict>, prefix: &str) -> PyResult<[Channel; N]> {
-    let noise = values::<N>(d, &format!("{prefix}_noise_std"))?;
-    let bias = values::<N>(d, &format!("{prefix}_bias"))?;
-    let resolution = values::<N>(d, &format!("{prefix}_resolution"))?;
+fn channels<const N: usize>(noise: [f64; N], bias: [f64; N], resolution: [f64; N]) -> [Channel; N] {
     let mut out = [Channel::EXACT; N];
     for (c, ((&noise_std, &bias), &resolution)) in
         out.iter_mut().zip(noise.iter().zip(&bias).zip(&resolution))
@@ -62,46 +19,83 @@ fn channels<const N: usize>(d: &Bound<'_, PyDict>, prefix: &str) -> PyResult<[Ch
             resolution,
         };
     }
-    Ok(out)
+    out
 }
 
-/// The core's hardware from its spec dict.
-pub(crate) fn parse_hardware(d: &Bound<'_, PyDict>) -> PyResult<Hardware> {
-    only_keys(d, KEYS, WHAT)?;
-    let (limit, rate, tau, inertia) = (
-        values::<3>(d, "force_limit")?,
-        values::<3>(d, "rate_limit")?,
-        values::<3>(d, "time_constant")?,
-        values::<3>(d, "inertia")?,
-    );
-    let mut axes = [Drive::IDEAL; 3];
-    for (d, (((&force_limit, &rate_limit), &time_constant), &inertia)) in axes
-        .iter_mut()
-        .zip(limit.iter().zip(&rate).zip(&tau).zip(&inertia))
-    {
-        *d = Drive {
-            force_limit,
-            rate_limit,
-            time_constant,
-            inertia,
+/// The core's hardware model: three drives (force and rate limits, lag, inertia), friction,
+/// measurement and actuation delays in whole controller samples, and the sensors' channels
+/// (position and rate of the five coordinates, the nine ship-motion values).
+///
+/// Built by ``offshore_crane.Hardware.core(period)``, which validates the user's units first;
+/// every argument is a keyword.
+#[pyclass(frozen, module = "offshore_crane._core", name = "Hardware")]
+pub(crate) struct PyHardware {
+    pub(crate) inner: Hardware,
+}
+
+#[pymethods]
+impl PyHardware {
+    #[new]
+    #[pyo3(signature = (
+        *, force_limit, rate_limit, time_constant, inertia, viscous, coulomb, smoothing_speed,
+        measurement_delay_samples, actuation_delay_samples,
+        position_noise_std, position_bias, position_resolution,
+        rate_noise_std, rate_bias, rate_resolution,
+        ship_noise_std, ship_bias, ship_resolution, seed
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        force_limit: [f64; 3],
+        rate_limit: [f64; 3],
+        time_constant: [f64; 3],
+        inertia: [f64; 3],
+        viscous: [f64; 3],
+        coulomb: [f64; 3],
+        smoothing_speed: f64,
+        measurement_delay_samples: usize,
+        actuation_delay_samples: usize,
+        position_noise_std: [f64; 5],
+        position_bias: [f64; 5],
+        position_resolution: [f64; 5],
+        rate_noise_std: [f64; 5],
+        rate_bias: [f64; 5],
+        rate_resolution: [f64; 5],
+        ship_noise_std: [f64; 9],
+        ship_bias: [f64; 9],
+        ship_resolution: [f64; 9],
+        seed: u64,
+    ) -> PyResult<Self> {
+        let mut axes = [Drive::IDEAL; 3];
+        for (d, (((&force_limit, &rate_limit), &time_constant), &inertia)) in axes.iter_mut().zip(
+            force_limit
+                .iter()
+                .zip(&rate_limit)
+                .zip(&time_constant)
+                .zip(&inertia),
+        ) {
+            *d = Drive {
+                force_limit,
+                rate_limit,
+                time_constant,
+                inertia,
+            };
+        }
+        let inner = Hardware {
+            actuators: Actuators { axes },
+            friction: Friction {
+                viscous,
+                coulomb,
+                smoothing_speed,
+            },
+            measurement_delay_samples,
+            actuation_delay_samples,
+            sensors: Sensors {
+                position: channels(position_noise_std, position_bias, position_resolution),
+                rate: channels(rate_noise_std, rate_bias, rate_resolution),
+                ship: channels(ship_noise_std, ship_bias, ship_resolution),
+                seed,
+            },
         };
+        Ok(PyHardware { inner })
     }
-    Ok(Hardware {
-        actuators: Actuators { axes },
-        friction: Friction {
-            viscous: values::<3>(d, "viscous")?,
-            coulomb: values::<3>(d, "coulomb")?,
-            smoothing_speed: float(d, "smoothing_speed", WHAT)?,
-        },
-        measurement_delay_samples: whole(d, "measurement_delay_samples")?,
-        actuation_delay_samples: whole(d, "actuation_delay_samples")?,
-        sensors: Sensors {
-            position: channels::<5>(d, "position")?,
-            rate: channels::<5>(d, "rate")?,
-            ship: channels::<9>(d, "ship")?,
-            seed: required(d, "seed", WHAT)?
-                .extract::<u64>()
-                .map_err(|_| invalid(format!("{WHAT}: 'seed' must be an integer from 0 to 2^64 - 1")))?,
-        },
-    })
 }

@@ -50,6 +50,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sources::PyRopeScheduledQuintic>()?;
     m.add_class::<sources::PyShipRecord>()?;
     m.add_class::<sources::PyForcePart>()?;
+    m.add_class::<controllers::PyLaw>()?;
+    m.add_class::<hardware::PyHardware>()?;
+    m.add_class::<run::PyControl>()?;
+    m.add_class::<run::PyScoring>()?;
     m.add_class::<run::PyRunDescription>()?;
     m.add_class::<run::PyRunOutput>()?;
     m.add_class::<env::PyEpisode>()?;
@@ -59,7 +63,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(memory::available_memory, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_batch, m)?)?;
     m.add_function(wrap_pyfunction!(run::check_run, m)?)?;
-    m.add_function(wrap_pyfunction!(controllers::evaluate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(presets::controller_presets, m)?)?;
     m.add_function(wrap_pyfunction!(presets::law_presets, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::controller_schema, m)?)?;

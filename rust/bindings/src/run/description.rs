@@ -1,7 +1,7 @@
 //! `RunDescription`: a run as Python describes it, checked completely when it is built.
 
 use super::execute::RunData;
-use super::setup::parsed_setup;
+use super::setup::{PyControl, PyScoring};
 use super::signals::{half_steps, reference_arg, OwnedShip};
 use super::{MAX_STEPS, ROW_FLOATS};
 use crate::arrays::{vector, FloatArray};
@@ -10,17 +10,19 @@ use crate::params::PyCraneParams;
 use crate::sources::{PyForcePart, PyShipRecord, PyWaveMotion};
 use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::ClosedLoopConfig;
-use offshore_crane_core::metrics::MetricsSpec;
 use offshore_crane_core::{ShipMotion, State};
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use std::sync::Arc;
 
 /// One closed-loop (or open-loop) run, described for Rust to expand and execute.
 ///
 /// Built by ``offshore_crane.runs`` from a ``Scenario``; everything is checked here, so a
-/// description that exists can run. All arguments are keywords.
+/// description that exists can run. All arguments are keywords: the plant and its initial
+/// state, the grid (``dt``, ``steps``, ``t0``), the control side (:class:`Control`), the
+/// reference the controller tracks and the planned one the metrics use, the disturbances
+/// (``ship``, ``payload_force`` samples and generated ``force_parts``), what is recorded, and
+/// how the run is scored (:class:`Scoring`).
 #[pyclass(frozen, module = "offshore_crane._core", name = "RunDescription")]
 pub(crate) struct PyRunDescription {
     pub(crate) data: Arc<RunData>,
@@ -30,36 +32,26 @@ pub(crate) struct PyRunDescription {
 impl PyRunDescription {
     #[new]
     #[pyo3(signature = (
-        *, label, plant, model, controller, q0, qd0, dt, steps, t0, control_every,
-        motion_reference_unit, reference, planned, ship=None, payload_force=None,
-        force_parts=Vec::new(), record_every=1, target, arrival_time, move_start_time,
-        position_tolerance=0.05, sway_tolerance=0.01, hardware=None
+        *, label, plant, control, q0, qd0, dt, steps, t0, reference, planned, ship=None,
+        payload_force=None, force_parts=Vec::new(), record_every=1, scoring
     ))]
     #[allow(clippy::too_many_arguments)]
     pub(super) fn new(
         label: String,
         plant: PyRef<'_, PyCraneParams>,
-        model: PyRef<'_, PyCraneParams>,
-        controller: Option<Bound<'_, PyDict>>,
+        control: PyRef<'_, PyControl>,
         q0: FloatArray<'_>,
         qd0: FloatArray<'_>,
         dt: f64,
         steps: u64,
         t0: f64,
-        control_every: usize,
-        motion_reference_unit: bool,
         reference: Bound<'_, PyAny>,
         planned: Bound<'_, PyAny>,
         ship: Option<Bound<'_, PyAny>>,
         payload_force: Option<FloatArray<'_>>,
         force_parts: Vec<PyRef<'_, PyForcePart>>,
         record_every: usize,
-        target: FloatArray<'_>,
-        arrival_time: f64,
-        move_start_time: f64,
-        position_tolerance: f64,
-        sway_tolerance: f64,
-        hardware: Option<Bound<'_, PyDict>>,
+        scoring: PyRef<'_, PyScoring>,
     ) -> PyResult<Self> {
         let named = |e: PyErr| -> PyErr {
             Python::attach(|py| {
@@ -75,14 +67,7 @@ impl PyRunDescription {
             }
             let steps = usize::try_from(steps)
                 .map_err(|_| invalid(format!("steps = {steps} does not fit this machine")))?;
-            let (controller, hardware, timing) = parsed_setup(
-                controller.as_ref(),
-                &model,
-                &plant,
-                dt,
-                control_every,
-                hardware.as_ref(),
-            )?;
+            let timing = control.checked_timing(&plant, dt)?;
             let ship = match ship {
                 None => OwnedShip::Sampled(Arc::new(vec![ShipMotion::STILL])),
                 Some(s) => match (s.cast::<PyWaveMotion>(), s.cast::<PyShipRecord>()) {
@@ -109,12 +94,12 @@ impl PyRunDescription {
             Ok(RunData {
                 label: label.clone(),
                 plant: plant.inner,
-                controller,
+                controller: control.law,
                 config: ClosedLoopConfig {
                     dt,
                     t0,
                     timing,
-                    motion_reference_unit,
+                    motion_reference_unit: control.motion_reference_unit,
                 },
                 initial: State::new(vector::<5>("q0", &q0)?, vector::<5>("qd0", &qd0)?),
                 steps,
@@ -124,14 +109,8 @@ impl PyRunDescription {
                 force_samples: Arc::new(force_samples),
                 force_parts: force_parts.iter().map(|p| p.inner.clone()).collect(),
                 record_every,
-                metrics: MetricsSpec {
-                    target: vector::<3>("target", &target)?,
-                    arrival_time,
-                    move_start_time,
-                    position_tolerance,
-                    sway_tolerance,
-                },
-                hardware,
+                metrics: scoring.inner,
+                hardware: control.hardware,
             })
         };
         let data = build().map_err(named)?;

@@ -9,7 +9,7 @@
 //! metrics only, memory independent of the duration).
 //!
 //! The module follows a run's seams: [`signals`] (what a run owns of its signals), [`setup`]
-//! (controller, hardware and timing checked together), [`description`] (`RunDescription`),
+//! (the typed control side and scoring, checked against the plant and the step), [`description`] (`RunDescription`),
 //! [`execute`] (the owned run data and its loop), [`output`] (`RunOutput`) and [`pool`]
 //! (running one or a batch).
 
@@ -24,7 +24,7 @@ pub(crate) use description::PyRunDescription;
 pub(crate) use execute::RunData;
 pub(crate) use output::PyRunOutput;
 pub(crate) use pool::{batch_threads, pool, run, run_batch};
-pub(crate) use setup::check_run;
+pub(crate) use setup::{check_run, PyControl, PyScoring};
 pub(crate) use signals::{signal, OwnedShip};
 
 /// The longest run accepted: 2^36 steps (about 19 hours of computing at 1 us a step).
