@@ -1,0 +1,50 @@
+"""What ``reproduce`` and ``simulate`` share: loading scenario files, checking the output folder,
+running, printing the tables and writing, in that order."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ..reproduce import ExperimentResult
+
+
+def run_and_write(
+    paths: list[Path], overrides: dict[str, Any] | None, args: argparse.Namespace, plot: bool
+) -> list[ExperimentResult]:
+    """Loads, checks the output folder, runs, prints the tables, writes; in that order, so that
+    a bad file or folder stops everything before anything runs."""
+    from ..reproduce import (
+        MANIFEST,
+        OutputFolder,
+        format_table,
+        load_experiments,
+        output_names,
+        run_loaded,
+        write_outputs,
+    )
+
+    experiments = load_experiments(paths, overrides)
+    folder = OutputFolder(Path(args.out), output_names(experiments, plot), overwrite=args.overwrite)
+    results = run_loaded(experiments, threads=args.threads)
+    for er in results:
+        print()
+        print(format_table(er))
+    written = write_outputs(results, folder, plot=plot, rate=args.rate)
+    if folder.replaced:
+        print(f"\nreplaced {len(folder.replaced)} file(s) in {args.out}/: {listing(folder.replaced)}")
+    if folder.removed:
+        print(
+            f"removed {len(folder.removed)} file(s) of the earlier run that this run does not write: {listing(folder.removed)}"
+        )
+    print(
+        f"\nwrote {len(written)} files to {args.out}/ (CSV per run in runs/, reproduction.mat, metrics.json"
+        f"{', PNG figures' if plot else ''}; listed in {MANIFEST})"
+    )
+    return results
+
+
+def listing(names: list[str], limit: int = 8) -> str:
+    return ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")

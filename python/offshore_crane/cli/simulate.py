@@ -1,0 +1,99 @@
+"""``offshore-crane simulate``: the runs of a scenario file, their data, figures and animations."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from .._core import InvalidInputError
+from ..animation import MAX_FRAMES
+from .experiments import run_and_write
+from .options import OUTPUT_HELP, bounded, count, run_options, shipped_or_path
+
+if TYPE_CHECKING:
+    from ..results import SimulationResult
+
+
+def simulate_file(args: argparse.Namespace) -> int:
+    """Runs a scenario file and writes its metrics, CSV, MATLAB file and optionally a figure."""
+    if args.animate is not None:
+        from ..animation import check_animation_path
+
+        try:
+            check_animation_path(args.animate)
+        except InvalidInputError as e:
+            raise InvalidInputError(f"--animate {e}") from None
+    results = run_and_write([_scenario_path(args.scenario)], None, args, plot=args.plot)
+    if args.animate is not None:
+        _animate([r for er in results for r in er.results], Path(args.animate), args.fps, args.max_frames)
+    return 0 if all(r.complete for er in results for r in er.results) else 2
+
+
+def _animate(results: list[SimulationResult], path: Path, fps: float, max_frames: int) -> None:
+    """One animation per run: ``path`` itself for one run, ``path``'s stem and the run's label
+    for several."""
+    import re
+
+    from ..animation import animate
+
+    for r in results:
+        name = path
+        if len(results) > 1:
+            slug = re.sub(r"[^A-Za-z0-9_.-]+", "-", r.scenario.name).strip("-") or "run"
+            name = path.with_name(f"{path.stem}-{slug}{path.suffix}")
+        written = animate(r, name, fps=fps, max_frames=max_frames, progress=sys.stderr.isatty())
+        print(f"animated {r.scenario.name!r} into {written}")
+
+
+def _scenario_path(name: str) -> Path:
+    """A scenario file, or a shipped scenario named without its folder and suffix
+    (``fig5_sea_state_3``)."""
+    from ..config import SCENARIO_DIR
+
+    return shipped_or_path(name, SCENARIO_DIR)
+
+
+def add(commands: Any) -> None:
+    """Registers the ``simulate`` command."""
+    p = commands.add_parser(
+        "simulate",
+        help="run a scenario file",
+        description=(
+            "Runs the runs of a TOML scenario file (see docs/scenarios.md; the shipped ones are "
+            "in offshore_crane/scenarios/, can be named without a path, e.g. fig5_sea_state_3, "
+            "and make good starting points), prints their metrics "
+            "and writes a CSV per run, a .mat file and metrics.json (and a figure with --plot). "
+            "Exits with 2 if a run stopped early.\n\n" + OUTPUT_HELP + "\n\n"
+            "example:\n  offshore-crane simulate my_scenario.toml --out results --plot"
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "scenario", help="the scenario file (TOML), or the name of a shipped one (e.g. fig5_sea_state_3)"
+    )
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument("--plot", action="store_true", help="also draw the five-panel figure")
+    p.add_argument(
+        "--animate",
+        metavar="FILE",
+        default=None,
+        help="also animate the run (side and top view) into FILE.gif, or FILE.mp4 where ffmpeg is "
+        "installed (FILE may be outside the output folder; a GIF takes about 15 ms a frame, with a "
+        "progress bar); with several runs, one file per run named after its label",
+    )
+    p.add_argument(
+        "--fps",
+        type=bounded(1.0, 100.0, "frames a second"),
+        default=25.0,
+        help="the animation's frames a second, one simulated second a second (default 25)",
+    )
+    p.add_argument(
+        "--max-frames",
+        type=count(100_000),
+        default=MAX_FRAMES,
+        help=f"the most frames an animation takes: a longer run is sped up to fit (default {MAX_FRAMES})",
+    )
+    run_options(p)
+    p.set_defaults(run=simulate_file)
