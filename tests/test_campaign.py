@@ -245,8 +245,8 @@ axes = {{ "plant.payload_mass" = {{ low = 10000.0, high = 30000.0 }}, "ship.tp" 
             "[campaign]\n[campaign.random]\nsamples = 4\naxes = { 'ship.tp' = { low = 0.0, high = 9.0, distribution = 'log-uniform' } }",
             "log-uniform range needs low > 0",
         ),
-        ("[campaign]\nlimits = { rmse = 0.1 }", "campaign.limits.rmse: unknown metric"),
-        ("[campaign]\nlimits = { rmse_x = -1 }", "campaign.limits.rmse_x = -1: must be a finite number >= 0"),
+        ("[campaign]\nlimits = { rmse = 0.1 }", "unknown key 'campaign.limits.rmse'; allowed here: "),
+        ("[campaign]\nlimits = { rmse_x = -1 }", "campaign.limits.rmse_x = -1: must be >= 0"),
         (
             "[campaign]\nscatter = 'nowhere.csv'",
             "campaign.scatter = 'nowhere.csv': '.*nowhere.csv' does not exist",

@@ -272,7 +272,7 @@ def test_a_scheduler_address_that_never_answers_fails_in_time(tmp_path, capsys, 
                 return
 
     threading.Thread(target=accept, daemon=True).start()
-    monkeypatch.setattr(cli, "SCHEDULER_TIMEOUT", 1.0)
+    monkeypatch.setattr(cli.campaign, "SCHEDULER_TIMEOUT", 1.0)
     started = time.perf_counter()
     try:
         code = cli.main(

@@ -163,7 +163,7 @@ def test_the_tune_command(tmp_path, capsys):
             ("gains = { k1 = [1.0, 60.0], boundary_layer = [0.002, 0.2] }", "gains = { k1 = [30.0, 60.0] }"),
             "must have low < high around",
         ),
-        (("[tune]", "[tune]\nweights = { rmse = 1.0 }"), "tune.weights.rmse: unknown metric"),
+        (("[tune]", "[tune]\nweights = { rmse = 1.0 }"), "unknown key 'tune.weights.rmse'; allowed here: "),
     ],
 )
 def test_bad_tuning_files_are_named(tmp_path, change, pattern):
@@ -172,6 +172,26 @@ def test_bad_tuning_files_are_named(tmp_path, change, pattern):
     with pytest.raises(ScenarioError, match=pattern) as e:
         tuning.load_tuning(path)
     assert str(path) in str(e.value)
+
+
+def test_a_tuning_file_reports_every_problem_at_once(tmp_path):
+    # The [tune] table is read by the same schema reader as scenario and campaign files: every
+    # bad key is listed, each with its value and what is allowed, and nothing runs.
+    path = tmp_path / "t.toml"
+    bad = TUNING.replace("maxiter = 2", "maxiter = 0\nforce_tolerance = -1\nforce_limits = [1.0, 2.0]")
+    path.write_text(bad.replace("k1 = [1.0, 60.0]", "k1 = 5").replace("seed = 3", "sed = 3"))
+    with pytest.raises(ScenarioError) as e:
+        tuning.load_tuning(path)
+    problems = e.value.problems
+    assert len(problems) == 5, problems
+    for expected in (
+        "tune.maxiter = 0: must be an integer from 1 to 10000",
+        "tune.force_tolerance = -1: must be >= 0",
+        "tune.force_limits = [1.0, 2.0]: must be 3 finite forces",
+        "tune.gains.k1 = 5: must be [low, high]",
+        "unknown key 'tune.sed'",
+    ):
+        assert any(p.startswith(expected) for p in problems), (expected, problems)
 
 
 def test_the_shipped_sea_state_4_tuning_file_reads_and_contains_the_preset():

@@ -29,7 +29,7 @@ import os
 import re
 import sys
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -43,6 +43,7 @@ from .control import LAWS, SCHEMA, OpenLoop, is_core_controller
 from .errors import ScenarioError
 from .hardware import Drive, Friction, Hardware, SensorChannel, Sensors
 from .scenario import CONTROL_MODES, Scenario
+from .schema import Check, Invalid, Reader, boolean, integer, number, numbers, text
 from .trajectory import FREQUENCY_CHOICES, SHAPERS, Move
 
 if sys.version_info >= (3, 11):
@@ -73,91 +74,16 @@ class Experiment:
     source: str = ""
 
 
-# The schema: key -> checker. A checker returns the converted value or raises _Bad.
-class _Bad(Exception):
-    pass
-
-
-_Check = Callable[[Any], Any]
-"""A key's check: its value as read from the file, or _Bad."""
-
-
-def _number(
-    lo: float | None = None, hi: float | None = None, *, strict_lo: bool = False, unit: str = ""
-) -> Callable[[Any], float]:
-    def check(v: Any) -> float:
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise _Bad(f"must be a finite number{(' in ' + unit) if unit else ''}")
-        x = float(v)
-        if (lo is not None and (x < lo or (strict_lo and x == lo))) or (hi is not None and x > hi):
-            parts = ([f"{'>' if strict_lo else '>='} {lo:g}"] if lo is not None else []) + (
-                [f"<= {hi:g}"] if hi is not None else []
-            )
-            raise _Bad(f"must be {' and '.join(parts)}{(' ' + unit) if unit else ''}")
-        return x
-
-    return check
-
-
-def _integer(lo: int, hi: int | None = None) -> Callable[[Any], int]:
-    def check(v: Any) -> int:
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise _Bad("must be an integer")
-        if v < lo or (hi is not None and v > hi):
-            raise _Bad(f"must be an integer from {lo}" + (f" to {hi}" if hi is not None else " up"))
-        return v
-
-    return check
-
-
-def _text(choices: tuple[str, ...] | None = None) -> Callable[[Any], str]:
-    def check(v: Any) -> str:
-        if not isinstance(v, str):
-            raise _Bad("must be a string")
-        if choices is not None and v not in choices:
-            raise _Bad(f"must be one of {', '.join(repr(c) for c in choices)}")
-        return v
-
-    return check
-
-
-def _boolean(v: Any) -> bool:
-    if not isinstance(v, bool):
-        raise _Bad("must be true or false")
-    return v
-
-
-def _numbers(
-    n: int, unit: str = "", lo: float | None = None, strict_lo: bool = False, what: str = ""
-) -> Callable[[Any], tuple[float, ...]]:
-    """A list of n finite numbers, each >= lo (> lo if strict_lo)."""
-    bound = "" if lo is None else f", each {'>' if strict_lo else '>='} {lo:g}"
-    text = f"must be a list of {n} finite numbers{(' ' + what) if what else ''}{(' in ' + unit) if unit else ''}{bound}"
-
-    def check(v: Any) -> tuple[float, ...]:
-        if (
-            not isinstance(v, list)
-            or len(v) != n
-            or any(isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v)
-        ):
-            raise _Bad(text)
-        if lo is not None and any(x < lo or (strict_lo and x == lo) for x in v):
-            raise _Bad(text)
-        return tuple(float(x) for x in v)
-
-    return check
-
-
 def _position(v: Any) -> tuple[float, ...]:
     """``[x, y, l]`` in m with a rope length l > 0."""
     text = "must be a list of 3 finite numbers [x, y, l] in m with the rope length l > 0"
-    values = _numbers(3, "m")
+    values = numbers(3, "m")
     try:
         out = values(v)
-    except _Bad:
-        raise _Bad(text) from None
+    except Invalid:
+        raise Invalid(text) from None
     if not out[2] > 0:
-        raise _Bad(text)
+        raise Invalid(text)
     return out
 
 
@@ -165,11 +91,11 @@ def _sway(v: Any) -> tuple[float, ...]:
     """``[delta, theta]`` in rad, each inside (-pi/2, pi/2), where the model is defined."""
     text = "must be a list of 2 finite angles [delta, theta] in rad, each strictly between -pi/2 and pi/2"
     try:
-        out = _numbers(2, "rad")(v)
-    except _Bad:
-        raise _Bad(text) from None
+        out = numbers(2, "rad")(v)
+    except Invalid:
+        raise Invalid(text) from None
     if any(abs(a) >= math.pi / 2 for a in out):
-        raise _Bad(text)
+        raise Invalid(text)
     return out
 
 
@@ -179,7 +105,7 @@ _FILE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,99}")
 def _file_name(v: Any) -> str:
     """A plain file name (no folder), so that an output stays inside the output folder."""
     if not isinstance(v, str) or not _FILE_NAME.fullmatch(v) or ".." in v:
-        raise _Bad(
+        raise Invalid(
             "must be a plain file name: 1 to 100 letters, digits, '_', '-' or '.', not starting with '.' or '-', "
             "without '..' or a folder ('/', '\\')"
         )
@@ -188,7 +114,7 @@ def _file_name(v: Any) -> str:
 
 def _label(v: Any) -> str:
     if not isinstance(v, str) or not v.strip():
-        raise _Bad("must be a non-empty string")
+        raise Invalid("must be a non-empty string")
     return v
 
 
@@ -196,7 +122,7 @@ def _smoothing(v: Any) -> float | str:
     if v == "gcv" and isinstance(v, str):
         return v
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-        raise _Bad('must be a finite number > 0 (lam, s^3) or "gcv"')
+        raise Invalid('must be a finite number > 0 (lam, s^3) or "gcv"')
     return float(v)
 
 
@@ -204,24 +130,24 @@ def _sentinels(v: Any) -> tuple[float, ...]:
     if not isinstance(v, list) or any(
         isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v
     ):
-        raise _Bad("must be a list of finite numbers ([] for none)")
+        raise Invalid("must be a list of finite numbers ([] for none)")
     return tuple(float(x) for x in v)
 
 
 def _booleans(n: int) -> Callable[[Any], tuple[bool, ...]]:
     def check(v: Any) -> tuple[bool, ...]:
         if not isinstance(v, list) or len(v) != n or not all(isinstance(x, bool) for x in v):
-            raise _Bad(f"must be a list of {n} booleans")
+            raise Invalid(f"must be a list of {n} booleans")
         return tuple(v)
 
     return check
 
 
 PLANT_KEYS = {
-    "trolley_mass": _number(0, strict_lo=True, unit="kg"),
-    "payload_mass": _number(0, strict_lo=True, unit="kg"),
-    "height": _number(0, strict_lo=True, unit="m"),
-    "gravity": _number(0, strict_lo=True, unit="m/s^2"),
+    "trolley_mass": number(0, strict_lo=True, unit="kg"),
+    "payload_mass": number(0, strict_lo=True, unit="kg"),
+    "height": number(0, strict_lo=True, unit="m"),
+    "gravity": number(0, strict_lo=True, unit="m/s^2"),
 }
 MIN_DT = 1e-6
 """The smallest RK4 step a scenario file may ask for, s (a microsecond: a million steps per
@@ -232,28 +158,28 @@ MAX_MOVE_DURATION = 86400.0
 MOVE_KEYS = {
     "start": _position,
     "target": _position,
-    "duration": _number(0, MAX_MOVE_DURATION, strict_lo=True, unit="s"),
-    "start_time": _number(-MAX_MOVE_DURATION, MAX_MOVE_DURATION, unit="s"),
-    "shaper": _text((*SHAPERS, "scheduled-zv", "scheduled-zvd", "scheduled-zvdd")),
-    "frequency_from": _text(FREQUENCY_CHOICES),
-    "damping_ratio": _number(0, 0.99),
-    "ei_tolerance": _number(0, 0.99, strict_lo=True),
+    "duration": number(0, MAX_MOVE_DURATION, strict_lo=True, unit="s"),
+    "start_time": number(-MAX_MOVE_DURATION, MAX_MOVE_DURATION, unit="s"),
+    "shaper": text((*SHAPERS, "scheduled-zv", "scheduled-zvd", "scheduled-zvdd")),
+    "frequency_from": text(FREQUENCY_CHOICES),
+    "damping_ratio": number(0, 0.99),
+    "ei_tolerance": number(0, 0.99, strict_lo=True),
     "shape_axes": _booleans(3),
 }
 COMMON_KEYS = {
-    "duration": _number(0, strict_lo=True, unit="s"),
-    "dt": _number(MIN_DT, 1.0, unit="s"),
-    "control_period": _number(0, strict_lo=True, unit="s"),
-    "control_mode": _text(CONTROL_MODES),
-    "motion_reference_unit": _boolean,
+    "duration": number(0, strict_lo=True, unit="s"),
+    "dt": number(MIN_DT, 1.0, unit="s"),
+    "control_period": number(0, strict_lo=True, unit="s"),
+    "control_mode": text(CONTROL_MODES),
+    "motion_reference_unit": boolean,
     "initial_sway": _sway,
 }
 TOP_KEYS = {
-    "title": _text(),
-    "description": _text(),
+    "title": text(),
+    "description": text(),
     "figure": _file_name,
     "ship_figure": _file_name,
-    "ship_title": _text(),
+    "ship_title": text(),
     **COMMON_KEYS,
 }
 TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper", "hardware")
@@ -262,8 +188,8 @@ TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper", "hardwar
 def _gain_check(g: dict[str, Any]) -> Callable[[Any], float | tuple[float, ...]]:
     """A scenario file's check of one gain of the core's schema (control.SCHEMA)."""
     if g["count"] == 1:
-        return _number(g["lower"], strict_lo=g["strict"], unit=g["unit"])
-    return _numbers(g["count"], g["unit"], g["lower"], strict_lo=g["strict"])
+        return number(g["lower"], strict_lo=g["strict"], unit=g["unit"])
+    return numbers(g["count"], g["unit"], g["lower"], strict_lo=g["strict"])
 
 
 # Kinds of older files that named a preset as a kind of its own; still read, with a
@@ -279,48 +205,48 @@ TAKES_MODEL = frozenset(
 )
 """The controller kinds that take a ``model`` table (the parameters they believe in)."""
 WAVE_KEYS = {
-    "gamma": _number(1, 7),
-    "heading_deg": _number(unit="deg"),
-    "spreading": _number(1),
-    "seed": _integer(0),
-    "n_components": _integer(1, 100_000),
-    "forward_speed": _number(unit="m/s"),
+    "gamma": number(1, 7),
+    "heading_deg": number(unit="deg"),
+    "spreading": number(1),
+    "seed": integer(0),
+    "n_components": integer(1, 100_000),
+    "forward_speed": number(unit="m/s"),
     "vessel": None,  # a table, checked separately
-    "rao_file": _text(),
-    "rao_frequency_unit": _text(("rad/s", "Hz", "s")),
-    "rao_rotation_unit": _text(("deg/m", "rad/m")),
-    "rao_phase_unit": _text(("deg", "rad")),
+    "rao_file": text(),
+    "rao_frequency_unit": text(("rad/s", "Hz", "s")),
+    "rao_rotation_unit": text(("deg/m", "rad/m")),
+    "rao_phase_unit": text(("deg", "rad")),
 }
-SHIP_KEYS: dict[str, dict[str, _Check | None]] = {
+SHIP_KEYS: dict[str, dict[str, Check | None]] = {
     "none": {},
-    "sea-state": {"code": _integer(1, 6), **WAVE_KEYS},
+    "sea-state": {"code": integer(1, 6), **WAVE_KEYS},
     # hs up to 30 m (about the highest waves measured at sea), tp from 1 to 40 s (wind sea and swell).
-    "jonswap": {"hs": _number(0, 30, strict_lo=True, unit="m"), "tp": _number(1, 40, unit="s"), **WAVE_KEYS},
+    "jonswap": {"hs": number(0, 30, strict_lo=True, unit="m"), "tp": number(1, 40, unit="s"), **WAVE_KEYS},
     "measured": {
-        "file": _text(),
-        "time": _text(),
-        "heave": _text(),
-        "roll": _text(),
-        "pitch": _text(),
-        "heave_rate": _text(),
-        "roll_rate": _text(),
-        "pitch_rate": _text(),
-        "angle_unit": _text(("deg", "rad")),
-        "length_unit": _text(("m", "cm")),
-        "time_unit": _text(("s", "ms")),
-        "roll_positive": _text(("starboard-down", "port-up", "port-down", "starboard-up")),
-        "pitch_positive": _text(("bow-down", "bow-up")),
-        "heave_positive": _text(("up", "down")),
-        "max_gap": _number(0, strict_lo=True, unit="s"),
-        "cutoff_frequency": _number(0, strict_lo=True, unit="Hz"),
-        "start_time": _number(0, unit="s"),
+        "file": text(),
+        "time": text(),
+        "heave": text(),
+        "roll": text(),
+        "pitch": text(),
+        "heave_rate": text(),
+        "roll_rate": text(),
+        "pitch_rate": text(),
+        "angle_unit": text(("deg", "rad")),
+        "length_unit": text(("m", "cm")),
+        "time_unit": text(("s", "ms")),
+        "roll_positive": text(("starboard-down", "port-up", "port-down", "starboard-up")),
+        "pitch_positive": text(("bow-down", "bow-up")),
+        "heave_positive": text(("up", "down")),
+        "max_gap": number(0, strict_lo=True, unit="s"),
+        "cutoff_frequency": number(0, strict_lo=True, unit="Hz"),
+        "start_time": number(0, unit="s"),
         "sentinels": _sentinels,
-        "min_samples": _integer(5),
+        "min_samples": integer(5),
         "smoothing": _smoothing,
     },
 }
 VESSEL_KEYS = {
-    name: _number(0, strict_lo=not name.endswith("damping"))
+    name: number(0, strict_lo=not name.endswith("damping"))
     for name in (
         "length",
         "beam",
@@ -332,22 +258,22 @@ VESSEL_KEYS = {
         "pitch_damping",
     )
 }
-FORCE_KEYS: dict[str, dict[str, _Check | None]] = {
+FORCE_KEYS: dict[str, dict[str, Check | None]] = {
     "impact": {
-        "time": _number(unit="s"),
-        "duration": _number(0, strict_lo=True, unit="s"),
-        "force": _numbers(3, "N"),
-        "shape": _text(("half-sine", "rectangular")),
+        "time": number(unit="s"),
+        "duration": number(0, strict_lo=True, unit="s"),
+        "force": numbers(3, "N"),
+        "shape": text(("half-sine", "rectangular")),
     },
-    "step": {"time": _number(unit="s"), "force": _numbers(3, "N")},
+    "step": {"time": number(unit="s"), "force": numbers(3, "N")},
     "wind": {
-        "mean_speed": _number(0, strict_lo=True, unit="m/s"),
-        "direction_deg": _number(unit="deg"),
-        "turbulence_intensity": _number(0),
-        "height": _number(0, strict_lo=True, unit="m"),
-        "drag_coefficient": _number(0, strict_lo=True),
-        "area": _number(0, strict_lo=True, unit="m^2"),
-        "seed": _integer(0),
+        "mean_speed": number(0, strict_lo=True, unit="m/s"),
+        "direction_deg": number(unit="deg"),
+        "turbulence_intensity": number(0),
+        "height": number(0, strict_lo=True, unit="m"),
+        "drag_coefficient": number(0, strict_lo=True),
+        "area": number(0, strict_lo=True, unit="m^2"),
+        "seed": integer(0),
     },
 }
 
@@ -368,25 +294,25 @@ def _limits(n: int, unit: str) -> Callable[[Any], tuple[float, ...]]:
                 for x in v
             )
         ):
-            raise _Bad(f"must be a list of {n} numbers > 0 in {unit} (inf: no limit)")
+            raise Invalid(f"must be a list of {n} numbers > 0 in {unit} (inf: no limit)")
         return tuple(float(x) for x in v)
 
     return check
 
 
 HARDWARE_KEYS = {
-    "measurement_delay": _number(0, unit="s"),
-    "actuation_delay": _number(0, unit="s"),
+    "measurement_delay": number(0, unit="s"),
+    "actuation_delay": number(0, unit="s"),
     "force_limit": _limits(3, "N"),
     "rate_limit": _limits(3, "N/s"),
-    "time_constant": _numbers(3, "s", 0),
-    "inertia": _numbers(3, "kg", 0),
-    "viscous": _numbers(3, "N s/m", 0),
-    "coulomb": _numbers(3, "N", 0),
-    "smoothing_speed": _number(0, strict_lo=True, unit="m/s"),
-    "seed": _integer(0, 2**64 - 1),
+    "time_constant": numbers(3, "s", 0),
+    "inertia": numbers(3, "kg", 0),
+    "viscous": numbers(3, "N s/m", 0),
+    "coulomb": numbers(3, "N", 0),
+    "smoothing_speed": number(0, strict_lo=True, unit="m/s"),
+    "seed": integer(0, 2**64 - 1),
     **{
-        f"{group}_{kind}": _numbers(n, "the quantity's unit", 0 if kind != "bias" else None)
+        f"{group}_{kind}": numbers(n, "the quantity's unit", 0 if kind != "bias" else None)
         for group, n in (("position", 5), ("rate", 5), ("ship", 9))
         for kind in ("noise_std", "bias", "resolution")
     },
@@ -405,61 +331,12 @@ PAPER_METRICS = (
 )
 
 
-class _Reader:
-    """Collects every problem of one file."""
-
-    def __init__(self, source: str):
-        self.source = source
-        self.problems: list[str] = []
-
-    def fields(
-        self,
-        where: str,
-        table: Any,
-        schema: Mapping[str, _Check | None],
-        required: tuple[str, ...] = (),
-    ) -> dict[str, Any]:
-        out: dict[str, Any] = {}
-        if not isinstance(table, dict):
-            self.problems.append(f"[{where}] must be a table")
-            return out
-        for key, value in table.items():
-            path = f"{where}.{key}" if where else key
-            if key not in schema:
-                allowed = ", ".join(sorted(schema))
-                self.problems.append(f"unknown key {path!r}; allowed here: {allowed}")
-                continue
-            check = schema[key]
-            if check is None:
-                out[key] = value
-                continue
-            try:
-                out[key] = check(value)
-            except _Bad as e:
-                self.problems.append(f"{path} = {value!r}: {e}")
-        for key in required:
-            if key not in table:
-                self.problems.append(f"{(where + '.') if where else ''}{key} is required")
-        return out
-
-    def build(self, where: str, make: Callable[[], Any]) -> Any:
-        """Calls a constructor (or a check) and turns its InvalidInputError into a problem at
-        ``where``; an arithmetic failure or a lack of memory is one too, named by its kind."""
-        try:
-            return make()
-        except InvalidInputError as e:
-            self.problems.append(f"{where}: {e}")
-        except (ArithmeticError, MemoryError) as e:
-            self.problems.append(f"{where}: the values cannot be used ({type(e).__name__}: {e})")
-        return None
-
-
-def _plant(r: _Reader, where: str, table: Any, base: CraneParams) -> CraneParams:
+def _plant(r: Reader, where: str, table: Any, base: CraneParams) -> CraneParams:
     values = r.fields(where, table, PLANT_KEYS)
     return r.build(where, lambda: base.replace(**values)) or base
 
 
-def _ship(r: _Reader, table: Any, folder: Path, gravity: float) -> Any:
+def _ship(r: Reader, table: Any, folder: Path, gravity: float) -> Any:
     if table is None:
         return None
     if not isinstance(table, dict):
@@ -537,7 +414,7 @@ class _Shifted:
         return self.record.sample(np.asarray(t, dtype=float) + self.offset)
 
 
-def _forces(r: _Reader, tables: Any) -> Any:
+def _forces(r: Reader, tables: Any) -> Any:
     if tables is None:
         return None
     if not isinstance(tables, list):
@@ -570,7 +447,7 @@ def _forces(r: _Reader, tables: Any) -> Any:
     return parts[0] if len(parts) == 1 else forces.ForceSum(tuple(parts))
 
 
-def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
+def _controller(r: Reader, where: str, table: Any, plant: CraneParams) -> Any:
     kinds = [*LAWS, "open-loop"]
     if not isinstance(table, dict) or "kind" not in table:
         r.problems.append(f"{where} must be a table with a kind ({', '.join(kinds)})")
@@ -599,7 +476,7 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
     law = LAWS[kind]
     schema = {
         **CONTROLLER_KEYS[kind],
-        "preset": _text(law.presets()),
+        "preset": text(law.presets()),
         **({"model": None} if law.takes_model else {}),
     }
     values = r.fields(where, given, schema)
@@ -618,7 +495,7 @@ def _controller(r: _Reader, where: str, table: Any, plant: CraneParams) -> Any:
     return r.build(where, make)
 
 
-def _paper_table(r: _Reader, table: Any) -> dict[str, dict[str, float]] | None:
+def _paper_table(r: Reader, table: Any) -> dict[str, dict[str, float]] | None:
     if table is None:
         return None
     out: dict[str, dict[str, float]] = {}
@@ -626,11 +503,11 @@ def _paper_table(r: _Reader, table: Any) -> dict[str, dict[str, float]] | None:
         r.problems.append("[paper] must be a table of runs")
         return None
     for label, metrics in table.items():
-        out[label] = r.fields(f"paper.{label}", metrics, {m: _number() for m in PAPER_METRICS})
+        out[label] = r.fields(f"paper.{label}", metrics, {m: number() for m in PAPER_METRICS})
     return out
 
 
-def _hardware(r: _Reader, table: Any) -> Hardware:
+def _hardware(r: Reader, table: Any) -> Hardware:
     if table is None:
         return Hardware()
     v = r.fields("hardware", table, HARDWARE_KEYS)
@@ -679,7 +556,7 @@ class _Shared:
 
 
 def _run(
-    r: _Reader, i: int, run: Any, shared: _Shared, labels: set[str]
+    r: Reader, i: int, run: Any, shared: _Shared, labels: set[str]
 ) -> tuple[str | None, Scenario | None]:
     """One [[run]]: its label (None if it has none) and its Scenario (None if it has problems)."""
     where = f"run[{i}]"
@@ -775,7 +652,7 @@ def load_document(data: dict[str, Any], source: str, folder: Path, name: str) ->
     ScenarioError
         With every problem of the document, one per line.
     """
-    r = _Reader(source)
+    r = Reader(source)
     top = r.fields("", {k: v for k, v in data.items() if k not in TOP_TABLES}, TOP_KEYS)
     plant = _plant(r, "plant", data.get("plant", {}), CraneParams())
     move_values = r.fields("move", data.get("move", {}), MOVE_KEYS)
@@ -813,7 +690,7 @@ def load_document(data: dict[str, Any], source: str, folder: Path, name: str) ->
 
 
 def _check_settings(
-    r: _Reader, where: str, settings: dict[str, Any], move: dict[str, Any], controller: Any
+    r: Reader, where: str, settings: dict[str, Any], move: dict[str, Any], controller: Any
 ) -> None:
     """The run's settings that only make sense together, checked before anything is built:
     a whole number of steps, a controller period that is a whole multiple of the step and

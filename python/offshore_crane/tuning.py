@@ -36,6 +36,7 @@ from ._core import InvalidInputError
 from .control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, CoreController, is_core_controller
 from .runs import describe, simulate_batch
 from .scenario import Scenario
+from .schema import Check, Invalid, Reader, integer, number
 
 __all__ = [
     "tune",
@@ -451,17 +452,54 @@ def tune(
     )
 
 
-TUNE_KEYS = (
-    "seed",
-    "train_seeds",
-    "held_out_seeds",
-    "maxiter",
-    "popsize",
-    "gains",
-    "weights",
-    "force_limits",
-    "force_tolerance",
-)
+def _range(v: Any) -> tuple[float, float]:
+    if not (isinstance(v, list) and len(v) == 2 and all(_is_number(x) for x in v)):
+        raise Invalid("must be [low, high]")
+    return float(v[0]), float(v[1])
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _force_limits(v: Any) -> tuple[float, ...] | str:
+    if v == "initial":
+        return "initial"
+    if (
+        isinstance(v, list)
+        and len(v) == 3
+        and all(_is_number(x) and MIN_FORCE_LIMIT <= x < math.inf for x in v)
+    ):
+        return tuple(float(x) for x in v)
+    raise Invalid(
+        f"must be 3 finite forces >= {MIN_FORCE_LIMIT:g} N, or 'initial' (the initial controller's peaks, sea by sea)"
+    )
+
+
+TUNE_SCHEMA: dict[str, Check | None] = {
+    "seed": integer(0, 2**63 - 1),
+    "train_seeds": integer(1, 10_000),
+    "held_out_seeds": integer(0, 10_000),
+    "maxiter": integer(1, 10_000),
+    "popsize": integer(2, 1000),
+    "gains": None,  # a table of gain = [low, high], read against the controller's gains below
+    "weights": None,  # a table of metric = weight
+    "force_limits": _force_limits,
+    "force_tolerance": number(0),  # relative to the initial controller's peaks
+}
+"""The ``[tune]`` table's keys and their checks (docs/control.md, "Tuning")."""
+
+TUNE_DEFAULTS: dict[str, Any] = {
+    "seed": 0,
+    "train_seeds": 8,
+    "held_out_seeds": 8,
+    "maxiter": 20,
+    "popsize": 8,
+    "gains": None,
+    "weights": None,
+    "force_limits": None,
+    "force_tolerance": 0.0,
+}
 
 
 @dataclass(frozen=True)
@@ -496,94 +534,38 @@ def load_tuning(path: Any) -> TuningFile:
     source = str(path)
     data = read_toml(path, "tuning")
     table = data.pop("tune", None)
-    problems: list[str] = []
     if not isinstance(table, dict):
         raise ScenarioError(source, ["a tuning file needs a [tune] table (seeds, gains, ...)"])
-    for key in table:
-        if key not in TUNE_KEYS:
-            problems.append(f"unknown key 'tune.{key}'; allowed here: {', '.join(TUNE_KEYS)}")
-
-    def integer(key: str, default: int, lo: int, hi: int) -> int:
-        v = table.get(key, default)
-        if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-            problems.append(f"tune.{key} = {v!r}: must be an integer from {lo} to {hi}")
-            return default
-        return v
-
-    seed = integer("seed", 0, 0, 2**63 - 1)
-    n_train = integer("train_seeds", 8, 1, 10_000)
-    n_held = integer("held_out_seeds", 8, 0, 10_000)
-    maxiter = integer("maxiter", 20, 1, 10_000)
-    popsize = integer("popsize", 8, 2, 1000)
-    gains = None
+    r = Reader(source)
+    o = {**TUNE_DEFAULTS, **r.fields("tune", table, TUNE_SCHEMA)}
     if "gains" in table:
         g = table["gains"]
         if not isinstance(g, dict) or not g:
-            problems.append(f"tune.gains = {g!r}: must be a table of gain = [low, high]")
+            r.add(f"tune.gains = {g!r}: must be a table of gain = [low, high]")
+            o["gains"] = None
         else:
-            gains = {}
-            for k, v in g.items():
-                if not (
-                    isinstance(v, list)
-                    and len(v) == 2
-                    and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
-                ):
-                    problems.append(f"tune.gains.{k} = {v!r}: must be [low, high]")
-                else:
-                    gains[k] = (float(v[0]), float(v[1]))
-    weights = None
+            o["gains"] = r.fields("tune.gains", g, dict.fromkeys(g, _range))
     if "weights" in table:
-        from .results import Metrics
+        from .results import METRICS
 
         w = table["weights"]
-        names = tuple(Metrics.__dataclass_fields__)
         if not isinstance(w, dict) or not w:
-            problems.append(f"tune.weights = {w!r}: must be a table of metric = weight")
+            r.add(f"tune.weights = {w!r}: must be a table of metric = weight")
+            o["weights"] = None
         else:
-            weights = {}
-            for k, v in w.items():
-                if k not in names:
-                    problems.append(f"tune.weights.{k}: unknown metric; allowed: {', '.join(names)}")
-                elif isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    problems.append(f"tune.weights.{k} = {v!r}: must be a finite number")
-                else:
-                    weights[k] = float(v)
-    limits = table.get("force_limits")
-    if (
-        limits is not None
-        and limits != "initial"
-        and not (
-            isinstance(limits, list)
-            and len(limits) == 3
-            and all(
-                isinstance(x, (int, float)) and not isinstance(x, bool) and MIN_FORCE_LIMIT <= x < math.inf
-                for x in limits
-            )
-        )
-    ):
-        problems.append(
-            f"tune.force_limits = {limits!r}: must be 3 finite forces >= {MIN_FORCE_LIMIT:g} N, or 'initial' (the "
-            "initial controller's peaks, sea by sea)"
-        )
-        limits = None
-    tolerance = table.get("force_tolerance", 0.0)
-    if (
-        isinstance(tolerance, bool)
-        or not isinstance(tolerance, (int, float))
-        or not (math.isfinite(tolerance) and tolerance >= 0)
-    ):
-        problems.append(f"tune.force_tolerance = {tolerance!r}: must be a number >= 0 (relative)")
-        tolerance = 0.0
+            o["weights"] = r.fields("tune.weights", w, dict.fromkeys(METRICS, number()))
     runs = data.get("run")
     if not isinstance(runs, list) or len(runs) != 1:
-        problems.append("a tuning file needs exactly one [[run]]: the controller to tune")
+        r.add("a tuning file needs exactly one [[run]]: the controller to tune")
     ship = data.get("ship")
     if not (isinstance(ship, dict) and ship.get("kind") in ("sea-state", "jonswap")):
-        problems.append(
+        r.add(
             "a tuning file needs a random sea ([ship] kind = 'sea-state' or 'jonswap'): the seeds draw its seas"
         )
-    if problems:
-        raise ScenarioError(source, problems)
+    r.raise_problems()
+    seed, n_train, n_held = o["seed"], o["train_seeds"], o["held_out_seeds"]
+    gains, weights = o["gains"], o["weights"]
+    limits = list(o["force_limits"]) if isinstance(o["force_limits"], tuple) else o["force_limits"]
 
     def scenarios(group: int, n: int) -> tuple[Scenario, ...]:
         out = []
@@ -605,9 +587,9 @@ def load_tuning(path: Any) -> TuningFile:
         "gains": gains,
         "weights": weights,
         "force_limits": limits,
-        "force_tolerance": float(tolerance),
-        "maxiter": maxiter,
-        "popsize": popsize,
+        "force_tolerance": float(o["force_tolerance"]),
+        "maxiter": o["maxiter"],
+        "popsize": o["popsize"],
         "seed": seed,
     }
     if gains is not None:

@@ -53,6 +53,7 @@ from .. import portable
 from ..config import CONTROLLER_KEYS, TAKES_MODEL, ScenarioError, file_path, load_document, read_toml
 from ..results import METRICS
 from ..scenario import Scenario
+from ..schema import Check, Invalid, Reader, boolean, integer, number
 
 __all__ = ["Campaign", "CampaignError", "load_campaign", "METRICS", "RANDOM_METHODS", "Axis"]
 
@@ -63,18 +64,6 @@ RANDOM_METHODS = ("sobol", "lhs")
 DISTRIBUTIONS = ("uniform", "log-uniform")
 MAX_RUNS = 10_000_000
 """The most runs a campaign may have (at 40 ms a run, five days of one core)."""
-CAMPAIGN_KEYS = (
-    "seed",
-    "repetitions",
-    "paired",
-    "chunk_size",
-    "grid",
-    "random",
-    "limits",
-    "acceptable_probability",
-    "scatter",
-    "scenario",
-)
 # Axes a campaign may not vary: it draws the seeds itself, and a kind changes which keys exist.
 FORBIDDEN_AXES = {
     "ship.seed": "the campaign draws sea seeds from campaign.seed (use repetitions)",
@@ -337,24 +326,7 @@ def _set(table: dict[str, Any], path: list[tuple[str, int | None]], value: Any) 
         node[name][index] = value
 
 
-class _Problems:
-    def __init__(self, source: str):
-        self.source = source
-        self.items: list[str] = []
-
-    def add(self, text: str) -> None:
-        self.items.append(text)
-
-
-def _int(p: _Problems, table: dict[str, Any], key: str, default: int, lo: int, hi: int) -> int:
-    v = table.get(key, default)
-    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-        p.add(f"campaign.{key} = {v!r}: must be an integer from {lo} to {hi}")
-        return default
-    return v
-
-
-def _axis_values(p: _Problems, key: str, values: Any) -> tuple[Any, ...]:
+def _axis_values(p: Reader, key: str, values: Any) -> tuple[Any, ...]:
     where = f"campaign.grid.{key!r}"
     if isinstance(values, dict):
         p.add(
@@ -386,7 +358,7 @@ def _axis_values(p: _Problems, key: str, values: Any) -> tuple[Any, ...]:
     return tuple(values)
 
 
-def _check_key(p: _Problems, where: str, key: Any, document: dict[str, Any]) -> bool:
+def _check_key(p: Reader, where: str, key: Any, document: dict[str, Any]) -> bool:
     if not isinstance(key, str) or _parse_path(key) is None:
         p.add(f"{where} key {key!r}: must be a path such as 'ship.hs', 'move.target[2]' or 'controller.k1'")
         return False
@@ -477,7 +449,7 @@ def _lookup(table: Any, path: list[tuple[str, int | None]]) -> Any:
     return table
 
 
-def _random_axes(p: _Problems, table: Any, document: dict[str, Any]) -> tuple[tuple[Axis, ...], str, int]:
+def _random_axes(p: Reader, table: Any, document: dict[str, Any]) -> tuple[tuple[Axis, ...], str, int]:
     if table is None:
         return (), "sobol", 0
     if not isinstance(table, dict):
@@ -539,16 +511,45 @@ def _random_axes(p: _Problems, table: Any, document: dict[str, Any]) -> tuple[tu
     return tuple(axes), method, samples
 
 
-def _try(p: _Problems, where: str, doc: dict[str, Any], folder: Path, name: str) -> None:
+def _try(p: Reader, where: str, doc: dict[str, Any], folder: Path, name: str) -> None:
     """Loads a document and adds its problems, prefixed by what was being tried."""
     try:
         load_document(doc, where, folder, name)
     except ScenarioError as e:
-        p.items.extend(f"{where}: {problem}" for problem in e.problems)
+        p.problems.extend(f"{where}: {problem}" for problem in e.problems)
 
 
 SHIPPED_DIR = Path(__file__).resolve().parent.parent / "campaigns"
 """Where the shipped campaign files live (``table3_sea_state_3.toml``: Table 3 over many seas)."""
+
+
+def _probability(v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < 1:
+        raise Invalid("must be a number from 0 to below 1")
+    return float(v)
+
+
+CAMPAIGN_SCHEMA: dict[str, Check | None] = {
+    "seed": integer(0, 2**63 - 1),
+    "repetitions": integer(1, MAX_RUNS),
+    "paired": boolean,
+    "chunk_size": integer(0, 100_000),
+    "grid": None,  # axes: read by _check_key and _axis_values
+    "random": None,  # read by _random_axes
+    "limits": None,  # read by _limits
+    "acceptable_probability": _probability,
+    "scatter": None,  # a file, read below
+    "scenario": None,  # a file, read below
+}
+"""The ``[campaign]`` table's keys and the checks of its plain values (docs/campaigns.md)."""
+
+CAMPAIGN_DEFAULTS: dict[str, Any] = {
+    "seed": 0,
+    "repetitions": 1,
+    "paired": True,
+    "chunk_size": 0,
+    "acceptable_probability": 0.1,
+}
 
 
 def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
@@ -567,15 +568,12 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
     path = Path(path)
     source = str(path)
     data = read_toml(path, "campaign")
-    p = _Problems(source)
+    p = Reader(source)
     table = data.pop("campaign", None)
     if not isinstance(table, dict):
         raise CampaignError(
             source, ["a campaign file needs a [campaign] table (seed, repetitions, grid, random)"]
         )
-    for key in table:
-        if key not in CAMPAIGN_KEYS:
-            p.add(f"unknown key 'campaign.{key}'; allowed here: {', '.join(sorted(CAMPAIGN_KEYS))}")
     folder = path.parent
     if "scenario" in table:
         # The base scenario in a file of its own (relative to the campaign file).
@@ -592,18 +590,13 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
             try:
                 data = read_toml(base, "scenario")
             except ScenarioError as e:
-                p.items.extend(f"campaign.scenario = {name!r}: {problem}" for problem in e.problems)
+                p.problems.extend(f"campaign.scenario = {name!r}: {problem}" for problem in e.problems)
             else:
                 folder = base.parent
     if repetitions is not None:
         table["repetitions"] = repetitions
-    seed = _int(p, table, "seed", 0, 0, 2**63 - 1)
-    repetitions = _int(p, table, "repetitions", 1, 1, MAX_RUNS)
-    chunk_size = _int(p, table, "chunk_size", 0, 0, 100_000)
-    paired = table.get("paired", True)
-    if not isinstance(paired, bool):
-        p.add(f"campaign.paired = {paired!r}: must be true or false")
-        paired = True
+    o = {**CAMPAIGN_DEFAULTS, **p.fields("campaign", table, CAMPAIGN_SCHEMA)}
+    seed, repetitions, chunk_size, paired = o["seed"], o["repetitions"], o["chunk_size"], o["paired"]
     grid_table = table.get("grid", {})
     grid: list[Axis] = []
     if not isinstance(grid_table, dict):
@@ -619,10 +612,7 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
     for key in {k for k in keys if keys.count(k) > 1}:
         p.add(f"axis {key!r} is both in campaign.grid and campaign.random.axes: vary it in one")
     limits = _limits(p, table.get("limits", {}))
-    acceptable = table.get("acceptable_probability", 0.1)
-    if isinstance(acceptable, bool) or not isinstance(acceptable, (int, float)) or not 0 <= acceptable < 1:
-        p.add(f"campaign.acceptable_probability = {acceptable!r}: must be a number from 0 to below 1")
-        acceptable = 0.1
+    acceptable = o["acceptable_probability"]
     scatter = None
     if "scatter" in table:
         name = table["scatter"]
@@ -641,7 +631,7 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
                 try:
                     read_scatter(scatter)
                 except ScenarioError as e:
-                    p.items.extend(f"campaign.scatter = {name!r}: {problem}" for problem in e.problems)
+                    p.problems.extend(f"campaign.scatter = {name!r}: {problem}" for problem in e.problems)
             grid_keys = [k for k in grid_table] if isinstance(grid_table, dict) else []
             if not limits or "ship.hs" not in grid_keys or "ship.tp" not in grid_keys:
                 p.add(
@@ -668,12 +658,12 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
                 "and '_' count, case does not): make them differ"
             )
         slugs.setdefault(slug, str(label))
-    if p.items:
-        raise CampaignError(source, p.items)
+    if p.problems:
+        raise CampaignError(source, p.problems)
     # The base scenario, then each grid value and each end of each range, alone.
     _try(p, f"the base scenario of {source}", data, folder, path.stem)
-    if p.items:
-        raise CampaignError(source, p.items)
+    if p.problems:
+        raise CampaignError(source, p.problems)
     for a in grid:
         for i, v in enumerate(a.values):
             doc = copy.deepcopy(data)
@@ -716,8 +706,8 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
     )
     if campaign.runs > MAX_RUNS:
         p.add(f"the campaign has {campaign.runs} runs (cells x repetitions x [[run]]s): at most {MAX_RUNS}")
-    if p.items:
-        raise CampaignError(source, p.items)
+    if p.problems:
+        raise CampaignError(source, p.problems)
     return campaign
 
 
@@ -736,21 +726,8 @@ def _identity(document: dict[str, Any], folder: Path, **design: Any) -> str:
     return h.hexdigest()
 
 
-def _limits(p: _Problems, table: Any) -> dict[str, float]:
+def _limits(p: Reader, table: Any) -> dict[str, float]:
     if not isinstance(table, dict):
         p.add(f"campaign.limits = {table!r}: must be a table of metric = limit")
         return {}
-    out = {}
-    for key, value in table.items():
-        if key not in METRICS:
-            p.add(f"campaign.limits.{key}: unknown metric; allowed: {', '.join(METRICS)}")
-        elif (
-            isinstance(value, bool)
-            or not isinstance(value, (int, float))
-            or not math.isfinite(value)
-            or value < 0
-        ):
-            p.add(f"campaign.limits.{key} = {value!r}: must be a finite number >= 0")
-        else:
-            out[key] = float(value)
-    return out
+    return p.fields("campaign.limits", table, dict.fromkeys(METRICS, number(0)))
