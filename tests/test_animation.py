@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import offshore_crane as oc
-from offshore_crane.animation import CraneDrawing, animate, ship_rotation
 from offshore_crane.cli import main
+from offshore_crane.viz.animation import CraneDrawing, animate, ship_rotation
 
 
 def test_the_ship_rotation_is_r_y_of_pitch_times_r_x_of_roll():
@@ -65,7 +65,7 @@ def test_a_long_run_is_capped_streamed_and_starts_on_the_deck(tmp_path):
     the drawing's deck line lies under the box's bottom edge."""
     from PIL import Image
 
-    from offshore_crane.animation import frame_indices
+    from offshore_crane.viz.animation import frame_indices
 
     r = oc.simulate(oc.Scenario(duration=10.0, dt=0.01))
     gif = animate(r, tmp_path / "a.gif", fps=25.0, max_frames=51)

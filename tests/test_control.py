@@ -715,7 +715,7 @@ def test_lqi_designs_at_the_corners_of_its_tuning_ranges_match_scipy(params):
     floor and Newton's method on the Riccati equation finishes."""
     from itertools import product
 
-    from offshore_crane.tuning import DEFAULT_BOUNDS
+    from offshore_crane.studies.tuning import DEFAULT_BOUNDS
 
     bounds = DEFAULT_BOUNDS[oc.LQI]
     worst = 0.0

@@ -86,3 +86,23 @@ def test_there_is_no_import_cycle():
         if start not in state:
             visit(start, [start])
     assert not cycles, "\n".join(cycles)
+
+
+def test_the_modules_old_paths_are_the_moved_modules():
+    # Issue 20 moved the studies, the output writers and the figures into studies/, io/ and
+    # viz/; the old paths stay importable, and are the same module objects (so a monkeypatch
+    # or an isinstance through either path agrees).
+    import importlib
+
+    for old, new in {
+        "reproduce": "studies.reproduce",
+        "tuning": "studies.tuning",
+        "robustness": "studies.robustness",
+        "files": "io.files",
+        "animation": "viz.animation",
+        "plotting": "viz.plotting",
+    }.items():
+        assert importlib.import_module(f"offshore_crane.{old}") is importlib.import_module(
+            f"offshore_crane.{new}"
+        )
+        assert getattr(offshore_crane, old) is importlib.import_module(f"offshore_crane.{new}")

@@ -7,10 +7,11 @@ import os
 import numpy as np
 import pytest
 
+import offshore_crane as oc
 from campaign_files import campaign_text
 from offshore_crane import cli, reproduce
-from offshore_crane.files import write_atomic
-from offshore_crane.reproduce import MANIFEST
+from offshore_crane.io.files import write_atomic
+from offshore_crane.studies.reproduce import MANIFEST
 
 RUN = """
 [[run]]
@@ -213,7 +214,7 @@ def test_the_python_api_checks_the_rate_and_the_folder_too(tmp_path):
         (tmp_path / "busy").mkdir()
         (tmp_path / "busy" / "x").write_text("")
         reproduce.write_outputs(results, tmp_path / "busy", plot=False)
-    with pytest.raises(reproduce.InvalidInputError, match=r"rate = 1e-320 is not allowed"):
+    with pytest.raises(oc.InvalidInputError, match=r"rate = 1e-320 is not allowed"):
         reproduce.write_outputs(results, tmp_path / "new", plot=False, rate=1e-320)
     written = reproduce.write_outputs(results, tmp_path / "new", plot=False, rate=0)
     assert [p.name for p in written] == ["mine__A.csv", "reproduction.mat", "metrics.json"]

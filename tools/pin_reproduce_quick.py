@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from offshore_crane.config import shipped_scenarios
-from offshore_crane.reproduce import QUICK, pinned_metrics, run_experiments
+from offshore_crane.studies.reproduce import QUICK, pinned_metrics, run_experiments
 
 PIN = Path(__file__).resolve().parents[1] / "tests" / "data" / "reproduce_quick_metrics.json"
 

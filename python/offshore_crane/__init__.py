@@ -8,6 +8,8 @@ Start with :class:`CraneParams`, :func:`accelerations` and :func:`integrate_forc
 ``docs/model.md`` for the equations and conventions.
 """
 
+import sys as _sys
+
 from . import _gym_registration, control, errors, forces, hardware, sea, trajectory
 from ._core import (
     CraneParams,
@@ -26,6 +28,7 @@ from .integrate import (
     integrate_forces,
     integrate_prescribed_motion,
 )
+from .io import files
 from .model import (
     SHIP_FIELDS,
     accelerations,
@@ -42,8 +45,15 @@ from .model import (
 from .results import Metrics, SimulationResult
 from .runs import simulate, simulate_batch
 from .scenario import Scenario
+from .studies import reproduce, robustness, tuning
+from .studies.tuning import tune
 from .trajectory import Move
-from .tuning import tune
+from .viz import animation, plotting
+
+# The modules' paths before studies/, io/ and viz/ (offshore_crane.tuning, ...) keep working:
+# they are the same module objects.
+for _module in (files, reproduce, robustness, tuning, animation, plotting):
+    _sys.modules[f"{__name__}.{_module.__name__.rpartition('.')[2]}"] = _module
 
 # offshore_crane/ShipCrane-v0 for gymnasium.make, registered when Gymnasium is imported.
 _gym_registration.install()

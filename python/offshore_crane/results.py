@@ -154,7 +154,7 @@ class SimulationResult(CoordinateViews):
         """The paper's five panels (gantry, trolley, rope, both sways) of this run with its planned
         reference dashed, as ``offshore-crane simulate --plot`` draws them; returns the figure
         (matplotlib, imported when called)."""
-        from .plotting import plot_comparison
+        from .viz.plotting import plot_comparison
 
         label = self.scenario.name or getattr(self.scenario.controller, "name", "run")
         return plot_comparison([self], [label], title=label, reference=self.reference, fig=fig)

@@ -51,9 +51,9 @@ import numpy as np
 
 from .. import portable
 from ..config import CONTROLLER_KEYS, TAKES_MODEL, ScenarioError, file_path, load_document, read_toml
+from ..config.schema import Check, Invalid, Reader, boolean, integer, number
 from ..results import METRICS
 from ..scenario import Scenario
-from ..schema import Check, Invalid, Reader, boolean, integer, number
 
 __all__ = ["Campaign", "CampaignError", "load_campaign", "METRICS", "RANDOM_METHODS", "Axis"]
 

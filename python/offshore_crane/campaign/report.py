@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ..files import save_figure, write_csv
+from ..io.files import save_figure, write_csv
 from .design import Campaign
 from .limits import HS_AXIS, TP_AXIS, limit_diagram, read_scatter, workability
 from .statistics import compare, exceedance, group_columns, paired_runs, summary
@@ -158,7 +158,7 @@ def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[st
 
 
 def _plot_diagram(d: Any, folder: Path, name: str) -> None:
-    from ..plotting import pyplot
+    from ..viz.plotting import pyplot
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
@@ -194,7 +194,7 @@ def _edges(centres: np.ndarray) -> np.ndarray:
 
 
 def _plot_pairs(table: Any, first: str, second: str, folder: Path, name: str) -> None:
-    from ..plotting import pyplot
+    from ..viz.plotting import pyplot
 
     plt = pyplot()
     shown = ("rmse_x", "rmse_y", "max_longitudinal_sway", "residual_longitudinal_sway")

@@ -32,7 +32,7 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """The ``offshore-crane`` command. Scenario problems are reported, not raised."""
-    from ..reproduce import format_table
+    from ..studies.reproduce import format_table
 
     args = _parser().parse_args(argv)
     try:

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .._core import InvalidInputError
-from ..files import save_figure
+from ..io.files import save_figure
 from .options import shipped_or_path, threads
 
 if TYPE_CHECKING:
@@ -185,7 +185,7 @@ def _rerun(c: Campaign, run_id: int, out: Path, plot: bool) -> int:
                 f"the campaign stored in {out}/ has {'the same' if same else 'DIFFERENT'} metrics for this run"
             )
     if plot:
-        from ..plotting import plot_comparison, pyplot
+        from ..viz.plotting import plot_comparison, pyplot
 
         if out.exists() and not out.is_dir():
             raise InvalidInputError(f"--out {str(out)!r} is a file: the figure goes into a folder")

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from ..reproduce import ExperimentResult
+    from ..studies.reproduce import ExperimentResult
 
 
 def run_and_write(
@@ -16,18 +16,12 @@ def run_and_write(
 ) -> list[ExperimentResult]:
     """Loads, checks the output folder, runs, prints the tables, writes; in that order, so that
     a bad file or folder stops everything before anything runs."""
-    from ..reproduce import (
-        MANIFEST,
-        OutputFolder,
-        format_table,
-        load_experiments,
-        output_names,
-        run_loaded,
-        write_outputs,
-    )
+    from ..io.folder import MANIFEST
+    from ..io.writers import output_folder, write_outputs
+    from ..studies.reproduce import format_table, load_experiments, run_loaded
 
     experiments = load_experiments(paths, overrides)
-    folder = OutputFolder(Path(args.out), output_names(experiments, plot), overwrite=args.overwrite)
+    folder = output_folder(Path(args.out), experiments, plot, overwrite=args.overwrite)
     results = run_loaded(experiments, threads=args.threads)
     for er in results:
         print()

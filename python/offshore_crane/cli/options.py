@@ -63,7 +63,7 @@ seeds = count(MAX_SEEDS)
 
 
 def rate(text: str) -> float:
-    from ..reproduce import MIN_RATE, check_rate
+    from ..io.writers import MIN_RATE, check_rate
 
     try:
         return check_rate(float(text))

@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..files import write_csv
+from ..io.files import write_csv
 from .experiments import run_and_write
 from .options import OUTPUT_HELP, run_options, seeds
 
@@ -15,7 +15,7 @@ from .options import OUTPUT_HELP, run_options, seeds
 def reproduce(args: argparse.Namespace) -> int:
     """Runs every experiment of the paper's section 4 and writes tables, figures and data."""
     from ..config import shipped_scenarios
-    from ..reproduce import QUICK
+    from ..studies.reproduce import QUICK
 
     started = time.perf_counter()
     run_and_write(shipped_scenarios(), dict(QUICK) if args.quick else None, args, plot=not args.no_plots)

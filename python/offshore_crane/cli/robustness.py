@@ -12,7 +12,7 @@ from .options import seeds, threads
 
 def robustness(args: argparse.Namespace) -> int:
     """Delay, sway-sensor noise and drive saturation against each controller (docs/robustness.md)."""
-    from ..robustness import run
+    from ..studies.robustness import run
 
     started = time.perf_counter()
     print(

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .._core import InvalidInputError
-from ..animation import MAX_FRAMES
+from ..viz.animation import MAX_FRAMES
 from .experiments import run_and_write
 from .options import OUTPUT_HELP, bounded, count, run_options, shipped_or_path
 
@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 def simulate_file(args: argparse.Namespace) -> int:
     """Runs a scenario file and writes its metrics, CSV, MATLAB file and optionally a figure."""
     if args.animate is not None:
-        from ..animation import check_animation_path
+        from ..viz.animation import check_animation_path
 
         try:
             check_animation_path(args.animate)
@@ -36,7 +36,7 @@ def _animate(results: list[SimulationResult], path: Path, fps: float, max_frames
     for several."""
     import re
 
-    from ..animation import animate
+    from ..viz.animation import animate
 
     for r in results:
         name = path

@@ -11,7 +11,7 @@ from .options import threads
 
 def tune_file(args: argparse.Namespace) -> int:
     """Tunes the gains of a tuning file's controller over its training seas."""
-    from ..tuning import load_tuning, tune
+    from ..studies.tuning import load_tuning, tune
 
     t = load_tuning(args.tuning)
     o = t.options

@@ -193,7 +193,7 @@ class ShipCraneEnv(gym.Env):
     def render(self) -> np.ndarray | None:
         if self.render_mode is None or self._episode is None or self.scenario is None:
             return None
-        from ..animation import CraneDrawing
+        from ..viz.animation import CraneDrawing
 
         if self._drawing is None:
             self._drawing = CraneDrawing(self.scenario)

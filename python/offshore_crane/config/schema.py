@@ -12,8 +12,8 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from ._core import InvalidInputError
-from .errors import ScenarioError
+from .._core import InvalidInputError
+from ..errors import ScenarioError
 
 __all__ = ["Invalid", "Check", "Reader", "number", "integer", "text", "boolean", "numbers"]
 

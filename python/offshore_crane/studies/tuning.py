@@ -32,11 +32,11 @@ from typing import Any
 
 import numpy as np
 
-from ._core import InvalidInputError
-from .control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, CoreController, is_core_controller
-from .runs import describe, simulate_batch
-from .scenario import Scenario
-from .schema import Check, Invalid, Reader, integer, number
+from .._core import InvalidInputError
+from ..config.schema import Check, Invalid, Reader, integer, number
+from ..control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, CoreController, is_core_controller
+from ..runs import describe, simulate_batch
+from ..scenario import Scenario
 
 __all__ = [
     "tune",
@@ -528,7 +528,7 @@ def load_tuning(path: Any) -> TuningFile:
     import copy
     from pathlib import Path
 
-    from .config import ScenarioError, load_document, read_toml
+    from ..config import ScenarioError, load_document, read_toml
 
     path = Path(path)
     source = str(path)
@@ -546,7 +546,7 @@ def load_tuning(path: Any) -> TuningFile:
         else:
             o["gains"] = r.fields("tune.gains", g, dict.fromkeys(g, _range))
     if "weights" in table:
-        from .results import METRICS
+        from ..results import METRICS
 
         w = table["weights"]
         if not isinstance(w, dict) or not w:

@@ -32,11 +32,11 @@ from typing import Any
 
 import numpy as np
 
-from .config import SCENARIO_DIR, load_scenario
-from .files import save_figure, write_csv
-from .hardware import Drive, Hardware, Sensors
-from .runs import simulate_batch
-from .scenario import Scenario
+from ..config import SCENARIO_DIR, load_scenario
+from ..hardware import Drive, Hardware, Sensors
+from ..io.files import save_figure, write_csv
+from ..runs import simulate_batch
+from ..scenario import Scenario
 
 __all__ = ["DELAYS", "NOISE", "SATURATION", "PLACED", "study", "summarize", "margins", "plot"]
 
@@ -205,7 +205,7 @@ def margins(summary: Any, criterion: str = "placed") -> dict[str, dict[str, floa
 def plot(summary: Any, folder: Path) -> list[Path]:
     """One figure per study: the share placed, and the median RMSE y, residual longitudinal
     sway and peak commanded trolley force against the level, per controller (shaded: 5-95 %)."""
-    from .plotting import pyplot
+    from ..viz.plotting import pyplot
 
     plt = pyplot()
     written = []

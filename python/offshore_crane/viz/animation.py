@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from ._core import InvalidInputError
-from .errors import OutputError
-from .files import inside, write_atomic
-from .model import payload_position
+from .._core import InvalidInputError
+from ..errors import OutputError
+from ..io.files import inside, write_atomic
+from ..model import payload_position
 
 __all__ = ["CraneDrawing", "MAX_FRAMES", "animate", "check_animation_path", "frame_indices", "ship_rotation"]
 

@@ -37,14 +37,14 @@ from typing import Any
 
 import numpy as np
 
-from . import _core, forces, sea
-from ._core import CraneParams, InvalidInputError
-from .control import LAWS, SCHEMA, OpenLoop, is_core_controller
-from .errors import ScenarioError
-from .hardware import Drive, Friction, Hardware, SensorChannel, Sensors
-from .scenario import CONTROL_MODES, Scenario
+from .. import _core, forces, sea
+from .._core import CraneParams, InvalidInputError
+from ..control import LAWS, SCHEMA, OpenLoop, is_core_controller
+from ..errors import ScenarioError
+from ..hardware import Drive, Friction, Hardware, SensorChannel, Sensors
+from ..scenario import CONTROL_MODES, Scenario
+from ..trajectory import FREQUENCY_CHOICES, SHAPERS, Move
 from .schema import Check, Invalid, Reader, boolean, integer, number, numbers, text
-from .trajectory import FREQUENCY_CHOICES, SHAPERS, Move
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -53,7 +53,7 @@ else:  # pragma: no cover - Python 3.10
 
 __all__ = ["ScenarioError", "Experiment", "load_scenario", "shipped_scenarios", "SCENARIO_DIR"]
 
-SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 """Where the shipped scenario files live."""
 
 

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path, PurePosixPath
 from typing import IO, Any
 
-from .errors import OutputError
+from ..errors import OutputError
 
 __all__ = ["OutputError", "TEMPORARY_SUFFIX", "inside", "write_atomic", "write_csv", "save_figure"]
 
