@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 from .._core import InvalidInputError
 from ..io.files import save_figure
-from .options import shipped_or_path, threads
+from .options import command, shipped_or_path, threads
 
 if TYPE_CHECKING:
     from ..campaign import Campaign
@@ -210,27 +210,30 @@ def _run_id(text: str) -> int:
 
 def add(commands: Any) -> None:
     """Registers the ``campaign`` command."""
-    p = commands.add_parser(
+    p = command(
+        commands,
         "campaign",
-        help="run a campaign: many runs over seas, headings, masses, controllers and gains",
-        description=(
-            "Runs a campaign file (docs/campaigns.md; a scenario file with a [campaign] table of axes "
-            "and repetitions) in chunks, locally on every core or on a Dask cluster, storing each "
-            "finished chunk as a Parquet file in the output folder; then prints and writes the "
-            "statistics, the paired comparisons of the controllers and, with Hs and Tp axes, the "
-            "operational limit diagrams. A campaign killed at any moment is finished by the same "
-            "command with --resume, which runs only what is missing. The shipped campaigns can be named "
-            "without a path: lift_limits (an operational limit diagram), table3_sea_state_3 (Table 3 over "
-            "many seas), tuned_tp_smc_sea_state_4 (the Sea State IV tuned TP-SMC against the paper's).\n\n"
-            "example:\n"
-            "  offshore-crane campaign lift_limits --out lift_limits\n"
-            "more:\n"
-            "  offshore-crane campaign my_campaign.toml --out campaign_out\n"
-            "  offshore-crane campaign my_campaign.toml --out campaign_out --resume\n"
-            "  offshore-crane campaign my_campaign.toml --scheduler tcp://host:8786\n"
-            "  offshore-crane campaign my_campaign.toml --out campaign_out --run 17 --plot"
-        ),
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        campaign_file,
+        summary="run a campaign: many runs over seas, headings, masses, controllers and gains",
+        description="""\
+Runs a campaign file (docs/campaigns.md; a scenario file with a [campaign]
+table of axes and repetitions) in chunks, locally on every core or on a Dask
+cluster, storing each finished chunk as a Parquet file in the output folder;
+then prints and writes the statistics, the paired comparisons of the
+controllers and, with Hs and Tp axes, the operational limit diagrams. A
+campaign killed at any moment is finished by the same command with --resume,
+which runs only what is missing. The shipped campaigns can be named without a
+path: lift_limits (an operational limit diagram), table3_sea_state_3 (Table 3
+over many seas), tuned_tp_smc_sea_state_4 (the Sea State IV tuned TP-SMC
+against the paper's).
+
+example:
+  offshore-crane campaign lift_limits --out lift_limits
+more:
+  offshore-crane campaign my_campaign.toml --out campaign_out
+  offshore-crane campaign my_campaign.toml --out campaign_out --resume
+  offshore-crane campaign my_campaign.toml --scheduler tcp://host:8786
+  offshore-crane campaign my_campaign.toml --out campaign_out --run 17 --plot""",
     )
     p.add_argument("campaign", help="the campaign file (TOML), or the name of a shipped campaign")
     p.add_argument("--out", default="campaign", help="output folder (default: campaign)")
@@ -261,4 +264,3 @@ def add(commands: Any) -> None:
         "--plot", action="store_true", help="with --run: draw the run's five panels to OUT/run_ID.png"
     )
     p.add_argument("--no-plots", action="store_true", help="skip the campaign's figures")
-    p.set_defaults(run=campaign_file)

@@ -8,6 +8,7 @@ import math
 import textwrap
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from .._core import InvalidInputError
 
@@ -112,3 +113,15 @@ def shipped_or_path(name: str, folder: Path) -> Path:
     if not path.is_file() and path.name == name and shipped.is_file():
         return shipped
     return path
+
+
+def command(
+    commands: Any, name: str, run: Callable[[argparse.Namespace], int], summary: str, description: str
+) -> argparse.ArgumentParser:
+    """A command's parser: its one-line ``summary`` (argparse's help), its ``description`` shown as written (its
+    examples included), and the function it runs."""
+    p: argparse.ArgumentParser = commands.add_parser(
+        name, help=summary, description=description, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    p.set_defaults(run=run)
+    return p

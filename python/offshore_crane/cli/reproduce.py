@@ -9,7 +9,7 @@ from typing import Any
 
 from ..io.files import write_csv
 from .experiments import run_and_write
-from .options import OUTPUT_HELP, run_options, seeds
+from .options import OUTPUT_HELP, command, run_options, seeds
 
 
 def reproduce(args: argparse.Namespace) -> int:
@@ -50,18 +50,24 @@ def _table3_distribution(seeds: int, out: Path, threads: int | None) -> None:
 
 def add(commands: Any) -> None:
     """Registers the ``reproduce`` command."""
-    p = commands.add_parser(
+    p = command(
+        commands,
         "reproduce",
-        help="regenerate the paper's experiments: tables, figures and data",
-        description=(
-            "Runs the paper's section 4 from the scenario files shipped in the package: Fig. 3 "
-            "(open loop), Figs. 4-5 and Table 3 (Sea State III), Figs. 6-8 (impact, parameter "
-            "change, Sea State IV) and two extra experiments. Prints each table beside the "
-            "paper's published numbers and writes PNG figures, a CSV per run, one MATLAB .mat "
-            "file with every run and the metrics as JSON.\n\n" + OUTPUT_HELP + "\n\n"
-            "example:\n  offshore-crane reproduce --out reproduction"
-        ),
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        reproduce,
+        summary="regenerate the paper's experiments: tables, figures and data",
+        description="""\
+Runs the paper's section 4 from the scenario files shipped in the package: Fig.
+3 (open loop), Figs. 4-5 and Table 3 (Sea State III), Figs. 6-8 (impact,
+parameter change, Sea State IV) and two extra experiments. Prints each table
+beside the paper's published numbers and writes PNG figures, a CSV per run, one
+MATLAB .mat file with every run and the metrics as JSON.
+
+"""
+        + OUTPUT_HELP
+        + """
+
+example:
+  offshore-crane reproduce --out reproduction""",
     )
     p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     p.add_argument(
@@ -77,4 +83,3 @@ def add(commands: Any) -> None:
         "stored in OUT/table3_N_seeds) and print where the paper's values fall",
     )
     run_options(p)
-    p.set_defaults(run=reproduce)

@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .options import seeds, threads
+from .options import command, seeds, threads
 
 
 def robustness(args: argparse.Namespace) -> int:
@@ -27,17 +27,20 @@ def robustness(args: argparse.Namespace) -> int:
 
 def add(commands: Any) -> None:
     """Registers the ``robustness`` command."""
-    p = commands.add_parser(
+    p = command(
+        commands,
         "robustness",
-        help="what delays, sensor noise and drive limits do to each controller",
-        description=(
-            "Runs the Fig. 5 experiment (TP-SMC, ASMC, TP-PD in Sea State III) in several seas with a "
-            "measurement delay of 0 to 300 ms, sway-sensor noise of 0 to 0.01 rad, and gantry and trolley "
-            "force limits from 100 % down to 30 % of each run's ideal peak; prints each controller's margins "
-            "and writes every run (robustness.csv), the summary and the figures (docs/robustness.md).\n\n"
-            "example:\n  offshore-crane robustness --out robustness --seeds 8"
-        ),
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        robustness,
+        summary="what delays, sensor noise and drive limits do to each controller",
+        description="""\
+Runs the Fig. 5 experiment (TP-SMC, ASMC, TP-PD in Sea State III) in several
+seas with a measurement delay of 0 to 300 ms, sway-sensor noise of 0 to 0.01
+rad, and gantry and trolley force limits from 100 % down to 30 % of each run's
+ideal peak; prints each controller's margins and writes every run
+(robustness.csv), the summary and the figures (docs/robustness.md).
+
+example:
+  offshore-crane robustness --out robustness --seeds 8""",
     )
     p.add_argument("--out", default="robustness", help="output folder (default: robustness)")
     p.add_argument(
@@ -45,4 +48,3 @@ def add(commands: Any) -> None:
     )
     p.add_argument("--threads", type=threads, default=None, help="threads, 1 to 4096 (default: all cores)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
-    p.set_defaults(run=robustness)

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 from .._core import InvalidInputError
 from ..viz.animation import MAX_FRAMES
 from .experiments import run_and_write
-from .options import OUTPUT_HELP, bounded, count, run_options, shipped_or_path
+from .options import OUTPUT_HELP, bounded, command, count, run_options, shipped_or_path
 
 if TYPE_CHECKING:
     from ..results import SimulationResult
@@ -57,18 +57,24 @@ def _scenario_path(name: str) -> Path:
 
 def add(commands: Any) -> None:
     """Registers the ``simulate`` command."""
-    p = commands.add_parser(
+    p = command(
+        commands,
         "simulate",
-        help="run a scenario file",
-        description=(
-            "Runs the runs of a TOML scenario file (see docs/scenarios.md; the shipped ones are "
-            "in offshore_crane/scenarios/, can be named without a path, e.g. fig5_sea_state_3, "
-            "and make good starting points), prints their metrics "
-            "and writes a CSV per run, a .mat file and metrics.json (and a figure with --plot). "
-            "Exits with 2 if a run stopped early.\n\n" + OUTPUT_HELP + "\n\n"
-            "example:\n  offshore-crane simulate my_scenario.toml --out results --plot"
-        ),
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        simulate_file,
+        summary="run a scenario file",
+        description="""\
+Runs the runs of a TOML scenario file (see docs/scenarios.md; the shipped ones
+are in offshore_crane/scenarios/, can be named without a path, e.g.
+fig5_sea_state_3, and make good starting points), prints their metrics and
+writes a CSV per run, a .mat file and metrics.json (and a figure with --plot).
+Exits with 2 if a run stopped early.
+
+"""
+        + OUTPUT_HELP
+        + """
+
+example:
+  offshore-crane simulate my_scenario.toml --out results --plot""",
     )
     p.add_argument(
         "scenario", help="the scenario file (TOML), or the name of a shipped one (e.g. fig5_sea_state_3)"
@@ -96,4 +102,3 @@ def add(commands: Any) -> None:
         help=f"the most frames an animation takes: a longer run is sped up to fit (default {MAX_FRAMES})",
     )
     run_options(p)
-    p.set_defaults(run=simulate_file)

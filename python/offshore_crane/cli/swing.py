@@ -11,7 +11,7 @@ import numpy as np
 from .. import __version__
 from ..integrate import integrate_forces, integrate_prescribed_motion
 from ..model import CraneParams, energy
-from .options import bounded
+from .options import bounded, command
 
 
 def _zero_crossing_period(t: np.ndarray, v: np.ndarray) -> float:
@@ -87,11 +87,16 @@ def swing(args: argparse.Namespace) -> int:
 
 def add(commands: Any) -> None:
     """Registers the ``swing`` command."""
-    p = commands.add_parser(
+    p = command(
+        commands,
         "swing",
-        help="simulate a swinging load three ways and check it against theory",
-        description=(swing.__doc__ or "") + "\n\nexample:\n  offshore-crane swing --sway-deg 5 --duration 30",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        swing,
+        summary="simulate a swinging load three ways and check it against theory",
+        description=(swing.__doc__ or "")
+        + """
+
+example:
+  offshore-crane swing --sway-deg 5 --duration 30""",
     )
     p.add_argument(
         "--sway-deg",
@@ -105,4 +110,3 @@ def add(commands: Any) -> None:
         default=30.0,
         help="simulated time, s: 15 (two periods, to measure one) to 600 (default 30)",
     )
-    p.set_defaults(run=swing)

@@ -6,7 +6,7 @@ import argparse
 import time
 from typing import Any
 
-from .options import threads
+from .options import command, threads
 
 
 def tune_file(args: argparse.Namespace) -> int:
@@ -45,18 +45,20 @@ def tune_file(args: argparse.Namespace) -> int:
 
 def add(commands: Any) -> None:
     """Registers the ``tune`` command."""
-    p = commands.add_parser(
+    p = command(
+        commands,
         "tune",
-        help="tune a controller's gains over many seas (differential evolution)",
-        description=(
-            "Tunes the gains of the one [[run]] controller of a tuning file (a scenario file in a random "
-            "sea with a [tune] table: seed, train_seeds, held_out_seeds, maxiter, popsize, gains, weights, "
-            "force_limits; docs/control.md, 'Tuning') over its training seas, each generation one parallel "
-            "batch, and reports the objective on the training and on the held-out seas before and after.\n\n"
-            "example:\n  offshore-crane tune my_tuning.toml"
-        ),
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        tune_file,
+        summary="tune a controller's gains over many seas (differential evolution)",
+        description="""\
+Tunes the gains of the one [[run]] controller of a tuning file (a scenario file
+in a random sea with a [tune] table: seed, train_seeds, held_out_seeds,
+maxiter, popsize, gains, weights, force_limits; docs/control.md, 'Tuning') over
+its training seas, each generation one parallel batch, and reports the
+objective on the training and on the held-out seas before and after.
+
+example:
+  offshore-crane tune my_tuning.toml""",
     )
     p.add_argument("tuning", help="the tuning file (TOML)")
     p.add_argument("--threads", type=threads, default=None, help="threads, 1 to 4096 (default: all cores)")
-    p.set_defaults(run=tune_file)
