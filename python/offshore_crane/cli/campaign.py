@@ -208,14 +208,10 @@ def _run_id(text: str) -> int:
     return n
 
 
-def add(commands: Any) -> None:
-    """Registers the ``campaign`` command."""
-    p = command(
-        commands,
-        "campaign",
-        campaign_file,
-        summary="run a campaign: many runs over seas, headings, masses, controllers and gains",
-        description="""\
+SUMMARY = "run a campaign: many runs over seas, headings, masses, controllers and gains"
+"""The command's line in ``offshore-crane --help``."""
+
+DESCRIPTION = """\
 Runs a campaign file (docs/campaigns.md; a scenario file with a [campaign]
 table of axes and repetitions) in chunks, locally on every core or on a Dask
 cluster, storing each finished chunk as a Parquet file in the output folder;
@@ -233,8 +229,13 @@ more:
   offshore-crane campaign my_campaign.toml --out campaign_out
   offshore-crane campaign my_campaign.toml --out campaign_out --resume
   offshore-crane campaign my_campaign.toml --scheduler tcp://host:8786
-  offshore-crane campaign my_campaign.toml --out campaign_out --run 17 --plot""",
-    )
+  offshore-crane campaign my_campaign.toml --out campaign_out --run 17 --plot"""
+"""What ``offshore-crane campaign --help`` says, its examples included."""
+
+
+def add(commands: Any) -> None:
+    """Registers the ``campaign`` command."""
+    p = command(commands, "campaign", campaign_file, SUMMARY, DESCRIPTION)
     p.add_argument("campaign", help="the campaign file (TOML), or the name of a shipped campaign")
     p.add_argument("--out", default="campaign", help="output folder (default: campaign)")
     where = p.add_mutually_exclusive_group()

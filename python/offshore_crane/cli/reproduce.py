@@ -48,14 +48,11 @@ def _table3_distribution(seeds: int, out: Path, threads: int | None) -> None:
     print("\n".join(format_paper_percentiles(frame, by)))
 
 
-def add(commands: Any) -> None:
-    """Registers the ``reproduce`` command."""
-    p = command(
-        commands,
-        "reproduce",
-        reproduce,
-        summary="regenerate the paper's experiments: tables, figures and data",
-        description="""\
+SUMMARY = "regenerate the paper's experiments: tables, figures and data"
+"""The command's line in ``offshore-crane --help``."""
+
+DESCRIPTION = (
+    """\
 Runs the paper's section 4 from the scenario files shipped in the package: Fig.
 3 (open loop), Figs. 4-5 and Table 3 (Sea State III), Figs. 6-8 (impact,
 parameter change, Sea State IV) and two extra experiments. Prints each table
@@ -63,12 +60,18 @@ beside the paper's published numbers and writes PNG figures, a CSV per run, one
 MATLAB .mat file with every run and the metrics as JSON.
 
 """
-        + OUTPUT_HELP
-        + """
+    + OUTPUT_HELP
+    + """
 
 example:
-  offshore-crane reproduce --out reproduction""",
-    )
+  offshore-crane reproduce --out reproduction"""
+)
+"""What ``offshore-crane reproduce --help`` says, its examples included."""
+
+
+def add(commands: Any) -> None:
+    """Registers the ``reproduce`` command."""
+    p = command(commands, "reproduce", reproduce, SUMMARY, DESCRIPTION)
     p.add_argument("--out", default="reproduction", help="output folder (default: reproduction)")
     p.add_argument(
         "--quick", action="store_true", help="12 s runs at dt = 2 ms (for tests; the tables then differ)"

@@ -25,14 +25,10 @@ def robustness(args: argparse.Namespace) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
-    """Registers the ``robustness`` command."""
-    p = command(
-        commands,
-        "robustness",
-        robustness,
-        summary="what delays, sensor noise and drive limits do to each controller",
-        description="""\
+SUMMARY = "what delays, sensor noise and drive limits do to each controller"
+"""The command's line in ``offshore-crane --help``."""
+
+DESCRIPTION = """\
 Runs the Fig. 5 experiment (TP-SMC, ASMC, TP-PD in Sea State III) in several
 seas with a measurement delay of 0 to 300 ms, sway-sensor noise of 0 to 0.01
 rad, and gantry and trolley force limits from 100 % down to 30 % of each run's
@@ -40,8 +36,13 @@ ideal peak; prints each controller's margins and writes every run
 (robustness.csv), the summary and the figures (docs/robustness.md).
 
 example:
-  offshore-crane robustness --out robustness --seeds 8""",
-    )
+  offshore-crane robustness --out robustness --seeds 8"""
+"""What ``offshore-crane robustness --help`` says, its examples included."""
+
+
+def add(commands: Any) -> None:
+    """Registers the ``robustness`` command."""
+    p = command(commands, "robustness", robustness, SUMMARY, DESCRIPTION)
     p.add_argument("--out", default="robustness", help="output folder (default: robustness)")
     p.add_argument(
         "--seeds", type=seeds, default=8, help="sea realizations per point, 1 to 100000 (default 8)"

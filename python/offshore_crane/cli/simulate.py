@@ -55,14 +55,11 @@ def _scenario_path(name: str) -> Path:
     return shipped_or_path(name, SCENARIO_DIR)
 
 
-def add(commands: Any) -> None:
-    """Registers the ``simulate`` command."""
-    p = command(
-        commands,
-        "simulate",
-        simulate_file,
-        summary="run a scenario file",
-        description="""\
+SUMMARY = "run a scenario file"
+"""The command's line in ``offshore-crane --help``."""
+
+DESCRIPTION = (
+    """\
 Runs the runs of a TOML scenario file (see docs/scenarios.md; the shipped ones
 are in offshore_crane/scenarios/, can be named without a path, e.g.
 fig5_sea_state_3, and make good starting points), prints their metrics and
@@ -70,12 +67,18 @@ writes a CSV per run, a .mat file and metrics.json (and a figure with --plot).
 Exits with 2 if a run stopped early.
 
 """
-        + OUTPUT_HELP
-        + """
+    + OUTPUT_HELP
+    + """
 
 example:
-  offshore-crane simulate my_scenario.toml --out results --plot""",
-    )
+  offshore-crane simulate my_scenario.toml --out results --plot"""
+)
+"""What ``offshore-crane simulate --help`` says, its examples included."""
+
+
+def add(commands: Any) -> None:
+    """Registers the ``simulate`` command."""
+    p = command(commands, "simulate", simulate_file, SUMMARY, DESCRIPTION)
     p.add_argument(
         "scenario", help="the scenario file (TOML), or the name of a shipped one (e.g. fig5_sea_state_3)"
     )

@@ -85,19 +85,22 @@ def swing(args: argparse.Namespace) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
-    """Registers the ``swing`` command."""
-    p = command(
-        commands,
-        "swing",
-        swing,
-        summary="simulate a swinging load three ways and check it against theory",
-        description=(swing.__doc__ or "")
-        + """
+SUMMARY = "simulate a swinging load three ways and check it against theory"
+"""The command's line in ``offshore-crane --help``."""
+
+DESCRIPTION = (
+    (swing.__doc__ or "")
+    + """
 
 example:
-  offshore-crane swing --sway-deg 5 --duration 30""",
-    )
+  offshore-crane swing --sway-deg 5 --duration 30"""
+)
+"""What ``offshore-crane swing --help`` says, its examples included."""
+
+
+def add(commands: Any) -> None:
+    """Registers the ``swing`` command."""
+    p = command(commands, "swing", swing, SUMMARY, DESCRIPTION)
     p.add_argument(
         "--sway-deg",
         type=bounded(0.1, 60.0, "degrees", magnitude=True),

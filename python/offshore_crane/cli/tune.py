@@ -43,14 +43,10 @@ def tune_file(args: argparse.Namespace) -> int:
     return 0
 
 
-def add(commands: Any) -> None:
-    """Registers the ``tune`` command."""
-    p = command(
-        commands,
-        "tune",
-        tune_file,
-        summary="tune a controller's gains over many seas (differential evolution)",
-        description="""\
+SUMMARY = "tune a controller's gains over many seas (differential evolution)"
+"""The command's line in ``offshore-crane --help``."""
+
+DESCRIPTION = """\
 Tunes the gains of the one [[run]] controller of a tuning file (a scenario file
 in a random sea with a [tune] table: seed, train_seeds, held_out_seeds,
 maxiter, popsize, gains, weights, force_limits; docs/control.md, 'Tuning') over
@@ -58,7 +54,12 @@ its training seas, each generation one parallel batch, and reports the
 objective on the training and on the held-out seas before and after.
 
 example:
-  offshore-crane tune my_tuning.toml""",
-    )
+  offshore-crane tune my_tuning.toml"""
+"""What ``offshore-crane tune --help`` says, its examples included."""
+
+
+def add(commands: Any) -> None:
+    """Registers the ``tune`` command."""
+    p = command(commands, "tune", tune_file, SUMMARY, DESCRIPTION)
     p.add_argument("tuning", help="the tuning file (TOML)")
     p.add_argument("--threads", type=threads, default=None, help="threads, 1 to 4096 (default: all cores)")
