@@ -46,15 +46,7 @@ type Run = (Vec<[f64; 5]>, Vec<[f64; 3]>);
 
 fn run(single: bool) -> Result<Run, Error> {
     let plant = CraneParams::default();
-    let plan = ShapedQuintic::new(
-        [0.0, 0.0, 10.0],
-        [5.0, 10.0, 8.0],
-        15.0,
-        0.0,
-        &[0.25, 0.5, 0.25],
-        &[0.0, 3.0, 6.0],
-        [true; 3],
-    )?;
+    let plan = ShapedQuintic::fig5(15.0, 6.0)?;
     let law = Law::Smc(TrajectorySlidingMode::new(SlidingModeGains::PAPER, plant)?);
     let mut c = CraneController::new(law, plan, DT)?;
     let mut y = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);

@@ -129,15 +129,7 @@ fn main() -> Result<(), Error> {
     // The Fig. 5 move, ZVD-shaped at the mean rope length (9 m): impulses 1/4, 1/2, 1/4 at
     // 0, T/2 and T with T = 2 pi sqrt(9 / 9.81) (undamped; a planner computes these).
     let period = 2.0 * core::f64::consts::PI * (9.0f64 / 9.81).sqrt();
-    let plan = ShapedQuintic::new(
-        [0.0, 0.0, 10.0],
-        [5.0, 10.0, 8.0],
-        15.0,
-        0.0,
-        &[0.25, 0.5, 0.25],
-        &[0.0, period / 2.0, period],
-        [true; 3],
-    )?;
+    let plan = ShapedQuintic::fig5(15.0, period)?;
     let dt = 1e-3;
     // `count plant` runs no law; the controller is made (with TP-SMC) but never sampled.
     let law_name = if quiet && name == "plant" { "tp-smc" } else { name };

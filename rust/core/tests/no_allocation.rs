@@ -210,16 +210,7 @@ fn generated_signals_and_streamed_metrics_allocate_nothing() {
     );
     let series_times = [0.0, 1.0, 5.0];
     let series_forces = [Vector3::zeros(), Vector3::new(0.0, 100.0, 0.0), Vector3::zeros()];
-    let shaped = ShapedQuintic::new(
-        [0.0, 0.0, 10.0],
-        [5.0, 10.0, 8.0],
-        1.5,
-        0.0,
-        &[0.25, 0.5, 0.25],
-        &[0.0, 0.3, 0.6],
-        [true; 3],
-    )
-    .unwrap();
+    let shaped = ShapedQuintic::fig5(1.5, 0.6).unwrap();
     let reference = ReferenceSource::Shaped(shaped);
     let spec = MetricsSpec {
         target: [5.0, 10.0, 8.0],

@@ -48,6 +48,21 @@ pub struct ShapedQuintic {
 }
 
 impl ShapedQuintic {
+    /// The paper's Fig. 5 move, (0, 0, 10) m to (5, 10, 8) m over `duration` s from t = 0,
+    /// shaped on every axis by a ZVD shaper of period `period` s (impulses 1/4, 1/2, 1/4 at
+    /// 0, T/2 and T, undamped): the move of the examples, the benchmarks and the tests.
+    pub fn fig5(duration: f64, period: f64) -> Result<Self, Error> {
+        Self::new(
+            [0.0, 0.0, 10.0],
+            [5.0, 10.0, 8.0],
+            duration,
+            0.0,
+            &[0.25, 0.5, 0.25],
+            &[0.0, period / 2.0, period],
+            [true; 3],
+        )
+    }
+
     /// The move from `start` to `target` ([x, y, l], m) over `duration` s from `start_time`,
     /// shaped on the axes marked in `shaped` by the impulses `(amplitudes[i], times[i])`
     /// (amplitudes summing to 1 within 1e-12, times >= 0 and non-decreasing).

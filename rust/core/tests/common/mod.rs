@@ -23,16 +23,7 @@ pub const BENCH_CASES: [(&str, &str); 7] = [
 /// The Fig. 5 move, (0, 0, 10) to (5, 10, 8) in 15 s, shaped by a ZVD-like 1/4, 1/2, 1/4 at
 /// 0, 3 and 6 s.
 pub fn fig5_plan() -> ShapedQuintic {
-    ShapedQuintic::new(
-        [0.0, 0.0, 10.0],
-        [5.0, 10.0, 8.0],
-        15.0,
-        0.0,
-        &[0.25, 0.5, 0.25],
-        &[0.0, 3.0, 6.0],
-        [true; 3],
-    )
-    .unwrap()
+    ShapedQuintic::fig5(15.0, 6.0).unwrap()
 }
 
 /// A ship heaving 0.2 m, rolling 8 mrad and pitching 12 mrad at three frequencies (rad/s),
