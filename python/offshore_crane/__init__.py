@@ -10,38 +10,13 @@ Start with :class:`CraneParams`, :func:`accelerations` and :func:`integrate_forc
 
 import sys as _sys
 
-from . import _gym_registration, control, errors, forces, hardware, sea, trajectory
-from ._core import (
-    CraneParams,
-    InvalidInputError,
-    SimulationDivergedError,
-    Simulator,
-    SingularStateError,
-    __version__,
-)
+from . import _gym_registration, control, errors, forces, hardware, integrate, model, sea, trajectory
+from ._core import Simulator, __version__
 from .control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, OpenLoop
-from .errors import MotionFileError, OutputError, ScenarioError
-from .integrate import (
-    OpenLoopResult,
-    Trajectory,
-    half_step_times,
-    integrate_forces,
-    integrate_prescribed_motion,
-)
+from .errors import *
+from .integrate import *
 from .io import files
-from .model import (
-    SHIP_FIELDS,
-    accelerations,
-    actuated_dynamics,
-    bias_forces,
-    energy,
-    generalized_force,
-    linearize,
-    mass_matrix,
-    payload_position,
-    payload_velocity,
-    state_space,
-)
+from .model import *
 from .results import Metrics, SimulationResult
 from .runs import simulate, simulate_batch
 from .scenario import Scenario
@@ -60,29 +35,6 @@ _gym_registration.install()
 
 __all__ = [
     "__version__",
-    "CraneParams",
-    "InvalidInputError",
-    "SingularStateError",
-    "SimulationDivergedError",
-    "ScenarioError",
-    "MotionFileError",
-    "OutputError",
-    "SHIP_FIELDS",
-    "accelerations",
-    "mass_matrix",
-    "bias_forces",
-    "actuated_dynamics",
-    "energy",
-    "payload_position",
-    "payload_velocity",
-    "linearize",
-    "state_space",
-    "generalized_force",
-    "OpenLoopResult",
-    "Trajectory",
-    "half_step_times",
-    "integrate_forces",
-    "integrate_prescribed_motion",
     "control",
     "errors",
     "forces",
@@ -105,3 +57,7 @@ __all__ = [
     "tune",
     "Simulator",
 ]
+# Every exception, the model's functions and the open-loop integrations, as their modules list them.
+__all__ += errors.__all__
+__all__ += model.__all__
+__all__ += integrate.__all__
