@@ -15,14 +15,18 @@ from ._core import InvalidInputError
 __all__ = ["real", "positive"]
 
 
-def real(name: str, value: Any, unit: str, *, positive: bool = False) -> float:
-    """A finite real number (Python or numpy scalar, not bool), > 0 if ``positive``."""
+def real(name: str, value: Any, unit: str = "", *, positive: bool = False) -> float:
+    """A finite real number (Python or numpy scalar, not bool), > 0 if ``positive``; ``unit``
+    names its unit in the message (none if empty)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a real number in {unit}")
+        raise InvalidInputError(
+            f"{name} = {value!r} is not allowed: must be a real number{f' in {unit}' if unit else ''}"
+        )
     v = float(value)
     if not math.isfinite(v) or (positive and v <= 0):
         raise InvalidInputError(
-            f"{name} = {value!r} is not allowed: must be finite{' and > 0' if positive else ''} ({unit})"
+            f"{name} = {value!r} is not allowed: must be finite{' and > 0' if positive else ''}"
+            + (f" ({unit})" if unit else "")
         )
     return v
 

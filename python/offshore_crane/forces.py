@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import portable
+from ._checks import real
 from ._core import ForcePart, InvalidInputError
 
 
@@ -56,17 +57,6 @@ def _vector(name: str, value: Sequence[float]) -> np.ndarray:
     return v
 
 
-def _finite(name: str, value: float, positive: bool = False) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a real number")
-    v = float(value)
-    if not np.isfinite(v) or (positive and v <= 0):
-        raise InvalidInputError(
-            f"{name} = {value!r} is not allowed: must be finite{' and > 0' if positive else ''}"
-        )
-    return v
-
-
 class PayloadForce(ABC):
     """Base of payload forces: ``sample(t)`` and addition."""
 
@@ -99,8 +89,8 @@ class ImpactForce(PayloadForce):
     shape: str = "half-sine"
 
     def __post_init__(self) -> None:
-        _finite("time", self.time)
-        _finite("duration", self.duration, positive=True)
+        real("time", self.time, "s")
+        real("duration", self.duration, "s", positive=True)
         object.__setattr__(self, "force", tuple(_vector("force", self.force)))
         if self.shape not in ("half-sine", "rectangular"):
             raise InvalidInputError(
@@ -132,7 +122,7 @@ class StepForce(PayloadForce):
     force: Sequence[float]
 
     def __post_init__(self) -> None:
-        _finite("time", self.time)
+        real("time", self.time, "s")
         object.__setattr__(self, "force", tuple(_vector("force", self.force)))
 
     def parts(self) -> list[ForcePart]:
@@ -250,8 +240,8 @@ class WindForce(PayloadForce):
 
     def __post_init__(self) -> None:
         for name in ("mean_speed", "height", "drag_coefficient", "area", "air_density"):
-            _finite(name, getattr(self, name), positive=True)
-        _finite("direction_deg", self.direction_deg)
+            real(name, getattr(self, name), positive=True)
+        real("direction_deg", self.direction_deg, "degrees")
         if not (np.isfinite(self.turbulence_intensity) and self.turbulence_intensity >= 0):
             raise InvalidInputError(
                 f"turbulence_intensity = {self.turbulence_intensity!r} is not allowed: must be >= 0"

@@ -42,6 +42,7 @@ from .._core import CraneParams, InvalidInputError
 from ..control import LAWS, SCHEMA, OpenLoop, is_core_controller
 from ..errors import ScenarioError
 from ..hardware import Drive, Friction, Hardware, SensorChannel, Sensors
+from ..results import METRICS
 from ..scenario import CONTROL_MODES, Scenario
 from ..trajectory import FREQUENCY_CHOICES, SHAPERS, Move
 from .schema import Check, Invalid, Reader, boolean, integer, number, numbers, text
@@ -320,15 +321,7 @@ HARDWARE_KEYS = {
 """The keys of [hardware] (``offshore_crane.hardware``; docs/scenarios.md)."""
 
 RUN_KEYS = {"label": _label, "controller": None, "plant": None, "move": None, **COMMON_KEYS}
-PAPER_METRICS = (
-    "rmse_x",
-    "rmse_y",
-    "max_lateral_sway",
-    "max_longitudinal_sway",
-    "max_fx",
-    "max_fy",
-    "max_fl",
-)
+PAPER_METRICS = METRICS[:7]  # the core orders its metrics with Table 3's seven first
 
 
 def _plant(r: Reader, where: str, table: Any, base: CraneParams) -> CraneParams:
