@@ -109,11 +109,21 @@ fn after_the_work(py: Python<'_>) -> Option<PyErr> {
     py.check_signals().err()
 }
 
-/// Whether this is Python's main thread, the only one on which signal handlers run.
+/// Whether this is Python's main thread, the only one on which signal handlers run. Asked of
+/// Python once per OS thread and remembered (a thread never becomes or stops being the main
+/// one), so that a short call (an environment's step) does not pay two Python calls for it.
 fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
+    thread_local! {
+        static MAIN: std::cell::Cell<Option<bool>> = const { std::cell::Cell::new(None) };
+    }
+    if let Some(known) = MAIN.with(std::cell::Cell::get) {
+        return Ok(known);
+    }
     let threading = py.import("threading")?;
     let main = threading.call_method0("main_thread")?.getattr("ident")?;
-    threading.call_method0("get_ident")?.eq(main)
+    let here = threading.call_method0("get_ident")?.eq(main)?;
+    MAIN.with(|m| m.set(Some(here)));
+    Ok(here)
 }
 
 /// Runs `work` on the calling thread with the GIL released (on a thread of its own if the
