@@ -730,9 +730,20 @@ def test_the_cli_sends_chunks_to_a_dask_scheduler(small, tmp_path, capsys):
             )
             == 0
         )
-    assert "computed 24 runs" in capsys.readouterr().out
+        out = capsys.readouterr().out
+        assert "computed 24 runs" in out and f"on the Dask cluster at {cluster.scheduler_address}" in out
+        # The same cluster through its scheduler file (what `dask scheduler --scheduler-file`
+        # writes: the scheduler's identity, whose "address" the client reads).
+        scheduler_file = tmp_path / "scheduler.json"
+        scheduler_file.write_text(json.dumps({"address": cluster.scheduler_address}))
+        argv = ["campaign", str(small), "--out", str(tmp_path / "f"), "--no-plots"]
+        assert main([*argv, "--scheduler-file", str(scheduler_file)]) == 0
+        assert "computed 24 runs" in capsys.readouterr().out
+    assert main([*argv, "--scheduler-file", str(tmp_path / "nowhere.json")]) == 1
+    assert "--scheduler-file" in capsys.readouterr().err
     local = campaign.run_campaign(small, tmp_path / "l", progress=False).results()
     pd.testing.assert_frame_equal(campaign.read_results(tmp_path / "d"), local)
+    pd.testing.assert_frame_equal(campaign.read_results(tmp_path / "f"), local)
 
 
 def test_the_progress_bar_is_quiet_off_a_terminal(small, tmp_path, capfd):

@@ -75,7 +75,7 @@ def test_a_vector_environment_too_large_is_named():
         (["reproduce", "--seeds", "0"], "argument --seeds: '0' is not allowed"),
         (
             ["campaign", "lift_limits", "--workers", "100000"],
-            "argument --workers: '100000' is not allowed: must be an integer from 1 to 4096",
+            "argument --threads/--workers: '100000' is not allowed: must be an integer from 1 to 4096",
         ),
     ],
 )

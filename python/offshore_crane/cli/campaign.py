@@ -29,9 +29,9 @@ def campaign_file(args: argparse.Namespace) -> int:
         raise InvalidInputError(
             "--plot draws one run: it needs --run ID (the campaign's own figures are drawn unless --no-plots)"
         )
-    if args.run_id is not None and (args.resume or args.scheduler):
+    if args.run_id is not None and (args.resume or args.scheduler or args.scheduler_file):
         raise InvalidInputError(
-            "--run ID reruns one run here, alone: it does not take --resume or --scheduler"
+            "--run ID reruns one run here, alone: it does not take --resume, --scheduler or --scheduler-file"
         )
     c = load_campaign(_campaign_path(args.campaign))
     out = Path(args.out)
@@ -41,12 +41,20 @@ def campaign_file(args: argparse.Namespace) -> int:
         f"{c.title}: {c.runs} runs ({c.cells} cells x {c.repetitions} repetitions x {len(c.labels)} controllers) into {out}/"
     )
     client = None
-    if args.scheduler:
+    where = args.scheduler or args.scheduler_file
+    if where:
+        option = "--scheduler" if args.scheduler else "--scheduler-file"
         try:
             from distributed import Client
         except ImportError:
-            raise InvalidInputError("--scheduler needs Dask: pip install 'offshore-crane[dask]'") from None
-        client = _connect(Client, args.scheduler, SCHEDULER_TIMEOUT)
+            raise InvalidInputError(f"{option} needs Dask: pip install 'offshore-crane[dask]'") from None
+        if args.scheduler_file and not Path(args.scheduler_file).is_file():
+            raise InvalidInputError(
+                f"--scheduler-file {args.scheduler_file!r}: no such file (dask scheduler --scheduler-file writes it)"
+            )
+        client = _connect(Client, option, where, SCHEDULER_TIMEOUT)
+        link = getattr(client, "dashboard_link", None)
+        print(f"on the Dask cluster at {client.scheduler.address}" + (f"; dashboard: {link}" if link else ""))
     started = time.perf_counter()
 
     def stored() -> str:
@@ -62,7 +70,7 @@ def campaign_file(args: argparse.Namespace) -> int:
             return "some"
 
     try:
-        done = run_campaign(c, out, workers=args.workers, client=client, resume=args.resume)
+        done = run_campaign(c, out, workers=args.threads, client=client, resume=args.resume)
     except KeyboardInterrupt:
         print(
             f"\noffshore-crane: interrupted: {stored()} of {c.runs} runs are stored in {out}/; "
@@ -76,7 +84,7 @@ def campaign_file(args: argparse.Namespace) -> int:
         # The scheduler or every worker was lost (a cancelled future, a closed connection, a
         # timeout): what is stored stays, as after Ctrl-C.
         print(
-            f"\noffshore-crane: the Dask cluster at {args.scheduler} was lost ({type(e).__name__}: {e}): {stored()} of "
+            f"\noffshore-crane: the Dask cluster at {where} was lost ({type(e).__name__}: {e}): {stored()} of "
             f"{c.runs} runs are stored in {out}/; add --resume to run the rest",
             file=sys.stderr,
         )
@@ -116,9 +124,10 @@ SCHEDULER_TIMEOUT = 30.0
 """Seconds to wait for a Dask scheduler to answer before --scheduler fails."""
 
 
-def _connect(client_type: Callable[..., Any], address: str, timeout: float) -> Any:
-    """A Dask client of the scheduler at ``address``, or an InvalidInputError within
-    ``timeout`` s. Dask's own timeout covers opening the connection, not a service there that
+def _connect(client_type: Callable[..., Any], option: str, where: str, timeout: float) -> Any:
+    """A Dask client of the scheduler at ``where`` (an address for ``--scheduler``, the
+    scheduler's JSON file for ``--scheduler-file``), or an InvalidInputError within ``timeout``
+    s. Dask's own timeout covers opening the connection, not a service there that
     accepts it and never answers (it waited for ever): the client is made on a thread of its own
     and given up on after the timeout."""
     import threading
@@ -127,7 +136,10 @@ def _connect(client_type: Callable[..., Any], address: str, timeout: float) -> A
 
     def connect() -> None:
         try:
-            made["client"] = client_type(address, timeout=timeout)
+            if option == "--scheduler-file":
+                made["client"] = client_type(scheduler_file=where, timeout=timeout)
+            else:
+                made["client"] = client_type(where, timeout=timeout)
         except BaseException as e:  # handed to the caller below
             made["error"] = e
 
@@ -141,7 +153,7 @@ def _connect(client_type: Callable[..., Any], address: str, timeout: float) -> A
         if "error" in made
         else f"no answer within {timeout:g} s"
     )
-    raise InvalidInputError(f"--scheduler {address!r}: cannot connect to a Dask scheduler there ({why})")
+    raise InvalidInputError(f"{option} {where!r}: cannot connect to a Dask scheduler there ({why})")
 
 
 def _campaign_path(name: str) -> Path:
@@ -229,6 +241,7 @@ more:
   offshore-crane campaign my_campaign.toml --out campaign_out
   offshore-crane campaign my_campaign.toml --out campaign_out --resume
   offshore-crane campaign my_campaign.toml --scheduler tcp://host:8786
+  offshore-crane campaign my_campaign.toml --scheduler-file scheduler.json
   offshore-crane campaign my_campaign.toml --out campaign_out --run 17 --plot"""
 """What ``offshore-crane campaign --help`` says, its examples included."""
 
@@ -240,13 +253,24 @@ def add(commands: Any) -> None:
     p.add_argument("--out", default="campaign", help="output folder (default: campaign)")
     where = p.add_mutually_exclusive_group()
     where.add_argument(
-        "--workers", type=threads, default=None, help="local threads, 1 to 4096 (default: all cores)"
+        "--threads",
+        "--workers",
+        dest="threads",
+        type=threads,
+        default=None,
+        help="local threads, 1 to 4096 (default: all cores; --workers is its old name)",
     )
     where.add_argument(
         "--scheduler",
         default=None,
         metavar="ADDRESS",
         help="a Dask scheduler, e.g. tcp://host:8786, whose workers have offshore-crane installed",
+    )
+    where.add_argument(
+        "--scheduler-file",
+        default=None,
+        metavar="FILE",
+        help="a Dask scheduler's JSON file (dask scheduler --scheduler-file FILE), as on a shared file system",
     )
     p.add_argument(
         "--resume",
