@@ -440,7 +440,7 @@ def test_simulate_takes_a_shipped_scenarios_name(tmp_path, capsys, monkeypatch):
     # file of that name is in the working folder.
     monkeypatch.chdir(tmp_path)
     assert cli.main(["simulate", "tp_pd_printed_gains", "--out", str(tmp_path / "out")]) in (0, 2)
-    assert (tmp_path / "out" / "metrics.json").is_file()
+    assert (tmp_path / "out" / "tp_pd_printed_gains_metrics.json").is_file()
     capsys.readouterr()
     assert cli.main(["simulate", "no_such_scenario", "--out", str(tmp_path / "out2")]) != 0
     assert "no_such_scenario" in capsys.readouterr().err

@@ -98,8 +98,8 @@ def test_a_second_run_replaces_its_files_removes_its_stale_ones_and_says_so(tmp_
     manifest = json.loads((out / MANIFEST).read_text())
     assert manifest["complete"] is True
     assert sorted(manifest["files"]) == [
-        "metrics.json",
-        "reproduction.mat",
+        "mine.mat",
+        "mine_metrics.json",
         "runs/mine__A.csv",
         "runs/mine__B.csv",
     ]
@@ -109,12 +109,39 @@ def test_a_second_run_replaces_its_files_removes_its_stale_ones_and_says_so(tmp_
     assert "replaced 3 file(s) in" in printed and "runs/mine__A.csv" in printed
     assert "removed 1 file(s) of the earlier run that this run does not write: runs/mine__B.csv" in printed
     assert sorted(p.name for p in (out / "runs").iterdir()) == ["mine__A.csv"]
-    assert set(json.loads((out / "metrics.json").read_text())["mine"]["runs"]) == {"A"}
+    assert set(json.loads((out / "mine_metrics.json").read_text())["mine"]["runs"]) == {"A"}
     # No temporary file is left behind, and the files have the usual permissions.
     assert not [p for p in out.rglob("*") if p.name.startswith(".")]
     mask = os.umask(0)
     os.umask(mask)
-    assert (out / "metrics.json").stat().st_mode & 0o777 == 0o666 & ~mask
+    assert (out / "mine_metrics.json").stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_a_second_scenario_keeps_the_first_ones_files_unless_clean(tmp_path, capsys):
+    # Two scenarios simulated into one folder: each writes its CSVs, its figure and its data
+    # files named after it, and the second leaves the first one's alone (issue 19).
+    first, second = tmp_path / "first.toml", tmp_path / "second.toml"
+    scenario(tmp_path, "A", extra='figure = "first"\n').rename(first)
+    scenario(tmp_path, "A", extra='figure = "second"\n').rename(second)
+    out = tmp_path / "out"
+    assert simulate(first, out, "--plot") == 0
+    capsys.readouterr()
+    assert simulate(second, out, "--plot") == 0
+    assert "kept 4 file(s) of other scenarios (--clean removes them)" in capsys.readouterr().out
+    expected = {
+        "first.png", "first.mat", "first_metrics.json", "runs/first__A.csv",
+        "second.png", "second.mat", "second_metrics.json", "runs/second__A.csv",
+    }  # fmt: skip
+    assert {str(p.relative_to(out)) for p in out.rglob("*") if p.is_file() and p.name != MANIFEST} == expected
+    manifest = json.loads((out / MANIFEST).read_text())
+    assert set(manifest["files"]) == expected and manifest["owners"]["first.png"] == "first"
+    # A rerun of the second replaces its own files and still keeps the first one's; --clean
+    # removes them.
+    assert simulate(second, out, "--plot") == 0
+    assert (out / "first.png").is_file()
+    assert simulate(second, out, "--plot", "--clean") == 0
+    assert not (out / "first.png").exists() and not (out / "runs" / "first__A.csv").exists()
+    assert set(json.loads((out / MANIFEST).read_text())["files"]) == {n for n in expected if "second" in n}
 
 
 def test_a_folder_of_other_files_is_refused_unless_overwrite(tmp_path, capsys):
@@ -153,8 +180,8 @@ def test_a_hostile_manifest_removes_nothing_but_our_own_files(tmp_path):
                     "notes.txt",
                     "runs/../../outside.csv",
                     "runs/mine__A.csv",
-                    "metrics.json",
-                    "reproduction.mat",
+                    "mine_metrics.json",
+                    "mine.mat",
                 ]
             }
         )

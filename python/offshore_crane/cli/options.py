@@ -78,8 +78,10 @@ OUTPUT_HELP = textwrap.fill(
     "Each file is written under a temporary name and renamed into place, so an interrupted or "
     "failed write leaves the old file or the new one, never half a file; nothing is written "
     "outside the output folder. The folder keeps offshore-crane-outputs.json, the list of the "
-    "files the last run wrote: running again into the same folder replaces them, removes those "
-    "this run does not write (so no stale run stays mixed in) and says which. A folder holding "
+    "files the runs wrote and which scenario wrote each: running a scenario again into the same "
+    "folder replaces its files and removes those of its own it no longer writes (so no stale "
+    "run stays mixed in), says which, and keeps other scenarios' files (reproduce, and simulate "
+    "--clean, remove every file this run does not write). A folder holding "
     "other files is refused unless --overwrite (which replaces the files of this run's names "
     "and leaves everything else alone). The folder is checked before anything runs.",
     width=79,

@@ -25,7 +25,7 @@ def simulate_file(args: argparse.Namespace) -> int:
             check_animation_path(args.animate)
         except InvalidInputError as e:
             raise InvalidInputError(f"--animate {e}") from None
-    results = run_and_write([_scenario_path(args.scenario)], None, args, plot=args.plot)
+    results = run_and_write([_scenario_path(args.scenario)], None, args, plot=args.plot, one_scenario=True)
     if args.animate is not None:
         _animate([r for er in results for r in er.results], Path(args.animate), args.fps, args.max_frames)
     return 0 if all(r.complete for er in results for r in er.results) else 2
@@ -63,8 +63,9 @@ DESCRIPTION = (
 Runs the runs of a TOML scenario file (see docs/scenarios.md; the shipped ones
 are in offshore_crane/scenarios/, can be named without a path, e.g.
 fig5_sea_state_3, and make good starting points), prints their metrics and
-writes a CSV per run, a .mat file and metrics.json (and a figure with --plot).
-Exits with 2 if a run stopped early.
+writes a CSV per run, SCENARIO.mat and SCENARIO_metrics.json (and a figure with
+--plot). A second scenario run into the same folder keeps the first one's files
+(--clean removes them). Exits with 2 if a run stopped early.
 
 """
     + OUTPUT_HELP
@@ -103,5 +104,10 @@ def add(commands: Any) -> None:
         type=count(100_000),
         default=MAX_FRAMES,
         help=f"the most frames an animation takes: a longer run is sped up to fit (default {MAX_FRAMES})",
+    )
+    p.add_argument(
+        "--clean",
+        action="store_true",
+        help="also remove the files other scenarios wrote into --out (by default they are kept)",
     )
     run_options(p)

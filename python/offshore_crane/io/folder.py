@@ -4,11 +4,12 @@ Each file is written under a temporary name in its folder and then renamed over 
 (``os.replace``, :func:`~offshore_crane.io.files.write_atomic`), so that a full disk or an
 interruption leaves either the old file or the new one, never a file cut short. Nothing is
 written outside the folder. The folder keeps a manifest, ``offshore-crane-outputs.json``, of the
-files the last run wrote: a later run into the same folder replaces them, removes those it does
-not write itself (a run or figure that no longer exists would otherwise stay mixed in with the
-new ones) and says which. A folder that holds other files (no manifest, or files of ours that
-the manifest does not list) is refused unless ``overwrite`` (``--overwrite``): then the files of
-the names this run writes are replaced and every other file is left alone.
+files the runs wrote there and which experiment wrote each (``owners``): a later run replaces its
+files and removes the earlier ones of the same experiments that it does not write itself (a run or
+figure that no longer exists would otherwise stay mixed in with the new ones) and says which; the
+files of other experiments are kept, unless ``clean`` (``reproduce``, ``simulate --clean``). A
+folder that holds other files (no manifest, or files of ours that the manifest does not list) is
+refused unless ``overwrite`` (``--overwrite``): then the files of the names this run writes are replaced and every other file is left alone.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import contextlib
 import json
 import re
 import tempfile
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
@@ -37,12 +38,15 @@ def _listing(names: Sequence[str], limit: int = 6) -> str:
 class OutputFolder:
     """An output folder checked before anything runs, and the writer of its files.
 
-    ``OutputFolder(root, names, overwrite, pattern)`` creates the folder and its subfolders, checks
-    that every file of ``names`` (relative paths, from the writers' ``output_names``) can be written
-    there and stays inside it, and applies the manifest rule of the module docs. Afterwards
-    ``replaced`` lists the existing files that will be replaced and ``stale`` the files of the
-    earlier run that this one does not write (removed by :meth:`finish`). ``pattern`` matches
-    the names a manifest may list as ours (the writers' ``OURS``; None: any name inside).
+    ``OutputFolder(root, names, overwrite, pattern, owners, clean)`` creates the folder and its
+    subfolders, checks that every file of ``names`` (relative paths, from the writers'
+    ``output_names``) can be written there and stays inside it, and applies the manifest rule of
+    the module docs. Afterwards ``replaced`` lists the existing files that will be replaced,
+    ``stale`` the files of the earlier runs that this one does not write and removes (by
+    :meth:`finish`), and ``kept`` those it leaves. ``pattern`` matches the names a manifest may
+    list as ours (the writers' ``OURS``; None: any name inside). ``owners`` names what wrote each
+    planned file (a scenario's name); without ``clean`` only the earlier files of this run's
+    owners are stale, so a second scenario written into the folder keeps the first one's.
 
     Raises
     ------
@@ -57,9 +61,12 @@ class OutputFolder:
         names: Sequence[str],
         overwrite: bool = False,
         pattern: re.Pattern[str] | None = None,
+        owners: Mapping[str, str] | None = None,
+        clean: bool = True,
     ):
         self.root = Path(root)
         self.pattern = pattern
+        self.owners = dict(owners or {})
         self.names = list(names)
         self.written: list[Path] = []
         self.removed: list[str] = []
@@ -78,7 +85,7 @@ class OutputFolder:
             target = root / name
             if target.exists() and not target.is_file():
                 raise OutputError(f"{target}: exists and is not a file, so it cannot be replaced")
-        previous, problem = self._read_manifest()
+        previous, previous_owners, problem = self._read_manifest()
         planned = set(self.names)
         existing = [n for n in self.names if (root / n).exists()]
         ours = set(previous or ())
@@ -101,7 +108,11 @@ class OutputFolder:
                 )
         self.previous = sorted(ours)
         self.replaced = existing
-        self.stale = sorted(n for n in ours - planned if (root / n).is_file())
+        writing = set(self.owners.values())
+        earlier = sorted(n for n in ours - planned if (root / n).is_file())
+        self.stale = [n for n in earlier if clean or previous_owners.get(n) in writing]
+        self.kept = [n for n in earlier if n not in self.stale]
+        self.kept_owners = {n: previous_owners[n] for n in self.kept if n in previous_owners}
         for folder in sorted({(root / n).parent for n in self.names} | {root}):
             try:
                 folder.mkdir(parents=True, exist_ok=True)
@@ -109,24 +120,28 @@ class OutputFolder:
                     pass
             except OSError as e:
                 raise OutputError(f"{folder}: cannot write there: {e.strerror or e}") from None
-        self._manifest(sorted(ours | planned), complete=False)
+        self._manifest(sorted(ours | planned), {**previous_owners, **self.owners}, complete=False)
 
-    def _read_manifest(self) -> tuple[list[str] | None, str]:
+    def _read_manifest(self) -> tuple[list[str] | None, dict[str, str], str]:
         """The files the manifest lists (only names of ours inside the folder), or None if there
-        is none; and a problem with it ("" if none)."""
+        is none; what wrote each, where it says; and a problem with it ("" if none)."""
         path = self.root / MANIFEST
         if not path.exists():
-            return None, ""
+            return None, {}, ""
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
             files = data["files"]
             if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
                 raise ValueError("'files' is not a list of names")
+            owners = data.get("owners", {})
+            if not isinstance(owners, dict):
+                raise ValueError("'owners' is not a table of names")
         except (OSError, ValueError, KeyError, TypeError) as e:
-            return None, f"cannot be read as a manifest ({e})"
-        return [
+            return None, {}, f"cannot be read as a manifest ({e})"
+        listed = [
             f for f in files if (self.pattern is None or self.pattern.fullmatch(f)) and inside(self.root, f)
-        ], ""
+        ]
+        return listed, {f: o for f, o in owners.items() if f in listed and isinstance(o, str)}, ""
 
     def _has_entries(self) -> bool:
         for entry in self.root.iterdir():
@@ -142,11 +157,17 @@ class OutputFolder:
             return True
         return False
 
-    def _manifest(self, files: Sequence[str], complete: bool) -> None:
+    def _manifest(self, files: Sequence[str], owners: Mapping[str, str], complete: bool) -> None:
         from .._core import __version__
 
+        listed = list(files)
         text = json.dumps(
-            {"written_by": f"offshore-crane {__version__}", "complete": complete, "files": list(files)},
+            {
+                "written_by": f"offshore-crane {__version__}",
+                "complete": complete,
+                "files": listed,
+                "owners": {f: owners[f] for f in listed if f in owners},
+            },
             indent=1,
         )
         self._atomic(MANIFEST, lambda f: f.write(text.encode("utf-8")))
@@ -182,6 +203,6 @@ class OutputFolder:
             for leftover in folder.glob(f".*{TEMPORARY_SUFFIX}"):
                 with contextlib.suppress(OSError):
                     leftover.unlink()
-        self._manifest(self.names, complete=True)
+        self._manifest(sorted({*self.names, *self.kept}), {**self.kept_owners, **self.owners}, complete=True)
         self.removed = removed
         return removed

@@ -5,8 +5,10 @@ figures that would share a file are refused before anything runs, and the output
 manifest knows what is ours) and writes them into an :class:`~.folder.OutputFolder`:
 
 * ``csv``: ``runs/<experiment>__<label>.csv``, one table per run;
-* ``mat``: ``reproduction.mat``, every run of every experiment as MATLAB structs;
-* ``json``: ``metrics.json``, each run's metrics, status and final state;
+* ``mat``: every run of every experiment as MATLAB structs (``reproduction.mat`` for
+  ``reproduce``, ``<scenario>.mat`` for ``simulate``: :class:`DataNames`);
+* ``json``: each run's metrics, status and final state (``metrics.json``, or
+  ``<scenario>_metrics.json``);
 * ``png``: the experiment's comparison figure (and its ship motion where asked), with ``plot``.
 
 A new format is one more :class:`Writer` here. The data files hold the runs at ``rate`` Hz
@@ -37,6 +39,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "Writer",
+    "DataNames",
+    "REPRODUCTION",
+    "planned_files",
     "WRITERS",
     "OURS",
     "MIN_RATE",
@@ -130,8 +135,26 @@ def _runs(er: WrittenExperiment) -> Any:
     return zip((label for label, _ in er.experiment.runs), er.results, er.metrics, strict=False)
 
 
-Claim = tuple[str, str]
-"""A file a writer will write (relative to the output folder) and what it holds, for messages."""
+Claim = tuple[str, str, str]
+"""A file a writer will write (relative to the output folder), what it holds (for messages), and
+whose it is (the experiment's name: a later run of another experiment leaves it alone)."""
+
+
+@dataclass(frozen=True)
+class DataNames:
+    """The names of the files that gather every run: the MATLAB file and the metrics."""
+
+    mat: str = "reproduction.mat"
+    metrics: str = "metrics.json"
+
+    @classmethod
+    def of(cls, name: str) -> DataNames:
+        """The data files of one scenario, named after it (``simulate``)."""
+        return cls(f"{name}.mat", f"{name}_metrics.json")
+
+
+REPRODUCTION = DataNames()
+"""``reproduce``'s data files: ``reproduction.mat`` and ``metrics.json``."""
 
 
 @dataclass(frozen=True)
@@ -141,11 +164,16 @@ class Writer:
 
     name: str
     pattern: str
-    files: Callable[[Sequence[Experiment], bool], list[Claim]]
-    write: Callable[[Sequence[WrittenExperiment], OutputFolder, float, bool], None]
+    files: Callable[[Sequence[Experiment], bool, DataNames], list[Claim]]
+    write: Callable[[Sequence[WrittenExperiment], OutputFolder, float, bool, DataNames], None]
 
 
-def _mat_files(experiments: Sequence[Experiment], plot: bool) -> list[Claim]:
+def _owner(experiments: Sequence[Experiment]) -> str:
+    """Whose a file gathering these experiments is."""
+    return "+".join(e.name for e in experiments)
+
+
+def _mat_files(experiments: Sequence[Experiment], plot: bool, names: DataNames) -> list[Claim]:
     fields: dict[str, str] = {}
     for e in experiments:
         where = e.source or e.name
@@ -153,32 +181,40 @@ def _mat_files(experiments: Sequence[Experiment], plot: bool) -> list[Claim]:
         if name in fields:
             raise OutputError(
                 f"the experiments {fields[name]} and {where} would share the MATLAB field "
-                f"{name!r} of reproduction.mat: rename one of the files"
+                f"{name!r} of {names.mat}: rename one of the files"
             )
         fields[name] = where
-    return [("reproduction.mat", "the MATLAB file")]
+    return [(names.mat, "the MATLAB file", _owner(experiments))]
 
 
-def _write_mat(results: Sequence[WrittenExperiment], folder: OutputFolder, rate: float, plot: bool) -> None:
+def _write_mat(
+    results: Sequence[WrittenExperiment], folder: OutputFolder, rate: float, plot: bool, names: DataNames
+) -> None:
     from scipy.io import savemat
 
     mat: dict[str, Any] = {}
     for er in results:
         runs: dict[str, Any] = {}
         for label, r, m in _runs(er):
-            names, data = _sampled(r, rate)
+            columns, data = _sampled(r, rate)
             runs[_safe(label)] = {
                 "label": label,
-                **{n: data[:, i] for i, n in enumerate(names)},
+                **{n: data[:, i] for i, n in enumerate(columns)},
                 "complete": r.complete,
                 "stop_reason": r.stop_reason,
                 "metrics": {k: (np.nan if v is None else v) for k, v in m.items()},
             }
         mat[_safe(er.experiment.name)] = {"title": er.experiment.title, **runs}
-    folder.write("reproduction.mat", lambda f: savemat(f, mat, long_field_names=True))
+    folder.write(names.mat, lambda f: savemat(f, mat, long_field_names=True))
 
 
-def _write_json(results: Sequence[WrittenExperiment], folder: OutputFolder, rate: float, plot: bool) -> None:
+def _metrics_files(experiments: Sequence[Experiment], plot: bool, names: DataNames) -> list[Claim]:
+    return [(names.metrics, "the metrics", _owner(experiments))]
+
+
+def _write_json(
+    results: Sequence[WrittenExperiment], folder: OutputFolder, rate: float, plot: bool, names: DataNames
+) -> None:
     summary = {
         er.experiment.name: {
             "title": er.experiment.title,
@@ -190,41 +226,45 @@ def _write_json(results: Sequence[WrittenExperiment], folder: OutputFolder, rate
         for er in results
     }
     text = json.dumps(_json_safe(summary), indent=2)
-    folder.write("metrics.json", lambda f: f.write(text.encode("utf-8")))
+    folder.write(names.metrics, lambda f: f.write(text.encode("utf-8")))
 
 
-def _csv_files(experiments: Sequence[Experiment], plot: bool) -> list[Claim]:
+def _csv_files(experiments: Sequence[Experiment], plot: bool, names: DataNames) -> list[Claim]:
     return [
-        (_csv_name(e, label), f"the run {label!r} of {e.source or e.name}")
+        (_csv_name(e, label), f"the run {label!r} of {e.source or e.name}", e.name)
         for e in experiments
         for label, _ in e.runs
     ]
 
 
-def _write_csv(results: Sequence[WrittenExperiment], folder: OutputFolder, rate: float, plot: bool) -> None:
+def _write_csv(
+    results: Sequence[WrittenExperiment], folder: OutputFolder, rate: float, plot: bool, names: DataNames
+) -> None:
     for er in results:
         for label, r, _ in _runs(er):
-            names, data = _sampled(r, rate)
+            columns, data = _sampled(r, rate)
 
-            def write(f: Any, data: np.ndarray = data, header: str = ",".join(names)) -> None:
+            def write(f: Any, data: np.ndarray = data, header: str = ",".join(columns)) -> None:
                 np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.9g")
 
             folder.write(_csv_name(er.experiment, label), write)
 
 
-def _png_files(experiments: Sequence[Experiment], plot: bool) -> list[Claim]:
+def _png_files(experiments: Sequence[Experiment], plot: bool, names: DataNames) -> list[Claim]:
     if not plot:
         return []
     out = []
     for e in experiments:
         where = e.source or e.name
-        out.append((f"{e.figure}.png", f"the figure of {where}"))
+        out.append((f"{e.figure}.png", f"the figure of {where}", e.name))
         if _ship_figure(e):
-            out.append((f"{_ship_figure(e)}.png", f"the ship figure of {where}"))
+            out.append((f"{_ship_figure(e)}.png", f"the ship figure of {where}", e.name))
     return out
 
 
-def _write_png(results: Sequence[WrittenExperiment], folder: OutputFolder, rate: float, plot: bool) -> None:
+def _write_png(
+    results: Sequence[WrittenExperiment], folder: OutputFolder, rate: float, plot: bool, names: DataNames
+) -> None:
     if not plot:
         return
     import matplotlib
@@ -255,10 +295,8 @@ def _write_png(results: Sequence[WrittenExperiment], folder: OutputFolder, rate:
 
 WRITERS: tuple[Writer, ...] = (
     Writer("csv", r"runs/[^/]+\.csv", _csv_files, _write_csv),
-    Writer("mat", r"reproduction\.mat", _mat_files, _write_mat),
-    Writer(
-        "json", r"metrics\.json", lambda experiments, plot: [("metrics.json", "the metrics")], _write_json
-    ),
+    Writer("mat", r"[^/]+\.mat", _mat_files, _write_mat),
+    Writer("json", r"[^/]*metrics\.json", _metrics_files, _write_json),
     Writer("png", r"[^/]+\.png", _png_files, _write_png),
 )
 """Every output format, in the order its files are written."""
@@ -267,8 +305,11 @@ OURS = re.compile("|".join(f"({w.pattern})" for w in WRITERS))
 """The names the writers write: what an output folder's manifest may list as ours."""
 
 
-def output_names(experiments: Sequence[Experiment], plot: bool = True) -> list[str]:
-    """Every file :func:`write_outputs` will write, as paths relative to the output folder.
+def planned_files(
+    experiments: Sequence[Experiment], plot: bool = True, names: DataNames = REPRODUCTION
+) -> list[Claim]:
+    """Every file :func:`write_outputs` will write (relative to the output folder), what it
+    holds and whose it is.
 
     Raises
     ------
@@ -278,9 +319,9 @@ def output_names(experiments: Sequence[Experiment], plot: bool = True) -> list[s
         tell files apart on every file system, so "TP-SMC", "TP_SMC" and "tp smc" collide.
     """
     taken: dict[str, str] = {}
-    names: list[str] = []
+    claims: list[Claim] = []
     for w in WRITERS:
-        for name, what in w.files(experiments, plot):
+        for name, what, owner in w.files(experiments, plot, names):
             key = name.casefold()
             if key in taken:
                 raise OutputError(
@@ -289,15 +330,37 @@ def output_names(experiments: Sequence[Experiment], plot: bool = True) -> list[s
                     "file system): rename one of them"
                 )
             taken[key] = what
-            names.append(name)
-    return names
+            claims.append((name, what, owner))
+    return claims
+
+
+def output_names(
+    experiments: Sequence[Experiment], plot: bool = True, names: DataNames = REPRODUCTION
+) -> list[str]:
+    """The names of :func:`planned_files`."""
+    return [name for name, _, _ in planned_files(experiments, plot, names)]
 
 
 def output_folder(
-    root: str | Path, experiments: Sequence[Experiment], plot: bool = True, overwrite: bool = False
+    root: str | Path,
+    experiments: Sequence[Experiment],
+    plot: bool = True,
+    overwrite: bool = False,
+    names: DataNames = REPRODUCTION,
+    clean: bool = True,
 ) -> OutputFolder:
-    """The output folder for these experiments' files, checked before anything runs."""
-    return OutputFolder(root, output_names(experiments, plot), overwrite, pattern=OURS)
+    """The output folder for these experiments' files, checked before anything runs. With
+    ``clean`` every file an earlier run wrote there and this one does not is removed; without,
+    only those of the same experiments (a second scenario keeps the first one's files)."""
+    claims = planned_files(experiments, plot, names)
+    return OutputFolder(
+        root,
+        [name for name, _, _ in claims],
+        overwrite,
+        pattern=OURS,
+        owners={name: owner for name, _, owner in claims},
+        clean=clean,
+    )
 
 
 def write_outputs(
@@ -306,13 +369,16 @@ def write_outputs(
     plot: bool = True,
     rate: float = 100.0,
     overwrite: bool = False,
+    names: DataNames = REPRODUCTION,
+    clean: bool = True,
 ) -> list[Path]:
     """Writes every format of :data:`WRITERS`: a CSV per run, one MATLAB file with every run,
     the metrics as JSON and (with ``plot``) a PNG per experiment (and its ship motion where
     asked). Returns the paths.
 
     ``out`` is an :class:`OutputFolder` prepared before the runs (what the command line does,
-    :func:`output_folder`), or a folder, checked now by the same rules (``overwrite`` as there).
+    :func:`output_folder`, with the same ``names``), or a folder, checked now by the same
+    rules (``overwrite`` and ``clean`` as there).
 
     The data files hold the runs at ``rate`` Hz (every integrator step if 0 or if the run's
     own rate is lower; see :func:`check_rate`). At the default 100 Hz, which resolves the sway
@@ -323,9 +389,9 @@ def write_outputs(
     folder = (
         out
         if isinstance(out, OutputFolder)
-        else output_folder(out, [er.experiment for er in results], plot, overwrite)
+        else output_folder(out, [er.experiment for er in results], plot, overwrite, names, clean)
     )
     for w in WRITERS:
-        w.write(results, folder, rate, plot)
+        w.write(results, folder, rate, plot, names)
     folder.finish()
     return list(folder.written)
