@@ -9,7 +9,8 @@ files and removes the earlier ones of the same experiments that it does not writ
 figure that no longer exists would otherwise stay mixed in with the new ones) and says which; the
 files of other experiments are kept, unless ``clean`` (``reproduce``, ``simulate --clean``). A
 folder that holds other files (no manifest, or files of ours that the manifest does not list) is
-refused unless ``overwrite`` (``--overwrite``): then the files of the names this run writes are replaced and every other file is left alone.
+refused unless ``overwrite`` (``--overwrite``): then the files of the names this run writes are
+replaced and every other file is left alone.
 """
 
 from __future__ import annotations
