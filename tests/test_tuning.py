@@ -1,6 +1,7 @@
 """The gain tuner: a known optimum, an improvement on real seas, held-out seas apart, and named
 errors."""
 
+import json
 import math
 
 import numpy as np
@@ -9,7 +10,7 @@ import pytest
 import offshore_crane as oc
 from offshore_crane import sea, tuning
 from offshore_crane.cli import main
-from offshore_crane.config import ScenarioError
+from offshore_crane.config import ScenarioError, load_scenario
 
 
 def test_the_optimizer_finds_a_known_optimum():
@@ -174,6 +175,58 @@ def test_bad_tuning_files_are_named(tmp_path, change, pattern):
     assert str(path) in str(e.value)
 
 
+def test_tune_out_writes_the_snippet_and_history_and_resumes_to_the_bit(tmp_path, capsys, monkeypatch):
+    import offshore_crane.io.files as files
+
+    path = tmp_path / "t.toml"
+    path.write_text(TUNING)
+    assert main(["tune", str(path), "--out", str(tmp_path / "whole")]) == 0
+    whole = json.loads((tmp_path / "whole" / "result.json").read_text())
+    history = (tmp_path / "whole" / "history.csv").read_text().splitlines()
+    assert history[0] == "generation,best_objective" and len(history) == 1 + 2  # maxiter = 2
+    # The snippet's keys are the scenario file's own, and it loads as a [[run]] of one.
+    snippet = (tmp_path / "whole" / "tuned.toml").read_text()
+    assert "lambda = [" in snippet and "lambda_gains" not in snippet
+    base = TUNING[: TUNING.index("[[run]]")]
+    (tmp_path / "tuned_run.toml").write_text(base + snippet)
+    tuned = load_scenario(tmp_path / "tuned_run.toml").runs[0][1].controller
+    assert tuned.k1 == whole["gains"]["k1"] and tuned.boundary_layer == whole["gains"]["boundary_layer"]
+
+    # Interrupted after its first generation's checkpoint, then resumed: the same result, to the bit.
+    real = files.write_atomic
+
+    def interrupt_after_checkpoint(root, name, write, context=""):
+        out = real(root, name, write, context)
+        if name == "checkpoint.json":
+            raise KeyboardInterrupt
+        return out
+
+    monkeypatch.setattr(files, "write_atomic", interrupt_after_checkpoint)
+    assert main(["tune", str(path), "--out", str(tmp_path / "cut")]) == 130
+    monkeypatch.setattr(files, "write_atomic", real)
+    assert json.loads((tmp_path / "cut" / "checkpoint.json").read_text())["generation"] == 1
+    capsys.readouterr()
+    assert main(["tune", str(path), "--out", str(tmp_path / "cut"), "--resume"]) == 0
+    assert "from generation 1 stored in" in capsys.readouterr().out
+    assert json.loads((tmp_path / "cut" / "result.json").read_text())["gains"] == whole["gains"]
+    assert (tmp_path / "cut" / "tuned.toml").read_text() == snippet
+
+
+def test_tune_resume_says_what_is_missing(tmp_path, capsys):
+    path = tmp_path / "t.toml"
+    path.write_text(TUNING)
+    assert main(["tune", str(path), "--resume"]) == 1
+    assert "--resume continues the search stored in --out DIR" in capsys.readouterr().err
+    assert main(["tune", str(path), "--out", str(tmp_path / "none"), "--resume"]) == 1
+    assert "checkpoint.json does not exist" in capsys.readouterr().err
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "checkpoint.json").write_text(
+        json.dumps({"tuning_file_sha256": "0", "generation": 1, "evaluations": [], "history": []})
+    )
+    assert main(["tune", str(path), "--out", str(tmp_path / "other"), "--resume"]) == 1
+    assert "the search of another tuning file" in capsys.readouterr().err
+
+
 def test_a_tuning_file_reports_every_problem_at_once(tmp_path):
     # The [tune] table is read by the same schema reader as scenario and campaign files: every
     # bad key is listed, each with its value and what is allowed, and nothing runs.
@@ -195,9 +248,8 @@ def test_a_tuning_file_reports_every_problem_at_once(tmp_path):
 
 
 def test_the_shipped_sea_state_4_tuning_file_reads_and_contains_the_preset():
-    from pathlib import Path
 
-    t = tuning.load_tuning(Path(__file__).parent.parent / "examples" / "tune_sea_state_4.toml")
+    t = tuning.load_tuning(tuning.TUNING_DIR / "tune_sea_state_4.toml")
     assert (len(t.train), len(t.held_out)) == (12, 16)
     preset = oc.TPSMC.sea_state_4()
     for key, (lo, hi) in t.options["gains"].items():

@@ -3,22 +3,47 @@
 from __future__ import annotations
 
 import argparse
+import hashlib
+import json
 import time
+from pathlib import Path
 from typing import Any
 
-from .options import command, threads
+from .._core import InvalidInputError
+from .options import command, shipped_or_path, threads
+
+CHECKPOINT = "checkpoint.json"
+"""The search's state after its last generation, in ``--out``."""
 
 
 def tune_file(args: argparse.Namespace) -> int:
     """Tunes the gains of a tuning file's controller over its training seas."""
-    from ..studies.tuning import load_tuning, tune
+    from ..io.files import write_atomic, write_csv
+    from ..studies.tuning import TUNING_DIR, load_tuning, tune
 
-    t = load_tuning(args.tuning)
+    path = shipped_or_path(args.tuning, TUNING_DIR)
+    t = load_tuning(path)
     o = t.options
+    out = Path(args.out) if args.out is not None else None
+    identity = hashlib.sha256(path.read_bytes()).hexdigest()
+    resume = None
+    if args.resume:
+        if out is None:
+            raise InvalidInputError("--resume continues the search stored in --out DIR: give --out")
+        resume = _checkpoint(out, identity)
     print(
         f"tuning {t.label} over {len(t.train)} training seas ({len(t.held_out)} held out), "
         f"{o['maxiter']} generations of {o['popsize']} per gain"
+        + (f", from generation {resume['generation']} stored in {out}/" if resume else "")
     )
+
+    def checkpoint(state: dict[str, Any]) -> None:
+        if out is not None:
+            text = json.dumps({"tuning_file_sha256": identity, **state})
+            write_atomic(out, CHECKPOINT, lambda f: f.write(text.encode("utf-8")))
+
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     r = tune(
         t.controller,
@@ -32,15 +57,87 @@ def tune_file(args: argparse.Namespace) -> int:
         popsize=o["popsize"],
         seed=o["seed"],
         threads=args.threads,
+        checkpoint=checkpoint,
+        resume=resume,
     )
     print(f"{r.runs} runs in {time.perf_counter() - started:.1f} s")
     print(f"objective on the training seas: {r.train_initial:.5g} -> {r.train_tuned:.5g}")
     if t.held_out:
         print(f"objective on the held-out seas: {r.held_out_initial:.5g} -> {r.held_out_tuned:.5g}")
-    print("tuned gains:")
-    for k, v in r.gains.items():
-        print(f"  {k} = {v:.6g}")
+    snippet = _snippet(t.label, r.controller, t.source)
+    print("the tuned controller, as a scenario file's [[run]]:\n")
+    print(snippet)
+    if out is not None:
+        import pandas as pd
+
+        write_atomic(out, "tuned.toml", lambda f: f.write(snippet.encode("utf-8")))
+        history = pd.DataFrame({"generation": range(1, len(r.history) + 1), "best_objective": r.history})
+        write_csv(out, "history.csv", history)
+        summary = {
+            "tuning_file": t.source,
+            "gains": r.gains,
+            "objective": {
+                "train_initial": r.train_initial,
+                "train_tuned": r.train_tuned,
+                "held_out_initial": r.held_out_initial,
+                "held_out_tuned": r.held_out_tuned,
+            },
+            "runs": r.runs,
+            "options": {k: v for k, v in o.items() if k != "gains"} | {"gains": o["gains"]},
+        }
+        text = json.dumps(_finite_or_null(summary), indent=2, default=list)
+        write_atomic(out, "result.json", lambda f: f.write(text.encode("utf-8")))
+        print(f"\nwrote tuned.toml, history.csv, result.json and {CHECKPOINT} to {out}/")
     return 0
+
+
+def _checkpoint(out: Path, identity: str) -> dict[str, Any]:
+    """The stored search state of this tuning file, or a clear error."""
+    path = out / CHECKPOINT
+    try:
+        state = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InvalidInputError(f"--resume: {path} does not exist (a search with --out stores it)") from None
+    except (OSError, ValueError) as e:
+        raise InvalidInputError(f"--resume: {path} cannot be read as a checkpoint ({e})") from None
+    keys = {"tuning_file_sha256", "generation", "evaluations", "history"}
+    if not isinstance(state, dict) or not keys <= set(state):
+        raise InvalidInputError(f"--resume: {path} is not a checkpoint of offshore-crane tune")
+    if state["tuning_file_sha256"] != identity:
+        raise InvalidInputError(
+            f"--resume: {path} is the search of another tuning file (or of this one before it changed)"
+        )
+    return state
+
+
+def _finite_or_null(v: Any) -> Any:
+    """JSON's null for a NaN (no held-out seas), everywhere in a summary."""
+    if isinstance(v, float) and v != v:
+        return None
+    if isinstance(v, dict):
+        return {k: _finite_or_null(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_finite_or_null(x) for x in v]
+    return v
+
+
+def _snippet(label: str, controller: Any, source: str) -> str:
+    """The tuned controller as a ``[[run]]`` of a scenario file, its keys the file's own (and
+    its ``model`` table, if it believes in a model of its own)."""
+    spec = controller.spec()
+    parts = [f"kind = {json.dumps(spec.pop('kind'))}"]
+    for key, value in spec.items():
+        numbers = value if isinstance(value, list) else [value]
+        text = ", ".join(repr(float(v)) for v in numbers)
+        parts.append(f"{key} = [{text}]" if isinstance(value, list) else f"{key} = {text}")
+    model = getattr(controller, "model", None)
+    if model is not None:
+        fields = ("trolley_mass", "payload_mass", "height", "gravity")
+        parts.append("model = { " + ", ".join(f"{f} = {getattr(model, f)!r}" for f in fields) + " }")
+    return (
+        f"# tuned by offshore-crane tune {source}\n"
+        f"[[run]]\nlabel = {json.dumps(label + ' (tuned)')}\ncontroller = {{ {', '.join(parts)} }}\n"
+    )
 
 
 SUMMARY = "tune a controller's gains over many seas (differential evolution)"
@@ -51,15 +148,32 @@ Tunes the gains of the one [[run]] controller of a tuning file (a scenario file
 in a random sea with a [tune] table: seed, train_seeds, held_out_seeds,
 maxiter, popsize, gains, weights, force_limits; docs/control.md, 'Tuning') over
 its training seas, each generation one parallel batch, and reports the
-objective on the training and on the held-out seas before and after.
+objective on the training and on the held-out seas before and after, and the
+tuned controller as a scenario file's [[run]]. With --out DIR it writes that
+snippet (tuned.toml), every generation's best objective (history.csv), the
+numbers (result.json) and, after every generation, the search's state
+(checkpoint.json), from which --resume continues an interrupted search.
 
 example:
-  offshore-crane tune my_tuning.toml"""
+  offshore-crane tune my_tuning.toml --out tuned
+more:
+  offshore-crane tune my_tuning.toml --out tuned --resume"""
 """What ``offshore-crane tune --help`` says, its examples included."""
 
 
 def add(commands: Any) -> None:
     """Registers the ``tune`` command."""
     p = command(commands, "tune", tune_file, SUMMARY, DESCRIPTION)
-    p.add_argument("tuning", help="the tuning file (TOML)")
+    p.add_argument("tuning", help="the tuning file (TOML), or the name of a shipped one (tune_sea_state_4)")
     p.add_argument("--threads", type=threads, default=None, help="threads, 1 to 4096 (default: all cores)")
+    p.add_argument(
+        "--out",
+        default=None,
+        metavar="DIR",
+        help="write tuned.toml, history.csv, result.json and the checkpoint into DIR (default: print only)",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the search stored in --out DIR from its last generation",
+    )

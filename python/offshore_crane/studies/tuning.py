@@ -28,6 +28,7 @@ import math
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, is_dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -61,6 +62,9 @@ DEFAULT_WEIGHTS = {
 PENALTY = 1000.0
 """Added for a run that diverges or whose weighted metric is NaN or infinite (at least; see
 :func:`failure_penalty`)."""
+
+TUNING_DIR = Path(__file__).resolve().parent.parent / "tunings"
+"""Where the shipped tuning files live (``offshore-crane tune NAME`` names one without a path)."""
 
 MIN_FORCE_LIMIT = 1.0
 """The smallest force a limit is divided by, N: an initial run that used almost no force on an
@@ -242,6 +246,12 @@ class TuningResult:
     runs: int
 
 
+Checkpoint = dict[str, Any]
+"""A search after a generation, as JSON holds it: ``generation`` (how many are done),
+``evaluations`` (every call of the objective so far: its candidates and their values, in call
+order) and ``history`` (the best value after each generation)."""
+
+
 def minimize(
     func: Callable[[np.ndarray], np.ndarray],
     bounds: Sequence[tuple[float, float]],
@@ -251,26 +261,53 @@ def minimize(
     popsize: int = 8,
     seed: int = 0,
     progress: bool | None = None,
+    checkpoint: Callable[[Checkpoint], None] | None = None,
+    resume: Checkpoint | None = None,
 ) -> tuple[np.ndarray, float, list[float]]:
     """Differential evolution of a vectorized ``func`` (columns of x are candidates, returns one
     value per column) within ``bounds``; ``x0`` joins the first population. Returns the best
-    point, its value and the best value after each generation."""
+    point, its value and the best value after each generation.
+
+    ``checkpoint`` is called with the search's state after every generation; ``resume`` (such a
+    state) continues it. The search is replayed from its seed with the stored values in place of
+    ``func`` (the same candidates come back, bit for bit, so no run is repeated), then goes on
+    computing: the result is the uninterrupted search's to the bit. (Restarting scipy's solver
+    from its last population instead would not be: it keeps a shuffled index between
+    generations that its interface does not expose.)"""
     from scipy.optimize import differential_evolution
     from tqdm.auto import tqdm
 
+    evaluations: list[tuple[list[Any], list[float]]] = [
+        (x, f) for x, f in (resume["evaluations"] if resume is not None else [])
+    ]
+    stored: dict[tuple[tuple[int, ...], bytes], np.ndarray] = {}
+    for x, f in evaluations:
+        key = np.asarray(x, dtype=float)
+        stored[(key.shape, key.tobytes())] = np.asarray(f, dtype=float)
     history: list[float] = []
     bar = tqdm(
         total=maxiter, unit="generation", disable=(None if progress is None else not progress), desc="tuning"
     )
 
+    def evaluate(x: np.ndarray) -> np.ndarray:
+        key = np.ascontiguousarray(x, dtype=float)
+        known = stored.get((key.shape, key.tobytes()))
+        if known is not None:
+            return np.array(known, dtype=float)
+        values = np.asarray(func(x), dtype=float)
+        evaluations.append((key.tolist(), values.tolist()))
+        return values
+
     def callback(intermediate_result: Any) -> None:
         history.append(float(intermediate_result.fun))
         bar.update(1)
         bar.set_postfix(best=f"{intermediate_result.fun:.4g}")
+        if checkpoint is not None:
+            checkpoint({"generation": len(history), "evaluations": evaluations, "history": list(history)})
 
     try:
         r = differential_evolution(
-            func,
+            evaluate,
             bounds,
             x0=x0,
             maxiter=maxiter,
@@ -301,6 +338,8 @@ def tune(
     threads: int | None = None,
     progress: bool | None = None,
     force_tolerance: float = 0.0,
+    checkpoint: Callable[[Checkpoint], None] | None = None,
+    resume: Checkpoint | None = None,
 ) -> TuningResult:
     """Tunes ``controller``'s gains (``gains``: key to (low, high); default
     :data:`DEFAULT_BOUNDS` for its kind) to minimize the objective over ``scenarios`` (each run
@@ -309,6 +348,9 @@ def tune(
     ``force_limits`` penalizes peak forces above [fx, fy, fl] (N), or, with ``"initial"``, above
     the initial controller's own peaks in the same scenario (no more force than it, sea by sea),
     each limit raised by the relative ``force_tolerance`` (>= 0).
+
+    ``checkpoint`` gets the search's state after every generation and ``resume`` continues from
+    one (:func:`minimize`): ``offshore-crane tune --out DIR`` stores it, ``--resume`` reads it.
 
     Raises
     ------
@@ -422,7 +464,15 @@ def tune(
         return np.asarray(evaluate(candidates, scenarios, "train"))
 
     best, _, history = minimize(
-        func, [bounds[k] for k in keys], x0=x0, maxiter=maxiter, popsize=popsize, seed=seed, progress=progress
+        func,
+        [bounds[k] for k in keys],
+        x0=x0,
+        maxiter=maxiter,
+        popsize=popsize,
+        seed=seed,
+        progress=progress,
+        checkpoint=checkpoint,
+        resume=resume,
     )
     # Differential evolution's scaling of very wide bounds can put the best a rounding error
     # outside them.
@@ -526,7 +576,6 @@ def load_tuning(path: Any) -> TuningFile:
         With every problem, naming the file, the key and the value.
     """
     import copy
-    from pathlib import Path
 
     from ..config import ScenarioError, load_document, read_toml
 
