@@ -38,12 +38,12 @@ def main() -> None:
     import gymnasium as gym
 
     a = np.zeros(3)
-    env = ShipCraneEnv()
+    env = ShipCraneEnv(control_period=1e-3)
     env.reset(seed=0)
     # 5000 steps per repetition (5 repetitions stay within one 30 s episode): reset before each.
     single = per_step(lambda: env.step(a), reset=lambda: env.reset(seed=0), n=5000)
     core = per_step(lambda: env.episode.step(a), reset=lambda: env.reset(seed=0), n=5000)
-    wrapped_env = gym.make(ENV_ID)
+    wrapped_env = gym.make(ENV_ID, control_period=1e-3)
     wrapped_env.reset(seed=0)
     wrapped = per_step(lambda: wrapped_env.step(a), reset=lambda: wrapped_env.reset(seed=0), n=5000)
 
@@ -60,7 +60,7 @@ def main() -> None:
 
     print("2. the vector environment, N = 256, 1 ms control period:")
     for threads in (1, 2):
-        venv = ShipCraneVectorEnv(256, threads=threads)
+        venv = ShipCraneVectorEnv(256, threads=threads, control_period=1e-3)
         venv.reset(seed=0)
         actions = np.zeros((256, 3))
         calls = 400

@@ -41,9 +41,11 @@ def main() -> None:
 
     # SB3 steps a list of environments; each is our single environment (one Rust episode).
     venv = make_vec_env(ENV_ID, n_envs=16, seed=0)
-    model = SAC("MlpPolicy", venv, verbose=1, learning_starts=10_000)
+    # One step is 50 ms; the discount's horizon 1 / (1 - gamma) = 125 steps spans the 10 m
+    # pendulum's period (6.3 s), the time over which a residual's effect on the sway shows.
+    model = SAC("MlpPolicy", venv, verbose=1, learning_starts=10_000, gamma=1.0 - 0.05 / 6.3)
     print("TP-SMC alone:", evaluate(lambda obs: np.zeros(3)))
-    model.learn(total_timesteps=500_000)
+    model.learn(total_timesteps=200_000)
     print("TP-SMC + learned residual:", evaluate(lambda obs: model.predict(obs, deterministic=True)[0]))
 
 

@@ -15,6 +15,7 @@ from offshore_crane.envs import (
     ENV_ID,
     ActionSettings,
     EpisodeRanges,
+    ObservationSettings,
     RewardWeights,
     ShipCraneEnv,
     ShipCraneVectorEnv,
@@ -23,9 +24,10 @@ from offshore_crane.envs import (
 
 
 def short_base(duration=3.0, **changes):
-    """The default episode, short (a 2 s move) so that tests run in milliseconds."""
+    """The default episode, short (a 2 s move) and controlled every 1 ms step unless asked
+    otherwise (so that a step is one RK4 step), so that tests run in milliseconds."""
     s = default_scenario()
-    return s.replace(duration=duration, move=oc.Move(duration=2.0), **changes)
+    return s.replace(duration=duration, move=oc.Move(duration=2.0), **{"control_period": None, **changes})
 
 
 def rollout(env, actions, seed):
@@ -90,6 +92,38 @@ def test_zero_residual_is_the_simulators_tp_smc_run_bit_for_bit():
     # The ship in the observation is the scenario's sea at the sample times.
     ship = env.scenario.ship.sample(result.t)
     np.testing.assert_allclose(observations[:, 19:], ship, rtol=0, atol=1e-9)
+
+
+def test_the_default_control_period_and_the_observation_options(tmp_path):
+    # The default episode steps 50 ms (50 RK4 steps of 1 ms): 600 steps in 30 s. Its states are
+    # the simulator's every 50th, bit for bit; float32 and relative observations are the same
+    # numbers converted, within finite bounds.
+    env = ShipCraneEnv()
+    assert env.base.control_every == 50
+    observations, _ = rollout(env, [np.zeros(3)] * 1000, seed=3)
+    assert len(observations) <= 601
+    result = oc.simulate(env.scenario.replace(record_every=50))
+    assert np.array_equal(observations[:, :5], result.q[: len(observations)])
+    assert env.observation_space.contains(observations[-1])
+    assert np.all(np.isfinite(env.observation_space.low)) and np.all(np.isfinite(env.observation_space.high))
+    relative = ShipCraneEnv(observation=ObservationSettings(dtype="float32", relative=True))
+    rel, _ = rollout(relative, [np.zeros(3)] * 20, seed=3)
+    assert rel.dtype == np.float32 and relative.observation_space.dtype == np.float32
+    expected = observations[:21].copy()
+    expected[:, 0:3] -= expected[:, 10:13]
+    expected[:, 5:8] -= expected[:, 13:16]
+    np.testing.assert_array_equal(rel, expected.astype(np.float32))
+    slow = ShipCraneEnv(control_period=0.1)
+    assert slow.base.control_every == 100
+    with pytest.raises(oc.InvalidInputError, match="control_period = -1"):
+        ShipCraneEnv(control_period=-1)
+    with pytest.raises(oc.InvalidInputError, match=r"observation\.dtype = 'float16'"):
+        ObservationSettings(dtype="float16")
+    vector = ShipCraneVectorEnv(2, observation=ObservationSettings(dtype="float32"), control_period=0.1)
+    obs, _ = vector.reset(seed=3)
+    assert obs.dtype == np.float32 and obs.shape == (2, 28)
+    obs, *_ = vector.step(np.zeros((2, 3)))
+    assert obs.dtype == np.float32 and vector.single_observation_space.contains(obs[0])
 
 
 def test_the_same_seed_gives_the_same_episode_and_another_seed_another():

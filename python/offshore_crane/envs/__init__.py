@@ -8,7 +8,15 @@ after it, without importing Gymnasium itself (``offshore_crane/_gym_registration
 See ``docs/learning.md``.
 """
 
-from .episodes import ActionSettings, EpisodeRanges, RewardWeights, default_scenario, draw_scenario
+from .episodes import (
+    OBSERVATION_BOUND,
+    ActionSettings,
+    EpisodeRanges,
+    ObservationSettings,
+    RewardWeights,
+    default_scenario,
+    draw_scenario,
+)
 from .ship_crane import ShipCraneEnv
 from .vector import ShipCraneVectorEnv
 
@@ -18,6 +26,8 @@ __all__ = [
     "EpisodeRanges",
     "RewardWeights",
     "ActionSettings",
+    "ObservationSettings",
+    "OBSERVATION_BOUND",
     "default_scenario",
     "draw_scenario",
     "ENV_ID",

@@ -34,6 +34,8 @@ __all__ = [
     "EpisodeRanges",
     "RewardWeights",
     "ActionSettings",
+    "ObservationSettings",
+    "OBSERVATION_BOUND",
     "default_scenario",
     "draw_scenario",
     "episode",
@@ -198,10 +200,78 @@ def real_array(name: str, value: Any) -> np.ndarray:
     return a.astype(np.float64)
 
 
+DEFAULT_CONTROL_PERIOD = 0.05
+"""The default episode's control period, s: one step is 50 RK4 steps of 1 ms, an episode of
+30 s is 600 steps, and the 10 m pendulum's period (6.3 s) some 130: a horizon a learner can
+span (TP-SMC sampled at 20 Hz places the load as it does at 1 kHz, docs/learning.md)."""
+
+
 def default_scenario() -> Scenario:
     """The base of an episode: the paper's crane and move (Table 1, ZVD) under TP-SMC with a
-    motion reference unit, controlled every 1 ms, for at most 30 s."""
-    return Scenario(controller=TPSMC(), move=Move(), duration=30.0, dt=1e-3, motion_reference_unit=True)
+    motion reference unit, integrated at 1 ms and controlled every 50 ms
+    (:data:`DEFAULT_CONTROL_PERIOD`), for at most 30 s."""
+    return Scenario(
+        controller=TPSMC(),
+        move=Move(),
+        duration=30.0,
+        dt=1e-3,
+        control_period=DEFAULT_CONTROL_PERIOD,
+        motion_reference_unit=True,
+    )
+
+
+OBSERVATION_BOUND = 1e6
+"""The bound of every observation but the sway angles (which lie within (-pi/2, pi/2), where the
+model is defined): positions in m, rates in m/s and rad/s, accelerations in m/s^2. No run that has
+not diverged comes near it (the largest forces move the 26 t load some 7 km in 30 s); it is
+finite so that learners and Gymnasium's checker can scale the observations."""
+
+
+@dataclass(frozen=True)
+class ObservationSettings:
+    """What an observation holds and in which type.
+
+    Parameters
+    ----------
+    dtype : "float64" or "float32"
+        The observations' type (the physics is float64 either way; float32 is the learners'
+        usual type, rounded once per observation).
+    relative : bool
+        If True, the actuated coordinates and their rates are given relative to the planned
+        reference (``q[:3] - p_ref``, ``qd[:3] - v_ref``): what a tracking policy acts on. The
+        reference itself stays in the observation (it tells the phase of the move).
+    """
+
+    dtype: str = "float64"
+    relative: bool = False
+
+    def __post_init__(self) -> None:
+        if self.dtype not in ("float64", "float32"):
+            raise InvalidInputError(
+                f"observation.dtype = {self.dtype!r} is not allowed: must be 'float64' or 'float32'"
+            )
+        if not isinstance(self.relative, bool):
+            raise InvalidInputError(
+                f"observation.relative = {self.relative!r} is not allowed: must be True or False"
+            )
+
+    def bounds(self, size: int) -> tuple[np.ndarray, np.ndarray]:
+        """The observation space's low and high of an observation of ``size`` values."""
+        high = np.full(size, OBSERVATION_BOUND)
+        high[3:5] = np.pi / 2
+        if self.relative:
+            high[[0, 1, 2, 5, 6, 7]] = 2 * OBSERVATION_BOUND  # a difference of two bounded values
+        low = -high
+        low[2] = -2 * OBSERVATION_BOUND if self.relative else 0.0  # a rope length is > 0
+        return low.astype(self.dtype), high.astype(self.dtype)
+
+    def convert(self, raw: np.ndarray) -> np.ndarray:
+        """The core's observations (the last axis: q, qd, the reference, the ship) as asked."""
+        if self.relative:
+            raw = raw.copy()
+            raw[..., 0:3] -= raw[..., 10:13]
+            raw[..., 5:8] -= raw[..., 13:16]
+        return raw if self.dtype == "float64" else raw.astype(np.float32)
 
 
 def draw_scenario(base: Scenario, ranges: EpisodeRanges, rng: np.random.Generator) -> Scenario:

@@ -3,9 +3,13 @@ environment. The physics runs in Rust (:class:`~offshore_crane._core.Episode`): 
 ``step`` is one control period of the base scenario (RK4 steps of ``dt`` under the held force,
 the sea generated at every stage). See ``docs/learning.md``.
 
-Observation (float64): ``q`` (5), ``qd`` (5), the planned reference's position, velocity and
-acceleration of ``[x, y, l]`` (9) and, when the base scenario has a motion reference unit, the
-ship's ``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` (9): 19 or 28 values.
+Observation (float64, or float32 on request: :class:`ObservationSettings`): ``q`` (5), ``qd``
+(5), the planned reference's position, velocity and acceleration of ``[x, y, l]`` (9) and, when
+the base scenario has a motion reference unit, the ship's ``[z, dz, ddz, phi, dphi, ddphi, psi,
+dpsi, ddpsi]`` (9): 19 or 28 values, within finite bounds (:data:`OBSERVATION_BOUND`); on
+request the actuated coordinates and rates relative to the reference. One step is one control
+period: ``control_period`` (default the base's, 50 ms for the default base: 600 steps an
+episode).
 
 Action (float64, in [-1, 1]^3): scaled by :class:`ActionSettings` to newtons, added to the base
 controller's force (``mode="residual"``) or the whole force (``mode="force"``). An action
@@ -35,6 +39,7 @@ from .episodes import (
     FLOAT64,
     ActionSettings,
     EpisodeRanges,
+    ObservationSettings,
     RewardWeights,
     check_ranges,
     default_scenario,
@@ -52,10 +57,13 @@ def checked_settings(
     action: ActionSettings | None,
     reward: RewardWeights | None,
     settle_time: float,
+    control_period: float | None = None,
 ) -> tuple[Scenario, EpisodeRanges, ActionSettings, RewardWeights, float]:
     base = default_scenario() if base is None else base
     if not isinstance(base, Scenario):
         raise InvalidInputError(f"base = {base!r} is not allowed: must be a Scenario")
+    if control_period is not None:
+        base = base.replace(control_period=real("control_period", control_period, "s", positive=True))
     ranges = EpisodeRanges() if ranges is None else ranges
     action = ActionSettings() if action is None else action
     reward = RewardWeights() if reward is None else reward
@@ -102,12 +110,21 @@ def _check_base(base: Scenario, action: ActionSettings) -> None:
         )
 
 
-def spaces(base: Scenario) -> tuple[gym.spaces.Box, gym.spaces.Box]:
+def checked_observation(observation: ObservationSettings | None) -> ObservationSettings:
+    observation = ObservationSettings() if observation is None else observation
+    if not isinstance(observation, ObservationSettings):
+        raise InvalidInputError(
+            f"observation = {observation!r} is not allowed: must be an ObservationSettings"
+        )
+    return observation
+
+
+def spaces(base: Scenario, observation: ObservationSettings) -> tuple[gym.spaces.Box, gym.spaces.Box]:
     """The action and observation spaces of one environment on ``base``."""
     size = 28 if base.motion_reference_unit else 19
     action = gym.spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float64)
-    observation = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
-    return action, observation
+    low, high = observation.bounds(size)
+    return action, gym.spaces.Box(low, high, dtype=np.dtype(observation.dtype))
 
 
 def ending_info(status: str, message: str) -> dict[str, Any]:
@@ -130,6 +147,11 @@ class ShipCraneEnv(gym.Env):
     settle_time : float
         Seconds in the settling band after arrival that end the episode.
     render_mode : "rgb_array" or None
+    control_period : float, optional
+        s, one step's length (a whole number of the base's ``dt``); default the base's (50 ms for
+        the default base).
+    observation : ObservationSettings, optional
+        float32 observations, or relative to the reference (default float64, absolute).
     """
 
     # gymnasium declares metadata an instance attribute with a class default: a ClassVar would not
@@ -144,16 +166,19 @@ class ShipCraneEnv(gym.Env):
         reward: RewardWeights | None = None,
         settle_time: float = 1.0,
         render_mode: str | None = None,
+        control_period: float | None = None,
+        observation: ObservationSettings | None = None,
     ) -> None:
         self.base, self.ranges, self.action, self.reward, self.settle_time = checked_settings(
-            base, ranges, action, reward, settle_time
+            base, ranges, action, reward, settle_time, control_period
         )
+        self.observation = checked_observation(observation)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise InvalidInputError(
                 f"render_mode = {render_mode!r} is not allowed: must be 'rgb_array' or None"
             )
         self.render_mode = render_mode
-        self.action_space, self.observation_space = spaces(self.base)
+        self.action_space, self.observation_space = spaces(self.base, self.observation)
         self.scenario: Scenario | None = None
         self._episode: Any = None
         self._drawing: Any = None
@@ -164,7 +189,7 @@ class ShipCraneEnv(gym.Env):
         super().reset(seed=seed)
         self.scenario = draw_scenario(self.base, self.ranges, self.np_random)
         self._episode = episode(self.scenario, self.action, self.reward, self.settle_time)
-        return self._episode.observation(), {"scenario": self.scenario.name}
+        return self.observation.convert(self._episode.observation()), {"scenario": self.scenario.name}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._episode is None:
@@ -173,7 +198,7 @@ class ShipCraneEnv(gym.Env):
             action = real_array("action", action)
         obs, reward, terminated, truncated = self._episode.step(action)
         info = ending_info(self._episode.status, self._episode.message) if terminated or truncated else {}
-        return obs, reward, terminated, truncated, info
+        return self.observation.convert(obs), reward, terminated, truncated, info
 
     def __getstate__(self) -> dict[str, Any]:
         if self._episode is not None and self._episode.status == "running":

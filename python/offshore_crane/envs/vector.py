@@ -29,8 +29,16 @@ from gymnasium.vector.utils import batch_space
 
 from .._core import EpisodeBatch, InvalidInputError
 from ..scenario import Scenario
-from .episodes import ActionSettings, EpisodeRanges, RewardWeights, draw_scenario, episode, real_array
-from .ship_crane import checked_settings, spaces
+from .episodes import (
+    ActionSettings,
+    EpisodeRanges,
+    ObservationSettings,
+    RewardWeights,
+    draw_scenario,
+    episode,
+    real_array,
+)
+from .ship_crane import checked_observation, checked_settings, spaces
 
 __all__ = ["ShipCraneVectorEnv"]
 
@@ -47,7 +55,7 @@ class ShipCraneVectorEnv(VectorEnv):
     ----------
     num_envs : int
         Number of environments (>= 1).
-    base, ranges, action, reward, settle_time
+    base, ranges, action, reward, settle_time, control_period, observation
         As for :class:`~offshore_crane.envs.ShipCraneEnv`; the same for every environment.
     threads : int, optional
         Threads to step on (default: every core).
@@ -67,6 +75,8 @@ class ShipCraneVectorEnv(VectorEnv):
         settle_time: float = 1.0,
         threads: int | None = None,
         render_mode: str | None = None,
+        control_period: float | None = None,
+        observation: ObservationSettings | None = None,
     ) -> None:
         if (
             isinstance(num_envs, bool)
@@ -81,10 +91,11 @@ class ShipCraneVectorEnv(VectorEnv):
                 f"render_mode = {render_mode!r} is not allowed: the vector environment does not render"
             )
         self.base, self.ranges, self.action, self.reward, self.settle_time = checked_settings(
-            base, ranges, action, reward, settle_time
+            base, ranges, action, reward, settle_time, control_period
         )
+        self.observation = checked_observation(observation)
         self.num_envs = int(num_envs)
-        self.single_action_space, self.single_observation_space = spaces(self.base)
+        self.single_action_space, self.single_observation_space = spaces(self.base, self.observation)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         if threads is not None and (
@@ -144,7 +155,7 @@ class ShipCraneVectorEnv(VectorEnv):
         self._batch = EpisodeBatch(episodes, self.threads)
         self._needs_reset[:] = False
         self._pending.clear()
-        return self._batch.observations(), {
+        return self.observation.convert(self._batch.observations()), {
             "scenario": np.array([s.name for s in self.scenarios], dtype=object),
             "_scenario": np.ones(self.num_envs, dtype=bool),
         }
@@ -173,4 +184,4 @@ class ShipCraneVectorEnv(VectorEnv):
             for j in np.flatnonzero(ended):
                 status[j], message[j] = self._batch.status(int(j))
             infos = {"status": status, "_status": ended.copy(), "message": message, "_message": ended.copy()}
-        return obs, rewards, terminated, truncated, infos
+        return self.observation.convert(obs), rewards, terminated, truncated, infos
