@@ -497,7 +497,7 @@ def test_cli_options_that_do_not_go_together_are_named(small, tmp_path, capsys):
     assert main(["campaign", str(small), "--out", str(tmp_path / "o"), "--plot"]) == 1
     assert "--plot draws one run: it needs --run ID" in capsys.readouterr().err
     assert main(["campaign", str(small), "--out", str(tmp_path / "o"), "--run", "1", "--resume"]) == 1
-    assert "does not take --resume or --scheduler" in capsys.readouterr().err
+    assert "does not take --resume, --scheduler or --scheduler-file" in capsys.readouterr().err
     assert main(["campaign", str(small), "--scheduler", "bogus"]) == 1
     assert "cannot connect to a Dask scheduler there" in capsys.readouterr().err
     (tmp_path / "afile").write_text("x")

@@ -19,6 +19,7 @@ that had finished and ``status = "stopped"`` for the others.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from typing import Any, cast
 
@@ -28,6 +29,7 @@ from . import _core
 from ._core import InvalidInputError, RunDescription, Simulator
 from .control import ControllerCallable, OpenLoop, is_core_controller
 from .forces import PayloadForce
+from .io.progress import Progress
 from .results import Metrics, SimulationResult, metrics_from_arrays
 from .scenario import Scenario
 from .sea.measured import MeasuredShipMotion
@@ -214,13 +216,20 @@ def _simulate_core(scenario: Scenario) -> SimulationResult:
     return _result(scenario, out, _arrival(scenario))
 
 
-def simulate_batch(scenarios: Sequence[Scenario], threads: int | None = None) -> list[SimulationResult]:
+def simulate_batch(
+    scenarios: Sequence[Scenario], threads: int | None = None, progress: bool | None = False
+) -> list[SimulationResult]:
     """Runs scenarios in parallel threads in Rust; results come back in order.
 
     Every scenario is described and checked before any runs: an error names
     ``scenarios[i]`` and its label. ``threads`` = None uses every core (more threads than
     cores or runs cannot help and are not started). A run that diverges is a result with its
     status; the others are unaffected. Python controllers cannot run in a batch.
+
+    ``progress`` reports the runs done (:class:`~offshore_crane.io.progress.Progress`: True a
+    bar on a terminal and a line every few seconds elsewhere, None a bar on a terminal only,
+    False nothing); the batch then runs in chunks of :data:`PROGRESS_CHUNK` runs a thread, each
+    run's result the same as in one batch.
     """
     scenarios = list(scenarios)
     if threads is not None and (
@@ -240,11 +249,27 @@ def simulate_batch(scenarios: Sequence[Scenario], threads: int | None = None) ->
             descriptions.append(describe(s, cache))
         except InvalidInputError as e:
             raise type(e)(f"scenarios[{i}] ({s.name or 'unnamed'}): {e}") from None
+    bar = Progress(len(descriptions), "run", "simulate_batch", progress)
+    size = len(descriptions) if bar.mode == "off" else PROGRESS_CHUNK * (threads or os.cpu_count() or 1)
+    outputs: list[Any] = []
     try:
-        outputs = _core.run_batch(descriptions, threads)
+        for start in range(0, len(descriptions), max(size, 1)):
+            chunk = descriptions[start : start + size]
+            outputs += _core.run_batch(chunk, threads)
+            bar.update(len(chunk))
     except KeyboardInterrupt as e:
+        partial = getattr(e, "results", None)
+        if partial is not None:
+            e.results = outputs + list(partial)  # type: ignore[attr-defined]
         raise _interrupted(e, scenarios) from None
+    finally:
+        bar.close()
     return [_result(s, o, _arrival(s)) for s, o in zip(scenarios, outputs, strict=True)]
+
+
+PROGRESS_CHUNK = 4
+"""Runs a thread per chunk when :func:`simulate_batch` reports progress (a few seconds of work
+for the paper's 40 s runs, against about 10 us of a batch's fixed cost)."""
 
 
 def _simulate_python(s: Scenario) -> SimulationResult:

@@ -22,6 +22,7 @@ import numpy as np
 
 from .._core import InvalidInputError
 from ..config import ScenarioError
+from ..io.progress import Progress
 from ..runs import describe, simulate_batch
 from .design import METRICS, Campaign, load_campaign
 from .store import Store, chunk_size_for, read_results
@@ -166,19 +167,10 @@ def _run_stored(
     progress: bool | None,
     on_chunk: Callable[[int], None] | None,
 ) -> CampaignRun:
-    from tqdm.auto import tqdm
-
     done = store.done()
     todo = [k for k in range(store.n_chunks) if k not in done]
     already = sum(len(store.chunk_ids(k)) for k in done)
-    bar = tqdm(
-        total=campaign.runs,
-        initial=already,
-        unit="run",
-        disable=(None if progress is None else not progress),
-        desc=Path(campaign.source).stem,
-        dynamic_ncols=True,
-    )
+    bar = Progress(campaign.runs, "run", Path(campaign.source).stem, progress, initial=already)
     computed = 0
     try:
         if client is None:

@@ -70,7 +70,7 @@ def campaign_file(args: argparse.Namespace) -> int:
             return "some"
 
     try:
-        done = run_campaign(c, out, workers=args.threads, client=client, resume=args.resume)
+        done = run_campaign(c, out, workers=args.threads, client=client, resume=args.resume, progress=True)
     except KeyboardInterrupt:
         print(
             f"\noffshore-crane: interrupted: {stored()} of {c.runs} runs are stored in {out}/; "

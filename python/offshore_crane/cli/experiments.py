@@ -30,7 +30,7 @@ def run_and_write(
     names = DataNames.of(experiments[0].name) if one_scenario else REPRODUCTION
     clean = bool(getattr(args, "clean", False)) or not one_scenario
     folder = output_folder(Path(args.out), experiments, plot, args.overwrite, names, clean)
-    results = run_loaded(experiments, threads=args.threads)
+    results = run_loaded(experiments, threads=args.threads, progress=True)
     for er in results:
         print()
         print(format_table(er))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -43,7 +42,7 @@ def _animate(results: list[SimulationResult], path: Path, fps: float, max_frames
         if len(results) > 1:
             slug = re.sub(r"[^A-Za-z0-9_.-]+", "-", r.scenario.name).strip("-") or "run"
             name = path.with_name(f"{path.stem}-{slug}{path.suffix}")
-        written = animate(r, name, fps=fps, max_frames=max_frames, progress=sys.stderr.isatty())
+        written = animate(r, name, fps=fps, max_frames=max_frames, progress=True)
         print(f"animated {r.scenario.name!r} into {written}")
 
 

@@ -59,6 +59,7 @@ def tune_file(args: argparse.Namespace) -> int:
         threads=args.threads,
         checkpoint=checkpoint,
         resume=resume,
+        progress=True,
     )
     print(f"{r.runs} runs in {time.perf_counter() - started:.1f} s")
     print(f"objective on the training seas: {r.train_initial:.5g} -> {r.train_tuned:.5g}")

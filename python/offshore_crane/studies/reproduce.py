@@ -12,16 +12,16 @@ refuses two runs or figures that would share a file), check the output folder
 from __future__ import annotations
 
 import math
-import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 from ..config import Experiment, load_scenario
 from ..io.files import OutputError
 from ..io.folder import MANIFEST, OutputFolder
+from ..io.progress import Progress
 from ..io.writers import MIN_RATE, check_rate, output_names, run_record, write_outputs
 from ..results import SimulationResult
 from ..runs import simulate_batch
@@ -75,41 +75,21 @@ class ExperimentResult:
     metrics: list[dict[str, float]] = field(default_factory=list)
 
 
-class _Progress:
-    """A one-line progress bar on a terminal, plain lines otherwise."""
-
-    def __init__(self, total: int, stream: IO[str]):
-        self.total, self.done, self.stream = total, 0, stream
-        self.tty = hasattr(stream, "isatty") and stream.isatty()
-
-    def step(self, n: int, what: str) -> None:
-        self.done += n
-        width = 30
-        filled = int(width * self.done / max(self.total, 1))
-        bar = "#" * filled + "." * (width - filled)
-        line = f"[{bar}] {self.done}/{self.total} runs  {what}"
-        if self.tty:
-            self.stream.write("\r" + line[:110].ljust(110))
-            if self.done >= self.total:
-                self.stream.write("\n")
-        else:
-            self.stream.write(line + "\n")
-        self.stream.flush()
-
-
 def load_experiments(paths: Sequence[Path], overrides: dict[str, Any] | None = None) -> list[Experiment]:
     """Loads every file (raising for the first bad one, with all its problems)."""
     return [load_scenario(p, overrides) for p in paths]
 
 
 def run_loaded(
-    experiments: Sequence[Experiment], threads: int | None = None, progress: IO[str] | None = None
+    experiments: Sequence[Experiment], threads: int | None = None, progress: bool | None = None
 ) -> list[ExperimentResult]:
-    """Runs each experiment's runs as one parallel batch in Rust.
+    """Runs each experiment's runs as one parallel batch in Rust, reporting progress by
+    experiment (:class:`~offshore_crane.io.progress.Progress`: None a bar on a terminal only,
+    True lines off a terminal too).
 
     On Ctrl-C the ``KeyboardInterrupt`` carries ``experiments``: the results so far, the
     interrupted experiment's runs included (finished ones complete, the others stopped)."""
-    bar = _Progress(sum(len(e.runs) for e in experiments), progress or sys.stderr)
+    bar = Progress(sum(len(e.runs) for e in experiments), "run", "running", progress)
     out = []
     for e in experiments:
         started = time.perf_counter()
@@ -124,10 +104,12 @@ def run_loaded(
                     )
                 )
             stop.experiments = out  # type: ignore[attr-defined]
+            bar.close()
             raise
         seconds = time.perf_counter() - started
-        bar.step(len(results), e.name)
+        bar.update(len(results), e.name)
         out.append(ExperimentResult(e, results, seconds, [r.metrics().as_dict() for r in results]))
+    bar.close()
     return out
 
 
@@ -135,7 +117,7 @@ def run_experiments(
     paths: Sequence[Path],
     overrides: dict[str, Any] | None = None,
     threads: int | None = None,
-    progress: IO[str] | None = None,
+    progress: bool | None = None,
 ) -> list[ExperimentResult]:
     """Loads every file first (so that a bad one stops everything before anything runs), then
     runs each experiment's runs as one parallel batch in Rust."""

@@ -75,7 +75,7 @@ def _seas(seeds: int) -> list[list[tuple[str, Scenario]]]:
     return out
 
 
-def study(seeds: int = 8, threads: int | None = None) -> Any:
+def study(seeds: int = 8, threads: int | None = None, progress: bool | None = False) -> Any:
     """Every run of the three studies (a pandas DataFrame: study, level, label, seed, status
     and the metrics). The saturation study first runs the ideal crane to find each
     controller's peak forces in each sea."""
@@ -84,7 +84,7 @@ def study(seeds: int = 8, threads: int | None = None) -> Any:
     seas = _seas(seeds)
     # The ideal crane once per controller and sea: the zero delay and zero noise of those
     # studies, and the peak forces the saturation study's limits are shares of.
-    ideal = simulate_batch([s for runs in seas for _, s in runs], threads=threads)
+    ideal = simulate_batch([s for runs in seas for _, s in runs], threads=threads, progress=progress)
     points: list[Point] = []
     for seed, runs in enumerate(seas, start=1):
         for label, s in runs:
@@ -113,7 +113,7 @@ def study(seeds: int = 8, threads: int | None = None) -> Any:
                 points.append(
                     Point("saturation", share, label, seed, s.replace(hardware=Hardware(drives=drives)))
                 )
-    results = simulate_batch([p.scenario for p in points], threads=threads)
+    results = simulate_batch([p.scenario for p in points], threads=threads, progress=progress)
     unperturbed = iter(ideal)
     for seed, runs in enumerate(seas, start=1):
         for label, s in runs:
@@ -258,9 +258,11 @@ def format_margins(m: dict[str, dict[str, float]], what: str) -> list[str]:
     return lines
 
 
-def run(out: Path, seeds: int, threads: int | None, figures: bool = True) -> list[str]:
+def run(
+    out: Path, seeds: int, threads: int | None, figures: bool = True, progress: bool | None = True
+) -> list[str]:
     """The command: every study, the tables and figures in ``out``; returns the printed lines."""
-    table = study(seeds, threads)
+    table = study(seeds, threads, progress)
     write_csv(out, "robustness.csv", table)
     s = summarize(table)
     write_csv(out, "robustness_summary.csv", s)

@@ -36,6 +36,7 @@ import numpy as np
 from .._core import InvalidInputError
 from ..config.schema import Check, Invalid, Reader, integer, number
 from ..control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, CoreController, is_core_controller
+from ..io.progress import Progress
 from ..runs import describe, simulate_batch
 from ..scenario import Scenario
 
@@ -275,7 +276,6 @@ def minimize(
     from its last population instead would not be: it keeps a shuffled index between
     generations that its interface does not expose.)"""
     from scipy.optimize import differential_evolution
-    from tqdm.auto import tqdm
 
     evaluations: list[tuple[list[Any], list[float]]] = [
         (x, f) for x, f in (resume["evaluations"] if resume is not None else [])
@@ -285,9 +285,7 @@ def minimize(
         key = np.asarray(x, dtype=float)
         stored[(key.shape, key.tobytes())] = np.asarray(f, dtype=float)
     history: list[float] = []
-    bar = tqdm(
-        total=maxiter, unit="generation", disable=(None if progress is None else not progress), desc="tuning"
-    )
+    bar = Progress(maxiter, "generation", "tuning", progress)
 
     def evaluate(x: np.ndarray) -> np.ndarray:
         key = np.ascontiguousarray(x, dtype=float)
@@ -300,8 +298,7 @@ def minimize(
 
     def callback(intermediate_result: Any) -> None:
         history.append(float(intermediate_result.fun))
-        bar.update(1)
-        bar.set_postfix(best=f"{intermediate_result.fun:.4g}")
+        bar.update(1, f"best {intermediate_result.fun:.4g}")
         if checkpoint is not None:
             checkpoint({"generation": len(history), "evaluations": evaluations, "history": list(history)})
 

@@ -261,9 +261,10 @@ def animate(
     fit (said on the progress line). The ship's motion is the scenario's, sampled at the frame
     times. A GIF is written frame by frame with one palette (memory independent of the run's
     length, about 15 ms a frame); an MP4 is rendered by matplotlib's ffmpeg writer, a full
-    redraw a frame. ``progress`` shows a progress bar (tqdm) on stderr.
+    redraw a frame. ``progress`` reports on stderr (:class:`~offshore_crane.io.progress.Progress`:
+    a bar on a terminal, lines elsewhere; False: nothing).
     """
-    from tqdm import tqdm
+    from ..io.progress import Progress
 
     path = check_animation_path(path)
     if not (np.isfinite(fps) and fps > 0 and np.isfinite(speed) and speed > 0):
@@ -293,13 +294,14 @@ def animate(
         ship = np.broadcast_to(ship, (len(index), 9))
     gif = path.suffix.lower() == ".gif"
     d = drawing or CraneDrawing(s, blit=gif)
-    frames = tqdm(
-        enumerate(index),
-        total=len(index),
-        desc=f"animating {path.name}{note}",
-        unit="frame",
-        disable=not progress,
-    )
+    bar = Progress(len(index), "frame", f"animating {path.name}{note}", progress)
+
+    def frames_reported() -> Any:
+        for k, i in enumerate(index):
+            yield k, i
+            bar.update(1)
+
+    frames = frames_reported()
     try:
         if gif:
             # The package's one writer: atomic, and never through a link out of the folder.
@@ -311,7 +313,7 @@ def animate(
         else:
             _write_mp4(path, d, frames, t, result.q, ship, fps)
     finally:
-        frames.close()
+        bar.close()
     return path
 
 
