@@ -138,7 +138,7 @@ def test_simulate_runs_a_user_file_and_plots(tmp_path, capsys):
         tmp_path / "res" / "runs" / "mine__TP_SMC.csv"
     ).exists()
     csv = np.loadtxt(tmp_path / "res" / "runs" / "mine__TP_SMC.csv", delimiter=",", skiprows=1)
-    assert csv.shape[1] == 23 and csv[-1, 0] == pytest.approx(2.0)
+    assert csv.shape[1] == 35 and csv[-1, 0] == pytest.approx(2.0)
 
 
 def test_simulate_exits_2_when_a_run_stops_early(tmp_path):

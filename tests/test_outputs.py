@@ -245,8 +245,16 @@ def test_the_python_api_checks_the_rate_and_the_folder_too(tmp_path):
         reproduce.write_outputs(results, tmp_path / "new", plot=False, rate=1e-320)
     written = reproduce.write_outputs(results, tmp_path / "new", plot=False, rate=0)
     assert [p.name for p in written] == ["mine__A.csv", "reproduction.mat", "metrics.json"]
-    rows = np.loadtxt(tmp_path / "new" / "runs" / "mine__A.csv", delimiter=",", skiprows=1)
-    assert rows.shape == (101, 23)
+    path = tmp_path / "new" / "runs" / "mine__A.csv"
+    rows = np.loadtxt(path, delimiter=",", skiprows=1)
+    assert rows.shape == (101, 35)  # the state, control, reference, s, gain, ship, payload force
+    header = path.read_text().splitlines()[0].split(",")
+    assert header[:3] == ["t [s]", "x [m]", "y [m]"] and header[-1] == "payload_fz [N]"
+    from scipy.io import loadmat
+
+    run = loadmat(tmp_path / "new" / "reproduction.mat", simplify_cells=True)["mine"]["A"]
+    assert run["units"]["ddz"] == "m/s^2" and run["metric_units"]["max_fx"] == "N"
+    assert np.array_equal(run["payload_fy"], rows[:, -2])
 
 
 @pytest.mark.parametrize(

@@ -14,7 +14,7 @@ from .integrate import CoordinateViews
 from .scenario import Scenario
 from .trajectory import Reference
 
-__all__ = ["SimulationResult", "Metrics", "METRICS", "STATUSES", "COLUMNS"]
+__all__ = ["SimulationResult", "Metrics", "METRICS", "METRIC_UNITS", "STATUSES", "COLUMNS"]
 
 STATUSES = ("completed", "diverged", "stopped")
 """How a run can end: every step taken; a step failed (the model became singular or the
@@ -72,11 +72,37 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("gain_x", "N"),
     ("gain_y", "N"),
     ("gain_l", "N"),
+    ("z", "m"),
+    ("dz", "m/s"),
+    ("ddz", "m/s^2"),
+    ("phi", "rad"),
+    ("dphi", "rad/s"),
+    ("ddphi", "rad/s^2"),
+    ("psi", "rad"),
+    ("dpsi", "rad/s"),
+    ("ddpsi", "rad/s^2"),
+    ("payload_fx", "N"),
+    ("payload_fy", "N"),
+    ("payload_fz", "N"),
 )
 """A run's recorded columns and their units, in the order of :meth:`SimulationResult.columns`
-(the data files' columns). ``delta > 0`` swings the load towards -x, ``theta > 0`` towards +y;
-``s`` and ``gain`` are a law's sliding variable and switching gain (HSMC's s is in rad/s on x
-and y)."""
+(the data files' columns). ``delta > 0`` swings the load towards -x, ``theta > 0`` towards +y
+(in the rail's frame, which rolls and pitches with the ship); ``s`` and ``gain`` are a law's
+sliding variable and switching gain (HSMC's s is in rad/s on x and y); ``z, phi, psi`` and
+their rates are the ship's heave, roll and pitch (:data:`~offshore_crane.SHIP_FIELDS`) and
+``payload_f*`` the external force on the payload in the inertial frame, at the recorded times."""
+
+METRIC_UNITS: dict[str, str] = {
+    name: "s"
+    if name == "settling_time"
+    else "N"
+    if name.startswith("max_f")
+    else "rad"
+    if "sway" in name
+    else "m"
+    for name in METRICS
+}
+"""Each metric's unit: RMSEs in m, sways in rad, peak forces in N, the settling time in s."""
 
 
 @dataclass(frozen=True)
@@ -144,11 +170,35 @@ class SimulationResult(CoordinateViews):
         )
 
     def columns(self) -> tuple[list[str], np.ndarray]:
-        """The recorded arrays side by side: the names of :data:`COLUMNS` and a (K, 23) array."""
+        """The recorded arrays side by side: the names of :data:`COLUMNS` and a (K, 35) array
+        (the state, the control, the reference, the law's s and gain, the ship's motion and the
+        payload force)."""
         data = np.column_stack(
-            [self.t, self.q, self.qd, self.u, self.reference.position, self.sliding, self.gain]
+            [
+                self.t,
+                self.q,
+                self.qd,
+                self.u,
+                self.reference.position,
+                self.sliding,
+                self.gain,
+                self.ship,
+                self.payload_force,
+            ]
         )
         return [name for name, _ in COLUMNS], data
+
+    @cached_property
+    def ship(self) -> np.ndarray:
+        """(K, 9): the ship's motion at ``t`` (:data:`~offshore_crane.SHIP_FIELDS`; zeros in
+        still water), evaluated when first asked for."""
+        return _at(self.scenario.ship, self.t, 9)
+
+    @cached_property
+    def payload_force(self) -> np.ndarray:
+        """(K, 3) N: the external force on the payload at ``t`` (inertial frame; zeros without
+        one), evaluated when first asked for."""
+        return _at(self.scenario.payload_force, self.t, 3)
 
     def plot(self, fig: Any = None) -> Any:
         """The paper's five panels (gantry, trolley, rope, both sways) of this run with its planned
@@ -270,3 +320,21 @@ def metrics_from_arrays(r: SimulationResult, position_tolerance: float, sway_tol
         rmse_after_arrival_y=rms(r.q[after, 1] - target[1]),
         rmse_after_arrival_l=rms(r.q[after, 2] - target[2]),
     )
+
+
+def _at(source: Any, t: np.ndarray, width: int) -> np.ndarray:
+    """A scenario's signal (None, a generated source, a callable or fixed values) at times ``t``
+    as (len(t), width). Generated sources are read through the core's generator where they have
+    one, as the run read them (the same bits on every CPU)."""
+    if source is None or not len(t):
+        return np.zeros((len(t), width))
+    generator = getattr(source, "generator", None)
+    if generator is not None and hasattr(generator, "sample"):
+        values = generator.sample(t)
+    elif hasattr(source, "sample"):
+        values = source.sample(t)
+    elif callable(source):
+        values = source(t)
+    else:
+        values = source
+    return np.array(np.broadcast_to(np.asarray(values, dtype=float), (len(t), width)))

@@ -30,6 +30,7 @@ from typing import IO, Any
 import numpy as np
 
 from .._core import __version__ as core_version
+from ..results import METRIC_UNITS
 from .design import METRICS, Campaign, CampaignError
 
 __all__ = ["Store", "MANIFEST", "FORMAT", "columns_schema"]
@@ -69,9 +70,10 @@ def columns_schema(campaign: Campaign) -> Any:
     fields += [
         pa.field("status", pa.string()),
         pa.field("stop_reason", pa.string()),
-        pa.field("final_time", pa.float64()),
+        pa.field("final_time", pa.float64(), metadata={"unit": "s"}),
     ]
-    fields += [pa.field(m, pa.float64()) for m in METRICS]
+    # Each metric's unit in its field's metadata (read by pyarrow, Polars, DuckDB, ...).
+    fields += [pa.field(m, pa.float64(), metadata={"unit": METRIC_UNITS[m]}) for m in METRICS]
     return pa.schema(fields)
 
 

@@ -4,8 +4,10 @@ Each :class:`Writer` of :data:`WRITERS` names the files it will write (so that t
 figures that would share a file are refused before anything runs, and the output folder's
 manifest knows what is ours) and writes them into an :class:`~.folder.OutputFolder`:
 
-* ``csv``: ``runs/<experiment>__<label>.csv``, one table per run;
-* ``mat``: every run of every experiment as MATLAB structs (``reproduction.mat`` for
+* ``csv``: ``runs/<experiment>__<label>.csv``, one table per run, each column headed with its
+  unit (``x [m]``);
+* ``mat``: every run of every experiment as MATLAB structs, each with its ``units`` and
+  ``metric_units`` (``reproduction.mat`` for
   ``reproduce``, ``<scenario>.mat`` for ``simulate``: :class:`DataNames`);
 * ``json``: each run's metrics, status and final state (``metrics.json``, or
   ``<scenario>_metrics.json``);
@@ -30,6 +32,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 from .._core import InvalidInputError
+from ..results import COLUMNS, METRIC_UNITS
 from .files import OutputError
 from .folder import OutputFolder
 
@@ -51,6 +54,9 @@ __all__ = [
     "write_outputs",
     "run_record",
 ]
+
+UNITS = dict(COLUMNS)
+"""Each data column's unit, for the CSV headers (``x [m]``) and the MATLAB file's ``units``."""
 
 MIN_RATE = 1e-3
 """The lowest sample rate of the data files, Hz (one sample per 1000 s); 0 means every step."""
@@ -200,6 +206,8 @@ def _write_mat(
             runs[_safe(label)] = {
                 "label": label,
                 **{n: data[:, i] for i, n in enumerate(columns)},
+                "units": {n: UNITS[n] for n in columns},
+                "metric_units": dict(METRIC_UNITS),
                 "complete": r.complete,
                 "stop_reason": r.stop_reason,
                 "metrics": {k: (np.nan if v is None else v) for k, v in m.items()},
@@ -244,7 +252,9 @@ def _write_csv(
         for label, r, _ in _runs(er):
             columns, data = _sampled(r, rate)
 
-            def write(f: Any, data: np.ndarray = data, header: str = ",".join(columns)) -> None:
+            header = ",".join(f"{name} [{UNITS[name]}]" for name in columns)
+
+            def write(f: Any, data: np.ndarray = data, header: str = header) -> None:
                 np.savetxt(f, data, delimiter=",", header=header, comments="", fmt="%.9g")
 
             folder.write(_csv_name(er.experiment, label), write)
