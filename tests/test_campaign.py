@@ -799,3 +799,11 @@ def test_the_campaign_table_in_the_docs_loads(tmp_path):
     c = campaign.load_campaign(write(tmp_path, BASE + block))
     assert [a.key for a in c.grid] == ["ship.hs", "ship.tp", "ship.heading_deg"] and c.samples == 16
     assert c.runs == 4 * 3 * 3 * 16 * 20 * 2
+
+
+def test_statistics_name_a_column_the_table_lacks(small, tmp_path):
+    table = campaign.run_campaign(small, tmp_path / "out", progress=False).results()
+    with pytest.raises(
+        oc.InvalidInputError, match=r"by = \['label', 'nowhere'\]: the table has no column 'nowhere'"
+    ):
+        campaign.statistics.summary(table, ["label", "nowhere"])

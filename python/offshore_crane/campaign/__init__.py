@@ -10,7 +10,7 @@ limit diagrams. ``docs/campaigns.md`` is the guide.
 """
 
 from . import limits, report, statistics
-from .design import METRICS, Axis, Campaign, CampaignError, load_campaign
+from .design import METRICS, SHIPPED_DIR, Axis, Campaign, CampaignError, load_campaign
 from .execute import CampaignRun, run_campaign, run_chunk
 from .store import read_results
 
@@ -23,6 +23,7 @@ __all__ = [
     "CampaignRun",
     "Axis",
     "METRICS",
+    "SHIPPED_DIR",
     "load_campaign",
     "run_campaign",
     "run_chunk",

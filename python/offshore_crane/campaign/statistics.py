@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .._core import InvalidInputError
 from ..results import METRICS
 
 __all__ = [
@@ -76,12 +77,25 @@ def median_interval(values: Any, confidence: float = 0.95) -> tuple[float, float
     return float(x[j - 1]), float(x[n - j])
 
 
+def _check_columns(table: Any, names: Sequence[str], what: str) -> None:
+    """An InvalidInputError naming the columns a table lacks (a campaign's columns are its
+    identity, axes, status and metrics)."""
+    missing = [n for n in names if n not in table.columns]
+    if missing:
+        raise InvalidInputError(
+            f"{what} = {list(names)!r}: the table has no column {', '.join(map(repr, missing))}; its columns are "
+            + ", ".join(map(str, table.columns))
+        )
+
+
 def summary(table: Any, by: Sequence[str] | None = None, metrics: Sequence[str] = METRICS) -> Any:
     """Per group and metric, over the completed runs: n, mean, std (n - 1), and the 5, 50 and
     95 % quantiles (numpy's default, linear interpolation)."""
     import pandas as pd
 
     by = list(by) if by is not None else ["label"]
+    _check_columns(table, by, "by")
+    _check_columns(table, metrics, "metrics")
     rows = []
     for key, group in table.groupby(by, sort=False, dropna=False):
         key = key if isinstance(key, tuple) else (key,)
