@@ -202,6 +202,7 @@ def compare(
     import pandas as pd
     from scipy.stats import wilcoxon
 
+    _check_columns(table, metrics, "metrics")
     a, b, pairs = paired_runs(table, first, second)
     rows = []
     for m in metrics:
