@@ -87,7 +87,7 @@ COLUMNS: tuple[tuple[str, str], ...] = (
 )
 """A run's recorded columns and their units, in the order of :meth:`SimulationResult.columns`
 (the data files' columns). ``delta > 0`` swings the load towards -x, ``theta > 0`` towards +y
-(in the rail's frame, which rolls and pitches with the ship); ``s`` and ``gain`` are a law's
+(angles from the vertical, measured in the inertial frame, not the ship's: docs/model.md); ``s`` and ``gain`` are a law's
 sliding variable and switching gain (HSMC's s is in rad/s on x and y); ``z, phi, psi`` and
 their rates are the ship's heave, roll and pitch (:data:`~offshore_crane.SHIP_FIELDS`) and
 ``payload_f*`` the external force on the payload in the inertial frame, at the recorded times."""
