@@ -533,6 +533,12 @@ def test_the_cli_runs_reports_and_reruns_one_run(small, tmp_path, capsys):
     assert main(["campaign", str(small), "--out", str(out), "--run", "5", "--plot"]) == 0
     text = capsys.readouterr().out
     assert "has the same metrics for this run" in text and (out / "run_5.png").is_file()
+    # The run's data beside its figure, every column with its unit, the run's own trajectory.
+    data = pd.read_csv(out / "run_5.csv")
+    assert list(data.columns[:2]) == ["t [s]", "x [m]"] and "z [m]" in data.columns
+    assert data["t [s]"].iloc[-1] == pytest.approx(12.0)
+    # The store still opens (the rerun's files are allowed in its folder).
+    assert main(["campaign", str(small), "--out", str(out), "--resume", "--no-plots"]) == 0
     assert main(["campaign", str(small), "--out", str(out), "--run", "24"]) == 1
     assert "run id 24 is not allowed: the campaign has runs 0 to 23" in capsys.readouterr().err
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -34,6 +35,7 @@ def check_seed(seed: object) -> int:
 
 
 __all__ = [
+    "impacts",
     "PayloadForce",
     "ImpactForce",
     "StepForce",
@@ -295,3 +297,13 @@ class WindForce(PayloadForce):
         drag = 0.5 * self.air_density * self.drag_coefficient * self.area * np.abs(v) * v
         d = np.deg2rad(self.direction_deg)
         return np.column_stack([drag * np.cos(d), drag * np.sin(d), np.zeros_like(drag)])
+
+
+def impacts(force: Any) -> list[ImpactForce]:
+    """The :class:`ImpactForce` terms of a payload force (through sums), in order: what the
+    scenario checks against its time span and what the figures mark."""
+    if isinstance(force, ImpactForce):
+        return [force]
+    if isinstance(force, ForceSum):
+        return [p for term in force.terms for p in impacts(term)]
+    return []

@@ -19,7 +19,7 @@ from . import _core
 from ._checks import real
 from ._core import MAX_STEPS, CraneParams, InvalidInputError
 from .control import LAWS, TPSMC, Controller, OpenLoop, is_core_controller
-from .forces import ForceSum, ImpactForce
+from .forces import impacts
 from .hardware import Hardware
 from .trajectory import Move, RopeScheduledShaper, ShapedReference
 
@@ -164,7 +164,7 @@ class Scenario:
             raise InvalidInputError(
                 f"move.duration = {self.move.duration!r} s is shorter than one step dt = {dt!r} s"
             )
-        for pulse in _pulses(self.payload_force):
+        for pulse in impacts(self.payload_force):
             if pulse.duration < 4 * dt:
                 raise InvalidInputError(
                     f"an ImpactForce of duration {pulse.duration!r} s is too short for dt = {dt!r} s: RK4 reads "
@@ -278,15 +278,6 @@ class Scenario:
     def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (checked again)."""
         return replace(self, **changes)
-
-
-def _pulses(force: Any) -> list[ImpactForce]:
-    """The ImpactForce terms of a payload force (through sums)."""
-    if isinstance(force, ImpactForce):
-        return [force]
-    if isinstance(force, ForceSum):
-        return [p for term in force.terms for p in _pulses(term)]
-    return []
 
 
 def _all_real(values: Any) -> bool:

@@ -38,7 +38,8 @@ __all__ = ["Store", "MANIFEST", "FORMAT", "columns_schema"]
 MANIFEST = "manifest.json"
 LOCK = ".lock"
 SET_ASIDE = "set-aside"
-RERUN_FIGURE = re.compile(r"run_\d+\.png")
+RERUN_FIGURE = re.compile(r"run_\d+\.(png|csv)")
+"""What ``campaign --run ID --plot`` writes into a campaign's folder: its figure and its data."""
 CHUNK_NAME = re.compile(r"chunk-(\d{6})\.parquet")
 TEMPORARY = re.compile(r"\..+\.tmp\d+")
 FORMAT = 2

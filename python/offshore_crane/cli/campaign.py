@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .._core import InvalidInputError
-from ..io.files import save_figure
+from ..io.files import save_figure, write_csv
 from .options import command, shipped_or_path, threads
 
 if TYPE_CHECKING:
@@ -197,17 +197,49 @@ def _rerun(c: Campaign, run_id: int, out: Path, plot: bool) -> int:
                 f"the campaign stored in {out}/ has {'the same' if same else 'DIFFERENT'} metrics for this run"
             )
     if plot:
+        from ..forces import impacts
+        from ..results import COLUMNS
         from ..viz.plotting import plot_comparison, pyplot
 
         if out.exists() and not out.is_dir():
             raise InvalidInputError(f"--out {str(out)!r} is a file: the figure goes into a folder")
+        scenario = c.scenario(run_id)
         fig = plot_comparison(
-            [result], [row["label"]], title=f"{c.title}: run {run_id}", reference=result.reference
+            [result],
+            [row["label"]],
+            title=f"{c.title}: run {run_id}\n{_run_conditions(row, c.document_for(run_id))}",
+            reference=result.reference,
+            marks=[(p.time, "impact") for p in impacts(scenario.payload_force)],
         )
         path = save_figure(out, f"run_{run_id}.png", fig)
         pyplot().close(fig)
-        print(f"wrote {path}")
+        units = dict(COLUMNS)
+        frame = result.to_pandas()
+        frame.columns = [f"{name} [{units[name]}]" for name in frame.columns]
+        data = write_csv(out, f"run_{run_id}.csv", frame)
+        print(f"wrote {path} and {data}")
     return 0 if result.complete else 2
+
+
+def _run_conditions(row: dict[str, Any], document: dict[str, Any]) -> str:
+    """A run's sea and draw in words, for its figure's title: its sea (kind, Hs, Tp, heading,
+    as its scenario document gives them), its sea seed, and the axes the campaign varies."""
+    ship = document.get("ship")
+    parts = []
+    if isinstance(ship, dict):
+        for key, name, unit in (
+            ("kind", "", ""),
+            ("code", "Sea State", ""),
+            ("hs", "Hs =", " m"),
+            ("tp", "Tp =", " s"),
+            ("heading_deg", "heading", " deg"),
+        ):
+            if key in ship:
+                parts.append(f"{name} {ship[key]}{unit}".strip())
+    parts.append(f"sea seed {row['seed']}")
+    skip = {"run_id", "cell", "sea", "repetition", "label", "seed"}
+    parts += [f"{k} = {v}" for k, v in row.items() if k not in skip and not k.startswith("ship.")]
+    return ", ".join(parts)
 
 
 def _run_id(text: str) -> int:

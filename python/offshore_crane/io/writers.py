@@ -282,12 +282,21 @@ def _write_png(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from ..forces import impacts
     from ..viz.plotting import plot_comparison, plot_ship_motion
 
     for er in results:
         e = er.experiment
+        # The reference of the run that went furthest: one that diverged early stops its own.
+        longest = max(er.results, key=lambda r: len(r.t))
+        first = e.runs[0][1]
+        marks = [(p.time, "impact") for p in impacts(first.payload_force)]
         fig = plot_comparison(
-            er.results, [label for label, _ in e.runs], title=e.title, reference=er.results[0].reference
+            er.results,
+            [label for label, _ in e.runs],
+            title=e.title,
+            reference=longest.reference,
+            marks=marks,
         )
         try:
             folder.write(f"{e.figure}.png", functools.partial(fig.savefig, format="png", dpi=90))

@@ -13,16 +13,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["plot_spectrum", "plot_ship_motion", "plot_comparison", "PANEL_TITLES"]
+__all__ = ["plot_spectrum", "plot_ship_motion", "plot_comparison", "PANEL_TITLES", "FORCE_TITLES"]
 
 PANEL_TITLES = (
-    "(a) Gantry movement",
-    "(b) Trolley movement",
-    "(c) Rope length",
-    "(d) Lateral sway angle",
-    "(e) Longitudinal sway angle",
+    "(a) Gantry movement x",
+    "(b) Trolley movement y",
+    "(c) Rope length l",
+    "(d) Lateral sway angle delta",
+    "(e) Longitudinal sway angle theta",
 )
 """The panels of the paper's Figs. 3 and 5-8."""
+
+FORCE_TITLES = ("(f) Gantry force fx", "(g) Trolley force fy", "(h) Hoist force fl")
+"""The force panels drawn beside them (the control each run applied)."""
 
 
 def pyplot() -> ModuleType:
@@ -86,32 +89,48 @@ def plot_comparison(
     title: str = "",
     reference: Any | None = None,
     fig: Any = None,
+    marks: Sequence[tuple[float, str]] = (),
 ) -> Any:
     """The paper's five panels, (a) gantry, (b) trolley, (c) rope length, (d) lateral and
-    (e) longitudinal sway, with the runs overlaid. Each run has ``t`` and ``q`` (and
-    optionally the planned ``reference``, drawn dashed once). Returns the figure."""
+    (e) longitudinal sway, with the runs overlaid, and beside them the three forces each run
+    applied ((f) to (h), kN) when every run has ``u``. Each run has ``t`` and ``q`` (and
+    optionally the planned ``reference``, drawn dashed once). ``marks`` are (time, name) drawn
+    as dotted vertical lines on every panel (an impact). Returns the figure."""
     plt = pyplot()
+    forces = all(getattr(run, "u", None) is not None for run in runs) and len(runs) > 0
+    rows = 4 if forces else 3
     if fig is None:
-        fig = plt.figure(figsize=(11, 8))
-    grid = fig.add_gridspec(3, 2)
-    axes = [fig.add_subplot(grid[i // 2, i % 2]) for i in range(5)]
-    units = ("m", "m", "m", "rad", "rad")
+        fig = plt.figure(figsize=(11, 10.5 if forces else 8))
+    grid = fig.add_gridspec(rows, 2)
+    panels = 8 if forces else 5
+    axes = [fig.add_subplot(grid[i // 2, i % 2]) for i in range(panels)]
+    units = ("m", "m", "m", "rad", "rad", "kN", "kN", "kN")
     for run, label in zip(runs, labels, strict=False):
         k = _thin(len(run.t))
-        for i, ax in enumerate(axes):
+        for i, ax in enumerate(axes[:5]):
             ax.plot(run.t[k], run.q[k, i], lw=1.0, label=label)
+        for i, ax in enumerate(axes[5:]):
+            ax.plot(run.t[k], np.asarray(run.u)[k, i] / 1e3, lw=1.0, label=label)
+    for time, name in marks:
+        for ax in axes:
+            ax.axvline(time, color="0.4", ls=":", lw=0.9, label=name if ax is axes[0] else None)
     if reference is not None:
         k = _thin(len(reference.t))
         for i in range(3):
             axes[i].plot(reference.t[k], reference.position[k, i], "k--", lw=0.8, label="reference")
-    for ax, name, unit in zip(axes, PANEL_TITLES, units, strict=True):
+    for ax, name, unit in zip(axes, (*PANEL_TITLES, *FORCE_TITLES)[:panels], units[:panels], strict=True):
         ax.set_title(name, loc="left", fontsize=10)
         ax.set_ylabel(unit)
         ax.set_xlabel("time (s)")
         ax.grid(True, alpha=0.3)
     handles, names = axes[0].get_legend_handles_labels()
-    fig.legend(handles, names, loc="lower right", bbox_to_anchor=(0.95, 0.08), fontsize=9)
+    if forces:
+        # Eight panels fill the grid: the legend goes above them, one row of entries.
+        fig.legend(handles, names, loc="upper center", bbox_to_anchor=(0.5, 0.955), ncol=6, fontsize=9)
+    else:
+        fig.legend(handles, names, loc="lower right", bbox_to_anchor=(0.95, 0.08), fontsize=9)
     if title:
         fig.suptitle(title, fontsize=11)
-    fig.subplots_adjust(left=0.07, right=0.98, top=0.91, bottom=0.07, hspace=0.55, wspace=0.22)
+    top = 0.9 if forces else 0.91
+    fig.subplots_adjust(left=0.085, right=0.98, top=top, bottom=0.06, hspace=0.6, wspace=0.25)
     return fig
