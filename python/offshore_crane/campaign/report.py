@@ -133,8 +133,9 @@ def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[st
                     {
                         "label": d.label,
                         **dict(d.where),
-                        "hs": h,
-                        "tp": t,
+                        # Named as in summary.csv and the results: the axes' own paths.
+                        "ship.hs": h,
+                        "ship.tp": t,
                         "runs": int(d.runs[i, j]),
                         "p_exceed": d.probability[i, j],
                         "limiting_hs": d.limit[j],

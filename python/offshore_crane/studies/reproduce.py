@@ -50,19 +50,22 @@ QUICK = {"duration": 12.0, "dt": 0.002}
 TABLE_ROWS = (
     ("RMSE (x)", "rmse_x", "m"),
     ("RMSE (y)", "rmse_y", "m"),
-    ("Max angle (delta)", "max_lateral_sway", "rad"),
-    ("Max angle (theta)", "max_longitudinal_sway", "rad"),
+    ("Max lateral sway (delta)", "max_lateral_sway", "rad"),
+    ("Max longitudinal sway (theta)", "max_longitudinal_sway", "rad"),
     ("Max control force (fx)", "max_fx", "N"),
     ("Max control force (fy)", "max_fy", "N"),
     ("Max control force (fl)", "max_fl", "N"),
-    ("Residual sway (delta)", "residual_lateral_sway", "rad"),
-    ("Residual sway (theta)", "residual_longitudinal_sway", "rad"),
+    ("Residual lateral sway (delta)", "residual_lateral_sway", "rad"),
+    ("Residual longitudinal sway (theta)", "residual_longitudinal_sway", "rad"),
     ("Settling time", "settling_time", "s"),
     ("RMSE after arrival (x)", "rmse_after_arrival_x", "m"),
     ("RMSE after arrival (y)", "rmse_after_arrival_y", "m"),
     ("RMSE after arrival (l)", "rmse_after_arrival_l", "m"),
 )
-"""The rows of the printed tables: the paper's Table 3 first, then ours."""
+"""The rows of the printed tables: the paper's Table 3 first, then ours. Each quantity has one
+name: the metric's (``max_lateral_sway``), said in words with its symbol (the figures' panel
+titles say the same: "(d) Lateral sway angle delta"); the paper's "Max angle" is its max
+lateral and longitudinal sway."""
 
 
 @dataclass
