@@ -407,12 +407,14 @@ def test_a_result_prints_in_one_line_and_becomes_a_dataframe():
     assert frame.attrs["units"]["ddelta"] == "rad/s" and frame.attrs["units"]["fx"] == "N"
 
 
-def test_a_result_plots_its_five_panels_with_its_reference():
+def test_a_result_plots_its_five_panels_and_three_forces_with_its_reference():
     r = oc.simulate(oc.Scenario(duration=2.0, name="demo"))
     fig = r.plot()
     axes = fig.get_axes()
-    assert len(axes) == 5
-    # The gantry's panel holds the run and the dashed reference, the run's line being x(t).
+    assert len(axes) == 8
+    # The gantry's panel holds the run and the dashed reference, the run's line being x(t);
+    # the hoist's force panel the run's fl in kN.
     lines = axes[0].get_lines()
     np.testing.assert_array_equal(lines[0].get_ydata(), r.q[:, 0])
     assert any(line.get_linestyle() == "--" for line in lines)
+    np.testing.assert_array_equal(axes[7].get_lines()[0].get_ydata(), r.u[:, 2] / 1e3)

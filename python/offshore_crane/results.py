@@ -201,9 +201,9 @@ class SimulationResult(CoordinateViews):
         return _at(self.scenario.payload_force, self.t, 3)
 
     def plot(self, fig: Any = None) -> Any:
-        """The paper's five panels (gantry, trolley, rope, both sways) of this run with its planned
-        reference dashed, as ``offshore-crane simulate --plot`` draws them; returns the figure
-        (matplotlib, imported when called)."""
+        """The paper's five panels (gantry, trolley, rope, both sways) and the three forces of
+        this run with its planned reference dashed, as ``offshore-crane simulate --plot`` draws
+        them; returns the figure (matplotlib, imported when called)."""
         from .viz.plotting import plot_comparison
 
         label = self.scenario.name or getattr(self.scenario.controller, "name", "run")

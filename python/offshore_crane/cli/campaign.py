@@ -318,6 +318,8 @@ def add(commands: Any) -> None:
         help="rerun one run alone with its full trajectory and print its metrics (nothing else runs)",
     )
     p.add_argument(
-        "--plot", action="store_true", help="with --run: draw the run's five panels to OUT/run_ID.png"
+        "--plot",
+        action="store_true",
+        help="with --run: draw the run's panels to OUT/run_ID.png and write its data to OUT/run_ID.csv",
     )
     p.add_argument("--no-plots", action="store_true", help="skip the campaign's figures")
