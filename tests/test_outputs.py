@@ -144,6 +144,20 @@ def test_a_second_scenario_keeps_the_first_ones_files_unless_clean(tmp_path, cap
     assert set(json.loads((out / MANIFEST).read_text())["files"]) == {n for n in expected if "second" in n}
 
 
+def test_a_manifest_of_an_earlier_version_without_owners_keeps_the_old_rule(tmp_path, capsys):
+    # Every file it lists counts as this run's: the ones it no longer writes are removed.
+    out = tmp_path / "out"
+    assert simulate(scenario(tmp_path, "A", "B"), out) == 0
+    manifest = json.loads((out / MANIFEST).read_text())
+    del manifest["owners"]
+    (out / MANIFEST).write_text(json.dumps(manifest))
+    assert simulate(scenario(tmp_path, "A"), out) == 0
+    assert "removed 1 file(s) of the earlier run that this run does not write: runs/mine__B.csv" in (
+        capsys.readouterr().out
+    )
+    assert not (out / "runs" / "mine__B.csv").exists()
+
+
 def test_a_folder_of_other_files_is_refused_unless_overwrite(tmp_path, capsys):
     out = tmp_path / "out"
     (out / "runs").mkdir(parents=True)

@@ -208,7 +208,10 @@ def test_tune_out_writes_the_snippet_and_history_and_resumes_to_the_bit(tmp_path
     capsys.readouterr()
     assert main(["tune", str(path), "--out", str(tmp_path / "cut"), "--resume"]) == 0
     assert "from generation 1 stored in" in capsys.readouterr().out
-    assert json.loads((tmp_path / "cut" / "result.json").read_text())["gains"] == whole["gains"]
+    resumed = json.loads((tmp_path / "cut" / "result.json").read_text())
+    assert resumed["gains"] == whole["gains"]
+    # The first generation was replayed from the checkpoint, not run again.
+    assert resumed["runs"] < whole["runs"]
     assert (tmp_path / "cut" / "tuned.toml").read_text() == snippet
 
 

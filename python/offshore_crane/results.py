@@ -192,22 +192,24 @@ class SimulationResult(CoordinateViews):
     def ship(self) -> np.ndarray:
         """(K, 9): the ship's motion at ``t`` (:data:`~offshore_crane.SHIP_FIELDS`; zeros in
         still water), evaluated when first asked for."""
-        return _at(self.scenario.ship, self.t, 9)
+        return _at(self.scenario.ship, self.t, 9, self.scenario)
 
     @cached_property
     def payload_force(self) -> np.ndarray:
         """(K, 3) N: the external force on the payload at ``t`` (inertial frame; zeros without
         one), evaluated when first asked for."""
-        return _at(self.scenario.payload_force, self.t, 3)
+        return _at(self.scenario.payload_force, self.t, 3, self.scenario)
 
     def plot(self, fig: Any = None) -> Any:
         """The paper's five panels (gantry, trolley, rope, both sways) and the three forces of
         this run with its planned reference dashed, as ``offshore-crane simulate --plot`` draws
         them; returns the figure (matplotlib, imported when called)."""
+        from .forces import impacts
         from .viz.plotting import plot_comparison
 
         label = self.scenario.name or getattr(self.scenario.controller, "name", "run")
-        return plot_comparison([self], [label], title=label, reference=self.reference, fig=fig)
+        marks = [(p.time, "impact") for p in impacts(self.scenario.payload_force)]
+        return plot_comparison([self], [label], title=label, reference=self.reference, fig=fig, marks=marks)
 
     def to_pandas(self) -> Any:
         """The recorded arrays as a pandas DataFrame, one column per :data:`COLUMNS` entry and
@@ -322,12 +324,19 @@ def metrics_from_arrays(r: SimulationResult, position_tolerance: float, sway_tol
     )
 
 
-def _at(source: Any, t: np.ndarray, width: int) -> np.ndarray:
-    """A scenario's signal (None, a generated source, a callable or fixed values) at times ``t``
-    as (len(t), width). Generated sources are read through the core's generator where they have
-    one, as the run read them (the same bits on every CPU)."""
+def _at(source: Any, t: np.ndarray, width: int, scenario: Scenario) -> np.ndarray:
+    """A scenario's signal (None, a generated source, a callable, fixed values, or an array
+    sampled at the run's half steps) at times ``t`` as (len(t), width). The sea and measured
+    ship motion are read through the core's generator, as the run read them (the same bits on
+    every CPU); a payload force of :mod:`~offshore_crane.forces` by its own ``sample`` (numpy,
+    within rounding of what the core generated)."""
     if source is None or not len(t):
         return np.zeros((len(t), width))
+    half_steps = 2 * scenario.steps + 1
+    if isinstance(source, np.ndarray) and source.shape == (half_steps, width):
+        # Sampled at every half step t0 + k dt / 2: the recorded times are whole steps.
+        k = np.rint(2.0 * (t - scenario.t0) / scenario.dt).astype(int)
+        return np.array(source[np.clip(k, 0, half_steps - 1)], dtype=float)
     generator = getattr(source, "generator", None)
     if generator is not None and hasattr(generator, "sample"):
         values = generator.sample(t)

@@ -19,6 +19,7 @@ that had finished and ``status = "stopped"`` for the others.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Sequence
 from typing import Any, cast
@@ -30,7 +31,7 @@ from ._core import InvalidInputError, RunDescription, Simulator
 from .control import ControllerCallable, OpenLoop, is_core_controller
 from .forces import PayloadForce
 from .io.progress import Progress
-from .results import Metrics, SimulationResult, metrics_from_arrays
+from .results import METRICS, Metrics, SimulationResult, metrics_from_arrays
 from .scenario import Scenario
 from .sea.measured import MeasuredShipMotion
 from .sea.vessel import WaveShipMotion
@@ -229,7 +230,9 @@ def simulate_batch(
     ``progress`` reports the runs done (:class:`~offshore_crane.io.progress.Progress`: True a
     bar on a terminal and a line every few seconds elsewhere, None a bar on a terminal only,
     False nothing); the batch then runs in chunks of :data:`PROGRESS_CHUNK` runs a thread, each
-    run's result the same as in one batch.
+    run's result the same as in one batch. A chunk waits for its slowest run, so runs of very
+    different lengths leave cores idle at the end of each chunk (a few per cent for the
+    paper's runs; none without ``progress``).
     """
     scenarios = list(scenarios)
     if threads is not None and (
@@ -258,13 +261,43 @@ def simulate_batch(
             outputs += _core.run_batch(chunk, threads)
             bar.update(len(chunk))
     except KeyboardInterrupt as e:
-        partial = getattr(e, "results", None)
-        if partial is not None:
-            e.results = outputs + list(partial)  # type: ignore[attr-defined]
-        raise _interrupted(e, scenarios) from None
+        # Every run has its result, as in one batch: the finished chunks', the interrupted
+        # chunk's (stopped where they were), and a stopped empty one for each run not started.
+        done = [_result(s, o, _arrival(s)) for s, o in zip(scenarios, outputs, strict=False)]
+        partial = [
+            _result(s, o, _arrival(s))
+            for s, o in zip(scenarios[len(done) :], getattr(e, "results", None) or [], strict=False)
+        ]
+        done += partial
+        e.results = done + [_not_started(s) for s in scenarios[len(done) :]]  # type: ignore[attr-defined]
+        raise e from None
     finally:
         bar.close()
     return [_result(s, o, _arrival(s)) for s, o in zip(scenarios, outputs, strict=True)]
+
+
+def _not_started(s: Scenario) -> SimulationResult:
+    """The result of a run a Ctrl-C stopped before it took a step: its initial state, no
+    samples, every metric NaN."""
+    q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
+    empty3 = np.zeros((0, 3))
+    return SimulationResult(
+        scenario=s,
+        t=np.zeros(0),
+        q=np.zeros((0, 5)),
+        qd=np.zeros((0, 5)),
+        u=empty3,
+        applied=empty3,
+        sliding=empty3,
+        gain=empty3,
+        arrival_time=_arrival(s),
+        status="stopped",
+        stop_reason=f"stopped (Ctrl-C) before its first step at t = {s.t0:g} s",
+        final_time=float(s.t0),
+        final_q=q0,
+        final_qd=np.zeros(5),
+        streamed_metrics=dict.fromkeys(METRICS, math.nan),
+    )
 
 
 PROGRESS_CHUNK = 4

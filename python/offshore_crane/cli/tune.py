@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -25,7 +26,11 @@ def tune_file(args: argparse.Namespace) -> int:
     t = load_tuning(path)
     o = t.options
     out = Path(args.out) if args.out is not None else None
-    identity = hashlib.sha256(path.read_bytes()).hexdigest()
+    from .. import __version__
+
+    # A checkpoint belongs to this file and this version: another version's runs may differ in
+    # their last bits, and a replay would mix them with new ones.
+    identity = hashlib.sha256(path.read_bytes() + f"\0{__version__}".encode()).hexdigest()
     resume = None
     if args.resume:
         if out is None:
@@ -45,23 +50,19 @@ def tune_file(args: argparse.Namespace) -> int:
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    r = tune(
-        t.controller,
-        t.train,
-        held_out=t.held_out,
-        gains=o["gains"],
-        weights=o["weights"],
-        force_limits=o["force_limits"],
-        force_tolerance=o["force_tolerance"],
-        maxiter=o["maxiter"],
-        popsize=o["popsize"],
-        seed=o["seed"],
-        threads=args.threads,
-        checkpoint=checkpoint,
-        resume=resume,
-        progress=True,
-    )
-    print(f"{r.runs} runs in {time.perf_counter() - started:.1f} s")
+    try:
+        r = _tune(tune, t, o, args, checkpoint, resume)
+    except KeyboardInterrupt:
+        if out is not None and (out / CHECKPOINT).is_file():
+            print(
+                f"\noffshore-crane: interrupted: the search so far is in {out / CHECKPOINT}; run the same command "
+                "with --resume to continue it",
+                file=sys.stderr,
+            )
+            return 130
+        raise
+    replayed = " (this invocation's: a resumed search replays the stored ones without running them)"
+    print(f"{r.runs} runs in {time.perf_counter() - started:.1f} s{replayed if resume else ''}")
     print(f"objective on the training seas: {r.train_initial:.5g} -> {r.train_tuned:.5g}")
     if t.held_out:
         print(f"objective on the held-out seas: {r.held_out_initial:.5g} -> {r.held_out_tuned:.5g}")
@@ -90,6 +91,28 @@ def tune_file(args: argparse.Namespace) -> int:
         write_atomic(out, "result.json", lambda f: f.write(text.encode("utf-8")))
         print(f"\nwrote tuned.toml, history.csv, result.json and {CHECKPOINT} to {out}/")
     return 0
+
+
+def _tune(
+    tune: Any, t: Any, o: dict[str, Any], args: argparse.Namespace, checkpoint: Any, resume: Any
+) -> Any:
+    """The search of a tuning file's options."""
+    return tune(
+        t.controller,
+        t.train,
+        held_out=t.held_out,
+        gains=o["gains"],
+        weights=o["weights"],
+        force_limits=o["force_limits"],
+        force_tolerance=o["force_tolerance"],
+        maxiter=o["maxiter"],
+        popsize=o["popsize"],
+        seed=o["seed"],
+        threads=args.threads,
+        checkpoint=checkpoint,
+        resume=resume,
+        progress=True,
+    )
 
 
 def _checkpoint(out: Path, identity: str) -> dict[str, Any]:

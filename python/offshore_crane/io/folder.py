@@ -111,7 +111,11 @@ class OutputFolder:
         self.replaced = existing
         writing = set(self.owners.values())
         earlier = sorted(n for n in ours - planned if (root / n).is_file())
-        self.stale = [n for n in earlier if clean or previous_owners.get(n) in writing]
+        # A file the manifest names no owner of (written by an earlier version) is this run's, as
+        # every file was then: stale if this run does not write it.
+        self.stale = [
+            n for n in earlier if clean or previous_owners.get(n, next(iter(writing), None)) in writing
+        ]
         self.kept = [n for n in earlier if n not in self.stale]
         self.kept_owners = {n: previous_owners[n] for n in self.kept if n in previous_owners}
         for folder in sorted({(root / n).parent for n in self.names} | {root}):

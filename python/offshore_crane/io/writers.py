@@ -131,7 +131,9 @@ def _ship_figure(e: Experiment) -> str:
 def _sampled(r: SimulationResult, rate: float) -> tuple[list[str], np.ndarray]:
     """A run's columns at ``rate`` Hz (every step if 0 or if the run's own rate is lower)."""
     names, data = r.columns()
-    stride = 1.0 / (rate * r.scenario.dt) if rate > 0 else 1.0
+    # Rows are record_every steps apart (every step for the runs simulate and reproduce make).
+    spacing = r.scenario.dt * max(r.scenario.record_every, 1)
+    stride = 1.0 / (rate * spacing) if rate > 0 else 1.0
     every = int(min(max(1.0, round(stride)), max(len(data), 1)))
     return names, data[::every]
 

@@ -111,9 +111,13 @@ def plot_comparison(
             ax.plot(run.t[k], run.q[k, i], lw=1.0, label=label)
         for i, ax in enumerate(axes[5:]):
             ax.plot(run.t[k], np.asarray(run.u)[k, i] / 1e3, lw=1.0, label=label)
+    named = set()
     for time, name in marks:
         for ax in axes:
-            ax.axvline(time, color="0.4", ls=":", lw=0.9, label=name if ax is axes[0] else None)
+            # One legend entry per kind of mark, however many there are.
+            first = ax is axes[0] and name not in named
+            ax.axvline(time, color="0.4", ls=":", lw=0.9, label=name if first else None)
+        named.add(name)
     if reference is not None:
         k = _thin(len(reference.t))
         for i in range(3):

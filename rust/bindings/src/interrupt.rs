@@ -110,19 +110,24 @@ fn after_the_work(py: Python<'_>) -> Option<PyErr> {
 }
 
 /// Whether this is Python's main thread, the only one on which signal handlers run. Asked of
-/// Python once per OS thread and remembered (a thread never becomes or stops being the main
-/// one), so that a short call (an environment's step) does not pay two Python calls for it.
+/// Python once per OS thread and process and remembered, so that a short call (an
+/// environment's step) does not pay two Python calls for it. The process id is kept with the
+/// answer: after `os.fork()` the forking thread is the child's main thread, whatever it was in
+/// the parent, and the child asks again.
 fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
     thread_local! {
-        static MAIN: std::cell::Cell<Option<bool>> = const { std::cell::Cell::new(None) };
+        static MAIN: std::cell::Cell<Option<(u32, bool)>> = const { std::cell::Cell::new(None) };
     }
-    if let Some(known) = MAIN.with(std::cell::Cell::get) {
-        return Ok(known);
+    let process = std::process::id();
+    if let Some((pid, known)) = MAIN.with(std::cell::Cell::get) {
+        if pid == process {
+            return Ok(known);
+        }
     }
     let threading = py.import("threading")?;
     let main = threading.call_method0("main_thread")?.getattr("ident")?;
     let here = threading.call_method0("get_ident")?.eq(main)?;
-    MAIN.with(|m| m.set(Some(here)));
+    MAIN.with(|m| m.set(Some((process, here))));
     Ok(here)
 }
 
