@@ -813,3 +813,9 @@ def test_statistics_name_a_column_the_table_lacks(small, tmp_path):
         oc.InvalidInputError, match=r"by = \['label', 'nowhere'\]: the table has no column 'nowhere'"
     ):
         campaign.statistics.summary(table, ["label", "nowhere"])
+
+
+def test_a_campaign_whose_runs_end_before_the_arrival_is_warned_of(tmp_path):
+    short = BASE.replace("duration = 12.0", "duration = 5.0", 1) + "[campaign]\n"
+    with pytest.warns(UserWarning, match=r"the runs end at 5 s, before the planned arrival at 9\.18 s"):
+        campaign.load_campaign(write(tmp_path, short))

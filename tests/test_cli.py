@@ -444,3 +444,18 @@ def test_simulate_takes_a_shipped_scenarios_name(tmp_path, capsys, monkeypatch):
     capsys.readouterr()
     assert cli.main(["simulate", "no_such_scenario", "--out", str(tmp_path / "out2")]) != 0
     assert "no_such_scenario" in capsys.readouterr().err
+
+
+def test_simulate_names_the_shipped_scenarios_and_a_campaign_files_command(tmp_path, capsys):
+    assert cli.main(["simulate", "no_such_scenario", "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert (
+        "'no_such_scenario' is neither a file nor a shipped one; the shipped ones are fig3_open_loop" in err
+    )
+    campaign_file = tmp_path / "c.toml"
+    campaign_file.write_text(MINIMAL + "[campaign]\nrepetitions = 1\n")
+    assert cli.main(["simulate", str(campaign_file), "--out", str(tmp_path / "o")]) == 1
+    assert (
+        "this is a campaign file (it has a [campaign] table): run it with `offshore-crane campaign FILE`"
+        in (capsys.readouterr().err)
+    )

@@ -164,3 +164,11 @@ def test_the_documented_shaper_choices_hold():
         for shape_l in (False, True):
             row = next(r for r in study.scheduled_table(shape_l) if r[0] == label)
             assert row[5] < min(row[2:5]), row
+
+
+@pytest.mark.parametrize("end", ["start", "target"])
+@pytest.mark.parametrize("rope", [0.0, -8.0, float("nan")])
+def test_a_move_to_a_rope_length_of_zero_or_less_is_refused(end, rope):
+    # The model is singular at l = 0: refused when the move is made, naming the end.
+    with pytest.raises(oc.InvalidInputError, match=rf"{end} = .* the rope length l > 0"):
+        oc.Move(**{end: (1.0, 2.0, rope)})

@@ -162,7 +162,7 @@ def test_the_tune_command(tmp_path, capsys):
         (('kind = "sea-state"', 'kind = "none"'), "needs a random sea"),
         (
             ("gains = { k1 = [1.0, 60.0], boundary_layer = [0.002, 0.2] }", "gains = { k1 = [30.0, 60.0] }"),
-            "must have low < high around",
+            "must be a range low < high that holds the controller.s k1 = 24.0",
         ),
         (("[tune]", "[tune]\nweights = { rmse = 1.0 }"), "unknown key 'tune.weights.rmse'; allowed here: "),
     ],
@@ -260,3 +260,33 @@ def test_the_shipped_sea_state_4_tuning_file_reads_and_contains_the_preset():
     # Training and held-out seas are 28 different seas.
     seeds = [s.ship.waves.phase[0] for s in t.train + t.held_out]
     assert len(set(seeds)) == 28
+
+
+def test_tune_reads_the_scenario_files_gain_keys_and_checks_both_ends_first(tmp_path, capsys):
+    path = tmp_path / "t.toml"
+    # lambda[0] is the scenario file's key (lambda_gains[0] the dataclass's): both are read.
+    path.write_text(TUNING.replace("boundary_layer = [0.002, 0.2]", "'lambda[0]' = [0.5, 2.0]"))
+    t = tuning.load_tuning(path)
+    assert set(t.options["gains"]) == {"k1", "lambda[0]"}
+    # A range whose end the law refuses is named before anything runs, with the file.
+    path.write_text(TUNING.replace("boundary_layer = [0.002, 0.2]", "boundary_layer = [0.0, 0.2]"))
+    with pytest.raises(
+        ScenarioError, match=r"tune.gains.boundary_layer = \[0, 0.2\]: boundary_layer = 0 is not a valid"
+    ):
+        tuning.load_tuning(path)
+
+
+def test_tune_refuses_a_folder_with_a_search_unless_resumed_and_resumes_with_more_generations(
+    tmp_path, capsys
+):
+    path = tmp_path / "t.toml"
+    path.write_text(TUNING)
+    out = tmp_path / "out"
+    assert main(["tune", str(path), "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["tune", str(path), "--out", str(out)]) == 1
+    assert "holds a search already (checkpoint.json): add --resume" in capsys.readouterr().err
+    # More generations: the stored two are replayed, the third computed.
+    path.write_text(TUNING.replace("maxiter = 2", "maxiter = 3"))
+    assert main(["tune", str(path), "--out", str(out), "--resume"]) == 0
+    assert json.loads((out / "checkpoint.json").read_text())["generation"] == 3

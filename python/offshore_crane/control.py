@@ -33,6 +33,7 @@ from . import _core
 from ._core import CraneParams, InvalidInputError
 
 __all__ = [
+    "field_of",
     "TPSMC",
     "ASMC",
     "TPPD",
@@ -58,6 +59,12 @@ files' controller tables and the core's parser all follow it."""
 
 # The spec's keys are the dataclasses' field names, but for lambda (a Python keyword).
 _FIELD = {"lambda": "lambda_gains"}
+
+
+def field_of(key: str) -> str:
+    """The dataclass field of a gain's key as the scenario files and the core spell it
+    (``lambda`` is ``lambda_gains``; every other key is its own field)."""
+    return _FIELD.get(key, key)
 
 
 def _spec(kind: str, controller: Any) -> dict[str, Any]:

@@ -550,6 +550,21 @@ class Move:
     ei_tolerance: float = 0.05
     shape_axes: tuple[bool, bool, bool] | None = None
 
+    def __post_init__(self) -> None:
+        # The ends' rope lengths, where the model is singular at l <= 0 (the rest of a move's
+        # values are checked where it is planned).
+        for name in ("start", "target"):
+            end = getattr(self, name)
+            try:
+                rope = float(end[2]) if len(end) == 3 else math.nan
+            except (TypeError, ValueError):
+                rope = math.nan
+            if not (math.isfinite(rope) and rope > 0):
+                raise InvalidInputError(
+                    f"{name} = {end!r} is not allowed: must be 3 finite numbers [x, y, l] in m with the rope "
+                    "length l > 0 (the model is singular at l = 0)"
+                )
+
     def quintic(self) -> Quintic:
         """The unshaped quintic of the move."""
         return Quintic(self.start, self.target, self.duration, self.start_time)
@@ -557,6 +572,11 @@ class Move:
     def plan(self, gravity: float = 9.81) -> ShapedReference | RopeScheduledShaper:
         """The reference generator: ``.sample(t)`` gives position, velocity, acceleration."""
         q = self.quintic()
+        allowed = (*SHAPERS, "scheduled-zv", "scheduled-zvd", "scheduled-zvdd")
+        if str(self.shaper).lower() not in allowed:
+            raise InvalidInputError(
+                f"shaper = {self.shaper!r} is not allowed: must be one of {', '.join(allowed)}"
+            )
         scheduled = str(self.shaper).startswith("scheduled-")
         default = (True, True, not scheduled)
         axes = tuple(bool(a) for a in (default if self.shape_axes is None else self.shape_axes))

@@ -41,6 +41,7 @@ import hashlib
 import json
 import math
 import re
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
@@ -708,6 +709,15 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
         p.add(f"the campaign has {campaign.runs} runs (cells x repetitions x [[run]]s): at most {MAX_RUNS}")
     if p.problems:
         raise CampaignError(source, p.problems)
+    first = campaign.scenario(0, record_every=0)
+    ends, arrival = first.t0 + first.duration, float(first.planned.end_time)
+    if ends < arrival:
+        warnings.warn(
+            f"{source}: the runs end at {ends:g} s, before the planned arrival at {arrival:.3g} s: every metric after "
+            "arrival (residual sway, RMSE after arrival, settling time) will be NaN; make the duration longer",
+            UserWarning,
+            stacklevel=2,
+        )
     return campaign
 
 

@@ -114,6 +114,9 @@ def shipped_or_path(name: str, folder: Path) -> Path:
     shipped = folder / f"{name}.toml"
     if not path.is_file() and path.name == name and shipped.is_file():
         return shipped
+    if not path.exists() and path.name == name and not path.suffix:
+        names = ", ".join(sorted(p.stem for p in folder.glob("*.toml")))
+        raise InvalidInputError(f"{name!r} is neither a file nor a shipped one; the shipped ones are {names}")
     return path
 
 

@@ -27,15 +27,26 @@ def tune_file(args: argparse.Namespace) -> int:
     o = t.options
     out = Path(args.out) if args.out is not None else None
     from .. import __version__
+    from ..config import read_toml
 
     # A checkpoint belongs to this file and this version: another version's runs may differ in
-    # their last bits, and a replay would mix them with new ones.
-    identity = hashlib.sha256(path.read_bytes() + f"\0{__version__}".encode()).hexdigest()
+    # their last bits, and a replay would mix them with new ones. The number of generations is
+    # not part of it: the search's first generations do not depend on it, so a resumed search
+    # may be given more.
+    document = read_toml(path, "tuning")
+    document.get("tune", {}).pop("maxiter", None)
+    canonical = json.dumps(document, sort_keys=True, default=repr)
+    identity = hashlib.sha256(f"{canonical}\0{__version__}".encode()).hexdigest()
     resume = None
     if args.resume:
         if out is None:
             raise InvalidInputError("--resume continues the search stored in --out DIR: give --out")
         resume = _checkpoint(out, identity)
+    elif out is not None and (out / CHECKPOINT).exists():
+        raise InvalidInputError(
+            f"--out {str(out)!r} holds a search already ({CHECKPOINT}): add --resume to continue it, or give "
+            "another folder"
+        )
     print(
         f"tuning {t.label} over {len(t.train)} training seas ({len(t.held_out)} held out), "
         f"{o['maxiter']} generations of {o['popsize']} per gain"

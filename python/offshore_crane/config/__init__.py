@@ -646,6 +646,12 @@ def load_document(data: dict[str, Any], source: str, folder: Path, name: str) ->
         With every problem of the document, one per line.
     """
     r = Reader(source)
+    if "campaign" in data:
+        # A campaign file given where a scenario is read: say which command runs it.
+        r.add(
+            "this is a campaign file (it has a [campaign] table): run it with `offshore-crane campaign FILE`"
+        )
+        data = {k: v for k, v in data.items() if k != "campaign"}
     top = r.fields("", {k: v for k, v in data.items() if k not in TOP_TABLES}, TOP_KEYS)
     plant = _plant(r, "plant", data.get("plant", {}), CraneParams())
     move_values = r.fields("move", data.get("move", {}), MOVE_KEYS)

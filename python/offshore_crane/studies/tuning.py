@@ -35,7 +35,7 @@ import numpy as np
 
 from .._core import InvalidInputError
 from ..config.schema import Check, Invalid, Reader, integer, number
-from ..control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, CoreController, is_core_controller
+from ..control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, CoreController, field_of, is_core_controller
 from ..io.progress import Progress
 from ..runs import describe, simulate_batch
 from ..scenario import Scenario
@@ -130,8 +130,17 @@ _TUNABLE = ", ".join(law.__name__ for law in DEFAULT_BOUNDS)
 _GAIN = re.compile(r"([a-z_0-9]+)(?:\[(\d)\])?")
 
 
-def _get(controller: Controller, key: str) -> float:
+def _canonical(key: str) -> str:
+    """A gain's key in the dataclass's terms: the scenario file's ``lambda[0]`` is
+    ``lambda_gains[0]`` (both are accepted)."""
     m = _GAIN.fullmatch(key)
+    if not m:
+        return key
+    return field_of(m.group(1)) + (f"[{m.group(2)}]" if m.group(2) is not None else "")
+
+
+def _get(controller: Controller, key: str) -> float:
+    m = _GAIN.fullmatch(_canonical(key))
     if not m or not hasattr(controller, m.group(1)) or m.group(1) in ("model", "name"):
         raise InvalidInputError(
             f"gain {key!r} is not allowed: {type(controller).__name__} has no such gain; its gains are "
@@ -167,7 +176,7 @@ def with_gains(controller: Controller, gains: dict[str, float]) -> Controller:
     changes: dict[str, Any] = {}
     for key, value in gains.items():
         _get(controller, key)
-        m = _GAIN.fullmatch(key)
+        m = _GAIN.fullmatch(_canonical(key))
         assert m is not None
         name, index = m.group(1), m.group(2)
         if index is None:
@@ -639,13 +648,26 @@ def load_tuning(path: Any) -> TuningFile:
         "seed": seed,
     }
     if gains is not None:
-        try:
-            for k, (lo, hi) in gains.items():
+        bad = []
+        for k, (lo, hi) in gains.items():
+            try:
                 v = _get(controller, k)
-                if not (lo < hi and lo <= v <= hi):
-                    raise InvalidInputError(
-                        f"tune.gains.{k} = [{lo:g}, {hi:g}]: must have low < high around the controller's {v!r}"
-                    )
-        except InvalidInputError as e:
-            raise ScenarioError(source, [str(e)]) from None
+            except InvalidInputError as e:
+                bad.append(f"tune.gains.{k}: {e}")
+                continue
+            if not (lo < hi and lo <= v <= hi):
+                bad.append(
+                    f"tune.gains.{k} = [{lo:g}, {hi:g}]: must be a range low < high that holds the controller's "
+                    f"{k} = {v!r}"
+                )
+                continue
+            # Both ends must be gains the law accepts (checked here, with the file's name, not
+            # after the search has started).
+            for end in (lo, hi):
+                try:
+                    with_gains(controller, {k: end}).core(first.plant)
+                except InvalidInputError as e:
+                    bad.append(f"tune.gains.{k} = [{lo:g}, {hi:g}]: {k} = {end:g} is not a valid gain ({e})")
+        if bad:
+            raise ScenarioError(source, bad)
     return TuningFile(source, label, controller, train, scenarios(1, n_held), options)

@@ -582,7 +582,7 @@ fn checked_action(a: &[f64; 3], name: &str) -> PyResult<[f64; 3]> {
     for (i, v) in a.iter().enumerate() {
         if !(v.is_finite() && v.abs() <= 1.0) {
             return Err(invalid(format!(
-                "{name}[{i}] = {v:?} is not allowed: actions are in [-1, 1] (scaled by action_scale); clip them in the policy if it can leave the box"
+                "{name}[{i}] = {v:?} is not allowed: actions are in [-1, 1] (scaled by ActionSettings.scale to newtons); clip them in the policy if it can leave the box"
             )));
         }
     }
