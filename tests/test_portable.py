@@ -267,6 +267,8 @@ axes = { "ship.hs" = { low = 0.5, high = 2.5, distribution = "log-uniform" }, "s
 )
 
 
+# Its short runs end before the arrival (the bits matter here, not the metrics after it).
+@pytest.mark.filterwarnings("ignore:.*before the planned arrival:UserWarning")
 def test_a_campaign_resumed_under_another_dispatch_stores_the_rows_of_an_uninterrupted_run(tmp_path):
     # Half the chunks computed by a process whose numpy runs on the SSE baseline, the rest by
     # this one (everything the CPU has): the rows equal an uninterrupted run's, bit for bit.

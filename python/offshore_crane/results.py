@@ -11,7 +11,7 @@ import numpy as np
 
 from ._core import InvalidInputError
 from .integrate import CoordinateViews
-from .scenario import Scenario
+from .scenario import Scenario, signal_values
 from .trajectory import Reference
 
 __all__ = ["SimulationResult", "Metrics", "METRICS", "METRIC_UNITS", "STATUSES", "COLUMNS"]
@@ -337,13 +337,4 @@ def _at(source: Any, t: np.ndarray, width: int, scenario: Scenario) -> np.ndarra
         # Sampled at every half step t0 + k dt / 2: the recorded times are whole steps.
         k = np.rint(2.0 * (t - scenario.t0) / scenario.dt).astype(int)
         return np.array(source[np.clip(k, 0, half_steps - 1)], dtype=float)
-    generator = getattr(source, "generator", None)
-    if generator is not None and hasattr(generator, "sample"):
-        values = generator.sample(t)
-    elif hasattr(source, "sample"):
-        values = source.sample(t)
-    elif callable(source):
-        values = source(t)
-    else:
-        values = source
-    return np.array(np.broadcast_to(np.asarray(values, dtype=float), (len(t), width)))
+    return np.array(np.broadcast_to(signal_values(source, t), (len(t), width)))

@@ -32,7 +32,7 @@ from .control import ControllerCallable, OpenLoop, is_core_controller
 from .forces import PayloadForce
 from .io.progress import Progress
 from .results import METRICS, Metrics, SimulationResult, metrics_from_arrays
-from .scenario import Scenario
+from .scenario import Scenario, signal_values
 from .sea.measured import MeasuredShipMotion
 from .sea.vessel import WaveShipMotion
 
@@ -43,17 +43,7 @@ def _sample(source: Any, t: np.ndarray, width: int, name: str) -> np.ndarray | N
     """A signal source as None, one row, or an array of len(t) rows."""
     if source is None:
         return None
-    if isinstance(source, (WaveShipMotion, MeasuredShipMotion)):
-        # The core's own view of the record, as a core-controlled run reads it: the same bits
-        # on every CPU (numpy's complex exponentials and matrix products are not).
-        values = source.generator.sample(t)
-    elif hasattr(source, "sample"):
-        values = source.sample(t)
-    elif callable(source):
-        values = source(t)
-    else:
-        values = source
-    values = np.asarray(values, dtype=float)
+    values = signal_values(source, t)
     if values.shape == (width,) or values.shape == (len(t), width):
         return values
     raise InvalidInputError(

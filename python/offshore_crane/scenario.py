@@ -280,6 +280,23 @@ class Scenario:
         return replace(self, **changes)
 
 
+def signal_values(source: Any, t: np.ndarray) -> np.ndarray:
+    """A signal source's values at times ``t``, as it gives them: the sea and a measured record
+    through the core's generator (the same bits on every CPU: numpy's complex exponentials and
+    matrix products are not), other sources by their ``sample``, a callable called, fixed values
+    as they are. The caller checks the shape."""
+    generator = getattr(source, "generator", None)
+    if generator is not None and hasattr(generator, "sample"):
+        values = generator.sample(t)
+    elif hasattr(source, "sample"):
+        values = source.sample(t)
+    elif callable(source):
+        values = source(t)
+    else:
+        values = source
+    return np.asarray(values, dtype=float)
+
+
 def _all_real(values: Any) -> bool:
     try:
         return all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) for v in values)
