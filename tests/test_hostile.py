@@ -21,6 +21,10 @@ from offshore_crane.envs.episodes import EpisodeRanges
 from offshore_crane.envs.vector import ShipCraneVectorEnv
 from offshore_crane.hardware import Hardware
 
+# The stores under test run short campaigns (seconds), which end before the planned arrival:
+# the bits and the files matter here, not the metrics after it.
+pytestmark = pytest.mark.filterwarnings("ignore:.*before the planned arrival:UserWarning")
+
 BASE = """
 title = "hostile"
 duration = 4.0

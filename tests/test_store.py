@@ -18,6 +18,10 @@ from hypothesis import strategies as st
 from campaign_files import campaign_text
 from offshore_crane import campaign
 
+# The stores under test run short campaigns (seconds), which end before the planned arrival:
+# the bits and the files matter here, not the metrics after it.
+pytestmark = pytest.mark.filterwarnings("ignore:.*before the planned arrival:UserWarning")
+
 # 24 runs of 8 s at dt = 10 ms in a 30-component sea, 6 chunks of 4: about 0.2 s to run.
 CAMPAIGN = campaign_text(
     """
