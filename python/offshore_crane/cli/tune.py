@@ -20,7 +20,7 @@ CHECKPOINT = "checkpoint.json"
 def tune_file(args: argparse.Namespace) -> int:
     """Tunes the gains of a tuning file's controller over its training seas."""
     from ..io.files import write_atomic, write_csv
-    from ..studies.tuning import TUNING_DIR, load_tuning, tune
+    from ..studies.tuning import TUNING_DIR, load_tuning
 
     path = shipped_or_path(args.tuning, TUNING_DIR)
     t = load_tuning(path)
@@ -62,7 +62,7 @@ def tune_file(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     try:
-        r = _tune(tune, t, o, args, checkpoint, resume)
+        r = _tune(t, args.threads, checkpoint, resume)
     except KeyboardInterrupt:
         if out is not None and (out / CHECKPOINT).is_file():
             print(
@@ -104,10 +104,11 @@ def tune_file(args: argparse.Namespace) -> int:
     return 0
 
 
-def _tune(
-    tune: Any, t: Any, o: dict[str, Any], args: argparse.Namespace, checkpoint: Any, resume: Any
-) -> Any:
-    """The search of a tuning file's options."""
+def _tune(t: Any, threads: int | None, checkpoint: Any, resume: Any) -> Any:
+    """The search a tuning file asks for, with its options."""
+    from ..studies.tuning import tune
+
+    o = t.options
     return tune(
         t.controller,
         t.train,
@@ -119,7 +120,7 @@ def _tune(
         maxiter=o["maxiter"],
         popsize=o["popsize"],
         seed=o["seed"],
-        threads=args.threads,
+        threads=threads,
         checkpoint=checkpoint,
         resume=resume,
         progress=True,

@@ -114,7 +114,7 @@ class OutputFolder:
         # A file the manifest names no owner of (written by an earlier version) is this run's, as
         # every file was then: stale if this run does not write it.
         self.stale = [
-            n for n in earlier if clean or previous_owners.get(n, next(iter(writing), None)) in writing
+            n for n in earlier if clean or n not in previous_owners or previous_owners[n] in writing
         ]
         self.kept = [n for n in earlier if n not in self.stale]
         self.kept_owners = {n: previous_owners[n] for n in self.kept if n in previous_owners}
