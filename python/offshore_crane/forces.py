@@ -106,7 +106,7 @@ class ImpactForce(PayloadForce):
     def impulse(self) -> np.ndarray:
         """The pulse's impulse, N s."""
         factor = 2 / np.pi if self.shape == "half-sine" else 1.0
-        return factor * self.duration * np.asarray(self.force)
+        return np.asarray(factor * self.duration * np.asarray(self.force))
 
     def sample(self, t: ArrayLike) -> np.ndarray:
         t = np.atleast_1d(np.asarray(t, dtype=float))
@@ -193,7 +193,7 @@ def kaimal_spectrum(frequency: ArrayLike, mean_speed: float, sigma: float, lengt
     f = np.asarray(frequency, dtype=float)
     ratio = length_scale / mean_speed
     # offshore_crane.portable's power: the gusts decide a run and numpy's power is CPU-dispatched.
-    return 4 * (sigma * sigma) * ratio / portable.power(1 + 6 * f * ratio, 5 / 3)
+    return np.asarray(4 * (sigma * sigma) * ratio / portable.power(1 + 6 * f * ratio, 5 / 3))
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,7 @@ class WaveComponents:
     @property
     def wavenumber(self) -> np.ndarray:
         """k = omega^2 / g (deep water), rad/m."""
-        return self.omega**2 / self.gravity
+        return np.asarray(self.omega**2 / self.gravity)
 
     def elevation(self, t: ArrayLike, x: float = 0.0, y: float = 0.0) -> np.ndarray:
         """Surface elevation at ship-frame point (x, y), m, at times t."""
