@@ -78,7 +78,7 @@ def test_the_shared_library_exports_the_headers_functions_and_nothing_else(c_pro
 
 CTYPES_FUZZ = textwrap.dedent(
     """
-    import ctypes, sys
+    import ctypes, re, sys
     import numpy as np
     lib = ctypes.CDLL(sys.argv[1])
     D3, D2 = ctypes.c_double * 3, ctypes.c_double * 2
@@ -105,7 +105,9 @@ CTYPES_FUZZ = textwrap.dedent(
     class Command(ctypes.Structure):
         _fields_ = [("force", D3), ("sliding", D3), ("gain", D3), ("arrived", ctypes.c_uint8)]
 
-    Controller = ctypes.c_uint64 * 256
+    # The storage's size, OC_CONTROLLER_WORDS of the header (its text is argv[4]).
+    words = int(re.search(r"#define OC_CONTROLLER_WORDS ([0-9]+)", sys.argv[4]).group(1))
+    Controller = ctypes.c_uint64 * words
     params = Params(); assert lib.oc_crane_params_default(ctypes.byref(params)) == 0
     move = Move(start=D3(0, 0, 10), target=D3(5, 10, 8), duration=15.0, impulses=1)
     move.amplitudes[0] = 1.0
@@ -181,7 +183,7 @@ CTYPES_FUZZ = textwrap.dedent(
             tried += 1
     # Storage of random words, some with the first guard word forged: always refused.
     for i in range(200):
-        c = Controller(*rng.integers(0, 2**63, 256, dtype=np.uint64))
+        c = Controller(*rng.integers(0, 2**63, words, dtype=np.uint64))
         if i % 2:
             c[0] = 0x6F635F637261_6E65
         assert lib.oc_controller_update(c, ctypes.byref(at_rest(0.0)), ctypes.byref(Command())) == 2
@@ -199,7 +201,18 @@ def test_the_c_interface_survives_hostile_samples_and_storage(c_program):
     # the controller unchanged by a refused sample.
     so = FFI / "target" / "release" / "liboffshore_crane_ffi.so"
     p = subprocess.run(
-        [sys.executable, "-c", CTYPES_FUZZ, str(so), "7", "300"], capture_output=True, text=True, timeout=300
+        [
+            sys.executable,
+            "-c",
+            CTYPES_FUZZ,
+            str(so),
+            "7",
+            "300",
+            (FFI / "include" / "offshore_crane.h").read_text(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert p.returncode == 0, p.stderr[-3000:]
     tried, statuses = p.stdout.split(" ", 1)

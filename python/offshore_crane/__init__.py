@@ -12,7 +12,7 @@ import sys as _sys
 
 from . import _gym_registration, control, errors, forces, hardware, integrate, model, sea, trajectory
 from ._core import Simulator, __version__
-from .control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, OpenLoop
+from .control import ASMC, HSMC, LQI, MPC, STSMC, TPPD, TPSMC, OpenLoop
 from .errors import *
 from .integrate import *
 from .io import files
@@ -47,6 +47,7 @@ __all__ = [
     "STSMC",
     "LQI",
     "HSMC",
+    "MPC",
     "OpenLoop",
     "Move",
     "Scenario",

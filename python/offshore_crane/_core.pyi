@@ -230,6 +230,26 @@ class Law:
         ship: ArrayLike | None = None,
         internal: ArrayLike | None = None,
     ) -> dict[str, np.ndarray]: ...
+    def sample(
+        self,
+        t: float,
+        q: ArrayLike,
+        qd: ArrayLike,
+        reference: ArrayLike,
+        period: float,
+        ship: ArrayLike | None = None,
+        internal: ArrayLike | None = None,
+    ) -> dict[str, np.ndarray]: ...
+    def mpc_problems(
+        self,
+        t: float,
+        q: ArrayLike,
+        qd: ArrayLike,
+        reference: ArrayLike,
+        period: float,
+        ship: ArrayLike | None = None,
+        internal: ArrayLike | None = None,
+    ) -> list[dict[str, Any]]: ...
 
 @final
 class Hardware:

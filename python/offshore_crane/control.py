@@ -1,4 +1,5 @@
-"""The core's controllers as configuration: the paper's TP-SMC, ASMC and TP-PD, and ST-SMC.
+"""The core's controllers as configuration: the paper's TP-SMC, ASMC and TP-PD, and the laws
+beyond it (ST-SMC, LQI, HSMC, MPC).
 
 The control laws themselves run in the Rust core (``rust/core/src/control``); these classes
 hold their gains, validate nothing themselves (the core does, and names the gain), and say
@@ -40,6 +41,7 @@ __all__ = [
     "STSMC",
     "LQI",
     "HSMC",
+    "MPC",
     "OpenLoop",
     "ControllerCallable",
     "Controller",
@@ -413,6 +415,65 @@ class HSMC(CoreLaw):
 
 
 @dataclass(frozen=True)
+class MPC(CoreLaw):
+    """Constrained linear model predictive control (not in the paper), solved every sample by
+    ADMM in a fixed iteration budget with a warm start, so one sample has a known worst case.
+
+    Per axis, on the crane linearized about the hanging load at the measured rope length (the
+    schedule on l is exact: the model is discretized again at every sample), with the planned
+    reference extrapolated at constant acceleration and the measured disturbance (the full
+    model's accelerations minus the linear model's, with the ship's motion when measured) held
+    over the horizon, it minimizes ``sum xi'Q xi + r u~^2 + r_d (u_k - u_(k-1))^2`` over N = 10
+    steps subject to ``|u| <= force_limit``, the force's rate within ``rate_limit`` (over the
+    control period for the first step) and ``|delta|, |theta| <= sway_limit`` (docs/control.md).
+    The applied force is the first input clamped to its box: always inside the limits. It runs
+    only sampled (``control.every``, a period at most ``horizon / 10``).
+
+    Parameters
+    ----------
+    horizon : float, s
+        The prediction horizon (> 0), in 10 steps.
+    position_weight, velocity_weight : 3 floats
+        Q on the position (1/m^2, > 0) and velocity (s^2/m^2, >= 0) error of x, y, l.
+    sway_weight, sway_rate_weight : float
+        Q on each sway's deviation from ``a / g`` (1/rad^2) and on its rate (s^2/rad^2), >= 0.
+    force_weight, force_rate_weight : 3 floats, 1/N^2
+        r on each force's deviation from the reference's rigid-body force (> 0) and r_d on its
+        change per horizon step (>= 0).
+    force_limit : 3 floats, N
+        The drives' largest |force| (> 0; the hoist's above the payload's weight).
+    rate_limit : 3 floats, N/s
+        The drives' largest rate of change of force (> 0).
+    sway_limit : float, rad
+        The largest |delta| and |theta| over the horizon (> 0).
+    iterations : float
+        The ADMM budget per axis and sample, a whole number from 1 to 1000.
+    tolerance : float
+        The residual (scaled units) at which ADMM stops early (> 0).
+    model : CraneParams, optional
+        The model it predicts with; None uses the plant's parameters.
+    """
+
+    horizon: float = _default("mpc", "horizon")
+    position_weight: tuple[float, float, float] = _default("mpc", "position_weight")
+    velocity_weight: tuple[float, float, float] = _default("mpc", "velocity_weight")
+    sway_weight: float = _default("mpc", "sway_weight")
+    sway_rate_weight: float = _default("mpc", "sway_rate_weight")
+    force_weight: tuple[float, float, float] = _default("mpc", "force_weight")
+    force_rate_weight: tuple[float, float, float] = _default("mpc", "force_rate_weight")
+    force_limit: tuple[float, float, float] = _default("mpc", "force_limit")
+    rate_limit: tuple[float, float, float] = _default("mpc", "rate_limit")
+    sway_limit: float = _default("mpc", "sway_limit")
+    iterations: float = _default("mpc", "iterations")
+    tolerance: float = _default("mpc", "tolerance")
+    model: CraneParams | None = None
+    name: str = field(default="MPC", compare=False)
+
+    kind: ClassVar[str] = "mpc"
+    uses_reference = True
+
+
+@dataclass(frozen=True)
 class OpenLoop:
     """No feedback: ideal drives move x, y and l exactly along the planned reference, and
     only the sway is free (eq. 9). The paper's open-loop experiment of Fig. 3; ``u`` is then
@@ -437,13 +498,13 @@ class ControllerCallable(Protocol):
     ) -> Any: ...
 
 
-Controller = TPSMC | ASMC | TPPD | STSMC | LQI | HSMC | OpenLoop | ControllerCallable
+Controller = TPSMC | ASMC | TPPD | STSMC | LQI | HSMC | MPC | OpenLoop | ControllerCallable
 
 
-CoreController = TPSMC | ASMC | TPPD | STSMC | LQI | HSMC
+CoreController = TPSMC | ASMC | TPPD | STSMC | LQI | HSMC | MPC
 """The core's laws, as their dataclasses."""
 
-LAWS: dict[str, type[CoreController]] = {law.kind: law for law in (TPSMC, ASMC, TPPD, STSMC, LQI, HSMC)}
+LAWS: dict[str, type[CoreController]] = {law.kind: law for law in (TPSMC, ASMC, TPPD, STSMC, LQI, HSMC, MPC)}
 """The core's laws by kind (the law table's names, ``SCHEMA``'s keys)."""
 
 

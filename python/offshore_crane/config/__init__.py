@@ -769,7 +769,10 @@ def _probe(s: Scenario) -> bool:
         _core.check_run(control=s.core_control(), plant=s.plant, dt=s.dt)
         q0 = np.concatenate([np.asarray(s.move.start, dtype=float), np.asarray(s.initial_sway, dtype=float)])
         rows = np.stack([reference.position[0], reference.velocity[0], reference.acceleration[0]])
-        law.evaluate(float(s.t0), q0, np.zeros(5), rows, None)
+        if s.control_every:
+            law.sample(float(s.t0), q0, np.zeros(5), rows, s.control_every * s.dt, None)
+        else:
+            law.evaluate(float(s.t0), q0, np.zeros(5), rows, None)
     return True
 
 

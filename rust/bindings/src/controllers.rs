@@ -8,7 +8,9 @@ use crate::arrays::{array, vector, FloatArray};
 use crate::errors::{invalid, to_py};
 use crate::params::PyCraneParams;
 use nalgebra::Vector3;
-use offshore_crane_core::control::{Controller, Law, LawKind, MAX_VALUES};
+use offshore_crane_core::control::{
+    ControlOutput, Controller, Law, LawInternal, LawKind, Measurement, HORIZON_STEPS, MAX_VALUES,
+};
 use offshore_crane_core::{ActuatedReference, CraneParams, Error, State};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -201,6 +203,7 @@ impl PyLaw {
     /// ``reference`` is (3, 3): the actuated position, velocity and acceleration; ``ship`` the
     /// (9,) motion the law measures (None: it measures none); ``internal`` the law's internal
     /// state (None: its initial one). Returns ``{"force", "sliding", "gain", "internal_rate"}``.
+    /// A law that runs only sampled (the MPC) refuses: :meth:`sample` takes it.
     #[pyo3(signature = (t, q, qd, reference, ship=None, internal=None))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate<'py>(
@@ -213,42 +216,149 @@ impl PyLaw {
         ship: Option<FloatArray<'py>>,
         internal: Option<FloatArray<'py>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        use offshore_crane_core::control::Measurement;
         let law = &self.inner;
-        let r = crate::arrays::table::<3>("reference", &reference, Some(3))?;
+        let (m, state) = self.measured(t, &q, &qd, &reference, ship.as_ref(), internal.as_ref())?;
+        let eval = |e: Error| to_py(e, "controller");
+        let out = law.output(&m, &state).map_err(eval)?;
+        let (values, len) = law.internal_rate(&m, &state).map_err(eval)?.values();
+        let d = output_dict(py, &out)?;
+        let rate: Vec<f64> = values.iter().take(len).copied().collect();
+        d.set_item("internal_rate", array(py, rate.clone(), &[rate.len()])?)?;
+        Ok(d)
+    }
+
+    /// One sample of the law as a digital controller every ``period`` s takes it: its output,
+    /// then its internal states advanced (forward Euler of its rates; the MPC's warm start and
+    /// last force). Arguments as :meth:`evaluate`. Returns ``{"force", "sliding", "gain",
+    /// "internal"}``, ``internal`` the states for the next sample. For the MPC ``sliding`` is
+    /// each axis's final solver residual (above its ``tolerance``: the iteration budget ended
+    /// unconverged) and ``gain`` its iterations.
+    #[pyo3(signature = (t, q, qd, reference, period, ship=None, internal=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn sample<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: FloatArray<'py>,
+        qd: FloatArray<'py>,
+        reference: FloatArray<'py>,
+        period: f64,
+        ship: Option<FloatArray<'py>>,
+        internal: Option<FloatArray<'py>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (m, mut state) = self.measured(t, &q, &qd, &reference, ship.as_ref(), internal.as_ref())?;
+        let eval = |e: Error| to_py(e, "controller");
+        self.inner.check_period(period).map_err(eval)?;
+        let out = self.inner.sample(&m, &mut state, period, None).map_err(eval)?;
+        let d = output_dict(py, &out)?;
+        let (values, len) = state.values();
+        let next: Vec<f64> = values.iter().take(len).copied().collect();
+        d.set_item("internal", array(py, next.clone(), &[next.len()])?)?;
+        Ok(d)
+    }
+
+    /// The MPC's three quadratic programs at one measurement (x, y, l), as it builds them before
+    /// solving: each ``{"P", "q", "A", "lower", "upper", "force_scale", "feedforward",
+    /// "first"}`` for ``minimize 1/2 x'Px + q'x subject to lower <= A x <= upper``, the applied
+    /// force being ``feedforward + force_scale x[0]`` clamped to ``first`` (N). Arguments as
+    /// :meth:`sample`. For tests against a reference QP solver and for users who check the
+    /// formulation (docs/control.md); refused for the other laws.
+    #[pyo3(signature = (t, q, qd, reference, period, ship=None, internal=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn mpc_problems<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: FloatArray<'py>,
+        qd: FloatArray<'py>,
+        reference: FloatArray<'py>,
+        period: f64,
+        ship: Option<FloatArray<'py>>,
+        internal: Option<FloatArray<'py>>,
+    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let Law::Mpc(mpc) = &self.inner else {
+            return Err(invalid(format!(
+                "mpc_problems is the MPC's: this law is '{}'",
+                self.kind()
+            )));
+        };
+        let (m, state) = self.measured(t, &q, &qd, &reference, ship.as_ref(), internal.as_ref())?;
+        let LawInternal::Mpc(state) = state else {
+            return Err(invalid("the MPC's internal states are not the MPC's".to_string()));
+        };
+        let eval = |e: Error| to_py(e, "controller");
+        let problems = mpc.problems(&m, &state, period, None).map_err(eval)?;
+        problems
+            .iter()
+            .map(|p| {
+                let n = HORIZON_STEPS;
+                let d = PyDict::new(py);
+                d.set_item("P", array(py, p.p.iter().flatten().copied().collect(), &[n, n])?)?;
+                d.set_item("q", array(py, p.q.to_vec(), &[n])?)?;
+                let a = p.constraint_matrix();
+                let rows: Vec<f64> = a.iter().take(p.rows).flatten().copied().collect();
+                d.set_item("A", array(py, rows, &[p.rows, n])?)?;
+                d.set_item(
+                    "lower",
+                    array(py, p.lo.iter().take(p.rows).copied().collect(), &[p.rows])?,
+                )?;
+                d.set_item(
+                    "upper",
+                    array(py, p.hi.iter().take(p.rows).copied().collect(), &[p.rows])?,
+                )?;
+                d.set_item("force_scale", p.force_scale)?;
+                d.set_item("feedforward", p.feedforward)?;
+                d.set_item("first", (p.first.0, p.first.1))?;
+                Ok(d)
+            })
+            .collect()
+    }
+}
+
+impl PyLaw {
+    /// The measurement and the law's internal states of `evaluate`'s arguments.
+    fn measured(
+        &self,
+        t: f64,
+        q: &FloatArray<'_>,
+        qd: &FloatArray<'_>,
+        reference: &FloatArray<'_>,
+        ship: Option<&FloatArray<'_>>,
+        internal: Option<&FloatArray<'_>>,
+    ) -> PyResult<(Measurement, LawInternal)> {
+        let r = crate::arrays::table::<3>("reference", reference, Some(3))?;
         let [pos, vel, acc] =
             [r.first(), r.get(1), r.get(2)].map(|row| Vector3::from(row.copied().unwrap_or([0.0; 3])));
         let m = Measurement {
             time: t,
-            state: State::new(vector::<5>("q", &q)?, vector::<5>("qd", &qd)?),
+            state: State::new(vector::<5>("q", q)?, vector::<5>("qd", qd)?),
             reference: ActuatedReference {
                 position: pos,
                 velocity: vel,
                 acceleration: acc,
             },
             ship: ship
-                .as_ref()
                 .map(|s| vector::<9>("ship", s))
                 .transpose()?
                 .map(offshore_crane_core::ShipMotion::from_array),
         };
-        let eval = |e: Error| to_py(e, "controller");
-        let initial = law.initial_internal();
+        let initial = self.inner.initial_internal();
         let state = match internal {
             Some(a) => {
                 let values = a.as_array().iter().copied().collect::<Vec<f64>>();
-                initial.with_values(&values).map_err(eval)?
+                initial.with_values(&values).map_err(|e| to_py(e, "controller"))?
             }
             None => initial,
         };
-        let out = law.output(&m, &state).map_err(eval)?;
-        let (values, len) = law.internal_rate(&m, &state).map_err(eval)?.values();
-        let rate: Vec<f64> = values.iter().take(len).copied().collect();
-        let d = PyDict::new(py);
-        d.set_item("force", array(py, out.force.iter().copied().collect(), &[3])?)?;
-        d.set_item("sliding", array(py, out.sliding.iter().copied().collect(), &[3])?)?;
-        d.set_item("gain", array(py, out.gain.iter().copied().collect(), &[3])?)?;
-        d.set_item("internal_rate", array(py, rate.clone(), &[rate.len()])?)?;
-        Ok(d)
+        Ok((m, state))
     }
+}
+
+/// A law's output as ``{"force", "sliding", "gain"}``.
+fn output_dict<'py>(py: Python<'py>, out: &ControlOutput) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("force", array(py, out.force.iter().copied().collect(), &[3])?)?;
+    d.set_item("sliding", array(py, out.sliding.iter().copied().collect(), &[3])?)?;
+    d.set_item("gain", array(py, out.gain.iter().copied().collect(), &[3])?)?;
+    Ok(d)
 }

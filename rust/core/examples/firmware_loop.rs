@@ -22,7 +22,7 @@
 #![allow(clippy::print_stdout)]
 
 use core::mem::size_of;
-use offshore_crane_core::control::LawKind;
+use offshore_crane_core::control::{LawKind, ModelPredictive, MpcSettings};
 use offshore_crane_core::disturbance::{advance, StageInputs};
 use offshore_crane_core::firmware::{Command, CraneController, Law, SensorReading};
 use offshore_crane_core::signal::reference::ShapedQuintic;
@@ -108,12 +108,21 @@ impl Hardware for SimulatedCrane {
     }
 }
 
-/// Any law of the core's table by its name, with its default preset (TP-PD's is "stable").
+/// Any law of the core's table by its name, with its default preset (TP-PD's is "stable");
+/// `mpc-worst-case` is the MPC with a tolerance no residual reaches, so that every sample
+/// spends its whole iteration budget on every axis: its worst case.
 fn law(name: &str, model: CraneParams) -> Result<Law, Error> {
     let unknown = Error::Unsupported {
         name: "the law",
-        allowed: "tp-smc, asmc, tp-pd, st-smc or lqi (or plant, with count)",
+        allowed: "tp-smc, asmc, tp-pd, st-smc, lqi, hsmc, mpc or mpc-worst-case (or plant, with count)",
     };
+    if name == "mpc-worst-case" {
+        let settings = MpcSettings {
+            tolerance: f64::MIN_POSITIVE,
+            ..MpcSettings::STANDARD
+        };
+        return ModelPredictive::new(settings, model).map(Law::Mpc);
+    }
     let kind = LawKind::from_name(name).ok_or(unknown)?;
     let default = kind.presets().first().copied().unwrap_or("paper");
     Law::preset(kind, default, model).ok_or(unknown)?

@@ -13,10 +13,10 @@
 #include <stdlib.h>
 
 // The words of an [`OcController`]'s storage (8 bytes each).
-#define OC_CONTROLLER_WORDS 256
+#define OC_CONTROLLER_WORDS 512
 
 // The most parameter values a law takes (the core's `control::MAX_VALUES`).
-#define OC_LAW_MAX_VALUES 18
+#define OC_LAW_MAX_VALUES 24
 
 // What a call did: `OC_STATUS_OK`, or what was wrong. A 32-bit integer whatever the C
 // compiler's enum size (`-fshort-enums` and the like).
@@ -57,7 +57,7 @@ typedef int32_t OcStatus;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
-// A controller's storage, owned by the caller (2 KiB, 8-byte aligned). Initialize it with
+// A controller's storage, owned by the caller (4 KiB, 8-byte aligned). Initialize it with
 // an `oc_controller_init_*` call before any other use, and `oc_controller_deinit` it when done.
 // Two guard words, one at each end of what an init writes, mark initialized storage: zeroed or
 // random memory is refused (memory whose first word happens to be the magic, too), but memory

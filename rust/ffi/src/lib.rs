@@ -301,9 +301,9 @@ pub struct OcState {
 }
 
 /// The words of an [`OcController`]'s storage (8 bytes each).
-pub const OC_CONTROLLER_WORDS: usize = 256;
+pub const OC_CONTROLLER_WORDS: usize = 512;
 
-/// A controller's storage, owned by the caller (2 KiB, 8-byte aligned). Initialize it with
+/// A controller's storage, owned by the caller (4 KiB, 8-byte aligned). Initialize it with
 /// an `oc_controller_init_*` call before any other use, and `oc_controller_deinit` it when done.
 /// Two guard words, one at each end of what an init writes, mark initialized storage: zeroed or
 /// random memory is refused (memory whose first word happens to be the magic, too), but memory
@@ -669,7 +669,7 @@ pub extern "C" fn oc_law_value_count(kind: *const c_char, count: *mut u32) -> Oc
 }
 
 /// The most parameter values a law takes (the core's `control::MAX_VALUES`).
-pub const OC_LAW_MAX_VALUES: u32 = 18;
+pub const OC_LAW_MAX_VALUES: u32 = 24;
 const _: () = assert!(
     OC_LAW_MAX_VALUES as usize == MAX_VALUES,
     "OC_LAW_MAX_VALUES is stale"

@@ -6,7 +6,7 @@ use super::ROW_FLOATS;
 use crate::interrupt::StopFlag;
 use crate::sources::OwnedForcePart;
 use nalgebra::Vector3;
-use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig};
+use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming};
 use offshore_crane_core::control::{ControlOutput, Controller, Law, LawVisitor, Measurement};
 use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::hardware::Hardware;
@@ -199,7 +199,15 @@ impl RunData {
             ship: self.config.motion_reference_unit.then_some(inputs.ship),
         };
         let control = match &self.controller {
-            Some(law) => law.output(&m, &law.initial_internal())?,
+            // A sampled law's first sample (the MPC has no continuous output), the law at the
+            // start otherwise.
+            Some(law) => match self.config.timing {
+                ControlTiming::Sampled { every } => {
+                    let period = every.max(1) as f64 * self.config.dt;
+                    law.sample(&m, &mut law.initial_internal(), period, None)?
+                }
+                ControlTiming::Continuous => law.output(&m, &law.initial_internal())?,
+            },
             None => ControlOutput {
                 force: eom.sway_response(&r.acceleration, &inputs.payload_force)?.1,
                 ..ControlOutput::default()

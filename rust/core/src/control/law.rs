@@ -15,9 +15,9 @@
 
 use super::{
     AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal, ControlOutput, Controller, HierarchicalGains,
-    HierarchicalSlidingMode, LinearQuadraticIntegral, LqiWeights, Measurement, ProportionalDerivative,
-    ProportionalDerivativeGains, SlidingModeGains, SlidingSurface, SuperTwistingGains,
-    SuperTwistingSlidingMode, TrajectorySlidingMode,
+    HierarchicalSlidingMode, LinearQuadraticIntegral, LqiWeights, Measurement, ModelPredictive, MpcInternal,
+    MpcSettings, ProportionalDerivative, ProportionalDerivativeGains, SlidingModeGains, SlidingSurface,
+    SuperTwistingGains, SuperTwistingSlidingMode, TrajectorySlidingMode,
 };
 use crate::error::Error;
 use crate::integrate::OdeState;
@@ -118,8 +118,23 @@ const LQI_GAINS: [Gain; 12] = [
     weight("longest_rope", "m", true),
 ];
 
+const MPC_GAINS: [Gain; 12] = [
+    gain("horizon", 1, "s", Some(0.0), true),
+    gain("position_weight", 3, "1/m^2", Some(0.0), true),
+    gain("velocity_weight", 3, "s^2/m^2", Some(0.0), false),
+    gain("sway_weight", 1, "1/rad^2", Some(0.0), false),
+    gain("sway_rate_weight", 1, "s^2/rad^2", Some(0.0), false),
+    gain("force_weight", 3, "1/N^2", Some(0.0), true),
+    gain("force_rate_weight", 3, "1/N^2", Some(0.0), false),
+    gain("force_limit", 3, "N", Some(0.0), true),
+    gain("rate_limit", 3, "N/s", Some(0.0), true),
+    gain("sway_limit", 1, "rad", Some(0.0), true),
+    gain("iterations", 1, "", Some(1.0), false),
+    gain("tolerance", 1, "", Some(0.0), true),
+];
+
 /// The most numbers any law's parameters take ([`Law::values`]).
-pub const MAX_VALUES: usize = 18;
+pub const MAX_VALUES: usize = 24;
 
 /// Which law: the key of the law table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -137,21 +152,25 @@ pub enum LawKind {
     /// HSMC: hierarchical sliding mode, the drive's and the sway's surfaces in two layers (not
     /// in the paper).
     Hsmc,
+    /// MPC: constrained linear model predictive control, solved by ADMM in a fixed budget (not
+    /// in the paper).
+    Mpc,
 }
 
 impl LawKind {
     /// Every law, in the table's order.
-    pub const ALL: [LawKind; 6] = [
+    pub const ALL: [LawKind; 7] = [
         LawKind::TpSmc,
         LawKind::Asmc,
         LawKind::TpPd,
         LawKind::StSmc,
         LawKind::Lqi,
         LawKind::Hsmc,
+        LawKind::Mpc,
     ];
 
     /// Its name in scenario files, Python specs and the C interface: `"tp-smc"`, `"asmc"`,
-    /// `"tp-pd"`, `"st-smc"`, `"lqi"` (MATLAB's name for this design), `"hsmc"`.
+    /// `"tp-pd"`, `"st-smc"`, `"lqi"` (MATLAB's name for this design), `"hsmc"`, `"mpc"`.
     pub const fn name(self) -> &'static str {
         match self {
             LawKind::TpSmc => "tp-smc",
@@ -160,6 +179,7 @@ impl LawKind {
             LawKind::StSmc => "st-smc",
             LawKind::Lqi => "lqi",
             LawKind::Hsmc => "hsmc",
+            LawKind::Mpc => "mpc",
         }
     }
 
@@ -177,6 +197,7 @@ impl LawKind {
             LawKind::StSmc => &ST_SMC_GAINS,
             LawKind::Lqi => &LQI_GAINS,
             LawKind::Hsmc => &HSMC_GAINS,
+            LawKind::Mpc => &MPC_GAINS,
         }
     }
 
@@ -210,6 +231,7 @@ impl LawKind {
             LawKind::StSmc => &["standard"],
             LawKind::Lqi => &["bryson"],
             LawKind::Hsmc => &["standard"],
+            LawKind::Mpc => &["standard"],
         }
     }
 }
@@ -235,9 +257,15 @@ pub enum Law {
     Lqi(LinearQuadraticIntegral),
     /// HSMC: tracks the planned reference; no internal states.
     Hsmc(HierarchicalSlidingMode),
+    /// MPC: tracks the planned reference within its limits; its last applied force and warm
+    /// start are its internal states. Runs only sampled.
+    Mpc(ModelPredictive),
 }
 
 /// The internal states of a [`Law`], one variant per law (`Static` for the laws without).
+///
+/// The MPC's warm start (1.7 kB) is the largest; not boxed because the core allocates nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LawInternal {
     /// TP-SMC, TP-PD and HSMC have none.
@@ -248,6 +276,8 @@ pub enum LawInternal {
     StSmc(Vector3<f64>),
     /// LQI's integrated tracking error of x, y, l, m s.
     Lqi(Vector3<f64>),
+    /// The MPC's last applied force and warm start.
+    Mpc(MpcInternal),
 }
 
 impl LawInternal {
@@ -257,18 +287,23 @@ impl LawInternal {
             LawInternal::Static => true,
             LawInternal::Asmc(i) => i.gain.iter().chain(i.eta.iter()).all(|v| v.is_finite()),
             LawInternal::StSmc(w) | LawInternal::Lqi(w) => w.iter().all(|v| v.is_finite()),
+            LawInternal::Mpc(i) => i.is_finite(),
         }
     }
 
     /// The internal states as numbers (ASMC: the gain K then eta; ST-SMC: w; LQI: the
-    /// integrated errors), in the first
-    /// `len` entries.
+    /// integrated errors; MPC: [`MpcInternal::values`]), in the first `len` entries.
     pub fn values(&self) -> ([f64; MAX_INTERNAL], usize) {
         let mut out = [0.0; MAX_INTERNAL];
+        let mpc;
         let values: &[f64] = match self {
             LawInternal::Static => &[],
             LawInternal::Asmc(i) => &[i.gain.x, i.gain.y, i.gain.z, i.eta.x, i.eta.y, i.eta.z],
             LawInternal::StSmc(w) | LawInternal::Lqi(w) => w.as_slice(),
+            LawInternal::Mpc(i) => {
+                mpc = i.values();
+                &mpc
+            }
         };
         for (v, slot) in values.iter().zip(out.iter_mut()) {
             *slot = *v;
@@ -295,12 +330,13 @@ impl LawInternal {
             }),
             LawInternal::StSmc(_) => LawInternal::StSmc(Vector3::new(v(0), v(1), v(2))),
             LawInternal::Lqi(_) => LawInternal::Lqi(Vector3::new(v(0), v(1), v(2))),
+            LawInternal::Mpc(_) => LawInternal::Mpc(MpcInternal::from_values(values)),
         })
     }
 }
 
 /// The most numbers any law's internal states take ([`LawInternal::values`]).
-pub const MAX_INTERNAL: usize = 6;
+pub const MAX_INTERNAL: usize = MpcInternal::LEN;
 
 impl OdeState for LawInternal {
     /// The states of one law advanced by the rates of the same law. States and rates of two
@@ -312,6 +348,7 @@ impl OdeState for LawInternal {
             (LawInternal::Asmc(i), LawInternal::Asmc(r)) => LawInternal::Asmc(i.add_scaled(r, h)),
             (LawInternal::StSmc(w), LawInternal::StSmc(r)) => LawInternal::StSmc(w.add_scaled(r, h)),
             (LawInternal::Lqi(z), LawInternal::Lqi(r)) => LawInternal::Lqi(z.add_scaled(r, h)),
+            (LawInternal::Mpc(i), LawInternal::Mpc(r)) => LawInternal::Mpc(i.add_scaled(r, h)),
             _ => *self,
         }
     }
@@ -378,6 +415,7 @@ impl Law {
             (LawKind::Hsmc, "standard") => {
                 HierarchicalSlidingMode::new(HierarchicalGains::STANDARD, model).map(Law::Hsmc)
             }
+            (LawKind::Mpc, "standard") => ModelPredictive::new(MpcSettings::STANDARD, model).map(Law::Mpc),
             _ => return None,
         })
     }
@@ -472,6 +510,23 @@ impl Law {
                 },
                 model,
             )?),
+            LawKind::Mpc => Law::Mpc(ModelPredictive::new(
+                MpcSettings {
+                    horizon: r.one(),
+                    position_weight: r.three(),
+                    velocity_weight: r.three(),
+                    sway_weight: r.one(),
+                    sway_rate_weight: r.one(),
+                    force_weight: r.three(),
+                    force_rate_weight: r.three(),
+                    force_limit: r.three(),
+                    rate_limit: r.three(),
+                    sway_limit: r.one(),
+                    iterations: r.one(),
+                    tolerance: r.one(),
+                },
+                model,
+            )?),
         })
     }
 
@@ -544,6 +599,18 @@ impl Law {
                 put(&g.switching_gain);
                 put(&g.boundary_layer);
             }
+            Law::Mpc(c) => {
+                let s = c.settings();
+                put(&[s.horizon]);
+                put(&s.position_weight);
+                put(&s.velocity_weight);
+                put(&[s.sway_weight, s.sway_rate_weight]);
+                put(&s.force_weight);
+                put(&s.force_rate_weight);
+                put(&s.force_limit);
+                put(&s.rate_limit);
+                put(&[s.sway_limit, s.iterations, s.tolerance]);
+            }
         }
         out
     }
@@ -557,6 +624,7 @@ impl Law {
             Law::StSmc(_) => LawKind::StSmc,
             Law::Lqi(_) => LawKind::Lqi,
             Law::Hsmc(_) => LawKind::Hsmc,
+            Law::Mpc(_) => LawKind::Mpc,
         }
     }
 
@@ -575,6 +643,7 @@ impl Law {
             Law::StSmc(c) => visitor.visit(c),
             Law::Lqi(c) => visitor.visit(c),
             Law::Hsmc(c) => visitor.visit(c),
+            Law::Mpc(c) => visitor.visit(c),
         }
     }
 }
@@ -587,6 +656,7 @@ impl Controller for Law {
             Law::Asmc(c) => LawInternal::Asmc(c.initial_internal()),
             Law::StSmc(c) => LawInternal::StSmc(c.initial_internal()),
             Law::Lqi(c) => LawInternal::Lqi(c.initial_internal()),
+            Law::Mpc(c) => LawInternal::Mpc(c.initial_internal()),
             Law::Smc(_) | Law::Pd(_) | Law::Hsmc(_) => LawInternal::Static,
         }
     }
@@ -600,6 +670,7 @@ impl Controller for Law {
             (Law::StSmc(c), LawInternal::StSmc(w)) => c.output(m, w),
             (Law::Lqi(c), LawInternal::Lqi(z)) => c.output(m, z),
             (Law::Hsmc(c), LawInternal::Static) => c.output(m, &()),
+            (Law::Mpc(c), LawInternal::Mpc(i)) => c.output(m, i),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -611,6 +682,7 @@ impl Controller for Law {
             (Law::Asmc(c), LawInternal::Asmc(i)) => c.internal_rate(m, i).map(LawInternal::Asmc),
             (Law::StSmc(c), LawInternal::StSmc(w)) => c.internal_rate(m, w).map(LawInternal::StSmc),
             (Law::Lqi(c), LawInternal::Lqi(z)) => c.internal_rate(m, z).map(LawInternal::Lqi),
+            (Law::Mpc(c), LawInternal::Mpc(i)) => c.internal_rate(m, i).map(LawInternal::Mpc),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -632,6 +704,7 @@ impl Controller for Law {
             (Law::StSmc(c), LawInternal::StSmc(w)) => c.sample(m, w, period, model),
             (Law::Lqi(c), LawInternal::Lqi(z)) => c.sample(m, z, period, model),
             (Law::Hsmc(c), LawInternal::Static) => c.sample(m, &mut (), period, model),
+            (Law::Mpc(c), LawInternal::Mpc(i)) => c.sample(m, i, period, model),
             _ => Err(wrong(self.kind())),
         }
     }
@@ -644,6 +717,7 @@ impl Controller for Law {
             Law::StSmc(c) => c.model(),
             Law::Lqi(c) => c.model(),
             Law::Hsmc(c) => c.model(),
+            Law::Mpc(c) => c.model(),
         }
     }
 
@@ -655,6 +729,7 @@ impl Controller for Law {
             Law::StSmc(c) => c.check_period(period),
             Law::Lqi(c) => c.check_period(period),
             Law::Hsmc(c) => c.check_period(period),
+            Law::Mpc(c) => c.check_period(period),
         }
     }
 
@@ -749,6 +824,14 @@ pub(crate) mod tests {
         for kind in LawKind::ALL {
             let law = Law::preset(kind, kind.presets()[0], model).unwrap().unwrap();
             let internal = law.initial_internal();
+            if let (Law::Mpc(c), LawInternal::Mpc(i)) = (&law, internal) {
+                // It runs only sampled: the enum's sample is the concrete law's.
+                let (mut a, mut b) = (internal, i);
+                let out = law.sample(&m, &mut a, 1e-3, None).unwrap();
+                assert_eq!(out, c.sample(&m, &mut b, 1e-3, None).unwrap());
+                assert_eq!(a, LawInternal::Mpc(b));
+                continue;
+            }
             let out = law.output(&m, &internal).unwrap();
             let rate = law.internal_rate(&m, &internal).unwrap();
             match (&law, rate) {

@@ -22,6 +22,7 @@ mod asmc;
 mod hsmc;
 mod law;
 mod lqi;
+mod mpc;
 mod pd;
 mod smc;
 mod stsmc;
@@ -30,6 +31,10 @@ pub use asmc::{AdaptiveGainLaw, AdaptiveSlidingMode, AsmcInternal};
 pub use hsmc::{HierarchicalGains, HierarchicalSlidingMode};
 pub use law::{Gain, Law, LawInternal, LawKind, LawVisitor, MAX_INTERNAL, MAX_VALUES};
 pub use lqi::{LinearQuadraticIntegral, LqiWeights, SCHEDULE_POINTS};
+pub use mpc::{
+    solve_axis, AxisIterates, AxisProblem, AxisSolution, ModelPredictive, MpcInternal, MpcSettings,
+    HORIZON_STEPS, MAX_ITERATIONS, MPC_ROWS,
+};
 pub use pd::{ProportionalDerivative, ProportionalDerivativeGains};
 pub use smc::{SlidingModeGains, SlidingSurface, TrajectorySlidingMode};
 pub use stsmc::{SuperTwistingGains, SuperTwistingSlidingMode};

@@ -1,0 +1,85 @@
+"""The MPC against TP-SMC with drives limited to 60 % of TP-SMC's ideal peak force.
+
+The Fig. 5 experiment (the shipped ``fig5_sea_state_3.toml``: Sea State III from 10 degrees
+forward of the starboard beam, the paper's move, 40 s at 1 kHz) in N seas (seeds 1..N). In each
+sea TP-SMC runs first on ideal drives; the gantry's and trolley's drives are then limited to 60 %
+of its peak |fx| and |fy| there, and both laws run on them, the MPC told those limits
+(``force_limit``). A run places the load if, after the planned arrival, it stays within 0.25 m
+RMS of the target in x and y (``docs/robustness.md``). Prints the placements with a 95 % Wilson
+interval and the medians of the paper's metrics (docs/control.md quotes a run of 40 seas)::
+
+    python examples/mpc_saturation.py 40
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from typing import Any
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10 (tomllib is new in 3.11)
+    import tomli as tomllib
+
+import numpy as np
+
+import offshore_crane as oc
+from offshore_crane.config import SCENARIO_DIR, load_scenario
+from offshore_crane.hardware import Drive, Hardware
+
+SHARE = 0.6
+PLACED = 0.25
+HOIST_LIMIT = 400e3  # the MPC's hoist limit (the hoist drive is not limited here)
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """The 95 % Wilson score interval of a proportion k / n."""
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def placed(r: Any) -> bool:
+    m = r.metrics()
+    return r.complete and m.rmse_after_arrival_x <= PLACED and m.rmse_after_arrival_y <= PLACED
+
+
+def main(seas: int) -> None:
+    path = SCENARIO_DIR / "fig5_sea_state_3.toml"
+    ship = tomllib.loads(path.read_text())["ship"]
+    base = []
+    for seed in range(1, seas + 1):
+        run = dict(load_scenario(path, {"ship": {**ship, "seed": seed}}).runs)["TP-SMC"]
+        base.append(run.replace(record_every=0))
+    ideal = oc.simulate_batch(base)
+    runs = []
+    for s, r in zip(base, ideal, strict=True):
+        m = r.metrics()
+        limits = (SHARE * m.max_fx, SHARE * m.max_fy, HOIST_LIMIT)
+        drives = Hardware(drives=(Drive(force_limit=limits[0]), Drive(force_limit=limits[1]), Drive()))
+        runs += [
+            s.replace(hardware=drives),
+            s.replace(hardware=drives, controller=oc.MPC(force_limit=limits)),
+        ]
+    out = oc.simulate_batch(runs)
+    for name, results in (("TP-SMC", out[0::2]), ("MPC", out[1::2])):
+        k = sum(placed(r) for r in results)
+        lo, hi = wilson(k, seas)
+        print(
+            f"{name} at {SHARE:.0%} of TP-SMC's peak: places {k} of {seas} seas ({lo:.0%} to {hi:.0%}, 95 % Wilson)"
+        )
+    keys = (
+        "rmse_after_arrival_x",
+        "rmse_after_arrival_y",
+        "residual_lateral_sway",
+        "residual_longitudinal_sway",
+    )
+    for name, results in (("TP-SMC ideal drives", ideal), ("MPC limited drives", out[1::2])):
+        medians = np.median([[r.metrics().as_dict()[key] for key in keys] for r in results], axis=0)
+        print(name, "medians:", ", ".join(f"{key} {v:.4f}" for key, v in zip(keys, medians, strict=True)))
+
+
+if __name__ == "__main__":
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 40)
