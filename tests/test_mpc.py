@@ -15,7 +15,7 @@ import offshore_crane as oc
 from offshore_crane import _core
 from offshore_crane.config import SCENARIO_DIR, load_scenario
 
-N = 10  # the horizon's steps (rust/core/src/control/mpc.rs, HORIZON_STEPS)
+N = 8  # the horizon's steps (rust/core/src/control/mpc.rs, HORIZON_STEPS)
 
 
 def _law(mpc: oc.MPC, params: oc.CraneParams) -> _core.Law:
@@ -140,10 +140,10 @@ def test_the_problems_are_the_documented_ones_at_random_states(params):
         for axis, (g, w) in enumerate(zip(got, want, strict=True)):
             for key in ("P", "q", "A", "lower", "upper"):
                 scale = max(1.0, np.abs(w[key]).max())
-                # The closed-form hold against expm, condensed two ways: agree to about 1e-12
-                # of the largest entry (measured 3e-13 at the worst of these draws).
+                # The closed-form hold against expm, condensed two ways: measured 2.2e-15 of the
+                # largest entry at the worst of these draws.
                 np.testing.assert_allclose(
-                    g[key], w[key], rtol=0, atol=1e-11 * scale, err_msg=f"{axis} {key}"
+                    g[key], w[key], rtol=0, atol=2e-14 * scale, err_msg=f"{axis} {key}"
                 )
 
 
@@ -170,7 +170,7 @@ def _clarabel(problem: dict[str, np.ndarray]) -> np.ndarray:
 
 def test_admm_solves_the_problem_clarabel_solves(params):
     """Random instances with tight drives (the force and often the rate rows active): ADMM with
-    a long budget reaches Clarabel's solution to 1e-6 (scaled units)."""
+    a long budget reaches Clarabel's solution (scaled units)."""
     rng = np.random.default_rng(11)
     mpc = oc.MPC(
         force_limit=(3e3, 4e3, 2.5e5), rate_limit=(2e4, 2e4, 2e5), iterations=1000.0, tolerance=1e-10
@@ -186,12 +186,13 @@ def test_admm_solves_the_problem_clarabel_solves(params):
             start = 4 + axis * (N + 2 * (3 * N - 1))
             x = internal[start : start + N]
             reference = _clarabel(problem)
-            # ADMM to a residual near 1e-9, Clarabel to 1e-12: measured differences 1e-7 at most.
-            np.testing.assert_allclose(x, reference, rtol=0, atol=1e-6, err_msg=f"axis {axis}")
+            # ADMM to a residual near 1e-10, Clarabel to 1e-12: measured differences 8.4e-9 at
+            # most (issue 23 asks for 1e-6).
+            np.testing.assert_allclose(x, reference, rtol=0, atol=1e-7, err_msg=f"axis {axis}")
             rows = problem["A"] @ reference
             active += int(np.any(np.isclose(rows, problem["lower"]) | np.isclose(rows, problem["upper"])))
-            # 1000 iterations end near 1e-9 on the hardest of these (linear convergence).
-            assert out["sliding"][axis] <= 1e-7
+            # 1000 iterations end at 1.6e-10 on the hardest of these (linear convergence).
+            assert out["sliding"][axis] <= 2e-9
     assert active >= 10  # the instances exercise the constraints, not only the unconstrained case
 
 

@@ -423,16 +423,16 @@ class MPC(CoreLaw):
     schedule on l is exact: the model is discretized again at every sample), with the planned
     reference extrapolated at constant acceleration and the measured disturbance (the full
     model's accelerations minus the linear model's, with the ship's motion when measured) held
-    over the horizon, it minimizes ``sum xi'Q xi + r u~^2 + r_d (u_k - u_(k-1))^2`` over N = 10
+    over the horizon, it minimizes ``sum xi'Q xi + r u~^2 + r_d (u_k - u_(k-1))^2`` over N = 8
     steps subject to ``|u| <= force_limit``, the force's rate within ``rate_limit`` (over the
     control period for the first step) and ``|delta|, |theta| <= sway_limit`` (docs/control.md).
     The applied force is the first input clamped to its box: always inside the limits. It runs
-    only sampled (``control.every``, a period at most ``horizon / 10``).
+    only sampled (``control.every``, a period at most ``horizon / 8``).
 
     Parameters
     ----------
     horizon : float, s
-        The prediction horizon (> 0), in 10 steps.
+        The prediction horizon (> 0), in 8 steps.
     position_weight, velocity_weight : 3 floats
         Q on the position (1/m^2, > 0) and velocity (s^2/m^2, >= 0) error of x, y, l.
     sway_weight, sway_rate_weight : float

@@ -264,7 +264,7 @@ pub enum Law {
 
 /// The internal states of a [`Law`], one variant per law (`Static` for the laws without).
 ///
-/// The MPC's warm start (1.7 kB) is the largest; not boxed because the core allocates nothing.
+/// The MPC's warm start (1.3 kB) is the largest; not boxed because the core allocates nothing.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LawInternal {

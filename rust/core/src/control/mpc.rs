@@ -45,7 +45,7 @@
 //! (inputs by F, rows to unit bounds, the cost to a unit mean diagonal) and solved by ADMM as
 //! OSQP states it (Stellato et al. 2020), with `rho = 0.1`, `sigma = 1e-6`, relaxation 1.6: the
 //! splitting TinyMPC uses (Nguyen et al. 2024), its linear system solved through a Cholesky
-//! factor of the condensed `P + sigma I + rho A'A` (an N x N matrix, 10 x 10, cheaper than the
+//! factor of the condensed `P + sigma I + rho A'A` (an N x N matrix, 8 x 8, cheaper than the
 //! Riccati recursion for one input per axis, and the same iterates). The warm start is the last
 //! sample's primal, slack and dual iterates. It stops when the primal and dual residuals are
 //! both at most `tolerance` (in the scaled units), or when the budget of `iterations` ends.
@@ -69,7 +69,7 @@ use crate::params::CraneParams;
 use nalgebra::Vector3;
 
 /// The horizon's steps N.
-pub const HORIZON_STEPS: usize = 10;
+pub const HORIZON_STEPS: usize = 8;
 const N: usize = HORIZON_STEPS;
 /// The most constraint rows of one axis: N force rows, N - 1 rate rows, N sway rows.
 pub const MPC_ROWS: usize = 3 * N - 1;
@@ -87,7 +87,7 @@ const RELAXATION: f64 = 1.6;
 /// The settings of the MPC: its horizon, weights, limits and solver budget.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MpcSettings {
-    /// The prediction horizon, s (> 0; N = 10 steps of horizon / 10).
+    /// The prediction horizon, s (> 0; N = 8 steps of horizon / 8).
     pub horizon: f64,
     /// Q on the position error of x, y, l, 1/m^2 (each > 0).
     pub position_weight: [f64; 3],
@@ -115,11 +115,11 @@ pub struct MpcSettings {
 }
 
 impl MpcSettings {
-    /// Our preset (the paper has no MPC): a 1.5 s horizon; Bryson's rule on 5 cm of position
+    /// Our preset (the paper has no MPC): a 3 s horizon; Bryson's rule on 5 cm of position
     /// and 0.1 m/s of velocity error, 0.01 rad of sway and 0.02 rad/s of sway rate, 20 kN of
     /// horizontal and 50 kN of hoist correction force, 5 kN and 10 kN of change per step; drives
     /// of 50 kN (gantry, trolley) and 400 kN (hoist) changing at most 200 and 800 kN/s; sway
-    /// within 0.1 rad; 20 iterations to a residual of 1e-4.
+    /// within 0.1 rad; 8 iterations to a residual of 1e-4.
     pub const STANDARD: MpcSettings = MpcSettings {
         horizon: 3.0,
         position_weight: [400.0, 400.0, 400.0],
@@ -131,7 +131,7 @@ impl MpcSettings {
         force_limit: [50e3, 50e3, 400e3],
         rate_limit: [200e3, 200e3, 800e3],
         sway_limit: 0.1,
-        iterations: 10.0,
+        iterations: 8.0,
         tolerance: 1e-4,
     };
 
@@ -474,6 +474,26 @@ impl ModelPredictive {
         period: f64,
         eom: Option<&EquationsOfMotion>,
     ) -> Result<[AxisProblem; 3], Error> {
+        let mut out = [AxisProblem::EMPTY; 3];
+        self.for_each_problem(m, internal, period, eom, |axis, problem| {
+            if let Some(slot) = out.get_mut(axis) {
+                *slot = *problem;
+            }
+            Ok(())
+        })?;
+        Ok(out)
+    }
+
+    /// Builds the problems of x, y and l in turn and hands each to `visit` (one at a time: the
+    /// sample solves each as it is built, without keeping three).
+    fn for_each_problem(
+        &self,
+        m: &Measurement,
+        internal: &MpcInternal,
+        period: f64,
+        eom: Option<&EquationsOfMotion>,
+        mut visit: impl FnMut(usize, &AxisProblem) -> Result<(), Error>,
+    ) -> Result<(), Error> {
         if !(period.is_finite() && period > 0.0) {
             return Err(Error::InvalidParameter {
                 name: "control period",
@@ -516,8 +536,7 @@ impl ModelPredictive {
         let e_dot = m.state.qd.fixed_rows::<3>(0) - r.velocity;
         let sway_ref = [r.acceleration.x / g, r.acceleration.y / g];
         let sways = [(delta, ddelta, delta_acc), (-theta, -dtheta, -theta_acc)];
-        let mut out = [AxisProblem::EMPTY; 3];
-        for (axis, problem) in out.iter_mut().take(2).enumerate() {
+        for axis in 0..2 {
             let (sway, sway_rate, sway_acc) = sways.get(axis).copied().unwrap_or_default();
             let ua = u.get(axis).copied().unwrap_or(f64::NAN);
             let d = [
@@ -532,16 +551,16 @@ impl ModelPredictive {
                 sway_rate,
             ];
             let axis_settings = self.axis(axis, period, internal, u_r.get(axis).copied().unwrap_or(0.0));
-            *problem = condense::<4>(&step, &xi, &d, &axis_settings, Some((s.sway_limit, sr)));
+            visit(
+                axis,
+                &condense::<4>(&step, &xi, &d, &axis_settings, Some((s.sway_limit, sr))),
+            )?;
         }
         let hoist_step = hoist_step(mp, h);
         let d = [l_acc - (u_hoist + mp * g) / mp];
         let xi = [e.z, e_dot.z];
         let settings = self.axis(2, period, internal, u_r_hoist);
-        if let Some(hoist) = out.get_mut(2) {
-            *hoist = condense::<2>(&hoist_step, &xi, &d, &settings, None);
-        }
-        Ok(out)
+        visit(2, &condense::<2>(&hoist_step, &xi, &d, &settings, None))
     }
 
     /// The settings of axis `i` for [`condense`].
@@ -865,11 +884,11 @@ fn symmetric_times(m: &[[f64; N]; N], v: &[f64; N]) -> [f64; N] {
 
 /// How often ADMM computes its residuals (each check costs about as much as an iteration's
 /// products; OSQP checks every 25).
-const CHECK_EVERY: usize = 5;
+const CHECK_EVERY: usize = 4;
 
 /// ADMM on one axis's problem from the warm start `it` (updated in place), for at most
 /// `budget` iterations or until both residuals are at most `tolerance` (checked every
-/// 5 iterations and at the last).
+/// 4 iterations and at the last).
 pub fn solve_axis(
     p: &AxisProblem,
     it: &mut AxisIterates,
@@ -999,7 +1018,7 @@ impl Controller for ModelPredictive {
             return Err(Error::InvalidParameter {
                 name: "control period",
                 value: period,
-                allowed: "the MPC's period must be > 0 and at most its horizon step (horizon / 10)",
+                allowed: "the MPC's period must be > 0 and at most its horizon step (horizon / 8)",
             });
         }
         Ok(())
@@ -1012,24 +1031,23 @@ impl Controller for ModelPredictive {
         period: f64,
         model: Option<&EquationsOfMotion>,
     ) -> Result<ControlOutput, Error> {
-        let problems = self.problems(m, internal, period, model)?;
         let budget = self.settings.iterations as usize;
         let mut next = *internal;
         let mut out = ControlOutput::default();
-        let outputs = out
-            .force
-            .iter_mut()
-            .zip(out.sliding.iter_mut())
-            .zip(out.gain.iter_mut());
-        let axes = problems
-            .iter()
-            .zip(next.axes.iter_mut())
-            .zip(next.applied.iter_mut());
-        for (((p, it), applied), ((force, sliding), gain)) in axes.zip(outputs) {
+        self.for_each_problem(m, internal, period, model, |axis, p| {
+            let Some(it) = next.axes.get_mut(axis) else {
+                return Ok(());
+            };
             let solution = solve_axis(p, it, budget, self.settings.tolerance)?;
-            (*force, *sliding, *gain) = (solution.force, solution.residual, solution.iterations as f64);
-            *applied = solution.force;
-        }
+            let slots = (next.applied.get_mut(axis), out.force.get_mut(axis));
+            if let (Some(applied), Some(force)) = slots {
+                (*applied, *force) = (solution.force, solution.force);
+            }
+            if let (Some(sliding), Some(gain)) = (out.sliding.get_mut(axis), out.gain.get_mut(axis)) {
+                (*sliding, *gain) = (solution.residual, solution.iterations as f64);
+            }
+            Ok(())
+        })?;
         next.started = true;
         *internal = next;
         Ok(out)
