@@ -25,7 +25,7 @@ def test_a_small_study_runs_and_summarizes(monkeypatch, tmp_path):
     monkeypatch.setattr(robustness, "NOISE", (0.0, 0.005))
     monkeypatch.setattr(robustness, "SATURATION", (1.0, 0.5))
     table = robustness.study(seeds=1)
-    assert len(table) == 3 * (2 + 2 + 2)
+    assert len(table) == 4 * (2 + 2 + 2)  # TP-SMC, ASMC, TP-PD and the MPC
     s = robustness.summarize(table)
     ideal = s[(s["study"] == "delay") & (s["level"] == 0.0)].set_index("label")
     assert ideal.loc["TP-SMC", "placed"] == 1.0 and ideal.loc["TP-SMC", "completed"] == 1.0
@@ -33,3 +33,7 @@ def test_a_small_study_runs_and_summarizes(monkeypatch, tmp_path):
     quiet = s[(s["study"] == "noise") & (s["level"] == 0.0)].set_index("label")
     assert (quiet["rmse_y_median"] == ideal["rmse_y_median"]).all()
     assert len(robustness.plot(s, tmp_path)) == 3
+    # At half its ideal peak the MPC, told its drives' limits, keeps its command inside them.
+    half = table[(table["study"] == "saturation") & (table["level"] == 0.5) & (table["label"] == "MPC")]
+    full = table[(table["study"] == "saturation") & (table["level"] == 1.0) & (table["label"] == "MPC")]
+    assert half["max_fy"].iloc[0] <= 0.5 * full["max_fy"].iloc[0] * (1 + 1e-12)

@@ -1,13 +1,15 @@
 """What real hardware does to each controller: the paper's future work, measured.
 
 The Fig. 5 experiment (TP-SMC, ASMC and TP-PD in Sea State III, the shipped
-``fig5_sea_state_3.toml``) over several sea realizations, with one addition at a time:
+``fig5_sea_state_3.toml``, and the MPC on TP-SMC's run) over several sea realizations, with one
+addition at a time:
 
 * a measurement delay of 0 to 300 ms (the sensors' reading reaches the controller late);
 * Gaussian noise of 0 to 0.01 rad on both sway angles (the inclinometer or camera);
 * a force limit on the gantry and trolley drives from 100 % down to 30 % of the peak force the
   ideal run of the same controller and sea used (the hoist keeps its full force: below the
-  load's weight it cannot hold it, which says nothing about control).
+  load's weight it cannot hold it, which says nothing about control); the MPC is told the
+  limits, as a law that plans within its drives is.
 
 A run *completes* if it runs to the end without diverging, and *places* the load if, after the
 shaped reference arrives, the load is within 0.25 m RMS of the target in x and y
@@ -26,13 +28,14 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..config import SCENARIO_DIR, load_scenario
+from ..control import MPC
 from ..hardware import Drive, Hardware, Sensors
 from ..io.files import save_figure, write_csv
 from ..runs import simulate_batch
@@ -61,7 +64,8 @@ class Point:
 
 
 def _seas(seeds: int) -> list[list[tuple[str, Scenario]]]:
-    """The Fig. 5 runs in each sea realization (seeds 1..N), metrics only."""
+    """The Fig. 5 runs in each sea realization (seeds 1..N), metrics only, and the MPC (not in
+    the paper) on TP-SMC's run."""
     if sys.version_info >= (3, 11):
         import tomllib
     else:  # pragma: no cover - Python 3.10 (tomllib is new in 3.11)
@@ -71,8 +75,20 @@ def _seas(seeds: int) -> list[list[tuple[str, Scenario]]]:
     out = []
     for seed in range(1, seeds + 1):
         e = load_scenario(SCENARIO, {"ship": {**ship, "seed": seed}})
-        out.append([(label, s.replace(record_every=0)) for label, s in e.runs])
+        runs = [(label, s.replace(record_every=0)) for label, s in e.runs]
+        runs.append(("MPC", dict(runs)["TP-SMC"].replace(controller=MPC())))
+        out.append(runs)
     return out
+
+
+def _limited(s: Scenario, fx: float, fy: float) -> Scenario:
+    """``s`` with the gantry's and trolley's drives limited to ``fx``, ``fy`` (N); an MPC is told
+    those limits (it plans within its drives'), its hoist keeping its own."""
+    drives = (Drive(force_limit=fx), Drive(force_limit=fy), Drive())
+    s = s.replace(hardware=Hardware(drives=drives))
+    if isinstance(s.controller, MPC):
+        s = s.replace(controller=replace(s.controller, force_limit=(fx, fy, s.controller.force_limit[2])))
+    return s
 
 
 def study(seeds: int = 8, threads: int | None = None, progress: bool | None = False) -> Any:
@@ -109,10 +125,8 @@ def study(seeds: int = 8, threads: int | None = None, progress: bool | None = Fa
         for label, s in runs:
             m = next(peaks).metrics()
             for share in SATURATION:
-                drives = (Drive(force_limit=share * m.max_fx), Drive(force_limit=share * m.max_fy), Drive())
-                points.append(
-                    Point("saturation", share, label, seed, s.replace(hardware=Hardware(drives=drives)))
-                )
+                limited = _limited(s, share * m.max_fx, share * m.max_fy)
+                points.append(Point("saturation", share, label, seed, limited))
     results = simulate_batch([p.scenario for p in points], threads=threads, progress=progress)
     unperturbed = iter(ideal)
     for seed, runs in enumerate(seas, start=1):
