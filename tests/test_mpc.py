@@ -58,7 +58,7 @@ def _reference_problems(
     mt, mp, g = p.trolley_mass, p.payload_mass, p.gravity
     rope = q[2]
     w2 = g * (mt + mp) / (mt * rope)
-    h = mpc.horizon / N
+    h = min(mpc.horizon / N, 1.2 / np.sqrt(w2))  # shortened on short ropes: W h <= 1.2
     acc = ref[2]
     u_r = np.array([(mt + mp) * acc[0], (mt + mp) * acc[1], mp * (acc[2] - g)])
     qdd = oc.accelerations(p, q, qd, u_r)
@@ -223,7 +223,7 @@ def test_the_budget_and_the_warm_start():
     # One iteration is not enough, and the output says so: the residual is above the tolerance.
     assert np.all(one["sliding"][:2] > oc.MPC().tolerance), one
     assert np.all(one["gain"] == 1.0)
-    law = _law(oc.MPC(iterations=500.0), params)
+    law = _law(oc.MPC(iterations=500.0, tolerance=1e-9), params)
     cold = law.sample(0.0, q, np.zeros(5), ref, 1e-3)
     warm = law.sample(0.001, q, np.zeros(5), ref, 1e-3, internal=cold["internal"])
     assert np.all(warm["gain"][:2] < cold["gain"][:2]), (cold["gain"], warm["gain"])

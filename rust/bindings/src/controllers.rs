@@ -287,6 +287,7 @@ impl PyLaw {
             return Err(invalid("the MPC's internal states are not the MPC's".to_string()));
         };
         let eval = |e: Error| to_py(e, "controller");
+        self.inner.check_period(period).map_err(eval)?;
         let problems = mpc.problems(&m, &state, period, None).map_err(eval)?;
         problems
             .iter()

@@ -330,7 +330,7 @@ impl LawInternal {
             }),
             LawInternal::StSmc(_) => LawInternal::StSmc(Vector3::new(v(0), v(1), v(2))),
             LawInternal::Lqi(_) => LawInternal::Lqi(Vector3::new(v(0), v(1), v(2))),
-            LawInternal::Mpc(_) => LawInternal::Mpc(MpcInternal::from_values(values)),
+            LawInternal::Mpc(_) => LawInternal::Mpc(MpcInternal::from_values(values)?),
         })
     }
 }

@@ -73,6 +73,10 @@ pub const HORIZON_STEPS: usize = 8;
 const N: usize = HORIZON_STEPS;
 /// The most constraint rows of one axis: N force rows, N - 1 rate rows, N sway rows.
 pub const MPC_ROWS: usize = 3 * N - 1;
+/// The largest W h (rad) of the horizon's step: shorter steps on short ropes.
+pub const MAX_PHASE_STEP: f64 = 1.2;
+/// The longest horizon accepted, s.
+pub const MAX_HORIZON: f64 = 60.0;
 /// The largest iteration budget accepted.
 pub const MAX_ITERATIONS: f64 = 1000.0;
 
@@ -146,7 +150,13 @@ impl MpcSettings {
             };
         let positive = |v: f64| v.is_finite() && v > 0.0;
         let non_negative = |v: f64| v.is_finite() && v >= 0.0;
-        check("horizon", &[self.horizon], "must be finite and > 0 s", positive)?;
+        let horizon = |v: f64| v > 0.0 && v <= MAX_HORIZON;
+        check(
+            "horizon",
+            &[self.horizon],
+            "must be > 0 and at most 60 s",
+            horizon,
+        )?;
         check(
             "position_weight",
             &self.position_weight,
@@ -268,12 +278,28 @@ impl MpcInternal {
         out
     }
 
-    /// States from numbers laid out as [`MpcInternal::values`] (its length checked before).
-    pub fn from_values(values: &[f64]) -> MpcInternal {
+    /// States from numbers laid out as [`MpcInternal::values`] (its length checked before):
+    /// every number finite, and the started flag 0 or 1.
+    pub fn from_values(values: &[f64]) -> Result<MpcInternal, Error> {
+        if let Some((component, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::NonFiniteInput {
+                name: "the MPC's internal states",
+                component,
+                value,
+            });
+        }
         let mut it = values.iter().copied();
         let mut next = || it.next().unwrap_or(f64::NAN);
         let applied = [next(), next(), next()];
-        let started = next() != 0.0;
+        let flag = next();
+        if flag != 0.0 && flag != 1.0 {
+            return Err(Error::InvalidParameter {
+                name: "the MPC's internal states[3] (started)",
+                value: flag,
+                allowed: "must be 0 (no sample taken yet) or 1",
+            });
+        }
+        let started = flag == 1.0;
         let mut axes = [AxisIterates::ZERO; 3];
         for axis in axes.iter_mut() {
             for v in axis
@@ -285,11 +311,37 @@ impl MpcInternal {
                 *v = next();
             }
         }
-        MpcInternal {
+        Ok(MpcInternal {
             applied,
             started,
             axes,
+        })
+    }
+
+    /// The first number that is not finite, with its place in [`MpcInternal::values`].
+    pub fn first_non_finite(&self) -> Option<(usize, f64)> {
+        fn scan(values: &[f64], at: &mut usize) -> Option<(usize, f64)> {
+            for v in values {
+                if !v.is_finite() {
+                    return Some((*at, *v));
+                }
+                *at += 1;
+            }
+            None
         }
+        let mut at = 0;
+        if let Some(found) = scan(&self.applied, &mut at) {
+            return Some(found);
+        }
+        at += 1; // the started flag
+        for axis in &self.axes {
+            for part in [&axis.x[..], &axis.z[..], &axis.y[..]] {
+                if let Some(found) = scan(part, &mut at) {
+                    return Some(found);
+                }
+            }
+        }
+        None
     }
 
     /// Whether every number is finite.
@@ -339,10 +391,14 @@ pub struct AxisProblem {
     pub feedforward: f64,
     /// The first input's box in newtons (force limit and rate window).
     pub first: (f64, f64),
+    /// The mean of the unscaled P's diagonal (the cost's scale; finite and > 0 for weights that
+    /// floating point can hold).
+    pub mean: f64,
 }
 
 impl AxisProblem {
     const EMPTY: AxisProblem = AxisProblem {
+        mean: 1.0,
         p: [[0.0; N]; N],
         q: [0.0; N],
         rate: 0.0,
@@ -509,6 +565,19 @@ impl ModelPredictive {
                 &built
             }
         };
+        m.reference.validate()?;
+        let bad = if internal.is_finite() {
+            None
+        } else {
+            internal.first_non_finite()
+        };
+        if let Some((component, value)) = bad {
+            return Err(Error::NonFiniteInput {
+                name: "the MPC's internal states",
+                component,
+                value,
+            });
+        }
         let p = &self.model;
         let (mt, mp, g) = (p.trolley_mass(), p.payload_mass(), p.gravity());
         let [_, _, l, delta, theta] = m.state.q_array();
@@ -530,7 +599,10 @@ impl ModelPredictive {
         let linear_v = |u: f64, s: f64| (u - mp * g * s) / mt;
         let linear_w = |u: f64, s: f64| u / (mt * l) - w2 * s;
         let s = &self.settings;
-        let h = s.horizon / N as f64;
+        // The horizon's step, shortened on short ropes to keep W h <= MAX_PHASE_STEP: a step
+        // longer than about a fifth of the pendulum's period cannot damp it (a limit cycle of
+        // 0.25 rad at a 1 m rope with h = 0.375 s; 1.2 rad and less was stable on every rope).
+        let h = (s.horizon / N as f64).min(MAX_PHASE_STEP / libm::sqrt(w2));
         let step = horizontal_step(mt, mp, g, l, h);
         let e = m.state.q.fixed_rows::<3>(0) - r.position;
         let e_dot = m.state.qd.fixed_rows::<3>(0) - r.velocity;
@@ -550,7 +622,7 @@ impl ModelPredictive {
                 sway - sr,
                 sway_rate,
             ];
-            let axis_settings = self.axis(axis, period, internal, u_r.get(axis).copied().unwrap_or(0.0));
+            let axis_settings = self.axis(axis, period, h, internal, u_r.get(axis).copied().unwrap_or(0.0));
             visit(
                 axis,
                 &condense::<4>(&step, &xi, &d, &axis_settings, Some((s.sway_limit, sr))),
@@ -559,12 +631,12 @@ impl ModelPredictive {
         let hoist_step = hoist_step(mp, h);
         let d = [l_acc - (u_hoist + mp * g) / mp];
         let xi = [e.z, e_dot.z];
-        let settings = self.axis(2, period, internal, u_r_hoist);
+        let settings = self.axis(2, period, h, internal, u_r_hoist);
         visit(2, &condense::<2>(&hoist_step, &xi, &d, &settings, None))
     }
 
     /// The settings of axis `i` for [`condense`].
-    fn axis(&self, i: usize, period: f64, internal: &MpcInternal, feedforward: f64) -> AxisSettings {
+    fn axis(&self, i: usize, period: f64, h: f64, internal: &MpcInternal, feedforward: f64) -> AxisSettings {
         let s = &self.settings;
         let at = |v: &[f64; 3]| v.get(i).copied().unwrap_or(f64::NAN);
         let horizontal = i < 2;
@@ -583,7 +655,7 @@ impl ModelPredictive {
             r_rate: at(&s.force_rate_weight),
             force_limit: at(&s.force_limit),
             rate_limit: at(&s.rate_limit),
-            h: s.horizon / N as f64,
+            h,
             window: internal
                 .started
                 .then(|| (at(&internal.applied), at(&s.rate_limit) * period)),
@@ -761,6 +833,7 @@ fn condense<const NX: usize>(
         *qj = 2.0 * scale * g;
     }
     let mean = (0..N).map(|i| get(&out.p, i, i)).sum::<f64>() / N as f64;
+    out.mean = mean;
     for v in out.p.iter_mut().flatten() {
         *v /= mean;
     }
@@ -882,13 +955,23 @@ fn symmetric_times(m: &[[f64; N]; N], v: &[f64; N]) -> [f64; N] {
     out
 }
 
+/// The larger of two residuals, NaN if either is (f64::max drops a NaN).
+#[inline]
+fn worse(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
 /// How often ADMM computes its residuals (each check costs about as much as an iteration's
 /// products; OSQP checks every 25).
-const CHECK_EVERY: usize = 4;
+const CHECK_EVERY: usize = 8;
 
 /// ADMM on one axis's problem from the warm start `it` (updated in place), for at most
 /// `budget` iterations or until both residuals are at most `tolerance` (checked every
-/// 4 iterations and at the last).
+/// 8 iterations and at the last).
 pub fn solve_axis(
     p: &AxisProblem,
     it: &mut AxisIterates,
@@ -923,6 +1006,13 @@ pub fn solve_axis(
                 }
             }
         }
+    }
+    if !(p.mean.is_finite() && p.mean > 0.0) {
+        return Err(Error::InvalidParameter {
+            name: "the MPC's weights",
+            value: p.mean,
+            allowed: "their condensed cost must be finite and > 0: weights too large or too small for floating point",
+        });
     }
     let inverse = inverse_spd(&k)?;
     let rows = p.rows;
@@ -959,15 +1049,15 @@ pub fn solve_axis(
         p.times(&it.x, &mut ax);
         let mut primal = 0.0f64;
         for (a, z) in ax.iter().zip(it.z.iter()).take(rows) {
-            primal = primal.max((a - z).abs());
+            primal = worse(primal, (a - z).abs());
         }
         p.transposed(&it.y, &mut rhs);
         let px = symmetric_times(&p.p, &it.x);
         let mut dual = 0.0f64;
         for ((r, px), qi) in rhs.iter().zip(px.iter()).zip(p.q.iter()) {
-            dual = dual.max((px + qi + r).abs());
+            dual = worse(dual, (px + qi + r).abs());
         }
-        residual = primal.max(dual);
+        residual = worse(primal, dual);
         if !residual.is_finite() {
             return Err(Error::NonFiniteResult {
                 name: "the MPC's iterates",
@@ -1057,7 +1147,7 @@ impl Controller for ModelPredictive {
 /// The refusal of a continuous-time evaluation.
 const SAMPLED_ONLY: Error = Error::Unsupported {
     name: "continuous control timing",
-    allowed: "the MPC runs only sampled: give the controller a period (control.every)",
+    allowed: "the MPC runs only sampled: give the run a control period (control_mode = \"sampled\")",
 };
 
 #[cfg(test)]
@@ -1157,6 +1247,7 @@ mod tests {
     fn the_warm_start_takes_fewer_iterations() {
         let mut settings = MpcSettings::STANDARD;
         settings.iterations = 1000.0;
+        settings.tolerance = 1e-9;
         let law = ModelPredictive::new(settings, CraneParams::default()).unwrap();
         let mut internal = law.initial_internal();
         let m = at_rest(10.0);
