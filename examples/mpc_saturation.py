@@ -13,7 +13,6 @@ interval and the medians of the paper's metrics (docs/control.md quotes a run of
 
 from __future__ import annotations
 
-import math
 import sys
 from typing import Any
 
@@ -25,20 +24,13 @@ else:  # pragma: no cover - Python 3.10 (tomllib is new in 3.11)
 import numpy as np
 
 import offshore_crane as oc
+from offshore_crane.campaign.statistics import wilson_interval
 from offshore_crane.config import SCENARIO_DIR, load_scenario
 from offshore_crane.hardware import Drive, Hardware
 
 SHARE = 0.6
 PLACED = 0.25
 HOIST_LIMIT = 400e3  # the MPC's hoist limit (the hoist drive is not limited here)
-
-
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """The 95 % Wilson score interval of a proportion k / n."""
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return centre - half, centre + half
 
 
 def placed(r: Any) -> bool:
@@ -66,7 +58,7 @@ def main(seas: int) -> None:
     out = oc.simulate_batch(runs)
     for name, results in (("TP-SMC", out[0::2]), ("MPC", out[1::2])):
         k = sum(placed(r) for r in results)
-        lo, hi = wilson(k, seas)
+        lo, hi = wilson_interval(k, seas)
         print(
             f"{name} at {SHARE:.0%} of TP-SMC's peak: places {k} of {seas} seas ({lo:.0%} to {hi:.0%}, 95 % Wilson)"
         )

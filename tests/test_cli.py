@@ -383,7 +383,9 @@ start_time = 5.0
     assert r.complete
 
 
-@pytest.mark.parametrize("command", ["swing", "reproduce", "simulate", "campaign", "robustness", "tune"])
+@pytest.mark.parametrize(
+    "command", ["swing", "reproduce", "simulate", "campaign", "robustness", "leaderboard", "tune"]
+)
 def test_help_says_what_each_command_does_with_an_example(command):
     result = subprocess.run(
         [sys.executable, "-m", "offshore_crane.cli", command, "--help"], capture_output=True, text=True

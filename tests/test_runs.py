@@ -171,8 +171,10 @@ RUN_UNTIL_INTERRUPTED = textwrap.dedent(
     import offshore_crane as oc
     from offshore_crane import sea
     ship = sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=1))
+    # The long runs must outlast the 1.5 s before the signal on any machine: 3000 s of sea took
+    # about 1.5 s on an AMD EPYC and once finished first; 30000 s takes ten times that.
     runs = [oc.Scenario(duration=5.0, name="short", record_every=0)] + [
-        oc.Scenario(duration=3000.0, ship=ship, name=f"long {i}", record_every=0) for i in range(4)
+        oc.Scenario(duration=30000.0, ship=ship, name=f"long {i}", record_every=0) for i in range(4)
     ]
     threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     t = time.perf_counter()

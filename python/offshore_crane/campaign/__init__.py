@@ -10,7 +10,7 @@ limit diagrams. ``docs/campaigns.md`` is the guide.
 """
 
 from . import limits, report, statistics
-from .design import METRICS, SHIPPED_DIR, Axis, Campaign, CampaignError, load_campaign
+from .design import METRICS, SHIPPED_DIR, Axis, Campaign, CampaignError, campaign_from_document, load_campaign
 from .execute import CampaignRun, run_campaign, run_chunk
 from .store import read_results
 
@@ -25,6 +25,7 @@ __all__ = [
     "METRICS",
     "SHIPPED_DIR",
     "load_campaign",
+    "campaign_from_document",
     "run_campaign",
     "run_chunk",
     "read_results",

@@ -56,7 +56,15 @@ from ..config.schema import Check, Invalid, Reader, boolean, integer, number
 from ..results import METRICS
 from ..scenario import Scenario
 
-__all__ = ["Campaign", "CampaignError", "load_campaign", "METRICS", "RANDOM_METHODS", "Axis"]
+__all__ = [
+    "Campaign",
+    "CampaignError",
+    "load_campaign",
+    "campaign_from_document",
+    "METRICS",
+    "RANDOM_METHODS",
+    "Axis",
+]
 
 CampaignError = ScenarioError
 """A campaign file with problems (one per line, each naming the file, the key and the value)."""
@@ -567,8 +575,19 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
         With every problem, one per line, each naming the file, the key and the value.
     """
     path = Path(path)
+    return campaign_from_document(read_toml(path, "campaign"), path, repetitions)
+
+
+def campaign_from_document(
+    data: dict[str, Any], path: str | Path, repetitions: int | None = None
+) -> Campaign:
+    """A campaign from a campaign file's contents (``data``, as ``tomllib`` reads it), validated
+    as :func:`load_campaign` validates a file; ``path`` is the name its problems are reported
+    under, and its folder the one relative file names are read from. For programs that build
+    campaigns (``offshore-crane leaderboard``); ``data`` is not changed."""
+    path = Path(path)
     source = str(path)
-    data = read_toml(path, "campaign")
+    data = copy.deepcopy(data)
     p = Reader(source)
     table = data.pop("campaign", None)
     if not isinstance(table, dict):

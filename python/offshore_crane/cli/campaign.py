@@ -40,21 +40,8 @@ def campaign_file(args: argparse.Namespace) -> int:
     print(
         f"{c.title}: {c.runs} runs ({c.cells} cells x {c.repetitions} repetitions x {len(c.labels)} controllers) into {out}/"
     )
-    client = None
+    client = dask_client(args)
     where = args.scheduler or args.scheduler_file
-    if where:
-        option = "--scheduler" if args.scheduler else "--scheduler-file"
-        try:
-            from distributed import Client
-        except ImportError:
-            raise InvalidInputError(f"{option} needs Dask: pip install 'offshore-crane[dask]'") from None
-        if args.scheduler_file and not Path(args.scheduler_file).is_file():
-            raise InvalidInputError(
-                f"--scheduler-file {args.scheduler_file!r}: no such file (dask scheduler --scheduler-file writes it)"
-            )
-        client = _connect(Client, option, where, SCHEDULER_TIMEOUT)
-        link = getattr(client, "dashboard_link", None)
-        print(f"on the Dask cluster at {client.scheduler.address}" + (f"; dashboard: {link}" if link else ""))
     started = time.perf_counter()
 
     def stored() -> str:
@@ -105,6 +92,28 @@ def campaign_file(args: argparse.Namespace) -> int:
     print("\n".join(write_report(c, done.results(), out, plot=not args.no_plots)))
     print(f"\nwrote the runs (chunks/*.parquet), the tables (CSV) and the figures (PNG) to {out}/")
     return 0
+
+
+def dask_client(args: argparse.Namespace) -> Any:
+    """The Dask client of ``--scheduler`` or ``--scheduler-file`` (None for neither: local
+    threads), after saying where it connected; an InvalidInputError if Dask is missing or the
+    scheduler does not answer."""
+    where = args.scheduler or args.scheduler_file
+    if not where:
+        return None
+    option = "--scheduler" if args.scheduler else "--scheduler-file"
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InvalidInputError(f"{option} needs Dask: pip install 'offshore-crane[dask]'") from None
+    if args.scheduler_file and not Path(args.scheduler_file).is_file():
+        raise InvalidInputError(
+            f"--scheduler-file {args.scheduler_file!r}: no such file (dask scheduler --scheduler-file writes it)"
+        )
+    client = _connect(Client, option, where, SCHEDULER_TIMEOUT)
+    link = getattr(client, "dashboard_link", None)
+    print(f"on the Dask cluster at {client.scheduler.address}" + (f"; dashboard: {link}" if link else ""))
+    return client
 
 
 def _cluster_lost() -> tuple[type[BaseException], ...]:
@@ -278,11 +287,9 @@ more:
 """What ``offshore-crane campaign --help`` says, its examples included."""
 
 
-def add(commands: Any) -> None:
-    """Registers the ``campaign`` command."""
-    p = command(commands, "campaign", campaign_file, SUMMARY, DESCRIPTION)
-    p.add_argument("campaign", help="the campaign file (TOML), or the name of a shipped campaign")
-    p.add_argument("--out", default="campaign", help="output folder (default: campaign)")
+def where_options(p: argparse.ArgumentParser) -> None:
+    """Where the runs go: ``--threads`` here, or a Dask cluster by ``--scheduler`` or
+    ``--scheduler-file`` (one of them; :func:`dask_client` connects)."""
     where = p.add_mutually_exclusive_group()
     where.add_argument(
         "--threads",
@@ -304,6 +311,14 @@ def add(commands: Any) -> None:
         metavar="FILE",
         help="a Dask scheduler's JSON file (dask scheduler --scheduler-file FILE), as on a shared file system",
     )
+
+
+def add(commands: Any) -> None:
+    """Registers the ``campaign`` command."""
+    p = command(commands, "campaign", campaign_file, SUMMARY, DESCRIPTION)
+    p.add_argument("campaign", help="the campaign file (TOML), or the name of a shipped campaign")
+    p.add_argument("--out", default="campaign", help="output folder (default: campaign)")
+    where_options(p)
     p.add_argument(
         "--resume",
         action="store_true",

@@ -1,0 +1,118 @@
+"""The leaderboard (docs/leaderboard.md): a reduced one end to end, its pairing, its drive
+limits told to the MPC, its resume, and its scoring."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from offshore_crane.studies import leaderboard as lb
+
+SMALL = dataclasses.replace(
+    lb.FULL,
+    tp_factors=(1.0,),
+    headings_deg=(90.0, 180.0),
+    payload_beliefs=(1.0,),
+    target_ropes=(4.0,),
+    sea_states=(3,),
+    hardware=("ideal", "delay 50 ms", "drives 60 %"),
+    laws=("TP-SMC", "TP-PD", "MPC"),
+)
+
+
+@pytest.fixture(scope="module")
+def board(tmp_path_factory):
+    out = tmp_path_factory.mktemp("leaderboard")
+    lines = lb.run(out, seeds=2, env=SMALL, progress=False, say=lambda _: None)
+    return out, lines
+
+
+def test_a_reduced_leaderboard_writes_its_ranking_cells_runs_and_figure(board):
+    out, lines = board
+    for name in (
+        "leaderboard.csv",
+        "leaderboard_cells.csv",
+        "leaderboard_runs.csv",
+        "leaderboard.png",
+        "leaderboard.md",
+    ):
+        assert (out / name).is_file(), name
+    ranking = pd.read_csv(out / "leaderboard.csv")
+    assert sorted(ranking["label"]) == sorted(SMALL.laws)
+    runs = pd.read_csv(out / "leaderboard_runs.csv")
+    # 3 cells x 2 conditions x 2 seas x 3 laws.
+    assert len(runs) == 3 * 2 * 2 * 3
+    cells = pd.read_csv(out / "leaderboard_cells.csv")
+    assert len(cells) == 3 * 3
+    for _, r in cells.iterrows():
+        assert r["placed_low"] <= r["placed"] <= r["placed_high"], r
+    # TP-SMC against itself: every pair a tie, counted half.
+    assert (cells[cells["label"] == lb.REFERENCE]["win_rate"] == 0.5).all()
+    assert len(lines) == 1 + len(SMALL.laws)
+
+
+def test_every_law_meets_tp_smcs_seas(board):
+    out, _ = board
+    runs = pd.read_csv(out / "leaderboard_runs.csv")
+    keys = ["sea_state", "hardware", "cell", "repetition"]
+    seeds = runs.groupby(keys)["seed"].nunique()
+    assert (seeds == 1).all()  # one sea per condition and repetition, whatever the law
+    assert runs.groupby(keys).size().eq(len(SMALL.laws)).all()
+
+
+def test_the_drive_limited_cell_limits_the_drives_at_the_share_of_tp_smcs_ideal_peak(board):
+    out, _ = board
+    runs = pd.read_csv(out / "leaderboard_runs.csv")
+    ideal = runs[(runs["hardware"] == "ideal") & (runs["label"] == lb.REFERENCE)]
+    limit_x, limit_y = 0.6 * ideal["max_fx"].median(), 0.6 * ideal["max_fy"].median()
+    mpc = runs[(runs["hardware"] == "drives 60 %") & (runs["label"] == "MPC")]
+    # The MPC is told the limits: its command stays inside them (1e-9 N: the clamp is exact).
+    assert (mpc["max_fx"] <= limit_x + 1e-9).all() and (mpc["max_fy"] <= limit_y + 1e-9).all()
+    # TP-SMC is not told: its command exceeds the limit the drives then apply.
+    tp = runs[(runs["hardware"] == "drives 60 %") & (runs["label"] == lb.REFERENCE)]
+    assert (tp["max_fy"] > limit_y).any()
+
+
+def test_running_again_resumes_every_cell_and_changes_nothing(board):
+    out, _ = board
+    before = pd.read_csv(out / "leaderboard_runs.csv")
+    said: list[str] = []
+    lb.run(out, seeds=2, env=SMALL, progress=False, figures=False, say=said.append)
+    assert said and all(line.endswith("(resuming)") for line in said), said
+    pd.testing.assert_frame_equal(pd.read_csv(out / "leaderboard_runs.csv"), before)
+
+
+def test_a_run_that_does_not_complete_loses_and_ties_count_half():
+    rows = []
+    for label, status, rmse in (
+        ("TP-SMC", "completed", 0.1),
+        ("A", "diverged", math.nan),
+        ("B", "completed", 0.1),
+    ):
+        rows.append(
+            {
+                "sea_state": 3,
+                "hardware": "ideal",
+                "cell": 0,
+                "repetition": 0,
+                "label": label,
+                "status": status,
+                "rmse_after_arrival_x": rmse,
+                "rmse_after_arrival_y": rmse / 2,
+                **{m: 1.0 for m in lb.SHOWN if not m.startswith("rmse")},
+            }
+        )
+    s = lb.summarize(pd.DataFrame(rows)).set_index("label")
+    assert s.loc["A", "win_rate"] == 0.0 and s.loc["A", "placed"] == 0.0
+    assert s.loc["B", "win_rate"] == 0.5 and s.loc["B", "placed"] == 1.0
+    assert np.isnan(s.loc["A", "rmse_after_arrival_x_median"])
+
+
+def test_drive_cells_need_the_ideal_ones():
+    with pytest.raises(ValueError, match="need the ideal ones"):
+        lb.run_parts(Path("unused"), 1, dataclasses.replace(SMALL, hardware=("drives 60 %",)))
