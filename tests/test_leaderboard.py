@@ -100,10 +100,12 @@ def test_a_run_that_does_not_complete_loses_and_ties_count_half():
                 "hardware": "ideal",
                 "cell": 0,
                 "repetition": 0,
+                "seed": 7,
                 "label": label,
                 "status": status,
                 "rmse_after_arrival_x": rmse,
                 "rmse_after_arrival_y": rmse / 2,
+                "rmse_after_arrival_l": rmse / 4,
                 **{m: 1.0 for m in lb.SHOWN if not m.startswith("rmse")},
             }
         )
@@ -111,6 +113,28 @@ def test_a_run_that_does_not_complete_loses_and_ties_count_half():
     assert s.loc["A", "win_rate"] == 0.0 and s.loc["A", "placed"] == 0.0
     assert s.loc["B", "win_rate"] == 0.5 and s.loc["B", "placed"] == 1.0
     assert np.isnan(s.loc["A", "rmse_after_arrival_x_median"])
+    assert s.loc["B", "tie_rate"] == 1.0 and s.loc["A", "tie_rate"] == 0.0
+
+
+def test_a_rope_left_off_its_target_is_not_placed():
+    rows = [
+        {
+            "sea_state": 3,
+            "hardware": "ideal",
+            "cell": 0,
+            "repetition": 0,
+            "seed": 7,
+            "label": label,
+            "status": "completed",
+            "rmse_after_arrival_x": 0.1,
+            "rmse_after_arrival_y": 0.1,
+            "rmse_after_arrival_l": rope,
+            **{m: 1.0 for m in lb.SHOWN if not m.startswith("rmse")},
+        }
+        for label, rope in (("TP-SMC", 12.0), ("B", 0.01))
+    ]
+    s = lb.summarize(pd.DataFrame(rows)).set_index("label")
+    assert s.loc["TP-SMC", "placed"] == 0.0 and s.loc["B", "placed"] == 1.0 and s.loc["B", "win_rate"] == 1.0
 
 
 def test_drive_cells_need_the_ideal_ones():

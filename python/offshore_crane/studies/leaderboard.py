@@ -13,12 +13,14 @@ conditions (the campaign's pairing), so each of its runs has TP-SMC's run as its
 
 Each cell is a campaign (``offshore_crane.campaign``) stored in ``OUT/parts/NAME/``: resumable,
 and run on a Dask cluster with ``client``. The ideal cells run first (the drive limits come from
-them). The report: per cell and law the share of seas placed (within 0.25 m RMS of the target
-after the planned arrival in x and y, ``docs/robustness.md``) with its 95 % Wilson interval, the
-median and 95 % interval of the paper's metrics and the peak forces, and the paired win rate
-against TP-SMC (the share of pairs in which the law's larger RMSE after arrival, of x and y, is
-smaller; a run that does not complete loses to one that does); overall, the same over every
-cell, and a figure of laws by cells coloured by the win rate.
+them). The report: per cell and law the share of runs placed (within 0.25 m RMS of the target
+after the planned arrival in x, y and the rope length, ``docs/robustness.md``'s criterion with the
+hoist added) with a 95 % interval from resampling the seas, the median and 95 % range of the
+paper's metrics and the peak forces over the completed runs, and the paired win rate against
+TP-SMC (the share of pairs in which the law's largest RMSE after arrival, of x, y and l, is
+smaller; a run that does not complete loses to one that does; ties, mostly both failing, count
+half, and their share is given); overall, the same over every cell, and a figure of laws by
+cells coloured by the win rate.
 
     offshore-crane leaderboard --out leaderboard --seeds 2
 """
@@ -34,7 +36,6 @@ from typing import Any
 import numpy as np
 
 from ..campaign import campaign_from_document, run_campaign
-from ..campaign.statistics import wilson_interval
 from ..campaign.store import MANIFEST
 from ..io.files import save_figure, write_atomic, write_csv
 from ..sea.spectra import sea_state
@@ -225,17 +226,10 @@ def run_parts(
     return pd.concat(tables, ignore_index=True)
 
 
-def _wilson(k: int, n: int) -> tuple[float, float]:
-    """The 95 % Wilson interval of k successes in n (NaN for none)."""
-    if n == 0:
-        return (math.nan, math.nan)
-    lo, hi = wilson_interval(k, n)
-    return (float(lo), float(hi))
-
-
 SHOWN = (
     "rmse_after_arrival_x",
     "rmse_after_arrival_y",
+    "rmse_after_arrival_l",
     "residual_lateral_sway",
     "residual_longitudinal_sway",
     "max_fx",
@@ -246,32 +240,70 @@ SHOWN = (
 
 
 def _scored(table: Any) -> Any:
-    """The table with ``placed`` and ``score`` (the larger RMSE after arrival; infinite for a
-    run that did not complete, so that it loses every pair)."""
+    """The table with ``placed`` and ``score`` (the largest RMSE after arrival of x, y and the
+    rope length l; infinite for a run that did not complete, so that it loses every pair)."""
     t = table.copy()
     done = t["status"] == "completed"
-    worst = np.maximum(t["rmse_after_arrival_x"].to_numpy(float), t["rmse_after_arrival_y"].to_numpy(float))
+    axes = [t[f"rmse_after_arrival_{a}"].to_numpy(float) for a in "xyl"]
+    worst = np.maximum(np.maximum(axes[0], axes[1]), axes[2])
     t["score"] = np.where(done & np.isfinite(worst), worst, np.inf)
     t["placed"] = t["score"] <= PLACED
     return t
 
 
 def _paired(t: Any) -> Any:
-    """Each run's score beside its TP-SMC pair's (the same cell, condition and sea)."""
+    """Each run's score beside its TP-SMC pair's (the same cell, condition and sea); every run
+    must have one."""
     keys = ["sea_state", "hardware", "cell", "repetition"]
     ref = t[t["label"] == REFERENCE][[*keys, "score"]].rename(columns={"score": "reference_score"})
-    return t.merge(ref, on=keys, how="left")
+    out = t.merge(ref, on=keys, how="left", validate="many_to_one")
+    if out["reference_score"].isna().any():
+        raise ValueError(
+            f"some runs have no {REFERENCE} run in the same cell, condition and sea to pair with"
+        )
+    return out
+
+
+BOOTSTRAP = 2000
+"""Resamples of the seas for the intervals."""
+
+
+def _cluster_interval(numerator: np.ndarray, denominator: np.ndarray) -> tuple[float, float]:
+    """The 95 % percentile interval of sum(numerator) / sum(denominator) when the seas (one
+    entry each, integer counts) are resampled with replacement: runs that share a sea (the five
+    hardware conditions of a sea state, the payload beliefs) are not independent, so the seas are
+    what is resampled, not the runs. Integer sums: the same bits on every CPU."""
+    if len(numerator) == 0 or denominator.sum() == 0:
+        return (math.nan, math.nan)
+    rng = np.random.default_rng(2300)
+    pick = rng.integers(0, len(numerator), size=(BOOTSTRAP, len(numerator)))
+    ratio = numerator[pick].sum(axis=1) / denominator[pick].sum(axis=1)
+    lo, hi = np.quantile(ratio, (0.025, 0.975))
+    return (float(lo), float(hi))
 
 
 def _group_row(g: Any, paired: Any) -> dict[str, Any]:
     n, k = len(g), int(g["placed"].sum())
-    lo, hi = _wilson(k, n)
-    row: dict[str, Any] = {"runs": n, "placed": k / n, "placed_low": lo, "placed_high": hi}
+    seas = g.assign(
+        won2=2 * (g["score"] < g["reference_score"]) + (g["score"] == g["reference_score"]),
+        one=1,
+    ).groupby(["sea_state", "seed"])
+    placed_by_sea = seas["placed"].sum().to_numpy(dtype=np.int64)
+    runs_by_sea = seas["one"].sum().to_numpy(dtype=np.int64)
+    won2_by_sea = seas["won2"].sum().to_numpy(dtype=np.int64)
+    lo, hi = _cluster_interval(placed_by_sea, runs_by_sea)
+    row: dict[str, Any] = {
+        "runs": n,
+        "seas": len(runs_by_sea),
+        "placed": k / n,
+        "placed_low": lo,
+        "placed_high": hi,
+    }
     wins = paired["score"] < paired["reference_score"]
     ties = paired["score"] == paired["reference_score"]
-    w = int(wins.sum()) + 0.5 * int(ties.sum())
-    row["win_rate"] = w / len(paired) if len(paired) else math.nan
-    row["win_low"], row["win_high"] = _wilson(round(w), len(paired))
+    row["win_rate"] = (int(wins.sum()) + 0.5 * int(ties.sum())) / len(paired) if len(paired) else math.nan
+    row["tie_rate"] = int(ties.sum()) / len(paired) if len(paired) else math.nan
+    row["win_low"], row["win_high"] = _cluster_interval(won2_by_sea, 2 * runs_by_sea)
     ok = g[g["status"] == "completed"]
     for m in SHOWN:
         v = ok[m].to_numpy(dtype=float)
@@ -312,7 +344,7 @@ def rank(table: Any) -> Any:
 
 def plot(summary: Any, folder: Path) -> Path:
     """Laws by cells, coloured by the paired win rate against TP-SMC, each square labelled with
-    the share of seas placed."""
+    the share of runs placed."""
     from ..viz.plotting import pyplot
 
     plt = pyplot()
@@ -332,7 +364,7 @@ def plot(summary: Any, folder: Path) -> Path:
     ax.set_xticks(range(len(cells)), [f"SS{c}\n{h}" for c, h in cells], fontsize=7, rotation=90)
     ax.set_yticks(range(len(laws)), laws, fontsize=8)
     fig.colorbar(image, ax=ax, label="paired win rate against TP-SMC")
-    ax.set_title("seas placed (%) in each cell; colour: wins against the paper's TP-SMC", fontsize=9)
+    ax.set_title("runs placed (%) in each cell; colour: wins against the paper's TP-SMC", fontsize=9)
     fig.tight_layout()
     path = save_figure(folder, "leaderboard.png", fig)
     plt.close(fig)
@@ -342,7 +374,7 @@ def plot(summary: Any, folder: Path) -> Path:
 def format_ranking(ranking: Any) -> list[str]:
     """The ranking as printed lines."""
     lines = [
-        "law: seas placed [95 %], paired win rate against TP-SMC [95 %], median RMSE after arrival x, y (m)"
+        "law: runs placed [95 %], paired win rate against TP-SMC [95 %], median RMSE after arrival x, y (m)"
     ]
     for _, r in ranking.iterrows():
         lines.append(
@@ -358,7 +390,8 @@ def markdown(ranking: Any, summary: Any) -> str:
     them as this writes them)."""
     lines = [
         (
-            "| law | seas placed [95 %] | paired win rate against TP-SMC [95 %] | median RMSE after arrival x, y (m) "
+            "| law | runs placed [95 %] | paired win rate against TP-SMC [95 %] (ties) "
+            "| median RMSE after arrival x, y, l (m) "
             "| median residual sway lateral, longitudinal (rad) | median peak fx, fy (kN) |"
         ),
         "| --- | --- | --- | --- | --- | --- |",
@@ -367,13 +400,15 @@ def markdown(ranking: Any, summary: Any) -> str:
         lines.append(
             f"| {r['label']} | {100 * r['placed']:.1f} % [{100 * r['placed_low']:.1f}, {100 * r['placed_high']:.1f}] "
             f"| {100 * r['win_rate']:.1f} % [{100 * r['win_low']:.1f}, {100 * r['win_high']:.1f}] "
-            f"| {r['rmse_after_arrival_x_median']:.3f}, {r['rmse_after_arrival_y_median']:.3f} "
+            f"({100 * r['tie_rate']:.0f} %) "
+            f"| {r['rmse_after_arrival_x_median']:.3f}, {r['rmse_after_arrival_y_median']:.3f}, "
+            f"{r['rmse_after_arrival_l_median']:.3f} "
             f"| {r['residual_lateral_sway_median']:.4f}, {r['residual_longitudinal_sway_median']:.4f} "
             f"| {r['max_fx_median'] / 1e3:.1f}, {r['max_fy_median'] / 1e3:.1f} |"
         )
     cells = list(dict.fromkeys(zip(summary["sea_state"], summary["hardware"], strict=True)))
     laws = list(ranking["label"])
-    lines += ["", "| seas placed (%) | " + " | ".join(laws) + " |", "| --- |" + " --- |" * len(laws)]
+    lines += ["", "| runs placed (%) | " + " | ".join(laws) + " |", "| --- |" + " --- |" * len(laws)]
     placed = summary.set_index(["sea_state", "hardware", "label"])["placed"]
     for code, hardware in cells:
         values = [f"{100 * placed.get((code, hardware, law), math.nan):.0f}" for law in laws]
