@@ -227,9 +227,10 @@ def test_the_budget_and_the_warm_start():
     cold = law.sample(0.0, q, np.zeros(5), ref, 1e-3)
     warm = law.sample(0.001, q, np.zeros(5), ref, 1e-3, internal=cold["internal"])
     assert np.all(warm["gain"][:2] < cold["gain"][:2]), (cold["gain"], warm["gain"])
-    # Nearly the same horizontal forces: the second problem differs only by its rate window and by
-    # the disturbance measured at the applied force instead of the feedforward (measured 1.4e-4).
-    np.testing.assert_allclose(warm["force"][:2], cold["force"][:2], rtol=1e-3)
+    # Nearly the same horizontal forces: the second problem differs by its rate window, by the
+    # disturbance measured at the applied force instead of the feedforward, and by the observer's
+    # first update (the measured velocity stays zero where the law predicted T a): measured 2.4e-3.
+    np.testing.assert_allclose(warm["force"][:2], cold["force"][:2], rtol=2e-2)
 
 
 def test_the_paper_move_in_still_water_arrives_and_settles():
@@ -251,3 +252,15 @@ def test_refusals_name_the_field():
         oc.simulate(oc.Scenario(controller=oc.MPC(), control_period=0.5, duration=1.0))
     with pytest.raises(oc.InvalidInputError, match="mpc_problems is the MPC's"):
         oc.TPSMC().core(oc.CraneParams()).mpc_problems(0.0, np.zeros(5), np.zeros(5), np.zeros((3, 3)), 1e-3)
+
+
+@pytest.mark.parametrize("belief", [0.95, 1.05])
+def test_the_observer_takes_out_a_wrong_payload_belief(belief):
+    """The disturbance observer is the law's integral action: believing the 20 t payload 5 % light
+    or heavy (9.8 kN of weight fed forward wrongly on the hoist), the move still ends on its
+    target. Measured 1.4e-4 m RMS on the rope after arrival and 2e-5 m at the end; without the
+    observer the hoist settled 0.16-0.18 m off (docs/control.md)."""
+    model = oc.CraneParams(payload_mass=20000.0 * belief)
+    r = oc.simulate(oc.Scenario(controller=oc.MPC(model=model), duration=40.0))
+    assert r.metrics().rmse_after_arrival_l < 1.5e-3
+    assert np.abs(r.final_q[:3] - np.array(oc.Move().target)).max() < 2e-4

@@ -426,8 +426,10 @@ class MPC(CoreLaw):
     over the horizon, it minimizes ``sum xi'Q xi + r u~^2 + r_d (u_k - u_(k-1))^2`` over N = 8
     steps subject to ``|u| <= force_limit``, the force's rate within ``rate_limit`` (over the
     control period for the first step) and ``|delta|, |theta| <= sway_limit`` (docs/control.md).
-    The applied force is the first input clamped to its box: always inside the limits. It runs
-    only sampled (``control.every``, a period at most ``horizon / 8``).
+    The applied force is the first input clamped to its box: always inside the limits. A
+    disturbance observer (time constant 3 s) estimates the acceleration its model misses on x, y
+    and l, its integral action (a wrong payload belief is taken out). It runs only sampled
+    (``control_period``, at most ``horizon / 8``).
 
     Parameters
     ----------

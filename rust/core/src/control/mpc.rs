@@ -21,6 +21,13 @@
 //! `docs/control.md`: at 1 kHz the problem is solved again 1500 times per horizon, and a held
 //! disturbance costs nothing to predict and cannot extrapolate a bad fit).
 //!
+//! **Integral action.** A disturbance observer adds to d the acceleration the law's own model
+//! misses on each actuated axis (a wrong payload mass, friction): each sample compares the
+//! measured velocities of x, y and l with those the last sample predicted (the full model under
+//! the force it applied, plus the estimate) and moves the estimate by the difference over
+//! [`OBSERVER_TIME_CONSTANT`]. With the payload believed 5 % wrong the move still ends within
+//! 2e-5 m of its target (`tests/test_mpc.py`).
+//!
 //! The model is discretized exactly (zero-order hold) over h, in closed form (one sine-cosine
 //! pair of `W h / 2` per sample, [`horizontal_step`]), at every sample at the measured l: the
 //! schedule on the rope length is exact, and no table is stored.
@@ -75,6 +82,11 @@ const N: usize = HORIZON_STEPS;
 pub const MPC_ROWS: usize = 3 * N - 1;
 /// The largest W h (rad) of the horizon's step: shorter steps on short ropes.
 pub const MAX_PHASE_STEP: f64 = 1.2;
+/// The disturbance observer's time constant tau, s: the integral action settles a constant
+/// acceleration error in a few tau (at least the control period). 1 s took out a wrong payload
+/// belief 5 times closer but made the law lose every sea at a 300 ms measurement delay
+/// (`docs/robustness.md`); 3 s keeps the margin of the law without an observer.
+pub const OBSERVER_TIME_CONSTANT: f64 = 3.0;
 /// The longest horizon accepted, s.
 pub const MAX_HORIZON: f64 = 60.0;
 /// The largest iteration budget accepted.
@@ -257,21 +269,33 @@ pub struct MpcInternal {
     pub started: bool,
     /// x, y, l.
     pub axes: [AxisIterates; 3],
+    /// The observer's estimate of the acceleration the law's model misses on x, y and l,
+    /// m/s^2 (a wrong payload mass, friction): the integral action.
+    pub disturbance: [f64; 3],
+    /// The velocities of x, y and l the last sample predicted for this one, m/s.
+    pub predicted: [f64; 3],
 }
 
 impl MpcInternal {
     /// How many numbers [`MpcInternal::values`] gives.
-    pub const LEN: usize = 4 + 3 * (N + 2 * MPC_ROWS);
+    pub const LEN: usize = 4 + 3 * (N + 2 * MPC_ROWS) + 6;
 
-    /// The states as numbers: the applied force, 1 if started (0 if not), then per axis x, z, y.
+    /// The states as numbers: the applied force, 1 if started (0 if not), per axis x, z, y, then
+    /// the estimated disturbance and the predicted velocities.
     pub fn values(&self) -> [f64; Self::LEN] {
         let mut out = [0.0; Self::LEN];
         let started = [if self.started { 1.0 } else { 0.0 }];
-        let parts = self.applied.iter().chain(started.iter()).chain(
-            self.axes
-                .iter()
-                .flat_map(|a| a.x.iter().chain(a.z.iter()).chain(a.y.iter())),
-        );
+        let parts = self
+            .applied
+            .iter()
+            .chain(started.iter())
+            .chain(
+                self.axes
+                    .iter()
+                    .flat_map(|a| a.x.iter().chain(a.z.iter()).chain(a.y.iter())),
+            )
+            .chain(self.disturbance.iter())
+            .chain(self.predicted.iter());
         for (slot, v) in out.iter_mut().zip(parts) {
             *slot = *v;
         }
@@ -311,10 +335,14 @@ impl MpcInternal {
                 *v = next();
             }
         }
+        let disturbance = [next(), next(), next()];
+        let predicted = [next(), next(), next()];
         Ok(MpcInternal {
             applied,
             started,
             axes,
+            disturbance,
+            predicted,
         })
     }
 
@@ -341,7 +369,7 @@ impl MpcInternal {
                 }
             }
         }
-        None
+        scan(&self.disturbance, &mut at).or_else(|| scan(&self.predicted, &mut at))
     }
 
     /// Whether every number is finite.
@@ -350,7 +378,12 @@ impl MpcInternal {
             .axes
             .iter()
             .flat_map(|a| a.x.iter().chain(a.z.iter()).chain(a.y.iter()));
-        self.applied.iter().chain(axes).all(|v| v.is_finite())
+        let observer = self.disturbance.iter().chain(self.predicted.iter());
+        self.applied
+            .iter()
+            .chain(axes)
+            .chain(observer)
+            .all(|v| v.is_finite())
     }
 }
 
@@ -531,7 +564,8 @@ impl ModelPredictive {
         eom: Option<&EquationsOfMotion>,
     ) -> Result<[AxisProblem; 3], Error> {
         let mut out = [AxisProblem::EMPTY; 3];
-        self.for_each_problem(m, internal, period, eom, |axis, problem| {
+        let observed = self.observed(m, internal, period);
+        self.for_each_problem(m, internal, &observed, period, eom, |axis, problem| {
             if let Some(slot) = out.get_mut(axis) {
                 *slot = *problem;
             }
@@ -546,6 +580,7 @@ impl ModelPredictive {
         &self,
         m: &Measurement,
         internal: &MpcInternal,
+        observed: &[f64; 3],
         period: f64,
         eom: Option<&EquationsOfMotion>,
         mut visit: impl FnMut(usize, &AxisProblem) -> Result<(), Error>,
@@ -612,7 +647,8 @@ impl ModelPredictive {
             let (sway, sway_rate, sway_acc) = sways.get(axis).copied().unwrap_or_default();
             let ua = u.get(axis).copied().unwrap_or(f64::NAN);
             let d = [
-                [x_acc, y_acc].get(axis).copied().unwrap_or(f64::NAN) - linear_v(ua, sway),
+                [x_acc, y_acc].get(axis).copied().unwrap_or(f64::NAN) - linear_v(ua, sway)
+                    + observed.get(axis).copied().unwrap_or(f64::NAN),
                 sway_acc - linear_w(ua, sway),
             ];
             let sr = sway_ref.get(axis).copied().unwrap_or(f64::NAN);
@@ -629,10 +665,28 @@ impl ModelPredictive {
             )?;
         }
         let hoist_step = hoist_step(mp, h);
-        let d = [l_acc - (u_hoist + mp * g) / mp];
+        let [_, _, observed_hoist] = *observed;
+        let d = [l_acc - (u_hoist + mp * g) / mp + observed_hoist];
         let xi = [e.z, e_dot.z];
         let settings = self.axis(2, period, h, internal, u_r_hoist);
         visit(2, &condense::<2>(&hoist_step, &xi, &d, &settings, None))
+    }
+
+    /// The disturbance observer's estimate at this sample: the last estimate moved by
+    /// `(v - v_predicted) / tau` on each actuated axis, `v_predicted` the last sample's
+    /// prediction of this velocity from the full model and the last estimate (a first-order
+    /// observer of a constant acceleration error, time constant [`OBSERVER_TIME_CONSTANT`];
+    /// zero before the first sample). It is the law's integral action.
+    fn observed(&self, m: &Measurement, internal: &MpcInternal, period: f64) -> [f64; 3] {
+        if !internal.started {
+            return [0.0; 3];
+        }
+        let qd = m.state.qd_array();
+        let mut out = internal.disturbance;
+        for ((o, v), p) in out.iter_mut().zip(qd.iter()).zip(internal.predicted.iter()) {
+            *o += (v - p) / OBSERVER_TIME_CONSTANT.max(period);
+        }
+        out
     }
 
     /// The settings of axis `i` for [`condense`].
@@ -1086,6 +1140,8 @@ impl Controller for ModelPredictive {
             applied: [0.0; 3],
             started: false,
             axes: [AxisIterates::ZERO; 3],
+            disturbance: [0.0; 3],
+            predicted: [0.0; 3],
         }
     }
 
@@ -1122,9 +1178,18 @@ impl Controller for ModelPredictive {
         model: Option<&EquationsOfMotion>,
     ) -> Result<ControlOutput, Error> {
         let budget = self.settings.iterations as usize;
+        let built;
+        let eom = match model {
+            Some(e) => e,
+            None => {
+                built = model_at(&self.model, m)?;
+                &built
+            }
+        };
         let mut next = *internal;
+        let observed = self.observed(m, internal, period);
         let mut out = ControlOutput::default();
-        self.for_each_problem(m, internal, period, model, |axis, p| {
+        self.for_each_problem(m, internal, &observed, period, Some(eom), |axis, p| {
             let Some(it) = next.axes.get_mut(axis) else {
                 return Ok(());
             };
@@ -1138,6 +1203,15 @@ impl Controller for ModelPredictive {
             }
             Ok(())
         })?;
+        // The velocities the next sample should see, by the full model under the force just
+        // applied and the estimated disturbance (a zero-order hold over the period).
+        let qdd: [f64; 5] = eom.accelerations(&out.force, &Vector3::zeros())?.into();
+        let qd = m.state.qd_array();
+        for (i, p) in next.predicted.iter_mut().enumerate() {
+            let at = |a: &[f64]| a.get(i).copied().unwrap_or(f64::NAN);
+            *p = at(&qd) + period * (at(&qdd) + at(&observed));
+        }
+        next.disturbance = observed;
         next.started = true;
         *internal = next;
         Ok(out)
