@@ -290,3 +290,13 @@ def test_tune_refuses_a_folder_with_a_search_unless_resumed_and_resumes_with_mor
     path.write_text(TUNING.replace("maxiter = 2", "maxiter = 3"))
     assert main(["tune", str(path), "--out", str(out), "--resume"]) == 0
     assert json.loads((out / "checkpoint.json").read_text())["generation"] == 3
+
+
+def test_the_mpc_is_tuned_within_its_ranges():
+    """The MPC's cost weights have search ranges; one short search keeps every gain inside them and
+    the training objective no worse than the preset's (the preset is in the first population)."""
+    bounds = tuning.DEFAULT_BOUNDS[oc.MPC]
+    r = tuning.tune(oc.MPC(), seas([1]), maxiter=2, popsize=2, progress=False)
+    assert r.train_tuned <= r.train_initial
+    assert set(r.gains) == set(bounds)
+    assert all(bounds[k][0] <= v <= bounds[k][1] for k, v in r.gains.items())

@@ -35,7 +35,7 @@ import numpy as np
 
 from .._core import InvalidInputError
 from ..config.schema import Check, Invalid, Reader, integer, number
-from ..control import ASMC, HSMC, LQI, STSMC, TPPD, TPSMC, CoreController, field_of, is_core_controller
+from ..control import ASMC, HSMC, LQI, MPC, STSMC, TPPD, TPSMC, CoreController, field_of, is_core_controller
 from ..io.progress import Progress
 from ..runs import describe, simulate_batch
 from ..scenario import Scenario
@@ -118,11 +118,22 @@ DEFAULT_BOUNDS: dict[type, dict[str, tuple[float, float]]] = {
         "reaching_rate[0]": (0.5, 10.0),
         "reaching_rate[1]": (0.5, 10.0),
     },
+    MPC: {
+        "position_weight[0]": (10.0, 1e4),
+        "position_weight[1]": (10.0, 1e4),
+        "velocity_weight[0]": (0.0, 1e3),
+        "velocity_weight[1]": (0.0, 1e3),
+        "sway_weight": (0.0, 1e6),
+        "sway_rate_weight": (0.0, 1e5),
+        "force_weight[0]": (1e-10, 1e-8),
+        "force_weight[1]": (1e-10, 1e-8),
+    },
 }
 """The search ranges by controller: inside the stability conditions (TP-SMC, ASMC and ST-SMC
 need lambda > 0, k1 > 0, k2 < 0, K > 0, mu > 0; TP-PD's k_u1 < 0 on the derived model; HSMC
 alpha > 0 and c2 > c1 > 0, which its ranges keep apart (c1 at most 2, c2 at least 2.5); LQI any weights its validation accepts, its Riccati design being
-stable by construction). LQI's and ST-SMC's are searched on the horizontal axes only, as the
+stable by construction; the MPC its cost weights, not its limits, horizon or budget, which are the
+drives' and the firmware's). LQI's and ST-SMC's are searched on the horizontal axes only, as the
 others' mostly are."""
 _TUNABLE = ", ".join(law.__name__ for law in DEFAULT_BOUNDS)
 """The laws that have search ranges, for messages."""
