@@ -87,28 +87,32 @@ def test_running_again_resumes_every_cell_and_changes_nothing(board):
     pd.testing.assert_frame_equal(pd.read_csv(out / "leaderboard_runs.csv"), before)
 
 
+def _run(label: str, status: str, x: float, y: float, rope: float) -> dict[str, object]:
+    """One row of a leaderboard table, in the first cell, condition and sea."""
+    return {
+        "sea_state": 3,
+        "hardware": "ideal",
+        "cell": 0,
+        "repetition": 0,
+        "seed": 7,
+        "label": label,
+        "status": status,
+        "rmse_after_arrival_x": x,
+        "rmse_after_arrival_y": y,
+        "rmse_after_arrival_l": rope,
+        **{m: 1.0 for m in lb.SHOWN if not m.startswith("rmse")},
+    }
+
+
 def test_a_run_that_does_not_complete_loses_and_ties_count_half():
-    rows = []
-    for label, status, rmse in (
-        ("TP-SMC", "completed", 0.1),
-        ("A", "diverged", math.nan),
-        ("B", "completed", 0.1),
-    ):
-        rows.append(
-            {
-                "sea_state": 3,
-                "hardware": "ideal",
-                "cell": 0,
-                "repetition": 0,
-                "seed": 7,
-                "label": label,
-                "status": status,
-                "rmse_after_arrival_x": rmse,
-                "rmse_after_arrival_y": rmse / 2,
-                "rmse_after_arrival_l": rmse / 4,
-                **{m: 1.0 for m in lb.SHOWN if not m.startswith("rmse")},
-            }
+    rows = [
+        _run(label, status, rmse, rmse / 2, rmse / 4)
+        for label, status, rmse in (
+            ("TP-SMC", "completed", 0.1),
+            ("A", "diverged", math.nan),
+            ("B", "completed", 0.1),
         )
+    ]
     s = lb.summarize(pd.DataFrame(rows)).set_index("label")
     assert s.loc["A", "win_rate"] == 0.0 and s.loc["A", "placed"] == 0.0
     assert s.loc["B", "win_rate"] == 0.5 and s.loc["B", "placed"] == 1.0
@@ -117,22 +121,7 @@ def test_a_run_that_does_not_complete_loses_and_ties_count_half():
 
 
 def test_a_rope_left_off_its_target_is_not_placed():
-    rows = [
-        {
-            "sea_state": 3,
-            "hardware": "ideal",
-            "cell": 0,
-            "repetition": 0,
-            "seed": 7,
-            "label": label,
-            "status": "completed",
-            "rmse_after_arrival_x": 0.1,
-            "rmse_after_arrival_y": 0.1,
-            "rmse_after_arrival_l": rope,
-            **{m: 1.0 for m in lb.SHOWN if not m.startswith("rmse")},
-        }
-        for label, rope in (("TP-SMC", 12.0), ("B", 0.01))
-    ]
+    rows = [_run(label, "completed", 0.1, 0.1, rope) for label, rope in (("TP-SMC", 12.0), ("B", 0.01))]
     s = lb.summarize(pd.DataFrame(rows)).set_index("label")
     assert s.loc["TP-SMC", "placed"] == 0.0 and s.loc["B", "placed"] == 1.0 and s.loc["B", "win_rate"] == 1.0
 

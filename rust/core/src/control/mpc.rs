@@ -563,6 +563,14 @@ impl ModelPredictive {
         period: f64,
         eom: Option<&EquationsOfMotion>,
     ) -> Result<[AxisProblem; 3], Error> {
+        let built;
+        let eom = match eom {
+            Some(e) => e,
+            None => {
+                built = model_at(&self.model, m)?;
+                &built
+            }
+        };
         let mut out = [AxisProblem::EMPTY; 3];
         let observed = self.observed(m, internal, period);
         self.for_each_problem(m, internal, &observed, period, eom, |axis, problem| {
@@ -582,7 +590,7 @@ impl ModelPredictive {
         internal: &MpcInternal,
         observed: &[f64; 3],
         period: f64,
-        eom: Option<&EquationsOfMotion>,
+        eom: &EquationsOfMotion,
         mut visit: impl FnMut(usize, &AxisProblem) -> Result<(), Error>,
     ) -> Result<(), Error> {
         if !(period.is_finite() && period > 0.0) {
@@ -592,14 +600,6 @@ impl ModelPredictive {
                 allowed: "the MPC runs sampled: its period must be finite and > 0 s",
             });
         }
-        let built;
-        let eom = match eom {
-            Some(e) => e,
-            None => {
-                built = model_at(&self.model, m)?;
-                &built
-            }
-        };
         m.reference.validate()?;
         let bad = if internal.is_finite() {
             None
@@ -1189,7 +1189,7 @@ impl Controller for ModelPredictive {
         let mut next = *internal;
         let observed = self.observed(m, internal, period);
         let mut out = ControlOutput::default();
-        self.for_each_problem(m, internal, &observed, period, Some(eom), |axis, p| {
+        self.for_each_problem(m, internal, &observed, period, eom, |axis, p| {
             let Some(it) = next.axes.get_mut(axis) else {
                 return Ok(());
             };
