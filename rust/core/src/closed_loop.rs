@@ -602,7 +602,7 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
     let mut state = Sampled::start(run, io, every, initial, start)?;
     for k in 0..=steps {
         let time = run.config.t0 + k as f64 * run.config.dt;
-        if !recorder.record(k, time, &state.sample()) {
+        if !recorder.record_on(k, time, &state.sample(), &state.start.disturbances.ship) {
             return Ok(RunStatus::Stopped { step: k, time });
         }
         if k == steps {
@@ -768,7 +768,7 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
             let control = run.controller.output(&m, &y.internal).map_err(|e| {
                 e.diverged_at(k.saturating_sub(1), time - dt, last.q_array(), last.qd_array())
             })?;
-            if !recorder.record(k, time, &Sample::ideal(last, control)) {
+            if !recorder.record_on(k, time, &Sample::ideal(last, control), &start.disturbances.ship) {
                 return Ok(RunStatus::Stopped { step: k, time });
             }
             break;
@@ -810,7 +810,7 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
             .and_then(|n| n.plant.validate().map(|()| n))
         };
         // Sample k is good whatever the step does; record it before reporting a divergence.
-        if !recorder.record(k, time, &Sample::ideal(last, control)) {
+        if !recorder.record_on(k, time, &Sample::ideal(last, control), &start.disturbances.ship) {
             return Ok(RunStatus::Stopped { step: k, time });
         }
         y = stepped.map_err(diverged)?;

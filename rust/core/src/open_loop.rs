@@ -93,7 +93,7 @@ pub fn integrate_forces_into<R: Recorder + ?Sized>(
                     ..ControlOutput::default()
                 },
             );
-            if !recorder.record(k, time, &sample) {
+            if !recorder.record_on(k, time, &sample, &start.ship) {
                 return Ok(RunStatus::Stopped { step: k, time });
             }
             let Some(u) = forces.get(k) else { break };
@@ -214,7 +214,7 @@ pub fn integrate_prescribed_motion_into<R: Recorder + ?Sized>(
                     ..ControlOutput::default()
                 },
             );
-            if !recorder.record(k, time, &sample) {
+            if !recorder.record_on(k, time, &sample, &start.ship) {
                 return Ok(RunStatus::Stopped { step: k, time });
             }
             if k == steps {

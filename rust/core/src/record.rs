@@ -3,6 +3,7 @@
 
 use crate::control::ControlOutput;
 use crate::error::{Divergence, Error};
+use crate::ship::ShipMotion;
 use crate::state::State;
 use nalgebra::Vector3;
 
@@ -36,6 +37,15 @@ impl Sample {
 pub trait Recorder {
     /// One sample.
     fn record(&mut self, step: usize, time: f64, sample: &Sample) -> bool;
+
+    /// One sample with the crane ship's motion at its instant, for a recorder that needs the
+    /// payload's inertial position (a touchdown watch, `touchdown::LandingWatch`): the loops
+    /// call this one. By default it is [`Recorder::record`], and the motion costs nothing.
+    #[inline(always)]
+    fn record_on(&mut self, step: usize, time: f64, sample: &Sample, ship: &ShipMotion) -> bool {
+        let _ = ship;
+        self.record(step, time, sample)
+    }
 }
 
 /// The steps a buffer of `len` samples holds (N + 1 samples for N steps), for the functions
