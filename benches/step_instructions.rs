@@ -8,7 +8,12 @@
 //! Run it at two step counts and divide the difference of the totals by the difference of
 //! the counts: setup and process start cancel out. A fifth argument picks hardware (`sensors`,
 //! `delays`, `drives`, `inertia`, `friction`, `all`; the fourth is `sea` or `still`), a sixth
-//! the step in ms (1 by default; `benches/compare.py`'s coarse steps are 16.67 and 12.5).
+//! the step in ms (1 by default; `benches/compare.py`'s coarse steps are 16.67 and 12.5). With
+//! `landing` as the law's name (and `smc` understood), TP-SMC's run also watches a landing on a
+//! second vessel's deck moved by 200 components of its own (`touchdown::LandingWatch`, the deck
+//! far below so that the watch runs every step). Its own function: the other runs' loops stay as
+//! they were compiled before it (their counts move by tens of instructions with the caller's
+//! shape).
 //! `benches/README.md` has the numbers.
 #![allow(
     clippy::unwrap_used,
@@ -30,7 +35,8 @@ use offshore_crane_core::control::{
 use offshore_crane_core::open_loop::Disturbances;
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::PayloadForce;
-use offshore_crane_core::{CraneParams, ReferenceSource, ShipSource, State};
+use offshore_crane_core::touchdown::{AfterTouchdown, DeckMotion, LandingWatch};
+use offshore_crane_core::{CraneParams, ReferenceSource, ShipMotion, ShipSource, State};
 
 fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, hw: &str, dt: f64) {
     let reference = ReferenceSource::Shaped(fig5_plan());
@@ -76,6 +82,85 @@ fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, h
     std::hint::black_box(last.0);
 }
 
+/// TP-SMC's run of [`run`] with a landing watched at every step.
+fn run_landing(timing: ControlTiming, steps: usize, sea: bool, hw: &str, dt: f64) {
+    let law = TrajectorySlidingMode::new(SlidingModeGains::PAPER, CraneParams::PAPER).unwrap();
+    let reference = ReferenceSource::Shaped(fig5_plan());
+    let band = |j: usize| 0.42 + 3.78 * (j as f64 + 0.5) / 200.0;
+    let components: Vec<Harmonic<3>> = (0..200)
+        .map(|j| Harmonic {
+            omega: band(j),
+            weight: [[0.01, 0.003], [0.0005, 0.0001], [0.0002, -0.0003]],
+        })
+        .collect();
+    // The deck: the same band of frequencies, other weights.
+    let deck: Vec<Harmonic<3>> = (0..200)
+        .map(|j| Harmonic {
+            omega: band(j),
+            weight: [[0.002, 0.001], [0.001, -0.002], [0.012, 0.004]],
+        })
+        .collect();
+    let mut store = vec![PhasorSlot::EMPTY; components.len()];
+    let mut deck_store = vec![PhasorSlot::EMPTY; deck.len()];
+    let ship = if sea {
+        ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(&components).unwrap(), &mut store).unwrap())
+    } else {
+        ShipSource::STILL
+    };
+    let mut d = Disturbances {
+        ship,
+        payload_force: PayloadForce::none(),
+    };
+    let config = ClosedLoopConfig {
+        dt,
+        t0: 0.0,
+        timing,
+        motion_reference_unit: true,
+    };
+    let cursor = HarmonicCursor::new(HarmonicSum::new(&deck).unwrap(), &mut deck_store).unwrap();
+    let watch = LandingWatch::new(
+        CraneParams::PAPER,
+        DeckMotion::Waves(cursor),
+        [0.0, 0.0, -100.0],
+        2.591,
+        AfterTouchdown::End,
+    )
+    .unwrap();
+    let mut watching = Watching {
+        last: Last(None),
+        watch,
+    };
+    run_closed_loop_with(
+        &CraneParams::PAPER,
+        &law,
+        &config,
+        &hardware(hw),
+        &State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]),
+        steps,
+        &reference,
+        &mut d,
+        &mut watching,
+    )
+    .unwrap();
+    std::hint::black_box(watching.last.0);
+}
+
+/// The last sample, with a landing watched at every step.
+struct Watching<'a> {
+    last: Last,
+    watch: LandingWatch<'a>,
+}
+
+impl Recorder for Watching<'_> {
+    fn record(&mut self, step: usize, time: f64, s: &Sample) -> bool {
+        self.last.record(step, time, s)
+    }
+
+    fn record_on(&mut self, step: usize, time: f64, s: &Sample, ship: &ShipMotion) -> bool {
+        self.last.record(step, time, s) && self.watch.observe(time, &s.state, ship).unwrap()
+    }
+}
+
 struct Last(Option<Sample>);
 
 impl Recorder for Last {
@@ -98,6 +183,7 @@ fn main() {
     let dt = args.get(6).and_then(|s| s.parse::<f64>().ok()).unwrap_or(1.0) * 1e-3;
     let p = CraneParams::PAPER;
     match law {
+        "landing" => run_landing(timing, steps, sea, hw, dt),
         "asmc" => run(
             &AdaptiveSlidingMode::new(SlidingModeGains::PAPER.surface, AdaptiveGainLaw::PAPER, 0.01, p)
                 .unwrap(),

@@ -4,10 +4,12 @@ docs/transfer.md ("Relative-motion compensation").
 
     python examples/ship_to_ship_landing.py [--seeds 12]
 
-The built-in crane ship and an identical barge 30 m to port, its origin 1.2 m lower; waves from
-100 deg; TP-SMC lowers the box straight down from l = 5 m over the landing point at (5, 10), the
-move ending with the box's bottom 0.3 m below the deck's mean level; the compensation starts at
-7.5 s, blended in over 3 s, knowing both hulls' motions exactly (an upper bound).
+The shipped scenario ship_to_ship_sea_state_3.toml on the seas of seeds 1..N: the built-in crane
+ship and an identical barge 30 m to port, its origin 1.2 m lower; waves from 100 deg; TP-SMC
+lowers the box straight down from l = 3 m over the landing point at (5, 10), the move ending
+with the box's bottom 0.3 m below the deck's mean level; the compensation starts at 7.5 s,
+blended in over 3 s, knowing both hulls' motions exactly (an upper bound). The core watches each
+landing inside its run and ends the run at touchdown.
 """
 
 from __future__ import annotations
@@ -17,26 +19,22 @@ import argparse
 import numpy as np
 
 import offshore_crane as oc
-from offshore_crane.sea import LandingPoint, SecondVessel, sea_state, sea_state_waves, vessel_pair
-from offshore_crane.transfer import Touchdown, compensated_reference, find_touchdown
+from offshore_crane.config import SCENARIO_DIR, load_document, read_toml
+from offshore_crane.landing import Touchdown
 
-CONTAINER_HEIGHT = 2.591  # an 8'6" box, m
-DECK_LEVEL = -1.2  # the barge's origin below the crane ship's O_s, m
-OVERSHOOT = 0.3  # the move ends with the box's bottom this far below the deck's mean level, m
+SCENARIO = SCENARIO_DIR / "ship_to_ship_sea_state_3.toml"
 
 
 def landing(seed: int) -> tuple[Touchdown | None, Touchdown | None]:
     """The touchdown without and with compensation in the sea of ``seed``."""
-    second = SecondVessel(position=(5.0, 30.0), level=DECK_LEVEL)
-    crane, barge = vessel_pair(sea_state_waves(sea_state(3), seed=seed, heading_deg=100.0), second)
-    point = LandingPoint(barge, second, x=0.0, y=-20.0)
-    rope = oc.CraneParams().height - (DECK_LEVEL + CONTAINER_HEIGHT - OVERSHOOT)
-    s = oc.Scenario(move=oc.Move(start=(5, 10, 5), target=(5, 10, rope)), ship=crane, duration=25.0)
-    plain = find_touchdown(oc.simulate(s), point, CONTAINER_HEIGHT)
-    compensated = find_touchdown(
-        oc.simulate(s, reference=compensated_reference(s, point, start=7.5)), point, CONTAINER_HEIGHT
+    data = read_toml(SCENARIO, "scenario")
+    data["ship"]["seed"] = seed
+    runs = dict(load_document(data, str(SCENARIO), SCENARIO.parent, SCENARIO.stem).runs)
+    plain, compensated = oc.simulate_batch([runs["TP-SMC"], runs["TP-SMC compensated"]])
+    return (
+        None if plain.landing is None else plain.landing.touchdown,
+        None if compensated.landing is None else compensated.landing.touchdown,
     )
-    return plain, compensated
 
 
 def main() -> None:
@@ -50,10 +48,10 @@ def main() -> None:
         if a is None or b is None:
             print(f"{seed:>4}  no touchdown ({'plain' if a is None else 'compensated'})")
             continue
-        rows.append((-a.relative_velocity, -b.relative_velocity))
+        rows.append((a.closing_speed, b.closing_speed))
         deck = "rising" if a.deck_rising else "falling"
         print(
-            f"{seed:>4}  {-a.relative_velocity:11.3f} {-b.relative_velocity:11.3f}  {a.time:6.2f} {b.time:11.2f}  {deck}"
+            f"{seed:>4}  {a.closing_speed:11.3f} {b.closing_speed:11.3f}  {a.time:6.2f} {b.time:11.2f}  {deck}"
         )
     plain, compensated = np.array(rows).T
     difference = plain - compensated

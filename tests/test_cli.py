@@ -11,7 +11,7 @@ from scipy.io import loadmat
 
 import offshore_crane as oc
 from offshore_crane import cli
-from offshore_crane.config import ScenarioError, load_scenario, shipped_scenarios
+from offshore_crane.config import ScenarioError, load_scenario, paper_scenarios, shipped_scenarios
 
 MINIMAL = """
 title = "test"
@@ -46,7 +46,7 @@ def test_reproduce_quick_writes_everything(quick):
     # Table 3 beside the paper's numbers, and every experiment's table.
     assert "Fig. 5 and Table 3: Sea State III" in printed and "TP-SMC (paper)" in printed
     assert "0.1004" in printed and "2.0514e+05" in printed
-    experiments = [load_scenario(p) for p in shipped_scenarios()]
+    experiments = [load_scenario(p) for p in paper_scenarios()]
     for e in experiments:
         assert e.title in printed
         assert (out / f"{e.figure}.png").stat().st_size > 10_000

@@ -199,27 +199,3 @@ def test_relative_motion_compensation_lands_softer_on_paired_seas() -> None:
     assert np.median(compensated) < 0.5 * np.median(plain)
     # The same instant of the move on every sea (the deck's motion compensated away).
     assert np.ptp(times) < 0.1
-
-
-def test_landing_limits_come_from_the_campaigns_limit_diagrams() -> None:
-    """A small grid of the landing study (2 Hs x 2 Tp x 3 seas, paired): every run lands; the
-    compensated box meets the deck at the planned descent rate (0.17-0.18 m/s measured) while
-    the plain one's closing speed spreads with the deck's heave (0.10 to 1.04 m/s measured; on a
-    slow, low sea it meets the deck later in the move, where the descent is slower: softer on
-    6 of the 24 pairs), and the limit diagram of a 0.5 m/s criterion allows the compensated
-    landing at least up to the plain one's Hs."""
-    from offshore_crane.campaign.limits import limit_diagram
-    from offshore_crane.studies.landing import LandingSetup, landing_table
-
-    table = landing_table(LandingSetup(), [0.5, 2.0], [7.5, 9.0], [1, 2, 3])
-    assert len(table) == 2 * 2 * 2 * 3 and (table["status"] == "completed").all()
-    plain = table[table["label"] == "TP-SMC"].set_index(["ship.hs", "ship.tp", "seed"])["closing_speed"]
-    compensated = table[table["label"] == "TP-SMC compensated"].set_index(["ship.hs", "ship.tp", "seed"])
-    assert compensated["closing_speed"].max() < 0.2
-    assert plain.max() > 0.5
-    assert (compensated["closing_speed"] < plain).mean() >= 0.6  # 18 of 24 measured
-    diagrams = {d.label: d for d in limit_diagram(table, {"closing_speed": 0.5}, 0.1)}
-    limit_plain = np.nan_to_num(diagrams["TP-SMC"].limit)
-    limit_compensated = np.nan_to_num(diagrams["TP-SMC compensated"].limit)
-    assert (limit_compensated >= limit_plain).all()
-    assert limit_compensated.min() == 2.0  # compensated: every cell of this grid acceptable

@@ -47,7 +47,8 @@ __all__ = [
     "fmu_variables",
     "fmu_binary_embedded",
     "fmu_archive",
-    "first_touchdown",
+    "watch_landing",
+    "Landing",
     "portable_exp",
     "portable_log",
     "portable_sin",
@@ -324,6 +325,7 @@ class RunDescription:
         force_parts: list[ForcePart] = ...,
         record_every: int = 1,
         scoring: Scoring,
+        landing: Landing | None = None,
     ) -> RunDescription: ...
     @property
     def label(self) -> str: ...
@@ -366,6 +368,14 @@ class RunOutput:
     def sliding(self) -> np.ndarray: ...
     @property
     def gain(self) -> np.ndarray: ...
+    @property
+    def touchdown(self) -> dict[str, Any] | None: ...
+    @property
+    def relift_time(self) -> float | None: ...
+    @property
+    def recontact(self) -> dict[str, Any] | None: ...
+    @property
+    def watched_landing(self) -> bool: ...
 
 @final
 class Episode:
@@ -419,9 +429,30 @@ def law_presets() -> dict[str, dict[str, dict[str, Any]]]: ...
 def controller_schema() -> dict[str, dict[str, Any]]: ...
 def fmu_variables(model: str, law: Law | None = None) -> list[dict[str, Any]]: ...
 def fmu_binary_embedded() -> bool: ...
-def first_touchdown(
-    t0: float, dt: float, z: ArrayLike, vz: ArrayLike, deck: WaveMotion, deck_height: float, bottom: float
-) -> tuple[int, float] | None: ...
+def watch_landing(
+    landing: Landing,
+    plant: CraneParams,
+    t0: float,
+    dt: float,
+    q: ArrayLike,
+    qd: ArrayLike,
+    ship: ArrayLike | None = None,
+) -> tuple[dict[str, Any] | None, float | None, dict[str, Any] | None]: ...
+
+@final
+class Landing:
+    def __new__(
+        cls,
+        *,
+        mean: ArrayLike,
+        container_height: float,
+        deck: WaveMotion | ShipRecord | None = None,
+        lever: ArrayLike | None = None,
+        on_touchdown: str = "end",
+    ) -> Landing: ...
+    @property
+    def on_touchdown(self) -> str: ...
+
 def fmu_archive(
     model: str,
     *,

@@ -11,14 +11,20 @@ import numpy as np
 
 from ._core import InvalidInputError
 from .integrate import CoordinateViews
+from .landing import LandingReport
 from .scenario import Scenario, signal_values
 from .trajectory import Reference
 
-__all__ = ["SimulationResult", "Metrics", "METRICS", "METRIC_UNITS", "STATUSES", "COLUMNS"]
+__all__ = ["SimulationResult", "Metrics", "METRICS", "METRIC_UNITS", "STATUSES", "FINISHED", "COLUMNS"]
 
-STATUSES = ("completed", "diverged", "stopped")
-"""How a run can end: every step taken; a step failed (the model became singular or the
-state non-finite); stopped by Ctrl-C."""
+STATUSES = ("completed", "landed", "diverged", "stopped")
+"""How a run can end: every step taken; ended at the container's touchdown (a scenario's
+``transfer``); a step failed (the model became singular or the state non-finite); stopped by
+Ctrl-C."""
+
+FINISHED = ("completed", "landed")
+"""The statuses of a run that ended as planned: every step taken, or ended at the container's
+touchdown (a scenario's ``transfer`` with ``on_touchdown = "end"``)."""
 
 
 @dataclass(frozen=True)
@@ -117,7 +123,8 @@ class SimulationResult(CoordinateViews):
     ----------
     scenario : Scenario
     status : str
-        "completed", "diverged" or "stopped" (:data:`STATUSES`).
+        "completed", "landed" (ended at the container's touchdown), "diverged" or "stopped"
+        (:data:`STATUSES`).
     t : (K,) s
         The recorded times: every ``scenario.record_every``-th step and the last one (none
         for a metrics-only run).
@@ -141,6 +148,9 @@ class SimulationResult(CoordinateViews):
         The force the drives applied over the step from each time: the command ``u`` itself on
         the ideal crane, what the scenario's drives and actuation delay made of it otherwise
         (None for a Python-controlled run, whose drives are ideal).
+    landing : LandingReport or None
+        With a scenario's ``transfer``: the touchdown the core found inside the run, and in a
+        held run the re-lift and re-contact (:class:`~offshore_crane.landing.LandingReport`).
     """
 
     scenario: Scenario
@@ -158,11 +168,17 @@ class SimulationResult(CoordinateViews):
     final_qd: np.ndarray
     streamed_metrics: dict[str, float] | None = field(default=None, repr=False)
     applied: np.ndarray | None = field(default=None, repr=False)
+    landing: LandingReport | None = field(default=None, repr=False)
 
     @property
     def complete(self) -> bool:
         """Whether every step was taken."""
         return self.status == "completed"
+
+    @property
+    def finished(self) -> bool:
+        """Whether the run ended as planned: every step taken, or ended at touchdown."""
+        return self.status in FINISHED
 
     def __repr__(self) -> str:
         name = f"{self.scenario.name!r}, " if self.scenario.name else ""
@@ -236,10 +252,21 @@ class SimulationResult(CoordinateViews):
         """Either "completed" or when and why the run stopped, in one short line."""
         if self.complete:
             return "completed"
+        if self.status == "landed" and self.landing is not None and self.landing.touchdown is not None:
+            return f"landed at {self.landing.touchdown.time:.3f} s"
         reason = self.stop_reason
         if "): " in reason:
             reason = reason.split("): ", 1)[1]
         return f"stopped at {self.final_time:.3f} s: {reason.split(';')[0]}"
+
+    def measures(self) -> dict[str, float]:
+        """:meth:`metrics` as a dict and, with a scenario's ``transfer``, the landing's
+        (:data:`~offshore_crane.landing.LANDING_METRICS`): what the tables, metrics.json and a
+        campaign's rows hold of a run."""
+        out = self.metrics().as_dict()
+        if self.landing is not None:
+            out.update(self.landing.metrics())
+        return out
 
     def metrics(
         self, position_tolerance: float | None = None, sway_tolerance: float | None = None

@@ -31,10 +31,12 @@ from ._core import InvalidInputError, RunDescription, Simulator
 from .control import ControllerCallable, OpenLoop, is_core_controller
 from .forces import PayloadForce
 from .io.progress import Progress
+from .landing import LandingReport
 from .results import METRICS, Metrics, SimulationResult, metrics_from_arrays
 from .scenario import Scenario, signal_values
 from .sea.measured import MeasuredShipMotion
 from .sea.vessel import WaveShipMotion
+from .transfer import compensated_reference
 
 __all__ = ["simulate", "simulate_batch", "describe", "Simulator", "Metrics", "SimulationResult"]
 
@@ -107,6 +109,11 @@ def describe(s: Scenario, cache: _Cache | None = None, reference: Any = None) ->
             raise InvalidInputError(
                 f"run {s.name!r}: reference is not allowed: {type(s.controller).__name__} regulates to the move's target"
             )
+    elif s.transfer is not None and s.transfer.compensation is not None:
+        # The move's reference with the deck's relative heave (not cached: it depends on the
+        # move and the ship as well as the transfer).
+        c = s.transfer.compensation
+        reference = compensated_reference(s, s.transfer.point, c.start, c.ramp)
     elif s.controller.uses_reference:
         reference = planned
     else:
@@ -145,6 +152,7 @@ def describe(s: Scenario, cache: _Cache | None = None, reference: Any = None) ->
             position_tolerance=s.position_tolerance,
             sway_tolerance=s.sway_tolerance,
         ),
+        landing=None if s.transfer is None else s.transfer.core(),
     )
 
 
@@ -165,6 +173,11 @@ def _result(s: Scenario, out: _core.RunOutput, arrival: float) -> SimulationResu
         final_q=out.last_q,
         final_qd=out.last_qd,
         streamed_metrics=dict(out.metrics),
+        landing=(
+            LandingReport.from_core((out.touchdown, out.relift_time, out.recontact))
+            if out.watched_landing
+            else None
+        ),
     )
 
 

@@ -21,6 +21,7 @@ from ._core import MAX_STEPS, CraneParams, InvalidInputError
 from .control import LAWS, TPSMC, Controller, OpenLoop, is_core_controller
 from .forces import impacts
 from .hardware import Hardware
+from .landing import Transfer
 from .trajectory import Move, RopeScheduledShaper, ShapedReference
 
 __all__ = ["Scenario", "SignalSource", "CONTROL_MODES", "MAX_STEPS"]
@@ -85,6 +86,11 @@ class Scenario:
         Drives, friction, delays and sensors between the controller and the plant
         (:mod:`offshore_crane.hardware`); the default is the ideal crane. Needs one of the
         core's controllers, sampled.
+    transfer : Transfer, optional
+        A landing on a second vessel's moving deck (:mod:`offshore_crane.landing`): the core
+        watches it inside the run, ends the run at touchdown (status ``"landed"``) or holds
+        on, and, with its ``compensation``, the hoist follows the deck's relative heave. Needs
+        one of the core's controllers.
     """
 
     plant: CraneParams = field(default_factory=CraneParams)
@@ -104,6 +110,7 @@ class Scenario:
     position_tolerance: float = 0.05
     sway_tolerance: float = 0.01
     hardware: Hardware = field(default_factory=Hardware)
+    transfer: Transfer | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.plant, CraneParams):
@@ -230,6 +237,21 @@ class Scenario:
                     "the controller does not measure the ship"
                 )
             self.hardware.spec(self.control_every * dt)  # the delays in whole controller samples
+
+        if self.transfer is not None:
+            if not isinstance(self.transfer, Transfer):
+                raise InvalidInputError(
+                    f"transfer = {self.transfer!r} is not allowed: must be an offshore_crane.landing.Transfer or None"
+                )
+            if not is_core_controller(c):
+                raise InvalidInputError(
+                    f"transfer (a landing the core watches inside the run) needs one of the core's controllers ({_CORE_LAWS})"
+                )
+            if self.transfer.compensation is not None and not c.uses_reference:
+                raise InvalidInputError(
+                    f"transfer.compensation is not allowed with {type(c).__name__}: it regulates to the move's target, "
+                    "so it has no reference for the hoist to compensate"
+                )
 
     def _every(self, period: float) -> int:
         ratio = period / self.dt

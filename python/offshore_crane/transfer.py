@@ -1,13 +1,15 @@
 """Landing a container on the second vessel's moving deck: when and how the container's bottom
-meets it (``docs/transfer.md``).
+meets it, from a recorded track, and the hoist's relative-motion compensation
+(``docs/transfer.md``).
 
-:func:`find_touchdown` takes a run of the crane (its every step recorded) and a
-:class:`~offshore_crane.sea.LandingPoint`, and gives the first instant the container's bottom
-reaches the deck, located inside the integrator step by the core (the payload's height as the
-step's cubic Hermite interpolant, the deck's evaluated exactly; to 1e-12 s), with what
-offshore lifting standards judge a landing by: the relative vertical velocity, whether the deck
-was rising or falling, the horizontal offset from the landing point and the container's
-horizontal velocity relative to it, and the sway then.
+A scenario's :class:`~offshore_crane.landing.Transfer` has the core watch the landing inside the
+run (``SimulationResult.landing``). :func:`find_touchdown` and :func:`touchdown_of_track` run the
+same watch (``_core.watch_landing``) over a track already recorded at every step: the first
+instant the container's bottom reaches the deck, located inside the integrator step by the core
+(the payload's height as the step's cubic Hermite interpolant, the deck's evaluated by its
+generator; to 1e-12 s), with what offshore lifting standards judge a landing by: the relative
+vertical velocity, whether the deck was rising or falling, the horizontal offset from the
+landing point and the container's horizontal velocity relative to it, and the sway then.
 
 Contact is a point: the container's bottom against the deck's height at the landing point (no
 footprint, no corner first, and no check that the box is over the deck at all: ``offset`` says
@@ -16,8 +18,6 @@ how far off it is).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -25,49 +25,13 @@ from . import _core
 from ._checks import positive
 from .errors import InvalidInputError
 from .integrate import half_step_times
-from .model import CraneParams, payload_position, payload_velocity
+from .landing import STANDARD_CONTAINER_HEIGHT, Touchdown, Transfer
+from .model import CraneParams
 from .results import SimulationResult
 from .scenario import Scenario, signal_values
-from .sea.two_vessels import LandingPoint
+from .sea.two_vessels import LandingPoint, MeasuredLandingPoint
 
 __all__ = ["Touchdown", "find_touchdown", "touchdown_of_track", "compensated_reference"]
-
-
-@dataclass(frozen=True)
-class Touchdown:
-    """The instant the container's bottom meets the deck, and the state then.
-
-    ``relative_velocity`` is the container's vertical velocity minus the deck's (m/s, negative:
-    closing); ``deck_velocity`` the deck's (positive: rising, the harder landing);
-    ``offset`` the payload's horizontal position minus the landing point's (m, the crane ship's
-    x and y) and ``horizontal_velocity`` its rate (m/s); ``sway`` and ``sway_rate``
-    ``[delta, theta]`` and their rates (rad, rad/s)."""
-
-    time: float
-    relative_velocity: float
-    deck_velocity: float
-    offset: tuple[float, float]
-    horizontal_velocity: tuple[float, float]
-    sway: tuple[float, float]
-    sway_rate: tuple[float, float]
-
-    @property
-    def deck_rising(self) -> bool:
-        """Whether the deck was moving up at touchdown."""
-        return self.deck_velocity > 0
-
-
-def _hermite(
-    a: np.ndarray, da: np.ndarray, b: np.ndarray, db: np.ndarray, h: float, u: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """The cubic Hermite interpolant of values a, b with slopes da, db over a step h, and its
-    slope, at the fraction u of it (the core's touchdown search interpolates the same way)."""
-    u2, u3 = u * u, u * u * u
-    value = (
-        (2 * u3 - 3 * u2 + 1) * a + (u3 - 2 * u2 + u) * h * da + (-2 * u3 + 3 * u2) * b + (u3 - u2) * h * db
-    )
-    slope = (6 * u2 - 6 * u) * (a - b) / h + (3 * u2 - 4 * u + 1) * da + (3 * u2 - 2 * u) * db
-    return np.asarray(value), np.asarray(slope)
 
 
 def touchdown_of_track(
@@ -77,8 +41,8 @@ def touchdown_of_track(
     q: ArrayLike,
     qd: ArrayLike,
     ship: ArrayLike | None,
-    point: LandingPoint,
-    container_height: float = 2.591,
+    point: LandingPoint | MeasuredLandingPoint,
+    container_height: float = STANDARD_CONTAINER_HEIGHT,
 ) -> Touchdown | None:
     """The first touchdown of the crane's payload, at ``q``, ``qd`` (N, 5) every ``dt`` from
     ``t0`` on a ship moving as ``ship`` ((N, 9) at the same instants, or None for still water),
@@ -87,36 +51,15 @@ def touchdown_of_track(
     q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
     if q.ndim != 2 or q.shape[1] != 5 or qd.shape != q.shape or len(q) < 2:
         raise InvalidInputError(f"q and qd must both be (N, 5) with N >= 2; got {q.shape} and {qd.shape}")
-    height = positive("container_height", container_height, "m")
-    p = payload_position(params, q, ship)
-    v = payload_velocity(params, q, qd, ship)
-    mean = point.mean_position
-    found = _core.first_touchdown(
-        float(t0), float(dt), p[:, 2], v[:, 2], point.generator, float(mean[2]), height
-    )
-    if found is None:
-        return None
-    k, time = found
-    u = (time - (t0 + k * dt)) / dt
-    here = point.generator.sample(np.array([time]))[0]
-    position, velocity = _hermite(p[k], v[k], p[k + 1], v[k + 1], dt, u)
-    deck_z_rate = float(here[7])
-    sway, _ = _hermite(q[k, 3:], qd[k, 3:], q[k + 1, 3:], qd[k + 1, 3:], dt, u)
-    # The rates between their end values (their own slopes, the accelerations, are not recorded).
-    sway_rate = (1 - u) * qd[k, 3:] + u * qd[k + 1, 3:]
-    return Touchdown(
-        time=float(time),
-        relative_velocity=float(velocity[2]) - deck_z_rate,
-        deck_velocity=deck_z_rate,
-        offset=(float(position[0] - mean[0] - here[0]), float(position[1] - mean[1] - here[3])),
-        horizontal_velocity=(float(velocity[0] - here[1]), float(velocity[1] - here[4])),
-        sway=(float(sway[0]), float(sway[1])),
-        sway_rate=(float(sway_rate[0]), float(sway_rate[1])),
-    )
+    landing = Transfer(point, positive("container_height", container_height, "m")).core()
+    first, _, _ = _core.watch_landing(landing, params, float(t0), float(dt), q, qd, ship)
+    return None if first is None else Touchdown.from_core(first)
 
 
 def find_touchdown(
-    result: SimulationResult, point: LandingPoint, container_height: float = 2.591
+    result: SimulationResult,
+    point: LandingPoint | MeasuredLandingPoint,
+    container_height: float = STANDARD_CONTAINER_HEIGHT,
 ) -> Touchdown | None:
     """The first touchdown of a run's container on ``point`` (see :func:`touchdown_of_track`).
     The run must record every step (``record_every = 1``, the default)."""
@@ -132,7 +75,7 @@ def find_touchdown(
 
 
 def compensated_reference(
-    s: Scenario, point: LandingPoint, start: float, ramp: float = 3.0
+    s: Scenario, point: LandingPoint | MeasuredLandingPoint, start: float, ramp: float = 3.0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The move's reference with the hoist compensating the landing point's heave relative to
     the crane's trolley from ``start`` (s), blended in over ``ramp`` s (a quintic smoothstep b):
@@ -155,7 +98,7 @@ def compensated_reference(
     if generator is None or not hasattr(generator, "sample"):
         raise InvalidInputError("the move's planned reference has no core generator to compensate")
     p, v, a = (np.array(x, dtype=float) for x in generator.sample(t))
-    deck = point.generator.sample(t)[:, 6:9]
+    deck = point.sample(t)[:, 6:9]
     if s.ship is None:
         trolley = np.zeros((len(t), 3))
     else:

@@ -53,6 +53,7 @@ import numpy as np
 from .. import portable
 from ..config import CONTROLLER_KEYS, TAKES_MODEL, ScenarioError, file_path, load_document, read_toml
 from ..config.schema import Check, Invalid, Reader, boolean, integer, number
+from ..landing import LANDING_METRICS
 from ..results import METRICS
 from ..scenario import Scenario
 
@@ -91,6 +92,7 @@ AXIS_ROOTS = (
     "control_mode",
     "motion_reference_unit",
     "initial_sway",
+    "transfer",
 )
 """Where an axis may point: a scenario table, a controller key, or a run setting."""
 _SEGMENT = re.compile(r"([A-Za-z_][A-Za-z0-9_-]*)(?:\[(\d+)\])?")
@@ -137,6 +139,11 @@ class Campaign:
     scatter: Path | None
     chunk_size: int
     title: str
+
+    @property
+    def metric_names(self) -> tuple[str, ...]:
+        """The metrics each run's row holds: the core's, and a landing's with a [transfer]."""
+        return METRICS + (LANDING_METRICS if "transfer" in self.document else ())
 
     @property
     def axes(self) -> tuple[Axis, ...]:
@@ -632,6 +639,8 @@ def campaign_from_document(
     for key in {k for k in keys if keys.count(k) > 1}:
         p.add(f"axis {key!r} is both in campaign.grid and campaign.random.axes: vary it in one")
     limits = _limits(p, table.get("limits", {}))
+    for name in [m for m in limits if m in LANDING_METRICS and "transfer" not in data]:
+        p.add(f"campaign.limits.{name}: a landing's limit needs a [transfer] section (the landing it judges)")
     acceptable = o["acceptable_probability"]
     scatter = None
     if "scatter" in table:
@@ -759,4 +768,5 @@ def _limits(p: Reader, table: Any) -> dict[str, float]:
     if not isinstance(table, dict):
         p.add(f"campaign.limits = {table!r}: must be a table of metric = limit")
         return {}
-    return p.fields("campaign.limits", table, dict.fromkeys(METRICS, number(0)))
+    # Touchdown speed and offset are limits too (a landing campaign); a deck velocity is signed.
+    return p.fields("campaign.limits", table, dict.fromkeys(METRICS + LANDING_METRICS, number(0)))

@@ -23,8 +23,9 @@ import numpy as np
 from .._core import InvalidInputError
 from ..config import ScenarioError
 from ..io.progress import Progress
+from ..results import FINISHED
 from ..runs import describe, simulate_batch
-from .design import METRICS, Campaign, load_campaign
+from .design import Campaign, load_campaign
 from .store import Store, chunk_size_for, read_results
 
 __all__ = ["run_campaign", "run_chunk", "CampaignRun"]
@@ -71,11 +72,14 @@ def run_chunk(campaign: Campaign, run_ids: range, threads: int | None = None) ->
         ok = [k for k in ok if k not in invalid]
         results = simulate_batch([scenarios[k] for k in ok], threads=threads) if ok else []
     for k, r in zip(ok, results, strict=True):
-        m = r.metrics().as_dict()
+        m = r.measures()
         rows[k].update(status=r.status, stop_reason=r.stop_reason, final_time=r.final_time, **m)
     for k, why in invalid.items():
         rows[k].update(
-            status="invalid", stop_reason=why, final_time=math.nan, **{m: math.nan for m in METRICS}
+            status="invalid",
+            stop_reason=why,
+            final_time=math.nan,
+            **dict.fromkeys(campaign.metric_names, math.nan),
         )
     return {name: [row[name] for row in rows] for name in rows[0]}
 
@@ -187,7 +191,7 @@ def _run_stored(
         bar.close()
     statuses: dict[str, int] = {}
     for status in read_results(store.folder)["status"]:
-        if status != "completed":
+        if status not in FINISHED:
             statuses[status] = statuses.get(status, 0) + 1
     return CampaignRun(store.folder, campaign, computed, already, statuses, tuple(store.set_aside))
 

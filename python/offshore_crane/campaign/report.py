@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..io.files import save_figure, write_csv
+from ..results import FINISHED, METRICS
 from .design import Campaign
 from .limits import HS_AXIS, TP_AXIS, limit_diagram, read_scatter, workability
 from .statistics import compare, exceedance, group_columns, paired_runs, summary
@@ -40,6 +41,12 @@ SHOWN_METRICS = (
 )
 """The metrics the printed tables show (the CSV files have all)."""
 
+LANDED_SHOWN = ("touchdown_speed", "touchdown_offset", "touchdown_time", "bounce")
+"""What the printed tables of a landing campaign show first."""
+
+LANDED_COMPARED = ("touchdown_speed", "touchdown_offset", "bounce")
+"""The landing's metrics a paired comparison takes (smaller is better)."""
+
 
 def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).strip("_") or "run"
@@ -52,16 +59,20 @@ def _g(v: float) -> str:
 def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True) -> list[str]:
     """Writes the tables and figures; returns the lines to print."""
     folder = Path(folder)
-    lines = [f"{campaign.title}: {len(table)} runs, {int((table['status'] == 'completed').sum())} completed"]
+    finished = int(table["status"].isin(FINISHED).sum())
+    lines = [f"{campaign.title}: {len(table)} runs, {finished} finished (completed or landed)"]
     grid = [a.key for a in campaign.grid]
     by = group_columns(table, grid)
-    write_csv(folder, "summary.csv", summary(table, by))
-    overall = summary(table, ["label"], SHOWN_METRICS)
+    metrics = campaign.metric_names
+    write_csv(folder, "summary.csv", summary(table, by, metrics))
+    # A landing campaign shows how the box met the deck before how the crane moved.
+    shown = (LANDED_SHOWN if "transfer" in campaign.document else ()) + SHOWN_METRICS
+    overall = summary(table, ["label"], shown)
     lines.append("\nmedian [5 %, 95 %] over all runs of each controller")
-    width = max(len(m) for m in SHOWN_METRICS)
+    width = max(len(m) for m in shown)
     labels = list(dict.fromkeys(table["label"]))
     lines.append(" " * width + "".join(f"  {label:>30}" for label in labels))
-    for m in SHOWN_METRICS:
+    for m in shown:
         cells = []
         for label in labels:
             r = overall[(overall["label"] == label) & (overall["metric"] == m)].iloc[0]
@@ -71,14 +82,17 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
         write_csv(folder, "exceedance.csv", exceedance(table, campaign.limits, by))
         e = exceedance(table, campaign.limits, ["label"])
         limits = ", ".join(f"{m} > {v:g}" for m, v in campaign.limits.items())
-        lines.append(
-            f"\nprobability of exceeding a limit ({limits}; or not completing), 95 % Wilson interval"
-        )
+        lines.append(f"\nprobability of exceeding a limit ({limits}; or not finishing), 95 % Wilson interval")
         for _, r in e.iterrows():
             lines.append(
                 f"  {r['label']:>20}: {r['p_any']:.3f} [{r['p_any_low']:.3f}, {r['p_any_high']:.3f}] of {r['n']} runs"
             )
-    comparisons = [compare(table, labels[0], other) for other in labels[1:]] if campaign.paired else []
+    # Paired on what is smaller-is-better: a landing's speed, offset and bounce, not its time or
+    # its (signed) deck velocity.
+    compared = METRICS + (LANDED_COMPARED if "transfer" in campaign.document else ())
+    comparisons = (
+        [compare(table, labels[0], other, compared) for other in labels[1:]] if campaign.paired else []
+    )
     if not campaign.paired and len(labels) > 1:
         lines.append(
             "\nno paired comparison: the campaign has paired = false, so the controllers met different seas"
@@ -93,7 +107,12 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
             lines.append(
                 f"\n{first} against {second} on the same seas (d = {second} - {first}; > 0: {first} lower)"
             )
-            for _, r in c[c["metric"].isin(SHOWN_METRICS)].iterrows():
+            for _, r in (
+                c.set_index("metric")
+                .reindex([m for m in shown if m in set(c["metric"])])
+                .reset_index()
+                .iterrows()
+            ):
                 lines.append(
                     f"  {r['metric']:<{width}} median d {_g(r['difference_median'])} [{_g(r['difference_low'])}, "
                     f"{_g(r['difference_high'])}], {_g(100 * r['improvement_median'])} %; {first} lower in "
@@ -221,7 +240,7 @@ def paper_percentiles(table: Any, paper: dict[str, dict[str, float]], by: Sequen
     import pandas as pd
 
     rows = []
-    done = table[table["status"] == "completed"]
+    done = table[table["status"].isin(FINISHED)]
     for key, group in done.groupby(list(by), sort=False):
         key = key if isinstance(key, tuple) else (key,)
         label = dict(zip(by, key, strict=True))["label"]

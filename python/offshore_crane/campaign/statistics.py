@@ -4,7 +4,8 @@ confidence intervals, and paired comparisons of controllers on the same seas.
 Every function takes the runs' table (:func:`~offshore_crane.campaign.read_results`, one row per
 run) and returns a pandas DataFrame.
 
-* Distributions (:func:`summary`) are over the runs that completed; ``n`` counts them.
+* Distributions (:func:`summary`) are over the runs that finished (completed, or ended at a
+  landing's touchdown: :data:`~offshore_crane.results.FINISHED`); ``n`` counts them.
 * Probabilities of exceedance (:func:`exceedance`) are over every run: a run that did not
   complete, or whose metric is NaN (residual sway of a run that ended before arrival, say),
   counts as exceeding, since the operation did not demonstrably stay within its limits.
@@ -25,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from .._core import InvalidInputError
-from ..results import METRICS
+from ..results import FINISHED, METRICS
 
 __all__ = [
     "summary",
@@ -99,7 +100,7 @@ def summary(table: Any, by: Sequence[str] | None = None, metrics: Sequence[str] 
     rows = []
     for key, group in table.groupby(by, sort=False, dropna=False):
         key = key if isinstance(key, tuple) else (key,)
-        ok = group[group["status"] == "completed"]
+        ok = group[group["status"].isin(FINISHED)]
         for m in metrics:
             v = ok[m].to_numpy(dtype=float)
             v = v[np.isfinite(v)]
@@ -122,7 +123,7 @@ def summary(table: Any, by: Sequence[str] | None = None, metrics: Sequence[str] 
 
 def exceeded(table: Any, limits: dict[str, float]) -> Any:
     """Per run, whether it exceeded any limit (or did not complete, or has a NaN metric)."""
-    bad = table["status"] != "completed"
+    bad = ~table["status"].isin(FINISHED)
     for m, limit in limits.items():
         v = table[m].to_numpy(dtype=float)
         bad = bad | ~(v <= limit)
@@ -167,8 +168,8 @@ def paired_runs(table: Any, first: str, second: str) -> tuple[Any, Any, Any]:
                 "compare",
                 [f"label {label!r} is not in the table; its labels: {', '.join(map(repr, labels))}"],
             )
-    a = table[(table["label"] == first) & (table["status"] == "completed")].set_index(["cell", "repetition"])
-    b = table[(table["label"] == second) & (table["status"] == "completed")].set_index(["cell", "repetition"])
+    a = table[(table["label"] == first) & (table["status"].isin(FINISHED))].set_index(["cell", "repetition"])
+    b = table[(table["label"] == second) & (table["status"].isin(FINISHED))].set_index(["cell", "repetition"])
     pairs = a.index.intersection(b.index)
     if (
         "seed" in table.columns

@@ -30,8 +30,9 @@ from typing import IO, Any
 import numpy as np
 
 from .._core import __version__ as core_version
+from ..landing import LANDING_METRIC_UNITS
 from ..results import METRIC_UNITS
-from .design import METRICS, Campaign, CampaignError
+from .design import Campaign, CampaignError
 
 __all__ = ["Store", "MANIFEST", "FORMAT", "columns_schema"]
 
@@ -59,7 +60,8 @@ def _column_type(values: tuple[Any, ...]) -> str:
 
 
 def columns_schema(campaign: Campaign) -> Any:
-    """The pyarrow schema of a campaign's rows: identity, axes, status, metrics."""
+    """The pyarrow schema of a campaign's rows: identity, axes, status, metrics (and a
+    landing's, with a [transfer])."""
     import pyarrow as pa
 
     types = {"bool": pa.bool_(), "string": pa.string(), "int64": pa.int64(), "float64": pa.float64()}
@@ -74,7 +76,8 @@ def columns_schema(campaign: Campaign) -> Any:
         pa.field("final_time", pa.float64(), metadata={"unit": "s"}),
     ]
     # Each metric's unit in its field's metadata (read by pyarrow, Polars, DuckDB, ...).
-    fields += [pa.field(m, pa.float64(), metadata={"unit": METRIC_UNITS[m]}) for m in METRICS]
+    units = {**METRIC_UNITS, **LANDING_METRIC_UNITS}
+    fields += [pa.field(m, pa.float64(), metadata={"unit": units[m]}) for m in campaign.metric_names]
     return pa.schema(fields)
 
 

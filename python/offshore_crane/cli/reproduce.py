@@ -14,11 +14,11 @@ from .options import OUTPUT_HELP, command, run_options, seeds
 
 def reproduce(args: argparse.Namespace) -> int:
     """Runs every experiment of the paper's section 4 and writes tables, figures and data."""
-    from ..config import shipped_scenarios
+    from ..config import paper_scenarios
     from ..studies.reproduce import QUICK
 
     started = time.perf_counter()
-    run_and_write(shipped_scenarios(), dict(QUICK) if args.quick else None, args, plot=not args.no_plots)
+    run_and_write(paper_scenarios(), dict(QUICK) if args.quick else None, args, plot=not args.no_plots)
     if args.seeds:
         _table3_distribution(args.seeds, Path(args.out), args.threads)
     print(f"done in {time.perf_counter() - started:.1f} s")

@@ -4,7 +4,7 @@ A scenario file describes one experiment: shared settings and one or more runs t
 (usually in the controller). Every problem is reported at once, one line each, naming the
 file, the key, the value and what is allowed (:class:`ScenarioError`). The shipped files
 (``offshore_crane/scenarios/*.toml``, listed by :func:`shipped_scenarios`) are the paper's
-experiments; ``docs/scenarios.md`` describes every key. A short one::
+experiments (:func:`paper_scenarios`) and a ship-to-ship landing; ``docs/scenarios.md`` describes every key. A short one::
 
     title = "TP-SMC in Sea State III"
     duration = 40.0            # s
@@ -42,6 +42,7 @@ from .._core import CraneParams, InvalidInputError
 from ..control import LAWS, SCHEMA, OpenLoop, is_core_controller
 from ..errors import ScenarioError
 from ..hardware import Drive, Friction, Hardware, SensorChannel, Sensors
+from ..landing import ON_TOUCHDOWN, STANDARD_CONTAINER_HEIGHT, Compensation, Transfer
 from ..results import METRICS
 from ..scenario import CONTROL_MODES, Scenario
 from ..trajectory import FREQUENCY_CHOICES, SHAPERS, Move
@@ -52,7 +53,14 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-__all__ = ["ScenarioError", "Experiment", "load_scenario", "shipped_scenarios", "SCENARIO_DIR"]
+__all__ = [
+    "ScenarioError",
+    "Experiment",
+    "load_scenario",
+    "shipped_scenarios",
+    "paper_scenarios",
+    "SCENARIO_DIR",
+]
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 """Where the shipped scenario files live."""
@@ -183,7 +191,7 @@ TOP_KEYS = {
     "ship_title": text(),
     **COMMON_KEYS,
 }
-TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper", "hardware")
+TOP_TABLES = ("plant", "move", "ship", "payload_force", "run", "paper", "hardware", "transfer")
 
 
 def _gain_check(g: dict[str, Any]) -> Callable[[Any], float | tuple[float, ...]]:
@@ -246,6 +254,31 @@ SHIP_KEYS: dict[str, dict[str, Check | None]] = {
         "smoothing": _smoothing,
     },
 }
+TRANSFER_KEYS: dict[str, Check | None] = {
+    "container_height": number(0, strict_lo=True, unit="m"),
+    "on_touchdown": text(ON_TOUCHDOWN),
+    "second_vessel": None,  # tables, checked separately
+    "landing_point": None,
+    "compensation": None,
+}
+"""The keys of [transfer] (``offshore_crane.landing``; docs/scenarios.md)."""
+LANDING_POINT_KEYS = {k: number(unit="m") for k in ("x", "y", "height")}
+COMPENSATION_KEYS = {"start": number(unit="s"), "ramp": number(0, strict_lo=True, unit="s")}
+SECOND_VESSEL_KEYS: dict[str, Check | None] = {
+    "x": number(unit="m"),
+    "y": number(unit="m"),
+    "heading_deg": number(unit="deg"),
+    "level": number(unit="m"),
+    "vessel": None,
+    "rao_file": text(),
+    "rao_frequency_unit": WAVE_KEYS["rao_frequency_unit"],
+    "rao_rotation_unit": WAVE_KEYS["rao_rotation_unit"],
+    "rao_phase_unit": WAVE_KEYS["rao_phase_unit"],
+    **{k: v for k, v in SHIP_KEYS["measured"].items() if k != "start_time"},
+}
+"""The keys of [transfer.second_vessel]: its placement, and its response (a vessel table or an
+RAO file) or its measured record (``file`` and the reading options of a measured [ship]; its
+clock is the crane ship's record's, ``ship.start_time``)."""
 VESSEL_KEYS = {
     name: number(0, strict_lo=not name.endswith("damping"))
     for name in (
@@ -320,7 +353,14 @@ HARDWARE_KEYS = {
 }
 """The keys of [hardware] (``offshore_crane.hardware``; docs/scenarios.md)."""
 
-RUN_KEYS = {"label": _label, "controller": None, "plant": None, "move": None, **COMMON_KEYS}
+RUN_KEYS = {
+    "label": _label,
+    "controller": None,
+    "plant": None,
+    "move": None,
+    "compensation": None,  # a table, or false: this run's relative-motion compensation ([transfer])
+    **COMMON_KEYS,
+}
 PAPER_METRICS = METRICS[:7]  # the core orders its metrics with Table 3's seven first
 
 
@@ -344,31 +384,10 @@ def _ship(r: Reader, table: Any, folder: Path, gravity: float) -> Any:
     if kind == "none" or len(r.problems) > before:
         return None  # a ship built from the rest of its keys would only add problems that follow from these
     if kind == "measured":
-        if "file" not in values:
-            r.problems.append("ship.file is required for kind = 'measured'")
-            return None
-        path = file_path(folder, values.pop("file"))
         start = values.pop("start_time", 0.0)
-        if not path.is_file():
-            r.problems.append(f"ship.file = {str(path)!r}: the file does not exist")
-            return None
-        record = r.build("ship", lambda: sea.read_ship_motion_csv(path, **values))
+        record = _measured(r, "ship", values, folder)
         return None if record is None else _Shifted(record, start)
-    vessel: Any = sea.DEFAULT_VESSEL
-    if "vessel" in values and "rao_file" in values:
-        r.problems.append("ship: give either a vessel table or an rao_file, not both")
-    if "vessel" in values:
-        v = r.fields("ship.vessel", values.pop("vessel"), VESSEL_KEYS)
-        vessel = (
-            r.build("ship.vessel", lambda: sea.SecondOrderVessel(**v, gravity=gravity)) or sea.DEFAULT_VESSEL
-        )
-    if "rao_file" in values:
-        path = file_path(folder, values.pop("rao_file"))
-        units = {k[4:]: values.pop(k) for k in list(values) if k.startswith("rao_")}
-        if not path.is_file():
-            r.problems.append(f"ship.rao_file = {str(path)!r}: the file does not exist")
-        else:
-            vessel = r.build("ship.rao_file", lambda: sea.RAOTable.from_csv(path, **units)) or vessel
+    vessel = _vessel(r, "ship", values, folder, gravity)
     speed = values.pop("forward_speed", 0.0)
     wave_args = dict(
         seed=values.pop("seed", 0),
@@ -392,6 +411,118 @@ def _ship(r: Reader, table: Any, folder: Path, gravity: float) -> Any:
     if waves is None:
         return None
     return r.build("ship", lambda: sea.ship_motion(waves, vessel, speed))
+
+
+def _measured(r: Reader, where: str, values: dict[str, Any], folder: Path) -> Any:
+    """A measured motion record from a table's ``file`` and reading options (they are popped)."""
+    if "file" not in values:
+        r.problems.append(f"{where}.file is required for a measured motion")
+        return None
+    path = file_path(folder, values.pop("file"))
+    if not path.is_file():
+        r.problems.append(f"{where}.file = {str(path)!r}: the file does not exist")
+        return None
+    return r.build(where, lambda: sea.read_ship_motion_csv(path, **values))
+
+
+def _vessel(r: Reader, where: str, values: dict[str, Any], folder: Path, gravity: float) -> Any:
+    """A hull's response from a table's ``vessel`` table or ``rao_file`` (popped; default the
+    built-in small crane ship)."""
+    vessel: Any = sea.DEFAULT_VESSEL
+    if "vessel" in values and "rao_file" in values:
+        r.problems.append(f"{where}: give either a vessel table or an rao_file, not both")
+    if "vessel" in values:
+        v = r.fields(f"{where}.vessel", values.pop("vessel"), VESSEL_KEYS)
+        vessel = (
+            r.build(f"{where}.vessel", lambda: sea.SecondOrderVessel(**v, gravity=gravity))
+            or sea.DEFAULT_VESSEL
+        )
+    if "rao_file" in values:
+        path = file_path(folder, values.pop("rao_file"))
+        units = {k[4:]: values.pop(k) for k in list(values) if k.startswith("rao_")}
+        if not path.is_file():
+            r.problems.append(f"{where}.rao_file = {str(path)!r}: the file does not exist")
+        else:
+            vessel = r.build(f"{where}.rao_file", lambda: sea.RAOTable.from_csv(path, **units)) or vessel
+    return vessel
+
+
+def _transfer(r: Reader, table: Any, ship: Any, folder: Path, gravity: float) -> Transfer | None:
+    """[transfer]: the second vessel (in the crane ship's waves, or measured on the crane ship's
+    record's clock), the landing point on its deck, the container, and the compensation."""
+    if table is None:
+        return None
+    before = len(r.problems)
+    values = r.fields("transfer", table, TRANSFER_KEYS, required=("second_vessel",))
+    point_values = r.fields("transfer.landing_point", values.get("landing_point", {}), LANDING_POINT_KEYS)
+    vessel_values = r.fields("transfer.second_vessel", values.get("second_vessel", {}), SECOND_VESSEL_KEYS)
+    compensation = None
+    if "compensation" in values:
+        c = r.fields("transfer.compensation", values["compensation"], COMPENSATION_KEYS, required=("start",))
+        compensation = r.build("transfer.compensation", lambda: Compensation(**c)) if "start" in c else None
+    if len(r.problems) > before:
+        return None
+    measured = "file" in vessel_values
+    placement = {k: vessel_values.pop(k) for k in ("x", "y", "heading_deg", "level") if k in vessel_values}
+    second = r.build(
+        "transfer.second_vessel",
+        lambda: sea.SecondVessel(
+            position=(placement.get("x", 0.0), placement.get("y", 40.0)),
+            heading_deg=placement.get("heading_deg", 0.0),
+            level=placement.get("level", 0.0),
+        ),
+    )
+    if second is None:
+        return None
+    point: Any
+    if measured:
+        if not isinstance(ship, _Shifted):
+            r.add(
+                "transfer.second_vessel.file: a measured second vessel needs a measured crane ship "
+                "([ship] kind = 'measured'): the two records on one clock"
+            )
+            return None
+        if any(k in vessel_values for k in ("vessel", "rao_file")):
+            r.add(
+                "transfer.second_vessel: a measured vessel has no vessel table or rao_file (its motion is measured)"
+            )
+            return None
+        record = _measured(r, "transfer.second_vessel", vessel_values, folder)
+        if record is None:
+            return None
+        point = r.build(
+            "transfer.second_vessel",
+            lambda: sea.MeasuredLandingPoint(record, second, **point_values, start_time=ship.offset),
+        )
+    else:
+        if not isinstance(ship, sea.WaveShipMotion):
+            r.add(
+                "[transfer] needs the crane ship in waves ([ship] kind = 'sea-state' or 'jonswap'), "
+                "or transfer.second_vessel.file with a measured crane ship"
+            )
+            return None
+        reading = [k for k in vessel_values if k in SHIP_KEYS["measured"] and k not in ("vessel", "rao_file")]
+        if reading:
+            r.add(f"transfer.second_vessel: {', '.join(reading)} only apply with a measured record (file)")
+            return None
+        rao = _vessel(r, "transfer.second_vessel", vessel_values, folder, gravity)
+        second = dataclasses.replace(second, rao=rao)
+        motion = r.build("transfer.second_vessel", lambda: sea.second_vessel_motion(ship, second))
+        if motion is None:
+            return None
+        point = r.build("transfer.landing_point", lambda: sea.LandingPoint(motion, second, **point_values))
+    if point is None:
+        return None
+    made: Transfer | None = r.build(
+        "transfer",
+        lambda: Transfer(
+            point,
+            container_height=values.get("container_height", STANDARD_CONTAINER_HEIGHT),
+            on_touchdown=values.get("on_touchdown", "end"),
+            compensation=compensation,
+        ),
+    )
+    return made
 
 
 @dataclass(frozen=True)
@@ -546,6 +677,7 @@ class _Shared:
     ship: Any
     payload_force: Any
     hardware: Hardware = Hardware()
+    transfer: Transfer | None = None
 
 
 def _run(
@@ -567,6 +699,9 @@ def _run(
         else None
     )
     settings = {k: v for k, v in {**shared.top, **values}.items() if k in COMMON_KEYS}
+    transfer = shared.transfer
+    if "compensation" in values:
+        transfer = _run_compensation(r, where, values["compensation"], transfer)
     before = len(r.problems)
     _check_settings(r, where, settings, move_values, controller)
     move = r.build(f"{where}.move", lambda: Move(**move_values))
@@ -582,12 +717,28 @@ def _run(
             payload_force=shared.payload_force,
             name=label or "",
             hardware=shared.hardware,
+            transfer=transfer,
             **settings,
         ),
     )
     if scenario is None or not r.build(where, lambda: _probe(scenario)):
         return label, None
     return label, scenario
+
+
+def _run_compensation(r: Reader, where: str, value: Any, transfer: Transfer | None) -> Transfer | None:
+    """A run's ``compensation``: a table (start, ramp) or false, in place of [transfer]'s."""
+    if transfer is None:
+        r.add(f"{where}.compensation needs a [transfer] section (the landing it compensates for)")
+        return None
+    if value is False:
+        return dataclasses.replace(transfer, compensation=None)
+    if not isinstance(value, dict):
+        r.add(f"{where}.compensation = {value!r}: must be a table (start, ramp) or false")
+        return transfer
+    c = r.fields(f"{where}.compensation", value, COMPENSATION_KEYS, required=("start",))
+    made = r.build(f"{where}.compensation", lambda: Compensation(**c)) if "start" in c else None
+    return transfer if made is None else dataclasses.replace(transfer, compensation=made)
 
 
 def load_scenario(path: str | Path, overrides: dict[str, Any] | None = None) -> Experiment:
@@ -664,7 +815,10 @@ def load_document(data: dict[str, Any], source: str, folder: Path, name: str) ->
         r.problems.append("at least one [[run]] is required")
         runs_raw = []
     labels: set[str] = set()
-    shared = _Shared(top, plant, move_values, ship, payload_force, _hardware(r, data.get("hardware")))
+    transfer = _transfer(r, data.get("transfer"), ship, folder, plant.gravity)
+    shared = _Shared(
+        top, plant, move_values, ship, payload_force, _hardware(r, data.get("hardware")), transfer
+    )
     for i, run in enumerate(runs_raw):
         first_problem = len(r.problems)
         label, scenario = _run(r, i, run, shared, labels)
@@ -777,5 +931,12 @@ def _probe(s: Scenario) -> bool:
 
 
 def shipped_scenarios() -> list[Path]:
-    """The scenario files of the paper's experiments, in the order ``reproduce`` runs them."""
+    """Every shipped scenario file: the paper's experiments (:func:`paper_scenarios`) and the
+    ones beyond the paper (a ship-to-ship landing)."""
     return sorted(SCENARIO_DIR.glob("*.toml"))
+
+
+def paper_scenarios() -> list[Path]:
+    """The scenario files of the paper's experiments, in the order ``reproduce`` runs them: the
+    shipped ones without a [transfer] (the paper lands its load on its own deck)."""
+    return [p for p in shipped_scenarios() if "transfer" not in read_toml(p, "scenario")]

@@ -108,6 +108,11 @@ def _check_base(base: Scenario, action: ActionSettings) -> None:
         raise InvalidInputError(
             "base.ship must be None: every episode draws its own sea from ranges (EpisodeRanges: hs, tp, heading_deg)"
         )
+    if base.transfer is not None:
+        raise InvalidInputError(
+            "base.transfer is not allowed: an episode has no landing on a second vessel (its sea is drawn per "
+            "episode; a transfer is a scenario's, run by simulate)"
+        )
 
 
 def checked_observation(observation: ObservationSettings | None) -> ObservationSettings:

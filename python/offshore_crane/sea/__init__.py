@@ -16,7 +16,14 @@ from .spectra import (
     pierson_moskowitz_spectrum,
     sea_state,
 )
-from .two_vessels import LandingPoint, SecondVessel, vessel_pair
+from .two_vessels import (
+    LandingPoint,
+    MeasuredLandingPoint,
+    SecondVessel,
+    placement,
+    second_vessel_motion,
+    vessel_pair,
+)
 from .vessel import DEFAULT_VESSEL, RAOTable, SecondOrderVessel, ShipMotionRecord, WaveShipMotion, ship_motion
 from .waves import WaveComponents, irregular_waves, sea_state_waves
 
@@ -39,6 +46,9 @@ __all__ = [
     "ship_motion",
     "SecondVessel",
     "LandingPoint",
+    "MeasuredLandingPoint",
+    "placement",
+    "second_vessel_motion",
     "vessel_pair",
     "MeasuredShipMotion",
     "MotionFileError",

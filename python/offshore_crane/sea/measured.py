@@ -99,11 +99,16 @@ class MeasuredShipMotion:
         derivatives at their knots, interpolated between them (cubic Hermite on value and
         rate, on rate and acceleration, linear in acceleration), which reproduces a cubic
         spline exactly (``docs/runs.md``). Built once and shared by every run that uses it."""
+        return ShipRecord(self.knots, self.sample(self.knots))
+
+    @property
+    def knots(self) -> np.ndarray:
+        """The splines' knots in ``[0, duration]``: where a cubic piece ends (s)."""
         knots = np.unique(
             np.concatenate([np.asarray(channel[0].spline.x, dtype=float) for channel in self.splines])
         )
-        knots = knots[(knots >= 0.0) & (knots <= self.duration)]
-        return ShipRecord(knots, self.sample(knots))
+        out: np.ndarray = knots[(knots >= 0.0) & (knots <= self.duration)]
+        return out
 
     def sample(self, t: ArrayLike) -> np.ndarray:
         """``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` at times t, shape (len(t), 9)."""

@@ -20,16 +20,25 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import portable
-from .._core import InvalidInputError, WaveMotion
+from .._core import InvalidInputError, ShipRecord, WaveMotion
+from .measured import MeasuredShipMotion
 from .vessel import DEFAULT_VESSEL, RAO, WaveShipMotion, component_weights, ship_motion
 from .waves import WaveComponents
 
-__all__ = ["SecondVessel", "LandingPoint", "vessel_pair"]
+__all__ = [
+    "SecondVessel",
+    "LandingPoint",
+    "MeasuredLandingPoint",
+    "vessel_pair",
+    "second_vessel_motion",
+    "placement",
+]
 
 
 def _finite(name: str, value: float, unit: str) -> float:
@@ -79,6 +88,24 @@ def vessel_pair(
             "not allowed: with way on both vessels head the same way (heading_deg = 0)"
         )
     crane = ship_motion(waves, crane_vessel, forward_speed)
+    return crane, second_vessel_motion(crane, second)
+
+
+def second_vessel_motion(crane: WaveShipMotion, second: SecondVessel) -> WaveShipMotion:
+    """The second vessel's motion in the waves that move the crane ship as ``crane`` (a
+    :class:`~offshore_crane.sea.WaveShipMotion` that keeps its waves: :func:`ship_motion`'s),
+    as :func:`vessel_pair` gives it."""
+    waves = crane.waves
+    if waves is None:
+        raise InvalidInputError(
+            "the crane ship's motion does not keep its waves: build it with sea.ship_motion"
+        )
+    under_way = not np.array_equal(np.asarray(crane.encounter_frequency), np.asarray(waves.omega))
+    if under_way and float(second.heading_deg) % 360.0 != 0.0:
+        raise InvalidInputError(
+            f"the second vessel's heading_deg = {second.heading_deg!r} is not allowed with the crane ship under way "
+            "(its encounter frequencies are not the waves'): with way on both vessels head the same way (heading_deg = 0)"
+        )
     x, y = (float(v) for v in second.position)
     k = waves.wavenumber
     beta = waves.direction
@@ -89,7 +116,21 @@ def vessel_pair(
     rao = np.asarray(second.rao(waves.omega, relative), dtype=complex)
     phase = waves.phase - shift
     weights = component_weights(waves.amplitude, phase)
-    return crane, WaveShipMotion(crane.encounter_frequency, portable.complex_multiply(rao, weights), waves)
+    return WaveShipMotion(crane.encounter_frequency, portable.complex_multiply(rao, weights), waves)
+
+
+def placement(second: SecondVessel, x: float, y: float, height: float) -> tuple[np.ndarray, np.ndarray]:
+    """Where a point at ``(x, y, height)`` in the second vessel's frame is with both vessels at
+    rest (in the crane ship's frame, m), and the (3, 3) map from the vessel's heave, roll and
+    pitch to the point's displacement in the crane ship's frame: to first order in roll phi and
+    pitch psi (rotation vector (phi, psi, 0)) the displacement is ``(psi h, -phi h, z + phi y -
+    psi x)`` in the vessel's frame, turned by its heading."""
+    a = np.deg2rad(second.heading_deg)
+    c, s = float(portable.cos(a)), float(portable.sin(a))
+    x0, y0 = second.position
+    mean = np.array([x0 + c * x - s * y, y0 + s * x + c * y, second.level + height])
+    lever = np.array([[0.0, s * height, c * height], [0.0, -c * height, s * height], [1.0, y, -x]])
+    return mean, lever
 
 
 @dataclass(frozen=True)
@@ -98,11 +139,9 @@ class LandingPoint:
     above its origin, the lever arm of roll and pitch), and that vessel's motion ``motion``
     (from :func:`vessel_pair`) and placement ``second``.
 
-    Its displacement from its mean position, to first order in the vessel's roll phi and pitch
-    psi (rotation vector (phi, psi, 0), positive starboard-down and bow-down), is
-    ``(psi h, -phi h, z + phi y - psi x)`` in the vessel's frame, turned by its heading into the
-    crane ship's; each is a sum of the vessel's motion's components, so the core generates it
-    as it generates the ship's motion, with exact derivatives."""
+    Its displacement from its mean position is linear in the vessel's heave, roll and pitch
+    (:func:`placement`); each is a sum of the vessel's motion's components, so the core
+    generates it as it generates the ship's motion, with exact derivatives."""
 
     motion: WaveShipMotion
     second: SecondVessel
@@ -114,24 +153,25 @@ class LandingPoint:
         for name in ("x", "y", "height"):
             _finite(name, getattr(self, name), "m")
 
+    def __getstate__(self) -> dict[str, Any]:
+        # The generator is a cache of the Rust core's view (not picklable): rebuilt on demand.
+        state = dict(self.__dict__)
+        state.pop("generator", None)
+        return state
+
     @property
     def mean_position(self) -> np.ndarray:
         """Where the point is with both vessels at rest, in the crane ship's frame (the crane
         model's inertial frame: z = 0 at the crane ship's reference point O_s): (x, y, z), m."""
-        a = np.deg2rad(self.second.heading_deg)
-        c, s = float(portable.cos(a)), float(portable.sin(a))
-        x0, y0 = self.second.position
-        z = self.second.level + self.height
-        return np.array([x0 + c * self.x - s * self.y, y0 + s * self.x + c * self.y, z])
+        return placement(self.second, self.x, self.y, self.height)[0]
 
     @cached_property
     def coefficients(self) -> np.ndarray:
         """(3, N) complex weights of the displacement's x, y, z in the crane ship's frame."""
         heave, roll, pitch = np.asarray(self.motion.coefficients, dtype=complex)
-        own = (self.height * pitch, -self.height * roll, heave + self.y * roll - self.x * pitch)
-        a = np.deg2rad(self.second.heading_deg)
-        c, s = float(portable.cos(a)), float(portable.sin(a))
-        return np.vstack([c * own[0] - s * own[1], s * own[0] + c * own[1], own[2]])
+        lever = placement(self.second, self.x, self.y, self.height)[1]
+        # Element by element (no matrix product: BLAS's order of summation is the CPU's).
+        return np.vstack([a * heave + b * roll + c * pitch for a, b, c in lever])
 
     @cached_property
     def generator(self) -> WaveMotion:
@@ -140,6 +180,76 @@ class LandingPoint:
         c = self.coefficients
         return WaveMotion(np.asarray(self.motion.encounter_frequency, dtype=float), c.real, c.imag)
 
+    @property
+    def deck(self) -> tuple[WaveMotion, None]:
+        """The point's motion as the core's landing watch takes it (``_core.Landing``)."""
+        return self.generator, None
+
     def sample(self, t: ArrayLike) -> np.ndarray:
-        """The displacement and its rates at times ``t``, shape (len(t), 9) as :attr:`generator`."""
-        return WaveShipMotion(self.motion.encounter_frequency, self.coefficients).sample(t)
+        """The displacement and its rates at times ``t``, shape (len(t), 9), by :attr:`generator`
+        (the core's: the same bits on every CPU, as the run's own)."""
+        return np.asarray(self.generator.sample(np.atleast_1d(np.asarray(t, dtype=float))), dtype=float)
+
+
+@dataclass(frozen=True)
+class MeasuredLandingPoint:
+    """A point on the second vessel's deck, at ``(x, y, height)`` in its frame, whose vessel's
+    heave, roll and pitch at its origin were measured (``record``, from
+    :func:`~offshore_crane.sea.read_ship_motion_csv`), placed as ``second`` says. ``start_time``
+    is how far into the record the run's t = 0 falls (the crane ship's record's
+    ``ship.start_time``: both records on one clock). Its displacement is :func:`placement`'s map
+    of the record, interpolated by the core as the crane ship's measured motion is."""
+
+    record: MeasuredShipMotion
+    second: SecondVessel
+    x: float = 0.0
+    y: float = 0.0
+    height: float = 0.0
+    start_time: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.record, MeasuredShipMotion):
+            raise InvalidInputError(
+                f"record = {self.record!r} is not allowed: must be a MeasuredShipMotion (sea.read_ship_motion_csv)"
+            )
+        for name in ("x", "y", "height"):
+            _finite(name, getattr(self, name), "m")
+        start = _finite("start_time", self.start_time, "s")
+        if not 0.0 <= start < self.record.duration:
+            raise InvalidInputError(
+                f"start_time = {self.start_time!r} is not allowed: must be in [0, {self.record.duration:g}) s, "
+                f"inside the record {self.record.source!r}"
+            )
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The record as the core reads it is a cache (not picklable): rebuilt on demand.
+        state = dict(self.__dict__)
+        state.pop("_record", None)
+        return state
+
+    @property
+    def mean_position(self) -> np.ndarray:
+        """Where the point is with both vessels at rest, in the crane ship's frame, m."""
+        return placement(self.second, self.x, self.y, self.height)[0]
+
+    @property
+    def lever(self) -> np.ndarray:
+        """The (3, 3) map from the vessel's heave, roll and pitch to the displacement."""
+        return placement(self.second, self.x, self.y, self.height)[1]
+
+    @cached_property
+    def _record(self) -> ShipRecord:
+        knots = self.record.knots
+        return ShipRecord(knots - self.start_time, self.record.sample(knots))
+
+    @property
+    def deck(self) -> tuple[ShipRecord, np.ndarray]:
+        """The vessel's record on the run's clock and :attr:`lever` (``_core.Landing``)."""
+        return self._record, self.lever
+
+    def sample(self, t: ArrayLike) -> np.ndarray:
+        """The displacement and its rates at the run's times ``t``, shape (len(t), 9) as
+        :meth:`LandingPoint.sample`."""
+        m = self.record.sample(np.asarray(t, dtype=float) + self.start_time)
+        (z, phi, psi) = (m[:, 0:3], m[:, 3:6], m[:, 6:9])
+        return np.hstack([a * z + b * phi + c * psi for a, b, c in self.lever])

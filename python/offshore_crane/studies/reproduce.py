@@ -66,6 +66,14 @@ TABLE_ROWS = (
 name: the metric's (``max_lateral_sway``), said in words with its symbol (the figures' panel
 titles say the same: "(d) Lateral sway angle delta"); the paper's "Max angle" is its max
 lateral and longitudinal sway."""
+LANDING_ROWS = (
+    ("Touchdown time", "touchdown_time", "s"),
+    ("Touchdown closing speed", "touchdown_speed", "m/s"),
+    ("Touchdown offset", "touchdown_offset", "m"),
+    ("Deck velocity at touchdown", "deck_velocity", "m/s"),
+    ("Bounce (re-lift and re-contact)", "bounce", "1 = yes"),
+)
+"""The rows a scenario with a [transfer] adds (``offshore_crane.landing.LANDING_METRICS``)."""
 
 
 @dataclass
@@ -103,7 +111,7 @@ def run_loaded(
             if partial:
                 out.append(
                     ExperimentResult(
-                        e, partial, time.perf_counter() - started, [r.metrics().as_dict() for r in partial]
+                        e, partial, time.perf_counter() - started, [r.measures() for r in partial]
                     )
                 )
             stop.experiments = out  # type: ignore[attr-defined]
@@ -111,7 +119,7 @@ def run_loaded(
             raise
         seconds = time.perf_counter() - started
         bar.update(len(results), e.name)
-        out.append(ExperimentResult(e, results, seconds, [r.metrics().as_dict() for r in results]))
+        out.append(ExperimentResult(e, results, seconds, [r.measures() for r in results]))
     bar.close()
     return out
 
@@ -150,10 +158,11 @@ def format_table(er: ExperimentResult) -> str:
         if label in paper:
             headers.append(f"{label} (paper)")
     rows = []
-    for name, key, unit in TABLE_ROWS:
+    landing = any(r.landing is not None for r in er.results)
+    for name, key, unit in TABLE_ROWS + (LANDING_ROWS if landing else ()):
         row = [f"{name}, {unit}"]
         for label, m in zip(labels, er.metrics, strict=False):
-            row.append(_fmt(m[key]))
+            row.append(_fmt(m.get(key)))
             if label in paper:
                 row.append(_fmt(paper[label].get(key)))
         rows.append(row)

@@ -63,7 +63,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_STEPS", run::MAX_STEPS)?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(fmu::fmu_variables, m)?)?;
-    m.add_function(wrap_pyfunction!(transfer::first_touchdown, m)?)?;
+    m.add_function(wrap_pyfunction!(transfer::watch_landing, m)?)?;
+    m.add_class::<transfer::PyLanding>()?;
     m.add_function(wrap_pyfunction!(fmu::fmu_archive, m)?)?;
     m.add_function(wrap_pyfunction!(fmu::fmu_binary_embedded, m)?)?;
     m.add_function(wrap_pyfunction!(memory::available_memory, m)?)?;

@@ -314,6 +314,13 @@ impl<'a> LandingWatch<'a> {
         }
         let now = self.point(time, state, ship)?;
         let Some(before) = self.previous.replace(now) else {
+            if now.gap <= 0.0 {
+                return Err(Error::InvalidParameter {
+                    name: "the container's bottom above the deck at the start (m)",
+                    value: now.gap,
+                    allowed: "must be > 0: a run starts with the container above the deck it lands on",
+                });
+            }
             return Ok(true);
         };
         match self.phase {

@@ -8,6 +8,7 @@ use crate::arrays::{vector, FloatArray};
 use crate::errors::{invalid, to_py};
 use crate::params::PyCraneParams;
 use crate::sources::{PyForcePart, PyShipRecord, PyWaveMotion};
+use crate::transfer::PyLanding;
 use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::ClosedLoopConfig;
 use offshore_crane_core::{ShipMotion, State};
@@ -21,8 +22,9 @@ use std::sync::Arc;
 /// description that exists can run. All arguments are keywords: the plant and its initial
 /// state, the grid (``dt``, ``steps``, ``t0``), the control side (:class:`Control`), the
 /// reference the controller tracks and the planned one the metrics use, the disturbances
-/// (``ship``, ``payload_force`` samples and generated ``force_parts``), what is recorded, and
-/// how the run is scored (:class:`Scoring`).
+/// (``ship``, ``payload_force`` samples and generated ``force_parts``), what is recorded, how
+/// the run is scored (:class:`Scoring`), and a landing on a moving deck to watch
+/// (:class:`Landing`: the run's status is then ``"landed"`` if it ended at the touchdown).
 #[pyclass(frozen, module = "offshore_crane._core", name = "RunDescription")]
 pub(crate) struct PyRunDescription {
     pub(crate) data: Arc<RunData>,
@@ -33,7 +35,7 @@ impl PyRunDescription {
     #[new]
     #[pyo3(signature = (
         *, label, plant, control, q0, qd0, dt, steps, t0, reference, planned, ship=None,
-        payload_force=None, force_parts=Vec::new(), record_every=1, scoring
+        payload_force=None, force_parts=Vec::new(), record_every=1, scoring, landing=None
     ))]
     #[allow(clippy::too_many_arguments)]
     pub(super) fn new(
@@ -52,6 +54,7 @@ impl PyRunDescription {
         force_parts: Vec<PyRef<'_, PyForcePart>>,
         record_every: usize,
         scoring: PyRef<'_, PyScoring>,
+        landing: Option<PyRef<'_, PyLanding>>,
     ) -> PyResult<Self> {
         let named = |e: PyErr| -> PyErr {
             Python::attach(|py| {
@@ -111,6 +114,7 @@ impl PyRunDescription {
                 record_every,
                 metrics: scoring.inner,
                 hardware: control.hardware,
+                landing: landing.as_ref().map(|l| l.inner.clone()),
             })
         };
         let data = build().map_err(named)?;

@@ -5,6 +5,7 @@ use super::signals::{signal, OwnedReference, OwnedShip};
 use super::ROW_FLOATS;
 use crate::interrupt::StopFlag;
 use crate::sources::OwnedForcePart;
+use crate::transfer::{LandingReport, OwnedLanding};
 use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming};
 use offshore_crane_core::control::{ControlOutput, Controller, Law, LawVisitor, Measurement};
@@ -18,7 +19,8 @@ use offshore_crane_core::signal::force::ForcePart;
 use offshore_crane_core::signal::harmonic::{HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::signal::PayloadForce;
-use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipSource, State};
+use offshore_crane_core::touchdown::LandingWatch;
+use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipMotion, ShipSource, State};
 use std::sync::Arc;
 
 /// Everything a run needs, owned, so that it can run on any thread.
@@ -39,6 +41,8 @@ pub(crate) struct RunData {
     pub(crate) metrics: MetricsSpec,
     /// Sensors, delays, drives and friction (ideal unless the scenario says otherwise).
     pub(crate) hardware: Hardware,
+    /// A landing on a moving deck to watch, if any.
+    pub(crate) landing: Option<OwnedLanding>,
 }
 
 /// What a finished (or stopped, or diverged) run produced.
@@ -47,6 +51,9 @@ pub(super) struct Outcome {
     pub(super) metrics: Metrics,
     pub(super) trajectory: Trajectory,
     pub(super) last: Option<(usize, f64, Sample)>,
+    /// What the landing watch found (None without one), and whether the run ended at its
+    /// touchdown.
+    pub(super) landing: Option<(LandingReport, bool)>,
 }
 
 /// Recorded rows, flat and row-major, handed to numpy without copying.
@@ -89,7 +96,8 @@ impl Trajectory {
     }
 }
 
-/// Metrics always; every `every`-th sample (and the last) if `every > 0`; stops on request.
+/// Metrics always; every `every`-th sample (and the last) if `every > 0`; the landing watch
+/// if there is one; stops on request or at a touchdown that ends the run.
 pub(super) struct RunRecorder<'a> {
     metrics: MetricsAccumulator<'a>,
     every: usize,
@@ -98,6 +106,8 @@ pub(super) struct RunRecorder<'a> {
     last_pushed: Option<usize>,
     cancel: &'a StopFlag,
     failure: Option<Error>,
+    landing: Option<LandingWatch<'a>>,
+    landed: bool,
 }
 
 impl Recorder for RunRecorder<'_> {
@@ -112,6 +122,26 @@ impl Recorder for RunRecorder<'_> {
         }
         self.last = Some((step, time, *sample));
         !self.cancel.should_stop(step)
+    }
+
+    #[inline(always)]
+    fn record_on(&mut self, step: usize, time: f64, sample: &Sample, ship: &ShipMotion) -> bool {
+        let go_on = self.record(step, time, sample);
+        match self
+            .landing
+            .as_mut()
+            .map(|w| w.observe(time, &sample.state, ship))
+        {
+            Some(Err(e)) => {
+                self.failure = Some(e);
+                false
+            }
+            Some(Ok(false)) => {
+                self.landed = true;
+                false
+            }
+            Some(Ok(true)) | None => go_on,
+        }
     }
 }
 
@@ -214,6 +244,13 @@ impl RunData {
             },
         };
         eom.accelerations(&control.force, &inputs.payload_force)?;
+        if let Some(landing) = &self.landing {
+            // The container must start above the deck (the watch's first look).
+            let mut store = landing.storage();
+            landing
+                .watch(self.plant, &mut store)?
+                .observe(t0, &state, &inputs.ship)?;
+        }
         metrics.add(0, t0, &Sample::ideal(state, control))
     }
 
@@ -230,6 +267,15 @@ impl RunData {
         })?;
         Ok(self.with_sources(|reference, planned, disturbances| {
             let (t0, dt) = (self.config.t0, self.config.dt);
+            let mut deck_store = self
+                .landing
+                .as_ref()
+                .map(OwnedLanding::storage)
+                .unwrap_or_default();
+            let landing = match &self.landing {
+                Some(l) => Some(l.watch(self.plant, &mut deck_store)?),
+                None => None,
+            };
             let mut recorder = RunRecorder {
                 metrics: MetricsAccumulator::new(self.metrics, *planned, t0, dt)?,
                 every: self.record_every,
@@ -238,6 +284,8 @@ impl RunData {
                 last_pushed: None,
                 cancel,
                 failure: None,
+                landing,
+                landed: false,
             };
             let status = self.dispatch(self.steps, reference, disturbances, &mut recorder)?;
             if let Some(e) = recorder.failure {
@@ -251,6 +299,10 @@ impl RunData {
             Ok(Outcome {
                 metrics: recorder.metrics.finish(status == RunStatus::Completed),
                 status,
+                landing: recorder
+                    .landing
+                    .as_ref()
+                    .map(|w| (LandingReport::of(w), recorder.landed)),
                 trajectory: recorder.trajectory,
                 last: recorder.last,
             })

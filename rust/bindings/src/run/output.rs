@@ -15,7 +15,7 @@ use pyo3::types::PyDict;
 pub(crate) struct PyRunOutput {
     #[pyo3(get)]
     label: String,
-    /// "completed", "diverged" or "stopped".
+    /// "completed", "diverged", "stopped" or "landed" (ended at the container's touchdown).
     #[pyo3(get)]
     status: &'static str,
     /// Empty for a completed run; what happened otherwise.
@@ -49,6 +49,18 @@ pub(crate) struct PyRunOutput {
     sliding: Py<PyAny>,
     #[pyo3(get)]
     gain: Py<PyAny>,
+    /// With a landing: the first touchdown (a dict of ``transfer.Touchdown``'s fields) or None.
+    #[pyo3(get)]
+    touchdown: Option<Py<PyDict>>,
+    /// With a landing held after touchdown: when the box left the deck again, s, or None.
+    #[pyo3(get)]
+    relift_time: Option<f64>,
+    /// With a landing held after touchdown: the touchdown after a re-lift (a bounce) or None.
+    #[pyo3(get)]
+    recontact: Option<Py<PyDict>>,
+    /// Whether the run had a landing to watch.
+    #[pyo3(get)]
+    watched_landing: bool,
 }
 
 #[pymethods]
@@ -79,10 +91,16 @@ pub(super) fn to_python(py: Python<'_>, data: &RunData, outcome: Outcome) -> PyR
         metrics,
         trajectory: tr,
         last,
+        landing,
     } = outcome;
     let (last_step, last_time, last_sample) = last.unwrap_or((0, data.config.t0, Sample::default()));
     let (name, message, reason) = match status {
         RunStatus::Completed => ("completed", String::new(), None),
+        RunStatus::Stopped { step, time } if landing.as_ref().is_some_and(|(_, landed)| *landed) => (
+            "landed",
+            format!("ended at t = {time:?} s (step {step}): the container touched down in this step"),
+            None,
+        ),
         RunStatus::Stopped { step, time } => (
             "stopped",
             format!("stopped after t = {time:?} s (step {step}): interrupted"),
@@ -95,7 +113,15 @@ pub(super) fn to_python(py: Python<'_>, data: &RunData, outcome: Outcome) -> PyR
         d.set_item(*k, v)?;
     }
     let n = tr.t.len();
+    let (touchdown, relift_time, recontact) = match &landing {
+        Some((report, _)) => report.to_python(py)?,
+        None => (None, None, None),
+    };
     Ok(PyRunOutput {
+        touchdown: touchdown.map(Bound::unbind),
+        relift_time,
+        recontact: recontact.map(Bound::unbind),
+        watched_landing: landing.is_some(),
         label: data.label.clone(),
         status: name,
         message,

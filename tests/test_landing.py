@@ -1,0 +1,266 @@
+"""A landing watched inside the run (a scenario's ``transfer``): the run ends at touchdown or
+holds and finds a bounce, the same instants as the watch over the recorded track, the
+``[transfer]`` section of scenario files, both vessels measured on one clock, and landing
+campaigns."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import offshore_crane as oc
+from offshore_crane import _core
+from offshore_crane.config import ScenarioError, load_scenario
+from offshore_crane.landing import Compensation, LandingReport, Transfer
+from offshore_crane.scenario import signal_values
+from offshore_crane.sea import (
+    LandingPoint,
+    MeasuredLandingPoint,
+    SecondVessel,
+    read_ship_motion_csv,
+    sea_state,
+    sea_state_waves,
+    vessel_pair,
+)
+from offshore_crane.transfer import find_touchdown
+
+SCENARIOS = Path(oc.__file__).parent / "scenarios"
+CAMPAIGNS = Path(oc.__file__).parent / "campaigns"
+
+
+def barge_landing(seed: int = 1, target_below_deck: float = 0.3) -> tuple[oc.Scenario, LandingPoint]:
+    """TP-SMC lowering a box from l = 3 m onto a barge alongside in the Fig. 5 sea (the shipped
+    ship-to-ship scenario's geometry), the move ending ``target_below_deck`` m under the deck."""
+    w = sea_state_waves(sea_state(3), seed=seed, heading_deg=100.0)
+    second = SecondVessel(position=(5.0, 30.0), level=-1.2)
+    crane, barge = vessel_pair(w, second)
+    point = LandingPoint(barge, second, x=0.0, y=-20.0)
+    rope = oc.CraneParams().height - (-1.2 + 2.591 - target_below_deck)
+    s = oc.Scenario(move=oc.Move(start=(5, 10, 3), target=(5, 10, rope)), ship=crane, duration=25.0)
+    return s, point
+
+
+def test_a_run_ends_at_the_touchdown_the_recorded_track_gives() -> None:
+    """The core's watch inside the run and the same watch over the full run's recorded track
+    find the same touchdown to the bit (the same states and ship motion, the same search); the
+    run ends in the step that holds it, with status "landed"."""
+    s, point = barge_landing()
+    full = oc.simulate(s)
+    after = find_touchdown(full, point)
+    landed = oc.simulate(s.replace(transfer=Transfer(point)))
+    assert landed.status == "landed" and landed.finished and not landed.complete
+    assert landed.landing is not None and after is not None
+    assert landed.landing.touchdown == after
+    step = int(np.ceil((after.time - s.t0) / s.dt))
+    assert landed.final_time == pytest.approx(step * s.dt, abs=1e-12)
+    assert len(landed.t) == step + 1
+    # Up to its end the landed run is the full run, step for step.
+    assert np.array_equal(landed.q, full.q[: step + 1])
+    assert landed.stop_summary == f"landed at {after.time:.3f} s"
+    assert np.isfinite(landed.measures()["touchdown_speed"])
+    # A scenario with a transfer pickles (for processes and Dask) and runs the same.
+    import pickle
+
+    again = oc.simulate(pickle.loads(pickle.dumps(landed.scenario)))
+    assert again.landing == landed.landing
+
+
+def test_a_held_landing_finds_the_relift_and_the_recontact_of_a_short_slack() -> None:
+    """With only 0.3 m of rope below the deck's mean level, the barge (its landing point 20 m
+    off its roll centre) falls away from the box after touchdown and comes back: a bounce. The
+    held run goes on to its end; its re-lift and re-contact come in order, the re-contact
+    closing, and the watch over the full run's track finds the same three instants. With 3 m
+    of slack the same sea gives no bounce."""
+    s, point = barge_landing()
+    held = oc.simulate(s.replace(transfer=Transfer(point, on_touchdown="hold")))
+    assert held.status == "completed" and held.landing is not None
+    report = held.landing
+    assert report.touchdown is not None and report.relift_time is not None and report.recontact is not None
+    assert report.touchdown.time < report.relift_time < report.recontact.time <= s.duration
+    assert report.recontact.relative_velocity < 0 and report.bounced
+    track = _core.watch_landing(
+        Transfer(point, on_touchdown="hold").core(),
+        s.plant,
+        s.t0,
+        s.dt,
+        held.q,
+        held.qd,
+        signal_values(s.ship, held.t),
+    )
+    assert LandingReport.from_core(track) == report
+    slack = oc.simulate(
+        barge_landing(target_below_deck=3.0)[0].replace(transfer=Transfer(point, on_touchdown="hold"))
+    )
+    assert slack.landing is not None and slack.landing.touchdown is not None
+    assert not slack.landing.bounced and slack.landing.relift_time is None
+
+
+def test_compensation_from_the_transfer_is_the_reference_simulate_takes() -> None:
+    """A transfer's compensation is ``compensated_reference`` handed to ``simulate``: the
+    same run to the bit."""
+    from offshore_crane.transfer import compensated_reference
+
+    s, point = barge_landing()
+    by_scenario = oc.simulate(s.replace(transfer=Transfer(point, compensation=Compensation(7.5))))
+    by_hand = oc.simulate(s, reference=compensated_reference(s, point, 7.5))
+    assert by_scenario.landing is not None and by_scenario.landing.touchdown is not None
+    touch = by_scenario.landing.touchdown
+    k = len(by_scenario.t)
+    assert np.array_equal(by_scenario.q, by_hand.q[:k])
+    assert find_touchdown(by_hand, point) == touch
+    with pytest.raises(oc.InvalidInputError, match="regulates to the move's target"):
+        s.replace(controller=oc.ASMC(), transfer=Transfer(point, compensation=Compensation(7.5)))
+
+
+def test_a_container_that_starts_on_or_under_the_deck_is_refused() -> None:
+    s, point = barge_landing()
+    # Its bottom 0.9 m below the deck's mean level at the start (the deck 0.45 m under it then).
+    low = s.replace(move=oc.Move(start=(5, 10, 9.6), target=(5, 10, 9.7)))
+    with pytest.raises(oc.InvalidInputError, match="above the deck at the start"):
+        oc.simulate(low.replace(transfer=Transfer(point)))
+
+
+def test_an_environment_refuses_a_transfer() -> None:
+    from offshore_crane.envs import ShipCraneEnv, default_scenario
+
+    _, point = barge_landing()
+    with pytest.raises(oc.InvalidInputError, match=r"base\.transfer is not allowed"):
+        ShipCraneEnv(base=default_scenario().replace(transfer=Transfer(point)))
+
+
+def test_transfer_checks_its_fields() -> None:
+    _, point = barge_landing()
+    with pytest.raises(oc.InvalidInputError, match="on_touchdown"):
+        Transfer(point, on_touchdown="bounce")
+    with pytest.raises(oc.InvalidInputError, match="container_height"):
+        Transfer(point, container_height=0.0)
+    with pytest.raises(oc.InvalidInputError, match=r"transfer\.point"):
+        Transfer("deck")  # type: ignore[arg-type]
+    with pytest.raises(oc.InvalidInputError, match=r"compensation\.ramp"):
+        Compensation(7.5, ramp=-1.0)
+    with pytest.raises(oc.InvalidInputError, match="a ShipRecord deck needs lever"):
+        _core.Landing(
+            mean=[0.0, 0.0, 0.0], container_height=2.0, deck=_core.ShipRecord([0.0, 1.0], np.zeros((2, 9)))
+        )
+
+
+def test_the_shipped_ship_to_ship_scenario_lands_softer_with_compensation() -> None:
+    """The shipped scenario's two runs on the Fig. 5 sea: both end at touchdown; with the hoist
+    compensating, the box meets the deck at about the planned descent rate (0.21 m/s measured)
+    against 0.99 m/s without."""
+    e = load_scenario(SCENARIOS / "ship_to_ship_sea_state_3.toml")
+    results = dict(
+        zip([label for label, _ in e.runs], oc.simulate_batch([s for _, s in e.runs]), strict=True)
+    )
+    plain, compensated = results["TP-SMC"].landing, results["TP-SMC compensated"].landing
+    assert plain is not None and compensated is not None
+    assert plain.touchdown is not None and compensated.touchdown is not None
+    assert all(r.status == "landed" for r in results.values())
+    assert compensated.touchdown.closing_speed < 0.25 < 0.5 < plain.touchdown.closing_speed
+
+
+def test_a_transfer_section_reports_every_problem_at_once(tmp_path: Path) -> None:
+    text = (SCENARIOS / "ship_to_ship_sea_state_3.toml").read_text()
+    bad = text.replace('on_touchdown = "end"', 'on_touchdown = "crash"\nwidth = 3.0').replace(
+        "[transfer.landing_point]\nx = 0.0", "[transfer.landing_point]\nx = 'port'"
+    )
+    path = tmp_path / "bad.toml"
+    path.write_text(bad)
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(path)
+    message = str(e.value)
+    assert "transfer.on_touchdown = 'crash'" in message
+    assert "unknown key 'transfer.width'" in message
+    assert "transfer.landing_point.x = 'port'" in message
+    # A measured second vessel needs a measured crane ship (one clock).
+    path.write_text(text.replace("level = -1.2", "level = -1.2\nfile = 'barge.csv'"))
+    with pytest.raises(ScenarioError, match="needs a measured crane ship"):
+        load_scenario(path)
+    # A run's compensation needs a [transfer].
+    plain = text[: text.index("[transfer]")] + text[text.index("[[run]]") :]
+    path.write_text(plain)
+    with pytest.raises(ScenarioError, match=r"compensation needs a \[transfer\] section"):
+        load_scenario(path)
+
+
+def _write_record(path: Path, motion: object, t: np.ndarray) -> None:
+    m = motion.sample(t)  # type: ignore[attr-defined]
+    rows = np.column_stack([t, m[:, 0], np.rad2deg(m[:, 3]), np.rad2deg(m[:, 6])])
+    np.savetxt(path, rows, delimiter=",", header="time,heave,roll,pitch", comments="", fmt="%.10f")
+
+
+def test_both_vessels_measured_on_one_clock_land_as_their_waves_do(tmp_path: Path) -> None:
+    """The crane ship's and the barge's motion in the Fig. 5 sea written as two 20 Hz records
+    (from 100 s before the run, as a logger would have started), read back as measured motion
+    on one clock (``ship.start_time`` = 100 s): the landing, watched through the measured
+    barge, comes where the waves' own landing does. Tolerances: the records' splines (the
+    reader's 1 Hz low-pass and smoothing) follow the deck point to 3.8e-4 m and 5.7e-4 m/s^2
+    here; they move the touchdown by 8.6e-5 s and 4.7e-4 m/s (measured): 1e-3 s, 5e-3 m/s and
+    5e-3 are about ten times that."""
+    text = (
+        (SCENARIOS / "ship_to_ship_sea_state_3.toml")
+        .read_text()
+        .replace("duration = 25.0", "duration = 20.0")
+    )
+    (tmp_path / "waves.toml").write_text(text)
+    _, s = load_scenario(tmp_path / "waves.toml").runs[0]
+    assert s.transfer is not None and isinstance(s.transfer.point, LandingPoint)
+    point = s.transfer.point
+    waves_run = oc.simulate(s)
+    t = np.arange(0.0, 140.0, 0.05)
+    _write_record(tmp_path / "crane.csv", s.ship, t - 100.0)
+    _write_record(tmp_path / "barge.csv", point.motion, t - 100.0)
+    text = text.replace(
+        '[ship]\nkind = "sea-state"\ncode = 3\nheading_deg = 100.0\nseed = 1',
+        '[ship]\nkind = "measured"\nfile = "crane.csv"\nstart_time = 100.0',
+    ).replace("level = -1.2", "level = -1.2\nfile = 'barge.csv'")
+    (tmp_path / "measured.toml").write_text(text)
+    _, measured = load_scenario(tmp_path / "measured.toml").runs[0]
+    assert isinstance(measured.transfer.point, MeasuredLandingPoint)  # type: ignore[union-attr]
+    run = oc.simulate(measured)
+    assert run.status == "landed" and run.landing is not None and run.landing.touchdown is not None
+    assert waves_run.landing is not None and waves_run.landing.touchdown is not None
+    a, b = waves_run.landing.touchdown, run.landing.touchdown
+    assert abs(a.time - b.time) < 1e-3
+    assert abs(a.relative_velocity - b.relative_velocity) < 5e-3
+    # The measured point's displacement is its lever map of the record.
+    record = read_ship_motion_csv(tmp_path / "barge.csv")
+    direct = MeasuredLandingPoint(record, point.second, y=-20.0, start_time=100.0)
+    times = np.linspace(1.0, 19.0, 50)
+    assert np.abs(direct.sample(times) - point.sample(times)).max() < 5e-3
+
+
+def test_a_landing_campaign_over_heading_and_separation(tmp_path: Path) -> None:
+    """The shipped landing campaign, cut to 2 Hs x 2 headings x 2 barge positions x 2 seas:
+    every run lands; the compensated landing's touchdown speed is lower than the plain one's
+    on most pairs (every pair measured), and its limit diagrams, one per heading and barge
+    position, come from the campaign's store."""
+    from offshore_crane.campaign import load_campaign, read_results, run_campaign
+    from offshore_crane.campaign.limits import limit_diagram
+
+    text = (CAMPAIGNS / "ship_to_ship_landing_limits.toml").read_text()
+    head = text[: text.index("[campaign.grid]")].replace("repetitions = 8", "repetitions = 2")
+    grid = (
+        '[campaign.grid]\n"ship.hs" = [0.5, 1.5]\n"ship.tp" = [7.5]\n'
+        '"ship.heading_deg" = [100.0, 150.0]\n"transfer.second_vessel.y" = [30.0, 40.0]\n'
+    )
+    (tmp_path / "small.toml").write_text(head + grid)
+    campaign = load_campaign(tmp_path / "small.toml")
+    run_campaign(campaign, tmp_path / "out", workers=1, progress=False)
+    table = read_results(tmp_path / "out")
+    assert len(table) == 2 * 2 * 2 * 2 * 2 and (table["status"] == "landed").all()
+    pairs = table.pivot_table(index=["cell", "repetition"], columns="label", values="touchdown_speed")
+    assert (pairs["TP-SMC compensated"] < pairs["TP-SMC"]).mean() >= 0.75
+    others = ["ship.heading_deg", "transfer.second_vessel.y"]
+    diagrams = limit_diagram(table, {"touchdown_speed": 0.5}, 0.1, by=others)
+    assert len(diagrams) == 2 * 2 * 2
+    assert {(d.label, d.heading, dict(d.where)["transfer.second_vessel.y"]) for d in diagrams} == {
+        (label, heading, y)
+        for label in ("TP-SMC", "TP-SMC compensated")
+        for heading in (100.0, 150.0)
+        for y in (30.0, 40.0)
+    }
+    # Each diagram's cells hold their own runs: 2 seas each.
+    assert all((d.runs == 2).all() for d in diagrams)
