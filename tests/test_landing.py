@@ -5,6 +5,7 @@ campaigns."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,7 @@ import pytest
 import offshore_crane as oc
 from offshore_crane import _core
 from offshore_crane.config import ScenarioError, load_scenario
-from offshore_crane.landing import Compensation, LandingReport, Transfer
+from offshore_crane.landing import Compensation, LandingReport, MotionSensing, Transfer
 from offshore_crane.scenario import signal_values
 from offshore_crane.sea import (
     LandingPoint,
@@ -264,3 +265,109 @@ def test_a_landing_campaign_over_heading_and_separation(tmp_path: Path) -> None:
     }
     # Each diagram's cells hold their own runs: 2 seas each.
     assert all((d.runs == 2).all() for d in diagrams)
+
+
+def _shipped_compensated(seed: int = 1) -> oc.Scenario:
+    from offshore_crane.config import load_document, read_toml
+
+    path = SCENARIOS / "ship_to_ship_sea_state_3.toml"
+    data = read_toml(path, "scenario")
+    data["ship"]["seed"] = seed
+    return dict(load_document(data, str(path), path.parent, path.stem).runs)["TP-SMC compensated"]
+
+
+def _sensed(s: oc.Scenario, sensing: MotionSensing) -> oc.Scenario:
+    assert s.transfer is not None and s.transfer.compensation is not None
+    compensation = dataclasses.replace(s.transfer.compensation, sensing=sensing)
+    return s.replace(transfer=dataclasses.replace(s.transfer, compensation=compensation))
+
+
+def test_exact_motion_units_read_at_every_sample_are_the_ideal_compensation() -> None:
+    """Exact units, no delay, read at every controller sample: the reference the controller
+    reads at its samples is the ideal one's but for rounding (the deck's displacement summed
+    from the vessel's motion rather than generated from its own sums: measured 0 in the
+    touchdown's time and 6e-17 m/s in its speed; the test allows 1e-9)."""
+    s = _shipped_compensated()
+    ideal = oc.simulate(s).landing
+    exact = oc.simulate(_sensed(s, MotionSensing())).landing
+    assert ideal is not None and exact is not None and ideal.touchdown and exact.touchdown
+    assert abs(exact.touchdown.time - ideal.touchdown.time) < 1e-9
+    assert abs(exact.touchdown.relative_velocity - ideal.touchdown.relative_velocity) < 1e-9
+
+
+def test_a_late_compensation_lands_off_its_plan_and_a_predictor_brings_it_back() -> None:
+    """The units read at 100 Hz and 0.2 s late (a radio link's latency). Held, the hoist follows
+    the deck 0.2 s behind, so the box meets it faster or slower than the planned descent (the
+    ideal compensation's 0.21 m/s) by whatever relative heave the lag leaves: 0.04 to 0.15 m/s
+    off on seeds 1-6 (measured). Extrapolating each reading by its own rate and acceleration to
+    now keeps it within 0.005 to 0.036 m/s: closer on every seed."""
+    for seed in range(1, 7):
+        s = _shipped_compensated(seed)
+        speeds = {}
+        for name, sensing in [
+            ("ideal", None),
+            ("held", MotionSensing(delay=0.2, period=0.01)),
+            ("predicted", MotionSensing(delay=0.2, period=0.01, predict=True)),
+        ]:
+            run = oc.simulate(s if sensing is None else _sensed(s, sensing))
+            assert run.landing is not None and run.landing.touchdown is not None
+            speeds[name] = run.landing.touchdown.closing_speed
+        held, predicted = (abs(speeds[k] - speeds["ideal"]) for k in ("held", "predicted"))
+        assert predicted < held, seed
+        assert held > 0.03, seed  # the lag shows on every sea
+
+
+def test_the_motion_units_are_the_hardwares_sensor_model() -> None:
+    """The core's readout of the two units: each channel's noise has its standard deviation
+    (20 000 readings: the sample std within 3 % of it, six standard errors), a bias shifts its
+    mean, a resolution rounds to its multiples, the same seed reads the same, another seed
+    other noise."""
+    n = 20_000
+    truth = np.tile([0.1, 0.2, 0.3, 0.01, 0.02, 0.03, 0.004, 0.005, 0.006], (n, 1))
+    crane = np.zeros((9, 3))
+    crane[0] = (0.05, 0.0, 0.0)  # heave noise
+    crane[3] = (0.0, 0.002, 0.0)  # roll bias
+    second = np.zeros((9, 3))
+    second[0] = (0.0, 0.0, 0.25)  # heave resolution
+    a, b = _core.read_motion_units(crane, second, 11, truth, truth)
+    assert abs(np.std(a[:, 0] - 0.1) / 0.05 - 1) < 0.03
+    assert np.all(a[:, 3] == 0.01 + 0.002)
+    assert np.all(b[:, 0] == 0.0) and np.all(b[:, 1:] == truth[:, 1:])
+    again, _ = _core.read_motion_units(crane, second, 11, truth, truth)
+    other, _ = _core.read_motion_units(crane, second, 12, truth, truth)
+    assert np.array_equal(a, again) and not np.array_equal(a, other)
+    with pytest.raises(oc.InvalidInputError, match="noise"):
+        _core.read_motion_units(-crane, second, 0, truth[:2], truth[:2])
+
+
+def test_sensing_checks_its_schedule() -> None:
+    s = _shipped_compensated()
+    with pytest.raises(oc.InvalidInputError, match="whole multiple of its period"):
+        _sensed(s, MotionSensing(delay=0.015, period=0.01))
+    with pytest.raises(oc.InvalidInputError, match="whole multiple of the control period"):
+        _sensed(s.replace(control_period=0.01), MotionSensing(period=0.001))
+    with pytest.raises(oc.InvalidInputError, match="control_mode = 'sampled'"):
+        _sensed(s.replace(control_mode="continuous"), MotionSensing())
+    with pytest.raises(oc.InvalidInputError, match=r"sensing\.predict"):
+        MotionSensing(predict=1)  # type: ignore[arg-type]
+
+
+def test_a_compensation_table_with_unit_keys_measures_the_vessels(tmp_path: Path) -> None:
+    text = (SCENARIOS / "ship_to_ship_sea_state_3.toml").read_text()
+    noisy = "[0.05, 0.02, 0.02, 0.0003, 0.0009, 0.0017, 0.0003, 0.0009, 0.0017]"
+    text = text.replace(
+        "compensation = { start = 7.5, ramp = 3.0 }",
+        f"compensation = {{ start = 7.5, ramp = 3.0, delay = 0.1, period = 0.01, predict = true, "
+        f"second_noise_std = {noisy}, seed = 4 }}",
+    )
+    (tmp_path / "sensed.toml").write_text(text)
+    _, s = load_scenario(tmp_path / "sensed.toml").runs[1]
+    assert s.transfer is not None and s.transfer.compensation is not None
+    sensing = s.transfer.compensation.sensing
+    assert sensing is not None and sensing.delay == 0.1 and sensing.predict and sensing.seed == 4
+    assert sensing.second[0].noise_std == 0.05 and sensing.crane[0].noise_std == 0.0
+    run = oc.simulate(s)
+    assert run.status == "landed"
+    (tmp_path / "bad.toml").write_text(text.replace("delay = 0.1", "delay = -0.1"))
+    with pytest.raises(ScenarioError, match=r"delay = -0\.1"):
+        load_scenario(tmp_path / "bad.toml")

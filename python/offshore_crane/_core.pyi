@@ -48,6 +48,7 @@ __all__ = [
     "fmu_binary_embedded",
     "fmu_archive",
     "watch_landing",
+    "read_motion_units",
     "Landing",
     "portable_exp",
     "portable_log",
@@ -438,6 +439,9 @@ def watch_landing(
     qd: ArrayLike,
     ship: ArrayLike | None = None,
 ) -> tuple[dict[str, Any] | None, float | None, dict[str, Any] | None]: ...
+def read_motion_units(
+    crane_channels: ArrayLike, second_channels: ArrayLike, seed: int, crane: ArrayLike, second: ArrayLike
+) -> tuple[np.ndarray, np.ndarray]: ...
 
 @final
 class Landing:

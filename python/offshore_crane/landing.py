@@ -14,17 +14,21 @@ found, on :attr:`SimulationResult.landing <offshore_crane.SimulationResult.landi
 from __future__ import annotations
 
 import math
+import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from . import _core
 from ._checks import positive
 from .errors import InvalidInputError
+from .hardware import EXACT, SensorChannel
 from .sea.two_vessels import LandingPoint, MeasuredLandingPoint
 
 __all__ = [
     "Transfer",
     "Compensation",
+    "MotionSensing",
     "Touchdown",
     "LandingReport",
     "LANDING_METRICS",
@@ -53,26 +57,110 @@ LANDING_METRIC_UNITS = {
 """The unit of each of :data:`LANDING_METRICS`."""
 
 
+def _channels(name: str, values: Sequence[SensorChannel]) -> tuple[SensorChannel, ...]:
+    try:
+        items = tuple(values)
+    except TypeError:
+        items = ()
+    if len(items) != 9 or not all(isinstance(c, SensorChannel) for c in items):
+        raise InvalidInputError(
+            f"{name} = {values!r} is not allowed: must be 9 SensorChannel (z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi)"
+        )
+    return items
+
+
+def _time(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a finite time (s)")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class MotionSensing:
+    """How a compensation measures the two vessels: a motion reference unit on each, ``crane``
+    on the crane ship and ``second`` on the second vessel (9
+    :class:`~offshore_crane.hardware.SensorChannel` each, ``[z, dz, ddz, phi, dphi, ddphi, psi,
+    dpsi, ddpsi]``: the hardware's sensor model, bias, noise and resolution, the noise from
+    ``seed``), read every ``period`` s (default: the controller's period; a whole multiple of
+    it) and ``delay`` s late (the link's latency; a whole multiple of ``period``). The hoist's
+    reference holds the compensation computed from the last reading until the next, or, with
+    ``predict``, extrapolates it from the instant it was measured to now by its measured rate
+    and acceleration (``d + tau d' + tau^2 d'' / 2``: the delay and the hold bridged by a
+    second-order Taylor step)."""
+
+    crane: tuple[SensorChannel, ...] = (EXACT,) * 9
+    second: tuple[SensorChannel, ...] = (EXACT,) * 9
+    delay: float = 0.0
+    period: float | None = None
+    seed: int = 0
+    predict: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.predict, bool):
+            raise InvalidInputError(
+                f"sensing.predict = {self.predict!r} is not allowed: must be True or False"
+            )
+        object.__setattr__(self, "crane", _channels("sensing.crane", self.crane))
+        object.__setattr__(self, "second", _channels("sensing.second", self.second))
+        delay = _time("sensing.delay", self.delay)
+        if delay < 0:
+            raise InvalidInputError(f"sensing.delay = {self.delay!r} is not allowed: must be >= 0 s")
+        object.__setattr__(self, "delay", delay)
+        if self.period is not None:
+            object.__setattr__(self, "period", positive("sensing.period", self.period, "s"))
+        seed = self.seed
+        if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed < 2**64:
+            raise InvalidInputError(
+                f"sensing.seed = {seed!r} is not allowed: must be an integer from 0 to 2^64 - 1"
+            )
+        object.__setattr__(self, "seed", int(seed))
+
+    def schedule(self, control_period: float) -> tuple[int, int]:
+        """Control periods per reading and readings of delay, for a controller sampled every
+        ``control_period`` s: InvalidInputError unless ``period`` is a whole multiple of it and
+        ``delay`` a whole multiple of ``period`` (to 1e-9 relative)."""
+        period = control_period if self.period is None else self.period
+
+        def whole(name: str, value: float, unit: float, of: str) -> int:
+            n = round(value / unit)
+            if abs(value - n * unit) > 1e-9 * max(unit, value):
+                raise InvalidInputError(
+                    f"sensing.{name} = {value!r} s is not allowed: must be a whole multiple of {of} ({unit!r} s)"
+                )
+            return n
+
+        every = whole("period", period, control_period, "the control period")
+        if every < 1:
+            raise InvalidInputError(
+                f"sensing.period = {period!r} s is not allowed: at least the control period ({control_period!r} s)"
+            )
+        return every, whole("delay", self.delay, period, "its period")
+
+    @staticmethod
+    def table(channels: tuple[SensorChannel, ...]) -> list[tuple[float, float, float]]:
+        """A unit's channels as the core reads them: (noise_std, bias, resolution) rows."""
+        return [(c.noise_std, c.bias, c.resolution) for c in channels]
+
+
 @dataclass(frozen=True)
 class Compensation:
     """Relative-motion compensation: from ``start`` (s) the hoist follows the landing point's
     heave relative to the trolley, blended in over ``ramp`` s
-    (:func:`offshore_crane.transfer.compensated_reference`)."""
+    (:func:`offshore_crane.transfer.compensated_reference`). Without ``sensing`` it knows both
+    vessels' motions exactly and continuously (an upper bound); with a :class:`MotionSensing`
+    it measures them through a motion reference unit on each, sampled and late."""
 
     start: float
     ramp: float = 3.0
+    sensing: MotionSensing | None = None
 
     def __post_init__(self) -> None:
-        if (
-            isinstance(self.start, bool)
-            or not isinstance(self.start, (int, float))
-            or not math.isfinite(self.start)
-        ):
-            raise InvalidInputError(
-                f"compensation.start = {self.start!r} is not allowed: must be a finite time (s)"
-            )
-        object.__setattr__(self, "start", float(self.start))
+        object.__setattr__(self, "start", _time("compensation.start", self.start))
         object.__setattr__(self, "ramp", positive("compensation.ramp", self.ramp, "s"))
+        if self.sensing is not None and not isinstance(self.sensing, MotionSensing):
+            raise InvalidInputError(
+                f"compensation.sensing = {self.sensing!r} is not allowed: must be a MotionSensing or None"
+            )
 
 
 @dataclass(frozen=True)

@@ -113,7 +113,7 @@ def describe(s: Scenario, cache: _Cache | None = None, reference: Any = None) ->
         # The move's reference with the deck's relative heave (not cached: it depends on the
         # move and the ship as well as the transfer).
         c = s.transfer.compensation
-        reference = compensated_reference(s, s.transfer.point, c.start, c.ramp)
+        reference = compensated_reference(s, s.transfer.point, c.start, c.ramp, c.sensing)
     elif s.controller.uses_reference:
         reference = planned
     else:

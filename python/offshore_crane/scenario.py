@@ -247,11 +247,19 @@ class Scenario:
                 raise InvalidInputError(
                     f"transfer (a landing the core watches inside the run) needs one of the core's controllers ({_CORE_LAWS})"
                 )
-            if self.transfer.compensation is not None and not c.uses_reference:
+            compensation = self.transfer.compensation
+            if compensation is not None and not c.uses_reference:
                 raise InvalidInputError(
                     f"transfer.compensation is not allowed with {type(c).__name__}: it regulates to the move's target, "
                     "so it has no reference for the hoist to compensate"
                 )
+            if compensation is not None and compensation.sensing is not None:
+                if self.control_mode != "sampled":
+                    raise InvalidInputError(
+                        "transfer.compensation.sensing needs control_mode = 'sampled': the motion reference units are "
+                        "read at the controller's samples"
+                    )
+                compensation.sensing.schedule(self.control_every * dt)
 
     def _every(self, period: float) -> int:
         ratio = period / self.dt

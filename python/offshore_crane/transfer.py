@@ -18,6 +18,8 @@ how far off it is).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -25,7 +27,7 @@ from . import _core
 from ._checks import positive
 from .errors import InvalidInputError
 from .integrate import half_step_times
-from .landing import STANDARD_CONTAINER_HEIGHT, Touchdown, Transfer
+from .landing import STANDARD_CONTAINER_HEIGHT, MotionSensing, Touchdown, Transfer
 from .model import CraneParams
 from .results import SimulationResult
 from .scenario import Scenario, signal_values
@@ -74,8 +76,68 @@ def find_touchdown(
     return touchdown_of_track(s.plant, s.t0, s.dt, result.q, result.qd, ship, point, container_height)
 
 
+def _trolley_heave(ship: np.ndarray | None, p: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """``z + phi y - psi x`` of the trolley at the move's planned (x, y), and its two time
+    derivatives (product rule: the trolley moves), (N, 3); zeros for a ship at rest (None)."""
+    if ship is None:
+        return np.zeros((len(p), 3))
+    (z, dz, ddz), (r, dr, ddr), (w, dw, ddw) = ship[:, 0:3].T, ship[:, 3:6].T, ship[:, 6:9].T
+    (x, y), (dx, dy), (ddx, ddy) = p[:, :2].T, v[:, :2].T, a[:, :2].T
+    return np.stack(
+        [
+            z + r * y - w * x,
+            dz + dr * y + r * dy - dw * x - w * dx,
+            ddz + ddr * y + 2 * dr * dy + r * ddy - ddw * x - 2 * dw * dx - w * ddx,
+        ],
+        axis=1,
+    )
+
+
+def _ship_at(s: Scenario, t: np.ndarray) -> np.ndarray | None:
+    return None if s.ship is None else np.broadcast_to(signal_values(s.ship, t), (len(t), 9))
+
+
+def _measured_relative_heave(
+    s: Scenario, point: LandingPoint | MeasuredLandingPoint, sensing: MotionSensing, generator: Any, n: int
+) -> np.ndarray:
+    """The deck's heave relative to the trolley and its two rates, (n, 3) at the run's n half
+    steps, as the compensation's motion reference units read the two vessels: at every
+    reading (``sensing.period``), through their channels (the core's sensor model), ``delay``
+    late, each reading held until the next."""
+    per_reading, lag = sensing.schedule(s.control_every * s.dt)
+    steps = s.control_every * per_reading  # integrator steps between readings
+    tk = s.t0 + np.arange(s.steps // steps + 1) * (steps * s.dt)
+    truth = _ship_at(s, tk)
+    crane, second = _core.read_motion_units(
+        MotionSensing.table(sensing.crane),
+        MotionSensing.table(sensing.second),
+        sensing.seed,
+        np.zeros((len(tk), 9)) if truth is None else truth,
+        point.vessel_motion(tk),
+    )
+    late = np.maximum(np.arange(len(tk)) - lag, 0)  # before the first reading arrives: the first
+    crane, second = crane[late], second[late]
+    h, r, w = point.lever[2]
+    deck = h * second[:, 0:3] + r * second[:, 3:6] + w * second[:, 6:9]
+    pk, vk, ak = (np.array(x, dtype=float) for x in generator.sample(tk))
+    relative = deck - _trolley_heave(crane, pk, vk, ak)
+    which = np.minimum(np.arange(n) // (2 * steps), len(tk) - 1)
+    held: np.ndarray = relative[which]
+    if not sensing.predict:
+        return held
+    # From the instant each reading was measured (its sample's time, lag readings back, or the
+    # first) to each half step: d + tau d' + tau^2 d'' / 2, d' + tau d'', d''.
+    tau = (s.t0 + np.arange(n) * (0.5 * s.dt)) - tk[late[which]]
+    d, dd, ddd = held.T
+    return np.stack([d + tau * dd + 0.5 * tau * tau * ddd, dd + tau * ddd, ddd], axis=1)
+
+
 def compensated_reference(
-    s: Scenario, point: LandingPoint | MeasuredLandingPoint, start: float, ramp: float = 3.0
+    s: Scenario,
+    point: LandingPoint | MeasuredLandingPoint,
+    start: float,
+    ramp: float = 3.0,
+    sensing: MotionSensing | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The move's reference with the hoist compensating the landing point's heave relative to
     the crane's trolley from ``start`` (s), blended in over ``ramp`` s (a quintic smoothstep b):
@@ -87,9 +149,14 @@ def compensated_reference(
     (x, y)(t) (first order in roll and pitch). The container then approaches the deck as the move
     lowers it, not as the deck heaves: the relative-motion compensation of ship-to-ship
     transfer. Position, velocity and acceleration of x, y, l at the run's half steps, for
-    ``simulate(s, reference=...)``; the motions come from the core's generators. It knows both
-    hulls' motions exactly and without delay: an upper bound of what a compensation measuring
-    them through motion reference units achieves."""
+    ``simulate(s, reference=...)``; the motions come from the core's generators.
+
+    Without ``sensing`` it knows both hulls' motions exactly, at every instant: an upper bound.
+    With a :class:`~offshore_crane.landing.MotionSensing` the two motions are what a motion
+    reference unit on each vessel reads (the core's sensor model: bias, noise, resolution) at
+    its readings, ``delay`` late, held between readings; the compensation then depends on the
+    run only through time (the planned move, the two vessels), so it is computed here for the
+    whole run as the controller would compute it at its samples."""
     ramp = positive("ramp", ramp, "s")
     if not np.isfinite(start):
         raise InvalidInputError(f"start = {start!r} is not allowed: must be finite (s)")
@@ -98,23 +165,15 @@ def compensated_reference(
     if generator is None or not hasattr(generator, "sample"):
         raise InvalidInputError("the move's planned reference has no core generator to compensate")
     p, v, a = (np.array(x, dtype=float) for x in generator.sample(t))
-    deck = point.sample(t)[:, 6:9]
-    if s.ship is None:
-        trolley = np.zeros((len(t), 3))
+    if sensing is None:
+        relative = point.sample(t)[:, 6:9] - _trolley_heave(_ship_at(s, t), p, v, a)
     else:
-        ship = np.broadcast_to(signal_values(s.ship, t), (len(t), 9))
-        (z, dz, ddz), (r, dr, ddr), (w, dw, ddw) = ship[:, 0:3].T, ship[:, 3:6].T, ship[:, 6:9].T
-        (x, y), (dx, dy), (ddx, ddy) = p[:, :2].T, v[:, :2].T, a[:, :2].T
-        # z + phi y - psi x and its two time derivatives (product rule: the trolley moves).
-        trolley = np.stack(
-            [
-                z + r * y - w * x,
-                dz + dr * y + r * dy - dw * x - w * dx,
-                ddz + ddr * y + 2 * dr * dy + r * ddy - ddw * x - 2 * dw * dx - w * ddx,
-            ],
-            axis=1,
-        )
-    d, dd, ddd = (deck - trolley).T
+        if s.control_mode != "sampled":
+            raise InvalidInputError(
+                "sensing needs control_mode = 'sampled': the units are read at the controller's samples"
+            )
+        relative = _measured_relative_heave(s, point, sensing, generator, len(t))
+    d, dd, ddd = relative.T
     u = np.clip((t - start) / ramp, 0.0, 1.0)
     b = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u)
     db = 30.0 * u * u * (1.0 - u) ** 2 / ramp

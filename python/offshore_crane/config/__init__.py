@@ -42,7 +42,7 @@ from .._core import CraneParams, InvalidInputError
 from ..control import LAWS, SCHEMA, OpenLoop, is_core_controller
 from ..errors import ScenarioError
 from ..hardware import Drive, Friction, Hardware, SensorChannel, Sensors
-from ..landing import ON_TOUCHDOWN, STANDARD_CONTAINER_HEIGHT, Compensation, Transfer
+from ..landing import ON_TOUCHDOWN, STANDARD_CONTAINER_HEIGHT, Compensation, MotionSensing, Transfer
 from ..results import METRICS
 from ..scenario import CONTROL_MODES, Scenario
 from ..trajectory import FREQUENCY_CHOICES, SHAPERS, Move
@@ -263,7 +263,24 @@ TRANSFER_KEYS: dict[str, Check | None] = {
 }
 """The keys of [transfer] (``offshore_crane.landing``; docs/scenarios.md)."""
 LANDING_POINT_KEYS = {k: number(unit="m") for k in ("x", "y", "height")}
-COMPENSATION_KEYS = {"start": number(unit="s"), "ramp": number(0, strict_lo=True, unit="s")}
+SENSING_KEYS: dict[str, Check | None] = {
+    "delay": number(0, unit="s"),
+    "period": number(0, strict_lo=True, unit="s"),
+    "seed": integer(0, 2**64 - 1),
+    "predict": boolean,
+    **{
+        f"{unit}_{kind}": numbers(9, "the quantity's unit", 0 if kind != "bias" else None)
+        for unit in ("crane", "second")
+        for kind in ("noise_std", "bias", "resolution")
+    },
+}
+"""A compensation's motion reference units (``landing.MotionSensing``): any of these keys in a
+compensation table makes it measure the two vessels instead of knowing them."""
+COMPENSATION_KEYS: dict[str, Check | None] = {
+    "start": number(unit="s"),
+    "ramp": number(0, strict_lo=True, unit="s"),
+    **SENSING_KEYS,
+}
 SECOND_VESSEL_KEYS: dict[str, Check | None] = {
     "x": number(unit="m"),
     "y": number(unit="m"),
@@ -458,8 +475,7 @@ def _transfer(r: Reader, table: Any, ship: Any, folder: Path, gravity: float) ->
     vessel_values = r.fields("transfer.second_vessel", values.get("second_vessel", {}), SECOND_VESSEL_KEYS)
     compensation = None
     if "compensation" in values:
-        c = r.fields("transfer.compensation", values["compensation"], COMPENSATION_KEYS, required=("start",))
-        compensation = r.build("transfer.compensation", lambda: Compensation(**c)) if "start" in c else None
+        compensation = _compensation(r, "transfer.compensation", values["compensation"])
     if len(r.problems) > before:
         return None
     measured = "file" in vessel_values
@@ -726,6 +742,33 @@ def _run(
     return label, scenario
 
 
+def _compensation(r: Reader, where: str, table: Any) -> Compensation | None:
+    """A compensation table: start and ramp, and its motion reference units if any of their
+    keys is given (``SENSING_KEYS``)."""
+    c = r.fields(where, table, COMPENSATION_KEYS, required=("start",))
+    if "start" not in c:
+        return None
+    sensing = {k: c.pop(k) for k in list(c) if k in SENSING_KEYS}
+    measured_by_units = bool(sensing)
+    units = {
+        unit: [sensing.pop(f"{unit}_{kind}", (0.0,) * 9) for kind in ("noise_std", "bias", "resolution")]
+        for unit in ("crane", "second")
+    }
+
+    def make() -> Compensation:
+        measured = None
+        if measured_by_units:
+            channels = {
+                unit: tuple(SensorChannel(n, b, q) for n, b, q in zip(*cols, strict=True))
+                for unit, cols in units.items()
+            }
+            measured = MotionSensing(crane=channels["crane"], second=channels["second"], **sensing)
+        return Compensation(**c, sensing=measured)
+
+    made: Compensation | None = r.build(where, make)
+    return made
+
+
 def _run_compensation(r: Reader, where: str, value: Any, transfer: Transfer | None) -> Transfer | None:
     """A run's ``compensation``: a table (start, ramp) or false, in place of [transfer]'s."""
     if transfer is None:
@@ -736,8 +779,7 @@ def _run_compensation(r: Reader, where: str, value: Any, transfer: Transfer | No
     if not isinstance(value, dict):
         r.add(f"{where}.compensation = {value!r}: must be a table (start, ramp) or false")
         return transfer
-    c = r.fields(f"{where}.compensation", value, COMPENSATION_KEYS, required=("start",))
-    made = r.build(f"{where}.compensation", lambda: Compensation(**c)) if "start" in c else None
+    made = _compensation(r, f"{where}.compensation", value)
     return transfer if made is None else dataclasses.replace(transfer, compensation=made)
 
 

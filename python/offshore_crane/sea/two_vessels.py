@@ -181,6 +181,19 @@ class LandingPoint:
         return WaveMotion(np.asarray(self.motion.encounter_frequency, dtype=float), c.real, c.imag)
 
     @property
+    def lever(self) -> np.ndarray:
+        """The (3, 3) map from the vessel's heave, roll and pitch to the displacement."""
+        return placement(self.second, self.x, self.y, self.height)[1]
+
+    def vessel_motion(self, t: ArrayLike) -> np.ndarray:
+        """The second vessel's own motion at its origin at times ``t``: ``[z, dz, ddz, phi, dphi,
+        ddphi, psi, dpsi, ddpsi]``, (len(t), 9), by the core's generator (what a motion
+        reference unit on it would measure)."""
+        return np.asarray(
+            self.motion.generator.sample(np.atleast_1d(np.asarray(t, dtype=float))), dtype=float
+        )
+
+    @property
     def deck(self) -> tuple[WaveMotion, None]:
         """The point's motion as the core's landing watch takes it (``_core.Landing``)."""
         return self.generator, None
@@ -247,9 +260,14 @@ class MeasuredLandingPoint:
         """The vessel's record on the run's clock and :attr:`lever` (``_core.Landing``)."""
         return self._record, self.lever
 
+    def vessel_motion(self, t: ArrayLike) -> np.ndarray:
+        """The second vessel's measured motion at the run's times ``t`` (as
+        :meth:`LandingPoint.vessel_motion`)."""
+        return self.record.sample(np.asarray(t, dtype=float) + self.start_time)
+
     def sample(self, t: ArrayLike) -> np.ndarray:
         """The displacement and its rates at the run's times ``t``, shape (len(t), 9) as
         :meth:`LandingPoint.sample`."""
-        m = self.record.sample(np.asarray(t, dtype=float) + self.start_time)
+        m = self.vessel_motion(t)
         (z, phi, psi) = (m[:, 0:3], m[:, 3:6], m[:, 6:9])
         return np.hstack([a * z + b * phi + c * psi for a, b, c in self.lever])

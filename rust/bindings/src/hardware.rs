@@ -8,7 +8,11 @@ use offshore_crane_core::hardware::Hardware;
 use offshore_crane_core::sensor::{Channel, Sensors};
 use pyo3::prelude::*;
 
-fn channels<const N: usize>(noise: [f64; N], bias: [f64; N], resolution: [f64; N]) -> [Channel; N] {
+pub(crate) fn channels<const N: usize>(
+    noise: [f64; N],
+    bias: [f64; N],
+    resolution: [f64; N],
+) -> [Channel; N] {
     let mut out = [Channel::EXACT; N];
     for (c, ((&noise_std, &bias), &resolution)) in
         out.iter_mut().zip(noise.iter().zip(&bias).zip(&resolution))

@@ -64,6 +64,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(fmu::fmu_variables, m)?)?;
     m.add_function(wrap_pyfunction!(transfer::watch_landing, m)?)?;
+    m.add_function(wrap_pyfunction!(transfer::read_motion_units, m)?)?;
     m.add_class::<transfer::PyLanding>()?;
     m.add_function(wrap_pyfunction!(fmu::fmu_archive, m)?)?;
     m.add_function(wrap_pyfunction!(fmu::fmu_binary_embedded, m)?)?;

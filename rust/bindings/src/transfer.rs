@@ -2,10 +2,12 @@
 //! (`touchdown::LandingWatch`) as a run takes it (`RunDescription(landing=...)`), and the same
 //! watch over a recorded track (`watch_landing`, `offshore_crane.transfer`).
 
-use crate::arrays::{table, FloatArray};
+use crate::arrays::{array, table, FloatArray};
 use crate::errors::{invalid, to_py};
+use crate::hardware::channels;
 use crate::params::PyCraneParams;
 use crate::sources::{PyShipRecord, PyWaveMotion};
+use offshore_crane_core::sensor::{Channel, MotionUnits};
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::touchdown::{AfterTouchdown, Contact, DeckMotion, LandingWatch};
@@ -290,4 +292,52 @@ pub(crate) fn watch_landing<'py>(
         }
     }
     LandingReport::of(&watch).to_python(py)
+}
+
+/// What a relative-motion compensation's two motion reference units read (the core's sensor
+/// model, `sensor::MotionUnits`): the crane ship's motion ``crane`` and the second vessel's
+/// ``second`` ((K, 9) each, ``[z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi]`` at K samples),
+/// each channel through its ``(noise_std, bias, resolution)`` (``crane_channels``,
+/// ``second_channels``: (9, 3)), the noise from ``seed``, drawn sample by sample (the crane
+/// ship's nine channels, then the second vessel's). Returns the two readings, (K, 9) each.
+#[pyfunction]
+#[pyo3(signature = (crane_channels, second_channels, seed, crane, second))]
+pub(crate) fn read_motion_units<'py>(
+    py: Python<'py>,
+    crane_channels: FloatArray<'_>,
+    second_channels: FloatArray<'_>,
+    seed: u64,
+    crane: FloatArray<'_>,
+    second: FloatArray<'_>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let units = |name: &str, a: &FloatArray<'_>| -> PyResult<[Channel; 9]> {
+        let rows = table::<3>(name, a, Some(9))?;
+        let column = |j: usize| -> [f64; 9] {
+            core::array::from_fn(|i| rows.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0))
+        };
+        Ok(channels(column(0), column(1), column(2)))
+    };
+    let mut mru = MotionUnits::new(
+        units("crane_channels", &crane_channels)?,
+        units("second_channels", &second_channels)?,
+        seed,
+    )
+    .map_err(|e| to_py(e, "motion reference units"))?;
+    let crane = table::<9>("crane", &crane, None)?;
+    let second = table::<9>("second", &second, Some(crane.len()))?;
+    let (mut a, mut b) = (
+        Vec::with_capacity(9 * crane.len()),
+        Vec::with_capacity(9 * crane.len()),
+    );
+    for (k, (c, s)) in crane.iter().zip(&second).enumerate() {
+        let (c, s) = (ShipMotion::from_array(*c), ShipMotion::from_array(*s));
+        for (m, name) in [(&c, "crane"), (&s, "second")] {
+            m.validate().map_err(|e| to_py(e, &format!("{name}[{k}]")))?;
+        }
+        let (rc, rs) = mru.read(&c, &s);
+        a.extend(rc.to_array());
+        b.extend(rs.to_array());
+    }
+    let n = crane.len();
+    Ok((array(py, a, &[n, 9])?, array(py, b, &[n, 9])?))
 }

@@ -163,6 +163,43 @@ impl SensorReadout {
     }
 }
 
+/// Two motion reference units read together: a relative-motion compensation's, on the crane ship
+/// and on the second vessel of a transfer (`touchdown`), each of its nine channels through the
+/// sensor model above, from one seeded generator in a fixed order (the crane ship's nine, then
+/// the second vessel's, at every sample).
+#[derive(Clone, Copy, Debug)]
+pub struct MotionUnits {
+    crane: [Channel; 9],
+    second: [Channel; 9],
+    rng: Xoshiro,
+}
+
+impl MotionUnits {
+    /// Checks every channel and starts the noise generator from `seed`.
+    pub fn new(crane: [Channel; 9], second: [Channel; 9], seed: u64) -> Result<MotionUnits, Error> {
+        crane.iter().chain(&second).try_for_each(Channel::validate)?;
+        Ok(MotionUnits {
+            crane,
+            second,
+            rng: Xoshiro::seeded(seed),
+        })
+    }
+
+    /// What the two units read at one sample.
+    pub fn read(&mut self, crane: &ShipMotion, second: &ShipMotion) -> (ShipMotion, ShipMotion) {
+        let mut read = |channels: &[Channel; 9], motion: &ShipMotion| {
+            let mut out = [0.0; 9];
+            for ((o, v), c) in out.iter_mut().zip(motion.to_array()).zip(channels) {
+                *o = c.read(v, &mut self.rng);
+            }
+            ShipMotion::from_array(out)
+        };
+        let a = read(&self.crane, crane);
+        let b = read(&self.second, second);
+        (a, b)
+    }
+}
+
 /// xoshiro256++ (Blackman and Vigna), seeded by SplitMix64: fast, small, no_std, and the
 /// same stream on every platform.
 #[derive(Clone, Copy, Debug)]
@@ -221,5 +258,52 @@ impl Xoshiro {
         let (s, c) = crate::math::sin_cos(2.0 * core::f64::consts::PI * self.uniform());
         self.spare = Some(r * s);
         r * c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn motion_units_read_both_vessels_through_their_channels() -> Result<(), Error> {
+        let crane = ShipMotion::from_array([0.1, -0.2, 0.3, 0.01, -0.02, 0.03, 0.004, 0.005, -0.006]);
+        let second = ShipMotion::from_array([0.5, 0.4, -0.3, -0.02, 0.01, 0.0, 0.002, -0.001, 0.003]);
+        // Exact units read the truth; a bias shifts one channel; a resolution rounds it.
+        let mut exact = MotionUnits::new([Channel::EXACT; 9], [Channel::EXACT; 9], 7)?;
+        assert_eq!(exact.read(&crane, &second), (crane, second));
+        let mut biased = [Channel::EXACT; 9];
+        biased[0] = Channel {
+            bias: 0.05,
+            ..Channel::EXACT
+        };
+        let mut rounded = [Channel::EXACT; 9];
+        rounded[0] = Channel {
+            resolution: 0.2,
+            ..Channel::EXACT
+        };
+        let (a, b) = MotionUnits::new(biased, rounded, 7)?.read(&crane, &second);
+        assert_eq!(a.heave, 0.1 + 0.05);
+        assert_eq!(b.heave, 0.2 * libm::round(0.5 / 0.2));
+        assert_eq!(a.roll, crane.roll);
+        // Noise: the same seed, the same readings; another seed, others.
+        let mut noisy = [Channel::EXACT; 9];
+        noisy[3] = Channel {
+            noise_std: 0.01,
+            ..Channel::EXACT
+        };
+        let read = |seed| MotionUnits::new(noisy, noisy, seed).map(|mut u| u.read(&crane, &second));
+        assert_eq!(read(1)?, read(1)?);
+        assert_ne!(read(1)?.0.roll, read(2)?.0.roll);
+        assert!(MotionUnits::new(
+            [Channel {
+                noise_std: -1.0,
+                ..Channel::EXACT
+            }; 9],
+            noisy,
+            0
+        )
+        .is_err());
+        Ok(())
     }
 }
