@@ -276,3 +276,84 @@ fn generated_signals_and_streamed_metrics_allocate_nothing() {
     assert_eq!(recorder.0.samples(), steps + 1);
     assert!(recorder.0.finish(true).max_fx > 0.0);
 }
+
+/// Watches a landing at every step, as a run with a transfer does (and ends at touchdown).
+struct Landing<'a> {
+    watch: offshore_crane_core::touchdown::LandingWatch<'a>,
+    ended: Option<usize>,
+}
+
+impl Recorder for Landing<'_> {
+    fn record(&mut self, _: usize, _: f64, _: &Sample) -> bool {
+        true
+    }
+
+    fn record_on(&mut self, step: usize, time: f64, sample: &Sample, ship: &ShipMotion) -> bool {
+        let go_on = self.watch.observe(time, &sample.state, ship).unwrap();
+        if !go_on {
+            self.ended = Some(step);
+        }
+        go_on
+    }
+}
+
+#[test]
+fn watching_a_landing_allocates_nothing() {
+    use offshore_crane_core::touchdown::{AfterTouchdown, DeckMotion, LandingWatch};
+    let params = CraneParams::PAPER;
+    let (dt, steps) = (1e-3, 3000);
+    let deck: Vec<Harmonic<3>> = (0..50)
+        .map(|j| Harmonic {
+            omega: 0.4 + 0.05 * j as f64,
+            weight: [[0.001, 0.0], [0.0, 0.001], [0.02, -0.01]],
+        })
+        .collect();
+    let mut store = vec![PhasorSlot::EMPTY; deck.len()];
+    // The load paid out from 5 m at 2 m/s (a sampled reference), the deck 3 m below the
+    // trolley's rail, a 1 m box: it touches down in the run.
+    let reference: Vec<ActuatedReference> = (0..=2 * steps)
+        .map(|i| ActuatedReference {
+            position: Vector3::new(0.0, 0.0, 5.0 + 2.0 * (i as f64 * dt / 2.0)),
+            velocity: Vector3::new(0.0, 0.0, 2.0),
+            ..Default::default()
+        })
+        .collect();
+    let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, params).unwrap();
+    let config = ClosedLoopConfig {
+        dt,
+        t0: 0.0,
+        timing: ControlTiming::Sampled { every: 1 },
+        motion_reference_unit: true,
+    };
+    let start = State::at_rest([0.0, 0.0, 5.0, 0.0, 0.0]);
+    let cursor = HarmonicCursor::new(HarmonicSum::new(&deck).unwrap(), &mut store).unwrap();
+    let watch = LandingWatch::new(
+        params,
+        DeckMotion::Waves(cursor),
+        [0.0, 0.0, params.height() - 8.0],
+        1.0,
+        AfterTouchdown::End,
+    )
+    .unwrap();
+    let mut landing = Landing { watch, ended: None };
+    let mut disturbances = Disturbances {
+        ship: ShipSource::STILL,
+        payload_force: PayloadForce::none(),
+    };
+    let n = allocations_during(|| {
+        run_closed_loop_into(
+            &params,
+            &smc,
+            &config,
+            &start,
+            steps,
+            &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
+            &mut disturbances,
+            &mut landing,
+        )
+        .unwrap();
+    });
+    assert_eq!(n, 0, "watching a landing allocated {n} times");
+    assert!(landing.ended.is_some(), "the box never touched down");
+    assert!(landing.watch.touchdown().is_some());
+}
