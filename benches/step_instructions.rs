@@ -38,33 +38,47 @@ use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::touchdown::{AfterTouchdown, DeckMotion, LandingWatch};
 use offshore_crane_core::{CraneParams, ReferenceSource, ShipMotion, ShipSource, State};
 
-fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, hw: &str, dt: f64) {
-    let reference = ReferenceSource::Shaped(fig5_plan());
-    let components: Vec<Harmonic<3>> = (0..200)
-        .map(|j| {
-            let omega = 0.42 + 3.78 * (j as f64 + 0.5) / 200.0;
-            Harmonic {
-                omega,
-                weight: [[0.01, 0.003], [0.0005, 0.0001], [0.0002, -0.0003]],
-            }
+/// 200 components over the band of a Sea State III encounter spectrum, each with `weight`.
+fn band(weight: [[f64; 2]; 3]) -> Vec<Harmonic<3>> {
+    (0..200)
+        .map(|j| Harmonic {
+            omega: 0.42 + 3.78 * (j as f64 + 0.5) / 200.0,
+            weight,
         })
-        .collect();
-    let mut store = vec![PhasorSlot::EMPTY; components.len()];
-    let ship = if sea {
-        ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(&components).unwrap(), &mut store).unwrap())
+        .collect()
+}
+
+/// The bench's sea: its ship motion's weights.
+const SEA: [[f64; 2]; 3] = [[0.01, 0.003], [0.0005, 0.0001], [0.0002, -0.0003]];
+
+/// The ship's motion: the sea's components on `store`, or still water.
+fn ship_source<'a>(sea: bool, components: &'a [Harmonic<3>], store: &'a mut [PhasorSlot]) -> ShipSource<'a> {
+    if sea {
+        ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(components).unwrap(), store).unwrap())
     } else {
         ShipSource::STILL
-    };
-    let mut d = Disturbances {
-        ship,
-        payload_force: PayloadForce::none(),
-    };
-    let config = ClosedLoopConfig {
+    }
+}
+
+/// The loop's settings: the step, the timing, a motion reference unit.
+fn config(timing: ControlTiming, dt: f64) -> ClosedLoopConfig {
+    ClosedLoopConfig {
         dt,
         t0: 0.0,
         timing,
         motion_reference_unit: true,
+    }
+}
+
+fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, hw: &str, dt: f64) {
+    let reference = ReferenceSource::Shaped(fig5_plan());
+    let components = band(SEA);
+    let mut store = vec![PhasorSlot::EMPTY; components.len()];
+    let mut d = Disturbances {
+        ship: ship_source(sea, &components, &mut store),
+        payload_force: PayloadForce::none(),
     };
+    let config = config(timing, dt);
     let start = State::at_rest([0.0, 0.0, 10.0, 0.0, 0.0]);
     let mut last = Last(None);
     run_closed_loop_with(
@@ -86,37 +100,16 @@ fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, h
 fn run_landing(timing: ControlTiming, steps: usize, sea: bool, hw: &str, dt: f64) {
     let law = TrajectorySlidingMode::new(SlidingModeGains::PAPER, CraneParams::PAPER).unwrap();
     let reference = ReferenceSource::Shaped(fig5_plan());
-    let band = |j: usize| 0.42 + 3.78 * (j as f64 + 0.5) / 200.0;
-    let components: Vec<Harmonic<3>> = (0..200)
-        .map(|j| Harmonic {
-            omega: band(j),
-            weight: [[0.01, 0.003], [0.0005, 0.0001], [0.0002, -0.0003]],
-        })
-        .collect();
+    let components = band(SEA);
     // The deck: the same band of frequencies, other weights.
-    let deck: Vec<Harmonic<3>> = (0..200)
-        .map(|j| Harmonic {
-            omega: band(j),
-            weight: [[0.002, 0.001], [0.001, -0.002], [0.012, 0.004]],
-        })
-        .collect();
+    let deck = band([[0.002, 0.001], [0.001, -0.002], [0.012, 0.004]]);
     let mut store = vec![PhasorSlot::EMPTY; components.len()];
     let mut deck_store = vec![PhasorSlot::EMPTY; deck.len()];
-    let ship = if sea {
-        ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(&components).unwrap(), &mut store).unwrap())
-    } else {
-        ShipSource::STILL
-    };
     let mut d = Disturbances {
-        ship,
+        ship: ship_source(sea, &components, &mut store),
         payload_force: PayloadForce::none(),
     };
-    let config = ClosedLoopConfig {
-        dt,
-        t0: 0.0,
-        timing,
-        motion_reference_unit: true,
-    };
+    let config = config(timing, dt);
     let cursor = HarmonicCursor::new(HarmonicSum::new(&deck).unwrap(), &mut deck_store).unwrap();
     let watch = LandingWatch::new(
         CraneParams::PAPER,

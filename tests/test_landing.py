@@ -61,6 +61,8 @@ def test_a_run_ends_at_the_touchdown_the_recorded_track_gives() -> None:
     assert np.array_equal(landed.q, full.q[: step + 1])
     assert landed.stop_summary == f"landed at {after.time:.3f} s"
     assert np.isfinite(landed.measures()["touchdown_speed"])
+    # Nothing after the touchdown was looked at: no bounce claimed either way.
+    assert np.isnan(landed.measures()["bounce"]) and np.isnan(landed.measures()["relift_time"])
     # A scenario with a transfer pickles (for processes and Dask) and runs the same.
     import pickle
 
@@ -90,7 +92,8 @@ def test_a_held_landing_finds_the_relift_and_the_recontact_of_a_short_slack() ->
         held.qd,
         signal_values(s.ship, held.t),
     )
-    assert LandingReport.from_core(track) == report
+    assert LandingReport.from_core(track, held=True) == report
+    assert report.metrics()["relift_time"] == report.relift_time and report.metrics()["bounce"] == 1.0
     slack = oc.simulate(
         barge_landing(target_below_deck=3.0)[0].replace(transfer=Transfer(point, on_touchdown="hold"))
     )
@@ -116,19 +119,24 @@ def test_compensation_from_the_transfer_is_the_reference_simulate_takes() -> Non
 
 
 def test_a_container_that_starts_on_or_under_the_deck_is_refused() -> None:
+    """When the scenario is made, naming what to change; and by the core's watch itself."""
     s, point = barge_landing()
     # Its bottom 0.9 m below the deck's mean level at the start (the deck 0.45 m under it then).
     low = s.replace(move=oc.Move(start=(5, 10, 9.6), target=(5, 10, 9.7)))
+    with pytest.raises(oc.InvalidInputError, match=r"below the deck it lands on.*container_height"):
+        low.replace(transfer=Transfer(point))
+    q = np.tile([5.0, 10.0, 9.6, 0.0, 0.0], (3, 1))
     with pytest.raises(oc.InvalidInputError, match="above the deck at the start"):
-        oc.simulate(low.replace(transfer=Transfer(point)))
+        _core.watch_landing(Transfer(point).core(), s.plant, 0.0, 1e-3, q, np.zeros_like(q))
 
 
 def test_an_environment_refuses_a_transfer() -> None:
     from offshore_crane.envs import ShipCraneEnv, default_scenario
 
     _, point = barge_landing()
+    deep = LandingPoint(point.motion, SecondVessel(position=(5.0, 30.0), level=-8.0), y=-20.0)
     with pytest.raises(oc.InvalidInputError, match=r"base\.transfer is not allowed"):
-        ShipCraneEnv(base=default_scenario().replace(transfer=Transfer(point)))
+        ShipCraneEnv(base=default_scenario().replace(transfer=Transfer(deep)))
 
 
 def test_transfer_checks_its_fields() -> None:
@@ -371,3 +379,88 @@ def test_a_compensation_table_with_unit_keys_measures_the_vessels(tmp_path: Path
     (tmp_path / "bad.toml").write_text(text.replace("delay = 0.1", "delay = -0.1"))
     with pytest.raises(ScenarioError, match=r"delay = -0\.1"):
         load_scenario(tmp_path / "bad.toml")
+
+
+def test_a_broken_transfer_section_is_reported_once_and_the_runs_own_problems_too(tmp_path: Path) -> None:
+    text = (SCENARIOS / "ship_to_ship_sea_state_3.toml").read_text()
+    bad = text.replace("container_height = 2.591", "container_hieght = 2.591").replace(
+        "compensation = { start = 7.5, ramp = 3.0 }", "compensation = { start = 7.5, ramp = -3.0 }"
+    )
+    (tmp_path / "bad.toml").write_text(bad)
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(tmp_path / "bad.toml")
+    message = str(e.value)
+    assert "unknown key 'transfer.container_hieght'" in message
+    assert "run[1].compensation.ramp = -3.0" in message
+    assert "needs a [transfer] section" not in message
+
+
+def test_the_second_vessel_must_share_the_crane_ships_sea_and_cover_the_run(tmp_path: Path) -> None:
+    s, point = barge_landing()
+    other = sea_state_waves(sea_state(3), seed=7, heading_deg=100.0)
+    crane, _ = vessel_pair(other, point.second)
+    with pytest.raises(oc.InvalidInputError, match="other waves than the crane ship"):
+        s.replace(ship=crane, transfer=Transfer(point))
+    # A fixed crane (no ship motion) landing on a barge in waves is a quay's or platform's crane.
+    assert s.replace(ship=None, transfer=Transfer(point)).transfer is not None
+    t = np.arange(0.0, 110.0, 0.05)
+    _write_record(tmp_path / "short.csv", point.motion, t - 100.0)
+    short = MeasuredLandingPoint(
+        read_ship_motion_csv(tmp_path / "short.csv"), point.second, y=-20.0, start_time=100.0
+    )
+    with pytest.raises(oc.InvalidInputError, match="generated waves"):
+        s.replace(transfer=Transfer(short))
+    with pytest.raises(oc.InvalidInputError, match="the run needs 100 to 125 s of it"):
+        s.replace(ship=None, transfer=Transfer(short))
+
+
+def test_a_compensation_stays_inside_the_run_and_the_rope(tmp_path: Path) -> None:
+    s = _shipped_compensated()
+    assert s.transfer is not None
+    with pytest.raises(oc.InvalidInputError, match="at or after the run's start"):
+        s.replace(transfer=dataclasses.replace(s.transfer, compensation=Compensation(-1.0)))
+    with pytest.raises(oc.InvalidInputError, match="at least one step"):
+        s.replace(transfer=dataclasses.replace(s.transfer, compensation=Compensation(7.5, ramp=1e-6)))
+    with pytest.raises(oc.InvalidInputError, match=r"reference is not allowed with transfer\.compensation"):
+        oc.simulate(s, reference=s.planned.generator)
+    # A reading 5 s late extrapolated over 5 s of sea drives the rope's reference through zero.
+    with pytest.raises(oc.InvalidInputError, match="compensated rope-length reference reaches"):
+        oc.simulate(_sensed(s, MotionSensing(period=0.01, delay=5.0, predict=True)))
+    # Before its first reading arrives the compensation does nothing.
+    from offshore_crane.transfer import compensated_reference
+
+    early = dataclasses.replace(
+        s, transfer=dataclasses.replace(s.transfer, compensation=Compensation(0.0, 0.5))
+    )
+    plain = compensated_reference(early, s.transfer.point, 0.0, 0.5, MotionSensing(period=0.01, delay=2.0))
+    move = s.planned.generator.sample(np.arange(0, 2 * s.steps + 1) * (0.5 * s.dt))
+    first = int(2.0 / (0.5 * s.dt))  # the half step at which the first reading arrives
+    assert np.array_equal(plain[0][:first, 2], np.asarray(move[0])[:first, 2])
+    assert not np.array_equal(plain[0][first:, 2], np.asarray(move[0])[first:, 2])
+
+
+def test_the_core_watch_refuses_what_it_cannot_watch(tmp_path: Path) -> None:
+    s, point = barge_landing()
+    landing = Transfer(point).core()
+    q = np.tile([5.0, 10.0, 3.0, 0.0, 0.0], (4, 1))
+    with pytest.raises(oc.InvalidInputError, match="rope length"):
+        _core.watch_landing(landing, s.plant, 0.0, 1e-3, q * [1, 1, -1, 1, 1], np.zeros_like(q))
+    with pytest.raises(oc.InvalidInputError, match="must stay finite"):
+        _core.watch_landing(landing, s.plant, 0.0, 1e308, q, np.zeros_like(q))
+    bad_ship = np.zeros((4, 9))
+    bad_ship[2, 0] = np.inf
+    with pytest.raises(oc.InvalidInputError, match="row 2"):
+        _core.watch_landing(landing, s.plant, 0.0, 1e-3, q, np.zeros_like(q), bad_ship)
+    with pytest.raises(oc.InvalidInputError, match=r"lever\[1\]\[2\]"):
+        lever = np.eye(3)
+        lever[1, 2] = np.nan
+        _core.Landing(
+            mean=[0, 0, 0],
+            container_height=2.0,
+            deck=_core.ShipRecord([0.0, 1.0], np.zeros((2, 9))),
+            lever=lever,
+        )
+    record = _core.ShipRecord([0.0, 1.0], np.zeros((2, 9)))
+    short = _core.Landing(mean=[0, 0, -5.0], container_height=2.0, deck=record, lever=np.eye(3))
+    with pytest.raises(oc.InvalidInputError, match="record"):
+        _core.watch_landing(short, s.plant, 0.5, 1.0, q, np.zeros_like(q))

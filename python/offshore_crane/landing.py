@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from . import _core
-from ._checks import positive
+from ._checks import real
 from .errors import InvalidInputError
 from .hardware import EXACT, SensorChannel
 from .sea.two_vessels import LandingPoint, MeasuredLandingPoint
@@ -41,17 +41,27 @@ STANDARD_CONTAINER_HEIGHT = 2.591
 
 ON_TOUCHDOWN = ("end", "hold")
 
-LANDING_METRICS = ("touchdown_time", "touchdown_speed", "touchdown_offset", "deck_velocity", "bounce")
+LANDING_METRICS = (
+    "touchdown_time",
+    "touchdown_speed",
+    "touchdown_offset",
+    "deck_velocity",
+    "relift_time",
+    "bounce",
+)
 """The columns a landing adds to a campaign's runs: when the box touched down (s), its closing
 speed on the deck (m/s, positive), how far from the landing point (m, horizontal), the deck's
-vertical velocity then (m/s, positive rising), and whether it bounced (1: a re-lift and a
-re-contact followed, in a held run; 0 otherwise). NaN where it never touched down."""
+vertical velocity then (m/s, positive rising), and in a held run when the deck fell away from
+the box (s; NaN if it did not) and whether it bounced (1: a re-contact followed the re-lift
+within the run, 0: none). NaN where it never touched down; ``relift_time`` and ``bounce`` NaN in
+a run that ends at touchdown (nothing after it was looked at)."""
 
 LANDING_METRIC_UNITS = {
     "touchdown_time": "s",
     "touchdown_speed": "m/s",
     "touchdown_offset": "m",
     "deck_velocity": "m/s",
+    "relift_time": "s",
     "bounce": "1",
 }
 """The unit of each of :data:`LANDING_METRICS`."""
@@ -70,9 +80,7 @@ def _channels(name: str, values: Sequence[SensorChannel]) -> tuple[SensorChannel
 
 
 def _time(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a finite time (s)")
-    return float(value)
+    return real(name, value, "s")
 
 
 @dataclass(frozen=True)
@@ -107,7 +115,7 @@ class MotionSensing:
             raise InvalidInputError(f"sensing.delay = {self.delay!r} is not allowed: must be >= 0 s")
         object.__setattr__(self, "delay", delay)
         if self.period is not None:
-            object.__setattr__(self, "period", positive("sensing.period", self.period, "s"))
+            object.__setattr__(self, "period", real("sensing.period", self.period, "s", positive=True))
         seed = self.seed
         if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed < 2**64:
             raise InvalidInputError(
@@ -156,7 +164,7 @@ class Compensation:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "start", _time("compensation.start", self.start))
-        object.__setattr__(self, "ramp", positive("compensation.ramp", self.ramp, "s"))
+        object.__setattr__(self, "ramp", real("compensation.ramp", self.ramp, "s", positive=True))
         if self.sensing is not None and not isinstance(self.sensing, MotionSensing):
             raise InvalidInputError(
                 f"compensation.sensing = {self.sensing!r} is not allowed: must be a MotionSensing or None"
@@ -185,7 +193,9 @@ class Transfer:
                 f"transfer.point = {self.point!r} is not allowed: must be a sea.LandingPoint or sea.MeasuredLandingPoint"
             )
         object.__setattr__(
-            self, "container_height", positive("transfer.container_height", self.container_height, "m")
+            self,
+            "container_height",
+            real("transfer.container_height", self.container_height, "m", positive=True),
         )
         if self.on_touchdown not in ON_TOUCHDOWN:
             raise InvalidInputError(
@@ -254,12 +264,13 @@ class Touchdown:
 @dataclass(frozen=True)
 class LandingReport:
     """What the core's landing watch found: the first ``touchdown`` (None if the box never
-    met the deck), and in a held run ``relift_time`` (when the deck fell away from the box, s)
-    and ``recontact`` (the touchdown after it: a bounce)."""
+    met the deck), and in a held run (``held``) ``relift_time`` (when the deck fell away from
+    the box, s) and ``recontact`` (the touchdown after it: a bounce)."""
 
     touchdown: Touchdown | None
     relift_time: float | None = None
     recontact: Touchdown | None = None
+    held: bool = False
 
     @property
     def bounced(self) -> bool:
@@ -268,18 +279,21 @@ class LandingReport:
 
     @classmethod
     def from_core(
-        cls, found: tuple[dict[str, Any] | None, float | None, dict[str, Any] | None]
+        cls, found: tuple[dict[str, Any] | None, float | None, dict[str, Any] | None], held: bool = False
     ) -> LandingReport:
-        """From the core's ``(touchdown, relift_time, recontact)``."""
+        """From the core's ``(touchdown, relift_time, recontact)`` of a run that ended at
+        touchdown or, ``held``, went on."""
         first, relift, again = found
         return cls(
             touchdown=None if first is None else Touchdown.from_core(first),
             relift_time=None if relift is None else float(relift),
             recontact=None if again is None else Touchdown.from_core(again),
+            held=held,
         )
 
     def metrics(self) -> dict[str, float]:
-        """The :data:`LANDING_METRICS` of this landing (NaN where it never touched down)."""
+        """The :data:`LANDING_METRICS` of this landing (NaN where it never touched down, and
+        for what a run that ended at touchdown did not look at)."""
         t = self.touchdown
         if t is None:
             return dict.fromkeys(LANDING_METRICS, math.nan)
@@ -288,5 +302,6 @@ class LandingReport:
             "touchdown_speed": t.closing_speed,
             "touchdown_offset": math.hypot(*t.offset),
             "deck_velocity": t.deck_velocity,
-            "bounce": float(self.bounced),
+            "relift_time": self.relift_time if self.held and self.relift_time is not None else math.nan,
+            "bounce": float(self.bounced) if self.held else math.nan,
         }

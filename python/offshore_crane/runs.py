@@ -105,6 +105,11 @@ def describe(s: Scenario, cache: _Cache | None = None, reference: Any = None) ->
     plan = s.planned  # a ShapedReference or a RopeScheduledShaper: both are generated in Rust
     planned: Any = plan.generator
     if reference is not None:
+        if s.transfer is not None and s.transfer.compensation is not None:
+            raise InvalidInputError(
+                f"run {s.name!r}: reference is not allowed with transfer.compensation: the compensation is the "
+                "reference the controller tracks (leave one of them out)"
+            )
         if not s.controller.uses_reference:
             raise InvalidInputError(
                 f"run {s.name!r}: reference is not allowed: {type(s.controller).__name__} regulates to the move's target"
@@ -174,7 +179,10 @@ def _result(s: Scenario, out: _core.RunOutput, arrival: float) -> SimulationResu
         final_qd=out.last_qd,
         streamed_metrics=dict(out.metrics),
         landing=(
-            LandingReport.from_core((out.touchdown, out.relift_time, out.recontact))
+            LandingReport.from_core(
+                (out.touchdown, out.relift_time, out.recontact),
+                held=s.transfer is not None and s.transfer.on_touchdown == "hold",
+            )
             if out.watched_landing
             else None
         ),

@@ -239,27 +239,98 @@ class Scenario:
             self.hardware.spec(self.control_every * dt)  # the delays in whole controller samples
 
         if self.transfer is not None:
-            if not isinstance(self.transfer, Transfer):
+            self._check_transfer()
+
+    def _check_transfer(self) -> None:
+        """A transfer's consistency with the rest of the scenario: a core law (one that tracks
+        a reference for a compensation, sampled for a measured one), the second vessel in the
+        crane ship's waves (or measured with a measured crane ship) over the whole run, the
+        compensation inside the run, and the container above the deck at the start."""
+        from .sea.two_vessels import LandingPoint, MeasuredLandingPoint
+        from .sea.vessel import WaveShipMotion
+
+        transfer, c, dt = self.transfer, self.controller, self.dt
+        if not isinstance(transfer, Transfer):
+            raise InvalidInputError(
+                f"transfer = {transfer!r} is not allowed: must be an offshore_crane.landing.Transfer or None"
+            )
+        if not is_core_controller(c):
+            raise InvalidInputError(
+                f"transfer (a landing the core watches inside the run) needs one of the core's controllers ({_CORE_LAWS})"
+            )
+        point, ship = transfer.point, self.ship
+        if (
+            isinstance(point, LandingPoint)
+            and isinstance(ship, WaveShipMotion)
+            and not _same_waves(point.motion.waves, ship.waves)
+        ):
+            raise InvalidInputError(
+                "transfer.point moves in other waves than the crane ship: build both from one sea "
+                "(sea.vessel_pair, or sea.second_vessel_motion(ship, ...))"
+            )
+        if isinstance(point, MeasuredLandingPoint):
+            if isinstance(ship, WaveShipMotion):
                 raise InvalidInputError(
-                    f"transfer = {self.transfer!r} is not allowed: must be an offshore_crane.landing.Transfer or None"
+                    "transfer.point is a measured second vessel, but the crane ship moves in generated waves: "
+                    "measure both (two records on one clock) or generate both"
                 )
-            if not is_core_controller(c):
+            first, last = point.start_time + self.t0, point.start_time + self.t0 + self.duration
+            tolerance = 1e-9 * max(1.0, point.record.duration)
+            if first < -tolerance or last > point.record.duration + tolerance:
                 raise InvalidInputError(
-                    f"transfer (a landing the core watches inside the run) needs one of the core's controllers ({_CORE_LAWS})"
+                    f"transfer.point's record {point.record.source!r} covers 0 to {point.record.duration:g} s; the run "
+                    f"needs {first:g} to {last:g} s of it (start_time {point.start_time:g} s + t0 to the run's end)"
                 )
-            compensation = self.transfer.compensation
-            if compensation is not None and not c.uses_reference:
+        compensation = transfer.compensation
+        if compensation is not None:
+            if not c.uses_reference:
                 raise InvalidInputError(
                     f"transfer.compensation is not allowed with {type(c).__name__}: it regulates to the move's target, "
                     "so it has no reference for the hoist to compensate"
                 )
-            if compensation is not None and compensation.sensing is not None:
+            # Blended in from before the run's start, the reference would jump at t0; from after
+            # its end (a run shortened) the compensation does nothing.
+            if compensation.start < self.t0:
+                raise InvalidInputError(
+                    f"transfer.compensation.start = {compensation.start!r} s is not allowed: must be at or after the "
+                    f"run's start t0 = {self.t0!r} s (the hoist's reference would jump there)"
+                )
+            if compensation.ramp < dt:
+                raise InvalidInputError(
+                    f"transfer.compensation.ramp = {compensation.ramp!r} s is not allowed: at least one step dt = {dt!r} s "
+                    "(a shorter blend is a jump in the hoist's reference)"
+                )
+            if compensation.sensing is not None:
                 if self.control_mode != "sampled":
                     raise InvalidInputError(
                         "transfer.compensation.sensing needs control_mode = 'sampled': the motion reference units are "
                         "read at the controller's samples"
                     )
                 compensation.sensing.schedule(self.control_every * dt)
+                period = compensation.sensing.period or self.control_every * dt
+                if period > self.duration:
+                    raise InvalidInputError(
+                        f"transfer.compensation.sensing.period = {period!r} s is not allowed: at most the run's "
+                        f"duration ({self.duration!r} s)"
+                    )
+        self._check_container_above_deck()
+
+    def _check_container_above_deck(self) -> None:
+        """The container's bottom above the deck at t0, reported with the fields that set it."""
+        from .model import payload_position
+
+        transfer = self.transfer
+        assert transfer is not None
+        t = np.array([self.t0])
+        ship = None if self.ship is None else np.broadcast_to(signal_values(self.ship, t), (1, 9))[0]
+        bottom = float(payload_position(self.plant, self.initial_q, ship)[2]) - transfer.container_height
+        deck = float(transfer.point.mean_position[2] + transfer.point.sample(t)[0, 6])
+        if not bottom > deck:
+            raise InvalidInputError(
+                f"the container's bottom starts {deck - bottom:.4g} m below the deck it lands on (at {bottom:.4g} m "
+                f"against the deck's {deck:.4g} m at t0): raise the start (move.start's rope length), or lower "
+                "transfer.container_height, the second vessel's level or the landing point's height"
+            )
 
     def _every(self, period: float) -> int:
         ratio = period / self.dt
@@ -334,6 +405,21 @@ def signal_values(source: Any, t: np.ndarray) -> np.ndarray:
     else:
         values = source
     return np.asarray(values, dtype=float)
+
+
+def _same_waves(a: Any, b: Any) -> bool:
+    """Whether two wave fields are the same sea (the same object, or equal components)."""
+    if a is b:
+        return True
+    if a is None or b is None:
+        return False
+    return bool(
+        a.gravity == b.gravity
+        and all(
+            np.array_equal(np.asarray(getattr(a, f)), np.asarray(getattr(b, f)))
+            for f in ("omega", "amplitude", "phase", "direction")
+        )
+    )
 
 
 def _all_real(values: Any) -> bool:

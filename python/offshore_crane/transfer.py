@@ -115,19 +115,22 @@ def _measured_relative_heave(
         np.zeros((len(tk), 9)) if truth is None else truth,
         point.vessel_motion(tk),
     )
-    late = np.maximum(np.arange(len(tk)) - lag, 0)  # before the first reading arrives: the first
+    # Reading k - lag arrives at sample k; before the first one arrives there is none to
+    # compensate with (the term is zero there).
+    arrived = np.arange(len(tk)) >= lag
+    late = np.maximum(np.arange(len(tk)) - lag, 0)
     crane, second = crane[late], second[late]
     h, r, w = point.lever[2]
     deck = h * second[:, 0:3] + r * second[:, 3:6] + w * second[:, 6:9]
     pk, vk, ak = (np.array(x, dtype=float) for x in generator.sample(tk))
-    relative = deck - _trolley_heave(crane, pk, vk, ak)
+    relative = np.where(arrived[:, None], deck - _trolley_heave(crane, pk, vk, ak), 0.0)
     which = np.minimum(np.arange(n) // (2 * steps), len(tk) - 1)
     held: np.ndarray = relative[which]
     if not sensing.predict:
         return held
-    # From the instant each reading was measured (its sample's time, lag readings back, or the
-    # first) to each half step: d + tau d' + tau^2 d'' / 2, d' + tau d'', d''.
-    tau = (s.t0 + np.arange(n) * (0.5 * s.dt)) - tk[late[which]]
+    # From the instant each reading was measured (its sample's time, lag readings back) to each
+    # half step: d + tau d' + tau^2 d'' / 2, d' + tau d'', d''.
+    tau = np.where(arrived[which], (s.t0 + np.arange(n) * (0.5 * s.dt)) - tk[late[which]], 0.0)
     d, dd, ddd = held.T
     return np.stack([d + tau * dd + 0.5 * tau * tau * ddd, dd + tau * ddd, ddd], axis=1)
 
@@ -181,4 +184,14 @@ def compensated_reference(
     p[:, 2] -= b * d
     v[:, 2] -= db * d + b * dd
     a[:, 2] -= ddb * d + 2.0 * db * dd + b * ddd
+    # The rope must stay a rope: a compensation that drives its reference to zero length or
+    # below (a long delay extrapolated, a deck far above) is refused rather than run. (A rope
+    # longer than the crane is high is fine: the barge's deck can lie below the crane ship's.)
+    shortest = int(np.argmin(np.where(np.isfinite(p[:, 2]), p[:, 2], -np.inf)))
+    if not p[shortest, 2] > 0.0:
+        raise InvalidInputError(
+            f"the compensated rope-length reference reaches l = {p[shortest, 2]:.4g} m at t = {t[shortest]:.4g} s: it "
+            "must stay above 0; check the compensation's start, ramp and sensing (a long delay extrapolated by "
+            "predict) and the landing point"
+        )
     return p, v, a

@@ -694,6 +694,7 @@ class _Shared:
     payload_force: Any
     hardware: Hardware = Hardware()
     transfer: Transfer | None = None
+    transfer_table: bool = False
 
 
 def _run(
@@ -717,7 +718,7 @@ def _run(
     settings = {k: v for k, v in {**shared.top, **values}.items() if k in COMMON_KEYS}
     transfer = shared.transfer
     if "compensation" in values:
-        transfer = _run_compensation(r, where, values["compensation"], transfer)
+        transfer = _run_compensation(r, where, values["compensation"], transfer, shared.transfer_table)
     before = len(r.problems)
     _check_settings(r, where, settings, move_values, controller)
     move = r.build(f"{where}.move", lambda: Move(**move_values))
@@ -769,17 +770,22 @@ def _compensation(r: Reader, where: str, table: Any) -> Compensation | None:
     return made
 
 
-def _run_compensation(r: Reader, where: str, value: Any, transfer: Transfer | None) -> Transfer | None:
-    """A run's ``compensation``: a table (start, ramp) or false, in place of [transfer]'s."""
+def _run_compensation(
+    r: Reader, where: str, value: Any, transfer: Transfer | None, transfer_table: bool
+) -> Transfer | None:
+    """A run's ``compensation``: a table (start, ramp) or false, in place of [transfer]'s. Its
+    own problems are reported even when [transfer] has some (``transfer_table``: the file has
+    the section, whose problems are reported where it is read)."""
+    if value is not False and not isinstance(value, dict):
+        r.add(f"{where}.compensation = {value!r}: must be a table (start, ramp) or false")
+        return transfer
+    made = None if value is False else _compensation(r, f"{where}.compensation", value)
     if transfer is None:
-        r.add(f"{where}.compensation needs a [transfer] section (the landing it compensates for)")
+        if not transfer_table:
+            r.add(f"{where}.compensation needs a [transfer] section (the landing it compensates for)")
         return None
     if value is False:
         return dataclasses.replace(transfer, compensation=None)
-    if not isinstance(value, dict):
-        r.add(f"{where}.compensation = {value!r}: must be a table (start, ramp) or false")
-        return transfer
-    made = _compensation(r, f"{where}.compensation", value)
     return transfer if made is None else dataclasses.replace(transfer, compensation=made)
 
 
@@ -859,7 +865,14 @@ def load_document(data: dict[str, Any], source: str, folder: Path, name: str) ->
     labels: set[str] = set()
     transfer = _transfer(r, data.get("transfer"), ship, folder, plant.gravity)
     shared = _Shared(
-        top, plant, move_values, ship, payload_force, _hardware(r, data.get("hardware")), transfer
+        top,
+        plant,
+        move_values,
+        ship,
+        payload_force,
+        _hardware(r, data.get("hardware")),
+        transfer,
+        "transfer" in data,
     )
     for i, run in enumerate(runs_raw):
         first_problem = len(r.problems)

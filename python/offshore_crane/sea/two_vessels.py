@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .. import portable
+from .._checks import real
 from .._core import InvalidInputError, ShipRecord, WaveMotion
 from .measured import MeasuredShipMotion
 from .vessel import DEFAULT_VESSEL, RAO, WaveShipMotion, component_weights, ship_motion
@@ -41,11 +42,11 @@ __all__ = [
 ]
 
 
-def _finite(name: str, value: float, unit: str) -> float:
-    v = float(value)
-    if not np.isfinite(v):
-        raise InvalidInputError(f"{name} = {value!r} is not allowed: must be finite ({unit})")
-    return v
+def _set_reals(obj: Any, names: tuple[str, ...], unit: str) -> None:
+    """Each named field of a frozen dataclass, checked to be a finite real number and stored
+    as a float."""
+    for name in names:
+        object.__setattr__(obj, name, real(name, getattr(obj, name), unit))
 
 
 @dataclass(frozen=True)
@@ -63,12 +64,18 @@ class SecondVessel:
     level: float = 0.0
 
     def __post_init__(self) -> None:
-        if len(self.position) != 2:
-            raise InvalidInputError(f"position = {self.position!r} is not allowed: must be (X, Y) in m")
-        for name, v in zip(("position X", "position Y"), self.position, strict=True):
-            _finite(name, v, "m")
-        _finite("heading_deg", self.heading_deg, "deg")
-        _finite("level", self.level, "m")
+        position = self.position
+        if isinstance(position, (str, bytes)) or not hasattr(position, "__len__") or len(position) != 2:
+            raise InvalidInputError(f"position = {position!r} is not allowed: must be (X, Y) in m")
+        object.__setattr__(
+            self, "position", tuple(real(f"position[{i}]", v, "m") for i, v in enumerate(position))
+        )
+        _set_reals(self, ("heading_deg",), "deg")
+        _set_reals(self, ("level",), "m")
+        if not callable(self.rao):
+            raise InvalidInputError(
+                f"rao = {self.rao!r} is not allowed: must be a vessel's response (sea.RAOTable, sea.SecondOrderVessel)"
+            )
 
 
 def vessel_pair(
@@ -133,8 +140,34 @@ def placement(second: SecondVessel, x: float, y: float, height: float) -> tuple[
     return mean, lever
 
 
+class _OnDeck:
+    """A point at ``(x, y, height)`` on ``second``'s deck: where it rests and how it follows the
+    vessel's motion (shared by the generated and the measured landing point)."""
+
+    second: SecondVessel
+    x: float
+    y: float
+    height: float
+
+    def _check_placement(self) -> None:
+        if not isinstance(self.second, SecondVessel):
+            raise InvalidInputError(f"second = {self.second!r} is not allowed: must be a SecondVessel")
+        _set_reals(self, ("x", "y", "height"), "m")
+
+    @property
+    def mean_position(self) -> np.ndarray:
+        """Where the point is with both vessels at rest, in the crane ship's frame (the crane
+        model's inertial frame: z = 0 at the crane ship's reference point O_s): (x, y, z), m."""
+        return placement(self.second, self.x, self.y, self.height)[0]
+
+    @property
+    def lever(self) -> np.ndarray:
+        """The (3, 3) map from the vessel's heave, roll and pitch to the displacement."""
+        return placement(self.second, self.x, self.y, self.height)[1]
+
+
 @dataclass(frozen=True)
-class LandingPoint:
+class LandingPoint(_OnDeck):
     """A point on the second vessel's deck at ``(x, y, height)`` in its own frame (m; height
     above its origin, the lever arm of roll and pitch), and that vessel's motion ``motion``
     (from :func:`vessel_pair`) and placement ``second``.
@@ -150,20 +183,17 @@ class LandingPoint:
     height: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("x", "y", "height"):
-            _finite(name, getattr(self, name), "m")
+        if not isinstance(self.motion, WaveShipMotion):
+            raise InvalidInputError(
+                f"motion = {self.motion!r} is not allowed: must be the second vessel's WaveShipMotion (sea.vessel_pair)"
+            )
+        self._check_placement()
 
     def __getstate__(self) -> dict[str, Any]:
         # The generator is a cache of the Rust core's view (not picklable): rebuilt on demand.
         state = dict(self.__dict__)
         state.pop("generator", None)
         return state
-
-    @property
-    def mean_position(self) -> np.ndarray:
-        """Where the point is with both vessels at rest, in the crane ship's frame (the crane
-        model's inertial frame: z = 0 at the crane ship's reference point O_s): (x, y, z), m."""
-        return placement(self.second, self.x, self.y, self.height)[0]
 
     @cached_property
     def coefficients(self) -> np.ndarray:
@@ -179,11 +209,6 @@ class LandingPoint:
         dz, dz', dz'']`` (m, m/s, m/s^2) of :meth:`~offshore_crane._core.WaveMotion.sample`."""
         c = self.coefficients
         return WaveMotion(np.asarray(self.motion.encounter_frequency, dtype=float), c.real, c.imag)
-
-    @property
-    def lever(self) -> np.ndarray:
-        """The (3, 3) map from the vessel's heave, roll and pitch to the displacement."""
-        return placement(self.second, self.x, self.y, self.height)[1]
 
     def vessel_motion(self, t: ArrayLike) -> np.ndarray:
         """The second vessel's own motion at its origin at times ``t``: ``[z, dz, ddz, phi, dphi,
@@ -205,7 +230,7 @@ class LandingPoint:
 
 
 @dataclass(frozen=True)
-class MeasuredLandingPoint:
+class MeasuredLandingPoint(_OnDeck):
     """A point on the second vessel's deck, at ``(x, y, height)`` in its frame, whose vessel's
     heave, roll and pitch at its origin were measured (``record``, from
     :func:`~offshore_crane.sea.read_ship_motion_csv`), placed as ``second`` says. ``start_time``
@@ -225,9 +250,9 @@ class MeasuredLandingPoint:
             raise InvalidInputError(
                 f"record = {self.record!r} is not allowed: must be a MeasuredShipMotion (sea.read_ship_motion_csv)"
             )
-        for name in ("x", "y", "height"):
-            _finite(name, getattr(self, name), "m")
-        start = _finite("start_time", self.start_time, "s")
+        self._check_placement()
+        _set_reals(self, ("start_time",), "s")
+        start = self.start_time
         if not 0.0 <= start < self.record.duration:
             raise InvalidInputError(
                 f"start_time = {self.start_time!r} is not allowed: must be in [0, {self.record.duration:g}) s, "
@@ -239,16 +264,6 @@ class MeasuredLandingPoint:
         state = dict(self.__dict__)
         state.pop("_record", None)
         return state
-
-    @property
-    def mean_position(self) -> np.ndarray:
-        """Where the point is with both vessels at rest, in the crane ship's frame, m."""
-        return placement(self.second, self.x, self.y, self.height)[0]
-
-    @property
-    def lever(self) -> np.ndarray:
-        """The (3, 3) map from the vessel's heave, roll and pitch to the displacement."""
-        return placement(self.second, self.x, self.y, self.height)[1]
 
     @cached_property
     def _record(self) -> ShipRecord:

@@ -71,7 +71,8 @@ LANDING_ROWS = (
     ("Touchdown closing speed", "touchdown_speed", "m/s"),
     ("Touchdown offset", "touchdown_offset", "m"),
     ("Deck velocity at touchdown", "deck_velocity", "m/s"),
-    ("Bounce (re-lift and re-contact)", "bounce", "1 = yes"),
+    ("Re-lift (a held run)", "relift_time", "s"),
+    ("Bounce (re-contact after it)", "bounce", "1 = yes"),
 )
 """The rows a scenario with a [transfer] adds (``offshore_crane.landing.LANDING_METRICS``)."""
 

@@ -11,7 +11,7 @@ use offshore_crane_core::sensor::{Channel, MotionUnits};
 use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::touchdown::{AfterTouchdown, Contact, DeckMotion, LandingWatch};
-use offshore_crane_core::{CraneParams, Error, ShipMotion, State};
+use offshore_crane_core::{CraneParams, EquationsOfMotion, Error, ShipMotion, State};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
@@ -43,6 +43,14 @@ impl OwnedLanding {
         match &self.deck {
             OwnedDeck::Waves(c) => vec![PhasorSlot::EMPTY; c.len()],
             OwnedDeck::Still | OwnedDeck::Record { .. } => Vec::new(),
+        }
+    }
+
+    /// Checks that a measured deck covers `[start, end]` (s; a generated one covers any time).
+    pub(crate) fn check_span(&self, start: f64, end: f64) -> Result<(), Error> {
+        match &self.deck {
+            OwnedDeck::Record { times, rows, .. } => ShipRecord::new(times, rows)?.check(start, end),
+            OwnedDeck::Still | OwnedDeck::Waves(_) => Ok(()),
         }
     }
 
@@ -113,6 +121,13 @@ impl PyLanding {
                 let mut out = [[0.0; 3]; 3];
                 for (slot, row) in out.iter_mut().zip(rows) {
                     *slot = row;
+                }
+                if let Some((i, bad)) = out.iter().flatten().enumerate().find(|(_, v)| !v.is_finite()) {
+                    return Err(invalid(format!(
+                        "lever[{}][{}] = {bad:?} is not allowed: must be finite",
+                        i / 3,
+                        i % 3
+                    )));
                 }
                 Ok(out)
             })
@@ -272,6 +287,17 @@ pub(crate) fn watch_landing<'py>(
             q.len()
         )));
     }
+    let end = t0 + dt * (q.len() - 1) as f64;
+    if !end.is_finite() {
+        return Err(invalid(format!(
+            "t0 = {t0:?} and dt = {dt:?} over {} rows end at t = {end:?}: the times must stay finite",
+            q.len()
+        )));
+    }
+    landing
+        .inner
+        .check_span(t0, end)
+        .map_err(|e| to_py(e, "landing"))?;
     let mut store = landing.inner.storage();
     let mut watch = landing
         .inner
@@ -283,7 +309,8 @@ pub(crate) fn watch_landing<'py>(
             .and_then(|s| s.get(k))
             .map_or(ShipMotion::STILL, |row| ShipMotion::from_array(*row));
         let state = State::new(*q, *qd);
-        state.validate().map_err(|e| to_py(e, &format!("row {k}")))?;
+        // The model's checks of a state (finite, a rope, |theta| below pi/2) and of the ship.
+        EquationsOfMotion::new(&plant.inner, &state, &motion).map_err(|e| to_py(e, &format!("row {k}")))?;
         let go_on = watch
             .observe(t0 + dt * k as f64, &state, &motion)
             .map_err(|e| to_py(e, "landing"))?;

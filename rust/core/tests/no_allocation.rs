@@ -188,16 +188,21 @@ impl Recorder for MetricsOnly<'_> {
     }
 }
 
+/// 50 components from 0.4 rad/s, 0.05 rad/s apart, each with `weight`.
+fn band(weight: [[f64; 2]; 3]) -> Vec<Harmonic<3>> {
+    (0..50)
+        .map(|j| Harmonic {
+            omega: 0.4 + 0.05 * j as f64,
+            weight,
+        })
+        .collect()
+}
+
 #[test]
 fn generated_signals_and_streamed_metrics_allocate_nothing() {
     let params = CraneParams::PAPER;
     let (dt, steps) = (1e-3, 2000);
-    let sea: Vec<Harmonic<3>> = (0..50)
-        .map(|j| Harmonic {
-            omega: 0.4 + 0.05 * j as f64,
-            weight: [[0.01, 0.002], [0.001, -0.0005], [0.0002, 0.0004]],
-        })
-        .collect();
+    let sea = band([[0.01, 0.002], [0.001, -0.0005], [0.0002, 0.0004]]);
     let gust: Vec<Harmonic<1>> = (0..30)
         .map(|j| Harmonic {
             omega: 0.1 + 0.3 * j as f64,
@@ -302,12 +307,7 @@ fn watching_a_landing_allocates_nothing() {
     use offshore_crane_core::touchdown::{AfterTouchdown, DeckMotion, LandingWatch};
     let params = CraneParams::PAPER;
     let (dt, steps) = (1e-3, 3000);
-    let deck: Vec<Harmonic<3>> = (0..50)
-        .map(|j| Harmonic {
-            omega: 0.4 + 0.05 * j as f64,
-            weight: [[0.001, 0.0], [0.0, 0.001], [0.02, -0.01]],
-        })
-        .collect();
+    let deck = band([[0.001, 0.0], [0.0, 0.001], [0.02, -0.01]]);
     let mut store = vec![PhasorSlot::EMPTY; deck.len()];
     // The load paid out from 5 m at 2 m/s (a sampled reference), the deck 3 m below the
     // trolley's rail, a 1 m box: it touches down in the run.

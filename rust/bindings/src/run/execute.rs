@@ -197,6 +197,13 @@ impl RunData {
             reference.check(self.steps)?;
             planned.check(self.steps)?;
             disturbances.check(self.steps, self.config.t0, self.config.dt)?;
+            if let Some(landing) = &self.landing {
+                let (t0, dt) = (self.config.t0, self.config.dt);
+                landing.check_span(
+                    t0,
+                    offshore_crane_core::disturbance::half_step_time(t0, dt, 2 * self.steps),
+                )?;
+            }
             self.check_start(reference, planned, disturbances)
         })
     }
