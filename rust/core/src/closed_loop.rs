@@ -89,9 +89,21 @@ struct Loop<'a, 'd, C: Controller> {
     /// The controller's model is the plant's and it measures the ship: M and h at a state
     /// are the same for both and are built once.
     shared: bool,
+    /// The disturbances are the same at every stage ([`Disturbances::is_constant`]): the
+    /// sampled loop keeps the start's for every stage instead of building them each half step.
+    fixed: bool,
 }
 
 impl<C: Controller> Loop<'_, '_, C> {
+    /// The reference at half step i, checked.
+    #[inline]
+    fn reference_at(&self, i: usize) -> Result<ActuatedReference, Error> {
+        let time = half_step_time(self.config.t0, self.config.dt, i);
+        let reference = self.reference.at(i, time)?;
+        reference.validate()?;
+        Ok(reference)
+    }
+
     #[inline]
     fn inputs(&mut self, i: usize) -> Result<Inputs, Error> {
         let time = half_step_time(self.config.t0, self.config.dt, i);
@@ -238,6 +250,7 @@ pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
     if let Some(every) = every {
         controller.check_period(every as f64 * config.dt)?;
     }
+    let fixed = disturbances.is_constant();
     let mut run = Loop {
         plant,
         controller,
@@ -245,6 +258,7 @@ pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
         reference,
         disturbances,
         shared: config.motion_reference_unit && controller.model() == Some(plant),
+        fixed,
     };
     let start = run.inputs(0)?;
     EquationsOfMotion::on_rail(plant, initial, &start.disturbances.rail)?;
@@ -526,6 +540,34 @@ impl<S: OdeState> Sampled<S> {
         Ok(())
     }
 
+    /// One RK4 step of the plant from step k under the applied force, its stages' inputs
+    /// `stages` (start, midpoint, end).
+    #[inline(always)]
+    fn advance<C: Controller<Internal = S>, I: Interface>(
+        &self,
+        run: &Loop<'_, '_, C>,
+        io: &I,
+        dt: f64,
+        stages: [&StageInputs; 3],
+    ) -> Result<State, Error> {
+        // Read where it lies (taking it out would copy it: a memcpy a step).
+        let first = self.first.as_ref();
+        match (io.friction(), io.inertia()) {
+            // The ideal loop's path (known at compile time for the ideal crane).
+            (None, None) => advance_from(run.plant, dt, &self.y, &self.applied, first, stages),
+            (friction, inertia) => advance_with(
+                run.plant,
+                dt,
+                &self.y,
+                &self.applied,
+                first,
+                friction,
+                inertia,
+                stages,
+            ),
+        }
+    }
+
     /// What is recorded at step k.
     #[inline]
     fn sample(&self) -> Sample {
@@ -553,34 +595,32 @@ impl<S: OdeState> Sampled<S> {
         let last = self.y;
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         let sample_at_end = (k + 1) % every == 0;
-        let mid = run.disturbance_inputs(2 * k + 1).map_err(diverged)?;
-        let end = if sample_at_end {
-            run.inputs(2 * k + 2)
+        if run.fixed {
+            // The same disturbances at every stage: the start's, built once; only the
+            // reference of a sample at the step's end is new.
+            let reference = if sample_at_end {
+                run.reference_at(2 * k + 2).map_err(diverged)?
+            } else {
+                ActuatedReference::default()
+            };
+            let d = &self.start.disturbances;
+            let y = self.advance(run, io, dt, [d, d, d]).map_err(diverged)?;
+            self.y = y;
+            self.start.reference = reference;
         } else {
-            run.disturbance_inputs(2 * k + 2)
+            let mid = run.disturbance_inputs(2 * k + 1).map_err(diverged)?;
+            let end = if sample_at_end {
+                run.inputs(2 * k + 2)
+            } else {
+                run.disturbance_inputs(2 * k + 2)
+            }
+            .map_err(diverged)?;
+            let stages = [&self.start.disturbances, &mid.disturbances, &end.disturbances];
+            let y = self.advance(run, io, dt, stages).map_err(diverged)?;
+            self.y = y;
+            self.start = end;
         }
-        .map_err(diverged)?;
-        let stages = [&self.start.disturbances, &mid.disturbances, &end.disturbances];
-        // Read where it lies and dropped after (taking it out would copy it: a memcpy a step).
-        let first = self.first.as_ref();
-        let y = match (io.friction(), io.inertia()) {
-            // The ideal loop's path (known at compile time for the ideal crane).
-            (None, None) => advance_from(run.plant, dt, &self.y, &self.applied, first, stages),
-            (friction, inertia) => advance_with(
-                run.plant,
-                dt,
-                &self.y,
-                &self.applied,
-                first,
-                friction,
-                inertia,
-                stages,
-            ),
-        }
-        .map_err(diverged)?;
         self.first = None;
-        self.y = y;
-        self.start = end;
         self.k = k + 1;
         if sample_at_end {
             self.sample_now(run, io, every, time + dt).map_err(diverged)?;
@@ -652,6 +692,7 @@ impl<C: Controller + Copy> SampledStepper<C> {
         initial.validate()?;
         controller.check_period(every as f64 * config.dt)?;
         let shared = config.motion_reference_unit && controller.model() == Some(plant);
+        let fixed = disturbances.is_constant();
         let mut run = Loop {
             plant,
             controller: &controller,
@@ -659,6 +700,7 @@ impl<C: Controller + Copy> SampledStepper<C> {
             reference,
             disturbances,
             shared,
+            fixed,
         };
         let start = run.inputs(0)?;
         EquationsOfMotion::on_rail(plant, initial, &start.disturbances.rail)?;
@@ -681,6 +723,7 @@ impl<C: Controller + Copy> SampledStepper<C> {
         reference: &ReferenceSource<'_>,
         disturbances: &mut Disturbances<'_>,
     ) -> Result<(), Error> {
+        let fixed = disturbances.is_constant();
         let mut run = Loop {
             plant: &self.plant,
             controller: &self.controller,
@@ -688,6 +731,7 @@ impl<C: Controller + Copy> SampledStepper<C> {
             reference,
             disturbances,
             shared: self.shared,
+            fixed,
         };
         self.state.step(&mut run, &mut Ideal, self.every)
     }

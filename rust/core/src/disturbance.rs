@@ -9,7 +9,7 @@ use crate::kinematics::RailFrame;
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
 use crate::ship::ShipMotion;
-use crate::signal::{PayloadForce, ShipSource};
+use crate::signal::{PayloadForce, ShipSource, Signal};
 use crate::state::State;
 use nalgebra::Vector3;
 
@@ -44,6 +44,15 @@ impl<'a> Disturbances<'a> {
         let end = half_step_time(t0, dt, 2 * steps);
         self.ship.check(steps, t0, end)?;
         self.payload_force.check(steps, t0, end)
+    }
+
+    /// Whether the inputs are the same at every stage: a constant ship motion (still water, or
+    /// a ship held at one attitude) and a constant payload force with no generated parts. The
+    /// loops then build them once instead of at every half step.
+    pub fn is_constant(&self) -> bool {
+        matches!(self.ship, ShipSource::Sampled(Signal::Constant(_)))
+            && matches!(self.payload_force.sampled, Signal::Constant(_))
+            && self.payload_force.parts.is_empty()
     }
 
     /// The rail frame, ship motion and payload force at half-step index `i`, time `time`.
