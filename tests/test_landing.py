@@ -464,3 +464,19 @@ def test_the_core_watch_refuses_what_it_cannot_watch(tmp_path: Path) -> None:
     short = _core.Landing(mean=[0, 0, -5.0], container_height=2.0, deck=record, lever=np.eye(3))
     with pytest.raises(oc.InvalidInputError, match="record"):
         _core.watch_landing(short, s.plant, 0.5, 1.0, q, np.zeros_like(q))
+
+
+def test_the_python_walkthrough_of_docs_transfer_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    """docs/transfer.md's "From Python, start to finish" block, run as written: four landings,
+    the held one bouncing, the compensated ones softer than the plain one."""
+    text = (Path(__file__).resolve().parent.parent / "docs" / "transfer.md").read_text()
+    section = text[text.index("## From Python, start to finish") :]
+    code = section[
+        section.index("```python") + len("```python") : section.index("```", section.index("```python") + 9)
+    ]
+    exec(compile(code, "docs/transfer.md", "exec"), {})
+    rows = [line.split() for line in capsys.readouterr().out.strip().splitlines()]
+    assert [r[0] for r in rows] == ["landed", "completed", "landed", "landed"]
+    plain, _, ideal, late = (float(r[2]) for r in rows)
+    assert ideal < plain and late < plain
+    assert rows[1][4] == "True"  # the held run bounced

@@ -268,6 +268,11 @@ class Scenario:
                 "transfer.point moves in other waves than the crane ship: build both from one sea "
                 "(sea.vessel_pair, or sea.second_vessel_motion(ship, ...))"
             )
+        if isinstance(point, LandingPoint) and point.motion is ship and point.second.position != (0.0, 0.0):
+            raise InvalidInputError(
+                "transfer.point.motion is the crane ship's own motion: a LandingPoint takes the second vessel's "
+                "(the second of sea.vessel_pair's two, or sea.second_vessel_motion(ship, second))"
+            )
         if isinstance(point, MeasuredLandingPoint):
             if isinstance(ship, WaveShipMotion):
                 raise InvalidInputError(

@@ -28,12 +28,12 @@ from ._checks import positive
 from .errors import InvalidInputError
 from .integrate import half_step_times
 from .landing import STANDARD_CONTAINER_HEIGHT, MotionSensing, Touchdown, Transfer
-from .model import CraneParams
+from .model import CraneParams, payload_position
 from .results import SimulationResult
 from .scenario import Scenario, signal_values
 from .sea.two_vessels import LandingPoint, MeasuredLandingPoint
 
-__all__ = ["Touchdown", "find_touchdown", "touchdown_of_track", "compensated_reference"]
+__all__ = ["Touchdown", "find_touchdown", "touchdown_of_track", "deck_clearance", "compensated_reference"]
 
 
 def touchdown_of_track(
@@ -74,6 +74,23 @@ def find_touchdown(
     if ship is not None and ship.shape != (len(result.t), 9):
         ship = np.broadcast_to(ship, (len(result.t), 9))
     return touchdown_of_track(s.plant, s.t0, s.dt, result.q, result.qd, ship, point, container_height)
+
+
+def deck_clearance(result: SimulationResult) -> np.ndarray:
+    """How far the container's bottom is above the landing point's deck at each of a run's
+    recorded times ``result.t`` (m; zero at touchdown, negative after it in a held run: the
+    rope's slack, to first order in the sway), for a run of a scenario with a ``transfer``."""
+    s = result.scenario
+    if s.transfer is None:
+        raise InvalidInputError(
+            f"run {s.name!r} has no transfer: there is no deck to measure the clearance to"
+        )
+    t = np.asarray(result.t, dtype=float)
+    ship = None if s.ship is None else np.broadcast_to(signal_values(s.ship, t), (len(t), 9))
+    bottom = payload_position(s.plant, result.q, ship)[:, 2] - s.transfer.container_height
+    deck = s.transfer.point.mean_position[2] + s.transfer.point.sample(t)[:, 6]
+    clearance: np.ndarray = bottom - deck
+    return clearance
 
 
 def _trolley_heave(ship: np.ndarray | None, p: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:

@@ -41,7 +41,14 @@ SHOWN_METRICS = (
 )
 """The metrics the printed tables show (the CSV files have all)."""
 
-LANDED_SHOWN = ("touchdown_speed", "touchdown_offset", "touchdown_time", "bounce")
+LANDED_SHOWN = (
+    "touchdown_speed",
+    "touchdown_offset",
+    "touchdown_time",
+    "deck_velocity",
+    "relift_time",
+    "bounce",
+)
 """What the printed tables of a landing campaign show first."""
 
 LANDED_COMPARED = ("touchdown_speed", "touchdown_offset", "bounce")
@@ -68,16 +75,24 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
     # A landing campaign shows how the box met the deck before how the crane moved.
     shown = (LANDED_SHOWN if "transfer" in campaign.document else ()) + SHOWN_METRICS
     overall = summary(table, ["label"], shown)
-    lines.append("\nmedian [5 %, 95 %] over all runs of each controller")
+    lines.append(
+        "\nmedian [5 %, 95 %] over each controller's finished runs that have the metric (n of them; "
+        "nan: none has it)"
+    )
+    if "transfer" in campaign.document:
+        lines.append(
+            "(a run ended at touchdown has no settling time, no metric after the planned arrival if it landed "
+            "before it, and no relift_time or bounce unless it held on: transfer.on_touchdown = 'hold')"
+        )
     width = max(len(m) for m in shown)
     labels = list(dict.fromkeys(table["label"]))
-    lines.append(" " * width + "".join(f"  {label:>30}" for label in labels))
+    lines.append(" " * width + "".join(f"  {label:>38}" for label in labels))
     for m in shown:
         cells = []
         for label in labels:
             r = overall[(overall["label"] == label) & (overall["metric"] == m)].iloc[0]
-            cells.append(f"{_g(r['median'])} [{_g(r['q05'])}, {_g(r['q95'])}]")
-        lines.append(f"{m:<{width}}" + "".join(f"  {c:>30}" for c in cells))
+            cells.append(f"{_g(r['median'])} [{_g(r['q05'])}, {_g(r['q95'])}] n={r['n']}")
+        lines.append(f"{m:<{width}}" + "".join(f"  {c:>38}" for c in cells))
     if campaign.limits:
         write_csv(folder, "exceedance.csv", exceedance(table, campaign.limits, by))
         e = exceedance(table, campaign.limits, ["label"])
@@ -105,7 +120,8 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
         for c in comparisons:
             first, second = c["first"].iloc[0], c["second"].iloc[0]
             lines.append(
-                f"\n{first} against {second} on the same seas (d = {second} - {first}; > 0: {first} lower)"
+                f"\n{first} against {second} on the same seas (d = {second} - {first}; > 0: {first} lower; "
+                f"the % is the median of d / {second}'s value: how much lower {first} is, negative when higher)"
             )
             for _, r in (
                 c.set_index("metric")
@@ -218,6 +234,9 @@ def _plot_pairs(table: Any, first: str, second: str, folder: Path, name: str) ->
 
     plt = pyplot()
     shown = ("rmse_x", "rmse_y", "max_longitudinal_sway", "residual_longitudinal_sway")
+    if "touchdown_speed" in table.columns:
+        # A landing campaign: how the box met the deck, and how the crane moved before it.
+        shown = ("touchdown_speed", "touchdown_offset", "rmse_x", "rmse_y")
     a, b, pairs = paired_runs(table, first, second)
     fig, axes = plt.subplots(1, len(shown), figsize=(12, 3.2))
     for ax, m in zip(axes, shown, strict=True):

@@ -60,7 +60,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         for er in experiments:
             print()
             print(format_table(er))
-        done = sum(1 for r in runs if r.status == "completed")
+        done = sum(1 for r in runs if r.finished)
         finished = (
             f": {done} of the {len(runs)} runs shown had finished; no output was written" if runs else ""
         )

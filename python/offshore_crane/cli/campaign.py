@@ -88,7 +88,7 @@ def campaign_file(args: argparse.Namespace) -> int:
         + (f"; {done.resumed} were already stored" if done.resumed else "")
     )
     if done.statuses:
-        print("not completed: " + ", ".join(f"{n} {status}" for status, n in done.statuses.items()))
+        print("not finished: " + ", ".join(f"{n} {status}" for status, n in done.statuses.items()))
     print("\n".join(write_report(c, done.results(), out, plot=not args.no_plots)))
     print(f"\nwrote the runs (chunks/*.parquet), the tables (CSV) and the figures (PNG) to {out}/")
     return 0
@@ -182,7 +182,7 @@ def _rerun(c: Campaign, run_id: int, out: Path, plot: bool) -> int:
     row = c.row(run_id)
     print(f"run {run_id} of {c.source}: " + ", ".join(f"{k} = {v}" for k, v in row.items() if k != "run_id"))
     result = simulate(c.scenario(run_id))
-    metrics = result.metrics().as_dict()
+    metrics = result.measures()
     print(f"status: {result.stop_summary}")
     for name, value in metrics.items():
         print(f"  {name:<28} {value:.6g}")
@@ -227,7 +227,7 @@ def _rerun(c: Campaign, run_id: int, out: Path, plot: bool) -> int:
         frame.columns = [f"{name} [{units[name]}]" for name in frame.columns]
         data = write_csv(out, f"run_{run_id}.csv", frame)
         print(f"wrote {path} and {data}")
-    return 0 if result.complete else 2
+    return 0 if result.finished else 2
 
 
 def _run_conditions(row: dict[str, Any], document: dict[str, Any]) -> str:

@@ -27,7 +27,7 @@ def simulate_file(args: argparse.Namespace) -> int:
     results = run_and_write([_scenario_path(args.scenario)], None, args, plot=args.plot, one_scenario=True)
     if args.animate is not None:
         _animate([r for er in results for r in er.results], Path(args.animate), args.fps, args.max_frames)
-    return 0 if all(r.complete for er in results for r in er.results) else 2
+    return 0 if all(r.finished for er in results for r in er.results) else 2
 
 
 def _animate(results: list[SimulationResult], path: Path, fps: float, max_frames: int) -> None:
@@ -64,7 +64,8 @@ are in offshore_crane/scenarios/, can be named without a path, e.g.
 fig5_sea_state_3, and make good starting points), prints their metrics and
 writes a CSV per run, SCENARIO.mat and SCENARIO_metrics.json (and a figure with
 --plot). A second scenario run into the same folder keeps the first one's files
-(--clean removes them). Exits with 2 if a run stopped early.
+(--clean removes them). Exits with 2 if a run stopped early (a run that ends at its container's
+touchdown, status 'landed', has finished).
 
 """
     + OUTPUT_HELP

@@ -96,6 +96,7 @@ def run_record(r: SimulationResult, metrics: dict[str, Any]) -> dict[str, Any]:
         {
             "metrics": metrics,
             "complete": r.complete,
+            "finished": r.finished,
             "status": r.status,
             "final_time": float(r.final_time),
             "final_q": [float(v) for v in r.final_q],
@@ -269,9 +270,16 @@ def _png_files(experiments: Sequence[Experiment], plot: bool, names: DataNames) 
     for e in experiments:
         where = e.source or e.name
         out.append((f"{e.figure}.png", f"the figure of {where}", e.name))
+        if _lands(e):
+            out.append((f"{e.figure}_landing.png", f"the landing figure of {where}", e.name))
         if _ship_figure(e):
             out.append((f"{_ship_figure(e)}.png", f"the ship figure of {where}", e.name))
     return out
+
+
+def _lands(e: Experiment) -> bool:
+    """Whether the experiment's runs land a container on a second vessel (a landing figure)."""
+    return any(s.transfer is not None for _, s in e.runs)
 
 
 def _write_png(
@@ -285,7 +293,7 @@ def _write_png(
     import matplotlib.pyplot as plt
 
     from ..forces import impacts
-    from ..viz.plotting import plot_comparison, plot_ship_motion
+    from ..viz.plotting import plot_comparison, plot_landing, plot_ship_motion
 
     for er in results:
         e = er.experiment
@@ -293,6 +301,11 @@ def _write_png(
         longest = max(er.results, key=lambda r: len(r.t))
         first = e.runs[0][1]
         marks = [(p.time, "impact") for p in impacts(first.payload_force)]
+        marks += [
+            (r.landing.touchdown.time, "touchdown")
+            for r in er.results
+            if r.landing is not None and r.landing.touchdown is not None
+        ]
         fig = plot_comparison(
             er.results,
             [label for label, _ in e.runs],
@@ -304,6 +317,15 @@ def _write_png(
             folder.write(f"{e.figure}.png", functools.partial(fig.savefig, format="png", dpi=90))
         finally:
             plt.close(fig)
+        if _lands(e):
+            from ..transfer import deck_clearance
+
+            labels = [label for label, _ in e.runs]
+            fig = plot_landing(er.results, labels, [deck_clearance(r) for r in er.results], title=e.title)
+            try:
+                folder.write(f"{e.figure}_landing.png", functools.partial(fig.savefig, format="png", dpi=90))
+            finally:
+                plt.close(fig)
         if _ship_figure(e):
             ship: Any = e.runs[0][1].ship  # a signal object: _ship_figure is "" without one
             t = er.results[0].t

@@ -178,6 +178,11 @@ def format_table(er: ExperimentResult) -> str:
 
     text = [e.title, "=" * len(e.title), line(headers), line(["-" * w for w in widths])]
     text += [line(r) for r in rows] + [line(status)]
+    if any("n/a" in r for r in rows):
+        text.append(
+            "n/a: the run has no such value (a settling time needs every step taken; a metric after arrival, "
+            "the run going on past the planned arrival; a re-lift and a bounce, a landing held on)"
+        )
     return "\n".join(text)
 
 

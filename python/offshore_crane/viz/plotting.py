@@ -13,7 +13,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["plot_spectrum", "plot_ship_motion", "plot_comparison", "PANEL_TITLES", "FORCE_TITLES"]
+__all__ = [
+    "plot_spectrum",
+    "plot_ship_motion",
+    "plot_comparison",
+    "plot_landing",
+    "PANEL_TITLES",
+    "FORCE_TITLES",
+]
 
 PANEL_TITLES = (
     "(a) Gantry movement x",
@@ -137,4 +144,48 @@ def plot_comparison(
         fig.suptitle(title, fontsize=11)
     top = 0.9 if forces else 0.91
     fig.subplots_adjust(left=0.085, right=0.98, top=top, bottom=0.06, hspace=0.6, wspace=0.25)
+    return fig
+
+
+def plot_landing(
+    runs: Sequence[Any], labels: Sequence[str], clearances: Sequence[Any], title: str = ""
+) -> Any:
+    """The container's clearance above the landing deck against time, one line per run
+    (``clearances``: ``transfer.deck_clearance`` of each), each run's touchdown marked with its
+    closing speed, and a held run's re-lift and re-contact. Returns the figure."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(9, 4.2))
+    for i, (run, label, clearance) in enumerate(zip(runs, labels, clearances, strict=True)):
+        k = _thin(len(run.t))
+        (line,) = ax.plot(run.t[k], np.asarray(clearance)[k], lw=1.0, label=label)
+        report: Any = getattr(run, "landing", None)
+        touchdown = None if report is None else report.touchdown
+        if report is not None and touchdown is not None:
+            ax.plot([touchdown.time], [0.0], "o", color=line.get_color(), ms=5)
+            ax.annotate(
+                f"{touchdown.closing_speed:.2f} m/s",
+                (touchdown.time, 0.0),
+                textcoords="offset points",
+                xytext=(-40, 8 + 12 * i),  # one above the other when the touchdowns are close
+                fontsize=8,
+                color=line.get_color(),
+            )
+            if report.relift_time is not None:
+                ax.plot([report.relift_time], [0.0], "^", color=line.get_color(), ms=5)
+            if report.recontact is not None:
+                ax.plot([report.recontact.time], [0.0], "x", color=line.get_color(), ms=6)
+    ax.axhline(0.0, color="0.3", lw=0.8)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("clearance above the deck (m)")
+    ax.set_title(
+        "the container's bottom above the landing deck (o touchdown with its closing speed, "
+        "^ re-lift, x re-contact)",
+        loc="left",
+        fontsize=9,
+    )
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=9)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
     return fig

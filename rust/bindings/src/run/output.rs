@@ -98,7 +98,7 @@ pub(super) fn to_python(py: Python<'_>, data: &RunData, outcome: Outcome) -> PyR
         RunStatus::Completed => ("completed", String::new(), None),
         RunStatus::Stopped { step, time } if landing.as_ref().is_some_and(|(_, landed)| *landed) => (
             "landed",
-            format!("ended at t = {time:?} s (step {step}): the container touched down in this step"),
+            format!("ended at t = {time:.6} s (step {step}): the container touched down in this step"),
             None,
         ),
         RunStatus::Stopped { step, time } => (
