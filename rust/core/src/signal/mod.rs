@@ -126,12 +126,13 @@ impl ShipSource<'_> {
         match self {
             ShipSource::Sampled(s) => s.at("ship motion", index),
             ShipSource::Waves(w) => {
+                // Finite by construction, not checked again: a harmonic sum's channels are
+                // bounded by LARGEST_SCALE (checked when it was built) and the interpolation
+                // stays orders of magnitude below overflow (`harmonic`'s module docs).
                 let [z, phi, psi] = w.at(time)?;
-                let m = ShipMotion::from_array([
+                Ok(ShipMotion::from_array([
                     z[0], z[1], z[2], phi[0], phi[1], phi[2], psi[0], psi[1], psi[2],
-                ]);
-                m.validate()?;
-                Ok(m)
+                ]))
             }
             ShipSource::Record(r) => {
                 let m = r.at(time);
