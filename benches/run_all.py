@@ -200,7 +200,14 @@ def criterion_section(quick: bool) -> list[str]:
         name = str(estimates.parent.parent.relative_to(ROOT / "target" / "criterion"))
         mean = json.loads(estimates.read_text())["mean"]
         rows.append(f"| {name} | {mean['point_estimate']:.4g} | {mean['standard_error']:.2g} |")
-    return ["| benchmark | mean, ns | standard error, ns |", "| --- | ---: | ---: |", *rows]
+    return [
+        "The mean time of one iteration (a benchmark's iteration is what `benches/model.rs` and",
+        "`benches/closed_loop.rs` say: one evaluation, one step, or one whole run).",
+        "",
+        "| benchmark | mean, ns | standard error, ns |",
+        "| --- | ---: | ---: |",
+        *rows,
+    ]
 
 
 def python_section(quick: bool) -> list[str]:
