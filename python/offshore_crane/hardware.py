@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 from . import _core
@@ -209,10 +210,11 @@ class Hardware:
         for name in ("measurement_delay", "actuation_delay"):
             object.__setattr__(self, name, _number(f"hardware.{name}", getattr(self, name), lo=0.0))
 
-    @property
+    @cached_property
     def ideal(self) -> bool:
         """Whether nothing departs from the ideal crane (the noise seed of exact sensors and the
-        smoothing speed of zero friction do not count, as in the core)."""
+        smoothing speed of zero friction do not count, as in the core). Computed once: a
+        scenario asks at every check."""
         f = self.friction
         return (
             self.drives == (Drive(),) * 3

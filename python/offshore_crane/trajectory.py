@@ -32,6 +32,7 @@ of the reference as it is hoisted (see ``docs/trajectory.md`` for the comparison
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -570,7 +571,15 @@ class Move:
         return Quintic(self.start, self.target, self.duration, self.start_time)
 
     def plan(self, gravity: float = 9.81) -> ShapedReference | RopeScheduledShaper:
-        """The reference generator: ``.sample(t)`` gives position, velocity, acceleration."""
+        """The reference generator: ``.sample(t)`` gives position, velocity, acceleration.
+        Planned once per move and gravity (the plans are immutable): the scenarios of a
+        campaign, or a scenario replaced, share it."""
+        try:
+            return _planned(self, float(gravity))
+        except TypeError:  # a field that cannot be hashed (a list for shape_axes): plan afresh
+            return self._plan(float(gravity))
+
+    def _plan(self, gravity: float) -> ShapedReference | RopeScheduledShaper:
         q = self.quintic()
         allowed = (*SHAPERS, "scheduled-zv", "scheduled-zvd", "scheduled-zvdd")
         if str(self.shaper).lower() not in allowed:
@@ -589,3 +598,9 @@ class Move:
             return RopeScheduledShaper(q, gravity, kind, self.damping_ratio, axes)
         omega = shaper_frequency(q.start[2], q.target[2], gravity, self.frequency_from)
         return ShapedReference(q, shaper(self.shaper, omega, self.damping_ratio, self.ei_tolerance), axes)
+
+
+@functools.lru_cache(maxsize=256)
+def _planned(move: Move, gravity: float) -> ShapedReference | RopeScheduledShaper:
+    """:meth:`Move.plan`, remembered for the last 256 moves and gravities."""
+    return move._plan(gravity)
