@@ -172,3 +172,18 @@ def test_a_move_to_a_rope_length_of_zero_or_less_is_refused(end, rope):
     # The model is singular at l = 0: refused when the move is made, naming the end.
     with pytest.raises(oc.InvalidInputError, match=rf"{end} = .* the rope length l > 0"):
         oc.Move(**{end: (1.0, 2.0, rope)})
+
+
+def test_a_moves_plan_is_remembered_by_its_exact_values():
+    """Planned once per move and gravity (scenarios replaced share it), keyed by the values'
+    bits: a move starting at -0.0 is equal to one at 0.0 but gets its own plan, so a run never
+    depends on which was planned first."""
+    import offshore_crane as oc
+
+    a = oc.Move(start=(0.0, 0.0, 10.0))
+    assert a.plan() is a.plan() and a.plan(9.81) is oc.Move(start=(0.0, 0.0, 10.0)).plan()
+    assert a.plan(1.62) is not a.plan(9.81)
+    b = oc.Move(start=(-0.0, 0.0, 10.0))
+    assert a == b and b.plan() is not a.plan()
+    s = oc.Scenario(move=a)
+    assert s.replace(duration=12.0).planned is s.planned

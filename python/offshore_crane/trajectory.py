@@ -32,7 +32,6 @@ of the reference as it is hoisted (see ``docs/trajectory.md`` for the comparison
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -513,6 +512,11 @@ class RopeScheduledShaper:
         return float(self._time_at_phase(np.array([self._phase[-1] + n * half_period]))[0])
 
 
+_PLANS: dict[tuple[str, str], ShapedReference | RopeScheduledShaper] = {}
+"""The plans of the last moves planned (:meth:`Move.plan`), most recently used last."""
+_MOST_PLANS = 256
+
+
 @dataclass(frozen=True)
 class Move:
     """A planned transport: the quintic from ``start`` to ``target`` and how it is shaped.
@@ -574,10 +578,17 @@ class Move:
         """The reference generator: ``.sample(t)`` gives position, velocity, acceleration.
         Planned once per move and gravity (the plans are immutable): the scenarios of a
         campaign, or a scenario replaced, share it."""
-        try:
-            return _planned(self, float(gravity))
-        except TypeError:  # a field that cannot be hashed (a list for shape_axes): plan afresh
-            return self._plan(float(gravity))
+        g = float(gravity)
+        # Keyed by the fields' exact values (repr round-trips a float's bits, -0.0 included), not
+        # by equality: a run must not depend on which equal move was planned first.
+        key = (repr(self), g.hex())
+        plan = _PLANS.pop(key, None)
+        if plan is None:
+            plan = self._plan(g)
+            if len(_PLANS) >= _MOST_PLANS:
+                _PLANS.pop(next(iter(_PLANS)))  # the least recently used
+        _PLANS[key] = plan
+        return plan
 
     def _plan(self, gravity: float) -> ShapedReference | RopeScheduledShaper:
         q = self.quintic()
@@ -598,9 +609,3 @@ class Move:
             return RopeScheduledShaper(q, gravity, kind, self.damping_ratio, axes)
         omega = shaper_frequency(q.start[2], q.target[2], gravity, self.frequency_from)
         return ShapedReference(q, shaper(self.shaper, omega, self.damping_ratio, self.ei_tolerance), axes)
-
-
-@functools.lru_cache(maxsize=256)
-def _planned(move: Move, gravity: float) -> ShapedReference | RopeScheduledShaper:
-    """:meth:`Move.plan`, remembered for the last 256 moves and gravities."""
-    return move._plan(gravity)
