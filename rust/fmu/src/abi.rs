@@ -88,15 +88,18 @@ pub fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     (!p.is_null()).then(|| unsafe { std::slice::from_raw_parts_mut(p, n) })
 }
 
-/// Gets the variables `vr[..n]` of type `ty`, handing each to `put(i, value)` (false: the
-/// value array is NULL).
-pub fn get<C: Component>(
+/// Gets the variables `vr[..n]` of type `ty` into the importer's array `out` of `m` elements
+/// (FMI 2 passes n, FMI 3 its own count, checked by the caller), each converted by `convert`
+/// to the array's type.
+pub fn get<C: Component, T>(
     c: *mut c_void,
     vr: *const u32,
     n: usize,
     ty: Type,
-    mut put: impl FnMut(usize, f64) -> bool,
+    (out, m): (*mut T, usize),
+    convert: impl Fn(f64) -> T,
 ) -> c_int {
+    let mut out = slice_mut(out, m);
     with(c, |comp: &mut C| {
         let Some(vrs) = slice(vr, n) else {
             comp.log(ERROR, "a NULL value reference array");
@@ -104,11 +107,13 @@ pub fn get<C: Component>(
         };
         for (i, &r) in vrs.iter().enumerate() {
             match comp.instance().get(r, ty) {
-                Ok(v) if put(i, v) => {}
-                Ok(_) => {
-                    comp.log(ERROR, "a NULL value array");
-                    return ERROR;
-                }
+                Ok(v) => match out.as_deref_mut().and_then(|o| o.get_mut(i)) {
+                    Some(slot) => *slot = convert(v),
+                    None => {
+                        comp.log(ERROR, "a NULL value array");
+                        return ERROR;
+                    }
+                },
                 Err(m) => {
                     comp.log(ERROR, &m);
                     return ERROR;
@@ -119,25 +124,28 @@ pub fn get<C: Component>(
     })
 }
 
-/// Sets the variables `vr[..n]` of type `ty` to `value(i)` (`None`: the value array is NULL).
-pub fn set<C: Component>(
+/// Sets the variables `vr[..n]` of type `ty` from the importer's array `values` of `m`
+/// elements, each converted by `convert` to the model's f64.
+pub fn set<C: Component, T: Copy>(
     c: *mut c_void,
     vr: *const u32,
     n: usize,
     ty: Type,
-    value: impl Fn(usize) -> Option<f64>,
+    (values, m): (*const T, usize),
+    convert: impl Fn(T) -> f64,
 ) -> c_int {
+    let values = slice(values, m);
     with(c, |comp: &mut C| {
         let Some(vrs) = slice(vr, n) else {
             comp.log(ERROR, "a NULL value reference array");
             return ERROR;
         };
         for (i, &r) in vrs.iter().enumerate() {
-            let Some(v) = value(i) else {
+            let Some(&v) = values.and_then(|v| v.get(i)) else {
                 comp.log(ERROR, "a NULL value array");
                 return ERROR;
             };
-            if let Err(m) = comp.instance().set(r, ty, v) {
+            if let Err(m) = comp.instance().set(r, ty, convert(v)) {
                 comp.log(ERROR, &m);
                 return ERROR;
             }

@@ -4,7 +4,7 @@
 //! derivatives, asynchronous steps, model exchange) are exported, as the standard requires,
 //! and return `fmi2Error` with a message.
 
-use crate::abi::{self, call, slice, slice_mut, string, Component, DISCARD, ERROR, OK};
+use crate::abi::{self, call, string, Component, DISCARD, ERROR, OK};
 use crate::instance::Instance;
 use crate::variables::Type;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
@@ -172,58 +172,37 @@ pub extern "C" fn fmi2Reset(c: *mut c_void) -> c_int {
 
 #[no_mangle]
 pub extern "C" fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, value: *mut f64) -> c_int {
-    let mut out = slice_mut(value, n);
-    abi::get::<Fmi2>(c, vr, n, Type::Real, |i, v| {
-        out.as_deref_mut()
-            .and_then(|o| o.get_mut(i))
-            .map(|s| *s = v)
-            .is_some()
-    })
+    abi::get::<Fmi2, _>(c, vr, n, Type::Real, (value, n), |v| v)
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize, value: *mut c_int) -> c_int {
-    let mut out = slice_mut(value, n);
-    abi::get::<Fmi2>(c, vr, n, Type::Integer, |i, v| {
-        out.as_deref_mut()
-            .and_then(|o| o.get_mut(i))
-            .map(|s| *s = v as c_int)
-            .is_some()
-    })
+    abi::get::<Fmi2, _>(c, vr, n, Type::Integer, (value, n), |v| v as c_int)
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, value: *mut c_int) -> c_int {
-    let mut out = slice_mut(value, n);
-    abi::get::<Fmi2>(c, vr, n, Type::Boolean, |i, v| {
-        out.as_deref_mut()
-            .and_then(|o| o.get_mut(i))
-            .map(|s| *s = c_int::from(v != 0.0))
-            .is_some()
-    })
+    abi::get::<Fmi2, _>(c, vr, n, Type::Boolean, (value, n), |v| c_int::from(v != 0.0))
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2SetReal(c: *mut c_void, vr: *const u32, n: usize, value: *const f64) -> c_int {
-    let values = slice(value, n);
-    abi::set::<Fmi2>(c, vr, n, Type::Real, |i| values.and_then(|v| v.get(i)).copied())
+    abi::set::<Fmi2, _>(c, vr, n, Type::Real, (value, n), |x| x)
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2SetInteger(c: *mut c_void, vr: *const u32, n: usize, value: *const c_int) -> c_int {
-    let values = slice(value, n);
-    abi::set::<Fmi2>(c, vr, n, Type::Integer, |i| {
-        values.and_then(|v| v.get(i)).map(|&x| f64::from(x))
-    })
+    abi::set::<Fmi2, _>(c, vr, n, Type::Integer, (value, n), f64::from)
 }
 
 #[no_mangle]
 pub extern "C" fn fmi2SetBoolean(c: *mut c_void, vr: *const u32, n: usize, value: *const c_int) -> c_int {
-    let values = slice(value, n);
-    abi::set::<Fmi2>(c, vr, n, Type::Boolean, |i| {
-        values
-            .and_then(|v| v.get(i))
-            .map(|&x| if x != 0 { 1.0 } else { 0.0 })
+    abi::set::<Fmi2, _>(c, vr, n, Type::Boolean, (value, n), |x| {
+        if x != 0 {
+            1.0
+        } else {
+            0.0
+        }
     })
 }
 

@@ -5,7 +5,7 @@
 //! widths, binaries, FMU states, derivatives, configuration mode) return `fmi3Error` with a
 //! message, or NULL for the other kinds' instantiation.
 
-use crate::abi::{self, call, slice, slice_mut, string, Component, ERROR, OK};
+use crate::abi::{self, call, string, Component, ERROR, OK};
 use crate::instance::Instance;
 use crate::variables::Type;
 use std::ffi::{c_char, c_int, c_void, CString};
@@ -206,30 +206,32 @@ pub extern "C" fn fmi3Reset(c: *mut c_void) -> c_int {
     })
 }
 
-fn get(
+/// FMI 3's getters: one value per variable (`n_values` = n: the FMUs have no arrays).
+fn get<T>(
     c: *mut c_void,
     vr: *const u32,
     n: usize,
-    n_values: usize,
     ty: Type,
-    put: impl FnMut(usize, f64) -> bool,
+    out: (*mut T, usize),
+    convert: impl Fn(f64) -> T,
 ) -> c_int {
-    match scalars(n, n_values) {
-        Ok(()) => abi::get::<Fmi3>(c, vr, n, ty, put),
+    match scalars(n, out.1) {
+        Ok(()) => abi::get::<Fmi3, T>(c, vr, n, ty, out, convert),
         Err(m) => call::<Fmi3>(c, |_| Err(m)),
     }
 }
 
-fn set(
+/// FMI 3's setters, as [`get`].
+fn set<T: Copy>(
     c: *mut c_void,
     vr: *const u32,
     n: usize,
-    n_values: usize,
     ty: Type,
-    value: impl Fn(usize) -> Option<f64>,
+    values: (*const T, usize),
+    convert: impl Fn(T) -> f64,
 ) -> c_int {
-    match scalars(n, n_values) {
-        Ok(()) => abi::set::<Fmi3>(c, vr, n, ty, value),
+    match scalars(n, values.1) {
+        Ok(()) => abi::set::<Fmi3, T>(c, vr, n, ty, values, convert),
         Err(m) => call::<Fmi3>(c, |_| Err(m)),
     }
 }
@@ -240,32 +242,14 @@ pub extern "C" fn fmi3GetFloat64(
     vr: *const u32,
     n: usize,
     value: *mut f64,
-    n_values: usize,
+    m: usize,
 ) -> c_int {
-    let mut out = slice_mut(value, n_values);
-    get(c, vr, n, n_values, Type::Real, |i, v| {
-        out.as_deref_mut()
-            .and_then(|o| o.get_mut(i))
-            .map(|s| *s = v)
-            .is_some()
-    })
+    get(c, vr, n, Type::Real, (value, m), |v| v)
 }
 
 #[no_mangle]
-pub extern "C" fn fmi3GetInt32(
-    c: *mut c_void,
-    vr: *const u32,
-    n: usize,
-    value: *mut i32,
-    n_values: usize,
-) -> c_int {
-    let mut out = slice_mut(value, n_values);
-    get(c, vr, n, n_values, Type::Integer, |i, v| {
-        out.as_deref_mut()
-            .and_then(|o| o.get_mut(i))
-            .map(|s| *s = v as i32)
-            .is_some()
-    })
+pub extern "C" fn fmi3GetInt32(c: *mut c_void, vr: *const u32, n: usize, value: *mut i32, m: usize) -> c_int {
+    get(c, vr, n, Type::Integer, (value, m), |v| v as i32)
 }
 
 #[no_mangle]
@@ -274,15 +258,9 @@ pub extern "C" fn fmi3GetBoolean(
     vr: *const u32,
     n: usize,
     value: *mut bool,
-    n_values: usize,
+    m: usize,
 ) -> c_int {
-    let mut out = slice_mut(value, n_values);
-    get(c, vr, n, n_values, Type::Boolean, |i, v| {
-        out.as_deref_mut()
-            .and_then(|o| o.get_mut(i))
-            .map(|s| *s = v != 0.0)
-            .is_some()
-    })
+    get(c, vr, n, Type::Boolean, (value, m), |v| v != 0.0)
 }
 
 #[no_mangle]
@@ -291,12 +269,9 @@ pub extern "C" fn fmi3SetFloat64(
     vr: *const u32,
     n: usize,
     value: *const f64,
-    n_values: usize,
+    m: usize,
 ) -> c_int {
-    let values = slice(value, n_values);
-    set(c, vr, n, n_values, Type::Real, |i| {
-        values.and_then(|v| v.get(i)).copied()
-    })
+    set(c, vr, n, Type::Real, (value, m), |x| x)
 }
 
 #[no_mangle]
@@ -305,12 +280,9 @@ pub extern "C" fn fmi3SetInt32(
     vr: *const u32,
     n: usize,
     value: *const i32,
-    n_values: usize,
+    m: usize,
 ) -> c_int {
-    let values = slice(value, n_values);
-    set(c, vr, n, n_values, Type::Integer, |i| {
-        values.and_then(|v| v.get(i)).map(|&x| f64::from(x))
-    })
+    set(c, vr, n, Type::Integer, (value, m), f64::from)
 }
 
 #[no_mangle]
@@ -319,15 +291,16 @@ pub extern "C" fn fmi3SetBoolean(
     vr: *const u32,
     n: usize,
     value: *const u8,
-    n_values: usize,
+    m: usize,
 ) -> c_int {
     // Read as bytes: a C bool array holding a byte other than 0 or 1 would be undefined
     // behaviour as Rust's bool; any nonzero byte is true, as C reads it.
-    let values = slice(value, n_values);
-    set(c, vr, n, n_values, Type::Boolean, |i| {
-        values
-            .and_then(|v| v.get(i))
-            .map(|&x| if x != 0 { 1.0 } else { 0.0 })
+    set(c, vr, n, Type::Boolean, (value, m), |x| {
+        if x != 0 {
+            1.0
+        } else {
+            0.0
+        }
     })
 }
 
