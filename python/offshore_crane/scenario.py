@@ -22,6 +22,9 @@ from .control import LAWS, TPSMC, Controller, OpenLoop, is_core_controller
 from .forces import impacts
 from .hardware import Hardware
 from .landing import Transfer
+from .model import payload_position
+from .sea.two_vessels import LandingPoint, MeasuredLandingPoint
+from .sea.vessel import WaveShipMotion
 from .trajectory import Move, RopeScheduledShaper, ShapedReference
 
 __all__ = ["Scenario", "SignalSource", "CONTROL_MODES", "MAX_STEPS"]
@@ -246,9 +249,6 @@ class Scenario:
         a reference for a compensation, sampled for a measured one), the second vessel in the
         crane ship's waves (or measured with a measured crane ship) over the whole run, the
         compensation inside the run, and the container above the deck at the start."""
-        from .sea.two_vessels import LandingPoint, MeasuredLandingPoint
-        from .sea.vessel import WaveShipMotion
-
         transfer, c, dt = self.transfer, self.controller, self.dt
         if not isinstance(transfer, Transfer):
             raise InvalidInputError(
@@ -322,8 +322,6 @@ class Scenario:
 
     def _check_container_above_deck(self) -> None:
         """The container's bottom above the deck at t0, reported with the fields that set it."""
-        from .model import payload_position
-
         transfer = self.transfer
         assert transfer is not None
         t = np.array([self.t0])
