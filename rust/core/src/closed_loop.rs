@@ -95,7 +95,9 @@ struct Loop<'a, 'd, C: Controller> {
 }
 
 impl<C: Controller> Loop<'_, '_, C> {
-    /// The reference at half step i, checked.
+    /// The reference at half step i, checked. (`inputs` repeats these three lines rather than
+    /// calling this: through the call, the sea's step cost 190 instructions more and the
+    /// continuous loop's 400, callgrind.)
     #[inline]
     fn reference_at(&self, i: usize) -> Result<ActuatedReference, Error> {
         let time = half_step_time(self.config.t0, self.config.dt, i);
