@@ -325,7 +325,8 @@ class Scenario:
         transfer = self.transfer
         assert transfer is not None
         t = np.array([self.t0])
-        ship = None if self.ship is None else np.broadcast_to(signal_values(self.ship, t), (1, 9))[0]
+        motion = self.ship_at(t)
+        ship = None if motion is None else motion[0]
         bottom = float(payload_position(self.plant, self.initial_q, ship)[2]) - transfer.container_height
         deck = float(transfer.point.mean_position[2] + transfer.point.sample(t)[0, 6])
         if not bottom > deck:
@@ -353,6 +354,13 @@ class Scenario:
         """The move's reference generator for this plant's gravity, planned once (the run, its
         result and its metrics all use it)."""
         return self.move.plan(self.plant.gravity)
+
+    def ship_at(self, t: np.ndarray) -> np.ndarray | None:
+        """The ship's motion at times ``t``, (len(t), 9) (a constant row broadcast), as the run
+        sees it (:func:`signal_values`); None in still water (``ship = None``)."""
+        if self.ship is None:
+            return None
+        return np.broadcast_to(signal_values(self.ship, t), (len(t), 9))
 
     @property
     def initial_q(self) -> np.ndarray:

@@ -30,7 +30,7 @@ from .integrate import half_step_times
 from .landing import STANDARD_CONTAINER_HEIGHT, MotionSensing, Touchdown, Transfer
 from .model import CraneParams, payload_position
 from .results import SimulationResult
-from .scenario import Scenario, signal_values
+from .scenario import Scenario
 from .sea.two_vessels import LandingPoint, MeasuredLandingPoint
 
 __all__ = ["Touchdown", "find_touchdown", "touchdown_of_track", "deck_clearance", "compensated_reference"]
@@ -70,9 +70,7 @@ def find_touchdown(
         raise InvalidInputError(
             f"record_every = {s.record_every!r}: a touchdown is located between recorded steps, so every step must be recorded"
         )
-    ship = None if s.ship is None else signal_values(s.ship, np.asarray(result.t, dtype=float))
-    if ship is not None and ship.shape != (len(result.t), 9):
-        ship = np.broadcast_to(ship, (len(result.t), 9))
+    ship = s.ship_at(np.asarray(result.t, dtype=float))
     return touchdown_of_track(s.plant, s.t0, s.dt, result.q, result.qd, ship, point, container_height)
 
 
@@ -86,7 +84,7 @@ def deck_clearance(result: SimulationResult) -> np.ndarray:
             f"run {s.name!r} has no transfer: there is no deck to measure the clearance to"
         )
     t = np.asarray(result.t, dtype=float)
-    ship = None if s.ship is None else np.broadcast_to(signal_values(s.ship, t), (len(t), 9))
+    ship = s.ship_at(t)
     bottom = payload_position(s.plant, result.q, ship)[:, 2] - s.transfer.container_height
     deck = s.transfer.point.mean_position[2] + s.transfer.point.sample(t)[:, 6]
     clearance: np.ndarray = bottom - deck
@@ -110,10 +108,6 @@ def _trolley_heave(ship: np.ndarray | None, p: np.ndarray, v: np.ndarray, a: np.
     )
 
 
-def _ship_at(s: Scenario, t: np.ndarray) -> np.ndarray | None:
-    return None if s.ship is None else np.broadcast_to(signal_values(s.ship, t), (len(t), 9))
-
-
 def _measured_relative_heave(
     s: Scenario, point: LandingPoint | MeasuredLandingPoint, sensing: MotionSensing, generator: Any, n: int
 ) -> np.ndarray:
@@ -124,7 +118,7 @@ def _measured_relative_heave(
     per_reading, lag = sensing.schedule(s.control_every * s.dt)
     steps = s.control_every * per_reading  # integrator steps between readings
     tk = s.t0 + np.arange(s.steps // steps + 1) * (steps * s.dt)
-    truth = _ship_at(s, tk)
+    truth = s.ship_at(tk)
     crane, second = _core.read_motion_units(
         MotionSensing.table(sensing.crane),
         MotionSensing.table(sensing.second),
@@ -186,7 +180,7 @@ def compensated_reference(
         raise InvalidInputError("the move's planned reference has no core generator to compensate")
     p, v, a = (np.array(x, dtype=float) for x in generator.sample(t))
     if sensing is None:
-        relative = point.sample(t)[:, 6:9] - _trolley_heave(_ship_at(s, t), p, v, a)
+        relative = point.sample(t)[:, 6:9] - _trolley_heave(s.ship_at(t), p, v, a)
     else:
         if s.control_mode != "sampled":
             raise InvalidInputError(
