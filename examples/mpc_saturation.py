@@ -6,9 +6,10 @@ sea TP-SMC runs first on ideal drives; the gantry's and trolley's drives are the
 of its peak |fx| and |fy| there, and both laws run on them, the MPC told those limits
 (``force_limit``). A run places the load if, after the planned arrival, it stays within 0.25 m
 RMS of the target in x and y (``docs/robustness.md``). Prints the placements with a 95 % Wilson
-interval and the medians of the paper's metrics (docs/control.md quotes a run of 40 seas)::
+interval, the seeds it missed and the medians of the paper's metrics (docs/control.md quotes
+runs of 40 and 160 seas)::
 
-    python examples/mpc_saturation.py 40
+    python examples/mpc_saturation.py 160
 """
 
 from __future__ import annotations
@@ -62,6 +63,8 @@ def main(seas: int) -> None:
         print(
             f"{name} at {SHARE:.0%} of TP-SMC's peak: places {k} of {seas} seas ({lo:.0%} to {hi:.0%}, 95 % Wilson)"
         )
+        missed = [seed for seed, r in enumerate(results, start=1) if not placed(r)]
+        print(f"  missed seeds: {missed if len(missed) <= 20 else f'{len(missed)} seeds'}")
     keys = (
         "rmse_after_arrival_x",
         "rmse_after_arrival_y",

@@ -264,3 +264,25 @@ def test_the_observer_takes_out_a_wrong_payload_belief(belief):
     r = oc.simulate(oc.Scenario(controller=oc.MPC(model=model), duration=40.0))
     assert r.metrics().rmse_after_arrival_l < 1.5e-3
     assert np.abs(r.final_q[:3] - np.array(oc.Move().target)).max() < 2e-4
+
+
+def test_the_governor_paces_a_plan_the_drives_cannot_follow():
+    """The reference governor (docs/control.md): a plan the drives' share allows is tracked to the
+    bit whatever the share; one asking more is followed along its path, later, never past its
+    target. The paper's move in still water asks a peak 0.26 m/s^2 on the trolley; a share of
+    0.02 of the 50 kN drives allows 0.04."""
+    base = oc.Scenario(controller=oc.MPC(), control_period=1e-3)
+    fits = oc.simulate(base)
+    also_fits = oc.simulate(base.replace(controller=oc.MPC(reference_share=0.2)))
+    assert np.array_equal(fits.q, also_fits.q)
+    assert np.array_equal(fits.u, also_fits.u)
+    slow = oc.simulate(base.replace(controller=oc.MPC(reference_share=0.02), duration=40.0))
+    assert slow.complete
+    target = np.array([5.0, 10.0, 8.0])
+    # At the planned arrival (15 s) the paced load is a third of the way (measured 1.66, 3.32 m).
+    at_arrival = slow.q[np.searchsorted(slow.t, 15.0), :2]
+    assert np.all(at_arrival < 0.5 * target[:2]), at_arrival
+    # Never past the target: measured 5.6 and 11.1 mm beyond it at most (the sway's swing), so
+    # 5 cm; at 40 s within 0.3 and 0.6 mm of it (1 cm allows ten times that).
+    assert np.all(slow.q[:, :2].max(axis=0) <= target[:2] + 0.05), slow.q[:, :2].max(axis=0)
+    assert np.abs(slow.q[-1, :3] - target).max() < 1e-2, slow.q[-1, :3]

@@ -456,6 +456,11 @@ class MPC(CoreLaw):
         The ADMM budget per axis and sample, a whole number from 1 to 1000.
     tolerance : float
         The residual (scaled units) at which ADMM stops early (> 0).
+    reference_share : float
+        The share of each drive's spare force (``force_limit``; the hoist's less the payload's
+        weight) that the tracked reference's rigid-body force may ask, above 0 and at most 1.
+        A planned reference asking more is followed more slowly along its own path (the
+        reference governor, docs/control.md): it arrives later instead of being overshot.
     model : CraneParams, optional
         The model it predicts with; None uses the plant's parameters.
     """
@@ -472,6 +477,7 @@ class MPC(CoreLaw):
     sway_limit: float = _default("mpc", "sway_limit")
     iterations: float = _default("mpc", "iterations")
     tolerance: float = _default("mpc", "tolerance")
+    reference_share: float = _default("mpc", "reference_share")
     model: CraneParams | None = None
     name: str = field(default="MPC", compare=False)
 

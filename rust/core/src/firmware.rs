@@ -49,7 +49,7 @@
 //! ```
 
 pub use crate::control::Law;
-use crate::control::{Controller, DigitalController, Measurement};
+use crate::control::{Controller, LawInternal, Measurement};
 use crate::error::Error;
 use crate::params::positive;
 use crate::ship::ShipMotion;
@@ -129,8 +129,10 @@ pub struct Command {
 /// sampled every `period` seconds. See the module documentation for an example.
 #[derive(Clone, Copy, Debug)]
 pub struct CraneController {
-    /// The law with its internal states.
-    running: DigitalController<Law>,
+    law: Law,
+    /// The law's internal states (one sample is taken on a copy of the running law's part,
+    /// [`Law::sample_if`]).
+    internal: LawInternal,
     plan: ShapedQuintic,
     period: f64,
     samples: u64,
@@ -142,7 +144,8 @@ impl CraneController {
         positive("control period", period, "must be finite and > 0 s")?;
         law.check_period(period)?;
         Ok(CraneController {
-            running: DigitalController::new(law),
+            law,
+            internal: law.initial_internal(),
             plan,
             period,
             samples: 0,
@@ -164,18 +167,13 @@ impl CraneController {
             reference: self.reference_at(sensors.time),
             ship: sensors.ship,
         };
-        let out = self.running.update_if(&measurement, self.period, |out, next| {
-            finite_result("commanded force", out.force.as_slice())?;
-            finite_result("sliding variable", out.sliding.as_slice())?;
-            finite_result("switching gain", out.gain.as_slice())?;
-            if next.is_finite() {
-                Ok(())
-            } else {
-                Err(Error::NonFiniteResult {
-                    name: "the law's internal states",
-                })
-            }
-        })?;
+        let out = self
+            .law
+            .sample_if(&measurement, &mut self.internal, self.period, |out| {
+                finite_result("commanded force", out.force.as_slice())?;
+                finite_result("sliding variable", out.sliding.as_slice())?;
+                finite_result("switching gain", out.gain.as_slice())
+            })?;
         self.samples = self.samples.saturating_add(1);
         Ok(Command {
             force: out.force.into(),
@@ -201,7 +199,7 @@ impl CraneController {
     /// Back to the start of the move: the law's internal states to their initial values
     /// (ASMC's gain to K(0)) and the sample count to zero.
     pub fn reset(&mut self) {
-        self.running = DigitalController::new(*self.running.law());
+        self.internal = self.law.initial_internal();
         self.samples = 0;
     }
 
@@ -215,7 +213,8 @@ impl CraneController {
     /// Refused (and nothing changed) if the law cannot run at the controller's period.
     pub fn set_law(&mut self, law: Law) -> Result<(), Error> {
         law.check_period(self.period)?;
-        self.running = DigitalController::new(law);
+        self.law = law;
+        self.internal = law.initial_internal();
         self.samples = 0;
         Ok(())
     }
@@ -231,7 +230,7 @@ impl CraneController {
 
     /// The law.
     pub fn law(&self) -> &Law {
-        self.running.law()
+        &self.law
     }
 
     /// The planned move.

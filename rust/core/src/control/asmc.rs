@@ -107,6 +107,13 @@ pub struct AsmcInternal {
     pub eta: Vector3<f64>,
 }
 
+impl AsmcInternal {
+    /// Whether the gain and eta are finite.
+    pub fn is_finite(&self) -> bool {
+        self.gain.iter().chain(self.eta.iter()).all(|v| v.is_finite())
+    }
+}
+
 impl OdeState for AsmcInternal {
     #[inline]
     fn add_scaled(&self, k: &Self, h: f64) -> Self {

@@ -122,6 +122,11 @@ pub struct DelayInternal {
 }
 
 impl DelayInternal {
+    /// Whether every number of the states is finite.
+    pub fn is_finite(&self) -> bool {
+        self.since.is_finite() && self.period.is_finite() && self.line.iter().flatten().all(|v| v.is_finite())
+    }
+
     /// How many numbers [`DelayInternal::values`] gives.
     pub const LEN: usize = 3 + 2 * DELAY_ENTRIES;
 

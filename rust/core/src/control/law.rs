@@ -126,7 +126,7 @@ const LQI_GAINS: [Gain; 12] = [
     weight("longest_rope", "m", true),
 ];
 
-const MPC_GAINS: [Gain; 12] = [
+const MPC_GAINS: [Gain; 13] = [
     gain("horizon", 1, "s", Some(0.0), true),
     gain("position_weight", 3, "1/m^2", Some(0.0), true),
     gain("velocity_weight", 3, "s^2/m^2", Some(0.0), false),
@@ -139,10 +139,11 @@ const MPC_GAINS: [Gain; 12] = [
     gain("sway_limit", 1, "rad", Some(0.0), true),
     gain("iterations", 1, "", Some(1.0), false),
     gain("tolerance", 1, "", Some(0.0), true),
+    gain("reference_share", 1, "", Some(0.0), true),
 ];
 
 /// The most numbers any law's parameters take ([`Law::values`]).
-pub const MAX_VALUES: usize = 24;
+pub const MAX_VALUES: usize = 25;
 
 /// Which law: the key of the law table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -305,12 +306,10 @@ impl LawInternal {
     pub fn is_finite(&self) -> bool {
         match self {
             LawInternal::Static => true,
-            LawInternal::Asmc(i) => i.gain.iter().chain(i.eta.iter()).all(|v| v.is_finite()),
+            LawInternal::Asmc(i) => i.is_finite(),
             LawInternal::StSmc(w) | LawInternal::Lqi(w) => w.iter().all(|v| v.is_finite()),
             LawInternal::Mpc(i) => i.is_finite(),
-            LawInternal::Dpf(i) => {
-                i.since.is_finite() && i.period.is_finite() && i.line.iter().flatten().all(|v| v.is_finite())
-            }
+            LawInternal::Dpf(i) => i.is_finite(),
         }
     }
 
@@ -563,6 +562,7 @@ impl Law {
                     sway_limit: r.one(),
                     iterations: r.one(),
                     tolerance: r.one(),
+                    reference_share: r.one(),
                 },
                 model,
             )?),
@@ -657,7 +657,7 @@ impl Law {
                 put(&s.force_rate_weight);
                 put(&s.force_limit);
                 put(&s.rate_limit);
-                put(&[s.sway_limit, s.iterations, s.tolerance]);
+                put(&[s.sway_limit, s.iterations, s.tolerance, s.reference_share]);
             }
             Law::Dpf(c) => {
                 let g = c.gains();
@@ -700,6 +700,60 @@ impl Law {
             Law::Hsmc(c) => visitor.visit(c),
             Law::Mpc(c) => visitor.visit(c),
             Law::Dpf(c) => visitor.visit(c),
+        }
+    }
+}
+
+/// One sample on a copy of the running law's own internal states, kept only if `accept` takes
+/// the output and they are finite; otherwise `internal` is left as it was (firmware's rollback
+/// of a refused sample). Only the variant that runs is copied, not the whole [`LawInternal`]:
+/// the MPC's 2.6 kB (its warm start and governor line) would otherwise be copied twice at
+/// every sample of every law, some 330 instructions a TP-SMC sample (callgrind, the AMD EPYC).
+fn kept_if<C: Controller>(
+    law: &C,
+    m: &Measurement,
+    internal: &mut C::Internal,
+    period: f64,
+    finite: impl FnOnce(&C::Internal) -> bool,
+    accept: impl FnOnce(&ControlOutput) -> Result<(), Error>,
+) -> Result<ControlOutput, Error> {
+    let mut next = *internal;
+    let out = law.sample(m, &mut next, period, None)?;
+    accept(&out)?;
+    if !finite(&next) {
+        return Err(Error::NonFiniteResult {
+            name: "the law's internal states",
+        });
+    }
+    *internal = next;
+    Ok(out)
+}
+
+impl Law {
+    /// One sample of the law as firmware runs it ([`crate::firmware::CraneController`]): the
+    /// output, with the internal states advanced by `period` only if `accept` takes the output
+    /// and the advanced states are all finite ([`LawInternal::is_finite`]); a refused sample
+    /// leaves `internal` unchanged and returns the refusal.
+    #[inline]
+    pub fn sample_if(
+        &self,
+        m: &Measurement,
+        internal: &mut LawInternal,
+        period: f64,
+        accept: impl FnOnce(&ControlOutput) -> Result<(), Error>,
+    ) -> Result<ControlOutput, Error> {
+        let none = |_: &()| true;
+        let vector = |w: &Vector3<f64>| w.iter().all(|v| v.is_finite());
+        match (self, internal) {
+            (Law::Smc(c), LawInternal::Static) => kept_if(c, m, &mut (), period, none, accept),
+            (Law::Pd(c), LawInternal::Static) => kept_if(c, m, &mut (), period, none, accept),
+            (Law::Hsmc(c), LawInternal::Static) => kept_if(c, m, &mut (), period, none, accept),
+            (Law::Asmc(c), LawInternal::Asmc(i)) => kept_if(c, m, i, period, AsmcInternal::is_finite, accept),
+            (Law::StSmc(c), LawInternal::StSmc(w)) => kept_if(c, m, w, period, vector, accept),
+            (Law::Lqi(c), LawInternal::Lqi(z)) => kept_if(c, m, z, period, vector, accept),
+            (Law::Mpc(c), LawInternal::Mpc(i)) => kept_if(c, m, i, period, MpcInternal::is_finite, accept),
+            (Law::Dpf(c), LawInternal::Dpf(i)) => kept_if(c, m, i, period, DelayInternal::is_finite, accept),
+            _ => Err(wrong(self.kind())),
         }
     }
 }

@@ -20,6 +20,7 @@
 
 mod asmc;
 mod delayed;
+mod governor;
 mod hsmc;
 mod law;
 mod lqi;
@@ -33,6 +34,7 @@ pub use delayed::{
     load_offset, periods_per_entry, DelayInternal, DelayedFeedbackGains, DelayedPositionFeedback,
     DELAY_ENTRIES, DELAY_STEP,
 };
+pub use governor::{acceleration_bounds, GovernorState, HISTORY_ENTRIES, HISTORY_STEP, MAX_LAG};
 pub use hsmc::{HierarchicalGains, HierarchicalSlidingMode};
 pub use law::{Gain, Law, LawInternal, LawKind, LawVisitor, MAX_INTERNAL, MAX_VALUES};
 pub use lqi::{LinearQuadraticIntegral, LqiWeights, SCHEDULE_POINTS};

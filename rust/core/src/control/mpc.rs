@@ -67,12 +67,14 @@
 //! Nguyen, K., Schoedel, S., Alavilli, A., Plancher, B., Manchester, Z. (2024). TinyMPC:
 //! Model-predictive control on resource-constrained microcontrollers. ICRA 2024.
 
+use super::governor::{acceleration_bounds, GovernorState};
 use super::smc::given_or_built;
 use super::{ControlOutput, Controller, Measurement, SAMPLED_ONLY};
 use crate::error::Error;
 use crate::integrate::OdeState;
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
+use crate::state::ActuatedReference;
 use nalgebra::Vector3;
 
 /// The horizon's steps N.
@@ -128,6 +130,11 @@ pub struct MpcSettings {
     pub iterations: f64,
     /// The residual at which ADMM stops early, in the scaled units (> 0).
     pub tolerance: f64,
+    /// eta: the share of each drive's spare force (`F` horizontally, `F - m_p g` on the hoist)
+    /// that the tracked reference's rigid body may ask; a planned reference asking more is
+    /// followed more slowly along its path (the reference governor, [`GovernorState`]).
+    /// Above 0 and at most 1.
+    pub reference_share: f64,
 }
 
 impl MpcSettings {
@@ -149,6 +156,7 @@ impl MpcSettings {
         sway_limit: 0.1,
         iterations: 8.0,
         tolerance: 1e-4,
+        reference_share: 0.5,
     };
 
     fn validate(&self, model: &CraneParams) -> Result<(), Error> {
@@ -228,6 +236,12 @@ impl MpcSettings {
             whole,
         )?;
         check("tolerance", &[self.tolerance], "must be finite and > 0", positive)?;
+        check(
+            "reference_share",
+            &[self.reference_share],
+            "must be > 0 and at most 1",
+            |v| v > 0.0 && v <= 1.0,
+        )?;
         let weight = model.payload_mass() * model.gravity();
         if self.force_limit[2] <= weight {
             return Err(Error::InvalidParameter {
@@ -274,14 +288,16 @@ pub struct MpcInternal {
     pub disturbance: [f64; 3],
     /// The velocities of x, y and l the last sample predicted for this one, m/s.
     pub predicted: [f64; 3],
+    /// The reference governor's lag, speed and line of the planned reference.
+    pub governor: GovernorState,
 }
 
 impl MpcInternal {
     /// How many numbers [`MpcInternal::values`] gives.
-    pub const LEN: usize = 4 + 3 * (N + 2 * MPC_ROWS) + 6;
+    pub const LEN: usize = 4 + 3 * (N + 2 * MPC_ROWS) + 6 + GovernorState::LEN;
 
     /// The states as numbers: the applied force, 1 if started (0 if not), per axis x, z, y, then
-    /// the estimated disturbance and the predicted velocities.
+    /// the estimated disturbance, the predicted velocities and the governor's state.
     pub fn values(&self) -> [f64; Self::LEN] {
         let mut out = [0.0; Self::LEN];
         let started = [if self.started { 1.0 } else { 0.0 }];
@@ -295,9 +311,11 @@ impl MpcInternal {
                     .flat_map(|a| a.x.iter().chain(a.z.iter()).chain(a.y.iter())),
             )
             .chain(self.disturbance.iter())
-            .chain(self.predicted.iter());
+            .chain(self.predicted.iter())
+            .copied()
+            .chain(self.governor.numbers());
         for (slot, v) in out.iter_mut().zip(parts) {
-            *slot = *v;
+            *slot = v;
         }
         out
     }
@@ -337,12 +355,16 @@ impl MpcInternal {
         }
         let disturbance = [next(), next(), next()];
         let predicted = [next(), next(), next()];
+        let start = Self::LEN - GovernorState::LEN;
+        let governor = GovernorState::read(values.get(start..).unwrap_or_default())
+            .map_err(|(name, value, allowed)| Error::InvalidParameter { name, value, allowed })?;
         Ok(MpcInternal {
             applied,
             started,
             axes,
             disturbance,
             predicted,
+            governor,
         })
     }
 
@@ -369,21 +391,45 @@ impl MpcInternal {
                 }
             }
         }
-        scan(&self.disturbance, &mut at).or_else(|| scan(&self.predicted, &mut at))
+        scan(&self.disturbance, &mut at)
+            .or_else(|| scan(&self.predicted, &mut at))
+            .or_else(|| {
+                self.governor
+                    .numbers()
+                    .enumerate()
+                    .find(|(_, v)| !v.is_finite())
+                    .map(|(k, v)| (at + k, v))
+            })
     }
 
-    /// Whether every number is finite.
+    /// Whether every number is finite (checked after every firmware sample, so summed rather
+    /// than tested one by one: `v * 0` is 0 for a finite v and NaN for an infinite or NaN
+    /// one, and the sums of four lanes are 0 only if every product was).
     pub fn is_finite(&self) -> bool {
-        let axes = self
-            .axes
-            .iter()
-            .flat_map(|a| a.x.iter().chain(a.z.iter()).chain(a.y.iter()));
-        let observer = self.disturbance.iter().chain(self.predicted.iter());
-        self.applied
-            .iter()
-            .chain(axes)
-            .chain(observer)
-            .all(|v| v.is_finite())
+        fn lanes(acc: &mut [f64; 4], values: &[f64]) {
+            let mut chunks = values.chunks_exact(4);
+            for c in chunks.by_ref() {
+                for (a, v) in acc.iter_mut().zip(c) {
+                    *a += v * 0.0;
+                }
+            }
+            for (a, v) in acc.iter_mut().zip(chunks.remainder()) {
+                *a += v * 0.0;
+            }
+        }
+        let mut acc = [0.0; 4];
+        lanes(&mut acc, &self.applied);
+        for a in &self.axes {
+            lanes(&mut acc, &a.x);
+            lanes(&mut acc, &a.z);
+            lanes(&mut acc, &a.y);
+        }
+        lanes(&mut acc, &self.disturbance);
+        lanes(&mut acc, &self.predicted);
+        let g = &self.governor;
+        lanes(&mut acc, &[g.lag, g.speed, g.time]);
+        lanes(&mut acc, g.entries.as_flattened());
+        acc.iter().all(|a| *a == 0.0)
     }
 }
 
@@ -567,7 +613,12 @@ impl ModelPredictive {
         let eom = given_or_built(eom, &mut slot, &self.model, m)?;
         let mut out = [AxisProblem::EMPTY; 3];
         let observed = self.observed(m, internal, period);
-        self.for_each_problem(m, internal, &observed, period, eom, |axis, problem| {
+        let mut governor = internal.governor;
+        let tracked = Measurement {
+            reference: self.governed(m, &mut governor)?,
+            ..*m
+        };
+        self.for_each_problem(&tracked, internal, &observed, period, eom, |axis, problem| {
             if let Some(slot) = out.get_mut(axis) {
                 *slot = *problem;
             }
@@ -577,7 +628,8 @@ impl ModelPredictive {
     }
 
     /// Builds the problems of x, y and l in turn and hands each to `visit` (one at a time: the
-    /// sample solves each as it is built, without keeping three).
+    /// sample solves each as it is built, without keeping three); `m`'s reference is the one
+    /// tracked, the governor's.
     fn for_each_problem(
         &self,
         m: &Measurement,
@@ -681,6 +733,30 @@ impl ModelPredictive {
             *o += (v - p) / OBSERVER_TIME_CONSTANT.max(period);
         }
         out
+    }
+
+    /// The reference governor's sample ([`super::governor`]): the reference this sample
+    /// tracks, with `governor` advanced (the planned reference checked first: it enters the
+    /// governor's line).
+    fn governed(&self, m: &Measurement, governor: &mut GovernorState) -> Result<ActuatedReference, Error> {
+        m.reference.validate()?;
+        if !m.time.is_finite() {
+            return Err(Error::NonFiniteInput {
+                name: "measurement time",
+                component: 0,
+                value: m.time,
+            });
+        }
+        let p = &self.model;
+        let s = &self.settings;
+        let bounds = acceleration_bounds(
+            s.reference_share,
+            &s.force_limit,
+            p.trolley_mass(),
+            p.payload_mass(),
+            p.gravity(),
+        );
+        Ok(governor.sample(m.time, &m.reference, &bounds))
     }
 
     /// The settings of axis `i` for [`condense`].
@@ -1136,6 +1212,7 @@ impl Controller for ModelPredictive {
             axes: [AxisIterates::ZERO; 3],
             disturbance: [0.0; 3],
             predicted: [0.0; 3],
+            governor: GovernorState::START,
         }
     }
 
@@ -1176,8 +1253,12 @@ impl Controller for ModelPredictive {
         let eom = given_or_built(model, &mut slot, &self.model, m)?;
         let mut next = *internal;
         let observed = self.observed(m, internal, period);
+        let tracked = Measurement {
+            reference: self.governed(m, &mut next.governor)?,
+            ..*m
+        };
         let mut out = ControlOutput::default();
-        self.for_each_problem(m, internal, &observed, period, eom, |axis, p| {
+        self.for_each_problem(&tracked, internal, &observed, period, eom, |axis, p| {
             let Some(it) = next.axes.get_mut(axis) else {
                 return Ok(());
             };
@@ -1319,6 +1400,79 @@ mod tests {
         }
     }
 
+    /// The internal states after a sample come back from their numbers unchanged, every part
+    /// in its place (the governor's state last).
+    #[test]
+    fn the_internal_states_round_trip_through_numbers() {
+        let law = ModelPredictive::new(MpcSettings::STANDARD, CraneParams::default()).unwrap();
+        let mut internal = law.initial_internal();
+        let m = at_rest(10.0);
+        law.sample(&m, &mut internal, 1e-3, None).unwrap();
+        let values = internal.values();
+        let back = MpcInternal::from_values(&values).unwrap();
+        assert_eq!(back, internal);
+        assert_eq!(back.values(), values);
+    }
+
+    /// The summed finiteness check finds one NaN or infinity in any part, the governor's line
+    /// included, and passes a state of large finite numbers.
+    #[test]
+    fn one_number_not_finite_anywhere_is_found() {
+        let law = ModelPredictive::new(MpcSettings::STANDARD, CraneParams::default()).unwrap();
+        let mut internal = law.initial_internal();
+        law.sample(&at_rest(10.0), &mut internal, 1e-3, None).unwrap();
+        let places = [
+            0,
+            5,
+            4 + 3 * (N + 2 * MPC_ROWS) - 1,
+            MpcInternal::LEN - GovernorState::LEN,
+            MpcInternal::LEN - 1,
+        ];
+        let mut large = internal;
+        for k in places {
+            set_number(&mut large, k, 1e300);
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut changed = internal;
+                set_number(&mut changed, k, bad);
+                assert!(!changed.is_finite(), "number {k} = {bad}");
+                assert_eq!(changed.first_non_finite().map(|(i, _)| i), Some(k));
+            }
+        }
+        assert!(internal.is_finite());
+        assert!(large.is_finite());
+    }
+
+    /// Sets the `k`-th number of [`MpcInternal::values`] in the state itself.
+    fn set_number(state: &mut MpcInternal, k: usize, value: f64) {
+        let axes = 3 * (N + 2 * MPC_ROWS);
+        let start = MpcInternal::LEN - GovernorState::LEN;
+        if k < 3 {
+            state.applied[k] = value;
+        } else if k >= 4 && k < 4 + axes {
+            let j = k - 4;
+            let (axis, r) = (j / (N + 2 * MPC_ROWS), j % (N + 2 * MPC_ROWS));
+            let it = &mut state.axes[axis];
+            if r < N {
+                it.x[r] = value;
+            } else if r < N + MPC_ROWS {
+                it.z[r - N] = value;
+            } else {
+                it.y[r - N - MPC_ROWS] = value;
+            }
+        } else if k == start {
+            state.governor.lag = value;
+        } else if k == start + 1 {
+            state.governor.speed = value;
+        } else if k == start + 2 {
+            state.governor.time = value;
+        } else if k > start + 4 {
+            let e = k - start - 5;
+            state.governor.entries[e / 10][e % 10] = value;
+        } else {
+            panic!("number {k} is not set here");
+        }
+    }
+
     /// A budget of one iteration ends unconverged, says so (residual above the tolerance) and
     /// still applies a force inside its box.
     #[test]
@@ -1339,12 +1493,14 @@ mod tests {
     fn bad_settings_are_named() {
         let model = CraneParams::default();
         type Change = fn(&mut MpcSettings);
-        let cases: [(Change, &str); 5] = [
+        let cases: [(Change, &str); 7] = [
             (|s| s.horizon = 0.0, "horizon"),
             (|s| s.iterations = 2.5, "iterations"),
             (|s| s.force_limit[2] = 1e5, "force_limit"),
             (|s| s.rate_limit[0] = f64::INFINITY, "rate_limit"),
             (|s| s.sway_limit = f64::NAN, "sway_limit"),
+            (|s| s.reference_share = 0.0, "reference_share"),
+            (|s| s.reference_share = 1.0 + 1e-12, "reference_share"),
         ];
         for (change, expected) in cases {
             let mut s = MpcSettings::STANDARD;
