@@ -7,9 +7,11 @@ of its peak |fx| and |fy| there, and both laws run on them, the MPC told those l
 (``force_limit``). A run places the load if, after the planned arrival, it stays within 0.25 m
 RMS of the target in x and y (``docs/robustness.md``). Prints the placements with a 95 % Wilson
 interval, the seeds it missed and the medians of the paper's metrics (docs/control.md quotes
-runs of 40 and 160 seas)::
+runs of 40 and 160 seas). Further arguments are other reference shares (the governor's eta) to
+place the MPC with in the same seas::
 
     python examples/mpc_saturation.py 160
+    python examples/mpc_saturation.py 160 0.3 0.4 0.45 0.55 0.6 0.7 0.9
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ from offshore_crane.hardware import Drive, Hardware
 SHARE = 0.6
 PLACED = 0.25
 HOIST_LIMIT = 400e3  # the MPC's hoist limit (the hoist drive is not limited here)
+ARRIVAL = 15.0  # the paper's move arrives at 15 s
+ROLL = 3  # the roll's column in Scenario.ship_at (heave, its rate and acceleration first)
 
 
 def placed(r: Any) -> bool:
@@ -39,7 +43,7 @@ def placed(r: Any) -> bool:
     return r.complete and m.rmse_after_arrival_x <= PLACED and m.rmse_after_arrival_y <= PLACED
 
 
-def main(seas: int) -> None:
+def main(seas: int, shares: list[float]) -> None:
     path = SCENARIO_DIR / "fig5_sea_state_3.toml"
     ship = tomllib.loads(path.read_text())["ship"]
     base = []
@@ -48,10 +52,12 @@ def main(seas: int) -> None:
         base.append(run.replace(record_every=0))
     ideal = oc.simulate_batch(base)
     runs = []
+    limited = []  # each sea's scenario on its limited drives, with those limits
     for s, r in zip(base, ideal, strict=True):
         m = r.metrics()
         limits = (SHARE * m.max_fx, SHARE * m.max_fy, HOIST_LIMIT)
         drives = Hardware(drives=(Drive(force_limit=limits[0]), Drive(force_limit=limits[1]), Drive()))
+        limited.append((s.replace(hardware=drives), limits))
         runs += [
             s.replace(hardware=drives),
             s.replace(hardware=drives, controller=oc.MPC(force_limit=limits)),
@@ -65,6 +71,26 @@ def main(seas: int) -> None:
         )
         missed = [seed for seed, r in enumerate(results, start=1) if not placed(r)]
         print(f"  missed seeds: {missed if len(missed) <= 20 else f'{len(missed)} seeds'}")
+    # What the roll alone asks of the trolley after arrival, (m_t + m_p) g |sin(roll)| at its
+    # largest, over the trolley's limit: above 1 no law can hold the load still on the rail.
+    params = oc.CraneParams()
+    weight = (params.trolley_mass + params.payload_mass) * params.gravity
+    after = np.arange(ARRIVAL, base[0].duration, 0.01)
+    demand = []
+    for (s, limits), r in zip(limited, out[1::2], strict=True):
+        ship = s.ship_at(after)
+        roll = np.zeros(1) if ship is None else ship[:, ROLL]
+        demand.append((weight * np.abs(np.sin(roll)).max() / limits[1], placed(r)))
+    ratio = np.array([d for d, _ in demand])
+    hit = np.array([p for _, p in demand])
+    print(
+        f"roll demand / trolley limit after arrival: median {np.median(ratio[hit]):.2f} in the seas the MPC "
+        f"places, {np.median(ratio[~hit]) if (~hit).any() else float('nan'):.2f} in those it misses; "
+        f"above 1 in {int((ratio > 1).sum())} seas, {int((ratio[hit] > 1).sum())} of them placed"
+    )
+    for seed, (d, p) in enumerate(demand, start=1):
+        if not p:
+            print(f"  missed seed {seed}: {d:.2f}")
     keys = (
         "rmse_after_arrival_x",
         "rmse_after_arrival_y",
@@ -74,7 +100,15 @@ def main(seas: int) -> None:
     for name, results in (("TP-SMC ideal drives", ideal), ("MPC limited drives", out[1::2])):
         medians = np.median([[r.metrics().as_dict()[key] for key in keys] for r in results], axis=0)
         print(name, "medians:", ", ".join(f"{key} {v:.4f}" for key, v in zip(keys, medians, strict=True)))
+    # Other reference shares (the governor's eta) in the same seas and drives.
+    for share in shares:
+        paced = [
+            s.replace(controller=oc.MPC(force_limit=limits, reference_share=share)) for s, limits in limited
+        ]
+        k = sum(placed(r) for r in oc.simulate_batch(paced))
+        lo, hi = wilson_interval(k, seas)
+        print(f"MPC with reference_share {share}: places {k} of {seas} seas ({lo:.0%} to {hi:.0%})")
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 40)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 40, [float(a) for a in sys.argv[2:]])
