@@ -252,6 +252,14 @@ def test_refusals_name_the_field():
         oc.simulate(oc.Scenario(controller=oc.MPC(), control_period=0.5, duration=1.0))
     with pytest.raises(oc.InvalidInputError, match="mpc_problems is the MPC's"):
         oc.TPSMC().core(oc.CraneParams()).mpc_problems(0.0, np.zeros(5), np.zeros(5), np.zeros((3, 3)), 1e-3)
+    with pytest.raises(oc.InvalidInputError, match="reference_share"):
+        oc.simulate(oc.Scenario(controller=oc.MPC(reference_share=1.5), duration=1.0))
+    # The governor keeps the sample's time: a time that is not finite is refused, not stored.
+    q = np.array([0.0, 0.0, 10.0, 0.0, 0.0])
+    law = _law(oc.MPC(), oc.CraneParams())
+    with pytest.raises(oc.InvalidInputError, match="measurement time"):
+        ref = np.array([[0.0, 0.0, 10.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+        law.sample(float("nan"), q, np.zeros(5), ref, 1e-3)
 
 
 @pytest.mark.parametrize("belief", [0.95, 1.05])
