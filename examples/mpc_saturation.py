@@ -4,7 +4,8 @@ The Fig. 5 experiment (the shipped ``fig5_sea_state_3.toml``: Sea State III from
 forward of the starboard beam, the paper's move, 40 s at 1 kHz) in N seas (seeds 1..N). In each
 sea TP-SMC runs first on ideal drives; the gantry's and trolley's drives are then limited to 60 %
 of its peak |fx| and |fy| there, and both laws run on them, the MPC told those limits
-(``force_limit``). A run places the load if, after the planned arrival, it stays within 0.25 m
+(``force_limit``), once with its preset's held disturbance and once told the sea's peak period
+(``wave_period``, Sea State III's 7.5 s), with which it predicts the disturbance. A run places the load if, after the planned arrival, it stays within 0.25 m
 RMS of the target in x and y (``docs/robustness.md``). Prints the placements with a 95 % Wilson
 interval, the seeds it missed and the medians of the paper's metrics (docs/control.md quotes
 runs of 40 and 160 seas). Further arguments are other reference shares (the governor's eta) to
@@ -30,6 +31,7 @@ import offshore_crane as oc
 from offshore_crane.campaign.statistics import wilson_interval
 from offshore_crane.config import SCENARIO_DIR, load_scenario
 from offshore_crane.hardware import Drive, Hardware
+from offshore_crane.sea import sea_state
 
 SHARE = 0.6
 PLACED = 0.25
@@ -46,6 +48,7 @@ def placed(r: Any) -> bool:
 def main(seas: int, shares: list[float]) -> None:
     path = SCENARIO_DIR / "fig5_sea_state_3.toml"
     ship = tomllib.loads(path.read_text())["ship"]
+    wave_period = sea_state(ship["code"]).tp
     base = []
     for seed in range(1, seas + 1):
         run = dict(load_scenario(path, {"ship": {**ship, "seed": seed}}).runs)["TP-SMC"]
@@ -61,9 +64,11 @@ def main(seas: int, shares: list[float]) -> None:
         runs += [
             s.replace(hardware=drives),
             s.replace(hardware=drives, controller=oc.MPC(force_limit=limits)),
+            s.replace(hardware=drives, controller=oc.MPC(force_limit=limits, wave_period=wave_period)),
         ]
     out = oc.simulate_batch(runs)
-    for name, results in (("TP-SMC", out[0::2]), ("MPC", out[1::2])):
+    laws = (("TP-SMC", out[0::3]), ("MPC", out[1::3]), ("MPC told the sea's period", out[2::3]))
+    for name, results in laws:
         k = sum(placed(r) for r in results)
         lo, hi = wilson_interval(k, seas)
         print(
@@ -77,14 +82,14 @@ def main(seas: int, shares: list[float]) -> None:
     weight = (params.trolley_mass + params.payload_mass) * params.gravity
     after = np.arange(ARRIVAL, base[0].duration, 0.01)
     demand = []
-    for (s, limits), r in zip(limited, out[1::2], strict=True):
+    for (s, limits), r in zip(limited, out[1::3], strict=True):
         ship = s.ship_at(after)
         roll = np.zeros(1) if ship is None else ship[:, ROLL]
         demand.append((weight * np.abs(np.sin(roll)).max() / limits[1], placed(r)))
     ratio = np.array([d for d, _ in demand])
     hit = np.array([p for _, p in demand])
     print(
-        f"roll demand / trolley limit after arrival: median {np.median(ratio[hit]):.2f} in the seas the MPC "
+        f"roll demand / trolley limit after arrival: median {np.median(ratio[hit]):.2f} in the seas the held MPC "
         f"places, {np.median(ratio[~hit]) if (~hit).any() else float('nan'):.2f} in those it misses; "
         f"above 1 in {int((ratio > 1).sum())} seas, {int((ratio[hit] > 1).sum())} of them placed"
     )
@@ -97,7 +102,11 @@ def main(seas: int, shares: list[float]) -> None:
         "residual_lateral_sway",
         "residual_longitudinal_sway",
     )
-    for name, results in (("TP-SMC ideal drives", ideal), ("MPC limited drives", out[1::2])):
+    for name, results in (
+        ("TP-SMC ideal drives", ideal),
+        ("MPC limited drives", out[1::3]),
+        ("MPC told the sea's period, limited drives", out[2::3]),
+    ):
         medians = np.median([[r.metrics().as_dict()[key] for key in keys] for r in results], axis=0)
         print(name, "medians:", ", ".join(f"{key} {v:.4f}" for key, v in zip(keys, medians, strict=True)))
     # Other reference shares (the governor's eta) in the same seas and drives.

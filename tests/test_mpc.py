@@ -5,6 +5,8 @@ and budget, and the paper's move."""
 
 from __future__ import annotations
 
+import sys
+
 import clarabel
 import numpy as np
 import pytest
@@ -14,6 +16,12 @@ import scipy.sparse
 import offshore_crane as oc
 from offshore_crane import _core
 from offshore_crane.config import SCENARIO_DIR, load_scenario
+from offshore_crane.hardware import Drive, Hardware
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10 (tomllib is new in 3.11)
+    import tomli as tomllib
 
 N = 8  # the horizon's steps (rust/core/src/control/mpc.rs, HORIZON_STEPS)
 
@@ -294,3 +302,27 @@ def test_the_governor_paces_a_plan_the_drives_cannot_follow():
     # 5 cm; at 40 s within 0.3 and 0.6 mm of it (1 cm allows ten times that).
     assert np.all(slow.q[:, :2].max(axis=0) <= target[:2] + 0.05), slow.q[:, :2].max(axis=0)
     assert np.abs(slow.q[-1, :3] - target).max() < 1e-2, slow.q[-1, :3]
+
+
+def test_told_the_seas_period_it_places_a_sea_the_held_disturbance_misses():
+    """The wave predictor (docs/control.md): seed 49 of the Fig. 5 sea with the drives at 60 % of
+    TP-SMC's ideal peak, a sea whose roll alone asks 1.33 times the trolley's limit after arrival.
+    The held disturbance leaves y 0.40 m RMS off after arrival; told Sea State III's 7.5 s period
+    the law moves ahead of the push and places it (examples/mpc_saturation.py, measured)."""
+    path = SCENARIO_DIR / "fig5_sea_state_3.toml"
+    ship = tomllib.loads(path.read_text())["ship"]
+    run = dict(load_scenario(path, {"ship": {**ship, "seed": 49}}).runs)
+    base = run["TP-SMC"].replace(record_every=0)
+    ideal = oc.simulate(base).metrics()
+    limits = (0.6 * ideal.max_fx, 0.6 * ideal.max_fy, 400e3)
+    drives = Hardware(drives=(Drive(force_limit=limits[0]), Drive(force_limit=limits[1]), Drive()))
+    held, told = oc.simulate_batch(
+        [
+            base.replace(hardware=drives, controller=oc.MPC(force_limit=limits)),
+            base.replace(hardware=drives, controller=oc.MPC(force_limit=limits, wave_period=7.5)),
+        ]
+    )
+    # Measured: held 0.163, 0.402 m; told the period, both within 0.25 m (the placing criterion).
+    assert held.metrics().rmse_after_arrival_y > 0.3, held.metrics()
+    assert told.metrics().rmse_after_arrival_x < 0.25, told.metrics()
+    assert told.metrics().rmse_after_arrival_y < 0.25, told.metrics()

@@ -461,6 +461,10 @@ class MPC(CoreLaw):
         weight) that the tracked reference's rigid-body force may ask, above 0 and at most 1.
         A planned reference asking more is followed more slowly along its own path (the
         reference governor, docs/control.md): it arrives later instead of being overshot.
+    wave_period : float
+        The sea's period, s, with which the measured disturbance is predicted over the horizon
+        (its wave part as a harmonic of ``2 pi / wave_period`` through its present value and
+        rate); 0, the default, holds it constant.
     model : CraneParams, optional
         The model it predicts with; None uses the plant's parameters.
     """
@@ -478,6 +482,7 @@ class MPC(CoreLaw):
     iterations: float = _default("mpc", "iterations")
     tolerance: float = _default("mpc", "tolerance")
     reference_share: float = _default("mpc", "reference_share")
+    wave_period: float = _default("mpc", "wave_period")
     model: CraneParams | None = None
     name: str = field(default="MPC", compare=False)
 

@@ -110,7 +110,8 @@ impl Hardware for SimulatedCrane {
 
 /// Any law of the core's table by its name, with its default preset (TP-PD's is "stable");
 /// `mpc-worst-case` is the MPC with a tolerance no residual reaches, so that every sample
-/// spends its whole iteration budget on every axis: its worst case.
+/// spends its whole iteration budget on every axis, and with the disturbance predicted over
+/// the horizon (`wave_period`): its worst case.
 fn law(name: &str, model: CraneParams) -> Result<Law, Error> {
     let unknown = Error::Unsupported {
         name: "the law",
@@ -119,6 +120,7 @@ fn law(name: &str, model: CraneParams) -> Result<Law, Error> {
     if name == "mpc-worst-case" {
         let settings = MpcSettings {
             tolerance: f64::MIN_POSITIVE,
+            wave_period: 8.0,
             ..MpcSettings::STANDARD
         };
         return ModelPredictive::new(settings, model).map(Law::Mpc);

@@ -16,7 +16,7 @@
 #define OC_CONTROLLER_WORDS 512
 
 // The most parameter values a law takes (the core's `control::MAX_VALUES`).
-#define OC_LAW_MAX_VALUES 25
+#define OC_LAW_MAX_VALUES 26
 
 // What a call did: `OC_STATUS_OK`, or what was wrong. A 32-bit integer whatever the C
 // compiler's enum size (`-fshort-enums` and the like).

@@ -669,7 +669,7 @@ pub extern "C" fn oc_law_value_count(kind: *const c_char, count: *mut u32) -> Oc
 }
 
 /// The most parameter values a law takes (the core's `control::MAX_VALUES`).
-pub const OC_LAW_MAX_VALUES: u32 = 25;
+pub const OC_LAW_MAX_VALUES: u32 = 26;
 const _: () = assert!(
     OC_LAW_MAX_VALUES as usize == MAX_VALUES,
     "OC_LAW_MAX_VALUES is stale"

@@ -126,7 +126,7 @@ const LQI_GAINS: [Gain; 12] = [
     weight("longest_rope", "m", true),
 ];
 
-const MPC_GAINS: [Gain; 13] = [
+const MPC_GAINS: [Gain; 14] = [
     gain("horizon", 1, "s", Some(0.0), true),
     gain("position_weight", 3, "1/m^2", Some(0.0), true),
     gain("velocity_weight", 3, "s^2/m^2", Some(0.0), false),
@@ -140,10 +140,11 @@ const MPC_GAINS: [Gain; 13] = [
     gain("iterations", 1, "", Some(1.0), false),
     gain("tolerance", 1, "", Some(0.0), true),
     gain("reference_share", 1, "", Some(0.0), true),
+    gain("wave_period", 1, "s", Some(0.0), false),
 ];
 
 /// The most numbers any law's parameters take ([`Law::values`]).
-pub const MAX_VALUES: usize = 25;
+pub const MAX_VALUES: usize = 26;
 
 /// Which law: the key of the law table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -563,6 +564,7 @@ impl Law {
                     iterations: r.one(),
                     tolerance: r.one(),
                     reference_share: r.one(),
+                    wave_period: r.one(),
                 },
                 model,
             )?),
@@ -657,7 +659,13 @@ impl Law {
                 put(&s.force_rate_weight);
                 put(&s.force_limit);
                 put(&s.rate_limit);
-                put(&[s.sway_limit, s.iterations, s.tolerance, s.reference_share]);
+                put(&[
+                    s.sway_limit,
+                    s.iterations,
+                    s.tolerance,
+                    s.reference_share,
+                    s.wave_period,
+                ]);
             }
             Law::Dpf(c) => {
                 let g = c.gains();
@@ -718,7 +726,7 @@ fn kept_if<C: Controller>(
     accept: impl FnOnce(&ControlOutput) -> Result<(), Error>,
 ) -> Result<ControlOutput, Error> {
     let mut next = *internal;
-    let out = law.sample(m, &mut next, period, None)?;
+    let out = law.sample_unguarded(m, &mut next, period, None)?;
     accept(&out)?;
     if !finite(&next) {
         return Err(Error::NonFiniteResult {

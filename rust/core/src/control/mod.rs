@@ -40,7 +40,7 @@ pub use law::{Gain, Law, LawInternal, LawKind, LawVisitor, MAX_INTERNAL, MAX_VAL
 pub use lqi::{LinearQuadraticIntegral, LqiWeights, SCHEDULE_POINTS};
 pub use mpc::{
     solve_axis, AxisIterates, AxisProblem, AxisSolution, ModelPredictive, MpcInternal, MpcSettings,
-    HORIZON_STEPS, MAX_ITERATIONS, MPC_ROWS,
+    HORIZON_STEPS, MAX_ITERATIONS, MPC_ROWS, WAVE_FILTER, WAVE_MEAN,
 };
 pub use pd::{ProportionalDerivative, ProportionalDerivativeGains};
 pub use smc::{SlidingModeGains, SlidingSurface, TrajectorySlidingMode};
@@ -130,6 +130,20 @@ pub trait Controller {
         let rate = self.internal_rate(measurement, internal)?;
         *internal = internal.add_scaled(&rate, period);
         Ok(out)
+    }
+
+    /// [`Controller::sample`] for a caller that samples a copy of the internal states and
+    /// keeps it only on success ([`Law::sample_if`]): on an error `internal` may be left partly
+    /// advanced, which spares a law whose states are large (the MPC's 2.7 kB) its own copy.
+    #[inline]
+    fn sample_unguarded(
+        &self,
+        measurement: &Measurement,
+        internal: &mut Self::Internal,
+        period: f64,
+        model: Option<&EquationsOfMotion>,
+    ) -> Result<ControlOutput, Error> {
+        self.sample(measurement, internal, period, model)
     }
 
     /// [`Controller::output`] with M and h of the law's own model already assembled at the

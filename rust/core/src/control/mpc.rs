@@ -89,6 +89,14 @@ pub const MAX_PHASE_STEP: f64 = 1.2;
 /// belief 5 times closer but made the law lose every sea at a 300 ms measurement delay
 /// (`docs/robustness.md`); 3 s keeps the margin of the law without an observer.
 pub const OBSERVER_TIME_CONSTANT: f64 = 3.0;
+/// The time constant of the low-pass whose difference from the measured disturbance gives its
+/// rate (`d' = (d - d_f) / WAVE_FILTER`), s.
+pub const WAVE_FILTER: f64 = 0.2;
+/// The time constant of the measured disturbance's mean, about which its wave part
+/// oscillates, s.
+pub const WAVE_MEAN: f64 = 15.0;
+/// The components of the measured disturbance: x's velocity and sway rows, y's, the hoist's.
+const WAVE_PARTS: usize = 5;
 /// The longest horizon accepted, s.
 pub const MAX_HORIZON: f64 = 60.0;
 /// The largest iteration budget accepted.
@@ -135,6 +143,10 @@ pub struct MpcSettings {
     /// followed more slowly along its path (the reference governor, [`GovernorState`]).
     /// Above 0 and at most 1.
     pub reference_share: f64,
+    /// The period of the sea the measured disturbance is predicted with over the horizon, s: 0
+    /// holds it (the preset), a period T > 0 extrapolates its wave part as a harmonic of
+    /// `2 pi / T` from its value and rate ([`WAVE_FILTER`], [`WAVE_MEAN`]).
+    pub wave_period: f64,
 }
 
 impl MpcSettings {
@@ -157,6 +169,7 @@ impl MpcSettings {
         iterations: 8.0,
         tolerance: 1e-4,
         reference_share: 0.5,
+        wave_period: 0.0,
     };
 
     fn validate(&self, model: &CraneParams) -> Result<(), Error> {
@@ -242,6 +255,12 @@ impl MpcSettings {
             "must be > 0 and at most 1",
             |v| v > 0.0 && v <= 1.0,
         )?;
+        check(
+            "wave_period",
+            &[self.wave_period],
+            "must be 0 (the disturbance held) or a sea's period, finite and > 0 s",
+            non_negative,
+        )?;
         let weight = model.payload_mass() * model.gravity();
         if self.force_limit[2] <= weight {
             return Err(Error::InvalidParameter {
@@ -288,13 +307,16 @@ pub struct MpcInternal {
     pub disturbance: [f64; 3],
     /// The velocities of x, y and l the last sample predicted for this one, m/s.
     pub predicted: [f64; 3],
+    /// The measured disturbance low-passed over [`WAVE_FILTER`] and over [`WAVE_MEAN`] (x's
+    /// velocity and sway rows, y's, the hoist's), for its prediction.
+    pub wave: [[f64; WAVE_PARTS]; 2],
     /// The reference governor's lag, speed and line of the planned reference.
     pub governor: GovernorState,
 }
 
 impl MpcInternal {
     /// How many numbers [`MpcInternal::values`] gives.
-    pub const LEN: usize = 4 + 3 * (N + 2 * MPC_ROWS) + 6 + GovernorState::LEN;
+    pub const LEN: usize = 4 + 3 * (N + 2 * MPC_ROWS) + 6 + 2 * WAVE_PARTS + GovernorState::LEN;
 
     /// The states as numbers: the applied force, 1 if started (0 if not), per axis x, z, y, then
     /// the estimated disturbance, the predicted velocities and the governor's state.
@@ -312,6 +334,7 @@ impl MpcInternal {
             )
             .chain(self.disturbance.iter())
             .chain(self.predicted.iter())
+            .chain(self.wave.iter().flatten())
             .copied()
             .chain(self.governor.numbers());
         for (slot, v) in out.iter_mut().zip(parts) {
@@ -355,6 +378,10 @@ impl MpcInternal {
         }
         let disturbance = [next(), next(), next()];
         let predicted = [next(), next(), next()];
+        let mut wave = [[0.0; WAVE_PARTS]; 2];
+        for v in wave.iter_mut().flatten() {
+            *v = next();
+        }
         let start = Self::LEN - GovernorState::LEN;
         let governor = GovernorState::read(values.get(start..).unwrap_or_default())
             .map_err(|(name, value, allowed)| Error::InvalidParameter { name, value, allowed })?;
@@ -364,6 +391,7 @@ impl MpcInternal {
             axes,
             disturbance,
             predicted,
+            wave,
             governor,
         })
     }
@@ -393,6 +421,7 @@ impl MpcInternal {
         }
         scan(&self.disturbance, &mut at)
             .or_else(|| scan(&self.predicted, &mut at))
+            .or_else(|| scan(self.wave.as_flattened(), &mut at))
             .or_else(|| {
                 self.governor
                     .numbers()
@@ -426,10 +455,39 @@ impl MpcInternal {
         }
         lanes(&mut acc, &self.disturbance);
         lanes(&mut acc, &self.predicted);
+        lanes(&mut acc, self.wave.as_flattened());
         let g = &self.governor;
         lanes(&mut acc, &[g.lag, g.speed, g.time]);
         lanes(&mut acc, g.entries.as_flattened());
         acc.iter().all(|a| *a == 0.0)
+    }
+}
+
+/// What a sample's problems read of the internal states before it: copied out, so that the
+/// sample can advance the states in place while it builds and solves them.
+#[derive(Clone, Copy, Debug)]
+struct Before {
+    started: bool,
+    applied: [f64; 3],
+    wave: [[f64; WAVE_PARTS]; 2],
+}
+
+impl Before {
+    /// The part of `internal` the problems read, after checking every number is finite.
+    fn of(internal: &MpcInternal) -> Result<Before, Error> {
+        if !internal.is_finite() {
+            let (component, value) = internal.first_non_finite().unwrap_or((0, f64::NAN));
+            return Err(Error::NonFiniteInput {
+                name: "the MPC's internal states",
+                component,
+                value,
+            });
+        }
+        Ok(Before {
+            started: internal.started,
+            applied: internal.applied,
+            wave: internal.wave,
+        })
     }
 }
 
@@ -613,12 +671,13 @@ impl ModelPredictive {
         let eom = given_or_built(eom, &mut slot, &self.model, m)?;
         let mut out = [AxisProblem::EMPTY; 3];
         let observed = self.observed(m, internal, period);
+        let before = Before::of(internal)?;
         let mut governor = internal.governor;
         let tracked = Measurement {
             reference: self.governed(m, &mut governor)?,
             ..*m
         };
-        self.for_each_problem(&tracked, internal, &observed, period, eom, |axis, problem| {
+        self.for_each_problem(&tracked, &before, &observed, period, eom, |axis, problem| {
             if let Some(slot) = out.get_mut(axis) {
                 *slot = *problem;
             }
@@ -633,12 +692,12 @@ impl ModelPredictive {
     fn for_each_problem(
         &self,
         m: &Measurement,
-        internal: &MpcInternal,
+        internal: &Before,
         observed: &[f64; 3],
         period: f64,
         eom: &EquationsOfMotion,
         mut visit: impl FnMut(usize, &AxisProblem) -> Result<(), Error>,
-    ) -> Result<(), Error> {
+    ) -> Result<[f64; WAVE_PARTS], Error> {
         if !(period.is_finite() && period > 0.0) {
             return Err(Error::InvalidParameter {
                 name: "control period",
@@ -647,18 +706,6 @@ impl ModelPredictive {
             });
         }
         m.reference.validate()?;
-        let bad = if internal.is_finite() {
-            None
-        } else {
-            internal.first_non_finite()
-        };
-        if let Some((component, value)) = bad {
-            return Err(Error::NonFiniteInput {
-                name: "the MPC's internal states",
-                component,
-                value,
-            });
-        }
         let p = &self.model;
         let (mt, mp, g) = (p.trolley_mass(), p.payload_mass(), p.gravity());
         let [_, _, l, delta, theta] = m.state.q_array();
@@ -685,6 +732,15 @@ impl ModelPredictive {
         // 0.25 rad at a 1 m rope with h = 0.375 s; 1.2 rad and less was stable on every rope).
         let h = (s.horizon / N as f64).min(MAX_PHASE_STEP / libm::sqrt(w2));
         let step = horizontal_step(mt, mp, g, l, h);
+        let factors = self.wave_factors(h);
+        let predict = factors.is_some() && internal.started;
+        let [filtered, mean] = &internal.wave;
+        let mut measured = [0.0; WAVE_PARTS];
+        // The wave part of component j and its rate, for the prediction d_k = d + (a_k - 1) dev + b_k rate.
+        let wave_of = |j: usize, d: f64| {
+            let at = |a: &[f64; WAVE_PARTS]| a.get(j).copied().unwrap_or(f64::NAN);
+            (d - at(mean), (d - at(filtered)) / WAVE_FILTER)
+        };
         let e = m.state.q.fixed_rows::<3>(0) - r.position;
         let e_dot = m.state.qd.fixed_rows::<3>(0) - r.velocity;
         let sway_ref = [r.acceleration.x / g, r.acceleration.y / g];
@@ -705,9 +761,18 @@ impl ModelPredictive {
                 sway_rate,
             ];
             let axis_settings = self.axis(axis, period, h, internal, u_r.get(axis).copied().unwrap_or(0.0));
+            let [(dev_v, rate_v), (dev_w, rate_w)] = [wave_of(2 * axis, d[0]), wave_of(2 * axis + 1, d[1])];
+            if let Some(slot) = measured.get_mut(2 * axis..2 * axis + 2) {
+                slot.copy_from_slice(&d);
+            }
+            let wave = match (&factors, predict) {
+                (Some(f), true) => Some(([dev_v, dev_w], [rate_v, rate_w], f)),
+                _ => None,
+            };
+            let wave = wave.as_ref().map(|(dev, rate, f)| (&dev[..], &rate[..], *f));
             visit(
                 axis,
-                &condense::<4>(&step, &xi, &d, &axis_settings, Some((s.sway_limit, sr))),
+                &condense::<4>(&step, &xi, &d, wave, &axis_settings, Some((s.sway_limit, sr))),
             )?;
         }
         let hoist_step = hoist_step(mp, h);
@@ -715,7 +780,40 @@ impl ModelPredictive {
         let d = [l_acc - (u_hoist + mp * g) / mp + observed_hoist];
         let xi = [e.z, e_dot.z];
         let settings = self.axis(2, period, h, internal, u_r_hoist);
-        visit(2, &condense::<2>(&hoist_step, &xi, &d, &settings, None))
+        let [d_hoist] = d;
+        if let Some(slot) = measured.get_mut(4) {
+            *slot = d_hoist;
+        }
+        let (dev, rate) = wave_of(4, d_hoist);
+        let wave = match (&factors, predict) {
+            (Some(f), true) => Some(([dev], [rate], f)),
+            _ => None,
+        };
+        let wave = wave.as_ref().map(|(dev, rate, f)| (&dev[..], &rate[..], *f));
+        visit(2, &condense::<2>(&hoist_step, &xi, &d, wave, &settings, None))?;
+        Ok(measured)
+    }
+
+    /// The prediction's factors over the horizon's steps of `h`, `[a_k - 1, b_k]` with
+    /// `a_k = cos(w t_k)`, `b_k = sin(w t_k) / w`, `w = 2 pi / wave_period` and `t_k` the
+    /// middle of step k: a harmonic of the sea's frequency through the disturbance's present
+    /// value and rate. None when the disturbance is held (`wave_period` 0).
+    fn wave_factors(&self, h: f64) -> Option<[[f64; 2]; N]> {
+        let period = self.settings.wave_period;
+        if period <= 0.0 {
+            return None;
+        }
+        let w = 2.0 * core::f64::consts::PI / period;
+        // The angle at the middle of step k is w h (k + 1/2): start at w h / 2 and turn by w h
+        // (two sines and cosines a sample, not eight).
+        let (mut sin, mut cos) = crate::math::sin_cos(0.5 * w * h);
+        let (turn_sin, turn_cos) = crate::math::sin_cos(w * h);
+        let mut out = [[0.0; 2]; N];
+        for f in out.iter_mut() {
+            *f = [cos - 1.0, sin / w];
+            (sin, cos) = (sin * turn_cos + cos * turn_sin, cos * turn_cos - sin * turn_sin);
+        }
+        Some(out)
     }
 
     /// The disturbance observer's estimate at this sample: the last estimate moved by
@@ -760,7 +858,7 @@ impl ModelPredictive {
     }
 
     /// The settings of axis `i` for [`condense`].
-    fn axis(&self, i: usize, period: f64, h: f64, internal: &MpcInternal, feedforward: f64) -> AxisSettings {
+    fn axis(&self, i: usize, period: f64, h: f64, internal: &Before, feedforward: f64) -> AxisSettings {
         let s = &self.settings;
         let at = |v: &[f64; 3]| v.get(i).copied().unwrap_or(f64::NAN);
         let horizontal = i < 2;
@@ -874,10 +972,15 @@ struct AxisSettings {
 ///
 /// The sum in H has Toeplitz structure: `H_ij = H_(i+1)(j+1) + c(N-1-i, N-1-j)` with
 /// `c(a, b) = s_a' Q s_b`, so each diagonal is a running sum from the bottom right.
+/// A disturbance's prediction for [`condense`]: its wave part and rate per component, and the
+/// factors `[a_k - 1, b_k]` of each horizon step.
+type WavePrediction<'a> = (&'a [f64], &'a [f64], &'a [[f64; 2]; N]);
+
 fn condense<const NX: usize>(
     step: &AxisStep<NX>,
     xi0: &[f64; NX],
     d: &[f64],
+    wave: Option<WavePrediction>,
     s: &AxisSettings,
     sway: Option<(f64, f64)>,
 ) -> AxisProblem {
@@ -888,23 +991,34 @@ fn condense<const NX: usize>(
         }
         out
     };
-    // The affine term of one step, E d.
-    let mut c = [0.0; NX];
-    for (column, dj) in step.e.iter().zip(d.iter()) {
-        for (ci, ej) in c.iter_mut().zip(column.iter()) {
-            *ci += ej * dj;
+    // The affine term of one step, E d; predicted, E d_k = E d + (a_k - 1) E dev + b_k E rate.
+    let e_times = |v: &[f64]| {
+        let mut c = [0.0; NX];
+        for (column, vj) in step.e.iter().zip(v.iter()) {
+            for (ci, ej) in c.iter_mut().zip(column.iter()) {
+                *ci += ej * vj;
+            }
         }
-    }
+        c
+    };
+    let c = e_times(d);
+    let predicted = wave.map(|(dev, rate, factors)| (e_times(dev), e_times(rate), factors));
     // Impulse responses s_i and free responses f_k (k = 1..N, index k - 1).
     let mut impulse = [[0.0; NX]; N];
     let mut free = [[0.0; NX]; N];
     let (mut si, mut fk) = (step.b, *xi0);
-    for (imp, fr) in impulse.iter_mut().zip(free.iter_mut()) {
+    for (k, (imp, fr)) in impulse.iter_mut().zip(free.iter_mut()).enumerate() {
         *imp = si;
         si = matvec(&step.a, &si);
         fk = matvec(&step.a, &fk);
         for (f, ci) in fk.iter_mut().zip(c.iter()) {
             *f += ci;
+        }
+        if let Some((c_dev, c_rate, factors)) = &predicted {
+            let [a, b] = factors.get(k).copied().unwrap_or([0.0; 2]);
+            for ((f, cd), cr) in fk.iter_mut().zip(c_dev.iter()).zip(c_rate.iter()) {
+                *f += a * cd + b * cr;
+            }
         }
         *fr = fk;
     }
@@ -1212,6 +1326,7 @@ impl Controller for ModelPredictive {
             axes: [AxisIterates::ZERO; 3],
             disturbance: [0.0; 3],
             predicted: [0.0; 3],
+            wave: [[0.0; WAVE_PARTS]; 2],
             governor: GovernorState::START,
         }
     }
@@ -1248,17 +1363,32 @@ impl Controller for ModelPredictive {
         period: f64,
         model: Option<&EquationsOfMotion>,
     ) -> Result<ControlOutput, Error> {
+        let mut next = *internal;
+        let out = self.sample_unguarded(m, &mut next, period, model)?;
+        *internal = next;
+        Ok(out)
+    }
+
+    /// The sample in place: the problems read a copy of the few states they need while the
+    /// warm starts, the governor and the observer advance.
+    fn sample_unguarded(
+        &self,
+        m: &Measurement,
+        next: &mut MpcInternal,
+        period: f64,
+        model: Option<&EquationsOfMotion>,
+    ) -> Result<ControlOutput, Error> {
         let budget = self.settings.iterations as usize;
         let mut slot = None;
         let eom = given_or_built(model, &mut slot, &self.model, m)?;
-        let mut next = *internal;
-        let observed = self.observed(m, internal, period);
+        let before = Before::of(next)?;
+        let observed = self.observed(m, next, period);
         let tracked = Measurement {
             reference: self.governed(m, &mut next.governor)?,
             ..*m
         };
         let mut out = ControlOutput::default();
-        self.for_each_problem(&tracked, internal, &observed, period, eom, |axis, p| {
+        let measured = self.for_each_problem(&tracked, &before, &observed, period, eom, |axis, p| {
             let Some(it) = next.axes.get_mut(axis) else {
                 return Ok(());
             };
@@ -1281,8 +1411,20 @@ impl Controller for ModelPredictive {
             *p = at(&qd) + period * (at(&qdd) + at(&observed));
         }
         next.disturbance = observed;
+        // The disturbance's low-passes for its prediction (started at its first value).
+        let [filtered, mean] = &mut next.wave;
+        for (j, d) in measured.iter().enumerate() {
+            let (Some(f), Some(mn)) = (filtered.get_mut(j), mean.get_mut(j)) else {
+                continue;
+            };
+            if before.started {
+                *f += (d - *f) * (period / WAVE_FILTER).min(1.0);
+                *mn += (d - *mn) * (period / WAVE_MEAN).min(1.0);
+            } else {
+                (*f, *mn) = (*d, *d);
+            }
+        }
         next.started = true;
-        *internal = next;
         Ok(out)
     }
 }
@@ -1473,6 +1615,33 @@ mod tests {
         }
     }
 
+    /// The prediction's factors are the harmonic's at the middle of each step: the turned
+    /// sines and cosines against direct ones to 1e-14 (measured 2e-16), and a disturbance
+    /// `A sin(w t)` given by its value and rate is predicted exactly, `A sin(w (t + t_k))`.
+    #[test]
+    fn the_wave_prediction_is_the_harmonic_through_the_value_and_rate() {
+        let mut settings = MpcSettings::STANDARD;
+        settings.wave_period = 7.5;
+        let law = ModelPredictive::new(settings, CraneParams::default()).unwrap();
+        let h = 0.375;
+        let factors = law.wave_factors(h).unwrap();
+        let w = 2.0 * core::f64::consts::PI / 7.5;
+        let (amplitude, t) = (0.3, 1.7);
+        let (value, rate) = (amplitude * (w * t).sin(), amplitude * w * (w * t).cos());
+        for (k, [a, b]) in factors.iter().enumerate() {
+            let tk = (k as f64 + 0.5) * h;
+            assert!((a + 1.0 - (w * tk).cos()).abs() < 1e-14, "{k}");
+            assert!((b - (w * tk).sin() / w).abs() < 1e-14, "{k}");
+            let predicted = value + a * value + b * rate;
+            assert!(
+                (predicted - amplitude * (w * (t + tk)).sin()).abs() < 1e-14,
+                "{k}"
+            );
+        }
+        let held = ModelPredictive::new(MpcSettings::STANDARD, CraneParams::default()).unwrap();
+        assert!(held.wave_factors(h).is_none());
+    }
+
     /// A budget of one iteration ends unconverged, says so (residual above the tolerance) and
     /// still applies a force inside its box.
     #[test]
@@ -1493,7 +1662,7 @@ mod tests {
     fn bad_settings_are_named() {
         let model = CraneParams::default();
         type Change = fn(&mut MpcSettings);
-        let cases: [(Change, &str); 7] = [
+        let cases: [(Change, &str); 8] = [
             (|s| s.horizon = 0.0, "horizon"),
             (|s| s.iterations = 2.5, "iterations"),
             (|s| s.force_limit[2] = 1e5, "force_limit"),
@@ -1501,6 +1670,7 @@ mod tests {
             (|s| s.sway_limit = f64::NAN, "sway_limit"),
             (|s| s.reference_share = 0.0, "reference_share"),
             (|s| s.reference_share = 1.0 + 1e-12, "reference_share"),
+            (|s| s.wave_period = -1.0, "wave_period"),
         ];
         for (change, expected) in cases {
             let mut s = MpcSettings::STANDARD;
