@@ -17,6 +17,7 @@ place the MPC with in the same seas::
 
 from __future__ import annotations
 
+import math
 import sys
 from typing import Any
 
@@ -76,6 +77,15 @@ def main(seas: int, shares: list[float]) -> None:
         )
         missed = [seed for seed, r in enumerate(results, start=1) if not placed(r)]
         print(f"  missed seeds: {missed if len(missed) <= 20 else f'{len(missed)} seeds'}")
+    # The two MPCs met the same seas: McNemar's exact test on the seas only one of them places.
+    held, told = [placed(r) for r in out[1::3]], [placed(r) for r in out[2::3]]
+    only_told = sum(t and not h for h, t in zip(held, told, strict=True))
+    only_held = sum(h and not t for h, t in zip(held, told, strict=True))
+    n = only_told + only_held
+    p = min(1.0, 2 * sum(math.comb(n, i) for i in range(min(only_told, only_held) + 1)) / 2**n) if n else 1.0
+    print(
+        f"seas only the MPC told the sea's period places: {only_told}, only the held one: {only_held} (McNemar exact p = {p:.3g})"
+    )
     # What the roll alone asks of the trolley after arrival, (m_t + m_p) g |sin(roll)| at its
     # largest, over the trolley's limit: above 1 no law can hold the load still on the rail.
     params = oc.CraneParams()

@@ -464,7 +464,7 @@ class MPC(CoreLaw):
     wave_period : float
         The sea's period, s, with which the measured disturbance is predicted over the horizon
         (its wave part as a harmonic of ``2 pi / wave_period`` through its present value and
-        rate); 0, the default, holds it constant.
+        rate); 0, the default, holds it constant; otherwise from 1 to 60 s.
     model : CraneParams, optional
         The model it predicts with; None uses the plant's parameters.
     """

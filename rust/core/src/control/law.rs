@@ -715,7 +715,7 @@ impl Law {
 /// One sample on a copy of the running law's own internal states, kept only if `accept` takes
 /// the output and they are finite; otherwise `internal` is left as it was (firmware's rollback
 /// of a refused sample). Only the variant that runs is copied, not the whole [`LawInternal`]:
-/// the MPC's 2.6 kB (its warm start and governor line) would otherwise be copied twice at
+/// the MPC's 2.8 kB (its warm start and governor line) would otherwise be copied twice at
 /// every sample of every law, some 330 instructions a TP-SMC sample (callgrind, the AMD EPYC).
 fn kept_if<C: Controller>(
     law: &C,

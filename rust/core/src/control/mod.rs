@@ -134,7 +134,7 @@ pub trait Controller {
 
     /// [`Controller::sample`] for a caller that samples a copy of the internal states and
     /// keeps it only on success ([`Law::sample_if`]): on an error `internal` may be left partly
-    /// advanced, which spares a law whose states are large (the MPC's 2.7 kB) its own copy.
+    /// advanced, which spares a law whose states are large (the MPC's 2.8 kB) its own copy.
     #[inline]
     fn sample_unguarded(
         &self,

@@ -17,9 +17,11 @@
 //! model at the measured state, with the measured ship motion when a motion reference unit
 //! gives one (still water otherwise) and the last applied force, minus those of the linear
 //! model at the same point. They carry the ship's heave, roll and pitch, the Coriolis terms of
-//! hoisting and what the linearization misses, and are held over the horizon (the choice of
-//! `docs/control.md`: at 1 kHz the problem is solved again 1500 times per horizon, and a held
-//! disturbance costs nothing to predict and cannot extrapolate a bad fit).
+//! hoisting and what the linearization misses. The preset holds them over the horizon (at 1 kHz
+//! the problem is solved again 3000 times per horizon, and a held disturbance costs nothing);
+//! told the sea's period (`wave_period`), the law predicts each one's wave part, less the
+//! observer's estimate, as the harmonic of that period through its present value and rate
+//! (`docs/control.md`).
 //!
 //! **Integral action.** A disturbance observer adds to d the acceleration the law's own model
 //! misses on each actuated axis (a wrong payload mass, friction): each sample compares the
@@ -258,8 +260,8 @@ impl MpcSettings {
         check(
             "wave_period",
             &[self.wave_period],
-            "must be 0 (the disturbance held) or a sea's period, finite and > 0 s",
-            non_negative,
+            "must be 0 (the disturbance held) or a sea's period, from 1 to 60 s",
+            |v| v == 0.0 || (1.0..=60.0).contains(&v),
         )?;
         let weight = model.payload_mass() * model.gravity();
         if self.force_limit[2] <= weight {
@@ -310,16 +312,20 @@ pub struct MpcInternal {
     /// The measured disturbance low-passed over [`WAVE_FILTER`] and over [`WAVE_MEAN`] (x's
     /// velocity and sway rows, y's, the hoist's), for its prediction.
     pub wave: [[f64; WAVE_PARTS]; 2],
+    /// How many samples the low-passes have seen (the mean is their running average until
+    /// [`WAVE_MEAN`] is longer than the samples' span).
+    pub wave_samples: f64,
     /// The reference governor's lag, speed and line of the planned reference.
     pub governor: GovernorState,
 }
 
 impl MpcInternal {
     /// How many numbers [`MpcInternal::values`] gives.
-    pub const LEN: usize = 4 + 3 * (N + 2 * MPC_ROWS) + 6 + 2 * WAVE_PARTS + GovernorState::LEN;
+    pub const LEN: usize = 4 + 3 * (N + 2 * MPC_ROWS) + 6 + 2 * WAVE_PARTS + 1 + GovernorState::LEN;
 
     /// The states as numbers: the applied force, 1 if started (0 if not), per axis x, z, y, then
-    /// the estimated disturbance, the predicted velocities and the governor's state.
+    /// the estimated disturbance, the predicted velocities, the disturbance's two low-passes (5
+    /// each) and their sample count, and the governor's state.
     pub fn values(&self) -> [f64; Self::LEN] {
         let mut out = [0.0; Self::LEN];
         let started = [if self.started { 1.0 } else { 0.0 }];
@@ -335,6 +341,7 @@ impl MpcInternal {
             .chain(self.disturbance.iter())
             .chain(self.predicted.iter())
             .chain(self.wave.iter().flatten())
+            .chain(core::iter::once(&self.wave_samples))
             .copied()
             .chain(self.governor.numbers());
         for (slot, v) in out.iter_mut().zip(parts) {
@@ -382,6 +389,14 @@ impl MpcInternal {
         for v in wave.iter_mut().flatten() {
             *v = next();
         }
+        let wave_samples = next();
+        if !(wave_samples >= 0.0 && wave_samples == libm::floor(wave_samples)) {
+            return Err(Error::InvalidParameter {
+                name: "the MPC's internal states (wave samples)",
+                value: wave_samples,
+                allowed: "must be a whole number of samples, >= 0",
+            });
+        }
         let start = Self::LEN - GovernorState::LEN;
         let governor = GovernorState::read(values.get(start..).unwrap_or_default())
             .map_err(|(name, value, allowed)| Error::InvalidParameter { name, value, allowed })?;
@@ -392,6 +407,7 @@ impl MpcInternal {
             disturbance,
             predicted,
             wave,
+            wave_samples,
             governor,
         })
     }
@@ -422,6 +438,7 @@ impl MpcInternal {
         scan(&self.disturbance, &mut at)
             .or_else(|| scan(&self.predicted, &mut at))
             .or_else(|| scan(self.wave.as_flattened(), &mut at))
+            .or_else(|| scan(&[self.wave_samples], &mut at))
             .or_else(|| {
                 self.governor
                     .numbers()
@@ -456,6 +473,7 @@ impl MpcInternal {
         lanes(&mut acc, &self.disturbance);
         lanes(&mut acc, &self.predicted);
         lanes(&mut acc, self.wave.as_flattened());
+        lanes(&mut acc, &[self.wave_samples]);
         let g = &self.governor;
         lanes(&mut acc, &[g.lag, g.speed, g.time]);
         lanes(&mut acc, g.entries.as_flattened());
@@ -470,6 +488,7 @@ struct Before {
     started: bool,
     applied: [f64; 3],
     wave: [[f64; WAVE_PARTS]; 2],
+    wave_samples: f64,
 }
 
 impl Before {
@@ -487,8 +506,31 @@ impl Before {
             started: internal.started,
             applied: internal.applied,
             wave: internal.wave,
+            wave_samples: internal.wave_samples,
         })
     }
+}
+
+/// The disturbance's low-passes after a sample that measured `measured` (started at the first
+/// value): over [`WAVE_FILTER`] and over [`WAVE_MEAN`], the mean the running average of the
+/// samples until its time constant is shorter, so that it does not keep the first sample's
+/// crest or trough for tens of seconds. Each time constant is at least the period.
+fn advanced_wave(
+    before: &Before,
+    measured: &[f64; WAVE_PARTS],
+    period: f64,
+) -> ([[f64; WAVE_PARTS]; 2], f64) {
+    if !before.started {
+        return ([*measured, *measured], 1.0);
+    }
+    let mut wave = before.wave;
+    let [filtered, mean] = &mut wave;
+    let running = 1.0 / (before.wave_samples + 1.0);
+    for ((f, mn), d) in filtered.iter_mut().zip(mean.iter_mut()).zip(measured.iter()) {
+        *f += (d - *f) * (period / WAVE_FILTER.max(period));
+        *mn += (d - *mn) * (period / WAVE_MEAN.max(period)).max(running);
+    }
+    (wave, before.wave_samples + 1.0)
 }
 
 /// The MPC has no continuous dynamics: its states change only at its samples.
@@ -732,26 +774,38 @@ impl ModelPredictive {
         // 0.25 rad at a 1 m rope with h = 0.375 s; 1.2 rad and less was stable on every rope).
         let h = (s.horizon / N as f64).min(MAX_PHASE_STEP / libm::sqrt(w2));
         let step = horizontal_step(mt, mp, g, l, h);
-        let factors = self.wave_factors(h);
-        let predict = factors.is_some() && internal.started;
-        let [filtered, mean] = &internal.wave;
-        let mut measured = [0.0; WAVE_PARTS];
-        // The wave part of component j and its rate, for the prediction d_k = d + (a_k - 1) dev + b_k rate.
-        let wave_of = |j: usize, d: f64| {
-            let at = |a: &[f64; WAVE_PARTS]| a.get(j).copied().unwrap_or(f64::NAN);
-            (d - at(mean), (d - at(filtered)) / WAVE_FILTER)
-        };
         let e = m.state.q.fixed_rows::<3>(0) - r.position;
         let e_dot = m.state.qd.fixed_rows::<3>(0) - r.velocity;
         let sway_ref = [r.acceleration.x / g, r.acceleration.y / g];
         let sways = [(delta, ddelta, delta_acc), (-theta, -dtheta, -theta_acc)];
-        for axis in 0..2 {
-            let (sway, sway_rate, sway_acc) = sways.get(axis).copied().unwrap_or_default();
+        // The measured disturbance without the observer's estimate (held: it is the integral
+        // action, not the sea), per component: x's velocity and sway rows, y's, the hoist's.
+        let mut measured = [0.0; WAVE_PARTS];
+        for (axis, (sway, _, sway_acc)) in sways.iter().enumerate() {
             let ua = u.get(axis).copied().unwrap_or(f64::NAN);
+            let a = [x_acc, y_acc].get(axis).copied().unwrap_or(f64::NAN);
+            if let Some(slot) = measured.get_mut(2 * axis..2 * axis + 2) {
+                slot.copy_from_slice(&[a - linear_v(ua, *sway), sway_acc - linear_w(ua, *sway)]);
+            }
+        }
+        if let Some(slot) = measured.get_mut(4) {
+            *slot = l_acc - (u_hoist + mp * g) / mp;
+        }
+        let factors = self.wave_factors(h);
+        let wave = match (&factors, internal.started) {
+            (Some(_), true) => Some(self.wave_parts(&measured, &internal.wave, period)),
+            _ => None,
+        };
+        let part = |j: usize| {
+            let at = |a: &[f64; WAVE_PARTS]| a.get(j).copied().unwrap_or(f64::NAN);
+            wave.as_ref().map(|(dev, rate)| (at(dev), at(rate)))
+        };
+        let at = |j: usize| measured.get(j).copied().unwrap_or(f64::NAN);
+        for axis in 0..2 {
+            let (sway, sway_rate, _) = sways.get(axis).copied().unwrap_or_default();
             let d = [
-                [x_acc, y_acc].get(axis).copied().unwrap_or(f64::NAN) - linear_v(ua, sway)
-                    + observed.get(axis).copied().unwrap_or(f64::NAN),
-                sway_acc - linear_w(ua, sway),
+                at(2 * axis) + observed.get(axis).copied().unwrap_or(f64::NAN),
+                at(2 * axis + 1),
             ];
             let sr = sway_ref.get(axis).copied().unwrap_or(f64::NAN);
             let xi = [
@@ -761,15 +815,11 @@ impl ModelPredictive {
                 sway_rate,
             ];
             let axis_settings = self.axis(axis, period, h, internal, u_r.get(axis).copied().unwrap_or(0.0));
-            let [(dev_v, rate_v), (dev_w, rate_w)] = [wave_of(2 * axis, d[0]), wave_of(2 * axis + 1, d[1])];
-            if let Some(slot) = measured.get_mut(2 * axis..2 * axis + 2) {
-                slot.copy_from_slice(&d);
-            }
-            let wave = match (&factors, predict) {
-                (Some(f), true) => Some(([dev_v, dev_w], [rate_v, rate_w], f)),
+            let parts = match (part(2 * axis), part(2 * axis + 1), &factors) {
+                (Some((dv, rv)), Some((dw, rw)), Some(f)) => Some(([dv, dw], [rv, rw], f)),
                 _ => None,
             };
-            let wave = wave.as_ref().map(|(dev, rate, f)| (&dev[..], &rate[..], *f));
+            let wave = parts.as_ref().map(|(dev, rate, f)| (&dev[..], &rate[..], *f));
             visit(
                 axis,
                 &condense::<4>(&step, &xi, &d, wave, &axis_settings, Some((s.sway_limit, sr))),
@@ -777,19 +827,14 @@ impl ModelPredictive {
         }
         let hoist_step = hoist_step(mp, h);
         let [_, _, observed_hoist] = *observed;
-        let d = [l_acc - (u_hoist + mp * g) / mp + observed_hoist];
+        let d = [at(4) + observed_hoist];
         let xi = [e.z, e_dot.z];
         let settings = self.axis(2, period, h, internal, u_r_hoist);
-        let [d_hoist] = d;
-        if let Some(slot) = measured.get_mut(4) {
-            *slot = d_hoist;
-        }
-        let (dev, rate) = wave_of(4, d_hoist);
-        let wave = match (&factors, predict) {
-            (Some(f), true) => Some(([dev], [rate], f)),
+        let parts = match (part(4), &factors) {
+            (Some((dev, rate)), Some(f)) => Some(([dev], [rate], f)),
             _ => None,
         };
-        let wave = wave.as_ref().map(|(dev, rate, f)| (&dev[..], &rate[..], *f));
+        let wave = parts.as_ref().map(|(dev, rate, f)| (&dev[..], &rate[..], *f));
         visit(2, &condense::<2>(&hoist_step, &xi, &d, wave, &settings, None))?;
         Ok(measured)
     }
@@ -814,6 +859,39 @@ impl ModelPredictive {
             (sin, cos) = (sin * turn_cos + cos * turn_sin, cos * turn_cos - sin * turn_sin);
         }
         Some(out)
+    }
+
+    /// Each component's wave part `dev` and rate from its low-passes (before this sample):
+    /// `dev~ = d - d_m` and `r~ = (d - d_f) / tau_f` see the harmonic of `w` through the two
+    /// filters, `1 - 1 / (1 + i w tau_m)` and `i w / (1 + i w tau_f)`, so the two are solved
+    /// for the harmonic's value and rate: `[dev~, r~ / w] = M [dev, rate / w]` with
+    /// `M = [[Re(1 - H_m), Im(1 - H_m)], [Re(G), Im(G)]]`, `G = i / (1 + i w tau_f)` (for a
+    /// value x and quadrature y = rate / w, a filter F gives Re(F) x + Im(F) y). Without it the
+    /// 15 s mean keeps 8 % of a 7.5 s wave and the 0.2 s filter's rate lags 10 degrees.
+    fn wave_parts(
+        &self,
+        measured: &[f64; WAVE_PARTS],
+        wave: &[[f64; WAVE_PARTS]; 2],
+        period: f64,
+    ) -> ([f64; WAVE_PARTS], [f64; WAVE_PARTS]) {
+        let w = 2.0 * core::f64::consts::PI / self.settings.wave_period;
+        let tau_f = WAVE_FILTER.max(period);
+        let (wm, wf) = (w * WAVE_MEAN.max(period), w * tau_f);
+        let (dm, df) = (1.0 + wm * wm, 1.0 + wf * wf);
+        let (a11, a12, a21, a22) = (wm * wm / dm, wm / dm, wf / df, 1.0 / df);
+        let det = a11 * a22 - a12 * a21;
+        let [filtered, mean] = wave;
+        let (mut dev, mut rate) = ([0.0; WAVE_PARTS], [0.0; WAVE_PARTS]);
+        for (j, d) in measured.iter().enumerate() {
+            let at = |a: &[f64; WAVE_PARTS]| a.get(j).copied().unwrap_or(f64::NAN);
+            let seen_dev = d - at(mean);
+            let seen_quadrature = (d - at(filtered)) / tau_f / w;
+            if let (Some(x), Some(r)) = (dev.get_mut(j), rate.get_mut(j)) {
+                *x = (a22 * seen_dev - a12 * seen_quadrature) / det;
+                *r = w * (a11 * seen_quadrature - a21 * seen_dev) / det;
+            }
+        }
+        (dev, rate)
     }
 
     /// The disturbance observer's estimate at this sample: the last estimate moved by
@@ -963,8 +1041,13 @@ struct AxisSettings {
     feedforward: f64,
 }
 
+/// A disturbance's prediction for [`condense`]: its wave part and rate per component, and the
+/// factors `[a_k - 1, b_k]` of each horizon step.
+type WavePrediction<'a> = (&'a [f64], &'a [f64], &'a [[f64; 2]; N]);
+
 /// The condensed problem of one axis: with `s_i = A^i B` and the free response
-/// `f_k = A^k xi~_0 + sum_(i<k) A^i E d`, the state is `xi~_k = f_k + sum_(j<k) s_(k-1-j) u~_j`, so
+/// `f_k = A^k xi~_0 + sum_(i<k) A^i E d_(k-1-i)` (`d_k = d` held, or its prediction over step k:
+/// `wave`), the state is `xi~_k = f_k + sum_(j<k) s_(k-1-j) u~_j`, so
 /// `H_ij = sum_(k > max(i,j)) s_(k-1-i)' Q s_(k-1-j) + r [i=j] + r_d (D'D)_ij` and
 /// `g_j = sum_(k > j) s_(k-1-j)' Q f_k`, the cost being `u~'H u~ + 2 g'u~` (+ a constant). In
 /// x = u~ / F: `P = 2 F^2 H`, `q = 2 F g`, both divided by the mean of P's diagonal. `sway`: the
@@ -972,10 +1055,6 @@ struct AxisSettings {
 ///
 /// The sum in H has Toeplitz structure: `H_ij = H_(i+1)(j+1) + c(N-1-i, N-1-j)` with
 /// `c(a, b) = s_a' Q s_b`, so each diagonal is a running sum from the bottom right.
-/// A disturbance's prediction for [`condense`]: its wave part and rate per component, and the
-/// factors `[a_k - 1, b_k]` of each horizon step.
-type WavePrediction<'a> = (&'a [f64], &'a [f64], &'a [[f64; 2]; N]);
-
 fn condense<const NX: usize>(
     step: &AxisStep<NX>,
     xi0: &[f64; NX],
@@ -1327,6 +1406,7 @@ impl Controller for ModelPredictive {
             disturbance: [0.0; 3],
             predicted: [0.0; 3],
             wave: [[0.0; WAVE_PARTS]; 2],
+            wave_samples: 0.0,
             governor: GovernorState::START,
         }
     }
@@ -1411,19 +1491,7 @@ impl Controller for ModelPredictive {
             *p = at(&qd) + period * (at(&qdd) + at(&observed));
         }
         next.disturbance = observed;
-        // The disturbance's low-passes for its prediction (started at its first value).
-        let [filtered, mean] = &mut next.wave;
-        for (j, d) in measured.iter().enumerate() {
-            let (Some(f), Some(mn)) = (filtered.get_mut(j), mean.get_mut(j)) else {
-                continue;
-            };
-            if before.started {
-                *f += (d - *f) * (period / WAVE_FILTER).min(1.0);
-                *mn += (d - *mn) * (period / WAVE_MEAN).min(1.0);
-            } else {
-                (*f, *mn) = (*d, *d);
-            }
-        }
+        (next.wave, next.wave_samples) = advanced_wave(&before, &measured, period);
         next.started = true;
         Ok(out)
     }
@@ -1546,14 +1614,45 @@ mod tests {
     /// in its place (the governor's state last).
     #[test]
     fn the_internal_states_round_trip_through_numbers() {
-        let law = ModelPredictive::new(MpcSettings::STANDARD, CraneParams::default()).unwrap();
+        let mut settings = MpcSettings::STANDARD;
+        settings.wave_period = 7.5;
+        let law = ModelPredictive::new(settings, CraneParams::default()).unwrap();
         let mut internal = law.initial_internal();
-        let m = at_rest(10.0);
-        law.sample(&m, &mut internal, 1e-3, None).unwrap();
+        // Samples whose sway changes, so that every part (the two low-passes apart) differs.
+        for k in 0..700 {
+            let mut m = at_rest(10.0);
+            m.time = k as f64 * 1e-3;
+            m.state = State::at_rest([0.0, 0.0, 10.0, 0.02 * (3.0 * m.time).sin(), 0.0]);
+            law.sample(&m, &mut internal, 1e-3, None).unwrap();
+        }
+        let [filtered, mean] = internal.wave;
+        assert!(filtered != mean && internal.wave_samples == 700.0);
         let values = internal.values();
         let back = MpcInternal::from_values(&values).unwrap();
         assert_eq!(back, internal);
         assert_eq!(back.values(), values);
+    }
+
+    /// Through the law table, a refused sample leaves the MPC's states as they were (the MPC
+    /// samples its states in place under the rollback's copy).
+    #[test]
+    fn a_refused_sample_changes_nothing() {
+        let mpc = ModelPredictive::new(MpcSettings::STANDARD, CraneParams::default()).unwrap();
+        let law = crate::control::Law::Mpc(mpc);
+        let mut internal = law.initial_internal();
+        let m = at_rest(10.0);
+        law.sample_if(&m, &mut internal, 1e-3, |_| Ok(())).unwrap();
+        let before = internal;
+        let mut later = m;
+        later.time = 1e-3;
+        let refused = law.sample_if(&later, &mut internal, 1e-3, |_| {
+            Err(Error::NonFiniteResult { name: "a refusal" })
+        });
+        assert!(refused.is_err());
+        assert_eq!(internal, before);
+        later.state = State::at_rest([0.0, 0.0, -1.0, 0.0, 0.0]); // a rope the model refuses
+        assert!(law.sample_if(&later, &mut internal, 1e-3, |_| Ok(())).is_err());
+        assert_eq!(internal, before);
     }
 
     /// The summed finiteness check finds one NaN or infinity in any part, the governor's line
@@ -1563,11 +1662,18 @@ mod tests {
         let law = ModelPredictive::new(MpcSettings::STANDARD, CraneParams::default()).unwrap();
         let mut internal = law.initial_internal();
         law.sample(&at_rest(10.0), &mut internal, 1e-3, None).unwrap();
+        let start = MpcInternal::LEN - GovernorState::LEN;
+        let wave = 4 + 3 * (N + 2 * MPC_ROWS) + 6;
         let places = [
             0,
             5,
-            4 + 3 * (N + 2 * MPC_ROWS) - 1,
-            MpcInternal::LEN - GovernorState::LEN,
+            wave - 1,
+            wave,
+            wave + 9,
+            wave + 10,
+            start,
+            start + 1,
+            start + 2,
             MpcInternal::LEN - 1,
         ];
         let mut large = internal;
@@ -1590,6 +1696,15 @@ mod tests {
         let start = MpcInternal::LEN - GovernorState::LEN;
         if k < 3 {
             state.applied[k] = value;
+        } else if k >= 4 + axes && k < 4 + axes + 3 {
+            state.disturbance[k - 4 - axes] = value;
+        } else if k >= 4 + axes + 3 && k < 4 + axes + 6 {
+            state.predicted[k - 4 - axes - 3] = value;
+        } else if k >= 4 + axes + 6 && k < 4 + axes + 6 + 2 * WAVE_PARTS {
+            let j = k - 4 - axes - 6;
+            state.wave[j / WAVE_PARTS][j % WAVE_PARTS] = value;
+        } else if k == 4 + axes + 6 + 2 * WAVE_PARTS {
+            state.wave_samples = value;
         } else if k >= 4 && k < 4 + axes {
             let j = k - 4;
             let (axis, r) = (j / (N + 2 * MPC_ROWS), j % (N + 2 * MPC_ROWS));
@@ -1640,6 +1755,49 @@ mod tests {
         }
         let held = ModelPredictive::new(MpcSettings::STANDARD, CraneParams::default()).unwrap();
         assert!(held.wave_factors(h).is_none());
+    }
+
+    /// The low-passes and their inversion at the sea's frequency recover a harmonic's wave part
+    /// and rate from the measured values alone, `d = 0.4 + 0.3 sin(w t + 0.7)`, to a share of
+    /// its amplitude. Measured at 1 ms: 4.1 % at 20 s (the running-average start), 0.28 % at
+    /// 60 s (what the continuous-time inversion misses of the discrete filters); at 0.3 s, past
+    /// the rate filter's 0.2 s (a backward difference, its half-sample lag not inverted): 13.6 %
+    /// and 3.8 %. Without the inversion it was 21 % at the peak in steady state (a review).
+    #[test]
+    fn the_wave_parts_recover_a_harmonic() {
+        let mut settings = MpcSettings::STANDARD;
+        settings.wave_period = 7.5;
+        let law = ModelPredictive::new(settings, CraneParams::default()).unwrap();
+        let w = 2.0 * core::f64::consts::PI / 7.5;
+        let (mean, amplitude, phase) = (0.4, 0.3, 0.7);
+        for (period, allowed_at) in [(1e-3, [0.1, 0.02]), (0.3, [0.3, 0.1])] {
+            for (end, allowed) in [20.0, 60.0].into_iter().zip(allowed_at) {
+                let mut before = Before {
+                    started: false,
+                    applied: [0.0; 3],
+                    wave: [[0.0; WAVE_PARTS]; 2],
+                    wave_samples: 0.0,
+                };
+                let samples = (end / period) as usize;
+                let mut worst: f64 = 0.0;
+                for k in 0..=samples {
+                    let t = k as f64 * period;
+                    let d = mean + amplitude * (w * t + phase).sin();
+                    let measured = [d; WAVE_PARTS];
+                    if k == samples {
+                        let (dev, rate) = law.wave_parts(&measured, &before.wave, period);
+                        let true_dev = amplitude * (w * t + phase).sin();
+                        let true_rate = amplitude * w * (w * t + phase).cos();
+                        worst = worst
+                            .max((dev[0] - true_dev).abs())
+                            .max((rate[0] - true_rate).abs() / w);
+                    }
+                    (before.wave, before.wave_samples) = advanced_wave(&before, &measured, period);
+                    before.started = true;
+                }
+                assert!(worst < allowed * amplitude, "period {period}, {end} s: {worst}");
+            }
+        }
     }
 
     /// A budget of one iteration ends unconverged, says so (residual above the tolerance) and
