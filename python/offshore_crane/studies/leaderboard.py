@@ -10,6 +10,8 @@ a grid: Tp at 0.8, 1 and 1.2 times the sea state's, waves from 90 (beam), 135 an
 degrees, the laws' payload belief 5 % light, exact and 5 % heavy, and the move ending on a short
 (4 m) or a long (16 m) rope; ``seeds`` seas each. Every law meets the same seas in the same
 conditions (the campaign's pairing), so each of its runs has TP-SMC's run as its pair.
+The MPC is also told the sea state's peak period (``wave_period``), with which it predicts the
+measured disturbance; in the grid's shifted seas that period is 20 % off.
 
 Each cell is a campaign (``offshore_crane.campaign``) stored in ``OUT/parts/NAME/``: resumable,
 and run on a Dask cluster with ``client``. The ideal cells run first (the drive limits come from
@@ -160,8 +162,12 @@ def _document(
         controller = dict(LAWS[label])
         if LAWS[label]["kind"] != "tp-pd":
             controller["model"] = {"payload_mass": PAYLOAD}  # the axis sets the belief
-        if limits is not None and controller["kind"] == "mpc":
-            controller["force_limit"] = [limits[0], limits[1], MPC_HOIST_LIMIT]
+        if controller["kind"] == "mpc":
+            # Told the sea state's peak period, as a forecast gives it: the grid's Tp is up to
+            # 20 % off it (docs/control.md, the wave predictor).
+            controller["wave_period"] = s.tp
+            if limits is not None:
+                controller["force_limit"] = [limits[0], limits[1], MPC_HOIST_LIMIT]
         doc["run"].append({"label": label, "controller": controller})
     if hardware == "delay 50 ms":
         doc["hardware"] = {"measurement_delay": 0.05}
