@@ -172,11 +172,18 @@ impl GovernorState {
         ]
     }
 
-    /// The time of the `k`-th newest entry (0 the newest; NaN past the ring).
+    /// The entries that hold a planned reference, newest first.
+    fn newest_first(&self) -> impl Iterator<Item = &[f64; ENTRY]> + '_ {
+        (0..self.filled).filter_map(move |k| {
+            self.entries
+                .get((self.newest + HISTORY_ENTRIES - k) % HISTORY_ENTRIES)
+        })
+    }
+
+    /// The time of the `k`-th newest entry (0 the newest; NaN past those filled).
     fn entry_time(&self, k: usize) -> f64 {
-        let index = (self.newest + HISTORY_ENTRIES - k % HISTORY_ENTRIES) % HISTORY_ENTRIES;
-        self.entries
-            .get(index)
+        self.newest_first()
+            .nth(k)
             .and_then(|e| e.first())
             .copied()
             .unwrap_or(f64::NAN)
@@ -261,11 +268,7 @@ impl GovernorState {
     fn planned_at(&self, tau: f64, time: f64, planned: &ActuatedReference) -> ActuatedReference {
         let now = entry_of(time, planned);
         let mut later = now;
-        for k in 0..self.filled {
-            let index = (self.newest + HISTORY_ENTRIES - k) % HISTORY_ENTRIES;
-            let Some(entry) = self.entries.get(index) else {
-                break;
-            };
+        for entry in self.newest_first() {
             if entry.first().is_some_and(|t| *t <= tau) {
                 return hermite(entry, &later, tau);
             }
@@ -281,11 +284,7 @@ impl GovernorState {
         if !(still(at_tau) && still(planned)) {
             return false;
         }
-        for k in 0..self.filled {
-            let index = (self.newest + HISTORY_ENTRIES - k) % HISTORY_ENTRIES;
-            let Some(entry) = self.entries.get(index) else {
-                break;
-            };
+        for entry in self.newest_first() {
             if entry.first().is_some_and(|t| *t < tau) {
                 break;
             }
@@ -301,12 +300,7 @@ impl GovernorState {
         if self.filled == 0 {
             return time;
         }
-        let index = (self.newest + HISTORY_ENTRIES + 1 - self.filled) % HISTORY_ENTRIES;
-        self.entries
-            .get(index)
-            .and_then(|e| e.first())
-            .copied()
-            .unwrap_or(time)
+        self.entry_time(self.filled - 1)
     }
 
     /// The sample at `time`, with `planned` the planned reference there and `bounds` the axes'
