@@ -437,3 +437,117 @@ def test_the_mpc_is_tuned_within_its_ranges():
     assert r.train_tuned <= r.train_initial
     assert set(r.gains) == set(bounds)
     assert all(bounds[k][0] <= v <= bounds[k][1] for k, v in r.gains.items())
+
+
+class _Metrics:
+    def __init__(self, **values):
+        self.__dict__.update({"max_fx": 0.0, "max_fy": 0.0, "max_fl": 0.0} | values)
+
+
+class _Run:
+    """A stand-in for a run result: whether it completed, and its metrics."""
+
+    def __init__(self, complete=True, **values):
+        self.complete = complete
+        self._metrics = _Metrics(**values)
+
+    def metrics(self):
+        return self._metrics
+
+
+def test_the_relative_objective_counts_a_mild_sea_as_much_as_a_rough_one():
+    w = {"rmse_after_arrival_y": 1.0, "residual_lateral_sway": 1.0}
+    start = [
+        _Run(rmse_after_arrival_y=0.01, residual_lateral_sway=0.001),  # a mild sea
+        _Run(rmse_after_arrival_y=1.0, residual_lateral_sway=0.1),
+    ]  # a rough one
+    # A candidate twice as bad in the mild sea and half as bad in the rough one, on both metrics.
+    mixed = [
+        _Run(rmse_after_arrival_y=0.02, residual_lateral_sway=0.002),
+        _Run(rmse_after_arrival_y=0.5, residual_lateral_sway=0.05),
+    ]
+    assert tuning.relative_objective_of(mixed, start, w) == pytest.approx(0.0, abs=1e-15)
+    # The absolute objective calls it half as bad, (0.022 + 0.55) / 2 against (0.011 + 1.1) / 2:
+    # the rough sea's metres lead it.
+    assert tuning.objective_of(mixed, w) == pytest.approx(0.286, rel=1e-14)
+    assert tuning.objective_of(start, w) == pytest.approx(0.5555, rel=1e-14)
+    # Every metric twice the start's in every sea: the mean of the weighted logs, 2 log 2.
+    worse = [
+        _Run(
+            rmse_after_arrival_y=2 * r.metrics().rmse_after_arrival_y,
+            residual_lateral_sway=2 * r.metrics().residual_lateral_sway,
+        )
+        for r in start
+    ]
+    assert tuning.relative_objective_of(worse, start, w) == pytest.approx(2 * math.log(2), rel=1e-14)
+    assert tuning.relative_objective_of(start, start, w) == 0.0
+
+
+def test_the_relative_objective_floors_metrics_near_zero_and_prices_failures():
+    w = {"rmse_after_arrival_l": 1.0}
+    # The median of the start's is 1e-2: its floor is 1e-4, under which nothing is a ratio.
+    start = [
+        _Run(rmse_after_arrival_l=1e-9),
+        _Run(rmse_after_arrival_l=1e-2),
+        _Run(rmse_after_arrival_l=3e-2),
+    ]
+    tiny = [
+        _Run(rmse_after_arrival_l=1e-12),
+        _Run(rmse_after_arrival_l=1e-2),
+        _Run(rmse_after_arrival_l=3e-2),
+    ]
+    assert tuning.relative_objective_of(tiny, start, w) == 0.0  # both under the floor
+    grown = [
+        _Run(rmse_after_arrival_l=1e-3),
+        _Run(rmse_after_arrival_l=1e-2),
+        _Run(rmse_after_arrival_l=3e-2),
+    ]
+    assert tuning.relative_objective_of(grown, start, w) == pytest.approx(math.log(10) / 3, rel=1e-14)
+    # A run that fails costs PENALTY times the weights' sum; where the start failed, its median stands in.
+    failed = [_Run(complete=False), *start[1:]]
+    assert tuning.relative_objective_of(failed, start, w) == pytest.approx(tuning.PENALTY / 3, rel=1e-14)
+    start_failed = [_Run(complete=False), *start[1:]]
+    at_median = [_Run(rmse_after_arrival_l=2e-2), *start[1:]]  # the median of the two that completed
+    assert tuning.relative_objective_of(at_median, start_failed, w) == pytest.approx(0.0, abs=1e-15)
+    # The peak force beyond a limit is priced as the absolute objective prices it.
+    limits = [(1.0, 1.0, 1.0)] * 3
+    pushing = [_Run(rmse_after_arrival_l=1e-2, max_fx=1.5), *start[1:]]
+    assert tuning.relative_objective_of(pushing, start, w, limits) == pytest.approx(
+        (math.log(1e-2 / 1e-4) + tuning.PENALTY * 0.5) / 3, rel=1e-14
+    )
+
+
+def test_the_relative_objective_refuses_what_it_cannot_weigh():
+    start = [_Run(rmse_after_arrival_l=0.0), _Run(rmse_after_arrival_l=0.0)]
+    with pytest.raises(
+        oc.InvalidInputError, match="cannot weigh rmse_after_arrival_l: the initial controller's median"
+    ):
+        tuning.relative_objective_of(start, start, {"rmse_after_arrival_l": 1.0})
+    with pytest.raises(oc.InvalidInputError, match="1 runs against 2 initial ones: must be paired"):
+        tuning.relative_objective_of(start[:1], start, {"rmse_after_arrival_l": 1.0})
+    with pytest.raises(oc.InvalidInputError, match="objective = 'best' is not allowed: must be one of"):
+        tuning.tune(oc.TPSMC(), seas([1]), maxiter=1, popsize=2, progress=False, objective="best")
+
+
+def test_a_relative_search_starts_at_zero_and_its_file_key_is_checked(tmp_path):
+    bounds = {"k1": (1.0, 60.0), "boundary_layer": (0.002, 0.2)}
+    r = tuning.tune(
+        oc.TPSMC(),
+        seas([1, 2]),
+        held_out=seas([11]),
+        gains=bounds,
+        maxiter=2,
+        popsize=3,
+        progress=False,
+        objective="relative",
+    )
+    assert r.train_initial == 0.0 and r.held_out_initial == 0.0  # the start against itself
+    assert r.train_tuned <= 0.0
+    path = tmp_path / "t.toml"
+    path.write_text(TUNING.replace("[tune]", '[tune]\nobjective = "relative"'))
+    assert tuning.load_tuning(path).options["objective"] == "relative"
+    path.write_text(TUNING.replace("[tune]", '[tune]\nobjective = "ratio"'))
+    with pytest.raises(
+        ScenarioError, match=r"tune\.objective = 'ratio': must be one of 'absolute', 'relative'"
+    ):
+        tuning.load_tuning(path)

@@ -130,6 +130,7 @@ def _tune(t: Any, threads: int | None, checkpoint: Any, resume: Any) -> Any:
         maxiter=o["maxiter"],
         popsize=o["popsize"],
         seed=o["seed"],
+        objective=o["objective"],
         threads=threads,
         checkpoint=checkpoint,
         resume=resume,

@@ -17,6 +17,13 @@ that diverges or has a NaN metric, and of 1000 times the excess for a peak force
 penalty is 1000, or 1000 times the initial controller's worst finite run where that is larger
 (weights on forces in N give sums of 1e5): a failed or overflowing run then ranks below every
 run that works, whatever the weights' scale.
+
+With ``objective = "relative"`` each run's metric is taken against the initial controller's in the
+same scenario: the weighted sum of ``log(max(m, f) / max(m0, f))``, the floor ``f`` a hundredth
+of the initial controller's median of that metric over the set (where its own run failed, m0 is
+that median). Every sea then counts alike, the mildest as much as the roughest (an absolute sum
+is led by the rough seas' metres), and 0 is the initial controller; a failed run costs
+:data:`PENALTY` times the sum of the weights' magnitudes.
 If the search ends worse on the training set than where it started (it cannot with the start in
 the first population, but bounds as wide as 1e-300 to 1e300 lose the start's last digits in
 differential evolution's scaling), the initial gains are returned.
@@ -34,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from .._core import InvalidInputError
-from ..config.schema import Check, Invalid, Reader, integer, number
+from ..config.schema import Check, Invalid, Reader, integer, number, text
 from ..control import (
     ASMC,
     DPF,
@@ -61,6 +68,8 @@ __all__ = [
     "DEFAULT_BOUNDS",
     "DEFAULT_WEIGHTS",
     "PENALTY",
+    "OBJECTIVES",
+    "relative_objective_of",
 ]
 
 Controller = CoreController
@@ -72,6 +81,13 @@ DEFAULT_WEIGHTS = {
     "residual_longitudinal_sway": 10.0,
 }
 """The default objective's weights (m, and m/rad for the sway)."""
+OBJECTIVES = ("absolute", "relative")
+"""How the metrics enter the objective: as they are, or against the initial controller's in the
+same scenario (the module docs)."""
+RELATIVE_FLOOR = 0.01
+"""The relative objective's floor under a metric, as a share of the initial controller's median
+of it over the set: a metric the initial controller nearly zeroes (the rope's RMSE with an exact
+model) is not a ratio to noise."""
 PENALTY = 1000.0
 """Added for a run that diverges or whose weighted metric is NaN or infinite (at least; see
 :func:`failure_penalty`)."""
@@ -243,11 +259,7 @@ def objective_of(
     triple [fx, fy, fl] for every run, or one triple per run; ``penalty`` what a failed run
     costs (:func:`failure_penalty`)."""
     total = 0.0
-    per_run = (
-        force_limits is not None
-        and len(force_limits) == len(results)
-        and all(lim is None or isinstance(lim, (tuple, list, np.ndarray)) for lim in force_limits)
-    )
+    per_run = force_limits is not None and _per_run(force_limits, results)
     for i, r in enumerate(results):
         limits = force_limits[i] if per_run and force_limits is not None else force_limits
         # A run's limits may be None (no limit: the initial controller's own run did not finish).
@@ -258,15 +270,77 @@ def objective_of(
         with np.errstate(over="ignore"):
             value = sum(w * getattr(m, k) for k, w in weights.items())
         total += value if math.isfinite(value) else penalty  # an overflow is a failure, not a number
-        if limits is not None:
-            peaks = (m.max_fx, m.max_fy, m.max_fl)
-            for p, lim in zip(peaks, limits, strict=False):
-                if lim > 0:
-                    total += penalty * max(0.0, p / max(lim, MIN_FORCE_LIMIT) - 1.0)
-                elif p > 0:
-                    total += (
-                        penalty  # a limit of 0 N (the initial run used no force there): any force exceeds it
-                    )
+        total += _force_penalty(m, limits, penalty)
+    return total / max(len(results), 1)
+
+
+def _per_run(force_limits: Sequence[Any], results: Sequence[Any]) -> bool:
+    """Whether ``force_limits`` is one triple per run (else one triple for all)."""
+    return len(force_limits) == len(results) and all(
+        lim is None or isinstance(lim, (tuple, list, np.ndarray)) for lim in force_limits
+    )
+
+
+def _force_penalty(m: Any, limits: Sequence[float] | None, penalty: float) -> float:
+    """``penalty`` times each peak force's relative excess over its limit (None: no limit)."""
+    if limits is None:
+        return 0.0
+    total = 0.0
+    for p, lim in zip((m.max_fx, m.max_fy, m.max_fl), limits, strict=False):
+        if lim > 0:
+            total += penalty * max(0.0, p / max(lim, MIN_FORCE_LIMIT) - 1.0)
+        elif p > 0:
+            total += penalty  # a limit of 0 N (the initial run used no force there): any force exceeds it
+    return total
+
+
+def relative_objective_of(
+    results: Sequence[Any],
+    initial: Sequence[Any],
+    weights: dict[str, float],
+    force_limits: Sequence[Any] | None = None,
+) -> float:
+    """The relative objective (the module docs) of one controller's ``results`` against the
+    ``initial`` controller's runs of the same scenarios, in the same order, with the force
+    penalty of :func:`objective_of`.
+
+    Raises
+    ------
+    InvalidInputError
+        For unpaired runs, or a weighted metric whose initial median is not above zero (no
+        ratio can weigh it).
+    """
+    if len(results) != len(initial):
+        raise InvalidInputError(
+            f"relative_objective_of: {len(results)} runs against {len(initial)} initial ones: must be paired"
+        )
+    penalty = PENALTY * max(sum(abs(w) for w in weights.values()), 1.0)
+    reference = [r.metrics() if r.complete else None for r in initial]
+    typical: dict[str, float] = {}
+    for k in weights:
+        own = [v for m in reference if m is not None and math.isfinite(v := float(getattr(m, k)))]
+        typical[k] = float(np.median(own)) if own else math.nan
+        if not typical[k] > 0:
+            raise InvalidInputError(
+                f"objective = 'relative' cannot weigh {k}: the initial controller's median of it is "
+                f"{typical[k]!r} over the set (must be > 0); drop it from the weights or use 'absolute'"
+            )
+    per_run = force_limits is not None and _per_run(force_limits, results)
+    total = 0.0
+    for i, (r, m0) in enumerate(zip(results, reference, strict=True)):
+        if not r.complete:
+            total += penalty
+            continue
+        m = r.metrics()
+        value = 0.0
+        for k, w in weights.items():
+            floor = RELATIVE_FLOOR * typical[k]
+            v0 = math.nan if m0 is None else float(getattr(m0, k))
+            v0 = v0 if math.isfinite(v0) else typical[k]  # its own run failed: a typical one
+            value += w * math.log(max(float(getattr(m, k)), floor) / max(v0, floor))
+        total += value if math.isfinite(value) else penalty  # a NaN metric is a failure
+        limits = force_limits[i] if per_run and force_limits is not None else force_limits
+        total += _force_penalty(m, limits, penalty)
     return total / max(len(results), 1)
 
 
@@ -381,6 +455,7 @@ def tune(
     force_tolerance: float = 0.0,
     checkpoint: Callable[[Checkpoint], None] | None = None,
     resume: Checkpoint | None = None,
+    objective: str = "absolute",
 ) -> TuningResult:
     """Tunes ``controller``'s gains (``gains``: key to (low, high); default
     :data:`DEFAULT_BOUNDS` for its kind) to minimize the objective over ``scenarios`` (each run
@@ -393,6 +468,9 @@ def tune(
     each limit raised by the relative ``force_tolerance`` (>= 0). The three may mix: ``["initial",
     "initial", 2.5e5]`` holds the horizontal peaks to the initial controller's and the hoist to
     250 kN.
+
+    ``objective`` is ``"absolute"`` (the weighted metrics as they are) or ``"relative"`` (each
+    against the initial controller's in the same scenario; the module docs).
 
     ``checkpoint`` gets the search's state after every generation and ``resume`` continues from
     one (:func:`minimize`): ``offshore-crane tune --out DIR`` stores it, ``--resume`` reads it.
@@ -410,6 +488,8 @@ def tune(
     unseen = [s.replace(record_every=0) for s in held_out_conditions]
     if not scenarios:
         raise InvalidInputError("tune needs at least one training scenario")
+    if objective not in OBJECTIVES:
+        raise InvalidInputError(f"objective = {objective!r} is not allowed: must be one of {OBJECTIVES}")
     bounds = dict(gains if gains is not None else DEFAULT_BOUNDS[type(controller)])
     weights = dict(DEFAULT_WEIGHTS if weights is None else weights)
     keys = list(bounds)
@@ -496,13 +576,15 @@ def tune(
         results = simulate_batch(batch, threads=threads)
         runs[0] += len(batch)
         n = len(cases)
-        return [
-            objective_of(results[i * n : (i + 1) * n], weights, limits(cases, which), penalty)
-            for i in range(len(candidates))
-        ]
+        return [score(results[i * n : (i + 1) * n], cases, which) for i in range(len(candidates))]
+
+    def score(results: list[Any], cases: list[Scenario], which: str) -> float:
+        if objective == "relative":
+            return relative_objective_of(results, initial(cases, which), weights, limits(cases, which))
+        return objective_of(results, weights, limits(cases, which), penalty)
 
     def initial_objective(cases: list[Scenario], which: str) -> float:
-        return objective_of(initial(cases, which), weights, limits(cases, which), penalty)
+        return score(initial(cases, which), cases, which)
 
     def func(x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(x.T).T if x.ndim == 1 else x
@@ -618,6 +700,7 @@ TUNE_SCHEMA: dict[str, Check | None] = {
     "force_tolerance": number(0),  # relative to the initial controller's peaks
     "conditions": None,  # a table of key = { low, high }, read as a campaign's random axes below
     "held_out_conditions": integer(0, 10_000),
+    "objective": text(OBJECTIVES),
 }
 """The ``[tune]`` table's keys and their checks (docs/control.md, "Tuning")."""
 
@@ -633,6 +716,7 @@ TUNE_DEFAULTS: dict[str, Any] = {
     "force_tolerance": 0.0,
     "conditions": None,
     "held_out_conditions": 0,
+    "objective": "absolute",
 }
 
 
@@ -754,6 +838,7 @@ def load_tuning(path: Any) -> TuningFile:
         "maxiter": o["maxiter"],
         "popsize": o["popsize"],
         "seed": seed,
+        "objective": o["objective"],
     }
     if gains is not None:
         bad = []
