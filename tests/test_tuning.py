@@ -181,7 +181,15 @@ def test_the_tune_command(tmp_path, capsys):
     assert t.train[0].ship.coefficients.tolist() != t.held_out[0].ship.coefficients.tolist()  # other seas
     assert main(["tune", str(path)]) == 0
     out = capsys.readouterr().out
-    assert "objective on the training seas" in out and "held-out seas" in out and "k1 = " in out
+    assert "absolute objective on the training seas" in out
+    assert "held-out seas" in out
+    assert "k1 = " in out
+    # The file's objective reaches the search: the relative one starts at 0 on every set.
+    path.write_text(TUNING.replace("[tune]", '[tune]\nobjective = "relative"'))
+    assert main(["tune", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "relative objective on the training seas: 0 -> " in out
+    assert "objective on the held-out seas: 0 -> " in out
 
 
 ENVELOPE = """
@@ -471,7 +479,8 @@ def test_the_relative_objective_counts_a_mild_sea_as_much_as_a_rough_one():
     # the rough sea's metres lead it.
     assert tuning.objective_of(mixed, w) == pytest.approx(0.286, rel=1e-14)
     assert tuning.objective_of(start, w) == pytest.approx(0.5555, rel=1e-14)
-    # Every metric twice the start's in every sea: the mean of the weighted logs, 2 log 2.
+    # Every metric twice the start's in every sea: the weighted mean of the logs, log 2, whatever
+    # the weights' scale.
     worse = [
         _Run(
             rmse_after_arrival_y=2 * r.metrics().rmse_after_arrival_y,
@@ -479,7 +488,18 @@ def test_the_relative_objective_counts_a_mild_sea_as_much_as_a_rough_one():
         )
         for r in start
     ]
-    assert tuning.relative_objective_of(worse, start, w) == pytest.approx(2 * math.log(2), rel=1e-14)
+    assert tuning.relative_objective_of(worse, start, w) == pytest.approx(math.log(2), rel=1e-14)
+    heavy = {"rmse_after_arrival_y": 3.0, "residual_lateral_sway": 1.0}
+    assert tuning.relative_objective_of(worse, start, heavy) == pytest.approx(math.log(2), rel=1e-14)
+    # Worse in y alone: 3/4 of log 2 with y weighted 3 to 1.
+    y_worse = [
+        _Run(
+            rmse_after_arrival_y=2 * r.metrics().rmse_after_arrival_y,
+            residual_lateral_sway=r.metrics().residual_lateral_sway,
+        )
+        for r in start
+    ]
+    assert tuning.relative_objective_of(y_worse, start, heavy) == pytest.approx(0.75 * math.log(2), rel=1e-14)
     assert tuning.relative_objective_of(start, start, w) == 0.0
 
 
@@ -503,9 +523,21 @@ def test_the_relative_objective_floors_metrics_near_zero_and_prices_failures():
         _Run(rmse_after_arrival_l=3e-2),
     ]
     assert tuning.relative_objective_of(grown, start, w) == pytest.approx(math.log(10) / 3, rel=1e-14)
-    # A run that fails costs PENALTY times the weights' sum; where the start failed, its median stands in.
+    # A run that fails, or has a NaN metric, costs PENALTY whatever the weights' scale; where the
+    # start failed, its median stands in.
     failed = [_Run(complete=False), *start[1:]]
     assert tuning.relative_objective_of(failed, start, w) == pytest.approx(tuning.PENALTY / 3, rel=1e-14)
+    doubled = {"rmse_after_arrival_l": 2.0}
+    assert tuning.relative_objective_of(failed, start, doubled) == pytest.approx(
+        tuning.PENALTY / 3, rel=1e-14
+    )
+    not_a_number = [_Run(rmse_after_arrival_l=math.nan), *start[1:]]
+    assert tuning.relative_objective_of(not_a_number, start, w) == pytest.approx(
+        tuning.PENALTY / 3, rel=1e-14
+    )
+    # A NaN in the start's own run: its median stands in, as for a failed one.
+    start_nan = [_Run(rmse_after_arrival_l=math.nan), *start[1:]]
+    assert tuning.relative_objective_of([_Run(rmse_after_arrival_l=2e-2), *start[1:]], start_nan, w) == 0.0
     start_failed = [_Run(complete=False), *start[1:]]
     at_median = [_Run(rmse_after_arrival_l=2e-2), *start[1:]]  # the median of the two that completed
     assert tuning.relative_objective_of(at_median, start_failed, w) == pytest.approx(0.0, abs=1e-15)
@@ -513,6 +545,9 @@ def test_the_relative_objective_floors_metrics_near_zero_and_prices_failures():
     limits = [(1.0, 1.0, 1.0)] * 3
     pushing = [_Run(rmse_after_arrival_l=1e-2, max_fx=1.5), *start[1:]]
     assert tuning.relative_objective_of(pushing, start, w, limits) == pytest.approx(
+        (math.log(1e-2 / 1e-4) + tuning.PENALTY * 0.5) / 3, rel=1e-14
+    )
+    assert tuning.relative_objective_of(pushing, start, doubled, limits) == pytest.approx(
         (math.log(1e-2 / 1e-4) + tuning.PENALTY * 0.5) / 3, rel=1e-14
     )
 
@@ -527,6 +562,36 @@ def test_the_relative_objective_refuses_what_it_cannot_weigh():
         tuning.relative_objective_of(start[:1], start, {"rmse_after_arrival_l": 1.0})
     with pytest.raises(oc.InvalidInputError, match="objective = 'best' is not allowed: must be one of"):
         tuning.tune(oc.TPSMC(), seas([1]), maxiter=1, popsize=2, progress=False, objective="best")
+    done = [_Run(rmse_after_arrival_l=1.0)]
+    for weights, pattern in [
+        ({"rmse_after_arrival_l": -1.0}, r"weights\['rmse_after_arrival_l'\] = -1.0 is not allowed .* > 0"),
+        ({"rmse_after_arrival_l": 0.0}, r"weights\['rmse_after_arrival_l'\] = 0.0 is not allowed"),
+        ({}, "give at least one metric"),
+    ]:
+        with pytest.raises(oc.InvalidInputError, match=pattern):
+            tuning.relative_objective_of(done, done, weights)
+    with pytest.raises(oc.InvalidInputError, match="completed none of its 1 runs"):
+        tuning.relative_objective_of(done, [_Run(complete=False)], {"rmse_after_arrival_l": 1.0})
+
+
+def test_a_relative_search_refuses_a_set_it_cannot_weigh_before_it_starts(monkeypatch):
+    # The held-out sea is shorter than the move: no metric after arrival, its median NaN. The
+    # refusal names the set and comes before any candidate runs.
+    short = [s.replace(duration=5.0) for s in seas([11])]
+    calls = []
+    monkeypatch.setattr(tuning, "minimize", lambda *a, **k: calls.append(1))
+    with pytest.raises(oc.InvalidInputError, match="over the held-out seas is nan"):
+        tuning.tune(
+            oc.TPSMC(),
+            seas([1]),
+            held_out=short,
+            gains={"k1": (1.0, 60.0)},
+            maxiter=1,
+            popsize=2,
+            progress=False,
+            objective="relative",
+        )
+    assert calls == []
 
 
 def test_a_relative_search_starts_at_zero_and_its_file_key_is_checked(tmp_path):
@@ -541,11 +606,23 @@ def test_a_relative_search_starts_at_zero_and_its_file_key_is_checked(tmp_path):
         progress=False,
         objective="relative",
     )
-    assert r.train_initial == 0.0 and r.held_out_initial == 0.0  # the start against itself
-    assert r.train_tuned <= 0.0
+    assert r.train_initial == 0.0  # the start against itself
+    assert r.held_out_initial == 0.0
+    # The default weights are 1 on each default metric: the tuned result recomputed so.
+    results = oc.simulate_batch([s.replace(controller=r.controller, record_every=0) for s in seas([1, 2])])
+    start = oc.simulate_batch([s.replace(controller=oc.TPSMC(), record_every=0) for s in seas([1, 2])])
+    ones = dict.fromkeys(tuning.DEFAULT_WEIGHTS, 1.0)
+    assert tuning.relative_objective_of(results, start, ones) == pytest.approx(
+        r.train_tuned, rel=1e-12, abs=1e-12
+    )
     path = tmp_path / "t.toml"
     path.write_text(TUNING.replace("[tune]", '[tune]\nobjective = "relative"'))
     assert tuning.load_tuning(path).options["objective"] == "relative"
+    path.write_text(TUNING.replace("[tune]", "[tune]\nobjective = 1"))
+    with pytest.raises(
+        ScenarioError, match=r"tune\.objective = 1: must be a string, one of 'absolute', 'relative'"
+    ):
+        tuning.load_tuning(path)
     path.write_text(TUNING.replace("[tune]", '[tune]\nobjective = "ratio"'))
     with pytest.raises(
         ScenarioError, match=r"tune\.objective = 'ratio': must be one of 'absolute', 'relative'"

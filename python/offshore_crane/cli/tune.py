@@ -76,7 +76,9 @@ def tune_file(args: argparse.Namespace) -> int:
         raise
     replayed = " (this invocation's: a resumed search replays the stored ones without running them)"
     print(f"{r.runs} runs in {time.perf_counter() - started:.1f} s{replayed if resume else ''}")
-    print(f"objective on the training seas: {r.train_initial:.5g} -> {r.train_tuned:.5g}")
+    print(
+        f"{t.options['objective']} objective on the training seas: {r.train_initial:.5g} -> {r.train_tuned:.5g}"
+    )
     if t.held_out:
         print(f"objective on the held-out seas: {r.held_out_initial:.5g} -> {r.held_out_tuned:.5g}")
     if t.held_out_conditions:
@@ -193,8 +195,8 @@ SUMMARY = "tune a controller's gains over many seas (differential evolution)"
 DESCRIPTION = """\
 Tunes the gains of the one [[run]] controller of a tuning file (a scenario file
 in a random sea with a [tune] table: seed, train_seeds, held_out_seeds,
-maxiter, popsize, gains, weights, force_limits, conditions,
-held_out_conditions; docs/control.md, 'Tuning') over its training seas (and
+maxiter, popsize, gains, weights, force_limits, force_tolerance,
+objective, conditions, held_out_conditions; docs/control.md, 'Tuning') over its training seas (and
 conditions drawn from the ranges of [tune.conditions]), each generation one
 parallel batch, and reports the objective on the training seas, the held-out
 seas and the held-out conditions before and after, and the

@@ -57,7 +57,10 @@ def integer(lo: int, hi: int | None = None) -> Callable[[Any], int]:
 def text(choices: tuple[str, ...] | None = None) -> Callable[[Any], str]:
     def check(v: Any) -> str:
         if not isinstance(v, str):
-            raise Invalid("must be a string")
+            raise Invalid(
+                "must be a string"
+                + ("" if choices is None else f", one of {', '.join(repr(c) for c in choices)}")
+            )
         if choices is not None and v not in choices:
             raise Invalid(f"must be one of {', '.join(repr(c) for c in choices)}")
         return v

@@ -19,11 +19,15 @@ penalty is 1000, or 1000 times the initial controller's worst finite run where t
 run that works, whatever the weights' scale.
 
 With ``objective = "relative"`` each run's metric is taken against the initial controller's in the
-same scenario: the weighted sum of ``log(max(m, f) / max(m0, f))``, the floor ``f`` a hundredth
-of the initial controller's median of that metric over the set (where its own run failed, m0 is
-that median). Every sea then counts alike, the mildest as much as the roughest (an absolute sum
-is led by the rough seas' metres), and 0 is the initial controller; a failed run costs
-:data:`PENALTY` times the sum of the weights' magnitudes.
+same scenario: the weighted mean of ``log(max(m, f) / max(m0, f))`` (the weights > 0; by default
+1 on each metric of :data:`DEFAULT_WEIGHTS`: its 10 m/rad is a unit, not a preference), the floor
+``f`` a hundredth of the initial controller's median of that metric over the set (where its own
+run failed, m0 is that median). Every sea then counts alike, the mildest as much as the
+roughest (an absolute sum is led by the rough seas' metres); the initial controller scores 0
+where its runs complete, and -0.1 is a weighted geometric mean about 10 % smaller. A failed run
+costs :data:`PENALTY`, a peak force over its limit PENALTY times its relative excess. The floor
+bounds one metric's say at log(100) = 4.6 a unit weight: a metric the initial controller already
+holds near zero (the rope's RMSE on an exact model) can still lead it.
 If the search ends worse on the training set than where it started (it cannot with the start in
 the first population, but bounds as wide as 1e-300 to 1e300 lose the start's last digits in
 differential evolution's scaling), the initial gains are returned.
@@ -70,6 +74,7 @@ __all__ = [
     "PENALTY",
     "OBJECTIVES",
     "relative_objective_of",
+    "relative_reference",
 ]
 
 Controller = CoreController
@@ -294,6 +299,45 @@ def _force_penalty(m: Any, limits: Sequence[float] | None, penalty: float) -> fl
     return total
 
 
+def relative_reference(
+    initial: Sequence[Any], weights: dict[str, float], where: str = "the set"
+) -> dict[str, float]:
+    """The initial controller's median of each weighted metric over its completed runs of a set,
+    which the relative objective floors and stands in with (the module docs).
+
+    Raises
+    ------
+    InvalidInputError
+        For a weight that is not a finite number above 0, no completed initial run in the set,
+        or a metric whose median is not above zero (no ratio weighs it); ``where`` names the set.
+    """
+    for k, w in weights.items():
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not (math.isfinite(w) and w > 0):
+            raise InvalidInputError(
+                f"weights[{k!r}] = {w!r} is not allowed with objective = 'relative': must be a finite number > 0"
+            )
+    if not weights:
+        raise InvalidInputError(
+            "weights = {} is not allowed with objective = 'relative': give at least one metric"
+        )
+    reference = [r.metrics() for r in initial if r.complete]
+    if not reference:
+        raise InvalidInputError(
+            f"objective = 'relative' has nothing to compare against in {where}: the initial controller "
+            f"completed none of its {len(initial)} runs"
+        )
+    typical: dict[str, float] = {}
+    for k in weights:
+        own = [v for m in reference if math.isfinite(v := float(getattr(m, k)))]
+        typical[k] = float(np.median(own)) if own else math.nan
+        if not typical[k] > 0:
+            raise InvalidInputError(
+                f"objective = 'relative' cannot weigh {k}: the initial controller's median of it over "
+                f"{where} is {typical[k]!r} (must be > 0); drop it from the weights or use 'absolute'"
+            )
+    return typical
+
+
 def relative_objective_of(
     results: Sequence[Any],
     initial: Sequence[Any],
@@ -301,46 +345,42 @@ def relative_objective_of(
     force_limits: Sequence[Any] | None = None,
 ) -> float:
     """The relative objective (the module docs) of one controller's ``results`` against the
-    ``initial`` controller's runs of the same scenarios, in the same order, with the force
-    penalty of :func:`objective_of`.
+    ``initial`` controller's runs of the same scenarios, in the same order: per run the weighted
+    mean of the metrics' log ratios, plus :data:`PENALTY` times each peak force's relative excess
+    over ``force_limits`` (as :func:`objective_of` takes them); a run that fails, or has a
+    metric that is not a number, costs :data:`PENALTY`.
 
     Raises
     ------
     InvalidInputError
-        For unpaired runs, or a weighted metric whose initial median is not above zero (no
-        ratio can weigh it).
+        For unpaired runs, and as :func:`relative_reference`.
     """
     if len(results) != len(initial):
         raise InvalidInputError(
             f"relative_objective_of: {len(results)} runs against {len(initial)} initial ones: must be paired"
         )
-    penalty = PENALTY * max(sum(abs(w) for w in weights.values()), 1.0)
-    reference = [r.metrics() if r.complete else None for r in initial]
-    typical: dict[str, float] = {}
-    for k in weights:
-        own = [v for m in reference if m is not None and math.isfinite(v := float(getattr(m, k)))]
-        typical[k] = float(np.median(own)) if own else math.nan
-        if not typical[k] > 0:
-            raise InvalidInputError(
-                f"objective = 'relative' cannot weigh {k}: the initial controller's median of it is "
-                f"{typical[k]!r} over the set (must be > 0); drop it from the weights or use 'absolute'"
-            )
+    typical = relative_reference(initial, weights)
+    total_weight = sum(weights.values())
     per_run = force_limits is not None and _per_run(force_limits, results)
     total = 0.0
-    for i, (r, m0) in enumerate(zip(results, reference, strict=True)):
+    for i, (r, r0) in enumerate(zip(results, initial, strict=True)):
         if not r.complete:
-            total += penalty
+            total += PENALTY
             continue
-        m = r.metrics()
+        m, m0 = r.metrics(), r0.metrics() if r0.complete else None
         value = 0.0
         for k, w in weights.items():
+            v = float(getattr(m, k))
+            if math.isnan(v):
+                value = math.nan
+                break
             floor = RELATIVE_FLOOR * typical[k]
             v0 = math.nan if m0 is None else float(getattr(m0, k))
             v0 = v0 if math.isfinite(v0) else typical[k]  # its own run failed: a typical one
-            value += w * math.log(max(float(getattr(m, k)), floor) / max(v0, floor))
-        total += value if math.isfinite(value) else penalty  # a NaN metric is a failure
+            value += w * math.log(max(v, floor) / max(v0, floor))
+        total += value / total_weight if math.isfinite(value) else PENALTY  # not a number: a failure
         limits = force_limits[i] if per_run and force_limits is not None else force_limits
-        total += _force_penalty(m, limits, penalty)
+        total += _force_penalty(m, limits, PENALTY)
     return total / max(len(results), 1)
 
 
@@ -478,8 +518,9 @@ def tune(
     Raises
     ------
     InvalidInputError
-        For an unknown gain, bounds that are not low < high, initial gains outside them, or no
-        scenarios.
+        For an unknown gain, bounds that are not low < high, initial gains outside them, no
+        scenarios, an unknown ``objective``, or, with ``"relative"``, what
+        :func:`relative_reference` refuses in any of the three sets (before the search).
     """
     if not (is_core_controller(controller) and type(controller) in DEFAULT_BOUNDS):
         raise InvalidInputError(f"controller = {controller!r} is not allowed: must be one of {_TUNABLE}")
@@ -491,7 +532,9 @@ def tune(
     if objective not in OBJECTIVES:
         raise InvalidInputError(f"objective = {objective!r} is not allowed: must be one of {OBJECTIVES}")
     bounds = dict(gains if gains is not None else DEFAULT_BOUNDS[type(controller)])
-    weights = dict(DEFAULT_WEIGHTS if weights is None else weights)
+    if weights is None:
+        weights = dict.fromkeys(DEFAULT_WEIGHTS, 1.0) if objective == "relative" else dict(DEFAULT_WEIGHTS)
+    weights = dict(weights)
     keys = list(bounds)
     x0 = []
     for key in keys:
@@ -563,6 +606,15 @@ def tune(
         return out
 
     penalty = failure_penalty(initial(scenarios, "train"), weights)
+    if objective == "relative":
+        # Every set's reference is checked before the search, not found wanting after it.
+        for cases, which, name in (
+            (scenarios, "train", "the training seas"),
+            (held, "held", "the held-out seas"),
+            (unseen, "unseen", "the held-out conditions"),
+        ):
+            if cases:
+                relative_reference(initial(cases, which), weights, name)
 
     def limits(cases: list[Scenario], which: str) -> Any:
         if spec is None:
