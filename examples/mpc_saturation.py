@@ -8,7 +8,7 @@ of its peak |fx| and |fy| there, and both laws run on them, the MPC told those l
 (``wave_period``, Sea State III's 7.5 s), with which it predicts the disturbance. A run places the load if, after the planned arrival, it stays within 0.25 m
 RMS of the target in x and y (``docs/robustness.md``). Prints the placements with a 95 % Wilson
 interval, the seeds it missed and the medians of the paper's metrics (docs/control.md quotes
-runs of 40 and 160 seas). Further arguments are other reference shares (the governor's eta) to
+runs of 320 and 640 seas). Further arguments are other reference shares (the governor's eta) to
 place the MPC with in the same seas::
 
     python examples/mpc_saturation.py 160
