@@ -309,9 +309,9 @@ def test_the_envelope_preset_holds_a_payload_its_model_believes_light_where_the_
     paper's 17.3 m past it (the bound 5 m)."""
     c = oc.TPSMC.preset("envelope")
     assert (c.lambda_gains, c.k1, c.k2, c.switching_gain, c.boundary_layer) == (
-        (0.891, 0.628, 2.91),
-        15.2,
-        -19.3,
+        (0.743, 0.364, 2.91),
+        14.8,
+        -11.3,
         (3510.0, 10200.0, 18700.0),
         0.127,
     )

@@ -407,6 +407,33 @@ def test_the_shipped_envelope_tuning_file_reads_and_contains_the_preset():
     assert {s.controller.model.payload_mass for s in t.train} == {20000.0}
 
 
+def test_the_shipped_second_envelope_search_refines_the_first_ones_result_on_the_same_seas():
+    first = tuning.load_tuning(tuning.TUNING_DIR / "tune_envelope.toml")
+    second = tuning.load_tuning(tuning.TUNING_DIR / "tune_envelope_relative.toml")
+    assert second.options["objective"] == "relative"
+    assert second.options["force_tolerance"] == 0.05
+    # Its start is the first search's rounded result; the hoist's gains and mu are not searched
+    # and stay the preset's.
+    start, preset = second.controller, oc.TPSMC.preset("envelope")
+    assert (start.lambda_gains, start.k1, start.k2) == ((0.891, 0.628, 2.91), 15.2, -19.3)
+    assert (start.lambda_gains[2], start.switching_gain, start.boundary_layer) == (
+        preset.lambda_gains[2],
+        preset.switching_gain,
+        preset.boundary_layer,
+    )
+    assert set(second.options["gains"]) == {"lambda_gains[0]", "lambda_gains[1]", "k1", "k2"}
+    for key, (lo, hi) in second.options["gains"].items():
+        assert lo <= tuning._get(preset, key) <= hi, key
+    # The same conditions and seas as the first search's.
+    for a, b in zip(
+        first.train + first.held_out + first.held_out_conditions,
+        second.train + second.held_out + second.held_out_conditions,
+        strict=True,
+    ):
+        assert a.ship.waves.phase.tolist() == b.ship.waves.phase.tolist()
+        assert a.plant == b.plant
+
+
 def test_tune_reads_the_scenario_files_gain_keys_and_checks_both_ends_first(tmp_path, capsys):
     path = tmp_path / "t.toml"
     # lambda[0] is the scenario file's key (lambda_gains[0] the dataclass's): both are read.

@@ -193,19 +193,22 @@ impl SlidingModeGains {
     /// Table 2's law with every gain tuned over the leaderboard's envelope (Sea States III to V,
     /// Tp -20 % to +20 %, beam to head seas, a payload belief off by up to 5 %, ropes of 4 to
     /// 16 m, a 50 ms delay in half the seas, sway noise up to 2 mrad; with a motion reference
-    /// unit): lambda = (0.891, 0.628, 2.91), k1 = 15.2, k2 = -19.3, K = (3510, 10200, 18700) N,
+    /// unit): lambda = (0.743, 0.364, 2.91), k1 = 14.8, k2 = -11.3, K = (3510, 10200, 18700) N,
     /// mu = 0.127.
     ///
-    /// Found by `offshore_crane.tune` (the shipped `tune_envelope.toml`: 24 seas in 24 conditions
-    /// of a Latin hypercube, the gantry's and trolley's peaks held to the starting law's, the
-    /// hoist's RMSE after arrival in the objective, the hoist's K searched above the 10.3 kN of
-    /// weight a 5 % belief error misses) and rounded to three digits. Its record over the
-    /// leaderboard's cells, on seas it was not tuned on, is in `docs/leaderboard.md`.
+    /// Found by `offshore_crane.tune` in two searches over 24 seas in 24 conditions of a Latin
+    /// hypercube: every gain from Table 2 (the shipped `tune_envelope.toml`: the gantry's and
+    /// trolley's peaks held to the starting law's, the hoist's RMSE after arrival in the
+    /// objective, the hoist's K searched above the 10.3 kN of weight a 5 % belief error misses),
+    /// then the horizontal surfaces' lambda1, lambda2, k1 and k2 from that result by the relative
+    /// objective, every sea alike (`tune_envelope_relative.toml`); each rounded to three digits.
+    /// Its record over the leaderboard's cells, on seas it was not tuned on, is in
+    /// `docs/leaderboard.md`.
     pub const ENVELOPE: SlidingModeGains = SlidingModeGains {
         surface: SlidingSurface {
-            lambda: [0.891, 0.628, 2.91],
-            k1: 15.2,
-            k2: -19.3,
+            lambda: [0.743, 0.364, 2.91],
+            k1: 14.8,
+            k2: -11.3,
         },
         switching: [3510.0, 10200.0, 18700.0],
         boundary_layer: 0.127,
