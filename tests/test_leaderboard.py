@@ -206,3 +206,32 @@ def test_a_cell_split_between_failures_is_a_tie_and_a_cell_of_failures_says_so()
 def test_drive_cells_need_the_ideal_ones():
     with pytest.raises(ValueError, match="need the ideal ones"):
         lb.run_parts(Path("unused"), 1, dataclasses.replace(SMALL, hardware=("drives 60 %",)))
+
+
+def test_the_envelope_preset_beats_tp_smc_in_the_cells_its_first_search_lost(tmp_path, monkeypatch):
+    """docs/control.md, "TP-SMC tuned over the envelope": the first search's gains lost Sea State
+    III with ideal drives, sway noise and drives at 75 % on the RMSE after arrival in y; the
+    preset from the second search beats TP-SMC there. On the leaderboard's first sea of every
+    condition (54 pairs a cell, a subset of its seas): the preset's median paired y difference is
+    -9.4 mm in the ideal cell, where the first gains' is positive."""
+    first = {
+        "kind": "tp-smc",
+        "lambda": [0.891, 0.628, 2.91],
+        "k1": 15.2,
+        "k2": -19.3,
+        "switching_gain": [3510.0, 10200.0, 18700.0],
+        "boundary_layer": 0.127,
+    }
+    monkeypatch.setitem(lb.LAWS, "first search", first)
+    env = dataclasses.replace(
+        lb.FULL,
+        sea_states=(3,),
+        hardware=("ideal", "sway noise 2 mrad", "drives 75 %"),
+        laws=("TP-SMC", "TP-SMC tuned (envelope)", "first search"),
+    )
+    table = lb.run_parts(tmp_path, 1, env, progress=False, say=lambda _: None)
+    preset = lb.record(table, "TP-SMC tuned (envelope)").set_index("hardware")
+    assert preset["beats"].all(), preset["loses_on"].to_dict()
+    old = lb.record(table, "first search").set_index("hardware")
+    assert old.loc["ideal", "rmse_after_arrival_y_difference"] > 0
+    assert not old.loc["ideal", "beats"]
