@@ -591,7 +591,10 @@ def test_the_relative_objective_refuses_what_it_cannot_weigh():
         tuning.tune(oc.TPSMC(), seas([1]), maxiter=1, popsize=2, progress=False, objective="best")
     done = [_Run(rmse_after_arrival_l=1.0)]
     for weights, pattern in [
-        ({"rmse_after_arrival_l": -1.0}, r"weights\['rmse_after_arrival_l'\] = -1.0 is not allowed .* > 0"),
+        (
+            {"rmse_after_arrival_l": -1.0},
+            r"weights\['rmse_after_arrival_l'\] = -1.0 is not allowed .* above 0",
+        ),
         ({"rmse_after_arrival_l": 0.0}, r"weights\['rmse_after_arrival_l'\] = 0.0 is not allowed"),
         ({}, "give at least one metric"),
     ]:
@@ -655,3 +658,75 @@ def test_a_relative_search_starts_at_zero_and_its_file_key_is_checked(tmp_path):
         ScenarioError, match=r"tune\.objective = 'ratio': must be one of 'absolute', 'relative'"
     ):
         tuning.load_tuning(path)
+
+
+def test_weights_are_checked_before_any_run_and_a_round_off_metric_is_not_a_ratio(tmp_path):
+    for weights, pattern in [
+        ({"rmse_z": 1.0}, r"weights\['rmse_z'\] is not allowed: not a metric; the metrics are rmse_x, "),
+        ({"rmse_x": "1"}, r"weights\['rmse_x'\] = '1' is not allowed: must be a finite number"),
+    ]:
+        with pytest.raises(oc.InvalidInputError, match=pattern):
+            tuning.tune(oc.TPSMC(), seas([1]), maxiter=1, popsize=2, progress=False, weights=weights)
+    # numpy's numbers are numbers.
+    tuning.check_weights({"rmse_x": np.float32(1.0), "rmse_y": np.int64(2)}, "relative")
+    # A force the move never asks for is round-off (1e-12 N), below a force's resolution of 1 mN.
+    still = [_Run(max_fx=1.6e-12), _Run(max_fx=1.7e-12)]
+    with pytest.raises(
+        oc.InvalidInputError, match=r"median of it over the set is 1.65e-12 \(must be above 0.001 N"
+    ):
+        tuning.relative_reference(still, {"max_fx": 1.0})
+    # A file's non-positive relative weight is one of its problems, reported with the others.
+    path = tmp_path / "t.toml"
+    path.write_text(
+        TUNING.replace("[tune]", '[tune]\nobjective = "relative"\nweights = { rmse_x = -1.0 }').replace(
+            "maxiter = 2", "maxiter = 0"
+        )
+    )
+    with pytest.raises(ScenarioError, match=r"tune\.weights\.rmse_x = -1\.0: must be above 0") as e:
+        tuning.load_tuning(path)
+    assert "tune.maxiter = 0" in str(e.value)
+
+
+def test_a_search_resumes_only_with_the_objective_and_weights_it_was_stored_with():
+    stored = []
+    bounds = {"k1": (1.0, 60.0)}
+    tuning.tune(
+        oc.TPSMC(),
+        seas([1]),
+        gains=bounds,
+        maxiter=1,
+        popsize=2,
+        progress=False,
+        objective="relative",
+        checkpoint=stored.append,
+    )
+    state = stored[-1]
+    assert state["objective"] == "relative"
+    assert state["weights"] == dict.fromkeys(tuning.DEFAULT_WEIGHTS, 1.0)
+    with pytest.raises(
+        oc.InvalidInputError, match="the checkpoint's objective = 'relative' is not this search's 'absolute'"
+    ):
+        tuning.tune(oc.TPSMC(), seas([1]), gains=bounds, maxiter=1, popsize=2, progress=False, resume=state)
+    with pytest.raises(oc.InvalidInputError, match="the checkpoint's weights = "):
+        tuning.tune(
+            oc.TPSMC(),
+            seas([1]),
+            gains=bounds,
+            maxiter=1,
+            popsize=2,
+            progress=False,
+            objective="relative",
+            weights={"rmse_x": 1.0},
+            resume=state,
+        )
+    again = tuning.tune(
+        oc.TPSMC(),
+        seas([1]),
+        gains=bounds,
+        maxiter=1,
+        popsize=2,
+        progress=False,
+        objective="relative",
+        resume=state,
+    )
+    assert again.history == tuple(state["history"])

@@ -80,10 +80,12 @@ def tune_file(args: argparse.Namespace) -> int:
         f"{t.options['objective']} objective on the training seas: {r.train_initial:.5g} -> {r.train_tuned:.5g}"
     )
     if t.held_out:
-        print(f"objective on the held-out seas: {r.held_out_initial:.5g} -> {r.held_out_tuned:.5g}")
+        print(
+            f"{t.options['objective']} objective on the held-out seas: {r.held_out_initial:.5g} -> {r.held_out_tuned:.5g}"
+        )
     if t.held_out_conditions:
         print(
-            "objective in the held-out conditions: "
+            f"{t.options['objective']} objective in the held-out conditions: "
             f"{r.held_out_conditions_initial:.5g} -> {r.held_out_conditions_tuned:.5g}"
         )
     snippet = _snippet(t.label, r.controller, t.source)

@@ -36,6 +36,7 @@ differential evolution's scaling), the initial gains are returned.
 from __future__ import annotations
 
 import math
+import numbers
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, is_dataclass, replace
@@ -60,6 +61,7 @@ from ..control import (
     is_core_controller,
 )
 from ..io.progress import Progress
+from ..results import METRIC_UNITS, METRICS
 from ..runs import describe, simulate_batch
 from ..scenario import Scenario
 
@@ -93,6 +95,10 @@ RELATIVE_FLOOR = 0.01
 """The relative objective's floor under a metric, as a share of the initial controller's median
 of it over the set: a metric the initial controller nearly zeroes (the rope's RMSE with an exact
 model) is not a ratio to noise."""
+RESOLUTION = {"m": 1e-9, "rad": 1e-9, "N": 1e-3, "J": 1.0, "s": 1e-3}
+"""The relative objective's absolute floor under a metric, by its unit (``results.METRIC_UNITS``):
+a metric whose median is round-off (a force on an axis the move never drives, 1e-12 N) is no ratio
+either."""
 PENALTY = 1000.0
 """Added for a run that diverges or whose weighted metric is NaN or infinite (at least; see
 :func:`failure_penalty`)."""
@@ -299,6 +305,28 @@ def _force_penalty(m: Any, limits: Sequence[float] | None, penalty: float) -> fl
     return total
 
 
+def check_weights(weights: dict[str, float], objective: str = "absolute") -> None:
+    """Refuses a weight on an unknown metric, one that is not a finite real number, and, with the
+    relative objective, one that is not above 0 (a log ratio weighed negatively rewards a worse run).
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the metric, the weight and what is allowed.
+    """
+    for k, w in weights.items():
+        if k not in METRICS:
+            raise InvalidInputError(
+                f"weights[{k!r}] is not allowed: not a metric; the metrics are {', '.join(METRICS)}"
+            )
+        if isinstance(w, bool) or not isinstance(w, numbers.Real) or not math.isfinite(float(w)):
+            raise InvalidInputError(f"weights[{k!r}] = {w!r} is not allowed: must be a finite number")
+        if objective == "relative" and not float(w) > 0:
+            raise InvalidInputError(
+                f"weights[{k!r}] = {w!r} is not allowed with objective = 'relative': must be above 0"
+            )
+
+
 def relative_reference(
     initial: Sequence[Any], weights: dict[str, float], where: str = "the set"
 ) -> dict[str, float]:
@@ -311,11 +339,7 @@ def relative_reference(
         For a weight that is not a finite number above 0, no completed initial run in the set,
         or a metric whose median is not above zero (no ratio weighs it); ``where`` names the set.
     """
-    for k, w in weights.items():
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not (math.isfinite(w) and w > 0):
-            raise InvalidInputError(
-                f"weights[{k!r}] = {w!r} is not allowed with objective = 'relative': must be a finite number > 0"
-            )
+    check_weights(weights, "relative")
     if not weights:
         raise InvalidInputError(
             "weights = {} is not allowed with objective = 'relative': give at least one metric"
@@ -330,10 +354,11 @@ def relative_reference(
     for k in weights:
         own = [v for m in reference if math.isfinite(v := float(getattr(m, k)))]
         typical[k] = float(np.median(own)) if own else math.nan
-        if not typical[k] > 0:
+        if not typical[k] > RESOLUTION[METRIC_UNITS[k]]:
             raise InvalidInputError(
                 f"objective = 'relative' cannot weigh {k}: the initial controller's median of it over "
-                f"{where} is {typical[k]!r} (must be > 0); drop it from the weights or use 'absolute'"
+                f"{where} is {typical[k]!r} (must be above {RESOLUTION[METRIC_UNITS[k]]:g} "
+                f"{METRIC_UNITS[k]}, its resolution); drop it from the weights or use 'absolute'"
             )
     return typical
 
@@ -374,7 +399,7 @@ def relative_objective_of(
             if math.isnan(v):
                 value = math.nan
                 break
-            floor = RELATIVE_FLOOR * typical[k]
+            floor = max(RELATIVE_FLOOR * typical[k], RESOLUTION[METRIC_UNITS[k]])
             v0 = math.nan if m0 is None else float(getattr(m0, k))
             v0 = v0 if math.isfinite(v0) else typical[k]  # its own run failed: a typical one
             value += w * math.log(max(v, floor) / max(v0, floor))
@@ -535,6 +560,7 @@ def tune(
     if weights is None:
         weights = dict.fromkeys(DEFAULT_WEIGHTS, 1.0) if objective == "relative" else dict(DEFAULT_WEIGHTS)
     weights = dict(weights)
+    check_weights(weights, objective)
     keys = list(bounds)
     x0 = []
     for key in keys:
@@ -643,6 +669,20 @@ def tune(
         candidates = [with_gains(controller, dict(zip(keys, column, strict=True))) for column in x.T]
         return np.asarray(evaluate(candidates, scenarios, "train"))
 
+    # A checkpoint carries the objective and weights it was scored with: its stored values are
+    # not this search's under others (the command line also hashes the whole file).
+    search = {"objective": objective, "weights": weights}
+    for key, value in search.items():
+        if resume is not None and key in resume and resume[key] != value:
+            raise InvalidInputError(
+                f"resume: the checkpoint's {key} = {resume[key]!r} is not this search's {value!r}: "
+                "a search resumes with the objective and weights it was stored with"
+            )
+
+    def store(state: Checkpoint) -> None:
+        if checkpoint is not None:
+            checkpoint({**state, **search})
+
     best, _, history = minimize(
         func,
         [bounds[k] for k in keys],
@@ -651,7 +691,7 @@ def tune(
         popsize=popsize,
         seed=seed,
         progress=progress,
-        checkpoint=checkpoint,
+        checkpoint=None if checkpoint is None else store,
         resume=resume,
     )
     # Differential evolution's scaling of very wide bounds can put the best a rounding error
@@ -823,14 +863,16 @@ def load_tuning(path: Any) -> TuningFile:
         else:
             o["gains"] = r.fields("tune.gains", g, dict.fromkeys(g, _range))
     if "weights" in table:
-        from ..results import METRICS
-
         w = table["weights"]
         if not isinstance(w, dict) or not w:
             r.add(f"tune.weights = {w!r}: must be a table of metric = weight")
             o["weights"] = None
         else:
             o["weights"] = r.fields("tune.weights", w, dict.fromkeys(METRICS, number()))
+            if o["objective"] == "relative":
+                for k, v in (o["weights"] or {}).items():
+                    if isinstance(v, (int, float)) and not v > 0:
+                        r.add(f"tune.weights.{k} = {v!r}: must be above 0 with objective = 'relative'")
     runs = data.get("run")
     if not isinstance(runs, list) or len(runs) != 1:
         r.add("a tuning file needs exactly one [[run]]: the controller to tune")
