@@ -688,45 +688,21 @@ def test_weights_are_checked_before_any_run_and_a_round_off_metric_is_not_a_rati
 
 
 def test_a_search_resumes_only_with_the_objective_and_weights_it_was_stored_with():
+    def search(**kw):
+        return tuning.tune(
+            oc.TPSMC(), seas([1]), gains={"k1": (1.0, 60.0)}, maxiter=1, popsize=2, progress=False, **kw
+        )
+
     stored = []
-    bounds = {"k1": (1.0, 60.0)}
-    tuning.tune(
-        oc.TPSMC(),
-        seas([1]),
-        gains=bounds,
-        maxiter=1,
-        popsize=2,
-        progress=False,
-        objective="relative",
-        checkpoint=stored.append,
-    )
+    search(objective="relative", checkpoint=stored.append)
     state = stored[-1]
     assert state["objective"] == "relative"
     assert state["weights"] == dict.fromkeys(tuning.DEFAULT_WEIGHTS, 1.0)
     with pytest.raises(
         oc.InvalidInputError, match="the checkpoint's objective = 'relative' is not this search's 'absolute'"
     ):
-        tuning.tune(oc.TPSMC(), seas([1]), gains=bounds, maxiter=1, popsize=2, progress=False, resume=state)
+        search(resume=state)
     with pytest.raises(oc.InvalidInputError, match="the checkpoint's weights = "):
-        tuning.tune(
-            oc.TPSMC(),
-            seas([1]),
-            gains=bounds,
-            maxiter=1,
-            popsize=2,
-            progress=False,
-            objective="relative",
-            weights={"rmse_x": 1.0},
-            resume=state,
-        )
-    again = tuning.tune(
-        oc.TPSMC(),
-        seas([1]),
-        gains=bounds,
-        maxiter=1,
-        popsize=2,
-        progress=False,
-        objective="relative",
-        resume=state,
-    )
+        search(objective="relative", weights={"rmse_x": 1.0}, resume=state)
+    again = search(objective="relative", resume=state)
     assert again.history == tuple(state["history"])
