@@ -21,13 +21,14 @@ run that works, whatever the weights' scale.
 With ``objective = "relative"`` each run's metric is taken against the initial controller's in the
 same scenario: the weighted mean of ``log(max(m, f) / max(m0, f))`` (the weights > 0; by default
 1 on each metric of :data:`DEFAULT_WEIGHTS`: its 10 m/rad is a unit, not a preference), the floor
-``f`` a hundredth of the initial controller's median of that metric over the set (where its own
-run failed, m0 is that median). Every sea then counts alike, the mildest as much as the
+``f`` a hundredth of the initial controller's median of that metric over the set and at least its
+:data:`RESOLUTION` (where its own run failed, m0 is that median). Every sea then counts alike, the mildest as much as the
 roughest (an absolute sum is led by the rough seas' metres); the initial controller scores 0
 where its runs complete, and -0.1 is a weighted geometric mean about 10 % smaller. A failed run
 costs :data:`PENALTY`, a peak force over its limit PENALTY times its relative excess. The floor
-bounds one metric's say at log(100) = 4.6 a unit weight: a metric the initial controller already
-holds near zero (the rope's RMSE on an exact model) can still lead it.
+bounds how much one metric can improve, log(100) = 4.6 (getting worse is not bounded): a metric
+the initial controller already holds near zero (the rope's RMSE on an exact model) can still
+lead it.
 If the search ends worse on the training set than where it started (it cannot with the start in
 the first population, but bounds as wide as 1e-300 to 1e300 lose the start's last digits in
 differential evolution's scaling), the initial gains are returned.
@@ -336,8 +337,9 @@ def relative_reference(
     Raises
     ------
     InvalidInputError
-        For a weight that is not a finite number above 0, no completed initial run in the set,
-        or a metric whose median is not above zero (no ratio weighs it); ``where`` names the set.
+        For a weight :func:`check_weights` refuses, no weights, no completed initial run in the
+        set, or a metric whose median is not above its :data:`RESOLUTION` (no ratio weighs it);
+        ``where`` names the set.
     """
     check_weights(weights, "relative")
     if not weights:
@@ -384,7 +386,18 @@ def relative_objective_of(
         raise InvalidInputError(
             f"relative_objective_of: {len(results)} runs against {len(initial)} initial ones: must be paired"
         )
-    typical = relative_reference(initial, weights)
+    return _relative_score(results, initial, weights, force_limits, relative_reference(initial, weights))
+
+
+def _relative_score(
+    results: Sequence[Any],
+    initial: Sequence[Any],
+    weights: dict[str, float],
+    force_limits: Sequence[Any] | None,
+    typical: dict[str, float],
+) -> float:
+    """:func:`relative_objective_of` with the initial medians ``typical`` already taken (a search
+    takes them once per set, not once per candidate)."""
     total_weight = sum(weights.values())
     per_run = force_limits is not None and _per_run(force_limits, results)
     total = 0.0
@@ -632,15 +645,17 @@ def tune(
         return out
 
     penalty = failure_penalty(initial(scenarios, "train"), weights)
+    # The relative objective's reference of every set, taken (and checked) before the search:
+    # a set it cannot weigh is refused now, not found wanting after the search.
+    references: dict[str, dict[str, float]] = {}
     if objective == "relative":
-        # Every set's reference is checked before the search, not found wanting after it.
         for cases, which, name in (
             (scenarios, "train", "the training seas"),
             (held, "held", "the held-out seas"),
             (unseen, "unseen", "the held-out conditions"),
         ):
             if cases:
-                relative_reference(initial(cases, which), weights, name)
+                references[which] = relative_reference(initial(cases, which), weights, name)
 
     def limits(cases: list[Scenario], which: str) -> Any:
         if spec is None:
@@ -658,7 +673,9 @@ def tune(
 
     def score(results: list[Any], cases: list[Scenario], which: str) -> float:
         if objective == "relative":
-            return relative_objective_of(results, initial(cases, which), weights, limits(cases, which))
+            return _relative_score(
+                results, initial(cases, which), weights, limits(cases, which), references[which]
+            )
         return objective_of(results, weights, limits(cases, which), penalty)
 
     def initial_objective(cases: list[Scenario], which: str) -> float:
