@@ -153,10 +153,20 @@ def test_reset_draws_within_the_ranges():
         assert abs(s.ship.waves.significant_height - 1.0) < 0.15  # 200 components of a 1 m sea
 
 
-def test_vector_env_equals_single_envs_with_autoreset():
-    # 0.3 s episodes (300 periods), stepped 700 times: every environment resets twice.
-    base = short_base(duration=0.3)
-    n, seed, steps = 4, 40, 700
+@pytest.mark.parametrize(
+    ("n", "control_period", "steps"),
+    [
+        # 0.3 s episodes of 1 ms periods, stepped 700 times: every environment resets twice. A
+        # call of 4 integrator steps runs on the calling thread.
+        (4, None, 700),
+        # 10 ms periods: a call of 50 integrator steps is split, 3 episodes on the calling
+        # thread and 2 on the pool's.
+        (5, 0.01, 70),
+    ],
+)
+def test_vector_env_equals_single_envs_with_autoreset(n, control_period, steps):
+    base = short_base(duration=0.3, control_period=control_period)
+    seed = 40
     actions = np.random.default_rng(1).uniform(-1, 1, size=(steps, n, 3))
     venv = ShipCraneVectorEnv(n, base=base, threads=2)
     obs, _ = venv.reset(seed=seed)
@@ -203,6 +213,31 @@ def test_a_diverged_plant_terminates_the_episode_without_raising():
     assert env.episode.status == "diverged"
     with pytest.raises(oc.InvalidInputError, match="has ended"):
         env.step(np.zeros(3))
+
+
+def test_a_plant_diverged_part_way_through_a_period_stays_at_the_periods_start():
+    # Whole forces of 1e10 N on the trolley: stepped 1 ms at a time the plant diverges after
+    # step 51 (measured); in 10 ms periods that is part-way through the period from step 50,
+    # and the episode shows the state it last returned, at step 50.
+    def diverge(control_period):
+        base = short_base(control_period=control_period)
+        env = ShipCraneEnv(base=base, action=ActionSettings(mode="force", scale=(1e3, 1e10, 4e5)))
+        obs, _ = env.reset(seed=0)
+        terminated = False
+        while not terminated:
+            last, time, ship = obs, env.episode.time, env.episode.ship
+            obs, _, terminated, truncated, info = env.step(np.array([0.0, 1.0, -0.5]))
+            assert not truncated
+        assert info["status"] == "diverged"
+        assert np.array_equal(obs, last)
+        assert np.array_equal(env.episode.q, last[:5]) and np.array_equal(env.episode.qd, last[5:10])
+        assert env.episode.time == time and np.array_equal(env.episode.ship, ship)
+        return info["message"], time
+
+    message, _ = diverge(None)
+    assert "(step 51)" in message, message
+    message, time = diverge(0.01)
+    assert "(step 50)" in message and time == 50 * 1e-3, message
 
 
 def test_arrival_and_settling_terminate_with_the_bonus():
@@ -461,7 +496,8 @@ def test_ctrl_c_stops_an_environment_step_promptly_and_leaves_it_resettable(kind
     words = p.stdout.split()
     assert words[0] == "interrupted", p.stdout
     # The bound. Measured 30 to 86 ms on the calling thread (Python's main thread, which
-    # checks for signals every 100 ms) and 7 to 30 ms with a pool (the caller checks every 20 ms).
+    # checks for signals every 100 ms); on two threads the calling thread steps a share of the
+    # episodes and checks as often.
     assert float(words[1]) < 0.2, p.stdout
     assert words[2] == "True" and words[3].startswith("refused:") and "(stopped)" in words[3], p.stdout
 

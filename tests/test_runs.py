@@ -311,6 +311,29 @@ def test_simulator_divergence_carries_time_and_state_and_simulators_pickle():
         oc.Simulator(oc.CraneParams(), 0.01, -1)
 
 
+def test_simulator_step_reads_any_layout_and_type_of_force_alike():
+    # A contiguous float64 array is read in place; a strided view, float32 values, a list and a
+    # read-only array go through numpy's conversion. The same force is the same step, bit for bit
+    # (these three values are exact in float32 too).
+    force = np.array([1000.0, -250.0, -196200.0])
+    strided = np.zeros(6)
+    strided[::2] = force
+    frozen = force.copy()
+    frozen.flags.writeable = False
+    results = []
+    for u in (force, strided[::2], force.astype(np.float32), force.tolist(), frozen):
+        sim = oc.Simulator(oc.CraneParams(), 0.01, 10)
+        sim.reset([0, 0, 10.0, 0.1, 0], np.zeros(5))
+        results.append(np.concatenate([sim.step(u)[1], sim.step(u)[2]]))
+    assert all(np.array_equal(r, results[0]) for r in results[1:])
+    sim = oc.Simulator(oc.CraneParams(), 0.01, 10)
+    sim.reset([0, 0, 10.0, 0, 0], np.zeros(5))
+    with pytest.raises(oc.InvalidInputError, match=re.escape("u must have shape (3,); got [4]")):
+        sim.step(np.zeros(4))
+    with pytest.raises(TypeError, match="argument 'u'"):
+        sim.step(object())
+
+
 def test_crane_params_hash_like_they_compare():
     a, b = oc.CraneParams(), oc.CraneParams(payload_mass=20000.0)
     assert a == b and hash(a) == hash(b) and len({a, b, oc.CraneParams(payload_mass=5000.0)}) == 2

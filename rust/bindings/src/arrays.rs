@@ -100,6 +100,10 @@ pub(crate) fn vector<const K: usize>(name: &str, array: &FloatArray<'_>) -> PyRe
             array.shape()
         )));
     }
+    // Contiguous (as nearly always): copied straight, without the rows' vector.
+    if let Some(row) = array.as_slice().ok().and_then(|s| <[f64; K]>::try_from(s).ok()) {
+        return Ok(row);
+    }
     let r = rows::<K>(name, array)?;
     match (r.batched, r.rows.first()) {
         (false, Some(row)) => Ok(*row),
@@ -108,6 +112,28 @@ pub(crate) fn vector<const K: usize>(name: &str, array: &FloatArray<'_>) -> PyRe
             array.as_array().shape()
         ))),
     }
+}
+
+/// Reads a `(K,)` argument of a call made at every step (`Simulator.step`, `Episode.step`):
+/// a contiguous float64 array is read in place, anything else as [`vector`] reads it. Taking
+/// the argument as a `FloatArray` registers and releases a borrow with numpy's borrow tracker,
+/// which cost as much as the rest of the call's conversions (callgrind, `benches/README.md`).
+pub(crate) fn step_vector<const K: usize>(arg: &str, obj: &Bound<'_, PyAny>) -> PyResult<[f64; K]> {
+    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        // A copy made with the GIL held, which numpy's own readers rely on too.
+        if let Some(row) = a.to_vec().ok().and_then(|v| <[f64; K]>::try_from(v).ok()) {
+            return Ok(row);
+        }
+    }
+    // The argument's conversion errors as pyo3 reports them for a `FloatArray` parameter.
+    let array: FloatArray<'_> = obj.extract().map_err(|e: PyErr| {
+        if e.is_instance_of::<pyo3::exceptions::PyTypeError>(obj.py()) {
+            pyo3::exceptions::PyTypeError::new_err(format!("argument '{arg}': {}", e.value(obj.py())))
+        } else {
+            e
+        }
+    })?;
+    vector::<K>(arg, &array)
 }
 
 /// The batch size of the leading argument and a check that a companion argument matches it
@@ -133,8 +159,24 @@ pub(crate) fn check_broadcast<const K: usize>(
     Ok(())
 }
 
+/// The most floats an array made here copies instead of taking over its vector.
+const SMALL_ARRAY: usize = 512;
+
 /// A float array of shape `shape` from row-major values.
 pub(crate) fn array<'py>(py: Python<'py>, values: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
-    let flat = PyArray1::from_vec(py, values);
+    // A small array is copied into numpy's own memory: handing numpy the vector costs a
+    // second Python object (the vector's owner), more than copying a few hundred floats.
+    let flat = if values.len() <= SMALL_ARRAY {
+        PyArray1::from_slice(py, &values)
+    } else {
+        PyArray1::from_vec(py, values)
+    };
+    // A 1-D array is its own shape: a reshape would make a second array object (a fifth of an
+    // environment step's instructions).
+    if let [n] = shape {
+        if *n == flat.len() {
+            return Ok(flat.into_any());
+        }
+    }
     Ok(flat.reshape(shape)?.into_any())
 }

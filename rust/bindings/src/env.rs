@@ -13,22 +13,21 @@
 //! The sea's phasor cursor is put away between calls ([`CursorState`]) and resumed, so that an
 //! episode stepped period by period reads the very numbers a whole run reads.
 
-use crate::arrays::{array, table, vector, FloatArray};
+use crate::arrays::{array, step_vector, table, vector, FloatArray};
 use crate::errors::invalid;
-use crate::interrupt::{run_interruptibly, run_on_caller, StopFlag};
+use crate::interrupt::{run_holding_gil, run_on_caller, run_split, StopFlag, SHORT_STEPS};
 use crate::run::{batch_threads, pool, signal, OwnedShip, PyRunDescription, RunData};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyReadonlyArray1};
 use offshore_crane_core::closed_loop::{ControlTiming, SampledStepper};
-use offshore_crane_core::control::Law;
+use offshore_crane_core::control::{Controller, Law};
 use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::signal::force::ForcePart;
 use offshore_crane_core::signal::harmonic::{CursorState, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::signal::PayloadForce;
-use offshore_crane_core::{ActuatedReference, Divergence, Error, ShipSource};
+use offshore_crane_core::{ActuatedReference, Divergence, Error, ShipMotion, ShipSource, State};
 use pyo3::prelude::*;
-use rayon::prelude::*;
 use std::sync::Arc;
 
 /// Observation length without and with a motion reference unit: q (5), qd (5), the planned
@@ -178,6 +177,30 @@ impl Cursors {
     }
 }
 
+/// Where an episode that did not finish a period (a divergence, or Ctrl-C part-way) stays: the
+/// period's start, the last state it returned. Kept in place of stepping a copy of the whole
+/// loop and writing it back (4 kB with the MPC's warm start and DPF's delay line: two copies a
+/// period, a quarter of a one-step period's instructions).
+#[derive(Clone, Copy)]
+struct PeriodStart {
+    /// Integrator steps taken, and the time then.
+    k: usize,
+    time: f64,
+    y: State,
+    ship: ShipMotion,
+}
+
+impl PeriodStart {
+    fn of<C: Controller + Copy>(stepper: &SampledStepper<C>) -> PeriodStart {
+        PeriodStart {
+            k: stepper.steps(),
+            time: stepper.time(),
+            y: *stepper.state(),
+            ship: stepper.disturbances().ship,
+        }
+    }
+}
+
 /// An episode's whole state: the description, the core's sampled loop (plant, base controller
 /// and its internal states, held force), the signals' cursors and the episode's score.
 #[derive(Clone)]
@@ -198,6 +221,9 @@ struct EpisodeCore {
     /// Integrator steps spent in the settling band since arrival.
     settled: usize,
     ending: Ending,
+    /// Set when a period was not finished: what the episode shows from then on (the loop is
+    /// past it, and is not stepped again).
+    unfinished: Option<PeriodStart>,
 }
 
 impl EpisodeCore {
@@ -242,6 +268,7 @@ impl EpisodeCore {
             force: Vector3::zeros(),
             settled: 0,
             ending: Ending::Running,
+            unfinished: None,
             setup,
             data,
         };
@@ -249,9 +276,14 @@ impl EpisodeCore {
         Ok(episode)
     }
 
+    /// Where the episode is: the loop's step, or the start of a period it did not finish.
+    fn shown(&self) -> PeriodStart {
+        self.unfinished.unwrap_or_else(|| PeriodStart::of(&self.stepper))
+    }
+
     /// The time of the current step, `t0 + k dt`.
     fn time(&self) -> f64 {
-        self.stepper.time()
+        self.shown().time
     }
 
     /// The planned reference at the current step: the controller's own when it tracks it
@@ -267,11 +299,11 @@ impl EpisodeCore {
 
     /// The observation: its first `observation_len()` values.
     fn observation(&self) -> [f64; OBSERVATION_WITH_SHIP] {
-        let y = self.stepper.state();
-        let ([x, y, l, d, t], [vx, vy, vl, vd, vt]) = (y.q_array(), y.qd_array());
+        let shown = self.shown();
+        let ([x, y, l, d, t], [vx, vy, vl, vd, vt]) = (shown.y.q_array(), shown.y.qd_array());
         let r = &self.planned;
         let (p, v, a) = (r.position, r.velocity, r.acceleration);
-        let [z, dz, ddz, f, df, ddf, g, dg, ddg] = self.stepper.disturbances().ship.to_array();
+        let [z, dz, ddz, f, df, ddf, g, dg, ddg] = shown.ship.to_array();
         [
             x, y, l, d, t, vx, vy, vl, vd, vt, p.x, p.y, p.z, v.x, v.y, v.z, a.x, a.y, a.z, z, dz, ddz, f,
             df, ddf, g, dg, ddg,
@@ -302,21 +334,22 @@ impl EpisodeCore {
 
     /// One control period under `action`: the base controller's force from its sample at the
     /// period's start (zero without one) plus, or replaced by, the scaled action, held through
-    /// the period. An error is a divergence (the state stays the last good one). `Ok(false)`:
-    /// `stop` asked to stop part-way (nothing of the period is kept).
+    /// the period. An error is a divergence, and `Ok(false)` is `stop` asking to stop
+    /// part-way: either way the episode stays at the period's start (`unfinished`).
     fn advance(&mut self, action: &[f64; 3], stop: &StopFlag) -> Result<bool, Error> {
         let scaled = Vector3::from(*action).component_mul(&Vector3::from(self.setup.scale));
-        let mut stepper = self.stepper;
-        let base = stepper.control().force;
+        let base = self.stepper.control().force;
         self.force = if self.setup.residual {
             base + scaled
         } else {
             scaled
         };
-        stepper.hold(self.force);
+        let start = PeriodStart::of(&self.stepper);
+        self.stepper.hold(self.force);
         let steps = self.period_steps();
         let data = &*self.data;
         let reference = data.reference.view();
+        let stepper = &mut self.stepper;
         let completed = self.cursors.with(data, |d| {
             for _ in 0..steps {
                 if stop.should_stop(stepper.steps()) {
@@ -328,9 +361,11 @@ impl EpisodeCore {
         });
         // On a divergence the episode stays at the period's start, the last state it returned
         // (docs/learning.md); `step` names that state.
-        match completed? {
-            true => self.stepper = stepper,
-            false => return Ok(false),
+        if !matches!(completed, Ok(true)) {
+            self.unfinished = Some(start);
+        }
+        if !completed? {
+            return Ok(false);
         }
         self.read_planned()?;
         Ok(true)
@@ -354,8 +389,8 @@ impl EpisodeCore {
                 };
             }
             Err(e) => {
-                let y = self.stepper.state();
-                let (step, time, q, qd) = (self.stepper.steps(), self.time(), y.q_array(), y.qd_array());
+                let at = self.shown();
+                let (step, time, q, qd) = (at.k, at.time, at.y.q_array(), at.y.qd_array());
                 // The loop names the integrator step it diverged after; the episode names the
                 // start of the period, the state it stays at.
                 let e = match e {
@@ -491,12 +526,16 @@ impl PyEpisode {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        action: FloatArray<'py>,
+        action: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, f64, bool, bool)> {
-        let a = checked_action(&vector::<3>("action", &action)?, "action")?;
+        let a = checked_action(&step_vector::<3>("action", action)?, "action")?;
         self.core_ready()?;
         let core = &mut self.core;
-        let (s, interrupt) = run_on_caller(py, |stop| core.step(&a, stop))?;
+        let (s, interrupt) = if core.period_steps() <= SHORT_STEPS {
+            (run_holding_gil(|stop| core.step(&a, stop)), None)
+        } else {
+            run_on_caller(py, |stop| core.step(&a, stop))?
+        };
         if let Some(e) = interrupt {
             // Stopped part-way, or finished just before the signal was seen: either way the
             // caller never gets this step's result, so the episode ends and must be reset.
@@ -527,23 +566,19 @@ impl PyEpisode {
     /// q now.
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.core.stepper.state().q_array().to_vec(), &[5])
+        array(py, self.core.shown().y.q_array().to_vec(), &[5])
     }
 
     /// qd now.
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(py, self.core.stepper.state().qd_array().to_vec(), &[5])
+        array(py, self.core.shown().y.qd_array().to_vec(), &[5])
     }
 
     /// The ship's motion now [z, dz, ddz, phi, dphi, ddphi, psi, dpsi, ddpsi].
     #[getter]
     fn ship<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        array(
-            py,
-            self.core.stepper.disturbances().ship.to_array().to_vec(),
-            &[9],
-        )
+        array(py, self.core.shown().ship.to_array().to_vec(), &[9])
     }
 
     /// The force held over the last period [fx, fy, fl], N (zero before the first step).
@@ -720,27 +755,29 @@ impl PyEpisodeBatch {
                 c.observe_into(out);
                 step
             };
-        let (steps, interrupt): (Vec<Step>, _) = if self.threads == 1 {
-            run_on_caller(py, |stop| {
-                cores
-                    .iter_mut()
-                    .zip(observations.chunks_mut(size))
-                    .zip(a.iter().zip(&skip))
-                    .map(|item| work(stop, item))
-                    .collect()
-            })?
+        let work_steps: usize = cores
+            .iter()
+            .zip(&skip)
+            .filter(|(_, skipped)| !**skipped)
+            .map(|(c, _)| c.period_steps())
+            .sum();
+        let items = cores
+            .iter_mut()
+            .zip(observations.chunks_mut(size))
+            .zip(a.iter().zip(&skip));
+        // A short call runs on the calling thread with the GIL held, whatever `threads` says:
+        // waking a second thread costs more than it saves (one-step periods on this project's
+        // AMD EPYC: 2 threads 0.5-0.6x as fast at 16 episodes, even at 24 to 32, 1.15-1.3x at
+        // 48 to 64).
+        let (steps, interrupt): (Vec<Step>, _) = if work_steps <= SHORT_STEPS {
+            (
+                run_holding_gil(|stop| items.map(|item| work(stop, item)).collect()),
+                None,
+            )
+        } else if self.threads == 1 {
+            run_on_caller(py, |stop| items.map(|item| work(stop, item)).collect())?
         } else {
-            let pool = pool(self.threads)?;
-            run_interruptibly(py, |stop| {
-                pool.install(|| {
-                    cores
-                        .par_iter_mut()
-                        .zip(observations.par_chunks_mut(size))
-                        .zip(a.par_iter().zip(skip.par_iter()))
-                        .map(|item| work(stop, item))
-                        .collect()
-                })
-            })?
+            run_split(py, &*pool(self.threads)?, items.collect(), self.threads, work)?
         };
         if let Some(e) = interrupt {
             // Every episode stepped ends, those that finished their period too: the caller

@@ -6,7 +6,7 @@
 //! every [`POLL_STEPS`] steps looks at the clock: every [`CALLER_CHECK_INTERVAL`] it takes the
 //! GIL back for a moment to check for signals (off the main thread it never does: the check
 //! would do nothing, and waiting for the GIL while another Python thread holds it would slow
-//! the run). Work spread over a pool ([`run_interruptibly`]) runs on worker threads while the
+//! the run). Work spread over a pool ([`run_on_pool`]) runs on the pool's threads while the
 //! calling thread, the GIL released, wakes every [`POOL_CHECK_INTERVAL`] to check. Either way,
 //! when a handler raises (a `KeyboardInterrupt` from Ctrl-C) the work is told through a flag
 //! that recorders poll every [`POLL_STEPS`] steps (about a millisecond at 1 us a step); its
@@ -52,6 +52,8 @@ pub(crate) struct StopFlag {
 
 /// The signal checks of work on the main thread.
 struct CallerSignals {
+    /// The main thread: work it shares with a pool ([`run_split`]) is checked from it alone.
+    thread: std::thread::ThreadId,
     started: Instant,
     /// When signals were last checked, ns after `started`.
     checked: AtomicU64,
@@ -63,6 +65,7 @@ impl StopFlag {
         StopFlag {
             cancel: AtomicBool::new(false),
             caller: checks_signals.then(|| CallerSignals {
+                thread: std::thread::current().id(),
                 started: Instant::now(),
                 checked: AtomicU64::new(0),
                 raised: Mutex::new(None),
@@ -85,6 +88,9 @@ impl StopFlag {
 
     #[cold]
     fn check_signals(&self, caller: &CallerSignals) {
+        if std::thread::current().id() != caller.thread {
+            return;
+        }
         let now = u64::try_from(caller.started.elapsed().as_nanos()).unwrap_or(u64::MAX);
         let last = caller.checked.load(Ordering::Relaxed);
         if now.saturating_sub(last) < CALLER_CHECK_INTERVAL.as_nanos() as u64 {
@@ -131,6 +137,17 @@ fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
     Ok(here)
 }
 
+/// Integrator steps a call may take with the GIL held ([`run_holding_gil`]).
+pub(crate) const SHORT_STEPS: usize = 32;
+
+/// Runs short work (at most [`SHORT_STEPS`] integrator steps, some 30 us) on the calling thread
+/// with the GIL held: releasing and taking it back cost more than a one-step environment call's
+/// integration (a third of its instructions outside Python). Nothing asks it to stop; a signal
+/// that arrives meanwhile is handled by Python when the call returns.
+pub(crate) fn run_holding_gil<T>(work: impl FnOnce(&StopFlag) -> T) -> T {
+    work(&StopFlag::new(false))
+}
+
 /// Runs `work` on the calling thread with the GIL released (on a thread of its own if the
 /// caller has too little stack left), checking for signals while it runs. Returns its result
 /// and the exception a signal handler raised, if any (the work was then asked to stop and
@@ -152,6 +169,90 @@ pub(crate) fn run_on_caller<T: Send>(
             .unwrap_or_else(std::sync::PoisonError::into_inner)
     });
     Ok((out, raised.or_else(|| after_the_work(py))))
+}
+
+/// Runs `work` on every item, the items split into `parts` runs of consecutive items: the first
+/// on the calling thread (the GIL released, checking for signals as [`run_on_caller`] does),
+/// the others as jobs of `pool`. Results in the items' order. For short calls of even work (a
+/// vector environment's step): the caller computes instead of waiting, so only `parts - 1` of
+/// the pool's threads are woken, and no thread is spawned.
+pub(crate) fn run_split<I: Send, T: Send>(
+    py: Python<'_>,
+    pool: &rayon::ThreadPool,
+    items: Vec<I>,
+    parts: usize,
+    work: impl Fn(&StopFlag, I) -> T + Sync,
+) -> PyResult<(Vec<T>, Option<PyErr>)> {
+    let low_stack = stacker::remaining_stack().is_some_and(|left| left < STACK_NEEDED);
+    if parts <= 1 || low_stack {
+        return run_on_pool(py, pool, |stop| {
+            items.into_iter().map(|i| work(stop, i)).collect()
+        });
+    }
+    let flag = StopFlag::new(on_main_thread(py)?);
+    let size = items.len().div_ceil(parts);
+    let mut rest = items.into_iter();
+    let mine: Vec<I> = rest.by_ref().take(size).collect();
+    let theirs: Vec<Vec<I>> = (1..parts).map(|_| rest.by_ref().take(size).collect()).collect();
+    let mut results: Vec<Option<Vec<T>>> = theirs.iter().map(|_| None).collect();
+    let (stop, work) = (&flag, &work);
+    let run = &|chunk: Vec<I>| chunk.into_iter().map(|i| work(stop, i)).collect::<Vec<T>>();
+    let first = py.detach(|| {
+        pool.in_place_scope(|scope| {
+            for (chunk, slot) in theirs.into_iter().zip(results.iter_mut()) {
+                scope.spawn(move |_| *slot = catch_unwind(AssertUnwindSafe(|| run(chunk))).ok());
+            }
+            catch_unwind(AssertUnwindSafe(|| run(mine))).ok()
+        })
+    });
+    let mut out = first.ok_or_else(|| PyRuntimeError::new_err(BUG))?;
+    for part in results {
+        out.extend(part.ok_or_else(|| PyRuntimeError::new_err(BUG))?);
+    }
+    let raised = flag.caller.and_then(|c| {
+        c.raised
+            .into_inner()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    });
+    Ok((out, raised.or_else(|| after_the_work(py))))
+}
+
+/// Runs `work` as a job of `pool` (which it may spread over the pool's threads), the GIL
+/// released, while the calling thread checks for signals as [`run_interruptibly`]'s does. The
+/// job runs on a thread the pool already has: a thread spawned per call cost about 80 us (its
+/// stack mapped and unmapped), more than a vector environment's whole step of 256 episodes on
+/// two threads.
+pub(crate) fn run_on_pool<T: Send>(
+    py: Python<'_>,
+    pool: &rayon::ThreadPool,
+    work: impl FnOnce(&StopFlag) -> T + Send,
+) -> PyResult<(T, Option<PyErr>)> {
+    let flag = StopFlag::new(false);
+    let done = AtomicBool::new(false);
+    let caller = std::thread::current();
+    let mut slot = None;
+    let interrupt = pool.in_place_scope(|scope| {
+        scope.spawn(|_| {
+            slot = Some(catch_unwind(AssertUnwindSafe(|| work(&flag))));
+            done.store(true, Ordering::Release);
+            caller.unpark();
+        });
+        let mut interrupt = None;
+        while !done.load(Ordering::Acquire) {
+            py.detach(|| std::thread::park_timeout(POOL_CHECK_INTERVAL));
+            if interrupt.is_none() {
+                if let Err(e) = py.check_signals() {
+                    flag.cancel.store(true, Ordering::Relaxed);
+                    interrupt = Some(e);
+                }
+            }
+        }
+        interrupt
+    });
+    match slot {
+        Some(Ok(out)) => Ok((out, interrupt.or_else(|| after_the_work(py)))),
+        _ => Err(PyRuntimeError::new_err(BUG)),
+    }
 }
 
 /// Runs `work` on a worker thread (which may spread it over a pool), the GIL released,

@@ -2,7 +2,7 @@
 //! controllers written in Python and hardware-in-the-loop prototypes. Each step crosses the
 //! FFI, so this is the slow path; `run_closed_loop_job` runs the core's controllers in Rust.
 
-use crate::arrays::{array, vector, FloatArray};
+use crate::arrays::{array, step_vector, vector, FloatArray};
 use crate::errors::{invalid, to_py};
 use crate::open_loop::{sampled, OwnedDisturbances};
 use crate::params::PyCraneParams;
@@ -141,9 +141,9 @@ impl PySimulator {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        u: FloatArray<'py>,
+        u: &Bound<'py, PyAny>,
     ) -> PyResult<(f64, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let u = Vector3::from(vector::<3>("u", &u)?);
+        let u = Vector3::from(step_vector::<3>("u", u)?);
         check_finite("u", u.as_slice()).map_err(|e| to_py(e, ""))?;
         if self.step >= self.steps {
             return Err(invalid(format!(

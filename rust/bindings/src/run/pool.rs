@@ -5,7 +5,7 @@ use super::execute::RunData;
 use super::output::{finish, interrupted, PyRunOutput};
 use super::ROW_FLOATS;
 use crate::errors::invalid;
-use crate::interrupt::{run_interruptibly, run_on_caller};
+use crate::interrupt::{run_on_caller, run_on_pool};
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
@@ -89,7 +89,7 @@ pub(crate) fn run_batch(
         })?
     } else {
         let pool = pool(threads)?;
-        run_interruptibly(py, |cancel| {
+        run_on_pool(py, &pool, |cancel| {
             pool.install(|| data.par_iter().map(|d| d.execute(cancel)).collect::<Vec<_>>())
         })?
     };
