@@ -164,8 +164,10 @@ class ShipCraneVectorEnv(VectorEnv):
         if self._batch is None:
             raise InvalidInputError("step() before reset(): reset the environment first")
         actions = real_array("actions", actions)
-        skip = self._needs_reset
-        if skip.any():
+        # The last step's count of ended episodes decides, not a pass over its mask: a call's
+        # numpy reductions were most of its fixed cost (benches/README.md, Environments).
+        if self._batch.ended:
+            skip = self._needs_reset
             for j in np.flatnonzero(skip):
                 i = int(j)
                 if i not in self._pending:
@@ -175,10 +177,10 @@ class ShipCraneVectorEnv(VectorEnv):
             self._pending.clear()  # stepped: the autoreset is done (a refused step draws nothing new)
         else:
             obs, rewards, terminated, truncated = self._batch.step(actions)
-        ended = terminated | truncated
-        self._needs_reset = ended
         infos: dict[str, Any] = {}
-        if ended.any():
+        if self._batch.ended:
+            ended = terminated | truncated
+            self._needs_reset = ended
             status = np.full(self.num_envs, "", dtype=object)
             message = np.full(self.num_envs, "", dtype=object)
             for j in np.flatnonzero(ended):

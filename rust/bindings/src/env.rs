@@ -638,6 +638,8 @@ pub(crate) struct PyEpisodeBatch {
     threads: usize,
     /// Every episode's observation length.
     size: usize,
+    /// How many episodes the last step ended.
+    ended: usize,
 }
 
 #[pymethods]
@@ -666,6 +668,7 @@ impl PyEpisodeBatch {
             threads: batch_threads(threads, cores.len())?,
             cores,
             size,
+            ended: 0,
         })
     }
 
@@ -789,6 +792,7 @@ impl PyEpisodeBatch {
             }
             return Err(e);
         }
+        self.ended = steps.iter().filter(|s| s.terminated || s.truncated).count();
         let rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
         Ok((
             array(py, observations, &[n, size])?,
@@ -796,6 +800,13 @@ impl PyEpisodeBatch {
             PyArray1::from_vec(py, steps.iter().map(|s| s.terminated).collect()),
             PyArray1::from_vec(py, steps.iter().map(|s| s.truncated).collect()),
         ))
+    }
+
+    /// How many episodes the last step ended (terminated or truncated): 0 tells the caller,
+    /// without a pass over the arrays, that no episode needs a reset.
+    #[getter]
+    fn ended(&self) -> usize {
+        self.ended
     }
 
     /// Episode i's status ("running", "arrived", "time_limit", "diverged", "stopped") and message.
