@@ -462,6 +462,14 @@ def test_tune_refuses_a_folder_with_a_search_unless_resumed_and_resumes_with_mor
     path.write_text(TUNING.replace("maxiter = 2", "maxiter = 3"))
     assert main(["tune", str(path), "--out", str(out), "--resume"]) == 0
     assert json.loads((out / "checkpoint.json").read_text())["generation"] == 3
+    # Fewer generations than were run would hand back an earlier best as this search's: refused.
+    capsys.readouterr()
+    path.write_text(TUNING.replace("maxiter = 2", "maxiter = 1"))
+    assert main(["tune", str(path), "--out", str(out), "--resume"]) == 1
+    assert "has run 3 generations and maxiter = 1 asks for fewer" in capsys.readouterr().err
+    # The file gives no weights: result.json names those it was scored with.
+    written = json.loads((out / "result.json").read_text())["options"]["weights"]
+    assert written == tuning.effective_weights(None, "absolute") == tuning.DEFAULT_WEIGHTS
 
 
 def test_the_mpc_is_tuned_within_its_ranges():

@@ -20,7 +20,7 @@ CHECKPOINT = "checkpoint.json"
 def tune_file(args: argparse.Namespace) -> int:
     """Tunes the gains of a tuning file's controller over its training seas."""
     from ..io.files import write_atomic, write_csv
-    from ..studies.tuning import TUNING_DIR, load_tuning
+    from ..studies.tuning import TUNING_DIR, effective_weights, load_tuning
 
     path = shipped_or_path(args.tuning, TUNING_DIR)
     t = load_tuning(path)
@@ -109,7 +109,9 @@ def tune_file(args: argparse.Namespace) -> int:
                 "held_out_conditions_tuned": r.held_out_conditions_tuned,
             },
             "runs": r.runs,
-            "options": {k: v for k, v in o.items() if k != "gains"} | {"gains": o["gains"]},
+            # The weights scored with: a file without them is scored with the defaults.
+            "options": {k: v for k, v in o.items() if k != "gains"}
+            | {"gains": o["gains"], "weights": effective_weights(o["weights"], o["objective"])},
         }
         text = json.dumps(_finite_or_null(summary), indent=2, default=list)
         write_atomic(out, "result.json", lambda f: f.write(text.encode("utf-8")))

@@ -78,6 +78,8 @@ __all__ = [
     "OBJECTIVES",
     "relative_objective_of",
     "relative_reference",
+    "check_weights",
+    "effective_weights",
 ]
 
 Controller = CoreController
@@ -306,6 +308,15 @@ def _force_penalty(m: Any, limits: Sequence[float] | None, penalty: float) -> fl
     return total
 
 
+def effective_weights(weights: dict[str, float] | None, objective: str = "absolute") -> dict[str, float]:
+    """The weights a search scores with: ``weights`` itself, or for None the default metrics,
+    each with weight 1 for the relative objective and :data:`DEFAULT_WEIGHTS` for the
+    absolute one."""
+    if weights is None:
+        return dict.fromkeys(DEFAULT_WEIGHTS, 1.0) if objective == "relative" else dict(DEFAULT_WEIGHTS)
+    return dict(weights)
+
+
 def check_weights(weights: dict[str, float], objective: str = "absolute") -> None:
     """Refuses a weight on an unknown metric, one that is not a finite real number, and, with the
     relative objective, one that is not above 0 (a log ratio weighed negatively rewards a worse run).
@@ -472,6 +483,14 @@ def minimize(
     generations that its interface does not expose.)"""
     from scipy.optimize import differential_evolution
 
+    done = int(resume.get("generation", 0)) if resume is not None else 0
+    if done > maxiter:
+        # Replaying fewer generations than were run would hand back an earlier search's best
+        # as this one's, silently.
+        raise InvalidInputError(
+            f"resume: the checkpoint has run {done} generations and maxiter = {maxiter} asks for fewer: "
+            f"give maxiter >= {done} to continue it, or start a new search"
+        )
     evaluations: list[tuple[list[Any], list[float]]] = [
         (x, f) for x, f in (resume["evaluations"] if resume is not None else [])
     ]
@@ -570,9 +589,7 @@ def tune(
     if objective not in OBJECTIVES:
         raise InvalidInputError(f"objective = {objective!r} is not allowed: must be one of {OBJECTIVES}")
     bounds = dict(gains if gains is not None else DEFAULT_BOUNDS[type(controller)])
-    if weights is None:
-        weights = dict.fromkeys(DEFAULT_WEIGHTS, 1.0) if objective == "relative" else dict(DEFAULT_WEIGHTS)
-    weights = dict(weights)
+    weights = effective_weights(weights, objective)
     check_weights(weights, objective)
     keys = list(bounds)
     x0 = []
