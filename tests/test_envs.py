@@ -463,9 +463,18 @@ STEP_UNTIL_INTERRUPTED = textwrap.dedent(
     base = oc.Scenario(controller=oc.TPPD(), move=oc.Move(), duration=80.0, dt=2e-5, control_period=40.0,
                        motion_reference_unit=True)
     kind = sys.argv[1]
-    env = ShipCraneEnv(base=base) if kind == "single" else ShipCraneVectorEnv(num_envs=4, base=base, threads=int(kind))
+    if kind == "single":
+        env, action = ShipCraneEnv(base=base), np.zeros(3)
+    elif kind == "uneven":
+        # The calling thread's share (episodes 0 and 1) diverges at once under 1e200 N; the pool's
+        # runs its whole period: the caller must go on checking for signals while it waits.
+        from offshore_crane.envs import ActionSettings
+        force = ActionSettings(mode="force", scale=(1e3, 1e200, 4e5))
+        env = ShipCraneVectorEnv(num_envs=4, base=base, threads=2, action=force)
+        action = np.array([[0.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    else:
+        env, action = ShipCraneVectorEnv(num_envs=4, base=base, threads=int(kind)), np.zeros((4, 3))
     env.reset(seed=3)
-    action = np.zeros(3) if kind == "single" else np.zeros((4, 3))
     # Not a multiple of the main thread's 100 ms signal checks, so that the wait is a real one.
     threading.Timer(0.137, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     t = time.perf_counter()
@@ -486,7 +495,7 @@ STEP_UNTIL_INTERRUPTED = textwrap.dedent(
 )
 
 
-@pytest.mark.parametrize("kind", ["single", "1", "2"])
+@pytest.mark.parametrize("kind", ["single", "1", "2", "uneven"])
 def test_ctrl_c_stops_an_environment_step_promptly_and_leaves_it_resettable(kind):
     # A step of 2 000 000 integrator steps (0.5 s and more) polls for Ctrl-C as a run does.
     p = subprocess.run(
@@ -500,6 +509,97 @@ def test_ctrl_c_stops_an_environment_step_promptly_and_leaves_it_resettable(kind
     # episodes and checks as often.
     assert float(words[1]) < 0.2, p.stdout
     assert words[2] == "True" and words[3].startswith("refused:") and "(stopped)" in words[3], p.stdout
+
+
+INTERRUPT_SHORT_CALLS = textwrap.dedent(
+    """
+    import os, signal, subprocess, time
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    import numpy as np
+    import offshore_crane as oc
+    from offshore_crane import _core
+    from offshore_crane.envs import default_scenario
+    from offshore_crane.runs import describe
+    # 32-step periods of the MPC sampling every step (about 0.6 ms a call, with the GIL held): a
+    # signal nearly always arrives during a call, which must then end its episode ("stopped").
+    # The episodes are made before the signals start (making one takes milliseconds).
+    s = default_scenario().replace(duration=600.0, move=oc.Move(duration=2.0), controller=oc.MPC(),
+                                   control_period=0.032)
+    d = describe(s)
+    spare = [_core.Episode(d, residual=True, action_scale=np.ones(3), reward=np.ones(5), settle_time=1e9)
+             for _ in range(60)]
+    ep, a = spare.pop(), np.zeros(3)
+    counts = {"stopped": 0, "advanced_running": 0, "not_advanced": 0, "outside": 0}
+    deadline = time.monotonic() + 3.0
+    # The first signal 0.2 s on, when the loop below has long started.
+    subprocess.Popen(["bash", "-c", f"sleep 0.2; for i in $(seq 20); do sleep 0.05; kill -INT {os.getpid()}; done"])
+    while time.monotonic() < deadline:
+        # The whole stepping loop inside the try: a signal is taken at a loop's backward jump too.
+        inside = False
+        try:
+            while time.monotonic() < deadline:
+                if ep.status != "running":
+                    ep = spare.pop()
+                seen, inside = ep.time, True
+                ep.step(a)
+                inside = False
+        except KeyboardInterrupt:
+            if not inside:
+                counts["outside"] += 1  # taken in this loop's own Python, not in a step
+            elif ep.status == "stopped":
+                counts["stopped"] += 1
+            elif ep.time > seen:
+                counts["advanced_running"] += 1
+            else:
+                counts["not_advanced"] += 1
+    print(counts["stopped"], counts["advanced_running"], counts["not_advanced"], counts["outside"])
+    """
+)
+
+
+def test_ctrl_c_during_a_short_call_ends_the_episode_it_stepped():
+    # A call of at most 32 integrator steps keeps the GIL and is not polled; a signal that arrived
+    # during it is taken when it returns, and the episode it stepped must end ("stopped"): the
+    # caller never got that period's result. Without that check nearly every interrupt left the
+    # episode a period ahead and running (measured 56 of 60 with one-step MPC periods).
+    p = subprocess.run(
+        [sys.executable, "-c", INTERRUPT_SHORT_CALLS], capture_output=True, text=True, timeout=120
+    )
+    assert p.returncode == 0, p.stderr
+    stopped, advanced, _, _ = (int(w) for w in p.stdout.split())
+    # A signal between the check and the call's return is Python's to take at its next
+    # instruction: a window of some hundred ns against a 0.6 ms call.
+    assert stopped >= 15 and advanced <= 1, p.stdout
+
+
+def test_the_batch_counts_the_episodes_its_last_step_ended():
+    from offshore_crane import _core
+    from offshore_crane.runs import describe
+
+    # 5 ms episodes of 1 ms periods: the fifth step ends all of them (the time limit).
+    base = short_base(duration=0.005)
+
+    def episode_of(s):
+        return _core.Episode(
+            describe(s),
+            residual=True,
+            action_scale=np.ones(3),
+            reward=RewardWeights().vector(),
+            settle_time=1.0,
+        )
+
+    batch = _core.EpisodeBatch([episode_of(base) for _ in range(3)], 1)
+    for _ in range(4):
+        batch.step(np.zeros((3, 3)))
+        assert batch.ended == 0
+    _, _, terminated, truncated = batch.step(np.zeros((3, 3)))
+    assert batch.ended == int(np.sum(terminated | truncated)) == 3
+    with pytest.raises(oc.InvalidInputError, match="has ended"):
+        batch.step(np.zeros((3, 3)))
+    assert batch.ended == 3  # a refused step leaves the count
+    batch.set(0, episode_of(base))
+    _, _, terminated, truncated = batch.step(np.zeros((3, 3)), np.array([False, True, True]))
+    assert batch.ended == 0 and not (terminated | truncated).any()
 
 
 def test_the_episode_reports_the_force_it_held():

@@ -330,8 +330,32 @@ def test_simulator_step_reads_any_layout_and_type_of_force_alike():
     sim.reset([0, 0, 10.0, 0, 0], np.zeros(5))
     with pytest.raises(oc.InvalidInputError, match=re.escape("u must have shape (3,); got [4]")):
         sim.step(np.zeros(4))
-    with pytest.raises(TypeError, match="argument 'u'"):
+    # A conversion's error as pyo3 gives it for any array argument: numpy's, with a note.
+    with pytest.raises(TypeError, match="float") as info:
         sim.step(object())
+    assert info.value.__notes__ == ["while processing 'u'"]
+
+
+FORK_AFTER_A_BATCH = textwrap.dedent(
+    """
+    import os
+    import offshore_crane as oc
+    runs = [oc.Scenario(duration=0.2, dt=0.01)] * 4
+    oc.simulate_batch(runs, threads=2)  # the parent's pool of two threads, kept for the next batch
+    pid = os.fork()
+    if pid == 0:
+        # The child has none of the pool's threads: it must make its own, not wait on the parent's.
+        oc.simulate_batch(runs, threads=2)
+        os._exit(0)
+    _, status = os.waitpid(pid, 0)
+    print("child", os.waitstatus_to_exitcode(status))
+    """
+)
+
+
+def test_a_forked_child_runs_batches_on_threads_of_its_own():
+    p = subprocess.run([sys.executable, "-c", FORK_AFTER_A_BATCH], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0 and p.stdout.split() == ["child", "0"], (p.stdout, p.stderr)
 
 
 def test_crane_params_hash_like_they_compare():

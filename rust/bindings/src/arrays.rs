@@ -125,13 +125,12 @@ pub(crate) fn step_vector<const K: usize>(arg: &str, obj: &Bound<'_, PyAny>) -> 
             return Ok(row);
         }
     }
-    // The argument's conversion errors as pyo3 reports them for a `FloatArray` parameter.
-    let array: FloatArray<'_> = obj.extract().map_err(|e: PyErr| {
-        if e.is_instance_of::<pyo3::exceptions::PyTypeError>(obj.py()) {
-            pyo3::exceptions::PyTypeError::new_err(format!("argument '{arg}': {}", e.value(obj.py())))
-        } else {
-            e
-        }
+    // The argument's conversion errors as pyo3 reports them for a `FloatArray` parameter: the
+    // error itself, with the note "while processing 'arg'".
+    let array: FloatArray<'_> = obj.extract().inspect_err(|e: &PyErr| {
+        let _ = e
+            .value(obj.py())
+            .call_method1("add_note", (format!("while processing '{arg}'"),));
     })?;
     vector::<K>(arg, &array)
 }

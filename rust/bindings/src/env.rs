@@ -15,7 +15,9 @@
 
 use crate::arrays::{array, step_vector, table, vector, FloatArray};
 use crate::errors::invalid;
-use crate::interrupt::{run_holding_gil, run_on_caller, run_split, StopFlag, SHORT_STEPS};
+use crate::interrupt::{
+    run_holding_gil, run_on_caller, run_split, signal_before_return, StopFlag, SHORT_STEPS,
+};
 use crate::run::{batch_threads, pool, signal, OwnedShip, PyRunDescription, RunData};
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -536,13 +538,14 @@ impl PyEpisode {
         } else {
             run_on_caller(py, |stop| core.step(&a, stop))?
         };
-        if let Some(e) = interrupt {
+        let observation = self.observation(py)?;
+        if let Some(e) = interrupt.or_else(|| signal_before_return(py)) {
             // Stopped part-way, or finished just before the signal was seen: either way the
             // caller never gets this step's result, so the episode ends and must be reset.
             self.core.ending = Ending::Stopped;
             return Err(e);
         }
-        Ok((self.observation(py)?, s.reward, s.terminated, s.truncated))
+        Ok((observation, s.reward, s.terminated, s.truncated))
     }
 
     /// "running", "arrived", "time_limit", "diverged" or "stopped" (Ctrl-C during a step).
@@ -768,42 +771,40 @@ impl PyEpisodeBatch {
             .iter_mut()
             .zip(observations.chunks_mut(size))
             .zip(a.iter().zip(&skip));
-        // A short call runs on the calling thread with the GIL held, whatever `threads` says:
-        // waking a second thread costs more than it saves (one-step periods on this project's
-        // AMD EPYC: 2 threads 0.5-0.6x as fast at 16 episodes, even at 24 to 32, 1.15-1.3x at
-        // 48 to 64).
-        let (steps, interrupt): (Vec<Step>, _) = if work_steps <= SHORT_STEPS {
-            (
-                run_holding_gil(|stop| items.map(|item| work(stop, item)).collect()),
-                None,
-            )
-        } else if self.threads == 1 {
+        // A short call runs on the calling thread, whatever `threads` says: waking a second
+        // thread costs more than it saves (one-step periods on this project's AMD EPYC: 2
+        // threads 0.5-0.6x as fast at 16 episodes, even at 24 to 32, 1.15-1.3x at 48 to 64).
+        let (steps, interrupt): (Vec<Step>, _) = if self.threads == 1 || work_steps <= SHORT_STEPS {
             run_on_caller(py, |stop| items.map(|item| work(stop, item)).collect())?
         } else {
             run_split(py, &*pool(self.threads)?, items.collect(), self.threads, work)?
         };
-        if let Some(e) = interrupt {
+        let rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
+        let out = (
+            array(py, observations, &[n, size])?,
+            array(py, rewards, &[n])?,
+            PyArray1::from_vec(py, steps.iter().map(|s| s.terminated).collect()),
+            PyArray1::from_vec(py, steps.iter().map(|s| s.truncated).collect()),
+        );
+        if let Some(e) = interrupt.or_else(|| signal_before_return(py)) {
             // Every episode stepped ends, those that finished their period too: the caller
             // never gets their results, so none may go on out of step with it.
+            self.ended = 0;
             for (core, skipped) in self.cores.iter_mut().zip(&skip) {
                 if !skipped {
                     core.ending = Ending::Stopped;
+                    self.ended += 1;
                 }
             }
             return Err(e);
         }
         self.ended = steps.iter().filter(|s| s.terminated || s.truncated).count();
-        let rewards: Vec<f64> = steps.iter().map(|s| s.reward).collect();
-        Ok((
-            array(py, observations, &[n, size])?,
-            array(py, rewards, &[n])?,
-            PyArray1::from_vec(py, steps.iter().map(|s| s.terminated).collect()),
-            PyArray1::from_vec(py, steps.iter().map(|s| s.truncated).collect()),
-        ))
+        Ok(out)
     }
 
-    /// How many episodes the last step ended (terminated or truncated): 0 tells the caller,
-    /// without a pass over the arrays, that no episode needs a reset.
+    /// How many episodes the last step ended (terminated, truncated, or stopped by Ctrl-C): 0
+    /// tells the caller, without a pass over the arrays, that no episode needs a reset. A
+    /// refused step leaves it as it was, and so does `set` (it counts the last step).
     #[getter]
     fn ended(&self) -> usize {
         self.ended

@@ -20,7 +20,7 @@
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
@@ -86,6 +86,14 @@ impl StopFlag {
         self.cancel.load(Ordering::Relaxed)
     }
 
+    /// A check for signals now (on the main thread, when [`CALLER_CHECK_INTERVAL`] has passed
+    /// since the last), for a caller that waits rather than steps.
+    fn poll_signals(&self) {
+        if let Some(caller) = &self.caller {
+            self.check_signals(caller);
+        }
+    }
+
     #[cold]
     fn check_signals(&self, caller: &CallerSignals) {
         if std::thread::current().id() != caller.thread {
@@ -115,6 +123,13 @@ fn after_the_work(py: Python<'_>) -> Option<PyErr> {
     py.check_signals().err()
 }
 
+/// A signal that arrived while a call built its results, handled before it returns them: a
+/// signal taken by Python after the return would lose results the work had already kept (an
+/// episode a period further on than its caller knows). What is left is the return itself.
+pub(crate) fn signal_before_return(py: Python<'_>) -> Option<PyErr> {
+    after_the_work(py)
+}
+
 /// Whether this is Python's main thread, the only one on which signal handlers run. Asked of
 /// Python once per OS thread and process and remembered, so that a short call (an
 /// environment's step) does not pay two Python calls for it. The process id is kept with the
@@ -140,10 +155,12 @@ fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
 /// Integrator steps a call may take with the GIL held ([`run_holding_gil`]).
 pub(crate) const SHORT_STEPS: usize = 32;
 
-/// Runs short work (at most [`SHORT_STEPS`] integrator steps, some 30 us) on the calling thread
-/// with the GIL held: releasing and taking it back cost more than a one-step environment call's
-/// integration (a third of its instructions outside Python). Nothing asks it to stop; a signal
-/// that arrives meanwhile is handled by Python when the call returns.
+/// Runs short work (at most [`SHORT_STEPS`] integrator steps: some 30 us, 0.6 ms with the MPC
+/// sampling every step) on the calling thread with the GIL held: releasing and taking it back
+/// cost more than a one-step environment call's integration (a sixth of its instructions
+/// outside Python). Nothing asks it to stop: the caller takes a signal that arrived meanwhile
+/// with [`signal_before_return`] and ends what it stepped. Another Python thread waits for the
+/// interpreter's switch interval meanwhile, as behind any Python loop.
 pub(crate) fn run_holding_gil<T>(work: impl FnOnce(&StopFlag) -> T) -> T {
     work(&StopFlag::new(false))
 }
@@ -197,12 +214,25 @@ pub(crate) fn run_split<I: Send, T: Send>(
     let mut results: Vec<Option<Vec<T>>> = theirs.iter().map(|_| None).collect();
     let (stop, work) = (&flag, &work);
     let run = &|chunk: Vec<I>| chunk.into_iter().map(|i| work(stop, i)).collect::<Vec<T>>();
+    let pending = &AtomicUsize::new(theirs.len());
+    let caller = &std::thread::current();
     let first = py.detach(|| {
         pool.in_place_scope(|scope| {
             for (chunk, slot) in theirs.into_iter().zip(results.iter_mut()) {
-                scope.spawn(move |_| *slot = catch_unwind(AssertUnwindSafe(|| run(chunk))).ok());
+                scope.spawn(move |_| {
+                    *slot = catch_unwind(AssertUnwindSafe(|| run(chunk))).ok();
+                    pending.fetch_sub(1, Ordering::AcqRel);
+                    caller.unpark();
+                });
             }
-            catch_unwind(AssertUnwindSafe(|| run(mine))).ok()
+            let mine = catch_unwind(AssertUnwindSafe(|| run(mine))).ok();
+            // Its share done (or cut short: diverged, skipped), the calling thread goes on
+            // checking for signals until the pool's shares are done, as run_on_pool's does.
+            while pending.load(Ordering::Acquire) > 0 {
+                std::thread::park_timeout(POOL_CHECK_INTERVAL);
+                flag.poll_signals();
+            }
+            mine
         })
     });
     let mut out = first.ok_or_else(|| PyRuntimeError::new_err(BUG))?;

@@ -28,15 +28,23 @@ pub(crate) fn run(py: Python<'_>, description: PyRef<'_, PyRunDescription>) -> P
     }
 }
 
-/// The thread pool of the last batch, reused while the same size is asked for.
-pub(super) static POOL: Mutex<Option<(usize, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
+/// The thread pool of the last batch, reused while the same size is asked for in the same
+/// process (with the id of the process that made it).
+pub(super) static POOL: Mutex<Option<(u32, usize, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
 
 pub(crate) fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
     let mut cached = POOL.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-    if let Some((n, p)) = cached.as_ref() {
-        if *n == threads {
+    let process = std::process::id();
+    if let Some((pid, n, p)) = cached.as_ref() {
+        if *pid == process && *n == threads {
             return Ok(Arc::clone(p));
         }
+    }
+    if cached.as_ref().is_some_and(|(pid, _, _)| *pid != process) {
+        // After os.fork() the child has none of the parent's pool threads: a job handed to that
+        // pool would wait forever, and dropping it would wait for threads that are not there.
+        // It is left as it is, and the child makes its own.
+        std::mem::forget(cached.take());
     }
     let p = Arc::new(
         rayon::ThreadPoolBuilder::new()
@@ -44,7 +52,7 @@ pub(crate) fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
             .build()
             .map_err(|e| invalid(format!("could not start {threads} threads: {e}")))?,
     );
-    *cached = Some((threads, Arc::clone(&p)));
+    *cached = Some((process, threads, Arc::clone(&p)));
     Ok(p)
 }
 
