@@ -294,6 +294,11 @@ def test_bad_actions_and_settings_are_refused_with_their_names():
         EpisodeRanges(gamma=100)
     with pytest.raises(oc.InvalidInputError, match=re.escape("ranges.tp")):
         EpisodeRanges(tp=(0.1, 5.0))
+    # A control period the base controller cannot run at is named, not blamed on the ranges.
+    with pytest.raises(
+        oc.InvalidInputError, match=r"base cannot run with control_period = 2.0 s: .*control period"
+    ):
+        ShipCraneEnv(control_period=2.0)
     with pytest.raises(oc.InvalidInputError, match="settle_time = '1'"):
         ShipCraneEnv(settle_time="1")
     with pytest.raises(oc.InvalidInputError, match="threads = 0"):
@@ -597,9 +602,59 @@ def test_the_batch_counts_the_episodes_its_last_step_ended():
     with pytest.raises(oc.InvalidInputError, match="has ended"):
         batch.step(np.zeros((3, 3)))
     assert batch.ended == 3  # a refused step leaves the count
+    assert batch.ended_mask().tolist() == [True, True, True]
     batch.set(0, episode_of(base))
     _, _, terminated, truncated = batch.step(np.zeros((3, 3)), np.array([False, True, True]))
     assert batch.ended == 0 and not (terminated | truncated).any()
+    assert batch.ended_mask().tolist() == [False, False, False]
+
+
+STOP_WHEN_ALL_END_TOGETHER = textwrap.dedent(
+    """
+    import os, signal, threading
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    import numpy as np
+    import offshore_crane as oc
+    from offshore_crane.envs import ShipCraneVectorEnv, default_scenario
+    # Every episode ends at the same step (10 periods of 50 ms, 500 steps of 0.1 ms each: a call
+    # lasts milliseconds, so the signal is nearly always taken inside one): the step after it
+    # autoresets all.
+    base = default_scenario().replace(duration=0.5, move=oc.Move(duration=0.3), dt=1e-4)
+    exercised = 0
+    for attempt in range(5):
+        env = ShipCraneVectorEnv(num_envs=8, threads=2, base=base)
+        a = np.zeros((8, 3))
+        env.reset(seed=attempt)
+        threading.Timer(0.2, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        try:
+            while True:
+                env.step(a)
+        except KeyboardInterrupt:
+            pass
+        if {env._batch.status(i)[0] for i in range(8)} != {"stopped"}:
+            continue  # the signal was taken in Python between two steps: nothing was stopped
+        exercised += 1
+        try:
+            env.step(a)
+            print("accepted")
+        except oc.InvalidInputError as e:
+            assert "(stopped)" in str(e), e
+        env.reset(seed=attempt)
+        env.step(a)
+    print("exercised", exercised)
+    """
+)
+
+
+def test_a_vector_step_after_ctrl_c_is_refused_even_when_every_episode_had_just_ended():
+    # The autoreset mask lives with the batch: a copy in Python went stale when the interrupt
+    # left a step behind, and the next step autoreset the stopped episodes without a word
+    # (found by a new user's trial).
+    p = subprocess.run(
+        [sys.executable, "-c", STOP_WHEN_ALL_END_TOGETHER], capture_output=True, text=True, timeout=120
+    )
+    assert p.returncode == 0, p.stderr
+    assert "accepted" not in p.stdout and int(p.stdout.split()[-1]) >= 1, p.stdout
 
 
 def test_the_episode_reports_the_force_it_held():

@@ -34,6 +34,7 @@ import numpy as np
 from .._checks import real
 from .._core import InvalidInputError
 from ..control import LAWS, OpenLoop, is_core_controller
+from ..runs import describe
 from ..scenario import Scenario
 from .episodes import (
     FLOAT64,
@@ -75,6 +76,13 @@ def checked_settings(
         if not isinstance(value, kind):
             raise InvalidInputError(f"{name} = {value!r} is not allowed: must be a {kind.__name__}")
     _check_base(base, action)
+    try:
+        # The base itself, in still water: a controller that cannot run at the control period
+        # is named here, not blamed on the ranges when the first episode is drawn.
+        describe(base)
+    except InvalidInputError as e:
+        period = "control_period" if control_period is not None else "base.control_period"
+        raise InvalidInputError(f"base cannot run with {period} = {base.control_period!r} s: {e}") from None
     if real("settle_time", settle_time, "s") < 0:
         raise InvalidInputError(f"settle_time = {settle_time!r} is not allowed: must be >= 0 s")
     check_ranges(base, ranges, action, reward, float(settle_time))

@@ -109,7 +109,6 @@ class ShipCraneVectorEnv(VectorEnv):
         # Episodes drawn for an autoreset but not yet stepped (a refused step keeps them).
         self._pending: dict[int, Any] = {}
         self._batch: Any = None
-        self._needs_reset = np.zeros(self.num_envs, dtype=bool)
         self.scenarios: list[Scenario] = []
 
     def __getstate__(self) -> dict[str, Any]:
@@ -153,7 +152,6 @@ class ShipCraneVectorEnv(VectorEnv):
         self.scenarios = [None] * self.num_envs  # type: ignore[list-item]
         episodes = [self._draw(i) for i in range(self.num_envs)]
         self._batch = EpisodeBatch(episodes, self.threads)
-        self._needs_reset[:] = False
         self._pending.clear()
         return self.observation.convert(self._batch.observations()), {
             "scenario": np.array([s.name for s in self.scenarios], dtype=object),
@@ -167,7 +165,9 @@ class ShipCraneVectorEnv(VectorEnv):
         # The last step's count of ended episodes decides, not a pass over its mask: a call's
         # numpy reductions were most of its fixed cost (benches/README.md, Environments).
         if self._batch.ended:
-            skip = self._needs_reset
+            # The batch's own mask of the last step's ends: a copy kept here went stale when a
+            # KeyboardInterrupt left a step behind, and autoreset episodes Ctrl-C had stopped.
+            skip = self._batch.ended_mask()
             for j in np.flatnonzero(skip):
                 i = int(j)
                 if i not in self._pending:
@@ -180,7 +180,6 @@ class ShipCraneVectorEnv(VectorEnv):
         infos: dict[str, Any] = {}
         if self._batch.ended:
             ended = terminated | truncated
-            self._needs_reset = ended
             status = np.full(self.num_envs, "", dtype=object)
             message = np.full(self.num_envs, "", dtype=object)
             for j in np.flatnonzero(ended):

@@ -79,10 +79,14 @@ pub(crate) fn table<const K: usize>(
     array: &FloatArray<'_>,
     expected: Option<usize>,
 ) -> PyResult<Vec<[f64; K]>> {
-    let r = rows::<K>(name, array)?;
-    if !r.batched {
-        return Err(invalid(format!("{name} must have shape (N, {K}); got ({K},)")));
+    let wanted = expected.map_or_else(|| "N".to_string(), |n| n.to_string());
+    if !matches!(array.shape(), [_, k] if *k == K) {
+        return Err(invalid(format!(
+            "{name} must have shape ({wanted}, {K}); got {:?}",
+            array.shape()
+        )));
     }
+    let r = rows::<K>(name, array)?;
     match expected {
         Some(n) if n != r.len() => Err(invalid(format!(
             "{name} has {} rows but {n} are required",

@@ -641,8 +641,9 @@ pub(crate) struct PyEpisodeBatch {
     threads: usize,
     /// Every episode's observation length.
     size: usize,
-    /// How many episodes the last step ended.
-    ended: usize,
+    /// Which episodes the last step ended (terminated or truncated): the next step's
+    /// autoresets. None after a step Ctrl-C stopped: its episodes must be reset, not autoreset.
+    ended: Vec<bool>,
 }
 
 #[pymethods]
@@ -669,9 +670,9 @@ impl PyEpisodeBatch {
         }
         Ok(PyEpisodeBatch {
             threads: batch_threads(threads, cores.len())?,
+            ended: vec![false; cores.len()],
             cores,
             size,
-            ended: 0,
         })
     }
 
@@ -788,26 +789,36 @@ impl PyEpisodeBatch {
         );
         if let Some(e) = interrupt.or_else(|| signal_before_return(py)) {
             // Every episode stepped ends, those that finished their period too: the caller
-            // never gets their results, so none may go on out of step with it.
-            self.ended = 0;
+            // never gets their results, so none may go on out of step with it. None is an
+            // episode to autoreset: the caller resets the batch.
+            self.ended.fill(false);
             for (core, skipped) in self.cores.iter_mut().zip(&skip) {
                 if !skipped {
                     core.ending = Ending::Stopped;
-                    self.ended += 1;
                 }
             }
             return Err(e);
         }
-        self.ended = steps.iter().filter(|s| s.terminated || s.truncated).count();
+        for (ended, s) in self.ended.iter_mut().zip(&steps) {
+            *ended = s.terminated || s.truncated;
+        }
         Ok(out)
     }
 
-    /// How many episodes the last step ended (terminated, truncated, or stopped by Ctrl-C): 0
-    /// tells the caller, without a pass over the arrays, that no episode needs a reset. A
-    /// refused step leaves it as it was, and so does `set` (it counts the last step).
+    /// How many episodes the last step ended (terminated or truncated): 0 tells the caller,
+    /// without a pass over the arrays, that no episode needs an autoreset. A refused step
+    /// leaves it as it was, and so does `set` (it counts the last step); a step Ctrl-C stopped
+    /// sets it to 0 (its episodes are "stopped": reset the batch).
     #[getter]
     fn ended(&self) -> usize {
-        self.ended
+        self.ended.iter().filter(|e| **e).count()
+    }
+
+    /// Which episodes the last step ended (N,), as `ended` counts them: the mask of the next
+    /// step's autoresets, kept with the episodes (a caller's own copy would go stale when an
+    /// exception left it behind).
+    fn ended_mask<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        PyArray1::from_slice(py, &self.ended)
     }
 
     /// Episode i's status ("running", "arrived", "time_limit", "diverged", "stopped") and message.
