@@ -250,6 +250,13 @@ def test_arrival_and_settling_terminate_with_the_bonus():
     assert rewards[-1] > RewardWeights().arrival - 0.01
     # Not before the planned arrival (15 s) plus the settling time, and not at the time limit.
     assert 15.5 <= env.episode.time < 25.0
+    # The message says when and in which band (the default tolerances and this settle time),
+    # and the settling began no earlier than the planned arrival (the shaped move's, 21.19 s).
+    message = env.episode.message
+    assert message.startswith(f"arrived at {env.episode.time} s: "), message
+    assert "0.05 m of the target" in message and "0.01 rad for 0.5 s" in message, message
+    arrival = float(message.split("planned arrival at ")[1].split(" s")[0])
+    assert arrival > 15.0 and arrival + 0.5 <= env.episode.time + 1e-9, message
 
 
 def test_bad_actions_and_settings_are_refused_with_their_names():
@@ -303,8 +310,11 @@ def test_bad_actions_and_settings_are_refused_with_their_names():
         ShipCraneEnv(settle_time="1")
     with pytest.raises(oc.InvalidInputError, match="threads = 0"):
         ShipCraneVectorEnv(2, threads=0)
-    venv = ShipCraneVectorEnv(2, base=short_base())
+    venv = ShipCraneVectorEnv(2, base=short_base(), threads=100)
+    assert venv.threads_used is None
     venv.reset(seed=0)
+    # More threads than the two environments (or the cores) are not started, and that is said.
+    assert 1 <= venv.threads_used <= 2
     with pytest.raises(oc.InvalidInputError, match=r"actions\[1\]\[2\] = -2.0"):
         venv.step(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -2.0]]))
     with pytest.raises(oc.InvalidInputError, match="num_envs"):
@@ -451,6 +461,7 @@ def test_an_episode_on_a_measured_record_is_the_simulators_run():
         ep.step(np.zeros(3))
         q.append(ep.q)
     assert ep.status == "time_limit"
+    assert ep.message.startswith("the time limit (5000 steps, 5 s) came before the crane settled"), ep.message
     assert np.array_equal(np.array(q), oc.simulate(s.replace(record_every=1)).q)
 
 

@@ -58,7 +58,8 @@ class ShipCraneVectorEnv(VectorEnv):
     base, ranges, action, reward, settle_time, control_period, observation
         As for :class:`~offshore_crane.envs.ShipCraneEnv`; the same for every environment.
     threads : int, optional
-        Threads to step on (default: every core).
+        Threads to step on (default: every core). More threads than cores or environments
+        cannot help and are not started; :attr:`threads_used` says how many are.
     """
 
     # gymnasium declares metadata an instance attribute with a class default: a ClassVar would not
@@ -110,6 +111,11 @@ class ShipCraneVectorEnv(VectorEnv):
         self._pending: dict[int, Any] = {}
         self._batch: Any = None
         self.scenarios: list[Scenario] = []
+
+    @property
+    def threads_used(self) -> int | None:
+        """The threads the environments step on (None before :meth:`reset`)."""
+        return None if self._batch is None else int(self._batch.threads)
 
     def __getstate__(self) -> dict[str, Any]:
         if self._batch is not None:

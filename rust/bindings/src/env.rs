@@ -77,17 +77,6 @@ enum Ending {
 }
 
 impl Ending {
-    /// Why the episode diverged (empty otherwise).
-    fn message(&self) -> String {
-        match self {
-            Ending::Diverged(m) => m.clone(),
-            Ending::Stopped => {
-                "Ctrl-C stopped a step part-way through its control period; reset the episode".into()
-            }
-            _ => String::new(),
-        }
-    }
-
     fn name(&self) -> &'static str {
         match self {
             Ending::Running => "running",
@@ -276,6 +265,28 @@ impl EpisodeCore {
         };
         episode.read_planned().map_err(|e| e.to_string())?;
         Ok(episode)
+    }
+
+    /// Why the episode ended (empty while it runs).
+    fn message(&self) -> String {
+        let spec = &self.data.metrics;
+        let band = format!(
+            "the actuated axes within {} m of the target {:?} and both sway angles within {} rad for {} s, from the planned arrival at {} s on",
+            spec.position_tolerance, spec.target, spec.sway_tolerance, self.setup.settle_time, spec.arrival_time
+        );
+        match &self.ending {
+            Ending::Running => String::new(),
+            Ending::Arrived => format!("arrived at {} s: {band}", self.time()),
+            Ending::TimeLimit => format!(
+                "the time limit ({} steps, {} s) came before the crane settled ({band})",
+                self.data.steps,
+                self.time()
+            ),
+            Ending::Diverged(m) => m.clone(),
+            Ending::Stopped => {
+                "Ctrl-C stopped a step part-way through its control period; reset the episode".into()
+            }
+        }
     }
 
     /// Where the episode is: the loop's step, or the start of a period it did not finish.
@@ -554,10 +565,11 @@ impl PyEpisode {
         self.core.ending.name()
     }
 
-    /// Why it diverged (empty otherwise).
+    /// Why the episode ended: the band it settled in, the time limit it reached, or why it
+    /// diverged or stopped (empty while it runs).
     #[getter]
     fn message(&self) -> String {
-        self.core.ending.message()
+        self.core.message()
     }
 
     /// Time now, s.
@@ -634,7 +646,8 @@ fn checked_action(a: &[f64; 3], name: &str) -> PyResult<[f64; 3]> {
 /// episodes : list of Episode
 ///     Copied: the batch steps its own. All must have the same observation size.
 /// threads : int, optional
-///     Threads to step them on (default: every core).
+///     Threads to step them on (default: every core). More threads than cores or episodes
+///     cannot help and are not started: ``threads`` says how many are used.
 #[pyclass(module = "offshore_crane._core", name = "EpisodeBatch")]
 pub(crate) struct PyEpisodeBatch {
     cores: Vec<EpisodeCore>,
@@ -642,7 +655,8 @@ pub(crate) struct PyEpisodeBatch {
     /// Every episode's observation length.
     size: usize,
     /// Which episodes the last step ended (terminated or truncated): the next step's
-    /// autoresets. None after a step Ctrl-C stopped: its episodes must be reset, not autoreset.
+    /// autoresets. All false after a step Ctrl-C stopped: its episodes must be reset, not
+    /// autoreset.
     ended: Vec<bool>,
 }
 
@@ -678,6 +692,13 @@ impl PyEpisodeBatch {
 
     fn __len__(&self) -> usize {
         self.cores.len()
+    }
+
+    /// The threads the batch steps on: the requested number, at most the cores and the
+    /// episodes.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.threads
     }
 
     /// Replaces episode i (a reset) with a copy of `episode`.
@@ -829,6 +850,6 @@ impl PyEpisodeBatch {
                 self.cores.len()
             ))
         })?;
-        Ok((c.ending.name(), c.ending.message()))
+        Ok((c.ending.name(), c.message()))
     }
 }
