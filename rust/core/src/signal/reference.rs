@@ -21,7 +21,7 @@ use nalgebra::Vector3;
 #[inline]
 pub(crate) fn quintic_profile(t: f64, start_time: f64, duration: f64) -> [f64; 3] {
     let big_t = duration;
-    let s = ((t - start_time) / big_t).clamp(0.0, 1.0);
+    let s = normalized_time(t, start_time, duration);
     let s2 = s * s;
     let r = 1.0 - s;
     [
@@ -29,6 +29,31 @@ pub(crate) fn quintic_profile(t: f64, start_time: f64, duration: f64) -> [f64; 3
         (30.0 / big_t) * s2 * r * r,
         (60.0 / (big_t * big_t)) * s * r * (1.0 - 2.0 * s),
     ]
+}
+
+/// The move's progress `(t - start_time) / duration`, clamped to [0, 1]: the profile depends on
+/// t through this alone.
+#[inline]
+fn normalized_time(t: f64, start_time: f64, duration: f64) -> f64 {
+    ((t - start_time) / duration).clamp(0.0, 1.0)
+}
+
+/// The next number above x (`f64::next_up`, which is newer than this crate's Rust 1.80).
+fn next_up(x: f64) -> f64 {
+    if x.is_nan() || x == f64::INFINITY {
+        x
+    } else if x == 0.0 {
+        f64::from_bits(1)
+    } else if x > 0.0 {
+        f64::from_bits(x.to_bits() + 1)
+    } else {
+        f64::from_bits(x.to_bits() - 1)
+    }
+}
+
+/// The next number below x.
+fn next_down(x: f64) -> f64 {
+    -next_up(-x)
 }
 
 /// The most impulses a shaper may have (ZVDD has four; a convolution of two shapers nine).
@@ -45,6 +70,12 @@ pub struct ShapedQuintic {
     times: [f64; MAX_IMPULSES],
     impulses: usize,
     shaped: [bool; 3],
+    /// From this time on every copy of the move has arrived (each one's normalized time is
+    /// exactly 1, and stays 1 at later times: the operations are monotone in t), so the
+    /// reference is `settled`, to the bit; infinite if no such time was found.
+    settled_from: f64,
+    /// The reference at `settled_from`, computed as at any other time.
+    settled: ActuatedReference,
 }
 
 impl ShapedQuintic {
@@ -116,7 +147,7 @@ impl ShapedQuintic {
             }
         }
         let span = [target[0] - start[0], target[1] - start[1], target[2] - start[2]];
-        Ok(ShapedQuintic {
+        let mut q = ShapedQuintic {
             start,
             span,
             duration,
@@ -125,7 +156,40 @@ impl ShapedQuintic {
             times: ts,
             impulses: n,
             shaped,
-        })
+            settled_from: f64::INFINITY,
+            settled: ActuatedReference::default(),
+        };
+        q.settled_from = q.arrival();
+        q.settled = q.evaluate(q.settled_from);
+        Ok(q)
+    }
+
+    /// The first time from which every copy's normalized time is 1 (the plain move's too: its
+    /// time is never behind a shifted copy's), searched from `end_time` by single ulps, up until
+    /// it holds and then down while it still does; infinite if 64 ulps up do not reach it
+    /// (rounding moves it by one or two).
+    fn arrival(&self) -> f64 {
+        let arrived = |t: f64| {
+            self.times
+                .iter()
+                .take(self.impulses)
+                .chain(core::iter::once(&0.0))
+                .all(|ti| normalized_time(t - ti, self.start_time, self.duration) == 1.0)
+        };
+        let mut t = self.end_time();
+        for _ in 0..64 {
+            if arrived(t) {
+                for _ in 0..64 {
+                    if !arrived(next_down(t)) {
+                        break;
+                    }
+                    t = next_down(t);
+                }
+                return t;
+            }
+            t = next_up(t);
+        }
+        f64::INFINITY
     }
 
     /// The normalized profile (p, p', p'') at time t.
@@ -137,6 +201,17 @@ impl ShapedQuintic {
     /// Position, velocity and acceleration of [x, y, l] at time t.
     #[inline]
     pub fn at(&self, t: f64) -> ActuatedReference {
+        // After the move the sum below is the same at every time: kept, not summed again.
+        if t >= self.settled_from {
+            self.settled
+        } else {
+            self.evaluate(t)
+        }
+    }
+
+    /// [`ShapedQuintic::at`], summed over the impulses.
+    #[inline]
+    fn evaluate(&self, t: f64) -> ActuatedReference {
         let mut shaped = [0.0; 3];
         for (a, ti) in self.amplitudes.iter().zip(&self.times).take(self.impulses) {
             let p = self.profile(t - ti);
@@ -267,6 +342,78 @@ mod tests {
             assert!((a - q.at(t).acceleration).norm() < 1e-8, "t = {t}");
         }
         assert!((q.end_time() - 21.2).abs() < 1e-12);
+    }
+
+    /// The reference kept for after the move is the sum's own, to the bit, at every later time,
+    /// and it is not used before: around the arrival (by ulps and by steps), far after it, for
+    /// moves starting late and with impulse times that do not add up exactly.
+    #[test]
+    fn the_settled_reference_is_the_sums_to_the_bit() {
+        let bits =
+            |r: ActuatedReference| [r.position, r.velocity, r.acceleration].map(|v| v.map(f64::to_bits));
+        for (start_time, times) in [
+            (0.0, [0.0, 3.0, 6.0]),
+            (0.1, [0.0, 0.3, 0.7]),
+            (1e4 + 0.3, [0.1, 1.0 / 3.0, 2.0 / 3.0]),
+        ] {
+            let q = ShapedQuintic::new(
+                [0.0, 0.0, 10.0],
+                [5.0, 10.0, 8.0],
+                15.0,
+                start_time,
+                &[0.25, 0.5, 0.25],
+                &times,
+                [true, false, true],
+            )
+            .unwrap();
+            let from = q.settled_from;
+            assert!(from.is_finite() && (from - q.end_time()).abs() <= 4.0 * f64::EPSILON * from.abs());
+            let same = |t: f64| {
+                assert_eq!(
+                    bits(q.at(t)),
+                    bits(q.evaluate(t)),
+                    "t = {t:e}, settled from {from:e}"
+                );
+            };
+            let mut t = from;
+            for _ in 0..8 {
+                t = next_down(t);
+            }
+            for _ in 0..16 {
+                same(t);
+                t = next_up(t);
+            }
+            (0..2000).for_each(|k| same(from - 1.0 + k as f64 * 1e-3));
+            [from + 1e6, 1e300, f64::MAX, f64::INFINITY]
+                .into_iter()
+                .for_each(same);
+            // One ulp before, a copy is still moving (the first such time was found): its
+            // velocity is not yet exactly zero there.
+            assert_ne!(bits(q.evaluate(next_down(from))), bits(q.settled));
+        }
+    }
+
+    /// The ulp steps are the standard library's (newer than the crate's minimum Rust).
+    #[test]
+    #[allow(clippy::incompatible_msrv)]
+    fn next_up_and_down_are_std_s() {
+        for x in [
+            0.0,
+            -0.0,
+            f64::from_bits(1),
+            -f64::from_bits(1),
+            f64::MIN_POSITIVE,
+            1.0,
+            -1.0,
+            21.0,
+            f64::MAX,
+            -f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            assert_eq!(next_up(x).to_bits(), x.next_up().to_bits(), "{x:e}");
+            assert_eq!(next_down(x).to_bits(), x.next_down().to_bits(), "{x:e}");
+        }
     }
 
     #[test]
