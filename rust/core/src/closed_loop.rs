@@ -119,16 +119,20 @@ impl<C: Controller> Loop<'_, '_, C> {
         })
     }
 
-    /// The disturbances of half step i alone, for a sample the controller does not read (the
-    /// sampled loop's midpoints and the ends of steps between samples): the reference, which
-    /// only the controller reads, is not evaluated there.
+    /// Half step i's inputs written into `out`, the reference only `with_reference` (the
+    /// sampled loop's slots: returned by value, the inputs were copied by memcpy on their way).
     #[inline]
-    fn disturbance_inputs(&mut self, i: usize) -> Result<Inputs, Error> {
+    fn write_inputs(&mut self, i: usize, out: &mut Inputs, with_reference: bool) -> Result<(), Error> {
         let time = half_step_time(self.config.t0, self.config.dt, i);
-        Ok(Inputs {
-            disturbances: self.disturbances.at(self.plant, i, time)?,
-            reference: ActuatedReference::default(),
-        })
+        out.reference = if with_reference {
+            let reference = self.reference.at(i, time)?;
+            reference.validate()?;
+            reference
+        } else {
+            ActuatedReference::default()
+        };
+        self.disturbances
+            .write_at(self.plant, i, time, &mut out.disturbances)
     }
 
     fn measurement(&self, time: f64, state: &State, inputs: &Inputs) -> Measurement {
@@ -459,8 +463,13 @@ struct Sampled<S> {
     k: usize,
     /// The plant's state at step k.
     y: State,
-    /// The disturbances (and, at a sample, the reference) at step k.
-    start: Inputs,
+    /// The disturbances (and, at a sample, the reference) at step k, in one of two slots:
+    /// the other receives step k's end, and the two swap roles instead of being copied.
+    slots: (Inputs, Inputs),
+    /// Whether step k's inputs are in the second slot.
+    start_in_second: bool,
+    /// The disturbances at step k's midpoint (written in place, as the slots).
+    mid: StageInputs,
     /// The controller's output held since its last sample.
     held: ControlOutput,
     /// The controller's internal states, advanced to the next sample.
@@ -499,13 +508,25 @@ impl<S: OdeState> Sampled<S> {
         Ok(Sampled {
             k: 0,
             y: *initial,
-            start,
+            slots: (start, start),
+            start_in_second: false,
+            mid: start.disturbances,
             held,
             internal,
             command,
             applied,
             first: None,
         })
+    }
+
+    /// The inputs at step k.
+    #[inline(always)]
+    fn now(&self) -> &Inputs {
+        if self.start_in_second {
+            &self.slots.1
+        } else {
+            &self.slots.0
+        }
     }
 
     /// The controller's sample at step k (its time `time`), the command it sends and, when
@@ -522,14 +543,15 @@ impl<S: OdeState> Sampled<S> {
     ) -> Result<(), Error> {
         let period = every as f64 * run.config.dt;
         let y = self.y;
-        let (sensed, ship) = io.sense(&y, &self.start.disturbances.ship);
-        let m = run.measured(time, &sensed, &ship, &self.start);
+        let now = self.now();
+        let (sensed, ship) = io.sense(&y, &now.disturbances.ship);
+        let m = run.measured(time, &sensed, &ship, now);
         let model = if run.shared && io.exact() {
             // Built in place: the next step's first stage reads it from here.
             Some(&*self.first.insert(EquationsOfMotion::on_rail(
                 run.plant,
                 &y,
-                &self.start.disturbances.rail,
+                &self.now().disturbances.rail,
             )?))
         } else {
             None
@@ -605,22 +627,36 @@ impl<S: OdeState> Sampled<S> {
             } else {
                 ActuatedReference::default()
             };
-            let d = &self.start.disturbances;
+            let d = &self.now().disturbances;
             let y = self.advance(run, io, dt, [d, d, d]).map_err(diverged)?;
             self.y = y;
-            self.start.reference = reference;
+            // The fixed loop keeps its inputs in the first slot.
+            self.slots.0.reference = reference;
         } else {
-            let mid = run.disturbance_inputs(2 * k + 1).map_err(diverged)?;
-            let end = if sample_at_end {
-                run.inputs(2 * k + 2)
+            run.disturbances
+                .write_at(
+                    run.plant,
+                    2 * k + 1,
+                    half_step_time(run.config.t0, dt, 2 * k + 1),
+                    &mut self.mid,
+                )
+                .map_err(diverged)?;
+            let next = if self.start_in_second {
+                &mut self.slots.0
             } else {
-                run.disturbance_inputs(2 * k + 2)
-            }
-            .map_err(diverged)?;
-            let stages = [&self.start.disturbances, &mid.disturbances, &end.disturbances];
+                &mut self.slots.1
+            };
+            run.write_inputs(2 * k + 2, next, sample_at_end)
+                .map_err(diverged)?;
+            let (start, end) = if self.start_in_second {
+                (&self.slots.1, &self.slots.0)
+            } else {
+                (&self.slots.0, &self.slots.1)
+            };
+            let stages = [&start.disturbances, &self.mid, &end.disturbances];
             let y = self.advance(run, io, dt, stages).map_err(diverged)?;
             self.y = y;
-            self.start = end;
+            self.start_in_second = !self.start_in_second;
         }
         self.first = None;
         self.k = k + 1;
@@ -644,7 +680,7 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
     let mut state = Sampled::start(run, io, every, initial, start)?;
     for k in 0..=steps {
         let time = run.config.t0 + k as f64 * run.config.dt;
-        if !recorder.record_on(k, time, &state.sample(), &state.start.disturbances.ship) {
+        if !recorder.record_on(k, time, &state.sample(), &state.now().disturbances.ship) {
             return Ok(RunStatus::Stopped { step: k, time });
         }
         if k == steps {
@@ -777,13 +813,13 @@ impl<C: Controller + Copy> SampledStepper<C> {
 
     /// The disturbances now (the ship's motion a motion reference unit measures).
     pub fn disturbances(&self) -> &StageInputs {
-        &self.state.start.disturbances
+        &self.state.now().disturbances
     }
 
     /// The controller's reference now, when a sample was taken now (`steps()` a multiple of
     /// `every()`); between samples the loop does not read it, and this is `None`.
     pub fn reference(&self) -> Option<&ActuatedReference> {
-        (self.state.k % self.every == 0).then_some(&self.state.start.reference)
+        (self.state.k % self.every == 0).then_some(&self.state.now().reference)
     }
 
     /// The controller and its internal states at the next sample.

@@ -62,6 +62,25 @@ impl<'a> Disturbances<'a> {
         Ok(StageInputs::new(params, ship, self.payload_force.at(i, time)?))
     }
 
+    /// [`Disturbances::at`] written into `out` (the loops' slots: a returned value of this size
+    /// is copied by memcpy on its way), in the same order: the ship's motion, the payload
+    /// force, the rail frame.
+    #[inline]
+    pub fn write_at(
+        &mut self,
+        params: &CraneParams,
+        i: usize,
+        time: f64,
+        out: &mut StageInputs,
+    ) -> Result<(), Error> {
+        let ship = self.ship.at(i, time)?;
+        let payload_force = self.payload_force.at(i, time)?;
+        out.ship = ship;
+        out.rail = RailFrame::of_motion(params, &ship);
+        out.payload_force = payload_force;
+        Ok(())
+    }
+
     /// The inputs at the midpoint and the end of step k (of `dt` from `t0`). The start is the
     /// end of step k - 1: the disturbances are evaluated twice per step, not four times.
     #[inline]
