@@ -831,7 +831,7 @@ impl<C: Controller + Copy> SampledStepper<C> {
 fn run_continuous<C: Controller, R: Recorder + ?Sized>(
     run: &mut Loop<'_, '_, C>,
     initial: &State,
-    mut start: Inputs,
+    start: Inputs,
     steps: usize,
     recorder: &mut R,
 ) -> Result<RunStatus, Error> {
@@ -841,12 +841,16 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
         internal: run.controller.initial_internal(),
     };
     initial_control(run, initial, &y.internal, &start)?;
+    // Each step's start and end in two slots that take turns, and its midpoint: written in
+    // place, not returned and copied (as the sampled loop's).
+    let (mut slots, mut mid, mut start_in_second) = ((start, start), start, false);
     for k in 0..=steps {
         let time = t0 + k as f64 * dt;
         let last = y.plant;
         if k == steps {
+            let start = if start_in_second { &slots.1 } else { &slots.0 };
             // The last instant has no step after it: the law is evaluated once for the record.
-            let m = run.measurement(time, &last, &start);
+            let m = run.measurement(time, &last, start);
             let control = run.controller.output(&m, &y.internal).map_err(|e| {
                 e.diverged_at(k.saturating_sub(1), time - dt, last.q_array(), last.qd_array())
             })?;
@@ -856,14 +860,24 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
             break;
         }
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
-        let mid = run.inputs(2 * k + 1).map_err(diverged)?;
-        let end = run.inputs(2 * k + 2).map_err(diverged)?;
+        run.write_inputs(2 * k + 1, &mut mid, true).map_err(diverged)?;
+        let next = if start_in_second {
+            &mut slots.0
+        } else {
+            &mut slots.1
+        };
+        run.write_inputs(2 * k + 2, next, true).map_err(diverged)?;
+        let (start, end) = if start_in_second {
+            (&slots.1, &slots.0)
+        } else {
+            (&slots.0, &slots.1)
+        };
         // The first stage (offset 0, only k1) is the law at this step's own state: the record.
         let mut control = ControlOutput::default();
         let stepped = {
             let run = &*run;
             rk4_step(dt, &y, |s, v| {
-                let inputs = stage(s, &start, &mid, &end);
+                let inputs = stage(s, start, &mid, end);
                 let m = run.measurement(time + 0.5 * dt * s as f64, &v.plant, inputs);
                 let (output, plant) = if run.shared {
                     let d = &inputs.disturbances;
@@ -896,7 +910,7 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
             return Ok(RunStatus::Stopped { step: k, time });
         }
         y = stepped.map_err(diverged)?;
-        start = end;
+        start_in_second = !start_in_second;
     }
     Ok(RunStatus::Completed)
 }

@@ -165,6 +165,9 @@ pub struct RailFrame {
 
 impl RailFrame {
     /// The rail frame of a crane of height `params.height()` on a ship moving as `ship`.
+    /// Always inlined: called out of line, the frame was returned into a temporary and copied
+    /// into the loop's inputs by `memcpy` (callgrind).
+    #[inline(always)]
     pub fn new(params: &CraneParams, ship: &ShipKinematics) -> Self {
         let w = ship.angular_velocity;
         let a = ship.angular_acceleration;
