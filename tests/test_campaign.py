@@ -539,6 +539,15 @@ def test_the_cli_runs_reports_and_reruns_one_run(small, tmp_path, capsys):
     assert data["t [s]"].iloc[-1] == pytest.approx(12.0)
     # The store still opens (the rerun's files are allowed in its folder).
     assert main(["campaign", str(small), "--out", str(out), "--resume", "--no-plots"]) == 0
+    text = capsys.readouterr().out
+    # No earlier report outlives this one: --no-plots draws no figure and leaves none behind.
+    assert "limit_diagram_TP-SMC.png" in text and "the figures (PNG)" not in text
+    assert sorted(p.name for p in out.glob("*.png")) == ["run_5.png"]  # the rerun's own figure stays
+    no_limits = write(tmp_path, CAMPAIGN.replace("limits = {", "# limits = {"), "no_limits.toml")
+    assert main(["campaign", str(no_limits), "--out", str(out), "--resume", "--no-plots"]) == 0
+    text = capsys.readouterr().out
+    assert "removed an earlier report's exceedance.csv, limits.csv" in text
+    assert not (out / "exceedance.csv").exists() and (out / "summary.csv").is_file()
     assert main(["campaign", str(small), "--out", str(out), "--run", "24"]) == 1
     assert "run id 24 is not allowed: the campaign has runs 0 to 23" in capsys.readouterr().err
 
@@ -813,6 +822,54 @@ def test_statistics_name_a_column_the_table_lacks(small, tmp_path):
         oc.InvalidInputError, match=r"by = \['label', 'nowhere'\]: the table has no column 'nowhere'"
     ):
         campaign.statistics.summary(table, ["label", "nowhere"])
+    with pytest.raises(
+        oc.InvalidInputError, match=r"limits = \['rmse_after_arival_x'\]: the table has no column"
+    ):
+        campaign.statistics.exceedance(table, {"rmse_after_arival_x": 0.1}, ["label"])
+    with pytest.raises(oc.InvalidInputError, match=r"by = \['nowhere'\]: the table has no column"):
+        campaign.statistics.compare(table, "TP-SMC", "TP-PD", by=["nowhere"])
+
+
+def test_a_gain_axis_is_compared_cell_by_cell_and_never_pooled(tmp_path, capsys):
+    # TP-PD has no k1: its runs repeat unchanged in both cells, on the same two seas. Pooled, the
+    # four pairs would be two seas counted twice, and two gain sets of TP-SMC mixed.
+    path = write(
+        tmp_path,
+        BASE
+        + """
+[campaign]
+seed = 3
+repetitions = 2
+[campaign.grid]
+"controller.k1" = [12.0, 24.0]
+""",
+    )
+    out = tmp_path / "out"
+    assert main(["campaign", str(path), "--out", str(out), "--no-plots"]) == 0
+    text = capsys.readouterr().out
+    assert "controller.k1 = 12.0" in text and "controller.k1 = 24.0" in text
+    assert "[no 95 % interval below 6 pairs]" in text
+    table = campaign.read_results(out)
+    with pytest.raises(
+        oc.InvalidInputError, match=r"2 seas recur among the 4 pairs .* by=\['controller.k1'\]"
+    ):
+        st.compare(table, "TP-SMC", "TP-PD")
+    c = st.compare(table, "TP-SMC", "TP-PD", ["rmse_x"], by=["controller.k1"])
+    assert list(c["controller.k1"]) == [12.0, 24.0] and list(c["pairs"]) == [2, 2]
+    # Each cell's differences are its own runs' (TP-PD's are the same in both).
+    for k1, row in zip((12.0, 24.0), c.itertuples(), strict=True):
+        cell = table[table["controller.k1"] == k1].set_index(["repetition", "label"])["rmse_x"].unstack()
+        assert row.difference_median == np.median(cell["TP-PD"] - cell["TP-SMC"])
+    assert pd.read_csv(out / "comparison.csv")["controller.k1"].nunique() == 2
+
+
+def test_seas_a_controller_did_not_finish_are_counted_not_dropped_silently():
+    table, a, b = known_table(np.random.default_rng(7))
+    second = table.index[table["label"] == "B"]
+    table.loc[second[:5], "status"] = "diverged"
+    c = st.compare(table, "A", "B", ["rmse_x"]).iloc[0]
+    assert (c["seas"], c["pairs"], c["first_unfinished"], c["second_unfinished"]) == (40, 35, 0, 5)
+    assert c["difference_median"] == np.median((b - a)[5:])
 
 
 def test_a_campaign_whose_runs_end_before_the_arrival_is_warned_of(tmp_path):

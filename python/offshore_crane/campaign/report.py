@@ -63,9 +63,36 @@ def _g(v: float) -> str:
     return "nan" if not math.isfinite(v) else f"{v:.4g}"
 
 
+REPORT_TABLES = ("summary.csv", "exceedance.csv", "comparison.csv", "limits.csv", "workability.csv")
+"""The tables a report writes (those that apply to the campaign)."""
+
+REPORT_FIGURES = ("paired_*.png", "limit_diagram_*.png")
+"""The figures a report draws, as patterns of their names."""
+
+
+def _clear_earlier_report(folder: Path) -> set[str]:
+    """Removes the tables and figures an earlier report left in the folder, so that none outlives
+    the campaign it described (a limit since removed, a figure --no-plots does not redraw);
+    returns their names."""
+    names = {n for n in REPORT_TABLES if (folder / n).is_file()}
+    names |= {p.name for pattern in REPORT_FIGURES for p in folder.glob(pattern) if p.is_file()}
+    for name in names:
+        (folder / name).unlink()
+    return names
+
+
 def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True) -> list[str]:
-    """Writes the tables and figures; returns the lines to print."""
+    """Writes the tables and figures, in place of an earlier report's; returns the lines to print."""
     folder = Path(folder)
+    earlier = _clear_earlier_report(folder)
+    lines = _write_report(campaign, table, folder, plot)
+    gone = sorted(n for n in earlier if not (folder / n).exists())
+    if gone:
+        lines.append(f"\nremoved an earlier report's {', '.join(gone)}: this report does not write them")
+    return lines
+
+
+def _write_report(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[str]:
     finished = int(table["status"].isin(FINISHED).sum())
     lines = [f"{campaign.title}: {len(table)} runs, {finished} finished (completed or landed)"]
     grid = [a.key for a in campaign.grid]
@@ -105,12 +132,21 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
     # Paired on what is smaller-is-better: a landing's speed, offset and bounce, not its time or
     # its (signed) deck velocity.
     compared = METRICS + (LANDED_COMPARED if "transfer" in campaign.document else ())
+    # A controller axis's cells meet the same seas with other gains: compared cell by cell.
+    gains = [a.key for a in campaign.grid if a.controller]
+    random_gains = [a.key for a in campaign.random_axes if a.controller]
+    comparable = campaign.paired and not random_gains
     comparisons = (
-        [compare(table, labels[0], other, compared) for other in labels[1:]] if campaign.paired else []
+        [compare(table, labels[0], other, compared, by=gains) for other in labels[1:]] if comparable else []
     )
     if not campaign.paired and len(labels) > 1:
         lines.append(
             "\nno paired comparison: the campaign has paired = false, so the controllers met different seas"
+        )
+    elif random_gains and len(labels) > 1:
+        lines.append(
+            f"\nno paired comparison: {', '.join(random_gains)} is drawn at random, so every sea meets other gains "
+            "(and a controller without the key meets each sea once per draw); make it a grid axis to compare"
         )
     if comparisons:
         import pandas as pd
@@ -123,21 +159,50 @@ def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True
                 f"\n{first} against {second} on the same seas (d = {second} - {first}; > 0: {first} lower; "
                 f"the % is the median of d / {second}'s value: how much lower {first} is, negative when higher)"
             )
-            for _, r in (
-                c.set_index("metric")
-                .reindex([m for m in shown if m in set(c["metric"])])
-                .reset_index()
-                .iterrows()
-            ):
-                lines.append(
-                    f"  {r['metric']:<{width}} median d {_g(r['difference_median'])} [{_g(r['difference_low'])}, "
-                    f"{_g(r['difference_high'])}], {_g(100 * r['improvement_median'])} %; {first} lower in "
-                    f"{100 * r['first_wins']:.0f} % of {r['pairs']} seas; Wilcoxon p = {_g(r['wilcoxon_p'])}"
+            name = f"paired_{_slug(first)}_vs_{_slug(second)}"
+            if not gains:
+                lines += _comparison_lines(c, first, second, shown, width)
+                if plot:
+                    _plot_pairs(table, first, second, folder, f"{name}.png")
+                continue
+            # One block (and one figure) per cell of the controller axes.
+            runs = dict(iter(table.groupby(gains, sort=False, dropna=False)))
+            for i, (key, group) in enumerate(c.groupby(gains, sort=False, dropna=False)):
+                where = ", ".join(
+                    f"{k} = {v}"
+                    for k, v in zip(gains, key if isinstance(key, tuple) else (key,), strict=True)
                 )
-            if plot:
-                _plot_pairs(table, first, second, folder, f"paired_{_slug(first)}_vs_{_slug(second)}.png")
+                lines.append(f"  {where}")
+                lines += _comparison_lines(group, first, second, shown, width)
+                if plot:
+                    _plot_pairs(runs[key], first, second, folder, f"{name}_{i}.png", where)
     if campaign.limits and HS_AXIS in grid and TP_AXIS in grid:
         lines += _limits(campaign, table, folder, plot)
+    return lines
+
+
+def _comparison_lines(c: Any, first: str, second: str, shown: Sequence[str], width: int) -> list[str]:
+    """One group's comparison: a line per shown metric, and the seas a controller did not finish."""
+    lines = []
+    for _, r in (
+        c.set_index("metric").reindex([m for m in shown if m in set(c["metric"])]).reset_index().iterrows()
+    ):
+        interval = (
+            f"[{_g(r['difference_low'])}, {_g(r['difference_high'])}]"
+            if math.isfinite(r["difference_low"])
+            else "[no 95 % interval below 6 pairs]"
+        )
+        lines.append(
+            f"  {r['metric']:<{width}} median d {_g(r['difference_median'])} {interval}, "
+            f"{_g(100 * r['improvement_median'])} %; {first} lower in "
+            f"{_g(100 * r['first_wins'])} % of {r['pairs']} seas; Wilcoxon p = {_g(r['wilcoxon_p'])}"
+        )
+    r = c.iloc[0]
+    for label, column in ((first, "first_unfinished"), (second, "second_unfinished")):
+        if r[column]:
+            lines.append(
+                f"  ({label} did not finish {r[column]} of the {r['seas']} seas: they are not in the pairs)"
+            )
     return lines
 
 
@@ -229,7 +294,7 @@ def _edges(centres: np.ndarray) -> np.ndarray:
     return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
 
 
-def _plot_pairs(table: Any, first: str, second: str, folder: Path, name: str) -> None:
+def _plot_pairs(table: Any, first: str, second: str, folder: Path, name: str, where: str = "") -> None:
     from ..viz.plotting import pyplot
 
     plt = pyplot()
@@ -246,7 +311,10 @@ def _plot_pairs(table: Any, first: str, second: str, folder: Path, name: str) ->
         ax.axvline(0, color="k", lw=0.8)
         ax.set_title(m, fontsize=9)
         ax.set_xlabel(f"{second} - {first}")
-    fig.suptitle(f"{first} against {second} on {len(pairs)} shared seas (> 0: {first} lower)", fontsize=10)
+    cell = f" ({where})" if where else ""
+    fig.suptitle(
+        f"{first} against {second} on {len(pairs)} shared seas{cell} (> 0: {first} lower)", fontsize=10
+    )
     fig.tight_layout()
     save_figure(folder, name, fig)
     plt.close(fig)

@@ -13,8 +13,11 @@ run) and returns a pandas DataFrame.
   the normal approximation fails (and is what an analyst would compute with statsmodels'
   ``proportion_confint(method="wilson")``).
 * Paired comparisons (:func:`compare`) pair the runs of two controllers that met the same sea
-  (same cell and repetition). The median difference has the distribution-free interval of
-  the binomial order statistics; the test is scipy's Wilcoxon signed-rank test.
+  (same cell and repetition), within each group of ``by`` (a ``controller.*`` grid axis, whose
+  cells meet the same seas with other gains). The median difference has the distribution-free
+  interval of the binomial order statistics; the test is scipy's Wilcoxon signed-rank test.
+  Pairs that would meet one sea twice are refused, and the seas a controller did not finish
+  are counted (they cannot be in the pairs: they have no metrics).
 """
 
 from __future__ import annotations
@@ -138,6 +141,8 @@ def exceedance(
     import pandas as pd
 
     by = list(by) if by is not None else ["label"]
+    _check_columns(table, by, "by")
+    _check_columns(table, list(limits), "limits")
     work = table.copy()
     work["_any"] = exceeded(table, limits)
     for m, limit in limits.items():
@@ -188,23 +193,80 @@ def paired_runs(table: Any, first: str, second: str) -> tuple[Any, Any, Any]:
 
 
 def compare(
-    table: Any, first: str, second: str, metrics: Sequence[str] = METRICS, confidence: float = 0.95
+    table: Any,
+    first: str,
+    second: str,
+    metrics: Sequence[str] = METRICS,
+    confidence: float = 0.95,
+    by: Sequence[str] = (),
 ) -> Any:
     """Controller ``first`` against ``second`` on the seas both met (pairs with the same cell
-    and repetition, both completed, both metrics finite). Per metric (all are smaller-is-better):
+    and repetition, both completed, both metrics finite), within each group of the ``by``
+    columns (one set of rows per group, with its values). A ``controller.*`` grid axis belongs
+    in ``by``: its cells meet the same seas with other gains, and a controller without the key
+    meets each sea once per cell; pooled, they would count one sea several times (refused: a
+    seed that recurs among the pairs) and mix the gain sets. Per metric (all are
+    smaller-is-better):
 
     * ``difference_median`` and its interval (``_low``, ``_high``) of ``d = second - first``:
       positive when ``first`` does better;
     * ``improvement_median``: the median of ``d / second`` (the share by which ``first`` lowers it);
     * ``first_wins``, ``second_wins``: the share of seas where each is strictly lower;
     * ``wilcoxon_p``: the two-sided p-value of scipy's Wilcoxon signed-rank test of d (NaN for
-      fewer than 2 pairs or all differences zero).
+      fewer than 2 pairs or all differences zero);
+    * ``seas``: the seas both met; ``first_unfinished``, ``second_unfinished``: how many of
+      them each did not finish (diverged, stopped): not in the pairs, and not wins or losses.
     """
     import pandas as pd
+
+    by = list(by)
+    _check_columns(table, metrics, "metrics")
+    _check_columns(table, by, "by")
+    paired_runs(table, first, second)  # the labels and the pairing, checked once for all groups
+    if not by:
+        return pd.DataFrame(_compare_group(table, first, second, metrics, confidence))
+    frames = []
+    for key, group in table.groupby(by, sort=False, dropna=False):
+        key = key if isinstance(key, tuple) else (key,)
+        rows = _compare_group(group, first, second, metrics, confidence)
+        frames.append(pd.DataFrame([{**dict(zip(by, key, strict=True)), **r} for r in rows]))
+    return pd.concat(frames, ignore_index=True)
+
+
+def _compare_group(
+    table: Any, first: str, second: str, metrics: Sequence[str], confidence: float
+) -> list[dict[str, Any]]:
+    """:func:`compare`'s rows for one group."""
     from scipy.stats import wilcoxon
 
-    _check_columns(table, metrics, "metrics")
     a, b, pairs = paired_runs(table, first, second)
+    if "seed" in table.columns:
+        seeds = a.loc[pairs, "seed"]
+        if seeds.duplicated().any():
+            repeated = seeds[seeds.duplicated(keep=False)]
+            axes = [c for c in table.columns if str(c).startswith("controller.")]
+            raise InvalidInputError(
+                f"compare({first!r}, {second!r}): {repeated.nunique()} seas recur among the {len(pairs)} pairs "
+                f"(seed {repeated.iloc[0]} in cells {sorted(set(repeated.index.get_level_values('cell')))}), so "
+                "pooled they would count as independent seas: compare within the cells of the controller "
+                f"axes, by={axes or ['<the axis>']!r}"
+            )
+    met = (
+        table[table["label"] == first]
+        .set_index(["cell", "repetition"])
+        .index.intersection(table[table["label"] == second].set_index(["cell", "repetition"]).index)
+    )
+    unfinished = {
+        name: int(
+            (
+                ~table[table["label"] == label]
+                .set_index(["cell", "repetition"])
+                .loc[met, "status"]
+                .isin(FINISHED)
+            ).sum()
+        )
+        for name, label in (("first_unfinished", first), ("second_unfinished", second))
+    }
     rows = []
     for m in metrics:
         x, y = a.loc[pairs, m].to_numpy(dtype=float), b.loc[pairs, m].to_numpy(dtype=float)
@@ -232,6 +294,8 @@ def compare(
                 "first_wins": float(np.mean(d > 0)) if n else math.nan,
                 "second_wins": float(np.mean(d < 0)) if n else math.nan,
                 "wilcoxon_p": p,
+                "seas": len(met),
+                **unfinished,
             }
         )
-    return pd.DataFrame(rows)
+    return rows

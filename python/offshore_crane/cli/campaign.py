@@ -90,7 +90,8 @@ def campaign_file(args: argparse.Namespace) -> int:
     if done.statuses:
         print("not finished: " + ", ".join(f"{n} {status}" for status, n in done.statuses.items()))
     print("\n".join(write_report(c, done.results(), out, plot=not args.no_plots)))
-    print(f"\nwrote the runs (chunks/*.parquet), the tables (CSV) and the figures (PNG) to {out}/")
+    figures = "" if args.no_plots else " and the figures (PNG)"
+    print(f"\nwrote the runs (chunks/*.parquet), the tables (CSV){figures} to {out}/")
     return 0
 
 
