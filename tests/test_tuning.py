@@ -5,6 +5,7 @@ import json
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import offshore_crane as oc
@@ -16,11 +17,20 @@ from offshore_crane.config import ScenarioError, load_scenario
 def test_the_optimizer_finds_a_known_optimum():
     # A shifted quadratic bowl in 3 dimensions: the minimum is at (1.5, -2, 0.25).
     target = np.array([[1.5], [-2.0], [0.25]])
-    best, value, history = tuning.minimize(
+    best, value, history, population, stopped = tuning.minimize(
         lambda x: ((x - target) ** 2).sum(axis=0), [(-5, 5)] * 3, maxiter=80, popsize=10, progress=False
     )
     np.testing.assert_allclose(best, target[:, 0], atol=1e-6)  # DE gets to ~1e-9 here
     assert value < 1e-10 and len(history) == 80 and history == sorted(history, reverse=True)
+    assert population == 30 and stopped == ""
+
+
+def test_a_search_that_converges_early_says_so():
+    # A flat objective: every candidate scores the same, and differential evolution stops at
+    # its first generation; one gain at popsize 2 is still 5 candidates (scipy's least).
+    m = tuning.minimize(lambda x: np.zeros(x.shape[1]), [(0.0, 1.0)], maxiter=50, popsize=2, progress=False)
+    assert len(m.history) == 1 and m.population == 5
+    assert m.stopped.startswith("every candidate of generation 1 scored the same"), m.stopped
 
 
 def seas(seeds):
@@ -144,11 +154,17 @@ def test_gains_of_lists_are_set_by_index():
         ({"gains": {"switching_gain": (1.0, 2.0)}}, "name one, e.g. switching_gain\\[0\\]"),
         ({"gains": {"k1": (30.0, 10.0)}}, "low < high"),
         ({"gains": {"k1": (30.0, 40.0)}}, "k1 = 24.0 lies outside its bounds"),
+        ({"gains": {"k1": (0.5,)}}, r"gains\['k1'\] = \(0.5,\) is not allowed: must be \(low, high\)"),
+        # The [tune] table's ranges, from Python too.
+        ({"maxiter": -1}, "maxiter = -1 is not allowed: must be an integer from 1 to 10000"),
+        ({"maxiter": 1.5}, "maxiter = 1.5 is not allowed: must be an integer"),
+        ({"popsize": 1}, "popsize = 1 is not allowed: must be an integer from 2 to 1000"),
+        ({"seed": -3}, "seed = -3 is not allowed: must be an integer from 0"),
     ],
 )
 def test_bad_tuning_requests_are_named(kw, pattern):
     with pytest.raises(oc.InvalidInputError, match=pattern):
-        tuning.tune(oc.TPSMC(), seas([1]), maxiter=1, popsize=2, progress=False, **kw)
+        tuning.tune(oc.TPSMC(), seas([1]), **({"maxiter": 1, "popsize": 2, "progress": False} | kw))
 
 
 TUNING = """
@@ -468,8 +484,11 @@ def test_tune_refuses_a_folder_with_a_search_unless_resumed_and_resumes_with_mor
     assert main(["tune", str(path), "--out", str(out), "--resume"]) == 1
     assert "has run 3 generations and maxiter = 1 asks for fewer" in capsys.readouterr().err
     # The file gives no weights: result.json names those it was scored with.
-    written = json.loads((out / "result.json").read_text())["options"]["weights"]
+    result = json.loads((out / "result.json").read_text())
+    written = result["options"]["weights"]
     assert written == tuning.effective_weights(None, "absolute") == tuning.DEFAULT_WEIGHTS
+    # How long the search ran and how wide it was, not only what it was asked for.
+    assert result["generations"] == len(pd.read_csv(out / "history.csv")) and result["population"] >= 5
 
 
 def test_the_mpc_is_tuned_within_its_ranges():

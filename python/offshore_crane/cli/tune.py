@@ -51,7 +51,7 @@ def tune_file(args: argparse.Namespace) -> int:
         f"tuning {t.label} over {len(t.train)} training seas ({len(t.held_out)} held out"
         + (f", {len(t.held_out_conditions)} in held-out conditions" if t.held_out_conditions else "")
         + "), "
-        f"{o['maxiter']} generations of {o['popsize']} per gain"
+        f"{o['maxiter']} generations of {o['popsize']} candidates per gain (at least 5)"
         + (f", from generation {resume['generation']} stored in {out}/" if resume else "")
     )
 
@@ -75,7 +75,12 @@ def tune_file(args: argparse.Namespace) -> int:
             return 130
         raise
     replayed = " (this invocation's: a resumed search replays the stored ones without running them)"
-    print(f"{r.runs} runs in {time.perf_counter() - started:.1f} s{replayed if resume else ''}")
+    print(
+        f"{r.runs} runs in {time.perf_counter() - started:.1f} s{replayed if resume else ''}; "
+        f"{len(r.history)} generations of {r.population} candidates"
+    )
+    if r.stopped:
+        print(f"stopped before generation {o['maxiter']}: {r.stopped}")
     print(
         f"{t.options['objective']} objective on the training seas: {r.train_initial:.5g} -> {r.train_tuned:.5g}"
     )
@@ -109,6 +114,9 @@ def tune_file(args: argparse.Namespace) -> int:
                 "held_out_conditions_tuned": r.held_out_conditions_tuned,
             },
             "runs": r.runs,
+            "generations": len(r.history),
+            "population": r.population,
+            "stopped_early": r.stopped or None,
             # The weights scored with: a file without them is scored with the defaults.
             "options": {k: v for k, v in o.items() if k != "gains"}
             | {"gains": o["gains"], "weights": effective_weights(o["weights"], o["objective"])},

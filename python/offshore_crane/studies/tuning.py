@@ -42,7 +42,7 @@ import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, is_dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -451,6 +451,23 @@ class TuningResult:
     runs: int
     held_out_conditions_initial: float = math.nan
     held_out_conditions_tuned: float = math.nan
+    population: int = 0
+    """The candidates of each generation (differential evolution runs popsize per gain, at
+    least 5)."""
+    stopped: str = ""
+    """Why the search stopped before ``maxiter`` generations (empty when it ran them all)."""
+
+
+class Minimum(NamedTuple):
+    """What :func:`minimize` found: the best point and its value, the best value after each
+    generation, the candidates of a generation, and why the search stopped before ``maxiter``
+    generations (empty when it ran them all)."""
+
+    x: np.ndarray
+    fun: float
+    history: list[float]
+    population: int
+    stopped: str
 
 
 Checkpoint = dict[str, Any]
@@ -470,10 +487,12 @@ def minimize(
     progress: bool | None = None,
     checkpoint: Callable[[Checkpoint], None] | None = None,
     resume: Checkpoint | None = None,
-) -> tuple[np.ndarray, float, list[float]]:
+) -> Minimum:
     """Differential evolution of a vectorized ``func`` (columns of x are candidates, returns one
     value per column) within ``bounds``; ``x0`` joins the first population. Returns the best
-    point, its value and the best value after each generation.
+    point, its value, the best value after each generation, the population's size and why the
+    search stopped early, if it did: every candidate of a generation scored the same (scipy's
+    convergence test at ``tol = 0``).
 
     ``checkpoint`` is called with the search's state after every generation; ``resume`` (such a
     state) continues it. The search is replayed from its seed with the stored values in place of
@@ -532,7 +551,12 @@ def minimize(
         )
     finally:
         bar.close()
-    return np.asarray(r.x), float(r.fun), history
+    stopped = (
+        ""
+        if len(history) >= maxiter
+        else f"every candidate of generation {len(history)} scored the same ({r.message})"
+    )
+    return Minimum(np.asarray(r.x), float(r.fun), history, len(r.population), stopped)
 
 
 def tune(
@@ -588,7 +612,20 @@ def tune(
         raise InvalidInputError("tune needs at least one training scenario")
     if objective not in OBJECTIVES:
         raise InvalidInputError(f"objective = {objective!r} is not allowed: must be one of {OBJECTIVES}")
+    for option, given in (("maxiter", maxiter), ("popsize", popsize), ("seed", seed)):
+        # The [tune] table's own checks, so that a call and a file accept the same numbers.
+        check = TUNE_SCHEMA[option]
+        assert check is not None
+        try:
+            check(int(given) if isinstance(given, np.integer) else given)
+        except Invalid as e:
+            raise InvalidInputError(f"{option} = {given!r} is not allowed: {e}") from None
     bounds = dict(gains if gains is not None else DEFAULT_BOUNDS[type(controller)])
+    for key, pair in bounds.items():
+        if not (isinstance(pair, (tuple, list)) and len(pair) == 2 and all(_is_number(v) for v in pair)):
+            raise InvalidInputError(
+                f"gains[{key!r}] = {pair!r} is not allowed: must be (low, high), two finite numbers with low < high"
+            )
     weights = effective_weights(weights, objective)
     check_weights(weights, objective)
     keys = list(bounds)
@@ -717,7 +754,7 @@ def tune(
         if checkpoint is not None:
             checkpoint({**state, **search})
 
-    best, _, history = minimize(
+    best, _, history, population, stopped = minimize(
         func,
         [bounds[k] for k in keys],
         x0=x0,
@@ -760,6 +797,8 @@ def tune(
         runs[0],
         unseen_initial,
         unseen_tuned,
+        population,
+        stopped,
     )
 
 
