@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -245,6 +246,15 @@ def test_simulate_exits_2_when_a_run_stops_early(tmp_path):
             MINIMAL.replace("dt = 0.002", "dt = 0.75"),
             r"run\[0\]: duration = 2.0 s is not a whole number of steps dt = 0.75 s",
         ),
+        # Keys that used to be read and dropped (a new user's trial).
+        (
+            MINIMAL + '\n[ship]\nkind = "jonswap"\nhs = 1.0\ntp = 8.0\nrao_frequency_unit = "Hz"\n',
+            r"ship.rao_frequency_unit = 'Hz' has no effect: it reads an rao_file, and this table has none",
+        ),
+        (
+            MINIMAL + "\n[paper.NOPE]\nrmse_x = 0.1\n",
+            r"paper.NOPE: no \[\[run\]\] has this label \(the runs: 'TP-SMC'\)",
+        ),
     ],
 )
 def test_each_kind_of_bad_file_gives_its_message(tmp_path, content, pattern):
@@ -253,6 +263,19 @@ def test_each_kind_of_bad_file_gives_its_message(tmp_path, content, pattern):
     with pytest.raises(ScenarioError, match=pattern) as info:
         load_scenario(path)
     assert str(path) in str(info.value)
+
+
+def test_move_keys_no_run_s_shaper_reads_are_warned_of(tmp_path):
+    path = tmp_path / "unread.toml"
+    path.write_text(MINIMAL + '\n[move]\nshaper = "zvd"\nei_tolerance = 0.1\n')
+    with pytest.warns(
+        UserWarning, match=r"move.ei_tolerance = 0.1 has no effect with shaper = 'zvd': only 'ei'"
+    ):
+        load_scenario(path)
+    # The paper's Fig. 3 shares its damping and frequency between an unshaped run and a ZVD one.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_scenario(next(p for p in shipped_scenarios() if p.stem == "fig3_open_loop"))
 
 
 def test_all_problems_are_reported_at_once(tmp_path):

@@ -268,8 +268,10 @@ class Campaign:
                 where = f"{self.source} (run {run_id}: {_describe(self.assignments(run_id))})"
                 doc = self.document_for(run_id)
                 if len(run_ids) == 1:
-                    # One run alone: load only its [[run]], so that a problem is its own.
+                    # One run alone: load only its [[run]], so that a problem is its own (and
+                    # none of the paper's values, which name the others).
                     doc["run"] = [doc["run"][run_id % len(self.labels)]]
+                    doc.pop("paper", None)
                     first = -1 - run_id
                 loaded[first] = load_document(doc, where, self.folder, Path(self.source).stem)
             index = 0 if first < 0 else run_id % len(self.labels)

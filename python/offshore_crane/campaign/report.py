@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import math
+import os
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -70,23 +71,29 @@ REPORT_FIGURES = ("paired_*.png", "limit_diagram_*.png")
 """The figures a report draws, as patterns of their names."""
 
 
-def _clear_earlier_report(folder: Path) -> set[str]:
-    """Removes the tables and figures an earlier report left in the folder, so that none outlives
-    the campaign it described (a limit since removed, a figure --no-plots does not redraw);
-    returns their names."""
-    names = {n for n in REPORT_TABLES if (folder / n).is_file()}
-    names |= {p.name for pattern in REPORT_FIGURES for p in folder.glob(pattern) if p.is_file()}
+def _report_files(folder: Path) -> dict[str, tuple[int, int]]:
+    """The report's files in the folder now, by name: each one's inode and modification time
+    (links not followed), which a rewrite changes (files are replaced, not written over)."""
+    names = [n for n in REPORT_TABLES if (folder / n).is_symlink() or (folder / n).exists()]
+    names += [p.name for pattern in REPORT_FIGURES for p in folder.glob(pattern)]
+    marks = {}
     for name in names:
-        (folder / name).unlink()
-    return names
+        st = os.lstat(folder / name)
+        marks[name] = (st.st_ino, st.st_mtime_ns)
+    return marks
 
 
 def write_report(campaign: Campaign, table: Any, folder: Path, plot: bool = True) -> list[str]:
-    """Writes the tables and figures, in place of an earlier report's; returns the lines to print."""
+    """Writes the tables and figures, each replacing its earlier version whole; then removes the
+    earlier report's files that this one did not write (a limit since removed, figures under
+    --no-plots), so that none outlives the campaign it described. Returns the lines to print."""
     folder = Path(folder)
-    earlier = _clear_earlier_report(folder)
+    earlier = _report_files(folder)
     lines = _write_report(campaign, table, folder, plot)
-    gone = sorted(n for n in earlier if not (folder / n).exists())
+    now = _report_files(folder)
+    gone = sorted(name for name, mark in earlier.items() if now.get(name) == mark)
+    for name in gone:
+        (folder / name).unlink()
     if gone:
         lines.append(f"\nremoved an earlier report's {', '.join(gone)}: this report does not write them")
     return lines

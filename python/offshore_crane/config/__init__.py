@@ -461,6 +461,10 @@ def _vessel(r: Reader, where: str, values: dict[str, Any], folder: Path, gravity
             r.problems.append(f"{where}.rao_file = {str(path)!r}: the file does not exist")
         else:
             vessel = r.build(f"{where}.rao_file", lambda: sea.RAOTable.from_csv(path, **units)) or vessel
+    for key in [k for k in values if k.startswith("rao_")]:
+        r.problems.append(
+            f"{where}.{key} = {values.pop(key)!r} has no effect: it reads an rao_file, and this table has none"
+        )
     return vessel
 
 
@@ -635,6 +639,28 @@ def _controller(r: Reader, where: str, table: Any, plant: CraneParams) -> Any:
     return r.build(where, make)
 
 
+SHAPED_BY = {
+    "frequency_from": ("zv", "zvd", "zvdd", "ei"),
+    "damping_ratio": ("zv", "zvd", "zvdd", "ei", "scheduled-zv", "scheduled-zvd", "scheduled-zvdd"),
+    "ei_tolerance": ("ei",),
+}
+"""The move keys that only some shapers read, and those shapers."""
+
+
+def _unread_move_keys(source: str, where: str, values: dict[str, Any], shapers: set[str]) -> None:
+    """A warning for each key of ``values`` (the move table at ``where``) that none of
+    ``shapers`` (the shapers of the runs it applies to) reads. Not an error: a campaign whose
+    grid varies the shaper keeps the keys its other cells read."""
+    for key, readers in SHAPED_BY.items():
+        if key in values and not shapers & set(readers):
+            warnings.warn(
+                f"{source}: {where}.{key} = {values[key]!r} has no effect with shaper = "
+                f"{', '.join(map(repr, sorted(shapers)))}: only {', '.join(map(repr, readers))} read it",
+                UserWarning,
+                stacklevel=3,
+            )
+
+
 def _paper_table(r: Reader, table: Any) -> dict[str, dict[str, float]] | None:
     if table is None:
         return None
@@ -709,7 +735,11 @@ def _run(
     if label is not None:
         labels.add(label)
     plant = _plant(r, f"{where}.plant", values["plant"], shared.plant) if "plant" in values else shared.plant
-    move_values = {**shared.move, **r.fields(f"{where}.move", values.get("move", {}), MOVE_KEYS)}
+    own_move = r.fields(f"{where}.move", values.get("move", {}), MOVE_KEYS)
+    _unread_move_keys(
+        r.source, f"{where}.move", own_move, {{**shared.move, **own_move}.get("shaper", Move.shaper)}
+    )
+    move_values = {**shared.move, **own_move}
     controller = (
         _controller(r, f"{where}.controller", values.get("controller"), plant)
         if "controller" in values
@@ -882,6 +912,18 @@ def load_document(data: dict[str, Any], source: str, folder: Path, name: str) ->
         if label is not None:
             # Name the run in each of its problems by its label as well as its place.
             r.problems[first_problem:] = [f"{p} (run {label!r})" for p in r.problems[first_problem:]]
+    # A shared move key is read if any run's shaper reads it (a run's own keys are its own).
+    shapers = set()
+    for run in runs_raw:
+        own = run.get("move") if isinstance(run, dict) else None
+        shapers.add({**move_values, **(own if isinstance(own, dict) else {})}.get("shaper", Move.shaper))
+    if shapers:
+        _unread_move_keys(source, "move", move_values, shapers)
+    for label in paper or {}:
+        if label not in labels:
+            r.problems.append(
+                f"paper.{label}: no [[run]] has this label (the runs: {', '.join(map(repr, sorted(labels)))})"
+            )
     if r.problems:
         raise ScenarioError(source, r.problems)
     return Experiment(
