@@ -125,6 +125,22 @@ def test_a_run_that_does_not_complete_loses_and_ties_count_half():
     assert s.loc["B", "tie_rate"] == 1.0 and s.loc["A", "tie_rate"] == 0.0
 
 
+def test_a_share_every_sea_agrees_on_has_wilsons_interval_over_the_seas_not_none():
+    # Four seas, each won by B and lost by A: the bootstrap over the seas has no width there.
+    rows = []
+    for sea in range(4):
+        for label, rmse in (("TP-SMC", 0.1), ("A", 0.2), ("B", 0.05)):
+            rows.append({**_run(label, "completed", rmse, rmse, rmse / 4), "cell": sea, "seed": sea})
+    s = lb.summarize(pd.DataFrame(rows)).set_index("label")
+    from offshore_crane.campaign.statistics import wilson_interval
+
+    wins, losses = wilson_interval(4, 4), wilson_interval(0, 4)
+    assert (s.loc["B", "win_rate"], s.loc["B", "win_low"], s.loc["B", "win_high"]) == (1.0, *wins)
+    assert (s.loc["A", "win_low"], s.loc["A", "win_high"]) == losses and wins[0] < 0.6
+    # TP-SMC against itself ties every pair: 1/2 by construction, exactly.
+    assert (s.loc["TP-SMC", "win_low"], s.loc["TP-SMC", "win_high"]) == (0.5, 0.5)
+
+
 def test_a_rope_left_off_its_target_is_not_placed():
     rows = [_run(label, "completed", 0.1, 0.1, rope) for label, rope in (("TP-SMC", 12.0), ("B", 0.01))]
     s = lb.summarize(pd.DataFrame(rows)).set_index("label")

@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from ..campaign import campaign_from_document, run_campaign
+from ..campaign.statistics import wilson_interval
 from ..campaign.store import MANIFEST
 from ..io.files import save_figure, write_atomic, write_csv
 from ..sea.spectra import sea_state
@@ -289,13 +290,21 @@ def _cluster_interval(numerator: np.ndarray, denominator: np.ndarray) -> tuple[f
     """The 95 % percentile interval of sum(numerator) / sum(denominator) when the seas (one
     entry each, integer counts) are resampled with replacement: runs that share a sea (the five
     hardware conditions of a sea state, the payload beliefs) are not independent, so the seas are
-    what is resampled, not the runs. Integer sums: the same bits on every CPU."""
+    what is resampled, not the runs. Integer sums: the same bits on every CPU.
+
+    When every sea has the same share (all placed, or none; every pair won) no resample differs
+    and the bootstrap's interval has no width, which is no measure of what the seas can say: the
+    interval is then Wilson's for that share over the seas, each sea one trial."""
     if len(numerator) == 0 or denominator.sum() == 0:
         return (math.nan, math.nan)
     rng = np.random.default_rng(2300)
     pick = rng.integers(0, len(numerator), size=(BOOTSTRAP, len(numerator)))
     ratio = numerator[pick].sum(axis=1) / denominator[pick].sum(axis=1)
     lo, hi = np.quantile(ratio, (0.025, 0.975))
+    if lo == hi:
+        share = numerator.sum() / denominator.sum()
+        low, high = wilson_interval(share * len(numerator), len(numerator))
+        return (float(low), float(high))
     return (float(lo), float(hi))
 
 
@@ -320,7 +329,10 @@ def _group_row(g: Any, paired: Any) -> dict[str, Any]:
     ties = paired["score"] == paired["reference_score"]
     row["win_rate"] = (int(wins.sum()) + 0.5 * int(ties.sum())) / len(paired) if len(paired) else math.nan
     row["tie_rate"] = int(ties.sum()) / len(paired) if len(paired) else math.nan
-    row["win_low"], row["win_high"] = _cluster_interval(won2_by_sea, 2 * runs_by_sea)
+    # Against itself (every pair a tie) the rate is 1/2 by construction, not an estimate.
+    row["win_low"], row["win_high"] = (
+        (0.5, 0.5) if row["tie_rate"] == 1.0 else _cluster_interval(won2_by_sea, 2 * runs_by_sea)
+    )
     ok = g[g["status"] == "completed"]
     for m in SHOWN:
         v = ok[m].to_numpy(dtype=float)
