@@ -830,6 +830,17 @@ def test_statistics_name_a_column_the_table_lacks(small, tmp_path):
         campaign.statistics.compare(table, "TP-SMC", "TP-PD", by=["nowhere"])
 
 
+def test_a_chunk_size_that_is_not_a_count_is_refused(small, tmp_path):
+    for bad in (-1, 0, 1.5, True):
+        with pytest.raises(
+            campaign.CampaignError, match=f"chunk_size = {bad!r} is not allowed: must be an integer"
+        ):
+            campaign.run_campaign(small, tmp_path / "out", chunk_size=bad, progress=False)
+    campaign.run_campaign(small, tmp_path / "out", chunk_size=4, progress=False)
+    with pytest.raises(campaign.CampaignError, match=r"add --resume \(resume=True in Python\)"):
+        campaign.run_campaign(small, tmp_path / "out", chunk_size=4, progress=False)
+
+
 def test_a_gain_axis_is_compared_cell_by_cell_and_never_pooled(tmp_path, capsys):
     # TP-PD has no k1: its runs repeat unchanged in both cells, on the same two seas. Pooled, the
     # four pairs would be two seas counted twice, and two gain sets of TP-SMC mixed.

@@ -142,6 +142,15 @@ def test_simulate_runs_a_user_file_and_plots(tmp_path, capsys):
     assert csv.shape[1] == 35 and csv[-1, 0] == pytest.approx(2.0)
 
 
+def test_animation_options_without_an_animation_are_refused(tmp_path, capsys):
+    path = tmp_path / "mine.toml"
+    path.write_text(MINIMAL)
+    for option in (["--fps", "10"], ["--max-frames", "50"]):
+        assert cli.main(["simulate", str(path), "--out", str(tmp_path / "res"), *option]) == 1
+        assert f"{option[0]} sets the animation: give --animate FILE too" in capsys.readouterr().err
+    assert not (tmp_path / "res").exists()  # refused before anything ran
+
+
 def test_simulate_exits_2_when_a_run_stops_early(tmp_path):
     # A controller believing 20 t reels in a 5 t load until the rope length reaches zero.
     path = tmp_path / "mismatch.toml"

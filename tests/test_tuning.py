@@ -310,6 +310,8 @@ def test_held_out_conditions_need_ranges(tmp_path):
             "must be a range low < high that holds the controller.s k1 = 24.0",
         ),
         (("[tune]", "[tune]\nweights = { rmse = 1.0 }"), "unknown key 'tune.weights.rmse'; allowed here: "),
+        (("[tune]", "[tune]\nweights = { rmse_x = -1.0 }"), r"tune.weights.rmse_x = -1.0: must be >= 0"),
+        (("[tune]", "[tune]\nweights = { rmse_x = 0.0 }"), "every weight is 0, so every candidate scores 0"),
     ],
 )
 def test_bad_tuning_files_are_named(tmp_path, change, pattern):
@@ -691,6 +693,11 @@ def test_weights_are_checked_before_any_run_and_a_round_off_metric_is_not_a_rati
     for weights, pattern in [
         ({"rmse_z": 1.0}, r"weights\['rmse_z'\] is not allowed: not a metric; the metrics are rmse_x, "),
         ({"rmse_x": "1"}, r"weights\['rmse_x'\] = '1' is not allowed: must be a finite number"),
+        (
+            {"rmse_x": -1.0},
+            r"weights\['rmse_x'\] = -1.0 is not allowed: must be >= 0 \(every metric is smaller",
+        ),
+        ({"rmse_x": 0.0}, r"every weight is 0, so every candidate scores 0"),
     ]:
         with pytest.raises(oc.InvalidInputError, match=pattern):
             tuning.tune(oc.TPSMC(), seas([1]), maxiter=1, popsize=2, progress=False, weights=weights)

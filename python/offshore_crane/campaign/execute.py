@@ -25,7 +25,7 @@ from ..config import ScenarioError
 from ..io.progress import Progress
 from ..results import FINISHED
 from ..runs import describe, simulate_batch
-from .design import Campaign, load_campaign
+from .design import Campaign, CampaignError, load_campaign
 from .store import Store, chunk_size_for, read_results
 
 __all__ = ["run_campaign", "run_chunk", "CampaignRun"]
@@ -130,7 +130,9 @@ def run_campaign(
         Continue a campaign in ``out``: runs only the chunks not yet stored. Refused if ``out``
         holds another campaign, a changed campaign file or another package version's results.
     chunk_size : int, optional
-        Runs per chunk (default: the file's ``campaign.chunk_size``, else automatic).
+        Runs per chunk, rounded up to whole groups of ``[[run]]``s (default: the file's
+        ``campaign.chunk_size``; 0 there, or none, for enough chunks for 8 per worker, at most
+        64 runs).
     progress : bool, optional
         A progress bar (runs done, runs per second, ETA); default: only on a terminal.
     on_chunk : callable, optional
@@ -156,6 +158,13 @@ def run_campaign(
             campaign.source, [f"workers = {workers!r} is not allowed: must be an integer >= 1"]
         )
     n_workers = _cluster_size(client) if client is not None else (workers or os.cpu_count() or 1)
+    if chunk_size is not None and (
+        isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or not 1 <= chunk_size <= 100_000
+    ):
+        raise CampaignError(
+            campaign.source,
+            [f"chunk_size = {chunk_size!r} is not allowed: must be an integer from 1 to 100000"],
+        )
     store = Store.open(Path(out), campaign, chunk_size_for(campaign, n_workers, chunk_size), resume)
     try:
         return _run_stored(campaign, store, workers, client, progress, on_chunk)

@@ -146,7 +146,7 @@ class Store:
                 raise CampaignError(
                     str(folder),
                     [
-                        f"already holds a campaign ({old.get('campaign')!r}, {MANIFEST}): add --resume to finish it, or choose another --out"
+                        f"already holds a campaign ({old.get('campaign')!r}, {MANIFEST}): add --resume (resume=True in Python) to finish it, or choose another output folder"
                     ],
                 )
             store = cls(folder, campaign, size)

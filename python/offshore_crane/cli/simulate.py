@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .._core import InvalidInputError
-from ..viz.animation import MAX_FRAMES
+from ..viz.animation import DEFAULT_FPS, MAX_FRAMES
 from .experiments import run_and_write
 from .options import OUTPUT_HELP, bounded, command, count, run_options, shipped_or_path
 
@@ -17,6 +17,11 @@ if TYPE_CHECKING:
 
 def simulate_file(args: argparse.Namespace) -> int:
     """Runs a scenario file and writes its metrics, CSV, MATLAB file and optionally a figure."""
+    if args.animate is None and (args.fps is not None or args.max_frames is not None):
+        given = "--fps" if args.fps is not None else "--max-frames"
+        raise InvalidInputError(
+            f"{given} sets the animation: give --animate FILE too (without it nothing is drawn)"
+        )
     if args.animate is not None:
         from ..viz.animation import check_animation_path
 
@@ -26,7 +31,12 @@ def simulate_file(args: argparse.Namespace) -> int:
             raise InvalidInputError(f"--animate {e}") from None
     results = run_and_write([_scenario_path(args.scenario)], None, args, plot=args.plot, one_scenario=True)
     if args.animate is not None:
-        _animate([r for er in results for r in er.results], Path(args.animate), args.fps, args.max_frames)
+        _animate(
+            [r for er in results for r in er.results],
+            Path(args.animate),
+            DEFAULT_FPS if args.fps is None else args.fps,
+            MAX_FRAMES if args.max_frames is None else args.max_frames,
+        )
     return 0 if all(r.finished for er in results for r in er.results) else 2
 
 
@@ -96,14 +106,14 @@ def add(commands: Any) -> None:
     p.add_argument(
         "--fps",
         type=bounded(1.0, 100.0, "frames a second"),
-        default=25.0,
-        help="the animation's frames a second, one simulated second a second (default 25)",
+        default=None,
+        help=f"with --animate: the animation's frames a second, one simulated second a second (default {DEFAULT_FPS:g})",
     )
     p.add_argument(
         "--max-frames",
         type=count(100_000),
-        default=MAX_FRAMES,
-        help=f"the most frames an animation takes: a longer run is sped up to fit (default {MAX_FRAMES})",
+        default=None,
+        help=f"with --animate: the most frames it takes, a longer run sped up to fit (default {MAX_FRAMES})",
     )
     p.add_argument(
         "--clean",

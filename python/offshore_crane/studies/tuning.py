@@ -318,8 +318,10 @@ def effective_weights(weights: dict[str, float] | None, objective: str = "absolu
 
 
 def check_weights(weights: dict[str, float], objective: str = "absolute") -> None:
-    """Refuses a weight on an unknown metric, one that is not a finite real number, and, with the
-    relative objective, one that is not above 0 (a log ratio weighed negatively rewards a worse run).
+    """Refuses a weight on an unknown metric, one that is not a finite real number, a negative one
+    (every metric is smaller-is-better: a negative weight rewards a worse run), with the relative
+    objective one that is not above 0 (its log ratios), and weights that are all 0 (nothing to
+    minimize).
 
     Raises
     ------
@@ -337,6 +339,15 @@ def check_weights(weights: dict[str, float], objective: str = "absolute") -> Non
             raise InvalidInputError(
                 f"weights[{k!r}] = {w!r} is not allowed with objective = 'relative': must be above 0"
             )
+        if float(w) < 0:
+            raise InvalidInputError(
+                f"weights[{k!r}] = {w!r} is not allowed: must be >= 0 (every metric is smaller-is-better, so a "
+                "negative weight rewards a worse run)"
+            )
+    if weights and not any(float(w) > 0 for w in weights.values()):
+        raise InvalidInputError(
+            f"weights = {weights!r} is not allowed: every weight is 0, so every candidate scores 0; give one above 0"
+        )
 
 
 def relative_reference(
@@ -941,11 +952,19 @@ def load_tuning(path: Any) -> TuningFile:
             r.add(f"tune.weights = {w!r}: must be a table of metric = weight")
             o["weights"] = None
         else:
-            o["weights"] = r.fields("tune.weights", w, dict.fromkeys(METRICS, number()))
+            # Smaller is better for every metric: a negative weight would reward a worse run.
+            # (the relative objective's own check, below, says more: above 0, for its log ratios.)
+            floor = None if o["objective"] == "relative" else 0
+            o["weights"] = r.fields("tune.weights", w, dict.fromkeys(METRICS, number(floor)))
+            given = o["weights"] or {}
             if o["objective"] == "relative":
-                for k, v in (o["weights"] or {}).items():
+                for k, v in given.items():
                     if isinstance(v, (int, float)) and not v > 0:
                         r.add(f"tune.weights.{k} = {v!r}: must be above 0 with objective = 'relative'")
+            elif given and not any(v > 0 for v in given.values()):
+                r.add(
+                    f"tune.weights = {w!r}: every weight is 0, so every candidate scores 0; give one above 0"
+                )
     runs = data.get("run")
     if not isinstance(runs, list) or len(runs) != 1:
         r.add("a tuning file needs exactly one [[run]]: the controller to tune")

@@ -20,7 +20,15 @@ from ..errors import OutputError
 from ..io.files import inside, write_atomic
 from ..model import payload_position
 
-__all__ = ["CraneDrawing", "MAX_FRAMES", "animate", "check_animation_path", "frame_indices", "ship_rotation"]
+__all__ = [
+    "CraneDrawing",
+    "DEFAULT_FPS",
+    "MAX_FRAMES",
+    "animate",
+    "check_animation_path",
+    "frame_indices",
+    "ship_rotation",
+]
 
 # The container's drawn size (a 20 ft box: 6.1 m long, 2.44 m wide, 2.59 m high).
 _BOX = (6.1, 2.44, 2.59)
@@ -239,6 +247,9 @@ def frame_indices(t: np.ndarray, fps: float, speed: float) -> np.ndarray:
     return np.append(index, len(t) - 1) if index[-1] != len(t) - 1 else index
 
 
+DEFAULT_FPS = 25.0
+"""The default frame rate of :func:`animate`, frames a second."""
+
 MAX_FRAMES = 3000
 """The default frame cap of :func:`animate` (two minutes at 25 frames a second)."""
 
@@ -246,7 +257,7 @@ MAX_FRAMES = 3000
 def animate(
     result: Any,
     path: str | Path,
-    fps: float = 25.0,
+    fps: float = DEFAULT_FPS,
     speed: float = 1.0,
     drawing: CraneDrawing | None = None,
     max_frames: int = MAX_FRAMES,
