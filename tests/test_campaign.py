@@ -276,6 +276,18 @@ def test_each_kind_of_bad_campaign_gives_its_message(tmp_path, campaign_table, p
     assert str(path) in str(e.value)
 
 
+def test_an_unknown_design_method_is_one_problem_not_two(tmp_path):
+    # Six samples are no power of 2: the unknown method must not add Sobol's complaint.
+    path = write(
+        tmp_path,
+        BASE
+        + "[campaign]\n[campaign.random]\nmethod = 'halton'\nsamples = 6\naxes = { 'ship.hs' = { low = 1.0, high = 2.0 } }",
+    )
+    with pytest.raises(campaign.CampaignError, match="method = 'halton'") as e:
+        campaign.load_campaign(path)
+    assert len(e.value.problems) == 1, e.value.problems
+
+
 def test_an_axis_a_run_overrides_is_refused(tmp_path):
     text = BASE.replace(
         'label = "TP-PD"\ncontroller = { kind = "tp-pd" }',
@@ -756,6 +768,10 @@ def test_the_cli_sends_chunks_to_a_dask_scheduler(small, tmp_path, capsys):
         assert "computed 24 runs" in capsys.readouterr().out
     assert main([*argv, "--scheduler-file", str(tmp_path / "nowhere.json")]) == 1
     assert "--scheduler-file" in capsys.readouterr().err
+    for text, why in (("{}", "no 'address' in it"), ("garbage", "not JSON")):
+        (tmp_path / "bad.json").write_text(text)
+        assert main([*argv, "--scheduler-file", str(tmp_path / "bad.json")]) == 1
+        assert f"not a scheduler's file ({why}" in capsys.readouterr().err
     local = campaign.run_campaign(small, tmp_path / "l", progress=False).results()
     pd.testing.assert_frame_equal(campaign.read_results(tmp_path / "d"), local)
     pd.testing.assert_frame_equal(campaign.read_results(tmp_path / "f"), local)

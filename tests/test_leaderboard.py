@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import offshore_crane as oc
 from offshore_crane.studies import leaderboard as lb
 
 SMALL = dataclasses.replace(
@@ -219,9 +220,27 @@ def test_a_cell_split_between_failures_is_a_tie_and_a_cell_of_failures_says_so()
     assert "| B | 0 of 1 | SS3 ideal: over half its runs did not complete |" in text
 
 
-def test_drive_cells_need_the_ideal_ones():
-    with pytest.raises(ValueError, match="need the ideal ones"):
-        lb.run_parts(Path("unused"), 1, dataclasses.replace(SMALL, hardware=("drives 60 %",)))
+@pytest.mark.parametrize(
+    "change, pattern",
+    [
+        ({"hardware": ("drives 60 %",)}, r"the drive-limited cells need 'ideal'"),
+        ({"laws": ("TP-SMC", "FOO")}, r"laws = \('TP-SMC', 'FOO'\) is not allowed: \['FOO'\] not among"),
+        ({"laws": ("TP-PD", "HSMC")}, r"every law is paired against 'TP-SMC', so it must be one"),
+        ({"sea_states": (9,)}, r"sea_states = \(9,\) is not allowed: \[9\] not among \(3, 4, 5\)"),
+        ({"headings_deg": ()}, r"headings_deg = \(\) is not allowed"),
+    ],
+)
+def test_an_envelope_it_cannot_run_is_refused_before_any_run(change, pattern):
+    with pytest.raises(oc.InvalidInputError, match=pattern):
+        lb.run_parts(Path("unused"), 1, dataclasses.replace(SMALL, **change))
+
+
+def test_a_board_stored_with_other_seeds_says_so(board):
+    out, _ = board
+    with pytest.raises(
+        lb.InvalidInputError, match=r"holds 12 runs and this leaderboard's cell has 6 \(seeds = 1\)"
+    ):
+        lb.run_parts(out, 1, SMALL, progress=False, say=lambda _: None)
 
 
 def test_the_envelope_preset_beats_tp_smc_in_the_cells_its_first_search_lost(tmp_path, monkeypatch):

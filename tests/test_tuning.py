@@ -260,7 +260,7 @@ def test_tuning_over_an_envelope_draws_training_and_held_out_conditions_apart(tm
     [
         (
             ("", '"ship.hz" = { low = 1.0, high = 2.0 }'),
-            "tune.conditions .read as a campaign's axes.: campaign.random.axes",
+            "tune.conditions.'ship.hz'",
         ),
         (("held_out_conditions = 3", "held_out_conditions = -1"), "tune.held_out_conditions = -1"),
         (
@@ -279,7 +279,7 @@ def test_tuning_over_an_envelope_draws_training_and_held_out_conditions_apart(tm
                 '"move.target[2]" = { low = 4.0, high = 16.0 }',
                 '"move.target[2]" = { low = -4.0, high = 16.0 }',
             ),
-            r"campaign.random.axes.'move.target\[2\]'.low = -4.0: ",
+            r"tune.conditions.'move.target\[2\]'.low = -4.0: ",
         ),
     ],
 )
@@ -311,6 +311,10 @@ def test_held_out_conditions_need_ranges(tmp_path):
         ),
         (("[tune]", "[tune]\nweights = { rmse = 1.0 }"), "unknown key 'tune.weights.rmse'; allowed here: "),
         (("[tune]", "[tune]\nweights = { rmse_x = -1.0 }"), r"tune.weights.rmse_x = -1.0: must be >= 0"),
+        (
+            ('kind = "sea-state"', 'kind = "sea-state"\nseed = 5'),
+            r"ship.seed = 5: a tuning file's seas are drawn",
+        ),
         (("[tune]", "[tune]\nweights = { rmse_x = 0.0 }"), "every weight is 0, so every candidate scores 0"),
     ],
 )

@@ -479,7 +479,7 @@ def _random_axes(p: Reader, table: Any, document: dict[str, Any]) -> tuple[tuple
     method = table.get("method", "sobol")
     if method not in RANDOM_METHODS:
         p.add(f"campaign.random.method = {method!r}: must be one of {', '.join(map(repr, RANDOM_METHODS))}")
-        method = "sobol"
+        method = "lhs"  # checked on as the design that takes any count (no second, spurious problem)
     samples = table.get("samples")
     if isinstance(samples, bool) or not isinstance(samples, int) or not 1 <= samples <= MAX_RUNS:
         p.add(f"campaign.random.samples = {samples!r}: must be an integer from 1 to {MAX_RUNS}")

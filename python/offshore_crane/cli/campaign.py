@@ -107,14 +107,35 @@ def dask_client(args: argparse.Namespace) -> Any:
         from distributed import Client
     except ImportError:
         raise InvalidInputError(f"{option} needs Dask: pip install 'offshore-crane[dask]'") from None
-    if args.scheduler_file and not Path(args.scheduler_file).is_file():
-        raise InvalidInputError(
-            f"--scheduler-file {args.scheduler_file!r}: no such file (dask scheduler --scheduler-file writes it)"
-        )
+    if args.scheduler_file:
+        _check_scheduler_file(Path(args.scheduler_file))
     client = _connect(Client, option, where, SCHEDULER_TIMEOUT)
     link = getattr(client, "dashboard_link", None)
     print(f"on the Dask cluster at {client.scheduler.address}" + (f"; dashboard: {link}" if link else ""))
     return client
+
+
+def _check_scheduler_file(path: Path) -> None:
+    """Refuses a --scheduler-file that is not a scheduler's: a JSON object with its ``address``
+    (Dask's client fails on anything else with a bare AssertionError)."""
+    import json
+
+    if not path.is_file():
+        raise InvalidInputError(
+            f"--scheduler-file {str(path)!r}: no such file (dask scheduler --scheduler-file writes it)"
+        )
+    try:
+        info = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        raise InvalidInputError(
+            f"--scheduler-file {str(path)!r}: not a scheduler's file (not JSON: {e}); dask scheduler "
+            "--scheduler-file writes it"
+        ) from None
+    if not (isinstance(info, dict) and isinstance(info.get("address"), str)):
+        raise InvalidInputError(
+            f"--scheduler-file {str(path)!r}: not a scheduler's file (no 'address' in it); dask scheduler "
+            "--scheduler-file writes it"
+        )
 
 
 def _cluster_lost() -> tuple[type[BaseException], ...]:

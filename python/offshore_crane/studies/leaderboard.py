@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from .._core import InvalidInputError
 from ..campaign import campaign_from_document, run_campaign
 from ..campaign.statistics import wilson_interval
 from ..campaign.store import MANIFEST
@@ -191,6 +192,41 @@ def part_name(code: int, hardware: str) -> str:
     return f"ss{code}-" + hardware.replace(" %", "pct").replace(" ", "-")
 
 
+def check_envelope(env: Envelope) -> None:
+    """Refuses an envelope the leaderboard cannot run, before any run: a law it does not know,
+    one without TP-SMC (every law is paired against it), a hardware condition or sea state it
+    does not know, an empty axis, and drive-limited cells without the ideal ones (their limits
+    are shares of TP-SMC's ideal peaks).
+
+    Raises
+    ------
+    InvalidInputError
+        Naming the field, the value and what is allowed.
+    """
+    for name, values, allowed in (
+        ("laws", env.laws, tuple(LAWS)),
+        ("hardware", env.hardware, HARDWARE),
+        ("sea_states", env.sea_states, SEA_STATES),
+    ):
+        if not values:
+            raise InvalidInputError(f"{name} = {values!r} is not allowed: give at least one of {allowed!r}")
+        unknown = [v for v in values if v not in allowed]
+        if unknown:
+            raise InvalidInputError(f"{name} = {values!r} is not allowed: {unknown!r} not among {allowed!r}")
+    if REFERENCE not in env.laws:
+        raise InvalidInputError(
+            f"laws = {env.laws!r} is not allowed: every law is paired against {REFERENCE!r}, so it must be one"
+        )
+    for name in ("tp_factors", "headings_deg", "payload_beliefs", "target_ropes"):
+        if not getattr(env, name):
+            raise InvalidInputError(f"{name} = () is not allowed: a cell needs at least one value")
+    if any(_share(h) is not None for h in env.hardware) and "ideal" not in env.hardware:
+        raise InvalidInputError(
+            f"hardware = {env.hardware!r} is not allowed: the drive-limited cells need 'ideal' (their limits are "
+            "shares of TP-SMC's ideal peak forces)"
+        )
+
+
 def run_parts(
     out: Path,
     seeds: int,
@@ -204,12 +240,11 @@ def run_parts(
     pandas DataFrame with the columns ``sea_state`` and ``hardware`` added)."""
     import pandas as pd
 
+    check_envelope(env)
     tables = []
     order = [h for h in env.hardware if _share(h) is None] + [
         h for h in env.hardware if _share(h) is not None
     ]
-    if any(_share(h) is not None for h in env.hardware) and "ideal" not in env.hardware:
-        raise ValueError("the drive-limited cells need the ideal ones (their limits come from them)")
     peaks: dict[int, tuple[float, float]] = {}
     for hardware in order:
         for code in env.sea_states:
@@ -220,6 +255,8 @@ def run_parts(
             )
             folder = out / "parts" / part_name(code, hardware)
             resume = (folder / MANIFEST).is_file()
+            if resume:
+                _check_stored_part(folder, c.runs, seeds)
             say(f"{c.title}: {c.runs} runs" + (" (resuming)" if resume else ""))
             table = run_campaign(
                 c, folder, workers=threads, client=client, resume=resume, progress=progress
@@ -236,6 +273,22 @@ def run_parts(
                 peaks[code] = (float(ref["max_fx"].median()), float(ref["max_fy"].median()))
             tables.append(table)
     return pd.concat(tables, ignore_index=True)
+
+
+def _check_stored_part(folder: Path, runs: int, seeds: int) -> None:
+    """A stored cell of another size was run with another ``seeds`` (or envelope): say so, not
+    that a campaign file changed (the cells' files exist only in memory)."""
+    import json
+
+    try:
+        stored = json.loads((folder / MANIFEST).read_text(encoding="utf-8")).get("runs")
+    except (OSError, ValueError, AttributeError):
+        return  # the store's own checks name a damaged manifest
+    if isinstance(stored, int) and stored != runs:
+        raise InvalidInputError(
+            f"{folder} holds {stored} runs and this leaderboard's cell has {runs} (seeds = {seeds}): the folder "
+            "was run with another --seeds or envelope; give those again to resume it, or choose another --out"
+        )
 
 
 SHOWN = (

@@ -973,6 +973,11 @@ def load_tuning(path: Any) -> TuningFile:
         r.add(
             "a tuning file needs a random sea ([ship] kind = 'sea-state' or 'jonswap'): the seeds draw its seas"
         )
+    elif "seed" in ship:
+        r.add(
+            f"ship.seed = {ship['seed']!r}: a tuning file's seas are drawn from tune.seed (train_seeds and "
+            "held_out_seeds of them), which would replace this one; remove it"
+        )
     r.raise_problems()
     seed, n_train, n_held = o["seed"], o["train_seeds"], o["held_out_seeds"]
     gains, weights = o["gains"], o["weights"]
@@ -1100,11 +1105,14 @@ def _condition_documents(
     try:
         campaign = campaign_from_document(document, path)
     except CampaignError as e:
-        # The problems name campaign.random.axes (ranges) or campaign.grid (choices), where the
-        # campaign reads them.
-        raise CampaignError(
-            str(path), [f"tune.conditions (read as a campaign's axes): {p}" for p in e.problems]
-        ) from None
+        # The campaign names the keys where it reads them (campaign.random.axes for ranges,
+        # campaign.grid for choices): named here as the tuning file writes them.
+        def renamed(problem: str) -> str:
+            return problem.replace("campaign.random.axes", "tune.conditions").replace(
+                "campaign.grid", "tune.conditions"
+            )
+
+        raise CampaignError(str(path), [renamed(p) for p in e.problems]) from None
     # Cell c is grid point c // samples (unravelled over the choices in their order) with random
     # point c % samples: condition i takes value i mod len_k of every choice k, and random point i.
     samples = n if ranges else 1
