@@ -615,6 +615,10 @@ def test_summary_agrees_with_numpy():
     assert ra["n"] == 40 and ra["mean"] == pytest.approx(a.mean(), rel=1e-14)
     assert ra["std"] == pytest.approx(a.std(ddof=1), rel=1e-14)
     assert (ra["q05"], ra["median"], ra["q95"]) == tuple(np.quantile(a, [0.05, 0.5, 0.95]))
+    # The median's interval over A's 40 runs: the 14th and 27th of them sorted (the binomial
+    # order statistics' j = 14 at 95 %, as the interval's own test derives).
+    x = np.sort(a)
+    assert (ra["median_low"], ra["median_high"]) == (x[13], x[26])
 
 
 def test_exceedance_counts_failures_and_not_completed_runs():
@@ -669,6 +673,13 @@ def test_limit_diagram_of_a_constructed_case():
     assert list(d.hs) == [1, 2, 3, 4] and list(d.tp) == [6, 8]
     assert np.array_equal(d.probability, [[0, 0], [0, 0], [0.5, 0], [0.5, 0.5]]) and (d.runs == 10).all()
     assert list(d.limit) == [2.0, 3.0]
+    # Ten runs without an exceedance show P <= 0.28 with 95 % confidence (Wilson: z^2 / (n + z^2)),
+    # not P <= 0.1: no Hs is confidently acceptable. 35 runs would be (3.84 / 38.84 = 0.099).
+    z2 = stats.norm.ppf(0.975) ** 2
+    assert d.probability_high[0, 0] == pytest.approx(z2 / (10 + z2), rel=1e-12)
+    assert np.isnan(d.confident_limit).all()
+    (loose,) = lim.limit_diagram(diagram_table(), {"residual_longitudinal_sway": 0.02}, acceptable=0.3)
+    assert list(loose.confident_limit) == [2.0, 3.0]
     # A limit is the largest Hs up to which *every* cell is acceptable, not the largest acceptable.
     assert list(lim.limiting_hs([1, 2, 3], [[0.0], [0.5], [0.0]], 0.1)) == [1.0]
     assert math.isnan(lim.limiting_hs([1, 2], [[0.5], [0.0]], 0.1)[0])
@@ -684,6 +695,7 @@ def test_workability_of_a_constructed_scatter(tmp_path):
     # At Tp 6 the limit is 2 (Hs 1 allowed), at 8 it is 3 (Hs 1, 2.5), at 7 it is 2.5 by linear
     # interpolation (Hs 1, 2.5); Tp 10 lies outside the diagram and is not workable.
     assert lim.workability(d, s) == pytest.approx((10 + 30 + 30) / 130, rel=1e-14)
+    assert lim.workability(d, s, confident=True) == 0.0  # no limit is shown with 10 runs a cell
 
 
 @pytest.mark.parametrize(

@@ -5,7 +5,11 @@ A campaign over a grid of significant wave height Hs (``ship.hs``) and peak peri
 campaign's limits in each (Hs, Tp) cell (:func:`limit_diagram`). The *limiting Hs* at a Tp is
 the largest Hs of the grid up to which every cell's probability is at most the acceptable
 probability (NaN when already the smallest Hs is not acceptable): the sea states below it are
-the operation's weather window.
+the operation's weather window. A cell's probability is a share of its runs, and few runs say
+little (none of 10 exceeding is P <= 0.28 with 95 % confidence): the *confident limiting Hs*
+takes each cell's Wilson upper bound instead, the largest Hs up to which the runs show the
+probability acceptable with 95 % confidence (it needs 35 runs a cell without an exceedance to
+show P <= 0.1).
 
 *Workability* (:func:`workability`) is the share of time a site's sea allows the operation:
 the occurrences of a wave scatter diagram (:func:`read_scatter`) whose Hs is at most the
@@ -27,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..config import ScenarioError
-from .statistics import exceeded
+from .statistics import exceeded, wilson_interval
 
 __all__ = [
     "LimitDiagram",
@@ -52,7 +56,8 @@ measured site; a campaign names it with ``scatter = "example"``."""
 class LimitDiagram:
     """One controller's diagram at one value of each other grid axis (``where``: (axis, value)
     pairs, e.g. the heading): ``probability[i, j]`` of exceeding the limits at ``hs[i]``,
-    ``tp[j]`` over ``runs[i, j]`` runs, and ``limit[j]``, the limiting Hs at ``tp[j]``."""
+    ``tp[j]`` over ``runs[i, j]`` runs, ``limit[j]``, the limiting Hs at ``tp[j]``, and the same
+    on each cell's 95 % Wilson upper bound (``probability_high``, ``confident_limit``)."""
 
     label: str
     where: tuple[tuple[str, Any], ...]
@@ -62,6 +67,8 @@ class LimitDiagram:
     runs: np.ndarray
     limit: np.ndarray
     acceptable: float
+    probability_high: np.ndarray
+    confident_limit: np.ndarray
 
     @property
     def heading(self) -> float:
@@ -105,7 +112,21 @@ def limit_diagram(
         for (h, t), row in grouped.iterrows():
             i, j = np.searchsorted(hs, h), np.searchsorted(tp, t)
             p[i, j], n[i, j] = row["sum"] / row["count"], row["count"]
-        out.append(LimitDiagram(str(label), where, hs, tp, p, n, limiting_hs(hs, p, acceptable), acceptable))
+        high = np.where(n > 0, wilson_interval(np.nan_to_num(p) * n, np.maximum(n, 1))[1], math.nan)
+        out.append(
+            LimitDiagram(
+                str(label),
+                where,
+                hs,
+                tp,
+                p,
+                n,
+                limiting_hs(hs, p, acceptable),
+                acceptable,
+                high,
+                limiting_hs(hs, high, acceptable),
+            )
+        )
     return out
 
 
@@ -179,9 +200,11 @@ def read_scatter(path: str | Path) -> Scatter:
     return Scatter(h, tp, o, source)
 
 
-def workability(diagram: LimitDiagram, scatter: Scatter) -> float:
-    """The share of the scatter's occurrences that the diagram's limiting Hs allows."""
-    limit = np.where(np.isnan(diagram.limit), 0.0, diagram.limit)
+def workability(diagram: LimitDiagram, scatter: Scatter, confident: bool = False) -> float:
+    """The share of the scatter's occurrences that the diagram's limiting Hs allows (its
+    confident limiting Hs with ``confident``)."""
+    chosen = diagram.confident_limit if confident else diagram.limit
+    limit = np.where(np.isnan(chosen), 0.0, chosen)
     at = np.interp(scatter.tp, diagram.tp, limit)
     inside = (scatter.tp >= diagram.tp[0]) & (scatter.tp <= diagram.tp[-1])
     allowed = (scatter.hs[:, None] <= at[None, :] + 1e-12) & inside[None, :]

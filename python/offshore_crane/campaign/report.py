@@ -234,6 +234,11 @@ def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[st
         lines.append(
             f"  {where}: " + ", ".join(f"Tp {t:g}: {_g(h)}" for t, h in zip(d.tp, d.limit, strict=True))
         )
+        lines.append(
+            f"  {' ' * len(where)}  shown with 95 % confidence (each cell's Wilson upper bound, "
+            f"{int(d.runs.min())} to {int(d.runs.max())} runs a cell): "
+            + ", ".join(f"Tp {t:g}: {_g(h)}" for t, h in zip(d.tp, d.confident_limit, strict=True))
+        )
         for i, h in enumerate(d.hs):
             for j, t in enumerate(d.tp):
                 rows.append(
@@ -245,14 +250,25 @@ def _limits(campaign: Campaign, table: Any, folder: Path, plot: bool) -> list[st
                         "ship.tp": t,
                         "runs": int(d.runs[i, j]),
                         "p_exceed": d.probability[i, j],
+                        "p_exceed_high": d.probability_high[i, j],
                         "limiting_hs": d.limit[j],
+                        "limiting_hs_confident": d.confident_limit[j],
                     }
                 )
         if scatter is not None:
-            share = workability(d, scatter)
-            work.append({"label": d.label, **dict(d.where), "workability": share, "scatter": scatter.source})
+            share, sure = workability(d, scatter), workability(d, scatter, confident=True)
+            work.append(
+                {
+                    "label": d.label,
+                    **dict(d.where),
+                    "workability": share,
+                    "workability_confident": sure,
+                    "scatter": scatter.source,
+                }
+            )
             lines.append(
-                f"  {where}: workable {100 * share:.1f} % of the time at the site of {Path(scatter.source).name}"
+                f"  {where}: workable {100 * share:.1f} % of the time at the site of {Path(scatter.source).name} "
+                f"({100 * sure:.1f} % on the confident limits)"
             )
         if plot:
             name = "_".join(

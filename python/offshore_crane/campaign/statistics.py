@@ -93,8 +93,10 @@ def _check_columns(table: Any, names: Sequence[str], what: str) -> None:
 
 
 def summary(table: Any, by: Sequence[str] | None = None, metrics: Sequence[str] = METRICS) -> Any:
-    """Per group and metric, over the completed runs: n, mean, std (n - 1), and the 5, 50 and
-    95 % quantiles (numpy's default, linear interpolation)."""
+    """Per group and metric, over the completed runs: n, mean, std (n - 1), the 5, 50 and 95 %
+    quantiles (numpy's default, linear interpolation: the runs' spread), and the median's 95 %
+    distribution-free interval (``median_low``, ``median_high``: how well the runs fix the
+    median; NaN below 6 runs)."""
     import pandas as pd
 
     by = list(by) if by is not None else ["label"]
@@ -108,6 +110,7 @@ def summary(table: Any, by: Sequence[str] | None = None, metrics: Sequence[str] 
             v = ok[m].to_numpy(dtype=float)
             v = v[np.isfinite(v)]
             q = np.quantile(v, QUANTILES) if v.size else [math.nan] * 3
+            low, high = median_interval(v)
             rows.append(
                 {
                     **dict(zip(by, key, strict=True)),
@@ -119,6 +122,8 @@ def summary(table: Any, by: Sequence[str] | None = None, metrics: Sequence[str] 
                     "q05": float(q[0]),
                     "median": float(q[1]),
                     "q95": float(q[2]),
+                    "median_low": low,
+                    "median_high": high,
                 }
             )
     return pd.DataFrame(rows)
