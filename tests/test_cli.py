@@ -287,6 +287,21 @@ def test_move_keys_no_run_s_shaper_reads_are_warned_of(tmp_path):
         load_scenario(next(p for p in shipped_scenarios() if p.stem == "fig3_open_loop"))
 
 
+def test_a_move_or_a_force_after_the_run_s_end_is_warned_of(tmp_path):
+    path = tmp_path / "late.toml"
+    path.write_text(
+        MINIMAL
+        + '\n[move]\nstart_time = 100.0\n\n[[payload_force]]\nkind = "step"\ntime = 2.0\nforce = [1, 0, 0]\n'
+    )
+    with pytest.warns(UserWarning) as caught:
+        load_scenario(path)
+    said = [str(w.message) for w in caught]
+    assert any("the move starts at 100 s, at or after the run's end at 2 s" in m for m in said), said
+    assert any(
+        "the payload force's StepForce starts at 2 s, at or after the run's end at 2 s" in m for m in said
+    )
+
+
 def test_all_problems_are_reported_at_once(tmp_path):
     path = tmp_path / "bad.toml"
     path.write_text("speed = 1\n" + MINIMAL.replace("dt = 0.002", "dt = 0") + "\n[plant]\nheight = -3.0\n")

@@ -36,6 +36,7 @@ def check_seed(seed: object) -> int:
 
 __all__ = [
     "impacts",
+    "switched",
     "PayloadForce",
     "ImpactForce",
     "StepForce",
@@ -297,6 +298,15 @@ class WindForce(PayloadForce):
         drag = 0.5 * self.air_density * self.drag_coefficient * self.area * np.abs(v) * v
         d = np.deg2rad(self.direction_deg)
         return np.column_stack([drag * np.cos(d), drag * np.sin(d), np.zeros_like(drag)])
+
+
+def switched(force: Any) -> list[ImpactForce | StepForce]:
+    """The terms of a payload force (through sums) that act from a time on: impacts and steps."""
+    if isinstance(force, (ImpactForce, StepForce)):
+        return [force]
+    if isinstance(force, ForceSum):
+        return [p for term in force.terms for p in switched(term)]
+    return []
 
 
 def impacts(force: Any) -> list[ImpactForce]:

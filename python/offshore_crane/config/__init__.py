@@ -770,7 +770,27 @@ def _run(
     )
     if scenario is None or not r.build(where, lambda: _probe(scenario)):
         return label, None
+    _warn_of_late_events(r.source, scenario)
     return label, scenario
+
+
+def _warn_of_late_events(source: str, scenario: Scenario) -> None:
+    """Warns of a move or a switched payload force that starts at or after the run's end: it
+    never acts in the run (not an error: a file may hold a run still, or be cut short on
+    purpose)."""
+    end = scenario.t0 + scenario.duration
+    events = [("the move", scenario.move.start_time)] + [
+        (f"the payload force's {type(f).__name__}", f.time) for f in forces.switched(scenario.payload_force)
+    ]
+    for what, time in events:
+        if time >= end:
+            # One warning for the runs that share it (the same text is shown once).
+            warnings.warn(
+                f"{source}: {what} starts at {time:g} s, at or after the run's end at {end:g} s: it never "
+                "acts in the run",
+                UserWarning,
+                stacklevel=3,
+            )
 
 
 def _compensation(r: Reader, where: str, table: Any) -> Compensation | None:
