@@ -438,7 +438,9 @@ def test_help_says_what_each_command_does_with_an_example(command):
         [sys.executable, "-m", "offshore_crane.cli", command, "--help"], capture_output=True, text=True
     )
     assert result.returncode == 0
-    assert "example:" in result.stdout and "offshore-crane " + command in result.stdout
+    assert (
+        "example:" in result.stdout or "examples:" in result.stdout
+    ) and "offshore-crane " + command in result.stdout
 
 
 def test_swing_compares_the_periods_with_theory(capsys):

@@ -270,3 +270,20 @@ def test_the_envelope_preset_beats_tp_smc_in_the_cells_its_first_search_lost(tmp
     old = lb.record(table, "first search").set_index("hardware")
     assert old.loc["ideal", "rmse_after_arrival_y_difference"] > 0
     assert not old.loc["ideal", "beats"]
+
+
+def test_the_cli_runs_a_smaller_board_and_names_what_it_cannot_run(tmp_path, capsys):
+    from offshore_crane.cli import main
+
+    small = ["leaderboard", "--out", str(tmp_path / "b"), "--seeds", "1", "--no-plots"]
+    assert main([*small, "--laws", "TP-PD,HSMC"]) == 1
+    assert "every law is paired against 'TP-SMC', so it must be one" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:  # argparse's exit for a malformed option
+        main([*small, "--sea-states", "3,x"])
+    assert e.value.code == 2 and "must be comma-separated integers" in capsys.readouterr().err
+    assert not (tmp_path / "b").exists()  # refused before anything ran
+    assert main([*small, "--laws", "TP-SMC, TP-PD", "--sea-states", "3", "--hardware", "ideal"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("2 laws in 1 cells x 54 conditions x 1 seas: 108 runs")
+    ranking = pd.read_csv(tmp_path / "b" / "leaderboard.csv")
+    assert sorted(ranking["label"]) == ["TP-PD", "TP-SMC"]
