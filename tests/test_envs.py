@@ -461,7 +461,9 @@ def test_an_episode_on_a_measured_record_is_the_simulators_run():
         ep.step(np.zeros(3))
         q.append(ep.q)
     assert ep.status == "time_limit"
-    assert ep.message.startswith("the time limit (5000 steps, 5 s) came before the crane settled"), ep.message
+    assert ep.message.startswith(
+        "the time limit (5000 steps of 0.001 s, to 5 s) came before the crane settled"
+    ), ep.message
     assert np.array_equal(np.array(q), oc.simulate(s.replace(record_every=1)).q)
 
 

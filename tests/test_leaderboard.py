@@ -140,6 +140,15 @@ def test_a_share_every_sea_agrees_on_has_wilsons_interval_over_the_seas_not_none
     assert (s.loc["A", "win_low"], s.loc["A", "win_high"]) == losses and wins[0] < 0.6
     # TP-SMC against itself ties every pair: 1/2 by construction, exactly.
     assert (s.loc["TP-SMC", "win_low"], s.loc["TP-SMC", "win_high"]) == (0.5, 0.5)
+    # Another law that ties every pair (both fail every sea) is an estimate: Wilson's over 4 seas.
+    failing = [
+        {**_run(label, "diverged", math.nan, math.nan, math.nan), "cell": sea, "seed": sea}
+        for sea in range(4)
+        for label in ("TP-SMC", "C")
+    ]
+    c = lb.summarize(pd.DataFrame(failing)).set_index("label").loc["C"]
+    assert (c["win_rate"], c["tie_rate"]) == (0.5, 1.0)
+    assert (c["win_low"], c["win_high"]) == wilson_interval(2, 4) and c["win_low"] < 0.5 < c["win_high"]
 
 
 def test_a_rope_left_off_its_target_is_not_placed():
@@ -225,7 +234,9 @@ def test_a_cell_split_between_failures_is_a_tie_and_a_cell_of_failures_says_so()
     [
         ({"hardware": ("drives 60 %",)}, r"the drive-limited cells need 'ideal'"),
         ({"laws": ("TP-SMC", "FOO")}, r"laws = \('TP-SMC', 'FOO'\) is not allowed: \['FOO'\] not among"),
-        ({"laws": ("TP-PD", "HSMC")}, r"every law is paired against 'TP-SMC', so it must be one"),
+        ({"laws": ("TP-PD", "HSMC")}, r"every law is paired against 'TP-SMC', so a board needs it"),
+        ({"laws": ("TP-SMC",)}, r"so a board needs it and at least one other"),
+        ({"sea_states": (3, 3)}, r"sea_states = \(3, 3\) is not allowed: each may be named once"),
         ({"sea_states": (9,)}, r"sea_states = \(9,\) is not allowed: \[9\] not among \(3, 4, 5\)"),
         ({"headings_deg": ()}, r"headings_deg = \(\) is not allowed"),
     ],
@@ -277,7 +288,7 @@ def test_the_cli_runs_a_smaller_board_and_names_what_it_cannot_run(tmp_path, cap
 
     small = ["leaderboard", "--out", str(tmp_path / "b"), "--seeds", "1", "--no-plots"]
     assert main([*small, "--laws", "TP-PD,HSMC"]) == 1
-    assert "every law is paired against 'TP-SMC', so it must be one" in capsys.readouterr().err
+    assert "every law is paired against 'TP-SMC', so a board needs it" in capsys.readouterr().err
     with pytest.raises(SystemExit) as e:  # argparse's exit for a malformed option
         main([*small, "--sea-states", "3,x"])
     assert e.value.code == 2 and "must be comma-separated integers" in capsys.readouterr().err

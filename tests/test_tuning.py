@@ -142,6 +142,13 @@ def test_force_limits_mix_the_initial_peaks_and_fixed_forces():
             tuning.tune(oc.TPSMC(), train, force_limits=bad, maxiter=1, popsize=2, progress=False)
 
 
+def test_bounds_may_be_numpy_numbers():
+    r = tuning.tune(
+        oc.TPSMC(), seas([1]), gains={"k1": np.array([10.0, 30.0])}, maxiter=1, popsize=2, progress=False
+    )
+    assert 10.0 <= r.gains["k1"] <= 30.0 and r.population == 5
+
+
 def test_gains_of_lists_are_set_by_index():
     c = tuning.with_gains(oc.TPSMC(), {"switching_gain[1]": 7000.0, "k1": 10.0})
     assert c.switching_gain == (5000.0, 7000.0, 3000.0) and c.k1 == 10.0
@@ -155,6 +162,10 @@ def test_gains_of_lists_are_set_by_index():
         ({"gains": {"k1": (30.0, 10.0)}}, "low < high"),
         ({"gains": {"k1": (30.0, 40.0)}}, "k1 = 24.0 lies outside its bounds"),
         ({"gains": {"k1": (0.5,)}}, r"gains\['k1'\] = \(0.5,\) is not allowed: must be \(low, high\)"),
+        (
+            {"gains": {"k1": ("1", 30.0)}},
+            r"gains\['k1'\] = \('1', 30.0\) is not allowed: must be \(low, high\)",
+        ),
         # The [tune] table's ranges, from Python too.
         ({"maxiter": -1}, "maxiter = -1 is not allowed: must be an integer from 1 to 10000"),
         ({"maxiter": 1.5}, "maxiter = 1.5 is not allowed: must be an integer"),
@@ -701,7 +712,8 @@ def test_weights_are_checked_before_any_run_and_a_round_off_metric_is_not_a_rati
             {"rmse_x": -1.0},
             r"weights\['rmse_x'\] = -1.0 is not allowed: must be >= 0 \(every metric is smaller",
         ),
-        ({"rmse_x": 0.0}, r"every weight is 0, so every candidate scores 0"),
+        ({"rmse_x": 0.0}, r"no weight is above 0, so every candidate scores 0"),
+        ({}, r"weights = \{\} is not allowed: no weight is above 0"),
     ]:
         with pytest.raises(oc.InvalidInputError, match=pattern):
             tuning.tune(oc.TPSMC(), seas([1]), maxiter=1, popsize=2, progress=False, weights=weights)

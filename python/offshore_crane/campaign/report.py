@@ -141,7 +141,11 @@ def _write_report(campaign: Campaign, table: Any, folder: Path, plot: bool) -> l
     compared = METRICS + (LANDED_COMPARED if "transfer" in campaign.document else ())
     # A controller axis's cells meet the same seas with other gains: compared cell by cell.
     gains = [a.key for a in campaign.grid if a.controller]
+    # Gains drawn at random with no situation drawn beside them meet each sea once per draw:
+    # the pairs would repeat it (with a situation axis drawn too, every draw is its own sea).
     random_gains = [a.key for a in campaign.random_axes if a.controller]
+    if any(not a.controller for a in campaign.random_axes):
+        random_gains = []
     comparable = campaign.paired and not random_gains
     comparisons = (
         [compare(table, labels[0], other, compared, by=gains) for other in labels[1:]] if comparable else []
@@ -152,8 +156,9 @@ def _write_report(campaign: Campaign, table: Any, folder: Path, plot: bool) -> l
         )
     elif random_gains and len(labels) > 1:
         lines.append(
-            f"\nno paired comparison: {', '.join(random_gains)} is drawn at random, so every sea meets other gains "
-            "(and a controller without the key meets each sea once per draw); make it a grid axis to compare"
+            f"\nno paired comparison: {', '.join(random_gains)} is drawn at random and nothing of the sea is, so "
+            "each sea meets several gain sets (and a controller without the key meets it once per draw); make it "
+            "a grid axis to compare per cell, or draw a sea axis too"
         )
     if comparisons:
         import pandas as pd

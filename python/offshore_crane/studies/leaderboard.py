@@ -213,9 +213,12 @@ def check_envelope(env: Envelope) -> None:
         unknown = [v for v in values if v not in allowed]
         if unknown:
             raise InvalidInputError(f"{name} = {values!r} is not allowed: {unknown!r} not among {allowed!r}")
-    if REFERENCE not in env.laws:
+        if len(set(values)) != len(values):
+            raise InvalidInputError(f"{name} = {values!r} is not allowed: each may be named once")
+    if REFERENCE not in env.laws or len(env.laws) < 2:
         raise InvalidInputError(
-            f"laws = {env.laws!r} is not allowed: every law is paired against {REFERENCE!r}, so it must be one"
+            f"laws = {env.laws!r} is not allowed: every law is paired against {REFERENCE!r}, so a board needs it "
+            "and at least one other"
         )
     for name in ("tp_factors", "headings_deg", "payload_beliefs", "target_ropes"):
         if not getattr(env, name):
@@ -384,7 +387,7 @@ def _group_row(g: Any, paired: Any) -> dict[str, Any]:
     row["tie_rate"] = int(ties.sum()) / len(paired) if len(paired) else math.nan
     # Against itself (every pair a tie) the rate is 1/2 by construction, not an estimate.
     row["win_low"], row["win_high"] = (
-        (0.5, 0.5) if row["tie_rate"] == 1.0 else _cluster_interval(won2_by_sea, 2 * runs_by_sea)
+        (0.5, 0.5) if g["label"].iloc[0] == REFERENCE else _cluster_interval(won2_by_sea, 2 * runs_by_sea)
     )
     ok = g[g["status"] == "completed"]
     for m in SHOWN:

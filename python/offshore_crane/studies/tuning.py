@@ -69,6 +69,7 @@ from ..scenario import Scenario
 __all__ = [
     "tune",
     "minimize",
+    "Minimum",
     "objective_of",
     "failure_penalty",
     "TuningResult",
@@ -344,9 +345,10 @@ def check_weights(weights: dict[str, float], objective: str = "absolute") -> Non
                 f"weights[{k!r}] = {w!r} is not allowed: must be >= 0 (every metric is smaller-is-better, so a "
                 "negative weight rewards a worse run)"
             )
-    if weights and not any(float(w) > 0 for w in weights.values()):
+    if not any(float(w) > 0 for w in weights.values()):
         raise InvalidInputError(
-            f"weights = {weights!r} is not allowed: every weight is 0, so every candidate scores 0; give one above 0"
+            f"weights = {weights!r} is not allowed: no weight is above 0, so every candidate scores 0; give one "
+            "above 0 (or None for the defaults)"
         )
 
 
@@ -363,11 +365,11 @@ def relative_reference(
         set, or a metric whose median is not above its :data:`RESOLUTION` (no ratio weighs it);
         ``where`` names the set.
     """
-    check_weights(weights, "relative")
     if not weights:
         raise InvalidInputError(
             "weights = {} is not allowed with objective = 'relative': give at least one metric"
         )
+    check_weights(weights, "relative")
     reference = [r.metrics() for r in initial if r.complete]
     if not reference:
         raise InvalidInputError(
@@ -633,10 +635,16 @@ def tune(
             raise InvalidInputError(f"{option} = {given!r} is not allowed: {e}") from None
     bounds = dict(gains if gains is not None else DEFAULT_BOUNDS[type(controller)])
     for key, pair in bounds.items():
-        if not (isinstance(pair, (tuple, list)) and len(pair) == 2 and all(_is_number(v) for v in pair)):
+        # Any two real numbers: a tuple, a list or a numpy array of them, numpy's scalars too.
+        if not (
+            isinstance(pair, (tuple, list, np.ndarray))
+            and len(pair) == 2
+            and all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) for v in pair)
+        ):
             raise InvalidInputError(
                 f"gains[{key!r}] = {pair!r} is not allowed: must be (low, high), two finite numbers with low < high"
             )
+        bounds[key] = (float(pair[0]), float(pair[1]))
     weights = effective_weights(weights, objective)
     check_weights(weights, objective)
     keys = list(bounds)

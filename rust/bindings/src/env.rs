@@ -278,8 +278,9 @@ impl EpisodeCore {
             Ending::Running => String::new(),
             Ending::Arrived => format!("arrived at {} s: {band}", self.time()),
             Ending::TimeLimit => format!(
-                "the time limit ({} steps, {} s) came before the crane settled ({band})",
+                "the time limit ({} steps of {} s, to {} s) came before the crane settled ({band})",
                 self.data.steps,
+                self.data.config.dt,
                 self.time()
             ),
             Ending::Diverged(m) => m.clone(),

@@ -630,7 +630,12 @@ impl<S: OdeState> Sampled<S> {
             let d = &self.now().disturbances;
             let y = self.advance(run, io, dt, [d, d, d]).map_err(diverged)?;
             self.y = y;
-            // The fixed loop keeps its inputs in the first slot.
+            // The fixed loop keeps its inputs in the first slot (a stepper whose disturbances
+            // turned constant after a step that was not moves them there first, once).
+            if self.start_in_second {
+                self.slots.0 = self.slots.1;
+                self.start_in_second = false;
+            }
             self.slots.0.reference = reference;
         } else {
             run.disturbances

@@ -380,3 +380,46 @@ fn the_stepped_loop_is_the_runs_loop_to_the_bit() {
         );
     }
 }
+
+/// A stepper may be handed disturbances that are constant at one step and not at the next (the
+/// loop then keeps its inputs in one slot or takes turns between two): with the same values
+/// either way, the steps are the same to the bit as with constant ones throughout.
+#[test]
+fn a_stepper_switched_between_constant_and_sampled_disturbances_keeps_its_reference() {
+    use offshore_crane_core::closed_loop::SampledStepper;
+    use offshore_crane_core::control::{Law, LawKind};
+    use offshore_crane_core::signal::{PayloadForce, ShipSource};
+    use offshore_crane_core::ShipMotion;
+    let (dt, steps, every) = (0.01, 300, 1);
+    let samples = quintic(3.0, steps, dt);
+    let reference = ReferenceSource::Sampled(Signal::HalfSteps(&samples));
+    let still = vec![ShipMotion::STILL; 2 * steps + 1];
+    let config = ClosedLoopConfig {
+        dt,
+        t0: 0.0,
+        timing: ControlTiming::Sampled { every },
+        motion_reference_unit: true,
+    };
+    let start = State::at_rest([START[0], START[1], START[2], 0.02, -0.01]);
+    let law = Law::preset(LawKind::TpSmc, "paper", PAPER).unwrap().unwrap();
+    let mut constant = Disturbances::none();
+    let mut plain = SampledStepper::new(&PAPER, law, &config, &start, &reference, &mut constant).unwrap();
+    let mut switched = plain;
+    for k in 0..steps {
+        plain.step(&reference, &mut Disturbances::none()).unwrap();
+        // Sampled (not constant by kind, still water by value) at k = 0, 1, 2, then constant at
+        // 3, and so on: the constant steps find their start in either slot.
+        let mut sampled = Disturbances {
+            ship: ShipSource::Sampled(Signal::HalfSteps(&still)),
+            payload_force: PayloadForce::none(),
+        };
+        if k % 4 == 3 {
+            switched.step(&reference, &mut Disturbances::none()).unwrap();
+        } else {
+            switched.step(&reference, &mut sampled).unwrap();
+        }
+        assert_eq!(switched.state(), plain.state(), "step {k}");
+        assert_eq!(switched.control(), plain.control(), "step {k}");
+        assert_eq!(switched.reference(), plain.reference(), "step {k}");
+    }
+}
