@@ -7,7 +7,8 @@ the largest Hs of the grid up to which every cell's probability is at most the a
 probability (NaN when already the smallest Hs is not acceptable): the sea states below it are
 the operation's weather window. A cell's probability is a share of its runs, and few runs say
 little (none of 10 exceeding is P <= 0.28 with 95 % confidence): the *confident limiting Hs*
-takes each cell's Wilson upper bound instead, the largest Hs up to which the runs show the
+takes each cell's Wilson upper bound instead (the top of its two-sided 95 % interval, so a
+one-sided bound at 97.5 %), the largest Hs up to which the runs show the
 probability acceptable with 95 % confidence (it needs 35 runs a cell without an exceedance to
 show P <= 0.1).
 
