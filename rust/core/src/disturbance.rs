@@ -122,9 +122,17 @@ impl StageInputs {
         }
     }
 
-    /// Still water and no force on the payload.
+    /// Still water and no force on the payload: the frame of a ship at rest, which
+    /// [`StageInputs::new`] builds for this motion (every number +0), built without the test.
+    /// (Through `new`, whose general frame is inlined, the firmware loop's plant step cost 45
+    /// instructions more: callgrind.)
+    #[inline]
     pub fn still(params: &CraneParams) -> StageInputs {
-        StageInputs::new(params, ShipMotion::default(), Vector3::zeros())
+        StageInputs {
+            ship: ShipMotion::STILL,
+            rail: RailFrame::at_rest(params),
+            payload_force: Vector3::zeros(),
+        }
     }
 }
 
