@@ -39,8 +39,12 @@ SHOWN_METRICS = (
     "rmse_after_arrival_x",
     "rmse_after_arrival_y",
     "settling_time",
+    "max_fx",
+    "max_fy",
+    "max_fl",
 )
-"""The metrics the printed tables show (the CSV files have all)."""
+"""The metrics the printed tables show (the CSV files have all): the paper's, and the peak forces
+the drives must deliver."""
 
 LANDED_SHOWN = (
     "touchdown_speed",

@@ -324,6 +324,21 @@ fn a_model_built_once_for_plant_and_controller_gives_the_same_output_to_the_bit(
     assert_eq!(smc.model(), Some(&PAPER));
 }
 
+/// The stepper tests' loop: sampled every `every` steps of `dt`, the ship measured, from rest
+/// off the start with a little sway.
+fn stepped(dt: f64, every: usize) -> (ClosedLoopConfig, State) {
+    let config = ClosedLoopConfig {
+        dt,
+        t0: 0.0,
+        timing: ControlTiming::Sampled { every },
+        motion_reference_unit: true,
+    };
+    (
+        config,
+        State::at_rest([START[0], START[1], START[2], 0.02, -0.01]),
+    )
+}
+
 /// The stepped loop is the run's loop: stepped one step at a time, with the law as a `Law` and
 /// the ship measured (M and h shared), it gives the run's states and outputs to the bit, for
 /// every law; holding the controller's own force changes nothing, holding another does.
@@ -334,13 +349,7 @@ fn the_stepped_loop_is_the_runs_loop_to_the_bit() {
     let (dt, steps, every) = (0.01, 600, 4);
     let samples = quintic(6.0, steps, dt);
     let reference = ReferenceSource::Sampled(Signal::HalfSteps(&samples));
-    let config = ClosedLoopConfig {
-        dt,
-        t0: 0.0,
-        timing: ControlTiming::Sampled { every },
-        motion_reference_unit: true,
-    };
-    let start = State::at_rest([START[0], START[1], START[2], 0.02, -0.01]);
+    let (config, start) = stepped(dt, every);
     for kind in LawKind::ALL {
         let law = Law::preset(kind, kind.presets()[0], PAPER).unwrap().unwrap();
         let mut out = vec![Sample::default(); steps + 1];
@@ -394,13 +403,7 @@ fn a_stepper_switched_between_constant_and_sampled_disturbances_keeps_its_refere
     let samples = quintic(3.0, steps, dt);
     let reference = ReferenceSource::Sampled(Signal::HalfSteps(&samples));
     let still = vec![ShipMotion::STILL; 2 * steps + 1];
-    let config = ClosedLoopConfig {
-        dt,
-        t0: 0.0,
-        timing: ControlTiming::Sampled { every },
-        motion_reference_unit: true,
-    };
-    let start = State::at_rest([START[0], START[1], START[2], 0.02, -0.01]);
+    let (config, start) = stepped(dt, every);
     let law = Law::preset(LawKind::TpSmc, "paper", PAPER).unwrap().unwrap();
     let mut constant = Disturbances::none();
     let mut plain = SampledStepper::new(&PAPER, law, &config, &start, &reference, &mut constant).unwrap();
