@@ -158,6 +158,10 @@ def test_gains_of_lists_are_set_by_index():
     "kw, pattern",
     [
         ({"gains": {"kp[0]": (1.0, 2.0)}}, r"TPSMC has no such gain; its gains are lambda_gains\[0\], "),
+        (
+            {"gains": {"kp[0]": (1.0, 2.0)}},
+            r"boundary_layer \(lambda_gains is a scenario file's lambda: either is read\)$",
+        ),
         ({"gains": {"switching_gain": (1.0, 2.0)}}, "name one, e.g. switching_gain\\[0\\]"),
         ({"gains": {"k1": (30.0, 10.0)}}, "low < high"),
         ({"gains": {"k1": (30.0, 40.0)}}, "k1 = 24.0 lies outside its bounds"),

@@ -204,9 +204,14 @@ def _canonical(key: str) -> str:
 def _get(controller: Controller, key: str) -> float:
     m = _GAIN.fullmatch(_canonical(key))
     if not m or not hasattr(controller, m.group(1)) or m.group(1) in ("model", "name"):
+        names = _gain_names(controller)
+        # The files' spelling beside the dataclass's where they differ (the only one: lambda).
+        field = field_of("lambda")
+        spelled = any(n == field or n.startswith(field + "[") for n in names)
         raise InvalidInputError(
             f"gain {key!r} is not allowed: {type(controller).__name__} has no such gain; its gains are "
-            + ", ".join(_gain_names(controller))
+            + ", ".join(names)
+            + (f" ({field} is a scenario file's lambda: either is read)" if spelled else "")
         )
     value = getattr(controller, m.group(1))
     if m.group(2) is not None:
