@@ -80,6 +80,74 @@ struct Inputs {
     reference: ActuatedReference,
 }
 
+/// A step's start and end in two slots that take turns: the end is written in place into the
+/// slot that is not the start, and becomes the next step's start by a flip, not a copy (the
+/// inputs returned by value were copied by `memcpy` two or three times a step: callgrind).
+#[derive(Clone, Copy, Debug)]
+struct Turns<T> {
+    slots: (T, T),
+    /// Whether the start is in the second slot.
+    second: bool,
+}
+
+impl<T: Copy> Turns<T> {
+    fn new(start: T) -> Self {
+        Turns {
+            slots: (start, start),
+            second: false,
+        }
+    }
+
+    /// The step's start.
+    #[inline(always)]
+    fn start(&self) -> &T {
+        if self.second {
+            &self.slots.1
+        } else {
+            &self.slots.0
+        }
+    }
+
+    /// The slot the step's end is written into.
+    #[inline(always)]
+    fn end_mut(&mut self) -> &mut T {
+        if self.second {
+            &mut self.slots.0
+        } else {
+            &mut self.slots.1
+        }
+    }
+
+    /// The step's start and end.
+    #[inline(always)]
+    fn both(&self) -> (&T, &T) {
+        if self.second {
+            (&self.slots.1, &self.slots.0)
+        } else {
+            (&self.slots.0, &self.slots.1)
+        }
+    }
+
+    /// The end becomes the next step's start.
+    #[inline(always)]
+    fn turn(&mut self) {
+        self.second = !self.second;
+    }
+
+    /// The start, to change in place, for a loop that keeps one slot: moved into the first slot
+    /// if it is in the second (once: a stepper whose disturbances turned constant after a step
+    /// that was not), so that the write goes to a fixed place (choosing the slot at every write
+    /// cost 24 instructions a still-water step, callgrind).
+    #[inline(always)]
+    fn kept_start_mut(&mut self) -> &mut T {
+        if self.second {
+            self.slots.0 = self.slots.1;
+            self.second = false;
+        }
+        &mut self.slots.0
+    }
+}
+
 struct Loop<'a, 'd, C: Controller> {
     plant: &'a CraneParams,
     controller: &'a C,
@@ -95,8 +163,8 @@ struct Loop<'a, 'd, C: Controller> {
 }
 
 impl<C: Controller> Loop<'_, '_, C> {
-    /// The reference at half step i, checked. (`inputs` repeats these three lines rather than
-    /// calling this: through the call, the sea's step cost 190 instructions more and the
+    /// The reference at half step i, checked. (`write_inputs` repeats these three lines rather
+    /// than calling this: through the call, the sea's step cost 190 instructions more and the
     /// continuous loop's 400, callgrind.)
     #[inline]
     fn reference_at(&self, i: usize) -> Result<ActuatedReference, Error> {
@@ -106,17 +174,15 @@ impl<C: Controller> Loop<'_, '_, C> {
         Ok(reference)
     }
 
-    #[inline]
+    /// Half step i's inputs, reference included (a loop's start; the steps write theirs in
+    /// place, [`Loop::write_inputs`]).
     fn inputs(&mut self, i: usize) -> Result<Inputs, Error> {
-        let time = half_step_time(self.config.t0, self.config.dt, i);
-        let reference = self.reference.at(i, time)?;
-        reference.validate()?;
-        // Written out rather than through disturbance_inputs: the struct update costs some 24
-        // instructions a step here (callgrind), on the loop's hot path.
-        Ok(Inputs {
-            disturbances: self.disturbances.at(self.plant, i, time)?,
-            reference,
-        })
+        let mut out = Inputs {
+            disturbances: StageInputs::still(self.plant),
+            reference: ActuatedReference::default(),
+        };
+        self.write_inputs(i, &mut out, true)?;
+        Ok(out)
     }
 
     /// Half step i's inputs written into `out`, the reference only `with_reference` (the
@@ -463,12 +529,10 @@ struct Sampled<S> {
     k: usize,
     /// The plant's state at step k.
     y: State,
-    /// The disturbances (and, at a sample, the reference) at step k, in one of two slots:
-    /// the other receives step k's end, and the two swap roles instead of being copied.
-    slots: (Inputs, Inputs),
-    /// Whether step k's inputs are in the second slot.
-    start_in_second: bool,
-    /// The disturbances at step k's midpoint (written in place, as the slots).
+    /// The disturbances (and, at a sample, the reference) at step k, and the slot its end is
+    /// written into.
+    inputs: Turns<Inputs>,
+    /// The disturbances at step k's midpoint (written in place, as the ends).
     mid: StageInputs,
     /// The controller's output held since its last sample.
     held: ControlOutput,
@@ -508,8 +572,7 @@ impl<S: OdeState> Sampled<S> {
         Ok(Sampled {
             k: 0,
             y: *initial,
-            slots: (start, start),
-            start_in_second: false,
+            inputs: Turns::new(start),
             mid: start.disturbances,
             held,
             internal,
@@ -522,11 +585,7 @@ impl<S: OdeState> Sampled<S> {
     /// The inputs at step k.
     #[inline(always)]
     fn now(&self) -> &Inputs {
-        if self.start_in_second {
-            &self.slots.1
-        } else {
-            &self.slots.0
-        }
+        self.inputs.start()
     }
 
     /// The controller's sample at step k (its time `time`), the command it sends and, when
@@ -630,13 +689,7 @@ impl<S: OdeState> Sampled<S> {
             let d = &self.now().disturbances;
             let y = self.advance(run, io, dt, [d, d, d]).map_err(diverged)?;
             self.y = y;
-            // The fixed loop keeps its inputs in the first slot (a stepper whose disturbances
-            // turned constant after a step that was not moves them there first, once).
-            if self.start_in_second {
-                self.slots.0 = self.slots.1;
-                self.start_in_second = false;
-            }
-            self.slots.0.reference = reference;
+            self.inputs.kept_start_mut().reference = reference;
         } else {
             run.disturbances
                 .write_at(
@@ -646,22 +699,13 @@ impl<S: OdeState> Sampled<S> {
                     &mut self.mid,
                 )
                 .map_err(diverged)?;
-            let next = if self.start_in_second {
-                &mut self.slots.0
-            } else {
-                &mut self.slots.1
-            };
-            run.write_inputs(2 * k + 2, next, sample_at_end)
+            run.write_inputs(2 * k + 2, self.inputs.end_mut(), sample_at_end)
                 .map_err(diverged)?;
-            let (start, end) = if self.start_in_second {
-                (&self.slots.1, &self.slots.0)
-            } else {
-                (&self.slots.0, &self.slots.1)
-            };
+            let (start, end) = self.inputs.both();
             let stages = [&start.disturbances, &self.mid, &end.disturbances];
             let y = self.advance(run, io, dt, stages).map_err(diverged)?;
             self.y = y;
-            self.start_in_second = !self.start_in_second;
+            self.inputs.turn();
         }
         self.first = None;
         self.k = k + 1;
@@ -846,14 +890,13 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
         internal: run.controller.initial_internal(),
     };
     initial_control(run, initial, &y.internal, &start)?;
-    // Each step's start and end in two slots that take turns, and its midpoint: written in
-    // place, not returned and copied (as the sampled loop's).
-    let (mut slots, mut mid, mut start_in_second) = ((start, start), start, false);
+    // Each step's start and end, and its midpoint, written in place (as the sampled loop's).
+    let (mut inputs, mut mid) = (Turns::new(start), start);
     for k in 0..=steps {
         let time = t0 + k as f64 * dt;
         let last = y.plant;
         if k == steps {
-            let start = if start_in_second { &slots.1 } else { &slots.0 };
+            let start = inputs.start();
             // The last instant has no step after it: the law is evaluated once for the record.
             let m = run.measurement(time, &last, start);
             let control = run.controller.output(&m, &y.internal).map_err(|e| {
@@ -866,17 +909,9 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
         }
         let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         run.write_inputs(2 * k + 1, &mut mid, true).map_err(diverged)?;
-        let next = if start_in_second {
-            &mut slots.0
-        } else {
-            &mut slots.1
-        };
-        run.write_inputs(2 * k + 2, next, true).map_err(diverged)?;
-        let (start, end) = if start_in_second {
-            (&slots.1, &slots.0)
-        } else {
-            (&slots.0, &slots.1)
-        };
+        run.write_inputs(2 * k + 2, inputs.end_mut(), true)
+            .map_err(diverged)?;
+        let (start, end) = inputs.both();
         // The first stage (offset 0, only k1) is the law at this step's own state: the record.
         let mut control = ControlOutput::default();
         let stepped = {
@@ -915,7 +950,7 @@ fn run_continuous<C: Controller, R: Recorder + ?Sized>(
             return Ok(RunStatus::Stopped { step: k, time });
         }
         y = stepped.map_err(diverged)?;
-        start_in_second = !start_in_second;
+        inputs.turn();
     }
     Ok(RunStatus::Completed)
 }
