@@ -227,9 +227,11 @@ def compare(
     by = list(by)
     _check_columns(table, metrics, "metrics")
     _check_columns(table, by, "by")
-    paired_runs(table, first, second)  # the labels and the pairing, checked once for all groups
     if not by:
         return pd.DataFrame(_compare_group(table, first, second, metrics, confidence))
+    # The labels and the pairing checked on the whole table first: an unknown label is named
+    # against all of the table's, not one group's.
+    paired_runs(table, first, second)
     frames = []
     for key, group in table.groupby(by, sort=False, dropna=False):
         key = key if isinstance(key, tuple) else (key,)
