@@ -276,6 +276,18 @@ def test_each_kind_of_bad_campaign_gives_its_message(tmp_path, campaign_table, p
     assert str(path) in str(e.value)
 
 
+def test_an_unknown_axis_key_lists_only_the_keys_an_axis_may_vary(tmp_path):
+    # ship.seed is a key of the ship table, but an axis may not vary it: offering it in the
+    # list of keys allowed would send the user to the next error.
+    path = write(tmp_path, BASE + "[campaign]\n[campaign.grid]\n'ship.wave_height' = [1.0]")
+    with pytest.raises(campaign.CampaignError) as e:
+        campaign.load_campaign(path)
+    (line,) = [p for p in e.value.problems if "allowed here" in p]
+    allowed = line.split("allowed here: ")[1].split(", ")
+    assert "hs" in allowed
+    assert "seed" not in allowed
+
+
 def test_an_unknown_design_method_is_one_problem_not_two(tmp_path):
     # Six samples are no power of 2: the unknown method must not add Sobol's complaint.
     path = write(

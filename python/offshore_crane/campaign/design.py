@@ -532,7 +532,7 @@ def _random_axes(p: Reader, table: Any, document: dict[str, Any]) -> tuple[tuple
 def _try(p: Reader, where: str, doc: dict[str, Any], folder: Path, name: str) -> None:
     """Loads a document and adds its problems, prefixed by what was being tried."""
     try:
-        load_document(doc, where, folder, name)
+        load_document(doc, where, folder, name, unlisted=frozenset(FORBIDDEN_AXES))
     except ScenarioError as e:
         p.problems.extend(f"{where}: {problem}" for problem in e.problems)
 

@@ -884,17 +884,20 @@ def file_path(folder: Path, name: str) -> Path:
     return Path(os.path.realpath(folder / name))
 
 
-def load_document(data: dict[str, Any], source: str, folder: Path, name: str) -> Experiment:
+def load_document(
+    data: dict[str, Any], source: str, folder: Path, name: str, unlisted: frozenset[str] = frozenset()
+) -> Experiment:
     """:func:`load_scenario` of a document already read: ``source`` names it in messages,
     ``folder`` is where its relative file names point. A campaign loads each of its runs'
-    documents this way.
+    documents this way, with the keys its axes may not vary ``unlisted`` (left out of an
+    unknown key's list of the keys allowed).
 
     Raises
     ------
     ScenarioError
         With every problem of the document, one per line.
     """
-    r = Reader(source)
+    r = Reader(source, unlisted)
     if "campaign" in data:
         # A campaign file given where a scenario is read: say which command runs it.
         r.add(

@@ -98,9 +98,12 @@ def numbers(
 class Reader:
     """Checks the tables of one file against their schemas and collects every problem."""
 
-    def __init__(self, source: str):
+    def __init__(self, source: str, unlisted: frozenset[str] = frozenset()):
         self.source = source
         self.problems: list[str] = []
+        # Keys that exist but are not offered in an unknown key's "allowed here" list: a
+        # campaign's axes may not vary them (``campaign.design.FORBIDDEN_AXES``).
+        self.unlisted = unlisted
 
     def fields(
         self,
@@ -116,7 +119,9 @@ class Reader:
         for key, value in table.items():
             path = f"{where}.{key}" if where else key
             if key not in schema:
-                allowed = ", ".join(sorted(schema))
+                allowed = ", ".join(
+                    sorted(k for k in schema if (f"{where}.{k}" if where else k) not in self.unlisted)
+                )
                 self.problems.append(f"unknown key {path!r}; allowed here: {allowed}")
                 continue
             check = schema[key]
