@@ -31,11 +31,11 @@
 //! Qian, D., Yi, J., Zhao, D. (2008). Hierarchical sliding mode control for a class of SIMO
 //! under-actuated systems. Control and Cybernetics 37(1), 159-175.
 
-use super::smc::{check_sampled_rates, model_at};
-use super::{check_gains, ControlOutput, Controller, Measurement};
+use super::model_based::{ModelBasedGains, ModelBasedLaw};
+use super::smc::check_sampled_rates;
+use super::{check_gains, ControlOutput, Measurement};
 use crate::error::Error;
 use crate::model::EquationsOfMotion;
-use crate::params::CraneParams;
 use nalgebra::Vector3;
 
 /// The gains of HSMC.
@@ -109,85 +109,57 @@ impl HierarchicalGains {
 }
 
 /// HSMC: tracks the planned reference; no internal states.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HierarchicalSlidingMode {
-    gains: HierarchicalGains,
-    model: CraneParams,
-}
+pub type HierarchicalSlidingMode = ModelBasedLaw<HierarchicalGains>;
 
-impl HierarchicalSlidingMode {
-    /// An HSMC with validated gains and the model the controller uses.
-    pub fn new(gains: HierarchicalGains, model: CraneParams) -> Result<Self, Error> {
-        gains.validate()?;
-        Ok(HierarchicalSlidingMode { gains, model })
-    }
-
-    /// The gains.
-    pub fn gains(&self) -> &HierarchicalGains {
-        &self.gains
-    }
-}
-
-impl Controller for HierarchicalSlidingMode {
+impl ModelBasedGains for HierarchicalGains {
     type Internal = ();
 
-    fn initial_internal(&self) {}
-
-    #[inline]
-    fn output(&self, m: &Measurement, internal: &()) -> Result<ControlOutput, Error> {
-        self.output_with_model(m, internal, &model_at(&self.model, m)?)
-    }
-
-    fn internal_rate(&self, _: &Measurement, _: &()) -> Result<(), Error> {
-        Ok(())
-    }
-
-    fn model(&self) -> Option<&CraneParams> {
-        Some(&self.model)
+    fn validate(&self) -> Result<(), Error> {
+        HierarchicalGains::validate(self)
     }
 
     /// Every first-order decay the law asks for (the drives' `e' = -c1 e`, the sway's
     /// `delta' = -c2 delta`, the reaching law's `S' = -k S`) is held by a sampled law only for
     /// rate times period below 2, as TP-SMC's lambda ([`super::SlidingSurface::check_period`]).
     fn check_period(&self, period: f64) -> Result<(), Error> {
-        let g = &self.gains;
         let allowed =
             "times the control period must be below 2 (a sampled law cannot hold a decay faster than that)";
-        check_sampled_rates("lambda", &g.lambda, period, allowed)?;
-        check_sampled_rates("sway_gain", &[g.sway_gain], period, allowed)?;
-        check_sampled_rates("reaching_rate", &g.reaching_rate, period, allowed)
+        check_sampled_rates("lambda", &self.lambda, period, allowed)?;
+        check_sampled_rates("sway_gain", &[self.sway_gain], period, allowed)?;
+        check_sampled_rates("reaching_rate", &self.reaching_rate, period, allowed)
+    }
+
+    fn initial_internal(&self) {}
+
+    fn internal_rate(&self, _: &Measurement, _: &()) -> Result<(), Error> {
+        Ok(())
     }
 
     #[inline]
-    fn output_with_model(
-        &self,
-        m: &Measurement,
-        _: &(),
-        eom: &EquationsOfMotion,
-    ) -> Result<ControlOutput, Error> {
-        let g = &self.gains;
+    fn output(&self, m: &Measurement, _: &(), eom: &EquationsOfMotion) -> Result<ControlOutput, Error> {
         let [_, _, _, delta, theta] = m.state.q_array();
         let [_, _, _, ddelta, dtheta] = m.state.qd_array();
         let e = m.state.q.fixed_rows::<3>(0) - m.reference.position;
         let e_dot = m.state.qd.fixed_rows::<3>(0) - m.reference.velocity;
         let a_ref = &m.reference.acceleration;
-        let [c1x, c1y, c1l] = g.lambda;
-        let (alpha, c2) = (g.alpha, g.sway_gain);
+        let [c1x, c1y, c1l] = self.lambda;
+        let (alpha, c2) = (self.alpha, self.sway_gain);
         let surface = Vector3::new(
             alpha * (e_dot.x + c1x * e.x) + (ddelta + c2 * delta),
             alpha * (e_dot.y + c1y * e.y) - (dtheta + c2 * theta),
             e_dot.z + c1l * e.z,
         );
-        let eta = Vector3::from(g.switching_gain);
+        let eta = Vector3::from(self.switching_gain);
         // sat(S, phi) of eq. (25), with a boundary layer per axis.
         let sat = |s: f64, phi: f64| (s / phi).clamp(-1.0, 1.0);
-        let [phi_x, phi_y, phi_l] = g.boundary_layer;
+        let [phi_x, phi_y, phi_l] = self.boundary_layer;
         let switching = Vector3::new(
             sat(surface.x, phi_x),
             sat(surface.y, phi_y),
             sat(surface.z, phi_l),
         );
-        let reach = -Vector3::from(g.reaching_rate).component_mul(&surface) - eta.component_mul(&switching);
+        let reach =
+            -Vector3::from(self.reaching_rate).component_mul(&surface) - eta.component_mul(&switching);
         // S_x' = alpha (x'' - x_ref'' + c1 e_x') + delta'' + c2 delta' with
         // delta'' = f_d - K11 x'' - K12 y'', and S_y' likewise with the mirrored sway.
         let (free, k) = eom.sway_coupling();

@@ -24,6 +24,7 @@ mod governor;
 mod hsmc;
 mod law;
 mod lqi;
+mod model_based;
 mod mpc;
 mod pd;
 mod smc;
@@ -38,6 +39,7 @@ pub use governor::{acceleration_bounds, GovernorState, HISTORY_ENTRIES, HISTORY_
 pub use hsmc::{HierarchicalGains, HierarchicalSlidingMode};
 pub use law::{Gain, Law, LawInternal, LawKind, LawVisitor, MAX_INTERNAL, MAX_VALUES};
 pub use lqi::{LinearQuadraticIntegral, LqiWeights, SCHEDULE_POINTS};
+pub use model_based::{ModelBasedGains, ModelBasedLaw};
 pub use mpc::{
     solve_axis, AxisIterates, AxisProblem, AxisSolution, ModelPredictive, MpcInternal, MpcSettings,
     HORIZON_STEPS, MAX_ITERATIONS, MPC_ROWS, WAVE_FILTER, WAVE_MEAN,

@@ -15,7 +15,8 @@
 //! `theta'' = -(y'' + g theta) / l`, and on the surface `x'' = ... - k1 delta'`,
 //! `y'' = ... - k2 theta'`, which damps delta with `k1 / l` and theta with `-k2 / l`.
 
-use super::{check_gains, saturate, ControlOutput, Controller, Measurement};
+use super::model_based::{ModelBasedGains, ModelBasedLaw};
+use super::{check_gains, saturate, ControlOutput, Measurement};
 use crate::error::Error;
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
@@ -232,60 +233,33 @@ impl SlidingModeGains {
     }
 }
 
-/// TP-SMC: the sliding mode controller tracking a planned reference (eq. 26).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrajectorySlidingMode {
-    gains: SlidingModeGains,
-    model: CraneParams,
-}
+/// TP-SMC: the sliding mode controller tracking a planned reference (eq. 26), with no
+/// internal states.
+pub type TrajectorySlidingMode = ModelBasedLaw<SlidingModeGains>;
 
-impl TrajectorySlidingMode {
-    /// A TP-SMC with validated gains and the model the controller uses.
-    pub fn new(gains: SlidingModeGains, model: CraneParams) -> Result<Self, Error> {
-        gains.validate()?;
-        Ok(TrajectorySlidingMode { gains, model })
-    }
-
-    /// The gains.
-    pub fn gains(&self) -> &SlidingModeGains {
-        &self.gains
-    }
-}
-
-impl Controller for TrajectorySlidingMode {
+impl ModelBasedGains for SlidingModeGains {
     type Internal = ();
 
-    fn initial_internal(&self) {}
-
-    #[inline]
-    fn output(&self, m: &Measurement, internal: &()) -> Result<ControlOutput, Error> {
-        self.output_with_model(m, internal, &model_at(&self.model, m)?)
+    fn validate(&self) -> Result<(), Error> {
+        SlidingModeGains::validate(self)
     }
+
+    fn check_period(&self, period: f64) -> Result<(), Error> {
+        self.surface.check_period(period)
+    }
+
+    fn initial_internal(&self) {}
 
     fn internal_rate(&self, _: &Measurement, _: &()) -> Result<(), Error> {
         Ok(())
     }
 
-    fn model(&self) -> Option<&CraneParams> {
-        Some(&self.model)
-    }
-
-    fn check_period(&self, period: f64) -> Result<(), Error> {
-        self.gains.surface.check_period(period)
-    }
-
     #[inline]
-    fn output_with_model(
-        &self,
-        m: &Measurement,
-        _: &(),
-        eom: &EquationsOfMotion,
-    ) -> Result<ControlOutput, Error> {
-        let g = &self.gains;
+    fn output(&self, m: &Measurement, _: &(), eom: &EquationsOfMotion) -> Result<ControlOutput, Error> {
         Ok(sliding_mode_output(
-            &g.surface,
-            Vector3::from(g.switching),
-            g.boundary_layer,
+            &self.surface,
+            Vector3::from(self.switching),
+            self.boundary_layer,
             m,
             eom,
         ))

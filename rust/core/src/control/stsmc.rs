@@ -21,11 +21,11 @@
 //! Levant, A. (2003). Higher-order sliding modes, differentiation and output-feedback control.
 //! International Journal of Control 76(9-10), 924-941.
 
-use super::smc::{model_at, sliding_mode_output};
-use super::{check_gains, sign, ControlOutput, Controller, Measurement, SlidingModeGains};
+use super::model_based::{ModelBasedGains, ModelBasedLaw};
+use super::smc::sliding_mode_output;
+use super::{check_gains, sign, ControlOutput, Measurement, SlidingModeGains};
 use crate::error::Error;
 use crate::model::EquationsOfMotion;
-use crate::params::CraneParams;
 use nalgebra::Vector3;
 
 /// The gains of ST-SMC.
@@ -63,42 +63,28 @@ impl SuperTwistingGains {
 }
 
 /// ST-SMC: tracks the planned reference; its internal state is the integral term w, N.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SuperTwistingSlidingMode {
-    gains: SuperTwistingGains,
-    model: CraneParams,
-}
+pub type SuperTwistingSlidingMode = ModelBasedLaw<SuperTwistingGains>;
 
-impl SuperTwistingSlidingMode {
-    /// An ST-SMC with validated gains and the model the controller uses.
-    pub fn new(gains: SuperTwistingGains, model: CraneParams) -> Result<Self, Error> {
-        gains.validate()?;
-        Ok(SuperTwistingSlidingMode { gains, model })
-    }
-
-    /// The gains.
-    pub fn gains(&self) -> &SuperTwistingGains {
-        &self.gains
-    }
-}
-
-impl Controller for SuperTwistingSlidingMode {
+impl ModelBasedGains for SuperTwistingGains {
     /// The integral term w, N, per actuated axis (zero at the start: the equivalent control
     /// already holds the load).
     type Internal = Vector3<f64>;
+
+    fn validate(&self) -> Result<(), Error> {
+        SuperTwistingGains::validate(self)
+    }
+
+    fn check_period(&self, period: f64) -> Result<(), Error> {
+        self.surface.check_period(period)
+    }
 
     fn initial_internal(&self) -> Vector3<f64> {
         Vector3::zeros()
     }
 
-    #[inline]
-    fn output(&self, m: &Measurement, w: &Vector3<f64>) -> Result<ControlOutput, Error> {
-        self.output_with_model(m, w, &model_at(&self.model, m)?)
-    }
-
     fn internal_rate(&self, m: &Measurement, _: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
-        let s = self.gains.surface.sliding(m);
-        let b = &self.gains.beta;
+        let s = self.surface.sliding(m);
+        let b = &self.beta;
         Ok(Vector3::new(
             -b[0] * sign(s.x),
             -b[1] * sign(s.y),
@@ -106,30 +92,21 @@ impl Controller for SuperTwistingSlidingMode {
         ))
     }
 
-    fn model(&self) -> Option<&CraneParams> {
-        Some(&self.model)
-    }
-
-    fn check_period(&self, period: f64) -> Result<(), Error> {
-        self.gains.surface.check_period(period)
-    }
-
     /// The equivalent control is TP-SMC's with no switching term; the reported gain is the
     /// super-twisting term's size at this s, `alpha |s|^(1/2)`, N.
     #[inline]
-    fn output_with_model(
+    fn output(
         &self,
         m: &Measurement,
         w: &Vector3<f64>,
         eom: &EquationsOfMotion,
     ) -> Result<ControlOutput, Error> {
-        let g = &self.gains;
-        let equivalent = sliding_mode_output(&g.surface, Vector3::zeros(), 1.0, m, eom);
+        let equivalent = sliding_mode_output(&self.surface, Vector3::zeros(), 1.0, m, eom);
         let s = equivalent.sliding;
         let gain = Vector3::new(
-            g.alpha[0] * libm::sqrt(s.x.abs()),
-            g.alpha[1] * libm::sqrt(s.y.abs()),
-            g.alpha[2] * libm::sqrt(s.z.abs()),
+            self.alpha[0] * libm::sqrt(s.x.abs()),
+            self.alpha[1] * libm::sqrt(s.y.abs()),
+            self.alpha[2] * libm::sqrt(s.z.abs()),
         );
         let twist = Vector3::new(gain.x * sign(s.x), gain.y * sign(s.y), gain.z * sign(s.z));
         Ok(ControlOutput {
@@ -144,7 +121,8 @@ impl Controller for SuperTwistingSlidingMode {
 mod tests {
     #![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
     use super::*;
-    use crate::control::TrajectorySlidingMode;
+    use crate::control::{Controller, TrajectorySlidingMode};
+    use crate::params::CraneParams;
     use crate::state::{ActuatedReference, State};
 
     /// With w = 0 the force is TP-SMC's equivalent control minus alpha |s|^(1/2) sgn(s): checked
