@@ -7,31 +7,19 @@
     clippy::panic
 )]
 
+#[path = "floor.rs"]
+mod floor;
+#[path = "rk4_step.rs"]
+mod rk4_step;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
-use offshore_crane_core::integrate::rk4_step;
-use offshore_crane_core::kinematics::RailFrame;
 use offshore_crane_core::model::EquationsOfMotion;
 use offshore_crane_core::open_loop::{integrate_forces, Disturbances};
-use offshore_crane_core::ship::ShipKinematics;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{CraneParams, ShipMotion, ShipSource, Signal, State};
+use rk4_step::{ship_at, MovingShipStep};
 use std::hint::black_box;
-
-fn ship_at(t: f64) -> ShipMotion {
-    let (w_h, w_r, w_p) = (0.9, 0.6, 0.75);
-    ShipMotion {
-        heave: 0.5 * (w_h * t).sin(),
-        heave_rate: 0.5 * w_h * (w_h * t).cos(),
-        heave_acceleration: -0.5 * w_h * w_h * (w_h * t).sin(),
-        roll: 0.05 * (w_r * t).sin(),
-        roll_rate: 0.05 * w_r * (w_r * t).cos(),
-        roll_acceleration: -0.05 * w_r * w_r * (w_r * t).sin(),
-        pitch: 0.03 * (w_p * t).cos(),
-        pitch_rate: -0.03 * w_p * (w_p * t).sin(),
-        pitch_acceleration: -0.03 * w_p * w_p * (w_p * t).cos(),
-    }
-}
 
 fn benches(c: &mut Criterion) {
     let params = CraneParams::PAPER;
@@ -48,25 +36,20 @@ fn benches(c: &mut Criterion) {
         })
     });
 
-    // One step as the integrators take it: the ship's motion at the step's start, midpoint
-    // and end turned into rail frames (the start is the previous step's end, so two new ones
-    // per step), then four stage evaluations.
-    let samples = [ship_at(1.3), ship_at(1.3005), ship_at(1.301)];
-    c.bench_function("rk4 step", |b| {
-        let start = RailFrame::new(&params, &ShipKinematics::new(&samples[0]));
+    // One step as the integrators take it (`benches/rk4_step.rs`).
+    let step = MovingShipStep::new();
+    c.bench_function("rk4 step", |b| b.iter(|| black_box(step.step().unwrap())));
+
+    // The CPU's floor for scalar adds and multiplies (`benches/floor.rs`): 1000 rounds of 14.
+    #[cfg(target_arch = "x86_64")]
+    c.bench_function("floor: 14000 scalar adds and multiplies", |b| {
         b.iter(|| {
-            let mid = RailFrame::new(&params, &ShipKinematics::new(black_box(&samples[1])));
-            let end = RailFrame::new(&params, &ShipKinematics::new(black_box(&samples[2])));
-            let next = rk4_step(1e-3, black_box(&state), |stage, v| {
-                let rail = match stage {
-                    0 => &start,
-                    1 => &mid,
-                    _ => &end,
-                };
-                let qdd = EquationsOfMotion::on_rail(&params, v, rail)?.accelerations(&u, &force)?;
-                Ok(State { q: v.qd, qd: qdd })
-            });
-            black_box(next.unwrap())
+            black_box(floor::mixed_add_mul(
+                1000,
+                black_box(1.0),
+                black_box(1.000_000_1),
+                black_box(1e-9),
+            ))
         })
     });
 

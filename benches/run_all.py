@@ -9,7 +9,10 @@ it ran on: the numbers ``benches/README.md`` quotes, regenerated instead of copi
    controller's update (``rust/core/examples/firmware_loop.rs``) and one FMU co-simulation step
    (``rust/fmu/examples/step_cost.rs``). Each count is the difference of two runs' totals over the
    difference of their step counts, so setup and process start cancel.
-2. **Criterion times** (``cargo bench --bench model --bench closed_loop``): each benchmark's mean.
+2. **Criterion times** (``cargo bench --bench model --bench closed_loop``): each benchmark's mean,
+   and the plant's RK4 step against the CPU's floor: the flops it executes (callgrind over
+   ``benches/plant_flops.rs``, each instruction weighed by its lanes from ``objdump``) at the rate
+   of ``benches/floor.rs``'s scalar adds and multiplies, timed in the same criterion run.
 3. **From Python** (``benches/envs.py``, ``runs.py``, ``compare.py``, ``campaign.py``): their own
    output, ratios against a baseline run in the same process.
 
@@ -28,6 +31,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -171,6 +175,117 @@ def instructions(
     return (totals[1] - totals[0]) / (steps[1] - steps[0])
 
 
+# Floating-point arithmetic by mnemonic stem: the add, subtract and multiply the floor measures,
+# and division and square root (one flop each here, though each costs several adds).
+ADD_MUL = ("add", "sub", "mul")
+DIV_SQRT = ("div", "sqrt")
+_FP_OP = re.compile(r"^v?(?:fn?m(?:add|sub)(?:132|213|231)|add|sub|mul|div|sqrt)(sd|pd|ss|ps)$")
+
+
+def flop_width(mnemonic: str, operands: str) -> tuple[str, int] | None:
+    """An x86-64 instruction's floating-point arithmetic: its kind (``add_mul``, ``div_sqrt`` or
+    ``fused``) and how many flops one executes (lanes of the register, times two when fused),
+    or None when it does none (moves, shuffles, compares, sign masks, conversions)."""
+    found = _FP_OP.match(mnemonic)
+    if found is None:
+        return None
+    suffix = found.group(1)
+    lanes = 1
+    if suffix in ("pd", "ps"):
+        register = 64 if "zmm" in operands else 32 if "ymm" in operands else 16
+        lanes = register // (8 if suffix == "pd" else 4)
+    stem = mnemonic.removeprefix("v")
+    if stem.startswith(("fmadd", "fmsub", "fnmadd", "fnmsub")):
+        return "fused", 2 * lanes
+    return ("div_sqrt" if stem.startswith(DIV_SQRT) else "add_mul"), lanes
+
+
+def executed_flops(binary: Path, args: list[str]) -> dict[str, int]:
+    """Flops a run of ``binary`` executes, by kind: callgrind's cost of every instruction
+    (``--dump-instr=yes``) times what :func:`flop_width` says of its disassembly."""
+    listing = run(["objdump", "-d", "-M", "intel", "--no-show-raw-insn", str(binary)]).stdout
+    width: dict[int, tuple[str, int]] = {}
+    for line in listing.splitlines():
+        parts = re.match(r"^\s*([0-9a-f]+):\s+(\S+)\s*(.*)$", line)
+        if parts is None:
+            continue
+        op = flop_width(parts.group(2), parts.group(3))
+        if op is not None:
+            width[int(parts.group(1), 16)] = op
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "callgrind.out"
+        run(
+            [
+                "valgrind",
+                "--tool=callgrind",
+                "--dump-instr=yes",
+                "--compress-pos=no",
+                "--compress-strings=no",
+                f"--callgrind-out-file={out}",
+                str(binary),
+                *args,
+            ]
+        )
+        totals = dict.fromkeys(("add_mul", "div_sqrt", "fused"), 0)
+        obj, after_call = "", False
+        for line in out.read_text().splitlines():
+            if line.startswith("ob="):
+                obj = line[3:]
+            elif line.startswith("calls="):
+                after_call = True  # the next cost line is the call's inclusive cost
+            elif line.startswith("0x"):
+                if after_call:
+                    after_call = False
+                    continue
+                if obj != str(binary):
+                    continue
+                address, _, cost = line.split()
+                op = width.get(int(address, 16))
+                if op is not None:
+                    totals[op[0]] += op[1] * int(cost)
+    return totals
+
+
+def floor_section(quick: bool, criterion_means: dict[str, float]) -> list[str]:
+    """The plant's RK4 step against the CPU's floating-point floor: the flops one step executes
+    (callgrind, ``benches/plant_flops.rs``) at the rate of ``benches/floor.rs``'s scalar adds and
+    multiplies, both timed by criterion in one process."""
+    floor_name = next((n for n in criterion_means if n.startswith("floor: ")), None)
+    if floor_name is None or "rk4 step" not in criterion_means:
+        return ["No floor: criterion's `rk4 step` and `floor` benchmarks did not run (x86-64 only)."]
+    if shutil.which("valgrind") is None or shutil.which("objdump") is None:
+        return ["No floor: counting flops needs valgrind and objdump (`apt install valgrind binutils`)."]
+    run(["cargo", "build", "--release", "--quiet", "--example", "plant_flops"])
+    binary = ROOT / "target" / "release" / "examples" / "plant_flops"
+    steps = (2_000, 6_000) if quick else (10_000, 30_000)
+    low, high = (executed_flops(binary, [str(n)]) for n in steps)
+    per_step = {k: (high[k] - low[k]) / (steps[1] - steps[0]) for k in low}
+    flops = sum(per_step.values())
+    found = re.search(r"floor: (\d+) ", floor_name)
+    assert found is not None, floor_name
+    rate = int(found.group(1)) / criterion_means[floor_name]
+    floor_ns = flops / rate
+    step_ns = criterion_means["rk4 step"]
+    return [
+        "The plant's RK4 step on a moving ship (criterion's `rk4 step`, two rail frames and four stages)",
+        "against this CPU's floor: the flops it executes (callgrind with `--dump-instr=yes` over",
+        f"`benches/plant_flops.rs`, {steps[1]} minus {steps[0]} steps, each instruction weighed by",
+        "its lanes from `objdump`) at the rate of `benches/floor.rs`'s fourteen chains of scalar",
+        "adds and multiplies (no vectors, no fusing), both timed by criterion in the same run. Division",
+        "and square root count as one flop each though each costs several: the floor is a lower bound.",
+        "",
+        "| | value |",
+        "| --- | ---: |",
+        f"| flops a step: adds, subtracts, multiplies | {per_step['add_mul']:.0f} |",
+        f"| flops a step: divisions, square roots | {per_step['div_sqrt']:.0f} |",
+        f"| flops a step: fused multiply-adds (x2) | {per_step['fused']:.0f} |",
+        f"| floor rate, flops/ns | {rate:.2f} |",
+        f"| floor of a step, ns | {floor_ns:.0f} |",
+        f"| the step, ns (criterion) | {step_ns:.0f} |",
+        f"| **the step over its floor** | **{step_ns / floor_ns:.2f}x** |",
+    ]
+
+
 def counts_section(quick: bool) -> list[str]:
     if shutil.which("valgrind") is None:
         return ["valgrind is not installed here: no instruction counts (`apt install valgrind`)."]
@@ -190,23 +305,33 @@ def counts_section(quick: bool) -> list[str]:
     return lines
 
 
+def criterion_means() -> dict[str, tuple[float, float]]:
+    """Every criterion benchmark's mean and its standard error, ns, by its full name."""
+    means = {}
+    for estimates in sorted((ROOT / "target" / "criterion").glob("**/new/estimates.json")):
+        name = json.loads((estimates.parent / "benchmark.json").read_text())["full_id"]
+        mean = json.loads(estimates.read_text())["mean"]
+        means[name] = (mean["point_estimate"], mean["standard_error"])
+    return means
+
+
 def criterion_section(quick: bool) -> list[str]:
     command = ["cargo", "bench", "--quiet", "--bench", "model", "--bench", "closed_loop", "--"]
     if quick:
         command.append("--quick")
     run(command)
-    rows = []
-    for estimates in sorted((ROOT / "target" / "criterion").glob("**/new/estimates.json")):
-        name = str(estimates.parent.parent.relative_to(ROOT / "target" / "criterion"))
-        mean = json.loads(estimates.read_text())["mean"]
-        rows.append(f"| {name} | {mean['point_estimate']:.4g} | {mean['standard_error']:.2g} |")
+    means = criterion_means()
     return [
         "The mean time of one iteration (a benchmark's iteration is what `benches/model.rs` and",
         "`benches/closed_loop.rs` say: one evaluation, one step, or one whole run).",
         "",
         "| benchmark | mean, ns | standard error, ns |",
         "| --- | ---: | ---: |",
-        *rows,
+        *(f"| {name} | {mean:.4g} | {error:.2g} |" for name, (mean, error) in means.items()),
+        "",
+        "### The plant step against the CPU's floor",
+        "",
+        *floor_section(quick, {name: mean for name, (mean, _) in means.items()}),
     ]
 
 
