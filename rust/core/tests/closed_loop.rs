@@ -39,7 +39,23 @@ fn quintic(duration: f64, steps: usize, dt: f64) -> Vec<ActuatedReference> {
         .collect()
 }
 
+/// A sampled law taking a sample at every step.
+const EVERY_STEP: ControlTiming = ControlTiming::Sampled { every: 1 };
+
+/// A run following `reference`, sampled at every half step (`Signal::HalfSteps`).
 fn run<C: Controller>(
+    controller: &C,
+    timing: ControlTiming,
+    dt: f64,
+    duration: f64,
+    reference: &[ActuatedReference],
+) -> Result<Vec<Sample>, Error> {
+    let reference = ReferenceSource::Sampled(Signal::HalfSteps(reference));
+    run_from(controller, timing, dt, duration, &reference)
+}
+
+/// A run following any reference source from rest at START.
+fn run_from<C: Controller>(
     controller: &C,
     timing: ControlTiming,
     dt: f64,
@@ -80,14 +96,7 @@ fn tp_smc_reaches_the_target_and_stays_in_the_boundary_layer() {
     let (dt, duration) = (1e-3, 60.0);
     let reference = quintic(15.0, 60_000, dt);
     let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, PAPER).unwrap();
-    let out = run(
-        &smc,
-        ControlTiming::Sampled { every: 1 },
-        dt,
-        duration,
-        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
-    )
-    .unwrap();
+    let out = run(&smc, EVERY_STEP, dt, duration, &reference).unwrap();
     assert!(final_error(&out) < 1e-2, "final error {}", final_error(&out));
     // After the first second s stays inside the boundary layer |s| <= mu on every axis.
     let mu = SlidingModeGains::PAPER.boundary_layer;
@@ -108,22 +117,8 @@ fn continuous_and_sampled_timing_agree_at_small_steps() {
     let (dt, duration) = (5e-4, 20.0);
     let reference = quintic(15.0, 40_000, dt);
     let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, PAPER).unwrap();
-    let a = run(
-        &smc,
-        ControlTiming::Sampled { every: 1 },
-        dt,
-        duration,
-        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
-    )
-    .unwrap();
-    let b = run(
-        &smc,
-        ControlTiming::Continuous,
-        dt,
-        duration,
-        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
-    )
-    .unwrap();
+    let a = run(&smc, EVERY_STEP, dt, duration, &reference).unwrap();
+    let b = run(&smc, ControlTiming::Continuous, dt, duration, &reference).unwrap();
     let gap = a
         .iter()
         .zip(&b)
@@ -138,27 +133,14 @@ fn paper_pd_gains_are_unstable_and_the_flipped_sign_is_stable() {
     let (dt, duration) = (1e-3, 40.0);
     let reference = quintic(15.0, 40_000, dt);
     let stable = ProportionalDerivative::new(ProportionalDerivativeGains::STABLE).unwrap();
-    let out = run(
-        &stable,
-        ControlTiming::Sampled { every: 1 },
-        dt,
-        duration,
-        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
-    )
-    .unwrap();
+    let out = run(&stable, EVERY_STEP, dt, duration, &reference).unwrap();
     let late_sway = out[35_000..]
         .iter()
         .map(|s| s.state.q[3].abs())
         .fold(0.0, f64::max);
     assert!(late_sway < 1e-3, "stable preset: late sway {late_sway}");
     let paper = ProportionalDerivative::new(ProportionalDerivativeGains::PAPER).unwrap();
-    match run(
-        &paper,
-        ControlTiming::Sampled { every: 1 },
-        dt,
-        duration,
-        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
-    ) {
+    match run(&paper, EVERY_STEP, dt, duration, &reference) {
         Err(Error::Diverged(_)) => {}
         Ok(out) => {
             let late = out[35_000..]
@@ -187,9 +169,9 @@ fn asmc_regulates_to_the_target_and_its_gain_follows_its_law() {
     };
     let law = AdaptiveGainLaw::PAPER;
     let asmc = AdaptiveSlidingMode::new(SlidingModeGains::PAPER.surface, law, 0.01, PAPER).unwrap();
-    let out = run(
+    let out = run_from(
         &asmc,
-        ControlTiming::Sampled { every: 1 },
+        EVERY_STEP,
         dt,
         duration,
         &ReferenceSource::Sampled(Signal::Constant(target)),
@@ -225,23 +207,11 @@ fn asmc_regulates_to_the_target_and_its_gain_follows_its_law() {
 fn bad_configuration_is_named() {
     let smc = TrajectorySlidingMode::new(SlidingModeGains::PAPER, PAPER).unwrap();
     let reference = quintic(15.0, 10, 1e-3);
-    match run(
-        &smc,
-        ControlTiming::Sampled { every: 0 },
-        1e-3,
-        0.01,
-        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
-    ) {
+    match run(&smc, ControlTiming::Sampled { every: 0 }, 1e-3, 0.01, &reference) {
         Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "control period / dt"),
         other => panic!("{other:?}"),
     }
-    match run(
-        &smc,
-        ControlTiming::Sampled { every: 1 },
-        1e-3,
-        0.02,
-        &ReferenceSource::Sampled(Signal::HalfSteps(&reference)),
-    ) {
+    match run(&smc, EVERY_STEP, 1e-3, 0.02, &reference) {
         Err(Error::LengthMismatch {
             name: "reference",
             expected: 41,
