@@ -16,7 +16,7 @@
 use crate::arrays::{array, step_vector, table, vector, FloatArray};
 use crate::errors::invalid;
 use crate::interrupt::{
-    run_holding_gil, run_on_caller, run_split, signal_before_return, StopFlag, SHORT_STEPS,
+    run_holding_gil, run_on_caller, run_split, signal_before_return, StopFlag, SHORT_STEPS, SPLIT_ABOVE_STEPS,
 };
 use crate::run::{batch_threads, pool, signal, OwnedShip, PyRunDescription, RunData};
 use nalgebra::Vector3;
@@ -795,9 +795,8 @@ impl PyEpisodeBatch {
             .zip(observations.chunks_mut(size))
             .zip(a.iter().zip(&skip));
         // A short call runs on the calling thread, whatever `threads` says: waking a second
-        // thread costs more than it saves (one-step periods on this project's AMD EPYC: 2
-        // threads 0.5-0.6x as fast at 16 episodes, even at 24 to 32, 1.15-1.3x at 48 to 64).
-        let (steps, interrupt): (Vec<Step>, _) = if self.threads == 1 || work_steps <= SHORT_STEPS {
+        // thread costs more than it saves (SPLIT_ABOVE_STEPS).
+        let (steps, interrupt): (Vec<Step>, _) = if self.threads == 1 || work_steps <= SPLIT_ABOVE_STEPS {
             run_on_caller(py, |stop| items.map(|item| work(stop, item)).collect())?
         } else {
             run_split(py, &*pool(self.threads)?, items.collect(), self.threads, work)?

@@ -38,6 +38,14 @@ pub(crate) const POOL_CHECK_INTERVAL: Duration = Duration::from_millis(20);
 /// The stack a caller must have left for a run on its own thread (a run needs about 220 KiB).
 pub(crate) const STACK_NEEDED: usize = 1 << 20;
 
+/// How long [`run_split`]'s calling thread, its share done, spins waiting for the pool's
+/// shares before it parks. Parked, it is woken by the last share's `unpark`, which took 10 to
+/// 12 us of a vector environment's call on this project's AMD EPYC (2 cores under KVM: a call
+/// of 64 one-step episodes on 2 threads 32 -> 20.5 us with the spin, 256 episodes 83 -> 74 us,
+/// builds interleaved); the shares of one call end microseconds apart, so the spin rarely lasts
+/// long, and it is bounded where they do not (skipped or diverged episodes on one side).
+const SPIN_BEFORE_PARK: Duration = Duration::from_micros(200);
+
 /// The stack of a thread made for a run whose caller has too little (as the main thread's).
 const WORKER_STACK: usize = 8 << 20;
 
@@ -155,6 +163,12 @@ fn on_main_thread(py: Python<'_>) -> PyResult<bool> {
 /// Integrator steps a call may take with the GIL held ([`run_holding_gil`]).
 pub(crate) const SHORT_STEPS: usize = 32;
 
+/// Integrator steps in all above which a vector environment's call is split over its threads
+/// ([`run_split`]); at most this many run on the calling thread alone. Measured on this
+/// project's AMD EPYC (2 cores, one-step episodes, builds interleaved): 2 threads 0.85x as fast
+/// at 4 episodes, even at 8, 1.3x at 16, 1.4x at 24 to 32, 1.55x at 48 to 64.
+pub(crate) const SPLIT_ABOVE_STEPS: usize = 8;
+
 /// Runs short work (at most [`SHORT_STEPS`] integrator steps: some 30 us, 0.6 ms with the MPC
 /// sampling every step) on the calling thread with the GIL held: releasing and taking it back
 /// cost more than a one-step environment call's integration (a sixth of its instructions
@@ -226,8 +240,13 @@ pub(crate) fn run_split<I: Send, T: Send>(
                 });
             }
             let mine = catch_unwind(AssertUnwindSafe(|| run(mine))).ok();
-            // Its share done (or cut short: diverged, skipped), the calling thread goes on
-            // checking for signals until the pool's shares are done, as run_on_pool's does.
+            // Its share done (or cut short: diverged, skipped), the calling thread waits for the
+            // pool's shares: spinning first (SPIN_BEFORE_PARK), then parked and checking for
+            // signals until they are done, as run_on_pool's does.
+            let spinning = std::time::Instant::now();
+            while pending.load(Ordering::Acquire) > 0 && spinning.elapsed() < SPIN_BEFORE_PARK {
+                std::hint::spin_loop();
+            }
             while pending.load(Ordering::Acquire) > 0 {
                 std::thread::park_timeout(POOL_CHECK_INTERVAL);
                 flag.poll_signals();
