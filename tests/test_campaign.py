@@ -85,14 +85,15 @@ def test_run_ids_cells_and_paired_seeds(small):
     c = campaign.load_campaign(small)
     assert (c.cells, c.runs, c.labels) == (4, 24, ("TP-SMC", "TP-PD"))
     rows = [c.row(i) for i in range(c.runs)]
-    # id = (cell * repetitions + repetition) * controllers + controller
+    # id = (repetition * cells + cell) * controllers + controller
     assert [(r["cell"], r["repetition"], r["label"]) for r in rows[:4]] == [
         (0, 0, "TP-SMC"),
         (0, 0, "TP-PD"),
-        (0, 1, "TP-SMC"),
-        (0, 1, "TP-PD"),
+        (1, 0, "TP-SMC"),
+        (1, 0, "TP-PD"),
     ]
-    assert rows[6]["ship.hs"] == 0.5 and rows[6]["ship.tp"] == 9.0 and rows[6]["cell"] == 1
+    assert [(r["cell"], r["repetition"]) for r in rows[8:10]] == [(0, 1), (0, 1)]
+    assert rows[2]["ship.hs"] == 0.5 and rows[2]["ship.tp"] == 9.0 and rows[2]["cell"] == 1
     # Every controller meets the same sea; every repetition and cell is another sea.
     seeds = {(r["cell"], r["repetition"]): set() for r in rows}
     for r in rows:
@@ -133,12 +134,12 @@ repetitions = 2
     # The gain is a controller axis: its two values meet the same seas.
     for _, group in rows.groupby(["ship.hs", "repetition"]):
         assert group["seed"].nunique() == 1 and group["controller.k1"].nunique() == 2
-    s = c.scenarios([0, 8])  # k1 = 0.5 and 1.0 (the outer axis: 8 runs apart) of the first sea
+    s = c.scenarios([0, 4])  # k1 = 0.5 and 1.0 (the outer axis: 2 cells apart) of the first sea
     assert (s[0].controller.k1, s[1].controller.k1) == (0.5, 1.0)
     assert np.array_equal(s[0].ship.coefficients, s[1].ship.coefficients)
     assert not np.array_equal(
-        s[0].ship.coefficients, c.scenario(2, record_every=0).ship.coefficients
-    )  # repetition 1
+        s[0].ship.coefficients, c.scenario(8, record_every=0).ship.coefficients
+    )  # repetition 1 of the first cell: after the 4 cells' first repetition, 2 runs each
 
 
 def test_axes_reach_lists_and_the_controllers_belief(tmp_path):
@@ -374,7 +375,7 @@ def test_refuses_to_mix_campaigns_in_one_folder(small, tmp_path):
     campaign.run_campaign(small, out, progress=False)
     with pytest.raises(campaign.CampaignError, match=r"already holds a campaign.*--resume"):
         campaign.run_campaign(small, out, progress=False)
-    changed = write(tmp_path, CAMPAIGN.replace("repetitions = 3", "repetitions = 2"), "changed.toml")
+    changed = write(tmp_path, CAMPAIGN.replace("seed = 11", "seed = 12"), "changed.toml")
     with pytest.raises(campaign.CampaignError, match="the campaign file changed"):
         campaign.run_campaign(changed, out, resume=True, progress=False)
     with pytest.raises(campaign.CampaignError, match="nothing to resume"):

@@ -154,8 +154,52 @@ def test_a_store_of_an_earlier_format_says_so(copy):
     _, out, _ = copy
     manifest = json.loads((out / "manifest.json").read_text())
     (out / "manifest.json").write_text(json.dumps({**manifest, "format": 1}))
-    with pytest.raises(campaign.CampaignError, match="format = 1: this version reads store format 2"):
+    with pytest.raises(campaign.CampaignError, match="format = 1: this version reads store formats 2 and 3"):
         campaign.read_results(out)
+
+
+def test_a_store_of_format_2_is_read_but_not_resumed(copy):
+    # Format 2 numbered runs cell-major: its rows (which hold their own cell and repetition)
+    # read as written, but a resume would put this version's runs under its ids.
+    path, out, rows = copy
+    manifest = json.loads((out / "manifest.json").read_text())
+    (out / "manifest.json").write_text(json.dumps({**manifest, "format": 2}))
+    pd.testing.assert_frame_equal(campaign.read_results(out), rows, check_exact=True)
+    with pytest.raises(campaign.CampaignError, match="format = 2: this version stores format 3"):
+        campaign.run_campaign(path, out, resume=True, progress=False)
+
+
+@pytest.mark.parametrize(
+    ("chunk_size", "computed", "set_aside"),
+    [
+        # 2 repetitions are 16 runs, 4 whole chunks of 4: the third repetition is 2 new chunks.
+        (4, 8, ()),
+        # In chunks of 6 the smaller campaign's last chunk held runs 12-15; with 3 repetitions
+        # chunk 2 is runs 12-17: it is set aside and run again whole (12 runs computed).
+        (6, 12, ("chunk-000002.parquet: is chunk 2 (runs 12-15), not chunk 2 (runs 12-17)",)),
+    ],
+)
+def test_more_repetitions_on_resume_keep_the_stored_runs(stored, tmp_path, chunk_size, computed, set_aside):
+    path, _, rows = stored
+    text = path.read_text().replace("chunk_size = 4", f"chunk_size = {chunk_size}")
+    three = tmp_path / "three.toml"
+    three.write_text(text)
+    two = tmp_path / "two.toml"
+    two.write_text(text.replace("repetitions = 3", "repetitions = 2"))
+    out = tmp_path / "out"
+    first = campaign.run_campaign(two, out, progress=False)
+    assert first.computed == 16
+    # The runs of 2 repetitions are the first 16 of 3: the same ids, the same rows.
+    pd.testing.assert_frame_equal(first.results(), rows[rows["run_id"] < 16], check_exact=True)
+    more = campaign.run_campaign(three, out, resume=True, progress=False)
+    assert (more.computed, more.set_aside) == (computed, set_aside)
+    pd.testing.assert_frame_equal(more.results(), rows, check_exact=True)
+    assert json.loads((out / "manifest.json").read_text())["repetitions"] == 3
+    # Fewer repetitions than the store holds are refused, not a silent subset.
+    with pytest.raises(
+        campaign.CampaignError, match="holds 3 repetitions of each cell and this campaign has 2"
+    ):
+        campaign.run_campaign(two, out, resume=True, progress=False)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -25,8 +25,9 @@ mismatch); the others keep theirs (TP-PD has no model). The ``[[run]]`` entries 
 controller axis.
 
 The runs: every cell (a point of the grid, times a point of the random design) is run
-``repetitions`` times with each ``[[run]]``. Run ``id`` = ``(cell * repetitions + repetition) *
-len(runs) + run index``. Sea seeds (``ship.seed``, and each wind force's ``seed``) come from
+``repetitions`` times with each ``[[run]]``. Run ``id`` = ``(repetition * cells + cell) *
+len(runs) + run index``: a repetition of every cell comes before the next, so that a campaign
+given more repetitions keeps the ids (and so the stored runs) of the ones it had. Sea seeds (``ship.seed``, and each wind force's ``seed``) come from
 ``numpy.random.SeedSequence(campaign seed, spawn_key=(sea, repetition))`` where ``sea`` numbers
 the cells by everything but the controller (``[[run]]`` and ``controller.*`` axes): every
 controller meets the same seas (``paired = true``, the default). With ``paired = false`` every
@@ -180,8 +181,9 @@ class Campaign:
         return out
 
     def _split(self, run_id: int) -> tuple[int, int, int]:
-        cell, label = divmod(run_id, len(self.labels))
-        cell, repetition = divmod(cell, self.repetitions)
+        """The run's cell, repetition and [[run]] index (repetition-major: module docstring)."""
+        sea_run, label = divmod(run_id, len(self.labels))
+        repetition, cell = divmod(sea_run, self.cells)
         return cell, repetition, label
 
     def _cell(self, cell: int) -> tuple[tuple[int, ...], int]:
@@ -575,8 +577,9 @@ def load_campaign(path: str | Path, repetitions: int | None = None) -> Campaign:
     every random range are loaded as scenarios, so that a value that cannot run is reported
     before anything runs.
 
-    ``repetitions`` replaces the file's (``reproduce --seeds N``); it is part of the campaign's
-    identity, so a store made with one number is not resumed with another.
+    ``repetitions`` replaces the file's (``reproduce --seeds N``). It is not part of the
+    campaign's identity: a store made with fewer repetitions is resumed with more, keeping the
+    runs it holds (run ids are repetition-major).
 
     Raises
     ------
@@ -709,7 +712,6 @@ def campaign_from_document(
         data,
         folder,
         seed=seed,
-        repetitions=repetitions,
         paired=paired,
         grid=[(a.key, a.values) for a in grid],
         method=method,
@@ -752,11 +754,13 @@ def campaign_from_document(
 
 
 def _identity(document: dict[str, Any], folder: Path, **design: Any) -> str:
-    """The SHA-256 of what decides a campaign's runs: the base scenario, the seed, the
-    repetitions, the pairing, the axes, and the bytes of the files the scenario reads (a
-    measured record, an RAO table). What only decides the analysis (limits, the acceptable
-    probability, the scatter diagram) and the chunk size (the store keeps its own) are not in
-    it: changing them and resuming redoes the report without rerunning anything."""
+    """The SHA-256 of what decides a campaign's runs: the base scenario, the seed, the pairing,
+    the axes, and the bytes of the files the scenario reads (a measured record, an RAO table).
+    What only decides the analysis (limits, the acceptable probability, the scatter diagram) and
+    the chunk size (the store keeps its own) are not in it: changing them and resuming redoes
+    the report without rerunning anything. Nor is the number of repetitions, which decides how
+    many runs there are, not what any run is: run ``id`` is the same run with 10 repetitions or
+    50 (the store checks the number on its own)."""
     h = hashlib.sha256(json.dumps({"scenario": document, **design}, sort_keys=True, default=repr).encode())
     ship = document.get("ship")
     for key in ("file", "rao_file"):

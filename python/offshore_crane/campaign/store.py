@@ -1,7 +1,7 @@
 """A campaign's results on disk: one Parquet file per finished chunk, and a manifest.
 
 The output folder holds ``manifest.json`` (the SHA-256 of what decides the runs: the scenario,
-the seed, the repetitions, the axes; the package version, the number of runs, the chunk size)
+the seed, the axes; the repetitions, the package version, the number of runs, the chunk size)
 and ``chunks/chunk-NNNNNN.parquet``, one file per chunk of consecutive run ids. A chunk is
 written to a temporary name in the same folder, flushed to disk and renamed: a file with a
 chunk's name is always complete, so a campaign killed at any moment (SIGKILL included) has lost
@@ -15,6 +15,12 @@ is the campaign's. Only the names ``chunk-NNNNNN.parquet`` of the manifest's chu
 Anything else in ``chunks/`` (a copy, a chunk of another campaign or another seed, a file moved
 over another, a rewritten or bit-flipped one) is named and refused; ``--resume`` moves it to
 ``set-aside/`` and runs its chunk again.
+
+A campaign resumed with more repetitions than its store was made with keeps every run it holds
+(run ids are repetition-major, so the new runs come after the old ones): the manifest takes the
+new number, and only the new runs are computed, with the last chunk of the smaller campaign if
+it was short (its range is now longer: it is set aside and run again whole). Fewer repetitions
+are refused.
 """
 
 from __future__ import annotations
@@ -43,8 +49,12 @@ RERUN_FIGURE = re.compile(r"run_\d+\.(png|csv)")
 """What ``campaign --run ID --plot`` writes into a campaign's folder: its figure and its data."""
 CHUNK_NAME = re.compile(r"chunk-(\d{6})\.parquet")
 TEMPORARY = re.compile(r"\..+\.tmp\d+")
-FORMAT = 2
-"""The store's layout version (in the manifest): 2 since chunks carry their identity and checksum."""
+FORMAT = 3
+"""The store's layout version (in the manifest): 2 since chunks carry their identity and checksum,
+3 since run ids are repetition-major (a run's id changed; a format 2 store is not resumed)."""
+READABLE_FORMATS = (2, 3)
+"""The formats :func:`read_results` reads: a row holds its own cell and repetition, so a format 2
+store's rows read as they were written; only resuming needs the ids' order."""
 # The keys of a chunk's own Parquet metadata.
 _KEY = "offshore_crane."
 
@@ -152,6 +162,9 @@ class Store:
             store = cls(folder, campaign, size)
             store.lock()
             store._check_same(old)
+            if old.get("repetitions") != campaign.repetitions:
+                # More repetitions (_check_same refuses fewer): the stored runs keep their ids.
+                _write_atomic(path, (json.dumps(store.manifest(), indent=2) + "\n").encode())
             return store
         # A start killed before its manifest was renamed into place stored nothing: its folder
         # is as good as empty, for a start and for --resume alike.
@@ -195,8 +208,9 @@ class Store:
             problems.append(
                 f"was made by {old.get('campaign')!r} (identity {str(old.get('identity_sha256'))[:12]}...), and "
                 f"{new['campaign']!r} is {new['identity_sha256'][:12]}...: the campaign file changed what it runs (its "
-                "scenario, seed, repetitions, pairing or axes), or it is another campaign's folder, so the stored runs "
-                "would not match; start it in a new --out (limits and the scatter may change: they only decide the report)"
+                "scenario, seed, pairing or axes), or it is another campaign's folder, so the stored runs would not "
+                "match; start it in a new --out (limits and the scatter may change: they only decide the report, and "
+                "repetitions may grow: the stored runs are kept)"
             )
         elif old.get("package_version") != new["package_version"]:
             problems.append(
@@ -206,12 +220,23 @@ class Store:
         elif old.get("format") != FORMAT:
             problems.append(
                 f"its manifest has format = {old.get('format')!r}: this version stores format {FORMAT} (chunks that "
-                "carry their identity and checksum); finish it with the version that started it, or start again "
-                "in a new --out"
+                "carry their identity and checksum, run ids repetition-major); finish it with the version that "
+                "started it, or start again in a new --out"
             )
-        elif old.get("runs") != new["runs"]:
+        elif _whole(old.get("repetitions")) is None or _whole(old.get("runs")) is None:
             problems.append(
-                f"its manifest has runs = {old.get('runs')!r}, this campaign {new['runs']}: it does not match"
+                "the manifest is damaged (no whole repetitions and runs): this folder's runs cannot be resumed"
+            )
+        elif old["repetitions"] > new["repetitions"]:
+            problems.append(
+                f"holds {old['repetitions']} repetitions of each cell and this campaign has {new['repetitions']}: resume "
+                f"with repetitions = {old['repetitions']} or more (more extend it, keeping every stored run), or start "
+                "again in a new --out"
+            )
+        elif old["runs"] * new["repetitions"] != new["runs"] * old["repetitions"]:
+            problems.append(
+                f"its manifest has runs = {old['runs']} for {old['repetitions']} repetitions, and this campaign "
+                f"{new['runs']} for {new['repetitions']}: it does not match"
             )
         if problems:
             raise CampaignError(str(self.folder), problems)
@@ -363,6 +388,11 @@ def _unfinished_start(folder: Path) -> bool:
     return bool(entries)
 
 
+def _whole(value: Any) -> int | None:
+    """A manifest's count, if it is a whole number >= 1 (JSON's true is not)."""
+    return value if isinstance(value, int) and not isinstance(value, bool) and value >= 1 else None
+
+
 def _chunk_index(name: str, n_chunks: int) -> int | None:
     """The chunk index of a file name of the store, or None if it names no chunk 0..n-1."""
     match = CHUNK_NAME.fullmatch(name)
@@ -506,13 +536,14 @@ def _read_manifest(folder: Path) -> dict[str, Any]:
         ) from None
     if not isinstance(manifest, dict):
         raise CampaignError(str(path), [f"holds a {type(manifest).__name__}, not a manifest (a JSON object)"])
-    if manifest.get("format") != FORMAT:
+    if manifest.get("format") not in READABLE_FORMATS:
         raise CampaignError(
             str(path),
             [
                 (
-                    f"format = {manifest.get('format')!r}: this version reads store format {FORMAT} (chunks that carry their "
-                    "identity and checksum); read it with the version that wrote it, or run the campaign again in a new --out"
+                    f"format = {manifest.get('format')!r}: this version reads store formats "
+                    f"{' and '.join(map(str, READABLE_FORMATS))} (chunks that carry their identity and checksum); read it "
+                    "with the version that wrote it, or run the campaign again in a new --out"
                 )
             ],
         )
