@@ -12,20 +12,12 @@ use offshore_crane_core::ship::ShipKinematics;
 use offshore_crane_core::{CraneParams, Error, ShipMotion, State};
 use std::hint::black_box;
 
-/// A ship rolling, pitching and heaving at three frequencies, at time t.
+#[path = "../rust/core/tests/common/mod.rs"]
+mod common;
+
+/// The ship of the step: [`common::heaving_ship`] with its pitch in phase.
 pub fn ship_at(t: f64) -> ShipMotion {
-    let (w_h, w_r, w_p) = (0.9, 0.6, 0.75);
-    ShipMotion {
-        heave: 0.5 * (w_h * t).sin(),
-        heave_rate: 0.5 * w_h * (w_h * t).cos(),
-        heave_acceleration: -0.5 * w_h * w_h * (w_h * t).sin(),
-        roll: 0.05 * (w_r * t).sin(),
-        roll_rate: 0.05 * w_r * (w_r * t).cos(),
-        roll_acceleration: -0.05 * w_r * w_r * (w_r * t).sin(),
-        pitch: 0.03 * (w_p * t).cos(),
-        pitch_rate: -0.03 * w_p * (w_p * t).sin(),
-        pitch_acceleration: -0.03 * w_p * w_p * (w_p * t).cos(),
-    }
+    common::heaving_ship(t, 0.0)
 }
 
 /// The step's inputs: a swinging state, the drives' forces, a force on the payload, and the

@@ -7,6 +7,8 @@
     clippy::panic
 )]
 
+mod common;
+
 use nalgebra::Vector3;
 use offshore_crane_core::model::{accelerations, energy, EquationsOfMotion};
 use offshore_crane_core::open_loop::{integrate_forces, integrate_prescribed_motion, Disturbances};
@@ -87,21 +89,7 @@ fn energy_balances_the_work_of_a_constant_hoist_force() {
 /// Ship motion with analytic derivatives, sampled at half steps.
 fn ship_signal(steps: usize, dt: f64) -> Vec<ShipMotion> {
     (0..=2 * steps)
-        .map(|i| {
-            let t = i as f64 * dt / 2.0;
-            let (w_h, w_r, w_p) = (0.9, 0.6, 0.75);
-            ShipMotion {
-                heave: 0.5 * (w_h * t).sin(),
-                heave_rate: 0.5 * w_h * (w_h * t).cos(),
-                heave_acceleration: -0.5 * w_h * w_h * (w_h * t).sin(),
-                roll: 0.05 * (w_r * t).sin(),
-                roll_rate: 0.05 * w_r * (w_r * t).cos(),
-                roll_acceleration: -0.05 * w_r * w_r * (w_r * t).sin(),
-                pitch: 0.03 * (w_p * t + 1.0).cos(),
-                pitch_rate: -0.03 * w_p * (w_p * t + 1.0).sin(),
-                pitch_acceleration: -0.03 * w_p * w_p * (w_p * t + 1.0).cos(),
-            }
-        })
+        .map(|i| common::heaving_ship(i as f64 * dt / 2.0, 1.0))
         .collect()
 }
 

@@ -44,6 +44,24 @@ pub fn rolling_ship(t: f64) -> ShipMotion {
     ])
 }
 
+/// A ship heaving 0.5 m at 0.9 rad/s, rolling 50 mrad at 0.6 rad/s and pitching 30 mrad at
+/// 0.75 rad/s (`pitch_phase` rad into its cosine), with the exact derivatives: larger motion
+/// than [`rolling_ship`], for the physics tests and the plant's step benchmark.
+pub fn heaving_ship(t: f64, pitch_phase: f64) -> ShipMotion {
+    let (w_h, w_r, w_p) = (0.9, 0.6, 0.75);
+    ShipMotion {
+        heave: 0.5 * (w_h * t).sin(),
+        heave_rate: 0.5 * w_h * (w_h * t).cos(),
+        heave_acceleration: -0.5 * w_h * w_h * (w_h * t).sin(),
+        roll: 0.05 * (w_r * t).sin(),
+        roll_rate: 0.05 * w_r * (w_r * t).cos(),
+        roll_acceleration: -0.05 * w_r * w_r * (w_r * t).sin(),
+        pitch: 0.03 * (w_p * t + pitch_phase).cos(),
+        pitch_rate: -0.03 * w_p * (w_p * t + pitch_phase).sin(),
+        pitch_acceleration: -0.03 * w_p * w_p * (w_p * t + pitch_phase).cos(),
+    }
+}
+
 /// The hardware of the benchmark cases, by name: `sensors`, `delays`, `drives`, `inertia`,
 /// `friction`, `all`; anything else is the ideal crane (benches/closed_loop.rs and
 /// benches/step_instructions.rs measure the same cases).
