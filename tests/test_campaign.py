@@ -289,6 +289,15 @@ def test_an_unknown_axis_key_lists_only_the_keys_an_axis_may_vary(tmp_path):
     assert "seed" not in allowed
 
 
+def test_an_unknown_key_of_the_base_scenario_lists_every_key(tmp_path):
+    # In the base scenario ship.seed is a key like any other: a typo there is pointed to it.
+    path = write(tmp_path, BASE.replace("[ship]\n", "[ship]\nsed = 3\n", 1) + "[campaign]\n")
+    with pytest.raises(campaign.CampaignError) as e:
+        campaign.load_campaign(path)
+    (line,) = [p for p in e.value.problems if "allowed here" in p]
+    assert "seed" in line.split("allowed here: ")[1].split(", ")
+
+
 def test_an_unknown_design_method_is_one_problem_not_two(tmp_path):
     # Six samples are no power of 2: the unknown method must not add Sobol's complaint.
     path = write(

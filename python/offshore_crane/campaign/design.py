@@ -531,10 +531,15 @@ def _random_axes(p: Reader, table: Any, document: dict[str, Any]) -> tuple[tuple
     return tuple(axes), method, samples
 
 
-def _try(p: Reader, where: str, doc: dict[str, Any], folder: Path, name: str) -> None:
-    """Loads a document and adds its problems, prefixed by what was being tried."""
+def _try(
+    p: Reader, where: str, doc: dict[str, Any], folder: Path, name: str, axis: bool = True
+) -> None:
+    """Loads a document and adds its problems, prefixed by what was being tried. For an axis's
+    value (``axis``), an unknown key's list of the keys allowed leaves out those an axis may
+    not vary; the base scenario's lists every key."""
+    unlisted = frozenset(FORBIDDEN_AXES) if axis else frozenset()
     try:
-        load_document(doc, where, folder, name, unlisted=frozenset(FORBIDDEN_AXES))
+        load_document(doc, where, folder, name, unlisted=unlisted)
     except ScenarioError as e:
         p.problems.extend(f"{where}: {problem}" for problem in e.problems)
 
@@ -695,7 +700,7 @@ def campaign_from_document(
     if p.problems:
         raise CampaignError(source, p.problems)
     # The base scenario, then each grid value and each end of each range, alone.
-    _try(p, f"the base scenario of {source}", data, folder, path.stem)
+    _try(p, f"the base scenario of {source}", data, folder, path.stem, axis=False)
     if p.problems:
         raise CampaignError(source, p.problems)
     for a in grid:
