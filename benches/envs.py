@@ -6,8 +6,9 @@
    sea generated in the loop, 1 ms control period = one RK4 step): through ``ShipCraneEnv.step``
    (what a learning library calls, info dict included), through ``gymnasium.make``'s wrappers,
    and the core's ``Episode.step`` alone.
-2. The vector environment, N = 256, 1 ms period: environment steps per second on 1 and 2
-   threads (actions all zero; 400 calls stay within the 30 s episodes, so no autoreset is timed).
+2. The vector environment, 1 ms period: environment steps per second, N = 256 on 1 and 2
+   threads, N = 64 and 16 on 2 (actions all zero; 400 calls stay within the 30 s episodes, so no
+   autoreset is timed).
 3. ``Simulator.step`` (one RK4 step of the plant under a held force, a Python controller's path).
 4. The baseline in the same process: the same episode's scenario run whole in Rust
    (``simulate``, metrics only), per step.
@@ -58,15 +59,16 @@ def main() -> None:
     print(f"   Episode.step (the core)      {core * 1e6:6.2f} us")
     print(f"   baseline: simulate(), a step {loop * 1e6:6.2f} us")
 
-    print("2. the vector environment, N = 256, 1 ms control period:")
-    for threads in (1, 2):
-        venv = ShipCraneVectorEnv(256, threads=threads, control_period=1e-3)
+    print("2. the vector environment, 1 ms control period:")
+    for n, threads in ((256, 1), (256, 2), (64, 2), (16, 2)):
+        venv = ShipCraneVectorEnv(n, threads=threads, control_period=1e-3)
         venv.reset(seed=0)
-        actions = np.zeros((256, 3))
+        actions = np.zeros((n, 3))
         calls = 400
         t = best(lambda: [venv.step(actions) for _ in range(calls)], repeat=3)  # noqa: B023 (called at once)
         print(
-            f"   {threads} thread(s): {256 * calls / t / 1e6:5.2f} million steps/s ({t / calls * 1e6:.0f} us a call)"
+            f"   N = {n:3d}, {threads} thread(s): {n * calls / t / 1e6:5.2f} million steps/s "
+            f"({t / calls * 1e6:.1f} us a call)"
         )
 
     params = oc.CraneParams()

@@ -3,9 +3,10 @@
 //!
 //! Fourteen independent chains, seven of `x = x * m` and seven of `x = x + a`, written in
 //! assembly so that the compiler can neither pack them into vector instructions nor fuse them
-//! (`mulsd`/`addsd` on xmm0-xmm13, m in xmm15 and a in xmm14). Seven chains of each kind cover
-//! a latency of 3-4 cycles on two pipes; a round is 14 flops. The model's step is compared with
-//! this floor (`benches/run_all.py`): its flops, counted by callgrind, over this rate.
+//! (`mulsd` and `addsd` on fourteen xmm registers the allocator picks, m and a in two more).
+//! Seven chains of each kind keep two pipes of each busy for a latency of up to 3.5 cycles; a
+//! round is 14 flops and 14 arithmetic instructions (`benches/run_all.py` checks both by
+//! callgrind). The model's step is compared with this rate (`benches/run_all.py`).
 
 /// `rounds` rounds of the fourteen chains (14 flops a round); the chains' ends, so that nothing is dropped.
 #[cfg(target_arch = "x86_64")]

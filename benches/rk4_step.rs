@@ -2,7 +2,8 @@
 //! the step's start, midpoint and end turned into rail frames (the start is the previous step's
 //! end, so two new ones a step), then four stage evaluations of M, h and the solve. Shared by
 //! the criterion benchmark `rk4 step` (`benches/model.rs`) and the flop count of
-//! `benches/plant_flops.rs`, so that the time and the count are of the same code.
+//! `benches/plant_flops.rs`, so that the time and the count are of the same source (compiled
+//! into two binaries of the same profile, each inlined on its own).
 
 use nalgebra::Vector3;
 use offshore_crane_core::integrate::rk4_step;

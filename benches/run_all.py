@@ -31,8 +31,9 @@ import re
 import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
+
+import flops  # benches/flops.py: the floating-point work a program executes
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -175,81 +176,10 @@ def instructions(
     return (totals[1] - totals[0]) / (steps[1] - steps[0])
 
 
-# Floating-point arithmetic by mnemonic stem: the add, subtract and multiply the floor measures,
-# and division and square root (one flop each here, though each costs several adds).
-ADD_MUL = ("add", "sub", "mul")
-DIV_SQRT = ("div", "sqrt")
-_FP_OP = re.compile(r"^v?(?:fn?m(?:add|sub)(?:132|213|231)|add|sub|mul|div|sqrt)(sd|pd|ss|ps)$")
-
-
-def flop_width(mnemonic: str, operands: str) -> tuple[str, int] | None:
-    """An x86-64 instruction's floating-point arithmetic: its kind (``add_mul``, ``div_sqrt`` or
-    ``fused``) and how many flops one executes (lanes of the register, times two when fused),
-    or None when it does none (moves, shuffles, compares, sign masks, conversions)."""
-    found = _FP_OP.match(mnemonic)
-    if found is None:
-        return None
-    suffix = found.group(1)
-    lanes = 1
-    if suffix in ("pd", "ps"):
-        register = 64 if "zmm" in operands else 32 if "ymm" in operands else 16
-        lanes = register // (8 if suffix == "pd" else 4)
-    stem = mnemonic.removeprefix("v")
-    if stem.startswith(("fmadd", "fmsub", "fnmadd", "fnmsub")):
-        return "fused", 2 * lanes
-    return ("div_sqrt" if stem.startswith(DIV_SQRT) else "add_mul"), lanes
-
-
-def executed_flops(binary: Path, args: list[str]) -> dict[str, int]:
-    """Flops a run of ``binary`` executes, by kind: callgrind's cost of every instruction
-    (``--dump-instr=yes``) times what :func:`flop_width` says of its disassembly."""
-    listing = run(["objdump", "-d", "-M", "intel", "--no-show-raw-insn", str(binary)]).stdout
-    width: dict[int, tuple[str, int]] = {}
-    for line in listing.splitlines():
-        parts = re.match(r"^\s*([0-9a-f]+):\s+(\S+)\s*(.*)$", line)
-        if parts is None:
-            continue
-        op = flop_width(parts.group(2), parts.group(3))
-        if op is not None:
-            width[int(parts.group(1), 16)] = op
-    with tempfile.TemporaryDirectory() as folder:
-        out = Path(folder) / "callgrind.out"
-        run(
-            [
-                "valgrind",
-                "--tool=callgrind",
-                "--dump-instr=yes",
-                "--compress-pos=no",
-                "--compress-strings=no",
-                f"--callgrind-out-file={out}",
-                str(binary),
-                *args,
-            ]
-        )
-        totals = dict.fromkeys(("add_mul", "div_sqrt", "fused"), 0)
-        obj, after_call = "", False
-        for line in out.read_text().splitlines():
-            if line.startswith("ob="):
-                obj = line[3:]
-            elif line.startswith("calls="):
-                after_call = True  # the next cost line is the call's inclusive cost
-            elif line.startswith("0x"):
-                if after_call:
-                    after_call = False
-                    continue
-                if obj != str(binary):
-                    continue
-                address, _, cost = line.split()
-                op = width.get(int(address, 16))
-                if op is not None:
-                    totals[op[0]] += op[1] * int(cost)
-    return totals
-
-
 def floor_section(quick: bool, criterion_means: dict[str, float]) -> list[str]:
-    """The plant's RK4 step against the CPU's floating-point floor: the flops one step executes
-    (callgrind, ``benches/plant_flops.rs``) at the rate of ``benches/floor.rs``'s scalar adds and
-    multiplies, both timed by criterion in one process."""
+    """The plant's RK4 step against the CPU's floating-point floor: the arithmetic one step
+    executes (``benches/flops.py`` over ``benches/plant_flops.rs``) at the rate of
+    ``benches/floor.rs``'s scalar adds and multiplies, both timed by criterion in one process."""
     floor_name = next((n for n in criterion_means if n.startswith("floor: ")), None)
     if floor_name is None or "rk4 step" not in criterion_means:
         return ["No floor: criterion's `rk4 step` and `floor` benchmarks did not run (x86-64 only)."]
@@ -257,32 +187,51 @@ def floor_section(quick: bool, criterion_means: dict[str, float]) -> list[str]:
         return ["No floor: counting flops needs valgrind and objdump (`apt install valgrind binutils`)."]
     run(["cargo", "build", "--release", "--quiet", "--example", "plant_flops"])
     binary = ROOT / "target" / "release" / "examples" / "plant_flops"
+    # The counter checked on the floor kernel itself: 14 scalar adds and multiplies a round.
+    rounds = (1_000, 3_000)
+    kernel = flops.count(binary, ["floor", str(rounds[1])]).minus(
+        flops.count(binary, ["floor", str(rounds[0])]), rounds[1] - rounds[0]
+    )
+    if (kernel["flops.add_mul"], kernel["instructions.add_mul"]) != (14.0, 14.0):
+        raise RuntimeError(
+            f"the flop count of benches/floor.rs is {kernel}, not 14 a round: the counter is wrong"
+        )
     steps = (2_000, 6_000) if quick else (10_000, 30_000)
-    low, high = (executed_flops(binary, [str(n)]) for n in steps)
-    per_step = {k: (high[k] - low[k]) / (steps[1] - steps[0]) for k in low}
-    flops = sum(per_step.values())
+    per_step = flops.count(binary, [str(steps[1])]).minus(
+        flops.count(binary, [str(steps[0])]), steps[1] - steps[0]
+    )
+    flop_total = sum(per_step[f"flops.{k}"] for k in flops.KINDS)
+    instruction_total = sum(per_step[f"instructions.{k}"] for k in flops.KINDS)
+    if flop_total <= 0 or per_step["elsewhere"] > 1:
+        raise RuntimeError(f"the step's count is {per_step}: no flops, or work outside the binary")
     found = re.search(r"floor: (\d+) ", floor_name)
     assert found is not None, floor_name
-    rate = int(found.group(1)) / criterion_means[floor_name]
-    floor_ns = flops / rate
+    rate = int(found.group(1)) / criterion_means[floor_name]  # scalar instructions = flops, per ns
     step_ns = criterion_means["rk4 step"]
+    by_flops, by_slots = flop_total / rate, instruction_total / rate
     return [
-        "The plant's RK4 step on a moving ship (criterion's `rk4 step`, two rail frames and four stages)",
-        "against this CPU's floor: the flops it executes (callgrind with `--dump-instr=yes` over",
-        f"`benches/plant_flops.rs`, {steps[1]} minus {steps[0]} steps, each instruction weighed by",
-        "its lanes from `objdump`) at the rate of `benches/floor.rs`'s fourteen chains of scalar",
-        "adds and multiplies (no vectors, no fusing), both timed by criterion in the same run. Division",
-        "and square root count as one flop each though each costs several: the floor is a lower bound.",
+        "The plant's RK4 step on a moving ship (criterion's `rk4 step`: two rail frames and four stages)",
+        "against this CPU's floor. The step's arithmetic is counted, not estimated (`benches/flops.py`:",
+        f"callgrind with `--dump-instr=yes` over `benches/plant_flops.rs`, {steps[1]} minus {steps[0]}",
+        "steps, each instruction classified by `objdump`; the same count of `benches/floor.rs`'s kernel",
+        "is checked to be 14 a round). The rate is that kernel's: fourteen chains of scalar `mulsd` and",
+        "`addsd` (no vectors, no fusing), timed by criterion in the same run as the step. Two floors:",
+        "by flops (issue 22's definition: every lane of a packed instruction is a flop at the scalar",
+        "rate; a packed instruction does two in one slot, so this floor is not a lower bound), and by",
+        "arithmetic instructions (each takes an issue slot whether scalar or packed: a lower bound on",
+        "this code as compiled, since divisions count as one slot and nothing else counts). Neither",
+        "says anything of the critical path (four dependent stages, the solve, division latency).",
         "",
         "| | value |",
         "| --- | ---: |",
-        f"| flops a step: adds, subtracts, multiplies | {per_step['add_mul']:.0f} |",
-        f"| flops a step: divisions, square roots | {per_step['div_sqrt']:.0f} |",
-        f"| flops a step: fused multiply-adds (x2) | {per_step['fused']:.0f} |",
-        f"| floor rate, flops/ns | {rate:.2f} |",
-        f"| floor of a step, ns | {floor_ns:.0f} |",
+        f"| flops a step: adds, subtracts, multiplies | {per_step['flops.add_mul']:.0f} |",
+        f"| flops a step: divisions, square roots | {per_step['flops.div_sqrt']:.0f} |",
+        f"| flops a step: fused multiply-adds (x2) | {per_step['flops.fused']:.0f} |",
+        f"| arithmetic instructions a step (scalar and packed) | {instruction_total:.0f} |",
+        f"| floor rate, scalar adds and multiplies a ns | {rate:.2f} |",
         f"| the step, ns (criterion) | {step_ns:.0f} |",
-        f"| **the step over its floor** | **{step_ns / floor_ns:.2f}x** |",
+        f"| floor by flops, ns: **the step over it** | {by_flops:.0f}: **{step_ns / by_flops:.2f}x** |",
+        f"| floor by arithmetic instructions, ns: **the step over it** | {by_slots:.0f}: **{step_ns / by_slots:.2f}x** |",
     ]
 
 

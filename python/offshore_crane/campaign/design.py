@@ -531,9 +531,7 @@ def _random_axes(p: Reader, table: Any, document: dict[str, Any]) -> tuple[tuple
     return tuple(axes), method, samples
 
 
-def _try(
-    p: Reader, where: str, doc: dict[str, Any], folder: Path, name: str, axis: bool = True
-) -> None:
+def _try(p: Reader, where: str, doc: dict[str, Any], folder: Path, name: str, axis: bool = True) -> None:
     """Loads a document and adds its problems, prefixed by what was being tried. For an axis's
     value (``axis``), an unknown key's list of the keys allowed leaves out those an axis may
     not vary; the base scenario's lists every key."""
