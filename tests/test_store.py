@@ -163,9 +163,24 @@ def test_a_store_of_format_2_is_read_but_not_resumed(copy):
     # read as written, but a resume would put this version's runs under its ids.
     path, out, rows = copy
     manifest = json.loads((out / "manifest.json").read_text())
+    # Format 2's identity included the repetitions, so a real one differs from this version's:
+    # the format is named, not a changed campaign file.
+    old = {**manifest, "format": 2, "identity_sha256": "0" * 64}
+    (out / "manifest.json").write_text(json.dumps(old))
+    with pytest.raises(campaign.CampaignError, match="format = 2: this version stores format 3"):
+        campaign.run_campaign(path, out, resume=True, progress=False)
     (out / "manifest.json").write_text(json.dumps({**manifest, "format": 2}))
     pd.testing.assert_frame_equal(campaign.read_results(out), rows, check_exact=True)
-    with pytest.raises(campaign.CampaignError, match="format = 2: this version stores format 3"):
+
+
+@pytest.mark.parametrize("value", ["5", True, 0, 5.0, None])
+def test_a_damaged_manifest_count_is_named_with_its_value(copy, value):
+    path, out, _ = copy
+    manifest = json.loads((out / "manifest.json").read_text())
+    (out / "manifest.json").write_text(json.dumps({**manifest, "repetitions": value}))
+    with pytest.raises(
+        campaign.CampaignError, match=f"repetitions = {re.escape(repr(value))}: must be a whole"
+    ):
         campaign.run_campaign(path, out, resume=True, progress=False)
 
 
@@ -176,7 +191,16 @@ def test_a_store_of_format_2_is_read_but_not_resumed(copy):
         (4, 8, ()),
         # In chunks of 6 the smaller campaign's last chunk held runs 12-15; with 3 repetitions
         # chunk 2 is runs 12-17: it is set aside and run again whole (12 runs computed).
-        (6, 12, ("chunk-000002.parquet: is chunk 2 (runs 12-15), not chunk 2 (runs 12-17)",)),
+        (
+            6,
+            12,
+            (
+                (
+                    "chunk-000002.parquet: holds runs 12-15, chunk 2 when this campaign had another number of "
+                    "repetitions; it is now runs 12-17: run again whole"
+                ),
+            ),
+        ),
     ],
 )
 def test_more_repetitions_on_resume_keep_the_stored_runs(stored, tmp_path, chunk_size, computed, set_aside):
@@ -195,11 +219,16 @@ def test_more_repetitions_on_resume_keep_the_stored_runs(stored, tmp_path, chunk
     assert (more.computed, more.set_aside) == (computed, set_aside)
     pd.testing.assert_frame_equal(more.results(), rows, check_exact=True)
     assert json.loads((out / "manifest.json").read_text())["repetitions"] == 3
-    # Fewer repetitions than the store holds are refused, not a silent subset.
-    with pytest.raises(
-        campaign.CampaignError, match="holds 3 repetitions of each cell and this campaign has 2"
-    ):
-        campaign.run_campaign(two, out, resume=True, progress=False)
+    # Back to fewer (an extension typed too large, say): the runs of the third repetition are
+    # set aside, never deleted, and the first 16 are what is stored and read.
+    back = campaign.run_campaign(two, out, resume=True, progress=False)
+    assert back.set_aside and all(
+        "fewer repetitions than the store had" in why or "another number of repetitions" in why
+        for why in back.set_aside
+    )
+    assert back.computed == (0 if chunk_size == 4 else 4)  # chunk 2 is runs 12-15 again
+    pd.testing.assert_frame_equal(back.results(), rows[rows["run_id"] < 16], check_exact=True)
+    assert len(list((out / "set-aside").iterdir())) == len(set_aside) + len(back.set_aside)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])

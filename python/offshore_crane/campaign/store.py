@@ -16,11 +16,13 @@ Anything else in ``chunks/`` (a copy, a chunk of another campaign or another see
 over another, a rewritten or bit-flipped one) is named and refused; ``--resume`` moves it to
 ``set-aside/`` and runs its chunk again.
 
-A campaign resumed with more repetitions than its store was made with keeps every run it holds
-(run ids are repetition-major, so the new runs come after the old ones): the manifest takes the
-new number, and only the new runs are computed, with the last chunk of the smaller campaign if
-it was short (its range is now longer: it is set aside and run again whole). Fewer repetitions
-are refused.
+A campaign resumed with another number of repetitions than its store holds keeps every run
+both have (run ids are repetition-major, so the first repetitions' runs have the same ids): the
+manifest takes the new number at once. With more, only the new runs are computed, with the
+smaller campaign's last chunk if it was short (its range is now longer: it is set aside and run
+again whole). With fewer (back from an extension typed too large, say), the chunks of the
+repetitions beyond are set aside, never deleted. The store keeps the chunk size it was started
+with, whatever the file says now.
 """
 
 from __future__ import annotations
@@ -163,7 +165,8 @@ class Store:
             store.lock()
             store._check_same(old)
             if old.get("repetitions") != campaign.repetitions:
-                # More repetitions (_check_same refuses fewer): the stored runs keep their ids.
+                # Another number of repetitions: the runs both have keep their ids (done() sets
+                # aside what no longer fits).
                 _write_atomic(path, (json.dumps(store.manifest(), indent=2) + "\n").encode())
             return store
         # A start killed before its manifest was renamed into place stored nothing: its folder
@@ -204,40 +207,46 @@ class Store:
     def _check_same(self, old: dict[str, Any]) -> None:
         new = self.manifest()
         problems = []
-        if old.get("identity_sha256") != new["identity_sha256"]:
+        # The format first: an earlier format's identity was computed otherwise (format 2's
+        # included the repetitions), so its mismatch would blame the campaign file.
+        if old.get("format") != FORMAT:
+            problems.append(
+                f"its manifest has format = {old.get('format')!r}: this version stores format {FORMAT} (chunks that "
+                "carry their identity and checksum, run ids repetition-major); finish it with the version that "
+                "started it, or start again in a new --out"
+            )
+        elif old.get("identity_sha256") != new["identity_sha256"]:
+            changed = [
+                f"{key} {old.get(key)!r} -> {new[key]!r}"
+                for key in ("seed", "labels", "axes")
+                if key in old and old[key] != new[key]
+            ]
             problems.append(
                 f"was made by {old.get('campaign')!r} (identity {str(old.get('identity_sha256'))[:12]}...), and "
-                f"{new['campaign']!r} is {new['identity_sha256'][:12]}...: the campaign file changed what it runs (its "
-                "scenario, seed, pairing or axes), or it is another campaign's folder, so the stored runs would not "
-                "match; start it in a new --out (limits and the scatter may change: they only decide the report, and "
-                "repetitions may grow: the stored runs are kept)"
+                f"{new['campaign']!r} is {new['identity_sha256'][:12]}...: the campaign file changed what it runs "
+                f"({'; '.join(changed) if changed else 'its scenario, seed, pairing or axes'}), or it is another "
+                "campaign's folder, so the stored runs would not match; start it in a new --out (limits and the "
+                "scatter may change: they only decide the report, and so may the repetitions: the runs both have "
+                "are kept)"
             )
         elif old.get("package_version") != new["package_version"]:
             problems.append(
                 f"was made by offshore-crane {old.get('package_version')} and this is {new['package_version']}: results "
                 "could differ; finish it with that version, or start again in a new --out"
             )
-        elif old.get("format") != FORMAT:
-            problems.append(
-                f"its manifest has format = {old.get('format')!r}: this version stores format {FORMAT} (chunks that "
-                "carry their identity and checksum, run ids repetition-major); finish it with the version that "
-                "started it, or start again in a new --out"
-            )
-        elif _whole(old.get("repetitions")) is None or _whole(old.get("runs")) is None:
-            problems.append(
-                "the manifest is damaged (no whole repetitions and runs): this folder's runs cannot be resumed"
-            )
-        elif old["repetitions"] > new["repetitions"]:
-            problems.append(
-                f"holds {old['repetitions']} repetitions of each cell and this campaign has {new['repetitions']}: resume "
-                f"with repetitions = {old['repetitions']} or more (more extend it, keeping every stored run), or start "
-                "again in a new --out"
-            )
-        elif old["runs"] * new["repetitions"] != new["runs"] * old["repetitions"]:
-            problems.append(
-                f"its manifest has runs = {old['runs']} for {old['repetitions']} repetitions, and this campaign "
-                f"{new['runs']} for {new['repetitions']}: it does not match"
-            )
+        else:
+            damaged = [
+                f"{key} = {old.get(key)!r}: must be a whole number >= 1"
+                for key in ("repetitions", "runs")
+                if _whole(old.get(key)) is None
+            ]
+            if damaged:
+                problems += [*damaged, "the manifest is damaged: this folder's runs cannot be resumed"]
+            elif old["runs"] * new["repetitions"] != new["runs"] * old["repetitions"]:
+                problems.append(
+                    f"its manifest has runs = {old['runs']} for {old['repetitions']} repetitions, and this campaign "
+                    f"{new['runs']} for {new['repetitions']}: it does not match"
+                )
         if problems:
             raise CampaignError(str(self.folder), problems)
 
@@ -292,7 +301,11 @@ class Store:
         for entry in sorted(self.chunks.iterdir()):
             k = _chunk_index(entry.name, self.n_chunks)
             if k is None:
-                problem: str | None = "is not a chunk of this campaign"
+                problem: str | None = (
+                    f"holds runs beyond this campaign's {self.campaign.runs} (fewer repetitions than the store had)"
+                    if CHUNK_NAME.fullmatch(entry.name)
+                    else "is not a chunk of this campaign"
+                )
             else:
                 problem = verify_chunk(entry, self.campaign.identity, k, self.chunk_ids(k), schema)[1]
             if problem is None and k is not None:
@@ -453,10 +466,20 @@ def _verify_table(table: Any, identity: str, k: int, ids: range, schema: Any) ->
     }
     if meta.get(_KEY + "campaign_sha256") != identity:
         return None, "belongs to another campaign (or another seed, axes or scenario): its identity differs"
-    if meta.get(_KEY + "chunk") != str(k) or meta.get(_KEY + "runs") != f"{ids.start}-{ids.stop - 1}":
+    if meta.get(_KEY + "chunk") != str(k):
         return (
             None,
             f"is chunk {meta.get(_KEY + 'chunk')} (runs {meta.get(_KEY + 'runs')}), not chunk {k} (runs {ids.start}-{ids.stop - 1})",
+        )
+    if meta.get(_KEY + "runs") != f"{ids.start}-{ids.stop - 1}":
+        # The same campaign and chunk, another range: the campaign's last chunk when it had
+        # another number of repetitions.
+        return (
+            None,
+            (
+                f"holds runs {meta.get(_KEY + 'runs')}, chunk {k} when this campaign had another number of "
+                f"repetitions; it is now runs {ids.start}-{ids.stop - 1}: run again whole"
+            ),
         )
     if meta.get(_KEY + "package_version") != core_version:
         return None, f"was written by offshore-crane {meta.get(_KEY + 'package_version')}, not {core_version}"

@@ -227,6 +227,8 @@ def _rerun(c: Campaign, run_id: int, out: Path, plot: bool) -> int:
             print(
                 f"the campaign stored in {out}/ has {'the same' if same else 'DIFFERENT'} metrics for this run"
             )
+        elif table is not None:
+            print(f"(run {run_id} is not stored in {out}/ yet: nothing to compare with)")
     if plot:
         from ..forces import impacts
         from ..results import COLUMNS

@@ -83,6 +83,6 @@ def add(commands: Any) -> None:
         default=None,
         metavar="N",
         help="also run Table 3 over N sea realizations at each of four headings (a campaign, "
-        "stored in OUT/table3_N_seeds) and print where the paper's values fall",
+        "stored in OUT/table3_Nseeds) and print where the paper's values fall",
     )
     run_options(p)
