@@ -20,7 +20,7 @@ use offshore_crane_core::control::{
     SlidingModeGains, TrajectorySlidingMode,
 };
 use offshore_crane_core::open_loop::Disturbances;
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::harmonic::{CursorState, Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{ActuatedReference, CraneParams, ShipMotion, Signal, State};
 use offshore_crane_core::{ReferenceSource, ShipSource};
@@ -158,6 +158,7 @@ fn bench_generated(c: &mut Criterion) {
     let mut out = vec![Sample::default(); STEPS + 1];
     let components = sea_components();
     let mut store = vec![PhasorSlot::EMPTY; components.len()];
+    let mut state = CursorState::EMPTY;
     let mut group = c.benchmark_group("generated signals");
     group.throughput(Throughput::Elements(STEPS as u64));
     group.sample_size(30);
@@ -172,7 +173,7 @@ fn bench_generated(c: &mut Criterion) {
         b.iter(|| {
             let sum = HarmonicSum::new(&components).unwrap();
             let mut d = Disturbances {
-                ship: ShipSource::Waves(HarmonicCursor::new(sum, &mut store).unwrap()),
+                ship: ShipSource::Waves(HarmonicCursor::new(sum, &mut store, &mut state).unwrap()),
                 payload_force: PayloadForce::none(),
             };
             run_closed_loop(&p, &smc, &config, black_box(&start), &reference, &mut d, &mut out).unwrap();

@@ -33,7 +33,7 @@ use offshore_crane_core::control::{
     SlidingModeGains, TrajectorySlidingMode,
 };
 use offshore_crane_core::open_loop::Disturbances;
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::harmonic::{CursorState, Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::touchdown::{AfterTouchdown, DeckMotion, LandingWatch};
 use offshore_crane_core::{CraneParams, ReferenceSource, ShipMotion, ShipSource, State};
@@ -51,10 +51,15 @@ fn band(weight: [[f64; 2]; 3]) -> Vec<Harmonic<3>> {
 /// The bench's sea: its ship motion's weights.
 const SEA: [[f64; 2]; 3] = [[0.01, 0.003], [0.0005, 0.0001], [0.0002, -0.0003]];
 
-/// The ship's motion: the sea's components on `store`, or still water.
-fn ship_source<'a>(sea: bool, components: &'a [Harmonic<3>], store: &'a mut [PhasorSlot]) -> ShipSource<'a> {
+/// The ship's motion: the sea's components on `store` and `state`, or still water.
+fn ship_source<'a>(
+    sea: bool,
+    components: &'a [Harmonic<3>],
+    store: &'a mut [PhasorSlot],
+    state: &'a mut CursorState<3>,
+) -> ShipSource<'a> {
     if sea {
-        ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(components).unwrap(), store).unwrap())
+        ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(components).unwrap(), store, state).unwrap())
     } else {
         ShipSource::STILL
     }
@@ -74,8 +79,9 @@ fn run<C: Controller>(law: &C, timing: ControlTiming, steps: usize, sea: bool, h
     let reference = ReferenceSource::Shaped(fig5_plan());
     let components = band(SEA);
     let mut store = vec![PhasorSlot::EMPTY; components.len()];
+    let mut state = CursorState::EMPTY;
     let mut d = Disturbances {
-        ship: ship_source(sea, &components, &mut store),
+        ship: ship_source(sea, &components, &mut store, &mut state),
         payload_force: PayloadForce::none(),
     };
     let config = config(timing, dt);
@@ -104,13 +110,16 @@ fn run_landing(timing: ControlTiming, steps: usize, sea: bool, hw: &str, dt: f64
     // The deck: the same band of frequencies, other weights.
     let deck = band([[0.002, 0.001], [0.001, -0.002], [0.012, 0.004]]);
     let mut store = vec![PhasorSlot::EMPTY; components.len()];
+    let mut state = CursorState::EMPTY;
     let mut deck_store = vec![PhasorSlot::EMPTY; deck.len()];
+    let mut deck_state = CursorState::EMPTY;
     let mut d = Disturbances {
-        ship: ship_source(sea, &components, &mut store),
+        ship: ship_source(sea, &components, &mut store, &mut state),
         payload_force: PayloadForce::none(),
     };
     let config = config(timing, dt);
-    let cursor = HarmonicCursor::new(HarmonicSum::new(&deck).unwrap(), &mut deck_store).unwrap();
+    let cursor =
+        HarmonicCursor::new(HarmonicSum::new(&deck).unwrap(), &mut deck_store, &mut deck_state).unwrap();
     let watch = LandingWatch::new(
         CraneParams::PAPER,
         DeckMotion::Waves(cursor),

@@ -10,8 +10,9 @@
 //! and whether the episode ended. An `EpisodeBatch` steps many in parallel threads with the GIL
 //! released; each episode runs the same code as alone, so the trajectories are identical.
 //!
-//! The sea's phasor cursor is put away between calls ([`CursorState`]) and resumed, so that an
-//! episode stepped period by period reads the very numbers a whole run reads.
+//! The sea's cursor keeps its phasors and state in the episode's storage between calls
+//! ([`CursorStorage`]) and resumes from it, so that an episode stepped period by period reads
+//! the very numbers a whole run reads, without copying the cursor's kilobyte of state.
 
 use crate::arrays::{array, step_vector, table, vector, FloatArray};
 use crate::errors::invalid;
@@ -19,13 +20,13 @@ use crate::interrupt::{
     run_holding_gil, run_on_caller, run_split, signal_before_return, StopFlag, SHORT_STEPS, SPLIT_ABOVE_STEPS,
 };
 use crate::run::{batch_threads, pool, signal, OwnedShip, PyRunDescription, RunData};
+use crate::sources::CursorStorage;
 use nalgebra::Vector3;
 use numpy::{PyArray1, PyReadonlyArray1};
 use offshore_crane_core::closed_loop::{ControlTiming, SampledStepper};
 use offshore_crane_core::control::{Controller, Law};
 use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::signal::force::ForcePart;
-use offshore_crane_core::signal::harmonic::{CursorState, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{ActuatedReference, Divergence, Error, ShipMotion, ShipSource, State};
@@ -99,26 +100,21 @@ struct Step {
 /// Where the signal generators' cursors were left between calls.
 #[derive(Clone)]
 struct Cursors {
-    sea: Vec<PhasorSlot>,
-    sea_cursor: Option<CursorState<3>>,
+    sea: CursorStorage<3>,
     /// A measured record's last interval (its search hint).
     record_interval: usize,
-    gusts: Vec<Vec<PhasorSlot>>,
-    gust_cursors: Vec<Option<CursorState<1>>>,
+    gusts: Vec<CursorStorage<1>>,
 }
 
 impl Cursors {
     fn new(data: &RunData) -> Cursors {
         let sea = match &data.ship {
-            OwnedShip::Waves(c) => vec![PhasorSlot::EMPTY; c.len()],
-            OwnedShip::Record(..) | OwnedShip::Sampled(_) => Vec::new(),
+            OwnedShip::Waves(c) => CursorStorage::new(c.len()),
+            OwnedShip::Record(..) | OwnedShip::Sampled(_) => CursorStorage::default(),
         };
-        let gusts = data.force_parts.iter().map(|p| p.storage()).collect::<Vec<_>>();
         Cursors {
-            gust_cursors: vec![None; gusts.len()],
-            gusts,
+            gusts: data.force_parts.iter().map(|p| p.storage()).collect(),
             sea,
-            sea_cursor: None,
             record_interval: 0,
         }
     }
@@ -131,10 +127,7 @@ impl Cursors {
         f: impl FnOnce(&mut Disturbances<'_>) -> Result<R, Error>,
     ) -> Result<R, Error> {
         let ship = match &data.ship {
-            OwnedShip::Waves(c) => ShipSource::Waves(match self.sea_cursor {
-                None => HarmonicCursor::new(HarmonicSum::new(c)?, &mut self.sea)?,
-                Some(state) => HarmonicCursor::resume(c, &mut self.sea, state)?,
-            }),
+            OwnedShip::Waves(c) => ShipSource::Waves(self.sea.cursor(c)?),
             // Checked whole when the description was built; resumed where it was left.
             OwnedShip::Record(t, r) => ShipSource::Record(ShipRecord::resume(t, r, self.record_interval)),
             OwnedShip::Sampled(v) => ShipSource::Sampled(signal(v)),
@@ -143,8 +136,7 @@ impl Cursors {
             .force_parts
             .iter()
             .zip(self.gusts.iter_mut())
-            .zip(self.gust_cursors.iter())
-            .map(|((p, s), state)| p.view(s, *state))
+            .map(|(p, s)| p.view(s))
             .collect::<Result<Vec<ForcePart<'_>>, Error>>()?;
         let mut d = Disturbances {
             ship,
@@ -154,15 +146,9 @@ impl Cursors {
             },
         };
         let out = f(&mut d);
-        match &d.ship {
-            ShipSource::Waves(c) => self.sea_cursor = Some(c.state()),
-            ShipSource::Record(r) => self.record_interval = r.state(),
-            ShipSource::Sampled(_) => {}
-        }
-        for (part, state) in d.payload_force.parts.iter().zip(self.gust_cursors.iter_mut()) {
-            if let ForcePart::Wind(w) = part {
-                *state = Some(w.gust.state());
-            }
+        // The cursors' states are in their storage already; a record keeps its search hint.
+        if let ShipSource::Record(r) = &d.ship {
+            self.record_interval = r.state();
         }
         out
     }

@@ -122,8 +122,9 @@ impl PyWaveMotion {
     fn sample<'py>(&self, py: Python<'py>, t: FloatArray<'py>) -> PyResult<Bound<'py, PyAny>> {
         let t = times("t", &t)?;
         let sum = HarmonicSum::new(&self.components).map_err(|e| to_py(e, "WaveMotion"))?;
-        let mut store = vec![PhasorSlot::EMPTY; self.components.len()];
-        let mut cursor = HarmonicCursor::new(sum, &mut store).map_err(|e| to_py(e, "WaveMotion"))?;
+        let (mut store, mut state) = (vec![PhasorSlot::EMPTY; self.components.len()], CursorState::EMPTY);
+        let mut cursor =
+            HarmonicCursor::new(sum, &mut store, &mut state).map_err(|e| to_py(e, "WaveMotion"))?;
         let mut out = Vec::with_capacity(9 * t.len());
         for &ti in &t {
             let [z, phi, psi] = cursor.at(ti).map_err(|e| to_py(e, "WaveMotion"))?;
@@ -345,6 +346,48 @@ impl PyRopeScheduledQuintic {
     }
 }
 
+/// A harmonic cursor's storage between uses: its phasors, its state, and whether a cursor has
+/// used them, so that the next resumes where the last left off (an environment's period, a
+/// run's whole length) without copying the state (`CursorState`, about 1 kB for the sea).
+#[derive(Clone, Debug)]
+pub(crate) struct CursorStorage<const C: usize> {
+    phasors: Vec<PhasorSlot>,
+    state: CursorState<C>,
+    used: bool,
+}
+
+impl<const C: usize> Default for CursorStorage<C> {
+    /// Storage for a sum of no components.
+    fn default() -> Self {
+        CursorStorage::new(0)
+    }
+}
+
+impl<const C: usize> CursorStorage<C> {
+    /// Storage for a sum of `components` components.
+    pub(crate) fn new(components: usize) -> Self {
+        CursorStorage {
+            phasors: vec![PhasorSlot::EMPTY; components],
+            state: CursorState::EMPTY,
+            used: false,
+        }
+    }
+
+    /// A cursor over `components` (always the same ones for one storage): new at the first
+    /// use, then resumed where the last one left off.
+    pub(crate) fn cursor<'a>(
+        &'a mut self,
+        components: &'a [Harmonic<C>],
+    ) -> Result<HarmonicCursor<'a, C>, Error> {
+        if self.used {
+            return HarmonicCursor::resume(components, &mut self.phasors, &mut self.state);
+        }
+        let sum = HarmonicSum::new(components)?;
+        self.used = true;
+        HarmonicCursor::new(sum, &mut self.phasors, &mut self.state)
+    }
+}
+
 /// A force part as a run keeps it (owning its data).
 #[derive(Clone, Debug)]
 pub(crate) enum OwnedForcePart {
@@ -372,20 +415,16 @@ pub(crate) enum OwnedForcePart {
 
 impl OwnedForcePart {
     /// Phasor storage the part needs while it runs (none but for wind).
-    pub(crate) fn storage(&self) -> Vec<PhasorSlot> {
+    pub(crate) fn storage(&self) -> CursorStorage<1> {
         match self {
-            OwnedForcePart::Wind { gust, .. } => vec![PhasorSlot::EMPTY; gust.len()],
-            _ => Vec::new(),
+            OwnedForcePart::Wind { gust, .. } => CursorStorage::new(gust.len()),
+            _ => CursorStorage::default(),
         }
     }
 
-    /// The core's view of the part, with its phasors in `store`; a wind gust's cursor is new,
-    /// or resumed from `gust_state` (taken from the view over the same store).
-    pub(crate) fn view<'a>(
-        &'a self,
-        store: &'a mut [PhasorSlot],
-        gust_state: Option<CursorState<1>>,
-    ) -> Result<ForcePart<'a>, Error> {
+    /// The core's view of the part, its generator's cursor on `store` (new on the store's first
+    /// view, resumed where the last one left it after).
+    pub(crate) fn view<'a>(&'a self, store: &'a mut CursorStorage<1>) -> Result<ForcePart<'a>, Error> {
         Ok(match self {
             OwnedForcePart::Pulse {
                 time,
@@ -409,10 +448,7 @@ impl OwnedForcePart {
                 drag_factor,
                 direction,
             } => ForcePart::Wind(WindGust {
-                gust: match gust_state {
-                    None => HarmonicCursor::new(HarmonicSum::new(gust)?, store)?,
-                    Some(state) => HarmonicCursor::resume(gust, store, state)?,
-                },
+                gust: store.cursor(gust)?,
                 mean_speed: *mean_speed,
                 drag_factor: *drag_factor,
                 direction: *direction,
@@ -439,7 +475,7 @@ fn force3(name: &str, f: &FloatArray<'_>) -> PyResult<Vector3<f64>> {
 
 fn checked(part: OwnedForcePart) -> PyResult<PyForcePart> {
     let mut store = part.storage();
-    part.view(&mut store, None)
+    part.view(&mut store)
         .and_then(|p| match &p {
             // A series is checked for coverage when a run uses it; here only its data.
             ForcePart::Series { times, .. } => {
@@ -531,10 +567,7 @@ impl PyForcePart {
     fn sample<'py>(&self, py: Python<'py>, t: FloatArray<'py>) -> PyResult<Bound<'py, PyAny>> {
         let t = times("t", &t)?;
         let mut store = self.inner.storage();
-        let mut part = self
-            .inner
-            .view(&mut store, None)
-            .map_err(|e| to_py(e, "ForcePart"))?;
+        let mut part = self.inner.view(&mut store).map_err(|e| to_py(e, "ForcePart"))?;
         if let (ForcePart::Series { .. }, Some(a), Some(b)) = (
             &part,
             t.iter().copied().reduce(f64::min),

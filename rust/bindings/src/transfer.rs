@@ -6,9 +6,9 @@ use crate::arrays::{array, table, FloatArray};
 use crate::errors::{invalid, to_py};
 use crate::hardware::channels;
 use crate::params::PyCraneParams;
-use crate::sources::{PyShipRecord, PyWaveMotion};
+use crate::sources::{CursorStorage, PyShipRecord, PyWaveMotion};
 use offshore_crane_core::sensor::{Channel, MotionUnits};
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::harmonic::Harmonic;
 use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::touchdown::{AfterTouchdown, Contact, DeckMotion, LandingWatch};
 use offshore_crane_core::{CraneParams, EquationsOfMotion, Error, ShipMotion, State};
@@ -38,11 +38,11 @@ pub(crate) struct OwnedLanding {
 }
 
 impl OwnedLanding {
-    /// Phasor storage for the deck's generator (empty unless it is one).
-    pub(crate) fn storage(&self) -> Vec<PhasorSlot> {
+    /// Storage for the deck's generator (empty unless it is one).
+    pub(crate) fn storage(&self) -> CursorStorage<3> {
         match &self.deck {
-            OwnedDeck::Waves(c) => vec![PhasorSlot::EMPTY; c.len()],
-            OwnedDeck::Still | OwnedDeck::Record { .. } => Vec::new(),
+            OwnedDeck::Waves(c) => CursorStorage::new(c.len()),
+            OwnedDeck::Still | OwnedDeck::Record { .. } => CursorStorage::default(),
         }
     }
 
@@ -58,11 +58,11 @@ impl OwnedLanding {
     pub(crate) fn watch<'a>(
         &'a self,
         plant: CraneParams,
-        store: &'a mut [PhasorSlot],
+        store: &'a mut CursorStorage<3>,
     ) -> Result<LandingWatch<'a>, Error> {
         let deck = match &self.deck {
             OwnedDeck::Still => DeckMotion::Still,
-            OwnedDeck::Waves(c) => DeckMotion::Waves(HarmonicCursor::new(HarmonicSum::new(c)?, store)?),
+            OwnedDeck::Waves(c) => DeckMotion::Waves(store.cursor(c)?),
             OwnedDeck::Record { times, rows, lever } => DeckMotion::Record {
                 record: ShipRecord::new(times, rows)?,
                 lever: *lever,

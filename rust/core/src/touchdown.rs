@@ -474,7 +474,7 @@ mod tests {
         Ok(())
     }
 
-    use crate::signal::harmonic::{Harmonic, HarmonicSum, PhasorSlot};
+    use crate::signal::harmonic::{CursorState, Harmonic, HarmonicSum, PhasorSlot};
 
     /// The deck heaving as `a sin(w t)` (one component: Re(-i a e^{i w t})).
     fn heaving(a: f64, w: f64) -> [Harmonic<3>; 1] {
@@ -505,7 +505,8 @@ mod tests {
         let (a, w, v, bottom) = (0.3, 0.9, 0.4, 0.5);
         let components = heaving(a, w);
         let mut store = [PhasorSlot::EMPTY; 1];
-        let cursor = HarmonicCursor::new(HarmonicSum::new(&components)?, &mut store)?;
+        let mut state = CursorState::EMPTY;
+        let cursor = HarmonicCursor::new(HarmonicSum::new(&components)?, &mut store, &mut state)?;
         let plant = CraneParams::PAPER;
         let mut watch = LandingWatch::new(
             plant,
@@ -558,7 +559,8 @@ mod tests {
         let l = plant.height() - bottom - 0.1;
         let components = heaving(a, w);
         let mut store = [PhasorSlot::EMPTY; 1];
-        let cursor = HarmonicCursor::new(HarmonicSum::new(&components)?, &mut store)?;
+        let mut state = CursorState::EMPTY;
+        let cursor = HarmonicCursor::new(HarmonicSum::new(&components)?, &mut store, &mut state)?;
         let mut watch = LandingWatch::new(
             plant,
             DeckMotion::Waves(cursor),

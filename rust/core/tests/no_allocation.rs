@@ -18,7 +18,7 @@ use offshore_crane_core::control::{
 use offshore_crane_core::metrics::{MetricsAccumulator, MetricsSpec};
 use offshore_crane_core::open_loop::{integrate_forces, integrate_prescribed_motion, Disturbances};
 use offshore_crane_core::signal::force::{ForcePart, PulseShape, WindGust};
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::harmonic::{CursorState, Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{
@@ -209,6 +209,7 @@ fn generated_signals_and_streamed_metrics_allocate_nothing() {
             weight: [[0.05, 0.01]],
         })
         .collect();
+    let (mut sea_state, mut gust_state) = (CursorState::EMPTY, CursorState::EMPTY);
     let (mut sea_store, mut gust_store) = (
         vec![PhasorSlot::EMPTY; sea.len()],
         vec![PhasorSlot::EMPTY; gust.len()],
@@ -250,14 +251,14 @@ fn generated_signals_and_streamed_metrics_allocate_nothing() {
             forces: &series_forces,
         },
         ForcePart::Wind(WindGust {
-            gust: HarmonicCursor::new(gust_sum, &mut gust_store).unwrap(),
+            gust: HarmonicCursor::new(gust_sum, &mut gust_store, &mut gust_state).unwrap(),
             mean_speed: 8.0,
             drag_factor: 11.0,
             direction: [0.6, 0.8],
         }),
     ];
     let mut disturbances = Disturbances {
-        ship: ShipSource::Waves(HarmonicCursor::new(sea_sum, &mut sea_store).unwrap()),
+        ship: ShipSource::Waves(HarmonicCursor::new(sea_sum, &mut sea_store, &mut sea_state).unwrap()),
         payload_force: PayloadForce {
             sampled: Signal::Constant(Vector3::zeros()),
             parts: &mut parts,
@@ -309,6 +310,7 @@ fn watching_a_landing_allocates_nothing() {
     let (dt, steps) = (1e-3, 3000);
     let deck = band([[0.001, 0.0], [0.0, 0.001], [0.02, -0.01]]);
     let mut store = vec![PhasorSlot::EMPTY; deck.len()];
+    let mut state = CursorState::EMPTY;
     // The load paid out from 5 m at 2 m/s (a sampled reference), the deck 3 m below the
     // trolley's rail, a 1 m box: it touches down in the run.
     let reference: Vec<ActuatedReference> = (0..=2 * steps)
@@ -326,7 +328,7 @@ fn watching_a_landing_allocates_nothing() {
         motion_reference_unit: true,
     };
     let start = State::at_rest([0.0, 0.0, 5.0, 0.0, 0.0]);
-    let cursor = HarmonicCursor::new(HarmonicSum::new(&deck).unwrap(), &mut store).unwrap();
+    let cursor = HarmonicCursor::new(HarmonicSum::new(&deck).unwrap(), &mut store, &mut state).unwrap();
     let watch = LandingWatch::new(
         params,
         DeckMotion::Waves(cursor),

@@ -19,7 +19,7 @@ use offshore_crane_core::metrics::{MetricsAccumulator, MetricsSpec};
 use offshore_crane_core::model::{self, EquationsOfMotion};
 use offshore_crane_core::open_loop::Disturbances;
 use offshore_crane_core::signal::force::{ForcePart, PulseShape};
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::harmonic::{CursorState, Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipMotion, ShipSource, Signal, State};
@@ -129,7 +129,8 @@ proptest! {
         match HarmonicSum::new(&comps) {
             Ok(sum) => {
                 let mut store = vec![PhasorSlot::EMPTY; comps.len()];
-                let mut cursor = HarmonicCursor::new(sum, &mut store).unwrap();
+                let mut state = CursorState::EMPTY;
+                let mut cursor = HarmonicCursor::new(sum, &mut store, &mut state).unwrap();
                 for &t in &times {
                     match cursor.at(t) {
                         // An accepted sum's values are finite (its scale is bounded).

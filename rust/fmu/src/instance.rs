@@ -65,7 +65,25 @@ struct PlantRun {
     start: StageInputs,
     ship: ShipFrom,
     phasors: Vec<PhasorSlot>,
-    cursor: Option<CursorState<3>>,
+    /// The sea cursor's state, kept here between stages and steps (resumed, not copied).
+    cursor: CursorState<3>,
+    /// Whether a cursor has used `phasors` and `cursor` (the next resumes it).
+    cursor_used: bool,
+}
+
+/// The sea's cursor on a run's storage: new at its first use, resumed after.
+fn sea_cursor<'a>(
+    sea: &'a [Harmonic<3>],
+    phasors: &'a mut [PhasorSlot],
+    state: &'a mut CursorState<3>,
+    used: &mut bool,
+) -> Outcome<HarmonicCursor<'a, 3>> {
+    if *used {
+        return HarmonicCursor::resume(sea, phasors, state).map_err(core);
+    }
+    let sum = HarmonicSum::new(sea).map_err(core)?;
+    *used = true;
+    HarmonicCursor::new(sum, phasors, state).map_err(core)
 }
 
 /// The controller before and after the current sample, in two slots so that a sample is
@@ -522,7 +540,8 @@ impl Instance {
             start: StageInputs::still(&params),
             ship,
             phasors: vec![PhasorSlot::EMPTY; self.sea.len()],
-            cursor: None,
+            cursor: CursorState::EMPTY,
+            cursor_used: false,
         };
         run.start = self.stage(&mut run, 0, 0.0)?;
         EquationsOfMotion::on_rail(&params, &state, &run.start.rail)
@@ -535,18 +554,13 @@ impl Instance {
     fn stage(&self, run: &mut PlantRun, i: usize, offset: f64) -> Outcome<StageInputs> {
         match run.ship {
             ShipFrom::Sea => {
-                let mut cursor = match run.cursor {
-                    None => HarmonicCursor::new(HarmonicSum::new(&self.sea).map_err(core)?, &mut run.phasors),
-                    Some(state) => HarmonicCursor::resume(&self.sea, &mut run.phasors, state),
-                }
-                .map_err(core)?;
-                let inputs = sea_stage(
+                let mut cursor =
+                    sea_cursor(&self.sea, &mut run.phasors, &mut run.cursor, &mut run.cursor_used)?;
+                sea_stage(
                     &run.params,
                     &mut cursor,
                     half_step_time(self.start_time, run.dt, i),
-                );
-                run.cursor = Some(cursor.state());
-                inputs
+                )
             }
             ship => self.stage_without_sea(&run.params, run.dt, ship, i, offset),
         }
@@ -603,8 +617,7 @@ impl Instance {
         }
         let (t0, dt) = (self.start_time, run.dt);
         if let ShipFrom::Sea = run.ship {
-            // One cursor over the whole communication step, put away at its end (resumed at
-            // every stage it copied its interval's polynomials twice a step).
+            // One cursor over the whole communication step, its state in the run's storage.
             let PlantRun {
                 params,
                 state,
@@ -612,18 +625,13 @@ impl Instance {
                 steps,
                 phasors,
                 cursor: kept,
+                cursor_used,
                 ..
             } = run;
-            let mut cursor = match *kept {
-                None => HarmonicCursor::new(HarmonicSum::new(&self.sea).map_err(core)?, phasors),
-                Some(s) => HarmonicCursor::resume(&self.sea, phasors, s),
-            }
-            .map_err(core)?;
-            let result = take_steps(params, dt, t0, n as u64, &u, state, start, steps, |i, _| {
+            let mut cursor = sea_cursor(&self.sea, phasors, kept, cursor_used)?;
+            return take_steps(params, dt, t0, n as u64, &u, state, start, steps, |i, _| {
                 sea_stage(params, &mut cursor, half_step_time(t0, dt, i))
             });
-            *kept = Some(cursor.state());
-            return result;
         }
         let (
             from,

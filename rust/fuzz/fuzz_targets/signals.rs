@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::Sample;
 use offshore_crane_core::metrics::{MetricsAccumulator, MetricsSpec};
 use offshore_crane_core::signal::force::{ForcePart, PulseShape};
-use offshore_crane_core::signal::harmonic::{Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
+use offshore_crane_core::signal::harmonic::{CursorState, Harmonic, HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::reference::ShapedQuintic;
 use offshore_crane_core::ReferenceSource;
 
@@ -25,7 +25,8 @@ fuzz_target!(|data: &[u8]| {
     let times: [f64; 6] = f.array();
     if let Ok(sum) = HarmonicSum::new(&comps) {
         let mut store = vec![PhasorSlot::EMPTY; comps.len()];
-        if let Ok(mut c) = HarmonicCursor::new(sum, &mut store) {
+        let mut state = CursorState::EMPTY;
+        if let Ok(mut c) = HarmonicCursor::new(sum, &mut store, &mut state) {
             for t in times {
                 let _ = c.at(t);
             }

@@ -4,7 +4,7 @@
 use super::signals::{signal, OwnedReference, OwnedShip};
 use super::ROW_FLOATS;
 use crate::interrupt::StopFlag;
-use crate::sources::OwnedForcePart;
+use crate::sources::{CursorStorage, OwnedForcePart};
 use crate::transfer::{LandingReport, OwnedLanding};
 use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming};
@@ -16,7 +16,6 @@ use offshore_crane_core::model::EquationsOfMotion;
 use offshore_crane_core::open_loop::integrate_prescribed_motion_into;
 use offshore_crane_core::record::{Recorder, RunStatus, Sample};
 use offshore_crane_core::signal::force::ForcePart;
-use offshore_crane_core::signal::harmonic::{HarmonicCursor, HarmonicSum, PhasorSlot};
 use offshore_crane_core::signal::measured::ShipRecord;
 use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::touchdown::LandingWatch;
@@ -160,23 +159,22 @@ impl RunData {
         &self,
         f: impl FnOnce(&ReferenceSource<'_>, &ReferenceSource<'_>, &mut Disturbances<'_>) -> Result<R, Error>,
     ) -> Result<R, Error> {
-        let mut sea_store: Vec<PhasorSlot> = match &self.ship {
-            OwnedShip::Waves(c) => vec![PhasorSlot::EMPTY; c.len()],
-            OwnedShip::Sampled(_) | OwnedShip::Record(..) => Vec::new(),
+        let mut sea_store = match &self.ship {
+            OwnedShip::Waves(c) => CursorStorage::<3>::new(c.len()),
+            OwnedShip::Sampled(_) | OwnedShip::Record(..) => CursorStorage::default(),
         };
         let ship = match &self.ship {
-            OwnedShip::Waves(c) => {
-                ShipSource::Waves(HarmonicCursor::new(HarmonicSum::new(c)?, &mut sea_store)?)
-            }
+            OwnedShip::Waves(c) => ShipSource::Waves(sea_store.cursor(c)?),
             OwnedShip::Record(t, r) => ShipSource::Record(ShipRecord::new(t, r)?),
             OwnedShip::Sampled(v) => ShipSource::Sampled(signal(v)),
         };
-        let mut stores: Vec<Vec<PhasorSlot>> = self.force_parts.iter().map(OwnedForcePart::storage).collect();
+        let mut stores: Vec<CursorStorage<1>> =
+            self.force_parts.iter().map(OwnedForcePart::storage).collect();
         let mut parts: Vec<ForcePart<'_>> = self
             .force_parts
             .iter()
             .zip(stores.iter_mut())
-            .map(|(p, s)| p.view(s, None))
+            .map(|(p, s)| p.view(s))
             .collect::<Result<_, _>>()?;
         let mut disturbances = Disturbances {
             ship,

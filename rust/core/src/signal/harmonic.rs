@@ -282,8 +282,11 @@ impl PhasorSlot {
     };
 }
 
-/// A [`HarmonicCursor`] put away: its node spacing, the node its phasors are at and the
-/// polynomials of its current interval (the phasors stay in their storage).
+/// What a [`HarmonicCursor`] keeps besides its phasors, in storage of the caller's: its node
+/// spacing, the node its phasors are at and the polynomials of its current interval (about
+/// 1 kB for three channels). Kept by the caller, a cursor can be dropped and
+/// [`resumed`](HarmonicCursor::resume) without copying it (an environment stepped one control
+/// period per call rebuilt and put away a copy every period: 740 of its 6266 instructions).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CursorState<const C: usize> {
     spacing: f64,
@@ -293,29 +296,41 @@ pub struct CursorState<const C: usize> {
     polynomials: Coefficients<C>,
 }
 
+impl<const C: usize> CursorState<C> {
+    /// Storage before its first cursor ([`HarmonicCursor::new`] fills it).
+    pub const EMPTY: CursorState<C> = CursorState {
+        spacing: 0.0,
+        phasor_node: None,
+        interval: None,
+        right: [[0.0; DERIVATIVES]; C],
+        polynomials: [[[0.0; 3]; C]; COEFFICIENTS],
+    };
+}
+
 /// Evaluates a [`HarmonicSum`] at a sequence of times, interpolating between nodes.
 ///
 /// It keeps the phasors of the last node it computed in caller-provided storage (one
-/// [`PhasorSlot`] per component) and the interpolating polynomials of the current node interval,
-/// so a forward sweep costs one node evaluation per h and a few Horner steps per time.
+/// [`PhasorSlot`] per component) and the interpolating polynomials of the current node interval
+/// in a [`CursorState`] of the caller's, so a forward sweep costs one node evaluation per h and
+/// a few Horner steps per time.
 #[derive(Debug)]
 pub struct HarmonicCursor<'a, const C: usize> {
     sum: HarmonicSum<'a, C>,
     phasors: &'a mut [PhasorSlot],
-    /// The node the phasors are at (None before the first).
-    phasor_node: Option<i64>,
-    /// The left node of the interval whose polynomials are held.
-    interval: Option<i64>,
-    /// Derivatives 0..DERIVATIVES at the interval's right node, kept for the next interval.
-    right: [[f64; DERIVATIVES]; C],
-    /// The polynomials of f, f' and f'' of every channel over the interval.
-    polynomials: Coefficients<C>,
+    /// The node the phasors are at (None before the first), the interval whose polynomials are
+    /// held, the derivatives at its right node (kept for the next interval), and the
+    /// polynomials of f, f' and f'' of every channel over it.
+    state: &'a mut CursorState<C>,
 }
 
 impl<'a, const C: usize> HarmonicCursor<'a, C> {
     /// A cursor over `sum` with storage for its phasors (`phasors.len()` must equal the
-    /// number of components).
-    pub fn new(sum: HarmonicSum<'a, C>, phasors: &'a mut [PhasorSlot]) -> Result<Self, Error> {
+    /// number of components) and for its state (overwritten).
+    pub fn new(
+        sum: HarmonicSum<'a, C>,
+        phasors: &'a mut [PhasorSlot],
+        state: &'a mut CursorState<C>,
+    ) -> Result<Self, Error> {
         if phasors.len() != sum.components.len() {
             return Err(Error::LengthMismatch {
                 name: "harmonic phasor storage",
@@ -331,14 +346,11 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
                 scales: derivative_scales(c.omega),
             };
         }
-        Ok(HarmonicCursor {
-            sum,
-            phasors,
-            phasor_node: None,
-            interval: None,
-            right: [[0.0; DERIVATIVES]; C],
-            polynomials: [[[0.0; 3]; C]; COEFFICIENTS],
-        })
+        *state = CursorState {
+            spacing: sum.spacing,
+            ..CursorState::EMPTY
+        };
+        Ok(HarmonicCursor { sum, phasors, state })
     }
 
     /// The sum being evaluated.
@@ -346,27 +358,13 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
         &self.sum
     }
 
-    /// What the cursor holds besides its storage, to [`resume`](HarmonicCursor::resume) it
-    /// later (an environment stepped one control period per call keeps this between calls
-    /// instead of a borrow of its own storage).
-    pub fn state(&self) -> CursorState<C> {
-        CursorState {
-            spacing: self.sum.spacing,
-            phasor_node: self.phasor_node,
-            interval: self.interval,
-            right: self.right,
-            polynomials: self.polynomials,
-        }
-    }
-
-    /// The cursor again, from the components and phasor storage it had when `state` was
-    /// taken (the components were validated then; the storage must be the one it used,
-    /// untouched meanwhile). It then gives, bit for bit, what the cursor would have given had
-    /// it never been put away.
+    /// The cursor again, from the components, phasor storage and state it had (the components
+    /// were validated then; the storage must be the one it used, untouched meanwhile). It then
+    /// gives, bit for bit, what the cursor would have given had it never been dropped.
     pub fn resume(
         components: &'a [Harmonic<C>],
         phasors: &'a mut [PhasorSlot],
-        state: CursorState<C>,
+        state: &'a mut CursorState<C>,
     ) -> Result<Self, Error> {
         if phasors.len() != components.len() {
             return Err(Error::LengthMismatch {
@@ -381,10 +379,7 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
                 spacing: state.spacing,
             },
             phasors,
-            phasor_node: state.phasor_node,
-            interval: state.interval,
-            right: state.right,
-            polynomials: state.polynomials,
+            state,
         })
     }
 
@@ -393,7 +388,7 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
     fn phasors_at(&mut self, m: i64) {
         let h = self.sum.spacing;
         let base = m.div_euclid(RESYNC) * RESYNC;
-        let from = match self.phasor_node {
+        let from = match self.state.phasor_node {
             Some(p) if p < m && p >= base => p,
             _ => {
                 let t = base as f64 * h;
@@ -410,7 +405,7 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
                 z.phasor = [zr * rr - zi * ri, zr * ri + zi * rr];
             }
         }
-        self.phasor_node = Some(m);
+        self.state.phasor_node = Some(m);
     }
 
     fn node(&mut self, m: i64) -> [[f64; DERIVATIVES]; C] {
@@ -428,8 +423,8 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
     }
 
     fn enter(&mut self, m: i64) {
-        let left = match self.interval {
-            Some(prev) if prev + 1 == m => self.right,
+        let left = match self.state.interval {
+            Some(prev) if prev + 1 == m => self.state.right,
             _ => self.node(m),
         };
         let right = self.node(m + 1);
@@ -438,15 +433,15 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
             // f^(n) is interpolated on its derivatives 0..=ORDER, the node's n..=n + ORDER.
             for n in 0..3 {
                 let p = hermite(l, r, n, h);
-                for (k, ck) in self.polynomials.iter_mut().zip(p) {
+                for (k, ck) in self.state.polynomials.iter_mut().zip(p) {
                     if let Some(slot) = k.get_mut(c).and_then(|channel| channel.get_mut(n)) {
                         *slot = ck;
                     }
                 }
             }
         }
-        self.right = right;
-        self.interval = Some(m);
+        self.state.right = right;
+        self.state.interval = Some(m);
     }
 
     /// `[f, f', f'']` of every channel at time t (s, finite).
@@ -472,13 +467,13 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
             });
         }
         let m = libm::floor(position) as i64;
-        if self.interval != Some(m) {
+        if self.state.interval != Some(m) {
             self.enter(m);
         }
         let s = position - m as f64;
         // p is in s = (t - t_m) / h: d/dt = (1/h) d/ds is already folded into the data.
         let mut out = [[0.0; 3]; C];
-        for k in self.polynomials.iter().rev() {
+        for k in self.state.polynomials.iter().rev() {
             for (o, ck) in out.as_flattened_mut().iter_mut().zip(k.as_flattened()) {
                 *o = *o * s + ck;
             }
@@ -523,7 +518,8 @@ mod tests {
         let sum = HarmonicSum::new(&comps).unwrap();
         assert!((sum.spacing() - KAPPA / 4.2).abs() < 1e-12);
         let mut store = [PhasorSlot::EMPTY; 40];
-        let mut cursor = HarmonicCursor::new(sum, &mut store).unwrap();
+        let mut state = CursorState::EMPTY;
+        let mut cursor = HarmonicCursor::new(sum, &mut store, &mut state).unwrap();
         let mut worst: f64 = 0.0;
         for k in 0..20_000 {
             let t = -3.0 + k as f64 * 0.00731;
@@ -605,12 +601,13 @@ mod tests {
         let comps = sea();
         let sum = HarmonicSum::new(&comps).unwrap();
         let (mut a, mut b) = ([PhasorSlot::EMPTY; 40], [PhasorSlot::EMPTY; 40]);
-        let mut forward = HarmonicCursor::new(sum, &mut a).unwrap();
+        let (mut sa, mut sb) = (CursorState::EMPTY, CursorState::EMPTY);
+        let mut forward = HarmonicCursor::new(sum, &mut a, &mut sa).unwrap();
         // Nodes are 0.26 s apart and the phasors resynchronised every 64 (16.8 s): the times
         // cross several resynchronisation blocks, on both sides of 0.
         let times: [f64; 10] = [-40.0, -17.0, 0.5, 1.7, 2.31, 2.32, 9.9, 10.0, 17.3, 55.0];
         let ahead: [[[f64; 3]; 3]; 10] = core::array::from_fn(|i| forward.at(times[i]).unwrap());
-        let mut jumping = HarmonicCursor::new(sum, &mut b).unwrap();
+        let mut jumping = HarmonicCursor::new(sum, &mut b, &mut sb).unwrap();
         for i in [9usize, 0, 5, 3, 8, 1, 6, 4, 7, 2] {
             assert_eq!(jumping.at(times[i]).unwrap(), ahead[i], "t = {}", times[i]);
         }
@@ -621,16 +618,17 @@ mod tests {
         let comps = sea();
         let sum = HarmonicSum::new(&comps).unwrap();
         let (mut a, mut b) = ([PhasorSlot::EMPTY; 40], [PhasorSlot::EMPTY; 40]);
-        let mut straight = HarmonicCursor::new(sum, &mut a).unwrap();
-        let mut state = HarmonicCursor::new(sum, &mut b).unwrap().state();
-        // 3000 times over 45 s: past two resynchronisations (every 64 nodes, 16.8 s).
+        let (mut sa, mut state) = (CursorState::EMPTY, CursorState::EMPTY);
+        let mut straight = HarmonicCursor::new(sum, &mut a, &mut sa).unwrap();
+        HarmonicCursor::new(sum, &mut b, &mut state).unwrap();
+        // 3000 times over 45 s: past two resynchronisations (every 64 nodes, 16.8 s), a cursor
+        // dropped and resumed from its storage at each.
         for k in 0..3000 {
             let t = k as f64 * 0.015;
-            let mut resumed = HarmonicCursor::resume(&comps, &mut b, state).unwrap();
+            let mut resumed = HarmonicCursor::resume(&comps, &mut b, &mut state).unwrap();
             assert_eq!(resumed.at(t).unwrap(), straight.at(t).unwrap(), "t = {t}");
-            state = resumed.state();
         }
-        assert!(HarmonicCursor::resume(&comps, &mut [PhasorSlot::EMPTY; 3], state).is_err());
+        assert!(HarmonicCursor::resume(&comps, &mut [PhasorSlot::EMPTY; 3], &mut state).is_err());
     }
 
     #[test]
@@ -658,8 +656,9 @@ mod tests {
             omega: 100.0,
             weight: [[0.99e286, 0.0], [0.0, 0.0], [0.0, 0.0]],
         }];
-        let mut store = [PhasorSlot::EMPTY; 1];
-        let mut cursor = HarmonicCursor::new(HarmonicSum::new(&comps).unwrap(), &mut store).unwrap();
+        let (mut store, mut state) = ([PhasorSlot::EMPTY; 1], CursorState::EMPTY);
+        let mut cursor =
+            HarmonicCursor::new(HarmonicSum::new(&comps).unwrap(), &mut store, &mut state).unwrap();
         for k in 0..200 {
             let v = cursor.at(k as f64 * 0.0137).unwrap();
             assert!(v.iter().flatten().all(|x| x.is_finite()), "{v:?}");
@@ -679,10 +678,10 @@ mod tests {
         ));
         let comps = sea();
         let sum = HarmonicSum::new(&comps).unwrap();
-        let mut store = [PhasorSlot::EMPTY; 39];
-        assert!(HarmonicCursor::new(sum, &mut store).is_err());
+        let (mut store, mut state) = ([PhasorSlot::EMPTY; 39], CursorState::EMPTY);
+        assert!(HarmonicCursor::new(sum, &mut store, &mut state).is_err());
         let mut store = [PhasorSlot::EMPTY; 40];
-        let mut cursor = HarmonicCursor::new(sum, &mut store).unwrap();
+        let mut cursor = HarmonicCursor::new(sum, &mut store, &mut state).unwrap();
         assert!(cursor.at(f64::INFINITY).is_err());
     }
 }

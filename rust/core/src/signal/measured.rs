@@ -63,7 +63,7 @@ impl<'a> ShipRecord<'a> {
     }
 
     /// The interval the record last read: a hint for the next time, to [`resume`](ShipRecord::resume)
-    /// it by (as a harmonic cursor is put away between calls of a stepped episode).
+    /// it by (as a harmonic cursor resumes from its storage between calls of a stepped episode).
     pub fn state(&self) -> usize {
         self.interval
     }
