@@ -346,14 +346,13 @@ impl PyRopeScheduledQuintic {
     }
 }
 
-/// A harmonic cursor's storage between uses: its phasors, its state, and whether a cursor has
-/// used them, so that the next resumes where the last left off (an environment's period, a
-/// run's whole length) without copying the state (`CursorState`, about 1 kB for the sea).
+/// A harmonic cursor's storage between uses: its phasors and its state, so that the next cursor
+/// resumes where the last left off (an environment's period, a run's whole length) without
+/// copying the state (`CursorState`, about 1 kB for the sea).
 #[derive(Clone, Debug)]
 pub(crate) struct CursorStorage<const C: usize> {
     phasors: Vec<PhasorSlot>,
     state: CursorState<C>,
-    used: bool,
 }
 
 impl<const C: usize> Default for CursorStorage<C> {
@@ -369,7 +368,6 @@ impl<const C: usize> CursorStorage<C> {
         CursorStorage {
             phasors: vec![PhasorSlot::EMPTY; components],
             state: CursorState::EMPTY,
-            used: false,
         }
     }
 
@@ -379,12 +377,7 @@ impl<const C: usize> CursorStorage<C> {
         &'a mut self,
         components: &'a [Harmonic<C>],
     ) -> Result<HarmonicCursor<'a, C>, Error> {
-        if self.used {
-            return HarmonicCursor::resume(components, &mut self.phasors, &mut self.state);
-        }
-        let sum = HarmonicSum::new(components)?;
-        self.used = true;
-        HarmonicCursor::new(sum, &mut self.phasors, &mut self.state)
+        HarmonicCursor::on_storage(components, &mut self.phasors, &mut self.state)
     }
 }
 

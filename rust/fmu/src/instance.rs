@@ -67,23 +67,6 @@ struct PlantRun {
     phasors: Vec<PhasorSlot>,
     /// The sea cursor's state, kept here between stages and steps (resumed, not copied).
     cursor: CursorState<3>,
-    /// Whether a cursor has used `phasors` and `cursor` (the next resumes it).
-    cursor_used: bool,
-}
-
-/// The sea's cursor on a run's storage: new at its first use, resumed after.
-fn sea_cursor<'a>(
-    sea: &'a [Harmonic<3>],
-    phasors: &'a mut [PhasorSlot],
-    state: &'a mut CursorState<3>,
-    used: &mut bool,
-) -> Outcome<HarmonicCursor<'a, 3>> {
-    if *used {
-        return HarmonicCursor::resume(sea, phasors, state).map_err(core);
-    }
-    let sum = HarmonicSum::new(sea).map_err(core)?;
-    *used = true;
-    HarmonicCursor::new(sum, phasors, state).map_err(core)
 }
 
 /// The controller before and after the current sample, in two slots so that a sample is
@@ -541,7 +524,6 @@ impl Instance {
             ship,
             phasors: vec![PhasorSlot::EMPTY; self.sea.len()],
             cursor: CursorState::EMPTY,
-            cursor_used: false,
         };
         run.start = self.stage(&mut run, 0, 0.0)?;
         EquationsOfMotion::on_rail(&params, &state, &run.start.rail)
@@ -555,7 +537,7 @@ impl Instance {
         match run.ship {
             ShipFrom::Sea => {
                 let mut cursor =
-                    sea_cursor(&self.sea, &mut run.phasors, &mut run.cursor, &mut run.cursor_used)?;
+                    HarmonicCursor::on_storage(&self.sea, &mut run.phasors, &mut run.cursor).map_err(core)?;
                 sea_stage(
                     &run.params,
                     &mut cursor,
@@ -625,10 +607,9 @@ impl Instance {
                 steps,
                 phasors,
                 cursor: kept,
-                cursor_used,
                 ..
             } = run;
-            let mut cursor = sea_cursor(&self.sea, phasors, kept, cursor_used)?;
+            let mut cursor = HarmonicCursor::on_storage(&self.sea, phasors, kept).map_err(core)?;
             return take_steps(params, dt, t0, n as u64, &u, state, start, steps, |i, _| {
                 sea_stage(params, &mut cursor, half_step_time(t0, dt, i))
             });

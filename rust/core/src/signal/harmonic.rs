@@ -289,6 +289,8 @@ impl PhasorSlot {
 /// period per call rebuilt and put away a copy every period: 740 of its 6266 instructions).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CursorState<const C: usize> {
+    /// Whether a cursor has used it ([`HarmonicCursor::new`] sets it).
+    started: bool,
     spacing: f64,
     phasor_node: Option<i64>,
     interval: Option<i64>,
@@ -299,6 +301,7 @@ pub struct CursorState<const C: usize> {
 impl<const C: usize> CursorState<C> {
     /// Storage before its first cursor ([`HarmonicCursor::new`] fills it).
     pub const EMPTY: CursorState<C> = CursorState {
+        started: false,
         spacing: 0.0,
         phasor_node: None,
         interval: None,
@@ -347,10 +350,27 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
             };
         }
         *state = CursorState {
+            started: true,
             spacing: sum.spacing,
             ..CursorState::EMPTY
         };
         Ok(HarmonicCursor { sum, phasors, state })
+    }
+
+    /// The cursor over `components` on its storage: [`new`](HarmonicCursor::new) if no cursor
+    /// has used `state` yet ([`CursorState::EMPTY`]), else [`resumed`](HarmonicCursor::resume)
+    /// where the last one left off. For storage kept between calls (an environment's period,
+    /// an FMU's step), always with the same components.
+    pub fn on_storage(
+        components: &'a [Harmonic<C>],
+        phasors: &'a mut [PhasorSlot],
+        state: &'a mut CursorState<C>,
+    ) -> Result<Self, Error> {
+        if state.started {
+            HarmonicCursor::resume(components, phasors, state)
+        } else {
+            HarmonicCursor::new(HarmonicSum::new(components)?, phasors, state)
+        }
     }
 
     /// The sum being evaluated.
@@ -371,6 +391,13 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
                 name: "harmonic phasor storage",
                 expected: components.len(),
                 found: phasors.len(),
+            });
+        }
+        if !state.started {
+            return Err(Error::InvalidParameter {
+                name: "harmonic cursor state",
+                value: state.spacing,
+                allowed: "a cursor resumes a state another cursor used (HarmonicCursor::new or on_storage starts one)",
             });
         }
         Ok(HarmonicCursor {
@@ -629,6 +656,16 @@ mod tests {
             assert_eq!(resumed.at(t).unwrap(), straight.at(t).unwrap(), "t = {t}");
         }
         assert!(HarmonicCursor::resume(&comps, &mut [PhasorSlot::EMPTY; 3], &mut state).is_err());
+        // A state no cursor has used is refused by resume, and started by on_storage.
+        let mut never = CursorState::EMPTY;
+        assert!(HarmonicCursor::resume(&comps, &mut b, &mut never).is_err());
+        let (mut c, mut fresh, mut sc) = ([PhasorSlot::EMPTY; 40], CursorState::EMPTY, CursorState::EMPTY);
+        let mut again = HarmonicCursor::new(sum, &mut a, &mut sc).unwrap();
+        for k in 0..300 {
+            let t = k as f64 * 0.15;
+            let mut kept = HarmonicCursor::on_storage(&comps, &mut c, &mut fresh).unwrap();
+            assert_eq!(kept.at(t).unwrap(), again.at(t).unwrap(), "t = {t}");
+        }
     }
 
     #[test]
