@@ -12,7 +12,7 @@ from __future__ import annotations
 import re
 import subprocess
 import tempfile
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,20 +74,24 @@ def self_costs(lines: Iterable[str], binary: str) -> tuple[dict[int, int], int]:
 
 @dataclass(frozen=True)
 class Counts:
-    """What one run executed: flops and arithmetic instructions by kind, and the instructions
-    outside the binary (shared libraries, where flops are not counted)."""
+    """What a run executed: flops and arithmetic instructions by kind (:data:`KINDS`), and the
+    instructions outside the binary (shared libraries, where flops are not counted)."""
 
-    flops: dict[str, int]
-    instructions: dict[str, int]
-    elsewhere: int
+    flops: dict[str, float]
+    instructions: dict[str, float]
+    elsewhere: float
 
-    def minus(self, other: Counts, over: int) -> dict[str, float]:
-        """The difference of two runs per unit of ``over`` (steps): flops and instructions by
-        kind (``flops.add_mul``, ``instructions.fused``, ...) and ``elsewhere``."""
-        out = {f"flops.{k}": (self.flops[k] - other.flops[k]) / over for k in KINDS}
-        out |= {f"instructions.{k}": (self.instructions[k] - other.instructions[k]) / over for k in KINDS}
-        out["elsewhere"] = (self.elsewhere - other.elsewhere) / over
-        return out
+
+def per_unit(binary: Path, args: Callable[[int], list[str]], low: int, high: int) -> Counts:
+    """The counts of one unit of work (a step, a round): ``binary args(high)`` minus ``binary
+    args(low)``, over ``high - low``, so that start-up and setup cancel."""
+    a, b = count(binary, args(low)), count(binary, args(high))
+    n = high - low
+    return Counts(
+        {k: (b.flops[k] - a.flops[k]) / n for k in KINDS},
+        {k: (b.instructions[k] - a.instructions[k]) / n for k in KINDS},
+        (b.elsewhere - a.elsewhere) / n,
+    )
 
 
 def count(binary: Path, args: list[str]) -> Counts:
@@ -122,7 +126,7 @@ def count(binary: Path, args: list[str]) -> Counts:
         )
         with out.open() as f:
             costs, elsewhere = self_costs(f, str(binary))
-    flops, instructions = dict.fromkeys(KINDS, 0), dict.fromkeys(KINDS, 0)
+    flops, instructions = dict.fromkeys(KINDS, 0.0), dict.fromkeys(KINDS, 0.0)
     for address, cost in costs.items():
         if (op := width.get(address)) is not None:
             flops[op[0]] += op[1] * cost

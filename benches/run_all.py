@@ -188,21 +188,15 @@ def floor_section(quick: bool, criterion_means: dict[str, float]) -> list[str]:
     run(["cargo", "build", "--release", "--quiet", "--example", "plant_flops"])
     binary = ROOT / "target" / "release" / "examples" / "plant_flops"
     # The counter checked on the floor kernel itself: 14 scalar adds and multiplies a round.
-    rounds = (1_000, 3_000)
-    kernel = flops.count(binary, ["floor", str(rounds[1])]).minus(
-        flops.count(binary, ["floor", str(rounds[0])]), rounds[1] - rounds[0]
-    )
-    if (kernel["flops.add_mul"], kernel["instructions.add_mul"]) != (14.0, 14.0):
+    kernel = flops.per_unit(binary, lambda n: ["floor", str(n)], 1_000, 3_000)
+    if (kernel.flops["add_mul"], kernel.instructions["add_mul"]) != (14.0, 14.0):
         raise RuntimeError(
             f"the flop count of benches/floor.rs is {kernel}, not 14 a round: the counter is wrong"
         )
     steps = (2_000, 6_000) if quick else (10_000, 30_000)
-    per_step = flops.count(binary, [str(steps[1])]).minus(
-        flops.count(binary, [str(steps[0])]), steps[1] - steps[0]
-    )
-    flop_total = sum(per_step[f"flops.{k}"] for k in flops.KINDS)
-    instruction_total = sum(per_step[f"instructions.{k}"] for k in flops.KINDS)
-    if flop_total <= 0 or per_step["elsewhere"] > 1:
+    per_step = flops.per_unit(binary, lambda n: [str(n)], *steps)
+    flop_total, instruction_total = sum(per_step.flops.values()), sum(per_step.instructions.values())
+    if flop_total <= 0 or per_step.elsewhere > 1:
         raise RuntimeError(f"the step's count is {per_step}: no flops, or work outside the binary")
     found = re.search(r"floor: (\d+) ", floor_name)
     assert found is not None, floor_name
@@ -224,9 +218,9 @@ def floor_section(quick: bool, criterion_means: dict[str, float]) -> list[str]:
         "",
         "| | value |",
         "| --- | ---: |",
-        f"| flops a step: adds, subtracts, multiplies | {per_step['flops.add_mul']:.0f} |",
-        f"| flops a step: divisions, square roots | {per_step['flops.div_sqrt']:.0f} |",
-        f"| flops a step: fused multiply-adds (x2) | {per_step['flops.fused']:.0f} |",
+        f"| flops a step: adds, subtracts, multiplies | {per_step.flops['add_mul']:.0f} |",
+        f"| flops a step: divisions, square roots | {per_step.flops['div_sqrt']:.0f} |",
+        f"| flops a step: fused multiply-adds (x2) | {per_step.flops['fused']:.0f} |",
         f"| arithmetic instructions a step (scalar and packed) | {instruction_total:.0f} |",
         f"| floor rate, scalar adds and multiplies a ns | {rate:.2f} |",
         f"| the step, ns (criterion) | {step_ns:.0f} |",
