@@ -133,6 +133,7 @@ pub struct ShipKinematics {
 
 impl ShipKinematics {
     /// Evaluates R, omega and alpha for a ship motion sample.
+    #[inline(always)]
     pub fn new(ship: &ShipMotion) -> Self {
         let (sphi, cphi) = sin_cos(ship.roll);
         let (spsi, cpsi) = sin_cos(ship.pitch);
