@@ -18,11 +18,14 @@ pub use crate::record::{Recorder, RunStatus, Sample};
 
 use crate::control::{ControlOutput, Controller, Measurement};
 use crate::delay::{Delay, MAX_DELAY};
-use crate::disturbance::{advance_from, advance_with, half_step_time, stage, Disturbances, StageInputs};
+use crate::disturbance::{
+    advance_from, advance_lanes, advance_with, half_step_time, stage, Disturbances, StageInputs,
+};
 use crate::error::Error;
 use crate::friction::Friction;
 use crate::hardware::Hardware;
 use crate::integrate::{check_step, rk4_step, OdeState};
+use crate::lanes::Lanes;
 use crate::model::{check_reading, EquationsOfMotion};
 use crate::params::CraneParams;
 use crate::sensor::SensorReadout;
@@ -314,6 +317,38 @@ pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
             });
         }
     }
+    let (mut run, every, start) =
+        checked_loop(plant, controller, config, initial, steps, reference, disturbances)?;
+    RunStatus::from_result(match every {
+        Some(every) if ideal => run_sampled(&mut run, &mut Ideal, every, initial, start, steps, recorder),
+        Some(every) => run_sampled(
+            &mut run,
+            &mut Real::new(hardware)?,
+            every,
+            initial,
+            start,
+            steps,
+            recorder,
+        ),
+        None => run_continuous(&mut run, initial, start, steps, recorder),
+    })
+}
+
+/// A run's checks after its hardware's, and its loop at the start: the loop, the integrator
+/// steps per control period (None: continuous) and the inputs at step 0.
+/// Always inlined: a loop returned from a call lives in memory, and the steps then load its
+/// fields (callgrind: 28 instructions a step).
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn checked_loop<'a, 'd, C: Controller>(
+    plant: &'a CraneParams,
+    controller: &'a C,
+    config: &'a ClosedLoopConfig,
+    initial: &State,
+    steps: usize,
+    reference: &'a ReferenceSource<'a>,
+    disturbances: &'a mut Disturbances<'d>,
+) -> Result<(Loop<'a, 'd, C>, Option<usize>, Inputs), Error> {
     check_t0(config.t0)?;
     reference.check(steps)?;
     disturbances.check(steps, config.t0, config.dt)?;
@@ -334,19 +369,7 @@ pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
     };
     let start = run.inputs(0)?;
     EquationsOfMotion::on_rail(plant, initial, &start.disturbances.rail)?;
-    RunStatus::from_result(match every {
-        Some(every) if ideal => run_sampled(&mut run, &mut Ideal, every, initial, start, steps, recorder),
-        Some(every) => run_sampled(
-            &mut run,
-            &mut Real::new(hardware)?,
-            every,
-            initial,
-            start,
-            steps,
-            recorder,
-        ),
-        None => run_continuous(&mut run, initial, start, steps, recorder),
-    })
+    Ok((run, every, start))
 }
 
 /// A run's start time must be finite.
@@ -673,43 +696,90 @@ impl<S: OdeState> Sampled<S> {
         io: &mut I,
         every: usize,
     ) -> Result<(), Error> {
+        let reference = self.before_plant(run, every)?;
+        let y = self
+            .advance(run, io, run.config.dt, self.stages(run))
+            .map_err(|e| self.diverged(run, e))?;
+        self.after_plant(run, io, every, y, reference)
+    }
+
+    /// An error of step k as the divergence after its start.
+    #[inline(always)]
+    fn diverged<C: Controller<Internal = S>>(&self, run: &Loop<'_, '_, C>, e: Error) -> Error {
+        let time = run.config.t0 + self.k as f64 * run.config.dt;
+        e.diverged_at(self.k, time, self.y.q_array(), self.y.qd_array())
+    }
+
+    /// Step k's inputs before the plant's step: the midpoint's and the end's disturbances
+    /// written in place (and the end's reference when a sample is due there), or, when the
+    /// disturbances are fixed, only the reference of a sample due at the end, returned.
+    #[inline(always)]
+    fn before_plant<C: Controller<Internal = S>>(
+        &mut self,
+        run: &mut Loop<'_, '_, C>,
+        every: usize,
+    ) -> Result<ActuatedReference, Error> {
         let (dt, k) = (run.config.dt, self.k);
-        let time = run.config.t0 + k as f64 * dt;
-        let last = self.y;
-        let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
         let sample_at_end = (k + 1) % every == 0;
         if run.fixed {
             // The same disturbances at every stage: the start's, built once; only the
             // reference of a sample at the step's end is new.
-            let reference = if sample_at_end {
-                run.reference_at(2 * k + 2).map_err(diverged)?
+            return if sample_at_end {
+                run.reference_at(2 * k + 2).map_err(|e| self.diverged(run, e))
             } else {
-                ActuatedReference::default()
+                Ok(ActuatedReference::default())
             };
+        }
+        let written = run
+            .disturbances
+            .write_at(
+                run.plant,
+                2 * k + 1,
+                half_step_time(run.config.t0, dt, 2 * k + 1),
+                &mut self.mid,
+            )
+            .and_then(|()| run.write_inputs(2 * k + 2, self.inputs.end_mut(), sample_at_end));
+        written.map_err(|e| self.diverged(run, e))?;
+        Ok(ActuatedReference::default())
+    }
+
+    /// The plant step's stage inputs (start, midpoint, end) after [`Sampled::before_plant`].
+    #[inline(always)]
+    fn stages<C: Controller<Internal = S>>(&self, run: &Loop<'_, '_, C>) -> [&StageInputs; 3] {
+        if run.fixed {
             let d = &self.now().disturbances;
-            let y = self.advance(run, io, dt, [d, d, d]).map_err(diverged)?;
-            self.y = y;
+            [d, d, d]
+        } else {
+            let (start, end) = self.inputs.both();
+            [&start.disturbances, &self.mid, &end.disturbances]
+        }
+    }
+
+    /// Step k's end once the plant is at `y`: the inputs turned (a fixed loop keeps its start's
+    /// and takes the `reference` [`Sampled::before_plant`] returned), the controller's sample
+    /// if one is due, the drives' force over the next step.
+    #[inline(always)]
+    fn after_plant<C: Controller<Internal = S>, I: Interface>(
+        &mut self,
+        run: &mut Loop<'_, '_, C>,
+        io: &mut I,
+        every: usize,
+        y: State,
+        reference: ActuatedReference,
+    ) -> Result<(), Error> {
+        let (dt, k) = (run.config.dt, self.k);
+        let time = run.config.t0 + k as f64 * dt;
+        let last = self.y;
+        let diverged = |e: Error| e.diverged_at(k, time, last.q_array(), last.qd_array());
+        self.y = y;
+        if run.fixed {
             self.inputs.kept_start_mut().reference = reference;
         } else {
-            run.disturbances
-                .write_at(
-                    run.plant,
-                    2 * k + 1,
-                    half_step_time(run.config.t0, dt, 2 * k + 1),
-                    &mut self.mid,
-                )
-                .map_err(diverged)?;
-            run.write_inputs(2 * k + 2, self.inputs.end_mut(), sample_at_end)
-                .map_err(diverged)?;
-            let (start, end) = self.inputs.both();
-            let stages = [&start.disturbances, &self.mid, &end.disturbances];
-            let y = self.advance(run, io, dt, stages).map_err(diverged)?;
-            self.y = y;
             self.inputs.turn();
         }
         self.first = None;
         self.k = k + 1;
-        if sample_at_end {
+        if (k + 1) % every == 0 {
             self.sample_now(run, io, every, time + dt).map_err(diverged)?;
         }
         self.applied = io.drive(&self.applied, &self.command, dt);
@@ -738,6 +808,208 @@ fn run_sampled<C: Controller, R: Recorder + ?Sized, I: Interface>(
         state.step(run, io, every)?;
     }
     Ok(RunStatus::Completed)
+}
+
+/// One run of [`run_closed_loop_lanes`]: the arguments of [`run_closed_loop_with`].
+pub struct LaneRun<'a, 'r, 'd, C, R: ?Sized> {
+    /// The crane.
+    pub plant: &'a CraneParams,
+    /// The law.
+    pub controller: &'a C,
+    /// The step, the start time, the control timing, the motion reference unit.
+    pub config: &'a ClosedLoopConfig,
+    /// The hardware between law and crane (lanes take only the ideal crane's runs).
+    pub hardware: &'a Hardware,
+    /// The state at `config.t0`.
+    pub initial: &'a State,
+    /// Integrator steps.
+    pub steps: usize,
+    /// The reference of the actuated axes.
+    pub reference: &'a ReferenceSource<'r>,
+    /// The ship's motion and the force on the payload.
+    pub disturbances: &'a mut Disturbances<'d>,
+    /// Receives the run's samples.
+    pub recorder: &'a mut R,
+}
+
+/// Whether four runs can share lanes: each the ideal crane under a sampled law, all with one
+/// step (the lanes' RK4 step is one `dt`).
+pub fn lanes_apply<C, R: ?Sized>(runs: &[LaneRun<'_, '_, '_, C, R>; 4]) -> bool {
+    let dt = runs[0].config.dt.to_bits();
+    runs.iter().all(|r| {
+        r.hardware.is_ideal()
+            && matches!(r.config.timing, ControlTiming::Sampled { .. })
+            && r.config.dt.to_bits() == dt
+    })
+}
+
+/// A run of the lanes: running (its loop, its state between steps, its recorder) or ended.
+/// Not boxed: the core allocates nothing, and the four lanes live on the caller's stack.
+#[allow(clippy::large_enum_variant)]
+enum Lane<'a, 'd, C: Controller, R: ?Sized> {
+    Running {
+        run: Loop<'a, 'd, C>,
+        state: Sampled<C::Internal>,
+        every: usize,
+        steps: usize,
+        recorder: &'a mut R,
+    },
+    Ended(Result<RunStatus, Error>),
+}
+
+/// Four runs of [`run_closed_loop_with`] at once, their plant steps in the lanes of `L`
+/// ([`advance_lanes`]): each run's recorder receives the samples, and each status is the one
+/// `run_closed_loop_with` returns for that run alone, to the bit (the lanes do the scalar
+/// step's operations in its order). Runs that [`lanes_apply`] refuses are run one by one. A run
+/// that ends (completed, stopped by its recorder, diverged) leaves its lane empty: while fewer
+/// than four run, their plant steps are taken one by one (the lanes pay when the runs are of
+/// one length, as a campaign's are).
+///
+/// Always inlined, so that a caller compiled for a vector extension (`#[target_feature]`)
+/// compiles the lanes' arithmetic with it.
+#[inline(always)]
+pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
+    runs: [LaneRun<'_, '_, '_, C, R>; 4],
+) -> [Result<RunStatus, Error>; 4] {
+    if !lanes_apply(&runs) {
+        return runs.map(|r| {
+            run_closed_loop_with(
+                r.plant,
+                r.controller,
+                r.config,
+                r.hardware,
+                r.initial,
+                r.steps,
+                r.reference,
+                r.disturbances,
+                r.recorder,
+            )
+        });
+    }
+    let mut lanes = runs.map(|r| {
+        let setup = check_step(r.config.dt).and_then(|_| {
+            checked_loop(
+                r.plant,
+                r.controller,
+                r.config,
+                r.initial,
+                r.steps,
+                r.reference,
+                r.disturbances,
+            )
+        });
+        match setup {
+            Ok((mut run, Some(every), start)) => {
+                match Sampled::start(&mut run, &mut Ideal, every, r.initial, start) {
+                    Ok(state) => Lane::Running {
+                        run,
+                        state,
+                        every,
+                        steps: r.steps,
+                        recorder: r.recorder,
+                    },
+                    Err(e) => Lane::Ended(Err(e)),
+                }
+            }
+            // lanes_apply took only sampled runs.
+            Ok((_, None, _)) => Lane::Ended(Err(Error::Unsupported {
+                name: "continuous control timing",
+                allowed: "lanes run sampled controllers",
+            })),
+            Err(e) => Lane::Ended(Err(e)),
+        }
+    });
+    let mut k = 0;
+    loop {
+        // Each run's sample at step k, and its end (run_sampled's order).
+        for lane in &mut lanes {
+            if let Lane::Running {
+                run,
+                state,
+                steps,
+                recorder,
+                ..
+            } = lane
+            {
+                let time = run.config.t0 + k as f64 * run.config.dt;
+                if !recorder.record_on(k, time, &state.sample(), &state.now().disturbances.ship) {
+                    *lane = Lane::Ended(Ok(RunStatus::Stopped { step: k, time }));
+                } else if k == *steps {
+                    *lane = Lane::Ended(Ok(RunStatus::Completed));
+                }
+            }
+        }
+        // The step's inputs.
+        let mut references = [ActuatedReference::default(); 4];
+        for (lane, reference) in lanes.iter_mut().zip(&mut references) {
+            if let Lane::Running {
+                run, state, every, ..
+            } = lane
+            {
+                match state.before_plant(run, *every) {
+                    Ok(r) => *reference = r,
+                    Err(e) => *lane = Lane::Ended(RunStatus::from_result(Err(e))),
+                }
+            }
+        }
+        // The plants' steps: in lanes when all four run, one by one otherwise.
+        let next: [Option<Result<State, Error>>; 4] = match &lanes {
+            [Lane::Running {
+                run: r0, state: s0, ..
+            }, Lane::Running {
+                run: r1, state: s1, ..
+            }, Lane::Running {
+                run: r2, state: s2, ..
+            }, Lane::Running {
+                run: r3, state: s3, ..
+            }] => {
+                let stepped = advance_lanes::<L>(
+                    [r0.plant, r1.plant, r2.plant, r3.plant],
+                    r0.config.dt,
+                    [&s0.y, &s1.y, &s2.y, &s3.y],
+                    [&s0.applied, &s1.applied, &s2.applied, &s3.applied],
+                    [s0.stages(r0), s1.stages(r1), s2.stages(r2), s3.stages(r3)],
+                );
+                stepped.map(Some)
+            }
+            _ => lanes.each_ref().map(|lane| match lane {
+                Lane::Running { run, state, .. } => {
+                    Some(state.advance(run, &Ideal, run.config.dt, state.stages(run)))
+                }
+                Lane::Ended(_) => None,
+            }),
+        };
+        let mut running = false;
+        for ((lane, next), reference) in lanes.iter_mut().zip(next).zip(references) {
+            if let (
+                Lane::Running {
+                    run, state, every, ..
+                },
+                Some(next),
+            ) = (&mut *lane, next)
+            {
+                let stepped = next
+                    .map_err(|e| state.diverged(run, e))
+                    .and_then(|y| state.after_plant(run, &mut Ideal, *every, y, reference));
+                match stepped {
+                    Ok(()) => running = true,
+                    Err(e) => *lane = Lane::Ended(RunStatus::from_result(Err(e))),
+                }
+            }
+        }
+        if !running {
+            break;
+        }
+        k += 1;
+    }
+    lanes.map(|lane| match lane {
+        Lane::Ended(status) => status,
+        // The loop above ends only when no run is left.
+        Lane::Running { .. } => Err(Error::Unsupported {
+            name: "a run of the lanes",
+            allowed: "every run ends",
+        }),
+    })
 }
 
 /// The ideal crane's sampled loop, stepped by its caller one integrator step at a time and

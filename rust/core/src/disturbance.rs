@@ -4,14 +4,15 @@
 
 use crate::error::Error;
 use crate::friction::Friction;
-use crate::integrate::rk4_step;
-use crate::kinematics::RailFrame;
+use crate::integrate::{rk4_step, rk4_step_of, OdeState, Rate};
+use crate::kinematics::{lanes_of, RailFrame};
+use crate::lanes::{Lanes, Real};
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
 use crate::ship::ShipMotion;
 use crate::signal::{PayloadForce, ShipSource, Signal};
 use crate::state::State;
-use nalgebra::Vector3;
+use nalgebra::{SVector, Vector3};
 
 /// The time of half-step index `i` from `t0` with step `dt`: `t0 + (dt/2) i`, computed in
 /// this order everywhere (Python's planner samples `t0 + 0.5 dt arange(2N + 1)` the same way).
@@ -182,6 +183,124 @@ pub fn advance_from(
         Ok(State { q: v.qd, qd: qdd })
     })
     .and_then(|next| next.validate().map(|()| next))
+}
+
+/// Four runs' plant states, a run a lane.
+#[derive(Clone, Copy, Debug)]
+struct LaneState<L> {
+    q: SVector<L, 5>,
+    qd: SVector<L, 5>,
+}
+
+impl<L: Real> OdeState for LaneState<L> {
+    /// `State`'s `q + h k` in every lane.
+    #[inline(always)]
+    fn add_scaled(&self, k: &Self, h: f64) -> Self {
+        let h = L::splat(h);
+        LaneState {
+            q: self.q + k.q * h,
+            qd: self.qd + k.qd * h,
+        }
+    }
+}
+
+/// Rows and columns exchanged (four runs' vectors to a vector of lanes, and back).
+#[inline(always)]
+fn transpose<const R: usize, const C: usize>(rows: [[f64; C]; R]) -> [[f64; R]; C] {
+    let mut out = [[0.0; R]; C];
+    for (r, row) in rows.iter().enumerate() {
+        for (column, value) in out.iter_mut().zip(row) {
+            if let Some(slot) = column.get_mut(r) {
+                *slot = *value;
+            }
+        }
+    }
+    out
+}
+
+/// Four runs' stage inputs as lanes: the rail frame and the force on the payload.
+#[inline(always)]
+fn stage_lanes<L: Lanes>(runs: [&StageInputs; 4]) -> (RailFrame<L>, Vector3<L>) {
+    (
+        RailFrame::gather(runs.map(|s| &s.rail)),
+        lanes_of(runs.map(|s| s.payload_force)),
+    )
+}
+
+/// The plant's rate in lanes: [`advance_from`]'s stage (a type, not a closure, with its method
+/// always inlined, so that a caller's vector extension compiles it).
+struct LaneRate<L> {
+    masses: (L, L),
+    force: Vector3<L>,
+    inputs: [(RailFrame<L>, Vector3<L>); 3],
+}
+
+impl<L: Lanes> Rate<LaneState<L>> for LaneRate<L> {
+    #[inline(always)]
+    fn rate(&mut self, s: usize, v: &LaneState<L>) -> Result<LaneState<L>, Error> {
+        let [start, mid, end] = &self.inputs;
+        let (rail, payload) = stage(s, start, mid, end);
+        let eom = EquationsOfMotion::<L>::on_rail_lanes(self.masses, v.q.into(), v.qd.into(), rail)?;
+        Ok(LaneState {
+            q: v.qd,
+            qd: eom.accelerations_lanes(&self.force, payload)?,
+        })
+    }
+}
+
+/// [`advance`] of four runs at once, each in a lane of `L`: run `i`'s plant (`params[i]`,
+/// `states[i]`, forces `u[i]`, stage inputs `stages[i]`) through one RK4 step of `dt`, and each
+/// result the same as `advance` gives for that run alone, to the bit (the lanes do its
+/// operations in its order). A step where a lane fails one of `advance`'s checks (a singular
+/// state, a non-finite result) is taken again by `advance`, run by run, so that each run gets
+/// exactly its result or its error. Always inlined, so that a caller compiled for a vector
+/// extension (`#[target_feature]`) compiles the lanes' arithmetic with it.
+#[inline(always)]
+pub fn advance_lanes<L: Lanes>(
+    params: [&CraneParams; 4],
+    dt: f64,
+    states: [&State; 4],
+    u: [&Vector3<f64>; 4],
+    stages: [[&StageInputs; 3]; 4],
+) -> [Result<State, Error>; 4] {
+    let masses = (
+        L::from_lanes(params.map(|p| p.trolley_mass())),
+        L::from_lanes(params.map(|p| p.payload_mass())),
+    );
+    let start = LaneState {
+        q: SVector::from(transpose(states.map(State::q_array)).map(L::from_lanes)),
+        qd: SVector::from(transpose(states.map(State::qd_array)).map(L::from_lanes)),
+    };
+    let rate = LaneRate {
+        masses,
+        force: lanes_of(u.map(|u| *u)),
+        inputs: [
+            stage_lanes(stages.map(|[start, _, _]| start)),
+            stage_lanes(stages.map(|[_, mid, _]| mid)),
+            stage_lanes(stages.map(|[_, _, end]| end)),
+        ],
+    };
+    let lanes = rk4_step_of(dt, &start, rate);
+    let finite = |next: &LaneState<L>| next.q.iter().chain(next.qd.iter()).all(|v| v.all(f64::is_finite));
+    match lanes {
+        Ok(next) if finite(&next) => {
+            let q = transpose(<[L; 5]>::from(next.q).map(L::to_lanes));
+            let qd = transpose(<[L; 5]>::from(next.qd).map(L::to_lanes));
+            let mut runs = [Err(Error::NonFiniteResult { name: "state" }); 4];
+            for ((run, q), qd) in runs.iter_mut().zip(q).zip(qd) {
+                *run = Ok(State::new(q, qd));
+            }
+            runs
+        }
+        // A lane failed a check: every run's step again on its own, for its result or error.
+        _ => {
+            let mut runs = [Err(Error::NonFiniteResult { name: "state" }); 4];
+            for ((((run, p), y), u), stages) in runs.iter_mut().zip(params).zip(states).zip(u).zip(stages) {
+                *run = advance(p, dt, y, u, stages);
+            }
+            runs
+        }
+    }
 }
 
 /// [`advance_from`] with friction on the actuated axes, evaluated at every stage's velocity

@@ -45,19 +45,40 @@ pub fn check_step(dt: f64) -> Result<f64, Error> {
     crate::params::positive("dt", dt, "the time step must be finite and > 0 s")
 }
 
+/// A right-hand side `f(stage, y)` of [`rk4_step`]: a closure, or a type whose method is always
+/// inlined (a closure's body may be compiled out of line, and then outside a caller's vector
+/// extension: `disturbance::advance_lanes`).
+pub trait Rate<S> {
+    /// dy/dt at half-step offset `stage`.
+    fn rate(&mut self, stage: usize, y: &S) -> Result<S, Error>;
+}
+
+impl<S, F: FnMut(usize, &S) -> Result<S, Error>> Rate<S> for F {
+    #[inline(always)]
+    fn rate(&mut self, stage: usize, y: &S) -> Result<S, Error> {
+        self(stage, y)
+    }
+}
+
 /// One RK4 step of `dy/dt = f(stage, y)`; `stage` is the half-step offset of the evaluation
 /// (0, 1, 1, 2 for the four stages), so that sampled inputs can be read at the right time.
 #[inline]
-pub fn rk4_step<S, F>(dt: f64, y: &S, mut f: F) -> Result<S, Error>
+pub fn rk4_step<S, F>(dt: f64, y: &S, f: F) -> Result<S, Error>
 where
     S: OdeState,
     F: FnMut(usize, &S) -> Result<S, Error>,
 {
+    rk4_step_of(dt, y, f)
+}
+
+/// [`rk4_step`] for any [`Rate`], always inlined.
+#[inline(always)]
+pub fn rk4_step_of<S: OdeState, R: Rate<S>>(dt: f64, y: &S, mut f: R) -> Result<S, Error> {
     let half = 0.5 * dt;
-    let k1 = f(0, y)?;
-    let k2 = f(1, &y.add_scaled(&k1, half))?;
-    let k3 = f(1, &y.add_scaled(&k2, half))?;
-    let k4 = f(2, &y.add_scaled(&k3, dt))?;
+    let k1 = f.rate(0, y)?;
+    let k2 = f.rate(1, &y.add_scaled(&k1, half))?;
+    let k3 = f.rate(1, &y.add_scaled(&k2, half))?;
+    let k4 = f.rate(2, &y.add_scaled(&k3, dt))?;
     let sixth = dt / 6.0;
     Ok(y.add_scaled(&k1, sixth)
         .add_scaled(&k2, 2.0 * sixth)

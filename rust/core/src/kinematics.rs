@@ -30,7 +30,7 @@
 //! motion is fixed, so [`RailFrame`] evaluates its coefficients once per ship-motion sample
 //! (RK4 shares a sample between stages) and the per-stage work is a few multiply-adds.
 
-use crate::math::sin_cos;
+use crate::lanes::Real;
 use crate::params::CraneParams;
 use crate::ship::{ShipKinematics, ShipMotion};
 use crate::state::State;
@@ -50,20 +50,20 @@ use nalgebra::Vector3;
 /// n, n_d and n_t are mutually orthogonal. The products with them are written out so that
 /// the zero components cost nothing (`x * 0.0` cannot be folded away in IEEE arithmetic).
 #[derive(Clone, Copy, Debug)]
-pub struct RopeGeometry {
-    sin_delta: f64,
-    cos_delta: f64,
-    sin_theta: f64,
+pub struct RopeGeometry<T = f64> {
+    sin_delta: T,
+    cos_delta: T,
+    sin_theta: T,
     /// cos(theta); M22 = diag(m_p l^2 cos^2 theta, m_p l^2).
-    pub cos_theta: f64,
+    pub cos_theta: T,
 }
 
-impl RopeGeometry {
+impl<T: Real> RopeGeometry<T> {
     /// The geometry at the sway angles `delta`, `theta`.
-    #[inline]
-    pub fn new(delta: f64, theta: f64) -> Self {
-        let (sin_delta, cos_delta) = sin_cos(delta);
-        let (sin_theta, cos_theta) = sin_cos(theta);
+    #[inline(always)]
+    pub fn new(delta: T, theta: T) -> Self {
+        let (sin_delta, cos_delta) = delta.sincos();
+        let (sin_theta, cos_theta) = theta.sincos();
         RopeGeometry {
             sin_delta,
             cos_delta,
@@ -72,6 +72,43 @@ impl RopeGeometry {
         }
     }
 
+    /// `(n . v, n_d . v, n_t . v)`: v's components along the rope and its two sway directions.
+    #[inline(always)]
+    pub fn project(&self, v: &Vector3<T>) -> (T, T, T) {
+        let (sd, cd, st, ct) = (self.sin_delta, self.cos_delta, self.sin_theta, self.cos_theta);
+        // n = -cos t (sin d, 0, cos d) + sin t e_y and n_t = sin t (sin d, 0, cos d) + cos t e_y
+        // share the horizontal-plane product.
+        let radial = sd * v.x + cd * v.z;
+        (
+            -ct * radial + st * v.y,
+            ct * (sd * v.z - cd * v.x),
+            st * radial + ct * v.y,
+        )
+    }
+
+    /// The payload's acceleration relative to the trolley with qdd = 0:
+    /// `2 l' dn/dt + l d2n/dt2|qdd=0`, where `dn/dt = n_d delta' + n_t theta'` and
+    /// `d2n/dt2|qdd=0 = n_dd delta'^2 + 2 n_dt delta' theta' - n theta'^2`.
+    #[inline(always)]
+    pub fn relative_acceleration(&self, l: T, dl: T, ddelta: T, dtheta: T) -> Vector3<T> {
+        let (sd, cd, st, ct) = (self.sin_delta, self.cos_delta, self.sin_theta, self.cos_theta);
+        let rate = Vector3::new(
+            -ct * cd * ddelta + st * sd * dtheta,
+            ct * dtheta,
+            ct * sd * ddelta + st * cd * dtheta,
+        );
+        let speed2 = ddelta * ddelta + dtheta * dtheta;
+        let cross = T::splat(2.0) * ddelta * dtheta;
+        let curvature = Vector3::new(
+            ct * sd * speed2 + st * cd * cross,
+            -st * dtheta * dtheta,
+            ct * cd * speed2 - st * sd * cross,
+        );
+        rate * (T::splat(2.0) * dl) + curvature * l
+    }
+}
+
+impl RopeGeometry {
     /// n: the unit vector from trolley to payload.
     #[inline]
     pub fn direction(&self) -> Vector3<f64> {
@@ -93,41 +130,6 @@ impl RopeGeometry {
         Vector3::new(st * sd, ct, st * cd)
     }
 
-    /// `(n . v, n_d . v, n_t . v)`: v's components along the rope and its two sway directions.
-    #[inline]
-    pub fn project(&self, v: &Vector3<f64>) -> (f64, f64, f64) {
-        let (sd, cd, st, ct) = (self.sin_delta, self.cos_delta, self.sin_theta, self.cos_theta);
-        // n = -cos t (sin d, 0, cos d) + sin t e_y and n_t = sin t (sin d, 0, cos d) + cos t e_y
-        // share the horizontal-plane product.
-        let radial = sd * v.x + cd * v.z;
-        (
-            -ct * radial + st * v.y,
-            ct * (sd * v.z - cd * v.x),
-            st * radial + ct * v.y,
-        )
-    }
-
-    /// The payload's acceleration relative to the trolley with qdd = 0:
-    /// `2 l' dn/dt + l d2n/dt2|qdd=0`, where `dn/dt = n_d delta' + n_t theta'` and
-    /// `d2n/dt2|qdd=0 = n_dd delta'^2 + 2 n_dt delta' theta' - n theta'^2`.
-    #[inline]
-    pub fn relative_acceleration(&self, l: f64, dl: f64, ddelta: f64, dtheta: f64) -> Vector3<f64> {
-        let (sd, cd, st, ct) = (self.sin_delta, self.cos_delta, self.sin_theta, self.cos_theta);
-        let rate = Vector3::new(
-            -ct * cd * ddelta + st * sd * dtheta,
-            ct * dtheta,
-            ct * sd * ddelta + st * cd * dtheta,
-        );
-        let speed2 = ddelta * ddelta + dtheta * dtheta;
-        let cross = 2.0 * ddelta * dtheta;
-        let curvature = Vector3::new(
-            ct * sd * speed2 + st * cd * cross,
-            -st * dtheta * dtheta,
-            ct * cd * speed2 - st * sd * cross,
-        );
-        rate * (2.0 * dl) + curvature * l
-    }
-
     /// dn/dt = n_d delta' + n_t theta'.
     #[inline]
     pub fn rate(&self, ddelta: f64, dtheta: f64) -> Vector3<f64> {
@@ -146,21 +148,62 @@ impl RopeGeometry {
 /// coriolis_i       = 2 omega x c_i
 /// ```
 #[derive(Clone, Copy, Debug)]
-pub struct RailFrame {
+pub struct RailFrame<T = f64> {
     /// c1 = R e_x: the gantry's direction of travel.
-    pub gantry_axis: Vector3<f64>,
+    pub gantry_axis: Vector3<T>,
     /// c2 = R e_y: the trolley's direction of travel.
-    pub trolley_axis: Vector3<f64>,
+    pub trolley_axis: Vector3<T>,
     /// The specific force a point at x = y = 0 on the rail needs against gravity, m/s^2.
-    pub apparent_gravity: Vector3<f64>,
+    pub apparent_gravity: Vector3<T>,
     /// Its change per metre of x, 1/s^2.
-    pub transport_x: Vector3<f64>,
+    pub transport_x: Vector3<T>,
     /// Its change per metre of y, 1/s^2.
-    pub transport_y: Vector3<f64>,
+    pub transport_y: Vector3<T>,
     /// Coriolis acceleration per m/s of x', 1/s.
-    pub coriolis_x: Vector3<f64>,
+    pub coriolis_x: Vector3<T>,
     /// Coriolis acceleration per m/s of y', 1/s.
-    pub coriolis_y: Vector3<f64>,
+    pub coriolis_y: Vector3<T>,
+}
+
+impl<T: Real> RailFrame<T> {
+    /// `b_t + g e_z` for the trolley at (x, y) moving with (x', y').
+    #[inline(always)]
+    pub fn trolley_acceleration(&self, x: T, y: T, dx: T, dy: T) -> Vector3<T> {
+        self.apparent_gravity
+            + self.transport_x * x
+            + self.transport_y * y
+            + self.coriolis_x * dx
+            + self.coriolis_y * dy
+    }
+}
+
+impl<L: crate::lanes::Lanes> RailFrame<L> {
+    /// Four runs' frames, one a lane.
+    #[inline(always)]
+    pub fn gather(frames: [&RailFrame; 4]) -> Self {
+        RailFrame {
+            gantry_axis: lanes_of(frames.map(|f| f.gantry_axis)),
+            trolley_axis: lanes_of(frames.map(|f| f.trolley_axis)),
+            apparent_gravity: lanes_of(frames.map(|f| f.apparent_gravity)),
+            transport_x: lanes_of(frames.map(|f| f.transport_x)),
+            transport_y: lanes_of(frames.map(|f| f.transport_y)),
+            coriolis_x: lanes_of(frames.map(|f| f.coriolis_x)),
+            coriolis_y: lanes_of(frames.map(|f| f.coriolis_y)),
+        }
+    }
+}
+
+/// Four runs' 3-vectors as one vector of lanes. (A function, not a closure: a vector
+/// extension's operations compile as such only where they are inlined into the function that
+/// enables it, and a closure may be called out of line.)
+#[inline(always)]
+pub(crate) fn lanes_of<L: crate::lanes::Lanes>(runs: [Vector3<f64>; 4]) -> Vector3<L> {
+    let [a, b, c, d] = runs;
+    Vector3::new(
+        L::from_lanes([a.x, b.x, c.x, d.x]),
+        L::from_lanes([a.y, b.y, c.y, d.y]),
+        L::from_lanes([a.z, b.z, c.z, d.z]),
+    )
 }
 
 impl RailFrame {
@@ -214,16 +257,6 @@ impl RailFrame {
         } else {
             RailFrame::new(params, &ShipKinematics::new(ship))
         }
-    }
-
-    /// `b_t + g e_z` for the trolley at (x, y) moving with (x', y').
-    #[inline]
-    pub fn trolley_acceleration(&self, x: f64, y: f64, dx: f64, dy: f64) -> Vector3<f64> {
-        self.apparent_gravity
-            + self.transport_x * x
-            + self.transport_y * y
-            + self.coriolis_x * dx
-            + self.coriolis_y * dy
     }
 }
 

@@ -34,6 +34,7 @@ pub mod friction;
 pub mod hardware;
 pub mod integrate;
 pub mod kinematics;
+pub mod lanes;
 pub mod math;
 pub mod metrics;
 pub mod model;

@@ -16,38 +16,59 @@
 /// the two kernels share `x^2` and `x^4`; every other argument goes to libm. A test compares
 /// the bits with libm's over a million arguments and the boundaries.
 #[inline]
-#[allow(clippy::excessive_precision, clippy::unreadable_literal)]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
-    // libm's test: the high word of |x| at most that of pi/4, at least that of 2^-27 sqrt(2).
-    let high = ((x.to_bits() >> 32) as u32) & 0x7fff_ffff;
-    if !(0x3e46_a09e..=0x3fe9_21fb).contains(&high) {
+    if !in_kernel_range(x) {
         return libm::sincos(x);
     }
+    sin_cos_kernel(x)
+}
+
+/// libm's test for its kernels' path: the high word of |x| at most that of pi/4, at least that
+/// of 2^-27 sqrt(2).
+#[inline(always)]
+pub(crate) fn in_kernel_range(x: f64) -> bool {
+    let high = ((x.to_bits() >> 32) as u32) & 0x7fff_ffff;
+    (0x3e46_a09e..=0x3fe9_21fb).contains(&high)
+}
+
+/// The two kernels of [`sin_cos`] for an `x` [`in_kernel_range`], in every lane of `x`.
+#[inline(always)]
+#[allow(clippy::excessive_precision, clippy::unreadable_literal)]
+pub(crate) fn sin_cos_kernel<T: crate::lanes::Real>(x: T) -> (T, T) {
+    let c = T::splat;
     // The kernels' coefficients as libm (and FreeBSD) write them (the test checks the bits).
-    const S1: f64 = -1.66666666666666324348e-01;
-    const S2: f64 = 8.33333333332248946124e-03;
-    const S3: f64 = -1.98412698298579493134e-04;
-    const S4: f64 = 2.75573137070700676789e-06;
-    const S5: f64 = -2.50507602534068634195e-08;
-    const S6: f64 = 1.58969099521155010221e-10;
-    const C1: f64 = 4.16666666666666019037e-02;
-    const C2: f64 = -1.38888888888741095749e-03;
-    const C3: f64 = 2.48015872894767294178e-05;
-    const C4: f64 = -2.75573143513906633035e-07;
-    const C5: f64 = 2.08757232129817482790e-09;
-    const C6: f64 = -1.13596475577881948265e-11;
+    let (s1, s2, s3) = (
+        c(-1.66666666666666324348e-01),
+        c(8.33333333332248946124e-03),
+        c(-1.98412698298579493134e-04),
+    );
+    let (s4, s5, s6) = (
+        c(2.75573137070700676789e-06),
+        c(-2.50507602534068634195e-08),
+        c(1.58969099521155010221e-10),
+    );
+    let (c1, c2, c3) = (
+        c(4.16666666666666019037e-02),
+        c(-1.38888888888741095749e-03),
+        c(2.48015872894767294178e-05),
+    );
+    let (c4, c5, c6) = (
+        c(-2.75573143513906633035e-07),
+        c(2.08757232129817482790e-09),
+        c(-1.13596475577881948265e-11),
+    );
     let z = x * x;
     let w = z * z;
     // __kernel_sin(x, 0, 0).
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let r = s2 + z * (s3 + z * s4) + z * w * (s5 + z * s6);
     let v = z * x;
-    let sin = x + v * (S1 + z * r);
+    let sin = x + v * (s1 + z * r);
     // __kernel_cos(x, 0): its tail y = 0 kept in the arithmetic (x * 0 is -0 for x < 0).
-    let y = 0.0;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let one_minus = 1.0 - hz;
-    let cos = one_minus + (((1.0 - one_minus) - hz) + (z * r - x * y));
+    let y = c(0.0);
+    let r = z * (c1 + z * (c2 + z * c3)) + w * w * (c4 + z * (c5 + z * c6));
+    let hz = c(0.5) * z;
+    let one_minus = c(1.0) - hz;
+    let cos = one_minus + (((c(1.0) - one_minus) - hz) + (z * r - x * y));
     (sin, cos)
 }
 

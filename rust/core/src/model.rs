@@ -27,10 +27,11 @@
 
 use crate::error::Error;
 use crate::kinematics::{Kinematics, RailFrame, RopeGeometry};
+use crate::lanes::{Lanes, Real};
 use crate::params::CraneParams;
 use crate::ship::{ShipKinematics, ShipMotion};
 use crate::state::{check_finite, State, Vector5};
-use nalgebra::{Matrix2, Matrix3, SMatrix, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 
 /// A 5x5 matrix over the generalized coordinates.
 pub type Matrix5 = SMatrix<f64, 5, 5>;
@@ -62,31 +63,34 @@ pub struct ActuatedDynamics {
 ///
 /// M is kept as its independent non-zero entries (the sparsity of the derivation, see the
 /// module docs); [`EquationsOfMotion::mass`] assembles the full matrix.
+///
+/// Generic over [`Real`]: `f64` for one run (the default), lanes for several
+/// (`disturbance::advance_lanes`).
 #[derive(Clone, Copy, Debug)]
-pub struct EquationsOfMotion {
+pub struct EquationsOfMotion<T = f64> {
     /// m11 = m22 = m_t + m_p (plus a drive's reflected inertia, see
     /// [`EquationsOfMotion::with_drive_inertia`]).
-    m11: f64,
-    m22: f64,
-    m13: f64,
-    m23: f64,
+    m11: T,
+    m22: T,
+    m13: T,
+    m23: T,
     /// m33 = m_p.
-    m33: f64,
-    m14: f64,
-    m15: f64,
-    m24: f64,
-    m25: f64,
+    m33: T,
+    m14: T,
+    m15: T,
+    m24: T,
+    m25: T,
     /// m44 = m_p l^2 cos^2 theta.
-    m44: f64,
+    m44: T,
     /// m55 = m_p l^2.
-    m55: f64,
+    m55: T,
     /// h(q, qd, t) = C qd + G.
-    bias: Vector5,
+    bias: SVector<T, 5>,
     /// What the payload Jacobian J_l = [c1, c2, n, l n_d, l n_t] is made of.
-    gantry_axis: Vector3<f64>,
-    trolley_axis: Vector3<f64>,
-    rope: RopeGeometry,
-    rope_length: f64,
+    gantry_axis: Vector3<T>,
+    trolley_axis: Vector3<T>,
+    rope: RopeGeometry<T>,
+    rope_length: T,
 }
 
 /// Solves `m x = b` for a symmetric positive definite 3x3 `m` (here Mbar).
@@ -97,24 +101,96 @@ pub struct EquationsOfMotion {
 /// of a step. Mbar is well conditioned (at rest it is diag(m_t, m_t, m_p) up to the
 /// l-coupling), so the adjugate loses nothing measurable (the tests compare with an LU
 /// solve). Positive definiteness is checked by Sylvester's criterion: `a > 0`,
-/// `a d - b^2 > 0`, `det > 0`.
-#[inline]
-fn solve_spd3(m: &Matrix3<f64>, rhs: &Vector3<f64>) -> Result<Vector3<f64>, Error> {
+/// `a d - b^2 > 0`, `det > 0`, by [`Checks::positive`].
+#[inline(always)]
+fn solve_spd3<T: Real, C: Checks<T>>(m: &Matrix3<T>, rhs: &Vector3<T>) -> Result<Vector3<T>, Error> {
     let [[a, b, c], [_, d, e], [_, _, f]] = m.data.0;
     let (c11, c12, c13) = (d * f - e * e, c * e - b * f, b * e - c * d);
     let (c22, c23, c33) = (a * f - c * c, b * c - a * e, a * d - b * b);
     let det = a * c11 + b * c12 + c * c13;
-    // The comparisons are false for NaN too.
-    if !(a > 0.0 && c33 > 0.0 && det > 0.0) {
-        return Err(Error::NotPositiveDefinite { name: "Mbar" });
-    }
-    let inv_det = 1.0 / det;
+    C::positive(a, c33, det)?;
+    let inv_det = T::splat(1.0) / det;
     let (r1, r2, r3) = (rhs.x, rhs.y, rhs.z);
     Ok(Vector3::new(
         (c11 * r1 + c12 * r2 + c13 * r3) * inv_det,
         (c12 * r1 + c22 * r2 + c23 * r3) * inv_det,
         (c13 * r1 + c23 * r2 + c33 * r3) * inv_det,
     ))
+}
+
+/// The model's checks at the points where it makes them, for one run (`f64`: the named errors
+/// of [`EquationsOfMotion::on_rail`] and [`EquationsOfMotion::solve`]) or for runs in lanes
+/// (every lane by the same tests). Associated functions, not closures, so that they inline
+/// wherever the arithmetic does (a vector extension's operations compile as such only there).
+pub(crate) trait Checks<T> {
+    /// Rejects a singular configuration: l, theta and cos(theta).
+    fn configuration(l: T, theta: T, cos_theta: T) -> Result<(), Error>;
+    /// Sylvester's criterion on Mbar's leading minors `a`, `a d - b^2` and `det`.
+    fn positive(a: T, c33: T, det: T) -> Result<(), Error>;
+    /// Rejects a non-finite qdd.
+    fn finite(qdd: &SVector<T, 5>) -> Result<(), Error>;
+}
+
+/// One run's checks.
+pub(crate) struct RunChecks;
+
+impl Checks<f64> for RunChecks {
+    #[inline(always)]
+    fn configuration(l: f64, theta: f64, cos_theta: f64) -> Result<(), Error> {
+        check_configuration(l, theta, cos_theta)
+    }
+
+    #[inline(always)]
+    fn positive(a: f64, c33: f64, det: f64) -> Result<(), Error> {
+        sylvester(a, c33, det)
+    }
+
+    #[inline(always)]
+    fn finite(qdd: &Vector5) -> Result<(), Error> {
+        check_finite("qdd", qdd.as_slice()).map_err(|_| Error::NonFiniteResult { name: "qdd" })
+    }
+}
+
+/// Four runs' checks, every lane by one run's (the error is the first failing lane's).
+pub(crate) struct LaneChecks;
+
+impl<L: Lanes> Checks<L> for LaneChecks {
+    #[inline(always)]
+    fn configuration(l: L, theta: L, cos_theta: L) -> Result<(), Error> {
+        each_lane(l, theta, cos_theta, check_configuration)
+    }
+
+    #[inline(always)]
+    fn positive(a: L, c33: L, det: L) -> Result<(), Error> {
+        each_lane(a, c33, det, sylvester)
+    }
+
+    #[inline(always)]
+    fn finite(qdd: &SVector<L, 5>) -> Result<(), Error> {
+        let [a, b, c, d, e]: [L; 5] = (*qdd).into();
+        let all = [a, b, c, d, e].map(L::to_lanes);
+        if all.as_flattened().iter().all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(Error::NonFiniteResult { name: "qdd" })
+        }
+    }
+}
+
+/// `(a . b)`, in nalgebra's order for three components (so the bits are its).
+#[inline(always)]
+fn dot3<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> T {
+    a.x * b.x + a.y * b.y + a.z * b.z
+}
+
+/// Sylvester's criterion on Mbar's leading minors `a`, `a d - b^2` and `det`.
+#[inline(always)]
+fn sylvester(a: f64, c33: f64, det: f64) -> Result<(), Error> {
+    // The comparisons are false for NaN too.
+    if !(a > 0.0 && c33 > 0.0 && det > 0.0) {
+        return Err(Error::NotPositiveDefinite { name: "Mbar" });
+    }
+    Ok(())
 }
 
 /// The names a singular configuration is reported under: the plant's state, or the sensors'
@@ -179,27 +255,19 @@ fn checked_kinematics(params: &CraneParams, state: &State, ship: &ShipMotion) ->
     Ok(kin)
 }
 
-impl EquationsOfMotion {
-    /// Assembles M and h at `state` on a ship moving as `ship`, after checking that both are
-    /// finite and the state is not singular.
-    pub fn new(params: &CraneParams, state: &State, ship: &ShipMotion) -> Result<Self, Error> {
-        state.validate()?;
-        ship.validate()?;
-        Self::on_rail(params, state, &RailFrame::of_motion(params, ship))
-    }
-
-    /// As [`EquationsOfMotion::new`] for a ship-motion sample already turned into a
-    /// [`RailFrame`] (the integrators do this once per sample, not once per RK4 stage).
-    ///
-    /// Only the singular configurations are checked here, not finiteness: a NaN in the
-    /// state propagates into qdd, which [`EquationsOfMotion::solve`] rejects.
+impl<T: Real> EquationsOfMotion<T> {
+    /// M and h at `q`, `qd` on `rail` for a trolley of mass `masses.0` and a payload of
+    /// `masses.1`, after [`Checks::configuration`] accepts the state.
     #[inline(always)]
-    pub fn on_rail(params: &CraneParams, state: &State, rail: &RailFrame) -> Result<Self, Error> {
-        let [x, y, l, delta, theta] = state.q_array();
-        let [dx, dy, dl, ddelta, dtheta] = state.qd_array();
+    pub(crate) fn assemble<C: Checks<T>>(
+        masses: (T, T),
+        [x, y, l, delta, theta]: [T; 5],
+        [dx, dy, dl, ddelta, dtheta]: [T; 5],
+        rail: &RailFrame<T>,
+    ) -> Result<Self, Error> {
         let rope = RopeGeometry::new(delta, theta);
-        check_configuration(l, theta, rope.cos_theta)?;
-        let (m_t, m_p) = (params.trolley_mass(), params.payload_mass());
+        C::configuration(l, theta, rope.cos_theta)?;
+        let (m_t, m_p) = masses;
         let (c1, c2) = (rail.gantry_axis, rail.trolley_axis);
 
         // M: m_t J_t^T J_t + m_p J_l^T J_l (|c1| = |c2| = |n| = |n_theta| = 1,
@@ -226,12 +294,137 @@ impl EquationsOfMotion {
             m25: mpl * c2_nt,
             m44: m55 * rope.cos_theta * rope.cos_theta,
             m55,
-            bias: Vector5::new(c1.dot(&f_both), c2.dot(&f_both), fl_n, l * fl_nd, l * fl_nt),
+            bias: SVector::<T, 5>::new(dot3(&c1, &f_both), dot3(&c2, &f_both), fl_n, l * fl_nd, l * fl_nt),
             gantry_axis: c1,
             trolley_axis: c2,
             rope,
             rope_length: l,
         })
+    }
+
+    /// The generalized force J_l^T F of a force F (N, inertial frame) on the payload.
+    #[inline(always)]
+    pub fn generalized_force(&self, force: &Vector3<T>) -> SVector<T, 5> {
+        let (f_n, f_nd, f_nt) = self.rope.project(force);
+        let l = self.rope_length;
+        SVector::<T, 5>::new(
+            dot3(&self.gantry_axis, force),
+            dot3(&self.trolley_axis, force),
+            f_n,
+            l * f_nd,
+            l * f_nt,
+        )
+    }
+
+    /// B D^-1 as its four non-zero entries, and D^-1: the factors that eliminate the sway.
+    #[inline(always)]
+    fn coupling_over_sway(&self) -> ([T; 4], [T; 2]) {
+        let (inv4, inv5) = (T::splat(1.0) / self.m44, T::splat(1.0) / self.m55);
+        (
+            [self.m14 * inv4, self.m15 * inv5, self.m24 * inv4, self.m25 * inv5],
+            [inv4, inv5],
+        )
+    }
+
+    /// Mbar = A - B D^-1 B^T, written out: B's l row is zero, so only the x-y block changes.
+    #[inline(always)]
+    fn schur_complement(&self, b_dinv: &[T; 4]) -> Matrix3<T> {
+        let [k14, k15, k24, k25] = *b_dinv;
+        let m11 = self.m11 - (k14 * self.m14 + k15 * self.m15);
+        let m12 = -(k14 * self.m24 + k15 * self.m25);
+        let m22 = self.m22 - (k24 * self.m24 + k25 * self.m25);
+        #[rustfmt::skip]
+        let mbar = Matrix3::new(
+            m11,      m12,      self.m13,
+            m12,      m22,      self.m23,
+            self.m13, self.m23, self.m33,
+        );
+        mbar
+    }
+
+    /// [`EquationsOfMotion::solve`] with the checks of `C`.
+    #[inline(always)]
+    pub(crate) fn solve_checked<C: Checks<T>>(&self, rhs: &SVector<T, 5>) -> Result<SVector<T, 5>, Error> {
+        let (b_dinv, [inv4, inv5]) = self.coupling_over_sway();
+        let [k14, k15, k24, k25] = b_dinv;
+        let [r1, r2, r3, r4, r5]: [T; 5] = (*rhs).into();
+        let reduced = Vector3::new(r1 - k14 * r4 - k15 * r5, r2 - k24 * r4 - k25 * r5, r3);
+        let qdd_a = solve_spd3::<T, C>(&self.schur_complement(&b_dinv), &reduced)?;
+        let qdd4 = (r4 - self.m14 * qdd_a.x - self.m24 * qdd_a.y) * inv4;
+        let qdd5 = (r5 - self.m15 * qdd_a.x - self.m25 * qdd_a.y) * inv5;
+        let qdd = SVector::<T, 5>::new(qdd_a.x, qdd_a.y, qdd_a.z, qdd4, qdd5);
+        C::finite(&qdd)?;
+        Ok(qdd)
+    }
+
+    /// The right-hand side `[fx, fy, fl, 0, 0] + J_l^T F - h` for actuator forces `u` and a
+    /// force `payload_force` (N, inertial frame) on the payload.
+    #[inline(always)]
+    pub(crate) fn forcing(&self, u: &Vector3<T>, payload_force: &Vector3<T>) -> SVector<T, 5> {
+        let q_ext = self.generalized_force(payload_force);
+        let zero = T::splat(0.0);
+        SVector::<T, 5>::new(u.x, u.y, u.z, zero, zero) + q_ext - self.bias
+    }
+}
+
+impl<L: Lanes> EquationsOfMotion<L> {
+    /// [`EquationsOfMotion::on_rail`] for four runs at once, a run a lane, each lane checked as
+    /// that function checks one run (an error names the first lane that fails).
+    #[inline(always)]
+    pub(crate) fn on_rail_lanes(
+        masses: (L, L),
+        q: [L; 5],
+        qd: [L; 5],
+        rail: &RailFrame<L>,
+    ) -> Result<Self, Error> {
+        Self::assemble::<LaneChecks>(masses, q, qd, rail)
+    }
+
+    /// [`EquationsOfMotion::accelerations`] of four runs, each lane checked as that function
+    /// checks one run.
+    #[inline(always)]
+    pub(crate) fn accelerations_lanes(
+        &self,
+        u: &Vector3<L>,
+        payload_force: &Vector3<L>,
+    ) -> Result<SVector<L, 5>, Error> {
+        self.solve_checked::<LaneChecks>(&self.forcing(u, payload_force))
+    }
+}
+
+/// `test` on each lane's three values in turn: the first lane's error.
+#[inline(always)]
+fn each_lane<L: Lanes>(
+    a: L,
+    b: L,
+    c: L,
+    test: impl Fn(f64, f64, f64) -> Result<(), Error>,
+) -> Result<(), Error> {
+    let (a, b, c) = (a.to_lanes(), b.to_lanes(), c.to_lanes());
+    a.iter()
+        .zip(&b)
+        .zip(&c)
+        .try_for_each(|((a, b), c)| test(*a, *b, *c))
+}
+
+impl EquationsOfMotion {
+    /// Assembles M and h at `state` on a ship moving as `ship`, after checking that both are
+    /// finite and the state is not singular.
+    pub fn new(params: &CraneParams, state: &State, ship: &ShipMotion) -> Result<Self, Error> {
+        state.validate()?;
+        ship.validate()?;
+        Self::on_rail(params, state, &RailFrame::of_motion(params, ship))
+    }
+
+    /// As [`EquationsOfMotion::new`] for a ship-motion sample already turned into a
+    /// [`RailFrame`] (the integrators do this once per sample, not once per RK4 stage).
+    ///
+    /// Only the singular configurations are checked here, not finiteness: a NaN in the
+    /// state propagates into qdd, which [`EquationsOfMotion::solve`] rejects.
+    #[inline(always)]
+    pub fn on_rail(params: &CraneParams, state: &State, rail: &RailFrame) -> Result<Self, Error> {
+        let masses = (params.trolley_mass(), params.payload_mass());
+        Self::assemble::<RunChecks>(masses, state.q_array(), state.qd_array(), rail)
     }
 
     /// The equations with the drives' reflected inertia (motor and gearbox as a mass on each
@@ -264,69 +457,18 @@ impl EquationsOfMotion {
         self.bias
     }
 
-    /// The generalized force J_l^T F of a force F (N, inertial frame) on the payload.
-    #[inline]
-    pub fn generalized_force(&self, force: &Vector3<f64>) -> Vector5 {
-        let (f_n, f_nd, f_nt) = self.rope.project(force);
-        let l = self.rope_length;
-        Vector5::new(
-            self.gantry_axis.dot(force),
-            self.trolley_axis.dot(force),
-            f_n,
-            l * f_nd,
-            l * f_nt,
-        )
-    }
-
-    /// B D^-1 as its four non-zero entries, and D^-1: the factors that eliminate the sway.
-    #[inline]
-    fn coupling_over_sway(&self) -> ([f64; 4], [f64; 2]) {
-        let (inv4, inv5) = (1.0 / self.m44, 1.0 / self.m55);
-        (
-            [self.m14 * inv4, self.m15 * inv5, self.m24 * inv4, self.m25 * inv5],
-            [inv4, inv5],
-        )
-    }
-
-    /// Mbar = A - B D^-1 B^T, written out: B's l row is zero, so only the x-y block changes.
-    #[inline]
-    fn schur_complement(&self, b_dinv: &[f64; 4]) -> Matrix3<f64> {
-        let [k14, k15, k24, k25] = *b_dinv;
-        let m11 = self.m11 - (k14 * self.m14 + k15 * self.m15);
-        let m12 = -(k14 * self.m24 + k15 * self.m25);
-        let m22 = self.m22 - (k24 * self.m24 + k25 * self.m25);
-        #[rustfmt::skip]
-        let mbar = Matrix3::new(
-            m11,      m12,      self.m13,
-            m12,      m22,      self.m23,
-            self.m13, self.m23, self.m33,
-        );
-        mbar
-    }
-
     /// qdd from `M qdd = rhs` through the Schur complement of the diagonal sway block:
     /// `Mbar qdd_a = r_a - B D^-1 r_u`, then `qdd_u = D^-1 (r_u - B^T qdd_a)`.
-    #[inline]
+    #[inline(always)]
     pub fn solve(&self, rhs: &Vector5) -> Result<Vector5, Error> {
-        let (b_dinv, [inv4, inv5]) = self.coupling_over_sway();
-        let [k14, k15, k24, k25] = b_dinv;
-        let [r1, r2, r3, r4, r5]: [f64; 5] = (*rhs).into();
-        let reduced = Vector3::new(r1 - k14 * r4 - k15 * r5, r2 - k24 * r4 - k25 * r5, r3);
-        let qdd_a = solve_spd3(&self.schur_complement(&b_dinv), &reduced)?;
-        let qdd4 = (r4 - self.m14 * qdd_a.x - self.m24 * qdd_a.y) * inv4;
-        let qdd5 = (r5 - self.m15 * qdd_a.x - self.m25 * qdd_a.y) * inv5;
-        let qdd = Vector5::new(qdd_a.x, qdd_a.y, qdd_a.z, qdd4, qdd5);
-        check_finite("qdd", qdd.as_slice()).map_err(|_| Error::NonFiniteResult { name: "qdd" })?;
-        Ok(qdd)
+        self.solve_checked::<RunChecks>(rhs)
     }
 
     /// qdd for actuator forces `u = [fx, fy, fl]` and a force `payload_force` (N, inertial
     /// frame) on the payload.
     #[inline(always)]
     pub fn accelerations(&self, u: &Vector3<f64>, payload_force: &Vector3<f64>) -> Result<Vector5, Error> {
-        let q_ext = self.generalized_force(payload_force);
-        let rhs = Vector5::new(u.x, u.y, u.z, 0.0, 0.0) + q_ext - self.bias;
-        self.solve(&rhs)
+        self.solve(&self.forcing(u, payload_force))
     }
 
     /// Sway accelerations (eq. 9) when the actuated axes move with `qdd_a`:

@@ -7,7 +7,7 @@ use crate::interrupt::StopFlag;
 use crate::sources::{CursorStorage, OwnedForcePart};
 use crate::transfer::{LandingReport, OwnedLanding};
 use nalgebra::Vector3;
-use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming};
+use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming, LaneRun};
 use offshore_crane_core::control::{ControlOutput, Controller, Law, LawVisitor, Measurement};
 use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::hardware::Hardware;
@@ -21,6 +21,12 @@ use offshore_crane_core::signal::PayloadForce;
 use offshore_crane_core::touchdown::LandingWatch;
 use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipMotion, ShipSource, State};
 use std::sync::Arc;
+
+/// The phasor storage of a run's generators.
+struct SourceStorage {
+    sea: CursorStorage<3>,
+    forces: Vec<CursorStorage<1>>,
+}
 
 /// Everything a run needs, owned, so that it can run on any thread.
 pub(crate) struct RunData {
@@ -159,31 +165,50 @@ impl RunData {
         &self,
         f: impl FnOnce(&ReferenceSource<'_>, &ReferenceSource<'_>, &mut Disturbances<'_>) -> Result<R, Error>,
     ) -> Result<R, Error> {
-        let mut sea_store = match &self.ship {
-            OwnedShip::Waves(c) => CursorStorage::<3>::new(c.len()),
-            OwnedShip::Sampled(_) | OwnedShip::Record(..) => CursorStorage::default(),
-        };
-        let ship = match &self.ship {
-            OwnedShip::Waves(c) => ShipSource::Waves(sea_store.cursor(c)?),
-            OwnedShip::Record(t, r) => ShipSource::Record(ShipRecord::new(t, r)?),
-            OwnedShip::Sampled(v) => ShipSource::Sampled(signal(v)),
-        };
-        let mut stores: Vec<CursorStorage<1>> =
-            self.force_parts.iter().map(OwnedForcePart::storage).collect();
-        let mut parts: Vec<ForcePart<'_>> = self
-            .force_parts
+        let mut store = self.source_storage();
+        let mut parts = self.force_parts(&mut store.forces)?;
+        let mut disturbances = self.disturbances(&mut store.sea, &mut parts)?;
+        f(&self.reference.view(), &self.planned.view(), &mut disturbances)
+    }
+
+    /// The phasor storage of the run's generators: the sea's and each force part's.
+    fn source_storage(&self) -> SourceStorage {
+        SourceStorage {
+            sea: match &self.ship {
+                OwnedShip::Waves(c) => CursorStorage::<3>::new(c.len()),
+                OwnedShip::Sampled(_) | OwnedShip::Record(..) => CursorStorage::default(),
+            },
+            forces: self.force_parts.iter().map(OwnedForcePart::storage).collect(),
+        }
+    }
+
+    /// The payload force's generated parts on their storage.
+    fn force_parts<'a>(&'a self, stores: &'a mut [CursorStorage<1>]) -> Result<Vec<ForcePart<'a>>, Error> {
+        self.force_parts
             .iter()
             .zip(stores.iter_mut())
             .map(|(p, s)| p.view(s))
-            .collect::<Result<_, _>>()?;
-        let mut disturbances = Disturbances {
+            .collect()
+    }
+
+    /// The ship's motion (its sea on `sea`) and the force on the payload (its parts `parts`).
+    fn disturbances<'a>(
+        &'a self,
+        sea: &'a mut CursorStorage<3>,
+        parts: &'a mut [ForcePart<'a>],
+    ) -> Result<Disturbances<'a>, Error> {
+        let ship = match &self.ship {
+            OwnedShip::Waves(c) => ShipSource::Waves(sea.cursor(c)?),
+            OwnedShip::Record(t, r) => ShipSource::Record(ShipRecord::new(t, r)?),
+            OwnedShip::Sampled(v) => ShipSource::Sampled(signal(v)),
+        };
+        Ok(Disturbances {
             ship,
             payload_force: PayloadForce {
                 sampled: signal(&self.force_samples),
-                parts: &mut parts,
+                parts,
             },
-        };
-        f(&self.reference.view(), &self.planned.view(), &mut disturbances)
+        })
     }
 
     /// Everything that can be checked without running: the signals cover the run, and the
@@ -262,56 +287,191 @@ impl RunData {
     /// Runs it; `Err` is a message for `MemoryError` (the record does not fit) or an input
     /// error met at the start.
     pub(super) fn execute(&self, cancel: &StopFlag) -> Result<Result<Outcome, Error>, String> {
+        let trajectory = self.trajectory()?;
+        Ok(self.with_sources(|reference, planned, disturbances| {
+            let mut deck_store = self.deck_storage();
+            let mut recorder = self.recorder(trajectory, planned, cancel, &mut deck_store)?;
+            let status = self.dispatch(self.steps, reference, disturbances, &mut recorder)?;
+            self.outcome(recorder, status)
+        }))
+    }
+
+    /// Four runs at once, their plant steps in the lanes of one AVX register
+    /// (`offshore_crane_simd::run_closed_loop4`), each with the outcome [`RunData::execute`]
+    /// gives it; runs the lanes cannot take (the open loop, hardware, another step, a law the
+    /// enum's dispatch does not reach) are executed one by one.
+    pub(super) fn execute4(
+        runs: [&RunData; 4],
+        cancel: &StopFlag,
+    ) -> [Result<Result<Outcome, Error>, String>; 4] {
+        let alone = || runs.map(|r| r.execute(cancel));
+        let dt = runs[0].config.dt.to_bits();
+        let lanes = runs.iter().all(|r| {
+            r.controller.is_some()
+                && r.hardware.is_ideal()
+                && matches!(r.config.timing, ControlTiming::Sampled { .. })
+                && r.config.dt.to_bits() == dt
+        });
+        if !lanes || !offshore_crane_simd::lanes_available() {
+            return alone();
+        }
+        let Ok(trajectories) = runs
+            .map(RunData::trajectory)
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()
+        else {
+            return alone();
+        };
+        let [t0, t1, t2, t3]: [Trajectory; 4] = match trajectories.try_into() {
+            Ok(t) => t,
+            Err(_) => return alone(),
+        };
+        match Self::lanes4(runs, [t0, t1, t2, t3], cancel) {
+            Ok(outcomes) => outcomes.map(Ok),
+            // A source or recorder that could not be built: each run alone says which.
+            Err(_) => alone(),
+        }
+    }
+
+    /// [`RunData::execute4`]'s runs in the lanes, on their recorders' `trajectories`.
+    fn lanes4(
+        runs: [&RunData; 4],
+        trajectories: [Trajectory; 4],
+        cancel: &StopFlag,
+    ) -> Result<[Result<Outcome, Error>; 4], Error> {
+        // Each run's sources in this one scope (a closure a run would give each its own
+        // lifetimes, which the lanes' one array cannot hold).
+        let mut stores = runs.map(RunData::source_storage);
+        let [sa, sb, sc, sd] = &mut stores;
+        let mut parts = [
+            runs[0].force_parts(&mut sa.forces)?,
+            runs[1].force_parts(&mut sb.forces)?,
+            runs[2].force_parts(&mut sc.forces)?,
+            runs[3].force_parts(&mut sd.forces)?,
+        ];
+        let [pa, pb, pc, pd] = &mut parts;
+        let mut disturbances = [
+            runs[0].disturbances(&mut sa.sea, pa)?,
+            runs[1].disturbances(&mut sb.sea, pb)?,
+            runs[2].disturbances(&mut sc.sea, pc)?,
+            runs[3].disturbances(&mut sd.sea, pd)?,
+        ];
+        let references = runs.map(|r| r.reference.view());
+        let planned = runs.map(|r| r.planned.view());
+        let mut decks = runs.map(RunData::deck_storage);
+        let [ka, kb, kc, kd] = &mut decks;
+        let [ta, tb, tc, td] = trajectories;
+        let mut recorders = [
+            runs[0].recorder(ta, &planned[0], cancel, ka)?,
+            runs[1].recorder(tb, &planned[1], cancel, kb)?,
+            runs[2].recorder(tc, &planned[2], cancel, kc)?,
+            runs[3].recorder(td, &planned[3], cancel, kd)?,
+        ];
+        let [da, db, dc, dd] = &mut disturbances;
+        let [xa, xb, xc, xd] = &mut recorders;
+        let statuses = offshore_crane_simd::run_closed_loop4([
+            runs[0].lane_run(&references[0], da, xa)?,
+            runs[1].lane_run(&references[1], db, xb)?,
+            runs[2].lane_run(&references[2], dc, xc)?,
+            runs[3].lane_run(&references[3], dd, xd)?,
+        ]);
+        let mut outcomes = [(); 4].map(|()| Err(Error::NonFiniteResult { name: "run" }));
+        for (((out, run), recorder), status) in outcomes.iter_mut().zip(runs).zip(recorders).zip(statuses) {
+            *out = RunStatus::from_result(status).and_then(|s| run.outcome(recorder, s));
+        }
+        Ok(outcomes)
+    }
+
+    /// The recorded rows' storage; `Err` is the message for `MemoryError`.
+    fn trajectory(&self) -> Result<Trajectory, String> {
         let rows = self.recorded_rows();
-        let trajectory = Trajectory::with_capacity(rows).map_err(|_| {
+        Trajectory::with_capacity(rows).map_err(|_| {
             format!(
                 "recording {rows} rows of {} steps needs {:.3} GB, which could not be allocated: record fewer (record_every) or metrics only",
                 self.steps,
                 (rows * ROW_FLOATS * 8) as f64 / 1e9
             )
-        })?;
-        Ok(self.with_sources(|reference, planned, disturbances| {
-            let (t0, dt) = (self.config.t0, self.config.dt);
-            let mut deck_store = self
+        })
+    }
+
+    /// The landing watch's storage for its deck (empty without one).
+    fn deck_storage(&self) -> CursorStorage<3> {
+        self.landing
+            .as_ref()
+            .map(OwnedLanding::storage)
+            .unwrap_or_default()
+    }
+
+    /// The run's recorder: metrics against `planned`, the rows into `trajectory`, the landing
+    /// watch on `deck_store`.
+    fn recorder<'a>(
+        &'a self,
+        trajectory: Trajectory,
+        planned: &ReferenceSource<'a>,
+        cancel: &'a StopFlag,
+        deck_store: &'a mut CursorStorage<3>,
+    ) -> Result<RunRecorder<'a>, Error> {
+        let (t0, dt) = (self.config.t0, self.config.dt);
+        let landing = match &self.landing {
+            Some(l) => Some(l.watch(self.plant, deck_store)?),
+            None => None,
+        };
+        Ok(RunRecorder {
+            metrics: MetricsAccumulator::new(self.metrics, *planned, t0, dt)?,
+            every: self.record_every,
+            trajectory,
+            last: None,
+            last_pushed: None,
+            cancel,
+            failure: None,
+            landing,
+            landed: false,
+        })
+    }
+
+    /// The closed-loop run for the lanes (its law; an open loop has none to give).
+    fn lane_run<'a, 'r, 'd, 'c>(
+        &'a self,
+        reference: &'a ReferenceSource<'r>,
+        disturbances: &'a mut Disturbances<'d>,
+        recorder: &'a mut RunRecorder<'c>,
+    ) -> Result<LaneRun<'a, 'r, 'd, Law, RunRecorder<'c>>, Error> {
+        Ok(LaneRun {
+            plant: &self.plant,
+            controller: self.controller.as_ref().ok_or(Error::Unsupported {
+                name: "the open loop",
+                allowed: "lanes run closed loops",
+            })?,
+            config: &self.config,
+            hardware: &self.hardware,
+            initial: &self.initial,
+            steps: self.steps,
+            reference,
+            disturbances,
+            recorder,
+        })
+    }
+
+    /// What a run that ended with `status` produced (a recorder's failure is the run's error).
+    fn outcome(&self, mut recorder: RunRecorder<'_>, status: RunStatus) -> Result<Outcome, Error> {
+        if let Some(e) = recorder.failure {
+            return Err(e);
+        }
+        if let (Some((step, time, sample)), true) = (recorder.last, self.record_every > 0) {
+            if recorder.last_pushed != Some(step) {
+                recorder.trajectory.push(time, &sample);
+            }
+        }
+        Ok(Outcome {
+            metrics: recorder.metrics.finish(status == RunStatus::Completed),
+            status,
+            landing: recorder
                 .landing
                 .as_ref()
-                .map(OwnedLanding::storage)
-                .unwrap_or_default();
-            let landing = match &self.landing {
-                Some(l) => Some(l.watch(self.plant, &mut deck_store)?),
-                None => None,
-            };
-            let mut recorder = RunRecorder {
-                metrics: MetricsAccumulator::new(self.metrics, *planned, t0, dt)?,
-                every: self.record_every,
-                trajectory,
-                last: None,
-                last_pushed: None,
-                cancel,
-                failure: None,
-                landing,
-                landed: false,
-            };
-            let status = self.dispatch(self.steps, reference, disturbances, &mut recorder)?;
-            if let Some(e) = recorder.failure {
-                return Err(e);
-            }
-            if let (Some((step, time, sample)), true) = (recorder.last, self.record_every > 0) {
-                if recorder.last_pushed != Some(step) {
-                    recorder.trajectory.push(time, &sample);
-                }
-            }
-            Ok(Outcome {
-                metrics: recorder.metrics.finish(status == RunStatus::Completed),
-                status,
-                landing: recorder
-                    .landing
-                    .as_ref()
-                    .map(|w| (LandingReport::of(w), recorder.landed)),
-                trajectory: recorder.trajectory,
-                last: recorder.last,
-            })
-        }))
+                .map(|w| (LandingReport::of(w), recorder.landed)),
+            trajectory: recorder.trajectory,
+            last: recorder.last,
+        })
     }
 
     /// Runs `steps` steps (0: only the start, as [`RunData::check`] does).

@@ -1,11 +1,12 @@
 //! Running descriptions: one on the calling thread, a batch on the shared thread pool.
 
 use super::description::PyRunDescription;
-use super::execute::RunData;
+use super::execute::{Outcome, RunData};
 use super::output::{finish, interrupted, PyRunOutput};
 use super::ROW_FLOATS;
 use crate::errors::invalid;
-use crate::interrupt::{run_on_caller, run_on_pool};
+use crate::interrupt::{run_on_caller, run_on_pool, StopFlag};
+use offshore_crane_core::Error;
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
@@ -69,6 +70,14 @@ pub(crate) fn batch_threads(requested: Option<usize>, jobs: usize) -> PyResult<u
     }
 }
 
+/// Up to four runs' outcomes, in order: the four together when there are four.
+fn execute_chunk(chunk: &[Arc<RunData>], cancel: &StopFlag) -> Vec<Result<Result<Outcome, Error>, String>> {
+    match chunk {
+        [a, b, c, d] => RunData::execute4([a, b, c, d], cancel).into(),
+        _ => chunk.iter().map(|d| d.execute(cancel)).collect(),
+    }
+}
+
 /// Runs descriptions in parallel threads; results in order. A run that diverges is a result
 /// with its status. Ctrl-C stops every run and raises KeyboardInterrupt with ``.results``:
 /// the finished runs complete, the others stopped where they were.
@@ -91,14 +100,22 @@ pub(crate) fn run_batch(
         ))
     })?;
     let threads = batch_threads(threads, data.len())?;
+    // Runs go four at a time, their plant steps in the lanes of one AVX register where the
+    // CPU and the runs allow (`RunData::execute4`); the same results as one at a time.
     let (executed, interrupt) = if threads == 1 {
         run_on_caller(py, |cancel| {
-            data.iter().map(|d| d.execute(cancel)).collect::<Vec<_>>()
+            data.chunks(4)
+                .flat_map(|c| execute_chunk(c, cancel))
+                .collect::<Vec<_>>()
         })?
     } else {
         let pool = pool(threads)?;
         run_on_pool(py, &pool, |cancel| {
-            pool.install(|| data.par_iter().map(|d| d.execute(cancel)).collect::<Vec<_>>())
+            pool.install(|| {
+                data.par_chunks(4)
+                    .flat_map_iter(|c| execute_chunk(c, cancel))
+                    .collect::<Vec<_>>()
+            })
         })?
     };
     let mut outputs = Vec::with_capacity(data.len());

@@ -1,0 +1,117 @@
+//! `Avx4`: four `f64` lanes in one `__m256d`. Its values are made and used only inside the
+//! functions of this module marked `#[target_feature(enable = "avx")]`, which the crate calls
+//! only after detecting AVX: that is the whole safety argument of the `unsafe` blocks here.
+#![allow(unsafe_code)]
+
+use core::arch::x86_64::{
+    __m256d, _mm256_add_pd, _mm256_div_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
+    _mm256_sub_pd, _mm256_xor_pd,
+};
+use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+use nalgebra::Vector3;
+use offshore_crane_core::closed_loop::{run_closed_loop_lanes, LaneRun, Recorder, RunStatus};
+use offshore_crane_core::control::Controller;
+use offshore_crane_core::disturbance::{advance_lanes, StageInputs};
+use offshore_crane_core::lanes::{lanes_sin_cos, Lanes, Real};
+use offshore_crane_core::{CraneParams, Error, State};
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx4(__m256d);
+
+impl PartialEq for Avx4 {
+    fn eq(&self, other: &Avx4) -> bool {
+        self.to_lanes() == other.to_lanes()
+    }
+}
+
+macro_rules! avx_op {
+    ($trait:ident, $f:ident, $assign:ident, $fa:ident, $intrinsic:ident) => {
+        impl $trait for Avx4 {
+            type Output = Avx4;
+            #[inline(always)]
+            fn $f(self, b: Avx4) -> Avx4 {
+                // SAFETY: AVX is present (module docs).
+                Avx4(unsafe { $intrinsic(self.0, b.0) })
+            }
+        }
+        impl $assign for Avx4 {
+            #[inline(always)]
+            fn $fa(&mut self, b: Avx4) {
+                *self = self.$f(b);
+            }
+        }
+    };
+}
+avx_op!(Add, add, AddAssign, add_assign, _mm256_add_pd);
+avx_op!(Sub, sub, SubAssign, sub_assign, _mm256_sub_pd);
+avx_op!(Mul, mul, MulAssign, mul_assign, _mm256_mul_pd);
+avx_op!(Div, div, DivAssign, div_assign, _mm256_div_pd);
+
+impl Neg for Avx4 {
+    type Output = Avx4;
+    #[inline(always)]
+    fn neg(self) -> Avx4 {
+        // SAFETY: AVX is present (module docs). -x flips the sign bit, as f64's negation does.
+        Avx4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+    }
+}
+
+impl Real for Avx4 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        // SAFETY: AVX is present (module docs).
+        Avx4(unsafe { _mm256_set1_pd(x) })
+    }
+
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        lanes_sin_cos(self)
+    }
+
+    #[inline(always)]
+    fn all(self, test: impl Fn(f64) -> bool) -> bool {
+        self.to_lanes().into_iter().all(test)
+    }
+}
+
+impl Lanes for Avx4 {
+    #[inline(always)]
+    fn from_lanes(values: [f64; 4]) -> Self {
+        // SAFETY: AVX is present (module docs); the load reads the array's four values.
+        Avx4(unsafe { _mm256_loadu_pd(values.as_ptr()) })
+    }
+
+    #[inline(always)]
+    fn to_lanes(self) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        // SAFETY: AVX is present (module docs); the store writes the array's four values.
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
+        out
+    }
+}
+
+/// [`crate::advance4`] in AVX lanes.
+///
+/// # Safety
+/// The CPU must have AVX.
+#[target_feature(enable = "avx")]
+pub(crate) unsafe fn advance4(
+    params: [&CraneParams; 4],
+    dt: f64,
+    states: [&State; 4],
+    u: [&Vector3<f64>; 4],
+    stages: [[&StageInputs; 3]; 4],
+) -> [Result<State, Error>; 4] {
+    advance_lanes::<Avx4>(params, dt, states, u, stages)
+}
+
+/// [`crate::run_closed_loop4`] in AVX lanes.
+///
+/// # Safety
+/// The CPU must have AVX.
+#[target_feature(enable = "avx")]
+pub(crate) unsafe fn run_closed_loop4<C: Controller, R: Recorder + ?Sized>(
+    runs: [LaneRun<'_, '_, '_, C, R>; 4],
+) -> [Result<RunStatus, Error>; 4] {
+    run_closed_loop_lanes::<Avx4, C, R>(runs)
+}
