@@ -486,3 +486,35 @@ def test_a_result_plots_its_five_panels_and_three_forces_with_its_reference():
     np.testing.assert_array_equal(lines[0].get_ydata(), r.q[:, 0])
     assert any(line.get_linestyle() == "--" for line in lines)
     np.testing.assert_array_equal(axes[7].get_lines()[0].get_ydata(), r.u[:, 2] / 1e3)
+
+
+def test_a_batch_in_lanes_is_every_run_alone_to_the_bit():
+    """A batch takes its runs four at a time, their plant steps in the lanes of one AVX register
+    (rust/simd) when there are four runs for every thread: every run's samples, forces and
+    metrics must be those of the run alone, bit for bit, whatever its neighbours in the lanes
+    (other seas, laws, a sampling period of 2 ms, a run that diverges, one that ends early)."""
+    seas = [
+        sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=s, heading_deg=135))
+        for s in range(6)
+    ]
+    laws = [oc.TPSMC(), oc.TPPD(), oc.ASMC()]
+    scenarios = [
+        sea_scenario(ship=seas[i % 6], controller=laws[i % 3], duration=4.0, name=f"run {i}", record_every=1)
+        for i in range(10)
+    ]
+    scenarios[3] = scenarios[3].replace(duration=1.5)
+    scenarios[5] = scenarios[5].replace(control_period=2e-3)
+    # A controller that believes in 20 t reels in a 5 t load until l reaches 0 (diverges).
+    scenarios[6] = scenarios[6].replace(
+        plant=oc.CraneParams(payload_mass=5000.0), controller=oc.TPSMC(model=oc.CraneParams()), duration=20.0
+    )
+    alone = [oc.simulate(s) for s in scenarios]
+    for threads in (1, 2):
+        batch = oc.simulate_batch(scenarios, threads=threads)
+        for a, b in zip(alone, batch, strict=True):
+            assert a.status == b.status, (a.scenario.name, a.status, b.status)
+            for name in ("t", "q", "qd", "u", "applied"):
+                x, y = np.asarray(getattr(a, name)), np.asarray(getattr(b, name))
+                assert x.shape == y.shape and x.tobytes() == y.tobytes(), (a.scenario.name, name)
+            assert same_metrics(a.metrics(), b.metrics()), a.scenario.name
+    assert alone[6].status == "diverged" and alone[3].final_time == 1.5

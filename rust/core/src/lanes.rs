@@ -32,7 +32,7 @@ pub trait Real:
     /// `x` in every lane.
     fn splat(x: f64) -> Self;
 
-    /// Sine and cosine, each lane to the bit of [`crate::math::sin_cos`] (not `std`'s, whose
+    /// Sine and cosine, each lane to the bit of `math::sin_cos` (not `std`'s, whose
     /// `f64::sin_cos` this name avoids).
     fn sincos(self) -> (Self, Self);
 
@@ -66,7 +66,7 @@ pub trait Lanes: Real {
     fn to_lanes(self) -> [f64; 4];
 }
 
-/// The sine and cosine of four lanes: the kernel of [`crate::math::sin_cos`] in every lane,
+/// The sine and cosine of four lanes: the kernel of `math::sin_cos` in every lane,
 /// libm's `sincos` for a lane outside the kernel's range (as the scalar function chooses).
 #[inline(always)]
 pub fn lanes_sin_cos<L: Lanes>(x: L) -> (L, L) {

@@ -70,6 +70,9 @@ pub(crate) fn batch_threads(requested: Option<usize>, jobs: usize) -> PyResult<u
     }
 }
 
+/// The runs a batch steps together in lanes.
+const LANES: usize = 4;
+
 /// Up to four runs' outcomes, in order: the four together when there are four.
 fn execute_chunk(chunk: &[Arc<RunData>], cancel: &StopFlag) -> Vec<Result<Result<Outcome, Error>, String>> {
     match chunk {
@@ -101,10 +104,13 @@ pub(crate) fn run_batch(
     })?;
     let threads = batch_threads(threads, data.len())?;
     // Runs go four at a time, their plant steps in the lanes of one AVX register where the
-    // CPU and the runs allow (`RunData::execute4`); the same results as one at a time.
+    // CPU and the runs allow (`RunData::execute4`; the same results as one at a time), when
+    // there are four for every thread: with fewer, one at a time keeps the threads busier
+    // (four runs in lanes take about 3 runs' time on one thread, against 2 on two).
+    let group = if data.len() >= LANES * threads { LANES } else { 1 };
     let (executed, interrupt) = if threads == 1 {
         run_on_caller(py, |cancel| {
-            data.chunks(4)
+            data.chunks(group)
                 .flat_map(|c| execute_chunk(c, cancel))
                 .collect::<Vec<_>>()
         })?
@@ -112,7 +118,7 @@ pub(crate) fn run_batch(
         let pool = pool(threads)?;
         run_on_pool(py, &pool, |cancel| {
             pool.install(|| {
-                data.par_chunks(4)
+                data.par_chunks(group)
                     .flat_map_iter(|c| execute_chunk(c, cancel))
                     .collect::<Vec<_>>()
             })
