@@ -19,7 +19,7 @@
 #![allow(clippy::indexing_slicing)]
 
 use nalgebra::Vector3;
-use offshore_crane_core::disturbance::{advance, advance_lanes, StageInputs};
+use offshore_crane_core::disturbance::{advance, advance_lanes, PlantSteps, StageInputs};
 use offshore_crane_core::lanes::{Lanes, Lanes4};
 use offshore_crane_core::{CraneParams, ShipMotion, State};
 use std::time::Instant;
@@ -63,6 +63,22 @@ fn alone(steps: usize) -> Option<[State; 4]> {
     Some(runs)
 }
 
+/// The four runs' next plant steps, of 1 ms, under the same forces in the same frame.
+fn plant_steps<'a>(
+    p: &'a CraneParams,
+    runs: &'a [State; 4],
+    u: &'a Vector3<f64>,
+    inputs: &'a StageInputs,
+) -> PlantSteps<'a> {
+    PlantSteps {
+        params: [p; 4],
+        dt: 1e-3,
+        states: runs.each_ref(),
+        u: [u; 4],
+        stages: [[inputs; 3]; 4],
+    }
+}
+
 /// The four runs in lanes of `L`.
 #[inline(always)]
 fn in_lanes<L: Lanes>(steps: usize) -> Option<[State; 4]> {
@@ -70,7 +86,7 @@ fn in_lanes<L: Lanes>(steps: usize) -> Option<[State; 4]> {
     let (inputs, u) = (sea(&p), Vector3::from(FORCE));
     let mut runs = initial();
     for _ in 0..steps {
-        let next = advance_lanes::<L>([&p; 4], 1e-3, runs.each_ref(), [&u; 4], [[&inputs; 3]; 4]);
+        let next = advance_lanes::<L>(&plant_steps(&p, &runs, &u, &inputs));
         for (y, n) in runs.iter_mut().zip(next) {
             *y = n.ok()?;
         }
@@ -94,7 +110,7 @@ fn avx(steps: usize) -> Option<[State; 4]> {
     let (inputs, u) = (sea(&p), Vector3::from(FORCE));
     let mut runs = initial();
     for _ in 0..steps {
-        let next = offshore_crane_simd::advance4([&p; 4], 1e-3, runs.each_ref(), [&u; 4], [[&inputs; 3]; 4]);
+        let next = offshore_crane_simd::advance4(&plant_steps(&p, &runs, &u, &inputs));
         for (y, n) in runs.iter_mut().zip(next) {
             *y = n.ok()?;
         }

@@ -19,12 +19,14 @@ pub use crate::record::{Recorder, RunStatus, Sample};
 use crate::control::{ControlOutput, Controller, Measurement};
 use crate::delay::{Delay, MAX_DELAY};
 use crate::disturbance::{
-    advance_from, advance_lanes, advance_with, half_step_time, stage, Disturbances, StageInputs,
+    advance_from, advance_lanes, advance_with, frames_lanes, half_step_time, stage, Disturbances, PlantSteps,
+    StageInputs,
 };
 use crate::error::Error;
 use crate::friction::Friction;
 use crate::hardware::Hardware;
 use crate::integrate::{check_step, rk4_step, OdeState};
+use crate::kinematics::RailFrame;
 use crate::lanes::Lanes;
 use crate::model::{check_reading, EquationsOfMotion};
 use crate::params::CraneParams;
@@ -192,6 +194,18 @@ impl<C: Controller> Loop<'_, '_, C> {
     /// sampled loop's slots: returned by value, the inputs were copied by memcpy on their way).
     #[inline]
     fn write_inputs(&mut self, i: usize, out: &mut Inputs, with_reference: bool) -> Result<(), Error> {
+        self.write_inputs_with::<true>(i, out, with_reference)
+    }
+
+    /// [`Loop::write_inputs`], the rail frame left as it was unless `FRAME`
+    /// (`Disturbances::write_with`).
+    #[inline(always)]
+    fn write_inputs_with<const FRAME: bool>(
+        &mut self,
+        i: usize,
+        out: &mut Inputs,
+        with_reference: bool,
+    ) -> Result<(), Error> {
         let time = half_step_time(self.config.t0, self.config.dt, i);
         out.reference = if with_reference {
             let reference = self.reference.at(i, time)?;
@@ -201,7 +215,7 @@ impl<C: Controller> Loop<'_, '_, C> {
             ActuatedReference::default()
         };
         self.disturbances
-            .write_at(self.plant, i, time, &mut out.disturbances)
+            .write_with::<FRAME>(self.plant, i, time, &mut out.disturbances)
     }
 
     fn measurement(&self, time: f64, state: &State, inputs: &Inputs) -> Measurement {
@@ -323,7 +337,7 @@ pub fn run_closed_loop_with<C: Controller, R: Recorder + ?Sized>(
         Some(every) if ideal => run_sampled(&mut run, &mut Ideal, every, initial, start, steps, recorder),
         Some(every) => run_sampled(
             &mut run,
-            &mut Real::new(hardware)?,
+            &mut WithHardware::new(hardware)?,
             every,
             initial,
             start,
@@ -476,7 +490,7 @@ impl Interface for Ideal {
 /// The capacity of the delay lines (one more than the longest delay).
 const DELAY_SLOTS: usize = MAX_DELAY + 1;
 
-struct Real {
+struct WithHardware {
     hardware: Hardware,
     inertia: Option<[f64; 3]>,
     /// Exact sensors draw no noise.
@@ -486,9 +500,9 @@ struct Real {
     commanded: Delay<Vector3<f64>, DELAY_SLOTS>,
 }
 
-impl Real {
-    fn new(hardware: &Hardware) -> Result<Real, Error> {
-        Ok(Real {
+impl WithHardware {
+    fn new(hardware: &Hardware) -> Result<WithHardware, Error> {
+        Ok(WithHardware {
             hardware: *hardware,
             inertia: hardware.actuators.inertia(),
             exact_sensors: hardware.sensors.is_exact(),
@@ -507,7 +521,7 @@ impl Real {
     }
 }
 
-impl Interface for Real {
+impl Interface for WithHardware {
     fn exact(&self) -> bool {
         self.exact_sensors && self.hardware.measurement_delay_samples == 0 && self.inertia.is_none()
     }
@@ -696,7 +710,7 @@ impl<S: OdeState> Sampled<S> {
         io: &mut I,
         every: usize,
     ) -> Result<(), Error> {
-        let reference = self.before_plant(run, every)?;
+        let reference = self.before_plant::<true, C>(run, every)?;
         let y = self
             .advance(run, io, run.config.dt, self.stages(run))
             .map_err(|e| self.diverged(run, e))?;
@@ -714,7 +728,7 @@ impl<S: OdeState> Sampled<S> {
     /// written in place (and the end's reference when a sample is due there), or, when the
     /// disturbances are fixed, only the reference of a sample due at the end, returned.
     #[inline(always)]
-    fn before_plant<C: Controller<Internal = S>>(
+    fn before_plant<const FRAMES: bool, C: Controller<Internal = S>>(
         &mut self,
         run: &mut Loop<'_, '_, C>,
         every: usize,
@@ -732,13 +746,13 @@ impl<S: OdeState> Sampled<S> {
         }
         let written = run
             .disturbances
-            .write_at(
+            .write_with::<FRAMES>(
                 run.plant,
                 2 * k + 1,
                 half_step_time(run.config.t0, dt, 2 * k + 1),
                 &mut self.mid,
             )
-            .and_then(|()| run.write_inputs(2 * k + 2, self.inputs.end_mut(), sample_at_end));
+            .and_then(|()| run.write_inputs_with::<FRAMES>(2 * k + 2, self.inputs.end_mut(), sample_at_end));
         written.map_err(|e| self.diverged(run, e))?;
         Ok(ActuatedReference::default())
     }
@@ -832,15 +846,35 @@ pub struct LaneRun<'a, 'r, 'd, C, R: ?Sized> {
     pub recorder: &'a mut R,
 }
 
-/// Whether four runs can share lanes: each the ideal crane under a sampled law, all with one
-/// step (the lanes' RK4 step is one `dt`).
+impl<C: Controller, R: Recorder + ?Sized> LaneRun<'_, '_, '_, C, R> {
+    /// The run alone: [`run_closed_loop_with`].
+    pub fn run_alone(self) -> Result<RunStatus, Error> {
+        run_closed_loop_with(
+            self.plant,
+            self.controller,
+            self.config,
+            self.hardware,
+            self.initial,
+            self.steps,
+            self.reference,
+            self.disturbances,
+            self.recorder,
+        )
+    }
+}
+
+/// What runs must share to share lanes: `Some(the step's bits)` for the ideal crane under a
+/// sampled law (the lanes' RK4 step is one `dt`, and they take no hardware), None for a run
+/// the lanes do not take.
+pub fn lane_key(hardware: &Hardware, config: &ClosedLoopConfig) -> Option<u64> {
+    let sampled = matches!(config.timing, ControlTiming::Sampled { .. });
+    (hardware.is_ideal() && sampled).then_some(config.dt.to_bits())
+}
+
+/// Whether four runs can share lanes: one [`lane_key`] for all.
 pub fn lanes_apply<C, R: ?Sized>(runs: &[LaneRun<'_, '_, '_, C, R>; 4]) -> bool {
-    let dt = runs[0].config.dt.to_bits();
-    runs.iter().all(|r| {
-        r.hardware.is_ideal()
-            && matches!(r.config.timing, ControlTiming::Sampled { .. })
-            && r.config.dt.to_bits() == dt
-    })
+    let key = lane_key(runs[0].hardware, runs[0].config);
+    key.is_some() && runs.iter().all(|r| lane_key(r.hardware, r.config) == key)
 }
 
 /// A run of the lanes: running (its loop, its state between steps, its recorder) or ended.
@@ -872,19 +906,7 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
     runs: [LaneRun<'_, '_, '_, C, R>; 4],
 ) -> [Result<RunStatus, Error>; 4] {
     if !lanes_apply(&runs) {
-        return runs.map(|r| {
-            run_closed_loop_with(
-                r.plant,
-                r.controller,
-                r.config,
-                r.hardware,
-                r.initial,
-                r.steps,
-                r.reference,
-                r.disturbances,
-                r.recorder,
-            )
-        });
+        return runs.map(LaneRun::run_alone);
     }
     let mut lanes = runs.map(|r| {
         let setup = check_step(r.config.dt).and_then(|_| {
@@ -908,7 +930,7 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
                         steps: r.steps,
                         recorder: r.recorder,
                     },
-                    Err(e) => Lane::Ended(Err(e)),
+                    Err(e) => Lane::Ended(RunStatus::from_result(Err(e))),
                 }
             }
             // lanes_apply took only sampled runs.
@@ -939,19 +961,20 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
                 }
             }
         }
-        // The step's inputs.
+        // The step's inputs, their rail frames after (in lanes when all four need them).
         let mut references = [ActuatedReference::default(); 4];
         for (lane, reference) in lanes.iter_mut().zip(&mut references) {
             if let Lane::Running {
                 run, state, every, ..
             } = lane
             {
-                match state.before_plant(run, *every) {
+                match state.before_plant::<false, C>(run, *every) {
                     Ok(r) => *reference = r,
                     Err(e) => *lane = Lane::Ended(RunStatus::from_result(Err(e))),
                 }
             }
         }
+        write_frames::<L, C, R>(&mut lanes);
         // The plants' steps: in lanes when all four run, one by one otherwise.
         let next: [Option<Result<State, Error>>; 4] = match &lanes {
             [Lane::Running {
@@ -963,13 +986,13 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
             }, Lane::Running {
                 run: r3, state: s3, ..
             }] => {
-                let stepped = advance_lanes::<L>(
-                    [r0.plant, r1.plant, r2.plant, r3.plant],
-                    r0.config.dt,
-                    [&s0.y, &s1.y, &s2.y, &s3.y],
-                    [&s0.applied, &s1.applied, &s2.applied, &s3.applied],
-                    [s0.stages(r0), s1.stages(r1), s2.stages(r2), s3.stages(r3)],
-                );
+                let stepped = advance_lanes::<L>(&PlantSteps {
+                    params: [r0.plant, r1.plant, r2.plant, r3.plant],
+                    dt: r0.config.dt,
+                    states: [&s0.y, &s1.y, &s2.y, &s3.y],
+                    u: [&s0.applied, &s1.applied, &s2.applied, &s3.applied],
+                    stages: [s0.stages(r0), s1.stages(r1), s2.stages(r2), s3.stages(r3)],
+                });
                 stepped.map(Some)
             }
             _ => lanes.each_ref().map(|lane| match lane {
@@ -1010,6 +1033,50 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
             allowed: "every run ends",
         }),
     })
+}
+
+/// The rail frames of the running runs' new inputs (the midpoint's and the end's; none for a
+/// run whose disturbances are fixed), which [`Sampled::before_plant`] left unbuilt: in lanes
+/// when all four runs need them, one by one otherwise ([`frames_lanes`], `RailFrame::of_motion`:
+/// the same frames).
+#[inline(always)]
+fn write_frames<L: Lanes, C: Controller, R: Recorder + ?Sized>(lanes: &mut [Lane<'_, '_, C, R>; 4]) {
+    if let [Lane::Running {
+        run: r0, state: s0, ..
+    }, Lane::Running {
+        run: r1, state: s1, ..
+    }, Lane::Running {
+        run: r2, state: s2, ..
+    }, Lane::Running {
+        run: r3, state: s3, ..
+    }] = lanes
+    {
+        if !(r0.fixed || r1.fixed || r2.fixed || r3.fixed) {
+            let params = [r0.plant, r1.plant, r2.plant, r3.plant];
+            let [m0, m1, m2, m3] =
+                frames_lanes::<L>(params, [&s0.mid.ship, &s1.mid.ship, &s2.mid.ship, &s3.mid.ship]);
+            let ends = [&mut *s0, &mut *s1, &mut *s2, &mut *s3].map(|s| s.inputs.end_mut().disturbances.ship);
+            let [e0, e1, e2, e3] = frames_lanes::<L>(params, ends.each_ref());
+            for (state, (mid, end)) in
+                [s0, s1, s2, s3]
+                    .into_iter()
+                    .zip([(m0, e0), (m1, e1), (m2, e2), (m3, e3)])
+            {
+                state.mid.rail = mid;
+                state.inputs.end_mut().disturbances.rail = end;
+            }
+            return;
+        }
+    }
+    for lane in lanes {
+        if let Lane::Running { run, state, .. } = lane {
+            if !run.fixed {
+                state.mid.rail = RailFrame::of_motion(run.plant, &state.mid.ship);
+                let end = &mut state.inputs.end_mut().disturbances;
+                end.rail = RailFrame::of_motion(run.plant, &end.ship);
+            }
+        }
+    }
 }
 
 /// The ideal crane's sampled loop, stepped by its caller one integrator step at a time and

@@ -9,7 +9,7 @@ use crate::kinematics::{lanes_of, RailFrame};
 use crate::lanes::{Lanes, Real};
 use crate::model::EquationsOfMotion;
 use crate::params::CraneParams;
-use crate::ship::ShipMotion;
+use crate::ship::{ShipKinematics, ShipMotion};
 use crate::signal::{PayloadForce, ShipSource, Signal};
 use crate::state::State;
 use nalgebra::{SVector, Vector3};
@@ -74,10 +74,25 @@ impl<'a> Disturbances<'a> {
         time: f64,
         out: &mut StageInputs,
     ) -> Result<(), Error> {
+        self.write_with::<true>(params, i, time, out)
+    }
+
+    /// [`Disturbances::write_at`], the rail frame left as it was unless `FRAME` (for a caller
+    /// that builds four runs' frames at once in lanes, [`frames_lanes`]).
+    #[inline(always)]
+    pub(crate) fn write_with<const FRAME: bool>(
+        &mut self,
+        params: &CraneParams,
+        i: usize,
+        time: f64,
+        out: &mut StageInputs,
+    ) -> Result<(), Error> {
         let ship = self.ship.at(i, time)?;
         let payload_force = self.payload_force.at(i, time)?;
         out.ship = ship;
-        out.rail = RailFrame::of_motion(params, &ship);
+        if FRAME {
+            out.rail = RailFrame::of_motion(params, &ship);
+        }
         out.payload_force = payload_force;
         Ok(())
     }
@@ -192,6 +207,17 @@ struct LaneState<L> {
     qd: SVector<L, 5>,
 }
 
+impl<L: Lanes> LaneState<L> {
+    /// Every lane's q and qd finite (`State::validate`'s test).
+    #[inline(always)]
+    fn is_finite(&self) -> bool {
+        let [a, b, c, d, e]: [L; 5] = self.q.into();
+        let [f, g, h, i, j]: [L; 5] = self.qd.into();
+        let lanes = [a, b, c, d, e, f, g, h, i, j].map(L::to_lanes);
+        lanes.as_flattened().iter().all(|v| v.is_finite())
+    }
+}
+
 impl<L: Real> OdeState for LaneState<L> {
     /// `State`'s `q + h k` in every lane.
     #[inline(always)]
@@ -202,6 +228,18 @@ impl<L: Real> OdeState for LaneState<L> {
             qd: self.qd + k.qd * h,
         }
     }
+}
+
+/// Four runs' rail frames at their ship motions, built at once in lanes of `L`: each the frame
+/// [`RailFrame::of_motion`] builds for that run alone, to the bit (the general frame of a ship
+/// at rest is `RailFrame::at_rest`'s, to the bit).
+#[inline(always)]
+pub fn frames_lanes<L: Lanes>(params: [&CraneParams; 4], ships: [&ShipMotion; 4]) -> [RailFrame; 4] {
+    let motion = transpose(ships.map(ShipMotion::to_array)).map(L::from_lanes);
+    let kinematics = ShipKinematics::<L>::of_motion(motion);
+    let gravity = L::from_lanes(params.map(CraneParams::gravity));
+    let height = L::from_lanes(params.map(CraneParams::height));
+    RailFrame::of_ship(gravity, height, &kinematics).scatter()
 }
 
 /// Rows and columns exchanged (four runs' vectors to a vector of lanes, and back).
@@ -248,21 +286,52 @@ impl<L: Lanes> Rate<LaneState<L>> for LaneRate<L> {
     }
 }
 
-/// [`advance`] of four runs at once, each in a lane of `L`: run `i`'s plant (`params[i]`,
-/// `states[i]`, forces `u[i]`, stage inputs `stages[i]`) through one RK4 step of `dt`, and each
-/// result the same as `advance` gives for that run alone, to the bit (the lanes do its
-/// operations in its order). A step where a lane fails one of `advance`'s checks (a singular
-/// state, a non-finite result) is taken again by `advance`, run by run, so that each run gets
+/// Four runs' plant steps of one `dt`: run `i`'s crane `params[i]`, state `states[i]`, held
+/// forces `u[i]` and stage inputs `stages[i]` (start, midpoint, end).
+#[derive(Clone, Copy, Debug)]
+pub struct PlantSteps<'a> {
+    /// The runs' cranes.
+    pub params: [&'a CraneParams; 4],
+    /// The step, s.
+    pub dt: f64,
+    /// The runs' states at the step's start.
+    pub states: [&'a State; 4],
+    /// The runs' held actuator forces, N.
+    pub u: [&'a Vector3<f64>; 4],
+    /// The runs' stage inputs.
+    pub stages: [[&'a StageInputs; 3]; 4],
+}
+
+impl PlantSteps<'_> {
+    /// Each run's [`advance`], one after another.
+    pub fn each_alone(&self) -> [Result<State, Error>; 4] {
+        let ([p0, p1, p2, p3], [y0, y1, y2, y3]) = (self.params, self.states);
+        let ([u0, u1, u2, u3], [s0, s1, s2, s3]) = (self.u, self.stages);
+        let dt = self.dt;
+        [
+            advance(p0, dt, y0, u0, s0),
+            advance(p1, dt, y1, u1, s1),
+            advance(p2, dt, y2, u2, s2),
+            advance(p3, dt, y3, u3, s3),
+        ]
+    }
+}
+
+/// [`advance`] of four runs at once, each in a lane of `L`: each result the same as `advance`
+/// gives for that run alone, to the bit (the lanes do its operations in its order). A step
+/// where a lane fails one of `advance`'s checks (a singular state, a non-finite result) is
+/// taken again by `advance`, run by run ([`PlantSteps::each_alone`]), so that each run gets
 /// exactly its result or its error. Always inlined, so that a caller compiled for a vector
 /// extension (`#[target_feature]`) compiles the lanes' arithmetic with it.
 #[inline(always)]
-pub fn advance_lanes<L: Lanes>(
-    params: [&CraneParams; 4],
-    dt: f64,
-    states: [&State; 4],
-    u: [&Vector3<f64>; 4],
-    stages: [[&StageInputs; 3]; 4],
-) -> [Result<State, Error>; 4] {
+pub fn advance_lanes<L: Lanes>(runs: &PlantSteps<'_>) -> [Result<State, Error>; 4] {
+    let PlantSteps {
+        params,
+        dt,
+        states,
+        u,
+        stages,
+    } = *runs;
     let masses = (
         L::from_lanes(params.map(|p| p.trolley_mass())),
         L::from_lanes(params.map(|p| p.payload_mass())),
@@ -281,25 +350,19 @@ pub fn advance_lanes<L: Lanes>(
         ],
     };
     let lanes = rk4_step_of(dt, &start, rate);
-    let finite = |next: &LaneState<L>| next.q.iter().chain(next.qd.iter()).all(|v| v.all(f64::is_finite));
     match lanes {
-        Ok(next) if finite(&next) => {
-            let q = transpose(<[L; 5]>::from(next.q).map(L::to_lanes));
-            let qd = transpose(<[L; 5]>::from(next.qd).map(L::to_lanes));
-            let mut runs = [Err(Error::NonFiniteResult { name: "state" }); 4];
-            for ((run, q), qd) in runs.iter_mut().zip(q).zip(qd) {
-                *run = Ok(State::new(q, qd));
-            }
-            runs
+        Ok(next) if next.is_finite() => {
+            let [q0, q1, q2, q3] = transpose(<[L; 5]>::from(next.q).map(L::to_lanes));
+            let [d0, d1, d2, d3] = transpose(<[L; 5]>::from(next.qd).map(L::to_lanes));
+            [
+                Ok(State::new(q0, d0)),
+                Ok(State::new(q1, d1)),
+                Ok(State::new(q2, d2)),
+                Ok(State::new(q3, d3)),
+            ]
         }
         // A lane failed a check: every run's step again on its own, for its result or error.
-        _ => {
-            let mut runs = [Err(Error::NonFiniteResult { name: "state" }); 4];
-            for ((((run, p), y), u), stages) in runs.iter_mut().zip(params).zip(states).zip(u).zip(stages) {
-                *run = advance(p, dt, y, u, stages);
-            }
-            runs
-        }
+        _ => runs.each_alone(),
     }
 }
 

@@ -166,6 +166,28 @@ pub struct RailFrame<T = f64> {
 }
 
 impl<T: Real> RailFrame<T> {
+    /// [`RailFrame::new`] for gravity `gravity` and a crane of height `height`.
+    #[inline(always)]
+    pub fn of_ship(gravity: T, height: T, ship: &ShipKinematics<T>) -> Self {
+        let w = ship.angular_velocity;
+        let a = ship.angular_acceleration;
+        let c1: Vector3<T> = ship.rotation.column(0).into();
+        let c2: Vector3<T> = ship.rotation.column(1).into();
+        let c3: Vector3<T> = ship.rotation.column(2).into();
+        // e_z * (g + z''): nalgebra's `Vector3::z() * s`, whose zeros take the sign of s.
+        let (zero, one) = (T::splat(0.0), T::splat(1.0));
+        RailFrame {
+            gantry_axis: c1,
+            trolley_axis: c2,
+            apparent_gravity: Vector3::new(zero, zero, one) * (gravity + ship.heave_acceleration)
+                + transport(&a, &w, c3 * height),
+            transport_x: transport(&a, &w, c1),
+            transport_y: transport(&a, &w, c2),
+            coriolis_x: cross(&w, &c1) * T::splat(2.0),
+            coriolis_y: cross(&w, &c2) * T::splat(2.0),
+        }
+    }
+
     /// `b_t + g e_z` for the trolley at (x, y) moving with (x', y').
     #[inline(always)]
     pub fn trolley_acceleration(&self, x: T, y: T, dx: T, dy: T) -> Vector3<T> {
@@ -193,6 +215,76 @@ impl<L: crate::lanes::Lanes> RailFrame<L> {
     }
 }
 
+impl<L: crate::lanes::Lanes> RailFrame<L> {
+    /// The four runs' frames of [`RailFrame::gather`]ed lanes.
+    #[inline(always)]
+    pub fn scatter(&self) -> [RailFrame; 4] {
+        let [g0, g1, g2, g3] = runs_of(&self.gantry_axis);
+        let [t0, t1, t2, t3] = runs_of(&self.trolley_axis);
+        let [a0, a1, a2, a3] = runs_of(&self.apparent_gravity);
+        let [x0, x1, x2, x3] = runs_of(&self.transport_x);
+        let [y0, y1, y2, y3] = runs_of(&self.transport_y);
+        let [cx0, cx1, cx2, cx3] = runs_of(&self.coriolis_x);
+        let [cy0, cy1, cy2, cy3] = runs_of(&self.coriolis_y);
+        let frame = |gantry_axis,
+                     trolley_axis,
+                     apparent_gravity,
+                     transport_x,
+                     transport_y,
+                     coriolis_x,
+                     coriolis_y| {
+            RailFrame {
+                gantry_axis,
+                trolley_axis,
+                apparent_gravity,
+                transport_x,
+                transport_y,
+                coriolis_x,
+                coriolis_y,
+            }
+        };
+        [
+            frame(g0, t0, a0, x0, y0, cx0, cy0),
+            frame(g1, t1, a1, x1, y1, cx1, cy1),
+            frame(g2, t2, a2, x2, y2, cx2, cy2),
+            frame(g3, t3, a3, x3, y3, cx3, cy3),
+        ]
+    }
+}
+
+/// A vector of lanes as four runs' 3-vectors.
+#[inline(always)]
+fn runs_of<L: crate::lanes::Lanes>(v: &Vector3<L>) -> [Vector3<f64>; 4] {
+    let (x, y, z) = (v.x.to_lanes(), v.y.to_lanes(), v.z.to_lanes());
+    let [x0, x1, x2, x3] = x;
+    let [y0, y1, y2, y3] = y;
+    let [z0, z1, z2, z3] = z;
+    [
+        Vector3::new(x0, y0, z0),
+        Vector3::new(x1, y1, z1),
+        Vector3::new(x2, y2, z2),
+        Vector3::new(x3, y3, z3),
+    ]
+}
+
+/// alpha x p + omega x (omega x p): a point p's acceleration in the turning frame.
+#[inline(always)]
+fn transport<T: Real>(alpha: &Vector3<T>, omega: &Vector3<T>, p: Vector3<T>) -> Vector3<T> {
+    cross(alpha, &p) + cross(omega, &cross(omega, &p))
+}
+
+/// a x b in nalgebra's order of operations (so its bits), always inlined (nalgebra's `cross`
+/// is only `#[inline]`, and called out of line it is compiled without the lanes' vector
+/// extension).
+#[inline(always)]
+fn cross<T: Real>(a: &Vector3<T>, b: &Vector3<T>) -> Vector3<T> {
+    Vector3::new(
+        a.y * b.z - a.z * b.y,
+        a.z * b.x - a.x * b.z,
+        a.x * b.y - a.y * b.x,
+    )
+}
+
 /// Four runs' 3-vectors as one vector of lanes. (A function, not a closure: a vector
 /// extension's operations compile as such only where they are inlined into the function that
 /// enables it, and a closure may be called out of line.)
@@ -212,22 +304,7 @@ impl RailFrame {
     /// into the loop's inputs by `memcpy` (callgrind).
     #[inline(always)]
     pub fn new(params: &CraneParams, ship: &ShipKinematics) -> Self {
-        let w = ship.angular_velocity;
-        let a = ship.angular_acceleration;
-        let transport = |p: Vector3<f64>| a.cross(&p) + w.cross(&w.cross(&p));
-        let c1: Vector3<f64> = ship.rotation.column(0).into();
-        let c2: Vector3<f64> = ship.rotation.column(1).into();
-        let c3: Vector3<f64> = ship.rotation.column(2).into();
-        RailFrame {
-            gantry_axis: c1,
-            trolley_axis: c2,
-            apparent_gravity: Vector3::z() * (params.gravity() + ship.heave_acceleration)
-                + transport(c3 * params.height()),
-            transport_x: transport(c1),
-            transport_y: transport(c2),
-            coriolis_x: w.cross(&c1) * 2.0,
-            coriolis_y: w.cross(&c2) * 2.0,
-        }
+        RailFrame::of_ship(params.gravity(), params.height(), ship)
     }
 
     /// The rail frame of a ship at rest, built without the cross products: the same numbers as

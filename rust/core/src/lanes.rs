@@ -4,11 +4,12 @@
 //!
 //! A lane does the same IEEE operations in the same order as the scalar run it stands for (Rust
 //! never contracts a multiply and an add into one fused instruction), so every lane's result is
-//! the scalar run's to the bit; the checks are not, and are made per lane by the caller, which
-//! falls back to the scalar code (and its named error) for any step where a lane fails one.
+//! the scalar run's to the bit. The checks are made per lane by the scalar tests, and a step
+//! where a lane fails one is taken again by the scalar code, run by run, for each run's own
+//! result or named error.
 //!
 //! The core stays `unsafe`-free: a type that uses the CPU's vector instructions implements
-//! these traits outside it (the bindings' AVX lanes), [`Lanes4`] here is the portable one.
+//! these traits outside it (rust/simd's AVX lanes); [`Lanes4`] here is the portable one.
 
 use core::fmt::Debug;
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};

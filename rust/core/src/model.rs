@@ -151,7 +151,8 @@ impl Checks<f64> for RunChecks {
     }
 }
 
-/// Four runs' checks, every lane by one run's (the error is the first failing lane's).
+/// Four runs' checks, every lane by one run's (the error is the first failing lane's; the
+/// caller takes the step again run by run).
 pub(crate) struct LaneChecks;
 
 impl<L: Lanes> Checks<L> for LaneChecks {
@@ -369,7 +370,8 @@ impl<T: Real> EquationsOfMotion<T> {
 
 impl<L: Lanes> EquationsOfMotion<L> {
     /// [`EquationsOfMotion::on_rail`] for four runs at once, a run a lane, each lane checked as
-    /// that function checks one run (an error names the first lane that fails).
+    /// that function checks one run (an error says a lane failed; `advance_lanes` then takes
+    /// the step again run by run, for each run's own error).
     #[inline(always)]
     pub(crate) fn on_rail_lanes(
         masses: (L, L),

@@ -17,7 +17,7 @@
 //! ```
 
 use crate::error::Error;
-use crate::math::sin_cos;
+use crate::lanes::Real;
 use nalgebra::{Matrix3, Vector3};
 
 /// Heave, roll, pitch and their first and second time derivatives (SI units, radians).
@@ -115,36 +115,48 @@ impl ShipMotion {
 }
 
 /// The ship's rotation, angular velocity and angular acceleration in the inertial frame.
+///
+/// Generic over [`Real`]: `f64` for one run (the default), lanes for several.
 #[derive(Clone, Copy, Debug)]
-pub struct ShipKinematics {
+pub struct ShipKinematics<T = f64> {
     /// R = R_y(psi) R_x(phi): ship axes expressed in the inertial frame (columns).
-    pub rotation: Matrix3<f64>,
+    pub rotation: Matrix3<T>,
     /// omega, rad/s.
-    pub angular_velocity: Vector3<f64>,
+    pub angular_velocity: Vector3<T>,
     /// alpha = d omega / dt, rad/s^2.
-    pub angular_acceleration: Vector3<f64>,
+    pub angular_acceleration: Vector3<T>,
     /// Heave z, its rate and acceleration along the inertial e_z.
-    pub heave: f64,
+    pub heave: T,
     /// dz/dt.
-    pub heave_rate: f64,
+    pub heave_rate: T,
     /// d2z/dt2.
-    pub heave_acceleration: f64,
+    pub heave_acceleration: T,
 }
 
 impl ShipKinematics {
     /// Evaluates R, omega and alpha for a ship motion sample.
     #[inline(always)]
     pub fn new(ship: &ShipMotion) -> Self {
-        let (sphi, cphi) = sin_cos(ship.roll);
-        let (spsi, cpsi) = sin_cos(ship.pitch);
+        Self::of_motion(ship.to_array())
+    }
+}
+
+impl<T: Real> ShipKinematics<T> {
+    /// [`ShipKinematics::new`] of a motion's numbers in [`ShipMotion::to_array`]'s order.
+    #[inline(always)]
+    pub fn of_motion(motion: [T; 9]) -> Self {
+        let [heave, heave_rate, heave_acceleration, roll, roll_rate, roll_acceleration, pitch, pitch_rate, pitch_acceleration] =
+            motion;
+        let (sphi, cphi) = roll.sincos();
+        let (spsi, cpsi) = pitch.sincos();
         #[rustfmt::skip]
         let rotation = Matrix3::new(
-            cpsi, spsi * sphi, spsi * cphi,
-            0.0,  cphi,        -sphi,
-            -spsi, cpsi * sphi, cpsi * cphi,
+            cpsi,        spsi * sphi, spsi * cphi,
+            T::splat(0.0), cphi,      -sphi,
+            -spsi,       cpsi * sphi, cpsi * cphi,
         );
-        let (dphi, dpsi) = (ship.roll_rate, ship.pitch_rate);
-        let (ddphi, ddpsi) = (ship.roll_acceleration, ship.pitch_acceleration);
+        let (dphi, dpsi) = (roll_rate, pitch_rate);
+        let (ddphi, ddpsi) = (roll_acceleration, pitch_acceleration);
         let angular_velocity = Vector3::new(dphi * cpsi, dpsi, -dphi * spsi);
         let angular_acceleration = Vector3::new(
             ddphi * cpsi - dphi * dpsi * spsi,
@@ -155,9 +167,9 @@ impl ShipKinematics {
             rotation,
             angular_velocity,
             angular_acceleration,
-            heave: ship.heave,
-            heave_rate: ship.heave_rate,
-            heave_acceleration: ship.heave_acceleration,
+            heave,
+            heave_rate,
+            heave_acceleration,
         }
     }
 }

@@ -1,6 +1,11 @@
-//! `Avx4`: four `f64` lanes in one `__m256d`. Its values are made and used only inside the
-//! functions of this module marked `#[target_feature(enable = "avx")]`, which the crate calls
-//! only after detecting AVX: that is the whole safety argument of the `unsafe` blocks here.
+//! `Avx4`: four `f64` lanes in one `__m256d`. The type is private to this crate, and its values
+//! are made (by `Real::splat` and `Lanes::from_lanes`, its only constructors) and used only
+//! while one of this module's `#[target_feature(enable = "avx")]` functions runs: the core's
+//! generic code they call (`advance_lanes`, `run_closed_loop_lanes` and what those inline)
+//! returns no `L`, so no value outlives the call. The crate calls those functions only after
+//! `is_x86_feature_detected!("avx")` (which also checks that the OS saves the AVX registers):
+//! that is the whole safety argument of the `unsafe` blocks here. Any other code of this crate
+//! that made an `Avx4` would have to keep it; the constructors check it in debug builds.
 #![allow(unsafe_code)]
 
 use core::arch::x86_64::{
@@ -8,12 +13,11 @@ use core::arch::x86_64::{
     _mm256_sub_pd, _mm256_xor_pd,
 };
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
-use nalgebra::Vector3;
 use offshore_crane_core::closed_loop::{run_closed_loop_lanes, LaneRun, Recorder, RunStatus};
 use offshore_crane_core::control::Controller;
-use offshore_crane_core::disturbance::{advance_lanes, StageInputs};
+use offshore_crane_core::disturbance::{advance_lanes, PlantSteps};
 use offshore_crane_core::lanes::{lanes_sin_cos, Lanes, Real};
-use offshore_crane_core::{CraneParams, Error, State};
+use offshore_crane_core::{Error, State};
 
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Avx4(__m256d);
@@ -59,6 +63,7 @@ impl Neg for Avx4 {
 impl Real for Avx4 {
     #[inline(always)]
     fn splat(x: f64) -> Self {
+        debug_assert!(std::arch::is_x86_feature_detected!("avx"));
         // SAFETY: AVX is present (module docs).
         Avx4(unsafe { _mm256_set1_pd(x) })
     }
@@ -77,6 +82,7 @@ impl Real for Avx4 {
 impl Lanes for Avx4 {
     #[inline(always)]
     fn from_lanes(values: [f64; 4]) -> Self {
+        debug_assert!(std::arch::is_x86_feature_detected!("avx"));
         // SAFETY: AVX is present (module docs); the load reads the array's four values.
         Avx4(unsafe { _mm256_loadu_pd(values.as_ptr()) })
     }
@@ -95,14 +101,8 @@ impl Lanes for Avx4 {
 /// # Safety
 /// The CPU must have AVX.
 #[target_feature(enable = "avx")]
-pub(crate) unsafe fn advance4(
-    params: [&CraneParams; 4],
-    dt: f64,
-    states: [&State; 4],
-    u: [&Vector3<f64>; 4],
-    stages: [[&StageInputs; 3]; 4],
-) -> [Result<State, Error>; 4] {
-    advance_lanes::<Avx4>(params, dt, states, u, stages)
+pub(crate) unsafe fn advance4(runs: &PlantSteps<'_>) -> [Result<State, Error>; 4] {
+    advance_lanes::<Avx4>(runs)
 }
 
 /// [`crate::run_closed_loop4`] in AVX lanes.

@@ -4,18 +4,17 @@
 //! crate holds the one lane type that uses the CPU's vector instructions (`Avx4`, private) and
 //! the run-time check that guards it. Its entry points are safe: on a CPU without AVX (or off
 //! x86_64) they take each run's step on its own, with the same results, since a lane does the
-//! scalar run's operations in its order (`rust/core/tests/lanes.rs` tests that; Rust never
-//! fuses a multiply and an add).
+//! scalar run's operations in its order (Rust never fuses a multiply and an add). Its tests
+//! run the core's lane checks (`rust/core/tests/lane_checks`) on the AVX lanes.
 //!
-//! Every function the lanes' arithmetic passes through is inlined into the one compiled for
-//! AVX here (the core marks them `#[inline(always)]` and uses no closures there): an operation
+//! The lanes' arithmetic must be inlined into the function compiled for AVX here (the core
+//! marks it `#[inline(always)]` and steps RK4 through a type, not a closure): an operation
 //! called out of line would be compiled without AVX, and each intrinsic would become a call.
 
-use nalgebra::Vector3;
-use offshore_crane_core::closed_loop::{lanes_apply, run_closed_loop_with, LaneRun, Recorder, RunStatus};
+use offshore_crane_core::closed_loop::{lanes_apply, LaneRun, Recorder, RunStatus};
 use offshore_crane_core::control::Controller;
-use offshore_crane_core::disturbance::{advance, StageInputs};
-use offshore_crane_core::{CraneParams, Error, State};
+use offshore_crane_core::disturbance::PlantSteps;
+use offshore_crane_core::{Error, State};
 
 #[cfg(target_arch = "x86_64")]
 mod avx;
@@ -34,24 +33,14 @@ pub fn lanes_available() -> bool {
 
 /// `disturbance::advance` of four runs: in AVX lanes where the CPU has them, one by one
 /// otherwise; the same results either way.
-pub fn advance4(
-    params: [&CraneParams; 4],
-    dt: f64,
-    states: [&State; 4],
-    u: [&Vector3<f64>; 4],
-    stages: [[&StageInputs; 3]; 4],
-) -> [Result<State, Error>; 4] {
+pub fn advance4(runs: &PlantSteps<'_>) -> [Result<State, Error>; 4] {
     #[cfg(target_arch = "x86_64")]
     if lanes_available() {
         // SAFETY: AVX was just detected.
         #[allow(unsafe_code)]
-        return unsafe { avx::advance4(params, dt, states, u, stages) };
+        return unsafe { avx::advance4(runs) };
     }
-    let mut runs = [Err(Error::NonFiniteResult { name: "state" }); 4];
-    for ((((run, p), y), u), stages) in runs.iter_mut().zip(params).zip(states).zip(u).zip(stages) {
-        *run = advance(p, dt, y, u, stages);
-    }
-    runs
+    runs.each_alone()
 }
 
 /// `closed_loop::run_closed_loop_with` of four runs: their plant steps in AVX lanes where the
@@ -66,17 +55,5 @@ pub fn run_closed_loop4<C: Controller, R: Recorder + ?Sized>(
         #[allow(unsafe_code)]
         return unsafe { avx::run_closed_loop4(runs) };
     }
-    runs.map(|r| {
-        run_closed_loop_with(
-            r.plant,
-            r.controller,
-            r.config,
-            r.hardware,
-            r.initial,
-            r.steps,
-            r.reference,
-            r.disturbances,
-            r.recorder,
-        )
-    })
+    runs.map(LaneRun::run_alone)
 }

@@ -7,7 +7,9 @@ use crate::interrupt::StopFlag;
 use crate::sources::{CursorStorage, OwnedForcePart};
 use crate::transfer::{LandingReport, OwnedLanding};
 use nalgebra::Vector3;
-use offshore_crane_core::closed_loop::{run_closed_loop_with, ClosedLoopConfig, ControlTiming, LaneRun};
+use offshore_crane_core::closed_loop::{
+    lane_key, run_closed_loop_with, ClosedLoopConfig, ControlTiming, LaneRun,
+};
 use offshore_crane_core::control::{ControlOutput, Controller, Law, LawVisitor, Measurement};
 use offshore_crane_core::disturbance::Disturbances;
 use offshore_crane_core::hardware::Hardware;
@@ -296,35 +298,32 @@ impl RunData {
         }))
     }
 
-    /// Four runs at once, their plant steps in the lanes of one AVX register
-    /// (`offshore_crane_simd::run_closed_loop4`), each with the outcome [`RunData::execute`]
-    /// gives it; runs the lanes cannot take (the open loop, hardware, another step, a law the
-    /// enum's dispatch does not reach) are executed one by one.
+    /// What runs must share to share lanes (`closed_loop::lane_key`: the ideal crane, a sampled
+    /// law, one step); None for a run the lanes do not take (the open loop among them).
+    pub(super) fn lane_key(&self) -> Option<u64> {
+        self.controller.as_ref()?;
+        lane_key(&self.hardware, &self.config)
+    }
+
+    /// Four runs of one [`RunData::lane_key`] at once, their plant steps in the lanes of one AVX
+    /// register (`offshore_crane_simd::run_closed_loop4`), each with the outcome
+    /// [`RunData::execute`] gives it (runs of other keys are executed one by one).
     pub(super) fn execute4(
         runs: [&RunData; 4],
         cancel: &StopFlag,
     ) -> [Result<Result<Outcome, Error>, String>; 4] {
         let alone = || runs.map(|r| r.execute(cancel));
-        let dt = runs[0].config.dt.to_bits();
-        let lanes = runs.iter().all(|r| {
-            r.controller.is_some()
-                && r.hardware.is_ideal()
-                && matches!(r.config.timing, ControlTiming::Sampled { .. })
-                && r.config.dt.to_bits() == dt
-        });
-        if !lanes || !offshore_crane_simd::lanes_available() {
+        let key = runs[0].lane_key();
+        if key.is_none() || runs.iter().any(|r| r.lane_key() != key) {
             return alone();
         }
-        let Ok(trajectories) = runs
-            .map(RunData::trajectory)
-            .into_iter()
-            .collect::<Result<Vec<_>, _>>()
-        else {
+        let (Ok(t0), Ok(t1), Ok(t2), Ok(t3)) = (
+            runs[0].trajectory(),
+            runs[1].trajectory(),
+            runs[2].trajectory(),
+            runs[3].trajectory(),
+        ) else {
             return alone();
-        };
-        let [t0, t1, t2, t3]: [Trajectory; 4] = match trajectories.try_into() {
-            Ok(t) => t,
-            Err(_) => return alone(),
         };
         match Self::lanes4(runs, [t0, t1, t2, t3], cancel) {
             Ok(outcomes) => outcomes.map(Ok),
@@ -375,11 +374,14 @@ impl RunData {
             runs[2].lane_run(&references[2], dc, xc)?,
             runs[3].lane_run(&references[3], dd, xd)?,
         ]);
-        let mut outcomes = [(); 4].map(|()| Err(Error::NonFiniteResult { name: "run" }));
-        for (((out, run), recorder), status) in outcomes.iter_mut().zip(runs).zip(recorders).zip(statuses) {
-            *out = RunStatus::from_result(status).and_then(|s| run.outcome(recorder, s));
-        }
-        Ok(outcomes)
+        let [sa, sb, sc, sd] = statuses;
+        let [xa, xb, xc, xd] = recorders;
+        Ok([
+            sa.and_then(|s| runs[0].outcome(xa, s)),
+            sb.and_then(|s| runs[1].outcome(xb, s)),
+            sc.and_then(|s| runs[2].outcome(xc, s)),
+            sd.and_then(|s| runs[3].outcome(xd, s)),
+        ])
     }
 
     /// The recorded rows' storage; `Err` is the message for `MemoryError`.

@@ -73,11 +73,63 @@ pub(crate) fn batch_threads(requested: Option<usize>, jobs: usize) -> PyResult<u
 /// The runs a batch steps together in lanes.
 const LANES: usize = 4;
 
-/// Up to four runs' outcomes, in order: the four together when there are four.
-fn execute_chunk(chunk: &[Arc<RunData>], cancel: &StopFlag) -> Vec<Result<Result<Outcome, Error>, String>> {
-    match chunk {
-        [a, b, c, d] => RunData::execute4([a, b, c, d], cancel).into(),
-        _ => chunk.iter().map(|d| d.execute(cancel)).collect(),
+/// A run's outcome: `Err` is a message for `MemoryError`.
+type Executed = Result<Result<Outcome, Error>, String>;
+
+/// The batch's jobs, each a run's index or four runs' to step together in lanes: runs of one
+/// `RunData::lane_key` go four at a time (in their order) when the CPU has the lanes and there
+/// are four such runs for every thread (with fewer, one at a time keeps the threads busier:
+/// four runs in lanes take about three runs' time on one thread); every other run is its own
+/// job, so that runs the lanes do not take keep their own threads.
+fn jobs(data: &[Arc<RunData>], threads: usize) -> Vec<Vec<usize>> {
+    let keys: Vec<Option<u64>> = data.iter().map(|d| d.lane_key()).collect();
+    let lanes = offshore_crane_simd::lanes_available() && keys.iter().flatten().count() >= LANES * threads;
+    let mut jobs = Vec::with_capacity(data.len());
+    let mut waiting: Vec<(u64, Vec<usize>)> = Vec::new();
+    for (index, key) in keys.into_iter().enumerate() {
+        match key.filter(|_| lanes) {
+            None => jobs.push(vec![index]),
+            Some(key) => {
+                let group = match waiting.iter().position(|(k, _)| *k == key) {
+                    Some(i) => i,
+                    None => {
+                        waiting.push((key, Vec::with_capacity(LANES)));
+                        waiting.len() - 1
+                    }
+                };
+                if let Some((_, runs)) = waiting.get_mut(group) {
+                    runs.push(index);
+                    if runs.len() == LANES {
+                        jobs.push(std::mem::take(runs));
+                    }
+                }
+            }
+        }
+    }
+    // The last runs of a key, fewer than four: one at a time.
+    jobs.extend(
+        waiting
+            .into_iter()
+            .flat_map(|(_, runs)| runs)
+            .map(|index| vec![index]),
+    );
+    jobs
+}
+
+/// A job's outcomes with their runs' indices.
+fn execute_job(data: &[Arc<RunData>], job: &[usize], cancel: &StopFlag) -> Vec<(usize, Executed)> {
+    let runs: Vec<&RunData> = job.iter().filter_map(|&i| data.get(i).map(|d| &**d)).collect();
+    match runs[..] {
+        [a, b, c, d] => job
+            .iter()
+            .copied()
+            .zip(RunData::execute4([a, b, c, d], cancel))
+            .collect(),
+        _ => job
+            .iter()
+            .copied()
+            .zip(runs.iter().map(|d| d.execute(cancel)))
+            .collect(),
     }
 }
 
@@ -103,27 +155,34 @@ pub(crate) fn run_batch(
         ))
     })?;
     let threads = batch_threads(threads, data.len())?;
-    // Runs go four at a time, their plant steps in the lanes of one AVX register where the
-    // CPU and the runs allow (`RunData::execute4`; the same results as one at a time), when
-    // there are four for every thread: with fewer, one at a time keeps the threads busier
-    // (four runs in lanes take about 3 runs' time on one thread, against 2 on two).
-    let group = if data.len() >= LANES * threads { LANES } else { 1 };
+    let jobs = jobs(&data, threads);
     let (executed, interrupt) = if threads == 1 {
         run_on_caller(py, |cancel| {
-            data.chunks(group)
-                .flat_map(|c| execute_chunk(c, cancel))
+            jobs.iter()
+                .flat_map(|job| execute_job(&data, job, cancel))
                 .collect::<Vec<_>>()
         })?
     } else {
         let pool = pool(threads)?;
         run_on_pool(py, &pool, |cancel| {
             pool.install(|| {
-                data.par_chunks(group)
-                    .flat_map_iter(|c| execute_chunk(c, cancel))
+                jobs.par_iter()
+                    .flat_map_iter(|job| execute_job(&data, job, cancel))
                     .collect::<Vec<_>>()
             })
         })?
     };
+    // The jobs' outcomes back in the runs' order.
+    let mut ordered: Vec<Option<Executed>> = data.iter().map(|_| None).collect();
+    for (index, e) in executed {
+        if let Some(slot) = ordered.get_mut(index) {
+            *slot = Some(e);
+        }
+    }
+    let executed: Vec<Executed> = ordered
+        .into_iter()
+        .map(|e| e.unwrap_or_else(|| Err("a run of the batch was not executed".to_string())))
+        .collect();
     let mut outputs = Vec::with_capacity(data.len());
     for (d, e) in data.iter().zip(executed) {
         outputs.push(finish(py, d, e)?);
