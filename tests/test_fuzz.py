@@ -14,7 +14,7 @@ import string
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import offshore_crane as oc
@@ -271,6 +271,19 @@ def folder(tmp_path_factory):
 
 @FUZZ
 @given(doc=documents)
+# Found by this test: a run's shaper that is not a name (an array) was put in a set of the
+# shapers that read the shared move keys, and the loader raised TypeError.
+@example(
+    doc={
+        "run": [
+            {
+                "label": "TP-SMC",
+                "controller": {"kind": "tp-smc"},
+                "move": {"ei_tolerance": 0.05, "duration": 0.5, "shaper": []},
+            }
+        ]
+    }
+)
 # The documents draw the deprecated controller kinds too; their warning is tested in test_control.
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")
 def test_the_loader_gives_an_experiment_or_a_scenario_error(folder, doc):

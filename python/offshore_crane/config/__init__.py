@@ -939,7 +939,10 @@ def load_document(
     shapers = set()
     for run in runs_raw:
         own = run.get("move") if isinstance(run, dict) else None
-        shapers.add({**move_values, **(own if isinstance(own, dict) else {})}.get("shaper", Move.shaper))
+        shaper = {**move_values, **(own if isinstance(own, dict) else {})}.get("shaper", Move.shaper)
+        # A shaper that is not a name is the run's own problem, reported with its keys.
+        if isinstance(shaper, str):
+            shapers.add(shaper)
     if shapers:
         _unread_move_keys(source, "move", move_values, shapers)
     for label in paper or {}:

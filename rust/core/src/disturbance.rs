@@ -213,8 +213,8 @@ impl<L: Lanes> LaneState<L> {
     fn is_finite(&self) -> bool {
         let [a, b, c, d, e]: [L; 5] = self.q.into();
         let [f, g, h, i, j]: [L; 5] = self.qd.into();
-        let lanes = [a, b, c, d, e, f, g, h, i, j].map(L::to_lanes);
-        lanes.as_flattened().iter().all(|v| v.is_finite())
+        let q = a.all_finite() & b.all_finite() & c.all_finite() & d.all_finite() & e.all_finite();
+        q & f.all_finite() & g.all_finite() & h.all_finite() & i.all_finite() & j.all_finite()
     }
 }
 

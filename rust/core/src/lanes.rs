@@ -36,9 +36,6 @@ pub trait Real:
     /// Sine and cosine, each lane to the bit of `math::sin_cos` (not `std`'s, whose
     /// `f64::sin_cos` this name avoids).
     fn sincos(self) -> (Self, Self);
-
-    /// Whether every lane satisfies `test`.
-    fn all(self, test: impl Fn(f64) -> bool) -> bool;
 }
 
 impl Real for f64 {
@@ -51,20 +48,44 @@ impl Real for f64 {
     fn sincos(self) -> (Self, Self) {
         crate::math::sin_cos(self)
     }
-
-    #[inline(always)]
-    fn all(self, test: impl Fn(f64) -> bool) -> bool {
-        test(self)
-    }
 }
 
 /// Four runs' numbers in the lanes of one value.
+///
+/// The tests a step makes of its lanes (every lane at least a bound, finite, within a range)
+/// have portable defaults through [`Lanes::to_lanes`]; a vector type answers them with one
+/// compare and mask instead of four scalar tests. Each is false for a NaN lane, as the scalar
+/// checks it stands for reject NaN.
 pub trait Lanes: Real {
     /// The four lanes' values.
     fn from_lanes(values: [f64; 4]) -> Self;
 
     /// The lanes as values.
     fn to_lanes(self) -> [f64; 4];
+
+    /// Whether every lane is >= `bound`.
+    #[inline(always)]
+    fn all_at_least(self, bound: f64) -> bool {
+        self.to_lanes().iter().all(|v| *v >= bound)
+    }
+
+    /// Whether every lane is > `bound`.
+    #[inline(always)]
+    fn all_above(self, bound: f64) -> bool {
+        self.to_lanes().iter().all(|v| *v > bound)
+    }
+
+    /// Whether every lane is finite.
+    #[inline(always)]
+    fn all_finite(self) -> bool {
+        self.to_lanes().iter().all(|v| v.is_finite())
+    }
+
+    /// Whether every lane's |x| is in `[low, high]`.
+    #[inline(always)]
+    fn all_abs_within(self, low: f64, high: f64) -> bool {
+        self.to_lanes().iter().all(|v| (low..=high).contains(&v.abs()))
+    }
 }
 
 /// The sine and cosine of four lanes: the kernel of `math::sin_cos` in every lane,
@@ -72,10 +93,11 @@ pub trait Lanes: Real {
 #[inline(always)]
 pub fn lanes_sin_cos<L: Lanes>(x: L) -> (L, L) {
     let (sin, cos) = crate::math::sin_cos_kernel(x);
-    let values = x.to_lanes();
-    if values.iter().all(|v| crate::math::in_kernel_range(*v)) {
+    let (low, high) = crate::math::kernel_range();
+    if x.all_abs_within(low, high) {
         return (sin, cos);
     }
+    let values = x.to_lanes();
     let (mut s, mut c) = (sin.to_lanes(), cos.to_lanes());
     for ((s, c), v) in s.iter_mut().zip(c.iter_mut()).zip(values) {
         if !crate::math::in_kernel_range(v) {
@@ -130,11 +152,6 @@ impl Real for Lanes4 {
     #[inline(always)]
     fn sincos(self) -> (Self, Self) {
         lanes_sin_cos(self)
-    }
-
-    #[inline(always)]
-    fn all(self, test: impl Fn(f64) -> bool) -> bool {
-        self.0.iter().all(|v| test(*v))
     }
 }
 

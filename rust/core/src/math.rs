@@ -23,6 +23,17 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     sin_cos_kernel(x)
 }
 
+/// [`in_kernel_range`] as the closed range of |x| it accepts: the high words' bounds with the
+/// low word 0 and all ones (for |x| >= 0 the doubles' order is their bits'; a NaN is in no
+/// range, as it is outside the high words').
+#[inline(always)]
+pub(crate) fn kernel_range() -> (f64, f64) {
+    (
+        f64::from_bits(0x3e46_a09e_0000_0000),
+        f64::from_bits(0x3fe9_21fb_ffff_ffff),
+    )
+}
+
 /// libm's test for its kernels' path: the high word of |x| at most that of pi/4, at least that
 /// of 2^-27 sqrt(2).
 #[inline(always)]
@@ -115,6 +126,32 @@ mod tests {
     /// The same bits as libm's sincos: at a million arguments spread over the kernels' range
     /// and beyond it (a xorshift's, no dependency), at the ends of the written-out path and
     /// their neighbours, and at the special values.
+    /// The kernels' range as an interval of |x| (the lanes' one compare) is libm's test on the
+    /// high word, at its four edges (one ulp either side), at signed zeros, infinities and NaN.
+    #[test]
+    fn the_kernel_range_as_an_interval_is_libms_high_word_test() {
+        let (low, high) = kernel_range();
+        let edges = [
+            0x3e46_a09e_0000_0000_u64,
+            0x3fe9_21fb_ffff_ffff,
+            0x3fe9_21fc_0000_0000,
+        ];
+        let special = [
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            0.5,
+            -0.7,
+            1e-9,
+        ];
+        let near = edges.iter().flat_map(|e| [e - 1, *e, e + 1]).map(f64::from_bits);
+        for x in special.into_iter().chain(near.flat_map(|x| [x, -x])) {
+            assert_eq!((low..=high).contains(&x.abs()), in_kernel_range(x), "{x:e}");
+        }
+    }
+
     #[test]
     fn sin_cos_is_libms_to_the_bit() {
         let same = |x: f64| {

@@ -151,30 +151,42 @@ impl Checks<f64> for RunChecks {
     }
 }
 
-/// Four runs' checks, every lane by one run's (the error is the first failing lane's; the
-/// caller takes the step again run by run).
+/// Four runs' checks, every lane by one run's test (the caller takes a step where a lane fails
+/// again run by run).
 pub(crate) struct LaneChecks;
 
 impl<L: Lanes> Checks<L> for LaneChecks {
+    /// `check_configuration`'s acceptance: l >= MIN_ROPE_LENGTH and cos(theta) >= MIN_COS_THETA
+    /// (both false for NaN, which it rejects).
     #[inline(always)]
-    fn configuration(l: L, theta: L, cos_theta: L) -> Result<(), Error> {
-        each_lane(l, theta, cos_theta, check_configuration)
+    fn configuration(l: L, _theta: L, cos_theta: L) -> Result<(), Error> {
+        lane_test(l.all_at_least(MIN_ROPE_LENGTH) & cos_theta.all_at_least(MIN_COS_THETA))
     }
 
+    /// `sylvester`'s acceptance: every minor > 0.
     #[inline(always)]
     fn positive(a: L, c33: L, det: L) -> Result<(), Error> {
-        each_lane(a, c33, det, sylvester)
+        lane_test(a.all_above(0.0) & c33.all_above(0.0) & det.all_above(0.0))
     }
 
     #[inline(always)]
     fn finite(qdd: &SVector<L, 5>) -> Result<(), Error> {
         let [a, b, c, d, e]: [L; 5] = (*qdd).into();
-        let all = [a, b, c, d, e].map(L::to_lanes);
-        if all.as_flattened().iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(Error::NonFiniteResult { name: "qdd" })
-        }
+        lane_test(a.all_finite() & b.all_finite() & c.all_finite() & d.all_finite() & e.all_finite())
+    }
+}
+
+/// A lane test's outcome: a lane that failed is not named, since the caller takes the step
+/// again run by run, where the scalar check names it.
+#[inline(always)]
+fn lane_test(passed: bool) -> Result<(), Error> {
+    if passed {
+        Ok(())
+    } else {
+        Err(Error::Unsupported {
+            name: "a step in lanes",
+            allowed: "every lane passing the scalar checks (else the step is taken run by run)",
+        })
     }
 }
 
@@ -392,21 +404,6 @@ impl<L: Lanes> EquationsOfMotion<L> {
     ) -> Result<SVector<L, 5>, Error> {
         self.solve_checked::<LaneChecks>(&self.forcing(u, payload_force))
     }
-}
-
-/// `test` on each lane's three values in turn: the first lane's error.
-#[inline(always)]
-fn each_lane<L: Lanes>(
-    a: L,
-    b: L,
-    c: L,
-    test: impl Fn(f64, f64, f64) -> Result<(), Error>,
-) -> Result<(), Error> {
-    let (a, b, c) = (a.to_lanes(), b.to_lanes(), c.to_lanes());
-    a.iter()
-        .zip(&b)
-        .zip(&c)
-        .try_for_each(|((a, b), c)| test(*a, *b, *c))
 }
 
 impl EquationsOfMotion {

@@ -9,8 +9,9 @@
 #![allow(unsafe_code)]
 
 use core::arch::x86_64::{
-    __m256d, _mm256_add_pd, _mm256_div_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd,
-    _mm256_sub_pd, _mm256_xor_pd,
+    __m256d, _mm256_add_pd, _mm256_and_pd, _mm256_andnot_pd, _mm256_cmp_pd, _mm256_div_pd, _mm256_loadu_pd,
+    _mm256_movemask_pd, _mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd, _mm256_sub_pd, _mm256_xor_pd,
+    _CMP_GE_OQ, _CMP_GT_OQ, _CMP_LE_OQ, _CMP_LT_OQ,
 };
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 use offshore_crane_core::closed_loop::{run_closed_loop_lanes, LaneRun, Recorder, RunStatus};
@@ -72,11 +73,6 @@ impl Real for Avx4 {
     fn sincos(self) -> (Self, Self) {
         lanes_sin_cos(self)
     }
-
-    #[inline(always)]
-    fn all(self, test: impl Fn(f64) -> bool) -> bool {
-        self.to_lanes().into_iter().all(test)
-    }
 }
 
 impl Lanes for Avx4 {
@@ -93,6 +89,42 @@ impl Lanes for Avx4 {
         // SAFETY: AVX is present (module docs); the store writes the array's four values.
         unsafe { _mm256_storeu_pd(out.as_mut_ptr(), self.0) };
         out
+    }
+
+    // The tests as one ordered compare (false for NaN, as the trait's defaults) and a mask of
+    // the four lanes' results.
+
+    #[inline(always)]
+    fn all_at_least(self, bound: f64) -> bool {
+        // SAFETY: AVX is present (module docs).
+        unsafe { _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(self.0, _mm256_set1_pd(bound))) == 0b1111 }
+    }
+
+    #[inline(always)]
+    fn all_above(self, bound: f64) -> bool {
+        // SAFETY: AVX is present (module docs).
+        unsafe { _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, _mm256_set1_pd(bound))) == 0b1111 }
+    }
+
+    #[inline(always)]
+    fn all_finite(self) -> bool {
+        // |x| < infinity: false for both infinities and NaN.
+        // SAFETY: AVX is present (module docs).
+        unsafe {
+            let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0);
+            _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(abs, _mm256_set1_pd(f64::INFINITY))) == 0b1111
+        }
+    }
+
+    #[inline(always)]
+    fn all_abs_within(self, low: f64, high: f64) -> bool {
+        // SAFETY: AVX is present (module docs).
+        unsafe {
+            let abs = _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0);
+            let at_least = _mm256_cmp_pd::<_CMP_GE_OQ>(abs, _mm256_set1_pd(low));
+            let at_most = _mm256_cmp_pd::<_CMP_LE_OQ>(abs, _mm256_set1_pd(high));
+            _mm256_movemask_pd(_mm256_and_pd(at_least, at_most)) == 0b1111
+        }
     }
 }
 
