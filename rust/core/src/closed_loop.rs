@@ -961,6 +961,10 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
                 }
             }
         }
+        // Every run ended (here, or in the step before): their statuses.
+        if let [Lane::Ended(a), Lane::Ended(b), Lane::Ended(c), Lane::Ended(d)] = &lanes {
+            return [*a, *b, *c, *d];
+        }
         // The step's inputs, their rail frames after (in lanes when all four need them).
         let mut references = [ActuatedReference::default(); 4];
         for (lane, reference) in lanes.iter_mut().zip(&mut references) {
@@ -1002,7 +1006,6 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
                 Lane::Ended(_) => None,
             }),
         };
-        let mut running = false;
         for ((lane, next), reference) in lanes.iter_mut().zip(next).zip(references) {
             if let (
                 Lane::Running {
@@ -1014,25 +1017,13 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
                 let stepped = next
                     .map_err(|e| state.diverged(run, e))
                     .and_then(|y| state.after_plant(run, &mut Ideal, *every, y, reference));
-                match stepped {
-                    Ok(()) => running = true,
-                    Err(e) => *lane = Lane::Ended(RunStatus::from_result(Err(e))),
+                if let Err(e) = stepped {
+                    *lane = Lane::Ended(RunStatus::from_result(Err(e)));
                 }
             }
         }
-        if !running {
-            break;
-        }
         k += 1;
     }
-    lanes.map(|lane| match lane {
-        Lane::Ended(status) => status,
-        // The loop above ends only when no run is left.
-        Lane::Running { .. } => Err(Error::Unsupported {
-            name: "a run of the lanes",
-            allowed: "every run ends",
-        }),
-    })
 }
 
 /// The rail frames of the running runs' new inputs (the midpoint's and the end's; none for a
