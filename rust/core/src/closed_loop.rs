@@ -871,110 +871,106 @@ pub fn lane_key(hardware: &Hardware, config: &ClosedLoopConfig) -> Option<u64> {
     (hardware.is_ideal() && sampled).then_some(config.dt.to_bits())
 }
 
-/// Whether four runs can share lanes: one [`lane_key`] for all.
-pub fn lanes_apply<C, R: ?Sized>(runs: &[LaneRun<'_, '_, '_, C, R>; 4]) -> bool {
-    let key = lane_key(runs[0].hardware, runs[0].config);
-    key.is_some() && runs.iter().all(|r| lane_key(r.hardware, r.config) == key)
-}
-
-/// A run of the lanes: running (its loop, its state between steps, its recorder) or ended.
-/// Not boxed: the core allocates nothing, and the four lanes live on the caller's stack.
+/// A lane of [`run_closed_loop_lanes`]: a run (its place in the queue, its step, its loop, its
+/// state between steps, its recorder) or none. Not boxed: the core allocates nothing, and the
+/// four lanes live on the caller's stack.
 #[allow(clippy::large_enum_variant)]
 enum Lane<'a, 'd, C: Controller, R: ?Sized> {
     Running {
+        index: usize,
+        k: usize,
         run: Loop<'a, 'd, C>,
         state: Sampled<C::Internal>,
         every: usize,
         steps: usize,
         recorder: &'a mut R,
     },
-    Ended(Result<RunStatus, Error>),
+    Empty,
 }
 
-/// Four runs of [`run_closed_loop_with`] at once, their plant steps in the lanes of `L`
-/// ([`advance_lanes`]): each run's recorder receives the samples, and each status is the one
-/// `run_closed_loop_with` returns for that run alone, to the bit (the lanes do the scalar
-/// step's operations in its order). Runs that [`lanes_apply`] refuses are run one by one. A run
-/// that ends (completed, stopped by its recorder, diverged) leaves its lane empty: while fewer
-/// than four run, their plant steps are taken one by one (the lanes pay when the runs are of
-/// one length, as a campaign's are).
+/// The queue's runs of [`run_closed_loop_with`], four at a time, their plant steps in the lanes
+/// of `L` ([`advance_lanes`]): each run's recorder receives its samples, and `report` each run's
+/// place in the queue (from 0) with the status `run_closed_loop_with` returns for that run alone,
+/// to the bit (the lanes do the scalar step's operations in its order), as the run ends. A lane
+/// whose run ends (completed, stopped by its recorder, diverged) takes the next run of the
+/// queue, so runs of other lengths keep the lanes full; only when the queue is empty do fewer
+/// than four run, and their plant steps are then taken one by one. A run the lanes cannot take
+/// (another [`lane_key`] than the first run's: hardware, continuous control, another step) is
+/// run alone when its turn comes.
 ///
 /// Always inlined, so that a caller compiled for a vector extension (`#[target_feature]`)
 /// compiles the lanes' arithmetic with it.
 #[inline(always)]
-pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
-    runs: [LaneRun<'_, '_, '_, C, R>; 4],
-) -> [Result<RunStatus, Error>; 4] {
-    if !lanes_apply(&runs) {
-        return runs.map(LaneRun::run_alone);
-    }
-    let mut lanes = runs.map(|r| {
-        let setup = check_step(r.config.dt).and_then(|_| {
-            checked_loop(
-                r.plant,
-                r.controller,
-                r.config,
-                r.initial,
-                r.steps,
-                r.reference,
-                r.disturbances,
-            )
-        });
-        match setup {
-            Ok((mut run, Some(every), start)) => {
-                match Sampled::start(&mut run, &mut Ideal, every, r.initial, start) {
-                    Ok(state) => Lane::Running {
-                        run,
-                        state,
-                        every,
-                        steps: r.steps,
-                        recorder: r.recorder,
-                    },
-                    Err(e) => Lane::Ended(RunStatus::from_result(Err(e))),
-                }
-            }
-            // lanes_apply took only sampled runs.
-            Ok((_, None, _)) => Lane::Ended(Err(Error::Unsupported {
-                name: "continuous control timing",
-                allowed: "lanes run sampled controllers",
-            })),
-            Err(e) => Lane::Ended(Err(e)),
-        }
-    });
-    let mut k = 0;
+pub fn run_closed_loop_lanes<'a, 'r: 'a, 'd: 'a, L, C, R, I, F>(runs: I, mut report: F)
+where
+    L: Lanes,
+    C: Controller + 'a,
+    R: Recorder + ?Sized + 'a,
+    I: IntoIterator<Item = LaneRun<'a, 'r, 'd, C, R>>,
+    F: FnMut(usize, Result<RunStatus, Error>),
+{
+    let mut queue = runs.into_iter().enumerate();
+    let mut key = None;
+    let mut lanes: [Lane<'a, 'd, C, R>; 4] = [Lane::Empty, Lane::Empty, Lane::Empty, Lane::Empty];
     loop {
-        // Each run's sample at step k, and its end (run_sampled's order).
+        // Each lane's sample at its step, and its run's end (run_sampled's order); an empty lane
+        // takes the queue's next run.
         for lane in &mut lanes {
-            if let Lane::Running {
-                run,
-                state,
-                steps,
-                recorder,
-                ..
-            } = lane
-            {
-                let time = run.config.t0 + k as f64 * run.config.dt;
-                if !recorder.record_on(k, time, &state.sample(), &state.now().disturbances.ship) {
-                    *lane = Lane::Ended(Ok(RunStatus::Stopped { step: k, time }));
-                } else if k == *steps {
-                    *lane = Lane::Ended(Ok(RunStatus::Completed));
+            loop {
+                if let Lane::Empty = lane {
+                    match next_lane(&mut queue, &mut key, &mut report) {
+                        Some(next) => *lane = next,
+                        None => break,
+                    }
+                }
+                if let Lane::Running {
+                    index,
+                    k,
+                    run,
+                    state,
+                    steps,
+                    recorder,
+                    ..
+                } = lane
+                {
+                    let time = run.config.t0 + *k as f64 * run.config.dt;
+                    let ended =
+                        if !recorder.record_on(*k, time, &state.sample(), &state.now().disturbances.ship) {
+                            Some(RunStatus::Stopped { step: *k, time })
+                        } else {
+                            (*k == *steps).then_some(RunStatus::Completed)
+                        };
+                    match ended {
+                        Some(status) => {
+                            report(*index, Ok(status));
+                            *lane = Lane::Empty;
+                        }
+                        None => break,
+                    }
                 }
             }
         }
-        // Every run ended (here, or in the step before): their statuses.
-        if let [Lane::Ended(a), Lane::Ended(b), Lane::Ended(c), Lane::Ended(d)] = &lanes {
-            return [*a, *b, *c, *d];
+        // Every lane empty: the queue is done.
+        if let [Lane::Empty, Lane::Empty, Lane::Empty, Lane::Empty] = &lanes {
+            return;
         }
         // The step's inputs, their rail frames after (in lanes when all four need them).
         let mut references = [ActuatedReference::default(); 4];
         for (lane, reference) in lanes.iter_mut().zip(&mut references) {
             if let Lane::Running {
-                run, state, every, ..
+                index,
+                run,
+                state,
+                every,
+                ..
             } = lane
             {
                 match state.before_plant::<false, C>(run, *every) {
                     Ok(r) => *reference = r,
-                    Err(e) => *lane = Lane::Ended(RunStatus::from_result(Err(e))),
+                    Err(e) => {
+                        report(*index, RunStatus::from_result(Err(e)));
+                        *lane = Lane::Empty;
+                    }
                 }
             }
         }
@@ -1003,13 +999,18 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
                 Lane::Running { run, state, .. } => {
                     Some(state.advance(run, &Ideal, run.config.dt, state.stages(run)))
                 }
-                Lane::Ended(_) => None,
+                Lane::Empty => None,
             }),
         };
         for ((lane, next), reference) in lanes.iter_mut().zip(next).zip(references) {
             if let (
                 Lane::Running {
-                    run, state, every, ..
+                    index,
+                    k,
+                    run,
+                    state,
+                    every,
+                    ..
                 },
                 Some(next),
             ) = (&mut *lane, next)
@@ -1017,13 +1018,75 @@ pub fn run_closed_loop_lanes<L: Lanes, C: Controller, R: Recorder + ?Sized>(
                 let stepped = next
                     .map_err(|e| state.diverged(run, e))
                     .and_then(|y| state.after_plant(run, &mut Ideal, *every, y, reference));
-                if let Err(e) = stepped {
-                    *lane = Lane::Ended(RunStatus::from_result(Err(e)));
+                match stepped {
+                    Ok(()) => *k += 1,
+                    Err(e) => {
+                        report(*index, RunStatus::from_result(Err(e)));
+                        *lane = Lane::Empty;
+                    }
                 }
             }
         }
-        k += 1;
     }
+}
+
+/// The queue's next run that the lanes take, started (its setup checked, the law's first
+/// sample taken; `key` is the first such run's [`lane_key`]): the runs before it that ended at
+/// their start, or that the lanes cannot take (run alone), are reported on the way. None when
+/// the queue is empty.
+#[inline(always)]
+fn next_lane<'a, 'r: 'a, 'd: 'a, C: Controller + 'a, R: Recorder + ?Sized + 'a>(
+    queue: &mut impl Iterator<Item = (usize, LaneRun<'a, 'r, 'd, C, R>)>,
+    key: &mut Option<u64>,
+    report: &mut impl FnMut(usize, Result<RunStatus, Error>),
+) -> Option<Lane<'a, 'd, C, R>> {
+    for (index, r) in queue {
+        let run_key = lane_key(r.hardware, r.config);
+        if run_key.is_none() || (key.is_some() && run_key != *key) {
+            report(index, r.run_alone());
+            continue;
+        }
+        *key = run_key;
+        let setup = check_step(r.config.dt).and_then(|_| {
+            checked_loop(
+                r.plant,
+                r.controller,
+                r.config,
+                r.initial,
+                r.steps,
+                r.reference,
+                r.disturbances,
+            )
+        });
+        match setup {
+            Ok((mut run, Some(every), start)) => {
+                match Sampled::start(&mut run, &mut Ideal, every, r.initial, start) {
+                    Ok(state) => {
+                        return Some(Lane::Running {
+                            index,
+                            k: 0,
+                            run,
+                            state,
+                            every,
+                            steps: r.steps,
+                            recorder: r.recorder,
+                        })
+                    }
+                    Err(e) => report(index, RunStatus::from_result(Err(e))),
+                }
+            }
+            // lane_key took only sampled runs.
+            Ok((_, None, _)) => report(
+                index,
+                Err(Error::Unsupported {
+                    name: "continuous control timing",
+                    allowed: "lanes run sampled controllers",
+                }),
+            ),
+            Err(e) => report(index, Err(e)),
+        }
+    }
+    None
 }
 
 /// The rail frames of the running runs' new inputs (the midpoint's and the end's; none for a

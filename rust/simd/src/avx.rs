@@ -137,13 +137,17 @@ pub(crate) unsafe fn advance4(runs: &PlantSteps<'_>) -> [Result<State, Error>; 4
     advance_lanes::<Avx4>(runs)
 }
 
-/// [`crate::run_closed_loop4`] in AVX lanes.
+/// [`crate::run_closed_loops`] in AVX lanes.
 ///
 /// # Safety
 /// The CPU must have AVX.
 #[target_feature(enable = "avx")]
-pub(crate) unsafe fn run_closed_loop4<C: Controller, R: Recorder + ?Sized>(
-    runs: [LaneRun<'_, '_, '_, C, R>; 4],
-) -> [Result<RunStatus, Error>; 4] {
-    run_closed_loop_lanes::<Avx4, C, R>(runs)
+pub(crate) unsafe fn run_closed_loops<'a, 'r: 'a, 'd: 'a, C, R, I, F>(runs: I, report: F)
+where
+    C: Controller + 'a,
+    R: Recorder + ?Sized + 'a,
+    I: IntoIterator<Item = LaneRun<'a, 'r, 'd, C, R>>,
+    F: FnMut(usize, Result<RunStatus, Error>),
+{
+    run_closed_loop_lanes::<Avx4, C, R, I, F>(runs, report);
 }

@@ -11,7 +11,7 @@
 //! marks it `#[inline(always)]` and steps RK4 through a type, not a closure): an operation
 //! called out of line would be compiled without AVX, and each intrinsic would become a call.
 
-use offshore_crane_core::closed_loop::{lanes_apply, LaneRun, Recorder, RunStatus};
+use offshore_crane_core::closed_loop::{LaneRun, Recorder, RunStatus};
 use offshore_crane_core::control::Controller;
 use offshore_crane_core::disturbance::PlantSteps;
 use offshore_crane_core::{Error, State};
@@ -43,17 +43,25 @@ pub fn advance4(runs: &PlantSteps<'_>) -> [Result<State, Error>; 4] {
     runs.each_alone()
 }
 
-/// `closed_loop::run_closed_loop_with` of four runs: their plant steps in AVX lanes where the
-/// CPU has them and the runs allow it (`closed_loop::lanes_apply`: the ideal crane, a sampled
-/// law, one step), each run alone otherwise; the same samples and statuses either way.
-pub fn run_closed_loop4<C: Controller, R: Recorder + ?Sized>(
-    runs: [LaneRun<'_, '_, '_, C, R>; 4],
-) -> [Result<RunStatus, Error>; 4] {
+/// `closed_loop::run_closed_loop_with` of each run of a queue, four at a time, their plant
+/// steps in AVX lanes where the CPU has them (`closed_loop::run_closed_loop_lanes`: a lane takes
+/// the next run when its run ends; runs of another `closed_loop::lane_key` than the first's run
+/// alone), each run alone otherwise; `report` gets each run's place in the queue and its status
+/// as it ends, the same samples and statuses either way.
+pub fn run_closed_loops<'a, 'r: 'a, 'd: 'a, C, R, I, F>(runs: I, mut report: F)
+where
+    C: Controller + 'a,
+    R: Recorder + ?Sized + 'a,
+    I: IntoIterator<Item = LaneRun<'a, 'r, 'd, C, R>>,
+    F: FnMut(usize, Result<RunStatus, Error>),
+{
     #[cfg(target_arch = "x86_64")]
-    if lanes_available() && lanes_apply(&runs) {
+    if lanes_available() {
         // SAFETY: AVX was just detected.
         #[allow(unsafe_code)]
-        return unsafe { avx::run_closed_loop4(runs) };
+        return unsafe { avx::run_closed_loops(runs, report) };
     }
-    runs.map(LaneRun::run_alone)
+    for (index, run) in runs.into_iter().enumerate() {
+        report(index, run.run_alone());
+    }
 }

@@ -305,83 +305,78 @@ impl RunData {
         lane_key(&self.hardware, &self.config)
     }
 
-    /// Four runs of one [`RunData::lane_key`] at once, their plant steps in the lanes of one AVX
-    /// register (`offshore_crane_simd::run_closed_loop4`), each with the outcome
-    /// [`RunData::execute`] gives it (runs of other keys are executed one by one).
-    pub(super) fn execute4(
-        runs: [&RunData; 4],
+    /// Runs of one [`RunData::lane_key`], four at a time, their plant steps in the lanes of one
+    /// AVX register (`offshore_crane_simd::run_closed_loops`: a lane takes the next run when its
+    /// run ends), each with the outcome [`RunData::execute`] gives it, in their order. A run
+    /// whose record or sources cannot be built, or of another key, is executed alone (which
+    /// says what failed).
+    pub(super) fn execute_lanes(
+        runs: &[&RunData],
         cancel: &StopFlag,
-    ) -> [Result<Result<Outcome, Error>, String>; 4] {
-        let alone = || runs.map(|r| r.execute(cancel));
-        let key = runs[0].lane_key();
-        if key.is_none() || runs.iter().any(|r| r.lane_key() != key) {
-            return alone();
-        }
-        let (Ok(t0), Ok(t1), Ok(t2), Ok(t3)) = (
-            runs[0].trajectory(),
-            runs[1].trajectory(),
-            runs[2].trajectory(),
-            runs[3].trajectory(),
-        ) else {
-            return alone();
-        };
-        match Self::lanes4(runs, [t0, t1, t2, t3], cancel) {
-            Ok(outcomes) => outcomes.map(Ok),
-            // A source or recorder that could not be built: each run alone says which.
-            Err(_) => alone(),
-        }
-    }
-
-    /// [`RunData::execute4`]'s runs in the lanes, on their recorders' `trajectories`.
-    fn lanes4(
-        runs: [&RunData; 4],
-        trajectories: [Trajectory; 4],
-        cancel: &StopFlag,
-    ) -> Result<[Result<Outcome, Error>; 4], Error> {
-        // Each run's sources in this one scope (a closure a run would give each its own
-        // lifetimes, which the lanes' one array cannot hold).
-        let mut stores = runs.map(RunData::source_storage);
-        let [sa, sb, sc, sd] = &mut stores;
-        let mut parts = [
-            runs[0].force_parts(&mut sa.forces)?,
-            runs[1].force_parts(&mut sb.forces)?,
-            runs[2].force_parts(&mut sc.forces)?,
-            runs[3].force_parts(&mut sd.forces)?,
-        ];
-        let [pa, pb, pc, pd] = &mut parts;
-        let mut disturbances = [
-            runs[0].disturbances(&mut sa.sea, pa)?,
-            runs[1].disturbances(&mut sb.sea, pb)?,
-            runs[2].disturbances(&mut sc.sea, pc)?,
-            runs[3].disturbances(&mut sd.sea, pd)?,
-        ];
-        let references = runs.map(|r| r.reference.view());
-        let planned = runs.map(|r| r.planned.view());
-        let mut decks = runs.map(RunData::deck_storage);
-        let [ka, kb, kc, kd] = &mut decks;
-        let [ta, tb, tc, td] = trajectories;
-        let mut recorders = [
-            runs[0].recorder(ta, &planned[0], cancel, ka)?,
-            runs[1].recorder(tb, &planned[1], cancel, kb)?,
-            runs[2].recorder(tc, &planned[2], cancel, kc)?,
-            runs[3].recorder(td, &planned[3], cancel, kd)?,
-        ];
-        let [da, db, dc, dd] = &mut disturbances;
-        let [xa, xb, xc, xd] = &mut recorders;
-        let statuses = offshore_crane_simd::run_closed_loop4([
-            runs[0].lane_run(&references[0], da, xa)?,
-            runs[1].lane_run(&references[1], db, xb)?,
-            runs[2].lane_run(&references[2], dc, xc)?,
-            runs[3].lane_run(&references[3], dd, xd)?,
-        ]);
-        let [sa, sb, sc, sd] = statuses;
-        let [xa, xb, xc, xd] = recorders;
-        Ok([
-            sa.and_then(|s| runs[0].outcome(xa, s)),
-            sb.and_then(|s| runs[1].outcome(xb, s)),
-            sc.and_then(|s| runs[2].outcome(xc, s)),
-            sd.and_then(|s| runs[3].outcome(xd, s)),
-        ])
+    ) -> Vec<Result<Result<Outcome, Error>, String>> {
+        let key = runs.first().and_then(|r| r.lane_key());
+        // Each run's storage first, in vectors that outlive the lanes (which borrow from them).
+        let mut trajectories: Vec<Option<Trajectory>> = runs
+            .iter()
+            .map(|r| {
+                r.trajectory()
+                    .ok()
+                    .filter(|_| key.is_some() && r.lane_key() == key)
+            })
+            .collect();
+        let mut stores: Vec<SourceStorage> = runs.iter().map(|r| r.source_storage()).collect();
+        let (force_stores, seas): (Vec<_>, Vec<_>) =
+            stores.iter_mut().map(|s| (&mut s.forces, &mut s.sea)).unzip();
+        let mut parts: Vec<Option<Vec<ForcePart<'_>>>> = runs
+            .iter()
+            .zip(force_stores)
+            .map(|(r, f)| r.force_parts(f).ok())
+            .collect();
+        let mut disturbances: Vec<Option<Disturbances<'_>>> = runs
+            .iter()
+            .zip(seas)
+            .zip(parts.iter_mut())
+            .map(|((r, sea), p)| p.as_mut().and_then(|p| r.disturbances(sea, p).ok()))
+            .collect();
+        let references: Vec<ReferenceSource<'_>> = runs.iter().map(|r| r.reference.view()).collect();
+        let planned: Vec<ReferenceSource<'_>> = runs.iter().map(|r| r.planned.view()).collect();
+        let mut decks: Vec<CursorStorage<3>> = runs.iter().map(|r| r.deck_storage()).collect();
+        let mut recorders: Vec<Option<RunRecorder<'_>>> = runs
+            .iter()
+            .zip(&mut trajectories)
+            .zip(&planned)
+            .zip(&mut decks)
+            .map(|(((r, t), p), deck)| t.take().and_then(|t| r.recorder(t, p, cancel, deck).ok()))
+            .collect();
+        // The runs whose every part was built, in the lanes; `queued` holds their indices.
+        let mut statuses: Vec<Option<Result<RunStatus, Error>>> = runs.iter().map(|_| None).collect();
+        let mut queued = Vec::with_capacity(runs.len());
+        let lane_runs: Vec<LaneRun<'_, '_, '_, Law, RunRecorder<'_>>> = runs
+            .iter()
+            .zip(&references)
+            .zip(disturbances.iter_mut())
+            .zip(recorders.iter_mut())
+            .enumerate()
+            .filter_map(|(i, (((r, reference), d), x))| {
+                let run = r.lane_run(reference, d.as_mut()?, x.as_mut()?).ok()?;
+                queued.push(i);
+                Some(run)
+            })
+            .collect();
+        offshore_crane_simd::run_closed_loops(lane_runs, |place, status| {
+            if let Some(slot) = queued.get(place).and_then(|&i| statuses.get_mut(i)) {
+                *slot = Some(status);
+            }
+        });
+        runs.iter()
+            .zip(recorders)
+            .zip(statuses)
+            .map(|((r, recorder), status)| match (recorder, status) {
+                (Some(recorder), Some(status)) => Ok(status.and_then(|s| r.outcome(recorder, s))),
+                // Not in the lanes: alone, which says what could not be built.
+                _ => r.execute(cancel),
+            })
+            .collect()
     }
 
     /// The recorded rows' storage; `Err` is the message for `MemoryError`.

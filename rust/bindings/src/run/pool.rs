@@ -76,60 +76,64 @@ const LANES: usize = 4;
 /// A run's outcome: `Err` is a message for `MemoryError`.
 type Executed = Result<Result<Outcome, Error>, String>;
 
-/// The batch's jobs, each a run's index or four runs' to step together in lanes: runs of one
-/// `RunData::lane_key` go four at a time (in their order) when the CPU has the lanes and there
-/// are four such runs for every thread (with fewer, one at a time keeps the threads busier:
-/// four runs in lanes take about three runs' time on one thread); every other run is its own
-/// job, so that runs the lanes do not take keep their own threads.
-fn jobs(data: &[Arc<RunData>], threads: usize) -> Vec<Vec<usize>> {
+/// The most runs of one lanes job: their storage (a sea's phasors, about 20 kB a run) is held
+/// while the job runs.
+const MOST_IN_LANES: usize = 64;
+
+/// A batch's job: one run, or runs of one `RunData::lane_key` to step in lanes.
+enum Job {
+    Alone(usize),
+    Lanes(Vec<usize>),
+}
+
+/// The batch's jobs. Runs of one `RunData::lane_key` go to lanes jobs when the CPU has the
+/// lanes and there are four such runs for every thread (with fewer, one at a time keeps the
+/// threads busier: four runs in lanes take about three runs' time on one thread), in their
+/// order, in jobs of a multiple of four runs (the lanes stay full to a job's end when its runs
+/// are of one length), about four jobs a thread (to balance the threads) and at most
+/// [`MOST_IN_LANES`] runs a job; every other run is its own job, so that runs the lanes do not
+/// take keep their own threads.
+fn jobs(data: &[Arc<RunData>], threads: usize) -> Vec<Job> {
     let keys: Vec<Option<u64>> = data.iter().map(|d| d.lane_key()).collect();
-    let lanes = offshore_crane_simd::lanes_available() && keys.iter().flatten().count() >= LANES * threads;
+    let in_lanes = keys.iter().flatten().count();
+    let lanes = offshore_crane_simd::lanes_available() && in_lanes >= LANES * threads;
     let mut jobs = Vec::with_capacity(data.len());
-    let mut waiting: Vec<(u64, Vec<usize>)> = Vec::new();
+    let mut groups: Vec<(u64, Vec<usize>)> = Vec::new();
     for (index, key) in keys.into_iter().enumerate() {
         match key.filter(|_| lanes) {
-            None => jobs.push(vec![index]),
-            Some(key) => {
-                let group = match waiting.iter().position(|(k, _)| *k == key) {
-                    Some(i) => i,
-                    None => {
-                        waiting.push((key, Vec::with_capacity(LANES)));
-                        waiting.len() - 1
-                    }
-                };
-                if let Some((_, runs)) = waiting.get_mut(group) {
-                    runs.push(index);
-                    if runs.len() == LANES {
-                        jobs.push(std::mem::take(runs));
-                    }
-                }
-            }
+            None => jobs.push(Job::Alone(index)),
+            Some(key) => match groups.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, runs)) => runs.push(index),
+                None => groups.push((key, vec![index])),
+            },
         }
     }
-    // The last runs of a key, fewer than four: one at a time.
-    jobs.extend(
-        waiting
-            .into_iter()
-            .flat_map(|(_, runs)| runs)
-            .map(|index| vec![index]),
-    );
+    let size = (in_lanes / (LANES * threads)).clamp(LANES, MOST_IN_LANES) / LANES * LANES;
+    for (_, runs) in groups {
+        jobs.extend(runs.chunks(size).map(|c| Job::Lanes(c.to_vec())));
+    }
     jobs
 }
 
 /// A job's outcomes with their runs' indices.
-fn execute_job(data: &[Arc<RunData>], job: &[usize], cancel: &StopFlag) -> Vec<(usize, Executed)> {
-    let runs: Vec<&RunData> = job.iter().filter_map(|&i| data.get(i).map(|d| &**d)).collect();
-    match runs[..] {
-        [a, b, c, d] => job
-            .iter()
-            .copied()
-            .zip(RunData::execute4([a, b, c, d], cancel))
+fn execute_job(data: &[Arc<RunData>], job: &Job, cancel: &StopFlag) -> Vec<(usize, Executed)> {
+    match job {
+        Job::Alone(i) => data
+            .get(*i)
+            .map(|d| (*i, d.execute(cancel)))
+            .into_iter()
             .collect(),
-        _ => job
-            .iter()
-            .copied()
-            .zip(runs.iter().map(|d| d.execute(cancel)))
-            .collect(),
+        Job::Lanes(indices) => {
+            let runs: Vec<&RunData> = indices
+                .iter()
+                .filter_map(|&i| data.get(i).map(|d| &**d))
+                .collect();
+            indices
+                .iter()
+                .copied()
+                .zip(RunData::execute_lanes(&runs, cancel))
+                .collect()
+        }
     }
 }
 

@@ -220,9 +220,15 @@ pub mod closed_loop {
         }
     }
 
-    /// Four closed-loop runs in lanes.
-    pub trait LoopLanes: Fn([LaneRun<'_, '_, '_, Law, Bits>; 4]) -> [Result<RunStatus, Error>; 4] {}
-    impl<F: Fn([LaneRun<'_, '_, '_, Law, Bits>; 4]) -> [Result<RunStatus, Error>; 4]> LoopLanes for F {}
+    /// A queue of closed-loop runs in lanes: each run's place and status reported as it ends.
+    pub trait LoopLanes:
+        Fn(Vec<LaneRun<'_, '_, '_, Law, Bits>>, &mut dyn FnMut(usize, Result<RunStatus, Error>))
+    {
+    }
+    impl<F: Fn(Vec<LaneRun<'_, '_, '_, Law, Bits>>, &mut dyn FnMut(usize, Result<RunStatus, Error>))>
+        LoopLanes for F
+    {
+    }
 
     /// One run's setting.
     struct Setting {
@@ -302,7 +308,7 @@ pub mod closed_loop {
     }
 
     /// Each run's sea cursor storage.
-    fn storage(settings: &[Setting; 4]) -> Vec<(Vec<PhasorSlot>, CursorState<3>)> {
+    fn storage(settings: &[Setting]) -> Vec<(Vec<PhasorSlot>, CursorState<3>)> {
         settings
             .iter()
             .map(|s| {
@@ -316,7 +322,7 @@ pub mod closed_loop {
 
     /// The runs' ship motions on their cursors' storage.
     fn disturbances<'a>(
-        settings: &'a [Setting; 4],
+        settings: &'a [Setting],
         stores: &'a mut [(Vec<PhasorSlot>, CursorState<3>)],
     ) -> Vec<Disturbances<'a>> {
         settings
@@ -354,8 +360,9 @@ pub mod closed_loop {
         }
     }
 
-    /// Each setting's run alone and the four in lanes; every sample and status compared.
-    fn assert_lanes_match(settings: &[Setting; 4], lanes: &impl LoopLanes) {
+    /// Each setting's run alone and the queue of them in lanes; every sample and status
+    /// compared, and every run reported once.
+    fn assert_lanes_match(settings: &[Setting], lanes: &impl LoopLanes) {
         let reference = ReferenceSource::Shaped(ShapedQuintic::fig5(0.5, 0.3).unwrap());
         let recorder = |s: &Setting| Bits {
             rows: Vec::new(),
@@ -372,16 +379,20 @@ pub mod closed_loop {
         // In lanes, on fresh cursors.
         let mut stores = storage(settings);
         let mut d = disturbances(settings, &mut stores);
-        let mut recs = settings.each_ref().map(recorder);
-        let [d0, d1, d2, d3] = &mut d[..] else { panic!() };
-        let [r0, r1, r2, r3] = &mut recs;
-        let statuses = lanes([
-            lane(&settings[0], &reference, d0, r0),
-            lane(&settings[1], &reference, d1, r1),
-            lane(&settings[2], &reference, d2, r2),
-            lane(&settings[3], &reference, d3, r3),
-        ]);
+        let mut recs: Vec<Bits> = settings.iter().map(recorder).collect();
+        let mut statuses: Vec<Option<Result<RunStatus, Error>>> = vec![None; settings.len()];
+        let runs = settings
+            .iter()
+            .zip(d.iter_mut())
+            .zip(recs.iter_mut())
+            .map(|((s, d), rec)| lane(s, &reference, d, rec))
+            .collect();
+        lanes(runs, &mut |index, status| {
+            assert!(statuses[index].is_none(), "run {index} reported twice");
+            statuses[index] = Some(status);
+        });
         for (i, ((status, rec), (a_status, a_rows))) in statuses.iter().zip(&recs).zip(&alone).enumerate() {
+            let status = status.unwrap_or_else(|| panic!("run {i} not reported"));
             assert_eq!(&format!("{status:?}"), a_status, "run {i}'s status");
             assert_eq!(rec.rows.len(), a_rows.len(), "run {i}'s samples");
             for (k, (a, b)) in a_rows.iter().zip(&rec.rows).enumerate() {
@@ -418,6 +429,33 @@ pub mod closed_loop {
         let mut settings = [0, 2, 4, 5].map(|i| setting(&mut r, i));
         settings[2].config.dt = 2e-3;
         assert_lanes_match(&settings, lanes);
+    }
+
+    /// A queue longer than the lanes, of runs of many lengths (one of no steps), runs that
+    /// stop, diverge or fail at their start, and runs the lanes refuse between them: the lanes
+    /// take the next run when one ends, and every run is still the run alone.
+    pub fn a_queue_refills_its_lanes_and_each_run_is_alone(lanes: &impl LoopLanes) {
+        let mut r = Stream(23);
+        let mut settings: Vec<Setting> = (0..14).map(|i| setting(&mut r, i)).collect();
+        for (i, s) in settings.iter_mut().enumerate() {
+            s.steps = 90 + 47 * ((i * 5) % 11);
+        }
+        settings[1].steps = 0;
+        settings[3].stop_after = Some(40);
+        settings[5].initial = State::new([0.0, 0.0, 0.3, 0.0, 0.0], [0.0, 0.0, -20.0, 0.0, 0.0]);
+        settings[6].hardware = Hardware {
+            measurement_delay_samples: 1,
+            ..Hardware::IDEAL
+        };
+        settings[8].config.dt = 2e-3;
+        settings[9].sea = None;
+        // A start the run rejects (an error, not a status).
+        settings[11].initial = State::new([0.0, 0.0, f64::NAN, 0.0, 0.0], [0.0; 5]);
+        settings[12].config.timing = ControlTiming::Continuous;
+        assert_lanes_match(&settings, lanes);
+        // Fewer runs than lanes, and none.
+        assert_lanes_match(&settings[..3], lanes);
+        assert_lanes_match(&[], lanes);
     }
 
     /// The rope run of [`runs_that_end_early_or_differ_are_each_run_alone`] diverges alone (so
