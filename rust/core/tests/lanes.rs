@@ -42,7 +42,7 @@ fn runs_that_end_early_or_differ_are_each_run_alone() {
 
 #[test]
 fn a_queue_refills_its_lanes_and_each_run_is_alone() {
-    closed_loop::a_queue_refills_its_lanes_and_each_run_is_alone(&in_lanes);
+    closed_loop::a_queue_refills_its_lanes_and_each_run_is_alone(&in_lanes, true);
 }
 
 #[test]

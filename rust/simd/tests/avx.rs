@@ -55,6 +55,5 @@ fn closed_loops_that_end_early_or_differ_in_avx_lanes_are_each_run_alone() {
 
 #[test]
 fn a_queue_in_avx_lanes_refills_them_and_each_run_is_alone() {
-    avx();
-    closed_loop::a_queue_refills_its_lanes_and_each_run_is_alone(&in_lanes);
+    closed_loop::a_queue_refills_its_lanes_and_each_run_is_alone(&in_lanes, avx());
 }

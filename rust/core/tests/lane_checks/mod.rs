@@ -195,15 +195,28 @@ pub mod closed_loop {
     use offshore_crane_core::signal::PayloadForce;
     use offshore_crane_core::{CraneParams, Error, ReferenceSource, ShipSource, State};
 
+    std::thread_local! {
+        /// Samples recorded on this thread so far, by every recorder: when each run's first and
+        /// last were recorded says which runs were in the lanes together.
+        static RECORDED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+    }
+
     /// Every sample's step, time and numbers as bits; stops after `stop_after` samples.
     #[derive(Default)]
     pub struct Bits {
         rows: Vec<Vec<u64>>,
         stop_after: Option<usize>,
+        /// [`RECORDED`] at its first and last sample.
+        span: Option<(u64, u64)>,
     }
 
     impl Recorder for Bits {
         fn record(&mut self, step: usize, time: f64, s: &Sample) -> bool {
+            let now = RECORDED.with(|r| {
+                r.set(r.get() + 1);
+                r.get()
+            });
+            self.span = Some((self.span.map_or(now, |(first, _)| first), now));
             let mut row = vec![step as u64, time.to_bits()];
             let numbers = [&s.state.q.as_slice(), &s.state.qd.as_slice()]
                 .map(|v| v.to_vec())
@@ -361,12 +374,12 @@ pub mod closed_loop {
     }
 
     /// Each setting's run alone and the queue of them in lanes; every sample and status
-    /// compared, and every run reported once.
-    fn assert_lanes_match(settings: &[Setting], lanes: &impl LoopLanes) {
+    /// compared, and every run reported once. The lanes' recorders, for when they recorded.
+    fn assert_lanes_match(settings: &[Setting], lanes: &impl LoopLanes) -> Vec<Bits> {
         let reference = ReferenceSource::Shaped(ShapedQuintic::fig5(0.5, 0.3).unwrap());
         let recorder = |s: &Setting| Bits {
-            rows: Vec::new(),
             stop_after: s.stop_after,
+            ..Bits::default()
         };
         let mut stores = storage(settings);
         let mut d = disturbances(settings, &mut stores);
@@ -399,6 +412,7 @@ pub mod closed_loop {
                 assert_eq!(a, b, "run {i}, sample {k}");
             }
         }
+        recs
     }
 
     /// Every law in every lane, with their own cranes, seas and sampling.
@@ -433,8 +447,9 @@ pub mod closed_loop {
 
     /// A queue longer than the lanes, of runs of many lengths (one of no steps), runs that
     /// stop, diverge or fail at their start, and runs the lanes refuse between them: the lanes
-    /// take the next run when one ends, and every run is still the run alone.
-    pub fn a_queue_refills_its_lanes_and_each_run_is_alone(lanes: &impl LoopLanes) {
+    /// take the next run when one ends (when `in_lanes`: the runs are not taken one by one), and
+    /// every run is still the run alone.
+    pub fn a_queue_refills_its_lanes_and_each_run_is_alone(lanes: &impl LoopLanes, in_lanes: bool) {
         let mut r = Stream(23);
         let mut settings: Vec<Setting> = (0..14).map(|i| setting(&mut r, i)).collect();
         for (i, s) in settings.iter_mut().enumerate() {
@@ -452,7 +467,22 @@ pub mod closed_loop {
         // A start the run rejects (an error, not a status).
         settings[11].initial = State::new([0.0, 0.0, f64::NAN, 0.0, 0.0], [0.0; 5]);
         settings[12].config.timing = ControlTiming::Continuous;
-        assert_lanes_match(&settings, lanes);
+        let recorded = assert_lanes_match(&settings, lanes);
+        // Run 4 (the queue's fifth, 513 steps) takes the lane of run 1 (no steps) at once, while
+        // runs 0, 2 and 3 run (90, 560 and 278 steps, run 3 stopped at 40 samples): its first
+        // sample comes before run 2's last; with each run alone it comes after.
+        let span = |i: usize| {
+            recorded[i]
+                .span
+                .unwrap_or_else(|| panic!("run {i} recorded nothing"))
+        };
+        assert_eq!(
+            span(4).0 < span(2).1,
+            in_lanes,
+            "run 4 {:?}, run 2 {:?}",
+            span(4),
+            span(2)
+        );
         // Fewer runs than lanes, and none.
         assert_lanes_match(&settings[..3], lanes);
         assert_lanes_match(&[], lanes);
