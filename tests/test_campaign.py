@@ -745,7 +745,35 @@ def test_the_shipped_example_scatter_reads():
 # --- the command line and the shipped campaigns -------------------------------------------------
 
 
-def test_ctrl_c_keeps_the_stored_chunks_and_says_how_to_resume(tmp_path):
+def test_a_chunk_the_stop_cut_short_is_not_stored(tmp_path):
+    """Local threads, a chunk each: an error on the main thread (here the callback after the
+    first stored chunk) stops the chunk still running, whose rows are not stored, and raises
+    (the pool's threads joined, not left to finish their chunks); a resume then completes the
+    campaign."""
+    if len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("the chunks run a thread each only with two cores")
+    text = CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.001").replace(
+        "repetitions = 3", "repetitions = 6"
+    )
+    path = write(tmp_path, text)
+    out = tmp_path / "out"
+
+    def fail(k):
+        raise RuntimeError(f"after chunk {k}")
+
+    with pytest.raises(RuntimeError, match="after chunk"):
+        campaign.run_campaign(path, out, workers=2, progress=False, on_chunk=fail)
+    rows = campaign.read_results(out)
+    # One chunk stored (4 runs: chunk_size); the other thread's was running, and was stopped.
+    assert len(rows) == 4 and "stopped" not in set(rows["status"]), rows["status"]
+    done = campaign.run_campaign(path, out, resume=True, progress=False)
+    assert done.resumed == 4 and len(done.results()) == 48
+
+
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_ctrl_c_keeps_the_stored_chunks_and_says_how_to_resume(tmp_path, workers):
+    # One worker: the chunks one after the other on the main thread; two: a chunk a thread,
+    # stopped through a StopRequest when the main thread gets the signal.
     text = CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.001").replace(
         "repetitions = 3", "repetitions = 6"
     )
@@ -754,7 +782,7 @@ def test_ctrl_c_keeps_the_stored_chunks_and_says_how_to_resume(tmp_path):
     code = (
         "import signal; signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "from offshore_crane.cli import main\n"
-        f"raise SystemExit(main(['campaign', {str(path)!r}, '--out', {str(out)!r}, '--workers', '1']))"
+        f"raise SystemExit(main(['campaign', {str(path)!r}, '--out', {str(out)!r}, '--workers', {workers!r}]))"
     )
     p = subprocess.Popen(
         [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
@@ -765,8 +793,10 @@ def test_ctrl_c_keeps_the_stored_chunks_and_says_how_to_resume(tmp_path):
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130, err
-    stored = len(campaign.read_results(out))
+    rows = campaign.read_results(out)
+    stored = len(rows)
     assert 0 < stored < 48 and "Traceback" not in err
+    assert "stopped" not in set(rows["status"])  # a chunk the signal cut short is not kept
     assert f"interrupted: {stored} of 48 runs are stored in {out}/; add --resume to run the rest" in err
     done = campaign.run_campaign(path, out, resume=True, progress=False)
     assert done.resumed == stored and len(done.results()) == 48

@@ -106,12 +106,14 @@ INTEGRATE_UNTIL_INTERRUPTED = textwrap.dedent(
     import numpy as np
     import offshore_crane as oc
     from offshore_crane.integrate import integrate_forces
-    # About 9 s on a Xeon and 3 s on an AMD EPYC; reading u takes 0.3 s, before the signal at
-    # 1 s (2.5 s, the first choice, left 0.4 s to spare on the EPYC).
+    # About 9 s on a Xeon and 3 to 6 s on an AMD EPYC; reading u takes 0.3 s, and up to a
+    # second on a loaded machine, before the signal at 2 s (at 1 s it once landed before the
+    # run started, which then stops at its start; 2.5 s, the first choice, left 0.4 s to spare
+    # on the EPYC when the run took 3 s).
     n = 10_000_000
     u = np.zeros((n, 3)); u[:, 2] = -20000 * 9.81
     sent = []
-    threading.Timer(1.0, lambda: (sent.append(time.perf_counter()), os.kill(os.getpid(), signal.SIGINT))).start()
+    threading.Timer(2.0, lambda: (sent.append(time.perf_counter()), os.kill(os.getpid(), signal.SIGINT))).start()
     try:
         integrate_forces(oc.CraneParams(), [0, 0, 10.0, 0, 0], np.zeros(5), u, 1e-4)
     except KeyboardInterrupt as e:

@@ -66,11 +66,11 @@ def test_an_interrupted_reported_batch_returns_a_result_for_every_run(monkeypatc
     calls = []
     real = _core.run_batch
 
-    def interrupt_second(descriptions, threads=None):
+    def interrupt_second(descriptions, threads=None, stop=None):
         calls.append(len(descriptions))
         if len(calls) == 2:
             raise KeyboardInterrupt
-        return real(descriptions, threads)
+        return real(descriptions, threads, stop)
 
     monkeypatch.setattr(runs._core, "run_batch", interrupt_second)
     scenarios = [oc.Scenario(controller=oc.TPPD(), duration=1.0, name=f"run {i}") for i in range(10)]

@@ -1,9 +1,11 @@
 """Runs as descriptions: streamed metrics, what a run returns, determinism, batches, faults."""
 
+import os
 import re
 import subprocess
 import sys
 import textwrap
+import threading
 
 import numpy as np
 import pytest
@@ -222,6 +224,56 @@ def test_ctrl_c_stops_a_batch_promptly_and_keeps_finished_runs(threads):
     assert words[0] == "interrupted", p.stdout
     assert float(words[1]) < 1.0, p.stdout  # the issue allows 1 s; measured about 0.03 s
     assert "'completed'" in p.stdout and "'stopped'" in p.stdout
+
+
+CTRL_C_AS_THE_CALL_STARTS = textwrap.dedent(
+    """
+    import threading
+    import offshore_crane as oc
+    # Asking whether this is the main thread is the call's first Python code (once a thread):
+    # a Ctrl-C that lands there, as one did on a loaded machine, raises in it.
+    def interrupted():
+        raise KeyboardInterrupt
+    threading.main_thread = interrupted
+    try:
+        oc.simulate(oc.Scenario(duration=1.0, record_every=1))
+    except KeyboardInterrupt as e:
+        (r,) = e.results
+        print(r.status, r.t.size)
+    """
+)
+
+
+def test_a_ctrl_c_as_the_run_starts_stops_it_with_its_result():
+    # Before, the KeyboardInterrupt left the call with no result (``e.results`` missing).
+    p = subprocess.run(
+        [sys.executable, "-c", CTRL_C_AS_THE_CALL_STARTS], capture_output=True, text=True, timeout=60
+    )
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == ["stopped", "1"], p.stdout
+
+
+def test_a_stop_request_stops_a_batch_from_another_thread():
+    """simulate_batch(stop=...): set from another thread, the runs stop where they are and the
+    results come back (no exception), each stopped run with its samples so far."""
+    if len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("two runs at once need two cores")
+    ship = sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=1))
+    runs = [oc.Scenario(duration=20000.0, ship=ship, record_every=0, name=f"long {i}") for i in range(2)]
+    stop = oc.StopRequest()
+    assert not stop.is_set() and repr(stop) == "StopRequest(set=False)"
+    threading.Timer(1.0, stop.set).start()
+    results = oc.simulate_batch(runs, threads=2, stop=stop)
+    assert stop.is_set() and [r.status for r in results] == ["stopped"] * 2
+    # Both were running on their threads (20000 s of sea take about 10 s on an AMD EPYC).
+    assert all(0.0 < r.final_time < 20000.0 for r in results), [r.final_time for r in results]
+    # A set request stops the next batch at its first look (its start).
+    (again,) = oc.simulate_batch(runs[:1], stop=stop)
+    assert again.status == "stopped" and again.final_time == 0.0
+    with pytest.raises(
+        oc.InvalidInputError, match=r"stop = True is not allowed: must be an offshore_crane.StopRequest"
+    ):
+        oc.simulate_batch(runs, stop=True)
 
 
 def test_ctrl_c_stops_a_single_run_on_the_calling_thread():
@@ -490,9 +542,10 @@ def test_a_result_plots_its_five_panels_and_three_forces_with_its_reference():
 
 def test_a_batch_in_lanes_is_every_run_alone_to_the_bit():
     """A batch takes its runs four at a time, their plant steps in the lanes of one AVX register
-    (rust/simd) when there are four runs for every thread: every run's samples, forces and
-    metrics must be those of the run alone, bit for bit, whatever its neighbours in the lanes
-    (other seas, laws, a sampling period of 2 ms, a run that diverges, one that ends early)."""
+    (rust/simd) when there are four runs for every thread, a lane taking the next run when its
+    run ends: every run's samples, forces and metrics must be those of the run alone, bit for
+    bit, whatever its neighbours in the lanes (other seas, laws, a sampling period of 2 ms, a run
+    that diverges, one that ends early)."""
     seas = [
         sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=s, heading_deg=135))
         for s in range(6)

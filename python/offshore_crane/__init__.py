@@ -11,7 +11,7 @@ Start with :class:`CraneParams`, :func:`accelerations` and :func:`integrate_forc
 import sys as _sys
 
 from . import _gym_registration, control, errors, forces, hardware, integrate, model, sea, trajectory
-from ._core import Simulator, __version__
+from ._core import Simulator, StopRequest, __version__
 from .control import ASMC, DPF, HSMC, LQI, MPC, STSMC, TPPD, TPSMC, OpenLoop
 from .errors import *
 from .integrate import *
@@ -58,6 +58,7 @@ __all__ = [
     "simulate_batch",
     "tune",
     "Simulator",
+    "StopRequest",
 ]
 # Every exception, the model's functions and the open-loop integrations, as their modules list them.
 __all__ += errors.__all__

@@ -40,6 +40,7 @@ __all__ = [
     "run",
     "available_memory",
     "run_batch",
+    "StopRequest",
     "check_run",
     "controller_presets",
     "law_presets",
@@ -429,7 +430,22 @@ class EpisodeBatch:
 def run(description: RunDescription) -> RunOutput: ...
 def available_memory() -> int | None: ...
 def check_run(*, control: Control, plant: CraneParams, dt: float) -> None: ...
-def run_batch(descriptions: list[RunDescription], threads: int | None = None) -> list[RunOutput]: ...
+def run_batch(
+    descriptions: list[RunDescription], threads: int | None = None, stop: StopRequest | None = None
+) -> list[RunOutput]: ...
+
+@final
+class StopRequest:
+    """A request to stop a call's runs, made from any thread: a call given one stops its runs
+    where they are within about a thousand steps of :meth:`set`, as Ctrl-C would, and returns
+    their results (stopped) instead of raising."""
+
+    def __new__(cls) -> StopRequest: ...
+    def set(self) -> None:
+        """Asks every call given this request to stop its runs (for good: it is not reset)."""
+    def is_set(self) -> bool:
+        """Whether :meth:`set` has been called."""
+
 def controller_presets() -> dict[str, dict[str, Any]]: ...
 def law_presets() -> dict[str, dict[str, dict[str, Any]]]: ...
 def controller_schema() -> dict[str, dict[str, Any]]: ...

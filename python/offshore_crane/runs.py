@@ -27,7 +27,7 @@ from typing import Any, cast
 import numpy as np
 
 from . import _core
-from ._core import InvalidInputError, RunDescription, Simulator
+from ._core import InvalidInputError, RunDescription, Simulator, StopRequest
 from .control import ControllerCallable, OpenLoop, is_core_controller
 from .forces import PayloadForce
 from .io.progress import Progress
@@ -244,7 +244,10 @@ def _simulate_core(scenario: Scenario, reference: Any = None) -> SimulationResul
 
 
 def simulate_batch(
-    scenarios: Sequence[Scenario], threads: int | None = None, progress: bool | None = False
+    scenarios: Sequence[Scenario],
+    threads: int | None = None,
+    progress: bool | None = False,
+    stop: StopRequest | None = None,
 ) -> list[SimulationResult]:
     """Runs scenarios in parallel threads in Rust; results come back in order.
 
@@ -259,8 +262,17 @@ def simulate_batch(
     run's result the same as in one batch. A chunk waits for its slowest run, so runs of very
     different lengths leave cores idle at the end of each chunk (a few per cent for the
     paper's runs; none without ``progress``).
+
+    ``stop`` (a :class:`~offshore_crane.StopRequest`) lets another thread stop the batch: after
+    ``stop.set()`` every run stops where it is (within about a thousand steps) and the results
+    come back, those runs with status ``"stopped"`` (Ctrl-C reaches only a batch on Python's
+    main thread).
     """
     scenarios = list(scenarios)
+    if stop is not None and not isinstance(stop, StopRequest):
+        raise InvalidInputError(
+            f"stop = {stop!r} is not allowed: must be an offshore_crane.StopRequest or None"
+        )
     if threads is not None and (
         isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1
     ):
@@ -284,7 +296,7 @@ def simulate_batch(
     try:
         for start in range(0, len(descriptions), max(size, 1)):
             chunk = descriptions[start : start + size]
-            outputs += _core.run_batch(chunk, threads)
+            outputs += _core.run_batch(chunk, threads, stop)
             bar.update(len(chunk))
     except KeyboardInterrupt as e:
         # Every run has its result, as in one batch: the finished chunks', the interrupted

@@ -33,6 +33,7 @@ of the reference as it is hoisted (see ``docs/trajectory.md`` for the comparison
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -515,6 +516,9 @@ class RopeScheduledShaper:
 _PLANS: dict[tuple[str, str], ShapedReference | RopeScheduledShaper] = {}
 """The plans of the last moves planned (:meth:`Move.plan`), most recently used last."""
 _MOST_PLANS = 256
+# Held while the cache is read or changed: a local campaign builds its chunks' scenarios on
+# several threads, and two evicting the same oldest plan at once would raise KeyError.
+_PLANS_LOCK = threading.Lock()
 
 
 @dataclass(frozen=True)
@@ -582,12 +586,16 @@ class Move:
         # Keyed by the fields' exact values (repr round-trips a float's bits, -0.0 included), not
         # by equality: a run must not depend on which equal move was planned first.
         key = (repr(self), g.hex())
-        plan = _PLANS.pop(key, None)
+        with _PLANS_LOCK:
+            plan = _PLANS.pop(key, None)
         if plan is None:
+            # Planned outside the lock: two threads may plan one move at once, to the same plan.
             plan = self._plan(g)
+        with _PLANS_LOCK:
+            _PLANS.pop(key, None)
             if len(_PLANS) >= _MOST_PLANS:
                 _PLANS.pop(next(iter(_PLANS)))  # the least recently used
-        _PLANS[key] = plan
+            _PLANS[key] = plan
         return plan
 
     def _plan(self, gravity: float) -> ShapedReference | RopeScheduledShaper:

@@ -3,9 +3,10 @@
 A chunk is a range of consecutive run ids. :func:`run_chunk` builds the chunk's scenarios from
 the campaign file (metrics only, ``record_every = 0``), runs them with
 :func:`~offshore_crane.simulate_batch` and returns their rows: the metrics, never a
-trajectory. Locally the chunks run one after the other, each on every core; on Dask each chunk
-is a task, and the client writes the rows of each as it arrives. Both call the same
-:func:`run_chunk`, so both give the same numbers.
+trajectory. Locally each of ``workers`` threads runs a chunk at a time on one core, as a Dask
+worker's thread does (one chunk on every core if there are fewer chunks than threads); on Dask
+each chunk is a task. Either way the rows of each chunk are written as it arrives, and both call
+the same :func:`run_chunk`, so both give the same numbers.
 """
 
 from __future__ import annotations
@@ -14,13 +15,14 @@ import math
 import os
 import uuid
 from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._core import InvalidInputError
+from .._core import InvalidInputError, StopRequest
 from ..config import ScenarioError
 from ..io.progress import Progress
 from ..results import FINISHED
@@ -49,17 +51,21 @@ class CampaignRun:
         return read_results(self.folder)
 
 
-def run_chunk(campaign: Campaign, run_ids: range, threads: int | None = None) -> dict[str, Any]:
+def run_chunk(
+    campaign: Campaign, run_ids: range, threads: int | None = None, stop: StopRequest | None = None
+) -> dict[str, Any]:
     """The rows of a chunk of runs, as columns. A run whose scenario cannot be built (a
     combination of axis values the single values did not reveal) is a row with status
-    ``invalid`` and the reason; a run that diverges is a row with its status, time and reason."""
+    ``invalid`` and the reason; a run that diverges is a row with its status, time and reason.
+    ``stop`` is handed to :func:`~offshore_crane.simulate_batch` (a chunk it stopped has runs
+    with status ``stopped``, which a store must not keep)."""
     rows = [campaign.row(i) for i in run_ids]
     invalid: dict[int, str] = {}
     # Build the runs of one cell and repetition together (one load, one sea).
     scenarios = _build(campaign, list(run_ids), invalid)
     ok = [k for k in range(len(rows)) if k not in invalid]
     try:
-        results = simulate_batch([scenarios[k] for k in ok], threads=threads) if ok else []
+        results = simulate_batch([scenarios[k] for k in ok], threads=threads, stop=stop) if ok else []
     except InvalidInputError:
         # A run that cannot start although its values passed the file's checks (a payload of
         # 1e300 kg makes the first mass matrix singular, a sensor bias puts theta past pi/2):
@@ -70,7 +76,7 @@ def run_chunk(campaign: Campaign, run_ids: range, threads: int | None = None) ->
             except InvalidInputError as e:
                 invalid[k] = "cannot start: " + str(e).replace("\n", " ")
         ok = [k for k in ok if k not in invalid]
-        results = simulate_batch([scenarios[k] for k in ok], threads=threads) if ok else []
+        results = simulate_batch([scenarios[k] for k in ok], threads=threads, stop=stop) if ok else []
     for k, r in zip(ok, results, strict=True):
         m = r.measures()
         rows[k].update(status=r.status, stop_reason=r.stop_reason, final_time=r.final_time, **m)
@@ -187,13 +193,7 @@ def _run_stored(
     computed = 0
     try:
         if client is None:
-            for k in todo:
-                columns = run_chunk(campaign, store.chunk_ids(k), threads=workers)
-                store.write(k, columns)
-                computed += len(store.chunk_ids(k))
-                bar.update(len(store.chunk_ids(k)))
-                if on_chunk:
-                    on_chunk(k)
+            computed = _run_local(campaign, store, todo, workers or os.cpu_count() or 1, bar, on_chunk)
         else:
             computed = _run_dask(client, campaign, store, todo, bar, on_chunk)
     finally:
@@ -203,6 +203,69 @@ def _run_stored(
         if status not in FINISHED:
             statuses[status] = statuses.get(status, 0) + 1
     return CampaignRun(store.folder, campaign, computed, already, statuses, tuple(store.set_aside))
+
+
+def _run_local(
+    campaign: Campaign,
+    store: Store,
+    todo: list[int],
+    workers: int,
+    bar: Any,
+    on_chunk: Callable[[int], None] | None,
+) -> int:
+    """The chunks on ``workers`` threads, a chunk at a time each, its runs on one core: while
+    one thread builds its chunk's scenarios in Python, the others' runs go on in Rust (one batch
+    on every core, chunk after chunk, left all but one core idle while each chunk was built,
+    and every batch waited for its last thread). Fewer chunks than threads run one after the
+    other, each on every core. Ctrl-C reaches the main thread, which waits here: it stops the
+    chunks running (their rows are not kept), drops those not started, and keeps every chunk
+    already stored."""
+    computed = 0
+
+    def store_chunk(k: int, columns: dict[str, Any]) -> None:
+        nonlocal computed
+        store.write(k, columns)
+        computed += len(store.chunk_ids(k))
+        bar.update(len(store.chunk_ids(k)))
+        if on_chunk:
+            on_chunk(k)
+
+    # More threads than cores cannot help (the batch caps its own threads at them).
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    threads = min(workers, max(cores, 1))
+    if threads == 1 or len(todo) < threads:
+        for k in todo:
+            store_chunk(k, run_chunk(campaign, store.chunk_ids(k), threads=workers))
+        return computed
+    stop = StopRequest()
+
+    def chunk_unless_stopped(k: int) -> dict[str, Any] | None:
+        if stop.is_set():
+            return None
+        columns = run_chunk(campaign, store.chunk_ids(k), threads=1, stop=stop)
+        # Set during the batch, the request stopped some of its runs: the chunk is not whole.
+        return None if stop.is_set() else columns
+
+    pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="offshore-crane-campaign")
+    futures: dict[Future[dict[str, Any] | None], int] = {}
+    try:
+        for k in todo:
+            futures[pool.submit(chunk_unless_stopped, k)] = k
+        while futures:
+            # A timeout, so that Ctrl-C is seen between waits wherever a lock's wait is not
+            # interruptible; each chunk's rows are dropped once stored (memory stays flat).
+            done, _ = wait(futures, timeout=0.2, return_when=FIRST_COMPLETED)
+            for future in done:
+                k = futures.pop(future)
+                columns = future.result()
+                if columns is not None:
+                    store_chunk(k, columns)
+    finally:
+        # Normally every chunk is done; after Ctrl-C or a chunk's error, those running stop
+        # (within about a thousand steps) and those waiting are dropped before the threads join.
+        stop.set()
+        pool.shutdown(wait=True, cancel_futures=True)
+    return computed
 
 
 def _cluster_size(client: Any) -> int:

@@ -21,7 +21,7 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// How often (in integrator steps) a run looks at the stop flag.
@@ -51,9 +51,53 @@ const WORKER_STACK: usize = 8 << 20;
 
 const BUG: &str = "a simulation thread failed unexpectedly; please report this as a bug";
 
+/// A request to stop a call's runs, made from any thread (`offshore_crane.StopRequest`): a call
+/// given one stops its runs where they are, within [`POLL_STEPS`] steps of `set`, as Ctrl-C
+/// would, and returns their results (stopped) instead of raising. For work run off Python's
+/// main thread, where Ctrl-C cannot reach it (a campaign's chunks on worker threads).
+#[pyclass(name = "StopRequest", module = "offshore_crane._core", frozen)]
+#[derive(Default)]
+pub(crate) struct PyStopRequest {
+    requested: Arc<AtomicBool>,
+}
+
+#[pymethods]
+impl PyStopRequest {
+    #[new]
+    fn new() -> Self {
+        PyStopRequest::default()
+    }
+
+    /// Asks every call given this request to stop its runs (for good: a request is not reset).
+    fn set(&self) {
+        self.requested.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether `set` has been called.
+    fn is_set(&self) -> bool {
+        self.requested.load(Ordering::Relaxed)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "StopRequest(set={})",
+            if self.is_set() { "True" } else { "False" }
+        )
+    }
+}
+
+impl PyStopRequest {
+    /// The flag a call's [`StopFlag`] watches.
+    pub(crate) fn flag(&self) -> Arc<AtomicBool> {
+        Arc::clone(&self.requested)
+    }
+}
+
 /// What a run polls to know whether to stop.
 pub(crate) struct StopFlag {
     cancel: AtomicBool,
+    /// A [`PyStopRequest`]'s flag, if the call was given one.
+    requested: Option<Arc<AtomicBool>>,
     /// Set when the work runs on Python's main thread, which then checks for signals itself.
     caller: Option<CallerSignals>,
 }
@@ -69,15 +113,39 @@ struct CallerSignals {
 }
 
 impl StopFlag {
-    fn new(checks_signals: bool) -> StopFlag {
+    fn new(checks_signals: bool, requested: Option<Arc<AtomicBool>>) -> StopFlag {
         StopFlag {
             cancel: AtomicBool::new(false),
+            requested,
             caller: checks_signals.then(|| CallerSignals {
                 thread: std::thread::current().id(),
                 started: Instant::now(),
                 checked: AtomicU64::new(0),
                 raised: Mutex::new(None),
             }),
+        }
+    }
+
+    /// The flag of work about to run on the calling thread, which checks for signals itself if
+    /// it is Python's main thread. Asking that runs Python code, in which a signal's handler may
+    /// raise (a Ctrl-C just before the work, seen on a loaded machine): the work then starts
+    /// stopped, as it would have been a moment later, and the exception is handed back with its
+    /// results (`e.results`), not raised before the work with none.
+    fn for_caller(py: Python<'_>, requested: Option<Arc<AtomicBool>>) -> StopFlag {
+        match on_main_thread(py) {
+            Ok(main) => StopFlag::new(main, requested),
+            Err(e) => {
+                let flag = StopFlag::new(true, requested);
+                flag.cancel.store(true, Ordering::Relaxed);
+                if let Some(caller) = &flag.caller {
+                    let mut raised = caller
+                        .raised
+                        .lock()
+                        .unwrap_or_else(std::sync::PoisonError::into_inner);
+                    *raised = Some(e);
+                }
+                flag
+            }
         }
     }
 
@@ -92,6 +160,7 @@ impl StopFlag {
             self.check_signals(caller);
         }
         self.cancel.load(Ordering::Relaxed)
+            || self.requested.as_ref().is_some_and(|r| r.load(Ordering::Relaxed))
     }
 
     /// A check for signals now (on the main thread, when [`CALLER_CHECK_INTERVAL`] has passed
@@ -176,7 +245,7 @@ pub(crate) const SPLIT_ABOVE_STEPS: usize = 8;
 /// with [`signal_before_return`] and ends what it stepped. Another Python thread waits for the
 /// interpreter's switch interval meanwhile, as behind any Python loop.
 pub(crate) fn run_holding_gil<T>(work: impl FnOnce(&StopFlag) -> T) -> T {
-    work(&StopFlag::new(false))
+    work(&StopFlag::new(false, None))
 }
 
 /// Runs `work` on the calling thread with the GIL released (on a thread of its own if the
@@ -187,10 +256,19 @@ pub(crate) fn run_on_caller<T: Send>(
     py: Python<'_>,
     work: impl FnOnce(&StopFlag) -> T + Send,
 ) -> PyResult<(T, Option<PyErr>)> {
+    run_on_caller_until(py, None, work)
+}
+
+/// [`run_on_caller`], the work also stopped when `request` (a [`PyStopRequest`]'s flag) is set.
+pub(crate) fn run_on_caller_until<T: Send>(
+    py: Python<'_>,
+    request: Option<Arc<AtomicBool>>,
+    work: impl FnOnce(&StopFlag) -> T + Send,
+) -> PyResult<(T, Option<PyErr>)> {
     if stacker::remaining_stack().is_some_and(|left| left < STACK_NEEDED) {
-        return run_interruptibly(py, work);
+        return run_interruptibly(py, request, work);
     }
-    let flag = StopFlag::new(on_main_thread(py)?);
+    let flag = StopFlag::for_caller(py, request);
     let out = py
         .detach(|| catch_unwind(AssertUnwindSafe(|| work(&flag))))
         .map_err(|_| PyRuntimeError::new_err(BUG))?;
@@ -220,7 +298,7 @@ pub(crate) fn run_split<I: Send, T: Send>(
             items.into_iter().map(|i| work(stop, i)).collect()
         });
     }
-    let flag = StopFlag::new(on_main_thread(py)?);
+    let flag = StopFlag::for_caller(py, None);
     let size = items.len().div_ceil(parts);
     let mut rest = items.into_iter();
     let mine: Vec<I> = rest.by_ref().take(size).collect();
@@ -276,7 +354,17 @@ pub(crate) fn run_on_pool<T: Send>(
     pool: &rayon::ThreadPool,
     work: impl FnOnce(&StopFlag) -> T + Send,
 ) -> PyResult<(T, Option<PyErr>)> {
-    let flag = StopFlag::new(false);
+    run_on_pool_until(py, pool, None, work)
+}
+
+/// [`run_on_pool`], the work also stopped when `request` (a [`PyStopRequest`]'s flag) is set.
+pub(crate) fn run_on_pool_until<T: Send>(
+    py: Python<'_>,
+    pool: &rayon::ThreadPool,
+    request: Option<Arc<AtomicBool>>,
+    work: impl FnOnce(&StopFlag) -> T + Send,
+) -> PyResult<(T, Option<PyErr>)> {
+    let flag = StopFlag::new(false, request);
     let done = AtomicBool::new(false);
     let caller = std::thread::current();
     let mut slot = None;
@@ -309,9 +397,10 @@ pub(crate) fn run_on_pool<T: Send>(
 /// raised, if any (the work was then asked to stop and returned what it had).
 pub(crate) fn run_interruptibly<T: Send>(
     py: Python<'_>,
+    request: Option<Arc<AtomicBool>>,
     work: impl FnOnce(&StopFlag) -> T + Send,
 ) -> PyResult<(T, Option<PyErr>)> {
-    let flag = StopFlag::new(false);
+    let flag = StopFlag::new(false, request);
     let cancel = &flag.cancel;
     let done = AtomicBool::new(false);
     let caller = std::thread::current();

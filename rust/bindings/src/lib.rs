@@ -70,6 +70,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fmu::fmu_binary_embedded, m)?)?;
     m.add_function(wrap_pyfunction!(memory::available_memory, m)?)?;
     m.add_function(wrap_pyfunction!(run::run_batch, m)?)?;
+    m.add_class::<interrupt::PyStopRequest>()?;
     m.add_function(wrap_pyfunction!(run::check_run, m)?)?;
     m.add_function(wrap_pyfunction!(presets::controller_presets, m)?)?;
     m.add_function(wrap_pyfunction!(presets::law_presets, m)?)?;

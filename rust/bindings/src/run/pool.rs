@@ -5,7 +5,7 @@ use super::execute::{Outcome, RunData};
 use super::output::{finish, interrupted, PyRunOutput};
 use super::ROW_FLOATS;
 use crate::errors::invalid;
-use crate::interrupt::{run_on_caller, run_on_pool, StopFlag};
+use crate::interrupt::{run_on_caller, run_on_caller_until, run_on_pool_until, PyStopRequest, StopFlag};
 use offshore_crane_core::Error;
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
@@ -140,13 +140,17 @@ fn execute_job(data: &[Arc<RunData>], job: &Job, cancel: &StopFlag) -> Vec<(usiz
 /// Runs descriptions in parallel threads; results in order. A run that diverges is a result
 /// with its status. Ctrl-C stops every run and raises KeyboardInterrupt with ``.results``:
 /// the finished runs complete, the others stopped where they were.
+/// With a `stop` request, setting it (from any thread) stops every run where it is, and the
+/// results come back, those runs stopped.
 #[pyfunction]
-#[pyo3(signature = (descriptions, threads=None))]
+#[pyo3(signature = (descriptions, threads=None, stop=None))]
 pub(crate) fn run_batch(
     py: Python<'_>,
     descriptions: Vec<PyRef<'_, PyRunDescription>>,
     threads: Option<usize>,
+    stop: Option<PyRef<'_, PyStopRequest>>,
 ) -> PyResult<Vec<PyRunOutput>> {
+    let request = stop.map(|s| s.flag());
     let data: Vec<Arc<RunData>> = descriptions.iter().map(|d| Arc::clone(&d.data)).collect();
     let rows: u64 = data.iter().map(|d| d.recorded_rows() as u64).sum();
     crate::memory::check(
@@ -161,14 +165,14 @@ pub(crate) fn run_batch(
     let threads = batch_threads(threads, data.len())?;
     let jobs = jobs(&data, threads);
     let (executed, interrupt) = if threads == 1 {
-        run_on_caller(py, |cancel| {
+        run_on_caller_until(py, request, |cancel| {
             jobs.iter()
                 .flat_map(|job| execute_job(&data, job, cancel))
                 .collect::<Vec<_>>()
         })?
     } else {
         let pool = pool(threads)?;
-        run_on_pool(py, &pool, |cancel| {
+        run_on_pool_until(py, &pool, request, |cancel| {
             pool.install(|| {
                 jobs.par_iter()
                     .flat_map_iter(|job| execute_job(&data, job, cancel))
