@@ -314,7 +314,8 @@ def test_a_full_disk_while_storing_a_chunk_names_the_file(tmp_path, monkeypatch)
     monkeypatch.setattr(pq, "write_table", full)
     with pytest.raises(
         campaign.CampaignError,
-        match=r"chunk-000000.parquet: cannot be written \(No space left on device\); 0 of 2",
+        # Either chunk: on local threads a chunk each, the first to end is the first stored.
+        match=r"chunk-00000[01].parquet: cannot be written \(No space left on device\); 0 of 2",
     ):
         campaign.run_campaign(path, tmp_path / "out", progress=False)
     assert not [p for p in (tmp_path / "out" / "chunks").iterdir()]
