@@ -449,6 +449,7 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
         })
     }
 
+    #[inline(never)]
     fn enter(&mut self, m: i64) {
         let left = match self.state.interval {
             Some(prev) if prev + 1 == m => self.state.right,
@@ -471,7 +472,10 @@ impl<'a, const C: usize> HarmonicCursor<'a, C> {
         self.state.interval = Some(m);
     }
 
-    /// `[f, f', f'']` of every channel at time t (s, finite).
+    /// `[f, f', f'']` of every channel at time t (s, finite). Always inlined, so that a caller
+    /// compiled for a vector extension (the lanes' loop, `rust/simd`) runs the Horner sums with
+    /// it; a new interval's polynomials (`enter`, once a node spacing) stay out of line.
+    #[inline(always)]
     pub fn at(&mut self, t: f64) -> Result<[[f64; 3]; C], Error> {
         if !t.is_finite() {
             return Err(Error::InvalidParameter {
