@@ -15,7 +15,8 @@
 //! tests that on every kind of input).
 //!
 //! What this does not measure: the sea's interpolation, the laws and the recording over lanes,
-//! and runs that leave their lane early (benches/README.md, "Four runs a core").
+//! and runs that leave their lane early (`lanes_closed_loop` runs whole closed loops;
+//! benches/README.md, "Four runs a core").
 #![allow(clippy::indexing_slicing)]
 
 use nalgebra::Vector3;

@@ -438,7 +438,8 @@ def run_batch(
 class StopRequest:
     """A request to stop a call's runs, made from any thread: a call given one stops its runs
     where they are within about a thousand steps of :meth:`set`, as Ctrl-C would, and returns
-    their results (stopped) instead of raising."""
+    their results (stopped) instead of raising. A request stays set: a later call given it
+    stops at its first look. It cannot be pickled (it is one process's flag)."""
 
     def __new__(cls) -> StopRequest: ...
     def set(self) -> None:

@@ -51,10 +51,13 @@ const WORKER_STACK: usize = 8 << 20;
 
 const BUG: &str = "a simulation thread failed unexpectedly; please report this as a bug";
 
-/// A request to stop a call's runs, made from any thread (`offshore_crane.StopRequest`): a call
-/// given one stops its runs where they are, within [`POLL_STEPS`] steps of `set`, as Ctrl-C
-/// would, and returns their results (stopped) instead of raising. For work run off Python's
-/// main thread, where Ctrl-C cannot reach it (a campaign's chunks on worker threads).
+/// A request to stop a call's runs, made from any thread: a call given one stops its runs
+/// where they are, within about a thousand steps of set(), as Ctrl-C would, and returns their
+/// results (stopped) instead of raising. For work run off Python's main thread, where Ctrl-C
+/// cannot reach it (a campaign's chunks on worker threads). A request stays set: a later call
+/// given it stops at its first look. It cannot be pickled (it is one process's flag).
+//
+// (Plain text above: it is the class's Python docstring. The flag is polled every POLL_STEPS.)
 #[pyclass(name = "StopRequest", module = "offshore_crane._core", frozen)]
 #[derive(Default)]
 pub(crate) struct PyStopRequest {
