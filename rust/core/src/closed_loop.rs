@@ -871,14 +871,13 @@ pub fn lane_key(hardware: &Hardware, config: &ClosedLoopConfig) -> Option<u64> {
     (hardware.is_ideal() && sampled).then_some(config.dt.to_bits())
 }
 
-/// A lane of [`run_closed_loop_lanes`]: a run (its place in the queue, its step, its loop, its
-/// state between steps, its recorder) or none. Not boxed: the core allocates nothing, and the
+/// A lane of [`run_closed_loop_lanes`]: a run (its place in the queue, its loop, its state
+/// between steps, whose `k` is its step, its recorder) or none. Not boxed: the core allocates nothing, and the
 /// four lanes live on the caller's stack.
 #[allow(clippy::large_enum_variant)]
 enum Lane<'a, 'd, C: Controller, R: ?Sized> {
     Running {
         index: usize,
-        k: usize,
         run: Loop<'a, 'd, C>,
         state: Sampled<C::Internal>,
         every: usize,
@@ -925,7 +924,6 @@ where
                 }
                 if let Lane::Running {
                     index,
-                    k,
                     run,
                     state,
                     steps,
@@ -933,12 +931,13 @@ where
                     ..
                 } = lane
                 {
-                    let time = run.config.t0 + *k as f64 * run.config.dt;
+                    let k = state.k;
+                    let time = run.config.t0 + k as f64 * run.config.dt;
                     let ended =
-                        if !recorder.record_on(*k, time, &state.sample(), &state.now().disturbances.ship) {
-                            Some(RunStatus::Stopped { step: *k, time })
+                        if !recorder.record_on(k, time, &state.sample(), &state.now().disturbances.ship) {
+                            Some(RunStatus::Stopped { step: k, time })
                         } else {
-                            (*k == *steps).then_some(RunStatus::Completed)
+                            (k == *steps).then_some(RunStatus::Completed)
                         };
                     match ended {
                         Some(status) => {
@@ -976,16 +975,8 @@ where
         }
         write_frames::<L, C, R>(&mut lanes);
         // The plants' steps: in lanes when all four run, one by one otherwise.
-        let next: [Option<Result<State, Error>>; 4] = match &lanes {
-            [Lane::Running {
-                run: r0, state: s0, ..
-            }, Lane::Running {
-                run: r1, state: s1, ..
-            }, Lane::Running {
-                run: r2, state: s2, ..
-            }, Lane::Running {
-                run: r3, state: s3, ..
-            }] => {
+        let next: [Option<Result<State, Error>>; 4] = match all_running(&mut lanes) {
+            Some([(r0, s0), (r1, s1), (r2, s2), (r3, s3)]) => {
                 let stepped = advance_lanes::<L>(&PlantSteps {
                     params: [r0.plant, r1.plant, r2.plant, r3.plant],
                     dt: r0.config.dt,
@@ -1006,7 +997,6 @@ where
             if let (
                 Lane::Running {
                     index,
-                    k,
                     run,
                     state,
                     every,
@@ -1018,12 +1008,9 @@ where
                 let stepped = next
                     .map_err(|e| state.diverged(run, e))
                     .and_then(|y| state.after_plant(run, &mut Ideal, *every, y, reference));
-                match stepped {
-                    Ok(()) => *k += 1,
-                    Err(e) => {
-                        report(*index, RunStatus::from_result(Err(e)));
-                        *lane = Lane::Empty;
-                    }
+                if let Err(e) = stepped {
+                    report(*index, RunStatus::from_result(Err(e)));
+                    *lane = Lane::Empty;
                 }
             }
         }
@@ -1064,7 +1051,6 @@ fn next_lane<'a, 'r: 'a, 'd: 'a, C: Controller + 'a, R: Recorder + ?Sized + 'a>(
                     Ok(state) => {
                         return Some(Lane::Running {
                             index,
-                            k: 0,
                             run,
                             state,
                             every,
@@ -1089,22 +1075,33 @@ fn next_lane<'a, 'r: 'a, 'd: 'a, C: Controller + 'a, R: Recorder + ?Sized + 'a>(
     None
 }
 
+/// The four lanes' loops and states, if all four have a run.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn all_running<'l, 'a, 'd, C: Controller, R: ?Sized>(
+    lanes: &'l mut [Lane<'a, 'd, C, R>; 4],
+) -> Option<[(&'l Loop<'a, 'd, C>, &'l mut Sampled<C::Internal>); 4]> {
+    match lanes {
+        [Lane::Running {
+            run: r0, state: s0, ..
+        }, Lane::Running {
+            run: r1, state: s1, ..
+        }, Lane::Running {
+            run: r2, state: s2, ..
+        }, Lane::Running {
+            run: r3, state: s3, ..
+        }] => Some([(&*r0, s0), (&*r1, s1), (&*r2, s2), (&*r3, s3)]),
+        _ => None,
+    }
+}
+
 /// The rail frames of the running runs' new inputs (the midpoint's and the end's; none for a
 /// run whose disturbances are fixed), which [`Sampled::before_plant`] left unbuilt: in lanes
 /// when all four runs need them, one by one otherwise ([`frames_lanes`], `RailFrame::of_motion`:
 /// the same frames).
 #[inline(always)]
 fn write_frames<L: Lanes, C: Controller, R: Recorder + ?Sized>(lanes: &mut [Lane<'_, '_, C, R>; 4]) {
-    if let [Lane::Running {
-        run: r0, state: s0, ..
-    }, Lane::Running {
-        run: r1, state: s1, ..
-    }, Lane::Running {
-        run: r2, state: s2, ..
-    }, Lane::Running {
-        run: r3, state: s3, ..
-    }] = lanes
-    {
+    if let Some([(r0, s0), (r1, s1), (r2, s2), (r3, s3)]) = all_running(lanes) {
         if !(r0.fixed || r1.fixed || r2.fixed || r3.fixed) {
             let params = [r0.plant, r1.plant, r2.plant, r3.plant];
             let [m0, m1, m2, m3] =

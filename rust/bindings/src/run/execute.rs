@@ -308,22 +308,15 @@ impl RunData {
     /// Runs of one [`RunData::lane_key`], four at a time, their plant steps in the lanes of one
     /// AVX register (`offshore_crane_simd::run_closed_loops`: a lane takes the next run when its
     /// run ends), each with the outcome [`RunData::execute`] gives it, in their order. A run
-    /// whose record or sources cannot be built, or of another key, is executed alone (which
+    /// whose record or sources cannot be built, or that has no law, is executed alone (which
     /// says what failed).
     pub(super) fn execute_lanes(
         runs: &[&RunData],
         cancel: &StopFlag,
     ) -> Vec<Result<Result<Outcome, Error>, String>> {
-        let key = runs.first().and_then(|r| r.lane_key());
-        // Each run's storage first, in vectors that outlive the lanes (which borrow from them).
-        let mut trajectories: Vec<Option<Trajectory>> = runs
-            .iter()
-            .map(|r| {
-                r.trajectory()
-                    .ok()
-                    .filter(|_| key.is_some() && r.lane_key() == key)
-            })
-            .collect();
+        // Each run's storage first, in vectors that outlive the lanes (which borrow from them);
+        // the lanes run alone a run of another key than the first's.
+        let mut trajectories: Vec<Option<Trajectory>> = runs.iter().map(|r| r.trajectory().ok()).collect();
         let mut stores: Vec<SourceStorage> = runs.iter().map(|r| r.source_storage()).collect();
         let (force_stores, seas): (Vec<_>, Vec<_>) =
             stores.iter_mut().map(|s| (&mut s.forces, &mut s.sea)).unzip();
