@@ -750,7 +750,7 @@ def test_a_chunk_the_stop_cut_short_is_not_stored(tmp_path):
     first stored chunk) stops the chunk still running, whose rows are not stored, and raises
     (the pool's threads joined, not left to finish their chunks); a resume then completes the
     campaign."""
-    if len(os.sched_getaffinity(0)) < 2:
+    if (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1) < 2:
         pytest.skip("the chunks run a thread each only with two cores")
     text = CAMPAIGN.replace("duration = 12.0\ndt = 0.005", "duration = 20.0\ndt = 0.001").replace(
         "repetitions = 3", "repetitions = 6"

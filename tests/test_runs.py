@@ -256,7 +256,7 @@ def test_a_ctrl_c_as_the_run_starts_stops_it_with_its_result():
 def test_a_stop_request_stops_a_batch_from_another_thread():
     """simulate_batch(stop=...): set from another thread, the runs stop where they are and the
     results come back (no exception), each stopped run with its samples so far."""
-    if len(os.sched_getaffinity(0)) < 2:
+    if (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1) < 2:
         pytest.skip("two runs at once need two cores")
     ship = sea.ship_motion(sea.sea_state_waves(sea.PAPER_SEA_STATE_III, seed=1))
     runs = [oc.Scenario(duration=20000.0, ship=ship, record_every=0, name=f"long {i}") for i in range(2)]
